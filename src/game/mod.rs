@@ -1,0 +1,1 @@
+//! The coalition formation game (MODEL.md §2–§7).

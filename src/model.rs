@@ -1,0 +1,141 @@
+//! Plain data shared by every module: resource types, UAVs, tasks, the base station and the field
+//! (MODEL.md §1). No behaviour beyond small accessors; no I/O, no randomness.
+
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// Identifier of a UAV (`U_i` in the paper). Unique within a scenario.
+pub type UavId = u32;
+/// Identifier of a task, which is the same as the identifier of its target.
+pub type TaskId = u32;
+
+/// A resource type `j` (MODEL.md §1).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ResourceType {
+    /// Display name, e.g. `"fuel"` or `"camera"`.
+    pub name: String,
+    /// Consumable resources are spent at execution; non-consumables are capabilities (`r = ∞`).
+    #[serde(default = "yes")]
+    pub consumable: bool,
+}
+
+fn yes() -> bool {
+    true
+}
+
+/// How a UAV behaves once it is a coalition member (MODEL.md §1, §6).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Behaviour {
+    /// Contributes everything it committed.
+    Cooperative,
+    /// Withholds the fraction `withholding` (`q_i ∈ (0, 1]`) of what it committed.
+    Selfish {
+        /// `q_i`: the paper's selfish UAVs have `q = 1`.
+        withholding: f64,
+    },
+}
+
+impl Behaviour {
+    /// The fraction of a commitment that is actually contributed: `1` or `1 − q_i`.
+    pub fn contributed_fraction(self) -> f64 {
+        match self {
+            Behaviour::Cooperative => 1.0,
+            Behaviour::Selfish { withholding } => 1.0 - withholding,
+        }
+    }
+
+    /// Whether the UAV is selfish.
+    pub fn is_selfish(self) -> bool {
+        matches!(self, Behaviour::Selfish { .. })
+    }
+}
+
+/// A UAV `U_i` as the game sees it at formation time.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Uav {
+    /// `i`.
+    pub id: UavId,
+    /// World position, metres (z up).
+    pub position: DVec3,
+    /// Maximum speed `v_i`, metres per second.
+    pub speed_mps: f64,
+    /// Resource vector `r_i`, one entry per resource type; for a non-consumable type any positive
+    /// amount means "has it".
+    pub resources: Vec<f64>,
+    /// Cooperation credit `C_i ∈ [0, C]`.
+    pub credit: f64,
+    /// Relay power cap `P_i^max`, watts.
+    pub power_max_w: f64,
+    /// Receiver noise variance `σ_i²`.
+    pub noise: f64,
+    /// Cooperative or selfish.
+    pub behaviour: Behaviour,
+}
+
+/// A detected task `k` with its leader (the detecting UAV).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Task {
+    /// `k`, the id of the target.
+    pub id: TaskId,
+    /// The UAV that detected the target and leads the coalition.
+    pub leader: UavId,
+    /// The target's position at formation time, metres.
+    pub position: DVec3,
+    /// Requirement vector `Γ_k`, one entry per resource type (`τ_k^j ≥ 0`).
+    pub requirement: Vec<f64>,
+}
+
+impl Task {
+    /// `J_k`: the indices of the required types (`τ_k^j > 0`), ascending.
+    pub fn required_types(&self) -> impl Iterator<Item = usize> + '_ {
+        self.requirement
+            .iter()
+            .enumerate()
+            .filter(|(_, &t)| t > 0.0)
+            .map(|(j, _)| j)
+    }
+
+    /// `τ_k = Σ_{j ∈ J_k, consumable} τ_k^j`, the task's value (MODEL.md §1).
+    pub fn value(&self, resources: &[ResourceType]) -> f64 {
+        self.required_types()
+            .filter(|&j| resources[j].consumable)
+            .map(|j| self.requirement[j])
+            .sum()
+    }
+}
+
+/// The base station: where the coalition relays the target's signal.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Base {
+    /// Position, metres.
+    #[serde(default)]
+    pub position: DVec3,
+    /// Receiver noise variance `σ²`.
+    #[serde(default = "one")]
+    pub noise: f64,
+}
+
+fn one() -> f64 {
+    1.0
+}
+
+impl Default for Base {
+    fn default() -> Self {
+        Base { position: DVec3::ZERO, noise: 1.0 }
+    }
+}
+
+/// Whether UAV `uav` alone covers `task`: every required type `j` has `r^j ≥ τ^j`, or for a
+/// non-consumable type, `r^j > 0` (MODEL.md §2 step 2).
+pub fn covers_alone(uav: &Uav, task: &Task, resources: &[ResourceType]) -> bool {
+    task.required_types().all(|j| {
+        if resources[j].consumable {
+            uav.resources[j] >= task.requirement[j]
+        } else {
+            uav.resources[j] > 0.0
+        }
+    })
+}
