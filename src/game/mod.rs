@@ -1,1 +1,250 @@
-//! The coalition formation game (MODEL.md §2–§7).
+//! The coalition formation game (MODEL.md §2–§7): the coalition value, merge-and-split per
+//! leader, the baselines, follower choice, the multi-leader negotiation, execution with selfish
+//! withholding, the cooperation credit and the efficiency factor.
+//!
+//! The game is pure: functions of plain data ([`Problem`]), no clock, no I/O, and no randomness
+//! but the channel streams keyed by the seed it is given. It never depends on physics or
+//! rendering.
+
+mod baselines;
+mod credit;
+mod execution;
+mod merge_split;
+mod metrics;
+mod negotiation;
+mod settings;
+mod value;
+
+pub use baselines::{closest, closest_prune, exhaustive, EXHAUSTIVE_MAX_BIDDERS};
+pub use credit::{update_credits, CreditUpdate};
+pub use execution::{execute, Outcome};
+pub use merge_split::{merge_split, Formed};
+pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
+pub use negotiation::{bidders_for, form_coalitions, Coalition, Formation, NegotiationEvent};
+pub use settings::{GameSettings, SettingError};
+pub use value::{gamma, gamma_1, Accumulator, Candidate, TaskContext, Terms, Value};
+
+use crate::comms::{self, ChannelPair, CommsError, CommsSettings};
+use crate::model::{Base, ResourceType, Task, TaskId, Uav, UavId};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// How a leader picks its coalition from its bidders (MODEL.md §4).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Method {
+    /// The paper's merge-and-split with the leader fixed.
+    #[default]
+    MergeSplit,
+    /// Nearest bidders first until the task is covered (the paper's Fig. 3 comparison).
+    Closest,
+    /// `closest`, then drop members whose removal keeps coverage.
+    ClosestPrune,
+    /// The best `v(S)` over every subset of bidders (at most [`EXHAUSTIVE_MAX_BIDDERS`]).
+    Exhaustive,
+}
+
+impl Method {
+    /// Every method, in a fixed order.
+    pub const ALL: [Method; 4] =
+        [Method::MergeSplit, Method::Closest, Method::ClosestPrune, Method::Exhaustive];
+
+    /// The name used on the command line, in JSON and in CSV.
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::MergeSplit => "merge-split",
+            Method::Closest => "closest",
+            Method::ClosestPrune => "closest-prune",
+            Method::Exhaustive => "exhaustive",
+        }
+    }
+
+    /// Parses a name as written by [`Method::name`].
+    pub fn from_name(s: &str) -> Option<Method> {
+        Method::ALL.into_iter().find(|m| m.name() == s)
+    }
+}
+
+impl std::fmt::Display for Method {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Where the channel coefficients of a formation come from.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Channels {
+    /// The scenario seed of the channel streams (MODEL.md §8).
+    pub seed: u64,
+    /// The formation attempt, part of each stream's key.
+    pub attempt: u32,
+    /// Channels given explicitly for (task, UAV); pairs not listed are drawn.
+    pub given: BTreeMap<(TaskId, UavId), ChannelPair>,
+}
+
+impl Channels {
+    /// Every channel drawn from the streams of `seed` at `attempt`.
+    pub fn drawn(seed: u64, attempt: u32) -> Self {
+        Channels { seed, attempt, given: BTreeMap::new() }
+    }
+}
+
+/// One formation problem: the fleet, the detected tasks with their leaders, and the settings.
+#[derive(Clone, Debug)]
+pub struct Problem<'a> {
+    /// The resource types.
+    pub resources: &'a [ResourceType],
+    /// Every UAV (followers and leaders), any order.
+    pub uavs: &'a [Uav],
+    /// The tasks negotiated together, each with its leader.
+    pub tasks: &'a [Task],
+    /// The base station.
+    pub base: Base,
+    /// `ρ`, the field's horizontal radius, metres.
+    pub field_radius_m: f64,
+    /// The game settings.
+    pub game: &'a GameSettings,
+    /// The comms settings.
+    pub comms: &'a CommsSettings,
+    /// The channel source.
+    pub channels: &'a Channels,
+    /// UAVs of the fleet that cannot bid (committed to a task outside this negotiation).
+    pub busy: &'a [UavId],
+}
+
+impl Problem<'_> {
+    /// The UAV with `id`.
+    pub fn uav(&self, id: UavId) -> Result<&Uav, GameError> {
+        self.uavs.iter().find(|u| u.id == id).ok_or(GameError::UnknownUav { id })
+    }
+
+    /// `v̄`, the fleet's mean max speed.
+    pub fn mean_speed_mps(&self) -> f64 {
+        self.uavs.iter().map(|u| u.speed_mps).sum::<f64>() / self.uavs.len().max(1) as f64
+    }
+
+    /// `f_δ(ρ) = κ ρ / v̄` (MODEL.md §3).
+    pub fn f_delta_s(&self) -> f64 {
+        self.game.kappa * self.field_radius_m / self.mean_speed_mps()
+    }
+
+    /// The channel pair of `uav` for `task`.
+    pub fn channel(&self, task: &Task, uav: &Uav) -> ChannelPair {
+        if let Some(c) = self.channels.given.get(&(task.id, uav.id)) {
+            return *c;
+        }
+        comms::channel_pair(
+            self.channels.seed,
+            task.id,
+            uav.id,
+            self.channels.attempt,
+            uav.position.distance(task.position),
+            uav.position.distance(self.base.position),
+            self.comms,
+        )
+    }
+}
+
+/// Why a formation could not be computed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum GameError {
+    /// A task names a leader, or a list names a UAV, that is not in the fleet.
+    #[error("UAV {id} is not in the fleet")]
+    UnknownUav {
+        /// The missing id.
+        id: UavId,
+    },
+    /// The relay-SNR solver failed for a coalition of this task.
+    #[error("relay SNR for task {task}: {source}")]
+    Comms {
+        /// The task whose coalition was being evaluated.
+        task: TaskId,
+        /// The solver's error.
+        source: CommsError,
+    },
+    /// `exhaustive` was asked for more bidders than it can enumerate.
+    #[error("exhaustive search for task {task} has {bidders} bidders; it enumerates at most {max}")]
+    TooManyBidders {
+        /// The task.
+        task: TaskId,
+        /// How many bidders it had.
+        bidders: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// Two tasks share a leader, or a leader is missing.
+    #[error("task {task}: {reason}")]
+    BadTask {
+        /// The task.
+        task: TaskId,
+        /// What is wrong.
+        reason: String,
+    },
+}
+
+#[cfg(test)]
+pub(crate) mod fixtures {
+    //! A two-UAV, two-resource problem small enough to work by hand.
+    //!
+    //! Task 1 at the origin needs `τ = [2, 1]` (both consumable, `τ_k = 3`). Leader U1 at
+    //! (30, 0, 0) has `r = [1, 0]`, credit 1; U2 at (0, 40, 0) has `r = [1.5, 1]`, credit 0.5;
+    //! U3 at (0, 0, 50) has `r = [0, 0]`, credit 1. Speeds are 10 m/s, `ρ = 100`, `κ = 1`, so
+    //! `f_δ = 1·100/10 = 10 s`, `δ_1 = 3 s`, `δ_2 = 4 s`. Every channel is `h_tu = h_ub = 1` with
+    //! noise 1 and `P = 2`, so `a = b = u = 1` for every relay; base noise 1.
+    use super::*;
+    use crate::comms::C64;
+    use crate::model::Behaviour;
+    use glam::DVec3;
+
+    pub fn resources() -> Vec<ResourceType> {
+        vec![
+            ResourceType { name: "r1".into(), consumable: true },
+            ResourceType { name: "r2".into(), consumable: true },
+        ]
+    }
+
+    pub fn uav(id: UavId, p: [f64; 3], r: [f64; 2], credit: f64) -> Uav {
+        Uav {
+            id,
+            position: DVec3::from_array(p),
+            speed_mps: 10.0,
+            resources: r.to_vec(),
+            credit,
+            power_max_w: 2.0,
+            noise: 1.0,
+            behaviour: Behaviour::Cooperative,
+        }
+    }
+
+    pub fn uavs() -> Vec<Uav> {
+        vec![
+            uav(1, [30.0, 0.0, 0.0], [1.0, 0.0], 1.0),
+            uav(2, [0.0, 40.0, 0.0], [1.5, 1.0], 0.5),
+            uav(3, [0.0, 0.0, 50.0], [0.0, 0.0], 1.0),
+        ]
+    }
+
+    pub fn task() -> Task {
+        Task { id: 1, leader: 1, position: DVec3::ZERO, requirement: vec![2.0, 1.0] }
+    }
+
+    pub fn game() -> GameSettings {
+        GameSettings { snr_threshold: 0.5, ..Default::default() }
+    }
+
+    pub fn channels() -> Channels {
+        let one = ChannelPair { h_tu: C64::new(1.0, 0.0), h_ub: C64::new(1.0, 0.0) };
+        Channels { seed: 0, attempt: 0, given: (1..=3).map(|u| ((1, u), one)).collect() }
+    }
+
+    pub fn problem<'a>(
+        resources: &'a [ResourceType],
+        uavs: &'a [Uav],
+        tasks: &'a [Task],
+        game: &'a GameSettings,
+        comms: &'a CommsSettings,
+        channels: &'a Channels,
+    ) -> Problem<'a> {
+        Problem { resources, uavs, tasks, base: Base::default(), field_radius_m: 100.0, game, comms, channels, busy: &[] }
+    }
+}

@@ -1,0 +1,113 @@
+//! Execution of a task by its coalition (MODEL.md §6): commitments, selfish withholding,
+//! proportional consumption and shortfall.
+
+use crate::model::{ResourceType, Task, TaskId, Uav, UavId};
+use serde::Serialize;
+
+/// What happened when a coalition executed its task.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Outcome {
+    /// The task.
+    pub task: TaskId,
+    /// `τ_k`, the task's value.
+    pub task_value: f64,
+    /// The members, ascending.
+    pub members: Vec<UavId>,
+    /// Per member (same order) and resource type: what it committed (its amount of each required
+    /// type; 0 for types not required).
+    pub committed: Vec<Vec<f64>>,
+    /// Per member and resource type: what it actually contributed (`1 − q_i` of the commitment
+    /// for a selfish member).
+    pub contributed: Vec<Vec<f64>>,
+    /// Per member and resource type: what was spent (non-consumables: never).
+    pub spent: Vec<Vec<f64>>,
+    /// The required types whose contributions fell short of `τ_k^j`.
+    pub shortfall: Vec<usize>,
+}
+
+impl Outcome {
+    /// Whether every requirement was met.
+    pub fn completed(&self) -> bool {
+        self.shortfall.is_empty()
+    }
+}
+
+/// Executes `task` with `members`: each consumable required type spends exactly `τ_k^j` drawn
+/// from contributors in proportion to what they contributed, or all contributions when they fall
+/// short. Members are sorted by id.
+pub fn execute(task: &Task, members: &[&Uav], resources: &[ResourceType]) -> Outcome {
+    let mut members: Vec<&Uav> = members.to_vec();
+    members.sort_by_key(|u| u.id);
+    let nr = resources.len();
+    let required: Vec<usize> = task.required_types().collect();
+    let mut committed = vec![vec![0.0; nr]; members.len()];
+    let mut contributed = vec![vec![0.0; nr]; members.len()];
+    let mut spent = vec![vec![0.0; nr]; members.len()];
+    for (m, u) in members.iter().enumerate() {
+        let keep = u.behaviour.contributed_fraction();
+        for &j in &required {
+            committed[m][j] = u.resources[j];
+            contributed[m][j] = u.resources[j] * keep;
+        }
+    }
+    let mut shortfall = Vec::new();
+    for &j in &required {
+        let total: f64 = contributed.iter().map(|c| c[j]).sum();
+        let tau = task.requirement[j];
+        if resources[j].consumable {
+            if total >= tau {
+                for m in 0..members.len() {
+                    spent[m][j] = tau * contributed[m][j] / total;
+                }
+            } else {
+                for m in 0..members.len() {
+                    spent[m][j] = contributed[m][j];
+                }
+                shortfall.push(j);
+            }
+        } else if total <= 0.0 {
+            shortfall.push(j);
+        }
+    }
+    Outcome {
+        task: task.id,
+        task_value: task.value(resources),
+        members: members.iter().map(|u| u.id).collect(),
+        committed,
+        contributed,
+        spent,
+        shortfall,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::fixtures::*;
+    use super::*;
+    use crate::model::Behaviour;
+
+    /// τ = [2, 1]; U1 contributes [1, 0], U2 [1.5, 1]: r1 total 2.5 ≥ 2, so U1 spends
+    /// 2·1/2.5 = 0.8 and U2 2·1.5/2.5 = 1.2; r2: U2 spends 1. No shortfall.
+    #[test]
+    fn proportional_consumption_by_hand() {
+        let (r, u, t) = (resources(), uavs(), task());
+        let o = execute(&t, &[&u[1], &u[0]], &r);
+        assert_eq!(o.members, vec![1, 2]);
+        assert!((o.spent[0][0] - 0.8).abs() < 1e-12);
+        assert!((o.spent[1][0] - 1.2).abs() < 1e-12);
+        assert!((o.spent[1][1] - 1.0).abs() < 1e-12);
+        assert!(o.completed());
+    }
+
+    /// A selfish U2 with q = 0.5 contributes [0.75, 0.5]: r1 total 1.75 < 2 and r2 0.5 < 1,
+    /// both short; everything contributed is spent.
+    #[test]
+    fn withholding_causes_shortfall() {
+        let (r, mut u, t) = (resources(), uavs(), task());
+        u[1].behaviour = Behaviour::Selfish { withholding: 0.5 };
+        let o = execute(&t, &[&u[0], &u[1]], &r);
+        assert_eq!(o.shortfall, vec![0, 1]);
+        assert!((o.spent[1][0] - 0.75).abs() < 1e-12);
+        assert!((o.committed[1][0] - 1.5).abs() < 1e-12);
+    }
+}

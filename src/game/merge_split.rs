@@ -1,0 +1,147 @@
+//! Merge-and-split for one leader with the leader fixed (MODEL.md §4, paper Algorithm 1).
+//!
+//! A coalition without the leader is worth 0, so the only merges are a singleton `{u}` joining the
+//! leader's coalition `S_k`, and the only splits drop a subset `T` of followers from `S_k`.
+//! Best merge first (largest gain; ties by UAV id), best split first (largest gain; ties by fewer
+//! members dropped, then by id order), repeated until neither changes `v(S_k)` by more than `ε_v`.
+
+use super::{Accumulator, GameError, TaskContext, Value};
+
+/// The coalition a leader proposes, as candidate indices of its [`TaskContext`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Formed {
+    /// Candidate indices, ascending; index 0 (the leader) is always present.
+    pub members: Vec<usize>,
+    /// `v(S_k)`.
+    pub value: Value,
+    /// Accepted merges.
+    pub merges: u32,
+    /// Accepted splits.
+    pub splits: u32,
+}
+
+/// Upper bound on accepted merges plus splits. Each one raises `v(S_k)` by more than `ε_v`, so
+/// the loop ends on its own; the cap only guards against `ε_v = 0` with rounding noise.
+const MAX_STEPS: u32 = 100_000;
+
+pub(super) fn accumulate(ctx: &TaskContext<'_>, members: &[usize]) -> Accumulator {
+    let mut acc = Accumulator::new(ctx);
+    for &i in members {
+        acc.add(ctx, i);
+    }
+    acc
+}
+
+/// Runs merge-and-split over every candidate of `ctx`, keeping `fixed` (candidate indices, e.g.
+/// followers that already said Yes) and the leader in the coalition.
+pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
+    let n = ctx.len();
+    let eps = ctx.game().value_epsilon;
+    let mut is_fixed = vec![false; n];
+    is_fixed[0] = true;
+    for &f in fixed {
+        is_fixed[f] = true;
+    }
+    let mut in_s = is_fixed.clone();
+    let mut members: Vec<usize> = (0..n).filter(|&i| in_s[i]).collect();
+    let mut acc = accumulate(ctx, &members);
+    let mut value = acc.value(ctx)?;
+    let (mut merges, mut splits) = (0u32, 0u32);
+
+    while merges + splits < MAX_STEPS {
+        // Merge: the singleton with the largest gain joins, while any gain exceeds ε_v.
+        loop {
+            let mut best: Option<(usize, Value)> = None;
+            for u in 1..n {
+                if in_s[u] {
+                    continue;
+                }
+                let v = acc.value_with(ctx, u)?;
+                if best.as_ref().is_none_or(|(_, b)| v.total > b.total) {
+                    best = Some((u, v));
+                }
+            }
+            match best {
+                Some((u, v)) if v.total > value.total + eps && merges + splits < MAX_STEPS => {
+                    in_s[u] = true;
+                    acc.add(ctx, u);
+                    members.push(u);
+                    value = v;
+                    merges += 1;
+                }
+                _ => break,
+            }
+        }
+        // Split: drop the subset T of non-fixed followers whose removal gains most.
+        members.sort_unstable();
+        let removable: Vec<usize> = members.iter().copied().filter(|&i| !is_fixed[i]).collect();
+        let Some((drop, v)) = best_split(ctx, &members, &removable)? else { break };
+        if v.total <= value.total + eps {
+            break;
+        }
+        for &d in &drop {
+            in_s[d] = false;
+        }
+        members.retain(|&i| in_s[i]);
+        acc = accumulate(ctx, &members);
+        value = v;
+        splits += 1;
+    }
+    members.sort_unstable();
+    Ok(Formed { members, value, merges, splits })
+}
+
+/// The best `(T, v(S \ T))` over the subsets merge-and-split tries, or `None` when nothing is
+/// removable.
+fn best_split(
+    ctx: &TaskContext<'_>,
+    members: &[usize],
+    removable: &[usize],
+) -> Result<Option<(Vec<usize>, Value)>, GameError> {
+    let m = removable.len();
+    if m == 0 {
+        return Ok(None);
+    }
+    let g = ctx.game();
+    let mut best: Option<(Vec<usize>, Value)> = None;
+    let mut consider = |drop: Vec<usize>| -> Result<(), GameError> {
+        let rest: Vec<usize> = members.iter().copied().filter(|i| !drop.contains(i)).collect();
+        let v = accumulate(ctx, &rest).value(ctx)?;
+        let better = match &best {
+            None => true,
+            Some((d, b)) => v.total > b.total || (v.total == b.total && drop.len() < d.len()),
+        };
+        if better {
+            best = Some((drop, v));
+        }
+        Ok(())
+    };
+    if members.len() < g.split_exhaustive_below {
+        // Every non-empty subset of the removable followers, smallest masks first.
+        for mask in 1u64..(1u64 << m) {
+            consider((0..m).filter(|b| mask >> b & 1 == 1).map(|b| removable[b]).collect())?;
+        }
+    } else {
+        // Subsets of at most `split_max` followers, in lexicographic order.
+        let mut stack: Vec<usize> = Vec::new();
+        fn walk(
+            start: usize,
+            removable: &[usize],
+            stack: &mut Vec<usize>,
+            max: usize,
+            f: &mut dyn FnMut(Vec<usize>) -> Result<(), GameError>,
+        ) -> Result<(), GameError> {
+            for i in start..removable.len() {
+                stack.push(removable[i]);
+                f(stack.clone())?;
+                if stack.len() < max {
+                    walk(i + 1, removable, stack, max, f)?;
+                }
+                stack.pop();
+            }
+            Ok(())
+        }
+        walk(0, removable, &mut stack, g.split_max, &mut consider)?;
+    }
+    Ok(best)
+}

@@ -1,0 +1,232 @@
+//! The multi-leader negotiation (MODEL.md §2 steps 2–7, paper Algorithm 1 lines 17–25) and the
+//! follower choice (MODEL.md §5).
+//!
+//! Each round, every leader still negotiating forms its proposed coalition over the UAVs still
+//! available to it; followers asked by several leaders say Yes to the one that maximises
+//! `v_p = ΔC_i − α4 δ_{i,k}` (ties: the smaller leader id) and No to the rest. A leader that got a
+//! No keeps its Yes members, excludes the No responders and forms again. Every round after the
+//! first is caused by at least one No, so the loop ends within `1 + m_s` rounds.
+
+use super::{
+    closest, closest_prune, efficiency_factor, exhaustive, merge_split, Formed, GameError, Method,
+    Problem, TaskContext, Value,
+};
+use crate::model::{covers_alone, Task, TaskId, UavId};
+use serde::Serialize;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// One coalition as formed for a task.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Coalition {
+    /// The task.
+    pub task: TaskId,
+    /// Its leader.
+    pub leader: UavId,
+    /// Members by id, ascending; the leader included. Just the leader when no feasible coalition
+    /// was found.
+    pub members: Vec<UavId>,
+    /// `v(S_k)` of `members`.
+    pub value: Value,
+    /// The efficiency factor of `members` (MODEL.md §9).
+    pub efficiency_factor: f64,
+    /// Whether `members`' resources cover the task.
+    pub covers: bool,
+    /// Whether the coalition is to be executed: feasible, or the leader covers the task alone.
+    pub formed: bool,
+    /// The leader covered the task alone and needed no followers (MODEL.md §2 step 2).
+    pub alone: bool,
+    /// When no feasible coalition exists: the best proposal, which was not requested.
+    pub infeasible_proposal: Option<Vec<UavId>>,
+}
+
+/// What happened during a negotiation, in order, for event logs.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum NegotiationEvent {
+    /// A leader broadcast a proposal and received these bids.
+    Proposal { round: u32, task: TaskId, leader: UavId, bidders: Vec<UavId> },
+    /// A leader formed a coalition (merge-and-split or a baseline).
+    Formation { round: u32, task: TaskId, members: Vec<UavId>, value: f64, feasible: bool },
+    /// A leader asked a follower to join.
+    Request { round: u32, task: TaskId, uav: UavId },
+    /// A follower answered.
+    Answer { round: u32, task: TaskId, uav: UavId, yes: bool },
+    /// A leader found no feasible coalition and released its bidders.
+    Infeasible { round: u32, task: TaskId },
+    /// The detector covered the task alone.
+    Alone { task: TaskId, leader: UavId },
+}
+
+/// The result of negotiating a set of tasks together.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Formation {
+    /// One coalition per task, in task-id order.
+    pub coalitions: Vec<Coalition>,
+    /// Request rounds taken (0 when no leader needed followers).
+    pub negotiation_rounds: u32,
+    /// `m_s`: the number of No answers.
+    pub no_answers: u32,
+    /// What happened, in order.
+    pub events: Vec<NegotiationEvent>,
+}
+
+/// The bidders of `task` (MODEL.md §2 step 4): UAVs that are not leaders, not unavailable,
+/// hold at least one required type and have at least `min_credit`, by id.
+pub fn bidders_for(problem: &Problem<'_>, task: &Task, excluded: &BTreeSet<UavId>) -> Vec<UavId> {
+    let leaders: BTreeSet<UavId> = problem.tasks.iter().map(|t| t.leader).collect();
+    let mut ids: Vec<UavId> = problem
+        .uavs
+        .iter()
+        .filter(|u| !leaders.contains(&u.id) && !excluded.contains(&u.id) && !problem.busy.contains(&u.id))
+        .filter(|u| u.credit >= problem.game.min_credit)
+        .filter(|u| task.required_types().any(|j| u.resources[j] > 0.0))
+        .map(|u| u.id)
+        .collect();
+    ids.sort_unstable();
+    ids
+}
+
+fn run_method(method: Method, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
+    match method {
+        Method::MergeSplit => merge_split(ctx, fixed),
+        Method::Closest => closest(ctx, fixed),
+        Method::ClosestPrune => closest_prune(ctx, fixed),
+        Method::Exhaustive => exhaustive(ctx, fixed),
+    }
+}
+
+fn coalition_of(ctx: &TaskContext<'_>, problem: &Problem<'_>, idx: &[usize]) -> Result<Coalition, GameError> {
+    let value = ctx.value(idx)?;
+    let mut members: Vec<UavId> = idx.iter().map(|&i| ctx.candidates[i].id).collect();
+    members.sort_unstable();
+    let uavs: Vec<_> = members.iter().map(|&id| problem.uav(id)).collect::<Result<_, _>>()?;
+    Ok(Coalition {
+        task: ctx.task.id,
+        leader: ctx.task.leader,
+        efficiency_factor: efficiency_factor(ctx.task, &uavs, problem.resources),
+        covers: ctx.covers(idx),
+        formed: value.feasible,
+        alone: false,
+        infeasible_proposal: None,
+        members,
+        value,
+    })
+}
+
+/// Negotiates every task of `problem` together with `method` and returns the coalitions.
+pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formation, GameError> {
+    let mut tasks: Vec<&Task> = problem.tasks.iter().collect();
+    tasks.sort_by_key(|t| t.id);
+    let mut seen = BTreeSet::new();
+    for t in &tasks {
+        problem.uav(t.leader)?;
+        if !seen.insert(t.leader) {
+            return Err(GameError::BadTask { task: t.id, reason: format!("UAV {} already leads another task", t.leader) });
+        }
+    }
+    let mut events = Vec::new();
+    let mut result: BTreeMap<TaskId, Coalition> = BTreeMap::new();
+    // UAVs that said Yes to some leader, and per task the kept members and excluded responders.
+    let mut committed: BTreeSet<UavId> = BTreeSet::new();
+    let mut kept: BTreeMap<TaskId, Vec<UavId>> = BTreeMap::new();
+    let mut excluded: BTreeMap<TaskId, BTreeSet<UavId>> = BTreeMap::new();
+    let mut pending: Vec<&Task> = Vec::new();
+    for t in tasks {
+        let leader = problem.uav(t.leader)?;
+        if covers_alone(leader, t, problem.resources) {
+            let ctx = TaskContext::new(problem, t, &[])?;
+            let mut c = coalition_of(&ctx, problem, &[0])?;
+            c.alone = true;
+            c.formed = true;
+            events.push(NegotiationEvent::Alone { task: t.id, leader: t.leader });
+            result.insert(t.id, c);
+        } else {
+            pending.push(t);
+        }
+    }
+
+    let mut rounds = 0u32;
+    let mut no_answers = 0u32;
+    while !pending.is_empty() {
+        rounds += 1;
+        // Formation: each pending leader proposes over what is still available to it.
+        let mut proposals: Vec<(&Task, TaskContext<'_>, Vec<usize>)> = Vec::new();
+        for &t in &pending {
+            let mut unavailable = committed.clone();
+            unavailable.extend(excluded.get(&t.id).into_iter().flatten().copied());
+            let keep = kept.get(&t.id).cloned().unwrap_or_default();
+            unavailable.retain(|u| !keep.contains(u));
+            let bidders = bidders_for(problem, t, &unavailable);
+            events.push(NegotiationEvent::Proposal { round: rounds, task: t.id, leader: t.leader, bidders: bidders.clone() });
+            let ctx = TaskContext::new(problem, t, &bidders)?;
+            let fixed: Vec<usize> = (1..ctx.len()).filter(|&i| keep.contains(&ctx.candidates[i].id)).collect();
+            let formed = run_method(method, &ctx, &fixed)?;
+            let ids: Vec<UavId> = formed.members.iter().map(|&i| ctx.candidates[i].id).collect();
+            events.push(NegotiationEvent::Formation {
+                round: rounds,
+                task: t.id,
+                members: ids.clone(),
+                value: formed.value.total,
+                feasible: formed.value.feasible,
+            });
+            if !formed.value.feasible {
+                // The leader tells its bidders and releases anyone it kept (MODEL.md §2 step 8).
+                events.push(NegotiationEvent::Infeasible { round: rounds, task: t.id });
+                for k in kept.remove(&t.id).unwrap_or_default() {
+                    committed.remove(&k);
+                }
+                let mut c = coalition_of(&ctx, problem, &[0])?;
+                c.formed = false;
+                c.infeasible_proposal = Some(ids);
+                result.insert(t.id, c);
+                continue;
+            }
+            proposals.push((t, ctx, formed.members));
+        }
+        // Requests: each follower asked by several leaders picks the best v_p.
+        let mut asked: BTreeMap<UavId, Vec<(usize, f64)>> = BTreeMap::new();
+        for (p, (t, ctx, members)) in proposals.iter().enumerate() {
+            for &i in members.iter().skip(1) {
+                let id = ctx.candidates[i].id;
+                if kept.get(&t.id).is_some_and(|k| k.contains(&id)) {
+                    continue;
+                }
+                events.push(NegotiationEvent::Request { round: rounds, task: t.id, uav: id });
+                asked.entry(id).or_default().push((p, ctx.follower_utility(i, members)));
+            }
+        }
+        let mut got_no = vec![false; proposals.len()];
+        for (&uav, offers) in &asked {
+            // Highest v_p; ties by the smaller leader id.
+            let winner = offers
+                .iter()
+                .max_by(|a, b| {
+                    a.1.total_cmp(&b.1).then(proposals[b.0].0.leader.cmp(&proposals[a.0].0.leader))
+                })
+                .map(|o| o.0);
+            for &(p, _) in offers {
+                let task = proposals[p].0.id;
+                let yes = Some(p) == winner;
+                events.push(NegotiationEvent::Answer { round: rounds, task, uav, yes });
+                if yes {
+                    committed.insert(uav);
+                    kept.entry(task).or_default().push(uav);
+                } else {
+                    no_answers += 1;
+                    got_no[p] = true;
+                    excluded.entry(task).or_default().insert(uav);
+                }
+            }
+        }
+        let mut next = Vec::new();
+        for (p, (t, ctx, members)) in proposals.iter().enumerate() {
+            if got_no[p] {
+                next.push(*t);
+            } else {
+                result.insert(t.id, coalition_of(ctx, problem, members)?);
+            }
+        }
+        pending = next;
+    }
+    Ok(Formation { coalitions: result.into_values().collect(), negotiation_rounds: rounds, no_answers, events })
+}

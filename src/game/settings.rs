@@ -1,0 +1,157 @@
+//! The `[game]` settings (MODEL.md §10), with their defaults in one place.
+
+use serde::{Deserialize, Serialize};
+
+/// Every game setting a scenario or `covey solve` input may override.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct GameSettings {
+    /// `α1`: weight of the followers' credits.
+    pub alpha1: f64,
+    /// `α2`: weight of the relay-SNR term.
+    pub alpha2: f64,
+    /// `α3`: weight of the resource-coverage term.
+    pub alpha3: f64,
+    /// `α4`: the follower's travel-time weight, per second (MODEL.md §5).
+    pub alpha4: f64,
+    /// `α5`: weight of the collision cost (covey extension; 0 reproduces the paper).
+    pub alpha5: f64,
+    /// `L`: the penalty of an unmet term.
+    pub big_l: f64,
+    /// `ε` of `γ_{L,ε}`: how far above 1 a ratio may go before it counts as unmet (0 is the
+    /// paper's `γ_L = γ_{L,0}`).
+    pub gamma_epsilon: f64,
+    /// `κ`: the deadline `f_δ(ρ) = κ ρ / v̄`.
+    pub kappa: f64,
+    /// `SNR_thr`, linear (1.0 = 0 dB).
+    pub snr_threshold: f64,
+    /// `C`: credits start here and live in `[0, C]`.
+    pub initial_credit: f64,
+    /// Bidders whose credit is below this are ignored (0: no filter).
+    pub min_credit: f64,
+    /// `ε_v`: the margin a merge or split must gain.
+    pub value_epsilon: f64,
+    /// The largest subset a split tries to drop (when splits are not exhaustive).
+    pub split_max: usize,
+    /// Coalition size under which splits try every subset.
+    pub split_exhaustive_below: usize,
+    /// `collision_cost(n)` for coalition sizes `n = 1, 2, …` (the last entry extends to larger
+    /// sizes). Empty: the number of member pairs, `n(n−1)/2`. Read by the `α5` term.
+    pub collision_cost: Vec<f64>,
+    /// Leaders whose proposals fall within this many seconds negotiate together (mission mode;
+    /// 0: the same physics step). Rounds mode negotiates each round's leaders together.
+    pub negotiation_window_s: f64,
+}
+
+impl Default for GameSettings {
+    fn default() -> Self {
+        GameSettings {
+            alpha1: 0.2,
+            alpha2: 1.0,
+            alpha3: 1.0,
+            alpha4: 0.01,
+            alpha5: 0.0,
+            big_l: 1000.0,
+            gamma_epsilon: 0.0,
+            kappa: 1.0,
+            snr_threshold: 1.0,
+            initial_credit: 1.0,
+            min_credit: 0.0,
+            value_epsilon: 1e-9,
+            split_max: 2,
+            split_exhaustive_below: 12,
+            collision_cost: Vec::new(),
+            negotiation_window_s: 0.0,
+        }
+    }
+}
+
+/// A setting that is out of its range: which key, and what it must be.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SettingError {
+    /// The key under `[game]`, e.g. `alpha1` or `collision_cost[2]`.
+    pub key: String,
+    /// The form it must take.
+    pub expected: &'static str,
+}
+
+impl GameSettings {
+    /// `collision_cost(n)` (MODEL.md §3, covey extension).
+    pub fn collision_cost_of(&self, n: usize) -> f64 {
+        if self.collision_cost.is_empty() {
+            (n * n.saturating_sub(1)) as f64 / 2.0
+        } else {
+            let i = n.clamp(1, self.collision_cost.len()) - 1;
+            self.collision_cost[i]
+        }
+    }
+
+    /// Every out-of-range setting, in key order.
+    pub fn check(&self) -> Vec<SettingError> {
+        let mut errs = Vec::new();
+        let mut need = |ok: bool, key: &str, expected: &'static str| {
+            if !ok {
+                errs.push(SettingError { key: key.to_string(), expected });
+            }
+        };
+        let pos = |x: f64| x.is_finite() && x > 0.0;
+        let nonneg = |x: f64| x.is_finite() && x >= 0.0;
+        need(pos(self.alpha1), "alpha1", "a finite number > 0");
+        need(pos(self.alpha2), "alpha2", "a finite number > 0");
+        need(pos(self.alpha3), "alpha3", "a finite number > 0");
+        need(nonneg(self.alpha4), "alpha4", "a finite number ≥ 0");
+        need(nonneg(self.alpha5), "alpha5", "a finite number ≥ 0");
+        need(pos(self.big_l), "big_l", "a finite number > 0");
+        need(nonneg(self.gamma_epsilon), "gamma_epsilon", "a finite number ≥ 0");
+        need(pos(self.kappa), "kappa", "a finite number > 0");
+        need(pos(self.snr_threshold), "snr_threshold", "a finite number > 0");
+        need(pos(self.initial_credit), "initial_credit", "a finite number > 0");
+        need(
+            nonneg(self.min_credit) && self.min_credit <= self.initial_credit,
+            "min_credit",
+            "a number in [0, initial_credit]",
+        );
+        need(nonneg(self.value_epsilon), "value_epsilon", "a finite number ≥ 0");
+        need(self.split_max >= 1, "split_max", "an integer ≥ 1");
+        need(
+            self.split_exhaustive_below <= 24,
+            "split_exhaustive_below",
+            "an integer ≤ 24 (exhaustive splits cost 2^(n−1))",
+        );
+        need(nonneg(self.negotiation_window_s), "negotiation_window_s", "a finite number ≥ 0");
+        for (i, &c) in self.collision_cost.iter().enumerate() {
+            if !nonneg(c) {
+                errs.push(SettingError {
+                    key: format!("collision_cost[{i}]"),
+                    expected: "a finite number ≥ 0",
+                });
+            }
+        }
+        errs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn collision_cost_defaults_to_pairs() {
+        let g = GameSettings::default();
+        // n(n−1)/2: 1 → 0, 2 → 1, 4 → 6.
+        assert_eq!(g.collision_cost_of(1), 0.0);
+        assert_eq!(g.collision_cost_of(2), 1.0);
+        assert_eq!(g.collision_cost_of(4), 6.0);
+        let t = GameSettings { collision_cost: vec![0.0, 0.5, 2.0], ..g };
+        assert_eq!(t.collision_cost_of(2), 0.5);
+        assert_eq!(t.collision_cost_of(9), 2.0);
+    }
+
+    #[test]
+    fn defaults_are_in_range() {
+        assert!(GameSettings::default().check().is_empty());
+        let bad = GameSettings { alpha1: 0.0, min_credit: 2.0, ..Default::default() };
+        let keys: Vec<_> = bad.check().into_iter().map(|e| e.key).collect();
+        assert_eq!(keys, ["alpha1", "min_credit"]);
+    }
+}
