@@ -1,1 +1,323 @@
-//! solve
+//! `covey solve`: one formation problem in as JSON, the coalitions out as JSON (issue "The
+//! coalition game", item 5). Setting names and defaults are MODEL.md §10's.
+
+use crate::comms::{ChannelPair, CommsSettings, C64};
+use crate::game::{form_coalitions, Channels, GameError, GameSettings, Method, Problem, Terms};
+use crate::model::{Base, Behaviour, ResourceType, Task, TaskId, Uav, UavId};
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// `"field"`: only the radius matters to the game.
+#[derive(Clone, Copy, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FieldInput {
+    /// `ρ`, metres.
+    #[serde(default = "radius_default")]
+    pub radius_m: f64,
+}
+
+fn radius_default() -> f64 {
+    500.0
+}
+
+impl Default for FieldInput {
+    fn default() -> Self {
+        FieldInput { radius_m: radius_default() }
+    }
+}
+
+fn f_one() -> f64 {
+    1.0
+}
+fn f_ten() -> f64 {
+    10.0
+}
+
+/// One UAV of the input.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UavInput {
+    /// Id.
+    pub id: UavId,
+    /// Position, metres.
+    pub position: [f64; 3],
+    /// Max speed, m/s (default 10).
+    #[serde(default = "f_ten")]
+    pub speed_mps: f64,
+    /// One amount per resource type.
+    pub resources: Vec<f64>,
+    /// Credit (default `game.initial_credit`).
+    #[serde(default)]
+    pub credit: Option<f64>,
+    /// `P_i^max`, watts (default 1).
+    #[serde(default = "f_one")]
+    pub power_max: f64,
+    /// `σ_i²` (default 1).
+    #[serde(default = "f_one")]
+    pub noise: f64,
+    /// Selfish withholding fraction `q_i`, if selfish.
+    #[serde(default)]
+    pub withholding: Option<f64>,
+}
+
+/// One task of the input.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskInput {
+    /// Id.
+    pub id: TaskId,
+    /// The detecting UAV.
+    pub leader: UavId,
+    /// Target position, metres.
+    pub position: [f64; 3],
+    /// One amount per resource type.
+    pub requirement: Vec<f64>,
+}
+
+/// An explicit channel pair.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ChannelInput {
+    /// The task.
+    pub task: TaskId,
+    /// The UAV.
+    pub uav: UavId,
+    /// `h_{TU}` as `[re, im]`.
+    pub h_tu: [f64; 2],
+    /// `h_{UB}` as `[re, im]`.
+    pub h_ub: [f64; 2],
+}
+
+/// The whole input.
+#[derive(Clone, Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SolveInput {
+    /// The resource types.
+    pub resources: Vec<ResourceType>,
+    /// Game settings (omitted keys take the defaults).
+    #[serde(default)]
+    pub game: GameSettings,
+    /// Comms settings (omitted keys take the defaults).
+    #[serde(default)]
+    pub comms: CommsSettings,
+    /// The field.
+    #[serde(default)]
+    pub field: FieldInput,
+    /// The base station.
+    #[serde(default)]
+    pub base: Base,
+    /// The fleet.
+    pub uavs: Vec<UavInput>,
+    /// The tasks negotiated together.
+    pub tasks: Vec<TaskInput>,
+    /// Channels; pairs not listed are drawn from `seed` (MODEL.md §8).
+    #[serde(default)]
+    pub channels: Vec<ChannelInput>,
+    /// Formation method (default merge-split).
+    #[serde(default)]
+    pub method: Method,
+    /// Seed of drawn channels.
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// One coalition of the output.
+#[derive(Clone, Debug, Serialize)]
+pub struct CoalitionOutput {
+    /// Task.
+    pub task: TaskId,
+    /// Leader.
+    pub leader: UavId,
+    /// Members, ascending, leader included.
+    pub members: Vec<UavId>,
+    /// `v(S_k)`.
+    pub value: f64,
+    /// Its weighted terms (they add up to `value`).
+    pub terms: Terms,
+    /// Relay SNR, linear.
+    pub snr: f64,
+    /// E.F.
+    pub efficiency_factor: f64,
+    /// Whether the members' resources cover the task.
+    pub covers: bool,
+    /// Feasible (or the leader alone covers it): the coalition goes ahead.
+    pub formed: bool,
+    /// The leader covered the task alone.
+    pub alone: bool,
+    /// When not formed: the best (infeasible) proposal.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub infeasible_proposal: Option<Vec<UavId>>,
+}
+
+/// The whole output.
+#[derive(Clone, Debug, Serialize)]
+pub struct SolveOutput {
+    /// One per task, by task id.
+    pub coalitions: Vec<CoalitionOutput>,
+    /// Request rounds the negotiation took.
+    pub negotiation_rounds: u32,
+    /// No answers given (`m_s`).
+    pub no_answers: u32,
+}
+
+/// Why a `solve` input was rejected or could not be solved.
+#[derive(Debug, thiserror::Error)]
+pub enum SolveError {
+    /// The text is not JSON of the expected shape (serde's message carries line and column).
+    #[error("{file}: {source}")]
+    Json {
+        /// The input's name.
+        file: String,
+        /// The parse error.
+        source: serde_json::Error,
+    },
+    /// A field holds a value out of range or inconsistent with the rest.
+    #[error("{file}: {field}: expected {expected}")]
+    Invalid {
+        /// The input's name.
+        file: String,
+        /// The field, e.g. `uavs[2].resources`.
+        field: String,
+        /// What it must be.
+        expected: String,
+    },
+    /// The game failed.
+    #[error("{file}: {source}")]
+    Game {
+        /// The input's name.
+        file: String,
+        /// The error.
+        source: GameError,
+    },
+}
+
+fn check(problems: &mut Vec<(String, String)>, ok: bool, field: String, expected: &str) {
+    if !ok {
+        problems.push((field, expected.to_string()));
+    }
+}
+
+fn validate(i: &SolveInput) -> Vec<(String, String)> {
+    let mut p = Vec::new();
+    let nr = i.resources.len();
+    let fin = |x: f64| x.is_finite();
+    let nonneg = |x: f64| x.is_finite() && x >= 0.0;
+    check(&mut p, nr > 0, "resources".into(), "at least one resource type");
+    for e in i.game.check() {
+        p.push((format!("game.{}", e.key), e.expected.to_string()));
+    }
+    check(&mut p, i.field.radius_m.is_finite() && i.field.radius_m > 0.0, "field.radius_m".into(), "a finite number > 0");
+    check(&mut p, i.base.noise.is_finite() && i.base.noise > 0.0, "base.noise".into(), "a finite number > 0");
+    check(&mut p, !i.uavs.is_empty(), "uavs".into(), "at least one UAV");
+    let mut ids = BTreeSet::new();
+    for (n, u) in i.uavs.iter().enumerate() {
+        let f = |k: &str| format!("uavs[{n}].{k}");
+        check(&mut p, ids.insert(u.id), f("id"), "an id not used by another UAV");
+        check(&mut p, u.position.iter().all(|&x| fin(x)), f("position"), "three finite coordinates");
+        check(&mut p, u.speed_mps.is_finite() && u.speed_mps > 0.0, f("speed_mps"), "a finite number > 0");
+        check(&mut p, u.resources.len() == nr, f("resources"), &format!("{nr} amounts, one per resource type"));
+        for (j, &r) in u.resources.iter().enumerate() {
+            check(&mut p, nonneg(r), format!("uavs[{n}].resources[{j}]"), "a finite number ≥ 0");
+        }
+        if let Some(c) = u.credit {
+            check(&mut p, c.is_finite() && (0.0..=i.game.initial_credit).contains(&c), f("credit"), "a number in [0, game.initial_credit]");
+        }
+        check(&mut p, nonneg(u.power_max), f("power_max"), "a finite number ≥ 0");
+        check(&mut p, u.noise.is_finite() && u.noise > 0.0, f("noise"), "a finite number > 0");
+        if let Some(q) = u.withholding {
+            check(&mut p, q > 0.0 && q <= 1.0, f("withholding"), "a fraction in (0, 1]");
+        }
+    }
+    check(&mut p, !i.tasks.is_empty(), "tasks".into(), "at least one task");
+    let (mut tids, mut leaders) = (BTreeSet::new(), BTreeSet::new());
+    for (n, t) in i.tasks.iter().enumerate() {
+        let f = |k: &str| format!("tasks[{n}].{k}");
+        check(&mut p, tids.insert(t.id), f("id"), "an id not used by another task");
+        check(&mut p, ids.contains(&t.leader), f("leader"), "the id of a UAV in `uavs`");
+        check(&mut p, leaders.insert(t.leader), f("leader"), "a UAV that leads no other task");
+        check(&mut p, t.position.iter().all(|&x| fin(x)), f("position"), "three finite coordinates");
+        check(&mut p, t.requirement.len() == nr, f("requirement"), &format!("{nr} amounts, one per resource type"));
+        for (j, &r) in t.requirement.iter().enumerate() {
+            check(&mut p, nonneg(r), format!("tasks[{n}].requirement[{j}]"), "a finite number ≥ 0");
+        }
+        check(&mut p, t.requirement.iter().any(|&r| r > 0.0), f("requirement"), "at least one amount > 0");
+    }
+    for (n, c) in i.channels.iter().enumerate() {
+        let f = |k: &str| format!("channels[{n}].{k}");
+        check(&mut p, tids.contains(&c.task), f("task"), "the id of a task in `tasks`");
+        check(&mut p, ids.contains(&c.uav), f("uav"), "the id of a UAV in `uavs`");
+        check(&mut p, c.h_tu.iter().chain(&c.h_ub).all(|&x| fin(x)), f("h_tu"), "finite [re, im] pairs");
+    }
+    p
+}
+
+/// Solves the problem in `input` (JSON text); `file` names it in errors.
+pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
+    let i: SolveInput =
+        serde_json::from_str(input).map_err(|source| SolveError::Json { file: file.into(), source })?;
+    if let Some((field, expected)) = validate(&i).into_iter().next() {
+        return Err(SolveError::Invalid { file: file.into(), field, expected });
+    }
+    let uavs: Vec<Uav> = i
+        .uavs
+        .iter()
+        .map(|u| Uav {
+            id: u.id,
+            position: DVec3::from_array(u.position),
+            speed_mps: u.speed_mps,
+            resources: u.resources.clone(),
+            credit: u.credit.unwrap_or(i.game.initial_credit),
+            power_max_w: u.power_max,
+            noise: u.noise,
+            behaviour: u.withholding.map_or(Behaviour::Cooperative, |q| Behaviour::Selfish { withholding: q }),
+        })
+        .collect();
+    let tasks: Vec<Task> = i
+        .tasks
+        .iter()
+        .map(|t| Task { id: t.id, leader: t.leader, position: DVec3::from_array(t.position), requirement: t.requirement.clone() })
+        .collect();
+    let given: BTreeMap<(TaskId, UavId), ChannelPair> = i
+        .channels
+        .iter()
+        .map(|c| {
+            let pair = ChannelPair { h_tu: C64::new(c.h_tu[0], c.h_tu[1]), h_ub: C64::new(c.h_ub[0], c.h_ub[1]) };
+            ((c.task, c.uav), pair)
+        })
+        .collect();
+    let channels = Channels { seed: i.seed, attempt: 0, given };
+    let problem = Problem {
+        resources: &i.resources,
+        uavs: &uavs,
+        tasks: &tasks,
+        base: i.base,
+        field_radius_m: i.field.radius_m,
+        game: &i.game,
+        comms: &i.comms,
+        channels: &channels,
+        busy: &[],
+    };
+    let f = form_coalitions(&problem, i.method).map_err(|source| SolveError::Game { file: file.into(), source })?;
+    Ok(SolveOutput {
+        coalitions: f
+            .coalitions
+            .into_iter()
+            .map(|c| CoalitionOutput {
+                task: c.task,
+                leader: c.leader,
+                members: c.members,
+                value: c.value.total,
+                terms: c.value.terms,
+                snr: c.value.snr,
+                efficiency_factor: c.efficiency_factor,
+                covers: c.covers,
+                formed: c.formed,
+                alone: c.alone,
+                infeasible_proposal: c.infeasible_proposal,
+            })
+            .collect(),
+        negotiation_rounds: f.negotiation_rounds,
+        no_answers: f.no_answers,
+    })
+}

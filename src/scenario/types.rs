@@ -1,0 +1,310 @@
+//! The scenario file format: serde types with `deny_unknown_fields` and their defaults.
+
+use crate::comms::CommsSettings;
+use crate::game::GameSettings;
+use crate::model::{Base, ResourceType};
+use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// A number, or a `[min, max]` range drawn uniformly (each operation round, or once per run).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum Amount {
+    /// Exactly this.
+    Fixed(f64),
+    /// Uniform in `[min, max]`.
+    Range(f64, f64),
+}
+
+impl Amount {
+    /// The smallest value it can take.
+    pub fn min(self) -> f64 {
+        match self {
+            Amount::Fixed(x) => x,
+            Amount::Range(a, _) => a,
+        }
+    }
+    /// The largest value it can take.
+    pub fn max(self) -> f64 {
+        match self {
+            Amount::Fixed(x) => x,
+            Amount::Range(_, b) => b,
+        }
+    }
+    /// Draws a value.
+    pub fn draw(self, rng: &mut impl rand::RngCore) -> f64 {
+        match self {
+            Amount::Fixed(x) => x,
+            Amount::Range(a, b) => crate::rng::uniform(rng, a, b),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Amount {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = Amount;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a number or a [min, max] range")
+            }
+            fn visit_f64<E: de::Error>(self, x: f64) -> Result<Amount, E> {
+                Ok(Amount::Fixed(x))
+            }
+            fn visit_i64<E: de::Error>(self, x: i64) -> Result<Amount, E> {
+                Ok(Amount::Fixed(x as f64))
+            }
+            fn visit_u64<E: de::Error>(self, x: u64) -> Result<Amount, E> {
+                Ok(Amount::Fixed(x as f64))
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut s: A) -> Result<Amount, A::Error> {
+                let a: f64 = s.next_element()?.ok_or_else(|| de::Error::invalid_length(0, &self))?;
+                let b: f64 = s.next_element()?.ok_or_else(|| de::Error::invalid_length(1, &self))?;
+                if s.next_element::<f64>()?.is_some() {
+                    return Err(de::Error::invalid_length(3, &self));
+                }
+                Ok(Amount::Range(a, b))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// A per-resource vector: a list with one [`Amount`] per declared type, in declaration order, or
+/// a table by resource name (types not named are 0).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(untagged)]
+pub enum ResourceVector {
+    /// `[a, b, c]`.
+    List(Vec<Amount>),
+    /// `{ fuel = 2, camera = 1 }`, in file order.
+    Named(Vec<(String, Amount)>),
+}
+
+impl<'de> Deserialize<'de> for ResourceVector {
+    fn deserialize<D: Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        struct V;
+        impl<'de> Visitor<'de> for V {
+            type Value = ResourceVector;
+            fn expecting(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+                f.write_str("a list with one amount per resource type, or a table by resource name")
+            }
+            fn visit_seq<A: SeqAccess<'de>>(self, mut s: A) -> Result<ResourceVector, A::Error> {
+                let mut v = Vec::new();
+                while let Some(a) = s.next_element()? {
+                    v.push(a);
+                }
+                Ok(ResourceVector::List(v))
+            }
+            fn visit_map<A: MapAccess<'de>>(self, mut m: A) -> Result<ResourceVector, A::Error> {
+                let mut v = Vec::new();
+                while let Some((k, a)) = m.next_entry()? {
+                    v.push((k, a));
+                }
+                Ok(ResourceVector::Named(v))
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+/// `[scenario]`: name, description and the seed of every random stream.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Meta {
+    /// A short name, used in output folders and plots.
+    pub name: String,
+    /// Free text.
+    #[serde(default)]
+    pub description: String,
+    /// The scenario seed (MODEL.md §8 channel streams, placements, draws).
+    #[serde(default)]
+    pub seed: u64,
+}
+
+/// `[field]`: the cylinder the UAVs search (MODEL.md §1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Field {
+    /// `ρ`: horizontal radius, metres, centred on the origin.
+    pub radius_m: f64,
+    /// Lowest UAV altitude, metres.
+    pub altitude_min_m: f64,
+    /// Highest UAV altitude, metres.
+    pub altitude_max_m: f64,
+}
+
+impl Default for Field {
+    fn default() -> Self {
+        Field { radius_m: 500.0, altitude_min_m: 50.0, altitude_max_m: 150.0 }
+    }
+}
+
+/// `behaviour = "cooperative" | "selfish"`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BehaviourName {
+    /// Contributes all it committed.
+    #[default]
+    Cooperative,
+    /// Withholds `withholding` of it.
+    Selfish,
+}
+
+fn one_u32() -> u32 {
+    1
+}
+fn speed_default() -> Amount {
+    Amount::Fixed(10.0)
+}
+fn power_default() -> Amount {
+    Amount::Fixed(1.0)
+}
+fn noise_default() -> f64 {
+    1.0
+}
+fn sensing_default() -> f64 {
+    50.0
+}
+
+/// `[[uav]]`: one UAV, or with `count > 1` a template for several with consecutive ids.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct UavSpec {
+    /// The (first) id; default: one more than the largest id before it.
+    #[serde(default)]
+    pub id: Option<u32>,
+    /// How many UAVs this entry makes.
+    #[serde(default = "one_u32")]
+    pub count: u32,
+    /// Fixed position, metres (only with `count = 1`); default: uniform in the field, redrawn
+    /// each operation round.
+    #[serde(default)]
+    pub position: Option<[f64; 3]>,
+    /// Max speed `v_i`, m/s: a number or a range drawn once per UAV.
+    #[serde(default = "speed_default")]
+    pub speed_mps: Amount,
+    /// Resource vector `r_i`: amounts or ranges (ranges are redrawn each operation round).
+    pub resources: ResourceVector,
+    /// Starting credit (default: `game.initial_credit`).
+    #[serde(default)]
+    pub credit: Option<f64>,
+    /// Relay power cap `P_i^max`, watts: a number or a range drawn once per UAV.
+    #[serde(default = "power_default")]
+    pub power_max_w: Amount,
+    /// Receiver noise variance `σ_i²`.
+    #[serde(default = "noise_default")]
+    pub noise: f64,
+    /// Sensing radius, metres (physics mode).
+    #[serde(default = "sensing_default")]
+    pub sensing_radius_m: f64,
+    /// `"cooperative"` or `"selfish"`.
+    #[serde(default)]
+    pub behaviour: BehaviourName,
+    /// `q_i ∈ (0, 1]` for a selfish UAV (default 1, the paper's).
+    #[serde(default)]
+    pub withholding: Option<f64>,
+}
+
+/// How a target moves after it appears.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Motion {
+    /// Stays put.
+    #[default]
+    Static,
+    /// Moves at a constant velocity, m/s.
+    ConstantVelocity {
+        /// Velocity, m/s.
+        velocity_mps: [f64; 3],
+    },
+    /// Horizontal random walk: velocity changes with this standard deviation per √s.
+    RandomWalk {
+        /// m/s per √s.
+        sigma_mps: f64,
+    },
+    /// Visits these points in turn at a speed.
+    Waypoints {
+        /// The points, metres.
+        points: Vec<[f64; 3]>,
+        /// Speed, m/s.
+        speed_mps: f64,
+    },
+}
+
+/// `[[target]]`: one target and its task.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetSpec {
+    /// Target (and task) id.
+    pub id: u32,
+    /// When it appears, seconds.
+    #[serde(default)]
+    pub time_s: f64,
+    /// Fixed position, metres; default: uniform on the ground in the field, redrawn each round.
+    #[serde(default)]
+    pub position: Option<[f64; 3]>,
+    /// Requirement `Γ_k`: amounts or ranges (redrawn each round).
+    pub requirement: ResourceVector,
+    /// Rounds mode: the UAV that detects it and leads (default: the nearest UAV).
+    #[serde(default)]
+    pub leader: Option<u32>,
+    /// How it moves (physics mode).
+    #[serde(default)]
+    pub motion: Motion,
+}
+
+/// `[target_generator]`: targets arriving over time at random positions.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetGenerator {
+    /// How many targets.
+    pub count: u32,
+    /// Id of the first (default: one more than the largest `[[target]]` id).
+    #[serde(default)]
+    pub first_id: Option<u32>,
+    /// When the first appears, seconds.
+    #[serde(default)]
+    pub start_s: f64,
+    /// Seconds between arrivals.
+    #[serde(default)]
+    pub interval_s: f64,
+    /// Requirement of each: amounts or ranges.
+    pub requirement: ResourceVector,
+    /// How they move.
+    #[serde(default)]
+    pub motion: Motion,
+}
+
+/// A whole scenario file as written.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioFile {
+    /// `[scenario]`.
+    pub scenario: Meta,
+    /// `[field]`.
+    #[serde(default)]
+    pub field: Field,
+    /// `[base]`.
+    #[serde(default)]
+    pub base: Base,
+    /// `[[resource]]`: the resource types, in order.
+    #[serde(default)]
+    pub resource: Vec<ResourceType>,
+    /// `[game]`.
+    #[serde(default)]
+    pub game: GameSettings,
+    /// `[comms]`.
+    #[serde(default)]
+    pub comms: CommsSettings,
+    /// `[[uav]]`.
+    #[serde(default)]
+    pub uav: Vec<UavSpec>,
+    /// `[[target]]`.
+    #[serde(default)]
+    pub target: Vec<TargetSpec>,
+    /// `[target_generator]`.
+    #[serde(default)]
+    pub target_generator: Option<TargetGenerator>,
+}
