@@ -11,7 +11,12 @@ pub const EXHAUSTIVE_MAX_BIDDERS: usize = 20;
 fn formed(ctx: &TaskContext<'_>, mut members: Vec<usize>) -> Result<Formed, GameError> {
     members.sort_unstable();
     let value = ctx.value(&members)?;
-    Ok(Formed { members, value, merges: 0, splits: 0 })
+    Ok(Formed {
+        members,
+        value,
+        merges: 0,
+        splits: 0,
+    })
 }
 
 fn with_fixed(ctx: &TaskContext<'_>, fixed: &[usize]) -> (Vec<usize>, Vec<bool>) {
@@ -20,7 +25,10 @@ fn with_fixed(ctx: &TaskContext<'_>, fixed: &[usize]) -> (Vec<usize>, Vec<bool>)
     for &f in fixed {
         is_member[f] = true;
     }
-    ((0..ctx.len()).filter(|&i| is_member[i]).collect(), is_member)
+    (
+        (0..ctx.len()).filter(|&i| is_member[i]).collect(),
+        is_member,
+    )
 }
 
 /// `closest`: add the bidders nearest the target first (ties by id), without looking at what they
@@ -52,10 +60,20 @@ pub fn closest_prune(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, G
     if !ctx.covers(&members) {
         return formed(ctx, members);
     }
-    let size = |i: usize| -> f64 { ctx.amounts(i).iter().zip(&ctx.tau).map(|(r, t)| r / t).sum() };
+    let size = |i: usize| -> f64 {
+        ctx.amounts(i)
+            .iter()
+            .zip(&ctx.tau)
+            .map(|(r, t)| r / t)
+            .sum()
+    };
     loop {
         let mut order: Vec<usize> = members.iter().copied().filter(|&i| !is_fixed[i]).collect();
-        order.sort_by(|&p, &q| size(q).total_cmp(&size(p)).then(ctx.candidates[p].id.cmp(&ctx.candidates[q].id)));
+        order.sort_by(|&p, &q| {
+            size(q)
+                .total_cmp(&size(p))
+                .then(ctx.candidates[p].id.cmp(&ctx.candidates[q].id))
+        });
         let Some(drop) = order.into_iter().find(|&d| {
             let rest: Vec<usize> = members.iter().copied().filter(|&i| i != d).collect();
             ctx.covers(&rest)
@@ -84,7 +102,11 @@ pub fn exhaustive(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Game
     for mask in 0u64..(1u64 << free.len()) {
         members.clear();
         members.extend_from_slice(&base);
-        members.extend((0..free.len()).filter(|b| mask >> b & 1 == 1).map(|b| free[b]));
+        members.extend(
+            (0..free.len())
+                .filter(|b| mask >> b & 1 == 1)
+                .map(|b| free[b]),
+        );
         let v = accumulate(ctx, &members).value(ctx)?;
         let size = mask.count_ones();
         let better = match &best {
@@ -97,6 +119,10 @@ pub fn exhaustive(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Game
     }
     let (mask, _, _) = best.expect("the empty subset is always enumerated");
     let mut members = base;
-    members.extend((0..free.len()).filter(|b| mask >> b & 1 == 1).map(|b| free[b]));
+    members.extend(
+        (0..free.len())
+            .filter(|b| mask >> b & 1 == 1)
+            .map(|b| free[b]),
+    );
     formed(ctx, members)
 }

@@ -32,7 +32,9 @@ pub fn update_credits(
 ) -> Vec<CreditUpdate> {
     let mut gain: BTreeMap<UavId, f64> = BTreeMap::new();
     for o in outcomes {
-        let Some(task) = tasks.iter().find(|t| t.id == o.task) else { continue };
+        let Some(task) = tasks.iter().find(|t| t.id == o.task) else {
+            continue;
+        };
         let a: Vec<f64> = o
             .contributed
             .iter()
@@ -52,28 +54,43 @@ pub fn update_credits(
             .collect();
         let total: f64 = a.iter().sum();
         for (m, &uav) in o.members.iter().enumerate() {
-            let g = if total > 0.0 { o.task_value * a[m] / total } else { 0.0 };
+            let g = if total > 0.0 {
+                o.task_value * a[m] / total
+            } else {
+                0.0
+            };
             *gain.entry(uav).or_default() += g;
         }
     }
-    let tilde: BTreeMap<UavId, f64> =
-        credits.iter().map(|(&u, &c)| (u, c + gain.get(&u).copied().unwrap_or(0.0))).collect();
+    let tilde: BTreeMap<UavId, f64> = credits
+        .iter()
+        .map(|(&u, &c)| (u, c + gain.get(&u).copied().unwrap_or(0.0)))
+        .collect();
     let min = tilde.values().copied().fold(f64::INFINITY, f64::min);
     let max = tilde.values().copied().fold(f64::NEG_INFINITY, f64::max);
     let mut changes = Vec::with_capacity(credits.len());
     for (&u, c) in credits.iter_mut() {
         let before = *c;
         let t = tilde[&u];
-        *c = if max > min { (initial_credit * (t - min) / (max - min)).clamp(0.0, initial_credit) } else { initial_credit };
-        changes.push(CreditUpdate { uav: u, before, gain: gain.get(&u).copied().unwrap_or(0.0), after: *c });
+        *c = if max > min {
+            (initial_credit * (t - min) / (max - min)).clamp(0.0, initial_credit)
+        } else {
+            initial_credit
+        };
+        changes.push(CreditUpdate {
+            uav: u,
+            before,
+            gain: gain.get(&u).copied().unwrap_or(0.0),
+            after: *c,
+        });
     }
     changes
 }
 
 #[cfg(test)]
 mod tests {
-    use super::super::fixtures::*;
     use super::super::execute;
+    use super::super::fixtures::*;
     use super::*;
     use crate::model::Behaviour;
 
@@ -107,7 +124,10 @@ mod tests {
         let ch = update_credits(&mut credits, &[o], &[&t], &r, 1.0);
         assert!((ch[0].gain - 3.0).abs() < 1e-12);
         assert_eq!(ch[1].gain, 0.0);
-        assert_eq!(credits.values().copied().collect::<Vec<_>>(), vec![1.0, 0.0, 0.0]);
+        assert_eq!(
+            credits.values().copied().collect::<Vec<_>>(),
+            vec![1.0, 0.0, 0.0]
+        );
     }
 
     /// All C̃ equal (nothing was executed, credits all 0.3) → every credit resets to C = 1.
@@ -116,6 +136,9 @@ mod tests {
         let r = resources();
         let mut credits: BTreeMap<UavId, f64> = [(1, 0.3), (2, 0.3)].into();
         update_credits(&mut credits, &[], &[], &r, 1.0);
-        assert_eq!(credits.values().copied().collect::<Vec<_>>(), vec![1.0, 1.0]);
+        assert_eq!(
+            credits.values().copied().collect::<Vec<_>>(),
+            vec![1.0, 1.0]
+        );
     }
 }

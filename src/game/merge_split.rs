@@ -75,7 +75,9 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
         // Split: drop the subset T of non-fixed followers whose removal gains most.
         members.sort_unstable();
         let removable: Vec<usize> = members.iter().copied().filter(|&i| !is_fixed[i]).collect();
-        let Some((drop, v)) = best_split(ctx, &members, &removable)? else { break };
+        let Some((drop, v)) = best_split(ctx, &members, &removable)? else {
+            break;
+        };
         if v.total <= value.total + eps {
             break;
         }
@@ -88,7 +90,12 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
         splits += 1;
     }
     members.sort_unstable();
-    Ok(Formed { members, value, merges, splits })
+    Ok(Formed {
+        members,
+        value,
+        merges,
+        splits,
+    })
 }
 
 /// The best `(T, v(S \ T))` over the subsets merge-and-split tries, or `None` when nothing is
@@ -105,7 +112,11 @@ fn best_split(
     let g = ctx.game();
     let mut best: Option<(Vec<usize>, Value)> = None;
     let mut consider = |drop: Vec<usize>| -> Result<(), GameError> {
-        let rest: Vec<usize> = members.iter().copied().filter(|i| !drop.contains(i)).collect();
+        let rest: Vec<usize> = members
+            .iter()
+            .copied()
+            .filter(|i| !drop.contains(i))
+            .collect();
         let v = accumulate(ctx, &rest).value(ctx)?;
         let better = match &best {
             None => true,
@@ -119,7 +130,12 @@ fn best_split(
     if members.len() < g.split_exhaustive_below {
         // Every non-empty subset of the removable followers, smallest masks first.
         for mask in 1u64..(1u64 << m) {
-            consider((0..m).filter(|b| mask >> b & 1 == 1).map(|b| removable[b]).collect())?;
+            consider(
+                (0..m)
+                    .filter(|b| mask >> b & 1 == 1)
+                    .map(|b| removable[b])
+                    .collect(),
+            )?;
         }
     } else {
         // Subsets of at most `split_max` followers, in lexicographic order.

@@ -20,7 +20,11 @@ pub struct CoverageRow {
 }
 
 /// Table 1's rows for `members` on `task`, one per required type.
-pub fn coverage_table(task: &Task, members: &[&Uav], resources: &[ResourceType]) -> Vec<CoverageRow> {
+pub fn coverage_table(
+    task: &Task,
+    members: &[&Uav],
+    resources: &[ResourceType],
+) -> Vec<CoverageRow> {
     task.required_types()
         .map(|j| {
             let available: f64 = members.iter().map(|u| u.resources[j]).sum();
@@ -31,7 +35,13 @@ pub fn coverage_table(task: &Task, members: &[&Uav], resources: &[ResourceType])
                 let has = available > 0.0;
                 (has, if has { 1.0 } else { 0.0 })
             };
-            CoverageRow { resource: j, available, required, covers, ratio }
+            CoverageRow {
+                resource: j,
+                available,
+                required,
+                covers,
+                ratio,
+            }
         })
         .collect()
 }

@@ -46,8 +46,12 @@ pub enum Method {
 
 impl Method {
     /// Every method, in a fixed order.
-    pub const ALL: [Method; 4] =
-        [Method::MergeSplit, Method::Closest, Method::ClosestPrune, Method::Exhaustive];
+    pub const ALL: [Method; 4] = [
+        Method::MergeSplit,
+        Method::Closest,
+        Method::ClosestPrune,
+        Method::Exhaustive,
+    ];
 
     /// The name used on the command line, in JSON and in CSV.
     pub fn name(self) -> &'static str {
@@ -85,7 +89,11 @@ pub struct Channels {
 impl Channels {
     /// Every channel drawn from the streams of `seed` at `attempt`.
     pub fn drawn(seed: u64, attempt: u32) -> Self {
-        Channels { seed, attempt, given: BTreeMap::new() }
+        Channels {
+            seed,
+            attempt,
+            given: BTreeMap::new(),
+        }
     }
 }
 
@@ -115,12 +123,17 @@ pub struct Problem<'a> {
 impl Problem<'_> {
     /// The UAV with `id`.
     pub fn uav(&self, id: UavId) -> Result<&Uav, GameError> {
-        self.uavs.iter().find(|u| u.id == id).ok_or(GameError::UnknownUav { id })
+        self.uavs
+            .iter()
+            .find(|u| u.id == id)
+            .ok_or(GameError::UnknownUav { id })
     }
 
-    /// `v̄`, the fleet's mean max speed.
+    /// `v̄`, the fleet's mean max speed (summed in id order, so input order cannot change it).
     pub fn mean_speed_mps(&self) -> f64 {
-        self.uavs.iter().map(|u| u.speed_mps).sum::<f64>() / self.uavs.len().max(1) as f64
+        let mut speeds: Vec<(UavId, f64)> = self.uavs.iter().map(|u| (u.id, u.speed_mps)).collect();
+        speeds.sort_unstable_by_key(|s| s.0);
+        speeds.iter().map(|s| s.1).sum::<f64>() / speeds.len().max(1) as f64
     }
 
     /// `f_δ(ρ) = κ ρ / v̄` (MODEL.md §3).
@@ -163,7 +176,9 @@ pub enum GameError {
         source: CommsError,
     },
     /// `exhaustive` was asked for more bidders than it can enumerate.
-    #[error("exhaustive search for task {task} has {bidders} bidders; it enumerates at most {max}")]
+    #[error(
+        "exhaustive search for task {task} has {bidders} bidders; it enumerates at most {max}"
+    )]
     TooManyBidders {
         /// The task.
         task: TaskId,
@@ -198,8 +213,14 @@ pub(crate) mod fixtures {
 
     pub fn resources() -> Vec<ResourceType> {
         vec![
-            ResourceType { name: "r1".into(), consumable: true },
-            ResourceType { name: "r2".into(), consumable: true },
+            ResourceType {
+                name: "r1".into(),
+                consumable: true,
+            },
+            ResourceType {
+                name: "r2".into(),
+                consumable: true,
+            },
         ]
     }
 
@@ -225,16 +246,31 @@ pub(crate) mod fixtures {
     }
 
     pub fn task() -> Task {
-        Task { id: 1, leader: 1, position: DVec3::ZERO, requirement: vec![2.0, 1.0] }
+        Task {
+            id: 1,
+            leader: 1,
+            position: DVec3::ZERO,
+            requirement: vec![2.0, 1.0],
+        }
     }
 
     pub fn game() -> GameSettings {
-        GameSettings { snr_threshold: 0.5, ..Default::default() }
+        GameSettings {
+            snr_threshold: 0.5,
+            ..Default::default()
+        }
     }
 
     pub fn channels() -> Channels {
-        let one = ChannelPair { h_tu: C64::new(1.0, 0.0), h_ub: C64::new(1.0, 0.0) };
-        Channels { seed: 0, attempt: 0, given: (1..=3).map(|u| ((1, u), one)).collect() }
+        let one = ChannelPair {
+            h_tu: C64::new(1.0, 0.0),
+            h_ub: C64::new(1.0, 0.0),
+        };
+        Channels {
+            seed: 0,
+            attempt: 0,
+            given: (1..=3).map(|u| ((1, u), one)).collect(),
+        }
     }
 
     pub fn problem<'a>(
@@ -245,6 +281,16 @@ pub(crate) mod fixtures {
         comms: &'a CommsSettings,
         channels: &'a Channels,
     ) -> Problem<'a> {
-        Problem { resources, uavs, tasks, base: Base::default(), field_radius_m: 100.0, game, comms, channels, busy: &[] }
+        Problem {
+            resources,
+            uavs,
+            tasks,
+            base: Base::default(),
+            field_radius_m: 100.0,
+            game,
+            comms,
+            channels,
+            busy: &[],
+        }
     }
 }

@@ -44,13 +44,33 @@ pub struct Coalition {
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum NegotiationEvent {
     /// A leader broadcast a proposal and received these bids.
-    Proposal { round: u32, task: TaskId, leader: UavId, bidders: Vec<UavId> },
+    Proposal {
+        round: u32,
+        task: TaskId,
+        leader: UavId,
+        bidders: Vec<UavId>,
+    },
     /// A leader formed a coalition (merge-and-split or a baseline).
-    Formation { round: u32, task: TaskId, members: Vec<UavId>, value: f64, feasible: bool },
+    Formation {
+        round: u32,
+        task: TaskId,
+        members: Vec<UavId>,
+        value: f64,
+        feasible: bool,
+    },
     /// A leader asked a follower to join.
-    Request { round: u32, task: TaskId, uav: UavId },
+    Request {
+        round: u32,
+        task: TaskId,
+        uav: UavId,
+    },
     /// A follower answered.
-    Answer { round: u32, task: TaskId, uav: UavId, yes: bool },
+    Answer {
+        round: u32,
+        task: TaskId,
+        uav: UavId,
+        yes: bool,
+    },
     /// A leader found no feasible coalition and released its bidders.
     Infeasible { round: u32, task: TaskId },
     /// The detector covered the task alone.
@@ -77,7 +97,9 @@ pub fn bidders_for(problem: &Problem<'_>, task: &Task, excluded: &BTreeSet<UavId
     let mut ids: Vec<UavId> = problem
         .uavs
         .iter()
-        .filter(|u| !leaders.contains(&u.id) && !excluded.contains(&u.id) && !problem.busy.contains(&u.id))
+        .filter(|u| {
+            !leaders.contains(&u.id) && !excluded.contains(&u.id) && !problem.busy.contains(&u.id)
+        })
         .filter(|u| u.credit >= problem.game.min_credit)
         .filter(|u| task.required_types().any(|j| u.resources[j] > 0.0))
         .map(|u| u.id)
@@ -95,11 +117,18 @@ fn run_method(method: Method, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<
     }
 }
 
-fn coalition_of(ctx: &TaskContext<'_>, problem: &Problem<'_>, idx: &[usize]) -> Result<Coalition, GameError> {
+fn coalition_of(
+    ctx: &TaskContext<'_>,
+    problem: &Problem<'_>,
+    idx: &[usize],
+) -> Result<Coalition, GameError> {
     let value = ctx.value(idx)?;
     let mut members: Vec<UavId> = idx.iter().map(|&i| ctx.candidates[i].id).collect();
     members.sort_unstable();
-    let uavs: Vec<_> = members.iter().map(|&id| problem.uav(id)).collect::<Result<_, _>>()?;
+    let uavs: Vec<_> = members
+        .iter()
+        .map(|&id| problem.uav(id))
+        .collect::<Result<_, _>>()?;
     Ok(Coalition {
         task: ctx.task.id,
         leader: ctx.task.leader,
@@ -121,7 +150,10 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
     for t in &tasks {
         problem.uav(t.leader)?;
         if !seen.insert(t.leader) {
-            return Err(GameError::BadTask { task: t.id, reason: format!("UAV {} already leads another task", t.leader) });
+            return Err(GameError::BadTask {
+                task: t.id,
+                reason: format!("UAV {} already leads another task", t.leader),
+            });
         }
     }
     let mut events = Vec::new();
@@ -138,7 +170,10 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
             let mut c = coalition_of(&ctx, problem, &[0])?;
             c.alone = true;
             c.formed = true;
-            events.push(NegotiationEvent::Alone { task: t.id, leader: t.leader });
+            events.push(NegotiationEvent::Alone {
+                task: t.id,
+                leader: t.leader,
+            });
             result.insert(t.id, c);
         } else {
             pending.push(t);
@@ -157,11 +192,22 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
             let keep = kept.get(&t.id).cloned().unwrap_or_default();
             unavailable.retain(|u| !keep.contains(u));
             let bidders = bidders_for(problem, t, &unavailable);
-            events.push(NegotiationEvent::Proposal { round: rounds, task: t.id, leader: t.leader, bidders: bidders.clone() });
+            events.push(NegotiationEvent::Proposal {
+                round: rounds,
+                task: t.id,
+                leader: t.leader,
+                bidders: bidders.clone(),
+            });
             let ctx = TaskContext::new(problem, t, &bidders)?;
-            let fixed: Vec<usize> = (1..ctx.len()).filter(|&i| keep.contains(&ctx.candidates[i].id)).collect();
+            let fixed: Vec<usize> = (1..ctx.len())
+                .filter(|&i| keep.contains(&ctx.candidates[i].id))
+                .collect();
             let formed = run_method(method, &ctx, &fixed)?;
-            let ids: Vec<UavId> = formed.members.iter().map(|&i| ctx.candidates[i].id).collect();
+            let ids: Vec<UavId> = formed
+                .members
+                .iter()
+                .map(|&i| ctx.candidates[i].id)
+                .collect();
             events.push(NegotiationEvent::Formation {
                 round: rounds,
                 task: t.id,
@@ -171,7 +217,10 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
             });
             if !formed.value.feasible {
                 // The leader tells its bidders and releases anyone it kept (MODEL.md §2 step 8).
-                events.push(NegotiationEvent::Infeasible { round: rounds, task: t.id });
+                events.push(NegotiationEvent::Infeasible {
+                    round: rounds,
+                    task: t.id,
+                });
                 for k in kept.remove(&t.id).unwrap_or_default() {
                     committed.remove(&k);
                 }
@@ -191,8 +240,15 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
                 if kept.get(&t.id).is_some_and(|k| k.contains(&id)) {
                     continue;
                 }
-                events.push(NegotiationEvent::Request { round: rounds, task: t.id, uav: id });
-                asked.entry(id).or_default().push((p, ctx.follower_utility(i, members)));
+                events.push(NegotiationEvent::Request {
+                    round: rounds,
+                    task: t.id,
+                    uav: id,
+                });
+                asked
+                    .entry(id)
+                    .or_default()
+                    .push((p, ctx.follower_utility(i, members)));
             }
         }
         let mut got_no = vec![false; proposals.len()];
@@ -201,13 +257,19 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
             let winner = offers
                 .iter()
                 .max_by(|a, b| {
-                    a.1.total_cmp(&b.1).then(proposals[b.0].0.leader.cmp(&proposals[a.0].0.leader))
+                    a.1.total_cmp(&b.1)
+                        .then(proposals[b.0].0.leader.cmp(&proposals[a.0].0.leader))
                 })
                 .map(|o| o.0);
             for &(p, _) in offers {
                 let task = proposals[p].0.id;
                 let yes = Some(p) == winner;
-                events.push(NegotiationEvent::Answer { round: rounds, task, uav, yes });
+                events.push(NegotiationEvent::Answer {
+                    round: rounds,
+                    task,
+                    uav,
+                    yes,
+                });
                 if yes {
                     committed.insert(uav);
                     kept.entry(task).or_default().push(uav);
@@ -228,5 +290,10 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
         }
         pending = next;
     }
-    Ok(Formation { coalitions: result.into_values().collect(), negotiation_rounds: rounds, no_answers, events })
+    Ok(Formation {
+        coalitions: result.into_values().collect(),
+        negotiation_rounds: rounds,
+        no_answers,
+        events,
+    })
 }

@@ -91,7 +91,10 @@ impl GameSettings {
         let mut errs = Vec::new();
         let mut need = |ok: bool, key: &str, expected: &'static str| {
             if !ok {
-                errs.push(SettingError { key: key.to_string(), expected });
+                errs.push(SettingError {
+                    key: key.to_string(),
+                    expected,
+                });
             }
         };
         let pos = |x: f64| x.is_finite() && x > 0.0;
@@ -102,23 +105,43 @@ impl GameSettings {
         need(nonneg(self.alpha4), "alpha4", "a finite number ≥ 0");
         need(nonneg(self.alpha5), "alpha5", "a finite number ≥ 0");
         need(pos(self.big_l), "big_l", "a finite number > 0");
-        need(nonneg(self.gamma_epsilon), "gamma_epsilon", "a finite number ≥ 0");
+        need(
+            nonneg(self.gamma_epsilon),
+            "gamma_epsilon",
+            "a finite number ≥ 0",
+        );
         need(pos(self.kappa), "kappa", "a finite number > 0");
-        need(pos(self.snr_threshold), "snr_threshold", "a finite number > 0");
-        need(pos(self.initial_credit), "initial_credit", "a finite number > 0");
+        need(
+            pos(self.snr_threshold),
+            "snr_threshold",
+            "a finite number > 0",
+        );
+        need(
+            pos(self.initial_credit),
+            "initial_credit",
+            "a finite number > 0",
+        );
         need(
             nonneg(self.min_credit) && self.min_credit <= self.initial_credit,
             "min_credit",
             "a number in [0, initial_credit]",
         );
-        need(nonneg(self.value_epsilon), "value_epsilon", "a finite number ≥ 0");
+        need(
+            nonneg(self.value_epsilon),
+            "value_epsilon",
+            "a finite number ≥ 0",
+        );
         need(self.split_max >= 1, "split_max", "an integer ≥ 1");
         need(
             self.split_exhaustive_below <= 24,
             "split_exhaustive_below",
             "an integer ≤ 24 (exhaustive splits cost 2^(n−1))",
         );
-        need(nonneg(self.negotiation_window_s), "negotiation_window_s", "a finite number ≥ 0");
+        need(
+            nonneg(self.negotiation_window_s),
+            "negotiation_window_s",
+            "a finite number ≥ 0",
+        );
         for (i, &c) in self.collision_cost.iter().enumerate() {
             if !nonneg(c) {
                 errs.push(SettingError {
@@ -142,7 +165,10 @@ mod tests {
         assert_eq!(g.collision_cost_of(1), 0.0);
         assert_eq!(g.collision_cost_of(2), 1.0);
         assert_eq!(g.collision_cost_of(4), 6.0);
-        let t = GameSettings { collision_cost: vec![0.0, 0.5, 2.0], ..g };
+        let t = GameSettings {
+            collision_cost: vec![0.0, 0.5, 2.0],
+            ..g
+        };
         assert_eq!(t.collision_cost_of(2), 0.5);
         assert_eq!(t.collision_cost_of(9), 2.0);
     }
@@ -150,7 +176,11 @@ mod tests {
     #[test]
     fn defaults_are_in_range() {
         assert!(GameSettings::default().check().is_empty());
-        let bad = GameSettings { alpha1: 0.0, min_credit: 2.0, ..Default::default() };
+        let bad = GameSettings {
+            alpha1: 0.0,
+            min_credit: 2.0,
+            ..Default::default()
+        };
         let keys: Vec<_> = bad.check().into_iter().map(|e| e.key).collect();
         assert_eq!(keys, ["alpha1", "min_credit"]);
     }

@@ -96,11 +96,22 @@ pub struct TaskContext<'a> {
 impl<'a> TaskContext<'a> {
     /// Builds the context of `task` over `bidders` (the leader is added and must not be among
     /// them; any order; duplicates are an error).
-    pub fn new(problem: &Problem<'a>, task: &'a Task, bidders: &[UavId]) -> Result<Self, GameError> {
+    pub fn new(
+        problem: &Problem<'a>,
+        task: &'a Task,
+        bidders: &[UavId],
+    ) -> Result<Self, GameError> {
         let required: Vec<usize> = task.required_types().collect();
-        let consumable = required.iter().map(|&j| problem.resources[j].consumable).collect();
+        let consumable = required
+            .iter()
+            .map(|&j| problem.resources[j].consumable)
+            .collect();
         let tau = required.iter().map(|&j| task.requirement[j]).collect();
-        let mut ids: Vec<UavId> = bidders.iter().copied().filter(|&b| b != task.leader).collect();
+        let mut ids: Vec<UavId> = bidders
+            .iter()
+            .copied()
+            .filter(|&b| b != task.leader)
+            .collect();
         ids.sort_unstable();
         ids.dedup();
         let mut ctx = TaskContext {
@@ -116,8 +127,14 @@ impl<'a> TaskContext<'a> {
             comms: problem.comms,
             base_noise: problem.base.noise,
         };
+        let index: std::collections::HashMap<UavId, usize> = problem
+            .uavs
+            .iter()
+            .enumerate()
+            .map(|(i, u)| (u.id, i))
+            .collect();
         for id in std::iter::once(task.leader).chain(ids) {
-            let uav = problem.uav(id)?;
+            let uav = &problem.uavs[*index.get(&id).ok_or(GameError::UnknownUav { id })?];
             let distance_m = uav.position.distance(task.position);
             let ch = problem.channel(task, uav);
             ctx.candidates.push(Candidate {
@@ -125,9 +142,15 @@ impl<'a> TaskContext<'a> {
                 credit: uav.credit,
                 travel_s: distance_m / uav.speed_mps,
                 distance_m,
-                relay: Relay { h_tu: ch.h_tu, h_ub: ch.h_ub, noise: uav.noise, power_max_w: uav.power_max_w },
+                relay: Relay {
+                    h_tu: ch.h_tu,
+                    h_ub: ch.h_ub,
+                    noise: uav.noise,
+                    power_max_w: uav.power_max_w,
+                },
             });
-            ctx.amounts.extend(ctx.required.iter().map(|&j| uav.resources[j]));
+            ctx.amounts
+                .extend(ctx.required.iter().map(|&j| uav.resources[j]));
         }
         Ok(ctx)
     }
@@ -179,13 +202,24 @@ impl<'a> TaskContext<'a> {
             .iter()
             .zip(&self.tau)
             .zip(&self.consumable)
-            .map(|((&r, &t), &c)| if c { gamma_1(r / t) } else if r > 0.0 { 1.0 } else { 0.0 })
+            .map(|((&r, &t), &c)| {
+                if c {
+                    gamma_1(r / t)
+                } else if r > 0.0 {
+                    1.0
+                } else {
+                    0.0
+                }
+            })
             .sum()
     }
 
     /// `v_p(U_i, S_k) = ΔC_i − α4 δ_{i,k}` for candidate `i` in `members` (MODEL.md §5).
     pub fn follower_utility(&self, i: usize, members: &[usize]) -> f64 {
-        let total: f64 = members.iter().map(|&m| self.effective_contribution(m)).sum();
+        let total: f64 = members
+            .iter()
+            .map(|&m| self.effective_contribution(m))
+            .sum();
         let delta_c = if total > 0.0 {
             self.task_value * self.effective_contribution(i) / total
         } else {
@@ -233,7 +267,14 @@ impl Accumulator {
 
     /// `v(S)` of the accumulated coalition.
     pub fn value(&mut self, ctx: &TaskContext<'_>) -> Result<Value, GameError> {
-        evaluate(ctx, self.follower_credit, self.max_travel_s, &self.sums, &self.relays, self.size)
+        evaluate(
+            ctx,
+            self.follower_credit,
+            self.max_travel_s,
+            &self.sums,
+            &self.relays,
+            self.size,
+        )
     }
 
     /// `v(S ∪ {i})` without changing the accumulator (`i` must not be a member).
@@ -304,7 +345,11 @@ fn evaluate(
             source,
         })?
     };
-    let snr_ratio = if snr > 0.0 { g.snr_threshold / snr } else { f64::INFINITY };
+    let snr_ratio = if snr > 0.0 {
+        g.snr_threshold / snr
+    } else {
+        f64::INFINITY
+    };
     let terms = Terms {
         credit: g.alpha1 * follower_credit,
         snr: g.alpha2 * penalised(snr_ratio, -l),
@@ -313,7 +358,12 @@ fn evaluate(
         collision: -g.alpha5 * g.collision_cost_of(size),
     };
     let total = terms.credit + terms.snr + terms.resources + terms.deadline + terms.collision;
-    Ok(Value { total, terms, snr, feasible })
+    Ok(Value {
+        total,
+        terms,
+        snr,
+        feasible,
+    })
 }
 
 #[cfg(test)]
@@ -348,7 +398,14 @@ mod value_tests {
     /// deadline −γ_L(max(3, 4)/10) = −0.4; collision −0·1 = 0. Total 0.1 + 0.375 + 1.8 − 0.4 = 1.875.
     #[test]
     fn value_of_a_covering_coalition_by_hand() {
-        let (r, u, t, g, c, ch) = (resources(), uavs(), vec![task()], game(), CommsSettings::default(), channels());
+        let (r, u, t, g, c, ch) = (
+            resources(),
+            uavs(),
+            vec![task()],
+            game(),
+            CommsSettings::default(),
+            channels(),
+        );
         let p = problem(&r, &u, &t, &g, &c, &ch);
         let ctx = super::TaskContext::new(&p, &t[0], &[2, 3]).unwrap();
         let v = ctx.value(&[0, 1]).unwrap();
@@ -366,7 +423,14 @@ mod value_tests {
     /// R² = 0 → −L: −2000; deadline −3/10. Total 1 − 2000 − 0.3 = −1999.3, infeasible.
     #[test]
     fn value_of_the_lone_leader_by_hand() {
-        let (r, u, t, g, c, ch) = (resources(), uavs(), vec![task()], game(), CommsSettings::default(), channels());
+        let (r, u, t, g, c, ch) = (
+            resources(),
+            uavs(),
+            vec![task()],
+            game(),
+            CommsSettings::default(),
+            channels(),
+        );
         let p = problem(&r, &u, &t, &g, &c, &ch);
         let ctx = super::TaskContext::new(&p, &t[0], &[2]).unwrap();
         let v = ctx.value(&[0]).unwrap();
@@ -381,8 +445,19 @@ mod value_tests {
     /// An SNR under the threshold: SNR_thr = 2 > 4/3 → α2·(−L).
     #[test]
     fn collision_deadline_and_snr_penalties_by_hand() {
-        let (r, u, t, c, ch) = (resources(), uavs(), vec![task()], CommsSettings::default(), channels());
-        let g = super::GameSettings { alpha5: 0.1, kappa: 0.35, snr_threshold: 2.0, ..game() };
+        let (r, u, t, c, ch) = (
+            resources(),
+            uavs(),
+            vec![task()],
+            CommsSettings::default(),
+            channels(),
+        );
+        let g = super::GameSettings {
+            alpha5: 0.1,
+            kappa: 0.35,
+            snr_threshold: 2.0,
+            ..game()
+        };
         let p = problem(&r, &u, &t, &g, &c, &ch);
         let ctx = super::TaskContext::new(&p, &t[0], &[2]).unwrap();
         let v = ctx.value(&[0, 1]).unwrap();
@@ -397,7 +472,13 @@ mod value_tests {
     fn non_consumable_term() {
         let mut r = resources();
         r[1].consumable = false;
-        let (u, t, g, c, ch) = (uavs(), vec![task()], game(), CommsSettings::default(), channels());
+        let (u, t, g, c, ch) = (
+            uavs(),
+            vec![task()],
+            game(),
+            CommsSettings::default(),
+            channels(),
+        );
         let p = problem(&r, &u, &t, &g, &c, &ch);
         let ctx = super::TaskContext::new(&p, &t[0], &[2]).unwrap();
         // {U1,U2}: 2/2.5 + 1 (U2 has r2) = 1.8; {U1}: −L (2/1 > 1) + −L (nobody has r2).
@@ -410,7 +491,14 @@ mod value_tests {
     /// v_p = 7/3 − 0.01·4 = 2.29333….
     #[test]
     fn follower_utility_by_hand() {
-        let (r, u, t, g, c, ch) = (resources(), uavs(), vec![task()], game(), CommsSettings::default(), channels());
+        let (r, u, t, g, c, ch) = (
+            resources(),
+            uavs(),
+            vec![task()],
+            game(),
+            CommsSettings::default(),
+            channels(),
+        );
         let p = problem(&r, &u, &t, &g, &c, &ch);
         let ctx = super::TaskContext::new(&p, &t[0], &[2]).unwrap();
         assert!((ctx.effective_contribution(0) - 0.5).abs() < 1e-12);
@@ -422,7 +510,14 @@ mod value_tests {
     /// adding U2 raises v from −1999.3 to 1.875.
     #[test]
     fn merge_split_on_the_fixture() {
-        let (r, u, t, g, c, ch) = (resources(), uavs(), vec![task()], game(), CommsSettings::default(), channels());
+        let (r, u, t, g, c, ch) = (
+            resources(),
+            uavs(),
+            vec![task()],
+            game(),
+            CommsSettings::default(),
+            channels(),
+        );
         let p = problem(&r, &u, &t, &g, &c, &ch);
         let f = super::super::form_coalitions(&p, super::super::Method::MergeSplit).unwrap();
         assert_eq!(f.coalitions.len(), 1);

@@ -1,0 +1,110 @@
+//! The paper's behaviour on `scenarios/paper.toml` (MODEL.md §9) over 30 operation rounds and
+//! several fixed seeds: formed coalitions cover their tasks and merge-and-split covers nearly every
+//! task that the exhaustive optimum covers; the proposed method's mean E.F. is closer to 1 than
+//! `closest`'s; the selfish UAVs' credits end below every cooperative follower's.
+
+use covey::game::Method;
+use covey::rounds;
+use covey::scenario;
+
+const SEEDS: [u64; 4] = [7, 11, 23, 42];
+
+fn paper(seed: u64) -> scenario::Scenario {
+    let mut s = scenario::load(std::path::Path::new(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/paper.toml"
+    )))
+    .unwrap_or_else(|e| panic!("{e}"));
+    s.seed = seed;
+    s
+}
+
+#[test]
+fn formed_coalitions_cover_and_track_the_optimum() {
+    for seed in SEEDS {
+        let s = paper(seed);
+        let r = rounds::run(&s, 30, &[Method::MergeSplit, Method::Exhaustive]).unwrap();
+        let of = |m: Method| r.coalitions.iter().filter(move |c| c.method == m);
+        for c in of(Method::MergeSplit) {
+            if c.coalition.formed {
+                assert!(
+                    c.coalition.covers,
+                    "seed {seed} round {}: formed coalition {:?} does not cover",
+                    c.round, c.coalition.members
+                );
+                assert!(c.table.iter().all(|row| row.covers && row.ratio >= 1.0));
+                assert!(c
+                    .outcome
+                    .as_ref()
+                    .is_some_and(|o| o.members == c.coalition.members));
+            }
+        }
+        let covered = |m: Method| of(m).filter(|c| c.coalition.covers).count();
+        let (ms, ex) = (covered(Method::MergeSplit), covered(Method::Exhaustive));
+        // Merge-and-split is a local optimum (MODEL.md §4): it stalls where a task needs two more
+        // bidders at once. Measured on seeds 7, 11, 23, 42: 54/59, 49/55, 56/59, 57/58.
+        assert!(
+            ms as f64 >= 0.85 * ex as f64,
+            "seed {seed}: merge-split covered {ms} tasks, exhaustive {ex}"
+        );
+        assert!(
+            ms >= 45,
+            "seed {seed}: merge-split covered only {ms} of 60 tasks"
+        );
+    }
+}
+
+#[test]
+fn merge_split_is_more_efficient_than_closest() {
+    for seed in SEEDS {
+        let s = paper(seed);
+        let r = rounds::run(&s, 30, &[Method::MergeSplit, Method::Closest]).unwrap();
+        let ms = r.mean_efficiency_factor(Method::MergeSplit).unwrap();
+        let cl = r.mean_efficiency_factor(Method::Closest).unwrap();
+        assert!(
+            ms >= 1.0 && cl >= 1.0,
+            "seed {seed}: formed coalitions cover, so E.F. ≥ 1 ({ms}, {cl})"
+        );
+        assert!(
+            (ms - 1.0) < (cl - 1.0),
+            "seed {seed}: merge-split E.F. {ms} is not closer to 1 than closest {cl}"
+        );
+    }
+}
+
+#[test]
+fn selfish_credits_end_below_every_cooperative_follower() {
+    for seed in SEEDS {
+        let s = paper(seed);
+        let r = rounds::run(&s, 30, &[Method::MergeSplit]).unwrap();
+        let credits = r.final_credits(Method::MergeSplit);
+        let followers: Vec<_> = s
+            .fleet
+            .iter()
+            .filter(|u| !s.targets.iter().any(|t| t.leader == Some(u.id)))
+            .collect();
+        let selfish_max = followers
+            .iter()
+            .filter(|u| u.behaviour.is_selfish())
+            .map(|u| credits[&u.id])
+            .fold(f64::MIN, f64::max);
+        let coop_min = followers
+            .iter()
+            .filter(|u| !u.behaviour.is_selfish())
+            .map(|u| credits[&u.id])
+            .fold(f64::MAX, f64::min);
+        assert!(
+            selfish_max < coop_min,
+            "seed {seed}: selfish max credit {selfish_max} ≥ cooperative min {coop_min}"
+        );
+    }
+}
+
+#[test]
+fn rounds_are_deterministic() {
+    let s = paper(7);
+    let a = rounds::run(&s, 10, &[Method::MergeSplit, Method::Closest]).unwrap();
+    let b = rounds::run(&s, 10, &[Method::MergeSplit, Method::Closest]).unwrap();
+    assert_eq!(a.rounds_csv(), b.rounds_csv());
+    assert_eq!(a.credits_csv(), b.credits_csv());
+}
