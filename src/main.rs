@@ -10,7 +10,11 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "covey", version, about = "Coalition formation for heterogeneous UAV networks")]
+#[command(
+    name = "covey",
+    version,
+    about = "Coalition formation for heterogeneous UAV networks"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Option<Command>,
@@ -99,7 +103,8 @@ fn read_input(file: &Path) -> anyhow::Result<(String, String)> {
         std::io::Read::read_to_string(&mut std::io::stdin(), &mut s).context("reading stdin")?;
         Ok((s, "<stdin>".into()))
     } else {
-        let s = std::fs::read_to_string(file).map_err(|e| BadInput(format!("{}: cannot read: {e}", file.display())))?;
+        let s = std::fs::read_to_string(file)
+            .map_err(|e| BadInput(format!("{}: cannot read: {e}", file.display())))?;
         Ok((s, file.display().to_string()))
     }
 }
@@ -126,12 +131,23 @@ fn run_rounds(a: RoundsArgs<'_>) -> anyhow::Result<()> {
             println!("{}", rounds::format_table(r, &a.scenario.resources));
         }
     }
-    result.write(a.out).with_context(|| format!("writing results to {}", a.out.display()))?;
-    println!("scenario `{}`, seed {}, {} operation rounds", a.scenario.name, a.scenario.seed, a.rounds);
+    result
+        .write(a.out)
+        .with_context(|| format!("writing results to {}", a.out.display()))?;
+    println!(
+        "scenario `{}`, seed {}, {} operation rounds",
+        a.scenario.name, a.scenario.seed, a.rounds
+    );
     for &m in &a.methods {
-        let formed = result.coalitions.iter().filter(|c| c.method == m && c.coalition.formed).count();
+        let formed = result
+            .coalitions
+            .iter()
+            .filter(|c| c.method == m && c.coalition.formed)
+            .count();
         let total = result.coalitions.iter().filter(|c| c.method == m).count();
-        let ef = result.mean_efficiency_factor(m).map_or("n/a".to_string(), |e| format!("{e:.3}"));
+        let ef = result
+            .mean_efficiency_factor(m)
+            .map_or("n/a".to_string(), |e| format!("{e:.3}"));
         println!("  {m:<14} coalitions formed {formed}/{total}, mean E.F. {ef}");
         let credits = result.final_credits(m);
         let line: Vec<String> = a
@@ -140,12 +156,24 @@ fn run_rounds(a: RoundsArgs<'_>) -> anyhow::Result<()> {
             .iter()
             .map(|u| {
                 let tag = if u.behaviour.is_selfish() { "*" } else { "" };
-                format!("U{}{tag} {:.2}", u.id, credits.get(&u.id).copied().unwrap_or(0.0))
+                format!(
+                    "U{}{tag} {:.2}",
+                    u.id,
+                    credits.get(&u.id).copied().unwrap_or(0.0)
+                )
             })
             .collect();
-        println!("  {:<14} final credits: {}   (* selfish)", "", line.join(", "));
+        println!(
+            "  {:<14} final credits: {}   (* selfish)",
+            "",
+            line.join(", ")
+        );
     }
-    println!("wrote {} and {}", a.out.join("rounds.csv").display(), a.out.join("credits.csv").display());
+    println!(
+        "wrote {} and {}",
+        a.out.join("rounds.csv").display(),
+        a.out.join("credits.csv").display()
+    );
     Ok(())
 }
 
@@ -179,9 +207,20 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 );
                 Ok(())
             }
-            _ => Err(BadInput("use `covey scenario --defaults` or `covey scenario check FILE`".into()).into()),
+            _ => Err(BadInput(
+                "use `covey scenario --defaults` or `covey scenario check FILE`".into(),
+            )
+            .into()),
         },
-        Some(Command::Rounds { scenario, rounds, method, compare, seed, out, quiet }) => {
+        Some(Command::Rounds {
+            scenario,
+            rounds,
+            method,
+            compare,
+            seed,
+            out,
+            quiet,
+        }) => {
             let mut s = load_scenario(&scenario)?;
             if let Some(seed) = seed {
                 s.seed = seed;

@@ -124,7 +124,10 @@ fn one() -> f64 {
 
 impl Default for Base {
     fn default() -> Self {
-        Base { position: DVec3::ZERO, noise: 1.0 }
+        Base {
+            position: DVec3::ZERO,
+            noise: 1.0,
+        }
     }
 }
 

@@ -70,7 +70,13 @@ impl RoundsResult {
 
     /// Final credits of `method`, by UAV.
     pub fn final_credits(&self, method: Method) -> BTreeMap<UavId, f64> {
-        let last = self.credits.iter().filter(|c| c.method == method).map(|c| c.round).max().unwrap_or(0);
+        let last = self
+            .credits
+            .iter()
+            .filter(|c| c.method == method)
+            .map(|c| c.round)
+            .max()
+            .unwrap_or(0);
         self.credits
             .iter()
             .filter(|c| c.method == method && c.round == last)
@@ -111,7 +117,11 @@ impl RoundsResult {
     pub fn credits_csv(&self) -> String {
         let mut s = String::from("round,method,uav,credit,selfish\n");
         for c in &self.credits {
-            let _ = writeln!(s, "{},{},{},{},{}", c.round, c.method, c.uav, c.credit, c.selfish);
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{}",
+                c.round, c.method, c.uav, c.credit, c.selfish
+            );
         }
         s
     }
@@ -132,20 +142,29 @@ pub fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
 }
 
 /// Runs `rounds` operation rounds of `scenario` with each of `methods`.
-pub fn run(scenario: &Scenario, rounds: u32, methods: &[Method]) -> Result<RoundsResult, GameError> {
+pub fn run(
+    scenario: &Scenario,
+    rounds: u32,
+    methods: &[Method],
+) -> Result<RoundsResult, GameError> {
     let mut out = RoundsResult::default();
     for &method in methods {
-        let mut credits: BTreeMap<UavId, f64> = scenario.fleet.iter().map(|u| (u.id, u.credit)).collect();
-        let selfish: BTreeMap<UavId, bool> =
-            scenario.fleet.iter().map(|u| (u.id, u.behaviour.is_selfish())).collect();
+        let mut credits: BTreeMap<UavId, f64> =
+            scenario.fleet.iter().map(|u| (u.id, u.credit)).collect();
+        let selfish: BTreeMap<UavId, bool> = scenario
+            .fleet
+            .iter()
+            .map(|u| (u.id, u.behaviour.is_selfish()))
+            .collect();
         let push_credits = |out: &mut RoundsResult, round: u32, credits: &BTreeMap<UavId, f64>| {
-            out.credits.extend(credits.iter().map(|(&uav, &credit)| CreditRow {
-                round,
-                method,
-                uav,
-                credit,
-                selfish: selfish[&uav],
-            }));
+            out.credits
+                .extend(credits.iter().map(|(&uav, &credit)| CreditRow {
+                    round,
+                    method,
+                    uav,
+                    credit,
+                    selfish: selfish[&uav],
+                }));
         };
         push_credits(&mut out, 0, &credits);
         for round in 1..=rounds {
@@ -166,10 +185,19 @@ pub fn run(scenario: &Scenario, rounds: u32, methods: &[Method]) -> Result<Round
             let formation = form_coalitions(&problem, method)?;
             let mut outcomes = Vec::new();
             for c in formation.coalitions {
-                let members: Vec<_> = c.members.iter().map(|&id| problem.uav(id)).collect::<Result<_, _>>()?;
-                let task = tasks.iter().find(|t| t.id == c.task).expect("a coalition's task is a task of the round");
+                let members: Vec<_> = c
+                    .members
+                    .iter()
+                    .map(|&id| problem.uav(id))
+                    .collect::<Result<_, _>>()?;
+                let task = tasks
+                    .iter()
+                    .find(|t| t.id == c.task)
+                    .expect("a coalition's task is a task of the round");
                 let table = coverage_table(task, &members, &scenario.resources);
-                let outcome = c.formed.then(|| execute(task, &members, &scenario.resources));
+                let outcome = c
+                    .formed
+                    .then(|| execute(task, &members, &scenario.resources));
                 outcomes.extend(outcome.clone());
                 out.coalitions.push(RoundCoalition {
                     round,
@@ -181,7 +209,13 @@ pub fn run(scenario: &Scenario, rounds: u32, methods: &[Method]) -> Result<Round
                 });
             }
             let task_refs: Vec<&Task> = tasks.iter().collect();
-            update_credits(&mut credits, &outcomes, &task_refs, &scenario.resources, scenario.game.initial_credit);
+            update_credits(
+                &mut credits,
+                &outcomes,
+                &task_refs,
+                &scenario.resources,
+                scenario.game.initial_credit,
+            );
             push_credits(&mut out, round, &credits);
         }
     }
@@ -216,7 +250,11 @@ pub fn format_table(r: &RoundCoalition, resources: &[ResourceType]) -> String {
         let p: Vec<String> = p.iter().map(|m| format!("U{m}")).collect();
         let _ = writeln!(s, "  best proposal {{{}}} was infeasible", p.join(", "));
     }
-    let _ = writeln!(s, "  {:<10} {:>10} {:>10} {:>3} {:>7}", "resource", "available", "required", "≥", "ratio");
+    let _ = writeln!(
+        s,
+        "  {:<10} {:>10} {:>10} {:>3} {:>7}",
+        "resource", "available", "required", "≥", "ratio"
+    );
     for row in &r.table {
         let _ = writeln!(
             s,

@@ -23,7 +23,9 @@ fn radius_default() -> f64 {
 
 impl Default for FieldInput {
     fn default() -> Self {
-        FieldInput { radius_m: radius_default() }
+        FieldInput {
+            radius_m: radius_default(),
+        }
     }
 }
 
@@ -203,61 +205,187 @@ fn validate(i: &SolveInput) -> Vec<(String, String)> {
     let nr = i.resources.len();
     let fin = |x: f64| x.is_finite();
     let nonneg = |x: f64| x.is_finite() && x >= 0.0;
-    check(&mut p, nr > 0, "resources".into(), "at least one resource type");
+    check(
+        &mut p,
+        nr > 0,
+        "resources".into(),
+        "at least one resource type",
+    );
     for e in i.game.check() {
         p.push((format!("game.{}", e.key), e.expected.to_string()));
     }
-    check(&mut p, i.field.radius_m.is_finite() && i.field.radius_m > 0.0, "field.radius_m".into(), "a finite number > 0");
-    check(&mut p, i.base.noise.is_finite() && i.base.noise > 0.0, "base.noise".into(), "a finite number > 0");
-    check(&mut p, !i.uavs.is_empty(), "uavs".into(), "at least one UAV");
+    check(
+        &mut p,
+        i.field.radius_m.is_finite() && i.field.radius_m > 0.0,
+        "field.radius_m".into(),
+        "a finite number > 0",
+    );
+    check(
+        &mut p,
+        i.base.noise.is_finite() && i.base.noise > 0.0,
+        "base.noise".into(),
+        "a finite number > 0",
+    );
+    check(
+        &mut p,
+        !i.uavs.is_empty(),
+        "uavs".into(),
+        "at least one UAV",
+    );
     let mut ids = BTreeSet::new();
     for (n, u) in i.uavs.iter().enumerate() {
         let f = |k: &str| format!("uavs[{n}].{k}");
-        check(&mut p, ids.insert(u.id), f("id"), "an id not used by another UAV");
-        check(&mut p, u.position.iter().all(|&x| fin(x)), f("position"), "three finite coordinates");
-        check(&mut p, u.speed_mps.is_finite() && u.speed_mps > 0.0, f("speed_mps"), "a finite number > 0");
-        check(&mut p, u.resources.len() == nr, f("resources"), &format!("{nr} amounts, one per resource type"));
+        check(
+            &mut p,
+            ids.insert(u.id),
+            f("id"),
+            "an id not used by another UAV",
+        );
+        check(
+            &mut p,
+            u.position.iter().all(|&x| fin(x)),
+            f("position"),
+            "three finite coordinates",
+        );
+        check(
+            &mut p,
+            u.speed_mps.is_finite() && u.speed_mps > 0.0,
+            f("speed_mps"),
+            "a finite number > 0",
+        );
+        check(
+            &mut p,
+            u.resources.len() == nr,
+            f("resources"),
+            &format!("{nr} amounts, one per resource type"),
+        );
         for (j, &r) in u.resources.iter().enumerate() {
-            check(&mut p, nonneg(r), format!("uavs[{n}].resources[{j}]"), "a finite number ≥ 0");
+            check(
+                &mut p,
+                nonneg(r),
+                format!("uavs[{n}].resources[{j}]"),
+                "a finite number ≥ 0",
+            );
         }
         if let Some(c) = u.credit {
-            check(&mut p, c.is_finite() && (0.0..=i.game.initial_credit).contains(&c), f("credit"), "a number in [0, game.initial_credit]");
+            check(
+                &mut p,
+                c.is_finite() && (0.0..=i.game.initial_credit).contains(&c),
+                f("credit"),
+                "a number in [0, game.initial_credit]",
+            );
         }
-        check(&mut p, nonneg(u.power_max), f("power_max"), "a finite number ≥ 0");
-        check(&mut p, u.noise.is_finite() && u.noise > 0.0, f("noise"), "a finite number > 0");
+        check(
+            &mut p,
+            nonneg(u.power_max),
+            f("power_max"),
+            "a finite number ≥ 0",
+        );
+        check(
+            &mut p,
+            u.noise.is_finite() && u.noise > 0.0,
+            f("noise"),
+            "a finite number > 0",
+        );
         if let Some(q) = u.withholding {
-            check(&mut p, q > 0.0 && q <= 1.0, f("withholding"), "a fraction in (0, 1]");
+            check(
+                &mut p,
+                q > 0.0 && q <= 1.0,
+                f("withholding"),
+                "a fraction in (0, 1]",
+            );
         }
     }
-    check(&mut p, !i.tasks.is_empty(), "tasks".into(), "at least one task");
+    check(
+        &mut p,
+        !i.tasks.is_empty(),
+        "tasks".into(),
+        "at least one task",
+    );
     let (mut tids, mut leaders) = (BTreeSet::new(), BTreeSet::new());
     for (n, t) in i.tasks.iter().enumerate() {
         let f = |k: &str| format!("tasks[{n}].{k}");
-        check(&mut p, tids.insert(t.id), f("id"), "an id not used by another task");
-        check(&mut p, ids.contains(&t.leader), f("leader"), "the id of a UAV in `uavs`");
-        check(&mut p, leaders.insert(t.leader), f("leader"), "a UAV that leads no other task");
-        check(&mut p, t.position.iter().all(|&x| fin(x)), f("position"), "three finite coordinates");
-        check(&mut p, t.requirement.len() == nr, f("requirement"), &format!("{nr} amounts, one per resource type"));
+        check(
+            &mut p,
+            tids.insert(t.id),
+            f("id"),
+            "an id not used by another task",
+        );
+        check(
+            &mut p,
+            ids.contains(&t.leader),
+            f("leader"),
+            "the id of a UAV in `uavs`",
+        );
+        check(
+            &mut p,
+            leaders.insert(t.leader),
+            f("leader"),
+            "a UAV that leads no other task",
+        );
+        check(
+            &mut p,
+            t.position.iter().all(|&x| fin(x)),
+            f("position"),
+            "three finite coordinates",
+        );
+        check(
+            &mut p,
+            t.requirement.len() == nr,
+            f("requirement"),
+            &format!("{nr} amounts, one per resource type"),
+        );
         for (j, &r) in t.requirement.iter().enumerate() {
-            check(&mut p, nonneg(r), format!("tasks[{n}].requirement[{j}]"), "a finite number ≥ 0");
+            check(
+                &mut p,
+                nonneg(r),
+                format!("tasks[{n}].requirement[{j}]"),
+                "a finite number ≥ 0",
+            );
         }
-        check(&mut p, t.requirement.iter().any(|&r| r > 0.0), f("requirement"), "at least one amount > 0");
+        check(
+            &mut p,
+            t.requirement.iter().any(|&r| r > 0.0),
+            f("requirement"),
+            "at least one amount > 0",
+        );
     }
     for (n, c) in i.channels.iter().enumerate() {
         let f = |k: &str| format!("channels[{n}].{k}");
-        check(&mut p, tids.contains(&c.task), f("task"), "the id of a task in `tasks`");
-        check(&mut p, ids.contains(&c.uav), f("uav"), "the id of a UAV in `uavs`");
-        check(&mut p, c.h_tu.iter().chain(&c.h_ub).all(|&x| fin(x)), f("h_tu"), "finite [re, im] pairs");
+        check(
+            &mut p,
+            tids.contains(&c.task),
+            f("task"),
+            "the id of a task in `tasks`",
+        );
+        check(
+            &mut p,
+            ids.contains(&c.uav),
+            f("uav"),
+            "the id of a UAV in `uavs`",
+        );
+        check(
+            &mut p,
+            c.h_tu.iter().chain(&c.h_ub).all(|&x| fin(x)),
+            f("h_tu"),
+            "finite [re, im] pairs",
+        );
     }
     p
 }
 
 /// Solves the problem in `input` (JSON text); `file` names it in errors.
 pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
-    let i: SolveInput =
-        serde_json::from_str(input).map_err(|source| SolveError::Json { file: file.into(), source })?;
+    let i: SolveInput = serde_json::from_str(input).map_err(|source| SolveError::Json {
+        file: file.into(),
+        source,
+    })?;
     if let Some((field, expected)) = validate(&i).into_iter().next() {
-        return Err(SolveError::Invalid { file: file.into(), field, expected });
+        return Err(SolveError::Invalid {
+            file: file.into(),
+            field,
+            expected,
+        });
     }
     let uavs: Vec<Uav> = i
         .uavs
@@ -270,23 +398,39 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
             credit: u.credit.unwrap_or(i.game.initial_credit),
             power_max_w: u.power_max,
             noise: u.noise,
-            behaviour: u.withholding.map_or(Behaviour::Cooperative, |q| Behaviour::Selfish { withholding: q }),
+            behaviour: u
+                .withholding
+                .map_or(Behaviour::Cooperative, |q| Behaviour::Selfish {
+                    withholding: q,
+                }),
         })
         .collect();
     let tasks: Vec<Task> = i
         .tasks
         .iter()
-        .map(|t| Task { id: t.id, leader: t.leader, position: DVec3::from_array(t.position), requirement: t.requirement.clone() })
+        .map(|t| Task {
+            id: t.id,
+            leader: t.leader,
+            position: DVec3::from_array(t.position),
+            requirement: t.requirement.clone(),
+        })
         .collect();
     let given: BTreeMap<(TaskId, UavId), ChannelPair> = i
         .channels
         .iter()
         .map(|c| {
-            let pair = ChannelPair { h_tu: C64::new(c.h_tu[0], c.h_tu[1]), h_ub: C64::new(c.h_ub[0], c.h_ub[1]) };
+            let pair = ChannelPair {
+                h_tu: C64::new(c.h_tu[0], c.h_tu[1]),
+                h_ub: C64::new(c.h_ub[0], c.h_ub[1]),
+            };
             ((c.task, c.uav), pair)
         })
         .collect();
-    let channels = Channels { seed: i.seed, attempt: 0, given };
+    let channels = Channels {
+        seed: i.seed,
+        attempt: 0,
+        given,
+    };
     let problem = Problem {
         resources: &i.resources,
         uavs: &uavs,
@@ -298,7 +442,10 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
         channels: &channels,
         busy: &[],
     };
-    let f = form_coalitions(&problem, i.method).map_err(|source| SolveError::Game { file: file.into(), source })?;
+    let f = form_coalitions(&problem, i.method).map_err(|source| SolveError::Game {
+        file: file.into(),
+        source,
+    })?;
     Ok(SolveOutput {
         coalitions: f
             .coalitions

@@ -66,12 +66,19 @@ impl Location {
     pub fn of(source: &str, span: std::ops::Range<usize>) -> Self {
         let start = span.start.min(source.len());
         let line_start = source[..start].rfind('\n').map_or(0, |i| i + 1);
-        let line_end = source[start..].find('\n').map_or(source.len(), |i| start + i);
+        let line_end = source[start..]
+            .find('\n')
+            .map_or(source.len(), |i| start + i);
         let line = source[..start].matches('\n').count() + 1;
         let column = source[line_start..start].chars().count() + 1;
         let end = span.end.clamp(start, line_end);
         let width = source[start..end].chars().count().max(1);
-        Location { line, column, text: source[line_start..line_end].to_string(), width }
+        Location {
+            line,
+            column,
+            text: source[line_start..line_end].to_string(),
+            width,
+        }
     }
 }
 
@@ -123,10 +130,17 @@ fn render(file: &str, issues: &[Issue]) -> String {
         if n > 0 {
             out.push('\n');
         }
-        let field = if is.field.is_empty() { String::new() } else { format!("{}: ", is.field) };
+        let field = if is.field.is_empty() {
+            String::new()
+        } else {
+            format!("{}: ", is.field)
+        };
         match &is.location {
             Some(l) => {
-                out.push_str(&format!("{file}:{}:{}: {field}{}\n", l.line, l.column, is.message));
+                out.push_str(&format!(
+                    "{file}:{}:{}: {field}{}\n",
+                    l.line, l.column, is.message
+                ));
                 let num = l.line.to_string();
                 out.push_str(&format!("{num} | {}\n", l.text));
                 out.push_str(&format!(

@@ -93,14 +93,19 @@ pub struct Scenario {
 
 /// Reads and validates the scenario at `path`.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-    let source = std::fs::read_to_string(path)
-        .map_err(|source| ScenarioError::Io { path: path.to_path_buf(), source })?;
+    let source = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+        path: path.to_path_buf(),
+        source,
+    })?;
     parse(&source, &path.display().to_string())
 }
 
 /// Parses and validates scenario text; `file` names it in errors.
 pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {
-    let invalid = |issues: Vec<Issue>| ScenarioError::Invalid { file: file.to_string(), issues };
+    let invalid = |issues: Vec<Issue>| ScenarioError::Invalid {
+        file: file.to_string(),
+        issues,
+    };
     let parsed: ScenarioFile = toml::from_str(source).map_err(|e| {
         invalid(vec![Issue {
             field: String::new(),
@@ -115,7 +120,10 @@ pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {
             problems
                 .into_iter()
                 .map(|(path, message)| Issue {
-                    location: doc.as_ref().and_then(|d| locate(d, &path)).map(|s| Location::of(source, s)),
+                    location: doc
+                        .as_ref()
+                        .and_then(|d| locate(d, &path))
+                        .map(|s| Location::of(source, s)),
                     field: path.to_string(),
                     message,
                 })
@@ -126,7 +134,10 @@ pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {
 }
 
 /// The byte span of the deepest part of `path` present in the document.
-fn locate(doc: &toml::Spanned<toml::de::DeTable<'_>>, path: &FieldPath) -> Option<std::ops::Range<usize>> {
+fn locate(
+    doc: &toml::Spanned<toml::de::DeTable<'_>>,
+    path: &FieldPath,
+) -> Option<std::ops::Range<usize>> {
     use toml::de::DeValue;
     let mut span = None;
     let mut table = Some(doc.get_ref());
@@ -146,34 +157,59 @@ fn locate(doc: &toml::Spanned<toml::de::DeTable<'_>>, path: &FieldPath) -> Optio
 
 type Problems = Vec<(FieldPath, String)>;
 
-fn expect(problems: &mut Problems, ok: bool, path: FieldPath, expected: &str, got: impl std::fmt::Display) {
+fn expect(
+    problems: &mut Problems,
+    ok: bool,
+    path: FieldPath,
+    expected: &str,
+    got: impl std::fmt::Display,
+) {
     if !ok {
         problems.push((path, format!("expected {expected}, got {got}")));
     }
 }
 
 fn check_amount(p: &mut Problems, path: FieldPath, a: Amount, positive: bool) {
-    let what = if positive { "a finite number > 0" } else { "a finite number ≥ 0" };
+    let what = if positive {
+        "a finite number > 0"
+    } else {
+        "a finite number ≥ 0"
+    };
     let good = |x: f64| x.is_finite() && if positive { x > 0.0 } else { x >= 0.0 };
     match a {
         Amount::Fixed(x) => expect(p, good(x), path, what, x),
         Amount::Range(lo, hi) => {
             expect(p, good(lo), path.i(0), what, lo);
             expect(p, good(hi), path.i(1), what, hi);
-            expect(p, lo <= hi, path, "a range [min, max] with min ≤ max", format!("[{lo}, {hi}]"));
+            expect(
+                p,
+                lo <= hi,
+                path,
+                "a range [min, max] with min ≤ max",
+                format!("[{lo}, {hi}]"),
+            );
         }
     }
 }
 
 /// Resolves a resource vector to one amount per type, reporting wrong lengths and unknown names.
-fn resolve_vector(p: &mut Problems, path: FieldPath, v: &ResourceVector, types: &[ResourceType]) -> Vec<Amount> {
+fn resolve_vector(
+    p: &mut Problems,
+    path: FieldPath,
+    v: &ResourceVector,
+    types: &[ResourceType],
+) -> Vec<Amount> {
     let mut out = vec![Amount::Fixed(0.0); types.len()];
     match v {
         ResourceVector::List(list) => {
             if list.len() != types.len() {
                 p.push((
                     path.clone(),
-                    format!("expected {} amounts (one per [[resource]]), got {}", types.len(), list.len()),
+                    format!(
+                        "expected {} amounts (one per [[resource]]), got {}",
+                        types.len(),
+                        list.len()
+                    ),
                 ));
             }
             for (j, &a) in list.iter().enumerate().take(types.len()) {
@@ -211,19 +247,43 @@ fn check_point(p: &mut Problems, path: FieldPath, x: [f64; 3]) {
 fn validate(f: &ScenarioFile) -> Problems {
     let mut p = Problems::new();
     // Resource types.
-    expect(&mut p, !f.resource.is_empty(), FieldPath::key("resource"), "at least one [[resource]]", "none");
+    expect(
+        &mut p,
+        !f.resource.is_empty(),
+        FieldPath::key("resource"),
+        "at least one [[resource]]",
+        "none",
+    );
     let mut names = BTreeSet::new();
     for (j, r) in f.resource.iter().enumerate() {
         let path = FieldPath::key("resource").i(j).k("name");
-        expect(&mut p, !r.name.is_empty(), path.clone(), "a non-empty name", "\"\"");
+        expect(
+            &mut p,
+            !r.name.is_empty(),
+            path.clone(),
+            "a non-empty name",
+            "\"\"",
+        );
         if !names.insert(r.name.as_str()) {
             p.push((path, format!("duplicate resource name `{}`", r.name)));
         }
     }
     // Field and base.
     let fp = FieldPath::key("field");
-    expect(&mut p, f.field.radius_m.is_finite() && f.field.radius_m > 0.0, fp.k("radius_m"), "a finite number > 0", f.field.radius_m);
-    expect(&mut p, f.field.altitude_min_m.is_finite() && f.field.altitude_min_m >= 0.0, fp.k("altitude_min_m"), "a finite number ≥ 0", f.field.altitude_min_m);
+    expect(
+        &mut p,
+        f.field.radius_m.is_finite() && f.field.radius_m > 0.0,
+        fp.k("radius_m"),
+        "a finite number > 0",
+        f.field.radius_m,
+    );
+    expect(
+        &mut p,
+        f.field.altitude_min_m.is_finite() && f.field.altitude_min_m >= 0.0,
+        fp.k("altitude_min_m"),
+        "a finite number ≥ 0",
+        f.field.altitude_min_m,
+    );
     expect(
         &mut p,
         f.field.altitude_max_m.is_finite() && f.field.altitude_max_m >= f.field.altitude_min_m,
@@ -231,29 +291,68 @@ fn validate(f: &ScenarioFile) -> Problems {
         "a finite number ≥ altitude_min_m",
         f.field.altitude_max_m,
     );
-    check_point(&mut p, FieldPath::key("base").k("position"), f.base.position.to_array());
-    expect(&mut p, f.base.noise.is_finite() && f.base.noise > 0.0, FieldPath::key("base").k("noise"), "a finite number > 0", f.base.noise);
+    check_point(
+        &mut p,
+        FieldPath::key("base").k("position"),
+        f.base.position.to_array(),
+    );
+    expect(
+        &mut p,
+        f.base.noise.is_finite() && f.base.noise > 0.0,
+        FieldPath::key("base").k("noise"),
+        "a finite number > 0",
+        f.base.noise,
+    );
     // Settings.
     for e in f.game.check() {
         let path = match e.key.split_once('[') {
-            Some((k, rest)) => FieldPath::key("game").k(k).i(rest.trim_end_matches(']').parse().unwrap_or(0)),
+            Some((k, rest)) => FieldPath::key("game")
+                .k(k)
+                .i(rest.trim_end_matches(']').parse().unwrap_or(0)),
             None => FieldPath::key("game").k(&e.key),
         };
         p.push((path, format!("expected {}", e.expected)));
     }
     let cp = FieldPath::key("comms");
     let c = &f.comms;
-    expect(&mut p, c.tolerance.is_finite() && c.tolerance > 0.0 && c.tolerance < 1.0, cp.k("tolerance"), "a number in (0, 1)", c.tolerance);
-    expect(&mut p, c.path_loss_exponent.is_finite() && c.path_loss_exponent >= 0.0, cp.k("path_loss_exponent"), "a finite number ≥ 0", c.path_loss_exponent);
-    expect(&mut p, c.reference_distance_m.is_finite() && c.reference_distance_m > 0.0, cp.k("reference_distance_m"), "a finite number > 0", c.reference_distance_m);
+    expect(
+        &mut p,
+        c.tolerance.is_finite() && c.tolerance > 0.0 && c.tolerance < 1.0,
+        cp.k("tolerance"),
+        "a number in (0, 1)",
+        c.tolerance,
+    );
+    expect(
+        &mut p,
+        c.path_loss_exponent.is_finite() && c.path_loss_exponent >= 0.0,
+        cp.k("path_loss_exponent"),
+        "a finite number ≥ 0",
+        c.path_loss_exponent,
+    );
+    expect(
+        &mut p,
+        c.reference_distance_m.is_finite() && c.reference_distance_m > 0.0,
+        cp.k("reference_distance_m"),
+        "a finite number > 0",
+        c.reference_distance_m,
+    );
     // Fleet.
     let mut ids: BTreeMap<u32, usize> = BTreeMap::new();
     let mut next_id = 1u32;
     for (n, u) in f.uav.iter().enumerate() {
         let up = FieldPath::key("uav").i(n);
-        expect(&mut p, u.count >= 1, up.k("count"), "an integer ≥ 1", u.count);
+        expect(
+            &mut p,
+            u.count >= 1,
+            up.k("count"),
+            "an integer ≥ 1",
+            u.count,
+        );
         if u.position.is_some() && u.count > 1 {
-            p.push((up.k("position"), format!("a fixed position needs count = 1, got count = {}", u.count)));
+            p.push((
+                up.k("position"),
+                format!("a fixed position needs count = 1, got count = {}", u.count),
+            ));
         }
         if let Some(x) = u.position {
             check_point(&mut p, up.k("position"), x);
@@ -262,10 +361,28 @@ fn validate(f: &ScenarioFile) -> Problems {
         check_amount(&mut p, up.k("power_max_w"), u.power_max_w, false);
         resolve_vector(&mut p, up.k("resources"), &u.resources, &f.resource);
         if let Some(cr) = u.credit {
-            expect(&mut p, cr.is_finite() && (0.0..=f.game.initial_credit).contains(&cr), up.k("credit"), "a number in [0, game.initial_credit]", cr);
+            expect(
+                &mut p,
+                cr.is_finite() && (0.0..=f.game.initial_credit).contains(&cr),
+                up.k("credit"),
+                "a number in [0, game.initial_credit]",
+                cr,
+            );
         }
-        expect(&mut p, u.noise.is_finite() && u.noise > 0.0, up.k("noise"), "a finite number > 0", u.noise);
-        expect(&mut p, u.sensing_radius_m.is_finite() && u.sensing_radius_m > 0.0, up.k("sensing_radius_m"), "a finite number > 0", u.sensing_radius_m);
+        expect(
+            &mut p,
+            u.noise.is_finite() && u.noise > 0.0,
+            up.k("noise"),
+            "a finite number > 0",
+            u.noise,
+        );
+        expect(
+            &mut p,
+            u.sensing_radius_m.is_finite() && u.sensing_radius_m > 0.0,
+            up.k("sensing_radius_m"),
+            "a finite number > 0",
+            u.sensing_radius_m,
+        );
         match (u.behaviour, u.withholding) {
             (BehaviourName::Cooperative, Some(q)) => p.push((
                 up.k("withholding"),
@@ -279,12 +396,21 @@ fn validate(f: &ScenarioFile) -> Problems {
         let first = u.id.unwrap_or(next_id);
         for id in first..first.saturating_add(u.count.max(1)) {
             if let Some(prev) = ids.insert(id, n) {
-                p.push((up.k("id"), format!("duplicate UAV id {id} (already used by uav[{prev}])")));
+                p.push((
+                    up.k("id"),
+                    format!("duplicate UAV id {id} (already used by uav[{prev}])"),
+                ));
             }
         }
         next_id = first.saturating_add(u.count.max(1));
     }
-    expect(&mut p, !ids.is_empty(), FieldPath::key("uav"), "at least one [[uav]] (the fleet is empty)", "none");
+    expect(
+        &mut p,
+        !ids.is_empty(),
+        FieldPath::key("uav"),
+        "at least one [[uav]] (the fleet is empty)",
+        "none",
+    );
     // Targets.
     let mut tids = BTreeSet::new();
     let mut leaders: BTreeMap<u32, u32> = BTreeMap::new();
@@ -293,30 +419,72 @@ fn validate(f: &ScenarioFile) -> Problems {
         if !tids.insert(t.id) {
             p.push((tp.k("id"), format!("duplicate target id {}", t.id)));
         }
-        expect(&mut p, t.time_s.is_finite() && t.time_s >= 0.0, tp.k("time_s"), "a finite number ≥ 0", t.time_s);
+        expect(
+            &mut p,
+            t.time_s.is_finite() && t.time_s >= 0.0,
+            tp.k("time_s"),
+            "a finite number ≥ 0",
+            t.time_s,
+        );
         if let Some(x) = t.position {
             check_point(&mut p, tp.k("position"), x);
         }
         let req = resolve_vector(&mut p, tp.k("requirement"), &t.requirement, &f.resource);
-        expect(&mut p, req.iter().any(|a| a.max() > 0.0), tp.k("requirement"), "at least one required type (an amount > 0)", "all zero");
+        expect(
+            &mut p,
+            req.iter().any(|a| a.max() > 0.0),
+            tp.k("requirement"),
+            "at least one required type (an amount > 0)",
+            "all zero",
+        );
         if let Some(l) = t.leader {
-            expect(&mut p, ids.contains_key(&l), tp.k("leader"), "the id of a UAV in the fleet", l);
+            expect(
+                &mut p,
+                ids.contains_key(&l),
+                tp.k("leader"),
+                "the id of a UAV in the fleet",
+                l,
+            );
             if let Some(other) = leaders.insert(l, t.id) {
-                p.push((tp.k("leader"), format!("UAV {l} already leads target {other}; a UAV leads one task at a time")));
+                p.push((
+                    tp.k("leader"),
+                    format!("UAV {l} already leads target {other}; a UAV leads one task at a time"),
+                ));
             }
         }
         check_motion(&mut p, tp.k("motion"), &t.motion);
     }
     if let Some(g) = &f.target_generator {
         let gp = FieldPath::key("target_generator");
-        expect(&mut p, g.start_s.is_finite() && g.start_s >= 0.0, gp.k("start_s"), "a finite number ≥ 0", g.start_s);
-        expect(&mut p, g.interval_s.is_finite() && g.interval_s >= 0.0, gp.k("interval_s"), "a finite number ≥ 0", g.interval_s);
+        expect(
+            &mut p,
+            g.start_s.is_finite() && g.start_s >= 0.0,
+            gp.k("start_s"),
+            "a finite number ≥ 0",
+            g.start_s,
+        );
+        expect(
+            &mut p,
+            g.interval_s.is_finite() && g.interval_s >= 0.0,
+            gp.k("interval_s"),
+            "a finite number ≥ 0",
+            g.interval_s,
+        );
         let req = resolve_vector(&mut p, gp.k("requirement"), &g.requirement, &f.resource);
-        expect(&mut p, req.iter().any(|a| a.max() > 0.0), gp.k("requirement"), "at least one required type (an amount > 0)", "all zero");
+        expect(
+            &mut p,
+            req.iter().any(|a| a.max() > 0.0),
+            gp.k("requirement"),
+            "at least one required type (an amount > 0)",
+            "all zero",
+        );
         let first = g.first_id.unwrap_or(tids.last().map_or(1, |m| m + 1));
         for id in first..first.saturating_add(g.count) {
             if tids.contains(&id) {
-                p.push((gp.k("first_id"), format!("generated target id {id} collides with a [[target]] id")));
+                p.push((
+                    gp.k("first_id"),
+                    format!("generated target id {id} collides with a [[target]] id"),
+                ));
                 break;
             }
         }
@@ -328,16 +496,34 @@ fn validate(f: &ScenarioFile) -> Problems {
 fn check_motion(p: &mut Problems, path: FieldPath, m: &Motion) {
     match m {
         Motion::Static => {}
-        Motion::ConstantVelocity { velocity_mps } => check_point(p, path.k("velocity_mps"), *velocity_mps),
-        Motion::RandomWalk { sigma_mps } => {
-            expect(p, sigma_mps.is_finite() && *sigma_mps >= 0.0, path.k("sigma_mps"), "a finite number ≥ 0", sigma_mps)
+        Motion::ConstantVelocity { velocity_mps } => {
+            check_point(p, path.k("velocity_mps"), *velocity_mps)
         }
+        Motion::RandomWalk { sigma_mps } => expect(
+            p,
+            sigma_mps.is_finite() && *sigma_mps >= 0.0,
+            path.k("sigma_mps"),
+            "a finite number ≥ 0",
+            sigma_mps,
+        ),
         Motion::Waypoints { points, speed_mps } => {
-            expect(p, !points.is_empty(), path.k("points"), "at least one point", "none");
+            expect(
+                p,
+                !points.is_empty(),
+                path.k("points"),
+                "at least one point",
+                "none",
+            );
             for (i, x) in points.iter().enumerate() {
                 check_point(p, path.k("points").i(i), *x);
             }
-            expect(p, speed_mps.is_finite() && *speed_mps > 0.0, path.k("speed_mps"), "a finite number > 0", speed_mps);
+            expect(
+                p,
+                speed_mps.is_finite() && *speed_mps > 0.0,
+                path.k("speed_mps"),
+                "a finite number > 0",
+                speed_mps,
+            );
         }
     }
 }
@@ -348,7 +534,8 @@ fn build(f: ScenarioFile) -> Scenario {
     let mut fleet = Vec::new();
     let mut next_id = 1u32;
     for u in &f.uav {
-        let resources = resolve_vector(&mut ignore, FieldPath::default(), &u.resources, &f.resource);
+        let resources =
+            resolve_vector(&mut ignore, FieldPath::default(), &u.resources, &f.resource);
         let first = u.id.unwrap_or(next_id);
         for id in first..first + u.count {
             let mut s = rng::stream(f.scenario.seed, Purpose::UavStatic, &[id as u64]);
@@ -363,7 +550,9 @@ fn build(f: ScenarioFile) -> Scenario {
                 sensing_radius_m: u.sensing_radius_m,
                 behaviour: match u.behaviour {
                     BehaviourName::Cooperative => Behaviour::Cooperative,
-                    BehaviourName::Selfish => Behaviour::Selfish { withholding: u.withholding.unwrap_or(1.0) },
+                    BehaviourName::Selfish => Behaviour::Selfish {
+                        withholding: u.withholding.unwrap_or(1.0),
+                    },
                 },
             });
         }
@@ -377,14 +566,26 @@ fn build(f: ScenarioFile) -> Scenario {
             id: t.id,
             time_s: t.time_s,
             position: t.position.map(DVec3::from_array),
-            requirement: resolve_vector(&mut ignore, FieldPath::default(), &t.requirement, &f.resource),
+            requirement: resolve_vector(
+                &mut ignore,
+                FieldPath::default(),
+                &t.requirement,
+                &f.resource,
+            ),
             leader: t.leader,
             motion: t.motion.clone(),
         })
         .collect();
     if let Some(g) = &f.target_generator {
-        let first = g.first_id.unwrap_or(targets.iter().map(|t| t.id).max().map_or(1, |m| m + 1));
-        let requirement = resolve_vector(&mut ignore, FieldPath::default(), &g.requirement, &f.resource);
+        let first = g
+            .first_id
+            .unwrap_or(targets.iter().map(|t| t.id).max().map_or(1, |m| m + 1));
+        let requirement = resolve_vector(
+            &mut ignore,
+            FieldPath::default(),
+            &g.requirement,
+            &f.resource,
+        );
         for n in 0..g.count {
             targets.push(TargetPlan {
                 id: first + n,
@@ -428,7 +629,11 @@ impl Scenario {
                 let key = [round as u64, u.id as u64];
                 let mut ps = rng::stream(self.seed, Purpose::UavPlacement, &key);
                 let position = u.position.unwrap_or_else(|| {
-                    let z = rng::uniform(&mut ps, self.field.altitude_min_m, self.field.altitude_max_m);
+                    let z = rng::uniform(
+                        &mut ps,
+                        self.field.altitude_min_m,
+                        self.field.altitude_max_m,
+                    );
                     self.point_in_field(&mut ps, z)
                 });
                 let mut rs = rng::stream(self.seed, Purpose::UavResources, &key);
@@ -450,9 +655,14 @@ impl Scenario {
     pub fn target_for_round(&self, target: &TargetPlan, round: u32) -> (DVec3, Vec<f64>) {
         let key = [round as u64, target.id as u64];
         let mut ps = rng::stream(self.seed, Purpose::TargetPlacement, &key);
-        let position = target.position.unwrap_or_else(|| self.point_in_field(&mut ps, 0.0));
+        let position = target
+            .position
+            .unwrap_or_else(|| self.point_in_field(&mut ps, 0.0));
         let mut rs = rng::stream(self.seed, Purpose::TargetRequirement, &key);
-        (position, target.requirement.iter().map(|a| a.draw(&mut rs)).collect())
+        (
+            position,
+            target.requirement.iter().map(|a| a.draw(&mut rs)).collect(),
+        )
     }
 
     /// Every target of round `round` as a task with its leader: the named one, else the nearest
@@ -468,14 +678,22 @@ impl Scenario {
                     .iter()
                     .filter(|u| !taken.contains(&u.id))
                     .min_by(|a, b| {
-                        a.position.distance(position).total_cmp(&b.position.distance(position)).then(a.id.cmp(&b.id))
+                        a.position
+                            .distance(position)
+                            .total_cmp(&b.position.distance(position))
+                            .then(a.id.cmp(&b.id))
                     })?
                     .id;
                 taken.insert(best);
                 Some(best)
             });
             if let Some(leader) = leader {
-                tasks.push(Task { id: t.id, leader, position, requirement });
+                tasks.push(Task {
+                    id: t.id,
+                    leader,
+                    position,
+                    requirement,
+                });
             }
         }
         tasks
@@ -498,6 +716,9 @@ mod tests {
     #[test]
     fn location_is_one_based() {
         let l = Location::of("a = 1\nbb = 2\n", 6..8);
-        assert_eq!((l.line, l.column, l.width, l.text.as_str()), (2, 1, 2, "bb = 2"));
+        assert_eq!(
+            (l.line, l.column, l.width, l.text.as_str()),
+            (2, 1, 2, "bb = 2")
+        );
     }
 }

@@ -59,8 +59,12 @@ impl<'de> Deserialize<'de> for Amount {
                 Ok(Amount::Fixed(x as f64))
             }
             fn visit_seq<A: SeqAccess<'de>>(self, mut s: A) -> Result<Amount, A::Error> {
-                let a: f64 = s.next_element()?.ok_or_else(|| de::Error::invalid_length(0, &self))?;
-                let b: f64 = s.next_element()?.ok_or_else(|| de::Error::invalid_length(1, &self))?;
+                let a: f64 = s
+                    .next_element()?
+                    .ok_or_else(|| de::Error::invalid_length(0, &self))?;
+                let b: f64 = s
+                    .next_element()?
+                    .ok_or_else(|| de::Error::invalid_length(1, &self))?;
                 if s.next_element::<f64>()?.is_some() {
                     return Err(de::Error::invalid_length(3, &self));
                 }
@@ -137,7 +141,11 @@ pub struct Field {
 
 impl Default for Field {
     fn default() -> Self {
-        Field { radius_m: 500.0, altitude_min_m: 50.0, altitude_max_m: 150.0 }
+        Field {
+            radius_m: 500.0,
+            altitude_min_m: 50.0,
+            altitude_max_m: 150.0,
+        }
     }
 }
 
