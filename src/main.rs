@@ -58,6 +58,11 @@ enum Command {
         /// The problem (`-` for stdin).
         file: PathBuf,
     },
+    /// Solve one relay-beamforming problem given as JSON; the weights go to stdout as JSON.
+    Beamform {
+        /// The problem.
+        file: PathBuf,
+    },
 }
 
 #[derive(Subcommand)]
@@ -242,6 +247,11 @@ fn run(cli: Cli) -> anyhow::Result<()> {
                 other => BadInput(other.to_string()).into(),
             })?;
             println!("{}", serde_json::to_string_pretty(&out)?);
+            Ok(())
+        }
+        Some(Command::Beamform { file }) => {
+            let out = covey::comms::beamform_cli::run_file(&file).map_err(|e| BadInput(e.to_string()))?;
+            println!("{}", out.trim_end());
             Ok(())
         }
     }
