@@ -228,7 +228,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }) => {
             let mut s = load_scenario(&scenario)?;
             if let Some(seed) = seed {
-                s.seed = seed;
+                s = s.with_seed(seed);
             }
             let mut methods = vec![method];
             methods.extend(compare.filter(|c| *c != method));
@@ -250,7 +250,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Some(Command::Beamform { file }) => {
-            let out = covey::comms::beamform_cli::run_file(&file).map_err(|e| BadInput(e.to_string()))?;
+            let out =
+                covey::comms::beamform_cli::run_file(&file).map_err(|e| BadInput(e.to_string()))?;
             println!("{}", out.trim_end());
             Ok(())
         }

@@ -167,12 +167,12 @@ pub struct SolveOutput {
 #[derive(Debug, thiserror::Error)]
 pub enum SolveError {
     /// The text is not JSON of the expected shape (serde's message carries line and column).
-    #[error("{file}: {source}")]
+    #[error("{file}: {error}")]
     Json {
         /// The input's name.
         file: String,
         /// The parse error.
-        source: serde_json::Error,
+        error: serde_json::Error,
     },
     /// A field holds a value out of range or inconsistent with the rest.
     #[error("{file}: {field}: expected {expected}")]
@@ -185,12 +185,12 @@ pub enum SolveError {
         expected: String,
     },
     /// The game failed.
-    #[error("{file}: {source}")]
+    #[error("{file}: {error}")]
     Game {
         /// The input's name.
         file: String,
         /// The error.
-        source: GameError,
+        error: GameError,
     },
 }
 
@@ -213,6 +213,9 @@ fn validate(i: &SolveInput) -> Vec<(String, String)> {
     );
     for e in i.game.check() {
         p.push((format!("game.{}", e.key), e.expected.to_string()));
+    }
+    for (key, expected) in i.comms.check() {
+        p.push((format!("comms.{key}"), expected.to_string()));
     }
     check(
         &mut p,
@@ -376,9 +379,9 @@ fn validate(i: &SolveInput) -> Vec<(String, String)> {
 
 /// Solves the problem in `input` (JSON text); `file` names it in errors.
 pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
-    let i: SolveInput = serde_json::from_str(input).map_err(|source| SolveError::Json {
+    let i: SolveInput = serde_json::from_str(input).map_err(|error| SolveError::Json {
         file: file.into(),
-        source,
+        error,
     })?;
     if let Some((field, expected)) = validate(&i).into_iter().next() {
         return Err(SolveError::Invalid {
@@ -442,9 +445,9 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
         channels: &channels,
         busy: &[],
     };
-    let f = form_coalitions(&problem, i.method).map_err(|source| SolveError::Game {
+    let f = form_coalitions(&problem, i.method).map_err(|error| SolveError::Game {
         file: file.into(),
-        source,
+        error,
     })?;
     Ok(SolveOutput {
         coalitions: f

@@ -10,13 +10,12 @@ use covey::scenario;
 const SEEDS: [u64; 4] = [7, 11, 23, 42];
 
 fn paper(seed: u64) -> scenario::Scenario {
-    let mut s = scenario::load(std::path::Path::new(concat!(
+    let s = scenario::load(std::path::Path::new(concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/scenarios/paper.toml"
     )))
     .unwrap_or_else(|e| panic!("{e}"));
-    s.seed = seed;
-    s
+    s.with_seed(seed)
 }
 
 #[test]

@@ -31,11 +31,18 @@ pub fn channel_pair(
     distance_to_base_m: f64,
     settings: &CommsSettings,
 ) -> ChannelPair {
-    let mut s = rng::stream(seed, Purpose::Channel, &[task as u64, uav as u64, attempt as u64]);
+    let mut s = rng::stream(
+        seed,
+        Purpose::Channel,
+        &[task as u64, uav as u64, attempt as u64],
+    );
     let mut cn = |var: f64| {
         // CN(0, v): real and imaginary parts each N(0, v/2).
         let sd = (var / 2.0).sqrt();
-        C64::new(sd * rng::standard_normal(&mut s), sd * rng::standard_normal(&mut s))
+        C64::new(
+            sd * rng::standard_normal(&mut s),
+            sd * rng::standard_normal(&mut s),
+        )
     };
     let h_tu = cn(variance(distance_to_target_m, settings));
     let h_ub = cn(variance(distance_to_base_m, settings));
@@ -48,10 +55,17 @@ mod tests {
 
     #[test]
     fn variance_follows_the_path_loss() {
-        let s = CommsSettings { reference_distance_m: 100.0, path_loss_exponent: 1.0, ..Default::default() };
+        let s = CommsSettings {
+            reference_distance_m: 100.0,
+            path_loss_exponent: 1.0,
+            ..Default::default()
+        };
         assert!((variance(100.0, &s) - 1.0).abs() < 1e-15);
         assert!((variance(400.0, &s) - 0.25).abs() < 1e-15);
-        let s2 = CommsSettings { path_loss_exponent: 2.0, ..s };
+        let s2 = CommsSettings {
+            path_loss_exponent: 2.0,
+            ..s
+        };
         assert!((variance(200.0, &s2) - 0.25).abs() < 1e-15);
     }
 
@@ -69,7 +83,13 @@ mod tests {
     #[test]
     fn same_key_same_channel() {
         let s = CommsSettings::default();
-        assert_eq!(channel_pair(1, 2, 3, 4, 10.0, 20.0, &s), channel_pair(1, 2, 3, 4, 10.0, 20.0, &s));
-        assert_ne!(channel_pair(1, 2, 3, 4, 10.0, 20.0, &s), channel_pair(1, 2, 3, 5, 10.0, 20.0, &s));
+        assert_eq!(
+            channel_pair(1, 2, 3, 4, 10.0, 20.0, &s),
+            channel_pair(1, 2, 3, 4, 10.0, 20.0, &s)
+        );
+        assert_ne!(
+            channel_pair(1, 2, 3, 4, 10.0, 20.0, &s),
+            channel_pair(1, 2, 3, 5, 10.0, 20.0, &s)
+        );
     }
 }

@@ -26,7 +26,13 @@ fn reduce(relays: &[Relay], out: &mut Vec<Reduced>) {
         let u = r.weight_cap();
         // A relay with no usable channel, or no power, carries nothing: x_i = 0.
         if a > 0.0 && b > 0.0 && u > 0.0 {
-            out.push(Reduced { index, a, b, u, rho: u * b / a });
+            out.push(Reduced {
+                index,
+                a,
+                b,
+                u,
+                rho: u * b / a,
+            });
         }
     }
     out.sort_by(|p, q| p.rho.total_cmp(&q.rho).then(p.index.cmp(&q.index)));
@@ -63,7 +69,11 @@ pub(super) fn solve(relays: &[Relay], base_noise: f64) -> Beamforming {
     if !sorted.is_empty() {
         let (lambda, _) = threshold(&sorted, base_noise);
         for r in &sorted {
-            let x = if lambda.is_finite() { (lambda * r.a / r.b).min(r.u) } else { r.u };
+            let x = if lambda.is_finite() {
+                (lambda * r.a / r.b).min(r.u)
+            } else {
+                r.u
+            };
             let k = relays[r.index].k();
             // arg w_i = arg k_i, |w_i| = x_i.
             weights[r.index] = k / k.norm() * x;
@@ -107,7 +117,11 @@ fn snr_sorted(sorted: &[Reduced], base_noise: f64) -> f64 {
     let (sat, free) = sorted.split_at(saturated);
     let au: f64 = sat.iter().map(|r| r.a * r.u).sum();
     let bu2: f64 = sat.iter().map(|r| r.b * r.u * r.u).sum();
-    let head = if sat.is_empty() { 0.0 } else { au / (base_noise + bu2) * au };
+    let head = if sat.is_empty() {
+        0.0
+    } else {
+        au / (base_noise + bu2) * au
+    };
     // Σ a²/b written as Σ a·(a/b) to stay finite for magnitudes far from 1.
     head + free.iter().map(|r| r.a * (r.a / r.b)).sum::<f64>()
 }
@@ -118,7 +132,12 @@ mod tests {
     use super::*;
 
     fn relay(h_tu: f64, h_ub: f64, noise: f64, p: f64) -> Relay {
-        Relay { h_tu: C64::new(h_tu, 0.0), h_ub: C64::new(h_ub, 0.0), noise, power_max_w: p }
+        Relay {
+            h_tu: C64::new(h_tu, 0.0),
+            h_ub: C64::new(h_ub, 0.0),
+            noise,
+            power_max_w: p,
+        }
     }
 
     /// One relay: h_tu = 1, h_ub = 1, σ_1² = 1, P = 2, σ² = 1.

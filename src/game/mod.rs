@@ -168,12 +168,12 @@ pub enum GameError {
         id: UavId,
     },
     /// The relay-SNR solver failed for a coalition of this task.
-    #[error("relay SNR for task {task}: {source}")]
+    #[error("relay SNR for task {task}: {error}")]
     Comms {
         /// The task whose coalition was being evaluated.
         task: TaskId,
         /// The solver's error.
-        source: CommsError,
+        error: CommsError,
     },
     /// `exhaustive` was asked for more bidders than it can enumerate.
     #[error(

@@ -340,9 +340,9 @@ fn evaluate(
     let snr = if relays.is_empty() {
         0.0
     } else {
-        comms::snr(relays, ctx.base_noise, ctx.comms).map_err(|source| GameError::Comms {
+        comms::snr(relays, ctx.base_noise, ctx.comms).map_err(|error| GameError::Comms {
             task: ctx.task.id,
-            source,
+            error,
         })?
     };
     let snr_ratio = if snr > 0.0 {
@@ -355,7 +355,7 @@ fn evaluate(
         snr: g.alpha2 * penalised(snr_ratio, -l),
         resources: g.alpha3 * resources,
         deadline: -penalised(max_travel_s / ctx.f_delta_s, l),
-        collision: -g.alpha5 * g.collision_cost_of(size),
+        collision: 0.0 - g.alpha5 * g.collision_cost_of(size),
     };
     let total = terms.credit + terms.snr + terms.resources + terms.deadline + terms.collision;
     Ok(Value {

@@ -10,6 +10,8 @@ pub enum Seg {
     Key(String),
     /// An array index.
     Index(usize),
+    /// A marker after a key: the problem is the key's name, so point at the key, not its value.
+    Name,
 }
 
 /// A path into a scenario document.
@@ -27,6 +29,12 @@ impl FieldPath {
         p.0.push(Seg::Key(k.into()));
         p
     }
+    /// This path, marked as being about the last key's name.
+    pub fn name(&self) -> Self {
+        let mut p = self.clone();
+        p.0.push(Seg::Name);
+        p
+    }
     /// This path extended by an index.
     pub fn i(&self, i: usize) -> Self {
         let mut p = self.clone();
@@ -42,6 +50,7 @@ impl fmt::Display for FieldPath {
                 Seg::Key(k) if n == 0 => write!(f, "{k}")?,
                 Seg::Key(k) => write!(f, ".{k}")?,
                 Seg::Index(i) => write!(f, "[{i}]")?,
+                Seg::Name => {}
             }
         }
         Ok(())
@@ -76,7 +85,9 @@ impl Location {
         Location {
             line,
             column,
-            text: source[line_start..line_end].to_string(),
+            text: source[line_start..line_end]
+                .trim_end_matches('\r')
+                .to_string(),
             width,
         }
     }
@@ -97,12 +108,12 @@ pub struct Issue {
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
     /// The file could not be read.
-    #[error("{}: cannot read: {source}", path.display())]
+    #[error("{}: cannot read: {error}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// The cause.
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// The file is not valid TOML, or does not fit the scenario format, or fails validation.
     #[error("{}", render(file, issues))]

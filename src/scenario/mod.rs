@@ -93,9 +93,9 @@ pub struct Scenario {
 
 /// Reads and validates the scenario at `path`.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-    let source = std::fs::read_to_string(path).map_err(|source| ScenarioError::Io {
+    let source = std::fs::read_to_string(path).map_err(|error| ScenarioError::Io {
         path: path.to_path_buf(),
-        source,
+        error,
     })?;
     parse(&source, &path.display().to_string())
 }
@@ -107,9 +107,13 @@ pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {
         issues,
     };
     let parsed: ScenarioFile = toml::from_str(source).map_err(|e| {
+        let field = match (e.span(), toml::de::DeTable::parse(source)) {
+            (Some(span), Ok(doc)) => path_at(&doc, span).to_string(),
+            _ => String::new(),
+        };
         invalid(vec![Issue {
-            field: String::new(),
-            message: e.message().trim().to_string(),
+            field,
+            message: plain_types(e.message().trim()),
             location: e.span().map(|s| Location::of(source, s)),
         }])
     })?;
@@ -133,6 +137,74 @@ pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {
     Ok(build(parsed))
 }
 
+/// Rust type names in serde's messages, in the words of a scenario author.
+fn plain_types(message: &str) -> String {
+    let mut m = message.to_string();
+    for (rust, plain) in [
+        ("expected f64", "expected a number"),
+        ("expected u64", "expected a non-negative integer"),
+        ("expected u32", "expected a non-negative integer"),
+        ("expected usize", "expected a non-negative integer"),
+        ("expected a boolean", "expected true or false"),
+    ] {
+        m = m.replace(rust, plain);
+    }
+    m
+}
+
+/// The path of the key or element whose span most tightly contains `span`. Tables declared
+/// with a `[header]` span only their header, so the whole tree is searched rather than descended.
+fn path_at(doc: &toml::Spanned<toml::de::DeTable<'_>>, span: std::ops::Range<usize>) -> FieldPath {
+    use toml::de::DeValue;
+    fn visit(
+        v: &DeValue<'_>,
+        path: &mut FieldPath,
+        span: &std::ops::Range<usize>,
+        best: &mut Option<(usize, FieldPath)>,
+    ) {
+        fn consider(
+            r: std::ops::Range<usize>,
+            path: &FieldPath,
+            span: &std::ops::Range<usize>,
+            best: &mut Option<(usize, FieldPath)>,
+        ) {
+            if r.start <= span.start && span.end <= r.end.max(r.start + 1) {
+                let width = r.end - r.start;
+                if best.as_ref().is_none_or(|(w, _)| width < *w) {
+                    *best = Some((width, path.clone()));
+                }
+            }
+        }
+        if let Some(t) = v.as_table() {
+            for (k, child) in t.iter() {
+                path.0.push(Seg::Key(k.get_ref().to_string()));
+                consider(k.span(), path, span, best);
+                consider(child.span(), path, span, best);
+                visit(child.get_ref(), path, span, best);
+                path.0.pop();
+            }
+        } else if let Some(a) = v.as_array() {
+            for (i, child) in a.iter().enumerate() {
+                path.0.push(Seg::Index(i));
+                consider(child.span(), path, span, best);
+                visit(child.get_ref(), path, span, best);
+                path.0.pop();
+            }
+        }
+    }
+    let mut best = None;
+    let root = DeValue::Table(doc.get_ref().clone());
+    visit(&root, &mut FieldPath::default(), &span, &mut best);
+    best.map(|(_, p)| p).unwrap_or_default()
+}
+
+fn seg_len(seg: &Seg) -> usize {
+    match seg {
+        Seg::Key(k) => k.len(),
+        _ => 1,
+    }
+}
+
 /// The byte span of the deepest part of `path` present in the document.
 fn locate(
     doc: &toml::Spanned<toml::de::DeTable<'_>>,
@@ -142,13 +214,25 @@ fn locate(
     let mut span = None;
     let mut table = Some(doc.get_ref());
     let mut value: Option<&DeValue<'_>> = None;
-    for seg in &path.0 {
-        let next = match seg {
-            Seg::Key(k) => table.and_then(|t| t.get(k.as_str())),
-            Seg::Index(i) => value.and_then(|v| v.as_array()).and_then(|a| a.get(*i)),
+    for (n, seg) in path.0.iter().enumerate() {
+        let (key_start, next) = match seg {
+            Seg::Name => continue,
+            Seg::Key(k) => match table.and_then(|t| t.get_key_value(k.as_str())) {
+                Some((key, v)) => (Some(key.span().start), Some(v)),
+                None => (None, None),
+            },
+            Seg::Index(i) => (
+                None,
+                value.and_then(|v| v.as_array()).and_then(|a| a.get(*i)),
+            ),
         };
         let Some(next) = next else { break };
-        span = Some(next.span());
+        // Issues about a name (an undeclared resource type) point at the key, others at the value.
+        let s = next.span();
+        span = Some(match key_start {
+            Some(k) if path.0.get(n + 1) == Some(&Seg::Name) => k..k + seg_len(seg),
+            _ => s,
+        });
         value = Some(next.get_ref());
         table = next.get_ref().as_table();
     }
@@ -156,6 +240,9 @@ fn locate(
 }
 
 type Problems = Vec<(FieldPath, String)>;
+
+/// The largest UAV or target id.
+const MAX_ID: u64 = u32::MAX as u64;
 
 fn expect(
     problems: &mut Problems,
@@ -227,7 +314,7 @@ fn resolve_vector(
                     None => {
                         let known: Vec<&str> = types.iter().map(|t| t.name.as_str()).collect();
                         p.push((
-                            path.k(name),
+                            path.k(name).name(),
                             format!("`{name}` is not a declared resource type; expected one of {known:?}"),
                         ));
                     }
@@ -314,31 +401,12 @@ fn validate(f: &ScenarioFile) -> Problems {
         p.push((path, format!("expected {}", e.expected)));
     }
     let cp = FieldPath::key("comms");
-    let c = &f.comms;
-    expect(
-        &mut p,
-        c.tolerance.is_finite() && c.tolerance > 0.0 && c.tolerance < 1.0,
-        cp.k("tolerance"),
-        "a number in (0, 1)",
-        c.tolerance,
-    );
-    expect(
-        &mut p,
-        c.path_loss_exponent.is_finite() && c.path_loss_exponent >= 0.0,
-        cp.k("path_loss_exponent"),
-        "a finite number ≥ 0",
-        c.path_loss_exponent,
-    );
-    expect(
-        &mut p,
-        c.reference_distance_m.is_finite() && c.reference_distance_m > 0.0,
-        cp.k("reference_distance_m"),
-        "a finite number > 0",
-        c.reference_distance_m,
-    );
+    for (key, expected) in f.comms.check() {
+        p.push((cp.k(key), format!("expected {expected}")));
+    }
     // Fleet.
     let mut ids: BTreeMap<u32, usize> = BTreeMap::new();
-    let mut next_id = 1u32;
+    let mut next_id = 1u64;
     for (n, u) in f.uav.iter().enumerate() {
         let up = FieldPath::key("uav").i(n);
         expect(
@@ -393,16 +461,23 @@ fn validate(f: &ScenarioFile) -> Problems {
             }
             _ => {}
         }
-        let first = u.id.unwrap_or(next_id);
-        for id in first..first.saturating_add(u.count.max(1)) {
-            if let Some(prev) = ids.insert(id, n) {
+        let first = u.id.map_or(next_id, u64::from);
+        let end = first + u64::from(u.count.max(1));
+        if end > MAX_ID + 1 {
+            p.push((
+                up.k("id"),
+                format!("ids {first}..{} run past the largest id {MAX_ID}", end - 1),
+            ));
+        }
+        for id in first..end.min(MAX_ID + 1) {
+            if let Some(prev) = ids.insert(id as u32, n) {
                 p.push((
                     up.k("id"),
                     format!("duplicate UAV id {id} (already used by uav[{prev}])"),
                 ));
             }
         }
-        next_id = first.saturating_add(u.count.max(1));
+        next_id = end;
     }
     expect(
         &mut p,
@@ -478,9 +553,21 @@ fn validate(f: &ScenarioFile) -> Problems {
             "at least one required type (an amount > 0)",
             "all zero",
         );
-        let first = g.first_id.unwrap_or(tids.last().map_or(1, |m| m + 1));
-        for id in first..first.saturating_add(g.count) {
-            if tids.contains(&id) {
+        let first = g
+            .first_id
+            .map_or(tids.last().map_or(1, |&m| u64::from(m) + 1), u64::from);
+        let end = first + u64::from(g.count);
+        if end > MAX_ID + 1 {
+            p.push((
+                gp.k("first_id"),
+                format!(
+                    "generated ids {first}..{} run past the largest id {MAX_ID}",
+                    end - 1
+                ),
+            ));
+        }
+        for id in first..end.min(MAX_ID + 1) {
+            if tids.contains(&(id as u32)) {
                 p.push((
                     gp.k("first_id"),
                     format!("generated target id {id} collides with a [[target]] id"),
@@ -532,13 +619,13 @@ fn check_motion(p: &mut Problems, path: FieldPath, m: &Motion) {
 fn build(f: ScenarioFile) -> Scenario {
     let mut ignore = Problems::new();
     let mut fleet = Vec::new();
-    let mut next_id = 1u32;
+    let mut next_id = 1u64;
     for u in &f.uav {
         let resources =
             resolve_vector(&mut ignore, FieldPath::default(), &u.resources, &f.resource);
-        let first = u.id.unwrap_or(next_id);
-        for id in first..first + u.count {
-            let mut s = rng::stream(f.scenario.seed, Purpose::UavStatic, &[id as u64]);
+        let first = u.id.map_or(next_id, u64::from);
+        for id in (first..first + u64::from(u.count)).map(|id| id as u32) {
+            let mut s = rng::stream(f.scenario.seed, Purpose::UavStatic, &[u64::from(id)]);
             fleet.push(UavPlan {
                 id,
                 position: u.position.map(DVec3::from_array),
@@ -556,7 +643,7 @@ fn build(f: ScenarioFile) -> Scenario {
                 },
             });
         }
-        next_id = first + u.count;
+        next_id = first + u64::from(u.count);
     }
     fleet.sort_by_key(|u| u.id);
     let mut targets: Vec<TargetPlan> = f
@@ -577,9 +664,14 @@ fn build(f: ScenarioFile) -> Scenario {
         })
         .collect();
     if let Some(g) = &f.target_generator {
-        let first = g
-            .first_id
-            .unwrap_or(targets.iter().map(|t| t.id).max().map_or(1, |m| m + 1));
+        let first = g.first_id.map_or(
+            targets
+                .iter()
+                .map(|t| u64::from(t.id) + 1)
+                .max()
+                .unwrap_or(1),
+            u64::from,
+        );
         let requirement = resolve_vector(
             &mut ignore,
             FieldPath::default(),
@@ -588,7 +680,7 @@ fn build(f: ScenarioFile) -> Scenario {
         );
         for n in 0..g.count {
             targets.push(TargetPlan {
-                id: first + n,
+                id: (first + u64::from(n)) as u32,
                 time_s: g.start_s + g.interval_s * n as f64,
                 position: None,
                 requirement: requirement.clone(),
@@ -613,6 +705,14 @@ fn build(f: ScenarioFile) -> Scenario {
 }
 
 impl Scenario {
+    /// The same scenario under another seed, with every draw (once-per-run ones included) redone,
+    /// exactly as if the file said `seed = seed`.
+    pub fn with_seed(&self, seed: u64) -> Scenario {
+        let mut f = self.file.clone();
+        f.scenario.seed = seed;
+        build(f)
+    }
+
     /// A uniform point in the field's disc at altitude `z`.
     fn point_in_field(&self, rng: &mut impl rand::RngCore, z: f64) -> DVec3 {
         let r = self.field.radius_m * rng::uniform(rng, 0.0, 1.0).sqrt();
