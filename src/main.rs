@@ -250,8 +250,14 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             Ok(())
         }
         Some(Command::Beamform { file }) => {
-            let out =
-                covey::comms::beamform_cli::run_file(&file).map_err(|e| BadInput(e.to_string()))?;
+            use covey::comms::beamform_cli::BeamformInputError as E;
+            let out = covey::comms::beamform_cli::run_file(&file).map_err(|e| match &e {
+                // A solver failure on valid input is not the input's fault: exit code 1.
+                E::InFile { source, .. } if matches!(**source, E::Solve(_)) => {
+                    anyhow::anyhow!("{e}")
+                }
+                _ => BadInput(e.to_string()).into(),
+            })?;
             println!("{}", out.trim_end());
             Ok(())
         }

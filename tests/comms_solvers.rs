@@ -667,7 +667,11 @@ fn run_json_names_the_field_of_each_error() {
         ),
         (
             edit("[18, 0.5]", "[18, 0.5], \"tolerance\": 0"),
-            "tolerance: expected a finite number > 0, got 0",
+            "tolerance: expected a number in (0, 1), got 0",
+        ),
+        (
+            edit("[18, 0.5]", "[18, 0.5], \"tolerance\": 1"),
+            "tolerance: expected a number in (0, 1), got 1",
         ),
         ("{\"h_tu\": [[1, 1]".to_string(), "EOF while parsing"),
     ];

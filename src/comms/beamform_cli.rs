@@ -14,12 +14,12 @@
 //!  "solver": "exact", "status": "solved", "bisection_steps": n, "solver_iterations": m}
 //! ```
 //!
-//! Every number is checked while it is parsed (channel parts finite, `relay_noise` and
-//! `tolerance` > 0, `base_noise` and `power_max` ≥ 0), so an error names the field and index,
-//! what was expected and what was found, followed by serde_json's line and column just past the
-//! offending value, e.g. `power_max[2]: expected a finite number ≥ 0, got -1 at line 5 column 31`.
-//! Lengths are checked after parsing. This module parses and checks only; the binary prints the
-//! error and picks the exit code.
+//! Every number is checked while it is parsed (channel parts finite, `relay_noise` > 0,
+//! `tolerance` in (0, 1), `base_noise` and `power_max` ≥ 0), so an error names the field and
+//! index, what was expected and what was found, followed by serde_json's line and column just past
+//! the offending value, e.g. `power_max[2]: expected a finite number ≥ 0, got -1 at line 5 column
+//! 31`. Lengths are checked after parsing. This module parses and checks only; the binary prints
+//! the error and picks the exit code.
 
 use std::path::{Path, PathBuf};
 
@@ -111,6 +111,8 @@ enum Range {
     Any,
     NonNegative,
     Positive,
+    /// Strictly between 0 and 1 (the tolerance, as `CommsSettings::check` has it).
+    Fraction,
 }
 
 impl Range {
@@ -119,6 +121,7 @@ impl Range {
             Range::Any => "a finite number",
             Range::NonNegative => "a finite number ≥ 0",
             Range::Positive => "a finite number > 0",
+            Range::Fraction => "a number in (0, 1)",
         }
     }
 
@@ -128,6 +131,7 @@ impl Range {
                 Range::Any => true,
                 Range::NonNegative => x >= 0.0,
                 Range::Positive => x > 0.0,
+                Range::Fraction => x > 0.0 && x < 1.0,
             }
     }
 }
@@ -296,7 +300,7 @@ fn base_noise<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
 }
 
 fn tolerance<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    scalar(d, "tolerance", Range::Positive)
+    scalar(d, "tolerance", Range::Fraction)
 }
 
 impl Input {

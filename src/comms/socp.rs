@@ -6,7 +6,8 @@
 //! it solves the always-feasible
 //!
 //! ```text
-//! maximise  Re(w^H k) − √t ‖[D^{1/2} w ; σ]‖   s.t.  Im(w^H k) = 0,  |w_i| ≤ u_i = √(P_i^max / c_i)
+//! maximise  Re(w^H k) − √t ‖[D^{1/2} w ; σ]‖
+//! s.t.      Im(w^H k) = 0,  |w_i| ≤ u_i = √(P_i^max / c_i)
 //! ```
 //!
 //! and calls the step feasible when the maximiser it returns, clamped into its box and evaluated

@@ -52,10 +52,12 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
         // Merge: the singleton with the largest gain joins, while any gain exceeds ε_v.
         loop {
             let mut best: Option<(usize, Value)> = None;
-            for u in 1..n {
-                if in_s[u] {
-                    continue;
-                }
+            for (u, _) in in_s
+                .iter()
+                .enumerate()
+                .skip(1)
+                .filter(|(_, &member)| !member)
+            {
                 let v = acc.value_with(ctx, u)?;
                 if best.as_ref().is_none_or(|(_, b)| v.total > b.total) {
                     best = Some((u, v));
