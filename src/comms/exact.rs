@@ -66,8 +66,10 @@ pub(super) fn solve(relays: &[Relay], base_noise: f64) -> Beamforming {
     let mut sorted = Vec::with_capacity(relays.len());
     reduce(relays, &mut sorted);
     let mut weights = vec![C64::new(0.0, 0.0); relays.len()];
+    let mut saturated = 0;
     if !sorted.is_empty() {
-        let (lambda, _) = threshold(&sorted, base_noise);
+        let (lambda, s) = threshold(&sorted, base_noise);
+        saturated = s;
         for r in &sorted {
             let x = if lambda.is_finite() {
                 (lambda * r.a / r.b).min(r.u)
@@ -85,7 +87,7 @@ pub(super) fn solve(relays: &[Relay], base_noise: f64) -> Beamforming {
         .map(|(r, w)| (w.norm_sqr() * r.c()).min(r.power_max_w))
         .collect();
     Beamforming {
-        snr: snr_sorted(&sorted, base_noise),
+        snr: snr_split(&sorted, saturated, base_noise),
         weights,
         power_w,
         upper_bound: upper_bound(relays),
@@ -104,16 +106,17 @@ pub(super) fn snr(relays: &[Relay], base_noise: f64) -> f64 {
     BUF.with(|buf| {
         let mut sorted = buf.borrow_mut();
         reduce(relays, &mut sorted);
-        snr_sorted(&sorted, base_noise)
+        if sorted.is_empty() {
+            return 0.0;
+        }
+        let (_, saturated) = threshold(&sorted, base_noise);
+        snr_split(&sorted, saturated, base_noise)
     })
 }
 
-/// `SNR* = (Σ_S a u)² / (σ² + Σ_S b u²) + Σ_{∉S} a² / b`.
-fn snr_sorted(sorted: &[Reduced], base_noise: f64) -> f64 {
-    if sorted.is_empty() {
-        return 0.0;
-    }
-    let (_, saturated) = threshold(sorted, base_noise);
+/// `SNR* = (Σ_S a u)² / (σ² + Σ_S b u²) + Σ_{∉S} a² / b`, with the first `saturated` relays of
+/// `sorted` in `S` (0 for no relay at all).
+fn snr_split(sorted: &[Reduced], saturated: usize, base_noise: f64) -> f64 {
     let (sat, free) = sorted.split_at(saturated);
     let au: f64 = sat.iter().map(|r| r.a * r.u).sum();
     let bu2: f64 = sat.iter().map(|r| r.b * r.u * r.u).sum();
