@@ -10,7 +10,10 @@
 
 pub mod comms;
 pub mod game;
+pub mod mission;
 pub mod model;
+pub mod physics;
+pub mod progress;
 pub mod rng;
 pub mod rounds;
 pub mod scenario;

@@ -4,6 +4,7 @@
 use anyhow::Context as _;
 use clap::{Parser, Subcommand};
 use covey::game::Method;
+use covey::mission::{self, Approach, CollisionPolicy, RunOptions};
 use covey::rounds::{self, RoundsResult};
 use covey::scenario::{self, Scenario};
 use std::path::{Path, PathBuf};
@@ -53,6 +54,40 @@ enum Command {
         #[arg(long)]
         quiet: bool,
     },
+    /// Fly a mission with Rapier physics: search, detection, negotiation, flight, execution.
+    /// Writes DIR/events.jsonl, DIR/timeseries.csv and DIR/summary.json.
+    Run {
+        /// Scenario file (`paper` for the embedded paper scenario).
+        scenario: String,
+        /// Stop at this sim time, seconds (default: the scenario's mission.duration_s).
+        #[arg(long)]
+        until: Option<f64>,
+        /// Output folder (default: out/<scenario name>).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Formation method: merge-split, closest, closest-prune or exhaustive.
+        #[arg(long, default_value = "merge-split", value_parser = parse_method)]
+        method: Method,
+        /// Override the scenario's seed.
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Override mission.approach: direct or slots.
+        #[arg(long, value_parser = parse_approach)]
+        approach: Option<Approach>,
+        /// Override mission.collisions: count or disable.
+        #[arg(long, value_parser = parse_policy)]
+        collisions: Option<CollisionPolicy>,
+        /// Threads for the per-UAV controller (the output does not depend on it).
+        #[arg(long, default_value_t = 1)]
+        threads: usize,
+        /// Benchmark instead: time the mission against bare Rapier on the same bodies for
+        /// --until seconds (default 60) and print the real-time factors; writes nothing.
+        #[arg(long)]
+        bench: bool,
+        /// No progress bar and no summary on stdout.
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Solve one formation problem given as JSON; the coalitions go to stdout as JSON.
     Solve {
         /// The problem (`-` for stdin).
@@ -79,6 +114,59 @@ fn parse_method(s: &str) -> Result<Method, String> {
         let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
         format!("unknown method `{s}`; expected one of {}", names.join(", "))
     })
+}
+
+fn parse_approach(s: &str) -> Result<Approach, String> {
+    match s {
+        "direct" => Ok(Approach::Direct),
+        "slots" => Ok(Approach::Slots),
+        _ => Err(format!("unknown approach `{s}`; expected direct or slots")),
+    }
+}
+
+fn parse_policy(s: &str) -> Result<CollisionPolicy, String> {
+    match s {
+        "count" => Ok(CollisionPolicy::Count),
+        "disable" => Ok(CollisionPolicy::Disable),
+        _ => Err(format!(
+            "unknown collision policy `{s}`; expected count or disable"
+        )),
+    }
+}
+
+struct MissionArgs {
+    until: Option<f64>,
+    out: PathBuf,
+    options: RunOptions,
+    bench: bool,
+    quiet: bool,
+}
+
+fn run_mission(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
+    if let Some(u) = a.until {
+        if !(u.is_finite() && u > 0.0) {
+            return Err(BadInput(format!("--until: expected seconds > 0, got {u}")).into());
+        }
+    }
+    if a.options.threads == 0 {
+        return Err(BadInput("--threads: expected at least 1".into()).into());
+    }
+    if a.bench {
+        let report = mission::bench(s, a.options, a.until.unwrap_or(60.0))?;
+        print!("{}", report.text(s, a.options.threads));
+        return Ok(());
+    }
+    let summary = mission::run_to_dir(s, a.options, a.until, &a.out, !a.quiet)?;
+    if !a.quiet {
+        print!("{}", summary.text());
+        println!(
+            "wrote {}, {} and {}",
+            a.out.join("events.jsonl").display(),
+            a.out.join("timeseries.csv").display(),
+            a.out.join("summary.json").display()
+        );
+    }
+    Ok(())
 }
 
 /// An error that is the input's fault: exit code 2.
@@ -185,15 +273,52 @@ fn run_rounds(a: RoundsArgs<'_>) -> anyhow::Result<()> {
 fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         None => {
-            // The main job: the paper's experiment on the embedded scenario.
+            // The main job: the embedded paper scenario flown as a physics mission.
             let s = load_scenario("paper")?;
-            run_rounds(RoundsArgs {
-                scenario: &s,
-                rounds: 30,
-                methods: vec![Method::MergeSplit, Method::Closest],
-                out: Path::new("out/paper"),
-                tables: Tables::FirstRound,
-            })
+            run_mission(
+                &s,
+                MissionArgs {
+                    until: None,
+                    out: PathBuf::from("out/paper"),
+                    options: RunOptions::default(),
+                    bench: false,
+                    quiet: false,
+                },
+            )
+        }
+        Some(Command::Run {
+            scenario,
+            until,
+            out,
+            method,
+            seed,
+            approach,
+            collisions,
+            threads,
+            bench,
+            quiet,
+        }) => {
+            let mut s = load_scenario(&scenario)?;
+            if let Some(seed) = seed {
+                s = s.with_seed(seed);
+            }
+            if let Some(a) = approach {
+                s.mission.approach = a;
+            }
+            if let Some(c) = collisions {
+                s.mission.collisions = c;
+            }
+            let out = out.unwrap_or_else(|| Path::new("out").join(&s.name));
+            run_mission(
+                &s,
+                MissionArgs {
+                    until,
+                    out,
+                    options: RunOptions { method, threads },
+                    bench,
+                    quiet,
+                },
+            )
         }
         Some(Command::Scenario { defaults, action }) => match (defaults, action) {
             (true, None) => {

@@ -25,6 +25,10 @@ pub enum Purpose {
     UavStatic = 6,
     /// Generated targets: keyed by (target index).
     TargetGenerator = 7,
+    /// Mission search waypoints (random-waypoint pattern): keyed by (UAV, waypoint number).
+    SearchWaypoint = 8,
+    /// Mission target motion (random walk): keyed by (target).
+    TargetMotion = 9,
 }
 
 /// SplitMix64 finaliser: a bijective, well-mixing map on `u64`.

@@ -13,7 +13,9 @@ pub use types::*;
 
 use crate::comms::CommsSettings;
 use crate::game::GameSettings;
+use crate::mission::MissionSettings;
 use crate::model::{Base, Behaviour, ResourceType, Task, TaskId, Uav, UavId};
+use crate::physics::PhysicsSettings;
 use crate::rng::{self, Purpose};
 use glam::DVec3;
 use std::collections::{BTreeMap, BTreeSet};
@@ -47,6 +49,12 @@ pub struct UavPlan {
     pub sensing_radius_m: f64,
     /// Cooperative or selfish.
     pub behaviour: Behaviour,
+    /// Collider radius, metres.
+    pub radius_m: f64,
+    /// Body mass, kg.
+    pub mass_kg: f64,
+    /// Flight controller's inner-loop gain, 1/s.
+    pub velocity_gain: f64,
 }
 
 /// One target of the scenario.
@@ -85,6 +93,10 @@ pub struct Scenario {
     pub game: GameSettings,
     /// `[comms]`.
     pub comms: CommsSettings,
+    /// `[physics]`.
+    pub physics: PhysicsSettings,
+    /// `[mission]`.
+    pub mission: MissionSettings,
     /// Every UAV, by id.
     pub fleet: Vec<UavPlan>,
     /// Every target (listed and generated), by id.
@@ -404,6 +416,14 @@ fn validate(f: &ScenarioFile) -> Problems {
     for (key, expected) in f.comms.check() {
         p.push((cp.k(key), format!("expected {expected}")));
     }
+    let pp = FieldPath::key("physics");
+    for (key, expected) in f.physics.check() {
+        p.push((pp.k(key), format!("expected {expected}")));
+    }
+    let mp = FieldPath::key("mission");
+    for (key, expected) in f.mission.check() {
+        p.push((mp.k(key), format!("expected {expected}")));
+    }
     // Fleet.
     let mut ids: BTreeMap<u32, usize> = BTreeMap::new();
     let mut next_id = 1u64;
@@ -451,6 +471,21 @@ fn validate(f: &ScenarioFile) -> Problems {
             "a finite number > 0",
             u.sensing_radius_m,
         );
+        for (key, x) in [
+            ("radius_m", u.radius_m),
+            ("mass_kg", u.mass_kg),
+            ("velocity_gain", u.velocity_gain),
+        ] {
+            if let Some(x) = x {
+                expect(
+                    &mut p,
+                    x.is_finite() && x > 0.0,
+                    up.k(key),
+                    "a finite number > 0",
+                    x,
+                );
+            }
+        }
         match (u.behaviour, u.withholding) {
             (BehaviourName::Cooperative, Some(q)) => p.push((
                 up.k("withholding"),
@@ -635,6 +670,9 @@ fn build(f: ScenarioFile) -> Scenario {
                 credit: u.credit.unwrap_or(f.game.initial_credit),
                 noise: u.noise,
                 sensing_radius_m: u.sensing_radius_m,
+                radius_m: u.radius_m.unwrap_or(f.physics.uav_radius_m),
+                mass_kg: u.mass_kg.unwrap_or(f.physics.uav_mass_kg),
+                velocity_gain: u.velocity_gain.unwrap_or(f.physics.velocity_gain),
                 behaviour: match u.behaviour {
                     BehaviourName::Cooperative => Behaviour::Cooperative,
                     BehaviourName::Selfish => Behaviour::Selfish {
@@ -698,6 +736,8 @@ fn build(f: ScenarioFile) -> Scenario {
         resources: f.resource.clone(),
         game: f.game.clone(),
         comms: f.comms,
+        physics: f.physics,
+        mission: f.mission,
         fleet,
         targets,
         file: f,

@@ -2,7 +2,9 @@
 
 use crate::comms::CommsSettings;
 use crate::game::GameSettings;
+use crate::mission::MissionSettings;
 use crate::model::{Base, ResourceType};
+use crate::physics::PhysicsSettings;
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -213,6 +215,15 @@ pub struct UavSpec {
     /// `q_i ∈ (0, 1]` for a selfish UAV (default 1, the paper's).
     #[serde(default)]
     pub withholding: Option<f64>,
+    /// Collider radius, metres (default `physics.uav_radius_m`).
+    #[serde(default)]
+    pub radius_m: Option<f64>,
+    /// Body mass, kg (default `physics.uav_mass_kg`).
+    #[serde(default)]
+    pub mass_kg: Option<f64>,
+    /// Flight controller's inner-loop gain, 1/s (default `physics.velocity_gain`).
+    #[serde(default)]
+    pub velocity_gain: Option<f64>,
 }
 
 /// How a target moves after it appears.
@@ -306,6 +317,12 @@ pub struct ScenarioFile {
     /// `[comms]`.
     #[serde(default)]
     pub comms: CommsSettings,
+    /// `[physics]`.
+    #[serde(default)]
+    pub physics: PhysicsSettings,
+    /// `[mission]`.
+    #[serde(default)]
+    pub mission: MissionSettings,
     /// `[[uav]]`.
     #[serde(default)]
     pub uav: Vec<UavSpec>,

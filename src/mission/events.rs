@@ -1,0 +1,223 @@
+//! The mission's event log: every step of the protocol and every physical incident, one JSON
+//! object per line (`events.jsonl`), each with its sim time `t` in seconds.
+
+use crate::model::{TaskId, UavId};
+use serde::Serialize;
+use std::io::Write;
+
+/// One thing that happened in a mission.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "kind", rename_all = "snake_case")]
+pub enum MissionEvent {
+    /// A target appeared.
+    Appear { target: TaskId, position: [f64; 3] },
+    /// A free UAV's sensor found a target.
+    Detection {
+        uav: UavId,
+        target: TaskId,
+        distance_m: f64,
+    },
+    /// A leader broadcast a proposal (negotiation round `round`).
+    Proposal {
+        round: u32,
+        task: TaskId,
+        leader: UavId,
+        bidders: usize,
+    },
+    /// A UAV bid for a task.
+    Bid {
+        round: u32,
+        task: TaskId,
+        uav: UavId,
+    },
+    /// A leader formed a coalition over its bidders.
+    Formation {
+        round: u32,
+        task: TaskId,
+        members: Vec<UavId>,
+        value: f64,
+        feasible: bool,
+    },
+    /// A leader asked a follower to join.
+    Request {
+        round: u32,
+        task: TaskId,
+        uav: UavId,
+    },
+    /// A follower answered a request.
+    Answer {
+        round: u32,
+        task: TaskId,
+        uav: UavId,
+        yes: bool,
+    },
+    /// A leader found no feasible coalition; it waits and retries when UAVs free up.
+    Infeasible { task: TaskId, leader: UavId },
+    /// The detector covers the task alone.
+    Alone { task: TaskId, leader: UavId },
+    /// The coalition that will serve a task, as finally agreed.
+    Coalition {
+        task: TaskId,
+        leader: UavId,
+        members: Vec<UavId>,
+        value: f64,
+        snr: f64,
+        efficiency_factor: f64,
+    },
+    /// A member reached its service point.
+    Arrival { task: TaskId, uav: UavId },
+    /// Every member had arrived and the task was executed (MODEL.md §6).
+    Execution {
+        task: TaskId,
+        members: Vec<UavId>,
+        completed: bool,
+        /// Names of the required types that fell short.
+        shortfall: Vec<String>,
+    },
+    /// Credits after a task (MODEL.md §7): each member's gain and normalised credit.
+    CreditUpdate {
+        task: TaskId,
+        /// `(uav, ΔC, C after)` for every member.
+        members: Vec<(UavId, f64, f64)>,
+    },
+    /// Two UAV hulls touched.
+    Collision {
+        a: UavId,
+        b: UavId,
+        task_a: Option<TaskId>,
+        task_b: Option<TaskId>,
+    },
+    /// A flying UAV touched the ground.
+    GroundCollision { uav: UavId, task: Option<TaskId> },
+    /// A UAV that had dropped out reached the ground.
+    GroundImpact { uav: UavId },
+    /// Two UAVs came within the safety distance and parted without touching.
+    NearMiss {
+        a: UavId,
+        b: UavId,
+        min_gap_m: f64,
+        task_a: Option<TaskId>,
+        task_b: Option<TaskId>,
+    },
+    /// A UAV dropped out of the mission.
+    Disabled { uav: UavId, reason: String },
+    /// A fault: a controller output or body state that is not finite.
+    Fault { uav: UavId, fault: String },
+    /// A coalition lost a member and forms again without it.
+    Reformation { task: TaskId, without: UavId },
+    /// The leader dropped out; a member takes over the task.
+    LeaderHandover {
+        task: TaskId,
+        from: UavId,
+        to: UavId,
+    },
+    /// A task lost every member; its target can be detected again.
+    Abandoned { task: TaskId },
+    /// A UAV left the field (beyond the margin).
+    LeftField { uav: UavId, position: [f64; 3] },
+    /// A UAV came back inside the field.
+    EnteredField { uav: UavId },
+    /// A UAV heads back to the base to refill.
+    Replenishing { uav: UavId },
+    /// A UAV refilled at the base.
+    Replenished { uav: UavId },
+    /// The mission ended.
+    End {
+        reason: String,
+        completed: u32,
+        failed: u32,
+    },
+}
+
+#[derive(Serialize)]
+struct Line<'a> {
+    t: f64,
+    #[serde(flatten)]
+    event: &'a MissionEvent,
+}
+
+/// Where events go: a writer (usually `events.jsonl`), with a count and the first write error
+/// kept so that a full disk ends the run with a message instead of a panic.
+pub struct EventLog {
+    out: Option<Box<dyn Write + Send>>,
+    written: u64,
+    error: Option<std::io::Error>,
+    keep: Option<Vec<(f64, MissionEvent)>>,
+}
+
+impl EventLog {
+    /// A log writing JSON lines to `out`.
+    pub fn to_writer(out: Box<dyn Write + Send>) -> EventLog {
+        EventLog {
+            out: Some(out),
+            written: 0,
+            error: None,
+            keep: None,
+        }
+    }
+
+    /// A log that only counts (benchmarks).
+    pub fn discard() -> EventLog {
+        EventLog {
+            out: None,
+            written: 0,
+            error: None,
+            keep: None,
+        }
+    }
+
+    /// A log that keeps every event in memory (tests, the viewer).
+    pub fn in_memory() -> EventLog {
+        EventLog {
+            out: None,
+            written: 0,
+            error: None,
+            keep: Some(Vec::new()),
+        }
+    }
+
+    /// Records `event` at sim time `t`.
+    pub fn push(&mut self, t: f64, event: MissionEvent) {
+        self.written += 1;
+        if let Some(out) = self.out.as_mut() {
+            if self.error.is_none() {
+                let line = Line { t, event: &event };
+                let r = serde_json::to_writer(&mut *out, &line)
+                    .map_err(std::io::Error::other)
+                    .and_then(|_| out.write_all(b"\n"));
+                if let Err(e) = r {
+                    self.error = Some(e);
+                }
+            }
+        }
+        if let Some(keep) = self.keep.as_mut() {
+            keep.push((t, event));
+        }
+    }
+
+    /// Events recorded so far.
+    pub fn count(&self) -> u64 {
+        self.written
+    }
+
+    /// The events kept in memory (empty unless [`EventLog::in_memory`]).
+    pub fn kept(&self) -> &[(f64, MissionEvent)] {
+        self.keep.as_deref().unwrap_or(&[])
+    }
+
+    /// Flushes the writer and returns the first write error, if any.
+    pub fn finish(&mut self) -> std::io::Result<()> {
+        if let Some(e) = self.error.take() {
+            return Err(e);
+        }
+        if let Some(out) = self.out.as_mut() {
+            out.flush()?;
+        }
+        Ok(())
+    }
+}
+
+/// One JSON line for `event` at `t`, as [`EventLog`] writes it.
+pub fn to_line(t: f64, event: &MissionEvent) -> String {
+    serde_json::to_string(&Line { t, event }).unwrap_or_default()
+}

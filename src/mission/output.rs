@@ -1,0 +1,229 @@
+//! Running a mission to files (`covey run`) and the real-time benchmark (`covey run --bench`).
+
+use super::{timeseries_csv, EventLog, Mission, MissionError, RunOptions, Summary};
+use crate::physics::{UavBody, World};
+use crate::progress::Progress;
+use crate::scenario::Scenario;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Why `covey run` could not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// The output folder or a file in it could not be written.
+    #[error("writing {path}: {source}")]
+    Write {
+        /// The file.
+        path: PathBuf,
+        /// The I/O error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The mission stopped on an error; what it had computed was written first.
+    #[error("{source} (the events, timeseries and summary up to then were written to {dir})")]
+    Mission {
+        /// The output folder.
+        dir: PathBuf,
+        /// What failed.
+        #[source]
+        source: MissionError,
+    },
+}
+
+fn write_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
+    move |source| RunError::Write {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Runs `scenario` until `until_s` (default: its duration) and writes `dir/events.jsonl`,
+/// `dir/timeseries.csv` and `dir/summary.json`. The event log is streamed to
+/// `events.jsonl.part` and renamed at the end, so a finished file is always complete; on a
+/// mission error everything computed up to then is still written before the error returns.
+pub fn run_to_dir(
+    scenario: &Scenario,
+    options: RunOptions,
+    until_s: Option<f64>,
+    dir: &Path,
+    show_progress: bool,
+) -> Result<Summary, RunError> {
+    std::fs::create_dir_all(dir).map_err(write_err(dir))?;
+    let events = dir.join("events.jsonl");
+    let part = dir.join("events.jsonl.part");
+    let file = std::fs::File::create(&part).map_err(write_err(&part))?;
+    let log = EventLog::to_writer(Box::new(BufWriter::with_capacity(1 << 20, file)));
+    let mut mission = Mission::new(scenario, options, log);
+    let end = until_s.unwrap_or(scenario.mission.duration_s);
+    let mut bar = Progress::new("covey run", end, show_progress);
+    let started = Instant::now();
+    let result = mission.run(until_s, |m| {
+        let t = m.time_s();
+        let (collisions, _, completed, _) = m.totals();
+        let rtf = t / started.elapsed().as_secs_f64().max(1e-9);
+        bar.update(
+            t,
+            &format!(
+                "t = {t:.0} s, {completed} done, {collisions} collisions, {rtf:.1}× real time"
+            ),
+        );
+    });
+    bar.finish();
+    mission.log.finish().map_err(write_err(&part))?;
+    std::fs::rename(&part, &events).map_err(write_err(&events))?;
+    let ts = dir.join("timeseries.csv");
+    crate::rounds::write_atomic(&ts, &timeseries_csv(&mission.timeseries))
+        .map_err(write_err(&ts))?;
+    let summary = mission.summary();
+    let sj = dir.join("summary.json");
+    let json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
+    crate::rounds::write_atomic(&sj, &json).map_err(write_err(&sj))?;
+    result.map_err(|source| RunError::Mission {
+        dir: dir.to_path_buf(),
+        source,
+    })?;
+    Ok(summary)
+}
+
+/// Figures of `covey run --bench`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct BenchReport {
+    /// UAV bodies.
+    pub uavs: usize,
+    /// Physics steps run by each side.
+    pub steps: u64,
+    /// Simulated seconds.
+    pub sim_s: f64,
+    /// Wall seconds of the bare-Rapier baseline (same bodies, stepping only).
+    pub bare_wall_s: f64,
+    /// Wall seconds of the mission.
+    pub mission_wall_s: f64,
+    /// Events the mission produced.
+    pub events: u64,
+    /// Peak resident memory of the process at the end, bytes (Linux `VmHWM`), if known.
+    pub peak_rss_bytes: Option<u64>,
+}
+
+impl BenchReport {
+    /// The mission's real-time factor (sim-s per wall-s).
+    pub fn mission_rtf(&self) -> f64 {
+        self.sim_s / self.mission_wall_s
+    }
+    /// The baseline's real-time factor.
+    pub fn bare_rtf(&self) -> f64 {
+        self.sim_s / self.bare_wall_s
+    }
+    /// The figures as printed, ending with the `real-time factor:` line.
+    pub fn text(&self, scenario: &Scenario, threads: usize) -> String {
+        let per_step = |w: f64| 1e6 * w / self.steps as f64;
+        let mut s = format!(
+            "bench: scenario `{}`, {} UAVs, physics at {:.0} Hz, {:.1} s simulated ({} steps), {} thread(s)\n",
+            scenario.name,
+            self.uavs,
+            1.0 / scenario.physics.dt_s,
+            self.sim_s,
+            self.steps,
+            threads
+        );
+        s += &format!(
+            "bare rapier (same bodies cruising, stepping only): {:.2} s wall, {:.1} µs/step, {:.2}× real time\n",
+            self.bare_wall_s,
+            per_step(self.bare_wall_s),
+            self.bare_rtf()
+        );
+        s += &format!(
+            "mission (controller, sensors, game, events):       {:.2} s wall, {:.1} µs/step, {:.2}× real time, {} events\n",
+            self.mission_wall_s,
+            per_step(self.mission_wall_s),
+            self.mission_rtf(),
+            self.events
+        );
+        s += &format!(
+            "mission / bare wall time: {:.3} ({:+.1} %)\n",
+            self.mission_wall_s / self.bare_wall_s,
+            100.0 * (self.mission_wall_s / self.bare_wall_s - 1.0)
+        );
+        if let Some(b) = self.peak_rss_bytes {
+            s += &format!(
+                "peak memory (VmHWM): {:.1} MiB\n",
+                b as f64 / (1024.0 * 1024.0)
+            );
+        }
+        s += &format!(
+            "real-time factor: {:.2}× (sim-s per wall-s)\n",
+            self.mission_rtf()
+        );
+        s
+    }
+}
+
+/// Peak resident set size of this process, bytes (Linux only).
+pub fn peak_rss_bytes() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = status.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kb * 1024)
+}
+
+/// Runs the bare-Rapier baseline and then the mission for `sim_s` simulated seconds each, on
+/// the same bodies, and times both. The baseline holds every body against gravity and sends it
+/// cruising at its own speed towards its first search waypoint, so the broad phase tracks the
+/// same motion; it has no controller, no sensors' consumers, no game and no log.
+pub fn bench(
+    scenario: &Scenario,
+    options: RunOptions,
+    sim_s: f64,
+) -> Result<BenchReport, MissionError> {
+    let dt = scenario.physics.dt_s;
+    let steps = (sim_s / dt).round().max(1.0) as u64;
+    // The mission first builds its world; the baseline copies its bodies and first setpoints.
+    let mut mission = Mission::new(scenario, options, EventLog::discard());
+    let bodies: Vec<UavBody> = (0..mission.uavs.len())
+        .map(|i| UavBody {
+            position: mission.uav_position(i),
+            radius_m: scenario.fleet[i].radius_m,
+            mass_kg: scenario.fleet[i].mass_kg,
+        })
+        .collect();
+    let mut bare = World::new(&scenario.physics, scenario.field.radius_m, &bodies);
+    for (k, t) in mission.targets.iter().enumerate() {
+        if t.appear_s <= sim_s {
+            bare.add_target(k, t.position, mission.sensor_radius_m);
+        }
+    }
+    bare.hover_all();
+    for (i, u) in mission.uavs.iter().enumerate() {
+        let d = u.setpoint - bodies[i].position;
+        let v = if d.length() > 0.0 {
+            d.normalize() * u.speed_mps
+        } else {
+            glam::DVec3::ZERO
+        };
+        bare.set_velocity(i, v);
+    }
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        bare.step();
+    }
+    let bare_wall_s = t0.elapsed().as_secs_f64();
+    drop(bare);
+    let t0 = Instant::now();
+    for _ in 0..steps {
+        if mission.ended().is_some() {
+            break;
+        }
+        mission.step()?;
+    }
+    let mission_wall_s = t0.elapsed().as_secs_f64();
+    let done = mission.world().steps();
+    Ok(BenchReport {
+        uavs: mission.uavs.len(),
+        steps: done,
+        sim_s: done as f64 * dt,
+        bare_wall_s: bare_wall_s * done as f64 / steps as f64,
+        mission_wall_s,
+        events: mission.log.count(),
+        peak_rss_bytes: peak_rss_bytes(),
+    })
+}

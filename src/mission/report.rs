@@ -1,0 +1,265 @@
+//! What a mission leaves behind: per-task records, the timeseries, and the summary with
+//! collisions per task by coalition size.
+
+use super::Mission;
+use crate::model::{TaskId, UavId};
+use serde::Serialize;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+/// One executed task.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct TaskRecord {
+    /// The task.
+    pub task: TaskId,
+    /// Its leader at execution.
+    pub leader: UavId,
+    /// Members at execution, ascending.
+    pub members: Vec<UavId>,
+    /// The largest size its coalition had (what its collisions are counted against).
+    pub size: usize,
+    /// When its target was detected, s.
+    pub detected_s: f64,
+    /// When its coalition was agreed, s.
+    pub formed_s: f64,
+    /// When it was executed, s.
+    pub executed_s: f64,
+    /// Every requirement met.
+    pub completed: bool,
+    /// E.F. of the agreed coalition.
+    pub efficiency_factor: f64,
+    /// Collisions involving its members between formation and execution.
+    pub collisions: u32,
+    /// Near misses involving its members between formation and execution.
+    pub near_misses: u32,
+}
+
+/// One row of `timeseries.csv`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct TimeseriesRow {
+    /// Sim time, s.
+    pub t_s: f64,
+    /// UAVs searching.
+    pub searching: u32,
+    /// UAVs leading a task that is negotiating or waiting.
+    pub negotiating: u32,
+    /// UAVs flying to a task.
+    pub flying: u32,
+    /// UAVs at their service point.
+    pub serving: u32,
+    /// UAVs flying to the base to refill.
+    pub returning: u32,
+    /// UAVs out of the mission.
+    pub disabled: u32,
+    /// Targets in the field not yet done.
+    pub open_tasks: u32,
+    /// Targets detected so far.
+    pub detected: u32,
+    /// Tasks completed so far.
+    pub completed: u32,
+    /// Executions that fell short so far.
+    pub failed: u32,
+    /// Collisions so far.
+    pub collisions: u64,
+    /// Near misses so far.
+    pub near_misses: u64,
+}
+
+impl TimeseriesRow {
+    /// The CSV header.
+    pub const HEADER: &'static str = "t_s,searching,negotiating,flying,serving,returning,disabled,open_tasks,detected,completed,failed,collisions,near_misses";
+
+    fn csv(&self) -> String {
+        format!(
+            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            self.t_s,
+            self.searching,
+            self.negotiating,
+            self.flying,
+            self.serving,
+            self.returning,
+            self.disabled,
+            self.open_tasks,
+            self.detected,
+            self.completed,
+            self.failed,
+            self.collisions,
+            self.near_misses
+        )
+    }
+}
+
+/// Collisions per task for one coalition size.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct CoalitionSizeRow {
+    /// Coalition size (members, leader included).
+    pub size: usize,
+    /// Tasks executed with it.
+    pub tasks: u32,
+    /// Collisions over those tasks.
+    pub collisions: u32,
+    /// Near misses over those tasks.
+    pub near_misses: u32,
+    /// Collisions per task.
+    pub collisions_per_task: f64,
+    /// Near misses per task.
+    pub near_misses_per_task: f64,
+}
+
+/// The end-of-run summary (`summary.json`).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Summary {
+    /// Scenario name.
+    pub scenario: String,
+    /// Scenario seed.
+    pub seed: u64,
+    /// Formation method.
+    pub method: String,
+    /// Sim time reached, s.
+    pub sim_time_s: f64,
+    /// Physics steps taken.
+    pub steps: u64,
+    /// Why it ended.
+    pub ended: String,
+    /// UAVs in the fleet.
+    pub uavs: usize,
+    /// Targets in the scenario.
+    pub targets: usize,
+    /// Targets that appeared.
+    pub appeared: usize,
+    /// Targets detected at least once.
+    pub detected: usize,
+    /// Tasks completed.
+    pub completed: u32,
+    /// Executions that fell short.
+    pub failed: u32,
+    /// Mean E.F. of the completed tasks' coalitions.
+    pub mean_efficiency_factor: Option<f64>,
+    /// Every collision (UAV–UAV and UAV–ground, searching UAVs included).
+    pub collisions: u64,
+    /// Every near miss.
+    pub near_misses: u64,
+    /// UAVs out of the mission at the end.
+    pub disabled: usize,
+    /// Collisions per task by coalition size.
+    pub by_coalition_size: Vec<CoalitionSizeRow>,
+    /// Final credits, by UAV.
+    pub final_credits: Vec<(UavId, f64)>,
+    /// Executed tasks.
+    pub tasks: Vec<TaskRecord>,
+}
+
+impl Summary {
+    pub(super) fn new(m: &Mission<'_>) -> Summary {
+        let (collisions, near_misses, completed, failed) = m.totals();
+        let done: Vec<&TaskRecord> = m.records.iter().filter(|r| r.completed).collect();
+        let mut by: BTreeMap<usize, (u32, u32, u32)> = BTreeMap::new();
+        for r in &m.records {
+            let e = by.entry(r.size).or_default();
+            e.0 += 1;
+            e.1 += r.collisions;
+            e.2 += r.near_misses;
+        }
+        Summary {
+            scenario: m.scenario().name.clone(),
+            seed: m.scenario().seed,
+            method: m.options.method.name().to_string(),
+            sim_time_s: m.time_s(),
+            steps: m.world().steps(),
+            ended: m.ended().unwrap_or("running").to_string(),
+            uavs: m.uavs.len(),
+            targets: m.targets.len(),
+            appeared: m.appeared,
+            detected: m.detected().len(),
+            completed,
+            failed,
+            mean_efficiency_factor: (!done.is_empty())
+                .then(|| done.iter().map(|r| r.efficiency_factor).sum::<f64>() / done.len() as f64),
+            collisions,
+            near_misses,
+            disabled: m
+                .uavs
+                .iter()
+                .filter(|u| u.state == super::UavState::Disabled)
+                .count(),
+            by_coalition_size: by
+                .into_iter()
+                .map(|(size, (tasks, c, n))| CoalitionSizeRow {
+                    size,
+                    tasks,
+                    collisions: c,
+                    near_misses: n,
+                    collisions_per_task: f64::from(c) / f64::from(tasks),
+                    near_misses_per_task: f64::from(n) / f64::from(tasks),
+                })
+                .collect(),
+            final_credits: m.credits.iter().map(|(&k, &v)| (k, v)).collect(),
+            tasks: m.records.clone(),
+        }
+    }
+
+    /// The summary as people read it.
+    pub fn text(&self) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "mission `{}` (seed {}, {}): {:.1} s simulated in {} steps, ended: {}",
+            self.scenario, self.seed, self.method, self.sim_time_s, self.steps, self.ended
+        );
+        let _ = writeln!(
+            s,
+            "targets: {} of {} appeared, {} detected; tasks completed {}, failed (shortfall) {}",
+            self.appeared, self.targets, self.detected, self.completed, self.failed
+        );
+        match self.mean_efficiency_factor {
+            Some(ef) => {
+                let _ = writeln!(s, "mean E.F. of completed tasks: {ef:.3}");
+            }
+            None => {
+                let _ = writeln!(s, "mean E.F.: no task completed");
+            }
+        }
+        let _ = writeln!(
+            s,
+            "collisions: {}, near misses: {}, UAVs disabled: {}",
+            self.collisions, self.near_misses, self.disabled
+        );
+        if !self.by_coalition_size.is_empty() {
+            let _ = writeln!(
+                s,
+                "coalition size | tasks | collisions/task | near misses/task"
+            );
+            for r in &self.by_coalition_size {
+                let _ = writeln!(
+                    s,
+                    "{:>14} | {:>5} | {:>15.3} | {:>16.3}",
+                    r.size, r.tasks, r.collisions_per_task, r.near_misses_per_task
+                );
+            }
+        }
+        let shown: Vec<String> = self
+            .final_credits
+            .iter()
+            .take(24)
+            .map(|(u, c)| format!("U{u} {c:.2}"))
+            .collect();
+        let more = self.final_credits.len().saturating_sub(24);
+        let _ = write!(s, "final credits: {}", shown.join(", "));
+        if more > 0 {
+            let _ = write!(s, " … and {more} more (summary.json)");
+        }
+        s.push('\n');
+        s
+    }
+}
+
+/// `timeseries.csv` for `rows`.
+pub fn timeseries_csv(rows: &[TimeseriesRow]) -> String {
+    let mut s = String::from(TimeseriesRow::HEADER);
+    s.push('\n');
+    for r in rows {
+        s.push_str(&r.csv());
+        s.push('\n');
+    }
+    s
+}

@@ -1,0 +1,155 @@
+//! The `[mission]` settings of a scenario: search pattern, approach, collision policy, stopping.
+
+use serde::{Deserialize, Serialize};
+
+/// How free UAVs sweep the field.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SearchPattern {
+    /// The field is cut into one angular sector per UAV; each sweeps its sector in arcs spaced
+    /// by its sensing footprint, alternating direction (a lawnmower in polar form).
+    #[default]
+    Lawnmower,
+    /// Each UAV flies to uniform random points of the field, one after another.
+    RandomWaypoint,
+}
+
+/// Where coalition members fly to serve a target.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Approach {
+    /// Every member flies to the same service point above the target.
+    Direct,
+    /// Members take distinct slots on a ring of `slot_radius_m` around the service point.
+    #[default]
+    Slots,
+}
+
+/// What a UAV–UAV or UAV–ground contact does.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CollisionPolicy {
+    /// Counted; the UAVs fly on.
+    #[default]
+    Count,
+    /// Counted; a UAV in a collision drops out (its thrust stops) and its coalition re-forms
+    /// without it.
+    Disable,
+}
+
+impl SearchPattern {
+    /// The name used in scenario files.
+    pub fn name(self) -> &'static str {
+        match self {
+            SearchPattern::Lawnmower => "lawnmower",
+            SearchPattern::RandomWaypoint => "random_waypoint",
+        }
+    }
+}
+
+impl Approach {
+    /// The name used in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Approach::Direct => "direct",
+            Approach::Slots => "slots",
+        }
+    }
+}
+
+/// `[mission]`: how the physics mission runs (MODEL.md §2 in flight).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct MissionSettings {
+    /// The mission ends at this sim time, seconds, or earlier when every target has been
+    /// handled (`end_when_done`).
+    pub duration_s: f64,
+    /// Stop as soon as every target has appeared and been completed.
+    pub end_when_done: bool,
+    /// `"lawnmower"` or `"random_waypoint"`.
+    pub search: SearchPattern,
+    /// `"direct"` or `"slots"`.
+    pub approach: Approach,
+    /// Radius of the slot ring around the service point, metres.
+    pub slot_radius_m: f64,
+    /// Height above the target at which members serve it, metres.
+    pub service_altitude_m: f64,
+    /// A member within this distance of its service point has arrived, metres.
+    pub arrival_radius_m: f64,
+    /// Once every member has arrived, the task is executed after they have held their service
+    /// points this long, seconds (0: at the last arrival).
+    pub service_time_s: f64,
+    /// `"count"` or `"disable"`.
+    pub collisions: CollisionPolicy,
+    /// A near miss: two UAV hulls closer than this without touching, metres.
+    pub safety_distance_m: f64,
+    /// Proposals reach UAVs within this distance of the leader, metres (0: unlimited, the
+    /// paper's broadcast).
+    pub comms_range_m: f64,
+    /// UAVs whose resources fall below `replenish_below` of what they started with fly back to
+    /// the base and refill.
+    pub replenish: bool,
+    /// Fraction of the starting total under which a UAV goes to replenish.
+    pub replenish_below: f64,
+    /// A UAV farther than this outside the field (horizontally) or its altitude band is
+    /// reported as having left the field, metres.
+    pub field_margin_m: f64,
+    /// Interval between rows of `timeseries.csv`, seconds.
+    pub timeseries_interval_s: f64,
+}
+
+impl Default for MissionSettings {
+    fn default() -> Self {
+        MissionSettings {
+            duration_s: 600.0,
+            end_when_done: true,
+            search: SearchPattern::Lawnmower,
+            approach: Approach::Slots,
+            slot_radius_m: 8.0,
+            service_altitude_m: 20.0,
+            arrival_radius_m: 1.5,
+            service_time_s: 2.0,
+            collisions: CollisionPolicy::Count,
+            safety_distance_m: 2.0,
+            comms_range_m: 0.0,
+            replenish: false,
+            replenish_below: 0.2,
+            field_margin_m: 50.0,
+            timeseries_interval_s: 1.0,
+        }
+    }
+}
+
+impl MissionSettings {
+    /// Every out-of-range setting as `(key, expected)`, in declaration order.
+    pub fn check(&self) -> Vec<(&'static str, &'static str)> {
+        let mut errs = Vec::new();
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        let non_negative = |x: f64| x.is_finite() && x >= 0.0;
+        if !positive(self.duration_s) {
+            errs.push(("duration_s", "a finite number > 0"));
+        }
+        for (key, x) in [
+            ("slot_radius_m", self.slot_radius_m),
+            ("service_altitude_m", self.service_altitude_m),
+            ("safety_distance_m", self.safety_distance_m),
+            ("service_time_s", self.service_time_s),
+            ("comms_range_m", self.comms_range_m),
+            ("field_margin_m", self.field_margin_m),
+        ] {
+            if !non_negative(x) {
+                errs.push((key, "a finite number ≥ 0"));
+            }
+        }
+        if !positive(self.arrival_radius_m) {
+            errs.push(("arrival_radius_m", "a finite number > 0"));
+        }
+        if !(self.replenish_below.is_finite() && (0.0..1.0).contains(&self.replenish_below)) {
+            errs.push(("replenish_below", "a fraction in [0, 1)"));
+        }
+        if !positive(self.timeseries_interval_s) {
+            errs.push(("timeseries_interval_s", "a finite number > 0"));
+        }
+        errs
+    }
+}

@@ -1,0 +1,94 @@
+//! The flight controller: a cascaded P (position) / P (velocity) loop with speed, climb and
+//! acceleration limits, whose output is the force the rotors apply (gravity compensated).
+//! Pure: a function of the body's state and the setpoint.
+
+use glam::DVec3;
+
+/// The limits and gains of one UAV's controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlightLimits {
+    /// Horizontal speed limit `v_i`, m/s.
+    pub speed_mps: f64,
+    /// Climb and descent limit, m/s.
+    pub climb_mps: f64,
+    /// Commanded acceleration limit, m/s².
+    pub accel_mps2: f64,
+    /// Outer-loop gain, 1/s.
+    pub position_gain: f64,
+    /// Inner-loop gain, 1/s.
+    pub velocity_gain: f64,
+    /// Mass, kg.
+    pub mass_kg: f64,
+    /// Gravity, m/s².
+    pub gravity_mps2: f64,
+}
+
+/// The force that steers a body at `position` moving at `velocity` towards `setpoint`:
+/// `v* = k_p (setpoint − p)` limited to `speed_mps` horizontally and `climb_mps` vertically,
+/// `a = k_v (v* − v)` limited to `accel_mps2`, `F = m (a + g ẑ)`. A non-finite result (a gain
+/// that overflows) is returned as is; the caller reports it as a fault.
+pub fn thrust(position: DVec3, velocity: DVec3, setpoint: DVec3, l: &FlightLimits) -> DVec3 {
+    let error = setpoint - position;
+    let mut v = error * l.position_gain;
+    let horizontal = v.truncate().length();
+    if horizontal > l.speed_mps {
+        let s = l.speed_mps / horizontal;
+        v.x *= s;
+        v.y *= s;
+    }
+    v.z = v.z.clamp(-l.climb_mps, l.climb_mps);
+    let mut a = (v - velocity) * l.velocity_gain;
+    let n = a.length();
+    if n > l.accel_mps2 {
+        a *= l.accel_mps2 / n;
+    }
+    (a + DVec3::new(0.0, 0.0, l.gravity_mps2)) * l.mass_kg
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn limits() -> FlightLimits {
+        FlightLimits {
+            speed_mps: 10.0,
+            climb_mps: 2.0,
+            accel_mps2: 5.0,
+            position_gain: 0.5,
+            velocity_gain: 3.0,
+            mass_kg: 2.0,
+            gravity_mps2: 9.81,
+        }
+    }
+
+    #[test]
+    fn hover_at_the_setpoint_is_weight() {
+        let p = DVec3::new(1.0, 2.0, 3.0);
+        let f = thrust(p, DVec3::ZERO, p, &limits());
+        assert_eq!(f, DVec3::new(0.0, 0.0, 2.0 * 9.81));
+    }
+
+    #[test]
+    fn far_setpoints_saturate_speed_climb_and_acceleration() {
+        // 100 m east, 100 m up: v* = (10, 0, 2) after the limits; a = 3·v* = (30, 0, 6) is cut
+        // to length 5: (4.903…, 0, 0.9806…); F = 2·(a + g ẑ).
+        let f = thrust(
+            DVec3::ZERO,
+            DVec3::ZERO,
+            DVec3::new(100.0, 0.0, 100.0),
+            &limits(),
+        );
+        let a = DVec3::new(30.0, 0.0, 6.0).normalize() * 5.0;
+        assert!((f - (a + DVec3::new(0.0, 0.0, 9.81)) * 2.0).length() < 1e-12);
+    }
+
+    #[test]
+    fn an_overflowing_gain_gives_a_non_finite_force() {
+        let l = FlightLimits {
+            velocity_gain: f64::MAX,
+            ..limits()
+        };
+        let f = thrust(DVec3::ZERO, DVec3::new(-9.0, 0.0, 0.0), DVec3::X * 50.0, &l);
+        assert!(!f.is_finite());
+    }
+}

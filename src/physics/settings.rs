@@ -1,0 +1,78 @@
+//! The `[physics]` settings of a scenario: the step, the UAV bodies and the flight controller.
+
+use serde::{Deserialize, Serialize};
+
+/// `[physics]`: Rapier's fixed step, the default UAV body and the flight-controller limits.
+/// `[[uav]]` entries may override `radius_m`, `mass_kg` and `velocity_gain` per UAV.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct PhysicsSettings {
+    /// The fixed physics step, seconds (default 1/240).
+    pub dt_s: f64,
+    /// Gravity, m/s², pointing down (−z); the controller compensates it.
+    pub gravity_mps2: f64,
+    /// UAV collider: a ball of this radius, metres.
+    pub uav_radius_m: f64,
+    /// UAV mass, kg.
+    pub uav_mass_kg: f64,
+    /// Largest acceleration the thrust may command, m/s² (on top of hovering).
+    pub max_accel_mps2: f64,
+    /// Largest climb or descent rate, m/s.
+    pub max_climb_mps: f64,
+    /// Outer loop: commanded velocity per metre of position error, 1/s.
+    pub position_gain: f64,
+    /// Inner loop: commanded acceleration per m/s of velocity error, 1/s.
+    pub velocity_gain: f64,
+    /// Rapier's solver iterations per step.
+    pub solver_iterations: u32,
+    /// Continuous collision detection on the UAV bodies (off: at 240 Hz and ≤ 30 m/s a body
+    /// moves at most 0.125 m a step, well under a 0.5 m radius).
+    pub ccd: bool,
+}
+
+impl Default for PhysicsSettings {
+    fn default() -> Self {
+        PhysicsSettings {
+            dt_s: 1.0 / 240.0,
+            gravity_mps2: 9.81,
+            uav_radius_m: 0.5,
+            uav_mass_kg: 1.5,
+            max_accel_mps2: 6.0,
+            max_climb_mps: 4.0,
+            position_gain: 0.8,
+            velocity_gain: 3.0,
+            solver_iterations: 4,
+            ccd: false,
+        }
+    }
+}
+
+impl PhysicsSettings {
+    /// Every out-of-range setting as `(key, expected)`, in declaration order.
+    pub fn check(&self) -> Vec<(&'static str, &'static str)> {
+        let mut errs = Vec::new();
+        let positive = |x: f64| x.is_finite() && x > 0.0;
+        if !(positive(self.dt_s) && self.dt_s <= 0.1) {
+            errs.push(("dt_s", "a step in (0, 0.1] seconds"));
+        }
+        if !(self.gravity_mps2.is_finite() && self.gravity_mps2 >= 0.0) {
+            errs.push(("gravity_mps2", "a finite number ≥ 0"));
+        }
+        for (key, x) in [
+            ("uav_radius_m", self.uav_radius_m),
+            ("uav_mass_kg", self.uav_mass_kg),
+            ("max_accel_mps2", self.max_accel_mps2),
+            ("max_climb_mps", self.max_climb_mps),
+            ("position_gain", self.position_gain),
+            ("velocity_gain", self.velocity_gain),
+        ] {
+            if !positive(x) {
+                errs.push((key, "a finite number > 0"));
+            }
+        }
+        if !(1..=64).contains(&self.solver_iterations) {
+            errs.push(("solver_iterations", "an integer in 1..=64"));
+        }
+        errs
+    }
+}

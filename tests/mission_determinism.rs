@@ -1,0 +1,177 @@
+//! Determinism of the mission (issue 4): the same scenario and seed give byte-identical
+//! `events.jsonl` and `timeseries.csv` on repeat runs and with any thread count; and the
+//! `covey run` command line writes its files, benchmarks, and rejects bad input with exit 2.
+
+use covey::mission::{run_to_dir, RunOptions};
+use covey::scenario;
+use std::process::Command;
+
+/// 120 UAVs in two templates, targets arriving every 2 s, random-walk targets, random-waypoint
+/// search, collisions counted: enough traffic that any order dependence would show.
+const BUSY: &str = r#"
+[scenario]
+name = "busy"
+seed = 11
+[field]
+radius_m = 600.0
+altitude_min_m = 30.0
+altitude_max_m = 60.0
+[[resource]]
+name = "a"
+[[resource]]
+name = "b"
+[game]
+kappa = 3.0
+snr_threshold = 0.01
+[mission]
+duration_s = 40.0
+search = "random_waypoint"
+approach = "direct"
+end_when_done = false
+[[uav]]
+count = 70
+speed_mps = [8.0, 14.0]
+resources = [[0.2, 1.0], [0.0, 0.5]]
+sensing_radius_m = 90.0
+[[uav]]
+count = 50
+resources = [[0.0, 0.4], [0.3, 1.2]]
+behaviour = "selfish"
+withholding = 0.5
+sensing_radius_m = 90.0
+[target_generator]
+count = 20
+interval_s = 2.0
+requirement = [[0.5, 1.5], [0.5, 1.5]]
+motion = { kind = "random_walk", sigma_mps = 0.5 }
+"#;
+
+fn run(threads: usize, dir: &std::path::Path) -> (Vec<u8>, Vec<u8>) {
+    let s = scenario::parse(BUSY, "busy.toml").unwrap();
+    let options = RunOptions {
+        threads,
+        ..Default::default()
+    };
+    run_to_dir(&s, options, None, dir, false).unwrap();
+    (
+        std::fs::read(dir.join("events.jsonl")).unwrap(),
+        std::fs::read(dir.join("timeseries.csv")).unwrap(),
+    )
+}
+
+#[test]
+fn events_are_byte_identical_on_repeat_and_across_thread_counts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let (e1, t1) = run(1, &tmp.path().join("a"));
+    let (e2, t2) = run(1, &tmp.path().join("b"));
+    let (e3, t3) = run(3, &tmp.path().join("c"));
+    let lines = e1.iter().filter(|&&b| b == b'\n').count();
+    assert!(
+        lines > 200,
+        "the scenario is busy enough to test anything: {lines} events"
+    );
+    let text = String::from_utf8(e1.clone()).unwrap();
+    for kind in [
+        "detection",
+        "bid",
+        "coalition",
+        "arrival",
+        "execution",
+        "credit_update",
+    ] {
+        assert!(
+            text.contains(&format!("\"kind\":\"{kind}\"")),
+            "no {kind} event"
+        );
+    }
+    assert!(e1 == e2 && t1 == t2, "repeat run differs");
+    assert!(e1 == e3 && t1 == t3, "3 threads differ from 1");
+}
+
+fn covey(args: &[&str]) -> std::process::Output {
+    Command::new(env!("CARGO_BIN_EXE_covey"))
+        .args(args)
+        .output()
+        .expect("covey runs")
+}
+
+#[test]
+fn covey_run_writes_its_files_and_benchmarks() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("paper");
+    let o = covey(&[
+        "run",
+        "paper",
+        "--until",
+        "60",
+        "--quiet",
+        "--out",
+        out.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["scenario"], "paper");
+    assert!((summary["sim_time_s"].as_f64().unwrap() - 60.0).abs() < 1e-6);
+    let ts = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
+    assert!(ts.starts_with("t_s,searching,negotiating,flying"));
+    assert_eq!(
+        ts.lines().count(),
+        1 + 61 + 1,
+        "a row a second from 0 to 60, and the final row"
+    );
+    for line in std::fs::read_to_string(out.join("events.jsonl"))
+        .unwrap()
+        .lines()
+    {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        assert!(v["t"].is_f64() && v["kind"].is_string(), "{line}");
+    }
+    assert!(!out.join("events.jsonl.part").exists());
+
+    let o = covey(&["run", "paper", "--bench", "--until", "5"]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("bare rapier"), "{text}");
+    assert!(
+        text.lines()
+            .last()
+            .unwrap()
+            .starts_with("real-time factor: "),
+        "{text}"
+    );
+}
+
+#[test]
+fn covey_run_rejects_bad_input_with_exit_2() {
+    let tmp = tempfile::tempdir().unwrap();
+    let bad = tmp.path().join("bad.toml");
+    std::fs::write(&bad, "[scenario]\nname = \"x\"\n[physics]\ndt_s = 0.5\n[[resource]]\nname = \"r\"\n[[uav]]\nresources = [1.0]\n").unwrap();
+    let o = covey(&[
+        "run",
+        bad.to_str().unwrap(),
+        "--out",
+        tmp.path().to_str().unwrap(),
+    ]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("bad.toml:4:") && err.contains("physics.dt_s"),
+        "{err}"
+    );
+    for args in [
+        ["--until", "-3"],
+        ["--threads", "0"],
+        ["--approach", "sideways"],
+    ] {
+        let mut a = vec!["run", "paper"];
+        a.extend(args);
+        let o = covey(&a);
+        assert_eq!(
+            o.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            String::from_utf8_lossy(&o.stderr)
+        );
+    }
+}
