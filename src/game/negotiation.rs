@@ -94,12 +94,12 @@ pub struct Formation {
 /// hold at least one required type and have at least `min_credit`, by id.
 pub fn bidders_for(problem: &Problem<'_>, task: &Task, excluded: &BTreeSet<UavId>) -> Vec<UavId> {
     let leaders: BTreeSet<UavId> = problem.tasks.iter().map(|t| t.leader).collect();
+    // A set, not a scan of the list per UAV: a mission's busy list can hold most of the fleet.
+    let busy: std::collections::HashSet<UavId> = problem.busy.iter().copied().collect();
     let mut ids: Vec<UavId> = problem
         .uavs
         .iter()
-        .filter(|u| {
-            !leaders.contains(&u.id) && !excluded.contains(&u.id) && !problem.busy.contains(&u.id)
-        })
+        .filter(|u| !leaders.contains(&u.id) && !excluded.contains(&u.id) && !busy.contains(&u.id))
         .filter(|u| u.credit >= problem.game.min_credit)
         .filter(|u| task.required_types().any(|j| u.resources[j] > 0.0))
         .map(|u| u.id)

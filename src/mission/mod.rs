@@ -206,6 +206,17 @@ pub struct ActiveTask {
     pub size: usize,
 }
 
+/// Wall time per phase of the mission's steps, seconds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhaseTimes {
+    /// Target motion, setpoints and thrust.
+    pub controls_s: f64,
+    /// Rapier's step and gathering its events.
+    pub physics_s: f64,
+    /// Reacting: contacts, detection, negotiation, arrivals, execution, proximity, timeseries.
+    pub reactions_s: f64,
+}
+
 #[derive(Clone, Copy, Debug)]
 struct NearPair {
     min_gap_m: f64,
@@ -241,6 +252,7 @@ pub struct Mission<'s> {
     attempt: u32,
     near: BTreeMap<(usize, usize), NearPair>,
     proximity_every: u64,
+    control_every: u64,
     timeseries_next_s: f64,
     collisions: u64,
     near_misses: u64,
@@ -249,7 +261,12 @@ pub struct Mission<'s> {
     detected: BTreeSet<TaskId>,
     sensor_radius_m: f64,
     forces: Vec<DVec3>,
+    positions: Vec<DVec3>,
+    velocities: Vec<DVec3>,
+    service: Vec<DVec3>,
+    task_buf: Vec<TaskId>,
     pool: Option<rayon::ThreadPool>,
+    profile: Option<PhaseTimes>,
     ended: Option<String>,
 }
 
@@ -372,6 +389,10 @@ impl<'s> Mission<'s> {
             uav_index: uavs.iter().enumerate().map(|(i, u)| (u.id, i)).collect(),
             sensor_radius_m: uavs.iter().map(|u| u.sensing_radius_m).fold(0.0, f64::max),
             forces: vec![DVec3::ZERO; n],
+            positions: Vec::with_capacity(n),
+            velocities: Vec::with_capacity(n),
+            service: vec![DVec3::ZERO; n],
+            task_buf: Vec::new(),
             uavs,
             targets,
             credits,
@@ -388,6 +409,7 @@ impl<'s> Mission<'s> {
             attempt: 0,
             near: BTreeMap::new(),
             proximity_every: ((1.0 / PROXIMITY_CHECK_HZ) / dt).round().max(1.0) as u64,
+            control_every: ps.control_every(),
             timeseries_next_s: 0.0,
             collisions: 0,
             near_misses: 0,
@@ -395,6 +417,7 @@ impl<'s> Mission<'s> {
             failed: 0,
             detected: BTreeSet::new(),
             pool,
+            profile: None,
             ended: None,
         };
         for i in 0..m.uavs.len() {
@@ -461,9 +484,14 @@ impl<'s> Mission<'s> {
         let dt = self.scenario.physics.dt_s;
         let t_next = self.time_s() + dt;
         self.appear_targets(self.time_s());
+        let clock = self.profile.as_ref().map(|_| std::time::Instant::now());
         self.move_targets(dt);
-        self.apply_controls();
+        if self.world.steps() % self.control_every == 0 {
+            self.apply_controls();
+        }
+        let after_controls = clock.map(|_| std::time::Instant::now());
         self.world.step();
+        let after_physics = clock.map(|_| std::time::Instant::now());
         let t = t_next;
         self.handle_contacts(t);
         self.handle_quarantine(t);
@@ -486,7 +514,24 @@ impl<'s> Mission<'s> {
         {
             self.finish("all targets done");
         }
+        if let (Some(p), Some(c0), Some(c1), Some(c2)) =
+            (self.profile.as_mut(), clock, after_controls, after_physics)
+        {
+            p.controls_s += (c1 - c0).as_secs_f64();
+            p.physics_s += (c2 - c1).as_secs_f64();
+            p.reactions_s += c2.elapsed().as_secs_f64();
+        }
         Ok(())
+    }
+
+    /// Starts timing the phases of each step (benchmarks); see [`Mission::phase_times`].
+    pub fn enable_profile(&mut self) {
+        self.profile = Some(PhaseTimes::default());
+    }
+
+    /// Wall time spent per phase since [`Mission::enable_profile`].
+    pub fn phase_times(&self) -> Option<PhaseTimes> {
+        self.profile
     }
 
     fn finish(&mut self, reason: &str) {
@@ -577,28 +622,40 @@ impl<'s> Mission<'s> {
         }
     }
 
-    /// The service point of `uav` for the task it is committed to.
-    fn service_point(&self, task: &ActiveTask, uav: UavId) -> DVec3 {
+    /// Writes the service point of every UAV committed to `task` (its members, or its leader
+    /// while it negotiates) into `self.service`: the point above the target for `direct`, or
+    /// one slot each, in id order, on a ring around it for `slots`.
+    fn place_service_points(&mut self, task: TaskId) {
+        let Some(a) = self.active.get(&task) else {
+            return;
+        };
         let ms = &self.scenario.mission;
-        let centre = self.targets[task.target].position + DVec3::Z * ms.service_altitude_m;
-        let members = if task.members.is_empty() {
-            std::slice::from_ref(&task.leader)
+        let centre = self.targets[a.target].position + DVec3::Z * ms.service_altitude_m;
+        let members = if a.members.is_empty() {
+            std::slice::from_ref(&a.leader)
         } else {
-            &task.members[..]
+            &a.members[..]
         };
         let n = members.len();
         if ms.approach == Approach::Direct || n <= 1 {
-            return centre;
+            for m in members {
+                self.service[self.uav_index[m]] = centre;
+            }
+            return;
         }
-        let k = members.iter().position(|&m| m == uav).unwrap_or(0);
-        let i = self.uav_index[&uav];
-        let r_body = self.scenario.fleet[i].radius_m;
+        let r_body = members
+            .iter()
+            .map(|m| self.scenario.fleet[self.uav_index[m]].radius_m)
+            .fold(0.0, f64::max);
         // Ring big enough that neighbours keep twice the safety distance between hulls.
         let ring = ms
             .slot_radius_m
             .max(n as f64 * (2.0 * r_body + 2.0 * ms.safety_distance_m) / std::f64::consts::TAU);
-        let a = std::f64::consts::TAU * k as f64 / n as f64;
-        centre + DVec3::new(ring * a.cos(), ring * a.sin(), 0.0)
+        for (k, m) in members.iter().enumerate() {
+            let a = std::f64::consts::TAU * k as f64 / n as f64;
+            self.service[self.uav_index[m]] =
+                centre + DVec3::new(ring * a.cos(), ring * a.sin(), 0.0);
+        }
     }
 
     /// Where UAV `i` refills: its own slot on a ring around the base at its cruise altitude,
@@ -658,10 +715,26 @@ impl<'s> Mission<'s> {
 
     fn apply_controls(&mut self) {
         // Setpoints first (they depend on the mission's state), then thrust (pure, parallel).
+        let n = self.uavs.len();
+        let mut positions = std::mem::take(&mut self.positions);
+        let mut velocities = std::mem::take(&mut self.velocities);
+        positions.clear();
+        velocities.clear();
+        for i in 0..n {
+            let (p, v) = self.world.uav_state(i);
+            positions.push(p);
+            velocities.push(v);
+        }
+        let mut tasks = std::mem::take(&mut self.task_buf);
+        tasks.clear();
+        tasks.extend(self.active.keys().copied());
+        for &task in &tasks {
+            self.place_service_points(task);
+        }
+        self.task_buf = tasks;
         let search_tolerance = 2.0 * self.scenario.mission.arrival_radius_m;
-        for i in 0..self.uavs.len() {
+        for (i, &p) in positions.iter().enumerate() {
             let state = self.uavs[i].state;
-            let p = self.world.uav_position(i);
             let sp = match state {
                 UavState::Disabled => continue,
                 UavState::Searching => {
@@ -671,19 +744,13 @@ impl<'s> Mission<'s> {
                     self.uavs[i].setpoint
                 }
                 UavState::Returning => self.refill_point(i),
-                UavState::Leading(task)
-                | UavState::Waiting(task)
-                | UavState::Flying(task)
-                | UavState::Serving(task) => match self.active.get(&task) {
-                    Some(a) => self.service_point(a, self.uavs[i].id),
-                    None => self.uavs[i].setpoint,
-                },
+                UavState::Leading(_)
+                | UavState::Waiting(_)
+                | UavState::Flying(_)
+                | UavState::Serving(_) => self.service[i],
             };
             self.uavs[i].setpoint = sp;
         }
-        let n = self.uavs.len();
-        let positions: Vec<DVec3> = (0..n).map(|i| self.world.uav_position(i)).collect();
-        let velocities: Vec<DVec3> = (0..n).map(|i| self.world.uav_velocity(i)).collect();
         let uavs = &self.uavs;
         let force = |i: usize| -> DVec3 {
             let u = &uavs[i];
@@ -706,6 +773,8 @@ impl<'s> Mission<'s> {
                 }
             }
         }
+        self.positions = positions;
+        self.velocities = velocities;
         let t = self.time_s();
         for i in 0..n {
             if self.uavs[i].state == UavState::Disabled {
@@ -1182,9 +1251,11 @@ impl<'s> Mission<'s> {
     fn check_arrivals(&mut self, t: f64) {
         let radius = self.scenario.mission.arrival_radius_m;
         let mut ready = Vec::new();
-        let tasks: Vec<TaskId> = self.active.keys().copied().collect();
-        for task in tasks {
-            let a = &self.active[&task];
+        let tasks = std::mem::take(&mut self.task_buf);
+        for &task in &tasks {
+            let Some(a) = self.active.get(&task) else {
+                continue;
+            };
             if a.coalition.is_none() {
                 continue;
             }
@@ -1206,11 +1277,7 @@ impl<'s> Mission<'s> {
             for &m in &a.members {
                 let i = self.uav_index[&m];
                 if self.uavs[i].state == UavState::Flying(task)
-                    && self
-                        .world
-                        .uav_position(i)
-                        .distance(self.service_point(a, m))
-                        <= tolerance
+                    && self.world.uav_position(i).distance(self.service[i]) <= tolerance
                 {
                     newly.push((i, m));
                 }
@@ -1232,6 +1299,7 @@ impl<'s> Mission<'s> {
                 }
             }
         }
+        self.task_buf = tasks;
         for task in ready {
             self.execute(task, t);
         }

@@ -101,6 +101,10 @@ pub struct BenchReport {
     pub mission_wall_s: f64,
     /// Events the mission produced.
     pub events: u64,
+    /// Where the mission's time went.
+    pub phases: Option<super::PhaseTimes>,
+    /// Thrust changes the mission sent to Rapier (the rest fell in the dead band).
+    pub forces_sent: u64,
     /// Peak resident memory of the process at the end, bytes (Linux `VmHWM`), if known.
     pub peak_rss_bytes: Option<u64>,
 }
@@ -138,6 +142,18 @@ impl BenchReport {
             per_step(self.mission_wall_s),
             self.mission_rtf(),
             self.events
+        );
+        if let Some(p) = self.phases {
+            s += &format!(
+                "mission phases per step: controls {:.1} µs, rapier {:.1} µs, reactions {:.1} µs\n",
+                per_step(p.controls_s),
+                per_step(p.physics_s),
+                per_step(p.reactions_s)
+            );
+        }
+        s += &format!(
+            "thrust updates sent to Rapier: {:.1} % of UAV-steps\n",
+            100.0 * self.forces_sent as f64 / (self.steps as f64 * self.uavs as f64)
         );
         s += &format!(
             "mission / bare wall time: {:.3} ({:+.1} %)\n",
@@ -179,6 +195,7 @@ pub fn bench(
     let steps = (sim_s / dt).round().max(1.0) as u64;
     // The mission first builds its world; the baseline copies its bodies and first setpoints.
     let mut mission = Mission::new(scenario, options, EventLog::discard());
+    mission.enable_profile();
     let bodies: Vec<UavBody> = (0..mission.uavs.len())
         .map(|i| UavBody {
             position: mission.uav_position(i),
@@ -224,6 +241,8 @@ pub fn bench(
         bare_wall_s: bare_wall_s * done as f64 / steps as f64,
         mission_wall_s,
         events: mission.log.count(),
+        forces_sent: mission.world().forces_sent(),
+        phases: mission.phase_times(),
         peak_rss_bytes: peak_rss_bytes(),
     })
 }

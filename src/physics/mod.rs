@@ -20,6 +20,10 @@ use glam::{DVec3, Vec3};
 use rapier3d::prelude::*;
 use std::sync::Mutex;
 
+/// Thrust changes below this, per kg of the UAV's mass (newtons), are not sent to Rapier:
+/// 1e-3 N/kg is 1e-4 g, far under any controller's resolution.
+pub const FORCE_DEADBAND_N_PER_KG: f32 = 1e-3;
+
 const GROUP_UAV: Group = Group::GROUP_1;
 const GROUP_GROUND: Group = Group::GROUP_2;
 const GROUP_SENSOR: Group = Group::GROUP_3;
@@ -109,6 +113,8 @@ pub struct World {
     world: PhysicsWorld,
     uav_bodies: Vec<RigidBodyHandle>,
     uav_mass_kg: Vec<f32>,
+    applied: Vec<Vec3>,
+    forces_sent: u64,
     target_bodies: Vec<Option<RigidBodyHandle>>,
     collector: Collector,
     contacts: Vec<Contact>,
@@ -129,6 +135,10 @@ impl World {
         world.gravity = Vec3::new(0.0, 0.0, -(settings.gravity_mps2 as f32));
         world.integration_parameters.dt = settings.dt_s as f32;
         world.integration_parameters.num_solver_iterations = settings.solver_iterations as usize;
+        if !settings.ccd {
+            // CCD globally off: Rapier then skips its per-body fast-motion checks entirely.
+            world.integration_parameters.max_ccd_substeps = 0;
+        }
         // The ground: a thin slab under the field and a margin around it.
         let half = (field_radius_m * 1.5 + 100.0) as f32;
         let ground =
@@ -148,6 +158,8 @@ impl World {
             world,
             uav_bodies: Vec::with_capacity(uavs.len()),
             uav_mass_kg: Vec::with_capacity(uavs.len()),
+            applied: vec![Vec3::ZERO; uavs.len()],
+            forces_sent: 0,
             target_bodies: Vec::new(),
             collector: Collector::default(),
             contacts: Vec::new(),
@@ -187,6 +199,11 @@ impl World {
     /// Number of UAV bodies.
     pub fn uav_count(&self) -> usize {
         self.uav_bodies.len()
+    }
+
+    /// Thrust changes sent to Rapier so far (those above the dead band).
+    pub fn forces_sent(&self) -> u64 {
+        self.forces_sent
     }
 
     /// Steps taken so far.
@@ -244,6 +261,12 @@ impl World {
             .as_dvec3()
     }
 
+    /// Position and velocity of UAV `i` (one body lookup).
+    pub fn uav_state(&self, i: usize) -> (DVec3, DVec3) {
+        let b = &self.world.bodies[self.uav_bodies[i]];
+        (b.translation().as_dvec3(), b.linvel().as_dvec3())
+    }
+
     /// Velocity of UAV `i`, m/s.
     pub fn uav_velocity(&self, i: usize) -> DVec3 {
         self.world.bodies[self.uav_bodies[i]].linvel().as_dvec3()
@@ -254,11 +277,21 @@ impl World {
         f64::from(self.uav_mass_kg[i])
     }
 
-    /// Sets the force on UAV `i` for the coming steps (it replaces the previous one).
-    pub fn set_force(&mut self, i: usize, force: DVec3) {
+    /// Sets the force on UAV `i` for the coming steps (it replaces the previous one). A change
+    /// smaller than [`FORCE_DEADBAND_N_PER_KG`] × mass is not sent to Rapier: touching a body
+    /// marks it as modified and costs Rapier a pass over it, and a cruising UAV's thrust is
+    /// steady. Returns whether the force was sent.
+    pub fn set_force(&mut self, i: usize, force: DVec3) -> bool {
+        let f = force.as_vec3();
+        if (f - self.applied[i]).length() <= FORCE_DEADBAND_N_PER_KG * self.uav_mass_kg[i] {
+            return false;
+        }
+        self.applied[i] = f;
+        self.forces_sent += 1;
         let b = &mut self.world.bodies[self.uav_bodies[i]];
         b.reset_forces(false);
-        b.add_force(force.as_vec3(), true);
+        b.add_force(f, true);
+        true
     }
 
     /// Sets UAV `i`'s velocity, m/s (the bare-Rapier baseline's cruise).
@@ -268,6 +301,7 @@ impl World {
 
     /// Cuts UAV `i`'s thrust: it falls under gravity from now on.
     pub fn cut_thrust(&mut self, i: usize) {
+        self.applied[i] = Vec3::ZERO;
         self.world.bodies[self.uav_bodies[i]].reset_forces(true);
     }
 

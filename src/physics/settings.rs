@@ -23,6 +23,9 @@ pub struct PhysicsSettings {
     pub position_gain: f64,
     /// Inner loop: commanded acceleration per m/s of velocity error, 1/s.
     pub velocity_gain: f64,
+    /// Rate of the flight controller, Hz: thrust is recomputed every `round(1 / (dt · rate))`
+    /// physics steps and held in between (a zero-order hold, as an autopilot's position loop).
+    pub control_hz: f64,
     /// Rapier's solver iterations per step.
     pub solver_iterations: u32,
     /// Continuous collision detection on the UAV bodies (off: at 240 Hz and ≤ 30 m/s a body
@@ -41,6 +44,7 @@ impl Default for PhysicsSettings {
             max_climb_mps: 4.0,
             position_gain: 0.8,
             velocity_gain: 3.0,
+            control_hz: 60.0,
             solver_iterations: 4,
             ccd: false,
         }
@@ -70,9 +74,22 @@ impl PhysicsSettings {
                 errs.push((key, "a finite number > 0"));
             }
         }
+        if !(positive(self.control_hz) && self.control_hz * self.dt_s <= 1.0 + 1e-9) {
+            errs.push((
+                "control_hz",
+                "a rate > 0 and at most the physics rate 1 / dt_s",
+            ));
+        }
         if !(1..=64).contains(&self.solver_iterations) {
             errs.push(("solver_iterations", "an integer in 1..=64"));
         }
         errs
+    }
+}
+
+impl PhysicsSettings {
+    /// Physics steps per controller update.
+    pub fn control_every(&self) -> u64 {
+        (1.0 / (self.dt_s * self.control_hz)).round().max(1.0) as u64
     }
 }

@@ -851,6 +851,28 @@ mod tests {
         assert_eq!(s.comms, CommsSettings::default());
         assert_eq!(s.field, Field::default());
         assert_eq!(s.base, Base::default());
+        assert_eq!(s.physics, PhysicsSettings::default());
+        assert_eq!(s.mission, MissionSettings::default());
+        // Every key of [physics] and [mission] is written out, so the file is complete.
+        let doc: toml::Table = toml::from_str(DEFAULTS_SCENARIO).unwrap();
+        for (table, value) in [
+            (
+                "physics",
+                toml::Table::try_from(PhysicsSettings::default()).unwrap(),
+            ),
+            (
+                "mission",
+                toml::Table::try_from(MissionSettings::default()).unwrap(),
+            ),
+        ] {
+            let written = doc[table].as_table().unwrap();
+            for key in value.keys() {
+                assert!(
+                    written.contains_key(key),
+                    "[{table}] {key} missing from defaults.toml"
+                );
+            }
+        }
     }
 
     #[test]
