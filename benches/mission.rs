@@ -1,0 +1,58 @@
+//! The physics mission's step against bare Rapier on the same bodies (issue 4, Speed).
+//! `mission/<scenario>` times one simulated second of the mission (controller, sensors, game,
+//! events discarded); `bare/<scenario>` times one second of Rapier stepping the same bodies
+//! with their thrust set once. Each iteration starts from the state the previous one left, so
+//! the figures are of a mission in progress, not of its set-up.
+//! Run: `cargo bench --bench mission`; the full-length figures come from
+//! `covey run SCENARIO --bench`.
+
+use covey::mission::{EventLog, Mission, RunOptions};
+use covey::physics::{UavBody, World};
+use covey::scenario::{self, Scenario};
+use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
+
+fn load(name: &str) -> Scenario {
+    let path = format!("{}/scenarios/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    scenario::load(std::path::Path::new(&path)).expect("scenario loads")
+}
+
+fn bench(c: &mut Criterion) {
+    let mut g = c.benchmark_group("one_sim_second");
+    g.sample_size(10);
+    for name in ["paper", "swarm-1k"] {
+        let s = load(name);
+        let steps = (1.0 / s.physics.dt_s).round() as u64;
+        g.throughput(Throughput::Elements(steps));
+        let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
+        g.bench_function(BenchmarkId::new("mission", name), |b| {
+            b.iter(|| {
+                for _ in 0..steps {
+                    m.step().expect("mission step");
+                }
+            })
+        });
+        let bodies: Vec<UavBody> = (0..m.uavs.len())
+            .map(|i| UavBody {
+                position: m.uav_position(i),
+                radius_m: s.fleet[i].radius_m,
+                mass_kg: s.fleet[i].mass_kg,
+            })
+            .collect();
+        let mut w = World::new(&s.physics, s.field.radius_m, &bodies);
+        w.hover_all();
+        for i in 0..bodies.len() {
+            w.set_velocity(i, m.uav_velocity(i));
+        }
+        g.bench_function(BenchmarkId::new("bare", name), |b| {
+            b.iter(|| {
+                for _ in 0..steps {
+                    w.step();
+                }
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
