@@ -14,4 +14,5 @@ pub mod model;
 pub mod rng;
 pub mod rounds;
 pub mod scenario;
+pub mod scene;
 pub mod solve;
