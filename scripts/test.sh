@@ -1,15 +1,36 @@
 #!/usr/bin/env bash
-# Runs every covey test: unit tests, integration tests, property tests, and a smoke run of each
-# benchmark target (criterion runs every benchmark once in test mode).
+# Runs every covey test: unit tests, integration tests, property tests, the renderer's GPU and
+# window snapshot tests, and a smoke run of each benchmark target (criterion runs every benchmark
+# once in test mode).
 #
-# It installs what the tests need when it is missing. Today that is only the Rust toolchain's
-# own cargo; the renderer's GPU tests will add Debian's mesa-vulkan-drivers and xvfb here.
+# It installs what the tests need when it is missing: the GPU tests need a Vulkan driver (Debian's
+# mesa-vulkan-drivers: the lavapipe software rasteriser, no GPU needed) and the window test needs
+# Xvfb (Debian's xvfb). As root they are apt-get installed; otherwise the script stops saying what
+# to install. COVEY_SKIP_GPU_TESTS=1 skips the GPU tests explicitly instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
 if ! command -v cargo >/dev/null 2>&1; then
   echo "scripts/test.sh: cargo not found; install Rust (https://rustup.rs) first" >&2
   exit 1
+fi
+
+if [ "${COVEY_SKIP_GPU_TESTS:-}" != "1" ]; then
+  missing=()
+  if ! ls /usr/share/vulkan/icd.d/*.json >/dev/null 2>&1; then missing+=(mesa-vulkan-drivers); fi
+  if ! command -v xvfb-run >/dev/null 2>&1; then missing+=(xvfb); fi
+  if [ "${#missing[@]}" -gt 0 ]; then
+    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+      echo "scripts/test.sh: installing ${missing[*]}" >&2
+      apt-get update -qq
+      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
+    else
+      echo "scripts/test.sh: the GPU tests need ${missing[*]}:" >&2
+      echo "  sudo apt-get install -y ${missing[*]}" >&2
+      echo "  (or run with COVEY_SKIP_GPU_TESTS=1 to skip the GPU tests explicitly)" >&2
+      exit 1
+    fi
+  fi
 fi
 
 cargo test --locked --all-targets "$@"

@@ -5,8 +5,11 @@
 //! merge-and-split, negotiation between leaders, follower choice, execution, cooperation credit);
 //! [`comms`] computes the relay SNR by amplify-and-forward beamforming; [`rounds`] runs the paper's
 //! operation rounds without physics and [`solve`] answers one formation problem given as JSON.
+//! [`scene`] is the GPU-free snapshot of what to draw; `render` (feature `render`) draws it with
+//! wgpu into any texture view or a PNG, and `window` (feature `window`) plays it in a winit + egui
+//! window.
 //!
-//! Nothing in these modules depends on wgpu, winit or egui.
+//! Nothing but `render` and `window` depends on wgpu, winit or egui.
 
 pub mod comms;
 pub mod game;
@@ -16,3 +19,8 @@ pub mod rounds;
 pub mod scenario;
 pub mod scene;
 pub mod solve;
+
+#[cfg(feature = "render")]
+pub mod render;
+#[cfg(feature = "window")]
+pub mod window;

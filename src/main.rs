@@ -63,6 +63,17 @@ enum Command {
         /// The problem.
         file: PathBuf,
     },
+    // ---- renderer (issue 5): `render` and `view`; their code is in the block at the end ----
+    /// Render frames of a scenario to PNG offscreen (no display needed; Mesa lavapipe works).
+    ///
+    /// Time: in rounds mode operation round r is at t = r seconds, so `--at 3` is round 3.
+    #[cfg(feature = "render")]
+    Render(Box<RenderArgs>),
+    /// Play a scenario in a window: orbit (left drag), pan (right drag), zoom (wheel), egui panels.
+    ///
+    /// Time: in rounds mode operation round r is at t = r seconds.
+    #[cfg(feature = "window")]
+    View(Box<ViewArgs>),
 }
 
 #[derive(Subcommand)]
@@ -249,6 +260,10 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             println!("{}", serde_json::to_string_pretty(&out)?);
             Ok(())
         }
+        #[cfg(feature = "render")]
+        Some(Command::Render(a)) => render_cli::render(*a),
+        #[cfg(feature = "window")]
+        Some(Command::View(a)) => render_cli::view(*a),
         Some(Command::Beamform { file }) => {
             use covey::comms::beamform_cli::BeamformInputError as E;
             let out = covey::comms::beamform_cli::run_file(&file).map_err(|e| match &e {
@@ -261,6 +276,294 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             println!("{}", out.trim_end());
             Ok(())
         }
+    }
+}
+
+// ---- renderer (issue 5) -------------------------------------------------------------------------
+
+/// Where the frames come from: one variant per scene source.
+#[cfg(feature = "render")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+enum SourceMode {
+    /// The paper's operation rounds without physics: round r at t = r s.
+    Rounds,
+}
+
+/// What `render` and `view` share: the scenario and how its scenes are produced.
+#[cfg(feature = "render")]
+#[derive(clap::Args, Debug)]
+struct SourceArgs {
+    /// Scenario file (`paper` for the embedded paper scenario).
+    scenario: Option<String>,
+    /// Where the scenes come from.
+    #[arg(long, value_enum, default_value = "rounds")]
+    mode: SourceMode,
+    /// Formation method (rounds mode): merge-split, closest, closest-prune or exhaustive.
+    #[arg(long, default_value = "merge-split", value_parser = parse_method)]
+    method: Method,
+    /// Operation rounds to play (rounds mode; default: enough for `--at`, else 30).
+    #[arg(long)]
+    rounds: Option<u32>,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    seed: Option<u64>,
+    /// Camera: `orbit`, `orbit:DEGREES`, `top` or `follow:K` (coalition of task K).
+    #[arg(long, default_value = "orbit")]
+    camera: String,
+    /// Draw the sensing radii.
+    #[arg(long)]
+    sensing: bool,
+    /// Draw flight trails (default: on when frames are one continuous flight, off in rounds mode).
+    #[arg(long)]
+    trails: Option<bool>,
+    /// Leave out the labels.
+    #[arg(long)]
+    no_labels: bool,
+}
+
+/// `covey render`.
+#[cfg(feature = "render")]
+#[derive(clap::Args, Debug)]
+struct RenderArgs {
+    #[command(flatten)]
+    source: SourceArgs,
+    /// The time of the frame, seconds (rounds mode: the round).
+    #[arg(long, conflicts_with = "every")]
+    at: Option<f64>,
+    /// Render a frame every SECS seconds into `--out-dir`.
+    #[arg(long, requires = "out_dir")]
+    every: Option<f64>,
+    /// Folder for `--every` frames (frame_0001.png, ...).
+    #[arg(long)]
+    out_dir: Option<PathBuf>,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// Output PNG of `--at`.
+    #[arg(long, default_value = "frame.png")]
+    out: PathBuf,
+    /// Print frames per second for the paper scenario and 1 000 / 10 000-UAV swarms at `--size`
+    /// (offscreen, readback included) instead of rendering.
+    #[arg(long)]
+    bench: bool,
+}
+
+/// `covey view`.
+#[cfg(feature = "window")]
+#[derive(clap::Args, Debug)]
+struct ViewArgs {
+    #[command(flatten)]
+    source: SourceArgs,
+    /// Window size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    size: String,
+    /// Capture the window's contents to this PNG after `--frames` frames, then exit.
+    #[arg(long, requires = "frames")]
+    screenshot: Option<PathBuf>,
+    /// Frames to run before the screenshot.
+    #[arg(long)]
+    frames: Option<u32>,
+    /// Start at this time, seconds (rounds mode: the round).
+    #[arg(long)]
+    at: Option<f64>,
+}
+
+#[cfg(feature = "render")]
+mod render_cli {
+    use super::{load_scenario, BadInput, RenderArgs, SourceArgs, SourceMode};
+    use anyhow::Context as _;
+    use covey::render::{self, Camera, CameraPreset, DrawOptions, Frame, Gpu, Offscreen, Renderer};
+    use covey::scene::{self, SceneSource, Timeline};
+
+    /// Builds the scene source of `a`, playing at least `min_rounds` rounds.
+    pub(super) fn source(
+        a: &SourceArgs,
+        min_time_s: Option<f64>,
+    ) -> anyhow::Result<Box<dyn SceneSource>> {
+        let name = a.scenario.as_deref().ok_or_else(|| {
+            BadInput("a scenario is required (a file, or `paper` for the embedded one)".into())
+        })?;
+        let mut s = load_scenario(name)?;
+        if let Some(seed) = a.seed {
+            s = s.with_seed(seed);
+        }
+        match a.mode {
+            SourceMode::Rounds => {
+                let need = min_time_s.map_or(1, |t| (t.ceil() as u32).max(1));
+                let rounds = a.rounds.unwrap_or(if min_time_s.is_some() { need } else { 30 });
+                if rounds < need {
+                    return Err(BadInput(format!(
+                        "time {} s is round {need}, beyond --rounds {rounds}",
+                        min_time_s.unwrap_or(0.0)
+                    ))
+                    .into());
+                }
+                Ok(Box::new(covey::rounds::RoundScenes::new(s, a.method, rounds)))
+            }
+        }
+    }
+
+    pub(super) fn preset(a: &SourceArgs) -> anyhow::Result<CameraPreset> {
+        a.camera
+            .parse::<CameraPreset>()
+            .map_err(|e| BadInput(e.to_string()).into())
+    }
+
+    pub(super) fn options(a: &SourceArgs, continuous: bool) -> DrawOptions {
+        DrawOptions {
+            sensing: a.sensing,
+            trails: a.trails.unwrap_or(continuous),
+            labels: !a.no_labels,
+            ..DrawOptions::default()
+        }
+    }
+
+    fn check_time(t: f64, what: &str) -> anyhow::Result<()> {
+        if !t.is_finite() || t < 0.0 {
+            return Err(BadInput(format!("{what} must be a time ≥ 0 seconds, not {t}")).into());
+        }
+        Ok(())
+    }
+
+    fn size(given: &str, gpu: Option<&Gpu>) -> anyhow::Result<[u32; 2]> {
+        let max = gpu.map_or(8192, |g| g.max_texture_side());
+        render::parse_size(given, max).map_err(|e| BadInput(e.to_string()).into())
+    }
+
+    pub(super) fn render(a: RenderArgs) -> anyhow::Result<()> {
+        // Validate everything the input can get wrong before touching the GPU.
+        let size0 = size(&a.size, None)?;
+        if a.bench {
+            return bench(size0);
+        }
+        let preset = preset(&a.source)?;
+        if let Some(t) = a.at {
+            check_time(t, "--at")?;
+        }
+        if let Some(e) = a.every {
+            check_time(e, "--every")?;
+            if e <= 0.0 {
+                return Err(BadInput("--every must be > 0 seconds".into()).into());
+            }
+        }
+        let mut src = source(&a.source, a.at)?;
+        let continuous = src.continuous();
+        let timeline: Timeline = scene::collect(src.as_mut(), usize::MAX)?;
+        let gpu = Gpu::headless()?;
+        let size = size(&a.size, Some(&gpu))?;
+        let _ = size0;
+        let mut renderer = Renderer::new(&gpu, render::COLOR_FORMAT);
+        let target = Offscreen::new(&gpu, size);
+        let opts = options(&a.source, continuous);
+        let mut draw = |idx: usize, path: &std::path::Path| -> anyhow::Result<()> {
+            let scene = &timeline.frames[idx];
+            let frame = Frame {
+                scene,
+                history: &timeline.frames[..idx],
+                camera: Camera::preset(preset, scene, size[0] as f32 / size[1] as f32),
+                options: opts,
+                selected: None,
+            };
+            let px = render::render_rgba(&gpu, &mut renderer, &target, &frame)?;
+            render::write_png(path, size, &px)?;
+            Ok(())
+        };
+        if let Some(every) = a.every {
+            let dir = a.out_dir.as_deref().expect("clap requires --out-dir");
+            std::fs::create_dir_all(dir)
+                .with_context(|| format!("creating {}", dir.display()))?;
+            let (Some(first), Some(last)) = (timeline.frames.first(), timeline.frames.last())
+            else {
+                return Err(BadInput("the scenario produced no frames".into()).into());
+            };
+            let mut t = first.time_s;
+            let mut n = 0;
+            while t <= last.time_s + 1e-9 {
+                n += 1;
+                let idx = timeline.index_at(t).expect("frames exist");
+                draw(idx, &dir.join(format!("frame_{n:04}.png")))?;
+                t = first.time_s + n as f64 * every;
+            }
+            println!(
+                "wrote {n} frames ({}x{}) to {} on {}",
+                size[0],
+                size[1],
+                dir.display(),
+                gpu.adapter_summary()
+            );
+        } else {
+            let t = a.at.unwrap_or(1.0);
+            let idx = timeline
+                .index_at(t)
+                .ok_or_else(|| BadInput("the scenario produced no frames".into()))?;
+            draw(idx, &a.out)?;
+            println!(
+                "wrote {} ({}x{}, t = {} s) on {}",
+                a.out.display(),
+                size[0],
+                size[1],
+                timeline.frames[idx].time_s,
+                gpu.adapter_summary()
+            );
+        }
+        Ok(())
+    }
+
+    fn bench(size: [u32; 2]) -> anyhow::Result<()> {
+        let gpu = Gpu::headless()?;
+        let mut renderer = Renderer::new(&gpu, render::COLOR_FORMAT);
+        let target = Offscreen::new(&gpu, size);
+        let paper = load_scenario("paper")?;
+        let mut src = covey::rounds::RoundScenes::new(paper, covey::game::Method::MergeSplit, 1);
+        let timeline = scene::collect(&mut src, 1)?;
+        println!(
+            "covey render --bench: {}x{} offscreen, readback included, on {}",
+            size[0],
+            size[1],
+            gpu.adapter_summary()
+        );
+        let cases = [
+            ("paper, round 1".to_string(), timeline.frames[0].clone(), 60),
+            ("swarm 1 000".to_string(), scene::Scene::synthetic_swarm(1_000), 40),
+            ("swarm 10 000".to_string(), scene::Scene::synthetic_swarm(10_000), 10),
+        ];
+        println!("{:<16} {:>7} {:>7} {:>7} {:>10} {:>8}", "scene", "UAVs", "beams", "frames", "ms/frame", "fps");
+        for (name, scene, frames) in cases {
+            let r = render::bench::time_scene(&gpu, &mut renderer, &target, &name, &scene, frames)?;
+            println!(
+                "{:<16} {:>7} {:>7} {:>7} {:>10.1} {:>8.1}",
+                r.name,
+                r.uavs,
+                r.beams,
+                r.frames,
+                r.secs_per_frame * 1e3,
+                r.fps()
+            );
+        }
+        Ok(())
+    }
+
+    #[cfg(feature = "window")]
+    pub(super) fn view(a: super::ViewArgs) -> anyhow::Result<()> {
+        let size = size(&a.size, None)?;
+        let preset = preset(&a.source)?;
+        if let Some(t) = a.at {
+            check_time(t, "--at")?;
+        }
+        if a.frames == Some(0) {
+            return Err(BadInput("--frames must be at least 1".into()).into());
+        }
+        let src = source(&a.source, a.at)?;
+        let opts = options(&a.source, src.continuous());
+        covey::window::run(covey::window::ViewConfig {
+            source: src,
+            size,
+            camera: preset,
+            options: opts,
+            start_time_s: a.at,
+            screenshot: a.screenshot.zip(a.frames),
+        })?;
+        Ok(())
     }
 }
 

@@ -1,0 +1,308 @@
+//! Scene → draw lists, on the CPU: mesh instances, line segments, ground triangles and beam
+//! ribbons. Pure functions of the [`Frame`]; the GPU side only uploads what this returns.
+
+use super::palette;
+use super::Frame;
+use crate::scene::{Scene, TargetStatus, UavState};
+use bytemuck::{Pod, Zeroable};
+use glam::{DVec3, Vec3};
+
+/// One instance of a mesh: where, how big, what colour.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct Instance {
+    /// World position of the mesh origin, metres.
+    pub position: [f32; 3],
+    /// Uniform scale, metres per mesh unit.
+    pub scale: f32,
+    /// Linear RGBA in gamma space.
+    pub color: [f32; 4],
+}
+
+/// A vertex of the unlit line and triangle lists.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, PartialEq, Pod, Zeroable)]
+pub struct FlatVertex {
+    /// World position, metres.
+    pub position: [f32; 3],
+    /// RGBA in gamma space.
+    pub color: [f32; 4],
+}
+
+/// Everything the GPU draws for one frame.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Geometry {
+    /// UAV mesh instances.
+    pub uavs: Vec<Instance>,
+    /// Target mesh instances.
+    pub targets: Vec<Instance>,
+    /// Base-station mesh instances.
+    pub bases: Vec<Instance>,
+    /// Opaque triangles: the ground disc.
+    pub ground: Vec<FlatVertex>,
+    /// Line list: grid, boundary, rings, drop lines, sensing radii, trails.
+    pub lines: Vec<FlatVertex>,
+    /// Alpha-blended triangles: the beam ribbons.
+    pub beams: Vec<FlatVertex>,
+}
+
+/// The drawn size of a UAV, metres: 8 % of the field radius, but at most 45 % of the mean
+/// spacing between UAVs so that dense swarms stay legible.
+pub fn uav_size_m(scene: &Scene) -> f32 {
+    let r = scene.field.radius_m as f32;
+    let n = scene.uavs.len().max(1) as f32;
+    let spacing = (std::f32::consts::PI * r * r / n).sqrt();
+    (0.08 * r).min(0.45 * spacing).max(0.5)
+}
+
+fn v3(p: DVec3) -> Vec3 {
+    p.as_vec3()
+}
+
+fn with_alpha(c: [f32; 3], a: f32) -> [f32; 4] {
+    [c[0], c[1], c[2], a]
+}
+
+fn line(out: &mut Vec<FlatVertex>, a: Vec3, b: Vec3, color: [f32; 4]) {
+    out.push(FlatVertex {
+        position: a.into(),
+        color,
+    });
+    out.push(FlatVertex {
+        position: b.into(),
+        color,
+    });
+}
+
+fn circle(out: &mut Vec<FlatVertex>, c: Vec3, r: f32, segments: usize, color: [f32; 4]) {
+    let p = |k: usize| {
+        let a = k as f32 / segments as f32 * std::f32::consts::TAU;
+        c + r * Vec3::new(a.cos(), a.sin(), 0.0)
+    };
+    for k in 0..segments {
+        line(out, p(k), p(k + 1), color);
+    }
+}
+
+/// A camera-facing ribbon from `a` to `b`, `width` metres wide.
+fn ribbon(out: &mut Vec<FlatVertex>, a: Vec3, b: Vec3, eye: Vec3, width: f32, color: [f32; 4]) {
+    let dir = b - a;
+    let side = dir.cross(eye - 0.5 * (a + b)).normalize_or_zero() * (0.5 * width);
+    let q = [a - side, a + side, b + side, b - side];
+    for i in [0, 1, 2, 0, 2, 3] {
+        out.push(FlatVertex {
+            position: q[i].into(),
+            color,
+        });
+    }
+}
+
+/// A "nice" grid step near `r / 5`: 1, 2 or 5 times a power of ten.
+fn grid_step(r: f32) -> f32 {
+    let raw = (r / 5.0).max(1e-3);
+    let p = 10f32.powf(raw.log10().floor());
+    [1.0, 2.0, 5.0, 10.0]
+        .into_iter()
+        .map(|m| m * p)
+        .find(|s| *s >= raw)
+        .unwrap_or(raw)
+}
+
+/// Builds the draw lists of `frame`.
+pub fn build(frame: &Frame<'_>) -> Geometry {
+    let scene = frame.scene;
+    let o = &frame.options;
+    let eye = frame.camera.eye();
+    let r = scene.field.radius_m as f32;
+    let top = scene.field.altitude_max_m as f32;
+    let size = uav_size_m(scene);
+    let mut g = Geometry::default();
+
+    // Ground disc, just below z = 0 so the grid lines on it win the depth test.
+    let gz = -0.002 * r;
+    let segs = 96;
+    for k in 0..segs {
+        let a0 = k as f32 / segs as f32 * std::f32::consts::TAU;
+        let a1 = (k + 1) as f32 / segs as f32 * std::f32::consts::TAU;
+        for p in [
+            Vec3::new(0.0, 0.0, gz),
+            Vec3::new(r * a0.cos(), r * a0.sin(), gz),
+            Vec3::new(r * a1.cos(), r * a1.sin(), gz),
+        ] {
+            g.ground.push(FlatVertex {
+                position: p.into(),
+                color: with_alpha(palette::GROUND, 1.0),
+            });
+        }
+    }
+    if o.grid {
+        let step = grid_step(r);
+        let n = (r / step).floor() as i32;
+        for i in -n..=n {
+            let c = i as f32 * step;
+            let h = (r * r - c * c).max(0.0).sqrt();
+            let col = with_alpha(palette::GRID, 1.0);
+            line(&mut g.lines, Vec3::new(c, -h, 0.0), Vec3::new(c, h, 0.0), col);
+            line(&mut g.lines, Vec3::new(-h, c, 0.0), Vec3::new(h, c, 0.0), col);
+        }
+    }
+    // Field boundary: the ground circle, the ceiling circle and eight posts between them.
+    circle(&mut g.lines, Vec3::ZERO, r, 128, with_alpha(palette::BOUNDARY, 1.0));
+    circle(&mut g.lines, Vec3::new(0.0, 0.0, top), r, 128, with_alpha(palette::BOUNDARY, 0.35));
+    for k in 0..8 {
+        let a = k as f32 / 8.0 * std::f32::consts::TAU;
+        let p = Vec3::new(r * a.cos(), r * a.sin(), 0.0);
+        line(&mut g.lines, p, p + Vec3::Z * top, with_alpha(palette::BOUNDARY, 0.35));
+    }
+
+    // Base station.
+    let base = v3(scene.base);
+    let base_scale = size * 1.2;
+    g.bases.push(Instance {
+        position: base.into(),
+        scale: base_scale,
+        color: with_alpha(palette::BASE, 1.0),
+    });
+    let base_top = base + Vec3::Z * (2.0 * base_scale);
+
+    // Targets, with a status ring on the ground.
+    let target_scale = size * 1.2;
+    for t in &scene.targets {
+        let p = v3(t.position);
+        let coalition = scene.coalition(t.id);
+        let status = palette::status(t.status);
+        let color = match (coalition, t.status) {
+            (Some(_), TargetStatus::Served) => palette::coalition(t.id),
+            _ => status,
+        };
+        g.targets.push(Instance {
+            position: p.into(),
+            scale: target_scale,
+            color: with_alpha(color, 1.0),
+        });
+        circle(
+            &mut g.lines,
+            Vec3::new(p.x, p.y, 0.0),
+            target_scale * 0.9,
+            24,
+            with_alpha(status, 1.0),
+        );
+    }
+
+    // UAVs: body colour by coalition, leaders larger with a ring, disabled dimmed; a drop line to
+    // the ground and a cross at its foot to read the altitude.
+    let many = scene.uavs.len() > 2000;
+    for u in &scene.uavs {
+        let p = v3(u.position);
+        let mut c = match u.coalition {
+            Some(k) => palette::coalition(k),
+            None if u.state == UavState::Negotiating => palette::NEGOTIATING,
+            None => palette::NEUTRAL,
+        };
+        if u.state == UavState::Disabled {
+            c = palette::dim(c);
+        }
+        let scale = if u.leader { size * 1.35 } else { size };
+        g.uavs.push(Instance {
+            position: p.into(),
+            scale,
+            color: with_alpha(c, 1.0),
+        });
+        let foot = Vec3::new(p.x, p.y, 0.0);
+        if !many {
+            line(&mut g.lines, foot, p, with_alpha(c, 0.35));
+            let s = size * 0.25;
+            line(&mut g.lines, foot - Vec3::X * s, foot + Vec3::X * s, with_alpha(c, 0.6));
+            line(&mut g.lines, foot - Vec3::Y * s, foot + Vec3::Y * s, with_alpha(c, 0.6));
+        }
+        if u.leader {
+            circle(&mut g.lines, p, size * 0.9, 24, with_alpha(palette::LEADER_RING, 1.0));
+        }
+        if frame.selected == Some(u.id) {
+            circle(&mut g.lines, p, size * 1.3, 32, with_alpha(palette::SELECTED, 1.0));
+            circle(&mut g.lines, p, size * 1.4, 32, with_alpha(palette::SELECTED, 1.0));
+        }
+        if o.sensing {
+            circle(&mut g.lines, foot, u.sensing_radius_m as f32, 32, with_alpha(c, 0.45));
+        }
+    }
+
+    // Trails from earlier frames, fading with age.
+    if o.trails && !frame.history.is_empty() {
+        let start = frame.history.len().saturating_sub(o.trail_frames);
+        let hist = &frame.history[start..];
+        for u in &scene.uavs {
+            let c = u.coalition.map_or(palette::NEUTRAL, palette::coalition);
+            let mut prev: Option<Vec3> = None;
+            let n = hist.len() + 1;
+            let points = hist
+                .iter()
+                .filter_map(|s| s.uav(u.id).map(|x| v3(x.position)))
+                .chain(std::iter::once(v3(u.position)));
+            for (i, p) in points.enumerate() {
+                if let Some(q) = prev {
+                    let a = 0.15 + 0.7 * (i as f32 / n as f32);
+                    line(&mut g.lines, q, p, with_alpha(c, a));
+                }
+                prev = Some(p);
+            }
+        }
+    }
+
+    // Beam links: target → member and member → base, wider and brighter with the relay's power.
+    if o.beams {
+        let p_max = scene
+            .coalitions
+            .iter()
+            .map(|c| c.max_power_w())
+            .fold(0.0, f64::max)
+            .max(1e-12);
+        for c in &scene.coalitions {
+            let Some(t) = scene.target(c.task) else {
+                continue;
+            };
+            let tp = v3(t.position) + Vec3::Z * target_scale;
+            let col = palette::beam(c.task);
+            for (m, &pw) in c.members.iter().zip(&c.relay_power_w) {
+                let Some(u) = scene.uav(*m) else { continue };
+                let f = (pw / p_max).clamp(0.0, 1.0) as f32;
+                let width = size * (0.04 + 0.16 * f);
+                let color = with_alpha(col, 0.20 + 0.70 * f);
+                let up = v3(u.position);
+                ribbon(&mut g.beams, tp, up, eye, width, color);
+                ribbon(&mut g.beams, up, base_top, eye, width, color);
+            }
+        }
+    }
+    g
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::{Camera, CameraPreset, DrawOptions};
+
+    #[test]
+    fn grid_steps_are_nice() {
+        assert_eq!(grid_step(500.0), 100.0);
+        assert_eq!(grid_step(1200.0), 500.0);
+        assert_eq!(grid_step(40.0), 10.0);
+    }
+
+    #[test]
+    fn beams_come_two_per_member() {
+        let s = Scene::synthetic_swarm(100);
+        let f = Frame {
+            scene: &s,
+            history: &[],
+            camera: Camera::preset(CameraPreset::default(), &s, 1.0),
+            options: DrawOptions::default(),
+            selected: None,
+        };
+        let g = build(&f);
+        let members: usize = s.coalitions.iter().map(|c| c.members.len()).sum();
+        assert_eq!(g.beams.len(), members * 2 * 6);
+        assert_eq!(g.uavs.len(), 100);
+        assert_eq!(g.targets.len(), s.targets.len());
+    }
+}

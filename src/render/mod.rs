@@ -1,0 +1,189 @@
+//! The wgpu renderer (feature `render`): draws a [`Scene`] into any `wgpu::TextureView`, so the
+//! window and the offscreen PNG path share everything but the target.
+//!
+//! - [`geometry`] turns a [`Frame`] into draw lists on the CPU (instances, lines, ribbons);
+//! - [`Renderer`] owns the pipelines (`shaders/*.wgsl`) and draws them, then the labels (the
+//!   paper's Fig. 2 `S1{U1,U3}`) through egui's painter and egui-wgpu, in the PNG too;
+//! - [`offscreen`] renders to a texture, reads it back ([`readback`]) and writes PNGs;
+//! - [`snapshot`] compares images for the snapshot tests.
+//!
+//! It reads `scene` and nothing of the simulation's internals; nothing in the simulation
+//! modules depends on it.
+
+pub mod bench;
+pub mod camera;
+pub mod geometry;
+mod gpu;
+pub mod labels;
+pub mod mesh;
+pub mod offscreen;
+pub mod readback;
+pub mod snapshot;
+
+pub use camera::{BadPreset, Camera, CameraPreset};
+pub use gpu::{Gpu, Renderer, COLOR_FORMAT};
+pub use offscreen::{parse_size, read_png, render_rgba, write_png, Offscreen};
+
+use crate::model::UavId;
+use crate::scene::Scene;
+use std::path::PathBuf;
+
+/// What to draw besides the UAVs, targets and base.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DrawOptions {
+    /// The ground grid.
+    pub grid: bool,
+    /// Beam links target → member → base.
+    pub beams: bool,
+    /// Sensing radii (footprint circles on the ground).
+    pub sensing: bool,
+    /// Flight trails from earlier frames.
+    pub trails: bool,
+    /// How many earlier frames a trail spans.
+    pub trail_frames: usize,
+    /// Coalition labels (`S1{U1,U3}`) and the title.
+    pub labels: bool,
+    /// `U3` / `T1` labels beside UAVs and targets (only drawn for small scenes).
+    pub id_labels: bool,
+}
+
+impl Default for DrawOptions {
+    fn default() -> Self {
+        DrawOptions {
+            grid: true,
+            beams: true,
+            sensing: false,
+            trails: true,
+            trail_frames: 40,
+            labels: true,
+            id_labels: true,
+        }
+    }
+}
+
+/// One frame to draw: the scene, the frames before it (for trails), the camera and the options.
+#[derive(Clone, Copy, Debug)]
+pub struct Frame<'a> {
+    /// The scene.
+    pub scene: &'a Scene,
+    /// Earlier scenes, oldest first (trails are drawn through their positions).
+    pub history: &'a [Scene],
+    /// The camera.
+    pub camera: Camera,
+    /// What to draw.
+    pub options: DrawOptions,
+    /// A UAV to highlight.
+    pub selected: Option<UavId>,
+}
+
+/// Why rendering failed.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// No wgpu adapter (GPU or software) was found.
+    #[error("no GPU adapter found ({reason}); {hint}")]
+    NoAdapter {
+        /// wgpu's reason.
+        reason: String,
+        /// What to install.
+        hint: String,
+    },
+    /// The adapter refused to create a device.
+    #[error("creating the GPU device: {0}")]
+    Device(#[from] wgpu::RequestDeviceError),
+    /// An image size that is not `WIDTHxHEIGHT` within the adapter's limits.
+    #[error("bad image size `{given}`: {reason}")]
+    BadSize {
+        /// What was given.
+        given: String,
+        /// What is wrong.
+        reason: String,
+    },
+    /// Mapping the readback buffer failed.
+    #[error("reading the frame back from the GPU: {0}")]
+    Readback(String),
+    /// Writing a PNG failed.
+    #[error("writing {path}: {reason}")]
+    Png {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        reason: String,
+    },
+    /// The window surface failed.
+    #[error("window surface: {0}")]
+    Surface(String),
+}
+
+/// What to install when there is no adapter (Debian/Ubuntu: Mesa's lavapipe software Vulkan).
+pub const NO_ADAPTER_HINT: &str = "install a Vulkan driver; with no GPU, Mesa's software \
+     rasteriser lavapipe: `apt-get install -y mesa-vulkan-drivers` (Debian/Ubuntu)";
+
+/// Colours, in gamma space.
+pub mod palette {
+    use crate::model::TaskId;
+    use crate::scene::TargetStatus;
+
+    /// Background (clear) colour.
+    pub const BACKGROUND: [f32; 3] = [0.055, 0.063, 0.082];
+    /// The ground disc.
+    pub const GROUND: [f32; 3] = [0.13, 0.155, 0.145];
+    /// Grid lines.
+    pub const GRID: [f32; 3] = [0.22, 0.26, 0.245];
+    /// The field boundary.
+    pub const BOUNDARY: [f32; 3] = [0.45, 0.58, 0.55];
+    /// The base station.
+    pub const BASE: [f32; 3] = [0.92, 0.92, 0.96];
+    /// Searching UAVs (in no coalition).
+    pub const NEUTRAL: [f32; 3] = [0.62, 0.64, 0.68];
+    /// UAVs negotiating without a coalition.
+    pub const NEGOTIATING: [f32; 3] = [0.80, 0.76, 0.55];
+    /// The ring marking leaders.
+    pub const LEADER_RING: [f32; 3] = [1.0, 1.0, 1.0];
+    /// The ring marking the selected UAV.
+    pub const SELECTED: [f32; 3] = [1.0, 0.92, 0.2];
+
+    const COALITIONS: [[f32; 3]; 10] = [
+        [0.27, 0.60, 0.96],
+        [0.96, 0.45, 0.20],
+        [0.35, 0.80, 0.40],
+        [0.85, 0.35, 0.75],
+        [0.95, 0.80, 0.25],
+        [0.30, 0.85, 0.85],
+        [0.90, 0.30, 0.35],
+        [0.60, 0.50, 0.95],
+        [0.70, 0.85, 0.30],
+        [0.95, 0.60, 0.70],
+    ];
+
+    /// The colour of coalition `S_k`.
+    pub fn coalition(task: TaskId) -> [f32; 3] {
+        COALITIONS[(task.wrapping_sub(1) as usize) % COALITIONS.len()]
+    }
+
+    /// A beam's colour: the coalition's, lightened.
+    pub fn beam(task: TaskId) -> [f32; 3] {
+        coalition(task).map(|c| c + (1.0 - c) * 0.35)
+    }
+
+    /// A target's status colour.
+    pub fn status(s: TargetStatus) -> [f32; 3] {
+        match s {
+            TargetStatus::Undetected => [0.45, 0.45, 0.48],
+            TargetStatus::Detected => [1.0, 0.62, 0.12],
+            TargetStatus::Served => [0.95, 0.95, 0.95],
+            TargetStatus::Done => [0.30, 0.88, 0.38],
+            TargetStatus::Failed => [0.92, 0.18, 0.18],
+        }
+    }
+
+    /// A disabled UAV's colour.
+    pub fn dim(c: [f32; 3]) -> [f32; 3] {
+        c.map(|x| x * 0.3 + 0.04)
+    }
+
+    /// As egui's colour.
+    pub fn egui(c: [f32; 3]) -> egui::Color32 {
+        let [r, g, b] = c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8);
+        egui::Color32::from_rgb(r, g, b)
+    }
+}

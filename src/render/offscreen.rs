@@ -1,0 +1,196 @@
+//! Offscreen rendering: a colour texture, its readback to tightly packed RGBA8, and PNG files.
+
+use super::readback::RowLayout;
+use super::{Frame, Gpu, RenderError, Renderer, COLOR_FORMAT};
+use std::path::Path;
+
+/// Parses `WIDTHxHEIGHT` (e.g. `1280x720`): both at least 16 and at most `max_side`.
+pub fn parse_size(s: &str, max_side: u32) -> Result<[u32; 2], RenderError> {
+    let bad = |reason: String| RenderError::BadSize {
+        given: s.into(),
+        reason,
+    };
+    let (w, h) = s
+        .split_once(['x', 'X'])
+        .ok_or_else(|| bad("expected WIDTHxHEIGHT, e.g. 1280x720".into()))?;
+    let parse = |v: &str| {
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| bad(format!("`{v}` is not a whole number of pixels; expected WIDTHxHEIGHT")))
+    };
+    let (w, h) = (parse(w)?, parse(h)?);
+    for v in [w, h] {
+        if !(16..=max_side).contains(&v) {
+            return Err(bad(format!("each side must be between 16 and {max_side} pixels")));
+        }
+    }
+    Ok([w, h])
+}
+
+/// An offscreen colour target with its readback buffer.
+pub struct Offscreen {
+    /// The colour texture.
+    pub texture: wgpu::Texture,
+    /// Its view: what the renderer draws into.
+    pub view: wgpu::TextureView,
+    readback: wgpu::Buffer,
+    layout: RowLayout,
+}
+
+impl Offscreen {
+    /// A `size` target in [`COLOR_FORMAT`].
+    pub fn new(gpu: &Gpu, size: [u32; 2]) -> Offscreen {
+        let texture = gpu.device.create_texture(&wgpu::TextureDescriptor {
+            label: Some("offscreen"),
+            size: wgpu::Extent3d {
+                width: size[0],
+                height: size[1],
+                depth_or_array_layers: 1,
+            },
+            mip_level_count: 1,
+            sample_count: 1,
+            dimension: wgpu::TextureDimension::D2,
+            format: COLOR_FORMAT,
+            usage: wgpu::TextureUsages::RENDER_ATTACHMENT
+                | wgpu::TextureUsages::COPY_SRC
+                | wgpu::TextureUsages::TEXTURE_BINDING,
+            view_formats: &[],
+        });
+        let view = texture.create_view(&Default::default());
+        let layout = RowLayout::rgba8(size[0], size[1]);
+        let readback = gpu.device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("readback"),
+            size: layout.buffer_size(),
+            usage: wgpu::BufferUsages::COPY_DST | wgpu::BufferUsages::MAP_READ,
+            mapped_at_creation: false,
+        });
+        Offscreen {
+            texture,
+            view,
+            readback,
+            layout,
+        }
+    }
+
+    /// The target's size.
+    pub fn size(&self) -> [u32; 2] {
+        [self.layout.width, self.layout.height]
+    }
+
+    /// Copies the texture out and returns tightly packed RGBA8 rows, top row first.
+    pub fn read(&self, gpu: &Gpu) -> Result<Vec<u8>, RenderError> {
+        let mut encoder = gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+        encoder.copy_texture_to_buffer(
+            wgpu::TexelCopyTextureInfo {
+                texture: &self.texture,
+                mip_level: 0,
+                origin: wgpu::Origin3d::ZERO,
+                aspect: wgpu::TextureAspect::All,
+            },
+            wgpu::TexelCopyBufferInfo {
+                buffer: &self.readback,
+                layout: wgpu::TexelCopyBufferLayout {
+                    offset: 0,
+                    bytes_per_row: Some(self.layout.padded_bytes_per_row()),
+                    rows_per_image: Some(self.layout.height),
+                },
+            },
+            self.texture.size(),
+        );
+        gpu.queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        self.readback
+            .map_async(wgpu::MapMode::Read, .., move |r| {
+                let _ = tx.send(r);
+            });
+        gpu.device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        rx.recv()
+            .map_err(|e| RenderError::Readback(e.to_string()))?
+            .map_err(|e| RenderError::Readback(e.to_string()))?;
+        let out = {
+            let view = self
+                .readback
+                .get_mapped_range(..)
+                .map_err(|e| RenderError::Readback(format!("{e:?}")))?;
+            self.layout.unpad(&view)
+        };
+        self.readback.unmap();
+        Ok(out)
+    }
+}
+
+/// Renders `frame` at `size` and returns its RGBA8 pixels (a one-shot helper).
+pub fn render_rgba(
+    gpu: &Gpu,
+    renderer: &mut Renderer,
+    target: &Offscreen,
+    frame: &Frame<'_>,
+) -> Result<Vec<u8>, RenderError> {
+    renderer.render(gpu, frame, &target.view, target.size());
+    target.read(gpu)
+}
+
+/// Writes RGBA8 pixels as a PNG.
+pub fn write_png(path: &Path, size: [u32; 2], rgba: &[u8]) -> Result<(), RenderError> {
+    let err = |reason: String| RenderError::Png {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
+    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size[0], size[1]);
+    enc.set_color(png::ColorType::Rgba);
+    enc.set_depth(png::BitDepth::Eight);
+    let mut w = enc.write_header().map_err(|e| err(e.to_string()))?;
+    w.write_image_data(rgba).map_err(|e| err(e.to_string()))?;
+    w.finish().map_err(|e| err(e.to_string()))
+}
+
+/// Reads a PNG as RGBA8: its size and pixels.
+pub fn read_png(path: &Path) -> Result<([u32; 2], Vec<u8>), RenderError> {
+    let err = |reason: String| RenderError::Png {
+        path: path.to_path_buf(),
+        reason,
+    };
+    let file = std::fs::File::open(path).map_err(|e| err(e.to_string()))?;
+    let mut dec = png::Decoder::new(std::io::BufReader::new(file));
+    dec.set_transformations(png::Transformations::EXPAND | png::Transformations::ALPHA);
+    let mut reader = dec.read_info().map_err(|e| err(e.to_string()))?;
+    let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
+    let info = reader.next_frame(&mut buf).map_err(|e| err(e.to_string()))?;
+    buf.truncate(info.buffer_size());
+    if info.color_type != png::ColorType::Rgba || info.bit_depth != png::BitDepth::Eight {
+        return Err(err(format!(
+            "expected 8-bit RGBA, found {:?} {:?}",
+            info.color_type, info.bit_depth
+        )));
+    }
+    Ok(([info.width, info.height], buf))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sizes_parse_and_bad_ones_are_explained() {
+        assert_eq!(parse_size("1280x720", 8192).unwrap(), [1280, 720]);
+        assert_eq!(parse_size("320X180", 8192).unwrap(), [320, 180]);
+        for bad in ["1280", "x720", "0x720", "1280x-1", "99999x10", "axb"] {
+            let e = parse_size(bad, 8192).unwrap_err().to_string();
+            assert!(e.contains(bad), "{e}");
+        }
+    }
+
+    #[test]
+    fn png_round_trips() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("a.png");
+        let px: Vec<u8> = (0..4 * 6).map(|i| i as u8 * 9).collect();
+        write_png(&p, [3, 2], &px).unwrap();
+        assert_eq!(read_png(&p).unwrap(), ([3, 2], px));
+    }
+}

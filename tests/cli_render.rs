@@ -1,0 +1,73 @@
+//! The `covey render` command line: bad input (a malformed `--size`, an unknown `--camera`
+//! preset, a negative `--at`, a missing scenario, a time beyond `--rounds`) exits 2 with a message
+//! saying what is expected, before any GPU work; `--at` writes one PNG of the requested size and
+//! `--every` a numbered sequence, both deterministic (GPU parts fail without an adapter unless
+//! `COVEY_SKIP_GPU_TESTS=1`).
+
+#![cfg(feature = "render")]
+
+mod common;
+
+use std::process::{Command, Output};
+
+fn covey(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_covey"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("covey runs")
+}
+
+fn stderr(o: &Output) -> String {
+    String::from_utf8_lossy(&o.stderr).into_owned()
+}
+
+#[test]
+fn bad_input_exits_2_with_a_clear_message() {
+    for (args, expect) in [
+        (vec!["render", "paper", "--size", "12x"], "WIDTHxHEIGHT"),
+        (vec!["render", "paper", "--size", "100000x10"], "between 16 and"),
+        (vec!["render", "paper", "--camera", "sideways"], "follow:K"),
+        (vec!["render", "paper", "--camera", "orbit:north"], "orbit:DEGREES"),
+        (vec!["render", "paper", "--at=-1"], "≥ 0"),
+        (vec!["render", "paper", "--at", "9", "--rounds", "3"], "beyond --rounds"),
+        (vec!["render", "--at", "1"], "scenario is required"),
+        (vec!["render", "no/such/file.toml"], "cannot read"),
+    ] {
+        let o = covey(&args);
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
+        assert!(stderr(&o).contains(expect), "{args:?}: {}", stderr(&o));
+        assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
+    }
+}
+
+#[test]
+fn at_writes_one_png_and_every_a_sequence() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let a = dir.path().join("a.png");
+    let b = dir.path().join("b.png");
+    for p in [&a, &b] {
+        let o = covey(&["render", "paper", "--at", "3", "--size", "160x90", "--out", p.to_str().unwrap()]);
+        assert!(o.status.success(), "{}", stderr(&o));
+    }
+    let (size, _) = covey::render::read_png(&a).unwrap();
+    assert_eq!(size, [160, 90]);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "not deterministic");
+
+    let seq = dir.path().join("seq");
+    let o = covey(&[
+        "render", "paper", "--rounds", "5", "--every", "2", "--size", "64x36", "--out-dir",
+        seq.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<String> = std::fs::read_dir(&seq)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    // Rounds 1, 3 and 5 (t = 1, 3, 5 s).
+    assert_eq!(names, ["frame_0001.png", "frame_0002.png", "frame_0003.png"]);
+}

@@ -1,0 +1,89 @@
+//! Guards what the renderer draws: the paper scenario in rounds mode at rounds 1 and 5 and a
+//! 1 000-UAV synthetic swarm, rendered offscreen at 320×180 and compared with the goldens in
+//! `tests/snapshots/` (tolerance and how it was set: `tests/common/mod.rs`). Also guards that
+//! rendering is deterministic: the same scene gives the same bytes on the same adapter.
+
+#![cfg(feature = "render")]
+
+mod common;
+
+use covey::game::Method;
+use covey::render::{
+    render_rgba, Camera, CameraPreset, DrawOptions, Frame, Offscreen, Renderer, COLOR_FORMAT,
+};
+use covey::rounds::RoundScenes;
+use covey::scenario::{self, PAPER_SCENARIO};
+use covey::scene::{collect, Scene, Timeline};
+
+const SIZE: [u32; 2] = [320, 180];
+
+fn paper_timeline(rounds: u32) -> Timeline {
+    let s = scenario::parse(PAPER_SCENARIO, "paper.toml").unwrap();
+    collect(&mut RoundScenes::new(s, Method::MergeSplit, rounds), usize::MAX).unwrap()
+}
+
+fn render(gpu: &covey::render::Gpu, scene: &Scene, history: &[Scene], preset: CameraPreset) -> Vec<u8> {
+    let mut r = Renderer::new(gpu, COLOR_FORMAT);
+    let target = Offscreen::new(gpu, SIZE);
+    let frame = Frame {
+        scene,
+        history,
+        camera: Camera::preset(preset, scene, SIZE[0] as f32 / SIZE[1] as f32),
+        options: DrawOptions {
+            trails: false,
+            sensing: true,
+            ..DrawOptions::default()
+        },
+        selected: None,
+    };
+    render_rgba(gpu, &mut r, &target, &frame).unwrap()
+}
+
+#[test]
+fn paper_rounds_1_and_5_match_their_goldens() {
+    let Some(gpu) = common::gpu() else { return };
+    let t = paper_timeline(5);
+    for round in [1usize, 5] {
+        let i = t.index_at(round as f64).unwrap();
+        assert_eq!(t.frames[i].time_s, round as f64);
+        let px = render(&gpu, &t.frames[i], &t.frames[..i], CameraPreset::default());
+        common::check_snapshot(&format!("paper_rounds_r{round}"), SIZE, &px);
+    }
+}
+
+#[test]
+fn paper_round_1_top_down_matches_its_golden() {
+    let Some(gpu) = common::gpu() else { return };
+    let t = paper_timeline(1);
+    let px = render(&gpu, &t.frames[0], &[], CameraPreset::TopDown);
+    common::check_snapshot("paper_rounds_r1_top", SIZE, &px);
+}
+
+#[test]
+fn swarm_of_1000_matches_its_golden() {
+    let Some(gpu) = common::gpu() else { return };
+    let s = Scene::synthetic_swarm(1000);
+    let px = render(&gpu, &s, &[], CameraPreset::default());
+    common::check_snapshot("swarm_1000", SIZE, &px);
+}
+
+#[test]
+fn the_same_scene_gives_the_same_bytes() {
+    let Some(gpu) = common::gpu() else { return };
+    let t = paper_timeline(2);
+    let a = render(&gpu, &t.frames[1], &t.frames[..1], CameraPreset::default());
+    let b = render(&gpu, &t.frames[1], &t.frames[..1], CameraPreset::default());
+    assert!(a == b, "two renders of one scene differ");
+}
+
+#[test]
+fn the_tolerance_catches_a_turned_camera() {
+    // The metric must not forgive a real change: turning the camera by 1° fails the comparison.
+    let Some(gpu) = common::gpu() else { return };
+    let t = paper_timeline(1);
+    let a = render(&gpu, &t.frames[0], &[], CameraPreset::Orbit { yaw_deg: -60.0 });
+    let b = render(&gpu, &t.frames[0], &[], CameraPreset::Orbit { yaw_deg: -59.0 });
+    let c = covey::render::snapshot::compare(&a, &b, common::TOLERANCE);
+    eprintln!("1° turn: {:.3} % of pixels differ", 100.0 * c.fraction());
+    assert!(!c.passes(common::TOLERANCE));
+}

@@ -1,0 +1,50 @@
+//! The window: `covey view paper --screenshot out.png --frames N` opens a winit window under
+//! Xvfb, draws N frames of the paper scenario (rounds mode, paused at round 2) with its egui
+//! panels and captures exactly what it shows; the capture is compared with
+//! `tests/snapshots/window_paper_r2.png`. It fails when `xvfb-run` or a Vulkan adapter is missing
+//! (saying what to install) unless `COVEY_SKIP_GPU_TESTS=1`.
+
+#![cfg(feature = "window")]
+
+mod common;
+
+use std::process::Command;
+
+#[test]
+fn view_screenshot_matches_its_golden() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let have_xvfb = Command::new("sh")
+        .args(["-c", "command -v xvfb-run"])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !have_xvfb {
+        assert!(
+            common::skip(),
+            "the window test needs Xvfb: `apt-get install -y xvfb` (or COVEY_SKIP_GPU_TESTS=1)"
+        );
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let shot = dir.path().join("shot.png");
+    let o = Command::new("xvfb-run")
+        .args(["-a", "-s", "-screen 0 1024x768x24"])
+        .arg(env!("CARGO_BIN_EXE_covey"))
+        .args(["view", "paper", "--at", "2", "--size", "640x400", "--frames", "4"])
+        .arg("--screenshot")
+        .arg(&shot)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .output()
+        .expect("xvfb-run runs");
+    assert!(
+        o.status.success(),
+        "covey view failed ({:?}):\n{}\n{}",
+        o.status,
+        String::from_utf8_lossy(&o.stdout),
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let (size, px) = covey::render::read_png(&shot).unwrap();
+    assert_eq!(size, [640, 400]);
+    common::check_snapshot("window_paper_r2", size, &px);
+}
