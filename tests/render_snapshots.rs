@@ -77,13 +77,20 @@ fn the_same_scene_gives_the_same_bytes() {
 }
 
 #[test]
-fn the_tolerance_catches_a_turned_camera() {
-    // The metric must not forgive a real change: turning the camera by 1° fails the comparison.
+fn the_tolerance_catches_a_turned_camera_and_a_moved_uav() {
+    // The metric must not forgive a real change: turning the camera by 1°, or moving one UAV by
+    // 2 % of the field radius, fails the comparison.
     let Some(gpu) = common::gpu() else { return };
     let t = paper_timeline(1);
-    let a = render(&gpu, &t.frames[0], &[], CameraPreset::Orbit { yaw_deg: -60.0 });
-    let b = render(&gpu, &t.frames[0], &[], CameraPreset::Orbit { yaw_deg: -59.0 });
-    let c = covey::render::snapshot::compare(&a, &b, common::TOLERANCE);
-    eprintln!("1° turn: {:.3} % of pixels differ", 100.0 * c.fraction());
-    assert!(!c.passes(common::TOLERANCE));
+    let s = &t.frames[0];
+    let a = render(&gpu, s, &[], CameraPreset::Orbit { yaw_deg: -60.0 });
+    let turned = render(&gpu, s, &[], CameraPreset::Orbit { yaw_deg: -59.0 });
+    let mut moved = s.clone();
+    moved.uavs[7].position.x += 0.02 * s.field.radius_m;
+    let moved = render(&gpu, &moved, &[], CameraPreset::Orbit { yaw_deg: -60.0 });
+    for (what, b) in [("1° turn", turned), ("one UAV moved 2 %", moved)] {
+        let c = covey::render::snapshot::compare(&a, &b, common::TOLERANCE);
+        eprintln!("{what}: {} pixels ({:.3} %) differ", c.differing, 100.0 * c.fraction());
+        assert!(!c.passes(common::TOLERANCE), "{what} passes the tolerance");
+    }
 }

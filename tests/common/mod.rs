@@ -6,11 +6,13 @@ use covey::render::snapshot::{compare, Tolerance};
 use covey::render::{read_png, write_png, Gpu};
 use std::path::{Path, PathBuf};
 
-/// The tolerance of every snapshot, set on Mesa lavapipe 22.3.6 (llvmpipe, 2-core x86_64): two
-/// renders there are byte-identical (0 differing pixels); turning the camera by 1° differs in
-/// about 1.7 % of the pixels of the paper scene at 320×180, and moving one UAV by 2 % of the field
-/// in about 0.1 %. A channel step of 16/255 forgives rounding and antialiasing differences of
-/// other adapters; 0.05 % of the pixels (29 of 57 600 at 320×180) still catches one moved UAV.
+/// The tolerance of every snapshot, set on Mesa lavapipe 22.3.6 (llvmpipe, LLVM 15, 2-core
+/// x86_64), measured by `the_tolerance_catches_a_turned_camera_and_a_moved_uav` in
+/// `tests/render_snapshots.rs`: two renders there are byte-identical (0 differing pixels); turning
+/// the camera by 1° differs in 4 805 of 57 600 pixels (8.3 %) of the paper scene at 320×180, and
+/// moving one UAV by 2 % of the field radius in 167 (0.29 %). A channel step of 16/255 forgives
+/// rounding and antialiasing differences of other adapters; 0.05 % of the pixels (28 at 320×180)
+/// still catches one moved UAV with a margin of 6×.
 pub const TOLERANCE: Tolerance = Tolerance {
     channel: 16,
     max_fraction: 0.0005,
@@ -42,8 +44,8 @@ fn snapshots() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/snapshots")
 }
 
-/// Compares `rgba` (`size`) with `tests/snapshots/NAME.png`. With `UPDATE_SNAPSHOTS=1`, or when
-/// the golden is missing... no: a missing golden fails too, unless updating. On failure writes
+/// Compares `rgba` (`size`) with `tests/snapshots/NAME.png`; with `UPDATE_SNAPSHOTS=1` it writes
+/// the golden instead (a missing golden fails otherwise). On failure writes
 /// `NAME.actual.png` and `NAME.diff.png` to `tests/snapshots/failures/` and panics saying how to
 /// update.
 pub fn check_snapshot(name: &str, size: [u32; 2], rgba: &[u8]) {
