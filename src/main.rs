@@ -390,7 +390,9 @@ mod render_cli {
         match a.mode {
             SourceMode::Rounds => {
                 let need = min_time_s.map_or(1, |t| (t.ceil() as u32).max(1));
-                let rounds = a.rounds.unwrap_or(if min_time_s.is_some() { need } else { 30 });
+                let rounds = a
+                    .rounds
+                    .unwrap_or(if min_time_s.is_some() { need } else { 30 });
                 if rounds < need {
                     return Err(BadInput(format!(
                         "time {} s is round {need}, beyond --rounds {rounds}",
@@ -398,7 +400,9 @@ mod render_cli {
                     ))
                     .into());
                 }
-                Ok(Box::new(covey::rounds::RoundScenes::new(s, a.method, rounds)))
+                Ok(Box::new(covey::rounds::RoundScenes::new(
+                    s, a.method, rounds,
+                )))
             }
         }
     }
@@ -470,8 +474,7 @@ mod render_cli {
         };
         if let Some(every) = a.every {
             let dir = a.out_dir.as_deref().expect("clap requires --out-dir");
-            std::fs::create_dir_all(dir)
-                .with_context(|| format!("creating {}", dir.display()))?;
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
             let (Some(first), Some(last)) = (timeline.frames.first(), timeline.frames.last())
             else {
                 return Err(BadInput("the scenario produced no frames".into()).into());
@@ -524,10 +527,21 @@ mod render_cli {
         );
         let cases = [
             ("paper, round 1".to_string(), timeline.frames[0].clone(), 60),
-            ("swarm 1 000".to_string(), scene::Scene::synthetic_swarm(1_000), 40),
-            ("swarm 10 000".to_string(), scene::Scene::synthetic_swarm(10_000), 10),
+            (
+                "swarm 1 000".to_string(),
+                scene::Scene::synthetic_swarm(1_000),
+                40,
+            ),
+            (
+                "swarm 10 000".to_string(),
+                scene::Scene::synthetic_swarm(10_000),
+                10,
+            ),
         ];
-        println!("{:<16} {:>7} {:>7} {:>7} {:>10} {:>8}", "scene", "UAVs", "beams", "frames", "ms/frame", "fps");
+        println!(
+            "{:<16} {:>7} {:>7} {:>7} {:>10} {:>8}",
+            "scene", "UAVs", "beams", "frames", "ms/frame", "fps"
+        );
         for (name, scene, frames) in cases {
             let r = render::bench::time_scene(&gpu, &mut renderer, &target, &name, &scene, frames)?;
             println!(

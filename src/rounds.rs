@@ -5,11 +5,11 @@
 //! Credits persist across rounds; everything else is redrawn unless the scenario fixes it. Each
 //! method compared keeps its own credits but sees the same draws, so `--compare` is paired.
 
+use crate::comms::{self, Relay};
 use crate::game::{
     coverage_table, execute, form_coalitions, update_credits, Channels, Coalition, CoverageRow,
     GameError, Method, Outcome, Problem,
 };
-use crate::comms::{self, Relay};
 use crate::model::{ResourceType, Task, TaskId, Uav, UavId};
 use crate::scenario::Scenario;
 use crate::scene::{
@@ -431,7 +431,10 @@ impl SceneSource for RoundScenes {
             let label = format!("S{}{{{}}}", c.task, members.join(","));
             let what = match &rc.outcome {
                 Some(o) if o.completed() => "formed, task completed".to_string(),
-                Some(o) => format!("formed, task failed ({} resources short)", o.shortfall.len()),
+                Some(o) => format!(
+                    "formed, task failed ({} resources short)",
+                    o.shortfall.len()
+                ),
                 None => "no feasible coalition".to_string(),
             };
             events.push((

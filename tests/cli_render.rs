@@ -26,11 +26,20 @@ fn stderr(o: &Output) -> String {
 fn bad_input_exits_2_with_a_clear_message() {
     for (args, expect) in [
         (vec!["render", "paper", "--size", "12x"], "WIDTHxHEIGHT"),
-        (vec!["render", "paper", "--size", "100000x10"], "between 16 and"),
+        (
+            vec!["render", "paper", "--size", "100000x10"],
+            "between 16 and",
+        ),
         (vec!["render", "paper", "--camera", "sideways"], "follow:K"),
-        (vec!["render", "paper", "--camera", "orbit:north"], "orbit:DEGREES"),
+        (
+            vec!["render", "paper", "--camera", "orbit:north"],
+            "orbit:DEGREES",
+        ),
         (vec!["render", "paper", "--at=-1"], "≥ 0"),
-        (vec!["render", "paper", "--at", "9", "--rounds", "3"], "beyond --rounds"),
+        (
+            vec!["render", "paper", "--at", "9", "--rounds", "3"],
+            "beyond --rounds",
+        ),
         (vec!["render", "--at", "1"], "scenario is required"),
         (vec!["render", "no/such/file.toml"], "cannot read"),
     ] {
@@ -50,16 +59,37 @@ fn at_writes_one_png_and_every_a_sequence() {
     let a = dir.path().join("a.png");
     let b = dir.path().join("b.png");
     for p in [&a, &b] {
-        let o = covey(&["render", "paper", "--at", "3", "--size", "160x90", "--out", p.to_str().unwrap()]);
+        let o = covey(&[
+            "render",
+            "paper",
+            "--at",
+            "3",
+            "--size",
+            "160x90",
+            "--out",
+            p.to_str().unwrap(),
+        ]);
         assert!(o.status.success(), "{}", stderr(&o));
     }
     let (size, _) = covey::render::read_png(&a).unwrap();
     assert_eq!(size, [160, 90]);
-    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "not deterministic");
+    assert_eq!(
+        std::fs::read(&a).unwrap(),
+        std::fs::read(&b).unwrap(),
+        "not deterministic"
+    );
 
     let seq = dir.path().join("seq");
     let o = covey(&[
-        "render", "paper", "--rounds", "5", "--every", "2", "--size", "64x36", "--out-dir",
+        "render",
+        "paper",
+        "--rounds",
+        "5",
+        "--every",
+        "2",
+        "--size",
+        "64x36",
+        "--out-dir",
         seq.to_str().unwrap(),
     ]);
     assert!(o.status.success(), "{}", stderr(&o));
@@ -69,5 +99,8 @@ fn at_writes_one_png_and_every_a_sequence() {
         .collect();
     names.sort();
     // Rounds 1, 3 and 5 (t = 1, 3, 5 s).
-    assert_eq!(names, ["frame_0001.png", "frame_0002.png", "frame_0003.png"]);
+    assert_eq!(
+        names,
+        ["frame_0001.png", "frame_0002.png", "frame_0003.png"]
+    );
 }

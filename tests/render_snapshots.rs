@@ -19,10 +19,19 @@ const SIZE: [u32; 2] = [320, 180];
 
 fn paper_timeline(rounds: u32) -> Timeline {
     let s = scenario::parse(PAPER_SCENARIO, "paper.toml").unwrap();
-    collect(&mut RoundScenes::new(s, Method::MergeSplit, rounds), usize::MAX).unwrap()
+    collect(
+        &mut RoundScenes::new(s, Method::MergeSplit, rounds),
+        usize::MAX,
+    )
+    .unwrap()
 }
 
-fn render(gpu: &covey::render::Gpu, scene: &Scene, history: &[Scene], preset: CameraPreset) -> Vec<u8> {
+fn render(
+    gpu: &covey::render::Gpu,
+    scene: &Scene,
+    history: &[Scene],
+    preset: CameraPreset,
+) -> Vec<u8> {
     let mut r = Renderer::new(gpu, COLOR_FORMAT);
     let target = Offscreen::new(gpu, SIZE);
     let frame = Frame {
@@ -90,7 +99,11 @@ fn the_tolerance_catches_a_turned_camera_and_a_moved_uav() {
     let moved = render(&gpu, &moved, &[], CameraPreset::Orbit { yaw_deg: -60.0 });
     for (what, b) in [("1° turn", turned), ("one UAV moved 2 %", moved)] {
         let c = covey::render::snapshot::compare(&a, &b, common::TOLERANCE);
-        eprintln!("{what}: {} pixels ({:.3} %) differ", c.differing, 100.0 * c.fraction());
+        eprintln!(
+            "{what}: {} pixels ({:.3} %) differ",
+            c.differing,
+            100.0 * c.fraction()
+        );
         assert!(!c.passes(common::TOLERANCE), "{what} passes the tolerance");
     }
 }

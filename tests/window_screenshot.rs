@@ -31,7 +31,9 @@ fn view_screenshot_matches_its_golden() {
     let o = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1024x768x24"])
         .arg(env!("CARGO_BIN_EXE_covey"))
-        .args(["view", "paper", "--at", "2", "--size", "640x400", "--frames", "4"])
+        .args([
+            "view", "paper", "--at", "2", "--size", "640x400", "--frames", "4",
+        ])
         .arg("--screenshot")
         .arg(&shot)
         .current_dir(env!("CARGO_MANIFEST_DIR"))

@@ -61,7 +61,11 @@ pub fn time_scene(
     Ok(BenchRow {
         name: name.into(),
         uavs: scene.uavs.len(),
-        beams: 2 * scene.coalitions.iter().map(|c| c.members.len()).sum::<usize>(),
+        beams: 2 * scene
+            .coalitions
+            .iter()
+            .map(|c| c.members.len())
+            .sum::<usize>(),
         frames,
         secs_per_frame: secs,
     })

@@ -179,7 +179,10 @@ mod tests {
     #[test]
     fn presets_parse_and_bad_ones_say_what_is_expected() {
         assert_eq!("top".parse(), Ok(CameraPreset::TopDown));
-        assert_eq!("orbit:30".parse(), Ok(CameraPreset::Orbit { yaw_deg: 30.0 }));
+        assert_eq!(
+            "orbit:30".parse(),
+            Ok(CameraPreset::Orbit { yaw_deg: 30.0 })
+        );
         assert_eq!("follow:2".parse(), Ok(CameraPreset::Follow { task: 2 }));
         let e = "sideways".parse::<CameraPreset>().unwrap_err();
         assert!(e.to_string().contains("follow:K"), "{e}");

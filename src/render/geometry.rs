@@ -142,17 +142,44 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
             let c = i as f32 * step;
             let h = (r * r - c * c).max(0.0).sqrt();
             let col = with_alpha(palette::GRID, 1.0);
-            line(&mut g.lines, Vec3::new(c, -h, 0.0), Vec3::new(c, h, 0.0), col);
-            line(&mut g.lines, Vec3::new(-h, c, 0.0), Vec3::new(h, c, 0.0), col);
+            line(
+                &mut g.lines,
+                Vec3::new(c, -h, 0.0),
+                Vec3::new(c, h, 0.0),
+                col,
+            );
+            line(
+                &mut g.lines,
+                Vec3::new(-h, c, 0.0),
+                Vec3::new(h, c, 0.0),
+                col,
+            );
         }
     }
     // Field boundary: the ground circle, the ceiling circle and eight posts between them.
-    circle(&mut g.lines, Vec3::ZERO, r, 128, with_alpha(palette::BOUNDARY, 1.0));
-    circle(&mut g.lines, Vec3::new(0.0, 0.0, top), r, 128, with_alpha(palette::BOUNDARY, 0.35));
+    circle(
+        &mut g.lines,
+        Vec3::ZERO,
+        r,
+        128,
+        with_alpha(palette::BOUNDARY, 1.0),
+    );
+    circle(
+        &mut g.lines,
+        Vec3::new(0.0, 0.0, top),
+        r,
+        128,
+        with_alpha(palette::BOUNDARY, 0.35),
+    );
     for k in 0..8 {
         let a = k as f32 / 8.0 * std::f32::consts::TAU;
         let p = Vec3::new(r * a.cos(), r * a.sin(), 0.0);
-        line(&mut g.lines, p, p + Vec3::Z * top, with_alpha(palette::BOUNDARY, 0.35));
+        line(
+            &mut g.lines,
+            p,
+            p + Vec3::Z * top,
+            with_alpha(palette::BOUNDARY, 0.35),
+        );
     }
 
     // Base station.
@@ -212,18 +239,52 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
         if !many {
             line(&mut g.lines, foot, p, with_alpha(c, 0.35));
             let s = size * 0.25;
-            line(&mut g.lines, foot - Vec3::X * s, foot + Vec3::X * s, with_alpha(c, 0.6));
-            line(&mut g.lines, foot - Vec3::Y * s, foot + Vec3::Y * s, with_alpha(c, 0.6));
+            line(
+                &mut g.lines,
+                foot - Vec3::X * s,
+                foot + Vec3::X * s,
+                with_alpha(c, 0.6),
+            );
+            line(
+                &mut g.lines,
+                foot - Vec3::Y * s,
+                foot + Vec3::Y * s,
+                with_alpha(c, 0.6),
+            );
         }
         if u.leader {
-            circle(&mut g.lines, p, size * 0.9, 24, with_alpha(palette::LEADER_RING, 1.0));
+            circle(
+                &mut g.lines,
+                p,
+                size * 0.9,
+                24,
+                with_alpha(palette::LEADER_RING, 1.0),
+            );
         }
         if frame.selected == Some(u.id) {
-            circle(&mut g.lines, p, size * 1.3, 32, with_alpha(palette::SELECTED, 1.0));
-            circle(&mut g.lines, p, size * 1.4, 32, with_alpha(palette::SELECTED, 1.0));
+            circle(
+                &mut g.lines,
+                p,
+                size * 1.3,
+                32,
+                with_alpha(palette::SELECTED, 1.0),
+            );
+            circle(
+                &mut g.lines,
+                p,
+                size * 1.4,
+                32,
+                with_alpha(palette::SELECTED, 1.0),
+            );
         }
         if o.sensing {
-            circle(&mut g.lines, foot, u.sensing_radius_m as f32, 32, with_alpha(c, 0.45));
+            circle(
+                &mut g.lines,
+                foot,
+                u.sensing_radius_m as f32,
+                32,
+                with_alpha(c, 0.45),
+            );
         }
     }
 

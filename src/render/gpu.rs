@@ -44,12 +44,14 @@ impl Gpu {
             reason: e.to_string(),
             hint: NO_ADAPTER_HINT.into(),
         })?;
-        let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
-            label: Some("covey"),
-            required_features: wgpu::Features::empty(),
-            required_limits: wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
-            ..Default::default()
-        }))?;
+        let (device, queue) =
+            pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
+                label: Some("covey"),
+                required_features: wgpu::Features::empty(),
+                required_limits:
+                    wgpu::Limits::downlevel_defaults().using_resolution(adapter.limits()),
+                ..Default::default()
+            }))?;
         Ok(Gpu {
             instance,
             adapter,
@@ -283,11 +285,35 @@ impl Renderer {
             true,
             false,
         );
-        let line_pipeline = make("lines", &flat_shader, &flat_buffers, LineList, None, false, true);
-        let ground_pipeline =
-            make("ground", &flat_shader, &flat_buffers, TriangleList, None, true, false);
-        let beam_pipeline = make("beams", &flat_shader, &flat_buffers, TriangleList, None, false, true);
-        let egui = egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::PREDICTABLE);
+        let line_pipeline = make(
+            "lines",
+            &flat_shader,
+            &flat_buffers,
+            LineList,
+            None,
+            false,
+            true,
+        );
+        let ground_pipeline = make(
+            "ground",
+            &flat_shader,
+            &flat_buffers,
+            TriangleList,
+            None,
+            true,
+            false,
+        );
+        let beam_pipeline = make(
+            "beams",
+            &flat_shader,
+            &flat_buffers,
+            TriangleList,
+            None,
+            false,
+            true,
+        );
+        let egui =
+            egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::PREDICTABLE);
         let label_ctx = egui::Context::default();
         Renderer {
             format,
@@ -326,7 +352,10 @@ impl Renderer {
         let globals = Globals {
             view_proj: frame.camera.clip_from_world(aspect).to_cols_array_2d(),
             eye: eye.extend(1.0).into(),
-            light: glam::Vec3::new(0.35, 0.25, 0.9).normalize().extend(0.0).into(),
+            light: glam::Vec3::new(0.35, 0.25, 0.9)
+                .normalize()
+                .extend(0.0)
+                .into(),
             params: [
                 d + 0.5 * r,
                 d + 4.0 * r,
@@ -342,7 +371,11 @@ impl Renderer {
         };
         gpu.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
-        self.counts = [g.uavs.len() as u32, g.targets.len() as u32, g.bases.len() as u32];
+        self.counts = [
+            g.uavs.len() as u32,
+            g.targets.len() as u32,
+            g.bases.len() as u32,
+        ];
         let mut inst = g.uavs;
         inst.extend(g.targets);
         inst.extend(g.bases);
@@ -350,9 +383,11 @@ impl Renderer {
         self.lines.write(gpu, &g.lines);
         self.ground.write(gpu, &g.ground);
         self.beams.write(gpu, &g.beams);
-        if self.depth.as_ref().is_none_or(|(t, _)| {
-            t.width() != size[0] || t.height() != size[1]
-        }) {
+        if self
+            .depth
+            .as_ref()
+            .is_none_or(|(t, _)| t.width() != size[0] || t.height() != size[1])
+        {
             let t = gpu.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some("depth"),
                 size: wgpu::Extent3d {
@@ -453,7 +488,8 @@ impl Renderer {
         let mut textures = std::mem::take(&mut output.textures_delta);
         for (id, deltas) in &textures.set {
             for delta in deltas {
-                self.egui.update_texture(&gpu.device, &gpu.queue, *id, delta);
+                self.egui
+                    .update_texture(&gpu.device, &gpu.queue, *id, delta);
             }
         }
         let jobs = ctx.tessellate(output.shapes, output.pixels_per_point);
@@ -484,7 +520,8 @@ impl Renderer {
                 occlusion_query_set: None,
                 multiview_mask: None,
             });
-            self.egui.render(&mut pass.forget_lifetime(), &jobs, &screen);
+            self.egui
+                .render(&mut pass.forget_lifetime(), &jobs, &screen);
         }
         for id in &textures.free {
             self.egui.free_texture(id);
@@ -504,7 +541,9 @@ impl Renderer {
         self.prepare(gpu, frame, size);
         let mut encoder = gpu
             .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("frame") });
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("frame"),
+            });
         self.draw_scene(&mut encoder, target);
         let ctx = self.label_ctx.clone();
         let size_pt = [size[0] as f32, size[1] as f32];

@@ -44,7 +44,9 @@ pub fn paint(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) {
     if !frame.options.labels {
         return;
     }
-    let m = frame.camera.clip_from_world(size_pt[0] / size_pt[1].max(1.0));
+    let m = frame
+        .camera
+        .clip_from_world(size_pt[0] / size_pt[1].max(1.0));
     let small = size_pt[1] < 300.0;
     let fs = if small { 10.0 } else { 14.0 };
     let lift = super::geometry::uav_size_m(scene) * 1.6;

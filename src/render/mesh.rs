@@ -121,10 +121,30 @@ pub fn multirotor() -> Mesh {
         let b = [dx * l - px, dy * l - py];
         let c = [dx * l + px, dy * l + py];
         let d = [-dx * l + px, -dy * l + py];
-        m.quad([a[0], a[1], z1], [b[0], b[1], z1], [c[0], c[1], z1], [d[0], d[1], z1]);
-        m.quad([d[0], d[1], z0], [c[0], c[1], z0], [b[0], b[1], z0], [a[0], a[1], z0]);
-        m.quad([a[0], a[1], z0], [b[0], b[1], z0], [b[0], b[1], z1], [a[0], a[1], z1]);
-        m.quad([c[0], c[1], z0], [d[0], d[1], z0], [d[0], d[1], z1], [c[0], c[1], z1]);
+        m.quad(
+            [a[0], a[1], z1],
+            [b[0], b[1], z1],
+            [c[0], c[1], z1],
+            [d[0], d[1], z1],
+        );
+        m.quad(
+            [d[0], d[1], z0],
+            [c[0], c[1], z0],
+            [b[0], b[1], z0],
+            [a[0], a[1], z0],
+        );
+        m.quad(
+            [a[0], a[1], z0],
+            [b[0], b[1], z0],
+            [b[0], b[1], z1],
+            [a[0], a[1], z1],
+        );
+        m.quad(
+            [c[0], c[1], z0],
+            [d[0], d[1], z0],
+            [d[0], d[1], z1],
+            [c[0], c[1], z1],
+        );
     };
     let s = std::f32::consts::FRAC_1_SQRT_2;
     arm(&mut m, [s, s]);
@@ -164,7 +184,11 @@ mod tests {
             ("target", target(), 40),
             ("base", base_station(), 120),
         ] {
-            assert!(m.triangles() > 0 && m.triangles() <= max, "{name}: {}", m.triangles());
+            assert!(
+                m.triangles() > 0 && m.triangles() <= max,
+                "{name}: {}",
+                m.triangles()
+            );
             assert!(m.indices.iter().all(|&i| (i as usize) < m.vertices.len()));
             for v in &m.vertices {
                 let n = glam::Vec3::from(v.normal);

@@ -14,14 +14,18 @@ pub fn parse_size(s: &str, max_side: u32) -> Result<[u32; 2], RenderError> {
         .split_once(['x', 'X'])
         .ok_or_else(|| bad("expected WIDTHxHEIGHT, e.g. 1280x720".into()))?;
     let parse = |v: &str| {
-        v.trim()
-            .parse::<u32>()
-            .map_err(|_| bad(format!("`{v}` is not a whole number of pixels; expected WIDTHxHEIGHT")))
+        v.trim().parse::<u32>().map_err(|_| {
+            bad(format!(
+                "`{v}` is not a whole number of pixels; expected WIDTHxHEIGHT"
+            ))
+        })
     };
     let (w, h) = (parse(w)?, parse(h)?);
     for v in [w, h] {
         if !(16..=max_side).contains(&v) {
-            return Err(bad(format!("each side must be between 16 and {max_side} pixels")));
+            return Err(bad(format!(
+                "each side must be between 16 and {max_side} pixels"
+            )));
         }
     }
     Ok([w, h])
@@ -81,7 +85,9 @@ impl Offscreen {
     pub fn read(&self, gpu: &Gpu) -> Result<Vec<u8>, RenderError> {
         let mut encoder = gpu
             .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("readback") });
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("readback"),
+            });
         encoder.copy_texture_to_buffer(
             wgpu::TexelCopyTextureInfo {
                 texture: &self.texture,
@@ -101,10 +107,9 @@ impl Offscreen {
         );
         gpu.queue.submit([encoder.finish()]);
         let (tx, rx) = std::sync::mpsc::channel();
-        self.readback
-            .map_async(wgpu::MapMode::Read, .., move |r| {
-                let _ = tx.send(r);
-            });
+        self.readback.map_async(wgpu::MapMode::Read, .., move |r| {
+            let _ = tx.send(r);
+        });
         gpu.device
             .poll(wgpu::PollType::wait_indefinitely())
             .map_err(|e| RenderError::Readback(e.to_string()))?;
@@ -160,7 +165,9 @@ pub fn read_png(path: &Path) -> Result<([u32; 2], Vec<u8>), RenderError> {
     dec.set_transformations(png::Transformations::EXPAND | png::Transformations::ALPHA);
     let mut reader = dec.read_info().map_err(|e| err(e.to_string()))?;
     let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
-    let info = reader.next_frame(&mut buf).map_err(|e| err(e.to_string()))?;
+    let info = reader
+        .next_frame(&mut buf)
+        .map_err(|e| err(e.to_string()))?;
     buf.truncate(info.buffer_size());
     if info.color_type != png::ColorType::Rgba || info.bit_depth != png::BitDepth::Eight {
         return Err(err(format!(

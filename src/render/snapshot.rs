@@ -81,7 +81,10 @@ mod tests {
     fn identical_images_pass_with_no_difference() {
         let img = vec![7u8; 4 * 4];
         let c = compare(&img, &img, TOL);
-        assert_eq!((c.differing, c.max_channel_diff, c.mean_abs_diff), (0, 0, 0.0));
+        assert_eq!(
+            (c.differing, c.max_channel_diff, c.mean_abs_diff),
+            (0, 0, 0.0)
+        );
         assert!(c.passes(TOL));
     }
 

@@ -324,7 +324,10 @@ impl State {
             self.config.width as f32 / ppp,
             self.config.height as f32 / ppp,
         ];
-        let m = self.player.camera.clip_from_world(size[0] / size[1].max(1.0));
+        let m = self
+            .player
+            .camera
+            .clip_from_world(size[0] / size[1].max(1.0));
         self.player.selected = scene
             .uavs
             .iter()
@@ -346,8 +349,7 @@ impl State {
             p.time_s += dt * p.speed;
             p.produce_until(p.time_s, 4)?;
             if p.exhausted
-                && p
-                    .timeline
+                && p.timeline
                     .frames
                     .last()
                     .is_some_and(|f| p.time_s > f.time_s)
@@ -414,7 +416,9 @@ impl State {
         let mut encoder = self
             .gpu
             .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor { label: Some("view") });
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("view"),
+            });
         self.renderer.draw_scene(&mut encoder, &self.offscreen.view);
         self.renderer.draw_egui(
             &self.gpu,
@@ -425,9 +429,8 @@ impl State {
             output,
         );
         let surface_texture = match self.surface.get_current_texture() {
-            wgpu::CurrentSurfaceTexture::Success(t) | wgpu::CurrentSurfaceTexture::Suboptimal(t) => {
-                Some(t)
-            }
+            wgpu::CurrentSurfaceTexture::Success(t)
+            | wgpu::CurrentSurfaceTexture::Suboptimal(t) => Some(t),
             wgpu::CurrentSurfaceTexture::Outdated | wgpu::CurrentSurfaceTexture::Lost => {
                 self.surface.configure(&self.gpu.device, &self.config);
                 None
@@ -495,11 +498,18 @@ fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut UiAction) 
                         action.reset_camera = true;
                     }
                 });
-                ui.add(egui::Slider::new(&mut p.speed, 0.1..=20.0).logarithmic(true).text("speed ×"));
+                ui.add(
+                    egui::Slider::new(&mut p.speed, 0.1..=20.0)
+                        .logarithmic(true)
+                        .text("speed ×"),
+                );
                 let mut t = p.time_s;
                 let more = if p.exhausted { "" } else { " (producing…)" };
                 if ui
-                    .add(egui::Slider::new(&mut t, first..=last.max(first)).text(format!("t, s{more}")))
+                    .add(
+                        egui::Slider::new(&mut t, first..=last.max(first))
+                            .text(format!("t, s{more}")),
+                    )
                     .changed()
                 {
                     p.time_s = t;
@@ -588,12 +598,18 @@ fn coalition_tables(ui: &mut egui::Ui, scene: &Scene) {
 
 /// Credits over time, one line per UAV (selfish ones dashed darker), up to frame `idx`.
 fn credit_chart(ui: &mut egui::Ui, t: &Timeline, idx: usize) {
-    let (rect, _) = ui.allocate_exact_size(egui::vec2(ui.available_width(), 140.0), egui::Sense::hover());
+    let (rect, _) = ui.allocate_exact_size(
+        egui::vec2(ui.available_width(), 140.0),
+        egui::Sense::hover(),
+    );
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 2.0, egui::Color32::from_gray(20));
     let upto = t.frames.get(idx).map_or(0.0, |f| f.time_s);
-    let hist: Vec<&(f64, Vec<(UavId, f64)>)> =
-        t.credits.iter().filter(|(time, _)| *time <= upto + 1e-9).collect();
+    let hist: Vec<&(f64, Vec<(UavId, f64)>)> = t
+        .credits
+        .iter()
+        .filter(|(time, _)| *time <= upto + 1e-9)
+        .collect();
     let (Some(first), Some(last)) = (t.credits.first(), t.credits.last()) else {
         return;
     };
