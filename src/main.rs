@@ -436,9 +436,9 @@ mod render_cli {
 
     pub(super) fn render(a: RenderArgs) -> anyhow::Result<()> {
         // Validate everything the input can get wrong before touching the GPU.
-        let size0 = size(&a.size, None)?;
+        let size_checked = size(&a.size, None)?;
         if a.bench {
-            return bench(size0);
+            return bench(size_checked);
         }
         let preset = preset(&a.source)?;
         if let Some(t) = a.at {
@@ -454,8 +454,8 @@ mod render_cli {
         let continuous = src.continuous();
         let timeline: Timeline = scene::collect(src.as_mut(), usize::MAX)?;
         let gpu = Gpu::headless()?;
+        // Checked again against this adapter's texture limit.
         let size = size(&a.size, Some(&gpu))?;
-        let _ = size0;
         let mut renderer = Renderer::new(&gpu, render::COLOR_FORMAT);
         let target = Offscreen::new(&gpu, size);
         let opts = options(&a.source, continuous);

@@ -80,7 +80,7 @@ impl Camera {
         let fov_y_rad = 40f32.to_radians();
         // Fit the field's disc: horizontally the half-width is tan(fov/2)·aspect.
         let fit = |radius: f32| {
-            let half = (fov_y_rad / 2.0).tan() * aspect.min(1.0).max(0.2);
+            let half = (fov_y_rad / 2.0).tan() * aspect.clamp(0.2, 1.0);
             radius / half * 1.05
         };
         let mid_alt = 0.5 * (scene.field.altitude_min_m + scene.field.altitude_max_m) as f32;

@@ -184,13 +184,12 @@ impl ApplicationHandler for App {
                 let p = egui::pos2(position.x as f32 / ppp, position.y as f32 / ppp);
                 if let Some((button, from)) = s.drag {
                     let size = s.window.inner_size();
-                    let (w, h) = (size.width as f32 / ppp, size.height as f32 / ppp);
+                    let h = size.height as f32 / ppp;
                     let d = p - from;
                     match button {
                         MouseButton::Left => s.player.camera.orbit(-d.x * 0.008, d.y * 0.008),
                         _ => s.player.camera.pan(d.x / h.max(1.0), d.y / h.max(1.0)),
                     }
-                    let _ = w;
                     s.drag = Some((button, p));
                 }
                 s.pointer = p;
