@@ -101,12 +101,14 @@ enum Command {
     // ---- renderer (issue 5): `render` and `view`; their code is in the block at the end ----
     /// Render frames of a scenario to PNG offscreen (no display needed; Mesa lavapipe works).
     ///
-    /// Time: in rounds mode operation round r is at t = r seconds, so `--at 3` is round 3.
+    /// Time: in mission mode (the default) simulated seconds; with `--mode rounds` operation
+    /// round r is at t = r seconds, so `--at 3` is round 3.
     #[cfg(feature = "render")]
     Render(Box<RenderArgs>),
     /// Play a scenario in a window: orbit (left drag), pan (right drag), zoom (wheel), egui panels.
     ///
-    /// Time: in rounds mode operation round r is at t = r seconds.
+    /// Time: in mission mode (the default) simulated seconds; with `--mode rounds` round r is at
+    /// t = r seconds.
     #[cfg(feature = "window")]
     View(Box<ViewArgs>),
 }
@@ -410,6 +412,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
 #[cfg(feature = "render")]
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 enum SourceMode {
+    /// The physics mission (`covey run`): t is simulated time.
+    Mission,
     /// The paper's operation rounds without physics: round r at t = r s.
     Rounds,
 }
@@ -421,9 +425,16 @@ struct SourceArgs {
     /// Scenario file (`paper` for the embedded paper scenario).
     scenario: Option<String>,
     /// Where the scenes come from.
-    #[arg(long, value_enum, default_value = "rounds")]
+    #[arg(long, value_enum, default_value = "mission")]
     mode: SourceMode,
-    /// Formation method (rounds mode): merge-split, closest, closest-prune or exhaustive.
+    /// Mission mode: seconds of sim time between frames (trails and the window's time slider).
+    #[arg(long, default_value_t = 0.5)]
+    frame_s: f64,
+    /// Mission mode: simulate up to this time (default: `--at` for `render`, else the
+    /// scenario's mission.duration_s).
+    #[arg(long)]
+    until: Option<f64>,
+    /// Formation method: merge-split, closest, closest-prune or exhaustive.
     #[arg(long, default_value = "merge-split", value_parser = parse_method)]
     method: Method,
     /// Operation rounds to play (rounds mode; default: enough for `--at`, else 30).
@@ -513,6 +524,37 @@ mod render_cli {
             s = s.with_seed(seed);
         }
         match a.mode {
+            SourceMode::Mission => {
+                if !(a.frame_s.is_finite() && a.frame_s > 0.0) {
+                    return Err(BadInput(format!(
+                        "--frame-s must be > 0 seconds, not {}",
+                        a.frame_s
+                    ))
+                    .into());
+                }
+                if let Some(u) = a.until {
+                    if !(u.is_finite() && u > 0.0) {
+                        return Err(
+                            BadInput(format!("--until must be > 0 seconds, not {u}")).into()
+                        );
+                    }
+                }
+                let until = a.until.or(min_time_s).unwrap_or(s.mission.duration_s);
+                if let Some(t) = min_time_s {
+                    if t > until + 1e-9 {
+                        return Err(
+                            BadInput(format!("time {t} s is beyond --until {until}")).into()
+                        );
+                    }
+                }
+                let options = covey::mission::RunOptions {
+                    method: a.method,
+                    threads: 1,
+                };
+                Ok(Box::new(covey::mission::MissionScenes::new(
+                    &s, options, a.frame_s, until,
+                )))
+            }
             SourceMode::Rounds => {
                 let need = min_time_s.map_or(1, |t| (t.ceil() as u32).max(1));
                 let rounds = a

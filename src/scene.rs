@@ -355,6 +355,9 @@ pub enum SourceError {
         /// The solver's error.
         error: crate::comms::CommsError,
     },
+    /// The simulation behind the source stopped on an error.
+    #[error(transparent)]
+    Simulation(Box<dyn std::error::Error + Send + Sync>),
 }
 
 /// Drains `source` into a timeline, stopping after `max_steps` steps.

@@ -37,8 +37,23 @@ fn bad_input_exits_2_with_a_clear_message() {
         ),
         (vec!["render", "paper", "--at=-1"], "≥ 0"),
         (
-            vec!["render", "paper", "--at", "9", "--rounds", "3"],
+            vec![
+                "render", "paper", "--mode", "rounds", "--at", "9", "--rounds", "3",
+            ],
             "beyond --rounds",
+        ),
+        (vec!["render", "paper", "--until=-1"], "--until must be > 0"),
+        (
+            vec!["render", "paper", "--at", "50", "--until", "10"],
+            "beyond --until 10",
+        ),
+        (
+            vec!["render", "paper", "--frame-s", "0"],
+            "--frame-s must be > 0",
+        ),
+        (
+            vec!["render", "paper", "--mode", "sideways"],
+            "invalid value",
         ),
         (vec!["render", "--at", "1"], "scenario is required"),
         (vec!["render", "no/such/file.toml"], "cannot read"),
@@ -83,6 +98,8 @@ fn at_writes_one_png_and_every_a_sequence() {
     let o = covey(&[
         "render",
         "paper",
+        "--mode",
+        "rounds",
         "--rounds",
         "5",
         "--every",
@@ -103,4 +120,28 @@ fn at_writes_one_png_and_every_a_sequence() {
         names,
         ["frame_0001.png", "frame_0002.png", "frame_0003.png"]
     );
+}
+
+#[test]
+fn mission_frames_are_simulated_time() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let seq = dir.path().join("seq");
+    let o = covey(&[
+        "render",
+        "paper",
+        "--until",
+        "4",
+        "--every",
+        "2",
+        "--size",
+        "64x36",
+        "--out-dir",
+        seq.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let n = std::fs::read_dir(&seq).unwrap().count();
+    assert_eq!(n, 3, "frames at t = 0, 2 and 4 s of the mission");
 }

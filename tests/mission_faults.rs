@@ -42,7 +42,7 @@ requirement = [1.0]
     s + extra
 }
 
-fn kinds<'a>(m: &'a Mission<'_>) -> Vec<&'a MissionEvent> {
+fn kinds<'a>(m: &'a Mission) -> Vec<&'a MissionEvent> {
     m.log.kept().iter().map(|(_, e)| e).collect()
 }
 

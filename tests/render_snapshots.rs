@@ -1,5 +1,5 @@
-//! Guards what the renderer draws: the paper scenario in rounds mode at rounds 1 and 5 and a
-//! 1 000-UAV synthetic swarm, rendered offscreen at 320×180 and compared with the goldens in
+//! Guards what the renderer draws: the paper scenario in rounds mode at rounds 1 and 5, the paper
+//! mission at t = 20 s and 60 s (with flight trails), and a 1 000-UAV synthetic swarm, rendered offscreen at 320×180 and compared with the goldens in
 //! `tests/snapshots/` (tolerance and how it was set: `tests/common/mod.rs`). Also guards that
 //! rendering is deterministic: the same scene gives the same bytes on the same adapter.
 
@@ -8,6 +8,7 @@
 mod common;
 
 use covey::game::Method;
+use covey::mission::{MissionScenes, RunOptions};
 use covey::render::{
     render_rgba, Camera, CameraPreset, DrawOptions, Frame, Offscreen, Renderer, COLOR_FORMAT,
 };
@@ -105,5 +106,40 @@ fn the_tolerance_catches_a_turned_camera_and_a_moved_uav() {
             100.0 * c.fraction()
         );
         assert!(!c.passes(common::TOLERANCE), "{what} passes the tolerance");
+    }
+}
+
+#[test]
+fn paper_mission_at_20_and_60_s_matches_its_goldens() {
+    let Some(gpu) = common::gpu() else { return };
+    let s = scenario::parse(PAPER_SCENARIO, "paper.toml").unwrap();
+    let t = collect(
+        &mut MissionScenes::new(&s, RunOptions::default(), 1.0, 60.0),
+        usize::MAX,
+    )
+    .unwrap();
+    for at in [20.0, 60.0] {
+        let i = t.index_at(at).unwrap();
+        assert!((t.frames[i].time_s - at).abs() < 1e-6);
+        let mut r = Renderer::new(&gpu, COLOR_FORMAT);
+        let target = Offscreen::new(&gpu, SIZE);
+        let scene = &t.frames[i];
+        let frame = Frame {
+            scene,
+            history: &t.frames[..i],
+            camera: Camera::preset(
+                CameraPreset::default(),
+                scene,
+                SIZE[0] as f32 / SIZE[1] as f32,
+            ),
+            options: DrawOptions {
+                trails: true,
+                sensing: false,
+                ..DrawOptions::default()
+            },
+            selected: None,
+        };
+        let px = render_rgba(&gpu, &mut r, &target, &frame).unwrap();
+        common::check_snapshot(&format!("paper_mission_t{at:.0}"), SIZE, &px);
     }
 }

@@ -1,7 +1,7 @@
 //! The window: `covey view paper --screenshot out.png --frames N` opens a winit window under
-//! Xvfb, draws N frames of the paper scenario (rounds mode, paused at round 2) with its egui
-//! panels and captures exactly what it shows; the capture is compared with
-//! `tests/snapshots/window_paper_r2.png`. It fails when `xvfb-run` or a Vulkan adapter is missing
+//! Xvfb, draws N frames of the paper scenario (rounds mode, paused at round 2; and the mission
+//! at t = 30 s) with its egui panels and captures exactly what it shows; the captures are
+//! compared with `tests/snapshots/window_paper_r2.png` and `window_paper_mission_t30.png`. It fails when `xvfb-run` or a Vulkan adapter is missing
 //! (saying what to install) unless `COVEY_SKIP_GPU_TESTS=1`.
 
 #![cfg(feature = "window")]
@@ -12,6 +12,25 @@ use std::process::Command;
 
 #[test]
 fn view_screenshot_matches_its_golden() {
+    shot(
+        &[
+            "view", "paper", "--mode", "rounds", "--at", "2", "--size", "640x400", "--frames", "4",
+        ],
+        "window_paper_r2",
+    );
+}
+
+#[test]
+fn view_screenshot_of_the_mission_matches_its_golden() {
+    shot(
+        &[
+            "view", "paper", "--at", "30", "--size", "640x400", "--frames", "4",
+        ],
+        "window_paper_mission_t30",
+    );
+}
+
+fn shot(args: &[&str], golden: &str) {
     if common::gpu().is_none() {
         return;
     }
@@ -31,9 +50,7 @@ fn view_screenshot_matches_its_golden() {
     let o = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1024x768x24"])
         .arg(env!("CARGO_BIN_EXE_covey"))
-        .args([
-            "view", "paper", "--at", "2", "--size", "640x400", "--frames", "4",
-        ])
+        .args(args)
         .arg("--screenshot")
         .arg(&shot)
         .current_dir(env!("CARGO_MANIFEST_DIR"))
@@ -48,5 +65,5 @@ fn view_screenshot_matches_its_golden() {
     );
     let (size, px) = covey::render::read_png(&shot).unwrap();
     assert_eq!(size, [640, 400]);
-    common::check_snapshot("window_paper_r2", size, &px);
+    common::check_snapshot(golden, size, &px);
 }

@@ -129,6 +129,110 @@ pub enum MissionEvent {
     },
 }
 
+impl MissionEvent {
+    /// One line for people (the viewer's event log).
+    pub fn describe(&self) -> String {
+        use MissionEvent as E;
+        let ids = |v: &[UavId]| {
+            v.iter()
+                .map(|u| format!("U{u}"))
+                .collect::<Vec<_>>()
+                .join(",")
+        };
+        match self {
+            E::Appear { target, .. } => format!("target {target} appears"),
+            E::Detection {
+                uav,
+                target,
+                distance_m,
+            } => {
+                format!("U{uav} detects target {target} at {distance_m:.0} m")
+            }
+            E::Proposal {
+                round,
+                task,
+                leader,
+                bidders,
+            } => {
+                format!("U{leader} proposes task {task} (round {round}): {bidders} bids")
+            }
+            E::Bid { task, uav, .. } => format!("U{uav} bids for task {task}"),
+            E::Formation {
+                round,
+                task,
+                members,
+                value,
+                feasible,
+            } => format!(
+                "task {task} round {round}: {{{}}} v = {value:.3}{}",
+                ids(members),
+                if *feasible { "" } else { " (infeasible)" }
+            ),
+            E::Request { task, uav, .. } => format!("task {task} asks U{uav}"),
+            E::Answer { task, uav, yes, .. } => {
+                format!(
+                    "U{uav} answers {} to task {task}",
+                    if *yes { "yes" } else { "no" }
+                )
+            }
+            E::Infeasible { task, leader } => {
+                format!("task {task}: no feasible coalition; U{leader} waits")
+            }
+            E::Alone { task, leader } => format!("U{leader} handles task {task} alone"),
+            E::Coalition {
+                task,
+                members,
+                snr,
+                efficiency_factor,
+                ..
+            } => format!(
+                "S{task}{{{}}} agreed: SNR {snr:.3}, E.F. {efficiency_factor:.2}",
+                ids(members)
+            ),
+            E::Arrival { task, uav } => format!("U{uav} arrives at task {task}"),
+            E::Execution {
+                task,
+                completed,
+                shortfall,
+                ..
+            } => {
+                if *completed {
+                    format!("task {task} executed")
+                } else {
+                    format!("task {task} fell short of {}", shortfall.join(", "))
+                }
+            }
+            E::CreditUpdate { task, .. } => format!("credits updated after task {task}"),
+            E::Collision { a, b, .. } => format!("U{a} and U{b} collide"),
+            E::GroundCollision { uav, .. } => format!("U{uav} hits the ground"),
+            E::GroundImpact { uav } => format!("disabled U{uav} reaches the ground"),
+            E::NearMiss {
+                a, b, min_gap_m, ..
+            } => {
+                format!("near miss U{a}–U{b} ({min_gap_m:.2} m)")
+            }
+            E::Disabled { uav, reason } => format!("U{uav} disabled: {reason}"),
+            E::Fault { uav, fault } => format!("U{uav} fault: {fault}"),
+            E::Reformation { task, without } => format!("task {task} re-forms without U{without}"),
+            E::LeaderHandover { task, from, to } => {
+                format!("task {task}: U{to} takes over from U{from}")
+            }
+            E::Abandoned { task } => format!("task {task} abandoned"),
+            E::LeftField { uav, .. } => format!("U{uav} left the field"),
+            E::EnteredField { uav } => format!("U{uav} is back in the field"),
+            E::Replenishing { uav } => format!("U{uav} returns to refill"),
+            E::Replenished { uav } => format!("U{uav} refilled"),
+            E::End {
+                reason,
+                completed,
+                failed,
+            } => {
+                format!("mission ends ({reason}): {completed} done, {failed} short")
+            }
+        }
+    }
+}
+
 #[derive(Serialize)]
 struct Line<'a> {
     t: f64,
@@ -203,6 +307,12 @@ impl EventLog {
     /// The events kept in memory (empty unless [`EventLog::in_memory`]).
     pub fn kept(&self) -> &[(f64, MissionEvent)] {
         self.keep.as_deref().unwrap_or(&[])
+    }
+
+    /// Takes the events kept in memory so far, leaving the log empty (a viewer's incremental
+    /// read; the count is unchanged).
+    pub fn drain_kept(&mut self) -> Vec<(f64, MissionEvent)> {
+        self.keep.as_mut().map(std::mem::take).unwrap_or_default()
     }
 
     /// Flushes the writer and returns the first write error, if any.

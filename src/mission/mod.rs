@@ -13,12 +13,14 @@
 mod events;
 mod output;
 mod report;
+mod scenes;
 mod search;
 mod settings;
 
 pub use events::{to_line, EventLog, MissionEvent};
 pub use output::{bench, peak_rss_bytes, run_to_dir, BenchReport, RunError};
 pub use report::{timeseries_csv, CoalitionSizeRow, Summary, TaskRecord, TimeseriesRow};
+pub use scenes::{scene_of, MissionScenes};
 pub use search::{footprint_m, lawnmower, random_point};
 pub use settings::{Approach, CollisionPolicy, MissionSettings, SearchPattern};
 
@@ -224,8 +226,8 @@ struct NearPair {
 }
 
 /// A running mission.
-pub struct Mission<'s> {
-    scenario: &'s Scenario,
+pub struct Mission {
+    scenario: std::sync::Arc<Scenario>,
     options: RunOptions,
     world: World,
     /// The fleet, in id order.
@@ -274,10 +276,11 @@ fn arr(p: DVec3) -> [f64; 3] {
     p.to_array()
 }
 
-impl<'s> Mission<'s> {
+impl Mission {
     /// Sets up the mission of `scenario`: the fleet placed and drawn as in round 0, the bodies
     /// in a Rapier world, the search plans, and `log` as the event sink.
-    pub fn new(scenario: &'s Scenario, options: RunOptions, log: EventLog) -> Mission<'s> {
+    pub fn new(scenario: &Scenario, options: RunOptions, log: EventLog) -> Mission {
+        let scenario = std::sync::Arc::new(scenario.clone());
         let credits: BTreeMap<UavId, f64> =
             scenario.fleet.iter().map(|u| (u.id, u.credit)).collect();
         let drawn = scenario.uavs_for_round(0, &credits);
@@ -383,7 +386,7 @@ impl<'s> Mission<'s> {
             })
             .flatten();
         let mut m = Mission {
-            scenario,
+            scenario: std::sync::Arc::clone(&scenario),
             options,
             world,
             uav_index: uavs.iter().enumerate().map(|(i, u)| (u.id, i)).collect(),
@@ -438,7 +441,7 @@ impl<'s> Mission<'s> {
 
     /// The scenario.
     pub fn scenario(&self) -> &Scenario {
-        self.scenario
+        &self.scenario
     }
 
     /// Position of UAV `i` (fleet order), metres.
@@ -461,7 +464,7 @@ impl<'s> Mission<'s> {
     pub fn run(
         &mut self,
         until_s: Option<f64>,
-        mut progress: impl FnMut(&Mission<'_>),
+        mut progress: impl FnMut(&Mission),
     ) -> Result<(), MissionError> {
         let end = until_s.unwrap_or(self.scenario.mission.duration_s);
         let dt = self.scenario.physics.dt_s;
@@ -1055,7 +1058,7 @@ impl<'s> Mission<'s> {
         if tasks.is_empty() {
             return Ok(());
         }
-        let scenario = self.scenario;
+        let scenario = std::sync::Arc::clone(&self.scenario);
         let game_tasks: Vec<Task> = tasks
             .iter()
             .filter_map(|k| self.active.get(k))
@@ -1309,7 +1312,7 @@ impl<'s> Mission<'s> {
         let Some(a) = self.active.remove(&task) else {
             return;
         };
-        let scenario = self.scenario;
+        let scenario = std::sync::Arc::clone(&self.scenario);
         let game_task = self.task_now(&a);
         let member_index: Vec<usize> = a.members.iter().map(|m| self.uav_index[m]).collect();
         let members: Vec<Uav> = member_index.iter().map(|&i| self.game_uav(i)).collect();

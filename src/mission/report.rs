@@ -150,7 +150,7 @@ pub struct Summary {
 }
 
 impl Summary {
-    pub(super) fn new(m: &Mission<'_>) -> Summary {
+    pub(super) fn new(m: &Mission) -> Summary {
         let (collisions, near_misses, completed, failed) = m.totals();
         let done: Vec<&TaskRecord> = m.records.iter().filter(|r| r.completed).collect();
         let mut by: BTreeMap<usize, (u32, u32, u32)> = BTreeMap::new();
