@@ -315,6 +315,7 @@ impl Renderer {
         let egui =
             egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::PREDICTABLE);
         let label_ctx = egui::Context::default();
+        label_ctx.set_fonts(super::egui_fonts());
         Renderer {
             format,
             mesh_pipeline,

@@ -187,3 +187,20 @@ pub mod palette {
         egui::Color32::from_rgb(r, g, b)
     }
 }
+
+/// DejaVu Sans, shipped under `assets/fonts/` (licence beside it): egui's default fonts lack
+/// symbols such as ✓, so this is added as their fallback in the labels and the window.
+pub const FALLBACK_FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+
+/// egui's default fonts with [`FALLBACK_FONT`] behind them in every family.
+pub fn egui_fonts() -> egui::FontDefinitions {
+    let mut fonts = egui::FontDefinitions::default();
+    fonts.font_data.insert(
+        "dejavu-sans".to_owned(),
+        std::sync::Arc::new(egui::FontData::from_static(FALLBACK_FONT)),
+    );
+    for family in fonts.families.values_mut() {
+        family.push("dejavu-sans".to_owned());
+    }
+    fonts
+}

@@ -255,6 +255,7 @@ impl State {
         let offscreen = Offscreen::new(&gpu, [config.width, config.height]);
         let blit = Blit::new(&gpu, format, &offscreen);
         let ctx = egui::Context::default();
+        ctx.set_fonts(render::egui_fonts());
         let egui = egui_winit::State::new(
             ctx.clone(),
             egui::ViewportId::ROOT,
@@ -577,7 +578,7 @@ fn coalition_tables(ui: &mut egui::Ui, scene: &Scene) {
                     ui.label(name);
                     ui.label(format!("{:.2}", row.available));
                     ui.label(format!("{:.2}", row.required));
-                    ui.label(if row.covers { "yes" } else { "no" });
+                    ui.label(if row.covers { "✓" } else { "✗" });
                     ui.label(format!("{:.2}", row.ratio));
                     ui.end_row();
                 }
