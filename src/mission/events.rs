@@ -87,8 +87,12 @@ pub enum MissionEvent {
         task_a: Option<TaskId>,
         task_b: Option<TaskId>,
     },
-    /// A flying UAV touched the ground.
-    GroundCollision { uav: UavId, task: Option<TaskId> },
+    /// A flying UAV touched the ground or the base station's mast (`with`).
+    GroundCollision {
+        uav: UavId,
+        task: Option<TaskId>,
+        with: String,
+    },
     /// A UAV that had dropped out reached the ground.
     GroundImpact { uav: UavId },
     /// Two UAVs came within the safety distance and parted without touching.
@@ -204,7 +208,7 @@ impl MissionEvent {
             }
             E::CreditUpdate { task, .. } => format!("credits updated after task {task}"),
             E::Collision { a, b, .. } => format!("U{a} and U{b} collide"),
-            E::GroundCollision { uav, .. } => format!("U{uav} hits the ground"),
+            E::GroundCollision { uav, with, .. } => format!("U{uav} hits the {with}"),
             E::GroundImpact { uav } => format!("disabled U{uav} reaches the ground"),
             E::NearMiss {
                 a, b, min_gap_m, ..

@@ -296,7 +296,8 @@ impl Mission {
                 mass_kg: plan.mass_kg,
             })
             .collect();
-        let world = World::new(ps, field.radius_m, &bodies);
+        let mut world = World::new(ps, field.radius_m, &bodies);
+        world.add_base(scenario.base.position);
         let n = drawn.len();
         let uavs: Vec<MissionUav> = drawn
             .iter()
@@ -854,7 +855,12 @@ impl Mission {
                         }
                     }
                 }
-                Contact::UavGround(a) => {
+                Contact::UavGround(a) | Contact::UavBase(a) => {
+                    let with = if matches!(c, Contact::UavBase(_)) {
+                        "base"
+                    } else {
+                        "ground"
+                    };
                     let id = self.uavs[a].id;
                     if self.uavs[a].state == UavState::Disabled {
                         self.log.push(t, MissionEvent::GroundImpact { uav: id });
@@ -865,10 +871,16 @@ impl Mission {
                     if let Some(x) = task.and_then(|k| self.active.get_mut(&k)) {
                         x.collisions += 1;
                     }
-                    self.log
-                        .push(t, MissionEvent::GroundCollision { uav: id, task });
+                    self.log.push(
+                        t,
+                        MissionEvent::GroundCollision {
+                            uav: id,
+                            task,
+                            with: with.to_string(),
+                        },
+                    );
                     if self.scenario.mission.collisions == CollisionPolicy::Disable {
-                        self.disable(a, t, "ground collision");
+                        self.disable(a, t, &format!("{with} collision"));
                     }
                 }
             }

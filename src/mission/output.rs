@@ -204,6 +204,7 @@ pub fn bench(
         })
         .collect();
     let mut bare = World::new(&scenario.physics, scenario.field.radius_m, &bodies);
+    bare.add_base(scenario.base.position);
     for (k, t) in mission.targets.iter().enumerate() {
         if t.appear_s <= sim_s {
             bare.add_target(k, t.position, mission.sensor_radius_m);

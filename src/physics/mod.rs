@@ -24,6 +24,9 @@ use std::sync::Mutex;
 /// 1e-3 N/kg is 1e-4 g, far under any controller's resolution.
 pub const FORCE_DEADBAND_N_PER_KG: f32 = 1e-3;
 
+/// Half extents of the base station's mast, metres (3 m × 3 m, 12 m tall).
+pub const BASE_MAST_HALF_EXTENTS_M: [f32; 3] = [1.5, 1.5, 6.0];
+
 const GROUP_UAV: Group = Group::GROUP_1;
 const GROUP_GROUND: Group = Group::GROUP_2;
 const GROUP_SENSOR: Group = Group::GROUP_3;
@@ -37,6 +40,8 @@ pub enum Owner {
     Target(usize),
     /// The ground.
     Ground,
+    /// The base station's mast.
+    Base,
 }
 
 impl Owner {
@@ -45,6 +50,7 @@ impl Owner {
             Owner::Uav(i) => (1u128 << 64) | i as u128,
             Owner::Target(i) => (2u128 << 64) | i as u128,
             Owner::Ground => 3u128 << 64,
+            Owner::Base => 4u128 << 64,
         }
     }
     fn decode(d: u128) -> Option<Owner> {
@@ -53,6 +59,7 @@ impl Owner {
             1 => Some(Owner::Uav(i)),
             2 => Some(Owner::Target(i)),
             3 => Some(Owner::Ground),
+            4 => Some(Owner::Base),
             _ => None,
         }
     }
@@ -66,6 +73,8 @@ pub enum Contact {
     UavUav(usize, usize),
     /// A UAV touched the ground.
     UavGround(usize),
+    /// A UAV touched the base station's mast.
+    UavBase(usize),
     /// A UAV entered the sensor ball of a target.
     SensorEnter { target: usize, uav: usize },
     /// A UAV left the sensor ball of a target.
@@ -211,6 +220,32 @@ impl World {
         self.steps
     }
 
+    /// Adds the base station: a fixed mast of [`BASE_MAST_HALF_EXTENTS_M`] standing on the
+    /// ground at `position`, solid to UAVs.
+    pub fn add_base(&mut self, position: DVec3) {
+        let [hx, hy, hz] = BASE_MAST_HALF_EXTENTS_M;
+        let h = self.world.insert_body(
+            RigidBodyBuilder::fixed()
+                .translation(Vec3::new(
+                    position.x as f32,
+                    position.y as f32,
+                    position.z as f32 + hz,
+                ))
+                .build(),
+        );
+        self.world.insert_collider(
+            ColliderBuilder::cuboid(hx, hy, hz)
+                .collision_groups(InteractionGroups::new(
+                    GROUP_GROUND,
+                    GROUP_UAV,
+                    InteractionTestMode::And,
+                ))
+                .user_data(Owner::Base.encode())
+                .build(),
+            Some(h),
+        );
+    }
+
     /// Adds the kinematic body of target `index` at `position` with a sensor ball of
     /// `sensor_radius_m` (the largest sensing radius in the fleet).
     pub fn add_target(&mut self, index: usize, position: DVec3, sensor_radius_m: f64) {
@@ -336,6 +371,7 @@ impl World {
             let c = match (a, b, e.started()) {
                 (Owner::Uav(x), Owner::Uav(y), true) => Contact::UavUav(x, y),
                 (Owner::Uav(x), Owner::Ground, true) => Contact::UavGround(x),
+                (Owner::Uav(x), Owner::Base, true) => Contact::UavBase(x),
                 (Owner::Uav(uav), Owner::Target(target), true) => {
                     Contact::SensorEnter { target, uav }
                 }
@@ -460,8 +496,26 @@ mod tests {
     }
 
     #[test]
+    fn the_base_mast_is_solid_to_uavs() {
+        let s = PhysicsSettings {
+            gravity_mps2: 0.0,
+            ..Default::default()
+        };
+        let mut w = World::new(&s, 100.0, &[body(-10.0, 5.0)]);
+        w.add_base(DVec3::ZERO);
+        w.set_velocity(0, DVec3::new(10.0, 0.0, 0.0));
+        let mut hit = false;
+        for _ in 0..480 {
+            w.step();
+            hit |= w.contacts().contains(&Contact::UavBase(0));
+        }
+        assert!(hit, "flying into the mast is a contact");
+        assert!(w.uav_position(0).x < 0.0, "and the mast stops it: {}", w.uav_position(0));
+    }
+
+    #[test]
     fn owners_round_trip() {
-        for o in [Owner::Uav(7), Owner::Target(3), Owner::Ground] {
+        for o in [Owner::Uav(7), Owner::Target(3), Owner::Ground, Owner::Base] {
             assert_eq!(Owner::decode(o.encode()), Some(o));
         }
     }
