@@ -7,7 +7,6 @@
 //! `covey run SCENARIO --bench`.
 
 use covey::mission::{EventLog, Mission, RunOptions};
-use covey::physics::{UavBody, World};
 use covey::scenario::{self, Scenario};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 
@@ -31,16 +30,9 @@ fn bench(c: &mut Criterion) {
                 }
             })
         });
-        let bodies: Vec<UavBody> = (0..m.uavs.len())
-            .map(|i| UavBody {
-                position: m.uav_position(i),
-                radius_m: s.fleet[i].radius_m,
-                mass_kg: s.fleet[i].mass_kg,
-            })
-            .collect();
-        let mut w = World::new(&s.physics, s.field.radius_m, &bodies);
+        let mut w = m.bare_world();
         w.hover_all();
-        for i in 0..bodies.len() {
+        for i in 0..m.uavs.len() {
             w.set_velocity(i, m.uav_velocity(i));
         }
         g.bench_function(BenchmarkId::new("bare", name), |b| {

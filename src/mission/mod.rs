@@ -455,6 +455,26 @@ impl Mission {
         self.world.uav_velocity(i)
     }
 
+    /// Every UAV body as it stands now (position, radius, mass), in fleet order.
+    pub fn uav_bodies(&self) -> Vec<UavBody> {
+        (0..self.uavs.len())
+            .map(|i| UavBody {
+                position: self.world.uav_position(i),
+                radius_m: self.scenario.fleet[i].radius_m,
+                mass_kg: self.scenario.fleet[i].mass_kg,
+            })
+            .collect()
+    }
+
+    /// A new Rapier world with the same ground, base and UAV bodies as this mission's, as they
+    /// stand now, and nothing else: the bare-Rapier baseline of the benchmarks.
+    pub fn bare_world(&self) -> World {
+        let s = &self.scenario;
+        let mut w = World::new(&s.physics, s.field.radius_m, &self.uav_bodies());
+        w.add_base(s.base.position);
+        w
+    }
+
     /// Why the mission ended, once it has.
     pub fn ended(&self) -> Option<&str> {
         self.ended.as_deref()

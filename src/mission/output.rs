@@ -1,7 +1,6 @@
 //! Running a mission to files (`covey run`) and the real-time benchmark (`covey run --bench`).
 
 use super::{timeseries_csv, EventLog, Mission, MissionError, RunOptions, Summary};
-use crate::physics::{UavBody, World};
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 use std::io::BufWriter;
@@ -196,15 +195,8 @@ pub fn bench(
     // The mission first builds its world; the baseline copies its bodies and first setpoints.
     let mut mission = Mission::new(scenario, options, EventLog::discard());
     mission.enable_profile();
-    let bodies: Vec<UavBody> = (0..mission.uavs.len())
-        .map(|i| UavBody {
-            position: mission.uav_position(i),
-            radius_m: scenario.fleet[i].radius_m,
-            mass_kg: scenario.fleet[i].mass_kg,
-        })
-        .collect();
-    let mut bare = World::new(&scenario.physics, scenario.field.radius_m, &bodies);
-    bare.add_base(scenario.base.position);
+    let bodies = mission.uav_bodies();
+    let mut bare = mission.bare_world();
     for (k, t) in mission.targets.iter().enumerate() {
         if t.appear_s <= sim_s {
             bare.add_target(k, t.position, mission.sensor_radius_m);
