@@ -510,7 +510,11 @@ mod tests {
             hit |= w.contacts().contains(&Contact::UavBase(0));
         }
         assert!(hit, "flying into the mast is a contact");
-        assert!(w.uav_position(0).x < 0.0, "and the mast stops it: {}", w.uav_position(0));
+        assert!(
+            w.uav_position(0).x < 0.0,
+            "and the mast stops it: {}",
+            w.uav_position(0)
+        );
     }
 
     #[test]
