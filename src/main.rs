@@ -509,7 +509,7 @@ mod render_cli {
     use super::{load_scenario, BadInput, RenderArgs, SourceArgs, SourceMode};
     use anyhow::Context as _;
     use covey::render::{self, Camera, CameraPreset, DrawOptions, Frame, Gpu, Offscreen, Renderer};
-    use covey::scene::{self, SceneSource, Timeline};
+    use covey::scene::{self, Scene, SceneSource};
 
     /// Builds the scene source of `a`, playing at least `min_rounds` rounds.
     pub(super) fn source(
@@ -617,64 +617,104 @@ mod render_cli {
                 return Err(BadInput("--every must be > 0 seconds".into()).into());
             }
         }
-        let mut src = source(&a.source, a.at)?;
+        // Without --every, one frame at --at (default t = 1): fly no further than that.
+        let at = a.at.or(if a.every.is_none() { Some(1.0) } else { None });
+        let mut src = source(&a.source, at)?;
         let continuous = src.continuous();
-        let timeline: Timeline = scene::collect(src.as_mut(), usize::MAX)?;
         let gpu = Gpu::headless()?;
         // Checked again against this adapter's texture limit.
         let size = size(&a.size, Some(&gpu))?;
         let mut renderer = Renderer::new(&gpu, render::COLOR_FORMAT);
         let target = Offscreen::new(&gpu, size);
         let opts = options(&a.source, continuous);
-        let mut draw = |idx: usize, path: &std::path::Path| -> anyhow::Result<()> {
-            let scene = &timeline.frames[idx];
+        let mut draw = |frames: &[Scene], path: &std::path::Path| -> anyhow::Result<f64> {
+            let (scene, history) = frames.split_last().expect("a frame to draw");
             let frame = Frame {
                 scene,
-                history: &timeline.frames[..idx],
+                history,
                 camera: Camera::preset(preset, scene, size[0] as f32 / size[1] as f32),
                 options: opts,
                 selected: None,
             };
             let px = render::render_rgba(&gpu, &mut renderer, &target, &frame)?;
             render::write_png(path, size, &px)?;
-            Ok(())
+            Ok(scene.time_s)
         };
-        if let Some(every) = a.every {
-            let dir = a.out_dir.as_deref().expect("clap requires --out-dir");
-            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-            let (Some(first), Some(last)) = (timeline.frames.first(), timeline.frames.last())
-            else {
-                return Err(BadInput("the scenario produced no frames".into()).into());
-            };
-            let mut t = first.time_s;
-            let mut n = 0;
-            while t <= last.time_s + 1e-9 {
-                n += 1;
-                let idx = timeline.index_at(t).expect("frames exist");
-                draw(idx, &dir.join(format!("frame_{n:04}.png")))?;
-                t = first.time_s + n as f64 * every;
+        // Frames are drawn as the source produces them, keeping only what the trails need, so
+        // a long mission or a large swarm is never held in memory whole. The frame drawn for a
+        // time t is the last one at or before t (the first one if all are later).
+        let keep = opts.trail_frames + 1;
+        let mut frames: Vec<Scene> = Vec::with_capacity(keep + 1);
+        let mut first_s = None;
+        let due = |frames: &[Scene], n: usize, first: f64| -> Option<f64> {
+            match a.every {
+                Some(every) => Some(first + n as f64 * every),
+                None => (n == 0)
+                    .then(|| at.unwrap_or(1.0))
+                    .map(|t| t.max(frames[0].time_s)),
             }
-            println!(
-                "wrote {n} frames ({}x{}) to {} on {}",
+        };
+        let dir = a.out_dir.clone();
+        if let Some(dir) = &dir {
+            std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+        }
+        let path = |n: usize| match &dir {
+            Some(d) => d.join(format!("frame_{:04}.png", n + 1)),
+            None => a.out.clone(),
+        };
+        let mut written = 0usize;
+        let mut last_s = 0.0;
+        loop {
+            let next = src.next_step()?.map(|s| s.scene);
+            if frames.is_empty() {
+                match next {
+                    Some(scene) => {
+                        first_s = Some(scene.time_s);
+                        frames.push(scene);
+                        continue;
+                    }
+                    None => return Err(BadInput("the scenario produced no frames".into()).into()),
+                }
+            }
+            let first = first_s.unwrap_or(0.0);
+            // Draw every due time the newest frame is the answer for.
+            while let Some(t) = due(&frames, written, first) {
+                let newest = frames.last().map_or(0.0, |f| f.time_s);
+                let answered = match &next {
+                    Some(n) => n.time_s > t + 1e-9,
+                    None => newest + 1e-9 >= t || a.every.is_none(),
+                };
+                if !answered {
+                    break;
+                }
+                last_s = draw(&frames, &path(written))?;
+                written += 1;
+            }
+            match next {
+                Some(scene) => {
+                    frames.push(scene);
+                    if frames.len() > keep {
+                        frames.remove(0);
+                    }
+                }
+                None => break,
+            }
+        }
+        match &dir {
+            Some(d) => println!(
+                "wrote {written} frames ({}x{}) to {} on {}",
                 size[0],
                 size[1],
-                dir.display(),
+                d.display(),
                 gpu.adapter_summary()
-            );
-        } else {
-            let t = a.at.unwrap_or(1.0);
-            let idx = timeline
-                .index_at(t)
-                .ok_or_else(|| BadInput("the scenario produced no frames".into()))?;
-            draw(idx, &a.out)?;
-            println!(
-                "wrote {} ({}x{}, t = {} s) on {}",
+            ),
+            None => println!(
+                "wrote {} ({}x{}, t = {last_s} s) on {}",
                 a.out.display(),
                 size[0],
                 size[1],
-                timeline.frames[idx].time_s,
                 gpu.adapter_summary()
-            );
+            ),
         }
         Ok(())
     }
