@@ -5,6 +5,7 @@
 //! merge-and-split, negotiation between leaders, follower choice, execution, cooperation credit);
 //! [`comms`] computes the relay SNR by amplify-and-forward beamforming; [`rounds`] runs the paper's
 //! operation rounds without physics and [`solve`] answers one formation problem given as JSON.
+//! [`study`] turns many runs into the paper's table and figures and new sweeps.
 //! [`scene`] is the GPU-free snapshot of what to draw; `render` (feature `render`) draws it with
 //! wgpu into any texture view or a PNG, and `window` (feature `window`) plays it in a winit + egui
 //! window.
@@ -22,6 +23,7 @@ pub mod rounds;
 pub mod scenario;
 pub mod scene;
 pub mod solve;
+pub mod study;
 
 #[cfg(feature = "render")]
 pub mod render;

@@ -111,6 +111,10 @@ enum Command {
     /// t = r seconds.
     #[cfg(feature = "window")]
     View(Box<ViewArgs>),
+    // ---- studies (issue 6): `study paper|collisions|optimality|scale|merge`; block at the end ----
+    /// Turn many runs into tables and figures: the paper's §IV, collisions, optimality, scale.
+    #[command(subcommand)]
+    Study(study_cli::StudyCommand),
 }
 
 #[derive(Subcommand)]
@@ -387,6 +391,7 @@ fn run(cli: Cli) -> anyhow::Result<()> {
             println!("{}", serde_json::to_string_pretty(&out)?);
             Ok(())
         }
+        Some(Command::Study(c)) => study_cli::run(c),
         #[cfg(feature = "render")]
         Some(Command::Render(a)) => render_cli::render(*a),
         #[cfg(feature = "window")]
@@ -745,6 +750,261 @@ mod render_cli {
             screenshot: a.screenshot.zip(a.frames),
         })?;
         Ok(())
+    }
+}
+
+// ---- studies (issue 6) --------------------------------------------------------------------------
+
+mod study_cli {
+    use super::BadInput;
+    use covey::study::{
+        self, collisions::CollisionsConfig, optimality::OptimalityConfig, paper::PaperConfig,
+        scale::ScaleConfig, ExecOptions, Shard, StudyConfig, StudyError,
+    };
+    use std::path::{Path, PathBuf};
+
+    /// What every study shares: where, which slice, how many threads.
+    #[derive(clap::Args, Debug)]
+    pub struct Common {
+        /// Output folder (per-run results under DIR/runs/; a rerun resumes).
+        #[arg(long)]
+        out: PathBuf,
+        /// Run only slice K of N (1-based) and write DIR/shard-K-of-N.jsonl; combine with
+        /// `covey study merge`.
+        #[arg(long)]
+        shard: Option<Shard>,
+        /// Worker threads (default: all cores; results do not depend on it).
+        #[arg(long)]
+        threads: Option<usize>,
+        /// Study seed (run seeds derive from it and the run index).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// No progress bar.
+        #[arg(long)]
+        quiet: bool,
+    }
+
+    #[derive(clap::Subcommand, Debug)]
+    pub enum StudyCommand {
+        /// The paper's §IV: Table 1, Figs. 2–4 and DIR/report.md beside the paper's numbers.
+        Paper {
+            #[command(flatten)]
+            common: Common,
+            /// Scenario file (`paper` for the embedded paper scenario).
+            #[arg(long, default_value = "paper")]
+            scenario: String,
+            /// Runs (seeds).
+            #[arg(long, default_value_t = 10)]
+            seeds: usize,
+            /// Operation rounds per run.
+            #[arg(long, default_value_t = 30)]
+            rounds: u32,
+            /// Skip Fig. 2 (the rendered view; needs a GPU adapter or Mesa lavapipe).
+            #[arg(long)]
+            no_render: bool,
+        },
+        /// Physics missions sweeping coalition size (and approach, speed, radius): collisions and
+        /// near misses per task, a fitted collision-cost curve and what it changes.
+        Collisions {
+            #[command(flatten)]
+            common: Common,
+            /// A sweep file (TOML with the keys of the flags below: sizes, approaches,
+            /// speeds_mps, radii_m, replicates, duration_s, fit, alpha5); flags override it.
+            #[arg(long)]
+            sweep: Option<PathBuf>,
+            /// Coalition sizes, e.g. 2,4,6,8.
+            #[arg(long, value_delimiter = ',')]
+            sizes: Option<Vec<usize>>,
+            /// Approaches: direct,slots.
+            #[arg(long, value_delimiter = ',')]
+            approaches: Option<Vec<String>>,
+            /// UAV speeds, m/s, e.g. 8,12.
+            #[arg(long, value_delimiter = ',')]
+            speeds: Option<Vec<f64>>,
+            /// UAV radii, m, e.g. 0.5,1.
+            #[arg(long, value_delimiter = ',')]
+            radii: Option<Vec<f64>>,
+            /// Replicates per setting.
+            #[arg(long)]
+            replicates: Option<usize>,
+            /// Mission length, s.
+            #[arg(long)]
+            duration: Option<f64>,
+            /// α5 of the effect run.
+            #[arg(long)]
+            alpha5: Option<f64>,
+            /// No fitted collision-cost curve.
+            #[arg(long)]
+            no_fit: bool,
+        },
+        /// Merge-and-split against exhaustive, closest and closest-prune on random instances.
+        Optimality {
+            #[command(flatten)]
+            common: Common,
+            /// Bidder counts, e.g. 4,8,12,16,20.
+            #[arg(long, value_delimiter = ',')]
+            bidders: Option<Vec<usize>>,
+            /// Instances per bidder count.
+            #[arg(long, default_value_t = 20)]
+            instances: usize,
+        },
+        /// Formation, physics step and frame time against fleet size (log-log, fitted slope).
+        Scale {
+            #[command(flatten)]
+            common: Common,
+            /// Fleet sizes, e.g. 10,100,1000.
+            #[arg(long, value_delimiter = ',')]
+            fleet_sizes: Option<Vec<usize>>,
+            /// Simulated seconds per physics run.
+            #[arg(long, default_value_t = 10.0)]
+            sim_s: f64,
+            /// Skip the frame time (needs a GPU adapter or Mesa lavapipe).
+            #[arg(long)]
+            no_frames: bool,
+        },
+        /// Combine shard files (or folders holding them) into DIR and write the final outputs.
+        Merge {
+            /// Shard files or folders.
+            #[arg(required = true)]
+            inputs: Vec<PathBuf>,
+            /// Output folder.
+            #[arg(long)]
+            out: PathBuf,
+            /// Worker threads.
+            #[arg(long)]
+            threads: Option<usize>,
+        },
+    }
+
+    fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
+        let opts = ExecOptions {
+            shard: c.shard,
+            threads: c.threads,
+            progress: !c.quiet,
+            stop_after: None,
+        };
+        let r = study::execute(&config, &c.out, &opts).map_err(err)?;
+        report(&r, &c.out);
+        Ok(())
+    }
+
+    fn report(r: &study::ExecReport, out: &Path) {
+        println!(
+            "{}: {} runs ({} run now, {} found done); wrote {} files",
+            out.display(),
+            r.runs,
+            r.ran,
+            r.reused,
+            r.outputs.len()
+        );
+        for p in &r.outputs {
+            println!("  {}", p.display());
+        }
+    }
+
+    fn err(e: StudyError) -> anyhow::Error {
+        match e {
+            StudyError::Invalid(_) | StudyError::ConfigMismatch { .. } | StudyError::Merge(_) => {
+                BadInput(e.to_string()).into()
+            }
+            other => other.into(),
+        }
+    }
+
+    pub fn run(cmd: StudyCommand) -> anyhow::Result<()> {
+        match cmd {
+            StudyCommand::Paper {
+                common,
+                scenario,
+                seeds,
+                rounds,
+                no_render,
+            } => {
+                let d = PaperConfig::default();
+                let config = PaperConfig {
+                    scenario,
+                    seed: common.seed.unwrap_or(d.seed),
+                    seeds,
+                    rounds,
+                    render: d.render && !no_render,
+                };
+                exec(StudyConfig::Paper(config), &common)
+            }
+            StudyCommand::Collisions {
+                common,
+                sweep,
+                sizes,
+                approaches,
+                speeds,
+                radii,
+                replicates,
+                duration,
+                alpha5,
+                no_fit,
+            } => {
+                let mut c = match sweep {
+                    Some(p) => {
+                        let text = std::fs::read_to_string(&p)
+                            .map_err(|e| BadInput(format!("{}: {e}", p.display())))?;
+                        toml::from_str::<CollisionsConfig>(&text)
+                            .map_err(|e| BadInput(format!("{}: {e}", p.display())))?
+                    }
+                    None => CollisionsConfig::default(),
+                };
+                c.seed = common.seed.unwrap_or(c.seed);
+                c.sizes = sizes.unwrap_or(c.sizes);
+                c.approaches = approaches.unwrap_or(c.approaches);
+                c.speeds_mps = speeds.unwrap_or(c.speeds_mps);
+                c.radii_m = radii.unwrap_or(c.radii_m);
+                c.replicates = replicates.unwrap_or(c.replicates);
+                c.duration_s = duration.unwrap_or(c.duration_s);
+                c.alpha5 = alpha5.unwrap_or(c.alpha5);
+                c.fit &= !no_fit;
+                exec(StudyConfig::Collisions(c), &common)
+            }
+            StudyCommand::Optimality {
+                common,
+                bidders,
+                instances,
+            } => {
+                let d = OptimalityConfig::default();
+                let config = OptimalityConfig {
+                    seed: common.seed.unwrap_or(d.seed),
+                    bidders: bidders.unwrap_or(d.bidders),
+                    instances,
+                };
+                exec(StudyConfig::Optimality(config), &common)
+            }
+            StudyCommand::Scale {
+                common,
+                fleet_sizes,
+                sim_s,
+                no_frames,
+            } => {
+                let d = ScaleConfig::default();
+                let config = ScaleConfig {
+                    seed: common.seed.unwrap_or(d.seed),
+                    fleet_sizes: fleet_sizes.unwrap_or(d.fleet_sizes),
+                    sim_s,
+                    formation_reps: d.formation_reps,
+                    frames: d.frames && !no_frames,
+                };
+                exec(StudyConfig::Scale(config), &common)
+            }
+            StudyCommand::Merge {
+                inputs,
+                out,
+                threads,
+            } => {
+                let opts = ExecOptions {
+                    threads,
+                    ..Default::default()
+                };
+                let r = study::merge(&inputs, &out, &opts).map_err(err)?;
+                report(&r, &out);
+                Ok(())
+            }
+        }
     }
 }
 

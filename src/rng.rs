@@ -29,6 +29,8 @@ pub enum Purpose {
     SearchWaypoint = 8,
     /// Mission target motion (random walk): keyed by (target).
     TargetMotion = 9,
+    /// Study runs (issue 6): each run's seed, keyed by (run index).
+    StudyRun = 10,
 }
 
 /// SplitMix64 finaliser: a bijective, well-mixing map on `u64`.

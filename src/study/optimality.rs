@@ -1,0 +1,377 @@
+//! `covey study optimality`: merge-and-split against `exhaustive`, `closest` and `closest-prune`
+//! on random one-task instances with 4 to 20 bidders: value gap to the best coalition found
+//! (the optimum wherever `exhaustive` ran), E.F., coverage rate and run time. Each run is one
+//! instance; its draws come from the run seed only. Run times are measured, so `raw.csv` differs
+//! between executions in its `time_us` column only.
+
+use super::plot::{LinePlot, Series};
+use super::stats::summary;
+use super::{write_output, Study, StudyError};
+use crate::comms::CommsSettings;
+use crate::game::{
+    closest, closest_prune, exhaustive, merge_split, Channels, Formed, GameSettings, Method,
+    Problem, TaskContext, EXHAUSTIVE_MAX_BIDDERS,
+};
+use crate::model::{Base, Behaviour, ResourceType, Task, Uav};
+use crate::rng::{stream, uniform, Purpose};
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Settings of the optimality study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimalityConfig {
+    /// Study seed.
+    pub seed: u64,
+    /// Bidder counts to sweep.
+    pub bidders: Vec<usize>,
+    /// Random instances per bidder count.
+    pub instances: usize,
+}
+
+impl Default for OptimalityConfig {
+    fn default() -> Self {
+        OptimalityConfig {
+            seed: 1,
+            bidders: vec![4, 8, 12, 16, 20],
+            instances: 20,
+        }
+    }
+}
+
+/// One method on one instance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct MethodPoint {
+    /// Method name.
+    pub method: String,
+    /// `v(S)`.
+    pub value: f64,
+    /// Members, leader included.
+    pub size: usize,
+    /// E.F. of the coalition.
+    pub efficiency_factor: f64,
+    /// Whether it covers the task.
+    pub covers: bool,
+    /// Wall time, microseconds (measured: not reproducible).
+    pub time_us: f64,
+}
+
+/// One instance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct OptimalityRecord {
+    /// Bidders (leader excluded).
+    pub bidders: usize,
+    /// Per method, in [`METHODS`] order (`exhaustive` absent above its limit).
+    pub methods: Vec<MethodPoint>,
+}
+
+/// The methods compared.
+pub const METHODS: [Method; 4] = [
+    Method::MergeSplit,
+    Method::Exhaustive,
+    Method::Closest,
+    Method::ClosestPrune,
+];
+
+/// The optimality study.
+pub struct OptimalityStudy {
+    config: OptimalityConfig,
+}
+
+impl OptimalityStudy {
+    /// Checks the settings.
+    pub fn new(config: OptimalityConfig) -> Result<Self, StudyError> {
+        if config.bidders.is_empty() || config.instances == 0 || config.bidders.contains(&0) {
+            return Err(StudyError::Invalid(
+                "optimality study: give at least one bidder count ≥ 1 and one instance".into(),
+            ));
+        }
+        Ok(OptimalityStudy { config })
+    }
+}
+
+/// A random instance: one task, its leader (id 1) and `n` bidders, five consumable resources.
+fn instance(seed: u64, n: usize) -> (Vec<ResourceType>, Vec<Uav>, Task) {
+    let mut r = stream(seed, Purpose::TargetGenerator, &[n as u64]);
+    let resources: Vec<ResourceType> = (0..5)
+        .map(|j| ResourceType {
+            name: format!("r{}", j + 1),
+            consumable: true,
+        })
+        .collect();
+    let uavs = (1..=n as u32 + 1)
+        .map(|id| Uav {
+            id,
+            position: DVec3::new(
+                uniform(&mut r, -400.0, 400.0),
+                uniform(&mut r, -400.0, 400.0),
+                uniform(&mut r, 50.0, 150.0),
+            ),
+            speed_mps: 10.0,
+            resources: (0..5).map(|_| uniform(&mut r, 0.2, 1.0)).collect(),
+            credit: uniform(&mut r, 0.0, 1.0),
+            power_max_w: 10.0,
+            noise: 1.0,
+            behaviour: Behaviour::Cooperative,
+        })
+        .collect();
+    let task = Task {
+        id: 1,
+        leader: 1,
+        position: DVec3::new(uniform(&mut r, -300.0, 300.0), uniform(&mut r, -300.0, 300.0), 0.0),
+        requirement: (0..5).map(|_| uniform(&mut r, 1.0, 2.0)).collect(),
+    };
+    (resources, uavs, task)
+}
+
+/// E.F. and coverage of candidate set `members` of `ctx` (MODEL.md §9; all types consumable).
+fn coverage(ctx: &TaskContext<'_>, members: &[usize]) -> (f64, bool) {
+    let nj = ctx.required.len();
+    if nj == 0 {
+        return (0.0, true);
+    }
+    let mut covers = true;
+    let mut sum = 0.0;
+    for j in 0..nj {
+        let have: f64 = members.iter().map(|&i| ctx.amounts(i)[j]).sum();
+        let ratio = if ctx.consumable[j] {
+            have / ctx.tau[j]
+        } else if have > 0.0 {
+            1.0
+        } else {
+            0.0
+        };
+        covers &= ratio >= 1.0 - 1e-12;
+        sum += ratio;
+    }
+    (sum / nj as f64, covers)
+}
+
+impl Study for OptimalityStudy {
+    type Record = OptimalityRecord;
+
+    fn seed(&self) -> u64 {
+        self.config.seed
+    }
+
+    fn runs(&self) -> usize {
+        self.config.bidders.len() * self.config.instances
+    }
+
+    fn run(&self, index: usize, seed: u64) -> Result<OptimalityRecord, StudyError> {
+        let n = self.config.bidders[index / self.config.instances];
+        let (resources, uavs, task) = instance(seed, n);
+        let game = GameSettings {
+            kappa: 2.5,
+            snr_threshold: 0.05,
+            ..Default::default()
+        };
+        let comms = CommsSettings::default();
+        let channels = Channels::drawn(seed, 0);
+        let tasks = [task];
+        let problem = Problem {
+            resources: &resources,
+            uavs: &uavs,
+            tasks: &tasks,
+            base: Base::default(),
+            field_radius_m: 500.0,
+            game: &game,
+            comms: &comms,
+            channels: &channels,
+            busy: &[],
+        };
+        let fail = |e: crate::game::GameError| StudyError::Run {
+            index,
+            message: e.to_string(),
+        };
+        let bidders: Vec<u32> = (2..=n as u32 + 1).collect();
+        let ctx = TaskContext::new(&problem, &tasks[0], &bidders).map_err(fail)?;
+        let mut methods = Vec::new();
+        for m in METHODS {
+            if m == Method::Exhaustive && n > EXHAUSTIVE_MAX_BIDDERS {
+                continue;
+            }
+            let t0 = Instant::now();
+            let formed: Formed = match m {
+                Method::MergeSplit => merge_split(&ctx, &[]),
+                Method::Exhaustive => exhaustive(&ctx, &[]),
+                Method::Closest => closest(&ctx, &[]),
+                Method::ClosestPrune => closest_prune(&ctx, &[]),
+            }
+            .map_err(fail)?;
+            let time_us = t0.elapsed().as_secs_f64() * 1e6;
+            let (ef, covers) = coverage(&ctx, &formed.members);
+            methods.push(MethodPoint {
+                method: m.name().into(),
+                value: formed.value.total,
+                size: formed.members.len(),
+                efficiency_factor: ef,
+                covers,
+                time_us,
+            });
+        }
+        Ok(OptimalityRecord { bidders: n, methods })
+    }
+
+    fn finish(
+        &self,
+        records: &[OptimalityRecord],
+        dir: &Path,
+    ) -> Result<Vec<PathBuf>, StudyError> {
+        let mut out = Vec::new();
+        let mut csv = String::from(
+            "run,bidders,method,value,value_gap,optimal,size,efficiency_factor,covers,time_us\n",
+        );
+        // (method, bidders) -> samples.
+        #[derive(Default)]
+        struct Acc {
+            gap: Vec<f64>,
+            optimal: Vec<f64>,
+            ef: Vec<f64>,
+            covers: Vec<f64>,
+            time: Vec<f64>,
+        }
+        let mut acc: BTreeMap<(String, usize), Acc> = BTreeMap::new();
+        for (i, rec) in records.iter().enumerate() {
+            let best = rec
+                .methods
+                .iter()
+                .map(|m| m.value)
+                .fold(f64::NEG_INFINITY, f64::max);
+            for m in &rec.methods {
+                let gap = best - m.value;
+                let optimal = gap <= 1e-9 * best.abs().max(1.0);
+                let _ = writeln!(
+                    csv,
+                    "{i},{},{},{},{},{},{},{},{},{}",
+                    rec.bidders,
+                    m.method,
+                    m.value,
+                    gap,
+                    optimal,
+                    m.size,
+                    m.efficiency_factor,
+                    m.covers,
+                    m.time_us
+                );
+                let a = acc.entry((m.method.clone(), rec.bidders)).or_default();
+                a.gap.push(gap);
+                a.optimal.push(optimal as u8 as f64);
+                a.ef.push(m.efficiency_factor);
+                a.covers.push(m.covers as u8 as f64);
+                a.time.push(m.time_us);
+            }
+        }
+        out.push(write_output(dir, "raw.csv", &csv)?);
+        let mut sum = String::from(
+            "method,bidders,instances,mean_value_gap,optimal_rate,mean_efficiency_factor,ef_ci95,coverage_rate,mean_time_us\n",
+        );
+        let mut md = String::from(
+            "# Optimality: merge-and-split against the baselines\n\n\
+             Value gap: best value found on the instance (the exhaustive optimum where it ran) minus the \
+             method's. Run times are wall-clock on the machine that ran the study.\n\n\
+             | method | bidders | instances | mean gap | optimal | mean E.F. | covers | mean time (µs) |\n\
+             |---|---:|---:|---:|---:|---:|---:|---:|\n",
+        );
+        for ((m, n), a) in &acc {
+            let (g, o, e, c, t) = (
+                summary(&a.gap),
+                summary(&a.optimal),
+                summary(&a.ef),
+                summary(&a.covers),
+                summary(&a.time),
+            );
+            let _ = writeln!(
+                sum,
+                "{m},{n},{},{},{},{},{},{},{}",
+                g.n, g.mean, o.mean, e.mean, e.ci95, c.mean, t.mean
+            );
+            let _ = writeln!(
+                md,
+                "| {m} | {n} | {} | {:.4} | {:.0} % | {:.3} | {:.0} % | {:.1} |",
+                g.n,
+                g.mean,
+                100.0 * o.mean,
+                e.mean,
+                100.0 * c.mean,
+                t.mean
+            );
+        }
+        out.push(write_output(dir, "summary.csv", &sum)?);
+        out.push(write_output(dir, "report.md", &md)?);
+        let series = |f: &dyn Fn(&Acc) -> (f64, f64)| -> Vec<Series> {
+            METHODS
+                .iter()
+                .map(|m| {
+                    let mut s = Series {
+                        name: m.name().into(),
+                        markers: true,
+                        ..Default::default()
+                    };
+                    for ((mm, n), a) in &acc {
+                        if mm == m.name() {
+                            let (y, ci) = f(a);
+                            s.points.push((*n as f64, y));
+                            if ci > 0.0 {
+                                s.band.push((*n as f64, y - ci, y + ci));
+                            }
+                        }
+                    }
+                    s
+                })
+                .filter(|s| !s.points.is_empty())
+                .collect()
+        };
+        let plots = [
+            (
+                "optimality_gap",
+                "Value gap to the best coalition (mean, 95 % CI)",
+                "value gap",
+                series(&|a: &Acc| {
+                    let s = summary(&a.gap);
+                    (s.mean, s.ci95)
+                }),
+                None,
+            ),
+            (
+                "optimality_ef",
+                "E.F. of the formed coalition (mean, 95 % CI)",
+                "efficiency factor",
+                series(&|a: &Acc| {
+                    let s = summary(&a.ef);
+                    (s.mean, s.ci95)
+                }),
+                Some(1.0),
+            ),
+            (
+                "optimality_coverage",
+                "Coverage rate",
+                "fraction of instances covered",
+                series(&|a: &Acc| (summary(&a.covers).mean, 0.0)),
+                None,
+            ),
+            (
+                "optimality_time",
+                "Run time (log10 µs)",
+                "log10 time, µs",
+                series(&|a: &Acc| (summary(&a.time).mean.max(1e-3).log10(), 0.0)),
+                None,
+            ),
+        ];
+        for (stem, title, y, s, reference_y) in plots {
+            let p = LinePlot {
+                title: title.into(),
+                x_label: "bidders".into(),
+                y_label: y.into(),
+                series: s,
+                reference_y,
+            };
+            out.extend(p.write(dir, stem)?);
+        }
+        Ok(out)
+    }
+}

@@ -1,0 +1,552 @@
+//! `covey study paper`: the paper's §IV redone (MODEL.md §9). Each run is one seed of the
+//! scenario played for `rounds` operation rounds with merge-and-split and `closest` on the same
+//! draws. Outputs: Table 1 (`table1.md`, `table1.csv`) from run 0's first round, Fig. 2
+//! (`fig2_coalitions.png`, feature `render`), Fig. 3 (`fig3_efficiency.{png,svg}` with a min–max
+//! band over seeds, raw points in `fig3_efficiency.csv`), Fig. 4 (`fig4_credits.{png,svg}`, run 0,
+//! raw points of every run in `fig4_credits.csv`) and `report.md` with the paper's numbers beside
+//! covey's.
+
+use super::plot::{LinePlot, Series};
+use super::stats::summary;
+use super::{write_output, Study, StudyError};
+use crate::game::Method;
+use crate::scenario::{self, Scenario};
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Settings of the paper study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PaperConfig {
+    /// Scenario file, or `paper` for the embedded paper scenario.
+    pub scenario: String,
+    /// Study seed (run seeds derive from it).
+    pub seed: u64,
+    /// Runs (seeds).
+    pub seeds: usize,
+    /// Operation rounds per run.
+    pub rounds: u32,
+    /// Render Fig. 2 (needs the `render` feature and a GPU adapter).
+    pub render: bool,
+}
+
+impl Default for PaperConfig {
+    fn default() -> Self {
+        PaperConfig {
+            scenario: "paper".into(),
+            seed: 7,
+            seeds: 10,
+            rounds: 30,
+            render: cfg!(feature = "render"),
+        }
+    }
+}
+
+/// One row of Table 1.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TableRow {
+    /// `S1{U1,U3,..}`.
+    pub coalition: String,
+    /// Resource name.
+    pub resource: String,
+    /// `R_k^j`.
+    pub available: f64,
+    /// `τ_k^j`.
+    pub required: f64,
+    /// `R ≥ τ`.
+    pub covers: bool,
+    /// `R / τ`.
+    pub ratio: f64,
+    /// The coalition's E.F.
+    pub efficiency_factor: f64,
+}
+
+/// E.F. of one round under one method.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct RoundPoint {
+    /// Operation round.
+    pub round: u32,
+    /// Method name.
+    pub method: String,
+    /// Mean E.F. of the round's formed coalitions (none formed: `None`).
+    pub efficiency_factor: Option<f64>,
+    /// Coalitions formed / tasks.
+    pub formed: usize,
+    /// Tasks in the round.
+    pub tasks: usize,
+    /// Formed coalitions that cover their task.
+    pub covering: usize,
+}
+
+/// One follower's credit after a round (merge-and-split).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct CreditPoint {
+    /// Operation round (0: start).
+    pub round: u32,
+    /// The UAV.
+    pub uav: u32,
+    /// Whether it is selfish.
+    pub selfish: bool,
+    /// Its credit.
+    pub credit: f64,
+}
+
+/// One run of the paper study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct PaperRecord {
+    /// The scenario seed of the run.
+    pub scenario_seed: u64,
+    /// Per round and method.
+    pub rounds: Vec<RoundPoint>,
+    /// Followers' credits under merge-and-split.
+    pub credits: Vec<CreditPoint>,
+    /// Table 1 of round 1 under merge-and-split, every coalition.
+    pub table: Vec<TableRow>,
+}
+
+/// The paper study.
+pub struct PaperStudy {
+    config: PaperConfig,
+    scenario: Scenario,
+}
+
+/// The scenario named `name`: `paper` is the embedded one.
+pub fn load_scenario(name: &str) -> Result<Scenario, StudyError> {
+    let s = if name == "paper" {
+        scenario::parse(scenario::PAPER_SCENARIO, "scenarios/paper.toml (embedded)")
+    } else {
+        scenario::load(Path::new(name))
+    };
+    s.map_err(|e| StudyError::Invalid(e.to_string()))
+}
+
+const METHODS: [Method; 2] = [Method::MergeSplit, Method::Closest];
+
+impl PaperStudy {
+    /// Checks the settings and loads the scenario.
+    pub fn new(config: PaperConfig) -> Result<Self, StudyError> {
+        if config.seeds == 0 || config.rounds == 0 {
+            return Err(StudyError::Invalid(
+                "paper study: seeds and rounds must be at least 1".into(),
+            ));
+        }
+        let scenario = load_scenario(&config.scenario)?;
+        Ok(PaperStudy { config, scenario })
+    }
+
+    fn label(members: &[u32], task: u32) -> String {
+        let m: Vec<String> = members.iter().map(|u| format!("U{u}")).collect();
+        format!("S{task}{{{}}}", m.join(","))
+    }
+}
+
+impl Study for PaperStudy {
+    type Record = PaperRecord;
+
+    fn seed(&self) -> u64 {
+        self.config.seed
+    }
+
+    fn runs(&self) -> usize {
+        self.config.seeds
+    }
+
+    fn run(&self, index: usize, seed: u64) -> Result<PaperRecord, StudyError> {
+        let s = self.scenario.with_seed(seed);
+        let result = crate::rounds::run(&s, self.config.rounds, &METHODS).map_err(|e| {
+            StudyError::Run {
+                index,
+                message: e.to_string(),
+            }
+        })?;
+        let leaders: Vec<u32> = s.targets.iter().filter_map(|t| t.leader).collect();
+        let mut rounds = Vec::new();
+        for m in METHODS {
+            for round in 1..=self.config.rounds {
+                let cs: Vec<_> = result
+                    .coalitions
+                    .iter()
+                    .filter(|c| c.method == m && c.round == round)
+                    .collect();
+                let formed: Vec<_> = cs
+                    .iter()
+                    .filter(|c| c.coalition.formed && !c.coalition.alone)
+                    .collect();
+                let ef = (!formed.is_empty()).then(|| {
+                    formed
+                        .iter()
+                        .map(|c| c.coalition.efficiency_factor)
+                        .sum::<f64>()
+                        / formed.len() as f64
+                });
+                rounds.push(RoundPoint {
+                    round,
+                    method: m.name().into(),
+                    efficiency_factor: ef,
+                    formed: formed.len(),
+                    tasks: cs.len(),
+                    covering: formed.iter().filter(|c| c.coalition.covers).count(),
+                });
+            }
+        }
+        let credits = result
+            .credits
+            .iter()
+            .filter(|c| c.method == Method::MergeSplit && !leaders.contains(&c.uav))
+            .map(|c| CreditPoint {
+                round: c.round,
+                uav: c.uav,
+                selfish: c.selfish,
+                credit: c.credit,
+            })
+            .collect();
+        let mut table = Vec::new();
+        for c in result
+            .coalitions
+            .iter()
+            .filter(|c| c.method == Method::MergeSplit && c.round == 1)
+        {
+            let label = Self::label(&c.coalition.members, c.coalition.task);
+            for row in &c.table {
+                table.push(TableRow {
+                    coalition: label.clone(),
+                    resource: s.resources[row.resource].name.clone(),
+                    available: row.available,
+                    required: row.required,
+                    covers: row.covers,
+                    ratio: row.ratio,
+                    efficiency_factor: c.coalition.efficiency_factor,
+                });
+            }
+        }
+        Ok(PaperRecord {
+            scenario_seed: seed,
+            rounds,
+            credits,
+            table,
+        })
+    }
+
+    fn finish(&self, records: &[PaperRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+        let mut out = Vec::new();
+        let first = &records[0];
+        // Table 1.
+        let mut csv = String::from("coalition,resource,available,required,covers,ratio,efficiency_factor\n");
+        let mut md = format!(
+            "Table 1 (covey): run 0 (scenario seed {}), operation round 1, merge-and-split.\n\n\
+             | coalition | resource | available R | required τ | R ≥ τ | R/τ |\n|---|---|---:|---:|:-:|---:|\n",
+            first.scenario_seed
+        );
+        let mut efs: Vec<(String, f64)> = Vec::new();
+        for r in &first.table {
+            let _ = writeln!(
+                csv,
+                "{},{},{},{},{},{},{}",
+                r.coalition, r.resource, r.available, r.required, r.covers, r.ratio, r.efficiency_factor
+            );
+            let _ = writeln!(
+                md,
+                "| {} | {} | {:.2} | {:.2} | {} | {:.2} |",
+                r.coalition,
+                r.resource,
+                r.available,
+                r.required,
+                if r.covers { "yes" } else { "no" },
+                r.ratio
+            );
+            if efs.last().is_none_or(|e| e.0 != r.coalition) {
+                efs.push((r.coalition.clone(), r.efficiency_factor));
+            }
+        }
+        md.push('\n');
+        for (c, ef) in &efs {
+            let _ = writeln!(md, "E.F. of {c}: {ef:.2}  ");
+        }
+        out.push(write_output(dir, "table1.csv", &csv)?);
+        out.push(write_output(dir, "table1.md", &md)?);
+
+        // Fig. 3: E.F. per round, mean over runs with a min–max band.
+        let mut csv = String::from("run,scenario_seed,round,method,efficiency_factor,formed,tasks,covering\n");
+        let mut by: BTreeMap<(String, u32), Vec<f64>> = BTreeMap::new();
+        for (i, rec) in records.iter().enumerate() {
+            for p in &rec.rounds {
+                let _ = writeln!(
+                    csv,
+                    "{i},{},{},{},{},{},{},{}",
+                    rec.scenario_seed,
+                    p.round,
+                    p.method,
+                    p.efficiency_factor.map_or(String::new(), |e| e.to_string()),
+                    p.formed,
+                    p.tasks,
+                    p.covering
+                );
+                if let Some(e) = p.efficiency_factor {
+                    by.entry((p.method.clone(), p.round)).or_default().push(e);
+                }
+            }
+        }
+        out.push(write_output(dir, "fig3_efficiency.csv", &csv)?);
+        let mut plot = LinePlot {
+            title: format!("Fig. 3: E.F. per operation round ({} seeds)", records.len()),
+            x_label: "operation round".into(),
+            y_label: "efficiency factor (mean, band: min–max)".into(),
+            reference_y: Some(1.0),
+            ..Default::default()
+        };
+        let mut means: BTreeMap<String, BTreeMap<u32, f64>> = BTreeMap::new();
+        for m in METHODS {
+            let mut s = Series {
+                name: m.name().into(),
+                markers: true,
+                ..Default::default()
+            };
+            for round in 1..=self.config.rounds {
+                if let Some(v) = by.get(&(m.name().to_string(), round)) {
+                    let st = summary(v);
+                    s.points.push((round as f64, st.mean));
+                    s.band.push((round as f64, st.min, st.max));
+                    means.entry(m.name().into()).or_default().insert(round, st.mean);
+                }
+            }
+            plot.series.push(s);
+        }
+        out.extend(plot.write(dir, "fig3_efficiency")?);
+
+        // Fig. 4: followers' credits, run 0; all runs in the CSV.
+        let mut csv = String::from("run,round,uav,selfish,credit\n");
+        for (i, rec) in records.iter().enumerate() {
+            for c in &rec.credits {
+                let _ = writeln!(csv, "{i},{},{},{},{}", c.round, c.uav, c.selfish, c.credit);
+            }
+        }
+        out.push(write_output(dir, "fig4_credits.csv", &csv)?);
+        let mut uavs: BTreeMap<u32, Series> = BTreeMap::new();
+        for c in &first.credits {
+            let s = uavs.entry(c.uav).or_insert_with(|| Series {
+                name: format!("U{}{}", c.uav, if c.selfish { " (selfish)" } else { "" }),
+                thin: c.selfish,
+                ..Default::default()
+            });
+            s.points.push((c.round as f64, c.credit));
+        }
+        let plot = LinePlot {
+            title: "Fig. 4: followers' credits, U5 and U6 selfish (run 0)".into(),
+            x_label: "operation round".into(),
+            y_label: "cooperation credit".into(),
+            series: uavs.into_values().collect(),
+            reference_y: None,
+        };
+        out.extend(plot.write(dir, "fig4_credits")?);
+
+        // Fig. 2.
+        #[cfg(feature = "render")]
+        if self.config.render {
+            out.push(render_fig2(&self.scenario.with_seed(first.scenario_seed), dir)?);
+        }
+
+        out.push(write_output(dir, "report.md", &self.report(records, &efs, &means))?);
+        Ok(out)
+    }
+}
+
+/// Final credits of every run: (selfish mean, cooperative mean) per run.
+pub fn final_credit_means(rec: &PaperRecord) -> (f64, f64) {
+    let last = rec.credits.iter().map(|c| c.round).max().unwrap_or(0);
+    let pick = |selfish: bool| {
+        let v: Vec<f64> = rec
+            .credits
+            .iter()
+            .filter(|c| c.round == last && c.selfish == selfish)
+            .map(|c| c.credit)
+            .collect();
+        summary(&v).mean
+    };
+    (pick(true), pick(false))
+}
+
+impl PaperStudy {
+    fn report(
+        &self,
+        records: &[PaperRecord],
+        efs: &[(String, f64)],
+        means: &BTreeMap<String, BTreeMap<u32, f64>>,
+    ) -> String {
+        let first = &records[0];
+        let pooled = |m: &str| {
+            let v: Vec<f64> = records
+                .iter()
+                .flat_map(|r| r.rounds.iter())
+                .filter(|p| p.method == m)
+                .filter_map(|p| p.efficiency_factor)
+                .collect();
+            summary(&v)
+        };
+        let (ms, cl) = (pooled("merge-split"), pooled("closest"));
+        let ms_m = means.get("merge-split").cloned().unwrap_or_default();
+        let cl_m = means.get("closest").cloned().unwrap_or_default();
+        let rounds_lower = ms_m
+            .iter()
+            .filter(|(r, v)| cl_m.get(r).is_some_and(|c| (*v - 1.0).abs() < (c - 1.0).abs()))
+            .count();
+        let covering: usize = records
+            .iter()
+            .flat_map(|r| r.rounds.iter())
+            .filter(|p| p.method == "merge-split")
+            .map(|p| p.covering)
+            .sum();
+        let formed: usize = records
+            .iter()
+            .flat_map(|r| r.rounds.iter())
+            .filter(|p| p.method == "merge-split")
+            .map(|p| p.formed)
+            .sum();
+        let tasks: usize = records
+            .iter()
+            .flat_map(|r| r.rounds.iter())
+            .filter(|p| p.method == "merge-split")
+            .map(|p| p.tasks)
+            .sum();
+        let credit_pairs: Vec<(f64, f64)> = records.iter().map(final_credit_means).collect();
+        let below = credit_pairs.iter().filter(|(s, c)| s < c).count();
+        let sel = summary(&credit_pairs.iter().map(|p| p.0).collect::<Vec<_>>());
+        let coop = summary(&credit_pairs.iter().map(|p| p.1).collect::<Vec<_>>());
+        let s1: Vec<&TableRow> = first
+            .table
+            .iter()
+            .filter(|r| r.coalition.starts_with("S1{"))
+            .collect();
+        let ratios: Vec<String> = s1.iter().map(|r| format!("{:.2}", r.ratio)).collect();
+        let mut r = String::new();
+        let _ = writeln!(r, "# The paper's §IV beside covey's\n");
+        let _ = writeln!(
+            r,
+            "Scenario `{}`, study seed {}, {} runs (seeds) × {} operation rounds; methods merge-and-split \
+             and `closest` on the same draws. Regenerate: `covey study paper --out DIR --seeds {} --rounds {}`.\n",
+            self.config.scenario,
+            self.config.seed,
+            records.len(),
+            self.config.rounds,
+            records.len(),
+            self.config.rounds
+        );
+        let _ = writeln!(r, "| quantity | paper | covey |\n|---|---|---|");
+        let _ = writeln!(
+            r,
+            "| coalitions (Fig. 2) | S1{{U1,U3,U5,U6}}, S2{{U2,U4,U7,U8}} | {} (run 0, round 1) |",
+            efs.iter().map(|e| e.0.as_str()).collect::<Vec<_>>().join(", ")
+        );
+        let _ = writeln!(
+            r,
+            "| Table 1: S1 ratios R/τ | 1.00, 1.03, 1.16, 1.02, 1.33 | {} |",
+            ratios.join(", ")
+        );
+        let _ = writeln!(
+            r,
+            "| Table 1: E.F. of S1 | 1.11 | {} |",
+            efs.first().map_or("n/a".into(), |e| format!("{:.2}", e.1))
+        );
+        let _ = writeln!(
+            r,
+            "| every coalition covers its task | yes | {covering} of {formed} formed coalitions cover ({tasks} tasks) |"
+        );
+        let _ = writeln!(
+            r,
+            "| mean E.F., merge-and-split (all rounds, runs) | ≈ 1.1 | {:.3} (sd {:.3}, n {}) |",
+            ms.mean, ms.sd, ms.n
+        );
+        let _ = writeln!(
+            r,
+            "| mean E.F., `closest` | higher than proposed | {:.3} (sd {:.3}, n {}) |",
+            cl.mean, cl.sd, cl.n
+        );
+        let _ = writeln!(
+            r,
+            "| Fig. 3: rounds where proposed is closer to 1 (mean over runs) | every round | {rounds_lower} of {} |",
+            ms_m.len()
+        );
+        let _ = writeln!(
+            r,
+            "| Fig. 4: selfish U5, U6 end below cooperative | yes, well below | in {below} of {} runs; final credit selfish {:.3} vs cooperative {:.3} (means over runs) |",
+            credit_pairs.len(),
+            sel.mean,
+            coop.mean
+        );
+        let _ = writeln!(r, "\n## Where covey differs and why\n");
+        let _ = writeln!(
+            r,
+            "- **Draws.** The paper does not publish its random positions, resources or requirements \
+             (MODEL.md §9), so Table 1 and Fig. 2 cannot match to the digit: covey's coalitions and \
+             ratios come from its own draws (run 0's seed {}). Compare the *pattern*: every \
+             ratio ≥ 1 (the coalition covers), and the E.F. a little above 1.",
+            first.scenario_seed
+        );
+        let _ = writeln!(
+            r,
+            "- **Resource term.** covey scores coverage with `τ/R` rather than the printed `R/τ` \
+             (MODEL.md §3, \"Reading taken\"); this is what makes merge-and-split prefer a close \
+             match, and so an E.F. near 1."
+        );
+        let _ = writeln!(
+            r,
+            "- **Fig. 3.** The band is the min–max over the {} runs; the paper shows one \
+             realisation. `closest` adds the nearest bidders without looking at what they carry, \
+             so it overshoots more often.",
+            records.len()
+        );
+        let _ = writeln!(
+            r,
+            "- **Fig. 4.** The selfish followers withhold their resources (`withholding = 1.0`), \
+             so their executions fall short and their credit drops (MODEL.md §7); cooperative \
+             followers dip when they share a coalition that a selfish member made fail."
+        );
+        let _ = writeln!(
+            r,
+            "\nFiles: `table1.md`, `table1.csv`, `fig3_efficiency.{{png,svg,csv}}`, \
+             `fig4_credits.{{png,svg,csv}}`{}.",
+            if self.config.render && cfg!(feature = "render") {
+                ", `fig2_coalitions.png`"
+            } else {
+                " (Fig. 2 not rendered: `--no-render` or built without the `render` feature)"
+            }
+        );
+        r
+    }
+}
+
+/// Fig. 2: run 0's first round, rendered offscreen with the `S_i{U_j}` labels.
+#[cfg(feature = "render")]
+fn render_fig2(s: &Scenario, dir: &Path) -> Result<PathBuf, StudyError> {
+    use crate::render::{self, Camera, CameraPreset, DrawOptions, Frame, Gpu, Offscreen, Renderer};
+    let fail = |message: String| StudyError::Plot {
+        path: dir.join("fig2_coalitions.png"),
+        message,
+    };
+    let mut src = crate::rounds::RoundScenes::new(s.clone(), Method::MergeSplit, 1);
+    let timeline = crate::scene::collect(&mut src, 1).map_err(|e| fail(e.to_string()))?;
+    let scene = timeline
+        .frames
+        .first()
+        .ok_or_else(|| fail("no frame".into()))?;
+    let gpu = Gpu::headless().map_err(|e| fail(e.to_string()))?;
+    let size = [1280, 720];
+    let mut renderer = Renderer::new(&gpu, render::COLOR_FORMAT);
+    let target = Offscreen::new(&gpu, size);
+    let frame = Frame {
+        scene,
+        history: &[],
+        camera: Camera::preset(CameraPreset::default(), scene, size[0] as f32 / size[1] as f32),
+        options: DrawOptions {
+            labels: true,
+            trails: false,
+            ..DrawOptions::default()
+        },
+        selected: None,
+    };
+    let px = render::render_rgba(&gpu, &mut renderer, &target, &frame).map_err(|e| fail(e.to_string()))?;
+    let path = dir.join("fig2_coalitions.png");
+    render::write_png(&path, size, &px).map_err(|e| fail(e.to_string()))?;
+    Ok(path)
+}

@@ -1,0 +1,306 @@
+//! `covey study scale`: formation time (merge-and-split over `n` bidders, task context
+//! included), physics step time (a swarm mission of `n` UAVs, field scaled to keep the density of
+//! `scenarios/swarm-1k.toml`) and, with the `render` feature, offscreen frame time of an `n`-UAV
+//! scene, against fleet size, on log-log axes with the fitted slope. Runs are timed one at a time
+//! (a lock serialises them, whatever the thread count) so they do not disturb each other; the
+//! numbers are the machine's, not reproducible bytes.
+
+use super::plot::{LinePlot, Series};
+use super::stats::fit_line;
+use super::{write_output, Study, StudyError};
+use crate::comms::CommsSettings;
+use crate::game::{merge_split, Channels, GameSettings, Problem, TaskContext};
+use crate::mission::{EventLog, Mission, RunOptions};
+use crate::model::{Base, Behaviour, ResourceType, Task, Uav};
+use crate::rng::{stream, uniform, Purpose};
+use crate::scenario;
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+use std::sync::Mutex;
+use std::time::Instant;
+
+/// Settings of the scale study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ScaleConfig {
+    /// Study seed.
+    pub seed: u64,
+    /// Fleet sizes.
+    pub fleet_sizes: Vec<usize>,
+    /// Simulated seconds of each physics run.
+    pub sim_s: f64,
+    /// Repetitions of the formation timing.
+    pub formation_reps: usize,
+    /// Time frames too (feature `render`, needs a GPU adapter).
+    pub frames: bool,
+}
+
+impl Default for ScaleConfig {
+    fn default() -> Self {
+        ScaleConfig {
+            seed: 1,
+            fleet_sizes: vec![10, 30, 100, 300, 1000],
+            sim_s: 10.0,
+            formation_reps: 5,
+            frames: cfg!(feature = "render"),
+        }
+    }
+}
+
+/// One fleet size.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct ScaleRecord {
+    /// UAVs.
+    pub fleet: usize,
+    /// Merge-and-split over `fleet − 1` bidders, seconds (mean of the repetitions).
+    pub formation_s: f64,
+    /// Mission wall time per physics step, seconds.
+    pub step_s: f64,
+    /// Physics steps timed.
+    pub steps: u64,
+    /// Offscreen frame time, seconds (`None` without `frames`).
+    pub frame_s: Option<f64>,
+}
+
+/// The scale study.
+pub struct ScaleStudy {
+    config: ScaleConfig,
+}
+
+impl ScaleStudy {
+    /// Checks the settings.
+    pub fn new(config: ScaleConfig) -> Result<Self, StudyError> {
+        if config.fleet_sizes.is_empty()
+            || config.fleet_sizes.iter().any(|&n| n < 2)
+            || config.formation_reps == 0
+            || !(config.sim_s.is_finite() && config.sim_s > 0.0)
+        {
+            return Err(StudyError::Invalid(
+                "scale study: fleet sizes ≥ 2, formation_reps ≥ 1, sim_s > 0".into(),
+            ));
+        }
+        Ok(ScaleStudy { config })
+    }
+}
+
+/// A swarm of `n` at the density of `swarm-1k` (1 000 UAVs in a 3 km disc).
+pub fn swarm_scenario(seed: u64, n: usize, sim_s: f64) -> String {
+    let radius = 3000.0 * (n as f64 / 1000.0).sqrt();
+    let targets = (n / 2).max(1);
+    let interval = (1.5 * 1000.0 / n as f64).clamp(0.1, 30.0);
+    format!(
+        r#"
+[scenario]
+name = "scale-{n}"
+seed = {seed}
+[field]
+radius_m = {radius:?}
+altitude_min_m = 40.0
+altitude_max_m = 120.0
+[[resource]]
+name = "fuel"
+[[resource]]
+name = "payload"
+[physics]
+solver_iterations = 1
+[game]
+alpha5 = 0.05
+kappa = 2.0
+snr_threshold = 0.05
+[mission]
+duration_s = {sim_s:?}
+end_when_done = false
+comms_range_m = 1500.0
+[[uav]]
+count = {n}
+speed_mps = [8.0, 14.0]
+resources = {{ fuel = [0.2, 1.0], payload = [0.2, 1.0] }}
+power_max_w = [1.0, 10.0]
+sensing_radius_m = 150.0
+[target_generator]
+count = {targets}
+start_s = 0.0
+interval_s = {interval:?}
+requirement = {{ fuel = [1.0, 2.5], payload = [0.5, 1.5] }}
+"#
+    )
+}
+
+fn formation_time(seed: u64, n: usize, reps: usize) -> Result<f64, String> {
+    let mut r = stream(seed, Purpose::TargetGenerator, &[n as u64]);
+    let resources: Vec<ResourceType> = (0..5)
+        .map(|j| ResourceType {
+            name: format!("r{j}"),
+            consumable: true,
+        })
+        .collect();
+    let uavs: Vec<Uav> = (1..=n as u32)
+        .map(|id| Uav {
+            id,
+            position: DVec3::new(
+                uniform(&mut r, -500.0, 500.0),
+                uniform(&mut r, -500.0, 500.0),
+                uniform(&mut r, 50.0, 150.0),
+            ),
+            speed_mps: 10.0,
+            resources: (0..5).map(|_| uniform(&mut r, 0.2, 1.0)).collect(),
+            credit: uniform(&mut r, 0.0, 1.0),
+            power_max_w: 10.0,
+            noise: 1.0,
+            behaviour: Behaviour::Cooperative,
+        })
+        .collect();
+    let tasks = vec![Task {
+        id: 1,
+        leader: 1,
+        position: DVec3::new(10.0, -20.0, 0.0),
+        requirement: vec![1.5; 5],
+    }];
+    let game = GameSettings {
+        kappa: 2.5,
+        snr_threshold: 0.05,
+        ..Default::default()
+    };
+    let comms = CommsSettings::default();
+    let channels = Channels::drawn(seed, 0);
+    let problem = Problem {
+        resources: &resources,
+        uavs: &uavs,
+        tasks: &tasks,
+        base: Base::default(),
+        field_radius_m: 500.0,
+        game: &game,
+        comms: &comms,
+        channels: &channels,
+        busy: &[],
+    };
+    let bidders: Vec<u32> = (2..=n as u32).collect();
+    let t0 = Instant::now();
+    for _ in 0..reps {
+        let ctx = TaskContext::new(&problem, &tasks[0], &bidders).map_err(|e| e.to_string())?;
+        std::hint::black_box(merge_split(&ctx, &[]).map_err(|e| e.to_string())?);
+    }
+    Ok(t0.elapsed().as_secs_f64() / reps as f64)
+}
+
+static TIMING: Mutex<()> = Mutex::new(());
+
+impl Study for ScaleStudy {
+    type Record = ScaleRecord;
+
+    fn seed(&self) -> u64 {
+        self.config.seed
+    }
+
+    fn runs(&self) -> usize {
+        self.config.fleet_sizes.len()
+    }
+
+    fn run(&self, index: usize, seed: u64) -> Result<ScaleRecord, StudyError> {
+        let _guard = TIMING.lock().unwrap_or_else(|p| p.into_inner());
+        let n = self.config.fleet_sizes[index];
+        let fail = |message: String| StudyError::Run { index, message };
+        let formation_s = formation_time(seed, n, self.config.formation_reps).map_err(fail)?;
+        let s = scenario::parse(&swarm_scenario(seed, n, self.config.sim_s), "scale.toml")
+            .map_err(|e| fail(e.to_string()))?;
+        let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
+        let t0 = Instant::now();
+        m.run(Some(self.config.sim_s), |_| {})
+            .map_err(|e| fail(e.to_string()))?;
+        let wall = t0.elapsed().as_secs_f64();
+        let steps = m.summary().steps.max(1);
+        let frame_s = if self.config.frames {
+            frame_time(n).map_err(fail)?
+        } else {
+            None
+        };
+        Ok(ScaleRecord {
+            fleet: n,
+            formation_s,
+            step_s: wall / steps as f64,
+            steps,
+            frame_s,
+        })
+    }
+
+    fn finish(&self, records: &[ScaleRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+        let mut out = Vec::new();
+        let mut csv = String::from("run,fleet,formation_s,step_s,steps,frame_s\n");
+        for (i, r) in records.iter().enumerate() {
+            let _ = writeln!(
+                csv,
+                "{i},{},{},{},{},{}",
+                r.fleet,
+                r.formation_s,
+                r.step_s,
+                r.steps,
+                r.frame_s.map_or(String::new(), |f| f.to_string())
+            );
+        }
+        out.push(write_output(dir, "raw.csv", &csv)?);
+        let mut cols: BTreeMap<&str, Vec<(f64, f64)>> = BTreeMap::new();
+        for r in records {
+            let x = (r.fleet as f64).log10();
+            cols.entry("formation").or_default().push((x, r.formation_s.max(1e-12).log10()));
+            cols.entry("physics step").or_default().push((x, r.step_s.max(1e-12).log10()));
+            if let Some(f) = r.frame_s {
+                cols.entry("frame").or_default().push((x, f.max(1e-12).log10()));
+            }
+        }
+        let mut md = String::from(
+            "# Scale: time against fleet size\n\nLog-log least-squares slopes (time ∝ n^slope), \
+             measured on the machine that ran the study (see `raw.csv`):\n\n| quantity | slope | points |\n|---|---:|---:|\n",
+        );
+        let mut series = Vec::new();
+        for (name, pts) in cols {
+            let fit = fit_line(&pts);
+            let slope = fit.map_or("n/a".to_string(), |f| format!("{:.2}", f.1));
+            let _ = writeln!(md, "| {name} | {slope} | {} |", pts.len());
+            series.push(Series {
+                name: format!("{name} (slope {slope})"),
+                points: pts.clone(),
+                markers: true,
+                ..Default::default()
+            });
+            if let Some((a, b)) = fit {
+                let (x0, x1) = (pts[0].0, pts[pts.len() - 1].0);
+                series.push(Series {
+                    name: format!("{name} fit"),
+                    points: vec![(x0, a + b * x0), (x1, a + b * x1)],
+                    thin: true,
+                    ..Default::default()
+                });
+            }
+        }
+        out.push(write_output(dir, "report.md", &md)?);
+        let p = LinePlot {
+            title: "Time against fleet size (log-log)".into(),
+            x_label: "log10 fleet size".into(),
+            y_label: "log10 seconds".into(),
+            series,
+            reference_y: None,
+        };
+        out.extend(p.write(dir, "scale")?);
+        Ok(out)
+    }
+}
+
+#[cfg(feature = "render")]
+fn frame_time(n: usize) -> Result<Option<f64>, String> {
+    use crate::render::{self, Gpu, Offscreen, Renderer};
+    let gpu = Gpu::headless().map_err(|e| e.to_string())?;
+    let mut renderer = Renderer::new(&gpu, render::COLOR_FORMAT);
+    let target = Offscreen::new(&gpu, [640, 360]);
+    let scene = crate::scene::Scene::synthetic_swarm(n);
+    let row = render::bench::time_scene(&gpu, &mut renderer, &target, "scale", &scene, 5)
+        .map_err(|e| e.to_string())?;
+    Ok(Some(row.secs_per_frame))
+}
+
+#[cfg(not(feature = "render"))]
+fn frame_time(_n: usize) -> Result<Option<f64>, String> {
+    Ok(None)
+}

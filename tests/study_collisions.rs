@@ -1,0 +1,62 @@
+//! The collision study (issue 6) in a small configuration: its outputs exist and parse, under
+//! `direct` collisions per task do not decrease with coalition size, and the fitted
+//! collision-cost curve is written in the form the value function's α5 term reads
+//! (`[game] collision_cost = [..]`, MODEL.md §3), non-decreasing, with the effect run reported.
+
+use covey::study::{self, collisions::CollisionsConfig, ExecOptions, StudyConfig};
+
+#[test]
+fn collisions_per_task_grow_with_coalition_size_under_direct() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = StudyConfig::Collisions(CollisionsConfig {
+        seed: 3,
+        sizes: vec![2, 8],
+        approaches: vec!["direct".into()],
+        speeds_mps: vec![10.0],
+        radii_m: vec![0.5],
+        replicates: 2,
+        duration_s: 90.0,
+        fit: true,
+        alpha5: 0.05,
+    });
+    let r = study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
+    assert_eq!(r.runs, 4);
+    for f in ["raw.csv", "summary.csv", "collisions.png", "collisions.svg", "near_misses.png", "report.md", "collision_cost.toml"] {
+        assert!(dir.path().join(f).is_file(), "{f} written");
+    }
+    let raw = std::fs::read_to_string(dir.path().join("raw.csv")).unwrap();
+    assert_eq!(raw.lines().count(), 5);
+    for l in raw.lines().skip(1) {
+        assert!(l.contains(",true,"), "every mission executed its task: {l}");
+    }
+    let summary = std::fs::read_to_string(dir.path().join("summary.csv")).unwrap();
+    let per_task: Vec<(usize, f64)> = summary
+        .lines()
+        .skip(1)
+        .map(|l| {
+            let c: Vec<&str> = l.split(',').collect();
+            (c[3].parse().unwrap(), c[5].parse().unwrap())
+        })
+        .collect();
+    assert_eq!(per_task.len(), 2);
+    assert!(per_task[0].0 == 2 && per_task[1].0 == 8);
+    assert!(per_task[1].1 >= per_task[0].1, "collisions per task by size: {per_task:?}");
+    assert!(per_task[1].1 > 0.0, "eight members on one point collide: {per_task:?}");
+
+    let fitted: toml::Table = toml::from_str(&std::fs::read_to_string(dir.path().join("collision_cost.toml")).unwrap()).unwrap();
+    let cost: Vec<f64> = fitted["game"]["collision_cost"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_float().unwrap())
+        .collect();
+    assert_eq!(cost.len(), 8);
+    assert_eq!(cost[0], 0.0);
+    assert!(cost.windows(2).all(|w| w[1] >= w[0]), "{cost:?}");
+    // The curve is accepted by the scenario loader as the α5 term's table.
+    let mut text = covey::scenario::PAPER_SCENARIO.to_string();
+    text = text.replacen("[game]\n", &format!("[game]\nalpha5 = 0.05\ncollision_cost = {:?}\n", cost), 1);
+    covey::scenario::parse(&text, "paper+cost.toml").expect("the fitted curve is valid scenario input");
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(report.contains("What the α5 term changes"));
+}

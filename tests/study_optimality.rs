@@ -1,0 +1,37 @@
+//! The optimality study (issue 6) in a small configuration: outputs exist and parse,
+//! `exhaustive` is never beaten (gap 0), no method's value exceeds the optimum, and
+//! merge-and-split's gap is no larger on average than `closest`'s.
+
+use covey::study::{self, optimality::OptimalityConfig, ExecOptions, StudyConfig};
+use std::collections::BTreeMap;
+
+#[test]
+fn merge_and_split_against_the_optimum() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = StudyConfig::Optimality(OptimalityConfig {
+        seed: 5,
+        bidders: vec![4, 7],
+        instances: 4,
+    });
+    let r = study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
+    assert_eq!(r.runs, 8);
+    for f in ["raw.csv", "summary.csv", "report.md", "optimality_gap.png", "optimality_gap.svg", "optimality_ef.png", "optimality_coverage.svg", "optimality_time.png"] {
+        assert!(dir.path().join(f).is_file(), "{f} written");
+    }
+    let raw = std::fs::read_to_string(dir.path().join("raw.csv")).unwrap();
+    let mut gap: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for l in raw.lines().skip(1) {
+        let c: Vec<&str> = l.split(',').collect();
+        assert_eq!(c.len(), 10, "{l}");
+        let g: f64 = c[4].parse().unwrap();
+        assert!(g >= 0.0, "{l}");
+        if c[2] == "exhaustive" {
+            assert_eq!(g, 0.0, "nothing beats the optimum: {l}");
+        }
+        gap.entry(c[2].to_string()).or_default().push(g);
+    }
+    assert_eq!(gap.len(), 4);
+    assert!(gap.values().all(|v| v.len() == 8));
+    let mean = |m: &str| gap[m].iter().sum::<f64>() / gap[m].len() as f64;
+    assert!(mean("merge-split") <= mean("closest") + 1e-12, "{gap:?}");
+}

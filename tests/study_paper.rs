@@ -1,0 +1,126 @@
+//! The paper study (issue 6) in a small configuration: its outputs exist and parse, Table 1 has
+//! a row per required resource, merge-and-split's E.F. is closer to 1 than `closest`'s, the
+//! selfish followers end with less credit than the cooperative ones, and (with a GPU adapter, or
+//! Mesa lavapipe) Fig. 2 is rendered.
+
+#[cfg(feature = "render")]
+mod common;
+
+/// Whether Fig. 2 can be rendered: with the `render` feature, a GPU adapter or an explicit
+/// `COVEY_SKIP_GPU_TESTS=1` opt-out (no adapter and no opt-out fails, saying what to install).
+fn render_available() -> bool {
+    #[cfg(feature = "render")]
+    return common::gpu().is_some();
+    #[cfg(not(feature = "render"))]
+    return false;
+}
+
+use covey::study::{self, paper::PaperConfig, ExecOptions, StudyConfig};
+use std::collections::BTreeMap;
+
+fn csv(path: &std::path::Path) -> Vec<BTreeMap<String, String>> {
+    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let mut lines = text.lines();
+    let head: Vec<&str> = lines.next().expect("a header").split(',').collect();
+    lines
+        .map(|l| {
+            let cells: Vec<&str> = l.split(',').collect();
+            assert_eq!(cells.len(), head.len(), "{}: `{l}`", path.display());
+            head.iter()
+                .zip(cells)
+                .map(|(h, c)| (h.to_string(), c.to_string()))
+                .collect()
+        })
+        .collect()
+}
+
+#[test]
+fn the_paper_study_points_the_paper_s_way() {
+    let render = render_available();
+    let dir = tempfile::tempdir().unwrap();
+    let config = StudyConfig::Paper(PaperConfig {
+        scenario: "paper".into(),
+        seed: 7,
+        seeds: 3,
+        rounds: 30,
+        render,
+    });
+    let r = study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
+    assert_eq!((r.runs, r.ran, r.reused), (3, 3, 0));
+    for f in [
+        "table1.md",
+        "table1.csv",
+        "fig3_efficiency.csv",
+        "fig3_efficiency.png",
+        "fig3_efficiency.svg",
+        "fig4_credits.csv",
+        "fig4_credits.png",
+        "fig4_credits.svg",
+        "report.md",
+    ] {
+        let p = dir.path().join(f);
+        assert!(p.is_file(), "{f} written");
+        if f.ends_with(".png") {
+            assert_eq!(&std::fs::read(&p).unwrap()[1..4], b"PNG", "{f} is a PNG");
+        }
+        if f.ends_with(".svg") {
+            assert!(std::fs::read_to_string(&p).unwrap().starts_with("<svg"));
+        }
+    }
+    #[cfg(feature = "render")]
+    if render {
+        let (size, _) = covey::render::read_png(&dir.path().join("fig2_coalitions.png"))
+            .expect("Fig. 2 is a PNG");
+        assert_eq!(size, [1280, 720]);
+    }
+
+    // Table 1: five resources per coalition, ratios = available / required.
+    let table = csv(&dir.path().join("table1.csv"));
+    assert!(table.len() >= 5 && table.len() % 5 == 0, "{} rows", table.len());
+    for row in &table {
+        let a: f64 = row["available"].parse().unwrap();
+        let q: f64 = row["required"].parse().unwrap();
+        let ratio: f64 = row["ratio"].parse().unwrap();
+        assert!((a / q - ratio).abs() < 1e-9);
+        assert!(row["coalition"].starts_with('S') && row["coalition"].contains("{U"));
+    }
+
+    // Fig. 3: the proposed E.F. is closer to 1 than closest's.
+    let mut ef: BTreeMap<String, Vec<f64>> = BTreeMap::new();
+    for row in csv(&dir.path().join("fig3_efficiency.csv")) {
+        if let Ok(e) = row["efficiency_factor"].parse::<f64>() {
+            ef.entry(row["method"].clone()).or_default().push(e);
+        }
+    }
+    let dist = |m: &str| {
+        let v = &ef[m];
+        v.iter().map(|e| (e - 1.0).abs()).sum::<f64>() / v.len() as f64
+    };
+    assert!(
+        dist("merge-split") < dist("closest"),
+        "mean |E.F. − 1|: merge-split {} vs closest {}",
+        dist("merge-split"),
+        dist("closest")
+    );
+
+    // Fig. 4: selfish followers' final credits below the cooperative ones'.
+    let rows = csv(&dir.path().join("fig4_credits.csv"));
+    let last = rows.iter().map(|r| r["round"].parse::<u32>().unwrap()).max().unwrap();
+    assert_eq!(last, 30);
+    let mean = |selfish: &str| {
+        let v: Vec<f64> = rows
+            .iter()
+            .filter(|r| r["round"] == last.to_string() && r["selfish"] == selfish)
+            .map(|r| r["credit"].parse().unwrap())
+            .collect();
+        assert!(!v.is_empty());
+        v.iter().sum::<f64>() / v.len() as f64
+    };
+    assert!(mean("true") < mean("false"), "selfish {} vs cooperative {}", mean("true"), mean("false"));
+    let uavs: std::collections::BTreeSet<String> =
+        rows.iter().map(|r| r["uav"].clone()).collect();
+    assert_eq!(uavs.len(), 6, "the six followers");
+
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(report.contains("1.11") && report.contains("1.00, 1.03, 1.16, 1.02, 1.33"));
+}
