@@ -42,7 +42,7 @@ requirement = [1.0]
     s + extra
 }
 
-fn kinds<'a>(m: &'a Mission) -> Vec<&'a MissionEvent> {
+fn kinds(m: &Mission) -> Vec<&MissionEvent> {
     m.log.kept().iter().map(|(_, e)| e).collect()
 }
 

@@ -21,7 +21,15 @@ fn collisions_per_task_grow_with_coalition_size_under_direct() {
     });
     let r = study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
     assert_eq!(r.runs, 4);
-    for f in ["raw.csv", "summary.csv", "collisions.png", "collisions.svg", "near_misses.png", "report.md", "collision_cost.toml"] {
+    for f in [
+        "raw.csv",
+        "summary.csv",
+        "collisions.png",
+        "collisions.svg",
+        "near_misses.png",
+        "report.md",
+        "collision_cost.toml",
+    ] {
         assert!(dir.path().join(f).is_file(), "{f} written");
     }
     let raw = std::fs::read_to_string(dir.path().join("raw.csv")).unwrap();
@@ -40,10 +48,18 @@ fn collisions_per_task_grow_with_coalition_size_under_direct() {
         .collect();
     assert_eq!(per_task.len(), 2);
     assert!(per_task[0].0 == 2 && per_task[1].0 == 8);
-    assert!(per_task[1].1 >= per_task[0].1, "collisions per task by size: {per_task:?}");
-    assert!(per_task[1].1 > 0.0, "eight members on one point collide: {per_task:?}");
+    assert!(
+        per_task[1].1 >= per_task[0].1,
+        "collisions per task by size: {per_task:?}"
+    );
+    assert!(
+        per_task[1].1 > 0.0,
+        "eight members on one point collide: {per_task:?}"
+    );
 
-    let fitted: toml::Table = toml::from_str(&std::fs::read_to_string(dir.path().join("collision_cost.toml")).unwrap()).unwrap();
+    let fitted: toml::Table =
+        toml::from_str(&std::fs::read_to_string(dir.path().join("collision_cost.toml")).unwrap())
+            .unwrap();
     let cost: Vec<f64> = fitted["game"]["collision_cost"]
         .as_array()
         .unwrap()
@@ -55,8 +71,13 @@ fn collisions_per_task_grow_with_coalition_size_under_direct() {
     assert!(cost.windows(2).all(|w| w[1] >= w[0]), "{cost:?}");
     // The curve is accepted by the scenario loader as the α5 term's table.
     let mut text = covey::scenario::PAPER_SCENARIO.to_string();
-    text = text.replacen("[game]\n", &format!("[game]\nalpha5 = 0.05\ncollision_cost = {:?}\n", cost), 1);
-    covey::scenario::parse(&text, "paper+cost.toml").expect("the fitted curve is valid scenario input");
+    text = text.replacen(
+        "[game]\n",
+        &format!("[game]\nalpha5 = 0.05\ncollision_cost = {:?}\n", cost),
+        1,
+    );
+    covey::scenario::parse(&text, "paper+cost.toml")
+        .expect("the fitted curve is valid scenario input");
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     assert!(report.contains("What the α5 term changes"));
 }

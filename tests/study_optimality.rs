@@ -15,7 +15,16 @@ fn merge_and_split_against_the_optimum() {
     });
     let r = study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
     assert_eq!(r.runs, 8);
-    for f in ["raw.csv", "summary.csv", "report.md", "optimality_gap.png", "optimality_gap.svg", "optimality_ef.png", "optimality_coverage.svg", "optimality_time.png"] {
+    for f in [
+        "raw.csv",
+        "summary.csv",
+        "report.md",
+        "optimality_gap.png",
+        "optimality_gap.svg",
+        "optimality_ef.png",
+        "optimality_coverage.svg",
+        "optimality_time.png",
+    ] {
         assert!(dir.path().join(f).is_file(), "{f} written");
     }
     let raw = std::fs::read_to_string(dir.path().join("raw.csv")).unwrap();
@@ -26,7 +35,7 @@ fn merge_and_split_against_the_optimum() {
         let g: f64 = c[4].parse().unwrap();
         assert!(g >= 0.0, "{l}");
         if c[2] == "exhaustive" {
-            assert_eq!(g, 0.0, "nothing beats the optimum: {l}");
+            assert!(g < 1e-9, "nothing beats the optimum (up to rounding): {l}");
         }
         gap.entry(c[2].to_string()).or_default().push(g);
     }

@@ -76,7 +76,11 @@ fn the_paper_study_points_the_paper_s_way() {
 
     // Table 1: five resources per coalition, ratios = available / required.
     let table = csv(&dir.path().join("table1.csv"));
-    assert!(table.len() >= 5 && table.len() % 5 == 0, "{} rows", table.len());
+    assert!(
+        table.len() >= 5 && table.len() % 5 == 0,
+        "{} rows",
+        table.len()
+    );
     for row in &table {
         let a: f64 = row["available"].parse().unwrap();
         let q: f64 = row["required"].parse().unwrap();
@@ -105,7 +109,11 @@ fn the_paper_study_points_the_paper_s_way() {
 
     // Fig. 4: selfish followers' final credits below the cooperative ones'.
     let rows = csv(&dir.path().join("fig4_credits.csv"));
-    let last = rows.iter().map(|r| r["round"].parse::<u32>().unwrap()).max().unwrap();
+    let last = rows
+        .iter()
+        .map(|r| r["round"].parse::<u32>().unwrap())
+        .max()
+        .unwrap();
     assert_eq!(last, 30);
     let mean = |selfish: &str| {
         let v: Vec<f64> = rows
@@ -116,9 +124,13 @@ fn the_paper_study_points_the_paper_s_way() {
         assert!(!v.is_empty());
         v.iter().sum::<f64>() / v.len() as f64
     };
-    assert!(mean("true") < mean("false"), "selfish {} vs cooperative {}", mean("true"), mean("false"));
-    let uavs: std::collections::BTreeSet<String> =
-        rows.iter().map(|r| r["uav"].clone()).collect();
+    assert!(
+        mean("true") < mean("false"),
+        "selfish {} vs cooperative {}",
+        mean("true"),
+        mean("false")
+    );
+    let uavs: std::collections::BTreeSet<String> = rows.iter().map(|r| r["uav"].clone()).collect();
     assert_eq!(uavs.len(), 6, "the six followers");
 
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();

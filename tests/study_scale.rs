@@ -16,7 +16,11 @@ fn scale_study_writes_times_and_slopes() {
     });
     study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
     let raw = std::fs::read_to_string(dir.path().join("raw.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = raw.lines().skip(1).map(|l| l.split(',').collect()).collect();
+    let rows: Vec<Vec<&str>> = raw
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').collect())
+        .collect();
     assert_eq!(rows.len(), 2);
     for r in &rows {
         assert!(r[2].parse::<f64>().unwrap() > 0.0 && r[3].parse::<f64>().unwrap() > 0.0);

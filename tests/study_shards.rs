@@ -37,6 +37,15 @@ fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     out
 }
 
+/// Asserts two file sets are equal, naming the files that differ.
+fn same(a: &BTreeMap<String, Vec<u8>>, b: &BTreeMap<String, Vec<u8>>) {
+    let ka: Vec<&String> = a.keys().collect();
+    let kb: Vec<&String> = b.keys().collect();
+    assert_eq!(ka, kb, "the same files");
+    let differ: Vec<&String> = a.keys().filter(|k| a[*k] != b[*k]).collect();
+    assert!(differ.is_empty(), "files differ: {differ:?}");
+}
+
 fn straight(threads: usize) -> (tempfile::TempDir, BTreeMap<String, Vec<u8>>) {
     let dir = tempfile::tempdir().unwrap();
     let opts = ExecOptions {
@@ -66,16 +75,23 @@ fn three_shards_merged_equal_the_unsharded_run_byte_for_byte() {
         )
         .unwrap();
         assert_eq!(r.outputs, vec![d.join(format!("shard-{k}-of-3.jsonl"))]);
-        assert!(!d.join("report.md").exists(), "a shard writes no final outputs");
+        assert!(
+            !d.join("report.md").exists(),
+            "a shard writes no final outputs"
+        );
         inputs.push(d);
     }
     let merged = tempfile::tempdir().unwrap();
     study::merge(&inputs, merged.path(), &ExecOptions::default()).unwrap();
-    assert_eq!(files(merged.path()), whole);
+    same(&files(merged.path()), &whole);
 
     // A missing shard is an error naming the missing run.
-    let e = study::merge(&inputs[..2], &shards.path().join("partial"), &ExecOptions::default())
-        .unwrap_err();
+    let e = study::merge(
+        &inputs[..2],
+        &shards.path().join("partial"),
+        &ExecOptions::default(),
+    )
+    .unwrap_err();
     assert!(e.to_string().contains("in none of the shards"), "{e}");
 }
 
@@ -88,22 +104,30 @@ fn a_killed_study_resumes_to_the_same_bytes() {
         ..Default::default()
     };
     let r = study::execute(&config(), dir.path(), &stop).unwrap();
-    assert_eq!((r.ran, r.outputs.len()), (2, 0), "stopped after two runs, nothing final");
+    assert_eq!(
+        (r.ran, r.outputs.len()),
+        (2, 0),
+        "stopped after two runs, nothing final"
+    );
     assert!(!dir.path().join("report.md").exists());
     let r = study::execute(&config(), dir.path(), &ExecOptions::default()).unwrap();
-    assert_eq!((r.ran, r.reused), (3, 2), "only the missing runs are redone");
-    assert_eq!(files(dir.path()), whole);
+    assert_eq!(
+        (r.ran, r.reused),
+        (3, 2),
+        "only the missing runs are redone"
+    );
+    same(&files(dir.path()), &whole);
 
     // A lost run file (killed mid-write leaves no file: writes are atomic) is redone.
     std::fs::remove_file(dir.path().join("runs/000003.json")).unwrap();
     let r = study::execute(&config(), dir.path(), &ExecOptions::default()).unwrap();
     assert_eq!((r.ran, r.reused), (1, 4));
-    assert_eq!(files(dir.path()), whole);
+    same(&files(dir.path()), &whole);
 }
 
 #[test]
 fn thread_count_changes_nothing() {
-    assert_eq!(straight(1).1, straight(3).1);
+    same(&straight(1).1, &straight(3).1);
 }
 
 #[test]
@@ -113,7 +137,16 @@ fn the_cli_merges_shards_and_refuses_another_study_s_folder() {
     let dir = root.path().join("s");
     for k in 1..=2 {
         let st = std::process::Command::new(exe)
-            .args(["study", "paper", "--seeds", "2", "--rounds", "3", "--no-render", "--quiet"])
+            .args([
+                "study",
+                "paper",
+                "--seeds",
+                "2",
+                "--rounds",
+                "3",
+                "--no-render",
+                "--quiet",
+            ])
             .arg("--out")
             .arg(&dir)
             .args(["--shard", &format!("{k}/2")])
@@ -133,12 +166,26 @@ fn the_cli_merges_shards_and_refuses_another_study_s_folder() {
     assert!(merged.join("report.md").is_file());
     // Same folder, different settings: bad input.
     let out = std::process::Command::new(exe)
-        .args(["study", "paper", "--seeds", "3", "--rounds", "3", "--no-render", "--quiet"])
+        .args([
+            "study",
+            "paper",
+            "--seeds",
+            "3",
+            "--rounds",
+            "3",
+            "--no-render",
+            "--quiet",
+        ])
         .arg("--out")
         .arg(&dir)
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert_eq!(
+        out.status.code(),
+        Some(2),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let bad = std::process::Command::new(exe)
         .args(["study", "paper", "--shard", "4/3", "--out"])
         .arg(&dir)

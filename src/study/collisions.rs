@@ -141,7 +141,13 @@ impl CollisionsStudy {
 }
 
 /// The scenario of one run: `n` UAVs on a jittered ring around a target that needs them all.
-pub fn ring_scenario(seed: u64, n: usize, speed_mps: f64, radius_m: f64, duration_s: f64) -> String {
+pub fn ring_scenario(
+    seed: u64,
+    n: usize,
+    speed_mps: f64,
+    radius_m: f64,
+    duration_s: f64,
+) -> String {
     let mut r = stream(seed, Purpose::UavPlacement, &[n as u64]);
     let mut s = format!(
         r#"
@@ -246,7 +252,12 @@ impl Study for CollisionsStudy {
             );
             if r.executed {
                 let g = groups
-                    .entry((r.approach.clone(), r.speed_mps.to_bits(), r.radius_m.to_bits(), r.size))
+                    .entry((
+                        r.approach.clone(),
+                        r.speed_mps.to_bits(),
+                        r.radius_m.to_bits(),
+                        r.size,
+                    ))
                     .or_default();
                 g.0.push(r.collisions as f64);
                 g.1.push(r.near_misses as f64);
@@ -275,7 +286,8 @@ impl Study for CollisionsStudy {
                     ..Default::default()
                 });
                 s.points.push((*n as f64, st.mean));
-                s.band.push((*n as f64, (st.mean - st.ci95).max(0.0), st.mean + st.ci95));
+                s.band
+                    .push((*n as f64, (st.mean - st.ci95).max(0.0), st.mean + st.ci95));
             }
             if a == "direct" && sp == self.config.speeds_mps[0] && ra == self.config.radii_m[0] {
                 fit_points.push((*n, cs.mean));
@@ -283,8 +295,18 @@ impl Study for CollisionsStudy {
         }
         out.push(write_output(dir, "summary.csv", &sum)?);
         for (stem, title, y, series) in [
-            ("collisions", "Collisions per task against coalition size (95 % CI)", "collisions per task", coll),
-            ("near_misses", "Near misses per task against coalition size (95 % CI)", "near misses per task", near),
+            (
+                "collisions",
+                "Collisions per task against coalition size (95 % CI)",
+                "collisions per task",
+                coll,
+            ),
+            (
+                "near_misses",
+                "Near misses per task against coalition size (95 % CI)",
+                "near misses per task",
+                near,
+            ),
         ] {
             let p = LinePlot {
                 title: title.into(),
@@ -358,11 +380,13 @@ impl CollisionsStudy {
             let mut s = base.clone();
             s.game.alpha5 = alpha5;
             s.game.collision_cost = curve.to_vec();
-            let r = crate::rounds::run(&s, rounds, &[Method::MergeSplit]).map_err(|e| {
-                StudyError::Invalid(format!("collision-cost effect run: {e}"))
-            })?;
+            let r = crate::rounds::run(&s, rounds, &[Method::MergeSplit])
+                .map_err(|e| StudyError::Invalid(format!("collision-cost effect run: {e}")))?;
             let formed: Vec<_> = r.coalitions.iter().filter(|c| c.coalition.formed).collect();
-            let sizes: Vec<f64> = formed.iter().map(|c| c.coalition.members.len() as f64).collect();
+            let sizes: Vec<f64> = formed
+                .iter()
+                .map(|c| c.coalition.members.len() as f64)
+                .collect();
             let covers = formed.iter().filter(|c| c.coalition.covers).count();
             let expected: Vec<f64> = formed
                 .iter()
@@ -371,7 +395,14 @@ impl CollisionsStudy {
                     curve[n.clamp(1, curve.len()) - 1]
                 })
                 .collect();
-            rows.push((alpha5, summary(&sizes), covers, formed.len(), r.mean_efficiency_factor(Method::MergeSplit), summary(&expected).mean));
+            rows.push((
+                alpha5,
+                summary(&sizes),
+                covers,
+                formed.len(),
+                r.mean_efficiency_factor(Method::MergeSplit),
+                summary(&expected).mean,
+            ));
         }
         let mut t = String::from(
             "\n## What the α5 term changes\n\nThe paper scenario (`covey rounds paper`, seed 7, 30 rounds, merge-and-split) with the fitted \

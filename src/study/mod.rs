@@ -49,7 +49,9 @@ pub enum StudyError {
         message: String,
     },
     /// The folder holds another study's runs.
-    #[error("{dir}: holds a different study (its study.json differs); use another --out or delete it")]
+    #[error(
+        "{dir}: holds a different study (its study.json differs); use another --out or delete it"
+    )]
     ConfigMismatch {
         /// The folder.
         dir: PathBuf,
@@ -187,14 +189,24 @@ pub fn execute(
     opts: &ExecOptions,
 ) -> Result<ExecReport, StudyError> {
     match config {
-        StudyConfig::Paper(c) => execute_study(&paper::PaperStudy::new(c.clone())?, config, dir, opts),
-        StudyConfig::Collisions(c) => {
-            execute_study(&collisions::CollisionsStudy::new(c.clone())?, config, dir, opts)
+        StudyConfig::Paper(c) => {
+            execute_study(&paper::PaperStudy::new(c.clone())?, config, dir, opts)
         }
-        StudyConfig::Optimality(c) => {
-            execute_study(&optimality::OptimalityStudy::new(c.clone())?, config, dir, opts)
+        StudyConfig::Collisions(c) => execute_study(
+            &collisions::CollisionsStudy::new(c.clone())?,
+            config,
+            dir,
+            opts,
+        ),
+        StudyConfig::Optimality(c) => execute_study(
+            &optimality::OptimalityStudy::new(c.clone())?,
+            config,
+            dir,
+            opts,
+        ),
+        StudyConfig::Scale(c) => {
+            execute_study(&scale::ScaleStudy::new(c.clone())?, config, dir, opts)
         }
-        StudyConfig::Scale(c) => execute_study(&scale::ScaleStudy::new(c.clone())?, config, dir, opts),
     }
 }
 
@@ -292,10 +304,7 @@ fn execute_study<S: Study>(
             let rec = std::fs::read_to_string(run_path(dir, i)).map_err(io(&run_path(dir, i)))?;
             let line = ShardLine {
                 index: i,
-                record: serde_json::from_str(&rec).map_err(|e| StudyError::Parse {
-                    path: run_path(dir, i),
-                    message: e.to_string(),
-                })?,
+                record: rec.trim_end().to_string(),
             };
             text += &serde_json::to_string(&line).expect("serialises");
             text.push('\n');
@@ -311,11 +320,12 @@ fn execute_study<S: Study>(
     Ok(report)
 }
 
-/// One line of a shard file.
+/// One line of a shard file: the run's file as it was written (a string, so that merging gives
+/// back the same bytes).
 #[derive(Serialize, Deserialize)]
 struct ShardLine {
     index: usize,
-    record: serde_json::Value,
+    record: String,
 }
 
 /// Combines shard files (or folders holding `study.json` and `shard-*.jsonl`) into `out` and
@@ -362,12 +372,16 @@ pub fn merge(inputs: &[PathBuf], out: &Path, opts: &ExecOptions) -> Result<ExecR
             _ => config = Some(c),
         }
         let text = std::fs::read_to_string(f).map_err(io(f))?;
-        for (n, line) in text.lines().enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        for (n, line) in text
+            .lines()
+            .enumerate()
+            .filter(|(_, l)| !l.trim().is_empty())
+        {
             let l: ShardLine = serde_json::from_str(line).map_err(|e| StudyError::Parse {
                 path: f.clone(),
                 message: format!("line {}: {e}", n + 1),
             })?;
-            records.insert(l.index, serde_json::to_string(&l.record).expect("serialises"));
+            records.insert(l.index, l.record);
         }
     }
     let config = config.expect("at least one shard");

@@ -122,7 +122,11 @@ fn instance(seed: u64, n: usize) -> (Vec<ResourceType>, Vec<Uav>, Task) {
     let task = Task {
         id: 1,
         leader: 1,
-        position: DVec3::new(uniform(&mut r, -300.0, 300.0), uniform(&mut r, -300.0, 300.0), 0.0),
+        position: DVec3::new(
+            uniform(&mut r, -300.0, 300.0),
+            uniform(&mut r, -300.0, 300.0),
+            0.0,
+        ),
         requirement: (0..5).map(|_| uniform(&mut r, 1.0, 2.0)).collect(),
     };
     (resources, uavs, task)
@@ -214,14 +218,13 @@ impl Study for OptimalityStudy {
                 time_us,
             });
         }
-        Ok(OptimalityRecord { bidders: n, methods })
+        Ok(OptimalityRecord {
+            bidders: n,
+            methods,
+        })
     }
 
-    fn finish(
-        &self,
-        records: &[OptimalityRecord],
-        dir: &Path,
-    ) -> Result<Vec<PathBuf>, StudyError> {
+    fn finish(&self, records: &[OptimalityRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
         let mut out = Vec::new();
         let mut csv = String::from(
             "run,bidders,method,value,value_gap,optimal,size,efficiency_factor,covers,time_us\n",

@@ -155,12 +155,11 @@ impl Study for PaperStudy {
 
     fn run(&self, index: usize, seed: u64) -> Result<PaperRecord, StudyError> {
         let s = self.scenario.with_seed(seed);
-        let result = crate::rounds::run(&s, self.config.rounds, &METHODS).map_err(|e| {
-            StudyError::Run {
+        let result =
+            crate::rounds::run(&s, self.config.rounds, &METHODS).map_err(|e| StudyError::Run {
                 index,
                 message: e.to_string(),
-            }
-        })?;
+            })?;
         let leaders: Vec<u32> = s.targets.iter().filter_map(|t| t.leader).collect();
         let mut rounds = Vec::new();
         for m in METHODS {
@@ -233,7 +232,9 @@ impl Study for PaperStudy {
         let mut out = Vec::new();
         let first = &records[0];
         // Table 1.
-        let mut csv = String::from("coalition,resource,available,required,covers,ratio,efficiency_factor\n");
+        // `coalition` in the CSV is `S1{U1 U3 U5}` (spaces: the field must not hold commas).
+        let mut csv =
+            String::from("coalition,resource,available,required,covers,ratio,efficiency_factor\n");
         let mut md = format!(
             "Table 1 (covey): run 0 (scenario seed {}), operation round 1, merge-and-split.\n\n\
              | coalition | resource | available R | required τ | R ≥ τ | R/τ |\n|---|---|---:|---:|:-:|---:|\n",
@@ -244,7 +245,13 @@ impl Study for PaperStudy {
             let _ = writeln!(
                 csv,
                 "{},{},{},{},{},{},{}",
-                r.coalition, r.resource, r.available, r.required, r.covers, r.ratio, r.efficiency_factor
+                r.coalition.replace(',', " "),
+                r.resource,
+                r.available,
+                r.required,
+                r.covers,
+                r.ratio,
+                r.efficiency_factor
             );
             let _ = writeln!(
                 md,
@@ -268,7 +275,9 @@ impl Study for PaperStudy {
         out.push(write_output(dir, "table1.md", &md)?);
 
         // Fig. 3: E.F. per round, mean over runs with a min–max band.
-        let mut csv = String::from("run,scenario_seed,round,method,efficiency_factor,formed,tasks,covering\n");
+        let mut csv = String::from(
+            "run,scenario_seed,round,method,efficiency_factor,formed,tasks,covering\n",
+        );
         let mut by: BTreeMap<(String, u32), Vec<f64>> = BTreeMap::new();
         for (i, rec) in records.iter().enumerate() {
             for p in &rec.rounds {
@@ -308,7 +317,10 @@ impl Study for PaperStudy {
                     let st = summary(v);
                     s.points.push((round as f64, st.mean));
                     s.band.push((round as f64, st.min, st.max));
-                    means.entry(m.name().into()).or_default().insert(round, st.mean);
+                    means
+                        .entry(m.name().into())
+                        .or_default()
+                        .insert(round, st.mean);
                 }
             }
             plot.series.push(s);
@@ -344,10 +356,17 @@ impl Study for PaperStudy {
         // Fig. 2.
         #[cfg(feature = "render")]
         if self.config.render {
-            out.push(render_fig2(&self.scenario.with_seed(first.scenario_seed), dir)?);
+            out.push(render_fig2(
+                &self.scenario.with_seed(first.scenario_seed),
+                dir,
+            )?);
         }
 
-        out.push(write_output(dir, "report.md", &self.report(records, &efs, &means))?);
+        out.push(write_output(
+            dir,
+            "report.md",
+            &self.report(records, &efs, &means),
+        )?);
         Ok(out)
     }
 }
@@ -389,7 +408,10 @@ impl PaperStudy {
         let cl_m = means.get("closest").cloned().unwrap_or_default();
         let rounds_lower = ms_m
             .iter()
-            .filter(|(r, v)| cl_m.get(r).is_some_and(|c| (*v - 1.0).abs() < (c - 1.0).abs()))
+            .filter(|(r, v)| {
+                cl_m.get(r)
+                    .is_some_and(|c| (*v - 1.0).abs() < (c - 1.0).abs())
+            })
             .count();
         let covering: usize = records
             .iter()
@@ -433,7 +455,8 @@ impl PaperStudy {
             self.config.rounds
         );
         let _ = writeln!(r, "| quantity | paper | covey |\n|---|---|---|");
-        let _ = writeln!(
+        let _ =
+            writeln!(
             r,
             "| coalitions (Fig. 2) | S1{{U1,U3,U5,U6}}, S2{{U2,U4,U7,U8}} | {} (run 0, round 1) |",
             efs.iter().map(|e| e.0.as_str()).collect::<Vec<_>>().join(", ")
@@ -537,7 +560,11 @@ fn render_fig2(s: &Scenario, dir: &Path) -> Result<PathBuf, StudyError> {
     let frame = Frame {
         scene,
         history: &[],
-        camera: Camera::preset(CameraPreset::default(), scene, size[0] as f32 / size[1] as f32),
+        camera: Camera::preset(
+            CameraPreset::default(),
+            scene,
+            size[0] as f32 / size[1] as f32,
+        ),
         options: DrawOptions {
             labels: true,
             trails: false,
@@ -545,7 +572,8 @@ fn render_fig2(s: &Scenario, dir: &Path) -> Result<PathBuf, StudyError> {
         },
         selected: None,
     };
-    let px = render::render_rgba(&gpu, &mut renderer, &target, &frame).map_err(|e| fail(e.to_string()))?;
+    let px = render::render_rgba(&gpu, &mut renderer, &target, &frame)
+        .map_err(|e| fail(e.to_string()))?;
     let path = dir.join("fig2_coalitions.png");
     render::write_png(&path, size, &px).map_err(|e| fail(e.to_string()))?;
     Ok(path)

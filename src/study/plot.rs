@@ -81,12 +81,24 @@ impl LinePlot {
         }
         ys.extend(self.reference_y);
         let span = |v: &[f64]| {
-            let lo = v.iter().copied().filter(|x| x.is_finite()).fold(f64::INFINITY, f64::min);
-            let hi = v.iter().copied().filter(|x| x.is_finite()).fold(f64::NEG_INFINITY, f64::max);
+            let lo = v
+                .iter()
+                .copied()
+                .filter(|x| x.is_finite())
+                .fold(f64::INFINITY, f64::min);
+            let hi = v
+                .iter()
+                .copied()
+                .filter(|x| x.is_finite())
+                .fold(f64::NEG_INFINITY, f64::max);
             if !lo.is_finite() {
                 return (0.0, 1.0);
             }
-            let pad = if hi > lo { 0.05 * (hi - lo) } else { 0.5_f64.max(lo.abs() * 0.1) };
+            let pad = if hi > lo {
+                0.05 * (hi - lo)
+            } else {
+                0.5_f64.max(lo.abs() * 0.1)
+            };
             (lo - pad, hi + pad)
         };
         (span(&xs), span(&ys))
@@ -124,7 +136,10 @@ impl LinePlot {
                 let mut poly: Vec<(f64, f64)> = s.band.iter().map(|b| (b.0, b.2)).collect();
                 poly.extend(s.band.iter().rev().map(|b| (b.0, b.1)));
                 chart
-                    .draw_series(std::iter::once(Polygon::new(poly, color.mix(0.18).filled())))
+                    .draw_series(std::iter::once(Polygon::new(
+                        poly,
+                        color.mix(0.18).filled(),
+                    )))
                     .map_err(e)?;
             }
             let width = if s.thin { 1 } else { 2 };
@@ -140,11 +155,7 @@ impl LinePlot {
                 });
             if s.markers {
                 chart
-                    .draw_series(
-                        s.points
-                            .iter()
-                            .map(|&p| Circle::new(p, 3, color.filled())),
-                    )
+                    .draw_series(s.points.iter().map(|&p| Circle::new(p, 3, color.filled())))
                     .map_err(e)?;
             }
         }

@@ -244,10 +244,16 @@ impl Study for ScaleStudy {
         let mut cols: BTreeMap<&str, Vec<(f64, f64)>> = BTreeMap::new();
         for r in records {
             let x = (r.fleet as f64).log10();
-            cols.entry("formation").or_default().push((x, r.formation_s.max(1e-12).log10()));
-            cols.entry("physics step").or_default().push((x, r.step_s.max(1e-12).log10()));
+            cols.entry("formation")
+                .or_default()
+                .push((x, r.formation_s.max(1e-12).log10()));
+            cols.entry("physics step")
+                .or_default()
+                .push((x, r.step_s.max(1e-12).log10()));
             if let Some(f) = r.frame_s {
-                cols.entry("frame").or_default().push((x, f.max(1e-12).log10()));
+                cols.entry("frame")
+                    .or_default()
+                    .push((x, f.max(1e-12).log10()));
             }
         }
         let mut md = String::from(
