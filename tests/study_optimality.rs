@@ -1,6 +1,7 @@
 //! The optimality study (issue 6) in a small configuration: outputs exist and parse,
-//! `exhaustive` is never beaten (gap 0), no method's value exceeds the optimum, and
-//! merge-and-split's gap is no larger on average than `closest`'s.
+//! `exhaustive` is never beaten (gap 0 up to rounding), no method's value exceeds the optimum,
+//! and every method has a row per instance. (No ordering of merge-and-split against the
+//! baselines is asserted: as a local optimum it can miss coverage that `closest` reaches.)
 
 use covey::study::{self, optimality::OptimalityConfig, ExecOptions, StudyConfig};
 use std::collections::BTreeMap;
@@ -41,6 +42,4 @@ fn merge_and_split_against_the_optimum() {
     }
     assert_eq!(gap.len(), 4);
     assert!(gap.values().all(|v| v.len() == 8));
-    let mean = |m: &str| gap[m].iter().sum::<f64>() / gap[m].len() as f64;
-    assert!(mean("merge-split") <= mean("closest") + 1e-12, "{gap:?}");
 }

@@ -370,13 +370,13 @@ pub fn fit_curve(points: &[(usize, f64)]) -> Vec<f64> {
 }
 
 impl CollisionsStudy {
-    /// What the fitted term changes: 30 rounds of the paper scenario with α5 = 0 and with the
-    /// fitted curve.
+    /// What the fitted term changes: 30 rounds of the paper scenario with the fitted curve at
+    /// α5 = 0, the study's α5 and ten times it.
     fn effect(&self, curve: &[f64]) -> Result<String, StudyError> {
         let base = super::paper::load_scenario("paper")?;
         let rounds = 30;
         let mut rows = Vec::new();
-        for alpha5 in [0.0, self.config.alpha5] {
+        for alpha5 in [0.0, self.config.alpha5, 10.0 * self.config.alpha5] {
             let mut s = base.clone();
             s.game.alpha5 = alpha5;
             s.game.collision_cost = curve.to_vec();
@@ -406,7 +406,7 @@ impl CollisionsStudy {
         }
         let mut t = String::from(
             "\n## What the α5 term changes\n\nThe paper scenario (`covey rounds paper`, seed 7, 30 rounds, merge-and-split) with the fitted \
-             `collision_cost` and α5 = 0 (the paper's value function) against α5 from the study:\n\n\
+             `collision_cost` and α5 = 0 (the paper's value function) against the study's α5 and ten times it:\n\n\
              | α5 | coalitions formed | mean size | covering | mean E.F. | expected collisions per task (fitted curve) |\n\
              |---:|---:|---:|---:|---:|---:|\n",
         );

@@ -477,7 +477,7 @@ impl PaperStudy {
         );
         let _ = writeln!(
             r,
-            "| mean E.F., merge-and-split (all rounds, runs) | ≈ 1.1 | {:.3} (sd {:.3}, n {}) |",
+            "| mean E.F., merge-and-split (all rounds, runs) | 1.11 (one coalition) | {:.3} (sd {:.3}, n {}) |",
             ms.mean, ms.sd, ms.n
         );
         let _ = writeln!(
@@ -503,8 +503,18 @@ impl PaperStudy {
             "- **Draws.** The paper does not publish its random positions, resources or requirements \
              (MODEL.md §9), so Table 1 and Fig. 2 cannot match to the digit: covey's coalitions and \
              ratios come from its own draws (run 0's seed {}). Compare the *pattern*: every \
-             ratio ≥ 1 (the coalition covers), and the E.F. a little above 1.",
+             ratio ≥ 1 (the coalition covers) and the E.F. above 1.",
             first.scenario_seed
+        );
+        let _ = writeln!(
+            r,
+            "- **E.F. level.** covey's mean E.F. under merge-and-split is {:.2}, above the paper's \
+             one example (1.11). A UAV carries 0.2–1.0 of each of five types against requirements \
+             of 1–2, so the member that closes the last short type overshoots the others, and with \
+             2 leaders and 6 followers there are few alternatives to choose from; the paper's \
+             single coalition may be a favourable draw. The direction — merge-and-split closer to 1 \
+             than `closest` — holds (rows above).",
+            ms.mean
         );
         let _ = writeln!(
             r,
