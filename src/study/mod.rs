@@ -229,7 +229,12 @@ fn claim_dir(config: &StudyConfig, dir: &Path) -> Result<(), StudyError> {
             dir: dir.to_path_buf(),
         }),
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
-            write_atomic(&path, &text).map_err(io(&path))
+            // Shards of a Slurm array may claim the same folder at once: each writes its own
+            // temporary file, and the renames leave the same bytes whoever wins.
+            let tmp = path.with_extension(format!("json.{}.tmp", std::process::id()));
+            std::fs::write(&tmp, &text)
+                .and_then(|_| std::fs::rename(&tmp, &path))
+                .map_err(io(&path))
         }
         Err(e) => Err(io(&path)(e)),
     }
