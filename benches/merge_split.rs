@@ -4,37 +4,19 @@
 //! Run: `cargo bench --bench merge_split`.
 
 use covey::comms::CommsSettings;
-use covey::game::{merge_split, Channels, GameSettings, Problem, TaskContext};
-use covey::model::{Base, Behaviour, ResourceType, Task, Uav};
-use covey::rng::{stream, uniform, Purpose};
+use covey::game::{
+    consumable_types, merge_split, random_uavs, Channels, GameSettings, Problem, TaskContext,
+};
+use covey::model::{Base, ResourceType, Task, Uav};
+use covey::rng::{stream, Purpose};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use glam::DVec3;
 use std::hint::black_box;
 
 fn fleet(n: usize) -> (Vec<ResourceType>, Vec<Uav>, Vec<Task>) {
     let mut r = stream(1, Purpose::TargetGenerator, &[n as u64]);
-    let resources: Vec<ResourceType> = (0..5)
-        .map(|j| ResourceType {
-            name: format!("r{j}"),
-            consumable: true,
-        })
-        .collect();
-    let uavs = (1..=n as u32 + 1)
-        .map(|id| Uav {
-            id,
-            position: DVec3::new(
-                uniform(&mut r, -500.0, 500.0),
-                uniform(&mut r, -500.0, 500.0),
-                uniform(&mut r, 50.0, 150.0),
-            ),
-            speed_mps: 10.0,
-            resources: (0..5).map(|_| uniform(&mut r, 0.2, 1.0)).collect(),
-            credit: uniform(&mut r, 0.0, 1.0),
-            power_max_w: 10.0,
-            noise: 1.0,
-            behaviour: Behaviour::Cooperative,
-        })
-        .collect();
+    let resources = consumable_types(5);
+    let uavs = random_uavs(&mut r, n + 1, 500.0, 5);
     let tasks = vec![Task {
         id: 1,
         leader: 1,

@@ -29,6 +29,46 @@ use crate::model::{Base, ResourceType, Task, TaskId, Uav, UavId};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
+/// `count` consumable resource types named `r1`, `r2`, … (random instances for benchmarks and
+/// studies).
+pub fn consumable_types(count: usize) -> Vec<ResourceType> {
+    (1..=count)
+        .map(|j| ResourceType {
+            name: format!("r{j}"),
+            consumable: true,
+        })
+        .collect()
+}
+
+/// UAVs `1..=count` for random formation instances (benchmarks and studies): each draws from
+/// `rng`, in this order, a position uniform in a square of half-width `half_width_m` at 50–150 m
+/// altitude, `resources` amounts uniform in [0.2, 1.0] and a credit uniform in [0, 1]; speed
+/// 10 m/s, relay power cap 10 W, noise 1, cooperative.
+pub fn random_uavs(
+    rng: &mut impl rand::RngCore,
+    count: usize,
+    half_width_m: f64,
+    resources: usize,
+) -> Vec<Uav> {
+    use crate::rng::uniform;
+    (1..=count as u32)
+        .map(|id| Uav {
+            id,
+            position: glam::DVec3::new(
+                uniform(rng, -half_width_m, half_width_m),
+                uniform(rng, -half_width_m, half_width_m),
+                uniform(rng, 50.0, 150.0),
+            ),
+            speed_mps: 10.0,
+            resources: (0..resources).map(|_| uniform(rng, 0.2, 1.0)).collect(),
+            credit: uniform(rng, 0.0, 1.0),
+            power_max_w: 10.0,
+            noise: 1.0,
+            behaviour: crate::model::Behaviour::Cooperative,
+        })
+        .collect()
+}
+
 /// How a leader picks its coalition from its bidders (MODEL.md §4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]

@@ -12,7 +12,7 @@ use crate::game::{
     closest, closest_prune, exhaustive, merge_split, Channels, Formed, GameSettings, Method,
     Problem, TaskContext, EXHAUSTIVE_MAX_BIDDERS,
 };
-use crate::model::{Base, Behaviour, ResourceType, Task, Uav};
+use crate::model::{Base, ResourceType, Task, Uav};
 use crate::rng::{stream, uniform, Purpose};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -97,28 +97,8 @@ impl OptimalityStudy {
 /// A random instance: one task, its leader (id 1) and `n` bidders, five consumable resources.
 fn instance(seed: u64, n: usize) -> (Vec<ResourceType>, Vec<Uav>, Task) {
     let mut r = stream(seed, Purpose::TargetGenerator, &[n as u64]);
-    let resources: Vec<ResourceType> = (0..5)
-        .map(|j| ResourceType {
-            name: format!("r{}", j + 1),
-            consumable: true,
-        })
-        .collect();
-    let uavs = (1..=n as u32 + 1)
-        .map(|id| Uav {
-            id,
-            position: DVec3::new(
-                uniform(&mut r, -400.0, 400.0),
-                uniform(&mut r, -400.0, 400.0),
-                uniform(&mut r, 50.0, 150.0),
-            ),
-            speed_mps: 10.0,
-            resources: (0..5).map(|_| uniform(&mut r, 0.2, 1.0)).collect(),
-            credit: uniform(&mut r, 0.0, 1.0),
-            power_max_w: 10.0,
-            noise: 1.0,
-            behaviour: Behaviour::Cooperative,
-        })
-        .collect();
+    let resources = crate::game::consumable_types(5);
+    let uavs = crate::game::random_uavs(&mut r, n + 1, 400.0, 5);
     let task = Task {
         id: 1,
         leader: 1,

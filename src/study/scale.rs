@@ -11,8 +11,8 @@ use super::{write_output, Study, StudyError};
 use crate::comms::CommsSettings;
 use crate::game::{merge_split, Channels, GameSettings, Problem, TaskContext};
 use crate::mission::{EventLog, Mission, RunOptions};
-use crate::model::{Base, Behaviour, ResourceType, Task, Uav};
-use crate::rng::{stream, uniform, Purpose};
+use crate::model::{Base, Task, Uav};
+use crate::rng::{stream, Purpose};
 use crate::scenario;
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -131,28 +131,8 @@ requirement = {{ fuel = [1.0, 2.5], payload = [0.5, 1.5] }}
 
 fn formation_time(seed: u64, n: usize, reps: usize) -> Result<f64, String> {
     let mut r = stream(seed, Purpose::TargetGenerator, &[n as u64]);
-    let resources: Vec<ResourceType> = (0..5)
-        .map(|j| ResourceType {
-            name: format!("r{j}"),
-            consumable: true,
-        })
-        .collect();
-    let uavs: Vec<Uav> = (1..=n as u32)
-        .map(|id| Uav {
-            id,
-            position: DVec3::new(
-                uniform(&mut r, -500.0, 500.0),
-                uniform(&mut r, -500.0, 500.0),
-                uniform(&mut r, 50.0, 150.0),
-            ),
-            speed_mps: 10.0,
-            resources: (0..5).map(|_| uniform(&mut r, 0.2, 1.0)).collect(),
-            credit: uniform(&mut r, 0.0, 1.0),
-            power_max_w: 10.0,
-            noise: 1.0,
-            behaviour: Behaviour::Cooperative,
-        })
-        .collect();
+    let resources = crate::game::consumable_types(5);
+    let uavs: Vec<Uav> = crate::game::random_uavs(&mut r, n, 500.0, 5);
     let tasks = vec![Task {
         id: 1,
         leader: 1,
