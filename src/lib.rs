@@ -12,6 +12,7 @@
 //!
 //! Nothing but `render` and `window` depends on wgpu, winit or egui.
 
+pub mod assets;
 pub mod comms;
 pub mod game;
 pub mod mission;

@@ -190,7 +190,7 @@ pub mod palette {
 
 /// DejaVu Sans, shipped under `assets/fonts/` (licence beside it): egui's default fonts lack
 /// symbols such as ✓, so this is added as their fallback in the labels and the window.
-pub const FALLBACK_FONT: &[u8] = crate::study::plot::FONT;
+pub const FALLBACK_FONT: &[u8] = crate::assets::DEJAVU_SANS;
 
 /// egui's default fonts with [`FALLBACK_FONT`] behind them in every family.
 pub fn egui_fonts() -> egui::FontDefinitions {

@@ -7,8 +7,8 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
 
-/// DejaVu Sans (Bitstream Vera license, `assets/fonts/DejaVuSans-LICENSE.txt`).
-pub static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+/// The plots' font, shipped under `assets/fonts/`.
+static FONT: &[u8] = crate::assets::DEJAVU_SANS;
 
 fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
