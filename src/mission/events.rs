@@ -330,8 +330,3 @@ impl EventLog {
         Ok(())
     }
 }
-
-/// One JSON line for `event` at `t`, as [`EventLog`] writes it.
-pub fn to_line(t: f64, event: &MissionEvent) -> String {
-    serde_json::to_string(&Line { t, event }).unwrap_or_default()
-}

@@ -17,7 +17,7 @@ mod scenes;
 mod search;
 mod settings;
 
-pub use events::{to_line, EventLog, MissionEvent};
+pub use events::{EventLog, MissionEvent};
 pub use output::{bench, peak_rss_bytes, run_to_dir, BenchReport, RunError};
 pub use report::{timeseries_csv, CoalitionSizeRow, Summary, TaskRecord, TimeseriesRow};
 pub use scenes::{scene_of, MissionScenes};

@@ -200,16 +200,6 @@ impl World {
         w
     }
 
-    /// The settings it was built with.
-    pub fn settings(&self) -> &PhysicsSettings {
-        &self.settings
-    }
-
-    /// Number of UAV bodies.
-    pub fn uav_count(&self) -> usize {
-        self.uav_bodies.len()
-    }
-
     /// Thrust changes sent to Rapier so far (those above the dead band).
     pub fn forces_sent(&self) -> u64 {
         self.forces_sent
