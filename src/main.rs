@@ -856,8 +856,8 @@ mod study_cli {
             #[arg(long, value_delimiter = ',')]
             sizes: Option<Vec<usize>>,
             /// Approaches: direct,slots.
-            #[arg(long, value_delimiter = ',')]
-            approaches: Option<Vec<String>>,
+            #[arg(long, value_delimiter = ',', value_parser = super::parse_approach)]
+            approaches: Option<Vec<covey::mission::Approach>>,
             /// UAV speeds, m/s, e.g. 8,12.
             #[arg(long, value_delimiter = ',')]
             speeds: Option<Vec<f64>>,

@@ -2,7 +2,9 @@
 //! without it; a controller gain that overflows the thrust to NaN, and a UAV outside the field,
 //! are reported as events and the run goes on to finish its tasks.
 
-use covey::mission::{EventLog, Mission, MissionEvent, RunOptions, UavState};
+use covey::mission::{
+    DisableReason, EventLog, Fault, Mission, MissionEvent, RunOptions, UavActivity,
+};
 use covey::scenario;
 
 /// Six UAVs around a static target that needs three of them (each carries 0.4 of 1.0).
@@ -56,8 +58,8 @@ fn a_member_disabled_in_flight_makes_its_coalition_reform_without_it() {
         m.step().unwrap();
         if let Some(a) = m.task(1) {
             if let Some(&f) = a.members.iter().find(|&&u| u != a.leader) {
-                let i = m.uavs.iter().position(|u| u.id == f).unwrap();
-                if m.uavs[i].state == UavState::Flying(1) {
+                let i = m.uavs.iter().position(|u| u.uav.id == f).unwrap();
+                if m.uavs[i].activity == UavActivity::Flying(1) {
                     victim = Some(f);
                     break;
                 }
@@ -102,8 +104,8 @@ fn a_member_disabled_in_flight_makes_its_coalition_reform_without_it() {
             ..
         }
     )));
-    let i = m.uavs.iter().position(|u| u.id == victim).unwrap();
-    assert_eq!(m.uavs[i].state, UavState::Disabled);
+    let i = m.uavs.iter().position(|u| u.uav.id == victim).unwrap();
+    assert_eq!(m.uavs[i].activity, UavActivity::Disabled);
     // Without thrust it falls and reaches the ground.
     assert!(m.uav_position(i).z < 2.0, "{}", m.uav_position(i));
 }
@@ -118,12 +120,15 @@ fn a_diverging_controller_is_a_fault_event_and_the_run_goes_on() {
     let fault = ev
         .iter()
         .position(
-            |e| matches!(e, MissionEvent::Fault { uav: 7, fault } if fault.contains("not finite")),
+            |e| matches!(e, MissionEvent::Fault { uav: 7, fault: Fault::ControllerOutput(f) } if !f.iter().all(|x| x.is_finite())),
         )
         .expect("the overflowing controller is reported");
     assert!(matches!(
         ev[fault + 1],
-        MissionEvent::Disabled { uav: 7, .. }
+        MissionEvent::Disabled {
+            uav: 7,
+            reason: DisableReason::ControllerFault
+        }
     ));
     assert!(ev[fault..].iter().any(|e| matches!(
         e,

@@ -2,7 +2,7 @@
 //! where the target has got to, and members that spent their resources fly back to the base,
 //! refill to what they started with, and return to the search.
 
-use covey::mission::{EventLog, Mission, MissionEvent, RunOptions, UavState};
+use covey::mission::{EventLog, Mission, MissionEvent, RunOptions, UavActivity};
 use covey::scenario;
 
 #[test]
@@ -62,7 +62,7 @@ motion = { kind = "constant_velocity", velocity_mps = [3.0, 1.0, 0.0] }
             let gaps: Vec<f64> = members
                 .iter()
                 .map(|id| {
-                    let i = m.uavs.iter().position(|u| u.id == *id).unwrap();
+                    let i = m.uavs.iter().position(|u| u.uav.id == *id).unwrap();
                     m.uav_position(i).truncate().distance(target.truncate())
                 })
                 .collect();
@@ -110,7 +110,7 @@ fn spent_members_refill_at_the_base_and_search_again() {
     );
     // Whoever refilled and has done nothing since holds what it started with.
     for u in &m.uavs {
-        if u.state == UavState::Searching && u.resources == u.start_resources {
+        if u.activity == UavActivity::Searching && u.uav.resources == u.start_resources {
             return;
         }
     }

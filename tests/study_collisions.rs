@@ -3,6 +3,7 @@
 //! collision-cost curve is written in the form the value function's α5 term reads
 //! (`[game] collision_cost = [..]`, MODEL.md §3), non-decreasing, with the effect run reported.
 
+use covey::mission::Approach;
 use covey::study::{self, collisions::CollisionsConfig, ExecOptions, StudyConfig};
 
 #[test]
@@ -11,7 +12,7 @@ fn collisions_per_task_grow_with_coalition_size_under_direct() {
     let config = StudyConfig::Collisions(CollisionsConfig {
         seed: 3,
         sizes: vec![2, 8],
-        approaches: vec!["direct".into()],
+        approaches: vec![Approach::Direct],
         speeds_mps: vec![10.0],
         radii_m: vec![0.5],
         replicates: 2,

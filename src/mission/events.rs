@@ -1,9 +1,125 @@
 //! The mission's event log: every step of the protocol and every physical incident, one JSON
 //! object per line (`events.jsonl`), each with its sim time `t` in seconds.
 
+use crate::game::NegotiationEvent;
 use crate::model::{TaskId, UavId};
-use serde::Serialize;
+use serde::{Serialize, Serializer};
+use std::fmt;
 use std::io::Write;
+
+/// What a UAV that is not flying free touched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Obstacle {
+    /// The ground.
+    Ground,
+    /// The base station's mast.
+    Base,
+}
+
+impl fmt::Display for Obstacle {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Obstacle::Ground => "ground",
+            Obstacle::Base => "base",
+        })
+    }
+}
+
+/// A failure of a UAV's controller or body.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Fault {
+    /// The controller's thrust was not finite (the force it asked for); the thrust is cut.
+    ControllerOutput([f64; 3]),
+    /// The body's state went non-finite and Rapier quarantined it.
+    Quarantined,
+}
+
+impl fmt::Display for Fault {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Fault::ControllerOutput(force) => {
+                write!(f, "controller output is not finite ({force:?}); thrust cut")
+            }
+            Fault::Quarantined => f.write_str("body state went non-finite; Rapier quarantined it"),
+        }
+    }
+}
+
+/// Why a UAV dropped out of the mission.
+#[derive(Clone, Debug, PartialEq)]
+pub enum DisableReason {
+    /// Its controller failed ([`Fault::ControllerOutput`]).
+    ControllerFault,
+    /// It collided with another UAV under `collisions = "disable"`.
+    Collision,
+    /// It hit the ground or the mast under `collisions = "disable"`.
+    Obstacle(Obstacle),
+    /// Its body state went non-finite ([`Fault::Quarantined`]).
+    NonFiniteState,
+    /// Taken out from outside ([`crate::mission::Mission::inject_fault`]), with the caller's words.
+    Injected(String),
+}
+
+impl fmt::Display for DisableReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            DisableReason::ControllerFault => f.write_str("controller fault"),
+            DisableReason::Collision => f.write_str("collision"),
+            DisableReason::Obstacle(with) => write!(f, "{with} collision"),
+            DisableReason::NonFiniteState => f.write_str("non-finite body state"),
+            DisableReason::Injected(why) => f.write_str(why),
+        }
+    }
+}
+
+/// Why a mission ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EndReason {
+    /// It reached its duration (or the time it was run to).
+    Duration,
+    /// Every target appeared and was done, with `mission.end_when_done`.
+    AllTargetsDone,
+}
+
+impl EndReason {
+    /// The name written to `events.jsonl` and `summary.json`.
+    pub fn name(self) -> &'static str {
+        match self {
+            EndReason::Duration => "duration",
+            EndReason::AllTargetsDone => "all targets done",
+        }
+    }
+}
+
+impl fmt::Display for EndReason {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+/// Serialises a value as the string its `Display` writes.
+fn as_text<T: fmt::Display, S: Serializer>(value: &T, s: S) -> Result<S::Ok, S::Error> {
+    s.collect_str(value)
+}
+
+impl Serialize for Fault {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        as_text(self, s)
+    }
+}
+
+impl Serialize for DisableReason {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        as_text(self, s)
+    }
+}
+
+impl Serialize for EndReason {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        as_text(self, s)
+    }
+}
 
 /// One thing that happened in a mission.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -91,7 +207,7 @@ pub enum MissionEvent {
     GroundCollision {
         uav: UavId,
         task: Option<TaskId>,
-        with: String,
+        with: Obstacle,
     },
     /// A UAV that had dropped out reached the ground.
     GroundImpact { uav: UavId },
@@ -104,9 +220,9 @@ pub enum MissionEvent {
         task_b: Option<TaskId>,
     },
     /// A UAV dropped out of the mission.
-    Disabled { uav: UavId, reason: String },
+    Disabled { uav: UavId, reason: DisableReason },
     /// A fault: a controller output or body state that is not finite.
-    Fault { uav: UavId, fault: String },
+    Fault { uav: UavId, fault: Fault },
     /// A coalition lost a member and forms again without it.
     Reformation { task: TaskId, without: UavId },
     /// The leader dropped out; a member takes over the task.
@@ -127,13 +243,66 @@ pub enum MissionEvent {
     Replenished { uav: UavId },
     /// The mission ended.
     End {
-        reason: String,
+        reason: EndReason,
         completed: u32,
         failed: u32,
     },
 }
 
 impl MissionEvent {
+    /// The events one step of a negotiation is logged as: a proposal and one bid per bidder, or
+    /// the formation, request, answer or lone leader as it was. An infeasible leader is logged
+    /// once per coalition after the negotiation (with its leader), so it gives none here.
+    pub fn from_negotiation(e: &NegotiationEvent) -> Vec<MissionEvent> {
+        use NegotiationEvent as N;
+        match e.clone() {
+            N::Proposal {
+                round,
+                task,
+                leader,
+                bidders,
+            } => std::iter::once(MissionEvent::Proposal {
+                round,
+                task,
+                leader,
+                bidders: bidders.len(),
+            })
+            .chain(
+                bidders
+                    .into_iter()
+                    .map(|uav| MissionEvent::Bid { round, task, uav }),
+            )
+            .collect(),
+            N::Formation {
+                round,
+                task,
+                members,
+                value,
+                feasible,
+            } => vec![MissionEvent::Formation {
+                round,
+                task,
+                members,
+                value,
+                feasible,
+            }],
+            N::Request { round, task, uav } => vec![MissionEvent::Request { round, task, uav }],
+            N::Answer {
+                round,
+                task,
+                uav,
+                yes,
+            } => vec![MissionEvent::Answer {
+                round,
+                task,
+                uav,
+                yes,
+            }],
+            N::Alone { task, leader } => vec![MissionEvent::Alone { task, leader }],
+            N::Infeasible { .. } => Vec::new(),
+        }
+    }
+
     /// One line for people (the viewer's event log).
     pub fn describe(&self) -> String {
         use MissionEvent as E;

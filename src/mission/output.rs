@@ -59,7 +59,11 @@ pub fn run_to_dir(
     let started = Instant::now();
     let result = mission.run(until_s, |m| {
         let t = m.time_s();
-        let (collisions, _, completed, _) = m.totals();
+        let super::Totals {
+            collisions,
+            completed,
+            ..
+        } = m.totals();
         let rtf = t / started.elapsed().as_secs_f64().max(1e-9);
         bar.update(
             t,
@@ -199,14 +203,14 @@ pub fn bench(
     let mut bare = mission.bare_world();
     for (k, t) in mission.targets.iter().enumerate() {
         if t.appear_s <= sim_s {
-            bare.add_target(k, t.position, mission.sensor_radius_m);
+            bare.add_target(k, t.position, mission.sensor_radius_m());
         }
     }
     bare.hover_all();
     for (i, u) in mission.uavs.iter().enumerate() {
         let d = u.setpoint - bodies[i].position;
         let v = if d.length() > 0.0 {
-            d.normalize() * u.speed_mps
+            d.normalize() * u.uav.speed_mps
         } else {
             glam::DVec3::ZERO
         };

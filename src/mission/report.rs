@@ -1,7 +1,7 @@
 //! What a mission leaves behind: per-task records, the timeseries, and the summary with
 //! collisions per task by coalition size.
 
-use super::Mission;
+use super::{EndReason, Mission, UavActivity};
 use crate::model::{TaskId, UavId};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -119,8 +119,9 @@ pub struct Summary {
     pub sim_time_s: f64,
     /// Physics steps taken.
     pub steps: u64,
-    /// Why it ended.
-    pub ended: String,
+    /// Why it ended (`"running"` while it has not).
+    #[serde(serialize_with = "ended_name")]
+    pub ended: Option<EndReason>,
     /// UAVs in the fleet.
     pub uavs: usize,
     /// Targets in the scenario.
@@ -151,7 +152,7 @@ pub struct Summary {
 
 impl Summary {
     pub(super) fn new(m: &Mission) -> Summary {
-        let (collisions, near_misses, completed, failed) = m.totals();
+        let totals = m.totals();
         let done: Vec<&TaskRecord> = m.records.iter().filter(|r| r.completed).collect();
         let mut by: BTreeMap<usize, (u32, u32, u32)> = BTreeMap::new();
         for r in &m.records {
@@ -163,24 +164,24 @@ impl Summary {
         Summary {
             scenario: m.scenario().name.clone(),
             seed: m.scenario().seed,
-            method: m.options.method.name().to_string(),
+            method: m.options().method.name().to_string(),
             sim_time_s: m.time_s(),
             steps: m.world().steps(),
-            ended: m.ended().unwrap_or("running").to_string(),
+            ended: m.ended(),
             uavs: m.uavs.len(),
             targets: m.targets.len(),
-            appeared: m.appeared,
+            appeared: m.appeared(),
             detected: m.detected().len(),
-            completed,
-            failed,
+            completed: totals.completed,
+            failed: totals.failed,
             mean_efficiency_factor: (!done.is_empty())
                 .then(|| done.iter().map(|r| r.efficiency_factor).sum::<f64>() / done.len() as f64),
-            collisions,
-            near_misses,
+            collisions: totals.collisions,
+            near_misses: totals.near_misses,
             disabled: m
                 .uavs
                 .iter()
-                .filter(|u| u.state == super::UavState::Disabled)
+                .filter(|u| u.activity == UavActivity::Disabled)
                 .count(),
             by_coalition_size: by
                 .into_iter()
@@ -193,7 +194,7 @@ impl Summary {
                     near_misses_per_task: f64::from(n) / f64::from(tasks),
                 })
                 .collect(),
-            final_credits: m.credits.iter().map(|(&k, &v)| (k, v)).collect(),
+            final_credits: m.credits().into_iter().collect(),
             tasks: m.records.clone(),
         }
     }
@@ -204,7 +205,12 @@ impl Summary {
         let _ = writeln!(
             s,
             "mission `{}` (seed {}, {}): {:.1} s simulated in {} steps, ended: {}",
-            self.scenario, self.seed, self.method, self.sim_time_s, self.steps, self.ended
+            self.scenario,
+            self.seed,
+            self.method,
+            self.sim_time_s,
+            self.steps,
+            self.ended.map_or("running", EndReason::name)
         );
         let _ = writeln!(
             s,
@@ -251,6 +257,11 @@ impl Summary {
         s.push('\n');
         s
     }
+}
+
+/// Writes a mission's end as its name, or `"running"`.
+fn ended_name<S: serde::Serializer>(e: &Option<EndReason>, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(e.map_or("running", EndReason::name))
 }
 
 /// `timeseries.csv` for `rows`.

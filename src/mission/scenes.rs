@@ -2,7 +2,7 @@
 //! `frame_s` of sim time with the events and credits in between (`covey render --mode mission`,
 //! `covey view`). GPU-free like the scene it fills.
 
-use super::{EventLog, Mission, RunOptions, TargetState, UavState as S};
+use super::{EventLog, Mission, RunOptions, TargetProgress, UavActivity as A};
 use crate::scenario::Scenario;
 use crate::scene::{
     Scene, SceneCoalition, SceneSource, SceneTarget, SceneUav, SourceError, Step, TargetStatus,
@@ -64,43 +64,43 @@ pub fn scene_of(m: &Mission) -> Scene {
         .enumerate()
         .map(|(i, u)| {
             let (coalition, leader) = member_of
-                .get(&u.id)
+                .get(&u.uav.id)
                 .map_or((None, false), |&(t, l)| (Some(t), l));
             SceneUav {
-                id: u.id,
+                id: u.uav.id,
                 position: m.uav_position(i),
                 velocity: m.uav_velocity(i),
-                state: match u.state {
-                    S::Searching => UavState::Searching,
-                    S::Leading(_) | S::Waiting(_) => UavState::Negotiating,
-                    S::Flying(_) => UavState::Flying,
-                    S::Serving(_) => UavState::Executing,
-                    S::Returning => UavState::Returning,
-                    S::Disabled => UavState::Disabled,
+                state: match u.activity {
+                    A::Searching => UavState::Searching,
+                    A::Leading(_) | A::Waiting(_) => UavState::Negotiating,
+                    A::Flying(_) => UavState::Flying,
+                    A::Serving(_) => UavState::Executing,
+                    A::Returning => UavState::Returning,
+                    A::Disabled => UavState::Disabled,
                 },
                 coalition,
                 leader,
                 sensing_radius_m: u.sensing_radius_m,
-                resources: u.resources.clone(),
-                credit: m.credits[&u.id],
-                selfish: u.behaviour.is_selfish(),
+                resources: u.uav.resources.clone(),
+                credit: u.uav.credit,
+                selfish: u.uav.behaviour.is_selfish(),
             }
         })
         .collect();
     let targets = m
         .targets
         .iter()
-        .filter(|t| t.state != TargetState::Pending)
+        .filter(|t| t.progress != TargetProgress::Pending)
         .map(|t| SceneTarget {
             id: t.id,
             position: t.position,
             requirement: t.requirement.clone(),
-            status: match t.state {
-                TargetState::Undetected if t.shortfalls > 0 => TargetStatus::Failed,
-                TargetState::Pending | TargetState::Undetected => TargetStatus::Undetected,
-                TargetState::Detected => TargetStatus::Detected,
-                TargetState::Served => TargetStatus::Served,
-                TargetState::Done => TargetStatus::Done,
+            status: match t.progress {
+                TargetProgress::Undetected if t.shortfalls > 0 => TargetStatus::Failed,
+                TargetProgress::Pending | TargetProgress::Undetected => TargetStatus::Undetected,
+                TargetProgress::Detected => TargetStatus::Detected,
+                TargetProgress::Served => TargetStatus::Served,
+                TargetProgress::Done => TargetStatus::Done,
             },
         })
         .collect();
@@ -110,7 +110,7 @@ pub fn scene_of(m: &Mission) -> Scene {
             "{} · t = {:.1} s · {}",
             s.name,
             m.time_s(),
-            m.options.method
+            m.options().method
         ),
         field: s.field,
         base: s.base.position,
@@ -149,7 +149,7 @@ impl SceneSource for MissionScenes {
         Ok(Some(Step {
             scene: scene_of(&self.mission),
             events,
-            credits: self.mission.credits.iter().map(|(&k, &v)| (k, v)).collect(),
+            credits: self.mission.credits().into_iter().collect(),
         }))
     }
 

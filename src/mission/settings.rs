@@ -15,7 +15,7 @@ pub enum SearchPattern {
 }
 
 /// Where coalition members fly to serve a target.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Approach {
     /// Every member flies to the same service point above the target.

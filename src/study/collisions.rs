@@ -28,7 +28,7 @@ pub struct CollisionsConfig {
     /// Coalition sizes (members, leader included), each ≥ 2.
     pub sizes: Vec<usize>,
     /// Approaches: `direct` and/or `slots`.
-    pub approaches: Vec<String>,
+    pub approaches: Vec<Approach>,
     /// UAV max speeds, m/s.
     pub speeds_mps: Vec<f64>,
     /// UAV collider radii, m.
@@ -48,7 +48,7 @@ impl Default for CollisionsConfig {
         CollisionsConfig {
             seed: 1,
             sizes: vec![2, 4, 6, 8, 10, 12],
-            approaches: vec!["direct".into(), "slots".into()],
+            approaches: vec![Approach::Direct, Approach::Slots],
             speeds_mps: vec![10.0],
             radii_m: vec![0.5],
             replicates: 5,
@@ -62,8 +62,8 @@ impl Default for CollisionsConfig {
 /// One mission.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CollisionRecord {
-    /// Approach name.
-    pub approach: String,
+    /// How the members approached the target.
+    pub approach: Approach,
     /// Speed, m/s.
     pub speed_mps: f64,
     /// Radius, m.
@@ -87,30 +87,16 @@ pub struct CollisionRecord {
 /// The collision study.
 pub struct CollisionsStudy {
     config: CollisionsConfig,
-    approaches: Vec<Approach>,
-}
-
-fn approach_of(s: &str) -> Option<Approach> {
-    match s {
-        "direct" => Some(Approach::Direct),
-        "slots" => Some(Approach::Slots),
-        _ => None,
-    }
 }
 
 impl CollisionsStudy {
     /// Checks the settings.
     pub fn new(config: CollisionsConfig) -> Result<Self, StudyError> {
         let bad = |m: &str| Err(StudyError::Invalid(format!("collisions study: {m}")));
-        let approaches: Option<Vec<Approach>> =
-            config.approaches.iter().map(|a| approach_of(a)).collect();
-        let Some(approaches) = approaches else {
-            return bad("approaches must be `direct` or `slots`");
-        };
         if config.sizes.is_empty() || config.sizes.iter().any(|&n| !(2..=64).contains(&n)) {
             return bad("sizes must be 2 to 64");
         }
-        if approaches.is_empty() || config.replicates == 0 {
+        if config.approaches.is_empty() || config.replicates == 0 {
             return bad("give at least one approach and one replicate");
         }
         let pos = |v: &[f64]| !v.is_empty() && v.iter().all(|x| x.is_finite() && *x > 0.0);
@@ -123,7 +109,7 @@ impl CollisionsStudy {
         if !(config.alpha5.is_finite() && config.alpha5 >= 0.0) {
             return bad("alpha5 must be ≥ 0");
         }
-        Ok(CollisionsStudy { config, approaches })
+        Ok(CollisionsStudy { config })
     }
 
     /// Run `index` as (approach, speed, radius, size, replicate) indices.
@@ -199,7 +185,7 @@ impl Study for CollisionsStudy {
 
     fn runs(&self) -> usize {
         let c = &self.config;
-        self.approaches.len() * c.speeds_mps.len() * c.radii_m.len() * c.sizes.len() * c.replicates
+        c.approaches.len() * c.speeds_mps.len() * c.radii_m.len() * c.sizes.len() * c.replicates
     }
 
     fn run(&self, index: usize, seed: u64) -> Result<CollisionRecord, StudyError> {
@@ -209,13 +195,13 @@ impl Study for CollisionsStudy {
         let text = ring_scenario(seed, size, speed, radius, c.duration_s);
         let fail = |message: String| StudyError::Run { index, message };
         let mut s = scenario::parse(&text, "ring.toml").map_err(|e| fail(e.to_string()))?;
-        s.mission.approach = self.approaches[a];
+        s.mission.approach = c.approaches[a];
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
         m.run(None, |_| {}).map_err(|e| fail(e.to_string()))?;
         let summary = m.summary();
         let task = summary.tasks.iter().find(|t| t.task == 1);
         Ok(CollisionRecord {
-            approach: c.approaches[a].clone(),
+            approach: c.approaches[a],
             speed_mps: speed,
             radius_m: radius,
             size,
@@ -233,13 +219,13 @@ impl Study for CollisionsStudy {
         let mut raw = String::from(
             "run,approach,speed_mps,radius_m,size,replicate,executed,formed_size,collisions,near_misses,completed\n",
         );
-        type Key = (String, u64, u64, usize);
+        type Key = (Approach, u64, u64, usize);
         let mut groups: BTreeMap<Key, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
         for (i, r) in records.iter().enumerate() {
             let _ = writeln!(
                 raw,
                 "{i},{},{},{},{},{},{},{},{},{},{}",
-                r.approach,
+                r.approach.name(),
                 r.speed_mps,
                 r.radius_m,
                 r.size,
@@ -253,7 +239,7 @@ impl Study for CollisionsStudy {
             if r.executed {
                 let g = groups
                     .entry((
-                        r.approach.clone(),
+                        r.approach,
                         r.speed_mps.to_bits(),
                         r.radius_m.to_bits(),
                         r.size,
@@ -275,10 +261,15 @@ impl Study for CollisionsStudy {
             let (cs, ns) = (summary(c), summary(nm));
             let _ = writeln!(
                 sum,
-                "{a},{sp},{ra},{n},{},{},{},{},{}",
-                cs.n, cs.mean, cs.ci95, ns.mean, ns.ci95
+                "{},{sp},{ra},{n},{},{},{},{},{}",
+                a.name(),
+                cs.n,
+                cs.mean,
+                cs.ci95,
+                ns.mean,
+                ns.ci95
             );
-            let name = format!("{a}, {sp} m/s, r {ra} m");
+            let name = format!("{}, {sp} m/s, r {ra} m", a.name());
             for (map, st) in [(&mut coll, cs), (&mut near, ns)] {
                 let s = map.entry(name.clone()).or_insert_with(|| Series {
                     name: name.clone(),
@@ -289,7 +280,10 @@ impl Study for CollisionsStudy {
                 s.band
                     .push((*n as f64, (st.mean - st.ci95).max(0.0), st.mean + st.ci95));
             }
-            if a == "direct" && sp == self.config.speeds_mps[0] && ra == self.config.radii_m[0] {
+            if *a == Approach::Direct
+                && sp == self.config.speeds_mps[0]
+                && ra == self.config.radii_m[0]
+            {
                 fit_points.push((*n, cs.mean));
             }
         }

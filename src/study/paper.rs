@@ -230,51 +230,86 @@ impl Study for PaperStudy {
 
     fn finish(&self, records: &[PaperRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
         let mut out = Vec::new();
-        let first = &records[0];
-        // Table 1.
-        // `coalition` in the CSV is `S1{U1 U3 U5}` (spaces: the field must not hold commas).
-        let mut csv =
-            String::from("coalition,resource,available,required,covers,ratio,efficiency_factor\n");
-        let mut md = format!(
+        let efs = table1(&records[0], dir, &mut out)?;
+        let means = self.fig3(records, dir, &mut out)?;
+        fig4(records, dir, &mut out)?;
+        // Fig. 2.
+        #[cfg(feature = "render")]
+        if self.config.render {
+            out.push(render_fig2(
+                &self.scenario.with_seed(records[0].scenario_seed),
+                dir,
+            )?);
+        }
+
+        out.push(write_output(
+            dir,
+            "report.md",
+            &self.report(records, &efs, &means),
+        )?);
+        Ok(out)
+    }
+}
+
+/// Table 1 of run 0 (`table1.csv`, `table1.md`); returns each coalition's label and E.F.
+fn table1(
+    first: &PaperRecord,
+    dir: &Path,
+    out: &mut Vec<PathBuf>,
+) -> Result<Vec<(String, f64)>, StudyError> {
+    // `coalition` in the CSV is `S1{U1 U3 U5}` (spaces: the field must not hold commas).
+    let mut csv =
+        String::from("coalition,resource,available,required,covers,ratio,efficiency_factor\n");
+    let mut md = format!(
             "Table 1 (covey): run 0 (scenario seed {}), operation round 1, merge-and-split.\n\n\
              | coalition | resource | available R | required τ | R ≥ τ | R/τ |\n|---|---|---:|---:|:-:|---:|\n",
             first.scenario_seed
         );
-        let mut efs: Vec<(String, f64)> = Vec::new();
-        for r in &first.table {
-            let _ = writeln!(
-                csv,
-                "{},{},{},{},{},{},{}",
-                r.coalition.replace(',', " "),
-                r.resource,
-                r.available,
-                r.required,
-                r.covers,
-                r.ratio,
-                r.efficiency_factor
-            );
-            let _ = writeln!(
-                md,
-                "| {} | {} | {:.2} | {:.2} | {} | {:.2} |",
-                r.coalition,
-                r.resource,
-                r.available,
-                r.required,
-                if r.covers { "yes" } else { "no" },
-                r.ratio
-            );
-            if efs.last().is_none_or(|e| e.0 != r.coalition) {
-                efs.push((r.coalition.clone(), r.efficiency_factor));
-            }
+    let mut efs: Vec<(String, f64)> = Vec::new();
+    for r in &first.table {
+        let _ = writeln!(
+            csv,
+            "{},{},{},{},{},{},{}",
+            r.coalition.replace(',', " "),
+            r.resource,
+            r.available,
+            r.required,
+            r.covers,
+            r.ratio,
+            r.efficiency_factor
+        );
+        let _ = writeln!(
+            md,
+            "| {} | {} | {:.2} | {:.2} | {} | {:.2} |",
+            r.coalition,
+            r.resource,
+            r.available,
+            r.required,
+            if r.covers { "yes" } else { "no" },
+            r.ratio
+        );
+        if efs.last().is_none_or(|e| e.0 != r.coalition) {
+            efs.push((r.coalition.clone(), r.efficiency_factor));
         }
-        md.push('\n');
-        for (c, ef) in &efs {
-            let _ = writeln!(md, "E.F. of {c}: {ef:.2}  ");
-        }
-        out.push(write_output(dir, "table1.csv", &csv)?);
-        out.push(write_output(dir, "table1.md", &md)?);
+    }
+    md.push('\n');
+    for (c, ef) in &efs {
+        let _ = writeln!(md, "E.F. of {c}: {ef:.2}  ");
+    }
+    out.push(write_output(dir, "table1.csv", &csv)?);
+    out.push(write_output(dir, "table1.md", &md)?);
+    Ok(efs)
+}
 
-        // Fig. 3: E.F. per round, mean over runs with a min–max band.
+impl PaperStudy {
+    /// Fig. 3: E.F. per round, mean over runs with a min–max band; returns the means by method
+    /// and round.
+    fn fig3(
+        &self,
+        records: &[PaperRecord],
+        dir: &Path,
+        out: &mut Vec<PathBuf>,
+    ) -> Result<BTreeMap<String, BTreeMap<u32, f64>>, StudyError> {
         let mut csv = String::from(
             "run,scenario_seed,round,method,efficiency_factor,formed,tasks,covering\n",
         );
@@ -326,49 +361,38 @@ impl Study for PaperStudy {
             plot.series.push(s);
         }
         out.extend(plot.write(dir, "fig3_efficiency")?);
-
-        // Fig. 4: followers' credits, run 0; all runs in the CSV.
-        let mut csv = String::from("run,round,uav,selfish,credit\n");
-        for (i, rec) in records.iter().enumerate() {
-            for c in &rec.credits {
-                let _ = writeln!(csv, "{i},{},{},{},{}", c.round, c.uav, c.selfish, c.credit);
-            }
-        }
-        out.push(write_output(dir, "fig4_credits.csv", &csv)?);
-        let mut uavs: BTreeMap<u32, Series> = BTreeMap::new();
-        for c in &first.credits {
-            let s = uavs.entry(c.uav).or_insert_with(|| Series {
-                name: format!("U{}{}", c.uav, if c.selfish { " (selfish)" } else { "" }),
-                thin: c.selfish,
-                ..Default::default()
-            });
-            s.points.push((c.round as f64, c.credit));
-        }
-        let plot = LinePlot {
-            title: "Fig. 4: followers' credits, U5 and U6 selfish (run 0)".into(),
-            x_label: "operation round".into(),
-            y_label: "cooperation credit".into(),
-            series: uavs.into_values().collect(),
-            reference_y: None,
-        };
-        out.extend(plot.write(dir, "fig4_credits")?);
-
-        // Fig. 2.
-        #[cfg(feature = "render")]
-        if self.config.render {
-            out.push(render_fig2(
-                &self.scenario.with_seed(first.scenario_seed),
-                dir,
-            )?);
-        }
-
-        out.push(write_output(
-            dir,
-            "report.md",
-            &self.report(records, &efs, &means),
-        )?);
-        Ok(out)
+        Ok(means)
     }
+}
+
+/// Fig. 4: the followers' credits of run 0; every run's in `fig4_credits.csv`.
+fn fig4(records: &[PaperRecord], dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), StudyError> {
+    let mut csv = String::from("run,round,uav,selfish,credit\n");
+    for (i, rec) in records.iter().enumerate() {
+        for c in &rec.credits {
+            let _ = writeln!(csv, "{i},{},{},{},{}", c.round, c.uav, c.selfish, c.credit);
+        }
+    }
+    out.push(write_output(dir, "fig4_credits.csv", &csv)?);
+    let mut uavs: BTreeMap<u32, Series> = BTreeMap::new();
+    for c in &records[0].credits {
+        let s = uavs.entry(c.uav).or_insert_with(|| Series {
+            name: format!("U{}{}", c.uav, if c.selfish { " (selfish)" } else { "" }),
+            thin: c.selfish,
+            ..Default::default()
+        });
+        s.points.push((c.round as f64, c.credit));
+    }
+    let plot = LinePlot {
+        title: "Fig. 4: followers' credits, U5 and U6 selfish (run 0)".into(),
+        x_label: "operation round".into(),
+        y_label: "cooperation credit".into(),
+        series: uavs.into_values().collect(),
+        reference_y: None,
+    };
+    out.extend(plot.write(dir, "fig4_credits")?);
+
+    Ok(())
 }
 
 /// Final credits of every run: (selfish mean, cooperative mean) per run.
@@ -497,6 +521,13 @@ impl PaperStudy {
             sel.mean,
             coop.mean
         );
+        r + &self.differences(records, ms.mean)
+    }
+
+    /// The report's section on where covey differs from the paper and why.
+    fn differences(&self, records: &[PaperRecord], ms_mean: f64) -> String {
+        let first = &records[0];
+        let mut r = String::new();
         let _ = writeln!(r, "\n## Where covey differs and why\n");
         let _ = writeln!(
             r,
@@ -514,7 +545,7 @@ impl PaperStudy {
              2 leaders and 6 followers there are few alternatives to choose from; the paper's \
              single coalition may be a favourable draw. The direction — merge-and-split closer to 1 \
              than `closest` — holds (rows above).",
-            ms.mean
+            ms_mean
         );
         let _ = writeln!(
             r,

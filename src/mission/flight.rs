@@ -1,0 +1,250 @@
+//! Where everything flies: the targets' own motion, each UAV's setpoint (search waypoint,
+//! service point or refill slot) and its thrust from the flight controller. The controller is
+//! pure per UAV, so it runs in parallel when asked without changing a bit. A thrust that is not
+//! finite is returned as an incident for the step to act on; nothing here disables a UAV.
+
+use super::watch::{Fault, Incident};
+use super::{Approach, Mission, SearchPattern, TargetProgress, UavActivity};
+use crate::model::TaskId;
+use crate::physics::thrust;
+use crate::rng::{self, Purpose};
+use crate::scenario::Motion;
+use glam::DVec3;
+use std::f64::consts::TAU;
+
+/// The radius of a ring of `n` slots around a point: at least `slot_radius_m`, and big enough
+/// that neighbours of hull radius `r_body` keep twice the safety distance between hulls.
+fn ring_radius_m(slot_radius_m: f64, safety_distance_m: f64, n: usize, r_body: f64) -> f64 {
+    slot_radius_m.max(n as f64 * (2.0 * r_body + 2.0 * safety_distance_m) / TAU)
+}
+
+impl Mission {
+    /// Moves every appeared target by its motion model for `dt` seconds, keeping it in the field
+    /// (reflected off the rim, on or above the ground).
+    pub(super) fn move_targets(&mut self, dt: f64) {
+        let r_field = self.scenario.field.radius_m;
+        for (k, target) in self.targets.iter_mut().enumerate() {
+            if matches!(
+                target.progress,
+                TargetProgress::Pending | TargetProgress::Done
+            ) {
+                continue;
+            }
+            let before = target.position;
+            match &target.motion {
+                Motion::Static => continue,
+                Motion::ConstantVelocity { .. } => {}
+                Motion::RandomWalk { sigma_mps } => {
+                    let s = sigma_mps * dt.sqrt();
+                    target.velocity.x += s * rng::standard_normal(&mut target.rng);
+                    target.velocity.y += s * rng::standard_normal(&mut target.rng);
+                }
+                Motion::Waypoints { points, speed_mps } => {
+                    let goal = DVec3::from_array(points[target.next_point % points.len()]);
+                    let d = goal - target.position;
+                    if d.length() <= speed_mps * dt {
+                        target.next_point = (target.next_point + 1) % points.len();
+                        target.velocity = DVec3::ZERO;
+                        target.position = goal;
+                    } else {
+                        target.velocity = d.normalize() * *speed_mps;
+                    }
+                }
+            }
+            target.position += target.velocity * dt;
+            let h = target.position.truncate();
+            if h.length() > r_field {
+                let n = h.normalize();
+                let v = target.velocity.truncate();
+                let reflected = v - 2.0 * v.dot(n) * n;
+                target.velocity.x = reflected.x;
+                target.velocity.y = reflected.y;
+                let inside = n * r_field;
+                target.position.x = inside.x;
+                target.position.y = inside.y;
+            }
+            if target.position.z < 0.0 {
+                target.position.z = 0.0;
+                target.velocity.z = target.velocity.z.abs();
+            }
+            if target.position != before {
+                self.world.move_target(k, target.position);
+            }
+        }
+    }
+
+    /// Writes the service point of every UAV committed to `task` (its members, or its leader
+    /// while it negotiates) into `self.service`: the point above the target for `direct`, or
+    /// one slot each, in id order, on a ring around it for `slots`.
+    fn place_service_points(&mut self, task: TaskId) {
+        let Some(a) = self.active.get(&task) else {
+            return;
+        };
+        let ms = &self.scenario.mission;
+        let centre = self.targets[a.target].position + DVec3::Z * ms.service_altitude_m;
+        let members = if a.members.is_empty() {
+            std::slice::from_ref(&a.leader)
+        } else {
+            &a.members[..]
+        };
+        let n = members.len();
+        if ms.approach == Approach::Direct || n <= 1 {
+            for m in members {
+                self.service[self.uav_index[m]] = centre;
+            }
+            return;
+        }
+        let r_body = members
+            .iter()
+            .map(|m| self.scenario.fleet[self.uav_index[m]].radius_m)
+            .fold(0.0, f64::max);
+        let ring = ring_radius_m(ms.slot_radius_m, ms.safety_distance_m, n, r_body);
+        for (k, m) in members.iter().enumerate() {
+            let a = TAU * k as f64 / n as f64;
+            self.service[self.uav_index[m]] =
+                centre + DVec3::new(ring * a.cos(), ring * a.sin(), 0.0);
+        }
+    }
+
+    /// Where UAV `i` refills: its own slot on a ring around the base at its cruise altitude,
+    /// so that UAVs returning together do not converge on one point.
+    pub(super) fn refill_point(&self, i: usize) -> DVec3 {
+        let n = self.uavs.len();
+        let ms = &self.scenario.mission;
+        let r_body = self.scenario.fleet[i].radius_m;
+        let ring = ring_radius_m(ms.slot_radius_m, ms.safety_distance_m, n, r_body);
+        let a = TAU * i as f64 / n.max(1) as f64;
+        let b = self.scenario.base.position;
+        DVec3::new(
+            b.x + ring * a.cos(),
+            b.y + ring * a.sin(),
+            self.uavs[i].cruise_altitude_m,
+        )
+    }
+
+    /// Moves UAV `i`'s search setpoint on: to the waypoint nearest to it (`nearest`, when it
+    /// goes back to searching) or to the next one of its plan.
+    pub(super) fn next_search_setpoint(&mut self, i: usize, nearest: bool) {
+        let r_field = self.scenario.field.radius_m;
+        let seed = self.scenario.seed;
+        let here = self.world.uav_position(i);
+        let u = &mut self.uavs[i];
+        match self.scenario.mission.search {
+            SearchPattern::Lawnmower => {
+                if u.waypoints.is_empty() {
+                    return;
+                }
+                if nearest {
+                    u.next_waypoint = u
+                        .waypoints
+                        .iter()
+                        .enumerate()
+                        .min_by(|a, b| a.1.distance(here).total_cmp(&b.1.distance(here)))
+                        .map_or(0, |(k, _)| k);
+                } else {
+                    u.next_waypoint = (u.next_waypoint + 1) % u.waypoints.len();
+                }
+                u.setpoint = u.waypoints[u.next_waypoint];
+            }
+            SearchPattern::RandomWaypoint => {
+                if nearest && u.waypoint_count > 0 {
+                    return; // keep heading for the point it had
+                }
+                let mut s = rng::stream(
+                    seed,
+                    Purpose::SearchWaypoint,
+                    &[u64::from(u.uav.id), u.waypoint_count],
+                );
+                u.waypoint_count += 1;
+                u.setpoint = super::search::random_point(&mut s, r_field, u.cruise_altitude_m);
+            }
+        }
+    }
+
+    /// Sets every active UAV's setpoint from what it is doing, computes its thrust and sends
+    /// it to Rapier. A thrust that is not finite is not sent: it comes back as a fault.
+    pub(super) fn apply_controls(&mut self) -> Vec<Incident> {
+        let n = self.uavs.len();
+        let mut positions = std::mem::take(&mut self.positions);
+        let mut velocities = std::mem::take(&mut self.velocities);
+        positions.clear();
+        velocities.clear();
+        for i in 0..n {
+            let (p, v) = self.world.uav_state(i);
+            positions.push(p);
+            velocities.push(v);
+        }
+        // The tasks whose service points are placed now; arrivals are judged against these
+        // points until the next control step.
+        let mut tasks = std::mem::take(&mut self.controlled_tasks);
+        tasks.clear();
+        tasks.extend(self.active.keys().copied());
+        for &task in &tasks {
+            self.place_service_points(task);
+        }
+        self.controlled_tasks = tasks;
+        let search_tolerance = 2.0 * self.scenario.mission.arrival_radius_m;
+        for (i, &p) in positions.iter().enumerate() {
+            let sp = match self.uavs[i].activity {
+                UavActivity::Disabled => continue,
+                UavActivity::Searching => {
+                    if p.distance(self.uavs[i].setpoint) < search_tolerance {
+                        self.next_search_setpoint(i, false);
+                    }
+                    self.uavs[i].setpoint
+                }
+                UavActivity::Returning => self.refill_point(i),
+                UavActivity::Leading(_)
+                | UavActivity::Waiting(_)
+                | UavActivity::Flying(_)
+                | UavActivity::Serving(_) => self.service[i],
+            };
+            self.uavs[i].setpoint = sp;
+        }
+        self.compute_forces(&positions, &velocities);
+        self.positions = positions;
+        self.velocities = velocities;
+        let mut faults = Vec::new();
+        for i in 0..n {
+            if self.uavs[i].activity == UavActivity::Disabled {
+                continue;
+            }
+            let f = self.forces[i];
+            if f.is_finite() {
+                self.world.set_force(i, f);
+            } else {
+                faults.push(Incident::Fault {
+                    uav: i,
+                    fault: Fault::ControllerOutput(f.to_array()),
+                });
+            }
+        }
+        faults
+    }
+
+    /// Every UAV's thrust towards its setpoint into `self.forces`, on the thread pool if any.
+    fn compute_forces(&mut self, positions: &[DVec3], velocities: &[DVec3]) {
+        let uavs = &self.uavs;
+        let force = |i: usize| -> DVec3 {
+            let u = &uavs[i];
+            thrust(positions[i], velocities[i], u.setpoint, &u.limits)
+        };
+        match &self.pool {
+            Some(pool) => {
+                use rayon::prelude::*;
+                let forces = &mut self.forces;
+                pool.install(|| {
+                    forces
+                        .par_iter_mut()
+                        .enumerate()
+                        .for_each(|(i, f)| *f = force(i))
+                });
+            }
+            None => {
+                for (i, f) in self.forces.iter_mut().enumerate() {
+                    *f = force(i);
+                }
+            }
+        }
+    }
+}

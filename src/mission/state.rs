@@ -1,0 +1,265 @@
+//! What the mission knows about each UAV, target and task between steps: plain state that the
+//! phases read and the step updates. It is built once from the scenario (round 0's draws); no
+//! physics and no game logic here, and nothing here depends on rendering.
+
+use super::search::{footprint_m, lawnmower};
+use super::SearchPattern;
+use crate::game::{Coalition, CoverageRow};
+use crate::model::{TaskId, Uav, UavId};
+use crate::physics::{FlightLimits, UavBody};
+use crate::rng::{self, Purpose};
+use crate::scenario::{Motion, Scenario};
+use glam::DVec3;
+use rand_chacha::ChaCha8Rng;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// What a UAV is doing, with the task it is committed to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
+#[serde(tag = "state", content = "task", rename_all = "snake_case")]
+pub enum UavActivity {
+    /// Sweeping the field.
+    Searching,
+    /// Detected a target and leads its task; negotiating.
+    Leading(TaskId),
+    /// Leads a task whose best coalition was infeasible; waits for UAVs to free up.
+    Waiting(TaskId),
+    /// Flying to its service point.
+    Flying(TaskId),
+    /// At its service point, waiting for the other members.
+    Serving(TaskId),
+    /// Flying back to the base to refill.
+    Returning,
+    /// Out of the mission.
+    Disabled,
+}
+
+impl UavActivity {
+    /// The task it is committed to, if any.
+    pub fn task(self) -> Option<TaskId> {
+        match self {
+            UavActivity::Leading(t)
+            | UavActivity::Waiting(t)
+            | UavActivity::Flying(t)
+            | UavActivity::Serving(t) => Some(t),
+            _ => None,
+        }
+    }
+
+    /// The task it flies for or serves (what its collisions are counted against).
+    pub fn member_of(self) -> Option<TaskId> {
+        match self {
+            UavActivity::Flying(t) | UavActivity::Serving(t) => Some(t),
+            _ => None,
+        }
+    }
+}
+
+/// Where a target is in its life.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetProgress {
+    /// Not yet appeared.
+    Pending,
+    /// In the field, not detected (or detected again after a shortfall).
+    Undetected,
+    /// Detected; its leader is negotiating or waiting.
+    Detected,
+    /// A coalition is on its way or serving it.
+    Served,
+    /// Executed with every requirement met.
+    Done,
+}
+
+/// One UAV of the mission.
+#[derive(Clone, Debug)]
+pub struct MissionUav {
+    /// The game's view of it: id, speed, remaining resources, credit, power, noise and
+    /// behaviour. Its `position` is brought up to date from the physics before every game call
+    /// ([`crate::mission::Mission::uav_position`] is the live one).
+    pub uav: Uav,
+    /// What it is doing.
+    pub activity: UavActivity,
+    /// What it started with (refills restore it).
+    pub start_resources: Vec<f64>,
+    /// Sensing radius, m.
+    pub sensing_radius_m: f64,
+    /// Search altitude, m.
+    pub cruise_altitude_m: f64,
+    pub(super) limits: FlightLimits,
+    pub(super) waypoints: Vec<DVec3>,
+    pub(super) next_waypoint: usize,
+    pub(super) waypoint_count: u64,
+    pub(super) setpoint: DVec3,
+    pub(super) outside: bool,
+}
+
+/// One target of the mission.
+#[derive(Clone, Debug)]
+pub struct MissionTarget {
+    /// Target (and task) id.
+    pub id: TaskId,
+    /// When it appears, s.
+    pub appear_s: f64,
+    /// Where it is now, m.
+    pub position: DVec3,
+    /// `Γ_k`.
+    pub requirement: Vec<f64>,
+    /// Where it is in its life.
+    pub progress: TargetProgress,
+    /// Executions that fell short.
+    pub shortfalls: u32,
+    pub(super) motion: Motion,
+    pub(super) velocity: DVec3,
+    pub(super) next_point: usize,
+    pub(super) rng: ChaCha8Rng,
+}
+
+/// A task being handled.
+#[derive(Clone, Debug)]
+pub struct ActiveTask {
+    /// The task (= target) id.
+    pub task: TaskId,
+    /// Index into the targets.
+    pub target: usize,
+    /// Its leader.
+    pub leader: UavId,
+    /// Members, leader included, ascending (empty while negotiating).
+    pub members: Vec<UavId>,
+    /// The agreed coalition.
+    pub coalition: Option<Coalition>,
+    /// Each member's relay power at the agreed weights, W (member order).
+    pub relay_power_w: Vec<f64>,
+    /// Table 1 of the agreed coalition.
+    pub table: Vec<CoverageRow>,
+    /// When its target was detected, s.
+    pub detected_s: f64,
+    /// When the coalition was agreed, s.
+    pub formed_s: f64,
+    /// Members that have arrived.
+    pub arrived: BTreeSet<UavId>,
+    /// When the last member arrived, s.
+    pub all_arrived_s: Option<f64>,
+    /// UAV–UAV and UAV–ground collisions involving its members since formation.
+    pub collisions: u32,
+    /// Near misses involving its members since formation.
+    pub near_misses: u32,
+    /// The largest number of members it had (what collisions are counted against).
+    pub size: usize,
+}
+
+impl ActiveTask {
+    /// A task just detected by `leader` at `t`, with no coalition yet.
+    pub(super) fn detected(task: TaskId, target: usize, leader: UavId, t: f64) -> ActiveTask {
+        ActiveTask {
+            task,
+            target,
+            leader,
+            members: Vec::new(),
+            coalition: None,
+            relay_power_w: Vec::new(),
+            table: Vec::new(),
+            detected_s: t,
+            formed_s: t,
+            arrived: BTreeSet::new(),
+            all_arrived_s: None,
+            collisions: 0,
+            near_misses: 0,
+            size: 0,
+        }
+    }
+}
+
+/// Two UAVs within the safety distance of each other: the smallest gap seen, and whether they
+/// touched (then their parting is no near miss).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct NearPair {
+    pub(super) min_gap_m: f64,
+    pub(super) touched: bool,
+}
+
+/// The fleet as drawn for round 0: each UAV's body for the physics and its mission state with
+/// its search plan, in fleet order.
+pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavBody>, Vec<MissionUav>) {
+    let credits: BTreeMap<UavId, f64> = scenario.fleet.iter().map(|u| (u.id, u.credit)).collect();
+    let drawn = scenario.uavs_for_round(0, &credits);
+    let (ps, field) = (&scenario.physics, &scenario.field);
+    let n = drawn.len();
+    let bodies = drawn
+        .iter()
+        .zip(&scenario.fleet)
+        .map(|(u, plan)| UavBody {
+            position: u.position,
+            radius_m: plan.radius_m,
+            mass_kg: plan.mass_kg,
+        })
+        .collect();
+    let uavs = drawn
+        .into_iter()
+        .zip(&scenario.fleet)
+        .enumerate()
+        .map(|(i, (u, plan))| {
+            let alt = u
+                .position
+                .z
+                .clamp(field.altitude_min_m, field.altitude_max_m);
+            let waypoints = match scenario.mission.search {
+                SearchPattern::Lawnmower => lawnmower(
+                    i,
+                    n,
+                    field.radius_m,
+                    footprint_m(plan.sensing_radius_m, alt),
+                    alt,
+                ),
+                SearchPattern::RandomWaypoint => Vec::new(),
+            };
+            MissionUav {
+                activity: UavActivity::Searching,
+                start_resources: u.resources.clone(),
+                sensing_radius_m: plan.sensing_radius_m,
+                cruise_altitude_m: alt,
+                limits: FlightLimits {
+                    speed_mps: u.speed_mps,
+                    climb_mps: ps.max_climb_mps,
+                    accel_mps2: ps.max_accel_mps2,
+                    position_gain: ps.position_gain,
+                    velocity_gain: plan.velocity_gain,
+                    mass_kg: plan.mass_kg,
+                    gravity_mps2: ps.gravity_mps2,
+                },
+                waypoints,
+                next_waypoint: 0,
+                waypoint_count: 0,
+                setpoint: u.position,
+                outside: false,
+                uav: u,
+            }
+        })
+        .collect();
+    (bodies, uavs)
+}
+
+/// The targets as drawn for round 0, in id order, none appeared yet.
+pub(super) fn targets(scenario: &Scenario) -> Vec<MissionTarget> {
+    scenario
+        .targets
+        .iter()
+        .map(|t| {
+            let (position, requirement) = scenario.target_for_round(t, 0);
+            MissionTarget {
+                id: t.id,
+                appear_s: t.time_s,
+                position,
+                requirement,
+                progress: TargetProgress::Pending,
+                shortfalls: 0,
+                velocity: match &t.motion {
+                    Motion::ConstantVelocity { velocity_mps } => DVec3::from_array(*velocity_mps),
+                    _ => DVec3::ZERO,
+                },
+                motion: t.motion.clone(),
+                next_point: 0,
+                rng: rng::stream(scenario.seed, Purpose::TargetMotion, &[u64::from(t.id)]),
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,595 @@
+//! The protocol in flight (MODEL.md §2): targets appear, a searching UAV in range detects one and
+//! leads its task, the leaders negotiate through the game, members fly out and arrive, the task
+//! is executed and credited, spent members refill at the base, and a disabled member makes its
+//! coalition form again. Each `*s()` phase reads the state and returns what is due; the step
+//! passes it to the matching action here. A beamforming failure is a [`MissionError`], never
+//! zero relay power.
+
+use super::{
+    ActiveTask, Approach, DisableReason, Mission, MissionError, MissionEvent, TargetProgress,
+    TaskRecord, UavActivity,
+};
+use crate::comms::{self, Relay};
+use crate::game::{
+    coverage_table, execute, form_coalitions, update_credits, Channels, Coalition, CoverageRow,
+    NegotiationEvent, Problem,
+};
+use crate::model::{Task, TaskId, Uav, UavId};
+use glam::DVec3;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// A searching UAV within its own sensing radius of an undetected target.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Detection {
+    target: usize,
+    uav: usize,
+    distance_m: f64,
+}
+
+/// A member that reached its service point.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(super) struct Arrival {
+    task: TaskId,
+    uav: usize,
+}
+
+/// What a negotiation agreed, with everything computed that its application needs.
+pub(super) struct Negotiated {
+    events: Vec<NegotiationEvent>,
+    coalitions: Vec<Agreed>,
+}
+
+/// One coalition of a negotiation and, when it formed, its Table 1 and relay powers.
+struct Agreed {
+    coalition: Coalition,
+    table: Vec<CoverageRow>,
+    relay_power_w: Vec<f64>,
+}
+
+impl Mission {
+    /// Puts the targets due by `t` into the field.
+    pub(super) fn appear_targets(&mut self, t: f64) {
+        while self.appeared < self.appear_order.len() {
+            let k = self.appear_order[self.appeared];
+            if self.targets[k].appear_s > t + 1e-9 {
+                break;
+            }
+            self.appeared += 1;
+            let target = &mut self.targets[k];
+            target.progress = TargetProgress::Undetected;
+            let (id, p) = (target.id, target.position);
+            self.world.add_target(k, p, self.sensor_radius_m);
+            self.log.push(
+                t,
+                MissionEvent::Appear {
+                    target: id,
+                    position: p.to_array(),
+                },
+            );
+        }
+    }
+
+    /// Searching UAVs within their own sensing radius of an undetected target, among the pairs
+    /// Rapier's sensors report in range.
+    pub(super) fn detections(&self) -> Vec<Detection> {
+        let mut found = Vec::new();
+        for &(k, i) in &self.in_range {
+            let target = &self.targets[k];
+            if target.progress != TargetProgress::Undetected
+                || self.uavs[i].activity != UavActivity::Searching
+            {
+                continue;
+            }
+            let d = self.world.uav_position(i).distance(target.position);
+            if d <= self.uavs[i].sensing_radius_m {
+                found.push(Detection {
+                    target: k,
+                    uav: i,
+                    distance_m: d,
+                });
+            }
+        }
+        found
+    }
+
+    /// The detector leads the target's task and the negotiation window opens. A UAV leads one
+    /// task and a target is led once, so a detection made stale by an earlier one is dropped.
+    pub(super) fn start_task(&mut self, t: f64, d: Detection) {
+        let (k, i) = (d.target, d.uav);
+        if self.targets[k].progress != TargetProgress::Undetected
+            || self.uavs[i].activity != UavActivity::Searching
+        {
+            return;
+        }
+        let (task, leader) = (self.targets[k].id, self.uavs[i].uav.id);
+        self.targets[k].progress = TargetProgress::Detected;
+        self.uavs[i].activity = UavActivity::Leading(task);
+        self.detected.insert(task);
+        self.log.push(
+            t,
+            MissionEvent::Detection {
+                uav: leader,
+                target: task,
+                distance_m: d.distance_m,
+            },
+        );
+        self.active
+            .insert(task, ActiveTask::detected(task, k, leader, t));
+        self.to_negotiate.insert(task);
+        self.negotiation_close_s
+            .get_or_insert(t + self.scenario.game.negotiation_window_s);
+    }
+
+    /// Whether the leaders negotiate at `t`: their window closed, or UAVs freed up while no
+    /// window is open.
+    pub(super) fn negotiation_due(&self, t: f64) -> bool {
+        match self.negotiation_close_s {
+            Some(close) => t + 1e-9 >= close,
+            None => self.retry_due,
+        }
+    }
+
+    /// The task of `a` as the game sees it now.
+    fn task_now(&self, a: &ActiveTask) -> Task {
+        let target = &self.targets[a.target];
+        Task {
+            id: a.task,
+            leader: a.leader,
+            position: target.position,
+            requirement: target.requirement.clone(),
+        }
+    }
+
+    /// Brings every UAV's game position up to date with the physics.
+    fn sync_positions(&mut self) {
+        for (i, u) in self.uavs.iter_mut().enumerate() {
+            u.uav.position = self.world.uav_position(i);
+        }
+    }
+
+    /// Negotiates the tasks whose window closed, plus every waiting leader when UAVs freed up:
+    /// forms their coalitions with the mission's method and computes each formed coalition's
+    /// Table 1 and relay powers. `None` when no task was due.
+    pub(super) fn negotiation(&mut self, t: f64) -> Result<Option<Negotiated>, MissionError> {
+        self.negotiation_close_s = None;
+        let retry = std::mem::take(&mut self.retry_due);
+        let mut tasks: BTreeSet<TaskId> = std::mem::take(&mut self.to_negotiate);
+        if retry {
+            tasks.extend(self.uavs.iter().filter_map(|u| match u.activity {
+                UavActivity::Waiting(k) => Some(k),
+                _ => None,
+            }));
+        }
+        if tasks.is_empty() {
+            return Ok(None);
+        }
+        self.sync_positions();
+        let scenario = std::sync::Arc::clone(&self.scenario);
+        let game_tasks: Vec<Task> = tasks
+            .iter()
+            .filter_map(|k| self.active.get(k))
+            .map(|a| self.task_now(a))
+            .collect();
+        let uavs: Vec<Uav> = self
+            .uavs
+            .iter()
+            .filter(|u| u.activity != UavActivity::Disabled)
+            .map(|u| u.uav.clone())
+            .collect();
+        let busy = self.busy(&game_tasks);
+        self.attempt += 1;
+        let channels = Channels::drawn(scenario.seed, self.attempt);
+        let problem = Problem {
+            resources: &scenario.resources,
+            uavs: &uavs,
+            tasks: &game_tasks,
+            base: scenario.base,
+            field_radius_m: scenario.field.radius_m,
+            game: &scenario.game,
+            comms: &scenario.comms,
+            channels: &channels,
+            busy: &busy,
+        };
+        let first_task = game_tasks.first().map_or(0, |x| x.id);
+        let formation = form_coalitions(&problem, self.options.method).map_err(|source| {
+            MissionError::Game {
+                t_s: t,
+                task: first_task,
+                source,
+            }
+        })?;
+        let mut coalitions = Vec::with_capacity(formation.coalitions.len());
+        for c in formation.coalitions {
+            if !c.formed {
+                coalitions.push(Agreed {
+                    coalition: c,
+                    table: Vec::new(),
+                    relay_power_w: Vec::new(),
+                });
+                continue;
+            }
+            let game_task = game_tasks
+                .iter()
+                .find(|x| x.id == c.task)
+                .cloned()
+                .unwrap_or_else(|| self.task_now(&self.active[&c.task]));
+            let members: Vec<&Uav> = c
+                .members
+                .iter()
+                .filter_map(|m| uavs.iter().find(|u| u.id == *m))
+                .collect();
+            let table = coverage_table(&game_task, &members, &scenario.resources);
+            let relays: Vec<Relay> = members
+                .iter()
+                .map(|u| {
+                    let ch = problem.channel(&game_task, u);
+                    Relay {
+                        h_tu: ch.h_tu,
+                        h_ub: ch.h_ub,
+                        noise: u.noise,
+                        power_max_w: u.power_max_w,
+                    }
+                })
+                .collect();
+            let relay_power_w = comms::solve(&relays, scenario.base.noise, &scenario.comms)
+                .map_err(|source| MissionError::Beamforming {
+                    t_s: t,
+                    task: c.task,
+                    source,
+                })?
+                .power_w;
+            coalitions.push(Agreed {
+                coalition: c,
+                table,
+                relay_power_w,
+            });
+        }
+        Ok(Some(Negotiated {
+            events: formation.events,
+            coalitions,
+        }))
+    }
+
+    /// The UAVs no leader of `tasks` may ask: every active UAV that is not searching, and, with
+    /// a finite comms range, the searching ones out of range of every leader; by id.
+    fn busy(&self, tasks: &[Task]) -> Vec<UavId> {
+        let leaders: BTreeSet<UavId> = tasks.iter().map(|x| x.leader).collect();
+        let range = self.scenario.mission.comms_range_m;
+        let leader_positions: Vec<DVec3> = tasks
+            .iter()
+            .map(|x| self.world.uav_position(self.uav_index[&x.leader]))
+            .collect();
+        let mut busy: Vec<UavId> = self
+            .uavs
+            .iter()
+            .filter(|u| u.activity != UavActivity::Disabled && !leaders.contains(&u.uav.id))
+            .filter(|u| {
+                u.activity != UavActivity::Searching
+                    || (range > 0.0
+                        && leader_positions
+                            .iter()
+                            .all(|p| p.distance(u.uav.position) > range))
+            })
+            .map(|u| u.uav.id)
+            .collect();
+        busy.sort_unstable();
+        busy
+    }
+
+    /// Logs the negotiation and puts its coalitions to work: formed ones fly out, leaders with
+    /// no feasible coalition wait.
+    pub(super) fn apply_negotiation(&mut self, t: f64, n: Negotiated) {
+        for e in &n.events {
+            for event in MissionEvent::from_negotiation(e) {
+                self.log.push(t, event);
+            }
+        }
+        for Agreed {
+            coalition: c,
+            table,
+            relay_power_w,
+        } in n.coalitions
+        {
+            let task = c.task;
+            if !c.formed {
+                let leader = self.uav_index[&c.leader];
+                self.uavs[leader].activity = UavActivity::Waiting(task);
+                self.log.push(
+                    t,
+                    MissionEvent::Infeasible {
+                        task,
+                        leader: c.leader,
+                    },
+                );
+                continue;
+            }
+            self.log.push(
+                t,
+                MissionEvent::Coalition {
+                    task,
+                    leader: c.leader,
+                    members: c.members.clone(),
+                    value: c.value.total,
+                    snr: c.value.snr,
+                    efficiency_factor: c.efficiency_factor,
+                },
+            );
+            for &m in &c.members {
+                let k = self.uav_index[&m];
+                self.uavs[k].activity = UavActivity::Flying(task);
+            }
+            if let Some(a) = self.active.get_mut(&task) {
+                a.members = c.members.clone();
+                a.size = a.size.max(c.members.len());
+                a.formed_s = t;
+                a.relay_power_w = relay_power_w;
+                a.table = table;
+                a.coalition = Some(c);
+                self.targets[a.target].progress = TargetProgress::Served;
+            }
+        }
+    }
+
+    /// Members that reached their service points, task by task. With `direct`, members share
+    /// one point and cannot all reach it: a member has arrived once inside the ball the whole
+    /// coalition packs into (hull diameter × ∛n) plus the arrival radius.
+    pub(super) fn arrivals(&self) -> Vec<Arrival> {
+        let radius = self.scenario.mission.arrival_radius_m;
+        let mut out = Vec::new();
+        for &task in &self.controlled_tasks {
+            let Some(a) = self.active.get(&task) else {
+                continue;
+            };
+            if a.coalition.is_none() {
+                continue;
+            }
+            let tolerance = match self.scenario.mission.approach {
+                Approach::Direct => {
+                    let r_max = a
+                        .members
+                        .iter()
+                        .map(|m| self.scenario.fleet[self.uav_index[m]].radius_m)
+                        .fold(0.0, f64::max);
+                    radius + 2.0 * r_max * (a.members.len() as f64).cbrt()
+                }
+                Approach::Slots => radius,
+            };
+            for &m in &a.members {
+                let i = self.uav_index[&m];
+                if self.uavs[i].activity == UavActivity::Flying(task)
+                    && self.world.uav_position(i).distance(self.service[i]) <= tolerance
+                {
+                    out.push(Arrival { task, uav: i });
+                }
+            }
+        }
+        out
+    }
+
+    /// The member serves; when it is the last to arrive, the service time starts.
+    pub(super) fn arrive(&mut self, t: f64, arrival: Arrival) {
+        let Arrival { task, uav: i } = arrival;
+        self.uavs[i].activity = UavActivity::Serving(task);
+        let id = self.uavs[i].uav.id;
+        self.log.push(t, MissionEvent::Arrival { task, uav: id });
+        if let Some(a) = self.active.get_mut(&task) {
+            a.arrived.insert(id);
+            if a.members.iter().all(|m| a.arrived.contains(m)) {
+                a.all_arrived_s.get_or_insert(t);
+            }
+        }
+    }
+
+    /// Tasks whose members have all served for the service time by `t`.
+    pub(super) fn executions_due(&self, t: f64) -> Vec<TaskId> {
+        let service = self.scenario.mission.service_time_s;
+        self.controlled_tasks
+            .iter()
+            .filter(|task| {
+                self.active.get(task).is_some_and(|a| {
+                    a.coalition.is_some()
+                        && !a.members.is_empty()
+                        && a.all_arrived_s
+                            .is_some_and(|since| t + 1e-9 >= since + service)
+                })
+            })
+            .copied()
+            .collect()
+    }
+
+    /// Executes `task` (MODEL.md §6): members spend what they hold, credits are updated
+    /// (MODEL.md §7), the task is recorded, and members go back to searching or to refill.
+    pub(super) fn execute(&mut self, task: TaskId, t: f64) {
+        let Some(a) = self.active.remove(&task) else {
+            return;
+        };
+        self.sync_positions();
+        let scenario = std::sync::Arc::clone(&self.scenario);
+        let game_task = self.task_now(&a);
+        let member_index: Vec<usize> = a.members.iter().map(|m| self.uav_index[m]).collect();
+        let outcome = {
+            let members: Vec<&Uav> = member_index.iter().map(|&i| &self.uavs[i].uav).collect();
+            execute(&game_task, &members, &scenario.resources)
+        };
+        for (m, &i) in member_index.iter().enumerate() {
+            for (r, s) in self.uavs[i].uav.resources.iter_mut().zip(&outcome.spent[m]) {
+                *r = (*r - s).max(0.0);
+            }
+        }
+        let completed = outcome.completed();
+        self.log.push(
+            t,
+            MissionEvent::Execution {
+                task,
+                members: a.members.clone(),
+                completed,
+                shortfall: outcome
+                    .shortfall
+                    .iter()
+                    .map(|&j| scenario.resources[j].name.clone())
+                    .collect(),
+            },
+        );
+        let mut credits = self.credits();
+        let updates = update_credits(
+            &mut credits,
+            std::slice::from_ref(&outcome),
+            &[&game_task],
+            &scenario.resources,
+            scenario.game.initial_credit,
+        );
+        for u in &mut self.uavs {
+            u.uav.credit = credits[&u.uav.id];
+        }
+        self.log.push(
+            t,
+            MissionEvent::CreditUpdate {
+                task,
+                members: updates
+                    .iter()
+                    .filter(|u| a.members.contains(&u.uav))
+                    .map(|u| (u.uav, u.gain, u.after))
+                    .collect(),
+            },
+        );
+        self.settle_target(a.target, completed);
+        self.records.push(TaskRecord {
+            task,
+            leader: a.leader,
+            members: a.members.clone(),
+            size: a.size.max(a.members.len()),
+            detected_s: a.detected_s,
+            formed_s: a.formed_s,
+            executed_s: t,
+            completed,
+            efficiency_factor: a.coalition.as_ref().map_or(0.0, |c| c.efficiency_factor),
+            collisions: a.collisions,
+            near_misses: a.near_misses,
+        });
+        for &i in &member_index {
+            self.release(i, t);
+        }
+        self.retry_due = true;
+    }
+
+    /// A target after its execution: done and out of the world, or back to undetected.
+    fn settle_target(&mut self, k: usize, completed: bool) {
+        let target = &mut self.targets[k];
+        if completed {
+            target.progress = TargetProgress::Done;
+            self.totals.completed += 1;
+            self.world.remove_target(k);
+            self.in_range.retain(|&(x, _)| x != k);
+        } else {
+            target.progress = TargetProgress::Undetected;
+            target.shortfalls += 1;
+            self.totals.failed += 1;
+        }
+    }
+
+    /// A member after an execution: back to the base when it holds less than
+    /// `replenish_below` of what it started with, else back to searching.
+    fn release(&mut self, i: usize, t: f64) {
+        let ms = &self.scenario.mission;
+        let u = &self.uavs[i];
+        let left: f64 = u.uav.resources.iter().sum();
+        let start: f64 = u.start_resources.iter().sum();
+        if ms.replenish && start > 0.0 && left < ms.replenish_below * start {
+            self.uavs[i].activity = UavActivity::Returning;
+            let id = self.uavs[i].uav.id;
+            self.log.push(t, MissionEvent::Replenishing { uav: id });
+        } else {
+            self.uavs[i].activity = UavActivity::Searching;
+            self.next_search_setpoint(i, true);
+        }
+    }
+
+    /// Returning UAVs at their refill slot.
+    pub(super) fn refills_due(&self) -> Vec<usize> {
+        let arrival = self.scenario.mission.arrival_radius_m;
+        (0..self.uavs.len())
+            .filter(|&i| {
+                self.uavs[i].activity == UavActivity::Returning
+                    && self.world.uav_position(i).distance(self.refill_point(i)) <= arrival
+            })
+            .collect()
+    }
+
+    /// UAV `i` refills and searches again.
+    pub(super) fn refill(&mut self, t: f64, i: usize) {
+        let u = &mut self.uavs[i];
+        u.uav.resources = u.start_resources.clone();
+        u.activity = UavActivity::Searching;
+        let id = u.uav.id;
+        self.log.push(t, MissionEvent::Replenished { uav: id });
+        self.next_search_setpoint(i, true);
+        self.retry_due = true;
+    }
+
+    /// Credits now, by UAV.
+    pub fn credits(&self) -> BTreeMap<UavId, f64> {
+        self.uavs.iter().map(|u| (u.uav.id, u.uav.credit)).collect()
+    }
+
+    /// Takes UAV `i` out of the mission; its coalition forms again without it (a member takes
+    /// over a task whose leader dropped out; a task with no member left is abandoned).
+    pub(super) fn disable(&mut self, i: usize, t: f64, reason: DisableReason) {
+        let before = self.uavs[i].activity;
+        self.uavs[i].activity = UavActivity::Disabled;
+        self.world.cut_thrust(i);
+        let id = self.uavs[i].uav.id;
+        self.log.push(t, MissionEvent::Disabled { uav: id, reason });
+        self.in_range.retain(|&(_, u)| u != i);
+        let Some(task) = before.task() else {
+            return;
+        };
+        let Some(mut a) = self.active.remove(&task) else {
+            return;
+        };
+        a.members.retain(|&m| m != id);
+        a.arrived.remove(&id);
+        let leader = if a.leader == id {
+            let Some(next) = a.members.first().copied() else {
+                self.log.push(t, MissionEvent::Abandoned { task });
+                self.targets[a.target].progress = TargetProgress::Undetected;
+                self.retry_due = true;
+                return;
+            };
+            self.log.push(
+                t,
+                MissionEvent::LeaderHandover {
+                    task,
+                    from: id,
+                    to: next,
+                },
+            );
+            next
+        } else {
+            a.leader
+        };
+        if a.coalition.is_some() {
+            self.log
+                .push(t, MissionEvent::Reformation { task, without: id });
+        }
+        // The remaining members are released and the leader negotiates again now.
+        for &m in &a.members {
+            let k = self.uav_index[&m];
+            if m != leader {
+                self.uavs[k].activity = UavActivity::Searching;
+                self.next_search_setpoint(k, true);
+            }
+        }
+        let k = self.uav_index[&leader];
+        self.uavs[k].activity = UavActivity::Leading(task);
+        a.leader = leader;
+        a.members.clear();
+        a.arrived.clear();
+        a.all_arrived_s = None;
+        a.coalition = None;
+        self.targets[a.target].progress = TargetProgress::Detected;
+        self.active.insert(task, a);
+        self.to_negotiate.insert(task);
+        self.negotiation_close_s.get_or_insert(t);
+        self.retry_due = true;
+    }
+}

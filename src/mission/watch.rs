@@ -1,0 +1,263 @@
+//! What the physics reported, turned into mission terms: sensor ranges, UAV–UAV contacts,
+//! contacts with the ground or the base's mast, bodies Rapier quarantined, near misses and field
+//! exits. The phases here read the world and return data ([`Incident`], [`Proximity`]); the step
+//! applies it in order ([`Mission::apply_incident`]), so a contact is judged against the state
+//! left by the contacts before it in the same step.
+
+pub use super::events::{DisableReason, Fault, Obstacle};
+use super::{CollisionPolicy, Mission, MissionEvent, NearPair, UavActivity};
+use crate::physics::Contact;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// One thing that happened to UAVs in a step, by fleet index, for the step to act on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Incident {
+    /// UAV `uav` came within its fleet's largest sensing radius of target `target`.
+    SensorEnter { target: usize, uav: usize },
+    /// UAV `uav` left that range again.
+    SensorExit { target: usize, uav: usize },
+    /// Two UAV hulls touched.
+    Collision { a: usize, b: usize },
+    /// A UAV touched the ground or the base station's mast.
+    Obstacle { uav: usize, with: Obstacle },
+    /// A UAV's controller or body state failed.
+    Fault { uav: usize, fault: Fault },
+}
+
+/// A UAV that crossed the field's boundary (with its margin) since the last check.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FieldCrossing {
+    /// Fleet index.
+    pub uav: usize,
+    /// Whether it is outside now.
+    pub outside: bool,
+}
+
+/// What the proximity check found: field crossings and the smallest gap of every pair of UAVs
+/// within the safety distance now (at least one of them committed to a task).
+#[derive(Clone, Debug, Default)]
+pub struct Proximity {
+    /// Field crossings, in fleet order.
+    pub crossings: Vec<FieldCrossing>,
+    /// `(i, j)` with `i < j` → smallest hull gap now, m.
+    pub near: BTreeMap<(usize, usize), f64>,
+}
+
+impl Mission {
+    /// Rapier's reports of the last step: its contact and sensor events, then the bodies it
+    /// quarantined.
+    pub(super) fn incidents(&self) -> Vec<Incident> {
+        let mut out: Vec<Incident> = self
+            .world
+            .contacts()
+            .iter()
+            .map(|&c| match c {
+                Contact::SensorEnter { target, uav } => Incident::SensorEnter { target, uav },
+                Contact::SensorExit { target, uav } => Incident::SensorExit { target, uav },
+                Contact::UavUav(a, b) => Incident::Collision { a, b },
+                Contact::UavGround(uav) => Incident::Obstacle {
+                    uav,
+                    with: Obstacle::Ground,
+                },
+                Contact::UavBase(uav) => Incident::Obstacle {
+                    uav,
+                    with: Obstacle::Base,
+                },
+            })
+            .collect();
+        out.extend(self.world.quarantined().iter().map(|&uav| Incident::Fault {
+            uav,
+            fault: Fault::Quarantined,
+        }));
+        out
+    }
+
+    /// Acts on one incident at sim time `t`: keeps the sensor ranges, counts and logs contacts
+    /// (charging the tasks the UAVs fly for), and disables UAVs as the collision policy and
+    /// faults require.
+    pub(super) fn apply_incident(&mut self, t: f64, incident: Incident) {
+        let disable = self.scenario.mission.collisions == CollisionPolicy::Disable;
+        match incident {
+            Incident::SensorEnter { target, uav } => {
+                self.in_range.insert((target, uav));
+            }
+            Incident::SensorExit { target, uav } => {
+                self.in_range.remove(&(target, uav));
+            }
+            Incident::Collision { a, b } => {
+                if self.disabled(a) && self.disabled(b) {
+                    return;
+                }
+                self.totals.collisions += 1;
+                let (ta, tb) = (self.member_of(a), self.member_of(b));
+                for task in [ta, tb].into_iter().flatten().collect::<BTreeSet<_>>() {
+                    if let Some(x) = self.active.get_mut(&task) {
+                        x.collisions += 1;
+                    }
+                }
+                if let Some(p) = self.near.get_mut(&(a, b)) {
+                    p.touched = true;
+                }
+                let (ia, ib) = (self.uavs[a].uav.id, self.uavs[b].uav.id);
+                self.log.push(
+                    t,
+                    MissionEvent::Collision {
+                        a: ia,
+                        b: ib,
+                        task_a: ta,
+                        task_b: tb,
+                    },
+                );
+                if disable {
+                    for i in [a, b] {
+                        if !self.disabled(i) {
+                            self.disable(i, t, DisableReason::Collision);
+                        }
+                    }
+                }
+            }
+            Incident::Obstacle { uav, with } => {
+                let id = self.uavs[uav].uav.id;
+                if self.disabled(uav) {
+                    self.log.push(t, MissionEvent::GroundImpact { uav: id });
+                    return;
+                }
+                self.totals.collisions += 1;
+                let task = self.member_of(uav);
+                if let Some(x) = task.and_then(|k| self.active.get_mut(&k)) {
+                    x.collisions += 1;
+                }
+                self.log.push(
+                    t,
+                    MissionEvent::GroundCollision {
+                        uav: id,
+                        task,
+                        with,
+                    },
+                );
+                if disable {
+                    self.disable(uav, t, DisableReason::Obstacle(with));
+                }
+            }
+            Incident::Fault { uav, fault } => {
+                if self.disabled(uav) {
+                    return;
+                }
+                let id = self.uavs[uav].uav.id;
+                self.log.push(t, MissionEvent::Fault { uav: id, fault });
+                let reason = match fault {
+                    Fault::ControllerOutput(_) => DisableReason::ControllerFault,
+                    Fault::Quarantined => DisableReason::NonFiniteState,
+                };
+                self.disable(uav, t, reason);
+            }
+        }
+    }
+
+    /// Field crossings and the pairs within the safety distance now. Only UAVs committed to a
+    /// task are probed (they are the ones converging), through Rapier's BVH.
+    pub(super) fn proximity(&self) -> Proximity {
+        let safety = self.scenario.mission.safety_distance_m;
+        let field = self.scenario.field;
+        let margin = self.scenario.mission.field_margin_m;
+        let mut out = Proximity::default();
+        let mut found = Vec::new();
+        for (i, u) in self.uavs.iter().enumerate() {
+            if u.activity == UavActivity::Disabled {
+                continue;
+            }
+            let p = self.world.uav_position(i);
+            let outside = p.truncate().length() > field.radius_m + margin
+                || p.z > field.altitude_max_m + margin;
+            if outside != u.outside {
+                out.crossings.push(FieldCrossing { uav: i, outside });
+            }
+            if u.activity.member_of().is_none() {
+                continue;
+            }
+            self.world.uavs_near(i, safety, &mut found);
+            for &(j, gap) in &found {
+                if self.disabled(j) {
+                    continue;
+                }
+                let g = out.near.entry((i.min(j), i.max(j))).or_insert(gap);
+                *g = g.min(gap);
+            }
+        }
+        out
+    }
+
+    /// Logs the field crossings.
+    pub(super) fn apply_crossings(&mut self, t: f64, crossings: &[FieldCrossing]) {
+        for c in crossings {
+            self.uavs[c.uav].outside = c.outside;
+            let id = self.uavs[c.uav].uav.id;
+            let event = if c.outside {
+                MissionEvent::LeftField {
+                    uav: id,
+                    position: self.world.uav_position(c.uav).to_array(),
+                }
+            } else {
+                MissionEvent::EnteredField { uav: id }
+            };
+            self.log.push(t, event);
+        }
+    }
+
+    /// Keeps the closest gap of every pair still near, and counts a near miss for each pair
+    /// that parted without touching.
+    pub(super) fn apply_near(&mut self, t: f64, near_now: &BTreeMap<(usize, usize), f64>) {
+        for (&key, &gap) in near_now {
+            let e = self.near.entry(key).or_insert(NearPair {
+                min_gap_m: gap,
+                touched: false,
+            });
+            e.min_gap_m = e.min_gap_m.min(gap);
+            if gap <= 0.0 {
+                e.touched = true;
+            }
+        }
+        let parted: Vec<(usize, usize)> = self
+            .near
+            .keys()
+            .filter(|k| !near_now.contains_key(k))
+            .copied()
+            .collect();
+        for key in parted {
+            let Some(p) = self.near.remove(&key) else {
+                continue;
+            };
+            if p.touched {
+                continue;
+            }
+            self.totals.near_misses += 1;
+            let (ta, tb) = (self.member_of(key.0), self.member_of(key.1));
+            for task in [ta, tb].into_iter().flatten().collect::<BTreeSet<_>>() {
+                if let Some(x) = self.active.get_mut(&task) {
+                    x.near_misses += 1;
+                }
+            }
+            let (a, b) = (self.uavs[key.0].uav.id, self.uavs[key.1].uav.id);
+            self.log.push(
+                t,
+                MissionEvent::NearMiss {
+                    a,
+                    b,
+                    min_gap_m: p.min_gap_m,
+                    task_a: ta,
+                    task_b: tb,
+                },
+            );
+        }
+    }
+
+    /// Whether UAV `i` is out of the mission.
+    pub(super) fn disabled(&self, i: usize) -> bool {
+        self.uavs[i].activity == UavActivity::Disabled
+    }
+
+    /// The task UAV `i` flies for or serves.
+    pub(super) fn member_of(&self, i: usize) -> Option<crate::model::TaskId> {
+        self.uavs[i].activity.member_of()
+    }
+}
