@@ -288,29 +288,7 @@ impl Study for CollisionsStudy {
             }
         }
         out.push(write_output(dir, "summary.csv", &sum)?);
-        for (stem, title, y, series) in [
-            (
-                "collisions",
-                "Collisions per task against coalition size (95 % CI)",
-                "collisions per task",
-                coll,
-            ),
-            (
-                "near_misses",
-                "Near misses per task against coalition size (95 % CI)",
-                "near misses per task",
-                near,
-            ),
-        ] {
-            let p = LinePlot {
-                title: title.into(),
-                x_label: "coalition size".into(),
-                y_label: y.into(),
-                series: series.into_values().collect(),
-                reference_y: None,
-            };
-            out.extend(p.write(dir, stem)?);
-        }
+        plot_per_task(coll, near, dir, &mut out)?;
         let mut report = String::from("# Collisions against coalition size\n\n");
         let _ = writeln!(
             report,
@@ -339,6 +317,40 @@ impl Study for CollisionsStudy {
         out.push(write_output(dir, "report.md", &report)?);
         Ok(out)
     }
+}
+
+/// `collisions.{png,svg}` and `near_misses.{png,svg}`: per task against coalition size, one
+/// series per setting.
+fn plot_per_task(
+    coll: BTreeMap<String, Series>,
+    near: BTreeMap<String, Series>,
+    dir: &Path,
+    out: &mut Vec<PathBuf>,
+) -> Result<(), StudyError> {
+    for (stem, title, y, series) in [
+        (
+            "collisions",
+            "Collisions per task against coalition size (95 % CI)",
+            "collisions per task",
+            coll,
+        ),
+        (
+            "near_misses",
+            "Near misses per task against coalition size (95 % CI)",
+            "near misses per task",
+            near,
+        ),
+    ] {
+        let p = LinePlot {
+            title: title.into(),
+            x_label: "coalition size".into(),
+            y_label: y.into(),
+            series: series.into_values().collect(),
+            reference_y: None,
+        };
+        out.extend(p.write(dir, stem)?);
+    }
+    Ok(())
 }
 
 /// `collision_cost(n)` for `n = 1..=max size`: measured means, made non-decreasing, linear

@@ -205,156 +205,180 @@ impl Study for OptimalityStudy {
     }
 
     fn finish(&self, records: &[OptimalityRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
-        let mut out = Vec::new();
-        let mut csv = String::from(
-            "run,bidders,method,value,value_gap,optimal,size,efficiency_factor,covers,time_us\n",
-        );
-        // (method, bidders) -> samples.
-        #[derive(Default)]
-        struct Acc {
-            gap: Vec<f64>,
-            optimal: Vec<f64>,
-            ef: Vec<f64>,
-            covers: Vec<f64>,
-            time: Vec<f64>,
+        let (raw, acc) = accumulate(records);
+        let (sum, md) = tables(&acc);
+        let mut out = vec![
+            write_output(dir, "raw.csv", &raw)?,
+            write_output(dir, "summary.csv", &sum)?,
+            write_output(dir, "report.md", &md)?,
+        ];
+        plots(&acc, dir, &mut out)?;
+        Ok(out)
+    }
+}
+
+/// The samples of one (method, bidders) cell.
+#[derive(Default)]
+struct Acc {
+    gap: Vec<f64>,
+    optimal: Vec<f64>,
+    ef: Vec<f64>,
+    covers: Vec<f64>,
+    time: Vec<f64>,
+}
+
+/// `raw.csv` and the samples by (method, bidders).
+fn accumulate(records: &[OptimalityRecord]) -> (String, BTreeMap<(String, usize), Acc>) {
+    let mut csv = String::from(
+        "run,bidders,method,value,value_gap,optimal,size,efficiency_factor,covers,time_us\n",
+    );
+    let mut acc: BTreeMap<(String, usize), Acc> = BTreeMap::new();
+    for (i, rec) in records.iter().enumerate() {
+        let best = rec
+            .methods
+            .iter()
+            .map(|m| m.value)
+            .fold(f64::NEG_INFINITY, f64::max);
+        for m in &rec.methods {
+            let gap = best - m.value;
+            let optimal = gap <= 1e-9 * best.abs().max(1.0);
+            let _ = writeln!(
+                csv,
+                "{i},{},{},{},{},{},{},{},{},{}",
+                rec.bidders,
+                m.method,
+                m.value,
+                gap,
+                optimal,
+                m.size,
+                m.efficiency_factor,
+                m.covers,
+                m.time_us
+            );
+            let a = acc.entry((m.method.clone(), rec.bidders)).or_default();
+            a.gap.push(gap);
+            a.optimal.push(optimal as u8 as f64);
+            a.ef.push(m.efficiency_factor);
+            a.covers.push(m.covers as u8 as f64);
+            a.time.push(m.time_us);
         }
-        let mut acc: BTreeMap<(String, usize), Acc> = BTreeMap::new();
-        for (i, rec) in records.iter().enumerate() {
-            let best = rec
-                .methods
-                .iter()
-                .map(|m| m.value)
-                .fold(f64::NEG_INFINITY, f64::max);
-            for m in &rec.methods {
-                let gap = best - m.value;
-                let optimal = gap <= 1e-9 * best.abs().max(1.0);
-                let _ = writeln!(
-                    csv,
-                    "{i},{},{},{},{},{},{},{},{},{}",
-                    rec.bidders,
-                    m.method,
-                    m.value,
-                    gap,
-                    optimal,
-                    m.size,
-                    m.efficiency_factor,
-                    m.covers,
-                    m.time_us
-                );
-                let a = acc.entry((m.method.clone(), rec.bidders)).or_default();
-                a.gap.push(gap);
-                a.optimal.push(optimal as u8 as f64);
-                a.ef.push(m.efficiency_factor);
-                a.covers.push(m.covers as u8 as f64);
-                a.time.push(m.time_us);
-            }
-        }
-        out.push(write_output(dir, "raw.csv", &csv)?);
-        let mut sum = String::from(
+    }
+    (csv, acc)
+}
+
+/// `summary.csv` and `report.md` of the cells.
+fn tables(acc: &BTreeMap<(String, usize), Acc>) -> (String, String) {
+    let mut sum = String::from(
             "method,bidders,instances,mean_value_gap,optimal_rate,mean_efficiency_factor,ef_ci95,coverage_rate,mean_time_us\n",
         );
-        let mut md = String::from(
+    let mut md = String::from(
             "# Optimality: merge-and-split against the baselines\n\n\
              Value gap: best value found on the instance (the exhaustive optimum where it ran) minus the \
              method's. Run times are wall-clock on the machine that ran the study.\n\n\
              | method | bidders | instances | mean gap | optimal | mean E.F. | covers | mean time (µs) |\n\
              |---|---:|---:|---:|---:|---:|---:|---:|\n",
         );
-        for ((m, n), a) in &acc {
-            let (g, o, e, c, t) = (
-                summary(&a.gap),
-                summary(&a.optimal),
-                summary(&a.ef),
-                summary(&a.covers),
-                summary(&a.time),
-            );
-            let _ = writeln!(
-                sum,
-                "{m},{n},{},{},{},{},{},{},{}",
-                g.n, g.mean, o.mean, e.mean, e.ci95, c.mean, t.mean
-            );
-            let _ = writeln!(
-                md,
-                "| {m} | {n} | {} | {:.4} | {:.0} % | {:.3} | {:.0} % | {:.1} |",
-                g.n,
-                g.mean,
-                100.0 * o.mean,
-                e.mean,
-                100.0 * c.mean,
-                t.mean
-            );
-        }
-        out.push(write_output(dir, "summary.csv", &sum)?);
-        out.push(write_output(dir, "report.md", &md)?);
-        let series = |f: &dyn Fn(&Acc) -> (f64, f64)| -> Vec<Series> {
-            METHODS
-                .iter()
-                .map(|m| {
-                    let mut s = Series {
-                        name: m.name().into(),
-                        markers: true,
-                        ..Default::default()
-                    };
-                    for ((mm, n), a) in &acc {
-                        if mm == m.name() {
-                            let (y, ci) = f(a);
-                            s.points.push((*n as f64, y));
-                            if ci > 0.0 {
-                                s.band.push((*n as f64, y - ci, y + ci));
-                            }
+    for ((m, n), a) in acc {
+        let (g, o, e, c, t) = (
+            summary(&a.gap),
+            summary(&a.optimal),
+            summary(&a.ef),
+            summary(&a.covers),
+            summary(&a.time),
+        );
+        let _ = writeln!(
+            sum,
+            "{m},{n},{},{},{},{},{},{},{}",
+            g.n, g.mean, o.mean, e.mean, e.ci95, c.mean, t.mean
+        );
+        let _ = writeln!(
+            md,
+            "| {m} | {n} | {} | {:.4} | {:.0} % | {:.3} | {:.0} % | {:.1} |",
+            g.n,
+            g.mean,
+            100.0 * o.mean,
+            e.mean,
+            100.0 * c.mean,
+            t.mean
+        );
+    }
+    (sum, md)
+}
+
+/// The gap, E.F., coverage and time plots against bidders.
+fn plots(
+    acc: &BTreeMap<(String, usize), Acc>,
+    dir: &Path,
+    out: &mut Vec<PathBuf>,
+) -> Result<(), StudyError> {
+    let series = |f: &dyn Fn(&Acc) -> (f64, f64)| -> Vec<Series> {
+        METHODS
+            .iter()
+            .map(|m| {
+                let mut s = Series {
+                    name: m.name().into(),
+                    markers: true,
+                    ..Default::default()
+                };
+                for ((mm, n), a) in acc {
+                    if mm == m.name() {
+                        let (y, ci) = f(a);
+                        s.points.push((*n as f64, y));
+                        if ci > 0.0 {
+                            s.band.push((*n as f64, y - ci, y + ci));
                         }
                     }
-                    s
-                })
-                .filter(|s| !s.points.is_empty())
-                .collect()
+                }
+                s
+            })
+            .filter(|s| !s.points.is_empty())
+            .collect()
+    };
+    let plots = [
+        (
+            "optimality_gap",
+            "Value gap to the best coalition (mean, 95 % CI)",
+            "value gap",
+            series(&|a: &Acc| {
+                let s = summary(&a.gap);
+                (s.mean, s.ci95)
+            }),
+            None,
+        ),
+        (
+            "optimality_ef",
+            "E.F. of the formed coalition (mean, 95 % CI)",
+            "efficiency factor",
+            series(&|a: &Acc| {
+                let s = summary(&a.ef);
+                (s.mean, s.ci95)
+            }),
+            Some(1.0),
+        ),
+        (
+            "optimality_coverage",
+            "Coverage rate",
+            "fraction of instances covered",
+            series(&|a: &Acc| (summary(&a.covers).mean, 0.0)),
+            None,
+        ),
+        (
+            "optimality_time",
+            "Run time (log10 µs)",
+            "log10 time, µs",
+            series(&|a: &Acc| (summary(&a.time).mean.max(1e-3).log10(), 0.0)),
+            None,
+        ),
+    ];
+    for (stem, title, y, s, reference_y) in plots {
+        let p = LinePlot {
+            title: title.into(),
+            x_label: "bidders".into(),
+            y_label: y.into(),
+            series: s,
+            reference_y,
         };
-        let plots = [
-            (
-                "optimality_gap",
-                "Value gap to the best coalition (mean, 95 % CI)",
-                "value gap",
-                series(&|a: &Acc| {
-                    let s = summary(&a.gap);
-                    (s.mean, s.ci95)
-                }),
-                None,
-            ),
-            (
-                "optimality_ef",
-                "E.F. of the formed coalition (mean, 95 % CI)",
-                "efficiency factor",
-                series(&|a: &Acc| {
-                    let s = summary(&a.ef);
-                    (s.mean, s.ci95)
-                }),
-                Some(1.0),
-            ),
-            (
-                "optimality_coverage",
-                "Coverage rate",
-                "fraction of instances covered",
-                series(&|a: &Acc| (summary(&a.covers).mean, 0.0)),
-                None,
-            ),
-            (
-                "optimality_time",
-                "Run time (log10 µs)",
-                "log10 time, µs",
-                series(&|a: &Acc| (summary(&a.time).mean.max(1e-3).log10(), 0.0)),
-                None,
-            ),
-        ];
-        for (stem, title, y, s, reference_y) in plots {
-            let p = LinePlot {
-                title: title.into(),
-                x_label: "bidders".into(),
-                y_label: y.into(),
-                series: s,
-                reference_y,
-            };
-            out.extend(p.write(dir, stem)?);
-        }
-        Ok(out)
+        out.extend(p.write(dir, stem)?);
     }
+    Ok(())
 }
