@@ -3,53 +3,20 @@
 //! includes building that context (bids, distances and channel draws) as a leader would.
 //! Run: `cargo bench --bench merge_split`.
 
-use covey::comms::CommsSettings;
-use covey::game::{
-    consumable_types, merge_split, random_uavs, Channels, GameSettings, Problem, TaskContext,
-};
-use covey::model::{Base, ResourceType, Task, Uav};
+use covey::game::{merge_split, random_instance, InstanceTask, TaskContext};
 use covey::rng::{stream, Purpose};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
-use glam::DVec3;
 use std::hint::black_box;
 
-fn fleet(n: usize) -> (Vec<ResourceType>, Vec<Uav>, Vec<Task>) {
-    let mut r = stream(1, Purpose::TargetGenerator, &[n as u64]);
-    let resources = consumable_types(5);
-    let uavs = random_uavs(&mut r, n + 1, 500.0, 5);
-    let tasks = vec![Task {
-        id: 1,
-        leader: 1,
-        position: DVec3::new(10.0, -20.0, 0.0),
-        requirement: vec![1.5; 5],
-    }];
-    (resources, uavs, tasks)
-}
-
 fn bench(c: &mut Criterion) {
-    let game = GameSettings {
-        kappa: 2.5,
-        snr_threshold: 0.05,
-        ..Default::default()
-    };
-    let comms = CommsSettings::default();
-    let channels = Channels::drawn(7, 0);
     let mut g = c.benchmark_group("merge_split");
     for n in [10usize, 100, 1_000, 10_000] {
-        let (resources, uavs, tasks) = fleet(n);
-        let problem = Problem {
-            resources: &resources,
-            uavs: &uavs,
-            tasks: &tasks,
-            base: Base::default(),
-            field_radius_m: 500.0,
-            game: &game,
-            comms: &comms,
-            channels: &channels,
-            busy: &[],
-        };
-        let bidders: Vec<u32> = (2..=n as u32 + 1).collect();
-        let ctx = TaskContext::new(&problem, &tasks[0], &bidders).unwrap();
+        let mut rng = stream(1, Purpose::TargetGenerator, &[n as u64]);
+        let instance = random_instance(&mut rng, n + 1, 500.0, InstanceTask::Fixed, 7);
+        let problem = instance.problem();
+        let task = instance.task();
+        let bidders = instance.bidders();
+        let ctx = TaskContext::new(&problem, task, &bidders).unwrap();
         let formed = merge_split(&ctx, &[]).unwrap();
         eprintln!(
             "n = {n}: coalition of {} (merges {}, splits {}), v = {:.4}",
@@ -64,7 +31,7 @@ fn bench(c: &mut Criterion) {
         });
         g.bench_with_input(BenchmarkId::new("formation", n), &n, |b, _| {
             b.iter(|| {
-                let ctx = TaskContext::new(&problem, &tasks[0], &bidders).unwrap();
+                let ctx = TaskContext::new(&problem, task, &bidders).unwrap();
                 black_box(merge_split(&ctx, &[]).unwrap())
             })
         });

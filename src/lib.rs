@@ -4,7 +4,8 @@
 //! validated into plain [`model`] data; the [`game`] forms coalitions (value function,
 //! merge-and-split, negotiation between leaders, follower choice, execution, cooperation credit);
 //! [`comms`] computes the relay SNR by amplify-and-forward beamforming; [`rounds`] runs the paper's
-//! operation rounds without physics and [`solve`] answers one formation problem given as JSON.
+//! operation rounds without physics and [`json`] answers one formation or beamforming problem
+//! given as JSON.
 //! [`study`] turns many runs into the paper's table and figures and new sweeps.
 //! [`scene`] is the GPU-free snapshot of what to draw; `render` (feature `render`) draws it with
 //! wgpu into any texture view or a PNG, and `window` (feature `window`) plays it in a winit + egui
@@ -15,6 +16,8 @@
 pub mod assets;
 pub mod comms;
 pub mod game;
+pub mod io;
+pub mod json;
 pub mod mission;
 pub mod model;
 pub mod physics;
@@ -23,7 +26,6 @@ pub mod rng;
 pub mod rounds;
 pub mod scenario;
 pub mod scene;
-pub mod solve;
 pub mod study;
 
 #[cfg(feature = "render")]

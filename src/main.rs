@@ -199,12 +199,7 @@ impl std::fmt::Display for BadInput {
 impl std::error::Error for BadInput {}
 
 fn load_scenario(name: &str) -> anyhow::Result<Scenario> {
-    let s = if name == "paper" {
-        scenario::parse(scenario::PAPER_SCENARIO, "scenarios/paper.toml (embedded)")
-    } else {
-        scenario::load(Path::new(name))
-    };
-    s.map_err(|e| BadInput(e.to_string()).into())
+    scenario::resolve(name).map_err(|e| BadInput(e.to_string()).into())
 }
 
 fn read_input(file: &Path) -> anyhow::Result<(String, String)> {
@@ -244,41 +239,10 @@ fn run_rounds(a: RoundsArgs<'_>) -> anyhow::Result<()> {
     result
         .write(a.out)
         .with_context(|| format!("writing results to {}", a.out.display()))?;
-    println!(
-        "scenario `{}`, seed {}, {} operation rounds",
-        a.scenario.name, a.scenario.seed, a.rounds
+    print!(
+        "{}",
+        result.summary_text(a.scenario, a.rounds, &a.methods)
     );
-    for &m in &a.methods {
-        let formed = result
-            .coalitions
-            .iter()
-            .filter(|c| c.method == m && c.coalition.formed)
-            .count();
-        let total = result.coalitions.iter().filter(|c| c.method == m).count();
-        let ef = result
-            .mean_efficiency_factor(m)
-            .map_or("n/a".to_string(), |e| format!("{e:.3}"));
-        println!("  {m:<14} coalitions formed {formed}/{total}, mean E.F. {ef}");
-        let credits = result.final_credits(m);
-        let line: Vec<String> = a
-            .scenario
-            .fleet
-            .iter()
-            .map(|u| {
-                let tag = if u.behaviour.is_selfish() { "*" } else { "" };
-                format!(
-                    "U{}{tag} {:.2}",
-                    u.id,
-                    credits.get(&u.id).copied().unwrap_or(0.0)
-                )
-            })
-            .collect();
-        println!(
-            "  {:<14} final credits: {}   (* selfish)",
-            "",
-            line.join(", ")
-        );
-    }
     println!(
         "wrote {} and {}",
         a.out.join("rounds.csv").display(),
@@ -384,8 +348,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         }
         Some(Command::Solve { file }) => {
             let (text, name) = read_input(&file)?;
-            let out = covey::solve::solve_json(&text, &name).map_err(|e| match e {
-                covey::solve::SolveError::Game { .. } => anyhow::Error::from(e),
+            let out = covey::json::solve::solve_json(&text, &name).map_err(|e| match e {
+                covey::json::solve::SolveError::Game { .. } => anyhow::Error::from(e),
                 other => BadInput(other.to_string()).into(),
             })?;
             println!("{}", serde_json::to_string_pretty(&out)?);
@@ -397,8 +361,8 @@ fn run(cli: Cli) -> anyhow::Result<()> {
         #[cfg(feature = "window")]
         Some(Command::View(a)) => render_cli::view(*a),
         Some(Command::Beamform { file }) => {
-            use covey::comms::beamform_cli::BeamformInputError as E;
-            let out = covey::comms::beamform_cli::run_file(&file).map_err(|e| match &e {
+            use covey::json::beamform::BeamformInputError as E;
+            let out = covey::json::beamform::run_file(&file).map_err(|e| match &e {
                 // A solver failure on valid input is not the input's fault: exit code 1.
                 E::InFile { source, .. } if matches!(**source, E::Solve(_)) => {
                     anyhow::anyhow!("{e}")

@@ -142,3 +142,61 @@ pub fn covers_alone(uav: &Uav, task: &Task, resources: &[ResourceType]) -> bool 
         }
     })
 }
+
+/// `[field]`: the cylinder the UAVs search (MODEL.md §1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Field {
+    /// `ρ`: horizontal radius, metres, centred on the origin.
+    pub radius_m: f64,
+    /// Lowest UAV altitude, metres.
+    pub altitude_min_m: f64,
+    /// Highest UAV altitude, metres.
+    pub altitude_max_m: f64,
+}
+
+impl Default for Field {
+    fn default() -> Self {
+        Field {
+            radius_m: 500.0,
+            altitude_min_m: 50.0,
+            altitude_max_m: 150.0,
+        }
+    }
+}
+
+/// A setting out of its range: which key of its section, and the form it must take.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SettingError {
+    /// The key, e.g. `alpha1` or `collision_cost`.
+    pub key: &'static str,
+    /// The element of a list-valued key, e.g. `Some(2)` for `collision_cost[2]`.
+    pub index: Option<usize>,
+    /// The form it must take.
+    pub expected: &'static str,
+}
+
+impl SettingError {
+    /// A scalar key out of range.
+    pub fn new(key: &'static str, expected: &'static str) -> Self {
+        SettingError {
+            key,
+            index: None,
+            expected,
+        }
+    }
+
+    /// The key as written in a file: `alpha1`, `collision_cost[2]`.
+    pub fn key_path(&self) -> String {
+        match self.index {
+            Some(i) => format!("{}[{i}]", self.key),
+            None => self.key.to_string(),
+        }
+    }
+}
+
+impl From<(&'static str, &'static str)> for SettingError {
+    fn from((key, expected): (&'static str, &'static str)) -> Self {
+        SettingError::new(key, expected)
+    }
+}

@@ -1,5 +1,5 @@
-//! `covey solve FILE`: one formation problem in as JSON (the shape `src/solve.rs` documents), the
-//! coalitions out as JSON. Guards a hand-checked instance (members, each term of `v(S)`, the SNR),
+//! `covey solve FILE`: one formation problem in as JSON (the shape `src/json/solve.rs`
+//! documents), the coalitions out as JSON. Guards a hand-checked instance (members, each term of `v(S)`, the SNR),
 //! determinism with drawn channels, every method name, exhaustive ≥ the others, the leader that
 //! covers alone, disjoint coalitions when two leaders want the same follower, and bad input: exit
 //! code 2 with a message that names the file and the field.

@@ -3,15 +3,17 @@
 //! never beaten by random feasible weights or by perturbations of its own optimum and never
 //! exceeds `t_up`; the paper's SOCP bisection (Clarabel) agrees with it to the bisection tolerance;
 //! no solver breaks a power cap. Edge cases (one relay, zero channels, every / all but one relay
-//! saturated, channel magnitudes from 1e-12 to 1e12, zero base noise), a two-relay instance worked
-//! by hand, and the JSON front end of `covey beamform` (`run_json`) are covered too.
+//! saturated, channel magnitudes from 1e-12 to 1e12, zero base noise) and a two-relay instance
+//! worked by hand are covered too; the JSON front end is `tests/json_beamform.rs`.
 //!
 //! The SOCP runs ~24 Clarabel solves per instance. Clarabel is generic over its float type, so its
 //! code is compiled with covey's own (debug: unoptimised) profile and runs ~20× slower in a debug
 //! build; there the agreement test takes every 8th instance (128), and all 1024 under `--release`.
 
-use covey::comms::beamform_cli::{run_json, BeamformInputError};
-use covey::comms::{self, Beamforming, CommsSettings, Relay, SolverKind, C64};
+mod beamform_cases;
+
+use beamform_cases::{exact, relay, socp, two_relays};
+use covey::comms::{self, Beamforming, Relay, C64};
 use covey::rng::{self, Purpose};
 use rand::RngCore;
 use rand_chacha::ChaCha8Rng;
@@ -26,27 +28,6 @@ const TOLERANCE: f64 = 1e-7;
 /// evaluations of the same optimum differ by a few hundred ulps at most (64·2⁻⁵² ≈ 1.4e-14);
 /// 1e-12 leaves room without hiding a solver error (those show at the 1e-8 level).
 const SLACK: f64 = 1e-12;
-
-fn exact() -> CommsSettings {
-    CommsSettings::default()
-}
-
-fn socp(tolerance: f64) -> CommsSettings {
-    CommsSettings {
-        solver: SolverKind::Socp,
-        tolerance,
-        ..CommsSettings::default()
-    }
-}
-
-fn relay(h_tu: (f64, f64), h_ub: (f64, f64), noise: f64, power_max_w: f64) -> Relay {
-    Relay {
-        h_tu: C64::new(h_tu.0, h_tu.1),
-        h_ub: C64::new(h_ub.0, h_ub.1),
-        noise,
-        power_max_w,
-    }
-}
 
 /// A log-uniform draw in `[lo, hi)`.
 fn log_uniform(r: &mut ChaCha8Rng, lo: f64, hi: f64) -> f64 {
@@ -275,25 +256,6 @@ fn one_relay() {
     assert_agree(&e, &s, TOLERANCE, "one relay");
 }
 
-/// Two relays worked by hand, with complex channels, σ² = 1:
-///
-/// * A: h_tu = 1 + i, h_ub = 1, σ_A² = 2, P_A = 18 → k_A = (1 + i)/√2, a = 1, D = 1,
-///   c = 2/2 + 1 = 2, u = √(18/2) = 3, ρ = u D / a = 3.
-/// * B: h_tu = 2, h_ub = i, σ_B² = 4, P_B = 0.5 → k_B = conj(i)·2/2 = −i, a = 1, D = 1,
-///   c = 4/4 + 1 = 2, u = √(0.5/2) = 0.5, ρ = 0.5.
-///
-/// Sorted by ρ: B, A. Prefix {B}: λ = (1 + 1·0.5²)/(1·0.5) = 2.5, and 0.5 ≤ 2.5 < 3 holds, so B
-/// saturates (x_B = 0.5) and A is free with x_A = λ a/D = 2.5 (< 3).
-/// SNR* = (1·0.5)²/(1 + 0.25) + 1²/1 = 0.2 + 1 = 1.2. At the weights w_A = 2.5 e^{iπ/4},
-/// w_B = −0.5i: w^H k = 2.5 + 0.5 = 3, w^H D w + σ² = 6.25 + 0.25 + 1 = 7.5, 9/7.5 = 1.2.
-/// t_up = 1 + 1 = 2. Power: A uses 6.25·2 = 12.5 of 18, B 0.25·2 = 0.5 of 0.5.
-fn two_relays() -> [Relay; 2] {
-    [
-        relay((1.0, 1.0), (1.0, 0.0), 2.0, 18.0),
-        relay((2.0, 0.0), (0.0, 1.0), 4.0, 0.5),
-    ]
-}
-
 #[test]
 fn two_relays_by_hand() {
     let relays = two_relays();
@@ -509,206 +471,4 @@ fn socp_rejects_a_tolerance_that_cannot_stop_the_bisection() {
             "{err}"
         );
     }
-}
-
-const GOOD_JSON: &str = r#"{
-  "h_tu": [[1, 1], [2, 0]],
-  "h_ub": [[1, 0], [0, 1]],
-  "relay_noise": [2, 4],
-  "base_noise": 1,
-  "power_max": [18, 0.5]
-}"#;
-
-fn json_error(input: &str) -> String {
-    let err: BeamformInputError = run_json(input).expect_err(input);
-    err.to_string()
-}
-
-/// Replaces `from` by `to` in [`GOOD_JSON`], asserting it was there.
-fn edit(from: &str, to: &str) -> String {
-    assert!(GOOD_JSON.contains(from), "{from}");
-    GOOD_JSON.replacen(from, to, 1)
-}
-
-#[test]
-fn run_json_solves_the_two_relay_instance() {
-    for (solver, extra) in [
-        ("exact", ""),
-        ("socp", r#", "solver": "socp", "tolerance": 1e-8"#),
-    ] {
-        let input = GOOD_JSON.replacen("[18, 0.5]", &format!("[18, 0.5]{extra}"), 1);
-        let out = run_json(&input).unwrap();
-        assert_eq!(run_json(&input).unwrap(), out, "deterministic");
-        let v: serde_json::Value = serde_json::from_str(&out).unwrap();
-        let settings = if solver == "exact" {
-            exact()
-        } else {
-            socp(1e-8)
-        };
-        let b = comms::solve(&two_relays(), 1.0, &settings).unwrap();
-        assert_eq!(v["snr"].as_f64().unwrap(), b.snr, "{out}");
-        assert!((b.snr - 1.2).abs() < 1e-7);
-        assert_eq!(v["solver"], solver);
-        assert_eq!(v["status"], "solved");
-        assert_eq!(v["upper_bound"].as_f64().unwrap(), b.upper_bound);
-        assert_eq!(
-            v["bisection_steps"].as_u64().unwrap(),
-            b.bisection_steps as u64
-        );
-        assert_eq!(
-            v["solver_iterations"].as_u64().unwrap(),
-            b.solver_iterations as u64
-        );
-        let weights = v["weights"].as_array().unwrap();
-        assert_eq!(weights.len(), 2);
-        for (w, expected) in weights.iter().zip(&b.weights) {
-            assert_eq!(w[0].as_f64().unwrap(), expected.re);
-            assert_eq!(w[1].as_f64().unwrap(), expected.im);
-        }
-        let power: Vec<f64> = v["power"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .map(|p| p.as_f64().unwrap())
-            .collect();
-        assert_eq!(power, b.power_w);
-        let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
-        let mut expected = [
-            "snr",
-            "weights",
-            "power",
-            "upper_bound",
-            "solver",
-            "status",
-            "bisection_steps",
-            "solver_iterations",
-        ];
-        expected.sort_unstable(); // serde_json's Value map is sorted
-        assert_eq!(keys, expected);
-    }
-}
-
-#[test]
-fn run_json_names_the_field_of_each_error() {
-    let cases = [
-        (
-            edit("[2, 4]", "[2, 4, 1]"),
-            "relay_noise: expected 2 entries, as many as h_tu, got 3",
-        ),
-        (
-            edit("[[1, 0], [0, 1]]", "[[1, 0]]"),
-            "h_ub: expected 2 entries, as many as h_tu, got 1",
-        ),
-        (edit("[18, 0.5]", "[18]"), "power_max: expected 2 entries"),
-        (
-            edit("[[1, 1], [2, 0]]", "[]")
-                .replace("[[1, 0], [0, 1]]", "[]")
-                .replace("[2, 4]", "[]")
-                .replace("[18, 0.5]", "[]"),
-            "h_tu: expected at least one relay, got []",
-        ),
-        (
-            edit("[2, 4]", "[2, -4]"),
-            "relay_noise[1]: expected a finite number > 0, got -4",
-        ),
-        (
-            edit("[2, 4]", "[0, 4]"),
-            "relay_noise[0]: expected a finite number > 0, got 0",
-        ),
-        (
-            edit("\"base_noise\": 1", "\"base_noise\": -1"),
-            "base_noise: expected a finite number ≥ 0, got -1",
-        ),
-        // The position is just past the offending element: line 6 holds power_max.
-        (
-            edit("[18, 0.5]", "[18, -1]"),
-            "power_max[1]: expected a finite number ≥ 0, got -1 at line 6 column 23",
-        ),
-        (
-            edit("\"base_noise\": 1", "\"base_noise\": [1]"),
-            "base_noise: expected a finite number ≥ 0, got [1] at line 5",
-        ),
-        (
-            edit("[[1, 1], [2, 0]]", "3"),
-            "h_tu: expected an array of [re, im] pairs, got 3 at line 2",
-        ),
-        (
-            edit("[18, 0.5]", "[18, \"lots\"]"),
-            "power_max[1]: expected a finite number ≥ 0, got \"lots\"",
-        ),
-        (
-            edit("[18, 0.5]", "[null, 0.5]"),
-            "power_max[0]: expected a finite number ≥ 0, got null",
-        ),
-        (
-            edit("[[1, 1], [2, 0]]", "[[1, 1], [2, \"NaN\"]]"),
-            "h_tu[1][1]: expected a finite number, got \"NaN\"",
-        ),
-        (
-            edit("[[1, 1], [2, 0]]", "[[1, 1], [2]]"),
-            "h_tu[1]: expected [re, im] with two finite numbers, got [2]",
-        ),
-        (
-            edit("[[1, 0], [0, 1]]", "[[1, 0], [1e999, 1]]"),
-            "number out of range",
-        ),
-        (
-            edit("\"base_noise\": 1", "\"base_noise\": NaN"),
-            "expected value",
-        ),
-        (
-            edit("\"base_noise\": 1", "\"base_noise\": 1, \"gain\": 2"),
-            "unknown field `gain`",
-        ),
-        (edit("\"base_noise\": 1,", ""), "missing field `base_noise`"),
-        (
-            edit("[18, 0.5]", "[18, 0.5], \"solver\": \"magic\""),
-            "unknown variant `magic`",
-        ),
-        (
-            edit("[18, 0.5]", "[18, 0.5], \"tolerance\": 0"),
-            "tolerance: expected a number in (0, 1), got 0",
-        ),
-        (
-            edit("[18, 0.5]", "[18, 0.5], \"tolerance\": 1"),
-            "tolerance: expected a number in (0, 1), got 1",
-        ),
-        ("{\"h_tu\": [[1, 1]".to_string(), "EOF while parsing"),
-    ];
-    for (input, expected) in &cases {
-        let message = json_error(input);
-        assert!(
-            message.contains(expected),
-            "expected {expected:?} in {message:?}"
-        );
-        // serde_json's position, so a user can find the spot.
-        if !message.contains("entries") && !message.contains("at least one relay") {
-            assert!(
-                message.contains(" at line ") && message.contains(" column "),
-                "{message}"
-            );
-        }
-    }
-}
-
-#[test]
-fn run_file_prefixes_errors_with_the_path() {
-    use covey::comms::beamform_cli::run_file;
-    let dir = tempfile::tempdir().unwrap();
-    let good = dir.path().join("good.json");
-    std::fs::write(&good, GOOD_JSON).unwrap();
-    assert_eq!(run_file(&good).unwrap(), run_json(GOOD_JSON).unwrap());
-    let bad = dir.path().join("bad.json");
-    std::fs::write(&bad, edit("[18, 0.5]", "[18, -1]")).unwrap();
-    let message = run_file(&bad).unwrap_err().to_string();
-    assert!(
-        message.starts_with(&format!("{}: power_max[1]", bad.display())),
-        "{message}"
-    );
-    let missing = dir.path().join("missing.json");
-    let message = run_file(&missing).unwrap_err().to_string();
-    assert!(
-        message.starts_with(&format!("cannot read {}", missing.display())),
-        "{message}"
-    );
 }

@@ -5,20 +5,17 @@
 
 use covey::comms::CommsSettings;
 use covey::game::{
-    execute, form_coalitions, update_credits, Channels, GameSettings, Method, Problem,
+    execute, form_coalitions, update_credits, Channels, GameSettings, Instance, Method,
 };
-use covey::model::{Base, Behaviour, ResourceType, Task, Uav, UavId};
+use covey::model::{Behaviour, ResourceType, Task, Uav, UavId};
 use covey::rng::{stream, uniform, Purpose};
 use glam::DVec3;
 use proptest::prelude::*;
 use std::collections::{BTreeMap, BTreeSet};
 
-struct Instance {
-    resources: Vec<ResourceType>,
-    uavs: Vec<Uav>,
-    tasks: Vec<Task>,
-}
-
+/// A heterogeneous instance for the invariants (selfish UAVs, a type that may be non-consumable,
+/// UAVs holding none of a type, several tasks), in the library's [`Instance`] so that it is
+/// solved exactly as the benchmarks' and studies' instances are.
 fn instance(seed: u64, n_uav: usize, n_res: usize, n_tasks: usize) -> Instance {
     let mut r = stream(
         seed,
@@ -75,34 +72,13 @@ fn instance(seed: u64, n_uav: usize, n_res: usize, n_tasks: usize) -> Instance {
         resources,
         uavs,
         tasks,
-    }
-}
-
-fn game() -> GameSettings {
-    GameSettings {
-        kappa: 3.0,
-        snr_threshold: 0.01,
-        ..Default::default()
-    }
-}
-
-fn problem<'a>(
-    i: &'a Instance,
-    uavs: &'a [Uav],
-    g: &'a GameSettings,
-    c: &'a CommsSettings,
-    ch: &'a Channels,
-) -> Problem<'a> {
-    Problem {
-        resources: &i.resources,
-        uavs,
-        tasks: &i.tasks,
-        base: Base::default(),
-        field_radius_m: 500.0,
-        game: g,
-        comms: c,
-        channels: ch,
-        busy: &[],
+        game: GameSettings {
+            kappa: 3.0,
+            snr_threshold: 0.01,
+            ..Default::default()
+        },
+        comms: CommsSettings::default(),
+        channels: Channels::drawn(seed, 0),
     }
 }
 
@@ -113,9 +89,8 @@ proptest! {
     fn negotiation_invariants(seed in any::<u64>(), n_uav in 2usize..14, n_res in 1usize..5, n_tasks in 1usize..4,
                               method in prop::sample::select(vec![Method::MergeSplit, Method::Closest, Method::ClosestPrune])) {
         let inst = instance(seed, n_uav, n_res, n_tasks);
-        let (g, c, ch) = (game(), CommsSettings::default(), Channels::drawn(seed, 0));
-        let p = problem(&inst, &inst.uavs, &g, &c, &ch);
-        let f = form_coalitions(&p, method).unwrap();
+        let g = &inst.game;
+        let f = form_coalitions(&inst.problem(), method).unwrap();
         prop_assert_eq!(f.coalitions.len(), inst.tasks.len());
         let mut seen = BTreeSet::new();
         for co in &f.coalitions {
@@ -151,8 +126,7 @@ proptest! {
     #[test]
     fn merge_split_never_beats_exhaustive(seed in any::<u64>(), n_uav in 2usize..12, n_res in 1usize..5) {
         let inst = instance(seed, n_uav, n_res, 1);
-        let (g, c, ch) = (game(), CommsSettings::default(), Channels::drawn(seed, 0));
-        let p = problem(&inst, &inst.uavs, &g, &c, &ch);
+        let p = inst.problem();
         let ms = form_coalitions(&p, Method::MergeSplit).unwrap();
         let ex = form_coalitions(&p, Method::Exhaustive).unwrap();
         let (vm, ve) = (ms.coalitions[0].value.total, ex.coalitions[0].value.total);
@@ -166,13 +140,12 @@ proptest! {
     #[test]
     fn input_order_does_not_matter(seed in any::<u64>(), n_uav in 2usize..14, n_res in 1usize..5, n_tasks in 1usize..4, rot in 0usize..13) {
         let inst = instance(seed, n_uav, n_res, n_tasks);
-        let (g, c, ch) = (game(), CommsSettings::default(), Channels::drawn(seed, 0));
-        let mut shuffled = inst.uavs.clone();
-        shuffled.reverse();
-        let k = rot % shuffled.len();
-        shuffled.rotate_left(k);
-        let a = form_coalitions(&problem(&inst, &inst.uavs, &g, &c, &ch), Method::MergeSplit).unwrap();
-        let b = form_coalitions(&problem(&inst, &shuffled, &g, &c, &ch), Method::MergeSplit).unwrap();
+        let mut shuffled = inst.clone();
+        shuffled.uavs.reverse();
+        let k = rot % shuffled.uavs.len();
+        shuffled.uavs.rotate_left(k);
+        let a = form_coalitions(&inst.problem(), Method::MergeSplit).unwrap();
+        let b = form_coalitions(&shuffled.problem(), Method::MergeSplit).unwrap();
         prop_assert_eq!(a.coalitions, b.coalitions);
         prop_assert_eq!(a.negotiation_rounds, b.negotiation_rounds);
     }

@@ -95,15 +95,32 @@ fn assert_issue(e: &ScenarioError, i: &Issue, line: usize, column: usize, words:
     }
 }
 
+/// Asserts the one issue of `e` for `field` is at `line`:`column` and names every one of `words`
+/// (see [`assert_issue`]).
+fn assert_field(e: &ScenarioError, field: &str, line: usize, column: usize, words: &[&str]) {
+    assert_issue(e, issue(e, field), line, column, words);
+}
+
+/// The error `src` must give, with its one issue for `field` as [`assert_field`] checks it.
+fn expect_issue(
+    src: &str,
+    field: &str,
+    line: usize,
+    column: usize,
+    words: &[&str],
+) -> ScenarioError {
+    let e = error(src);
+    assert_field(&e, field, line, column, words);
+    e
+}
+
 #[test]
 fn unknown_field_at_top_level() {
     // Line 1 is the unknown key (top-level keys come before the first table), HEAD follows.
     let src = format!("colour = \"red\"\n{HEAD}{UAV}");
-    let e = error(&src);
-    let i = issue(&e, "colour");
-    assert_issue(
-        &e,
-        i,
+    expect_issue(
+        &src,
+        "colour",
         1,
         1,
         &["unknown field `colour`", "expected", "`scenario`", "`uav`"],
@@ -114,10 +131,9 @@ fn unknown_field_at_top_level() {
 fn unknown_field_in_game() {
     // Line 8 `[game]`, line 9 the misspelt key.
     let src = format!("{HEAD}[game]\nalpah1 = 0.3\n{UAV}");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "game.alpah1"),
+    expect_issue(
+        &src,
+        "game.alpah1",
         9,
         1,
         &["unknown field `alpah1`", "expected", "`alpha1`"],
@@ -128,10 +144,9 @@ fn unknown_field_in_game() {
 fn unknown_field_in_uav() {
     // Lines 8 blank, 9 `[[uav]]`, 10 id, 11 resources, 12 the unknown key.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nresources = [1, 1]\nspeed = 3\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].speed"),
+    expect_issue(
+        &src,
+        "uav[0].speed",
         12,
         1,
         &["unknown field `speed`", "expected", "`speed_mps`"],
@@ -183,10 +198,9 @@ fn wrong_type_names_the_field() {
 fn wrong_type_of_an_amount() {
     // Line 11 `resources = [1, "x"]`; `"x"` at column 17.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nresources = [1, \"x\"]\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].resources[1]"),
+    expect_issue(
+        &src,
+        "uav[0].resources[1]",
         11,
         17,
         &["expected a number or a [min, max] range"],
@@ -197,10 +211,9 @@ fn wrong_type_of_an_amount() {
 fn negative_amount_in_a_resource_vector() {
     // Line 11 `resources = [1, -1]`; `-1` at column 17.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nresources = [1, -1]\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].resources[1]"),
+    expect_issue(
+        &src,
+        "uav[0].resources[1]",
         11,
         17,
         &["expected a finite number ≥ 0", "-1"],
@@ -211,42 +224,21 @@ fn negative_amount_in_a_resource_vector() {
 fn negative_amount_in_a_named_vector() {
     // Line 11 `resources = { r2 = -0.5 }`; `-0.5` at column 20.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nresources = {{ r2 = -0.5 }}\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].resources.r2"),
-        11,
-        20,
-        &["≥ 0", "-0.5"],
-    );
+    expect_issue(&src, "uav[0].resources.r2", 11, 20, &["≥ 0", "-0.5"]);
 }
 
 #[test]
 fn nan_amount() {
     // `nan` is a valid TOML float. Line 11 `resources = [nan, 1]`; `nan` at column 14.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nresources = [nan, 1]\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].resources[0]"),
-        11,
-        14,
-        &["finite", "NaN"],
-    );
+    expect_issue(&src, "uav[0].resources[0]", 11, 14, &["finite", "NaN"]);
 }
 
 #[test]
 fn infinite_requirement() {
     // Lines 12 blank, 13 `[[target]]`, 14 id, 15 `requirement = [inf, 1]`; `inf` at column 16.
     let src = format!("{HEAD}{UAV}\n[[target]]\nid = 1\nrequirement = [inf, 1]\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "target[0].requirement[0]"),
-        15,
-        16,
-        &["finite", "inf"],
-    );
+    expect_issue(&src, "target[0].requirement[0]", 15, 16, &["finite", "inf"]);
 }
 
 #[test]
@@ -272,20 +264,18 @@ fn undeclared_resource_type_in_a_named_table() {
 fn resource_vector_of_the_wrong_length() {
     // Line 11 `resources = [1, 1, 1]`; the list starts at column 13.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nresources = [1, 1, 1]\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].resources"),
+    expect_issue(
+        &src,
+        "uav[0].resources",
         11,
         13,
         &["expected 2 amounts", "got 3"],
     );
     // Too short, in a requirement: line 15, column 15.
     let src = format!("{HEAD}{UAV}\n[[target]]\nid = 1\nrequirement = [1]\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "target[0].requirement"),
+    expect_issue(
+        &src,
+        "target[0].requirement",
         15,
         15,
         &["expected 2 amounts", "got 1"],
@@ -296,14 +286,7 @@ fn resource_vector_of_the_wrong_length() {
 fn duplicate_uav_ids() {
     // Lines 8–11 the first UAV, 12 blank, 13 `[[uav]]`, 14 `id = 1`; the id at column 6.
     let src = format!("{HEAD}{UAV}{UAV}");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[1].id"),
-        14,
-        6,
-        &["duplicate UAV id 1", "uav[0]"],
-    );
+    expect_issue(&src, "uav[1].id", 14, 6, &["duplicate UAV id 1", "uav[0]"]);
 }
 
 #[test]
@@ -313,14 +296,7 @@ fn duplicate_uav_ids_through_count() {
     let src = format!(
         "{HEAD}\n[[uav]]\nid = 1\ncount = 3\nresources = [1, 1]\n\n[[uav]]\nid = 3\nresources = [1, 1]\n"
     );
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[1].id"),
-        15,
-        6,
-        &["duplicate UAV id 3", "uav[0]"],
-    );
+    expect_issue(&src, "uav[1].id", 15, 6, &["duplicate UAV id 3", "uav[0]"]);
 }
 
 #[test]
@@ -331,14 +307,7 @@ fn duplicate_uav_ids_through_an_implicit_id() {
     let src = format!(
         "{HEAD}\n[[uav]]\nid = 3\nresources = [1, 1]\n\n[[uav]]\nid = 1\ncount = 2\nresources = [1, 1]\n\n[[uav]]\nresources = [1, 1]\n"
     );
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[2].id"),
-        18,
-        1,
-        &["duplicate UAV id 3", "uav[0]"],
-    );
+    expect_issue(&src, "uav[2].id", 18, 1, &["duplicate UAV id 3", "uav[0]"]);
 }
 
 #[test]
@@ -347,14 +316,7 @@ fn duplicate_target_ids() {
     let src = format!(
         "{HEAD}{UAV}\n[[target]]\nid = 1\nrequirement = [1, 1]\n\n[[target]]\nid = 1\nrequirement = [1, 1]\n"
     );
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "target[1].id"),
-        18,
-        6,
-        &["duplicate target id 1"],
-    );
+    expect_issue(&src, "target[1].id", 18, 6, &["duplicate target id 1"]);
 }
 
 #[test]
@@ -377,20 +339,8 @@ fn out_of_range_weights() {
     let src = format!("{HEAD}[game]\nalpha1 = 0\nalpha4 = -1\n{UAV}");
     let e = error(&src);
     assert_eq!(e.issues().len(), 2, "{e}");
-    assert_issue(
-        &e,
-        issue(&e, "game.alpha1"),
-        9,
-        10,
-        &["expected a finite number > 0"],
-    );
-    assert_issue(
-        &e,
-        issue(&e, "game.alpha4"),
-        10,
-        10,
-        &["expected a finite number ≥ 0"],
-    );
+    assert_field(&e, "game.alpha1", 9, 10, &["expected a finite number > 0"]);
+    assert_field(&e, "game.alpha4", 10, 10, &["expected a finite number ≥ 0"]);
     assert!(
         e.to_string().starts_with("bad.toml:9:10: game.alpha1:"),
         "{e}"
@@ -401,10 +351,9 @@ fn out_of_range_weights() {
 fn withholding_on_a_cooperative_uav() {
     // Line 12 `withholding = 0.5`; the value at column 15.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nresources = [1, 1]\nwithholding = 0.5\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].withholding"),
+    expect_issue(
+        &src,
+        "uav[0].withholding",
         12,
         15,
         &["selfish", "cooperative"],
@@ -417,10 +366,9 @@ fn withholding_above_one() {
     let src = format!(
         "{HEAD}\n[[uav]]\nid = 1\nresources = [1, 1]\nbehaviour = \"selfish\"\nwithholding = 1.5\n"
     );
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].withholding"),
+    expect_issue(
+        &src,
+        "uav[0].withholding",
         13,
         15,
         &["expected a fraction in (0, 1]", "1.5"],
@@ -431,10 +379,9 @@ fn withholding_above_one() {
 fn unknown_behaviour() {
     // Line 12 `behaviour = "greedy"`; the value at column 13.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nresources = [1, 1]\nbehaviour = \"greedy\"\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].behaviour"),
+    expect_issue(
+        &src,
+        "uav[0].behaviour",
         12,
         13,
         &["`greedy`", "`cooperative`", "`selfish`"],
@@ -445,10 +392,9 @@ fn unknown_behaviour() {
 fn leader_not_in_the_fleet() {
     // Lines 13 `[[target]]`, 14 id, 15 `leader = 9`; the value at column 10.
     let src = format!("{HEAD}{UAV}\n[[target]]\nid = 1\nleader = 9\nrequirement = [1, 1]\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "target[0].leader"),
+    expect_issue(
+        &src,
+        "target[0].leader",
         15,
         10,
         &["expected the id of a UAV in the fleet", "9"],
@@ -460,46 +406,30 @@ fn fixed_position_with_count_above_one() {
     // Lines 9 `[[uav]]`, 10 id, 11 `count = 2`, 12 `position = [0, 0, 100]` (value at column 12).
     let src =
         format!("{HEAD}\n[[uav]]\nid = 1\ncount = 2\nposition = [0, 0, 100]\nresources = [1, 1]\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].position"),
-        12,
-        12,
-        &["count = 1", "count = 2"],
-    );
+    expect_issue(&src, "uav[0].position", 12, 12, &["count = 1", "count = 2"]);
 }
 
 #[test]
 fn toml_syntax_error() {
     // Line 8 `[game` lacks its `]`: reported just after `[game`, at column 6.
     let src = format!("{HEAD}[game\nalpha1 = 0.3\n{UAV}");
-    let e = error(&src);
-    assert_issue(&e, issue(&e, ""), 8, 6, &["expected `]`"]);
+    expect_issue(&src, "", 8, 6, &["expected `]`"]);
 }
 
 #[test]
 fn range_with_min_above_max() {
     // Line 11 `resources = [[2, 1], 1]`; the range at column 14.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nresources = [[2, 1], 1]\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].resources[0]"),
+    expect_issue(
+        &src,
+        "uav[0].resources[0]",
         11,
         14,
         &["min ≤ max", "[2, 1]"],
     );
     // The same in a once-per-run draw: line 11 `speed_mps = [12, 8]`, column 13.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nspeed_mps = [12, 8]\nresources = [1, 1]\n");
-    let e = error(&src);
-    assert_issue(
-        &e,
-        issue(&e, "uav[0].speed_mps"),
-        11,
-        13,
-        &["min ≤ max", "[12, 8]"],
-    );
+    expect_issue(&src, "uav[0].speed_mps", 11, 13, &["min ≤ max", "[12, 8]"]);
 }
 
 #[test]
@@ -521,9 +451,9 @@ fn several_problems_are_all_reported() {
     );
     let e = error(&src);
     assert!(e.issues().len() >= 3, "{e}");
-    assert_issue(&e, issue(&e, "game.alpha1"), 9, 10, &["> 0"]);
-    assert_issue(&e, issue(&e, "uav[0].resources[1]"), 13, 17, &["≥ 0"]);
-    assert_issue(&e, issue(&e, "uav[0].withholding"), 15, 15, &["(0, 1]"]);
+    assert_field(&e, "game.alpha1", 9, 10, &["> 0"]);
+    assert_field(&e, "uav[0].resources[1]", 13, 17, &["≥ 0"]);
+    assert_field(&e, "uav[0].withholding", 15, 15, &["(0, 1]"]);
     assert!(e.to_string().starts_with("bad.toml:9:10:"), "{e}");
 }
 

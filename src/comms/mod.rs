@@ -5,9 +5,8 @@
 //!
 //! The game calls [`snr`] for every coalition value it evaluates, so this module is pure and
 //! allocation-light. It depends on nothing but `nalgebra`'s complex type and `clarabel`
-//! ([`beamform_cli`], the JSON front end of `covey beamform`, adds `serde_json`).
+//! (the JSON front end of `covey beamform` is `crate::json::beamform`).
 
-pub mod beamform_cli;
 mod channel;
 mod exact;
 mod socp;
@@ -102,17 +101,17 @@ impl Default for CommsSettings {
 }
 
 impl CommsSettings {
-    /// Every out-of-range setting as `(key, expected)`, in key order.
-    pub fn check(&self) -> Vec<(&'static str, &'static str)> {
+    /// Every out-of-range setting, in key order.
+    pub fn check(&self) -> Vec<crate::model::SettingError> {
         let mut errs = Vec::new();
         if !(self.tolerance.is_finite() && self.tolerance > 0.0 && self.tolerance < 1.0) {
-            errs.push(("tolerance", "a number in (0, 1)"));
+            errs.push(("tolerance", "a number in (0, 1)").into());
         }
         if !(self.path_loss_exponent.is_finite() && self.path_loss_exponent >= 0.0) {
-            errs.push(("path_loss_exponent", "a finite number ≥ 0"));
+            errs.push(("path_loss_exponent", "a finite number ≥ 0").into());
         }
         if !(self.reference_distance_m.is_finite() && self.reference_distance_m > 0.0) {
-            errs.push(("reference_distance_m", "a finite number > 0"));
+            errs.push(("reference_distance_m", "a finite number > 0").into());
         }
         errs
     }

@@ -5,7 +5,17 @@
 //! Best merge first (largest gain; ties by UAV id), best split first (largest gain; ties by fewer
 //! members dropped, then by id order), repeated until neither changes `v(S_k)` by more than `ε_v`.
 
+use super::allocator::Allocator;
 use super::{Accumulator, GameError, TaskContext, Value};
+
+/// [`merge_split`] as an [`Allocator`].
+pub struct MergeSplit;
+
+impl Allocator for MergeSplit {
+    fn allocate(&self, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
+        merge_split(ctx, fixed)
+    }
+}
 
 /// The coalition a leader proposes, as candidate indices of its [`TaskContext`].
 #[derive(Clone, Debug, PartialEq)]

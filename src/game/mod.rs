@@ -6,81 +6,56 @@
 //! but the channel streams keyed by the seed it is given. It never depends on physics or
 //! rendering.
 
-mod baselines;
+mod allocator;
+mod closest;
+mod closest_prune;
 mod credit;
 mod execution;
+mod exhaustive;
+mod instances;
 mod merge_split;
 mod metrics;
 mod negotiation;
 mod settings;
 mod value;
 
-pub use baselines::{closest, closest_prune, exhaustive, EXHAUSTIVE_MAX_BIDDERS};
+pub use crate::model::SettingError;
+pub use allocator::Allocator;
+pub use closest::{closest, Closest};
+pub use closest_prune::{closest_prune, ClosestPrune};
 pub use credit::{update_credits, CreditUpdate};
 pub use execution::{execute, Outcome};
-pub use merge_split::{merge_split, Formed};
+pub use exhaustive::{exhaustive, Exhaustive, EXHAUSTIVE_MAX_BIDDERS};
+pub use instances::{consumable_types, random_instance, random_uavs, Instance, InstanceTask};
+pub use merge_split::{merge_split, Formed, MergeSplit};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
 pub use negotiation::{bidders_for, form_coalitions, Coalition, Formation, NegotiationEvent};
-pub use settings::{GameSettings, SettingError};
+pub use settings::GameSettings;
 pub use value::{gamma, gamma_1, Accumulator, Candidate, TaskContext, Terms, Value};
 
-use crate::comms::{self, ChannelPair, CommsError, CommsSettings};
+use crate::comms::{self, ChannelPair, CommsError, CommsSettings, Relay};
 use crate::model::{Base, ResourceType, Task, TaskId, Uav, UavId};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// `count` consumable resource types named `r1`, `r2`, … (random instances for benchmarks and
-/// studies).
-pub fn consumable_types(count: usize) -> Vec<ResourceType> {
-    (1..=count)
-        .map(|j| ResourceType {
-            name: format!("r{j}"),
-            consumable: true,
-        })
-        .collect()
-}
-
-/// UAVs `1..=count` for random formation instances (benchmarks and studies): each draws from
-/// `rng`, in this order, a position uniform in a square of half-width `half_width_m` at 50–150 m
-/// altitude, `resources` amounts uniform in [0.2, 1.0] and a credit uniform in [0, 1]; speed
-/// 10 m/s, relay power cap 10 W, noise 1, cooperative.
-pub fn random_uavs(
-    rng: &mut impl rand::RngCore,
-    count: usize,
-    half_width_m: f64,
-    resources: usize,
-) -> Vec<Uav> {
-    use crate::rng::uniform;
-    (1..=count as u32)
-        .map(|id| Uav {
-            id,
-            position: glam::DVec3::new(
-                uniform(rng, -half_width_m, half_width_m),
-                uniform(rng, -half_width_m, half_width_m),
-                uniform(rng, 50.0, 150.0),
-            ),
-            speed_mps: 10.0,
-            resources: (0..resources).map(|_| uniform(rng, 0.2, 1.0)).collect(),
-            credit: uniform(rng, 0.0, 1.0),
-            power_max_w: 10.0,
-            noise: 1.0,
-            behaviour: crate::model::Behaviour::Cooperative,
-        })
-        .collect()
-}
-
 /// How a leader picks its coalition from its bidders (MODEL.md §4).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(
+    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// The paper's merge-and-split with the leader fixed.
     #[default]
+    #[value(name = "merge-split")]
     MergeSplit,
     /// Nearest bidders first until the task is covered (the paper's Fig. 3 comparison).
+    #[value(name = "closest")]
     Closest,
     /// `closest`, then drop members whose removal keeps coverage.
+    #[value(name = "closest-prune")]
     ClosestPrune,
     /// The best `v(S)` over every subset of bidders (at most [`EXHAUSTIVE_MAX_BIDDERS`]).
+    #[value(name = "exhaustive")]
     Exhaustive,
 }
 
@@ -195,6 +170,23 @@ impl Problem<'_> {
             uav.position.distance(self.base.position),
             self.comms,
         )
+    }
+
+    /// `uav` as a relay for `task`: its channel pair, receiver noise and power cap.
+    pub fn relay(&self, task: &Task, uav: &Uav) -> Relay {
+        let ch = self.channel(task, uav);
+        Relay {
+            h_tu: ch.h_tu,
+            h_ub: ch.h_ub,
+            noise: uav.noise,
+            power_max_w: uav.power_max_w,
+        }
+    }
+
+    /// The relays of a coalition's `members` for `task`, in the members' order (the input of
+    /// `comms::solve`).
+    pub fn relays(&self, task: &Task, members: &[&Uav]) -> Vec<Relay> {
+        members.iter().map(|u| self.relay(task, u)).collect()
     }
 }
 

@@ -7,10 +7,7 @@
 //! No keeps its Yes members, excludes the No responders and forms again. Every round after the
 //! first is caused by at least one No, so the loop ends within `1 + m_s` rounds.
 
-use super::{
-    closest, closest_prune, efficiency_factor, exhaustive, merge_split, Formed, GameError, Method,
-    Problem, TaskContext, Value,
-};
+use super::{efficiency_factor, GameError, Method, Problem, TaskContext, Value};
 use crate::model::{covers_alone, Task, TaskId, UavId};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
@@ -108,15 +105,6 @@ pub fn bidders_for(problem: &Problem<'_>, task: &Task, excluded: &BTreeSet<UavId
     ids
 }
 
-fn run_method(method: Method, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
-    match method {
-        Method::MergeSplit => merge_split(ctx, fixed),
-        Method::Closest => closest(ctx, fixed),
-        Method::ClosestPrune => closest_prune(ctx, fixed),
-        Method::Exhaustive => exhaustive(ctx, fixed),
-    }
-}
-
 fn coalition_of(
     ctx: &TaskContext<'_>,
     problem: &Problem<'_>,
@@ -156,44 +144,108 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
             });
         }
     }
-    let mut events = Vec::new();
-    let mut result: BTreeMap<TaskId, Coalition> = BTreeMap::new();
-    // UAVs that said Yes to some leader, and per task the kept members and excluded responders.
-    let mut committed: BTreeSet<UavId> = BTreeSet::new();
-    let mut kept: BTreeMap<TaskId, Vec<UavId>> = BTreeMap::new();
-    let mut excluded: BTreeMap<TaskId, BTreeSet<UavId>> = BTreeMap::new();
-    let mut pending: Vec<&Task> = Vec::new();
-    for t in tasks {
-        let leader = problem.uav(t.leader)?;
-        if covers_alone(leader, t, problem.resources) {
-            let ctx = TaskContext::new(problem, t, &[])?;
-            let mut c = coalition_of(&ctx, problem, &[0])?;
-            c.alone = true;
-            c.formed = true;
-            events.push(NegotiationEvent::Alone {
-                task: t.id,
-                leader: t.leader,
-            });
-            result.insert(t.id, c);
-        } else {
-            pending.push(t);
+    let mut n = Negotiation::new(problem);
+    let mut pending = n.leaders_alone(tasks)?;
+    while !pending.is_empty() {
+        n.rounds += 1;
+        let proposals = n.propose(method, &pending)?;
+        let got_no = n.request_and_answer(&proposals);
+        let mut next = Vec::new();
+        for (p, (t, ctx, members)) in proposals.iter().enumerate() {
+            if got_no[p] {
+                next.push(*t);
+            } else {
+                n.result.insert(t.id, coalition_of(ctx, problem, members)?);
+            }
+        }
+        pending = next;
+    }
+    Ok(Formation {
+        coalitions: n.result.into_values().collect(),
+        negotiation_rounds: n.rounds,
+        no_answers: n.no_answers,
+        events: n.events,
+    })
+}
+
+/// A leader's proposal of one request round: its task, the task's context and the proposed
+/// members (candidate indices).
+type Proposal<'a> = (&'a Task, TaskContext<'a>, Vec<usize>);
+
+/// The state of a negotiation between request rounds.
+struct Negotiation<'p, 'a> {
+    problem: &'p Problem<'a>,
+    events: Vec<NegotiationEvent>,
+    result: BTreeMap<TaskId, Coalition>,
+    /// UAVs that said Yes to some leader.
+    committed: BTreeSet<UavId>,
+    /// Per task, the members that said Yes.
+    kept: BTreeMap<TaskId, Vec<UavId>>,
+    /// Per task, the responders that said No.
+    excluded: BTreeMap<TaskId, BTreeSet<UavId>>,
+    rounds: u32,
+    no_answers: u32,
+}
+
+impl<'p, 'a> Negotiation<'p, 'a> {
+    fn new(problem: &'p Problem<'a>) -> Self {
+        Negotiation {
+            problem,
+            events: Vec::new(),
+            result: BTreeMap::new(),
+            committed: BTreeSet::new(),
+            kept: BTreeMap::new(),
+            excluded: BTreeMap::new(),
+            rounds: 0,
+            no_answers: 0,
         }
     }
 
-    let mut rounds = 0u32;
-    let mut no_answers = 0u32;
-    while !pending.is_empty() {
-        rounds += 1;
-        // Formation: each pending leader proposes over what is still available to it.
-        let mut proposals: Vec<(&Task, TaskContext<'_>, Vec<usize>)> = Vec::new();
-        for &t in &pending {
-            let mut unavailable = committed.clone();
-            unavailable.extend(excluded.get(&t.id).into_iter().flatten().copied());
-            let keep = kept.get(&t.id).cloned().unwrap_or_default();
+    /// Settles the tasks whose leader covers them alone (MODEL.md §2 step 2); returns the rest.
+    fn leaders_alone<'t>(&mut self, tasks: Vec<&'t Task>) -> Result<Vec<&'t Task>, GameError> {
+        let problem = self.problem;
+        let mut pending = Vec::new();
+        for t in tasks {
+            let leader = problem.uav(t.leader)?;
+            if covers_alone(leader, t, problem.resources) {
+                let ctx = TaskContext::new(problem, t, &[])?;
+                let mut c = coalition_of(&ctx, problem, &[0])?;
+                c.alone = true;
+                c.formed = true;
+                self.events.push(NegotiationEvent::Alone {
+                    task: t.id,
+                    leader: t.leader,
+                });
+                self.result.insert(t.id, c);
+            } else {
+                pending.push(t);
+            }
+        }
+        Ok(pending)
+    }
+
+    /// Formation: each pending leader proposes over what is still available to it. A leader
+    /// with no feasible coalition is settled here and makes no proposal.
+    fn propose<'t>(
+        &mut self,
+        method: Method,
+        pending: &[&'t Task],
+    ) -> Result<Vec<Proposal<'t>>, GameError>
+    where
+        'p: 't,
+        'a: 't,
+    {
+        let problem = self.problem;
+        let round = self.rounds;
+        let mut proposals = Vec::new();
+        for &t in pending {
+            let mut unavailable = self.committed.clone();
+            unavailable.extend(self.excluded.get(&t.id).into_iter().flatten().copied());
+            let keep = self.kept.get(&t.id).cloned().unwrap_or_default();
             unavailable.retain(|u| !keep.contains(u));
             let bidders = bidders_for(problem, t, &unavailable);
-            events.push(NegotiationEvent::Proposal {
-                round: rounds,
+            self.events.push(NegotiationEvent::Proposal {
+                round,
                 task: t.id,
                 leader: t.leader,
                 bidders: bidders.clone(),
@@ -202,14 +254,14 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
             let fixed: Vec<usize> = (1..ctx.len())
                 .filter(|&i| keep.contains(&ctx.candidates[i].id))
                 .collect();
-            let formed = run_method(method, &ctx, &fixed)?;
+            let formed = method.allocator().allocate(&ctx, &fixed)?;
             let ids: Vec<UavId> = formed
                 .members
                 .iter()
                 .map(|&i| ctx.candidates[i].id)
                 .collect();
-            events.push(NegotiationEvent::Formation {
-                round: rounds,
+            self.events.push(NegotiationEvent::Formation {
+                round,
                 task: t.id,
                 members: ids.clone(),
                 value: formed.value.total,
@@ -217,31 +269,36 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
             });
             if !formed.value.feasible {
                 // The leader tells its bidders and releases anyone it kept (MODEL.md §2 step 8).
-                events.push(NegotiationEvent::Infeasible {
-                    round: rounds,
-                    task: t.id,
-                });
-                for k in kept.remove(&t.id).unwrap_or_default() {
-                    committed.remove(&k);
+                self.events
+                    .push(NegotiationEvent::Infeasible { round, task: t.id });
+                for k in self.kept.remove(&t.id).unwrap_or_default() {
+                    self.committed.remove(&k);
                 }
                 let mut c = coalition_of(&ctx, problem, &[0])?;
                 c.formed = false;
                 c.infeasible_proposal = Some(ids);
-                result.insert(t.id, c);
+                self.result.insert(t.id, c);
                 continue;
             }
             proposals.push((t, ctx, formed.members));
         }
-        // Requests: each follower asked by several leaders picks the best v_p.
+        Ok(proposals)
+    }
+
+    /// Requests and answers: each follower asked by several leaders says Yes to the best `v_p`
+    /// (ties: the smaller leader id) and No to the rest. Returns, per proposal, whether it got
+    /// a No.
+    fn request_and_answer(&mut self, proposals: &[Proposal<'_>]) -> Vec<bool> {
+        let round = self.rounds;
         let mut asked: BTreeMap<UavId, Vec<(usize, f64)>> = BTreeMap::new();
         for (p, (t, ctx, members)) in proposals.iter().enumerate() {
             for &i in members.iter().skip(1) {
                 let id = ctx.candidates[i].id;
-                if kept.get(&t.id).is_some_and(|k| k.contains(&id)) {
+                if self.kept.get(&t.id).is_some_and(|k| k.contains(&id)) {
                     continue;
                 }
-                events.push(NegotiationEvent::Request {
-                    round: rounds,
+                self.events.push(NegotiationEvent::Request {
+                    round,
                     task: t.id,
                     uav: id,
                 });
@@ -253,7 +310,6 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
         }
         let mut got_no = vec![false; proposals.len()];
         for (&uav, offers) in &asked {
-            // Highest v_p; ties by the smaller leader id.
             let winner = offers
                 .iter()
                 .max_by(|a, b| {
@@ -264,36 +320,22 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
             for &(p, _) in offers {
                 let task = proposals[p].0.id;
                 let yes = Some(p) == winner;
-                events.push(NegotiationEvent::Answer {
-                    round: rounds,
+                self.events.push(NegotiationEvent::Answer {
+                    round,
                     task,
                     uav,
                     yes,
                 });
                 if yes {
-                    committed.insert(uav);
-                    kept.entry(task).or_default().push(uav);
+                    self.committed.insert(uav);
+                    self.kept.entry(task).or_default().push(uav);
                 } else {
-                    no_answers += 1;
+                    self.no_answers += 1;
                     got_no[p] = true;
-                    excluded.entry(task).or_default().insert(uav);
+                    self.excluded.entry(task).or_default().insert(uav);
                 }
             }
         }
-        let mut next = Vec::new();
-        for (p, (t, ctx, members)) in proposals.iter().enumerate() {
-            if got_no[p] {
-                next.push(*t);
-            } else {
-                result.insert(t.id, coalition_of(ctx, problem, members)?);
-            }
-        }
-        pending = next;
+        got_no
     }
-    Ok(Formation {
-        coalitions: result.into_values().collect(),
-        negotiation_rounds: rounds,
-        no_answers,
-        events,
-    })
 }

@@ -1,5 +1,6 @@
 //! The `[game]` settings (MODEL.md §10), with their defaults in one place.
 
+use crate::model::SettingError;
 use serde::{Deserialize, Serialize};
 
 /// Every game setting a scenario or `covey solve` input may override.
@@ -66,15 +67,6 @@ impl Default for GameSettings {
     }
 }
 
-/// A setting that is out of its range: which key, and what it must be.
-#[derive(Clone, Debug, PartialEq)]
-pub struct SettingError {
-    /// The key under `[game]`, e.g. `alpha1` or `collision_cost[2]`.
-    pub key: String,
-    /// The form it must take.
-    pub expected: &'static str,
-}
-
 impl GameSettings {
     /// `collision_cost(n)` (MODEL.md §3, covey extension).
     pub fn collision_cost_of(&self, n: usize) -> f64 {
@@ -89,12 +81,9 @@ impl GameSettings {
     /// Every out-of-range setting, in key order.
     pub fn check(&self) -> Vec<SettingError> {
         let mut errs = Vec::new();
-        let mut need = |ok: bool, key: &str, expected: &'static str| {
+        let mut need = |ok: bool, key: &'static str, expected: &'static str| {
             if !ok {
-                errs.push(SettingError {
-                    key: key.to_string(),
-                    expected,
-                });
+                errs.push(SettingError::new(key, expected));
             }
         };
         let pos = |x: f64| x.is_finite() && x > 0.0;
@@ -145,7 +134,8 @@ impl GameSettings {
         for (i, &c) in self.collision_cost.iter().enumerate() {
             if !nonneg(c) {
                 errs.push(SettingError {
-                    key: format!("collision_cost[{i}]"),
+                    key: "collision_cost",
+                    index: Some(i),
                     expected: "a finite number ≥ 0",
                 });
             }

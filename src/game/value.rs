@@ -136,18 +136,12 @@ impl<'a> TaskContext<'a> {
         for id in std::iter::once(task.leader).chain(ids) {
             let uav = &problem.uavs[*index.get(&id).ok_or(GameError::UnknownUav { id })?];
             let distance_m = uav.position.distance(task.position);
-            let ch = problem.channel(task, uav);
             ctx.candidates.push(Candidate {
                 id,
                 credit: uav.credit,
                 travel_s: distance_m / uav.speed_mps,
                 distance_m,
-                relay: Relay {
-                    h_tu: ch.h_tu,
-                    h_ub: ch.h_ub,
-                    noise: uav.noise,
-                    power_max_w: uav.power_max_w,
-                },
+                relay: problem.relay(task, uav),
             });
             ctx.amounts
                 .extend(ctx.required.iter().map(|&j| uav.resources[j]));

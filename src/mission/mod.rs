@@ -15,14 +15,13 @@ mod output;
 mod report;
 mod scenes;
 mod search;
-mod settings;
 
 pub use events::{EventLog, MissionEvent};
 pub use output::{bench, peak_rss_bytes, run_to_dir, BenchReport, RunError};
 pub use report::{timeseries_csv, CoalitionSizeRow, Summary, TaskRecord, TimeseriesRow};
 pub use scenes::{scene_of, MissionScenes};
 pub use search::{footprint_m, lawnmower, random_point};
-pub use settings::{Approach, CollisionPolicy, MissionSettings, SearchPattern};
+pub use crate::scenario::{Approach, CollisionPolicy, MissionSettings, SearchPattern};
 
 use crate::comms::{self, Relay};
 use crate::game::{

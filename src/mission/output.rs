@@ -1,6 +1,7 @@
 //! Running a mission to files (`covey run`) and the real-time benchmark (`covey run --bench`).
 
 use super::{timeseries_csv, EventLog, Mission, MissionError, RunOptions, Summary};
+use crate::io::{write_atomic, write_err, WriteError};
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 use std::io::BufWriter;
@@ -11,14 +12,8 @@ use std::time::Instant;
 #[derive(Debug, thiserror::Error)]
 pub enum RunError {
     /// The output folder or a file in it could not be written.
-    #[error("writing {path}: {source}")]
-    Write {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        #[source]
-        source: std::io::Error,
-    },
+    #[error(transparent)]
+    Write(#[from] WriteError),
     /// The mission stopped on an error; what it had computed was written first.
     #[error("{source} (the events, timeseries and summary up to then were written to {dir})")]
     Mission {
@@ -28,13 +23,6 @@ pub enum RunError {
         #[source]
         source: MissionError,
     },
-}
-
-fn write_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunError + '_ {
-    move |source| RunError::Write {
-        path: path.to_path_buf(),
-        source,
-    }
 }
 
 /// Runs `scenario` until `until_s` (default: its duration) and writes `dir/events.jsonl`,
@@ -72,12 +60,12 @@ pub fn run_to_dir(
     mission.log.finish().map_err(write_err(&part))?;
     std::fs::rename(&part, &events).map_err(write_err(&events))?;
     let ts = dir.join("timeseries.csv");
-    crate::rounds::write_atomic(&ts, &timeseries_csv(&mission.timeseries))
+    write_atomic(&ts, &timeseries_csv(&mission.timeseries))
         .map_err(write_err(&ts))?;
     let summary = mission.summary();
     let sj = dir.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
-    crate::rounds::write_atomic(&sj, &json).map_err(write_err(&sj))?;
+    write_atomic(&sj, &json).map_err(write_err(&sj))?;
     result.map_err(|source| RunError::Mission {
         dir: dir.to_path_buf(),
         source,

@@ -1,4 +1,7 @@
-//! Scenario errors that point at the file, line and column, with the offending line shown.
+//! Scenario errors that point at the file, line and column, with the offending line shown, and
+//! the lookups that turn a field path into a place in the document (and back).
+//!
+//! It depends on nothing in the crate; only on `toml`'s spanned document.
 
 use std::fmt;
 use std::path::PathBuf;
@@ -165,4 +168,109 @@ fn render(file: &str, issues: &[Issue]) -> String {
         }
     }
     out
+}
+
+/// Rust type names in serde's messages, in the words of a scenario author.
+pub(super) fn plain_types(message: &str) -> String {
+    let mut m = message.to_string();
+    for (rust, plain) in [
+        ("expected f64", "expected a number"),
+        ("expected u64", "expected a non-negative integer"),
+        ("expected u32", "expected a non-negative integer"),
+        ("expected usize", "expected a non-negative integer"),
+        ("expected a boolean", "expected true or false"),
+    ] {
+        m = m.replace(rust, plain);
+    }
+    m
+}
+
+/// The path of the key or element whose span most tightly contains `span`. Tables declared
+/// with a `[header]` span only their header, so the whole tree is searched rather than descended.
+pub(super) fn path_at(
+    doc: &toml::Spanned<toml::de::DeTable<'_>>,
+    span: std::ops::Range<usize>,
+) -> FieldPath {
+    use toml::de::DeValue;
+    fn visit(
+        v: &DeValue<'_>,
+        path: &mut FieldPath,
+        span: &std::ops::Range<usize>,
+        best: &mut Option<(usize, FieldPath)>,
+    ) {
+        fn consider(
+            r: std::ops::Range<usize>,
+            path: &FieldPath,
+            span: &std::ops::Range<usize>,
+            best: &mut Option<(usize, FieldPath)>,
+        ) {
+            if r.start <= span.start && span.end <= r.end.max(r.start + 1) {
+                let width = r.end - r.start;
+                if best.as_ref().is_none_or(|(w, _)| width < *w) {
+                    *best = Some((width, path.clone()));
+                }
+            }
+        }
+        if let Some(t) = v.as_table() {
+            for (k, child) in t.iter() {
+                path.0.push(Seg::Key(k.get_ref().to_string()));
+                consider(k.span(), path, span, best);
+                consider(child.span(), path, span, best);
+                visit(child.get_ref(), path, span, best);
+                path.0.pop();
+            }
+        } else if let Some(a) = v.as_array() {
+            for (i, child) in a.iter().enumerate() {
+                path.0.push(Seg::Index(i));
+                consider(child.span(), path, span, best);
+                visit(child.get_ref(), path, span, best);
+                path.0.pop();
+            }
+        }
+    }
+    let mut best = None;
+    let root = DeValue::Table(doc.get_ref().clone());
+    visit(&root, &mut FieldPath::default(), &span, &mut best);
+    best.map(|(_, p)| p).unwrap_or_default()
+}
+
+fn seg_len(seg: &Seg) -> usize {
+    match seg {
+        Seg::Key(k) => k.len(),
+        _ => 1,
+    }
+}
+
+/// The byte span of the deepest part of `path` present in the document.
+pub(super) fn locate(
+    doc: &toml::Spanned<toml::de::DeTable<'_>>,
+    path: &FieldPath,
+) -> Option<std::ops::Range<usize>> {
+    use toml::de::DeValue;
+    let mut span = None;
+    let mut table = Some(doc.get_ref());
+    let mut value: Option<&DeValue<'_>> = None;
+    for (n, seg) in path.0.iter().enumerate() {
+        let (key_start, next) = match seg {
+            Seg::Name => continue,
+            Seg::Key(k) => match table.and_then(|t| t.get_key_value(k.as_str())) {
+                Some((key, v)) => (Some(key.span().start), Some(v)),
+                None => (None, None),
+            },
+            Seg::Index(i) => (
+                None,
+                value.and_then(|v| v.as_array()).and_then(|a| a.get(*i)),
+            ),
+        };
+        let Some(next) = next else { break };
+        // Issues about a name (an undeclared resource type) point at the key, others at the value.
+        let s = next.span();
+        span = Some(match key_start {
+            Some(k) if path.0.get(n + 1) == Some(&Seg::Name) => k..k + seg_len(seg),
+            _ => s,
+        });
+        value = Some(next.get_ref());
+        table = next.get_ref().as_table();
+    }
+    span
 }

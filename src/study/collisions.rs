@@ -373,7 +373,8 @@ impl CollisionsStudy {
     /// What the fitted term changes: 30 rounds of the paper scenario with the fitted curve at
     /// α5 = 0, the study's α5 and ten times it.
     fn effect(&self, curve: &[f64]) -> Result<String, StudyError> {
-        let base = super::paper::load_scenario("paper")?;
+        let base = crate::scenario::resolve("paper")
+            .map_err(|e| StudyError::Invalid(e.to_string()))?;
         let rounds = 30;
         let mut rows = Vec::new();
         for alpha5 in [0.0, self.config.alpha5, 10.0 * self.config.alpha5] {

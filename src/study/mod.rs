@@ -20,7 +20,7 @@ pub mod scale;
 pub mod stats;
 
 use crate::progress::Progress;
-use crate::rounds::write_atomic;
+use crate::io::write_atomic;
 use rand::RngCore;
 use rayon::prelude::*;
 use serde::de::DeserializeOwned;

@@ -7,14 +7,11 @@
 use super::plot::{LinePlot, Series};
 use super::stats::summary;
 use super::{write_output, Study, StudyError};
-use crate::comms::CommsSettings;
 use crate::game::{
-    closest, closest_prune, exhaustive, merge_split, Channels, Formed, GameSettings, Method,
-    Problem, TaskContext, EXHAUSTIVE_MAX_BIDDERS,
+    closest, closest_prune, exhaustive, merge_split, random_instance, Formed, InstanceTask, Method,
+    TaskContext, EXHAUSTIVE_MAX_BIDDERS,
 };
-use crate::model::{Base, ResourceType, Task, Uav};
-use crate::rng::{stream, uniform, Purpose};
-use glam::DVec3;
+use crate::rng::{stream, Purpose};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -94,24 +91,6 @@ impl OptimalityStudy {
     }
 }
 
-/// A random instance: one task, its leader (id 1) and `n` bidders, five consumable resources.
-fn instance(seed: u64, n: usize) -> (Vec<ResourceType>, Vec<Uav>, Task) {
-    let mut r = stream(seed, Purpose::TargetGenerator, &[n as u64]);
-    let resources = crate::game::consumable_types(5);
-    let uavs = crate::game::random_uavs(&mut r, n + 1, 400.0, 5);
-    let task = Task {
-        id: 1,
-        leader: 1,
-        position: DVec3::new(
-            uniform(&mut r, -300.0, 300.0),
-            uniform(&mut r, -300.0, 300.0),
-            0.0,
-        ),
-        requirement: (0..5).map(|_| uniform(&mut r, 1.0, 2.0)).collect(),
-    };
-    (resources, uavs, task)
-}
-
 /// E.F. and coverage of candidate set `members` of `ctx` (MODEL.md §9; all types consumable).
 fn coverage(ctx: &TaskContext<'_>, members: &[usize]) -> (f64, bool) {
     let nj = ctx.required.len();
@@ -148,32 +127,15 @@ impl Study for OptimalityStudy {
 
     fn run(&self, index: usize, seed: u64) -> Result<OptimalityRecord, StudyError> {
         let n = self.config.bidders[index / self.config.instances];
-        let (resources, uavs, task) = instance(seed, n);
-        let game = GameSettings {
-            kappa: 2.5,
-            snr_threshold: 0.05,
-            ..Default::default()
-        };
-        let comms = CommsSettings::default();
-        let channels = Channels::drawn(seed, 0);
-        let tasks = [task];
-        let problem = Problem {
-            resources: &resources,
-            uavs: &uavs,
-            tasks: &tasks,
-            base: Base::default(),
-            field_radius_m: 500.0,
-            game: &game,
-            comms: &comms,
-            channels: &channels,
-            busy: &[],
-        };
+        let mut rng = stream(seed, Purpose::TargetGenerator, &[n as u64]);
+        let instance = random_instance(&mut rng, n + 1, 400.0, InstanceTask::Drawn, seed);
+        let problem = instance.problem();
         let fail = |e: crate::game::GameError| StudyError::Run {
             index,
             message: e.to_string(),
         };
         let bidders: Vec<u32> = (2..=n as u32 + 1).collect();
-        let ctx = TaskContext::new(&problem, &tasks[0], &bidders).map_err(fail)?;
+        let ctx = TaskContext::new(&problem, instance.task(), &bidders).map_err(fail)?;
         let mut methods = Vec::new();
         for m in METHODS {
             if m == Method::Exhaustive && n > EXHAUSTIVE_MAX_BIDDERS {

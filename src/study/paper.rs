@@ -112,16 +112,6 @@ pub struct PaperStudy {
     scenario: Scenario,
 }
 
-/// The scenario named `name`: `paper` is the embedded one.
-pub fn load_scenario(name: &str) -> Result<Scenario, StudyError> {
-    let s = if name == "paper" {
-        scenario::parse(scenario::PAPER_SCENARIO, "scenarios/paper.toml (embedded)")
-    } else {
-        scenario::load(Path::new(name))
-    };
-    s.map_err(|e| StudyError::Invalid(e.to_string()))
-}
-
 const METHODS: [Method; 2] = [Method::MergeSplit, Method::Closest];
 
 impl PaperStudy {
@@ -132,7 +122,8 @@ impl PaperStudy {
                 "paper study: seeds and rounds must be at least 1".into(),
             ));
         }
-        let scenario = load_scenario(&config.scenario)?;
+        let scenario = scenario::resolve(&config.scenario)
+            .map_err(|e| StudyError::Invalid(e.to_string()))?;
         Ok(PaperStudy { config, scenario })
     }
 

@@ -8,13 +8,10 @@
 use super::plot::{LinePlot, Series};
 use super::stats::fit_line;
 use super::{write_output, Study, StudyError};
-use crate::comms::CommsSettings;
-use crate::game::{merge_split, Channels, GameSettings, Problem, TaskContext};
+use crate::game::{merge_split, random_instance, InstanceTask, TaskContext};
 use crate::mission::{EventLog, Mission, RunOptions};
-use crate::model::{Base, Task, Uav};
 use crate::rng::{stream, Purpose};
 use crate::scenario;
-use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -130,37 +127,13 @@ requirement = {{ fuel = [1.0, 2.5], payload = [0.5, 1.5] }}
 }
 
 fn formation_time(seed: u64, n: usize, reps: usize) -> Result<f64, String> {
-    let mut r = stream(seed, Purpose::TargetGenerator, &[n as u64]);
-    let resources = crate::game::consumable_types(5);
-    let uavs: Vec<Uav> = crate::game::random_uavs(&mut r, n, 500.0, 5);
-    let tasks = vec![Task {
-        id: 1,
-        leader: 1,
-        position: DVec3::new(10.0, -20.0, 0.0),
-        requirement: vec![1.5; 5],
-    }];
-    let game = GameSettings {
-        kappa: 2.5,
-        snr_threshold: 0.05,
-        ..Default::default()
-    };
-    let comms = CommsSettings::default();
-    let channels = Channels::drawn(seed, 0);
-    let problem = Problem {
-        resources: &resources,
-        uavs: &uavs,
-        tasks: &tasks,
-        base: Base::default(),
-        field_radius_m: 500.0,
-        game: &game,
-        comms: &comms,
-        channels: &channels,
-        busy: &[],
-    };
+    let mut rng = stream(seed, Purpose::TargetGenerator, &[n as u64]);
+    let instance = random_instance(&mut rng, n, 500.0, InstanceTask::Fixed, seed);
+    let problem = instance.problem();
     let bidders: Vec<u32> = (2..=n as u32).collect();
     let t0 = Instant::now();
     for _ in 0..reps {
-        let ctx = TaskContext::new(&problem, &tasks[0], &bidders).map_err(|e| e.to_string())?;
+        let ctx = TaskContext::new(&problem, instance.task(), &bidders).map_err(|e| e.to_string())?;
         std::hint::black_box(merge_split(&ctx, &[]).map_err(|e| e.to_string())?);
     }
     Ok(t0.elapsed().as_secs_f64() / reps as f64)

@@ -1,5 +1,9 @@
 //! The `[mission]` settings of a scenario: search pattern, approach, collision policy, stopping.
+//!
+//! Plain settings with their defaults and range checks; they depend on nothing but
+//! [`crate::model`], so the mission reads them without the scenario reaching up into the mission.
 
+use crate::model::SettingError;
 use serde::{Deserialize, Serialize};
 
 /// How free UAVs sweep the field.
@@ -15,25 +19,29 @@ pub enum SearchPattern {
 }
 
 /// Where coalition members fly to serve a target.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Approach {
     /// Every member flies to the same service point above the target.
+    #[value(name = "direct")]
     Direct,
     /// Members take distinct slots on a ring of `slot_radius_m` around the service point.
     #[default]
+    #[value(name = "slots")]
     Slots,
 }
 
 /// What a UAV–UAV or UAV–ground contact does.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum CollisionPolicy {
     /// Counted; the UAVs fly on.
     #[default]
+    #[value(name = "count")]
     Count,
     /// Counted; a UAV in a collision drops out (its thrust stops) and its coalition re-forms
     /// without it.
+    #[value(name = "disable")]
     Disable,
 }
 
@@ -121,13 +129,13 @@ impl Default for MissionSettings {
 }
 
 impl MissionSettings {
-    /// Every out-of-range setting as `(key, expected)`, in declaration order.
-    pub fn check(&self) -> Vec<(&'static str, &'static str)> {
+    /// Every out-of-range setting, in declaration order.
+    pub fn check(&self) -> Vec<SettingError> {
         let mut errs = Vec::new();
         let positive = |x: f64| x.is_finite() && x > 0.0;
         let non_negative = |x: f64| x.is_finite() && x >= 0.0;
         if !positive(self.duration_s) {
-            errs.push(("duration_s", "a finite number > 0"));
+            errs.push(("duration_s", "a finite number > 0").into());
         }
         for (key, x) in [
             ("slot_radius_m", self.slot_radius_m),
@@ -138,17 +146,17 @@ impl MissionSettings {
             ("field_margin_m", self.field_margin_m),
         ] {
             if !non_negative(x) {
-                errs.push((key, "a finite number ≥ 0"));
+                errs.push((key, "a finite number ≥ 0").into());
             }
         }
         if !positive(self.arrival_radius_m) {
-            errs.push(("arrival_radius_m", "a finite number > 0"));
+            errs.push(("arrival_radius_m", "a finite number > 0").into());
         }
         if !(self.replenish_below.is_finite() && (0.0..1.0).contains(&self.replenish_below)) {
-            errs.push(("replenish_below", "a fraction in [0, 1)"));
+            errs.push(("replenish_below", "a fraction in [0, 1)").into());
         }
         if !positive(self.timeseries_interval_s) {
-            errs.push(("timeseries_interval_s", "a finite number > 0"));
+            errs.push(("timeseries_interval_s", "a finite number > 0").into());
         }
         errs
     }

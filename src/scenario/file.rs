@@ -1,9 +1,12 @@
 //! The scenario file format: serde types with `deny_unknown_fields` and their defaults.
+//!
+//! Only the shapes of the file; validation and building live beside it. It depends on the model
+//! and the settings types, never on the mission or physics' world.
 
+use super::mission::MissionSettings;
 use crate::comms::CommsSettings;
 use crate::game::GameSettings;
-use crate::mission::MissionSettings;
-use crate::model::{Base, ResourceType};
+use crate::model::{Base, Field, ResourceType};
 use crate::physics::PhysicsSettings;
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
@@ -127,28 +130,6 @@ pub struct Meta {
     /// The scenario seed (MODEL.md §8 channel streams, placements, draws).
     #[serde(default)]
     pub seed: u64,
-}
-
-/// `[field]`: the cylinder the UAVs search (MODEL.md §1).
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct Field {
-    /// `ρ`: horizontal radius, metres, centred on the origin.
-    pub radius_m: f64,
-    /// Lowest UAV altitude, metres.
-    pub altitude_min_m: f64,
-    /// Highest UAV altitude, metres.
-    pub altitude_max_m: f64,
-}
-
-impl Default for Field {
-    fn default() -> Self {
-        Field {
-            radius_m: 500.0,
-            altitude_min_m: 50.0,
-            altitude_max_m: 150.0,
-        }
-    }
 }
 
 /// `behaviour = "cooperative" | "selfish"`.

@@ -28,7 +28,7 @@ use serde::de::{Deserializer, Error as _, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use super::{solve, CommsError, CommsSettings, Relay, SolverKind, Status, C64};
+use crate::comms::{solve, CommsError, CommsSettings, Relay, SolverKind, Status, C64};
 
 /// Why `covey beamform` could not answer.
 #[derive(Debug, thiserror::Error)]

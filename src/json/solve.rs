@@ -1,5 +1,5 @@
-//! `covey solve`: one formation problem in as JSON, the coalitions out as JSON (issue "The
-//! coalition game", item 5). Setting names and defaults are MODEL.md §10's.
+//! `covey solve`: one formation problem in as JSON, the coalitions out as JSON. Setting names and
+//! defaults are MODEL.md §10's. It depends on the game, comms and model only.
 
 use crate::comms::{ChannelPair, CommsSettings, C64};
 use crate::game::{form_coalitions, Channels, GameError, GameSettings, Method, Problem, Terms};
@@ -200,71 +200,76 @@ fn check(problems: &mut Vec<(String, String)>, ok: bool, field: String, expected
     }
 }
 
+/// Every problem of `i`, as `(field, expected)`, in the order the fields are written.
 fn validate(i: &SolveInput) -> Vec<(String, String)> {
     let mut p = Vec::new();
+    validate_settings(&mut p, i);
+    let ids = validate_uavs(&mut p, i);
+    let tids = validate_tasks(&mut p, i, &ids);
+    validate_channels(&mut p, i, &ids, &tids);
+    p
+}
+
+/// `resources`, `game`, `comms`, `field` and `base`.
+fn validate_settings(p: &mut Vec<(String, String)>, i: &SolveInput) {
     let nr = i.resources.len();
-    let fin = |x: f64| x.is_finite();
-    let nonneg = |x: f64| x.is_finite() && x >= 0.0;
-    check(
-        &mut p,
-        nr > 0,
-        "resources".into(),
-        "at least one resource type",
-    );
+    check(p, nr > 0, "resources".into(), "at least one resource type");
     for e in i.game.check() {
-        p.push((format!("game.{}", e.key), e.expected.to_string()));
+        p.push((format!("game.{}", e.key_path()), e.expected.to_string()));
     }
-    for (key, expected) in i.comms.check() {
-        p.push((format!("comms.{key}"), expected.to_string()));
+    for e in i.comms.check() {
+        p.push((format!("comms.{}", e.key_path()), e.expected.to_string()));
     }
     check(
-        &mut p,
+        p,
         i.field.radius_m.is_finite() && i.field.radius_m > 0.0,
         "field.radius_m".into(),
         "a finite number > 0",
     );
     check(
-        &mut p,
+        p,
         i.base.noise.is_finite() && i.base.noise > 0.0,
         "base.noise".into(),
         "a finite number > 0",
     );
-    check(
-        &mut p,
-        !i.uavs.is_empty(),
-        "uavs".into(),
-        "at least one UAV",
-    );
+}
+
+/// `uavs`; returns their ids.
+fn validate_uavs(p: &mut Vec<(String, String)>, i: &SolveInput) -> BTreeSet<UavId> {
+    let nr = i.resources.len();
+    let fin = |x: f64| x.is_finite();
+    let nonneg = |x: f64| x.is_finite() && x >= 0.0;
+    check(p, !i.uavs.is_empty(), "uavs".into(), "at least one UAV");
     let mut ids = BTreeSet::new();
     for (n, u) in i.uavs.iter().enumerate() {
         let f = |k: &str| format!("uavs[{n}].{k}");
         check(
-            &mut p,
+            p,
             ids.insert(u.id),
             f("id"),
             "an id not used by another UAV",
         );
         check(
-            &mut p,
+            p,
             u.position.iter().all(|&x| fin(x)),
             f("position"),
             "three finite coordinates",
         );
         check(
-            &mut p,
+            p,
             u.speed_mps.is_finite() && u.speed_mps > 0.0,
             f("speed_mps"),
             "a finite number > 0",
         );
         check(
-            &mut p,
+            p,
             u.resources.len() == nr,
             f("resources"),
             &format!("{nr} amounts, one per resource type"),
         );
         for (j, &r) in u.resources.iter().enumerate() {
             check(
-                &mut p,
+                p,
                 nonneg(r),
                 format!("uavs[{n}].resources[{j}]"),
                 "a finite number ≥ 0",
@@ -272,109 +277,126 @@ fn validate(i: &SolveInput) -> Vec<(String, String)> {
         }
         if let Some(c) = u.credit {
             check(
-                &mut p,
+                p,
                 c.is_finite() && (0.0..=i.game.initial_credit).contains(&c),
                 f("credit"),
                 "a number in [0, game.initial_credit]",
             );
         }
         check(
-            &mut p,
+            p,
             nonneg(u.power_max),
             f("power_max"),
             "a finite number ≥ 0",
         );
         check(
-            &mut p,
+            p,
             u.noise.is_finite() && u.noise > 0.0,
             f("noise"),
             "a finite number > 0",
         );
         if let Some(q) = u.withholding {
             check(
-                &mut p,
+                p,
                 q > 0.0 && q <= 1.0,
                 f("withholding"),
                 "a fraction in (0, 1]",
             );
         }
     }
-    check(
-        &mut p,
-        !i.tasks.is_empty(),
-        "tasks".into(),
-        "at least one task",
-    );
+    ids
+}
+
+/// `tasks`, against the UAV ids; returns the task ids.
+fn validate_tasks(
+    p: &mut Vec<(String, String)>,
+    i: &SolveInput,
+    ids: &BTreeSet<UavId>,
+) -> BTreeSet<TaskId> {
+    let nr = i.resources.len();
+    let fin = |x: f64| x.is_finite();
+    let nonneg = |x: f64| x.is_finite() && x >= 0.0;
+    check(p, !i.tasks.is_empty(), "tasks".into(), "at least one task");
     let (mut tids, mut leaders) = (BTreeSet::new(), BTreeSet::new());
     for (n, t) in i.tasks.iter().enumerate() {
         let f = |k: &str| format!("tasks[{n}].{k}");
         check(
-            &mut p,
+            p,
             tids.insert(t.id),
             f("id"),
             "an id not used by another task",
         );
         check(
-            &mut p,
+            p,
             ids.contains(&t.leader),
             f("leader"),
             "the id of a UAV in `uavs`",
         );
         check(
-            &mut p,
+            p,
             leaders.insert(t.leader),
             f("leader"),
             "a UAV that leads no other task",
         );
         check(
-            &mut p,
+            p,
             t.position.iter().all(|&x| fin(x)),
             f("position"),
             "three finite coordinates",
         );
         check(
-            &mut p,
+            p,
             t.requirement.len() == nr,
             f("requirement"),
             &format!("{nr} amounts, one per resource type"),
         );
         for (j, &r) in t.requirement.iter().enumerate() {
             check(
-                &mut p,
+                p,
                 nonneg(r),
                 format!("tasks[{n}].requirement[{j}]"),
                 "a finite number ≥ 0",
             );
         }
         check(
-            &mut p,
+            p,
             t.requirement.iter().any(|&r| r > 0.0),
             f("requirement"),
             "at least one amount > 0",
         );
     }
+    tids
+}
+
+/// `channels`, against the task and UAV ids.
+fn validate_channels(
+    p: &mut Vec<(String, String)>,
+    i: &SolveInput,
+    ids: &BTreeSet<UavId>,
+    tids: &BTreeSet<TaskId>,
+) {
+    let fin = |x: f64| x.is_finite();
     for (n, c) in i.channels.iter().enumerate() {
         let f = |k: &str| format!("channels[{n}].{k}");
         check(
-            &mut p,
+            p,
             tids.contains(&c.task),
             f("task"),
             "the id of a task in `tasks`",
         );
         check(
-            &mut p,
+            p,
             ids.contains(&c.uav),
             f("uav"),
             "the id of a UAV in `uavs`",
         );
         check(
-            &mut p,
+            p,
             c.h_tu.iter().chain(&c.h_ub).all(|&x| fin(x)),
             f("h_tu"),
             "finite [re, im] pairs",
         );
     }
-    p
 }
 
 /// Solves the problem in `input` (JSON text); `file` names it in errors.

@@ -1,0 +1,149 @@
+//! Random formation instances: one generator of single-task problems for the benchmarks, the
+//! optimality and scale studies and the tests, so that they all draw the same way.
+//!
+//! Pure: every draw comes from the generator it is given. It depends on the model, comms
+//! settings and the game's own types only.
+
+use super::{Channels, GameSettings, Problem};
+use crate::comms::CommsSettings;
+use crate::model::{Base, ResourceType, Task, Uav, UavId};
+use crate::rng::uniform;
+use glam::DVec3;
+
+/// `count` consumable resource types named `r1`, `r2`, … (random instances for benchmarks and
+/// studies).
+pub fn consumable_types(count: usize) -> Vec<ResourceType> {
+    (1..=count)
+        .map(|j| ResourceType {
+            name: format!("r{j}"),
+            consumable: true,
+        })
+        .collect()
+}
+
+/// UAVs `1..=count` for random formation instances (benchmarks and studies): each draws from
+/// `rng`, in this order, a position uniform in a square of half-width `half_width_m` at 50–150 m
+/// altitude, `resources` amounts uniform in [0.2, 1.0] and a credit uniform in [0, 1]; speed
+/// 10 m/s, relay power cap 10 W, noise 1, cooperative.
+pub fn random_uavs(
+    rng: &mut impl rand::RngCore,
+    count: usize,
+    half_width_m: f64,
+    resources: usize,
+) -> Vec<Uav> {
+    (1..=count as u32)
+        .map(|id| Uav {
+            id,
+            position: DVec3::new(
+                uniform(rng, -half_width_m, half_width_m),
+                uniform(rng, -half_width_m, half_width_m),
+                uniform(rng, 50.0, 150.0),
+            ),
+            speed_mps: 10.0,
+            resources: (0..resources).map(|_| uniform(rng, 0.2, 1.0)).collect(),
+            credit: uniform(rng, 0.0, 1.0),
+            power_max_w: 10.0,
+            noise: 1.0,
+            behaviour: crate::model::Behaviour::Cooperative,
+        })
+        .collect()
+}
+
+/// The task of a random instance.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InstanceTask {
+    /// At (10, −20, 0), requiring 1.5 of each type (the benchmark's and the scale study's).
+    Fixed,
+    /// Drawn after the UAVs: uniform in [−300, 300]² on the ground, each requirement uniform in
+    /// [1, 2] (the optimality study's).
+    Drawn,
+}
+
+/// A formation instance that owns its data (the default base, a 500 m field, nobody busy);
+/// [`Instance::problem`] borrows it as a [`Problem`].
+#[derive(Clone, Debug)]
+pub struct Instance {
+    /// The resource types.
+    pub resources: Vec<ResourceType>,
+    /// The UAVs, leaders included.
+    pub uavs: Vec<Uav>,
+    /// The tasks, each with its leader.
+    pub tasks: Vec<Task>,
+    /// The game settings.
+    pub game: GameSettings,
+    /// The comms settings.
+    pub comms: CommsSettings,
+    /// The channel source.
+    pub channels: Channels,
+}
+
+/// A random one-task instance: five consumable types, `uavs` UAVs from [`random_uavs`] in a
+/// square of half-width `half_width_m`, then `task` led by U1, all drawn from `rng`; `κ = 2.5`,
+/// `SNR_thr = 0.05`, every channel drawn from the streams of `channel_seed`.
+pub fn random_instance(
+    rng: &mut impl rand::RngCore,
+    uavs: usize,
+    half_width_m: f64,
+    task: InstanceTask,
+    channel_seed: u64,
+) -> Instance {
+    let resources = consumable_types(5);
+    let uavs = random_uavs(rng, uavs, half_width_m, resources.len());
+    let (position, requirement) = match task {
+        InstanceTask::Fixed => (DVec3::new(10.0, -20.0, 0.0), vec![1.5; resources.len()]),
+        InstanceTask::Drawn => (
+            DVec3::new(
+                uniform(rng, -300.0, 300.0),
+                uniform(rng, -300.0, 300.0),
+                0.0,
+            ),
+            (0..resources.len())
+                .map(|_| uniform(rng, 1.0, 2.0))
+                .collect(),
+        ),
+    };
+    Instance {
+        tasks: vec![Task {
+            id: 1,
+            leader: 1,
+            position,
+            requirement,
+        }],
+        resources,
+        uavs,
+        game: GameSettings {
+            kappa: 2.5,
+            snr_threshold: 0.05,
+            ..Default::default()
+        },
+        comms: CommsSettings::default(),
+        channels: Channels::drawn(channel_seed, 0),
+    }
+}
+
+impl Instance {
+    /// The formation problem: default base, a 500 m field, nobody busy.
+    pub fn problem(&self) -> Problem<'_> {
+        Problem {
+            resources: &self.resources,
+            uavs: &self.uavs,
+            tasks: &self.tasks,
+            base: Base::default(),
+            field_radius_m: 500.0,
+            game: &self.game,
+            comms: &self.comms,
+            channels: &self.channels,
+            busy: &[],
+        }
+    }
+
+    /// The first task (the only one of a [`random_instance`]).
+    pub fn task(&self) -> &Task {
+        &self.tasks[0]
+    }
+
+    /// UAVs `2..=n`: the bidders of a [`random_instance`], whose UAVs are `1..=n` led by U1.
+    pub fn bidders(&self) -> Vec<UavId> {
+        (2..=self.uavs.len() as UavId).collect()
+    }
+}

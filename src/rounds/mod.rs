@@ -1,0 +1,144 @@
+//! Rounds mode: the paper's experiment without physics (MODEL.md §9).
+//!
+//! An operation round places the UAVs and targets, draws resources and requirements, forms the
+//! coalitions (every target's leader negotiating together), executes them and updates the credits.
+//! Credits persist across rounds; everything else is redrawn unless the scenario fixes it. Each
+//! method compared keeps its own credits but sees the same draws, so `--compare` is paired.
+//! It depends on the scenario, the game and the scene types; never on physics, the mission or
+//! rendering.
+
+mod result;
+mod scenes;
+
+pub use result::{format_table, CreditRow, RoundCoalition, RoundsResult};
+pub use scenes::RoundScenes;
+
+use crate::game::{
+    coverage_table, execute, form_coalitions, update_credits, Channels, GameError, Method, Problem,
+};
+use crate::model::{Task, Uav, UavId};
+use crate::scenario::Scenario;
+use std::collections::BTreeMap;
+
+/// Runs `rounds` operation rounds of `scenario` with each of `methods`.
+pub fn run(
+    scenario: &Scenario,
+    rounds: u32,
+    methods: &[Method],
+) -> Result<RoundsResult, GameError> {
+    let mut out = RoundsResult::default();
+    for &method in methods {
+        let mut credits: BTreeMap<UavId, f64> =
+            scenario.fleet.iter().map(|u| (u.id, u.credit)).collect();
+        let selfish: BTreeMap<UavId, bool> = scenario
+            .fleet
+            .iter()
+            .map(|u| (u.id, u.behaviour.is_selfish()))
+            .collect();
+        let push_credits = |out: &mut RoundsResult, round: u32, credits: &BTreeMap<UavId, f64>| {
+            out.credits
+                .extend(credits.iter().map(|(&uav, &credit)| CreditRow {
+                    round,
+                    method,
+                    uav,
+                    credit,
+                    selfish: selfish[&uav],
+                }));
+        };
+        push_credits(&mut out, 0, &credits);
+        for round in 1..=rounds {
+            let played = play_round(scenario, round, method, &mut credits)?;
+            out.coalitions.extend(played.coalitions);
+            push_credits(&mut out, round, &credits);
+        }
+    }
+    Ok(out)
+}
+
+/// One operation round as played: the draws, the coalitions and the credits before it.
+#[derive(Clone, Debug)]
+pub struct PlayedRound {
+    /// The fleet as drawn for the round (credits as before the round).
+    pub uavs: Vec<Uav>,
+    /// The round's tasks with their leaders.
+    pub tasks: Vec<Task>,
+    /// The channel source of the round.
+    pub channels: Channels,
+    /// Per task, the coalition, its table and its execution.
+    pub coalitions: Vec<RoundCoalition>,
+}
+
+/// Plays operation round `round` with `method`: draws the fleet and tasks, forms and executes the
+/// coalitions and updates `credits` in place (the body of [`run`], shared with [`RoundScenes`]).
+pub fn play_round(
+    scenario: &Scenario,
+    round: u32,
+    method: Method,
+    credits: &mut BTreeMap<UavId, f64>,
+) -> Result<PlayedRound, GameError> {
+    let uavs = scenario.uavs_for_round(round, credits);
+    let tasks = scenario.tasks_for_round(round, &uavs);
+    let channels = Channels::drawn(scenario.seed, round);
+    let problem = problem_of(scenario, &uavs, &tasks, &channels);
+    let formation = form_coalitions(&problem, method)?;
+    let mut outcomes = Vec::new();
+    let mut coalitions = Vec::new();
+    for c in formation.coalitions {
+        let members: Vec<_> = c
+            .members
+            .iter()
+            .map(|&id| problem.uav(id))
+            .collect::<Result<_, _>>()?;
+        let task = tasks
+            .iter()
+            .find(|t| t.id == c.task)
+            .expect("a coalition's task is a task of the round");
+        let table = coverage_table(task, &members, &scenario.resources);
+        let outcome = c
+            .formed
+            .then(|| execute(task, &members, &scenario.resources));
+        outcomes.extend(outcome.clone());
+        coalitions.push(RoundCoalition {
+            round,
+            method,
+            coalition: c,
+            table,
+            outcome,
+            negotiation_rounds: formation.negotiation_rounds,
+        });
+    }
+    let task_refs: Vec<&Task> = tasks.iter().collect();
+    update_credits(
+        credits,
+        &outcomes,
+        &task_refs,
+        &scenario.resources,
+        scenario.game.initial_credit,
+    );
+    Ok(PlayedRound {
+        uavs,
+        tasks,
+        channels,
+        coalitions,
+    })
+}
+
+/// The formation problem of one round's draws.
+pub(crate) fn problem_of<'a>(
+    scenario: &'a Scenario,
+    uavs: &'a [Uav],
+    tasks: &'a [Task],
+    channels: &'a Channels,
+) -> Problem<'a> {
+    Problem {
+        resources: &scenario.resources,
+        uavs,
+        tasks,
+        base: scenario.base,
+        field_radius_m: scenario.field.radius_m,
+        game: &scenario.game,
+        comms: &scenario.comms,
+        channels,
+        busy: &[],
+    }
+}

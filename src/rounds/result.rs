@@ -1,0 +1,226 @@
+//! The results of a rounds run: per round, method and task the coalition with its Table-1 rows
+//! and execution, the credit trajectories, their CSV files, Table 1 as the paper prints it and the
+//! run's summary.
+//!
+//! Plain data and text; the only I/O is [`RoundsResult::write`], through [`crate::io`].
+
+use crate::game::{Coalition, CoverageRow, Method, Outcome};
+use crate::io;
+use crate::model::{ResourceType, UavId};
+use crate::scenario::Scenario;
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::path::Path;
+
+/// One coalition of one round under one method.
+#[derive(Clone, Debug, PartialEq)]
+pub struct RoundCoalition {
+    /// Operation round, from 1.
+    pub round: u32,
+    /// The method that formed it.
+    pub method: Method,
+    /// The coalition.
+    pub coalition: Coalition,
+    /// Table 1's rows for it.
+    pub table: Vec<CoverageRow>,
+    /// The execution, when the coalition was formed.
+    pub outcome: Option<Outcome>,
+    /// Request rounds the negotiation took.
+    pub negotiation_rounds: u32,
+}
+
+/// One UAV's credit after a round (round 0: the starting credits).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CreditRow {
+    /// Operation round.
+    pub round: u32,
+    /// The method whose credit trajectory this is.
+    pub method: Method,
+    /// The UAV.
+    pub uav: UavId,
+    /// Its credit.
+    pub credit: f64,
+    /// Whether it is selfish.
+    pub selfish: bool,
+}
+
+/// Everything a rounds run produced.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct RoundsResult {
+    /// Per round, method and task.
+    pub coalitions: Vec<RoundCoalition>,
+    /// Per round, method and UAV.
+    pub credits: Vec<CreditRow>,
+}
+
+impl RoundsResult {
+    /// Mean E.F. of the formed coalitions of `method`, or `None` if none formed.
+    pub fn mean_efficiency_factor(&self, method: Method) -> Option<f64> {
+        let ef: Vec<f64> = self
+            .coalitions
+            .iter()
+            .filter(|c| c.method == method && c.coalition.formed && !c.coalition.alone)
+            .map(|c| c.coalition.efficiency_factor)
+            .collect();
+        (!ef.is_empty()).then(|| ef.iter().sum::<f64>() / ef.len() as f64)
+    }
+
+    /// Final credits of `method`, by UAV.
+    pub fn final_credits(&self, method: Method) -> BTreeMap<UavId, f64> {
+        let last = self
+            .credits
+            .iter()
+            .filter(|c| c.method == method)
+            .map(|c| c.round)
+            .max()
+            .unwrap_or(0);
+        self.credits
+            .iter()
+            .filter(|c| c.method == method && c.round == last)
+            .map(|c| (c.uav, c.credit))
+            .collect()
+    }
+
+    /// `rounds.csv`: one row per round, method and coalition.
+    pub fn rounds_csv(&self) -> String {
+        let mut s = String::from(
+            "round,method,task,leader,members,value,efficiency_factor,covers,formed,snr,completed,negotiation_rounds\n",
+        );
+        for r in &self.coalitions {
+            let c = &r.coalition;
+            let members: Vec<String> = c.members.iter().map(|m| m.to_string()).collect();
+            let completed = r.outcome.as_ref().is_some_and(|o| o.completed());
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{},{},{},{},{},{},{},{}",
+                r.round,
+                r.method,
+                c.task,
+                c.leader,
+                members.join(" "),
+                c.value.total,
+                c.efficiency_factor,
+                c.covers,
+                c.formed,
+                c.value.snr,
+                completed,
+                r.negotiation_rounds
+            );
+        }
+        s
+    }
+
+    /// `credits.csv`: one row per round, method and UAV.
+    pub fn credits_csv(&self) -> String {
+        let mut s = String::from("round,method,uav,credit,selfish\n");
+        for c in &self.credits {
+            let _ = writeln!(
+                s,
+                "{},{},{},{},{}",
+                c.round, c.method, c.uav, c.credit, c.selfish
+            );
+        }
+        s
+    }
+
+    /// Writes `rounds.csv` and `credits.csv` into `dir` (created if needed), each atomically.
+    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
+        io::output_dir(dir)?;
+        io::write_atomic(&dir.join("rounds.csv"), &self.rounds_csv())?;
+        io::write_atomic(&dir.join("credits.csv"), &self.credits_csv())
+    }
+
+    /// The summary printed after a run of `rounds` rounds of `scenario` with `methods`: per method
+    /// the coalitions formed, the mean E.F. and the final credits.
+    pub fn summary_text(&self, scenario: &Scenario, rounds: u32, methods: &[Method]) -> String {
+        let mut s = String::new();
+        let _ = writeln!(
+            s,
+            "scenario `{}`, seed {}, {} operation rounds",
+            scenario.name, scenario.seed, rounds
+        );
+        for &m in methods {
+            let formed = self
+                .coalitions
+                .iter()
+                .filter(|c| c.method == m && c.coalition.formed)
+                .count();
+            let total = self.coalitions.iter().filter(|c| c.method == m).count();
+            let ef = self
+                .mean_efficiency_factor(m)
+                .map_or("n/a".to_string(), |e| format!("{e:.3}"));
+            let _ = writeln!(
+                s,
+                "  {m:<14} coalitions formed {formed}/{total}, mean E.F. {ef}"
+            );
+            let credits = self.final_credits(m);
+            let line: Vec<String> = scenario
+                .fleet
+                .iter()
+                .map(|u| {
+                    let tag = if u.behaviour.is_selfish() { "*" } else { "" };
+                    format!(
+                        "U{}{tag} {:.2}",
+                        u.id,
+                        credits.get(&u.id).copied().unwrap_or(0.0)
+                    )
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                "  {:<14} final credits: {}   (* selfish)",
+                "",
+                line.join(", ")
+            );
+        }
+        s
+    }
+}
+
+/// Table 1 for one coalition, as the paper prints it, followed by its E.F.
+pub fn format_table(r: &RoundCoalition, resources: &[ResourceType]) -> String {
+    let c = &r.coalition;
+    let members: Vec<String> = c.members.iter().map(|m| format!("U{m}")).collect();
+    let mut s = String::new();
+    let status = if c.alone {
+        "leader covers the task alone"
+    } else if c.formed {
+        "formed"
+    } else {
+        "no feasible coalition"
+    };
+    let _ = writeln!(
+        s,
+        "round {} · {} · task {} · S{} = {{{}}} · v = {:.3} · SNR = {:.3} · {}",
+        r.round,
+        r.method,
+        c.task,
+        c.task,
+        members.join(", "),
+        c.value.total,
+        c.value.snr,
+        status
+    );
+    if let Some(p) = &c.infeasible_proposal {
+        let p: Vec<String> = p.iter().map(|m| format!("U{m}")).collect();
+        let _ = writeln!(s, "  best proposal {{{}}} was infeasible", p.join(", "));
+    }
+    let _ = writeln!(
+        s,
+        "  {:<10} {:>10} {:>10} {:>3} {:>7}",
+        "resource", "available", "required", "≥", "ratio"
+    );
+    for row in &r.table {
+        let _ = writeln!(
+            s,
+            "  {:<10} {:>10.2} {:>10.2} {:>3} {:>7.2}",
+            resources[row.resource].name,
+            row.available,
+            row.required,
+            if row.covers { "✓" } else { "✗" },
+            row.ratio
+        );
+    }
+    let _ = writeln!(s, "  E.F. = {:.2}", c.efficiency_factor);
+    s
+}

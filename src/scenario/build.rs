@@ -1,0 +1,204 @@
+//! Building a [`Scenario`] from a validated file (the once-per-run draws) and the per-round
+//! draws of the operation rounds: [`Scenario::uavs_for_round`], [`Scenario::target_for_round`]
+//! and [`Scenario::tasks_for_round`].
+//!
+//! Every draw comes from a stream keyed by (seed, purpose, round, id). It depends on the model
+//! and the RNG only; never on the mission or physics' world.
+
+use super::file::{BehaviourName, ScenarioFile};
+use super::validate::{resolve_vector, Problems};
+use super::{FieldPath, Scenario, TargetPlan, UavPlan};
+use crate::model::{Behaviour, Task, Uav, UavId};
+use crate::rng::{self, Purpose};
+use glam::DVec3;
+use std::collections::{BTreeMap, BTreeSet};
+
+/// Builds the scenario from a file that passed validation.
+pub(super) fn build(f: ScenarioFile) -> Scenario {
+    let mut ignore = Problems::default();
+    let mut fleet = Vec::new();
+    let mut next_id = 1u64;
+    for u in &f.uav {
+        let resources =
+            resolve_vector(&mut ignore, FieldPath::default(), &u.resources, &f.resource);
+        let first = u.id.map_or(next_id, u64::from);
+        for id in (first..first + u64::from(u.count)).map(|id| id as u32) {
+            let mut s = rng::stream(f.scenario.seed, Purpose::UavStatic, &[u64::from(id)]);
+            fleet.push(UavPlan {
+                id,
+                position: u.position.map(DVec3::from_array),
+                speed_mps: u.speed_mps.draw(&mut s),
+                power_max_w: u.power_max_w.draw(&mut s),
+                resources: resources.clone(),
+                credit: u.credit.unwrap_or(f.game.initial_credit),
+                noise: u.noise,
+                sensing_radius_m: u.sensing_radius_m,
+                radius_m: u.radius_m.unwrap_or(f.physics.uav_radius_m),
+                mass_kg: u.mass_kg.unwrap_or(f.physics.uav_mass_kg),
+                velocity_gain: u.velocity_gain.unwrap_or(f.physics.velocity_gain),
+                behaviour: match u.behaviour {
+                    BehaviourName::Cooperative => Behaviour::Cooperative,
+                    BehaviourName::Selfish => Behaviour::Selfish {
+                        withholding: u.withholding.unwrap_or(1.0),
+                    },
+                },
+            });
+        }
+        next_id = first + u64::from(u.count);
+    }
+    fleet.sort_by_key(|u| u.id);
+    let mut targets: Vec<TargetPlan> = f
+        .target
+        .iter()
+        .map(|t| TargetPlan {
+            id: t.id,
+            time_s: t.time_s,
+            position: t.position.map(DVec3::from_array),
+            requirement: resolve_vector(
+                &mut ignore,
+                FieldPath::default(),
+                &t.requirement,
+                &f.resource,
+            ),
+            leader: t.leader,
+            motion: t.motion.clone(),
+        })
+        .collect();
+    if let Some(g) = &f.target_generator {
+        let first = g.first_id.map_or(
+            targets
+                .iter()
+                .map(|t| u64::from(t.id) + 1)
+                .max()
+                .unwrap_or(1),
+            u64::from,
+        );
+        let requirement = resolve_vector(
+            &mut ignore,
+            FieldPath::default(),
+            &g.requirement,
+            &f.resource,
+        );
+        for n in 0..g.count {
+            targets.push(TargetPlan {
+                id: (first + u64::from(n)) as u32,
+                time_s: g.start_s + g.interval_s * n as f64,
+                position: None,
+                requirement: requirement.clone(),
+                leader: None,
+                motion: g.motion.clone(),
+            });
+        }
+    }
+    targets.sort_by_key(|t| t.id);
+    Scenario {
+        name: f.scenario.name.clone(),
+        seed: f.scenario.seed,
+        field: f.field,
+        base: f.base,
+        resources: f.resource.clone(),
+        game: f.game.clone(),
+        comms: f.comms,
+        physics: f.physics,
+        mission: f.mission,
+        fleet,
+        targets,
+        file: f,
+    }
+}
+
+impl Scenario {
+    /// The same scenario under another seed, with every draw (once-per-run ones included) redone,
+    /// exactly as if the file said `seed = seed`.
+    pub fn with_seed(&self, seed: u64) -> Scenario {
+        let mut f = self.file.clone();
+        f.scenario.seed = seed;
+        build(f)
+    }
+
+    /// A uniform point in the field's disc at altitude `z`.
+    fn point_in_field(&self, rng: &mut impl rand::RngCore, z: f64) -> DVec3 {
+        let r = self.field.radius_m * rng::uniform(rng, 0.0, 1.0).sqrt();
+        let th = rng::uniform(rng, 0.0, std::f64::consts::TAU);
+        DVec3::new(r * th.cos(), r * th.sin(), z)
+    }
+
+    /// The fleet as it stands in operation round `round`: positions and resource ranges drawn
+    /// from streams keyed by (seed, round, UAV), credits from `credits` (missing: the plan's).
+    pub fn uavs_for_round(&self, round: u32, credits: &BTreeMap<UavId, f64>) -> Vec<Uav> {
+        self.fleet
+            .iter()
+            .map(|u| {
+                let key = [round as u64, u.id as u64];
+                let mut ps = rng::stream(self.seed, Purpose::UavPlacement, &key);
+                let position = u.position.unwrap_or_else(|| {
+                    let z = rng::uniform(
+                        &mut ps,
+                        self.field.altitude_min_m,
+                        self.field.altitude_max_m,
+                    );
+                    self.point_in_field(&mut ps, z)
+                });
+                let mut rs = rng::stream(self.seed, Purpose::UavResources, &key);
+                Uav {
+                    id: u.id,
+                    position,
+                    speed_mps: u.speed_mps,
+                    resources: u.resources.iter().map(|a| a.draw(&mut rs)).collect(),
+                    credit: credits.get(&u.id).copied().unwrap_or(u.credit),
+                    power_max_w: u.power_max_w,
+                    noise: u.noise,
+                    behaviour: u.behaviour,
+                }
+            })
+            .collect()
+    }
+
+    /// The position and requirement of `target` in round `round`.
+    pub fn target_for_round(&self, target: &TargetPlan, round: u32) -> (DVec3, Vec<f64>) {
+        let key = [round as u64, target.id as u64];
+        let mut ps = rng::stream(self.seed, Purpose::TargetPlacement, &key);
+        let position = target
+            .position
+            .unwrap_or_else(|| self.point_in_field(&mut ps, 0.0));
+        let mut rs = rng::stream(self.seed, Purpose::TargetRequirement, &key);
+        (
+            position,
+            target.requirement.iter().map(|a| a.draw(&mut rs)).collect(),
+        )
+    }
+
+    /// Every target of round `round` as a task with its leader: the named one, else the nearest
+    /// UAV that leads nothing yet (ties by id). Targets beyond the fleet's size get no leader and
+    /// are left out.
+    pub fn tasks_for_round(&self, round: u32, uavs: &[Uav]) -> Vec<Task> {
+        let mut taken: BTreeSet<UavId> = self.targets.iter().filter_map(|t| t.leader).collect();
+        let mut tasks = Vec::new();
+        for t in &self.targets {
+            let (position, requirement) = self.target_for_round(t, round);
+            let leader = t.leader.or_else(|| {
+                let best = uavs
+                    .iter()
+                    .filter(|u| !taken.contains(&u.id))
+                    .min_by(|a, b| {
+                        a.position
+                            .distance(position)
+                            .total_cmp(&b.position.distance(position))
+                            .then(a.id.cmp(&b.id))
+                    })?
+                    .id;
+                taken.insert(best);
+                Some(best)
+            });
+            if let Some(leader) = leader {
+                tasks.push(Task {
+                    id: t.id,
+                    leader,
+                    position,
+                    requirement,
+                });
+            }
+        }
+        tasks
+    }
+}

@@ -1,0 +1,454 @@
+//! Scenario validation after parsing: one function per section, each reporting every problem it
+//! finds as a [`Finding`] (the field's path and the message), in file order.
+//!
+//! It reads only the parsed file types and the settings' own range checks; never the mission or
+//! physics' world.
+
+use super::file::{Amount, BehaviourName, Motion, ResourceVector, ScenarioFile};
+use super::FieldPath;
+use crate::model::{ResourceType, SettingError};
+use std::collections::{BTreeMap, BTreeSet};
+
+/// One problem of a scenario: the field it is about and what was expected there.
+#[derive(Clone, Debug, PartialEq)]
+pub(super) struct Finding {
+    /// The field, e.g. `uav[2].resources[1]`.
+    pub path: FieldPath,
+    /// What was expected, and what was found where that helps.
+    pub message: String,
+}
+
+/// The findings of one validation, in the order they were found.
+#[derive(Debug, Default)]
+pub(super) struct Problems(Vec<Finding>);
+
+impl Problems {
+    fn push(&mut self, path: FieldPath, message: String) {
+        self.0.push(Finding { path, message });
+    }
+
+    /// The settings errors of section `section`, each as `expected …`.
+    fn settings(&mut self, section: &str, errors: Vec<SettingError>) {
+        for e in errors {
+            let key = FieldPath::key(section).k(e.key);
+            let path = match e.index {
+                Some(i) => key.i(i),
+                None => key,
+            };
+            self.push(path, format!("expected {}", e.expected));
+        }
+    }
+}
+
+/// The largest UAV or target id.
+const MAX_ID: u64 = u32::MAX as u64;
+
+fn expect(
+    problems: &mut Problems,
+    ok: bool,
+    path: FieldPath,
+    expected: &str,
+    got: impl std::fmt::Display,
+) {
+    if !ok {
+        problems.push(path, format!("expected {expected}, got {got}"));
+    }
+}
+
+fn check_amount(p: &mut Problems, path: FieldPath, a: Amount, positive: bool) {
+    let what = if positive {
+        "a finite number > 0"
+    } else {
+        "a finite number ≥ 0"
+    };
+    let good = |x: f64| x.is_finite() && if positive { x > 0.0 } else { x >= 0.0 };
+    match a {
+        Amount::Fixed(x) => expect(p, good(x), path, what, x),
+        Amount::Range(lo, hi) => {
+            expect(p, good(lo), path.i(0), what, lo);
+            expect(p, good(hi), path.i(1), what, hi);
+            expect(
+                p,
+                lo <= hi,
+                path,
+                "a range [min, max] with min ≤ max",
+                format!("[{lo}, {hi}]"),
+            );
+        }
+    }
+}
+
+/// Resolves a resource vector to one amount per type, reporting wrong lengths and unknown names.
+pub(super) fn resolve_vector(
+    p: &mut Problems,
+    path: FieldPath,
+    v: &ResourceVector,
+    types: &[ResourceType],
+) -> Vec<Amount> {
+    let mut out = vec![Amount::Fixed(0.0); types.len()];
+    match v {
+        ResourceVector::List(list) => {
+            if list.len() != types.len() {
+                p.push(
+                    path.clone(),
+                    format!(
+                        "expected {} amounts (one per [[resource]]), got {}",
+                        types.len(),
+                        list.len()
+                    ),
+                );
+            }
+            for (j, &a) in list.iter().enumerate().take(types.len()) {
+                check_amount(p, path.i(j), a, false);
+                out[j] = a;
+            }
+        }
+        ResourceVector::Named(named) => {
+            for (name, a) in named {
+                match types.iter().position(|t| &t.name == name) {
+                    Some(j) => {
+                        check_amount(p, path.k(name), *a, false);
+                        out[j] = *a;
+                    }
+                    None => {
+                        let known: Vec<&str> = types.iter().map(|t| t.name.as_str()).collect();
+                        p.push(
+                            path.k(name).name(),
+                            format!("`{name}` is not a declared resource type; expected one of {known:?}"),
+                        );
+                    }
+                }
+            }
+        }
+    }
+    out
+}
+
+fn check_point(p: &mut Problems, path: FieldPath, x: [f64; 3]) {
+    for (i, &c) in x.iter().enumerate() {
+        expect(p, c.is_finite(), path.i(i), "a finite coordinate", c);
+    }
+}
+
+/// Every problem of `f`, section by section in file order.
+pub(super) fn validate(f: &ScenarioFile) -> Vec<Finding> {
+    let mut p = Problems::default();
+    resources(&mut p, f);
+    field_and_base(&mut p, f);
+    settings(&mut p, f);
+    let ids = fleet(&mut p, f);
+    let tids = targets(&mut p, f, &ids);
+    if let Some(g) = &f.target_generator {
+        target_generator(&mut p, f, g, &tids);
+    }
+    p.0
+}
+
+/// `[[resource]]`: at least one, named, names unique.
+fn resources(p: &mut Problems, f: &ScenarioFile) {
+    expect(
+        p,
+        !f.resource.is_empty(),
+        FieldPath::key("resource"),
+        "at least one [[resource]]",
+        "none",
+    );
+    let mut names = BTreeSet::new();
+    for (j, r) in f.resource.iter().enumerate() {
+        let path = FieldPath::key("resource").i(j).k("name");
+        expect(
+            p,
+            !r.name.is_empty(),
+            path.clone(),
+            "a non-empty name",
+            "\"\"",
+        );
+        if !names.insert(r.name.as_str()) {
+            p.push(path, format!("duplicate resource name `{}`", r.name));
+        }
+    }
+}
+
+/// `[field]` and `[base]`.
+fn field_and_base(p: &mut Problems, f: &ScenarioFile) {
+    let fp = FieldPath::key("field");
+    expect(
+        p,
+        f.field.radius_m.is_finite() && f.field.radius_m > 0.0,
+        fp.k("radius_m"),
+        "a finite number > 0",
+        f.field.radius_m,
+    );
+    expect(
+        p,
+        f.field.altitude_min_m.is_finite() && f.field.altitude_min_m >= 0.0,
+        fp.k("altitude_min_m"),
+        "a finite number ≥ 0",
+        f.field.altitude_min_m,
+    );
+    expect(
+        p,
+        f.field.altitude_max_m.is_finite() && f.field.altitude_max_m >= f.field.altitude_min_m,
+        fp.k("altitude_max_m"),
+        "a finite number ≥ altitude_min_m",
+        f.field.altitude_max_m,
+    );
+    check_point(
+        p,
+        FieldPath::key("base").k("position"),
+        f.base.position.to_array(),
+    );
+    expect(
+        p,
+        f.base.noise.is_finite() && f.base.noise > 0.0,
+        FieldPath::key("base").k("noise"),
+        "a finite number > 0",
+        f.base.noise,
+    );
+}
+
+/// `[game]`, `[comms]`, `[physics]` and `[mission]`: each section's own range checks.
+fn settings(p: &mut Problems, f: &ScenarioFile) {
+    p.settings("game", f.game.check());
+    p.settings("comms", f.comms.check());
+    let physics = f
+        .physics
+        .check()
+        .into_iter()
+        .map(SettingError::from)
+        .collect();
+    p.settings("physics", physics);
+    p.settings("mission", f.mission.check());
+}
+
+/// `[[uav]]`: every entry and the ids they take; returns the ids, each with its entry.
+fn fleet(p: &mut Problems, f: &ScenarioFile) -> BTreeMap<u32, usize> {
+    let mut ids: BTreeMap<u32, usize> = BTreeMap::new();
+    let mut next_id = 1u64;
+    for (n, u) in f.uav.iter().enumerate() {
+        let up = FieldPath::key("uav").i(n);
+        expect(p, u.count >= 1, up.k("count"), "an integer ≥ 1", u.count);
+        if u.position.is_some() && u.count > 1 {
+            p.push(
+                up.k("position"),
+                format!("a fixed position needs count = 1, got count = {}", u.count),
+            );
+        }
+        if let Some(x) = u.position {
+            check_point(p, up.k("position"), x);
+        }
+        check_amount(p, up.k("speed_mps"), u.speed_mps, true);
+        check_amount(p, up.k("power_max_w"), u.power_max_w, false);
+        resolve_vector(p, up.k("resources"), &u.resources, &f.resource);
+        if let Some(cr) = u.credit {
+            expect(
+                p,
+                cr.is_finite() && (0.0..=f.game.initial_credit).contains(&cr),
+                up.k("credit"),
+                "a number in [0, game.initial_credit]",
+                cr,
+            );
+        }
+        expect(
+            p,
+            u.noise.is_finite() && u.noise > 0.0,
+            up.k("noise"),
+            "a finite number > 0",
+            u.noise,
+        );
+        expect(
+            p,
+            u.sensing_radius_m.is_finite() && u.sensing_radius_m > 0.0,
+            up.k("sensing_radius_m"),
+            "a finite number > 0",
+            u.sensing_radius_m,
+        );
+        for (key, x) in [
+            ("radius_m", u.radius_m),
+            ("mass_kg", u.mass_kg),
+            ("velocity_gain", u.velocity_gain),
+        ] {
+            if let Some(x) = x {
+                expect(
+                    p,
+                    x.is_finite() && x > 0.0,
+                    up.k(key),
+                    "a finite number > 0",
+                    x,
+                );
+            }
+        }
+        match (u.behaviour, u.withholding) {
+            (BehaviourName::Cooperative, Some(q)) => p.push(
+                up.k("withholding"),
+                format!("withholding applies to behaviour = \"selfish\" only (got {q} for a cooperative UAV)"),
+            ),
+            (BehaviourName::Selfish, Some(q)) => {
+                expect(p, q > 0.0 && q <= 1.0, up.k("withholding"), "a fraction in (0, 1]", q)
+            }
+            _ => {}
+        }
+        let first = u.id.map_or(next_id, u64::from);
+        let end = first + u64::from(u.count.max(1));
+        if end > MAX_ID + 1 {
+            p.push(
+                up.k("id"),
+                format!("ids {first}..{} run past the largest id {MAX_ID}", end - 1),
+            );
+        }
+        for id in first..end.min(MAX_ID + 1) {
+            if let Some(prev) = ids.insert(id as u32, n) {
+                p.push(
+                    up.k("id"),
+                    format!("duplicate UAV id {id} (already used by uav[{prev}])"),
+                );
+            }
+        }
+        next_id = end;
+    }
+    expect(
+        p,
+        !ids.is_empty(),
+        FieldPath::key("uav"),
+        "at least one [[uav]] (the fleet is empty)",
+        "none",
+    );
+    ids
+}
+
+/// `[[target]]`, against the fleet's ids; returns the target ids.
+fn targets(p: &mut Problems, f: &ScenarioFile, ids: &BTreeMap<u32, usize>) -> BTreeSet<u32> {
+    let mut tids = BTreeSet::new();
+    let mut leaders: BTreeMap<u32, u32> = BTreeMap::new();
+    for (n, t) in f.target.iter().enumerate() {
+        let tp = FieldPath::key("target").i(n);
+        if !tids.insert(t.id) {
+            p.push(tp.k("id"), format!("duplicate target id {}", t.id));
+        }
+        expect(
+            p,
+            t.time_s.is_finite() && t.time_s >= 0.0,
+            tp.k("time_s"),
+            "a finite number ≥ 0",
+            t.time_s,
+        );
+        if let Some(x) = t.position {
+            check_point(p, tp.k("position"), x);
+        }
+        let req = resolve_vector(p, tp.k("requirement"), &t.requirement, &f.resource);
+        expect(
+            p,
+            req.iter().any(|a| a.max() > 0.0),
+            tp.k("requirement"),
+            "at least one required type (an amount > 0)",
+            "all zero",
+        );
+        if let Some(l) = t.leader {
+            expect(
+                p,
+                ids.contains_key(&l),
+                tp.k("leader"),
+                "the id of a UAV in the fleet",
+                l,
+            );
+            if let Some(other) = leaders.insert(l, t.id) {
+                p.push(
+                    tp.k("leader"),
+                    format!("UAV {l} already leads target {other}; a UAV leads one task at a time"),
+                );
+            }
+        }
+        check_motion(p, tp.k("motion"), &t.motion);
+    }
+    tids
+}
+
+/// `[target_generator]`, against the listed target ids.
+fn target_generator(
+    p: &mut Problems,
+    f: &ScenarioFile,
+    g: &super::file::TargetGenerator,
+    tids: &BTreeSet<u32>,
+) {
+    let gp = FieldPath::key("target_generator");
+    expect(
+        p,
+        g.start_s.is_finite() && g.start_s >= 0.0,
+        gp.k("start_s"),
+        "a finite number ≥ 0",
+        g.start_s,
+    );
+    expect(
+        p,
+        g.interval_s.is_finite() && g.interval_s >= 0.0,
+        gp.k("interval_s"),
+        "a finite number ≥ 0",
+        g.interval_s,
+    );
+    let req = resolve_vector(p, gp.k("requirement"), &g.requirement, &f.resource);
+    expect(
+        p,
+        req.iter().any(|a| a.max() > 0.0),
+        gp.k("requirement"),
+        "at least one required type (an amount > 0)",
+        "all zero",
+    );
+    let first = g
+        .first_id
+        .map_or(tids.last().map_or(1, |&m| u64::from(m) + 1), u64::from);
+    let end = first + u64::from(g.count);
+    if end > MAX_ID + 1 {
+        p.push(
+            gp.k("first_id"),
+            format!(
+                "generated ids {first}..{} run past the largest id {MAX_ID}",
+                end - 1
+            ),
+        );
+    }
+    for id in first..end.min(MAX_ID + 1) {
+        if tids.contains(&(id as u32)) {
+            p.push(
+                gp.k("first_id"),
+                format!("generated target id {id} collides with a [[target]] id"),
+            );
+            break;
+        }
+    }
+    check_motion(p, gp.k("motion"), &g.motion);
+}
+
+fn check_motion(p: &mut Problems, path: FieldPath, m: &Motion) {
+    match m {
+        Motion::Static => {}
+        Motion::ConstantVelocity { velocity_mps } => {
+            check_point(p, path.k("velocity_mps"), *velocity_mps)
+        }
+        Motion::RandomWalk { sigma_mps } => expect(
+            p,
+            sigma_mps.is_finite() && *sigma_mps >= 0.0,
+            path.k("sigma_mps"),
+            "a finite number ≥ 0",
+            sigma_mps,
+        ),
+        Motion::Waypoints { points, speed_mps } => {
+            expect(
+                p,
+                !points.is_empty(),
+                path.k("points"),
+                "at least one point",
+                "none",
+            );
+            for (i, x) in points.iter().enumerate() {
+                check_point(p, path.k("points").i(i), *x);
+            }
+            expect(
+                p,
+                speed_mps.is_finite() && *speed_mps > 0.0,
+                path.k("speed_mps"),
+                "a finite number > 0",
+                speed_mps,
+            );
+        }
+    }
+}
