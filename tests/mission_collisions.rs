@@ -2,7 +2,8 @@
 //! collide when they all fly to the same service point (`direct`), and do not, or measurably
 //! less, when each takes its own slot on a ring (`slots`). Counted from Rapier's contact events.
 
-use covey::mission::{Approach, EventLog, Mission, MissionEvent, RunOptions};
+use covey::mission::{EventLog, Mission, MissionEvent, RunOptions};
+use covey::scenario::Approach;
 use covey::scenario;
 
 /// Twelve UAVs on a 60 m ring around a target that needs all of them (each carries 0.1 of the

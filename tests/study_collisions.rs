@@ -3,7 +3,7 @@
 //! collision-cost curve is written in the form the value function's α5 term reads
 //! (`[game] collision_cost = [..]`, MODEL.md §3), non-decreasing, with the effect run reported.
 
-use covey::mission::Approach;
+use covey::scenario::Approach;
 use covey::study::{self, collisions::CollisionsConfig, ExecOptions, StudyConfig};
 
 #[test]

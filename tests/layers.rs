@@ -1,0 +1,163 @@
+//! The one-way rule of `src/lib.rs`: each top-level module of the library imports only modules
+//! of lower layers. The layer table is read from lib.rs's own doc comment (the lines
+//! `//! | N | module, module | ... |`), so the documented layers and the checked ones cannot drift
+//! apart; every `crate::x` path in a module's files (in `use` lines and inline) must name a
+//! module of a lower layer than its own. Also guards the house's size rules: no source file over
+//! 700 lines.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+fn src() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("src")
+}
+
+/// `module → layer` from the table in lib.rs's doc comment.
+fn layers() -> BTreeMap<String, u32> {
+    let lib = std::fs::read_to_string(src().join("lib.rs")).expect("reading src/lib.rs");
+    let mut out = BTreeMap::new();
+    for line in lib.lines().filter_map(|l| l.strip_prefix("//! |")) {
+        let cells: Vec<&str> = line.split('|').map(str::trim).collect();
+        let Some(Ok(layer)) = cells.first().map(|c| c.parse::<u32>()) else {
+            continue;
+        };
+        for m in cells[1].split(',').map(|m| m.trim().trim_matches('`')) {
+            assert!(
+                out.insert(m.to_string(), layer).is_none(),
+                "lib.rs lists `{m}` in two layers"
+            );
+        }
+    }
+    assert!(
+        out.len() > 5,
+        "no layer table found in src/lib.rs's doc comment"
+    );
+    out
+}
+
+/// Every `.rs` file under `dir`.
+fn rust_files(dir: &Path, out: &mut Vec<PathBuf>) {
+    for e in std::fs::read_dir(dir).expect("reading a source folder") {
+        let p = e.expect("a folder entry").path();
+        if p.is_dir() {
+            rust_files(&p, out);
+        } else if p.extension().is_some_and(|x| x == "rs") {
+            out.push(p);
+        }
+    }
+}
+
+/// The library module a file under `src/` belongs to (`None` for lib.rs and the binary).
+fn module_of(file: &Path) -> Option<String> {
+    let rel = file.strip_prefix(src()).ok()?;
+    let first = rel.components().next()?.as_os_str().to_str()?.to_string();
+    match first.as_str() {
+        "lib.rs" | "bin" | "main.rs" => None,
+        f => Some(f.trim_end_matches(".rs").to_string()),
+    }
+}
+
+/// The modules a file names through `crate::`, with the line numbers.
+fn crate_paths(text: &str) -> Vec<(usize, String)> {
+    let mut out = Vec::new();
+    for (n, line) in text.lines().enumerate() {
+        let code = line.split("//").next().unwrap_or("");
+        let mut rest = code;
+        while let Some(k) = rest.find("crate::") {
+            let after = &rest[k + "crate::".len()..];
+            let name: String = after
+                .chars()
+                .take_while(|c| c.is_alphanumeric() || *c == '_')
+                .collect();
+            if !name.is_empty() {
+                out.push((n + 1, name));
+            }
+            rest = after;
+        }
+    }
+    out
+}
+
+#[test]
+fn modules_import_only_lower_layers() {
+    let layers = layers();
+    let mut files = Vec::new();
+    rust_files(&src(), &mut files);
+    files.sort();
+    let mut wrong = Vec::new();
+    for f in &files {
+        let Some(module) = module_of(f) else { continue };
+        let Some(&own) = layers.get(&module) else {
+            wrong.push(format!(
+                "{}: module `{module}` is not in lib.rs's layer table",
+                f.display()
+            ));
+            continue;
+        };
+        let text = std::fs::read_to_string(f).expect("reading a source file");
+        for (line, used) in crate_paths(&text) {
+            if used == module {
+                continue;
+            }
+            match layers.get(&used) {
+                Some(&l) if l < own => {}
+                Some(&l) => wrong.push(format!(
+                    "{}:{line}: `{module}` (layer {own}) imports `{used}` (layer {l})",
+                    f.display()
+                )),
+                None => wrong.push(format!(
+                    "{}:{line}: `crate::{used}` is not in lib.rs's layer table",
+                    f.display()
+                )),
+            }
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "imports against the layers of src/lib.rs:\n{}",
+        wrong.join("\n")
+    );
+}
+
+#[test]
+fn every_layer_module_exists() {
+    for m in layers().keys() {
+        let file = src().join(format!("{m}.rs"));
+        let dir = src().join(m).join("mod.rs");
+        assert!(
+            file.exists() || dir.exists(),
+            "lib.rs's layer table names `{m}`, which has no src/{m}.rs or src/{m}/mod.rs"
+        );
+    }
+}
+
+#[test]
+fn no_source_file_is_over_700_lines() {
+    let mut files = Vec::new();
+    rust_files(&src(), &mut files);
+    rust_files(&src().join("../tests"), &mut files);
+    let long: Vec<String> = files
+        .iter()
+        .filter_map(|f| {
+            let n = std::fs::read_to_string(f).ok()?.lines().count();
+            (n > 700).then(|| format!("{}: {n} lines", f.display()))
+        })
+        .collect();
+    assert!(
+        long.is_empty(),
+        "files over 700 lines:\n{}",
+        long.join("\n")
+    );
+}
+
+#[test]
+fn the_checker_sees_an_upward_import() {
+    // A module of layer 1 naming one of layer 2 must be caught.
+    let paths = crate_paths(
+        "use crate::game::Problem; // crate::study in a comment\nlet x = crate::model::Uav;",
+    );
+    assert_eq!(
+        paths,
+        vec![(1, "game".to_string()), (2, "model".to_string())]
+    );
+}
