@@ -71,16 +71,21 @@ pub fn random_uavs(
 
 /// How a leader picks its coalition from its bidders (MODEL.md §4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(clap::ValueEnum)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// The paper's merge-and-split with the leader fixed.
     #[default]
+    #[value(name = "merge-split")]
     MergeSplit,
     /// Nearest bidders first until the task is covered (the paper's Fig. 3 comparison).
+    #[value(name = "closest")]
     Closest,
     /// `closest`, then drop members whose removal keeps coverage.
+    #[value(name = "closest-prune")]
     ClosestPrune,
     /// The best `v(S)` over every subset of bidders (at most [`EXHAUSTIVE_MAX_BIDDERS`]).
+    #[value(name = "exhaustive")]
     Exhaustive,
 }
 

@@ -16,24 +16,30 @@ pub enum SearchPattern {
 
 /// Where coalition members fly to serve a target.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum Approach {
     /// Every member flies to the same service point above the target.
+    #[value(name = "direct")]
     Direct,
     /// Members take distinct slots on a ring of `slot_radius_m` around the service point.
     #[default]
+    #[value(name = "slots")]
     Slots,
 }
 
 /// What a UAV–UAV or UAV–ground contact does.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(clap::ValueEnum)]
 #[serde(rename_all = "snake_case")]
 pub enum CollisionPolicy {
     /// Counted; the UAVs fly on.
     #[default]
+    #[value(name = "count")]
     Count,
     /// Counted; a UAV in a collision drops out (its thrust stops) and its coalition re-forms
     /// without it.
+    #[value(name = "disable")]
     Disable,
 }
 
