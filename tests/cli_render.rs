@@ -22,6 +22,23 @@ fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
+/// Renders the paper scenario with `extra` flags, a 64x36 frame every 2 s, into `seq`; returns the
+/// file names written, sorted.
+fn every_2s(seq: &std::path::Path, extra: &[&str]) -> Vec<String> {
+    let mut args = vec!["render", "paper"];
+    args.extend(extra);
+    let seq_arg = seq.to_str().unwrap();
+    args.extend(["--every", "2", "--size", "64x36", "--out-dir", seq_arg]);
+    let o = covey(&args);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let mut names: Vec<String> = std::fs::read_dir(seq)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
 #[test]
 fn bad_input_exits_2_with_a_clear_message() {
     for (args, expect) in [
@@ -94,27 +111,7 @@ fn at_writes_one_png_and_every_a_sequence() {
         "not deterministic"
     );
 
-    let seq = dir.path().join("seq");
-    let o = covey(&[
-        "render",
-        "paper",
-        "--mode",
-        "rounds",
-        "--rounds",
-        "5",
-        "--every",
-        "2",
-        "--size",
-        "64x36",
-        "--out-dir",
-        seq.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let mut names: Vec<String> = std::fs::read_dir(&seq)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    names.sort();
+    let names = every_2s(&dir.path().join("seq"), &["--mode", "rounds", "--rounds", "5"]);
     // Rounds 1, 3 and 5 (t = 1, 3, 5 s).
     assert_eq!(
         names,
@@ -128,20 +125,6 @@ fn mission_frames_are_simulated_time() {
         return;
     }
     let dir = tempfile::tempdir().unwrap();
-    let seq = dir.path().join("seq");
-    let o = covey(&[
-        "render",
-        "paper",
-        "--until",
-        "4",
-        "--every",
-        "2",
-        "--size",
-        "64x36",
-        "--out-dir",
-        seq.to_str().unwrap(),
-    ]);
-    assert!(o.status.success(), "{}", stderr(&o));
-    let n = std::fs::read_dir(&seq).unwrap().count();
+    let n = every_2s(&dir.path().join("seq"), &["--until", "4"]).len();
     assert_eq!(n, 3, "frames at t = 0, 2 and 4 s of the mission");
 }

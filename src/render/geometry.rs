@@ -108,16 +108,39 @@ fn grid_step(r: f32) -> f32 {
         .unwrap_or(raw)
 }
 
-/// Builds the draw lists of `frame`.
+/// Builds the draw lists of `frame`: the field, the base, the targets, the UAVs, their trails and
+/// the beams, in that order (later lines draw over earlier ones).
 pub fn build(frame: &Frame<'_>) -> Geometry {
     let scene = frame.scene;
-    let o = &frame.options;
-    let eye = frame.camera.eye();
-    let r = scene.field.radius_m as f32;
-    let top = scene.field.altitude_max_m as f32;
     let size = uav_size_m(scene);
     let mut g = Geometry::default();
+    field(&mut g, scene, frame.options.grid);
+    // Base station.
+    let base = v3(scene.base);
+    let base_scale = size * 1.2;
+    g.bases.push(Instance {
+        position: base.into(),
+        scale: base_scale,
+        color: with_alpha(palette::BASE, 1.0),
+    });
+    let base_top = base + Vec3::Z * (2.0 * base_scale);
+    let target_scale = size * 1.2;
+    targets(&mut g, scene, target_scale);
+    uavs(&mut g, frame, size);
+    if frame.options.trails && !frame.history.is_empty() {
+        trails(&mut g, frame);
+    }
+    if frame.options.beams {
+        let target_top = |p: DVec3| v3(p) + Vec3::Z * target_scale;
+        beams(&mut g, frame, size, target_top, base_top);
+    }
+    g
+}
 
+/// The ground disc, the grid (if `grid`) and the field boundary.
+fn field(g: &mut Geometry, scene: &Scene, grid: bool) {
+    let r = scene.field.radius_m as f32;
+    let top = scene.field.altitude_max_m as f32;
     // Ground disc, just below z = 0 so the grid lines on it win the depth test.
     let gz = -0.002 * r;
     let segs = 96;
@@ -135,7 +158,7 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
             });
         }
     }
-    if o.grid {
+    if grid {
         let step = grid_step(r);
         let n = (r / step).floor() as i32;
         for i in -n..=n {
@@ -181,19 +204,10 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
             with_alpha(palette::BOUNDARY, 0.35),
         );
     }
+}
 
-    // Base station.
-    let base = v3(scene.base);
-    let base_scale = size * 1.2;
-    g.bases.push(Instance {
-        position: base.into(),
-        scale: base_scale,
-        color: with_alpha(palette::BASE, 1.0),
-    });
-    let base_top = base + Vec3::Z * (2.0 * base_scale);
-
-    // Targets, with a status ring on the ground.
-    let target_scale = size * 1.2;
+/// Targets, `scale` metres, with a status ring on the ground.
+fn targets(g: &mut Geometry, scene: &Scene, scale: f32) {
     for t in &scene.targets {
         let p = v3(t.position);
         let coalition = scene.coalition(t.id);
@@ -204,20 +218,24 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
         };
         g.targets.push(Instance {
             position: p.into(),
-            scale: target_scale,
+            scale,
             color: with_alpha(color, 1.0),
         });
         circle(
             &mut g.lines,
             Vec3::new(p.x, p.y, 0.0),
-            target_scale * 0.9,
+            scale * 0.9,
             24,
             with_alpha(status, 1.0),
         );
     }
+}
 
-    // UAVs: body colour by coalition, leaders larger with a ring, disabled dimmed; a drop line to
-    // the ground and a cross at its foot to read the altitude.
+/// UAVs, `size` metres: body colour by coalition, leaders larger with a ring, disabled dimmed; a
+/// drop line to the ground and a cross at its foot to read the altitude; the selection ring and
+/// the sensing radii.
+fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
+    let scene = frame.scene;
     let many = scene.uavs.len() > 2000;
     for u in &scene.uavs {
         let p = v3(u.position);
@@ -262,22 +280,17 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
             );
         }
         if frame.selected == Some(u.id) {
-            circle(
-                &mut g.lines,
-                p,
-                size * 1.3,
-                32,
-                with_alpha(palette::SELECTED, 1.0),
-            );
-            circle(
-                &mut g.lines,
-                p,
-                size * 1.4,
-                32,
-                with_alpha(palette::SELECTED, 1.0),
-            );
+            for k in [1.3, 1.4] {
+                circle(
+                    &mut g.lines,
+                    p,
+                    size * k,
+                    32,
+                    with_alpha(palette::SELECTED, 1.0),
+                );
+            }
         }
-        if o.sensing {
+        if frame.options.sensing {
             circle(
                 &mut g.lines,
                 foot,
@@ -287,55 +300,66 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
             );
         }
     }
+}
 
-    // Trails from earlier frames, fading with age.
-    if o.trails && !frame.history.is_empty() {
-        let start = frame.history.len().saturating_sub(o.trail_frames);
-        let hist = &frame.history[start..];
-        for u in &scene.uavs {
-            let c = u.coalition.map_or(palette::NEUTRAL, palette::coalition);
-            let mut prev: Option<Vec3> = None;
-            let n = hist.len() + 1;
-            let points = hist
-                .iter()
-                .filter_map(|s| s.uav(u.id).map(|x| v3(x.position)))
-                .chain(std::iter::once(v3(u.position)));
-            for (i, p) in points.enumerate() {
-                if let Some(q) = prev {
-                    let a = 0.15 + 0.7 * (i as f32 / n as f32);
-                    line(&mut g.lines, q, p, with_alpha(c, a));
-                }
-                prev = Some(p);
-            }
-        }
-    }
-
-    // Beam links: target → member and member → base, wider and brighter with the relay's power.
-    if o.beams {
-        let p_max = scene
-            .coalitions
+/// Trails through the UAVs' positions in earlier frames, fading with age.
+fn trails(g: &mut Geometry, frame: &Frame<'_>) {
+    let start = frame
+        .history
+        .len()
+        .saturating_sub(frame.options.trail_frames);
+    let hist = &frame.history[start..];
+    for u in &frame.scene.uavs {
+        let c = u.coalition.map_or(palette::NEUTRAL, palette::coalition);
+        let mut prev: Option<Vec3> = None;
+        let n = hist.len() + 1;
+        let points = hist
             .iter()
-            .map(|c| c.max_power_w())
-            .fold(0.0, f64::max)
-            .max(1e-12);
-        for c in &scene.coalitions {
-            let Some(t) = scene.target(c.task) else {
-                continue;
-            };
-            let tp = v3(t.position) + Vec3::Z * target_scale;
-            let col = palette::beam(c.task);
-            for (m, &pw) in c.members.iter().zip(&c.relay_power_w) {
-                let Some(u) = scene.uav(*m) else { continue };
-                let f = (pw / p_max).clamp(0.0, 1.0) as f32;
-                let width = size * (0.04 + 0.16 * f);
-                let color = with_alpha(col, 0.20 + 0.70 * f);
-                let up = v3(u.position);
-                ribbon(&mut g.beams, tp, up, eye, width, color);
-                ribbon(&mut g.beams, up, base_top, eye, width, color);
+            .filter_map(|s| s.uav(u.id).map(|x| v3(x.position)))
+            .chain(std::iter::once(v3(u.position)));
+        for (i, p) in points.enumerate() {
+            if let Some(q) = prev {
+                let a = 0.15 + 0.7 * (i as f32 / n as f32);
+                line(&mut g.lines, q, p, with_alpha(c, a));
             }
+            prev = Some(p);
         }
     }
-    g
+}
+
+/// Beam links target → member and member → base (ribbons facing the camera), wider and brighter
+/// with the relay's power; `target_top` maps a target's position to where its beams start.
+fn beams(
+    g: &mut Geometry,
+    frame: &Frame<'_>,
+    size: f32,
+    target_top: impl Fn(DVec3) -> Vec3,
+    base_top: Vec3,
+) {
+    let scene = frame.scene;
+    let eye = frame.camera.eye();
+    let p_max = scene
+        .coalitions
+        .iter()
+        .map(|c| c.max_power_w())
+        .fold(0.0, f64::max)
+        .max(1e-12);
+    for c in &scene.coalitions {
+        let Some(t) = scene.target(c.task) else {
+            continue;
+        };
+        let tp = target_top(t.position);
+        let col = palette::beam(c.task);
+        for (m, &pw) in c.members.iter().zip(&c.relay_power_w) {
+            let Some(u) = scene.uav(*m) else { continue };
+            let f = (pw / p_max).clamp(0.0, 1.0) as f32;
+            let width = size * (0.04 + 0.16 * f);
+            let color = with_alpha(col, 0.20 + 0.70 * f);
+            let up = v3(u.position);
+            ribbon(&mut g.beams, tp, up, eye, width, color);
+            ribbon(&mut g.beams, up, base_top, eye, width, color);
+        }
+    }
 }
 
 #[cfg(test)]

@@ -151,10 +151,7 @@ impl Growable {
 /// Pipelines, meshes and per-frame buffers; draws [`Frame`]s into texture views of one format.
 pub struct Renderer {
     format: wgpu::TextureFormat,
-    mesh_pipeline: wgpu::RenderPipeline,
-    line_pipeline: wgpu::RenderPipeline,
-    ground_pipeline: wgpu::RenderPipeline,
-    beam_pipeline: wgpu::RenderPipeline,
+    pipelines: Pipelines,
     globals: wgpu::Buffer,
     bind_group: wgpu::BindGroup,
     uav_mesh: GpuMesh,
@@ -171,40 +168,113 @@ pub struct Renderer {
     label_ctx: egui::Context,
 }
 
-impl Renderer {
-    /// A renderer drawing into views of `format` (use a non-sRGB format: colours are gamma-space).
-    pub fn new(gpu: &Gpu, format: wgpu::TextureFormat) -> Renderer {
-        let device = &gpu.device;
-        let globals = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("globals"),
-            size: std::mem::size_of::<Globals>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("globals"),
-            entries: &[wgpu::BindGroupLayoutEntry {
-                binding: 0,
-                visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
-                ty: wgpu::BindingType::Buffer {
-                    ty: wgpu::BufferBindingType::Uniform,
-                    has_dynamic_offset: false,
-                    min_binding_size: None,
-                },
-                count: None,
-            }],
-        });
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("globals"),
-            layout: &layout,
-            entries: &[wgpu::BindGroupEntry {
-                binding: 0,
-                resource: globals.as_entire_binding(),
-            }],
-        });
+/// The four pipelines, one per kind of draw list.
+struct Pipelines {
+    mesh: wgpu::RenderPipeline,
+    line: wgpu::RenderPipeline,
+    ground: wgpu::RenderPipeline,
+    beam: wgpu::RenderPipeline,
+}
+
+/// How one pipeline differs from the others.
+struct PipelineSpec<'a> {
+    label: &'a str,
+    shader: &'a wgpu::ShaderModule,
+    buffers: &'a [Option<wgpu::VertexBufferLayout<'a>>],
+    topology: wgpu::PrimitiveTopology,
+    cull: Option<wgpu::Face>,
+    depth_write: bool,
+    blend: bool,
+}
+
+/// The uniform buffer of [`Globals`], its bind group layout and bind group.
+fn globals_binding(
+    device: &wgpu::Device,
+) -> (wgpu::Buffer, wgpu::BindGroupLayout, wgpu::BindGroup) {
+    let globals = device.create_buffer(&wgpu::BufferDescriptor {
+        label: Some("globals"),
+        size: std::mem::size_of::<Globals>() as u64,
+        usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+        mapped_at_creation: false,
+    });
+    let layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+        label: Some("globals"),
+        entries: &[wgpu::BindGroupLayoutEntry {
+            binding: 0,
+            visibility: wgpu::ShaderStages::VERTEX_FRAGMENT,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Uniform,
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        }],
+    });
+    let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+        label: Some("globals"),
+        layout: &layout,
+        entries: &[wgpu::BindGroupEntry {
+            binding: 0,
+            resource: globals.as_entire_binding(),
+        }],
+    });
+    (globals, layout, bind_group)
+}
+
+/// One render pipeline drawing into `format` with the shared depth buffer.
+fn pipeline(
+    device: &wgpu::Device,
+    layout: &wgpu::PipelineLayout,
+    format: wgpu::TextureFormat,
+    spec: PipelineSpec<'_>,
+) -> wgpu::RenderPipeline {
+    device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
+        label: Some(spec.label),
+        layout: Some(layout),
+        vertex: wgpu::VertexState {
+            module: spec.shader,
+            entry_point: Some("vs_main"),
+            compilation_options: Default::default(),
+            buffers: spec.buffers,
+        },
+        primitive: wgpu::PrimitiveState {
+            topology: spec.topology,
+            cull_mode: spec.cull,
+            ..Default::default()
+        },
+        depth_stencil: Some(wgpu::DepthStencilState {
+            format: DEPTH_FORMAT,
+            depth_write_enabled: Some(spec.depth_write),
+            depth_compare: Some(wgpu::CompareFunction::LessEqual),
+            stencil: Default::default(),
+            bias: Default::default(),
+        }),
+        multisample: Default::default(),
+        fragment: Some(wgpu::FragmentState {
+            module: spec.shader,
+            entry_point: Some("fs_main"),
+            compilation_options: Default::default(),
+            targets: &[Some(wgpu::ColorTargetState {
+                format,
+                blend: spec.blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
+                write_mask: wgpu::ColorWrites::ALL,
+            })],
+        }),
+        multiview_mask: None,
+        cache: None,
+    })
+}
+
+impl Pipelines {
+    /// The mesh, line, ground and beam pipelines over the globals `layout`, drawing into `format`.
+    fn new(
+        device: &wgpu::Device,
+        layout: &wgpu::BindGroupLayout,
+        format: wgpu::TextureFormat,
+    ) -> Pipelines {
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("covey"),
-            bind_group_layouts: &[Some(&layout)],
+            bind_group_layouts: &[Some(layout)],
             immediate_size: 0,
         });
         let mesh_shader = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -232,96 +302,47 @@ impl Renderer {
             step_mode: wgpu::VertexStepMode::Vertex,
             attributes: &wgpu::vertex_attr_array![0 => Float32x3, 1 => Float32x4],
         })];
-        let make = |label: &str,
-                    shader: &wgpu::ShaderModule,
-                    buffers: &[Option<wgpu::VertexBufferLayout<'_>>],
-                    topology: wgpu::PrimitiveTopology,
-                    cull: Option<wgpu::Face>,
-                    depth_write: bool,
-                    blend: bool| {
-            device.create_render_pipeline(&wgpu::RenderPipelineDescriptor {
-                label: Some(label),
-                layout: Some(&pipeline_layout),
-                vertex: wgpu::VertexState {
-                    module: shader,
-                    entry_point: Some("vs_main"),
-                    compilation_options: Default::default(),
-                    buffers,
-                },
-                primitive: wgpu::PrimitiveState {
-                    topology,
-                    cull_mode: cull,
-                    ..Default::default()
-                },
-                depth_stencil: Some(wgpu::DepthStencilState {
-                    format: DEPTH_FORMAT,
-                    depth_write_enabled: Some(depth_write),
-                    depth_compare: Some(wgpu::CompareFunction::LessEqual),
-                    stencil: Default::default(),
-                    bias: Default::default(),
-                }),
-                multisample: Default::default(),
-                fragment: Some(wgpu::FragmentState {
-                    module: shader,
-                    entry_point: Some("fs_main"),
-                    compilation_options: Default::default(),
-                    targets: &[Some(wgpu::ColorTargetState {
-                        format,
-                        blend: blend.then_some(wgpu::BlendState::ALPHA_BLENDING),
-                        write_mask: wgpu::ColorWrites::ALL,
-                    })],
-                }),
-                multiview_mask: None,
-                cache: None,
-            })
-        };
         use wgpu::PrimitiveTopology::{LineList, TriangleList};
-        let mesh_pipeline = make(
-            "mesh",
-            &mesh_shader,
-            &mesh_buffers,
-            TriangleList,
-            Some(wgpu::Face::Back),
-            true,
-            false,
-        );
-        let line_pipeline = make(
-            "lines",
-            &flat_shader,
-            &flat_buffers,
-            LineList,
-            None,
-            false,
-            true,
-        );
-        let ground_pipeline = make(
-            "ground",
-            &flat_shader,
-            &flat_buffers,
-            TriangleList,
-            None,
-            true,
-            false,
-        );
-        let beam_pipeline = make(
-            "beams",
-            &flat_shader,
-            &flat_buffers,
-            TriangleList,
-            None,
-            false,
-            true,
-        );
+        let flat = |label, topology, depth_write, blend| PipelineSpec {
+            label,
+            shader: &flat_shader,
+            buffers: &flat_buffers,
+            topology,
+            cull: None,
+            depth_write,
+            blend,
+        };
+        let make = |spec| pipeline(device, &pipeline_layout, format, spec);
+        Pipelines {
+            mesh: make(PipelineSpec {
+                label: "mesh",
+                shader: &mesh_shader,
+                buffers: &mesh_buffers,
+                topology: TriangleList,
+                cull: Some(wgpu::Face::Back),
+                depth_write: true,
+                blend: false,
+            }),
+            line: make(flat("lines", LineList, false, true)),
+            ground: make(flat("ground", TriangleList, true, false)),
+            beam: make(flat("beams", TriangleList, false, true)),
+        }
+    }
+}
+
+impl Renderer {
+    /// A renderer drawing into views of `format` (use a non-sRGB format: colours are gamma-space).
+    pub fn new(gpu: &Gpu, format: wgpu::TextureFormat) -> Renderer {
+        let device = &gpu.device;
+        let (globals, layout, bind_group) = globals_binding(device);
+        let pipelines = Pipelines::new(device, &layout, format);
         let egui =
             egui_wgpu::Renderer::new(device, format, egui_wgpu::RendererOptions::PREDICTABLE);
         let label_ctx = egui::Context::default();
         label_ctx.set_fonts(super::egui_fonts());
         Renderer {
             format,
-            mesh_pipeline,
-            line_pipeline,
-            ground_pipeline,
-            beam_pipeline,
+            pipelines,
             globals,
             bind_group,
             uav_mesh: GpuMesh::new(device, &mesh::multirotor(), "multirotor"),
@@ -444,12 +465,12 @@ impl Renderer {
         });
         pass.set_bind_group(0, &self.bind_group, &[]);
         if let Some(s) = self.ground.slice() {
-            pass.set_pipeline(&self.ground_pipeline);
+            pass.set_pipeline(&self.pipelines.ground);
             pass.set_vertex_buffer(0, s);
             pass.draw(0..self.ground.len, 0..1);
         }
         if let Some(inst) = self.instances.slice() {
-            pass.set_pipeline(&self.mesh_pipeline);
+            pass.set_pipeline(&self.pipelines.mesh);
             pass.set_vertex_buffer(1, inst);
             let mut first = 0;
             for (m, &n) in [&self.uav_mesh, &self.target_mesh, &self.base_mesh]
@@ -465,12 +486,12 @@ impl Renderer {
             }
         }
         if let Some(s) = self.lines.slice() {
-            pass.set_pipeline(&self.line_pipeline);
+            pass.set_pipeline(&self.pipelines.line);
             pass.set_vertex_buffer(0, s);
             pass.draw(0..self.lines.len, 0..1);
         }
         if let Some(s) = self.beams.slice() {
-            pass.set_pipeline(&self.beam_pipeline);
+            pass.set_pipeline(&self.pipelines.beam);
             pass.set_vertex_buffer(0, s);
             pass.draw(0..self.beams.len, 0..1);
         }

@@ -4,7 +4,8 @@
 //! - [`geometry`] turns a [`Frame`] into draw lists on the CPU (instances, lines, ribbons);
 //! - [`Renderer`] owns the pipelines (`shaders/*.wgsl`) and draws them, then the labels (the
 //!   paper's Fig. 2 `S1{U1,U3}`) through egui's painter and egui-wgpu, in the PNG too;
-//! - [`offscreen`] renders to a texture, reads it back ([`readback`]) and writes PNGs;
+//! - [`offscreen`] renders to a texture, reads it back ([`readback`]) and writes PNGs
+//!   ([`Headless::png`]);
 //! - [`snapshot`] compares images for the snapshot tests.
 //!
 //! It reads `scene` and nothing of the simulation's internals; nothing in the simulation
@@ -22,7 +23,7 @@ pub mod snapshot;
 
 pub use camera::{BadPreset, Camera, CameraPreset};
 pub use gpu::{Gpu, Renderer, COLOR_FORMAT};
-pub use offscreen::{parse_size, read_png, render_rgba, write_png, Offscreen};
+pub use offscreen::{parse_size, read_png, render_rgba, write_png, Headless, Offscreen};
 
 use crate::model::UavId;
 use crate::scene::Scene;

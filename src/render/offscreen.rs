@@ -1,7 +1,9 @@
 //! Offscreen rendering: a colour texture, its readback to tightly packed RGBA8, and PNG files.
+//! [`Headless::png`] is the one way a scene becomes a PNG (the CLI's frames, the paper's Fig. 2).
 
 use super::readback::RowLayout;
-use super::{Frame, Gpu, RenderError, Renderer, COLOR_FORMAT};
+use super::{Camera, CameraPreset, DrawOptions, Frame, Gpu, RenderError, Renderer, COLOR_FORMAT};
+use crate::scene::Scene;
 use std::path::Path;
 
 /// Parses `WIDTHxHEIGHT` (e.g. `1280x720`): both at least 16 and at most `max_side`.
@@ -137,6 +139,52 @@ pub fn render_rgba(
 ) -> Result<Vec<u8>, RenderError> {
     renderer.render(gpu, frame, &target.view, target.size());
     target.read(gpu)
+}
+
+/// A device, a renderer and an offscreen target of one size: everything writing PNGs needs, made
+/// once and reused for every frame.
+pub struct Headless {
+    /// The device.
+    pub gpu: Gpu,
+    /// The renderer, drawing in [`COLOR_FORMAT`].
+    pub renderer: Renderer,
+    /// The target every frame is drawn into.
+    pub target: Offscreen,
+}
+
+impl Headless {
+    /// A renderer and a `size` target on `gpu`.
+    pub fn new(gpu: Gpu, size: [u32; 2]) -> Headless {
+        let renderer = Renderer::new(&gpu, COLOR_FORMAT);
+        let target = Offscreen::new(&gpu, size);
+        Headless {
+            gpu,
+            renderer,
+            target,
+        }
+    }
+
+    /// Draws `scene` (trails through `history`, oldest first) from `camera` with `options` into
+    /// the target, reads it back and writes it to `path` as a PNG.
+    pub fn png(
+        &mut self,
+        scene: &Scene,
+        history: &[Scene],
+        camera: CameraPreset,
+        options: DrawOptions,
+        path: &Path,
+    ) -> Result<(), RenderError> {
+        let size = self.target.size();
+        let frame = Frame {
+            scene,
+            history,
+            camera: Camera::preset(camera, scene, size[0] as f32 / size[1] as f32),
+            options,
+            selected: None,
+        };
+        let px = render_rgba(&self.gpu, &mut self.renderer, &self.target, &frame)?;
+        write_png(path, size, &px)
+    }
 }
 
 /// Writes RGBA8 pixels as a PNG.

@@ -552,9 +552,10 @@ impl PaperStudy {
 /// Fig. 2: run 0's first round, rendered offscreen with the `S_i{U_j}` labels.
 #[cfg(feature = "render")]
 fn render_fig2(s: &Scenario, dir: &Path) -> Result<PathBuf, StudyError> {
-    use crate::render::{self, Camera, CameraPreset, DrawOptions, Frame, Gpu, Offscreen, Renderer};
+    use crate::render::{CameraPreset, DrawOptions, Gpu, Headless};
+    let path = dir.join("fig2_coalitions.png");
     let fail = |message: String| StudyError::Plot {
-        path: dir.join("fig2_coalitions.png"),
+        path: path.clone(),
         message,
     };
     let mut src = crate::rounds::RoundScenes::new(s.clone(), Method::MergeSplit, 1);
@@ -564,27 +565,13 @@ fn render_fig2(s: &Scenario, dir: &Path) -> Result<PathBuf, StudyError> {
         .first()
         .ok_or_else(|| fail("no frame".into()))?;
     let gpu = Gpu::headless().map_err(|e| fail(e.to_string()))?;
-    let size = [1280, 720];
-    let mut renderer = Renderer::new(&gpu, render::COLOR_FORMAT);
-    let target = Offscreen::new(&gpu, size);
-    let frame = Frame {
-        scene,
-        history: &[],
-        camera: Camera::preset(
-            CameraPreset::default(),
-            scene,
-            size[0] as f32 / size[1] as f32,
-        ),
-        options: DrawOptions {
-            labels: true,
-            trails: false,
-            ..DrawOptions::default()
-        },
-        selected: None,
+    let options = DrawOptions {
+        labels: true,
+        trails: false,
+        ..DrawOptions::default()
     };
-    let px = render::render_rgba(&gpu, &mut renderer, &target, &frame)
+    Headless::new(gpu, [1280, 720])
+        .png(scene, &[], CameraPreset::default(), options, &path)
         .map_err(|e| fail(e.to_string()))?;
-    let path = dir.join("fig2_coalitions.png");
-    render::write_png(&path, size, &px).map_err(|e| fail(e.to_string()))?;
     Ok(path)
 }

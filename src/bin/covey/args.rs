@@ -1,0 +1,372 @@
+//! The command line's definitions (clap derive): every flag, its default and help, parsed into
+//! typed values. Closed sets are `ValueEnum`s, sizes and cameras parsed types; checks that need
+//! more than one flag, the scenario or the GPU are the command modules' job.
+
+use clap::{Parser, Subcommand};
+use covey::game::Method;
+use covey::mission::{Approach, CollisionPolicy};
+use covey::study::Shard;
+use std::path::PathBuf;
+
+#[derive(Parser)]
+#[command(
+    name = "covey",
+    version,
+    about = "Coalition formation for heterogeneous UAV networks"
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Option<Command>,
+}
+
+#[derive(Subcommand)]
+pub enum Command {
+    /// Print a complete annotated scenario, or check one.
+    Scenario {
+        /// Print every setting at its default, annotated.
+        #[arg(long)]
+        defaults: bool,
+        #[command(subcommand)]
+        action: Option<ScenarioAction>,
+    },
+    /// Run the paper's operation rounds without physics (MODEL.md §9).
+    Rounds(RoundsArgs),
+    /// Fly a mission with Rapier physics: search, detection, negotiation, flight, execution.
+    /// Writes DIR/events.jsonl, DIR/timeseries.csv and DIR/summary.json.
+    Run(RunArgs),
+    /// Solve one formation problem given as JSON; the coalitions go to stdout as JSON.
+    Solve {
+        /// The problem (`-` for stdin).
+        file: PathBuf,
+    },
+    /// Solve one relay-beamforming problem given as JSON; the weights go to stdout as JSON.
+    Beamform {
+        /// The problem.
+        file: PathBuf,
+    },
+    /// Render frames of a scenario to PNG offscreen (no display needed; Mesa lavapipe works).
+    ///
+    /// Time: in mission mode (the default) simulated seconds; with `--mode rounds` operation
+    /// round r is at t = r seconds, so `--at 3` is round 3.
+    #[cfg(feature = "render")]
+    Render(Box<RenderArgs>),
+    /// Play a scenario in a window: orbit (left drag), pan (right drag), zoom (wheel), egui panels.
+    ///
+    /// Time: in mission mode (the default) simulated seconds; with `--mode rounds` round r is at
+    /// t = r seconds.
+    #[cfg(feature = "window")]
+    View(Box<ViewArgs>),
+    /// Turn many runs into tables and figures: the paper's §IV, collisions, optimality, scale.
+    #[command(subcommand)]
+    Study(StudyCommand),
+}
+
+#[derive(Subcommand)]
+pub enum ScenarioAction {
+    /// Validate a scenario file.
+    Check {
+        /// The file.
+        file: PathBuf,
+    },
+}
+
+/// `covey rounds`.
+#[derive(clap::Args)]
+pub struct RoundsArgs {
+    /// Scenario file (`paper` for the embedded paper scenario).
+    pub scenario: String,
+    /// Number of operation rounds.
+    #[arg(long, default_value_t = 30)]
+    pub rounds: u32,
+    /// Formation method: merge-split, closest, closest-prune or exhaustive.
+    #[arg(long, value_enum, default_value = "merge-split")]
+    pub method: Method,
+    /// Also run this method on the same draws.
+    #[arg(long, value_enum)]
+    pub compare: Option<Method>,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Output folder for rounds.csv and credits.csv.
+    #[arg(long, default_value = "out/rounds")]
+    pub out: PathBuf,
+    /// Print only the summary, not each coalition's table.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `covey run`.
+#[derive(clap::Args)]
+pub struct RunArgs {
+    /// Scenario file (`paper` for the embedded paper scenario).
+    pub scenario: String,
+    /// Stop at this sim time, seconds (default: the scenario's mission.duration_s).
+    #[arg(long)]
+    pub until: Option<f64>,
+    /// Output folder (default: out/<scenario name>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Formation method: merge-split, closest, closest-prune or exhaustive.
+    #[arg(long, value_enum, default_value = "merge-split")]
+    pub method: Method,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Override mission.approach: direct or slots.
+    #[arg(long, value_enum)]
+    pub approach: Option<Approach>,
+    /// Override mission.collisions: count or disable.
+    #[arg(long, value_enum)]
+    pub collisions: Option<CollisionPolicy>,
+    /// Threads for the per-UAV controller (the output does not depend on it).
+    #[arg(long, default_value_t = 1)]
+    pub threads: usize,
+    /// Benchmark instead: time the mission against bare Rapier on the same bodies for
+    /// --until seconds (default 60) and print the real-time factors; writes nothing.
+    #[arg(long)]
+    pub bench: bool,
+    /// No progress bar and no summary on stdout.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// An image or window size, `WIDTHxHEIGHT` (e.g. `1280x720`), each side 16 to 8192 pixels; the
+/// renderer checks it again against its adapter's limit.
+#[cfg(feature = "render")]
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Size {
+    /// Width and height, pixels.
+    pub px: [u32; 2],
+    /// As given, for messages.
+    pub given: String,
+}
+
+/// The largest side a [`Size`] may have before the adapter is known.
+#[cfg(feature = "render")]
+pub const MAX_SIDE: u32 = 8192;
+
+#[cfg(feature = "render")]
+impl std::str::FromStr for Size {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Size, String> {
+        covey::render::parse_size(s, MAX_SIDE)
+            .map(|px| Size {
+                px,
+                given: s.into(),
+            })
+            .map_err(|e| e.to_string())
+    }
+}
+
+/// Where the frames come from: one variant per scene source.
+#[cfg(feature = "render")]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum SourceMode {
+    /// The physics mission (`covey run`): t is simulated time.
+    Mission,
+    /// The paper's operation rounds without physics: round r at t = r s.
+    Rounds,
+}
+
+/// What `render` and `view` share: the scenario and how its scenes are produced.
+#[cfg(feature = "render")]
+#[derive(clap::Args, Debug)]
+pub struct SourceArgs {
+    /// Scenario file (`paper` for the embedded paper scenario).
+    pub scenario: Option<String>,
+    /// Where the scenes come from.
+    #[arg(long, value_enum, default_value = "mission")]
+    pub mode: SourceMode,
+    /// Mission mode: seconds of sim time between frames (trails and the window's time slider).
+    #[arg(long, default_value_t = 0.5)]
+    pub frame_s: f64,
+    /// Mission mode: simulate up to this time (default: `--at` for `render`, else the
+    /// scenario's mission.duration_s).
+    #[arg(long)]
+    pub until: Option<f64>,
+    /// Formation method: merge-split, closest, closest-prune or exhaustive.
+    #[arg(long, value_enum, default_value = "merge-split")]
+    pub method: Method,
+    /// Operation rounds to play (rounds mode; default: enough for `--at`, else 30).
+    #[arg(long)]
+    pub rounds: Option<u32>,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Camera: `orbit`, `orbit:DEGREES`, `top` or `follow:K` (coalition of task K).
+    #[arg(long, default_value = "orbit")]
+    pub camera: covey::render::CameraPreset,
+    /// Draw the sensing radii.
+    #[arg(long)]
+    pub sensing: bool,
+    /// Draw flight trails (default: on when frames are one continuous flight, off in rounds mode).
+    #[arg(long)]
+    pub trails: Option<bool>,
+    /// Leave out the labels.
+    #[arg(long)]
+    pub no_labels: bool,
+}
+
+/// `covey render`.
+#[cfg(feature = "render")]
+#[derive(clap::Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub source: SourceArgs,
+    /// The time of the frame, seconds (rounds mode: the round).
+    #[arg(long, conflicts_with = "every")]
+    pub at: Option<f64>,
+    /// Render a frame every SECS seconds into `--out-dir`.
+    #[arg(long, requires = "out_dir")]
+    pub every: Option<f64>,
+    /// Folder for `--every` frames (frame_0001.png, ...).
+    #[arg(long)]
+    pub out_dir: Option<PathBuf>,
+    /// Image size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    pub size: Size,
+    /// Output PNG of `--at`.
+    #[arg(long, default_value = "frame.png")]
+    pub out: PathBuf,
+    /// Print frames per second for the paper scenario and 1 000 / 10 000-UAV swarms at `--size`
+    /// (offscreen, readback included) instead of rendering.
+    #[arg(long)]
+    pub bench: bool,
+}
+
+/// `covey view`.
+#[cfg(feature = "window")]
+#[derive(clap::Args, Debug)]
+pub struct ViewArgs {
+    #[command(flatten)]
+    pub source: SourceArgs,
+    /// Window size, WIDTHxHEIGHT.
+    #[arg(long, default_value = "1280x720")]
+    pub size: Size,
+    /// Capture the window's contents to this PNG after `--frames` frames, then exit.
+    #[arg(long, requires = "frames")]
+    pub screenshot: Option<PathBuf>,
+    /// Frames to run before the screenshot.
+    #[arg(long)]
+    pub frames: Option<u32>,
+    /// Start at this time, seconds (rounds mode: the round).
+    #[arg(long)]
+    pub at: Option<f64>,
+}
+
+/// What every study shares: where, which slice, how many threads.
+#[derive(clap::Args, Debug)]
+pub struct Common {
+    /// Output folder (per-run results under DIR/runs/; a rerun resumes).
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Run only slice K of N (1-based) and write DIR/shard-K-of-N.jsonl; combine with
+    /// `covey study merge`.
+    #[arg(long)]
+    pub shard: Option<Shard>,
+    /// Worker threads (default: all cores; results do not depend on it).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Study seed (run seeds derive from it and the run index).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// No progress bar.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+#[derive(clap::Subcommand, Debug)]
+pub enum StudyCommand {
+    /// The paper's §IV: Table 1, Figs. 2–4 and DIR/report.md beside the paper's numbers.
+    Paper {
+        #[command(flatten)]
+        common: Common,
+        /// Scenario file (`paper` for the embedded paper scenario).
+        #[arg(long, default_value = "paper")]
+        scenario: String,
+        /// Runs (seeds).
+        #[arg(long, default_value_t = 10)]
+        seeds: usize,
+        /// Operation rounds per run.
+        #[arg(long, default_value_t = 30)]
+        rounds: u32,
+        /// Skip Fig. 2 (the rendered view; needs a GPU adapter or Mesa lavapipe).
+        #[arg(long)]
+        no_render: bool,
+    },
+    /// Physics missions sweeping coalition size (and approach, speed, radius): collisions and
+    /// near misses per task, a fitted collision-cost curve and what it changes.
+    Collisions(CollisionsArgs),
+    /// Merge-and-split against exhaustive, closest and closest-prune on random instances.
+    Optimality {
+        #[command(flatten)]
+        common: Common,
+        /// Bidder counts, e.g. 4,8,12,16,20.
+        #[arg(long, value_delimiter = ',')]
+        bidders: Option<Vec<usize>>,
+        /// Instances per bidder count.
+        #[arg(long, default_value_t = 20)]
+        instances: usize,
+    },
+    /// Formation, physics step and frame time against fleet size (log-log, fitted slope).
+    Scale {
+        #[command(flatten)]
+        common: Common,
+        /// Fleet sizes, e.g. 10,100,1000.
+        #[arg(long, value_delimiter = ',')]
+        fleet_sizes: Option<Vec<usize>>,
+        /// Simulated seconds per physics run.
+        #[arg(long, default_value_t = 10.0)]
+        sim_s: f64,
+        /// Skip the frame time (needs a GPU adapter or Mesa lavapipe).
+        #[arg(long)]
+        no_frames: bool,
+    },
+    /// Combine shard files (or folders holding them) into DIR and write the final outputs.
+    Merge {
+        /// Shard files or folders.
+        #[arg(required = true)]
+        inputs: Vec<PathBuf>,
+        /// Output folder.
+        #[arg(long)]
+        out: PathBuf,
+        /// Worker threads.
+        #[arg(long)]
+        threads: Option<usize>,
+    },
+}
+
+/// `covey study collisions`.
+#[derive(clap::Args, Debug)]
+pub struct CollisionsArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// A sweep file (TOML with the keys of the flags below: sizes, approaches,
+    /// speeds_mps, radii_m, replicates, duration_s, fit, alpha5); flags override it.
+    #[arg(long)]
+    pub sweep: Option<PathBuf>,
+    /// Coalition sizes, e.g. 2,4,6,8.
+    #[arg(long, value_delimiter = ',')]
+    pub sizes: Option<Vec<usize>>,
+    /// Approaches: direct,slots.
+    #[arg(long, value_enum, value_delimiter = ',')]
+    pub approaches: Option<Vec<Approach>>,
+    /// UAV speeds, m/s, e.g. 8,12.
+    #[arg(long, value_delimiter = ',')]
+    pub speeds: Option<Vec<f64>>,
+    /// UAV radii, m, e.g. 0.5,1.
+    #[arg(long, value_delimiter = ',')]
+    pub radii: Option<Vec<f64>>,
+    /// Replicates per setting.
+    #[arg(long)]
+    pub replicates: Option<usize>,
+    /// Mission length, s.
+    #[arg(long)]
+    pub duration: Option<f64>,
+    /// α5 of the effect run.
+    #[arg(long)]
+    pub alpha5: Option<f64>,
+    /// No fitted collision-cost curve.
+    #[arg(long)]
+    pub no_fit: bool,
+}

@@ -1,0 +1,42 @@
+//! `covey solve` and `covey beamform`: one problem in as JSON, its answer out as JSON. A solver
+//! failure on valid input exits 1; anything wrong with the input exits 2.
+
+use crate::BadInput;
+use anyhow::Context as _;
+use std::path::Path;
+
+/// Reads `file` (`-` for stdin) and names it for messages.
+fn read_input(file: &Path) -> anyhow::Result<(String, String)> {
+    if file == Path::new("-") {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut std::io::stdin(), &mut s).context("reading stdin")?;
+        Ok((s, "<stdin>".into()))
+    } else {
+        let s = std::fs::read_to_string(file)
+            .map_err(|e| BadInput(format!("{}: cannot read: {e}", file.display())))?;
+        Ok((s, file.display().to_string()))
+    }
+}
+
+/// `covey solve FILE`.
+pub fn solve(file: &Path) -> anyhow::Result<()> {
+    let (text, name) = read_input(file)?;
+    let out = covey::solve::solve_json(&text, &name).map_err(|e| match e {
+        covey::solve::SolveError::Game { .. } => anyhow::Error::from(e),
+        other => BadInput(other.to_string()).into(),
+    })?;
+    println!("{}", serde_json::to_string_pretty(&out)?);
+    Ok(())
+}
+
+/// `covey beamform FILE`.
+pub fn beamform(file: &Path) -> anyhow::Result<()> {
+    use covey::comms::beamform_cli::BeamformInputError as E;
+    let out = covey::comms::beamform_cli::run_file(file).map_err(|e| match &e {
+        // A solver failure on valid input is not the input's fault: exit code 1.
+        E::InFile { source, .. } if matches!(**source, E::Solve(_)) => anyhow::anyhow!("{e}"),
+        _ => BadInput(e.to_string()).into(),
+    })?;
+    println!("{}", out.trim_end());
+    Ok(())
+}

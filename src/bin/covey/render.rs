@@ -1,0 +1,228 @@
+//! `covey render` (PNG frames offscreen, or `--bench`) and `covey view` (the window): the scene
+//! source from the flags, the frame schedule, and what is printed.
+
+use crate::args::{RenderArgs, Size, SourceArgs, SourceMode};
+use crate::{load_scenario, BadInput};
+use anyhow::Context as _;
+use covey::render::{self, DrawOptions, Gpu, Headless};
+use covey::scene::{self, FrameSchedule, SceneSource, When};
+
+/// Builds the scene source of `a`, producing scenes up to at least `min_time_s`.
+fn source(a: &SourceArgs, min_time_s: Option<f64>) -> anyhow::Result<Box<dyn SceneSource>> {
+    let name = a.scenario.as_deref().ok_or_else(|| {
+        BadInput("a scenario is required (a file, or `paper` for the embedded one)".into())
+    })?;
+    let mut s = load_scenario(name)?;
+    if let Some(seed) = a.seed {
+        s = s.with_seed(seed);
+    }
+    match a.mode {
+        SourceMode::Mission => {
+            if !(a.frame_s.is_finite() && a.frame_s > 0.0) {
+                return Err(BadInput(format!(
+                    "--frame-s must be > 0 seconds, not {}",
+                    a.frame_s
+                ))
+                .into());
+            }
+            if let Some(u) = a.until {
+                if !(u.is_finite() && u > 0.0) {
+                    return Err(BadInput(format!("--until must be > 0 seconds, not {u}")).into());
+                }
+            }
+            let until = a.until.or(min_time_s).unwrap_or(s.mission.duration_s);
+            if let Some(t) = min_time_s {
+                if t > until + 1e-9 {
+                    return Err(BadInput(format!("time {t} s is beyond --until {until}")).into());
+                }
+            }
+            let options = covey::mission::RunOptions {
+                method: a.method,
+                threads: 1,
+            };
+            Ok(Box::new(covey::mission::MissionScenes::new(
+                &s, options, a.frame_s, until,
+            )))
+        }
+        SourceMode::Rounds => {
+            let need = min_time_s.map_or(1, |t| (t.ceil() as u32).max(1));
+            let rounds = a
+                .rounds
+                .unwrap_or(if min_time_s.is_some() { need } else { 30 });
+            if rounds < need {
+                return Err(BadInput(format!(
+                    "time {} s is round {need}, beyond --rounds {rounds}",
+                    min_time_s.unwrap_or(0.0)
+                ))
+                .into());
+            }
+            Ok(Box::new(covey::rounds::RoundScenes::new(
+                s, a.method, rounds,
+            )))
+        }
+    }
+}
+
+fn options(a: &SourceArgs, continuous: bool) -> DrawOptions {
+    DrawOptions {
+        sensing: a.sensing,
+        trails: a.trails.unwrap_or(continuous),
+        labels: !a.no_labels,
+        ..DrawOptions::default()
+    }
+}
+
+fn check_time(t: f64, what: &str) -> anyhow::Result<()> {
+    if !t.is_finite() || t < 0.0 {
+        return Err(BadInput(format!("{what} must be a time ≥ 0 seconds, not {t}")).into());
+    }
+    Ok(())
+}
+
+/// `size` checked again against the adapter's texture limit.
+fn fit(size: &Size, gpu: &Gpu) -> anyhow::Result<[u32; 2]> {
+    render::parse_size(&size.given, gpu.max_texture_side())
+        .map_err(|e| BadInput(e.to_string()).into())
+}
+
+/// `covey render`.
+pub fn render(a: RenderArgs) -> anyhow::Result<()> {
+    // Validate everything the input can get wrong before touching the GPU.
+    if a.bench {
+        return bench(a.size.px);
+    }
+    if let Some(t) = a.at {
+        check_time(t, "--at")?;
+    }
+    if let Some(e) = a.every {
+        check_time(e, "--every")?;
+        if e <= 0.0 {
+            return Err(BadInput("--every must be > 0 seconds".into()).into());
+        }
+    }
+    // Without --every, one frame at --at (default t = 1): fly no further than that.
+    let at = a.at.or(if a.every.is_none() { Some(1.0) } else { None });
+    let mut src = source(&a.source, at)?;
+    let opts = options(&a.source, src.continuous());
+    let gpu = Gpu::headless()?;
+    let size = fit(&a.size, &gpu)?;
+    let mut out = Headless::new(gpu, size);
+    let when = match a.every {
+        Some(every) => When::Every(every),
+        None => When::At(at.unwrap_or(1.0)),
+    };
+    let mut schedule = FrameSchedule::new(when, opts.trail_frames + 1);
+    if let Some(dir) = &a.out_dir {
+        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    }
+    let path = |n: usize| match &a.out_dir {
+        Some(d) => d.join(format!("frame_{:04}.png", n + 1)),
+        None => a.out.clone(),
+    };
+    let mut last_s = 0.0;
+    loop {
+        let next = src.next_step()?.map(|s| s.scene);
+        let end = next.is_none();
+        let due = schedule
+            .feed(next)
+            .map_err(|e| BadInput(e.to_string()))?;
+        for n in due.numbers.clone() {
+            let (scene, history) = due.frames.split_last().expect("a frame to draw");
+            out.png(scene, history, a.source.camera, opts, &path(n))?;
+            last_s = scene.time_s;
+        }
+        if end {
+            break;
+        }
+    }
+    let adapter = out.gpu.adapter_summary();
+    match &a.out_dir {
+        Some(d) => println!(
+            "wrote {} frames ({}x{}) to {} on {adapter}",
+            schedule.due_so_far(),
+            size[0],
+            size[1],
+            d.display(),
+        ),
+        None => println!(
+            "wrote {} ({}x{}, t = {last_s} s) on {adapter}",
+            a.out.display(),
+            size[0],
+            size[1],
+        ),
+    }
+    Ok(())
+}
+
+/// `covey render --bench`: frames per second of the paper scene and two synthetic swarms.
+fn bench(size: [u32; 2]) -> anyhow::Result<()> {
+    let mut out = Headless::new(Gpu::headless()?, size);
+    let paper = load_scenario("paper")?;
+    let mut src = covey::rounds::RoundScenes::new(paper, covey::game::Method::MergeSplit, 1);
+    let timeline = scene::collect(&mut src, 1)?;
+    println!(
+        "covey render --bench: {}x{} offscreen, readback included, on {}",
+        size[0],
+        size[1],
+        out.gpu.adapter_summary()
+    );
+    let cases = [
+        ("paper, round 1".to_string(), timeline.frames[0].clone(), 60),
+        (
+            "swarm 1 000".to_string(),
+            scene::Scene::synthetic_swarm(1_000),
+            40,
+        ),
+        (
+            "swarm 10 000".to_string(),
+            scene::Scene::synthetic_swarm(10_000),
+            10,
+        ),
+    ];
+    println!(
+        "{:<16} {:>7} {:>7} {:>7} {:>10} {:>8}",
+        "scene", "UAVs", "beams", "frames", "ms/frame", "fps"
+    );
+    for (name, scene, frames) in cases {
+        let r = render::bench::time_scene(
+            &out.gpu,
+            &mut out.renderer,
+            &out.target,
+            &name,
+            &scene,
+            frames,
+        )?;
+        println!(
+            "{:<16} {:>7} {:>7} {:>7} {:>10.1} {:>8.1}",
+            r.name,
+            r.uavs,
+            r.beams,
+            r.frames,
+            r.secs_per_frame * 1e3,
+            r.fps()
+        );
+    }
+    Ok(())
+}
+
+/// `covey view`.
+#[cfg(feature = "window")]
+pub fn view(a: crate::args::ViewArgs) -> anyhow::Result<()> {
+    if let Some(t) = a.at {
+        check_time(t, "--at")?;
+    }
+    if a.frames == Some(0) {
+        return Err(BadInput("--frames must be at least 1".into()).into());
+    }
+    let src = source(&a.source, a.at)?;
+    let opts = options(&a.source, src.continuous());
+    covey::window::run(covey::window::ViewConfig {
+        source: src,
+        size: a.size.px,
+        camera: a.source.camera,
+        options: opts,
+        start_time_s: a.at,
+        screenshot: a.screenshot.zip(a.frames),
+    })?;
+    Ok(())
+}

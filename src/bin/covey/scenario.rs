@@ -1,0 +1,30 @@
+//! `covey scenario`: print the annotated defaults, or check a scenario file.
+
+use crate::args::ScenarioAction;
+use crate::{load_scenario, BadInput};
+
+/// `covey scenario --defaults` or `covey scenario check FILE`.
+pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()> {
+    match (defaults, action) {
+        (true, None) => {
+            print!("{}", covey::scenario::DEFAULTS_SCENARIO);
+            Ok(())
+        }
+        (false, Some(ScenarioAction::Check { file })) => {
+            let s = load_scenario(&file.display().to_string())?;
+            println!(
+                "{}: ok — scenario `{}`, {} resource types, {} UAVs, {} targets",
+                file.display(),
+                s.name,
+                s.resources.len(),
+                s.fleet.len(),
+                s.targets.len()
+            );
+            Ok(())
+        }
+        _ => Err(BadInput(
+            "use `covey scenario --defaults` or `covey scenario check FILE`".into(),
+        )
+        .into()),
+    }
+}

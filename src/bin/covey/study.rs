@@ -1,0 +1,145 @@
+//! `covey study paper|collisions|optimality|scale|merge`: flags into study configs, the run, and
+//! the list of files written.
+
+use crate::args::{CollisionsArgs, Common, StudyCommand};
+use crate::BadInput;
+use covey::study::{
+    self, collisions::CollisionsConfig, optimality::OptimalityConfig, paper::PaperConfig,
+    scale::ScaleConfig, ExecOptions, StudyConfig, StudyError,
+};
+use std::path::Path;
+
+fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
+    let opts = ExecOptions {
+        shard: c.shard,
+        threads: c.threads,
+        progress: !c.quiet,
+        stop_after: None,
+    };
+    let r = study::execute(&config, &c.out, &opts).map_err(err)?;
+    report(&r, &c.out);
+    Ok(())
+}
+
+fn report(r: &study::ExecReport, out: &Path) {
+    println!(
+        "{}: {} runs ({} run now, {} found done); wrote {} files",
+        out.display(),
+        r.runs,
+        r.ran,
+        r.reused,
+        r.outputs.len()
+    );
+    for p in &r.outputs {
+        println!("  {}", p.display());
+    }
+}
+
+fn err(e: StudyError) -> anyhow::Error {
+    match e {
+        StudyError::Invalid(_) | StudyError::ConfigMismatch { .. } | StudyError::Merge(_) => {
+            BadInput(e.to_string()).into()
+        }
+        other => other.into(),
+    }
+}
+
+/// The collisions config: the sweep file's (or the defaults), with the flags over it.
+fn collisions_config(a: &CollisionsArgs) -> anyhow::Result<CollisionsConfig> {
+    let mut c = match &a.sweep {
+        Some(p) => {
+            let text = std::fs::read_to_string(p)
+                .map_err(|e| BadInput(format!("{}: {e}", p.display())))?;
+            toml::from_str::<CollisionsConfig>(&text)
+                .map_err(|e| BadInput(format!("{}: {e}", p.display())))?
+        }
+        None => CollisionsConfig::default(),
+    };
+    c.seed = a.common.seed.unwrap_or(c.seed);
+    c.sizes = a.sizes.clone().unwrap_or(c.sizes);
+    if let Some(approaches) = &a.approaches {
+        // The study config names approaches as in scenario files.
+        c.approaches = approaches
+            .iter()
+            .map(|v| {
+                clap::ValueEnum::to_possible_value(v)
+                    .map_or_else(String::new, |p| p.get_name().to_string())
+            })
+            .collect();
+    }
+    c.speeds_mps = a.speeds.clone().unwrap_or(c.speeds_mps);
+    c.radii_m = a.radii.clone().unwrap_or(c.radii_m);
+    c.replicates = a.replicates.unwrap_or(c.replicates);
+    c.duration_s = a.duration.unwrap_or(c.duration_s);
+    c.alpha5 = a.alpha5.unwrap_or(c.alpha5);
+    c.fit &= !a.no_fit;
+    Ok(c)
+}
+
+/// `covey study …`.
+pub fn run(cmd: StudyCommand) -> anyhow::Result<()> {
+    match cmd {
+        StudyCommand::Paper {
+            common,
+            scenario,
+            seeds,
+            rounds,
+            no_render,
+        } => {
+            let d = PaperConfig::default();
+            let config = PaperConfig {
+                scenario,
+                seed: common.seed.unwrap_or(d.seed),
+                seeds,
+                rounds,
+                render: d.render && !no_render,
+            };
+            exec(StudyConfig::Paper(config), &common)
+        }
+        StudyCommand::Collisions(a) => {
+            exec(StudyConfig::Collisions(collisions_config(&a)?), &a.common)
+        }
+        StudyCommand::Optimality {
+            common,
+            bidders,
+            instances,
+        } => {
+            let d = OptimalityConfig::default();
+            let config = OptimalityConfig {
+                seed: common.seed.unwrap_or(d.seed),
+                bidders: bidders.unwrap_or(d.bidders),
+                instances,
+            };
+            exec(StudyConfig::Optimality(config), &common)
+        }
+        StudyCommand::Scale {
+            common,
+            fleet_sizes,
+            sim_s,
+            no_frames,
+        } => {
+            let d = ScaleConfig::default();
+            let config = ScaleConfig {
+                seed: common.seed.unwrap_or(d.seed),
+                fleet_sizes: fleet_sizes.unwrap_or(d.fleet_sizes),
+                sim_s,
+                formation_reps: d.formation_reps,
+                frames: d.frames && !no_frames,
+            };
+            exec(StudyConfig::Scale(config), &common)
+        }
+        StudyCommand::Merge {
+            inputs,
+            out,
+            threads,
+        } => {
+            let opts = ExecOptions {
+                threads,
+                ..Default::default()
+            };
+            let r = study::merge(&inputs, &out, &opts).map_err(err)?;
+            report(&r, &out);
+            Ok(())
+        }
+    }
+}

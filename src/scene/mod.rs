@@ -1,0 +1,220 @@
+//! The GPU-free snapshot of what to draw (STYLE.md's house: `scene ─► render`).
+//!
+//! A [`Scene`] is plain data: where every UAV and target is at one instant, what each UAV is doing,
+//! which coalitions exist with their Table 1 rows, relay powers and SNR. A [`Timeline`] is a
+//! sequence of scenes with the event log and the credit history; a [`SceneSource`] produces scenes
+//! one at a time so a live simulation can feed the window (`timeline.rs`); a [`FrameSchedule`] says
+//! which of them `covey render --at/--every` draws (`schedule.rs`); [`Scene::synthetic_swarm`] makes
+//! test and benchmark scenes (`synthetic.rs`). Rounds mode fills them through
+//! [`crate::rounds::RoundScenes`]; the mission fills them from the physics world.
+//!
+//! This module must never depend on wgpu, winit or egui: the renderer reads it, not the reverse.
+
+mod schedule;
+mod synthetic;
+mod timeline;
+
+pub use schedule::{Due, FrameSchedule, NoFrames, When};
+pub use timeline::{collect, SceneSource, SourceError, Step, Timeline};
+
+use crate::game::CoverageRow;
+use crate::model::{TaskId, UavId};
+use crate::scenario::Field;
+use glam::DVec3;
+use serde::Serialize;
+
+/// Everything the renderer draws at one instant.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Scene {
+    /// Simulation time, seconds (rounds mode: the round number).
+    pub time_s: f64,
+    /// A title for the frame, e.g. `"paper · round 3"`.
+    pub title: String,
+    /// The field the UAVs search.
+    pub field: Field,
+    /// The base station's position, metres.
+    pub base: DVec3,
+    /// The resource types' names, in scenario order (indexes of `resources` and `requirement`).
+    pub resource_names: Vec<String>,
+    /// Every UAV, ascending by id.
+    pub uavs: Vec<SceneUav>,
+    /// Every target, ascending by id.
+    pub targets: Vec<SceneTarget>,
+    /// Every coalition, ascending by task.
+    pub coalitions: Vec<SceneCoalition>,
+}
+
+/// One UAV as drawn.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SceneUav {
+    /// `i`.
+    pub id: UavId,
+    /// Position, metres (z up).
+    pub position: DVec3,
+    /// Velocity, metres per second (zero in rounds mode).
+    pub velocity: DVec3,
+    /// What it is doing.
+    pub state: UavState,
+    /// The task of the coalition it belongs to, if any.
+    pub coalition: Option<TaskId>,
+    /// Whether it leads that coalition.
+    pub leader: bool,
+    /// Sensing radius, metres.
+    pub sensing_radius_m: f64,
+    /// Resource vector `r_i`, one entry per resource type.
+    pub resources: Vec<f64>,
+    /// Cooperation credit `C_i`.
+    pub credit: f64,
+    /// Whether it is selfish.
+    pub selfish: bool,
+}
+
+/// What a UAV is doing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum UavState {
+    /// Searching the field; in no coalition.
+    Searching,
+    /// A leader or bidder in a negotiation that has not formed a coalition.
+    Negotiating,
+    /// A coalition member flying to its target.
+    Flying,
+    /// A coalition member executing its task (and relaying).
+    Executing,
+    /// Flying back to the base.
+    Returning,
+    /// Out of action (collision, no energy): drawn dimmed.
+    Disabled,
+}
+
+impl UavState {
+    /// A short lower-case name for tables and logs.
+    pub fn name(self) -> &'static str {
+        match self {
+            UavState::Searching => "searching",
+            UavState::Negotiating => "negotiating",
+            UavState::Flying => "flying",
+            UavState::Executing => "executing",
+            UavState::Returning => "returning",
+            UavState::Disabled => "disabled",
+        }
+    }
+}
+
+/// One target as drawn.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SceneTarget {
+    /// `k`, also its task's id.
+    pub id: TaskId,
+    /// Position, metres.
+    pub position: DVec3,
+    /// Requirement `Γ_k`, one entry per resource type.
+    pub requirement: Vec<f64>,
+    /// Where it stands.
+    pub status: TargetStatus,
+}
+
+/// Where a target stands.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum TargetStatus {
+    /// No UAV has sensed it yet.
+    Undetected,
+    /// Detected; its leader is negotiating or found no feasible coalition.
+    Detected,
+    /// A coalition is on its way or executing.
+    Served,
+    /// The task was completed.
+    Done,
+    /// The coalition executed but fell short (e.g. selfish withholding).
+    Failed,
+}
+
+impl TargetStatus {
+    /// A short lower-case name for tables and logs.
+    pub fn name(self) -> &'static str {
+        match self {
+            TargetStatus::Undetected => "undetected",
+            TargetStatus::Detected => "detected",
+            TargetStatus::Served => "served",
+            TargetStatus::Done => "done",
+            TargetStatus::Failed => "failed",
+        }
+    }
+}
+
+/// One coalition `S_k` as drawn, with its beam links and Table 1.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct SceneCoalition {
+    /// `k`: the task.
+    pub task: TaskId,
+    /// Its leader.
+    pub leader: UavId,
+    /// Members, leader included, ascending.
+    pub members: Vec<UavId>,
+    /// Each member's relay power `P_i`, watts, in `members` order (from `comms::solve`).
+    pub relay_power_w: Vec<f64>,
+    /// The relay SNR at the base, linear.
+    pub snr: f64,
+    /// The efficiency factor (MODEL.md §9).
+    pub efficiency_factor: f64,
+    /// Table 1's rows: per required resource, available vs required.
+    pub table: Vec<CoverageRow>,
+    /// Whether the members' resources cover the task.
+    pub covers: bool,
+}
+
+impl SceneCoalition {
+    /// The paper's Fig. 2 label: `S1{U1,U3,U5}`.
+    pub fn label(&self) -> String {
+        let m: Vec<String> = self.members.iter().map(|m| format!("U{m}")).collect();
+        format!("S{}{{{}}}", self.task, m.join(","))
+    }
+
+    /// The largest relay power of the coalition, watts (0 when empty).
+    pub fn max_power_w(&self) -> f64 {
+        self.relay_power_w.iter().copied().fold(0.0, f64::max)
+    }
+}
+
+impl Scene {
+    /// The UAV with `id` (UAVs are ascending by id).
+    pub fn uav(&self, id: UavId) -> Option<&SceneUav> {
+        self.uavs
+            .binary_search_by_key(&id, |u| u.id)
+            .ok()
+            .map(|i| &self.uavs[i])
+    }
+
+    /// The target with `id`.
+    pub fn target(&self, id: TaskId) -> Option<&SceneTarget> {
+        self.targets.iter().find(|t| t.id == id)
+    }
+
+    /// The coalition of task `task`.
+    pub fn coalition(&self, task: TaskId) -> Option<&SceneCoalition> {
+        self.coalitions.iter().find(|c| c.task == task)
+    }
+
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn label_is_fig2_style() {
+        let c = SceneCoalition {
+            task: 1,
+            leader: 1,
+            members: vec![1, 3, 5],
+            relay_power_w: vec![1.0, 2.0, 0.5],
+            snr: 1.0,
+            efficiency_factor: 1.0,
+            table: vec![],
+            covers: true,
+        };
+        assert_eq!(c.label(), "S1{U1,U3,U5}");
+        assert_eq!(c.max_power_w(), 2.0);
+    }
+}

@@ -1,0 +1,158 @@
+//! Which frames `covey render --at/--every` draws, and the earlier frames kept for their trails.
+//!
+//! Scenes are fed in as a source produces them, so a long mission or a large swarm is never held in
+//! memory whole: only the newest `keep` scenes stay. The frame drawn for a due time `t` is the last
+//! scene at or before `t` (the first one if all are later); a due time is answered once the next
+//! scene lies past it, or the source has ended. Plain data in, plain data out: no GPU, no files.
+
+use super::Scene;
+use std::ops::Range;
+
+/// When frames are due.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum When {
+    /// One frame at this time, seconds (earlier than the first scene: the first scene).
+    At(f64),
+    /// A frame every this many seconds from the first scene's time on.
+    Every(f64),
+}
+
+/// The frames due after one [`FrameSchedule::feed`]: each number in `numbers` (0-based, in order)
+/// is drawn from `frames`, whose last scene is the one to draw and the rest its trail history.
+#[derive(Clone, Debug)]
+pub struct Due<'a> {
+    /// The numbers of the frames due now (`0..0` when none).
+    pub numbers: Range<usize>,
+    /// The scenes kept, oldest first; the last is the one drawn.
+    pub frames: &'a [Scene],
+}
+
+/// The source ended before producing a single scene.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("the scenario produced no frames")]
+pub struct NoFrames;
+
+/// Decides, scene by scene, which frames are due and keeps the scenes their trails need.
+#[derive(Clone, Debug)]
+pub struct FrameSchedule {
+    when: When,
+    keep: usize,
+    frames: Vec<Scene>,
+    first_s: f64,
+    pending: Option<Scene>,
+    due: usize,
+}
+
+impl FrameSchedule {
+    /// A schedule for `when` that keeps the newest `keep` scenes (at least one).
+    pub fn new(when: When, keep: usize) -> Self {
+        FrameSchedule {
+            when,
+            keep: keep.max(1),
+            frames: Vec::with_capacity(keep + 1),
+            first_s: 0.0,
+            pending: None,
+            due: 0,
+        }
+    }
+
+    /// How many frames have been due so far.
+    pub fn due_so_far(&self) -> usize {
+        self.due
+    }
+
+    /// The time frame `n` is due at, or `None` when there is no frame `n`.
+    fn due_time(&self, n: usize) -> Option<f64> {
+        match self.when {
+            When::Every(every) => Some(self.first_s + n as f64 * every),
+            When::At(t) => (n == 0).then(|| t.max(self.frames[0].time_s)),
+        }
+    }
+
+    /// Feeds the source's next scene (`None` once it has ended) and says which frames are due
+    /// now, drawn from the scenes before `next`; `next` joins them on the following call.
+    pub fn feed(&mut self, next: Option<Scene>) -> Result<Due<'_>, NoFrames> {
+        if let Some(p) = self.pending.take() {
+            self.frames.push(p);
+            if self.frames.len() > self.keep {
+                self.frames.remove(0);
+            }
+        }
+        let start = self.due;
+        if self.frames.is_empty() {
+            let first = next.ok_or(NoFrames)?;
+            self.first_s = first.time_s;
+            self.frames.push(first);
+            return Ok(Due {
+                numbers: start..start,
+                frames: &self.frames,
+            });
+        }
+        let newest = self.frames.last().map_or(0.0, |f| f.time_s);
+        while let Some(t) = self.due_time(self.due) {
+            let answered = match &next {
+                Some(n) => n.time_s > t + 1e-9,
+                None => newest + 1e-9 >= t || matches!(self.when, When::At(_)),
+            };
+            if !answered {
+                break;
+            }
+            self.due += 1;
+        }
+        self.pending = next;
+        Ok(Due {
+            numbers: start..self.due,
+            frames: &self.frames,
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Feeds scenes at `times` and returns (frame number, time drawn, scenes kept) per due frame.
+    fn run(when: When, keep: usize, times: &[f64]) -> Result<Vec<(usize, f64, usize)>, NoFrames> {
+        let mut s = FrameSchedule::new(when, keep);
+        let mut drawn = Vec::new();
+        let mut scenes = times.iter().map(|&t| {
+            let mut s = Scene::synthetic_swarm(2);
+            s.time_s = t;
+            s
+        });
+        loop {
+            let next = scenes.next();
+            let end = next.is_none();
+            let due = s.feed(next)?;
+            for n in due.numbers {
+                let last = due.frames.last().map_or(f64::NAN, |f| f.time_s);
+                drawn.push((n, last, due.frames.len()));
+            }
+            if end {
+                return Ok(drawn);
+            }
+        }
+    }
+
+    #[test]
+    fn every_draws_the_last_scene_at_or_before_each_due_time() {
+        // Scenes at 0..=5 s, a frame every 2 s: due at 0, 2, 4 (6 is past the last scene).
+        let times = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        let drawn = run(When::Every(2.0), 3, &times).unwrap();
+        assert_eq!(drawn, [(0, 0.0, 1), (1, 2.0, 3), (2, 4.0, 3)]);
+        // Every 1.5 s from 0: due at 0, 1.5 (drawn from 1), 3, 4.5 (drawn from 4).
+        let drawn = run(When::Every(1.5), 2, &times).unwrap();
+        let at: Vec<f64> = drawn.iter().map(|d| d.1).collect();
+        assert_eq!(at, [0.0, 1.0, 3.0, 4.0]);
+    }
+
+    #[test]
+    fn at_draws_one_frame_and_clamps_to_the_first_scene() {
+        let times = [1.0, 2.0, 3.0];
+        assert_eq!(run(When::At(2.5), 41, &times).unwrap(), [(0, 2.0, 2)]);
+        assert_eq!(run(When::At(0.5), 41, &times).unwrap(), [(0, 1.0, 1)]);
+        // Past the last scene: the last scene, once the source has ended.
+        assert_eq!(run(When::At(9.0), 2, &times).unwrap(), [(0, 3.0, 2)]);
+        assert_eq!(run(When::At(1.0), 2, &[]), Err(NoFrames));
+    }
+}

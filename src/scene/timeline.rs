@@ -1,0 +1,131 @@
+//! A sequence of scenes and the sources that produce them one step at a time.
+//!
+//! A [`Timeline`] is what the window plays; a [`SceneSource`] (the mission, the rounds) produces
+//! [`Step`]s so a live simulation can feed it. Plain data, like the rest of `scene`: no wgpu,
+//! winit or egui, and nothing of the simulation's internals beyond the error types it reports.
+
+use super::Scene;
+use crate::model::{TaskId, UavId};
+use glam::DVec3;
+use serde::Serialize;
+
+/// A sequence of scenes the window plays and `covey render --at/--every` picks from, with the
+/// event log and the credit history. Trails are derived from earlier frames, not stored.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct Timeline {
+    /// Frames in time order.
+    pub frames: Vec<Scene>,
+    /// `(time_s, message)` in time order.
+    pub events: Vec<(f64, String)>,
+    /// `(time_s, [(uav, credit)])`: every UAV's credit after each step, ascending by UAV.
+    pub credits: Vec<(f64, Vec<(UavId, f64)>)>,
+}
+
+impl Timeline {
+    /// The index of the last frame at or before `time_s` (the first frame if all are later), or
+    /// `None` when there are no frames.
+    pub fn index_at(&self, time_s: f64) -> Option<usize> {
+        if self.frames.is_empty() {
+            return None;
+        }
+        let after = self.frames.partition_point(|f| f.time_s <= time_s + 1e-9);
+        Some(after.saturating_sub(1))
+    }
+
+    /// The frame at or before `time_s`.
+    pub fn at(&self, time_s: f64) -> Option<&Scene> {
+        self.index_at(time_s).map(|i| &self.frames[i])
+    }
+
+    /// The positions of UAV `id` over frames `frame + 1 - len ..= frame`, oldest first: the trail
+    /// drawn behind it.
+    pub fn trail(&self, id: UavId, frame: usize, len: usize) -> Vec<DVec3> {
+        let end = (frame + 1).min(self.frames.len());
+        let start = end.saturating_sub(len);
+        self.frames[start..end]
+            .iter()
+            .filter_map(|f| f.uav(id).map(|u| u.position))
+            .collect()
+    }
+
+    /// Appends one produced step.
+    pub fn push(&mut self, step: Step) {
+        self.events.extend(step.events);
+        self.credits.push((step.scene.time_s, step.credits));
+        self.frames.push(step.scene);
+    }
+}
+
+/// One step a [`SceneSource`] produces: a scene, what happened since the previous one, and the
+/// credits after it.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Step {
+    /// The scene.
+    pub scene: Scene,
+    /// `(time_s, message)` events since the previous step.
+    pub events: Vec<(f64, String)>,
+    /// Every UAV's credit after the step, ascending by UAV.
+    pub credits: Vec<(UavId, f64)>,
+}
+
+/// Produces steps one at a time, so the window can play a simulation while it runs.
+pub trait SceneSource {
+    /// The next step, `Ok(None)` when the source is exhausted.
+    fn next_step(&mut self) -> Result<Option<Step>, SourceError>;
+
+    /// Whether consecutive frames are one continuous flight (trails make sense) rather than
+    /// independent draws (rounds mode).
+    fn continuous(&self) -> bool;
+}
+
+/// Why a source could not produce its next step.
+#[derive(Debug, thiserror::Error)]
+pub enum SourceError {
+    /// The coalition game failed.
+    #[error(transparent)]
+    Game(#[from] crate::game::GameError),
+    /// The relay beamformer failed.
+    #[error("relay powers for task {task}: {error}")]
+    Comms {
+        /// The coalition's task.
+        task: TaskId,
+        /// The solver's error.
+        error: crate::comms::CommsError,
+    },
+    /// The simulation behind the source stopped on an error.
+    #[error(transparent)]
+    Simulation(Box<dyn std::error::Error + Send + Sync>),
+}
+
+/// Drains `source` into a timeline, stopping after `max_steps` steps.
+pub fn collect(source: &mut dyn SceneSource, max_steps: usize) -> Result<Timeline, SourceError> {
+    let mut t = Timeline::default();
+    while t.frames.len() < max_steps {
+        match source.next_step()? {
+            Some(s) => t.push(s),
+            None => break,
+        }
+    }
+    Ok(t)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn index_at_picks_the_frame_at_or_before() {
+        let mut t = Timeline::default();
+        for i in 1..=3 {
+            let mut s = Scene::synthetic_swarm(3);
+            s.time_s = i as f64;
+            t.frames.push(s);
+        }
+        assert_eq!(t.index_at(0.5), Some(0));
+        assert_eq!(t.index_at(2.0), Some(1));
+        assert_eq!(t.index_at(2.5), Some(1));
+        assert_eq!(t.index_at(9.0), Some(2));
+        assert_eq!(t.trail(1, 2, 2).len(), 2);
+        assert_eq!(Timeline::default().index_at(1.0), None);
+    }
+}

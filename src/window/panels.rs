@@ -1,0 +1,227 @@
+//! The window's egui panels: playback, draw toggles, the coalition tables (Table 1), credits over
+//! time, the event log and the selected UAV. They read the [`Player`] and change only its
+//! playback and options; anything more is returned as a [`UiAction`].
+
+use super::player::Player;
+use crate::model::UavId;
+use crate::render::palette;
+use crate::scene::{Scene, Timeline};
+
+/// What the panels asked for that needs more than `&mut Player`.
+#[derive(Default)]
+pub(super) struct UiAction {
+    pub(super) step: bool,
+    pub(super) reset_camera: bool,
+}
+
+/// The egui panels: playback, toggles, the coalition table, credits, SNR, events, the selection.
+pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut UiAction) {
+    let first = p.timeline.frames.first().map_or(0.0, |f| f.time_s);
+    let last = p.timeline.frames.last().map_or(0.0, |f| f.time_s);
+    egui::Panel::left("controls")
+        .resizable(false)
+        .default_size(300.0)
+        .show(ui, |ui| {
+            egui::ScrollArea::vertical().show(ui, |ui| {
+                ui.heading("covey");
+                ui.horizontal(|ui| {
+                    if ui
+                        .button(if p.playing { "pause" } else { "play" })
+                        .clicked()
+                    {
+                        p.playing = !p.playing;
+                    }
+                    if ui.button("step").clicked() {
+                        p.playing = false;
+                        action.step = true;
+                    }
+                    if ui.button("reset camera").clicked() {
+                        action.reset_camera = true;
+                    }
+                });
+                ui.add(
+                    egui::Slider::new(&mut p.speed, 0.1..=20.0)
+                        .logarithmic(true)
+                        .text("speed ×"),
+                );
+                let mut t = p.time_s;
+                let more = if p.exhausted { "" } else { " (producing…)" };
+                if ui
+                    .add(
+                        egui::Slider::new(&mut t, first..=last.max(first))
+                            .text(format!("t, s{more}")),
+                    )
+                    .changed()
+                {
+                    p.time_s = t;
+                }
+                ui.label(format!(
+                    "frame {}/{} · t = {:.2} s",
+                    idx + 1,
+                    p.timeline.frames.len(),
+                    p.timeline.frames[idx].time_s
+                ));
+                ui.separator();
+                ui.label("draw");
+                ui.horizontal_wrapped(|ui| {
+                    ui.checkbox(&mut p.options.beams, "beams");
+                    ui.checkbox(&mut p.options.sensing, "sensing radii");
+                    ui.checkbox(&mut p.options.trails, "trails");
+                    ui.checkbox(&mut p.options.grid, "grid");
+                    ui.checkbox(&mut p.options.labels, "labels");
+                    ui.checkbox(&mut p.options.id_labels, "ids");
+                });
+                ui.separator();
+                let scene = &p.timeline.frames[idx];
+                coalition_tables(ui, scene);
+                ui.separator();
+                ui.collapsing("credits over time", |ui| credit_chart(ui, &p.timeline, idx));
+                if let Some(id) = p.selected {
+                    ui.separator();
+                    selection(ui, scene, id);
+                }
+            });
+        });
+    egui::Panel::bottom("events")
+        .resizable(false)
+        .default_size(120.0)
+        .show(ui, |ui| {
+            ui.label("event log");
+            egui::ScrollArea::vertical()
+                .stick_to_bottom(true)
+                .show(ui, |ui| {
+                    let now = p.timeline.frames[idx].time_s;
+                    for (t, e) in p.timeline.events.iter().filter(|(t, _)| *t <= now + 1e-9) {
+                        ui.monospace(format!("{t:>8.2}  {e}"));
+                    }
+                });
+        });
+}
+
+/// Table 1 per coalition: per resource available vs required, ✓, ratio; E.F. and the relay SNR.
+fn coalition_tables(ui: &mut egui::Ui, scene: &Scene) {
+    ui.label(format!("coalitions ({})", scene.coalitions.len()));
+    for c in scene.coalitions.iter().take(20) {
+        let color = palette::egui(palette::coalition(c.task));
+        ui.colored_label(color, c.label());
+        egui::Grid::new(("table", c.task))
+            .striped(true)
+            .show(ui, |ui| {
+                for h in ["resource", "available", "required", "covers", "ratio"] {
+                    ui.label(h);
+                }
+                ui.end_row();
+                for row in &c.table {
+                    let name = scene
+                        .resource_names
+                        .get(row.resource)
+                        .map_or("?", String::as_str);
+                    ui.label(name);
+                    ui.label(format!("{:.2}", row.available));
+                    ui.label(format!("{:.2}", row.required));
+                    ui.label(if row.covers { "✓" } else { "✗" });
+                    ui.label(format!("{:.2}", row.ratio));
+                    ui.end_row();
+                }
+            });
+        let snr_db = 10.0 * c.snr.max(1e-12).log10();
+        ui.label(format!(
+            "E.F. = {:.2} · SNR = {:.3} ({snr_db:.1} dB) · max relay {:.2} W",
+            c.efficiency_factor,
+            c.snr,
+            c.max_power_w()
+        ));
+    }
+    if scene.coalitions.len() > 20 {
+        ui.label(format!("… and {} more", scene.coalitions.len() - 20));
+    }
+}
+
+/// Credits over time, one line per UAV (selfish ones dashed darker), up to frame `idx`.
+fn credit_chart(ui: &mut egui::Ui, t: &Timeline, idx: usize) {
+    let (rect, _) = ui.allocate_exact_size(
+        egui::vec2(ui.available_width(), 140.0),
+        egui::Sense::hover(),
+    );
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(20));
+    let upto = t.frames.get(idx).map_or(0.0, |f| f.time_s);
+    let hist: Vec<&(f64, Vec<(UavId, f64)>)> = t
+        .credits
+        .iter()
+        .filter(|(time, _)| *time <= upto + 1e-9)
+        .collect();
+    let (Some(first), Some(last)) = (t.credits.first(), t.credits.last()) else {
+        return;
+    };
+    let (t0, t1) = (first.0, last.0.max(first.0 + 1e-9));
+    let c_max = t
+        .credits
+        .iter()
+        .flat_map(|(_, v)| v.iter().map(|x| x.1))
+        .fold(1e-9, f64::max);
+    let to_screen = |time: f64, c: f64| {
+        egui::pos2(
+            rect.left() + 4.0 + (rect.width() - 8.0) * ((time - t0) / (t1 - t0)) as f32,
+            rect.bottom() - 4.0 - (rect.height() - 8.0) * (c / c_max) as f32,
+        )
+    };
+    let n_uavs = hist.first().map_or(0, |h| h.1.len());
+    if n_uavs > 64 {
+        ui.label("(more than 64 UAVs: chart omitted)");
+        return;
+    }
+    let selfish: std::collections::BTreeSet<UavId> = t
+        .frames
+        .first()
+        .map(|f| f.uavs.iter().filter(|u| u.selfish).map(|u| u.id).collect())
+        .unwrap_or_default();
+    for k in 0..n_uavs {
+        let id = hist[0].1[k].0;
+        let pts: Vec<egui::Pos2> = hist
+            .iter()
+            .filter_map(|(time, v)| v.get(k).map(|x| to_screen(*time, x.1)))
+            .collect();
+        let color = if selfish.contains(&id) {
+            egui::Color32::from_rgb(230, 80, 80)
+        } else {
+            palette::egui(palette::coalition(id))
+        };
+        painter.add(egui::Shape::line(pts, egui::Stroke::new(1.5, color)));
+    }
+    ui.label(format!("0 … {c_max:.2} credit; red: selfish UAVs"));
+}
+
+/// The selected UAV: resources, credit, state, coalition.
+fn selection(ui: &mut egui::Ui, scene: &Scene, id: UavId) {
+    let Some(u) = scene.uav(id) else {
+        ui.label(format!("U{id}: not in this frame"));
+        return;
+    };
+    ui.label(format!(
+        "U{} · {}{}",
+        u.id,
+        u.state.name(),
+        if u.selfish { " · selfish" } else { "" }
+    ));
+    ui.label(format!("credit {:.3}", u.credit));
+    let coalition = u.coalition.and_then(|k| scene.coalition(k));
+    ui.label(match coalition {
+        Some(c) => format!("{}{}", c.label(), if u.leader { " (leader)" } else { "" }),
+        None => "no coalition".into(),
+    });
+    let res: Vec<String> = u
+        .resources
+        .iter()
+        .enumerate()
+        .map(|(j, r)| {
+            let name = scene.resource_names.get(j).map_or("?", String::as_str);
+            format!("{name} {r:.2}")
+        })
+        .collect();
+    ui.label(format!("resources: {}", res.join(", ")));
+    ui.label(format!(
+        "position ({:.0}, {:.0}, {:.0}) m",
+        u.position.x, u.position.y, u.position.z
+    ));
+}

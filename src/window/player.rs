@@ -1,0 +1,103 @@
+//! Playback state of the window: the scene source, the timeline produced so far, the clock, the
+//! camera and the draw options the panels toggle. Plain state, no wgpu or winit.
+
+use crate::model::UavId;
+use crate::render::{Camera, CameraPreset, DrawOptions, Frame};
+use crate::scene::{SceneSource, SourceError, Timeline};
+use std::path::PathBuf;
+
+/// Playback and UI state.
+pub(super) struct Player {
+    pub(super) source: Box<dyn SceneSource>,
+    pub(super) exhausted: bool,
+    pub(super) timeline: Timeline,
+    pub(super) time_s: f64,
+    pub(super) playing: bool,
+    pub(super) speed: f64,
+    pub(super) options: DrawOptions,
+    pub(super) camera: Camera,
+    pub(super) preset: CameraPreset,
+    pub(super) camera_placed: bool,
+    pub(super) selected: Option<UavId>,
+    pub(super) screenshot: Option<(PathBuf, u32)>,
+    pub(super) frames_drawn: u32,
+}
+
+impl Player {
+    /// Pulls steps until a frame at or after `time_s` exists (at most `budget` steps).
+    pub(super) fn produce_until(&mut self, time_s: f64, budget: usize) -> Result<(), SourceError> {
+        for _ in 0..budget {
+            if self.exhausted
+                || self
+                    .timeline
+                    .frames
+                    .last()
+                    .is_some_and(|f| f.time_s >= time_s - 1e-9)
+            {
+                break;
+            }
+            match self.source.next_step()? {
+                Some(s) => self.timeline.push(s),
+                None => self.exhausted = true,
+            }
+        }
+        Ok(())
+    }
+
+    pub(super) fn index(&self) -> Option<usize> {
+        self.timeline.index_at(self.time_s)
+    }
+
+    pub(super) fn step_forward(&mut self) -> Result<(), SourceError> {
+        let i = self.index().map_or(0, |i| i + 1);
+        if i >= self.timeline.frames.len() && !self.exhausted {
+            self.produce_until(f64::INFINITY, 1)?;
+        }
+        if let Some(f) = self.timeline.frames.get(i) {
+            self.time_s = f.time_s;
+        }
+        Ok(())
+    }
+
+    /// Advances the playback clock by `dt` wall seconds (times the speed) when playing,
+    /// producing the frames that needs; stops at the end of an exhausted source.
+    pub(super) fn advance(&mut self, dt: f64) -> Result<(), SourceError> {
+        if !self.playing {
+            return Ok(());
+        }
+        self.time_s += dt * self.speed;
+        self.produce_until(self.time_s, 4)?;
+        let last = self.timeline.frames.last().map(|f| f.time_s);
+        if self.exhausted && last.is_some_and(|l| self.time_s > l) {
+            self.time_s = last.unwrap_or(0.0);
+            self.playing = false;
+        }
+        Ok(())
+    }
+
+    /// Places the camera on its preset for frame `idx` at a `size` view, unless already placed.
+    pub(super) fn place_camera(&mut self, idx: usize, size: [u32; 2]) {
+        if self.camera_placed {
+            return;
+        }
+        let scene = &self.timeline.frames[idx];
+        self.camera = Camera::preset(
+            self.preset,
+            scene,
+            size[0] as f32 / size[1].max(1) as f32,
+        );
+        self.camera_placed = true;
+    }
+
+    /// Frame `idx` as drawn now: its scene, the frames before it, the camera, the options and
+    /// the selection.
+    pub(super) fn frame(&self, idx: usize) -> Frame<'_> {
+        Frame {
+            scene: &self.timeline.frames[idx],
+            history: &self.timeline.frames[..idx],
+            camera: self.camera,
+            options: self.options,
+            selected: self.selected,
+        }
+    }
+}
