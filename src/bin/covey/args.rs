@@ -79,10 +79,10 @@ pub struct RoundsArgs {
     #[arg(long, default_value_t = 30)]
     pub rounds: u32,
     /// Formation method: merge-split, closest, closest-prune or exhaustive.
-    #[arg(long, value_enum, default_value = "merge-split")]
+    #[arg(long, value_enum, default_value = "merge-split", hide_possible_values = true)]
     pub method: Method,
     /// Also run this method on the same draws.
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, hide_possible_values = true)]
     pub compare: Option<Method>,
     /// Override the scenario's seed.
     #[arg(long)]
@@ -107,16 +107,16 @@ pub struct RunArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Formation method: merge-split, closest, closest-prune or exhaustive.
-    #[arg(long, value_enum, default_value = "merge-split")]
+    #[arg(long, value_enum, default_value = "merge-split", hide_possible_values = true)]
     pub method: Method,
     /// Override the scenario's seed.
     #[arg(long)]
     pub seed: Option<u64>,
     /// Override mission.approach: direct or slots.
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, hide_possible_values = true)]
     pub approach: Option<Approach>,
     /// Override mission.collisions: count or disable.
-    #[arg(long, value_enum)]
+    #[arg(long, value_enum, hide_possible_values = true)]
     pub collisions: Option<CollisionPolicy>,
     /// Threads for the per-UAV controller (the output does not depend on it).
     #[arg(long, default_value_t = 1)]
@@ -185,7 +185,7 @@ pub struct SourceArgs {
     #[arg(long)]
     pub until: Option<f64>,
     /// Formation method: merge-split, closest, closest-prune or exhaustive.
-    #[arg(long, value_enum, default_value = "merge-split")]
+    #[arg(long, value_enum, default_value = "merge-split", hide_possible_values = true)]
     pub method: Method,
     /// Operation rounds to play (rounds mode; default: enough for `--at`, else 30).
     #[arg(long)]
@@ -349,7 +349,7 @@ pub struct CollisionsArgs {
     #[arg(long, value_delimiter = ',')]
     pub sizes: Option<Vec<usize>>,
     /// Approaches: direct,slots.
-    #[arg(long, value_enum, value_delimiter = ',')]
+    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
     pub approaches: Option<Vec<Approach>>,
     /// UAV speeds, m/s, e.g. 8,12.
     #[arg(long, value_delimiter = ',')]
