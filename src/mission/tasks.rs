@@ -9,7 +9,7 @@ use super::{
     ActiveTask, Approach, DisableReason, Mission, MissionError, MissionEvent, TargetProgress,
     TaskRecord, UavActivity,
 };
-use crate::comms::{self, Relay};
+use crate::comms;
 use crate::game::{
     coverage_table, execute, form_coalitions, update_credits, Channels, Coalition, CoverageRow,
     NegotiationEvent, Problem,
@@ -219,18 +219,7 @@ impl Mission {
                 .filter_map(|m| uavs.iter().find(|u| u.id == *m))
                 .collect();
             let table = coverage_table(&game_task, &members, &scenario.resources);
-            let relays: Vec<Relay> = members
-                .iter()
-                .map(|u| {
-                    let ch = problem.channel(&game_task, u);
-                    Relay {
-                        h_tu: ch.h_tu,
-                        h_ub: ch.h_ub,
-                        noise: u.noise,
-                        power_max_w: u.power_max_w,
-                    }
-                })
-                .collect();
+            let relays = problem.relays(&game_task, &members);
             let relay_power_w = comms::solve(&relays, scenario.base.noise, &scenario.comms)
                 .map_err(|source| MissionError::Beamforming {
                     t_s: t,
