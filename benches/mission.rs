@@ -1,4 +1,4 @@
-//! The physics mission's step against bare Rapier on the same bodies (issue 4, Speed).
+//! The physics mission's step against bare Rapier on the same bodies (the speed target of the README's performance table).
 //! `mission/<scenario>` times one simulated second of the mission (controller, sensors, game,
 //! events discarded); `bare/<scenario>` times one second of Rapier stepping the same bodies
 //! with their thrust set once. Each iteration starts from the state the previous one left, so

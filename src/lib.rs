@@ -2,14 +2,32 @@
 //!
 //! The crate follows the data flow of `STYLE.md`'s house: [`scenario`] files are parsed and
 //! validated into plain [`model`] data; the [`game`] forms coalitions (value function,
-//! merge-and-split, negotiation between leaders, follower choice, execution, cooperation credit);
-//! [`comms`] computes the relay SNR by amplify-and-forward beamforming; [`rounds`] runs the paper's
-//! operation rounds without physics and [`json`] answers one formation or beamforming problem
-//! given as JSON.
-//! [`study`] turns many runs into the paper's table and figures and new sweeps.
-//! [`scene`] is the GPU-free snapshot of what to draw; `render` (feature `render`) draws it with
-//! wgpu into any texture view or a PNG, and `window` (feature `window`) plays it in a winit + egui
-//! window.
+//! merge-and-split and the other allocators, negotiation between leaders, follower choice,
+//! execution, cooperation credit); [`comms`] computes the relay SNR by amplify-and-forward
+//! beamforming; [`physics`] is the Rapier world the [`mission`] flies in; [`rounds`] runs the
+//! paper's operation rounds without physics and [`json`] answers one formation or beamforming
+//! problem given as JSON. [`scene`] is the GPU-free snapshot of what to draw; `render` (feature
+//! `render`) draws it with wgpu into any texture view or a PNG, and `window` (feature `window`)
+//! plays it in a winit + egui window. [`study`] turns many runs into the paper's table and
+//! figures and new sweeps. The `covey` binary (`src/bin/covey/`) parses the command line and
+//! calls these.
+//!
+//! # Layers
+//!
+//! Each module imports only modules of lower layers, never one of its own layer or above:
+//! phases return data upward instead of calling up. `tests/layers.rs` reads this table and checks
+//! every `crate::` path of every module against it, so the rule cannot silently break.
+//!
+//! | layer | modules | what they are |
+//! |---|---|---|
+//! | 0 | `model`, `rng`, `io`, `assets`, `progress` | plain data, random streams, file writing, the shipped font, the progress bar |
+//! | 1 | `comms`, `physics` | the beamforming solvers; the Rapier world and flight controller |
+//! | 2 | `game` | the coalition game: pure functions of plain data |
+//! | 3 | `scenario`, `scene` | scenario files into model data; the snapshot of what to draw |
+//! | 4 | `json`, `rounds`, `mission` | the runners: one problem as JSON, operation rounds, the physics mission |
+//! | 5 | `render` | wgpu drawing of scenes (feature `render`) |
+//! | 6 | `window` | the interactive viewer (feature `window`) |
+//! | 7 | `study` | sweeps, tables and figures over many runs |
 //!
 //! Nothing but `render` and `window` depends on wgpu, winit or egui.
 

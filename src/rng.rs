@@ -29,7 +29,7 @@ pub enum Purpose {
     SearchWaypoint = 8,
     /// Mission target motion (random walk): keyed by (target).
     TargetMotion = 9,
-    /// Study runs (issue 6): each run's seed, keyed by (run index).
+    /// Study runs: each run's seed, keyed by (run index).
     StudyRun = 10,
 }
 

@@ -111,7 +111,10 @@ fn at_writes_one_png_and_every_a_sequence() {
         "not deterministic"
     );
 
-    let names = every_2s(&dir.path().join("seq"), &["--mode", "rounds", "--rounds", "5"]);
+    let names = every_2s(
+        &dir.path().join("seq"),
+        &["--mode", "rounds", "--rounds", "5"],
+    );
     // Rounds 1, 3 and 5 (t = 1, 3, 5 s).
     assert_eq!(
         names,

@@ -1,10 +1,10 @@
-//! Collision cost of the approach (issue 4): twelve members converging on one crowded target
+//! Collision cost of the approach: twelve members converging on one crowded target
 //! collide when they all fly to the same service point (`direct`), and do not, or measurably
 //! less, when each takes its own slot on a ring (`slots`). Counted from Rapier's contact events.
 
 use covey::mission::{EventLog, Mission, MissionEvent, RunOptions};
-use covey::scenario::Approach;
 use covey::scenario;
+use covey::scenario::Approach;
 
 /// Twelve UAVs on a 60 m ring around a target that needs all of them (each carries 0.1 of the
 /// 1.15 required).

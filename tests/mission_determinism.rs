@@ -1,4 +1,4 @@
-//! Determinism of the mission (issue 4): the same scenario and seed give byte-identical
+//! Determinism of the mission: the same scenario and seed give byte-identical
 //! `events.jsonl` and `timeseries.csv` on repeat runs and with any thread count; and the
 //! `covey run` command line writes its files, benchmarks, and rejects bad input with exit 2.
 

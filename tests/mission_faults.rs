@@ -1,4 +1,4 @@
-//! Faults the mission survives (issue 4): a UAV disabled mid-flight makes its coalition re-form
+//! Faults the mission survives: a UAV disabled mid-flight makes its coalition re-form
 //! without it; a controller gain that overflows the thrust to NaN, and a UAV outside the field,
 //! are reported as events and the run goes on to finish its tasks.
 

@@ -1,4 +1,4 @@
-//! Flight behaviours of the mission (issue 4): a coalition chases a moving target and executes
+//! Flight behaviours of the mission: a coalition chases a moving target and executes
 //! where the target has got to, and members that spent their resources fly back to the base,
 //! refill to what they started with, and return to the search.
 

@@ -1,4 +1,4 @@
-//! The paper scenario flown as a physics mission to the end (issue 4): every target is detected
+//! The paper scenario flown as a physics mission to the end: every target is detected
 //! and prosecuted, coalition members arrive before their task is executed, and the credits move
 //! as MODEL.md §7 says (selfish members gain nothing, credits stay in [0, C], the update
 //! normalises).

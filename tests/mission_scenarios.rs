@@ -1,4 +1,4 @@
-//! Every scenario shipped in `scenarios/` flies as a mission (issue 4): a few simulated seconds
+//! Every scenario shipped in `scenarios/` flies as a mission: a few simulated seconds
 //! without error, bodies finite, and the swarm scenarios hold the fleets they promise.
 
 use covey::mission::{EventLog, Mission, RunOptions};

@@ -1,4 +1,4 @@
-//! The collision study (issue 6) in a small configuration: its outputs exist and parse, under
+//! The collision study in a small configuration: its outputs exist and parse, under
 //! `direct` collisions per task do not decrease with coalition size, and the fitted
 //! collision-cost curve is written in the form the value function's α5 term reads
 //! (`[game] collision_cost = [..]`, MODEL.md §3), non-decreasing, with the effect run reported.

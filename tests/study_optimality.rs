@@ -1,4 +1,4 @@
-//! The optimality study (issue 6) in a small configuration: outputs exist and parse,
+//! The optimality study in a small configuration: outputs exist and parse,
 //! `exhaustive` is never beaten (gap 0 up to rounding), no method's value exceeds the optimum,
 //! and every method has a row per instance. (No ordering of merge-and-split against the
 //! baselines is asserted: as a local optimum it can miss coverage that `closest` reaches.)

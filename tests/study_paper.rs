@@ -1,4 +1,4 @@
-//! The paper study (issue 6) in a small configuration: its outputs exist and parse, Table 1 has
+//! The paper study in a small configuration: its outputs exist and parse, Table 1 has
 //! a row per required resource, merge-and-split's E.F. is closer to 1 than `closest`'s, the
 //! selfish followers end with less credit than the cooperative ones, and (with a GPU adapter, or
 //! Mesa lavapipe) Fig. 2 is rendered.

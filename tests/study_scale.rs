@@ -1,4 +1,4 @@
-//! The scale study (issue 6) in a small configuration: outputs exist and parse, every time is
+//! The scale study in a small configuration: outputs exist and parse, every time is
 //! positive, and the log-log plot and slopes are written. No timing is asserted (STYLE.md:
 //! benchmarks are never timed assertions).
 

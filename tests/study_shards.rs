@@ -1,4 +1,4 @@
-//! Study execution (issue 6): a study run in 3 shards and merged writes the same bytes as the
+//! Study execution: a study run in 3 shards and merged writes the same bytes as the
 //! unsharded run; a study stopped midway (the test hook, and deleted run files) and restarted
 //! gives the same bytes as one run straight through, redoing only the missing runs; the thread
 //! count changes nothing; the CLI merges shards and rejects a folder of another study (exit 2).

@@ -29,7 +29,10 @@ pub use exhaustive::{exhaustive, Exhaustive, EXHAUSTIVE_MAX_BIDDERS};
 pub use instances::{consumable_types, random_instance, random_uavs, Instance, InstanceTask};
 pub use merge_split::{merge_split, Formed, MergeSplit};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
-pub use negotiation::{bidders_for, form_coalitions, Coalition, Formation, NegotiationEvent};
+pub use negotiation::{
+    bidders_for, form_coalitions, Alone, Answer, Coalition, Formation, FormationStep,
+    NegotiationEvent, Request,
+};
 pub use settings::GameSettings;
 pub use value::{gamma, gamma_1, Accumulator, Candidate, TaskContext, Terms, Value};
 

@@ -36,7 +36,43 @@ pub struct Coalition {
     pub infeasible_proposal: Option<Vec<UavId>>,
 }
 
-/// What happened during a negotiation, in order, for event logs.
+/// A leader formed a coalition over its bidders in negotiation round `round` (merge-and-split or
+/// a baseline); `feasible` is false when the best it found was not feasible.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct FormationStep {
+    pub round: u32,
+    pub task: TaskId,
+    pub members: Vec<UavId>,
+    pub value: f64,
+    pub feasible: bool,
+}
+
+/// A leader asked follower `uav` to join task `task`'s coalition.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Request {
+    pub round: u32,
+    pub task: TaskId,
+    pub uav: UavId,
+}
+
+/// Follower `uav` answered task `task`'s request.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Answer {
+    pub round: u32,
+    pub task: TaskId,
+    pub uav: UavId,
+    pub yes: bool,
+}
+
+/// The detector covered the task alone (MODEL.md §2 step 2).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Alone {
+    pub task: TaskId,
+    pub leader: UavId,
+}
+
+/// What happened during a negotiation, in order, for event logs. The mission logs the
+/// formation, request, answer and lone-leader steps with these same payloads.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum NegotiationEvent {
@@ -47,31 +83,16 @@ pub enum NegotiationEvent {
         leader: UavId,
         bidders: Vec<UavId>,
     },
-    /// A leader formed a coalition (merge-and-split or a baseline).
-    Formation {
-        round: u32,
-        task: TaskId,
-        members: Vec<UavId>,
-        value: f64,
-        feasible: bool,
-    },
+    /// A leader formed a coalition.
+    Formation(FormationStep),
     /// A leader asked a follower to join.
-    Request {
-        round: u32,
-        task: TaskId,
-        uav: UavId,
-    },
+    Request(Request),
     /// A follower answered.
-    Answer {
-        round: u32,
-        task: TaskId,
-        uav: UavId,
-        yes: bool,
-    },
+    Answer(Answer),
     /// A leader found no feasible coalition and released its bidders.
     Infeasible { round: u32, task: TaskId },
     /// The detector covered the task alone.
-    Alone { task: TaskId, leader: UavId },
+    Alone(Alone),
 }
 
 /// The result of negotiating a set of tasks together.
@@ -212,10 +233,10 @@ impl<'p, 'a> Negotiation<'p, 'a> {
                 let mut c = coalition_of(&ctx, problem, &[0])?;
                 c.alone = true;
                 c.formed = true;
-                self.events.push(NegotiationEvent::Alone {
+                self.events.push(NegotiationEvent::Alone(Alone {
                     task: t.id,
                     leader: t.leader,
-                });
+                }));
                 self.result.insert(t.id, c);
             } else {
                 pending.push(t);
@@ -260,13 +281,13 @@ impl<'p, 'a> Negotiation<'p, 'a> {
                 .iter()
                 .map(|&i| ctx.candidates[i].id)
                 .collect();
-            self.events.push(NegotiationEvent::Formation {
+            self.events.push(NegotiationEvent::Formation(FormationStep {
                 round,
                 task: t.id,
                 members: ids.clone(),
                 value: formed.value.total,
                 feasible: formed.value.feasible,
-            });
+            }));
             if !formed.value.feasible {
                 // The leader tells its bidders and releases anyone it kept (MODEL.md §2 step 8).
                 self.events
@@ -297,11 +318,11 @@ impl<'p, 'a> Negotiation<'p, 'a> {
                 if self.kept.get(&t.id).is_some_and(|k| k.contains(&id)) {
                     continue;
                 }
-                self.events.push(NegotiationEvent::Request {
+                self.events.push(NegotiationEvent::Request(Request {
                     round,
                     task: t.id,
                     uav: id,
-                });
+                }));
                 asked
                     .entry(id)
                     .or_default()
@@ -320,12 +341,12 @@ impl<'p, 'a> Negotiation<'p, 'a> {
             for &(p, _) in offers {
                 let task = proposals[p].0.id;
                 let yes = Some(p) == winner;
-                self.events.push(NegotiationEvent::Answer {
+                self.events.push(NegotiationEvent::Answer(Answer {
                     round,
                     task,
                     uav,
                     yes,
-                });
+                }));
                 if yes {
                     self.committed.insert(uav);
                     self.kept.entry(task).or_default().push(uav);

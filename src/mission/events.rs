@@ -1,7 +1,7 @@
 //! The mission's event log: every step of the protocol and every physical incident, one JSON
 //! object per line (`events.jsonl`), each with its sim time `t` in seconds.
 
-use crate::game::NegotiationEvent;
+use crate::game::{Alone, Answer, FormationStep, NegotiationEvent, Request};
 use crate::model::{TaskId, UavId};
 use serde::{Serialize, Serializer};
 use std::fmt;
@@ -147,30 +147,15 @@ pub enum MissionEvent {
         uav: UavId,
     },
     /// A leader formed a coalition over its bidders.
-    Formation {
-        round: u32,
-        task: TaskId,
-        members: Vec<UavId>,
-        value: f64,
-        feasible: bool,
-    },
+    Formation(FormationStep),
     /// A leader asked a follower to join.
-    Request {
-        round: u32,
-        task: TaskId,
-        uav: UavId,
-    },
+    Request(Request),
     /// A follower answered a request.
-    Answer {
-        round: u32,
-        task: TaskId,
-        uav: UavId,
-        yes: bool,
-    },
+    Answer(Answer),
     /// A leader found no feasible coalition; it waits and retries when UAVs free up.
     Infeasible { task: TaskId, leader: UavId },
     /// The detector covers the task alone.
-    Alone { task: TaskId, leader: UavId },
+    Alone(Alone),
     /// The coalition that will serve a task, as finally agreed.
     Coalition {
         task: TaskId,
@@ -251,7 +236,7 @@ pub enum MissionEvent {
 
 impl MissionEvent {
     /// The events one step of a negotiation is logged as: a proposal and one bid per bidder, or
-    /// the formation, request, answer or lone leader as it was. An infeasible leader is logged
+    /// the formation, request, answer or lone leader with the negotiation's own payload. An infeasible leader is logged
     /// once per coalition after the negotiation (with its leader), so it gives none here.
     pub fn from_negotiation(e: &NegotiationEvent) -> Vec<MissionEvent> {
         use NegotiationEvent as N;
@@ -273,32 +258,10 @@ impl MissionEvent {
                     .map(|uav| MissionEvent::Bid { round, task, uav }),
             )
             .collect(),
-            N::Formation {
-                round,
-                task,
-                members,
-                value,
-                feasible,
-            } => vec![MissionEvent::Formation {
-                round,
-                task,
-                members,
-                value,
-                feasible,
-            }],
-            N::Request { round, task, uav } => vec![MissionEvent::Request { round, task, uav }],
-            N::Answer {
-                round,
-                task,
-                uav,
-                yes,
-            } => vec![MissionEvent::Answer {
-                round,
-                task,
-                uav,
-                yes,
-            }],
-            N::Alone { task, leader } => vec![MissionEvent::Alone { task, leader }],
+            N::Formation(step) => vec![MissionEvent::Formation(step)],
+            N::Request(r) => vec![MissionEvent::Request(r)],
+            N::Answer(a) => vec![MissionEvent::Answer(a)],
+            N::Alone(a) => vec![MissionEvent::Alone(a)],
             N::Infeasible { .. } => Vec::new(),
         }
     }
@@ -330,19 +293,19 @@ impl MissionEvent {
                 format!("U{leader} proposes task {task} (round {round}): {bidders} bids")
             }
             E::Bid { task, uav, .. } => format!("U{uav} bids for task {task}"),
-            E::Formation {
+            E::Formation(FormationStep {
                 round,
                 task,
                 members,
                 value,
                 feasible,
-            } => format!(
+            }) => format!(
                 "task {task} round {round}: {{{}}} v = {value:.3}{}",
                 ids(members),
                 if *feasible { "" } else { " (infeasible)" }
             ),
-            E::Request { task, uav, .. } => format!("task {task} asks U{uav}"),
-            E::Answer { task, uav, yes, .. } => {
+            E::Request(Request { task, uav, .. }) => format!("task {task} asks U{uav}"),
+            E::Answer(Answer { task, uav, yes, .. }) => {
                 format!(
                     "U{uav} answers {} to task {task}",
                     if *yes { "yes" } else { "no" }
@@ -351,7 +314,7 @@ impl MissionEvent {
             E::Infeasible { task, leader } => {
                 format!("task {task}: no feasible coalition; U{leader} waits")
             }
-            E::Alone { task, leader } => format!("U{leader} handles task {task} alone"),
+            E::Alone(Alone { task, leader }) => format!("U{leader} handles task {task} alone"),
             E::Coalition {
                 task,
                 members,

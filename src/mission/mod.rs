@@ -33,11 +33,11 @@ pub use search::{footprint_m, lawnmower, random_point};
 pub use state::{ActiveTask, MissionTarget, MissionUav, TargetProgress, UavActivity};
 
 use crate::comms::CommsError;
-use crate::scenario::{Approach, CollisionPolicy, SearchPattern};
 use crate::game::{GameError, Method};
 use crate::model::{TaskId, UavId};
 use crate::physics::{UavBody, World};
 use crate::scenario::Scenario;
+use crate::scenario::{Approach, CollisionPolicy, SearchPattern};
 use glam::DVec3;
 use state::NearPair;
 use std::collections::{BTreeMap, BTreeSet};

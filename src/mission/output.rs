@@ -64,8 +64,7 @@ pub fn run_to_dir(
     mission.log.finish().map_err(write_err(&part))?;
     std::fs::rename(&part, &events).map_err(write_err(&events))?;
     let ts = dir.join("timeseries.csv");
-    write_atomic(&ts, &timeseries_csv(&mission.timeseries))
-        .map_err(write_err(&ts))?;
+    write_atomic(&ts, &timeseries_csv(&mission.timeseries)).map_err(write_err(&ts))?;
     let summary = mission.summary();
     let sj = dir.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";

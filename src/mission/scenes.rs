@@ -104,20 +104,17 @@ pub fn scene_of(m: &Mission) -> Scene {
             },
         })
         .collect();
+    let title = format!(
+        "{} · t = {:.1} s · {}",
+        s.name,
+        m.time_s(),
+        m.options().method
+    );
     Scene {
-        time_s: m.time_s(),
-        title: format!(
-            "{} · t = {:.1} s · {}",
-            s.name,
-            m.time_s(),
-            m.options().method
-        ),
-        field: s.field,
-        base: s.base.position,
-        resource_names: s.resources.iter().map(|r| r.name.clone()).collect(),
         uavs,
         targets,
         coalitions,
+        ..Scene::header(m.time_s(), title, s.field, &s.base, &s.resources)
     }
 }
 

@@ -1,4 +1,4 @@
-//! Search patterns for free UAVs (issue 4 "Search and detection"): the sector lawnmower and the
+//! Search patterns for free UAVs : the sector lawnmower and the
 //! random waypoint. Pure geometry; the random pattern draws from the stream it is given.
 
 use glam::DVec3;

@@ -2,7 +2,7 @@
 //! through forces, targets as kinematic bodies carrying the detection sensors, the ground, and
 //! the contact and intersection events the mission reacts to.
 //!
-//! What the broad phase tracks is kept small on purpose (issue 4's speed targets): the sensors
+//! What the broad phase tracks is kept small on purpose (the mission's speed targets): the sensors
 //! sit on the few targets rather than on every UAV (a UAV is within its sensing radius of a
 //! target exactly when the target's sensor ball of that radius contains it), collision groups
 //! keep sensors from pairing with each other or the ground, UAV rotations are locked (a

@@ -133,15 +133,12 @@ impl RoundScenes {
             })
             .collect();
         targets.sort_by_key(|t| t.id);
+        let title = format!("{} · round {round} · {}", s.name, self.method);
         Ok(Scene {
-            time_s: round as f64,
-            title: format!("{} · round {round} · {}", s.name, self.method),
-            field: s.field,
-            base: s.base.position,
-            resource_names: s.resources.iter().map(|r| r.name.clone()).collect(),
             uavs,
             targets,
             coalitions,
+            ..Scene::header(round as f64, title, s.field, &s.base, &s.resources)
         })
     }
 }

@@ -18,8 +18,7 @@ pub use schedule::{Due, FrameSchedule, NoFrames, When};
 pub use timeline::{collect, SceneSource, SourceError, Step, Timeline};
 
 use crate::game::CoverageRow;
-use crate::model::{TaskId, UavId};
-use crate::scenario::Field;
+use crate::model::{Base, Field, ResourceType, TaskId, UavId};
 use glam::DVec3;
 use serde::Serialize;
 
@@ -178,6 +177,27 @@ impl SceneCoalition {
 }
 
 impl Scene {
+    /// The frame of a scene at `time_s`: its title, the field, the base and the resource names,
+    /// with no UAV, target or coalition yet (the mission and rounds sources build theirs on it).
+    pub fn header(
+        time_s: f64,
+        title: String,
+        field: Field,
+        base: &Base,
+        resources: &[ResourceType],
+    ) -> Scene {
+        Scene {
+            time_s,
+            title,
+            field,
+            base: base.position,
+            resource_names: resources.iter().map(|r| r.name.clone()).collect(),
+            uavs: Vec::new(),
+            targets: Vec::new(),
+            coalitions: Vec::new(),
+        }
+    }
+
     /// The UAV with `id` (UAVs are ascending by id).
     pub fn uav(&self, id: UavId) -> Option<&SceneUav> {
         self.uavs
@@ -195,7 +215,6 @@ impl Scene {
     pub fn coalition(&self, task: TaskId) -> Option<&SceneCoalition> {
         self.coalitions.iter().find(|c| c.task == task)
     }
-
 }
 
 #[cfg(test)]

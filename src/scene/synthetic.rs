@@ -2,8 +2,8 @@
 //! simulation behind them. Depends only on the scene types.
 
 use super::{Scene, SceneCoalition, SceneTarget, SceneUav, TargetStatus, UavState};
+use crate::model::Field;
 use crate::model::{TaskId, UavId};
-use crate::scenario::Field;
 use glam::DVec3;
 
 impl Scene {

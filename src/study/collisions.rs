@@ -12,9 +12,9 @@ use super::stats::summary;
 use super::{write_output, Study, StudyError};
 use crate::game::Method;
 use crate::mission::{EventLog, Mission, RunOptions};
-use crate::scenario::Approach;
 use crate::rng::{stream, uniform, Purpose};
 use crate::scenario;
+use crate::scenario::Approach;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -380,8 +380,8 @@ impl CollisionsStudy {
     /// What the fitted term changes: 30 rounds of the paper scenario with the fitted curve at
     /// α5 = 0, the study's α5 and ten times it.
     fn effect(&self, curve: &[f64]) -> Result<String, StudyError> {
-        let base = crate::scenario::resolve("paper")
-            .map_err(|e| StudyError::Invalid(e.to_string()))?;
+        let base =
+            crate::scenario::resolve("paper").map_err(|e| StudyError::Invalid(e.to_string()))?;
         let rounds = 30;
         let mut rows = Vec::new();
         for alpha5 in [0.0, self.config.alpha5, 10.0 * self.config.alpha5] {

@@ -1,4 +1,4 @@
-//! Studies: many runs turned into tables and figures (issue 6, MODEL.md §9).
+//! Studies: many runs turned into tables and figures (MODEL.md §9).
 //!
 //! A study is a list of independent runs, each a pure function of (study config, run index): its
 //! seed is drawn from the stream `(study seed, StudyRun, [index])`, so a run's result does not
@@ -19,8 +19,8 @@ pub mod plot;
 pub mod scale;
 pub mod stats;
 
-use crate::progress::Progress;
 use crate::io::write_atomic;
+use crate::progress::Progress;
 use rand::RngCore;
 use rayon::prelude::*;
 use serde::de::DeserializeOwned;

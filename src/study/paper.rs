@@ -122,8 +122,8 @@ impl PaperStudy {
                 "paper study: seeds and rounds must be at least 1".into(),
             ));
         }
-        let scenario = scenario::resolve(&config.scenario)
-            .map_err(|e| StudyError::Invalid(e.to_string()))?;
+        let scenario =
+            scenario::resolve(&config.scenario).map_err(|e| StudyError::Invalid(e.to_string()))?;
         Ok(PaperStudy { config, scenario })
     }
 

@@ -133,7 +133,8 @@ fn formation_time(seed: u64, n: usize, reps: usize) -> Result<f64, String> {
     let bidders: Vec<u32> = (2..=n as u32).collect();
     let t0 = Instant::now();
     for _ in 0..reps {
-        let ctx = TaskContext::new(&problem, instance.task(), &bidders).map_err(|e| e.to_string())?;
+        let ctx =
+            TaskContext::new(&problem, instance.task(), &bidders).map_err(|e| e.to_string())?;
         std::hint::black_box(merge_split(&ctx, &[]).map_err(|e| e.to_string())?);
     }
     Ok(t0.elapsed().as_secs_f64() / reps as f64)

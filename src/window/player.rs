@@ -81,11 +81,7 @@ impl Player {
             return;
         }
         let scene = &self.timeline.frames[idx];
-        self.camera = Camera::preset(
-            self.preset,
-            scene,
-            size[0] as f32 / size[1].max(1) as f32,
-        );
+        self.camera = Camera::preset(self.preset, scene, size[0] as f32 / size[1].max(1) as f32);
         self.camera_placed = true;
     }
 

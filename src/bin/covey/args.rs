@@ -79,7 +79,12 @@ pub struct RoundsArgs {
     #[arg(long, default_value_t = 30)]
     pub rounds: u32,
     /// Formation method: merge-split, closest, closest-prune or exhaustive.
-    #[arg(long, value_enum, default_value = "merge-split", hide_possible_values = true)]
+    #[arg(
+        long,
+        value_enum,
+        default_value = "merge-split",
+        hide_possible_values = true
+    )]
     pub method: Method,
     /// Also run this method on the same draws.
     #[arg(long, value_enum, hide_possible_values = true)]
@@ -107,7 +112,12 @@ pub struct RunArgs {
     #[arg(long)]
     pub out: Option<PathBuf>,
     /// Formation method: merge-split, closest, closest-prune or exhaustive.
-    #[arg(long, value_enum, default_value = "merge-split", hide_possible_values = true)]
+    #[arg(
+        long,
+        value_enum,
+        default_value = "merge-split",
+        hide_possible_values = true
+    )]
     pub method: Method,
     /// Override the scenario's seed.
     #[arg(long)]
@@ -185,7 +195,12 @@ pub struct SourceArgs {
     #[arg(long)]
     pub until: Option<f64>,
     /// Formation method: merge-split, closest, closest-prune or exhaustive.
-    #[arg(long, value_enum, default_value = "merge-split", hide_possible_values = true)]
+    #[arg(
+        long,
+        value_enum,
+        default_value = "merge-split",
+        hide_possible_values = true
+    )]
     pub method: Method,
     /// Operation rounds to play (rounds mode; default: enough for `--at`, else 30).
     #[arg(long)]

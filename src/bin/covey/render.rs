@@ -19,11 +19,9 @@ fn source(a: &SourceArgs, min_time_s: Option<f64>) -> anyhow::Result<Box<dyn Sce
     match a.mode {
         SourceMode::Mission => {
             if !(a.frame_s.is_finite() && a.frame_s > 0.0) {
-                return Err(BadInput(format!(
-                    "--frame-s must be > 0 seconds, not {}",
-                    a.frame_s
-                ))
-                .into());
+                return Err(
+                    BadInput(format!("--frame-s must be > 0 seconds, not {}", a.frame_s)).into(),
+                );
             }
             if let Some(u) = a.until {
                 if !(u.is_finite() && u > 0.0) {
@@ -123,9 +121,7 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     loop {
         let next = src.next_step()?.map(|s| s.scene);
         let end = next.is_none();
-        let due = schedule
-            .feed(next)
-            .map_err(|e| BadInput(e.to_string()))?;
+        let due = schedule.feed(next).map_err(|e| BadInput(e.to_string()))?;
         for n in due.numbers.clone() {
             let (scene, history) = due.frames.split_last().expect("a frame to draw");
             out.png(scene, history, a.source.camera, opts, &path(n))?;

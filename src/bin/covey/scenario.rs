@@ -22,9 +22,9 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
             );
             Ok(())
         }
-        _ => Err(BadInput(
-            "use `covey scenario --defaults` or `covey scenario check FILE`".into(),
-        )
-        .into()),
+        _ => Err(
+            BadInput("use `covey scenario --defaults` or `covey scenario check FILE`".into())
+                .into(),
+        ),
     }
 }
