@@ -1,10 +1,10 @@
 //! The allocation methods behind one trait: how a leader picks its coalition from its bidders
 //! (MODEL.md §4). Each method is one file implementing [`Allocator`]; [`Method`] names the closed
-//! set and [`Method::allocator`] maps a name to its implementation.
+//! set and [`Method::allocator`](super::Method::allocator) maps a name to its implementation.
 //!
 //! Pure like the rest of the game: functions of a [`TaskContext`], no clock, no I/O.
 
-use super::{Formed, GameError, Method, TaskContext};
+use super::{Accumulator, GameError, TaskContext, Value};
 
 /// A way for a leader to pick its coalition from the candidates of its task.
 pub trait Allocator: Sync {
@@ -13,16 +13,17 @@ pub trait Allocator: Sync {
     fn allocate(&self, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError>;
 }
 
-impl Method {
-    /// The implementation of this method.
-    pub fn allocator(self) -> &'static dyn Allocator {
-        match self {
-            Method::MergeSplit => &super::merge_split::MergeSplit,
-            Method::Closest => &super::closest::Closest,
-            Method::ClosestPrune => &super::closest_prune::ClosestPrune,
-            Method::Exhaustive => &super::exhaustive::Exhaustive,
-        }
-    }
+/// The coalition a leader proposes, as candidate indices of its [`TaskContext`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Formed {
+    /// Candidate indices, ascending; index 0 (the leader) is always present.
+    pub members: Vec<usize>,
+    /// `v(S_k)`.
+    pub value: Value,
+    /// Accepted merges.
+    pub merges: u32,
+    /// Accepted splits.
+    pub splits: u32,
 }
 
 pub(super) fn formed(ctx: &TaskContext<'_>, mut members: Vec<usize>) -> Result<Formed, GameError> {
@@ -46,4 +47,13 @@ pub(super) fn with_fixed(ctx: &TaskContext<'_>, fixed: &[usize]) -> (Vec<usize>,
         (0..ctx.len()).filter(|&i| is_member[i]).collect(),
         is_member,
     )
+}
+
+/// The value accumulator of `members` (the running sums `v(S)` is computed from).
+pub(super) fn accumulate(ctx: &TaskContext<'_>, members: &[usize]) -> Accumulator {
+    let mut acc = Accumulator::new(ctx);
+    for &i in members {
+        acc.add(ctx, i);
+    }
+    acc
 }

@@ -1,8 +1,7 @@
 //! `closest`: the paper's Fig. 3 comparison. The bidders nearest the target join first, whatever
 //! they carry, until the task is covered. Pure; depends only on the game's task context.
 
-use super::allocator::{formed, with_fixed, Allocator};
-use super::merge_split::accumulate;
+use super::allocator::{accumulate, formed, with_fixed, Allocator};
 use super::{Formed, GameError, TaskContext};
 
 /// [`closest`] as an [`Allocator`].

@@ -1,8 +1,7 @@
 //! `exhaustive`: the optimum over every subset of bidders, the yardstick merge-and-split is
 //! measured against. Pure; depends only on the game's task context.
 
-use super::allocator::{formed, with_fixed, Allocator};
-use super::merge_split::accumulate;
+use super::allocator::{accumulate, formed, with_fixed, Allocator};
 use super::{Formed, GameError, TaskContext, Value};
 
 /// The most bidders `exhaustive` enumerates (`2^20` subsets).

@@ -5,8 +5,8 @@
 //! Best merge first (largest gain; ties by UAV id), best split first (largest gain; ties by fewer
 //! members dropped, then by id order), repeated until neither changes `v(S_k)` by more than `ε_v`.
 
-use super::allocator::Allocator;
-use super::{Accumulator, GameError, TaskContext, Value};
+use super::allocator::{accumulate, Allocator, Formed};
+use super::{GameError, TaskContext, Value};
 
 /// [`merge_split`] as an [`Allocator`].
 pub struct MergeSplit;
@@ -17,30 +17,9 @@ impl Allocator for MergeSplit {
     }
 }
 
-/// The coalition a leader proposes, as candidate indices of its [`TaskContext`].
-#[derive(Clone, Debug, PartialEq)]
-pub struct Formed {
-    /// Candidate indices, ascending; index 0 (the leader) is always present.
-    pub members: Vec<usize>,
-    /// `v(S_k)`.
-    pub value: Value,
-    /// Accepted merges.
-    pub merges: u32,
-    /// Accepted splits.
-    pub splits: u32,
-}
-
 /// Upper bound on accepted merges plus splits. Each one raises `v(S_k)` by more than `ε_v`, so
 /// the loop ends on its own; the cap only guards against `ε_v = 0` with rounding noise.
 const MAX_STEPS: u32 = 100_000;
-
-pub(super) fn accumulate(ctx: &TaskContext<'_>, members: &[usize]) -> Accumulator {
-    let mut acc = Accumulator::new(ctx);
-    for &i in members {
-        acc.add(ctx, i);
-    }
-    acc
-}
 
 /// Runs merge-and-split over every candidate of `ctx`, keeping `fixed` (candidate indices, e.g.
 /// followers that already said Yes) and the leader in the coalition.

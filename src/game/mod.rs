@@ -20,14 +20,14 @@ mod settings;
 mod value;
 
 pub use crate::model::SettingError;
-pub use allocator::Allocator;
+pub use allocator::{Allocator, Formed};
 pub use closest::{closest, Closest};
 pub use closest_prune::{closest_prune, ClosestPrune};
 pub use credit::{update_credits, CreditUpdate};
 pub use execution::{execute, Outcome};
 pub use exhaustive::{exhaustive, Exhaustive, EXHAUSTIVE_MAX_BIDDERS};
 pub use instances::{consumable_types, random_instance, random_uavs, Instance, InstanceTask};
-pub use merge_split::{merge_split, Formed, MergeSplit};
+pub use merge_split::{merge_split, MergeSplit};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
 pub use negotiation::{
     bidders_for, form_coalitions, Alone, Answer, Coalition, Formation, FormationStep,
@@ -60,6 +60,18 @@ pub enum Method {
     /// The best `v(S)` over every subset of bidders (at most [`EXHAUSTIVE_MAX_BIDDERS`]).
     #[value(name = "exhaustive")]
     Exhaustive,
+}
+
+impl Method {
+    /// The implementation of this method.
+    pub fn allocator(self) -> &'static dyn Allocator {
+        match self {
+            Method::MergeSplit => &merge_split::MergeSplit,
+            Method::Closest => &closest::Closest,
+            Method::ClosestPrune => &closest_prune::ClosestPrune,
+            Method::Exhaustive => &exhaustive::Exhaustive,
+        }
+    }
 }
 
 impl Method {
