@@ -24,6 +24,16 @@ fn yes() -> bool {
     true
 }
 
+impl ResourceType {
+    /// A type with this name, consumable as when `consumable` is left out of the file.
+    pub fn new(name: impl Into<String>) -> Self {
+        ResourceType {
+            name: name.into(),
+            consumable: yes(),
+        }
+    }
+}
+
 /// How a UAV behaves once it is a coalition member (MODEL.md §1, §6).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]

@@ -2,50 +2,29 @@
 //! collide when they all fly to the same service point (`direct`), and do not, or measurably
 //! less, when each takes its own slot on a ring (`slots`). Counted from Rapier's contact events.
 
+mod common;
+
+use common::scenario::{build, field, one_target, uav};
 use covey::mission::{EventLog, Mission, MissionEvent, RunOptions};
-use covey::scenario::Approach;
-use covey::scenario;
+use covey::scenario::{Approach, Scenario, UavSpec};
 
 /// Twelve UAVs on a 60 m ring around a target that needs all of them (each carries 0.1 of the
 /// 1.15 required).
-fn crowded() -> String {
-    let mut s = String::from(
-        r#"
-[scenario]
-name = "crowded"
-seed = 3
-[field]
-radius_m = 300.0
-altitude_min_m = 20.0
-altitude_max_m = 60.0
-[[resource]]
-name = "r1"
-[game]
-kappa = 10.0
-snr_threshold = 0.001
-[mission]
-duration_s = 120.0
-service_time_s = 10.0
-[[target]]
-id = 1
-position = [0.0, 0.0, 0.0]
-requirement = [1.15]
-"#,
-    );
+fn crowded() -> Scenario {
+    let mut f = one_target("crowded", 3, field(300.0, 20.0, 60.0), 120.0, 1.15);
+    f.mission.service_time_s = 10.0;
     for k in 0..12 {
         let a = std::f64::consts::TAU * k as f64 / 12.0;
-        s += &format!(
-            "[[uav]]\nid = {}\nposition = [{:.3}, {:.3}, 40.0]\nresources = [0.1]\nsensing_radius_m = 100.0\n",
-            k + 1,
-            60.0 * a.cos(),
-            60.0 * a.sin()
-        );
+        f.uav.push(UavSpec {
+            sensing_radius_m: 100.0,
+            ..uav(k + 1, [60.0 * a.cos(), 60.0 * a.sin(), 40.0], 0.1)
+        });
     }
-    s
+    build(f)
 }
 
 fn collisions_with(approach: Approach) -> (usize, bool) {
-    let mut s = scenario::parse(&crowded(), "crowded.toml").expect("valid scenario");
+    let mut s = crowded();
     s.mission.approach = approach;
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).expect("mission runs");

@@ -2,46 +2,26 @@
 //! without it; a controller gain that overflows the thrust to NaN, and a UAV outside the field,
 //! are reported as events and the run goes on to finish its tasks.
 
+mod common;
+
+use common::scenario::{build, field, one_target, uav};
 use covey::mission::{
     DisableReason, EventLog, Fault, Mission, MissionEvent, RunOptions, UavActivity,
 };
-use covey::scenario;
+use covey::scenario::{ScenarioFile, UavSpec};
 
 /// Six UAVs around a static target that needs three of them (each carries 0.4 of 1.0).
-fn field(extra: &str) -> String {
-    let mut s = String::from(
-        r#"
-[scenario]
-name = "faults"
-seed = 5
-[field]
-radius_m = 400.0
-altitude_min_m = 30.0
-altitude_max_m = 60.0
-[[resource]]
-name = "r1"
-[game]
-kappa = 10.0
-snr_threshold = 0.001
-[mission]
-duration_s = 300.0
-[[target]]
-id = 1
-position = [0.0, 0.0, 0.0]
-requirement = [1.0]
-"#,
-    );
+fn six() -> ScenarioFile {
+    let mut f = one_target("faults", 5, field(400.0, 30.0, 60.0), 300.0, 1.0);
     for k in 0..6 {
         let a = std::f64::consts::TAU * k as f64 / 6.0;
         let r = 80.0 + 30.0 * k as f64;
-        s += &format!(
-            "[[uav]]\nid = {}\nposition = [{:.3}, {:.3}, 40.0]\nresources = [0.4]\nsensing_radius_m = 100.0\n",
-            k + 1,
-            r * a.cos(),
-            r * a.sin()
-        );
+        f.uav.push(UavSpec {
+            sensing_radius_m: 100.0,
+            ..uav(k + 1, [r * a.cos(), r * a.sin(), 40.0], 0.4)
+        });
     }
-    s + extra
+    f
 }
 
 fn kinds(m: &Mission) -> Vec<&MissionEvent> {
@@ -50,7 +30,7 @@ fn kinds(m: &Mission) -> Vec<&MissionEvent> {
 
 #[test]
 fn a_member_disabled_in_flight_makes_its_coalition_reform_without_it() {
-    let s = scenario::parse(&field(""), "faults.toml").unwrap();
+    let s = build(six());
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     // Fly until a coalition is on its way.
     let mut victim = None;
@@ -112,8 +92,12 @@ fn a_member_disabled_in_flight_makes_its_coalition_reform_without_it() {
 
 #[test]
 fn a_diverging_controller_is_a_fault_event_and_the_run_goes_on() {
-    let extra = "[[uav]]\nid = 7\nposition = [150.0, 150.0, 45.0]\nresources = [0.0]\nvelocity_gain = 1e308\n";
-    let s = scenario::parse(&field(extra), "faults.toml").unwrap();
+    let mut f = six();
+    f.uav.push(UavSpec {
+        velocity_gain: Some(1e308),
+        ..uav(7, [150.0, 150.0, 45.0], 0.0)
+    });
+    let s = build(f);
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).unwrap();
     let ev = kinds(&m);
@@ -146,8 +130,9 @@ fn a_diverging_controller_is_a_fault_event_and_the_run_goes_on() {
 
 #[test]
 fn a_uav_outside_the_field_is_reported_and_flies_back() {
-    let extra = "[[uav]]\nid = 7\nposition = [600.0, 0.0, 45.0]\nresources = [0.0]\n";
-    let mut s = scenario::parse(&field(extra), "faults.toml").unwrap();
+    let mut f = six();
+    f.uav.push(uav(7, [600.0, 0.0, 45.0], 0.0));
+    let mut s = build(f);
     s.mission.end_when_done = false;
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(Some(120.0), |_| {}).unwrap();

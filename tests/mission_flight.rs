@@ -2,44 +2,26 @@
 //! where the target has got to, and members that spent their resources fly back to the base,
 //! refill to what they started with, and return to the search.
 
+mod common;
+
+use common::scenario::{build, field, one_target, uav};
 use covey::mission::{EventLog, Mission, MissionEvent, RunOptions, UavActivity};
-use covey::scenario;
+use covey::scenario::{self, Motion, UavSpec};
 
 #[test]
 fn a_coalition_chases_a_moving_target() {
-    let mut text = String::from(
-        r#"
-[scenario]
-name = "chase"
-seed = 2
-[field]
-radius_m = 600.0
-altitude_min_m = 30.0
-altitude_max_m = 50.0
-[[resource]]
-name = "r1"
-[game]
-kappa = 10.0
-snr_threshold = 0.001
-[mission]
-duration_s = 200.0
-[[target]]
-id = 1
-position = [0.0, 0.0, 0.0]
-requirement = [1.0]
-motion = { kind = "constant_velocity", velocity_mps = [3.0, 1.0, 0.0] }
-"#,
-    );
+    let mut f = one_target("chase", 2, field(600.0, 30.0, 50.0), 200.0, 1.0);
+    f.target[0].motion = Motion::ConstantVelocity {
+        velocity_mps: [3.0, 1.0, 0.0],
+    };
     for k in 0..4 {
         let a = std::f64::consts::TAU * k as f64 / 4.0;
-        text += &format!(
-            "[[uav]]\nid = {}\nposition = [{:.3}, {:.3}, 40.0]\nresources = [0.4]\nsensing_radius_m = 120.0\n",
-            k + 1,
-            90.0 * a.cos(),
-            90.0 * a.sin()
-        );
+        f.uav.push(UavSpec {
+            sensing_radius_m: 120.0,
+            ..uav(k + 1, [90.0 * a.cos(), 90.0 * a.sin(), 40.0], 0.4)
+        });
     }
-    let s = scenario::parse(&text, "chase.toml").unwrap();
+    let s = build(f);
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     let mut at_execution = None;
     while m.ended().is_none() && m.time_s() < 200.0 {

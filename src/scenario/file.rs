@@ -118,6 +118,13 @@ impl<'de> Deserialize<'de> for ResourceVector {
     }
 }
 
+impl ResourceVector {
+    /// A list of fixed amounts, one per declared type in declaration order.
+    pub fn fixed(amounts: &[f64]) -> Self {
+        ResourceVector::List(amounts.iter().map(|&x| Amount::Fixed(x)).collect())
+    }
+}
+
 /// `[scenario]`: name, description and the seed of every random stream.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -130,6 +137,17 @@ pub struct Meta {
     /// The scenario seed (MODEL.md §8 channel streams, placements, draws).
     #[serde(default)]
     pub seed: u64,
+}
+
+impl Meta {
+    /// `[scenario]` with this name and seed, the description empty as when it is left out.
+    pub fn new(name: impl Into<String>, seed: u64) -> Self {
+        Meta {
+            name: name.into(),
+            description: String::new(),
+            seed,
+        }
+    }
 }
 
 /// `behaviour = "cooperative" | "selfish"`.
@@ -207,6 +225,29 @@ pub struct UavSpec {
     pub velocity_gain: Option<f64>,
 }
 
+impl UavSpec {
+    /// A `[[uav]]` entry with these resources and every other key at the default it takes when
+    /// left out of the file.
+    pub fn new(resources: ResourceVector) -> Self {
+        UavSpec {
+            id: None,
+            count: one_u32(),
+            position: None,
+            speed_mps: speed_default(),
+            resources,
+            credit: None,
+            power_max_w: power_default(),
+            noise: noise_default(),
+            sensing_radius_m: sensing_default(),
+            behaviour: BehaviourName::default(),
+            withholding: None,
+            radius_m: None,
+            mass_kg: None,
+            velocity_gain: None,
+        }
+    }
+}
+
 /// How a target moves after it appears.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
@@ -255,6 +296,21 @@ pub struct TargetSpec {
     pub motion: Motion,
 }
 
+impl TargetSpec {
+    /// A `[[target]]` entry with this id and requirement and every other key at the default it
+    /// takes when left out of the file.
+    pub fn new(id: u32, requirement: ResourceVector) -> Self {
+        TargetSpec {
+            id,
+            time_s: 0.0,
+            position: None,
+            requirement,
+            leader: None,
+            motion: Motion::default(),
+        }
+    }
+}
+
 /// `[target_generator]`: targets arriving over time at random positions.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -275,6 +331,21 @@ pub struct TargetGenerator {
     /// How they move.
     #[serde(default)]
     pub motion: Motion,
+}
+
+impl TargetGenerator {
+    /// A `[target_generator]` of `count` targets with this requirement and every other key at
+    /// the default it takes when left out of the file.
+    pub fn new(count: u32, requirement: ResourceVector) -> Self {
+        TargetGenerator {
+            count,
+            first_id: None,
+            start_s: 0.0,
+            interval_s: 0.0,
+            requirement,
+            motion: Motion::default(),
+        }
+    }
 }
 
 /// A whole scenario file as written.
@@ -313,4 +384,44 @@ pub struct ScenarioFile {
     /// `[target_generator]`.
     #[serde(default)]
     pub target_generator: Option<TargetGenerator>,
+}
+
+impl ScenarioFile {
+    /// A file with only `[scenario]` written: every section at its default, no resource types,
+    /// UAVs or targets yet (add them before [`super::from_file`], which wants at least one of the
+    /// first two).
+    pub fn new(name: impl Into<String>, seed: u64) -> Self {
+        ScenarioFile {
+            scenario: Meta::new(name, seed),
+            field: Field::default(),
+            base: Base::default(),
+            resource: Vec::new(),
+            game: GameSettings::default(),
+            comms: CommsSettings::default(),
+            physics: PhysicsSettings::default(),
+            mission: MissionSettings::default(),
+            uav: Vec::new(),
+            target: Vec::new(),
+            target_generator: None,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn constructors_take_the_defaults_of_a_minimal_table() {
+        let uav: UavSpec = toml::from_str("resources = [1.0, 0.5]").unwrap();
+        assert_eq!(uav, UavSpec::new(ResourceVector::fixed(&[1.0, 0.5])));
+        let target: TargetSpec = toml::from_str("id = 4\nrequirement = [2.0]").unwrap();
+        assert_eq!(target, TargetSpec::new(4, ResourceVector::fixed(&[2.0])));
+        let g: TargetGenerator = toml::from_str("count = 3\nrequirement = [2.0]").unwrap();
+        assert_eq!(g, TargetGenerator::new(3, ResourceVector::fixed(&[2.0])));
+        let r: ResourceType = toml::from_str("name = \"fuel\"").unwrap();
+        assert_eq!(r, ResourceType::new("fuel"));
+        let file: ScenarioFile = toml::from_str("[scenario]\nname = \"x\"\nseed = 7").unwrap();
+        assert_eq!(file, ScenarioFile::new("x", 7));
+    }
 }

@@ -131,39 +131,56 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
 
 /// Parses and validates scenario text; `file` names it in errors.
 pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {
-    let invalid = |issues: Vec<Issue>| ScenarioError::Invalid {
-        file: file.to_string(),
-        issues,
-    };
     let parsed: ScenarioFile = toml::from_str(source).map_err(|e| {
         let field = match (e.span(), toml::de::DeTable::parse(source)) {
             (Some(span), Ok(doc)) => error::path_at(&doc, span).to_string(),
             _ => String::new(),
         };
-        invalid(vec![Issue {
-            field,
-            message: error::plain_types(e.message().trim()),
-            location: e.span().map(|s| Location::of(source, s)),
-        }])
+        ScenarioError::Invalid {
+            file: file.to_string(),
+            issues: vec![Issue {
+                field,
+                message: error::plain_types(e.message().trim()),
+                location: e.span().map(|s| Location::of(source, s)),
+            }],
+        }
     })?;
-    let findings = validate::validate(&parsed);
+    let doc = std::cell::OnceCell::new();
+    checked(parsed, file, |path| {
+        doc.get_or_init(|| toml::de::DeTable::parse(source).ok())
+            .as_ref()
+            .and_then(|d| error::locate(d, path))
+            .map(|s| Location::of(source, s))
+    })
+}
+
+/// Validates and builds a scenario given as a value, exactly as [`parse`] does a file's text;
+/// `origin` names it in errors, whose issues name the field path (a value has no lines).
+pub fn from_file(file: ScenarioFile, origin: &str) -> Result<Scenario, ScenarioError> {
+    checked(file, origin, |_| None)
+}
+
+/// Validates `file`, placing each issue with `locate`, and builds it when nothing is wrong.
+fn checked(
+    file: ScenarioFile,
+    origin: &str,
+    locate: impl Fn(&FieldPath) -> Option<Location>,
+) -> Result<Scenario, ScenarioError> {
+    let findings = validate::validate(&file);
     if !findings.is_empty() {
-        let doc = toml::de::DeTable::parse(source).ok();
-        return Err(invalid(
-            findings
+        return Err(ScenarioError::Invalid {
+            file: origin.to_string(),
+            issues: findings
                 .into_iter()
                 .map(|f| Issue {
-                    location: doc
-                        .as_ref()
-                        .and_then(|d| error::locate(d, &f.path))
-                        .map(|s| Location::of(source, s)),
+                    location: locate(&f.path),
                     field: f.path.to_string(),
                     message: f.message,
                 })
                 .collect(),
-        ));
+        });
     }
-    Ok(build::build(parsed))
+    Ok(build::build(file))
 }
 
 #[cfg(test)]
@@ -199,6 +216,37 @@ mod tests {
                 );
             }
         }
+    }
+
+    #[test]
+    fn a_value_builds_as_its_text_parses() {
+        let text = "[scenario]\nname = \"v\"\nseed = 9\n[[resource]]\nname = \"r1\"\n\
+                    [[uav]]\ncount = 3\nresources = [[0.2, 1.0]]\nspeed_mps = [8.0, 14.0]\n\
+                    [[target]]\nid = 1\nrequirement = [0.5]\n";
+        let mut f = ScenarioFile::new("v", 9);
+        f.resource.push(ResourceType::new("r1"));
+        let mut uav = UavSpec::new(ResourceVector::List(vec![Amount::Range(0.2, 1.0)]));
+        uav.count = 3;
+        uav.speed_mps = Amount::Range(8.0, 14.0);
+        f.uav.push(uav);
+        f.target.push(TargetSpec::new(1, ResourceVector::fixed(&[0.5])));
+        assert_eq!(from_file(f, "value").unwrap(), parse(text, "v.toml").unwrap());
+    }
+
+    #[test]
+    fn an_invalid_value_names_the_field_without_a_line() {
+        let mut f = ScenarioFile::new("v", 1);
+        f.resource.push(ResourceType::new("r1"));
+        let mut uav = UavSpec::new(ResourceVector::fixed(&[1.0]));
+        uav.speed_mps = Amount::Fixed(-1.0);
+        f.uav.push(uav);
+        let e = from_file(f, "ring scenario").unwrap_err();
+        assert_eq!(e.issues().len(), 1);
+        assert_eq!(e.issues()[0].location, None);
+        assert_eq!(
+            e.to_string(),
+            "ring scenario: uav[0].speed_mps: expected a finite number > 0, got -1"
+        );
     }
 
     #[test]

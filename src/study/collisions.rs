@@ -12,9 +12,9 @@ use super::stats::summary;
 use super::{write_output, Study, StudyError};
 use crate::game::Method;
 use crate::mission::{EventLog, Mission, RunOptions};
-use crate::scenario::Approach;
+use crate::model::ResourceType;
 use crate::rng::{stream, uniform, Purpose};
-use crate::scenario;
+use crate::scenario::{self, Amount, Approach, ResourceVector, ScenarioFile, TargetSpec, UavSpec};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -134,47 +134,40 @@ pub fn ring_scenario(
     speed_mps: f64,
     radius_m: f64,
     duration_s: f64,
-) -> String {
+) -> ScenarioFile {
     let mut r = stream(seed, Purpose::UavPlacement, &[n as u64]);
-    let mut s = format!(
-        r#"
-[scenario]
-name = "ring-{n}"
-seed = {seed}
-[field]
-radius_m = 300.0
-altitude_min_m = 20.0
-altitude_max_m = 60.0
-[[resource]]
-name = "r1"
-[game]
-kappa = 10.0
-snr_threshold = 0.001
-[mission]
-duration_s = {duration_s:?}
-service_time_s = 10.0
-[[target]]
-id = 1
-position = [0.0, 0.0, 0.0]
-requirement = [{:?}]
-"#,
-        0.1 * n as f64 - 0.05
-    );
+    let mut f = ScenarioFile::new(format!("ring-{n}"), seed);
+    f.field.radius_m = 300.0;
+    f.field.altitude_min_m = 20.0;
+    f.field.altitude_max_m = 60.0;
+    f.resource.push(ResourceType::new("r1"));
+    f.game.kappa = 10.0;
+    f.game.snr_threshold = 0.001;
+    f.mission.duration_s = duration_s;
+    f.mission.service_time_s = 10.0;
+    let mut target = TargetSpec::new(1, ResourceVector::fixed(&[0.1 * n as f64 - 0.05]));
+    target.position = Some([0.0; 3]);
+    f.target.push(target);
     let ring_m = uniform(&mut r, 50.0, 70.0);
     let phase = uniform(&mut r, 0.0, std::f64::consts::TAU);
     for k in 0..n {
         let jitter = uniform(&mut r, -0.3, 0.3) / n as f64;
         let a = phase + std::f64::consts::TAU * (k as f64 + jitter) / n as f64;
         let z = uniform(&mut r, 35.0, 45.0);
-        let _ = write!(
-            s,
-            "[[uav]]\nid = {}\nposition = [{:.3}, {:.3}, {z:.3}]\nresources = [0.1]\nsensing_radius_m = 100.0\nspeed_mps = {speed_mps:?}\nradius_m = {radius_m:?}\n",
-            k + 1,
-            ring_m * a.cos(),
-            ring_m * a.sin()
-        );
+        let mut uav = UavSpec::new(ResourceVector::fixed(&[0.1]));
+        uav.id = Some(k as u32 + 1);
+        uav.position = Some([ring_m * a.cos(), ring_m * a.sin(), z].map(millimetres));
+        uav.sensing_radius_m = 100.0;
+        uav.speed_mps = Amount::Fixed(speed_mps);
+        uav.radius_m = Some(radius_m);
+        f.uav.push(uav);
     }
-    s
+    f
+}
+
+/// `x` metres rounded to the millimetre, as the ring's positions have always been written.
+fn millimetres(x: f64) -> f64 {
+    (x * 1e3).round() / 1e3
 }
 
 impl Study for CollisionsStudy {
@@ -193,9 +186,9 @@ impl Study for CollisionsStudy {
         let c = &self.config;
         let (a, sp, ra, n, rep) = self.decode(index);
         let (speed, radius, size) = (c.speeds_mps[sp], c.radii_m[ra], c.sizes[n]);
-        let text = ring_scenario(seed, size, speed, radius, c.duration_s);
+        let file = ring_scenario(seed, size, speed, radius, c.duration_s);
         let fail = |message: String| StudyError::Run { index, message };
-        let mut s = scenario::parse(&text, "ring.toml").map_err(|e| fail(e.to_string()))?;
+        let mut s = scenario::from_file(file, "ring scenario").map_err(|e| fail(e.to_string()))?;
         s.mission.approach = c.approaches[a];
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
         m.run(None, |_| {}).map_err(|e| fail(e.to_string()))?;
@@ -439,5 +432,15 @@ mod tests {
         // Sizes 2 → 1.0, 4 → 0.5 (a dip), 6 → 3.0: c = [0, 1, 1, 1, 2, 3].
         let c = fit_curve(&[(2, 1.0), (4, 0.5), (6, 3.0)]);
         assert_eq!(c, vec![0.0, 1.0, 1.0, 1.0, 1.75, 3.0]);
+    }
+
+    #[test]
+    fn millimetres_round_as_three_decimals_written_and_read_back() {
+        let mut r = stream(1, Purpose::UavPlacement, &[0]);
+        for _ in 0..100_000 {
+            let x = uniform(&mut r, -80.0, 80.0);
+            let written: f64 = format!("{x:.3}").parse().unwrap();
+            assert_eq!(millimetres(x).to_bits(), written.to_bits(), "{x:?}");
+        }
     }
 }

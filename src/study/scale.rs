@@ -11,7 +11,8 @@ use super::{write_output, Study, StudyError};
 use crate::game::{merge_split, random_instance, InstanceTask, TaskContext};
 use crate::mission::{EventLog, Mission, RunOptions};
 use crate::rng::{stream, Purpose};
-use crate::scenario;
+use crate::model::ResourceType;
+use crate::scenario::{self, Amount, ResourceVector, ScenarioFile, TargetGenerator, UavSpec};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -84,46 +85,35 @@ impl ScaleStudy {
 }
 
 /// A swarm of `n` at the density of `swarm-1k` (1 000 UAVs in a 3 km disc).
-pub fn swarm_scenario(seed: u64, n: usize, sim_s: f64) -> String {
-    let radius = 3000.0 * (n as f64 / 1000.0).sqrt();
-    let targets = (n / 2).max(1);
-    let interval = (1.5 * 1000.0 / n as f64).clamp(0.1, 30.0);
-    format!(
-        r#"
-[scenario]
-name = "scale-{n}"
-seed = {seed}
-[field]
-radius_m = {radius:?}
-altitude_min_m = 40.0
-altitude_max_m = 120.0
-[[resource]]
-name = "fuel"
-[[resource]]
-name = "payload"
-[physics]
-solver_iterations = 1
-[game]
-alpha5 = 0.05
-kappa = 2.0
-snr_threshold = 0.05
-[mission]
-duration_s = {sim_s:?}
-end_when_done = false
-comms_range_m = 1500.0
-[[uav]]
-count = {n}
-speed_mps = [8.0, 14.0]
-resources = {{ fuel = [0.2, 1.0], payload = [0.2, 1.0] }}
-power_max_w = [1.0, 10.0]
-sensing_radius_m = 150.0
-[target_generator]
-count = {targets}
-start_s = 0.0
-interval_s = {interval:?}
-requirement = {{ fuel = [1.0, 2.5], payload = [0.5, 1.5] }}
-"#
-    )
+pub fn swarm_scenario(seed: u64, n: usize, sim_s: f64) -> ScenarioFile {
+    let ranges = |fuel: (f64, f64), payload: (f64, f64)| {
+        ResourceVector::Named(vec![
+            ("fuel".into(), Amount::Range(fuel.0, fuel.1)),
+            ("payload".into(), Amount::Range(payload.0, payload.1)),
+        ])
+    };
+    let mut f = ScenarioFile::new(format!("scale-{n}"), seed);
+    f.field.radius_m = 3000.0 * (n as f64 / 1000.0).sqrt();
+    f.field.altitude_min_m = 40.0;
+    f.field.altitude_max_m = 120.0;
+    f.resource = vec![ResourceType::new("fuel"), ResourceType::new("payload")];
+    f.physics.solver_iterations = 1;
+    f.game.alpha5 = 0.05;
+    f.game.kappa = 2.0;
+    f.game.snr_threshold = 0.05;
+    f.mission.duration_s = sim_s;
+    f.mission.end_when_done = false;
+    f.mission.comms_range_m = 1500.0;
+    let mut uav = UavSpec::new(ranges((0.2, 1.0), (0.2, 1.0)));
+    uav.count = n as u32;
+    uav.speed_mps = Amount::Range(8.0, 14.0);
+    uav.power_max_w = Amount::Range(1.0, 10.0);
+    uav.sensing_radius_m = 150.0;
+    f.uav.push(uav);
+    let mut targets = TargetGenerator::new((n / 2).max(1) as u32, ranges((1.0, 2.5), (0.5, 1.5)));
+    targets.interval_s = (1.5 * 1000.0 / n as f64).clamp(0.1, 30.0);
+    f.target_generator = Some(targets);
+    f
 }
 
 fn formation_time(seed: u64, n: usize, reps: usize) -> Result<f64, String> {
@@ -157,7 +147,7 @@ impl Study for ScaleStudy {
         let n = self.config.fleet_sizes[index];
         let fail = |message: String| StudyError::Run { index, message };
         let formation_s = formation_time(seed, n, self.config.formation_reps).map_err(fail)?;
-        let s = scenario::parse(&swarm_scenario(seed, n, self.config.sim_s), "scale.toml")
+        let s = scenario::from_file(swarm_scenario(seed, n, self.config.sim_s), "swarm scenario")
             .map_err(|e| fail(e.to_string()))?;
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
         let t0 = Instant::now();
