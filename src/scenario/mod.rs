@@ -229,8 +229,12 @@ mod tests {
         uav.count = 3;
         uav.speed_mps = Amount::Range(8.0, 14.0);
         f.uav.push(uav);
-        f.target.push(TargetSpec::new(1, ResourceVector::fixed(&[0.5])));
-        assert_eq!(from_file(f, "value").unwrap(), parse(text, "v.toml").unwrap());
+        f.target
+            .push(TargetSpec::new(1, ResourceVector::fixed(&[0.5])));
+        assert_eq!(
+            from_file(f, "value").unwrap(),
+            parse(text, "v.toml").unwrap()
+        );
     }
 
     #[test]
