@@ -461,18 +461,8 @@ impl Mission {
         self.totals
     }
 
-    /// Targets that have appeared so far.
-    pub fn appeared(&self) -> usize {
-        self.appeared
-    }
-
     /// Ids of the targets ever detected.
     pub fn detected(&self) -> &BTreeSet<TaskId> {
         &self.detected
-    }
-
-    /// The largest sensing radius of the fleet: the radius of every target's sensor ball, m.
-    pub fn sensor_radius_m(&self) -> f64 {
-        self.sensor_radius_m
     }
 }

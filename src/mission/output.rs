@@ -190,7 +190,7 @@ pub fn bench(
     let mut bare = mission.bare_world();
     for (k, t) in mission.targets.iter().enumerate() {
         if t.appear_s <= sim_s {
-            bare.add_target(k, t.position, mission.sensor_radius_m());
+            bare.add_target(k, t.position, mission.sensor_radius_m);
         }
     }
     bare.hover_all();

@@ -170,7 +170,7 @@ impl Summary {
             ended: m.ended(),
             uavs: m.uavs.len(),
             targets: m.targets.len(),
-            appeared: m.appeared(),
+            appeared: m.appeared,
             detected: m.detected().len(),
             completed: totals.completed,
             failed: totals.failed,

@@ -392,10 +392,12 @@ impl Mission {
         let Some(a) = self.active.remove(&task) else {
             return;
         };
-        self.sync_positions();
         let scenario = std::sync::Arc::clone(&self.scenario);
         let game_task = self.task_now(&a);
         let member_index: Vec<usize> = a.members.iter().map(|m| self.uav_index[m]).collect();
+        for &i in &member_index {
+            self.uavs[i].uav.position = self.world.uav_position(i);
+        }
         let outcome = {
             let members: Vec<&Uav> = member_index.iter().map(|&i| &self.uavs[i].uav).collect();
             execute(&game_task, &members, &scenario.resources)

@@ -9,17 +9,12 @@ use super::{CollisionPolicy, Mission, MissionEvent, NearPair, UavActivity};
 use crate::physics::Contact;
 use std::collections::{BTreeMap, BTreeSet};
 
-/// One thing that happened to UAVs in a step, by fleet index, for the step to act on.
+/// One thing that happened to UAVs in a step, by fleet index, for the step to act on: a
+/// Rapier contact or sensor change as the world reported it, or a failed controller or body.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Incident {
-    /// UAV `uav` came within its fleet's largest sensing radius of target `target`.
-    SensorEnter { target: usize, uav: usize },
-    /// UAV `uav` left that range again.
-    SensorExit { target: usize, uav: usize },
-    /// Two UAV hulls touched.
-    Collision { a: usize, b: usize },
-    /// A UAV touched the ground or the base station's mast.
-    Obstacle { uav: usize, with: Obstacle },
+    /// What Rapier reported.
+    Contact(Contact),
     /// A UAV's controller or body state failed.
     Fault { uav: usize, fault: Fault },
 }
@@ -51,19 +46,7 @@ impl Mission {
             .world
             .contacts()
             .iter()
-            .map(|&c| match c {
-                Contact::SensorEnter { target, uav } => Incident::SensorEnter { target, uav },
-                Contact::SensorExit { target, uav } => Incident::SensorExit { target, uav },
-                Contact::UavUav(a, b) => Incident::Collision { a, b },
-                Contact::UavGround(uav) => Incident::Obstacle {
-                    uav,
-                    with: Obstacle::Ground,
-                },
-                Contact::UavBase(uav) => Incident::Obstacle {
-                    uav,
-                    with: Obstacle::Base,
-                },
-            })
+            .map(|&c| Incident::Contact(c))
             .collect();
         out.extend(self.world.quarantined().iter().map(|&uav| Incident::Fault {
             uav,
@@ -78,13 +61,13 @@ impl Mission {
     pub(super) fn apply_incident(&mut self, t: f64, incident: Incident) {
         let disable = self.scenario.mission.collisions == CollisionPolicy::Disable;
         match incident {
-            Incident::SensorEnter { target, uav } => {
+            Incident::Contact(Contact::SensorEnter { target, uav }) => {
                 self.in_range.insert((target, uav));
             }
-            Incident::SensorExit { target, uav } => {
+            Incident::Contact(Contact::SensorExit { target, uav }) => {
                 self.in_range.remove(&(target, uav));
             }
-            Incident::Collision { a, b } => {
+            Incident::Contact(Contact::UavUav(a, b)) => {
                 if self.disabled(a) && self.disabled(b) {
                     return;
                 }
@@ -116,7 +99,12 @@ impl Mission {
                     }
                 }
             }
-            Incident::Obstacle { uav, with } => {
+            Incident::Contact(c @ (Contact::UavGround(uav) | Contact::UavBase(uav))) => {
+                let with = if matches!(c, Contact::UavBase(_)) {
+                    Obstacle::Base
+                } else {
+                    Obstacle::Ground
+                };
                 let id = self.uavs[uav].uav.id;
                 if self.disabled(uav) {
                     self.log.push(t, MissionEvent::GroundImpact { uav: id });
