@@ -62,6 +62,43 @@ impl Behaviour {
     }
 }
 
+/// Trust evidence (MODEL.md §7b): `s` delivered and `f` withheld, both starting at 0. The trust
+/// is the Beta(1, 1) posterior mean `(s + 1) / (s + f + 2)`: 0.5 for a UAV never observed.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Trust {
+    /// `s_i`: the (discounted) sum of the delivered fractions `o_i`.
+    pub s: f64,
+    /// `f_i`: the (discounted) sum of the withheld fractions `1 − o_i`.
+    pub f: f64,
+}
+
+impl Trust {
+    /// `t_i = (s_i + 1) / (s_i + f_i + 2)`.
+    pub fn value(self) -> f64 {
+        (self.s + 1.0) / (self.s + self.f + 2.0)
+    }
+
+    /// The evidence after one observation `o ∈ [0, 1]` with forgetting `λ ∈ (0, 1]`:
+    /// `s ← λ s + o`, `f ← λ f + (1 − o)`.
+    pub fn observed(self, o: f64, forgetting: f64) -> Trust {
+        Trust {
+            s: forgetting * self.s + o,
+            f: forgetting * self.f + (1.0 - o),
+        }
+    }
+}
+
+/// What the fleet knows of a UAV's past: its credit (MODEL.md §7a) and trust evidence (§7b).
+/// Both persist across operation rounds and through a mission.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Standing {
+    /// `C_i`.
+    pub credit: f64,
+    /// `s_i`, `f_i`.
+    pub trust: Trust,
+}
+
 /// A UAV `U_i` as the game sees it at formation time.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Uav {
@@ -82,6 +119,8 @@ pub struct Uav {
     pub noise: f64,
     /// Cooperative or selfish.
     pub behaviour: Behaviour,
+    /// The evidence of what it delivered against what it committed (MODEL.md §7b).
+    pub trust: Trust,
 }
 
 /// A detected task `k` with its leader (the detecting UAV).

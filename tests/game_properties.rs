@@ -54,6 +54,7 @@ fn instance(seed: u64, n_uav: usize, n_res: usize, n_tasks: usize) -> Instance {
             } else {
                 Behaviour::Cooperative
             },
+            trust: Default::default(),
         })
         .collect();
     let tasks = (1..=n_tasks.min(n_uav) as u32)

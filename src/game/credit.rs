@@ -2,9 +2,11 @@
 //!
 //! `a_i = Σ_{j ∈ J_k} γ_1(contributed_i^j / τ_k^j)`, `ΔC_i = τ_k a_i / Σ_{l ∈ S_k} a_l`,
 //! `C̃_i = C_i + ΔC_i` for members, then every credit is rescaled to `[0, C]`; if all `C̃` are
-//! equal, every credit is reset to `C`.
+//! equal, every credit is reset to `C`. The paper updates "after completing a task": with
+//! `game.credit_on_shortfall = "none"` (the default) outcomes with a shortfall are left out, and
+//! a step that completed nothing changes no credit.
 
-use super::{gamma_1, Outcome};
+use super::{gamma_1, CreditOnShortfall, GameSettings, Outcome};
 use crate::model::{ResourceType, Task, UavId};
 use std::collections::BTreeMap;
 
@@ -21,17 +23,26 @@ pub struct CreditUpdate {
     pub after: f64,
 }
 
-/// Applies the outcomes of the tasks completed in one step to `credits` (every UAV of the fleet)
-/// and returns each UAV's change, by id. `tasks` must hold each outcome's task.
+/// Applies the outcomes of the tasks executed in one step to `credits` (every UAV of the fleet)
+/// and returns each UAV's change, by id; empty when no outcome counts (see the module doc).
+/// `tasks` must hold each outcome's task.
 pub fn update_credits(
     credits: &mut BTreeMap<UavId, f64>,
     outcomes: &[Outcome],
     tasks: &[&Task],
     resources: &[ResourceType],
-    initial_credit: f64,
+    game: &GameSettings,
 ) -> Vec<CreditUpdate> {
+    let counted: Vec<&Outcome> = outcomes
+        .iter()
+        .filter(|o| o.completed() || game.credit_on_shortfall == CreditOnShortfall::Update)
+        .collect();
+    if counted.is_empty() {
+        return Vec::new();
+    }
+    let initial_credit = game.initial_credit;
     let mut gain: BTreeMap<UavId, f64> = BTreeMap::new();
-    for o in outcomes {
+    for o in counted {
         let Some(task) = tasks.iter().find(|t| t.id == o.task) else {
             continue;
         };
@@ -104,7 +115,7 @@ mod tests {
         let (r, u, t) = (resources(), uavs(), task());
         let o = execute(&t, &[&u[0], &u[1]], &r);
         let mut credits: BTreeMap<UavId, f64> = [(1, 1.0), (2, 1.0), (3, 1.0)].into();
-        let ch = update_credits(&mut credits, &[o], &[&t], &r, 1.0);
+        let ch = update_credits(&mut credits, &[o], &[&t], &r, &update());
         assert!((ch[0].gain - 2.0 / 3.0).abs() < 1e-12);
         assert!((ch[1].gain - 7.0 / 3.0).abs() < 1e-12);
         assert_eq!(ch[2].gain, 0.0);
@@ -121,7 +132,7 @@ mod tests {
         u[1].behaviour = Behaviour::Selfish { withholding: 1.0 };
         let o = execute(&t, &[&u[0], &u[1]], &r);
         let mut credits: BTreeMap<UavId, f64> = [(1, 1.0), (2, 1.0), (3, 1.0)].into();
-        let ch = update_credits(&mut credits, &[o], &[&t], &r, 1.0);
+        let ch = update_credits(&mut credits, &[o], &[&t], &r, &update());
         assert!((ch[0].gain - 3.0).abs() < 1e-12);
         assert_eq!(ch[1].gain, 0.0);
         assert_eq!(
@@ -130,15 +141,49 @@ mod tests {
         );
     }
 
-    /// All C̃ equal (nothing was executed, credits all 0.3) → every credit resets to C = 1.
+    /// Every credit counts shortfalls, as `credit_on_shortfall = "update"` says.
+    fn update() -> GameSettings {
+        GameSettings {
+            credit_on_shortfall: CreditOnShortfall::Update,
+            ..Default::default()
+        }
+    }
+
+    /// All C̃ equal (nothing gained: the coalition's only required type is one nobody holds)
+    /// → every credit resets to C = 1.
     #[test]
     fn all_equal_credits_reset() {
-        let r = resources();
-        let mut credits: BTreeMap<UavId, f64> = [(1, 0.3), (2, 0.3)].into();
-        update_credits(&mut credits, &[], &[], &r, 1.0);
+        let (r, u, mut t) = (resources(), uavs(), task());
+        t.requirement = vec![0.0, 1.0];
+        let o = execute(&t, &[&u[2]], &r);
+        let mut credits: BTreeMap<UavId, f64> = [(1, 0.3), (2, 0.3), (3, 0.3)].into();
+        update_credits(&mut credits, &[o], &[&t], &r, &update());
         assert_eq!(
             credits.values().copied().collect::<Vec<_>>(),
-            vec![1.0, 1.0]
+            vec![1.0, 1.0, 1.0]
         );
+    }
+
+    /// With the default `credit_on_shortfall = "none"`, a shortfall changes no credit: a selfish
+    /// U2 with q = 1 leaves r2 short; with `"update"` U1 would get all of τ_k.
+    #[test]
+    fn shortfall_changes_no_credit_by_default() {
+        let (r, mut u, t) = (resources(), uavs(), task());
+        u[1].behaviour = Behaviour::Selfish { withholding: 1.0 };
+        let o = execute(&t, &[&u[0], &u[1]], &r);
+        assert!(!o.completed());
+        let mut credits: BTreeMap<UavId, f64> = [(1, 0.4), (2, 1.0), (3, 0.7)].into();
+        let before = credits.clone();
+        let ch = update_credits(
+            &mut credits,
+            &[o.clone()],
+            &[&t],
+            &r,
+            &GameSettings::default(),
+        );
+        assert!(ch.is_empty());
+        assert_eq!(credits, before);
+        let ch = update_credits(&mut credits, &[o], &[&t], &r, &update());
+        assert!((ch[0].gain - 3.0).abs() < 1e-12);
     }
 }

@@ -45,6 +45,7 @@ pub fn random_uavs(
             power_max_w: 10.0,
             noise: 1.0,
             behaviour: crate::model::Behaviour::Cooperative,
+            trust: Default::default(),
         })
         .collect()
 }

@@ -17,6 +17,7 @@ mod merge_split;
 mod metrics;
 mod negotiation;
 mod settings;
+mod trust;
 mod value;
 
 pub use crate::model::SettingError;
@@ -30,10 +31,11 @@ pub use instances::{consumable_types, random_instance, random_uavs, Instance, In
 pub use merge_split::{merge_split, MergeSplit};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
 pub use negotiation::{
-    bidders_for, form_coalitions, Alone, Answer, Coalition, Formation, FormationStep,
-    NegotiationEvent, Request,
+    bidders_for, filtered_for, form_coalitions, Alone, Answer, Coalition, FilterReason, Filtered,
+    Formation, FormationStep, Handover, NegotiationEvent, Request,
 };
-pub use settings::GameSettings;
+pub use settings::{CreditOnShortfall, GameSettings, TrustMode};
+pub use trust::{delivered_share, update_trust, TrustUpdate};
 pub use value::{gamma, gamma_1, Accumulator, Candidate, TaskContext, Terms, Value};
 
 use crate::comms::{self, ChannelPair, CommsError, CommsSettings, Relay};
@@ -281,6 +283,7 @@ pub(crate) mod fixtures {
             power_max_w: 2.0,
             noise: 1.0,
             behaviour: Behaviour::Cooperative,
+            trust: Default::default(),
         }
     }
 

@@ -34,6 +34,11 @@ pub struct Coalition {
     pub alone: bool,
     /// When no feasible coalition exists: the best proposal, which was not requested.
     pub infeasible_proposal: Option<Vec<UavId>>,
+    /// The detector that handed the task to `leader` because it was untrusted (MODEL.md §7b).
+    pub handed_over_from: Option<UavId>,
+    /// The detector is untrusted and no trusted UAV was free to lead: the task stays unassigned
+    /// (`leader` is the detector, `formed` is false).
+    pub unassigned: bool,
 }
 
 /// A leader formed a coalition over its bidders in negotiation round `round` (merge-and-split or
@@ -71,6 +76,38 @@ pub struct Alone {
     pub leader: UavId,
 }
 
+/// Why a UAV that holds a required type did not bid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FilterReason {
+    /// Its credit is below `game.min_credit` (MODEL.md §2 step 4).
+    Credit,
+    /// Its trust is below `game.trust_min` (MODEL.md §7b).
+    Untrusted,
+}
+
+/// A UAV left out of task `task`'s bidders in the first request round.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Filtered {
+    pub task: TaskId,
+    pub uav: UavId,
+    pub reason: FilterReason,
+    pub credit: f64,
+    pub trust: f64,
+}
+
+/// An untrusted detector handed task `task` to the most trusted free UAV (MODEL.md §7b).
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct Handover {
+    pub task: TaskId,
+    pub from: UavId,
+    pub to: UavId,
+    /// The detector's trust.
+    pub from_trust: f64,
+    /// The new leader's trust.
+    pub to_trust: f64,
+}
+
 /// What happened during a negotiation, in order, for event logs. The mission logs the
 /// formation, request, answer and lone-leader steps with these same payloads.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -93,6 +130,12 @@ pub enum NegotiationEvent {
     Infeasible { round: u32, task: TaskId },
     /// The detector covered the task alone.
     Alone(Alone),
+    /// An untrusted detector handed its task over.
+    Handover(Handover),
+    /// An untrusted detector found no trusted free UAV to hand its task to.
+    Unassigned { task: TaskId, detector: UavId },
+    /// A UAV that holds a required type was left out of the bidders.
+    Filtered(Filtered),
 }
 
 /// The result of negotiating a set of tasks together.
@@ -108,22 +151,129 @@ pub struct Formation {
     pub events: Vec<NegotiationEvent>,
 }
 
-/// The bidders of `task` (MODEL.md §2 step 4): UAVs that are not leaders, not unavailable,
-/// hold at least one required type and have at least `min_credit`, by id.
-pub fn bidders_for(problem: &Problem<'_>, task: &Task, excluded: &BTreeSet<UavId>) -> Vec<UavId> {
+/// The UAVs that could answer `task`'s proposal before any filter: not leaders, not excluded,
+/// not busy, holding at least one required type; in `problem.uavs` order.
+fn reachable<'u>(
+    problem: &'u Problem<'_>,
+    task: &'u Task,
+    excluded: &'u BTreeSet<UavId>,
+) -> impl Iterator<Item = &'u crate::model::Uav> + 'u {
     let leaders: BTreeSet<UavId> = problem.tasks.iter().map(|t| t.leader).collect();
     // A set, not a scan of the list per UAV: a mission's busy list can hold most of the fleet.
     let busy: std::collections::HashSet<UavId> = problem.busy.iter().copied().collect();
-    let mut ids: Vec<UavId> = problem
+    problem
         .uavs
         .iter()
-        .filter(|u| !leaders.contains(&u.id) && !excluded.contains(&u.id) && !busy.contains(&u.id))
-        .filter(|u| u.credit >= problem.game.min_credit)
-        .filter(|u| task.required_types().any(|j| u.resources[j] > 0.0))
+        .filter(move |u| {
+            !leaders.contains(&u.id) && !excluded.contains(&u.id) && !busy.contains(&u.id)
+        })
+        .filter(move |u| task.required_types().any(|j| u.resources[j] > 0.0))
+}
+
+/// Why `u` may not bid, if it may not: credit below `min_credit`, or (with `trust = "filter"`)
+/// trust below `trust_min`.
+fn screened(problem: &Problem<'_>, u: &crate::model::Uav) -> Option<FilterReason> {
+    if u.credit < problem.game.min_credit {
+        Some(FilterReason::Credit)
+    } else if !problem.game.trusted(u.trust) {
+        Some(FilterReason::Untrusted)
+    } else {
+        None
+    }
+}
+
+/// The bidders of `task` (MODEL.md §2 step 4, §7b): UAVs that are not leaders, not unavailable,
+/// hold at least one required type, have at least `min_credit` and, with `trust = "filter"`, at
+/// least `trust_min` trust; by id.
+pub fn bidders_for(problem: &Problem<'_>, task: &Task, excluded: &BTreeSet<UavId>) -> Vec<UavId> {
+    let mut ids: Vec<UavId> = reachable(problem, task, excluded)
+        .filter(|u| screened(problem, u).is_none())
         .map(|u| u.id)
         .collect();
     ids.sort_unstable();
     ids
+}
+
+/// The UAVs [`bidders_for`] leaves out by credit or trust, by id.
+pub fn filtered_for(
+    problem: &Problem<'_>,
+    task: &Task,
+    excluded: &BTreeSet<UavId>,
+) -> Vec<Filtered> {
+    let mut out: Vec<Filtered> = reachable(problem, task, excluded)
+        .filter_map(|u| {
+            screened(problem, u).map(|reason| Filtered {
+                task: task.id,
+                uav: u.id,
+                reason,
+                credit: u.credit,
+                trust: u.trust.value(),
+            })
+        })
+        .collect();
+    out.sort_by_key(|f| f.uav);
+    out
+}
+
+/// Leadership handover (MODEL.md §7b): with `trust = "filter"`, each task (by id) whose detector
+/// is untrusted goes to the most trusted UAV that could bid for it (ties: nearest to the target,
+/// then lowest id), which then leads. Returns the tasks as they will be negotiated, the tasks
+/// left unassigned because no such UAV is free, and the events.
+fn hand_over(problem: &Problem<'_>) -> (Vec<Task>, Vec<Task>, Vec<NegotiationEvent>) {
+    let mut tasks: Vec<Task> = problem.tasks.to_vec();
+    tasks.sort_by_key(|t| t.id);
+    let (mut kept, mut unassigned, mut events) = (Vec::new(), Vec::new(), Vec::new());
+    for i in 0..tasks.len() {
+        let t = &tasks[i];
+        let Some(detector) = problem.uavs.iter().find(|u| u.id == t.leader) else {
+            kept.push(t.clone());
+            continue;
+        };
+        if problem.game.trusted(detector.trust) {
+            kept.push(t.clone());
+            continue;
+        }
+        let current = Problem {
+            tasks: &tasks,
+            ..problem.clone()
+        };
+        let none = BTreeSet::new();
+        let best = reachable(&current, t, &none)
+            .filter(|u| screened(&current, u).is_none())
+            .min_by(|a, b| {
+                b.trust
+                    .value()
+                    .total_cmp(&a.trust.value())
+                    .then(
+                        a.position
+                            .distance(t.position)
+                            .total_cmp(&b.position.distance(t.position)),
+                    )
+                    .then(a.id.cmp(&b.id))
+            })
+            .map(|u| (u.id, u.trust.value()));
+        match best {
+            Some((to, to_trust)) => {
+                events.push(NegotiationEvent::Handover(Handover {
+                    task: t.id,
+                    from: t.leader,
+                    to,
+                    from_trust: detector.trust.value(),
+                    to_trust,
+                }));
+                tasks[i].leader = to;
+                kept.push(tasks[i].clone());
+            }
+            None => {
+                events.push(NegotiationEvent::Unassigned {
+                    task: t.id,
+                    detector: t.leader,
+                });
+                unassigned.push(t.clone());
+            }
+        }
+    }
+    (kept, unassigned, events)
 }
 
 fn coalition_of(
@@ -146,6 +296,8 @@ fn coalition_of(
         formed: value.feasible,
         alone: false,
         infeasible_proposal: None,
+        handed_over_from: None,
+        unassigned: false,
         members,
         value,
     })
@@ -153,10 +305,8 @@ fn coalition_of(
 
 /// Negotiates every task of `problem` together with `method` and returns the coalitions.
 pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formation, GameError> {
-    let mut tasks: Vec<&Task> = problem.tasks.iter().collect();
-    tasks.sort_by_key(|t| t.id);
     let mut seen = BTreeSet::new();
-    for t in &tasks {
+    for t in problem.tasks {
         problem.uav(t.leader)?;
         if !seen.insert(t.leader) {
             return Err(GameError::BadTask {
@@ -165,8 +315,24 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
             });
         }
     }
+    let (negotiated, unassigned, events) = hand_over(problem);
+    let detectors: BTreeMap<TaskId, UavId> =
+        problem.tasks.iter().map(|t| (t.id, t.leader)).collect();
+    let handed = Problem {
+        tasks: &negotiated,
+        ..problem.clone()
+    };
+    let problem = &handed;
     let mut n = Negotiation::new(problem);
-    let mut pending = n.leaders_alone(tasks)?;
+    n.events = events;
+    for t in &unassigned {
+        let ctx = TaskContext::new(problem, t, &[])?;
+        let mut c = coalition_of(&ctx, problem, &[0])?;
+        c.formed = false;
+        c.unassigned = true;
+        n.result.insert(t.id, c);
+    }
+    let mut pending = n.leaders_alone(negotiated.iter().collect())?;
     while !pending.is_empty() {
         n.rounds += 1;
         let proposals = n.propose(method, &pending)?;
@@ -181,8 +347,14 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
         }
         pending = next;
     }
+    let mut coalitions: Vec<Coalition> = n.result.into_values().collect();
+    for c in &mut coalitions {
+        if detectors.get(&c.task).is_some_and(|&d| d != c.leader) {
+            c.handed_over_from = detectors.get(&c.task).copied();
+        }
+    }
     Ok(Formation {
-        coalitions: n.result.into_values().collect(),
+        coalitions,
         negotiation_rounds: n.rounds,
         no_answers: n.no_answers,
         events: n.events,
@@ -265,6 +437,13 @@ impl<'p, 'a> Negotiation<'p, 'a> {
             let keep = self.kept.get(&t.id).cloned().unwrap_or_default();
             unavailable.retain(|u| !keep.contains(u));
             let bidders = bidders_for(problem, t, &unavailable);
+            if round == 1 {
+                self.events.extend(
+                    filtered_for(problem, t, &unavailable)
+                        .into_iter()
+                        .map(NegotiationEvent::Filtered),
+                );
+            }
             self.events.push(NegotiationEvent::Proposal {
                 round,
                 task: t.id,

@@ -3,6 +3,44 @@
 use crate::model::SettingError;
 use serde::{Deserialize, Serialize};
 
+/// What a task that ends with a shortfall does to the credits (MODEL.md §7a).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum CreditOnShortfall {
+    /// The paper: credits are updated only after a task is completed.
+    #[default]
+    None,
+    /// The same formula as a completed task.
+    Update,
+}
+
+/// How trust (MODEL.md §7b) is used.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum TrustMode {
+    /// The paper: trust is computed and reported but not used.
+    Off,
+    /// Bidders under `trust_min` are ignored and an untrusted detector hands its task over.
+    #[default]
+    Filter,
+}
+
+impl TrustMode {
+    /// The name used in scenario files, on the command line and in CSV.
+    pub fn name(self) -> &'static str {
+        match self {
+            TrustMode::Off => "off",
+            TrustMode::Filter => "filter",
+        }
+    }
+}
+
+impl std::fmt::Display for TrustMode {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.pad(self.name())
+    }
+}
+
 /// Every game setting a scenario or `covey solve` input may override.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -30,6 +68,14 @@ pub struct GameSettings {
     pub initial_credit: f64,
     /// Bidders whose credit is below this are ignored (0: no filter).
     pub min_credit: f64,
+    /// What a shortfall does to the credits (MODEL.md §7a).
+    pub credit_on_shortfall: CreditOnShortfall,
+    /// Whether trust (MODEL.md §7b) filters bidders and leaders.
+    pub trust: TrustMode,
+    /// The trust under which a UAV neither bids nor leads (with `trust = "filter"`).
+    pub trust_min: f64,
+    /// `λ`: the evidence decay per observation, in `(0, 1]`.
+    pub trust_forgetting: f64,
     /// `ε_v`: the margin a merge or split must gain.
     pub value_epsilon: f64,
     /// The largest subset a split tries to drop (when splits are not exhaustive).
@@ -58,6 +104,10 @@ impl Default for GameSettings {
             snr_threshold: 1.0,
             initial_credit: 1.0,
             min_credit: 0.0,
+            credit_on_shortfall: CreditOnShortfall::None,
+            trust: TrustMode::Filter,
+            trust_min: 0.45,
+            trust_forgetting: 1.0,
             value_epsilon: 1e-9,
             split_max: 2,
             split_exhaustive_below: 12,
@@ -68,6 +118,12 @@ impl Default for GameSettings {
 }
 
 impl GameSettings {
+    /// Whether a UAV with `trust` may bid and lead: always with `trust = "off"`, else when its
+    /// trust is at least `trust_min` (MODEL.md §7b).
+    pub fn trusted(&self, trust: crate::model::Trust) -> bool {
+        self.trust == TrustMode::Off || trust.value() >= self.trust_min
+    }
+
     /// `collision_cost(n)` (MODEL.md §3, covey extension).
     pub fn collision_cost_of(&self, n: usize) -> f64 {
         if self.collision_cost.is_empty() {
@@ -114,6 +170,16 @@ impl GameSettings {
             nonneg(self.min_credit) && self.min_credit <= self.initial_credit,
             "min_credit",
             "a number in [0, initial_credit]",
+        );
+        need(
+            nonneg(self.trust_min) && self.trust_min <= 1.0,
+            "trust_min",
+            "a number in [0, 1]",
+        );
+        need(
+            pos(self.trust_forgetting) && self.trust_forgetting <= 1.0,
+            "trust_forgetting",
+            "a number in (0, 1]",
         );
         need(
             nonneg(self.value_epsilon),

@@ -2,8 +2,11 @@
 //! defaults are MODEL.md §10's. It depends on the game, comms and model only.
 
 use crate::comms::{ChannelPair, CommsSettings, C64};
-use crate::game::{form_coalitions, Channels, GameError, GameSettings, Method, Problem, Terms};
-use crate::model::{Base, Behaviour, ResourceType, Task, TaskId, Uav, UavId};
+use crate::game::{
+    form_coalitions, Channels, Filtered, GameError, GameSettings, Handover, Method,
+    NegotiationEvent, Problem, Terms,
+};
+use crate::model::{Base, Behaviour, ResourceType, Task, TaskId, Trust, Uav, UavId};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -61,6 +64,9 @@ pub struct UavInput {
     /// Selfish withholding fraction `q_i`, if selfish.
     #[serde(default)]
     pub withholding: Option<f64>,
+    /// Trust evidence `{"s": …, "f": …}` (MODEL.md §7b; default none: trust 0.5).
+    #[serde(default)]
+    pub trust: Trust,
 }
 
 /// One task of the input.
@@ -150,6 +156,12 @@ pub struct CoalitionOutput {
     /// When not formed: the best (infeasible) proposal.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub infeasible_proposal: Option<Vec<UavId>>,
+    /// The untrusted detector that handed the task to `leader` (MODEL.md §7b).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub handed_over_from: Option<UavId>,
+    /// The detector is untrusted and no trusted UAV could lead: not formed.
+    #[serde(skip_serializing_if = "std::ops::Not::not")]
+    pub unassigned: bool,
 }
 
 /// The whole output.
@@ -161,6 +173,12 @@ pub struct SolveOutput {
     pub negotiation_rounds: u32,
     /// No answers given (`m_s`).
     pub no_answers: u32,
+    /// UAVs that hold a required type but did not bid, with why (credit or trust).
+    pub filtered: Vec<Filtered>,
+    /// Leadership handovers from untrusted detectors.
+    pub handovers: Vec<Handover>,
+    /// Each UAV's trust `(s + 1) / (s + f + 2)`, by id.
+    pub trust: BTreeMap<UavId, f64>,
 }
 
 /// Why a `solve` input was rejected or could not be solved.
@@ -295,6 +313,14 @@ fn validate_uavs(p: &mut Vec<(String, String)>, i: &SolveInput) -> BTreeSet<UavI
             f("noise"),
             "a finite number > 0",
         );
+        for (name, x) in [("s", u.trust.s), ("f", u.trust.f)] {
+            check(
+                p,
+                nonneg(x),
+                format!("uavs[{n}].trust.{name}"),
+                "a finite number ≥ 0",
+            );
+        }
         if let Some(q) = u.withholding {
             check(
                 p,
@@ -428,6 +454,7 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
                 .map_or(Behaviour::Cooperative, |q| Behaviour::Selfish {
                     withholding: q,
                 }),
+            trust: u.trust,
         })
         .collect();
     let tasks: Vec<Task> = i
@@ -471,7 +498,26 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
         file: file.into(),
         error,
     })?;
+    let filtered = f
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            NegotiationEvent::Filtered(x) => Some(x.clone()),
+            _ => None,
+        })
+        .collect();
+    let handovers = f
+        .events
+        .iter()
+        .filter_map(|e| match e {
+            NegotiationEvent::Handover(x) => Some(x.clone()),
+            _ => None,
+        })
+        .collect();
     Ok(SolveOutput {
+        filtered,
+        handovers,
+        trust: uavs.iter().map(|u| (u.id, u.trust.value())).collect(),
         coalitions: f
             .coalitions
             .into_iter()
@@ -487,6 +533,8 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
                 formed: c.formed,
                 alone: c.alone,
                 infeasible_proposal: c.infeasible_proposal,
+                handed_over_from: c.handed_over_from,
+                unassigned: c.unassigned,
             })
             .collect(),
         negotiation_rounds: f.negotiation_rounds,

@@ -1,7 +1,9 @@
 //! The mission's event log: every step of the protocol and every physical incident, one JSON
 //! object per line (`events.jsonl`), each with its sim time `t` in seconds.
 
-use crate::game::{Alone, Answer, FormationStep, NegotiationEvent, Request};
+use crate::game::{
+    Alone, Answer, FilterReason, Filtered, FormationStep, Handover, NegotiationEvent, Request,
+};
 use crate::model::{TaskId, UavId};
 use serde::{Serialize, Serializer};
 use std::fmt;
@@ -71,6 +73,28 @@ impl fmt::Display for DisableReason {
             DisableReason::Injected(why) => f.write_str(why),
         }
     }
+}
+
+/// Why a task changed leader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum HandoverReason {
+    /// The leader dropped out; a member takes over.
+    Disabled,
+    /// The detector's trust is below `game.trust_min` (MODEL.md §7b).
+    Untrusted,
+}
+
+/// One member's trust after an execution (MODEL.md §7b).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct TrustChange {
+    pub uav: UavId,
+    /// `o_i`: the share of its commitment it delivered.
+    pub delivered: f64,
+    /// Its trust after.
+    pub trust: f64,
+    pub s: f64,
+    pub f: f64,
 }
 
 /// Why a mission ended.
@@ -210,12 +234,25 @@ pub enum MissionEvent {
     Fault { uav: UavId, fault: Fault },
     /// A coalition lost a member and forms again without it.
     Reformation { task: TaskId, without: UavId },
-    /// The leader dropped out; a member takes over the task.
+    /// The task changed leader: the leader dropped out and a member takes over, or an
+    /// untrusted detector handed it to the most trusted free UAV.
     LeaderHandover {
         task: TaskId,
         from: UavId,
         to: UavId,
+        reason: HandoverReason,
     },
+    /// An untrusted detector found no trusted free UAV to lead; it holds the task until one is.
+    Unassigned { task: TaskId, detector: UavId },
+    /// A UAV was left out of a task's bidders for the first time in the mission.
+    Filtered(Filtered),
+    /// Trust after a task (MODEL.md §7b), for every member that committed a consumable.
+    TrustUpdate {
+        task: TaskId,
+        members: Vec<TrustChange>,
+    },
+    /// A target fell short `attempts` times (`mission.max_attempts_per_target`) and is given up.
+    TargetAbandoned { target: TaskId, attempts: u32 },
     /// A task lost every member; its target can be detected again.
     Abandoned { task: TaskId },
     /// A UAV left the field (beyond the margin).
@@ -263,6 +300,15 @@ impl MissionEvent {
             N::Answer(a) => vec![MissionEvent::Answer(a)],
             N::Alone(a) => vec![MissionEvent::Alone(a)],
             N::Infeasible { .. } => Vec::new(),
+            N::Handover(Handover { task, from, to, .. }) => vec![MissionEvent::LeaderHandover {
+                task,
+                from,
+                to,
+                reason: HandoverReason::Untrusted,
+            }],
+            N::Unassigned { task, detector } => vec![MissionEvent::Unassigned { task, detector }],
+            // The mission logs a UAV's first filtering only (`Mission::apply_negotiation`).
+            N::Filtered(_) => Vec::new(),
         }
     }
 
@@ -350,8 +396,37 @@ impl MissionEvent {
             E::Disabled { uav, reason } => format!("U{uav} disabled: {reason}"),
             E::Fault { uav, fault } => format!("U{uav} fault: {fault}"),
             E::Reformation { task, without } => format!("task {task} re-forms without U{without}"),
-            E::LeaderHandover { task, from, to } => {
-                format!("task {task}: U{to} takes over from U{from}")
+            E::LeaderHandover {
+                task,
+                from,
+                to,
+                reason,
+            } => match reason {
+                HandoverReason::Disabled => format!("task {task}: U{to} takes over from U{from}"),
+                HandoverReason::Untrusted => {
+                    format!("task {task}: U{from} is untrusted; U{to} leads")
+                }
+            },
+            E::Unassigned { task, detector } => {
+                format!("task {task}: U{detector} is untrusted and no trusted UAV is free")
+            }
+            E::Filtered(Filtered {
+                uav,
+                reason,
+                trust,
+                credit,
+                ..
+            }) => match reason {
+                FilterReason::Untrusted => {
+                    format!("U{uav} filtered out: trust {trust:.2} below trust_min")
+                }
+                FilterReason::Credit => {
+                    format!("U{uav} filtered out: credit {credit:.2} below min_credit")
+                }
+            },
+            E::TrustUpdate { task, .. } => format!("trust updated after task {task}"),
+            E::TargetAbandoned { target, attempts } => {
+                format!("target {target} abandoned after {attempts} shortfalls")
             }
             E::Abandoned { task } => format!("task {task} abandoned"),
             E::LeftField { uav, .. } => format!("U{uav} left the field"),

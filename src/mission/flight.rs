@@ -26,7 +26,7 @@ impl Mission {
         for (k, target) in self.targets.iter_mut().enumerate() {
             if matches!(
                 target.progress,
-                TargetProgress::Pending | TargetProgress::Done
+                TargetProgress::Pending | TargetProgress::Done | TargetProgress::Abandoned
             ) {
                 continue;
             }

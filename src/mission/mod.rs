@@ -25,7 +25,9 @@ mod state;
 mod tasks;
 mod watch;
 
-pub use events::{DisableReason, EndReason, EventLog, Fault, MissionEvent, Obstacle};
+pub use events::{
+    DisableReason, EndReason, EventLog, Fault, HandoverReason, MissionEvent, Obstacle, TrustChange,
+};
 pub use output::{bench, peak_rss_bytes, run_to_dir, BenchReport, RunError};
 pub use report::{timeseries_csv, CoalitionSizeRow, Summary, TaskRecord, TimeseriesRow};
 pub use scenes::{scene_of, MissionScenes};
@@ -141,6 +143,8 @@ pub struct Mission {
     to_negotiate: BTreeSet<TaskId>,
     retry_due: bool,
     attempt: u32,
+    /// UAVs the event log has already reported as filtered out of some task's bidders.
+    filtered_once: BTreeSet<UavId>,
     near: BTreeMap<(usize, usize), NearPair>,
     proximity_every: u64,
     control_every: u64,
@@ -213,6 +217,7 @@ impl Mission {
             to_negotiate: BTreeSet::new(),
             retry_due: false,
             attempt: 0,
+            filtered_once: BTreeSet::new(),
             near: BTreeMap::new(),
             proximity_every: ((1.0 / PROXIMITY_CHECK_HZ) / ps.dt_s).round().max(1.0) as u64,
             control_every: ps.control_every(),
@@ -358,7 +363,7 @@ impl Mission {
             && self
                 .targets
                 .iter()
-                .all(|x| x.progress == TargetProgress::Done)
+                .all(|x| matches!(x.progress, TargetProgress::Done | TargetProgress::Abandoned))
         {
             self.finish(EndReason::AllTargetsDone);
         }

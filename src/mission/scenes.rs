@@ -101,6 +101,7 @@ pub fn scene_of(m: &Mission) -> Scene {
                 TargetProgress::Detected => TargetStatus::Detected,
                 TargetProgress::Served => TargetStatus::Served,
                 TargetProgress::Done => TargetStatus::Done,
+                TargetProgress::Abandoned => TargetStatus::Failed,
             },
         })
         .collect();
@@ -147,6 +148,12 @@ impl SceneSource for MissionScenes {
             scene: scene_of(&self.mission),
             events,
             credits: self.mission.credits().into_iter().collect(),
+            trust: self
+                .mission
+                .trust()
+                .into_iter()
+                .map(|(u, t)| (u, t.value()))
+                .collect(),
         }))
     }
 

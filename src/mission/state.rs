@@ -68,6 +68,8 @@ pub enum TargetProgress {
     Served,
     /// Executed with every requirement met.
     Done,
+    /// Given up after `mission.max_attempts_per_target` shortfalls.
+    Abandoned,
 }
 
 /// One UAV of the mission.
@@ -180,8 +182,7 @@ pub(super) struct NearPair {
 /// The fleet as drawn for round 0: each UAV's body for the physics and its mission state with
 /// its search plan, in fleet order.
 pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavBody>, Vec<MissionUav>) {
-    let credits: BTreeMap<UavId, f64> = scenario.fleet.iter().map(|u| (u.id, u.credit)).collect();
-    let drawn = scenario.uavs_for_round(0, &credits);
+    let drawn = scenario.uavs_for_round(0, &BTreeMap::new());
     let (ps, field) = (&scenario.physics, &scenario.field);
     let n = drawn.len();
     let bodies = drawn

@@ -6,15 +6,15 @@
 //! zero relay power.
 
 use super::{
-    ActiveTask, Approach, DisableReason, Mission, MissionError, MissionEvent, TargetProgress,
-    TaskRecord, UavActivity,
+    ActiveTask, Approach, DisableReason, HandoverReason, Mission, MissionError, MissionEvent,
+    TargetProgress, TaskRecord, TrustChange, UavActivity,
 };
 use crate::comms;
 use crate::game::{
-    coverage_table, execute, form_coalitions, update_credits, Channels, Coalition, CoverageRow,
-    NegotiationEvent, Problem,
+    coverage_table, execute, form_coalitions, update_credits, update_trust, Channels, Coalition,
+    CoverageRow, NegotiationEvent, Problem,
 };
-use crate::model::{Task, TaskId, Uav, UavId};
+use crate::model::{Task, TaskId, Trust, Uav, UavId};
 use glam::DVec3;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -269,6 +269,11 @@ impl Mission {
     /// no feasible coalition wait.
     pub(super) fn apply_negotiation(&mut self, t: f64, n: Negotiated) {
         for e in &n.events {
+            if let NegotiationEvent::Filtered(f) = e {
+                if self.filtered_once.insert(f.uav) {
+                    self.log.push(t, MissionEvent::Filtered(f.clone()));
+                }
+            }
             for event in MissionEvent::from_negotiation(e) {
                 self.log.push(t, event);
             }
@@ -280,6 +285,15 @@ impl Mission {
         } in n.coalitions
         {
             let task = c.task;
+            if c.handed_over_from.is_some() {
+                self.take_over(task, c.leader);
+            }
+            if c.unassigned {
+                // The untrusted detector holds the task until a trusted UAV is free.
+                let leader = self.uav_index[&c.leader];
+                self.uavs[leader].activity = UavActivity::Waiting(task);
+                continue;
+            }
             if !c.formed {
                 let leader = self.uav_index[&c.leader];
                 self.uavs[leader].activity = UavActivity::Waiting(task);
@@ -317,6 +331,22 @@ impl Mission {
                 self.targets[a.target].progress = TargetProgress::Served;
             }
         }
+    }
+
+    /// `to` leads `task` in place of its untrusted detector (MODEL.md §7b), which goes back to
+    /// searching.
+    fn take_over(&mut self, task: TaskId, to: UavId) {
+        let Some(a) = self.active.get_mut(&task) else {
+            return;
+        };
+        let from = std::mem::replace(&mut a.leader, to);
+        let i = self.uav_index[&from];
+        if self.uavs[i].activity.task() == Some(task) {
+            self.uavs[i].activity = UavActivity::Searching;
+            self.next_search_setpoint(i, true);
+        }
+        let k = self.uav_index[&to];
+        self.uavs[k].activity = UavActivity::Leading(task);
     }
 
     /// Members that reached their service points, task by task. With `direct`, members share
@@ -427,23 +457,54 @@ impl Mission {
             std::slice::from_ref(&outcome),
             &[&game_task],
             &scenario.resources,
-            scenario.game.initial_credit,
+            &scenario.game,
         );
-        for u in &mut self.uavs {
-            u.uav.credit = credits[&u.uav.id];
+        if !updates.is_empty() {
+            for u in &mut self.uavs {
+                u.uav.credit = credits[&u.uav.id];
+            }
+            self.log.push(
+                t,
+                MissionEvent::CreditUpdate {
+                    task,
+                    members: updates
+                        .iter()
+                        .filter(|u| a.members.contains(&u.uav))
+                        .map(|u| (u.uav, u.gain, u.after))
+                        .collect(),
+                },
+            );
         }
-        self.log.push(
-            t,
-            MissionEvent::CreditUpdate {
-                task,
-                members: updates
-                    .iter()
-                    .filter(|u| a.members.contains(&u.uav))
-                    .map(|u| (u.uav, u.gain, u.after))
-                    .collect(),
-            },
+        let mut trust = self.trust();
+        let changes = update_trust(
+            &mut trust,
+            std::slice::from_ref(&outcome),
+            &scenario.resources,
+            scenario.game.trust_forgetting,
         );
-        self.settle_target(a.target, completed);
+        for &i in &member_index {
+            let u = &mut self.uavs[i].uav;
+            u.trust = trust[&u.id];
+        }
+        if !changes.is_empty() {
+            self.log.push(
+                t,
+                MissionEvent::TrustUpdate {
+                    task,
+                    members: changes
+                        .iter()
+                        .map(|c| TrustChange {
+                            uav: c.uav,
+                            delivered: c.delivered,
+                            trust: c.after.value(),
+                            s: c.after.s,
+                            f: c.after.f,
+                        })
+                        .collect(),
+                },
+            );
+        }
+        self.settle_target(a.target, completed, t);
         self.records.push(TaskRecord {
             task,
             leader: a.leader,
@@ -463,29 +524,43 @@ impl Mission {
         self.retry_due = true;
     }
 
-    /// A target after its execution: done and out of the world, or back to undetected.
-    fn settle_target(&mut self, k: usize, completed: bool) {
+    /// A target after its execution: done and out of the world, back to undetected, or, after
+    /// `mission.max_attempts_per_target` shortfalls, abandoned and out of the world.
+    fn settle_target(&mut self, k: usize, completed: bool, t: f64) {
+        let max_attempts = self.scenario.mission.max_attempts_per_target;
         let target = &mut self.targets[k];
         if completed {
             target.progress = TargetProgress::Done;
             self.totals.completed += 1;
-            self.world.remove_target(k);
-            self.in_range.retain(|&(x, _)| x != k);
         } else {
-            target.progress = TargetProgress::Undetected;
             target.shortfalls += 1;
             self.totals.failed += 1;
+            if target.shortfalls < max_attempts {
+                target.progress = TargetProgress::Undetected;
+                return;
+            }
+            target.progress = TargetProgress::Abandoned;
+            let (target, attempts) = (target.id, target.shortfalls);
+            self.log
+                .push(t, MissionEvent::TargetAbandoned { target, attempts });
         }
+        self.world.remove_target(k);
+        self.in_range.retain(|&(x, _)| x != k);
     }
 
     /// A member after an execution: back to the base when it holds less than
-    /// `replenish_below` of what it started with, else back to searching.
+    /// `replenish_below` of what it started with of some resource type (a type it has run out of
+    /// makes it useless to every task that needs it), else back to searching.
     fn release(&mut self, i: usize, t: f64) {
         let ms = &self.scenario.mission;
         let u = &self.uavs[i];
-        let left: f64 = u.uav.resources.iter().sum();
-        let start: f64 = u.start_resources.iter().sum();
-        if ms.replenish && start > 0.0 && left < ms.replenish_below * start {
+        let low = u
+            .uav
+            .resources
+            .iter()
+            .zip(&u.start_resources)
+            .any(|(&left, &start)| start > 0.0 && left < ms.replenish_below * start);
+        if ms.replenish && low {
             self.uavs[i].activity = UavActivity::Returning;
             let id = self.uavs[i].uav.id;
             self.log.push(t, MissionEvent::Replenishing { uav: id });
@@ -522,6 +597,11 @@ impl Mission {
         self.uavs.iter().map(|u| (u.uav.id, u.uav.credit)).collect()
     }
 
+    /// Trust evidence now, by UAV (MODEL.md §7b).
+    pub fn trust(&self) -> BTreeMap<UavId, Trust> {
+        self.uavs.iter().map(|u| (u.uav.id, u.uav.trust)).collect()
+    }
+
     /// Takes UAV `i` out of the mission; its coalition forms again without it (a member takes
     /// over a task whose leader dropped out; a task with no member left is abandoned).
     pub(super) fn disable(&mut self, i: usize, t: f64, reason: DisableReason) {
@@ -552,6 +632,7 @@ impl Mission {
                     task,
                     from: id,
                     to: next,
+                    reason: HandoverReason::Disabled,
                 },
             );
             next

@@ -14,9 +14,10 @@ pub use result::{format_table, CreditRow, RoundCoalition, RoundsResult};
 pub use scenes::RoundScenes;
 
 use crate::game::{
-    coverage_table, execute, form_coalitions, update_credits, Channels, GameError, Method, Problem,
+    coverage_table, execute, form_coalitions, update_credits, update_trust, Channels, GameError,
+    Method, Problem,
 };
-use crate::model::{Task, Uav, UavId};
+use crate::model::{Standing, Task, Trust, Uav, UavId};
 use crate::scenario::Scenario;
 use std::collections::BTreeMap;
 
@@ -28,31 +29,49 @@ pub fn run(
 ) -> Result<RoundsResult, GameError> {
     let mut out = RoundsResult::default();
     for &method in methods {
-        let mut credits: BTreeMap<UavId, f64> =
-            scenario.fleet.iter().map(|u| (u.id, u.credit)).collect();
+        let mut standings = starting_standings(scenario);
         let selfish: BTreeMap<UavId, bool> = scenario
             .fleet
             .iter()
             .map(|u| (u.id, u.behaviour.is_selfish()))
             .collect();
-        let push_credits = |out: &mut RoundsResult, round: u32, credits: &BTreeMap<UavId, f64>| {
-            out.credits
-                .extend(credits.iter().map(|(&uav, &credit)| CreditRow {
-                    round,
-                    method,
-                    uav,
-                    credit,
-                    selfish: selfish[&uav],
-                }));
-        };
-        push_credits(&mut out, 0, &credits);
+        let push_credits =
+            |out: &mut RoundsResult, round: u32, standings: &BTreeMap<UavId, Standing>| {
+                out.credits
+                    .extend(standings.iter().map(|(&uav, s)| CreditRow {
+                        round,
+                        method,
+                        uav,
+                        credit: s.credit,
+                        trust: s.trust,
+                        selfish: selfish[&uav],
+                    }));
+            };
+        push_credits(&mut out, 0, &standings);
         for round in 1..=rounds {
-            let played = play_round(scenario, round, method, &mut credits)?;
+            let played = play_round(scenario, round, method, &mut standings)?;
             out.coalitions.extend(played.coalitions);
-            push_credits(&mut out, round, &credits);
+            push_credits(&mut out, round, &standings);
         }
     }
     Ok(out)
+}
+
+/// Every UAV's credit and trust before the first round: the plan's credit, no trust evidence.
+pub fn starting_standings(scenario: &Scenario) -> BTreeMap<UavId, Standing> {
+    scenario
+        .fleet
+        .iter()
+        .map(|u| {
+            (
+                u.id,
+                Standing {
+                    credit: u.credit,
+                    trust: Trust::default(),
+                },
+            )
+        })
+        .collect()
 }
 
 /// One operation round as played: the draws, the coalitions and the credits before it.
@@ -69,14 +88,15 @@ pub struct PlayedRound {
 }
 
 /// Plays operation round `round` with `method`: draws the fleet and tasks, forms and executes the
-/// coalitions and updates `credits` in place (the body of [`run`], shared with [`RoundScenes`]).
+/// coalitions and updates the credits and trust of `standings` in place (the body of [`run`],
+/// shared with [`RoundScenes`]).
 pub fn play_round(
     scenario: &Scenario,
     round: u32,
     method: Method,
-    credits: &mut BTreeMap<UavId, f64>,
+    standings: &mut BTreeMap<UavId, Standing>,
 ) -> Result<PlayedRound, GameError> {
-    let uavs = scenario.uavs_for_round(round, credits);
+    let uavs = scenario.uavs_for_round(round, standings);
     let tasks = scenario.tasks_for_round(round, &uavs);
     let channels = Channels::drawn(scenario.seed, round);
     let problem = problem_of(scenario, &uavs, &tasks, &channels);
@@ -108,13 +128,25 @@ pub fn play_round(
         });
     }
     let task_refs: Vec<&Task> = tasks.iter().collect();
+    let mut credits: BTreeMap<UavId, f64> = standings.iter().map(|(&u, s)| (u, s.credit)).collect();
+    let mut trust: BTreeMap<UavId, Trust> = standings.iter().map(|(&u, s)| (u, s.trust)).collect();
     update_credits(
-        credits,
+        &mut credits,
         &outcomes,
         &task_refs,
         &scenario.resources,
-        scenario.game.initial_credit,
+        &scenario.game,
     );
+    update_trust(
+        &mut trust,
+        &outcomes,
+        &scenario.resources,
+        scenario.game.trust_forgetting,
+    );
+    for (u, s) in standings.iter_mut() {
+        s.credit = credits[u];
+        s.trust = trust[u];
+    }
     Ok(PlayedRound {
         uavs,
         tasks,

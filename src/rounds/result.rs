@@ -6,7 +6,7 @@
 
 use crate::game::{Coalition, CoverageRow, Method, Outcome};
 use crate::io;
-use crate::model::{ResourceType, UavId};
+use crate::model::{ResourceType, Trust, UavId};
 use crate::scenario::Scenario;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -38,8 +38,10 @@ pub struct CreditRow {
     pub method: Method,
     /// The UAV.
     pub uav: UavId,
-    /// Its credit.
+    /// Its credit (MODEL.md §7a).
     pub credit: f64,
+    /// Its trust evidence (MODEL.md §7b).
+    pub trust: Trust,
     /// Whether it is selfish.
     pub selfish: bool,
 }
@@ -67,6 +69,23 @@ impl RoundsResult {
 
     /// Final credits of `method`, by UAV.
     pub fn final_credits(&self, method: Method) -> BTreeMap<UavId, f64> {
+        self.final_rows(method).map(|c| (c.uav, c.credit)).collect()
+    }
+
+    /// Final trust of `method`, by UAV.
+    pub fn final_trust(&self, method: Method) -> BTreeMap<UavId, Trust> {
+        self.final_rows(method).map(|c| (c.uav, c.trust)).collect()
+    }
+
+    /// Tasks of `method` whose coalition executed with every requirement met.
+    pub fn completed(&self, method: Method) -> usize {
+        self.coalitions
+            .iter()
+            .filter(|c| c.method == method && c.outcome.as_ref().is_some_and(|o| o.completed()))
+            .count()
+    }
+
+    fn final_rows(&self, method: Method) -> impl Iterator<Item = &CreditRow> {
         let last = self
             .credits
             .iter()
@@ -76,15 +95,13 @@ impl RoundsResult {
             .unwrap_or(0);
         self.credits
             .iter()
-            .filter(|c| c.method == method && c.round == last)
-            .map(|c| (c.uav, c.credit))
-            .collect()
+            .filter(move |c| c.method == method && c.round == last)
     }
 
     /// `rounds.csv`: one row per round, method and coalition.
     pub fn rounds_csv(&self) -> String {
         let mut s = String::from(
-            "round,method,task,leader,members,value,efficiency_factor,covers,formed,snr,completed,negotiation_rounds\n",
+            "round,method,task,leader,handed_over_from,members,value,efficiency_factor,covers,formed,snr,completed,negotiation_rounds\n",
         );
         for r in &self.coalitions {
             let c = &r.coalition;
@@ -92,11 +109,12 @@ impl RoundsResult {
             let completed = r.outcome.as_ref().is_some_and(|o| o.completed());
             let _ = writeln!(
                 s,
-                "{},{},{},{},{},{},{},{},{},{},{},{}",
+                "{},{},{},{},{},{},{},{},{},{},{},{},{}",
                 r.round,
                 r.method,
                 c.task,
                 c.leader,
+                c.handed_over_from.map_or(String::new(), |u| u.to_string()),
                 members.join(" "),
                 c.value.total,
                 c.efficiency_factor,
@@ -112,12 +130,19 @@ impl RoundsResult {
 
     /// `credits.csv`: one row per round, method and UAV.
     pub fn credits_csv(&self) -> String {
-        let mut s = String::from("round,method,uav,credit,selfish\n");
+        let mut s = String::from("round,method,uav,credit,trust,s,f,selfish\n");
         for c in &self.credits {
             let _ = writeln!(
                 s,
-                "{},{},{},{},{}",
-                c.round, c.method, c.uav, c.credit, c.selfish
+                "{},{},{},{},{},{},{},{}",
+                c.round,
+                c.method,
+                c.uav,
+                c.credit,
+                c.trust.value(),
+                c.trust.s,
+                c.trust.f,
+                c.selfish
             );
         }
         s
@@ -149,11 +174,13 @@ impl RoundsResult {
             let ef = self
                 .mean_efficiency_factor(m)
                 .map_or("n/a".to_string(), |e| format!("{e:.3}"));
+            let completed = self.completed(m);
             let _ = writeln!(
                 s,
-                "  {m:<14} coalitions formed {formed}/{total}, mean E.F. {ef}"
+                "  {m:<14} coalitions formed {formed}/{total}, tasks completed {completed}/{total}, mean E.F. {ef}"
             );
             let credits = self.final_credits(m);
+            let trust = self.final_trust(m);
             let line: Vec<String> = scenario
                 .fleet
                 .iter()
@@ -172,6 +199,22 @@ impl RoundsResult {
                 "",
                 line.join(", ")
             );
+            let line: Vec<String> = scenario
+                .fleet
+                .iter()
+                .map(|u| {
+                    let tag = if u.behaviour.is_selfish() { "*" } else { "" };
+                    let t = trust.get(&u.id).copied().unwrap_or_default();
+                    format!("U{}{tag} {:.2}", u.id, t.value())
+                })
+                .collect();
+            let _ = writeln!(
+                s,
+                "  {:<14} final trust:   {}   (game.trust = {})",
+                "",
+                line.join(", "),
+                scenario.game.trust
+            );
         }
         s
     }
@@ -182,7 +225,9 @@ pub fn format_table(r: &RoundCoalition, resources: &[ResourceType]) -> String {
     let c = &r.coalition;
     let members: Vec<String> = c.members.iter().map(|m| format!("U{m}")).collect();
     let mut s = String::new();
-    let status = if c.alone {
+    let status = if c.unassigned {
+        "unassigned: the detector is untrusted and no trusted UAV was free"
+    } else if c.alone {
         "leader covers the task alone"
     } else if c.formed {
         "formed"
@@ -201,6 +246,13 @@ pub fn format_table(r: &RoundCoalition, resources: &[ResourceType]) -> String {
         c.value.snr,
         status
     );
+    if let Some(from) = c.handed_over_from {
+        let _ = writeln!(
+            s,
+            "  U{from} detected the target but is untrusted: U{} leads",
+            c.leader
+        );
+    }
     if let Some(p) = &c.infeasible_proposal {
         let p: Vec<String> = p.iter().map(|m| format!("U{m}")).collect();
         let _ = writeln!(s, "  best proposal {{{}}} was infeasible", p.join(", "));

@@ -1,10 +1,10 @@
 //! Rounds mode as a scene source: one [`Step`] per operation round, for the renderer and the
 //! window. It depends on the rounds themselves, the game and the scene types, never on rendering.
 
-use super::{play_round, problem_of, PlayedRound};
+use super::{play_round, problem_of, starting_standings, PlayedRound};
 use crate::comms;
 use crate::game::Method;
-use crate::model::{TaskId, Uav, UavId};
+use crate::model::{Standing, TaskId, Uav, UavId};
 use crate::scenario::Scenario;
 use crate::scene::{
     Scene, SceneCoalition, SceneSource, SceneTarget, SceneUav, SourceError, Step, TargetStatus,
@@ -26,19 +26,18 @@ pub struct RoundScenes {
     method: Method,
     rounds: u32,
     next: u32,
-    credits: BTreeMap<UavId, f64>,
+    standings: BTreeMap<UavId, Standing>,
 }
 
 impl RoundScenes {
     /// A source of `rounds` operation rounds of `scenario` under `method`.
     pub fn new(scenario: Scenario, method: Method, rounds: u32) -> Self {
-        let credits = scenario.fleet.iter().map(|u| (u.id, u.credit)).collect();
         RoundScenes {
+            standings: starting_standings(&scenario),
             scenario,
             method,
             rounds,
             next: 1,
-            credits,
         }
     }
 
@@ -150,7 +149,7 @@ impl SceneSource for RoundScenes {
         }
         let round = self.next;
         self.next += 1;
-        let played = play_round(&self.scenario, round, self.method, &mut self.credits)?;
+        let played = play_round(&self.scenario, round, self.method, &mut self.standings)?;
         let scene = self.scene(round, &played)?;
         let t = round as f64;
         let mut events = Vec::new();
@@ -174,11 +173,17 @@ impl SceneSource for RoundScenes {
                 ),
             ));
         }
-        let credits = self.credits.iter().map(|(&u, &c)| (u, c)).collect();
+        let credits = self.standings.iter().map(|(&u, s)| (u, s.credit)).collect();
+        let trust = self
+            .standings
+            .iter()
+            .map(|(&u, s)| (u, s.trust.value()))
+            .collect();
         Ok(Some(Step {
             scene,
             events,
             credits,
+            trust,
         }))
     }
 

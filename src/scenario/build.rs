@@ -8,7 +8,7 @@
 use super::file::{BehaviourName, ScenarioFile};
 use super::validate::{resolve_vector, Problems};
 use super::{FieldPath, Scenario, TargetPlan, UavPlan};
-use crate::model::{Behaviour, Task, Uav, UavId};
+use crate::model::{Behaviour, Standing, Task, Uav, UavId};
 use crate::rng::{self, Purpose};
 use glam::DVec3;
 use std::collections::{BTreeMap, BTreeSet};
@@ -124,8 +124,9 @@ impl Scenario {
     }
 
     /// The fleet as it stands in operation round `round`: positions and resource ranges drawn
-    /// from streams keyed by (seed, round, UAV), credits from `credits` (missing: the plan's).
-    pub fn uavs_for_round(&self, round: u32, credits: &BTreeMap<UavId, f64>) -> Vec<Uav> {
+    /// from streams keyed by (seed, round, UAV), credits and trust from `standings` (missing: the
+    /// plan's credit and no trust evidence).
+    pub fn uavs_for_round(&self, round: u32, standings: &BTreeMap<UavId, Standing>) -> Vec<Uav> {
         self.fleet
             .iter()
             .map(|u| {
@@ -145,10 +146,13 @@ impl Scenario {
                     position,
                     speed_mps: u.speed_mps,
                     resources: u.resources.iter().map(|a| a.draw(&mut rs)).collect(),
-                    credit: credits.get(&u.id).copied().unwrap_or(u.credit),
+                    credit: standings.get(&u.id).map_or(u.credit, |s| s.credit),
                     power_max_w: u.power_max_w,
                     noise: u.noise,
                     behaviour: u.behaviour,
+                    trust: standings
+                        .get(&u.id)
+                        .map_or_else(Default::default, |s| s.trust),
                 }
             })
             .collect()

@@ -116,6 +116,8 @@ pub struct MissionSettings {
     pub field_margin_m: f64,
     /// Interval between rows of `timeseries.csv`, seconds.
     pub timeseries_interval_s: f64,
+    /// A target whose coalitions fell short this many times is abandoned (an event says so).
+    pub max_attempts_per_target: u32,
 }
 
 impl Default for MissionSettings {
@@ -136,6 +138,7 @@ impl Default for MissionSettings {
             replenish_below: 0.2,
             field_margin_m: 50.0,
             timeseries_interval_s: 1.0,
+            max_attempts_per_target: 10,
         }
     }
 }
@@ -169,6 +172,9 @@ impl MissionSettings {
         }
         if !positive(self.timeseries_interval_s) {
             errs.push(("timeseries_interval_s", "a finite number > 0").into());
+        }
+        if self.max_attempts_per_target == 0 {
+            errs.push(("max_attempts_per_target", "an integer ≥ 1").into());
         }
         errs
     }

@@ -19,6 +19,8 @@ pub struct Timeline {
     pub events: Vec<(f64, String)>,
     /// `(time_s, [(uav, credit)])`: every UAV's credit after each step, ascending by UAV.
     pub credits: Vec<(f64, Vec<(UavId, f64)>)>,
+    /// `(time_s, [(uav, trust)])`: every UAV's trust (MODEL.md §7b) after each step.
+    pub trust: Vec<(f64, Vec<(UavId, f64)>)>,
 }
 
 impl Timeline {
@@ -52,6 +54,7 @@ impl Timeline {
     pub fn push(&mut self, step: Step) {
         self.events.extend(step.events);
         self.credits.push((step.scene.time_s, step.credits));
+        self.trust.push((step.scene.time_s, step.trust));
         self.frames.push(step.scene);
     }
 }
@@ -66,6 +69,8 @@ pub struct Step {
     pub events: Vec<(f64, String)>,
     /// Every UAV's credit after the step, ascending by UAV.
     pub credits: Vec<(UavId, f64)>,
+    /// Every UAV's trust after the step, ascending by UAV.
+    pub trust: Vec<(UavId, f64)>,
 }
 
 /// Produces steps one at a time, so the window can play a simulation while it runs.

@@ -3,7 +3,7 @@
 //! more than one flag, the scenario or the GPU are the command modules' job.
 
 use clap::{Parser, Subcommand};
-use covey::game::Method;
+use covey::game::{Method, TrustMode};
 use covey::scenario::{Approach, CollisionPolicy};
 use covey::study::Shard;
 use std::path::PathBuf;
@@ -92,6 +92,9 @@ pub struct RoundsArgs {
     /// Override the scenario's seed.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Override game.trust: off (the paper) or filter (MODEL.md §7b).
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub trust: Option<TrustMode>,
     /// Output folder for rounds.csv and credits.csv.
     #[arg(long, default_value = "out/rounds")]
     pub out: PathBuf,
@@ -122,6 +125,9 @@ pub struct RunArgs {
     /// Override the scenario's seed.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Override game.trust: off (the paper) or filter (MODEL.md §7b).
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub trust: Option<TrustMode>,
     /// Override mission.approach: direct or slots.
     #[arg(long, value_enum, hide_possible_values = true)]
     pub approach: Option<Approach>,
@@ -208,6 +214,9 @@ pub struct SourceArgs {
     /// Override the scenario's seed.
     #[arg(long)]
     pub seed: Option<u64>,
+    /// Override game.trust: off (the paper) or filter (MODEL.md §7b).
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub trust: Option<TrustMode>,
     /// Camera: `orbit`, `orbit:DEGREES`, `top` or `follow:K` (coalition of task K).
     #[arg(long, default_value = "orbit")]
     pub camera: covey::render::CameraPreset,

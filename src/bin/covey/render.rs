@@ -16,6 +16,9 @@ fn source(a: &SourceArgs, min_time_s: Option<f64>) -> anyhow::Result<Box<dyn Sce
     if let Some(seed) = a.seed {
         s = s.with_seed(seed);
     }
+    if let Some(trust) = a.trust {
+        s.game.trust = trust;
+    }
     match a.mode {
         SourceMode::Mission => {
             if !(a.frame_s.is_finite() && a.frame_s > 0.0) {

@@ -11,6 +11,9 @@ pub fn run(a: RoundsArgs) -> anyhow::Result<()> {
     if let Some(seed) = a.seed {
         s = s.with_seed(seed);
     }
+    if let Some(trust) = a.trust {
+        s.game.trust = trust;
+    }
     let mut methods = vec![a.method];
     methods.extend(a.compare.filter(|c| *c != a.method));
     let result: RoundsResult = rounds::run(&s, a.rounds, &methods)?;

@@ -37,6 +37,9 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     if let Some(seed) = a.seed {
         s = s.with_seed(seed);
     }
+    if let Some(trust) = a.trust {
+        s.game.trust = trust;
+    }
     if let Some(approach) = a.approach {
         s.mission.approach = approach;
     }
