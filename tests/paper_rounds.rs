@@ -21,7 +21,10 @@ fn paper(seed: u64) -> scenario::Scenario {
 #[test]
 fn formed_coalitions_cover_and_track_the_optimum() {
     for seed in SEEDS {
-        let s = paper(seed);
+        // The formation's quality over the whole fleet: with trust off every UAV bids in every
+        // round (with "filter" each method's trust history shapes its own bidder sets).
+        let mut s = paper(seed);
+        s.game.trust = covey::game::TrustMode::Off;
         let r = rounds::run(&s, 30, &[Method::MergeSplit, Method::Exhaustive]).unwrap();
         let of = |m: Method| r.coalitions.iter().filter(move |c| c.method == m);
         for c in of(Method::MergeSplit) {

@@ -66,8 +66,8 @@ pub fn update_trust(
 
 #[cfg(test)]
 mod tests {
-    use super::super::execute;
     use super::super::fixtures::*;
+    use super::super::{execute, GameSettings};
     use super::*;
     use crate::model::Behaviour;
 
@@ -132,5 +132,88 @@ mod tests {
         assert!(close(t.value(), 2.0 / 3.5));
         let no_forgetting = Trust::default().observed(0.0, 1.0).observed(1.0, 1.0);
         assert!(close(no_forgetting.value(), 0.5));
+    }
+
+    use super::super::{form_coalitions, Method, NegotiationEvent};
+    use crate::comms::CommsSettings;
+    use crate::model::Uav;
+
+    /// The fixture fleet plus U4 at 20 m holding [1, 1]; U1 (the detector) has withheld once.
+    fn fleet(u2_trust: Trust, u4_at: [f64; 3]) -> Vec<Uav> {
+        let mut u = uavs();
+        u[0].trust = Trust { s: 0.0, f: 1.0 };
+        u[1].trust = u2_trust;
+        u.push(uav(4, u4_at, [1.0, 1.0], 1.0));
+        u
+    }
+
+    fn handover_to(uavs: &[Uav]) -> (Option<UavId>, Vec<NegotiationEvent>, bool) {
+        let (r, t, g, c, ch) = (
+            resources(),
+            vec![task()],
+            game(),
+            CommsSettings::default(),
+            channels(),
+        );
+        let p = problem(&r, uavs, &t, &g, &c, &ch);
+        let f = form_coalitions(&p, Method::MergeSplit).unwrap();
+        let to = f.events.iter().find_map(|e| match e {
+            NegotiationEvent::Handover(h) => Some(h.to),
+            _ => None,
+        });
+        (to, f.events, f.coalitions[0].unassigned)
+    }
+
+    /// An untrusted detector hands over to the most trusted free bidder; among equal trust the
+    /// nearest to the target wins, then the lowest id. U3 holds no required type, so it can
+    /// never lead this task.
+    #[test]
+    fn handover_goes_to_the_most_trusted_then_nearest_then_lowest_id() {
+        // Equal trust 0.5: U4 (20 m) is nearer than U2 (40 m).
+        let (to, events, _) = handover_to(&fleet(Trust::default(), [0.0, 20.0, 0.0]));
+        assert_eq!(to, Some(4));
+        // The detector is left out of the bidders, and the event says why.
+        assert!(events.iter().any(|e| matches!(
+            e,
+            NegotiationEvent::Filtered(f)
+                if f.uav == 1 && f.reason == super::super::FilterReason::Untrusted
+        )));
+        // U2 more trusted (2/3) wins although it is farther.
+        let (to, _, _) = handover_to(&fleet(Trust { s: 1.0, f: 0.0 }, [0.0, 20.0, 0.0]));
+        assert_eq!(to, Some(2));
+        // Equal trust, equal distance (40 m): the lower id.
+        let (to, _, _) = handover_to(&fleet(Trust::default(), [0.0, -40.0, 0.0]));
+        assert_eq!(to, Some(2));
+    }
+
+    /// No trusted UAV holds a required type: the task stays unassigned and is not formed.
+    #[test]
+    fn no_trusted_uav_leaves_the_task_unassigned() {
+        let mut u = fleet(Trust { s: 0.0, f: 1.0 }, [0.0, 20.0, 0.0]);
+        u[3].trust = Trust { s: 0.0, f: 2.0 };
+        let (to, events, unassigned) = handover_to(&u);
+        assert_eq!(to, None);
+        assert!(unassigned);
+        assert!(events
+            .iter()
+            .any(|e| matches!(e, NegotiationEvent::Unassigned { task: 1, detector: 1 })));
+    }
+
+    /// With `trust = "off"` nobody is filtered and the detector leads.
+    #[test]
+    fn trust_off_filters_nobody() {
+        let (r, t, c, ch) = (resources(), vec![task()], CommsSettings::default(), channels());
+        let g = GameSettings {
+            trust: super::super::TrustMode::Off,
+            ..game()
+        };
+        let u = fleet(Trust { s: 0.0, f: 3.0 }, [0.0, 20.0, 0.0]);
+        let p = problem(&r, &u, &t, &g, &c, &ch);
+        let f = form_coalitions(&p, Method::MergeSplit).unwrap();
+        assert_eq!(f.coalitions[0].leader, 1);
+        assert!(f.events.iter().all(|e| !matches!(
+            e,
+            NegotiationEvent::Filtered(_) | NegotiationEvent::Handover(_)
+        )));
     }
 }

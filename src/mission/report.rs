@@ -1,7 +1,7 @@
 //! What a mission leaves behind: per-task records, the timeseries, and the summary with
 //! collisions per task by coalition size.
 
-use super::{EndReason, Mission, UavActivity};
+use super::{EndReason, Mission, TargetProgress, UavActivity};
 use crate::model::{TaskId, UavId};
 use serde::Serialize;
 use std::collections::BTreeMap;
@@ -106,6 +106,16 @@ pub struct CoalitionSizeRow {
     pub near_misses_per_task: f64,
 }
 
+/// One UAV's trust at the end of a mission.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct UavTrust {
+    pub uav: UavId,
+    /// `(s + 1) / (s + f + 2)`.
+    pub trust: f64,
+    pub s: f64,
+    pub f: f64,
+}
+
 /// The end-of-run summary (`summary.json`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
@@ -146,6 +156,14 @@ pub struct Summary {
     pub by_coalition_size: Vec<CoalitionSizeRow>,
     /// Final credits, by UAV.
     pub final_credits: Vec<(UavId, f64)>,
+    /// `game.trust`: `"off"` or `"filter"`.
+    pub trust_mode: String,
+    /// Final trust (MODEL.md §7b), by UAV.
+    pub final_trust: Vec<UavTrust>,
+    /// The selfish UAVs, by id.
+    pub selfish: Vec<UavId>,
+    /// Targets given up after `mission.max_attempts_per_target` shortfalls.
+    pub abandoned: usize,
     /// Executed tasks.
     pub tasks: Vec<TaskRecord>,
 }
@@ -195,6 +213,28 @@ impl Summary {
                 })
                 .collect(),
             final_credits: m.credits().into_iter().collect(),
+            trust_mode: m.scenario().game.trust.name().to_string(),
+            final_trust: m
+                .trust()
+                .into_iter()
+                .map(|(uav, t)| UavTrust {
+                    uav,
+                    trust: t.value(),
+                    s: t.s,
+                    f: t.f,
+                })
+                .collect(),
+            selfish: m
+                .uavs
+                .iter()
+                .filter(|u| u.uav.behaviour.is_selfish())
+                .map(|u| u.uav.id)
+                .collect(),
+            abandoned: m
+                .targets
+                .iter()
+                .filter(|x| x.progress == TargetProgress::Abandoned)
+                .count(),
             tasks: m.records.clone(),
         }
     }
@@ -212,11 +252,15 @@ impl Summary {
             self.steps,
             self.ended.map_or("running", EndReason::name)
         );
-        let _ = writeln!(
+        let _ = write!(
             s,
             "targets: {} of {} appeared, {} detected; tasks completed {}, failed (shortfall) {}",
             self.appeared, self.targets, self.detected, self.completed, self.failed
         );
+        if self.abandoned > 0 {
+            let _ = write!(s, ", targets abandoned {}", self.abandoned);
+        }
+        s.push('\n');
         match self.mean_efficiency_factor {
             Some(ef) => {
                 let _ = writeln!(s, "mean E.F. of completed tasks: {ef:.3}");
@@ -243,18 +287,36 @@ impl Summary {
                 );
             }
         }
+        let tag = |u: &UavId| if self.selfish.contains(u) { "*" } else { "" };
+        let more = self.final_credits.len().saturating_sub(24);
+        let more = if more > 0 {
+            format!(" … and {more} more (summary.json)")
+        } else {
+            String::new()
+        };
         let shown: Vec<String> = self
             .final_credits
             .iter()
             .take(24)
-            .map(|(u, c)| format!("U{u} {c:.2}"))
+            .map(|(u, c)| format!("U{u}{} {c:.2}", tag(u)))
             .collect();
-        let more = self.final_credits.len().saturating_sub(24);
-        let _ = write!(s, "final credits: {}", shown.join(", "));
-        if more > 0 {
-            let _ = write!(s, " … and {more} more (summary.json)");
+        let _ = write!(s, "final credits: {}{more}", shown.join(", "));
+        if !self.selfish.is_empty() {
+            s.push_str("   (* selfish)");
         }
         s.push('\n');
+        let shown: Vec<String> = self
+            .final_trust
+            .iter()
+            .take(24)
+            .map(|t| format!("U{}{} {:.2}", t.uav, tag(&t.uav), t.trust))
+            .collect();
+        let _ = writeln!(
+            s,
+            "final trust:   {}{more}   (game.trust = {})",
+            shown.join(", "),
+            self.trust_mode
+        );
         s
     }
 }

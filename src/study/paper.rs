@@ -2,14 +2,17 @@
 //! scenario played for `rounds` operation rounds with merge-and-split and `closest` on the same
 //! draws. Outputs: Table 1 (`table1.md`, `table1.csv`) from run 0's first round, Fig. 2
 //! (`fig2_coalitions.png`, feature `render`), Fig. 3 (`fig3_efficiency.{png,svg}` with a min–max
-//! band over seeds, raw points in `fig3_efficiency.csv`), Fig. 4 (`fig4_credits.{png,svg}`, run 0,
-//! raw points of every run in `fig4_credits.csv`) and `report.md` with the paper's numbers beside
-//! covey's.
+//! band over seeds, raw points in `fig3_efficiency.csv`), Fig. 4 (`fig4_credits.{png,svg}`: (a) the
+//! followers' credits of run 0 under the paper's mechanism alone, `game.trust = "off"`; (b) the
+//! share of formed coalitions holding a selfish UAV per round, `off` against `filter`, mean over
+//! runs; raw points of every run in `fig4_credits.csv` and `fig4_selfish_share.csv`) and
+//! `report.md` with the paper's numbers beside covey's. Table 1 and Fig. 3 use the scenario's own
+//! `game.trust`.
 
-use super::plot::{LinePlot, Series};
+use super::plot::{Figure, LinePlot, Series};
 use super::stats::summary;
 use super::{write_output, Study, StudyError};
-use crate::game::Method;
+use crate::game::{Method, TrustMode};
 use crate::scenario::{self, Scenario};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -93,6 +96,22 @@ pub struct CreditPoint {
     pub credit: f64,
 }
 
+/// Formed coalitions of one round under one trust mode (merge-and-split), and how many of them
+/// hold a selfish UAV.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SharePoint {
+    /// Operation round.
+    pub round: u32,
+    /// `"off"` or `"filter"`.
+    pub trust: String,
+    /// Coalitions formed (leaders alone excluded).
+    pub formed: usize,
+    /// Of those, the ones holding a selfish UAV.
+    pub with_selfish: usize,
+    /// Tasks completed in the round.
+    pub completed: usize,
+}
+
 /// One run of the paper study.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PaperRecord {
@@ -100,8 +119,10 @@ pub struct PaperRecord {
     pub scenario_seed: u64,
     /// Per round and method.
     pub rounds: Vec<RoundPoint>,
-    /// Followers' credits under merge-and-split.
+    /// Followers' credits under merge-and-split with `trust = "off"` (Fig. 4a).
     pub credits: Vec<CreditPoint>,
+    /// Per round and trust mode (Fig. 4b).
+    pub selfish_share: Vec<SharePoint>,
     /// Table 1 of round 1 under merge-and-split, every coalition.
     pub table: Vec<TableRow>,
 }
@@ -113,6 +134,7 @@ pub struct PaperStudy {
 }
 
 const METHODS: [Method; 2] = [Method::MergeSplit, Method::Closest];
+const TRUST_MODES: [TrustMode; 2] = [TrustMode::Off, TrustMode::Filter];
 
 impl PaperStudy {
     /// Checks the settings and loads the scenario.
@@ -151,6 +173,54 @@ impl Study for PaperStudy {
                 index,
                 message: e.to_string(),
             })?;
+        let fail = |e: crate::game::GameError| StudyError::Run {
+            index,
+            message: e.to_string(),
+        };
+        let selfish: Vec<u32> = s
+            .fleet
+            .iter()
+            .filter(|u| u.behaviour.is_selfish())
+            .map(|u| u.id)
+            .collect();
+        let mut selfish_share = Vec::new();
+        let mut off_credits = Vec::new();
+        for mode in TRUST_MODES {
+            let by_mode = if mode == s.game.trust {
+                result.clone()
+            } else {
+                let mut t = s.clone();
+                t.game.trust = mode;
+                crate::rounds::run(&t, self.config.rounds, &[Method::MergeSplit]).map_err(fail)?
+            };
+            for round in 1..=self.config.rounds {
+                let cs: Vec<_> = by_mode
+                    .coalitions
+                    .iter()
+                    .filter(|c| c.method == Method::MergeSplit && c.round == round)
+                    .collect();
+                let formed: Vec<_> = cs
+                    .iter()
+                    .filter(|c| c.coalition.formed && !c.coalition.alone)
+                    .collect();
+                selfish_share.push(SharePoint {
+                    round,
+                    trust: mode.name().into(),
+                    formed: formed.len(),
+                    with_selfish: formed
+                        .iter()
+                        .filter(|c| c.coalition.members.iter().any(|m| selfish.contains(m)))
+                        .count(),
+                    completed: cs
+                        .iter()
+                        .filter(|c| c.outcome.as_ref().is_some_and(|o| o.completed()))
+                        .count(),
+                });
+            }
+            if mode == TrustMode::Off {
+                off_credits = by_mode.credits;
+            }
+        }
         let leaders: Vec<u32> = s.targets.iter().filter_map(|t| t.leader).collect();
         let mut rounds = Vec::new();
         for m in METHODS {
@@ -181,8 +251,7 @@ impl Study for PaperStudy {
                 });
             }
         }
-        let credits = result
-            .credits
+        let credits = off_credits
             .iter()
             .filter(|c| c.method == Method::MergeSplit && !leaders.contains(&c.uav))
             .map(|c| CreditPoint {
@@ -215,6 +284,7 @@ impl Study for PaperStudy {
             scenario_seed: seed,
             rounds,
             credits,
+            selfish_share,
             table,
         })
     }
@@ -356,7 +426,10 @@ impl PaperStudy {
     }
 }
 
-/// Fig. 4: the followers' credits of run 0; every run's in `fig4_credits.csv`.
+/// Fig. 4: (a) the followers' credits of run 0 under `trust = "off"`, every run's in
+/// `fig4_credits.csv`; (b) the share of formed coalitions holding a selfish UAV per round, mean
+/// over runs with a 95 % confidence band, `off` against `filter`, every run's in
+/// `fig4_selfish_share.csv`.
 fn fig4(records: &[PaperRecord], dir: &Path, out: &mut Vec<PathBuf>) -> Result<(), StudyError> {
     let mut csv = String::from("run,round,uav,selfish,credit\n");
     for (i, rec) in records.iter().enumerate() {
@@ -365,6 +438,17 @@ fn fig4(records: &[PaperRecord], dir: &Path, out: &mut Vec<PathBuf>) -> Result<(
         }
     }
     out.push(write_output(dir, "fig4_credits.csv", &csv)?);
+    let mut csv = String::from("run,round,trust,formed,with_selfish,completed\n");
+    for (i, rec) in records.iter().enumerate() {
+        for p in &rec.selfish_share {
+            let _ = writeln!(
+                csv,
+                "{i},{},{},{},{},{}",
+                p.round, p.trust, p.formed, p.with_selfish, p.completed
+            );
+        }
+    }
+    out.push(write_output(dir, "fig4_selfish_share.csv", &csv)?);
     let mut uavs: BTreeMap<u32, Series> = BTreeMap::new();
     for c in &records[0].credits {
         let s = uavs.entry(c.uav).or_insert_with(|| Series {
@@ -374,16 +458,71 @@ fn fig4(records: &[PaperRecord], dir: &Path, out: &mut Vec<PathBuf>) -> Result<(
         });
         s.points.push((c.round as f64, c.credit));
     }
-    let plot = LinePlot {
-        title: "Fig. 4: followers' credits, U5 and U6 selfish (run 0)".into(),
+    let credits = LinePlot {
+        title: "(a) followers' credits, trust off (run 0)".into(),
         x_label: "operation round".into(),
-        y_label: "cooperation credit".into(),
+        y_label: "cooperation credit (§7a)".into(),
         series: uavs.into_values().collect(),
         reference_y: None,
     };
-    out.extend(plot.write(dir, "fig4_credits")?);
-
+    let mut share = LinePlot {
+        title: format!(
+            "(b) coalitions holding a selfish UAV ({} seeds)",
+            records.len()
+        ),
+        x_label: "operation round".into(),
+        y_label: "share of formed coalitions (mean, 95 % CI)".into(),
+        series: Vec::new(),
+        reference_y: Some(0.0),
+    };
+    for mode in TRUST_MODES {
+        let mut series = Series {
+            name: format!("trust = {mode}"),
+            markers: true,
+            ..Default::default()
+        };
+        let rounds = records[0].selfish_share.iter().map(|p| p.round).max();
+        for round in 1..=rounds.unwrap_or(0) {
+            let v: Vec<f64> = records
+                .iter()
+                .flat_map(|r| r.selfish_share.iter())
+                .filter(|p| p.round == round && p.trust == mode.name() && p.formed > 0)
+                .map(|p| p.with_selfish as f64 / p.formed as f64)
+                .collect();
+            if v.is_empty() {
+                continue;
+            }
+            let st = summary(&v);
+            series.points.push((round as f64, st.mean));
+            series.band.push((
+                round as f64,
+                (st.mean - st.ci95).max(0.0),
+                (st.mean + st.ci95).min(1.0),
+            ));
+        }
+        share.series.push(series);
+    }
+    let figure = Figure {
+        panels: vec![credits, share],
+    };
+    out.extend(figure.write(dir, "fig4_credits")?);
     Ok(())
+}
+
+/// Pooled over runs, the rounds after the first `after`, under `mode`: (formed coalitions,
+/// those holding a selfish UAV, tasks completed, tasks).
+pub fn selfish_figures(records: &[PaperRecord], mode: TrustMode, after: u32) -> [usize; 3] {
+    let mut f = [0usize; 3];
+    for p in records
+        .iter()
+        .flat_map(|r| r.selfish_share.iter())
+        .filter(|p| p.trust == mode.name() && p.round > after)
+    {
+        f[0] += p.formed;
+        f[1] += p.with_selfish;
+        f[2] += p.completed;
+    }
+    f
 }
 
 /// Final credits of every run: (selfish mean, cooperative mean) per run.
@@ -507,11 +646,21 @@ impl PaperStudy {
         );
         let _ = writeln!(
             r,
-            "| Fig. 4: selfish U5, U6 end below cooperative | yes, well below | in {below} of {} runs; final credit selfish {:.3} vs cooperative {:.3} (means over runs) |",
+            "| Fig. 4a: selfish U5, U6 end below cooperative (trust off) | yes, well below | in {below} of {} runs; final credit selfish {:.3} vs cooperative {:.3} (means over runs) |",
             credit_pairs.len(),
             sel.mean,
             coop.mean
         );
+        for mode in TRUST_MODES {
+            let [formed, with_selfish, _] = selfish_figures(records, mode, 5);
+            let [_, _, all_completed] = selfish_figures(records, mode, 0);
+            let tasks = records.len() * self.config.rounds as usize * self.scenario.targets.len();
+            let _ = writeln!(
+                r,
+                "| Fig. 4b: coalitions with a selfish member after round 5, trust {mode} | (credit filters them out) | {with_selfish} of {formed} ({:.1} %); tasks completed {all_completed} of {tasks} |",
+                100.0 * with_selfish as f64 / formed.max(1) as f64,
+            );
+        }
         r + &self.differences(records, ms.mean)
     }
 
@@ -553,14 +702,26 @@ impl PaperStudy {
         );
         let _ = writeln!(
             r,
-            "- **Fig. 4.** The selfish followers withhold their resources (`withholding = 1.0`), \
-             so their executions fall short and their credit drops (MODEL.md §7); cooperative \
-             followers dip when they share a coalition that a selfish member made fail."
+            "- **Fig. 4a** is the paper's credit as printed (MODEL.md §7a) with trust off: the \
+             selfish followers withhold their resources (`withholding = 1.0`), their coalitions \
+             fall short, the credit is updated only after completed tasks, and the min–max \
+             rescale maps every UAV that gained nothing in an update to 0 — selfish or merely not \
+             chosen — so cooperative lines drop to 0 whenever they sit a task out. The credit \
+             ranks the UAVs but does not keep the selfish ones out: leaders weigh it by α1 \
+             against the coverage a selfish UAV claims."
+        );
+        let _ = writeln!(
+            r,
+            "- **Fig. 4b** is what keeps them out: covey's trust (MODEL.md §7b, \
+             `game.trust = \"filter\"`) counts what each member delivered against what it \
+             committed; one fully withheld task puts a UAV at 1/3, below `trust_min = 0.45`, and \
+             it neither bids nor leads again. With `off` (the paper) leaders keep taking selfish \
+             UAVs in; with `filter` the share falls to 0 once each selfish UAV has been observed."
         );
         let _ = writeln!(
             r,
             "\nFiles: `table1.md`, `table1.csv`, `fig3_efficiency.{{png,svg,csv}}`, \
-             `fig4_credits.{{png,svg,csv}}`{}.",
+             `fig4_credits.{{png,svg,csv}}`, `fig4_selfish_share.csv`{}.",
             if self.config.render && cfg!(feature = "render") {
                 ", `fig2_coalitions.png`"
             } else {

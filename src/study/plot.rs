@@ -204,6 +204,49 @@ impl LinePlot {
     }
 }
 
+/// Plots side by side in one image (e.g. a figure's panels (a) and (b)), each [`SIZE`].
+#[derive(Clone, Debug, Default)]
+pub struct Figure {
+    /// The panels, left to right.
+    pub panels: Vec<LinePlot>,
+}
+
+impl Figure {
+    fn size(&self) -> (u32, u32) {
+        (SIZE.0 * self.panels.len().max(1) as u32, SIZE.1)
+    }
+
+    fn draw<DB: DrawingBackend>(&self, root: DrawingArea<DB, Shift>) -> Result<(), String> {
+        let areas = root.split_evenly((1, self.panels.len().max(1)));
+        for (panel, area) in self.panels.iter().zip(areas) {
+            panel.draw(area)?;
+        }
+        Ok(())
+    }
+
+    /// Writes `dir/stem.png` and `dir/stem.svg` atomically; returns both paths.
+    pub fn write(&self, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, StudyError> {
+        register_font();
+        let png_path = dir.join(format!("{stem}.png"));
+        let svg_path = dir.join(format!("{stem}.svg"));
+        let fail = |path: &Path| {
+            let path = path.to_path_buf();
+            move |message| StudyError::Plot { path, message }
+        };
+        let (w, h) = self.size();
+        let mut rgb = vec![255u8; (w * h * 3) as usize];
+        self.draw(BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area())
+            .map_err(fail(&png_path))?;
+        let png = encode_png(w, h, &rgb).map_err(fail(&png_path))?;
+        let mut svg = String::new();
+        self.draw(SVGBackend::with_string(&mut svg, (w, h)).into_drawing_area())
+            .map_err(fail(&svg_path))?;
+        write_bytes_atomic(&png_path, &png)?;
+        write_bytes_atomic(&svg_path, svg.as_bytes())?;
+        Ok(vec![png_path, svg_path])
+    }
+}
+
 /// RGB8 pixels to PNG bytes.
 pub fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();

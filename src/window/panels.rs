@@ -75,10 +75,19 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                 let scene = &p.timeline.frames[idx];
                 coalition_tables(ui, scene);
                 ui.separator();
-                ui.collapsing("credits over time", |ui| credit_chart(ui, &p.timeline, idx));
+                ui.collapsing("credit and trust over time", |ui| {
+                    history_chart(ui, &p.timeline, &p.timeline.credits, idx, "credit (§7a)");
+                    history_chart(ui, &p.timeline, &p.timeline.trust, idx, "trust (§7b)");
+                });
                 if let Some(id) = p.selected {
                     ui.separator();
-                    selection(ui, scene, id);
+                    let trust = p
+                        .timeline
+                        .trust
+                        .get(idx)
+                        .and_then(|(_, v)| v.iter().find(|x| x.0 == id))
+                        .map(|x| x.1);
+                    selection(ui, scene, id, trust);
                 }
             });
         });
@@ -137,8 +146,15 @@ fn coalition_tables(ui: &mut egui::Ui, scene: &Scene) {
     }
 }
 
-/// Credits over time, one line per UAV (selfish ones dashed darker), up to frame `idx`.
-fn credit_chart(ui: &mut egui::Ui, t: &Timeline, idx: usize) {
+/// One history of the timeline (credits or trust) over time, one line per UAV (selfish ones
+/// red), up to frame `idx`.
+fn history_chart(
+    ui: &mut egui::Ui,
+    t: &Timeline,
+    series: &[(f64, Vec<(UavId, f64)>)],
+    idx: usize,
+    what: &str,
+) {
     let (rect, _) = ui.allocate_exact_size(
         egui::vec2(ui.available_width(), 140.0),
         egui::Sense::hover(),
@@ -146,17 +162,15 @@ fn credit_chart(ui: &mut egui::Ui, t: &Timeline, idx: usize) {
     let painter = ui.painter_at(rect);
     painter.rect_filled(rect, 2.0, egui::Color32::from_gray(20));
     let upto = t.frames.get(idx).map_or(0.0, |f| f.time_s);
-    let hist: Vec<&(f64, Vec<(UavId, f64)>)> = t
-        .credits
+    let hist: Vec<&(f64, Vec<(UavId, f64)>)> = series
         .iter()
         .filter(|(time, _)| *time <= upto + 1e-9)
         .collect();
-    let (Some(first), Some(last)) = (t.credits.first(), t.credits.last()) else {
+    let (Some(first), Some(last)) = (series.first(), series.last()) else {
         return;
     };
     let (t0, t1) = (first.0, last.0.max(first.0 + 1e-9));
-    let c_max = t
-        .credits
+    let c_max = series
         .iter()
         .flat_map(|(_, v)| v.iter().map(|x| x.1))
         .fold(1e-9, f64::max);
@@ -189,11 +203,11 @@ fn credit_chart(ui: &mut egui::Ui, t: &Timeline, idx: usize) {
         };
         painter.add(egui::Shape::line(pts, egui::Stroke::new(1.5, color)));
     }
-    ui.label(format!("0 … {c_max:.2} credit; red: selfish UAVs"));
+    ui.label(format!("{what}: 0 … {c_max:.2}; red: selfish UAVs"));
 }
 
-/// The selected UAV: resources, credit, state, coalition.
-fn selection(ui: &mut egui::Ui, scene: &Scene, id: UavId) {
+/// The selected UAV: resources, credit and trust, state, coalition.
+fn selection(ui: &mut egui::Ui, scene: &Scene, id: UavId, trust: Option<f64>) {
     let Some(u) = scene.uav(id) else {
         ui.label(format!("U{id}: not in this frame"));
         return;
@@ -204,7 +218,10 @@ fn selection(ui: &mut egui::Ui, scene: &Scene, id: UavId) {
         u.state.name(),
         if u.selfish { " · selfish" } else { "" }
     ));
-    ui.label(format!("credit {:.3}", u.credit));
+    match trust {
+        Some(t) => ui.label(format!("credit {:.3} · trust {t:.3}", u.credit)),
+        None => ui.label(format!("credit {:.3}", u.credit)),
+    };
     let coalition = u.coalition.and_then(|k| scene.coalition(k));
     ui.label(match coalition {
         Some(c) => format!("{}{}", c.label(), if u.leader { " (leader)" } else { "" }),
