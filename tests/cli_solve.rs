@@ -492,3 +492,40 @@ fn exhaustive_with_too_many_bidders() {
         "the message repeats itself: {err}"
     );
 }
+
+/// Trust evidence in the input (MODEL.md §7b): with the default `trust = "filter"`, U2 having
+/// withheld everything once (`s = 0, f = 1`: trust 1/3) is no bidder, and the output says who was
+/// filtered and why; an untrusted leader hands the task to the most trusted bidder. With
+/// `trust = "off"` nobody is filtered.
+#[test]
+fn trust_evidence_filters_bidders_and_hands_untrusted_leaders_over() {
+    let mut input = hand_instance();
+    input["uavs"][1]["trust"] = json!({"s": 0.0, "f": 1.0});
+    let out = solve(&input);
+    let filtered = out["filtered"].as_array().expect("a filtered array");
+    assert_eq!(filtered.len(), 1, "{out}");
+    assert_eq!(filtered[0]["uav"], 2);
+    assert_eq!(filtered[0]["reason"], "untrusted");
+    assert!((f(&filtered[0]["trust"]) - 1.0 / 3.0).abs() < 1e-12);
+    assert!(!members(&coalitions(&out)[0]).contains(&2));
+    assert!((f(&out["trust"]["2"]) - 1.0 / 3.0).abs() < 1e-12);
+
+    input["game"]["trust"] = json!("off");
+    let off = solve(&input);
+    assert!(off["filtered"].as_array().unwrap().is_empty());
+
+    let mut input = hand_instance();
+    input["uavs"][0]["trust"] = json!({"s": 0.0, "f": 2.0});
+    input["uavs"][2]["trust"] = json!({"s": 1.0, "f": 0.0});
+    let out = solve(&input);
+    let h = &out["handovers"][0];
+    assert_eq!((h["from"].as_u64(), h["to"].as_u64()), (Some(1), Some(3)), "{out}");
+    let c = &coalitions(&out)[0];
+    assert_eq!(c["leader"], 3);
+    assert_eq!(c["handed_over_from"], 1);
+
+    let mut bad = hand_instance();
+    bad["uavs"][1]["trust"] = json!({"s": -1.0, "f": 0.0});
+    let err = reject(&bad.to_string());
+    assert!(err.contains("uavs[1].trust.s"), "{err}");
+}
