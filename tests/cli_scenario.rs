@@ -8,8 +8,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 const ROUNDS_HEADER: &str =
-    "round,method,task,leader,members,value,efficiency_factor,covers,formed,snr,completed,negotiation_rounds";
-const CREDITS_HEADER: &str = "round,method,uav,credit,selfish";
+    "round,method,task,leader,handed_over_from,members,value,efficiency_factor,covers,formed,snr,completed,negotiation_rounds";
+const CREDITS_HEADER: &str = "round,method,uav,credit,trust,s,f,selfish";
 
 fn covey(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_covey"))
@@ -155,7 +155,7 @@ fn rounds_writes_both_tables() {
     assert_eq!(rows(&r).len(), 6, "{r}");
     assert_eq!(rows(&c).len(), 4 * 8, "{c}");
     for row in rows(&r) {
-        assert_eq!(row.split(',').count(), 12, "{row}");
+        assert_eq!(row.split(',').count(), 13, "{row}");
         assert_eq!(row.split(',').nth(1), Some("merge-split"), "{row}");
     }
     // Credits rows: round 0..=3, UAVs 1..=8 in order, U5 and U6 flagged selfish.
@@ -174,9 +174,15 @@ fn rounds_writes_both_tables() {
         .iter()
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            assert_eq!(f.len(), 5, "{l}");
+            assert_eq!(f.len(), 8, "{l}");
             assert_eq!(f[1], "merge-split");
-            (f[0].to_string(), f[2].to_string(), f[4].to_string())
+            let (trust, s, fw): (f64, f64, f64) = (
+                f[4].parse().unwrap(),
+                f[5].parse().unwrap(),
+                f[6].parse().unwrap(),
+            );
+            assert!((trust - (s + 1.0) / (s + fw + 2.0)).abs() < 1e-12, "{l}");
+            (f[0].to_string(), f[2].to_string(), f[7].to_string())
         })
         .collect();
     assert_eq!(got, expected);

@@ -519,7 +519,11 @@ fn trust_evidence_filters_bidders_and_hands_untrusted_leaders_over() {
     input["uavs"][2]["trust"] = json!({"s": 1.0, "f": 0.0});
     let out = solve(&input);
     let h = &out["handovers"][0];
-    assert_eq!((h["from"].as_u64(), h["to"].as_u64()), (Some(1), Some(3)), "{out}");
+    assert_eq!(
+        (h["from"].as_u64(), h["to"].as_u64()),
+        (Some(1), Some(3)),
+        "{out}"
+    );
     let c = &coalitions(&out)[0];
     assert_eq!(c["leader"], 3);
     assert_eq!(c["handed_over_from"], 1);

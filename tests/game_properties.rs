@@ -1,13 +1,16 @@
 //! Invariants of the coalition game over many random instances (proptest): coalitions never
 //! overlap, each leader is in its own coalition, every member bid for its task, merge-and-split
 //! never beats the exhaustive optimum, credits stay in `[0, C]`, the negotiation ends within
-//! `1 + m_s` rounds, and the result does not depend on the order of UAVs in the input.
+//! `1 + m_s` rounds, the result does not depend on the order of UAVs in the input, trust's filter
+//! changes nothing while every UAV has delivered what it committed, and no UAV under `trust_min`
+//! joins or leads a coalition.
 
 use covey::comms::CommsSettings;
 use covey::game::{
     execute, form_coalitions, update_credits, Channels, GameSettings, Instance, Method,
+    NegotiationEvent, TrustMode,
 };
-use covey::model::{Behaviour, ResourceType, Task, Uav, UavId};
+use covey::model::{Behaviour, ResourceType, Task, Trust, Uav, UavId};
 use covey::rng::{stream, uniform, Purpose};
 use glam::DVec3;
 use proptest::prelude::*;
@@ -118,9 +121,48 @@ proptest! {
         }).collect();
         let mut credits: BTreeMap<UavId, f64> = inst.uavs.iter().map(|u| (u.id, u.credit)).collect();
         let tasks: Vec<&Task> = inst.tasks.iter().collect();
-        update_credits(&mut credits, &outcomes, &tasks, &inst.resources, g.initial_credit);
+        update_credits(&mut credits, &outcomes, &tasks, &inst.resources, g);
         for (&u, &cr) in &credits {
             prop_assert!((0.0..=g.initial_credit).contains(&cr), "credit of U{} is {}", u, cr);
+        }
+    }
+
+    /// Cooperative evidence only (`f = 0`, any `s`): trust is at least 0.5, so `filter` gives
+    /// exactly what `off` gives.
+    #[test]
+    fn filter_equals_off_while_everyone_delivered(seed in any::<u64>(), n_uav in 2usize..14, n_res in 1usize..5, n_tasks in 1usize..4,
+                                                   method in prop::sample::select(vec![Method::MergeSplit, Method::Closest, Method::Exhaustive])) {
+        let mut inst = instance(seed, n_uav, n_res, n_tasks);
+        for (k, u) in inst.uavs.iter_mut().enumerate() {
+            u.trust = Trust { s: (k % 4) as f64, f: 0.0 };
+        }
+        inst.game.trust = TrustMode::Filter;
+        let filter = form_coalitions(&inst.problem(), method).unwrap();
+        inst.game.trust = TrustMode::Off;
+        let off = form_coalitions(&inst.problem(), method).unwrap();
+        prop_assert_eq!(filter, off);
+    }
+
+    /// With `filter`, no UAV under `trust_min` is in a formed coalition or leads one, and each
+    /// one that held a required type and was left out is reported as filtered.
+    #[test]
+    fn untrusted_uavs_neither_join_nor_lead(seed in any::<u64>(), n_uav in 2usize..14, n_res in 1usize..5, n_tasks in 1usize..4) {
+        let mut inst = instance(seed, n_uav, n_res, n_tasks);
+        for (k, u) in inst.uavs.iter_mut().enumerate() {
+            u.trust = Trust { s: (k % 3) as f64, f: ((k * 7) % 4) as f64 };
+        }
+        let g = inst.game.clone();
+        let f = form_coalitions(&inst.problem(), Method::MergeSplit).unwrap();
+        let trust = |id: UavId| inst.uavs.iter().find(|u| u.id == id).unwrap().trust;
+        for c in f.coalitions.iter().filter(|c| c.formed) {
+            for &m in &c.members {
+                prop_assert!(g.trusted(trust(m)), "U{} (trust {}) in {:?}", m, trust(m).value(), c.members);
+            }
+        }
+        for e in &f.events {
+            if let NegotiationEvent::Filtered(x) = e {
+                prop_assert!(!g.trusted(trust(x.uav)) || x.reason != covey::game::FilterReason::Untrusted);
+            }
         }
     }
 

@@ -7,7 +7,8 @@ use covey::scenario;
 use std::process::Command;
 
 /// 120 UAVs in two templates, targets arriving every 2 s, random-walk targets, random-waypoint
-/// search, collisions counted: enough traffic that any order dependence would show.
+/// search, collisions counted, credits updated on shortfalls too: enough traffic that any order
+/// dependence would show.
 const BUSY: &str = r#"
 [scenario]
 name = "busy"
@@ -23,6 +24,7 @@ name = "b"
 [game]
 kappa = 3.0
 snr_threshold = 0.01
+credit_on_shortfall = "update"
 [mission]
 duration_s = 40.0
 search = "random_waypoint"
@@ -78,6 +80,7 @@ fn events_are_byte_identical_on_repeat_and_across_thread_counts() {
         "arrival",
         "execution",
         "credit_update",
+        "trust_update",
     ] {
         assert!(
             text.contains(&format!("\"kind\":\"{kind}\"")),

@@ -218,14 +218,23 @@ fn round_draws_stay_inside_the_field_and_the_ranges() {
     }
 }
 
-/// Credits passed in replace the plan's; missing ones keep it.
+/// Credits and trust passed in replace the plan's; missing ones keep it (and no evidence).
 #[test]
 fn round_draws_take_the_credits_given() {
     let s = paper();
-    let credits = BTreeMap::from([(5, 0.25)]);
+    let trust = covey::model::Trust { s: 1.0, f: 2.0 };
+    let credits = BTreeMap::from([(
+        5,
+        covey::model::Standing {
+            credit: 0.25,
+            trust,
+        },
+    )]);
     let uavs = s.uavs_for_round(1, &credits);
-    assert_eq!(uavs.iter().find(|u| u.id == 5).unwrap().credit, 0.25);
-    assert_eq!(uavs.iter().find(|u| u.id == 6).unwrap().credit, 1.0);
+    let u5 = uavs.iter().find(|u| u.id == 5).unwrap();
+    assert_eq!((u5.credit, u5.trust), (0.25, trust));
+    let u6 = uavs.iter().find(|u| u.id == 6).unwrap();
+    assert_eq!((u6.credit, u6.trust), (1.0, Default::default()));
     // Credits do not disturb the draws.
     let plain = s.uavs_for_round(1, &BTreeMap::new());
     for (a, b) in uavs.iter().zip(&plain) {

@@ -45,7 +45,11 @@ fn rounds_figures(s: &Scenario, selfish: &BTreeSet<u32>) -> (usize, usize, usize
 #[test]
 fn trust_keeps_selfish_uavs_out_and_completes_what_the_fleet_without_them_does() {
     let base = paper();
-    assert_eq!(base.game.trust, TrustMode::Filter, "paper.toml runs with trust");
+    assert_eq!(
+        base.game.trust,
+        TrustMode::Filter,
+        "paper.toml runs with trust"
+    );
     let selfish = selfish_ids(&base);
     assert_eq!(selfish, BTreeSet::from([5, 6]));
     let (mut late, mut late_selfish, mut done, mut done_without) = (0, 0, 0, 0);
@@ -112,7 +116,10 @@ fn never_chosen_uavs_keep_a_trust_of_one_half() {
     }
     // The selfish UAVs withheld once each (q = 1): 0.5 → 1/3, and then were never chosen again.
     for (u, t) in r.final_trust(Method::MergeSplit) {
-        if s.fleet.iter().any(|p| p.id == u && p.behaviour.is_selfish()) {
+        if s.fleet
+            .iter()
+            .any(|p| p.id == u && p.behaviour.is_selfish())
+        {
             assert!((t.value() - 1.0 / 3.0).abs() < 1e-12, "U{u}: {t:?}");
         }
     }
@@ -162,7 +169,10 @@ fn the_paper_mission_completes_both_targets_and_no_selfish_uav_leads_after_withh
             _ => {}
         }
     }
-    assert_eq!(withheld, selfish, "both selfish UAVs were observed withholding");
+    assert_eq!(
+        withheld, selfish,
+        "both selfish UAVs were observed withholding"
+    );
     assert!(handovers >= 1, "a selfish detector handed a task over");
     let summary = m.summary();
     assert_eq!(summary.completed, 2, "both targets completed");

@@ -194,15 +194,24 @@ mod tests {
         let (to, events, unassigned) = handover_to(&u);
         assert_eq!(to, None);
         assert!(unassigned);
-        assert!(events
-            .iter()
-            .any(|e| matches!(e, NegotiationEvent::Unassigned { task: 1, detector: 1 })));
+        assert!(events.iter().any(|e| matches!(
+            e,
+            NegotiationEvent::Unassigned {
+                task: 1,
+                detector: 1
+            }
+        )));
     }
 
     /// With `trust = "off"` nobody is filtered and the detector leads.
     #[test]
     fn trust_off_filters_nobody() {
-        let (r, t, c, ch) = (resources(), vec![task()], CommsSettings::default(), channels());
+        let (r, t, c, ch) = (
+            resources(),
+            vec![task()],
+            CommsSettings::default(),
+            channels(),
+        );
         let g = GameSettings {
             trust: super::super::TrustMode::Off,
             ..game()

@@ -29,9 +29,7 @@ pub use events::{
     DisableReason, EndReason, EventLog, Fault, HandoverReason, MissionEvent, Obstacle, TrustChange,
 };
 pub use output::{bench, peak_rss_bytes, run_to_dir, BenchReport, RunError};
-pub use report::{
-    timeseries_csv, CoalitionSizeRow, Summary, TaskRecord, TimeseriesRow, UavTrust,
-};
+pub use report::{timeseries_csv, CoalitionSizeRow, Summary, TaskRecord, TimeseriesRow, UavTrust};
 pub use scenes::{scene_of, MissionScenes};
 pub use search::{footprint_m, lawnmower, random_point};
 pub use state::{ActiveTask, MissionTarget, MissionUav, TargetProgress, UavActivity};

@@ -106,10 +106,10 @@ pub struct MissionSettings {
     /// Proposals reach UAVs within this distance of the leader, metres (0: unlimited, the
     /// paper's broadcast).
     pub comms_range_m: f64,
-    /// UAVs whose resources fall below `replenish_below` of what they started with fly back to
-    /// the base and refill.
+    /// UAVs holding less than `replenish_below` of what they started with of some resource type
+    /// fly back to the base and refill.
     pub replenish: bool,
-    /// Fraction of the starting total under which a UAV goes to replenish.
+    /// Fraction of its starting amount of a type under which a UAV goes to replenish.
     pub replenish_below: f64,
     /// A UAV farther than this outside the field (horizontally) or its altitude band is
     /// reported as having left the field, metres.
