@@ -104,6 +104,9 @@ pub enum EndReason {
     Duration,
     /// Every target appeared and was done, with `mission.end_when_done`.
     AllTargetsDone,
+    /// Every target appeared and was done or abandoned (`mission.max_attempts_per_target`), at
+    /// least one abandoned, with `mission.end_when_done`.
+    AllTargetsSettled,
 }
 
 impl EndReason {
@@ -112,6 +115,7 @@ impl EndReason {
         match self {
             EndReason::Duration => "duration",
             EndReason::AllTargetsDone => "all targets done",
+            EndReason::AllTargetsSettled => "all targets done or abandoned",
         }
     }
 }

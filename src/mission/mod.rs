@@ -365,7 +365,15 @@ impl Mission {
                 .iter()
                 .all(|x| matches!(x.progress, TargetProgress::Done | TargetProgress::Abandoned))
         {
-            self.finish(EndReason::AllTargetsDone);
+            let abandoned = self
+                .targets
+                .iter()
+                .any(|x| x.progress == TargetProgress::Abandoned);
+            self.finish(if abandoned {
+                EndReason::AllTargetsSettled
+            } else {
+                EndReason::AllTargetsDone
+            });
         }
         if let (Some(p), Some(c0), Some(c1), Some(c2)) =
             (self.profile.as_mut(), clock, after_controls, after_physics)
