@@ -75,10 +75,13 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                 let scene = &p.timeline.frames[idx];
                 coalition_tables(ui, scene);
                 ui.separator();
-                ui.collapsing("credit and trust over time", |ui| {
-                    history_chart(ui, &p.timeline, &p.timeline.credits, idx, "credit (§7a)");
-                    history_chart(ui, &p.timeline, &p.timeline.trust, idx, "trust (§7b)");
-                });
+                egui::CollapsingHeader::new("credit and trust over time")
+                    .default_open(true)
+                    .show(ui, |ui| {
+                        let (credits, trust) = (&p.timeline.credits, &p.timeline.trust);
+                        history_chart(ui, &p.timeline, credits, idx, "credit (§7a)", None);
+                        history_chart(ui, &p.timeline, trust, idx, "trust (§7b)", Some(1.0));
+                    });
                 if let Some(id) = p.selected {
                     ui.separator();
                     let trust = p
@@ -147,13 +150,14 @@ fn coalition_tables(ui: &mut egui::Ui, scene: &Scene) {
 }
 
 /// One history of the timeline (credits or trust) over time, one line per UAV (selfish ones
-/// red), up to frame `idx`.
+/// red), up to frame `idx`, from 0 to `y_max` (default: the largest value).
 fn history_chart(
     ui: &mut egui::Ui,
     t: &Timeline,
     series: &[(f64, Vec<(UavId, f64)>)],
     idx: usize,
     what: &str,
+    y_max: Option<f64>,
 ) {
     let (rect, _) = ui.allocate_exact_size(
         egui::vec2(ui.available_width(), 140.0),
@@ -170,10 +174,12 @@ fn history_chart(
         return;
     };
     let (t0, t1) = (first.0, last.0.max(first.0 + 1e-9));
-    let c_max = series
-        .iter()
-        .flat_map(|(_, v)| v.iter().map(|x| x.1))
-        .fold(1e-9, f64::max);
+    let c_max = y_max.unwrap_or_else(|| {
+        series
+            .iter()
+            .flat_map(|(_, v)| v.iter().map(|x| x.1))
+            .fold(1e-9, f64::max)
+    });
     let to_screen = |time: f64, c: f64| {
         egui::pos2(
             rect.left() + 4.0 + (rect.width() - 8.0) * ((time - t0) / (t1 - t0)) as f32,
