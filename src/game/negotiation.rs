@@ -89,18 +89,26 @@ pub enum FilterReason {
 /// A UAV left out of task `task`'s bidders in the first request round.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Filtered {
+    /// The task whose bidders it was left out of.
     pub task: TaskId,
+    /// The UAV.
     pub uav: UavId,
+    /// Why.
     pub reason: FilterReason,
+    /// Its credit (MODEL.md §7a).
     pub credit: f64,
+    /// Its trust (MODEL.md §7b).
     pub trust: f64,
 }
 
 /// An untrusted detector handed task `task` to the most trusted free UAV (MODEL.md §7b).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Handover {
+    /// The task.
     pub task: TaskId,
+    /// The untrusted detector.
     pub from: UavId,
+    /// The new leader.
     pub to: UavId,
     /// The detector's trust.
     pub from_trust: f64,

@@ -88,12 +88,15 @@ pub enum HandoverReason {
 /// One member's trust after an execution (MODEL.md §7b).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct TrustChange {
+    /// The member.
     pub uav: UavId,
     /// `o_i`: the share of its commitment it delivered.
     pub delivered: f64,
     /// Its trust after.
     pub trust: f64,
+    /// `s_i` after (delivered evidence).
     pub s: f64,
+    /// `f_i` after (withheld evidence).
     pub f: f64,
 }
 

@@ -109,10 +109,13 @@ pub struct CoalitionSizeRow {
 /// One UAV's trust at the end of a mission.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct UavTrust {
+    /// The UAV.
     pub uav: UavId,
     /// `(s + 1) / (s + f + 2)`.
     pub trust: f64,
+    /// `s_i`: delivered evidence.
     pub s: f64,
+    /// `f_i`: withheld evidence.
     pub f: f64,
 }
 

@@ -17,6 +17,7 @@ pub mod optimality;
 pub mod paper;
 pub mod plot;
 pub mod scale;
+pub mod selfish;
 pub mod stats;
 
 use crate::io::write_atomic;
@@ -161,6 +162,8 @@ pub enum StudyConfig {
     Optimality(optimality::OptimalityConfig),
     /// Time against fleet size.
     Scale(scale::ScaleConfig),
+    /// Selfish fractions and withholding against trust off and filter.
+    Selfish(selfish::SelfishConfig),
 }
 
 /// One study: its runs and how their results become outputs.
@@ -206,6 +209,9 @@ pub fn execute(
         ),
         StudyConfig::Scale(c) => {
             execute_study(&scale::ScaleStudy::new(c.clone())?, config, dir, opts)
+        }
+        StudyConfig::Selfish(c) => {
+            execute_study(&selfish::SelfishStudy::new(c.clone())?, config, dir, opts)
         }
     }
 }
@@ -418,6 +424,7 @@ fn runs_of(config: &StudyConfig) -> Result<usize, StudyError> {
         StudyConfig::Collisions(c) => collisions::CollisionsStudy::new(c.clone())?.runs(),
         StudyConfig::Optimality(c) => optimality::OptimalityStudy::new(c.clone())?.runs(),
         StudyConfig::Scale(c) => scale::ScaleStudy::new(c.clone())?.runs(),
+        StudyConfig::Selfish(c) => selfish::SelfishStudy::new(c.clone())?.runs(),
     })
 }
 

@@ -5,6 +5,7 @@
 use clap::{Parser, Subcommand};
 use covey::game::{Method, TrustMode};
 use covey::scenario::{Approach, CollisionPolicy};
+use covey::study::selfish::SelfishMode;
 use covey::study::Shard;
 use std::path::PathBuf;
 
@@ -346,6 +347,9 @@ pub enum StudyCommand {
         #[arg(long)]
         no_frames: bool,
     },
+    /// Selfish UAVs against trust: completion, coalitions with selfish members, resources
+    /// wasted and rounds until the selfish are excluded, for the paper fleet and 50 UAVs.
+    Selfish(SelfishArgs),
     /// Combine shard files (or folders holding them) into DIR and write the final outputs.
     Merge {
         /// Shard files or folders.
@@ -393,4 +397,29 @@ pub struct CollisionsArgs {
     /// No fitted collision-cost curve.
     #[arg(long)]
     pub no_fit: bool,
+}
+
+/// `covey study selfish`.
+#[derive(clap::Args, Debug)]
+pub struct SelfishArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Fractions of the fleet that are selfish, e.g. 0,0.125,0.25,0.5.
+    #[arg(long, value_delimiter = ',')]
+    pub fractions: Option<Vec<f64>>,
+    /// Withholding q of the selfish UAVs, e.g. 1.0,0.5.
+    #[arg(long, value_delimiter = ',')]
+    pub withholding: Option<Vec<f64>>,
+    /// Trust modes: off,filter.
+    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    pub trust: Option<Vec<TrustMode>>,
+    /// Replicates (scenario seeds) per point.
+    #[arg(long, default_value_t = 10)]
+    pub seeds: usize,
+    /// rounds (operation rounds, no physics) or mission (the physics mission).
+    #[arg(long, value_enum, default_value = "rounds")]
+    pub mode: SelfishMode,
+    /// Operation rounds per run (rounds mode).
+    #[arg(long, default_value_t = 30)]
+    pub rounds: u32,
 }

@@ -1,11 +1,11 @@
-//! `covey study paper|collisions|optimality|scale|merge`: flags into study configs, the run, and
-//! the list of files written.
+//! `covey study paper|collisions|optimality|scale|selfish|merge`: flags into study configs, the
+//! run, and the list of files written.
 
-use crate::args::{CollisionsArgs, Common, StudyCommand};
+use crate::args::{CollisionsArgs, Common, SelfishArgs, StudyCommand};
 use crate::BadInput;
 use covey::study::{
     self, collisions::CollisionsConfig, optimality::OptimalityConfig, paper::PaperConfig,
-    scale::ScaleConfig, ExecOptions, StudyConfig, StudyError,
+    scale::ScaleConfig, selfish::SelfishConfig, ExecOptions, StudyConfig, StudyError,
 };
 use std::path::Path;
 
@@ -67,6 +67,21 @@ fn collisions_config(a: &CollisionsArgs) -> anyhow::Result<CollisionsConfig> {
     Ok(c)
 }
 
+/// The selfish config: the defaults with the flags over them.
+fn selfish_config(a: &SelfishArgs) -> SelfishConfig {
+    let d = SelfishConfig::default();
+    SelfishConfig {
+        seed: a.common.seed.unwrap_or(d.seed),
+        fractions: a.fractions.clone().unwrap_or(d.fractions),
+        withholding: a.withholding.clone().unwrap_or(d.withholding),
+        trust: a.trust.clone().unwrap_or(d.trust),
+        seeds: a.seeds,
+        mode: a.mode,
+        rounds: a.rounds,
+        warmup: d.warmup,
+    }
+}
+
 /// `covey study …`.
 pub fn run(cmd: StudyCommand) -> anyhow::Result<()> {
     match cmd {
@@ -119,6 +134,7 @@ pub fn run(cmd: StudyCommand) -> anyhow::Result<()> {
             };
             exec(StudyConfig::Scale(config), &common)
         }
+        StudyCommand::Selfish(a) => exec(StudyConfig::Selfish(selfish_config(&a)), &a.common),
         StudyCommand::Merge {
             inputs,
             out,

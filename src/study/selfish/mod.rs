@@ -1,0 +1,329 @@
+//! `covey study selfish`: how much selfish UAVs cost and whether trust (MODEL.md §7b) gets them
+//! out. Two fleets per point: the paper scenario's 8 UAVs (its two targets and fixed
+//! cooperative leaders U1, U2 per round; the selfish UAVs drawn among the followers U3–U8) and
+//! a 50-UAV fleet with 6 targets per round, each led by its nearest free UAV (so leaders may be
+//! selfish), both with the paper's resource and requirement distributions. A fraction `f` of
+//! the fleet is selfish with withholding `q`; `game.trust` is `off` or `filter`.
+//!
+//! Runs are paired: replicate `r` plays scenario seed `run_seed(study seed, r)` at every point,
+//! and its selfish UAVs are a prefix of one permutation drawn from that seed, so off and filter
+//! see the same draws and the same selfish UAVs, and a larger fraction adds UAVs to a smaller
+//! one's. In rounds mode a run is `rounds` operation rounds; in mission mode it is the paper's
+//! mission (physics), with each task execution as the unit in place of a round.
+//!
+//! Outputs (`output`): `raw.csv` (every run), `summary.csv` (per point: means and 95 % CI
+//! half-widths; the rounds until every selfish UAV is excluded with its censored count),
+//! `completion_<n>uav_q<q>.{png,svg}` (completion against the selfish fraction, one line per
+//! trust mode, one file per fleet and withholding), and `report.md`.
+//! No wgpu, winit or egui here.
+
+mod fleet;
+mod measure;
+mod output;
+
+pub use fleet::{fleet_scenario, selfish_ids, Fleet};
+
+use super::{Study, StudyError};
+use crate::game::TrustMode;
+use crate::scenario::{self, ScenarioFile};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+
+/// What one run plays.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum SelfishMode {
+    /// Operation rounds without physics (MODEL.md §9): the unit is a round.
+    #[default]
+    Rounds,
+    /// The physics mission with the paper's mission settings: the unit is a task execution.
+    Mission,
+}
+
+impl SelfishMode {
+    /// The name used on the command line and in CSV.
+    pub fn name(self) -> &'static str {
+        match self {
+            SelfishMode::Rounds => "rounds",
+            SelfishMode::Mission => "mission",
+        }
+    }
+
+    /// What the unit of time is called in outputs.
+    pub fn unit(self) -> &'static str {
+        match self {
+            SelfishMode::Rounds => "round",
+            SelfishMode::Mission => "execution",
+        }
+    }
+}
+
+/// Settings of the selfish study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SelfishConfig {
+    /// Study seed (the replicates' scenario seeds derive from it).
+    pub seed: u64,
+    /// Fractions of the fleet that are selfish, each in `[0, 1]` (at most 6/8 for the paper
+    /// fleet, whose selfish UAVs are followers).
+    pub fractions: Vec<f64>,
+    /// Withholding `q` of the selfish UAVs, each in `(0, 1]`.
+    pub withholding: Vec<f64>,
+    /// Trust modes compared.
+    pub trust: Vec<TrustMode>,
+    /// Replicates (scenario seeds) per point.
+    pub seeds: usize,
+    /// Rounds or mission.
+    pub mode: SelfishMode,
+    /// Operation rounds per run (rounds mode).
+    pub rounds: u32,
+    /// The selfish share of coalitions is also reported after this many units (rounds or
+    /// executions).
+    pub warmup: u32,
+}
+
+impl Default for SelfishConfig {
+    fn default() -> Self {
+        SelfishConfig {
+            seed: 1,
+            fractions: vec![0.0, 0.125, 0.25, 0.5],
+            withholding: vec![1.0, 0.5],
+            trust: vec![TrustMode::Off, TrustMode::Filter],
+            seeds: 10,
+            mode: SelfishMode::Rounds,
+            rounds: 30,
+            warmup: 5,
+        }
+    }
+}
+
+/// One run: one point, one replicate.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct SelfishRecord {
+    /// UAVs in the fleet.
+    pub fleet: usize,
+    /// The fraction asked for.
+    pub fraction: f64,
+    /// `q` of the selfish UAVs.
+    pub withholding: f64,
+    /// `game.trust`.
+    pub trust: TrustMode,
+    /// Replicate number.
+    pub replicate: usize,
+    /// The scenario seed.
+    pub scenario_seed: u64,
+    /// The selfish UAVs, ascending.
+    pub selfish: Vec<u32>,
+    /// Tasks (rounds mode: targets × rounds) or executions (mission mode).
+    pub tasks: u32,
+    /// Of those, completed with every requirement met.
+    pub completed: u32,
+    /// Coalitions formed (rounds) or executed (mission).
+    pub formed: u32,
+    /// Of those, with at least one selfish member (leader included).
+    pub formed_selfish: u32,
+    /// Coalitions formed after the first `warmup` units.
+    pub formed_late: u32,
+    /// Of those, with a selfish member.
+    pub formed_late_selfish: u32,
+    /// Resources committed but withheld by selfish members (consumable types, summed).
+    pub withheld: f64,
+    /// Resources spent by cooperative members on tasks that fell short.
+    pub wasted_cooperative: f64,
+    /// Units until every selfish UAV is excluded (trust below `trust_min` with `trust =
+    /// filter`) for good; `None`: censored (not within the run, or `trust = off`).
+    pub excluded_after: Option<u32>,
+    /// Units until every selfish UAV's trust is below `trust_min` for good, whatever the mode
+    /// (with `off`: when trust would have excluded them); `None`: censored.
+    pub identified_after: Option<u32>,
+    /// Units played (rounds, or executions in the mission).
+    pub units: u32,
+    /// Targets in the mission (rounds mode: tasks).
+    pub targets: u32,
+    /// Targets done in the mission (rounds mode: tasks completed).
+    pub targets_done: u32,
+    /// Simulated seconds (rounds mode: 0).
+    pub sim_time_s: f64,
+}
+
+impl SelfishRecord {
+    /// Completed tasks per task; `None` without tasks.
+    pub fn completion(&self) -> Option<f64> {
+        ratio(self.completed, self.tasks)
+    }
+
+    /// Share of formed coalitions with a selfish member; `None` without coalitions.
+    pub fn selfish_share(&self) -> Option<f64> {
+        ratio(self.formed_selfish, self.formed)
+    }
+
+    /// The same after the warm-up.
+    pub fn selfish_share_late(&self) -> Option<f64> {
+        ratio(self.formed_late_selfish, self.formed_late)
+    }
+}
+
+fn ratio(a: u32, b: u32) -> Option<f64> {
+    (b > 0).then(|| f64::from(a) / f64::from(b))
+}
+
+/// The selfish study.
+pub struct SelfishStudy {
+    config: SelfishConfig,
+    paper: ScenarioFile,
+}
+
+/// One point of the grid, as indices into the config's lists.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub(crate) struct Point {
+    pub(crate) fleet: usize,
+    pub(crate) fraction: usize,
+    pub(crate) withholding: usize,
+    pub(crate) trust: usize,
+}
+
+impl SelfishStudy {
+    /// Checks the settings and loads the embedded paper scenario.
+    pub fn new(config: SelfishConfig) -> Result<Self, StudyError> {
+        let bad = |m: String| Err(StudyError::Invalid(format!("selfish study: {m}")));
+        if config.seeds == 0 || config.trust.is_empty() {
+            return bad("give at least one seed and one trust mode".into());
+        }
+        if config.mode == SelfishMode::Rounds && config.rounds == 0 {
+            return bad("rounds must be at least 1".into());
+        }
+        if config.fractions.is_empty()
+            || config
+                .fractions
+                .iter()
+                .any(|f| !(f.is_finite() && (0.0..=1.0).contains(f)))
+        {
+            return bad("fractions must be in [0, 1]".into());
+        }
+        if config.withholding.is_empty()
+            || config
+                .withholding
+                .iter()
+                .any(|q| !(q.is_finite() && *q > 0.0 && *q <= 1.0))
+        {
+            return bad("withholding must be in (0, 1]".into());
+        }
+        for fleet in Fleet::ALL {
+            for &f in &config.fractions {
+                if fleet.selfish_count(f) > fleet.eligible().len() {
+                    return bad(format!(
+                        "fraction {f} makes {} of the {}-UAV fleet selfish, but only {} may be \
+                         (the paper fleet's leaders U1, U2 stay cooperative)",
+                        fleet.selfish_count(f),
+                        fleet.size(),
+                        fleet.eligible().len()
+                    ));
+                }
+            }
+        }
+        let paper = scenario::resolve("paper")
+            .map_err(|e| StudyError::Invalid(e.to_string()))?
+            .file;
+        Ok(SelfishStudy { config, paper })
+    }
+
+    /// The points in run order (fleet, fraction, withholding, trust; replicates innermost).
+    pub(crate) fn points(&self) -> Vec<Point> {
+        let c = &self.config;
+        let mut out = Vec::new();
+        for fleet in 0..Fleet::ALL.len() {
+            for fraction in 0..c.fractions.len() {
+                for withholding in 0..c.withholding.len() {
+                    for trust in 0..c.trust.len() {
+                        out.push(Point {
+                            fleet,
+                            fraction,
+                            withholding,
+                            trust,
+                        });
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    /// Run `index` as (point, replicate).
+    fn decode(&self, index: usize) -> (Point, usize) {
+        let seeds = self.config.seeds;
+        (self.points()[index / seeds], index % seeds)
+    }
+
+    /// The scenario seed of replicate `r`, shared by every point.
+    pub fn replicate_seed(&self, r: usize) -> u64 {
+        super::run_seed(self.config.seed, r)
+    }
+}
+
+impl Study for SelfishStudy {
+    type Record = SelfishRecord;
+
+    fn seed(&self) -> u64 {
+        self.config.seed
+    }
+
+    fn runs(&self) -> usize {
+        self.points().len() * self.config.seeds
+    }
+
+    fn run(&self, index: usize, _seed: u64) -> Result<SelfishRecord, StudyError> {
+        let c = &self.config;
+        let (p, replicate) = self.decode(index);
+        let fleet = Fleet::ALL[p.fleet];
+        let (fraction, q, trust) = (
+            c.fractions[p.fraction],
+            c.withholding[p.withholding],
+            c.trust[p.trust],
+        );
+        let seed = self.replicate_seed(replicate);
+        let selfish = selfish_ids(seed, fleet, fraction);
+        let file = fleet_scenario(&self.paper, fleet, seed, &selfish, q, trust);
+        let fail = |message: String| StudyError::Run { index, message };
+        let s =
+            scenario::from_file(file, "selfish study scenario").map_err(|e| fail(e.to_string()))?;
+        let m = match c.mode {
+            SelfishMode::Rounds => measure::rounds(&s, c.rounds, c.warmup),
+            SelfishMode::Mission => measure::mission(&s, c.warmup),
+        }
+        .map_err(fail)?;
+        Ok(SelfishRecord {
+            fleet: fleet.size(),
+            fraction,
+            withholding: q,
+            trust,
+            replicate,
+            scenario_seed: seed,
+            selfish: selfish.iter().copied().collect(),
+            tasks: m.tasks,
+            completed: m.completed,
+            formed: m.formed,
+            formed_selfish: m.formed_selfish,
+            formed_late: m.formed_late,
+            formed_late_selfish: m.formed_late_selfish,
+            withheld: m.withheld,
+            wasted_cooperative: m.wasted_cooperative,
+            // No selfish UAV: nothing to exclude, in either mode.
+            excluded_after: if selfish.is_empty() {
+                Some(0)
+            } else if trust == TrustMode::Filter {
+                m.identified_after
+            } else {
+                None
+            },
+            identified_after: m.identified_after,
+            units: m.units,
+            targets: m.targets,
+            targets_done: m.targets_done,
+            sim_time_s: m.sim_time_s,
+        })
+    }
+
+    fn finish(&self, records: &[SelfishRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+        output::finish(self, records, dir)
+    }
+}

@@ -1,0 +1,478 @@
+//! The selfish study's outputs from every run's record, in index order: `raw.csv`,
+//! `summary.csv`, the plots (through [`crate::study::plot`]) and `report.md`.
+//!
+//! The rounds (or executions) until every selfish UAV is excluded are censored where that does
+//! not happen within the run (`trust = off`, `q = 0.5`, a selfish UAV never chosen): `raw.csv`
+//! writes `never` with `excluded_censored = true`, and `summary.csv` gives the mean over the
+//! uncensored runs only with the censored count beside it (`never` when every run is censored).
+
+use super::super::plot::{LinePlot, Series};
+use super::super::stats::{summary, Summary};
+use super::super::{write_output, StudyError};
+use super::{Point, SelfishMode, SelfishRecord, SelfishStudy};
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// One point's records summarised.
+struct PointRow<'a> {
+    point: Point,
+    runs: usize,
+    first: &'a SelfishRecord,
+    completion: Summary,
+    share: Summary,
+    share_late: Summary,
+    withheld: Summary,
+    wasted: Summary,
+    excluded: Summary,
+    excluded_censored: usize,
+    identified: Summary,
+    identified_censored: usize,
+    targets_done: Summary,
+    sim_time: Summary,
+}
+
+impl<'a> PointRow<'a> {
+    fn new(point: Point, runs: &'a [SelfishRecord]) -> PointRow<'a> {
+        let of = |f: &dyn Fn(&SelfishRecord) -> Option<f64>| {
+            summary(&runs.iter().filter_map(f).collect::<Vec<_>>())
+        };
+        let censored = |f: &dyn Fn(&SelfishRecord) -> Option<u32>| {
+            runs.iter().filter(|r| f(r).is_none()).count()
+        };
+        PointRow {
+            point,
+            runs: runs.len(),
+            first: &runs[0],
+            completion: of(&|r| r.completion()),
+            share: of(&|r| r.selfish_share()),
+            share_late: of(&|r| r.selfish_share_late()),
+            withheld: of(&|r| Some(r.withheld)),
+            wasted: of(&|r| Some(r.wasted_cooperative)),
+            excluded: of(&|r| r.excluded_after.map(f64::from)),
+            excluded_censored: censored(&|r| r.excluded_after),
+            identified: of(&|r| r.identified_after.map(f64::from)),
+            identified_censored: censored(&|r| r.identified_after),
+            targets_done: of(&|r| Some(f64::from(r.targets_done))),
+            sim_time: of(&|r| Some(r.sim_time_s)),
+        }
+    }
+}
+
+/// `mean,ci95` of a sample, both empty when it is empty.
+fn cells(s: &Summary) -> String {
+    if s.n == 0 {
+        ",".into()
+    } else {
+        format!("{},{}", s.mean, s.ci95)
+    }
+}
+
+/// `mean,ci95` of the uncensored runs, `never,` when every run is censored.
+fn censored_cells(s: &Summary) -> String {
+    if s.n == 0 {
+        "never,".into()
+    } else {
+        cells(s)
+    }
+}
+
+/// `0.62 ± 0.05` (or `n/a`).
+fn pm(s: &Summary) -> String {
+    if s.n == 0 {
+        "n/a".into()
+    } else {
+        format!("{:.2} ± {:.2}", s.mean, s.ci95)
+    }
+}
+
+/// Rounds to exclusion as the report prints it: the uncensored mean and the censored count.
+fn excluded_text(s: &Summary, censored: usize, runs: usize) -> String {
+    match (s.n, censored) {
+        (0, _) => format!("never ({censored}/{runs} censored)"),
+        (_, 0) => format!("{:.1} ± {:.1}", s.mean, s.ci95),
+        _ => format!(
+            "{:.1} ± {:.1} in {} runs; {censored}/{runs} censored",
+            s.mean, s.ci95, s.n
+        ),
+    }
+}
+
+/// `q100` for q = 1, `q050` for q = 0.5: file-name safe.
+fn q_tag(q: f64) -> String {
+    format!("q{:03}", (q * 100.0).round() as u32)
+}
+
+pub(super) fn finish(
+    study: &SelfishStudy,
+    records: &[SelfishRecord],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, StudyError> {
+    let c = &study.config;
+    let mut out = vec![write_output(dir, "raw.csv", &raw_csv(c.mode, records))?];
+    let rows: Vec<PointRow> = study
+        .points()
+        .into_iter()
+        .zip(records.chunks(c.seeds))
+        .map(|(p, runs)| PointRow::new(p, runs))
+        .collect();
+    out.push(write_output(
+        dir,
+        "summary.csv",
+        &summary_csv(c.mode, &rows),
+    )?);
+    let figures = plots(study, &rows, dir, &mut out)?;
+    out.push(write_output(
+        dir,
+        "report.md",
+        &report(study, &rows, &figures),
+    )?);
+    Ok(out)
+}
+
+fn raw_csv(mode: SelfishMode, records: &[SelfishRecord]) -> String {
+    let mut s = String::from(
+        "run,mode,fleet,fraction,selfish_count,withholding,trust,replicate,scenario_seed,selfish,\
+         tasks,completed,completion,formed,formed_selfish,selfish_share,formed_late,\
+         formed_late_selfish,selfish_share_late,withheld,wasted_cooperative,excluded_after,\
+         excluded_censored,identified_after,identified_censored,targets,targets_done,sim_time_s\n",
+    );
+    let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
+    let units = |x: Option<u32>| x.map_or("never".to_string(), |v| v.to_string());
+    for (i, r) in records.iter().enumerate() {
+        let ids: Vec<String> = r.selfish.iter().map(|u| u.to_string()).collect();
+        let _ = writeln!(
+            s,
+            "{i},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            mode.name(),
+            r.fleet,
+            r.fraction,
+            r.selfish.len(),
+            r.withholding,
+            r.trust.name(),
+            r.replicate,
+            r.scenario_seed,
+            ids.join(" "),
+            r.tasks,
+            r.completed,
+            opt(r.completion()),
+            r.formed,
+            r.formed_selfish,
+            opt(r.selfish_share()),
+            r.formed_late,
+            r.formed_late_selfish,
+            opt(r.selfish_share_late()),
+            r.withheld,
+            r.wasted_cooperative,
+            units(r.excluded_after),
+            r.excluded_after.is_none(),
+            units(r.identified_after),
+            r.identified_after.is_none(),
+            r.targets,
+            r.targets_done,
+            r.sim_time_s
+        );
+    }
+    s
+}
+
+fn summary_csv(mode: SelfishMode, rows: &[PointRow]) -> String {
+    let mut s = String::from(
+        "mode,fleet,fraction,selfish_count,withholding,trust,runs,completion_mean,completion_ci95,\
+         selfish_share_mean,selfish_share_ci95,selfish_share_late_mean,selfish_share_late_ci95,\
+         withheld_mean,withheld_ci95,wasted_cooperative_mean,wasted_cooperative_ci95,\
+         excluded_after_mean,excluded_after_ci95,excluded_runs,excluded_censored,\
+         identified_after_mean,identified_after_ci95,identified_censored,targets_done_mean,\
+         targets_done_ci95,sim_time_s_mean,sim_time_s_ci95\n",
+    );
+    for r in rows {
+        let f = r.first;
+        let _ = writeln!(
+            s,
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            mode.name(),
+            f.fleet,
+            f.fraction,
+            f.selfish.len(),
+            f.withholding,
+            f.trust.name(),
+            r.runs,
+            cells(&r.completion),
+            cells(&r.share),
+            cells(&r.share_late),
+            cells(&r.withheld),
+            cells(&r.wasted),
+            censored_cells(&r.excluded),
+            r.excluded.n,
+            r.excluded_censored,
+            censored_cells(&r.identified),
+            r.identified_censored,
+            cells(&r.targets_done),
+            cells(&r.sim_time)
+        );
+    }
+    s
+}
+
+/// A series drawn as the line through the means with a capped vertical 95 % CI bar at each
+/// point (one polyline, so the bars take the line's colour and legend entry; [`LinePlot`] has
+/// no error bars of its own, only bands), shifted by
+/// `dodge` in x so that bars of different series at the same x do not hide each other.
+fn error_bars(name: String, points: &[(f64, Summary)], dodge: f64, cap: f64) -> Series {
+    let mut poly = Vec::new();
+    for &(x, s) in points.iter().filter(|p| p.1.n > 0) {
+        let x = x + dodge;
+        // Both plotted quantities are shares: a bar beyond [0, 1] is cut there.
+        let (lo, hi) = ((s.mean - s.ci95).max(0.0), (s.mean + s.ci95).min(1.0));
+        poly.extend([
+            (x, s.mean),
+            (x, hi),
+            (x - cap, hi),
+            (x + cap, hi),
+            (x, hi),
+            (x, lo),
+            (x - cap, lo),
+            (x + cap, lo),
+            (x, lo),
+            (x, s.mean),
+        ]);
+    }
+    // Thin: plotters fills a wider stroke as one polygon around the whole path, in which a bar
+    // drawn up and back down cancels itself out; a 1-pixel stroke is drawn segment by segment.
+    Series {
+        name,
+        points: poly,
+        thin: true,
+        ..Default::default()
+    }
+}
+
+/// A completion figure written: its file stem, what it shows, its fleet and withholding
+/// (indices).
+struct Figure {
+    stem: String,
+    title: String,
+    fleet: usize,
+    q: usize,
+}
+
+type Figures = Vec<Figure>;
+
+fn plots(
+    study: &SelfishStudy,
+    rows: &[PointRow],
+    dir: &Path,
+    out: &mut Vec<PathBuf>,
+) -> Result<Figures, StudyError> {
+    let c = &study.config;
+    let lo = c.fractions.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = c
+        .fractions
+        .iter()
+        .copied()
+        .fold(f64::NEG_INFINITY, f64::max);
+    let span = if hi > lo { hi - lo } else { 1.0 };
+    let (step, cap) = (0.012 * span, 0.008 * span);
+    let what = match c.mode {
+        SelfishMode::Rounds => "tasks completed / tasks",
+        SelfishMode::Mission => "executions completed / executions",
+    };
+    let mut figures = Vec::new();
+    for (fi, fleet) in super::Fleet::ALL.iter().enumerate() {
+        for (qi, &q) in c.withholding.iter().enumerate() {
+            let n = c.trust.len();
+            let series = c
+                .trust
+                .iter()
+                .enumerate()
+                .map(|(ti, trust)| {
+                    let pts: Vec<(f64, Summary)> = rows
+                        .iter()
+                        .filter(|r| {
+                            (r.point.fleet, r.point.withholding, r.point.trust) == (fi, qi, ti)
+                        })
+                        .map(|r| (r.first.fraction, r.completion))
+                        .collect();
+                    let dodge = (ti as f64 - (n as f64 - 1.0) / 2.0) * step;
+                    error_bars(format!("trust = {}", trust.name()), &pts, dodge, cap)
+                })
+                .collect();
+            let stem = format!("completion_{}uav_{}", fleet.size(), q_tag(q));
+            let title = format!(
+                "Completion vs selfish fraction: {} UAVs, q = {q}",
+                fleet.size()
+            );
+            let p = LinePlot {
+                title: format!("{title} (mean, 95 % CI)"),
+                x_label: "selfish fraction of the fleet".into(),
+                y_label: what.into(),
+                series,
+                reference_y: Some(1.0),
+            };
+            out.extend(p.write(dir, &stem)?);
+            figures.push(Figure {
+                stem,
+                title,
+                fleet: fi,
+                q: qi,
+            });
+        }
+    }
+    Ok(figures)
+}
+
+fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String {
+    let c = &study.config;
+    let unit = c.mode.unit();
+    let mut r = String::from("# Selfish UAVs and trust\n\n");
+    let length = match c.mode {
+        SelfishMode::Rounds => format!("{} operation rounds (rounds mode)", c.rounds),
+        SelfishMode::Mission => {
+            "the paper's physics mission (mission mode; each task execution is a unit)".to_string()
+        }
+    };
+    let _ = writeln!(
+        r,
+        "Each run: {length} of one fleet with a fraction of its UAVs selfish (withholding q of \
+         what they commit) and `game.trust` off or filter (MODEL.md §7b, trust_min 0.45); \
+         {} replicates (scenario seeds) per point, study seed {}, paired: every point of \
+         replicate r plays the same seed and draws its selfish UAVs as a prefix of the same \
+         permutation. Fleets: the paper scenario (8 UAVs, 2 targets per round with the fixed \
+         cooperative leaders U1, U2; the selfish UAVs are drawn among the followers U3–U8) and \
+         50 UAVs with 6 targets per round, each led by its nearest free UAV (leaders may be \
+         selfish), both with the paper's resource and requirement ranges. Selfish UAVs: \
+         round(f · n). Means with 95 % CI half-widths (Student's t) over the replicates; \
+         every run is in `raw.csv`, every point in `summary.csv`.\n",
+        c.seeds, c.seed
+    );
+    let _ = writeln!(
+        r,
+        "Columns: **completion**, {}; **selfish share**, the share of formed coalitions \
+         with a selfish member (leader included) after the first {} {unit}s; **withheld**, \
+         resources committed but withheld by selfish members (consumable types summed, per \
+         run); **wasted**, resources cooperative members spent on tasks that fell short (per \
+         run); **excluded after**, {unit}s until every selfish UAV's trust is below \
+         trust_min for good (with trust = filter they no longer bid or lead), the mean over \
+         the runs where it happened with the censored count: it never happens with trust = \
+         off, with q = 0.5 (a UAV that delivers half of what it commits keeps trust 0.5) or \
+         for a selfish UAV that is never chosen.\n",
+        match c.mode {
+            SelfishMode::Rounds => "tasks completed / tasks (every task of every round)",
+            SelfishMode::Mission => "executions completed / executions",
+        },
+        c.warmup
+    );
+    let mission = c.mode == SelfishMode::Mission;
+    if mission {
+        let _ = writeln!(
+            r,
+            "Mission mode: every target appears at t = 0 and may be tried again after a \
+             shortfall (up to `mission.max_attempts_per_target`); the mission ends when every \
+             target is done or at `mission.duration_s`. **targets done**: targets completed by \
+             then; **mission end**: the simulated seconds it ran. A run with few executions \
+             has no share after the warm-up (`n/a` when no run has one).\n"
+        );
+    }
+    for fleet in super::Fleet::ALL {
+        let _ =
+            writeln!(
+            r,
+            "## {} UAVs\n\n| q | fraction | selfish | trust | completion | selfish share (all) | \
+             selfish share (after {} {unit}s) | withheld | wasted | excluded after ({unit}s) |{}\n\
+             |---:|---:|---:|---|---:|---:|---:|---:|---:|---:|{}",
+            fleet.size(),
+            c.warmup,
+            if mission { " targets done | mission end (s) |" } else { "" },
+            if mission { "---:|---:|" } else { "" }
+        );
+        let mut mine: Vec<&PointRow> = rows
+            .iter()
+            .filter(|x| x.first.fleet == fleet.size())
+            .collect();
+        mine.sort_by_key(|x| (x.point.withholding, x.point.fraction, x.point.trust));
+        for x in mine {
+            let f = x.first;
+            let _ = write!(
+                r,
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                f.withholding,
+                f.fraction,
+                f.selfish.len(),
+                f.trust.name(),
+                pm(&x.completion),
+                pm(&x.share),
+                pm(&x.share_late),
+                pm(&x.withheld),
+                pm(&x.wasted),
+                excluded_text(&x.excluded, x.excluded_censored, c.seeds)
+            );
+            if mission {
+                let _ = write!(
+                    r,
+                    " {} of {} | {:.0} ± {:.0} |",
+                    pm(&x.targets_done),
+                    f.targets,
+                    x.sim_time.mean,
+                    x.sim_time.ci95
+                );
+            }
+            r.push('\n');
+        }
+        r.push('\n');
+    }
+    r += &figure_notes(study, rows, figures);
+    r
+}
+
+/// What each figure shows, with its numbers.
+fn figure_notes(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String {
+    let c = &study.config;
+    let mut r = String::from("## Figures\n\n");
+    let _ = writeln!(
+        r,
+        "Each line is one setting, its points the means at each selfish fraction and its \
+         capped bars the 95 % CI (cut at 0 and 1); lines are shifted a little sideways so that bars at the same \
+         fraction do not hide each other (the fractions are {}).\n",
+        join(&c.fractions)
+    );
+    for fig in figures {
+        let _ = writeln!(r, "- **`{}.png`**: {}.", fig.stem, fig.title);
+        for fi in 0..c.fractions.len() {
+            let cells: Vec<String> = rows
+                .iter()
+                .filter(|x| {
+                    (x.point.fleet, x.point.withholding, x.point.fraction) == (fig.fleet, fig.q, fi)
+                })
+                .map(|x| format!("{} {}", x.first.trust.name(), pm(&x.completion)))
+                .collect();
+            let _ = writeln!(r, "  - f = {}: {}", c.fractions[fi], cells.join("; "));
+        }
+    }
+    let _ = writeln!(
+        r,
+        "\nFiles: `raw.csv` (one row per run; `excluded_after` is `never` where censored), \
+         `summary.csv` (one row per point), the figures as PNG and SVG. Regenerate: \
+         `covey study selfish --out DIR --mode {} --seeds {} --fractions {} --withholding {} \
+         --trust {}{}`.",
+        c.mode.name(),
+        c.seeds,
+        join(&c.fractions),
+        join(&c.withholding),
+        c.trust
+            .iter()
+            .map(|t| t.name())
+            .collect::<Vec<_>>()
+            .join(","),
+        match c.mode {
+            SelfishMode::Rounds => format!(" --rounds {}", c.rounds),
+            SelfishMode::Mission => String::new(),
+        }
+    );
+    r
+}
+
+fn join(v: &[f64]) -> String {
+    v.iter()
+        .map(|x| x.to_string())
+        .collect::<Vec<_>>()
+        .join(",")
+}

@@ -1,0 +1,189 @@
+//! The selfish study (`covey study selfish`) in a small rounds-mode configuration: with a quarter
+//! of each fleet fully selfish, trust = filter completes at least as many tasks as off; with no
+//! selfish UAV the two modes play exactly the same runs; runs where the selfish are never
+//! excluded are written as censored (`never`), not as a number; three shards merged equal the
+//! unsharded study byte for byte; and a study stopped midway resumes to the same bytes.
+
+use covey::game::TrustMode;
+use covey::study::selfish::{SelfishConfig, SelfishMode, SelfishRecord};
+use covey::study::{self, ExecOptions, Shard, StudyConfig};
+use std::collections::BTreeMap;
+use std::path::Path;
+
+fn config() -> StudyConfig {
+    StudyConfig::Selfish(SelfishConfig {
+        seed: 3,
+        fractions: vec![0.0, 0.25],
+        withholding: vec![1.0],
+        trust: vec![TrustMode::Off, TrustMode::Filter],
+        seeds: 2,
+        mode: SelfishMode::Rounds,
+        rounds: 8,
+        warmup: 5,
+    })
+}
+
+/// Every file under `dir` (relative path → bytes), shard files left out.
+fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
+    let mut out = BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).unwrap() {
+            let p = e.unwrap().path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p.strip_prefix(dir).unwrap().display().to_string();
+                if !rel.starts_with("shard-") {
+                    out.insert(rel, std::fs::read(&p).unwrap());
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Asserts two file sets are equal, naming the files that differ.
+fn same(a: &BTreeMap<String, Vec<u8>>, b: &BTreeMap<String, Vec<u8>>) {
+    assert_eq!(a.keys().collect::<Vec<_>>(), b.keys().collect::<Vec<_>>());
+    let differ: Vec<&String> = a.keys().filter(|k| a[*k] != b[*k]).collect();
+    assert!(differ.is_empty(), "files differ: {differ:?}");
+}
+
+fn records(dir: &Path) -> Vec<SelfishRecord> {
+    let mut names: Vec<_> = std::fs::read_dir(dir.join("runs"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .collect();
+    names.sort();
+    names
+        .iter()
+        .map(|p| serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap())
+        .collect()
+}
+
+#[test]
+fn trust_filters_the_selfish_and_the_study_shards_and_resumes() {
+    let whole = tempfile::tempdir().unwrap();
+    let r = study::execute(&config(), whole.path(), &ExecOptions::default()).unwrap();
+    assert_eq!(
+        r.runs,
+        2 * 2 * 2 * 2,
+        "2 fleets × 2 fractions × 2 trust modes × 2 seeds"
+    );
+    let recs = records(whole.path());
+    assert_eq!(recs.len(), r.runs);
+
+    for fleet in [8, 50] {
+        let of = |fraction: f64, trust: TrustMode| -> Vec<&SelfishRecord> {
+            recs.iter()
+                .filter(|r| (r.fleet, r.fraction, r.trust) == (fleet, fraction, trust))
+                .collect()
+        };
+        let done = |v: &[&SelfishRecord]| v.iter().map(|r| r.completed).sum::<u32>();
+        let (off, filter) = (of(0.25, TrustMode::Off), of(0.25, TrustMode::Filter));
+        assert!(
+            done(&filter) >= done(&off),
+            "{fleet} UAVs: filter completed {} tasks, off {}",
+            done(&filter),
+            done(&off)
+        );
+        assert!(off
+            .iter()
+            .all(|r| !r.selfish.is_empty() && r.excluded_after.is_none()));
+        // No selfish UAV: off and filter play the same runs.
+        for (a, b) in of(0.0, TrustMode::Off)
+            .iter()
+            .zip(of(0.0, TrustMode::Filter))
+        {
+            let mut a = (*a).clone();
+            a.trust = TrustMode::Filter;
+            assert_eq!(&a, b, "{fleet} UAVs, no selfish UAV");
+            assert_eq!(b.excluded_after, Some(0));
+        }
+    }
+
+    // Censored runs say so.
+    let raw = std::fs::read_to_string(whole.path().join("raw.csv")).unwrap();
+    let head: Vec<&str> = raw.lines().next().unwrap().split(',').collect();
+    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
+    let (mode, excl, cens) = (
+        col("trust"),
+        col("excluded_after"),
+        col("excluded_censored"),
+    );
+    for line in raw.lines().skip(1) {
+        let cells: Vec<&str> = line.split(',').collect();
+        assert_eq!(cells.len(), head.len(), "{line}");
+        assert_eq!(cells[excl] == "never", cells[cens] == "true", "{line}");
+        if cells[mode] == "off" && cells[col("selfish_count")] != "0" {
+            assert_eq!(cells[excl], "never", "{line}");
+        }
+    }
+    let summary = std::fs::read_to_string(whole.path().join("summary.csv")).unwrap();
+    assert_eq!(summary.lines().count(), 1 + 2 * 2 * 2);
+    for stem in [
+        "completion_8uav_q100",
+        "completion_50uav_q100",
+        "completion_8uav_q100",
+    ] {
+        assert!(whole.path().join(format!("{stem}.png")).is_file(), "{stem}");
+    }
+    let whole_files = files(whole.path());
+
+    // Three shards, merged.
+    let shards = tempfile::tempdir().unwrap();
+    let mut inputs = Vec::new();
+    for k in 1..=3 {
+        let d = shards.path().join(format!("job{k}"));
+        let opts = ExecOptions {
+            shard: Some(Shard { k, n: 3 }),
+            threads: Some(1),
+            ..Default::default()
+        };
+        study::execute(&config(), &d, &opts).unwrap();
+        assert!(
+            !d.join("report.md").exists(),
+            "a shard writes no final outputs"
+        );
+        inputs.push(d);
+    }
+    let merged = tempfile::tempdir().unwrap();
+    study::merge(&inputs, merged.path(), &ExecOptions::default()).unwrap();
+    same(&files(merged.path()), &whole_files);
+
+    // Stopped after 5 runs, then resumed.
+    let dir = tempfile::tempdir().unwrap();
+    let stop = ExecOptions {
+        stop_after: Some(5),
+        ..Default::default()
+    };
+    let r = study::execute(&config(), dir.path(), &stop).unwrap();
+    assert_eq!((r.ran, r.outputs.len()), (5, 0));
+    let r = study::execute(&config(), dir.path(), &ExecOptions::default()).unwrap();
+    assert_eq!(
+        (r.ran, r.reused),
+        (11, 5),
+        "only the missing runs are redone"
+    );
+    same(&files(dir.path()), &whole_files);
+}
+
+#[test]
+fn bad_settings_are_refused() {
+    let bad = |f: fn(&mut SelfishConfig)| {
+        let mut c = SelfishConfig::default();
+        f(&mut c);
+        let dir = tempfile::tempdir().unwrap();
+        study::execute(
+            &StudyConfig::Selfish(c),
+            dir.path(),
+            &ExecOptions::default(),
+        )
+        .unwrap_err()
+        .to_string()
+    };
+    assert!(bad(|c| c.fractions = vec![0.875]).contains("only 6 may be"));
+    assert!(bad(|c| c.withholding = vec![0.0]).contains("withholding"));
+    assert!(bad(|c| c.seeds = 0).contains("seed"));
+}
