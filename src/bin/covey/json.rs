@@ -25,18 +25,27 @@ pub fn solve(file: &Path) -> anyhow::Result<()> {
         covey::json::solve::SolveError::Game { .. } => anyhow::Error::from(e),
         other => BadInput(other.to_string()).into(),
     })?;
-    println!("{}", serde_json::to_string_pretty(&out)?);
+    outln!("{}", serde_json::to_string_pretty(&out)?)?;
     Ok(())
 }
 
-/// `covey beamform FILE`.
+/// `covey beamform FILE` (`-` reads stdin, as `solve` does).
 pub fn beamform(file: &Path) -> anyhow::Result<()> {
     use covey::json::beamform::BeamformInputError as E;
-    let out = covey::json::beamform::run_file(file).map_err(|e| match &e {
+    let out = if file == Path::new("-") {
+        let (text, _) = read_input(file)?;
+        covey::json::beamform::run_json(&text).map_err(|e| E::InFile {
+            path: "<stdin>".into(),
+            source: Box::new(e),
+        })
+    } else {
+        covey::json::beamform::run_file(file)
+    };
+    let out = out.map_err(|e| match &e {
         // A solver failure on valid input is not the input's fault: exit code 1.
         E::InFile { source, .. } if matches!(**source, E::Solve(_)) => anyhow::anyhow!("{e}"),
         _ => BadInput(e.to_string()).into(),
     })?;
-    println!("{}", out.trim_end());
+    outln!("{}", out.trim_end())?;
     Ok(())
 }

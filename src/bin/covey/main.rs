@@ -1,5 +1,30 @@
 //! The `covey` command line: parse arguments ([`args`]), call the library through one module per
-//! command family, map errors to exit codes (0 success, 2 bad input, 1 anything else).
+//! command family, map errors to exit codes (0 success, 2 bad input, 1 anything else). Standard
+//! output is written through [`out!`] and [`outln!`], which return the write error instead of
+//! panicking: a closed pipe downstream (`covey … | head`) ends the command quietly with 0, as Unix
+//! tools do, and a full disk exits 1 saying so.
+
+/// `print!` that returns a [`StdoutError`] instead of panicking when standard output fails.
+macro_rules! out {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let mut o = std::io::stdout().lock();
+        write!(o, $($arg)*)
+            .and_then(|_| o.flush())
+            .map_err($crate::StdoutError)
+    }};
+}
+
+/// `println!` that returns a [`StdoutError`] instead of panicking when standard output fails.
+macro_rules! outln {
+    ($($arg:tt)*) => {{
+        use std::io::Write as _;
+        let mut o = std::io::stdout().lock();
+        writeln!(o, $($arg)*)
+            .and_then(|_| o.flush())
+            .map_err($crate::StdoutError)
+    }};
+}
 
 mod args;
 mod json;
@@ -27,6 +52,32 @@ impl std::fmt::Display for BadInput {
 
 impl std::error::Error for BadInput {}
 
+/// Standard output could not be written: a closed pipe (exit 0, quietly) or anything else, such
+/// as a full disk (exit 1).
+#[derive(Debug)]
+pub struct StdoutError(pub std::io::Error);
+
+impl std::fmt::Display for StdoutError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "writing to standard output: {}", self.0)
+    }
+}
+
+impl std::error::Error for StdoutError {}
+
+/// `--threads N`: at least 1 and at most four per core of this machine.
+pub fn check_threads(n: usize) -> anyhow::Result<usize> {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let max = 4 * cores;
+    if n == 0 || n > max {
+        return Err(BadInput(format!(
+            "--threads: expected 1 to {max} (four per core; this machine has {cores}), got {n}"
+        ))
+        .into());
+    }
+    Ok(n)
+}
+
 /// Loads scenario `name` (`paper` for the embedded one); a bad scenario is bad input.
 pub fn load_scenario(name: &str) -> anyhow::Result<Scenario> {
     covey::scenario::resolve(name).map_err(|e| BadInput(e.to_string()).into())
@@ -48,10 +99,28 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
+/// Where `XDG_RUNTIME_DIR` is not set (CI, containers, `xvfb-run`), Mesa's Vulkan device-select
+/// layer (loaded with lavapipe) still tries to connect to Wayland to find the GPU that drives the
+/// screen, and libwayland prints "XDG_RUNTIME_DIR is invalid or not set" twice. Without that
+/// folder there is no Wayland compositor to ask, so the layer is switched off
+/// (`NODEVICE_SELECT=1`) unless the caller set it. Called first, while the process has one thread.
+fn quiet_device_select_without_runtime_dir() {
+    let set = |v: &str| std::env::var_os(v).is_some_and(|x| !x.is_empty());
+    if !set("XDG_RUNTIME_DIR") && std::env::var_os("NODEVICE_SELECT").is_none() {
+        std::env::set_var("NODEVICE_SELECT", "1");
+    }
+}
+
 fn main() -> ExitCode {
+    quiet_device_select_without_runtime_dir();
     match dispatch(Cli::parse()) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
+            if let Some(StdoutError(io)) = e.downcast_ref::<StdoutError>() {
+                if io.kind() == std::io::ErrorKind::BrokenPipe {
+                    return ExitCode::SUCCESS;
+                }
+            }
             eprintln!("error: {e:#}");
             if e.downcast_ref::<BadInput>().is_some() {
                 ExitCode::from(2)

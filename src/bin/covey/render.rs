@@ -136,19 +136,19 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     }
     let adapter = out.gpu.adapter_summary();
     match &a.out_dir {
-        Some(d) => println!(
+        Some(d) => outln!(
             "wrote {} frames ({}x{}) to {} on {adapter}",
             schedule.due_so_far(),
             size[0],
             size[1],
             d.display(),
-        ),
-        None => println!(
+        )?,
+        None => outln!(
             "wrote {} ({}x{}, t = {last_s} s) on {adapter}",
             a.out.display(),
             size[0],
             size[1],
-        ),
+        )?,
     }
     Ok(())
 }
@@ -159,12 +159,12 @@ fn bench(size: [u32; 2]) -> anyhow::Result<()> {
     let paper = load_scenario("paper")?;
     let mut src = covey::rounds::RoundScenes::new(paper, covey::game::Method::MergeSplit, 1);
     let timeline = scene::collect(&mut src, 1)?;
-    println!(
+    outln!(
         "covey render --bench: {}x{} offscreen, readback included, on {}",
         size[0],
         size[1],
         out.gpu.adapter_summary()
-    );
+    )?;
     let cases = [
         ("paper, round 1".to_string(), timeline.frames[0].clone(), 60),
         (
@@ -178,10 +178,15 @@ fn bench(size: [u32; 2]) -> anyhow::Result<()> {
             10,
         ),
     ];
-    println!(
+    outln!(
         "{:<16} {:>7} {:>7} {:>7} {:>10} {:>8}",
-        "scene", "UAVs", "beams", "frames", "ms/frame", "fps"
-    );
+        "scene",
+        "UAVs",
+        "beams",
+        "frames",
+        "ms/frame",
+        "fps"
+    )?;
     for (name, scene, frames) in cases {
         let r = render::bench::time_scene(
             &out.gpu,
@@ -191,7 +196,7 @@ fn bench(size: [u32; 2]) -> anyhow::Result<()> {
             &scene,
             frames,
         )?;
-        println!(
+        outln!(
             "{:<16} {:>7} {:>7} {:>7} {:>10.1} {:>8.1}",
             r.name,
             r.uavs,
@@ -199,7 +204,7 @@ fn bench(size: [u32; 2]) -> anyhow::Result<()> {
             r.frames,
             r.secs_per_frame * 1e3,
             r.fps()
-        );
+        )?;
     }
     Ok(())
 }

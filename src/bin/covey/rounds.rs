@@ -19,17 +19,17 @@ pub fn run(a: RoundsArgs) -> anyhow::Result<()> {
     let result: RoundsResult = rounds::run(&s, a.rounds, &methods)?;
     if !a.quiet {
         for r in &result.coalitions {
-            println!("{}", rounds::format_table(r, &s.resources));
+            outln!("{}", rounds::format_table(r, &s.resources))?;
         }
     }
     result
         .write(&a.out)
         .with_context(|| format!("writing results to {}", a.out.display()))?;
-    print!("{}", result.summary_text(&s, a.rounds, &methods));
-    println!(
+    out!("{}", result.summary_text(&s, a.rounds, &methods))?;
+    outln!(
         "wrote {} and {}",
         a.out.join("rounds.csv").display(),
         a.out.join("credits.csv").display()
-    );
+    )?;
     Ok(())
 }

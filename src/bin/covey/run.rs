@@ -68,23 +68,21 @@ fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
             return Err(BadInput(format!("--until: expected seconds > 0, got {u}")).into());
         }
     }
-    if a.options.threads == 0 {
-        return Err(BadInput("--threads: expected at least 1".into()).into());
-    }
+    crate::check_threads(a.options.threads)?;
     if a.bench {
         let report = mission::bench(s, a.options, a.until.unwrap_or(60.0))?;
-        print!("{}", report.text(s, a.options.threads));
+        out!("{}", report.text(s, a.options.threads))?;
         return Ok(());
     }
     let summary = mission::run_to_dir(s, a.options, a.until, &a.out, !a.quiet)?;
     if !a.quiet {
-        print!("{}", summary.text());
-        println!(
+        out!("{}", summary.text())?;
+        outln!(
             "wrote {}, {} and {}",
             a.out.join("events.jsonl").display(),
             a.out.join("timeseries.csv").display(),
             a.out.join("summary.json").display()
-        );
+        )?;
     }
     Ok(())
 }

@@ -7,19 +7,19 @@ use crate::{load_scenario, BadInput};
 pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()> {
     match (defaults, action) {
         (true, None) => {
-            print!("{}", covey::scenario::DEFAULTS_SCENARIO);
+            out!("{}", covey::scenario::DEFAULTS_SCENARIO)?;
             Ok(())
         }
         (false, Some(ScenarioAction::Check { file })) => {
             let s = load_scenario(&file.display().to_string())?;
-            println!(
+            outln!(
                 "{}: ok — scenario `{}`, {} resource types, {} UAVs, {} targets",
                 file.display(),
                 s.name,
                 s.resources.len(),
                 s.fleet.len(),
                 s.targets.len()
-            );
+            )?;
             Ok(())
         }
         _ => Err(

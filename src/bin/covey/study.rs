@@ -10,6 +10,9 @@ use covey::study::{
 use std::path::Path;
 
 fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
+    if let Some(n) = c.threads {
+        crate::check_threads(n)?;
+    }
     let opts = ExecOptions {
         shard: c.shard,
         threads: c.threads,
@@ -17,22 +20,22 @@ fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
         stop_after: None,
     };
     let r = study::execute(&config, &c.out, &opts).map_err(err)?;
-    report(&r, &c.out);
-    Ok(())
+    report(&r, &c.out)
 }
 
-fn report(r: &study::ExecReport, out: &Path) {
-    println!(
+fn report(r: &study::ExecReport, out: &Path) -> anyhow::Result<()> {
+    outln!(
         "{}: {} runs ({} run now, {} found done); wrote {} files",
         out.display(),
         r.runs,
         r.ran,
         r.reused,
         r.outputs.len()
-    );
+    )?;
     for p in &r.outputs {
-        println!("  {}", p.display());
+        outln!("  {}", p.display())?;
     }
+    Ok(())
 }
 
 fn err(e: StudyError) -> anyhow::Error {
@@ -140,13 +143,15 @@ pub fn run(cmd: StudyCommand) -> anyhow::Result<()> {
             out,
             threads,
         } => {
+            if let Some(n) = threads {
+                crate::check_threads(n)?;
+            }
             let opts = ExecOptions {
                 threads,
                 ..Default::default()
             };
             let r = study::merge(&inputs, &out, &opts).map_err(err)?;
-            report(&r, &out);
-            Ok(())
+            report(&r, &out)
         }
     }
 }

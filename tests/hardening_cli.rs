@@ -1,0 +1,170 @@
+//! Issue 12, first cases: the command line never panics on its own output. A closed pipe
+//! downstream (`covey … | head -c1`) ends the command quietly with exit 0, as Unix tools do; a full
+//! disk (`> /dev/full`) exits 1 naming standard output; `--threads` is bounded by the machine;
+//! `beamform -` reads stdin as `solve -` does; and GPU commands print no "XDG_RUNTIME_DIR" noise
+//! where that variable is not set.
+
+use std::io::{Read, Write};
+use std::process::{Command, Output, Stdio};
+
+fn covey() -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_covey"));
+    c.current_dir(env!("CARGO_MANIFEST_DIR"));
+    c
+}
+
+fn text(b: &[u8]) -> String {
+    String::from_utf8_lossy(b).into_owned()
+}
+
+fn no_panic(out: &Output) {
+    let err = text(&out.stderr);
+    assert!(
+        !err.contains("panicked") && out.status.code() != Some(101),
+        "{:?}\n{err}",
+        out.status
+    );
+}
+
+#[test]
+fn a_full_disk_on_stdout_exits_1_naming_it() {
+    for args in [&["scenario", "--defaults"][..], &["solve", "-"][..]] {
+        let full = std::fs::OpenOptions::new()
+            .write(true)
+            .open("/dev/full")
+            .expect("/dev/full");
+        let mut child = covey()
+            .args(args)
+            .stdin(Stdio::piped())
+            .stdout(full)
+            .stderr(Stdio::piped())
+            .spawn()
+            .expect("covey runs");
+        let problem = r#"{"resources":[{"name":"r1"}],"uavs":[{"id":1,"position":[0,0,100],"resources":[1.0]}],"tasks":[{"id":1,"leader":1,"position":[0,0,0],"requirement":[0.5]}]}"#;
+        child
+            .stdin
+            .take()
+            .unwrap()
+            .write_all(problem.as_bytes())
+            .unwrap();
+        let out = child.wait_with_output().unwrap();
+        no_panic(&out);
+        assert_eq!(
+            out.status.code(),
+            Some(1),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+        assert!(
+            text(&out.stderr).contains("writing to standard output"),
+            "{args:?}: {}",
+            text(&out.stderr)
+        );
+    }
+}
+
+#[test]
+fn a_closed_pipe_downstream_exits_0_quietly() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().to_str().unwrap();
+    // 300 rounds of tables: far more than a pipe buffer holds, so the writes after the reader
+    // left fail with EPIPE.
+    let mut child = covey()
+        .args(["rounds", "paper", "--rounds", "300", "--out", out_dir])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("covey runs");
+    let mut stdout = child.stdout.take().unwrap();
+    let mut one = [0u8; 1];
+    stdout.read_exact(&mut one).unwrap();
+    drop(stdout);
+    let out = child.wait_with_output().unwrap();
+    no_panic(&out);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    assert!(out.stderr.is_empty(), "quiet: {}", text(&out.stderr));
+}
+
+#[test]
+fn threads_are_bounded_by_the_machine() {
+    for args in [
+        &["run", "paper", "--until", "1", "--threads", "100000"][..],
+        &[
+            "study",
+            "optimality",
+            "--out",
+            "unused",
+            "--threads",
+            "100000",
+        ][..],
+    ] {
+        let out = covey().args(args).output().unwrap();
+        no_panic(&out);
+        assert_eq!(out.status.code(), Some(2), "{args:?}");
+        let err = text(&out.stderr);
+        assert!(err.contains("--threads: expected 1 to"), "{args:?}: {err}");
+    }
+}
+
+#[test]
+fn beamform_reads_stdin() {
+    let input = r#"{"h_tu":[[1,0],[0.5,0.5]],"h_ub":[[1,0],[0.2,0.1]],"relay_noise":[1,1],"base_noise":1,"power_max":[2,2]}"#;
+    let mut child = covey()
+        .args(["beamform", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["status"], "solved");
+    assert!(v["snr"].as_f64().is_some_and(|x| x > 0.0), "{v}");
+    // Bad input on stdin is named as such.
+    let mut child = covey()
+        .args(["beamform", "-"])
+        .stdin(Stdio::piped())
+        .stderr(Stdio::piped())
+        .stdout(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b"{").unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(
+        text(&out.stderr).contains("<stdin>"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+#[cfg(feature = "render")]
+#[test]
+fn gpu_commands_print_no_xdg_noise_without_a_runtime_dir() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("f.png");
+    let out = covey()
+        .args(["render", "paper", "--at", "1", "--size", "64x64", "--out"])
+        .arg(&png)
+        .env_remove("XDG_RUNTIME_DIR")
+        .env_remove("NODEVICE_SELECT")
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "covey render failed (no GPU adapter? install mesa-vulkan-drivers):\n{}",
+        text(&out.stderr)
+    );
+    assert!(
+        !text(&out.stderr).contains("XDG_RUNTIME_DIR"),
+        "{}",
+        text(&out.stderr)
+    );
+}
