@@ -168,3 +168,25 @@ fn gpu_commands_print_no_xdg_noise_without_a_runtime_dir() {
         text(&out.stderr)
     );
 }
+
+#[test]
+fn a_scenario_name_cannot_write_outside_out() {
+    let dir = tempfile::tempdir().unwrap();
+    let paper =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml"))
+            .unwrap();
+    let evil = paper.replace("name = \"paper\"", "name = \"../../escaped\"");
+    assert_ne!(evil, paper);
+    let file = dir.path().join("evil.toml");
+    std::fs::write(&file, evil).unwrap();
+    let work = dir.path().join("a/b");
+    std::fs::create_dir_all(&work).unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_covey"))
+        .current_dir(&work)
+        .args(["run", file.to_str().unwrap(), "--until", "0.5", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(!dir.path().join("escaped").exists(), "wrote outside out/");
+    assert!(work.join("out/_.._escaped/events.jsonl").is_file());
+}

@@ -46,7 +46,9 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     if let Some(c) = a.collisions {
         s.mission.collisions = c;
     }
-    let out = a.out.unwrap_or_else(|| Path::new("out").join(&s.name));
+    let out = a
+        .out
+        .unwrap_or_else(|| Path::new("out").join(slug(&s.name)));
     fly(
         &s,
         MissionArgs {
@@ -85,4 +87,41 @@ fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
         )?;
     }
     Ok(())
+}
+
+/// The scenario name as one safe path component for `out/<name>`: ASCII letters, digits, `-`,
+/// `_` and `.` kept, anything else (`/`, `\`, spaces, …) turned into `_`, leading dots dropped, so
+/// `name = "../../x"` or an absolute path cannot write outside `out/` (issue 12, case 9).
+fn slug(name: &str) -> String {
+    let s: String = name
+        .chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.') {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect();
+    let s = s.trim_start_matches('.');
+    if s.is_empty() {
+        "scenario".into()
+    } else {
+        s.into()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::slug;
+
+    #[test]
+    fn scenario_names_become_one_safe_path_component() {
+        assert_eq!(slug("paper"), "paper");
+        assert_eq!(slug("swarm-1k v2"), "swarm-1k_v2");
+        assert_eq!(slug("../../../x"), "_.._.._x");
+        assert_eq!(slug("/etc/passwd"), "_etc_passwd");
+        assert_eq!(slug(".."), "scenario");
+        assert_eq!(slug(""), "scenario");
+    }
 }
