@@ -190,3 +190,55 @@ fn a_scenario_name_cannot_write_outside_out() {
     assert!(!dir.path().join("escaped").exists(), "wrote outside out/");
     assert!(work.join("out/_.._escaped/events.jsonl").is_file());
 }
+
+/// Issue 12, case 6: inputs whose products leave double precision are refused (exit 2, naming
+/// the fields), never reported as `"solved"` with `null` numbers; game weights that would make
+/// `v(S)` overflow are refused by the checker.
+#[test]
+fn non_numbers_are_errors_not_answers() {
+    let input = r#"{"h_tu":[[1,1],[2,0]],"h_ub":[[1,0],[1e308,1]],"relay_noise":[2,4],"base_noise":1,"power_max":[18,0.5]}"#;
+    let mut child = covey()
+        .args(["beamform", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    no_panic(&out);
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
+    assert!(out.stdout.is_empty(), "no answer: {}", text(&out.stdout));
+    assert!(
+        text(&out.stderr).contains("double precision"),
+        "{}",
+        text(&out.stderr)
+    );
+
+    let problem = r#"{"resources":[{"name":"r1"}],"game":{"alpha1":1e308},"uavs":[{"id":1,"position":[0,0,100],"resources":[1.0]}],"tasks":[{"id":1,"leader":1,"position":[0,0,0],"requirement":[0.5]}]}"#;
+    let mut child = covey()
+        .args(["solve", "-"])
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(problem.as_bytes())
+        .unwrap();
+    let out = child.wait_with_output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
+    assert!(
+        text(&out.stderr).contains("alpha1"),
+        "{}",
+        text(&out.stderr)
+    );
+}

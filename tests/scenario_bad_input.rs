@@ -339,8 +339,8 @@ fn out_of_range_weights() {
     let src = format!("{HEAD}[game]\nalpha1 = 0\nalpha4 = -1\n{UAV}");
     let e = error(&src);
     assert_eq!(e.issues().len(), 2, "{e}");
-    assert_field(&e, "game.alpha1", 9, 10, &["expected a finite number > 0"]);
-    assert_field(&e, "game.alpha4", 10, 10, &["expected a finite number ≥ 0"]);
+    assert_field(&e, "game.alpha1", 9, 10, &["expected a number in (0, 1e12]"]);
+    assert_field(&e, "game.alpha4", 10, 10, &["expected a number in [0, 1e12]"]);
     assert!(
         e.to_string().starts_with("bad.toml:9:10: game.alpha1:"),
         "{e}"
@@ -451,7 +451,7 @@ fn several_problems_are_all_reported() {
     );
     let e = error(&src);
     assert!(e.issues().len() >= 3, "{e}");
-    assert_field(&e, "game.alpha1", 9, 10, &["> 0"]);
+    assert_field(&e, "game.alpha1", 9, 10, &["(0, 1e12]"]);
     assert_field(&e, "uav[0].resources[1]", 13, 17, &["≥ 0"]);
     assert_field(&e, "uav[0].withholding", 15, 15, &["(0, 1]"]);
     assert!(e.to_string().starts_with("bad.toml:9:10:"), "{e}");

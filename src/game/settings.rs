@@ -41,6 +41,10 @@ impl std::fmt::Display for TrustMode {
     }
 }
 
+/// The largest weight, `L` or starting credit accepted: large enough for any study, small enough
+/// that `v(S)` over thousands of members stays finite.
+pub const MAX_WEIGHT: f64 = 1e12;
+
 /// Every game setting a scenario or `covey solve` input may override.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -144,12 +148,39 @@ impl GameSettings {
         };
         let pos = |x: f64| x.is_finite() && x > 0.0;
         let nonneg = |x: f64| x.is_finite() && x >= 0.0;
-        need(pos(self.alpha1), "alpha1", "a finite number > 0");
-        need(pos(self.alpha2), "alpha2", "a finite number > 0");
-        need(pos(self.alpha3), "alpha3", "a finite number > 0");
-        need(nonneg(self.alpha4), "alpha4", "a finite number ≥ 0");
-        need(nonneg(self.alpha5), "alpha5", "a finite number ≥ 0");
-        need(pos(self.big_l), "big_l", "a finite number > 0");
+        // The weights, L and C multiply sums of up to thousands of terms: bounded so that v(S)
+        // stays finite (1e308 would print `null`/`inf`).
+        let weight = |x: f64| x <= MAX_WEIGHT;
+        need(
+            pos(self.alpha1) && weight(self.alpha1),
+            "alpha1",
+            "a number in (0, 1e12]",
+        );
+        need(
+            pos(self.alpha2) && weight(self.alpha2),
+            "alpha2",
+            "a number in (0, 1e12]",
+        );
+        need(
+            pos(self.alpha3) && weight(self.alpha3),
+            "alpha3",
+            "a number in (0, 1e12]",
+        );
+        need(
+            nonneg(self.alpha4) && weight(self.alpha4),
+            "alpha4",
+            "a number in [0, 1e12]",
+        );
+        need(
+            nonneg(self.alpha5) && weight(self.alpha5),
+            "alpha5",
+            "a number in [0, 1e12]",
+        );
+        need(
+            pos(self.big_l) && weight(self.big_l),
+            "big_l",
+            "a number in (0, 1e12]",
+        );
         need(
             nonneg(self.gamma_epsilon),
             "gamma_epsilon",
@@ -162,9 +193,9 @@ impl GameSettings {
             "a finite number > 0",
         );
         need(
-            pos(self.initial_credit),
+            pos(self.initial_credit) && weight(self.initial_credit),
             "initial_credit",
-            "a finite number > 0",
+            "a number in (0, 1e12]",
         );
         need(
             nonneg(self.min_credit) && self.min_credit <= self.initial_credit,

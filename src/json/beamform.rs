@@ -348,6 +348,26 @@ pub fn run_json(input: &str) -> Result<String, BeamformInputError> {
         ..Default::default()
     };
     let b = solve(&relays, input.base_noise, &settings)?;
+    // Products such as |h|² P / σ² can leave double precision although every input is finite:
+    // that is the input's range, never a "solved" answer with nulls in it.
+    let finite = b.snr.is_finite()
+        && b.upper_bound.is_finite()
+        && b.power_w.iter().all(|p| p.is_finite())
+        && b.weights
+            .iter()
+            .all(|w| w.re.is_finite() && w.im.is_finite());
+    if !finite {
+        return Err(BeamformInputError::Field {
+            field: "h_tu, h_ub, relay_noise, power_max, base_noise".into(),
+            expected: "magnitudes whose products stay within double precision \
+                       (|h|² · power_max / noise well below 1e300)"
+                .into(),
+            got: format!(
+                "inputs for which the SNR is {} and the upper bound {}",
+                b.snr, b.upper_bound
+            ),
+        });
+    }
     let output = Output {
         snr: b.snr,
         weights: b.weights.iter().map(|w| [w.re, w.im]).collect(),
