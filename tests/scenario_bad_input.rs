@@ -339,8 +339,20 @@ fn out_of_range_weights() {
     let src = format!("{HEAD}[game]\nalpha1 = 0\nalpha4 = -1\n{UAV}");
     let e = error(&src);
     assert_eq!(e.issues().len(), 2, "{e}");
-    assert_field(&e, "game.alpha1", 9, 10, &["expected a number in (0, 1e12]"]);
-    assert_field(&e, "game.alpha4", 10, 10, &["expected a number in [0, 1e12]"]);
+    assert_field(
+        &e,
+        "game.alpha1",
+        9,
+        10,
+        &["expected a number in (0, 1e12]"],
+    );
+    assert_field(
+        &e,
+        "game.alpha4",
+        10,
+        10,
+        &["expected a number in [0, 1e12]"],
+    );
     assert!(
         e.to_string().starts_with("bad.toml:9:10: game.alpha1:"),
         "{e}"
