@@ -13,6 +13,24 @@ fn covey() -> Command {
     c
 }
 
+/// Runs `covey ARGS` with `input` on stdin, `stdout` (default: a pipe) as standard output.
+fn with_stdin(args: &[&str], input: &str, stdout: Option<std::fs::File>) -> Output {
+    let mut child = covey()
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(stdout.map_or_else(Stdio::piped, Stdio::from))
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("covey runs");
+    child
+        .stdin
+        .take()
+        .unwrap()
+        .write_all(input.as_bytes())
+        .unwrap();
+    child.wait_with_output().unwrap()
+}
+
 fn text(b: &[u8]) -> String {
     String::from_utf8_lossy(b).into_owned()
 }
@@ -33,21 +51,8 @@ fn a_full_disk_on_stdout_exits_1_naming_it() {
             .write(true)
             .open("/dev/full")
             .expect("/dev/full");
-        let mut child = covey()
-            .args(args)
-            .stdin(Stdio::piped())
-            .stdout(full)
-            .stderr(Stdio::piped())
-            .spawn()
-            .expect("covey runs");
         let problem = r#"{"resources":[{"name":"r1"}],"uavs":[{"id":1,"position":[0,0,100],"resources":[1.0]}],"tasks":[{"id":1,"leader":1,"position":[0,0,0],"requirement":[0.5]}]}"#;
-        child
-            .stdin
-            .take()
-            .unwrap()
-            .write_all(problem.as_bytes())
-            .unwrap();
-        let out = child.wait_with_output().unwrap();
+        let out = with_stdin(args, problem, Some(full));
         no_panic(&out);
         assert_eq!(
             out.status.code(),
@@ -109,34 +114,13 @@ fn threads_are_bounded_by_the_machine() {
 #[test]
 fn beamform_reads_stdin() {
     let input = r#"{"h_tu":[[1,0],[0.5,0.5]],"h_ub":[[1,0],[0.2,0.1]],"relay_noise":[1,1],"base_noise":1,"power_max":[2,2]}"#;
-    let mut child = covey()
-        .args(["beamform", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = with_stdin(&["beamform", "-"], input, None);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     assert_eq!(v["status"], "solved");
     assert!(v["snr"].as_f64().is_some_and(|x| x > 0.0), "{v}");
     // Bad input on stdin is named as such.
-    let mut child = covey()
-        .args(["beamform", "-"])
-        .stdin(Stdio::piped())
-        .stderr(Stdio::piped())
-        .stdout(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child.stdin.take().unwrap().write_all(b"{").unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = with_stdin(&["beamform", "-"], "{", None);
     assert_eq!(out.status.code(), Some(2));
     assert!(
         text(&out.stderr).contains("<stdin>"),
@@ -197,20 +181,7 @@ fn a_scenario_name_cannot_write_outside_out() {
 #[test]
 fn non_numbers_are_errors_not_answers() {
     let input = r#"{"h_tu":[[1,1],[2,0]],"h_ub":[[1,0],[1e308,1]],"relay_noise":[2,4],"base_noise":1,"power_max":[18,0.5]}"#;
-    let mut child = covey()
-        .args(["beamform", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(input.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = with_stdin(&["beamform", "-"], input, None);
     no_panic(&out);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
     assert!(out.stdout.is_empty(), "no answer: {}", text(&out.stdout));
@@ -221,20 +192,7 @@ fn non_numbers_are_errors_not_answers() {
     );
 
     let problem = r#"{"resources":[{"name":"r1"}],"game":{"alpha1":1e308},"uavs":[{"id":1,"position":[0,0,100],"resources":[1.0]}],"tasks":[{"id":1,"leader":1,"position":[0,0,0],"requirement":[0.5]}]}"#;
-    let mut child = covey()
-        .args(["solve", "-"])
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .unwrap();
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(problem.as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = with_stdin(&["solve", "-"], problem, None);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
     assert!(
         text(&out.stderr).contains("alpha1"),

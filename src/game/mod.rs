@@ -31,8 +31,8 @@ pub use instances::{consumable_types, random_instance, random_uavs, Instance, In
 pub use merge_split::{merge_split, MergeSplit};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
 pub use negotiation::{
-    bidders_for, filtered_for, form_coalitions, Alone, Answer, Coalition, FilterReason, Filtered,
-    Formation, FormationStep, Handover, NegotiationEvent, Request,
+    bidders_for, form_coalitions, Alone, Answer, Coalition, FilterReason, Filtered, Formation,
+    FormationStep, Handover, NegotiationEvent, Request,
 };
 pub use settings::{CreditOnShortfall, GameSettings, TrustMode};
 pub use trust::{delivered_share, update_trust, TrustUpdate};

@@ -194,33 +194,32 @@ fn screened(problem: &Problem<'_>, u: &crate::model::Uav) -> Option<FilterReason
 /// hold at least one required type, have at least `min_credit` and, with `trust = "filter"`, at
 /// least `trust_min` trust; by id.
 pub fn bidders_for(problem: &Problem<'_>, task: &Task, excluded: &BTreeSet<UavId>) -> Vec<UavId> {
-    let mut ids: Vec<UavId> = reachable(problem, task, excluded)
-        .filter(|u| screened(problem, u).is_none())
-        .map(|u| u.id)
-        .collect();
-    ids.sort_unstable();
-    ids
+    screen(problem, task, excluded).0
 }
 
-/// The UAVs [`bidders_for`] leaves out by credit or trust, by id.
-pub fn filtered_for(
+/// One pass over the UAVs that could answer `task`'s proposal: the bidders and the ones the
+/// credit or trust filter leaves out, both by id.
+fn screen(
     problem: &Problem<'_>,
     task: &Task,
     excluded: &BTreeSet<UavId>,
-) -> Vec<Filtered> {
-    let mut out: Vec<Filtered> = reachable(problem, task, excluded)
-        .filter_map(|u| {
-            screened(problem, u).map(|reason| Filtered {
+) -> (Vec<UavId>, Vec<Filtered>) {
+    let (mut bidders, mut filtered) = (Vec::new(), Vec::new());
+    for u in reachable(problem, task, excluded) {
+        match screened(problem, u) {
+            None => bidders.push(u.id),
+            Some(reason) => filtered.push(Filtered {
                 task: task.id,
                 uav: u.id,
                 reason,
                 credit: u.credit,
                 trust: u.trust.value(),
-            })
-        })
-        .collect();
-    out.sort_by_key(|f| f.uav);
-    out
+            }),
+        }
+    }
+    bidders.sort_unstable();
+    filtered.sort_by_key(|f| f.uav);
+    (bidders, filtered)
 }
 
 /// Leadership handover (MODEL.md §7b): with `trust = "filter"`, each task (by id) whose detector
@@ -444,13 +443,10 @@ impl<'p, 'a> Negotiation<'p, 'a> {
             unavailable.extend(self.excluded.get(&t.id).into_iter().flatten().copied());
             let keep = self.kept.get(&t.id).cloned().unwrap_or_default();
             unavailable.retain(|u| !keep.contains(u));
-            let bidders = bidders_for(problem, t, &unavailable);
+            let (bidders, filtered) = screen(problem, t, &unavailable);
             if round == 1 {
-                self.events.extend(
-                    filtered_for(problem, t, &unavailable)
-                        .into_iter()
-                        .map(NegotiationEvent::Filtered),
-                );
+                self.events
+                    .extend(filtered.into_iter().map(NegotiationEvent::Filtered));
             }
             self.events.push(NegotiationEvent::Proposal {
                 round,

@@ -288,15 +288,14 @@ impl Mission {
             if c.handed_over_from.is_some() {
                 self.take_over(task, c.leader);
             }
-            if c.unassigned {
-                // The untrusted detector holds the task until a trusted UAV is free.
-                let leader = self.uav_index[&c.leader];
-                self.uavs[leader].activity = UavActivity::Waiting(task);
-                continue;
-            }
             if !c.formed {
+                // An unassigned task's untrusted detector holds it until a trusted UAV is free;
+                // the negotiation already logged why.
                 let leader = self.uav_index[&c.leader];
                 self.uavs[leader].activity = UavActivity::Waiting(task);
+                if c.unassigned {
+                    continue;
+                }
                 self.log.push(
                     t,
                     MissionEvent::Infeasible {
@@ -475,7 +474,11 @@ impl Mission {
                 },
             );
         }
-        let mut trust = self.trust();
+        // Only members gain evidence: their entries are all `update_trust` needs.
+        let mut trust: BTreeMap<UavId, Trust> = member_index
+            .iter()
+            .map(|&i| (self.uavs[i].uav.id, self.uavs[i].uav.trust))
+            .collect();
         let changes = update_trust(
             &mut trust,
             std::slice::from_ref(&outcome),
