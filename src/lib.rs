@@ -20,7 +20,7 @@
 //!
 //! | layer | modules | what they are |
 //! |---|---|---|
-//! | 0 | `model`, `rng`, `io`, `assets`, `progress` | plain data, random streams, file writing, the shipped font, the progress bar |
+//! | 0 | `model`, `rng`, `io`, `input`, `assets`, `progress` | plain data, random streams, file writing, capped input reading, the shipped font, the progress bar |
 //! | 1 | `comms`, `physics` | the beamforming solvers; the Rapier world and flight controller |
 //! | 2 | `game` | the coalition game: pure functions of plain data |
 //! | 3 | `scenario`, `scene` | scenario files into model data; the snapshot of what to draw |
@@ -34,6 +34,7 @@
 pub mod assets;
 pub mod comms;
 pub mod game;
+pub mod input;
 pub mod io;
 pub mod json;
 pub mod mission;

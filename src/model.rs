@@ -249,3 +249,28 @@ impl From<(&'static str, &'static str)> for SettingError {
         SettingError::new(key, expected)
     }
 }
+
+/// The range of every resource amount and requirement (MODEL.md §1): 0, or a number in
+/// `[AMOUNT_MIN, AMOUNT_MAX]`. With it a coverage ratio `R / τ` or an efficiency factor stays
+/// below 1e30 even summed over the largest fleet, so no `inf` reaches an output.
+pub const AMOUNT_MAX: f64 = 1e12;
+/// See [`AMOUNT_MAX`].
+pub const AMOUNT_MIN: f64 = 1e-12;
+/// What [`amount_ok`] admits, for error messages.
+pub const AMOUNT_EXPECTED: &str = "0 or a number in [1e-12, 1e12]";
+
+/// Whether `x` is a resource amount covey accepts (see [`AMOUNT_MAX`]).
+pub fn amount_ok(x: f64) -> bool {
+    x == 0.0 || (AMOUNT_MIN..=AMOUNT_MAX).contains(&x)
+}
+
+/// The largest coordinate magnitude, metres (MODEL.md §1): a million kilometres, so distances,
+/// travel times and channel variances stay finite.
+pub const COORDINATE_MAX_M: f64 = 1e9;
+/// What [`coordinate_ok`] admits, for error messages.
+pub const COORDINATE_EXPECTED: &str = "a coordinate in [-1e9, 1e9] m";
+
+/// Whether `x` is a coordinate covey accepts (see [`COORDINATE_MAX_M`]).
+pub fn coordinate_ok(x: f64) -> bool {
+    x.is_finite() && x.abs() <= COORDINATE_MAX_M
+}

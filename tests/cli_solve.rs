@@ -382,7 +382,9 @@ fn negative_noise() {
     input["uavs"][2]["noise"] = json!(-1.0);
     let err = reject(&input.to_string());
     assert!(
-        err.contains("uavs[2].noise") && err.contains("> 0"),
+        err.contains("uavs[2].noise")
+            && err.contains("[1e-30, 1e30]")
+            && err.contains("at line 1 column"),
         "{err}"
     );
 }

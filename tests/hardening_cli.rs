@@ -185,10 +185,49 @@ fn non_numbers_are_errors_not_answers() {
     no_panic(&out);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
     assert!(out.stdout.is_empty(), "no answer: {}", text(&out.stdout));
+    let err = text(&out.stderr);
     assert!(
-        text(&out.stderr).contains("double precision"),
-        "{}",
-        text(&out.stderr)
+        err.contains("h_ub[1][0]") && err.contains("[1e-30, 1e30]") && err.contains("line 1"),
+        "{err}"
+    );
+
+    // The other ranges of the report: h_ub = 1e155 (whose square overflows), a subnormal relay
+    // noise, a power cap of 1e308. Each is named and located; none is solved.
+    for (input, field) in [
+        (
+            r#"{"h_tu":[[1,0]],"h_ub":[[1e155,0]],"relay_noise":[1],"base_noise":1,"power_max":[1]}"#,
+            "h_ub[0][0]",
+        ),
+        (
+            r#"{"h_tu":[[1,0]],"h_ub":[[1,0]],"relay_noise":[1e-310],"base_noise":1,"power_max":[18]}"#,
+            "relay_noise[0]",
+        ),
+        (
+            r#"{"h_tu":[[1,0]],"h_ub":[[1,0]],"relay_noise":[1],"base_noise":1,"power_max":[1e308]}"#,
+            "power_max[0]",
+        ),
+    ] {
+        let out = with_stdin(&["beamform", "-"], input, None);
+        no_panic(&out);
+        assert_eq!(out.status.code(), Some(2), "{input}: {}", text(&out.stdout));
+        let err = text(&out.stderr);
+        assert!(
+            err.contains(field) && err.contains("column"),
+            "{input}: {err}"
+        );
+    }
+
+    // At the edges of the ranges every number of the answer is finite and the SNR is right:
+    // one relay, k = |h_ub||h_tu|/σ, so the SNR is at most t_up = |h_tu|²/σ².
+    let edge = r#"{"h_tu":[[1e30,0]],"h_ub":[[1e-30,0]],"relay_noise":[1e-30],"base_noise":1e-30,"power_max":[1e30]}"#;
+    let out = with_stdin(&["beamform", "-"], edge, None);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let answer: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let snr = answer["snr"].as_f64().expect("a number");
+    let bound = answer["upper_bound"].as_f64().expect("a number");
+    assert!(
+        snr.is_finite() && snr > 0.0 && snr <= bound * (1.0 + 1e-12),
+        "{answer}"
     );
 
     let problem = r#"{"resources":[{"name":"r1"}],"game":{"alpha1":1e308},"uavs":[{"id":1,"position":[0,0,100],"resources":[1.0]}],"tasks":[{"id":1,"leader":1,"position":[0,0,0],"requirement":[0.5]}]}"#;

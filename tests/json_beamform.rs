@@ -107,24 +107,24 @@ fn run_json_names_the_field_of_each_error() {
         ),
         (
             edit("[2, 4]", "[2, -4]"),
-            "relay_noise[1]: expected a finite number > 0, got -4",
+            "relay_noise[1]: expected a number in [1e-30, 1e30], got -4",
         ),
         (
             edit("[2, 4]", "[0, 4]"),
-            "relay_noise[0]: expected a finite number > 0, got 0",
+            "relay_noise[0]: expected a number in [1e-30, 1e30], got 0",
         ),
         (
             edit("\"base_noise\": 1", "\"base_noise\": -1"),
-            "base_noise: expected a finite number ≥ 0, got -1",
+            "base_noise: expected 0 or a number in [1e-30, 1e30], got -1",
         ),
         // The position is just past the offending element: line 6 holds power_max.
         (
             edit("[18, 0.5]", "[18, -1]"),
-            "power_max[1]: expected a finite number ≥ 0, got -1 at line 6 column 23",
+            "power_max[1]: expected 0 or a number in [1e-30, 1e30], got -1 at line 6 column 23",
         ),
         (
             edit("\"base_noise\": 1", "\"base_noise\": [1]"),
-            "base_noise: expected a finite number ≥ 0, got [1] at line 5",
+            "base_noise: expected 0 or a number in [1e-30, 1e30], got [1] at line 5",
         ),
         (
             edit("[[1, 1], [2, 0]]", "3"),
@@ -132,19 +132,19 @@ fn run_json_names_the_field_of_each_error() {
         ),
         (
             edit("[18, 0.5]", "[18, \"lots\"]"),
-            "power_max[1]: expected a finite number ≥ 0, got \"lots\"",
+            "power_max[1]: expected 0 or a number in [1e-30, 1e30], got \"lots\"",
         ),
         (
             edit("[18, 0.5]", "[null, 0.5]"),
-            "power_max[0]: expected a finite number ≥ 0, got null",
+            "power_max[0]: expected 0 or a number in [1e-30, 1e30], got null",
         ),
         (
             edit("[[1, 1], [2, 0]]", "[[1, 1], [2, \"NaN\"]]"),
-            "h_tu[1][1]: expected a finite number, got \"NaN\"",
+            "h_tu[1][1]: expected 0 or a number of magnitude in [1e-30, 1e30], got \"NaN\"",
         ),
         (
             edit("[[1, 1], [2, 0]]", "[[1, 1], [2]]"),
-            "h_tu[1]: expected [re, im] with two finite numbers, got [2]",
+            "h_tu[1]: expected [re, im] with two numbers, each 0 or a number of magnitude in [1e-30, 1e30], got [2]",
         ),
         (
             edit("[[1, 0], [0, 1]]", "[[1, 0], [1e999, 1]]"),
@@ -179,13 +179,12 @@ fn run_json_names_the_field_of_each_error() {
             message.contains(expected),
             "expected {expected:?} in {message:?}"
         );
-        // serde_json's position, so a user can find the spot.
-        if !message.contains("entries") && !message.contains("at least one relay") {
-            assert!(
-                message.contains(" at line ") && message.contains(" column "),
-                "{message}"
-            );
-        }
+        // The position (serde_json's, or found after parsing for lengths), so a user can find
+        // the spot.
+        assert!(
+            message.contains(" at line ") && message.contains(" column "),
+            "{message}"
+        );
     }
 }
 
@@ -206,7 +205,7 @@ fn run_file_prefixes_errors_with_the_path() {
     let missing = dir.path().join("missing.json");
     let message = run_file(&missing).unwrap_err().to_string();
     assert!(
-        message.starts_with(&format!("cannot read {}", missing.display())),
+        message.starts_with(&format!("{}: cannot read", missing.display())),
         "{message}"
     );
 }

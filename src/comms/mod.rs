@@ -169,7 +169,52 @@ pub enum CommsError {
     },
 }
 
-/// Checks `relays` and `base_noise` for the forms every solver needs.
+/// The largest magnitude a channel part, a noise variance or a power cap may have, and the
+/// smallest non-zero one (MODEL.md §8). Within `[MAGNITUDE_MIN, MAGNITUDE_MAX]` every product
+/// the solvers form (`|k|²`, `c_i`, `(Σ a u)²`, `t_up`) stays a normal double, so an SNR is never
+/// `inf`, `NaN` or silently rounded to 0; beyond it the input is rejected, never solved.
+pub const MAGNITUDE_MAX: f64 = 1e30;
+/// See [`MAGNITUDE_MAX`].
+pub const MAGNITUDE_MIN: f64 = 1e-30;
+
+/// The ranges of the beamforming inputs, one place for the solvers and the JSON reader.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InputRange {
+    /// A channel's real or imaginary part: 0, or a magnitude in `[MAGNITUDE_MIN, MAGNITUDE_MAX]`.
+    Channel,
+    /// A relay's noise variance: in `[MAGNITUDE_MIN, MAGNITUDE_MAX]`.
+    Noise,
+    /// The base station's noise variance: 0, or in `[MAGNITUDE_MIN, MAGNITUDE_MAX]`.
+    BaseNoise,
+    /// A power cap: 0, or in `[MAGNITUDE_MIN, MAGNITUDE_MAX]`.
+    Power,
+}
+
+impl InputRange {
+    /// Whether `x` lies in the range.
+    pub fn admits(self, x: f64) -> bool {
+        let magnitude = x.abs();
+        let normal = (MAGNITUDE_MIN..=MAGNITUDE_MAX).contains(&magnitude);
+        x.is_finite()
+            && match self {
+                InputRange::Channel => x == 0.0 || normal,
+                InputRange::Noise => x > 0.0 && normal,
+                InputRange::BaseNoise | InputRange::Power => x == 0.0 || (x > 0.0 && normal),
+            }
+    }
+
+    /// What the range is, for an error message.
+    pub fn expected(self) -> &'static str {
+        match self {
+            InputRange::Channel => "0 or a number of magnitude in [1e-30, 1e30]",
+            InputRange::Noise => "a number in [1e-30, 1e30]",
+            InputRange::BaseNoise | InputRange::Power => "0 or a number in [1e-30, 1e30]",
+        }
+    }
+}
+
+/// Checks `relays` and `base_noise` for the forms every solver needs, with the ranges of
+/// [`InputRange`].
 pub fn validate(relays: &[Relay], base_noise: f64) -> Result<(), CommsError> {
     let bad = |field: String, expected: &str| CommsError::InvalidInput {
         field,
@@ -178,8 +223,8 @@ pub fn validate(relays: &[Relay], base_noise: f64) -> Result<(), CommsError> {
     if relays.is_empty() {
         return Err(bad("relays".into(), "at least one relay"));
     }
-    if !(base_noise.is_finite() && base_noise >= 0.0) {
-        return Err(bad("base_noise".into(), "a finite number ≥ 0"));
+    if !InputRange::BaseNoise.admits(base_noise) {
+        return Err(bad("base_noise".into(), InputRange::BaseNoise.expected()));
     }
     for (i, r) in relays.iter().enumerate() {
         for (name, v) in [
@@ -188,15 +233,24 @@ pub fn validate(relays: &[Relay], base_noise: f64) -> Result<(), CommsError> {
             ("h_ub.re", r.h_ub.re),
             ("h_ub.im", r.h_ub.im),
         ] {
-            if !v.is_finite() {
-                return Err(bad(format!("relay {i} {name}"), "a finite number"));
+            if !InputRange::Channel.admits(v) {
+                return Err(bad(
+                    format!("relay {i} {name}"),
+                    InputRange::Channel.expected(),
+                ));
             }
         }
-        if !(r.noise.is_finite() && r.noise > 0.0) {
-            return Err(bad(format!("relay {i} noise"), "a finite number > 0"));
+        if !InputRange::Noise.admits(r.noise) {
+            return Err(bad(
+                format!("relay {i} noise"),
+                InputRange::Noise.expected(),
+            ));
         }
-        if !(r.power_max_w.is_finite() && r.power_max_w >= 0.0) {
-            return Err(bad(format!("relay {i} power_max"), "a finite number ≥ 0"));
+        if !InputRange::Power.admits(r.power_max_w) {
+            return Err(bad(
+                format!("relay {i} power_max"),
+                InputRange::Power.expected(),
+            ));
         }
     }
     Ok(())

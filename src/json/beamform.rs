@@ -28,25 +28,21 @@ use serde::de::{Deserializer, Error as _, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 
-use crate::comms::{solve, CommsError, CommsSettings, Relay, SolverKind, Status, C64};
+use super::locate::{at_text, locate};
+use crate::comms::{solve, CommsError, CommsSettings, InputRange, Relay, SolverKind, Status, C64};
 
 /// Why `covey beamform` could not answer.
 #[derive(Debug, thiserror::Error)]
 pub enum BeamformInputError {
-    /// The file could not be read.
-    #[error("cannot read {path}: {source}")]
-    Read {
-        /// The file.
-        path: PathBuf,
-        /// The I/O error.
-        source: std::io::Error,
-    },
+    /// The file could not be read (missing, unreadable, over the size cap, not UTF-8).
+    #[error("{0}")]
+    Read(#[from] crate::input::InputError),
     /// Not JSON, not the expected shape, or a number out of its range; serde_json's message, which
     /// names the field and ends with the line and column.
     #[error("{0}")]
     Parse(#[from] serde_json::Error),
     /// The fields parse but do not fit together (lengths, empty vectors).
-    #[error("{field}: expected {expected}, got {got}")]
+    #[error("{field}: expected {expected}, got {got}{}", at_text(.at))]
     Field {
         /// The field, e.g. `h_ub`.
         field: String,
@@ -54,6 +50,8 @@ pub enum BeamformInputError {
         expected: String,
         /// What it was.
         got: String,
+        /// Line and column of the field's value in the input, where it can be found.
+        at: Option<(usize, usize)>,
     },
     /// The input is valid but the solver failed (e.g. a Clarabel status other than solved).
     #[error("beamforming failed: {0}")]
@@ -105,12 +103,10 @@ struct Output {
     solver_iterations: u32,
 }
 
-/// The range a number must lie in.
+/// The range a number must lie in: one of the solver's [`InputRange`]s, or the tolerance.
 #[derive(Clone, Copy)]
 enum Range {
-    Any,
-    NonNegative,
-    Positive,
+    Input(InputRange),
     /// Strictly between 0 and 1 (the tolerance, as `CommsSettings::check` has it).
     Fraction,
 }
@@ -118,21 +114,16 @@ enum Range {
 impl Range {
     fn expected(self) -> &'static str {
         match self {
-            Range::Any => "a finite number",
-            Range::NonNegative => "a finite number ≥ 0",
-            Range::Positive => "a finite number > 0",
+            Range::Input(r) => r.expected(),
             Range::Fraction => "a number in (0, 1)",
         }
     }
 
     fn admits(self, x: f64) -> bool {
-        x.is_finite()
-            && match self {
-                Range::Any => true,
-                Range::NonNegative => x >= 0.0,
-                Range::Positive => x > 0.0,
-                Range::Fraction => x > 0.0 && x < 1.0,
-            }
+        match self {
+            Range::Input(r) => r.admits(x),
+            Range::Fraction => x.is_finite() && x > 0.0 && x < 1.0,
+        }
     }
 }
 
@@ -151,11 +142,20 @@ fn number(field: &str, value: &Value, range: Range) -> Result<f64, String> {
 fn complex(field: &str, value: &Value) -> Result<C64, String> {
     match value.as_array().map(Vec::as_slice) {
         Some([re, im]) => Ok(C64::new(
-            number(&format!("{field}[0]"), re, Range::Any)?,
-            number(&format!("{field}[1]"), im, Range::Any)?,
+            number(
+                &format!("{field}[0]"),
+                re,
+                Range::Input(InputRange::Channel),
+            )?,
+            number(
+                &format!("{field}[1]"),
+                im,
+                Range::Input(InputRange::Channel),
+            )?,
         )),
         _ => Err(format!(
-            "{field}: expected [re, im] with two finite numbers, got {value}"
+            "{field}: expected [re, im] with two numbers, each {}, got {value}",
+            InputRange::Channel.expected()
         )),
     }
 }
@@ -288,15 +288,15 @@ fn h_ub<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<C64>, D::Error> {
 }
 
 fn relay_noise<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-    real_vec(d, "relay_noise", Range::Positive)
+    real_vec(d, "relay_noise", Range::Input(InputRange::Noise))
 }
 
 fn power_max<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-    real_vec(d, "power_max", Range::NonNegative)
+    real_vec(d, "power_max", Range::Input(InputRange::Power))
 }
 
 fn base_noise<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
-    scalar(d, "base_noise", Range::NonNegative)
+    scalar(d, "base_noise", Range::Input(InputRange::BaseNoise))
 }
 
 fn tolerance<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
@@ -312,6 +312,7 @@ impl Input {
                 field: "h_tu".into(),
                 expected: "at least one relay".into(),
                 got: "[]".into(),
+                at: None,
             });
         }
         for (field, len) in [
@@ -324,6 +325,7 @@ impl Input {
                     field: field.into(),
                     expected: format!("{n} entries, as many as h_tu"),
                     got: format!("{len}"),
+                    at: None,
                 });
             }
         }
@@ -340,8 +342,22 @@ impl Input {
 
 /// Solves the beamforming problem given as JSON text and returns the solution as pretty JSON.
 pub fn run_json(input: &str) -> Result<String, BeamformInputError> {
-    let input: Input = serde_json::from_str(input)?;
-    let relays = input.relays()?;
+    let text = input;
+    let input: Input = serde_json::from_str(text)?;
+    let relays = input.relays().map_err(|e| match e {
+        BeamformInputError::Field {
+            field,
+            expected,
+            got,
+            ..
+        } => BeamformInputError::Field {
+            at: locate(text, &field),
+            field,
+            expected,
+            got,
+        },
+        other => other,
+    })?;
     let settings = CommsSettings {
         solver: input.solver,
         tolerance: input.tolerance,
@@ -366,6 +382,7 @@ pub fn run_json(input: &str) -> Result<String, BeamformInputError> {
                 "inputs for which the SNR is {} and the upper bound {}",
                 b.snr, b.upper_bound
             ),
+            at: None,
         });
     }
     let output = Output {
@@ -383,10 +400,7 @@ pub fn run_json(input: &str) -> Result<String, BeamformInputError> {
 
 /// [`run_json`] on the contents of the file at `path`; errors are prefixed with the path.
 pub fn run_file(path: &Path) -> Result<String, BeamformInputError> {
-    let text = std::fs::read_to_string(path).map_err(|source| BeamformInputError::Read {
-        path: path.to_path_buf(),
-        source,
-    })?;
+    let text = crate::input::read_file(path)?;
     run_json(&text).map_err(|e| BeamformInputError::InFile {
         path: path.to_path_buf(),
         source: Box::new(e),

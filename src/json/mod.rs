@@ -5,4 +5,5 @@
 //! binary. Nothing here depends on physics, the mission or rendering.
 
 pub mod beamform;
+pub mod locate;
 pub mod solve;

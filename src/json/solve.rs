@@ -1,12 +1,16 @@
 //! `covey solve`: one formation problem in as JSON, the coalitions out as JSON. Setting names and
 //! defaults are MODEL.md §10's. It depends on the game, comms and model only.
 
-use crate::comms::{ChannelPair, CommsSettings, C64};
+use super::locate::{at_text, locate};
+use crate::comms::{ChannelPair, CommsSettings, InputRange, C64};
 use crate::game::{
     form_coalitions, Channels, Filtered, GameError, GameSettings, Handover, Method,
     NegotiationEvent, Problem, Terms,
 };
-use crate::model::{Base, Behaviour, ResourceType, Task, TaskId, Trust, Uav, UavId};
+use crate::model::{
+    amount_ok, coordinate_ok, Base, Behaviour, ResourceType, Task, TaskId, Trust, Uav, UavId,
+    AMOUNT_EXPECTED,
+};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 use std::collections::{BTreeMap, BTreeSet};
@@ -193,7 +197,7 @@ pub enum SolveError {
         error: serde_json::Error,
     },
     /// A field holds a value out of range or inconsistent with the rest.
-    #[error("{file}: {field}: expected {expected}")]
+    #[error("{file}: {field}: expected {expected}{}", at_text(.at))]
     Invalid {
         /// The input's name.
         file: String,
@@ -201,6 +205,8 @@ pub enum SolveError {
         field: String,
         /// What it must be.
         expected: String,
+        /// Line and column of the field's value in the input, where it can be found.
+        at: Option<(usize, usize)>,
     },
     /// The game failed.
     #[error("{file}: {error}")]
@@ -240,23 +246,21 @@ fn validate_settings(p: &mut Vec<(String, String)>, i: &SolveInput) {
     }
     check(
         p,
-        i.field.radius_m.is_finite() && i.field.radius_m > 0.0,
+        i.field.radius_m > 0.0 && coordinate_ok(i.field.radius_m),
         "field.radius_m".into(),
-        "a finite number > 0",
+        "a number in (0, 1e9] m",
     );
     check(
         p,
-        i.base.noise.is_finite() && i.base.noise > 0.0,
+        i.base.noise > 0.0 && InputRange::BaseNoise.admits(i.base.noise),
         "base.noise".into(),
-        "a finite number > 0",
+        InputRange::Noise.expected(),
     );
 }
 
 /// `uavs`; returns their ids.
 fn validate_uavs(p: &mut Vec<(String, String)>, i: &SolveInput) -> BTreeSet<UavId> {
     let nr = i.resources.len();
-    let fin = |x: f64| x.is_finite();
-    let nonneg = |x: f64| x.is_finite() && x >= 0.0;
     check(p, !i.uavs.is_empty(), "uavs".into(), "at least one UAV");
     let mut ids = BTreeSet::new();
     for (n, u) in i.uavs.iter().enumerate() {
@@ -269,15 +273,15 @@ fn validate_uavs(p: &mut Vec<(String, String)>, i: &SolveInput) -> BTreeSet<UavI
         );
         check(
             p,
-            u.position.iter().all(|&x| fin(x)),
+            u.position.iter().all(|&x| coordinate_ok(x)),
             f("position"),
-            "three finite coordinates",
+            "three coordinates, each in [-1e9, 1e9] m",
         );
         check(
             p,
-            u.speed_mps.is_finite() && u.speed_mps > 0.0,
+            (1e-6..=1e6).contains(&u.speed_mps),
             f("speed_mps"),
-            "a finite number > 0",
+            "a number in [1e-6, 1e6] m/s",
         );
         check(
             p,
@@ -288,9 +292,9 @@ fn validate_uavs(p: &mut Vec<(String, String)>, i: &SolveInput) -> BTreeSet<UavI
         for (j, &r) in u.resources.iter().enumerate() {
             check(
                 p,
-                nonneg(r),
+                amount_ok(r),
                 format!("uavs[{n}].resources[{j}]"),
-                "a finite number ≥ 0",
+                AMOUNT_EXPECTED,
             );
         }
         if let Some(c) = u.credit {
@@ -303,22 +307,22 @@ fn validate_uavs(p: &mut Vec<(String, String)>, i: &SolveInput) -> BTreeSet<UavI
         }
         check(
             p,
-            nonneg(u.power_max),
+            InputRange::Power.admits(u.power_max),
             f("power_max"),
-            "a finite number ≥ 0",
+            InputRange::Power.expected(),
         );
         check(
             p,
-            u.noise.is_finite() && u.noise > 0.0,
+            InputRange::Noise.admits(u.noise),
             f("noise"),
-            "a finite number > 0",
+            InputRange::Noise.expected(),
         );
         for (name, x) in [("s", u.trust.s), ("f", u.trust.f)] {
             check(
                 p,
-                nonneg(x),
+                (0.0..=1e12).contains(&x),
                 format!("uavs[{n}].trust.{name}"),
-                "a finite number ≥ 0",
+                "a number in [0, 1e12]",
             );
         }
         if let Some(q) = u.withholding {
@@ -340,8 +344,6 @@ fn validate_tasks(
     ids: &BTreeSet<UavId>,
 ) -> BTreeSet<TaskId> {
     let nr = i.resources.len();
-    let fin = |x: f64| x.is_finite();
-    let nonneg = |x: f64| x.is_finite() && x >= 0.0;
     check(p, !i.tasks.is_empty(), "tasks".into(), "at least one task");
     let (mut tids, mut leaders) = (BTreeSet::new(), BTreeSet::new());
     for (n, t) in i.tasks.iter().enumerate() {
@@ -366,9 +368,9 @@ fn validate_tasks(
         );
         check(
             p,
-            t.position.iter().all(|&x| fin(x)),
+            t.position.iter().all(|&x| coordinate_ok(x)),
             f("position"),
-            "three finite coordinates",
+            "three coordinates, each in [-1e9, 1e9] m",
         );
         check(
             p,
@@ -379,9 +381,9 @@ fn validate_tasks(
         for (j, &r) in t.requirement.iter().enumerate() {
             check(
                 p,
-                nonneg(r),
+                amount_ok(r),
                 format!("tasks[{n}].requirement[{j}]"),
-                "a finite number ≥ 0",
+                AMOUNT_EXPECTED,
             );
         }
         check(
@@ -401,7 +403,6 @@ fn validate_channels(
     ids: &BTreeSet<UavId>,
     tids: &BTreeSet<TaskId>,
 ) {
-    let fin = |x: f64| x.is_finite();
     for (n, c) in i.channels.iter().enumerate() {
         let f = |k: &str| format!("channels[{n}].{k}");
         check(
@@ -418,9 +419,12 @@ fn validate_channels(
         );
         check(
             p,
-            c.h_tu.iter().chain(&c.h_ub).all(|&x| fin(x)),
+            c.h_tu
+                .iter()
+                .chain(&c.h_ub)
+                .all(|&x| InputRange::Channel.admits(x)),
             f("h_tu"),
-            "finite [re, im] pairs",
+            "[re, im] pairs, each part 0 or of magnitude in [1e-30, 1e30]",
         );
     }
 }
@@ -434,6 +438,7 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
     if let Some((field, expected)) = validate(&i).into_iter().next() {
         return Err(SolveError::Invalid {
             file: file.into(),
+            at: locate(input, &field),
             field,
             expected,
         });

@@ -4,7 +4,6 @@
 //! It depends on nothing in the crate; only on `toml`'s spanned document.
 
 use std::fmt;
-use std::path::PathBuf;
 
 /// One step of a path into a scenario document, e.g. `uav[2].resources[1]`.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -110,14 +109,9 @@ pub struct Issue {
 /// Why a scenario could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {
-    /// The file could not be read.
-    #[error("{}: cannot read: {error}", path.display())]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The cause.
-        error: std::io::Error,
-    },
+    /// The file could not be read (missing, unreadable, over the size cap, not UTF-8).
+    #[error("{0}")]
+    Read(#[from] crate::input::InputError),
     /// The file is not valid TOML, or does not fit the scenario format, or fails validation.
     #[error("{}", render(file, issues))]
     Invalid {
@@ -132,7 +126,7 @@ impl ScenarioError {
     /// The problems, for tests and tools.
     pub fn issues(&self) -> &[Issue] {
         match self {
-            ScenarioError::Io { .. } => &[],
+            ScenarioError::Read(_) => &[],
             ScenarioError::Invalid { issues, .. } => issues,
         }
     }
@@ -156,18 +150,45 @@ fn render(file: &str, issues: &[Issue]) -> String {
                     l.line, l.column, is.message
                 ));
                 let num = l.line.to_string();
-                out.push_str(&format!("{num} | {}\n", l.text));
+                let (text, caret_at, width) = excerpt(l);
+                out.push_str(&format!("{num} | {text}\n"));
                 out.push_str(&format!(
                     "{} | {}{}",
                     " ".repeat(num.len()),
-                    " ".repeat(l.column - 1),
-                    "^".repeat(l.width)
+                    " ".repeat(caret_at),
+                    "^".repeat(width)
                 ));
             }
             None => out.push_str(&format!("{file}: {field}{}", is.message)),
         }
     }
     out
+}
+
+/// The most characters of a source line an error shows: a long line (a generated scenario may
+/// hold megabytes on one) is cut to a window around the column, marked with `…`.
+const EXCERPT_CHARS: usize = 100;
+
+/// The part of `l`'s line to show, the caret's offset in it and the caret's width.
+fn excerpt(l: &Location) -> (String, usize, usize) {
+    let chars = l.text.chars().count();
+    let width = l.width.min(EXCERPT_CHARS / 2);
+    if chars <= EXCERPT_CHARS {
+        return (l.text.clone(), l.column - 1, width);
+    }
+    let start = (l.column - 1).saturating_sub(EXCERPT_CHARS / 4);
+    let shown: String = l.text.chars().skip(start).take(EXCERPT_CHARS).collect();
+    let (lead, caret) = if start > 0 {
+        ("…", l.column - start)
+    } else {
+        ("", l.column - 1)
+    };
+    let tail = if start + EXCERPT_CHARS < chars {
+        "…"
+    } else {
+        ""
+    };
+    (format!("{lead}{shown}{tail}"), caret, width)
 }
 
 /// Rust type names in serde's messages, in the words of a scenario author.

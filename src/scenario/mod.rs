@@ -122,10 +122,7 @@ pub fn resolve(name: &str) -> Result<Scenario, ScenarioError> {
 
 /// Reads and validates the scenario at `path`.
 pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
-    let source = std::fs::read_to_string(path).map_err(|error| ScenarioError::Io {
-        path: path.to_path_buf(),
-        error,
-    })?;
+    let source = crate::input::read_file(path)?;
     parse(&source, &path.display().to_string())
 }
 

@@ -2,20 +2,22 @@
 //! failure on valid input exits 1; anything wrong with the input exits 2.
 
 use crate::BadInput;
-use anyhow::Context as _;
 use std::path::Path;
 
 /// Reads `file` (`-` for stdin) and names it for messages.
 fn read_input(file: &Path) -> anyhow::Result<(String, String)> {
-    if file == Path::new("-") {
-        let mut s = String::new();
-        std::io::Read::read_to_string(&mut std::io::stdin(), &mut s).context("reading stdin")?;
-        Ok((s, "<stdin>".into()))
+    let text = if file == Path::new("-") {
+        covey::input::read_stdin()
     } else {
-        let s = std::fs::read_to_string(file)
-            .map_err(|e| BadInput(format!("{}: cannot read: {e}", file.display())))?;
-        Ok((s, file.display().to_string()))
+        covey::input::read_file(file)
     }
+    .map_err(|e| BadInput(e.to_string()))?;
+    let name = if file == Path::new("-") {
+        "<stdin>".to_string()
+    } else {
+        file.display().to_string()
+    };
+    Ok((text, name))
 }
 
 /// `covey solve FILE`.

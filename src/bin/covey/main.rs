@@ -111,6 +111,48 @@ fn quiet_device_select_without_runtime_dir() {
     }
 }
 
+/// The error and its causes joined by `: `, leaving out a cause whose text the message already
+/// holds (errors such as `"{path}: {source}"` print their source themselves, and anyhow's
+/// alternate form would print it again: "X: X").
+fn message(e: &anyhow::Error) -> String {
+    let mut out = String::new();
+    for cause in e.chain() {
+        let text = cause.to_string();
+        if out.contains(&text) {
+            continue;
+        }
+        if !out.is_empty() {
+            out.push_str(": ");
+        }
+        out.push_str(&text);
+    }
+    out
+}
+
+/// The longest line of an error message printed whole. Messages quote what they found (a JSON
+/// string, a TOML line), and an input may hold megabytes on one line: a longer line keeps its
+/// head and its tail (where serde puts the line and column) around a `…`.
+const ERROR_LINE_MAX: usize = 600;
+
+/// `text` with every line over [`ERROR_LINE_MAX`] characters cut in the middle.
+fn shorten_lines(text: &str) -> String {
+    text.split('\n')
+        .map(|line| {
+            let n = line.chars().count();
+            if n <= ERROR_LINE_MAX {
+                return line.to_string();
+            }
+            let head: String = line.chars().take(ERROR_LINE_MAX / 2).collect();
+            let tail: String = line.chars().skip(n - ERROR_LINE_MAX / 4).collect();
+            format!(
+                "{head} … ({} characters left out) … {tail}",
+                n - head.chars().count() - tail.chars().count()
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
 fn main() -> ExitCode {
     quiet_device_select_without_runtime_dir();
     match dispatch(Cli::parse()) {
@@ -121,7 +163,7 @@ fn main() -> ExitCode {
                     return ExitCode::SUCCESS;
                 }
             }
-            eprintln!("error: {e:#}");
+            eprintln!("error: {}", shorten_lines(&message(&e)));
             if e.downcast_ref::<BadInput>().is_some() {
                 ExitCode::from(2)
             } else {

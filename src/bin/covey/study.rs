@@ -51,8 +51,7 @@ fn err(e: StudyError) -> anyhow::Error {
 fn collisions_config(a: &CollisionsArgs) -> anyhow::Result<CollisionsConfig> {
     let mut c = match &a.sweep {
         Some(p) => {
-            let text = std::fs::read_to_string(p)
-                .map_err(|e| BadInput(format!("{}: {e}", p.display())))?;
+            let text = covey::input::read_file(p).map_err(|e| BadInput(e.to_string()))?;
             toml::from_str::<CollisionsConfig>(&text)
                 .map_err(|e| BadInput(format!("{}: {e}", p.display())))?
         }
