@@ -131,20 +131,15 @@ impl Mission {
         let u = &mut self.uavs[i];
         match self.scenario.mission.search {
             SearchPattern::Lawnmower => {
-                if u.waypoints.is_empty() {
+                let Some((pattern, at)) = &mut u.lawnmower else {
                     return;
-                }
-                if nearest {
-                    u.next_waypoint = u
-                        .waypoints
-                        .iter()
-                        .enumerate()
-                        .min_by(|a, b| a.1.distance(here).total_cmp(&b.1.distance(here)))
-                        .map_or(0, |(k, _)| k);
+                };
+                *at = if nearest {
+                    pattern.nearest(here)
                 } else {
-                    u.next_waypoint = (u.next_waypoint + 1) % u.waypoints.len();
-                }
-                u.setpoint = u.waypoints[u.next_waypoint];
+                    pattern.next(*at)
+                };
+                u.setpoint = pattern.waypoint(*at);
             }
             SearchPattern::RandomWaypoint => {
                 if nearest && u.waypoint_count > 0 {

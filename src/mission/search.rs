@@ -1,5 +1,10 @@
-//! Search patterns for free UAVs : the sector lawnmower and the
-//! random waypoint. Pure geometry; the random pattern draws from the stream it is given.
+//! Search patterns for free UAVs: the sector lawnmower and the random waypoint. Pure geometry;
+//! the random pattern draws from the stream it is given.
+//!
+//! The lawnmower is computed on demand ([`Lawnmower`]): a UAV holds its pattern's few numbers and
+//! a [`Sweep`] cursor, never the list of waypoints, whose length grows with
+//! (field radius / footprint)² (issue 12, case 1). Its waypoints are bit-for-bit the ones the
+//! materialised list had, in the same order.
 
 use glam::DVec3;
 use std::f64::consts::TAU;
@@ -14,10 +19,206 @@ pub fn footprint_m(sensing_radius_m: f64, altitude_m: f64) -> f64 {
         .max(0.25 * sensing_radius_m)
 }
 
-/// The waypoints of UAV `index` of `count` sweeping its sector of a field of radius
-/// `field_radius_m` at `altitude_m`: the sector `[τ i / n, τ (i+1) / n)` is covered by arcs
-/// whose radii step by 1.8 footprints (10 % overlap), each arc flown in the opposite direction
-/// of the previous one, with a waypoint at least every two footprints along it.
+/// The sector lawnmower of UAV `index` of `count` sweeping a field of radius `field_radius_m` at
+/// `altitude_m`: the sector `[τ i / n, τ (i+1) / n)` is covered by arcs whose radii step by 1.8
+/// footprints (10 % overlap), each arc flown in the opposite direction of the previous one, with
+/// a waypoint at least every two footprints along it. After the last waypoint it starts over.
+///
+/// The arcs' radii are the running sum `r₀, r₀ + s, (r₀ + s) + s, …` (`s` the spacing) while
+/// they stay within the field, then one arc half a footprint inside the rim if the last left a
+/// gap there. Building one walks the arcs once (O(field radius / footprint), which the scenario
+/// bounds: `scenario::limits::MAX_FIELD_PER_SENSING_RADIUS`); nothing is stored per waypoint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Lawnmower {
+    a0: f64,
+    a1: f64,
+    footprint_m: f64,
+    altitude_m: f64,
+    spacing_m: f64,
+    first_r: f64,
+    /// Arcs of the running sum.
+    regular: usize,
+    /// The arc inside the rim, when the running sum left a gap there.
+    rim_r: Option<f64>,
+}
+
+/// A place in a [`Lawnmower`]: the arc (in flying order), its radius, and the waypoint along it
+/// in flying order (0 is where the UAV enters the arc).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Sweep {
+    arc: usize,
+    r: f64,
+    along: usize,
+}
+
+impl Lawnmower {
+    /// The pattern of UAV `index` of `count` (see the type's documentation).
+    pub fn new(
+        index: usize,
+        count: usize,
+        field_radius_m: f64,
+        footprint_m: f64,
+        altitude_m: f64,
+    ) -> Lawnmower {
+        let n = count.max(1) as f64;
+        let (a0, a1) = (TAU * index as f64 / n, TAU * (index + 1) as f64 / n);
+        let spacing_m = 1.8 * footprint_m;
+        let first_r = footprint_m.min(0.5 * field_radius_m);
+        let (mut regular, mut last) = (0usize, None);
+        let mut r = first_r;
+        while r <= field_radius_m {
+            regular += 1;
+            last = Some(r);
+            let next = r + spacing_m;
+            if next <= r {
+                break; // a spacing lost in r's rounding: no further arc (the scenario forbids it)
+            }
+            r = next;
+        }
+        let rim_r = last
+            .is_none_or(|l| l < field_radius_m - footprint_m)
+            .then(|| (field_radius_m - 0.5 * footprint_m).max(0.0));
+        Lawnmower {
+            a0,
+            a1,
+            footprint_m,
+            altitude_m,
+            spacing_m,
+            first_r,
+            regular,
+            rim_r,
+        }
+    }
+
+    /// The first waypoint: the start of the innermost arc.
+    pub fn start(&self) -> Sweep {
+        let r = if self.regular > 0 {
+            self.first_r
+        } else {
+            self.rim_r.unwrap_or(0.0)
+        };
+        Sweep {
+            arc: 0,
+            r,
+            along: 0,
+        }
+    }
+
+    /// The arcs in flying order: (arc, radius).
+    fn arcs(&self) -> impl Iterator<Item = (usize, f64)> + '_ {
+        let regular = (0..self.regular).scan(None, move |r: &mut Option<f64>, k| {
+            let next = r.map_or(self.first_r, |r| r + self.spacing_m);
+            *r = Some(next);
+            Some((k, next))
+        });
+        regular.chain(self.rim_r.map(|r| (self.regular, r)))
+    }
+
+    /// Waypoints on the arc of radius `r`, less one (the arc's segments).
+    fn segments(&self, r: f64) -> usize {
+        ((r * (self.a1 - self.a0)) / (2.0 * self.footprint_m))
+            .ceil()
+            .max(1.0) as usize
+    }
+
+    /// The waypoint at `at`.
+    pub fn waypoint(&self, at: Sweep) -> DVec3 {
+        let segments = self.segments(at.r);
+        let s = if at.arc % 2 == 1 {
+            segments - at.along
+        } else {
+            at.along
+        };
+        let a = self.a0 + (self.a1 - self.a0) * s as f64 / segments as f64;
+        DVec3::new(at.r * a.cos(), at.r * a.sin(), self.altitude_m)
+    }
+
+    /// The waypoint after `at`, the pattern starting over after its last.
+    pub fn next(&self, at: Sweep) -> Sweep {
+        if at.along < self.segments(at.r) {
+            return Sweep {
+                along: at.along + 1,
+                ..at
+            };
+        }
+        let arc = at.arc + 1;
+        if arc < self.regular {
+            Sweep {
+                arc,
+                r: at.r + self.spacing_m,
+                along: 0,
+            }
+        } else if let (true, Some(r)) = (arc == self.regular, self.rim_r) {
+            Sweep { arc, r, along: 0 }
+        } else {
+            self.start()
+        }
+    }
+
+    /// The waypoint nearest to `here` (the first in flying order among equally near ones), found
+    /// arc by arc without listing them: on each arc only the waypoints beside `here`'s bearing
+    /// and at the arc's ends can be nearest, and arcs farther in radius than the best so far are
+    /// skipped. Where `here` is within about 10⁻⁷ field radii of the centre every waypoint of an
+    /// arc is equally near up to rounding, and another of those may be chosen.
+    pub fn nearest(&self, here: DVec3) -> Sweep {
+        const BESIDE: usize = 3;
+        let rho = here.truncate().length();
+        let bearing = here.y.atan2(here.x);
+        let span = self.a1 - self.a0;
+        let mut best: Option<(f64, Sweep)> = None;
+        let mut candidates = Vec::with_capacity(6 * BESIDE + 3);
+        for (arc, r) in self.arcs() {
+            if let Some((d, _)) = best {
+                // Every waypoint of the arc is at least |r − ρ| away; the margin covers rounding.
+                let gap = (r - rho).abs() * (1.0 - 1e-12);
+                if gap > d {
+                    if r > rho {
+                        break; // radii only grow from here
+                    }
+                    continue;
+                }
+            }
+            let segments = self.segments(r);
+            candidates.clear();
+            let mut window = |centre: usize| {
+                let lo = centre.saturating_sub(BESIDE);
+                let hi = centre.saturating_add(BESIDE).min(segments);
+                candidates.extend(lo..=hi);
+            };
+            window(0);
+            window(segments);
+            let offset = (bearing - self.a0).rem_euclid(TAU);
+            if offset <= span {
+                window(((offset / span) * segments as f64).round() as usize);
+            }
+            for s in &mut candidates {
+                if arc % 2 == 1 {
+                    *s = segments - *s;
+                }
+            }
+            candidates.sort_unstable();
+            candidates.dedup();
+            for &along in &candidates {
+                let at = Sweep { arc, r, along };
+                let d = self.waypoint(at).distance(here);
+                if best.is_none_or(|(b, _)| d.total_cmp(&b).is_lt()) {
+                    best = Some((d, at));
+                }
+            }
+        }
+        best.map_or_else(|| self.start(), |(_, at)| at)
+    }
+
+    /// One lap of the pattern, every waypoint in flying order (for tests and plots: its length
+    /// grows with (field radius / footprint)²).
+    pub fn lap(&self) -> impl Iterator<Item = DVec3> + '_ {
+        self.arcs().flat_map(move |(arc, r)| {
+            (0..=self.segments(r)).map(move |along| self.waypoint(Sweep { arc, r, along }))
+        })
+    }
+}
+
+/// Every waypoint of one lap of [`Lawnmower::new`]'s pattern, as a list (see [`Lawnmower::lap`]).
 pub fn lawnmower(
     index: usize,
     count: usize,
@@ -25,36 +226,9 @@ pub fn lawnmower(
     footprint_m: f64,
     altitude_m: f64,
 ) -> Vec<DVec3> {
-    let n = count.max(1) as f64;
-    let (a0, a1) = (TAU * index as f64 / n, TAU * (index + 1) as f64 / n);
-    let spacing = 1.8 * footprint_m;
-    let mut radii = Vec::new();
-    let mut r = footprint_m.min(0.5 * field_radius_m);
-    while r <= field_radius_m {
-        radii.push(r);
-        r += spacing;
-    }
-    if radii
-        .last()
-        .is_none_or(|&l| l < field_radius_m - footprint_m)
-    {
-        radii.push((field_radius_m - 0.5 * footprint_m).max(0.0));
-    }
-    let mut points = Vec::new();
-    for (k, &r) in radii.iter().enumerate() {
-        let segments = ((r * (a1 - a0)) / (2.0 * footprint_m)).ceil().max(1.0) as usize;
-        let mut arc: Vec<DVec3> = (0..=segments)
-            .map(|s| {
-                let a = a0 + (a1 - a0) * s as f64 / segments as f64;
-                DVec3::new(r * a.cos(), r * a.sin(), altitude_m)
-            })
-            .collect();
-        if k % 2 == 1 {
-            arc.reverse();
-        }
-        points.extend(arc);
-    }
-    points
+    Lawnmower::new(index, count, field_radius_m, footprint_m, altitude_m)
+        .lap()
+        .collect()
 }
 
 /// A uniform point of the field's disc at `altitude_m`.
@@ -67,6 +241,126 @@ pub fn random_point(rng: &mut impl rand::RngCore, field_radius_m: f64, altitude_
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The pattern as it was first written: the whole list, built up front. The lazy pattern
+    /// must give exactly these waypoints, bit for bit, so that mission outputs do not move.
+    fn listed(
+        index: usize,
+        count: usize,
+        field_radius_m: f64,
+        footprint_m: f64,
+        altitude_m: f64,
+    ) -> Vec<DVec3> {
+        let n = count.max(1) as f64;
+        let (a0, a1) = (TAU * index as f64 / n, TAU * (index + 1) as f64 / n);
+        let spacing = 1.8 * footprint_m;
+        let mut radii = Vec::new();
+        let mut r = footprint_m.min(0.5 * field_radius_m);
+        while r <= field_radius_m {
+            radii.push(r);
+            r += spacing;
+        }
+        if radii
+            .last()
+            .is_none_or(|&l| l < field_radius_m - footprint_m)
+        {
+            radii.push((field_radius_m - 0.5 * footprint_m).max(0.0));
+        }
+        let mut points = Vec::new();
+        for (k, &r) in radii.iter().enumerate() {
+            let segments = ((r * (a1 - a0)) / (2.0 * footprint_m)).ceil().max(1.0) as usize;
+            let mut arc: Vec<DVec3> = (0..=segments)
+                .map(|s| {
+                    let a = a0 + (a1 - a0) * s as f64 / segments as f64;
+                    DVec3::new(r * a.cos(), r * a.sin(), altitude_m)
+                })
+                .collect();
+            if k % 2 == 1 {
+                arc.reverse();
+            }
+            points.extend(arc);
+        }
+        points
+    }
+
+    /// Fields and footprints of the shipped scenarios and some awkward ones: a footprint wider
+    /// than the field, one UAV with the whole disc, many thin sectors.
+    const CASES: [(usize, usize, f64, f64, f64); 9] = [
+        (0, 8, 500.0, 160.0, 80.0),
+        (3, 8, 500.0, 141.4, 120.0),
+        (0, 1, 500.0, 37.5, 100.0),
+        (1, 2, 400.0, 15.0, 60.0),
+        (6, 7, 3000.0, 141.0, 50.0),
+        (999, 1000, 9500.0, 120.0, 110.0),
+        (0, 3, 100.0, 400.0, 90.0),
+        (2, 5, 2e4, 12.5, 100.0),
+        (0, 1, 333.3, 0.3, 51.0),
+    ];
+
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    #[test]
+    fn the_lazy_pattern_is_the_listed_one_bit_for_bit() {
+        for (i, n, rho, f, h) in CASES {
+            let p = Lawnmower::new(i, n, rho, f, h);
+            let list = listed(i, n, rho, f, h);
+            assert_eq!(p.lap().collect::<Vec<_>>(), list, "{i}/{n} ρ {rho} f {f}");
+            // Stepping with `next` walks the same list and starts over after it.
+            let mut at = p.start();
+            for k in 0..list.len() + 3 {
+                assert_eq!(p.waypoint(at), list[k % list.len()], "step {k}");
+                at = p.next(at);
+            }
+        }
+    }
+
+    #[test]
+    fn nearest_is_the_first_nearest_of_the_list() {
+        let mut seed = 12;
+        for (i, n, rho, f, h) in CASES {
+            let p = Lawnmower::new(i, n, rho, f, h);
+            let list = listed(i, n, rho, f, h);
+            // The list is scanned for each query: fewer queries on the long lists.
+            let queries = (10_000_000 / list.len()).clamp(20, 300);
+            for q in 0..queries {
+                // Points in and around the field, some far outside, at several heights.
+                let reach = if q % 10 == 0 { 3.0 } else { 1.2 } * rho;
+                let here = DVec3::new(
+                    reach * (2.0 * lcg(&mut seed) - 1.0),
+                    reach * (2.0 * lcg(&mut seed) - 1.0),
+                    200.0 * lcg(&mut seed),
+                );
+                let want = list
+                    .iter()
+                    .enumerate()
+                    .min_by(|a, b| a.1.distance(here).total_cmp(&b.1.distance(here)))
+                    .map(|(k, _)| k)
+                    .unwrap();
+                let got = p.nearest(here);
+                assert_eq!(p.waypoint(got), list[want], "{i}/{n} ρ {rho} from {here}");
+                // The cursor continues from there as the list would.
+                assert_eq!(p.waypoint(p.next(got)), list[(want + 1) % list.len()]);
+            }
+        }
+    }
+
+    #[test]
+    fn a_huge_field_costs_no_memory() {
+        // 10⁶ m swept with a 25 m footprint: about 10⁹ waypoints, never listed.
+        let p = Lawnmower::new(0, 1, 1e6, 25.0, 100.0);
+        let far = p.nearest(DVec3::new(0.0, -9.99e5, 100.0));
+        assert!(p.waypoint(far).truncate().length() > 9.9e5);
+        let mut at = p.start();
+        for _ in 0..1000 {
+            at = p.next(at);
+        }
+        assert!(p.waypoint(at).truncate().length() < 2000.0);
+    }
 
     #[test]
     fn footprint_is_the_ground_disc_under_the_sensor() {

@@ -2,7 +2,7 @@
 //! phases read and the step updates. It is built once from the scenario (round 0's draws); no
 //! physics and no game logic here, and nothing here depends on rendering.
 
-use super::search::{footprint_m, lawnmower};
+use super::search::{footprint_m, Lawnmower, Sweep};
 use super::SearchPattern;
 use crate::game::{Coalition, CoverageRow};
 use crate::model::{TaskId, Uav, UavId};
@@ -88,8 +88,8 @@ pub struct MissionUav {
     /// Search altitude, m.
     pub cruise_altitude_m: f64,
     pub(super) limits: FlightLimits,
-    pub(super) waypoints: Vec<DVec3>,
-    pub(super) next_waypoint: usize,
+    /// The lawnmower pattern and where the UAV is in it (`None` for the random waypoint).
+    pub(super) lawnmower: Option<(Lawnmower, Sweep)>,
     pub(super) waypoint_count: u64,
     pub(super) setpoint: DVec3,
     pub(super) outside: bool,
@@ -203,15 +203,19 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavBody>, Vec<MissionUav>) {
                 .position
                 .z
                 .clamp(field.altitude_min_m, field.altitude_max_m);
-            let waypoints = match scenario.mission.search {
-                SearchPattern::Lawnmower => lawnmower(
-                    i,
-                    n,
-                    field.radius_m,
-                    footprint_m(plan.sensing_radius_m, alt),
-                    alt,
-                ),
-                SearchPattern::RandomWaypoint => Vec::new(),
+            let lawnmower = match scenario.mission.search {
+                SearchPattern::Lawnmower => {
+                    let p = Lawnmower::new(
+                        i,
+                        n,
+                        field.radius_m,
+                        footprint_m(plan.sensing_radius_m, alt),
+                        alt,
+                    );
+                    let start = p.start();
+                    Some((p, start))
+                }
+                SearchPattern::RandomWaypoint => None,
             };
             MissionUav {
                 activity: UavActivity::Searching,
@@ -227,8 +231,7 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavBody>, Vec<MissionUav>) {
                     mass_kg: plan.mass_kg,
                     gravity_mps2: ps.gravity_mps2,
                 },
-                waypoints,
-                next_waypoint: 0,
+                lawnmower,
                 waypoint_count: 0,
                 setpoint: u.position,
                 outside: false,

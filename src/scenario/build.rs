@@ -103,6 +103,7 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
         mission: f.mission,
         fleet,
         targets,
+        warnings: Vec::new(),
         file: f,
     }
 }
@@ -113,7 +114,10 @@ impl Scenario {
     pub fn with_seed(&self, seed: u64) -> Scenario {
         let mut f = self.file.clone();
         f.scenario.seed = seed;
-        build(f)
+        Scenario {
+            warnings: self.warnings.clone(),
+            ..build(f)
+        }
     }
 
     /// A uniform point in the field's disc at altitude `z`.

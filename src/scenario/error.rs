@@ -107,6 +107,31 @@ pub struct Issue {
     pub location: Option<Location>,
 }
 
+/// Something a scenario does that is allowed but probably not meant (a fixed UAV or a target
+/// outside the field). Collected by validation beside the errors, printed by the commands that
+/// load a scenario as `warning: FILE:LINE:COL: field: message`; it never changes an exit code.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Warning {
+    /// The file's name as given.
+    pub file: String,
+    /// The field, the message and where it is.
+    pub issue: Issue,
+}
+
+impl fmt::Display for Warning {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let is = &self.issue;
+        match &is.location {
+            Some(l) => write!(f, "warning: {}:{}:{}: ", self.file, l.line, l.column)?,
+            None => write!(f, "warning: {}: ", self.file)?,
+        }
+        if !is.field.is_empty() {
+            write!(f, "{}: ", is.field)?;
+        }
+        f.write_str(&is.message)
+    }
+}
+
 /// Why a scenario could not be loaded.
 #[derive(Debug, thiserror::Error)]
 pub enum ScenarioError {

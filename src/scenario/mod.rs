@@ -7,18 +7,21 @@
 //! (`paper` or a path) becomes a scenario.
 //!
 //! Layout: `file` holds the TOML types, `mission` the `[mission]` settings, `validate` the checks
-//! (one function per section), `build` the scenario and its draws, `error` the located errors.
+//! (one function per section), [`limits`] the bounds that keep every accepted scenario within
+//! memory and time and the warnings, `build` the scenario and its draws, `error` the located
+//! errors and warnings.
 //! This module depends on the model, the settings of game, comms and physics, and the RNG;
 //! never on the mission, physics' world or rendering.
 
 mod build;
 mod error;
 mod file;
+pub mod limits;
 mod mission;
 mod validate;
 
 pub use crate::model::Field;
-pub use error::{FieldPath, Issue, Location, ScenarioError, Seg};
+pub use error::{FieldPath, Issue, Location, ScenarioError, Seg, Warning};
 pub use file::*;
 pub use mission::{Approach, CollisionPolicy, MissionSettings, SearchPattern};
 
@@ -109,6 +112,8 @@ pub struct Scenario {
     pub fleet: Vec<UavPlan>,
     /// Every target (listed and generated), by id.
     pub targets: Vec<TargetPlan>,
+    /// What validation found allowed but probably not meant, in file order.
+    pub warnings: Vec<Warning>,
 }
 
 /// The scenario named `name`: `paper` is the embedded paper scenario, anything else a path.
@@ -166,21 +171,28 @@ fn checked(
     origin: &str,
     locate: impl Fn(&FieldPath) -> Option<Location>,
 ) -> Result<Scenario, ScenarioError> {
-    let findings = validate::validate(&file);
-    if !findings.is_empty() {
+    let found = validate::validate(&file);
+    let issue = |f: validate::Finding| Issue {
+        location: locate(&f.path),
+        field: f.path.to_string(),
+        message: f.message,
+    };
+    if !found.errors.is_empty() {
         return Err(ScenarioError::Invalid {
             file: origin.to_string(),
-            issues: findings
-                .into_iter()
-                .map(|f| Issue {
-                    location: locate(&f.path),
-                    field: f.path.to_string(),
-                    message: f.message,
-                })
-                .collect(),
+            issues: found.errors.into_iter().map(issue).collect(),
         });
     }
-    Ok(build::build(file))
+    let mut scenario = build::build(file);
+    scenario.warnings = found
+        .warnings
+        .into_iter()
+        .map(|f| Warning {
+            file: origin.to_string(),
+            issue: issue(f),
+        })
+        .collect();
+    Ok(scenario)
 }
 
 #[cfg(test)]

@@ -18,13 +18,23 @@ pub(super) struct Finding {
     pub message: String,
 }
 
-/// The findings of one validation, in the order they were found.
+/// The findings of one validation, in the order they were found: errors, which reject the
+/// scenario, and warnings, which only say so.
 #[derive(Debug, Default)]
-pub(super) struct Problems(Vec<Finding>);
+pub(super) struct Problems {
+    /// What makes the scenario invalid.
+    pub errors: Vec<Finding>,
+    /// What is allowed but probably not meant (a UAV or target outside the field).
+    pub warnings: Vec<Finding>,
+}
 
 impl Problems {
-    fn push(&mut self, path: FieldPath, message: String) {
-        self.0.push(Finding { path, message });
+    pub(super) fn push(&mut self, path: FieldPath, message: String) {
+        self.errors.push(Finding { path, message });
+    }
+
+    pub(super) fn warn(&mut self, path: FieldPath, message: String) {
+        self.warnings.push(Finding { path, message });
     }
 
     /// The settings errors of section `section`, each as `expected …`.
@@ -40,8 +50,48 @@ impl Problems {
     }
 }
 
+/// The UAV ids a fleet takes, as disjoint ranges `start → (end, entry)`: checked and looked up
+/// without one allocation per UAV, so that `count = 1000000000` costs no more than `count = 1`.
+#[derive(Debug, Default)]
+pub(super) struct FleetIds(BTreeMap<u64, (u64, usize)>);
+
+impl FleetIds {
+    /// Whether some entry makes UAV `id`.
+    pub(super) fn contains(&self, id: u32) -> bool {
+        let id = u64::from(id);
+        self.0
+            .range(..=id)
+            .next_back()
+            .is_some_and(|(_, &(end, _))| id < end)
+    }
+
+    /// Takes ids `first..end` for entry `n`; returns the parts that earlier entries already
+    /// took, ascending, as `(first, end, entry)`.
+    fn claim(&mut self, first: u64, end: u64, n: usize) -> Vec<(u64, u64, usize)> {
+        let mut taken: Vec<(u64, u64, usize)> = self
+            .0
+            .range(..end)
+            .rev()
+            .take_while(|(_, &(e, _))| e > first)
+            .map(|(&s, &(e, m))| (s.max(first), e.min(end), m))
+            .collect();
+        taken.reverse();
+        let mut from = first;
+        for &(a, b, _) in &taken {
+            if from < a {
+                self.0.insert(from, (a, n));
+            }
+            from = b;
+        }
+        if from < end {
+            self.0.insert(from, (end, n));
+        }
+        taken
+    }
+}
+
 /// The largest UAV or target id.
-const MAX_ID: u64 = u32::MAX as u64;
+pub(super) const MAX_ID: u64 = u32::MAX as u64;
 
 fn expect(
     problems: &mut Problems,
@@ -130,8 +180,9 @@ fn check_point(p: &mut Problems, path: FieldPath, x: [f64; 3]) {
     }
 }
 
-/// Every problem of `f`, section by section in file order.
-pub(super) fn validate(f: &ScenarioFile) -> Vec<Finding> {
+/// Every problem of `f`, section by section in file order, then the limits of
+/// [`super::limits`] and the warnings.
+pub(super) fn validate(f: &ScenarioFile) -> Problems {
     let mut p = Problems::default();
     resources(&mut p, f);
     field_and_base(&mut p, f);
@@ -141,7 +192,8 @@ pub(super) fn validate(f: &ScenarioFile) -> Vec<Finding> {
     if let Some(g) = &f.target_generator {
         target_generator(&mut p, f, g, &tids);
     }
-    p.0
+    super::limits::check(&mut p, f);
+    p
 }
 
 /// `[[resource]]`: at least one, named, names unique.
@@ -222,8 +274,8 @@ fn settings(p: &mut Problems, f: &ScenarioFile) {
 }
 
 /// `[[uav]]`: every entry and the ids they take; returns the ids, each with its entry.
-fn fleet(p: &mut Problems, f: &ScenarioFile) -> BTreeMap<u32, usize> {
-    let mut ids: BTreeMap<u32, usize> = BTreeMap::new();
+fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
+    let mut ids = FleetIds::default();
     let mut next_id = 1u64;
     for (n, u) in f.uav.iter().enumerate() {
         let up = FieldPath::key("uav").i(n);
@@ -296,19 +348,19 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> BTreeMap<u32, usize> {
                 format!("ids {first}..{} run past the largest id {MAX_ID}", end - 1),
             );
         }
-        for id in first..end.min(MAX_ID + 1) {
-            if let Some(prev) = ids.insert(id as u32, n) {
-                p.push(
-                    up.k("id"),
-                    format!("duplicate UAV id {id} (already used by uav[{prev}])"),
-                );
-            }
+        for (a, b, prev) in ids.claim(first, end.min(MAX_ID + 1), n) {
+            let which = if b - a == 1 {
+                format!("duplicate UAV id {a}")
+            } else {
+                format!("duplicate UAV ids {a} to {}", b - 1)
+            };
+            p.push(up.k("id"), format!("{which} (already used by uav[{prev}])"));
         }
         next_id = end;
     }
     expect(
         p,
-        !ids.is_empty(),
+        !ids.0.is_empty(),
         FieldPath::key("uav"),
         "at least one [[uav]] (the fleet is empty)",
         "none",
@@ -317,7 +369,7 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> BTreeMap<u32, usize> {
 }
 
 /// `[[target]]`, against the fleet's ids; returns the target ids.
-fn targets(p: &mut Problems, f: &ScenarioFile, ids: &BTreeMap<u32, usize>) -> BTreeSet<u32> {
+fn targets(p: &mut Problems, f: &ScenarioFile, ids: &FleetIds) -> BTreeSet<u32> {
     let mut tids = BTreeSet::new();
     let mut leaders: BTreeMap<u32, u32> = BTreeMap::new();
     for (n, t) in f.target.iter().enumerate() {
@@ -346,7 +398,7 @@ fn targets(p: &mut Problems, f: &ScenarioFile, ids: &BTreeMap<u32, usize>) -> BT
         if let Some(l) = t.leader {
             expect(
                 p,
-                ids.contains_key(&l),
+                ids.contains(l),
                 tp.k("leader"),
                 "the id of a UAV in the fleet",
                 l,
@@ -406,14 +458,16 @@ fn target_generator(
             ),
         );
     }
-    for id in first..end.min(MAX_ID + 1) {
-        if tids.contains(&(id as u32)) {
-            p.push(
-                gp.k("first_id"),
-                format!("generated target id {id} collides with a [[target]] id"),
-            );
-            break;
-        }
+    // The first listed id among the generated ones, found without walking `count` ids.
+    let listed = (first <= MAX_ID)
+        .then(|| tids.range(first as u32..).next())
+        .flatten()
+        .filter(|&&id| u64::from(id) < end);
+    if let Some(id) = listed {
+        p.push(
+            gp.k("first_id"),
+            format!("generated target id {id} collides with a [[target]] id"),
+        );
     }
     check_motion(p, gp.k("motion"), &g.motion);
 }

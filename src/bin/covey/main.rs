@@ -78,9 +78,16 @@ pub fn check_threads(n: usize) -> anyhow::Result<usize> {
     Ok(n)
 }
 
-/// Loads scenario `name` (`paper` for the embedded one); a bad scenario is bad input.
+/// Loads scenario `name` (`paper` for the embedded one); a bad scenario is bad input. Its
+/// warnings go to standard error, one a line; they never change the exit code.
 pub fn load_scenario(name: &str) -> anyhow::Result<Scenario> {
-    covey::scenario::resolve(name).map_err(|e| BadInput(e.to_string()).into())
+    let s = covey::scenario::resolve(name).map_err(|e| BadInput(e.to_string()))?;
+    let mut err = std::io::stderr().lock();
+    for w in &s.warnings {
+        // A closed standard error loses the warning, never the command.
+        let _ = std::io::Write::write_fmt(&mut err, format_args!("{w}\n"));
+    }
+    Ok(s)
 }
 
 fn dispatch(cli: Cli) -> anyhow::Result<()> {

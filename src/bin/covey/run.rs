@@ -69,6 +69,8 @@ fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
         if !(u.is_finite() && u > 0.0) {
             return Err(BadInput(format!("--until: expected seconds > 0, got {u}")).into());
         }
+        covey::scenario::limits::check_run_length(u, s.physics.dt_s)
+            .map_err(|e| BadInput(format!("--until: {e}")))?;
     }
     crate::check_threads(a.options.threads)?;
     if a.bench {

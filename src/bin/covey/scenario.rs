@@ -1,4 +1,5 @@
-//! `covey scenario`: print the annotated defaults, or check a scenario file.
+//! `covey scenario`: print the annotated defaults, or check a scenario file (its warnings on
+//! standard error, the exit code 0 all the same).
 
 use crate::args::ScenarioAction;
 use crate::{load_scenario, BadInput};
@@ -12,8 +13,13 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
         }
         (false, Some(ScenarioAction::Check { file })) => {
             let s = load_scenario(&file.display().to_string())?;
+            let warnings = match s.warnings.len() {
+                0 => String::new(),
+                1 => ", 1 warning".into(),
+                n => format!(", {n} warnings"),
+            };
             outln!(
-                "{}: ok — scenario `{}`, {} resource types, {} UAVs, {} targets",
+                "{}: ok — scenario `{}`, {} resource types, {} UAVs, {} targets{warnings}",
                 file.display(),
                 s.name,
                 s.resources.len(),

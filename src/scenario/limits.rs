@@ -1,0 +1,459 @@
+//! The limits every accepted scenario keeps, so that no file `covey scenario check` passes can
+//! exhaust memory or run without end (issue 12, cases 1–4), each a named constant documented
+//! here and nowhere else; the checks that enforce them at validation, each a located error
+//! naming the field, the limit and how to stay within it; and the warnings: what is allowed but
+//! probably not meant (a fixed UAV or a target outside the field).
+//!
+//! The limits are compile-time constants: a study that needs more raises the constant here and
+//! rebuilds. Like the rest of validation this reads only the parsed file; it allocates nothing
+//! per UAV or target a count asks for (a `count` is compared, never expanded).
+
+use super::file::{Motion, ScenarioFile};
+use super::mission::SearchPattern;
+use super::validate::{Problems, MAX_ID};
+use super::FieldPath;
+use std::collections::HashMap;
+
+/// Most UAVs in a fleet, all `[[uav]]` entries and their counts together. A UAV costs a few
+/// hundred bytes in a scenario and a few kilobytes in a mission (its Rapier body and state).
+pub const MAX_UAVS: u64 = 100_000;
+
+/// Most targets, the `[[target]]` entries and `[target_generator].count` together.
+pub const MAX_TARGETS: u64 = 100_000;
+
+/// Most `[[resource]]` types (every UAV and target holds one amount per type).
+pub const MAX_RESOURCE_TYPES: usize = 64;
+
+/// The largest field radius and top altitude, body and sensing radius, and `|coordinate|` of any
+/// position (base, fixed UAVs, targets, waypoints), metres: the physics world is single
+/// precision, which at 10⁶ m still resolves 6 cm.
+pub const MAX_EXTENT_M: f64 = 1e6;
+
+/// With the lawnmower search, the field radius is at most this many sensing radii. The pattern
+/// then has at most about 2.2 times as many arcs (a footprint is at least a quarter of the
+/// sensing radius, arcs are 1.8 footprints apart), which a UAV going back to searching walks
+/// to find its nearest waypoint; its waypoints, computed on demand, cost no memory.
+pub const MAX_FIELD_PER_SENSING_RADIUS: f64 = 1e4;
+
+/// The shortest physics step, seconds (a 1 MHz physics rate).
+pub const MIN_DT_S: f64 = 1e-6;
+
+/// Most physics steps in one mission: `mission.duration_s / physics.dt_s` (and `--until` over
+/// `dt_s`). 10⁸ steps are 4.8 days at the default 240 Hz.
+pub const MAX_PHYSICS_STEPS: f64 = 1e8;
+
+/// Most rows of a mission's `timeseries.csv`: `mission.duration_s /
+/// mission.timeseries_interval_s` (the rows are held until the run is written).
+pub const MAX_TIMESERIES_ROWS: f64 = 1e6;
+
+/// Overlapping fixed UAVs reported one by one; the rest are counted in one more message.
+const OVERLAPS_SHOWN: usize = 10;
+
+/// `x` as a reader writes it: `1e-12` and `4.2e15` rather than their 15 zeros.
+fn num(x: f64) -> String {
+    if x != 0.0 && !(1e-4..1e15).contains(&x.abs()) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// Where to raise a limit that only a rebuild can change.
+fn raise(constant: &str) -> String {
+    format!("scenario::limits::{constant}; raise it in src/scenario/limits.rs and rebuild")
+}
+
+/// Every limit of `f` and its warnings.
+pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
+    sizes(p, f);
+    extents(p, f);
+    steps(p, f);
+    sweep(p, f);
+    overlaps(p, f);
+    outside_the_field(p, f);
+}
+
+/// A run of `until_s` seconds at `dt_s` is within [`MAX_PHYSICS_STEPS`]; the message says why
+/// not (for `--until`, which the file does not hold).
+pub fn check_run_length(until_s: f64, dt_s: f64) -> Result<(), String> {
+    let steps = until_s / dt_s;
+    if steps > MAX_PHYSICS_STEPS {
+        return Err(format!(
+            "{} s at physics.dt_s = {} s is {steps:.3e} physics steps, more than the \
+             limit of {MAX_PHYSICS_STEPS:e} (scenario::limits::MAX_PHYSICS_STEPS); run for less or \
+             raise dt_s",
+            num(until_s),
+            num(dt_s)
+        ));
+    }
+    Ok(())
+}
+
+/// Fleet, target and resource-type counts.
+fn sizes(p: &mut Problems, f: &ScenarioFile) {
+    if f.resource.len() > MAX_RESOURCE_TYPES {
+        p.push(
+            FieldPath::key("resource").i(MAX_RESOURCE_TYPES),
+            format!(
+                "{} resource types, more than the limit of {MAX_RESOURCE_TYPES} ({})",
+                f.resource.len(),
+                raise("MAX_RESOURCE_TYPES")
+            ),
+        );
+    }
+    let mut total = 0u64;
+    for (n, u) in f.uav.iter().enumerate() {
+        total += u64::from(u.count);
+        if u64::from(u.count) > MAX_UAVS {
+            p.push(
+                FieldPath::key("uav").i(n).k("count"),
+                format!(
+                    "expected at most {MAX_UAVS} UAVs ({}), got {}",
+                    raise("MAX_UAVS"),
+                    u.count
+                ),
+            );
+            break;
+        }
+        if total > MAX_UAVS {
+            p.push(
+                FieldPath::key("uav").i(n).k("count"),
+                format!(
+                    "with this entry the fleet has {total} UAVs, more than the limit of \
+                     {MAX_UAVS} ({})",
+                    raise("MAX_UAVS")
+                ),
+            );
+            break;
+        }
+    }
+    let listed = f.target.len() as u64;
+    if listed > MAX_TARGETS {
+        p.push(
+            FieldPath::key("target").i(MAX_TARGETS as usize),
+            format!(
+                "{listed} [[target]] entries, more than the limit of {MAX_TARGETS} targets ({})",
+                raise("MAX_TARGETS")
+            ),
+        );
+    } else if let Some(g) = &f.target_generator {
+        let total = listed + u64::from(g.count);
+        if total > MAX_TARGETS {
+            p.push(
+                FieldPath::key("target_generator").k("count"),
+                format!(
+                    "expected at most {} generated targets ({listed} listed; {MAX_TARGETS} in \
+                     all, {}), got {}",
+                    MAX_TARGETS - listed,
+                    raise("MAX_TARGETS"),
+                    g.count
+                ),
+            );
+        }
+    }
+}
+
+/// An error unless the finite `x` is at most [`MAX_EXTENT_M`] in size.
+fn within_extent(p: &mut Problems, path: FieldPath, what: &str, x: f64) {
+    if x.is_finite() && x.abs() > MAX_EXTENT_M {
+        p.push(
+            path,
+            format!(
+                "expected {what} within {MAX_EXTENT_M:e} m (scenario::limits::MAX_EXTENT_M: the \
+                 physics world is single precision), got {}",
+                num(x)
+            ),
+        );
+    }
+}
+
+fn point_within_extent(p: &mut Problems, path: FieldPath, x: [f64; 3]) {
+    for (i, &c) in x.iter().enumerate() {
+        within_extent(p, path.i(i), "a coordinate", c);
+    }
+}
+
+fn motion_within_extent(p: &mut Problems, path: FieldPath, m: &Motion) {
+    if let Motion::Waypoints { points, .. } = m {
+        for (i, &x) in points.iter().enumerate() {
+            point_within_extent(p, path.k("points").i(i), x);
+        }
+    }
+}
+
+/// Lengths and coordinates the physics world holds.
+fn extents(p: &mut Problems, f: &ScenarioFile) {
+    let fp = FieldPath::key("field");
+    within_extent(p, fp.k("radius_m"), "a radius", f.field.radius_m);
+    within_extent(
+        p,
+        fp.k("altitude_max_m"),
+        "an altitude",
+        f.field.altitude_max_m,
+    );
+    point_within_extent(
+        p,
+        FieldPath::key("base").k("position"),
+        f.base.position.to_array(),
+    );
+    within_extent(
+        p,
+        FieldPath::key("physics").k("uav_radius_m"),
+        "a body radius",
+        f.physics.uav_radius_m,
+    );
+    for (n, u) in f.uav.iter().enumerate() {
+        let up = FieldPath::key("uav").i(n);
+        if let Some(x) = u.position {
+            point_within_extent(p, up.k("position"), x);
+        }
+        if let Some(r) = u.radius_m {
+            within_extent(p, up.k("radius_m"), "a body radius", r);
+        }
+        within_extent(
+            p,
+            up.k("sensing_radius_m"),
+            "a sensing radius",
+            u.sensing_radius_m,
+        );
+    }
+    for (n, t) in f.target.iter().enumerate() {
+        let tp = FieldPath::key("target").i(n);
+        if let Some(x) = t.position {
+            point_within_extent(p, tp.k("position"), x);
+        }
+        motion_within_extent(p, tp.k("motion"), &t.motion);
+    }
+    if let Some(g) = &f.target_generator {
+        motion_within_extent(p, FieldPath::key("target_generator").k("motion"), &g.motion);
+    }
+}
+
+/// The physics step, the steps of a mission and the rows of its timeseries.
+fn steps(p: &mut Problems, f: &ScenarioFile) {
+    let good = |x: f64| x.is_finite() && x > 0.0;
+    let (dt, duration) = (f.physics.dt_s, f.mission.duration_s);
+    let path = FieldPath::key("physics").k("dt_s");
+    if good(dt) && dt < MIN_DT_S {
+        p.push(
+            path,
+            format!(
+                "expected a step of at least {MIN_DT_S:e} s (scenario::limits::MIN_DT_S), got {}",
+                num(dt)
+            ),
+        );
+    } else if good(dt) && good(duration) && duration / dt > MAX_PHYSICS_STEPS {
+        p.push(
+            path,
+            format!(
+                "mission.duration_s = {} s at dt_s = {} s is {:.3e} physics steps, more \
+                 than the limit of {MAX_PHYSICS_STEPS:e} (scenario::limits::MAX_PHYSICS_STEPS); \
+                 raise dt_s or shorten mission.duration_s",
+                num(duration),
+                num(dt),
+                duration / dt
+            ),
+        );
+    }
+    let interval = f.mission.timeseries_interval_s;
+    if good(interval) && good(duration) && duration / interval > MAX_TIMESERIES_ROWS {
+        p.push(
+            FieldPath::key("mission").k("timeseries_interval_s"),
+            format!(
+                "expected at least mission.duration_s / {MAX_TIMESERIES_ROWS:e} = {} s \
+                 (scenario::limits::MAX_TIMESERIES_ROWS rows of timeseries.csv), got {}",
+                num(duration / MAX_TIMESERIES_ROWS),
+                num(interval)
+            ),
+        );
+    }
+}
+
+/// The lawnmower's field radius against each sensing radius.
+fn sweep(p: &mut Problems, f: &ScenarioFile) {
+    let rho = f.field.radius_m;
+    if f.mission.search != SearchPattern::Lawnmower
+        || !(rho.is_finite() && rho > 0.0 && rho <= MAX_EXTENT_M)
+    {
+        return;
+    }
+    let least = rho / MAX_FIELD_PER_SENSING_RADIUS;
+    for (n, u) in f.uav.iter().enumerate() {
+        let r = u.sensing_radius_m;
+        if r.is_finite() && r > 0.0 && r < least {
+            p.push(
+                FieldPath::key("uav").i(n).k("sensing_radius_m"),
+                format!(
+                    "expected at least field.radius_m / {MAX_FIELD_PER_SENSING_RADIUS:e} = {} m \
+                     for the lawnmower search (scenario::limits::MAX_FIELD_PER_SENSING_RADIUS), \
+                     got {}; raise it, shrink field.radius_m or set mission.search = \
+                     \"random_waypoint\"",
+                    num(least),
+                    num(r)
+                ),
+            );
+        }
+    }
+}
+
+/// A fixed UAV's body at t = 0, for the overlap check.
+struct Body {
+    entry: usize,
+    id: u64,
+    at: [f64; 3],
+    radius_m: f64,
+}
+
+/// The fixed UAVs whose position and radius are valid, with their ids.
+fn fixed_bodies(f: &ScenarioFile) -> Vec<Body> {
+    let mut bodies = Vec::new();
+    let mut next_id = 1u64;
+    for (entry, u) in f.uav.iter().enumerate() {
+        let first = u.id.map_or(next_id, u64::from);
+        next_id = first + u64::from(u.count.max(1));
+        let radius_m = u.radius_m.unwrap_or(f.physics.uav_radius_m);
+        let Some(at) = u.position else { continue };
+        let placed = at.iter().all(|c| c.is_finite() && c.abs() <= MAX_EXTENT_M);
+        let sized = radius_m.is_finite() && radius_m > 0.0 && radius_m <= MAX_EXTENT_M;
+        if u.count == 1 && placed && sized && first <= MAX_ID {
+            bodies.push(Body {
+                entry,
+                id: first,
+                at,
+                radius_m,
+            });
+        }
+    }
+    bodies
+}
+
+/// Fixed UAVs whose bodies overlap at t = 0: each is checked against the bodies placed before it
+/// that overlap none before them, found through a grid of cells two largest radii wide (the
+/// neighbouring 27 cells hold every body that can touch it), so a fleet costs O(n) lookups when
+/// the radii are alike, never O(n²) pairs.
+fn overlaps(p: &mut Problems, f: &ScenarioFile) {
+    let bodies = fixed_bodies(f);
+    let Some(widest) = bodies.iter().map(|b| b.radius_m).reduce(f64::max) else {
+        return;
+    };
+    let side = 2.0 * widest;
+    let cell = |x: [f64; 3]| x.map(|c| (c / side).floor() as i64);
+    let mut grid: HashMap<[i64; 3], Vec<usize>> = HashMap::new();
+    let mut found = 0usize;
+    for (k, b) in bodies.iter().enumerate() {
+        let c = cell(b.at);
+        let apart = |o: &Body| {
+            let d = (0..3)
+                .map(|i| (b.at[i] - o.at[i]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            (d < b.radius_m + o.radius_m).then_some(d)
+        };
+        let mut hit = None;
+        'cells: for dx in -1..=1i64 {
+            for dy in -1..=1i64 {
+                for dz in -1..=1i64 {
+                    let key = [
+                        c[0].saturating_add(dx),
+                        c[1].saturating_add(dy),
+                        c[2].saturating_add(dz),
+                    ];
+                    for &j in grid.get(&key).map_or(&[][..], Vec::as_slice) {
+                        if let Some(d) = apart(&bodies[j]) {
+                            hit = Some((j, d));
+                            break 'cells;
+                        }
+                    }
+                }
+            }
+        }
+        let Some((j, d)) = hit else {
+            grid.entry(c).or_default().push(k);
+            continue;
+        };
+        found += 1;
+        if found <= OVERLAPS_SHOWN {
+            let o = &bodies[j];
+            p.push(
+                FieldPath::key("uav").i(b.entry).k("position"),
+                format!(
+                    "UAV {} overlaps UAV {} (uav[{}]) at t = 0: their bodies of radius {} m and \
+                     {} m are {d} m apart, centre to centre; place them at least {} m apart",
+                    b.id,
+                    o.id,
+                    o.entry,
+                    b.radius_m,
+                    o.radius_m,
+                    b.radius_m + o.radius_m
+                ),
+            );
+        }
+    }
+    if found > OVERLAPS_SHOWN {
+        p.push(
+            FieldPath::key("uav"),
+            format!(
+                "{found} fixed UAVs overlap a body placed before them at t = 0 (the first \
+                 {OVERLAPS_SHOWN} are shown)"
+            ),
+        );
+    }
+}
+
+/// Warnings: fixed UAVs and targets outside the field's cylinder.
+fn outside_the_field(p: &mut Problems, f: &ScenarioFile) {
+    let (rho, lo, hi) = (
+        f.field.radius_m,
+        f.field.altitude_min_m,
+        f.field.altitude_max_m,
+    );
+    let valid = |x: [f64; 3]| x.iter().all(|c| c.is_finite() && c.abs() <= MAX_EXTENT_M);
+    let beyond = |x: [f64; 3]| x[0].hypot(x[1]) - rho;
+    for (n, u) in f.uav.iter().enumerate() {
+        let Some(x) = u.position.filter(|&x| valid(x)) else {
+            continue;
+        };
+        let path = FieldPath::key("uav").i(n).k("position");
+        if beyond(x) > 0.0 {
+            p.warn(
+                path.clone(),
+                format!(
+                    "[{}, {}, {}] lies {:.1} m outside the field (field.radius_m = {rho}); the \
+                     UAV flies in to search",
+                    x[0],
+                    x[1],
+                    x[2],
+                    beyond(x)
+                ),
+            );
+        }
+        if x[2] < lo || x[2] > hi {
+            p.warn(
+                path.i(2),
+                format!(
+                    "altitude {} m is outside the field's band [{lo}, {hi}] m; the UAV climbs or \
+                     descends into it to search",
+                    x[2]
+                ),
+            );
+        }
+    }
+    for (n, t) in f.target.iter().enumerate() {
+        let Some(x) = t.position.filter(|&x| valid(x)) else {
+            continue;
+        };
+        if beyond(x) > 0.0 {
+            p.warn(
+                FieldPath::key("target").i(n).k("position"),
+                format!(
+                    "[{}, {}, {}] lies {:.1} m outside the field (field.radius_m = {rho}), where \
+                     no search pattern goes",
+                    x[0],
+                    x[1],
+                    x[2],
+                    beyond(x)
+                ),
+            );
+        }
+    }
+}
