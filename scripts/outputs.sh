@@ -9,16 +9,14 @@
 # paper's rounds with two method pairs, `scenario --defaults/check`, `solve` and `beamform` on the
 # inputs in scripts/outputs/, the paper, collisions (flags and a sweep file) and optimality studies,
 # and two offscreen renders; each command's stdout, stderr and exit code are kept beside its
-# files. `--compare` diffs two such folders: everything byte for byte except the optimality
-# study, whose run times are wall-clock (its raw.csv is compared without the time column).
+# files. `--compare` diffs two such folders byte for byte, except the files whose names start
+# with `timings` (the studies' wall-clock run times).
 set -u
 here=$(cd "$(dirname "$0")" && pwd); repo=$(dirname "$here")
 if [ "${1:-}" = "--compare" ]; then
   a=$2; b=$3
-  diff -r -q -x sopt "$a" "$b"; rc=$?
-  diff <(cut -d, -f1-9 "$a/out/sopt/raw.csv") <(cut -d, -f1-9 "$b/out/sopt/raw.csv") >/dev/null \
-    || { echo "out/sopt/raw.csv differs outside its time column"; rc=1; }
-  [ $rc = 0 ] && echo "identical (the optimality study's run times aside)"
+  diff -r -q -x 'timings*' "$a" "$b"; rc=$?
+  [ $rc = 0 ] && echo "identical (the studies' timings* files aside)"
   exit $rc
 fi
 bin=$(readlink -f "$1"); out=$(readlink -f -m "$2")

@@ -1,6 +1,6 @@
 //! The optimality study in a small configuration: outputs exist and parse,
 //! `exhaustive` is never beaten (gap 0 up to rounding), no method's value exceeds the optimum,
-//! and every method has a row per instance. (No ordering of merge-and-split against the
+//! every method has a row per instance, and the run times are only in the `timings*` files. (No ordering of merge-and-split against the
 //! baselines is asserted: as a local optimum it can miss coverage that `closest` reaches.)
 
 use covey::study::{self, optimality::OptimalityConfig, ExecOptions, StudyConfig};
@@ -24,7 +24,10 @@ fn merge_and_split_against_the_optimum() {
         "optimality_gap.svg",
         "optimality_ef.png",
         "optimality_coverage.svg",
-        "optimality_time.png",
+        "timings.csv",
+        "timings_summary.csv",
+        "timings_optimality.png",
+        "timings_optimality.svg",
     ] {
         assert!(dir.path().join(f).is_file(), "{f} written");
     }
@@ -32,7 +35,7 @@ fn merge_and_split_against_the_optimum() {
     let mut gap: BTreeMap<String, Vec<f64>> = BTreeMap::new();
     for l in raw.lines().skip(1) {
         let c: Vec<&str> = l.split(',').collect();
-        assert_eq!(c.len(), 10, "{l}");
+        assert_eq!(c.len(), 9, "{l}");
         let g: f64 = c[4].parse().unwrap();
         assert!(g >= 0.0, "{l}");
         if c[2] == "exhaustive" {
@@ -42,4 +45,18 @@ fn merge_and_split_against_the_optimum() {
     }
     assert_eq!(gap.len(), 4);
     assert!(gap.values().all(|v| v.len() == 8));
+    assert!(!dir.path().join("optimality_time.png").exists());
+    for f in ["raw.csv", "summary.csv", "report.md"] {
+        let text = std::fs::read_to_string(dir.path().join(f)).unwrap();
+        assert!(
+            !text.contains("time_us") && !text.contains("µs"),
+            "{f}: {text}"
+        );
+    }
+    let timings = std::fs::read_to_string(dir.path().join("timings.csv")).unwrap();
+    let rows: Vec<&str> = timings.lines().skip(1).collect();
+    assert_eq!(rows.len(), raw.lines().count() - 1, "a time per raw row");
+    assert!(rows
+        .iter()
+        .all(|l| l.rsplit(',').next().unwrap().parse::<f64>().unwrap() >= 0.0));
 }

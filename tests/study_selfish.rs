@@ -58,7 +58,7 @@ fn records(dir: &Path) -> Vec<SelfishRecord> {
     names.sort();
     names
         .iter()
-        .map(|p| serde_json::from_str(&std::fs::read_to_string(p).unwrap()).unwrap())
+        .map(|p| study::runs::RunFile::read(p).unwrap().record().unwrap())
         .collect()
 }
 

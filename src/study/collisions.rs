@@ -172,6 +172,7 @@ fn millimetres(x: f64) -> f64 {
 
 impl Study for CollisionsStudy {
     type Record = CollisionRecord;
+    type Timing = ();
 
     fn seed(&self) -> u64 {
         self.config.seed
@@ -182,7 +183,7 @@ impl Study for CollisionsStudy {
         c.approaches.len() * c.speeds_mps.len() * c.radii_m.len() * c.sizes.len() * c.replicates
     }
 
-    fn run(&self, index: usize, seed: u64) -> Result<CollisionRecord, StudyError> {
+    fn run(&self, index: usize, seed: u64) -> Result<(CollisionRecord, Option<()>), StudyError> {
         let c = &self.config;
         let (a, sp, ra, n, rep) = self.decode(index);
         let (speed, radius, size) = (c.speeds_mps[sp], c.radii_m[ra], c.sizes[n]);
@@ -194,18 +195,21 @@ impl Study for CollisionsStudy {
         m.run(None, |_| {}).map_err(|e| fail(e.to_string()))?;
         let summary = m.summary();
         let task = summary.tasks.iter().find(|t| t.task == 1);
-        Ok(CollisionRecord {
-            approach: c.approaches[a],
-            speed_mps: speed,
-            radius_m: radius,
-            size,
-            replicate: rep,
-            executed: task.is_some(),
-            formed_size: task.map_or(0, |t| t.size),
-            collisions: task.map_or(0, |t| t.collisions),
-            near_misses: task.map_or(0, |t| t.near_misses),
-            completed: task.is_some_and(|t| t.completed),
-        })
+        Ok((
+            CollisionRecord {
+                approach: c.approaches[a],
+                speed_mps: speed,
+                radius_m: radius,
+                size,
+                replicate: rep,
+                executed: task.is_some(),
+                formed_size: task.map_or(0, |t| t.size),
+                collisions: task.map_or(0, |t| t.collisions),
+                near_misses: task.map_or(0, |t| t.near_misses),
+                completed: task.is_some_and(|t| t.completed),
+            },
+            None,
+        ))
     }
 
     fn finish(&self, records: &[CollisionRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {

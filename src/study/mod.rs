@@ -3,27 +3,43 @@
 //! A study is a list of independent runs, each a pure function of (study config, run index): its
 //! seed is drawn from the stream `(study seed, StudyRun, [index])`, so a run's result does not
 //! depend on thread count, sharding or which runs were done before. Each finished run is written
-//! atomically to `DIR/runs/NNNNNN.json`; a restarted study skips the runs whose file exists, and
-//! `--shard k/n` runs the indices `i` with `i % n == k − 1` and writes them also as
-//! `DIR/shard-k-of-n.jsonl`, which [`merge`] puts back together. The final CSV, plots and report
-//! are built from all run results in index order, so sharded-and-merged, resumed and straight runs
-//! give the same bytes.
+//! atomically to `DIR/runs/NNNNNN.json`, a [`runs::RunFile`] carrying its index, the study's
+//! [`runs::fingerprint`] (kind, every parameter, covey version) and a checksum. A restarted study
+//! reuses only the run files that pass all three checks and redoes the others (missing,
+//! truncated, another run's, another study's or version's, altered), listing the latter in
+//! [`ExecReport::redone`]. `--shard k/n` runs the indices `i` with `i % n == k − 1` and writes
+//! their run files also as the lines of `DIR/shard-k-of-n.jsonl`, which [`merge()`] checks and
+//! puts back together. The final CSV, plots and report are built from all run records in index
+//! order, so sharded-and-merged, resumed and straight runs give the same bytes.
+//!
+//! Wall-clock figures (run times) are not reproducible, so they never enter a run record or a
+//! deterministic output: a study that measures time returns them beside the record (its
+//! [`Study::Timing`]), they go to `DIR/runs/timings-NNNNNN.json` (and `timings-shard-k-of-n.jsonl`
+//! beside a shard file), and only the outputs whose names start with `timings` (`timings.csv`,
+//! `timings_*.{png,svg}`) are drawn from them. Every other file of a study folder is the same
+//! bytes from run to run.
 //!
 //! This module and its studies never import wgpu, winit or egui except behind
 //! `#[cfg(feature = "render")]` (Fig. 2 and the frame time of the scale study).
 
 pub mod collisions;
+mod merge;
 pub mod optimality;
 pub mod paper;
 pub mod plot;
+pub mod runs;
 pub mod scale;
 pub mod selfish;
 pub mod stats;
+
+pub use merge::merge;
+pub use runs::{BadRun, Redone};
 
 use crate::io::write_atomic;
 use crate::progress::Progress;
 use rand::RngCore;
 use rayon::prelude::*;
+use runs::{fingerprint, run_path, timing_path, RunFile};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -41,14 +57,6 @@ pub enum StudyError {
         /// The error.
         source: std::io::Error,
     },
-    /// A file that does not parse.
-    #[error("{path}: cannot parse: {message}")]
-    Parse {
-        /// The file.
-        path: PathBuf,
-        /// What went wrong.
-        message: String,
-    },
     /// The folder holds another study's runs.
     #[error(
         "{dir}: holds a different study (its study.json differs); use another --out or delete it"
@@ -63,6 +71,26 @@ pub enum StudyError {
     /// Shards that do not add up to the whole study.
     #[error("merge: {0}")]
     Merge(String),
+    /// A shard line that cannot be merged.
+    #[error("merge: {}:{line}: {message}", path.display())]
+    Shard {
+        /// The shard file.
+        path: PathBuf,
+        /// Its line, 1-based.
+        line: usize,
+        /// What is wrong with it, naming the run index where there is one.
+        message: String,
+    },
+    /// A run file that went bad while the study was running.
+    #[error("{}: run {index}: the file {reason}", path.display())]
+    BadRun {
+        /// The file.
+        path: PathBuf,
+        /// The run.
+        index: usize,
+        /// What is wrong with it.
+        reason: BadRun,
+    },
     /// One run failed.
     #[error("run {index}: {message}")]
     Run {
@@ -81,7 +109,7 @@ pub enum StudyError {
     },
 }
 
-fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
+pub(crate) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
     move |source| StudyError::Io {
         path: path.to_path_buf(),
         source,
@@ -122,6 +150,10 @@ impl Shard {
     fn file_name(self) -> String {
         format!("shard-{}-of-{}.jsonl", self.k, self.n)
     }
+
+    fn timings_file_name(self) -> String {
+        format!("timings-{}", self.file_name())
+    }
 }
 
 /// How to execute a study (none of it changes the results).
@@ -146,6 +178,12 @@ pub struct ExecReport {
     pub ran: usize,
     /// Runs found done already.
     pub reused: usize,
+    /// Runs whose file was there but unusable (truncated, another run's or study's, altered):
+    /// redone, and counted in `ran`.
+    pub redone: Vec<Redone>,
+    /// Runs whose wall-clock figures are missing (their timing file was lost): left out of the
+    /// `timings*` outputs, which nothing else depends on.
+    pub untimed: usize,
     /// Final outputs written (empty for a shard or a stopped execution).
     pub outputs: Vec<PathBuf>,
 }
@@ -166,18 +204,49 @@ pub enum StudyConfig {
     Selfish(selfish::SelfishConfig),
 }
 
+impl StudyConfig {
+    /// The study's name, as in `study.json` and on the command line.
+    pub fn kind(&self) -> &'static str {
+        match self {
+            StudyConfig::Paper(_) => "paper",
+            StudyConfig::Collisions(_) => "collisions",
+            StudyConfig::Optimality(_) => "optimality",
+            StudyConfig::Scale(_) => "scale",
+            StudyConfig::Selfish(_) => "selfish",
+        }
+    }
+}
+
 /// One study: its runs and how their results become outputs.
 pub trait Study: Sync {
-    /// One run's result.
+    /// One run's result: a function of the study config and the run index only.
     type Record: Serialize + DeserializeOwned + Send;
+    /// One run's wall-clock figures (not reproducible; `()` for a study that times nothing).
+    type Timing: Serialize + DeserializeOwned + Send;
     /// The study seed.
     fn seed(&self) -> u64;
     /// Runs in the study.
     fn runs(&self) -> usize;
-    /// Run `index` with its derived `seed`.
-    fn run(&self, index: usize, seed: u64) -> Result<Self::Record, StudyError>;
+    /// Run `index` with its derived `seed`: the record, and the timing where the study measures
+    /// one.
+    fn run(
+        &self,
+        index: usize,
+        seed: u64,
+    ) -> Result<(Self::Record, Option<Self::Timing>), StudyError>;
     /// Writes the outputs from every run's record, in index order; returns the files written.
+    /// None of them may depend on a wall clock.
     fn finish(&self, records: &[Self::Record], dir: &Path) -> Result<Vec<PathBuf>, StudyError>;
+    /// Writes the `timings*` outputs from the records and the timings found (`None` where a
+    /// run's timing file is missing); returns the files written. Nothing by default.
+    fn finish_timings(
+        &self,
+        _records: &[Self::Record],
+        _timings: &[Option<Self::Timing>],
+        _dir: &Path,
+    ) -> Result<Vec<PathBuf>, StudyError> {
+        Ok(Vec::new())
+    }
 }
 
 /// The seed of run `index` of a study seeded `seed`.
@@ -216,16 +285,12 @@ pub fn execute(
     }
 }
 
-fn run_path(dir: &Path, index: usize) -> PathBuf {
-    dir.join("runs").join(format!("{index:06}.json"))
-}
-
-fn config_json(config: &StudyConfig) -> String {
+pub(crate) fn config_json(config: &StudyConfig) -> String {
     serde_json::to_string_pretty(config).expect("a study config serialises") + "\n"
 }
 
 /// Writes `DIR/study.json`, or checks that the one there is the same study.
-fn claim_dir(config: &StudyConfig, dir: &Path) -> Result<(), StudyError> {
+pub(crate) fn claim_dir(config: &StudyConfig, dir: &Path) -> Result<(), StudyError> {
     std::fs::create_dir_all(dir.join("runs")).map_err(io(dir))?;
     let path = dir.join("study.json");
     let text = config_json(config);
@@ -246,12 +311,92 @@ fn claim_dir(config: &StudyConfig, dir: &Path) -> Result<(), StudyError> {
     }
 }
 
-fn read_record<R: DeserializeOwned>(path: &Path) -> Result<R, StudyError> {
-    let text = std::fs::read_to_string(path).map_err(io(path))?;
-    serde_json::from_str(&text).map_err(|e| StudyError::Parse {
-        path: path.to_path_buf(),
-        message: e.to_string(),
+/// Run `index`'s record from its file, which must pass every check.
+fn load_record<R: DeserializeOwned>(dir: &Path, index: usize, fp: &str) -> Result<R, StudyError> {
+    let path = run_path(dir, index);
+    runs::load(&path, index, fp).map_err(|reason| StudyError::BadRun {
+        path,
+        index,
+        reason,
     })
+}
+
+/// Writes the run file of run `index` (and its timing file, if it measured one).
+fn save_run<S: Study>(
+    dir: &Path,
+    index: usize,
+    fp: &str,
+    (record, timing): &(S::Record, Option<S::Timing>),
+) -> Result<(), StudyError> {
+    let unserialisable = |message: String| StudyError::Run { index, message };
+    if let Some(t) = timing {
+        let path = timing_path(dir, index);
+        let file = RunFile::new(index, fp, t).map_err(unserialisable)?;
+        write_atomic(&path, &file.to_line()).map_err(io(&path))?;
+    }
+    let path = run_path(dir, index);
+    let file = RunFile::new(index, fp, record).map_err(unserialisable)?;
+    write_atomic(&path, &file.to_line()).map_err(io(&path))
+}
+
+/// The runs of `mine` still to do, and those among them whose file was there but unusable.
+fn scan<S: Study>(dir: &Path, fp: &str, mine: &[usize]) -> (Vec<usize>, Vec<Redone>) {
+    let mut todo = Vec::new();
+    let mut redone = Vec::new();
+    for &i in mine {
+        let path = run_path(dir, i);
+        match runs::load::<S::Record>(&path, i, fp) {
+            Ok(_) => {}
+            Err(BadRun::Missing) => todo.push(i),
+            Err(reason) => {
+                todo.push(i);
+                redone.push(Redone {
+                    index: i,
+                    path,
+                    reason,
+                });
+            }
+        }
+    }
+    (todo, redone)
+}
+
+/// Writes `DIR/shard-k-of-n.jsonl` (the run files of the shard, one a line, as they are) and,
+/// where the runs were timed, `DIR/timings-shard-k-of-n.jsonl`.
+fn write_shard<S: Study>(
+    dir: &Path,
+    fp: &str,
+    shard: Shard,
+    mine: &[usize],
+) -> Result<Vec<PathBuf>, StudyError> {
+    let mut text = String::new();
+    let mut timings = String::new();
+    for &i in mine {
+        load_record::<S::Record>(dir, i, fp)?;
+        let path = run_path(dir, i);
+        text += std::fs::read_to_string(&path)
+            .map_err(io(&path))?
+            .trim_end();
+        text.push('\n');
+        if let Ok(t) = RunFile::read(&timing_path(dir, i)) {
+            if t.check(i, fp).is_ok() {
+                timings += &t.to_line();
+            }
+        }
+    }
+    let path = dir.join(shard.file_name());
+    write_atomic(&path, &text).map_err(io(&path))?;
+    let tpath = dir.join(shard.timings_file_name());
+    if timings.is_empty() {
+        match std::fs::remove_file(&tpath) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&tpath)(e)),
+            _ => {}
+        }
+        Ok(vec![path])
+    } else {
+        write_atomic(&tpath, &timings).map_err(io(&tpath))?;
+        Ok(vec![path, tpath])
+    }
 }
 
 fn execute_study<S: Study>(
@@ -261,28 +406,24 @@ fn execute_study<S: Study>(
     opts: &ExecOptions,
 ) -> Result<ExecReport, StudyError> {
     claim_dir(config, dir)?;
+    let fp = fingerprint(config);
     let total = study.runs();
     let mine: Vec<usize> = (0..total)
         .filter(|&i| opts.shard.is_none_or(|s| s.has(i)))
         .collect();
-    let mut pending: Vec<usize> = mine
-        .iter()
-        .copied()
-        .filter(|&i| !run_path(dir, i).exists())
-        .collect();
+    let (mut pending, mut redone) = scan::<S>(dir, &fp, &mine);
     let reused = mine.len() - pending.len();
     let stopped = opts.stop_after.is_some_and(|k| k < pending.len());
     if let Some(k) = opts.stop_after {
         pending.truncate(k);
+        redone.retain(|r| pending.contains(&r.index));
     }
     let done = AtomicUsize::new(0);
     let bar = Mutex::new(Progress::new("study", pending.len() as f64, opts.progress));
     let work = || {
         pending.par_iter().try_for_each(|&i| {
-            let record = study.run(i, run_seed(study.seed(), i))?;
-            let path = run_path(dir, i);
-            let text = serde_json::to_string(&record).expect("a record serialises") + "\n";
-            write_atomic(&path, &text).map_err(io(&path))?;
+            let ran = study.run(i, run_seed(study.seed(), i))?;
+            save_run::<S>(dir, i, &fp, &ran)?;
             let d = done.fetch_add(1, Ordering::Relaxed) + 1;
             if let Ok(mut b) = bar.lock() {
                 b.update(d as f64, &format!("{d}/{} runs", pending.len()));
@@ -303,122 +444,33 @@ fn execute_study<S: Study>(
         runs: total,
         ran: pending.len(),
         reused,
+        redone,
+        untimed: 0,
         outputs: Vec::new(),
     };
     if stopped {
         return Ok(report);
     }
     if let Some(shard) = opts.shard {
-        let path = dir.join(shard.file_name());
-        let mut text = String::new();
-        for &i in &mine {
-            let rec = std::fs::read_to_string(run_path(dir, i)).map_err(io(&run_path(dir, i)))?;
-            let line = ShardLine {
-                index: i,
-                record: rec.trim_end().to_string(),
-            };
-            text += &serde_json::to_string(&line).expect("serialises");
-            text.push('\n');
-        }
-        write_atomic(&path, &text).map_err(io(&path))?;
-        report.outputs.push(path);
+        report.outputs = write_shard::<S>(dir, &fp, shard, &mine)?;
         return Ok(report);
     }
     let records: Vec<S::Record> = (0..total)
-        .map(|i| read_record(&run_path(dir, i)))
+        .map(|i| load_record(dir, i, &fp))
         .collect::<Result<_, _>>()?;
+    let timings: Vec<Option<S::Timing>> = (0..total)
+        .map(|i| runs::load(&timing_path(dir, i), i, &fp).ok())
+        .collect();
     report.outputs = study.finish(&records, dir)?;
+    let timed = study.finish_timings(&records, &timings, dir)?;
+    if !timed.is_empty() {
+        report.untimed = timings.iter().filter(|t| t.is_none()).count();
+    }
+    report.outputs.extend(timed);
     Ok(report)
 }
 
-/// One line of a shard file: the run's file as it was written (a string, so that merging gives
-/// back the same bytes).
-#[derive(Serialize, Deserialize)]
-struct ShardLine {
-    index: usize,
-    record: String,
-}
-
-/// Combines shard files (or folders holding `study.json` and `shard-*.jsonl`) into `out` and
-/// writes the study's final outputs there, exactly as an unsharded run would.
-pub fn merge(inputs: &[PathBuf], out: &Path, opts: &ExecOptions) -> Result<ExecReport, StudyError> {
-    let mut files: Vec<PathBuf> = Vec::new();
-    for p in inputs {
-        if p.is_dir() {
-            let mut found: Vec<PathBuf> = std::fs::read_dir(p)
-                .map_err(io(p))?
-                .filter_map(|e| e.ok().map(|e| e.path()))
-                .filter(|f| {
-                    f.file_name()
-                        .and_then(|n| n.to_str())
-                        .is_some_and(|n| n.starts_with("shard-") && n.ends_with(".jsonl"))
-                })
-                .collect();
-            found.sort();
-            files.extend(found);
-        } else {
-            files.push(p.clone());
-        }
-    }
-    if files.is_empty() {
-        return Err(StudyError::Merge("no shard files given or found".into()));
-    }
-    let mut config: Option<StudyConfig> = None;
-    let mut records: std::collections::BTreeMap<usize, String> = Default::default();
-    for f in &files {
-        let folder = f.parent().unwrap_or(Path::new("."));
-        let cpath = folder.join("study.json");
-        let text = std::fs::read_to_string(&cpath).map_err(io(&cpath))?;
-        let c: StudyConfig = serde_json::from_str(&text).map_err(|e| StudyError::Parse {
-            path: cpath.clone(),
-            message: e.to_string(),
-        })?;
-        match &config {
-            Some(old) if *old != c => {
-                return Err(StudyError::Merge(format!(
-                    "{} belongs to a different study than the first shard",
-                    f.display()
-                )))
-            }
-            _ => config = Some(c),
-        }
-        let text = std::fs::read_to_string(f).map_err(io(f))?;
-        for (n, line) in text
-            .lines()
-            .enumerate()
-            .filter(|(_, l)| !l.trim().is_empty())
-        {
-            let l: ShardLine = serde_json::from_str(line).map_err(|e| StudyError::Parse {
-                path: f.clone(),
-                message: format!("line {}: {e}", n + 1),
-            })?;
-            records.insert(l.index, l.record);
-        }
-    }
-    let config = config.expect("at least one shard");
-    let total = runs_of(&config)?;
-    if let Some(missing) = (0..total).find(|i| !records.contains_key(i)) {
-        return Err(StudyError::Merge(format!(
-            "run {missing} of {total} is in none of the shards"
-        )));
-    }
-    claim_dir(&config, out)?;
-    for (i, text) in records.range(0..total) {
-        let path = run_path(out, *i);
-        write_atomic(&path, &format!("{text}\n")).map_err(io(&path))?;
-    }
-    execute(
-        &config,
-        out,
-        &ExecOptions {
-            shard: None,
-            stop_after: None,
-            ..opts.clone()
-        },
-    )
-}
-
-fn runs_of(config: &StudyConfig) -> Result<usize, StudyError> {
+pub(crate) fn runs_of(config: &StudyConfig) -> Result<usize, StudyError> {
     Ok(match config {
         StudyConfig::Paper(c) => paper::PaperStudy::new(c.clone())?.runs(),
         StudyConfig::Collisions(c) => collisions::CollisionsStudy::new(c.clone())?.runs(),

@@ -1,8 +1,11 @@
 //! `covey study optimality`: merge-and-split against `exhaustive`, `closest` and `closest-prune`
 //! on random one-task instances with 4 to 20 bidders: value gap to the best coalition found
 //! (the optimum wherever `exhaustive` ran), E.F., coverage rate and run time. Each run is one
-//! instance; its draws come from the run seed only. Run times are measured, so `raw.csv` differs
-//! between executions in its `time_us` column only.
+//! instance; its draws come from the run seed only, so `raw.csv`, `summary.csv`, `report.md` and
+//! the `optimality_*` plots are the same bytes from run to run. Run times are wall-clock, measured
+//! on the machine that ran the study and not reproducible: they are kept out of the run records
+//! (an [`OptimalityTiming`] beside each) and written only to `timings.csv` and
+//! `timings_optimality.{png,svg}`.
 
 use super::plot::{LinePlot, Series};
 use super::stats::summary;
@@ -53,8 +56,6 @@ pub struct MethodPoint {
     pub efficiency_factor: f64,
     /// Whether it covers the task.
     pub covers: bool,
-    /// Wall time, microseconds (measured: not reproducible).
-    pub time_us: f64,
 }
 
 /// One instance.
@@ -64,6 +65,14 @@ pub struct OptimalityRecord {
     pub bidders: usize,
     /// Per method, in [`METHODS`] order (`exhaustive` absent above its limit).
     pub methods: Vec<MethodPoint>,
+}
+
+/// The wall-clock run times of one instance (not reproducible).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OptimalityTiming {
+    /// Microseconds per method, in the order of [`OptimalityRecord::methods`].
+    pub time_us: Vec<f64>,
 }
 
 /// The methods compared.
@@ -116,6 +125,7 @@ fn coverage(ctx: &TaskContext<'_>, members: &[usize]) -> (f64, bool) {
 
 impl Study for OptimalityStudy {
     type Record = OptimalityRecord;
+    type Timing = OptimalityTiming;
 
     fn seed(&self) -> u64 {
         self.config.seed
@@ -125,7 +135,11 @@ impl Study for OptimalityStudy {
         self.config.bidders.len() * self.config.instances
     }
 
-    fn run(&self, index: usize, seed: u64) -> Result<OptimalityRecord, StudyError> {
+    fn run(
+        &self,
+        index: usize,
+        seed: u64,
+    ) -> Result<(OptimalityRecord, Option<OptimalityTiming>), StudyError> {
         let n = self.config.bidders[index / self.config.instances];
         let mut rng = stream(seed, Purpose::TargetGenerator, &[n as u64]);
         let instance = random_instance(&mut rng, n + 1, 400.0, InstanceTask::Drawn, seed);
@@ -137,6 +151,7 @@ impl Study for OptimalityStudy {
         let bidders: Vec<u32> = (2..=n as u32 + 1).collect();
         let ctx = TaskContext::new(&problem, instance.task(), &bidders).map_err(fail)?;
         let mut methods = Vec::new();
+        let mut time_us = Vec::new();
         for m in METHODS {
             if m == Method::Exhaustive && n > EXHAUSTIVE_MAX_BIDDERS {
                 continue;
@@ -149,7 +164,7 @@ impl Study for OptimalityStudy {
                 Method::ClosestPrune => closest_prune(&ctx, &[]),
             }
             .map_err(fail)?;
-            let time_us = t0.elapsed().as_secs_f64() * 1e6;
+            time_us.push(t0.elapsed().as_secs_f64() * 1e6);
             let (ef, covers) = coverage(&ctx, &formed.members);
             methods.push(MethodPoint {
                 method: m.name().into(),
@@ -157,13 +172,15 @@ impl Study for OptimalityStudy {
                 size: formed.members.len(),
                 efficiency_factor: ef,
                 covers,
-                time_us,
             });
         }
-        Ok(OptimalityRecord {
-            bidders: n,
-            methods,
-        })
+        Ok((
+            OptimalityRecord {
+                bidders: n,
+                methods,
+            },
+            Some(OptimalityTiming { time_us }),
+        ))
     }
 
     fn finish(&self, records: &[OptimalityRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
@@ -177,6 +194,15 @@ impl Study for OptimalityStudy {
         plots(&acc, dir, &mut out)?;
         Ok(out)
     }
+
+    fn finish_timings(
+        &self,
+        records: &[OptimalityRecord],
+        timings: &[Option<OptimalityTiming>],
+        dir: &Path,
+    ) -> Result<Vec<PathBuf>, StudyError> {
+        timings_outputs(records, timings, dir)
+    }
 }
 
 /// The samples of one (method, bidders) cell.
@@ -186,14 +212,12 @@ struct Acc {
     optimal: Vec<f64>,
     ef: Vec<f64>,
     covers: Vec<f64>,
-    time: Vec<f64>,
 }
 
 /// `raw.csv` and the samples by (method, bidders).
 fn accumulate(records: &[OptimalityRecord]) -> (String, BTreeMap<(String, usize), Acc>) {
-    let mut csv = String::from(
-        "run,bidders,method,value,value_gap,optimal,size,efficiency_factor,covers,time_us\n",
-    );
+    let mut csv =
+        String::from("run,bidders,method,value,value_gap,optimal,size,efficiency_factor,covers\n");
     let mut acc: BTreeMap<(String, usize), Acc> = BTreeMap::new();
     for (i, rec) in records.iter().enumerate() {
         let best = rec
@@ -206,23 +230,14 @@ fn accumulate(records: &[OptimalityRecord]) -> (String, BTreeMap<(String, usize)
             let optimal = gap <= 1e-9 * best.abs().max(1.0);
             let _ = writeln!(
                 csv,
-                "{i},{},{},{},{},{},{},{},{},{}",
-                rec.bidders,
-                m.method,
-                m.value,
-                gap,
-                optimal,
-                m.size,
-                m.efficiency_factor,
-                m.covers,
-                m.time_us
+                "{i},{},{},{},{},{},{},{},{}",
+                rec.bidders, m.method, m.value, gap, optimal, m.size, m.efficiency_factor, m.covers
             );
             let a = acc.entry((m.method.clone(), rec.bidders)).or_default();
             a.gap.push(gap);
             a.optimal.push(optimal as u8 as f64);
             a.ef.push(m.efficiency_factor);
             a.covers.push(m.covers as u8 as f64);
-            a.time.push(m.time_us);
         }
     }
     (csv, acc)
@@ -231,37 +246,36 @@ fn accumulate(records: &[OptimalityRecord]) -> (String, BTreeMap<(String, usize)
 /// `summary.csv` and `report.md` of the cells.
 fn tables(acc: &BTreeMap<(String, usize), Acc>) -> (String, String) {
     let mut sum = String::from(
-            "method,bidders,instances,mean_value_gap,optimal_rate,mean_efficiency_factor,ef_ci95,coverage_rate,mean_time_us\n",
+            "method,bidders,instances,mean_value_gap,optimal_rate,mean_efficiency_factor,ef_ci95,coverage_rate\n",
         );
     let mut md = String::from(
             "# Optimality: merge-and-split against the baselines\n\n\
              Value gap: best value found on the instance (the exhaustive optimum where it ran) minus the \
-             method's. Run times are wall-clock on the machine that ran the study.\n\n\
-             | method | bidders | instances | mean gap | optimal | mean E.F. | covers | mean time (µs) |\n\
-             |---|---:|---:|---:|---:|---:|---:|---:|\n",
+             method's. Run times are wall-clock and not reproducible, so they are not here: see \
+             `timings.csv` and `timings_optimality.svg`.\n\n\
+             | method | bidders | instances | mean gap | optimal | mean E.F. | covers |\n\
+             |---|---:|---:|---:|---:|---:|---:|\n",
         );
     for ((m, n), a) in acc {
-        let (g, o, e, c, t) = (
+        let (g, o, e, c) = (
             summary(&a.gap),
             summary(&a.optimal),
             summary(&a.ef),
             summary(&a.covers),
-            summary(&a.time),
         );
         let _ = writeln!(
             sum,
-            "{m},{n},{},{},{},{},{},{},{}",
-            g.n, g.mean, o.mean, e.mean, e.ci95, c.mean, t.mean
+            "{m},{n},{},{},{},{},{},{}",
+            g.n, g.mean, o.mean, e.mean, e.ci95, c.mean
         );
         let _ = writeln!(
             md,
-            "| {m} | {n} | {} | {:.4} | {:.0} % | {:.3} | {:.0} % | {:.1} |",
+            "| {m} | {n} | {} | {:.4} | {:.0} % | {:.3} | {:.0} % |",
             g.n,
             g.mean,
             100.0 * o.mean,
             e.mean,
-            100.0 * c.mean,
-            t.mean
+            100.0 * c.mean
         );
     }
     (sum, md)
@@ -324,13 +338,6 @@ fn plots(
             series(&|a: &Acc| (summary(&a.covers).mean, 0.0)),
             None,
         ),
-        (
-            "optimality_time",
-            "Run time (log10 µs)",
-            "log10 time, µs",
-            series(&|a: &Acc| (summary(&a.time).mean.max(1e-3).log10(), 0.0)),
-            None,
-        ),
     ];
     for (stem, title, y, s, reference_y) in plots {
         let p = LinePlot {
@@ -343,4 +350,60 @@ fn plots(
         out.extend(p.write(dir, stem)?);
     }
     Ok(())
+}
+
+/// `timings.csv` (every run's time per method), `timings_summary.csv` (the mean per method and
+/// bidder count) and the `timings_optimality` plot: wall-clock, not reproducible. Runs whose
+/// timing is missing are left out.
+fn timings_outputs(
+    records: &[OptimalityRecord],
+    timings: &[Option<OptimalityTiming>],
+    dir: &Path,
+) -> Result<Vec<PathBuf>, StudyError> {
+    let mut csv = String::from("run,bidders,method,time_us\n");
+    let mut cells: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
+    for (i, (rec, t)) in records.iter().zip(timings).enumerate() {
+        let Some(t) = t else { continue };
+        for (m, us) in rec.methods.iter().zip(&t.time_us) {
+            let _ = writeln!(csv, "{i},{},{},{us}", rec.bidders, m.method);
+            cells
+                .entry((m.method.clone(), rec.bidders))
+                .or_default()
+                .push(*us);
+        }
+    }
+    let mut sum = String::from("method,bidders,instances,mean_time_us\n");
+    for ((m, n), v) in &cells {
+        let s = summary(v);
+        let _ = writeln!(sum, "{m},{n},{},{}", s.n, s.mean);
+    }
+    let mut out = vec![
+        write_output(dir, "timings.csv", &csv)?,
+        write_output(dir, "timings_summary.csv", &sum)?,
+    ];
+    let series: Vec<Series> = METHODS
+        .iter()
+        .map(|m| Series {
+            name: m.name().into(),
+            markers: true,
+            points: cells
+                .iter()
+                .filter(|((mm, _), _)| mm == m.name())
+                .map(|((_, n), v)| (*n as f64, summary(v).mean.max(1e-3).log10()))
+                .collect(),
+            ..Default::default()
+        })
+        .filter(|s| !s.points.is_empty())
+        .collect();
+    if !series.is_empty() {
+        let p = LinePlot {
+            title: "Run time (log10 µs; wall-clock, not reproducible)".into(),
+            x_label: "bidders".into(),
+            y_label: "log10 time, µs".into(),
+            series,
+            reference_y: None,
+        };
+        out.extend(p.write(dir, "timings_optimality")?);
+    }
+    Ok(out)
 }

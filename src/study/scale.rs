@@ -2,8 +2,11 @@
 //! included), physics step time (a swarm mission of `n` UAVs, field scaled to keep the density of
 //! `scenarios/swarm-1k.toml`) and, with the `render` feature, offscreen frame time of an `n`-UAV
 //! scene, against fleet size, on log-log axes with the fitted slope. Runs are timed one at a time
-//! (a lock serialises them, whatever the thread count) so they do not disturb each other; the
-//! numbers are the machine's, not reproducible bytes.
+//! (a lock serialises them, whatever the thread count) so they do not disturb each other. The
+//! times are the machine's and not reproducible: they live in each run's [`ScaleTiming`], never
+//! in its record, and only `timings.csv`, `timings_report.md` (the slopes) and
+//! `timings_scale.{png,svg}` show them; `raw.csv` and `report.md` hold what is reproducible (fleet
+//! sizes and physics steps) and are the same bytes from run to run.
 
 use super::plot::{LinePlot, Series};
 use super::stats::fit_line;
@@ -48,17 +51,23 @@ impl Default for ScaleConfig {
     }
 }
 
-/// One fleet size.
+/// One fleet size: what is reproducible.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct ScaleRecord {
     /// UAVs.
     pub fleet: usize,
+    /// Physics steps timed.
+    pub steps: u64,
+}
+
+/// One fleet size's wall-clock times (not reproducible).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScaleTiming {
     /// Merge-and-split over `fleet − 1` bidders, seconds (mean of the repetitions).
     pub formation_s: f64,
     /// Mission wall time per physics step, seconds.
     pub step_s: f64,
-    /// Physics steps timed.
-    pub steps: u64,
     /// Offscreen frame time, seconds (`None` without `frames`).
     pub frame_s: Option<f64>,
 }
@@ -134,6 +143,7 @@ static TIMING: Mutex<()> = Mutex::new(());
 
 impl Study for ScaleStudy {
     type Record = ScaleRecord;
+    type Timing = ScaleTiming;
 
     fn seed(&self) -> u64 {
         self.config.seed
@@ -143,7 +153,11 @@ impl Study for ScaleStudy {
         self.config.fleet_sizes.len()
     }
 
-    fn run(&self, index: usize, seed: u64) -> Result<ScaleRecord, StudyError> {
+    fn run(
+        &self,
+        index: usize,
+        seed: u64,
+    ) -> Result<(ScaleRecord, Option<ScaleTiming>), StudyError> {
         let _guard = TIMING.lock().unwrap_or_else(|p| p.into_inner());
         let n = self.config.fleet_sizes[index];
         let fail = |message: String| StudyError::Run { index, message };
@@ -161,48 +175,79 @@ impl Study for ScaleStudy {
         } else {
             None
         };
-        Ok(ScaleRecord {
-            fleet: n,
-            formation_s,
-            step_s: wall / steps as f64,
-            steps,
-            frame_s,
-        })
+        Ok((
+            ScaleRecord { fleet: n, steps },
+            Some(ScaleTiming {
+                formation_s,
+                step_s: wall / steps as f64,
+                frame_s,
+            }),
+        ))
     }
 
     fn finish(&self, records: &[ScaleRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+        let mut csv = String::from("run,fleet,steps\n");
+        let mut md = String::from(
+            "# Scale: time against fleet size\n\nThe times are wall-clock, measured on the machine \
+             that ran the study, and not reproducible, so they are not here: `timings.csv` holds \
+             them, `timings_report.md` the log-log slopes and `timings_scale.svg` the plot.\n\n\
+             | run | fleet | physics steps timed |\n|---:|---:|---:|\n",
+        );
+        for (i, r) in records.iter().enumerate() {
+            let _ = writeln!(csv, "{i},{},{}", r.fleet, r.steps);
+            let _ = writeln!(md, "| {i} | {} | {} |", r.fleet, r.steps);
+        }
+        Ok(vec![
+            write_output(dir, "raw.csv", &csv)?,
+            write_output(dir, "report.md", &md)?,
+        ])
+    }
+
+    fn finish_timings(
+        &self,
+        records: &[ScaleRecord],
+        timings: &[Option<ScaleTiming>],
+        dir: &Path,
+    ) -> Result<Vec<PathBuf>, StudyError> {
         let mut out = Vec::new();
         let mut csv = String::from("run,fleet,formation_s,step_s,steps,frame_s\n");
-        for (i, r) in records.iter().enumerate() {
+        let timed: Vec<(usize, &ScaleRecord, &ScaleTiming)> = records
+            .iter()
+            .zip(timings)
+            .enumerate()
+            .filter_map(|(i, (r, t))| t.as_ref().map(|t| (i, r, t)))
+            .collect();
+        for &(i, r, t) in &timed {
             let _ = writeln!(
                 csv,
                 "{i},{},{},{},{},{}",
                 r.fleet,
-                r.formation_s,
-                r.step_s,
+                t.formation_s,
+                t.step_s,
                 r.steps,
-                r.frame_s.map_or(String::new(), |f| f.to_string())
+                t.frame_s.map_or(String::new(), |f| f.to_string())
             );
         }
-        out.push(write_output(dir, "raw.csv", &csv)?);
+        out.push(write_output(dir, "timings.csv", &csv)?);
         let mut cols: BTreeMap<&str, Vec<(f64, f64)>> = BTreeMap::new();
-        for r in records {
+        for &(_, r, t) in &timed {
             let x = (r.fleet as f64).log10();
             cols.entry("formation")
                 .or_default()
-                .push((x, r.formation_s.max(1e-12).log10()));
+                .push((x, t.formation_s.max(1e-12).log10()));
             cols.entry("physics step")
                 .or_default()
-                .push((x, r.step_s.max(1e-12).log10()));
-            if let Some(f) = r.frame_s {
+                .push((x, t.step_s.max(1e-12).log10()));
+            if let Some(f) = t.frame_s {
                 cols.entry("frame")
                     .or_default()
                     .push((x, f.max(1e-12).log10()));
             }
         }
         let mut md = String::from(
-            "# Scale: time against fleet size\n\nLog-log least-squares slopes (time ∝ n^slope), \
-             measured on the machine that ran the study (see `raw.csv`):\n\n| quantity | slope | points |\n|---|---:|---:|\n",
+            "# Scale: time against fleet size (wall-clock, not reproducible)\n\nLog-log \
+             least-squares slopes (time ∝ n^slope), measured on the machine that ran the study \
+             (see `timings.csv`):\n\n| quantity | slope | points |\n|---|---:|---:|\n",
         );
         let mut series = Vec::new();
         for (name, pts) in cols {
@@ -225,7 +270,7 @@ impl Study for ScaleStudy {
                 });
             }
         }
-        out.push(write_output(dir, "report.md", &md)?);
+        out.push(write_output(dir, "timings_report.md", &md)?);
         let p = LinePlot {
             title: "Time against fleet size (log-log)".into(),
             x_label: "log10 fleet size".into(),
@@ -233,7 +278,9 @@ impl Study for ScaleStudy {
             series,
             reference_y: None,
         };
-        out.extend(p.write(dir, "scale")?);
+        if !timed.is_empty() {
+            out.extend(p.write(dir, "timings_scale")?);
+        }
         Ok(out)
     }
 }

@@ -24,6 +24,22 @@ fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
 }
 
 fn report(r: &study::ExecReport, out: &Path) -> anyhow::Result<()> {
+    {
+        // Diagnostics, not results: on standard error, and a failure to write them is ignored.
+        use std::io::Write as _;
+        let mut e = std::io::stderr().lock();
+        for redo in &r.redone {
+            let _ = writeln!(e, "warning: {redo}");
+        }
+        if r.untimed > 0 {
+            let _ = writeln!(
+                e,
+                "warning: {}: {} runs have no timing file; the timings* outputs leave them out",
+                out.display(),
+                r.untimed
+            );
+        }
+    }
     outln!(
         "{}: {} runs ({} run now, {} found done); wrote {} files",
         out.display(),
@@ -40,9 +56,10 @@ fn report(r: &study::ExecReport, out: &Path) -> anyhow::Result<()> {
 
 fn err(e: StudyError) -> anyhow::Error {
     match e {
-        StudyError::Invalid(_) | StudyError::ConfigMismatch { .. } | StudyError::Merge(_) => {
-            BadInput(e.to_string()).into()
-        }
+        StudyError::Invalid(_)
+        | StudyError::ConfigMismatch { .. }
+        | StudyError::Merge(_)
+        | StudyError::Shard { .. } => BadInput(e.to_string()).into(),
         other => other.into(),
     }
 }

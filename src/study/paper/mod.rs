@@ -161,6 +161,7 @@ impl PaperStudy {
 
 impl Study for PaperStudy {
     type Record = PaperRecord;
+    type Timing = ();
 
     fn seed(&self) -> u64 {
         self.config.seed
@@ -170,7 +171,7 @@ impl Study for PaperStudy {
         self.config.seeds
     }
 
-    fn run(&self, index: usize, seed: u64) -> Result<PaperRecord, StudyError> {
+    fn run(&self, index: usize, seed: u64) -> Result<(PaperRecord, Option<()>), StudyError> {
         let s = self.scenario.with_seed(seed);
         let result =
             crate::rounds::run(&s, self.config.rounds, &METHODS).map_err(|e| StudyError::Run {
@@ -284,13 +285,16 @@ impl Study for PaperStudy {
                 });
             }
         }
-        Ok(PaperRecord {
-            scenario_seed: seed,
-            rounds,
-            credits,
-            selfish_share,
-            table,
-        })
+        Ok((
+            PaperRecord {
+                scenario_seed: seed,
+                rounds,
+                credits,
+                selfish_share,
+                table,
+            },
+            None,
+        ))
     }
 
     fn finish(&self, records: &[PaperRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {

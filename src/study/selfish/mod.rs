@@ -262,6 +262,7 @@ impl SelfishStudy {
 
 impl Study for SelfishStudy {
     type Record = SelfishRecord;
+    type Timing = ();
 
     fn seed(&self) -> u64 {
         self.config.seed
@@ -271,7 +272,7 @@ impl Study for SelfishStudy {
         self.points().len() * self.config.seeds
     }
 
-    fn run(&self, index: usize, _seed: u64) -> Result<SelfishRecord, StudyError> {
+    fn run(&self, index: usize, _seed: u64) -> Result<(SelfishRecord, Option<()>), StudyError> {
         let c = &self.config;
         let (p, replicate) = self.decode(index);
         let fleet = Fleet::ALL[p.fleet];
@@ -291,36 +292,39 @@ impl Study for SelfishStudy {
             SelfishMode::Mission => measure::mission(&s, c.warmup),
         }
         .map_err(fail)?;
-        Ok(SelfishRecord {
-            fleet: fleet.size(),
-            fraction,
-            withholding: q,
-            trust,
-            replicate,
-            scenario_seed: seed,
-            selfish: selfish.iter().copied().collect(),
-            tasks: m.tasks,
-            completed: m.completed,
-            formed: m.formed,
-            formed_selfish: m.formed_selfish,
-            formed_late: m.formed_late,
-            formed_late_selfish: m.formed_late_selfish,
-            withheld: m.withheld,
-            wasted_cooperative: m.wasted_cooperative,
-            // No selfish UAV: nothing to exclude, in either mode.
-            excluded_after: if selfish.is_empty() {
-                Some(0)
-            } else if trust == TrustMode::Filter {
-                m.identified_after
-            } else {
-                None
+        Ok((
+            SelfishRecord {
+                fleet: fleet.size(),
+                fraction,
+                withholding: q,
+                trust,
+                replicate,
+                scenario_seed: seed,
+                selfish: selfish.iter().copied().collect(),
+                tasks: m.tasks,
+                completed: m.completed,
+                formed: m.formed,
+                formed_selfish: m.formed_selfish,
+                formed_late: m.formed_late,
+                formed_late_selfish: m.formed_late_selfish,
+                withheld: m.withheld,
+                wasted_cooperative: m.wasted_cooperative,
+                // No selfish UAV: nothing to exclude, in either mode.
+                excluded_after: if selfish.is_empty() {
+                    Some(0)
+                } else if trust == TrustMode::Filter {
+                    m.identified_after
+                } else {
+                    None
+                },
+                identified_after: m.identified_after,
+                units: m.units,
+                targets: m.targets,
+                targets_done: m.targets_done,
+                sim_time_s: m.sim_time_s,
             },
-            identified_after: m.identified_after,
-            units: m.units,
-            targets: m.targets,
-            targets_done: m.targets_done,
-            sim_time_s: m.sim_time_s,
-        })
+            None,
+        ))
     }
 
     fn finish(&self, records: &[SelfishRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {

@@ -1,0 +1,187 @@
+//! `covey study merge`: shard files back into one study folder, trusting nothing it reads. Every
+//! line must be a whole run file of this study (its checksum, the fingerprint of the
+//! `study.json` beside the shard, an index below the study's run count); the same index twice is
+//! accepted only with the same record. The first line that fails is a [`StudyError::Shard`]
+//! naming the file, the line and the run index. Timing lines (`timings-shard-*.jsonl`, beside a
+//! shard) are checked the same way, except that two timings of one run may differ (a run done
+//! twice takes different times): the first is kept.
+
+use super::runs::{fingerprint, run_path, timing_path, RunFile};
+use super::{claim_dir, execute, io, runs_of, ExecOptions, ExecReport, StudyConfig, StudyError};
+use crate::io::write_atomic;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// The shard files named by `inputs`: files as given, folders as the `shard-*.jsonl` they hold.
+fn shard_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, StudyError> {
+    let mut files: Vec<PathBuf> = Vec::new();
+    for p in inputs {
+        if p.is_dir() {
+            let mut found: Vec<PathBuf> = std::fs::read_dir(p)
+                .map_err(io(p))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|f| {
+                    f.file_name()
+                        .and_then(|n| n.to_str())
+                        .is_some_and(|n| n.starts_with("shard-") && n.ends_with(".jsonl"))
+                })
+                .collect();
+            found.sort();
+            files.extend(found);
+        } else if p
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(|n| n.starts_with("timings-"))
+        {
+            return Err(StudyError::Merge(format!(
+                "{}: a timings file, not a shard; give its shard file (the timings beside it are \
+                 merged with it)",
+                p.display()
+            )));
+        } else {
+            files.push(p.clone());
+        }
+    }
+    if files.is_empty() {
+        return Err(StudyError::Merge("no shard files given or found".into()));
+    }
+    Ok(files)
+}
+
+/// The study of shard file `f`: the `study.json` in its folder.
+fn study_of(f: &Path) -> Result<StudyConfig, StudyError> {
+    let folder = f.parent().unwrap_or(Path::new("."));
+    let cpath = folder.join("study.json");
+    let text = std::fs::read_to_string(&cpath).map_err(|e| {
+        StudyError::Merge(format!(
+            "{}: {e} (a shard is merged from the folder it was run in, beside its study.json)",
+            cpath.display()
+        ))
+    })?;
+    serde_json::from_str(&text)
+        .map_err(|e| StudyError::Merge(format!("{}: cannot parse: {e}", cpath.display())))
+}
+
+/// Where a line came from.
+#[derive(Clone)]
+struct At {
+    path: PathBuf,
+    line: usize,
+}
+
+impl std::fmt::Display for At {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}", self.path.display(), self.line)
+    }
+}
+
+/// The checked run files of one merge, by index.
+struct Lines {
+    fingerprint: String,
+    total: usize,
+    runs: BTreeMap<usize, (RunFile, At)>,
+    timings: BTreeMap<usize, RunFile>,
+}
+
+impl Lines {
+    /// Reads `f` (run lines) or, with `timings`, its timing lines, checking each.
+    fn add_file(&mut self, f: &Path, timings: bool) -> Result<(), StudyError> {
+        let text = std::fs::read_to_string(f).map_err(io(f))?;
+        for (n, line) in text.lines().enumerate() {
+            if line.trim().is_empty() {
+                continue;
+            }
+            let at = At {
+                path: f.to_path_buf(),
+                line: n + 1,
+            };
+            let fail = |message: String| StudyError::Shard {
+                path: at.path.clone(),
+                line: at.line,
+                message,
+            };
+            let run = RunFile::parse(line).map_err(|e| fail(format!("the line {e}")))?;
+            let i = run.index;
+            run.check_study(&self.fingerprint)
+                .map_err(|e| fail(format!("run {i}: the line {e}")))?;
+            if i >= self.total {
+                return Err(fail(format!(
+                    "run index {i} is out of range: this study has {} runs (0 to {})",
+                    self.total,
+                    self.total - 1
+                )));
+            }
+            if timings {
+                self.timings.entry(i).or_insert(run);
+                continue;
+            }
+            match self.runs.get(&i) {
+                Some((old, first)) if old.record != run.record => {
+                    return Err(fail(format!(
+                        "run {i} conflicts with {first}: the same index with a different result"
+                    )))
+                }
+                Some(_) => {}
+                None => {
+                    self.runs.insert(i, (run, at));
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Combines shard files (or folders holding `study.json` and `shard-*.jsonl`) into `out` and
+/// writes the study's final outputs there, exactly as an unsharded run would. Refuses lines that
+/// are not whole run files of this study, out-of-range indices and conflicting duplicates.
+pub fn merge(inputs: &[PathBuf], out: &Path, opts: &ExecOptions) -> Result<ExecReport, StudyError> {
+    let files = shard_files(inputs)?;
+    let config = study_of(&files[0])?;
+    for f in &files[1..] {
+        if study_of(f)? != config {
+            return Err(StudyError::Merge(format!(
+                "{} belongs to a different study than {} (their study.json differ)",
+                f.display(),
+                files[0].display()
+            )));
+        }
+    }
+    let total = runs_of(&config)?;
+    let mut lines = Lines {
+        fingerprint: fingerprint(&config),
+        total,
+        runs: BTreeMap::new(),
+        timings: BTreeMap::new(),
+    };
+    for f in &files {
+        lines.add_file(f, false)?;
+        let name = f.file_name().and_then(|n| n.to_str()).unwrap_or_default();
+        let t = f.with_file_name(format!("timings-{name}"));
+        if t.is_file() {
+            lines.add_file(&t, true)?;
+        }
+    }
+    if let Some(missing) = (0..total).find(|i| !lines.runs.contains_key(i)) {
+        return Err(StudyError::Merge(format!(
+            "run {missing} of {total} is in none of the shards"
+        )));
+    }
+    claim_dir(&config, out)?;
+    for (i, (run, _)) in &lines.runs {
+        let path = run_path(out, *i);
+        write_atomic(&path, &run.to_line()).map_err(io(&path))?;
+    }
+    for (i, t) in &lines.timings {
+        let path = timing_path(out, *i);
+        write_atomic(&path, &t.to_line()).map_err(io(&path))?;
+    }
+    execute(
+        &config,
+        out,
+        &ExecOptions {
+            shard: None,
+            stop_after: None,
+            ..opts.clone()
+        },
+    )
+}
