@@ -264,13 +264,12 @@ pub fn amount_ok(x: f64) -> bool {
     x == 0.0 || (AMOUNT_MIN..=AMOUNT_MAX).contains(&x)
 }
 
-/// The largest coordinate magnitude, metres (MODEL.md §1): a million kilometres, so distances,
-/// travel times and channel variances stay finite.
-pub const COORDINATE_MAX_M: f64 = 1e9;
-/// What [`coordinate_ok`] admits, for error messages.
-pub const COORDINATE_EXPECTED: &str = "a coordinate in [-1e9, 1e9] m";
+/// The largest coordinate magnitude, metres (MODEL.md §1), for scenarios and `solve` inputs
+/// alike: the physics world is single precision, which at 10⁶ m still resolves 6 cm, and
+/// distances, travel times and channel variances stay finite.
+pub const COORDINATE_MAX_M: f64 = 1e6;
 
-/// Whether `x` is a coordinate covey accepts (see [`COORDINATE_MAX_M`]).
+/// Whether `x` is a coordinate covey accepts (finite, within ±[`COORDINATE_MAX_M`]) (see [`COORDINATE_MAX_M`]).
 pub fn coordinate_ok(x: f64) -> bool {
     x.is_finite() && x.abs() <= COORDINATE_MAX_M
 }

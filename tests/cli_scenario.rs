@@ -106,7 +106,7 @@ fn check_rejects_a_bad_file_with_its_location() {
     assert!(out.stdout.is_empty(), "{}", text(&out.stdout));
     assert!(
         err.contains(&format!(
-            "{shown}:6:14: uav[0].resources[0]: expected a finite number ≥ 0, got -1"
+            "{shown}:6:14: uav[0].resources[0]: expected 0 or a number in [1e-12, 1e12], got -1"
         )),
         "{err}"
     );

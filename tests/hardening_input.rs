@@ -127,3 +127,25 @@ fn messages_say_each_thing_once() {
         "repeated cause: {line}"
     );
 }
+
+/// A resource of 1e308 in a scenario would print `mean E.F. inf`: refused at check, located, and
+/// the number written as a reader writes it (1e308, not 309 digits).
+#[test]
+fn a_huge_resource_is_refused_at_check() {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("huge.toml");
+    std::fs::write(
+        &file,
+        "[scenario]\nname = \"huge\"\n[[resource]]\nname = \"r1\"\n[[uav]]\nresources = [1e308]\n",
+    )
+    .unwrap();
+    let out = covey(&["scenario", "check", file.to_str().unwrap()]);
+    let err = stderr(&out);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(
+            ":6:14: uav[0].resources[0]: expected 0 or a number in [1e-12, 1e12], got 1e308"
+        ),
+        "{err}"
+    );
+}

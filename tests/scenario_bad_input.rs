@@ -216,7 +216,7 @@ fn negative_amount_in_a_resource_vector() {
         "uav[0].resources[1]",
         11,
         17,
-        &["expected a finite number ≥ 0", "-1"],
+        &["expected 0 or a number in [1e-12, 1e12]", "-1"],
     );
 }
 
@@ -224,21 +224,39 @@ fn negative_amount_in_a_resource_vector() {
 fn negative_amount_in_a_named_vector() {
     // Line 11 `resources = { r2 = -0.5 }`; `-0.5` at column 20.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nresources = {{ r2 = -0.5 }}\n");
-    expect_issue(&src, "uav[0].resources.r2", 11, 20, &["≥ 0", "-0.5"]);
+    expect_issue(
+        &src,
+        "uav[0].resources.r2",
+        11,
+        20,
+        &["[1e-12, 1e12]", "-0.5"],
+    );
 }
 
 #[test]
 fn nan_amount() {
     // `nan` is a valid TOML float. Line 11 `resources = [nan, 1]`; `nan` at column 14.
     let src = format!("{HEAD}\n[[uav]]\nid = 1\nresources = [nan, 1]\n");
-    expect_issue(&src, "uav[0].resources[0]", 11, 14, &["finite", "NaN"]);
+    expect_issue(
+        &src,
+        "uav[0].resources[0]",
+        11,
+        14,
+        &["[1e-12, 1e12]", "NaN"],
+    );
 }
 
 #[test]
 fn infinite_requirement() {
     // Lines 12 blank, 13 `[[target]]`, 14 id, 15 `requirement = [inf, 1]`; `inf` at column 16.
     let src = format!("{HEAD}{UAV}\n[[target]]\nid = 1\nrequirement = [inf, 1]\n");
-    expect_issue(&src, "target[0].requirement[0]", 15, 16, &["finite", "inf"]);
+    expect_issue(
+        &src,
+        "target[0].requirement[0]",
+        15,
+        16,
+        &["[1e-12, 1e12]", "inf"],
+    );
 }
 
 #[test]
@@ -464,7 +482,7 @@ fn several_problems_are_all_reported() {
     let e = error(&src);
     assert!(e.issues().len() >= 3, "{e}");
     assert_field(&e, "game.alpha1", 9, 10, &["(0, 1e12]"]);
-    assert_field(&e, "uav[0].resources[1]", 13, 17, &["≥ 0"]);
+    assert_field(&e, "uav[0].resources[1]", 13, 17, &["[1e-12, 1e12]"]);
     assert_field(&e, "uav[0].withholding", 15, 15, &["(0, 1]"]);
     assert!(e.to_string().starts_with("bad.toml:9:10:"), "{e}");
 }

@@ -248,7 +248,7 @@ fn validate_settings(p: &mut Vec<(String, String)>, i: &SolveInput) {
         p,
         i.field.radius_m > 0.0 && coordinate_ok(i.field.radius_m),
         "field.radius_m".into(),
-        "a number in (0, 1e9] m",
+        "a number in (0, 1e6] m",
     );
     check(
         p,
@@ -275,7 +275,7 @@ fn validate_uavs(p: &mut Vec<(String, String)>, i: &SolveInput) -> BTreeSet<UavI
             p,
             u.position.iter().all(|&x| coordinate_ok(x)),
             f("position"),
-            "three coordinates, each in [-1e9, 1e9] m",
+            "three coordinates, each in [-1e6, 1e6] m",
         );
         check(
             p,
@@ -370,7 +370,7 @@ fn validate_tasks(
             p,
             t.position.iter().all(|&x| coordinate_ok(x)),
             f("position"),
-            "three coordinates, each in [-1e9, 1e9] m",
+            "three coordinates, each in [-1e6, 1e6] m",
         );
         check(
             p,

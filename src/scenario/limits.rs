@@ -27,7 +27,7 @@ pub const MAX_RESOURCE_TYPES: usize = 64;
 /// The largest field radius and top altitude, body and sensing radius, and `|coordinate|` of any
 /// position (base, fixed UAVs, targets, waypoints), metres: the physics world is single
 /// precision, which at 10⁶ m still resolves 6 cm.
-pub const MAX_EXTENT_M: f64 = 1e6;
+pub const MAX_EXTENT_M: f64 = crate::model::COORDINATE_MAX_M;
 
 /// With the lawnmower search, the field radius is at most this many sensing radii. The pattern
 /// then has at most about 2.2 times as many arcs (a footprint is at least a quarter of the
@@ -50,7 +50,7 @@ pub const MAX_TIMESERIES_ROWS: f64 = 1e6;
 const OVERLAPS_SHOWN: usize = 10;
 
 /// `x` as a reader writes it: `1e-12` and `4.2e15` rather than their 15 zeros.
-fn num(x: f64) -> String {
+pub(super) fn num(x: f64) -> String {
     if x != 0.0 && !(1e-4..1e15).contains(&x.abs()) {
         format!("{x:e}")
     } else {

@@ -5,8 +5,10 @@
 //! physics' world.
 
 use super::file::{Amount, BehaviourName, Motion, ResourceVector, ScenarioFile};
+use super::limits::num;
 use super::FieldPath;
-use crate::model::{ResourceType, SettingError};
+use crate::comms::InputRange;
+use crate::model::{amount_ok, ResourceType, SettingError, AMOUNT_EXPECTED};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// One problem of a scenario: the field it is about and what was expected there.
@@ -106,23 +108,25 @@ fn expect(
 }
 
 fn check_amount(p: &mut Problems, path: FieldPath, a: Amount, positive: bool) {
+    // Amounts, speeds and power caps share model::amount_ok's range, so a ratio, a travel time
+    // or an E.F. built from them stays finite.
     let what = if positive {
-        "a finite number > 0"
+        "a number in [1e-12, 1e12]"
     } else {
-        "a finite number ≥ 0"
+        AMOUNT_EXPECTED
     };
-    let good = |x: f64| x.is_finite() && if positive { x > 0.0 } else { x >= 0.0 };
+    let good = |x: f64| amount_ok(x) && (!positive || x > 0.0);
     match a {
-        Amount::Fixed(x) => expect(p, good(x), path, what, x),
+        Amount::Fixed(x) => expect(p, good(x), path, what, num(x)),
         Amount::Range(lo, hi) => {
-            expect(p, good(lo), path.i(0), what, lo);
-            expect(p, good(hi), path.i(1), what, hi);
+            expect(p, good(lo), path.i(0), what, num(lo));
+            expect(p, good(hi), path.i(1), what, num(hi));
             expect(
                 p,
                 lo <= hi,
                 path,
                 "a range [min, max] with min ≤ max",
-                format!("[{lo}, {hi}]"),
+                format!("[{}, {}]", num(lo), num(hi)),
             );
         }
     }
@@ -176,7 +180,7 @@ pub(super) fn resolve_vector(
 
 fn check_point(p: &mut Problems, path: FieldPath, x: [f64; 3]) {
     for (i, &c) in x.iter().enumerate() {
-        expect(p, c.is_finite(), path.i(i), "a finite coordinate", c);
+        expect(p, c.is_finite(), path.i(i), "a finite coordinate", num(c));
     }
 }
 
@@ -252,10 +256,10 @@ fn field_and_base(p: &mut Problems, f: &ScenarioFile) {
     );
     expect(
         p,
-        f.base.noise.is_finite() && f.base.noise > 0.0,
+        InputRange::Noise.admits(f.base.noise),
         FieldPath::key("base").k("noise"),
-        "a finite number > 0",
-        f.base.noise,
+        InputRange::Noise.expected(),
+        num(f.base.noise),
     );
 }
 
@@ -303,9 +307,9 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
         }
         expect(
             p,
-            u.noise.is_finite() && u.noise > 0.0,
+            InputRange::Noise.admits(u.noise),
             up.k("noise"),
-            "a finite number > 0",
+            InputRange::Noise.expected(),
             u.noise,
         );
         expect(
