@@ -11,8 +11,8 @@
 //! - bounded memory: the child runs under `ulimit -v` (an address-space cap, 4 GiB), so a
 //!   blow-up is an allocation failure the test sees, not a machine brought down;
 //! - no hang: each child runs under `timeout` (60 s);
-//! - finite outputs: a successful `solve` or `beamform` prints JSON without `null`, `inf` or
-//!   `NaN`.
+//! - finite outputs: a successful `solve` or `beamform` prints JSON without a `null` (what
+//!   serde_json writes for a non-finite float).
 //!
 //! `scripts/test.sh` runs a few cases (`COVEY_FUZZ_CASES`, default 12); a longer hunt is
 //! `COVEY_FUZZ_CASES=2000 cargo test --release --test hardening_fuzz`. A failure prints the
@@ -200,16 +200,27 @@ fn judge(
                 || stderr.contains("column"));
         prop_assert!(located, "exit 2 without a located message: {}", context());
     }
-    if code == 0 {
-        for bad in ["null", "inf", "NaN"] {
-            prop_assert!(
-                !stdout.contains(bad),
-                "output holds {bad}: {}\nstdout: {stdout}",
-                context()
-            );
-        }
+    if code == 0 && matches!(what, "solve" | "beamform") {
+        // serde_json writes a non-finite float as `null`, and solve and beamform print no
+        // other null: any is a number that failed.
+        let v: serde_json::Value = serde_json::from_str(&stdout)
+            .map_err(|e| TestCaseError::fail(format!("stdout is not JSON ({e}): {}", context())))?;
+        prop_assert!(
+            !holds_null(&v),
+            "output holds null: {}\nstdout: {stdout}",
+            context()
+        );
     }
     Ok(())
+}
+
+fn holds_null(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Null => true,
+        serde_json::Value::Array(a) => a.iter().any(holds_null),
+        serde_json::Value::Object(o) => o.values().any(holds_null),
+        _ => false,
+    }
 }
 
 fn check_one(seed: usize, muts: &[Mutation]) -> Result<(), TestCaseError> {

@@ -39,9 +39,18 @@ pub fn channel_pair(
     let mut cn = |var: f64| {
         // CN(0, v): real and imaginary parts each N(0, v/2).
         let sd = (var / 2.0).sqrt();
+        // A part below MAGNITUDE_MIN carries no signal a double can square: it is 0, so
+        // every drawn channel lies in InputRange::Channel (the variance bound does the top).
+        let part = |x: f64| {
+            if x.abs() < super::MAGNITUDE_MIN {
+                0.0
+            } else {
+                x
+            }
+        };
         C64::new(
-            sd * rng::standard_normal(&mut s),
-            sd * rng::standard_normal(&mut s),
+            part(sd * rng::standard_normal(&mut s)),
+            part(sd * rng::standard_normal(&mut s)),
         )
     };
     let h_tu = cn(variance(distance_to_target_m, settings));

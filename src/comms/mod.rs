@@ -107,11 +107,13 @@ impl CommsSettings {
         if !(self.tolerance.is_finite() && self.tolerance > 0.0 && self.tolerance < 1.0) {
             errs.push(("tolerance", "a number in (0, 1)").into());
         }
-        if !(self.path_loss_exponent.is_finite() && self.path_loss_exponent >= 0.0) {
-            errs.push(("path_loss_exponent", "a finite number ≥ 0").into());
+        // With η ≤ 6 and d₀ in [1 mm, 1000 km] a channel's variance (d₀/d)^η, d in [1 mm, the
+        // field], stays below 1e54: every drawn part is within InputRange::Channel.
+        if !(0.0..=6.0).contains(&self.path_loss_exponent) {
+            errs.push(("path_loss_exponent", "a number in [0, 6]").into());
         }
-        if !(self.reference_distance_m.is_finite() && self.reference_distance_m > 0.0) {
-            errs.push(("reference_distance_m", "a finite number > 0").into());
+        if !(1e-3..=1e6).contains(&self.reference_distance_m) {
+            errs.push(("reference_distance_m", "a number in [1e-3, 1e6] m").into());
         }
         errs
     }
