@@ -1,49 +1,290 @@
-//! Writing output files: atomic writes through a uniquely named temporary file, the output
-//! folder, and write errors that name their file.
+//! Writing output files: atomic writes through a uniquely named temporary file, output folders
+//! put in place whole ([`Staged`]), and write errors that name their file.
 //!
-//! Used by rounds, the mission's outputs and the studies. It depends on nothing else in the
-//! crate.
+//! Used by rounds, the mission's outputs, the frames of `covey render` and the studies. It
+//! depends on nothing else in the crate.
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 
-/// A file or folder that could not be written.
+/// A file or folder that could not be written. Its message holds the I/O error's, which is
+/// therefore not also given as its `source` (a chain printed whole would say it twice).
 #[derive(Debug, thiserror::Error)]
-#[error("writing {}: {source}", path.display())]
+#[error("writing {}: {error}", path.display())]
 pub struct WriteError {
     /// The file or folder.
     pub path: PathBuf,
     /// The I/O error.
-    #[source]
-    pub source: std::io::Error,
+    pub error: std::io::Error,
 }
 
 /// Wraps an I/O error on `path` into a [`WriteError`] (for `map_err`).
 pub fn write_err(path: &Path) -> impl FnOnce(std::io::Error) -> WriteError + '_ {
-    move |source| WriteError {
+    move |error| WriteError {
         path: path.to_path_buf(),
-        source,
+        error,
     }
 }
 
-/// Creates the output folder `dir` and its parents if needed.
-pub fn output_dir(dir: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(dir)
-}
-
-/// Writes `text` to `path` through a temporary file beside it and a rename, so a reader never
-/// sees a half-written file. The temporary name is unique per process and call, so concurrent
-/// writers of the same folder never share one.
-pub fn write_atomic(path: &Path, text: &str) -> std::io::Result<()> {
+/// Writes `bytes` to `path` through a temporary file beside it and a rename, so a reader never
+/// sees a half-written file, and a failed write (a full disk) leaves the old file and no
+/// temporary. The temporary name is unique per process and call, so concurrent writers of the
+/// same folder never share one.
+pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> std::io::Result<()> {
     static NEXT: AtomicU64 = AtomicU64::new(0);
     let n = NEXT.fetch_add(1, Ordering::Relaxed);
     let mut name = path.file_name().unwrap_or_default().to_os_string();
     name.push(format!(".{}.{n}.tmp", std::process::id()));
     let tmp = path.with_file_name(name);
-    std::fs::write(&tmp, text)?;
-    std::fs::rename(&tmp, path).inspect_err(|_| {
-        let _ = std::fs::remove_file(&tmp);
-    })
+    std::fs::write(&tmp, bytes)
+        .and_then(|()| std::fs::rename(&tmp, path))
+        .inspect_err(|_| {
+            let _ = std::fs::remove_file(&tmp);
+        })
+}
+
+/// Which names in an output folder belong to the output being written. Replacing a folder whole
+/// is only done when everything in it is the output's own, so `--out` pointed at a folder that
+/// holds anything else never loses it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Contents {
+    /// These file names (and the temporaries earlier versions left beside them: the name
+    /// followed by `.part`, or by anything ending in `.tmp`).
+    Files(&'static [&'static str]),
+    /// `PREFIX<digits>EXT`, e.g. `frame_0001.png`.
+    Numbered {
+        /// Before the number.
+        prefix: &'static str,
+        /// After the number.
+        ext: &'static str,
+    },
+}
+
+impl Contents {
+    /// Whether `name` is one of this output's files.
+    pub fn owns(&self, name: &str) -> bool {
+        match *self {
+            Contents::Files(names) => names.iter().any(|n| {
+                name == *n
+                    || name.strip_prefix(n).is_some_and(|rest| {
+                        rest == ".part" || (rest.starts_with('.') && rest.ends_with(".tmp"))
+                    })
+            }),
+            Contents::Numbered { prefix, ext } => name
+                .strip_prefix(prefix)
+                .and_then(|r| r.strip_suffix(ext))
+                .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit())),
+        }
+    }
+}
+
+/// How a [`Staged`] folder is put in place.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Place {
+    /// No folder there yet: the staging folder is renamed to it.
+    New,
+    /// A folder of this output's files only: renamed aside, the staging folder renamed in, the
+    /// old one removed.
+    Replace,
+    /// A folder that also holds other things (or a mount point, or a link): the staging folder
+    /// sits inside it and each finished file is renamed in; this output's stale files are removed.
+    Merge,
+}
+
+/// An output folder written whole or not at all (issue 12, case 11).
+///
+/// Every file is written into a hidden staging folder beside the target, `.NAME.tmp-<pid>`, and
+/// only [`Staged::commit`] puts them in place, after all are complete; dropping it uncommitted
+/// (a write failed, a full disk) removes the staging folder and leaves the previous folder as it
+/// was. Replacing a previous run renames it aside to `.NAME.old-<pid>`, renames the new folder
+/// in and then removes the old one: between the two renames (microseconds) the folder is absent,
+/// never half old and half new. Where the target also holds files this output does not own, is
+/// a mount point or a link, nothing else in it is touched: the staging folder is made inside
+/// it and each finished file renamed in, so each file is whole and the set changes within
+/// microseconds. A process killed outright (SIGKILL, power loss) can leave a hidden staging
+/// folder behind but never a half-written visible file.
+#[derive(Debug)]
+pub struct Staged {
+    target: PathBuf,
+    staging: PathBuf,
+    /// Where [`Place::Replace`] moves the old folder: `.NAME.old-<pid>` beside it.
+    aside: PathBuf,
+    place: Place,
+    contents: Contents,
+    committed: bool,
+}
+
+impl Staged {
+    /// Starts writing output folder `target`, whose files are `contents`: creates its parent if
+    /// needed and the staging folder. Fails if `target` exists and is not a folder.
+    pub fn new(target: &Path, contents: Contents) -> Result<Staged, WriteError> {
+        let err = |error| WriteError {
+            path: target.to_path_buf(),
+            error,
+        };
+        let target = match target.file_name() {
+            Some(_) => target.to_path_buf(),
+            // `.` or `..`: name it by what it is.
+            None => std::fs::canonicalize(target).map_err(err)?,
+        };
+        let pid = std::process::id();
+        let (place, staging, aside) = match (target.parent(), target.file_name()) {
+            (Some(parent), Some(name)) => {
+                let parent = if parent.as_os_str().is_empty() {
+                    Path::new(".")
+                } else {
+                    parent
+                };
+                std::fs::create_dir_all(parent).map_err(write_err(parent))?;
+                let place = Self::place_of(&target, parent, contents).map_err(err)?;
+                let hidden = |what: &str| {
+                    let mut h = std::ffi::OsString::from(".");
+                    h.push(name);
+                    h.push(format!(".{what}-{pid}"));
+                    parent.join(h)
+                };
+                let staging = match place {
+                    Place::Merge => target.join(format!(".covey.tmp-{pid}")),
+                    _ => hidden("tmp"),
+                };
+                (place, staging, hidden("old"))
+            }
+            // The root folder.
+            _ => (
+                Place::Merge,
+                target.join(format!(".covey.tmp-{pid}")),
+                PathBuf::new(),
+            ),
+        };
+        // A folder of that name can only be left by a killed process of the same pid.
+        if staging.exists() {
+            std::fs::remove_dir_all(&staging).map_err(write_err(&staging))?;
+        }
+        std::fs::create_dir(&staging).map_err(write_err(&target))?;
+        Ok(Staged {
+            target,
+            staging,
+            aside,
+            place,
+            contents,
+            committed: false,
+        })
+    }
+
+    fn place_of(target: &Path, parent: &Path, contents: Contents) -> std::io::Result<Place> {
+        let meta = match std::fs::symlink_metadata(target) {
+            Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(Place::New),
+            other => other?,
+        };
+        let followed = if meta.file_type().is_symlink() {
+            std::fs::metadata(target)?
+        } else {
+            meta.clone()
+        };
+        if !followed.is_dir() {
+            return Err(std::io::Error::other(
+                "exists and is not a folder (choose another output path)",
+            ));
+        }
+        if meta.file_type().is_symlink() || is_mount_point(&meta, parent) {
+            return Ok(Place::Merge);
+        }
+        for e in std::fs::read_dir(target)? {
+            let name = e?.file_name();
+            let name = name.to_string_lossy();
+            if !(contents.owns(&name) || name.starts_with(".covey.tmp-")) {
+                return Ok(Place::Merge);
+            }
+        }
+        Ok(Place::Replace)
+    }
+
+    /// The output folder, as it will be named once committed.
+    pub fn target(&self) -> &Path {
+        &self.target
+    }
+
+    /// Where file `name` is written until the commit.
+    pub fn path(&self, name: &str) -> PathBuf {
+        self.staging.join(name)
+    }
+
+    /// Creates file `name` in the staging folder for streaming; errors name its final path.
+    pub fn create(&self, name: &str) -> Result<std::fs::File, WriteError> {
+        std::fs::File::create(self.path(name)).map_err(write_err(&self.target.join(name)))
+    }
+
+    /// Writes file `name` whole into the staging folder; errors name its final path.
+    pub fn write(&self, name: &str, bytes: impl AsRef<[u8]>) -> Result<(), WriteError> {
+        std::fs::write(self.path(name), bytes).map_err(write_err(&self.target.join(name)))
+    }
+
+    /// Renames staged file `from` to `to` (frame names widened once their count is known).
+    pub fn rename(&self, from: &str, to: &str) -> Result<(), WriteError> {
+        std::fs::rename(self.path(from), self.path(to)).map_err(write_err(&self.target.join(to)))
+    }
+
+    /// Puts the staged files in place, as described on [`Staged`].
+    pub fn commit(mut self) -> Result<(), WriteError> {
+        let target = self.target.clone();
+        let err = write_err(&target);
+        match self.place {
+            Place::New => std::fs::rename(&self.staging, &target).map_err(err)?,
+            Place::Replace => {
+                let aside = self.aside.clone();
+                if aside.exists() {
+                    let _ = std::fs::remove_dir_all(&aside);
+                }
+                std::fs::rename(&target, &aside).map_err(write_err(&target))?;
+                if let Err(e) = std::fs::rename(&self.staging, &target) {
+                    let _ = std::fs::rename(&aside, &target);
+                    return Err(err(e));
+                }
+                let _ = std::fs::remove_dir_all(&aside);
+            }
+            Place::Merge => {
+                let mut names = Vec::new();
+                for e in std::fs::read_dir(&self.staging).map_err(write_err(&self.staging))? {
+                    let e = e.map_err(write_err(&self.staging))?;
+                    names.push(e.file_name());
+                }
+                names.sort();
+                for n in &names {
+                    let to = target.join(n);
+                    std::fs::rename(self.staging.join(n), &to).map_err(write_err(&to))?;
+                }
+                for e in std::fs::read_dir(&target).map_err(write_err(&target))? {
+                    let e = e.map_err(write_err(&target))?;
+                    let name = e.file_name();
+                    if self.contents.owns(&name.to_string_lossy()) && !names.contains(&name) {
+                        let _ = std::fs::remove_file(e.path());
+                    }
+                }
+                let _ = std::fs::remove_dir(&self.staging);
+            }
+        }
+        self.committed = true;
+        Ok(())
+    }
+}
+
+impl Drop for Staged {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.staging);
+        }
+    }
+}
+
+#[cfg(unix)]
+fn is_mount_point(meta: &std::fs::Metadata, parent: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt as _;
+    std::fs::metadata(parent).is_ok_and(|p| p.dev() != meta.dev())
+}
+
+#[cfg(not(unix))]
+fn is_mount_point(_: &std::fs::Metadata, _: &Path) -> bool {
+    false
 }
 
 #[cfg(test)]
@@ -58,5 +299,88 @@ mod tests {
         write_atomic(&path, "two").unwrap();
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "two");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    const OWN: Contents = Contents::Files(&["a.csv", "b.csv"]);
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut v: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        v.sort();
+        v
+    }
+
+    #[test]
+    fn contents_own_their_files_and_old_temporaries_only() {
+        assert!(OWN.owns("a.csv") && OWN.owns("a.csv.part") && OWN.owns("a.csv.12.0.tmp"));
+        assert!(!OWN.owns("c.csv") && !OWN.owns("a.csvx") && !OWN.owns("a.csv.bak"));
+        let frames = Contents::Numbered {
+            prefix: "frame_",
+            ext: ".png",
+        };
+        assert!(frames.owns("frame_0001.png") && frames.owns("frame_10000.png"));
+        assert!(!frames.owns("frame_.png") && !frames.owns("frame_01a.png"));
+    }
+
+    #[test]
+    fn a_staged_folder_appears_whole_on_commit_and_not_at_all_on_drop() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("out");
+        let s = Staged::new(&out, OWN).unwrap();
+        s.write("a.csv", "1").unwrap();
+        assert!(!out.exists(), "nothing visible before the commit");
+        drop(s);
+        assert_eq!(names(tmp.path()), Vec::<String>::new(), "dropped: no trace");
+        let s = Staged::new(&out, OWN).unwrap();
+        s.write("a.csv", "1").unwrap();
+        s.write("b.csv", "2").unwrap();
+        s.commit().unwrap();
+        assert_eq!(names(&out), ["a.csv", "b.csv"]);
+        // Replacing: a new folder whole, the old one's extra own file gone.
+        let s = Staged::new(&out, OWN).unwrap();
+        s.write("a.csv", "3").unwrap();
+        s.commit().unwrap();
+        assert_eq!(names(&out), ["a.csv"]);
+        assert_eq!(std::fs::read_to_string(out.join("a.csv")).unwrap(), "3");
+        assert_eq!(names(tmp.path()), ["out"]);
+    }
+
+    #[test]
+    fn a_folder_holding_other_files_keeps_them() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("out");
+        std::fs::create_dir(&out).unwrap();
+        std::fs::write(out.join("mine.txt"), "keep").unwrap();
+        std::fs::write(out.join("b.csv"), "stale").unwrap();
+        let s = Staged::new(&out, OWN).unwrap();
+        s.write("a.csv", "1").unwrap();
+        s.commit().unwrap();
+        assert_eq!(names(&out), ["a.csv", "mine.txt"]);
+        // A failed staging leaves it as it was.
+        let s = Staged::new(&out, OWN).unwrap();
+        s.write("a.csv", "2").unwrap();
+        drop(s);
+        assert_eq!(names(&out), ["a.csv", "mine.txt"]);
+        assert_eq!(std::fs::read_to_string(out.join("a.csv")).unwrap(), "1");
+    }
+
+    #[test]
+    fn a_file_in_the_way_is_an_error_that_names_it() {
+        let tmp = tempfile::tempdir().unwrap();
+        let out = tmp.path().join("out");
+        std::fs::write(&out, "x").unwrap();
+        let e = Staged::new(&out, OWN).unwrap_err();
+        assert!(e.to_string().contains("not a folder"), "{e}");
+        assert_eq!(e.path, out);
+        // A file where the staging folder goes: an error, the old folder untouched.
+        std::fs::remove_file(&out).unwrap();
+        std::fs::create_dir(&out).unwrap();
+        std::fs::write(out.join("a.csv"), "old").unwrap();
+        let blocker = tmp.path().join(format!(".out.tmp-{}", std::process::id()));
+        std::fs::write(&blocker, "").unwrap();
+        assert!(Staged::new(&out, OWN).is_err());
+        assert_eq!(std::fs::read_to_string(out.join("a.csv")).unwrap(), "old");
     }
 }

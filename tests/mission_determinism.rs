@@ -54,7 +54,7 @@ fn run(threads: usize, dir: &std::path::Path) -> (Vec<u8>, Vec<u8>) {
         threads,
         ..Default::default()
     };
-    run_to_dir(&s, options, None, dir, false).unwrap();
+    run_to_dir(&s, options, None, dir, false, || false).unwrap();
     (
         std::fs::read(dir.join("events.jsonl")).unwrap(),
         std::fs::read(dir.join("timeseries.csv")).unwrap(),

@@ -110,6 +110,9 @@ pub enum EndReason {
     /// Every target appeared and was done or abandoned (`mission.max_attempts_per_target`), at
     /// least one abandoned, with `mission.end_when_done`.
     AllTargetsSettled,
+    /// It was stopped from outside (SIGINT or SIGTERM to `covey run`) before any of the above;
+    /// what was simulated up to then is complete.
+    Interrupted,
 }
 
 impl EndReason {
@@ -119,6 +122,7 @@ impl EndReason {
             EndReason::Duration => "duration",
             EndReason::AllTargetsDone => "all targets done",
             EndReason::AllTargetsSettled => "all targets done or abandoned",
+            EndReason::Interrupted => "interrupted",
         }
     }
 }

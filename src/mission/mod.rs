@@ -295,6 +295,18 @@ impl Mission {
     pub fn run(
         &mut self,
         until_s: Option<f64>,
+        progress: impl FnMut(&Mission),
+    ) -> Result<(), MissionError> {
+        self.run_until_stopped(until_s, || false, progress)
+    }
+
+    /// [`Mission::run`] that also asks `stop` before every step: once it says true the mission
+    /// ends there as [`EndReason::Interrupted`], its last timeseries row and `end` event written
+    /// as at any other end (`covey run` on SIGINT/SIGTERM).
+    pub fn run_until_stopped(
+        &mut self,
+        until_s: Option<f64>,
+        stop: impl Fn() -> bool,
         mut progress: impl FnMut(&Mission),
     ) -> Result<(), MissionError> {
         let end = until_s.unwrap_or(self.scenario.mission.duration_s);
@@ -303,6 +315,10 @@ impl Mission {
         while self.ended.is_none() {
             if self.time_s() + 0.5 * dt >= end {
                 self.finish(EndReason::Duration);
+                break;
+            }
+            if stop() {
+                self.finish(EndReason::Interrupted);
                 break;
             }
             self.step()?;

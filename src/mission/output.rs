@@ -1,7 +1,7 @@
 //! Running a mission to files (`covey run`) and the real-time benchmark (`covey run --bench`).
 
 use super::{timeseries_csv, EventLog, Mission, MissionError, RunOptions, Summary};
-use crate::io::{write_atomic, write_err, WriteError};
+use crate::io::{write_err, Contents, Staged, WriteError};
 use crate::progress::Progress;
 use crate::scenario::Scenario;
 use std::io::BufWriter;
@@ -25,9 +25,16 @@ pub enum RunError {
     },
 }
 
+/// The files of a run's output folder.
+pub const RUN_FILES: Contents =
+    Contents::Files(&["events.jsonl", "timeseries.csv", "summary.json"]);
+
 /// Runs `scenario` until `until_s` (default: its duration) and writes `dir/events.jsonl`,
-/// `dir/timeseries.csv` and `dir/summary.json`. The event log is streamed to
-/// `events.jsonl.part` and renamed at the end, so a finished file is always complete; on a
+/// `dir/timeseries.csv` and `dir/summary.json`, the folder whole or not at all: everything is
+/// written into a hidden staging folder (the event log streamed) and put in place only once all
+/// three files are complete ([`Staged`]), so a failed write (a full disk) leaves the previous run
+/// as it was. `stop` is asked before every step: once it says true the mission ends there
+/// ([`super::EndReason::Interrupted`]) and what was simulated is written the same way. On a
 /// mission error everything computed up to then is still written before the error returns.
 pub fn run_to_dir(
     scenario: &Scenario,
@@ -35,17 +42,16 @@ pub fn run_to_dir(
     until_s: Option<f64>,
     dir: &Path,
     show_progress: bool,
+    stop: impl Fn() -> bool,
 ) -> Result<Summary, RunError> {
-    std::fs::create_dir_all(dir).map_err(write_err(dir))?;
-    let events = dir.join("events.jsonl");
-    let part = dir.join("events.jsonl.part");
-    let file = std::fs::File::create(&part).map_err(write_err(&part))?;
+    let staged = Staged::new(dir, RUN_FILES)?;
+    let file = staged.create("events.jsonl")?;
     let log = EventLog::to_writer(Box::new(BufWriter::with_capacity(1 << 20, file)));
     let mut mission = Mission::new(scenario, options, log);
     let end = until_s.unwrap_or(scenario.mission.duration_s);
     let mut bar = Progress::new("covey run", end, show_progress);
     let started = Instant::now();
-    let result = mission.run(until_s, |m| {
+    let result = mission.run_until_stopped(until_s, stop, |m| {
         let t = m.time_s();
         let super::Totals {
             collisions,
@@ -61,14 +67,17 @@ pub fn run_to_dir(
         );
     });
     bar.finish();
-    mission.log.finish().map_err(write_err(&part))?;
-    std::fs::rename(&part, &events).map_err(write_err(&events))?;
-    let ts = dir.join("timeseries.csv");
-    write_atomic(&ts, &timeseries_csv(&mission.timeseries)).map_err(write_err(&ts))?;
+    mission
+        .log
+        .finish()
+        .map_err(write_err(&staged.target().join("events.jsonl")))?;
+    // The writer holds the file open until the log is dropped; close it before the rename.
+    drop(std::mem::replace(&mut mission.log, EventLog::discard()));
+    staged.write("timeseries.csv", timeseries_csv(&mission.timeseries))?;
     let summary = mission.summary();
-    let sj = dir.join("summary.json");
     let json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
-    write_atomic(&sj, &json).map_err(write_err(&sj))?;
+    staged.write("summary.json", json)?;
+    staged.commit()?;
     result.map_err(|source| RunError::Mission {
         dir: dir.to_path_buf(),
         source,

@@ -187,19 +187,21 @@ impl Headless {
     }
 }
 
-/// Writes RGBA8 pixels as a PNG.
+/// Writes RGBA8 pixels as a PNG, atomically ([`crate::io::write_atomic`]: a failed write leaves
+/// the old file and no temporary).
 pub fn write_png(path: &Path, size: [u32; 2], rgba: &[u8]) -> Result<(), RenderError> {
     let err = |reason: String| RenderError::Png {
         path: path.to_path_buf(),
         reason,
     };
-    let file = std::fs::File::create(path).map_err(|e| err(e.to_string()))?;
-    let mut enc = png::Encoder::new(std::io::BufWriter::new(file), size[0], size[1]);
+    let mut bytes = Vec::new();
+    let mut enc = png::Encoder::new(&mut bytes, size[0], size[1]);
     enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
     let mut w = enc.write_header().map_err(|e| err(e.to_string()))?;
     w.write_image_data(rgba).map_err(|e| err(e.to_string()))?;
-    w.finish().map_err(|e| err(e.to_string()))
+    w.finish().map_err(|e| err(e.to_string()))?;
+    crate::io::write_atomic(path, &bytes).map_err(|e| err(e.to_string()))
 }
 
 /// Reads a PNG as RGBA8: its size and pixels.

@@ -10,7 +10,7 @@
 mod result;
 mod scenes;
 
-pub use result::{format_table, CreditRow, RoundCoalition, RoundsResult};
+pub use result::{format_table, CreditRow, RoundCoalition, RoundsResult, ROUNDS_FILES};
 pub use scenes::RoundScenes;
 
 use crate::game::{
@@ -27,8 +27,24 @@ pub fn run(
     rounds: u32,
     methods: &[Method],
 ) -> Result<RoundsResult, GameError> {
+    run_until_stopped(scenario, rounds, methods, || false)
+}
+
+/// [`run`] that asks `stop` before every round and, once it says true, returns the rounds played
+/// so far, each complete (`covey rounds` on SIGINT/SIGTERM; see
+/// [`RoundsResult::rounds_played`]). The methods run one after another, so a later method may
+/// have played fewer rounds, or none.
+pub fn run_until_stopped(
+    scenario: &Scenario,
+    rounds: u32,
+    methods: &[Method],
+    stop: impl Fn() -> bool,
+) -> Result<RoundsResult, GameError> {
     let mut out = RoundsResult::default();
     for &method in methods {
+        if stop() {
+            break;
+        }
         let mut standings = starting_standings(scenario);
         let selfish: BTreeMap<UavId, bool> = scenario
             .fleet
@@ -49,6 +65,9 @@ pub fn run(
             };
         push_credits(&mut out, 0, &standings);
         for round in 1..=rounds {
+            if stop() {
+                break;
+            }
             let played = play_round(scenario, round, method, &mut standings)?;
             out.coalitions.extend(played.coalitions);
             push_credits(&mut out, round, &standings);

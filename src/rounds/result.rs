@@ -12,6 +12,9 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
+/// The files of a rounds run's output folder.
+pub const ROUNDS_FILES: io::Contents = io::Contents::Files(&["rounds.csv", "credits.csv"]);
+
 /// One coalition of one round under one method.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RoundCoalition {
@@ -148,11 +151,23 @@ impl RoundsResult {
         s
     }
 
-    /// Writes `rounds.csv` and `credits.csv` into `dir` (created if needed), each atomically.
-    pub fn write(&self, dir: &Path) -> std::io::Result<()> {
-        io::output_dir(dir)?;
-        io::write_atomic(&dir.join("rounds.csv"), &self.rounds_csv())?;
-        io::write_atomic(&dir.join("credits.csv"), &self.credits_csv())
+    /// Writes `rounds.csv` and `credits.csv` as the folder `dir`, whole or not at all
+    /// ([`io::Staged`]: a failed write leaves the previous folder as it was).
+    pub fn write(&self, dir: &Path) -> Result<(), io::WriteError> {
+        let staged = io::Staged::new(dir, ROUNDS_FILES)?;
+        staged.write("rounds.csv", self.rounds_csv())?;
+        staged.write("credits.csv", self.credits_csv())?;
+        staged.commit()
+    }
+
+    /// The rounds `method` has played (its last credit row's round; 0 before the first).
+    pub fn rounds_played(&self, method: Method) -> u32 {
+        self.credits
+            .iter()
+            .filter(|c| c.method == method)
+            .map(|c| c.round)
+            .max()
+            .unwrap_or(0)
     }
 
     /// The summary printed after a run of `rounds` rounds of `scenario` with `methods`: per method

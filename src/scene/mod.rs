@@ -14,7 +14,7 @@ mod schedule;
 mod synthetic;
 mod timeline;
 
-pub use schedule::{Due, FrameSchedule, NoFrames, When};
+pub use schedule::{frame_file_name, Due, FrameSchedule, NoFrames, When, FRAME_FILES};
 pub use timeline::{collect, SceneSource, SourceError, Step, Timeline};
 
 use crate::game::CoverageRow;

@@ -6,7 +6,23 @@
 //! scene lies past it, or the source has ended. Plain data in, plain data out: no GPU, no files.
 
 use super::Scene;
+use crate::io::Contents;
 use std::ops::Range;
+
+/// The files of a `covey render --out-dir` folder: `frame_<digits>.png`.
+pub const FRAME_FILES: Contents = Contents::Numbered {
+    prefix: "frame_",
+    ext: ".png",
+};
+
+/// The file name of frame `number` (0-based) of `count`: `frame_0001.png` on, the number
+/// zero-padded to the digits of `count` (at least four), so the names sort in frame order
+/// (`frame_09999.png` before `frame_10000.png`). `covey render --every` learns `count` only at
+/// the end, so it stages its frames under their numbers and names them once all are drawn.
+pub fn frame_file_name(number: usize, count: usize) -> String {
+    let width = count.max(number + 1).to_string().len().max(4);
+    format!("frame_{:0width$}.png", number + 1)
+}
 
 /// When frames are due.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -144,6 +160,19 @@ mod tests {
         let drawn = run(When::Every(1.5), 2, &times).unwrap();
         let at: Vec<f64> = drawn.iter().map(|d| d.1).collect();
         assert_eq!(at, [0.0, 1.0, 3.0, 4.0]);
+    }
+
+    #[test]
+    fn frame_names_are_padded_to_the_count_and_sort_in_order() {
+        assert_eq!(frame_file_name(0, 1), "frame_0001.png");
+        assert_eq!(frame_file_name(9998, 9999), "frame_9999.png");
+        assert_eq!(frame_file_name(9998, 10_000), "frame_09999.png");
+        assert_eq!(frame_file_name(9999, 10_000), "frame_10000.png");
+        for count in [1, 9, 10, 9_999, 10_000, 123_456] {
+            let names: Vec<String> = (0..count).map(|n| frame_file_name(n, count)).collect();
+            assert!(names.windows(2).all(|w| w[0] < w[1]), "count {count}");
+            assert!(names.iter().all(|n| FRAME_FILES.owns(n)));
+        }
     }
 
     #[test]

@@ -57,6 +57,30 @@ impl Timeline {
         self.trust.push((step.scene.time_s, step.trust));
         self.frames.push(step.scene);
     }
+
+    /// Appends one produced step and forgets the oldest history, so memory is bounded by what is
+    /// kept, not by how long the source has run (issue 12, case 10): once `2 × keep` frames are
+    /// held the oldest are dropped down to `keep` (with their credits and trust, and the events
+    /// before the oldest frame left), and the events are cut to the newest `keep_events` the same
+    /// way. Dropping in batches keeps each push O(1) amortised; between drops up to `2 × keep`
+    /// frames and `2 × keep_events` events are held.
+    pub fn push_bounded(&mut self, step: Step, keep: usize, keep_events: usize) {
+        self.push(step);
+        let keep = keep.max(1);
+        if self.frames.len() >= 2 * keep {
+            let excess = self.frames.len() - keep;
+            self.frames.drain(..excess);
+            self.credits.drain(..excess);
+            self.trust.drain(..excess);
+            let first_s = self.frames[0].time_s;
+            let before = self.events.partition_point(|(t, _)| *t < first_s - 1e-9);
+            self.events.drain(..before);
+        }
+        if self.events.len() >= 2 * keep_events.max(1) {
+            let excess = self.events.len() - keep_events.max(1);
+            self.events.drain(..excess);
+        }
+    }
 }
 
 /// One step a [`SceneSource`] produces: a scene, what happened since the previous one, and the

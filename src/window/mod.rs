@@ -3,8 +3,9 @@
 //! Every frame is drawn offscreen by the same [`Renderer`] path as the PNGs (3-D pass, then egui:
 //! labels on the background layer and the panels), then copied to the surface; so
 //! `--screenshot` reads back exactly what the window shows. Frames are pulled from the source as
-//! playback needs them, so a live simulation can feed it; the time slider ranges over the frames
-//! produced so far.
+//! playback needs them, so a live simulation can feed it; only the newest frames are kept
+//! ([`kept_frames`]: memory is bounded by what is drawn, not by how far the source has run), and
+//! the time slider ranges over those.
 //!
 //! Controls: left drag orbits, right (or middle) drag pans, the wheel zooms, a click selects the
 //! UAV under the pointer.
@@ -23,6 +24,7 @@ use crate::scene::{Scene, SceneSource, SourceError, Timeline};
 use blit::Blit;
 use panels::{panels, UiAction};
 use player::Player;
+pub use player::{kept_frames, KEPT_EVENTS, KEPT_ITEMS, MAX_KEPT_FRAMES};
 use std::path::PathBuf;
 use std::sync::Arc;
 use winit::application::ApplicationHandler;
@@ -233,6 +235,7 @@ impl State {
             selected: None,
             screenshot,
             frames_drawn: 0,
+            keep: 0,
         };
         let start = cfg.start_time_s.unwrap_or(f64::NEG_INFINITY);
         player.produce_until(start, usize::MAX)?;

@@ -1,9 +1,10 @@
-//! Playback state of the window: the scene source, the timeline produced so far, the clock, the
-//! camera and the draw options the panels toggle. Plain state, no wgpu or winit.
+//! Playback state of the window: the scene source, the newest part of the timeline produced so
+//! far ([`kept_frames`]), the clock, the camera and the draw options the panels toggle. Plain
+//! state, no wgpu or winit.
 
 use crate::model::UavId;
 use crate::render::{Camera, CameraPreset, DrawOptions, Frame};
-use crate::scene::{SceneSource, SourceError, Timeline};
+use crate::scene::{Scene, SceneSource, SourceError, Timeline};
 use std::path::PathBuf;
 
 /// Playback and UI state.
@@ -21,6 +22,35 @@ pub(super) struct Player {
     pub(super) selected: Option<UavId>,
     pub(super) screenshot: Option<(PathBuf, u32)>,
     pub(super) frames_drawn: u32,
+    /// Frames the timeline keeps ([`kept_frames`] of the first scene; 0 before it).
+    pub(super) keep: usize,
+}
+
+/// Scene items (UAVs, targets and coalition members) the window's history may hold. A kept
+/// frame of the paper scenario (16 items) measured about 40 KB of resident memory with its
+/// credits, trust, strings and the allocator's overhead, so this is some 250 MB at most (twice
+/// this held between drops) and far less for small scenes, which [`MAX_KEPT_FRAMES`] caps.
+pub const KEPT_ITEMS: usize = 100_000;
+
+/// At most this many frames are kept for the time slider, however small the scene.
+pub const MAX_KEPT_FRAMES: usize = 500;
+
+/// Events kept for the event log panel (the newest).
+pub const KEPT_EVENTS: usize = 10_000;
+
+/// How many frames the window keeps behind the newest, for its time slider and trails
+/// (issue 12, case 10: memory bounded by what is drawn, not by history): [`KEPT_ITEMS`] shared
+/// out over a scene like `first`, at most [`MAX_KEPT_FRAMES`] and never fewer than a trail needs.
+/// The timeline holds between this and twice this ([`crate::scene::Timeline::push_bounded`]).
+pub fn kept_frames(first: &Scene, trail_frames: usize) -> usize {
+    let items = first.uavs.len()
+        + first.targets.len()
+        + first
+            .coalitions
+            .iter()
+            .map(|c| c.members.len() + 1)
+            .sum::<usize>();
+    (KEPT_ITEMS / items.max(1)).clamp(trail_frames + 1, MAX_KEPT_FRAMES.max(trail_frames + 1))
 }
 
 impl Player {
@@ -37,7 +67,12 @@ impl Player {
                 break;
             }
             match self.source.next_step()? {
-                Some(s) => self.timeline.push(s),
+                Some(s) => {
+                    if self.keep == 0 {
+                        self.keep = kept_frames(&s.scene, self.options.trail_frames);
+                    }
+                    self.timeline.push_bounded(s, self.keep, KEPT_EVENTS);
+                }
                 None => self.exhausted = true,
             }
         }

@@ -27,6 +27,7 @@ macro_rules! outln {
 }
 
 mod args;
+mod interrupt;
 mod json;
 #[cfg(feature = "render")]
 mod render;
@@ -120,6 +121,10 @@ fn main() -> ExitCode {
                 if io.kind() == std::io::ErrorKind::BrokenPipe {
                     return ExitCode::SUCCESS;
                 }
+            }
+            if let Some(i) = e.downcast_ref::<interrupt::Interrupted>() {
+                eprintln!("{i}");
+                return ExitCode::from(i.exit_code());
             }
             eprintln!("error: {e:#}");
             if e.downcast_ref::<BadInput>().is_some() {

@@ -2,8 +2,9 @@
 //! source from the flags, the frame schedule, and what is printed.
 
 use crate::args::{RenderArgs, Size, SourceArgs, SourceMode};
+use crate::interrupt::Stop;
 use crate::{load_scenario, BadInput};
-use anyhow::Context as _;
+use covey::io::Staged;
 use covey::render::{self, DrawOptions, Gpu, Headless};
 use covey::scene::{self, FrameSchedule, SceneSource, When};
 
@@ -113,15 +114,27 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         None => When::At(at.unwrap_or(1.0)),
     };
     let mut schedule = FrameSchedule::new(when, opts.trail_frames + 1);
-    if let Some(dir) = &a.out_dir {
-        std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
-    }
-    let path = |n: usize| match &a.out_dir {
-        Some(d) => d.join(format!("frame_{:04}.png", n + 1)),
+    // The frames folder is written whole: staged under the frames' numbers, named once their
+    // count is known (zero-padded to it), put in place at the end.
+    let staged = match &a.out_dir {
+        Some(d) => Some(Staged::new(d, scene::FRAME_FILES)?),
+        None => None,
+    };
+    // Only a frames folder catches SIGINT/SIGTERM (a single PNG is done in one go).
+    let stop = match &staged {
+        Some(_) => Some(Stop::catch()?),
+        None => None,
+    };
+    let asked = || stop.as_ref().is_some_and(Stop::asked);
+    let path = |n: usize| match &staged {
+        Some(st) => st.path(&format!("{n}.png")),
         None => a.out.clone(),
     };
     let mut last_s = 0.0;
     loop {
+        if asked() {
+            break;
+        }
         let next = src.next_step()?.map(|s| s.scene);
         let end = next.is_none();
         let due = schedule.feed(next).map_err(|e| BadInput(e.to_string()))?;
@@ -135,6 +148,13 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         }
     }
     let adapter = out.gpu.adapter_summary();
+    if let Some(st) = staged {
+        let count = schedule.due_so_far();
+        for n in 0..count {
+            st.rename(&format!("{n}.png"), &scene::frame_file_name(n, count))?;
+        }
+        st.commit()?;
+    }
     match &a.out_dir {
         Some(d) => outln!(
             "wrote {} frames ({}x{}) to {} on {adapter}",
@@ -149,6 +169,9 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
             size[0],
             size[1],
         )?,
+    }
+    if let (Some(d), Some(stop)) = (&a.out_dir, &stop) {
+        stop.check(|| format!("{} holds the frames drawn until then", d.display()))?;
     }
     Ok(())
 }

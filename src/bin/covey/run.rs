@@ -2,6 +2,7 @@
 //! (`--bench`).
 
 use crate::args::RunArgs;
+use crate::interrupt::Stop;
 use crate::{load_scenario, BadInput};
 use covey::mission::{self, RunOptions};
 use covey::scenario::Scenario;
@@ -76,7 +77,8 @@ fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
         out!("{}", report.text(s, a.options.threads))?;
         return Ok(());
     }
-    let summary = mission::run_to_dir(s, a.options, a.until, &a.out, !a.quiet)?;
+    let stop = Stop::catch()?;
+    let summary = mission::run_to_dir(s, a.options, a.until, &a.out, !a.quiet, || stop.asked())?;
     if !a.quiet {
         out!("{}", summary.text())?;
         outln!(
@@ -85,6 +87,15 @@ fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
             a.out.join("timeseries.csv").display(),
             a.out.join("summary.json").display()
         )?;
+    }
+    if summary.ended == Some(mission::EndReason::Interrupted) {
+        stop.check(|| {
+            format!(
+                "stopped at t = {:.3} s; {} holds the complete run up to then, marked \"ended\": \"interrupted\"",
+                summary.sim_time_s,
+                a.out.display()
+            )
+        })?;
     }
     Ok(())
 }
