@@ -397,3 +397,19 @@ fn the_defaults_are_inside_every_limit() {
     assert!(s.field.radius_m / s.fleet[0].sensing_radius_m < limits::MAX_FIELD_PER_SENSING_RADIUS);
     assert!(s.warnings.is_empty());
 }
+
+/// Ids are checked as ranges, so two big templates that share ids give one message naming the
+/// shared range, not one per id.
+#[test]
+fn overlapping_templates_name_the_shared_ids_once() {
+    let source = format!(
+        "{HEAD}\n[[uav]]\nid = 1\ncount = 50000\nresources = [1.0]\n\n[[uav]]\nid = 40001\ncount = 20000\nresources = [1.0]\n"
+    );
+    let e = scenario::parse(&source, "d.toml").unwrap_err();
+    assert_eq!(e.issues().len(), 1, "{e}");
+    assert_eq!(e.issues()[0].field, "uav[1].id");
+    assert_eq!(
+        e.issues()[0].message,
+        "duplicate UAV ids 40001 to 50000 (already used by uav[0])"
+    );
+}
