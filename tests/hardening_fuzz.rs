@@ -7,6 +7,8 @@
 //! JSON. Every run must hold:
 //!
 //! - exit 0, or exit 2 with a message that names the file and says where (line, column or field);
+//!   the one exit 1 allowed is the paper's SOCP bisection stopping on a badly scaled input
+//!   (Clarabel's status named), and then the exact solver must answer the same input;
 //! - no panic (exit 101, "panicked");
 //! - bounded memory: the child runs under `ulimit -v` (an address-space cap, 4 GiB), so a
 //!   blow-up is an allocation failure the test sees, not a machine brought down;
@@ -200,7 +202,7 @@ fn judge(
                 || stderr.contains("column"));
         prop_assert!(located, "exit 2 without a located message: {}", context());
     }
-    if code == 0 && matches!(what, "solve" | "beamform") {
+    if code == 0 && matches!(what, "solve" | "beamform" | "beamform (exact)") {
         // serde_json writes a non-finite float as `null`, and solve and beamform print no
         // other null: any is a number that failed.
         let v: serde_json::Value = serde_json::from_str(&stdout)
@@ -256,7 +258,19 @@ fn check_one(seed: usize, muts: &[Mutation]) -> Result<(), TestCaseError> {
             }
         }
         Reader::Solve => judge("solve", p, &text, covey(&["solve", p]))?,
-        Reader::Beamform => judge("beamform", p, &text, covey(&["beamform", p]))?,
+        Reader::Beamform => {
+            let run = covey(&["beamform", p]);
+            if run.0 == 1 && run.2.contains("SOCP solver stopped") {
+                // The paper's interior-point bisection may stop on a badly scaled (but valid)
+                // input; that is exit 1 naming Clarabel's status, never a wrong answer. The
+                // exact solver must then answer the same input.
+                let exact = text.replace("\"socp\"", "\"exact\"");
+                std::fs::write(&path, &exact).expect("write input");
+                judge("beamform (exact)", p, &exact, covey(&["beamform", p]))?;
+            } else {
+                judge("beamform", p, &text, run)?;
+            }
+        }
     }
     Ok(())
 }
