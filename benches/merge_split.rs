@@ -1,9 +1,15 @@
 //! Merge-and-split for one leader with 10, 100, 1 000 and 10 000 bidders (issue "The coalition
 //! game", Speed). `merge_split` times the algorithm on a prepared task context; `formation`
 //! includes building that context (bids, distances and channel draws) as a leader would.
+//! `crowd` is issue 12's case 5: one task that needs most of 400 or 1 000 bidders holding
+//! U(0, 0.1) of each type, so the coalition grows to hundreds of members; and the negotiation of
+//! 200 such tasks over 800 UAVs.
 //! Run: `cargo bench --bench merge_split`.
 
-use covey::game::{merge_split, random_instance, InstanceTask, TaskContext};
+use covey::game::{
+    crowd_instance, form_coalitions, merge_split, random_instance, InstanceTask, Method,
+    TaskContext,
+};
 use covey::rng::{stream, Purpose};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
 use std::hint::black_box;
@@ -39,5 +45,48 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, bench);
+fn crowd(c: &mut Criterion) {
+    let mut g = c.benchmark_group("crowd");
+    g.sample_size(20);
+    for n in [400usize, 1_000] {
+        let mut rng = stream(5, Purpose::TargetGenerator, &[n as u64 + 1]);
+        let instance = crowd_instance(&mut rng, n + 1, 1, 0.8, 7);
+        let problem = instance.problem();
+        let task = instance.task();
+        let bidders = instance.bidders();
+        let ctx = TaskContext::new(&problem, task, &bidders).unwrap();
+        let formed = merge_split(&ctx, &[]).unwrap();
+        eprintln!(
+            "crowd n = {n}: coalition of {} (merges {}, splits {}), v = {:.4}, feasible {}",
+            formed.members.len(),
+            formed.merges,
+            formed.splits,
+            formed.value.total,
+            formed.value.feasible
+        );
+        g.bench_with_input(BenchmarkId::new("merge_split", n), &n, |b, _| {
+            b.iter(|| black_box(merge_split(&ctx, &[]).unwrap()))
+        });
+        g.bench_with_input(BenchmarkId::new("form_coalitions", n), &n, |b, _| {
+            b.iter(|| black_box(form_coalitions(&problem, Method::MergeSplit).unwrap()))
+        });
+    }
+    let mut rng = stream(5, Purpose::TargetGenerator, &[800, 200]);
+    let instance = crowd_instance(&mut rng, 800, 200, 0.8, 7);
+    let problem = instance.problem();
+    let f = form_coalitions(&problem, Method::MergeSplit).unwrap();
+    eprintln!(
+        "crowd 200 tasks / 800 UAVs: {} rounds, {} No answers, {} formed",
+        f.negotiation_rounds,
+        f.no_answers,
+        f.coalitions.iter().filter(|c| c.formed).count()
+    );
+    g.sample_size(10);
+    g.bench_function("form_coalitions/200 tasks, 800 UAVs", |b| {
+        b.iter(|| black_box(form_coalitions(&problem, Method::MergeSplit).unwrap()))
+    });
+    g.finish();
+}
+
+criterion_group!(benches, bench, crowd);
 criterion_main!(benches);

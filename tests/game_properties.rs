@@ -2,13 +2,14 @@
 //! overlap, each leader is in its own coalition, every member bid for its task, merge-and-split
 //! never beats the exhaustive optimum, credits stay in `[0, C]`, the negotiation ends within
 //! `1 + m_s` rounds, the result does not depend on the order of UAVs in the input, trust's filter
-//! changes nothing while every UAV has delivered what it committed, and no UAV under `trust_min`
-//! joins or leads a coalition.
+//! changes nothing while every UAV has delivered what it committed, no UAV under `trust_min`
+//! joins or leads a coalition, and the incremental evaluation of merge-and-split (running sums)
+//! gives the from-scratch value bit for bit and the from-scratch reference's coalition.
 
 use covey::comms::CommsSettings;
 use covey::game::{
-    execute, form_coalitions, update_credits, Channels, GameSettings, Instance, Method,
-    NegotiationEvent, TrustMode,
+    bidders_for, execute, form_coalitions, merge_split, update_credits, Accumulator, Channels,
+    GameSettings, Instance, Method, NegotiationEvent, TaskContext, TrustMode,
 };
 use covey::model::{Behaviour, ResourceType, Task, Trust, Uav, UavId};
 use covey::rng::{stream, uniform, Purpose};
@@ -191,5 +192,150 @@ proptest! {
         let b = form_coalitions(&shuffled.problem(), Method::MergeSplit).unwrap();
         prop_assert_eq!(a.coalitions, b.coalitions);
         prop_assert_eq!(a.negotiation_rounds, b.negotiation_rounds);
+    }
+}
+
+/// Merge-and-split written the slow way, every candidate move valued from scratch with
+/// [`TaskContext::value`]: the reference the incremental one must match member for member and
+/// bit for bit.
+fn merge_split_from_scratch(ctx: &TaskContext<'_>) -> (Vec<usize>, covey::game::Value) {
+    let g = ctx.game().clone();
+    let n = ctx.len();
+    let mut set: Vec<usize> = vec![0];
+    let mut value = ctx.value(&set).unwrap();
+    loop {
+        loop {
+            let mut best: Option<(usize, covey::game::Value)> = None;
+            for u in (1..n).filter(|u| !set.contains(u)) {
+                let mut with = set.clone();
+                with.push(u);
+                let v = ctx.value(&with).unwrap();
+                if best.as_ref().is_none_or(|(_, b)| v.total > b.total) {
+                    best = Some((u, v));
+                }
+            }
+            match best {
+                Some((u, v)) if v.total > value.total + g.value_epsilon => {
+                    set.push(u);
+                    value = v;
+                }
+                _ => break,
+            }
+        }
+        set.sort_unstable();
+        let removable: Vec<usize> = set.iter().copied().filter(|&i| i != 0).collect();
+        let mut subsets: Vec<Vec<usize>> = Vec::new();
+        if set.len() < g.split_exhaustive_below {
+            for mask in 1u64..(1u64 << removable.len()) {
+                subsets.push(
+                    (0..removable.len())
+                        .filter(|b| mask >> b & 1 == 1)
+                        .map(|b| removable[b])
+                        .collect(),
+                );
+            }
+        } else {
+            for (a, &x) in removable.iter().enumerate() {
+                subsets.push(vec![x]);
+                if g.split_max >= 2 {
+                    subsets.extend(removable[a + 1..].iter().map(|&y| vec![x, y]));
+                }
+            }
+        }
+        let mut best: Option<(Vec<usize>, covey::game::Value)> = None;
+        for drop in subsets {
+            let rest: Vec<usize> = set.iter().copied().filter(|i| !drop.contains(i)).collect();
+            let v = ctx.value(&rest).unwrap();
+            let better = match &best {
+                None => true,
+                Some((d, b)) => v.total > b.total || (v.total == b.total && drop.len() < d.len()),
+            };
+            if better {
+                best = Some((drop, v));
+            }
+        }
+        match best {
+            Some((drop, v)) if v.total > value.total + g.value_epsilon => {
+                set.retain(|i| !drop.contains(i));
+                value = v;
+            }
+            _ => break,
+        }
+    }
+    set.sort_unstable();
+    (set, value)
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 64, ..ProptestConfig::default() })]
+
+    /// The running sums give, for `v(S ∪ {u})`, `v(S \ T)` and `v(S)`, exactly the bits a
+    /// from-scratch evaluation of that set gives (in any member order), along a random walk of
+    /// joins and leaves; the incremental SNR agrees with `comms::snr` to rounding. Base noise
+    /// 0, small and large exercises the relay SNR's saturated-prefix paths.
+    #[test]
+    fn incremental_value_is_the_from_scratch_value(seed in any::<u64>(), n_uav in 2usize..40, n_res in 1usize..5,
+                                                   noise in prop::sample::select(vec![0.0, 1e-3, 1.0, 30.0]),
+                                                   steps in prop::collection::vec(any::<u16>(), 1..24)) {
+        let inst = instance(seed, n_uav, n_res, 1);
+        let mut p = inst.problem();
+        p.base.noise = noise;
+        let task = &inst.tasks[0];
+        let bidders = bidders_for(&p, task, &BTreeSet::new());
+        let ctx = TaskContext::new(&p, task, &bidders).unwrap();
+        let n = ctx.len();
+        let mut set: Vec<usize> = vec![0];
+        let mut acc = Accumulator::of(&ctx, &set);
+        for step in steps {
+            let v = acc.value(&ctx).unwrap();
+            prop_assert_eq!(v, ctx.value(&set).unwrap());
+            let mut reversed = set.clone();
+            reversed.reverse();
+            prop_assert_eq!(v, ctx.value(&reversed).unwrap());
+            let relays: Vec<_> = set.iter().map(|&i| ctx.candidates[i].relay).collect();
+            let snr = covey::comms::snr(&relays, noise, &inst.comms).unwrap();
+            prop_assert!((v.snr - snr).abs() <= 1e-12 * snr.abs().max(1e-300), "SNR {} vs comms {}", v.snr, snr);
+            for u in (0..n).filter(|u| !set.contains(u)) {
+                let mut with = set.clone();
+                with.push(u);
+                prop_assert_eq!(acc.value_with(&ctx, u).unwrap(), ctx.value(&with).unwrap(), "with {}", u);
+            }
+            for (a, &x) in set.iter().enumerate() {
+                for drop in std::iter::once(vec![x]).chain(set[a + 1..].iter().map(|&y| vec![x, y])) {
+                    let rest: Vec<usize> = set.iter().copied().filter(|i| !drop.contains(i)).collect();
+                    prop_assert_eq!(acc.value_without(&ctx, &drop).unwrap(), ctx.value(&rest).unwrap(), "without {:?}", drop);
+                }
+            }
+            // Join a non-member or drop a member, as the step's bits say.
+            let outside: Vec<usize> = (1..n).filter(|u| !set.contains(u)).collect();
+            let inside: Vec<usize> = set.iter().copied().filter(|&i| i != 0).collect();
+            if step & 1 == 0 && !outside.is_empty() || inside.is_empty() {
+                if let Some(&u) = outside.get(step as usize / 2 % outside.len().max(1)) {
+                    acc.add(&ctx, u);
+                    set.push(u);
+                }
+            } else {
+                let d = inside[step as usize / 2 % inside.len()];
+                acc.remove(&ctx, d);
+                set.retain(|&i| i != d);
+            }
+        }
+    }
+
+    /// Merge-and-split on running sums forms the coalition, and the value, that the
+    /// from-scratch reference forms.
+    #[test]
+    fn merge_split_matches_the_from_scratch_reference(seed in any::<u64>(), n_uav in 2usize..30, n_res in 1usize..5,
+                                                      noise in prop::sample::select(vec![0.0, 1.0, 30.0])) {
+        let inst = instance(seed, n_uav, n_res, 1);
+        let mut p = inst.problem();
+        p.base.noise = noise;
+        let task = &inst.tasks[0];
+        let bidders = bidders_for(&p, task, &BTreeSet::new());
+        let ctx = TaskContext::new(&p, task, &bidders).unwrap();
+        let fast = merge_split(&ctx, &[]).unwrap();
+        let (members, value) = merge_split_from_scratch(&ctx);
+        prop_assert_eq!(&fast.members, &members);
+        prop_assert_eq!(fast.value, value);
     }
 }

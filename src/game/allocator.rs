@@ -51,9 +51,5 @@ pub(super) fn with_fixed(ctx: &TaskContext<'_>, fixed: &[usize]) -> (Vec<usize>,
 
 /// The value accumulator of `members` (the running sums `v(S)` is computed from).
 pub(super) fn accumulate(ctx: &TaskContext<'_>, members: &[usize]) -> Accumulator {
-    let mut acc = Accumulator::new(ctx);
-    for &i in members {
-        acc.add(ctx, i);
-    }
-    acc
+    Accumulator::of(ctx, members)
 }

@@ -31,6 +31,17 @@ pub fn random_uavs(
     half_width_m: f64,
     resources: usize,
 ) -> Vec<Uav> {
+    uavs_holding(rng, count, half_width_m, resources, (0.2, 1.0))
+}
+
+/// [`random_uavs`] with the amounts uniform in `[lo, hi)`.
+fn uavs_holding(
+    rng: &mut impl rand::RngCore,
+    count: usize,
+    half_width_m: f64,
+    resources: usize,
+    (lo, hi): (f64, f64),
+) -> Vec<Uav> {
     (1..=count as u32)
         .map(|id| Uav {
             id,
@@ -40,7 +51,7 @@ pub fn random_uavs(
                 uniform(rng, 50.0, 150.0),
             ),
             speed_mps: 10.0,
-            resources: (0..resources).map(|_| uniform(rng, 0.2, 1.0)).collect(),
+            resources: (0..resources).map(|_| uniform(rng, lo, hi)).collect(),
             credit: uniform(rng, 0.0, 1.0),
             power_max_w: 10.0,
             noise: 1.0,
@@ -110,6 +121,48 @@ pub fn random_instance(
             position,
             requirement,
         }],
+        resources,
+        uavs,
+        game: GameSettings {
+            kappa: 2.5,
+            snr_threshold: 0.05,
+            ..Default::default()
+        },
+        comms: CommsSettings::default(),
+        channels: Channels::drawn(channel_seed, 0),
+    }
+}
+
+/// An instance whose tasks need most of the fleet (issue 12, case 5): five consumable types,
+/// `uavs` UAVs as [`random_uavs`] draws them but holding amounts uniform in `[0, 0.1)`, then
+/// `tasks` tasks led by U1, U2, …, each at a point uniform in `[−300, 300]²` on the ground and
+/// requiring `share / tasks` of the fleet's expected total of each type
+/// (`share · uavs · 0.05 / tasks`); `κ = 2.5`, `SNR_thr = 0.05`, channels from `channel_seed`.
+/// One task with `share = 0.8` needs about 80 % of every bidder's amounts.
+pub fn crowd_instance(
+    rng: &mut impl rand::RngCore,
+    uavs: usize,
+    tasks: usize,
+    share: f64,
+    channel_seed: u64,
+) -> Instance {
+    let resources = consumable_types(5);
+    let uavs = uavs_holding(rng, uavs, 500.0, resources.len(), (0.0, 0.1));
+    let need = share * uavs.len() as f64 * 0.05 / tasks.max(1) as f64;
+    let tasks = (1..=tasks.min(uavs.len()) as u32)
+        .map(|id| Task {
+            id,
+            leader: id,
+            position: DVec3::new(
+                uniform(rng, -300.0, 300.0),
+                uniform(rng, -300.0, 300.0),
+                0.0,
+            ),
+            requirement: vec![need; resources.len()],
+        })
+        .collect();
+    Instance {
+        tasks,
         resources,
         uavs,
         game: GameSettings {

@@ -5,8 +5,8 @@
 //! Best merge first (largest gain; ties by UAV id), best split first (largest gain; ties by fewer
 //! members dropped, then by id order), repeated until neither changes `v(S_k)` by more than `ε_v`.
 
-use super::allocator::{accumulate, Allocator, Formed};
-use super::{GameError, TaskContext, Value};
+use super::allocator::{Allocator, Formed};
+use super::{Accumulator, GameError, TaskContext, Value};
 
 /// [`merge_split`] as an [`Allocator`].
 pub struct MergeSplit;
@@ -23,6 +23,10 @@ const MAX_STEPS: u32 = 100_000;
 
 /// Runs merge-and-split over every candidate of `ctx`, keeping `fixed` (candidate indices, e.g.
 /// followers that already said Yes) and the leader in the coalition.
+///
+/// Each candidate move is evaluated from the coalition's running sums ([`Accumulator`]):
+/// `O(|J_k|)` per merge or split tried rather than a pass over `S`, with the same bits as
+/// [`TaskContext::value`] of the resulting set.
 pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
     let n = ctx.len();
     let eps = ctx.game().value_epsilon;
@@ -32,8 +36,8 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
         is_fixed[f] = true;
     }
     let mut in_s = is_fixed.clone();
-    let mut members: Vec<usize> = (0..n).filter(|&i| in_s[i]).collect();
-    let mut acc = accumulate(ctx, &members);
+    let start: Vec<usize> = (0..n).filter(|&i| in_s[i]).collect();
+    let mut acc = Accumulator::of(ctx, &start);
     let mut value = acc.value(ctx)?;
     let (mut merges, mut splits) = (0u32, 0u32);
 
@@ -41,12 +45,7 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
         // Merge: the singleton with the largest gain joins, while any gain exceeds ε_v.
         loop {
             let mut best: Option<(usize, Value)> = None;
-            for (u, _) in in_s
-                .iter()
-                .enumerate()
-                .skip(1)
-                .filter(|(_, &member)| !member)
-            {
+            for u in (1..n).filter(|&u| !in_s[u]) {
                 let v = acc.value_with(ctx, u)?;
                 if best.as_ref().is_none_or(|(_, b)| v.total > b.total) {
                     best = Some((u, v));
@@ -56,7 +55,6 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
                 Some((u, v)) if v.total > value.total + eps && merges + splits < MAX_STEPS => {
                     in_s[u] = true;
                     acc.add(ctx, u);
-                    members.push(u);
                     value = v;
                     merges += 1;
                 }
@@ -64,9 +62,9 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
             }
         }
         // Split: drop the subset T of non-fixed followers whose removal gains most.
-        members.sort_unstable();
-        let removable: Vec<usize> = members.iter().copied().filter(|&i| !is_fixed[i]).collect();
-        let Some((drop, v)) = best_split(ctx, &members, &removable)? else {
+        let size = in_s.iter().filter(|&&m| m).count();
+        let removable: Vec<usize> = (0..n).filter(|&i| in_s[i] && !is_fixed[i]).collect();
+        let Some((drop, v)) = best_split(ctx, &mut acc, size, &removable)? else {
             break;
         };
         if v.total <= value.total + eps {
@@ -74,15 +72,13 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
         }
         for &d in &drop {
             in_s[d] = false;
+            acc.remove(ctx, d);
         }
-        members.retain(|&i| in_s[i]);
-        acc = accumulate(ctx, &members);
         value = v;
         splits += 1;
     }
-    members.sort_unstable();
     Ok(Formed {
-        members,
+        members: (0..n).filter(|&i| in_s[i]).collect(),
         value,
         merges,
         splits,
@@ -90,10 +86,11 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
 }
 
 /// The best `(T, v(S \ T))` over the subsets merge-and-split tries, or `None` when nothing is
-/// removable.
+/// removable. `size` is `|S|`; `removable` its non-fixed followers, ascending.
 fn best_split(
     ctx: &TaskContext<'_>,
-    members: &[usize],
+    acc: &mut Accumulator,
+    size: usize,
     removable: &[usize],
 ) -> Result<Option<(Vec<usize>, Value)>, GameError> {
     let m = removable.len();
@@ -102,45 +99,37 @@ fn best_split(
     }
     let g = ctx.game();
     let mut best: Option<(Vec<usize>, Value)> = None;
-    let mut consider = |drop: Vec<usize>| -> Result<(), GameError> {
-        let rest: Vec<usize> = members
-            .iter()
-            .copied()
-            .filter(|i| !drop.contains(i))
-            .collect();
-        let v = accumulate(ctx, &rest).value(ctx)?;
+    let mut consider = |drop: &[usize]| -> Result<(), GameError> {
+        let v = acc.value_without(ctx, drop)?;
         let better = match &best {
             None => true,
             Some((d, b)) => v.total > b.total || (v.total == b.total && drop.len() < d.len()),
         };
         if better {
-            best = Some((drop, v));
+            best = Some((drop.to_vec(), v));
         }
         Ok(())
     };
-    if members.len() < g.split_exhaustive_below {
+    if size < g.split_exhaustive_below {
         // Every non-empty subset of the removable followers, smallest masks first.
+        let mut drop = Vec::with_capacity(m);
         for mask in 1u64..(1u64 << m) {
-            consider(
-                (0..m)
-                    .filter(|b| mask >> b & 1 == 1)
-                    .map(|b| removable[b])
-                    .collect(),
-            )?;
+            drop.clear();
+            drop.extend((0..m).filter(|b| mask >> b & 1 == 1).map(|b| removable[b]));
+            consider(&drop)?;
         }
     } else {
         // Subsets of at most `split_max` followers, in lexicographic order.
-        let mut stack: Vec<usize> = Vec::new();
         fn walk(
             start: usize,
             removable: &[usize],
             stack: &mut Vec<usize>,
             max: usize,
-            f: &mut dyn FnMut(Vec<usize>) -> Result<(), GameError>,
+            f: &mut dyn FnMut(&[usize]) -> Result<(), GameError>,
         ) -> Result<(), GameError> {
             for i in start..removable.len() {
                 stack.push(removable[i]);
-                f(stack.clone())?;
+                f(stack)?;
                 if stack.len() < max {
                     walk(i + 1, removable, stack, max, f)?;
                 }
@@ -148,7 +137,7 @@ fn best_split(
             }
             Ok(())
         }
-        walk(0, removable, &mut stack, g.split_max, &mut consider)?;
+        walk(0, removable, &mut Vec::new(), g.split_max, &mut consider)?;
     }
     Ok(best)
 }

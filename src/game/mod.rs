@@ -6,28 +6,34 @@
 //! but the channel streams keyed by the seed it is given. It never depends on physics or
 //! rendering.
 
+mod accumulator;
 mod allocator;
 mod closest;
 mod closest_prune;
 mod credit;
+mod exact_sum;
 mod execution;
 mod exhaustive;
 mod instances;
 mod merge_split;
 mod metrics;
 mod negotiation;
+mod relay_snr;
 mod settings;
 mod trust;
 mod value;
 
 pub use crate::model::SettingError;
+pub use accumulator::Accumulator;
 pub use allocator::{Allocator, Formed};
 pub use closest::{closest, Closest};
 pub use closest_prune::{closest_prune, ClosestPrune};
 pub use credit::{update_credits, CreditUpdate};
 pub use execution::{execute, Outcome};
 pub use exhaustive::{exhaustive, Exhaustive, EXHAUSTIVE_MAX_BIDDERS};
-pub use instances::{consumable_types, random_instance, random_uavs, Instance, InstanceTask};
+pub use instances::{
+    consumable_types, crowd_instance, random_instance, random_uavs, Instance, InstanceTask,
+};
 pub use merge_split::{merge_split, MergeSplit};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
 pub use negotiation::{
@@ -36,7 +42,7 @@ pub use negotiation::{
 };
 pub use settings::{CreditOnShortfall, GameSettings, TrustMode};
 pub use trust::{delivered_share, update_trust, TrustUpdate};
-pub use value::{gamma, gamma_1, Accumulator, Candidate, TaskContext, Terms, Value};
+pub use value::{gamma, gamma_1, Candidate, TaskContext, Terms, Value};
 
 use crate::comms::{self, ChannelPair, CommsError, CommsSettings, Relay};
 use crate::model::{Base, ResourceType, Task, TaskId, Uav, UavId};

@@ -496,7 +496,8 @@ impl<'p, 'a> Negotiation<'p, 'a> {
         let round = self.rounds;
         let mut asked: BTreeMap<UavId, Vec<(usize, f64)>> = BTreeMap::new();
         for (p, (t, ctx, members)) in proposals.iter().enumerate() {
-            for &i in members.iter().skip(1) {
+            let utilities = ctx.follower_utilities(members);
+            for (&i, &utility) in members.iter().zip(&utilities).skip(1) {
                 let id = ctx.candidates[i].id;
                 if self.kept.get(&t.id).is_some_and(|k| k.contains(&id)) {
                     continue;
@@ -506,10 +507,7 @@ impl<'p, 'a> Negotiation<'p, 'a> {
                     task: t.id,
                     uav: id,
                 }));
-                asked
-                    .entry(id)
-                    .or_default()
-                    .push((p, ctx.follower_utility(i, members)));
+                asked.entry(id).or_default().push((p, utility));
             }
         }
         let mut got_no = vec![false; proposals.len()];

@@ -2,11 +2,15 @@
 //!
 //! A [`TaskContext`] holds, for one task, everything a value evaluation needs about the leader and
 //! its bidders (credits, travel times, resource amounts of the required types, relay channels),
-//! laid out flat so that merge-and-split can evaluate `v(S ∪ {u})` for every bidder `u` in
-//! `O(|J_k| + |S|)` each through an [`Accumulator`].
+//! laid out flat, with each sum's terms on an exact [`Grid`] and the relays reduced once, so that
+//! merge-and-split can evaluate `v(S ∪ {u})` and `v(S \ T)` through an [`Accumulator`] in
+//! `O(|J_k|)` each (plus the SNR's saturated prefix; see `relay_snr`), bit for bit equal to
+//! [`TaskContext::value`] from scratch.
 
-use super::{GameError, GameSettings, Problem};
-use crate::comms::{self, CommsSettings, Relay};
+use super::exact_sum::Grid;
+use super::relay_snr::RelayTable;
+use super::{Accumulator, GameError, GameSettings, Problem};
+use crate::comms::{CommsSettings, Relay, SolverKind};
 use crate::model::{Task, UavId};
 use serde::Serialize;
 
@@ -88,9 +92,22 @@ pub struct TaskContext<'a> {
     amounts: Vec<f64>,
     /// `f_δ(ρ) = κ ρ / v̄`.
     pub f_delta_s: f64,
-    game: &'a GameSettings,
-    comms: &'a CommsSettings,
-    base_noise: f64,
+    /// For each required type: the grid its sums are exact on.
+    pub(super) grids: Vec<Grid>,
+    /// `r_i^j` on the grid of type `j`, laid out as `amounts`.
+    pub(super) fixed_amounts: Vec<i128>,
+    /// The grid of the followers' credit sum.
+    pub(super) credit_grid: Grid,
+    /// `C_i` on `credit_grid`.
+    pub(super) fixed_credits: Vec<i128>,
+    /// For each required type: sums below this (on its grid) are short of `τ^j / (1 + ε)` by a
+    /// margin no rounding closes, so the term is `−L` without dividing (0 for non-consumables).
+    pub(super) short_below: Vec<i128>,
+    /// The reduced relays (the exact solver; `None` with `socp`, which solves each set anew).
+    pub(super) relay_table: Option<RelayTable>,
+    pub(super) game: &'a GameSettings,
+    pub(super) comms: &'a CommsSettings,
+    pub(super) base_noise: f64,
 }
 
 impl<'a> TaskContext<'a> {
@@ -123,6 +140,12 @@ impl<'a> TaskContext<'a> {
             candidates: Vec::with_capacity(ids.len() + 1),
             amounts: Vec::new(),
             f_delta_s: problem.f_delta_s(),
+            grids: Vec::new(),
+            fixed_amounts: Vec::new(),
+            credit_grid: Grid::fitted([]),
+            fixed_credits: Vec::new(),
+            short_below: Vec::new(),
+            relay_table: None,
             game: problem.game,
             comms: problem.comms,
             base_noise: problem.base.noise,
@@ -145,8 +168,57 @@ impl<'a> TaskContext<'a> {
             });
             ctx.amounts
                 .extend(ctx.required.iter().map(|&j| uav.resources[j]));
+            let held = ctx.required.iter().map(|&j| uav.resources[j]);
+            if !(uav.credit.is_finite() && uav.credit >= 0.0)
+                || held.into_iter().any(|r| !(r.is_finite() && r >= 0.0))
+            {
+                return Err(GameError::BadTask {
+                    task: task.id,
+                    reason: format!(
+                        "UAV {id}: credit and resource amounts must be finite numbers ≥ 0"
+                    ),
+                });
+            }
         }
+        ctx.fit_grids();
         Ok(ctx)
+    }
+
+    /// Fits every sum's grid to the candidates and puts their terms on it.
+    fn fit_grids(&mut self) {
+        let types = self.required.len();
+        self.grids = (0..types)
+            .map(|j| Grid::fitted((0..self.len()).map(|i| self.amounts(i)[j])))
+            .collect();
+        self.fixed_amounts = (0..self.len())
+            .flat_map(|i| (0..types).map(move |j| (i, j)))
+            .map(|(i, j)| self.grids[j].fix(self.amounts(i)[j]))
+            .collect();
+        let eps = self.game.gamma_epsilon;
+        self.short_below = (0..types)
+            .map(|j| {
+                let lower = self.tau[j] / (1.0 + eps) * (1.0 - 2f64.powi(-30));
+                if self.consumable[j] && lower.is_finite() && lower > 0.0 {
+                    self.grids[j].fix(lower)
+                } else {
+                    0
+                }
+            })
+            .collect();
+        self.credit_grid = Grid::fitted(self.candidates.iter().skip(1).map(|c| c.credit));
+        self.fixed_credits = self
+            .candidates
+            .iter()
+            .map(|c| self.credit_grid.fix(c.credit))
+            .collect();
+        self.relay_table = (self.comms.solver == SolverKind::Exact)
+            .then(|| RelayTable::new(self.candidates.iter().map(|c| &c.relay), self.base_noise));
+    }
+
+    /// `r_i^j` of candidate `i` on the grids, for the required types.
+    pub(super) fn fixed_amounts(&self, i: usize) -> &[i128] {
+        let n = self.required.len();
+        &self.fixed_amounts[i * n..(i + 1) * n]
     }
 
     /// Number of candidates (leader included).
@@ -170,23 +242,16 @@ impl<'a> TaskContext<'a> {
         self.game
     }
 
-    /// `v(S)` for the candidate indices `members` (which must contain 0, the leader).
+    /// `v(S)` for the candidate indices `members` (which must contain 0, the leader), from
+    /// scratch. A function of the set: the order of `members` cannot change a bit of it.
     pub fn value(&self, members: &[usize]) -> Result<Value, GameError> {
-        let mut acc = Accumulator::new(self);
-        for &i in members {
-            acc.add(self, i);
-        }
-        acc.value(self)
+        Accumulator::of(self, members).value(self)
     }
 
     /// Whether the members' resources cover the task (every `j ∈ J_k`: `R^j ≥ τ^j`, or someone
     /// has it for a non-consumable).
     pub fn covers(&self, members: &[usize]) -> bool {
-        let mut acc = Accumulator::new(self);
-        for &i in members {
-            acc.add(self, i);
-        }
-        acc.covers(self)
+        Accumulator::of(self, members).covers(self)
     }
 
     /// `a_i = Σ_{j ∈ J_k} γ_1(r_i^j / τ^j)` for candidate `i` if it contributed all it has
@@ -221,143 +286,26 @@ impl<'a> TaskContext<'a> {
         };
         delta_c - self.game.alpha4 * self.candidates[i].travel_s
     }
-}
 
-/// Running sums of a coalition, so that adding one candidate and re-evaluating is cheap.
-#[derive(Clone, Debug)]
-pub struct Accumulator {
-    follower_credit: f64,
-    max_travel_s: f64,
-    sums: Vec<f64>,
-    relays: Vec<Relay>,
-    size: usize,
-}
-
-impl Accumulator {
-    /// The empty coalition.
-    pub fn new(ctx: &TaskContext<'_>) -> Self {
-        Accumulator {
-            follower_credit: 0.0,
-            max_travel_s: 0.0,
-            sums: vec![0.0; ctx.required.len()],
-            relays: Vec::with_capacity(16),
-            size: 0,
-        }
-    }
-
-    /// Adds candidate `i`.
-    pub fn add(&mut self, ctx: &TaskContext<'_>, i: usize) {
-        let c = &ctx.candidates[i];
-        if i != 0 {
-            self.follower_credit += c.credit;
-        }
-        self.max_travel_s = self.max_travel_s.max(c.travel_s);
-        for (s, r) in self.sums.iter_mut().zip(ctx.amounts(i)) {
-            *s += r;
-        }
-        self.relays.push(c.relay);
-        self.size += 1;
-    }
-
-    /// `v(S)` of the accumulated coalition.
-    pub fn value(&mut self, ctx: &TaskContext<'_>) -> Result<Value, GameError> {
-        evaluate(
-            ctx,
-            self.follower_credit,
-            self.max_travel_s,
-            &self.sums,
-            &self.relays,
-            self.size,
-        )
-    }
-
-    /// `v(S ∪ {i})` without changing the accumulator (`i` must not be a member).
-    pub fn value_with(&mut self, ctx: &TaskContext<'_>, i: usize) -> Result<Value, GameError> {
-        let c = &ctx.candidates[i];
-        let credit = self.follower_credit + if i != 0 { c.credit } else { 0.0 };
-        let travel = self.max_travel_s.max(c.travel_s);
-        for (s, r) in self.sums.iter_mut().zip(ctx.amounts(i)) {
-            *s += r;
-        }
-        self.relays.push(c.relay);
-        let v = evaluate(ctx, credit, travel, &self.sums, &self.relays, self.size + 1);
-        self.relays.pop();
-        for (s, r) in self.sums.iter_mut().zip(ctx.amounts(i)) {
-            *s -= r;
-        }
-        v
-    }
-
-    /// Whether the accumulated resources cover the task.
-    pub fn covers(&self, ctx: &TaskContext<'_>) -> bool {
-        self.sums
+    /// [`TaskContext::follower_utility`] of each of `members`, in order, with the total
+    /// contribution summed once: the same bits, in O(|S|) for all of them.
+    pub fn follower_utilities(&self, members: &[usize]) -> Vec<f64> {
+        let total: f64 = members
             .iter()
-            .zip(&ctx.tau)
-            .zip(&ctx.consumable)
-            .all(|((&r, &t), &c)| if c { r >= t } else { r > 0.0 })
+            .map(|&m| self.effective_contribution(m))
+            .sum();
+        members
+            .iter()
+            .map(|&i| {
+                let delta_c = if total > 0.0 {
+                    self.task_value * self.effective_contribution(i) / total
+                } else {
+                    0.0
+                };
+                delta_c - self.game.alpha4 * self.candidates[i].travel_s
+            })
+            .collect()
     }
-}
-
-fn evaluate(
-    ctx: &TaskContext<'_>,
-    follower_credit: f64,
-    max_travel_s: f64,
-    sums: &[f64],
-    relays: &[Relay],
-    size: usize,
-) -> Result<Value, GameError> {
-    let g = ctx.game;
-    let (l, eps) = (g.big_l, g.gamma_epsilon);
-    let mut feasible = true;
-    let mut penalised = |x: f64, penalty: f64| -> f64 {
-        let y = gamma(x, penalty, eps);
-        if y == penalty && x > 1.0 + eps {
-            feasible = false;
-        }
-        y
-    };
-    // Resource coverage with the inverted ratio τ/R (MODEL.md §3 "Reading taken").
-    let mut resources = 0.0;
-    for ((&r, &t), &c) in sums.iter().zip(&ctx.tau).zip(&ctx.consumable) {
-        resources += if !c {
-            if r > 0.0 {
-                1.0
-            } else {
-                penalised(f64::INFINITY, -l)
-            }
-        } else if r > 0.0 {
-            penalised(t / r, -l)
-        } else {
-            penalised(f64::INFINITY, -l)
-        };
-    }
-    let snr = if relays.is_empty() {
-        0.0
-    } else {
-        comms::snr(relays, ctx.base_noise, ctx.comms).map_err(|error| GameError::Comms {
-            task: ctx.task.id,
-            error,
-        })?
-    };
-    let snr_ratio = if snr > 0.0 {
-        g.snr_threshold / snr
-    } else {
-        f64::INFINITY
-    };
-    let terms = Terms {
-        credit: g.alpha1 * follower_credit,
-        snr: g.alpha2 * penalised(snr_ratio, -l),
-        resources: g.alpha3 * resources,
-        deadline: -penalised(max_travel_s / ctx.f_delta_s, l),
-        collision: 0.0 - g.alpha5 * g.collision_cost_of(size),
-    };
-    let total = terms.credit + terms.snr + terms.resources + terms.deadline + terms.collision;
-    Ok(Value {
-        total,
-        terms,
-        snr,
-        feasible,
-    })
 }
 
 #[cfg(test)]
