@@ -3,7 +3,8 @@
 //! scratch. Merge-and-split now values each move from running sums; this guards that the large
 //! coalition it forms is still right: it covers the task, is feasible, its value is the
 //! from-scratch value of its members bit for bit, no single merge or drop would gain more than
-//! `ε_v` (the stopping rule), and `covey solve` gives the same coalition as the library.
+//! `ε_v` (the stopping rule), and `covey solve` gives the same coalition as the library (on 400
+//! bidders, to keep the debug binary quick).
 //! (Speed is the benchmark's business: `cargo bench --bench merge_split`, README "Performance".)
 
 use covey::game::{
@@ -14,15 +15,15 @@ use covey::rng::{stream, Purpose};
 use serde_json::{json, Value};
 use std::collections::BTreeSet;
 
-/// 1 000 bidders and their leader; the task needs 80 % of the fleet's expected amounts.
-fn crowd() -> Instance {
-    let mut rng = stream(5, Purpose::TargetGenerator, &[1_001]);
-    crowd_instance(&mut rng, 1_001, 1, 0.8, 7)
+/// `bidders` bidders and their leader; the task needs 80 % of the fleet's expected amounts.
+fn crowd(bidders: usize) -> Instance {
+    let mut rng = stream(5, Purpose::TargetGenerator, &[bidders as u64 + 1]);
+    crowd_instance(&mut rng, bidders + 1, 1, 0.8, 7)
 }
 
 #[test]
 fn a_task_needing_most_of_1000_bidders_is_covered_with_the_from_scratch_value() {
-    let inst = crowd();
+    let inst = crowd(1_000);
     let p = inst.problem();
     let task = inst.task();
     let bidders = bidders_for(&p, task, &BTreeSet::new());
@@ -80,7 +81,8 @@ fn as_json(inst: &Instance) -> Value {
 
 #[test]
 fn covey_solve_forms_the_library_coalition() {
-    let inst = crowd();
+    // 400 bidders keep the debug binary's run short; the library test above takes 1 000.
+    let inst = crowd(400);
     let file = tempfile::Builder::new().suffix(".json").tempfile().unwrap();
     std::fs::write(file.path(), as_json(&inst).to_string()).unwrap();
     let out = std::process::Command::new(env!("CARGO_BIN_EXE_covey"))
@@ -107,7 +109,7 @@ fn covey_solve_forms_the_library_coalition() {
         .map(|&m| m as u64)
         .collect();
     assert_eq!(members, expected);
-    assert!(members.len() >= 700, "{} members", members.len());
+    assert!(members.len() >= 280, "{} members", members.len());
     assert_eq!(c["covers"], true, "{c}");
     assert_eq!(c["formed"], true, "{c}");
 }

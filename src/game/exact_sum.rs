@@ -22,6 +22,7 @@ pub struct Grid {
 }
 
 /// `s` rounded to the nearest double, ties to even (as `s as f64`, without the library call).
+#[inline]
 fn to_f64(s: i128) -> f64 {
     if let Ok(small) = i64::try_from(s) {
         return small as f64;
@@ -32,7 +33,8 @@ fn to_f64(s: i128) -> f64 {
     let k = 65 - mag.leading_zeros();
     let sticky = u128::from(mag & ((1u128 << k) - 1) != 0);
     let top = ((mag >> k) | sticky) as u64 as i64;
-    let x = scale(top as f64, k as i32);
+    // k ≤ 65: 2^k is a normal double and the product exact.
+    let x = top as f64 * f64::from_bits(u64::from(k + 1023) << 52);
     if s < 0 {
         -x
     } else {
@@ -145,6 +147,7 @@ impl Grid {
     }
 
     /// The sum `s` (in units of the quantum) rounded once to the nearest double.
+    #[inline]
     pub fn float(&self, s: i128) -> f64 {
         // One rounding to the nearest double; scaling by 2^e is exact (in the normal range).
         if self.unit != 0.0 {

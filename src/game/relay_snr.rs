@@ -152,6 +152,8 @@ pub struct RelaySet {
     snr: f64,
     added: Vec<usize>,
     removed: Vec<usize>,
+    /// Per candidate: its place in `members` (settled; stale for non-members).
+    place: Vec<u32>,
 }
 
 impl RelaySet {
@@ -219,7 +221,9 @@ impl RelaySet {
         self.pa.push(a);
         self.pb.push(b);
         self.pt.push(t);
-        for &i in &self.members {
+        self.place.resize(table.rank.len(), 0);
+        for (k, &i) in self.members.iter().enumerate() {
+            self.place[i] = k as u32;
             let r = &table.reduced[i];
             a += r.au;
             b += r.bu;
@@ -289,8 +293,8 @@ impl RelaySet {
         // Positions of the dropped relays, on the stack for the usual one or two.
         let (mut stack, mut heap) = ([0usize; 8], Vec::new());
         let mut count = 0;
-        for r in drop.iter().filter_map(|&i| table.rank[i]) {
-            let p = self.ranks.partition_point(|&k| k < r);
+        for &i in drop.iter().filter(|&&i| table.rank[i].is_some()) {
+            let p = self.place[i] as usize;
             if drop.len() <= stack.len() {
                 stack[count] = p;
             } else {
