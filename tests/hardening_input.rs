@@ -121,8 +121,9 @@ fn messages_say_each_thing_once() {
     for w in parts.windows(2) {
         assert_ne!(w[0], w[1], "repeated: {line}");
     }
+    assert!(line.contains("a-file"), "names the path: {line}");
     assert_eq!(
-        line.matches("Not a directory").count(),
+        line.matches("(os error").count(),
         1,
         "repeated cause: {line}"
     );

@@ -6,7 +6,8 @@
 //! and the RNG only; never on the mission or physics' world.
 
 use super::file::{BehaviourName, ScenarioFile};
-use super::validate::{resolve_vector, Problems};
+use super::problems::Problems;
+use super::validate::resolve_vector;
 use super::{FieldPath, Scenario, TargetPlan, UavPlan};
 use crate::model::{Behaviour, Standing, Task, Uav, UavId};
 use crate::rng::{self, Purpose};

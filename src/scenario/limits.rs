@@ -10,7 +10,7 @@
 
 use super::file::{Motion, ScenarioFile};
 use super::mission::SearchPattern;
-use super::validate::{Problems, MAX_ID};
+use super::problems::{num, Problems, MAX_ID};
 use super::FieldPath;
 use std::collections::HashMap;
 
@@ -48,15 +48,6 @@ pub const MAX_TIMESERIES_ROWS: f64 = 1e6;
 
 /// Overlapping fixed UAVs reported one by one; the rest are counted in one more message.
 const OVERLAPS_SHOWN: usize = 10;
-
-/// `x` as a reader writes it: `1e-12` and `4.2e15` rather than their 15 zeros.
-pub(super) fn num(x: f64) -> String {
-    if x != 0.0 && !(1e-4..1e15).contains(&x.abs()) {
-        format!("{x:e}")
-    } else {
-        format!("{x}")
-    }
-}
 
 /// Where to raise a limit that only a rebuild can change.
 fn raise(constant: &str) -> String {

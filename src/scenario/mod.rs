@@ -18,6 +18,7 @@ mod error;
 mod file;
 pub mod limits;
 mod mission;
+mod problems;
 mod validate;
 
 pub use crate::model::Field;
@@ -169,7 +170,7 @@ fn checked(
     locate: impl Fn(&FieldPath) -> Option<Location>,
 ) -> Result<Scenario, ScenarioError> {
     let found = validate::validate(&file);
-    let issue = |f: validate::Finding| Issue {
+    let issue = |f: problems::Finding| Issue {
         location: locate(&f.path),
         field: f.path.to_string(),
         message: f.message,

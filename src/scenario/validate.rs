@@ -5,52 +5,11 @@
 //! physics' world.
 
 use super::file::{Amount, BehaviourName, Motion, ResourceVector, ScenarioFile};
-use super::limits::num;
+use super::problems::{num, Problems, MAX_ID};
 use super::FieldPath;
 use crate::comms::InputRange;
 use crate::model::{amount_ok, ResourceType, SettingError, AMOUNT_EXPECTED};
 use std::collections::{BTreeMap, BTreeSet};
-
-/// One problem of a scenario: the field it is about and what was expected there.
-#[derive(Clone, Debug, PartialEq)]
-pub(super) struct Finding {
-    /// The field, e.g. `uav[2].resources[1]`.
-    pub path: FieldPath,
-    /// What was expected, and what was found where that helps.
-    pub message: String,
-}
-
-/// The findings of one validation, in the order they were found: errors, which reject the
-/// scenario, and warnings, which only say so.
-#[derive(Debug, Default)]
-pub(super) struct Problems {
-    /// What makes the scenario invalid.
-    pub errors: Vec<Finding>,
-    /// What is allowed but probably not meant (a UAV or target outside the field).
-    pub warnings: Vec<Finding>,
-}
-
-impl Problems {
-    pub(super) fn push(&mut self, path: FieldPath, message: String) {
-        self.errors.push(Finding { path, message });
-    }
-
-    pub(super) fn warn(&mut self, path: FieldPath, message: String) {
-        self.warnings.push(Finding { path, message });
-    }
-
-    /// The settings errors of section `section`, each as `expected …`.
-    fn settings(&mut self, section: &str, errors: Vec<SettingError>) {
-        for e in errors {
-            let key = FieldPath::key(section).k(e.key);
-            let path = match e.index {
-                Some(i) => key.i(i),
-                None => key,
-            };
-            self.push(path, format!("expected {}", e.expected));
-        }
-    }
-}
 
 /// The UAV ids a fleet takes, as disjoint ranges `start → (end, entry)`: checked and looked up
 /// without one allocation per UAV, so that `count = 1000000000` costs no more than `count = 1`.
@@ -91,9 +50,6 @@ impl FleetIds {
         taken
     }
 }
-
-/// The largest UAV or target id.
-pub(super) const MAX_ID: u64 = u32::MAX as u64;
 
 fn expect(
     problems: &mut Problems,
