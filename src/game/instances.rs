@@ -123,11 +123,7 @@ pub fn random_instance(
         }],
         resources,
         uavs,
-        game: GameSettings {
-            kappa: 2.5,
-            snr_threshold: 0.05,
-            ..Default::default()
-        },
+        game: bench_game(),
         comms: CommsSettings::default(),
         channels: Channels::drawn(channel_seed, 0),
     }
@@ -165,13 +161,18 @@ pub fn crowd_instance(
         tasks,
         resources,
         uavs,
-        game: GameSettings {
-            kappa: 2.5,
-            snr_threshold: 0.05,
-            ..Default::default()
-        },
+        game: bench_game(),
         comms: CommsSettings::default(),
         channels: Channels::drawn(channel_seed, 0),
+    }
+}
+
+/// The game settings of every generated instance: `κ = 2.5`, `SNR_thr = 0.05`, the rest default.
+fn bench_game() -> GameSettings {
+    GameSettings {
+        kappa: 2.5,
+        snr_threshold: 0.05,
+        ..Default::default()
     }
 }
 

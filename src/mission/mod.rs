@@ -31,7 +31,7 @@ pub use events::{
 pub use output::{bench, peak_rss_bytes, run_to_dir, BenchReport, RunError};
 pub use report::{timeseries_csv, CoalitionSizeRow, Summary, TaskRecord, TimeseriesRow, UavTrust};
 pub use scenes::{scene_of, MissionScenes};
-pub use search::{footprint_m, lawnmower, random_point};
+pub use search::{footprint_m, random_point, Lawnmower, Sweep};
 pub use state::{ActiveTask, MissionTarget, MissionUav, TargetProgress, UavActivity};
 
 use crate::comms::CommsError;

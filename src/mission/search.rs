@@ -218,19 +218,6 @@ impl Lawnmower {
     }
 }
 
-/// Every waypoint of one lap of [`Lawnmower::new`]'s pattern, as a list (see [`Lawnmower::lap`]).
-pub fn lawnmower(
-    index: usize,
-    count: usize,
-    field_radius_m: f64,
-    footprint_m: f64,
-    altitude_m: f64,
-) -> Vec<DVec3> {
-    Lawnmower::new(index, count, field_radius_m, footprint_m, altitude_m)
-        .lap()
-        .collect()
-}
-
 /// A uniform point of the field's disc at `altitude_m`.
 pub fn random_point(rng: &mut impl rand::RngCore, field_radius_m: f64, altitude_m: f64) -> DVec3 {
     let r = field_radius_m * crate::rng::uniform(rng, 0.0, 1.0).sqrt();
@@ -372,7 +359,7 @@ mod tests {
     fn sectors_stay_in_their_wedge_and_cover_the_radius() {
         let n = 8;
         for i in 0..n {
-            let pts = lawnmower(i, n, 500.0, 100.0, 80.0);
+            let pts: Vec<DVec3> = Lawnmower::new(i, n, 500.0, 100.0, 80.0).lap().collect();
             assert!(pts.len() >= 4);
             let lo = TAU * i as f64 / n as f64;
             let hi = TAU * (i + 1) as f64 / n as f64;
@@ -398,7 +385,7 @@ mod tests {
 
     #[test]
     fn consecutive_arcs_alternate_direction() {
-        let pts = lawnmower(0, 4, 1000.0, 100.0, 50.0);
+        let pts: Vec<DVec3> = Lawnmower::new(0, 4, 1000.0, 100.0, 50.0).lap().collect();
         // The first arc ends at the sector's far edge; the second starts there.
         let first_end = pts
             .iter()
