@@ -1,5 +1,6 @@
 //! Writing output files: atomic writes through a uniquely named temporary file, output folders
-//! put in place whole ([`Staged`]), and write errors that name their file.
+//! put in place whole ([`Staged`]), CSV tables with their header from the row type
+//! ([`csv_table`], [`IdList`]), and write errors that name their file.
 //!
 //! Used by rounds, the mission's outputs, the frames of `covey render` and the studies. It
 //! depends on nothing else in the crate.
@@ -287,6 +288,56 @@ fn is_mount_point(_: &std::fs::Metadata, _: &Path) -> bool {
     false
 }
 
+/// A CSV table of `rows` with its header taken from the row type's field names (the `csv` crate
+/// with serde), so header and rows cannot drift apart. An empty table still has its header: the
+/// field names are read off a `T::default()` row that is not written.
+pub fn csv_table<T: serde::Serialize + Default>(rows: &[T]) -> String {
+    fn write<T: serde::Serialize>(rows: &[T]) -> Vec<u8> {
+        let mut w = csv::WriterBuilder::new()
+            .terminator(csv::Terminator::Any(b'\n'))
+            .from_writer(Vec::new());
+        for r in rows {
+            // Rows of plain fields serialise into memory; a type that cannot (a nested list) is a
+            // bug in the row type, caught by every test that writes one.
+            w.serialize(r)
+                .unwrap_or_else(|e| panic!("a CSV row type must hold plain fields: {e}"));
+        }
+        w.into_inner().unwrap_or_default()
+    }
+    let bytes = if rows.is_empty() {
+        let mut one = write(&[T::default()]);
+        let header = one.iter().position(|&b| b == b'\n').map_or(0, |i| i + 1);
+        one.truncate(header);
+        one
+    } else {
+        write(rows)
+    };
+    String::from_utf8(bytes).unwrap_or_default()
+}
+
+/// A list of ids in one CSV field, written as a JSON array (`"[1,4,5]"`) so that the column
+/// keeps one cell per row and reads back with any JSON parser.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct IdList(pub Vec<u32>);
+
+impl serde::Serialize for IdList {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        let ids: Vec<String> = self.0.iter().map(u32::to_string).collect();
+        s.collect_str(&format_args!("[{}]", ids.join(",")))
+    }
+}
+
+impl<'de> serde::Deserialize<'de> for IdList {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        let text = String::deserialize(d)?;
+        serde_json::from_str(&text).map(IdList).map_err(|e| {
+            serde::de::Error::custom(format!(
+                "expected a JSON array of ids such as [1,4,5], got {text:?}: {e}"
+            ))
+        })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -382,5 +433,36 @@ mod tests {
         std::fs::write(&blocker, "").unwrap();
         assert!(Staged::new(&out, OWN).is_err());
         assert_eq!(std::fs::read_to_string(out.join("a.csv")).unwrap(), "old");
+    }
+
+    #[derive(serde::Serialize, serde::Deserialize, Default, Debug, PartialEq)]
+    struct Row {
+        a: u32,
+        members: IdList,
+        x: Option<f64>,
+    }
+
+    #[test]
+    fn csv_tables_take_their_header_from_the_row_type() {
+        assert_eq!(csv_table::<Row>(&[]), "a,members,x\n");
+        let rows = [
+            Row {
+                a: 1,
+                members: IdList(vec![1, 4, 5]),
+                x: Some(0.5),
+            },
+            Row {
+                a: 2,
+                members: IdList(vec![]),
+                x: None,
+            },
+        ];
+        let text = csv_table(&rows);
+        assert_eq!(text, "a,members,x\n1,\"[1,4,5]\",0.5\n2,[],\n");
+        let back: Vec<Row> = csv::Reader::from_reader(text.as_bytes())
+            .deserialize()
+            .collect::<Result<_, _>>()
+            .unwrap();
+        assert_eq!(back, rows);
     }
 }

@@ -9,6 +9,28 @@ pub type UavId = u32;
 /// Identifier of a task, which is the same as the identifier of its target.
 pub type TaskId = u32;
 
+/// A member's part in a coalition (the `role` column of `members.csv`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Role {
+    /// The coalition's leader.
+    Leader,
+    /// Any other member.
+    #[default]
+    Follower,
+}
+
+impl Role {
+    /// `uav`'s role in a coalition led by `leader`.
+    pub fn of(uav: UavId, leader: UavId) -> Role {
+        if uav == leader {
+            Role::Leader
+        } else {
+            Role::Follower
+        }
+    }
+}
+
 /// A resource type `j` (MODEL.md §1).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -73,6 +73,8 @@ fn bad_input_exits_2_with_a_clear_message() {
             "invalid value",
         ),
         (vec!["render", "--at", "1"], "scenario is required"),
+        // Issue 13: no silent t = 1 s.
+        (vec!["render", "paper"], "render needs --at SECS"),
         (vec!["render", "no/such/file.toml"], "cannot read"),
     ] {
         let o = covey(&args);
@@ -80,6 +82,21 @@ fn bad_input_exits_2_with_a_clear_message() {
         assert!(stderr(&o).contains(expect), "{args:?}: {}", stderr(&o));
         assert!(!stderr(&o).contains("panicked"), "{args:?}: {}", stderr(&o));
     }
+}
+
+/// Issue 13: a time past the mission's end is an error naming the end, not a silent clamp.
+#[test]
+fn at_past_the_missions_end_names_the_end() {
+    if common::gpu().is_none() {
+        return;
+    }
+    let o = covey(&["render", "paper", "--at", "5000", "--size", "64x36"]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("--at 5000 s is past the end of the mission at "),
+        "{}",
+        stderr(&o)
+    );
 }
 
 #[test]

@@ -1,6 +1,7 @@
 //! The scenario side of the `covey` command line: `covey scenario --defaults` prints a scenario
 //! that parses; `covey scenario check` accepts every shipped file and rejects a bad one with exit
-//! code 2 and a `file:line:col:` message; `covey rounds` writes `rounds.csv` and `credits.csv`
+//! code 2 and a `file:line:col:` message; `covey rounds` writes `rounds.csv` (members as a JSON
+//! array) and `credits.csv`
 //! with the documented headers and row counts, byte-identical across runs, doubled by
 //! `--compare`, and rejects an unknown method listing the known ones.
 
@@ -154,9 +155,13 @@ fn rounds_writes_both_tables() {
     // 3 rounds × 2 tasks; (3 rounds + the starting credits) × 8 UAVs.
     assert_eq!(rows(&r).len(), 6, "{r}");
     assert_eq!(rows(&c).len(), 4 * 8, "{c}");
-    for row in rows(&r) {
-        assert_eq!(row.split(',').count(), 13, "{row}");
-        assert_eq!(row.split(',').nth(1), Some("merge-split"), "{row}");
+    for row in csv::Reader::from_reader(r.as_bytes()).records() {
+        let row = row.unwrap();
+        assert_eq!(row.len(), 13, "{row:?}");
+        assert_eq!(row.get(1), Some("merge-split"), "{row:?}");
+        // `members` is a JSON array of ids.
+        let members: Vec<u32> = serde_json::from_str(&row[5]).unwrap();
+        assert!(!members.is_empty(), "{row:?}");
     }
     // Credits rows: round 0..=3, UAVs 1..=8 in order, U5 and U6 flagged selfish.
     let expected: Vec<(String, String, String)> = (0..=3)

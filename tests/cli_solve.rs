@@ -69,7 +69,7 @@ fn reject(input: &str) -> String {
 /// it holds no required type, is no bidder and must not join. Speeds 10 m/s, credits 1, power 2 W,
 /// noise 1; every channel `h_tu = h_ub = 1`.
 fn hand_instance() -> Value {
-    let uav = |id: u32, p: [f64; 3], r: [f64; 3]| json!({"id": id, "position": p, "speed_mps": 10.0, "resources": r, "credit": 1.0, "power_max": 2.0, "noise": 1.0});
+    let uav = |id: u32, p: [f64; 3], r: [f64; 3]| json!({"id": id, "position": p, "speed_mps": 10.0, "resources": r, "credit": 1.0, "power_max_w": 2.0, "noise": 1.0});
     let one = |uav: u32| json!({"task": 1, "uav": uav, "h_tu": [1.0, 0.0], "h_ub": [1.0, 0.0]});
     json!({
         "resources": [
@@ -95,7 +95,7 @@ fn hand_instance() -> Value {
 
 /// One leader short on three types and eight followers holding parts of them; channels drawn.
 fn larger_instance(method: &str) -> Value {
-    let f = |id: u32, x: f64, y: f64, r: [f64; 3], p: f64| json!({"id": id, "position": [x, y, 100.0], "resources": r, "power_max": p});
+    let f = |id: u32, x: f64, y: f64, r: [f64; 3], p: f64| json!({"id": id, "position": [x, y, 100.0], "resources": r, "power_max_w": p});
     json!({
         "resources": [{"name": "r1"}, {"name": "r2"}, {"name": "r3"}],
         "game": {"snr_threshold": 0.5},

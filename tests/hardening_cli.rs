@@ -113,7 +113,7 @@ fn threads_are_bounded_by_the_machine() {
 
 #[test]
 fn beamform_reads_stdin() {
-    let input = r#"{"h_tu":[[1,0],[0.5,0.5]],"h_ub":[[1,0],[0.2,0.1]],"relay_noise":[1,1],"base_noise":1,"power_max":[2,2]}"#;
+    let input = r#"{"h_tu":[[1,0],[0.5,0.5]],"h_ub":[[1,0],[0.2,0.1]],"relay_noise":[1,1],"base_noise":1,"power_max_w":[2,2]}"#;
     let out = with_stdin(&["beamform", "-"], input, None);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
@@ -172,7 +172,7 @@ fn a_scenario_name_cannot_write_outside_out() {
         .unwrap();
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(!dir.path().join("escaped").exists(), "wrote outside out/");
-    assert!(work.join("out/_.._escaped/events.jsonl").is_file());
+    assert!(work.join("out/_.._escaped/run/events.jsonl").is_file());
 }
 
 /// Issue 12, case 6: inputs whose products leave double precision are refused (exit 2, naming
@@ -180,7 +180,7 @@ fn a_scenario_name_cannot_write_outside_out() {
 /// `v(S)` overflow are refused by the checker.
 #[test]
 fn non_numbers_are_errors_not_answers() {
-    let input = r#"{"h_tu":[[1,1],[2,0]],"h_ub":[[1,0],[1e308,1]],"relay_noise":[2,4],"base_noise":1,"power_max":[18,0.5]}"#;
+    let input = r#"{"h_tu":[[1,1],[2,0]],"h_ub":[[1,0],[1e308,1]],"relay_noise":[2,4],"base_noise":1,"power_max_w":[18,0.5]}"#;
     let out = with_stdin(&["beamform", "-"], input, None);
     no_panic(&out);
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stdout));
@@ -195,16 +195,16 @@ fn non_numbers_are_errors_not_answers() {
     // noise, a power cap of 1e308. Each is named and located; none is solved.
     for (input, field) in [
         (
-            r#"{"h_tu":[[1,0]],"h_ub":[[1e155,0]],"relay_noise":[1],"base_noise":1,"power_max":[1]}"#,
+            r#"{"h_tu":[[1,0]],"h_ub":[[1e155,0]],"relay_noise":[1],"base_noise":1,"power_max_w":[1]}"#,
             "h_ub[0][0]",
         ),
         (
-            r#"{"h_tu":[[1,0]],"h_ub":[[1,0]],"relay_noise":[1e-310],"base_noise":1,"power_max":[18]}"#,
+            r#"{"h_tu":[[1,0]],"h_ub":[[1,0]],"relay_noise":[1e-310],"base_noise":1,"power_max_w":[18]}"#,
             "relay_noise[0]",
         ),
         (
-            r#"{"h_tu":[[1,0]],"h_ub":[[1,0]],"relay_noise":[1],"base_noise":1,"power_max":[1e308]}"#,
-            "power_max[0]",
+            r#"{"h_tu":[[1,0]],"h_ub":[[1,0]],"relay_noise":[1],"base_noise":1,"power_max_w":[1e308]}"#,
+            "power_max_w[0]",
         ),
     ] {
         let out = with_stdin(&["beamform", "-"], input, None);
@@ -219,7 +219,7 @@ fn non_numbers_are_errors_not_answers() {
 
     // At the edges of the ranges every number of the answer is finite and the SNR is right:
     // one relay, k = |h_ub||h_tu|/σ, so the SNR is at most t_up = |h_tu|²/σ².
-    let edge = r#"{"h_tu":[[1e30,0]],"h_ub":[[1e-30,0]],"relay_noise":[1e-30],"base_noise":1e-30,"power_max":[1e30]}"#;
+    let edge = r#"{"h_tu":[[1e30,0]],"h_ub":[[1e-30,0]],"relay_noise":[1e-30],"base_noise":1e-30,"power_max_w":[1e30]}"#;
     let out = with_stdin(&["beamform", "-"], edge, None);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let answer: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();

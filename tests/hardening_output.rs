@@ -144,7 +144,15 @@ fn sigterm_leaves_a_complete_loadable_run_marked_interrupted() {
     assert!(err.contains("interrupted by SIGTERM"), "{err}");
     assert_eq!(
         names(&out),
-        ["events.jsonl", "summary.json", "timeseries.csv"],
+        [
+            "events.jsonl",
+            "members.csv",
+            "run.json",
+            "summary.json",
+            "tasks.csv",
+            "timeseries.csv",
+            "trajectories.csv"
+        ],
         "only the finished files"
     );
     assert_eq!(
@@ -190,7 +198,10 @@ fn sigint_stops_rounds_with_every_played_round_written() {
     let err = text(&o.stderr);
     assert_eq!(o.status.code(), Some(130), "{err}");
     assert!(err.contains("interrupted by SIGINT"), "{err}");
-    assert_eq!(names(&out), ["credits.csv", "rounds.csv"]);
+    assert_eq!(
+        names(&out),
+        ["credits.csv", "members.csv", "rounds.csv", "run.json"]
+    );
     // Every round in credits.csv has a row per UAV: no round is half written.
     let credits = std::fs::read_to_string(out.join("credits.csv")).unwrap();
     let mut per_round: BTreeMap<u32, usize> = BTreeMap::new();
@@ -239,7 +250,7 @@ fn a_failed_write_leaves_the_previous_run_intact() {
         .unwrap();
     assert!(first.status.success(), "{}", text(&first.stderr));
     let before = snapshot(&out);
-    assert_eq!(before.len(), 3);
+    assert_eq!(before.len(), 7);
 
     let args = [
         "run", "paper", "--until", "20", "--seed", "9", "--quiet", "--out", dir,
@@ -287,7 +298,15 @@ fn a_rerun_replaces_the_folder_whole_and_keeps_what_is_not_its_own() {
     run("2");
     assert_eq!(
         names(&out),
-        ["events.jsonl", "summary.json", "timeseries.csv"]
+        [
+            "events.jsonl",
+            "members.csv",
+            "run.json",
+            "summary.json",
+            "tasks.csv",
+            "timeseries.csv",
+            "trajectories.csv"
+        ]
     );
     // Anything else in the folder stays; the run's files are replaced.
     std::fs::write(out.join("notes.txt"), "mine").unwrap();

@@ -59,7 +59,7 @@ fn as_json(inst: &Instance) -> Value {
         .iter()
         .map(|u| {
             json!({"id": u.id, "position": u.position.to_array(), "speed_mps": u.speed_mps,
-                   "resources": u.resources, "credit": u.credit, "power_max": u.power_max_w,
+                   "resources": u.resources, "credit": u.credit, "power_max_w": u.power_max_w,
                    "noise": u.noise})
         })
         .collect();

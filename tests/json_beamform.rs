@@ -14,7 +14,7 @@ const GOOD_JSON: &str = r#"{
   "h_ub": [[1, 0], [0, 1]],
   "relay_noise": [2, 4],
   "base_noise": 1,
-  "power_max": [18, 0.5]
+  "power_max_w": [18, 0.5]
 }"#;
 
 fn json_error(input: &str) -> String {
@@ -97,7 +97,7 @@ fn run_json_names_the_field_of_each_error() {
             edit("[[1, 0], [0, 1]]", "[[1, 0]]"),
             "h_ub: expected 2 entries, as many as h_tu, got 1",
         ),
-        (edit("[18, 0.5]", "[18]"), "power_max: expected 2 entries"),
+        (edit("[18, 0.5]", "[18]"), "power_max_w: expected 2 entries"),
         (
             edit("[[1, 1], [2, 0]]", "[]")
                 .replace("[[1, 0], [0, 1]]", "[]")
@@ -117,10 +117,10 @@ fn run_json_names_the_field_of_each_error() {
             edit("\"base_noise\": 1", "\"base_noise\": -1"),
             "base_noise: expected 0 or a number in [1e-30, 1e30], got -1",
         ),
-        // The position is just past the offending element: line 6 holds power_max.
+        // The position is just past the offending element: line 6 holds power_max_w.
         (
             edit("[18, 0.5]", "[18, -1]"),
-            "power_max[1]: expected 0 or a number in [1e-30, 1e30], got -1 at line 6 column 23",
+            "power_max_w[1]: expected 0 or a number in [1e-30, 1e30], got -1 at line 6 column 25",
         ),
         (
             edit("\"base_noise\": 1", "\"base_noise\": [1]"),
@@ -132,11 +132,11 @@ fn run_json_names_the_field_of_each_error() {
         ),
         (
             edit("[18, 0.5]", "[18, \"lots\"]"),
-            "power_max[1]: expected 0 or a number in [1e-30, 1e30], got \"lots\"",
+            "power_max_w[1]: expected 0 or a number in [1e-30, 1e30], got \"lots\"",
         ),
         (
             edit("[18, 0.5]", "[null, 0.5]"),
-            "power_max[0]: expected 0 or a number in [1e-30, 1e30], got null",
+            "power_max_w[0]: expected 0 or a number in [1e-30, 1e30], got null",
         ),
         (
             edit("[[1, 1], [2, 0]]", "[[1, 1], [2, \"NaN\"]]"),
@@ -199,7 +199,7 @@ fn run_file_prefixes_errors_with_the_path() {
     std::fs::write(&bad, edit("[18, 0.5]", "[18, -1]")).unwrap();
     let message = run_file(&bad).unwrap_err().to_string();
     assert!(
-        message.starts_with(&format!("{}: power_max[1]", bad.display())),
+        message.starts_with(&format!("{}: power_max_w[1]", bad.display())),
         "{message}"
     );
     let missing = dir.path().join("missing.json");
@@ -208,4 +208,15 @@ fn run_file_prefixes_errors_with_the_path() {
         message.starts_with(&format!("{}: cannot read", missing.display())),
         "{message}"
     );
+}
+
+/// Issue 13: the power cap is `power_max_w` in JSON as in TOML; the old key `power_max` still
+/// reads the same (the binary warns on standard error, `covey::json::deprecations`).
+#[test]
+fn the_old_power_key_still_solves_the_same() {
+    let old = GOOD_JSON.replace("\"power_max_w\"", "\"power_max\"");
+    assert_ne!(old, GOOD_JSON);
+    assert_eq!(run_json(&old).unwrap(), run_json(GOOD_JSON).unwrap());
+    assert_eq!(covey::json::deprecations(&old, "bf.json").len(), 1);
+    assert!(covey::json::deprecations(GOOD_JSON, "bf.json").is_empty());
 }

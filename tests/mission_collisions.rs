@@ -47,13 +47,11 @@ fn collisions_with(approach: Approach) -> (usize, bool) {
         .filter(|(_, e)| {
             matches!(
                 e,
-                MissionEvent::Collision {
-                    task_a: Some(1),
-                    ..
-                } | MissionEvent::Collision {
-                    task_b: Some(1),
-                    ..
-                }
+                MissionEvent::Collision { task: Some(1), .. }
+                    | MissionEvent::Collision {
+                        other_task: Some(1),
+                        ..
+                    }
             )
         })
         .count();

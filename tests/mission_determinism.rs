@@ -2,8 +2,9 @@
 //! `events.jsonl` and `timeseries.csv` on repeat runs and with any thread count; and the
 //! `covey run` command line writes its files, benchmarks, and rejects bad input with exit 2.
 
-use covey::mission::{run_to_dir, RunOptions};
+use covey::mission::{run_to_dir, RunOptions, RunOutput};
 use covey::scenario;
+use covey::scenario::provenance::{Invocation, RunRecord};
 use std::process::Command;
 
 /// 120 UAVs in two templates, targets arriving every 2 s, random-walk targets, random-waypoint
@@ -54,10 +55,29 @@ fn run(threads: usize, dir: &std::path::Path) -> (Vec<u8>, Vec<u8>) {
         threads,
         ..Default::default()
     };
-    run_to_dir(&s, options, None, dir, false, || false).unwrap();
+    let record = RunRecord::new(
+        &s,
+        options.method,
+        Invocation::Run {
+            until_s: None,
+            trajectories: true,
+        },
+        Vec::new(),
+    );
+    let out = RunOutput {
+        dir,
+        record: &record,
+        trajectories: true,
+        show_progress: false,
+    };
+    run_to_dir(&s, options, None, out, || false).unwrap();
     (
         std::fs::read(dir.join("events.jsonl")).unwrap(),
-        std::fs::read(dir.join("timeseries.csv")).unwrap(),
+        [
+            std::fs::read(dir.join("timeseries.csv")).unwrap(),
+            std::fs::read(dir.join("trajectories.csv")).unwrap(),
+        ]
+        .concat(),
     )
 }
 

@@ -4,7 +4,7 @@
 //!
 //! ```json
 //! {"h_tu": [[re, im], ...], "h_ub": [[re, im], ...], "relay_noise": [σ_i², ...],
-//!  "base_noise": σ², "power_max": [P_i, ...], "solver": "exact", "tolerance": 1e-7}
+//!  "base_noise": σ², "power_max_w": [P_i, ...], "solver": "exact", "tolerance": 1e-7}
 //! ```
 //!
 //! Output (pretty JSON, keys in this order, the same bytes for the same input):
@@ -15,9 +15,9 @@
 //! ```
 //!
 //! Every number is checked while it is parsed (channel parts finite, `relay_noise` > 0,
-//! `tolerance` in (0, 1), `base_noise` and `power_max` ≥ 0), so an error names the field and
+//! `tolerance` in (0, 1), `base_noise` and `power_max_w` ≥ 0; the old key `power_max` is still accepted), so an error names the field and
 //! index, what was expected and what was found, followed by serde_json's line and column just past
-//! the offending value, e.g. `power_max[2]: expected a finite number ≥ 0, got -1 at line 5 column
+//! the offending value, e.g. `power_max_w[2]: expected a finite number ≥ 0, got -1 at line 5 column
 //! 31`. Lengths are checked after parsing. This module parses and checks only; the binary prints
 //! the error and picks the exit code.
 
@@ -78,8 +78,8 @@ struct Input {
     relay_noise: Vec<f64>,
     #[serde(deserialize_with = "base_noise")]
     base_noise: f64,
-    #[serde(deserialize_with = "power_max")]
-    power_max: Vec<f64>,
+    #[serde(deserialize_with = "power_max", alias = "power_max")]
+    power_max_w: Vec<f64>,
     #[serde(default)]
     solver: SolverKind,
     #[serde(default = "default_tolerance", deserialize_with = "tolerance")]
@@ -292,7 +292,7 @@ fn relay_noise<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
 }
 
 fn power_max<'de, D: Deserializer<'de>>(d: D) -> Result<Vec<f64>, D::Error> {
-    real_vec(d, "power_max", Range::Input(InputRange::Power))
+    real_vec(d, "power_max_w", Range::Input(InputRange::Power))
 }
 
 fn base_noise<'de, D: Deserializer<'de>>(d: D) -> Result<f64, D::Error> {
@@ -318,7 +318,7 @@ impl Input {
         for (field, len) in [
             ("h_ub", self.h_ub.len()),
             ("relay_noise", self.relay_noise.len()),
-            ("power_max", self.power_max.len()),
+            ("power_max_w", self.power_max_w.len()),
         ] {
             if len != n {
                 return Err(BeamformInputError::Field {
@@ -334,7 +334,7 @@ impl Input {
                 h_tu: self.h_tu[i],
                 h_ub: self.h_ub[i],
                 noise: self.relay_noise[i],
-                power_max_w: self.power_max[i],
+                power_max_w: self.power_max_w[i],
             })
             .collect())
     }
@@ -374,9 +374,9 @@ pub fn run_json(input: &str) -> Result<String, BeamformInputError> {
             .all(|w| w.re.is_finite() && w.im.is_finite());
     if !finite {
         return Err(BeamformInputError::Field {
-            field: "h_tu, h_ub, relay_noise, power_max, base_noise".into(),
+            field: "h_tu, h_ub, relay_noise, power_max_w, base_noise".into(),
             expected: "magnitudes whose products stay within double precision \
-                       (|h|² · power_max / noise well below 1e300)"
+                       (|h|² · power_max_w / noise well below 1e300)"
                 .into(),
             got: format!(
                 "inputs for which the SNR is {} and the upper bound {}",

@@ -59,9 +59,10 @@ pub struct UavInput {
     /// Credit (default `game.initial_credit`).
     #[serde(default)]
     pub credit: Option<f64>,
-    /// `P_i^max`, watts (default 1).
-    #[serde(default = "f_one")]
-    pub power_max: f64,
+    /// `P_i^max`, watts (default 1); the old key `power_max` is accepted with a warning
+    /// ([`super::deprecations`]).
+    #[serde(default = "f_one", alias = "power_max")]
+    pub power_max_w: f64,
     /// `σ_i²` (default 1).
     #[serde(default = "f_one")]
     pub noise: f64,
@@ -307,8 +308,8 @@ fn validate_uavs(p: &mut Vec<(String, String)>, i: &SolveInput) -> BTreeSet<UavI
         }
         check(
             p,
-            InputRange::Power.admits(u.power_max),
-            f("power_max"),
+            InputRange::Power.admits(u.power_max_w),
+            f("power_max_w"),
             InputRange::Power.expected(),
         );
         check(
@@ -452,7 +453,7 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
             speed_mps: u.speed_mps,
             resources: u.resources.clone(),
             credit: u.credit.unwrap_or(i.game.initial_credit),
-            power_max_w: u.power_max,
+            power_max_w: u.power_max_w,
             noise: u.noise,
             behaviour: u
                 .withholding

@@ -1,5 +1,11 @@
 //! The mission's event log: every step of the protocol and every physical incident, one JSON
-//! object per line (`events.jsonl`), each with its sim time `t` in seconds.
+//! object per line (`events.jsonl`), each with its sim time `t` in seconds and its `kind`.
+//!
+//! Each kind has a fixed set of fields (an absent id is `null`, never a missing key); ids are
+//! integers named by what they are: `task` for a task or its target (the same id), `uav` for a
+//! UAV, or a role (`leader`, `other`, `from`, `to`, `detector`, `without`) where one event names
+//! several. `docs/events.schema.json` is the schema, checked against a run by
+//! `tests/output_tidy.rs`.
 
 use crate::game::{
     Alone, Answer, FilterReason, Filtered, FormationStep, Handover, NegotiationEvent, Request,
@@ -100,6 +106,17 @@ pub struct TrustChange {
     pub f: f64,
 }
 
+/// One member's credit after an execution (MODEL.md §7).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct CreditChange {
+    /// The member.
+    pub uav: UavId,
+    /// `ΔC_i`: its gain.
+    pub delta: f64,
+    /// `C_i` after normalisation.
+    pub credit: f64,
+}
+
 /// Why a mission ended.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum EndReason {
@@ -160,12 +177,12 @@ impl Serialize for EndReason {
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
 pub enum MissionEvent {
-    /// A target appeared.
-    Appear { target: TaskId, position: [f64; 3] },
+    /// A target appeared (`task`: the target's id, which is its task's).
+    Appear { task: TaskId, position: [f64; 3] },
     /// A free UAV's sensor found a target.
     Detection {
         uav: UavId,
-        target: TaskId,
+        task: TaskId,
         distance_m: f64,
     },
     /// A leader broadcast a proposal (negotiation round `round`).
@@ -213,15 +230,16 @@ pub enum MissionEvent {
     /// Credits after a task (MODEL.md §7): each member's gain and normalised credit.
     CreditUpdate {
         task: TaskId,
-        /// `(uav, ΔC, C after)` for every member.
-        members: Vec<(UavId, f64, f64)>,
+        /// Every member's gain and credit after.
+        members: Vec<CreditChange>,
     },
-    /// Two UAV hulls touched.
+    /// Two UAV hulls touched: `uav` and `other`, each with the task it flew for
+    /// or served.
     Collision {
-        a: UavId,
-        b: UavId,
-        task_a: Option<TaskId>,
-        task_b: Option<TaskId>,
+        uav: UavId,
+        other: UavId,
+        task: Option<TaskId>,
+        other_task: Option<TaskId>,
     },
     /// A flying UAV touched the ground or the base station's mast (`with`).
     GroundCollision {
@@ -233,11 +251,11 @@ pub enum MissionEvent {
     GroundImpact { uav: UavId },
     /// Two UAVs came within the safety distance and parted without touching.
     NearMiss {
-        a: UavId,
-        b: UavId,
+        uav: UavId,
+        other: UavId,
         min_gap_m: f64,
-        task_a: Option<TaskId>,
-        task_b: Option<TaskId>,
+        task: Option<TaskId>,
+        other_task: Option<TaskId>,
     },
     /// A UAV dropped out of the mission.
     Disabled { uav: UavId, reason: DisableReason },
@@ -263,7 +281,7 @@ pub enum MissionEvent {
         members: Vec<TrustChange>,
     },
     /// A target fell short `attempts` times (`mission.max_attempts_per_target`) and is given up.
-    TargetAbandoned { target: TaskId, attempts: u32 },
+    TargetAbandoned { task: TaskId, attempts: u32 },
     /// A task lost every member; its target can be detected again.
     Abandoned { task: TaskId },
     /// A UAV left the field (beyond the margin).
@@ -333,13 +351,13 @@ impl MissionEvent {
                 .join(",")
         };
         match self {
-            E::Appear { target, .. } => format!("target {target} appears"),
+            E::Appear { task, .. } => format!("target {task} appears"),
             E::Detection {
                 uav,
-                target,
+                task,
                 distance_m,
             } => {
-                format!("U{uav} detects target {target} at {distance_m:.0} m")
+                format!("U{uav} detects target {task} at {distance_m:.0} m")
             }
             E::Proposal {
                 round,
@@ -396,13 +414,16 @@ impl MissionEvent {
                 }
             }
             E::CreditUpdate { task, .. } => format!("credits updated after task {task}"),
-            E::Collision { a, b, .. } => format!("U{a} and U{b} collide"),
+            E::Collision { uav, other, .. } => format!("U{uav} and U{other} collide"),
             E::GroundCollision { uav, with, .. } => format!("U{uav} hits the {with}"),
             E::GroundImpact { uav } => format!("disabled U{uav} reaches the ground"),
             E::NearMiss {
-                a, b, min_gap_m, ..
+                uav,
+                other,
+                min_gap_m,
+                ..
             } => {
-                format!("near miss U{a}–U{b} ({min_gap_m:.2} m)")
+                format!("near miss U{uav}–U{other} ({min_gap_m:.2} m)")
             }
             E::Disabled { uav, reason } => format!("U{uav} disabled: {reason}"),
             E::Fault { uav, fault } => format!("U{uav} fault: {fault}"),
@@ -436,8 +457,8 @@ impl MissionEvent {
                 }
             },
             E::TrustUpdate { task, .. } => format!("trust updated after task {task}"),
-            E::TargetAbandoned { target, attempts } => {
-                format!("target {target} abandoned after {attempts} shortfalls")
+            E::TargetAbandoned { task, attempts } => {
+                format!("target {task} abandoned after {attempts} shortfalls")
             }
             E::Abandoned { task } => format!("task {task} abandoned"),
             E::LeftField { uav, .. } => format!("U{uav} left the field"),

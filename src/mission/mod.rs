@@ -23,16 +23,22 @@ mod scenes;
 mod search;
 mod state;
 mod tasks;
+mod trajectory;
 mod watch;
 
 pub use events::{
-    DisableReason, EndReason, EventLog, Fault, HandoverReason, MissionEvent, Obstacle, TrustChange,
+    CreditChange, DisableReason, EndReason, EventLog, Fault, HandoverReason, MissionEvent,
+    Obstacle, TrustChange,
 };
-pub use output::{bench, peak_rss_bytes, run_to_dir, BenchReport, RunError};
-pub use report::{timeseries_csv, CoalitionSizeRow, Summary, TaskRecord, TimeseriesRow, UavTrust};
+pub use output::{bench, peak_rss_bytes, run_to_dir, BenchReport, RunError, RunOutput, RUN_FILES};
+pub use report::{
+    members_csv, tasks_csv, timeseries_csv, CoalitionSizeRow, Summary, TaskCsvRow, TaskMemberRow,
+    TaskRecord, TimeseriesRow, UavTrust,
+};
 pub use scenes::{scene_of, MissionScenes};
 pub use search::{footprint_m, random_point, Lawnmower, Sweep};
 pub use state::{ActiveTask, MissionTarget, MissionUav, TargetProgress, UavActivity};
+pub use trajectory::{TrajectoryLog, TrajectoryRow, UavState, TRAJECTORIES_AUTO_MAX_UAVS};
 
 use crate::comms::CommsError;
 use crate::game::{GameError, Method};
@@ -134,6 +140,8 @@ pub struct Mission {
     pub timeseries: Vec<TimeseriesRow>,
     /// The event log.
     pub log: EventLog,
+    /// Where trajectory samples go (off unless [`Mission::record_trajectories`]).
+    pub trajectories: TrajectoryLog,
     uav_index: BTreeMap<UavId, usize>,
     appear_order: Vec<usize>,
     appeared: usize,
@@ -210,6 +218,7 @@ impl Mission {
             records: Vec::new(),
             timeseries: Vec::new(),
             log,
+            trajectories: TrajectoryLog::off(),
             appear_order,
             appeared: 0,
             in_range: BTreeSet::new(),
@@ -374,6 +383,10 @@ impl Mission {
             self.timeseries.push(self.row(t));
             self.timeseries_next_s += self.scenario.mission.timeseries_interval_s;
         }
+        if self.trajectories.due(t) {
+            let rows: Vec<TrajectoryRow> = self.trajectory_rows(t).collect();
+            self.trajectories.write(rows);
+        }
         if self.scenario.mission.end_when_done
             && self.appeared == self.targets.len()
             && self
@@ -399,6 +412,31 @@ impl Mission {
             p.reactions_s += c2.elapsed().as_secs_f64();
         }
         Ok(())
+    }
+
+    /// Samples every UAV into `out` as `trajectories.csv` every
+    /// `mission.trajectory_interval_s` from now on.
+    pub fn record_trajectories(&mut self, out: Box<dyn std::io::Write + Send>) {
+        self.trajectories =
+            TrajectoryLog::to_writer(out, self.scenario.mission.trajectory_interval_s);
+    }
+
+    fn trajectory_rows(&self, t: f64) -> impl Iterator<Item = TrajectoryRow> + '_ {
+        self.uavs.iter().enumerate().map(move |(i, u)| {
+            let (p, v) = self.world.uav_state(i);
+            TrajectoryRow {
+                t_s: t,
+                uav: u.uav.id,
+                x_m: p.x,
+                y_m: p.y,
+                z_m: p.z,
+                vx_mps: v.x,
+                vy_mps: v.y,
+                vz_mps: v.z,
+                state: u.activity.into(),
+                task: u.activity.task(),
+            }
+        })
     }
 
     /// Starts timing the phases of each step (benchmarks); see [`Mission::phase_times`].

@@ -1,8 +1,10 @@
 //! Running a mission to files (`covey run`) and the real-time benchmark (`covey run --bench`).
 
+use super::report::{members_csv, tasks_csv};
 use super::{timeseries_csv, EventLog, Mission, MissionError, RunOptions, Summary};
 use crate::io::{write_err, Contents, Staged, WriteError};
 use crate::progress::Progress;
+use crate::scenario::provenance::{RunRecord, RUN_JSON};
 use crate::scenario::Scenario;
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};
@@ -25,14 +27,35 @@ pub enum RunError {
     },
 }
 
-/// The files of a run's output folder.
-pub const RUN_FILES: Contents =
-    Contents::Files(&["events.jsonl", "timeseries.csv", "summary.json"]);
+/// The files of a run's output folder (`trajectories.csv` only when asked for).
+pub const RUN_FILES: Contents = Contents::Files(&[
+    "events.jsonl",
+    "timeseries.csv",
+    "tasks.csv",
+    "members.csv",
+    "trajectories.csv",
+    "summary.json",
+    RUN_JSON,
+]);
 
-/// Runs `scenario` until `until_s` (default: its duration) and writes `dir/events.jsonl`,
-/// `dir/timeseries.csv` and `dir/summary.json`, the folder whole or not at all: everything is
-/// written into a hidden staging folder (the event log streamed) and put in place only once all
-/// three files are complete ([`Staged`]), so a failed write (a full disk) leaves the previous run
+/// Where and what [`run_to_dir`] writes.
+#[derive(Clone, Copy, Debug)]
+pub struct RunOutput<'a> {
+    /// The output folder.
+    pub dir: &'a Path,
+    /// The run's provenance, written as `run.json`.
+    pub record: &'a RunRecord,
+    /// Whether to write `trajectories.csv`.
+    pub trajectories: bool,
+    /// Whether to show a progress bar on standard error.
+    pub show_progress: bool,
+}
+
+/// Runs `scenario` until `until_s` (default: its duration) and writes the folder `out.dir`:
+/// `events.jsonl`, `timeseries.csv`, `tasks.csv`, `members.csv`, `summary.json`, `run.json` and,
+/// when asked, `trajectories.csv`, the folder whole or not at all: everything is written into a
+/// hidden staging folder (the event log and trajectories streamed) and put in place only once
+/// every file is complete ([`Staged`]), so a failed write (a full disk) leaves the previous run
 /// as it was. `stop` is asked before every step: once it says true the mission ends there
 /// ([`super::EndReason::Interrupted`]) and what was simulated is written the same way. On a
 /// mission error everything computed up to then is still written before the error returns.
@@ -40,16 +63,20 @@ pub fn run_to_dir(
     scenario: &Scenario,
     options: RunOptions,
     until_s: Option<f64>,
-    dir: &Path,
-    show_progress: bool,
+    out: RunOutput<'_>,
     stop: impl Fn() -> bool,
 ) -> Result<Summary, RunError> {
+    let dir = out.dir;
     let staged = Staged::new(dir, RUN_FILES)?;
     let file = staged.create("events.jsonl")?;
     let log = EventLog::to_writer(Box::new(BufWriter::with_capacity(1 << 20, file)));
     let mut mission = Mission::new(scenario, options, log);
+    if out.trajectories {
+        let file = staged.create("trajectories.csv")?;
+        mission.record_trajectories(Box::new(BufWriter::with_capacity(1 << 20, file)));
+    }
     let end = until_s.unwrap_or(scenario.mission.duration_s);
-    let mut bar = Progress::new("covey run", end, show_progress);
+    let mut bar = Progress::new("covey run", end, out.show_progress);
     let started = Instant::now();
     let result = mission.run_until_stopped(until_s, stop, |m| {
         let t = m.time_s();
@@ -71,12 +98,19 @@ pub fn run_to_dir(
         .log
         .finish()
         .map_err(write_err(&staged.target().join("events.jsonl")))?;
-    // The writer holds the file open until the log is dropped; close it before the rename.
+    // The writers hold their files open until dropped; close them before the rename.
     drop(std::mem::replace(&mut mission.log, EventLog::discard()));
+    mission
+        .trajectories
+        .finish()
+        .map_err(write_err(&staged.target().join("trajectories.csv")))?;
     staged.write("timeseries.csv", timeseries_csv(&mission.timeseries))?;
+    staged.write("tasks.csv", tasks_csv(&mission.records))?;
+    staged.write("members.csv", members_csv(&mission.records))?;
     let summary = mission.summary();
     let json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
     staged.write("summary.json", json)?;
+    staged.write(RUN_JSON, out.record.json())?;
     staged.commit()?;
     result.map_err(|source| RunError::Mission {
         dir: dir.to_path_buf(),

@@ -2,8 +2,9 @@
 //! collisions per task by coalition size.
 
 use super::{EndReason, Mission, TargetProgress, UavActivity};
-use crate::model::{TaskId, UavId};
-use serde::Serialize;
+use crate::io::IdList;
+use crate::model::{Role, TaskId, UavId};
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 
@@ -35,7 +36,8 @@ pub struct TaskRecord {
 }
 
 /// One row of `timeseries.csv`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TimeseriesRow {
     /// Sim time, s.
     pub t_s: f64,
@@ -63,30 +65,6 @@ pub struct TimeseriesRow {
     pub collisions: u64,
     /// Near misses so far.
     pub near_misses: u64,
-}
-
-impl TimeseriesRow {
-    /// The CSV header.
-    pub const HEADER: &'static str = "t_s,searching,negotiating,flying,serving,returning,disabled,open_tasks,detected,completed,failed,collisions,near_misses";
-
-    fn csv(&self) -> String {
-        format!(
-            "{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            self.t_s,
-            self.searching,
-            self.negotiating,
-            self.flying,
-            self.serving,
-            self.returning,
-            self.disabled,
-            self.open_tasks,
-            self.detected,
-            self.completed,
-            self.failed,
-            self.collisions,
-            self.near_misses
-        )
-    }
 }
 
 /// Collisions per task for one coalition size.
@@ -331,11 +309,84 @@ fn ended_name<S: serde::Serializer>(e: &Option<EndReason>, s: S) -> Result<S::Ok
 
 /// `timeseries.csv` for `rows`.
 pub fn timeseries_csv(rows: &[TimeseriesRow]) -> String {
-    let mut s = String::from(TimeseriesRow::HEADER);
-    s.push('\n');
-    for r in rows {
-        s.push_str(&r.csv());
-        s.push('\n');
-    }
-    s
+    crate::io::csv_table(rows)
+}
+
+/// One row of `tasks.csv`: an executed task ([`TaskRecord`] with its members as a JSON array).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskCsvRow {
+    /// The task.
+    pub task: TaskId,
+    /// Its leader at execution.
+    pub leader: UavId,
+    /// Members at execution, ascending, as a JSON array (`"[1,4,5]"`).
+    pub members: IdList,
+    /// The largest size its coalition had.
+    pub size: usize,
+    /// When its target was detected, s.
+    pub detected_s: f64,
+    /// When its coalition was agreed, s.
+    pub formed_s: f64,
+    /// When it was executed, s.
+    pub executed_s: f64,
+    /// Every requirement met.
+    pub completed: bool,
+    /// E.F. of the agreed coalition.
+    pub efficiency_factor: f64,
+    /// Collisions involving its members between formation and execution.
+    pub collisions: u32,
+    /// Near misses involving its members between formation and execution.
+    pub near_misses: u32,
+}
+
+/// One row of the mission's `members.csv`: one member of one executed task.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TaskMemberRow {
+    /// The task.
+    pub task: TaskId,
+    /// When it was executed, s (a target that fell short can be executed again).
+    pub executed_s: f64,
+    /// The member.
+    pub uav: UavId,
+    /// Leader or follower.
+    pub role: Role,
+}
+
+/// `tasks.csv` for `records`.
+pub fn tasks_csv(records: &[TaskRecord]) -> String {
+    let rows: Vec<TaskCsvRow> = records
+        .iter()
+        .map(|r| TaskCsvRow {
+            task: r.task,
+            leader: r.leader,
+            members: IdList(r.members.clone()),
+            size: r.size,
+            detected_s: r.detected_s,
+            formed_s: r.formed_s,
+            executed_s: r.executed_s,
+            completed: r.completed,
+            efficiency_factor: r.efficiency_factor,
+            collisions: r.collisions,
+            near_misses: r.near_misses,
+        })
+        .collect();
+    crate::io::csv_table(&rows)
+}
+
+/// `members.csv` for `records`: the long form of `tasks.csv`'s `members`.
+pub fn members_csv(records: &[TaskRecord]) -> String {
+    let rows: Vec<TaskMemberRow> = records
+        .iter()
+        .flat_map(|r| {
+            r.members.iter().map(move |&uav| TaskMemberRow {
+                task: r.task,
+                executed_s: r.executed_s,
+                uav,
+                role: Role::of(uav, r.leader),
+            })
+        })
+        .collect();
+    crate::io::csv_table(&rows)
 }

@@ -6,8 +6,8 @@
 //! zero relay power.
 
 use super::{
-    ActiveTask, Approach, DisableReason, HandoverReason, Mission, MissionError, MissionEvent,
-    TargetProgress, TaskRecord, TrustChange, UavActivity,
+    ActiveTask, Approach, CreditChange, DisableReason, HandoverReason, Mission, MissionError,
+    MissionEvent, TargetProgress, TaskRecord, TrustChange, UavActivity,
 };
 use crate::comms;
 use crate::game::{
@@ -62,7 +62,7 @@ impl Mission {
             self.log.push(
                 t,
                 MissionEvent::Appear {
-                    target: id,
+                    task: id,
                     position: p.to_array(),
                 },
             );
@@ -109,7 +109,7 @@ impl Mission {
             t,
             MissionEvent::Detection {
                 uav: leader,
-                target: task,
+                task,
                 distance_m: d.distance_m,
             },
         );
@@ -469,7 +469,11 @@ impl Mission {
                     members: updates
                         .iter()
                         .filter(|u| a.members.contains(&u.uav))
-                        .map(|u| (u.uav, u.gain, u.after))
+                        .map(|u| CreditChange {
+                            uav: u.uav,
+                            delta: u.gain,
+                            credit: u.after,
+                        })
                         .collect(),
                 },
             );
@@ -544,8 +548,13 @@ impl Mission {
             }
             target.progress = TargetProgress::Abandoned;
             let (target, attempts) = (target.id, target.shortfalls);
-            self.log
-                .push(t, MissionEvent::TargetAbandoned { target, attempts });
+            self.log.push(
+                t,
+                MissionEvent::TargetAbandoned {
+                    task: target,
+                    attempts,
+                },
+            );
         }
         self.world.remove_target(k);
         self.in_range.retain(|&(x, _)| x != k);

@@ -85,10 +85,10 @@ impl Mission {
                 self.log.push(
                     t,
                     MissionEvent::Collision {
-                        a: ia,
-                        b: ib,
-                        task_a: ta,
-                        task_b: tb,
+                        uav: ia,
+                        other: ib,
+                        task: ta,
+                        other_task: tb,
                     },
                 );
                 if disable {
@@ -229,11 +229,11 @@ impl Mission {
             self.log.push(
                 t,
                 MissionEvent::NearMiss {
-                    a,
-                    b,
+                    uav: a,
+                    other: b,
                     min_gap_m: p.min_gap_m,
-                    task_a: ta,
-                    task_b: tb,
+                    task: ta,
+                    other_task: tb,
                 },
             );
         }

@@ -10,7 +10,10 @@
 mod result;
 mod scenes;
 
-pub use result::{format_table, CreditRow, RoundCoalition, RoundsResult, ROUNDS_FILES};
+pub use result::{
+    format_table, CreditCsvRow, CreditRow, RoundCoalition, RoundMemberRow, RoundsCsvRow,
+    RoundsResult, ROUNDS_FILES,
+};
 pub use scenes::RoundScenes;
 
 use crate::game::{

@@ -6,14 +6,87 @@
 
 use crate::game::{Coalition, CoverageRow, Method, Outcome};
 use crate::io;
-use crate::model::{ResourceType, Trust, UavId};
+use crate::model::{ResourceType, Role, TaskId, Trust, UavId};
+use crate::scenario::provenance::{RunRecord, RUN_JSON};
 use crate::scenario::Scenario;
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
 /// The files of a rounds run's output folder.
-pub const ROUNDS_FILES: io::Contents = io::Contents::Files(&["rounds.csv", "credits.csv"]);
+pub const ROUNDS_FILES: io::Contents =
+    io::Contents::Files(&["rounds.csv", "members.csv", "credits.csv", RUN_JSON]);
+
+/// One row of `rounds.csv`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoundsCsvRow {
+    /// Operation round, from 1.
+    pub round: u32,
+    /// The method that formed the coalition.
+    pub method: Method,
+    /// The task.
+    pub task: TaskId,
+    /// Its leader.
+    pub leader: UavId,
+    /// The untrusted detector that handed the task over, if one did (empty otherwise).
+    pub handed_over_from: Option<UavId>,
+    /// Members, leader included, ascending, as a JSON array (`"[1,4,5]"`).
+    pub members: io::IdList,
+    /// Coalition value `v(S)`.
+    pub value: f64,
+    /// E.F. of the coalition.
+    pub efficiency_factor: f64,
+    /// Every requirement covered.
+    pub covers: bool,
+    /// A coalition was formed.
+    pub formed: bool,
+    /// Relay SNR.
+    pub snr: f64,
+    /// Executed with every requirement met.
+    pub completed: bool,
+    /// Request rounds the negotiation took.
+    pub negotiation_rounds: u32,
+}
+
+/// One row of the rounds' `members.csv`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RoundMemberRow {
+    /// Operation round.
+    pub round: u32,
+    /// The method.
+    pub method: Method,
+    /// The task.
+    pub task: TaskId,
+    /// The member.
+    pub uav: UavId,
+    /// Leader or follower.
+    pub role: Role,
+}
+
+/// One row of `credits.csv`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CreditCsvRow {
+    /// Operation round (0: the starting credits).
+    pub round: u32,
+    /// The method whose credit trajectory this is.
+    pub method: Method,
+    /// The UAV.
+    pub uav: UavId,
+    /// Its credit (MODEL.md §7a).
+    pub credit: f64,
+    /// Its trust `(s + 1) / (s + f + 2)` (MODEL.md §7b).
+    pub trust: f64,
+    /// `s_i`: delivered evidence.
+    pub s: f64,
+    /// `f_i`: withheld evidence.
+    pub f: f64,
+    /// Whether it is selfish.
+    pub selfish: bool,
+}
 
 /// One coalition of one round under one method.
 #[derive(Clone, Debug, PartialEq)]
@@ -103,60 +176,79 @@ impl RoundsResult {
 
     /// `rounds.csv`: one row per round, method and coalition.
     pub fn rounds_csv(&self) -> String {
-        let mut s = String::from(
-            "round,method,task,leader,handed_over_from,members,value,efficiency_factor,covers,formed,snr,completed,negotiation_rounds\n",
-        );
-        for r in &self.coalitions {
-            let c = &r.coalition;
-            let members: Vec<String> = c.members.iter().map(|m| m.to_string()).collect();
-            let completed = r.outcome.as_ref().is_some_and(|o| o.completed());
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{},{},{},{},{},{}",
-                r.round,
-                r.method,
-                c.task,
-                c.leader,
-                c.handed_over_from.map_or(String::new(), |u| u.to_string()),
-                members.join(" "),
-                c.value.total,
-                c.efficiency_factor,
-                c.covers,
-                c.formed,
-                c.value.snr,
-                completed,
-                r.negotiation_rounds
-            );
-        }
-        s
+        let rows: Vec<RoundsCsvRow> = self
+            .coalitions
+            .iter()
+            .map(|r| {
+                let c = &r.coalition;
+                RoundsCsvRow {
+                    round: r.round,
+                    method: r.method,
+                    task: c.task,
+                    leader: c.leader,
+                    handed_over_from: c.handed_over_from,
+                    members: io::IdList(c.members.clone()),
+                    value: c.value.total,
+                    efficiency_factor: c.efficiency_factor,
+                    covers: c.covers,
+                    formed: c.formed,
+                    snr: c.value.snr,
+                    completed: r.outcome.as_ref().is_some_and(|o| o.completed()),
+                    negotiation_rounds: r.negotiation_rounds,
+                }
+            })
+            .collect();
+        io::csv_table(&rows)
+    }
+
+    /// `members.csv`: the long form of `rounds.csv`'s `members`, one row per round, method, task
+    /// and member, the leader's role `leader`.
+    pub fn members_csv(&self) -> String {
+        let rows: Vec<RoundMemberRow> = self
+            .coalitions
+            .iter()
+            .flat_map(|r| {
+                let c = &r.coalition;
+                c.members.iter().map(move |&uav| RoundMemberRow {
+                    round: r.round,
+                    method: r.method,
+                    task: c.task,
+                    uav,
+                    role: Role::of(uav, c.leader),
+                })
+            })
+            .collect();
+        io::csv_table(&rows)
     }
 
     /// `credits.csv`: one row per round, method and UAV.
     pub fn credits_csv(&self) -> String {
-        let mut s = String::from("round,method,uav,credit,trust,s,f,selfish\n");
-        for c in &self.credits {
-            let _ = writeln!(
-                s,
-                "{},{},{},{},{},{},{},{}",
-                c.round,
-                c.method,
-                c.uav,
-                c.credit,
-                c.trust.value(),
-                c.trust.s,
-                c.trust.f,
-                c.selfish
-            );
-        }
-        s
+        let rows: Vec<CreditCsvRow> = self
+            .credits
+            .iter()
+            .map(|c| CreditCsvRow {
+                round: c.round,
+                method: c.method,
+                uav: c.uav,
+                credit: c.credit,
+                trust: c.trust.value(),
+                s: c.trust.s,
+                f: c.trust.f,
+                selfish: c.selfish,
+            })
+            .collect();
+        io::csv_table(&rows)
     }
 
-    /// Writes `rounds.csv` and `credits.csv` as the folder `dir`, whole or not at all
-    /// ([`io::Staged`]: a failed write leaves the previous folder as it was).
-    pub fn write(&self, dir: &Path) -> Result<(), io::WriteError> {
+    /// Writes `rounds.csv`, `members.csv`, `credits.csv` and `run.json` (`record`, the run's
+    /// provenance) as the folder `dir`, whole or not at all ([`io::Staged`]: a failed write
+    /// leaves the previous folder as it was).
+    pub fn write(&self, dir: &Path, record: &RunRecord) -> Result<(), io::WriteError> {
         let staged = io::Staged::new(dir, ROUNDS_FILES)?;
         staged.write("rounds.csv", self.rounds_csv())?;
+        staged.write("members.csv", self.members_csv())?;
         staged.write("credits.csv", self.credits_csv())?;
+        staged.write(RUN_JSON, record.json())?;
         staged.commit()
     }
 

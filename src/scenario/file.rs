@@ -81,9 +81,9 @@ impl<'de> Deserialize<'de> for Amount {
 }
 
 /// A per-resource vector: a list with one [`Amount`] per declared type, in declaration order, or
-/// a table by resource name (types not named are 0).
-#[derive(Clone, Debug, PartialEq, Serialize)]
-#[serde(untagged)]
+/// a table by resource name (types not named are 0). Written back the same way (a list, or a
+/// table in file order), so a scenario survives `run.json`.
+#[derive(Clone, Debug, PartialEq)]
 pub enum ResourceVector {
     /// `[a, b, c]`.
     List(Vec<Amount>),
@@ -115,6 +115,22 @@ impl<'de> Deserialize<'de> for ResourceVector {
             }
         }
         d.deserialize_any(V)
+    }
+}
+
+impl Serialize for ResourceVector {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        match self {
+            ResourceVector::List(v) => v.serialize(s),
+            ResourceVector::Named(v) => {
+                let mut m = s.serialize_map(Some(v.len()))?;
+                for (k, a) in v {
+                    m.serialize_entry(k, a)?;
+                }
+                m.end()
+            }
+        }
     }
 }
 

@@ -116,6 +116,9 @@ pub struct MissionSettings {
     pub field_margin_m: f64,
     /// Interval between rows of `timeseries.csv`, seconds.
     pub timeseries_interval_s: f64,
+    /// Interval between the samples of `trajectories.csv` (each UAV's position, velocity,
+    /// state and task), seconds.
+    pub trajectory_interval_s: f64,
     /// A target whose coalitions fell short this many times is abandoned (an event says so).
     pub max_attempts_per_target: u32,
 }
@@ -138,6 +141,7 @@ impl Default for MissionSettings {
             replenish_below: 0.2,
             field_margin_m: 50.0,
             timeseries_interval_s: 1.0,
+            trajectory_interval_s: 1.0,
             max_attempts_per_target: 10,
         }
     }
@@ -173,9 +177,30 @@ impl MissionSettings {
         if !positive(self.timeseries_interval_s) {
             errs.push(("timeseries_interval_s", "a finite number > 0").into());
         }
+        if !positive(self.trajectory_interval_s) {
+            errs.push(("trajectory_interval_s", "a finite number > 0").into());
+        }
         if self.max_attempts_per_target == 0 {
             errs.push(("max_attempts_per_target", "an integer ≥ 1").into());
         }
         errs
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::MissionSettings;
+
+    #[test]
+    fn a_trajectory_interval_must_be_a_positive_number() {
+        for bad in [0.0, -1.0, f64::NAN, f64::INFINITY] {
+            let m = MissionSettings {
+                trajectory_interval_s: bad,
+                ..MissionSettings::default()
+            };
+            let keys: Vec<&str> = m.check().iter().map(|e| e.key).collect();
+            assert_eq!(keys, ["trajectory_interval_s"], "{bad}");
+        }
+        assert!(MissionSettings::default().check().is_empty());
     }
 }

@@ -19,6 +19,7 @@ mod file;
 pub mod limits;
 mod mission;
 mod problems;
+pub mod provenance;
 mod validate;
 
 pub use crate::model::Field;
@@ -161,6 +162,16 @@ pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {
 /// `origin` names it in errors, whose issues name the field path (a value has no lines).
 pub fn from_file(file: ScenarioFile, origin: &str) -> Result<Scenario, ScenarioError> {
     checked(file, origin, |_| None)
+}
+
+impl Scenario {
+    /// This scenario with its file edited by `edit` (a command-line override), validated and
+    /// built again, so that [`Scenario::file`] always holds what runs (`run.json` records it).
+    pub fn edited(&self, edit: impl FnOnce(&mut ScenarioFile)) -> Result<Scenario, ScenarioError> {
+        let mut f = self.file.clone();
+        edit(&mut f);
+        from_file(f, &self.name)
+    }
 }
 
 /// Validates `file`, placing each issue with `locate`, and builds it when nothing is wrong.

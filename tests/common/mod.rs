@@ -6,6 +6,7 @@
 #[cfg(feature = "render")]
 mod gpu;
 pub mod scenario;
+pub mod schema;
 
 #[cfg(feature = "render")]
 #[allow(unused_imports)]

@@ -33,8 +33,12 @@ pub enum Command {
     /// Run the paper's operation rounds without physics (MODEL.md §9).
     Rounds(RoundsArgs),
     /// Fly a mission with Rapier physics: search, detection, negotiation, flight, execution.
-    /// Writes DIR/events.jsonl, DIR/timeseries.csv and DIR/summary.json.
+    /// Writes DIR/events.jsonl, timeseries.csv, tasks.csv, members.csv, trajectories.csv,
+    /// summary.json and run.json.
     Run(RunArgs),
+    /// Repeat a `run` or `rounds` from its run.json alone: the same scenario, seed, method and
+    /// options give the same files.
+    Rerun(RerunArgs),
     /// Solve one formation problem given as JSON; the coalitions go to stdout as JSON.
     Solve {
         /// The problem (`-` for stdin).
@@ -96,10 +100,36 @@ pub struct RoundsArgs {
     /// Override game.trust: off (the paper) or filter (MODEL.md §7b).
     #[arg(long, value_enum, hide_possible_values = true)]
     pub trust: Option<TrustMode>,
-    /// Output folder for rounds.csv and credits.csv.
-    #[arg(long, default_value = "out/rounds")]
+    /// Output folder for rounds.csv, members.csv, credits.csv and run.json (default:
+    /// out/<scenario name>/rounds).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// No progress output (each coalition's table); the summary is still printed.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// `on`, `off` or `auto`.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Switch {
+    /// Always.
+    On,
+    /// Never.
+    Off,
+    /// As the command decides (documented on the flag).
+    #[default]
+    Auto,
+}
+
+/// `covey rerun`.
+#[derive(clap::Args)]
+pub struct RerunArgs {
+    /// The run.json of an earlier `run` or `rounds` output folder.
+    pub file: PathBuf,
+    /// Output folder (required, so the original is never overwritten).
+    #[arg(long)]
     pub out: PathBuf,
-    /// Print only the summary, not each coalition's table.
+    /// No progress output; the summary is still printed.
     #[arg(long)]
     pub quiet: bool,
 }
@@ -112,9 +142,13 @@ pub struct RunArgs {
     /// Stop at this sim time, seconds (default: the scenario's mission.duration_s).
     #[arg(long)]
     pub until: Option<f64>,
-    /// Output folder (default: out/<scenario name>).
+    /// Output folder (default: out/<scenario name>/run).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Write trajectories.csv (every UAV every mission.trajectory_interval_s): on, off, or auto
+    /// (on for fleets of at most 100 UAVs).
+    #[arg(long, value_enum, default_value = "auto", hide_possible_values = true)]
+    pub trajectories: Switch,
     /// Formation method: merge-split, closest, closest-prune or exhaustive.
     #[arg(
         long,
@@ -142,7 +176,7 @@ pub struct RunArgs {
     /// --until seconds (default 60) and print the real-time factors; writes nothing.
     #[arg(long)]
     pub bench: bool,
-    /// No progress bar and no summary on stdout.
+    /// No progress bar; the summary is still printed.
     #[arg(long)]
     pub quiet: bool,
 }
@@ -238,7 +272,8 @@ pub struct SourceArgs {
 pub struct RenderArgs {
     #[command(flatten)]
     pub source: SourceArgs,
-    /// The time of the frame, seconds (rounds mode: the round).
+    /// The time of the frame, seconds (rounds mode: the round); one of --at and --every is
+    /// required, and a time past the mission's end is an error that names the end.
     #[arg(long, conflicts_with = "every")]
     pub at: Option<f64>,
     /// Render a frame every SECS seconds into `--out-dir`.

@@ -17,7 +17,17 @@ fn read_input(file: &Path) -> anyhow::Result<(String, String)> {
     } else {
         file.display().to_string()
     };
+    warn_deprecated(&text, &name);
     Ok((text, name))
+}
+
+/// Prints one warning per renamed key the input still uses to standard error.
+fn warn_deprecated(text: &str, name: &str) {
+    let mut err = std::io::stderr().lock();
+    for w in covey::json::deprecations(text, name) {
+        // A closed standard error loses the warning, never the command.
+        let _ = std::io::Write::write_fmt(&mut err, format_args!("{w}\n"));
+    }
 }
 
 /// `covey solve FILE`.
@@ -41,6 +51,9 @@ pub fn beamform(file: &Path) -> anyhow::Result<()> {
             source: Box::new(e),
         })
     } else {
+        if let Ok(text) = covey::input::read_file(file) {
+            warn_deprecated(&text, &file.display().to_string());
+        }
         covey::json::beamform::run_file(file)
     };
     let out = out.map_err(|e| match &e {

@@ -31,6 +31,7 @@ mod interrupt;
 mod json;
 #[cfg(feature = "render")]
 mod render;
+mod rerun;
 mod rounds;
 mod run;
 mod scenario;
@@ -95,6 +96,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         None => run::default_mission(),
         Some(Command::Run(a)) => run::run(a),
+        Some(Command::Rerun(a)) => rerun::run(a),
         Some(Command::Scenario { defaults, action }) => scenario::run(defaults, action),
         Some(Command::Rounds(a)) => rounds::run(a),
         Some(Command::Solve { file }) => json::solve(&file),

@@ -104,16 +104,24 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
             return Err(BadInput("--every must be > 0 seconds".into()).into());
         }
     }
-    // Without --every, one frame at --at (default t = 1): fly no further than that.
-    let at = a.at.or(if a.every.is_none() { Some(1.0) } else { None });
+    // Without --every, one frame at --at: fly no further than that.
+    let at = a.at;
     let mut src = source(&a.source, at)?;
+    if at.is_none() && a.every.is_none() {
+        return Err(BadInput(
+            "render needs --at SECS (one frame at that time) or --every SECS --out-dir DIR \
+             (a frame sequence)"
+                .into(),
+        )
+        .into());
+    }
     let opts = options(&a.source, src.continuous());
     let gpu = Gpu::headless()?;
     let size = fit(&a.size, &gpu)?;
     let mut out = Headless::new(gpu, size);
     let when = match a.every {
         Some(every) => When::Every(every),
-        None => When::At(at.unwrap_or(1.0)),
+        None => When::At(at.unwrap_or(0.0)),
     };
     let mut schedule = FrameSchedule::new(when, opts.trail_frames + 1);
     // The frames folder is written whole: staged under the frames' numbers, named once their
@@ -133,12 +141,27 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         None => a.out.clone(),
     };
     let mut last_s = 0.0;
+    // The time of the last scene the source produced: a mission that ends before --at (every
+    // target done) has no frame there.
+    let mut source_end_s = 0.0;
     loop {
         if asked() {
             break;
         }
         let next = src.next_step()?.map(|s| s.scene);
+        if let Some(scene) = &next {
+            source_end_s = scene.time_s;
+        }
         let end = next.is_none();
+        if let (true, Some(t), SourceMode::Mission) = (end, at, a.source.mode) {
+            if t > source_end_s + a.source.frame_s + 1e-9 {
+                return Err(BadInput(format!(
+                    "--at {t} s is past the end of the mission at {source_end_s} s (it ends \
+                     at mission.duration_s or once every target is done); choose --at ≤ {source_end_s}"
+                ))
+                .into());
+            }
+        }
         let due = schedule.feed(next).map_err(|e| BadInput(e.to_string()))?;
         for n in due.numbers.clone() {
             let (scene, history) = due.frames.split_last().expect("a frame to draw");

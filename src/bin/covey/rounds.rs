@@ -3,7 +3,21 @@
 use crate::args::RoundsArgs;
 use crate::interrupt::Stop;
 use crate::load_scenario;
-use covey::rounds::{self, RoundsResult};
+use crate::run::{argv, default_out, written};
+use covey::game::Method;
+use covey::rounds::{self, RoundsResult, ROUNDS_FILES};
+use covey::scenario::provenance::{Invocation, RunRecord};
+use covey::scenario::Scenario;
+use std::path::PathBuf;
+
+/// What a rounds run was asked for, after the scenario overrides are applied.
+pub struct RoundsPlan {
+    pub rounds: u32,
+    pub method: Method,
+    pub compare: Option<Method>,
+    pub out: PathBuf,
+    pub quiet: bool,
+}
 
 /// `covey rounds`.
 pub fn run(a: RoundsArgs) -> anyhow::Result<()> {
@@ -12,29 +26,51 @@ pub fn run(a: RoundsArgs) -> anyhow::Result<()> {
         s = s.with_seed(seed);
     }
     if let Some(trust) = a.trust {
-        s.game.trust = trust;
+        s = s
+            .edited(|f| f.game.trust = trust)
+            .map_err(|e| crate::BadInput(e.to_string()))?;
     }
+    let out = a.out.unwrap_or_else(|| default_out(&s, "rounds"));
+    play(
+        &s,
+        RoundsPlan {
+            rounds: a.rounds,
+            method: a.method,
+            compare: a.compare,
+            out,
+            quiet: a.quiet,
+        },
+    )
+}
+
+/// Plays `s` as `a` asks and writes its folder.
+pub fn play(s: &Scenario, a: RoundsPlan) -> anyhow::Result<()> {
     let mut methods = vec![a.method];
     methods.extend(a.compare.filter(|c| *c != a.method));
+    let record = RunRecord::new(
+        s,
+        a.method,
+        Invocation::Rounds {
+            rounds: a.rounds,
+            compare: a.compare,
+        },
+        argv(),
+    );
     let stop = Stop::catch()?;
-    let result: RoundsResult = rounds::run_until_stopped(&s, a.rounds, &methods, || stop.asked())?;
+    let result: RoundsResult = rounds::run_until_stopped(s, a.rounds, &methods, || stop.asked())?;
     if !a.quiet {
         for r in &result.coalitions {
             outln!("{}", rounds::format_table(r, &s.resources))?;
         }
     }
-    result.write(&a.out)?;
+    result.write(&a.out, &record)?;
     let played = methods
         .iter()
         .map(|&m| result.rounds_played(m))
         .min()
         .unwrap_or(0);
-    out!("{}", result.summary_text(&s, played, &methods))?;
-    outln!(
-        "wrote {} and {}",
-        a.out.join("rounds.csv").display(),
-        a.out.join("credits.csv").display()
-    )?;
+    out!("{}", result.summary_text(s, played, &methods))?;
+    outln!("wrote {}", written(&a.out, ROUNDS_FILES, false))?;
     if played < a.rounds {
         stop.check(|| {
             let per: Vec<String> = methods

@@ -1,35 +1,62 @@
 //! `covey run` and plain `covey`: fly a physics mission and write its outputs, or time it
 //! (`--bench`).
 
-use crate::args::RunArgs;
+use crate::args::{RunArgs, Switch};
 use crate::interrupt::Stop;
 use crate::{load_scenario, BadInput};
-use covey::mission::{self, RunOptions};
+use covey::io::Contents;
+use covey::mission::{self, RunOptions, RunOutput};
+use covey::scenario::provenance::{Invocation, RunRecord};
 use covey::scenario::Scenario;
 use std::path::{Path, PathBuf};
 
 /// What a mission run was asked for, after the scenario overrides are applied.
-struct MissionArgs {
-    until: Option<f64>,
-    out: PathBuf,
-    options: RunOptions,
-    bench: bool,
-    quiet: bool,
+pub struct MissionArgs {
+    pub until: Option<f64>,
+    pub out: PathBuf,
+    pub options: RunOptions,
+    pub trajectories: bool,
+    pub bench: bool,
+    pub quiet: bool,
 }
 
-/// Plain `covey`: the embedded paper scenario flown as a physics mission into out/paper.
+/// The default output folder of `command` for scenario `s`: `out/<scenario name>/<command>`,
+/// the one convention of every command that writes a folder.
+pub fn default_out(s: &Scenario, command: &str) -> PathBuf {
+    Path::new("out").join(slug(&s.name)).join(command)
+}
+
+/// The command line as given, program name first (`run.json`'s `argv`).
+pub fn argv() -> Vec<String> {
+    std::env::args_os()
+        .map(|a| a.to_string_lossy().into_owned())
+        .collect()
+}
+
+/// Plain `covey`: the embedded paper scenario flown as a physics mission into out/paper/run.
 pub fn default_mission() -> anyhow::Result<()> {
     let s = load_scenario("paper")?;
+    let trajectories = trajectories(&s, Switch::Auto);
     fly(
         &s,
         MissionArgs {
             until: None,
-            out: PathBuf::from("out/paper"),
+            out: default_out(&s, "run"),
             options: RunOptions::default(),
+            trajectories,
             bench: false,
             quiet: false,
         },
     )
+}
+
+/// Whether `--trajectories switch` writes trajectories.csv for `s`.
+fn trajectories(s: &Scenario, switch: Switch) -> bool {
+    match switch {
+        Switch::On => true,
+        Switch::Off => false,
+        Switch::Auto => s.fleet.len() <= mission::TRAJECTORIES_AUTO_MAX_UAVS,
+    }
 }
 
 /// `covey run`.
@@ -38,18 +65,23 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     if let Some(seed) = a.seed {
         s = s.with_seed(seed);
     }
-    if let Some(trust) = a.trust {
-        s.game.trust = trust;
+    if a.trust.is_some() || a.approach.is_some() || a.collisions.is_some() {
+        s = s
+            .edited(|f| {
+                if let Some(trust) = a.trust {
+                    f.game.trust = trust;
+                }
+                if let Some(approach) = a.approach {
+                    f.mission.approach = approach;
+                }
+                if let Some(c) = a.collisions {
+                    f.mission.collisions = c;
+                }
+            })
+            .map_err(|e| BadInput(e.to_string()))?;
     }
-    if let Some(approach) = a.approach {
-        s.mission.approach = approach;
-    }
-    if let Some(c) = a.collisions {
-        s.mission.collisions = c;
-    }
-    let out = a
-        .out
-        .unwrap_or_else(|| Path::new("out").join(slug(&s.name)));
+    let out = a.out.unwrap_or_else(|| default_out(&s, "run"));
+    let trajectories = trajectories(&s, a.trajectories);
     fly(
         &s,
         MissionArgs {
@@ -59,13 +91,15 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
                 method: a.method,
                 threads: a.threads,
             },
+            trajectories,
             bench: a.bench,
             quiet: a.quiet,
         },
     )
 }
 
-fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
+/// Flies `s` as `a` asks and writes its folder (or times it, `--bench`).
+pub fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
     if let Some(u) = a.until {
         if !(u.is_finite() && u > 0.0) {
             return Err(BadInput(format!("--until: expected seconds > 0, got {u}")).into());
@@ -79,17 +113,28 @@ fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
         out!("{}", report.text(s, a.options.threads))?;
         return Ok(());
     }
+    let record = RunRecord::new(
+        s,
+        a.options.method,
+        Invocation::Run {
+            until_s: a.until,
+            trajectories: a.trajectories,
+        },
+        argv(),
+    );
     let stop = Stop::catch()?;
-    let summary = mission::run_to_dir(s, a.options, a.until, &a.out, !a.quiet, || stop.asked())?;
-    if !a.quiet {
-        out!("{}", summary.text())?;
-        outln!(
-            "wrote {}, {} and {}",
-            a.out.join("events.jsonl").display(),
-            a.out.join("timeseries.csv").display(),
-            a.out.join("summary.json").display()
-        )?;
-    }
+    let output = RunOutput {
+        dir: &a.out,
+        record: &record,
+        trajectories: a.trajectories,
+        show_progress: !a.quiet,
+    };
+    let summary = mission::run_to_dir(s, a.options, a.until, output, || stop.asked())?;
+    out!("{}", summary.text())?;
+    outln!(
+        "wrote {}",
+        written(&a.out, mission::RUN_FILES, a.trajectories)
+    )?;
     if summary.ended == Some(mission::EndReason::Interrupted) {
         stop.check(|| {
             format!(
@@ -100,6 +145,19 @@ fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
         })?;
     }
     Ok(())
+}
+
+/// `DIR/{a, b, …}`: the files an output folder got (trajectories.csv only when written).
+pub fn written(dir: &Path, files: Contents, trajectories: bool) -> String {
+    let Contents::Files(names) = files else {
+        return dir.display().to_string();
+    };
+    let names: Vec<&str> = names
+        .iter()
+        .copied()
+        .filter(|n| trajectories || *n != "trajectories.csv")
+        .collect();
+    format!("{}/{{{}}}", dir.display(), names.join(", "))
 }
 
 /// The scenario name as one safe path component for `out/<name>`: ASCII letters, digits, `-`,

@@ -1,0 +1,233 @@
+//! `run.json`: what every output folder records about the run that wrote it, enough to repeat
+//! it from that file alone (`covey rerun DIR/run.json`): the covey version and git commit, the
+//! resolved scenario (every default filled in, every command-line override applied) with its
+//! SHA-256, the seed, the method, what was asked of the command, and the command line.
+//!
+//! Plain data and serde; it depends on the scenario types and the game's [`Method`], never on
+//! the runners that call it (mission, rounds, studies).
+
+use super::{ScenarioError, ScenarioFile};
+use crate::game::Method;
+use serde::{Deserialize, Serialize};
+use sha2::{Digest, Sha256};
+
+/// The provenance file's name in every output folder.
+pub const RUN_JSON: &str = "run.json";
+
+/// The covey version this library was built as (`Cargo.toml`'s).
+pub const COVEY_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// The git commit this library was built from, when it was built from a checkout (`build.rs`).
+pub const GIT_COMMIT: Option<&str> = option_env!("COVEY_GIT_COMMIT");
+
+/// What the command was asked to do beyond the scenario and method: one variant per command
+/// that writes an output folder.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "command", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Invocation {
+    /// `covey run`: the physics mission.
+    Run {
+        /// Where it was stopped, s (`null`: the scenario's `mission.duration_s`).
+        until_s: Option<f64>,
+        /// Whether `trajectories.csv` was written (`--trajectories`, resolved).
+        trajectories: bool,
+    },
+    /// `covey rounds`: the operation rounds without physics.
+    Rounds {
+        /// Operation rounds asked for.
+        rounds: u32,
+        /// The method compared on the same draws, if any.
+        compare: Option<Method>,
+    },
+}
+
+/// The contents of `run.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RunRecord {
+    /// [`COVEY_VERSION`] of the binary that ran.
+    pub covey_version: String,
+    /// [`GIT_COMMIT`] of the binary that ran; left out when it was not built from a checkout.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub git_commit: Option<String>,
+    /// The resolved scenario: the file as parsed, every default filled in, every override
+    /// applied.
+    pub scenario: ScenarioFile,
+    /// SHA-256 of `scenario` as compact JSON, lowercase hex.
+    pub scenario_sha256: String,
+    /// The scenario's seed (also in `scenario`).
+    pub seed: u64,
+    /// The formation method.
+    pub method: Method,
+    /// What the command was asked to do.
+    pub invocation: Invocation,
+    /// The command line, program name first.
+    pub argv: Vec<String>,
+}
+
+/// Why a `run.json` could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum ProvenanceError {
+    /// Not a `run.json` of this form.
+    #[error("{file}: {message}")]
+    Parse {
+        /// The file.
+        file: String,
+        /// serde's message, with the line and column.
+        message: String,
+    },
+    /// The scenario does not hash to the recorded `scenario_sha256` (the file was edited).
+    #[error(
+        "{file}: scenario_sha256 is {recorded} but the scenario in the file hashes to {actual} \
+         (edit the scenario and delete scenario_sha256's value to rerun it anyway)"
+    )]
+    Hash {
+        /// The file.
+        file: String,
+        /// What the file says.
+        recorded: String,
+        /// What the scenario hashes to.
+        actual: String,
+    },
+    /// `seed` differs from the scenario's `[scenario].seed`.
+    #[error("{file}: seed is {seed} but scenario.scenario.seed is {scenario_seed}")]
+    Seed {
+        /// The file.
+        file: String,
+        /// `seed`.
+        seed: u64,
+        /// `scenario.scenario.seed`.
+        scenario_seed: u64,
+    },
+    /// The recorded scenario does not validate.
+    #[error(transparent)]
+    Scenario(#[from] ScenarioError),
+}
+
+/// SHA-256 of `file` as compact JSON, lowercase hex.
+pub fn scenario_sha256(file: &ScenarioFile) -> String {
+    let json = serde_json::to_vec(file).unwrap_or_default();
+    Sha256::digest(&json)
+        .iter()
+        .map(|b| format!("{b:02x}"))
+        .collect()
+}
+
+impl RunRecord {
+    /// The record of running `scenario` with `method` as `invocation`, from command line `argv`.
+    pub fn new(
+        scenario: &super::Scenario,
+        method: Method,
+        invocation: Invocation,
+        argv: Vec<String>,
+    ) -> RunRecord {
+        RunRecord {
+            covey_version: COVEY_VERSION.to_string(),
+            git_commit: GIT_COMMIT.map(str::to_string),
+            scenario_sha256: scenario_sha256(&scenario.file),
+            scenario: scenario.file.clone(),
+            seed: scenario.seed,
+            method,
+            invocation,
+            argv,
+        }
+    }
+
+    /// `run.json`'s text: pretty JSON and a final newline.
+    pub fn json(&self) -> String {
+        serde_json::to_string_pretty(self).unwrap_or_default() + "\n"
+    }
+
+    /// Reads `text`, the contents of `file`, and checks its scenario against its hash and seed.
+    /// An empty `scenario_sha256` skips the hash check (a scenario edited on purpose).
+    pub fn from_json(text: &str, file: &str) -> Result<RunRecord, ProvenanceError> {
+        let r: RunRecord = serde_json::from_str(text).map_err(|e| ProvenanceError::Parse {
+            file: file.to_string(),
+            message: e.to_string(),
+        })?;
+        let actual = scenario_sha256(&r.scenario);
+        if !r.scenario_sha256.is_empty() && r.scenario_sha256 != actual {
+            return Err(ProvenanceError::Hash {
+                file: file.to_string(),
+                recorded: r.scenario_sha256,
+                actual,
+            });
+        }
+        if r.seed != r.scenario.scenario.seed {
+            return Err(ProvenanceError::Seed {
+                file: file.to_string(),
+                seed: r.seed,
+                scenario_seed: r.scenario.scenario.seed,
+            });
+        }
+        Ok(r)
+    }
+
+    /// The recorded scenario, validated and built as [`super::from_file`] does; `file` names
+    /// `run.json` in errors.
+    pub fn scenario(&self, file: &str) -> Result<super::Scenario, ProvenanceError> {
+        Ok(super::from_file(
+            self.scenario.clone(),
+            &format!("{file}: scenario"),
+        )?)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_shipped_scenario_survives_run_json() {
+        for name in [
+            "paper.toml",
+            "small-mixed.toml",
+            "swarm-1k.toml",
+            "swarm-10k.toml",
+        ] {
+            let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+                .join("scenarios")
+                .join(name);
+            let s = super::super::load(&path).unwrap_or_else(|e| panic!("{e}"));
+            let r = RunRecord::new(
+                &s,
+                Method::Closest,
+                Invocation::Run {
+                    until_s: Some(5.0),
+                    trajectories: true,
+                },
+                vec!["covey".into(), "run".into()],
+            );
+            let back =
+                RunRecord::from_json(&r.json(), "run.json").unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(back, r, "{name}");
+            let rebuilt = back.scenario("run.json").unwrap_or_else(|e| panic!("{e}"));
+            assert_eq!(rebuilt.fleet, s.fleet, "{name}");
+            assert_eq!(rebuilt.targets, s.targets, "{name}");
+            assert_eq!(rebuilt.file, s.file, "{name}");
+        }
+    }
+
+    #[test]
+    fn an_edited_scenario_fails_its_hash_and_names_it() {
+        let s = super::super::resolve("paper").unwrap();
+        let r = RunRecord::new(
+            &s,
+            Method::MergeSplit,
+            Invocation::Rounds {
+                rounds: 3,
+                compare: None,
+            },
+            vec![],
+        );
+        let text = r
+            .json()
+            .replace("\"radius_m\": 500.0", "\"radius_m\": 400.0");
+        assert_ne!(text, r.json(), "the edit must hit the field radius");
+        let e = RunRecord::from_json(&text, "x/run.json").unwrap_err();
+        assert!(
+            e.to_string().starts_with("x/run.json: scenario_sha256 is "),
+            "{e}"
+        );
+    }
+}

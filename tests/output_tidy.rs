@@ -1,0 +1,250 @@
+//! Issue 13, tidy outputs: every CSV a `covey run` and a `covey rounds` write loads with a strict
+//! reader (the header exactly the documented columns, every row into typed fields, list-valued
+//! `members` a JSON array), every line of `events.jsonl` validates against
+//! `docs/events.schema.json` (one branch per kind, no extra field, integer ids), and `run.json`
+//! holds the provenance keys. `tests/output_rerun.rs` repeats a run from that file.
+
+mod common;
+
+use covey::mission::{TaskCsvRow, TaskMemberRow, TimeseriesRow, TrajectoryRow};
+use covey::rounds::{CreditCsvRow, RoundMemberRow, RoundsCsvRow};
+use serde::de::DeserializeOwned;
+use std::collections::BTreeSet;
+use std::path::Path;
+use std::process::Command;
+
+fn covey(args: &[&str]) -> String {
+    let out = Command::new(env!("CARGO_BIN_EXE_covey"))
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .args(args)
+        .output()
+        .expect("covey runs");
+    assert!(
+        out.status.success(),
+        "covey {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+/// Reads `dir/name` strictly: the header must be `header`, and every row must deserialise into
+/// `T` (typed columns; an empty cell only where `T` has an `Option`).
+fn table<T: DeserializeOwned>(dir: &Path, name: &str, header: &str) -> Vec<T> {
+    let path = dir.join(name);
+    let mut r = csv::ReaderBuilder::new()
+        .flexible(false)
+        .from_path(&path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    let got: Vec<String> = r.headers().unwrap().iter().map(str::to_string).collect();
+    assert_eq!(got.join(","), header, "{name}'s header");
+    r.deserialize()
+        .enumerate()
+        .map(|(i, row)| row.unwrap_or_else(|e| panic!("{name} row {}: {e}", i + 1)))
+        .collect()
+}
+
+fn file_names(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    v.sort();
+    v
+}
+
+fn run_json(dir: &Path) -> serde_json::Value {
+    let text = std::fs::read_to_string(dir.join("run.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    for key in [
+        "covey_version",
+        "scenario",
+        "scenario_sha256",
+        "seed",
+        "method",
+        "invocation",
+        "argv",
+    ] {
+        assert!(v.get(key).is_some(), "run.json lacks {key}: {text}");
+    }
+    assert_eq!(v["covey_version"], env!("CARGO_PKG_VERSION"));
+    assert_eq!(v["scenario_sha256"].as_str().map(str::len), Some(64));
+    // The resolved scenario: every section written out, defaults included.
+    for section in ["field", "base", "game", "comms", "physics", "mission"] {
+        assert!(v["scenario"][section].is_object(), "scenario.{section}");
+    }
+    assert!(v["scenario"]["mission"]["trajectory_interval_s"].is_number());
+    v
+}
+
+#[test]
+fn a_mission_writes_tidy_tables_and_schema_valid_events() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("run");
+    let d = dir.to_str().unwrap();
+    covey(&["run", "paper", "--until", "150", "--quiet", "--out", d]);
+    assert_eq!(
+        file_names(&dir),
+        [
+            "events.jsonl",
+            "members.csv",
+            "run.json",
+            "summary.json",
+            "tasks.csv",
+            "timeseries.csv",
+            "trajectories.csv"
+        ]
+    );
+    let ts: Vec<TimeseriesRow> = table(
+        &dir,
+        "timeseries.csv",
+        "t_s,searching,negotiating,flying,serving,returning,disabled,open_tasks,detected,\
+         completed,failed,collisions,near_misses",
+    );
+    assert!(ts.len() >= 150, "{} timeseries rows", ts.len());
+    let tasks: Vec<TaskCsvRow> = table(
+        &dir,
+        "tasks.csv",
+        "task,leader,members,size,detected_s,formed_s,executed_s,completed,efficiency_factor,\
+         collisions,near_misses",
+    );
+    assert!(!tasks.is_empty(), "no task executed by t = 150 s");
+    let members: Vec<TaskMemberRow> = table(&dir, "members.csv", "task,executed_s,uav,role");
+    // The long table is exactly the wide one's `members`, the leader marked.
+    let wide: usize = tasks.iter().map(|t| t.members.0.len()).sum();
+    assert_eq!(members.len(), wide);
+    for t in &tasks {
+        assert!(t.members.0.contains(&t.leader));
+        let leaders: Vec<u32> = members
+            .iter()
+            .filter(|m| m.task == t.task && m.executed_s == t.executed_s)
+            .filter(|m| m.role == covey::model::Role::Leader)
+            .map(|m| m.uav)
+            .collect();
+        assert_eq!(leaders, [t.leader]);
+    }
+    let traj: Vec<TrajectoryRow> = table(
+        &dir,
+        "trajectories.csv",
+        "t_s,uav,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,state,task",
+    );
+    // Every UAV sampled every mission.trajectory_interval_s = 1 s, as often as the timeseries
+    // (which has one more row, at the end).
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    let n = summary["uavs"].as_u64().unwrap() as usize;
+    let uavs: BTreeSet<u32> = traj.iter().map(|r| r.uav).collect();
+    assert_eq!(uavs.len(), n);
+    assert_eq!(
+        traj.len(),
+        n * (ts.len() - 1),
+        "one sample per UAV per second"
+    );
+    assert!(traj.iter().any(|r| r.task.is_some()));
+
+    let schema: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/events.schema.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let mut kinds = BTreeSet::new();
+    let text = std::fs::read_to_string(dir.join("events.jsonl")).unwrap();
+    for (i, line) in text.lines().enumerate() {
+        let v: serde_json::Value = serde_json::from_str(line).unwrap();
+        common::schema::check(&schema, &v)
+            .unwrap_or_else(|e| panic!("events.jsonl line {}: {e}\n{line}", i + 1));
+        kinds.insert(v["kind"].as_str().unwrap().to_string());
+    }
+    for k in [
+        "appear",
+        "detection",
+        "coalition",
+        "execution",
+        "credit_update",
+        "end",
+    ] {
+        assert!(kinds.contains(k), "no {k} event: {kinds:?}");
+    }
+    let r = run_json(&dir);
+    assert_eq!(r["invocation"]["command"], "run");
+    assert_eq!(r["invocation"]["trajectories"], true);
+}
+
+#[test]
+fn the_schema_rejects_what_the_old_log_wrote() {
+    let schema: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/events.schema.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    let check = |line: &str| common::schema::check(&schema, &serde_json::from_str(line).unwrap());
+    assert_eq!(
+        check(r#"{"t":1.0,"kind":"appear","task":3,"position":[0.0,1.0,0.0]}"#),
+        Ok(())
+    );
+    for old in [
+        // `target` where every other kind says `task`.
+        r#"{"t":1.0,"kind":"appear","target":3,"position":[0.0,1.0,0.0]}"#,
+        // Positional credit triples.
+        r#"{"t":1.0,"kind":"credit_update","task":3,"members":[[1,0.5,1.2]]}"#,
+        // An id as a float.
+        r#"{"t":1.0,"kind":"arrival","task":3.0,"uav":1}"#,
+        // A field that is not the kind's.
+        r#"{"t":1.0,"kind":"arrival","task":3,"uav":1,"extra":0}"#,
+        r#"{"t":1.0,"kind":"no_such_kind"}"#,
+    ] {
+        assert!(check(old).is_err(), "accepted {old}");
+    }
+}
+
+#[test]
+fn rounds_write_tidy_tables() {
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("rounds");
+    let d = dir.to_str().unwrap();
+    covey(&[
+        "rounds",
+        "paper",
+        "--rounds",
+        "3",
+        "--compare",
+        "closest",
+        "--quiet",
+        "--out",
+        d,
+    ]);
+    assert_eq!(
+        file_names(&dir),
+        ["credits.csv", "members.csv", "rounds.csv", "run.json"]
+    );
+    let rounds: Vec<RoundsCsvRow> = table(
+        &dir,
+        "rounds.csv",
+        "round,method,task,leader,handed_over_from,members,value,efficiency_factor,covers,\
+         formed,snr,completed,negotiation_rounds",
+    );
+    assert!(!rounds.is_empty());
+    let text = std::fs::read_to_string(dir.join("rounds.csv")).unwrap();
+    assert!(
+        text.lines()
+            .skip(1)
+            .all(|l| l.contains(",\"[") || l.contains(",[")),
+        "members as a JSON array: {text}"
+    );
+    let members: Vec<RoundMemberRow> = table(&dir, "members.csv", "round,method,task,uav,role");
+    let wide: usize = rounds.iter().map(|r| r.members.0.len()).sum();
+    assert_eq!(members.len(), wide);
+    let credits: Vec<CreditCsvRow> = table(
+        &dir,
+        "credits.csv",
+        "round,method,uav,credit,trust,s,f,selfish",
+    );
+    // Rounds 0..=3 for both methods, the paper's eight UAVs each.
+    assert_eq!(credits.len(), 2 * 4 * 8);
+    let r = run_json(&dir);
+    assert_eq!(r["invocation"]["command"], "rounds");
+    assert_eq!(r["invocation"]["compare"], "closest");
+}
