@@ -3,7 +3,7 @@
 //! as MODEL.md §7 says (selfish members gain nothing, credits stay in [0, C], the update
 //! normalises).
 
-use covey::mission::{EventLog, Mission, MissionEvent, RunOptions};
+use covey::mission::{CreditChange, EventLog, Mission, MissionEvent, RunOptions};
 use covey::scenario;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -28,8 +28,8 @@ fn the_paper_mission_detects_prosecutes_and_credits_every_target() {
     let mut updates = 0;
     for (t, e) in events {
         match e {
-            MissionEvent::Detection { target, .. } => {
-                detected.insert(*target);
+            MissionEvent::Detection { task, .. } => {
+                detected.insert(*task);
             }
             MissionEvent::Coalition { task, members, .. } => {
                 coalition.insert(*task, members.clone());
@@ -56,7 +56,12 @@ fn the_paper_mission_detects_prosecutes_and_credits_every_target() {
             }
             MissionEvent::CreditUpdate { members, .. } => {
                 updates += 1;
-                for &(uav, gain, after) in members {
+                for &CreditChange {
+                    uav,
+                    delta: gain,
+                    credit: after,
+                } in members
+                {
                     assert!(
                         (0.0..=1.0).contains(&after),
                         "U{uav} credit {after} outside [0, C]"
