@@ -173,6 +173,19 @@ fn a_scenario_name_cannot_write_outside_out() {
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(!dir.path().join("escaped").exists(), "wrote outside out/");
     assert!(work.join("out/_.._escaped/run/events.jsonl").is_file());
+    // Issue 13: one convention, `out/<scenario name>/<command>`, for rounds too.
+    let out = Command::new(env!("CARGO_BIN_EXE_covey"))
+        .current_dir(&work)
+        .args(["rounds", file.to_str().unwrap(), "--rounds", "1", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(work.join("out/_.._escaped/rounds/rounds.csv").is_file());
+    assert!(
+        text(&out.stdout).contains("out/_.._escaped/rounds/{rounds.csv"),
+        "--quiet still prints the summary and what was written: {}",
+        text(&out.stdout)
+    );
 }
 
 /// Issue 12, case 6: inputs whose products leave double precision are refused (exit 2, naming

@@ -210,7 +210,7 @@ fn sigint_stops_rounds_with_every_played_round_written() {
         *per_round.entry(round).or_default() += 1;
     }
     let played = *per_round.keys().last().unwrap();
-    assert!(played >= 1 && played < 4_000_000, "{played} rounds");
+    assert!((1..4_000_000).contains(&played), "{played} rounds");
     let uavs = per_round[&0];
     assert!(per_round.values().all(|&n| n == uavs), "{per_round:?}");
     let rounds = std::fs::read_to_string(out.join("rounds.csv")).unwrap();

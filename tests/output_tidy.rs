@@ -248,3 +248,54 @@ fn rounds_write_tidy_tables() {
     assert_eq!(r["invocation"]["command"], "rounds");
     assert_eq!(r["invocation"]["compare"], "closest");
 }
+
+#[test]
+fn trajectories_are_on_for_small_fleets_and_follow_the_flag() {
+    let tmp = tempfile::tempdir().unwrap();
+    let at = |name: &str| tmp.path().join(name);
+    let has = |name: &str| at(name).join("trajectories.csv").is_file();
+    // swarm-1k: 1 000 UAVs, above the automatic limit of 100.
+    let big = at("big");
+    covey(&[
+        "run",
+        "scenarios/swarm-1k.toml",
+        "--until",
+        "0.2",
+        "--quiet",
+        "--out",
+        big.to_str().unwrap(),
+    ]);
+    assert!(!has("big") && big.join("events.jsonl").is_file());
+    assert_eq!(run_json(&big)["invocation"]["trajectories"], false);
+    let off = at("off");
+    covey(&[
+        "run",
+        "paper",
+        "--until",
+        "1",
+        "--trajectories",
+        "off",
+        "--quiet",
+        "--out",
+        off.to_str().unwrap(),
+    ]);
+    assert!(!has("off"));
+    let on = at("on");
+    covey(&[
+        "run",
+        "scenarios/swarm-1k.toml",
+        "--until",
+        "0.2",
+        "--trajectories",
+        "on",
+        "--quiet",
+        "--out",
+        on.to_str().unwrap(),
+    ]);
+    let rows: Vec<TrajectoryRow> = table(
+        &on,
+        "trajectories.csv",
+        "t_s,uav,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,state,task",
+    );
+    assert_eq!(rows.len(), 1000, "one sample (t = dt) of every UAV");
+}

@@ -8,7 +8,8 @@
 //! `tests/output_tidy.rs`.
 
 use crate::game::{
-    Alone, Answer, FilterReason, Filtered, FormationStep, Handover, NegotiationEvent, Request,
+    Alone, Answer, CreditUpdate, FilterReason, Filtered, FormationStep, Handover, NegotiationEvent,
+    Request,
 };
 use crate::model::{TaskId, UavId};
 use serde::{Serialize, Serializer};
@@ -115,6 +116,16 @@ pub struct CreditChange {
     pub delta: f64,
     /// `C_i` after normalisation.
     pub credit: f64,
+}
+
+impl From<&CreditUpdate> for CreditChange {
+    fn from(u: &CreditUpdate) -> CreditChange {
+        CreditChange {
+            uav: u.uav,
+            delta: u.gain,
+            credit: u.after,
+        }
+    }
 }
 
 /// Why a mission ended.

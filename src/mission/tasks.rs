@@ -6,8 +6,8 @@
 //! zero relay power.
 
 use super::{
-    ActiveTask, Approach, CreditChange, DisableReason, HandoverReason, Mission, MissionError,
-    MissionEvent, TargetProgress, TaskRecord, TrustChange, UavActivity,
+    ActiveTask, Approach, DisableReason, HandoverReason, Mission, MissionError, MissionEvent,
+    TargetProgress, TaskRecord, TrustChange, UavActivity,
 };
 use crate::comms;
 use crate::game::{
@@ -469,11 +469,7 @@ impl Mission {
                     members: updates
                         .iter()
                         .filter(|u| a.members.contains(&u.uav))
-                        .map(|u| CreditChange {
-                            uav: u.uav,
-                            delta: u.gain,
-                            credit: u.after,
-                        })
+                        .map(Into::into)
                         .collect(),
                 },
             );
@@ -547,14 +543,9 @@ impl Mission {
                 return;
             }
             target.progress = TargetProgress::Abandoned;
-            let (target, attempts) = (target.id, target.shortfalls);
-            self.log.push(
-                t,
-                MissionEvent::TargetAbandoned {
-                    task: target,
-                    attempts,
-                },
-            );
+            let (task, attempts) = (target.id, target.shortfalls);
+            self.log
+                .push(t, MissionEvent::TargetAbandoned { task, attempts });
         }
         self.world.remove_target(k);
         self.in_range.retain(|&(x, _)| x != k);
