@@ -23,14 +23,20 @@ fn covey(args: &[&str]) -> Vec<u8> {
     out.stdout
 }
 
-/// Every field of a CSV text that reads as a float is finite.
+/// Every field of a CSV text that reads as a float is finite (read with the `csv` crate: a
+/// `members` cell is a quoted JSON array holding commas).
 fn check_csv(name: &str, text: &str) {
-    let mut lines = text.lines();
-    let header: Vec<&str> = lines.next().expect("a header").split(',').collect();
-    for (n, line) in lines.enumerate() {
-        let fields: Vec<&str> = line.split(',').collect();
-        assert_eq!(fields.len(), header.len(), "{name} row {}: {line}", n + 1);
-        for (k, f) in fields.iter().enumerate() {
+    let mut r = csv::Reader::from_reader(text.as_bytes());
+    let header: Vec<String> = r
+        .headers()
+        .expect("a header")
+        .iter()
+        .map(String::from)
+        .collect();
+    for (n, row) in r.records().enumerate() {
+        let row = row.unwrap_or_else(|e| panic!("{name} row {}: {e}", n + 1));
+        assert_eq!(row.len(), header.len(), "{name} row {}: {row:?}", n + 1);
+        for (k, f) in row.iter().enumerate() {
             if let Ok(x) = f.trim().parse::<f64>() {
                 assert!(x.is_finite(), "{name} row {} {}: {f}", n + 1, header[k]);
             }
@@ -54,11 +60,27 @@ fn check_json(name: &str, v: &Value, key: &str) {
     }
 }
 
+/// Every number in `v` is finite.
+fn check_numbers(name: &str, v: &Value) {
+    match v {
+        Value::Array(a) => a.iter().for_each(|x| check_numbers(name, x)),
+        Value::Object(o) => o.values().for_each(|x| check_numbers(name, x)),
+        Value::Number(n) => assert!(n.as_f64().is_some_and(f64::is_finite), "{name}: {n}"),
+        _ => {}
+    }
+}
+
 fn check_file(path: &Path) {
     let name = path.display().to_string();
     let text = std::fs::read_to_string(path).unwrap();
     match path.extension().and_then(|e| e.to_str()) {
         Some("csv") => check_csv(&name, &text),
+        // run.json's resolved scenario writes every optional key left unset as `null` by
+        // design; its numbers must still be finite.
+        Some("json") if path.ends_with("run.json") => {
+            let v: Value = serde_json::from_str(&text).unwrap();
+            check_numbers(&name, &v);
+        }
         Some("json") => check_json(&name, &serde_json::from_str(&text).unwrap(), ""),
         Some("jsonl") => {
             for (n, line) in text.lines().enumerate() {
@@ -129,6 +151,7 @@ fn the_checks_catch_what_they_look_for() {
     let caught = |f: fn()| std::panic::catch_unwind(f).is_err();
     assert!(caught(|| check_csv("t", "a,b\n1,inf\n")));
     assert!(caught(|| check_csv("t", "a,b\n1,NaN\n")));
+    assert!(!caught(|| check_csv("t", "a,members\n1,\"[1,2]\"\n")));
     assert!(caught(|| check_json(
         "t",
         &serde_json::json!({"snr": null}),

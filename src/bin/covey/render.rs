@@ -107,22 +107,21 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     // Without --every, one frame at --at: fly no further than that.
     let at = a.at;
     let mut src = source(&a.source, at)?;
-    if at.is_none() && a.every.is_none() {
-        return Err(BadInput(
-            "render needs --at SECS (one frame at that time) or --every SECS --out-dir DIR \
-             (a frame sequence)"
-                .into(),
-        )
-        .into());
-    }
+    let when =
+        match (a.every, at) {
+            (Some(every), _) => When::Every(every),
+            (None, Some(t)) => When::At(t),
+            (None, None) => return Err(BadInput(
+                "render needs --at SECS (one frame at that time) or --every SECS --out-dir DIR \
+                 (a frame sequence)"
+                    .into(),
+            )
+            .into()),
+        };
     let opts = options(&a.source, src.continuous());
     let gpu = Gpu::headless()?;
     let size = fit(&a.size, &gpu)?;
     let mut out = Headless::new(gpu, size);
-    let when = match a.every {
-        Some(every) => When::Every(every),
-        None => When::At(at.unwrap_or(0.0)),
-    };
     let mut schedule = FrameSchedule::new(when, opts.trail_frames + 1);
     // The frames folder is written whole: staged under the frames' numbers, named once their
     // count is known (zero-padded to it), put in place at the end.
@@ -156,8 +155,9 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         if let (true, Some(t), SourceMode::Mission) = (end, at, a.source.mode) {
             if t > source_end_s + a.source.frame_s + 1e-9 {
                 return Err(BadInput(format!(
-                    "--at {t} s is past the end of the mission at {source_end_s} s (it ends \
-                     at mission.duration_s or once every target is done); choose --at ≤ {source_end_s}"
+                    "--at {t} s is past the end of the mission at {source_end_s:.3} s (it ends \
+                     at mission.duration_s or once every target is done); choose --at ≤ \
+                     {source_end_s:.3}"
                 ))
                 .into());
             }
