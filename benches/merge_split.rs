@@ -7,8 +7,8 @@
 //! Run: `cargo bench --bench merge_split`.
 
 use covey::game::{
-    crowd_instance, form_coalitions, merge_split, random_instance, InstanceTask, Method,
-    TaskContext,
+    crowd_instance, form_coalitions, merge_split, merge_split_with, random_instance, InstanceTask,
+    Method, Scan, TaskContext,
 };
 use covey::rng::{stream, Purpose};
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion, Throughput};
@@ -24,16 +24,23 @@ fn bench(c: &mut Criterion) {
         let bidders = instance.bidders();
         let ctx = TaskContext::new(&problem, task, &bidders).unwrap();
         let formed = merge_split(&ctx, &[]).unwrap();
+        let every = merge_split_with(&ctx, &[], Scan::Every).unwrap();
         eprintln!(
-            "n = {n}: coalition of {} (merges {}, splits {}), v = {:.4}",
+            "n = {n}: coalition of {} (merges {}, splits {}), v = {:.4}, {} evaluations ({} \
+             trying every move)",
             formed.members.len(),
             formed.merges,
             formed.splits,
-            formed.value.total
+            formed.value.total,
+            formed.evaluations,
+            every.evaluations
         );
         g.throughput(Throughput::Elements(n as u64));
         g.bench_with_input(BenchmarkId::new("merge_split", n), &n, |b, _| {
             b.iter(|| black_box(merge_split(&ctx, &[]).unwrap()))
+        });
+        g.bench_with_input(BenchmarkId::new("merge_split every move", n), &n, |b, _| {
+            b.iter(|| black_box(merge_split_with(&ctx, &[], Scan::Every).unwrap()))
         });
         g.bench_with_input(BenchmarkId::new("formation", n), &n, |b, _| {
             b.iter(|| {
@@ -56,16 +63,23 @@ fn crowd(c: &mut Criterion) {
         let bidders = instance.bidders();
         let ctx = TaskContext::new(&problem, task, &bidders).unwrap();
         let formed = merge_split(&ctx, &[]).unwrap();
+        let every = merge_split_with(&ctx, &[], Scan::Every).unwrap();
         eprintln!(
-            "crowd n = {n}: coalition of {} (merges {}, splits {}), v = {:.4}, feasible {}",
+            "crowd n = {n}: coalition of {} (merges {}, splits {}), v = {:.4}, feasible {}, \
+             {} evaluations ({} trying every move)",
             formed.members.len(),
             formed.merges,
             formed.splits,
             formed.value.total,
-            formed.value.feasible
+            formed.value.feasible,
+            formed.evaluations,
+            every.evaluations
         );
         g.bench_with_input(BenchmarkId::new("merge_split", n), &n, |b, _| {
             b.iter(|| black_box(merge_split(&ctx, &[]).unwrap()))
+        });
+        g.bench_with_input(BenchmarkId::new("merge_split every move", n), &n, |b, _| {
+            b.iter(|| black_box(merge_split_with(&ctx, &[], Scan::Every).unwrap()))
         });
         g.bench_with_input(BenchmarkId::new("form_coalitions", n), &n, |b, _| {
             b.iter(|| black_box(form_coalitions(&problem, Method::MergeSplit).unwrap()))

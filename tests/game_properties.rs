@@ -4,12 +4,14 @@
 //! `1 + m_s` rounds, the result does not depend on the order of UAVs in the input, trust's filter
 //! changes nothing while every UAV has delivered what it committed, no UAV under `trust_min`
 //! joins or leads a coalition, and the incremental evaluation of merge-and-split (running sums)
-//! gives the from-scratch value bit for bit and the from-scratch reference's coalition.
+//! gives the from-scratch value bit for bit and the from-scratch reference's coalition, and the
+//! bounded search (`Scan::Bounded`) makes exactly the moves of trying every move.
 
 use covey::comms::CommsSettings;
 use covey::game::{
-    bidders_for, execute, form_coalitions, merge_split, update_credits, Accumulator, Channels,
-    GameSettings, Instance, Method, NegotiationEvent, TaskContext, TrustMode,
+    bidders_for, crowd_instance, execute, form_coalitions, merge_split, merge_split_with,
+    update_credits, Accumulator, Channels, GameSettings, Instance, Method, NegotiationEvent, Scan,
+    TaskContext, TrustMode,
 };
 use covey::model::{Behaviour, ResourceType, Task, Trust, Uav, UavId};
 use covey::rng::{stream, uniform, Purpose};
@@ -338,4 +340,64 @@ proptest! {
         prop_assert_eq!(&fast.members, &members);
         prop_assert_eq!(fast.value, value);
     }
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 48, ..ProptestConfig::default() })]
+
+    /// The bounded search skips only moves that cannot win: on crowds (one task needing a share
+    /// of the fleet, so the coalition grows past the exhaustive-split size and pairs are tried),
+    /// with and without base noise, collision cost, followers already fixed and either split
+    /// size, it makes the moves `Scan::Every` makes, to the bit, and never evaluates more.
+    #[test]
+    fn bounded_search_makes_the_moves_of_every_move(seed in any::<u64>(), n in 13usize..90,
+                                                     share in 0.1f64..1.3,
+                                                     noise in prop::sample::select(vec![0.0, 1e-3, 1.0, 30.0]),
+                                                     split_max in 1usize..=2,
+                                                     alpha5 in prop::sample::select(vec![0.0, 1e-4, 0.01]),
+                                                     exhaustive_below in prop::sample::select(vec![4usize, 12]),
+                                                     fixed in 0usize..3) {
+        let mut rng = stream(seed, Purpose::TargetGenerator, &[n as u64]);
+        let mut inst = crowd_instance(&mut rng, n, 1, share, seed);
+        inst.game.split_max = split_max;
+        inst.game.alpha5 = alpha5;
+        inst.game.split_exhaustive_below = exhaustive_below;
+        let mut p = inst.problem();
+        p.base.noise = noise;
+        let task = &inst.tasks[0];
+        let bidders = bidders_for(&p, task, &BTreeSet::new());
+        let ctx = TaskContext::new(&p, task, &bidders).unwrap();
+        let fixed: Vec<usize> = (1..ctx.len()).take(fixed).collect();
+        let every = merge_split_with(&ctx, &fixed, Scan::Every).unwrap();
+        let bounded = merge_split_with(&ctx, &fixed, Scan::Bounded).unwrap();
+        prop_assert_eq!(&bounded.members, &every.members);
+        prop_assert_eq!(bounded.value, every.value);
+        prop_assert_eq!((bounded.merges, bounded.splits), (every.merges, every.splits));
+        prop_assert!(bounded.evaluations <= every.evaluations,
+                     "bounded {} > every {}", bounded.evaluations, every.evaluations);
+    }
+}
+
+/// On the 400-bidder crowd of the benchmark the bounded search forms the coalition trying every
+/// move forms, with under a tenth of its evaluations.
+#[test]
+fn bounded_search_on_a_large_crowd() {
+    let n = 400usize;
+    let mut rng = stream(5, Purpose::TargetGenerator, &[n as u64 + 1]);
+    let inst = crowd_instance(&mut rng, n + 1, 1, 0.8, 7);
+    let p = inst.problem();
+    let task = &inst.tasks[0];
+    let bidders = bidders_for(&p, task, &BTreeSet::new());
+    let ctx = TaskContext::new(&p, task, &bidders).unwrap();
+    let every = merge_split_with(&ctx, &[], Scan::Every).unwrap();
+    let bounded = merge_split_with(&ctx, &[], Scan::Bounded).unwrap();
+    assert_eq!(bounded.members, every.members);
+    assert_eq!(bounded.value, every.value);
+    assert!(every.members.len() > 300, "{} members", every.members.len());
+    assert!(
+        bounded.evaluations * 10 < every.evaluations,
+        "bounded {} vs every {} evaluations",
+        bounded.evaluations,
+        every.evaluations
+    );
 }

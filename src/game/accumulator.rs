@@ -121,6 +121,28 @@ impl Accumulator {
         self.dirty = false;
     }
 
+    /// Settles the coalition and returns what the pruning bounds need of it (`pruning`).
+    pub(super) fn settled(&mut self, ctx: &TaskContext<'_>) -> Settled {
+        self.settle(ctx);
+        Settled {
+            credit: self.credit,
+            max_travel_s: self.max_travel_without(ctx, &[]),
+            longest: self.members.first().copied(),
+            size: self.members.len(),
+            snr: self.relays.snr(),
+        }
+    }
+
+    /// `R^j` on its grid, for required type `j`'s position in `J_k`.
+    pub(super) fn sum(&self, j: usize) -> i128 {
+        self.sums[j]
+    }
+
+    /// How many members hold required type `j`.
+    pub(super) fn holders(&self, j: usize) -> u32 {
+        self.holders[j]
+    }
+
     /// `max_{i ∈ S} δ_{i,k}` with `drop` left out (0 for no member).
     fn max_travel_without(&self, ctx: &TaskContext<'_>, drop: &[usize]) -> f64 {
         self.members
@@ -245,6 +267,43 @@ impl Accumulator {
     }
 }
 
+/// What the pruning bounds need of a settled coalition (`Accumulator::settled`).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Settled {
+    /// `Σ_{followers} C_i` on the credit grid.
+    pub credit: i128,
+    /// `max_{i ∈ S} δ_{i,k}`.
+    pub max_travel_s: f64,
+    /// The member with the longest travel time (ties: the lowest index).
+    pub longest: Option<usize>,
+    /// `|S|`.
+    pub size: usize,
+    /// The SNR (exact solver; meaningless with `socp`).
+    pub snr: f64,
+}
+
+/// The resource term of required type `j` (its position in `J_k`) for a coalition whose sum is
+/// `s` on the type's grid and `h` members hold it: `γ_{−L,ε}(τ^j / R^j)`, `−L` when short, and
+/// for a non-consumable `1` or `−L` (MODEL.md §3).
+#[inline]
+pub(super) fn resource_term(ctx: &TaskContext<'_>, j: usize, s: i128, h: u32) -> f64 {
+    let (l, eps) = (ctx.game.big_l, ctx.game.gamma_epsilon);
+    if !ctx.consumable[j] {
+        if h > 0 {
+            1.0
+        } else {
+            gamma(f64::INFINITY, -l, eps)
+        }
+    } else if s < ctx.short_below[j] {
+        // Clearly short: τ/R > 1 + ε whatever the rounding, so −L as the ratio would give.
+        gamma(f64::INFINITY, -l, eps)
+    } else if s > 0 {
+        gamma(ctx.tau[j] / ctx.grids[j].float(s), -l, eps)
+    } else {
+        gamma(f64::INFINITY, -l, eps)
+    }
+}
+
 /// `v(S)` from the coalition's sums (MODEL.md §3).
 fn evaluate(
     ctx: &TaskContext<'_>,
@@ -258,6 +317,15 @@ fn evaluate(
     let g = ctx.game;
     let (l, eps) = (g.big_l, g.gamma_epsilon);
     let mut feasible = true;
+    // Resource coverage with the inverted ratio τ/R (MODEL.md §3 "Reading taken").
+    let mut resources = 0.0;
+    for (j, (&s, &h)) in sums.iter().zip(holders).enumerate() {
+        let term = resource_term(ctx, j, s, h);
+        if term == -l {
+            feasible = false;
+        }
+        resources += term;
+    }
     let mut penalised = |x: f64, penalty: f64| -> f64 {
         let y = gamma(x, penalty, eps);
         if y == penalty && x > 1.0 + eps {
@@ -265,30 +333,6 @@ fn evaluate(
         }
         y
     };
-    // Resource coverage with the inverted ratio τ/R (MODEL.md §3 "Reading taken").
-    let mut resources = 0.0;
-    for ((((&s, &h), grid), &short), (&t, &c)) in sums
-        .iter()
-        .zip(holders)
-        .zip(&ctx.grids)
-        .zip(&ctx.short_below)
-        .zip(ctx.tau.iter().zip(&ctx.consumable))
-    {
-        resources += if !c {
-            if h > 0 {
-                1.0
-            } else {
-                penalised(f64::INFINITY, -l)
-            }
-        } else if s < short {
-            // Clearly short: τ/R > 1 + ε whatever the rounding, so −L as the ratio would give.
-            penalised(f64::INFINITY, -l)
-        } else if s > 0 {
-            penalised(t / grid.float(s), -l)
-        } else {
-            penalised(f64::INFINITY, -l)
-        };
-    }
     let snr_ratio = if snr > 0.0 {
         g.snr_threshold / snr
     } else {

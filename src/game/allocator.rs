@@ -24,6 +24,8 @@ pub struct Formed {
     pub merges: u32,
     /// Accepted splits.
     pub splits: u32,
+    /// Values computed to find the moves (1 for the allocators that form one set).
+    pub evaluations: u64,
 }
 
 pub(super) fn formed(ctx: &TaskContext<'_>, mut members: Vec<usize>) -> Result<Formed, GameError> {
@@ -34,6 +36,7 @@ pub(super) fn formed(ctx: &TaskContext<'_>, mut members: Vec<usize>) -> Result<F
         value,
         merges: 0,
         splits: 0,
+        evaluations: 1,
     })
 }
 

@@ -6,6 +6,7 @@
 //! members dropped, then by id order), repeated until neither changes `v(S_k)` by more than `ε_v`.
 
 use super::allocator::{Allocator, Formed};
+use super::pruning::{Bounds, Merge, Scan};
 use super::{Accumulator, GameError, TaskContext, Value};
 
 /// [`merge_split`] as an [`Allocator`].
@@ -26,9 +27,25 @@ const MAX_STEPS: u32 = 100_000;
 ///
 /// Each candidate move is evaluated from the coalition's running sums ([`Accumulator`]):
 /// `O(|J_k|)` per merge or split tried rather than a pass over `S`, with the same bits as
-/// [`TaskContext::value`] of the resulting set.
+/// [`TaskContext::value`] of the resulting set; moves that provably cannot win are skipped
+/// ([`Scan::Bounded`], the same result as trying them all).
 pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
+    merge_split_with(ctx, fixed, Scan::Bounded)
+}
+
+/// [`merge_split`] with the search chosen: [`Scan::Every`] tries every move (the reference the
+/// bounded search is tested against), [`Scan::Bounded`] skips the ones that cannot win.
+pub fn merge_split_with(
+    ctx: &TaskContext<'_>,
+    fixed: &[usize],
+    scan: Scan,
+) -> Result<Formed, GameError> {
     let n = ctx.len();
+    let bounds = match scan {
+        Scan::Every => None,
+        Scan::Bounded => Bounds::new(ctx),
+    };
+    let mut evaluations = 0u64;
     let eps = ctx.game().value_epsilon;
     let mut is_fixed = vec![false; n];
     is_fixed[0] = true;
@@ -44,13 +61,15 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
     while merges + splits < MAX_STEPS {
         // Merge: the singleton with the largest gain joins, while any gain exceeds ε_v.
         loop {
-            let mut best: Option<(usize, Value)> = None;
-            for u in (1..n).filter(|&u| !in_s[u]) {
-                let v = acc.value_with(ctx, u)?;
-                if best.as_ref().is_none_or(|(_, b)| v.total > b.total) {
-                    best = Some((u, v));
-                }
-            }
+            let floor = value.total + eps;
+            let bounded = match &bounds {
+                Some(b) => b.best_merge(ctx, &mut acc, &in_s, floor, &mut evaluations)?,
+                None => Merge::Uninformative,
+            };
+            let best = match bounded {
+                Merge::Found(best) => best,
+                Merge::Uninformative => every_merge(ctx, &mut acc, &in_s, &mut evaluations)?,
+            };
             match best {
                 Some((u, v)) if v.total > value.total + eps && merges + splits < MAX_STEPS => {
                     in_s[u] = true;
@@ -64,7 +83,23 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
         // Split: drop the subset T of non-fixed followers whose removal gains most.
         let size = in_s.iter().filter(|&&m| m).count();
         let removable: Vec<usize> = (0..n).filter(|&i| in_s[i] && !is_fixed[i]).collect();
-        let Some((drop, v)) = best_split(ctx, &mut acc, size, &removable)? else {
+        let g = ctx.game();
+        let bounded = bounds
+            .as_ref()
+            .filter(|_| size >= g.split_exhaustive_below && g.split_max <= 2);
+        let best = match bounded {
+            Some(b) => b.best_split(
+                ctx,
+                &mut acc,
+                &value,
+                &removable,
+                g.split_max == 2,
+                value.total + eps,
+                &mut evaluations,
+            )?,
+            None => best_split(ctx, &mut acc, size, &removable, &mut evaluations)?,
+        };
+        let Some((drop, v)) = best else {
             break;
         };
         if v.total <= value.total + eps {
@@ -82,7 +117,26 @@ pub fn merge_split(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, Gam
         value,
         merges,
         splits,
+        evaluations,
     })
+}
+
+/// The best merge over every non-member, ties by the lower index.
+fn every_merge(
+    ctx: &TaskContext<'_>,
+    acc: &mut Accumulator,
+    in_s: &[bool],
+    evaluations: &mut u64,
+) -> Result<Option<(usize, Value)>, GameError> {
+    let mut best: Option<(usize, Value)> = None;
+    for u in (1..ctx.len()).filter(|&u| !in_s[u]) {
+        *evaluations += 1;
+        let v = acc.value_with(ctx, u)?;
+        if best.as_ref().is_none_or(|(_, b)| v.total > b.total) {
+            best = Some((u, v));
+        }
+    }
+    Ok(best)
 }
 
 /// The best `(T, v(S \ T))` over the subsets merge-and-split tries, or `None` when nothing is
@@ -92,6 +146,7 @@ fn best_split(
     acc: &mut Accumulator,
     size: usize,
     removable: &[usize],
+    evaluations: &mut u64,
 ) -> Result<Option<(Vec<usize>, Value)>, GameError> {
     let m = removable.len();
     if m == 0 {
@@ -100,6 +155,7 @@ fn best_split(
     let g = ctx.game();
     let mut best: Option<(Vec<usize>, Value)> = None;
     let mut consider = |drop: &[usize]| -> Result<(), GameError> {
+        *evaluations += 1;
         let v = acc.value_without(ctx, drop)?;
         let better = match &best {
             None => true,

@@ -18,6 +18,7 @@ mod instances;
 mod merge_split;
 mod metrics;
 mod negotiation;
+mod pruning;
 mod relay_snr;
 mod settings;
 mod trust;
@@ -34,12 +35,13 @@ pub use exhaustive::{exhaustive, Exhaustive, EXHAUSTIVE_MAX_BIDDERS};
 pub use instances::{
     consumable_types, crowd_instance, random_instance, random_uavs, Instance, InstanceTask,
 };
-pub use merge_split::{merge_split, MergeSplit};
+pub use merge_split::{merge_split, merge_split_with, MergeSplit};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
 pub use negotiation::{
     bidders_for, form_coalitions, Alone, Answer, Coalition, FilterReason, Filtered, Formation,
     FormationStep, Handover, NegotiationEvent, Request,
 };
+pub use pruning::Scan;
 pub use settings::{CreditOnShortfall, GameSettings, TrustMode};
 pub use trust::{delivered_share, update_trust, TrustUpdate};
 pub use value::{gamma, gamma_1, Candidate, TaskContext, Terms, Value};

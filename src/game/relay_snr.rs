@@ -97,6 +97,12 @@ impl RelayTable {
         }
     }
 
+    /// Candidate `u`'s free term `a²/b` as a double (0 when it carries nothing): what it adds to
+    /// the SNR of a coalition in which it is a free relay.
+    pub fn free_term(&self, u: usize) -> f64 {
+        self.t.float(self.reduced[u].t)
+    }
+
     /// `λ_p` from the prefix sums `n = σ² + Σ b u²`, `d = Σ a u`.
     fn lambda(&self, n: i128, d: i128) -> f64 {
         self.bu.float(n) / self.au.float(d)
