@@ -31,6 +31,7 @@ pub mod runs;
 pub mod scale;
 pub mod selfish;
 pub mod stats;
+pub mod sweep;
 
 pub use merge::merge;
 pub use runs::{BadRun, Redone};
@@ -202,6 +203,8 @@ pub enum StudyConfig {
     Scale(scale::ScaleConfig),
     /// Selfish fractions and withholding against trust off and filter.
     Selfish(selfish::SelfishConfig),
+    /// A grid over any scenario keys.
+    Sweep(sweep::SweepConfig),
 }
 
 impl StudyConfig {
@@ -213,6 +216,7 @@ impl StudyConfig {
             StudyConfig::Optimality(_) => "optimality",
             StudyConfig::Scale(_) => "scale",
             StudyConfig::Selfish(_) => "selfish",
+            StudyConfig::Sweep(_) => "sweep",
         }
     }
 }
@@ -281,6 +285,11 @@ pub fn execute(
         }
         StudyConfig::Selfish(c) => {
             execute_study(&selfish::SelfishStudy::new(c.clone())?, config, dir, opts)
+        }
+        StudyConfig::Sweep(c) => {
+            let study = sweep::SweepStudy::new(c.clone())?;
+            sweep::extend(c, dir)?;
+            execute_study(&study, config, dir, opts)
         }
     }
 }
@@ -477,6 +486,7 @@ pub(crate) fn runs_of(config: &StudyConfig) -> Result<usize, StudyError> {
         StudyConfig::Optimality(c) => optimality::OptimalityStudy::new(c.clone())?.runs(),
         StudyConfig::Scale(c) => scale::ScaleStudy::new(c.clone())?.runs(),
         StudyConfig::Selfish(c) => selfish::SelfishStudy::new(c.clone())?.runs(),
+        StudyConfig::Sweep(c) => sweep::SweepStudy::new(c.clone())?.runs(),
     })
 }
 

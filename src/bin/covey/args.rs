@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 use covey::game::{Method, TrustMode};
 use covey::scenario::{Approach, CollisionPolicy};
 use covey::study::selfish::SelfishMode;
+use covey::study::sweep::{Axis, SweepMode};
 use covey::study::Shard;
 use std::path::PathBuf;
 
@@ -350,6 +351,10 @@ pub enum StudyCommand {
     /// Selfish UAVs against trust: completion, coalitions with selfish members, resources
     /// wasted and rounds until the selfish are excluded, for the paper fleet and 50 UAVs.
     Selfish(SelfishArgs),
+    /// A grid over any scenario keys (`--set KEY=V1,V2,...`, repeat for more axes), each point
+    /// run for --seeds paired replicates as a mission or as rounds: raw.csv, summary.csv, a plot
+    /// per metric and report.md. A folder can be extended with more seeds or values.
+    Sweep(SweepArgs),
     /// Combine shard files (or folders holding them) into DIR and write the final outputs.
     Merge {
         /// Shard files or folders.
@@ -397,6 +402,32 @@ pub struct CollisionsArgs {
     /// No fitted collision-cost curve.
     #[arg(long)]
     pub no_fit: bool,
+}
+
+/// `covey study sweep`.
+#[derive(clap::Args, Debug)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Scenario file (`paper` for the embedded paper scenario).
+    pub scenario: String,
+    /// An axis: KEY=V1,V2,... with a scenario key (MODEL.md §10 names, physics.*, mission.*),
+    /// e.g. game.alpha1=0.1,0.2 or mission.duration_s=60; repeat for a grid (first slowest).
+    #[arg(long = "set", required = true)]
+    pub set: Vec<Axis>,
+    /// Replicates (scenario seeds) per point.
+    #[arg(long, default_value_t = 5)]
+    pub seeds: usize,
+    /// mission (the physics mission) or rounds (operation rounds, no physics).
+    #[arg(long, value_enum, default_value = "mission")]
+    pub mode: SweepMode,
+    /// Operation rounds per run (rounds mode).
+    #[arg(long, default_value_t = 30)]
+    pub rounds: u32,
+    /// Metrics to write, e.g. tasks_completed,collisions (default: every one the mode
+    /// produces; see the README).
+    #[arg(long = "metric", value_delimiter = ',')]
+    pub metric: Vec<String>,
 }
 
 /// `covey study selfish`.

@@ -1,11 +1,12 @@
-//! `covey study paper|collisions|optimality|scale|selfish|merge`: flags into study configs, the
+//! `covey study paper|collisions|optimality|scale|selfish|sweep|merge`: flags into study configs, the
 //! run, and the list of files written.
 
-use crate::args::{CollisionsArgs, Common, SelfishArgs, StudyCommand};
+use crate::args::{CollisionsArgs, Common, SelfishArgs, StudyCommand, SweepArgs};
 use crate::BadInput;
 use covey::study::{
     self, collisions::CollisionsConfig, optimality::OptimalityConfig, paper::PaperConfig,
-    scale::ScaleConfig, selfish::SelfishConfig, ExecOptions, StudyConfig, StudyError,
+    scale::ScaleConfig, selfish::SelfishConfig, sweep::SweepConfig, ExecOptions, StudyConfig,
+    StudyError,
 };
 use std::path::Path;
 
@@ -87,6 +88,24 @@ fn collisions_config(a: &CollisionsArgs) -> anyhow::Result<CollisionsConfig> {
 }
 
 /// The selfish config: the defaults with the flags over them.
+fn sweep_config(a: &SweepArgs) -> anyhow::Result<SweepConfig> {
+    let scenario = if a.scenario == "paper" {
+        covey::scenario::PAPER_SCENARIO.to_string()
+    } else {
+        covey::input::read_file(Path::new(&a.scenario)).map_err(|e| BadInput(e.to_string()))?
+    };
+    Ok(SweepConfig {
+        scenario_name: a.scenario.clone(),
+        scenario,
+        axes: a.set.clone(),
+        seeds: a.seeds,
+        mode: a.mode,
+        rounds: a.rounds,
+        metrics: a.metric.clone(),
+        seed: a.common.seed.unwrap_or(1),
+    })
+}
+
 fn selfish_config(a: &SelfishArgs) -> SelfishConfig {
     let d = SelfishConfig::default();
     SelfishConfig {
@@ -154,6 +173,7 @@ pub fn run(cmd: StudyCommand) -> anyhow::Result<()> {
             exec(StudyConfig::Scale(config), &common)
         }
         StudyCommand::Selfish(a) => exec(StudyConfig::Selfish(selfish_config(&a)), &a.common),
+        StudyCommand::Sweep(a) => exec(StudyConfig::Sweep(sweep_config(&a)?), &a.common),
         StudyCommand::Merge {
             inputs,
             out,

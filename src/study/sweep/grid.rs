@@ -1,0 +1,202 @@
+//! The grid of a sweep: `--set KEY=V1,V2,...` axes over scenario keys (MODEL.md §10 names,
+//! `physics.*`, `mission.*`, …), their points, and a point applied to the scenario's TOML.
+
+use crate::scenario::ScenarioFile;
+use serde::{Deserialize, Serialize};
+
+/// One axis: a scenario key and the values it takes, as written (TOML literals; a bare word that
+/// is not one, e.g. `off`, is a string).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Axis {
+    /// Dotted key, e.g. `game.alpha1` or `mission.duration_s`.
+    pub key: String,
+    /// Its values, in order.
+    pub values: Vec<String>,
+}
+
+impl std::str::FromStr for Axis {
+    type Err = String;
+
+    /// `KEY=V1,V2,...`; commas inside `[...]`, `{...}` or quotes do not split.
+    fn from_str(s: &str) -> Result<Axis, String> {
+        let (key, values) = s
+            .split_once('=')
+            .ok_or_else(|| format!("--set: expected KEY=V1,V2,..., got `{s}`"))?;
+        let key = key.trim();
+        let valid = !key.is_empty()
+            && key.split('.').all(|part| {
+                !part.is_empty()
+                    && part
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
+            });
+        if !valid {
+            return Err(format!(
+                "--set `{s}`: the key must be a dotted scenario key such as game.alpha1"
+            ));
+        }
+        let values = split_values(values);
+        if values.iter().any(|v| v.is_empty()) {
+            return Err(format!("--set `{s}`: an empty value"));
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        if let Some(v) = values.iter().find(|v| !seen.insert(v.as_str())) {
+            return Err(format!("--set `{s}`: the value `{v}` is listed twice"));
+        }
+        Ok(Axis {
+            key: key.to_string(),
+            values,
+        })
+    }
+}
+
+/// Splits at top-level commas.
+fn split_values(s: &str) -> Vec<String> {
+    let (mut out, mut cur, mut depth, mut quote) = (Vec::new(), String::new(), 0i32, None);
+    for c in s.chars() {
+        match (quote, c) {
+            (Some(q), _) if c == q => quote = None,
+            (Some(_), _) => {}
+            (None, '"' | '\'') => quote = Some(c),
+            (None, '[' | '{') => depth += 1,
+            (None, ']' | '}') => depth -= 1,
+            (None, ',') if depth == 0 => {
+                out.push(cur.trim().to_string());
+                cur.clear();
+                continue;
+            }
+            _ => {}
+        }
+        cur.push(c);
+    }
+    out.push(cur.trim().to_string());
+    out
+}
+
+/// A value as TOML: a literal (`0.5`, `true`, `[1, 2]`, `"x"`), else the text as a string.
+pub fn toml_value(text: &str) -> toml::Value {
+    toml::from_str::<toml::Table>(&format!("v = {text}"))
+        .ok()
+        .and_then(|mut t| t.remove("v"))
+        .unwrap_or_else(|| toml::Value::String(text.to_string()))
+}
+
+/// Every point of the grid: one value index per axis, the first axis slowest.
+pub fn points(axes: &[Axis]) -> Vec<Vec<usize>> {
+    let mut points = vec![Vec::new()];
+    for axis in axes {
+        points = points
+            .into_iter()
+            .flat_map(|p| {
+                (0..axis.values.len()).map(move |v| {
+                    let mut q = p.clone();
+                    q.push(v);
+                    q
+                })
+            })
+            .collect();
+    }
+    points
+}
+
+/// Sets `key` (dotted) to `value` in `table`, creating tables on the way.
+pub fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+    let parts: Vec<&str> = key.split('.').collect();
+    let (last, path) = parts.split_last().expect("keys are non-empty");
+    let mut t = table;
+    for (k, part) in path.iter().enumerate() {
+        let entry = t
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
+        t = match entry {
+            toml::Value::Table(inner) => inner,
+            _ => {
+                return Err(format!(
+                    "`{}` is not a table (a list such as [[uav]] cannot be swept by key)",
+                    parts[..=k].join(".")
+                ))
+            }
+        };
+    }
+    t.insert(last.to_string(), value);
+    Ok(())
+}
+
+/// The scenario file of `base` with `assignments` (key, value text) applied and the seed set,
+/// deserialised (unknown keys and wrong types are errors here; ranges are checked when it is
+/// built).
+pub fn apply(
+    base: &toml::Table,
+    assignments: &[(&str, &str)],
+    seed: u64,
+) -> Result<ScenarioFile, String> {
+    let mut table = base.clone();
+    for &(key, value) in assignments {
+        set(&mut table, key, toml_value(value)).map_err(|e| format!("--set {key}: {e}"))?;
+    }
+    set(
+        &mut table,
+        "scenario.seed",
+        toml::Value::Integer(seed as i64 & i64::MAX),
+    )?;
+    toml::Value::Table(table)
+        .try_into::<ScenarioFile>()
+        .map_err(|e| e.message().trim().to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn axes_parse_and_split_at_top_level_commas_only() {
+        let a: Axis = "game.alpha1=0.1, 0.2,0.4".parse().unwrap();
+        assert_eq!(a.key, "game.alpha1");
+        assert_eq!(a.values, ["0.1", "0.2", "0.4"]);
+        let b: Axis = "base.position=[0,0,0],[10, 0, 0]".parse().unwrap();
+        assert_eq!(b.values, ["[0,0,0]", "[10, 0, 0]"]);
+        assert!("alpha1".parse::<Axis>().is_err());
+        assert!("=1".parse::<Axis>().is_err());
+        assert!("game.alpha1=1,,2".parse::<Axis>().is_err());
+        assert!("game.alpha1=1,1".parse::<Axis>().is_err());
+        assert!("game..alpha1=1".parse::<Axis>().is_err());
+    }
+
+    #[test]
+    fn values_are_toml_literals_or_strings() {
+        assert_eq!(toml_value("0.5"), toml::Value::Float(0.5));
+        assert_eq!(toml_value("3"), toml::Value::Integer(3));
+        assert_eq!(toml_value("true"), toml::Value::Boolean(true));
+        assert_eq!(toml_value("off"), toml::Value::String("off".into()));
+        assert_eq!(toml_value("\"off\""), toml::Value::String("off".into()));
+    }
+
+    #[test]
+    fn points_run_the_first_axis_slowest() {
+        let axes = [
+            Axis {
+                key: "a".into(),
+                values: vec!["1".into(), "2".into()],
+            },
+            Axis {
+                key: "b".into(),
+                values: vec!["x".into(), "y".into(), "z".into()],
+            },
+        ];
+        let p = points(&axes);
+        assert_eq!(p.len(), 6);
+        assert_eq!(p[0], [0, 0]);
+        assert_eq!(p[1], [0, 1]);
+        assert_eq!(p[5], [1, 2]);
+        assert_eq!(points(&[]), vec![Vec::<usize>::new()]);
+    }
+
+    #[test]
+    fn set_creates_tables_and_refuses_lists() {
+        let mut t: toml::Table = toml::from_str("[[uav]]\nid = 1\n").unwrap();
+        set(&mut t, "mission.duration_s", toml::Value::Float(60.0)).unwrap();
+        assert_eq!(t["mission"]["duration_s"], toml::Value::Float(60.0));
+        assert!(set(&mut t, "uav.id", toml::Value::Integer(2)).is_err());
+    }
+}

@@ -1,0 +1,389 @@
+//! `covey study sweep SCENARIO --set KEY=V1,V2,... [--set ...]`: a grid over any scenario keys,
+//! each point run for `seeds` replicates as a physics mission or as operation rounds, with the
+//! study machinery's shards, resume and merge.
+//!
+//! Runs are paired: replicate `r` plays scenario seed `run_seed(study seed, r)` at every point.
+//! A run's record depends only on the scenario, its point's values, its replicate and the mode,
+//! never on the rest of the grid, so a folder can be **extended** (more seeds, more values of
+//! the same keys): the runs already there are re-stamped with their new index and fingerprint
+//! ([`extend`]) instead of being redone. A point whose scenario does not validate, and a run that
+//! fails, become a `failed` record with the reason; a run in which no task was executed is
+//! listed too. Both are in `report.md`, never dropped.
+//!
+//! Outputs (`output`): `raw.csv` (every run: its point's values, replicate, seed, status and
+//! every metric), `summary.csv` (per point and metric: runs, failures, mean, sd and the 95 %
+//! interval), one `METRIC.{png,svg}` per metric when the first axis is numeric, and `report.md`.
+//! No wgpu, winit or egui here.
+
+pub mod grid;
+mod output;
+
+pub use grid::Axis;
+
+use super::{runs, Study, StudyConfig, StudyError};
+use crate::game::Method;
+use crate::mission::{EventLog, Mission, RunOptions};
+use crate::scenario;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// What one run plays.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepMode {
+    /// The physics mission (`covey run`), to `mission.duration_s` or until every target is done.
+    #[default]
+    Mission,
+    /// Operation rounds without physics (`covey rounds`), merge-and-split.
+    Rounds,
+}
+
+impl SweepMode {
+    /// The per-run figures this mode produces, in output order.
+    pub fn metrics(self) -> &'static [&'static str] {
+        match self {
+            SweepMode::Mission => &[
+                "sim_time_s",
+                "tasks_completed",
+                "tasks_failed",
+                "targets_detected",
+                "mean_efficiency_factor",
+                "collisions",
+                "near_misses",
+                "uavs_disabled",
+            ],
+            SweepMode::Rounds => &[
+                "tasks",
+                "coalitions_formed",
+                "tasks_completed",
+                "completion_rate",
+                "mean_efficiency_factor",
+                "mean_coalition_size",
+            ],
+        }
+    }
+
+    /// The name used on the command line and in outputs.
+    pub fn name(self) -> &'static str {
+        match self {
+            SweepMode::Mission => "mission",
+            SweepMode::Rounds => "rounds",
+        }
+    }
+}
+
+/// Settings of a sweep, as written to `study.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepConfig {
+    /// Where the scenario came from (`paper` or its path), for the report.
+    pub scenario_name: String,
+    /// The scenario's TOML text, as read.
+    pub scenario: String,
+    /// The axes, first slowest.
+    pub axes: Vec<Axis>,
+    /// Replicates (scenario seeds) per point.
+    pub seeds: usize,
+    /// Mission or rounds.
+    pub mode: SweepMode,
+    /// Operation rounds per run (rounds mode).
+    pub rounds: u32,
+    /// The metrics written (empty: every one of the mode).
+    pub metrics: Vec<String>,
+    /// Study seed (the replicates' scenario seeds derive from it).
+    pub seed: u64,
+}
+
+/// The outcome of one run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Outcome {
+    /// The run finished; every metric of the mode (`None`: undefined, e.g. no E.F. without a
+    /// completed task).
+    Ok {
+        /// By metric name.
+        metrics: BTreeMap<String, Option<f64>>,
+        /// Tasks executed (completed or short); 0 is reported as "never executed".
+        executed: u32,
+    },
+    /// The point's scenario did not validate, or the run failed.
+    Failed {
+        /// Why.
+        reason: String,
+    },
+}
+
+/// One run: one point, one replicate. Nothing in it depends on the rest of the grid.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepRecord {
+    /// Replicate number.
+    pub replicate: usize,
+    /// The scenario seed it played.
+    pub scenario_seed: u64,
+    /// What happened.
+    pub outcome: Outcome,
+}
+
+/// The sweep as a [`Study`].
+pub struct SweepStudy {
+    config: SweepConfig,
+    base: toml::Table,
+    points: Vec<Vec<usize>>,
+    metrics: Vec<&'static str>,
+}
+
+impl SweepStudy {
+    /// Checks `config`: the scenario parses, every key of every axis exists with a value of its
+    /// type (a value out of range is a failed run, not an error), the metrics are the mode's.
+    pub fn new(config: SweepConfig) -> Result<Self, StudyError> {
+        let invalid = |m: String| StudyError::Invalid(m);
+        let base: toml::Table = toml::from_str(&config.scenario)
+            .map_err(|e| invalid(format!("{}: {}", config.scenario_name, e.message().trim())))?;
+        if config.seeds == 0 {
+            return Err(invalid("--seeds: at least 1".into()));
+        }
+        if config.mode == SweepMode::Rounds && config.rounds == 0 {
+            return Err(invalid("--rounds: at least 1".into()));
+        }
+        let mut keys = std::collections::BTreeSet::new();
+        for axis in &config.axes {
+            if !keys.insert(axis.key.as_str()) {
+                return Err(invalid(format!("--set {}: the key is set twice", axis.key)));
+            }
+            if axis.key == "scenario.seed" {
+                return Err(invalid(
+                    "--set scenario.seed: the seeds are the replicates (--seeds, --seed)".into(),
+                ));
+            }
+            for v in &axis.values {
+                grid::apply(&base, &[(&axis.key, v)], 0)
+                    .map_err(|e| invalid(format!("--set {}={v}: {e}", axis.key)))?;
+            }
+        }
+        let all = config.mode.metrics();
+        let metrics = if config.metrics.is_empty() {
+            all.to_vec()
+        } else {
+            let mut picked = Vec::new();
+            for m in &config.metrics {
+                let known = all.iter().find(|a| **a == m.as_str()).ok_or_else(|| {
+                    invalid(format!(
+                        "--metric {m}: not a {} metric (one of: {})",
+                        config.mode.name(),
+                        all.join(", ")
+                    ))
+                })?;
+                picked.push(*known);
+            }
+            picked
+        };
+        Ok(SweepStudy {
+            points: grid::points(&config.axes),
+            base,
+            metrics,
+            config,
+        })
+    }
+
+    /// The point of run `index` and its replicate.
+    fn place(&self, index: usize) -> (usize, usize) {
+        (index / self.config.seeds, index % self.config.seeds)
+    }
+
+    /// `(key, value)` of point `p`.
+    fn assignments(&self, p: usize) -> Vec<(&str, &str)> {
+        self.config
+            .axes
+            .iter()
+            .zip(&self.points[p])
+            .map(|(a, &v)| (a.key.as_str(), a.values[v].as_str()))
+            .collect()
+    }
+
+    fn play(&self, p: usize, seed: u64) -> Outcome {
+        let failed = |reason: String| Outcome::Failed { reason };
+        let file = match grid::apply(&self.base, &self.assignments(p), seed) {
+            Ok(f) => f,
+            Err(e) => return failed(e),
+        };
+        let s = match scenario::from_file(file, &self.config.scenario_name) {
+            Ok(s) => s,
+            Err(e) => return failed(e.to_string().replace('\n', "; ")),
+        };
+        let mut metrics = BTreeMap::new();
+        let mut put = |k: &str, v: Option<f64>| {
+            metrics.insert(k.to_string(), v);
+        };
+        let executed = match self.config.mode {
+            SweepMode::Mission => {
+                let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
+                if let Err(e) = m.run(None, |_| {}) {
+                    return failed(e.to_string());
+                }
+                let r = m.summary();
+                put("sim_time_s", Some(r.sim_time_s));
+                put("tasks_completed", Some(r.completed.into()));
+                put("tasks_failed", Some(r.failed.into()));
+                put("targets_detected", Some(r.detected as f64));
+                put("mean_efficiency_factor", r.mean_efficiency_factor);
+                put("collisions", Some(r.collisions as f64));
+                put("near_misses", Some(r.near_misses as f64));
+                put("uavs_disabled", Some(r.disabled as f64));
+                r.completed + r.failed
+            }
+            SweepMode::Rounds => {
+                let method = Method::MergeSplit;
+                let r = match crate::rounds::run(&s, self.config.rounds, &[method]) {
+                    Ok(r) => r,
+                    Err(e) => return failed(e.to_string()),
+                };
+                let mine: Vec<_> = r.coalitions.iter().filter(|c| c.method == method).collect();
+                let formed: Vec<_> = mine.iter().filter(|c| c.coalition.formed).collect();
+                let completed = r.completed(method);
+                let tasks = mine.len();
+                put("tasks", Some(tasks as f64));
+                put("coalitions_formed", Some(formed.len() as f64));
+                put("tasks_completed", Some(completed as f64));
+                put(
+                    "completion_rate",
+                    (tasks > 0).then(|| completed as f64 / tasks as f64),
+                );
+                put("mean_efficiency_factor", r.mean_efficiency_factor(method));
+                put(
+                    "mean_coalition_size",
+                    (!formed.is_empty()).then(|| {
+                        formed
+                            .iter()
+                            .map(|c| c.coalition.members.len() as f64)
+                            .sum::<f64>()
+                            / formed.len() as f64
+                    }),
+                );
+                mine.iter().filter(|c| c.outcome.is_some()).count() as u32
+            }
+        };
+        Outcome::Ok { metrics, executed }
+    }
+}
+
+impl Study for SweepStudy {
+    type Record = SweepRecord;
+    type Timing = ();
+
+    fn seed(&self) -> u64 {
+        self.config.seed
+    }
+
+    fn runs(&self) -> usize {
+        self.points.len() * self.config.seeds
+    }
+
+    fn run(&self, index: usize, _seed: u64) -> Result<(SweepRecord, Option<()>), StudyError> {
+        // Paired: the seed is the replicate's, the same at every point (and in every grid).
+        let (p, r) = self.place(index);
+        let seed = replicate_seed(self.config.seed, r);
+        let outcome = self.play(p, seed);
+        Ok((
+            SweepRecord {
+                replicate: r,
+                scenario_seed: seed,
+                outcome,
+            },
+            None,
+        ))
+    }
+
+    fn finish(&self, records: &[SweepRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+        output::write(self, records, dir)
+    }
+}
+
+/// Replicate `r`'s scenario seed (TOML integers are signed: the top bit is cleared).
+pub fn replicate_seed(seed: u64, r: usize) -> u64 {
+    super::run_seed(seed, r) & i64::MAX as u64
+}
+
+/// Whether a folder's sweep `old` can be extended to `new`: the same scenario, mode, rounds,
+/// seed and keys in the same order (values and seeds may be added; metrics may change).
+fn extensible(old: &SweepConfig, new: &SweepConfig) -> bool {
+    old.scenario == new.scenario
+        && old.mode == new.mode
+        && old.rounds == new.rounds
+        && old.seed == new.seed
+        && old
+            .axes
+            .iter()
+            .map(|a| &a.key)
+            .eq(new.axes.iter().map(|a| &a.key))
+}
+
+/// Extends the sweep in `dir` (if it holds another, extensible one) to `config`: every run of
+/// the old grid that is also in the new one and whose file passes every check is re-stamped with
+/// its new index and fingerprint, and `study.json` becomes the new one. Returns how many runs
+/// were carried over. A folder with no study, or with this very one, is left as it is.
+pub fn extend(config: &SweepConfig, dir: &Path) -> Result<usize, StudyError> {
+    let path = dir.join("study.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(0);
+    };
+    let new_config = StudyConfig::Sweep(config.clone());
+    if text == super::config_json(&new_config) {
+        return Ok(0);
+    }
+    let Ok(StudyConfig::Sweep(old)) = serde_json::from_str::<StudyConfig>(&text) else {
+        return Ok(0); // another study: claiming the folder reports it
+    };
+    if !extensible(&old, config) {
+        return Ok(0);
+    }
+    let old_fp = runs::fingerprint(&StudyConfig::Sweep(old.clone()));
+    let new_fp = runs::fingerprint(&new_config);
+    let old_study = SweepStudy::new(old.clone())?;
+    let new_study = SweepStudy::new(config.clone())?;
+    let value_of = |s: &SweepStudy, p: usize| -> Vec<String> {
+        s.assignments(p)
+            .iter()
+            .map(|(_, v)| v.to_string())
+            .collect()
+    };
+    let new_index: BTreeMap<(Vec<String>, usize), usize> = (0..new_study.runs())
+        .map(|i| {
+            let (p, r) = new_study.place(i);
+            ((value_of(&new_study, p), r), i)
+        })
+        .collect();
+    // Read every reusable record first: old and new indices overlap.
+    let mut carried = Vec::new();
+    for i in 0..old_study.runs() {
+        let (p, r) = old_study.place(i);
+        let Some(&j) = new_index.get(&(value_of(&old_study, p), r)) else {
+            continue;
+        };
+        if let Ok(record) = runs::load::<SweepRecord>(&runs::run_path(dir, i), i, &old_fp) {
+            carried.push((j, record));
+        }
+    }
+    // Old files that no carried run overwrites hold other runs of the old grid: removed, so
+    // that they are simply run rather than reported as foreign.
+    let kept: std::collections::BTreeSet<usize> = carried.iter().map(|(j, _)| *j).collect();
+    for i in (0..old_study.runs()).filter(|i| !kept.contains(i)) {
+        let p = runs::run_path(dir, i);
+        match std::fs::remove_file(&p) {
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(super::io(&p)(e)),
+            _ => {}
+        }
+    }
+    for (j, record) in &carried {
+        let file = runs::RunFile::new(*j, &new_fp, record)
+            .map_err(|message| StudyError::Run { index: *j, message })?;
+        let p = runs::run_path(dir, *j);
+        crate::io::write_atomic(&p, &file.to_line()).map_err(super::io(&p))?;
+    }
+    let tmp = path.with_extension(format!("json.{}.tmp", std::process::id()));
+    std::fs::write(&tmp, super::config_json(&new_config))
+        .and_then(|_| std::fs::rename(&tmp, &path))
+        .map_err(super::io(&path))?;
+    Ok(carried.len())
+}
