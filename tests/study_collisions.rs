@@ -4,7 +4,17 @@
 //! (`[game] collision_cost = [..]`, MODEL.md §3), non-decreasing, with the effect run reported.
 
 use covey::scenario::Approach;
-use covey::study::{self, collisions::CollisionsConfig, ExecOptions, StudyConfig};
+use covey::study::collisions::{CollisionsConfig, RawRow, SummaryRow};
+use covey::study::{self, ExecOptions, StudyConfig};
+
+/// Reads a CSV strictly into its row struct: every column typed, every row complete.
+fn read_csv<R: serde::de::DeserializeOwned>(path: &std::path::Path) -> Vec<R> {
+    csv::Reader::from_path(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
 
 #[test]
 fn collisions_per_task_grow_with_coalition_size_under_direct() {
@@ -33,19 +43,22 @@ fn collisions_per_task_grow_with_coalition_size_under_direct() {
     ] {
         assert!(dir.path().join(f).is_file(), "{f} written");
     }
-    let raw = std::fs::read_to_string(dir.path().join("raw.csv")).unwrap();
-    assert_eq!(raw.lines().count(), 5);
-    for l in raw.lines().skip(1) {
-        assert!(l.contains(",true,"), "every mission executed its task: {l}");
+    let raw: Vec<RawRow> = read_csv(&dir.path().join("raw.csv"));
+    assert_eq!(raw.len(), 4);
+    for r in &raw {
+        assert!(r.executed, "every mission executed its task: {r:?}");
     }
-    let summary = std::fs::read_to_string(dir.path().join("summary.csv")).unwrap();
+    let summary: Vec<SummaryRow> = read_csv(&dir.path().join("summary.csv"));
+    for s in &summary {
+        // Exact Poisson intervals: never zero-width, and around the rate.
+        assert!(s.collisions_ci95_low <= s.collisions_per_task);
+        assert!(s.collisions_ci95_high > s.collisions_per_task, "{s:?}");
+        assert!(s.near_misses_ci95_high > s.near_misses_per_task, "{s:?}");
+        assert_eq!(s.tasks, 2);
+    }
     let per_task: Vec<(usize, f64)> = summary
-        .lines()
-        .skip(1)
-        .map(|l| {
-            let c: Vec<&str> = l.split(',').collect();
-            (c[3].parse().unwrap(), c[5].parse().unwrap())
-        })
+        .iter()
+        .map(|s| (s.size, s.collisions_per_task))
         .collect();
     assert_eq!(per_task.len(), 2);
     assert!(per_task[0].0 == 2 && per_task[1].0 == 8);

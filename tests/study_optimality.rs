@@ -3,7 +3,17 @@
 //! every method has a row per instance, and the run times are only in the `timings*` files. (No ordering of merge-and-split against the
 //! baselines is asserted: as a local optimum it can miss coverage that `closest` reaches.)
 
-use covey::study::{self, optimality::OptimalityConfig, ExecOptions, StudyConfig};
+use covey::study::optimality::{OptimalityConfig, RawRow, SummaryRow, TimingRow};
+use covey::study::{self, ExecOptions, StudyConfig};
+
+/// Reads a CSV strictly into its row struct: every column typed, every row complete.
+fn read_csv<R: serde::de::DeserializeOwned>(path: &std::path::Path) -> Vec<R> {
+    csv::Reader::from_path(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+}
 use std::collections::BTreeMap;
 
 #[test]
@@ -31,17 +41,25 @@ fn merge_and_split_against_the_optimum() {
     ] {
         assert!(dir.path().join(f).is_file(), "{f} written");
     }
-    let raw = std::fs::read_to_string(dir.path().join("raw.csv")).unwrap();
+    let raw: Vec<RawRow> = read_csv(&dir.path().join("raw.csv"));
     let mut gap: BTreeMap<String, Vec<f64>> = BTreeMap::new();
-    for l in raw.lines().skip(1) {
-        let c: Vec<&str> = l.split(',').collect();
-        assert_eq!(c.len(), 9, "{l}");
-        let g: f64 = c[4].parse().unwrap();
-        assert!(g >= 0.0, "{l}");
-        if c[2] == "exhaustive" {
-            assert!(g < 1e-9, "nothing beats the optimum (up to rounding): {l}");
+    for r in &raw {
+        assert!(r.value_gap >= 0.0, "{r:?}");
+        if r.method == "exhaustive" {
+            assert!(
+                r.value_gap < 1e-9,
+                "nothing beats the optimum (up to rounding): {r:?}"
+            );
         }
-        gap.entry(c[2].to_string()).or_default().push(g);
+        gap.entry(r.method.clone()).or_default().push(r.value_gap);
+    }
+    let summary: Vec<SummaryRow> = read_csv(&dir.path().join("summary.csv"));
+    assert_eq!(summary.len(), 4 * 2);
+    for s in &summary {
+        assert!(
+            s.ef_ci95 > 0.0 || s.ef_all_equal,
+            "a zero-width CI says why: {s:?}"
+        );
     }
     assert_eq!(gap.len(), 4);
     assert!(gap.values().all(|v| v.len() == 8));
@@ -53,10 +71,7 @@ fn merge_and_split_against_the_optimum() {
             "{f}: {text}"
         );
     }
-    let timings = std::fs::read_to_string(dir.path().join("timings.csv")).unwrap();
-    let rows: Vec<&str> = timings.lines().skip(1).collect();
-    assert_eq!(rows.len(), raw.lines().count() - 1, "a time per raw row");
-    assert!(rows
-        .iter()
-        .all(|l| l.rsplit(',').next().unwrap().parse::<f64>().unwrap() >= 0.0));
+    let rows: Vec<TimingRow> = read_csv(&dir.path().join("timings.csv"));
+    assert_eq!(rows.len(), raw.len(), "a time per raw row");
+    assert!(rows.iter().all(|r| r.time_us >= 0.0));
 }

@@ -1,7 +1,8 @@
 //! The paper study in a small configuration: its outputs exist and parse, Table 1 has
 //! a row per required resource, merge-and-split's E.F. is closer to 1 than `closest`'s, the
-//! selfish followers end with less credit than the cooperative ones, and (with a GPU adapter, or
-//! Mesa lavapipe) Fig. 2 is rendered.
+//! selfish followers end with less credit than the cooperative ones, every CSV reads into its typed
+//! row struct, every figure is written at both widths, and (with a GPU adapter, or Mesa lavapipe)
+//! Fig. 2's scene picture is rendered.
 
 #[cfg(feature = "render")]
 mod common;
@@ -15,23 +16,17 @@ fn render_available() -> bool {
     return false;
 }
 
-use covey::study::{self, paper::PaperConfig, ExecOptions, StudyConfig};
+use covey::study::paper::{CreditRow, Fig3Row, PairedRow, PaperConfig, TableRow};
+use covey::study::{self, ExecOptions, StudyConfig};
 use std::collections::BTreeMap;
 
-fn csv(path: &std::path::Path) -> Vec<BTreeMap<String, String>> {
-    let text = std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-    let mut lines = text.lines();
-    let head: Vec<&str> = lines.next().expect("a header").split(',').collect();
-    lines
-        .map(|l| {
-            let cells: Vec<&str> = l.split(',').collect();
-            assert_eq!(cells.len(), head.len(), "{}: `{l}`", path.display());
-            head.iter()
-                .zip(cells)
-                .map(|(h, c)| (h.to_string(), c.to_string()))
-                .collect()
-        })
-        .collect()
+/// Reads a CSV strictly into its row struct: every column typed, every row complete.
+fn read_csv<R: serde::de::DeserializeOwned>(path: &std::path::Path) -> Vec<R> {
+    csv::Reader::from_path(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
 }
 
 #[test]
@@ -50,12 +45,22 @@ fn the_paper_study_points_the_paper_s_way() {
     for f in [
         "table1.md",
         "table1.csv",
+        "fig2_coalitions.png",
+        "fig2_coalitions.svg",
+        "fig2_coalitions_wide.png",
+        "fig2_coalitions_wide.svg",
         "fig3_efficiency.csv",
+        "fig3_paired.csv",
         "fig3_efficiency.png",
         "fig3_efficiency.svg",
+        "fig3_efficiency_wide.png",
+        "fig3_efficiency_wide.svg",
         "fig4_credits.csv",
+        "fig4_selfish_share.csv",
         "fig4_credits.png",
         "fig4_credits.svg",
+        "fig4_credits_wide.png",
+        "fig4_credits_wide.svg",
         "report.md",
     ] {
         let p = dir.path().join(f);
@@ -69,33 +74,37 @@ fn the_paper_study_points_the_paper_s_way() {
     }
     #[cfg(feature = "render")]
     if render {
-        let (size, _) = covey::render::read_png(&dir.path().join("fig2_coalitions.png"))
-            .expect("Fig. 2 is a PNG");
+        let (size, _) = covey::render::read_png(&dir.path().join("fig2_scene.png"))
+            .expect("Fig. 2's scene picture is a PNG");
         assert_eq!(size, [1280, 720]);
     }
 
     // Table 1: five resources per coalition, ratios = available / required.
-    let table = csv(&dir.path().join("table1.csv"));
+    let table: Vec<TableRow> = read_csv(&dir.path().join("table1.csv"));
     assert!(
         table.len() >= 5 && table.len() % 5 == 0,
         "{} rows",
         table.len()
     );
     for row in &table {
-        let a: f64 = row["available"].parse().unwrap();
-        let q: f64 = row["required"].parse().unwrap();
-        let ratio: f64 = row["ratio"].parse().unwrap();
-        assert!((a / q - ratio).abs() < 1e-9);
-        assert!(row["coalition"].starts_with('S') && row["coalition"].contains("{U"));
+        assert!((row.available / row.required - row.ratio).abs() < 1e-9);
+        // The label keeps its commas: the writer quotes the cell.
+        assert!(row.coalition.starts_with('S') && row.coalition.contains("{U"));
     }
+    assert!(table.iter().any(|r| r.coalition.contains(',')), "{table:?}");
 
     // Fig. 3: the proposed E.F. is closer to 1 than closest's.
     let mut ef: BTreeMap<String, Vec<f64>> = BTreeMap::new();
-    for row in csv(&dir.path().join("fig3_efficiency.csv")) {
-        if let Ok(e) = row["efficiency_factor"].parse::<f64>() {
-            ef.entry(row["method"].clone()).or_default().push(e);
+    for row in read_csv::<Fig3Row>(&dir.path().join("fig3_efficiency.csv")) {
+        if let Some(e) = row.efficiency_factor {
+            ef.entry(row.method.clone()).or_default().push(e);
         }
     }
+    let paired: Vec<PairedRow> = read_csv(&dir.path().join("fig3_paired.csv"));
+    assert_eq!(paired.len(), 30, "a paired difference per round");
+    assert!(paired
+        .iter()
+        .all(|p| p.runs <= 3 && (p.ci95 > 0.0 || p.all_equal || p.runs < 2)));
     let dist = |m: &str| {
         let v = &ef[m];
         v.iter().map(|e| (e - 1.0).abs()).sum::<f64>() / v.len() as f64
@@ -108,29 +117,25 @@ fn the_paper_study_points_the_paper_s_way() {
     );
 
     // Fig. 4: selfish followers' final credits below the cooperative ones'.
-    let rows = csv(&dir.path().join("fig4_credits.csv"));
-    let last = rows
-        .iter()
-        .map(|r| r["round"].parse::<u32>().unwrap())
-        .max()
-        .unwrap();
+    let rows: Vec<CreditRow> = read_csv(&dir.path().join("fig4_credits.csv"));
+    let last = rows.iter().map(|r| r.round).max().unwrap();
     assert_eq!(last, 30);
-    let mean = |selfish: &str| {
+    let mean = |selfish: bool| {
         let v: Vec<f64> = rows
             .iter()
-            .filter(|r| r["round"] == last.to_string() && r["selfish"] == selfish)
-            .map(|r| r["credit"].parse().unwrap())
+            .filter(|r| r.round == last && r.selfish == selfish)
+            .map(|r| r.credit)
             .collect();
         assert!(!v.is_empty());
         v.iter().sum::<f64>() / v.len() as f64
     };
     assert!(
-        mean("true") < mean("false"),
+        mean(true) < mean(false),
         "selfish {} vs cooperative {}",
-        mean("true"),
-        mean("false")
+        mean(true),
+        mean(false)
     );
-    let uavs: std::collections::BTreeSet<String> = rows.iter().map(|r| r["uav"].clone()).collect();
+    let uavs: std::collections::BTreeSet<u32> = rows.iter().map(|r| r.uav).collect();
     assert_eq!(uavs.len(), 6, "the six followers");
 
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();

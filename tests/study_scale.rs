@@ -3,7 +3,8 @@
 //! while `raw.csv` and `report.md` hold only what is reproducible. No timing is asserted (STYLE.md:
 //! benchmarks are never timed assertions).
 
-use covey::study::{self, scale::ScaleConfig, ExecOptions, StudyConfig};
+use covey::study::scale::{ScaleConfig, TimingRow};
+use covey::study::{self, ExecOptions, StudyConfig};
 
 #[test]
 fn scale_study_writes_times_and_slopes() {
@@ -18,21 +19,25 @@ fn scale_study_writes_times_and_slopes() {
     study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
     let raw = std::fs::read_to_string(dir.path().join("raw.csv")).unwrap();
     assert_eq!(raw, "run,fleet,steps\n0,4,240\n1,16,240\n");
-    let raw = std::fs::read_to_string(dir.path().join("timings.csv")).unwrap();
-    let rows: Vec<Vec<&str>> = raw
-        .lines()
-        .skip(1)
-        .map(|l| l.split(',').collect())
-        .collect();
+    let rows: Vec<TimingRow> = csv::Reader::from_path(dir.path().join("timings.csv"))
+        .unwrap()
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .expect("timings.csv reads into its typed rows");
     assert_eq!(rows.len(), 2);
     for r in &rows {
-        assert!(r[2].parse::<f64>().unwrap() > 0.0 && r[3].parse::<f64>().unwrap() > 0.0);
-        assert!(r[4].parse::<u64>().unwrap() > 0);
+        assert!(r.formation_s > 0.0 && r.step_s > 0.0 && r.steps > 0);
+        assert_eq!(r.frame_s, None, "frames off: empty cell");
     }
-    assert!(
-        dir.path().join("timings_scale.png").is_file()
-            && dir.path().join("timings_scale.svg").is_file()
-    );
+    for f in [
+        "timings_scale.png",
+        "timings_scale.svg",
+        "timings_scale_wide.png",
+        "timings_scale_wide.svg",
+    ] {
+        assert!(dir.path().join(f).is_file(), "{f}");
+    }
     let md = std::fs::read_to_string(dir.path().join("timings_report.md")).unwrap();
     assert!(md.contains("| formation |") && md.contains("| physics step |"));
+    assert!(md.contains("standard error") && md.contains("R²"));
 }

@@ -5,7 +5,9 @@
 //! unsharded study byte for byte; and a study stopped midway resumes to the same bytes.
 
 use covey::game::TrustMode;
-use covey::study::selfish::{SelfishConfig, SelfishMode, SelfishRecord};
+use covey::study::selfish::{
+    OrNever, RawRow, SelfishConfig, SelfishMode, SelfishRecord, SummaryRow,
+};
 use covey::study::{self, ExecOptions, Shard, StudyConfig};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -104,24 +106,35 @@ fn trust_filters_the_selfish_and_the_study_shards_and_resumes() {
     }
 
     // Censored runs say so.
-    let raw = std::fs::read_to_string(whole.path().join("raw.csv")).unwrap();
-    let head: Vec<&str> = raw.lines().next().unwrap().split(',').collect();
-    let col = |name: &str| head.iter().position(|h| *h == name).unwrap();
-    let (mode, excl, cens) = (
-        col("trust"),
-        col("excluded_after"),
-        col("excluded_censored"),
-    );
-    for line in raw.lines().skip(1) {
-        let cells: Vec<&str> = line.split(',').collect();
-        assert_eq!(cells.len(), head.len(), "{line}");
-        assert_eq!(cells[excl] == "never", cells[cens] == "true", "{line}");
-        if cells[mode] == "off" && cells[col("selfish_count")] != "0" {
-            assert_eq!(cells[excl], "never", "{line}");
+    let raw: Vec<RawRow> = csv::Reader::from_path(whole.path().join("raw.csv"))
+        .unwrap()
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .expect("raw.csv reads into its typed rows");
+    let text = std::fs::read_to_string(whole.path().join("raw.csv")).unwrap();
+    for r in &raw {
+        assert_eq!(
+            r.excluded_after == OrNever::Never,
+            r.excluded_censored,
+            "{r:?}"
+        );
+        if r.trust == "off" && r.selfish_count != 0 {
+            assert_eq!(r.excluded_after, OrNever::Never, "{r:?}");
         }
+        // The ids as a JSON array in one cell.
+        let ids: Vec<u32> = serde_json::from_str(&r.selfish).expect("a JSON array of ids");
+        assert_eq!(ids.len(), r.selfish_count);
     }
-    let summary = std::fs::read_to_string(whole.path().join("summary.csv")).unwrap();
-    assert_eq!(summary.lines().count(), 1 + 2 * 2 * 2);
+    assert!(
+        text.contains(",never,true,"),
+        "censored runs are written `never`"
+    );
+    let summary: Vec<SummaryRow> = csv::Reader::from_path(whole.path().join("summary.csv"))
+        .unwrap()
+        .deserialize()
+        .collect::<Result<_, _>>()
+        .expect("summary.csv reads into its typed rows");
+    assert_eq!(summary.len(), 2 * 2 * 2);
     for stem in [
         "completion_8uav_q100",
         "completion_50uav_q100",

@@ -2,14 +2,14 @@
 //! that needs all of them (each carries 0.1 of the resource; the target needs `0.1·n − 0.05`),
 //! sweeping coalition size `n`, approach (`direct`/`slots`), speed and UAV radius, with
 //! replicates whose ring is jittered by the run seed. Outputs: `raw.csv` (every run),
-//! `summary.csv` (collisions and near misses per task with 95 % CIs, per setting and size),
-//! `collisions.{png,svg}`, `near_misses.{png,svg}`, and with `fit` a collision-cost curve in the
+//! `summary.csv` (collisions and near misses per task with exact 95 % Poisson intervals, per
+//! setting and size), `collisions*.{png,svg}`, `near_misses*.{png,svg}`, and with `fit` a collision-cost curve in the
 //! form the value function's α5 term reads (`collision_cost.toml`, MODEL.md §3) with a rounds run
 //! of the paper scenario showing what the term changes in the coalitions formed (`report.md`).
 
 use super::plot::{LinePlot, Series};
-use super::stats::summary;
-use super::{write_output, Study, StudyError};
+use super::stats::{poisson_rate_ci95, summary};
+use super::{write_csv, write_output, Study, StudyError};
 use crate::game::Method;
 use crate::mission::{EventLog, Mission, RunOptions};
 use crate::model::ResourceType;
@@ -83,6 +83,65 @@ pub struct CollisionRecord {
     pub near_misses: u32,
     /// Every requirement met.
     pub completed: bool,
+}
+
+/// One row of `raw.csv`: one mission.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RawRow {
+    /// Run index.
+    pub run: usize,
+    /// `direct` or `slots`.
+    pub approach: String,
+    /// Speed, m/s.
+    pub speed_mps: f64,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Coalition size asked for.
+    pub size: usize,
+    /// Replicate number.
+    pub replicate: usize,
+    /// Whether the task was executed.
+    pub executed: bool,
+    /// The coalition's size as counted by the mission.
+    pub formed_size: usize,
+    /// Collisions on the task.
+    pub collisions: u32,
+    /// Near misses on the task.
+    pub near_misses: u32,
+    /// Every requirement met.
+    pub completed: bool,
+}
+
+/// One row of `summary.csv`: one setting and size, pooled over its executed tasks, with exact
+/// 95 % Poisson (Garwood) intervals of the rates per task.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SummaryRow {
+    /// `direct` or `slots`.
+    pub approach: String,
+    /// Speed, m/s.
+    pub speed_mps: f64,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Coalition size.
+    pub size: usize,
+    /// Executed tasks.
+    pub tasks: usize,
+    /// Collisions over those tasks.
+    pub collisions: u64,
+    /// Collisions per task.
+    pub collisions_per_task: f64,
+    /// Lower end of its 95 % Poisson interval.
+    pub collisions_ci95_low: f64,
+    /// Upper end.
+    pub collisions_ci95_high: f64,
+    /// Near misses over those tasks.
+    pub near_misses: u64,
+    /// Near misses per task.
+    pub near_misses_per_task: f64,
+    /// Lower end of its 95 % Poisson interval.
+    pub near_misses_ci95_low: f64,
+    /// Upper end.
+    pub near_misses_ci95_high: f64,
 }
 
 /// The collision study.
@@ -214,26 +273,23 @@ impl Study for CollisionsStudy {
 
     fn finish(&self, records: &[CollisionRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
         let mut out = Vec::new();
-        let mut raw = String::from(
-            "run,approach,speed_mps,radius_m,size,replicate,executed,formed_size,collisions,near_misses,completed\n",
-        );
         type Key = (Approach, u64, u64, usize);
-        let mut groups: BTreeMap<Key, (Vec<f64>, Vec<f64>)> = BTreeMap::new();
+        let mut groups: BTreeMap<Key, (usize, u64, u64)> = BTreeMap::new();
+        let mut raw = Vec::with_capacity(records.len());
         for (i, r) in records.iter().enumerate() {
-            let _ = writeln!(
-                raw,
-                "{i},{},{},{},{},{},{},{},{},{},{}",
-                r.approach.name(),
-                r.speed_mps,
-                r.radius_m,
-                r.size,
-                r.replicate,
-                r.executed,
-                r.formed_size,
-                r.collisions,
-                r.near_misses,
-                r.completed
-            );
+            raw.push(RawRow {
+                run: i,
+                approach: r.approach.name().into(),
+                speed_mps: r.speed_mps,
+                radius_m: r.radius_m,
+                size: r.size,
+                replicate: r.replicate,
+                executed: r.executed,
+                formed_size: r.formed_size,
+                collisions: r.collisions,
+                near_misses: r.near_misses,
+                completed: r.completed,
+            });
             if r.executed {
                 let g = groups
                     .entry((
@@ -243,57 +299,73 @@ impl Study for CollisionsStudy {
                         r.size,
                     ))
                     .or_default();
-                g.0.push(r.collisions as f64);
-                g.1.push(r.near_misses as f64);
+                g.0 += 1;
+                g.1 += u64::from(r.collisions);
+                g.2 += u64::from(r.near_misses);
             }
         }
-        out.push(write_output(dir, "raw.csv", &raw)?);
-        let mut sum = String::from(
-            "approach,speed_mps,radius_m,size,tasks,collisions_per_task,collisions_ci95,near_misses_per_task,near_misses_ci95\n",
-        );
+        out.push(write_csv(dir, "raw.csv", &raw)?);
+        let mut sum = Vec::new();
         let mut coll: BTreeMap<String, Series> = BTreeMap::new();
         let mut near: BTreeMap<String, Series> = BTreeMap::new();
         let mut fit_points: Vec<(usize, f64)> = Vec::new();
-        for ((a, sp, ra, n), (c, nm)) in &groups {
+        for ((a, sp, ra, n), &(tasks, c, nm)) in &groups {
             let (sp, ra) = (f64::from_bits(*sp), f64::from_bits(*ra));
-            let (cs, ns) = (summary(c), summary(nm));
-            let _ = writeln!(
-                sum,
-                "{},{sp},{ra},{n},{},{},{},{},{}",
-                a.name(),
-                cs.n,
-                cs.mean,
-                cs.ci95,
-                ns.mean,
-                ns.ci95
-            );
+            // `tasks ≥ 1`: a group exists only once a task was executed.
+            let (Some(ci), Some(ni)) = (poisson_rate_ci95(c, tasks), poisson_rate_ci95(nm, tasks))
+            else {
+                continue;
+            };
+            sum.push(SummaryRow {
+                approach: a.name().into(),
+                speed_mps: sp,
+                radius_m: ra,
+                size: *n,
+                tasks,
+                collisions: c,
+                collisions_per_task: ci.estimate,
+                collisions_ci95_low: ci.low,
+                collisions_ci95_high: ci.high,
+                near_misses: nm,
+                near_misses_per_task: ni.estimate,
+                near_misses_ci95_low: ni.low,
+                near_misses_ci95_high: ni.high,
+            });
             let name = format!("{}, {sp} m/s, r {ra} m", a.name());
-            for (map, st) in [(&mut coll, cs), (&mut near, ns)] {
+            for (map, iv) in [(&mut coll, ci), (&mut near, ni)] {
+                let k = map.len();
                 let s = map.entry(name.clone()).or_insert_with(|| Series {
                     name: name.clone(),
                     markers: true,
+                    color: Some(k),
                     ..Default::default()
                 });
-                s.points.push((*n as f64, st.mean));
-                s.band
-                    .push((*n as f64, (st.mean - st.ci95).max(0.0), st.mean + st.ci95));
+                s.points.push((*n as f64, iv.estimate));
+                s.band.push((*n as f64, iv.low, iv.high));
             }
             if *a == Approach::Direct
                 && sp == self.config.speeds_mps[0]
                 && ra == self.config.radii_m[0]
             {
-                fit_points.push((*n, cs.mean));
+                fit_points.push((*n, ci.estimate));
             }
         }
-        out.push(write_output(dir, "summary.csv", &sum)?);
+        out.push(write_csv(dir, "summary.csv", &sum)?);
         plot_per_task(coll, near, dir, &mut out)?;
         let mut report = String::from("# Collisions against coalition size\n\n");
         let _ = writeln!(
             report,
             "Each run: `n` UAVs on a ring of 50–70 m around one target that needs all of them; \
              {} replicates per setting (ring jittered by the run seed). Counts are of the task's \
-             members between formation and execution (Rapier contact events). See `summary.csv` \
-             and `collisions.png`.\n",
+             members between formation and execution (Rapier contact events). Intervals are exact \
+             95 % Poisson (Garwood) intervals of the rate per task from the pooled count over \
+             the setting's executed tasks, so a setting with no collision still has an upper \
+             bound. See `summary.csv`.\n\n\
+             - **`collisions`**: collisions per executed task against coalition size, one line \
+             per approach, speed and radius; the band is the 95 % Poisson interval.\n\
+             - **`near_misses`**: the same for near misses.\n\n\
+             Each figure is `NAME.{{svg,png}}` (3.5 in) and `NAME_wide.{{svg,png}}` (7.16 in), \
+             PNG at 300 dpi.\n",
             self.config.replicates
         );
         if self.config.fit && !fit_points.is_empty() {
@@ -325,26 +397,16 @@ fn plot_per_task(
     dir: &Path,
     out: &mut Vec<PathBuf>,
 ) -> Result<(), StudyError> {
-    for (stem, title, y, series) in [
-        (
-            "collisions",
-            "Collisions per task against coalition size (95 % CI)",
-            "collisions per task",
-            coll,
-        ),
-        (
-            "near_misses",
-            "Near misses per task against coalition size (95 % CI)",
-            "near misses per task",
-            near,
-        ),
+    for (stem, y, series) in [
+        ("collisions", "collisions per task", coll),
+        ("near_misses", "near misses per task", near),
     ] {
         let p = LinePlot {
-            title: title.into(),
-            x_label: "coalition size".into(),
+            x_label: "coalition size (UAVs)".into(),
             y_label: y.into(),
             series: series.into_values().collect(),
-            reference_y: None,
+            x_integer: true,
+            ..Default::default()
         };
         out.extend(p.write(dir, stem)?);
     }

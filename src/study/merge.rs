@@ -169,11 +169,11 @@ pub fn merge(inputs: &[PathBuf], out: &Path, opts: &ExecOptions) -> Result<ExecR
     claim_dir(&config, out)?;
     for (i, (run, _)) in &lines.runs {
         let path = run_path(out, *i);
-        write_atomic(&path, &run.to_line()).map_err(io(&path))?;
+        write_atomic(&path, run.to_line()).map_err(io(&path))?;
     }
     for (i, t) in &lines.timings {
         let path = timing_path(out, *i);
-        write_atomic(&path, &t.to_line()).map_err(io(&path))?;
+        write_atomic(&path, t.to_line()).map_err(io(&path))?;
     }
     execute(
         &config,

@@ -99,6 +99,14 @@ pub enum StudyError {
         /// What went wrong.
         message: String,
     },
+    /// A CSV row could not be written.
+    #[error("{}: {source}", path.display())]
+    Csv {
+        /// The file.
+        path: PathBuf,
+        /// The error.
+        source: csv::Error,
+    },
     /// A plot could not be drawn.
     #[error("plot {path}: {message}")]
     Plot {
@@ -332,11 +340,11 @@ fn save_run<S: Study>(
     if let Some(t) = timing {
         let path = timing_path(dir, index);
         let file = RunFile::new(index, fp, t).map_err(unserialisable)?;
-        write_atomic(&path, &file.to_line()).map_err(io(&path))?;
+        write_atomic(&path, file.to_line()).map_err(io(&path))?;
     }
     let path = run_path(dir, index);
     let file = RunFile::new(index, fp, record).map_err(unserialisable)?;
-    write_atomic(&path, &file.to_line()).map_err(io(&path))
+    write_atomic(&path, file.to_line()).map_err(io(&path))
 }
 
 /// The runs of `mine` still to do, and those among them whose file was there but unusable.
@@ -487,9 +495,85 @@ pub(crate) fn write_output(dir: &Path, name: &str, text: &str) -> Result<PathBuf
     Ok(path)
 }
 
+/// Writes `rows` as `dir/name` through the `csv` crate: the header is the row struct's field
+/// names (serde), every field quoted where it must be; an empty table still has its header
+/// (taken from `R::default()`). The one place the studies write CSV.
+pub(crate) fn write_csv<R: Serialize + Default>(
+    dir: &Path,
+    name: &str,
+    rows: &[R],
+) -> Result<PathBuf, StudyError> {
+    let path = dir.join(name);
+    let fail = |source| StudyError::Csv {
+        path: path.clone(),
+        source,
+    };
+    let mut w = csv::Writer::from_writer(Vec::new());
+    if rows.is_empty() {
+        let mut probe = csv::Writer::from_writer(Vec::new());
+        probe.serialize(R::default()).map_err(fail)?;
+        let bytes = probe
+            .into_inner()
+            .map_err(|e| fail(e.into_error().into()))?;
+        let text = String::from_utf8_lossy(&bytes);
+        let header = text.lines().next().unwrap_or_default();
+        return write_output(dir, name, &format!("{header}\n"));
+    }
+    for r in rows {
+        w.serialize(r).map_err(fail)?;
+    }
+    let bytes = w.into_inner().map_err(|e| fail(e.into_error().into()))?;
+    plot::write_bytes_atomic(&path, &bytes)?;
+    Ok(path)
+}
+
+/// A list of ids as one CSV cell: a JSON array, `[1,4,5]`.
+pub(crate) fn id_list(ids: &[u32]) -> String {
+    let v: Vec<String> = ids.iter().map(|i| i.to_string()).collect();
+    format!("[{}]", v.join(","))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[derive(Default, Serialize, Deserialize, PartialEq, Debug)]
+    struct Row {
+        name: String,
+        ids: String,
+        x: Option<f64>,
+    }
+
+    #[test]
+    fn csv_rows_round_trip_with_their_header() {
+        let dir = tempfile::tempdir().unwrap();
+        let rows = vec![
+            Row {
+                name: "S1{U1,U3}".into(),
+                ids: id_list(&[1, 4, 5]),
+                x: Some(0.5),
+            },
+            Row {
+                name: "b".into(),
+                ids: id_list(&[]),
+                x: None,
+            },
+        ];
+        let p = write_csv(dir.path(), "t.csv", &rows).unwrap();
+        let text = std::fs::read_to_string(&p).unwrap();
+        assert!(
+            text.starts_with("name,ids,x\n\"S1{U1,U3}\",\"[1,4,5]\",0.5\n"),
+            "{text}"
+        );
+        let back: Vec<Row> = csv::Reader::from_path(&p)
+            .unwrap()
+            .deserialize()
+            .collect::<Result<_, _>>()
+            .unwrap();
+        assert_eq!(back, rows);
+        let p = write_csv::<Row>(dir.path(), "e.csv", &[]).unwrap();
+        assert_eq!(std::fs::read_to_string(p).unwrap(), "name,ids,x\n");
+    }
 
     #[test]
     fn shards_partition_the_runs() {

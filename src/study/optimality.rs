@@ -9,7 +9,7 @@
 
 use super::plot::{LinePlot, Series};
 use super::stats::summary;
-use super::{write_output, Study, StudyError};
+use super::{write_csv, write_output, Study, StudyError};
 use crate::game::{
     closest, closest_prune, exhaustive, merge_split, random_instance, Formed, InstanceTask, Method,
     TaskContext, EXHAUSTIVE_MAX_BIDDERS,
@@ -187,8 +187,8 @@ impl Study for OptimalityStudy {
         let (raw, acc) = accumulate(records);
         let (sum, md) = tables(&acc);
         let mut out = vec![
-            write_output(dir, "raw.csv", &raw)?,
-            write_output(dir, "summary.csv", &sum)?,
+            write_csv(dir, "raw.csv", &raw)?,
+            write_csv(dir, "summary.csv", &sum)?,
             write_output(dir, "report.md", &md)?,
         ];
         plots(&acc, dir, &mut out)?;
@@ -214,10 +214,81 @@ struct Acc {
     covers: Vec<f64>,
 }
 
-/// `raw.csv` and the samples by (method, bidders).
-fn accumulate(records: &[OptimalityRecord]) -> (String, BTreeMap<(String, usize), Acc>) {
-    let mut csv =
-        String::from("run,bidders,method,value,value_gap,optimal,size,efficiency_factor,covers\n");
+/// One row of `raw.csv`: one method on one instance.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RawRow {
+    /// Run index.
+    pub run: usize,
+    /// Bidders (leader excluded).
+    pub bidders: usize,
+    /// Method name.
+    pub method: String,
+    /// `v(S)`.
+    pub value: f64,
+    /// Best value on the instance minus this one.
+    pub value_gap: f64,
+    /// The gap is 0 (to rounding).
+    pub optimal: bool,
+    /// Members, leader included.
+    pub size: usize,
+    /// E.F. of the coalition.
+    pub efficiency_factor: f64,
+    /// Whether it covers the task.
+    pub covers: bool,
+}
+
+/// One row of `summary.csv`: one method and bidder count.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SummaryRow {
+    /// Method name.
+    pub method: String,
+    /// Bidders.
+    pub bidders: usize,
+    /// Instances.
+    pub instances: usize,
+    /// Mean value gap.
+    pub mean_value_gap: f64,
+    /// Share of instances solved optimally.
+    pub optimal_rate: f64,
+    /// Mean E.F.
+    pub mean_efficiency_factor: f64,
+    /// 95 % CI half-width of the mean E.F. (Student's t).
+    pub ef_ci95: f64,
+    /// Every instance's E.F. is the same (the CI is 0 for that reason).
+    pub ef_all_equal: bool,
+    /// Share of instances covered.
+    pub coverage_rate: f64,
+}
+
+/// One row of `timings.csv` (wall-clock, not reproducible).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TimingRow {
+    /// Run index.
+    pub run: usize,
+    /// Bidders.
+    pub bidders: usize,
+    /// Method name.
+    pub method: String,
+    /// Run time, µs.
+    pub time_us: f64,
+}
+
+/// One row of `timings_summary.csv`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TimingSummaryRow {
+    /// Method name.
+    pub method: String,
+    /// Bidders.
+    pub bidders: usize,
+    /// Instances timed.
+    pub instances: usize,
+    /// Mean run time, µs.
+    pub mean_time_us: f64,
+}
+
+/// `raw.csv`'s rows and the samples by (method, bidders).
+fn accumulate(records: &[OptimalityRecord]) -> (Vec<RawRow>, BTreeMap<(String, usize), Acc>) {
+    let mut csv = Vec::new();
     let mut acc: BTreeMap<(String, usize), Acc> = BTreeMap::new();
     for (i, rec) in records.iter().enumerate() {
         let best = rec
@@ -228,11 +299,17 @@ fn accumulate(records: &[OptimalityRecord]) -> (String, BTreeMap<(String, usize)
         for m in &rec.methods {
             let gap = best - m.value;
             let optimal = gap <= 1e-9 * best.abs().max(1.0);
-            let _ = writeln!(
-                csv,
-                "{i},{},{},{},{},{},{},{},{}",
-                rec.bidders, m.method, m.value, gap, optimal, m.size, m.efficiency_factor, m.covers
-            );
+            csv.push(RawRow {
+                run: i,
+                bidders: rec.bidders,
+                method: m.method.clone(),
+                value: m.value,
+                value_gap: gap,
+                optimal,
+                size: m.size,
+                efficiency_factor: m.efficiency_factor,
+                covers: m.covers,
+            });
             let a = acc.entry((m.method.clone(), rec.bidders)).or_default();
             a.gap.push(gap);
             a.optimal.push(optimal as u8 as f64);
@@ -243,11 +320,9 @@ fn accumulate(records: &[OptimalityRecord]) -> (String, BTreeMap<(String, usize)
     (csv, acc)
 }
 
-/// `summary.csv` and `report.md` of the cells.
-fn tables(acc: &BTreeMap<(String, usize), Acc>) -> (String, String) {
-    let mut sum = String::from(
-            "method,bidders,instances,mean_value_gap,optimal_rate,mean_efficiency_factor,ef_ci95,coverage_rate\n",
-        );
+/// `summary.csv`'s rows and `report.md` of the cells.
+fn tables(acc: &BTreeMap<(String, usize), Acc>) -> (Vec<SummaryRow>, String) {
+    let mut sum = Vec::new();
     let mut md = String::from(
             "# Optimality: merge-and-split against the baselines\n\n\
              Value gap: best value found on the instance (the exhaustive optimum where it ran) minus the \
@@ -263,11 +338,17 @@ fn tables(acc: &BTreeMap<(String, usize), Acc>) -> (String, String) {
             summary(&a.ef),
             summary(&a.covers),
         );
-        let _ = writeln!(
-            sum,
-            "{m},{n},{},{},{},{},{},{}",
-            g.n, g.mean, o.mean, e.mean, e.ci95, c.mean
-        );
+        sum.push(SummaryRow {
+            method: m.clone(),
+            bidders: *n,
+            instances: g.n,
+            mean_value_gap: g.mean,
+            optimal_rate: o.mean,
+            mean_efficiency_factor: e.mean,
+            ef_ci95: e.ci95,
+            ef_all_equal: e.all_equal,
+            coverage_rate: c.mean,
+        });
         let _ = writeln!(
             md,
             "| {m} | {n} | {} | {:.4} | {:.0} % | {:.3} | {:.0} % |",
@@ -278,10 +359,20 @@ fn tables(acc: &BTreeMap<(String, usize), Acc>) -> (String, String) {
             100.0 * c.mean
         );
     }
+    md.push_str(
+        "\n## Figures\n\nEach figure is `NAME.{svg,png}` (3.5 in) and `NAME_wide.{svg,png}` \
+         (7.16 in), PNG at 300 dpi; bands are 95 % confidence intervals of the mean over the \
+         instances (Student's t), left out where every instance gave the same value.\n\n\
+         - **`optimality_gap`**: value gap to the best coalition found, per method, against the \
+         number of bidders.\n\
+         - **`optimality_ef`**: efficiency factor of the formed coalition (dashed: E.F. = 1).\n\
+         - **`optimality_coverage`**: share of instances whose coalition covers the task.\n\
+         - **`timings_optimality`** (wall-clock, not reproducible): log10 of the mean run time.\n",
+    );
     (sum, md)
 }
 
-/// The gap, E.F., coverage and time plots against bidders.
+/// The gap, E.F. and coverage plots against bidders.
 fn plots(
     acc: &BTreeMap<(String, usize), Acc>,
     dir: &Path,
@@ -290,10 +381,12 @@ fn plots(
     let series = |f: &dyn Fn(&Acc) -> (f64, f64)| -> Vec<Series> {
         METHODS
             .iter()
-            .map(|m| {
+            .enumerate()
+            .map(|(i, m)| {
                 let mut s = Series {
                     name: m.name().into(),
                     markers: true,
+                    color: Some(i),
                     ..Default::default()
                 };
                 for ((mm, n), a) in acc {
@@ -313,8 +406,7 @@ fn plots(
     let plots = [
         (
             "optimality_gap",
-            "Value gap to the best coalition (mean, 95 % CI)",
-            "value gap",
+            "value gap to the best",
             series(&|a: &Acc| {
                 let s = summary(&a.gap);
                 (s.mean, s.ci95)
@@ -323,7 +415,6 @@ fn plots(
         ),
         (
             "optimality_ef",
-            "E.F. of the formed coalition (mean, 95 % CI)",
             "efficiency factor",
             series(&|a: &Acc| {
                 let s = summary(&a.ef);
@@ -333,19 +424,19 @@ fn plots(
         ),
         (
             "optimality_coverage",
-            "Coverage rate",
-            "fraction of instances covered",
+            "share of instances covered",
             series(&|a: &Acc| (summary(&a.covers).mean, 0.0)),
             None,
         ),
     ];
-    for (stem, title, y, s, reference_y) in plots {
+    for (stem, y, s, reference_y) in plots {
         let p = LinePlot {
-            title: title.into(),
             x_label: "bidders".into(),
             y_label: y.into(),
             series: s,
             reference_y,
+            x_integer: true,
+            ..Default::default()
         };
         out.extend(p.write(dir, stem)?);
     }
@@ -360,32 +451,46 @@ fn timings_outputs(
     timings: &[Option<OptimalityTiming>],
     dir: &Path,
 ) -> Result<Vec<PathBuf>, StudyError> {
-    let mut csv = String::from("run,bidders,method,time_us\n");
+    let mut csv = Vec::new();
     let mut cells: BTreeMap<(String, usize), Vec<f64>> = BTreeMap::new();
     for (i, (rec, t)) in records.iter().zip(timings).enumerate() {
         let Some(t) = t else { continue };
         for (m, us) in rec.methods.iter().zip(&t.time_us) {
-            let _ = writeln!(csv, "{i},{},{},{us}", rec.bidders, m.method);
+            csv.push(TimingRow {
+                run: i,
+                bidders: rec.bidders,
+                method: m.method.clone(),
+                time_us: *us,
+            });
             cells
                 .entry((m.method.clone(), rec.bidders))
                 .or_default()
                 .push(*us);
         }
     }
-    let mut sum = String::from("method,bidders,instances,mean_time_us\n");
-    for ((m, n), v) in &cells {
-        let s = summary(v);
-        let _ = writeln!(sum, "{m},{n},{},{}", s.n, s.mean);
-    }
+    let sum: Vec<TimingSummaryRow> = cells
+        .iter()
+        .map(|((m, n), v)| {
+            let s = summary(v);
+            TimingSummaryRow {
+                method: m.clone(),
+                bidders: *n,
+                instances: s.n,
+                mean_time_us: s.mean,
+            }
+        })
+        .collect();
     let mut out = vec![
-        write_output(dir, "timings.csv", &csv)?,
-        write_output(dir, "timings_summary.csv", &sum)?,
+        write_csv(dir, "timings.csv", &csv)?,
+        write_csv(dir, "timings_summary.csv", &sum)?,
     ];
     let series: Vec<Series> = METHODS
         .iter()
-        .map(|m| Series {
+        .enumerate()
+        .map(|(i, m)| Series {
             name: m.name().into(),
             markers: true,
+            color: Some(i),
             points: cells
                 .iter()
                 .filter(|((mm, _), _)| mm == m.name())
@@ -397,11 +502,11 @@ fn timings_outputs(
         .collect();
     if !series.is_empty() {
         let p = LinePlot {
-            title: "Run time (log10 µs; wall-clock, not reproducible)".into(),
             x_label: "bidders".into(),
-            y_label: "log10 time, µs".into(),
+            y_label: "log10 run time, µs".into(),
             series,
-            reference_y: None,
+            x_integer: true,
+            ..Default::default()
         };
         out.extend(p.write(dir, "timings_optimality")?);
     }

@@ -8,9 +8,9 @@
 //! `timings_scale.{png,svg}` show them; `raw.csv` and `report.md` hold what is reproducible (fleet
 //! sizes and physics steps) and are the same bytes from run to run.
 
-use super::plot::{LinePlot, Series};
+use super::plot::{Line, LinePlot, Series};
 use super::stats::fit_line;
-use super::{write_output, Study, StudyError};
+use super::{write_csv, write_output, Study, StudyError};
 use crate::game::{merge_split, random_instance, InstanceTask, TaskContext};
 use crate::mission::{EventLog, Mission, RunOptions};
 use crate::model::ResourceType;
@@ -69,6 +69,34 @@ pub struct ScaleTiming {
     /// Mission wall time per physics step, seconds.
     pub step_s: f64,
     /// Offscreen frame time, seconds (`None` without `frames`).
+    pub frame_s: Option<f64>,
+}
+
+/// One row of `raw.csv`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RawRow {
+    /// Run index.
+    pub run: usize,
+    /// UAVs.
+    pub fleet: usize,
+    /// Physics steps timed.
+    pub steps: u64,
+}
+
+/// One row of `timings.csv` (wall-clock, not reproducible).
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct TimingRow {
+    /// Run index.
+    pub run: usize,
+    /// UAVs.
+    pub fleet: usize,
+    /// Formation time, s.
+    pub formation_s: f64,
+    /// Wall time per physics step, s.
+    pub step_s: f64,
+    /// Physics steps timed.
+    pub steps: u64,
+    /// Offscreen frame time, s (empty without frames).
     pub frame_s: Option<f64>,
 }
 
@@ -186,7 +214,7 @@ impl Study for ScaleStudy {
     }
 
     fn finish(&self, records: &[ScaleRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
-        let mut csv = String::from("run,fleet,steps\n");
+        let mut csv = Vec::new();
         let mut md = String::from(
             "# Scale: time against fleet size\n\nThe times are wall-clock, measured on the machine \
              that ran the study, and not reproducible, so they are not here: `timings.csv` holds \
@@ -194,11 +222,15 @@ impl Study for ScaleStudy {
              | run | fleet | physics steps timed |\n|---:|---:|---:|\n",
         );
         for (i, r) in records.iter().enumerate() {
-            let _ = writeln!(csv, "{i},{},{}", r.fleet, r.steps);
+            csv.push(RawRow {
+                run: i,
+                fleet: r.fleet,
+                steps: r.steps,
+            });
             let _ = writeln!(md, "| {i} | {} | {} |", r.fleet, r.steps);
         }
         Ok(vec![
-            write_output(dir, "raw.csv", &csv)?,
+            write_csv(dir, "raw.csv", &csv)?,
             write_output(dir, "report.md", &md)?,
         ])
     }
@@ -210,7 +242,7 @@ impl Study for ScaleStudy {
         dir: &Path,
     ) -> Result<Vec<PathBuf>, StudyError> {
         let mut out = Vec::new();
-        let mut csv = String::from("run,fleet,formation_s,step_s,steps,frame_s\n");
+        let mut csv = Vec::new();
         let timed: Vec<(usize, &ScaleRecord, &ScaleTiming)> = records
             .iter()
             .zip(timings)
@@ -218,17 +250,16 @@ impl Study for ScaleStudy {
             .filter_map(|(i, (r, t))| t.as_ref().map(|t| (i, r, t)))
             .collect();
         for &(i, r, t) in &timed {
-            let _ = writeln!(
-                csv,
-                "{i},{},{},{},{},{}",
-                r.fleet,
-                t.formation_s,
-                t.step_s,
-                r.steps,
-                t.frame_s.map_or(String::new(), |f| f.to_string())
-            );
+            csv.push(TimingRow {
+                run: i,
+                fleet: r.fleet,
+                formation_s: t.formation_s,
+                step_s: t.step_s,
+                steps: r.steps,
+                frame_s: t.frame_s,
+            });
         }
-        out.push(write_output(dir, "timings.csv", &csv)?);
+        out.push(write_csv(dir, "timings.csv", &csv)?);
         let mut cols: BTreeMap<&str, Vec<(f64, f64)>> = BTreeMap::new();
         for &(_, r, t) in &timed {
             let x = (r.fleet as f64).log10();
@@ -246,37 +277,51 @@ impl Study for ScaleStudy {
         }
         let mut md = String::from(
             "# Scale: time against fleet size (wall-clock, not reproducible)\n\nLog-log \
-             least-squares slopes (time ∝ n^slope), measured on the machine that ran the study \
-             (see `timings.csv`):\n\n| quantity | slope | points |\n|---|---:|---:|\n",
+             least-squares slopes (time ∝ n^slope) with the slope's standard error and R², \
+             measured on the machine that ran the study (see `timings.csv`):\n\n\
+             | quantity | slope | standard error | R² | points |\n|---|---:|---:|---:|---:|\n",
         );
         let mut series = Vec::new();
-        for (name, pts) in cols {
+        for (k, (name, pts)) in cols.into_iter().enumerate() {
             let fit = fit_line(&pts);
-            let slope = fit.map_or("n/a".to_string(), |f| format!("{:.2}", f.1));
-            let _ = writeln!(md, "| {name} | {slope} | {} |", pts.len());
+            let slope = fit.map_or("n/a".to_string(), |f| format!("{:.2}", f.slope));
+            let se = fit
+                .and_then(|f| f.slope_se)
+                .map_or("n/a".to_string(), |e| format!("{e:.2}"));
+            let r2 = fit.map_or("n/a".to_string(), |f| format!("{:.3}", f.r2));
+            let _ = writeln!(md, "| {name} | {slope} | {se} | {r2} | {} |", pts.len());
             series.push(Series {
-                name: format!("{name} (slope {slope})"),
+                name: format!("{name}, slope {slope} ± {se}"),
                 points: pts.clone(),
                 markers: true,
+                line: Line::Hidden,
+                color: Some(k),
                 ..Default::default()
             });
-            if let Some((a, b)) = fit {
+            if let Some(f) = fit {
                 let (x0, x1) = (pts[0].0, pts[pts.len() - 1].0);
                 series.push(Series {
-                    name: format!("{name} fit"),
-                    points: vec![(x0, a + b * x0), (x1, a + b * x1)],
-                    thin: true,
+                    points: vec![
+                        (x0, f.intercept + f.slope * x0),
+                        (x1, f.intercept + f.slope * x1),
+                    ],
+                    line: Line::Fit,
+                    color: Some(k),
                     ..Default::default()
                 });
             }
         }
+        md.push_str(
+            "\n`timings_scale.{svg,png}` (3.5 in; `_wide`: 7.16 in): log10 seconds against log10 \
+             fleet size, one colour per quantity, the measured points and (dashed) the fitted \
+             line; the legend gives slope ± standard error.\n",
+        );
         out.push(write_output(dir, "timings_report.md", &md)?);
         let p = LinePlot {
-            title: "Time against fleet size (log-log)".into(),
             x_label: "log10 fleet size".into(),
             y_label: "log10 seconds".into(),
             series,
-            reference_y: None,
+            ..Default::default()
         };
         if !timed.is_empty() {
             out.extend(p.write(dir, "timings_scale")?);

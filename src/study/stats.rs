@@ -1,4 +1,13 @@
-//! Small statistics for the studies: mean, spread, confidence intervals and a least-squares line.
+//! Statistics for the studies: mean, spread and the 95 % confidence interval of a sample
+//! (Student's t quantile from `statrs`, any degrees of freedom), an exact Poisson interval for
+//! counts (Garwood, from `statrs`' χ² distribution) and a least-squares line with the standard
+//! error of its slope and R². No I/O; nothing above `std` and `statrs`.
+//!
+//! A sample whose replicates are all equal has a zero-width t interval: that is not a claim of
+//! certainty, so [`Summary::all_equal`] says it, and the studies write that flag beside the
+//! interval (a count's Poisson interval is never zero-width).
+
+use statrs::distribution::{ChiSquared, ContinuousCDF, StudentsT};
 
 /// Mean, sample standard deviation, 95 % confidence half-width, min and max of a sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -9,28 +18,26 @@ pub struct Summary {
     pub mean: f64,
     /// Sample standard deviation (0 below two points).
     pub sd: f64,
-    /// Half-width of the 95 % confidence interval of the mean, Student's t.
+    /// Half-width of the 95 % confidence interval of the mean, Student's t with `n − 1` degrees
+    /// of freedom (0 below two points, and 0 when [`Summary::all_equal`]).
     pub ci95: f64,
     /// Smallest value.
     pub min: f64,
     /// Largest value.
     pub max: f64,
+    /// Every value is the same (and there are at least two): `ci95` is 0 because the replicates
+    /// do not vary, not because the mean is known exactly.
+    pub all_equal: bool,
 }
 
-/// Student's t quantile 0.975 for `df` degrees of freedom (table to 30, then 1.96).
-fn t975(df: usize) -> f64 {
-    const T: [f64; 30] = [
-        12.706, 4.303, 3.182, 2.776, 2.571, 2.447, 2.365, 2.306, 2.262, 2.228, 2.201, 2.179, 2.160,
-        2.145, 2.131, 2.120, 2.110, 2.101, 2.093, 2.086, 2.080, 2.074, 2.069, 2.064, 2.060, 2.056,
-        2.052, 2.048, 2.045, 2.042,
-    ];
+/// Student's t quantile 0.975 for `df` degrees of freedom (`df ≥ 1`; 0 for `df = 0`, where no
+/// interval exists). E.g. df 1 → 12.706, df 30 → 2.042, df 31 → 2.040, df 1000 → 1.962.
+pub fn t975(df: usize) -> f64 {
     if df == 0 {
-        0.0
-    } else if df <= 30 {
-        T[df - 1]
-    } else {
-        1.96
+        return 0.0;
     }
+    // df ≥ 1 is a valid Student's t: `new` cannot fail.
+    StudentsT::new(0.0, 1.0, df as f64).map_or(f64::NAN, |t| t.inverse_cdf(0.975))
 }
 
 /// The [`Summary`] of `xs`.
@@ -44,6 +51,7 @@ pub fn summary(xs: &[f64]) -> Summary {
             ci95: 0.0,
             min: 0.0,
             max: 0.0,
+            all_equal: false,
         };
     }
     let mean = xs.iter().sum::<f64>() / n as f64;
@@ -52,31 +60,121 @@ pub fn summary(xs: &[f64]) -> Summary {
     } else {
         0.0
     };
+    let min = xs.iter().copied().fold(f64::INFINITY, f64::min);
+    let max = xs.iter().copied().fold(f64::NEG_INFINITY, f64::max);
     Summary {
         n,
         mean,
         sd,
-        ci95: t975(n.saturating_sub(1)) * sd / (n as f64).sqrt(),
-        min: xs.iter().copied().fold(f64::INFINITY, f64::min),
-        max: xs.iter().copied().fold(f64::NEG_INFINITY, f64::max),
+        ci95: t975(n - 1) * sd / (n as f64).sqrt(),
+        min,
+        max,
+        all_equal: n > 1 && min == max,
     }
 }
 
-/// Least-squares line `y = intercept + slope · x`; `None` with fewer than two distinct x.
-pub fn fit_line(points: &[(f64, f64)]) -> Option<(f64, f64)> {
-    let n = points.len() as f64;
-    if points.len() < 2 {
+/// A 95 % interval `[low, high]` around an estimate.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Interval {
+    /// The estimate (for counts: events per unit).
+    pub estimate: f64,
+    /// Lower end.
+    pub low: f64,
+    /// Upper end.
+    pub high: f64,
+}
+
+/// The exact (Garwood) 95 % interval of a Poisson rate from `events` counted over `units`
+/// exposures (e.g. collisions over tasks): `[χ²(0.025; 2k)/2, χ²(0.975; 2k + 2)/2] / units`, with
+/// the lower end 0 for `k = 0`. `None` when `units` is 0. Never zero-width: 0 events over 5
+/// tasks gives `[0, 0.738]` per task.
+pub fn poisson_rate_ci95(events: u64, units: usize) -> Option<Interval> {
+    if units == 0 {
         return None;
     }
-    let mx = points.iter().map(|p| p.0).sum::<f64>() / n;
-    let my = points.iter().map(|p| p.1).sum::<f64>() / n;
+    let k = events as f64;
+    let u = units as f64;
+    let low = if events == 0 {
+        0.0
+    } else {
+        chi2_quantile(0.025, 2.0 * k) / 2.0
+    };
+    let high = chi2_quantile(0.975, 2.0 * k + 2.0) / 2.0;
+    Some(Interval {
+        estimate: k / u,
+        low: low / u,
+        high: high / u,
+    })
+}
+
+/// The `p` quantile of χ² with `df > 0` degrees of freedom, by bisection on `statrs`' CDF to
+/// full precision (its own `inverse_cdf` stops after a few steps).
+fn chi2_quantile(p: f64, df: f64) -> f64 {
+    let Ok(d) = ChiSquared::new(df) else {
+        return f64::NAN;
+    };
+    let (mut lo, mut hi) = (0.0_f64, df.max(1.0));
+    while d.cdf(hi) < p {
+        hi *= 2.0;
+    }
+    for _ in 0..200 {
+        let mid = 0.5 * (lo + hi);
+        if mid <= lo || mid >= hi {
+            break;
+        }
+        if d.cdf(mid) < p {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+/// A least-squares line `y = intercept + slope · x` with the standard error of its slope and R².
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LineFit {
+    /// Points fitted.
+    pub n: usize,
+    /// Intercept.
+    pub intercept: f64,
+    /// Slope.
+    pub slope: f64,
+    /// Standard error of the slope, `√(SSE / (n − 2) / Sxx)` (`None` with two points: no
+    /// residual degrees of freedom).
+    pub slope_se: Option<f64>,
+    /// Coefficient of determination `1 − SSE / SST` (1 when every y is equal and fitted exactly).
+    pub r2: f64,
+}
+
+/// The least-squares [`LineFit`] of `points`; `None` with fewer than two distinct x.
+pub fn fit_line(points: &[(f64, f64)]) -> Option<LineFit> {
+    let n = points.len();
+    if n < 2 {
+        return None;
+    }
+    let nf = n as f64;
+    let mx = points.iter().map(|p| p.0).sum::<f64>() / nf;
+    let my = points.iter().map(|p| p.1).sum::<f64>() / nf;
     let sxx: f64 = points.iter().map(|p| (p.0 - mx).powi(2)).sum();
     if sxx <= 0.0 {
         return None;
     }
     let sxy: f64 = points.iter().map(|p| (p.0 - mx) * (p.1 - my)).sum();
     let slope = sxy / sxx;
-    Some((my - slope * mx, slope))
+    let intercept = my - slope * mx;
+    let sse: f64 = points
+        .iter()
+        .map(|p| (p.1 - intercept - slope * p.0).powi(2))
+        .sum();
+    let sst: f64 = points.iter().map(|p| (p.1 - my).powi(2)).sum();
+    Some(LineFit {
+        n,
+        intercept,
+        slope,
+        slope_se: (n > 2).then(|| (sse / (nf - 2.0) / sxx).sqrt()),
+        r2: if sst > 0.0 { 1.0 - sse / sst } else { 1.0 },
+    })
 }
 
 #[cfg(test)]
@@ -91,12 +189,71 @@ mod tests {
         assert!((s.sd - 1.0).abs() < 1e-12);
         assert!((s.ci95 - 2.4843).abs() < 1e-3);
         assert_eq!((s.min, s.max), (1.0, 3.0));
+        assert!(!s.all_equal);
+    }
+
+    #[test]
+    fn t_quantiles_match_the_tables_at_any_df() {
+        // Printed tables: 12.706 (1), 2.042 (30), 2.040 (31), 2.021 (40), 1.984 (100);
+        // the normal limit is 1.960.
+        for (df, t) in [
+            (1, 12.706),
+            (30, 2.042),
+            (31, 2.040),
+            (40, 2.021),
+            (100, 1.984),
+        ] {
+            assert!((t975(df) - t).abs() < 5e-4, "df {df}: {}", t975(df));
+        }
+        assert!(t975(100_000) > 1.959 && t975(100_000) < 1.961);
+        assert_eq!(t975(0), 0.0);
+    }
+
+    #[test]
+    fn equal_replicates_are_flagged() {
+        let s = summary(&[2.0, 2.0, 2.0]);
+        assert_eq!(s.ci95, 0.0);
+        assert!(s.all_equal);
+        assert!(
+            !summary(&[2.0]).all_equal,
+            "one point has no spread to speak of"
+        );
+    }
+
+    #[test]
+    fn garwood_intervals_by_hand() {
+        // k = 0 over 1: [0, χ²(0.975; 2)/2] = [0, 3.689].
+        let i = poisson_rate_ci95(0, 1).unwrap();
+        assert_eq!(i.low, 0.0);
+        assert!((i.high - 3.6889).abs() < 1e-4, "{i:?}");
+        // k = 10 over 1: [4.795, 18.390] (Garwood 1936 tables).
+        let i = poisson_rate_ci95(10, 1).unwrap();
+        assert!((i.low - 4.7954).abs() < 1e-3 && (i.high - 18.3904).abs() < 1e-3);
+        // Per unit: 10 over 5 tasks is the same interval divided by 5.
+        let j = poisson_rate_ci95(10, 5).unwrap();
+        assert!((j.estimate - 2.0).abs() < 1e-12 && (j.high * 5.0 - i.high).abs() < 1e-9);
+        // 0 events over 5 tasks: not zero-width.
+        assert!(poisson_rate_ci95(0, 5).unwrap().high > 0.7);
+        assert!(poisson_rate_ci95(3, 0).is_none());
     }
 
     #[test]
     fn line_through_points() {
-        let (a, b) = fit_line(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]).unwrap();
-        assert!((a - 1.0).abs() < 1e-12 && (b - 2.0).abs() < 1e-12);
+        let f = fit_line(&[(0.0, 1.0), (1.0, 3.0), (2.0, 5.0)]).unwrap();
+        assert!((f.intercept - 1.0).abs() < 1e-12 && (f.slope - 2.0).abs() < 1e-12);
+        assert!((f.r2 - 1.0).abs() < 1e-12 && f.slope_se.unwrap() < 1e-12);
         assert!(fit_line(&[(1.0, 1.0), (1.0, 2.0)]).is_none());
+        assert_eq!(fit_line(&[(0.0, 0.0), (1.0, 1.0)]).unwrap().slope_se, None);
+    }
+
+    #[test]
+    fn slope_error_and_r2_by_hand() {
+        // (0,0), (1,2), (2,1), (3,3): mx 1.5, my 1.5, Sxx 5, Sxy 4, slope 0.8, intercept 0.3;
+        // residuals −0.3, 0.9, −0.9, 0.3: SSE 1.8; SST 5; R² = 0.64;
+        // se = √(1.8 / 2 / 5) = 0.42426.
+        let f = fit_line(&[(0.0, 0.0), (1.0, 2.0), (2.0, 1.0), (3.0, 3.0)]).unwrap();
+        assert!((f.slope - 0.8).abs() < 1e-12 && (f.intercept - 0.3).abs() < 1e-12);
+        assert!((f.r2 - 0.64).abs() < 1e-12);
+        assert!((f.slope_se.unwrap() - 0.42426).abs() < 1e-4);
     }
 }

@@ -1,11 +1,14 @@
 //! The paper study's tables and figures: Table 1 (`table1.{csv,md}`), Fig. 3
-//! (`fig3_efficiency.*`) and Fig. 4 (`fig4_credits.*`, `fig4_selfish_share.csv`).
+//! (`fig3_efficiency.*`, `fig3_paired.csv`) and Fig. 4 (`fig4_credits.*`,
+//! `fig4_selfish_share.csv`). The figures are built by pure functions of the run records
+//! ([`fig3_figure`], [`fig4_figure`]) so that a test can draw them from fixed records.
 
 use super::{PaperRecord, PaperStudy, METHODS, TRUST_MODES};
-use crate::game::TrustMode;
-use crate::study::plot::{Figure, LinePlot, Series};
-use crate::study::stats::summary;
-use crate::study::{write_output, StudyError};
+use crate::game::{Method, TrustMode};
+use crate::study::plot::{Figure, Line, LinePlot, Series};
+use crate::study::stats::{summary, Summary};
+use crate::study::{write_csv, write_output, StudyError};
+use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -16,9 +19,6 @@ pub(super) fn table1(
     dir: &Path,
     out: &mut Vec<PathBuf>,
 ) -> Result<Vec<(String, f64)>, StudyError> {
-    // `coalition` in the CSV is `S1{U1 U3 U5}` (spaces: the field must not hold commas).
-    let mut csv =
-        String::from("coalition,resource,available,required,covers,ratio,efficiency_factor\n");
     let mut md = format!(
             "Table 1 (covey): run 0 (scenario seed {}), operation round 1, merge-and-split.\n\n\
              | coalition | resource | available R | required τ | R ≥ τ | R/τ |\n|---|---|---:|---:|:-:|---:|\n",
@@ -26,17 +26,6 @@ pub(super) fn table1(
         );
     let mut efs: Vec<(String, f64)> = Vec::new();
     for r in &first.table {
-        let _ = writeln!(
-            csv,
-            "{},{},{},{},{},{},{}",
-            r.coalition.replace(',', " "),
-            r.resource,
-            r.available,
-            r.required,
-            r.covers,
-            r.ratio,
-            r.efficiency_factor
-        );
         let _ = writeln!(
             md,
             "| {} | {} | {:.2} | {:.2} | {} | {:.2} |",
@@ -55,136 +44,302 @@ pub(super) fn table1(
     for (c, ef) in &efs {
         let _ = writeln!(md, "E.F. of {c}: {ef:.2}  ");
     }
-    out.push(write_output(dir, "table1.csv", &csv)?);
+    out.push(write_csv(dir, "table1.csv", &first.table)?);
     out.push(write_output(dir, "table1.md", &md)?);
     Ok(efs)
 }
 
+/// One row of `fig3_efficiency.csv`: one run, round and method.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct Fig3Row {
+    /// Run index.
+    pub run: usize,
+    /// The run's scenario seed.
+    pub scenario_seed: u64,
+    /// Operation round.
+    pub round: u32,
+    /// Method name.
+    pub method: String,
+    /// Mean E.F. of the formed coalitions (empty: none formed).
+    pub efficiency_factor: Option<f64>,
+    /// Coalitions formed.
+    pub formed: usize,
+    /// Tasks in the round.
+    pub tasks: usize,
+    /// Formed coalitions covering their task.
+    pub covering: usize,
+}
+
+/// One row of `fig3_paired.csv`: the per-seed difference merge-and-split − `closest` of one
+/// round, summarised over the runs where both formed a coalition.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct PairedRow {
+    /// Operation round.
+    pub round: u32,
+    /// Runs with both E.F.s.
+    pub runs: usize,
+    /// Mean of the differences.
+    pub mean_difference: f64,
+    /// 95 % CI half-width (Student's t over the runs).
+    pub ci95: f64,
+    /// Every run's difference is the same (the CI is 0 for that reason, not certainty).
+    pub all_equal: bool,
+}
+
+/// One row of `fig4_credits.csv`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CreditRow {
+    /// Run index.
+    pub run: usize,
+    /// Operation round (0: start).
+    pub round: u32,
+    /// The follower.
+    pub uav: u32,
+    /// Whether it is selfish.
+    pub selfish: bool,
+    /// Its credit.
+    pub credit: f64,
+}
+
+/// One row of `fig4_selfish_share.csv`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct ShareRow {
+    /// Run index.
+    pub run: usize,
+    /// Operation round.
+    pub round: u32,
+    /// `off` or `filter`.
+    pub trust: String,
+    /// Coalitions formed.
+    pub formed: usize,
+    /// Of those, holding a selfish UAV.
+    pub with_selfish: usize,
+    /// Tasks completed.
+    pub completed: usize,
+}
+
+/// `(x, mean)` and `(x, mean − ci, mean + ci)` of a summary, the band cut to `clip`.
+fn mean_band(x: f64, st: &Summary, clip: (f64, f64)) -> ((f64, f64), (f64, f64, f64)) {
+    (
+        (x, st.mean),
+        (
+            x,
+            (st.mean - st.ci95).max(clip.0),
+            (st.mean + st.ci95).min(clip.1),
+        ),
+    )
+}
+
+/// Fig. 3 as drawn: (a) each method's E.F. per round, mean over runs with its 95 % CI band;
+/// (b) the per-run paired difference merge-and-split − `closest`, mean with its 95 % CI band.
+pub fn fig3_figure(records: &[PaperRecord], rounds: u32) -> (Figure, Vec<PairedRow>) {
+    let mut by: BTreeMap<(String, u32), Vec<f64>> = BTreeMap::new();
+    let mut diff: BTreeMap<u32, Vec<f64>> = BTreeMap::new();
+    for rec in records {
+        let ef = |m: Method, round: u32| {
+            rec.rounds
+                .iter()
+                .find(|p| p.method == m.name() && p.round == round)
+                .and_then(|p| p.efficiency_factor)
+        };
+        for p in &rec.rounds {
+            if let Some(e) = p.efficiency_factor {
+                by.entry((p.method.clone(), p.round)).or_default().push(e);
+            }
+        }
+        for round in 1..=rounds {
+            if let (Some(a), Some(b)) = (ef(Method::MergeSplit, round), ef(Method::Closest, round))
+            {
+                diff.entry(round).or_default().push(a - b);
+            }
+        }
+    }
+    let free = (f64::NEG_INFINITY, f64::INFINITY);
+    let mut level = LinePlot {
+        tag: "(a)".into(),
+        x_label: "operation round".into(),
+        y_label: "efficiency factor".into(),
+        reference_y: Some(1.0),
+        x_integer: true,
+        ..Default::default()
+    };
+    for (i, m) in METHODS.iter().enumerate() {
+        let mut s = Series {
+            name: format!("{} (mean, 95 % CI)", m.name()),
+            markers: true,
+            color: Some(i),
+            ..Default::default()
+        };
+        for round in 1..=rounds {
+            if let Some(v) = by.get(&(m.name().to_string(), round)) {
+                let (p, b) = mean_band(round as f64, &summary(v), free);
+                s.points.push(p);
+                s.band.push(b);
+            }
+        }
+        level.series.push(s);
+    }
+    let mut paired = Series {
+        name: "merge-split − closest, same seed (mean, 95 % CI)".into(),
+        markers: true,
+        color: Some(2),
+        ..Default::default()
+    };
+    let mut rows = Vec::new();
+    for (round, v) in &diff {
+        let st = summary(v);
+        let (p, b) = mean_band(*round as f64, &st, free);
+        paired.points.push(p);
+        paired.band.push(b);
+        rows.push(PairedRow {
+            round: *round,
+            runs: st.n,
+            mean_difference: st.mean,
+            ci95: st.ci95,
+            all_equal: st.all_equal,
+        });
+    }
+    let difference = LinePlot {
+        tag: "(b)".into(),
+        x_label: "operation round".into(),
+        y_label: "paired E.F. difference".into(),
+        reference_y: Some(0.0),
+        x_integer: true,
+        series: vec![paired],
+        ..Default::default()
+    };
+    (
+        Figure {
+            panels: vec![level, difference],
+        },
+        rows,
+    )
+}
+
 impl PaperStudy {
-    /// Fig. 3: E.F. per round, mean over runs with a min–max band; returns the means by method
-    /// and round.
+    /// Fig. 3 (`fig3_efficiency.*`, `fig3_paired.csv`); returns the means by method and round.
     pub(super) fn fig3(
         &self,
         records: &[PaperRecord],
         dir: &Path,
         out: &mut Vec<PathBuf>,
     ) -> Result<BTreeMap<String, BTreeMap<u32, f64>>, StudyError> {
-        let mut csv = String::from(
-            "run,scenario_seed,round,method,efficiency_factor,formed,tasks,covering\n",
-        );
+        let mut rows = Vec::new();
         let mut by: BTreeMap<(String, u32), Vec<f64>> = BTreeMap::new();
         for (i, rec) in records.iter().enumerate() {
             for p in &rec.rounds {
-                let _ = writeln!(
-                    csv,
-                    "{i},{},{},{},{},{},{},{}",
-                    rec.scenario_seed,
-                    p.round,
-                    p.method,
-                    p.efficiency_factor.map_or(String::new(), |e| e.to_string()),
-                    p.formed,
-                    p.tasks,
-                    p.covering
-                );
+                rows.push(Fig3Row {
+                    run: i,
+                    scenario_seed: rec.scenario_seed,
+                    round: p.round,
+                    method: p.method.clone(),
+                    efficiency_factor: p.efficiency_factor,
+                    formed: p.formed,
+                    tasks: p.tasks,
+                    covering: p.covering,
+                });
                 if let Some(e) = p.efficiency_factor {
                     by.entry((p.method.clone(), p.round)).or_default().push(e);
                 }
             }
         }
-        out.push(write_output(dir, "fig3_efficiency.csv", &csv)?);
-        let mut plot = LinePlot {
-            title: format!("Fig. 3: E.F. per operation round ({} seeds)", records.len()),
-            x_label: "operation round".into(),
-            y_label: "efficiency factor (mean, band: min–max)".into(),
-            reference_y: Some(1.0),
-            ..Default::default()
-        };
+        out.push(write_csv(dir, "fig3_efficiency.csv", &rows)?);
+        let (figure, paired) = fig3_figure(records, self.config.rounds);
+        out.push(write_csv(dir, "fig3_paired.csv", &paired)?);
+        out.extend(figure.write(dir, "fig3_efficiency")?);
         let mut means: BTreeMap<String, BTreeMap<u32, f64>> = BTreeMap::new();
-        for m in METHODS {
-            let mut s = Series {
-                name: m.name().into(),
-                markers: true,
-                ..Default::default()
-            };
-            for round in 1..=self.config.rounds {
-                if let Some(v) = by.get(&(m.name().to_string(), round)) {
-                    let st = summary(v);
-                    s.points.push((round as f64, st.mean));
-                    s.band.push((round as f64, st.min, st.max));
-                    means
-                        .entry(m.name().into())
-                        .or_default()
-                        .insert(round, st.mean);
-                }
-            }
-            plot.series.push(s);
+        for ((m, round), v) in &by {
+            means
+                .entry(m.clone())
+                .or_default()
+                .insert(*round, summary(v).mean);
         }
-        out.extend(plot.write(dir, "fig3_efficiency")?);
         Ok(means)
     }
 }
 
-/// Fig. 4: (a) the followers' credits of run 0 under `trust = "off"`, every run's in
-/// `fig4_credits.csv`; (b) the share of formed coalitions holding a selfish UAV per round, mean
-/// over runs with a 95 % confidence band, `off` against `filter`, every run's in
-/// `fig4_selfish_share.csv`.
-pub(super) fn fig4(
-    records: &[PaperRecord],
-    dir: &Path,
-    out: &mut Vec<PathBuf>,
-) -> Result<(), StudyError> {
-    let mut csv = String::from("run,round,uav,selfish,credit\n");
-    for (i, rec) in records.iter().enumerate() {
+/// Fig. 4 as drawn: (a) the credit of the cooperative and of the selfish followers under
+/// `trust = "off"` (each run's mean over the group's followers), mean over runs with its 95 % CI
+/// band, the selfish bold and dashed; (b) the share of formed coalitions holding
+/// a selfish UAV per round, mean over runs with its 95 % CI band, `off` against `filter`.
+pub fn fig4_figure(records: &[PaperRecord]) -> Figure {
+    // Per group (cooperative, selfish), round and run: the mean credit of the group's
+    // followers; then the mean over runs with its CI.
+    let mut by: BTreeMap<(bool, u32), BTreeMap<usize, Vec<f64>>> = BTreeMap::new();
+    let mut ids: BTreeMap<bool, std::collections::BTreeSet<u32>> = BTreeMap::new();
+    for (run, rec) in records.iter().enumerate() {
         for c in &rec.credits {
-            let _ = writeln!(csv, "{i},{},{},{},{}", c.round, c.uav, c.selfish, c.credit);
+            by.entry((c.selfish, c.round))
+                .or_default()
+                .entry(run)
+                .or_default()
+                .push(c.credit);
+            ids.entry(c.selfish).or_default().insert(c.uav);
         }
     }
-    out.push(write_output(dir, "fig4_credits.csv", &csv)?);
-    let mut csv = String::from("run,round,trust,formed,with_selfish,completed\n");
-    for (i, rec) in records.iter().enumerate() {
-        for p in &rec.selfish_share {
-            let _ = writeln!(
-                csv,
-                "{i},{},{},{},{},{}",
-                p.round, p.trust, p.formed, p.with_selfish, p.completed
-            );
-        }
-    }
-    out.push(write_output(dir, "fig4_selfish_share.csv", &csv)?);
-    let mut uavs: BTreeMap<u32, Series> = BTreeMap::new();
-    for c in &records[0].credits {
-        let s = uavs.entry(c.uav).or_insert_with(|| Series {
-            name: format!("U{}{}", c.uav, if c.selfish { " (selfish)" } else { "" }),
-            thin: c.selfish,
-            ..Default::default()
-        });
-        s.points.push((c.round as f64, c.credit));
-    }
-    let credits = LinePlot {
-        title: "(a) followers' credits, trust off (run 0)".into(),
-        x_label: "operation round".into(),
-        y_label: "cooperation credit (§7a)".into(),
-        series: uavs.into_values().collect(),
-        reference_y: None,
-    };
-    let mut share = LinePlot {
-        title: format!(
-            "(b) coalitions holding a selfish UAV ({} seeds)",
-            records.len()
-        ),
-        x_label: "operation round".into(),
-        y_label: "share of formed coalitions (mean, 95 % CI)".into(),
-        series: Vec::new(),
-        reference_y: Some(0.0),
-    };
-    for mode in TRUST_MODES {
-        let mut series = Series {
-            name: format!("trust = {mode}"),
-            markers: true,
+    let unit = (0.0, 1.0);
+    let mut series = Vec::new();
+    for (selfish, members) in &ids {
+        let names: Vec<String> = members.iter().map(|u| format!("U{u}")).collect();
+        let mut s = Series {
+            name: format!(
+                "{} followers ({})",
+                if *selfish { "selfish" } else { "cooperative" },
+                names.join(", ")
+            ),
+            line: if *selfish {
+                Line::Emphasis
+            } else {
+                Line::Solid
+            },
+            color: Some(if *selfish { 1 } else { 0 }),
             ..Default::default()
         };
-        let rounds = records[0].selfish_share.iter().map(|p| p.round).max();
-        for round in 1..=rounds.unwrap_or(0) {
+        for ((_, round), runs) in by.range((*selfish, 0)..=(*selfish, u32::MAX)) {
+            let per_run: Vec<f64> = runs.values().map(|v| summary(v).mean).collect();
+            let (p, b) = mean_band(*round as f64, &summary(&per_run), unit);
+            s.points.push(p);
+            s.band.push(b);
+        }
+        series.push(s);
+    }
+    let credits = LinePlot {
+        tag: "(a)".into(),
+        x_label: "operation round".into(),
+        y_label: "cooperation credit".into(),
+        series,
+        x_integer: true,
+        y_range: Some((-0.04, 1.04)),
+        ..Default::default()
+    };
+    let mut share = LinePlot {
+        tag: "(b)".into(),
+        x_label: "operation round".into(),
+        y_label: "share with a selfish member".into(),
+        series: Vec::new(),
+        reference_y: None,
+        x_integer: true,
+        y_range: Some((-0.04, 1.04)),
+        ..Default::default()
+    };
+    let rounds = records
+        .iter()
+        .flat_map(|r| r.selfish_share.iter().map(|p| p.round))
+        .max()
+        .unwrap_or(0);
+    for (i, mode) in TRUST_MODES.iter().enumerate() {
+        let mut s = Series {
+            name: format!("trust = {mode}"),
+            markers: true,
+            line: if *mode == TrustMode::Off {
+                Line::Emphasis
+            } else {
+                Line::Solid
+            },
+            color: Some([1, 0][i]),
+            ..Default::default()
+        };
+        for round in 1..=rounds {
             let v: Vec<f64> = records
                 .iter()
                 .flat_map(|r| r.selfish_share.iter())
@@ -194,20 +349,46 @@ pub(super) fn fig4(
             if v.is_empty() {
                 continue;
             }
-            let st = summary(&v);
-            series.points.push((round as f64, st.mean));
-            series.band.push((
-                round as f64,
-                (st.mean - st.ci95).max(0.0),
-                (st.mean + st.ci95).min(1.0),
-            ));
+            let (p, b) = mean_band(round as f64, &summary(&v), unit);
+            s.points.push(p);
+            s.band.push(b);
         }
-        share.series.push(series);
+        share.series.push(s);
     }
-    let figure = Figure {
+    Figure {
         panels: vec![credits, share],
-    };
-    out.extend(figure.write(dir, "fig4_credits")?);
+    }
+}
+
+/// Fig. 4 (`fig4_credits.*`): every run's credits in `fig4_credits.csv`, every run's shares in
+/// `fig4_selfish_share.csv`.
+pub(super) fn fig4(
+    records: &[PaperRecord],
+    dir: &Path,
+    out: &mut Vec<PathBuf>,
+) -> Result<(), StudyError> {
+    let mut credits = Vec::new();
+    let mut shares = Vec::new();
+    for (i, rec) in records.iter().enumerate() {
+        credits.extend(rec.credits.iter().map(|c| CreditRow {
+            run: i,
+            round: c.round,
+            uav: c.uav,
+            selfish: c.selfish,
+            credit: c.credit,
+        }));
+        shares.extend(rec.selfish_share.iter().map(|p| ShareRow {
+            run: i,
+            round: p.round,
+            trust: p.trust.clone(),
+            formed: p.formed,
+            with_selfish: p.with_selfish,
+            completed: p.completed,
+        }));
+    }
+    out.push(write_csv(dir, "fig4_credits.csv", &credits)?);
+    out.push(write_csv(dir, "fig4_selfish_share.csv", &shares)?);
+    out.extend(fig4_figure(records).write(dir, "fig4_credits")?);
     Ok(())
 }
 

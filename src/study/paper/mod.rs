@@ -1,17 +1,24 @@
 //! `covey study paper`: the paper's §IV redone (MODEL.md §9). Each run is one seed of the
 //! scenario played for `rounds` operation rounds with merge-and-split and `closest` on the same
-//! draws. Outputs: Table 1 (`table1.md`, `table1.csv`) from run 0's first round, Fig. 2
-//! (`fig2_coalitions.png`, feature `render`), Fig. 3 (`fig3_efficiency.{png,svg}` with a min–max
-//! band over seeds, raw points in `fig3_efficiency.csv`), Fig. 4 (`fig4_credits.{png,svg}`: (a) the
-//! followers' credits of run 0 under the paper's mechanism alone, `game.trust = "off"`; (b) the
-//! share of formed coalitions holding a selfish UAV per round, `off` against `filter`, mean over
-//! runs; raw points of every run in `fig4_credits.csv` and `fig4_selfish_share.csv`) and
-//! `report.md` with the paper's numbers beside covey's. Table 1 and Fig. 3 use the scenario's own
-//! `game.trust`.
+//! draws. Outputs: Table 1 (`table1.md`, `table1.csv`) from run 0's first round; Fig. 2
+//! (`fig2_coalitions.*`, a top-down plotters figure of run 0's first round, and with the
+//! `render` feature the wgpu picture `fig2_scene.png`); Fig. 3 (`fig3_efficiency.*`: (a) E.F. per
+//! round, mean over seeds with a 95 % CI band, (b) the per-seed paired difference; every run's
+//! points in `fig3_efficiency.csv`, the differences in `fig3_paired.csv`); Fig. 4
+//! (`fig4_credits.*`: (a) the followers' credits under the paper's mechanism alone,
+//! `game.trust = "off"`, mean over seeds; (b) the share of formed coalitions holding a selfish UAV
+//! per round, `off` against `filter`; every run's points in `fig4_credits.csv` and
+//! `fig4_selfish_share.csv`); `report.md` with the paper's numbers beside covey's and the
+//! figures' captions. Every figure is `NAME.{svg,png}` (3.5 in) and `NAME_wide.{svg,png}`
+//! (7.16 in). Table 1 and Fig. 3 use the scenario's own `game.trust`.
 
+mod fig2;
 mod figures;
 
-pub use figures::selfish_figures;
+pub use fig2::{place_labels, uav_label, Fig2};
+pub use figures::{
+    fig3_figure, fig4_figure, selfish_figures, CreditRow, Fig3Row, PairedRow, ShareRow,
+};
 
 use super::stats::summary;
 use super::{write_output, Study, StudyError};
@@ -52,7 +59,7 @@ impl Default for PaperConfig {
 }
 
 /// One row of Table 1.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct TableRow {
     /// `S1{U1,U3,..}`.
     pub coalition: String,
@@ -71,7 +78,7 @@ pub struct TableRow {
 }
 
 /// E.F. of one round under one method.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct RoundPoint {
     /// Operation round.
     pub round: u32,
@@ -88,7 +95,7 @@ pub struct RoundPoint {
 }
 
 /// One follower's credit after a round (merge-and-split).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct CreditPoint {
     /// Operation round (0: start).
     pub round: u32,
@@ -102,7 +109,7 @@ pub struct CreditPoint {
 
 /// Formed coalitions of one round under one trust mode (merge-and-split), and how many of them
 /// hold a selfish UAV.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SharePoint {
     /// Operation round.
     pub round: u32,
@@ -302,13 +309,20 @@ impl Study for PaperStudy {
         let efs = table1(&records[0], dir, &mut out)?;
         let means = self.fig3(records, dir, &mut out)?;
         fig4(records, dir, &mut out)?;
-        // Fig. 2.
+        // Fig. 2: the plotters figure always; the wgpu scene picture with `render`.
+        let s0 = self.scenario.with_seed(records[0].scenario_seed);
+        let scene = fig2_scene(&s0).map_err(|message| StudyError::Plot {
+            path: dir.join("fig2_coalitions.svg"),
+            message,
+        })?;
+        out.extend(crate::study::plot::write(
+            &Fig2 { scene: &scene },
+            dir,
+            "fig2_coalitions",
+        )?);
         #[cfg(feature = "render")]
         if self.config.render {
-            out.push(render_fig2(
-                &self.scenario.with_seed(records[0].scenario_seed),
-                dir,
-            )?);
+            out.push(render_fig2(&scene, dir)?);
         }
 
         out.push(write_output(
@@ -490,9 +504,11 @@ impl PaperStudy {
         );
         let _ = writeln!(
             r,
-            "- **Fig. 3.** The band is the min–max over the {} runs; the paper shows one \
-             realisation. `closest` adds the nearest bidders without looking at what they carry, \
-             so it overshoots more often.",
+            "- **Fig. 3.** The bands are 95 % confidence intervals of the mean over the {} runs; \
+             the paper shows one realisation. Panel (b) pairs the methods on each seed, which \
+             is what shows the advantage: the runs' spread is mostly the draw, shared by both. \
+             `closest` adds the nearest bidders without looking at what they carry, so it \
+             overshoots more often.",
             records.len()
         );
         let _ = writeln!(
@@ -501,7 +517,9 @@ impl PaperStudy {
              selfish followers withhold their resources (`withholding = 1.0`), their coalitions \
              fall short, the credit is updated only after completed tasks, and the min–max \
              rescale maps every UAV that gained nothing in an update to 0 — selfish or merely not \
-             chosen — so cooperative lines drop to 0 whenever they sit a task out. The credit \
+             chosen — so a cooperative follower's credit drops to 0 whenever it sits a task out (every \
+             follower's line is in `fig4_credits.csv`; the figure's mean over followers and runs \
+             smooths it). The credit \
              ranks the UAVs but does not keep the selfish ones out: leaders weigh it by α1 \
              against the coverage a selfish UAV claims."
         );
@@ -513,35 +531,92 @@ impl PaperStudy {
              it neither bids nor leads again. With `off` (the paper) leaders keep taking selfish \
              UAVs in; with `filter` the share falls to 0 once each selfish UAV has been observed."
         );
+        r += &self.captions(records);
+        r
+    }
+}
+
+impl PaperStudy {
+    /// The figures' captions (the figures carry no titles) and the list of files.
+    fn captions(&self, records: &[PaperRecord]) -> String {
+        let n = records.len();
+        let mut r = String::from("\n## Figures\n\n");
         let _ = writeln!(
             r,
-            "\nFiles: `table1.md`, `table1.csv`, `fig3_efficiency.{{png,svg,csv}}`, \
-             `fig4_credits.{{png,svg,csv}}`, `fig4_selfish_share.csv`{}.",
+            "Each figure is written at one-column width (3.5 in, `NAME.svg`, `NAME.png`) and \
+             two-column width (7.16 in, `NAME_wide.svg`, `NAME_wide.png`); PNGs at 300 dpi. \
+             Bands and bars are 95 % confidence intervals of the mean over runs (Student's t, \
+             n − 1 degrees of freedom).\n"
+        );
+        let _ = writeln!(
+            r,
+            "- **Fig. 2** (`fig2_coalitions`). Coalitions formed by merge-and-split in operation \
+             round 1 of run 0 (scenario seed {}), seen from above. Each UAV is marked and \
+             labelled `S_i{{U_j}}` when it is a member of coalition `S_i` (colour by coalition, \
+             lines to its target), `U_j` when free (grey); leaders are ringed, selfish UAVs are \
+             triangles; squares are targets (filled: task done; crossed: task failed), the \
+             diamond is the base station and the dashed circle the field's edge. Inset: Table 1 \
+             of `S1`, available `R` against required `τ` per resource.{}",
+            records[0].scenario_seed,
             if self.config.render && cfg!(feature = "render") {
-                ", `fig2_coalitions.png`"
+                " `fig2_scene.png` is the same round rendered in perspective by covey's renderer."
             } else {
-                " (Fig. 2 not rendered: `--no-render` or built without the `render` feature)"
+                ""
+            }
+        );
+        let _ = writeln!(
+            r,
+            "- **Fig. 3** (`fig3_efficiency`). (a) Efficiency factor per operation round, \
+             merge-and-split against `closest`, mean over {n} runs; the dashed line is E.F. = 1 \
+             (the requirements met exactly). (b) Per-run paired difference merge-and-split − \
+             `closest` on the same draws (below 0: merge-and-split closer to 1 from above); \
+             numbers in `fig3_paired.csv`."
+        );
+        let _ = writeln!(
+            r,
+            "- **Fig. 4** (`fig4_credits`). (a) Cooperation credit per operation round with \
+             `game.trust = \"off\"` (the paper's mechanism alone): each run's mean over its \
+             cooperative and over its selfish followers, then the mean over {n} runs; selfish \
+             bold and dashed; every follower's credit in every run is in `fig4_credits.csv`. (b) Share of formed coalitions holding \
+             a selfish UAV per round, mean over {n} runs, trust `off` (dashed) against \
+             `filter`."
+        );
+        let _ = writeln!(
+            r,
+            "\nFiles: `table1.md`, `table1.csv`, `fig2_coalitions{{,_wide}}.{{svg,png}}`, \
+             `fig3_efficiency{{,_wide}}.{{svg,png}}`, `fig3_efficiency.csv`, `fig3_paired.csv`, \
+             `fig4_credits{{,_wide}}.{{svg,png}}`, `fig4_credits.csv`, `fig4_selfish_share.csv`{}.",
+            if self.config.render && cfg!(feature = "render") {
+                ", `fig2_scene.png`"
+            } else {
+                " (no `fig2_scene.png`: `--no-render` or built without the `render` feature)"
             }
         );
         r
     }
 }
 
-/// Fig. 2: run 0's first round, rendered offscreen with the `S_i{U_j}` labels.
+/// The scene of Fig. 2: the first operation round of `s` under merge-and-split.
+pub fn fig2_scene(s: &Scenario) -> Result<crate::scene::Scene, String> {
+    let mut src = crate::rounds::RoundScenes::new(s.clone(), Method::MergeSplit, 1);
+    let timeline = crate::scene::collect(&mut src, 1).map_err(|e| e.to_string())?;
+    timeline
+        .frames
+        .into_iter()
+        .next()
+        .ok_or_else(|| "the round produced no scene".to_string())
+}
+
+/// Fig. 2's scene picture (`fig2_scene.png`): the same round rendered offscreen by wgpu with
+/// the coalition labels, a perspective view beside the figure proper.
 #[cfg(feature = "render")]
-fn render_fig2(s: &Scenario, dir: &Path) -> Result<PathBuf, StudyError> {
+fn render_fig2(scene: &crate::scene::Scene, dir: &Path) -> Result<PathBuf, StudyError> {
     use crate::render::{CameraPreset, DrawOptions, Gpu, Headless};
-    let path = dir.join("fig2_coalitions.png");
+    let path = dir.join("fig2_scene.png");
     let fail = |message: String| StudyError::Plot {
         path: path.clone(),
         message,
     };
-    let mut src = crate::rounds::RoundScenes::new(s.clone(), Method::MergeSplit, 1);
-    let timeline = crate::scene::collect(&mut src, 1).map_err(|e| fail(e.to_string()))?;
-    let scene = timeline
-        .frames
-        .first()
-        .ok_or_else(|| fail("no frame".into()))?;
     let gpu = Gpu::headless().map_err(|e| fail(e.to_string()))?;
     let options = DrawOptions {
         labels: true,

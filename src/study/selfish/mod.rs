@@ -20,6 +20,9 @@
 mod fleet;
 mod measure;
 mod output;
+mod rows;
+
+pub use rows::{OrNever, RawRow, SummaryRow};
 
 pub use fleet::{fleet_scenario, selfish_ids, Fleet};
 

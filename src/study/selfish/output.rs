@@ -8,7 +8,8 @@
 
 use super::super::plot::{LinePlot, Series};
 use super::super::stats::{summary, Summary};
-use super::super::{write_output, StudyError};
+use super::super::{id_list, write_csv, write_output, StudyError};
+use super::rows::{OrNever, RawRow, SummaryRow};
 use super::{Point, SelfishMode, SelfishRecord, SelfishStudy};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -58,21 +59,21 @@ impl<'a> PointRow<'a> {
     }
 }
 
-/// `mean,ci95` of a sample, both empty when it is empty.
-fn cells(s: &Summary) -> String {
+/// `(mean, ci95, all_equal)` of a sample, `None`s when it is empty.
+fn cells(s: &Summary) -> (Option<f64>, Option<f64>, bool) {
     if s.n == 0 {
-        ",".into()
+        (None, None, false)
     } else {
-        format!("{},{}", s.mean, s.ci95)
+        (Some(s.mean), Some(s.ci95), s.all_equal)
     }
 }
 
-/// `mean,ci95` of the uncensored runs, `never,` when every run is censored.
-fn censored_cells(s: &Summary) -> String {
+/// `(mean, ci95)` of the uncensored runs, `never` when every run is censored.
+fn censored_cells(s: &Summary) -> (OrNever<f64>, Option<f64>) {
     if s.n == 0 {
-        "never,".into()
+        (OrNever::Never, None)
     } else {
-        cells(s)
+        (OrNever::Value(s.mean), Some(s.ci95))
     }
 }
 
@@ -108,18 +109,14 @@ pub(super) fn finish(
     dir: &Path,
 ) -> Result<Vec<PathBuf>, StudyError> {
     let c = &study.config;
-    let mut out = vec![write_output(dir, "raw.csv", &raw_csv(c.mode, records))?];
+    let mut out = vec![write_csv(dir, "raw.csv", &raw_rows(c.mode, records))?];
     let rows: Vec<PointRow> = study
         .points()
         .into_iter()
         .zip(records.chunks(c.seeds))
         .map(|(p, runs)| PointRow::new(p, runs))
         .collect();
-    out.push(write_output(
-        dir,
-        "summary.csv",
-        &summary_csv(c.mode, &rows),
-    )?);
+    out.push(write_csv(dir, "summary.csv", &summary_rows(c.mode, &rows))?);
     let figures = plots(study, &rows, dir, &mut out)?;
     out.push(write_output(
         dir,
@@ -129,121 +126,121 @@ pub(super) fn finish(
     Ok(out)
 }
 
-fn raw_csv(mode: SelfishMode, records: &[SelfishRecord]) -> String {
-    let mut s = String::from(
-        "run,mode,fleet,fraction,selfish_count,withholding,trust,replicate,scenario_seed,selfish,\
-         tasks,completed,completion,formed,formed_selfish,selfish_share,formed_late,\
-         formed_late_selfish,selfish_share_late,withheld,wasted_cooperative,excluded_after,\
-         excluded_censored,identified_after,identified_censored,targets,targets_done,sim_time_s\n",
-    );
-    let opt = |x: Option<f64>| x.map_or(String::new(), |v| v.to_string());
-    let units = |x: Option<u32>| x.map_or("never".to_string(), |v| v.to_string());
-    for (i, r) in records.iter().enumerate() {
-        let ids: Vec<String> = r.selfish.iter().map(|u| u.to_string()).collect();
-        let _ = writeln!(
-            s,
-            "{i},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            mode.name(),
-            r.fleet,
-            r.fraction,
-            r.selfish.len(),
-            r.withholding,
-            r.trust.name(),
-            r.replicate,
-            r.scenario_seed,
-            ids.join(" "),
-            r.tasks,
-            r.completed,
-            opt(r.completion()),
-            r.formed,
-            r.formed_selfish,
-            opt(r.selfish_share()),
-            r.formed_late,
-            r.formed_late_selfish,
-            opt(r.selfish_share_late()),
-            r.withheld,
-            r.wasted_cooperative,
-            units(r.excluded_after),
-            r.excluded_after.is_none(),
-            units(r.identified_after),
-            r.identified_after.is_none(),
-            r.targets,
-            r.targets_done,
-            r.sim_time_s
-        );
-    }
-    s
+fn raw_rows(mode: SelfishMode, records: &[SelfishRecord]) -> Vec<RawRow> {
+    records
+        .iter()
+        .enumerate()
+        .map(|(i, r)| RawRow {
+            run: i,
+            mode: mode.name().into(),
+            fleet: r.fleet,
+            fraction: r.fraction,
+            selfish_count: r.selfish.len(),
+            withholding: r.withholding,
+            trust: r.trust.name().into(),
+            replicate: r.replicate,
+            scenario_seed: r.scenario_seed,
+            selfish: id_list(&r.selfish),
+            tasks: r.tasks,
+            completed: r.completed,
+            completion: r.completion(),
+            formed: r.formed,
+            formed_selfish: r.formed_selfish,
+            selfish_share: r.selfish_share(),
+            formed_late: r.formed_late,
+            formed_late_selfish: r.formed_late_selfish,
+            selfish_share_late: r.selfish_share_late(),
+            withheld: r.withheld,
+            wasted_cooperative: r.wasted_cooperative,
+            excluded_after: r.excluded_after.into(),
+            excluded_censored: r.excluded_after.is_none(),
+            identified_after: r.identified_after.into(),
+            identified_censored: r.identified_after.is_none(),
+            targets: r.targets,
+            targets_done: r.targets_done,
+            sim_time_s: r.sim_time_s,
+        })
+        .collect()
 }
 
-fn summary_csv(mode: SelfishMode, rows: &[PointRow]) -> String {
-    let mut s = String::from(
-        "mode,fleet,fraction,selfish_count,withholding,trust,runs,completion_mean,completion_ci95,\
-         selfish_share_mean,selfish_share_ci95,selfish_share_late_mean,selfish_share_late_ci95,\
-         withheld_mean,withheld_ci95,wasted_cooperative_mean,wasted_cooperative_ci95,\
-         excluded_after_mean,excluded_after_ci95,excluded_runs,excluded_censored,\
-         identified_after_mean,identified_after_ci95,identified_censored,targets_done_mean,\
-         targets_done_ci95,sim_time_s_mean,sim_time_s_ci95\n",
-    );
-    for r in rows {
-        let f = r.first;
-        let _ = writeln!(
-            s,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
-            mode.name(),
-            f.fleet,
-            f.fraction,
-            f.selfish.len(),
-            f.withholding,
-            f.trust.name(),
-            r.runs,
-            cells(&r.completion),
-            cells(&r.share),
-            cells(&r.share_late),
-            cells(&r.withheld),
-            cells(&r.wasted),
-            censored_cells(&r.excluded),
-            r.excluded.n,
-            r.excluded_censored,
-            censored_cells(&r.identified),
-            r.identified_censored,
-            cells(&r.targets_done),
-            cells(&r.sim_time)
-        );
-    }
-    s
+fn summary_rows(mode: SelfishMode, rows: &[PointRow]) -> Vec<SummaryRow> {
+    rows.iter()
+        .map(|r| {
+            let f = r.first;
+            let (completion_mean, completion_ci95, completion_all_equal) = cells(&r.completion);
+            let (selfish_share_mean, selfish_share_ci95, selfish_share_all_equal) = cells(&r.share);
+            let (selfish_share_late_mean, selfish_share_late_ci95, selfish_share_late_all_equal) =
+                cells(&r.share_late);
+            let (withheld_mean, withheld_ci95, withheld_all_equal) = cells(&r.withheld);
+            let (wasted_cooperative_mean, wasted_cooperative_ci95, wasted_cooperative_all_equal) =
+                cells(&r.wasted);
+            let (excluded_after_mean, excluded_after_ci95) = censored_cells(&r.excluded);
+            let (identified_after_mean, identified_after_ci95) = censored_cells(&r.identified);
+            let (targets_done_mean, targets_done_ci95, targets_done_all_equal) =
+                cells(&r.targets_done);
+            let (sim_time_s_mean, sim_time_s_ci95, sim_time_s_all_equal) = cells(&r.sim_time);
+            SummaryRow {
+                mode: mode.name().into(),
+                fleet: f.fleet,
+                fraction: f.fraction,
+                selfish_count: f.selfish.len(),
+                withholding: f.withholding,
+                trust: f.trust.name().into(),
+                runs: r.runs,
+                completion_mean,
+                completion_ci95,
+                completion_all_equal,
+                selfish_share_mean,
+                selfish_share_ci95,
+                selfish_share_all_equal,
+                selfish_share_late_mean,
+                selfish_share_late_ci95,
+                selfish_share_late_all_equal,
+                withheld_mean,
+                withheld_ci95,
+                withheld_all_equal,
+                wasted_cooperative_mean,
+                wasted_cooperative_ci95,
+                wasted_cooperative_all_equal,
+                excluded_after_mean,
+                excluded_after_ci95,
+                excluded_runs: r.excluded.n,
+                excluded_censored: r.excluded_censored,
+                identified_after_mean,
+                identified_after_ci95,
+                identified_censored: r.identified_censored,
+                targets_done_mean,
+                targets_done_ci95,
+                targets_done_all_equal,
+                sim_time_s_mean,
+                sim_time_s_ci95,
+                sim_time_s_all_equal,
+            }
+        })
+        .collect()
 }
 
 /// A series drawn as the line through the means with a capped vertical 95 % CI bar at each
-/// point (one polyline, so the bars take the line's colour and legend entry; [`LinePlot`] has
-/// no error bars of its own, only bands), shifted by
-/// `dodge` in x so that bars of different series at the same x do not hide each other.
-fn error_bars(name: String, points: &[(f64, Summary)], dodge: f64, cap: f64) -> Series {
-    let mut poly = Vec::new();
-    for &(x, s) in points.iter().filter(|p| p.1.n > 0) {
-        let x = x + dodge;
-        // Both plotted quantities are shares: a bar beyond [0, 1] is cut there.
-        let (lo, hi) = ((s.mean - s.ci95).max(0.0), (s.mean + s.ci95).min(1.0));
-        poly.extend([
-            (x, s.mean),
-            (x, hi),
-            (x - cap, hi),
-            (x + cap, hi),
-            (x, hi),
-            (x, lo),
-            (x - cap, lo),
-            (x + cap, lo),
-            (x, lo),
-            (x, s.mean),
-        ]);
-    }
-    // Thin: plotters fills a wider stroke as one polygon around the whole path, in which a bar
-    // drawn up and back down cancels itself out; a 1-pixel stroke is drawn segment by segment.
-    Series {
+/// point, shifted by `dodge` in x so that bars of different series at the same x do not hide
+/// each other.
+fn error_bars(name: String, points: &[(f64, Summary)], dodge: f64, color: usize) -> Series {
+    let mut s = Series {
         name,
-        points: poly,
-        thin: true,
+        markers: true,
+        color: Some(color),
         ..Default::default()
+    };
+    for &(x, st) in points.iter().filter(|p| p.1.n > 0) {
+        let x = x + dodge;
+        s.points.push((x, st.mean));
+        // Both plotted quantities are shares: a bar beyond [0, 1] is cut there.
+        s.errors.push((
+            x,
+            (st.mean - st.ci95).max(0.0),
+            (st.mean + st.ci95).min(1.0),
+        ));
     }
+    s
 }
 
 /// A completion figure written: its file stem, what it shows, its fleet and withholding
@@ -271,7 +268,7 @@ fn plots(
         .copied()
         .fold(f64::NEG_INFINITY, f64::max);
     let span = if hi > lo { hi - lo } else { 1.0 };
-    let (step, cap) = (0.012 * span, 0.008 * span);
+    let step = 0.012 * span;
     let what = match c.mode {
         SelfishMode::Rounds => "tasks completed / tasks",
         SelfishMode::Mission => "executions completed / executions",
@@ -293,7 +290,7 @@ fn plots(
                         .map(|r| (r.first.fraction, r.completion))
                         .collect();
                     let dodge = (ti as f64 - (n as f64 - 1.0) / 2.0) * step;
-                    error_bars(format!("trust = {}", trust.name()), &pts, dodge, cap)
+                    error_bars(format!("trust = {}", trust.name()), &pts, dodge, ti)
                 })
                 .collect();
             let stem = format!("completion_{}uav_{}", fleet.size(), q_tag(q));
@@ -302,11 +299,12 @@ fn plots(
                 fleet.size()
             );
             let p = LinePlot {
-                title: format!("{title} (mean, 95 % CI)"),
                 x_label: "selfish fraction of the fleet".into(),
                 y_label: what.into(),
                 series,
                 reference_y: Some(1.0),
+                y_range: Some((-0.04, 1.04)),
+                ..Default::default()
             };
             out.extend(p.write(dir, &stem)?);
             figures.push(Figure {
@@ -431,7 +429,9 @@ fn figure_notes(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> S
         r,
         "Each line is one setting, its points the means at each selfish fraction and its \
          capped bars the 95 % CI (cut at 0 and 1); lines are shifted a little sideways so that bars at the same \
-         fraction do not hide each other (the fractions are {}).\n",
+         fraction do not hide each other (the fractions are {}). Each figure is `NAME.{{svg,png}}` \
+         (3.5 in) and `NAME_wide.{{svg,png}}` (7.16 in), PNG at 300 dpi; the captions below \
+         are the figures' titles.\n",
         join(&c.fractions)
     );
     for fig in figures {

@@ -1,0 +1,458 @@
+//! Line plots in the house style (see the parent module): spread bands drawn first, then the
+//! reference line, the lines, error bars and markers; the legend in rows below the axes; integer
+//! ticks where an axis is integer. A [`Figure`] stacks its panels at one-column width and sets
+//! them side by side at two-column width.
+
+use super::{
+    color, font, pt, px, tick_label, ticks, Axis, Drawing, Width, GREY, LABEL_PT, TEXT_PT,
+};
+use plotters::coord::Shift;
+use plotters::prelude::*;
+use std::path::{Path, PathBuf};
+
+/// How a series' line is drawn.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Line {
+    /// A plain 1 pt line.
+    #[default]
+    Solid,
+    /// A bold dashed line: the series the figure is about (e.g. the selfish UAVs).
+    Emphasis,
+    /// A thin dashed line: a fitted line or a guide.
+    Fit,
+    /// No line: markers and error bars only.
+    Hidden,
+}
+
+/// One line of a plot.
+#[derive(Clone, Debug, Default)]
+pub struct Series {
+    /// Legend entry (empty: none).
+    pub name: String,
+    /// `(x, y)` in drawing order.
+    pub points: Vec<(f64, f64)>,
+    /// Optional spread band `(x, low, high)`, drawn translucent under every line.
+    pub band: Vec<(f64, f64, f64)>,
+    /// Optional capped error bars `(x, low, high)`.
+    pub errors: Vec<(f64, f64, f64)>,
+    /// Draw a marker at each point.
+    pub markers: bool,
+    /// How the line is drawn.
+    pub line: Line,
+    /// Palette index (`None`: the series' position in the plot), so that one method keeps its
+    /// colour across panels.
+    pub color: Option<usize>,
+}
+
+/// A line plot (one panel). No title: the caption goes in the study's report.
+#[derive(Clone, Debug, Default)]
+pub struct LinePlot {
+    /// Panel tag drawn at the top left, e.g. `(a)` (empty: none).
+    pub tag: String,
+    /// x axis label.
+    pub x_label: String,
+    /// y axis label.
+    pub y_label: String,
+    /// The lines.
+    pub series: Vec<Series>,
+    /// A horizontal reference line (e.g. E.F. = 1).
+    pub reference_y: Option<f64>,
+    /// The x axis counts whole things (rounds, UAVs): whole-number ticks only.
+    pub x_integer: bool,
+    /// The y axis counts whole things.
+    pub y_integer: bool,
+    /// Fixed y range (e.g. a share in `[0, 1]`); `None`: the data's, padded.
+    pub y_range: Option<(f64, f64)>,
+}
+
+/// The height of one panel, inches, at each width.
+fn panel_height_in(width: Width) -> f64 {
+    match width {
+        Width::Single => 2.6,
+        Width::Double => 3.0,
+    }
+}
+
+impl LinePlot {
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let mut xs = Vec::new();
+        let mut ys = Vec::new();
+        for s in &self.series {
+            for &(x, y) in &s.points {
+                xs.push(x);
+                ys.push(y);
+            }
+            for &(x, lo, hi) in s.band.iter().chain(&s.errors) {
+                xs.push(x);
+                ys.push(lo);
+                ys.push(hi);
+            }
+        }
+        ys.extend(self.reference_y);
+        let span = |v: &[f64]| {
+            let finite = || v.iter().copied().filter(|x| x.is_finite());
+            let lo = finite().fold(f64::INFINITY, f64::min);
+            let hi = finite().fold(f64::NEG_INFINITY, f64::max);
+            if !lo.is_finite() {
+                return (0.0, 1.0);
+            }
+            let pad = if hi > lo {
+                0.05 * (hi - lo)
+            } else {
+                0.5_f64.max(lo.abs() * 0.1)
+            };
+            (lo - pad, hi + pad)
+        };
+        (span(&xs), self.y_range.unwrap_or_else(|| span(&ys)))
+    }
+
+    fn color_of(&self, i: usize) -> RGBColor {
+        color(self.series[i].color.unwrap_or(i))
+    }
+
+    /// Draws the panel into `area`.
+    fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let (w, h) = area.dim_in_pixel();
+        let legend = self.legend_layout(area, w)?;
+        let legend_h = legend.len() as i32 * pt(TEXT_PT * 1.5) + pt(2.0);
+        let (plot_area, legend_area) = area.split_vertically(h as i32 - legend_h);
+        let ((x0, x1), (y0, y1)) = self.ranges();
+        let (xt, xd) = ticks(x0, x1, self.x_integer, if w < px(3.0) { 6 } else { 8 });
+        let (yt, yd) = ticks(y0, y1, self.y_integer, 6);
+        let y_label_w = yt
+            .iter()
+            .map(|&v| {
+                area.estimate_text_size(&tick_label(v, yd), &TextStyle::from(font(TEXT_PT)))
+                    .map_or(0, |s| s.0)
+            })
+            .max()
+            .unwrap_or(0) as i32;
+        let tag_room = if self.tag.is_empty() { 4.0 } else { 12.0 };
+        let mut chart = ChartBuilder::on(&plot_area)
+            .margin_top(pt(tag_room))
+            .margin_right(pt(8.0))
+            .margin_left(pt(2.0))
+            .x_label_area_size(pt(TEXT_PT * 1.3 + LABEL_PT * 1.3 + 5.0))
+            .y_label_area_size(y_label_w + pt(LABEL_PT * 1.3 + 7.0))
+            .build_cartesian_2d(Axis::new(x0, x1, xt.clone()), Axis::new(y0, y1, yt.clone()))
+            .map_err(e)?;
+        let fmt_x = |v: &f64| tick_label(*v, xd);
+        let fmt_y = |v: &f64| tick_label(*v, yd);
+        chart
+            .configure_mesh()
+            .x_desc(self.x_label.as_str())
+            .y_desc(self.y_label.as_str())
+            .x_labels(xt.len())
+            .y_labels(yt.len())
+            .x_label_formatter(&fmt_x)
+            .y_label_formatter(&fmt_y)
+            .label_style(font(TEXT_PT))
+            .axis_desc_style(font(LABEL_PT))
+            .bold_line_style(BLACK.mix(0.1).stroke_width(pt(0.4) as u32))
+            .light_line_style(TRANSPARENT)
+            .axis_style(BLACK.stroke_width(pt(0.6) as u32))
+            .set_all_tick_mark_size(pt(2.5))
+            .draw()
+            .map_err(e)?;
+        if !self.tag.is_empty() {
+            area.draw_text(
+                &self.tag,
+                &font(LABEL_PT).into_text_style(area),
+                (pt(2.0), pt(2.0)),
+            )
+            .map_err(e)?;
+        }
+        // Bands first, so that no band tints a line.
+        for (i, s) in self.series.iter().enumerate() {
+            if s.band.is_empty() {
+                continue;
+            }
+            let mut poly: Vec<(f64, f64)> = s.band.iter().map(|b| (b.0, b.2)).collect();
+            poly.extend(s.band.iter().rev().map(|b| (b.0, b.1)));
+            chart
+                .draw_series(std::iter::once(Polygon::new(
+                    poly,
+                    self.color_of(i).mix(0.2).filled(),
+                )))
+                .map_err(e)?;
+        }
+        if let Some(r) = self.reference_y {
+            chart
+                .draw_series(DashedLineSeries::new(
+                    [(x0, r), (x1, r)],
+                    pt(3.0),
+                    pt(2.0),
+                    GREY.stroke_width(pt(0.6) as u32),
+                ))
+                .map_err(e)?;
+        }
+        let (pw, _) = chart.plotting_area().dim_in_pixel();
+        let cap = pt(2.0) as f64 * (x1 - x0) / pw.max(1) as f64;
+        for (i, s) in self.series.iter().enumerate() {
+            let c = self.color_of(i);
+            let pts = s.points.iter().copied();
+            match s.line {
+                Line::Solid => chart
+                    .draw_series(LineSeries::new(pts, c.stroke_width(pt(1.0) as u32)))
+                    .map(|_| ()),
+                Line::Emphasis => chart
+                    .draw_series(DashedLineSeries::new(
+                        pts,
+                        pt(4.0),
+                        pt(2.0),
+                        c.stroke_width(pt(1.8) as u32),
+                    ))
+                    .map(|_| ()),
+                Line::Fit => chart
+                    .draw_series(DashedLineSeries::new(
+                        pts,
+                        pt(2.5),
+                        pt(1.5),
+                        c.stroke_width(pt(0.7) as u32),
+                    ))
+                    .map(|_| ()),
+                Line::Hidden => Ok(()),
+            }
+            .map_err(e)?;
+            let bar = c.stroke_width(pt(0.7) as u32);
+            for &(x, lo, hi) in &s.errors {
+                chart
+                    .draw_series([
+                        PathElement::new(vec![(x, lo), (x, hi)], bar),
+                        PathElement::new(vec![(x - cap, lo), (x + cap, lo)], bar),
+                        PathElement::new(vec![(x - cap, hi), (x + cap, hi)], bar),
+                    ])
+                    .map_err(e)?;
+            }
+            if s.markers {
+                chart
+                    .draw_series(
+                        s.points
+                            .iter()
+                            .map(|&p| Circle::new(p, pt(1.8), c.filled())),
+                    )
+                    .map_err(e)?;
+            }
+        }
+        self.draw_legend(&legend_area, &legend)
+    }
+
+    /// The legend's rows (series indices), filling `width` pixels left to right.
+    fn legend_layout<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        width: u32,
+    ) -> Result<Vec<Vec<(usize, i32)>>, String> {
+        let mut rows: Vec<Vec<(usize, i32)>> = Vec::new();
+        let mut x = pt(4.0);
+        for (i, s) in self.series.iter().enumerate() {
+            if s.name.is_empty() {
+                continue;
+            }
+            let text_w = area
+                .estimate_text_size(&s.name, &TextStyle::from(font(TEXT_PT)))
+                .map_err(|e| e.to_string())?
+                .0 as i32;
+            let entry = pt(16.0) + text_w + pt(8.0);
+            if rows.is_empty() || (x + entry > width as i32 && x > pt(4.0)) {
+                rows.push(Vec::new());
+                x = pt(4.0);
+            }
+            if let Some(r) = rows.last_mut() {
+                r.push((i, x));
+            }
+            x += entry;
+        }
+        Ok(rows)
+    }
+
+    fn draw_legend<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        rows: &[Vec<(usize, i32)>],
+    ) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let row_h = pt(TEXT_PT * 1.5);
+        let text = font(TEXT_PT)
+            .into_text_style(area)
+            .pos(plotters::style::text_anchor::Pos::new(
+                plotters::style::text_anchor::HPos::Left,
+                plotters::style::text_anchor::VPos::Center,
+            ));
+        for (r, row) in rows.iter().enumerate() {
+            let y = r as i32 * row_h + row_h / 2;
+            for &(i, x) in row {
+                let s = &self.series[i];
+                let c = self.color_of(i);
+                let (a, b) = (x, x + pt(12.0));
+                if !s.band.is_empty() {
+                    area.draw(&Rectangle::new(
+                        [(a, y - pt(3.0)), (b, y + pt(3.0))],
+                        c.mix(0.2).filled(),
+                    ))
+                    .map_err(e)?;
+                }
+                match s.line {
+                    Line::Solid => area
+                        .draw(&PathElement::new(
+                            vec![(a, y), (b, y)],
+                            c.stroke_width(pt(1.0) as u32),
+                        ))
+                        .map_err(e)?,
+                    Line::Emphasis | Line::Fit => {
+                        let w = if s.line == Line::Emphasis { 1.8 } else { 0.7 };
+                        let mid = (a + b) / 2;
+                        for (p, q) in [(a, mid - pt(1.0)), (mid + pt(1.0), b)] {
+                            area.draw(&PathElement::new(
+                                vec![(p, y), (q, y)],
+                                c.stroke_width(pt(w) as u32),
+                            ))
+                            .map_err(e)?;
+                        }
+                    }
+                    Line::Hidden => {}
+                }
+                if !s.errors.is_empty() {
+                    let m = (a + b) / 2;
+                    area.draw(&PathElement::new(
+                        vec![(m, y - pt(3.0)), (m, y + pt(3.0))],
+                        c.stroke_width(pt(0.7) as u32),
+                    ))
+                    .map_err(e)?;
+                }
+                if s.markers {
+                    area.draw(&Circle::new(((a + b) / 2, y), pt(1.8), c.filled()))
+                        .map_err(e)?;
+                }
+                area.draw_text(&s.name, &text, (b + pt(3.0), y))
+                    .map_err(e)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// Writes the plot as `dir/stem{,_wide}.{png,svg}`; returns the paths.
+    pub fn write(&self, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, super::StudyError> {
+        super::write(self, dir, stem)
+    }
+}
+
+impl Drawing for LinePlot {
+    fn size(&self, width: Width) -> (u32, u32) {
+        (width.px(), px(panel_height_in(width)))
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        _width: Width,
+    ) -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        self.draw_on(root)
+    }
+}
+
+/// Panels of one figure: stacked at one-column width, side by side at two-column width.
+#[derive(Clone, Debug, Default)]
+pub struct Figure {
+    /// The panels, top to bottom (left to right).
+    pub panels: Vec<LinePlot>,
+}
+
+impl Figure {
+    /// Writes the figure as `dir/stem{,_wide}.{png,svg}`; returns the paths.
+    pub fn write(&self, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, super::StudyError> {
+        super::write(self, dir, stem)
+    }
+}
+
+impl Drawing for Figure {
+    fn size(&self, width: Width) -> (u32, u32) {
+        let k = self.panels.len().max(1) as f64;
+        match width {
+            Width::Single => (width.px(), px(k * panel_height_in(width))),
+            Width::Double => (width.px(), px(panel_height_in(width))),
+        }
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        width: Width,
+    ) -> Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let k = self.panels.len().max(1);
+        let areas = match width {
+            Width::Single => root.split_evenly((k, 1)),
+            Width::Double => root.split_evenly((1, k)),
+        };
+        for (panel, area) in self.panels.iter().zip(areas) {
+            panel.draw_on(&area)?;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::super::{png, svg};
+    use super::*;
+
+    pub(super) fn plot() -> LinePlot {
+        LinePlot {
+            tag: "(a)".into(),
+            x_label: "x".into(),
+            y_label: "y".into(),
+            series: vec![Series {
+                name: "a".into(),
+                points: vec![(0.0, 1.0), (1.0, 2.0)],
+                band: vec![(0.0, 0.5, 1.5), (1.0, 1.5, 2.5)],
+                markers: true,
+                ..Default::default()
+            }],
+            reference_y: Some(1.0),
+            x_integer: true,
+            ..Default::default()
+        }
+    }
+
+    #[test]
+    fn a_plot_renders_to_png_and_svg_in_inches() {
+        let p = plot();
+        let png = png(&p, Width::Single).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        let svg = svg(&p, Width::Single).unwrap();
+        assert!(svg.starts_with("<svg width=\"3.5in\" height=\"2.6in\" viewBox=\"0 0 1050 780\""));
+        // Tick and legend text is 8 pt, axis labels 9 pt.
+        assert!(svg.contains("font-size=\"33.33333333333333\""), "8 pt text");
+        assert!(svg.contains("font-size=\"37.5\""), "9 pt text");
+        // The band is drawn before the line: its polygon comes first in the file.
+        let band = svg
+            .find("<polygon opacity=\"0.2\" fill=\"#0072B2\"")
+            .unwrap();
+        let line = svg.find("stroke=\"#0072B2\"").unwrap();
+        assert!(band < line);
+    }
+
+    #[test]
+    fn the_legend_wraps_below_the_axes() {
+        let mut p = plot();
+        for k in 0..8 {
+            p.series.push(Series {
+                name: format!("a rather long legend entry {k}"),
+                points: vec![(0.0, 0.0)],
+                ..Default::default()
+            });
+        }
+        let svg1 = svg(&p, Width::Single).unwrap();
+        assert!(svg1.contains("a rather long legend entry 7"));
+        let root_rows = {
+            let mut buf = String::new();
+            let area = SVGBackend::with_string(&mut buf, (1050, 780)).into_drawing_area();
+            super::super::register_font();
+            p.legend_layout(&area, 1050).unwrap().len()
+        };
+        assert!(root_rows >= 3, "{root_rows} rows");
+    }
+}
