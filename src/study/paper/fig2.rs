@@ -3,8 +3,9 @@
 //! marker per UAV labelled `S_i{U_j}` (a free UAV `U_j`), the labels placed so that none overlaps
 //! another label or a marker; leaders ringed, selfish UAVs drawn as triangles, members joined to
 //! their target, targets as squares (filled: done; crossed: failed) and the base, with a legend
-//! and Table 1 of `S1` as an inset beside the map. The wgpu picture of the same round is a
-//! separate scene render (`fig2_scene.png`, feature `render`).
+//! and Table 1 of `S1` as an inset beside the map. The oblique view of the same round is
+//! `fig2_oblique.*` (`oblique.rs`); the wgpu picture of it a separate scene render
+//! (`fig2_scene.png`, feature `render`).
 //!
 //! Reads a [`Scene`] (plain data); must not depend on the renderer.
 
@@ -95,7 +96,7 @@ pub fn uav_label(u: &SceneUav) -> String {
 
 impl Fig2<'_> {
     /// The palette index of coalition `task` (coalitions in the scene's order).
-    fn coalition_color(&self, task: u32) -> RGBColor {
+    pub(super) fn coalition_color(&self, task: u32) -> RGBColor {
         let i = self
             .scene
             .coalitions
@@ -404,7 +405,7 @@ enum Symbol {
 }
 
 /// A UAV: a filled circle (selfish: a triangle), ringed when it leads.
-fn draw_uav<DB: DrawingBackend>(
+pub(super) fn draw_uav<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: (i32, i32),
     r: i32,
@@ -442,7 +443,7 @@ fn draw_uav<DB: DrawingBackend>(
 }
 
 /// A target: a square, filled when done, crossed when failed, hollow otherwise.
-fn draw_target<DB: DrawingBackend>(
+pub(super) fn draw_target<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: (i32, i32),
     r: i32,
@@ -469,7 +470,7 @@ fn draw_target<DB: DrawingBackend>(
 }
 
 /// The base: a black diamond.
-fn draw_base<DB: DrawingBackend>(
+pub(super) fn draw_base<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: (i32, i32),
     r: i32,
@@ -523,6 +524,24 @@ mod tests {
 
     fn overlaps(a: Box2, b: Box2) -> bool {
         a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3
+    }
+
+    #[test]
+    fn a_crowded_scene_draws_at_both_widths() {
+        // 60 UAVs, no coalition: every label still gets a box, and both widths draw.
+        let scene = Scene::synthetic_swarm(60);
+        let fig = Fig2 { scene: &scene };
+        for w in Width::ALL {
+            let svg = crate::study::plot::svg(&fig, w).unwrap();
+            assert!(svg.contains("east, m"));
+            assert!(svg.matches("U1").count() >= 1);
+        }
+        // An empty scene (no UAV, target or coalition) is drawn, not a panic.
+        let mut empty = scene.clone();
+        empty.uavs.clear();
+        empty.targets.clear();
+        empty.coalitions.clear();
+        assert!(crate::study::plot::svg(&Fig2 { scene: &empty }, Width::Single).is_ok());
     }
 
     #[test]

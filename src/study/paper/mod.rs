@@ -14,11 +14,13 @@
 
 mod fig2;
 mod figures;
+mod oblique;
 
 pub use fig2::{place_labels, uav_label, Fig2};
 pub use figures::{
     fig3_figure, fig4_figure, selfish_figures, CreditRow, Fig3Row, PairedRow, ShareRow,
 };
+pub use oblique::Fig2Oblique;
 
 use super::stats::summary;
 use super::{write_output, Study, StudyError};
@@ -320,6 +322,11 @@ impl Study for PaperStudy {
             dir,
             "fig2_coalitions",
         )?);
+        out.extend(crate::study::plot::write(
+            &Fig2Oblique { scene: &scene },
+            dir,
+            "fig2_oblique",
+        )?);
         #[cfg(feature = "render")]
         if self.config.render {
             out.push(render_fig2(&scene, dir)?);
@@ -556,7 +563,9 @@ impl PaperStudy {
              lines to its target), `U_j` when free (grey); leaders are ringed, selfish UAVs are \
              triangles; squares are targets (filled: task done; crossed: task failed), the \
              diamond is the base station and the dashed circle the field's edge. Inset: Table 1 \
-             of `S1`, available `R` against required `τ` per resource.{}",
+             of `S1`, available `R` against required `τ` per resource. `fig2_oblique` is the \
+             same round seen from the south-west, 30° above the ground, with a stem from each \
+             UAV to the ground and the ground grid every 200 m (same symbols).{}",
             records[0].scenario_seed,
             if self.config.render && cfg!(feature = "render") {
                 " `fig2_scene.png` is the same round rendered in perspective by covey's renderer."
@@ -584,6 +593,7 @@ impl PaperStudy {
         let _ = writeln!(
             r,
             "\nFiles: `table1.md`, `table1.csv`, `fig2_coalitions{{,_wide}}.{{svg,png}}`, \
+             `fig2_oblique{{,_wide}}.{{svg,png}}`, \
              `fig3_efficiency{{,_wide}}.{{svg,png}}`, `fig3_efficiency.csv`, `fig3_paired.csv`, \
              `fig4_credits{{,_wide}}.{{svg,png}}`, `fig4_credits.csv`, `fig4_selfish_share.csv`{}.",
             if self.config.render && cfg!(feature = "render") {
