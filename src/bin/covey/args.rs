@@ -315,7 +315,7 @@ pub enum StudyCommand {
         /// Operation rounds per run.
         #[arg(long, default_value_t = 30)]
         rounds: u32,
-        /// Skip Fig. 2 (the rendered view; needs a GPU adapter or Mesa lavapipe).
+        /// Skip fig2_scene.png, the wgpu view of Fig. 2's round (needs a GPU adapter or Mesa lavapipe); the plotters Fig. 2 is always drawn.
         #[arg(long)]
         no_render: bool,
     },

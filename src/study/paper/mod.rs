@@ -44,7 +44,8 @@ pub struct PaperConfig {
     pub seeds: usize,
     /// Operation rounds per run.
     pub rounds: u32,
-    /// Render Fig. 2 (needs the `render` feature and a GPU adapter).
+    /// Also render Fig. 2's round with wgpu as `fig2_scene.png` (needs the `render` feature and a
+    /// GPU adapter); the plotters Fig. 2 is drawn either way.
     pub render: bool,
 }
 
