@@ -130,10 +130,22 @@ fn mean_band(x: f64, st: &Summary, clip: (f64, f64)) -> ((f64, f64), (f64, f64, 
     )
 }
 
+/// The E.F. samples of every run by (method, round): the one grouping Fig. 3 and the report's
+/// per-round means share.
+fn ef_by_method_round(records: &[PaperRecord]) -> BTreeMap<(String, u32), Vec<f64>> {
+    let mut by: BTreeMap<(String, u32), Vec<f64>> = BTreeMap::new();
+    for p in records.iter().flat_map(|r| r.rounds.iter()) {
+        if let Some(e) = p.efficiency_factor {
+            by.entry((p.method.clone(), p.round)).or_default().push(e);
+        }
+    }
+    by
+}
+
 /// Fig. 3 as drawn: (a) each method's E.F. per round, mean over runs with its 95 % CI band;
 /// (b) the per-run paired difference merge-and-split − `closest`, mean with its 95 % CI band.
 pub fn fig3_figure(records: &[PaperRecord], rounds: u32) -> (Figure, Vec<PairedRow>) {
-    let mut by: BTreeMap<(String, u32), Vec<f64>> = BTreeMap::new();
+    let by = ef_by_method_round(records);
     let mut diff: BTreeMap<u32, Vec<f64>> = BTreeMap::new();
     for rec in records {
         let ef = |m: Method, round: u32| {
@@ -142,11 +154,6 @@ pub fn fig3_figure(records: &[PaperRecord], rounds: u32) -> (Figure, Vec<PairedR
                 .find(|p| p.method == m.name() && p.round == round)
                 .and_then(|p| p.efficiency_factor)
         };
-        for p in &rec.rounds {
-            if let Some(e) = p.efficiency_factor {
-                by.entry((p.method.clone(), p.round)).or_default().push(e);
-            }
-        }
         for round in 1..=rounds {
             if let (Some(a), Some(b)) = (ef(Method::MergeSplit, round), ef(Method::Closest, round))
             {
@@ -225,7 +232,6 @@ impl PaperStudy {
         out: &mut Vec<PathBuf>,
     ) -> Result<BTreeMap<String, BTreeMap<u32, f64>>, StudyError> {
         let mut rows = Vec::new();
-        let mut by: BTreeMap<(String, u32), Vec<f64>> = BTreeMap::new();
         for (i, rec) in records.iter().enumerate() {
             for p in &rec.rounds {
                 rows.push(Fig3Row {
@@ -238,9 +244,6 @@ impl PaperStudy {
                     tasks: p.tasks,
                     covering: p.covering,
                 });
-                if let Some(e) = p.efficiency_factor {
-                    by.entry((p.method.clone(), p.round)).or_default().push(e);
-                }
             }
         }
         out.push(write_csv(dir, "fig3_efficiency.csv", &rows)?);
@@ -248,7 +251,7 @@ impl PaperStudy {
         out.push(write_csv(dir, "fig3_paired.csv", &paired)?);
         out.extend(figure.write(dir, "fig3_efficiency")?);
         let mut means: BTreeMap<String, BTreeMap<u32, f64>> = BTreeMap::new();
-        for ((m, round), v) in &by {
+        for ((m, round), v) in &ef_by_method_round(records) {
             means
                 .entry(m.clone())
                 .or_default()
