@@ -554,7 +554,9 @@ impl PaperStudy {
             "Each figure is written at one-column width (3.5 in, `NAME.svg`, `NAME.png`) and \
              two-column width (7.16 in, `NAME_wide.svg`, `NAME_wide.png`); PNGs at 300 dpi. \
              Bands and bars are 95 % confidence intervals of the mean over runs (Student's t, \
-             n − 1 degrees of freedom).\n"
+             n − 1 degrees of freedom); a band of no width means every run gave the same value \
+             there (as the selfish followers' credit of 0 in Fig. 4a), not that the mean is \
+             known exactly (`fig3_paired.csv` flags such rounds in `all_equal`).\n"
         );
         let _ = writeln!(
             r,
@@ -579,7 +581,8 @@ impl PaperStudy {
             "- **Fig. 3** (`fig3_efficiency`). (a) Efficiency factor per operation round, \
              merge-and-split against `closest`, mean over {n} runs; the dashed line is E.F. = 1 \
              (the requirements met exactly). (b) Per-run paired difference merge-and-split − \
-             `closest` on the same draws (below 0: merge-and-split closer to 1 from above); \
+             `closest` on the same draws (below 0: merge-and-split has the lower E.F., which is \
+             closer to 1 while both are above it); \
              numbers in `fig3_paired.csv`."
         );
         let _ = writeln!(
