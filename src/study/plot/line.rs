@@ -110,12 +110,17 @@ impl LinePlot {
         color(self.series[i].color.unwrap_or(i))
     }
 
-    /// Draws the panel into `area`.
-    fn draw_on<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    /// Draws the panel into `area`, keeping room for at least `legend_rows` legend rows (so that
+    /// panels side by side share their axes' height).
+    fn draw_on<DB: DrawingBackend>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+        legend_rows: usize,
+    ) -> Result<(), String> {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let (w, h) = area.dim_in_pixel();
         let legend = self.legend_layout(area, w)?;
-        let legend_h = legend.len() as i32 * pt(TEXT_PT * 1.5) + pt(2.0);
+        let legend_h = legend.len().max(legend_rows) as i32 * pt(TEXT_PT * 1.5) + pt(2.0);
         let (plot_area, legend_area) = area.split_vertically(h as i32 - legend_h);
         let ((x0, x1), (y0, y1)) = self.ranges();
         let (xt, xd) = ticks(x0, x1, self.x_integer, if w < px(3.0) { 6 } else { 8 });
@@ -349,7 +354,7 @@ impl Drawing for LinePlot {
         _width: Width,
     ) -> Result<(), String> {
         root.fill(&WHITE).map_err(|e| e.to_string())?;
-        self.draw_on(root)
+        self.draw_on(root, 0)
     }
 }
 
@@ -387,8 +392,19 @@ impl Drawing for Figure {
             Width::Single => root.split_evenly((k, 1)),
             Width::Double => root.split_evenly((1, k)),
         };
-        for (panel, area) in self.panels.iter().zip(areas) {
-            panel.draw_on(&area)?;
+        // Side by side, every panel keeps as much legend room as the fullest one.
+        let rows = match width {
+            Width::Single => 0,
+            Width::Double => {
+                let mut rows = 0;
+                for (panel, area) in self.panels.iter().zip(&areas) {
+                    rows = rows.max(panel.legend_layout(area, area.dim_in_pixel().0)?.len());
+                }
+                rows
+            }
+        };
+        for (panel, area) in self.panels.iter().zip(&areas) {
+            panel.draw_on(area, rows)?;
         }
         Ok(())
     }
