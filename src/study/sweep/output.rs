@@ -91,6 +91,7 @@ pub(super) fn write(
             "sd",
             "ci95_low",
             "ci95_high",
+            "ci95_all_equal",
             "min",
             "max",
         ]
@@ -119,7 +120,7 @@ pub(super) fn write(
             row.extend([m.to_string(), c.seeds.to_string(), failed.to_string()]);
             if xs.is_empty() {
                 row.extend([0.to_string()]);
-                row.extend((0..6).map(|_| String::new()));
+                row.extend((0..7).map(|_| String::new()));
                 means[k].push(None);
             } else {
                 let s = summary(&xs);
@@ -129,6 +130,7 @@ pub(super) fn write(
                     num(Some(s.sd)),
                     num(Some(s.mean - s.ci95)),
                     num(Some(s.mean + s.ci95)),
+                    s.all_equal.to_string(),
                     num(Some(s.min)),
                     num(Some(s.max)),
                 ]);
@@ -169,11 +171,11 @@ pub(super) fn write(
                 continue;
             }
             let plot = LinePlot {
-                title: String::new(),
                 x_label: axis.key.clone(),
                 y_label: format!("{m} (mean, 95 % CI)"),
                 series,
-                reference_y: None,
+                x_integer: xs.iter().all(|x| x.fract() == 0.0),
+                ..Default::default()
             };
             out.extend(plot.write(dir, m)?);
             plotted.push(*m);
