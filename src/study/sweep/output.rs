@@ -172,7 +172,7 @@ pub(super) fn write(
             }
             let plot = LinePlot {
                 x_label: axis.key.clone(),
-                y_label: format!("{m} (mean, 95 % CI)"),
+                y_label: m.to_string(),
                 series,
                 x_integer: xs.iter().all(|x| x.fract() == 0.0),
                 ..Default::default()
