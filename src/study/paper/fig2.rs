@@ -24,7 +24,7 @@ pub struct Fig2<'a> {
 }
 
 /// A box in pixels: `(x0, y0, x1, y1)`.
-type Box2 = (i32, i32, i32, i32);
+pub(super) type Box2 = (i32, i32, i32, i32);
 
 fn overlap_area(a: Box2, b: Box2) -> i64 {
     let w = (a.2.min(b.2) - a.0.max(b.0)).max(0) as i64;
@@ -223,8 +223,26 @@ impl Fig2<'_> {
                 }
             }
         }
+        let plot = chart.plotting_area();
+        let (px0, py0) = plot.get_base_pixel();
+        let (pw, ph) = plot.dim_in_pixel();
+        let bounds = (px0, py0, px0 + pw as i32, py0 + ph as i32);
+        self.draw_marks(root, &at, Vec::new(), bounds)
+    }
+
+    /// Draws the base, the targets and the UAVs at their view positions `at`, then the targets'
+    /// and UAVs' labels placed without overlap inside `bounds`, clear of the markers and of
+    /// `obstacles` (whatever else the view has drawn): what the top-down and oblique views share.
+    pub(super) fn draw_marks<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        at: &dyn Fn(glam::DVec3) -> (i32, i32),
+        mut obstacles: Vec<Box2>,
+        bounds: Box2,
+    ) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let s = self.scene;
         let r_uav = pt(2.6);
-        let mut obstacles: Vec<Box2> = Vec::new();
         // The base.
         let b = at(s.base);
         draw_base(root, b, pt(3.5)).map_err(e)?;
@@ -253,15 +271,11 @@ impl Fig2<'_> {
         let sizes: Vec<(i32, i32)> = texts
             .iter()
             .map(|t| {
-                area.estimate_text_size(t, &style)
+                root.estimate_text_size(t, &style)
                     .map(|(w, h)| (w as i32, h as i32))
             })
             .collect::<Result<_, _>>()
             .map_err(e)?;
-        let plot = chart.plotting_area();
-        let (px0, py0) = plot.get_base_pixel();
-        let (pw, ph) = plot.dim_in_pixel();
-        let bounds = (px0, py0, px0 + pw as i32, py0 + ph as i32);
         let boxes = place_labels(&anchors, &sizes, &obstacles, bounds, pt(5.0), pt(3.5));
         for ((text, &anchor), (bx, far)) in texts.iter().zip(&anchors).zip(boxes) {
             if far {
@@ -405,7 +419,7 @@ enum Symbol {
 }
 
 /// A UAV: a filled circle (selfish: a triangle), ringed when it leads.
-pub(super) fn draw_uav<DB: DrawingBackend>(
+fn draw_uav<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: (i32, i32),
     r: i32,
@@ -443,7 +457,7 @@ pub(super) fn draw_uav<DB: DrawingBackend>(
 }
 
 /// A target: a square, filled when done, crossed when failed, hollow otherwise.
-pub(super) fn draw_target<DB: DrawingBackend>(
+fn draw_target<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: (i32, i32),
     r: i32,
@@ -470,7 +484,7 @@ pub(super) fn draw_target<DB: DrawingBackend>(
 }
 
 /// The base: a black diamond.
-pub(super) fn draw_base<DB: DrawingBackend>(
+fn draw_base<DB: DrawingBackend>(
     area: &DrawingArea<DB, Shift>,
     p: (i32, i32),
     r: i32,

@@ -7,7 +7,7 @@
 //!
 //! Reads a [`Scene`] (plain data); must not depend on the renderer.
 
-use super::fig2::{draw_base, draw_target, draw_uav, place_labels, uav_label, Fig2};
+use super::fig2::Fig2;
 use crate::scene::Scene;
 use crate::study::plot::{font, pt, px, tick_label, ticks, Drawing, Width, GREY, TEXT_PT};
 use glam::DVec3;
@@ -145,52 +145,7 @@ impl Drawing for Fig2Oblique<'_> {
                 .map_err(e)?;
             }
         }
-        let mut anchors = Vec::new();
-        let mut texts = Vec::new();
-        let b = at(s.base);
-        draw_base(root, b, pt(3.5)).map_err(e)?;
-        obstacles.push((b.0 - pt(4.0), b.1 - pt(4.0), b.0 + pt(4.0), b.1 + pt(4.0)));
-        for t in &s.targets {
-            let p = at(t.position);
-            draw_target(root, p, pt(3.2), t.status).map_err(e)?;
-            obstacles.push((p.0 - pt(3.5), p.1 - pt(3.5), p.0 + pt(3.5), p.1 + pt(3.5)));
-            anchors.push(p);
-            texts.push(format!("T{}", t.id));
-        }
-        let r_uav = pt(2.6);
-        for u in &s.uavs {
-            let p = at(u.position);
-            let col = u.coalition.map_or(GREY, |t| fig2.coalition_color(t));
-            draw_uav(root, p, r_uav, col, u.leader, u.selfish).map_err(e)?;
-            let o = r_uav + pt(1.5);
-            obstacles.push((p.0 - o, p.1 - o, p.0 + o, p.1 + o));
-            anchors.push(p);
-            texts.push(uav_label(u));
-        }
-        let style = TextStyle::from(font(TEXT_PT)).pos(Pos::new(HPos::Left, VPos::Top));
-        let sizes: Vec<(i32, i32)> = texts
-            .iter()
-            .map(|t| {
-                root.estimate_text_size(t, &style)
-                    .map(|(w, h)| (w as i32, h as i32))
-            })
-            .collect::<Result<_, _>>()
-            .map_err(e)?;
-        let bounds = (0, 0, w as i32, h as i32);
-        let boxes = place_labels(&anchors, &sizes, &obstacles, bounds, pt(5.0), pt(3.5));
-        for ((text, &anchor), (bx, far)) in texts.iter().zip(&anchors).zip(boxes) {
-            if far {
-                let cx = anchor.0.clamp(bx.0, bx.2);
-                let cy = anchor.1.clamp(bx.1, bx.3);
-                root.draw(&PathElement::new(
-                    vec![anchor, (cx, cy)],
-                    BLACK.mix(0.5).stroke_width(pt(0.4) as u32),
-                ))
-                .map_err(e)?;
-            }
-            root.draw_text(text, &style, (bx.0, bx.1)).map_err(e)?;
-        }
-        Ok(())
+        fig2.draw_marks(root, &at, obstacles, (0, 0, w as i32, h as i32))
     }
 }
 
