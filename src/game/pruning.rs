@@ -305,25 +305,23 @@ impl Bounds {
         let key = |d: &Drop| d.credit + d.gain + d.penalty;
         by_key.sort_by(|&p, &q| key(&drops[q]).total_cmp(&key(&drops[p])).then(p.cmp(&q)));
         let clean = |d: &Drop| d.penalty == 0.0;
+        let after: Vec<f64> = drops.iter().map(|d| common.after(ctx, d)).collect();
         for &a in &others {
             let x = &drops[a];
             if !clean(x) {
                 continue;
             }
-            let own = common.after(ctx, x);
             for &b in &by_key {
                 if b == a {
                     continue;
                 }
                 let y = &drops[b];
-                if beaten(x.value.total + key(y) + own, &best) {
+                if beaten(x.value.total + key(y) + after[a], &best) {
                     break;
                 }
                 // A pair of two clean members is tried from the lower index only, and only when
                 // the bound from the other side allows it too.
-                if clean(y)
-                    && (y.u < x.u || beaten(y.value.total + key(x) + common.after(ctx, y), &best))
-                {
+                if clean(y) && (y.u < x.u || beaten(y.value.total + key(x) + after[b], &best)) {
                     continue;
                 }
                 evaluate(acc, x.u, y.u, &mut best, evaluations)?;
@@ -331,27 +329,23 @@ impl Bounds {
         }
         // Pairs of two members that each cost a penalty: bounded from either one, the other's
         // penalty left out (they may share it).
-        let max_plain = others
-            .iter()
-            .filter(|&&k| !clean(&drops[k]))
-            .map(|&k| drops[k].credit + drops[k].gain)
-            .fold(f64::NEG_INFINITY, f64::max);
         let costly: Vec<usize> = others
             .iter()
             .copied()
             .filter(|&k| !clean(&drops[k]))
             .collect();
+        let max_plain = costly
+            .iter()
+            .map(|&k| drops[k].credit + drops[k].gain)
+            .fold(f64::NEG_INFINITY, f64::max);
         for (i, &a) in costly.iter().enumerate() {
             let x = &drops[a];
-            if beaten(x.value.total + max_plain + common.after(ctx, x), &best) {
+            if beaten(x.value.total + max_plain + after[a], &best) {
                 continue;
             }
             for &b in &costly[i + 1..] {
                 let y = &drops[b];
-                if !beaten(
-                    x.value.total + y.credit + y.gain + common.after(ctx, x),
-                    &best,
-                ) {
+                if !beaten(x.value.total + y.credit + y.gain + after[a], &best) {
                     evaluate(acc, x.u, y.u, &mut best, evaluations)?;
                 }
             }
