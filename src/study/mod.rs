@@ -296,7 +296,7 @@ pub fn execute(
         }
         StudyConfig::Sweep(c) => {
             let study = sweep::SweepStudy::new(c.clone())?;
-            sweep::extend(c, dir)?;
+            sweep::extend(&study, dir)?;
             execute_study(&study, config, dir, opts)
         }
     }

@@ -319,11 +319,12 @@ fn extensible(old: &SweepConfig, new: &SweepConfig) -> bool {
             .eq(new.axes.iter().map(|a| &a.key))
 }
 
-/// Extends the sweep in `dir` (if it holds another, extensible one) to `config`: every run of
+/// Extends the sweep in `dir` (if it holds another, extensible one) to `new_study`: every run of
 /// the old grid that is also in the new one and whose file passes every check is re-stamped with
 /// its new index and fingerprint, and `study.json` becomes the new one. Returns how many runs
 /// were carried over. A folder with no study, or with this very one, is left as it is.
-pub fn extend(config: &SweepConfig, dir: &Path) -> Result<usize, StudyError> {
+pub fn extend(new_study: &SweepStudy, dir: &Path) -> Result<usize, StudyError> {
+    let config = &new_study.config;
     let path = dir.join("study.json");
     let Ok(text) = std::fs::read_to_string(&path) else {
         return Ok(0);
@@ -341,7 +342,6 @@ pub fn extend(config: &SweepConfig, dir: &Path) -> Result<usize, StudyError> {
     let old_fp = runs::fingerprint(&StudyConfig::Sweep(old.clone()));
     let new_fp = runs::fingerprint(&new_config);
     let old_study = SweepStudy::new(old.clone())?;
-    let new_study = SweepStudy::new(config.clone())?;
     let value_of = |s: &SweepStudy, p: usize| -> Vec<String> {
         s.assignments(p)
             .iter()
@@ -351,7 +351,7 @@ pub fn extend(config: &SweepConfig, dir: &Path) -> Result<usize, StudyError> {
     let new_index: BTreeMap<(Vec<String>, usize), usize> = (0..new_study.runs())
         .map(|i| {
             let (p, r) = new_study.place(i);
-            ((value_of(&new_study, p), r), i)
+            ((value_of(new_study, p), r), i)
         })
         .collect();
     // Read every reusable record first: old and new indices overlap.
