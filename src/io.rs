@@ -52,12 +52,14 @@ pub enum Contents {
     /// These file names (and the temporaries earlier versions left beside them: the name
     /// followed by `.part`, or by anything ending in `.tmp`).
     Files(&'static [&'static str]),
-    /// `PREFIX<digits>EXT`, e.g. `frame_0001.png`.
+    /// `PREFIX<digits>EXT`, e.g. `frame_0001.png`, and the files named in `also`.
     Numbered {
         /// Before the number.
         prefix: &'static str,
         /// After the number.
         ext: &'static str,
+        /// Other files of the output (e.g. `run.json`).
+        also: &'static [&'static str],
     },
 }
 
@@ -71,10 +73,13 @@ impl Contents {
                         rest == ".part" || (rest.starts_with('.') && rest.ends_with(".tmp"))
                     })
             }),
-            Contents::Numbered { prefix, ext } => name
-                .strip_prefix(prefix)
-                .and_then(|r| r.strip_suffix(ext))
-                .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit())),
+            Contents::Numbered { prefix, ext, also } => {
+                also.contains(&name)
+                    || name
+                        .strip_prefix(prefix)
+                        .and_then(|r| r.strip_suffix(ext))
+                        .is_some_and(|d| !d.is_empty() && d.bytes().all(|b| b.is_ascii_digit()))
+            }
         }
     }
 }
@@ -368,6 +373,7 @@ mod tests {
         assert!(OWN.owns("a.csv") && OWN.owns("a.csv.part") && OWN.owns("a.csv.12.0.tmp"));
         assert!(!OWN.owns("c.csv") && !OWN.owns("a.csvx") && !OWN.owns("a.csv.bak"));
         let frames = Contents::Numbered {
+            also: &[],
             prefix: "frame_",
             ext: ".png",
         };

@@ -1,7 +1,8 @@
 //! Issue 13, provenance: `run.json` alone repeats a run. `covey rerun DIR/run.json --out NEW`
 //! of a mission (with a seed and an override that only the resolved scenario keeps) and of a
 //! rounds run writes every file byte for byte as the first did, and `run.json` itself the same
-//! but for `argv`; a `run.json` whose scenario was edited is refused, naming the file.
+//! but for `argv`; so do a study folder (with and without a base scenario) and a frames folder
+//! (and a rerun of its rerun); a `run.json` whose scenario was edited is refused, naming the file.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -141,4 +142,138 @@ fn an_edited_run_json_is_refused() {
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("run.json: scenario_sha256 is "), "{err}");
+}
+
+/// Every file of `a` and `b` but the `timings*` ones (wall clock) is the same, `run.json`
+/// compared without `argv`; the `runs/` folders hold the same run files.
+fn same_study(a: &Path, b: &Path) {
+    let keep = |d: &Path| {
+        let t = tempfile::tempdir().unwrap();
+        for e in std::fs::read_dir(d).unwrap() {
+            let e = e.unwrap();
+            let name = e.file_name().to_string_lossy().into_owned();
+            if e.path().is_file() && !name.starts_with("timings") {
+                std::fs::copy(e.path(), t.path().join(&name)).unwrap();
+            }
+        }
+        t
+    };
+    for (a, b) in [
+        (a.to_path_buf(), b.to_path_buf()),
+        (a.join("runs"), b.join("runs")),
+    ] {
+        let (x, y) = (keep(&a), keep(&b));
+        same_outputs(x.path(), y.path());
+    }
+}
+
+#[test]
+fn a_study_folder_reruns_from_its_run_json_to_the_same_bytes() {
+    let tmp = tempfile::tempdir().unwrap();
+    for (study, args, base) in [
+        (
+            "sweep",
+            &[
+                "paper",
+                "--set",
+                "game.alpha1=0.1,0.3",
+                "--seeds",
+                "2",
+                "--mode",
+                "rounds",
+                "--rounds",
+                "3",
+            ][..],
+            true,
+        ),
+        (
+            "optimality",
+            &["--bidders", "4", "--instances", "2"][..],
+            false,
+        ),
+    ] {
+        let (a, b) = (
+            tmp.path().join(format!("{study}-a")),
+            tmp.path().join(format!("{study}-b")),
+        );
+        let mut line = vec!["study", study];
+        line.extend(args);
+        line.extend(["--quiet", "--out", a.to_str().unwrap()]);
+        ok(&line);
+        let record = a.join("run.json");
+        let v: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&record).unwrap()).unwrap();
+        let keys: Vec<&str> = v.as_object().unwrap().keys().map(String::as_str).collect();
+        for k in [
+            "covey_version",
+            "scenario",
+            "scenario_sha256",
+            "seed",
+            "method",
+            "argv",
+        ] {
+            assert!(keys.contains(&k), "{study}: run.json lacks {k}: {keys:?}");
+        }
+        assert_eq!(v["invocation"]["command"], "study", "{study}");
+        assert_eq!(v["invocation"]["study"]["study"], study);
+        assert_eq!(v["method"], serde_json::Value::Null, "{study}");
+        assert_eq!(
+            v["scenario"].is_object(),
+            base,
+            "{study}: {}",
+            v["scenario"]
+        );
+        assert_eq!(v["scenario_sha256"].is_string(), base, "{study}");
+        ok(&[
+            "rerun",
+            record.to_str().unwrap(),
+            "--quiet",
+            "--out",
+            b.to_str().unwrap(),
+        ]);
+        same_study(&a, &b);
+    }
+}
+
+#[cfg(feature = "render")]
+#[test]
+fn a_frames_folder_reruns_from_its_run_json_and_so_does_its_rerun() {
+    #[path = "common/gpu.rs"]
+    #[allow(dead_code)]
+    mod gpu;
+    if gpu::gpu().is_none() {
+        return;
+    }
+    let tmp = tempfile::tempdir().unwrap();
+    let dirs: Vec<_> = ["a", "b", "c"].iter().map(|d| tmp.path().join(d)).collect();
+    ok(&[
+        "render",
+        "paper",
+        "--seed",
+        "3",
+        "--every",
+        "2",
+        "--until",
+        "4",
+        "--size",
+        "64x36",
+        "--out-dir",
+        dirs[0].to_str().unwrap(),
+    ]);
+    for k in 1..3 {
+        ok(&[
+            "rerun",
+            dirs[k - 1].join("run.json").to_str().unwrap(),
+            "--out",
+            dirs[k].to_str().unwrap(),
+        ]);
+        same_outputs(&dirs[0], &dirs[k]);
+    }
+    let v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dirs[2].join("run.json")).unwrap()).unwrap();
+    assert_eq!(v["invocation"]["command"], "render");
+    assert_eq!(v["invocation"]["frames"], 3);
+    assert_eq!(v["seed"], 3);
+    assert_eq!(v["invocation"]["render_argv"][1], "render");
+    assert_eq!(v["argv"][1], "rerun");
 }

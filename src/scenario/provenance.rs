@@ -39,6 +39,23 @@ pub enum Invocation {
         /// The method compared on the same draws, if any.
         compare: Option<Method>,
     },
+    /// `covey render --every SECS --out-dir DIR`: a frame sequence. The frames' other settings
+    /// (mode, camera, size, …) are those of `render_argv`, which a rerun parses again.
+    Render {
+        /// Seconds of sim time (rounds mode: rounds) between frames.
+        every_s: f64,
+        /// Frames written.
+        frames: usize,
+        /// The `covey render` command line that drew them (`argv` itself, or for a rerun the
+        /// one it repeated).
+        render_argv: Vec<String>,
+    },
+    /// `covey study …`: the study's settings exactly as its folder's `study.json` holds them
+    /// (kept as JSON here: the study types live above the scenario layer).
+    Study {
+        /// `study.json`'s contents.
+        study: serde_json::Value,
+    },
 }
 
 /// The contents of `run.json`.
@@ -51,14 +68,15 @@ pub struct RunRecord {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub git_commit: Option<String>,
     /// The resolved scenario: the file as parsed, every default filled in, every override
-    /// applied.
-    pub scenario: ScenarioFile,
-    /// SHA-256 of `scenario` as compact JSON, lowercase hex.
-    pub scenario_sha256: String,
-    /// The scenario's seed (also in `scenario`).
+    /// applied; `null` for a study that builds its own scenarios (collisions, optimality,
+    /// scale, selfish: its `study` says how).
+    pub scenario: Option<ScenarioFile>,
+    /// SHA-256 of `scenario` as compact JSON, lowercase hex (`null` with it).
+    pub scenario_sha256: Option<String>,
+    /// The scenario's seed (also in `scenario`); a study's own seed for a study.
     pub seed: u64,
-    /// The formation method.
-    pub method: Method,
+    /// The formation method; `null` for a study (which compares the methods its `study` names).
+    pub method: Option<Method>,
     /// What the command was asked to do.
     pub invocation: Invocation,
     /// The command line, program name first.
@@ -79,7 +97,7 @@ pub enum ProvenanceError {
     /// The scenario does not hash to the recorded `scenario_sha256` (the file was edited).
     #[error(
         "{file}: scenario_sha256 is {recorded} but the scenario in the file hashes to {actual} \
-         (edit the scenario and delete scenario_sha256's value to rerun it anyway)"
+         (edit the scenario and set scenario_sha256 to null to rerun it anyway)"
     )]
     Hash {
         /// The file.
@@ -102,6 +120,17 @@ pub enum ProvenanceError {
     /// The recorded scenario does not validate.
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
+    /// A field this kind of run needs is `null` (a study's record has no single scenario or
+    /// method).
+    #[error("{file}: {field} is null, which a `{command}` record cannot be")]
+    Missing {
+        /// The file.
+        file: String,
+        /// The field.
+        field: &'static str,
+        /// The recorded command.
+        command: &'static str,
+    },
 }
 
 /// SHA-256 of `file` as compact JSON, lowercase hex.
@@ -124,13 +153,52 @@ impl RunRecord {
         RunRecord {
             covey_version: COVEY_VERSION.to_string(),
             git_commit: GIT_COMMIT.map(str::to_string),
-            scenario_sha256: scenario_sha256(&scenario.file),
-            scenario: scenario.file.clone(),
+            scenario_sha256: Some(scenario_sha256(&scenario.file)),
+            scenario: Some(scenario.file.clone()),
             seed: scenario.seed,
-            method,
+            method: Some(method),
             invocation,
             argv,
         }
+    }
+
+    /// The record of a study: its settings as `study.json` holds them, its base scenario
+    /// where it has one, its seed.
+    pub fn study(
+        study: serde_json::Value,
+        scenario: Option<&super::Scenario>,
+        seed: u64,
+        argv: Vec<String>,
+    ) -> RunRecord {
+        RunRecord {
+            covey_version: COVEY_VERSION.to_string(),
+            git_commit: GIT_COMMIT.map(str::to_string),
+            scenario_sha256: scenario.map(|s| scenario_sha256(&s.file)),
+            scenario: scenario.map(|s| s.file.clone()),
+            seed,
+            method: None,
+            invocation: Invocation::Study { study },
+            argv,
+        }
+    }
+
+    /// The name of the recorded command.
+    pub fn command(&self) -> &'static str {
+        match self.invocation {
+            Invocation::Run { .. } => "run",
+            Invocation::Rounds { .. } => "rounds",
+            Invocation::Render { .. } => "render",
+            Invocation::Study { .. } => "study",
+        }
+    }
+
+    /// The recorded method, which a `run`, `rounds` or `render` record must have.
+    pub fn method(&self, file: &str) -> Result<Method, ProvenanceError> {
+        self.method.ok_or(ProvenanceError::Missing {
+            file: file.to_string(),
+            field: "method",
+            command: self.command(),
+        })
     }
 
     /// `run.json`'s text: pretty JSON and a final newline.
@@ -145,19 +213,24 @@ impl RunRecord {
             file: file.to_string(),
             message: e.to_string(),
         })?;
-        let actual = scenario_sha256(&r.scenario);
-        if !r.scenario_sha256.is_empty() && r.scenario_sha256 != actual {
+        let Some(scenario) = &r.scenario else {
+            return Ok(r);
+        };
+        let actual = scenario_sha256(scenario);
+        let recorded = r.scenario_sha256.clone().unwrap_or_default();
+        if !recorded.is_empty() && recorded != actual {
             return Err(ProvenanceError::Hash {
                 file: file.to_string(),
-                recorded: r.scenario_sha256,
+                recorded,
                 actual,
             });
         }
-        if r.seed != r.scenario.scenario.seed {
+        let study = matches!(r.invocation, Invocation::Study { .. });
+        if !study && r.seed != scenario.scenario.seed {
             return Err(ProvenanceError::Seed {
                 file: file.to_string(),
                 seed: r.seed,
-                scenario_seed: r.scenario.scenario.seed,
+                scenario_seed: scenario.scenario.seed,
             });
         }
         Ok(r)
@@ -166,10 +239,12 @@ impl RunRecord {
     /// The recorded scenario, validated and built as [`super::from_file`] does; `file` names
     /// `run.json` in errors.
     pub fn scenario(&self, file: &str) -> Result<super::Scenario, ProvenanceError> {
-        Ok(super::from_file(
-            self.scenario.clone(),
-            &format!("{file}: scenario"),
-        )?)
+        let recorded = self.scenario.clone().ok_or(ProvenanceError::Missing {
+            file: file.to_string(),
+            field: "scenario",
+            command: self.command(),
+        })?;
+        Ok(super::from_file(recorded, &format!("{file}: scenario"))?)
     }
 }
 

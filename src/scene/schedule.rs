@@ -9,10 +9,11 @@ use super::Scene;
 use crate::io::Contents;
 use std::ops::Range;
 
-/// The files of a `covey render --out-dir` folder: `frame_<digits>.png`.
+/// The files of a `covey render --out-dir` folder: `frame_<digits>.png` and `run.json`.
 pub const FRAME_FILES: Contents = Contents::Numbered {
     prefix: "frame_",
     ext: ".png",
+    also: &["run.json"],
 };
 
 /// The file name of frame `number` (0-based) of `count`: `frame_0001.png` on, the number

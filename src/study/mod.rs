@@ -27,6 +27,7 @@ mod merge;
 pub mod optimality;
 pub mod paper;
 pub mod plot;
+mod provenance;
 pub mod runs;
 pub mod scale;
 pub mod selfish;
@@ -34,6 +35,7 @@ pub mod stats;
 pub mod sweep;
 
 pub use merge::merge;
+pub use provenance::write_run_json;
 pub use runs::{BadRun, Redone};
 
 use crate::io::write_atomic;

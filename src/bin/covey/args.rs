@@ -37,8 +37,8 @@ pub enum Command {
     /// Writes DIR/events.jsonl, timeseries.csv, tasks.csv, members.csv, trajectories.csv,
     /// summary.json and run.json.
     Run(RunArgs),
-    /// Repeat a `run` or `rounds` from its run.json alone: the same scenario, seed, method and
-    /// options give the same files.
+    /// Repeat a `run`, `rounds`, `render --out-dir` or study from its run.json alone: the same
+    /// scenario, seed, method and options (a study's settings) give the same files.
     Rerun(RerunArgs),
     /// Solve one formation problem given as JSON; the coalitions go to stdout as JSON.
     Solve {
@@ -79,7 +79,8 @@ pub enum ScenarioAction {
 /// `covey rounds`.
 #[derive(clap::Args)]
 pub struct RoundsArgs {
-    /// Scenario file (`paper` for the embedded paper scenario).
+    /// Scenario file (`paper`, the default, for the embedded paper scenario).
+    #[arg(default_value = "paper")]
     pub scenario: String,
     /// Number of operation rounds.
     #[arg(long, default_value_t = 30)]
@@ -125,7 +126,7 @@ pub enum Switch {
 /// `covey rerun`.
 #[derive(clap::Args)]
 pub struct RerunArgs {
-    /// The run.json of an earlier `run` or `rounds` output folder.
+    /// The run.json of an earlier `run`, `rounds`, `render --out-dir` or study output folder.
     pub file: PathBuf,
     /// Output folder (required, so the original is never overwritten).
     #[arg(long)]
@@ -138,7 +139,8 @@ pub struct RerunArgs {
 /// `covey run`.
 #[derive(clap::Args)]
 pub struct RunArgs {
-    /// Scenario file (`paper` for the embedded paper scenario).
+    /// Scenario file (`paper`, the default, for the embedded paper scenario).
+    #[arg(default_value = "paper")]
     pub scenario: String,
     /// Stop at this sim time, seconds (default: the scenario's mission.duration_s).
     #[arg(long)]
@@ -265,6 +267,13 @@ pub struct SourceArgs {
     /// Leave out the labels.
     #[arg(long)]
     pub no_labels: bool,
+    /// The scenario to use instead of loading `scenario` (`covey rerun` of a frames folder:
+    /// the one its run.json recorded).
+    #[arg(skip)]
+    pub preloaded: Option<covey::scenario::Scenario>,
+    /// The `covey render` command line a rerun repeats (recorded again in its run.json).
+    #[arg(skip)]
+    pub render_argv: Option<Vec<String>>,
 }
 
 /// `covey render`.

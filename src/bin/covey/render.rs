@@ -6,14 +6,22 @@ use crate::interrupt::Stop;
 use crate::{load_scenario, BadInput};
 use covey::io::Staged;
 use covey::render::{self, DrawOptions, Gpu, Headless};
+use covey::scenario::provenance::{Invocation, RunRecord, RUN_JSON};
+use covey::scenario::Scenario;
 use covey::scene::{self, FrameSchedule, SceneSource, When};
 
-/// Builds the scene source of `a`, producing scenes up to at least `min_time_s`.
-fn source(a: &SourceArgs, min_time_s: Option<f64>) -> anyhow::Result<Box<dyn SceneSource>> {
-    let name = a.scenario.as_deref().ok_or_else(|| {
-        BadInput("a scenario is required (a file, or `paper` for the embedded one)".into())
-    })?;
-    let mut s = load_scenario(name)?;
+/// The scene source of `a`, producing scenes up to at least `min_time_s`, and the scenario it
+/// flies (every override applied).
+fn source(
+    a: &SourceArgs,
+    min_time_s: Option<f64>,
+) -> anyhow::Result<(Box<dyn SceneSource>, Scenario)> {
+    let mut s = match &a.preloaded {
+        Some(s) => s.clone(),
+        None => load_scenario(a.scenario.as_deref().ok_or_else(|| {
+            BadInput("a scenario is required (a file, or `paper` for the embedded one)".into())
+        })?)?,
+    };
     if let Some(seed) = a.seed {
         s = s.with_seed(seed);
     }
@@ -44,9 +52,8 @@ fn source(a: &SourceArgs, min_time_s: Option<f64>) -> anyhow::Result<Box<dyn Sce
                 method: a.method,
                 threads: 1,
             };
-            Ok(Box::new(covey::mission::MissionScenes::new(
-                &s, options, a.frame_s, until,
-            )))
+            let src = covey::mission::MissionScenes::new(&s, options, a.frame_s, until);
+            Ok((Box::new(src), s))
         }
         SourceMode::Rounds => {
             let need = min_time_s.map_or(1, |t| (t.ceil() as u32).max(1));
@@ -60,9 +67,8 @@ fn source(a: &SourceArgs, min_time_s: Option<f64>) -> anyhow::Result<Box<dyn Sce
                 ))
                 .into());
             }
-            Ok(Box::new(covey::rounds::RoundScenes::new(
-                s, a.method, rounds,
-            )))
+            let src = covey::rounds::RoundScenes::new(s.clone(), a.method, rounds);
+            Ok((Box::new(src), s))
         }
     }
 }
@@ -106,7 +112,7 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     }
     // Without --every, one frame at --at: fly no further than that.
     let at = a.at;
-    let mut src = source(&a.source, at)?;
+    let (mut src, scenario) = source(&a.source, at)?;
     let when =
         match (a.every, at) {
             (Some(every), _) => When::Every(every),
@@ -178,6 +184,21 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         for n in 0..count {
             st.rename(&format!("{n}.png"), &scene::frame_file_name(n, count))?;
         }
+        let record = RunRecord::new(
+            &scenario,
+            a.source.method,
+            Invocation::Render {
+                every_s: a.every.unwrap_or(0.0),
+                frames: count,
+                render_argv: a
+                    .source
+                    .render_argv
+                    .clone()
+                    .unwrap_or_else(crate::run::argv),
+            },
+            crate::run::argv(),
+        );
+        st.write(RUN_JSON, record.json())?;
         st.commit()?;
     }
     match &a.out_dir {
@@ -266,7 +287,7 @@ pub fn view(a: crate::args::ViewArgs) -> anyhow::Result<()> {
     if a.frames == Some(0) {
         return Err(BadInput("--frames must be at least 1".into()).into());
     }
-    let src = source(&a.source, a.at)?;
+    let (src, _) = source(&a.source, a.at)?;
     let opts = options(&a.source, src.continuous());
     covey::window::run(covey::window::ViewConfig {
         source: src,

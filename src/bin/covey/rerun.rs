@@ -1,6 +1,7 @@
-//! `covey rerun DIR/run.json --out NEW`: repeat a `run` or `rounds` from its provenance file
-//! alone. The scenario is the one recorded (checked against its SHA-256), so the same covey
-//! version writes the same bytes.
+//! `covey rerun DIR/run.json --out NEW`: repeat a `run`, `rounds`, `render --out-dir` or study
+//! from its provenance file alone. The scenario is the one recorded (checked against its
+//! SHA-256), a study's settings are the ones recorded, so the same covey version writes the
+//! same bytes.
 
 use crate::args::RerunArgs;
 use crate::rounds::{play, RoundsPlan};
@@ -24,20 +25,34 @@ pub fn run(a: RerunArgs) -> anyhow::Result<()> {
             ),
         );
     }
-    let s = record
-        .scenario(&name)
-        .map_err(|e| BadInput(e.to_string()))?;
-    match record.invocation {
-        Invocation::Run {
+    let bad = |e: covey::scenario::provenance::ProvenanceError| BadInput(e.to_string());
+    let scenario = || record.scenario(&name).map_err(bad);
+    let method = || record.method(&name).map_err(bad);
+    match &record.invocation {
+        Invocation::Study { study } => {
+            let config: covey::study::StudyConfig = serde_json::from_value(study.clone())
+                .map_err(|e| BadInput(format!("{name}: invocation.study: {e}")))?;
+            return crate::study::exec(
+                config,
+                &crate::args::Common {
+                    out: a.out,
+                    shard: None,
+                    threads: None,
+                    seed: None,
+                    quiet: a.quiet,
+                },
+            );
+        }
+        &Invocation::Run {
             until_s,
             trajectories,
         } => fly(
-            &s,
+            &scenario()?,
             MissionArgs {
                 until: until_s,
                 out: a.out,
                 options: RunOptions {
-                    method: record.method,
+                    method: method()?,
                     threads: 1,
                 },
                 trajectories,
@@ -45,15 +60,57 @@ pub fn run(a: RerunArgs) -> anyhow::Result<()> {
                 quiet: a.quiet,
             },
         ),
-        Invocation::Rounds { rounds, compare } => play(
-            &s,
+        &Invocation::Rounds { rounds, compare } => play(
+            &scenario()?,
             RoundsPlan {
                 rounds,
-                method: record.method,
+                method: method()?,
                 compare,
                 out: a.out,
                 quiet: a.quiet,
             },
         ),
+        Invocation::Render { render_argv, .. } => render(render_argv, scenario()?, a.out, &name),
     }
+}
+
+/// A frames folder again: its command line parsed anew, the recorded scenario in place of the
+/// one it names, the frames into `out`.
+#[cfg(feature = "render")]
+fn render(
+    argv: &[String],
+    s: covey::scenario::Scenario,
+    out: std::path::PathBuf,
+    name: &str,
+) -> anyhow::Result<()> {
+    use clap::Parser as _;
+    let cli = crate::args::Cli::try_parse_from(argv).map_err(|e| {
+        BadInput(format!(
+            "{name}: render_argv is not a covey command line: {e}"
+        ))
+    })?;
+    let Some(crate::args::Command::Render(mut r)) = cli.command else {
+        return Err(BadInput(format!(
+            "{name}: render_argv is not a `covey render` command line"
+        ))
+        .into());
+    };
+    r.source.preloaded = Some(s);
+    r.source.render_argv = Some(argv.to_vec());
+    r.out_dir = Some(out);
+    crate::render::render(*r)
+}
+
+/// A frames folder needs the renderer.
+#[cfg(not(feature = "render"))]
+fn render(
+    _argv: &[String],
+    _s: covey::scenario::Scenario,
+    _out: std::path::PathBuf,
+    name: &str,
+) -> anyhow::Result<()> {
+    Err(BadInput(format!(
+        "{name} records a `covey render`, and this covey was built without the `render` feature"
+    ))
+    .into())
 }

@@ -10,7 +10,8 @@ use covey::study::{
 };
 use std::path::Path;
 
-fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
+/// Runs `config` into `c.out` as `c` asks and says what it did.
+pub fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
     if let Some(n) = c.threads {
         crate::check_threads(n)?;
     }
@@ -20,8 +21,19 @@ fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
         progress: !c.quiet,
         stop_after: None,
     };
-    let r = study::execute(&config, &c.out, &opts).map_err(err)?;
+    let mut r = study::execute(&config, &c.out, &opts).map_err(err)?;
+    stamp(&mut r, &c.out)?;
     report(&r, &c.out)
+}
+
+/// A finished study (its outputs written) gets its `run.json`; a shard or a stopped run does
+/// not (the folder is not the study's yet).
+fn stamp(r: &mut study::ExecReport, out: &Path) -> anyhow::Result<()> {
+    if !r.outputs.is_empty() {
+        let path = study::write_run_json(out, crate::run::argv()).map_err(err)?;
+        r.outputs.push(path);
+    }
+    Ok(())
 }
 
 fn report(r: &study::ExecReport, out: &Path) -> anyhow::Result<()> {
@@ -186,7 +198,8 @@ pub fn run(cmd: StudyCommand) -> anyhow::Result<()> {
                 threads,
                 ..Default::default()
             };
-            let r = study::merge(&inputs, &out, &opts).map_err(err)?;
+            let mut r = study::merge(&inputs, &out, &opts).map_err(err)?;
+            stamp(&mut r, &out)?;
             report(&r, &out)
         }
     }
