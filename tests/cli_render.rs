@@ -23,7 +23,8 @@ fn stderr(o: &Output) -> String {
 }
 
 /// Renders the paper scenario with `extra` flags, a 64x36 frame every 2 s, into `seq`; returns the
-/// file names written, sorted.
+/// frame file names written, sorted (after checking that the folder's other file is its
+/// `run.json`).
 fn every_2s(seq: &std::path::Path, extra: &[&str]) -> Vec<String> {
     let mut args = vec!["render", "paper"];
     args.extend(extra);
@@ -36,6 +37,8 @@ fn every_2s(seq: &std::path::Path, extra: &[&str]) -> Vec<String> {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
+    assert_eq!(names.last().map(String::as_str), Some("run.json"), "{names:?}");
+    names.pop();
     names
 }
 

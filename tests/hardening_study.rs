@@ -60,7 +60,8 @@ fn optimality(out: &Path, extra: &[&str]) -> Output {
 }
 
 /// Every deterministic file under `dir` (relative path → bytes): names starting with `timings`
-/// (wall-clock) and `shard-` (a shard's own list) left out.
+/// (wall-clock) and `shard-` (a shard's own list) left out, `run.json` without its `argv` (the
+/// command line that finished the study, which names its own `--out` and `--shard`).
 fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
     let mut out = BTreeMap::new();
     let mut stack = vec![dir.to_path_buf()];
@@ -72,7 +73,13 @@ fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
                 stack.push(p);
             } else if !name.starts_with("timings") && !name.starts_with("shard-") {
                 let rel = p.strip_prefix(dir).unwrap().display().to_string();
-                out.insert(rel, std::fs::read(&p).unwrap());
+                let mut bytes = std::fs::read(&p).unwrap();
+                if name == "run.json" {
+                    let mut v: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+                    v.as_object_mut().unwrap().remove("argv");
+                    bytes = serde_json::to_vec(&v).unwrap();
+                }
+                out.insert(rel, bytes);
             }
         }
     }
