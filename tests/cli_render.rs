@@ -37,7 +37,11 @@ fn every_2s(seq: &std::path::Path, extra: &[&str]) -> Vec<String> {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     names.sort();
-    assert_eq!(names.last().map(String::as_str), Some("run.json"), "{names:?}");
+    assert_eq!(
+        names.last().map(String::as_str),
+        Some("run.json"),
+        "{names:?}"
+    );
     names.pop();
     names
 }

@@ -10,9 +10,11 @@
 //!
 //! This module knows nothing of the game, the mission's states or rendering.
 
+mod avoidance;
 mod flight;
 mod settings;
 
+pub use avoidance::{Agent, Orca};
 pub use flight::{thrust, FlightLimits};
 pub use settings::PhysicsSettings;
 

@@ -57,6 +57,28 @@ pub enum CollisionPolicy {
     Disable,
 }
 
+/// How a UAV's desired velocity is adjusted against its neighbours before the controller.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Avoidance {
+    /// Not at all: each UAV flies straight for its setpoint.
+    #[default]
+    None,
+    /// ORCA, optimal reciprocal collision avoidance (the `dodgy_3d` crate), against the
+    /// `orca_max_neighbours` nearest UAVs within `orca_neighbour_radius_m`.
+    Orca,
+}
+
+impl Avoidance {
+    /// The name used in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Avoidance::None => "none",
+            Avoidance::Orca => "orca",
+        }
+    }
+}
+
 impl SearchPattern {
     /// The name used in scenario files.
     pub fn name(self) -> &'static str {
@@ -101,6 +123,17 @@ pub struct MissionSettings {
     pub service_time_s: f64,
     /// `"count"` or `"disable"`.
     pub collisions: CollisionPolicy,
+    /// With `collisions = "disable"`, only a contact whose normal speed at impact exceeds this
+    /// disables the UAVs in it, m/s (0: every contact; a slower graze is counted only).
+    pub disable_above_mps: f64,
+    /// `"none"` or `"orca"`: how desired velocities are adjusted against neighbours.
+    pub avoidance: Avoidance,
+    /// ORCA's time horizon: collisions within this many seconds are avoided.
+    pub orca_time_horizon_s: f64,
+    /// ORCA considers UAVs whose hulls are within this of a UAV's hull, metres.
+    pub orca_neighbour_radius_m: f64,
+    /// … and at most this many of them, the nearest.
+    pub orca_max_neighbours: u32,
     /// A near miss: two UAV hulls closer than this without touching, metres.
     pub safety_distance_m: f64,
     /// Proposals reach UAVs within this distance of the leader, metres (0: unlimited, the
@@ -135,6 +168,11 @@ impl Default for MissionSettings {
             arrival_radius_m: 1.5,
             service_time_s: 2.0,
             collisions: CollisionPolicy::Count,
+            disable_above_mps: 0.0,
+            avoidance: Avoidance::None,
+            orca_time_horizon_s: 2.0,
+            orca_neighbour_radius_m: 15.0,
+            orca_max_neighbours: 10,
             safety_distance_m: 2.0,
             comms_range_m: 0.0,
             replenish: false,
@@ -163,6 +201,7 @@ impl MissionSettings {
             ("service_time_s", self.service_time_s),
             ("comms_range_m", self.comms_range_m),
             ("field_margin_m", self.field_margin_m),
+            ("disable_above_mps", self.disable_above_mps),
         ] {
             if !non_negative(x) {
                 errs.push((key, "a finite number ≥ 0").into());
@@ -179,6 +218,15 @@ impl MissionSettings {
         }
         if !positive(self.trajectory_interval_s) {
             errs.push(("trajectory_interval_s", "a finite number > 0").into());
+        }
+        if !(positive(self.orca_time_horizon_s) && self.orca_time_horizon_s <= 60.0) {
+            errs.push(("orca_time_horizon_s", "seconds in (0, 60]").into());
+        }
+        if !(positive(self.orca_neighbour_radius_m) && self.orca_neighbour_radius_m <= 1000.0) {
+            errs.push(("orca_neighbour_radius_m", "metres in (0, 1000]").into());
+        }
+        if !(1..=64).contains(&self.orca_max_neighbours) {
+            errs.push(("orca_max_neighbours", "an integer in 1..=64").into());
         }
         if self.max_attempts_per_target == 0 {
             errs.push(("max_attempts_per_target", "an integer ≥ 1").into());
