@@ -1,6 +1,7 @@
 //! The flight controller: a cascaded P (position) / P (velocity) loop with speed, climb and
 //! acceleration limits, whose output is the force the rotors apply (gravity compensated).
-//! Pure: a function of the body's state and the setpoint.
+//! Pure: a function of the body's state and the setpoint. Its position stage,
+//! [`desired_velocity`], is shared with the quadrotor model's controller.
 
 use glam::DVec3;
 
@@ -23,11 +24,10 @@ pub struct FlightLimits {
     pub gravity_mps2: f64,
 }
 
-/// The force that steers a body at `position` moving at `velocity` towards `setpoint`:
-/// `v* = k_p (setpoint − p)` limited to `speed_mps` horizontally and `climb_mps` vertically,
-/// `a = k_v (v* − v)` limited to `accel_mps2`, `F = m (a + g ẑ)`. A non-finite result (a gain
-/// that overflows) is returned as is; the caller reports it as a fault.
-pub fn thrust(position: DVec3, velocity: DVec3, setpoint: DVec3, l: &FlightLimits) -> DVec3 {
+/// The position loop alone, the first stage of [`thrust`] and of the quadrotor's controller:
+/// `v* = k_p (setpoint − p)` limited to `speed_mps` horizontally and `climb_mps` vertically
+/// (m/s, world frame). Only `position_gain`, `speed_mps` and `climb_mps` of `l` are read.
+pub fn desired_velocity(position: DVec3, setpoint: DVec3, l: &FlightLimits) -> DVec3 {
     let error = setpoint - position;
     let mut v = error * l.position_gain;
     let horizontal = v.truncate().length();
@@ -37,6 +37,15 @@ pub fn thrust(position: DVec3, velocity: DVec3, setpoint: DVec3, l: &FlightLimit
         v.y *= s;
     }
     v.z = v.z.clamp(-l.climb_mps, l.climb_mps);
+    v
+}
+
+/// The force that steers a body at `position` moving at `velocity` towards `setpoint`:
+/// `v* = k_p (setpoint − p)` limited to `speed_mps` horizontally and `climb_mps` vertically,
+/// `a = k_v (v* − v)` limited to `accel_mps2`, `F = m (a + g ẑ)`. A non-finite result (a gain
+/// that overflows) is returned as is; the caller reports it as a fault.
+pub fn thrust(position: DVec3, velocity: DVec3, setpoint: DVec3, l: &FlightLimits) -> DVec3 {
+    let v = desired_velocity(position, setpoint, l);
     let mut a = (v - velocity) * l.velocity_gain;
     let n = a.length();
     if n > l.accel_mps2 {

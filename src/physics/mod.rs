@@ -10,15 +10,26 @@
 //!
 //! This module knows nothing of the game, the mission's states or rendering.
 
+mod airframe;
+mod body;
+mod contact;
 mod flight;
+mod quadrotor;
 mod settings;
 
-pub use flight::{thrust, FlightLimits};
+pub use airframe::{Airframe, QuadGains, AIRFRAME_NAMES};
+pub use body::{BodyModel, UavBody, UavSpec};
+pub use contact::{Contact, Impact, Owner, Part};
+pub use flight::{desired_velocity, thrust, FlightLimits};
+pub use quadrotor::{
+    mix, motor_step, rotor_position_m, rotor_spin, tilt_rad, yaw_rad, QuadController, QuadState,
+    RotorCommand,
+};
 pub use settings::PhysicsSettings;
 
+use contact::Collector;
 use glam::{DVec3, Vec3};
 use rapier3d::prelude::*;
-use std::sync::Mutex;
 
 /// Thrust changes below this, per kg of the UAV's mass (newtons), are not sent to Rapier:
 /// 1e-3 N/kg is 1e-4 g, far under any controller's resolution.
@@ -31,105 +42,35 @@ const GROUP_UAV: Group = Group::GROUP_1;
 const GROUP_GROUND: Group = Group::GROUP_2;
 const GROUP_SENSOR: Group = Group::GROUP_3;
 
-/// What a collider belongs to, stored in its `user_data`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Owner {
-    /// UAV at this index of the world's UAV list.
-    Uav(usize),
-    /// The sensor of the target at this index of the world's target list.
-    Target(usize),
-    /// The ground.
-    Ground,
-    /// The base station's mast.
-    Base,
-}
-
-impl Owner {
-    fn encode(self) -> u128 {
-        match self {
-            Owner::Uav(i) => (1u128 << 64) | i as u128,
-            Owner::Target(i) => (2u128 << 64) | i as u128,
-            Owner::Ground => 3u128 << 64,
-            Owner::Base => 4u128 << 64,
-        }
-    }
-    fn decode(d: u128) -> Option<Owner> {
-        let i = (d & u64::MAX as u128) as usize;
-        match d >> 64 {
-            1 => Some(Owner::Uav(i)),
-            2 => Some(Owner::Target(i)),
-            3 => Some(Owner::Ground),
-            4 => Some(Owner::Base),
-            _ => None,
-        }
-    }
-}
-
-/// A contact or sensor change reported by Rapier during a step, with its owners in a fixed
-/// order (smaller first).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Contact {
-    /// Two UAV hulls started touching.
-    UavUav(usize, usize),
-    /// A UAV touched the ground.
-    UavGround(usize),
-    /// A UAV touched the base station's mast.
-    UavBase(usize),
-    /// A UAV entered the sensor ball of a target.
-    SensorEnter { target: usize, uav: usize },
-    /// A UAV left the sensor ball of a target.
-    SensorExit { target: usize, uav: usize },
-}
-
-/// A UAV body to create.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct UavBody {
-    /// Starting position, metres.
-    pub position: DVec3,
-    /// Collider radius, metres.
-    pub radius_m: f64,
-    /// Mass, kg.
-    pub mass_kg: f64,
-}
-
-#[derive(Default)]
-struct Collector(Mutex<Vec<CollisionEvent>>);
-
-impl EventHandler for Collector {
-    fn handle_collision_event(
-        &self,
-        _bodies: &RigidBodySet,
-        _colliders: &ColliderSet,
-        event: CollisionEvent,
-        _contact_pair: Option<&ContactPair>,
-    ) {
-        self.0.lock().unwrap_or_else(|e| e.into_inner()).push(event);
-    }
-    fn handle_contact_force_event(
-        &self,
-        _dt: Real,
-        _bodies: &RigidBodySet,
-        _colliders: &ColliderSet,
-        _contact_pair: &ContactPair,
-        _total_force_magnitude: Real,
-    ) {
-    }
-    fn handle_soft_body_tear_event(&self, _soft_bodies: &SoftBodySet, _event: &SoftBodyTearEvent) {}
-}
-
 /// The Rapier world of a mission.
 pub struct World {
     world: PhysicsWorld,
     uav_bodies: Vec<RigidBodyHandle>,
     uav_mass_kg: Vec<f32>,
+    airframes: Vec<Option<Airframe>>,
+    hull_radius_m: Vec<f64>,
+    rotor_thrust_n: Vec<[f64; 4]>,
     applied: Vec<Vec3>,
     forces_sent: u64,
     target_bodies: Vec<Option<RigidBodyHandle>>,
     collector: Collector,
     contacts: Vec<Contact>,
+    impacts: Vec<Option<Impact>>,
+    pending: Vec<(Contact, Impact)>,
+    settled: Vec<(Contact, Impact)>,
     quarantined: Vec<usize>,
     settings: PhysicsSettings,
     steps: u64,
+}
+
+/// The owners of a UAV contact, smaller first; `None` for a sensor change.
+fn contact_owners(c: Contact) -> Option<(Owner, Owner)> {
+    match c {
+        Contact::UavUav(x, y) => Some((Owner::Uav(x), Owner::Uav(y))),
+        Contact::UavGround(x) => Some((Owner::Uav(x), Owner::Ground)),
+        Contact::UavBase(x) => Some((Owner::Uav(x), Owner::Base)),
+        Contact::SensorEnter { .. } | Contact::SensorExit { .. } => None,
+    }
 }
 
 fn v32(p: DVec3) -> Vec3 {
@@ -140,6 +81,14 @@ impl World {
     /// A world with the ground under a field of horizontal radius `field_radius_m` and one
     /// body per entry of `uavs` (index = position in `uavs`).
     pub fn new(settings: &PhysicsSettings, field_radius_m: f64, uavs: &[UavBody]) -> World {
+        let specs: Vec<UavSpec> = uavs.iter().map(|&u| UavSpec::from(u)).collect();
+        World::with_models(settings, field_radius_m, &specs)
+    }
+
+    /// A world with the ground under a field of horizontal radius `field_radius_m` and one
+    /// UAV per entry of `uavs`, each of its own body model (index = position in `uavs`). Every
+    /// airframe must have passed [`Airframe::check`].
+    pub fn with_models(settings: &PhysicsSettings, field_radius_m: f64, uavs: &[UavSpec]) -> World {
         let mut world = PhysicsWorld::new();
         world.gravity = Vec3::new(0.0, 0.0, -(settings.gravity_mps2 as f32));
         world.integration_parameters.dt = settings.dt_s as f32;
@@ -167,35 +116,24 @@ impl World {
             world,
             uav_bodies: Vec::with_capacity(uavs.len()),
             uav_mass_kg: Vec::with_capacity(uavs.len()),
+            airframes: Vec::with_capacity(uavs.len()),
+            hull_radius_m: Vec::with_capacity(uavs.len()),
+            rotor_thrust_n: vec![[0.0; 4]; uavs.len()],
             applied: vec![Vec3::ZERO; uavs.len()],
             forces_sent: 0,
             target_bodies: Vec::new(),
             collector: Collector::default(),
             contacts: Vec::new(),
+            impacts: Vec::new(),
+            pending: Vec::new(),
+            settled: Vec::new(),
             quarantined: Vec::new(),
             settings: *settings,
             steps: 0,
         };
         for (i, u) in uavs.iter().enumerate() {
-            let body = RigidBodyBuilder::dynamic()
-                .translation(v32(u.position))
-                .lock_rotations()
-                .ccd_enabled(settings.ccd)
-                .build();
-            let h = w.world.insert_body(body);
-            let collider = ColliderBuilder::ball(u.radius_m as f32)
-                .mass(u.mass_kg as f32)
-                .collision_groups(InteractionGroups::new(
-                    GROUP_UAV,
-                    GROUP_UAV | GROUP_GROUND | GROUP_SENSOR,
-                    InteractionTestMode::And,
-                ))
-                .active_events(ActiveEvents::COLLISION_EVENTS)
-                .user_data(Owner::Uav(i).encode())
-                .build();
-            w.world.insert_collider(collider, Some(h));
-            w.uav_bodies.push(h);
-            w.uav_mass_kg.push(u.mass_kg as f32);
+            let r = w.insert_uav(i, u);
+            w.hull_radius_m.push(r);
         }
         w
     }
@@ -327,34 +265,93 @@ impl World {
     /// Cuts UAV `i`'s thrust: it falls under gravity from now on.
     pub fn cut_thrust(&mut self, i: usize) {
         self.applied[i] = Vec3::ZERO;
+        self.rotor_thrust_n[i] = [0.0; 4];
         self.world.bodies[self.uav_bodies[i]].reset_forces(true);
     }
 
-    /// Sets every UAV's force to what holds it against gravity (the bare-Rapier baseline).
+    /// Sets every UAV's force to what holds it against gravity (the bare-Rapier baseline); a
+    /// quadrotor gets its hover thrust on each rotor (through its motor lag).
     pub fn hover_all(&mut self) {
         let g = self.settings.gravity_mps2;
         for i in 0..self.uav_bodies.len() {
-            let m = self.uav_mass_kg(i);
-            self.set_force(i, DVec3::new(0.0, 0.0, m * g));
+            match self.airframes[i]
+                .as_ref()
+                .map(|a| a.hover_thrust_per_rotor_n(g))
+            {
+                Some(f) => {
+                    self.set_rotor_thrusts(i, [f; 4]);
+                }
+                None => {
+                    let m = self.uav_mass_kg(i);
+                    self.set_force(i, DVec3::new(0.0, 0.0, m * g));
+                }
+            }
         }
     }
 
-    /// Advances one step and gathers what Rapier reported, in a fixed order.
+    /// Advances one step and gathers what Rapier reported, in a fixed order: the contacts and
+    /// sensor changes sorted, one entry per owner pair (a quadrotor's several colliders touching
+    /// the same thing in one step are one contact), each started contact with its [`Impact`].
     pub fn step(&mut self) {
         self.world.step_with_events(&(), &self.collector);
         self.steps += 1;
-        let mut raw =
-            std::mem::take(&mut *self.collector.0.lock().unwrap_or_else(|e| e.into_inner()));
-        self.contacts.clear();
-        for e in raw.drain(..) {
-            let owner = |h: ColliderHandle| {
-                self.world
-                    .colliders
-                    .get(h)
-                    .and_then(|c| Owner::decode(c.user_data))
-            };
-            let (a, b) = match (owner(e.collider1()), owner(e.collider2())) {
-                (Some(a), Some(b)) => (a.min(b), a.max(b)),
+        let raw = std::mem::take(
+            &mut *self
+                .collector
+                .events
+                .lock()
+                .unwrap_or_else(|e| e.into_inner()),
+        );
+        let forces = std::mem::take(
+            &mut *self
+                .collector
+                .forces
+                .lock()
+                .unwrap_or_else(|e| e.into_inner()),
+        );
+        let colliders = &self.world.colliders;
+        let tag = |h: ColliderHandle| {
+            colliders.get(h).and_then(|c| {
+                Some((
+                    Owner::decode(c.user_data)?,
+                    Owner::decode_part(c.user_data)?,
+                ))
+            })
+        };
+        // Total contact force per owner pair this step, sorted by pair.
+        let mut pair_force: Vec<((Owner, Owner), f64)> = forces
+            .iter()
+            .filter_map(|&(h1, h2, f)| {
+                let (a, b) = (tag(h1)?.0, tag(h2)?.0);
+                Some(((a.min(b), a.max(b)), f64::from(f)))
+            })
+            .collect();
+        pair_force.sort_by(|x, y| x.0.cmp(&y.0));
+        pair_force.dedup_by(|later, first| {
+            let same = later.0 == first.0;
+            if same {
+                first.1 += later.1;
+            }
+            same
+        });
+        let force_of = |pair: (Owner, Owner)| {
+            pair_force
+                .binary_search_by(|x| x.0.cmp(&pair))
+                .map_or(0.0, |k| pair_force[k].1)
+        };
+        // Contacts that started last step: their peak force over both steps.
+        self.settled.clear();
+        for (c, mut imp) in self.pending.drain(..) {
+            if let Some(pair) = contact_owners(c) {
+                imp.peak_force_n = imp.peak_force_n.max(force_of(pair));
+            }
+            self.settled.push((c, imp));
+        }
+        let mut entries: Vec<(Contact, Option<Impact>)> = Vec::with_capacity(raw.len());
+        for r in raw {
+            let e = r.event;
+            let ((a, pa), (b, pb)) = match (tag(e.collider1()), tag(e.collider2())) {
+                (Some(x), Some(y)) => (x.min(y), x.max(y)),
                 // A collider removed during the step: its pair is gone with it.
                 _ => continue,
             };
@@ -370,9 +367,33 @@ impl World {
                 }
                 _ => continue,
             };
-            self.contacts.push(c);
+            let impact = match (c, r.touch) {
+                (Contact::UavUav(..) | Contact::UavGround(_) | Contact::UavBase(_), Some(t)) => {
+                    Some(Impact {
+                        point_m: t.0.as_dvec3(),
+                        normal_speed_mps: f64::from(t.1),
+                        peak_force_n: force_of((a, b)),
+                        part_a: pa,
+                        part_b: matches!(b, Owner::Uav(_)).then_some(pb),
+                    })
+                }
+                _ => None,
+            };
+            entries.push((c, impact));
         }
-        self.contacts.sort_unstable();
+        // Sorted by contact; of one owner pair's several collider pairs, the fastest approach.
+        let speed = |x: &Option<Impact>| x.map_or(0.0, |i| i.normal_speed_mps);
+        entries.sort_by(|x, y| x.0.cmp(&y.0).then(speed(&y.1).total_cmp(&speed(&x.1))));
+        entries.dedup_by(|later, first| later.0 == first.0);
+        self.contacts.clear();
+        self.impacts.clear();
+        for (c, imp) in entries {
+            self.contacts.push(c);
+            self.impacts.push(imp);
+            if let Some(i) = imp {
+                self.pending.push((c, i));
+            }
+        }
         self.quarantined.clear();
         let quarantine = self.world.quarantine();
         for h in quarantine.bodies() {
@@ -388,6 +409,24 @@ impl World {
         &self.contacts
     }
 
+    /// The impacts of the last step's contacts, parallel to [`World::contacts`]: `Some` for a
+    /// UAV contact that started (UAV–UAV, ground, mast), `None` for a sensor change.
+    pub fn impacts(&self) -> &[Option<Impact>] {
+        &self.impacts
+    }
+
+    /// The impact of `contact` if it is one of the last step's contacts and has one.
+    pub fn impact(&self, contact: &Contact) -> Option<Impact> {
+        let k = self.contacts.binary_search(contact).ok()?;
+        self.impacts[k]
+    }
+
+    /// The impacts of the contacts that started the step before the last one, with their peak
+    /// force now taken over both of their steps.
+    pub fn settled_impacts(&self) -> &[(Contact, Impact)] {
+        &self.settled
+    }
+
     /// UAVs whose state went non-finite in the last step (Rapier disabled their bodies).
     pub fn quarantined(&self) -> &[usize] {
         &self.quarantined
@@ -399,13 +438,10 @@ impl World {
         out.clear();
         let body = &self.world.bodies[self.uav_bodies[i]];
         let p = body.translation();
-        let Some(ch) = body.colliders().first() else {
+        if body.colliders().is_empty() {
             return;
-        };
-        let r = self.world.colliders[*ch]
-            .shape()
-            .as_ball()
-            .map_or(0.5, |b| b.radius);
+        }
+        let r = self.hull_radius_m[i] as f32;
         let probe = Ball::new(r + gap_m as f32);
         let filter = QueryFilter::new()
             .exclude_sensors()
@@ -418,12 +454,14 @@ impl World {
         let qp = self.world.query_pipeline_with_filter(filter);
         for (_, c) in qp.intersect_shape(Pose::from_translation(p), &probe) {
             if let Some(Owner::Uav(j)) = Owner::decode(c.user_data) {
-                let rj = c.shape().as_ball().map_or(0.5, |b| b.radius);
-                let d = f64::from(c.position().translation.distance(p)) - f64::from(r + rj);
+                let pj = self.world.bodies[self.uav_bodies[j]].translation();
+                let rj = self.hull_radius_m[j] as f32;
+                let d = f64::from(pj.distance(p)) - f64::from(r + rj);
                 out.push((j, d));
             }
         }
-        out.sort_unstable_by_key(|x| x.0);
+        out.sort_unstable_by(|x, y| x.0.cmp(&y.0));
+        out.dedup_by_key(|x| x.0);
     }
 }
 
