@@ -125,7 +125,7 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
     let traj: Vec<TrajectoryRow> = table(
         &dir,
         "trajectories.csv",
-        "t_s,uav,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,state,task",
+        "t_s,uav,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,roll_deg,pitch_deg,yaw_deg,state,task",
     );
     // Every UAV sampled every mission.trajectory_interval_s = 1 s, as often as the timeseries
     // (which has one more row, at the end).
@@ -295,7 +295,7 @@ fn trajectories_are_on_for_small_fleets_and_follow_the_flag() {
     let rows: Vec<TrajectoryRow> = table(
         &on,
         "trajectories.csv",
-        "t_s,uav,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,state,task",
+        "t_s,uav,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps,roll_deg,pitch_deg,yaw_deg,state,task",
     );
     assert_eq!(rows.len(), 1000, "one sample (t = dt) of every UAV");
 }

@@ -12,6 +12,7 @@ use crate::game::{
     Request,
 };
 use crate::model::{TaskId, UavId};
+use crate::physics::{Impact, Part};
 use serde::{Serialize, Serializer};
 use std::fmt;
 use std::io::Write;
@@ -31,6 +32,28 @@ impl fmt::Display for Obstacle {
         f.write_str(match self {
             Obstacle::Ground => "ground",
             Obstacle::Base => "base",
+        })
+    }
+}
+
+/// How a contact struck, as a collision event writes it (every field `null` when unknown).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize)]
+pub struct ImpactFields {
+    /// The deepest contact point, metres.
+    pub point_m: Option<[f64; 3]>,
+    /// Approach speed along the contact normal at impact, m/s.
+    pub normal_speed_mps: Option<f64>,
+    /// Largest contact force over the first two steps of the contact, newtons (Rapier's
+    /// contact-force events; the event is logged at the end of the second).
+    pub peak_force_n: Option<f64>,
+}
+
+impl From<Option<Impact>> for ImpactFields {
+    fn from(i: Option<Impact>) -> Self {
+        i.map_or_else(ImpactFields::default, |i| ImpactFields {
+            point_m: Some(i.point_m.to_array()),
+            normal_speed_mps: Some(i.normal_speed_mps),
+            peak_force_n: Some(i.peak_force_n),
         })
     }
 }
@@ -245,18 +268,28 @@ pub enum MissionEvent {
         members: Vec<CreditChange>,
     },
     /// Two UAV hulls touched: `uav` and `other`, each with the task it flew for
-    /// or served.
+    /// or served, and how they struck (`null` where Rapier gave no contact manifold).
     Collision {
         uav: UavId,
         other: UavId,
         task: Option<TaskId>,
         other_task: Option<TaskId>,
+        #[serde(flatten)]
+        impact: ImpactFields,
+        /// The part of `uav` that touched.
+        part: Option<Part>,
+        /// The part of `other` that touched.
+        other_part: Option<Part>,
     },
     /// A flying UAV touched the ground or the base station's mast (`with`).
     GroundCollision {
         uav: UavId,
         task: Option<TaskId>,
         with: Obstacle,
+        #[serde(flatten)]
+        impact: ImpactFields,
+        /// The part of `uav` that touched.
+        part: Option<Part>,
     },
     /// A UAV that had dropped out reached the ground.
     GroundImpact { uav: UavId },

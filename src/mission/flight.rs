@@ -3,10 +3,10 @@
 //! pure per UAV, so it runs in parallel when asked without changing a bit. A thrust that is not
 //! finite is returned as an incident for the step to act on; nothing here disables a UAV.
 
+use super::control::Command;
 use super::watch::{Fault, Incident};
 use super::{Approach, Mission, SearchPattern, TargetProgress, UavActivity};
 use crate::model::TaskId;
-use crate::physics::thrust;
 use crate::rng::{self, Purpose};
 use crate::scenario::Motion;
 use glam::DVec3;
@@ -196,50 +196,22 @@ impl Mission {
             };
             self.uavs[i].setpoint = sp;
         }
-        self.compute_forces(&positions, &velocities);
+        self.compute_commands(&positions, &velocities);
         self.positions = positions;
         self.velocities = velocities;
         let mut faults = Vec::new();
         for i in 0..n {
-            if self.uavs[i].activity == UavActivity::Disabled {
-                continue;
-            }
-            let f = self.forces[i];
-            if f.is_finite() {
-                self.world.set_force(i, f);
-            } else {
-                faults.push(Incident::Fault {
-                    uav: i,
-                    fault: Fault::ControllerOutput(f.to_array()),
-                });
-            }
-        }
-        faults
-    }
-
-    /// Every UAV's thrust towards its setpoint into `self.forces`, on the thread pool if any.
-    fn compute_forces(&mut self, positions: &[DVec3], velocities: &[DVec3]) {
-        let uavs = &self.uavs;
-        let force = |i: usize| -> DVec3 {
-            let u = &uavs[i];
-            thrust(positions[i], velocities[i], u.setpoint, &u.limits)
-        };
-        match &self.pool {
-            Some(pool) => {
-                use rayon::prelude::*;
-                let forces = &mut self.forces;
-                pool.install(|| {
-                    forces
-                        .par_iter_mut()
-                        .enumerate()
-                        .for_each(|(i, f)| *f = force(i))
-                });
-            }
-            None => {
-                for (i, f) in self.forces.iter_mut().enumerate() {
-                    *f = force(i);
+            if let Command::Force(f) = self.commands[i] {
+                if f.is_finite() {
+                    self.world.set_force(i, f);
+                } else {
+                    faults.push(Incident::Fault {
+                        uav: i,
+                        fault: Fault::ControllerOutput(f.to_array()),
+                    });
                 }
             }
         }
+        faults
     }
 }

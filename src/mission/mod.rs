@@ -15,6 +15,7 @@
 //! scenario and seed give the same event log byte for byte. This module never depends on
 //! rendering.
 
+mod control;
 mod events;
 mod flight;
 mod output;
@@ -37,13 +38,13 @@ pub use report::{
 };
 pub use scenes::{scene_of, MissionScenes};
 pub use search::{footprint_m, random_point, Lawnmower, Sweep};
-pub use state::{ActiveTask, MissionTarget, MissionUav, TargetProgress, UavActivity};
+pub use state::{ActiveTask, ImpactTally, MissionTarget, MissionUav, TargetProgress, UavActivity};
 pub use trajectory::{TrajectoryLog, TrajectoryRow, UavState, TRAJECTORIES_AUTO_MAX_UAVS};
 
 use crate::comms::CommsError;
 use crate::game::{GameError, Method};
 use crate::model::{TaskId, UavId};
-use crate::physics::{UavBody, World};
+use crate::physics::{UavSpec, World};
 use crate::scenario::Scenario;
 use crate::scenario::{Approach, CollisionPolicy, SearchPattern};
 use glam::DVec3;
@@ -100,10 +101,12 @@ impl Default for RunOptions {
 }
 
 /// What the mission has counted so far.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Totals {
     /// UAV–UAV and UAV–ground/mast collisions, searching UAVs included.
     pub collisions: u64,
+    /// Their normal speeds at impact (those Rapier gave a contact manifold for).
+    pub impacts: ImpactTally,
     /// Near misses.
     pub near_misses: u64,
     /// Tasks executed with every requirement met.
@@ -160,7 +163,8 @@ pub struct Mission {
     totals: Totals,
     detected: BTreeSet<TaskId>,
     sensor_radius_m: f64,
-    forces: Vec<DVec3>,
+    commands: Vec<control::Command>,
+    rotors: control::Rotors,
     positions: Vec<DVec3>,
     velocities: Vec<DVec3>,
     /// Each committed UAV's service point, as placed at the last control step.
@@ -180,9 +184,10 @@ impl Mission {
         let (bodies, uavs) = state::fleet(&scenario);
         let targets = state::targets(&scenario);
         let ps = &scenario.physics;
-        let mut world = World::new(ps, scenario.field.radius_m, &bodies);
+        let mut world = World::with_models(ps, scenario.field.radius_m, &bodies);
         world.add_base(scenario.base.position);
         let n = uavs.len();
+        let rotors = control::Rotors::new(&world, n, ps.gravity_mps2);
         let mut appear_order: Vec<usize> = (0..targets.len()).collect();
         appear_order.sort_by(|&a, &b| {
             targets[a]
@@ -207,7 +212,8 @@ impl Mission {
                 .map(|(i, u)| (u.uav.id, i))
                 .collect(),
             sensor_radius_m: uavs.iter().map(|u| u.sensing_radius_m).fold(0.0, f64::max),
-            forces: vec![DVec3::ZERO; n],
+            commands: vec![control::Command::Off; n],
+            rotors,
             positions: Vec::with_capacity(n),
             velocities: Vec::with_capacity(n),
             service: vec![DVec3::ZERO; n],
@@ -274,13 +280,12 @@ impl Mission {
         self.world.uav_velocity(i)
     }
 
-    /// Every UAV body as it stands now (position, radius, mass), in fleet order.
-    pub fn uav_bodies(&self) -> Vec<UavBody> {
+    /// Every UAV body as it stands now (position and model), in fleet order.
+    pub fn uav_specs(&self) -> Vec<UavSpec> {
         (0..self.uavs.len())
-            .map(|i| UavBody {
+            .map(|i| UavSpec {
                 position: self.world.uav_position(i),
-                radius_m: self.scenario.fleet[i].radius_m,
-                mass_kg: self.scenario.fleet[i].mass_kg,
+                model: self.scenario.fleet[i].body.clone(),
             })
             .collect()
     }
@@ -289,7 +294,7 @@ impl Mission {
     /// stand now, and nothing else: the bare-Rapier baseline of the benchmarks.
     pub fn bare_world(&self) -> World {
         let s = &self.scenario;
-        let mut w = World::new(&s.physics, s.field.radius_m, &self.uav_bodies());
+        let mut w = World::with_models(&s.physics, s.field.radius_m, &self.uav_specs());
         w.add_base(s.base.position);
         w
     }
@@ -350,6 +355,9 @@ impl Mission {
             for fault in self.apply_controls() {
                 self.apply_incident(now, fault);
             }
+        }
+        if self.rotors.any() {
+            self.drive_rotors();
         }
         let after_controls = clock.map(|_| std::time::Instant::now());
         self.world.step();
@@ -424,6 +432,7 @@ impl Mission {
     fn trajectory_rows(&self, t: f64) -> impl Iterator<Item = TrajectoryRow> + '_ {
         self.uavs.iter().enumerate().map(move |(i, u)| {
             let (p, v) = self.world.uav_state(i);
+            let (yaw, pitch, roll) = self.world.uav_attitude(i).to_euler(glam::EulerRot::ZYX);
             TrajectoryRow {
                 t_s: t,
                 uav: u.uav.id,
@@ -433,6 +442,9 @@ impl Mission {
                 vx_mps: v.x,
                 vy_mps: v.y,
                 vz_mps: v.z,
+                roll_deg: roll.to_degrees(),
+                pitch_deg: pitch.to_degrees(),
+                yaw_deg: yaw.to_degrees(),
                 state: u.activity.into(),
                 task: u.activity.task(),
             }

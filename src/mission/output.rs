@@ -229,7 +229,7 @@ pub fn bench(
     // The mission first builds its world; the baseline copies its bodies and first setpoints.
     let mut mission = Mission::new(scenario, options, EventLog::discard());
     mission.enable_profile();
-    let bodies = mission.uav_bodies();
+    let bodies = mission.uav_specs();
     let mut bare = mission.bare_world();
     for (k, t) in mission.targets.iter().enumerate() {
         if t.appear_s <= sim_s {

@@ -1,7 +1,7 @@
 //! What a mission leaves behind: per-task records, the timeseries, and the summary with
 //! collisions per task by coalition size.
 
-use super::{EndReason, Mission, TargetProgress, UavActivity};
+use super::{EndReason, ImpactTally, Mission, TargetProgress, UavActivity};
 use crate::io::IdList;
 use crate::model::{Role, TaskId, UavId};
 use serde::{Deserialize, Serialize};
@@ -33,6 +33,11 @@ pub struct TaskRecord {
     pub collisions: u32,
     /// Near misses involving its members between formation and execution.
     pub near_misses: u32,
+    /// Normal speeds at impact of those collisions.
+    #[serde(skip)]
+    pub impacts: ImpactTally,
+    /// Their mean, m/s (`null`: no collision with a known impact speed).
+    pub mean_impact_speed_mps: Option<f64>,
 }
 
 /// One row of `timeseries.csv`.
@@ -82,6 +87,8 @@ pub struct CoalitionSizeRow {
     pub collisions_per_task: f64,
     /// Near misses per task.
     pub near_misses_per_task: f64,
+    /// Mean normal speed at impact of those collisions, m/s (`null`: none had one).
+    pub mean_impact_speed_mps: Option<f64>,
 }
 
 /// One UAV's trust at the end of a mission.
@@ -129,6 +136,8 @@ pub struct Summary {
     pub mean_efficiency_factor: Option<f64>,
     /// Every collision (UAV–UAV and UAV–ground, searching UAVs included).
     pub collisions: u64,
+    /// Their mean normal speed at impact, m/s (`null`: none had one).
+    pub mean_impact_speed_mps: Option<f64>,
     /// Every near miss.
     pub near_misses: u64,
     /// UAVs out of the mission at the end.
@@ -153,12 +162,14 @@ impl Summary {
     pub(super) fn new(m: &Mission) -> Summary {
         let totals = m.totals();
         let done: Vec<&TaskRecord> = m.records.iter().filter(|r| r.completed).collect();
-        let mut by: BTreeMap<usize, (u32, u32, u32)> = BTreeMap::new();
+        let mut by: BTreeMap<usize, (u32, u32, u32, ImpactTally)> = BTreeMap::new();
         for r in &m.records {
             let e = by.entry(r.size).or_default();
             e.0 += 1;
             e.1 += r.collisions;
             e.2 += r.near_misses;
+            e.3.sum_mps += r.impacts.sum_mps;
+            e.3.count += r.impacts.count;
         }
         Summary {
             scenario: m.scenario().name.clone(),
@@ -176,6 +187,7 @@ impl Summary {
             mean_efficiency_factor: (!done.is_empty())
                 .then(|| done.iter().map(|r| r.efficiency_factor).sum::<f64>() / done.len() as f64),
             collisions: totals.collisions,
+            mean_impact_speed_mps: totals.impacts.mean(),
             near_misses: totals.near_misses,
             disabled: m
                 .uavs
@@ -184,13 +196,14 @@ impl Summary {
                 .count(),
             by_coalition_size: by
                 .into_iter()
-                .map(|(size, (tasks, c, n))| CoalitionSizeRow {
+                .map(|(size, (tasks, c, n, imp))| CoalitionSizeRow {
                     size,
                     tasks,
                     collisions: c,
                     near_misses: n,
                     collisions_per_task: f64::from(c) / f64::from(tasks),
                     near_misses_per_task: f64::from(n) / f64::from(tasks),
+                    mean_impact_speed_mps: imp.mean(),
                 })
                 .collect(),
             final_credits: m.credits().into_iter().collect(),
@@ -250,21 +263,30 @@ impl Summary {
                 let _ = writeln!(s, "mean E.F.: no task completed");
             }
         }
+        let speed = |v: Option<f64>| v.map_or_else(|| "-".to_string(), |v| format!("{v:.2}"));
+        let impact = match self.mean_impact_speed_mps {
+            Some(v) => format!(" (mean impact {v:.2} m/s)"),
+            None => String::new(),
+        };
         let _ = writeln!(
             s,
-            "collisions: {}, near misses: {}, UAVs disabled: {}",
+            "collisions: {}{impact}, near misses: {}, UAVs disabled: {}",
             self.collisions, self.near_misses, self.disabled
         );
         if !self.by_coalition_size.is_empty() {
             let _ = writeln!(
                 s,
-                "coalition size | tasks | collisions/task | near misses/task"
+                "coalition size | tasks | collisions/task | near misses/task | impact m/s"
             );
             for r in &self.by_coalition_size {
                 let _ = writeln!(
                     s,
-                    "{:>14} | {:>5} | {:>15.3} | {:>16.3}",
-                    r.size, r.tasks, r.collisions_per_task, r.near_misses_per_task
+                    "{:>14} | {:>5} | {:>15.3} | {:>16.3} | {:>10}",
+                    r.size,
+                    r.tasks,
+                    r.collisions_per_task,
+                    r.near_misses_per_task,
+                    speed(r.mean_impact_speed_mps)
                 );
             }
         }
@@ -338,6 +360,8 @@ pub struct TaskCsvRow {
     pub collisions: u32,
     /// Near misses involving its members between formation and execution.
     pub near_misses: u32,
+    /// Mean normal speed at impact of those collisions, m/s (empty: none had one).
+    pub mean_impact_speed_mps: Option<f64>,
 }
 
 /// One row of the mission's `members.csv`: one member of one executed task.
@@ -370,6 +394,7 @@ pub fn tasks_csv(records: &[TaskRecord]) -> String {
             efficiency_factor: r.efficiency_factor,
             collisions: r.collisions,
             near_misses: r.near_misses,
+            mean_impact_speed_mps: r.mean_impact_speed_mps,
         })
         .collect();
     crate::io::csv_table(&rows)

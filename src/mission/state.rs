@@ -6,7 +6,7 @@ use super::search::{footprint_m, Lawnmower, Sweep};
 use super::SearchPattern;
 use crate::game::{Coalition, CoverageRow};
 use crate::model::{TaskId, Uav, UavId};
-use crate::physics::{FlightLimits, UavBody};
+use crate::physics::{BodyModel, FlightLimits, UavSpec};
 use crate::rng::{self, Purpose};
 use crate::scenario::{Motion, Scenario};
 use glam::DVec3;
@@ -147,6 +147,30 @@ pub struct ActiveTask {
     pub near_misses: u32,
     /// The largest number of members it had (what collisions are counted against).
     pub size: usize,
+    /// Sum and count of the normal impact speeds of its collisions that had one, m/s.
+    pub impacts: ImpactTally,
+}
+
+/// A running sum of impact speeds.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct ImpactTally {
+    /// Σ normal speed at impact, m/s.
+    pub sum_mps: f64,
+    /// Impacts summed.
+    pub count: u32,
+}
+
+impl ImpactTally {
+    /// Adds one impact speed.
+    pub fn add(&mut self, speed_mps: f64) {
+        self.sum_mps += speed_mps;
+        self.count += 1;
+    }
+
+    /// The mean, if any impact was summed.
+    pub fn mean(&self) -> Option<f64> {
+        (self.count > 0).then(|| self.sum_mps / f64::from(self.count))
+    }
 }
 
 impl ActiveTask {
@@ -167,6 +191,7 @@ impl ActiveTask {
             collisions: 0,
             near_misses: 0,
             size: 0,
+            impacts: ImpactTally::default(),
         }
     }
 }
@@ -181,17 +206,16 @@ pub(super) struct NearPair {
 
 /// The fleet as drawn for round 0: each UAV's body for the physics and its mission state with
 /// its search plan, in fleet order.
-pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavBody>, Vec<MissionUav>) {
+pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
     let drawn = scenario.uavs_for_round(0, &BTreeMap::new());
     let (ps, field) = (&scenario.physics, &scenario.field);
     let n = drawn.len();
     let bodies = drawn
         .iter()
         .zip(&scenario.fleet)
-        .map(|(u, plan)| UavBody {
+        .map(|(u, plan)| UavSpec {
             position: u.position,
-            radius_m: plan.radius_m,
-            mass_kg: plan.mass_kg,
+            model: plan.body.clone(),
         })
         .collect();
     let uavs = drawn
@@ -224,7 +248,10 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavBody>, Vec<MissionUav>) {
                 cruise_altitude_m: alt,
                 limits: FlightLimits {
                     speed_mps: u.speed_mps,
-                    climb_mps: ps.max_climb_mps,
+                    climb_mps: match &plan.body {
+                        BodyModel::Quadrotor(a) => a.max_climb_mps,
+                        BodyModel::Point { .. } => ps.max_climb_mps,
+                    },
                     accel_mps2: ps.max_accel_mps2,
                     position_gain: ps.position_gain,
                     velocity_gain: plan.velocity_gain,

@@ -520,6 +520,8 @@ impl Mission {
             efficiency_factor: a.coalition.as_ref().map_or(0.0, |c| c.efficiency_factor),
             collisions: a.collisions,
             near_misses: a.near_misses,
+            impacts: a.impacts,
+            mean_impact_speed_mps: a.impacts.mean(),
         });
         for &i in &member_index {
             self.release(i, t);

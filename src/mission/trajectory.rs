@@ -68,6 +68,13 @@ pub struct TrajectoryRow {
     pub vy_mps: f64,
     /// Velocity, m/s.
     pub vz_mps: f64,
+    /// Roll (about body x, after yaw and pitch; Z-Y-X Euler angles), degrees (0 for the point
+    /// model, whose attitude is not simulated).
+    pub roll_deg: f64,
+    /// Pitch (about body y), degrees.
+    pub pitch_deg: f64,
+    /// Yaw (about world z, from +x towards +y), degrees.
+    pub yaw_deg: f64,
     /// What it is doing.
     pub state: UavState,
     /// The task it leads, flies for or serves (empty when none).

@@ -6,15 +6,16 @@
 
 pub use super::events::{DisableReason, Fault, Obstacle};
 use super::{CollisionPolicy, Mission, MissionEvent, NearPair, UavActivity};
-use crate::physics::Contact;
+use crate::model::TaskId;
+use crate::physics::{Contact, Impact};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// One thing that happened to UAVs in a step, by fleet index, for the step to act on: a
 /// Rapier contact or sensor change as the world reported it, or a failed controller or body.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Incident {
-    /// What Rapier reported.
-    Contact(Contact),
+    /// What Rapier reported, with how it struck for a UAV contact that started.
+    Contact(Contact, Option<Impact>),
     /// A UAV's controller or body state failed.
     Fault { uav: usize, fault: Fault },
 }
@@ -39,15 +40,41 @@ pub struct Proximity {
 }
 
 impl Mission {
-    /// Rapier's reports of the last step: its contact and sensor events, then the bodies it
-    /// quarantined.
+    /// Adds a collision's impact speed (if it has one) to the totals and to each of `tasks`.
+    fn count_impact(&mut self, tasks: &[Option<TaskId>], imp: Option<Impact>) {
+        let Some(i) = imp else {
+            return;
+        };
+        self.totals.impacts.add(i.normal_speed_mps);
+        let set: BTreeSet<TaskId> = tasks.iter().flatten().copied().collect();
+        for task in set {
+            if let Some(x) = self.active.get_mut(&task) {
+                x.impacts.add(i.normal_speed_mps);
+            }
+        }
+    }
+
+    /// Rapier's reports of the last step: the UAV contacts that settled (began the step
+    /// before), the contacts without an impact and the sensor events of this step, then the
+    /// bodies it quarantined.
     pub(super) fn incidents(&self) -> Vec<Incident> {
+        // A UAV contact with an impact is reported once it has settled, a step after it began,
+        // with the peak of Rapier's contact force over both steps (the solver's impulse can
+        // land in either); one without (no manifold) and every sensor change at once.
         let mut out: Vec<Incident> = self
             .world
-            .contacts()
+            .settled_impacts()
             .iter()
-            .map(|&c| Incident::Contact(c))
+            .map(|&(c, i)| Incident::Contact(c, Some(i)))
             .collect();
+        out.extend(
+            self.world
+                .contacts()
+                .iter()
+                .zip(self.world.impacts())
+                .filter(|(_, i)| i.is_none())
+                .map(|(&c, _)| Incident::Contact(c, None)),
+        );
         out.extend(self.world.quarantined().iter().map(|&uav| Incident::Fault {
             uav,
             fault: Fault::Quarantined,
@@ -59,15 +86,22 @@ impl Mission {
     /// (charging the tasks the UAVs fly for), and disables UAVs as the collision policy and
     /// faults require.
     pub(super) fn apply_incident(&mut self, t: f64, incident: Incident) {
-        let disable = self.scenario.mission.collisions == CollisionPolicy::Disable;
+        let ms = &self.scenario.mission;
+        let policy_disable = ms.collisions == CollisionPolicy::Disable;
+        let above = ms.disable_above_mps;
+        // A contact disables under the policy when it is fast enough (an unknown speed counts
+        // as fast: the policy errs towards losing the UAV, as before the threshold existed).
+        let disables = |imp: Option<Impact>| {
+            policy_disable && (above == 0.0 || imp.is_none_or(|i| i.normal_speed_mps > above))
+        };
         match incident {
-            Incident::Contact(Contact::SensorEnter { target, uav }) => {
+            Incident::Contact(Contact::SensorEnter { target, uav }, _) => {
                 self.in_range.insert((target, uav));
             }
-            Incident::Contact(Contact::SensorExit { target, uav }) => {
+            Incident::Contact(Contact::SensorExit { target, uav }, _) => {
                 self.in_range.remove(&(target, uav));
             }
-            Incident::Contact(Contact::UavUav(a, b)) => {
+            Incident::Contact(Contact::UavUav(a, b), imp) => {
                 if self.disabled(a) && self.disabled(b) {
                     return;
                 }
@@ -89,9 +123,13 @@ impl Mission {
                         other: ib,
                         task: ta,
                         other_task: tb,
+                        impact: imp.into(),
+                        part: imp.map(|i| i.part_a),
+                        other_part: imp.and_then(|i| i.part_b),
                     },
                 );
-                if disable {
+                self.count_impact(&[ta, tb], imp);
+                if disables(imp) {
                     for i in [a, b] {
                         if !self.disabled(i) {
                             self.disable(i, t, DisableReason::Collision);
@@ -99,7 +137,7 @@ impl Mission {
                     }
                 }
             }
-            Incident::Contact(c @ (Contact::UavGround(uav) | Contact::UavBase(uav))) => {
+            Incident::Contact(c @ (Contact::UavGround(uav) | Contact::UavBase(uav)), imp) => {
                 let with = if matches!(c, Contact::UavBase(_)) {
                     Obstacle::Base
                 } else {
@@ -121,9 +159,12 @@ impl Mission {
                         uav: id,
                         task,
                         with,
+                        impact: imp.into(),
+                        part: imp.map(|i| i.part_a),
                     },
                 );
-                if disable {
+                self.count_impact(&[task], imp);
+                if disables(imp) {
                     self.disable(uav, t, DisableReason::Obstacle(with));
                 }
             }

@@ -19,8 +19,9 @@ pub enum Owner {
     Base,
 }
 
-/// Which part of a UAV a collider is.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+/// Which part of a UAV a collider is (`"body"` or `"rotor"` in the event log).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
 pub enum Part {
     /// The central body (the whole ball of a point-model UAV).
     Body,

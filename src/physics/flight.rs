@@ -45,7 +45,15 @@ pub fn desired_velocity(position: DVec3, setpoint: DVec3, l: &FlightLimits) -> D
 /// `a = k_v (v* − v)` limited to `accel_mps2`, `F = m (a + g ẑ)`. A non-finite result (a gain
 /// that overflows) is returned as is; the caller reports it as a fault.
 pub fn thrust(position: DVec3, velocity: DVec3, setpoint: DVec3, l: &FlightLimits) -> DVec3 {
-    let v = desired_velocity(position, setpoint, l);
+    velocity_thrust(velocity, desired_velocity(position, setpoint, l), l)
+}
+
+/// The velocity loop alone, the second stage of [`thrust`]: the force that takes a body moving
+/// at `velocity` to `desired` (m/s): `a = k_v (desired − v)` limited to `accel_mps2`,
+/// `F = m (a + g ẑ)`. Given ORCA's adjusted velocity instead of the position loop's, it is the
+/// point model's controller under avoidance.
+pub fn velocity_thrust(velocity: DVec3, desired: DVec3, l: &FlightLimits) -> DVec3 {
+    let v = desired;
     let mut a = (v - velocity) * l.velocity_gain;
     let n = a.length();
     if n > l.accel_mps2 {

@@ -22,12 +22,12 @@ pub use airframe::{Airframe, QuadGains, AIRFRAME_NAMES};
 pub use avoidance::{Agent, Orca};
 pub use body::{BodyModel, UavBody, UavSpec};
 pub use contact::{Contact, Impact, Owner, Part};
-pub use flight::{desired_velocity, thrust, FlightLimits};
+pub use flight::{desired_velocity, thrust, velocity_thrust, FlightLimits};
 pub use quadrotor::{
     mix, motor_step, rotor_position_m, rotor_spin, tilt_rad, yaw_rad, QuadController, QuadState,
     RotorCommand,
 };
-pub use settings::PhysicsSettings;
+pub use settings::{AirframeName, PhysicsModel, PhysicsSettings};
 
 use contact::Collector;
 use glam::{DVec3, Vec3};

@@ -1,14 +1,98 @@
 //! The `[physics]` settings of a scenario: the step, the UAV bodies and the flight controller.
 
+use super::Airframe;
 use serde::{Deserialize, Serialize};
 
+/// How UAV bodies are simulated (`physics.model`, `[[uav]] model`).
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum PhysicsModel {
+    /// A ball with locked rotations pushed by one force (translation only).
+    #[default]
+    #[value(name = "point")]
+    Point,
+    /// A rigid quadrotor: free rotation, four rotor thrusts, a cascaded controller.
+    #[value(name = "quadrotor")]
+    Quadrotor,
+}
+
+impl PhysicsModel {
+    /// The name used in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            PhysicsModel::Point => "point",
+            PhysicsModel::Quadrotor => "quadrotor",
+        }
+    }
+}
+
+/// A shipped airframe, by name (`physics.airframe`, `[[uav]] airframe`).
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    clap::ValueEnum,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum AirframeName {
+    /// A Bitcraze Crazyflie 2.x (27 g), gym-pybullet-drones' `cf2x`.
+    #[default]
+    #[value(name = "cf2x")]
+    Cf2x,
+    /// A 1.5 kg, 450 mm-class quadrotor.
+    #[value(name = "f450")]
+    F450,
+}
+
+impl AirframeName {
+    /// The name used in scenario files and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            AirframeName::Cf2x => "cf2x",
+            AirframeName::F450 => "f450",
+        }
+    }
+
+    /// Its constants.
+    pub fn airframe(self) -> Airframe {
+        match self {
+            AirframeName::Cf2x => Airframe::cf2x(),
+            AirframeName::F450 => Airframe::f450(),
+        }
+    }
+}
+
 /// `[physics]`: Rapier's fixed step, the default UAV body and the flight-controller limits.
-/// `[[uav]]` entries may override `radius_m`, `mass_kg` and `velocity_gain` per UAV.
+/// `[[uav]]` entries may override `model`, `airframe`, `radius_m`, `mass_kg` and
+/// `velocity_gain` per UAV.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct PhysicsSettings {
     /// The fixed physics step, seconds (default 1/240).
     pub dt_s: f64,
+    /// `"point"` (the default) or `"quadrotor"`: the body model of every UAV that names none.
+    pub model: PhysicsModel,
+    /// The airframe of a quadrotor that names none (default `"cf2x"`).
+    pub airframe: AirframeName,
     /// Gravity, m/s², pointing down (−z); the controller compensates it.
     pub gravity_mps2: f64,
     /// UAV collider: a ball of this radius, metres.
@@ -37,6 +121,8 @@ impl Default for PhysicsSettings {
     fn default() -> Self {
         PhysicsSettings {
             dt_s: 1.0 / 240.0,
+            model: PhysicsModel::Point,
+            airframe: AirframeName::Cf2x,
             gravity_mps2: 9.81,
             uav_radius_m: 0.5,
             uav_mass_kg: 1.5,

@@ -5,14 +5,38 @@
 //! Every draw comes from a stream keyed by (seed, purpose, round, id). It depends on the model
 //! and the RNG only; never on the mission or physics' world.
 
-use super::file::{BehaviourName, ScenarioFile};
+use super::file::{BehaviourName, ScenarioFile, UavSpec};
 use super::problems::Problems;
 use super::validate::resolve_vector;
 use super::{FieldPath, Scenario, TargetPlan, UavPlan};
 use crate::model::{Behaviour, Standing, Task, Uav, UavId};
+use crate::physics::{Airframe, BodyModel, PhysicsModel, PhysicsSettings};
 use crate::rng::{self, Purpose};
 use glam::DVec3;
 use std::collections::{BTreeMap, BTreeSet};
+
+/// The model a `[[uav]]` entry resolves to: its own `model`, else `"quadrotor"` when it names an
+/// `airframe`, else `physics.model`.
+pub(super) fn model_of(u: &UavSpec, physics: &PhysicsSettings) -> PhysicsModel {
+    u.model.unwrap_or(if u.airframe.is_some() {
+        PhysicsModel::Quadrotor
+    } else {
+        physics.model
+    })
+}
+
+/// The airframe of a `[[uav]]` entry that resolves to a quadrotor (its own, else
+/// `physics.airframe`); `None` for the point model.
+pub(super) fn quadrotor_airframe(u: &UavSpec, physics: &PhysicsSettings) -> Option<Airframe> {
+    match model_of(u, physics) {
+        PhysicsModel::Point => None,
+        PhysicsModel::Quadrotor => Some(
+            u.airframe
+                .as_ref()
+                .map_or_else(|| physics.airframe.airframe(), |a| a.airframe()),
+        ),
+    }
+}
 
 /// Builds the scenario from a file that passed validation.
 pub(super) fn build(f: ScenarioFile) -> Scenario {
@@ -23,20 +47,34 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
         let resources =
             resolve_vector(&mut ignore, FieldPath::default(), &u.resources, &f.resource);
         let first = u.id.map_or(next_id, u64::from);
+        let airframe = quadrotor_airframe(u, &f.physics);
         for id in (first..first + u64::from(u.count)).map(|id| id as u32) {
             let mut s = rng::stream(f.scenario.seed, Purpose::UavStatic, &[u64::from(id)]);
+            let speed_mps = u.speed_mps.draw(&mut s);
             fleet.push(UavPlan {
                 id,
                 position: u.position.map(DVec3::from_array),
-                speed_mps: u.speed_mps.draw(&mut s),
+                // A quadrotor flies no faster than its airframe can (the game plans with it).
+                speed_mps: airframe.map_or(speed_mps, |a| speed_mps.min(a.max_speed_mps)),
                 power_max_w: u.power_max_w.draw(&mut s),
                 resources: resources.clone(),
                 credit: u.credit.unwrap_or(f.game.initial_credit),
                 noise: u.noise,
                 sensing_radius_m: u.sensing_radius_m,
-                radius_m: u.radius_m.unwrap_or(f.physics.uav_radius_m),
-                mass_kg: u.mass_kg.unwrap_or(f.physics.uav_mass_kg),
+                radius_m: airframe.map_or_else(
+                    || u.radius_m.unwrap_or(f.physics.uav_radius_m),
+                    |a| a.span_radius_m(),
+                ),
+                mass_kg: airframe
+                    .map_or_else(|| u.mass_kg.unwrap_or(f.physics.uav_mass_kg), |a| a.mass_kg),
                 velocity_gain: u.velocity_gain.unwrap_or(f.physics.velocity_gain),
+                body: match airframe {
+                    Some(a) => BodyModel::Quadrotor(Box::new(a)),
+                    None => BodyModel::Point {
+                        radius_m: u.radius_m.unwrap_or(f.physics.uav_radius_m),
+                        mass_kg: u.mass_kg.unwrap_or(f.physics.uav_mass_kg),
+                    },
+                },
                 behaviour: match u.behaviour {
                     BehaviourName::Cooperative => Behaviour::Cooperative,
                     BehaviourName::Selfish => Behaviour::Selfish {

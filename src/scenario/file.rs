@@ -7,7 +7,7 @@ use super::mission::MissionSettings;
 use crate::comms::CommsSettings;
 use crate::game::GameSettings;
 use crate::model::{Base, Field, ResourceType};
-use crate::physics::PhysicsSettings;
+use crate::physics::{Airframe, AirframeName, PhysicsModel, PhysicsSettings};
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -236,9 +236,42 @@ pub struct UavSpec {
     /// Body mass, kg (default `physics.uav_mass_kg`).
     #[serde(default)]
     pub mass_kg: Option<f64>,
-    /// Flight controller's inner-loop gain, 1/s (default `physics.velocity_gain`).
+    /// Flight controller's inner-loop gain, 1/s (default `physics.velocity_gain`; point
+    /// model only).
     #[serde(default)]
     pub velocity_gain: Option<f64>,
+    /// `"point"` or `"quadrotor"` (default `physics.model`, or `"quadrotor"` when `airframe` is
+    /// given).
+    #[serde(default)]
+    pub model: Option<PhysicsModel>,
+    /// A quadrotor's airframe: a shipped one by name or explicit constants (default
+    /// `physics.airframe`).
+    #[serde(default)]
+    pub airframe: Option<AirframeChoice>,
+}
+
+/// `[[uav]] airframe`: a shipped airframe by name, or every constant given.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(
+    untagged,
+    expecting = "an airframe name (\"cf2x\" or \"f450\") or a table of every airframe constant \
+                 (mass_kg, inertia_kgm2, arm_m, …, gains: see the README's airframe table)"
+)]
+pub enum AirframeChoice {
+    /// A shipped airframe.
+    Named(AirframeName),
+    /// Explicit constants.
+    Custom(Box<Airframe>),
+}
+
+impl AirframeChoice {
+    /// Its constants.
+    pub fn airframe(&self) -> Airframe {
+        match self {
+            AirframeChoice::Named(n) => n.airframe(),
+            AirframeChoice::Custom(a) => **a,
+        }
+    }
 }
 
 impl UavSpec {
@@ -260,6 +293,8 @@ impl UavSpec {
             radius_m: None,
             mass_kg: None,
             velocity_gain: None,
+            model: None,
+            airframe: None,
         }
     }
 }

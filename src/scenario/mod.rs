@@ -25,12 +25,12 @@ mod validate;
 pub use crate::model::Field;
 pub use error::{FieldPath, Issue, Location, ScenarioError, Seg, Warning};
 pub use file::*;
-pub use mission::{Approach, CollisionPolicy, MissionSettings, SearchPattern};
+pub use mission::{Approach, Avoidance, CollisionPolicy, MissionSettings, SearchPattern};
 
 use crate::comms::CommsSettings;
 use crate::game::GameSettings;
 use crate::model::{Base, Behaviour, ResourceType, TaskId, UavId};
-use crate::physics::PhysicsSettings;
+use crate::physics::{BodyModel, PhysicsSettings};
 use glam::DVec3;
 use std::path::Path;
 
@@ -62,12 +62,15 @@ pub struct UavPlan {
     pub sensing_radius_m: f64,
     /// Cooperative or selfish.
     pub behaviour: Behaviour,
-    /// Collider radius, metres.
+    /// Hull radius, metres: the ball's radius (point model) or the rotor span radius (a
+    /// quadrotor: arm + rotor radius).
     pub radius_m: f64,
-    /// Body mass, kg.
+    /// Body mass, kg (a quadrotor's airframe mass).
     pub mass_kg: f64,
-    /// Flight controller's inner-loop gain, 1/s.
+    /// Flight controller's inner-loop gain, 1/s (the point model's).
     pub velocity_gain: f64,
+    /// How its body is simulated.
+    pub body: BodyModel,
 }
 
 /// One target of the scenario.

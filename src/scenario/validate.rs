@@ -4,11 +4,12 @@
 //! It reads only the parsed file types and the settings' own range checks; never the mission or
 //! physics' world.
 
-use super::file::{Amount, BehaviourName, Motion, ResourceVector, ScenarioFile};
+use super::file::{Amount, BehaviourName, Motion, ResourceVector, ScenarioFile, UavSpec};
 use super::problems::{num, Problems, MAX_ID};
 use super::FieldPath;
 use crate::comms::InputRange;
 use crate::model::{amount_ok, ResourceType, SettingError, AMOUNT_EXPECTED};
+use crate::physics::PhysicsModel;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// The UAV ids a fleet takes, as disjoint ranges `start → (end, entry)`: checked and looked up
@@ -233,6 +234,57 @@ fn settings(p: &mut Problems, f: &ScenarioFile) {
     p.settings("mission", f.mission.check());
 }
 
+/// `[[uav]]`'s `model` and `airframe`: an airframe only for a quadrotor, its constants in range,
+/// no point-model body keys on a quadrotor; a speed above the airframe's is a warning (it flies
+/// at the airframe's).
+fn body(p: &mut Problems, up: &FieldPath, u: &UavSpec, f: &ScenarioFile) {
+    let model = super::build::model_of(u, &f.physics);
+    if model == PhysicsModel::Point {
+        if u.airframe.is_some() {
+            p.push(
+                up.k("airframe"),
+                "an airframe applies to model = \"quadrotor\" only (this UAV is model = \"point\")"
+                    .into(),
+            );
+        }
+        return;
+    }
+    for (key, given) in [
+        ("radius_m", u.radius_m),
+        ("mass_kg", u.mass_kg),
+        ("velocity_gain", u.velocity_gain),
+    ] {
+        if given.is_some() {
+            p.push(
+                up.k(key),
+                format!(
+                    "{key} applies to model = \"point\" only: a quadrotor's hull, mass and gains \
+                     are its airframe's"
+                ),
+            );
+        }
+    }
+    let Some(airframe) = super::build::quadrotor_airframe(u, &f.physics) else {
+        return;
+    };
+    for (key, expected) in airframe.check(f.physics.gravity_mps2) {
+        p.push(up.k("airframe").k(key), format!("expected {expected}"));
+    }
+    let top = u.speed_mps.max();
+    if top > airframe.max_speed_mps {
+        p.warn(
+            up.k("speed_mps"),
+            format!(
+                "{} m/s is above the airframe's top speed {} m/s: this UAV flies (and the game \
+                 plans) at {} m/s",
+                num(top),
+                num(airframe.max_speed_mps),
+                num(airframe.max_speed_mps)
+            ),
+        );
+    }
+}
+
 /// `[[uav]]`: every entry and the ids they take; returns the ids, each with its entry.
 fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
     let mut ids = FleetIds::default();
@@ -300,6 +352,7 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
             }
             _ => {}
         }
+        body(p, &up, u, f);
         let first = u.id.map_or(next_id, u64::from);
         let end = first + u64::from(u.count.max(1));
         if end > MAX_ID + 1 {

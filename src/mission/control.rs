@@ -1,0 +1,194 @@
+//! From setpoints to what drives the bodies. At each control step every active UAV's desired
+//! velocity comes from the position loop ([`desired_velocity`]); with `mission.avoidance =
+//! "orca"` it is adjusted against the UAV's nearest neighbours ([`Orca`]; neighbours found
+//! through Rapier's query pipeline, never a scan of the fleet); a point-model UAV turns it into
+//! one force ([`velocity_thrust`]), a quadrotor into a thrust vector through its velocity loop.
+//! Every physics step, each quadrotor's attitude and rate loops turn that thrust vector into
+//! four rotor thrusts ([`Mission::drive_rotors`]).
+//!
+//! Without avoidance a point-model UAV's force is exactly [`crate::physics::thrust`] of its
+//! setpoint, as before avoidance existed. Each UAV's command depends only on the world as the
+//! step found it and on its own controller, so the thread pool changes no bit.
+
+use super::{Mission, UavActivity};
+use crate::physics::{desired_velocity, velocity_thrust, Agent, Orca, QuadController, World};
+use crate::scenario::Avoidance;
+use glam::DVec3;
+
+/// What one UAV is commanded at a control step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum Command {
+    /// A point-model UAV's force, newtons (not finite: a controller fault).
+    Force(DVec3),
+    /// A quadrotor's velocity command for its velocity loop, m/s.
+    Velocity(DVec3),
+    /// Disabled: nothing.
+    Off,
+}
+
+/// Each UAV's quadrotor controller (`None` for the point model) and how many physics steps its
+/// rotors spent saturated.
+#[derive(Debug, Default)]
+pub(super) struct Rotors {
+    pub controllers: Vec<Option<QuadController>>,
+    pub saturated_steps: Vec<u64>,
+}
+
+impl Rotors {
+    /// A controller for each quadrotor of `world`.
+    pub fn new(world: &World, n: usize, gravity_mps2: f64) -> Rotors {
+        Rotors {
+            controllers: (0..n)
+                .map(|i| {
+                    world
+                        .uav_airframe(i)
+                        .map(|a| QuadController::new(a, gravity_mps2))
+                })
+                .collect(),
+            saturated_steps: vec![0; n],
+        }
+    }
+
+    /// Whether any UAV is a quadrotor.
+    pub fn any(&self) -> bool {
+        self.controllers.iter().any(Option::is_some)
+    }
+}
+
+/// The `max` nearest neighbours of UAV `i` within `radius_m` (hull to hull) as ORCA agents, each
+/// kept `margin_m` clear, nearest first (ties by index).
+fn neighbours(
+    world: &World,
+    i: usize,
+    radius_m: f64,
+    max: usize,
+    margin_m: f64,
+    scratch: &mut Vec<(usize, f64)>,
+) -> Vec<Agent> {
+    world.uavs_near(i, radius_m, scratch);
+    scratch.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    scratch.truncate(max);
+    scratch
+        .iter()
+        .map(|&(j, _)| {
+            let (position, velocity) = world.uav_state(j);
+            Agent {
+                position,
+                velocity,
+                radius_m: world.uav_hull_radius_m(j) + margin_m,
+            }
+        })
+        .collect()
+}
+
+impl Mission {
+    /// Every UAV's command for this control step, from its setpoint and the state the step
+    /// found (`positions`, `velocities`), into `self.commands`; on the thread pool if any.
+    pub(super) fn compute_commands(&mut self, positions: &[DVec3], velocities: &[DVec3]) {
+        let ms = &self.scenario.mission;
+        let orca = (ms.avoidance == Avoidance::Orca).then(|| Orca {
+            time_horizon_s: ms.orca_time_horizon_s,
+            time_step_s: self.control_every as f64 * self.scenario.physics.dt_s,
+        });
+        // ORCA keeps half the safety distance around each hull: two UAVs that both do their
+        // part stay the safety distance apart, and no near miss is counted between them.
+        let margin = 0.5 * ms.safety_distance_m;
+        let around: Vec<Vec<Agent>> = match orca {
+            Some(_) => {
+                let mut scratch = Vec::new();
+                (0..self.uavs.len())
+                    .map(|i| {
+                        if self.uavs[i].activity == UavActivity::Disabled {
+                            Vec::new()
+                        } else {
+                            neighbours(
+                                &self.world,
+                                i,
+                                ms.orca_neighbour_radius_m,
+                                ms.orca_max_neighbours as usize,
+                                margin,
+                                &mut scratch,
+                            )
+                        }
+                    })
+                    .collect()
+            }
+            None => Vec::new(),
+        };
+        let uavs = &self.uavs;
+        let world = &self.world;
+        let command = |i: usize| -> Command {
+            let u = &uavs[i];
+            if u.activity == UavActivity::Disabled {
+                return Command::Off;
+            }
+            let l = &u.limits;
+            let mut v = desired_velocity(positions[i], u.setpoint, l);
+            if let Some(orca) = &orca {
+                let me = Agent {
+                    position: positions[i],
+                    velocity: velocities[i],
+                    radius_m: world.uav_hull_radius_m(i) + margin,
+                };
+                v = orca.avoid(&me, &around[i], v, l.speed_mps.hypot(l.climb_mps));
+            }
+            if world.is_quadrotor(i) {
+                Command::Velocity(v)
+            } else {
+                Command::Force(velocity_thrust(velocities[i], v, l))
+            }
+        };
+        match &self.pool {
+            Some(pool) => {
+                use rayon::prelude::*;
+                let commands = &mut self.commands;
+                pool.install(|| {
+                    commands
+                        .par_iter_mut()
+                        .enumerate()
+                        .for_each(|(i, c)| *c = command(i))
+                });
+            }
+            None => {
+                for (i, c) in self.commands.iter_mut().enumerate() {
+                    *c = command(i);
+                }
+            }
+        }
+        let dt_control = self.control_every as f64 * self.scenario.physics.dt_s;
+        let g = self.scenario.physics.gravity_mps2;
+        for (i, c) in self.commands.iter().enumerate() {
+            if let (Command::Velocity(v), Some(ctrl), Some(af)) = (
+                c,
+                self.rotors.controllers[i].as_mut(),
+                self.world.uav_airframe(i),
+            ) {
+                let state = self.world.uav_quad_state(i);
+                ctrl.update_velocity(af, &state, *v, 0.0, dt_control, g);
+            }
+        }
+    }
+
+    /// Every active quadrotor's attitude and rate loops for the coming physics step, their rotor
+    /// thrusts sent to Rapier; steps with a rotor at its limit are counted per UAV.
+    pub(super) fn drive_rotors(&mut self) {
+        let dt = self.scenario.physics.dt_s;
+        for i in 0..self.uavs.len() {
+            if self.uavs[i].activity == UavActivity::Disabled {
+                continue;
+            }
+            let (Some(ctrl), Some(af)) = (
+                self.rotors.controllers[i].as_mut(),
+                self.world.uav_airframe(i),
+            ) else {
+                continue;
+            };
+            let state = self.world.uav_quad_state(i);
+            let cmd = ctrl.update_attitude(af, &state, dt);
+            if cmd.saturated {
+                self.rotors.saturated_steps[i] += 1;
+            }
+            self.world.set_rotor_thrusts(i, cmd.thrusts_n);
+        }
+    }
+}
