@@ -105,7 +105,7 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
         &dir,
         "tasks.csv",
         "task,leader,members,size,detected_s,formed_s,executed_s,completed,efficiency_factor,\
-         collisions,near_misses",
+         collisions,near_misses,mean_impact_speed_mps",
     );
     assert!(!tasks.is_empty(), "no task executed by t = 150 s");
     let members: Vec<TaskMemberRow> = table(&dir, "members.csv", "task,executed_s,uav,role");

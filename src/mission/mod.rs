@@ -15,6 +15,7 @@
 //! scenario and seed give the same event log byte for byte. This module never depends on
 //! rendering.
 
+mod arrival;
 mod control;
 mod events;
 mod flight;

@@ -6,8 +6,8 @@
 //! zero relay power.
 
 use super::{
-    ActiveTask, Approach, DisableReason, HandoverReason, Mission, MissionError, MissionEvent,
-    TargetProgress, TaskRecord, TrustChange, UavActivity,
+    ActiveTask, DisableReason, HandoverReason, Mission, MissionError, MissionEvent, TargetProgress,
+    TaskRecord, TrustChange, UavActivity,
 };
 use crate::comms;
 use crate::game::{
@@ -24,13 +24,6 @@ pub(super) struct Detection {
     target: usize,
     uav: usize,
     distance_m: f64,
-}
-
-/// A member that reached its service point.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub(super) struct Arrival {
-    task: TaskId,
-    uav: usize,
 }
 
 /// What a negotiation agreed, with everything computed that its application needs.
@@ -346,56 +339,6 @@ impl Mission {
         }
         let k = self.uav_index[&to];
         self.uavs[k].activity = UavActivity::Leading(task);
-    }
-
-    /// Members that reached their service points, task by task. With `direct`, members share
-    /// one point and cannot all reach it: a member has arrived once inside the ball the whole
-    /// coalition packs into (hull diameter × ∛n) plus the arrival radius.
-    pub(super) fn arrivals(&self) -> Vec<Arrival> {
-        let radius = self.scenario.mission.arrival_radius_m;
-        let mut out = Vec::new();
-        for &task in &self.controlled_tasks {
-            let Some(a) = self.active.get(&task) else {
-                continue;
-            };
-            if a.coalition.is_none() {
-                continue;
-            }
-            let tolerance = match self.scenario.mission.approach {
-                Approach::Direct => {
-                    let r_max = a
-                        .members
-                        .iter()
-                        .map(|m| self.scenario.fleet[self.uav_index[m]].radius_m)
-                        .fold(0.0, f64::max);
-                    radius + 2.0 * r_max * (a.members.len() as f64).cbrt()
-                }
-                Approach::Slots => radius,
-            };
-            for &m in &a.members {
-                let i = self.uav_index[&m];
-                if self.uavs[i].activity == UavActivity::Flying(task)
-                    && self.world.uav_position(i).distance(self.service[i]) <= tolerance
-                {
-                    out.push(Arrival { task, uav: i });
-                }
-            }
-        }
-        out
-    }
-
-    /// The member serves; when it is the last to arrive, the service time starts.
-    pub(super) fn arrive(&mut self, t: f64, arrival: Arrival) {
-        let Arrival { task, uav: i } = arrival;
-        self.uavs[i].activity = UavActivity::Serving(task);
-        let id = self.uavs[i].uav.id;
-        self.log.push(t, MissionEvent::Arrival { task, uav: id });
-        if let Some(a) = self.active.get_mut(&task) {
-            a.arrived.insert(id);
-            if a.members.iter().all(|m| a.arrived.contains(m)) {
-                a.all_arrived_s.get_or_insert(t);
-            }
-        }
     }
 
     /// Tasks whose members have all served for the service time by `t`.
