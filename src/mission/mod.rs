@@ -165,6 +165,8 @@ pub struct Mission {
     detected: BTreeSet<TaskId>,
     sensor_radius_m: f64,
     commands: Vec<control::Command>,
+    /// Each UAV's hardest impact so far (normal speed, m/s; 0: none).
+    hardest_impact_mps: Vec<f64>,
     rotors: control::Rotors,
     positions: Vec<DVec3>,
     velocities: Vec<DVec3>,
@@ -214,6 +216,7 @@ impl Mission {
                 .collect(),
             sensor_radius_m: uavs.iter().map(|u| u.sensing_radius_m).fold(0.0, f64::max),
             commands: vec![control::Command::Off; n],
+            hardest_impact_mps: vec![0.0; n],
             rotors,
             positions: Vec::with_capacity(n),
             velocities: Vec::with_capacity(n),
@@ -539,6 +542,18 @@ impl Mission {
     /// What the mission has counted so far.
     pub fn totals(&self) -> Totals {
         self.totals
+    }
+
+    /// UAV `i`'s (fleet order) hardest impact so far: the largest normal speed of its
+    /// collisions, m/s (0 when it has had none).
+    pub fn hardest_impact_mps(&self, i: usize) -> f64 {
+        self.hardest_impact_mps[i]
+    }
+
+    /// Physics steps UAV `i`'s rotors spent with one at its thrust limit (0 for the point
+    /// model).
+    pub fn rotor_saturated_steps(&self, i: usize) -> u64 {
+        self.rotors.saturated_steps[i]
     }
 
     /// Ids of the targets ever detected.

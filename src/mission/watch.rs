@@ -40,12 +40,17 @@ pub struct Proximity {
 }
 
 impl Mission {
-    /// Adds a collision's impact speed (if it has one) to the totals and to each of `tasks`.
-    fn count_impact(&mut self, tasks: &[Option<TaskId>], imp: Option<Impact>) {
+    /// Adds a collision's impact speed (if it has one) to the totals, to each of `tasks` and
+    /// to the hardest impact of each of `uavs`.
+    fn count_impact(&mut self, uavs: &[usize], tasks: &[Option<TaskId>], imp: Option<Impact>) {
         let Some(i) = imp else {
             return;
         };
         self.totals.impacts.add(i.normal_speed_mps);
+        for &u in uavs {
+            let m = &mut self.hardest_impact_mps[u];
+            *m = m.max(i.normal_speed_mps);
+        }
         let set: BTreeSet<TaskId> = tasks.iter().flatten().copied().collect();
         for task in set {
             if let Some(x) = self.active.get_mut(&task) {
@@ -128,7 +133,7 @@ impl Mission {
                         other_part: imp.and_then(|i| i.part_b),
                     },
                 );
-                self.count_impact(&[ta, tb], imp);
+                self.count_impact(&[a, b], &[ta, tb], imp);
                 if disables(imp) {
                     for i in [a, b] {
                         if !self.disabled(i) {
@@ -163,7 +168,7 @@ impl Mission {
                         part: imp.map(|i| i.part_a),
                     },
                 );
-                self.count_impact(&[task], imp);
+                self.count_impact(&[uav], &[task], imp);
                 if disables(imp) {
                     self.disable(uav, t, DisableReason::Obstacle(with));
                 }

@@ -58,14 +58,28 @@ pub enum CollisionPolicy {
 }
 
 /// How a UAV's desired velocity is adjusted against its neighbours before the controller.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[derive(
+    Clone,
+    Copy,
+    Debug,
+    Default,
+    PartialEq,
+    Eq,
+    PartialOrd,
+    Ord,
+    Serialize,
+    Deserialize,
+    clap::ValueEnum,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Avoidance {
     /// Not at all: each UAV flies straight for its setpoint.
     #[default]
+    #[value(name = "none")]
     None,
     /// ORCA, optimal reciprocal collision avoidance (the `dodgy_3d` crate), against the
     /// `orca_max_neighbours` nearest UAVs within `orca_neighbour_radius_m`.
+    #[value(name = "orca")]
     Orca,
 }
 

@@ -13,8 +13,12 @@ use super::{write_csv, write_output, Study, StudyError};
 use crate::game::Method;
 use crate::mission::{EventLog, Mission, RunOptions};
 use crate::model::ResourceType;
+use crate::physics::{AirframeName, PhysicsModel};
 use crate::rng::{stream, uniform, Purpose};
-use crate::scenario::{self, Amount, Approach, ResourceVector, ScenarioFile, TargetSpec, UavSpec};
+use crate::scenario::{
+    self, AirframeChoice, Amount, Approach, Avoidance, ResourceVector, ScenarioFile, TargetSpec,
+    UavSpec,
+};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -42,6 +46,17 @@ pub struct CollisionsConfig {
     pub fit: bool,
     /// α5 for the effect run.
     pub alpha5: f64,
+    /// Body models: `point` (with each of `radii_m`) and/or `quadrotor` (with each of
+    /// `airframes`).
+    pub models: Vec<PhysicsModel>,
+    /// Airframes flown under the `quadrotor` model.
+    pub airframes: Vec<AirframeName>,
+    /// Local avoidance: `none` and/or `orca`.
+    pub avoidance: Vec<Avoidance>,
+    /// A member counts as lost when it struck something faster than this (normal speed at
+    /// impact, m/s); the mission itself flies on (`mission.collisions = "count"`), so the
+    /// counts stay comparable across settings.
+    pub loss_above_mps: f64,
 }
 
 impl Default for CollisionsConfig {
@@ -56,6 +71,53 @@ impl Default for CollisionsConfig {
             duration_s: 120.0,
             fit: true,
             alpha5: 0.05,
+            models: vec![PhysicsModel::Point],
+            airframes: vec![AirframeName::Cf2x],
+            avoidance: vec![Avoidance::None],
+            loss_above_mps: 2.0,
+        }
+    }
+}
+
+/// One body setting of the study: the point model with a radius, or a quadrotor airframe.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Body {
+    /// A ball of this radius (`f64` bits, for ordering).
+    Point(u64),
+    /// A quadrotor of this airframe.
+    Quadrotor(AirframeName),
+}
+
+impl Body {
+    /// `point` or `quadrotor`.
+    pub fn model(self) -> PhysicsModel {
+        match self {
+            Body::Point(_) => PhysicsModel::Point,
+            Body::Quadrotor(_) => PhysicsModel::Quadrotor,
+        }
+    }
+
+    /// The airframe's name, empty for the point model.
+    pub fn airframe(self) -> &'static str {
+        match self {
+            Body::Point(_) => "",
+            Body::Quadrotor(a) => a.name(),
+        }
+    }
+
+    /// Hull radius, metres: the ball's, or the airframe's rotor span radius.
+    pub fn radius_m(self) -> f64 {
+        match self {
+            Body::Point(r) => f64::from_bits(r),
+            Body::Quadrotor(a) => a.airframe().span_radius_m(),
+        }
+    }
+
+    /// The legend's name of the body.
+    fn label(self) -> String {
+        match self {
+            Body::Point(r) => format!("point r {} m", f64::from_bits(r)),
+            Body::Quadrotor(a) => a.name().to_string(),
         }
     }
 }
@@ -63,6 +125,12 @@ impl Default for CollisionsConfig {
 /// One mission.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct CollisionRecord {
+    /// Body model.
+    pub model: PhysicsModel,
+    /// Airframe (quadrotor only).
+    pub airframe: Option<AirframeName>,
+    /// Local avoidance.
+    pub avoidance: Avoidance,
     /// How the members approached the target.
     pub approach: Approach,
     /// Speed, m/s.
@@ -83,6 +151,12 @@ pub struct CollisionRecord {
     pub near_misses: u32,
     /// Every requirement met.
     pub completed: bool,
+    /// Collisions on the task with a known impact speed, and the sum of those speeds, m/s.
+    pub impacts: u32,
+    /// Σ impact speed, m/s.
+    pub impact_speed_sum_mps: f64,
+    /// Members whose hardest impact was above `loss_above_mps`.
+    pub uavs_lost: u32,
 }
 
 /// One row of `raw.csv`: one mission.
@@ -90,6 +164,12 @@ pub struct CollisionRecord {
 pub struct RawRow {
     /// Run index.
     pub run: usize,
+    /// `point` or `quadrotor`.
+    pub model: String,
+    /// The airframe (empty for the point model).
+    pub airframe: String,
+    /// `none` or `orca`.
+    pub avoidance: String,
     /// `direct` or `slots`.
     pub approach: String,
     /// Speed, m/s.
@@ -110,12 +190,22 @@ pub struct RawRow {
     pub near_misses: u32,
     /// Every requirement met.
     pub completed: bool,
+    /// Mean normal speed at impact of its collisions, m/s (empty: none had one).
+    pub mean_impact_speed_mps: Option<f64>,
+    /// Members lost (hardest impact above `loss_above_mps`).
+    pub uavs_lost: u32,
 }
 
 /// One row of `summary.csv`: one setting and size, pooled over its executed tasks, with exact
 /// 95 % Poisson (Garwood) intervals of the rates per task.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct SummaryRow {
+    /// `point` or `quadrotor`.
+    pub model: String,
+    /// The airframe (empty for the point model).
+    pub airframe: String,
+    /// `none` or `orca`.
+    pub avoidance: String,
     /// `direct` or `slots`.
     pub approach: String,
     /// Speed, m/s.
@@ -142,6 +232,44 @@ pub struct SummaryRow {
     pub near_misses_ci95_low: f64,
     /// Upper end.
     pub near_misses_ci95_high: f64,
+    /// Collisions with a known impact speed.
+    pub impacts: u64,
+    /// Their mean normal speed at impact, m/s (empty: none).
+    pub mean_impact_speed_mps: Option<f64>,
+    /// Half-width of its 95 % t interval over the runs' own means (empty below two runs with
+    /// impacts).
+    pub impact_speed_ci95: Option<f64>,
+    /// Members lost over the tasks.
+    pub uavs_lost: u64,
+    /// Members lost per task.
+    pub uavs_lost_per_task: f64,
+    /// Lower end of its 95 % Poisson interval.
+    pub uavs_lost_ci95_low: f64,
+    /// Upper end.
+    pub uavs_lost_ci95_high: f64,
+}
+
+/// What `finish` pools per setting and size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+struct Key {
+    body: Body,
+    approach: Approach,
+    avoidance: Avoidance,
+    speed: u64,
+    size: usize,
+}
+
+/// The executed tasks of one setting and size, pooled.
+#[derive(Clone, Debug, Default)]
+struct Group {
+    tasks: usize,
+    collisions: u64,
+    near_misses: u64,
+    lost: u64,
+    impacts: u64,
+    impact_sum: f64,
+    /// Each run's own mean impact speed (runs with an impact).
+    run_means: Vec<f64>,
 }
 
 /// The collision study.
@@ -169,24 +297,56 @@ impl CollisionsStudy {
         if !(config.alpha5.is_finite() && config.alpha5 >= 0.0) {
             return bad("alpha5 must be ≥ 0");
         }
+        if config.models.is_empty() || config.avoidance.is_empty() {
+            return bad("give at least one model and one avoidance");
+        }
+        if config.models.contains(&PhysicsModel::Quadrotor) && config.airframes.is_empty() {
+            return bad("the quadrotor model needs at least one airframe");
+        }
+        if !(config.loss_above_mps.is_finite() && config.loss_above_mps >= 0.0) {
+            return bad("loss_above_mps must be ≥ 0");
+        }
         Ok(CollisionsStudy { config })
     }
 
-    /// Run `index` as (approach, speed, radius, size, replicate) indices.
-    fn decode(&self, index: usize) -> (usize, usize, usize, usize, usize) {
+    /// The body settings: the point model with each radius, a quadrotor of each airframe.
+    pub fn bodies(&self) -> Vec<Body> {
         let c = &self.config;
-        let rep = index % c.replicates;
-        let rest = index / c.replicates;
-        let n = rest % c.sizes.len();
-        let rest = rest / c.sizes.len();
-        let r = rest % c.radii_m.len();
-        let rest = rest / c.radii_m.len();
-        let s = rest % c.speeds_mps.len();
-        (rest / c.speeds_mps.len(), s, r, n, rep)
+        let mut out = Vec::new();
+        for m in &c.models {
+            match m {
+                PhysicsModel::Point => {
+                    out.extend(c.radii_m.iter().map(|r| Body::Point(r.to_bits())))
+                }
+                PhysicsModel::Quadrotor => {
+                    out.extend(c.airframes.iter().map(|&a| Body::Quadrotor(a)))
+                }
+            }
+        }
+        out
+    }
+
+    /// Run `index` as (approach, avoidance, speed, body, size, replicate) indices (with one
+    /// model and one avoidance, the order runs had before either existed).
+    fn decode(&self, index: usize) -> [usize; 6] {
+        let c = &self.config;
+        let mut rest = index;
+        let mut take = |len: usize| {
+            let k = rest % len;
+            rest /= len;
+            k
+        };
+        let rep = take(c.replicates);
+        let n = take(c.sizes.len());
+        let b = take(self.bodies().len());
+        let s = take(c.speeds_mps.len());
+        let v = take(c.avoidance.len());
+        [rest, v, s, b, n, rep]
     }
 }
 
-/// The scenario of one run: `n` UAVs on a jittered ring around a target that needs them all.
+/// The scenario of one run: `n` UAVs on a jittered ring around a target that needs them all,
+/// balls of `radius_m` (the point model).
 pub fn ring_scenario(
     seed: u64,
     n: usize,
@@ -194,6 +354,17 @@ pub fn ring_scenario(
     radius_m: f64,
     duration_s: f64,
 ) -> ScenarioFile {
+    ring_of(
+        seed,
+        n,
+        speed_mps,
+        Body::Point(radius_m.to_bits()),
+        duration_s,
+    )
+}
+
+/// [`ring_scenario`] of any body.
+pub fn ring_of(seed: u64, n: usize, speed_mps: f64, body: Body, duration_s: f64) -> ScenarioFile {
     let mut r = stream(seed, Purpose::UavPlacement, &[n as u64]);
     let mut f = ScenarioFile::new(format!("ring-{n}"), seed);
     f.field.radius_m = 300.0;
@@ -218,7 +389,15 @@ pub fn ring_scenario(
         uav.position = Some([ring_m * a.cos(), ring_m * a.sin(), z].map(millimetres));
         uav.sensing_radius_m = 100.0;
         uav.speed_mps = Amount::Fixed(speed_mps);
-        uav.radius_m = Some(radius_m);
+        match body {
+            Body::Point(r) => uav.radius_m = Some(f64::from_bits(r)),
+            Body::Quadrotor(a) => {
+                uav.model = Some(PhysicsModel::Quadrotor);
+                uav.airframe = Some(AirframeChoice::Named(a));
+                // A quadrotor flies no faster than its airframe (the scenario would warn).
+                uav.speed_mps = Amount::Fixed(speed_mps.min(a.airframe().max_speed_mps));
+            }
+        }
         f.uav.push(uav);
     }
     f
@@ -239,26 +418,45 @@ impl Study for CollisionsStudy {
 
     fn runs(&self) -> usize {
         let c = &self.config;
-        c.approaches.len() * c.speeds_mps.len() * c.radii_m.len() * c.sizes.len() * c.replicates
+        c.approaches.len()
+            * c.avoidance.len()
+            * c.speeds_mps.len()
+            * self.bodies().len()
+            * c.sizes.len()
+            * c.replicates
     }
 
     fn run(&self, index: usize, seed: u64) -> Result<(CollisionRecord, Option<()>), StudyError> {
         let c = &self.config;
-        let (a, sp, ra, n, rep) = self.decode(index);
-        let (speed, radius, size) = (c.speeds_mps[sp], c.radii_m[ra], c.sizes[n]);
-        let file = ring_scenario(seed, size, speed, radius, c.duration_s);
+        let [a, v, sp, b, n, rep] = self.decode(index);
+        let body = self.bodies()[b];
+        let (speed, size) = (c.speeds_mps[sp], c.sizes[n]);
+        let file = ring_of(seed, size, speed, body, c.duration_s);
         let fail = |message: String| StudyError::Run { index, message };
         let mut s = scenario::from_file(file, "ring scenario").map_err(|e| fail(e.to_string()))?;
         s.mission.approach = c.approaches[a];
+        s.mission.avoidance = c.avoidance[v];
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
         m.run(None, |_| {}).map_err(|e| fail(e.to_string()))?;
         let summary = m.summary();
         let task = summary.tasks.iter().find(|t| t.task == 1);
+        let uavs_lost = task.map_or(0, |t| {
+            t.members
+                .iter()
+                .filter(|&&id| m.hardest_impact_mps(id as usize - 1) > c.loss_above_mps)
+                .count() as u32
+        });
         Ok((
             CollisionRecord {
+                model: body.model(),
+                airframe: match body {
+                    Body::Quadrotor(a) => Some(a),
+                    Body::Point(_) => None,
+                },
+                avoidance: c.avoidance[v],
                 approach: c.approaches[a],
                 speed_mps: speed,
-                radius_m: radius,
+                radius_m: body.radius_m(),
                 size,
                 replicate: rep,
                 executed: task.is_some(),
@@ -266,6 +464,9 @@ impl Study for CollisionsStudy {
                 collisions: task.map_or(0, |t| t.collisions),
                 near_misses: task.map_or(0, |t| t.near_misses),
                 completed: task.is_some_and(|t| t.completed),
+                impacts: task.map_or(0, |t| t.impacts.count),
+                impact_speed_sum_mps: task.map_or(0.0, |t| t.impacts.sum_mps),
+                uavs_lost,
             },
             None,
         ))
@@ -273,12 +474,14 @@ impl Study for CollisionsStudy {
 
     fn finish(&self, records: &[CollisionRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
         let mut out = Vec::new();
-        type Key = (Approach, u64, u64, usize);
-        let mut groups: BTreeMap<Key, (usize, u64, u64)> = BTreeMap::new();
+        let mut groups: BTreeMap<Key, Group> = BTreeMap::new();
         let mut raw = Vec::with_capacity(records.len());
         for (i, r) in records.iter().enumerate() {
             raw.push(RawRow {
                 run: i,
+                model: r.model.name().into(),
+                airframe: r.airframe.map_or("", AirframeName::name).into(),
+                avoidance: r.avoidance.name().into(),
                 approach: r.approach.name().into(),
                 speed_mps: r.speed_mps,
                 radius_m: r.radius_m,
@@ -289,118 +492,282 @@ impl Study for CollisionsStudy {
                 collisions: r.collisions,
                 near_misses: r.near_misses,
                 completed: r.completed,
+                mean_impact_speed_mps: (r.impacts > 0)
+                    .then(|| r.impact_speed_sum_mps / f64::from(r.impacts)),
+                uavs_lost: r.uavs_lost,
             });
             if r.executed {
+                let body = match r.airframe {
+                    Some(a) => Body::Quadrotor(a),
+                    None => Body::Point(r.radius_m.to_bits()),
+                };
                 let g = groups
-                    .entry((
-                        r.approach,
-                        r.speed_mps.to_bits(),
-                        r.radius_m.to_bits(),
-                        r.size,
-                    ))
+                    .entry(Key {
+                        body,
+                        approach: r.approach,
+                        avoidance: r.avoidance,
+                        speed: r.speed_mps.to_bits(),
+                        size: r.size,
+                    })
                     .or_default();
-                g.0 += 1;
-                g.1 += u64::from(r.collisions);
-                g.2 += u64::from(r.near_misses);
+                g.tasks += 1;
+                g.collisions += u64::from(r.collisions);
+                g.near_misses += u64::from(r.near_misses);
+                g.lost += u64::from(r.uavs_lost);
+                g.impacts += u64::from(r.impacts);
+                g.impact_sum += r.impact_speed_sum_mps;
+                if r.impacts > 0 {
+                    g.run_means
+                        .push(r.impact_speed_sum_mps / f64::from(r.impacts));
+                }
             }
         }
         out.push(write_csv(dir, "raw.csv", &raw)?);
         let mut sum = Vec::new();
-        let mut coll: BTreeMap<String, Series> = BTreeMap::new();
-        let mut near: BTreeMap<String, Series> = BTreeMap::new();
-        let mut fit_points: Vec<(usize, f64)> = Vec::new();
-        for ((a, sp, ra, n), &(tasks, c, nm)) in &groups {
-            let (sp, ra) = (f64::from_bits(*sp), f64::from_bits(*ra));
+        let mut panels: [BTreeMap<String, Series>; 4] = Default::default();
+        let mut fits: BTreeMap<(Body, Approach, Avoidance, u64), Vec<(usize, f64)>> =
+            BTreeMap::new();
+        for (k, g) in &groups {
+            let sp = f64::from_bits(k.speed);
             // `tasks ≥ 1`: a group exists only once a task was executed.
-            let (Some(ci), Some(ni)) = (poisson_rate_ci95(c, tasks), poisson_rate_ci95(nm, tasks))
-            else {
+            let (Some(ci), Some(ni), Some(li)) = (
+                poisson_rate_ci95(g.collisions, g.tasks),
+                poisson_rate_ci95(g.near_misses, g.tasks),
+                poisson_rate_ci95(g.lost, g.tasks),
+            ) else {
                 continue;
             };
+            let speeds = summary(&g.run_means);
+            let mean_impact = (g.impacts > 0).then(|| g.impact_sum / g.impacts as f64);
+            let impact_ci = (speeds.n >= 2).then_some(speeds.ci95);
             sum.push(SummaryRow {
-                approach: a.name().into(),
+                model: k.body.model().name().into(),
+                airframe: k.body.airframe().into(),
+                avoidance: k.avoidance.name().into(),
+                approach: k.approach.name().into(),
                 speed_mps: sp,
-                radius_m: ra,
-                size: *n,
-                tasks,
-                collisions: c,
+                radius_m: k.body.radius_m(),
+                size: k.size,
+                tasks: g.tasks,
+                collisions: g.collisions,
                 collisions_per_task: ci.estimate,
                 collisions_ci95_low: ci.low,
                 collisions_ci95_high: ci.high,
-                near_misses: nm,
+                near_misses: g.near_misses,
                 near_misses_per_task: ni.estimate,
                 near_misses_ci95_low: ni.low,
                 near_misses_ci95_high: ni.high,
+                impacts: g.impacts,
+                mean_impact_speed_mps: mean_impact,
+                impact_speed_ci95: impact_ci,
+                uavs_lost: g.lost,
+                uavs_lost_per_task: li.estimate,
+                uavs_lost_ci95_low: li.low,
+                uavs_lost_ci95_high: li.high,
             });
-            let name = format!("{}, {sp} m/s, r {ra} m", a.name());
-            for (map, iv) in [(&mut coll, ci), (&mut near, ni)] {
-                let k = map.len();
+            let name = format!(
+                "{}, {}, {}, {sp} m/s",
+                k.approach.name(),
+                k.body.label(),
+                k.avoidance.name()
+            );
+            let x = k.size as f64;
+            let speed_iv = mean_impact.map(|m| {
+                let h = impact_ci.unwrap_or(0.0);
+                (m, m - h, m + h)
+            });
+            let values = [
+                Some((ci.estimate, ci.low, ci.high)),
+                Some((ni.estimate, ni.low, ni.high)),
+                speed_iv,
+                Some((li.estimate, li.low, li.high)),
+            ];
+            for (map, iv) in panels.iter_mut().zip(values) {
+                let Some((y, lo, hi)) = iv else {
+                    continue;
+                };
+                let c = map.len();
                 let s = map.entry(name.clone()).or_insert_with(|| Series {
                     name: name.clone(),
                     markers: true,
-                    color: Some(k),
+                    color: Some(c),
                     ..Default::default()
                 });
-                s.points.push((*n as f64, iv.estimate));
-                s.band.push((*n as f64, iv.low, iv.high));
+                s.points.push((x, y));
+                s.band.push((x, lo, hi));
             }
-            if *a == Approach::Direct
-                && sp == self.config.speeds_mps[0]
-                && ra == self.config.radii_m[0]
-            {
-                fit_points.push((*n, ci.estimate));
-            }
+            fits.entry((k.body, k.approach, k.avoidance, k.speed))
+                .or_default()
+                .push((k.size, ci.estimate));
         }
         out.push(write_csv(dir, "summary.csv", &sum)?);
-        plot_per_task(coll, near, dir, &mut out)?;
+        plot_per_task(panels, dir, &mut out)?;
         let mut report = String::from("# Collisions against coalition size\n\n");
         let _ = writeln!(
             report,
             "Each run: `n` UAVs on a ring of 50–70 m around one target that needs all of them; \
-             {} replicates per setting (ring jittered by the run seed). Counts are of the task's \
-             members between formation and execution (Rapier contact events). Intervals are exact \
-             95 % Poisson (Garwood) intervals of the rate per task from the pooled count over \
-             the setting's executed tasks, so a setting with no collision still has an upper \
-             bound. See `summary.csv`.\n\n\
+             {} replicates per setting (ring jittered by the run seed). A setting is a body \
+             (the point model with a radius, or a quadrotor airframe), an approach, an avoidance \
+             (`none` or ORCA) and a speed. Counts are of the task's members between formation \
+             and execution (Rapier contact events). Intervals of rates are exact 95 % Poisson \
+             (Garwood) intervals of the rate per task from the pooled count over the setting's \
+             executed tasks, so a setting with no collision still has an upper bound; the mean \
+             impact speed's is a t interval over the runs' own means. A member is lost when it \
+             struck something faster than {} m/s (the missions fly on: `mission.collisions = \
+             \"count\"`). See `summary.csv`.\n\n\
              - **`collisions`**: collisions per executed task against coalition size, one line \
-             per approach, speed and radius; the band is the 95 % Poisson interval.\n\
-             - **`near_misses`**: the same for near misses.\n\n\
+             per setting; the band is the 95 % interval.\n\
+             - **`near_misses`**: the same for near misses.\n\
+             - **`impact_speed`**: mean normal speed at impact of those collisions, m/s.\n\
+             - **`uavs_lost`**: members lost per task.\n\n\
              Each figure is `NAME.{{svg,png}}` (3.5 in) and `NAME_wide.{{svg,png}}` (7.16 in), \
              PNG at 300 dpi.\n",
-            self.config.replicates
+            self.config.replicates, self.config.loss_above_mps
         );
-        if self.config.fit && !fit_points.is_empty() {
-            let curve = fit_curve(&fit_points);
-            let list: Vec<String> = curve.iter().map(|c| format!("{c:?}")).collect();
-            let toml = format!(
-                "# Collision cost fitted by `covey study collisions` (approach direct, {} m/s, radius {} m):\n\
-                 # mean collisions per task by coalition size n = 1, 2, …, made non-decreasing,\n\
-                 # linear between measured sizes. Paste under [game] (MODEL.md §3: − α5 · collision_cost(|S|)).\n\
-                 [game]\nalpha5 = {:?}\ncollision_cost = [{}]\n",
-                self.config.speeds_mps[0],
-                self.config.radii_m[0],
-                self.config.alpha5,
-                list.join(", ")
+        report += &avoidance_table(&sum);
+        if self.config.fit && !fits.is_empty() {
+            let mut rows = Vec::new();
+            for ((body, approach, avoidance, speed), points) in &fits {
+                for (n, cost) in fit_curve(points).into_iter().enumerate() {
+                    rows.push(CostRow {
+                        model: body.model().name().into(),
+                        airframe: body.airframe().into(),
+                        avoidance: avoidance.name().into(),
+                        approach: approach.name().into(),
+                        speed_mps: f64::from_bits(*speed),
+                        radius_m: body.radius_m(),
+                        size: n + 1,
+                        collision_cost: cost,
+                    });
+                }
+            }
+            out.push(write_csv(dir, "collision_cost.csv", &rows)?);
+            let c = &self.config;
+            let primary = (
+                self.bodies()[0],
+                Approach::Direct,
+                c.avoidance[0],
+                c.speeds_mps[0].to_bits(),
             );
-            out.push(write_output(dir, "collision_cost.toml", &toml)?);
-            report += &self.effect(&curve)?;
+            if let Some(points) = fits.get(&primary) {
+                let curve = fit_curve(points);
+                let list: Vec<String> = curve.iter().map(|c| format!("{c:?}")).collect();
+                let toml = format!(
+                    "# Collision cost fitted by `covey study collisions` (approach direct, {}, \
+                     avoidance {}, {} m/s):\n\
+                     # mean collisions per task by coalition size n = 1, 2, …, made non-decreasing,\n\
+                     # linear between measured sizes. Paste under [game] (MODEL.md §3: − α5 · collision_cost(|S|)).\n\
+                     # Every setting's curve is in collision_cost.csv.\n\
+                     [game]\nalpha5 = {:?}\ncollision_cost = [{}]\n",
+                    primary.0.label(),
+                    primary.2.name(),
+                    c.speeds_mps[0],
+                    c.alpha5,
+                    list.join(", ")
+                );
+                out.push(write_output(dir, "collision_cost.toml", &toml)?);
+                report += &self.effect(&curve)?;
+            }
         }
         out.push(write_output(dir, "report.md", &report)?);
         Ok(out)
     }
 }
 
-/// `collisions.{png,svg}` and `near_misses.{png,svg}`: per task against coalition size, one
-/// series per setting.
+/// One row of `collision_cost.csv`: a setting's fitted `collision_cost(size)`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct CostRow {
+    /// `point` or `quadrotor`.
+    pub model: String,
+    /// The airframe (empty for the point model).
+    pub airframe: String,
+    /// `none` or `orca`.
+    pub avoidance: String,
+    /// `direct` or `slots`.
+    pub approach: String,
+    /// Speed, m/s.
+    pub speed_mps: f64,
+    /// Hull radius, m.
+    pub radius_m: f64,
+    /// Coalition size.
+    pub size: usize,
+    /// Fitted collisions per task (non-decreasing in size).
+    pub collision_cost: f64,
+}
+
+/// What avoidance buys: for each setting flown both without avoidance and with ORCA, the
+/// collisions, near misses and losses per task at each size side by side (empty when the
+/// study flew only one of them).
+fn avoidance_table(rows: &[SummaryRow]) -> String {
+    let key = |r: &SummaryRow| {
+        (
+            r.model.clone(),
+            r.airframe.clone(),
+            r.approach.clone(),
+            r.speed_mps.to_bits(),
+            r.radius_m.to_bits(),
+            r.size,
+        )
+    };
+    let orca: BTreeMap<_, &SummaryRow> = rows
+        .iter()
+        .filter(|r| r.avoidance == "orca")
+        .map(|r| (key(r), r))
+        .collect();
+    let mut t = String::new();
+    for none in rows.iter().filter(|r| r.avoidance == "none") {
+        let Some(o) = orca.get(&key(none)) else {
+            continue;
+        };
+        if t.is_empty() {
+            t = String::from(
+                "\n## What avoidance buys\n\nCollisions, near misses and members lost per task \
+                 without avoidance → with ORCA, and the mean impact speed (m/s), per setting and \
+                 size:\n\n\
+                 | model | airframe | approach | speed m/s | size | collisions/task | near misses/task | lost/task | impact m/s |\n\
+                 |---|---|---|---:|---:|---:|---:|---:|---:|\n",
+            );
+        }
+        let sp = |v: Option<f64>| v.map_or_else(|| "–".to_string(), |v| format!("{v:.2}"));
+        let _ =
+            writeln!(
+            t,
+            "| {} | {} | {} | {} | {} | {:.2} → {:.2} | {:.2} → {:.2} | {:.2} → {:.2} | {} → {} |",
+            none.model,
+            if none.airframe.is_empty() { "–" } else { &none.airframe },
+            none.approach,
+            none.speed_mps,
+            none.size,
+            none.collisions_per_task,
+            o.collisions_per_task,
+            none.near_misses_per_task,
+            o.near_misses_per_task,
+            none.uavs_lost_per_task,
+            o.uavs_lost_per_task,
+            sp(none.mean_impact_speed_mps),
+            sp(o.mean_impact_speed_mps),
+        );
+    }
+    t
+}
+
+/// `collisions`, `near_misses`, `impact_speed` and `uavs_lost` (each `.{png,svg}` and
+/// `_wide`): against coalition size, one series per setting.
 fn plot_per_task(
-    coll: BTreeMap<String, Series>,
-    near: BTreeMap<String, Series>,
+    panels: [BTreeMap<String, Series>; 4],
     dir: &Path,
     out: &mut Vec<PathBuf>,
 ) -> Result<(), StudyError> {
+    let [coll, near, speed, lost] = panels;
     for (stem, y, series) in [
         ("collisions", "collisions per task", coll),
         ("near_misses", "near misses per task", near),
+        ("impact_speed", "mean impact speed (m/s)", speed),
+        ("uavs_lost", "UAVs lost per task", lost),
     ] {
+        if series.is_empty() {
+            continue;
+        }
         let p = LinePlot {
             x_label: "coalition size (UAVs)".into(),
             y_label: y.into(),

@@ -419,7 +419,8 @@ pub struct CollisionsArgs {
     #[command(flatten)]
     pub common: Common,
     /// A sweep file (TOML with the keys of the flags below: sizes, approaches,
-    /// speeds_mps, radii_m, replicates, duration_s, fit, alpha5); flags override it.
+    /// speeds_mps, radii_m, replicates, duration_s, fit, alpha5, models, airframes, avoidance,
+    /// loss_above_mps); flags override it.
     #[arg(long)]
     pub sweep: Option<PathBuf>,
     /// Coalition sizes, e.g. 2,4,6,8.
@@ -446,6 +447,19 @@ pub struct CollisionsArgs {
     /// No fitted collision-cost curve.
     #[arg(long)]
     pub no_fit: bool,
+    /// Body models: point,quadrotor (point flies each of --radii, quadrotor each of
+    /// --airframes).
+    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    pub models: Option<Vec<covey::physics::PhysicsModel>>,
+    /// Quadrotor airframes: cf2x,f450.
+    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    pub airframes: Option<Vec<covey::physics::AirframeName>>,
+    /// Local avoidance: none,orca.
+    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    pub avoidance: Option<Vec<covey::scenario::Avoidance>>,
+    /// A member struck faster than this (normal speed, m/s) counts as lost.
+    #[arg(long)]
+    pub loss_above: Option<f64>,
 }
 
 /// `covey study sweep`.

@@ -96,6 +96,10 @@ fn collisions_config(a: &CollisionsArgs) -> anyhow::Result<CollisionsConfig> {
     c.duration_s = a.duration.unwrap_or(c.duration_s);
     c.alpha5 = a.alpha5.unwrap_or(c.alpha5);
     c.fit &= !a.no_fit;
+    c.models = a.models.clone().unwrap_or(c.models);
+    c.airframes = a.airframes.clone().unwrap_or(c.airframes);
+    c.avoidance = a.avoidance.clone().unwrap_or(c.avoidance);
+    c.loss_above_mps = a.loss_above.unwrap_or(c.loss_above_mps);
     Ok(c)
 }
 
