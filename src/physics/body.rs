@@ -221,6 +221,7 @@ impl World {
         force -= DVec3::new(cxy * v.x, cxy * v.y, cz * v.z);
         torque += up * yaw;
         b.reset_forces(false);
+        b.reset_torques(false);
         b.add_force(force.as_vec3(), true);
         b.add_torque(torque.as_vec3(), true);
         self.applied[i] = force.as_vec3();

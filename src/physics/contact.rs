@@ -97,6 +97,10 @@ pub struct Impact {
     /// velocities at the point as the narrow phase found the contact, before the solver
     /// resolved it.
     pub normal_speed_mps: f64,
+    /// Magnitude of the two bodies' relative velocity at that point, m/s, at the same instant
+    /// (the closing speed whatever the normal: a rotor disc's edge striking another's face has
+    /// a normal far from the line of flight).
+    pub relative_speed_mps: f64,
     /// Largest total contact force between the two owners, newtons, over the step the contact
     /// started and the step after it (Rapier's contact-force events: the solver's impulse / dt
     /// summed over the owners' touching collider pairs). Until that second step has run, the
@@ -108,10 +112,14 @@ pub struct Impact {
     pub part_b: Option<Part>,
 }
 
+/// Where a contact started and how fast: the deepest point (world), the approach speed along
+/// the normal (≥ 0) and the relative speed there.
+pub(super) type Touch = (Vec3, f32, f32);
+
 /// A collision event with, for a contact that started, its deepest point and approach speed.
 pub(super) struct Raw {
     pub event: CollisionEvent,
-    pub touch: Option<(Vec3, f32)>,
+    pub touch: Option<Touch>,
 }
 
 /// Collects Rapier's events during a step (Rapier calls it through `&self`).
@@ -122,12 +130,9 @@ pub(super) struct Collector {
 }
 
 /// The deepest contact point of `pair` in the world frame and the approach speed of the two
-/// bodies there along the normal (from collider 1 to collider 2), clamped at 0.
-fn touch(
-    bodies: &RigidBodySet,
-    colliders: &ColliderSet,
-    pair: &ContactPair,
-) -> Option<(Vec3, f32)> {
+/// bodies there along the normal (from collider 1 to collider 2), clamped at 0, and their
+/// relative speed there.
+fn touch(bodies: &RigidBodySet, colliders: &ColliderSet, pair: &ContactPair) -> Option<Touch> {
     let (manifold, contact) = pair.find_deepest_contact()?;
     let c1 = colliders.get(pair.collider1)?;
     let c2 = colliders.get(pair.collider2)?;
@@ -138,7 +143,8 @@ fn touch(
             .map_or(Vec3::ZERO, |b| b.velocity_at_point(point))
     };
     let n = manifold.data.normal;
-    Some((point, ((vel(c1) - vel(c2)).dot(n)).max(0.0)))
+    let rel = vel(c1) - vel(c2);
+    Some((point, rel.dot(n).max(0.0), rel.length()))
 }
 
 impl EventHandler for Collector {

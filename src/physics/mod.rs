@@ -14,6 +14,8 @@ mod airframe;
 mod body;
 mod contact;
 mod flight;
+#[cfg(test)]
+mod quad_tests;
 mod quadrotor;
 mod settings;
 
@@ -266,7 +268,12 @@ impl World {
     pub fn cut_thrust(&mut self, i: usize) {
         self.applied[i] = Vec3::ZERO;
         self.rotor_thrust_n[i] = [0.0; 4];
-        self.world.bodies[self.uav_bodies[i]].reset_forces(true);
+        let quadrotor = self.is_quadrotor(i);
+        let b = &mut self.world.bodies[self.uav_bodies[i]];
+        b.reset_forces(true);
+        if quadrotor {
+            b.reset_torques(true);
+        }
     }
 
     /// Sets every UAV's force to what holds it against gravity (the bare-Rapier baseline); a
@@ -372,6 +379,7 @@ impl World {
                     Some(Impact {
                         point_m: t.0.as_dvec3(),
                         normal_speed_mps: f64::from(t.1),
+                        relative_speed_mps: f64::from(t.2),
                         peak_force_n: force_of((a, b)),
                         part_a: pa,
                         part_b: matches!(b, Owner::Uav(_)).then_some(pb),
