@@ -5,10 +5,16 @@
 //! What the broad phase tracks is kept small on purpose (the mission's speed targets): the sensors
 //! sit on the few targets rather than on every UAV (a UAV is within its sensing radius of a
 //! target exactly when the target's sensor ball of that radius contains it), collision groups
-//! keep sensors from pairing with each other or the ground, UAV rotations are locked (a
-//! multirotor's attitude is not simulated, only its translation), and CCD is off by default.
+//! keep sensors from pairing with each other or the ground, a point-model UAV's rotations are
+//! locked (its attitude is not simulated, only its translation), and CCD is off by default.
 //!
-//! This module knows nothing of the game, the mission's states or rendering.
+//! Each UAV is one of two body models ([`BodyModel`]): the point model (a ball pushed by one
+//! force from [`thrust`]) or a quadrotor (a free rigid body of an [`Airframe`], a central box
+//! and four rotor discs, pushed by its rotor thrusts from [`QuadController`]). Contacts carry
+//! an [`Impact`] (point, approach speed, force, parts).
+//!
+//! This module knows nothing of the game, the mission's states or rendering; it imports only
+//! layer 0.
 
 mod airframe;
 mod body;
@@ -245,7 +251,9 @@ impl World {
     /// Sets the force on UAV `i` for the coming steps (it replaces the previous one). A change
     /// smaller than [`FORCE_DEADBAND_N_PER_KG`] × mass is not sent to Rapier: touching a body
     /// marks it as modified and costs Rapier a pass over it, and a cruising UAV's thrust is
-    /// steady. Returns whether the force was sent.
+    /// steady. Returns whether the force was sent. This is the point model's drive; on a
+    /// quadrotor it replaces the rotors' force (not their torque) with this one force at the
+    /// centre of mass until the next [`World::set_rotor_thrusts`].
     pub fn set_force(&mut self, i: usize, force: DVec3) -> bool {
         let f = force.as_vec3();
         if (f - self.applied[i]).length() <= FORCE_DEADBAND_N_PER_KG * self.uav_mass_kg[i] {

@@ -314,3 +314,85 @@ fn head_on_balls_report_the_closing_speed_along_the_normal() {
     assert!(settled.peak_force_n > 0.0 && settled.peak_force_n >= first.peak_force_n);
     assert_eq!(w.impacts().len(), w.contacts().len());
 }
+
+#[test]
+fn the_point_model_is_bit_for_bit_the_old_ball() {
+    // The ball exactly as `World::new` built it before the quadrotor (no force events, no
+    // parts), stepped side by side with today's world through a UAV–UAV and a ground contact.
+    let s = settings();
+    let balls = [(-3.0, 10.0, 30.0), (3.0, 10.0, 0.0), (20.0, 0.6, 0.0)];
+    let uavs: Vec<UavBody> = balls
+        .iter()
+        .map(|&(x, z, _)| UavBody {
+            position: DVec3::new(x, 0.0, z),
+            radius_m: 0.5,
+            mass_kg: 1.5,
+        })
+        .collect();
+    let mut w = World::new(&s, 100.0, &uavs);
+    let mut old = PhysicsWorld::new();
+    old.gravity = Vec3::new(0.0, 0.0, -(s.gravity_mps2 as f32));
+    old.integration_parameters.dt = s.dt_s as f32;
+    old.integration_parameters.num_solver_iterations = s.solver_iterations as usize;
+    old.integration_parameters.max_ccd_substeps = 0;
+    let half = (100.0f64 * 1.5 + 100.0) as f32;
+    let ground = old.insert_body(RigidBodyBuilder::fixed().translation(Vec3::new(0.0, 0.0, -1.0)));
+    old.insert_collider(
+        ColliderBuilder::cuboid(half, half, 1.0)
+            .collision_groups(InteractionGroups::new(
+                GROUP_GROUND,
+                GROUP_UAV,
+                InteractionTestMode::And,
+            ))
+            .user_data(Owner::Ground.encode())
+            .build(),
+        Some(ground),
+    );
+    let mut handles = Vec::new();
+    for (i, u) in uavs.iter().enumerate() {
+        let h = old.insert_body(
+            RigidBodyBuilder::dynamic()
+                .translation(u.position.as_vec3())
+                .lock_rotations()
+                .ccd_enabled(false)
+                .build(),
+        );
+        old.insert_collider(
+            ColliderBuilder::ball(u.radius_m as f32)
+                .mass(u.mass_kg as f32)
+                .collision_groups(InteractionGroups::new(
+                    GROUP_UAV,
+                    GROUP_UAV | GROUP_GROUND | GROUP_SENSOR,
+                    InteractionTestMode::And,
+                ))
+                .active_events(ActiveEvents::COLLISION_EVENTS)
+                .user_data(Owner::Uav(i).encode())
+                .build(),
+            Some(h),
+        );
+        handles.push(h);
+    }
+    let mut contacts = 0;
+    for k in 0..480 {
+        for (i, &(_, _, fx)) in balls.iter().enumerate() {
+            let f = DVec3::new(fx, 0.0, 1.5 * 9.81 * f64::from(u8::from(i < 2)));
+            if k == 0 {
+                w.set_force(i, f);
+                old.bodies[handles[i]].add_force(f.as_vec3(), true);
+            }
+        }
+        w.step();
+        old.step_with_events(&(), &());
+        contacts += w.contacts().len();
+        for (i, h) in handles.iter().enumerate() {
+            let a = w.uav_position(i).as_vec3();
+            let b = old.bodies[*h].translation();
+            assert_eq!(
+                a.to_array().map(f32::to_bits),
+                b.to_array().map(f32::to_bits),
+                "{k} {i}"
+            );
+        }
+    }
+    assert!(contacts >= 2, "the run has its contacts: {contacts}");
+}
