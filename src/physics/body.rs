@@ -2,6 +2,11 @@
 //! force) and the quadrotor (a free rigid body with the airframe's mass and inertia, a central
 //! box and four rotor discs, driven by its rotor thrusts), and the world's methods that only
 //! the quadrotor has.
+//!
+//! A quadrotor's five shapes are one compound collider (subshape 0 the box, 1..=4 the rotor
+//! discs in rotor order), not five colliders: one broad-phase leaf per UAV instead of five made
+//! Rapier's step 3.5–4× cheaper for 1 000 quadrotors (measured: 1.8 → 0.5 ms hovering,
+//! 3.9 → 1.1 ms cruising). The part that touched comes from the contact manifold's subshape.
 
 use glam::{DQuat, DVec3, Vec3};
 use rapier3d::prelude::*;
@@ -113,29 +118,29 @@ impl World {
                 let h = self.world.insert_body(body);
                 let events = ActiveEvents::COLLISION_EVENTS | ActiveEvents::CONTACT_FORCE_EVENTS;
                 let [hx, hy, hz] = af.body_half_extents_m;
-                let central = ColliderBuilder::cuboid(hx as f32, hy as f32, hz as f32)
+                let r = af.rotor_radius_m;
+                let half_h = 0.5 * ROTOR_DISC_THICKNESS_PER_RADIUS * r;
+                // Rapier's cylinder axis is y: turn it a quarter about x onto body z.
+                let disc_turn = glam::Quat::from_rotation_x(std::f32::consts::FRAC_PI_2);
+                let mut shapes = Vec::with_capacity(5);
+                shapes.push((
+                    Pose::from_translation(Vec3::ZERO),
+                    SharedShape::cuboid(hx as f32, hy as f32, hz as f32),
+                ));
+                for k in 0..4 {
+                    shapes.push((
+                        Pose::from_parts(rotor_position_m(af, k).as_vec3(), disc_turn),
+                        SharedShape::cylinder(half_h as f32, r as f32),
+                    ));
+                }
+                let hull = ColliderBuilder::compound(shapes)
                     .density(0.0)
                     .collision_groups(uav_groups())
                     .active_events(events)
                     .contact_force_event_threshold(0.0)
                     .user_data(Owner::Uav(i).encode_part(Part::Body))
                     .build();
-                self.world.insert_collider(central, Some(h));
-                let r = af.rotor_radius_m;
-                let half_h = 0.5 * ROTOR_DISC_THICKNESS_PER_RADIUS * r;
-                for k in 0..4 {
-                    // Rapier's cylinder axis is y: turn it a quarter about x onto body z.
-                    let disc = ColliderBuilder::cylinder(half_h as f32, r as f32)
-                        .translation(rotor_position_m(af, k).as_vec3())
-                        .rotation(Vec3::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0))
-                        .density(0.0)
-                        .collision_groups(uav_groups())
-                        .active_events(events)
-                        .contact_force_event_threshold(0.0)
-                        .user_data(Owner::Uav(i).encode_part(Part::Rotor))
-                        .build();
-                    self.world.insert_collider(disc, Some(h));
-                }
+                self.world.insert_collider(hull, Some(h));
                 self.uav_bodies.push(h);
                 self.uav_mass_kg.push(af.mass_kg as f32);
                 self.airframes.push(Some(af.as_ref().clone()));

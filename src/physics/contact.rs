@@ -19,7 +19,8 @@ pub enum Owner {
     Base,
 }
 
-/// Which part of a UAV a collider is.
+/// Which part of a UAV touched: a collider's part (in its `user_data`), or for a quadrotor's
+/// compound hull the part its contact manifold's subshape names.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub enum Part {
     /// The central body (the whole ball of a point-model UAV).
@@ -113,8 +114,20 @@ pub struct Impact {
 }
 
 /// Where a contact started and how fast: the deepest point (world), the approach speed along
-/// the normal (≥ 0) and the relative speed there.
-pub(super) type Touch = (Vec3, f32, f32);
+/// the normal (≥ 0), the relative speed there, and the part of collider 1 and of collider 2
+/// that touched.
+pub(super) type Touch = (Vec3, f32, f32, Part, Part);
+
+/// The part a contact manifold's subshape index names: a quadrotor's hull is one compound
+/// collider whose subshape 0 is the central box and 1..=4 the rotor discs; every other
+/// collider is a single shape (subshape 0), the body.
+pub(super) fn part_of_subshape(subshape: u32) -> Part {
+    if subshape == 0 {
+        Part::Body
+    } else {
+        Part::Rotor
+    }
+}
 
 /// A collision event with, for a contact that started, its deepest point and approach speed.
 pub(super) struct Raw {
@@ -144,7 +157,13 @@ fn touch(bodies: &RigidBodySet, colliders: &ColliderSet, pair: &ContactPair) -> 
     };
     let n = manifold.data.normal;
     let rel = vel(c1) - vel(c2);
-    Some((point, rel.dot(n).max(0.0), rel.length()))
+    Some((
+        point,
+        rel.dot(n).max(0.0),
+        rel.length(),
+        part_of_subshape(manifold.subshape1),
+        part_of_subshape(manifold.subshape2),
+    ))
 }
 
 impl EventHandler for Collector {

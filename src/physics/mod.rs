@@ -365,11 +365,15 @@ impl World {
         let mut entries: Vec<(Contact, Option<Impact>)> = Vec::with_capacity(raw.len());
         for r in raw {
             let e = r.event;
-            let ((a, pa), (b, pb)) = match (tag(e.collider1()), tag(e.collider2())) {
-                (Some(x), Some(y)) => (x.min(y), x.max(y)),
+            let (mut x, mut y) = match (tag(e.collider1()), tag(e.collider2())) {
+                (Some(x), Some(y)) => (x, y),
                 // A collider removed during the step: its pair is gone with it.
                 _ => continue,
             };
+            if let Some(t) = r.touch {
+                (x.1, y.1) = (t.3, t.4);
+            }
+            let ((a, pa), (b, pb)) = (x.min(y), x.max(y));
             let c = match (a, b, e.started()) {
                 (Owner::Uav(x), Owner::Uav(y), true) => Contact::UavUav(x, y),
                 (Owner::Uav(x), Owner::Ground, true) => Contact::UavGround(x),

@@ -269,7 +269,12 @@ fn quadrotor_bodies_have_the_airframe_mass_span_and_parts() {
     assert_eq!(w.uav_hull_radius_m(1), 0.5);
     assert_eq!(w.uav_attitude(0), DQuat::IDENTITY);
     let b = &w.world.bodies[w.uav_bodies[0]];
-    assert_eq!(b.colliders().len(), 5);
+    assert_eq!(b.colliders().len(), 1);
+    let hull = &w.world.colliders[b.colliders()[0]];
+    assert_eq!(
+        hull.shape().as_compound().map(|c| c.shapes().len()),
+        Some(5)
+    );
     let inertia = b.mass_properties().local_mprops.principal_inertia();
     assert!((f64::from(inertia.x) - 0.029125).abs() < 1e-6, "{inertia}");
     assert!((f64::from(inertia.z) - 0.055225).abs() < 1e-6, "{inertia}");
