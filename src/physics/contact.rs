@@ -19,7 +19,9 @@ pub enum Owner {
     Base,
 }
 
-/// Which part of a UAV a collider is (`"body"` or `"rotor"` in the event log).
+/// Which part of a UAV touched: a collider's part (in its `user_data`), or for a quadrotor's
+/// compound hull the part its contact manifold's subshape names (`"body"` or `"rotor"` in the
+/// event log).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Part {
@@ -98,6 +100,10 @@ pub struct Impact {
     /// velocities at the point as the narrow phase found the contact, before the solver
     /// resolved it.
     pub normal_speed_mps: f64,
+    /// Magnitude of the two bodies' relative velocity at that point, m/s, at the same instant
+    /// (the closing speed whatever the normal: a rotor disc's edge striking another's face has
+    /// a normal far from the line of flight).
+    pub relative_speed_mps: f64,
     /// Largest total contact force between the two owners, newtons, over the step the contact
     /// started and the step after it (Rapier's contact-force events: the solver's impulse / dt
     /// summed over the owners' touching collider pairs). Until that second step has run, the
@@ -109,10 +115,26 @@ pub struct Impact {
     pub part_b: Option<Part>,
 }
 
+/// Where a contact started and how fast: the deepest point (world), the approach speed along
+/// the normal (≥ 0), the relative speed there, and the part of collider 1 and of collider 2
+/// that touched.
+pub(super) type Touch = (Vec3, f32, f32, Part, Part);
+
+/// The part a contact manifold's subshape index names: a quadrotor's hull is one compound
+/// collider whose subshape 0 is the central box and 1..=4 the rotor discs; every other
+/// collider is a single shape (subshape 0), the body.
+pub(super) fn part_of_subshape(subshape: u32) -> Part {
+    if subshape == 0 {
+        Part::Body
+    } else {
+        Part::Rotor
+    }
+}
+
 /// A collision event with, for a contact that started, its deepest point and approach speed.
 pub(super) struct Raw {
     pub event: CollisionEvent,
-    pub touch: Option<(Vec3, f32)>,
+    pub touch: Option<Touch>,
 }
 
 /// Collects Rapier's events during a step (Rapier calls it through `&self`).
@@ -123,12 +145,9 @@ pub(super) struct Collector {
 }
 
 /// The deepest contact point of `pair` in the world frame and the approach speed of the two
-/// bodies there along the normal (from collider 1 to collider 2), clamped at 0.
-fn touch(
-    bodies: &RigidBodySet,
-    colliders: &ColliderSet,
-    pair: &ContactPair,
-) -> Option<(Vec3, f32)> {
+/// bodies there along the normal (from collider 1 to collider 2), clamped at 0, and their
+/// relative speed there.
+fn touch(bodies: &RigidBodySet, colliders: &ColliderSet, pair: &ContactPair) -> Option<Touch> {
     let (manifold, contact) = pair.find_deepest_contact()?;
     let c1 = colliders.get(pair.collider1)?;
     let c2 = colliders.get(pair.collider2)?;
@@ -139,7 +158,14 @@ fn touch(
             .map_or(Vec3::ZERO, |b| b.velocity_at_point(point))
     };
     let n = manifold.data.normal;
-    Some((point, ((vel(c1) - vel(c2)).dot(n)).max(0.0)))
+    let rel = vel(c1) - vel(c2);
+    Some((
+        point,
+        rel.dot(n).max(0.0),
+        rel.length(),
+        part_of_subshape(manifold.subshape1),
+        part_of_subshape(manifold.subshape2),
+    ))
 }
 
 impl EventHandler for Collector {

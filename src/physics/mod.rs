@@ -5,16 +5,24 @@
 //! What the broad phase tracks is kept small on purpose (the mission's speed targets): the sensors
 //! sit on the few targets rather than on every UAV (a UAV is within its sensing radius of a
 //! target exactly when the target's sensor ball of that radius contains it), collision groups
-//! keep sensors from pairing with each other or the ground, UAV rotations are locked (a
-//! multirotor's attitude is not simulated, only its translation), and CCD is off by default.
+//! keep sensors from pairing with each other or the ground, a point-model UAV's rotations are
+//! locked (its attitude is not simulated, only its translation), and CCD is off by default.
 //!
-//! This module knows nothing of the game, the mission's states or rendering.
+//! Each UAV is one of two body models ([`BodyModel`]): the point model (a ball pushed by one
+//! force from [`thrust`]) or a quadrotor (a free rigid body of an [`Airframe`], a central box
+//! and four rotor discs, pushed by its rotor thrusts from [`QuadController`]). Contacts carry
+//! an [`Impact`] (point, approach speed, force, parts).
+//!
+//! This module knows nothing of the game, the mission's states or rendering; it imports only
+//! layer 0.
 
 mod airframe;
 mod avoidance;
 mod body;
 mod contact;
 mod flight;
+#[cfg(test)]
+mod quad_tests;
 mod quadrotor;
 mod settings;
 
@@ -245,7 +253,9 @@ impl World {
     /// Sets the force on UAV `i` for the coming steps (it replaces the previous one). A change
     /// smaller than [`FORCE_DEADBAND_N_PER_KG`] × mass is not sent to Rapier: touching a body
     /// marks it as modified and costs Rapier a pass over it, and a cruising UAV's thrust is
-    /// steady. Returns whether the force was sent.
+    /// steady. Returns whether the force was sent. This is the point model's drive; on a
+    /// quadrotor it replaces the rotors' force (not their torque) with this one force at the
+    /// centre of mass until the next [`World::set_rotor_thrusts`].
     pub fn set_force(&mut self, i: usize, force: DVec3) -> bool {
         let f = force.as_vec3();
         if (f - self.applied[i]).length() <= FORCE_DEADBAND_N_PER_KG * self.uav_mass_kg[i] {
@@ -268,7 +278,12 @@ impl World {
     pub fn cut_thrust(&mut self, i: usize) {
         self.applied[i] = Vec3::ZERO;
         self.rotor_thrust_n[i] = [0.0; 4];
-        self.world.bodies[self.uav_bodies[i]].reset_forces(true);
+        let quadrotor = self.is_quadrotor(i);
+        let b = &mut self.world.bodies[self.uav_bodies[i]];
+        b.reset_forces(true);
+        if quadrotor {
+            b.reset_torques(true);
+        }
     }
 
     /// Sets every UAV's force to what holds it against gravity (the bare-Rapier baseline); a
@@ -352,11 +367,15 @@ impl World {
         let mut entries: Vec<(Contact, Option<Impact>)> = Vec::with_capacity(raw.len());
         for r in raw {
             let e = r.event;
-            let ((a, pa), (b, pb)) = match (tag(e.collider1()), tag(e.collider2())) {
-                (Some(x), Some(y)) => (x.min(y), x.max(y)),
+            let (mut x, mut y) = match (tag(e.collider1()), tag(e.collider2())) {
+                (Some(x), Some(y)) => (x, y),
                 // A collider removed during the step: its pair is gone with it.
                 _ => continue,
             };
+            if let Some(t) = r.touch {
+                (x.1, y.1) = (t.3, t.4);
+            }
+            let ((a, pa), (b, pb)) = (x.min(y), x.max(y));
             let c = match (a, b, e.started()) {
                 (Owner::Uav(x), Owner::Uav(y), true) => Contact::UavUav(x, y),
                 (Owner::Uav(x), Owner::Ground, true) => Contact::UavGround(x),
@@ -374,6 +393,7 @@ impl World {
                     Some(Impact {
                         point_m: t.0.as_dvec3(),
                         normal_speed_mps: f64::from(t.1),
+                        relative_speed_mps: f64::from(t.2),
                         peak_force_n: force_of((a, b)),
                         part_a: pa,
                         part_b: matches!(b, Owner::Uav(_)).then_some(pb),
