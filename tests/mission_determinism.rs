@@ -1,5 +1,6 @@
 //! Determinism of the mission: the same scenario and seed give byte-identical
-//! `events.jsonl` and `timeseries.csv` on repeat runs and with any thread count; and the
+//! `events.jsonl` and `timeseries.csv` on repeat runs and with any thread count (point bodies,
+//! and quadrotors beside them under ORCA); and the
 //! `covey run` command line writes its files, benchmarks, and rejects bad input with exit 2.
 
 use covey::mission::{run_to_dir, RunOptions, RunOutput};
@@ -50,7 +51,19 @@ motion = { kind = "random_walk", sigma_mps = 0.5 }
 "#;
 
 fn run(threads: usize, dir: &std::path::Path) -> (Vec<u8>, Vec<u8>) {
-    let s = scenario::parse(BUSY, "busy.toml").unwrap();
+    run_edited(threads, dir, |_| {})
+}
+
+/// [`run`] of BUSY edited by `edit`.
+fn run_edited(
+    threads: usize,
+    dir: &std::path::Path,
+    edit: impl FnOnce(&mut scenario::ScenarioFile),
+) -> (Vec<u8>, Vec<u8>) {
+    let s = scenario::parse(BUSY, "busy.toml")
+        .unwrap()
+        .edited(edit)
+        .unwrap();
     let options = RunOptions {
         threads,
         ..Default::default()
@@ -107,6 +120,28 @@ fn events_are_byte_identical_on_repeat_and_across_thread_counts() {
             "no {kind} event"
         );
     }
+    assert!(e1 == e2 && t1 == t2, "repeat run differs");
+    assert!(e1 == e3 && t1 == t3, "3 threads differ from 1");
+}
+
+#[test]
+fn orca_and_quadrotors_are_byte_identical_on_repeat_and_across_thread_counts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let edit = |f: &mut scenario::ScenarioFile| {
+        f.mission.avoidance = scenario::Avoidance::Orca;
+        f.mission.duration_s = 15.0;
+        // Half the fleet quadrotors (f450), half point bodies: both controllers, one ORCA.
+        f.uav[1].model = Some(covey::physics::PhysicsModel::Quadrotor);
+        f.uav[1].airframe = Some(scenario::AirframeChoice::Named(
+            covey::physics::AirframeName::F450,
+        ));
+        f.uav[1].speed_mps = scenario::Amount::Fixed(10.0);
+    };
+    let (e1, t1) = run_edited(1, &tmp.path().join("a"), edit);
+    let (e2, t2) = run_edited(1, &tmp.path().join("b"), edit);
+    let (e3, t3) = run_edited(3, &tmp.path().join("c"), edit);
+    let text = String::from_utf8(e1.clone()).unwrap();
+    assert!(text.contains("\"kind\":\"coalition\""), "busy enough");
     assert!(e1 == e2 && t1 == t2, "repeat run differs");
     assert!(e1 == e3 && t1 == t3, "3 threads differ from 1");
 }

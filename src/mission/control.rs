@@ -90,6 +90,7 @@ impl Mission {
             time_horizon_s: ms.orca_time_horizon_s,
             time_step_s: self.control_every as f64 * self.scenario.physics.dt_s,
         });
+        let clock = (orca.is_some() && self.profile.is_some()).then(std::time::Instant::now);
         // ORCA keeps half the safety distance around each hull: two UAVs that both do their
         // part stay the safety distance apart, and no near miss is counted between them.
         let margin = 0.5 * ms.safety_distance_m;
@@ -154,6 +155,13 @@ impl Mission {
                     *c = command(i);
                 }
             }
+        }
+        if let (Some(c), Some(p)) = (clock, self.profile.as_mut()) {
+            // The commands' own controller arithmetic is counted with avoidance here: it is a
+            // few multiplications per UAV beside each ORCA solve.
+            let s = c.elapsed().as_secs_f64();
+            p.avoidance_s += s;
+            self.avoidance_step_s += s;
         }
         let dt_control = self.control_every as f64 * self.scenario.physics.dt_s;
         let g = self.scenario.physics.gravity_mps2;

@@ -119,8 +119,10 @@ pub struct Totals {
 /// Wall time per phase of the mission's steps, seconds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct PhaseTimes {
-    /// Target motion, setpoints and thrust.
+    /// Target motion, setpoints, controllers and rotor thrusts (avoidance not included).
     pub controls_s: f64,
+    /// ORCA: finding each UAV's neighbours and adjusting its velocity (0 without avoidance).
+    pub avoidance_s: f64,
     /// Rapier's step and gathering its events.
     pub physics_s: f64,
     /// Reacting: contacts, detection, negotiation, arrivals, execution, proximity, timeseries.
@@ -176,6 +178,8 @@ pub struct Mission {
     controlled_tasks: Vec<TaskId>,
     pool: Option<rayon::ThreadPool>,
     profile: Option<PhaseTimes>,
+    /// Wall time avoidance took in this step (profiling), s.
+    avoidance_step_s: f64,
     ended: Option<EndReason>,
 }
 
@@ -245,6 +249,7 @@ impl Mission {
             detected: BTreeSet::new(),
             pool,
             profile: None,
+            avoidance_step_s: 0.0,
             ended: None,
             scenario: Arc::clone(&scenario),
         };
@@ -419,7 +424,7 @@ impl Mission {
         if let (Some(p), Some(c0), Some(c1), Some(c2)) =
             (self.profile.as_mut(), clock, after_controls, after_physics)
         {
-            p.controls_s += (c1 - c0).as_secs_f64();
+            p.controls_s += (c1 - c0).as_secs_f64() - std::mem::take(&mut self.avoidance_step_s);
             p.physics_s += (c2 - c1).as_secs_f64();
             p.reactions_s += c2.elapsed().as_secs_f64();
         }

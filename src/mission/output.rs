@@ -178,8 +178,9 @@ impl BenchReport {
         );
         if let Some(p) = self.phases {
             s += &format!(
-                "mission phases per step: controls {:.1} µs, rapier {:.1} µs, reactions {:.1} µs\n",
+                "mission phases per step: controls {:.1} µs, avoidance {:.1} µs, rapier {:.1} µs, reactions {:.1} µs\n",
                 per_step(p.controls_s),
+                per_step(p.avoidance_s),
                 per_step(p.physics_s),
                 per_step(p.reactions_s)
             );

@@ -84,6 +84,26 @@ fn circle(out: &mut Vec<FlatVertex>, c: Vec3, r: f32, segments: usize, color: [f
     }
 }
 
+/// A quadrotor's X frame at `c`, attitude `q`: four arms of length `0.8 · size` at 45° + k·90°
+/// to body x and a rotor ring of radius `0.3 · size` at each arm end, in the body's x–y plane.
+fn quad_frame(out: &mut Vec<FlatVertex>, c: Vec3, q: glam::Quat, size: f32, color: [f32; 4]) {
+    let (x, y) = (q * Vec3::X, q * Vec3::Y);
+    for k in 0..4 {
+        let a = std::f32::consts::FRAC_PI_4 + k as f32 * std::f32::consts::FRAC_PI_2;
+        let arm = (x * a.cos() + y * a.sin()) * (0.8 * size);
+        line(out, c, c + arm, color);
+        let hub = c + arm;
+        let r = 0.3 * size;
+        let ring = |t: f32| {
+            let t = t * std::f32::consts::TAU;
+            hub + r * (x * t.cos() + y * t.sin())
+        };
+        for s in 0..12 {
+            line(out, ring(s as f32 / 12.0), ring((s + 1) as f32 / 12.0), color);
+        }
+    }
+}
+
 /// A camera-facing ribbon from `a` to `b`, `width` metres wide.
 fn ribbon(out: &mut Vec<FlatVertex>, a: Vec3, b: Vec3, eye: Vec3, width: f32, color: [f32; 4]) {
     let dir = b - a;
@@ -248,11 +268,24 @@ fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
             c = palette::dim(c);
         }
         let scale = if u.leader { size * 1.35 } else { size };
-        g.uavs.push(Instance {
-            position: p.into(),
-            scale,
-            color: with_alpha(c, 1.0),
-        });
+        match u.attitude {
+            None => g.uavs.push(Instance {
+                position: p.into(),
+                scale,
+                color: with_alpha(c, 1.0),
+            }),
+            Some(q) => {
+                // A quadrotor: a smaller hub, its X arms and four rotor rings in the body frame,
+                // so its tilt and heading read at a glance (drawn at the UAV's drawn size, not
+                // its true span).
+                g.uavs.push(Instance {
+                    position: p.into(),
+                    scale: 0.45 * scale,
+                    color: with_alpha(c, 1.0),
+                });
+                quad_frame(&mut g.lines, p, q.as_quat(), scale, with_alpha(c, 0.95));
+            }
+        }
         let foot = Vec3::new(p.x, p.y, 0.0);
         if !many {
             line(&mut g.lines, foot, p, with_alpha(c, 0.35));
@@ -389,5 +422,25 @@ mod tests {
         assert_eq!(g.beams.len(), members * 2 * 6);
         assert_eq!(g.uavs.len(), 100);
         assert_eq!(g.targets.len(), s.targets.len());
+    }
+
+    #[test]
+    fn a_tilted_quadrotor_is_drawn_tilted_and_a_point_uav_as_before() {
+        let mut scene = crate::scene::synthetic::scene(4, 1);
+        let before = build(&Frame::still(&scene), Vec3::ONE * 100.0);
+        let q = glam::DQuat::from_rotation_x(30f64.to_radians());
+        scene.uavs[0].attitude = Some(q);
+        let after = build(&Frame::still(&scene), Vec3::ONE * 100.0);
+        // Four arms and four 12-segment rings: 52 more lines, the hub smaller.
+        assert_eq!(after.lines.len(), before.lines.len() + 2 * 52);
+        assert!(after.uavs[0].scale < before.uavs[0].scale);
+        let p = scene.uavs[0].position.as_vec3();
+        let dz = after
+            .lines
+            .iter()
+            .map(|v| (Vec3::from(v.position) - p).z.abs())
+            .fold(0.0f32, f32::max);
+        // Rolled 30°: the frame rises and falls by sin 30° of its extent, far from flat.
+        assert!(dz > 0.2 * uav_size_m(&scene), "{dz}");
     }
 }

@@ -114,6 +114,7 @@ impl RoundScenes {
                     resources: u.resources.clone(),
                     credit: u.credit,
                     selfish: u.behaviour.is_selfish(),
+                    attitude: None,
                 }
             })
             .collect();

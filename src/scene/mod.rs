@@ -66,6 +66,9 @@ pub struct SceneUav {
     pub credit: f64,
     /// Whether it is selfish.
     pub selfish: bool,
+    /// A quadrotor's attitude, `world_from_body` (`None`: the point model, whose attitude is
+    /// not simulated, or rounds mode).
+    pub attitude: Option<glam::DQuat>,
 }
 
 /// What a UAV is doing.

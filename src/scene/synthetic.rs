@@ -45,6 +45,7 @@ impl Scene {
                 resources: vec![0.5; 3],
                 credit: 1.0,
                 selfish: i % 11 == 5,
+                attitude: None,
             });
         }
         let mut targets = Vec::with_capacity(n_targets);

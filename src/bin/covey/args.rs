@@ -172,6 +172,15 @@ pub struct RunArgs {
     /// Override mission.collisions: count or disable.
     #[arg(long, value_enum, hide_possible_values = true)]
     pub collisions: Option<CollisionPolicy>,
+    /// Override physics.model: point or quadrotor (UAVs that name their own model keep it).
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub model: Option<covey::physics::PhysicsModel>,
+    /// Override physics.airframe: cf2x or f450 (the quadrotors' default airframe).
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub airframe: Option<covey::physics::AirframeName>,
+    /// Override mission.avoidance: none or orca.
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub avoidance: Option<covey::scenario::Avoidance>,
     /// Threads for the per-UAV controller (the output does not depend on it).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,

@@ -65,7 +65,13 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     if let Some(seed) = a.seed {
         s = s.with_seed(seed);
     }
-    if a.trust.is_some() || a.approach.is_some() || a.collisions.is_some() {
+    if a.trust.is_some()
+        || a.approach.is_some()
+        || a.collisions.is_some()
+        || a.model.is_some()
+        || a.airframe.is_some()
+        || a.avoidance.is_some()
+    {
         s = s
             .edited(|f| {
                 if let Some(trust) = a.trust {
@@ -76,6 +82,15 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
                 }
                 if let Some(c) = a.collisions {
                     f.mission.collisions = c;
+                }
+                if let Some(m) = a.model {
+                    f.physics.model = m;
+                }
+                if let Some(af) = a.airframe {
+                    f.physics.airframe = af;
+                }
+                if let Some(v) = a.avoidance {
+                    f.mission.avoidance = v;
                 }
             })
             .map_err(|e| BadInput(e.to_string()))?;
