@@ -143,7 +143,7 @@ impl World {
                 self.world.insert_collider(hull, Some(h));
                 self.uav_bodies.push(h);
                 self.uav_mass_kg.push(af.mass_kg as f32);
-                self.airframes.push(Some(af.as_ref().clone()));
+                self.airframes.push(Some(**af));
                 af.span_radius_m()
             }
         }

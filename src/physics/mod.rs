@@ -341,7 +341,7 @@ impl World {
                 Some(((a.min(b), a.max(b)), f64::from(f)))
             })
             .collect();
-        pair_force.sort_by(|x, y| x.0.cmp(&y.0));
+        pair_force.sort_by_key(|x| x.0);
         pair_force.dedup_by(|later, first| {
             let same = later.0 == first.0;
             if same {
@@ -480,7 +480,7 @@ impl World {
                 out.push((j, d));
             }
         }
-        out.sort_unstable_by(|x, y| x.0.cmp(&y.0));
+        out.sort_unstable_by_key(|x| x.0);
         out.dedup_by_key(|x| x.0);
     }
 }
