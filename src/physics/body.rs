@@ -46,7 +46,8 @@ pub enum BodyModel {
 /// A UAV to create: where it starts and how it is simulated.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UavSpec {
-    /// Starting position (centre of mass), metres; a quadrotor starts level, yaw 0, at rest.
+    /// Starting position (centre of mass), metres; a quadrotor starts level, yaw 0, at rest,
+    /// its rotors at hover thrust (no force is applied before [`World::set_rotor_thrusts`]).
     pub position: DVec3,
     /// The body model.
     pub model: BodyModel,

@@ -142,6 +142,10 @@ impl World {
         for (i, u) in uavs.iter().enumerate() {
             let r = w.insert_uav(i, u);
             w.hull_radius_m.push(r);
+            // A quadrotor starts with its rotors spun up to hover thrust (the motor lag's state).
+            if let Some(af) = &w.airframes[i] {
+                w.rotor_thrust_n[i] = [af.hover_thrust_per_rotor_n(settings.gravity_mps2); 4];
+            }
         }
         w
     }

@@ -401,3 +401,31 @@ fn the_point_model_is_bit_for_bit_the_old_ball() {
     }
     assert!(contacts >= 2, "the run has its contacts: {contacts}");
 }
+
+#[test]
+fn a_kicked_hover_returns_within_5_cm_in_8_s() {
+    // The level start is an exact equilibrium (zero error); a 1 m/s kick sideways and 0.5 m/s
+    // up at t = 0 shows the loops at work.
+    for (name, af) in airframes() {
+        let start = DVec3::new(0.0, 0.0, 10.0);
+        let mut w = world(&[(af, start)]);
+        w.set_velocity(0, DVec3::new(1.0, 0.0, 0.5));
+        let mut p = pilot(af);
+        let (mut peak, mut late) = (0.0f64, 0.0f64);
+        for k in 0..(20 * 240) {
+            drive(&mut w, 0, &mut p, Goal::Position(start), 0.0);
+            w.step();
+            let e = (w.uav_position(0) - start).length();
+            peak = peak.max(e);
+            if k >= 8 * 240 {
+                late = late.max(e);
+            }
+        }
+        eprintln!(
+            "{name}: kicked hover peak {peak:.3} m, after 8 s {late:.2e} m, tilt max {:.2}°",
+            p.max_tilt_rad.to_degrees()
+        );
+        assert!(late < 0.05, "{name}: {late}");
+        assert!(p.max_tilt_rad < TILT_LIMIT_RAD);
+    }
+}

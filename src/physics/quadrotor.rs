@@ -37,9 +37,10 @@ pub struct QuadState {
 pub struct RotorCommand {
     /// Commanded thrust of rotor k, newtons, in `[0, max_thrust_per_rotor_n]`.
     pub thrusts_n: [f64; 4],
-    /// The command could not be met as asked: a rotor was clipped at 0 or at its maximum (roll
-    /// and pitch, collective or yaw cut back to fit), or the velocity loop's thrust vector was
-    /// cut to the rotors' total.
+    /// The rotors could not give what was asked: a rotor was clipped at 0 or at its maximum
+    /// (roll and pitch, collective or yaw cut back to fit), or the velocity loop's thrust vector
+    /// was cut to the rotors' total thrust. The velocity loop's own acceleration and tilt
+    /// limits are not saturation.
     pub saturated: bool,
 }
 
@@ -132,7 +133,8 @@ pub struct QuadController {
     rate_integral: DVec3,
     thrust_sp_n: DVec3,
     yaw_sp_rad: f64,
-    thrust_limited: bool,
+    limited: bool,
+    thrust_saturated: bool,
     mixer_saturated: bool,
 }
 
@@ -148,7 +150,8 @@ impl QuadController {
             rate_integral: DVec3::ZERO,
             thrust_sp_n: DVec3::new(0.0, 0.0, airframe.mass_kg * gravity_mps2),
             yaw_sp_rad: 0.0,
-            thrust_limited: false,
+            limited: false,
+            thrust_saturated: false,
             mixer_saturated: false,
         }
     }
@@ -175,7 +178,7 @@ impl QuadController {
         let g = &airframe.gains;
         let m = airframe.mass_kg;
         let err = velocity_cmd - state.velocity;
-        if !(self.thrust_limited || self.mixer_saturated) {
+        if !(self.limited || self.mixer_saturated) {
             self.velocity_integral += err * dt_s;
         }
         let [cxy, cz] = airframe.linear_drag_n_per_mps;
@@ -199,18 +202,22 @@ impl QuadController {
         let tz_want = m * (a.z + gravity_mps2);
         let tz = tz_want.clamp(0.1 * m * gravity_mps2, total_max);
         limited |= tz != tz_want;
+        let mut saturated = tz_want > total_max;
         let txy_want = DVec2::new(a.x, a.y) * m;
-        let txy_max = (tz * airframe.max_tilt_deg.to_radians().tan())
-            .min((total_max * total_max - tz * tz).max(0.0).sqrt());
+        let txy_tilt = tz * airframe.max_tilt_deg.to_radians().tan();
+        let txy_total = (total_max * total_max - tz * tz).max(0.0).sqrt();
+        let txy_max = txy_tilt.min(txy_total);
         let txy = if txy_want.length() > txy_max {
             limited = true;
+            saturated |= txy_total < txy_tilt;
             txy_want * (txy_max / txy_want.length())
         } else {
             txy_want
         };
         self.thrust_sp_n = DVec3::new(txy.x, txy.y, tz);
         self.yaw_sp_rad = yaw_cmd_rad;
-        self.thrust_limited = limited;
+        self.limited = limited;
+        self.thrust_saturated = saturated;
     }
 
     /// The attitude and rate loops and the mixer (run every physics step of `dt_s`): desired
@@ -262,7 +269,7 @@ impl QuadController {
         let collective = t.dot(e_z).max(0.0);
         let mut cmd = mix(airframe, collective, torque);
         self.mixer_saturated = cmd.saturated;
-        cmd.saturated |= self.thrust_limited;
+        cmd.saturated |= self.thrust_saturated;
         cmd
     }
 
