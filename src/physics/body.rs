@@ -46,7 +46,8 @@ pub enum BodyModel {
 /// A UAV to create: where it starts and how it is simulated.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UavSpec {
-    /// Starting position (centre of mass), metres; a quadrotor starts level, yaw 0, at rest.
+    /// Starting position (centre of mass), metres; a quadrotor starts level, yaw 0, at rest,
+    /// its rotors at hover thrust (no force is applied before [`World::set_rotor_thrusts`]).
     pub position: DVec3,
     /// The body model.
     pub model: BodyModel,
@@ -143,7 +144,7 @@ impl World {
                 self.world.insert_collider(hull, Some(h));
                 self.uav_bodies.push(h);
                 self.uav_mass_kg.push(af.mass_kg as f32);
-                self.airframes.push(Some(af.as_ref().clone()));
+                self.airframes.push(Some(**af));
                 af.span_radius_m()
             }
         }

@@ -144,6 +144,10 @@ impl World {
         for (i, u) in uavs.iter().enumerate() {
             let r = w.insert_uav(i, u);
             w.hull_radius_m.push(r);
+            // A quadrotor starts with its rotors spun up to hover thrust (the motor lag's state).
+            if let Some(af) = &w.airframes[i] {
+                w.rotor_thrust_n[i] = [af.hover_thrust_per_rotor_n(settings.gravity_mps2); 4];
+            }
         }
         w
     }
@@ -343,7 +347,7 @@ impl World {
                 Some(((a.min(b), a.max(b)), f64::from(f)))
             })
             .collect();
-        pair_force.sort_by(|x, y| x.0.cmp(&y.0));
+        pair_force.sort_by_key(|x| x.0);
         pair_force.dedup_by(|later, first| {
             let same = later.0 == first.0;
             if same {
@@ -482,7 +486,7 @@ impl World {
                 out.push((j, d));
             }
         }
-        out.sort_unstable_by(|x, y| x.0.cmp(&y.0));
+        out.sort_unstable_by_key(|x| x.0);
         out.dedup_by_key(|x| x.0);
     }
 }
