@@ -47,12 +47,19 @@ fn every_shipped_scenario_flies_as_quadrotors_without_a_flip() {
             }
         }
         worst = worst.max(max_tilt_deg(&m));
-        assert!(worst < 60.0, "{}: a quadrotor tilted {worst:.1}°", path.display());
+        assert!(
+            worst < 60.0,
+            "{}: a quadrotor tilted {worst:.1}°",
+            path.display()
+        );
         for i in 0..m.uavs.len() {
             assert!(m.uav_position(i).is_finite(), "{}: UAV {i}", path.display());
             assert!(m.world().is_quadrotor(i), "{}: UAV {i}", path.display());
         }
-        eprintln!("{}: {seconds} s as quadrotors, max tilt {worst:.1}°", path.display());
+        eprintln!(
+            "{}: {seconds} s as quadrotors, max tilt {worst:.1}°",
+            path.display()
+        );
     }
 }
 

@@ -43,6 +43,10 @@ pub struct ImpactFields {
     pub point_m: Option<[f64; 3]>,
     /// Approach speed along the contact normal at impact, m/s.
     pub normal_speed_mps: Option<f64>,
+    /// Speed of the two bodies relative to each other at the contact point, m/s: the impact
+    /// speed the mission's statistics use (a rotor disc's edge striking another's face has a
+    /// nearly vertical normal, so its normal speed says little of how hard it hit).
+    pub relative_speed_mps: Option<f64>,
     /// Largest contact force over the first two steps of the contact, newtons (Rapier's
     /// contact-force events; the event is logged at the end of the second).
     pub peak_force_n: Option<f64>,
@@ -53,6 +57,7 @@ impl From<Option<Impact>> for ImpactFields {
         i.map_or_else(ImpactFields::default, |i| ImpactFields {
             point_m: Some(i.point_m.to_array()),
             normal_speed_mps: Some(i.normal_speed_mps),
+            relative_speed_mps: Some(i.relative_speed_mps),
             peak_force_n: Some(i.peak_force_n),
         })
     }

@@ -106,7 +106,7 @@ impl Default for RunOptions {
 pub struct Totals {
     /// UAV–UAV and UAV–ground/mast collisions, searching UAVs included.
     pub collisions: u64,
-    /// Their normal speeds at impact (those Rapier gave a contact manifold for).
+    /// Their relative speeds at impact (those Rapier gave a contact manifold for).
     pub impacts: ImpactTally,
     /// Near misses.
     pub near_misses: u64,
@@ -167,7 +167,7 @@ pub struct Mission {
     detected: BTreeSet<TaskId>,
     sensor_radius_m: f64,
     commands: Vec<control::Command>,
-    /// Each UAV's hardest impact so far (normal speed, m/s; 0: none).
+    /// Each UAV's hardest impact so far (relative speed at the contact, m/s; 0: none).
     hardest_impact_mps: Vec<f64>,
     rotors: control::Rotors,
     positions: Vec<DVec3>,
@@ -549,7 +549,7 @@ impl Mission {
         self.totals
     }
 
-    /// UAV `i`'s (fleet order) hardest impact so far: the largest normal speed of its
+    /// UAV `i`'s (fleet order) hardest impact so far: the largest relative speed of its
     /// collisions, m/s (0 when it has had none).
     pub fn hardest_impact_mps(&self, i: usize) -> f64 {
         self.hardest_impact_mps[i]

@@ -87,7 +87,7 @@ pub struct CoalitionSizeRow {
     pub collisions_per_task: f64,
     /// Near misses per task.
     pub near_misses_per_task: f64,
-    /// Mean normal speed at impact of those collisions, m/s (`null`: none had one).
+    /// Mean relative speed at impact of those collisions, m/s (`null`: none had one).
     pub mean_impact_speed_mps: Option<f64>,
 }
 
@@ -136,7 +136,7 @@ pub struct Summary {
     pub mean_efficiency_factor: Option<f64>,
     /// Every collision (UAV–UAV and UAV–ground, searching UAVs included).
     pub collisions: u64,
-    /// Their mean normal speed at impact, m/s (`null`: none had one).
+    /// Their mean relative speed at impact, m/s (`null`: none had one).
     pub mean_impact_speed_mps: Option<f64>,
     /// Every near miss.
     pub near_misses: u64,
@@ -360,7 +360,7 @@ pub struct TaskCsvRow {
     pub collisions: u32,
     /// Near misses involving its members between formation and execution.
     pub near_misses: u32,
-    /// Mean normal speed at impact of those collisions, m/s (empty: none had one).
+    /// Mean relative speed at impact of those collisions, m/s (empty: none had one).
     pub mean_impact_speed_mps: Option<f64>,
 }
 

@@ -84,10 +84,7 @@ pub fn scene_of(m: &Mission) -> Scene {
                 resources: u.uav.resources.clone(),
                 credit: u.uav.credit,
                 selfish: u.uav.behaviour.is_selfish(),
-                attitude: m
-                    .world()
-                    .is_quadrotor(i)
-                    .then(|| m.world().uav_attitude(i)),
+                attitude: m.world().is_quadrotor(i).then(|| m.world().uav_attitude(i)),
             }
         })
         .collect();

@@ -154,7 +154,7 @@ pub struct ActiveTask {
 /// A running sum of impact speeds.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ImpactTally {
-    /// Σ normal speed at impact, m/s.
+    /// Σ relative speed at impact, m/s.
     pub sum_mps: f64,
     /// Impacts summed.
     pub count: u32,

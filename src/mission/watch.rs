@@ -46,15 +46,15 @@ impl Mission {
         let Some(i) = imp else {
             return;
         };
-        self.totals.impacts.add(i.normal_speed_mps);
+        self.totals.impacts.add(i.relative_speed_mps);
         for &u in uavs {
             let m = &mut self.hardest_impact_mps[u];
-            *m = m.max(i.normal_speed_mps);
+            *m = m.max(i.relative_speed_mps);
         }
         let set: BTreeSet<TaskId> = tasks.iter().flatten().copied().collect();
         for task in set {
             if let Some(x) = self.active.get_mut(&task) {
-                x.impacts.add(i.normal_speed_mps);
+                x.impacts.add(i.relative_speed_mps);
             }
         }
     }
@@ -97,7 +97,7 @@ impl Mission {
         // A contact disables under the policy when it is fast enough (an unknown speed counts
         // as fast: the policy errs towards losing the UAV, as before the threshold existed).
         let disables = |imp: Option<Impact>| {
-            policy_disable && (above == 0.0 || imp.is_none_or(|i| i.normal_speed_mps > above))
+            policy_disable && (above == 0.0 || imp.is_none_or(|i| i.relative_speed_mps > above))
         };
         match incident {
             Incident::Contact(Contact::SensorEnter { target, uav }, _) => {

@@ -99,7 +99,12 @@ fn quad_frame(out: &mut Vec<FlatVertex>, c: Vec3, q: glam::Quat, size: f32, colo
             hub + r * (x * t.cos() + y * t.sin())
         };
         for s in 0..12 {
-            line(out, ring(s as f32 / 12.0), ring((s + 1) as f32 / 12.0), color);
+            line(
+                out,
+                ring(s as f32 / 12.0),
+                ring((s + 1) as f32 / 12.0),
+                color,
+            );
         }
     }
 }

@@ -137,7 +137,7 @@ pub struct MissionSettings {
     pub service_time_s: f64,
     /// `"count"` or `"disable"`.
     pub collisions: CollisionPolicy,
-    /// With `collisions = "disable"`, only a contact whose normal speed at impact exceeds this
+    /// With `collisions = "disable"`, only a contact whose relative speed at impact exceeds this
     /// disables the UAVs in it, m/s (0: every contact; a slower graze is counted only).
     pub disable_above_mps: f64,
     /// `"none"` or `"orca"`: how desired velocities are adjusted against neighbours.

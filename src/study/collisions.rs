@@ -53,7 +53,7 @@ pub struct CollisionsConfig {
     pub airframes: Vec<AirframeName>,
     /// Local avoidance: `none` and/or `orca`.
     pub avoidance: Vec<Avoidance>,
-    /// A member counts as lost when it struck something faster than this (normal speed at
+    /// A member counts as lost when it struck something faster than this (relative speed at
     /// impact, m/s); the mission itself flies on (`mission.collisions = "count"`), so the
     /// counts stay comparable across settings.
     pub loss_above_mps: f64,
@@ -190,7 +190,7 @@ pub struct RawRow {
     pub near_misses: u32,
     /// Every requirement met.
     pub completed: bool,
-    /// Mean normal speed at impact of its collisions, m/s (empty: none had one).
+    /// Mean relative speed at impact of its collisions, m/s (empty: none had one).
     pub mean_impact_speed_mps: Option<f64>,
     /// Members lost (hardest impact above `loss_above_mps`).
     pub uavs_lost: u32,
@@ -234,7 +234,7 @@ pub struct SummaryRow {
     pub near_misses_ci95_high: f64,
     /// Collisions with a known impact speed.
     pub impacts: u64,
-    /// Their mean normal speed at impact, m/s (empty: none).
+    /// Their mean relative speed at impact, m/s (empty: none).
     pub mean_impact_speed_mps: Option<f64>,
     /// Half-width of its 95 % t interval over the runs' own means (empty below two runs with
     /// impacts).
@@ -618,7 +618,7 @@ impl Study for CollisionsStudy {
              - **`collisions`**: collisions per executed task against coalition size, one line \
              per setting; the band is the 95 % interval.\n\
              - **`near_misses`**: the same for near misses.\n\
-             - **`impact_speed`**: mean normal speed at impact of those collisions, m/s.\n\
+             - **`impact_speed`**: mean relative speed at impact (at the contact point) of those collisions, m/s.\n\
              - **`uavs_lost`**: members lost per task.\n\n\
              Each figure is `NAME.{{svg,png}}` (3.5 in) and `NAME_wide.{{svg,png}}` (7.16 in), \
              PNG at 300 dpi.\n",
