@@ -429,3 +429,70 @@ fn a_kicked_hover_returns_within_5_cm_in_8_s() {
         assert!(p.max_tilt_rad < TILT_LIMIT_RAD);
     }
 }
+
+/// Two quadrotors of `af` flown head-on at 80 % of its top speed towards each other's start
+/// (120 m apart, 10 m up), their velocity commands through ORCA when `orca` is given, kept
+/// `margin_m` clear; returns the first contact's impact (if any), the closing speed then, and
+/// the smallest hull gap over the flight.
+fn head_on(af: Airframe, orca: Option<Orca>, margin_m: f64) -> (Option<Impact>, f64, f64) {
+    let v = 0.8 * af.max_speed_mps;
+    let (a, b) = (DVec3::new(-60.0, 0.0, 10.0), DVec3::new(60.0, 0.0, 10.0));
+    let mut w = world(&[(af, a), (af, b)]);
+    let mut pilots = [pilot(af), pilot(af)];
+    let s = settings();
+    let every = s.control_every();
+    let (mut hit, mut closing, mut gap) = (None, 0.0, f64::INFINITY);
+    let span = af.span_radius_m();
+    for _ in 0..(20 * 240) {
+        let states = [w.uav_quad_state(0), w.uav_quad_state(1)];
+        for i in 0..2 {
+            let toward = if i == 0 { DVec3::X } else { -DVec3::X };
+            let mut cmd = toward * v;
+            if let (Some(o), true) = (&orca, w.steps() % every == 0) {
+                let agent = |k: usize| Agent {
+                    position: states[k].position,
+                    velocity: states[k].velocity,
+                    radius_m: span + margin_m,
+                };
+                cmd = o.avoid(&agent(i), &[agent(1 - i)], cmd, af.max_speed_mps);
+            }
+            drive(&mut w, i, &mut pilots[i], Goal::Velocity(cmd), 0.0);
+        }
+        let before = (w.uav_velocity(0) - w.uav_velocity(1)).length();
+        w.step();
+        let d = w.uav_position(0).distance(w.uav_position(1)) - 2.0 * span;
+        gap = gap.min(d);
+        if hit.is_none() && w.contacts().contains(&Contact::UavUav(0, 1)) {
+            hit = Some(w.impact(&Contact::UavUav(0, 1)));
+            closing = before;
+        }
+    }
+    (hit.flatten(), closing, gap)
+}
+
+#[test]
+fn head_on_quadrotors_collide_without_avoidance_and_pass_apart_with_orca() {
+    for (name, af) in airframes() {
+        let (hit, closing, _) = head_on(af, None, 0.0);
+        let impact = hit.unwrap_or_else(|| panic!("{name}: no collision without avoidance"));
+        assert!(
+            (impact.relative_speed_mps - closing).abs() < 0.1 * closing
+                && closing > 1.5 * 0.8 * af.max_speed_mps,
+            "{name}: impact at {} m/s, closing {closing} m/s",
+            impact.relative_speed_mps
+        );
+        // ORCA as the mission runs it: at the controller rate, a 2 s horizon, half the 2 m
+        // safety distance kept around each hull.
+        let orca = Orca {
+            time_horizon_s: 2.0,
+            time_step_s: settings().control_every() as f64 * settings().dt_s,
+        };
+        let (hit, _, gap) = head_on(af, Some(orca), 1.0);
+        eprintln!("{name}: with ORCA the hulls pass {gap:.3} m apart");
+        assert!(hit.is_none(), "{name}: collided under ORCA");
+        assert!(
+            gap >= 2.0 * af.span_radius_m(),
+            "{name}: gap {gap} m < two span radii"
+        );
+    }
+}

@@ -431,11 +431,20 @@ mod tests {
 
     #[test]
     fn a_tilted_quadrotor_is_drawn_tilted_and_a_point_uav_as_before() {
-        let mut scene = crate::scene::synthetic::scene(4, 1);
-        let before = build(&Frame::still(&scene), Vec3::ONE * 100.0);
+        let mut scene = Scene::synthetic_swarm(4);
+        let frame = |s: &Scene| {
+            build(&Frame {
+                scene: s,
+                history: &[],
+                camera: Camera::preset(CameraPreset::default(), s, 1.0),
+                options: DrawOptions::default(),
+                selected: None,
+            })
+        };
+        let before = frame(&scene);
         let q = glam::DQuat::from_rotation_x(30f64.to_radians());
         scene.uavs[0].attitude = Some(q);
-        let after = build(&Frame::still(&scene), Vec3::ONE * 100.0);
+        let after = frame(&scene);
         // Four arms and four 12-segment rings: 52 more lines, the hub smaller.
         assert_eq!(after.lines.len(), before.lines.len() + 2 * 52);
         assert!(after.uavs[0].scale < before.uavs[0].scale);
