@@ -1,6 +1,9 @@
 //! Collision cost of the approach: twelve members converging on one crowded target
 //! collide when they all fly to the same service point (`direct`), and do not, or measurably
 //! less, when each takes its own slot on a ring (`slots`). Counted from Rapier's contact events.
+//! Under ORCA the twelve `direct` members (balls, and f450 quadrotors) still arrive — the
+//! cluster rule — and execute, with at least five times fewer collisions; every event of these
+//! runs validates against `docs/events.schema.json`, collisions carrying parts and speeds.
 
 mod common;
 
@@ -74,4 +77,77 @@ fn direct_approach_collides_and_slots_do_not() {
         slots * 3 <= direct,
         "slots cut the collisions at least threefold: direct {direct}, slots {slots}"
     );
+}
+
+/// The crowded mission with `edit` applied, its events written as `events.jsonl` lines.
+fn events_of(edit: impl FnOnce(&mut covey::scenario::ScenarioFile)) -> Vec<serde_json::Value> {
+    let s = crowded().edited(edit).expect("the edited scenario validates");
+    let tmp = tempfile::NamedTempFile::new().unwrap();
+    let file = std::fs::File::create(tmp.path()).unwrap();
+    let mut m = Mission::new(&s, RunOptions::default(), EventLog::to_writer(Box::new(file)));
+    m.run(None, |_| {}).expect("mission runs");
+    drop(m);
+    std::fs::read_to_string(tmp.path())
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect()
+}
+
+fn kind<'a>(ev: &'a [serde_json::Value], k: &str) -> Vec<&'a serde_json::Value> {
+    ev.iter().filter(|e| e["kind"] == k).collect()
+}
+
+#[test]
+fn orca_lets_twelve_direct_members_arrive_without_colliding_point_and_quadrotor() {
+    let schema: serde_json::Value = serde_json::from_str(
+        &std::fs::read_to_string(
+            std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("docs/events.schema.json"),
+        )
+        .unwrap(),
+    )
+    .unwrap();
+    for quad in [false, true] {
+        let body = |f: &mut covey::scenario::ScenarioFile| {
+            f.mission.approach = Approach::Direct;
+            if quad {
+                f.physics.model = covey::physics::PhysicsModel::Quadrotor;
+                f.physics.airframe = covey::physics::AirframeName::F450;
+                for u in &mut f.uav {
+                    u.radius_m = None;
+                }
+            }
+        };
+        let none = events_of(body);
+        let orca = events_of(|f| {
+            body(f);
+            f.mission.avoidance = covey::scenario::Avoidance::Orca;
+        });
+        for ev in [&none, &orca] {
+            for e in ev.iter() {
+                common::schema::check(&schema, e).unwrap_or_else(|m| panic!("{m}: {e}"));
+            }
+        }
+        let hits = kind(&none, "collision");
+        assert!(hits.len() >= 3, "quad {quad}: direct without avoidance collides");
+        for h in &hits {
+            assert!(h["part"].is_string() && h["relative_speed_mps"].as_f64() > Some(0.0), "{h}");
+        }
+        if quad {
+            assert!(hits.iter().any(|h| h["part"] == "rotor"), "rotors strike");
+        }
+        let done = kind(&orca, "execution");
+        assert!(
+            done.iter().any(|e| e["completed"] == true),
+            "quad {quad}: under ORCA the twelve still arrive and execute"
+        );
+        let arrivals = kind(&orca, "arrival").len();
+        assert!(arrivals >= 12, "quad {quad}: {arrivals} arrivals");
+        let with = kind(&orca, "collision").len();
+        assert!(
+            with * 5 <= hits.len(),
+            "quad {quad}: ORCA cuts collisions at least fivefold: {} → {with}",
+            hits.len()
+        );
+    }
 }
