@@ -81,10 +81,16 @@ fn direct_approach_collides_and_slots_do_not() {
 
 /// The crowded mission with `edit` applied, its events written as `events.jsonl` lines.
 fn events_of(edit: impl FnOnce(&mut covey::scenario::ScenarioFile)) -> Vec<serde_json::Value> {
-    let s = crowded().edited(edit).expect("the edited scenario validates");
+    let s = crowded()
+        .edited(edit)
+        .expect("the edited scenario validates");
     let tmp = tempfile::NamedTempFile::new().unwrap();
     let file = std::fs::File::create(tmp.path()).unwrap();
-    let mut m = Mission::new(&s, RunOptions::default(), EventLog::to_writer(Box::new(file)));
+    let mut m = Mission::new(
+        &s,
+        RunOptions::default(),
+        EventLog::to_writer(Box::new(file)),
+    );
     m.run(None, |_| {}).expect("mission runs");
     drop(m);
     std::fs::read_to_string(tmp.path())
@@ -129,9 +135,15 @@ fn orca_lets_twelve_direct_members_arrive_without_colliding_point_and_quadrotor(
             }
         }
         let hits = kind(&none, "collision");
-        assert!(hits.len() >= 3, "quad {quad}: direct without avoidance collides");
+        assert!(
+            hits.len() >= 3,
+            "quad {quad}: direct without avoidance collides"
+        );
         for h in &hits {
-            assert!(h["part"].is_string() && h["relative_speed_mps"].as_f64() > Some(0.0), "{h}");
+            assert!(
+                h["part"].is_string() && h["relative_speed_mps"].as_f64() > Some(0.0),
+                "{h}"
+            );
         }
         if quad {
             assert!(hits.iter().any(|h| h["part"] == "rotor"), "rotors strike");

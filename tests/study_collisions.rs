@@ -29,6 +29,7 @@ fn collisions_per_task_grow_with_coalition_size_under_direct() {
         duration_s: 90.0,
         fit: true,
         alpha5: 0.05,
+        ..CollisionsConfig::default()
     });
     let r = study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
     assert_eq!(r.runs, 4);
@@ -94,4 +95,54 @@ fn collisions_per_task_grow_with_coalition_size_under_direct() {
         .expect("the fitted curve is valid scenario input");
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     assert!(report.contains("What the α5 term changes"));
+}
+
+#[test]
+fn models_airframes_and_avoidance_each_get_a_line_and_orca_buys_fewer_collisions() {
+    use covey::physics::{AirframeName, PhysicsModel};
+    use covey::scenario::Avoidance;
+    let dir = tempfile::tempdir().unwrap();
+    let config = StudyConfig::Collisions(CollisionsConfig {
+        seed: 5,
+        sizes: vec![6],
+        approaches: vec![Approach::Direct],
+        replicates: 1,
+        duration_s: 90.0,
+        fit: false,
+        models: vec![PhysicsModel::Point, PhysicsModel::Quadrotor],
+        airframes: vec![AirframeName::F450],
+        avoidance: vec![Avoidance::None, Avoidance::Orca],
+        ..CollisionsConfig::default()
+    });
+    let r = study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
+    assert_eq!(r.runs, 4, "(point, f450) × (none, orca)");
+    let summary: Vec<SummaryRow> = read_csv(&dir.path().join("summary.csv"));
+    assert_eq!(summary.len(), 4, "{summary:?}");
+    for model in ["point", "quadrotor"] {
+        let row = |avoidance: &str| {
+            summary
+                .iter()
+                .find(|s| s.model == model && s.avoidance == avoidance)
+                .unwrap_or_else(|| panic!("no {model}/{avoidance} row"))
+        };
+        let (none, orca) = (row("none"), row("orca"));
+        assert_eq!(none.airframe, if model == "point" { "" } else { "f450" });
+        assert!(
+            none.collisions > 0,
+            "{model}: six direct members collide: {none:?}"
+        );
+        assert!(
+            orca.collisions * 3 <= none.collisions,
+            "{model}: ORCA cuts collisions: {} → {}",
+            none.collisions,
+            orca.collisions
+        );
+        assert!(none.mean_impact_speed_mps.is_some_and(|v| v > 0.0));
+        assert!(none.uavs_lost_ci95_high > none.uavs_lost_per_task);
+    }
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    assert!(report.contains("## What avoidance buys"), "{report}");
+    for f in ["impact_speed.svg", "uavs_lost.svg", "collisions.png"] {
+        assert!(dir.path().join(f).is_file(), "{f}");
+    }
 }

@@ -176,7 +176,7 @@ mod tests {
         let before = credits.clone();
         let ch = update_credits(
             &mut credits,
-            &[o.clone()],
+            std::slice::from_ref(&o),
             &[&t],
             &r,
             &GameSettings::default(),

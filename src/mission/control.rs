@@ -11,7 +11,9 @@
 //! step found it and on its own controller, so the thread pool changes no bit.
 
 use super::{Mission, UavActivity};
-use crate::physics::{desired_velocity, velocity_thrust, Agent, Orca, QuadController, World};
+use crate::physics::{
+    desired_velocity, velocity_thrust, Agent, Orca, QuadController, RotorCommand, World,
+};
 use crate::scenario::Avoidance;
 use glam::DVec3;
 
@@ -32,26 +34,29 @@ pub(super) enum Command {
 pub(super) struct Rotors {
     pub controllers: Vec<Option<QuadController>>,
     pub saturated_steps: Vec<u64>,
+    any: bool,
 }
 
 impl Rotors {
     /// A controller for each quadrotor of `world`.
     pub fn new(world: &World, n: usize, gravity_mps2: f64) -> Rotors {
+        let controllers: Vec<Option<QuadController>> = (0..n)
+            .map(|i| {
+                world
+                    .uav_airframe(i)
+                    .map(|a| QuadController::new(a, gravity_mps2))
+            })
+            .collect();
         Rotors {
-            controllers: (0..n)
-                .map(|i| {
-                    world
-                        .uav_airframe(i)
-                        .map(|a| QuadController::new(a, gravity_mps2))
-                })
-                .collect(),
+            any: controllers.iter().any(Option::is_some),
+            controllers,
             saturated_steps: vec![0; n],
         }
     }
 
     /// Whether any UAV is a quadrotor.
     pub fn any(&self) -> bool {
-        self.controllers.iter().any(Option::is_some)
+        self.any
     }
 }
 
@@ -177,26 +182,50 @@ impl Mission {
         }
     }
 
-    /// Every active quadrotor's attitude and rate loops for the coming physics step, their rotor
-    /// thrusts sent to Rapier; steps with a rotor at its limit are counted per UAV.
+    /// Every active quadrotor's attitude and rate loops for the coming physics step (on the
+    /// thread pool if any: each reads only its own body), their rotor thrusts then sent to
+    /// Rapier in fleet order; steps with a rotor at its limit are counted per UAV.
     pub(super) fn drive_rotors(&mut self) {
         let dt = self.scenario.physics.dt_s;
-        for i in 0..self.uavs.len() {
-            if self.uavs[i].activity == UavActivity::Disabled {
-                continue;
+        let world = &self.world;
+        let uavs = &self.uavs;
+        let attitude = |i: usize, ctrl: &mut Option<QuadController>| -> Option<RotorCommand> {
+            if uavs[i].activity == UavActivity::Disabled {
+                return None;
             }
-            let (Some(ctrl), Some(af)) = (
-                self.rotors.controllers[i].as_mut(),
-                self.world.uav_airframe(i),
-            ) else {
-                continue;
-            };
-            let state = self.world.uav_quad_state(i);
-            let cmd = ctrl.update_attitude(af, &state, dt);
-            if cmd.saturated {
-                self.rotors.saturated_steps[i] += 1;
+            let (ctrl, af) = (ctrl.as_mut()?, world.uav_airframe(i)?);
+            Some(ctrl.update_attitude(af, &world.uav_quad_state(i), dt))
+        };
+        let mut cmds = std::mem::take(&mut self.rotor_commands);
+        cmds.clear();
+        match &self.pool {
+            Some(pool) => {
+                use rayon::prelude::*;
+                let controllers = &mut self.rotors.controllers;
+                pool.install(|| {
+                    controllers
+                        .par_iter_mut()
+                        .enumerate()
+                        .map(|(i, c)| attitude(i, c))
+                        .collect_into_vec(&mut cmds)
+                });
             }
-            self.world.set_rotor_thrusts(i, cmd.thrusts_n);
+            None => cmds.extend(
+                self.rotors
+                    .controllers
+                    .iter_mut()
+                    .enumerate()
+                    .map(|(i, c)| attitude(i, c)),
+            ),
         }
+        for (i, cmd) in cmds.iter().enumerate() {
+            if let Some(cmd) = cmd {
+                if cmd.saturated {
+                    self.rotors.saturated_steps[i] += 1;
+                }
+                self.world.set_rotor_thrusts(i, cmd.thrusts_n);
+            }
+        }
+        self.rotor_commands = cmds;
     }
 }

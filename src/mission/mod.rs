@@ -167,6 +167,7 @@ pub struct Mission {
     detected: BTreeSet<TaskId>,
     sensor_radius_m: f64,
     commands: Vec<control::Command>,
+    rotor_commands: Vec<Option<crate::physics::RotorCommand>>,
     /// Each UAV's hardest impact so far (relative speed at the contact, m/s; 0: none).
     hardest_impact_mps: Vec<f64>,
     rotors: control::Rotors,
@@ -220,6 +221,7 @@ impl Mission {
                 .collect(),
             sensor_radius_m: uavs.iter().map(|u| u.sensing_radius_m).fold(0.0, f64::max),
             commands: vec![control::Command::Off; n],
+            rotor_commands: Vec::with_capacity(n),
             hardest_impact_mps: vec![0.0; n],
             rotors,
             positions: Vec::with_capacity(n),

@@ -249,6 +249,9 @@ pub struct SummaryRow {
     pub uavs_lost_ci95_high: f64,
 }
 
+/// A setting without its size: body, approach, avoidance and speed (`f64` bits).
+type Setting = (Body, Approach, Avoidance, u64);
+
 /// What `finish` pools per setting and size.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 struct Key {
@@ -525,8 +528,7 @@ impl Study for CollisionsStudy {
         out.push(write_csv(dir, "raw.csv", &raw)?);
         let mut sum = Vec::new();
         let mut panels: [BTreeMap<String, Series>; 4] = Default::default();
-        let mut fits: BTreeMap<(Body, Approach, Avoidance, u64), Vec<(usize, f64)>> =
-            BTreeMap::new();
+        let mut fits: BTreeMap<Setting, Vec<(usize, f64)>> = BTreeMap::new();
         for (k, g) in &groups {
             let sp = f64::from_bits(k.speed);
             // `tasks ≥ 1`: a group exists only once a task was executed.
