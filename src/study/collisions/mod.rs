@@ -1,16 +1,22 @@
 //! `covey study collisions`: physics missions in which `n` UAVs on a ring converge on one target
 //! that needs all of them (each carries 0.1 of the resource; the target needs `0.1·n − 0.05`),
-//! sweeping coalition size `n`, approach (`direct`/`slots`), speed and UAV radius, with
-//! replicates whose ring is jittered by the run seed. Outputs: `raw.csv` (every run),
-//! `summary.csv` (collisions and near misses per task with exact 95 % Poisson intervals, per
-//! setting and size), `collisions*.{png,svg}`, `near_misses*.{png,svg}`, and with `fit` a collision-cost curve in the
-//! form the value function's α5 term reads (`collision_cost.toml`, MODEL.md §3) with a rounds run
-//! of the paper scenario showing what the term changes in the coalitions formed (`report.md`).
+//! sweeping coalition size `n`, body (the point model with each radius, quadrotor airframes),
+//! approach (`direct`/`slots`), avoidance (`none`/ORCA) and speed, with replicates whose ring is
+//! jittered by the run seed. Outputs: `raw.csv` (every run), `summary.csv` (collisions, near
+//! misses and UAVs lost per task with exact 95 % Poisson intervals, mean impact speed with a t
+//! interval, per setting and size), `collisions`, `near_misses`, `impact_speed` and `uavs_lost`
+//! (`.{png,svg}`), and with `fit` each setting's collision-cost curve (`collision_cost.csv`) and
+//! the first one in the form the value function's α5 term reads (`collision_cost.toml`, MODEL.md
+//! §3) with a rounds run of the paper scenario showing what the term changes in the coalitions
+//! formed; `report.md` also says what avoidance buys at each size.
 
-use super::plot::{LinePlot, Series};
+mod output;
+
+pub use output::{fit_curve, CostRow};
+
+use super::plot::Series;
 use super::stats::{poisson_rate_ci95, summary};
 use super::{write_csv, write_output, Study, StudyError};
-use crate::game::Method;
 use crate::mission::{EventLog, Mission, RunOptions};
 use crate::model::ResourceType;
 use crate::physics::{AirframeName, PhysicsModel};
@@ -19,6 +25,7 @@ use crate::scenario::{
     self, AirframeChoice, Amount, Approach, Avoidance, ResourceVector, ScenarioFile, TargetSpec,
     UavSpec,
 };
+use output::{avoidance_table, plot_per_task};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -673,188 +680,6 @@ impl Study for CollisionsStudy {
         }
         out.push(write_output(dir, "report.md", &report)?);
         Ok(out)
-    }
-}
-
-/// One row of `collision_cost.csv`: a setting's fitted `collision_cost(size)`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct CostRow {
-    /// `point` or `quadrotor`.
-    pub model: String,
-    /// The airframe (empty for the point model).
-    pub airframe: String,
-    /// `none` or `orca`.
-    pub avoidance: String,
-    /// `direct` or `slots`.
-    pub approach: String,
-    /// Speed, m/s.
-    pub speed_mps: f64,
-    /// Hull radius, m.
-    pub radius_m: f64,
-    /// Coalition size.
-    pub size: usize,
-    /// Fitted collisions per task (non-decreasing in size).
-    pub collision_cost: f64,
-}
-
-/// What avoidance buys: for each setting flown both without avoidance and with ORCA, the
-/// collisions, near misses and losses per task at each size side by side (empty when the
-/// study flew only one of them).
-fn avoidance_table(rows: &[SummaryRow]) -> String {
-    let key = |r: &SummaryRow| {
-        (
-            r.model.clone(),
-            r.airframe.clone(),
-            r.approach.clone(),
-            r.speed_mps.to_bits(),
-            r.radius_m.to_bits(),
-            r.size,
-        )
-    };
-    let orca: BTreeMap<_, &SummaryRow> = rows
-        .iter()
-        .filter(|r| r.avoidance == "orca")
-        .map(|r| (key(r), r))
-        .collect();
-    let mut t = String::new();
-    for none in rows.iter().filter(|r| r.avoidance == "none") {
-        let Some(o) = orca.get(&key(none)) else {
-            continue;
-        };
-        if t.is_empty() {
-            t = String::from(
-                "\n## What avoidance buys\n\nCollisions, near misses and members lost per task \
-                 without avoidance → with ORCA, and the mean impact speed (m/s), per setting and \
-                 size:\n\n\
-                 | model | airframe | approach | speed m/s | size | collisions/task | near misses/task | lost/task | impact m/s |\n\
-                 |---|---|---|---:|---:|---:|---:|---:|---:|\n",
-            );
-        }
-        let sp = |v: Option<f64>| v.map_or_else(|| "–".to_string(), |v| format!("{v:.2}"));
-        let _ =
-            writeln!(
-            t,
-            "| {} | {} | {} | {} | {} | {:.2} → {:.2} | {:.2} → {:.2} | {:.2} → {:.2} | {} → {} |",
-            none.model,
-            if none.airframe.is_empty() { "–" } else { &none.airframe },
-            none.approach,
-            none.speed_mps,
-            none.size,
-            none.collisions_per_task,
-            o.collisions_per_task,
-            none.near_misses_per_task,
-            o.near_misses_per_task,
-            none.uavs_lost_per_task,
-            o.uavs_lost_per_task,
-            sp(none.mean_impact_speed_mps),
-            sp(o.mean_impact_speed_mps),
-        );
-    }
-    t
-}
-
-/// `collisions`, `near_misses`, `impact_speed` and `uavs_lost` (each `.{png,svg}` and
-/// `_wide`): against coalition size, one series per setting.
-fn plot_per_task(
-    panels: [BTreeMap<String, Series>; 4],
-    dir: &Path,
-    out: &mut Vec<PathBuf>,
-) -> Result<(), StudyError> {
-    let [coll, near, speed, lost] = panels;
-    for (stem, y, series) in [
-        ("collisions", "collisions per task", coll),
-        ("near_misses", "near misses per task", near),
-        ("impact_speed", "mean impact speed (m/s)", speed),
-        ("uavs_lost", "UAVs lost per task", lost),
-    ] {
-        if series.is_empty() {
-            continue;
-        }
-        let p = LinePlot {
-            x_label: "coalition size (UAVs)".into(),
-            y_label: y.into(),
-            series: series.into_values().collect(),
-            x_integer: true,
-            ..Default::default()
-        };
-        out.extend(p.write(dir, stem)?);
-    }
-    Ok(())
-}
-
-/// `collision_cost(n)` for `n = 1..=max size`: measured means, made non-decreasing, linear
-/// between measured sizes, 0 at `n = 1` (a single UAV cannot collide with its coalition).
-pub fn fit_curve(points: &[(usize, f64)]) -> Vec<f64> {
-    let mut pts: Vec<(usize, f64)> = vec![(1, 0.0)];
-    pts.extend(points.iter().copied().filter(|p| p.0 > 1));
-    pts.sort_by_key(|p| p.0);
-    let max = pts.last().map_or(1, |p| p.0);
-    let mut curve = Vec::with_capacity(max);
-    for n in 1..=max {
-        let hi = pts.iter().position(|p| p.0 >= n).unwrap_or(pts.len() - 1);
-        let v = if pts[hi].0 == n || hi == 0 {
-            pts[hi].1
-        } else {
-            let (a, b) = (pts[hi - 1], pts[hi]);
-            a.1 + (b.1 - a.1) * (n - a.0) as f64 / (b.0 - a.0) as f64
-        };
-        let prev = curve.last().copied().unwrap_or(0.0);
-        curve.push(v.max(prev));
-    }
-    curve
-}
-
-impl CollisionsStudy {
-    /// What the fitted term changes: 30 rounds of the paper scenario with the fitted curve at
-    /// α5 = 0, the study's α5 and ten times it.
-    fn effect(&self, curve: &[f64]) -> Result<String, StudyError> {
-        let base =
-            crate::scenario::resolve("paper").map_err(|e| StudyError::Invalid(e.to_string()))?;
-        let rounds = 30;
-        let mut rows = Vec::new();
-        for alpha5 in [0.0, self.config.alpha5, 10.0 * self.config.alpha5] {
-            let mut s = base.clone();
-            s.game.alpha5 = alpha5;
-            s.game.collision_cost = curve.to_vec();
-            let r = crate::rounds::run(&s, rounds, &[Method::MergeSplit])
-                .map_err(|e| StudyError::Invalid(format!("collision-cost effect run: {e}")))?;
-            let formed: Vec<_> = r.coalitions.iter().filter(|c| c.coalition.formed).collect();
-            let sizes: Vec<f64> = formed
-                .iter()
-                .map(|c| c.coalition.members.len() as f64)
-                .collect();
-            let covers = formed.iter().filter(|c| c.coalition.covers).count();
-            let expected: Vec<f64> = formed
-                .iter()
-                .map(|c| {
-                    let n = c.coalition.members.len();
-                    curve[n.clamp(1, curve.len()) - 1]
-                })
-                .collect();
-            rows.push((
-                alpha5,
-                summary(&sizes),
-                covers,
-                formed.len(),
-                r.mean_efficiency_factor(Method::MergeSplit),
-                summary(&expected).mean,
-            ));
-        }
-        let mut t = String::from(
-            "\n## What the α5 term changes\n\nThe paper scenario (`covey rounds paper`, seed 7, 30 rounds, merge-and-split) with the fitted \
-             `collision_cost` and α5 = 0 (the paper's value function) against the study's α5 and ten times it:\n\n\
-             | α5 | coalitions formed | mean size | covering | mean E.F. | expected collisions per task (fitted curve) |\n\
-             |---:|---:|---:|---:|---:|---:|\n",
-        );
-        for (a, s, c, f, ef, exp) in rows {
-            let _ = writeln!(
-                t,
-                "| {a} | {f} | {:.2} | {c} | {} | {exp:.3} |",
-                s.mean,
-                ef.map_or("n/a".into(), |e| format!("{e:.3}"))
-            );
-        }
-        Ok(t)
     }
 }
 
