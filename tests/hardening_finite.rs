@@ -7,7 +7,19 @@ use std::path::Path;
 use std::process::Command;
 
 /// JSON keys whose value may be `null` by design: an absent value, not a failed number.
-const NULLABLE: &[&str] = &["mean_efficiency_factor"];
+const NULLABLE: &[&str] = &[
+    "mean_efficiency_factor",
+    // No collision with a known impact speed: no mean (summary.json, per task and per size).
+    "mean_impact_speed_mps",
+    // A collision event whose contact had no manifold: where, how fast, how hard and which
+    // part are unknown.
+    "point_m",
+    "normal_speed_mps",
+    "relative_speed_mps",
+    "peak_force_n",
+    "part",
+    "other_part",
+];
 
 fn covey(args: &[&str]) -> Vec<u8> {
     let out = Command::new(env!("CARGO_BIN_EXE_covey"))

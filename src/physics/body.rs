@@ -214,18 +214,23 @@ impl World {
         let q = b.rotation().as_dquat();
         let v = b.linvel().as_dvec3();
         let up = q * DVec3::Z;
-        let mut force = DVec3::ZERO;
-        let mut torque = DVec3::ZERO;
-        let mut yaw = 0.0;
+        // Body frame: rotor k at r_k = (x_k, y_k, 0) pushing f_k along z gives the moment
+        // r_k × f_k ẑ = (y_k f_k, −x_k f_k, 0); its drag adds spin_k · km · f_k about z. One
+        // rotation to the world frame for the sum.
+        let mut total = 0.0;
+        let mut moment = DVec3::ZERO;
         for (k, &f) in thrust.iter().enumerate() {
-            let arm = q * rotor_position_m(af, k);
-            force += up * f;
-            torque += arm.cross(up * f);
-            yaw += rotor_spin(k) * af.yaw_torque_per_thrust_m * f;
+            let r = rotor_position_m(af, k);
+            total += f;
+            moment += DVec3::new(
+                r.y * f,
+                -r.x * f,
+                rotor_spin(k) * af.yaw_torque_per_thrust_m * f,
+            );
         }
         let [cxy, cz] = af.linear_drag_n_per_mps;
-        force -= DVec3::new(cxy * v.x, cxy * v.y, cz * v.z);
-        torque += up * yaw;
+        let force = up * total - DVec3::new(cxy * v.x, cxy * v.y, cz * v.z);
+        let torque = q * moment;
         b.reset_forces(false);
         b.reset_torques(false);
         b.add_force(force.as_vec3(), true);

@@ -133,6 +133,8 @@ pub struct QuadController {
     rate_integral: DVec3,
     thrust_sp_n: DVec3,
     yaw_sp_rad: f64,
+    /// `(cos, sin, 0)` of `yaw_sp_rad`, set with it by the velocity loop.
+    yaw_sp_dir: DVec3,
     limited: bool,
     thrust_saturated: bool,
     mixer_saturated: bool,
@@ -150,6 +152,7 @@ impl QuadController {
             rate_integral: DVec3::ZERO,
             thrust_sp_n: DVec3::new(0.0, 0.0, airframe.mass_kg * gravity_mps2),
             yaw_sp_rad: 0.0,
+            yaw_sp_dir: DVec3::X,
             limited: false,
             thrust_saturated: false,
             mixer_saturated: false,
@@ -215,7 +218,10 @@ impl QuadController {
             txy_want
         };
         self.thrust_sp_n = DVec3::new(txy.x, txy.y, tz);
-        self.yaw_sp_rad = yaw_cmd_rad;
+        if yaw_cmd_rad != self.yaw_sp_rad {
+            self.yaw_sp_rad = yaw_cmd_rad;
+            self.yaw_sp_dir = DVec3::new(yaw_cmd_rad.cos(), yaw_cmd_rad.sin(), 0.0);
+        }
         self.limited = limited;
         self.thrust_saturated = saturated;
     }
@@ -235,7 +241,7 @@ impl QuadController {
         let q = state.attitude.normalize();
         let t = self.thrust_sp_n;
         let z_d = t.normalize_or(DVec3::Z);
-        let x_c = DVec3::new(self.yaw_sp_rad.cos(), self.yaw_sp_rad.sin(), 0.0);
+        let x_c = self.yaw_sp_dir;
         let y_d = z_d.cross(x_c).normalize_or(DVec3::Y);
         let x_d = y_d.cross(z_d);
         let q_d = DQuat::from_mat3(&DMat3::from_cols(x_d, y_d, z_d)).normalize();
