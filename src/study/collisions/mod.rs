@@ -12,9 +12,9 @@
 
 mod output;
 
-pub use output::{fit_curve, CostRow};
+pub use output::{fit_curve, CostRow, RawRow, SummaryRow};
 
-use super::plot::Series;
+use super::plot::{Line, Series};
 use super::stats::{poisson_rate_ci95, summary};
 use super::{write_csv, write_output, Study, StudyError};
 use crate::mission::{EventLog, Mission, RunOptions};
@@ -164,96 +164,6 @@ pub struct CollisionRecord {
     pub impact_speed_sum_mps: f64,
     /// Members whose hardest impact was above `loss_above_mps`.
     pub uavs_lost: u32,
-}
-
-/// One row of `raw.csv`: one mission.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct RawRow {
-    /// Run index.
-    pub run: usize,
-    /// `point` or `quadrotor`.
-    pub model: String,
-    /// The airframe (empty for the point model).
-    pub airframe: String,
-    /// `none` or `orca`.
-    pub avoidance: String,
-    /// `direct` or `slots`.
-    pub approach: String,
-    /// Speed, m/s.
-    pub speed_mps: f64,
-    /// Radius, m.
-    pub radius_m: f64,
-    /// Coalition size asked for.
-    pub size: usize,
-    /// Replicate number.
-    pub replicate: usize,
-    /// Whether the task was executed.
-    pub executed: bool,
-    /// The coalition's size as counted by the mission.
-    pub formed_size: usize,
-    /// Collisions on the task.
-    pub collisions: u32,
-    /// Near misses on the task.
-    pub near_misses: u32,
-    /// Every requirement met.
-    pub completed: bool,
-    /// Mean relative speed at impact of its collisions, m/s (empty: none had one).
-    pub mean_impact_speed_mps: Option<f64>,
-    /// Members lost (hardest impact above `loss_above_mps`).
-    pub uavs_lost: u32,
-}
-
-/// One row of `summary.csv`: one setting and size, pooled over its executed tasks, with exact
-/// 95 % Poisson (Garwood) intervals of the rates per task.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-pub struct SummaryRow {
-    /// `point` or `quadrotor`.
-    pub model: String,
-    /// The airframe (empty for the point model).
-    pub airframe: String,
-    /// `none` or `orca`.
-    pub avoidance: String,
-    /// `direct` or `slots`.
-    pub approach: String,
-    /// Speed, m/s.
-    pub speed_mps: f64,
-    /// Radius, m.
-    pub radius_m: f64,
-    /// Coalition size.
-    pub size: usize,
-    /// Executed tasks.
-    pub tasks: usize,
-    /// Collisions over those tasks.
-    pub collisions: u64,
-    /// Collisions per task.
-    pub collisions_per_task: f64,
-    /// Lower end of its 95 % Poisson interval.
-    pub collisions_ci95_low: f64,
-    /// Upper end.
-    pub collisions_ci95_high: f64,
-    /// Near misses over those tasks.
-    pub near_misses: u64,
-    /// Near misses per task.
-    pub near_misses_per_task: f64,
-    /// Lower end of its 95 % Poisson interval.
-    pub near_misses_ci95_low: f64,
-    /// Upper end.
-    pub near_misses_ci95_high: f64,
-    /// Collisions with a known impact speed.
-    pub impacts: u64,
-    /// Their mean relative speed at impact, m/s (empty: none).
-    pub mean_impact_speed_mps: Option<f64>,
-    /// Half-width of its 95 % t interval over the runs' own means (empty below two runs with
-    /// impacts).
-    pub impact_speed_ci95: Option<f64>,
-    /// Members lost over the tasks.
-    pub uavs_lost: u64,
-    /// Members lost per task.
-    pub uavs_lost_per_task: f64,
-    /// Lower end of its 95 % Poisson interval.
-    pub uavs_lost_ci95_low: f64,
-    /// Upper end.
-    pub uavs_lost_ci95_high: f64,
 }
 
 /// A setting without its size: body, approach, avoidance and speed (`f64` bits).
@@ -536,6 +446,11 @@ impl Study for CollisionsStudy {
         let mut sum = Vec::new();
         let mut panels: [BTreeMap<String, Series>; 4] = Default::default();
         let mut fits: BTreeMap<Setting, Vec<(usize, f64)>> = BTreeMap::new();
+        let combos: Vec<(Body, Approach)> = self
+            .bodies()
+            .into_iter()
+            .flat_map(|b| self.config.approaches.iter().map(move |&a| (b, a)))
+            .collect();
         for (k, g) in &groups {
             let sp = f64::from_bits(k.speed);
             // `tasks ≥ 1`: a group exists only once a task was executed.
@@ -581,9 +496,20 @@ impl Study for CollisionsStudy {
                 k.avoidance.name()
             );
             let x = k.size as f64;
+            // One colour per body and approach, in the order the study lists them; ORCA's line
+            // bold and dashed beside the same colour's plain line without avoidance.
+            let colour = combos
+                .iter()
+                .position(|&c| c == (k.body, k.approach))
+                .unwrap_or(0);
+            let line = match k.avoidance {
+                Avoidance::None => Line::Solid,
+                Avoidance::Orca => Line::Emphasis,
+            };
             let speed_iv = mean_impact.map(|m| {
+                // A speed is never negative: the interval's lower end stops at 0.
                 let h = impact_ci.unwrap_or(0.0);
-                (m, m - h, m + h)
+                (m, (m - h).max(0.0), m + h)
             });
             let values = [
                 Some((ci.estimate, ci.low, ci.high)),
@@ -595,11 +521,11 @@ impl Study for CollisionsStudy {
                 let Some((y, lo, hi)) = iv else {
                     continue;
                 };
-                let c = map.len();
                 let s = map.entry(name.clone()).or_insert_with(|| Series {
                     name: name.clone(),
                     markers: true,
-                    color: Some(c),
+                    color: Some(colour),
+                    line,
                     ..Default::default()
                 });
                 s.points.push((x, y));

@@ -1,7 +1,8 @@
-//! The collision study's outputs beside the tables: the plots, the table of what avoidance
-//! buys, the fitted collision-cost curves and what the α5 term changes in the paper scenario.
+//! The collision study's outputs: the rows of `raw.csv`, `summary.csv` and
+//! `collision_cost.csv`, the plots, the table of what avoidance buys, the fitted collision-cost
+//! curves and what the α5 term changes in the paper scenario.
 
-use super::{CollisionsStudy, SummaryRow};
+use super::CollisionsStudy;
 use crate::game::Method;
 use crate::study::plot::{LinePlot, Series};
 use crate::study::stats::summary;
@@ -10,6 +11,96 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
+
+/// One row of `raw.csv`: one mission.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct RawRow {
+    /// Run index.
+    pub run: usize,
+    /// `point` or `quadrotor`.
+    pub model: String,
+    /// The airframe (empty for the point model).
+    pub airframe: String,
+    /// `none` or `orca`.
+    pub avoidance: String,
+    /// `direct` or `slots`.
+    pub approach: String,
+    /// Speed, m/s.
+    pub speed_mps: f64,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Coalition size asked for.
+    pub size: usize,
+    /// Replicate number.
+    pub replicate: usize,
+    /// Whether the task was executed.
+    pub executed: bool,
+    /// The coalition's size as counted by the mission.
+    pub formed_size: usize,
+    /// Collisions on the task.
+    pub collisions: u32,
+    /// Near misses on the task.
+    pub near_misses: u32,
+    /// Every requirement met.
+    pub completed: bool,
+    /// Mean relative speed at impact of its collisions, m/s (empty: none had one).
+    pub mean_impact_speed_mps: Option<f64>,
+    /// Members lost (hardest impact above `loss_above_mps`).
+    pub uavs_lost: u32,
+}
+
+/// One row of `summary.csv`: one setting and size, pooled over its executed tasks, with exact
+/// 95 % Poisson (Garwood) intervals of the rates per task.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct SummaryRow {
+    /// `point` or `quadrotor`.
+    pub model: String,
+    /// The airframe (empty for the point model).
+    pub airframe: String,
+    /// `none` or `orca`.
+    pub avoidance: String,
+    /// `direct` or `slots`.
+    pub approach: String,
+    /// Speed, m/s.
+    pub speed_mps: f64,
+    /// Radius, m.
+    pub radius_m: f64,
+    /// Coalition size.
+    pub size: usize,
+    /// Executed tasks.
+    pub tasks: usize,
+    /// Collisions over those tasks.
+    pub collisions: u64,
+    /// Collisions per task.
+    pub collisions_per_task: f64,
+    /// Lower end of its 95 % Poisson interval.
+    pub collisions_ci95_low: f64,
+    /// Upper end.
+    pub collisions_ci95_high: f64,
+    /// Near misses over those tasks.
+    pub near_misses: u64,
+    /// Near misses per task.
+    pub near_misses_per_task: f64,
+    /// Lower end of its 95 % Poisson interval.
+    pub near_misses_ci95_low: f64,
+    /// Upper end.
+    pub near_misses_ci95_high: f64,
+    /// Collisions with a known impact speed.
+    pub impacts: u64,
+    /// Their mean relative speed at impact, m/s (empty: none).
+    pub mean_impact_speed_mps: Option<f64>,
+    /// Half-width of its 95 % t interval over the runs' own means (empty below two runs with
+    /// impacts).
+    pub impact_speed_ci95: Option<f64>,
+    /// Members lost over the tasks.
+    pub uavs_lost: u64,
+    /// Members lost per task.
+    pub uavs_lost_per_task: f64,
+    /// Lower end of its 95 % Poisson interval.
+    pub uavs_lost_ci95_low: f64,
+    /// Upper end.
+    pub uavs_lost_ci95_high: f64,
+}
 
 /// One row of `collision_cost.csv`: a setting's fitted `collision_cost(size)`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -99,7 +190,7 @@ pub(super) fn plot_per_task(
     for (stem, y, series) in [
         ("collisions", "collisions per task", coll),
         ("near_misses", "near misses per task", near),
-        ("impact_speed", "mean impact speed (m/s)", speed),
+        ("impact_speed", "impact speed (m/s)", speed),
         ("uavs_lost", "UAVs lost per task", lost),
     ] {
         if series.is_empty() {
