@@ -163,3 +163,33 @@ fn orca_lets_twelve_direct_members_arrive_without_colliding_point_and_quadrotor(
         );
     }
 }
+
+#[test]
+fn disable_above_mps_spares_the_uavs_of_slower_impacts() {
+    let disabled = |above: f64| {
+        let ev = events_of(|f| {
+            f.mission.approach = Approach::Direct;
+            f.mission.collisions = covey::scenario::CollisionPolicy::Disable;
+            f.mission.disable_above_mps = above;
+        });
+        let hits = kind(&ev, "collision");
+        let fastest = hits
+            .iter()
+            .filter_map(|h| h["relative_speed_mps"].as_f64())
+            .fold(0.0, f64::max);
+        let lost = kind(&ev, "disabled")
+            .iter()
+            .filter(|e| e["reason"] == "collision")
+            .count();
+        (hits.len(), fastest, lost)
+    };
+    let (hits, fastest, lost) = disabled(0.0);
+    assert!(
+        hits > 0 && lost > 0,
+        "every contact disables: {hits} hits, {lost} lost"
+    );
+    // Above the fastest impact of that run, no contact is fast enough to disable.
+    let (hits_high, _, lost_high) = disabled(fastest + 50.0);
+    assert!(hits_high > 0, "still collides");
+    assert_eq!(lost_high, 0, "a graze below the threshold is not a loss");
+}
