@@ -5,38 +5,15 @@
 //! Every draw comes from a stream keyed by (seed, purpose, round, id). It depends on the model
 //! and the RNG only; never on the mission or physics' world.
 
-use super::file::{BehaviourName, ScenarioFile, UavSpec};
+use super::file::{BehaviourName, ScenarioFile};
 use super::problems::Problems;
 use super::validate::resolve_vector;
 use super::{FieldPath, Scenario, TargetPlan, UavPlan};
 use crate::model::{Behaviour, Standing, Task, Uav, UavId};
-use crate::physics::{Airframe, BodyModel, PhysicsModel, PhysicsSettings};
+use crate::physics::BodyModel;
 use crate::rng::{self, Purpose};
 use glam::DVec3;
 use std::collections::{BTreeMap, BTreeSet};
-
-/// The model a `[[uav]]` entry resolves to: its own `model`, else `"quadrotor"` when it names an
-/// `airframe`, else `physics.model`.
-pub(super) fn model_of(u: &UavSpec, physics: &PhysicsSettings) -> PhysicsModel {
-    u.model.unwrap_or(if u.airframe.is_some() {
-        PhysicsModel::Quadrotor
-    } else {
-        physics.model
-    })
-}
-
-/// The airframe of a `[[uav]]` entry that resolves to a quadrotor (its own, else
-/// `physics.airframe`); `None` for the point model.
-pub(super) fn quadrotor_airframe(u: &UavSpec, physics: &PhysicsSettings) -> Option<Airframe> {
-    match model_of(u, physics) {
-        PhysicsModel::Point => None,
-        PhysicsModel::Quadrotor => Some(
-            u.airframe
-                .as_ref()
-                .map_or_else(|| physics.airframe.airframe(), |a| a.airframe()),
-        ),
-    }
-}
 
 /// Builds the scenario from a file that passed validation.
 pub(super) fn build(f: ScenarioFile) -> Scenario {
@@ -47,7 +24,7 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
         let resources =
             resolve_vector(&mut ignore, FieldPath::default(), &u.resources, &f.resource);
         let first = u.id.map_or(next_id, u64::from);
-        let airframe = quadrotor_airframe(u, &f.physics);
+        let airframe = u.quadrotor_airframe(&f.physics);
         for id in (first..first + u64::from(u.count)).map(|id| id as u32) {
             let mut s = rng::stream(f.scenario.seed, Purpose::UavStatic, &[u64::from(id)]);
             let speed_mps = u.speed_mps.draw(&mut s);

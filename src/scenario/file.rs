@@ -275,6 +275,29 @@ impl AirframeChoice {
 }
 
 impl UavSpec {
+    /// The model this entry resolves to: its own `model`, else `"quadrotor"` when it names an
+    /// `airframe`, else `physics.model`.
+    pub fn model_of(&self, physics: &PhysicsSettings) -> PhysicsModel {
+        self.model.unwrap_or(if self.airframe.is_some() {
+            PhysicsModel::Quadrotor
+        } else {
+            physics.model
+        })
+    }
+
+    /// The airframe of an entry that resolves to a quadrotor (its own, else
+    /// `physics.airframe`); `None` for the point model.
+    pub fn quadrotor_airframe(&self, physics: &PhysicsSettings) -> Option<Airframe> {
+        match self.model_of(physics) {
+            PhysicsModel::Point => None,
+            PhysicsModel::Quadrotor => Some(
+                self.airframe
+                    .as_ref()
+                    .map_or_else(|| physics.airframe.airframe(), AirframeChoice::airframe),
+            ),
+        }
+    }
+
     /// A `[[uav]]` entry with these resources and every other key at the default it takes when
     /// left out of the file.
     pub fn new(resources: ResourceVector) -> Self {

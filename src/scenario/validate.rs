@@ -238,7 +238,7 @@ fn settings(p: &mut Problems, f: &ScenarioFile) {
 /// no point-model body keys on a quadrotor; a speed above the airframe's is a warning (it flies
 /// at the airframe's).
 fn body(p: &mut Problems, up: &FieldPath, u: &UavSpec, f: &ScenarioFile) {
-    let model = super::build::model_of(u, &f.physics);
+    let model = u.model_of(&f.physics);
     if model == PhysicsModel::Point {
         if u.airframe.is_some() {
             p.push(
@@ -264,7 +264,7 @@ fn body(p: &mut Problems, up: &FieldPath, u: &UavSpec, f: &ScenarioFile) {
             );
         }
     }
-    let Some(airframe) = super::build::quadrotor_airframe(u, &f.physics) else {
+    let Some(airframe) = u.quadrotor_airframe(&f.physics) else {
         return;
     };
     for (key, expected) in airframe.check(f.physics.gravity_mps2) {
