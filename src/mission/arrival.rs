@@ -38,10 +38,10 @@ impl Mission {
                 }
                 Approach::Slots => radius,
             };
-            // Under ORCA several `direct` members cannot all reach one point: each keeps half
-            // the safety distance around its hull. A member also arrives by joining the
-            // cluster: within the arrival radius of the spacing ORCA keeps from a member that
-            // has already arrived.
+            // Under ORCA several `direct` members cannot all reach one point: each keeps
+            // `orca_margin_m` around its hull. A member also arrives by joining the cluster:
+            // within the arrival radius of the spacing ORCA keeps from a member that has
+            // already arrived.
             let cluster = self.scenario.mission.approach == Approach::Direct
                 && self.scenario.mission.avoidance == Avoidance::Orca;
             let served: Vec<usize> = if cluster {
@@ -53,10 +53,11 @@ impl Mission {
             } else {
                 Vec::new()
             };
+            let margin = self.scenario.mission.orca_margin_m();
             let spacing = |i: usize, j: usize| {
                 self.world.uav_hull_radius_m(i)
                     + self.world.uav_hull_radius_m(j)
-                    + self.scenario.mission.safety_distance_m
+                    + 2.0 * margin
                     + radius
             };
             for &m in &a.members {

@@ -91,14 +91,13 @@ impl Mission {
     /// found (`positions`, `velocities`), into `self.commands`; on the thread pool if any.
     pub(super) fn compute_commands(&mut self, positions: &[DVec3], velocities: &[DVec3]) {
         let ms = &self.scenario.mission;
+        let dt_control = self.control_every as f64 * self.scenario.physics.dt_s;
         let orca = (ms.avoidance == Avoidance::Orca).then(|| Orca {
             time_horizon_s: ms.orca_time_horizon_s,
-            time_step_s: self.control_every as f64 * self.scenario.physics.dt_s,
+            time_step_s: dt_control,
         });
         let clock = (orca.is_some() && self.profile.is_some()).then(std::time::Instant::now);
-        // ORCA keeps half the safety distance around each hull: two UAVs that both do their
-        // part stay the safety distance apart, and no near miss is counted between them.
-        let margin = 0.5 * ms.safety_distance_m;
+        let margin = ms.orca_margin_m();
         let around: Vec<Vec<Agent>> = match orca {
             Some(_) => {
                 let mut scratch = Vec::new();
@@ -168,7 +167,6 @@ impl Mission {
             p.avoidance_s += s;
             self.avoidance_step_s += s;
         }
-        let dt_control = self.control_every as f64 * self.scenario.physics.dt_s;
         let g = self.scenario.physics.gravity_mps2;
         for (i, c) in self.commands.iter().enumerate() {
             if let (Command::Velocity(v), Some(ctrl), Some(af)) = (

@@ -33,11 +33,10 @@ pub struct TaskRecord {
     pub collisions: u32,
     /// Near misses involving its members between formation and execution.
     pub near_misses: u32,
-    /// Normal speeds at impact of those collisions.
-    #[serde(skip)]
+    /// Relative speeds at impact of those collisions; written as their mean,
+    /// `mean_impact_speed_mps`, m/s (`null`: no collision with a known impact speed).
+    #[serde(rename = "mean_impact_speed_mps", serialize_with = "tally_mean")]
     pub impacts: ImpactTally,
-    /// Their mean, m/s (`null`: no collision with a known impact speed).
-    pub mean_impact_speed_mps: Option<f64>,
 }
 
 /// One row of `timeseries.csv`.
@@ -168,8 +167,7 @@ impl Summary {
             e.0 += 1;
             e.1 += r.collisions;
             e.2 += r.near_misses;
-            e.3.sum_mps += r.impacts.sum_mps;
-            e.3.count += r.impacts.count;
+            e.3.absorb(r.impacts);
         }
         Summary {
             scenario: m.scenario().name.clone(),
@@ -325,6 +323,10 @@ impl Summary {
 }
 
 /// Writes a mission's end as its name, or `"running"`.
+fn tally_mean<S: serde::Serializer>(t: &ImpactTally, s: S) -> Result<S::Ok, S::Error> {
+    serde::Serialize::serialize(&t.mean(), s)
+}
+
 fn ended_name<S: serde::Serializer>(e: &Option<EndReason>, s: S) -> Result<S::Ok, S::Error> {
     s.serialize_str(e.map_or("running", EndReason::name))
 }
@@ -394,7 +396,7 @@ pub fn tasks_csv(records: &[TaskRecord]) -> String {
             efficiency_factor: r.efficiency_factor,
             collisions: r.collisions,
             near_misses: r.near_misses,
-            mean_impact_speed_mps: r.mean_impact_speed_mps,
+            mean_impact_speed_mps: r.impacts.mean(),
         })
         .collect();
     crate::io::csv_table(&rows)

@@ -167,6 +167,12 @@ impl ImpactTally {
         self.count += 1;
     }
 
+    /// Adds every impact of `other`.
+    pub fn absorb(&mut self, other: ImpactTally) {
+        self.sum_mps += other.sum_mps;
+        self.count += other.count;
+    }
+
     /// The mean, if any impact was summed.
     pub fn mean(&self) -> Option<f64> {
         (self.count > 0).then(|| self.sum_mps / f64::from(self.count))

@@ -464,7 +464,6 @@ impl Mission {
             collisions: a.collisions,
             near_misses: a.near_misses,
             impacts: a.impacts,
-            mean_impact_speed_mps: a.impacts.mean(),
         });
         for &i in &member_index {
             self.release(i, t);

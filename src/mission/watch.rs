@@ -40,21 +40,25 @@ pub struct Proximity {
 }
 
 impl Mission {
-    /// Adds a collision's impact speed (if it has one) to the totals, to each of `tasks` and
-    /// to the hardest impact of each of `uavs`.
-    fn count_impact(&mut self, uavs: &[usize], tasks: &[Option<TaskId>], imp: Option<Impact>) {
-        let Some(i) = imp else {
-            return;
-        };
-        self.totals.impacts.add(i.relative_speed_mps);
-        for &u in uavs {
-            let m = &mut self.hardest_impact_mps[u];
-            *m = m.max(i.relative_speed_mps);
+    /// Counts one collision of `uavs`: in the totals and once in each distinct task of
+    /// `tasks`, with its impact speed (if it has one) there and in each UAV's hardest impact.
+    fn charge_collision(&mut self, uavs: &[usize], tasks: &[Option<TaskId>], imp: Option<Impact>) {
+        let speed = imp.map(|i| i.relative_speed_mps);
+        self.totals.collisions += 1;
+        if let Some(v) = speed {
+            self.totals.impacts.add(v);
+            for &u in uavs {
+                let m = &mut self.hardest_impact_mps[u];
+                *m = m.max(v);
+            }
         }
         let set: BTreeSet<TaskId> = tasks.iter().flatten().copied().collect();
         for task in set {
             if let Some(x) = self.active.get_mut(&task) {
-                x.impacts.add(i.relative_speed_mps);
+                x.collisions += 1;
+                if let Some(v) = speed {
+                    x.impacts.add(v);
+                }
             }
         }
     }
@@ -110,13 +114,8 @@ impl Mission {
                 if self.disabled(a) && self.disabled(b) {
                     return;
                 }
-                self.totals.collisions += 1;
                 let (ta, tb) = (self.member_of(a), self.member_of(b));
-                for task in [ta, tb].into_iter().flatten().collect::<BTreeSet<_>>() {
-                    if let Some(x) = self.active.get_mut(&task) {
-                        x.collisions += 1;
-                    }
-                }
+                self.charge_collision(&[a, b], &[ta, tb], imp);
                 if let Some(p) = self.near.get_mut(&(a, b)) {
                     p.touched = true;
                 }
@@ -133,7 +132,6 @@ impl Mission {
                         other_part: imp.and_then(|i| i.part_b),
                     },
                 );
-                self.count_impact(&[a, b], &[ta, tb], imp);
                 if disables(imp) {
                     for i in [a, b] {
                         if !self.disabled(i) {
@@ -153,11 +151,8 @@ impl Mission {
                     self.log.push(t, MissionEvent::GroundImpact { uav: id });
                     return;
                 }
-                self.totals.collisions += 1;
                 let task = self.member_of(uav);
-                if let Some(x) = task.and_then(|k| self.active.get_mut(&k)) {
-                    x.collisions += 1;
-                }
+                self.charge_collision(&[uav], &[task], imp);
                 self.log.push(
                     t,
                     MissionEvent::GroundCollision {
@@ -168,7 +163,6 @@ impl Mission {
                         part: imp.map(|i| i.part_a),
                     },
                 );
-                self.count_impact(&[uav], &[task], imp);
                 if disables(imp) {
                     self.disable(uav, t, DisableReason::Obstacle(with));
                 }

@@ -4,9 +4,6 @@
 
 use serde::{Deserialize, Serialize};
 
-/// The names [`Airframe::named`] knows, in a fixed order.
-pub const AIRFRAME_NAMES: [&str; 2] = ["cf2x", "f450"];
-
 /// Gains and limits of the cascaded controller of [`crate::physics::QuadController`].
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -152,15 +149,6 @@ impl Airframe {
         }
     }
 
-    /// The airframe of that name (one of [`AIRFRAME_NAMES`]), or `None`.
-    pub fn named(name: &str) -> Option<Airframe> {
-        match name {
-            "cf2x" => Some(Airframe::cf2x()),
-            "f450" => Some(Airframe::f450()),
-            _ => None,
-        }
-    }
-
     /// Radius of the ball about the centre that encloses the rotors: arm + rotor radius, metres.
     pub fn span_radius_m(&self) -> f64 {
         self.arm_m + self.rotor_radius_m
@@ -246,14 +234,15 @@ mod tests {
 
     #[test]
     fn shipped_airframes_pass_their_checks_and_round_trip() {
-        for name in AIRFRAME_NAMES {
-            let a = Airframe::named(name).expect("a shipped name");
-            assert_eq!(a.check(9.81), Vec::new(), "{name}");
+        use crate::physics::AirframeName;
+        for &name in <AirframeName as clap::ValueEnum>::value_variants() {
+            let a = name.airframe();
+            assert_eq!(a.check(9.81), Vec::new(), "{name:?}");
             let text = toml::to_string(&a).expect("serialises");
             let back: Airframe = toml::from_str(&text).expect("parses");
             assert_eq!(back, a);
         }
-        assert_eq!(Airframe::named("x8"), None);
+        assert!(serde_json::from_str::<AirframeName>("\"x8\"").is_err());
     }
 
     #[test]

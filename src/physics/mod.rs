@@ -26,7 +26,7 @@ mod quad_tests;
 mod quadrotor;
 mod settings;
 
-pub use airframe::{Airframe, QuadGains, AIRFRAME_NAMES};
+pub use airframe::{Airframe, QuadGains};
 pub use avoidance::{Agent, Orca};
 pub use body::{BodyModel, UavBody, UavSpec};
 pub use contact::{Contact, Impact, Owner, Part};

@@ -200,6 +200,12 @@ impl Default for MissionSettings {
 }
 
 impl MissionSettings {
+    /// The clearance ORCA keeps around each UAV's hull, metres: half the safety distance, so
+    /// two UAVs that both do their part keep their hulls a safety distance apart.
+    pub fn orca_margin_m(&self) -> f64 {
+        0.5 * self.safety_distance_m
+    }
+
     /// Every out-of-range setting, in declaration order.
     pub fn check(&self) -> Vec<SettingError> {
         let mut errs = Vec::new();

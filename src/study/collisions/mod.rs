@@ -195,6 +195,8 @@ struct Group {
 /// The collision study.
 pub struct CollisionsStudy {
     config: CollisionsConfig,
+    /// The body settings, from the config (see [`CollisionsStudy::bodies`]).
+    bodies: Vec<Body>,
 }
 
 impl CollisionsStudy {
@@ -226,24 +228,28 @@ impl CollisionsStudy {
         if !(config.loss_above_mps.is_finite() && config.loss_above_mps >= 0.0) {
             return bad("loss_above_mps must be ≥ 0");
         }
-        Ok(CollisionsStudy { config })
+        let bodies = config
+            .models
+            .iter()
+            .flat_map(|m| match m {
+                PhysicsModel::Point => config
+                    .radii_m
+                    .iter()
+                    .map(|r| Body::Point(r.to_bits()))
+                    .collect::<Vec<_>>(),
+                PhysicsModel::Quadrotor => config
+                    .airframes
+                    .iter()
+                    .map(|&a| Body::Quadrotor(a))
+                    .collect(),
+            })
+            .collect();
+        Ok(CollisionsStudy { config, bodies })
     }
 
     /// The body settings: the point model with each radius, a quadrotor of each airframe.
-    pub fn bodies(&self) -> Vec<Body> {
-        let c = &self.config;
-        let mut out = Vec::new();
-        for m in &c.models {
-            match m {
-                PhysicsModel::Point => {
-                    out.extend(c.radii_m.iter().map(|r| Body::Point(r.to_bits())))
-                }
-                PhysicsModel::Quadrotor => {
-                    out.extend(c.airframes.iter().map(|&a| Body::Quadrotor(a)))
-                }
-            }
-        }
-        out
+    pub fn bodies(&self) -> &[Body] {
+        &self.bodies
     }
 
     /// Run `index` as (approach, avoidance, speed, body, size, replicate) indices (with one
@@ -363,7 +369,8 @@ impl Study for CollisionsStudy {
         let uavs_lost = task.map_or(0, |t| {
             t.members
                 .iter()
-                .filter(|&&id| m.hardest_impact_mps(id as usize - 1) > c.loss_above_mps)
+                .filter_map(|&id| m.uavs.iter().position(|u| u.uav.id == id))
+                .filter(|&i| m.hardest_impact_mps(i) > c.loss_above_mps)
                 .count() as u32
         });
         Ok((
@@ -447,9 +454,9 @@ impl Study for CollisionsStudy {
         let mut panels: [BTreeMap<String, Series>; 4] = Default::default();
         let mut fits: BTreeMap<Setting, Vec<(usize, f64)>> = BTreeMap::new();
         let combos: Vec<(Body, Approach)> = self
-            .bodies()
-            .into_iter()
-            .flat_map(|b| self.config.approaches.iter().map(move |&a| (b, a)))
+            .bodies
+            .iter()
+            .flat_map(|&b| self.config.approaches.iter().map(move |&a| (b, a)))
             .collect();
         for (k, g) in &groups {
             let sp = f64::from_bits(k.speed);
