@@ -92,7 +92,7 @@ impl Mission {
     pub(super) fn compute_commands(&mut self, positions: &[DVec3], velocities: &[DVec3]) {
         let ms = &self.scenario.mission;
         let dt_control = self.control_every as f64 * self.scenario.physics.dt_s;
-        let orca = (ms.avoidance == Avoidance::Orca).then(|| Orca {
+        let orca = (ms.avoidance == Avoidance::Orca).then_some(Orca {
             time_horizon_s: ms.orca_time_horizon_s,
             time_step_s: dt_control,
         });

@@ -375,7 +375,7 @@ pub enum StudyCommand {
     },
     /// Physics missions sweeping coalition size (and approach, speed, radius): collisions and
     /// near misses per task, a fitted collision-cost curve and what it changes.
-    Collisions(CollisionsArgs),
+    Collisions(Box<CollisionsArgs>),
     /// Merge-and-split against exhaustive, closest and closest-prune on random instances.
     Optimality {
         #[command(flatten)]

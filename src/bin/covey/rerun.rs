@@ -32,7 +32,7 @@ pub fn run(a: RerunArgs) -> anyhow::Result<()> {
         Invocation::Study { study } => {
             let config: covey::study::StudyConfig = serde_json::from_value(study.clone())
                 .map_err(|e| BadInput(format!("{name}: invocation.study: {e}")))?;
-            return crate::study::exec(
+            crate::study::exec(
                 config,
                 &crate::args::Common {
                     out: a.out,
@@ -41,7 +41,7 @@ pub fn run(a: RerunArgs) -> anyhow::Result<()> {
                     seed: None,
                     quiet: a.quiet,
                 },
-            );
+            )
         }
         &Invocation::Run {
             until_s,

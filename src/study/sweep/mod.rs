@@ -379,7 +379,7 @@ pub fn extend(new_study: &SweepStudy, dir: &Path) -> Result<usize, StudyError> {
         let file = runs::RunFile::new(*j, &new_fp, record)
             .map_err(|message| StudyError::Run { index: *j, message })?;
         let p = runs::run_path(dir, *j);
-        crate::io::write_atomic(&p, &file.to_line()).map_err(super::io(&p))?;
+        crate::io::write_atomic(&p, file.to_line()).map_err(super::io(&p))?;
     }
     let tmp = path.with_extension(format!("json.{}.tmp", std::process::id()));
     std::fs::write(&tmp, super::config_json(&new_config))

@@ -100,7 +100,7 @@ pub(super) fn write(
     );
     let mut sum = Table::new(&header);
     // Per metric, per point: (mean, low, high) for the plots.
-    let mut means: Vec<Vec<Option<(f64, f64, f64)>>> = vec![Vec::new(); study.metrics.len()];
+    let mut means: Vec<Vec<PointMean>> = vec![Vec::new(); study.metrics.len()];
     for p in 0..study.points.len() {
         let mine = &records[p * c.seeds..(p + 1) * c.seeds];
         let failed = mine
@@ -204,10 +204,14 @@ fn line_name(study: &SweepStudy, line: usize) -> String {
     }
 }
 
+/// One point's mean of one metric with its 95 % interval `(mean, low, high)` (`None`: no run
+/// of the point gave the metric).
+type PointMean = Option<(f64, f64, f64)>;
+
 fn report(
     study: &SweepStudy,
     records: &[SweepRecord],
-    means: &[Vec<Option<(f64, f64, f64)>>],
+    means: &[Vec<PointMean>],
     plotted: &[&str],
 ) -> String {
     let c = &study.config;
