@@ -293,7 +293,13 @@ fn unknown_method_lists_the_methods() {
     let err = text(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("foo"), "{err}");
-    for m in ["merge-split", "closest", "closest-prune", "exhaustive"] {
+    for m in [
+        "merge-split",
+        "merge-split-plus",
+        "closest",
+        "closest-prune",
+        "exhaustive",
+    ] {
         assert!(err.contains(m), "{m} missing from:\n{err}");
     }
     assert!(!dir.path().join("rounds.csv").exists());

@@ -229,7 +229,13 @@ fn drawn_channels_solve_deterministically() {
 
 #[test]
 fn every_method_name_works() {
-    for method in ["merge-split", "closest", "closest-prune", "exhaustive"] {
+    for method in [
+        "merge-split",
+        "merge-split-plus",
+        "closest",
+        "closest-prune",
+        "exhaustive",
+    ] {
         let mut input = hand_instance();
         input["method"] = json!(method);
         let out = solve(&input);
@@ -257,7 +263,12 @@ fn exhaustive_is_at_least_every_other_method() {
         f(&c["value"])
     };
     let best = value("exhaustive");
-    for method in ["merge-split", "closest", "closest-prune"] {
+    for method in [
+        "merge-split",
+        "merge-split-plus",
+        "closest",
+        "closest-prune",
+    ] {
         let v = value(method);
         assert!(best >= v - 1e-9, "exhaustive {best} < {method} {v}");
     }

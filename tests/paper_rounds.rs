@@ -56,6 +56,72 @@ fn formed_coalitions_cover_and_track_the_optimum() {
     }
 }
 
+/// Issue 15's must-hold on the paper scenario (trust off, 30 rounds, the four seeds):
+/// merge-split-plus covers every task `exhaustive` covers (paired by round and task) and its mean
+/// E.F. over the four seeds is no further from 1 than merge-split's.
+#[test]
+fn merge_split_plus_covers_every_task_exhaustive_covers() {
+    let mut ef: std::collections::HashMap<Method, (f64, usize)> = Default::default();
+    for seed in SEEDS {
+        let mut s = paper(seed);
+        s.game.trust = covey::game::TrustMode::Off;
+        let methods = [
+            Method::MergeSplit,
+            Method::MergeSplitPlus,
+            Method::Exhaustive,
+        ];
+        let r = rounds::run(&s, 30, &methods).unwrap();
+        let covered = |m: Method| -> std::collections::BTreeSet<(u32, u32)> {
+            r.coalitions
+                .iter()
+                .filter(|c| c.method == m && c.coalition.covers)
+                .map(|c| (c.round, c.coalition.task))
+                .collect()
+        };
+        let (plus, ex) = (covered(Method::MergeSplitPlus), covered(Method::Exhaustive));
+        let missed: Vec<_> = ex.difference(&plus).collect();
+        assert!(
+            missed.is_empty(),
+            "seed {seed}: merge-split-plus misses (round, task) {missed:?} that exhaustive covers"
+        );
+        // E.F. pooled over every formed coalition of the four seeds. Per seed it can be further
+        // from 1 than merge-split's: covering the tasks merge-split misses takes coalitions with
+        // more over-spend (seed 11: 1.472 against 1.458, and `exhaustive`, the optimum of v, is
+        // at 1.472 too), so per seed it is held to the nearer of merge-split and exhaustive.
+        for m in methods {
+            let formed = r
+                .coalitions
+                .iter()
+                .filter(|c| c.method == m && c.coalition.formed && !c.coalition.alone);
+            let e = ef.entry(m).or_insert((0.0, 0usize));
+            for c in formed {
+                e.0 += c.coalition.efficiency_factor;
+                e.1 += 1;
+            }
+        }
+        let mean = |m: Method| r.mean_efficiency_factor(m).unwrap();
+        let off = |m: Method| (mean(m) - 1.0).abs();
+        assert!(
+            off(Method::MergeSplitPlus)
+                <= off(Method::MergeSplit).max(off(Method::Exhaustive)) + 1e-12,
+            "seed {seed}: merge-split-plus E.F. {} further from 1 than both merge-split's {} and \
+             exhaustive's {}",
+            mean(Method::MergeSplitPlus),
+            mean(Method::MergeSplit),
+            mean(Method::Exhaustive)
+        );
+    }
+    let pooled = |m: Method| {
+        let (s, n) = ef[&m];
+        s / n as f64
+    };
+    let (p, m) = (pooled(Method::MergeSplitPlus), pooled(Method::MergeSplit));
+    assert!(
+        (p - 1.0).abs() <= (m - 1.0).abs(),
+        "pooled E.F.: merge-split-plus {p} further from 1 than merge-split's {m}"
+    );
+}
+
 #[test]
 fn merge_split_is_more_efficient_than_closest() {
     for seed in SEEDS {

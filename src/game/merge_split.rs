@@ -40,6 +40,18 @@ pub fn merge_split_with(
     fixed: &[usize],
     scan: Scan,
 ) -> Result<Formed, GameError> {
+    merge_split_from(ctx, fixed, &[], scan)
+}
+
+/// [`merge_split_with`] started from the coalition of the leader, `fixed` and `start` (candidate
+/// indices) instead of the leader and `fixed` alone. Members of `start` that are not fixed may be
+/// split off like any other. `merge-split-plus` polishes its repaired seeds with it.
+pub(super) fn merge_split_from(
+    ctx: &TaskContext<'_>,
+    fixed: &[usize],
+    start: &[usize],
+    scan: Scan,
+) -> Result<Formed, GameError> {
     let n = ctx.len();
     let bounds = match scan {
         Scan::Every => None,
@@ -53,8 +65,11 @@ pub fn merge_split_with(
         is_fixed[f] = true;
     }
     let mut in_s = is_fixed.clone();
-    let start: Vec<usize> = (0..n).filter(|&i| in_s[i]).collect();
-    let mut acc = Accumulator::of(ctx, &start);
+    for &i in start {
+        in_s[i] = true;
+    }
+    let first: Vec<usize> = (0..n).filter(|&i| in_s[i]).collect();
+    let mut acc = Accumulator::of(ctx, &first);
     let mut value = acc.value(ctx)?;
     let (mut merges, mut splits) = (0u32, 0u32);
 

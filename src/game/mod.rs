@@ -16,6 +16,7 @@ mod execution;
 mod exhaustive;
 mod instances;
 mod merge_split;
+mod merge_split_plus;
 mod metrics;
 mod negotiation;
 mod pruning;
@@ -36,6 +37,7 @@ pub use instances::{
     consumable_types, crowd_instance, random_instance, random_uavs, Instance, InstanceTask,
 };
 pub use merge_split::{merge_split, merge_split_with, MergeSplit};
+pub use merge_split_plus::{merge_split_plus, MergeSplitPlus};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
 pub use negotiation::{
     bidders_for, form_coalitions, Alone, Answer, Coalition, FilterReason, Filtered, Formation,
@@ -61,6 +63,10 @@ pub enum Method {
     #[default]
     #[value(name = "merge-split")]
     MergeSplit,
+    /// Merge-and-split that does not stop short of covering: seeded from merge-split's result
+    /// and from greedy coverage repairs, with bounded pair merges (docs/formation.md).
+    #[value(name = "merge-split-plus")]
+    MergeSplitPlus,
     /// Nearest bidders first until the task is covered (the paper's Fig. 3 comparison).
     #[value(name = "closest")]
     Closest,
@@ -77,6 +83,7 @@ impl Method {
     pub fn allocator(self) -> &'static dyn Allocator {
         match self {
             Method::MergeSplit => &merge_split::MergeSplit,
+            Method::MergeSplitPlus => &merge_split_plus::MergeSplitPlus,
             Method::Closest => &closest::Closest,
             Method::ClosestPrune => &closest_prune::ClosestPrune,
             Method::Exhaustive => &exhaustive::Exhaustive,
@@ -86,8 +93,9 @@ impl Method {
 
 impl Method {
     /// Every method, in a fixed order.
-    pub const ALL: [Method; 4] = [
+    pub const ALL: [Method; 5] = [
         Method::MergeSplit,
+        Method::MergeSplitPlus,
         Method::Closest,
         Method::ClosestPrune,
         Method::Exhaustive,
@@ -97,6 +105,7 @@ impl Method {
     pub fn name(self) -> &'static str {
         match self {
             Method::MergeSplit => "merge-split",
+            Method::MergeSplitPlus => "merge-split-plus",
             Method::Closest => "closest",
             Method::ClosestPrune => "closest-prune",
             Method::Exhaustive => "exhaustive",

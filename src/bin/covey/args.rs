@@ -85,7 +85,7 @@ pub struct RoundsArgs {
     /// Number of operation rounds.
     #[arg(long, default_value_t = 30)]
     pub rounds: u32,
-    /// Formation method: merge-split, closest, closest-prune or exhaustive.
+    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive.
     #[arg(
         long,
         value_enum,
@@ -152,7 +152,7 @@ pub struct RunArgs {
     /// (on for fleets of at most 100 UAVs).
     #[arg(long, value_enum, default_value = "auto", hide_possible_values = true)]
     pub trajectories: Switch,
-    /// Formation method: merge-split, closest, closest-prune or exhaustive.
+    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive.
     #[arg(
         long,
         value_enum,
@@ -247,7 +247,7 @@ pub struct SourceArgs {
     /// scenario's mission.duration_s).
     #[arg(long)]
     pub until: Option<f64>,
-    /// Formation method: merge-split, closest, closest-prune or exhaustive.
+    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive.
     #[arg(
         long,
         value_enum,
@@ -376,7 +376,8 @@ pub enum StudyCommand {
     /// Physics missions sweeping coalition size (and approach, speed, radius): collisions and
     /// near misses per task, a fitted collision-cost curve and what it changes.
     Collisions(Box<CollisionsArgs>),
-    /// Merge-and-split against exhaustive, closest and closest-prune on random instances.
+    /// Merge-and-split and merge-split-plus against exhaustive, closest and closest-prune, on
+    /// random instances and on the paper scenario's rounds.
     Optimality {
         #[command(flatten)]
         common: Common,
@@ -386,6 +387,15 @@ pub enum StudyCommand {
         /// Instances per bidder count.
         #[arg(long, default_value_t = 20)]
         instances: usize,
+        /// Seeds of the paper scenario's rounds (trust off), one run each [default: 7,11,23,42].
+        #[arg(long, value_delimiter = ',')]
+        paper_seeds: Option<Vec<u64>>,
+        /// Rounds per paper-scenario run.
+        #[arg(long, default_value_t = 30)]
+        paper_rounds: u32,
+        /// Leave out the paper scenario's rounds.
+        #[arg(long, conflicts_with = "paper_seeds")]
+        no_paper: bool,
     },
     /// Formation, physics step and frame time against fleet size (log-log, fitted slope).
     Scale {

@@ -163,12 +163,21 @@ pub fn run(cmd: StudyCommand) -> anyhow::Result<()> {
             common,
             bidders,
             instances,
+            paper_seeds,
+            paper_rounds,
+            no_paper,
         } => {
             let d = OptimalityConfig::default();
             let config = OptimalityConfig {
                 seed: common.seed.unwrap_or(d.seed),
                 bidders: bidders.unwrap_or(d.bidders),
                 instances,
+                paper_seeds: if no_paper {
+                    Vec::new()
+                } else {
+                    paper_seeds.unwrap_or(d.paper_seeds)
+                },
+                paper_rounds,
             };
             exec(StudyConfig::Optimality(config), &common)
         }
