@@ -304,3 +304,49 @@ fn unknown_method_lists_the_methods() {
     }
     assert!(!dir.path().join("rounds.csv").exists());
 }
+
+/// `[game] method` picks the formation method of `covey rounds` (and run, render, view, the
+/// sweep), and `--method` overrides it.
+#[test]
+fn the_scenario_names_the_method_and_the_command_line_overrides_it() {
+    let dir = tempfile::tempdir().unwrap();
+    let text_of =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml"))
+            .unwrap();
+    let edited = text_of.replacen("[game]", "[game]\nmethod = \"merge-split-plus\"", 1);
+    assert_ne!(edited, text_of, "paper.toml has a [game] table");
+    let file = dir.path().join("plus.toml");
+    std::fs::write(&file, edited).unwrap();
+    let methods = |csv: &str| -> std::collections::BTreeSet<String> {
+        csv.lines()
+            .skip(1)
+            .map(|l| l.split(',').nth(1).unwrap().to_string())
+            .collect()
+    };
+    let (r, _) = rounds(
+        file.to_str().unwrap(),
+        &dir.path().join("a"),
+        &["--rounds", "2"],
+    );
+    assert_eq!(methods(&r), ["merge-split-plus".to_string()].into());
+    let (r, _) = rounds(
+        file.to_str().unwrap(),
+        &dir.path().join("b"),
+        &["--rounds", "2", "--method", "closest"],
+    );
+    assert_eq!(methods(&r), ["closest".to_string()].into());
+    // A method the game does not know is bad input naming the field.
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(
+        &bad,
+        text_of.replacen("[game]", "[game]\nmethod = \"greedy\"", 1),
+    )
+    .unwrap();
+    let out = covey(&["scenario", "check", bad.to_str().unwrap()]);
+    let err = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("greedy") && err.contains("merge-split-plus"),
+        "{err}"
+    );
+}

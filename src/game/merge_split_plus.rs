@@ -3,25 +3,24 @@
 //!
 //! Merge-and-split's moves are single merges and splits. Under the value's step terms (a type
 //! short of `τ^j` is worth `−L` whatever is missing) no single merge gains while covering a type
-//! needs two more members at once, so the search stops with the task uncovered. This method keeps
-//! the objective `v(S)` and the stability notion and changes only where the search starts:
+//! needs two more members at once, so the search stops with the task uncovered; and where it
+//! covers, its end point can differ from the optimum by two members out and two in. This method
+//! keeps the objective `v(S)` and the stability notion and searches further:
 //!
-//! 1. Merge-and-split from the leader and the fixed followers, as `merge-split` does: `A`. When
-//!    `A` is feasible (no term at its `±L` penalty) it is the answer; nothing stepped.
-//! 2. Otherwise, seeds: `A` and the bare leader (with `fixed`) are each repaired by a greedy
-//!    coverage-first pass ([`repair`]), under two keys (largest shortfall reduction; largest
-//!    reduction per unit of over-spend), adding bidders until the resources cover the task or no
-//!    bidder reduces the shortfall. Bidders that would break the deadline are not added.
-//! 3. Each seed is polished by merge-and-split started from it (merges and splits as in
-//!    `merge-split`, the same tie rules), and then, while the result is still infeasible, by the
-//!    best *pair merge* among the `PAIR_POOL` most promising bidders, if it gains, followed by
-//!    merge-and-split again (at most `PAIR_ROUNDS` times).
-//! 4. The answer is the best polished seed, `A` kept on ties.
+//! 1. Merge-and-split from the leader and the fixed followers, as `merge-split` does: `A`.
+//! 2. Exchange descent ([`improve`]): at a merge-and-split end point, the best exchange of at most
+//!    two members for at most two bidders over bounded pools ([`best_exchange`]; it contains the
+//!    pair merge), and merge-and-split again from it when it gains, at most `IMPROVE_ROUNDS` times.
+//! 3. Only if that is still infeasible: seeds from a greedy coverage-first repair ([`repair`]) of
+//!    `A` and of the bare leader under two keys, each polished by merge-and-split; the best, if
+//!    better, goes through step 2 too.
+//! 4. If nothing beat `v(A)` strictly, `A` itself.
 //!
 //! Every answer is the end of a merge-and-split run, so no single merge or split of at most
-//! `split_max` members improves it (D_hp-stable). `A` is a candidate and is replaced only by a
-//! strictly better value, so `v` is never below merge-split's. Every choice is by value, then
-//! candidate index (ascending id), so the result is independent of bid order.
+//! `split_max` members improves it (D_hp-stable). Every step replaces the coalition only by a
+//! strictly better value and step 4 falls back to `A`, so `v` is never below merge-split's. Every
+//! choice is by value, then candidate index (ascending id), so the result is independent of bid
+//! order.
 //!
 //! Pure; depends only on the game's task context.
 
@@ -64,7 +63,8 @@ enum Key {
 }
 
 /// `merge-split-plus`: see the module documentation. The result holds the leader and `fixed`,
-/// is D_hp-stable, and its value is at least [`merge_split`]'s.
+/// is D_hp-stable, and its value is at least [`merge_split`]'s (its coalition where nothing
+/// strictly better is found).
 pub fn merge_split_plus(ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
     let a = merge_split(ctx, fixed)?;
     let eps = ctx.game().value_epsilon;
@@ -239,10 +239,17 @@ fn outside_pool(
     Ok(pool)
 }
 
-/// The first `k` of `(key, index)` pairs by descending key, ties by the lower index.
+/// The first `k` of `(key, index)` pairs by descending key, ties by the lower index (a total
+/// order, so selecting the first `k` and sorting them gives what a full sort would).
 fn top(v: &mut [(f64, usize)], k: usize) -> Vec<usize> {
-    v.sort_by(|a, b| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1)));
-    v.iter().take(k).map(|&(_, u)| u).collect()
+    let order = |a: &(f64, usize), b: &(f64, usize)| b.0.total_cmp(&a.0).then(a.1.cmp(&b.1));
+    if v.len() > k {
+        v.select_nth_unstable_by(k, order);
+    }
+    let keep = k.min(v.len());
+    let first = &mut v[..keep];
+    first.sort_by(order);
+    first.iter().map(|&(_, u)| u).collect()
 }
 
 /// The best exchange `S \ D ∪ A` of `f`'s coalition with `|D| ≤ 2` members out and `|A| ≤ 2`

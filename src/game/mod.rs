@@ -63,8 +63,9 @@ pub enum Method {
     #[default]
     #[value(name = "merge-split")]
     MergeSplit,
-    /// Merge-and-split that does not stop short of covering: seeded from merge-split's result
-    /// and from greedy coverage repairs, with bounded pair merges (docs/formation.md).
+    /// Merge-and-split that does not stop short of covering: merge-split's result improved by
+    /// exchanges of up to two members for two bidders, and greedy coverage repairs where it is
+    /// still infeasible, each followed by merge-and-split (docs/formation.md).
     #[value(name = "merge-split-plus")]
     MergeSplitPlus,
     /// Nearest bidders first until the task is covered (the paper's Fig. 3 comparison).

@@ -92,6 +92,9 @@ pub struct GameSettings {
     /// Leaders whose proposals fall within this many seconds negotiate together (mission mode;
     /// 0: the same physics step). Rounds mode negotiates each round's leaders together.
     pub negotiation_window_s: f64,
+    /// How leaders pick their coalitions (MODEL.md §4, docs/formation.md); `--method` on the
+    /// command line overrides it.
+    pub method: super::Method,
 }
 
 impl Default for GameSettings {
@@ -117,6 +120,7 @@ impl Default for GameSettings {
             split_exhaustive_below: 12,
             collision_cost: Vec::new(),
             negotiation_window_s: 0.0,
+            method: super::Method::MergeSplit,
         }
     }
 }

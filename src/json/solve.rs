@@ -127,9 +127,9 @@ pub struct SolveInput {
     /// Channels; pairs not listed are drawn from `seed` (MODEL.md §8).
     #[serde(default)]
     pub channels: Vec<ChannelInput>,
-    /// Formation method (default merge-split).
+    /// Formation method (default: `game.method`, merge-split unless it says otherwise).
     #[serde(default)]
-    pub method: Method,
+    pub method: Option<Method>,
     /// Seed of drawn channels.
     #[serde(default)]
     pub seed: u64,
@@ -500,9 +500,11 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
         channels: &channels,
         busy: &[],
     };
-    let f = form_coalitions(&problem, i.method).map_err(|error| SolveError::Game {
-        file: file.into(),
-        error,
+    let f = form_coalitions(&problem, i.method.unwrap_or(i.game.method)).map_err(|error| {
+        SolveError::Game {
+            file: file.into(),
+            error,
+        }
     })?;
     let filtered = f
         .events

@@ -85,14 +85,10 @@ pub struct RoundsArgs {
     /// Number of operation rounds.
     #[arg(long, default_value_t = 30)]
     pub rounds: u32,
-    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive.
-    #[arg(
-        long,
-        value_enum,
-        default_value = "merge-split",
-        hide_possible_values = true
-    )]
-    pub method: Method,
+    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive
+    /// [default: the scenario's game.method, merge-split unless it says otherwise].
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub method: Option<Method>,
     /// Also run this method on the same draws.
     #[arg(long, value_enum, hide_possible_values = true)]
     pub compare: Option<Method>,
@@ -152,14 +148,10 @@ pub struct RunArgs {
     /// (on for fleets of at most 100 UAVs).
     #[arg(long, value_enum, default_value = "auto", hide_possible_values = true)]
     pub trajectories: Switch,
-    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive.
-    #[arg(
-        long,
-        value_enum,
-        default_value = "merge-split",
-        hide_possible_values = true
-    )]
-    pub method: Method,
+    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive
+    /// [default: the scenario's game.method, merge-split unless it says otherwise].
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub method: Option<Method>,
     /// Override the scenario's seed.
     #[arg(long)]
     pub seed: Option<u64>,
@@ -247,14 +239,10 @@ pub struct SourceArgs {
     /// scenario's mission.duration_s).
     #[arg(long)]
     pub until: Option<f64>,
-    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive.
-    #[arg(
-        long,
-        value_enum,
-        default_value = "merge-split",
-        hide_possible_values = true
-    )]
-    pub method: Method,
+    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive
+    /// [default: the scenario's game.method, merge-split unless it says otherwise].
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub method: Option<Method>,
     /// Operation rounds to play (rounds mode; default: enough for `--at`, else 30).
     #[arg(long)]
     pub rounds: Option<u32>,

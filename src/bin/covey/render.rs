@@ -49,7 +49,7 @@ fn source(
                 }
             }
             let options = covey::mission::RunOptions {
-                method: a.method,
+                method: a.method.unwrap_or(s.game.method),
                 threads: 1,
             };
             let src = covey::mission::MissionScenes::new(&s, options, a.frame_s, until);
@@ -67,7 +67,8 @@ fn source(
                 ))
                 .into());
             }
-            let src = covey::rounds::RoundScenes::new(s.clone(), a.method, rounds);
+            let method = a.method.unwrap_or(s.game.method);
+            let src = covey::rounds::RoundScenes::new(s.clone(), method, rounds);
             Ok((Box::new(src), s))
         }
     }
@@ -186,7 +187,7 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         }
         let record = RunRecord::new(
             &scenario,
-            a.source.method,
+            a.source.method.unwrap_or(scenario.game.method),
             Invocation::Render {
                 every_s: a.every.unwrap_or(0.0),
                 frames: count,

@@ -35,7 +35,7 @@ pub fn run(a: RoundsArgs) -> anyhow::Result<()> {
         &s,
         RoundsPlan {
             rounds: a.rounds,
-            method: a.method,
+            method: a.method.unwrap_or(s.game.method),
             compare: a.compare,
             out,
             quiet: a.quiet,

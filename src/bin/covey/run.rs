@@ -103,7 +103,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             until: a.until,
             out,
             options: RunOptions {
-                method: a.method,
+                method: a.method.unwrap_or(s.game.method),
                 threads: a.threads,
             },
             trajectories,

@@ -3,7 +3,7 @@
 
 use super::{InstanceRecord, OptimalityRecord, OptimalityTiming, PaperRecord, METHODS};
 use crate::game::Method;
-use crate::study::plot::{LinePlot, Series};
+use crate::study::plot::{Line, LinePlot, Series};
 use crate::study::stats::summary;
 use crate::study::{write_csv, write_output, StudyError};
 use serde::{Deserialize, Serialize};
@@ -377,12 +377,24 @@ fn figure_captions(md: &mut String) {
          instances (Student's t), left out where every instance gave the same value.\n\n\
          - **`optimality_gap`**: value gap to the best coalition found, per method, against the \
          number of bidders.\n\
+         - **`optimality_median_gap`**: the median of the same gap (the mean is dominated by the \
+         instances a method leaves uncovered, each about `α3 L` short).\n\
          - **`optimality_ef`**: efficiency factor of the formed coalition (dashed: E.F. = 1).\n\
          - **`optimality_coverage`**: share of instances whose coalition covers the task.\n\
          - **`optimality_coverage_of_exhaustive`**: share of the instances `exhaustive` covers \
          that the method covers too (where `exhaustive` ran).\n\
          - **`timings_optimality`** (wall-clock, not reproducible): log10 of the mean run time.\n",
     );
+}
+
+/// `merge-split-plus`, the method the study is about, is drawn bold and dashed; every series is
+/// drawn in reverse [`METHODS`] order, so that it and `merge-split` end on top where lines meet.
+fn line_of(m: Method) -> Line {
+    if m == Method::MergeSplitPlus {
+        Line::Emphasis
+    } else {
+        Line::Solid
+    }
 }
 
 /// The gap, E.F. and coverage plots against bidders.
@@ -400,6 +412,7 @@ fn plots(
                     name: m.name().into(),
                     markers: true,
                     color: Some(i),
+                    line: line_of(*m),
                     ..Default::default()
                 };
                 for ((mm, n), a) in acc {
@@ -416,6 +429,9 @@ fn plots(
                 s
             })
             .filter(|s| !s.points.is_empty())
+            .collect::<Vec<_>>()
+            .into_iter()
+            .rev()
             .collect()
     };
     let plots = [
@@ -426,6 +442,12 @@ fn plots(
                 let s = summary(&a.gap);
                 Some((s.mean, s.ci95))
             }),
+            None,
+        ),
+        (
+            "optimality_median_gap",
+            "median value gap",
+            series(&|a: &Acc| Some((Data::new(a.gap.clone()).median(), 0.0))),
             None,
         ),
         (
@@ -445,7 +467,7 @@ fn plots(
         ),
         (
             "optimality_coverage_of_exhaustive",
-            "covered where exhaustive covers",
+            "covered / exhaustive's",
             series(&|a: &Acc| {
                 let x = &a.covers_where_exhaustive_covers;
                 (!x.is_empty()).then(|| (summary(x).mean, 0.0))

@@ -21,7 +21,6 @@ mod output;
 pub use grid::Axis;
 
 use super::{runs, Study, StudyConfig, StudyError};
-use crate::game::Method;
 use crate::mission::{EventLog, Mission, RunOptions};
 use crate::scenario;
 use serde::{Deserialize, Serialize};
@@ -218,7 +217,11 @@ impl SweepStudy {
         };
         let executed = match self.config.mode {
             SweepMode::Mission => {
-                let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
+                let options = RunOptions {
+                    method: s.game.method,
+                    ..RunOptions::default()
+                };
+                let mut m = Mission::new(&s, options, EventLog::discard());
                 if let Err(e) = m.run(None, |_| {}) {
                     return failed(e.to_string());
                 }
@@ -234,7 +237,7 @@ impl SweepStudy {
                 r.completed + r.failed
             }
             SweepMode::Rounds => {
-                let method = Method::MergeSplit;
+                let method = s.game.method;
                 let r = match crate::rounds::run(&s, self.config.rounds, &[method]) {
                     Ok(r) => r,
                     Err(e) => return failed(e.to_string()),
