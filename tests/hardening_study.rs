@@ -30,7 +30,7 @@ fn ok(o: Output) -> Output {
     o
 }
 
-/// A small optimality study (16 runs), with extra flags (`--seed` among them replaces 5).
+/// A small optimality study (16 random instances and one paper-scenario run of 2 rounds), with extra flags (`--seed` among them replaces 5).
 fn optimality(out: &Path, extra: &[&str]) -> Output {
     let seed = extra
         .iter()
@@ -45,6 +45,10 @@ fn optimality(out: &Path, extra: &[&str]) -> Output {
         "8",
         "--seed",
         seed,
+        "--paper-seeds",
+        "7",
+        "--paper-rounds",
+        "2",
         "--quiet",
     ];
     let mut rest = extra.iter();
@@ -151,7 +155,13 @@ fn optimality_twice_and_sharded_and_merged_gives_the_same_bytes() {
     assert!(redone(&o).is_empty(), "{}", stderr(&o));
     same(&files(&m), &whole);
     let t = std::fs::read_to_string(m.join("timings.csv")).unwrap();
-    assert_eq!(t.lines().count(), 1 + 16 * 4, "every run's times merged");
+    assert_eq!(
+        t.lines().count(),
+        1 + 16 * 5,
+        "every instance run's times merged"
+    );
+    let t = std::fs::read_to_string(m.join("timings_paper.csv")).unwrap();
+    assert_eq!(t.lines().count(), 1 + 5, "the paper run's times merged");
     ok(covey(&["study", "merge", s.to_str().unwrap()], &s));
     same(&files(&s), &whole);
 }
@@ -194,7 +204,7 @@ fn a_resumed_study_redoes_copied_truncated_and_altered_run_files_and_says_so() {
     has(9, "checksum");
     has(12, "truncated");
     assert!(
-        String::from_utf8_lossy(&o.stdout).contains("(4 run now, 12 found done)"),
+        String::from_utf8_lossy(&o.stdout).contains("(4 run now, 13 found done)"),
         "{}",
         String::from_utf8_lossy(&o.stdout)
     );
@@ -214,7 +224,7 @@ fn a_deleted_study_json_and_changed_settings_reuse_no_run() {
     std::fs::remove_file(d.join("study.json")).unwrap();
     let o = ok(optimality(&d, &["--seed", "99"]));
     let lines = redone(&o);
-    assert_eq!(lines.len(), 16, "every run redone: {}", stderr(&o));
+    assert_eq!(lines.len(), 17, "every run redone: {}", stderr(&o));
     assert!(
         lines.iter().all(|l| l.contains("another study")),
         "{lines:?}"
@@ -294,7 +304,7 @@ fn merge_refuses_conflicts_out_of_range_indices_and_other_studies() {
         .collect();
     assert_eq!(
         first.iter().map(|r| r.index).collect::<Vec<_>>(),
-        [0, 2, 4, 6, 8, 10, 12, 14]
+        [0, 2, 4, 6, 8, 10, 12, 14, 16]
     );
     let fp = first[0].fingerprint.clone();
     let next = line_count(&two) + 1;
@@ -328,7 +338,7 @@ fn merge_refuses_conflicts_out_of_range_indices_and_other_studies() {
     refused(
         &s,
         &root.path().join("m2"),
-        &[&at, "run index 99", "out of range", "16 runs"],
+        &[&at, "run index 99", "out of range", "17 runs"],
     );
 
     // A line of the same study with another seed.
