@@ -89,12 +89,8 @@ fn merge_split_plus_covers_every_task_exhaustive_covers() {
         // more over-spend (seed 11: 1.472 against 1.458, and `exhaustive`, the optimum of v, is
         // at 1.472 too), so per seed it is held to the nearer of merge-split and exhaustive.
         for m in methods {
-            let formed = r
-                .coalitions
-                .iter()
-                .filter(|c| c.method == m && c.coalition.formed && !c.coalition.alone);
             let e = ef.entry(m).or_insert((0.0, 0usize));
-            for c in formed {
+            for c in r.formed(m) {
                 e.0 += c.coalition.efficiency_factor;
                 e.1 += 1;
             }

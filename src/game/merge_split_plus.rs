@@ -156,30 +156,15 @@ fn repair(ctx: &TaskContext<'_>, fixed: &[usize], from: &[usize], key: Key) -> V
     let mut short = vec![0.0; types];
     let in_time = |i: usize| ctx.candidates[i].travel_s / ctx.f_delta_s <= 1.0 + g.gamma_epsilon;
     while !acc.covers(ctx) {
-        for (j, s) in short.iter_mut().enumerate() {
-            *s = if ctx.consumable[j] {
-                let have = ctx.grids[j].float(acc.sum(j));
-                ((ctx.tau[j] - have) / ctx.tau[j]).max(0.0)
-            } else if acc.holders(j) == 0 {
-                1.0
-            } else {
-                0.0
-            };
-        }
+        shortfalls(ctx, &acc, &mut short);
         let mut best: Option<(usize, f64)> = None;
         for u in (1..n).filter(|&u| !in_s[u] && in_time(u)) {
             let (mut reduction, mut over) = (0.0, 0.0);
             for (j, &r) in ctx.amounts(u).iter().enumerate() {
-                let brought = if ctx.consumable[j] {
-                    r / ctx.tau[j]
-                } else if r > 0.0 {
-                    1.0
-                } else {
-                    0.0
-                };
-                let useful = brought.min(short[j]);
+                let b = brought(ctx, j, r);
+                let useful = b.min(short[j]);
                 reduction += useful;
-                over += brought - useful;
+                over += b - useful;
             }
             if reduction <= 0.0 {
                 continue;
@@ -199,6 +184,33 @@ fn repair(ctx: &TaskContext<'_>, fixed: &[usize], from: &[usize], key: Key) -> V
     (0..n).filter(|&i| in_s[i]).collect()
 }
 
+/// What an amount `r` of required type `j` (its position in `J_k`) brings toward covering it, in
+/// units of `τ^j`: `r / τ^j`, and for a non-consumable 1 if `r > 0` (else 0).
+fn brought(ctx: &TaskContext<'_>, j: usize, r: f64) -> f64 {
+    if ctx.consumable[j] {
+        r / ctx.tau[j]
+    } else if r > 0.0 {
+        1.0
+    } else {
+        0.0
+    }
+}
+
+/// Each required type's shortfall in `acc`'s coalition, into `short`:
+/// `max(0, τ^j − R^j) / τ^j`, and for a non-consumable 1 while nobody holds it (else 0).
+fn shortfalls(ctx: &TaskContext<'_>, acc: &Accumulator, short: &mut [f64]) {
+    for (j, s) in short.iter_mut().enumerate() {
+        *s = if ctx.consumable[j] {
+            let have = ctx.grids[j].float(acc.sum(j));
+            ((ctx.tau[j] - have) / ctx.tau[j]).max(0.0)
+        } else if acc.holders(j) == 0 {
+            1.0
+        } else {
+            0.0
+        };
+    }
+}
+
 /// The outside bidders the exchanges choose from: the `OUT_POOL` with the largest single-merge
 /// value `v(S ∪ {u})` and the `OUT_POOL` bringing most to the types still short, ties by the
 /// lower index; ascending.
@@ -210,26 +222,21 @@ fn outside_pool(
 ) -> Result<Vec<usize>, GameError> {
     let mut by_value = Vec::new();
     let mut by_shortfall = Vec::new();
+    // Which types are short is a property of S: found once, not per bidder.
+    let mut short = vec![0.0; ctx.required.len()];
+    shortfalls(ctx, acc, &mut short);
     for u in (1..ctx.len()).filter(|&u| !in_s[u]) {
         *evaluations += 1;
         by_value.push((acc.value_with(ctx, u)?.total, u));
-        let mut brought = 0.0;
-        for (j, &r) in ctx.amounts(u).iter().enumerate() {
-            let short = if ctx.consumable[j] {
-                ctx.grids[j].float(acc.sum(j)) < ctx.tau[j]
-            } else {
-                acc.holders(j) == 0
-            };
-            if short {
-                brought += if ctx.consumable[j] {
-                    r / ctx.tau[j]
-                } else {
-                    f64::from(u8::from(r > 0.0))
-                };
-            }
-        }
-        if brought > 0.0 {
-            by_shortfall.push((brought, u));
+        let to_short: f64 = ctx
+            .amounts(u)
+            .iter()
+            .enumerate()
+            .filter(|&(j, _)| short[j] > 0.0)
+            .map(|(j, &r)| brought(ctx, j, r))
+            .sum();
+        if to_short > 0.0 {
+            by_shortfall.push((to_short, u));
         }
     }
     let mut pool = top(&mut by_value, OUT_POOL);

@@ -132,12 +132,18 @@ pub struct RoundsResult {
 }
 
 impl RoundsResult {
+    /// The coalitions `method` formed with at least one follower (the leader not alone): what
+    /// the mean E.F. is over.
+    pub fn formed(&self, method: Method) -> impl Iterator<Item = &RoundCoalition> {
+        self.coalitions
+            .iter()
+            .filter(move |c| c.method == method && c.coalition.formed && !c.coalition.alone)
+    }
+
     /// Mean E.F. of the formed coalitions of `method`, or `None` if none formed.
     pub fn mean_efficiency_factor(&self, method: Method) -> Option<f64> {
         let ef: Vec<f64> = self
-            .coalitions
-            .iter()
-            .filter(|c| c.method == method && c.coalition.formed && !c.coalition.alone)
+            .formed(method)
             .map(|c| c.coalition.efficiency_factor)
             .collect();
         (!ef.is_empty()).then(|| ef.iter().sum::<f64>() / ef.len() as f64)

@@ -407,6 +407,7 @@ fn plots(
         METHODS
             .iter()
             .enumerate()
+            .rev()
             .map(|(i, m)| {
                 let mut s = Series {
                     name: m.name().into(),
@@ -429,9 +430,6 @@ fn plots(
                 s
             })
             .filter(|s| !s.points.is_empty())
-            .collect::<Vec<_>>()
-            .into_iter()
-            .rev()
             .collect()
     };
     let plots = [

@@ -49,11 +49,7 @@ pub(super) fn run(
                 covered: mine.len(),
                 exhaustive_covered: by_exhaustive.len(),
                 covered_where_exhaustive_covers: by_exhaustive.intersection(&mine).count(),
-                formed: r
-                    .coalitions
-                    .iter()
-                    .filter(|c| c.method == *m && c.coalition.formed && !c.coalition.alone)
-                    .count(),
+                formed: r.formed(*m).count(),
                 mean_efficiency_factor: r.mean_efficiency_factor(*m),
             }
         })
