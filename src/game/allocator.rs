@@ -5,12 +5,81 @@
 //! Pure like the rest of the game: functions of a [`TaskContext`], no clock, no I/O.
 
 use super::{Accumulator, GameError, TaskContext, Value};
+use crate::model::UavId;
+use std::sync::Arc;
 
 /// A way for a leader to pick its coalition from the candidates of its task.
 pub trait Allocator: Sync {
     /// The coalition for `ctx`'s task as candidate indices, always holding the leader (index 0)
     /// and `fixed` (followers that already said Yes).
     fn allocate(&self, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError>;
+}
+
+/// A formation method supplied by the caller instead of one of covey's [`super::Method`]s: a
+/// named [`Allocator`] (a Python function through `covey.run(..., method=f)`, or any Rust type).
+/// The runners record `name` where they record a method's name.
+#[derive(Clone)]
+pub struct CustomMethod {
+    /// The name the outputs record (`summary.json`'s `method`).
+    pub name: String,
+    /// The allocator.
+    pub allocator: Arc<dyn Allocator + Send + Sync>,
+}
+
+impl std::fmt::Debug for CustomMethod {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("CustomMethod")
+            .field("name", &self.name)
+            .finish_non_exhaustive()
+    }
+}
+
+/// The coalition `ids` of `ctx`'s task chosen by the allocator `name` outside the game, valued:
+/// the leader and `fixed` are added where absent, duplicates are dropped, and an id that is not
+/// the leader or one of the task's bidders is an error naming it.
+pub fn formed_from_ids(
+    ctx: &TaskContext<'_>,
+    fixed: &[usize],
+    ids: &[UavId],
+    name: &str,
+) -> Result<Formed, GameError> {
+    let index: std::collections::HashMap<UavId, usize> = ctx
+        .candidates
+        .iter()
+        .enumerate()
+        .map(|(i, c)| (c.id, i))
+        .collect();
+    let mut strangers: Vec<UavId> = ids
+        .iter()
+        .copied()
+        .filter(|id| !index.contains_key(id))
+        .collect();
+    if !strangers.is_empty() {
+        strangers.sort_unstable();
+        strangers.dedup();
+        let list: Vec<String> = strangers.iter().map(|u| u.to_string()).collect();
+        return Err(GameError::Allocator {
+            name: name.to_string(),
+            task: ctx.task.id,
+            leader: ctx.task.leader,
+            reason: format!(
+                "it returned UAV(s) {} that did not bid for this task (bidders: {})",
+                list.join(", "),
+                ctx.candidates[1..]
+                    .iter()
+                    .map(|c| c.id.to_string())
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            ),
+        });
+    }
+    let mut members: Vec<usize> = std::iter::once(0)
+        .chain(fixed.iter().copied())
+        .chain(ids.iter().map(|id| index[id]))
+        .collect();
+    members.sort_unstable();
+    members.dedup();
+    formed(ctx, members)
 }
 
 /// The coalition a leader proposes, as candidate indices of its [`TaskContext`].

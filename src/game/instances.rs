@@ -189,6 +189,7 @@ impl Instance {
             comms: &self.comms,
             channels: &self.channels,
             busy: &[],
+            declines: &[],
         }
     }
 

@@ -27,7 +27,7 @@ mod value;
 
 pub use crate::model::SettingError;
 pub use accumulator::Accumulator;
-pub use allocator::{Allocator, Formed};
+pub use allocator::{formed_from_ids, Allocator, CustomMethod, Formed};
 pub use closest::{closest, Closest};
 pub use closest_prune::{closest_prune, ClosestPrune};
 pub use credit::{update_credits, CreditUpdate};
@@ -40,7 +40,7 @@ pub use merge_split::{merge_split, merge_split_with, MergeSplit};
 pub use merge_split_plus::{merge_split_plus, MergeSplitPlus};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
 pub use negotiation::{
-    bidders_for, form_coalitions, Alone, Answer, Coalition, FilterReason, Filtered, Formation,
+    bidders_for, form_coalitions, form_coalitions_by, Alone, Answer, Coalition, FilterReason, Filtered, Formation,
     FormationStep, Handover, NegotiationEvent, Request,
 };
 pub use pruning::Scan;
@@ -168,6 +168,9 @@ pub struct Problem<'a> {
     pub channels: &'a Channels,
     /// UAVs of the fleet that cannot bid (committed to a task outside this negotiation).
     pub busy: &'a [UavId],
+    /// `(task, UAV)` proposals the UAV does not answer, by its own choice (a learning follower
+    /// of `covey.env`); empty for the paper's followers, who answer every proposal they can.
+    pub declines: &'a [(TaskId, UavId)],
 }
 
 impl Problem<'_> {
@@ -253,6 +256,19 @@ pub enum GameError {
         bidders: usize,
         /// The limit.
         max: usize,
+    },
+    /// An allocator supplied by the caller (`covey.run(..., method=f)` from Python) failed or
+    /// returned members that are not candidates.
+    #[error("the allocator `{name}` failed on task {task} (leader {leader}): {reason}")]
+    Allocator {
+        /// The allocator's name.
+        name: String,
+        /// The task it was forming.
+        task: TaskId,
+        /// The task's leader.
+        leader: UavId,
+        /// What went wrong.
+        reason: String,
     },
     /// Two tasks share a leader, or a leader is missing.
     #[error("task {task}: {reason}")]
@@ -359,6 +375,7 @@ pub(crate) mod fixtures {
             comms,
             channels,
             busy: &[],
+            declines: &[],
         }
     }
 }

@@ -7,7 +7,7 @@
 //! No keeps its Yes members, excludes the No responders and forms again. Every round after the
 //! first is caused by at least one No, so the loop ends within `1 + m_s` rounds.
 
-use super::{efficiency_factor, GameError, Method, Problem, TaskContext, Value};
+use super::{efficiency_factor, Allocator, GameError, Method, Problem, TaskContext, Value};
 use crate::model::{covers_alone, Task, TaskId, UavId};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
@@ -169,11 +169,20 @@ fn reachable<'u>(
     let leaders: BTreeSet<UavId> = problem.tasks.iter().map(|t| t.leader).collect();
     // A set, not a scan of the list per UAV: a mission's busy list can hold most of the fleet.
     let busy: std::collections::HashSet<UavId> = problem.busy.iter().copied().collect();
+    let declined: BTreeSet<UavId> = problem
+        .declines
+        .iter()
+        .filter(|d| d.0 == task.id)
+        .map(|d| d.1)
+        .collect();
     problem
         .uavs
         .iter()
         .filter(move |u| {
-            !leaders.contains(&u.id) && !excluded.contains(&u.id) && !busy.contains(&u.id)
+            !leaders.contains(&u.id)
+                && !excluded.contains(&u.id)
+                && !busy.contains(&u.id)
+                && !declined.contains(&u.id)
         })
         .filter(move |u| task.required_types().any(|j| u.resources[j] > 0.0))
 }
@@ -312,6 +321,15 @@ fn coalition_of(
 
 /// Negotiates every task of `problem` together with `method` and returns the coalitions.
 pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formation, GameError> {
+    form_coalitions_by(problem, method.allocator())
+}
+
+/// [`form_coalitions`] with any [`Allocator`] picking each leader's coalition (one of covey's
+/// methods, or one the caller supplies: [`super::CustomMethod`]).
+pub fn form_coalitions_by(
+    problem: &Problem<'_>,
+    allocator: &dyn Allocator,
+) -> Result<Formation, GameError> {
     let mut seen = BTreeSet::new();
     for t in problem.tasks {
         problem.uav(t.leader)?;
@@ -342,7 +360,7 @@ pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formatio
     let mut pending = n.leaders_alone(negotiated.iter().collect())?;
     while !pending.is_empty() {
         n.rounds += 1;
-        let proposals = n.propose(method, &pending)?;
+        let proposals = n.propose(allocator, &pending)?;
         let got_no = n.request_and_answer(&proposals);
         let mut next = Vec::new();
         for (p, (t, ctx, members)) in proposals.iter().enumerate() {
@@ -428,7 +446,7 @@ impl<'p, 'a> Negotiation<'p, 'a> {
     /// with no feasible coalition is settled here and makes no proposal.
     fn propose<'t>(
         &mut self,
-        method: Method,
+        allocator: &dyn Allocator,
         pending: &[&'t Task],
     ) -> Result<Vec<Proposal<'t>>, GameError>
     where
@@ -458,7 +476,7 @@ impl<'p, 'a> Negotiation<'p, 'a> {
             let fixed: Vec<usize> = (1..ctx.len())
                 .filter(|&i| keep.contains(&ctx.candidates[i].id))
                 .collect();
-            let formed = method.allocator().allocate(&ctx, &fixed)?;
+            let formed = allocator.allocate(&ctx, &fixed)?;
             let ids: Vec<UavId> = formed
                 .members
                 .iter()

@@ -11,7 +11,7 @@ use super::exact_sum::Grid;
 use super::relay_snr::RelayTable;
 use super::{Accumulator, GameError, GameSettings, Problem};
 use crate::comms::{CommsSettings, Relay, SolverKind};
-use crate::model::{Task, UavId};
+use crate::model::{ResourceType, Task, Uav, UavId};
 use serde::Serialize;
 
 /// `γ_{L,ε}(x) = x` if `x ≤ 1 + ε`, else `L` (paper §I notation). `γ_{−L,ε}` is `gamma(x, −L, ε)`.
@@ -88,6 +88,11 @@ pub struct TaskContext<'a> {
     pub task_value: f64,
     /// Leader first, then bidders by id.
     pub candidates: Vec<Candidate>,
+    /// The candidates' UAVs as the problem gives them (same order as `candidates`): what an
+    /// allocator outside the game (Python's `covey.Uav`) is shown.
+    pub uavs: Vec<&'a Uav>,
+    /// The problem's resource types (indices of `Uav::resources` and `Task::requirement`).
+    pub resources: &'a [ResourceType],
     /// `r_i^j` for candidate `i` and required type `j`, row-major (`i · |J| + j`).
     amounts: Vec<f64>,
     /// `f_δ(ρ) = κ ρ / v̄`.
@@ -138,6 +143,8 @@ impl<'a> TaskContext<'a> {
             consumable,
             tau,
             candidates: Vec::with_capacity(ids.len() + 1),
+            uavs: Vec::with_capacity(ids.len() + 1),
+            resources: problem.resources,
             amounts: Vec::new(),
             f_delta_s: problem.f_delta_s(),
             grids: Vec::new(),
@@ -166,6 +173,7 @@ impl<'a> TaskContext<'a> {
                 distance_m,
                 relay: problem.relay(task, uav),
             });
+            ctx.uavs.push(uav);
             ctx.amounts
                 .extend(ctx.required.iter().map(|&j| uav.resources[j]));
             let held = ctx.required.iter().map(|&j| uav.resources[j]);

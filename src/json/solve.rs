@@ -499,6 +499,7 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
         comms: &i.comms,
         channels: &channels,
         busy: &[],
+        declines: &[],
     };
     let f = form_coalitions(&problem, i.method.unwrap_or(i.game.method)).map_err(|error| {
         SolveError::Game {

@@ -32,7 +32,10 @@ pub use events::{
     CreditChange, DisableReason, EndReason, EventLog, Fault, HandoverReason, MissionEvent,
     Obstacle, TrustChange,
 };
-pub use output::{bench, peak_rss_bytes, run_to_dir, BenchReport, RunError, RunOutput, RUN_FILES};
+pub use output::{
+    bench, peak_rss_bytes, run_in_memory, run_to_dir, BenchReport, MemoryRun, RunError, RunOutput,
+    RUN_FILES,
+};
 pub use report::{
     members_csv, tasks_csv, timeseries_csv, CoalitionSizeRow, Summary, TaskCsvRow, TaskMemberRow,
     TaskRecord, TimeseriesRow, UavTrust,
@@ -43,7 +46,7 @@ pub use state::{ActiveTask, ImpactTally, MissionTarget, MissionUav, TargetProgre
 pub use trajectory::{TrajectoryLog, TrajectoryRow, UavState, TRAJECTORIES_AUTO_MAX_UAVS};
 
 use crate::comms::CommsError;
-use crate::game::{GameError, Method};
+use crate::game::{Allocator, CustomMethod, GameError, Method};
 use crate::model::{TaskId, UavId};
 use crate::physics::{UavSpec, World};
 use crate::scenario::Scenario;
@@ -133,6 +136,8 @@ pub struct PhaseTimes {
 pub struct Mission {
     scenario: Arc<Scenario>,
     options: RunOptions,
+    /// The caller's formation method, used instead of `options.method` when set.
+    custom: Option<CustomMethod>,
     world: World,
     /// The fleet, in id order.
     pub uavs: Vec<MissionUav>,
@@ -213,6 +218,7 @@ impl Mission {
             .flatten();
         let mut m = Mission {
             options,
+            custom: None,
             world,
             uav_index: uavs
                 .iter()
@@ -279,6 +285,29 @@ impl Mission {
     /// How the mission runs (method, threads).
     pub fn options(&self) -> RunOptions {
         self.options
+    }
+
+    /// This mission with its leaders forming coalitions by `custom` instead of
+    /// `options.method` (`covey.run(..., method=f)` from Python).
+    pub fn with_method(mut self, custom: CustomMethod) -> Mission {
+        self.custom = Some(custom);
+        self
+    }
+
+    /// The allocator the leaders use.
+    pub fn allocator(&self) -> &dyn Allocator {
+        match &self.custom {
+            Some(c) => &*c.allocator,
+            None => self.options.method.allocator(),
+        }
+    }
+
+    /// The name of the formation method, as the outputs record it.
+    pub fn method_name(&self) -> &str {
+        match &self.custom {
+            Some(c) => &c.name,
+            None => self.options.method.name(),
+        }
     }
 
     /// Position of UAV `i` (fleet order), metres.

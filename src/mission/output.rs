@@ -119,6 +119,87 @@ pub fn run_to_dir(
     Ok(summary)
 }
 
+/// A mission run kept in memory (the Python package's `covey.run`): the bytes of the files
+/// `covey run` writes, and the summary.
+#[derive(Clone, Debug)]
+pub struct MemoryRun {
+    /// `events.jsonl`, byte for byte.
+    pub events_jsonl: Vec<u8>,
+    /// `timeseries.csv`.
+    pub timeseries_csv: String,
+    /// `tasks.csv`.
+    pub tasks_csv: String,
+    /// `members.csv`.
+    pub members_csv: String,
+    /// `trajectories.csv`, when asked for.
+    pub trajectories_csv: Option<Vec<u8>>,
+    /// `summary.json`'s content.
+    pub summary: Summary,
+    /// `summary.json`, byte for byte.
+    pub summary_json: String,
+}
+
+/// A writer into a buffer that stays readable after the mission drops its writer.
+#[derive(Clone, Default)]
+struct Shared(std::sync::Arc<std::sync::Mutex<Vec<u8>>>);
+
+impl std::io::Write for Shared {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        self.bytes().extend_from_slice(buf);
+        Ok(buf.len())
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        Ok(())
+    }
+}
+
+impl Shared {
+    fn bytes(&self) -> std::sync::MutexGuard<'_, Vec<u8>> {
+        // A poisoned lock only means a writer panicked mid-write; the bytes are still the log's.
+        self.0.lock().unwrap_or_else(|e| e.into_inner())
+    }
+    fn take(&self) -> Vec<u8> {
+        std::mem::take(&mut *self.bytes())
+    }
+}
+
+/// Flies `mission` (built by [`Mission::new`] with [`EventLog::discard`]; its log is replaced)
+/// until `until_s` (default: the scenario's duration) and returns what [`run_to_dir`] would have
+/// written, in memory, the same bytes. `stop` is asked before every step as there and
+/// `progress` is called about every simulated second. On a mission error nothing is returned
+/// but the error: a half-run is not a result.
+pub fn run_in_memory(
+    mut mission: Mission,
+    until_s: Option<f64>,
+    trajectories: bool,
+    stop: impl Fn() -> bool,
+    progress: impl FnMut(&Mission),
+) -> Result<MemoryRun, MissionError> {
+    let events = Shared::default();
+    mission.log = EventLog::to_writer(Box::new(BufWriter::with_capacity(1 << 20, events.clone())));
+    let traj = Shared::default();
+    if trajectories {
+        mission.record_trajectories(Box::new(BufWriter::with_capacity(1 << 20, traj.clone())));
+    }
+    mission.run_until_stopped(until_s, stop, progress)?;
+    // Writing to memory cannot fail; `finish` flushes the buffered writers.
+    let _ = mission.log.finish();
+    let _ = mission.trajectories.finish();
+    drop(std::mem::replace(&mut mission.log, EventLog::discard()));
+    drop(std::mem::replace(&mut mission.trajectories, super::TrajectoryLog::off()));
+    let summary = mission.summary();
+    let summary_json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
+    Ok(MemoryRun {
+        events_jsonl: events.take(),
+        timeseries_csv: timeseries_csv(&mission.timeseries),
+        tasks_csv: tasks_csv(&mission.records),
+        members_csv: members_csv(&mission.records),
+        trajectories_csv: trajectories.then(|| traj.take()),
+        summary,
+        summary_json,
+    })
+}
+
 /// Figures of `covey run --bench`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BenchReport {

@@ -172,7 +172,7 @@ impl Summary {
         Summary {
             scenario: m.scenario().name.clone(),
             seed: m.scenario().seed,
-            method: m.options().method.name().to_string(),
+            method: m.method_name().to_string(),
             sim_time_s: m.time_s(),
             steps: m.world().steps(),
             ended: m.ended(),

@@ -110,7 +110,7 @@ pub fn scene_of(m: &Mission) -> Scene {
         "{} · t = {:.1} s · {}",
         s.name,
         m.time_s(),
-        m.options().method
+        m.method_name()
     );
     Scene {
         uavs,

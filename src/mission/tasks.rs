@@ -11,7 +11,7 @@ use super::{
 };
 use crate::comms;
 use crate::game::{
-    coverage_table, execute, form_coalitions, update_credits, update_trust, Channels, Coalition,
+    coverage_table, execute, form_coalitions_by, update_credits, update_trust, Channels, Coalition,
     CoverageRow, NegotiationEvent, Problem,
 };
 use crate::model::{Task, TaskId, Trust, Uav, UavId};
@@ -182,9 +182,10 @@ impl Mission {
             comms: &scenario.comms,
             channels: &channels,
             busy: &busy,
+            declines: &[],
         };
         let first_task = game_tasks.first().map_or(0, |x| x.id);
-        let formation = form_coalitions(&problem, self.options.method).map_err(|source| {
+        let formation = form_coalitions_by(&problem, self.allocator()).map_err(|source| {
             MissionError::Game {
                 t_s: t,
                 task: first_task,

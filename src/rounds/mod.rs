@@ -7,9 +7,11 @@
 //! It depends on the scenario, the game and the scene types; never on physics, the mission or
 //! rendering.
 
+mod episode;
 mod result;
 mod scenes;
 
+pub use episode::{Episode, Offer, Proposal, Reward, StepResult};
 pub use result::{
     format_table, CreditCsvRow, CreditRow, RoundCoalition, RoundMemberRow, RoundsCsvRow,
     RoundsResult, ROUNDS_FILES,
@@ -20,7 +22,7 @@ use crate::game::{
     coverage_table, execute, form_coalitions, update_credits, update_trust, Channels, GameError,
     Method, Problem,
 };
-use crate::model::{Standing, Task, Trust, Uav, UavId};
+use crate::model::{Standing, Task, TaskId, Trust, Uav, UavId};
 use crate::scenario::Scenario;
 use std::collections::BTreeMap;
 
@@ -118,10 +120,25 @@ pub fn play_round(
     method: Method,
     standings: &mut BTreeMap<UavId, Standing>,
 ) -> Result<PlayedRound, GameError> {
+    play_round_declining(scenario, round, method, &[], standings)
+}
+
+/// [`play_round`] with the followers of `declines` not answering those tasks' proposals (the
+/// choices of learning followers, [`Episode`]).
+pub fn play_round_declining(
+    scenario: &Scenario,
+    round: u32,
+    method: Method,
+    declines: &[(TaskId, UavId)],
+    standings: &mut BTreeMap<UavId, Standing>,
+) -> Result<PlayedRound, GameError> {
     let uavs = scenario.uavs_for_round(round, standings);
     let tasks = scenario.tasks_for_round(round, &uavs);
     let channels = Channels::drawn(scenario.seed, round);
-    let problem = problem_of(scenario, &uavs, &tasks, &channels);
+    let problem = Problem {
+        declines,
+        ..problem_of(scenario, &uavs, &tasks, &channels)
+    };
     let formation = form_coalitions(&problem, method)?;
     let mut outcomes = Vec::new();
     let mut coalitions = Vec::new();
@@ -194,5 +211,6 @@ pub(crate) fn problem_of<'a>(
         comms: &scenario.comms,
         channels,
         busy: &[],
+        declines: &[],
     }
 }

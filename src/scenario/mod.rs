@@ -20,6 +20,7 @@ pub mod limits;
 mod mission;
 mod problems;
 pub mod provenance;
+pub mod settings;
 mod validate;
 
 pub use crate::model::Field;

@@ -1,6 +1,7 @@
 //! The grid of a sweep: `--set KEY=V1,V2,...` axes over scenario keys (MODEL.md §10 names,
 //! `physics.*`, `mission.*`, …), their points, and a point applied to the scenario's TOML.
 
+use crate::scenario::settings::set;
 use crate::scenario::ScenarioFile;
 use serde::{Deserialize, Serialize};
 
@@ -98,29 +99,6 @@ pub fn points(axes: &[Axis]) -> Vec<Vec<usize>> {
             .collect();
     }
     points
-}
-
-/// Sets `key` (dotted) to `value` in `table`, creating tables on the way.
-pub fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
-    let parts: Vec<&str> = key.split('.').collect();
-    let (last, path) = parts.split_last().expect("keys are non-empty");
-    let mut t = table;
-    for (k, part) in path.iter().enumerate() {
-        let entry = t
-            .entry(part.to_string())
-            .or_insert_with(|| toml::Value::Table(toml::Table::new()));
-        t = match entry {
-            toml::Value::Table(inner) => inner,
-            _ => {
-                return Err(format!(
-                    "`{}` is not a table (a list such as [[uav]] cannot be swept by key)",
-                    parts[..=k].join(".")
-                ))
-            }
-        };
-    }
-    t.insert(last.to_string(), value);
-    Ok(())
 }
 
 /// The scenario file of `base` with `assignments` (key, value text) applied and the seed set,

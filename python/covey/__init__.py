@@ -1,0 +1,292 @@
+"""covey: coalition formation for heterogeneous UAV networks, from Python.
+
+The paper's leader-follower game, merge-and-split and the other allocators, relay beamforming
+and Rapier physics, as covey's command line runs them (the same bytes for the same scenario and
+seed), with results as DataFrames (pandas or polars, whichever is installed), your own
+allocation method as a Python function, and a PettingZoo environment (`covey.env`).
+
+>>> import covey
+>>> result = covey.run(covey.Scenario.paper())
+>>> result.tasks[["task", "leader", "members", "completed"]]
+"""
+
+from __future__ import annotations
+
+import json
+from typing import Any, Callable, Dict, List, Optional, Sequence, Union
+
+from . import _frames
+from ._allocator import Allocator, Task, Uav, Value, invoke as _invoke
+from ._native import (
+    RENDER as _RENDER,
+    VERSION as __version__,
+    AllocatorError,
+    CoveyError,
+    InputError,
+    Scenario,
+    ScenarioError,
+)
+from . import _native
+
+__all__ = [
+    "Scenario",
+    "run",
+    "rounds",
+    "solve",
+    "beamform",
+    "render",
+    "methods",
+    "MissionResult",
+    "RoundsResult",
+    "Uav",
+    "Task",
+    "Value",
+    "Allocator",
+    "CoveyError",
+    "ScenarioError",
+    "InputError",
+    "AllocatorError",
+]
+
+Method = Union[str, Allocator, None]
+
+
+def methods() -> List[str]:
+    """The names of covey's formation methods."""
+    return list(_native.methods())
+
+
+class _Progress:
+    """A tqdm bar over simulated seconds when tqdm is installed and asked for; nothing otherwise."""
+
+    def __init__(self, enabled: Optional[bool], desc: str):
+        self.bar = None
+        if enabled is False:
+            return
+        try:
+            from tqdm.auto import tqdm
+        except ImportError:
+            if enabled:
+                raise ImportError("progress=True needs tqdm: pip install tqdm") from None
+            return
+        self.tqdm = tqdm
+        self.desc = desc
+        self.done = 0.0
+
+    def __call__(self, t_s: float, end_s: float, completed: int, collisions: int) -> None:
+        if not hasattr(self, "tqdm"):
+            return
+        if self.bar is None:
+            self.bar = self.tqdm(total=round(end_s), desc=self.desc, unit="sim-s", leave=False)
+        step = round(t_s) - self.done
+        if step > 0:
+            self.bar.update(step)
+            self.done += step
+        self.bar.set_postfix(done=completed, collisions=collisions, refresh=False)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
+
+
+class MissionResult:
+    """A physics mission's outputs: the tables `covey run` writes, as DataFrames."""
+
+    def __init__(self, raw: Dict[str, Any], frames: Optional[str]):
+        self._raw = raw
+        self._frames = frames
+        self.summary: Dict[str, Any] = json.loads(raw["summary_json"])
+        """`summary.json` as a dict."""
+
+    def events_jsonl(self) -> bytes:
+        """The event log, byte for byte what `covey run` writes to `events.jsonl`."""
+        return self._raw["events_jsonl"]
+
+    @property
+    def files(self) -> Dict[str, bytes]:
+        """Every file `covey run` would write but `run.json`, by name, as bytes."""
+        f = {
+            "events.jsonl": self._raw["events_jsonl"],
+            "timeseries.csv": self._raw["timeseries_csv"].encode(),
+            "tasks.csv": self._raw["tasks_csv"].encode(),
+            "members.csv": self._raw["members_csv"].encode(),
+            "summary.json": self._raw["summary_json"].encode(),
+        }
+        if self._raw["trajectories_csv"] is not None:
+            f["trajectories.csv"] = self._raw["trajectories_csv"].encode()
+        return f
+
+    @property
+    def events(self) -> Any:
+        """`events.jsonl` as a table: one row per event, `t` and `kind` first."""
+        return _frames.frame(_frames.jsonl_columns(self._raw["events_jsonl"]), self._frames)
+
+    @property
+    def timeseries(self) -> Any:
+        """`timeseries.csv`: fleet activity and counts once per `mission.timeseries_interval_s`."""
+        return _frames.frame(_frames.csv_columns(self._raw["timeseries_csv"]), self._frames)
+
+    @property
+    def tasks(self) -> Any:
+        """`tasks.csv`: one row per executed task."""
+        return _frames.frame(_frames.csv_columns(self._raw["tasks_csv"]), self._frames)
+
+    @property
+    def members(self) -> Any:
+        """`members.csv`: one row per coalition member of each executed task."""
+        return _frames.frame(_frames.csv_columns(self._raw["members_csv"]), self._frames)
+
+    @property
+    def trajectories(self) -> Any:
+        """`trajectories.csv` (run with `trajectories=True`)."""
+        text = self._raw["trajectories_csv"]
+        if text is None:
+            raise ValueError("no trajectories were recorded: run with trajectories=True")
+        return _frames.frame(_frames.csv_columns(text), self._frames)
+
+    @property
+    def credits(self) -> Any:
+        """Every UAV's final credit and trust: uav, credit, trust, s, f, selfish."""
+        s = self.summary
+        trust = {t["uav"]: t for t in s["final_trust"]}
+        selfish = set(s["selfish"])
+        cols: _frames.Columns = {"uav": [], "credit": [], "trust": [], "s": [], "f": [], "selfish": []}
+        for uav, credit in s["final_credits"]:
+            t = trust.get(uav, {"trust": 0.5, "s": 0.0, "f": 0.0})
+            cols["uav"].append(uav)
+            cols["credit"].append(float(credit))
+            cols["trust"].append(float(t["trust"]))
+            cols["s"].append(float(t["s"]))
+            cols["f"].append(float(t["f"]))
+            cols["selfish"].append(uav in selfish)
+        return _frames.frame(cols, self._frames)
+
+    def __repr__(self) -> str:
+        s = self.summary
+        return (
+            f"MissionResult(scenario={s['scenario']!r}, method={s['method']!r}, "
+            f"sim_time_s={s['sim_time_s']:.1f}, completed={s['completed']}, failed={s['failed']}, "
+            f"collisions={s['collisions']})"
+        )
+
+
+def run(
+    scenario: Scenario,
+    until: Optional[float] = None,
+    method: Method = None,
+    seed: Optional[int] = None,
+    trajectories: bool = False,
+    threads: int = 1,
+    progress: Optional[bool] = None,
+    frames: Optional[str] = None,
+) -> MissionResult:
+    """Flies `scenario` as a physics mission, as `covey run` does, and returns its outputs.
+
+    `until` stops at that sim time (default: `mission.duration_s`); `method` is a method's name
+    (`covey.methods()`), None for the scenario's `game.method`, or your own allocator
+    `f(leader: Uav, task: Task, bidders: list[Uav]) -> list[int]`. `progress`: a tqdm bar when
+    tqdm is installed (None: if installed; False: never). `frames`: `auto` (pandas, else
+    polars, else dicts), `pandas`, `polars` or `dict`. The GIL is released while it simulates.
+
+    A Python allocator that raises stops the run: `covey.AllocatorError` names the task and the
+    leader, with the allocator's exception (and traceback) as its `__cause__`; nothing of the run
+    is kept.
+    """
+    _frames.backend(frames)
+    bar = _Progress(progress, f"covey run {scenario.name}")
+    try:
+        raw = _native.run_mission(
+            scenario,
+            until=until,
+            method=method,
+            seed=seed,
+            trajectories=trajectories,
+            threads=threads,
+            progress=bar,
+            adapter=_invoke,
+        )
+    finally:
+        bar.close()
+    return MissionResult(raw, frames)
+
+
+class RoundsResult:
+    """Operation rounds' outputs: the tables `covey rounds` writes, as DataFrames."""
+
+    def __init__(self, raw: Dict[str, Any], frames: Optional[str]):
+        self._raw = raw
+        self._frames = frames
+        self.text: str = raw["text"]
+        """The summary `covey rounds` prints."""
+
+    @property
+    def rounds(self) -> Any:
+        """`rounds.csv`: one row per coalition per round per method."""
+        return _frames.frame(_frames.csv_columns(self._raw["rounds_csv"]), self._frames)
+
+    @property
+    def members(self) -> Any:
+        """`members.csv`: one row per coalition member."""
+        return _frames.frame(_frames.csv_columns(self._raw["members_csv"]), self._frames)
+
+    @property
+    def credits(self) -> Any:
+        """`credits.csv`: every UAV's credit and trust after every round, per method."""
+        return _frames.frame(_frames.csv_columns(self._raw["credits_csv"]), self._frames)
+
+    def __repr__(self) -> str:
+        return "RoundsResult(\n" + self.text + ")"
+
+
+def rounds(
+    scenario: Scenario,
+    rounds: int = 30,
+    method: Optional[str] = None,
+    compare: Optional[Sequence[str]] = None,
+    frames: Optional[str] = None,
+) -> RoundsResult:
+    """Plays the paper's operation rounds without physics, as `covey rounds` does.
+
+    `method`: a method's name (None: the scenario's `game.method`); `compare`: further methods,
+    each with its own credits over the same draws.
+    """
+    _frames.backend(frames)
+    names: List[str] = []
+    if method is not None:
+        if callable(method):
+            raise TypeError("covey.rounds takes covey's methods by name; run your own allocator with covey.run")
+        names.append(method)
+    elif compare:
+        names.append(scenario.method)
+    names.extend(compare or [])
+    return RoundsResult(_native.play_rounds(scenario, rounds=rounds, methods=names), frames)
+
+
+def solve(problem: Dict[str, Any]) -> Dict[str, Any]:
+    """One formation problem (`covey solve`'s JSON schema, as a dict) and its coalitions."""
+    return json.loads(_native.solve_json(json.dumps(problem)))
+
+
+def beamform(problem: Dict[str, Any]) -> Dict[str, Any]:
+    """One relay-beamforming problem (`covey beamform`'s JSON schema, as a dict) solved."""
+    return json.loads(_native.beamform_json(json.dumps(problem)))
+
+
+def render(
+    scenario: Scenario,
+    at: float,
+    size: tuple = (960, 540),
+    method: Optional[str] = None,
+    camera: str = "orbit",
+) -> Any:
+    """The mission of `scenario` at `at` seconds drawn offscreen (wgpu; Mesa's lavapipe where
+    there is no GPU): a NumPy `uint8` array of shape (height, width, 4), RGBA."""
+    if not _RENDER:
+        raise CoveyError("covey.render needs the package built with its `render` feature")
+    try:
+        import numpy as np
+    except ImportError:
+        raise ImportError("covey.render returns a NumPy array: pip install numpy") from None
+    w, h = size
+    px, w, h = _native.render_rgba(scenario, at, width=w, height=h, method=method, camera=camera)
+    return np.frombuffer(px, dtype=np.uint8).reshape(h, w, 4).copy()

@@ -1,0 +1,114 @@
+"""Your own allocation method: covey calls `invoke` for every coalition a leader forms with a
+Python function, which receives plain dataclasses and returns the members' ids."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Dict, Iterable, List, Sequence, Tuple
+
+Vec3 = Tuple[float, float, float]
+
+
+@dataclass(frozen=True)
+class Uav:
+    """A UAV as a leader's allocator sees it (the leader itself, or one bidder)."""
+
+    id: int
+    """The UAV's id."""
+    position: Vec3
+    """Where it is now, metres (x, y, z; z up)."""
+    speed_mps: float
+    """Its maximum speed, m/s."""
+    resources: Dict[str, float]
+    """What it holds, by resource type name."""
+    credit: float
+    """Its cooperation credit `C_i`."""
+    trust: float
+    """Its trust `(s + 1) / (s + f + 2)` (0.5 with no evidence)."""
+    distance_m: float
+    """Its distance to the task's target, metres (covey's, bit for bit)."""
+
+
+@dataclass(frozen=True)
+class Task:
+    """The task a leader is forming a coalition for.
+
+    `snr`, `covers` and `value` evaluate any candidate set (ids of bidders; the leader is always
+    counted) with covey's own functions; they work only during the allocator call.
+    """
+
+    id: int
+    """The task's id."""
+    leader: int
+    """The leader's id."""
+    position: Vec3
+    """The target's position, metres."""
+    requirement: Dict[str, float]
+    """What it needs, by resource type name (0: not required)."""
+    fixed: Tuple[int, ...]
+    """Bidders that already said Yes to this leader in an earlier request round: they stay in
+    the coalition whatever the allocator returns."""
+    _oracle: Any = field(repr=False, compare=False, default=None)
+
+    def snr(self, member_ids: Iterable[int]) -> float:
+        """The optimal relay SNR at the base station (linear) of the leader with `member_ids`."""
+        return self._oracle.snr(list(member_ids))
+
+    def covers(self, member_ids: Iterable[int]) -> bool:
+        """Whether the leader with `member_ids` holds every required type (MODEL.md §3's test)."""
+        return self._oracle.covers(list(member_ids))
+
+    def value(self, member_ids: Iterable[int]) -> "Value":
+        """`v(S)` of the leader with `member_ids`, with its terms."""
+        total, feasible, snr, terms = self._oracle.value(list(member_ids))
+        return Value(total=total, feasible=feasible, snr=snr, terms=dict(terms))
+
+
+@dataclass(frozen=True)
+class Value:
+    """`v(S)` as covey computes it."""
+
+    total: float
+    feasible: bool
+    """No term is at its penalty: resources cover, SNR meets the threshold, deadline met."""
+    snr: float
+    terms: Dict[str, float]
+    """The weighted terms: credit, snr, resources, deadline, collision."""
+
+
+Allocator = Callable[[Uav, Task, List[Uav]], Sequence[int]]
+
+
+def _uav(names: List[str], t: tuple) -> Uav:
+    uid, pos, speed, amounts, credit, trust, distance = t
+    return Uav(
+        id=uid,
+        position=tuple(pos),
+        speed_mps=speed,
+        resources=dict(zip(names, amounts)),
+        credit=credit,
+        trust=trust,
+        distance_m=distance,
+    )
+
+
+def invoke(func: Allocator, names: List[str], leader: tuple, task: tuple, bidders: List[tuple], oracle: Any) -> List[int]:
+    """Calls `func(leader, task, bidders)` with dataclasses and returns its ids as ints."""
+    tid, lid, pos, requirement, fixed = task
+    t = Task(
+        id=tid,
+        leader=lid,
+        position=tuple(pos),
+        requirement=dict(zip(names, requirement)),
+        fixed=tuple(fixed),
+        _oracle=oracle,
+    )
+    got = func(_uav(names, leader), t, [_uav(names, b) for b in bidders])
+    if got is None or isinstance(got, (str, bytes)):
+        raise TypeError(f"an allocator returns a list of UAV ids, not {type(got).__name__}")
+    ids = []
+    for x in got:
+        if isinstance(x, bool) or not hasattr(x, "__index__"):
+            raise TypeError(f"an allocator returns UAV ids (ints), got {x!r}")
+        ids.append(int(x.__index__()))
+    return ids

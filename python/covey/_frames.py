@@ -1,0 +1,130 @@
+"""Tables as DataFrames: pandas if installed, else polars, else plain columnar dicts.
+
+Every table covey writes as CSV or JSON Lines comes back here with one dtype per column, the
+same whichever backend builds it: integers (nullable where a value is missing), floats, bools,
+strings, and lists for the list-valued cells (`members`, `position`).
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from typing import Any, Dict, List, Optional
+
+Columns = Dict[str, List[Any]]
+
+BACKENDS = ("auto", "pandas", "polars", "dict")
+
+
+def backend(name: Optional[str]) -> str:
+    """The backend `name` asks for (`auto`: pandas, then polars, then dict)."""
+    name = name or "auto"
+    if name not in BACKENDS:
+        raise ValueError(f"frames: expected one of {', '.join(BACKENDS)}, got {name!r}")
+    if name != "auto":
+        return name
+    for module in ("pandas", "polars"):
+        try:
+            __import__(module)
+            return module
+        except ImportError:
+            continue
+    return "dict"
+
+
+def _cell(text: str) -> Any:
+    if text == "":
+        return None
+    if text == "true":
+        return True
+    if text == "false":
+        return False
+    if text[0] == "[":
+        try:
+            return json.loads(text)
+        except ValueError:
+            return text
+    try:
+        return int(text)
+    except ValueError:
+        pass
+    try:
+        return float(text)
+    except ValueError:
+        return text
+
+
+def _unify(values: List[Any]) -> List[Any]:
+    """A column with ints and floats mixed is all floats (`1` and `1.5` in one column)."""
+    kinds = {type(v) for v in values if v is not None}
+    if kinds == {int, float}:
+        return [None if v is None else float(v) for v in values]
+    return values
+
+
+def csv_columns(text: str) -> Columns:
+    """A CSV table (header first) as columns of typed values."""
+    rows = list(csv.reader(io.StringIO(text)))
+    if not rows:
+        return {}
+    header, body = rows[0], rows[1:]
+    cols: Columns = {h: [] for h in header}
+    for r in body:
+        if len(r) != len(header):
+            raise ValueError(f"CSV row has {len(r)} fields, the header {len(header)}: {r!r}")
+        for h, v in zip(header, r):
+            cols[h].append(_cell(v))
+    return {h: _unify(v) for h, v in cols.items()}
+
+
+def jsonl_columns(data: bytes) -> Columns:
+    """JSON Lines records as columns (keys in first-seen order; None where a record lacks one)."""
+    records = [json.loads(line) for line in data.splitlines() if line.strip()]
+    keys: Dict[str, None] = {}
+    for r in records:
+        for k in r:
+            keys.setdefault(k, None)
+    return {k: _unify([r.get(k) for r in records]) for k in keys}
+
+
+def _kind(values: List[Any]) -> str:
+    kinds = {type(v) for v in values if v is not None}
+    if kinds == {bool}:
+        return "bool"
+    if kinds == {int}:
+        return "int"
+    if kinds <= {float} and kinds:
+        return "float"
+    if kinds == {str}:
+        return "str"
+    if not kinds:
+        return "empty"
+    return "object"
+
+
+def frame(cols: Columns, name: Optional[str]) -> Any:
+    """`cols` as a DataFrame of the backend `name` asks for."""
+    which = backend(name)
+    if which == "dict":
+        return cols
+    if which == "pandas":
+        import pandas as pd
+
+        data = {}
+        for k, v in cols.items():
+            kind = _kind(v)
+            missing = any(x is None for x in v)
+            if kind == "int":
+                data[k] = pd.array(v, dtype="Int64") if missing else pd.array(v, dtype="int64")
+            elif kind == "float":
+                data[k] = pd.array([float("nan") if x is None else x for x in v], dtype="float64")
+            elif kind == "bool":
+                data[k] = pd.array(v, dtype="boolean") if missing else pd.array(v, dtype="bool")
+            else:
+                col = pd.Series(v, dtype="object")
+                data[k] = col
+        return pd.DataFrame(data)
+    import polars as pl
+
+    return pl.DataFrame(cols, strict=False)

@@ -1,0 +1,182 @@
+//! A Python function as the leaders' allocator: `covey.run(..., method=f)`.
+//!
+//! covey's game calls [`PyAllocator::allocate`] with the task's context; it takes the GIL, hands
+//! the Python adapter (`covey._allocator.invoke`) the leader, the task and the bidders as plain
+//! tuples and a [`TaskOracle`] for `task.snr`, `task.covers` and `task.value`, and turns the ids
+//! returned into the coalition (`formed_from_ids`: the leader and the members that already said
+//! Yes added, an id that did not bid an error naming it). The first Python exception is kept, so
+//! that `covey.run` raises it as the `__cause__` of its `AllocatorError`.
+
+use covey::game::{formed_from_ids, Allocator, Formed, GameError, TaskContext};
+use covey::model::UavId;
+use pyo3::exceptions::{PyRuntimeError, PyValueError};
+use pyo3::prelude::*;
+use std::cell::Cell;
+use std::rc::Rc;
+use std::sync::Mutex;
+
+/// A Python callable `f(leader, task, bidders) -> list[int]` as an [`Allocator`].
+pub struct PyAllocator {
+    /// The user's function.
+    pub func: Py<PyAny>,
+    /// `covey._allocator.invoke`, which builds the dataclasses and calls `func`.
+    pub adapter: Py<PyAny>,
+    /// The name the outputs record.
+    pub name: String,
+    /// The first exception the function raised.
+    pub failure: Mutex<Option<PyErr>>,
+}
+
+impl PyAllocator {
+    /// The exception the function raised, if it did.
+    pub fn take_failure(&self) -> Option<PyErr> {
+        self.failure.lock().ok().and_then(|mut f| f.take())
+    }
+
+    fn fail(&self, ctx: &TaskContext<'_>, err: PyErr, py: Python<'_>) -> GameError {
+        let reason = match err.value(py).repr() {
+            Ok(r) => format!("it raised {r}"),
+            Err(_) => "it raised an exception".into(),
+        };
+        if let Ok(mut f) = self.failure.lock() {
+            f.get_or_insert(err);
+        }
+        GameError::Allocator {
+            name: self.name.clone(),
+            task: ctx.task.id,
+            leader: ctx.task.leader,
+            reason,
+        }
+    }
+}
+
+/// `(id, (x, y, z), speed_mps, [amounts by type], credit, trust, distance_m)` of candidate `i`.
+type UavTuple = (UavId, (f64, f64, f64), f64, Vec<f64>, f64, f64, f64);
+
+fn uav_tuple(ctx: &TaskContext<'_>, i: usize) -> UavTuple {
+    let u = ctx.uavs[i];
+    let c = &ctx.candidates[i];
+    (
+        u.id,
+        (u.position.x, u.position.y, u.position.z),
+        u.speed_mps,
+        u.resources.clone(),
+        u.credit,
+        u.trust.value(),
+        c.distance_m,
+    )
+}
+
+impl Allocator for PyAllocator {
+    fn allocate(&self, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
+        Python::attach(|py| {
+            let alive = Rc::new(Cell::new(true));
+            // SAFETY: the oracle reads `ctx` only while `alive` is true, and `alive` is set false
+            // below before this function returns, while `ctx` is still borrowed. The oracle is
+            // `unsendable`, so no other thread can reach it; it is only touched with the GIL held,
+            // which this thread holds from here until `alive` is cleared.
+            let ptr = ctx as *const TaskContext<'_> as *const TaskContext<'static>;
+            let fixed_ids: Vec<UavId> = fixed.iter().map(|&i| ctx.candidates[i].id).collect();
+            let oracle = TaskOracle {
+                ctx: ptr,
+                alive: Rc::clone(&alive),
+            };
+            let names: Vec<String> = ctx.resources.iter().map(|r| r.name.clone()).collect();
+            let t = ctx.task;
+            let task = (
+                t.id,
+                t.leader,
+                (t.position.x, t.position.y, t.position.z),
+                t.requirement.clone(),
+                fixed_ids,
+            );
+            let leader = uav_tuple(ctx, 0);
+            let bidders: Vec<UavTuple> = (1..ctx.len()).map(|i| uav_tuple(ctx, i)).collect();
+            let called = Py::new(py, oracle).and_then(|o| {
+                self.adapter
+                    .call1(py, (self.func.clone_ref(py), names, leader, task, bidders, o))
+            });
+            alive.set(false);
+            let ids: Vec<UavId> = match called.and_then(|r| r.extract::<Vec<UavId>>(py)) {
+                Ok(ids) => ids,
+                Err(e) => return Err(self.fail(ctx, e, py)),
+            };
+            formed_from_ids(ctx, fixed, &ids, &self.name)
+        })
+    }
+}
+
+/// What `covey.Task.snr`, `.covers` and `.value` ask of the task being formed; valid only
+/// during the allocator call it was made for.
+#[pyclass(module = "covey", unsendable)]
+pub struct TaskOracle {
+    ctx: *const TaskContext<'static>,
+    alive: Rc<Cell<bool>>,
+}
+
+impl TaskOracle {
+    fn with<R>(&self, ids: Vec<UavId>, f: impl FnOnce(&TaskContext<'_>, &[usize]) -> PyResult<R>) -> PyResult<R> {
+        if !self.alive.get() {
+            return Err(PyRuntimeError::new_err(
+                "this covey.Task can only be asked during the allocator call it was given to",
+            ));
+        }
+        // SAFETY: see `PyAllocator::allocate`: `alive` is true only while `ctx` is borrowed.
+        let ctx = unsafe { &*self.ctx };
+        let mut idx = Vec::with_capacity(ids.len() + 1);
+        idx.push(0);
+        for id in ids {
+            match ctx.candidates.iter().position(|c| c.id == id) {
+                Some(i) => idx.push(i),
+                None => {
+                    return Err(PyValueError::new_err(format!(
+                        "UAV {id} is neither the leader nor a bidder of task {}",
+                        ctx.task.id
+                    )))
+                }
+            }
+        }
+        idx.sort_unstable();
+        idx.dedup();
+        f(ctx, &idx)
+    }
+}
+
+#[pymethods]
+impl TaskOracle {
+    /// The relay SNR at the base (linear) of the leader with `ids`.
+    fn snr(&self, ids: Vec<UavId>) -> PyResult<f64> {
+        self.with(ids, |ctx, idx| {
+            ctx.value(idx)
+                .map(|v| v.snr)
+                .map_err(|e| crate::CoveyError::new_err(e.to_string()))
+        })
+    }
+
+    /// Whether the leader with `ids` covers every required type.
+    fn covers(&self, ids: Vec<UavId>) -> PyResult<bool> {
+        self.with(ids, |ctx, idx| Ok(ctx.covers(idx)))
+    }
+
+    /// `v(S)` of the leader with `ids`: `(total, feasible, snr, {term: value})`.
+    fn value(&self, ids: Vec<UavId>) -> PyResult<(f64, bool, f64, Vec<(&'static str, f64)>)> {
+        self.with(ids, |ctx, idx| {
+            let v = ctx
+                .value(idx)
+                .map_err(|e| crate::CoveyError::new_err(e.to_string()))?;
+            let t = v.terms;
+            Ok((
+                v.total,
+                v.feasible,
+                v.snr,
+                vec![
+                    ("credit", t.credit),
+                    ("snr", t.snr),
+                    ("resources", t.resources),
+                    ("deadline", t.deadline),
+                    ("collision", t.collision),
+                ],
+            ))
+        })
+    }
+}

@@ -1,0 +1,64 @@
+//! `covey._native`: the Rust side of the Python package `covey` (PyO3). It turns covey's library
+//! calls into Python calls and nothing more: scenarios ([`scenario`]), a mission kept in memory
+//! and operation rounds ([`run`]), a Python function as the leaders' allocator ([`allocator`]),
+//! the learning followers' episode ([`episode`]), one-problem JSON and rendering. The pure-Python
+//! half (`covey/`) builds dataclasses and DataFrames on top.
+//!
+//! Errors cross as Python exceptions carrying covey's located messages: [`ScenarioError`] (a
+//! `ValueError` with `path`, `line`, `column` and `field`), [`InputError`] for the JSON problems,
+//! [`AllocatorError`] for a Python allocator that failed (its exception as `__cause__`), and
+//! [`CoveyError`] for a run that stopped on an error.
+
+mod allocator;
+mod episode;
+mod errors;
+mod render;
+mod run;
+mod scenario;
+
+use pyo3::prelude::*;
+
+pub use errors::{AllocatorError, CoveyError, InputError, ScenarioError};
+
+/// Solves one formation problem given as JSON text (`covey solve`'s schema); returns its JSON.
+#[pyfunction]
+fn solve_json(py: Python<'_>, text: String) -> PyResult<String> {
+    let out = py
+        .detach(|| covey::json::solve::solve_json(&text, "<problem>"))
+        .map_err(errors::solve_error)?;
+    serde_json::to_string(&out).map_err(|e| CoveyError::new_err(e.to_string()))
+}
+
+/// Solves one relay-beamforming problem given as JSON text (`covey beamform`'s schema).
+#[pyfunction]
+fn beamform_json(py: Python<'_>, text: String) -> PyResult<String> {
+    py.detach(|| covey::json::beamform::run_json(&text))
+        .map_err(errors::beamform_error)
+}
+
+/// The names of covey's formation methods, in their fixed order.
+#[pyfunction]
+fn methods() -> Vec<&'static str> {
+    covey::game::Method::ALL.iter().map(|m| m.name()).collect()
+}
+
+#[pymodule]
+fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    let py = m.py();
+    m.add("CoveyError", py.get_type::<CoveyError>())?;
+    m.add("ScenarioError", py.get_type::<ScenarioError>())?;
+    m.add("InputError", py.get_type::<InputError>())?;
+    m.add("AllocatorError", py.get_type::<AllocatorError>())?;
+    m.add("RENDER", cfg!(feature = "render"))?;
+    m.add("VERSION", env!("CARGO_PKG_VERSION"))?;
+    m.add_class::<scenario::PyScenario>()?;
+    m.add_class::<allocator::TaskOracle>()?;
+    m.add_class::<episode::PyEpisode>()?;
+    m.add_function(wrap_pyfunction!(run::run_mission, m)?)?;
+    m.add_function(wrap_pyfunction!(run::play_rounds, m)?)?;
+    m.add_function(wrap_pyfunction!(solve_json, m)?)?;
+    m.add_function(wrap_pyfunction!(beamform_json, m)?)?;
+    m.add_function(wrap_pyfunction!(methods, m)?)?;
+    m.add_function(wrap_pyfunction!(render::render_rgba, m)?)?;
+    Ok(())
+}

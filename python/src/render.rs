@@ -1,0 +1,116 @@
+//! `covey.render`: one frame of a mission drawn offscreen with wgpu, as RGBA8 bytes.
+
+use pyo3::prelude::*;
+
+/// Flies `scenario` to `at` seconds and draws that moment at `width × height` from `camera`
+/// (`orbit`, `orbit:DEGREES`, `top`, `follow:K`): `(rgba bytes, width, height)`.
+#[pyfunction]
+#[pyo3(signature = (scenario, at, width = 960, height = 540, method = None, camera = "orbit"))]
+pub fn render_rgba<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    at: f64,
+    width: u32,
+    height: u32,
+    method: Option<String>,
+    camera: &str,
+) -> PyResult<(Bound<'py, pyo3::types::PyBytes>, u32, u32)> {
+    imp::render(py, scenario, at, width, height, method, camera)
+}
+
+#[cfg(feature = "render")]
+mod imp {
+    use crate::errors::{bad_argument, CoveyError};
+    use crate::run::method_named;
+    use crate::scenario::scenario_of;
+    use covey::mission::{MissionScenes, RunOptions};
+    use covey::render::{render_rgba, Camera, CameraPreset, DrawOptions, Frame, Gpu, Headless};
+    use covey::scene::{FrameSchedule, SceneSource, When};
+    use pyo3::prelude::*;
+    use pyo3::types::PyBytes;
+
+    pub fn render<'py>(
+        py: Python<'py>,
+        scenario: &Bound<'py, PyAny>,
+        at: f64,
+        width: u32,
+        height: u32,
+        method: Option<String>,
+        camera: &str,
+    ) -> PyResult<(Bound<'py, PyBytes>, u32, u32)> {
+        let s = scenario_of(scenario)?;
+        if !(at.is_finite() && at >= 0.0) {
+            return Err(bad_argument("at", format!("expected a time ≥ 0 seconds, got {at}")));
+        }
+        let preset: CameraPreset = camera
+            .parse()
+            .map_err(|e: covey::render::BadPreset| bad_argument("camera", e.to_string()))?;
+        let method = match method {
+            Some(m) => method_named(&m)?,
+            None => s.game.method,
+        };
+        let size = covey::render::parse_size(&format!("{width}x{height}"), 8192)
+            .map_err(|e| bad_argument("size", e.to_string()))?;
+        let until = at.max(s.physics.dt_s);
+        covey::scenario::limits::check_run_length(until, s.physics.dt_s)
+            .map_err(|e| bad_argument("at", e))?;
+        let err = |e: &dyn std::fmt::Display| CoveyError::new_err(e.to_string());
+        let px = py.detach(|| -> Result<Vec<u8>, String> {
+            let options = RunOptions { method, threads: 1 };
+            let mut src = MissionScenes::new(&s, options, 0.5, until);
+            let draw = DrawOptions::default();
+            let mut schedule = FrameSchedule::new(When::At(at), draw.trail_frames + 1);
+            let gpu = Gpu::headless().map_err(|e| e.to_string())?;
+            let size = covey::render::parse_size(
+                &format!("{}x{}", size[0], size[1]),
+                gpu.max_texture_side(),
+            )
+            .map_err(|e| e.to_string())?;
+            let mut out = Headless::new(gpu, size);
+            loop {
+                let next = src.next_step().map_err(|e| e.to_string())?.map(|s| s.scene);
+                let end = next.is_none();
+                let due = schedule.feed(next).map_err(|e| e.to_string())?;
+                if !due.numbers.is_empty() {
+                    let (scene, history) = due.frames.split_last().expect("a frame to draw");
+                    let frame = Frame {
+                        scene,
+                        history,
+                        camera: Camera::preset(preset, scene, size[0] as f32 / size[1] as f32),
+                        options: draw,
+                        selected: None,
+                    };
+                    return render_rgba(&out.gpu, &mut out.renderer, &out.target, &frame)
+                        .map_err(|e| e.to_string());
+                }
+                if end {
+                    return Err(format!("the mission ended before t = {at} s"));
+                }
+            }
+        });
+        let px = px.map_err(|e| err(&e))?;
+        Ok((PyBytes::new(py, &px), size[0], size[1]))
+    }
+}
+
+#[cfg(not(feature = "render"))]
+mod imp {
+    use pyo3::prelude::*;
+    use pyo3::types::PyBytes;
+
+    pub fn render<'py>(
+        _py: Python<'py>,
+        _scenario: &Bound<'py, PyAny>,
+        _at: f64,
+        _width: u32,
+        _height: u32,
+        _method: Option<String>,
+        _camera: &str,
+    ) -> PyResult<(Bound<'py, PyBytes>, u32, u32)> {
+        Err(crate::CoveyError::new_err(
+            "covey.render needs the package built with its `render` feature (the default); this \
+             build has none: reinstall with `pip install ./python` without \
+             `--no-default-features`",
+        ))
+    }
+}

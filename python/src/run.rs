@@ -1,0 +1,203 @@
+//! `covey.run` and `covey.rounds`: a mission flown in memory and operation rounds, with the GIL
+//! released while they simulate.
+
+use crate::allocator::PyAllocator;
+use crate::errors::{bad_argument, AllocatorError, CoveyError};
+use crate::scenario::scenario_of;
+use covey::game::{CustomMethod, Method};
+use covey::mission::{self, EventLog, Mission, MissionError, RunOptions};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+
+/// A method given by name: one of covey's.
+pub fn method_named(name: &str) -> PyResult<Method> {
+    Method::from_name(name).ok_or_else(|| {
+        let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
+        bad_argument(
+            "method",
+            format!("unknown method `{name}`; expected one of {}", names.join(", ")),
+        )
+    })
+}
+
+/// Flies `scenario` as a physics mission and returns its outputs in memory: `events_jsonl`
+/// (bytes), `timeseries_csv`, `tasks_csv`, `members_csv`, `trajectories_csv` (or None) and
+/// `summary_json`. `method` is a method's name, None (the scenario's `game.method`) or a
+/// callable, which `adapter` calls. `progress(t_s, end_s, completed, collisions)` is called
+/// about every simulated second.
+#[pyfunction]
+#[pyo3(signature = (scenario, until = None, method = None, seed = None, trajectories = false, threads = 1, progress = None, adapter = None))]
+#[allow(clippy::too_many_arguments)]
+pub fn run_mission<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    until: Option<f64>,
+    method: Option<&Bound<'py, PyAny>>,
+    seed: Option<u64>,
+    trajectories: bool,
+    threads: usize,
+    progress: Option<Py<PyAny>>,
+    adapter: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let mut s = scenario_of(scenario)?;
+    if let Some(seed) = seed {
+        s = s.with_seed(seed);
+    }
+    if let Some(u) = until {
+        if !(u.is_finite() && u > 0.0) {
+            return Err(bad_argument("until", format!("expected seconds > 0, got {u}")));
+        }
+        covey::scenario::limits::check_run_length(u, s.physics.dt_s)
+            .map_err(|e| bad_argument("until", e))?;
+    }
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    if threads == 0 || threads > 4 * cores {
+        return Err(bad_argument(
+            "threads",
+            format!("expected 1 to {} (four per core), got {threads}", 4 * cores),
+        ));
+    }
+    let mut options = RunOptions {
+        method: s.game.method,
+        threads,
+    };
+    let mut custom: Option<Arc<PyAllocator>> = None;
+    match method {
+        None => {}
+        Some(m) if m.is_callable() => {
+            let adapter = adapter.ok_or_else(|| {
+                PyTypeError::new_err("a callable method needs covey.run (the Python wrapper)")
+            })?;
+            let name = m
+                .getattr("__name__")
+                .and_then(|n| n.extract::<String>())
+                .unwrap_or_else(|_| "python".into());
+            custom = Some(Arc::new(PyAllocator {
+                func: m.clone().unbind(),
+                adapter,
+                name,
+                failure: Mutex::new(None),
+            }));
+        }
+        Some(m) => {
+            let name: String = m.extract().map_err(|_| {
+                PyTypeError::new_err("method: expected a method's name or a callable")
+            })?;
+            options.method = method_named(&name)?;
+        }
+    }
+    let mut m = Mission::new(&s, options, EventLog::discard());
+    if let Some(c) = &custom {
+        m = m.with_method(CustomMethod {
+            name: c.name.clone(),
+            allocator: Arc::clone(c) as Arc<_>,
+        });
+    }
+    let end_s = until.unwrap_or(s.mission.duration_s);
+    let interrupted: Mutex<Option<PyErr>> = Mutex::new(None);
+    let stop = AtomicBool::new(false);
+    let (interrupted_ref, stop_ref, progress_ref) = (&interrupted, &stop, &progress);
+    let on_second = move |m: &Mission| {
+        Python::attach(|py| {
+            let t = m.totals();
+            let called = match progress_ref {
+                Some(cb) => cb
+                    .call1(py, (m.time_s(), end_s, t.completed, t.collisions))
+                    .map(|_| ()),
+                None => Ok(()),
+            };
+            if let Err(e) = called.and_then(|_| py.check_signals()) {
+                if let Ok(mut i) = interrupted_ref.lock() {
+                    i.get_or_insert(e);
+                }
+                stop_ref.store(true, Ordering::Relaxed);
+            }
+        })
+    };
+    let result = py.detach(move || {
+        mission::run_in_memory(
+            m,
+            until,
+            trajectories,
+            || stop_ref.load(Ordering::Relaxed),
+            on_second,
+        )
+    });
+    if let Some(e) = interrupted.lock().ok().and_then(|mut i| i.take()) {
+        return Err(e);
+    }
+    let run = match result {
+        Ok(run) => run,
+        Err(e) => return Err(mission_error(py, e, custom.as_deref())),
+    };
+    let out = PyDict::new(py);
+    out.set_item("events_jsonl", PyBytes::new(py, &run.events_jsonl))?;
+    out.set_item("timeseries_csv", run.timeseries_csv)?;
+    out.set_item("tasks_csv", run.tasks_csv)?;
+    out.set_item("members_csv", run.members_csv)?;
+    out.set_item(
+        "trajectories_csv",
+        run.trajectories_csv
+            .map(|b| String::from_utf8_lossy(&b).into_owned()),
+    )?;
+    out.set_item("summary_json", run.summary_json)?;
+    Ok(out)
+}
+
+/// A mission error as a Python exception; a Python allocator's own exception is its cause.
+fn mission_error(py: Python<'_>, e: MissionError, custom: Option<&PyAllocator>) -> PyErr {
+    let message = format!("{e}; nothing was kept of the run");
+    let cause = custom.and_then(|c| c.take_failure());
+    if let MissionError::Game {
+        source: covey::game::GameError::Allocator { task, leader, .. },
+        ..
+    } = &e
+    {
+        let err = AllocatorError::new_err(message);
+        let v = err.value(py);
+        let _ = v.setattr("task", *task);
+        let _ = v.setattr("leader", *leader);
+        err.set_cause(py, cause);
+        return err;
+    }
+    CoveyError::new_err(message)
+}
+
+/// Plays `rounds` operation rounds with each of `methods` (names; the scenario's `game.method`
+/// when empty) and returns `rounds_csv`, `members_csv`, `credits_csv` and the summary `text`.
+#[pyfunction]
+#[pyo3(signature = (scenario, rounds = 30, methods = Vec::new()))]
+pub fn play_rounds<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    rounds: u32,
+    methods: Vec<String>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let s = scenario_of(scenario)?;
+    if rounds == 0 {
+        return Err(bad_argument("rounds", "expected at least 1 round".into()));
+    }
+    let mut ms: Vec<Method> = Vec::new();
+    for name in &methods {
+        let m = method_named(name)?;
+        if ms.contains(&m) {
+            return Err(bad_argument("compare", format!("`{name}` is given twice")));
+        }
+        ms.push(m);
+    }
+    if ms.is_empty() {
+        ms.push(s.game.method);
+    }
+    let result = py
+        .detach(|| covey::rounds::run(&s, rounds, &ms))
+        .map_err(|e| CoveyError::new_err(e.to_string()))?;
+    let out = PyDict::new(py);
+    out.set_item("rounds_csv", result.rounds_csv())?;
+    out.set_item("members_csv", result.members_csv())?;
+    out.set_item("credits_csv", result.credits_csv())?;
+    out.set_item("text", result.summary_text(&s, rounds, &ms))?;
+    Ok(out)
+}
