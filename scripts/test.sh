@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Runs every covey test: unit tests, integration tests, property tests, the renderer's GPU and
-# window snapshot tests, and a smoke run of each benchmark target (criterion runs every benchmark
-# once in test mode).
+# window snapshot tests, a smoke run of each benchmark target (criterion runs every benchmark
+# once in test mode), then the Python package's tests (scripts/test-python.sh: the wheel built
+# into a virtual environment, pytest). COVEY_SKIP_PYTHON_TESTS=1 skips those explicitly.
 #
 # It installs what the tests need when it is missing: the GPU tests need a Vulkan driver (Debian's
 # mesa-vulkan-drivers: the lavapipe software rasteriser, no GPU needed) and the window test needs
@@ -34,3 +35,9 @@ if [ "${COVEY_SKIP_GPU_TESTS:-}" != "1" ]; then
 fi
 
 cargo test --locked --all-targets "$@"
+
+if [ "${COVEY_SKIP_PYTHON_TESTS:-}" = "1" ]; then
+  echo "scripts/test.sh: COVEY_SKIP_PYTHON_TESTS=1: the Python tests are skipped on request" >&2
+else
+  bash scripts/test-python.sh
+fi

@@ -13,6 +13,7 @@ allocation method as a Python function, and a PettingZoo environment (`covey.env
 from __future__ import annotations
 
 import json
+import os
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 from . import _frames
@@ -49,6 +50,17 @@ __all__ = [
 ]
 
 Method = Union[str, Allocator, None]
+
+
+def _scenario(scenario: Union[Scenario, str, "os.PathLike[str]"]) -> Scenario:
+    """A Scenario, or a path to one (`"paper"`: the embedded paper scenario)."""
+    if isinstance(scenario, Scenario):
+        return scenario
+    if isinstance(scenario, str) and scenario == "paper":
+        return Scenario.paper()
+    if isinstance(scenario, (str, os.PathLike)):
+        return Scenario.load(scenario)
+    raise TypeError(f"expected a covey.Scenario or a path to one, got {type(scenario).__name__}")
 
 
 def methods() -> List[str]:
@@ -171,7 +183,7 @@ class MissionResult:
 
 
 def run(
-    scenario: Scenario,
+    scenario: Union[Scenario, str, "os.PathLike[str]"],
     until: Optional[float] = None,
     method: Method = None,
     seed: Optional[int] = None,
@@ -180,7 +192,8 @@ def run(
     progress: Optional[bool] = None,
     frames: Optional[str] = None,
 ) -> MissionResult:
-    """Flies `scenario` as a physics mission, as `covey run` does, and returns its outputs.
+    """Flies `scenario` (a Scenario, a path, or `"paper"`) as a physics mission, as `covey run`
+    does, and returns its outputs.
 
     `until` stops at that sim time (default: `mission.duration_s`); `method` is a method's name
     (`covey.methods()`), None for the scenario's `game.method`, or your own allocator
@@ -193,6 +206,7 @@ def run(
     is kept.
     """
     _frames.backend(frames)
+    scenario = _scenario(scenario)
     bar = _Progress(progress, f"covey run {scenario.name}")
     try:
         raw = _native.run_mission(
@@ -239,7 +253,7 @@ class RoundsResult:
 
 
 def rounds(
-    scenario: Scenario,
+    scenario: Union[Scenario, str, "os.PathLike[str]"],
     rounds: int = 30,
     method: Optional[str] = None,
     compare: Optional[Sequence[str]] = None,
@@ -251,6 +265,7 @@ def rounds(
     each with its own credits over the same draws.
     """
     _frames.backend(frames)
+    scenario = _scenario(scenario)
     names: List[str] = []
     if method is not None:
         if callable(method):
@@ -273,7 +288,7 @@ def beamform(problem: Dict[str, Any]) -> Dict[str, Any]:
 
 
 def render(
-    scenario: Scenario,
+    scenario: Union[Scenario, str, "os.PathLike[str]"],
     at: float,
     size: tuple = (960, 540),
     method: Optional[str] = None,
@@ -287,6 +302,7 @@ def render(
         import numpy as np
     except ImportError:
         raise ImportError("covey.render returns a NumPy array: pip install numpy") from None
+    scenario = _scenario(scenario)
     w, h = size
     px, w, h = _native.render_rgba(scenario, at, width=w, height=h, method=method, camera=camera)
     return np.frombuffer(px, dtype=np.uint8).reshape(h, w, 4).copy()

@@ -93,8 +93,10 @@ impl Allocator for PyAllocator {
             let leader = uav_tuple(ctx, 0);
             let bidders: Vec<UavTuple> = (1..ctx.len()).map(|i| uav_tuple(ctx, i)).collect();
             let called = Py::new(py, oracle).and_then(|o| {
-                self.adapter
-                    .call1(py, (self.func.clone_ref(py), names, leader, task, bidders, o))
+                self.adapter.call1(
+                    py,
+                    (self.func.clone_ref(py), names, leader, task, bidders, o),
+                )
             });
             alive.set(false);
             let ids: Vec<UavId> = match called.and_then(|r| r.extract::<Vec<UavId>>(py)) {
@@ -115,7 +117,11 @@ pub struct TaskOracle {
 }
 
 impl TaskOracle {
-    fn with<R>(&self, ids: Vec<UavId>, f: impl FnOnce(&TaskContext<'_>, &[usize]) -> PyResult<R>) -> PyResult<R> {
+    fn with<R>(
+        &self,
+        ids: Vec<UavId>,
+        f: impl FnOnce(&TaskContext<'_>, &[usize]) -> PyResult<R>,
+    ) -> PyResult<R> {
         if !self.alive.get() {
             return Err(PyRuntimeError::new_err(
                 "this covey.Task can only be asked during the allocator call it was given to",

@@ -78,7 +78,13 @@ impl PyEpisode {
         for (u, ps) in &o.proposals {
             let l = PyList::empty(py);
             for p in ps {
-                l.append((p.task, p.leader, p.requirement.clone(), p.distance_m, p.travel_s))?;
+                l.append((
+                    p.task,
+                    p.leader,
+                    p.requirement.clone(),
+                    p.distance_m,
+                    p.travel_s,
+                ))?;
             }
             proposals.set_item(*u, l)?;
         }
@@ -160,4 +166,3 @@ impl PyEpisode {
             .collect()
     }
 }
-

@@ -40,7 +40,10 @@ mod imp {
     ) -> PyResult<(Bound<'py, PyBytes>, u32, u32)> {
         let s = scenario_of(scenario)?;
         if !(at.is_finite() && at >= 0.0) {
-            return Err(bad_argument("at", format!("expected a time ≥ 0 seconds, got {at}")));
+            return Err(bad_argument(
+                "at",
+                format!("expected a time ≥ 0 seconds, got {at}"),
+            ));
         }
         let preset: CameraPreset = camera
             .parse()

@@ -18,7 +18,10 @@ pub fn method_named(name: &str) -> PyResult<Method> {
         let names: Vec<&str> = Method::ALL.iter().map(|m| m.name()).collect();
         bad_argument(
             "method",
-            format!("unknown method `{name}`; expected one of {}", names.join(", ")),
+            format!(
+                "unknown method `{name}`; expected one of {}",
+                names.join(", ")
+            ),
         )
     })
 }
@@ -48,7 +51,10 @@ pub fn run_mission<'py>(
     }
     if let Some(u) = until {
         if !(u.is_finite() && u > 0.0) {
-            return Err(bad_argument("until", format!("expected seconds > 0, got {u}")));
+            return Err(bad_argument(
+                "until",
+                format!("expected seconds > 0, got {u}"),
+            ));
         }
         covey::scenario::limits::check_run_length(u, s.physics.dt_s)
             .map_err(|e| bad_argument("until", e))?;

@@ -104,7 +104,11 @@ impl PyScenario {
     /// The resource types' names, in order.
     #[getter]
     fn resources(&self) -> Vec<String> {
-        self.inner.resources.iter().map(|r| r.name.clone()).collect()
+        self.inner
+            .resources
+            .iter()
+            .map(|r| r.name.clone())
+            .collect()
     }
 
     /// `mission.duration_s`.
@@ -140,7 +144,9 @@ impl PyScenario {
 /// A Python value as a TOML value: bool, int, float, str, and lists or dicts of them.
 fn toml_value(v: &Bound<'_, PyAny>) -> Result<toml::Value, String> {
     if v.is_instance_of::<PyBool>() {
-        return Ok(toml::Value::Boolean(v.extract::<bool>().map_err(|e| e.to_string())?));
+        return Ok(toml::Value::Boolean(
+            v.extract::<bool>().map_err(|e| e.to_string())?,
+        ));
     }
     if v.is_instance_of::<PyInt>() {
         return v
@@ -149,10 +155,14 @@ fn toml_value(v: &Bound<'_, PyAny>) -> Result<toml::Value, String> {
             .map_err(|_| "an integer within ±2^63".to_string());
     }
     if v.is_instance_of::<PyFloat>() {
-        return Ok(toml::Value::Float(v.extract::<f64>().map_err(|e| e.to_string())?));
+        return Ok(toml::Value::Float(
+            v.extract::<f64>().map_err(|e| e.to_string())?,
+        ));
     }
     if v.is_instance_of::<PyString>() {
-        return Ok(toml::Value::String(v.extract::<String>().map_err(|e| e.to_string())?));
+        return Ok(toml::Value::String(
+            v.extract::<String>().map_err(|e| e.to_string())?,
+        ));
     }
     if v.is_instance_of::<PyList>() || v.is_instance_of::<PyTuple>() {
         let items: Vec<Bound<'_, PyAny>> = v
@@ -169,7 +179,9 @@ fn toml_value(v: &Bound<'_, PyAny>) -> Result<toml::Value, String> {
     if let Ok(d) = v.cast::<PyDict>() {
         let mut t = toml::Table::new();
         for (k, val) in d.iter() {
-            let key: String = k.extract().map_err(|_| "dict keys must be str".to_string())?;
+            let key: String = k
+                .extract()
+                .map_err(|_| "dict keys must be str".to_string())?;
             t.insert(key, toml_value(&val)?);
         }
         return Ok(toml::Value::Table(t));

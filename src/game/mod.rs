@@ -40,8 +40,8 @@ pub use merge_split::{merge_split, merge_split_with, MergeSplit};
 pub use merge_split_plus::{merge_split_plus, MergeSplitPlus};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
 pub use negotiation::{
-    bidders_for, form_coalitions, form_coalitions_by, Alone, Answer, Coalition, FilterReason, Filtered, Formation,
-    FormationStep, Handover, NegotiationEvent, Request,
+    bidders_for, form_coalitions, form_coalitions_by, Alone, Answer, Coalition, FilterReason,
+    Filtered, Formation, FormationStep, Handover, NegotiationEvent, Request,
 };
 pub use pruning::Scan;
 pub use settings::{CreditOnShortfall, GameSettings, TrustMode};

@@ -186,7 +186,10 @@ pub fn run_in_memory(
     let _ = mission.log.finish();
     let _ = mission.trajectories.finish();
     drop(std::mem::replace(&mut mission.log, EventLog::discard()));
-    drop(std::mem::replace(&mut mission.trajectories, super::TrajectoryLog::off()));
+    drop(std::mem::replace(
+        &mut mission.trajectories,
+        super::TrajectoryLog::off(),
+    ));
     let summary = mission.summary();
     let summary_json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
     Ok(MemoryRun {

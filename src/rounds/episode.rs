@@ -11,10 +11,10 @@
 //! could, a step is exactly a round of [`super::run`].
 
 use super::{play_round_declining, problem_of, starting_standings, RoundCoalition};
+use crate::game::Channels;
 use crate::game::{bidders_for, GameError, Method};
 use crate::model::{Standing, Task, TaskId, Uav, UavId};
 use crate::scenario::Scenario;
-use crate::game::Channels;
 use std::collections::{BTreeMap, BTreeSet};
 
 /// What a follower is rewarded with after a round.
@@ -176,7 +176,12 @@ impl Episode {
                 let Some(task) = played.tasks.iter().find(|t| t.id == c.coalition.task) else {
                     continue;
                 };
-                for &m in c.coalition.members.iter().filter(|&&m| m != c.coalition.leader) {
+                for &m in c
+                    .coalition
+                    .members
+                    .iter()
+                    .filter(|&&m| m != c.coalition.leader)
+                {
                     if let Some(u) = played.uavs.iter().find(|u| u.id == m) {
                         let travel_s = u.position.distance(task.position) / u.speed_mps;
                         *rewards.entry(m).or_default() -= alpha4 * travel_s;
@@ -241,15 +246,17 @@ mod tests {
         let s = resolve("paper").unwrap();
         let reference = super::super::run(&s, 1, &[Method::MergeSplit]).unwrap();
         let mut standings = starting_standings(&s);
-        let played =
-            play_round_declining(&s, 1, Method::MergeSplit, &[], &mut standings).unwrap();
+        let played = play_round_declining(&s, 1, Method::MergeSplit, &[], &mut standings).unwrap();
         let members = |cs: &[RoundCoalition]| -> Vec<Vec<UavId>> {
             cs.iter().map(|c| c.coalition.members.clone()).collect()
         };
         assert_eq!(members(&played.coalitions), members(&reference.coalitions));
         let mut e = Episode::new(&s, Method::MergeSplit, 3, Reward::Utility);
         let none = e.clone().step(&BTreeMap::new()).unwrap();
-        assert!(none.coalitions.iter().all(|c| c.coalition.members.len() == 1));
+        assert!(none
+            .coalitions
+            .iter()
+            .all(|c| c.coalition.members.len() == 1));
         let mut twin = e.clone();
         for round in 1..=3 {
             let answers: BTreeMap<UavId, TaskId> = e

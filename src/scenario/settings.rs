@@ -44,7 +44,10 @@ impl Scenario {
 
     /// This scenario with each `(key, value)` set, validated and built again: an unknown key, a
     /// wrong type or a value out of range is an error naming the key.
-    pub fn with_settings(&self, settings: &[(String, toml::Value)]) -> Result<Scenario, ScenarioError> {
+    pub fn with_settings(
+        &self,
+        settings: &[(String, toml::Value)],
+    ) -> Result<Scenario, ScenarioError> {
         let origin = format!("{} with settings", self.name);
         let invalid = |field: &str, message: String| ScenarioError::Invalid {
             file: origin.clone(),

@@ -1,0 +1,87 @@
+"""Your own allocation method: `closest` written in Python is covey's `closest`, bit for bit;
+a failing allocator stops the run with its traceback, the task and the leader."""
+
+import traceback
+
+import pytest
+
+import covey
+
+
+def closest(leader, task, bidders):
+    """covey's `closest`: nearest bidders first (ties by id) until the task is covered."""
+    chosen = [leader.id, *task.fixed]
+    for b in sorted(bidders, key=lambda b: (b.distance_m, b.id)):
+        if task.covers(chosen):
+            break
+        if b.id not in chosen:
+            chosen.append(b.id)
+    return chosen
+
+
+def test_closest_in_python_is_closest(root):
+    for s in [covey.Scenario.paper(), covey.Scenario.load(root / "scenarios" / "small-mixed.toml")]:
+        mine = covey.run(s, method=closest, until=120.0, progress=False)
+        theirs = covey.run(s, method="closest", until=120.0, progress=False)
+        assert mine.summary["method"] == "closest"
+        assert mine.events_jsonl() == theirs.events_jsonl(), s.name
+        assert mine.files["tasks.csv"] == theirs.files["tasks.csv"]
+
+
+def test_the_allocator_sees_plain_dataclasses():
+    seen = []
+
+    def spy(leader, task, bidders):
+        seen.append((leader, task, bidders))
+        assert task.leader == leader.id
+        ids = [b.id for b in bidders]
+        v = task.value(ids)
+        assert v.snr == pytest.approx(task.snr(ids))
+        assert v.feasible <= task.covers(ids)
+        assert set(v.terms) == {"credit", "snr", "resources", "deadline", "collision"}
+        return ids
+
+    covey.run(covey.Scenario.paper(), method=spy, until=30.0, progress=False)
+    leader, task, bidders = seen[0]
+    assert isinstance(leader, covey.Uav) and isinstance(task, covey.Task)
+    assert set(leader.resources) == set(covey.Scenario.paper().resources)
+    assert set(task.requirement) == set(leader.resources)
+    assert all(b.distance_m > 0 for b in bidders) and len(leader.position) == 3
+    with pytest.raises(RuntimeError, match="during the allocator call"):
+        task.snr([])
+
+
+def test_a_raising_allocator_shows_its_traceback_task_and_leader():
+    def fails_on_second(leader, task, bidders):
+        if task.id == 2:
+            raise ZeroDivisionError("my bug")
+        return [b.id for b in bidders]
+
+    with pytest.raises(covey.AllocatorError) as e:
+        covey.run(covey.Scenario.paper(), method=fails_on_second, progress=False)
+    err = e.value
+    assert err.task == 2 and err.leader > 0
+    assert f"task 2 (leader {err.leader})" in str(err)
+    assert "nothing was kept" in str(err)
+    assert isinstance(err.__cause__, ZeroDivisionError)
+    shown = "".join(traceback.format_exception(err))
+    assert "fails_on_second" in shown and "my bug" in shown
+
+
+def test_ids_that_did_not_bid_are_named():
+    with pytest.raises(covey.AllocatorError, match=r"UAV\(s\) 99 that did not bid"):
+        covey.run(covey.Scenario.paper(), method=lambda l, t, b: [99], progress=False)
+
+
+def test_a_wrong_return_type_is_an_error():
+    with pytest.raises(covey.AllocatorError) as e:
+        covey.run(covey.Scenario.paper(), method=lambda l, t, b: "1,2", progress=False)
+    assert isinstance(e.value.__cause__, TypeError)
+
+
+def test_the_leader_is_added_when_absent():
+    r = covey.run(covey.Scenario.paper(), method=lambda l, t, b: [], until=30.0, progress=False)
+    formations = r.events[lambda d: d["kind"] == "formation"]
+    proposals = r.events[lambda d: d["kind"] == "proposal"]
+    assert len(formations) == len(proposals) > 0
+    assert [m for m in formations["members"]] == [[l] for l in proposals["leader"]]

@@ -1,0 +1,95 @@
+"""Missions from Python: the CLI's bytes, typed DataFrames, determinism, bad arguments."""
+
+import json
+
+import pandas as pd
+import pytest
+
+import covey
+
+
+def test_events_jsonl_is_the_clis_byte_for_byte(cli_paper_run):
+    r = covey.run(covey.Scenario.paper(), progress=False)
+    assert r.events_jsonl() == (cli_paper_run / "events.jsonl").read_bytes()
+    for name, data in r.files.items():
+        assert data == (cli_paper_run / name).read_bytes(), name
+
+
+def test_tables_have_one_dtype_per_column():
+    r = covey.run(covey.Scenario.paper(), progress=False, trajectories=True)
+    tasks = r.tasks
+    assert isinstance(tasks, pd.DataFrame) and len(tasks) == r.summary["completed"] + r.summary["failed"]
+    assert tasks["task"].dtype == "int64"
+    assert tasks["executed_s"].dtype == "float64"
+    assert tasks["completed"].dtype == "bool"
+    assert all(isinstance(m, list) for m in tasks["members"])
+    ts = r.timeseries
+    assert ts["t_s"].dtype == "float64" and ts["searching"].dtype == "int64"
+    assert ts["t_s"].is_monotonic_increasing
+    ev = r.events
+    assert list(ev.columns[:2]) == ["t", "kind"]
+    assert ev["t"].dtype == "float64"
+    assert str(ev["task"].dtype) == "Int64"  # missing on some kinds: nullable
+    assert ev["kind"].iloc[-1] == "end"
+    assert len(ev) == len(r.events_jsonl().splitlines())
+    tr = r.trajectories
+    assert set(tr["uav"]) == set(range(1, 9))
+    cr = r.credits
+    assert list(cr["uav"]) == list(range(1, 9))
+    assert cr["selfish"].dtype == "bool" and cr["selfish"].sum() == len(r.summary["selfish"])
+    assert dict(zip(cr["uav"], cr["credit"])) == {u: c for u, c in r.summary["final_credits"]}
+
+
+def test_dict_frames_need_no_dataframe_library():
+    r = covey.run(covey.Scenario.paper(), until=20.0, progress=False, frames="dict")
+    ts = r.timeseries
+    assert isinstance(ts, dict) and ts["t_s"][0] > 0
+    with pytest.raises(ValueError):
+        covey.run(covey.Scenario.paper(), until=1.0, frames="arrow")
+
+
+def test_same_scenario_and_seed_give_the_same_bytes():
+    s = covey.Scenario.paper()
+    a = covey.run(s, until=60.0, seed=11, progress=False)
+    b = covey.run(s, until=60.0, seed=11, progress=False)
+    c = covey.run(s, until=60.0, seed=12, progress=False)
+    assert a.events_jsonl() == b.events_jsonl()
+    assert a.events_jsonl() != c.events_jsonl()
+    assert a.summary["seed"] == 11 and a.summary["sim_time_s"] == pytest.approx(60.0, abs=0.01)
+
+
+def test_a_named_method_and_threads():
+    s = covey.Scenario.paper()
+    one = covey.run(s, until=60.0, method="closest", progress=False)
+    assert one.summary["method"] == "closest"
+    three = covey.run(s, until=60.0, method="closest", threads=3, progress=False)
+    assert one.events_jsonl() == three.events_jsonl()
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        ({"until": -1.0}, "until"),
+        ({"until": float("nan")}, "until"),
+        ({"threads": 0}, "threads"),
+        ({"method": "nearest"}, "method"),
+    ],
+)
+def test_bad_arguments_name_the_argument(kwargs, field):
+    with pytest.raises(covey.InputError) as e:
+        covey.run(covey.Scenario.paper(), progress=False, **kwargs)
+    assert e.value.field == field
+    assert isinstance(e.value, ValueError)
+
+
+def test_summary_is_summary_json():
+    r = covey.run(covey.Scenario.paper(), until=30.0, progress=False)
+    assert r.summary == json.loads(r.files["summary.json"])
+    assert "completed=" in repr(r)
+
+
+def test_progress_bar_runs_with_tqdm(capsys):
+    # progress=True without tqdm raises ImportError (tqdm is in the test requirements).
+    r = covey.run(covey.Scenario.paper(), until=5.0, progress=True)
+    assert r.summary["sim_time_s"] == pytest.approx(5.0, abs=0.01)
+    assert "sim-s" in capsys.readouterr().err

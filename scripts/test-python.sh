@@ -1,0 +1,52 @@
+#!/usr/bin/env bash
+# Builds the Python package (python/, PyO3 + maturin) into a virtual environment and runs its
+# pytest suite (python/tests) against the `covey` binary that `cargo test` built. Called by
+# scripts/test.sh after `cargo test`; COVEY_SKIP_PYTHON_TESTS=1 skips it there, explicitly.
+#
+# Needs CPython >= 3.10 with venv and pip. As root on Debian it apt-get installs python3-venv when
+# venv is missing; otherwise it stops saying what to install. The environment lives in
+# target/python-venv and is reused; the wheel is built in the dev profile (dependencies optimised,
+# as for the tests), sharing target/ with cargo.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+python=""
+for p in python3 python3.13 python3.12 python3.11 python3.10 python; do
+  if command -v "$p" >/dev/null 2>&1 &&
+     "$p" -c 'import sys; sys.exit(0 if sys.version_info >= (3, 10) else 1)' 2>/dev/null; then
+    python="$p"
+    break
+  fi
+done
+if [ -z "$python" ]; then
+  echo "scripts/test-python.sh: the Python tests need CPython >= 3.10 with venv and pip:" >&2
+  echo "  sudo apt-get install -y python3 python3-venv python3-pip" >&2
+  echo "  (or run scripts/test.sh with COVEY_SKIP_PYTHON_TESTS=1 to skip them explicitly)" >&2
+  exit 1
+fi
+if ! "$python" -c 'import venv, ensurepip' >/dev/null 2>&1; then
+  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
+    echo "scripts/test-python.sh: installing python3-venv" >&2
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv >/dev/null
+  else
+    echo "scripts/test-python.sh: $python has no venv/ensurepip: sudo apt-get install -y python3-venv" >&2
+    exit 1
+  fi
+fi
+
+venv=target/python-venv
+if [ ! -x "$venv/bin/python" ]; then
+  "$python" -m venv "$venv"
+fi
+export PATH="$PWD/$venv/bin:$PATH"
+python -m pip install -q --disable-pip-version-check -r python/requirements-test.txt
+
+bin=target/debug/covey
+[ -x "$bin" ] || cargo build --locked --bin covey
+echo "scripts/test-python.sh: building the wheel (maturin, dev profile)" >&2
+MATURIN_PEP517_ARGS="--profile dev --locked" \
+  python -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps \
+  --force-reinstall ./python
+# From the repository root, so `import covey` is the installed package, not python/covey.
+COVEY_BIN="$PWD/$bin" python -m pytest -q -p no:cacheprovider python/tests

@@ -1,0 +1,125 @@
+//! A formation method from outside covey (what the Python package's `covey.run(..., method=f)`
+//! plugs in): a `CustomMethod` flies a mission exactly as the built-in method it reimplements,
+//! ids are checked, and the in-memory run is byte for byte the run folder.
+
+use covey::game::{
+    formed_from_ids, Allocator, CustomMethod, Formed, GameError, Method, TaskContext,
+};
+use covey::mission::{self, EventLog, Mission, RunOptions, RunOutput};
+use covey::model::UavId;
+use covey::scenario::provenance::{Invocation, RunRecord};
+use std::sync::Arc;
+
+/// `closest` written against the allocator interface by ids, as a Python user writes it.
+struct ClosestById;
+
+impl Allocator for ClosestById {
+    fn allocate(&self, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
+        let mut chosen: Vec<usize> = std::iter::once(0).chain(fixed.iter().copied()).collect();
+        let mut order: Vec<usize> = (1..ctx.len()).collect();
+        order.sort_by(|&a, &b| {
+            let (p, q) = (&ctx.candidates[a], &ctx.candidates[b]);
+            p.distance_m.total_cmp(&q.distance_m).then(p.id.cmp(&q.id))
+        });
+        for i in order {
+            let mut sorted = chosen.clone();
+            sorted.sort_unstable();
+            if ctx.covers(&sorted) {
+                break;
+            }
+            if !chosen.contains(&i) {
+                chosen.push(i);
+            }
+        }
+        let ids: Vec<UavId> = chosen.iter().map(|&i| ctx.candidates[i].id).collect();
+        formed_from_ids(ctx, fixed, &ids, "closest")
+    }
+}
+
+/// Returns a UAV that is not a candidate.
+struct Stranger;
+
+impl Allocator for Stranger {
+    fn allocate(&self, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
+        formed_from_ids(ctx, fixed, &[999], "stranger")
+    }
+}
+
+fn paper() -> covey::scenario::Scenario {
+    covey::scenario::resolve("paper").unwrap()
+}
+
+fn in_memory(m: Mission, until: f64) -> mission::MemoryRun {
+    mission::run_in_memory(m, Some(until), true, || false, |_| {}).unwrap()
+}
+
+#[test]
+fn a_custom_method_flies_as_the_method_it_reimplements() {
+    let s = paper();
+    let options = RunOptions {
+        method: Method::Closest,
+        threads: 1,
+    };
+    let builtin = in_memory(Mission::new(&s, options, EventLog::discard()), 200.0);
+    let custom =
+        Mission::new(&s, RunOptions::default(), EventLog::discard()).with_method(CustomMethod {
+            name: "closest".into(),
+            allocator: Arc::new(ClosestById),
+        });
+    assert_eq!(custom.method_name(), "closest");
+    let custom = in_memory(custom, 200.0);
+    assert!(builtin.summary.completed + builtin.summary.failed > 0);
+    assert_eq!(custom.events_jsonl, builtin.events_jsonl);
+    assert_eq!(custom.tasks_csv, builtin.tasks_csv);
+    assert_eq!(custom.summary_json, builtin.summary_json);
+}
+
+#[test]
+fn ids_that_did_not_bid_are_an_error_naming_them() {
+    let s = paper();
+    let m =
+        Mission::new(&s, RunOptions::default(), EventLog::discard()).with_method(CustomMethod {
+            name: "stranger".into(),
+            allocator: Arc::new(Stranger),
+        });
+    let e = mission::run_in_memory(m, Some(100.0), false, || false, |_| {}).unwrap_err();
+    let text = e.to_string();
+    assert!(
+        text.contains("the allocator `stranger` failed on task"),
+        "{text}"
+    );
+    assert!(text.contains("UAV(s) 999 that did not bid"), "{text}");
+}
+
+#[test]
+fn the_in_memory_run_is_the_run_folder() {
+    let s = paper();
+    let dir = tempfile::tempdir().unwrap();
+    let record = RunRecord::new(
+        &s,
+        Method::MergeSplit,
+        Invocation::Run {
+            until_s: Some(120.0),
+            trajectories: true,
+        },
+        vec!["covey".into()],
+    );
+    let out = RunOutput {
+        dir: dir.path(),
+        record: &record,
+        trajectories: true,
+        show_progress: false,
+    };
+    mission::run_to_dir(&s, RunOptions::default(), Some(120.0), out, || false).unwrap();
+    let mem = in_memory(
+        Mission::new(&s, RunOptions::default(), EventLog::discard()),
+        120.0,
+    );
+    let read = |n: &str| std::fs::read(dir.path().join(n)).unwrap();
+    assert_eq!(mem.events_jsonl, read("events.jsonl"));
+    assert_eq!(mem.timeseries_csv.as_bytes(), read("timeseries.csv"));
+    assert_eq!(mem.tasks_csv.as_bytes(), read("tasks.csv"));
+    assert_eq!(mem.members_csv.as_bytes(), read("members.csv"));
+    assert_eq!(mem.summary_json.as_bytes(), read("summary.json"));
+    assert_eq!(mem.trajectories_csv.unwrap(), read("trajectories.csv"));
+}
