@@ -2,7 +2,9 @@
 # Runs every covey test: unit tests, integration tests, property tests, the renderer's GPU and
 # window snapshot tests, a smoke run of each benchmark target (criterion runs every benchmark
 # once in test mode), then the Python package's tests (scripts/test-python.sh: the wheel built
-# into a virtual environment, pytest). COVEY_SKIP_PYTHON_TESTS=1 skips those explicitly.
+# into a virtual environment, pytest), then examples/slurm/ on a one-node Slurm cluster
+# (scripts/test-slurm.sh). COVEY_SKIP_PYTHON_TESTS=1 and COVEY_SKIP_SLURM_TESTS=1 skip those
+# explicitly.
 #
 # It installs what the tests need when it is missing: the GPU tests need a Vulkan driver (Debian's
 # mesa-vulkan-drivers: the lavapipe software rasteriser, no GPU needed) and the window test needs
@@ -40,4 +42,10 @@ if [ "${COVEY_SKIP_PYTHON_TESTS:-}" = "1" ]; then
   echo "scripts/test.sh: COVEY_SKIP_PYTHON_TESTS=1: the Python tests are skipped on request" >&2
 else
   bash scripts/test-python.sh
+fi
+
+if [ "${COVEY_SKIP_SLURM_TESTS:-}" = "1" ]; then
+  echo "scripts/test.sh: COVEY_SKIP_SLURM_TESTS=1: the Slurm test is skipped on request" >&2
+else
+  bash scripts/test-slurm.sh
 fi

@@ -85,14 +85,16 @@ fn three_shards_merged_equal_the_unsharded_run_byte_for_byte() {
     study::merge(&inputs, merged.path(), &ExecOptions::default()).unwrap();
     same(&files(merged.path()), &whole);
 
-    // A missing shard is an error naming the missing run.
+    // A missing shard is an error naming the missing runs and the shard they belong to.
     let e = study::merge(
         &inputs[..2],
         &shards.path().join("partial"),
         &ExecOptions::default(),
     )
     .unwrap_err();
-    assert!(e.to_string().contains("in none of the shards"), "{e}");
+    let text = e.to_string();
+    assert!(text.contains("in none of the shards"), "{text}");
+    assert!(text.contains("shard(s) 3 (missing) of 3 not done"), "{text}");
 }
 
 #[test]

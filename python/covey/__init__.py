@@ -130,8 +130,16 @@ class MissionResult:
 
     @property
     def events(self) -> Any:
-        """`events.jsonl` as a table: one row per event, `t` and `kind` first."""
+        """`events.jsonl` as a table: one row per event, `t` and `kind` first, None where an event
+        has no such field. A field that two kinds use differently (`completed` is a bool in
+        `execution`, a count in `end`) is a column of Python objects; `events_of(kind)` has one
+        type per column."""
         return _frames.frame(_frames.jsonl_columns(self._raw["events_jsonl"]), self._frames)
+
+    def events_of(self, kind: str) -> Any:
+        """The events of one kind (`formation`, `execution`, `collision`, …; docs/events.schema.json)
+        with only that kind's columns, each of one type."""
+        return _frames.frame(_frames.jsonl_columns(self._raw["events_jsonl"], kind), self._frames)
 
     @property
     def timeseries(self) -> Any:

@@ -78,9 +78,12 @@ def csv_columns(text: str) -> Columns:
     return {h: _unify(v) for h, v in cols.items()}
 
 
-def jsonl_columns(data: bytes) -> Columns:
-    """JSON Lines records as columns (keys in first-seen order; None where a record lacks one)."""
+def jsonl_columns(data: bytes, kind: Optional[str] = None) -> Columns:
+    """JSON Lines records (only those of `kind`, if given) as columns: keys in first-seen order,
+    None where a record lacks one."""
     records = [json.loads(line) for line in data.splitlines() if line.strip()]
+    if kind is not None:
+        records = [r for r in records if r.get("kind") == kind]
     keys: Dict[str, None] = {}
     for r in records:
         for k in r:
@@ -98,6 +101,11 @@ def _kind(values: List[Any]) -> str:
         return "float"
     if kinds == {str}:
         return "str"
+    if kinds == {list}:
+        inner = {type(x) for v in values if v is not None for x in v}
+        # Lists of numbers (ids, positions); lists of records (a credit update's members) and
+        # lists mixing shapes across event kinds stay Python objects.
+        return "list" if inner <= {int, float} else "object"
     if not kinds:
         return "empty"
     return "object"
@@ -117,7 +125,8 @@ def frame(cols: Columns, name: Optional[str]) -> Any:
             missing = any(x is None for x in v)
             if kind == "int":
                 data[k] = pd.array(v, dtype="Int64") if missing else pd.array(v, dtype="int64")
-            elif kind == "float":
+            elif kind in ("float", "empty"):
+                # A column with no values at all is a numeric one left empty (no impacts).
                 data[k] = pd.array([float("nan") if x is None else x for x in v], dtype="float64")
             elif kind == "bool":
                 data[k] = pd.array(v, dtype="boolean") if missing else pd.array(v, dtype="bool")
@@ -127,4 +136,14 @@ def frame(cols: Columns, name: Optional[str]) -> Any:
         return pd.DataFrame(data)
     import polars as pl
 
-    return pl.DataFrame(cols, strict=False)
+    dtypes = {"int": pl.Int64, "float": pl.Float64, "empty": pl.Float64, "bool": pl.Boolean, "str": pl.Utf8}
+    series = []
+    for k, v in cols.items():
+        kind = _kind(v)
+        if kind in dtypes:
+            series.append(pl.Series(k, v, dtype=dtypes[kind]))
+        elif kind == "list":
+            series.append(pl.Series(k, v, strict=False))
+        else:
+            series.append(pl.Series(k, v, dtype=pl.Object))
+    return pl.DataFrame(series)

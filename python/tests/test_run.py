@@ -93,3 +93,30 @@ def test_progress_bar_runs_with_tqdm(capsys):
     r = covey.run(covey.Scenario.paper(), until=5.0, progress=True)
     assert r.summary["sim_time_s"] == pytest.approx(5.0, abs=0.01)
     assert "sim-s" in capsys.readouterr().err
+
+
+def test_polars_frames_have_the_same_columns_typed():
+    import polars as pl
+
+    r = covey.run(covey.Scenario.paper(), until=120.0, progress=False, frames="polars")
+    tasks = r.tasks
+    assert isinstance(tasks, pl.DataFrame)
+    assert tasks.schema["task"] == pl.Int64 and tasks.schema["completed"] == pl.Boolean
+    assert tasks.schema["members"] == pl.List(pl.Int64)
+    assert tasks.schema["mean_impact_speed_mps"] == pl.Float64  # empty: no impacts
+    ev = r.events
+    assert ev.schema["t"] == pl.Float64 and ev.schema["task"] == pl.Int64
+    assert ev.schema["position"] == pl.List(pl.Float64)
+    pandas_tasks = covey.run(covey.Scenario.paper(), until=120.0, progress=False).tasks
+    assert tasks.columns == list(pandas_tasks.columns)
+    assert tasks["executed_s"].to_list() == pandas_tasks["executed_s"].tolist()
+
+
+def test_events_of_one_kind_have_one_type_per_column():
+    r = covey.run(covey.Scenario.paper(), progress=False)
+    ex = r.events_of("execution")
+    assert len(ex) == r.summary["completed"] + r.summary["failed"]
+    assert ex["completed"].dtype == "bool"
+    assert all(isinstance(m, list) for m in ex["members"])
+    end = r.events_of("end")
+    assert len(end) == 1 and end["completed"].dtype == "int64"

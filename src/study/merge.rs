@@ -131,6 +131,64 @@ impl Lines {
     }
 }
 
+/// `(k, n)` of a file named `shard-k-of-n.jsonl`.
+fn shard_of(f: &Path) -> Option<(usize, usize)> {
+    let name = f.file_name()?.to_str()?;
+    let (k, n) = name.strip_prefix("shard-")?.strip_suffix(".jsonl")?.split_once("-of-")?;
+    Some((k.parse().ok()?, n.parse().ok()?))
+}
+
+/// Why a merge cannot finish: the runs no shard holds and, where the shard files agree on how
+/// many slices there are, the slices those runs belong to (`--shard k/n` runs `i % n == k − 1`),
+/// each said to be missing or incomplete.
+fn missing_message(missing: &[usize], total: usize, files: &[PathBuf]) -> String {
+    let list = |v: &[usize]| {
+        let shown: Vec<String> = v.iter().take(10).map(|i| i.to_string()).collect();
+        let more = v.len().saturating_sub(10);
+        if more > 0 {
+            format!("{} and {more} more", shown.join(", "))
+        } else {
+            shown.join(", ")
+        }
+    };
+    let runs = if missing.len() == 1 {
+        format!("run {} of {total} is in none of the shards", missing[0])
+    } else {
+        format!(
+            "{} of the {total} runs are in none of the shards (runs {})",
+            missing.len(),
+            list(missing)
+        )
+    };
+    let found: Vec<(usize, usize)> = files.iter().filter_map(|f| shard_of(f)).collect();
+    let Some(&(_, n)) = found.first() else {
+        return runs;
+    };
+    if found.iter().any(|s| s.1 != n) {
+        return runs;
+    }
+    let mut slices: Vec<usize> = missing.iter().map(|i| i % n + 1).collect();
+    slices.dedup();
+    slices.sort_unstable();
+    slices.dedup();
+    let said: Vec<String> = slices
+        .iter()
+        .map(|&k| {
+            let state = if found.iter().any(|s| s.0 == k) {
+                "incomplete"
+            } else {
+                "missing"
+            };
+            format!("{k} ({state})")
+        })
+        .collect();
+    format!(
+        "{runs}: shard(s) {} of {n} not done; run them (`--shard K/{n}` into the same folder \
+         resumes) and merge again",
+        said.join(", ")
+    )
+}
+
 /// Combines shard files (or folders holding `study.json` and `shard-*.jsonl`) into `out` and
 /// writes the study's final outputs there, exactly as an unsharded run would. Refuses lines that
 /// are not whole run files of this study, out-of-range indices and conflicting duplicates.
@@ -161,10 +219,9 @@ pub fn merge(inputs: &[PathBuf], out: &Path, opts: &ExecOptions) -> Result<ExecR
             lines.add_file(&t, true)?;
         }
     }
-    if let Some(missing) = (0..total).find(|i| !lines.runs.contains_key(i)) {
-        return Err(StudyError::Merge(format!(
-            "run {missing} of {total} is in none of the shards"
-        )));
+    let missing: Vec<usize> = (0..total).filter(|i| !lines.runs.contains_key(i)).collect();
+    if !missing.is_empty() {
+        return Err(StudyError::Merge(missing_message(&missing, total, &files)));
     }
     claim_dir(&config, out)?;
     for (i, (run, _)) in &lines.runs {
