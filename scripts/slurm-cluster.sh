@@ -49,7 +49,7 @@ start)
   cat >"$SLURM_CONF" <<CONF
 # A one-node cluster for covey's Slurm test (scripts/test-slurm.sh).
 ClusterName=covey-test
-SlurmctldHost=$host
+SlurmctldHost=$host(127.0.0.1)
 SlurmUser=root
 SlurmdUser=root
 AuthType=auth/munge
@@ -75,7 +75,7 @@ SlurmdPort=${COVEY_SLURMD_PORT:-16818}
 AccountingStorageType=accounting_storage/none
 JobCompType=jobcomp/none
 JobAcctGatherType=jobacct_gather/none
-NodeName=$host CPUs=$cpus State=UNKNOWN
+NodeName=$host NodeAddr=127.0.0.1 CPUs=$cpus State=UNKNOWN
 PartitionName=test Nodes=$host Default=YES MaxTime=INFINITE State=UP
 CONF
   runuser -u munge -- munged --key-file="$dir/munge/munge.key" \

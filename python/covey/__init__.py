@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import json
 import os
+from functools import cached_property
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 from . import _frames
@@ -102,7 +103,8 @@ class _Progress:
 
 
 class MissionResult:
-    """A physics mission's outputs: the tables `covey run` writes, as DataFrames."""
+    """A physics mission's outputs: the tables `covey run` writes, as DataFrames (each built on
+    first use and kept)."""
 
     def __init__(self, raw: Dict[str, Any], frames: Optional[str]):
         self._raw = raw
@@ -128,7 +130,7 @@ class MissionResult:
             f["trajectories.csv"] = self._raw["trajectories_csv"].encode()
         return f
 
-    @property
+    @cached_property
     def events(self) -> Any:
         """`events.jsonl` as a table: one row per event, `t` and `kind` first, None where an event
         has no such field. A field that two kinds use differently (`completed` is a bool in
@@ -141,22 +143,22 @@ class MissionResult:
         with only that kind's columns, each of one type."""
         return _frames.frame(_frames.jsonl_columns(self._raw["events_jsonl"], kind), self._frames)
 
-    @property
+    @cached_property
     def timeseries(self) -> Any:
         """`timeseries.csv`: fleet activity and counts once per `mission.timeseries_interval_s`."""
         return _frames.frame(_frames.csv_columns(self._raw["timeseries_csv"]), self._frames)
 
-    @property
+    @cached_property
     def tasks(self) -> Any:
         """`tasks.csv`: one row per executed task."""
         return _frames.frame(_frames.csv_columns(self._raw["tasks_csv"]), self._frames)
 
-    @property
+    @cached_property
     def members(self) -> Any:
         """`members.csv`: one row per coalition member of each executed task."""
         return _frames.frame(_frames.csv_columns(self._raw["members_csv"]), self._frames)
 
-    @property
+    @cached_property
     def trajectories(self) -> Any:
         """`trajectories.csv` (run with `trajectories=True`)."""
         text = self._raw["trajectories_csv"]
@@ -164,7 +166,7 @@ class MissionResult:
             raise ValueError("no trajectories were recorded: run with trajectories=True")
         return _frames.frame(_frames.csv_columns(text), self._frames)
 
-    @property
+    @cached_property
     def credits(self) -> Any:
         """Every UAV's final credit and trust: uav, credit, trust, s, f, selfish."""
         s = self.summary
@@ -241,17 +243,17 @@ class RoundsResult:
         self.text: str = raw["text"]
         """The summary `covey rounds` prints."""
 
-    @property
+    @cached_property
     def rounds(self) -> Any:
         """`rounds.csv`: one row per coalition per round per method."""
         return _frames.frame(_frames.csv_columns(self._raw["rounds_csv"]), self._frames)
 
-    @property
+    @cached_property
     def members(self) -> Any:
         """`members.csv`: one row per coalition member."""
         return _frames.frame(_frames.csv_columns(self._raw["members_csv"]), self._frames)
 
-    @property
+    @cached_property
     def credits(self) -> Any:
         """`credits.csv`: every UAV's credit and trust after every round, per method."""
         return _frames.frame(_frames.csv_columns(self._raw["credits_csv"]), self._frames)

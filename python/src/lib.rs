@@ -42,8 +42,20 @@ fn methods() -> Vec<&'static str> {
     covey::game::Method::ALL.iter().map(|m| m.name()).collect()
 }
 
+/// As the `covey` binary does: where `XDG_RUNTIME_DIR` is not set, Mesa's device-select layer
+/// (loaded with lavapipe) would try Wayland and print "XDG_RUNTIME_DIR is invalid or not set"
+/// at the first `covey.render`; with no runtime folder there is no compositor to ask, so the layer
+/// is switched off unless the caller chose otherwise. Done at import, before any GPU use.
+fn quiet_device_select_without_runtime_dir() {
+    let set = |v: &str| std::env::var_os(v).is_some_and(|x| !x.is_empty());
+    if !set("XDG_RUNTIME_DIR") && std::env::var_os("NODEVICE_SELECT").is_none() {
+        std::env::set_var("NODEVICE_SELECT", "1");
+    }
+}
+
 #[pymodule]
 fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    quiet_device_select_without_runtime_dir();
     let py = m.py();
     m.add("CoveyError", py.get_type::<CoveyError>())?;
     m.add("ScenarioError", py.get_type::<ScenarioError>())?;
