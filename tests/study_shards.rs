@@ -94,7 +94,10 @@ fn three_shards_merged_equal_the_unsharded_run_byte_for_byte() {
     .unwrap_err();
     let text = e.to_string();
     assert!(text.contains("in none of the shards"), "{text}");
-    assert!(text.contains("shard(s) 3 (missing) of 3 not done"), "{text}");
+    assert!(
+        text.contains("shard(s) 3 (missing) of 3 not done"),
+        "{text}"
+    );
 }
 
 #[test]

@@ -134,7 +134,10 @@ impl Lines {
 /// `(k, n)` of a file named `shard-k-of-n.jsonl`.
 fn shard_of(f: &Path) -> Option<(usize, usize)> {
     let name = f.file_name()?.to_str()?;
-    let (k, n) = name.strip_prefix("shard-")?.strip_suffix(".jsonl")?.split_once("-of-")?;
+    let (k, n) = name
+        .strip_prefix("shard-")?
+        .strip_suffix(".jsonl")?
+        .split_once("-of-")?;
     Some((k.parse().ok()?, n.parse().ok()?))
 }
 
