@@ -17,7 +17,7 @@ if [ "${1:-}" = "--no-merge" ]; then
   shift
 fi
 if [ "$#" -lt 3 ]; then
-  sed -n '2,12p' "$0" >&2
+  sed -n '2,11p' "$0" >&2
   exit 2
 fi
 study="$1" out="$2" n="$3"
