@@ -45,6 +45,7 @@ fn render(
             ..DrawOptions::default()
         },
         selected: None,
+        caption: None,
     };
     render_rgba(gpu, &mut r, &target, &frame).unwrap()
 }
@@ -138,6 +139,7 @@ fn paper_mission_at_20_and_60_s_matches_its_goldens() {
                 ..DrawOptions::default()
             },
             selected: None,
+            caption: None,
         };
         let px = render_rgba(&gpu, &mut r, &target, &frame).unwrap();
         common::check_snapshot(&format!("paper_mission_t{at:.0}"), SIZE, &px);

@@ -38,6 +38,7 @@ __all__ = [
     "beamform",
     "render",
     "methods",
+    "scenarios",
     "MissionResult",
     "RoundsResult",
     "Uav",
@@ -54,12 +55,12 @@ Method = Union[str, Allocator, None]
 
 
 def _scenario(scenario: Union[Scenario, str, "os.PathLike[str]"]) -> Scenario:
-    """A Scenario, or a path to one (`"paper"`: the embedded paper scenario)."""
+    """A Scenario, a built-in one by name (`"paper"`, `"demo:trust"`, …) or a path to one."""
     if isinstance(scenario, Scenario):
         return scenario
-    if isinstance(scenario, str) and scenario == "paper":
-        return Scenario.paper()
-    if isinstance(scenario, (str, os.PathLike)):
+    if isinstance(scenario, str):
+        return Scenario.resolve(scenario)
+    if isinstance(scenario, os.PathLike):
         return Scenario.load(scenario)
     raise TypeError(f"expected a covey.Scenario or a path to one, got {type(scenario).__name__}")
 
@@ -67,6 +68,11 @@ def _scenario(scenario: Union[Scenario, str, "os.PathLike[str]"]) -> Scenario:
 def methods() -> List[str]:
     """The names of covey's formation methods."""
     return list(_native.methods())
+
+
+def scenarios() -> List[str]:
+    """The names of the scenarios built into covey: `paper` and the demos (`demo:trust`, …)."""
+    return [name for name, _ in _native.scenarios()]
 
 
 class _Progress:

@@ -36,6 +36,15 @@ fn beamform_json(py: Python<'_>, text: String) -> PyResult<String> {
         .map_err(errors::beamform_error)
 }
 
+/// The scenarios built into covey: `(name, repository file)`, the paper's first.
+#[pyfunction]
+fn scenarios() -> Vec<(&'static str, &'static str)> {
+    covey::scenario::EMBEDDED
+        .iter()
+        .map(|e| (e.name, e.file))
+        .collect()
+}
+
 /// The names of covey's formation methods, in their fixed order.
 #[pyfunction]
 fn methods() -> Vec<&'static str> {
@@ -71,6 +80,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_json, m)?)?;
     m.add_function(wrap_pyfunction!(beamform_json, m)?)?;
     m.add_function(wrap_pyfunction!(methods, m)?)?;
+    m.add_function(wrap_pyfunction!(scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(render::render_rgba, m)?)?;
     Ok(())
 }

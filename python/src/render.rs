@@ -82,6 +82,7 @@ mod imp {
                         camera: Camera::preset(preset, scene, size[0] as f32 / size[1] as f32),
                         options: draw,
                         selected: None,
+                        caption: None,
                     };
                     return render_rgba(&out.gpu, &mut out.renderer, &out.target, &frame)
                         .map_err(|e| e.to_string());

@@ -33,6 +33,15 @@ impl PyScenario {
             .map_err(scenario_error)
     }
 
+    /// A scenario by name: one built into covey (`paper`, `demo:trust`, …; `covey.scenarios()`)
+    /// or a path.
+    #[staticmethod]
+    fn resolve(name: &str) -> PyResult<Self> {
+        covey::scenario::resolve(name)
+            .map(|inner| PyScenario { inner })
+            .map_err(scenario_error)
+    }
+
     /// The embedded paper scenario (`scenarios/paper.toml`).
     #[staticmethod]
     fn paper() -> PyResult<Self> {
@@ -115,6 +124,12 @@ impl PyScenario {
     #[getter]
     fn duration_s(&self) -> f64 {
         self.inner.mission.duration_s
+    }
+
+    /// What the scenario shows (`[scenario] description`).
+    #[getter]
+    fn description(&self) -> String {
+        self.inner.file.scenario.description.clone()
     }
 
     /// What validation found allowed but probably not meant, one message each.

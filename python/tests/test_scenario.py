@@ -71,3 +71,13 @@ def test_runs_take_a_path_or_paper(root):
     assert a.events_jsonl() == b.events_jsonl()
     with pytest.raises(TypeError):
         covey.run(42)
+
+
+def test_built_in_scenarios_resolve_by_name():
+    names = covey.scenarios()
+    assert names[0] == "paper" and "demo:trust" in names
+    for name in names:
+        s = covey.Scenario.resolve(name)
+        assert s.description, name
+    with pytest.raises(covey.ScenarioError, match="demo:trust"):
+        covey.Scenario.resolve("demo:nope")

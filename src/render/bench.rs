@@ -49,6 +49,7 @@ pub fn time_scene(
             camera,
             options: DrawOptions::default(),
             selected: None,
+            caption: None,
         }
     };
     super::render_rgba(gpu, renderer, target, &frame(0))?;

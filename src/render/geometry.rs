@@ -421,6 +421,7 @@ mod tests {
             camera: Camera::preset(CameraPreset::default(), &s, 1.0),
             options: DrawOptions::default(),
             selected: None,
+            caption: None,
         };
         let g = build(&f);
         let members: usize = s.coalitions.iter().map(|c| c.members.len()).sum();
@@ -439,6 +440,7 @@ mod tests {
                 camera: Camera::preset(CameraPreset::default(), s, 1.0),
                 options: DrawOptions::default(),
                 selected: None,
+                caption: None,
             })
         };
         let before = frame(&scene);

@@ -20,10 +20,12 @@ pub mod mesh;
 pub mod offscreen;
 pub mod readback;
 pub mod snapshot;
+pub mod video;
 
 pub use camera::{BadPreset, Camera, CameraPreset};
 pub use gpu::{Gpu, Renderer, COLOR_FORMAT};
 pub use offscreen::{parse_size, read_png, render_rgba, write_png, Headless, Offscreen};
+pub use video::{VideoFormat, VideoWriter};
 
 use crate::model::UavId;
 use crate::scene::Scene;
@@ -46,6 +48,8 @@ pub struct DrawOptions {
     pub labels: bool,
     /// `U3` / `T1` labels beside UAVs and targets (only drawn for small scenes).
     pub id_labels: bool,
+    /// The legend of colours and shapes, top right.
+    pub legend: bool,
 }
 
 impl Default for DrawOptions {
@@ -58,6 +62,7 @@ impl Default for DrawOptions {
             trail_frames: 40,
             labels: true,
             id_labels: true,
+            legend: false,
         }
     }
 }
@@ -75,6 +80,8 @@ pub struct Frame<'a> {
     pub options: DrawOptions,
     /// A UAV to highlight.
     pub selected: Option<UavId>,
+    /// A line drawn along the bottom of the frame (a video's latest event).
+    pub caption: Option<&'a str>,
 }
 
 /// Why rendering failed.
@@ -113,6 +120,9 @@ pub enum RenderError {
     /// The window surface failed.
     #[error("window surface: {0}")]
     Surface(String),
+    /// Writing a video failed (a bad name, ffmpeg missing or failing, the disk).
+    #[error("video {0}")]
+    Video(String),
 }
 
 /// What to install when there is no adapter (Debian/Ubuntu: Mesa's lavapipe software Vulkan).
@@ -176,6 +186,30 @@ pub mod palette {
             TargetStatus::Failed => [0.92, 0.18, 0.18],
         }
     }
+
+    /// Every flat colour the labels, legend and marks are drawn in, as 8-bit RGB: the colours a
+    /// video's palette keeps exactly.
+    pub fn keys() -> Vec<[u8; 3]> {
+        let mut v: Vec<[f32; 3]> = COALITIONS.to_vec();
+        v.extend([NEUTRAL, NEGOTIATING, LEADER_RING, SELECTED, BASE]);
+        v.extend(
+            [
+                TargetStatus::Undetected,
+                TargetStatus::Detected,
+                TargetStatus::Served,
+                TargetStatus::Done,
+                TargetStatus::Failed,
+            ]
+            .map(status),
+        );
+        v.push(SELFISH_LABEL);
+        v.into_iter()
+            .map(|c| c.map(|x| (x.clamp(0.0, 1.0) * 255.0).round() as u8))
+            .collect()
+    }
+
+    /// A selfish UAV's id label (`U5*`).
+    pub const SELFISH_LABEL: [f32; 3] = [0.94, 0.43, 0.35];
 
     /// A disabled UAV's colour.
     pub fn dim(c: [f32; 3]) -> [f32; 3] {

@@ -164,8 +164,29 @@ impl Headless {
         }
     }
 
-    /// Draws `scene` (trails through `history`, oldest first) from `camera` with `options` into
-    /// the target, reads it back and writes it to `path` as a PNG.
+    /// Draws `scene` (trails through `history`, oldest first) from `camera` with `options`, and
+    /// `caption` along the bottom, into the target and reads it back as RGBA8 pixels.
+    pub fn rgba(
+        &mut self,
+        scene: &Scene,
+        history: &[Scene],
+        camera: CameraPreset,
+        options: DrawOptions,
+        caption: Option<&str>,
+    ) -> Result<Vec<u8>, RenderError> {
+        let size = self.target.size();
+        let frame = Frame {
+            scene,
+            history,
+            camera: Camera::preset(camera, scene, size[0] as f32 / size[1] as f32),
+            options,
+            selected: None,
+            caption,
+        };
+        render_rgba(&self.gpu, &mut self.renderer, &self.target, &frame)
+    }
+
+    /// [`Headless::rgba`] without a caption, written to `path` as a PNG.
     pub fn png(
         &mut self,
         scene: &Scene,
@@ -175,14 +196,7 @@ impl Headless {
         path: &Path,
     ) -> Result<(), RenderError> {
         let size = self.target.size();
-        let frame = Frame {
-            scene,
-            history,
-            camera: Camera::preset(camera, scene, size[0] as f32 / size[1] as f32),
-            options,
-            selected: None,
-        };
-        let px = render_rgba(&self.gpu, &mut self.renderer, &self.target, &frame)?;
+        let px = self.rgba(scene, history, camera, options, None)?;
         write_png(path, size, &px)
     }
 }

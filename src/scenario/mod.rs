@@ -122,13 +122,72 @@ pub struct Scenario {
     pub warnings: Vec<Warning>,
 }
 
-/// The scenario named `name`: `paper` is the embedded paper scenario, anything else a path.
+/// A scenario built into covey, run by name.
+#[derive(Clone, Copy, Debug)]
+pub struct Embedded {
+    /// The name `resolve` takes: `paper`, `demo:trust`, ….
+    pub name: &'static str,
+    /// The file it was built from, in the repository.
+    pub file: &'static str,
+    /// Its text.
+    pub text: &'static str,
+}
+
+/// Every scenario built into covey: the paper's and the demo gallery (`scenarios/demos/`), each
+/// showing one thing (`covey scenario list` prints them with their descriptions).
+pub const EMBEDDED: &[Embedded] = &[
+    Embedded {
+        name: "paper",
+        file: "scenarios/paper.toml",
+        text: PAPER_SCENARIO,
+    },
+    Embedded {
+        name: "demo:trust",
+        file: "scenarios/demos/trust.toml",
+        text: include_str!("../../scenarios/demos/trust.toml"),
+    },
+    Embedded {
+        name: "demo:chase",
+        file: "scenarios/demos/chase.toml",
+        text: include_str!("../../scenarios/demos/chase.toml"),
+    },
+    Embedded {
+        name: "demo:approach",
+        file: "scenarios/demos/approach.toml",
+        text: include_str!("../../scenarios/demos/approach.toml"),
+    },
+    Embedded {
+        name: "demo:swarm",
+        file: "scenarios/swarm-1k.toml",
+        text: include_str!("../../scenarios/swarm-1k.toml"),
+    },
+];
+
+/// The scenario named `name`: one of [`EMBEDDED`] (`paper`, `demo:trust`, …), anything else a
+/// path. An unknown `demo:` name is an error listing the demos.
 pub fn resolve(name: &str) -> Result<Scenario, ScenarioError> {
-    if name == "paper" {
-        parse(PAPER_SCENARIO, "scenarios/paper.toml (embedded)")
-    } else {
-        load(Path::new(name))
+    if let Some(e) = EMBEDDED.iter().find(|e| e.name == name) {
+        return parse(e.text, &format!("{} (embedded)", e.file));
     }
+    if name.starts_with("demo:") {
+        let demos: Vec<&str> = EMBEDDED
+            .iter()
+            .map(|e| e.name)
+            .filter(|n| n.starts_with("demo:"))
+            .collect();
+        return Err(ScenarioError::Invalid {
+            file: name.to_string(),
+            issues: vec![Issue {
+                field: String::new(),
+                message: format!(
+                    "no such demo scenario; the demos are {} (`covey scenario list`)",
+                    demos.join(", ")
+                ),
+                location: None,
+            }],
+        });
+    }
+    load(Path::new(name))
 }
 
 /// Reads and validates the scenario at `path`.
@@ -276,6 +335,21 @@ mod tests {
             e.to_string(),
             "ring scenario: uav[0].speed_mps: expected a number in [1e-12, 1e12], got -1"
         );
+    }
+
+    #[test]
+    fn every_embedded_scenario_builds_and_says_what_it_shows() {
+        for e in EMBEDDED {
+            let s = resolve(e.name).unwrap_or_else(|err| panic!("{}: {err}", e.name));
+            assert!(s.warnings.is_empty(), "{}: {:?}", e.name, s.warnings);
+            assert!(
+                !s.file.scenario.description.is_empty(),
+                "{} has no description",
+                e.name
+            );
+        }
+        let e = resolve("demo:nope").unwrap_err().to_string();
+        assert!(e.contains("demo:trust") && e.contains("demo:nope"), "{e}");
     }
 
     #[test]

@@ -34,6 +34,8 @@ use winit::window::{Window, WindowId};
 
 /// What `covey view` was asked for.
 pub struct ViewConfig {
+    /// The window's title (the scenario's name and what it shows).
+    pub title: String,
     /// Where the frames come from.
     pub source: Box<dyn SceneSource>,
     /// Initial inner size, pixels.
@@ -180,7 +182,7 @@ impl ApplicationHandler for App {
 impl State {
     fn new(el: &ActiveEventLoop, cfg: ViewConfig) -> Result<State, WindowError> {
         let attrs = Window::default_attributes()
-            .with_title("covey view")
+            .with_title(cfg.title.clone())
             .with_inner_size(winit::dpi::PhysicalSize::new(cfg.size[0], cfg.size[1]));
         let window = Arc::new(
             el.create_window(attrs)

@@ -70,6 +70,7 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                     ui.checkbox(&mut p.options.grid, "grid");
                     ui.checkbox(&mut p.options.labels, "labels");
                     ui.checkbox(&mut p.options.id_labels, "ids");
+                    ui.checkbox(&mut p.options.legend, "legend");
                 });
                 ui.separator();
                 let scene = &p.timeline.frames[idx];

@@ -129,6 +129,7 @@ impl Player {
             camera: self.camera,
             options: self.options,
             selected: self.selected,
+            caption: None,
         }
     }
 }

@@ -74,6 +74,8 @@ pub enum ScenarioAction {
         /// The file.
         file: PathBuf,
     },
+    /// Every scenario built into covey (the paper's and the demos), by name, with what it shows.
+    List,
 }
 
 /// `covey rounds`.
@@ -264,6 +266,9 @@ pub struct SourceArgs {
     /// Leave out the labels.
     #[arg(long)]
     pub no_labels: bool,
+    /// Draw the legend of colours and shapes (top right).
+    #[arg(long)]
+    pub legend: bool,
     /// The scenario to use instead of loading `scenario` (`covey rerun` of a frames folder:
     /// the one its run.json recorded).
     #[arg(skip)]
@@ -283,12 +288,24 @@ pub struct RenderArgs {
     /// required, and a time past the mission's end is an error that names the end.
     #[arg(long, conflicts_with = "every")]
     pub at: Option<f64>,
-    /// Render a frame every SECS seconds into `--out-dir`.
-    #[arg(long, requires = "out_dir")]
+    /// Render a frame every SECS seconds into `--out-dir` or `--video`.
+    #[arg(long)]
     pub every: Option<f64>,
     /// Folder for `--every` frames (frame_0001.png, ...).
-    #[arg(long)]
+    #[arg(long, conflicts_with = "video")]
     pub out_dir: Option<PathBuf>,
+    /// Write the `--every` frames as one animation: `.gif` (encoded by covey), `.mp4` or `.webm`
+    /// (through the `ffmpeg` program), with sim time in the title and the latest event along the
+    /// bottom.
+    #[arg(long, conflicts_with = "at")]
+    pub video: Option<PathBuf>,
+    /// Video frames per second.
+    #[arg(long, default_value_t = 10.0, requires = "video")]
+    pub fps: f64,
+    /// Simulated seconds per video second: draws a frame every SPEED / FPS sim-seconds (instead
+    /// of `--every`).
+    #[arg(long, requires = "video", conflicts_with = "every")]
+    pub speed: Option<f64>,
     /// Image size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720")]
     pub size: Size,

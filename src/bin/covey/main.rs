@@ -36,6 +36,8 @@ mod rounds;
 mod run;
 mod scenario;
 mod study;
+#[cfg(feature = "render")]
+mod video;
 
 use args::{Cli, Command};
 use clap::Parser as _;

@@ -12,7 +12,7 @@ use covey::scene::{self, FrameSchedule, SceneSource, When};
 
 /// The scene source of `a`, producing scenes up to at least `min_time_s`, and the scenario it
 /// flies (every override applied).
-fn source(
+pub(crate) fn source(
     a: &SourceArgs,
     min_time_s: Option<f64>,
 ) -> anyhow::Result<(Box<dyn SceneSource>, Scenario)> {
@@ -74,11 +74,12 @@ fn source(
     }
 }
 
-fn options(a: &SourceArgs, continuous: bool) -> DrawOptions {
+pub(crate) fn options(a: &SourceArgs, continuous: bool) -> DrawOptions {
     DrawOptions {
         sensing: a.sensing,
         trails: a.trails.unwrap_or(continuous),
         labels: !a.no_labels,
+        legend: a.legend,
         ..DrawOptions::default()
     }
 }
@@ -91,7 +92,7 @@ fn check_time(t: f64, what: &str) -> anyhow::Result<()> {
 }
 
 /// `size` checked again against the adapter's texture limit.
-fn fit(size: &Size, gpu: &Gpu) -> anyhow::Result<[u32; 2]> {
+pub(crate) fn fit(size: &Size, gpu: &Gpu) -> anyhow::Result<[u32; 2]> {
     render::parse_size(&size.given, gpu.max_texture_side())
         .map_err(|e| BadInput(e.to_string()).into())
 }
@@ -110,6 +111,15 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         if e <= 0.0 {
             return Err(BadInput("--every must be > 0 seconds".into()).into());
         }
+    }
+    if a.video.is_some() {
+        return crate::video::render_video(a);
+    }
+    if a.every.is_some() && a.out_dir.is_none() {
+        return Err(BadInput(
+            "--every needs --out-dir DIR (a PNG sequence) or --video FILE".into(),
+        )
+        .into());
     }
     // Without --every, one frame at --at: fly no further than that.
     let at = a.at;
@@ -288,9 +298,16 @@ pub fn view(a: crate::args::ViewArgs) -> anyhow::Result<()> {
     if a.frames == Some(0) {
         return Err(BadInput("--frames must be at least 1".into()).into());
     }
-    let (src, _) = source(&a.source, a.at)?;
+    let (src, scenario) = source(&a.source, a.at)?;
     let opts = options(&a.source, src.continuous());
+    let about = &scenario.file.scenario.description;
+    let title = if about.is_empty() {
+        format!("covey view · {}", scenario.name)
+    } else {
+        format!("covey view · {} — {about}", scenario.name)
+    };
     covey::window::run(covey::window::ViewConfig {
+        title,
         source: src,
         size: a.size.px,
         camera: a.source.camera,

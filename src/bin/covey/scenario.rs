@@ -28,9 +28,29 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
             )?;
             Ok(())
         }
-        _ => Err(
-            BadInput("use `covey scenario --defaults` or `covey scenario check FILE`".into())
+        (false, Some(ScenarioAction::List)) => {
+            let width = covey::scenario::EMBEDDED
+                .iter()
+                .map(|e| e.name.len())
+                .max()
+                .unwrap_or(0);
+            for e in covey::scenario::EMBEDDED {
+                let s = load_scenario(e.name)?;
+                outln!(
+                    "{:width$}  {}  ({}; {} UAVs, {} targets)",
+                    e.name,
+                    s.file.scenario.description,
+                    e.file,
+                    s.fleet.len(),
+                    s.targets.len()
+                )?;
+            }
+            Ok(())
+        }
+        _ => Err(BadInput(
+            "use `covey scenario --defaults`, `covey scenario check FILE` or `covey scenario list`"
                 .into(),
-        ),
+        )
+        .into()),
     }
 }
