@@ -7,8 +7,9 @@
 # explicitly.
 #
 # It installs what the tests need when it is missing: the GPU tests need a Vulkan driver (Debian's
-# mesa-vulkan-drivers: the lavapipe software rasteriser, no GPU needed) and the window test needs
-# Xvfb (Debian's xvfb). As root they are apt-get installed; otherwise the script stops saying what
+# mesa-vulkan-drivers: the lavapipe software rasteriser, no GPU needed), the window test needs
+# Xvfb (Debian's xvfb) and the MP4/WebM test of `covey render --video` needs Debian's ffmpeg.
+# As root they are apt-get installed; otherwise the script stops saying what
 # to install. COVEY_SKIP_GPU_TESTS=1 skips the GPU tests explicitly instead.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -22,6 +23,7 @@ if [ "${COVEY_SKIP_GPU_TESTS:-}" != "1" ]; then
   missing=()
   if ! ls /usr/share/vulkan/icd.d/*.json >/dev/null 2>&1; then missing+=(mesa-vulkan-drivers); fi
   if ! command -v xvfb-run >/dev/null 2>&1; then missing+=(xvfb); fi
+  if ! command -v ffmpeg >/dev/null 2>&1; then missing+=(ffmpeg); fi
   if [ "${#missing[@]}" -gt 0 ]; then
     if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
       echo "scripts/test.sh: installing ${missing[*]}" >&2

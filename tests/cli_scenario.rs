@@ -350,3 +350,43 @@ fn the_scenario_names_the_method_and_the_command_line_overrides_it() {
         "{err}"
     );
 }
+
+#[test]
+fn scenario_list_names_every_built_in_scenario_and_each_runs_by_name() {
+    let out = covey(&["scenario", "list"]);
+    assert_ok(&out, "covey scenario list");
+    let listed = text(&out.stdout);
+    for e in covey::scenario::EMBEDDED {
+        let line = listed
+            .lines()
+            .find(|l| l.starts_with(e.name))
+            .unwrap_or_else(|| panic!("{} not listed:\n{listed}", e.name));
+        assert!(line.contains(e.file), "{line}");
+        let check = covey(&["scenario", "check", e.file]);
+        assert_ok(&check, e.file);
+    }
+    let d = tempfile::tempdir().unwrap();
+    let dir = d.path().join("r");
+    let run = covey(&[
+        "run",
+        "demo:chase",
+        "--until",
+        "20",
+        "--out",
+        dir.to_str().unwrap(),
+        "--quiet",
+    ]);
+    assert_ok(&run, "covey run demo:chase");
+    assert!(
+        text(&run.stdout).contains("mission `demo-chase`"),
+        "{}",
+        text(&run.stdout)
+    );
+    let bad = covey(&["run", "demo:nope"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(
+        text(&bad.stderr).contains("demo:trust"),
+        "{}",
+        text(&bad.stderr)
+    );
+}

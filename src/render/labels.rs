@@ -343,9 +343,16 @@ enum Swatch {
     Text(Color32, &'static str),
 }
 
+/// The legend's font size: `fs`, smaller where the rows would not fit the view's height.
+fn legend_fs(rows: usize, size_pt: [f32; 2], fs: f32) -> f32 {
+    let fit = (size_pt[1] - 16.0) / (rows.max(1) as f32 * 1.25);
+    fs.min(fit).max(4.0)
+}
+
 fn legend_rect(painter: &Painter, scene: &Scene, size_pt: [f32; 2], fs: f32) -> Rect {
-    let font = FontId::proportional(fs * 0.85);
     let rows = legend_rows(scene);
+    let fs = legend_fs(rows.len(), size_pt, fs);
+    let font = FontId::proportional(fs * 0.85);
     let w = rows
         .iter()
         .map(|(_, t)| {
@@ -362,6 +369,7 @@ fn legend_rect(painter: &Painter, scene: &Scene, size_pt: [f32; 2], fs: f32) -> 
 
 fn paint_legend(painter: &Painter, scene: &Scene, size_pt: [f32; 2], fs: f32) {
     let rect = legend_rect(painter, scene, size_pt, fs);
+    let fs = legend_fs(legend_rows(scene).len(), size_pt, fs);
     painter.rect_filled(rect, 3.0, Color32::from_rgba_unmultiplied(10, 12, 16, 205));
     let font = FontId::proportional(fs * 0.85);
     let row_h = fs * 1.25;
