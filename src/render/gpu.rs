@@ -163,6 +163,8 @@ pub struct Renderer {
     ground: Growable,
     beams: Growable,
     depth: Option<(wgpu::Texture, wgpu::TextureView)>,
+    /// Where in the target the 3-D view goes, `[x, y, width, height]` pixels (`None`: all of it).
+    viewport: Option<[f32; 4]>,
     /// egui's renderer for the labels (and the window's panels).
     pub egui: egui_wgpu::Renderer,
     label_ctx: egui::Context,
@@ -354,6 +356,7 @@ impl Renderer {
             ground: Growable::new("ground"),
             beams: Growable::new("beams"),
             depth: None,
+            viewport: None,
             egui,
             label_ctx,
         }
@@ -366,8 +369,34 @@ impl Renderer {
 
     /// Builds and uploads the draw lists of `frame` for a `size` target.
     pub fn prepare(&mut self, gpu: &Gpu, frame: &Frame<'_>, size: [u32; 2]) {
+        self.prepare_in(gpu, frame, size, None);
+    }
+
+    /// [`Renderer::prepare`] for a 3-D view that fills only `viewport` (`[x, y, width, height]`
+    /// pixels of the `size` target: the window's area beside its panels); the camera's aspect is
+    /// the viewport's.
+    pub fn prepare_in(
+        &mut self,
+        gpu: &Gpu,
+        frame: &Frame<'_>,
+        size: [u32; 2],
+        viewport: Option<[f32; 4]>,
+    ) {
+        let viewport = viewport.map(|[x, y, w, h]| {
+            let (x, y) = (x.clamp(0.0, size[0] as f32), y.clamp(0.0, size[1] as f32));
+            [
+                x,
+                y,
+                w.clamp(1.0, size[0] as f32 - x),
+                h.clamp(1.0, size[1] as f32 - y),
+            ]
+        });
+        self.viewport = viewport.filter(|v| v[2] >= 1.0 && v[3] >= 1.0);
         let g: Geometry = geometry::build(frame);
-        let aspect = size[0] as f32 / size[1].max(1) as f32;
+        let aspect = match self.viewport {
+            Some([_, _, w, h]) => w / h,
+            None => size[0] as f32 / size[1].max(1) as f32,
+        };
         let eye = frame.camera.eye();
         let r = frame.scene.field.radius_m as f32;
         let d = frame.camera.distance_m;
@@ -463,6 +492,9 @@ impl Renderer {
             occlusion_query_set: None,
             multiview_mask: None,
         });
+        if let Some([x, y, w, h]) = self.viewport {
+            pass.set_viewport(x, y, w, h, 0.0, 1.0);
+        }
         pass.set_bind_group(0, &self.bind_group, &[]);
         if let Some(s) = self.ground.slice() {
             pass.set_pipeline(&self.pipelines.ground);
@@ -579,7 +611,9 @@ impl Renderer {
         };
         let output = ctx.run_pass(input, |ctx| {
             let painter = ctx.layer_painter(egui::LayerId::background());
-            labels::paint(&painter, frame, size_pt);
+            let view =
+                egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(size_pt[0], size_pt[1]));
+            labels::paint(&painter, frame, view);
         });
         self.draw_egui(gpu, &mut encoder, target, size, &ctx, output);
         gpu.queue.submit([encoder.finish()]);

@@ -235,27 +235,27 @@ fn point_labels(frame: &Frame<'_>, size_pt: [f32; 2], fs: f32, wants: &mut Vec<W
     }
 }
 
-/// Paints the labels of `frame` (and its legend, when asked) into `painter`, for a viewport of
-/// `size_pt` points.
-pub fn paint(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) {
+/// Paints the labels of `frame` (and its legend, when asked) into `painter`, over the 3-D view
+/// drawn in `view` (egui points; the window's area beside its panels, or the whole image).
+pub fn paint(painter: &Painter, frame: &Frame<'_>, view: Rect) {
+    let size_pt = [view.width(), view.height()];
+    let painter = &painter.with_clip_rect(view);
+    let o = view.min.to_vec2();
     for p in layout(painter, frame, size_pt) {
+        let rect = p.rect.translate(o);
         if let Some(at) = p.leader_line {
-            let to = p.rect.clamp(at);
+            let at = at + o;
             painter.line_segment(
-                [at, to],
+                [at, rect.clamp(at)],
                 egui::Stroke::new(1.0, p.colour.gamma_multiply(0.7)),
             );
         }
         if p.boxed {
-            painter.rect_filled(
-                p.rect,
-                2.0,
-                Color32::from_rgba_unmultiplied(10, 12, 16, 190),
-            );
+            painter.rect_filled(rect, 2.0, Color32::from_rgba_unmultiplied(10, 12, 16, 190));
         }
         let pad = if p.boxed { 2.0 } else { 0.0 };
         painter.text(
-            p.rect.min + Vec2::splat(pad),
+            rect.min + Vec2::splat(pad),
             Align2::LEFT_TOP,
             p.text,
             FontId::proportional(p.font),
@@ -263,13 +263,8 @@ pub fn paint(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) {
         );
     }
     if frame.options.legend {
-        let small = size_pt[1] < 300.0;
-        paint_legend(
-            painter,
-            frame.scene,
-            size_pt,
-            if small { 10.0 } else { 14.0 },
-        );
+        let fs = if size_pt[1] < 300.0 { 10.0 } else { 14.0 };
+        paint_legend(painter, frame.scene, size_pt, o, fs);
     }
 }
 
@@ -367,8 +362,8 @@ fn legend_rect(painter: &Painter, scene: &Scene, size_pt: [f32; 2], fs: f32) -> 
     Align2::RIGHT_TOP.anchor_size(Pos2::new(size_pt[0] - 8.0, 8.0), size)
 }
 
-fn paint_legend(painter: &Painter, scene: &Scene, size_pt: [f32; 2], fs: f32) {
-    let rect = legend_rect(painter, scene, size_pt, fs);
+fn paint_legend(painter: &Painter, scene: &Scene, size_pt: [f32; 2], o: Vec2, fs: f32) {
+    let rect = legend_rect(painter, scene, size_pt, fs).translate(o);
     let fs = legend_fs(legend_rows(scene).len(), size_pt, fs);
     painter.rect_filled(rect, 3.0, Color32::from_rgba_unmultiplied(10, 12, 16, 205));
     let font = FontId::proportional(fs * 0.85);

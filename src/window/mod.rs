@@ -22,7 +22,7 @@ use crate::render::{
 };
 use crate::scene::{Scene, SceneSource, SourceError, Timeline};
 use blit::Blit;
-use panels::{panels, UiAction};
+use panels::{panels, toggles, UiAction};
 use player::Player;
 pub use player::{kept_frames, KEPT_EVENTS, KEPT_ITEMS, MAX_KEPT_FRAMES};
 use std::path::PathBuf;
@@ -238,6 +238,9 @@ impl State {
             screenshot,
             frames_drawn: 0,
             keep: 0,
+            panel_open: true,
+            log_open: true,
+            view: egui::Rect::NOTHING,
         };
         let start = cfg.start_time_s.unwrap_or(f64::NEG_INFINITY);
         player.produce_until(start, usize::MAX)?;
@@ -274,24 +277,25 @@ impl State {
         self.blit.rebind(&self.gpu, &self.offscreen);
     }
 
-    /// Selects the UAV drawn nearest to `p` (points), within 14 points.
+    /// Selects the UAV drawn nearest to `p` (points), within 14 points, in the 3-D view.
     fn pick(&mut self, p: egui::Pos2) {
         let Some(i) = self.player.index() else { return };
+        let view = self.player.view;
+        if !view.contains(p) {
+            return;
+        }
         let scene = &self.player.timeline.frames[i];
-        let ppp = self.window.scale_factor() as f32;
-        let size = [
-            self.config.width as f32 / ppp,
-            self.config.height as f32 / ppp,
-        ];
+        let size = [view.width(), view.height()];
         let m = self
             .player
             .camera
             .clip_from_world(size[0] / size[1].max(1.0));
+        let local = p - view.min.to_vec2();
         self.player.selected = scene
             .uavs
             .iter()
             .filter_map(|u| {
-                labels::project(m, u.position.as_vec3(), size).map(|q| (u.id, q.distance(p)))
+                labels::project(m, u.position.as_vec3(), size).map(|q| (u.id, q.distance(local)))
             })
             .filter(|(_, d)| *d < 14.0)
             .min_by(|a, b| a.1.total_cmp(&b.1))
@@ -309,7 +313,6 @@ impl State {
             // Nothing produced yet: just clear.
             return Ok(false);
         };
-        self.player.place_camera(idx, size);
         let ctx = self.ctx.clone();
         let output = self.run_ui(&ctx, idx)?;
         self.draw(idx, size, &ctx, output);
@@ -317,18 +320,22 @@ impl State {
         self.screenshot(size)
     }
 
-    /// Runs egui for frame `idx`: the labels, then the panels over them; applies what the panels
-    /// asked for and returns egui's output to draw.
+    /// Runs egui for frame `idx`: the panels, then the labels over the 3-D view in the area they
+    /// leave (the camera placed for that area); applies what the panels asked for and returns
+    /// egui's output to draw.
     fn run_ui(&mut self, ctx: &egui::Context, idx: usize) -> Result<egui::FullOutput, WindowError> {
         let input = self.egui.take_egui_input(&self.window);
         let mut action = UiAction::default();
         let p = &mut self.player;
         let output = ctx.run_ui(input, |ui| {
-            // Labels first: panels painted after them on the same layer cover them.
-            let rect = ui.ctx().content_rect();
-            let painter = ui.ctx().layer_painter(egui::LayerId::background());
-            labels::paint(&painter, &p.frame(idx), [rect.width(), rect.height()]);
             panels(ui, p, idx, &mut action);
+            // The 3-D view fills what the panels leave; its labels are clipped to it.
+            let view = ui.available_rect_before_wrap();
+            p.view = view;
+            p.place_camera(idx, view.width() / view.height().max(1.0));
+            let painter = ui.ctx().layer_painter(egui::LayerId::background());
+            labels::paint(&painter, &p.frame(idx), view);
+            toggles(ui, p, view);
         });
         self.egui
             .handle_platform_output(&self.window, output.platform_output.clone());
@@ -343,8 +350,16 @@ impl State {
 
     /// Draws frame `idx` and egui's `output` offscreen, then copies it to the surface.
     fn draw(&mut self, idx: usize, size: [u32; 2], ctx: &egui::Context, output: egui::FullOutput) {
+        let ppp = ctx.pixels_per_point();
+        let v = self.player.view;
+        let viewport = [
+            v.min.x * ppp,
+            v.min.y * ppp,
+            v.width() * ppp,
+            v.height() * ppp,
+        ];
         self.renderer
-            .prepare(&self.gpu, &self.player.frame(idx), size);
+            .prepare_in(&self.gpu, &self.player.frame(idx), size, Some(viewport));
         let mut encoder = self
             .gpu
             .device

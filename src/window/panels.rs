@@ -18,10 +18,11 @@ pub(super) struct UiAction {
 pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut UiAction) {
     let first = p.timeline.frames.first().map_or(0.0, |f| f.time_s);
     let last = p.timeline.frames.last().map_or(0.0, |f| f.time_s);
+    let mut open = p.panel_open;
     egui::Panel::left("controls")
         .resizable(false)
         .default_size(300.0)
-        .show(ui, |ui| {
+        .show_collapsible(ui, &mut open, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.heading("covey");
                 ui.horizontal(|ui| {
@@ -49,6 +50,7 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                 if ui
                     .add(
                         egui::Slider::new(&mut t, first..=last.max(first))
+                            .fixed_decimals(1)
                             .text(format!("t, s{more}")),
                     )
                     .changed()
@@ -56,7 +58,7 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                     p.time_s = t;
                 }
                 ui.label(format!(
-                    "frame {}/{} · t = {:.2} s",
+                    "frame {}/{} · t = {:.1} s",
                     idx + 1,
                     p.timeline.frames.len(),
                     p.timeline.frames[idx].time_s
@@ -95,19 +97,44 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                 }
             });
         });
+    p.panel_open = open;
+    let mut open = p.log_open;
     egui::Panel::bottom("events")
         .resizable(false)
         .default_size(120.0)
-        .show(ui, |ui| {
+        .show_collapsible(ui, &mut open, |ui| {
             ui.label("event log");
             egui::ScrollArea::vertical()
                 .stick_to_bottom(true)
                 .show(ui, |ui| {
                     let now = p.timeline.frames[idx].time_s;
                     for (t, e) in p.timeline.events.iter().filter(|(t, _)| *t <= now + 1e-9) {
-                        ui.monospace(format!("{t:>8.2}  {e}"));
+                        ui.monospace(format!("{t:>8.1}  {e}"));
                     }
                 });
+        });
+    p.log_open = open;
+}
+
+/// The buttons over the 3-D view's bottom-left corner that show and hide the panels.
+pub(super) fn toggles(ui: &mut egui::Ui, p: &mut Player, view: egui::Rect) {
+    egui::Area::new(egui::Id::unique("panel toggles"))
+        .fixed_pos(view.left_bottom() + egui::vec2(6.0, -30.0))
+        .show(ui.ctx(), |ui| {
+            ui.horizontal(|ui| {
+                let panel = if p.panel_open {
+                    "hide panel"
+                } else {
+                    "show panel"
+                };
+                if ui.small_button(panel).clicked() {
+                    p.panel_open = !p.panel_open;
+                }
+                let log = if p.log_open { "hide log" } else { "show log" };
+                if ui.small_button(log).clicked() {
+                    p.log_open = !p.log_open;
+                }
+            });
         });
 }
 

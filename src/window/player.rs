@@ -24,6 +24,12 @@ pub(super) struct Player {
     pub(super) frames_drawn: u32,
     /// Frames the timeline keeps ([`kept_frames`] of the first scene; 0 before it).
     pub(super) keep: usize,
+    /// Whether the side panel is shown.
+    pub(super) panel_open: bool,
+    /// Whether the event log is shown.
+    pub(super) log_open: bool,
+    /// The area the panels leave, where the 3-D view is drawn, egui points (set every frame).
+    pub(super) view: egui::Rect,
 }
 
 /// Scene items (UAVs, targets and coalition members) the window's history may hold. A kept
@@ -110,13 +116,14 @@ impl Player {
         Ok(())
     }
 
-    /// Places the camera on its preset for frame `idx` at a `size` view, unless already placed.
-    pub(super) fn place_camera(&mut self, idx: usize, size: [u32; 2]) {
+    /// Places the camera on its preset for frame `idx` at a view of `aspect` (width / height),
+    /// unless already placed.
+    pub(super) fn place_camera(&mut self, idx: usize, aspect: f32) {
         if self.camera_placed {
             return;
         }
         let scene = &self.timeline.frames[idx];
-        self.camera = Camera::preset(self.preset, scene, size[0] as f32 / size[1].max(1) as f32);
+        self.camera = Camera::preset(self.preset, scene, aspect);
         self.camera_placed = true;
     }
 

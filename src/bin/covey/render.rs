@@ -12,9 +12,12 @@ use covey::scene::{self, FrameSchedule, SceneSource, When};
 
 /// The scene source of `a`, producing scenes up to at least `min_time_s`, and the scenario it
 /// flies (every override applied).
+/// The scene source of `a`, flown or played at least to `min_time_s`; `browse` (the window) plays
+/// rounds mode to `--rounds` (30 by default) even with `--at`, so the rounds can be stepped.
 pub(crate) fn source(
     a: &SourceArgs,
     min_time_s: Option<f64>,
+    browse: bool,
 ) -> anyhow::Result<(Box<dyn SceneSource>, Scenario)> {
     let mut s = match &a.preloaded {
         Some(s) => s.clone(),
@@ -57,9 +60,10 @@ pub(crate) fn source(
         }
         SourceMode::Rounds => {
             let need = min_time_s.map_or(1, |t| (t.ceil() as u32).max(1));
-            let rounds = a
-                .rounds
-                .unwrap_or(if min_time_s.is_some() { need } else { 30 });
+            let rounds = a.rounds.unwrap_or(match (min_time_s, browse) {
+                (Some(_), false) => need,
+                _ => need.max(30),
+            });
             if rounds < need {
                 return Err(BadInput(format!(
                     "time {} s is round {need}, beyond --rounds {rounds}",
@@ -123,7 +127,7 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     }
     // Without --every, one frame at --at: fly no further than that.
     let at = a.at;
-    let (mut src, scenario) = source(&a.source, at)?;
+    let (mut src, scenario) = source(&a.source, at, false)?;
     let when =
         match (a.every, at) {
             (Some(every), _) => When::Every(every),
@@ -298,7 +302,7 @@ pub fn view(a: crate::args::ViewArgs) -> anyhow::Result<()> {
     if a.frames == Some(0) {
         return Err(BadInput("--frames must be at least 1".into()).into());
     }
-    let (src, scenario) = source(&a.source, a.at)?;
+    let (src, scenario) = source(&a.source, a.at, true)?;
     let opts = options(&a.source, src.continuous());
     let about = &scenario.file.scenario.description;
     let title = if about.is_empty() {

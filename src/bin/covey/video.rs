@@ -37,7 +37,7 @@ pub fn render_video(a: RenderArgs) -> anyhow::Result<()> {
             .into())
         }
     };
-    let (mut src, _scenario) = source(&a.source, None)?;
+    let (mut src, _scenario) = source(&a.source, None, false)?;
     let opts = options(&a.source, src.continuous());
     let gpu = Gpu::headless()?;
     let size = fit(&a.size, &gpu)?;
