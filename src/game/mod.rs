@@ -14,6 +14,7 @@ mod credit;
 mod exact_sum;
 mod execution;
 mod exhaustive;
+mod explain;
 mod instances;
 mod merge_split;
 mod merge_split_plus;
@@ -33,6 +34,7 @@ pub use closest_prune::{closest_prune, ClosestPrune};
 pub use credit::{update_credits, CreditUpdate};
 pub use execution::{execute, Outcome};
 pub use exhaustive::{exhaustive, Exhaustive, EXHAUSTIVE_MAX_BIDDERS};
+pub use explain::{explain, Explanation, Fate};
 pub use instances::{
     consumable_types, crowd_instance, random_instance, random_uavs, Instance, InstanceTask,
 };

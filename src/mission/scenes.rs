@@ -56,6 +56,9 @@ pub fn scene_of(m: &Mission) -> Scene {
             efficiency_factor: c.efficiency_factor,
             table: a.table.clone(),
             covers: c.covers,
+            value: c.value.total,
+            terms: c.value.terms,
+            why: a.why.clone(),
         });
     }
     let uavs = m

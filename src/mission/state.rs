@@ -4,7 +4,7 @@
 
 use super::search::{footprint_m, Lawnmower, Sweep};
 use super::SearchPattern;
-use crate::game::{Coalition, CoverageRow};
+use crate::game::{Coalition, CoverageRow, Explanation};
 use crate::model::{TaskId, Uav, UavId};
 use crate::physics::{BodyModel, FlightLimits, UavSpec};
 use crate::rng::{self, Purpose};
@@ -129,6 +129,8 @@ pub struct ActiveTask {
     pub members: Vec<UavId>,
     /// The agreed coalition.
     pub coalition: Option<Coalition>,
+    /// Why it is what it is (its candidates' fates and the formation steps).
+    pub why: Option<Explanation>,
     /// Each member's relay power at the agreed weights, W (member order).
     pub relay_power_w: Vec<f64>,
     /// Table 1 of the agreed coalition.
@@ -188,6 +190,7 @@ impl ActiveTask {
             leader,
             members: Vec::new(),
             coalition: None,
+            why: None,
             relay_power_w: Vec::new(),
             table: Vec::new(),
             detected_s: t,

@@ -11,8 +11,8 @@ use super::{
 };
 use crate::comms;
 use crate::game::{
-    coverage_table, execute, form_coalitions_by, update_credits, update_trust, Channels, Coalition,
-    CoverageRow, NegotiationEvent, Problem,
+    coverage_table, execute, explain, form_coalitions_by, update_credits, update_trust, Channels,
+    Coalition, CoverageRow, Explanation, NegotiationEvent, Problem,
 };
 use crate::model::{Task, TaskId, Trust, Uav, UavId};
 use glam::DVec3;
@@ -37,6 +37,7 @@ struct Agreed {
     coalition: Coalition,
     table: Vec<CoverageRow>,
     relay_power_w: Vec<f64>,
+    why: Option<Explanation>,
 }
 
 impl Mission {
@@ -193,12 +194,19 @@ impl Mission {
             }
         })?;
         let mut coalitions = Vec::with_capacity(formation.coalitions.len());
+        let mut whys: BTreeMap<TaskId, Explanation> = formation
+            .coalitions
+            .iter()
+            .filter_map(|c| explain(&formation, c.task).map(|e| (c.task, e)))
+            .collect();
         for c in formation.coalitions {
+            let why = whys.remove(&c.task);
             if !c.formed {
                 coalitions.push(Agreed {
                     coalition: c,
                     table: Vec::new(),
                     relay_power_w: Vec::new(),
+                    why,
                 });
                 continue;
             }
@@ -225,6 +233,7 @@ impl Mission {
                 coalition: c,
                 table,
                 relay_power_w,
+                why,
             });
         }
         Ok(Some(Negotiated {
@@ -276,6 +285,7 @@ impl Mission {
             coalition: c,
             table,
             relay_power_w,
+            why,
         } in n.coalitions
         {
             let task = c.task;
@@ -321,6 +331,7 @@ impl Mission {
                 a.relay_power_w = relay_power_w;
                 a.table = table;
                 a.coalition = Some(c);
+                a.why = why;
                 self.targets[a.target].progress = TargetProgress::Served;
             }
         }

@@ -140,6 +140,11 @@ pub fn play_round_declining(
         ..problem_of(scenario, &uavs, &tasks, &channels)
     };
     let formation = form_coalitions(&problem, method)?;
+    let mut whys: BTreeMap<TaskId, crate::game::Explanation> = formation
+        .coalitions
+        .iter()
+        .filter_map(|c| crate::game::explain(&formation, c.task).map(|e| (c.task, e)))
+        .collect();
     let mut outcomes = Vec::new();
     let mut coalitions = Vec::new();
     for c in formation.coalitions {
@@ -157,6 +162,7 @@ pub fn play_round_declining(
             .formed
             .then(|| execute(task, &members, &scenario.resources));
         outcomes.extend(outcome.clone());
+        let why = whys.remove(&c.task);
         coalitions.push(RoundCoalition {
             round,
             method,
@@ -164,6 +170,7 @@ pub fn play_round_declining(
             table,
             outcome,
             negotiation_rounds: formation.negotiation_rounds,
+            why,
         });
     }
     let task_refs: Vec<&Task> = tasks.iter().collect();

@@ -93,6 +93,9 @@ impl RoundScenes {
                     efficiency_factor: c.efficiency_factor,
                     table: rc.table.clone(),
                     covers: c.covers,
+                    value: c.value.total,
+                    terms: c.value.terms,
+                    why: rc.why.clone(),
                 });
             }
         }

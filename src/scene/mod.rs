@@ -17,7 +17,7 @@ mod timeline;
 pub use schedule::{frame_file_name, Due, FrameSchedule, NoFrames, When, FRAME_FILES};
 pub use timeline::{collect, SceneSource, SourceError, Step, Timeline};
 
-use crate::game::CoverageRow;
+use crate::game::{CoverageRow, Explanation, Terms};
 use crate::model::{Base, Field, ResourceType, TaskId, UavId};
 use glam::DVec3;
 use serde::Serialize;
@@ -164,6 +164,12 @@ pub struct SceneCoalition {
     pub table: Vec<CoverageRow>,
     /// Whether the members' resources cover the task.
     pub covers: bool,
+    /// `v(S_k)` and its weighted terms (the numbers `covey solve` reports).
+    pub value: f64,
+    /// The terms of `value`.
+    pub terms: Terms,
+    /// Why the coalition is what it is: its candidates' fates and the formation's steps.
+    pub why: Option<Explanation>,
 }
 
 impl SceneCoalition {
@@ -235,6 +241,9 @@ mod tests {
             efficiency_factor: 1.0,
             table: vec![],
             covers: true,
+            value: 1.0,
+            terms: Terms::default(),
+            why: None,
         };
         assert_eq!(c.label(), "S1{U1,U3,U5}");
         assert_eq!(c.max_power_w(), 2.0);

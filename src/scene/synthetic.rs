@@ -77,6 +77,9 @@ impl Scene {
                     efficiency_factor: 1.0,
                     table: Vec::new(),
                     covers: true,
+                    value: 1.0,
+                    terms: crate::game::Terms::default(),
+                    why: None,
                 });
             }
         }

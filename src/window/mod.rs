@@ -18,11 +18,11 @@ mod panels;
 mod player;
 
 use crate::render::{
-    self, labels, Camera, CameraPreset, DrawOptions, Gpu, Offscreen, RenderError, Renderer,
+    self, labels, CameraPreset, DrawOptions, Gpu, Offscreen, RenderError, Renderer,
 };
-use crate::scene::{Scene, SceneSource, SourceError, Timeline};
+use crate::scene::{SceneSource, SourceError};
 use blit::Blit;
-use panels::{panels, toggles, UiAction};
+use panels::{hover, panels, toggles, UiAction};
 use player::Player;
 pub use player::{kept_frames, KEPT_EVENTS, KEPT_ITEMS, MAX_KEPT_FRAMES};
 use std::path::PathBuf;
@@ -223,25 +223,9 @@ impl State {
             Some(gpu.max_texture_side() as usize),
         );
         let screenshot = cfg.screenshot;
-        let mut player = Player {
-            source: cfg.source,
-            exhausted: false,
-            timeline: Timeline::default(),
-            time_s: 0.0,
-            playing: screenshot.is_none() && cfg.start_time_s.is_none(),
-            speed: 1.0,
-            options: cfg.options,
-            camera: Camera::preset(CameraPreset::default(), &Scene::synthetic_swarm(1), 1.0),
-            preset: cfg.camera,
-            camera_placed: false,
-            selected: None,
-            screenshot,
-            frames_drawn: 0,
-            keep: 0,
-            panel_open: true,
-            log_open: true,
-            view: egui::Rect::NOTHING,
-        };
+        let mut player = Player::new(cfg.source, cfg.options, cfg.camera);
+        player.playing = screenshot.is_none() && cfg.start_time_s.is_none();
+        player.screenshot = screenshot;
         let start = cfg.start_time_s.unwrap_or(f64::NEG_INFINITY);
         player.produce_until(start, usize::MAX)?;
         player.time_s = match player.timeline.index_at(start) {
@@ -336,6 +320,7 @@ impl State {
             let painter = ui.ctx().layer_painter(egui::LayerId::background());
             labels::paint(&painter, &p.frame(idx), view);
             toggles(ui, p, view);
+            hover(ui, p, idx, view);
         });
         self.egui
             .handle_platform_output(&self.window, output.platform_output.clone());

@@ -76,7 +76,19 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                 });
                 ui.separator();
                 let scene = &p.timeline.frames[idx];
-                coalition_tables(ui, scene);
+                if let Some(k) = coalition_tables(ui, scene, p.coalition) {
+                    p.coalition = if p.coalition == Some(k) {
+                        None
+                    } else {
+                        Some(k)
+                    };
+                    // A newly chosen coalition starts at its agreed (last) step.
+                    p.why_step = usize::MAX;
+                }
+                if let Some(c) = p.coalition.and_then(|k| scene.coalition(k)) {
+                    ui.separator();
+                    why(ui, c, &mut p.why_step);
+                }
                 ui.separator();
                 egui::CollapsingHeader::new("credit and trust over time")
                     .default_open(true)
@@ -116,6 +128,59 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
     p.log_open = open;
 }
 
+/// A card by the pointer when it hovers a UAV in the 3-D view: its credit, trust, state and
+/// coalition.
+pub(super) fn hover(ui: &mut egui::Ui, p: &Player, idx: usize, view: egui::Rect) {
+    let Some(at) = ui.ctx().pointer_hover_pos().filter(|q| view.contains(*q)) else {
+        return;
+    };
+    let scene = &p.timeline.frames[idx];
+    let size = [view.width(), view.height()];
+    let m = p.camera.clip_from_world(size[0] / size[1].max(1.0));
+    let local = at - view.min.to_vec2();
+    let Some(u) = scene
+        .uavs
+        .iter()
+        .filter_map(|u| {
+            crate::render::labels::project(m, u.position.as_vec3(), size)
+                .map(|q| (u, q.distance(local)))
+        })
+        .filter(|(_, d)| *d < 14.0)
+        .min_by(|a, b| a.1.total_cmp(&b.1))
+        .map(|(u, _)| u)
+    else {
+        return;
+    };
+    let trust = p
+        .timeline
+        .trust
+        .get(idx)
+        .and_then(|(_, v)| v.iter().find(|x| x.0 == u.id))
+        .map(|x| x.1);
+    egui::Area::new(egui::Id::unique("uav hover"))
+        .fixed_pos(at + egui::vec2(14.0, 10.0))
+        .order(egui::Order::Tooltip)
+        .show(ui.ctx(), |ui| {
+            egui::Frame::popup(ui.style()).show(ui, |ui| {
+                ui.label(format!(
+                    "U{}{} · {}",
+                    u.id,
+                    if u.selfish { " (selfish)" } else { "" },
+                    u.state.name()
+                ));
+                let trust = trust.map_or(String::new(), |t| format!(" · trust {t:.2}"));
+                ui.label(format!("credit {:.2}{trust}", u.credit));
+                if let Some(c) = u.coalition.and_then(|k| scene.coalition(k)) {
+                    ui.label(format!(
+                        "{}{}",
+                        c.label(),
+                        if u.leader { " (leader)" } else { "" }
+                    ));
+                }
+            });
+        });
+}
+
 /// The buttons over the 3-D view's bottom-left corner that show and hide the panels.
 pub(super) fn toggles(ui: &mut egui::Ui, p: &mut Player, view: egui::Rect) {
     egui::Area::new(egui::Id::unique("panel toggles"))
@@ -139,11 +204,26 @@ pub(super) fn toggles(ui: &mut egui::Ui, p: &mut Player, view: egui::Rect) {
 }
 
 /// Table 1 per coalition: per resource available vs required, ✓, ratio; E.F. and the relay SNR.
-fn coalition_tables(ui: &mut egui::Ui, scene: &Scene) {
-    ui.label(format!("coalitions ({})", scene.coalitions.len()));
+/// Each coalition's label selects it for "why this coalition"; returns the one clicked.
+fn coalition_tables(
+    ui: &mut egui::Ui,
+    scene: &Scene,
+    selected: Option<crate::model::TaskId>,
+) -> Option<crate::model::TaskId> {
+    ui.label(format!(
+        "coalitions ({}) · click one for why",
+        scene.coalitions.len()
+    ));
+    let mut clicked = None;
     for c in scene.coalitions.iter().take(20) {
         let color = palette::egui(palette::coalition(c.task));
-        ui.colored_label(color, c.label());
+        let text = egui::RichText::new(c.label()).color(color);
+        if ui
+            .selectable_label(selected == Some(c.task), text)
+            .clicked()
+        {
+            clicked = Some(c.task);
+        }
         egui::Grid::new(("table", c.task))
             .striped(true)
             .show(ui, |ui| {
@@ -174,6 +254,78 @@ fn coalition_tables(ui: &mut egui::Ui, scene: &Scene) {
     }
     if scene.coalitions.len() > 20 {
         ui.label(format!("… and {} more", scene.coalitions.len() - 20));
+    }
+    clicked
+}
+
+/// Why coalition `c` is what it is: `v(S)` and its terms, every candidate's fate, and the
+/// leader's formation steps, which `step` walks through.
+fn why(ui: &mut egui::Ui, c: &crate::scene::SceneCoalition, step: &mut usize) {
+    let color = palette::egui(palette::coalition(c.task));
+    ui.colored_label(color, format!("why {}", c.label()));
+    let t = c.terms;
+    egui::Grid::new(("why terms", c.task))
+        .striped(true)
+        .show(ui, |ui| {
+            for (name, v) in [
+                ("credit  α1·ΣC", t.credit),
+                ("SNR  α2·γ(SNR_thr/SNR)", t.snr),
+                ("resources  α3·Σγ(τ/R)", t.resources),
+                ("deadline  −γ(δ/f_δ)", t.deadline),
+                ("collision  −α5·cost", t.collision),
+            ] {
+                ui.label(name);
+                ui.label(format!("{v:+.3}"));
+                ui.end_row();
+            }
+            ui.strong("v(S)");
+            ui.strong(format!("{:+.3}", c.value));
+            ui.end_row();
+        });
+    let Some(w) = &c.why else {
+        ui.label("(no negotiation record for this coalition)");
+        return;
+    };
+    ui.label(format!("candidates ({})", w.candidates.len()));
+    for (u, fate) in &w.candidates {
+        ui.label(format!("  U{u}: {}", fate.describe()));
+    }
+    if w.steps.is_empty() {
+        return;
+    }
+    let n = w.steps.len();
+    if *step >= n {
+        *step = n - 1;
+    }
+    ui.horizontal(|ui| {
+        ui.label(format!("formation step {}/{n}", *step + 1));
+        if ui.small_button("◀").clicked() && *step > 0 {
+            *step -= 1;
+        }
+        if ui.small_button("▶").clicked() && *step + 1 < n {
+            *step += 1;
+        }
+    });
+    for (i, s) in w.steps.iter().enumerate() {
+        let members: Vec<String> = s.members.iter().map(|m| format!("U{m}")).collect();
+        let refused = w
+            .refusals
+            .get(&s.round)
+            .map(|r| {
+                let r: Vec<String> = r.iter().map(|u| format!("U{u}")).collect();
+                format!("; refused: {}", r.join(", "))
+            })
+            .unwrap_or_default();
+        let text = format!(
+            "request round {}: {{{}}} v = {:.3}{}{refused}",
+            s.round,
+            members.join(","),
+            s.value,
+            if s.feasible { "" } else { " (infeasible)" }
+        );
+        if ui.selectable_label(i == *step, text).clicked() {
+            *step = i;
+        }
     }
 }
 
@@ -275,4 +427,65 @@ fn selection(ui: &mut egui::Ui, scene: &Scene, id: UavId, trust: Option<f64>) {
         "position ({:.0}, {:.0}, {:.0}) m",
         u.position.x, u.position.y, u.position.z
     ));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::render::{CameraPreset, DrawOptions};
+    use egui_kittest::kittest::Queryable;
+    use egui_kittest::Harness;
+
+    /// A click on a coalition's label shows why it is what it is: its value terms, the fate of
+    /// every candidate and the formation steps; a second click hides it.
+    #[test]
+    fn clicking_a_coalition_shows_its_value_terms_and_candidates() {
+        let s = crate::scenario::resolve("paper").unwrap();
+        let source = crate::rounds::RoundScenes::new(s, crate::game::Method::MergeSplit, 2);
+        let mut player = Player::new(
+            Box::new(source),
+            DrawOptions::default(),
+            CameraPreset::default(),
+        );
+        player.produce_until(1.0, 10).unwrap();
+        player.time_s = 1.0;
+        let idx = player.index().unwrap();
+        let scene = player.timeline.frames[idx].clone();
+        let c = scene
+            .coalitions
+            .first()
+            .expect("round 1 forms a coalition")
+            .clone();
+        let mut h = Harness::builder()
+            .with_size(egui::vec2(1280.0, 900.0))
+            .with_context_setup(|ctx| ctx.set_fonts(crate::render::egui_fonts()))
+            .build_ui_state(
+                move |ui, p: &mut Player| {
+                    let mut action = UiAction::default();
+                    panels(ui, p, idx, &mut action);
+                },
+                player,
+            );
+        h.run();
+        assert!(
+            h.query_by_label_contains("v(S)").is_none(),
+            "no why before a click"
+        );
+        h.get_by_label(&c.label()).click();
+        h.run();
+        assert_eq!(h.state().coalition, Some(c.task));
+        h.get_by_label(&format!("why {}", c.label()));
+        h.get_by_label("credit  α1·ΣC");
+        h.get_by_label(&format!("{:+.3}", c.terms.credit));
+        h.get_by_label(&format!("{:+.3}", c.value));
+        let why = c.why.as_ref().expect("the rounds record why");
+        for (u, fate) in &why.candidates {
+            h.get_by_label(&format!("  U{u}: {}", fate.describe()));
+        }
+        h.get_by_label_contains("request round 1:");
+        h.get_by_label(&c.label()).click();
+        h.run();
+        assert_eq!(h.state().coalition, None);
+        assert!(h.query_by_label_contains("v(S)").is_none());
+    }
 }

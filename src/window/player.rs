@@ -24,6 +24,10 @@ pub(super) struct Player {
     pub(super) frames_drawn: u32,
     /// Frames the timeline keeps ([`kept_frames`] of the first scene; 0 before it).
     pub(super) keep: usize,
+    /// The coalition whose "why" the panel shows (its task).
+    pub(super) coalition: Option<crate::model::TaskId>,
+    /// The formation step of that coalition the panel points at.
+    pub(super) why_step: usize,
     /// Whether the side panel is shown.
     pub(super) panel_open: bool,
     /// Whether the event log is shown.
@@ -60,6 +64,36 @@ pub fn kept_frames(first: &Scene, trail_frames: usize) -> usize {
 }
 
 impl Player {
+    /// A paused player of `source` with `options`, nothing produced yet (the window's and the
+    /// tests' starting point).
+    pub(super) fn new(
+        source: Box<dyn SceneSource>,
+        options: DrawOptions,
+        preset: CameraPreset,
+    ) -> Player {
+        Player {
+            source,
+            exhausted: false,
+            timeline: Timeline::default(),
+            time_s: 0.0,
+            playing: false,
+            speed: 1.0,
+            options,
+            camera: Camera::preset(CameraPreset::default(), &Scene::synthetic_swarm(1), 1.0),
+            preset,
+            camera_placed: false,
+            selected: None,
+            screenshot: None,
+            frames_drawn: 0,
+            keep: 0,
+            coalition: None,
+            why_step: 0,
+            panel_open: true,
+            log_open: true,
+            view: egui::Rect::NOTHING,
+        }
+    }
+
     /// Pulls steps until a frame at or after `time_s` exists (at most `budget` steps).
     pub(super) fn produce_until(&mut self, time_s: f64, budget: usize) -> Result<(), SourceError> {
         for _ in 0..budget {
