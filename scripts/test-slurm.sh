@@ -126,9 +126,10 @@ args=(--sizes 2,4,6,8 --approaches direct,slots --replicates 16)
 "$bin" study collisions "${args[@]}" --out "$ref" --threads 1 --quiet >/dev/null
 ids="$(bash examples/slurm/submit.sh --no-merge collisions "$out" 2 "${args[@]}" | tail -1)"
 array="$(echo "$ids" | sed -n 's/^array=\([0-9]*\) .*/\1/p')"
-# Cancel slice 1 once it has written some of its runs (even indices) but not its shard file.
+# Cancel slice 1 once it has written some of its own runs (slice 1 of 2 runs the even indices;
+# slice 2 writes the odd ones beside them) but not its shard file.
 t=0
-until [ "$(state "${array}_1")" = RUNNING ] && ls "$out/runs/" 2>/dev/null | grep -q .; do
+until [ "$(state "${array}_1")" = RUNNING ] && ls "$out/runs/" 2>/dev/null | grep -Eq '^[0-9]*[02468]\.json$'; do
   [ "$t" -lt 600 ] || fail "slice 1 of $array did not start writing runs in 60 s"
   sleep 0.1
   t=$((t + 1))

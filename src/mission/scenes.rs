@@ -5,8 +5,8 @@
 use super::{EventLog, Mission, RunOptions, TargetProgress, UavActivity as A};
 use crate::scenario::Scenario;
 use crate::scene::{
-    Scene, SceneCoalition, SceneSource, SceneTarget, SceneUav, SourceError, Step, TargetStatus,
-    UavState,
+    Mark, Scene, SceneCoalition, SceneSource, SceneTarget, SceneUav, SourceError, Step,
+    TargetStatus, UavState,
 };
 
 /// A mission played a frame at a time.
@@ -135,15 +135,30 @@ impl SceneSource for MissionScenes {
             self.done = true;
         }
         self.next_s += self.frame_s;
-        let events = self
+        let kept: Vec<(f64, super::MissionEvent)> = self
             .mission
             .log
             .drain_kept()
             .into_iter()
             .filter(|(_, e)| !matches!(e, super::MissionEvent::Bid { .. }))
-            .map(|(t, e)| (t, e.describe()))
             .collect();
+        let marks = kept
+            .iter()
+            .filter_map(|(t, e)| {
+                use super::MissionEvent as E;
+                let mark = match e {
+                    E::Detection { .. } => Mark::Detection,
+                    E::Coalition { .. } => Mark::Formation,
+                    E::Execution { .. } => Mark::Execution,
+                    E::Collision { .. } | E::GroundCollision { .. } => Mark::Collision,
+                    _ => return None,
+                };
+                Some((*t, mark))
+            })
+            .collect();
+        let events = kept.into_iter().map(|(t, e)| (t, e.describe())).collect();
         Ok(Some(Step {
+            marks,
             scene: scene_of(&self.mission),
             events,
             credits: self.mission.credits().into_iter().collect(),
@@ -187,6 +202,11 @@ mod tests {
             }
         }
         assert!(t.events.iter().any(|(_, e)| e.contains("detects target")));
+        // Bookmarks: the detections and the agreements, in time order.
+        for m in [Mark::Detection, Mark::Formation] {
+            assert!(t.marks.iter().any(|x| x.1 == m), "{m:?}");
+        }
+        assert!(t.marks.windows(2).all(|w| w[0].0 <= w[1].0));
         // Flight is continuous: no UAV jumps more than its speed allows between frames.
         for w in t.frames.windows(2) {
             for (a, b) in w[0].uavs.iter().zip(&w[1].uavs) {

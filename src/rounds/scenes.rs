@@ -7,8 +7,8 @@ use crate::game::Method;
 use crate::model::{Standing, TaskId, Uav, UavId};
 use crate::scenario::Scenario;
 use crate::scene::{
-    Scene, SceneCoalition, SceneSource, SceneTarget, SceneUav, SourceError, Step, TargetStatus,
-    UavState,
+    Mark, Scene, SceneCoalition, SceneSource, SceneTarget, SceneUav, SourceError, Step,
+    TargetStatus, UavState,
 };
 use glam::DVec3;
 use std::collections::BTreeMap;
@@ -183,7 +183,15 @@ impl SceneSource for RoundScenes {
             .iter()
             .map(|(&u, s)| (u, s.trust.value()))
             .collect();
+        let mut marks = vec![(t, Mark::Detection)];
+        if played.coalitions.iter().any(|rc| rc.coalition.formed) {
+            marks.push((t, Mark::Formation));
+        }
+        if played.coalitions.iter().any(|rc| rc.outcome.is_some()) {
+            marks.push((t, Mark::Execution));
+        }
         Ok(Some(Step {
+            marks,
             scene,
             events,
             credits,

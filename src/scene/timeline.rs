@@ -21,6 +21,34 @@ pub struct Timeline {
     pub credits: Vec<(f64, Vec<(UavId, f64)>)>,
     /// `(time_s, [(uav, trust)])`: every UAV's trust (MODEL.md §7b) after each step.
     pub trust: Vec<(f64, Vec<(UavId, f64)>)>,
+    /// Bookmarks for the time slider, in time order.
+    pub marks: Vec<(f64, Mark)>,
+}
+
+/// What a bookmark on the time slider marks.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Mark {
+    /// A target was detected.
+    Detection,
+    /// A coalition was agreed.
+    Formation,
+    /// A task was executed (completed or short).
+    Execution,
+    /// A collision.
+    Collision,
+}
+
+impl Mark {
+    /// A short name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Mark::Detection => "detection",
+            Mark::Formation => "formation",
+            Mark::Execution => "execution",
+            Mark::Collision => "collision",
+        }
+    }
 }
 
 impl Timeline {
@@ -53,6 +81,7 @@ impl Timeline {
     /// Appends one produced step.
     pub fn push(&mut self, step: Step) {
         self.events.extend(step.events);
+        self.marks.extend(step.marks);
         self.credits.push((step.scene.time_s, step.credits));
         self.trust.push((step.scene.time_s, step.trust));
         self.frames.push(step.scene);
@@ -75,6 +104,8 @@ impl Timeline {
             let first_s = self.frames[0].time_s;
             let before = self.events.partition_point(|(t, _)| *t < first_s - 1e-9);
             self.events.drain(..before);
+            let before = self.marks.partition_point(|(t, _)| *t < first_s - 1e-9);
+            self.marks.drain(..before);
         }
         if self.events.len() >= 2 * keep_events.max(1) {
             let excess = self.events.len() - keep_events.max(1);
@@ -91,6 +122,8 @@ pub struct Step {
     pub scene: Scene,
     /// `(time_s, message)` events since the previous step.
     pub events: Vec<(f64, String)>,
+    /// Bookmarks since the previous step.
+    pub marks: Vec<(f64, Mark)>,
     /// Every UAV's credit after the step, ascending by UAV.
     pub credits: Vec<(UavId, f64)>,
     /// Every UAV's trust after the step, ascending by UAV.

@@ -5,7 +5,7 @@
 use super::player::Player;
 use crate::model::UavId;
 use crate::render::palette;
-use crate::scene::{Scene, Timeline};
+use crate::scene::{Mark, Scene, Timeline};
 
 /// What the panels asked for that needs more than `&mut Player`.
 #[derive(Default)]
@@ -56,6 +56,10 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                     .changed()
                 {
                     p.time_s = t;
+                }
+                if let Some(t) = bookmarks(ui, &p.timeline, first, last.max(first)) {
+                    p.time_s = t;
+                    p.playing = false;
                 }
                 ui.label(format!(
                     "frame {}/{} · t = {:.1} s",
@@ -179,6 +183,60 @@ pub(super) fn hover(ui: &mut egui::Ui, p: &Player, idx: usize, view: egui::Rect)
                 }
             });
         });
+}
+
+/// The colour of a bookmark.
+fn mark_colour(m: Mark) -> egui::Color32 {
+    match m {
+        Mark::Detection => palette::egui(palette::status(crate::scene::TargetStatus::Detected)),
+        Mark::Formation => palette::egui(palette::coalition(1)),
+        Mark::Execution => palette::egui(palette::status(crate::scene::TargetStatus::Done)),
+        Mark::Collision => palette::egui(palette::status(crate::scene::TargetStatus::Failed)),
+    }
+}
+
+/// The bookmarks under the time slider: a tick per detection, formation, execution and
+/// collision between `t0` and `t1`; clicking near one returns its time (the player jumps there).
+fn bookmarks(ui: &mut egui::Ui, t: &Timeline, t0: f64, t1: f64) -> Option<f64> {
+    let (rect, response) =
+        ui.allocate_exact_size(egui::vec2(ui.available_width(), 14.0), egui::Sense::click());
+    let painter = ui.painter_at(rect);
+    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(24));
+    let span = (t1 - t0).max(1e-9);
+    let x_of = |time: f64| rect.left() + 3.0 + (rect.width() - 6.0) * ((time - t0) / span) as f32;
+    for &(time, m) in &t.marks {
+        if time < t0 - 1e-9 || time > t1 + 1e-9 {
+            continue;
+        }
+        let x = x_of(time);
+        let (y0, y1) = match m {
+            Mark::Detection => (rect.top() + 1.0, rect.center().y),
+            Mark::Formation => (rect.top() + 3.0, rect.bottom() - 3.0),
+            Mark::Execution => (rect.center().y, rect.bottom() - 1.0),
+            Mark::Collision => (rect.top() + 1.0, rect.bottom() - 1.0),
+        };
+        painter.line_segment(
+            [egui::pos2(x, y0), egui::pos2(x, y1)],
+            egui::Stroke::new(2.0, mark_colour(m)),
+        );
+    }
+    let hovered = response.hover_pos().and_then(|p| {
+        t.marks
+            .iter()
+            .filter(|(time, _)| *time >= t0 - 1e-9 && *time <= t1 + 1e-9)
+            .map(|&(time, m)| (time, m, (x_of(time) - p.x).abs()))
+            .filter(|x| x.2 < 6.0)
+            .min_by(|a, b| a.2.total_cmp(&b.2))
+    });
+    if let Some((time, m, _)) = hovered {
+        response
+            .clone()
+            .on_hover_text(format!("{} at {time:.1} s: click to jump", m.name()));
+        if response.clicked() {
+            return Some(time);
+        }
+    }
+    None
 }
 
 /// The buttons over the 3-D view's bottom-left corner that show and hide the panels.
