@@ -95,6 +95,29 @@ pub struct Formed {
     pub splits: u32,
     /// Values computed to find the moves (1 for the allocators that form one set).
     pub evaluations: u64,
+    /// The moves accepted, in order (merge-and-split's merges and splits; empty for the
+    /// allocators that form one set), for "why this coalition".
+    pub moves: Vec<Move>,
+}
+
+/// One accepted move of merge-and-split, with `v(S)` after it.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "snake_case", tag = "move")]
+pub enum Move {
+    /// A UAV joined.
+    Merge {
+        /// The UAV.
+        uav: UavId,
+        /// `v(S)` after.
+        value: f64,
+    },
+    /// Followers were split off.
+    Split {
+        /// The UAVs dropped, ascending.
+        uavs: Vec<UavId>,
+        /// `v(S)` after.
+        value: f64,
+    },
 }
 
 pub(super) fn formed(ctx: &TaskContext<'_>, mut members: Vec<usize>) -> Result<Formed, GameError> {
@@ -106,6 +129,7 @@ pub(super) fn formed(ctx: &TaskContext<'_>, mut members: Vec<usize>) -> Result<F
         merges: 0,
         splits: 0,
         evaluations: 1,
+        moves: Vec::new(),
     })
 }
 

@@ -60,6 +60,8 @@ pub struct Explanation {
     pub candidates: Vec<(UavId, Fate)>,
     /// The leader's formation in each request round, in order; the last is what was agreed.
     pub steps: Vec<FormationStep>,
+    /// For each of `steps`, the merge-and-split moves that formed it, in order.
+    pub moves: Vec<Vec<super::Move>>,
     /// The No answers the leader received, by request round.
     pub refusals: BTreeMap<u32, Vec<UavId>>,
 }
@@ -117,11 +119,23 @@ pub fn explain(formation: &Formation, task: TaskId) -> Option<Explanation> {
         .collect();
     // Members that never bid (the leader aside) cannot happen; keep the list ascending.
     candidates.sort_by_key(|x| x.0);
+    let moves = steps
+        .iter()
+        .map(|s| {
+            formation
+                .moves
+                .iter()
+                .find(|(r, t, _)| *r == s.round && *t == task)
+                .map(|m| m.2.clone())
+                .unwrap_or_default()
+        })
+        .collect();
     Some(Explanation {
         task,
         leader: c.leader,
         candidates,
         steps,
+        moves,
         refusals,
     })
 }
@@ -159,5 +173,15 @@ mod tests {
         // U3 carries nothing the task needs: it cannot bid and is no candidate.
         assert!(e.candidates.iter().all(|x| x.0 != 3));
         assert!(explain(&f, 99).is_none());
+        // The agreed step's moves rebuild its members from the leader: merges add, splits drop.
+        let mut members = vec![c.leader];
+        for m in e.moves.last().unwrap() {
+            match m {
+                crate::game::Move::Merge { uav, .. } => members.push(*uav),
+                crate::game::Move::Split { uavs, .. } => members.retain(|u| !uavs.contains(u)),
+            }
+        }
+        members.sort_unstable();
+        assert_eq!(members, c.members);
     }
 }

@@ -5,7 +5,7 @@
 //! Best merge first (largest gain; ties by UAV id), best split first (largest gain; ties by fewer
 //! members dropped, then by id order), repeated until neither changes `v(S_k)` by more than `ε_v`.
 
-use super::allocator::{Allocator, Formed};
+use super::allocator::{Allocator, Formed, Move};
 use super::pruning::{Bounds, Merge, Scan};
 use super::{Accumulator, GameError, TaskContext, Value};
 
@@ -72,6 +72,7 @@ pub(super) fn merge_split_from(
     let mut acc = Accumulator::of(ctx, &first);
     let mut value = acc.value(ctx)?;
     let (mut merges, mut splits) = (0u32, 0u32);
+    let mut moves = Vec::new();
 
     while merges + splits < MAX_STEPS {
         // Merge: the singleton with the largest gain joins, while any gain exceeds ε_v.
@@ -91,6 +92,10 @@ pub(super) fn merge_split_from(
                     acc.add(ctx, u);
                     value = v;
                     merges += 1;
+                    moves.push(Move::Merge {
+                        uav: ctx.candidates[u].id,
+                        value: v.total,
+                    });
                 }
                 _ => break,
             }
@@ -126,6 +131,12 @@ pub(super) fn merge_split_from(
         }
         value = v;
         splits += 1;
+        let mut uavs: Vec<_> = drop.iter().map(|&d| ctx.candidates[d].id).collect();
+        uavs.sort_unstable();
+        moves.push(Move::Split {
+            uavs,
+            value: v.total,
+        });
     }
     Ok(Formed {
         members: (0..n).filter(|&i| in_s[i]).collect(),
@@ -133,6 +144,7 @@ pub(super) fn merge_split_from(
         merges,
         splits,
         evaluations,
+        moves,
     })
 }
 

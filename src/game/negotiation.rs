@@ -157,6 +157,10 @@ pub struct Formation {
     pub no_answers: u32,
     /// What happened, in order.
     pub events: Vec<NegotiationEvent>,
+    /// Each leader's accepted merge-and-split moves, by (request round, task), in order (not in
+    /// the event log; "why this coalition" shows them).
+    #[serde(skip)]
+    pub moves: Vec<(u32, TaskId, Vec<super::Move>)>,
 }
 
 /// The UAVs that could answer `task`'s proposal before any filter: not leaders, not excluded,
@@ -383,6 +387,7 @@ pub fn form_coalitions_by(
         negotiation_rounds: n.rounds,
         no_answers: n.no_answers,
         events: n.events,
+        moves: n.moves,
     })
 }
 
@@ -394,6 +399,7 @@ type Proposal<'a> = (&'a Task, TaskContext<'a>, Vec<usize>);
 struct Negotiation<'p, 'a> {
     problem: &'p Problem<'a>,
     events: Vec<NegotiationEvent>,
+    moves: Vec<(u32, TaskId, Vec<super::Move>)>,
     result: BTreeMap<TaskId, Coalition>,
     /// UAVs that said Yes to some leader.
     committed: BTreeSet<UavId>,
@@ -410,6 +416,7 @@ impl<'p, 'a> Negotiation<'p, 'a> {
         Negotiation {
             problem,
             events: Vec::new(),
+            moves: Vec::new(),
             result: BTreeMap::new(),
             committed: BTreeSet::new(),
             kept: BTreeMap::new(),
@@ -477,6 +484,7 @@ impl<'p, 'a> Negotiation<'p, 'a> {
                 .filter(|&i| keep.contains(&ctx.candidates[i].id))
                 .collect();
             let formed = allocator.allocate(&ctx, &fixed)?;
+            self.moves.push((round, t.id, formed.moves.clone()));
             let ids: Vec<UavId> = formed
                 .members
                 .iter()

@@ -385,6 +385,23 @@ fn why(ui: &mut egui::Ui, c: &crate::scene::SceneCoalition, step: &mut usize) {
             *step = i;
         }
     }
+    if let Some(moves) = w.moves.get(*step).filter(|m| !m.is_empty()) {
+        ui.label(format!(
+            "merge-and-split, from the leader U{} (and those who already said yes):",
+            c.leader
+        ));
+        for m in moves {
+            ui.label(match m {
+                crate::game::Move::Merge { uav, value } => {
+                    format!("  merge U{uav} → v = {value:.3}")
+                }
+                crate::game::Move::Split { uavs, value } => {
+                    let u: Vec<String> = uavs.iter().map(|u| format!("U{u}")).collect();
+                    format!("  split {{{}}} → v = {value:.3}", u.join(","))
+                }
+            });
+        }
+    }
 }
 
 /// One history of the timeline (credits or trust) over time, one line per UAV (selfish ones
@@ -541,6 +558,13 @@ mod tests {
             h.get_by_label(&format!("  U{u}: {}", fate.describe()));
         }
         h.get_by_label_contains("request round 1:");
+        let step = why.steps.len() - 1;
+        let merges = why.moves[step]
+            .iter()
+            .filter(|m| matches!(m, crate::game::Move::Merge { .. }))
+            .count();
+        assert!(merges > 0);
+        assert_eq!(h.get_all_by_label_contains("  merge U").count(), merges);
         h.get_by_label(&c.label()).click();
         h.run();
         assert_eq!(h.state().coalition, None);
