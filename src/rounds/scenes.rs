@@ -27,6 +27,10 @@ pub struct RoundScenes {
     rounds: u32,
     next: u32,
     standings: BTreeMap<UavId, Standing>,
+    /// Whether each round is preceded by a frame per negotiation (request) round.
+    negotiation_steps: bool,
+    /// Steps made but not yet returned (a round's negotiation frames, then the round).
+    queued: std::collections::VecDeque<Step>,
 }
 
 impl RoundScenes {
@@ -38,7 +42,109 @@ impl RoundScenes {
             method,
             rounds,
             next: 1,
+            negotiation_steps: false,
+            queued: std::collections::VecDeque::new(),
         }
+    }
+
+    /// This source with a frame for each request round of each operation round's negotiation
+    /// before the round itself: request round `k` of `K` of round `r` at `t = r − 1 + k / (K + 1)`,
+    /// each leader's proposal of that request round drawn as its coalition (negotiating).
+    pub fn with_negotiation_steps(mut self) -> Self {
+        self.negotiation_steps = true;
+        self
+    }
+
+    /// The frames of round `round`'s negotiation: one per request round, built on the round's
+    /// scene with each leader's proposal of that request round as its coalition.
+    fn negotiation(
+        &self,
+        round: u32,
+        played: &PlayedRound,
+        scene: &Scene,
+        credits: &[(UavId, f64)],
+        trust: &[(UavId, f64)],
+    ) -> Result<Vec<Step>, SourceError> {
+        let s = &self.scenario;
+        let problem = problem_of(s, &played.uavs, &played.tasks, &played.channels);
+        let k_max = played
+            .coalitions
+            .iter()
+            .filter_map(|rc| rc.why.as_ref().map(|w| w.steps.len()))
+            .max()
+            .unwrap_or(0);
+        let mut out = Vec::new();
+        for k in 0..k_max {
+            let mut coalitions = Vec::new();
+            let mut proposed: BTreeMap<UavId, (TaskId, bool)> = BTreeMap::new();
+            for rc in &played.coalitions {
+                let Some(step) = rc.why.as_ref().and_then(|w| w.steps.get(k)) else {
+                    continue;
+                };
+                let mut members = step.members.clone();
+                members.sort_unstable();
+                let uavs: Vec<&Uav> = members
+                    .iter()
+                    .map(|&id| problem.uav(id))
+                    .collect::<Result<_, _>>()?;
+                let Some(task) = played.tasks.iter().find(|t| t.id == step.task) else {
+                    continue;
+                };
+                let bf = comms::solve(&problem.relays(task, &uavs), s.base.noise, &s.comms)
+                    .map_err(|error| SourceError::Comms {
+                        task: step.task,
+                        error,
+                    })?;
+                for &m in &members {
+                    proposed.insert(m, (step.task, m == rc.coalition.leader));
+                }
+                let table = crate::game::coverage_table(task, &uavs, &s.resources);
+                coalitions.push(SceneCoalition {
+                    task: step.task,
+                    leader: rc.coalition.leader,
+                    covers: table.iter().all(|r| r.covers),
+                    members,
+                    relay_power_w: bf.power_w,
+                    snr: bf.snr,
+                    efficiency_factor: crate::game::efficiency_factor(task, &uavs, &s.resources),
+                    table,
+                    value: step.value,
+                    terms: Default::default(),
+                    why: rc.why.clone(),
+                });
+            }
+            let t = round as f64 - 1.0 + (k + 1) as f64 / (k_max + 1) as f64;
+            let mut sc = scene.clone();
+            sc.time_s = t;
+            sc.title = format!(
+                "{} · round {round} · negotiation step {}/{k_max} · {}",
+                s.name,
+                k + 1,
+                self.method
+            );
+            for u in &mut sc.uavs {
+                let p = proposed.get(&u.id);
+                u.state = if p.is_some() {
+                    UavState::Negotiating
+                } else {
+                    UavState::Searching
+                };
+                u.coalition = p.map(|p| p.0);
+                u.leader = p.is_some_and(|p| p.1);
+            }
+            for target in &mut sc.targets {
+                target.status = TargetStatus::Detected;
+            }
+            sc.coalitions = coalitions;
+            out.push(Step {
+                marks: Vec::new(),
+                scene: sc,
+                events: vec![(t, format!("round {round}: request round {}", k + 1))],
+                credits: credits.to_vec(),
+                trust: trust.to_vec(),
+            });
+        }
+        Ok(out)
     }
 
     /// The scene of a played round.
@@ -148,11 +254,21 @@ impl RoundScenes {
 
 impl SceneSource for RoundScenes {
     fn next_step(&mut self) -> Result<Option<Step>, SourceError> {
+        if let Some(step) = self.queued.pop_front() {
+            return Ok(Some(step));
+        }
         if self.next > self.rounds {
             return Ok(None);
         }
         let round = self.next;
         self.next += 1;
+        let before_credits: Vec<(UavId, f64)> =
+            self.standings.iter().map(|(&u, s)| (u, s.credit)).collect();
+        let before_trust: Vec<(UavId, f64)> = self
+            .standings
+            .iter()
+            .map(|(&u, s)| (u, s.trust.value()))
+            .collect();
         let played = play_round(&self.scenario, round, self.method, &mut self.standings)?;
         let scene = self.scene(round, &played)?;
         let t = round as f64;
@@ -190,16 +306,65 @@ impl SceneSource for RoundScenes {
         if played.coalitions.iter().any(|rc| rc.outcome.is_some()) {
             marks.push((t, Mark::Execution));
         }
-        Ok(Some(Step {
+        let last = Step {
             marks,
             scene,
             events,
             credits,
             trust,
-        }))
+        };
+        if !self.negotiation_steps {
+            return Ok(Some(last));
+        }
+        let mut steps =
+            self.negotiation(round, &played, &last.scene, &before_credits, &before_trust)?;
+        steps.push(last);
+        self.queued.extend(steps);
+        Ok(self.queued.pop_front())
     }
 
     fn continuous(&self) -> bool {
         false
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::collect;
+
+    /// With negotiation steps every round is preceded by its request rounds' frames; the round
+    /// frames themselves are the plain source's, and the steps' proposals are negotiating.
+    #[test]
+    fn negotiation_steps_come_before_each_round_and_leave_the_rounds_as_they_were() {
+        let s = crate::scenario::resolve("paper").unwrap();
+        let plain = collect(&mut RoundScenes::new(s.clone(), Method::MergeSplit, 3), 100).unwrap();
+        let mut src = RoundScenes::new(s, Method::MergeSplit, 3).with_negotiation_steps();
+        let steps = collect(&mut src, 100).unwrap();
+        assert!(steps.frames.len() > plain.frames.len());
+        assert!(steps.frames.windows(2).all(|w| w[0].time_s < w[1].time_s));
+        let rounds: Vec<&Scene> = steps
+            .frames
+            .iter()
+            .filter(|f| f.time_s.fract() == 0.0)
+            .collect();
+        assert_eq!(rounds.len(), 3);
+        for (a, b) in rounds.iter().zip(&plain.frames) {
+            assert_eq!(*a, b);
+        }
+        let between: Vec<&Scene> = steps
+            .frames
+            .iter()
+            .filter(|f| f.time_s.fract() != 0.0)
+            .collect();
+        assert!(!between.is_empty());
+        for f in between {
+            assert!(f.title.contains("negotiation step"), "{}", f.title);
+            for c in &f.coalitions {
+                for m in &c.members {
+                    assert_eq!(f.uav(*m).unwrap().state, UavState::Negotiating);
+                }
+            }
+        }
     }
 }

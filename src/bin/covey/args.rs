@@ -269,6 +269,10 @@ pub struct SourceArgs {
     /// Draw the legend of colours and shapes (top right).
     #[arg(long)]
     pub legend: bool,
+    /// Rounds mode: before each round, a frame per request round of its negotiation (each
+    /// leader's proposal of that request round), at fractional times between the rounds.
+    #[arg(long)]
+    pub negotiation_steps: bool,
     /// The scenario to use instead of loading `scenario` (`covey rerun` of a frames folder:
     /// the one its run.json recorded).
     #[arg(skip)]

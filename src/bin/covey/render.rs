@@ -33,6 +33,13 @@ pub(crate) fn source(
     }
     match a.mode {
         SourceMode::Mission => {
+            if a.negotiation_steps {
+                return Err(BadInput(
+                    "--negotiation-steps draws the request rounds of rounds mode: add --mode rounds"
+                        .into(),
+                )
+                .into());
+            }
             if !(a.frame_s.is_finite() && a.frame_s > 0.0) {
                 return Err(
                     BadInput(format!("--frame-s must be > 0 seconds, not {}", a.frame_s)).into(),
@@ -72,7 +79,10 @@ pub(crate) fn source(
                 .into());
             }
             let method = a.method.unwrap_or(s.game.method);
-            let src = covey::rounds::RoundScenes::new(s.clone(), method, rounds);
+            let mut src = covey::rounds::RoundScenes::new(s.clone(), method, rounds);
+            if a.negotiation_steps {
+                src = src.with_negotiation_steps();
+            }
             Ok((Box::new(src), s))
         }
     }
