@@ -2,6 +2,8 @@
 //! rounds, at two sizes and two cameras), no two drawn labels overlap and every one is in view;
 //! a label moved off its first place has a leader line; the legend takes its corner.
 
+#![cfg(feature = "render")]
+
 use covey::mission::{MissionScenes, RunOptions};
 use covey::render::labels::{layout, LabelKind, Placed};
 use covey::render::{Camera, CameraPreset, DrawOptions, Frame};

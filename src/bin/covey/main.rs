@@ -27,6 +27,8 @@ macro_rules! outln {
 }
 
 mod args;
+#[cfg(feature = "render")]
+mod frames;
 mod interrupt;
 mod json;
 #[cfg(feature = "render")]

@@ -1,115 +1,14 @@
 //! `covey render` (PNG frames offscreen, or `--bench`) and `covey view` (the window): the scene
 //! source from the flags, the frame schedule, and what is printed.
 
-use crate::args::{RenderArgs, Size, SourceArgs, SourceMode};
+use crate::args::{RenderArgs, SourceMode};
+use crate::frames::{check_time, fit, options, source};
 use crate::interrupt::Stop;
 use crate::{load_scenario, BadInput};
 use covey::io::Staged;
-use covey::render::{self, DrawOptions, Gpu, Headless};
+use covey::render::{self, Gpu, Headless};
 use covey::scenario::provenance::{Invocation, RunRecord, RUN_JSON};
-use covey::scenario::Scenario;
-use covey::scene::{self, FrameSchedule, SceneSource, When};
-
-/// The scene source of `a`, producing scenes up to at least `min_time_s`, and the scenario it
-/// flies (every override applied).
-/// The scene source of `a`, flown or played at least to `min_time_s`; `browse` (the window) plays
-/// rounds mode to `--rounds` (30 by default) even with `--at`, so the rounds can be stepped.
-pub(crate) fn source(
-    a: &SourceArgs,
-    min_time_s: Option<f64>,
-    browse: bool,
-) -> anyhow::Result<(Box<dyn SceneSource>, Scenario)> {
-    let mut s = match &a.preloaded {
-        Some(s) => s.clone(),
-        None => load_scenario(a.scenario.as_deref().ok_or_else(|| {
-            BadInput("a scenario is required (a file, or `paper` for the embedded one)".into())
-        })?)?,
-    };
-    if let Some(seed) = a.seed {
-        s = s.with_seed(seed);
-    }
-    if let Some(trust) = a.trust {
-        s.game.trust = trust;
-    }
-    match a.mode {
-        SourceMode::Mission => {
-            if a.negotiation_steps {
-                return Err(BadInput(
-                    "--negotiation-steps draws the request rounds of rounds mode: add --mode rounds"
-                        .into(),
-                )
-                .into());
-            }
-            if !(a.frame_s.is_finite() && a.frame_s > 0.0) {
-                return Err(
-                    BadInput(format!("--frame-s must be > 0 seconds, not {}", a.frame_s)).into(),
-                );
-            }
-            if let Some(u) = a.until {
-                if !(u.is_finite() && u > 0.0) {
-                    return Err(BadInput(format!("--until must be > 0 seconds, not {u}")).into());
-                }
-                covey::scenario::limits::check_run_length(u, s.physics.dt_s)
-                    .map_err(|e| BadInput(format!("--until: {e}")))?;
-            }
-            let until = a.until.or(min_time_s).unwrap_or(s.mission.duration_s);
-            if let Some(t) = min_time_s {
-                if t > until + 1e-9 {
-                    return Err(BadInput(format!("time {t} s is beyond --until {until}")).into());
-                }
-            }
-            let options = covey::mission::RunOptions {
-                method: a.method.unwrap_or(s.game.method),
-                threads: 1,
-            };
-            let src = covey::mission::MissionScenes::new(&s, options, a.frame_s, until);
-            Ok((Box::new(src), s))
-        }
-        SourceMode::Rounds => {
-            let need = min_time_s.map_or(1, |t| (t.ceil() as u32).max(1));
-            let rounds = a.rounds.unwrap_or(match (min_time_s, browse) {
-                (Some(_), false) => need,
-                _ => need.max(30),
-            });
-            if rounds < need {
-                return Err(BadInput(format!(
-                    "time {} s is round {need}, beyond --rounds {rounds}",
-                    min_time_s.unwrap_or(0.0)
-                ))
-                .into());
-            }
-            let method = a.method.unwrap_or(s.game.method);
-            let mut src = covey::rounds::RoundScenes::new(s.clone(), method, rounds);
-            if a.negotiation_steps {
-                src = src.with_negotiation_steps();
-            }
-            Ok((Box::new(src), s))
-        }
-    }
-}
-
-pub(crate) fn options(a: &SourceArgs, continuous: bool) -> DrawOptions {
-    DrawOptions {
-        sensing: a.sensing,
-        trails: a.trails.unwrap_or(continuous),
-        labels: !a.no_labels,
-        legend: a.legend,
-        ..DrawOptions::default()
-    }
-}
-
-fn check_time(t: f64, what: &str) -> anyhow::Result<()> {
-    if !t.is_finite() || t < 0.0 {
-        return Err(BadInput(format!("{what} must be a time ≥ 0 seconds, not {t}")).into());
-    }
-    Ok(())
-}
-
-/// `size` checked again against the adapter's texture limit.
-pub(crate) fn fit(size: &Size, gpu: &Gpu) -> anyhow::Result<[u32; 2]> {
-    render::parse_size(&size.given, gpu.max_texture_side())
-        .map_err(|e| BadInput(e.to_string()).into())
-}
+use covey::scene::{self, FrameSchedule, When};
 
 /// `covey render`.
 pub fn render(a: RenderArgs) -> anyhow::Result<()> {

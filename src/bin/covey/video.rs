@@ -2,8 +2,8 @@
 //! into one animation, each with the latest event along its bottom.
 
 use crate::args::RenderArgs;
+use crate::frames::{fit, options, source};
 use crate::interrupt::Stop;
-use crate::render::{fit, options, source};
 use crate::BadInput;
 use covey::render::{Gpu, Headless, VideoFormat, VideoWriter};
 use covey::scene::{FrameSchedule, When};
