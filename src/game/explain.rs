@@ -15,8 +15,12 @@ use std::collections::{BTreeMap, BTreeSet};
 pub enum Fate {
     /// It is a member.
     Member,
-    /// It bid, but the formation method (merge-and-split's splits, or a baseline) did not keep it.
+    /// It bid, but the formation method never took it in (no merge with it paid, or a baseline
+    /// chose others).
     LeftOut,
+    /// Merge-and-split took it in and later split it off (the coalition was worth more without
+    /// it).
+    SplitOff,
     /// The leader asked it and it said No (it preferred another leader's offer).
     Refused,
     /// It said Yes to another leader, whose task is given.
@@ -36,7 +40,8 @@ impl Fate {
     pub fn describe(self) -> String {
         match self {
             Fate::Member => "member".into(),
-            Fate::LeftOut => "bid; left out by the formation".into(),
+            Fate::LeftOut => "bid; never taken in".into(),
+            Fate::SplitOff => "merged, then split off".into(),
             Fate::Refused => "asked; said no".into(),
             Fate::AnsweredOther { task } => format!("joined task {task} instead"),
             Fate::Filtered {
@@ -95,6 +100,19 @@ pub fn explain(formation: &Formation, task: TaskId) -> Option<Explanation> {
             _ => {}
         }
     }
+    // Who was split off in the agreed formation (its last request round).
+    let last_round = steps.last().map(|s: &FormationStep| s.round);
+    let split_off: BTreeSet<UavId> = formation
+        .moves
+        .iter()
+        .filter(|(r, t, _)| *t == task && Some(*r) == last_round)
+        .flat_map(|(_, _, ms)| ms.iter())
+        .filter_map(|m| match m {
+            super::Move::Split { uavs, .. } => Some(uavs.iter().copied()),
+            super::Move::Merge { .. } => None,
+        })
+        .flatten()
+        .collect();
     let mut candidates: Vec<(UavId, Fate)> = bid
         .iter()
         .chain(filtered.keys())
@@ -111,6 +129,8 @@ pub fn explain(formation: &Formation, task: TaskId) -> Option<Explanation> {
                 Fate::AnsweredOther { task: other }
             } else if refused.contains(&u) {
                 Fate::Refused
+            } else if split_off.contains(&u) {
+                Fate::SplitOff
             } else {
                 Fate::LeftOut
             };
