@@ -483,8 +483,9 @@ impl<'p, 'a> Negotiation<'p, 'a> {
             let fixed: Vec<usize> = (1..ctx.len())
                 .filter(|&i| keep.contains(&ctx.candidates[i].id))
                 .collect();
-            let formed = allocator.allocate(&ctx, &fixed)?;
-            self.moves.push((round, t.id, formed.moves.clone()));
+            let mut formed = allocator.allocate(&ctx, &fixed)?;
+            self.moves
+                .push((round, t.id, std::mem::take(&mut formed.moves)));
             let ids: Vec<UavId> = formed
                 .members
                 .iter()
