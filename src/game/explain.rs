@@ -73,18 +73,30 @@ pub struct Explanation {
 
 /// The explanation of task `task`'s coalition in `formation`, if it has one.
 pub fn explain(formation: &Formation, task: TaskId) -> Option<Explanation> {
-    let c: &Coalition = formation.coalitions.iter().find(|c| c.task == task)?;
+    let coalitions: Vec<&Coalition> = formation.coalitions.iter().collect();
+    explain_parts(&coalitions, &formation.events, &formation.moves, task)
+}
+
+/// [`explain`] from a formation's parts, once its coalitions have been moved elsewhere (the
+/// rounds keep them in their `RoundCoalition`s).
+pub fn explain_parts(
+    coalitions: &[&Coalition],
+    events: &[NegotiationEvent],
+    moves: &[(u32, TaskId, Vec<super::Move>)],
+    task: TaskId,
+) -> Option<Explanation> {
+    let c: &Coalition = coalitions.iter().copied().find(|c| c.task == task)?;
     let members: BTreeSet<UavId> = c.members.iter().copied().collect();
-    let joined_elsewhere: BTreeMap<UavId, TaskId> = formation
-        .coalitions
+    let joined_elsewhere: BTreeMap<UavId, TaskId> = coalitions
         .iter()
+        .copied()
         .filter(|o| o.task != task && o.formed)
         .flat_map(|o| o.members.iter().map(move |&m| (m, o.task)))
         .collect();
     let (mut bid, mut refused, mut filtered) = (BTreeSet::new(), BTreeSet::new(), BTreeMap::new());
     let mut steps = Vec::new();
     let mut refusals: BTreeMap<u32, Vec<UavId>> = BTreeMap::new();
-    for e in &formation.events {
+    for e in events {
         match e {
             NegotiationEvent::Proposal {
                 task: t, bidders, ..
@@ -102,8 +114,7 @@ pub fn explain(formation: &Formation, task: TaskId) -> Option<Explanation> {
     }
     // Who was split off in the agreed formation (its last request round).
     let last_round = steps.last().map(|s: &FormationStep| s.round);
-    let split_off: BTreeSet<UavId> = formation
-        .moves
+    let split_off: BTreeSet<UavId> = moves
         .iter()
         .filter(|(r, t, _)| *t == task && Some(*r) == last_round)
         .flat_map(|(_, _, ms)| ms.iter())
@@ -142,8 +153,7 @@ pub fn explain(formation: &Formation, task: TaskId) -> Option<Explanation> {
     let moves = steps
         .iter()
         .map(|s| {
-            formation
-                .moves
+            moves
                 .iter()
                 .find(|(r, t, _)| *r == s.round && *t == task)
                 .map(|m| m.2.clone())

@@ -34,7 +34,7 @@ pub use closest_prune::{closest_prune, ClosestPrune};
 pub use credit::{update_credits, CreditUpdate};
 pub use execution::{execute, Outcome};
 pub use exhaustive::{exhaustive, Exhaustive, EXHAUSTIVE_MAX_BIDDERS};
-pub use explain::{explain, Explanation, Fate};
+pub use explain::{explain, explain_parts, Explanation, Fate};
 pub use instances::{
     consumable_types, crowd_instance, random_instance, random_uavs, Instance, InstanceTask,
 };

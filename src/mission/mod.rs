@@ -138,6 +138,9 @@ pub struct Mission {
     options: RunOptions,
     /// The caller's formation method, used instead of `options.method` when set.
     custom: Option<CustomMethod>,
+    /// Whether agreed coalitions keep why they are what they are ([`ActiveTask::why`]; for the
+    /// scenes that draw it, not the runs that only write files).
+    explain: bool,
     world: World,
     /// The fleet, in id order.
     pub uavs: Vec<MissionUav>,
@@ -219,6 +222,7 @@ impl Mission {
         let mut m = Mission {
             options,
             custom: None,
+            explain: false,
             world,
             uav_index: uavs
                 .iter()
@@ -291,6 +295,13 @@ impl Mission {
     /// `options.method` (`covey.run(..., method=f)` from Python).
     pub fn with_method(mut self, custom: CustomMethod) -> Mission {
         self.custom = Some(custom);
+        self
+    }
+
+    /// This mission with every agreed coalition's explanation kept in [`ActiveTask::why`] (the
+    /// window's "why this coalition"; [`MissionScenes`] asks for it).
+    pub fn explaining(mut self) -> Mission {
+        self.explain = true;
         self
     }
 

@@ -23,7 +23,7 @@ impl MissionScenes {
     /// seconds, a frame at t = 0 and one at the end.
     pub fn new(scenario: &Scenario, options: RunOptions, frame_s: f64, until_s: f64) -> Self {
         MissionScenes {
-            mission: Mission::new(scenario, options, EventLog::in_memory()),
+            mission: Mission::new(scenario, options, EventLog::in_memory()).explaining(),
             frame_s: frame_s.max(scenario.physics.dt_s),
             until_s,
             next_s: 0.0,

@@ -129,7 +129,8 @@ pub struct ActiveTask {
     pub members: Vec<UavId>,
     /// The agreed coalition.
     pub coalition: Option<Coalition>,
-    /// Why it is what it is (its candidates' fates and the formation steps).
+    /// Why it is what it is (its candidates' fates and the formation steps); kept only by a
+    /// mission that is [`super::Mission::explaining`].
     pub why: Option<Explanation>,
     /// Each member's relay power at the agreed weights, W (member order).
     pub relay_power_w: Vec<f64>,

@@ -194,11 +194,15 @@ impl Mission {
             }
         })?;
         let mut coalitions = Vec::with_capacity(formation.coalitions.len());
-        let mut whys: BTreeMap<TaskId, Explanation> = formation
-            .coalitions
-            .iter()
-            .filter_map(|c| explain(&formation, c.task).map(|e| (c.task, e)))
-            .collect();
+        let mut whys: BTreeMap<TaskId, Explanation> = if self.explain {
+            formation
+                .coalitions
+                .iter()
+                .filter_map(|c| explain(&formation, c.task).map(|e| (c.task, e)))
+                .collect()
+        } else {
+            BTreeMap::new()
+        };
         for c in formation.coalitions {
             let why = whys.remove(&c.task);
             if !c.formed {

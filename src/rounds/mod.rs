@@ -19,8 +19,8 @@ pub use result::{
 pub use scenes::RoundScenes;
 
 use crate::game::{
-    coverage_table, execute, form_coalitions, update_credits, update_trust, Channels, GameError,
-    Method, Problem,
+    coverage_table, execute, explain_parts, form_coalitions, update_credits, update_trust,
+    Channels, Coalition, Explanation, GameError, Method, Move, NegotiationEvent, Problem,
 };
 use crate::model::{Standing, Task, TaskId, Trust, Uav, UavId};
 use crate::scenario::Scenario;
@@ -109,6 +109,18 @@ pub struct PlayedRound {
     pub channels: Channels,
     /// Per task, the coalition, its table and its execution.
     pub coalitions: Vec<RoundCoalition>,
+    /// The negotiation's events, in order (what "why this coalition" is built from).
+    pub events: Vec<NegotiationEvent>,
+    /// The leaders' accepted merge-and-split moves, by (request round, task).
+    pub moves: Vec<(u32, TaskId, Vec<Move>)>,
+}
+
+impl PlayedRound {
+    /// Why task `task`'s coalition is what it is (built on demand: only scenes draw it).
+    pub fn explain(&self, task: TaskId) -> Option<Explanation> {
+        let coalitions: Vec<&Coalition> = self.coalitions.iter().map(|rc| &rc.coalition).collect();
+        explain_parts(&coalitions, &self.events, &self.moves, task)
+    }
 }
 
 /// Plays operation round `round` with `method`: draws the fleet and tasks, forms and executes the
@@ -140,13 +152,9 @@ pub fn play_round_declining(
         ..problem_of(scenario, &uavs, &tasks, &channels)
     };
     let formation = form_coalitions(&problem, method)?;
-    let mut whys: BTreeMap<TaskId, crate::game::Explanation> = formation
-        .coalitions
-        .iter()
-        .filter_map(|c| crate::game::explain(&formation, c.task).map(|e| (c.task, e)))
-        .collect();
     let mut outcomes = Vec::new();
     let mut coalitions = Vec::new();
+    let (events, moves) = (formation.events, formation.moves);
     for c in formation.coalitions {
         let members: Vec<_> = c
             .members
@@ -162,7 +170,6 @@ pub fn play_round_declining(
             .formed
             .then(|| execute(task, &members, &scenario.resources));
         outcomes.extend(outcome.clone());
-        let why = whys.remove(&c.task);
         coalitions.push(RoundCoalition {
             round,
             method,
@@ -170,7 +177,6 @@ pub fn play_round_declining(
             table,
             outcome,
             negotiation_rounds: formation.negotiation_rounds,
-            why,
         });
     }
     let task_refs: Vec<&Task> = tasks.iter().collect();
@@ -198,6 +204,8 @@ pub fn play_round_declining(
         tasks,
         channels,
         coalitions,
+        events,
+        moves,
     })
 }
 

@@ -4,7 +4,7 @@
 //!
 //! Plain data and text; the only I/O is [`RoundsResult::write`], through [`crate::io`].
 
-use crate::game::{Coalition, CoverageRow, Explanation, Method, Outcome};
+use crate::game::{Coalition, CoverageRow, Method, Outcome};
 use crate::io;
 use crate::model::{ResourceType, Role, TaskId, Trust, UavId};
 use crate::scenario::provenance::{RunRecord, RUN_JSON};
@@ -103,8 +103,6 @@ pub struct RoundCoalition {
     pub outcome: Option<Outcome>,
     /// Request rounds the negotiation took.
     pub negotiation_rounds: u32,
-    /// Why the coalition is what it is (its candidates' fates and the formation steps).
-    pub why: Option<Explanation>,
 }
 
 /// One UAV's credit after a round (round 0: the starting credits).

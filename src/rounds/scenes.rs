@@ -3,7 +3,7 @@
 
 use super::{play_round, problem_of, starting_standings, PlayedRound};
 use crate::comms;
-use crate::game::Method;
+use crate::game::{Explanation, Method};
 use crate::model::{Standing, TaskId, Uav, UavId};
 use crate::scenario::Scenario;
 use crate::scene::{
@@ -61,6 +61,7 @@ impl RoundScenes {
         &self,
         round: u32,
         played: &PlayedRound,
+        whys: &BTreeMap<TaskId, Explanation>,
         scene: &Scene,
         credits: &[(UavId, f64)],
         trust: &[(UavId, f64)],
@@ -70,7 +71,7 @@ impl RoundScenes {
         let k_max = played
             .coalitions
             .iter()
-            .filter_map(|rc| rc.why.as_ref().map(|w| w.steps.len()))
+            .filter_map(|rc| whys.get(&rc.coalition.task).map(|w| w.steps.len()))
             .max()
             .unwrap_or(0);
         let mut out = Vec::new();
@@ -78,7 +79,8 @@ impl RoundScenes {
             let mut coalitions = Vec::new();
             let mut proposed: BTreeMap<UavId, (TaskId, bool)> = BTreeMap::new();
             for rc in &played.coalitions {
-                let Some(step) = rc.why.as_ref().and_then(|w| w.steps.get(k)) else {
+                let why = whys.get(&rc.coalition.task);
+                let Some(step) = why.and_then(|w| w.steps.get(k)) else {
                     continue;
                 };
                 let mut members = step.members.clone();
@@ -110,7 +112,7 @@ impl RoundScenes {
                     table,
                     value: step.value,
                     terms: Default::default(),
-                    why: rc.why.clone(),
+                    why: why.cloned(),
                 });
             }
             let t = round as f64 - 1.0 + (k + 1) as f64 / (k_max + 1) as f64;
@@ -147,8 +149,13 @@ impl RoundScenes {
         Ok(out)
     }
 
-    /// The scene of a played round.
-    fn scene(&self, round: u32, played: &PlayedRound) -> Result<Scene, SourceError> {
+    /// The scene of a played round, its coalitions explained by `whys`.
+    fn scene(
+        &self,
+        round: u32,
+        played: &PlayedRound,
+        whys: &BTreeMap<TaskId, Explanation>,
+    ) -> Result<Scene, SourceError> {
         let s = &self.scenario;
         let problem = problem_of(s, &played.uavs, &played.tasks, &played.channels);
         let mut coalitions = Vec::new();
@@ -201,7 +208,7 @@ impl RoundScenes {
                     covers: c.covers,
                     value: c.value.total,
                     terms: c.value.terms,
-                    why: rc.why.clone(),
+                    why: whys.get(&c.task).cloned(),
                 });
             }
         }
@@ -270,7 +277,15 @@ impl SceneSource for RoundScenes {
             .map(|(&u, s)| (u, s.trust.value()))
             .collect();
         let played = play_round(&self.scenario, round, self.method, &mut self.standings)?;
-        let scene = self.scene(round, &played)?;
+        let whys: BTreeMap<TaskId, Explanation> = played
+            .coalitions
+            .iter()
+            .filter_map(|rc| {
+                let task = rc.coalition.task;
+                played.explain(task).map(|e| (task, e))
+            })
+            .collect();
+        let scene = self.scene(round, &played, &whys)?;
         let t = round as f64;
         let mut events = Vec::new();
         for rc in &played.coalitions {
@@ -316,8 +331,14 @@ impl SceneSource for RoundScenes {
         if !self.negotiation_steps {
             return Ok(Some(last));
         }
-        let mut steps =
-            self.negotiation(round, &played, &last.scene, &before_credits, &before_trust)?;
+        let mut steps = self.negotiation(
+            round,
+            &played,
+            &whys,
+            &last.scene,
+            &before_credits,
+            &before_trust,
+        )?;
         steps.push(last);
         self.queued.extend(steps);
         Ok(self.queued.pop_front())
