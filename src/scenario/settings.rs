@@ -2,8 +2,8 @@
 //! names a value of the scenario file, used by `covey study sweep --set` and by the Python
 //! package's `Scenario.with_settings`, and the scenario file written back as TOML.
 
-use super::{from_file, parse, Scenario, ScenarioError};
-use crate::scenario::{Issue, ScenarioFile};
+use super::{parse, Scenario, ScenarioError};
+use crate::scenario::Issue;
 
 /// Sets `key` (dotted) to `value` in `table`, creating tables on the way.
 pub fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
@@ -65,9 +65,11 @@ impl Scenario {
         // Parsed as text so that every issue names its field; the lines are of generated text,
         // so they are dropped.
         match parse(&text, &origin) {
-            Ok(s) => {
-                let f: ScenarioFile = s.file.clone();
-                from_file(f, &self.name)
+            Ok(mut s) => {
+                for w in &mut s.warnings {
+                    w.issue.location = None;
+                }
+                Ok(s)
             }
             Err(ScenarioError::Invalid { file, mut issues }) => {
                 for i in &mut issues {
