@@ -59,13 +59,7 @@ pub fn run_mission<'py>(
         covey::scenario::limits::check_run_length(u, s.physics.dt_s)
             .map_err(|e| bad_argument("until", e))?;
     }
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    if threads == 0 || threads > 4 * cores {
-        return Err(bad_argument(
-            "threads",
-            format!("expected 1 to {} (four per core), got {threads}", 4 * cores),
-        ));
-    }
+    covey::scenario::limits::check_threads(threads).map_err(|e| bad_argument("threads", e))?;
     let mut options = RunOptions {
         method: s.game.method,
         threads,

@@ -64,6 +64,19 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
     outside_the_field(p, f);
 }
 
+/// A worker-thread count (`--threads`, `covey.run(threads=…)`) is at least 1 and at most four per
+/// core of this machine; the message says why not.
+pub fn check_threads(n: usize) -> Result<usize, String> {
+    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
+    let max = 4 * cores;
+    if n == 0 || n > max {
+        return Err(format!(
+            "expected 1 to {max} (four per core; this machine has {cores}), got {n}"
+        ));
+    }
+    Ok(n)
+}
+
 /// A run of `until_s` seconds at `dt_s` is within [`MAX_PHYSICS_STEPS`]; the message says why
 /// not (for `--until`, which the file does not hold).
 pub fn check_run_length(until_s: f64, dt_s: f64) -> Result<(), String> {

@@ -73,15 +73,8 @@ impl std::error::Error for StdoutError {}
 
 /// `--threads N`: at least 1 and at most four per core of this machine.
 pub fn check_threads(n: usize) -> anyhow::Result<usize> {
-    let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
-    let max = 4 * cores;
-    if n == 0 || n > max {
-        return Err(BadInput(format!(
-            "--threads: expected 1 to {max} (four per core; this machine has {cores}), got {n}"
-        ))
-        .into());
-    }
-    Ok(n)
+    covey::scenario::limits::check_threads(n)
+        .map_err(|e| BadInput(format!("--threads: {e}")).into())
 }
 
 /// Loads scenario `name` (`paper` for the embedded one); a bad scenario is bad input. Its
