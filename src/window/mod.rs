@@ -264,26 +264,9 @@ impl State {
     /// Selects the UAV drawn nearest to `p` (points), within 14 points, in the 3-D view.
     fn pick(&mut self, p: egui::Pos2) {
         let Some(i) = self.player.index() else { return };
-        let view = self.player.view;
-        if !view.contains(p) {
-            return;
+        if self.player.view.contains(p) {
+            self.player.selected = self.player.uav_at(i, p);
         }
-        let scene = &self.player.timeline.frames[i];
-        let size = [view.width(), view.height()];
-        let m = self
-            .player
-            .camera
-            .clip_from_world(size[0] / size[1].max(1.0));
-        let local = p - view.min.to_vec2();
-        self.player.selected = scene
-            .uavs
-            .iter()
-            .filter_map(|u| {
-                labels::project(m, u.position.as_vec3(), size).map(|q| (u.id, q.distance(local)))
-            })
-            .filter(|(_, d)| *d < 14.0)
-            .min_by(|a, b| a.1.total_cmp(&b.1))
-            .map(|(id, _)| id);
     }
 
     /// Draws one frame; `Ok(true)` when the screenshot was taken and the window should close.
@@ -320,7 +303,7 @@ impl State {
             let painter = ui.ctx().layer_painter(egui::LayerId::background());
             labels::paint(&painter, &p.frame(idx), view);
             toggles(ui, p, view);
-            hover(ui, p, idx, view);
+            hover(ui, p, idx);
         });
         self.egui
             .handle_platform_output(&self.window, output.platform_output.clone());

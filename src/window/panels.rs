@@ -103,13 +103,7 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                     });
                 if let Some(id) = p.selected {
                     ui.separator();
-                    let trust = p
-                        .timeline
-                        .trust
-                        .get(idx)
-                        .and_then(|(_, v)| v.iter().find(|x| x.0 == id))
-                        .map(|x| x.1);
-                    selection(ui, scene, id, trust);
+                    selection(ui, scene, id, p.trust_of(idx, id));
                 }
             });
         });
@@ -134,33 +128,15 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
 
 /// A card by the pointer when it hovers a UAV in the 3-D view: its credit, trust, state and
 /// coalition.
-pub(super) fn hover(ui: &mut egui::Ui, p: &Player, idx: usize, view: egui::Rect) {
-    let Some(at) = ui.ctx().pointer_hover_pos().filter(|q| view.contains(*q)) else {
+pub(super) fn hover(ui: &mut egui::Ui, p: &Player, idx: usize) {
+    let Some(at) = ui.ctx().pointer_hover_pos() else {
         return;
     };
     let scene = &p.timeline.frames[idx];
-    let size = [view.width(), view.height()];
-    let m = p.camera.clip_from_world(size[0] / size[1].max(1.0));
-    let local = at - view.min.to_vec2();
-    let Some(u) = scene
-        .uavs
-        .iter()
-        .filter_map(|u| {
-            crate::render::labels::project(m, u.position.as_vec3(), size)
-                .map(|q| (u, q.distance(local)))
-        })
-        .filter(|(_, d)| *d < 14.0)
-        .min_by(|a, b| a.1.total_cmp(&b.1))
-        .map(|(u, _)| u)
-    else {
+    let Some(u) = p.uav_at(idx, at).and_then(|id| scene.uav(id)) else {
         return;
     };
-    let trust = p
-        .timeline
-        .trust
-        .get(idx)
-        .and_then(|(_, v)| v.iter().find(|x| x.0 == u.id))
-        .map(|x| x.1);
+    let trust = p.trust_of(idx, u.id);
     egui::Area::new(egui::Id::unique("uav hover"))
         .fixed_pos(at + egui::vec2(14.0, 10.0))
         .order(egui::Order::Tooltip)

@@ -161,6 +161,37 @@ impl Player {
         self.camera_placed = true;
     }
 
+    /// The UAV of frame `idx` drawn nearest to `at` (window points), within 14 points, in the
+    /// 3-D view.
+    pub(super) fn uav_at(&self, idx: usize, at: egui::Pos2) -> Option<UavId> {
+        let view = self.view;
+        if !view.contains(at) {
+            return None;
+        }
+        let size = [view.width(), view.height()];
+        let m = self.camera.clip_from_world(size[0] / size[1].max(1.0));
+        let local = at - view.min.to_vec2();
+        self.timeline.frames[idx]
+            .uavs
+            .iter()
+            .filter_map(|u| {
+                crate::render::labels::project(m, u.position.as_vec3(), size)
+                    .map(|q| (u.id, q.distance(local)))
+            })
+            .filter(|(_, d)| *d < 14.0)
+            .min_by(|a, b| a.1.total_cmp(&b.1))
+            .map(|(id, _)| id)
+    }
+
+    /// UAV `id`'s trust after frame `idx`, when the source reports it.
+    pub(super) fn trust_of(&self, idx: usize, id: UavId) -> Option<f64> {
+        self.timeline
+            .trust
+            .get(idx)
+            .and_then(|(_, v)| v.iter().find(|x| x.0 == id))
+            .map(|x| x.1)
+    }
+
     /// Frame `idx` as drawn now: its scene, the frames before it, the camera, the options and
     /// the selection.
     pub(super) fn frame(&self, idx: usize) -> Frame<'_> {
