@@ -140,6 +140,7 @@ pub(super) fn hover(ui: &mut egui::Ui, p: &Player, idx: usize) {
     egui::Area::new(egui::Id::unique("uav hover"))
         .fixed_pos(at + egui::vec2(14.0, 10.0))
         .order(egui::Order::Tooltip)
+        .fade_in(false)
         .show(ui.ctx(), |ui| {
             egui::Frame::popup(ui.style()).show(ui, |ui| {
                 ui.label(format!(
@@ -217,8 +218,11 @@ fn bookmarks(ui: &mut egui::Ui, t: &Timeline, t0: f64, t1: f64) -> Option<f64> {
 
 /// The buttons over the 3-D view's bottom-left corner that show and hide the panels.
 pub(super) fn toggles(ui: &mut egui::Ui, p: &mut Player, view: egui::Rect) {
+    // No fade-in: the buttons are drawn whole from the first frame (screenshots are taken a
+    // fixed number of frames in, whatever the wall time between them).
     egui::Area::new(egui::Id::unique("panel toggles"))
         .fixed_pos(view.left_bottom() + egui::vec2(6.0, -30.0))
+        .fade_in(false)
         .show(ui.ctx(), |ui| {
             ui.horizontal(|ui| {
                 let panel = if p.panel_open {
