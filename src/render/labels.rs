@@ -108,6 +108,15 @@ fn candidates(at: Pos2, anchor: Align2, text: Vec2, pad: f32) -> Vec<Rect> {
 
 /// Every label of `frame` in a `size_pt` viewport, placed so that none overlaps another.
 pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Placed> {
+    layout_with_legend(painter, frame, size_pt).0
+}
+
+/// [`layout`], and the legend (when asked) whose corner the labels kept clear.
+fn layout_with_legend(
+    painter: &Painter,
+    frame: &Frame<'_>,
+    size_pt: [f32; 2],
+) -> (Vec<Placed>, Option<Legend>) {
     let scene = frame.scene;
     let small = size_pt[1] < 300.0;
     let fs = if small { 10.0 } else { 14.0 };
@@ -139,10 +148,11 @@ pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Pl
     }
     let view = Rect::from_min_size(Pos2::ZERO, Vec2::new(size_pt[0], size_pt[1]));
     let mut placed: Vec<Placed> = Vec::new();
-    let mut taken: Vec<Rect> = Vec::new();
-    if frame.options.legend {
-        taken.push(legend_rect(painter, scene, size_pt, fs));
-    }
+    let legend = frame
+        .options
+        .legend
+        .then(|| legend(painter, scene, size_pt, fs));
+    let mut taken: Vec<Rect> = legend.iter().map(|l| l.rect).collect();
     for w in wants {
         let galley = painter.layout_no_wrap(w.text.clone(), FontId::proportional(w.font), w.colour);
         let pad = if w.boxed { 2.0 } else { 0.0 };
@@ -170,7 +180,7 @@ pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Pl
             boxed: w.boxed,
         });
     }
-    placed
+    (placed, legend)
 }
 
 /// The coalition, target and UAV labels of `frame`, in the order they are placed.
@@ -241,7 +251,8 @@ pub fn paint(painter: &Painter, frame: &Frame<'_>, view: Rect) {
     let size_pt = [view.width(), view.height()];
     let painter = &painter.with_clip_rect(view);
     let o = view.min.to_vec2();
-    for p in layout(painter, frame, size_pt) {
+    let (placed, legend) = layout_with_legend(painter, frame, size_pt);
+    for p in placed {
         let rect = p.rect.translate(o);
         if let Some(at) = p.leader_line {
             let at = at + o;
@@ -262,9 +273,8 @@ pub fn paint(painter: &Painter, frame: &Frame<'_>, view: Rect) {
             p.colour,
         );
     }
-    if frame.options.legend {
-        let fs = if size_pt[1] < 300.0 { 10.0 } else { 14.0 };
-        paint_legend(painter, frame.scene, size_pt, o, fs);
+    if let Some(l) = legend {
+        paint_legend(painter, l, o);
     }
 }
 
@@ -344,7 +354,15 @@ fn legend_fs(rows: usize, size_pt: [f32; 2], fs: f32) -> f32 {
     fs.min(fit).max(4.0)
 }
 
-fn legend_rect(painter: &Painter, scene: &Scene, size_pt: [f32; 2], fs: f32) -> Rect {
+/// The legend as laid out: where it goes, its font size and its rows.
+struct Legend {
+    rect: Rect,
+    fs: f32,
+    rows: Vec<(Swatch, String)>,
+}
+
+/// The legend of `scene` in the top-right corner of a `size_pt` view.
+fn legend(painter: &Painter, scene: &Scene, size_pt: [f32; 2], fs: f32) -> Legend {
     let rows = legend_rows(scene);
     let fs = legend_fs(rows.len(), size_pt, fs);
     let font = FontId::proportional(fs * 0.85);
@@ -359,16 +377,19 @@ fn legend_rect(painter: &Painter, scene: &Scene, size_pt: [f32; 2], fs: f32) -> 
         .fold(0.0, f32::max);
     let row_h = fs * 1.25;
     let size = Vec2::new(w + fs * 2.6 + 8.0, row_h * rows.len() as f32 + 8.0);
-    Align2::RIGHT_TOP.anchor_size(Pos2::new(size_pt[0] - 8.0, 8.0), size)
+    Legend {
+        rect: Align2::RIGHT_TOP.anchor_size(Pos2::new(size_pt[0] - 8.0, 8.0), size),
+        fs,
+        rows,
+    }
 }
 
-fn paint_legend(painter: &Painter, scene: &Scene, size_pt: [f32; 2], o: Vec2, fs: f32) {
-    let rect = legend_rect(painter, scene, size_pt, fs).translate(o);
-    let fs = legend_fs(legend_rows(scene).len(), size_pt, fs);
+fn paint_legend(painter: &Painter, legend: Legend, o: Vec2) {
+    let (rect, fs) = (legend.rect.translate(o), legend.fs);
     painter.rect_filled(rect, 3.0, Color32::from_rgba_unmultiplied(10, 12, 16, 205));
     let font = FontId::proportional(fs * 0.85);
     let row_h = fs * 1.25;
-    for (i, (swatch, text)) in legend_rows(scene).into_iter().enumerate() {
+    for (i, (swatch, text)) in legend.rows.into_iter().enumerate() {
         let y = rect.min.y + 4.0 + row_h * (i as f32 + 0.5);
         let c = Pos2::new(rect.min.x + 4.0 + fs * 0.9, y);
         let r = fs * 0.35;
