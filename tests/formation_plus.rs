@@ -5,6 +5,8 @@
 //! nothing, it is feasible wherever merge-split's coalition is, and where it finds nothing
 //! strictly better it returns merge-split's coalition.
 
+mod common;
+
 use covey::game::{
     exhaustive, form_coalitions, merge_split, merge_split_plus, random_instance, Instance,
     InstanceTask, Method, TaskContext,
@@ -41,24 +43,7 @@ fn improving_move(ctx: &TaskContext<'_>, members: &[usize]) -> Option<String> {
         }
     }
     let removable: Vec<usize> = members.iter().copied().filter(|&i| i != 0).collect();
-    let mut drops: Vec<Vec<usize>> = Vec::new();
-    if members.len() < g.split_exhaustive_below {
-        for mask in 1u64..(1u64 << removable.len()) {
-            drops.push(
-                (0..removable.len())
-                    .filter(|b| mask >> b & 1 == 1)
-                    .map(|b| removable[b])
-                    .collect(),
-            );
-        }
-    } else {
-        for (a, &x) in removable.iter().enumerate() {
-            drops.push(vec![x]);
-            if g.split_max >= 2 {
-                drops.extend(removable[a + 1..].iter().map(|&y| vec![x, y]));
-            }
-        }
-    }
+    let drops = common::game::split_candidates(&removable, members.len(), &g);
     for d in drops {
         let rest: Vec<usize> = members.iter().copied().filter(|i| !d.contains(i)).collect();
         let w = ctx.value(&rest).unwrap().total;

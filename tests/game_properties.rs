@@ -7,6 +7,8 @@
 //! gives the from-scratch value bit for bit and the from-scratch reference's coalition, and the
 //! bounded search (`Scan::Bounded`) makes exactly the moves of trying every move.
 
+mod common;
+
 use covey::comms::CommsSettings;
 use covey::game::{
     bidders_for, crowd_instance, execute, form_coalitions, merge_split, merge_split_with,
@@ -226,24 +228,7 @@ fn merge_split_from_scratch(ctx: &TaskContext<'_>) -> (Vec<usize>, covey::game::
         }
         set.sort_unstable();
         let removable: Vec<usize> = set.iter().copied().filter(|&i| i != 0).collect();
-        let mut subsets: Vec<Vec<usize>> = Vec::new();
-        if set.len() < g.split_exhaustive_below {
-            for mask in 1u64..(1u64 << removable.len()) {
-                subsets.push(
-                    (0..removable.len())
-                        .filter(|b| mask >> b & 1 == 1)
-                        .map(|b| removable[b])
-                        .collect(),
-                );
-            }
-        } else {
-            for (a, &x) in removable.iter().enumerate() {
-                subsets.push(vec![x]);
-                if g.split_max >= 2 {
-                    subsets.extend(removable[a + 1..].iter().map(|&y| vec![x, y]));
-                }
-            }
-        }
+        let subsets = common::game::split_candidates(&removable, set.len(), &g);
         let mut best: Option<(Vec<usize>, covey::game::Value)> = None;
         for drop in subsets {
             let rest: Vec<usize> = set.iter().copied().filter(|i| !drop.contains(i)).collect();

@@ -1,8 +1,10 @@
-//! Helpers shared by the integration tests: a mission scenario built as a value (`scenario`),
+//! Helpers shared by the integration tests: merge-and-split's split candidates (`game`), a
+//! mission scenario built as a value (`scenario`),
 //! and for the GPU tests an adapter or a failure saying what to install, and the comparison of an
 //! image with its golden under `tests/snapshots/` (`gpu`, with the `render` feature only).
 #![allow(dead_code)]
 
+pub mod game;
 #[cfg(feature = "render")]
 mod gpu;
 pub mod scenario;
