@@ -36,6 +36,17 @@ pub enum InputError {
     },
 }
 
+impl InputError {
+    /// The input it is about: the file as given, or `<stdin>`.
+    pub fn name(&self) -> &str {
+        match self {
+            InputError::Io { name, .. }
+            | InputError::TooLarge { name }
+            | InputError::NotText { name, .. } => name,
+        }
+    }
+}
+
 /// Reads all of `reader`, at most [`INPUT_MAX_BYTES`], as UTF-8; `name` names it in errors.
 pub fn read_capped(reader: impl Read, name: &str) -> Result<String, InputError> {
     let mut bytes = Vec::new();

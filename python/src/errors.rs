@@ -57,7 +57,7 @@ pub fn scenario_error(e: covey::scenario::ScenarioError) -> PyErr {
     Python::attach(|py| {
         let message = e.to_string();
         let (path, issues): (Option<String>, Vec<covey::scenario::Issue>) = match &e {
-            E::Read(r) => (Some(read_name(r)), Vec::new()),
+            E::Read(r) => (Some(r.name().to_string()), Vec::new()),
             E::Invalid { file, issues } => (Some(file.clone()), issues.clone()),
         };
         let first = issues.first();
@@ -87,12 +87,6 @@ pub fn scenario_error(e: covey::scenario::ScenarioError) -> PyErr {
             ],
         )
     })
-}
-
-fn read_name(e: &covey::input::InputError) -> String {
-    // The read errors' messages start with the file's name.
-    let s = e.to_string();
-    s.split(": ").next().unwrap_or_default().to_string()
 }
 
 /// An argument out of range as `covey.InputError` naming it.
