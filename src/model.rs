@@ -1,6 +1,10 @@
 //! Plain data shared by every module: resource types, UAVs, tasks, the base station and the field
 //! (MODEL.md §1). No behaviour beyond small accessors; no I/O, no randomness.
 
+mod sensor;
+
+pub use sensor::{Sensor, DEFAULT_FOV_DEG, DEFAULT_RANGE_M};
+
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 

@@ -19,7 +19,7 @@ fn crowded() -> Scenario {
     for k in 0..12 {
         let a = std::f64::consts::TAU * k as f64 / 12.0;
         f.uav.push(UavSpec {
-            sensing_radius_m: 100.0,
+            sensing_radius_m: Some(100.0),
             ..uav(k + 1, [60.0 * a.cos(), 60.0 * a.sin(), 40.0], 0.1)
         });
     }

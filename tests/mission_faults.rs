@@ -17,7 +17,7 @@ fn six() -> ScenarioFile {
         let a = std::f64::consts::TAU * k as f64 / 6.0;
         let r = 80.0 + 30.0 * k as f64;
         f.uav.push(UavSpec {
-            sensing_radius_m: 100.0,
+            sensing_radius_m: Some(100.0),
             ..uav(k + 1, [r * a.cos(), r * a.sin(), 40.0], 0.4)
         });
     }

@@ -17,7 +17,7 @@ fn a_coalition_chases_a_moving_target() {
     for k in 0..4 {
         let a = std::f64::consts::TAU * k as f64 / 4.0;
         f.uav.push(UavSpec {
-            sensing_radius_m: 120.0,
+            sensing_radius_m: Some(120.0),
             ..uav(k + 1, [90.0 * a.cos(), 90.0 * a.sin(), 40.0], 0.4)
         });
     }

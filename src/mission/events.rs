@@ -212,6 +212,23 @@ impl Serialize for EndReason {
     }
 }
 
+/// Why a coalition was released before executing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum ReleaseReason {
+    /// A member got stuck twice on its way to its slot (MODEL.md §2c).
+    Stuck,
+}
+
+impl ReleaseReason {
+    /// The name in `events.jsonl`.
+    pub fn name(self) -> &'static str {
+        match self {
+            ReleaseReason::Stuck => "stuck",
+        }
+    }
+}
+
 /// One thing that happened in a mission.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]
@@ -329,7 +346,25 @@ pub enum MissionEvent {
         task: TaskId,
         members: Vec<TrustChange>,
     },
-    /// A target fell short `attempts` times (`mission.max_attempts_per_target`) and is given up.
+    /// A member flying to its service point came no closer than 1 m in `stalled_s` seconds
+    /// (`mission.stuck_after_s`, MODEL.md §2c): its coalition re-assigns the slots, or the
+    /// second time is released.
+    Stuck {
+        task: TaskId,
+        uav: UavId,
+        distance_m: f64,
+        stalled_s: f64,
+    },
+    /// A coalition was dissolved before executing: its members search again and its target
+    /// can be detected again (an attempt).
+    CoalitionReleased {
+        task: TaskId,
+        leader: UavId,
+        members: Vec<UavId>,
+        reason: ReleaseReason,
+    },
+    /// A target's attempts (shortfalls and released coalitions) reached
+    /// `mission.max_attempts_per_target`: it is given up.
     TargetAbandoned { task: TaskId, attempts: u32 },
     /// A task lost every member; its target can be detected again.
     Abandoned { task: TaskId },
@@ -507,9 +542,27 @@ impl MissionEvent {
             },
             E::TrustUpdate { task, .. } => format!("trust updated after task {task}"),
             E::TargetAbandoned { task, attempts } => {
-                format!("target {task} abandoned after {attempts} shortfalls")
+                format!("target {task} abandoned after {attempts} attempts")
             }
             E::Abandoned { task } => format!("task {task} abandoned"),
+            E::Stuck {
+                task,
+                uav,
+                distance_m,
+                stalled_s,
+            } => format!(
+                "U{uav} stuck {distance_m:.1} m from its slot for task {task} ({stalled_s:.0} s)"
+            ),
+            E::CoalitionReleased {
+                task,
+                members,
+                reason,
+                ..
+            } => format!(
+                "coalition of task {task} released ({}): {}",
+                reason.name(),
+                ids(members)
+            ),
             E::LeftField { uav, .. } => format!("U{uav} left the field"),
             E::EnteredField { uav } => format!("U{uav} is back in the field"),
             E::Replenishing { uav } => format!("U{uav} returns to refill"),

@@ -73,12 +73,11 @@ impl Mission {
         }
     }
 
-    /// Writes the service point of every UAV committed to `task` (its members, or its leader
-    /// while it negotiates) into `self.service`: the point above the target for `direct`, or
-    /// one slot each, in id order, on a ring around it for `slots`.
-    fn place_service_points(&mut self, task: TaskId) {
+    /// The service points of `task`'s coalition now: one per member, in slot order (the point
+    /// above the target, repeated, for `direct` or a lone member; else the ring of `slots`).
+    pub(super) fn slot_points(&self, task: TaskId) -> Vec<DVec3> {
         let Some(a) = self.active.get(&task) else {
-            return;
+            return Vec::new();
         };
         let ms = &self.scenario.mission;
         let centre = self.targets[a.target].position + DVec3::Z * ms.service_altitude_m;
@@ -89,20 +88,62 @@ impl Mission {
         };
         let n = members.len();
         if ms.approach == Approach::Direct || n <= 1 {
-            for m in members {
-                self.service[self.uav_index[m]] = centre;
-            }
-            return;
+            return vec![centre; n];
         }
         let r_body = members
             .iter()
             .map(|m| self.scenario.fleet[self.uav_index[m]].radius_m)
             .fold(0.0, f64::max);
         let ring = ring_radius_m(ms.slot_radius_m, ms.safety_distance_m, n, r_body);
+        (0..n)
+            .map(|k| {
+                let a = TAU * k as f64 / n as f64;
+                centre + DVec3::new(ring * a.cos(), ring * a.sin(), 0.0)
+            })
+            .collect()
+    }
+
+    /// Gives `task`'s members their slots by least total distance from where they are now
+    /// (MODEL.md §2c), kept in [`super::ActiveTask::slots`] until the next assignment.
+    pub(super) fn assign_slots(&mut self, task: TaskId) {
+        let points = self.slot_points(task);
+        let Some(a) = self.active.get(&task) else {
+            return;
+        };
+        if a.members.len() != points.len() {
+            return;
+        }
+        let from: Vec<DVec3> = a
+            .members
+            .iter()
+            .map(|m| self.world.uav_position(self.uav_index[m]))
+            .collect();
+        let slots = super::slots::assign(&from, &points);
+        if let Some(a) = self.active.get_mut(&task) {
+            a.slots = slots;
+        }
+    }
+
+    /// Writes the service point of every UAV committed to `task` (its members, or its leader
+    /// while it negotiates) into `self.service`: the point above the target for `direct`, or
+    /// each member's assigned slot on a ring around it for `slots`.
+    fn place_service_points(&mut self, task: TaskId) {
+        let points = self.slot_points(task);
+        let Some(a) = self.active.get(&task) else {
+            return;
+        };
+        let members = if a.members.is_empty() {
+            std::slice::from_ref(&a.leader)
+        } else {
+            &a.members[..]
+        };
         for (k, m) in members.iter().enumerate() {
-            let a = TAU * k as f64 / n as f64;
-            self.service[self.uav_index[m]] =
-                centre + DVec3::new(ring * a.cos(), ring * a.sin(), 0.0);
+            let slot = if a.slots.len() == members.len() {
+                a.slots[k]
+            } else {
+                k
+            };
+            self.service[self.uav_index[m]] = points[slot];
         }
     }
 

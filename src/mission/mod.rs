@@ -19,10 +19,12 @@ mod arrival;
 mod control;
 mod events;
 mod flight;
+mod liveness;
 mod output;
 mod report;
 mod scenes;
 mod search;
+mod slots;
 mod state;
 mod tasks;
 mod trajectory;
@@ -30,7 +32,7 @@ mod watch;
 
 pub use events::{
     CreditChange, DisableReason, EndReason, EventLog, Fault, HandoverReason, MissionEvent,
-    Obstacle, TrustChange,
+    Obstacle, ReleaseReason, TrustChange,
 };
 pub use output::{
     bench, peak_rss_bytes, run_in_memory, run_to_dir, BenchReport, MemoryRun, RunError, RunOutput,
@@ -42,7 +44,7 @@ pub use report::{
 };
 pub use scenes::{scene_of, MissionScenes};
 pub use search::{footprint_m, random_point, Lawnmower, Sweep};
-pub use state::{ActiveTask, ImpactTally, MissionTarget, MissionUav, TargetProgress, UavActivity};
+pub use state::{ActiveTask, Approaching, ImpactTally, MissionTarget, MissionUav, TargetProgress, UavActivity};
 pub use trajectory::{TrajectoryLog, TrajectoryRow, UavState, TRAJECTORIES_AUTO_MAX_UAVS};
 
 use crate::comms::CommsError;
@@ -164,6 +166,8 @@ pub struct Mission {
     negotiation_close_s: Option<f64>,
     to_negotiate: BTreeSet<TaskId>,
     retry_due: bool,
+    /// When waiting leaders are next retried by the clock (`mission.retry_interval_s`).
+    next_retry_s: f64,
     attempt: u32,
     /// UAVs the event log has already reported as filtered out of some task's bidders.
     filtered_once: BTreeSet<UavId>,
@@ -229,7 +233,7 @@ impl Mission {
                 .enumerate()
                 .map(|(i, u)| (u.uav.id, i))
                 .collect(),
-            sensor_radius_m: uavs.iter().map(|u| u.sensing_radius_m).fold(0.0, f64::max),
+            sensor_radius_m: uavs.iter().map(|u| u.sensor.reach_m()).fold(0.0, f64::max),
             commands: vec![control::Command::Off; n],
             rotor_commands: Vec::with_capacity(n),
             hardest_impact_mps: vec![0.0; n],
@@ -251,6 +255,7 @@ impl Mission {
             negotiation_close_s: None,
             to_negotiate: BTreeSet::new(),
             retry_due: false,
+            next_retry_s: scenario.mission.retry_interval_s,
             attempt: 0,
             filtered_once: BTreeSet::new(),
             near: BTreeMap::new(),
@@ -433,6 +438,13 @@ impl Mission {
         if self.world.steps() % self.proximity_every == 0 {
             let proximity = self.proximity();
             self.apply_crossings(t, &proximity.crossings);
+            let approaches = self.approaches();
+            for stuck in self.track_approaches(t, &approaches) {
+                self.apply_stuck(t, stuck);
+            }
+            if self.retry_timer_due(t) {
+                self.retry_now(t);
+            }
             for i in self.refills_due() {
                 self.refill(t, i);
             }

@@ -83,7 +83,7 @@ pub fn scene_of(m: &Mission) -> Scene {
                 },
                 coalition,
                 leader,
-                sensing_radius_m: u.sensing_radius_m,
+                sensor: u.sensor,
                 resources: u.uav.resources.clone(),
                 credit: u.uav.credit,
                 selfish: u.uav.behaviour.is_selfish(),

@@ -6,17 +6,18 @@
 //! (field radius / footprint)² (issue 12, case 1). Its waypoints are bit-for-bit the ones the
 //! materialised list had, in the same order.
 
+use crate::model::Sensor;
 use glam::DVec3;
 use std::f64::consts::TAU;
 
-/// The horizontal radius of the ground disc a sensor of `sensing_radius_m` sees from
-/// `altitude_m` (`√(R² − h²)`), never less than a quarter of the sensing radius so that sweep
-/// lines stay finite when a UAV flies above its range.
-pub fn footprint_m(sensing_radius_m: f64, altitude_m: f64) -> f64 {
-    (sensing_radius_m.powi(2) - altitude_m.powi(2))
-        .max(0.0)
-        .sqrt()
-        .max(0.25 * sensing_radius_m)
+/// The horizontal radius of the ground disc `sensor` sees from `altitude_m`
+/// ([`Sensor::footprint_m`], MODEL.md §2b), never less than a quarter of the sensor's reach so
+/// that sweep lines stay finite when a UAV flies where it sees no ground (the scenario check
+/// warns about such a UAV).
+pub fn footprint_m(sensor: &Sensor, altitude_m: f64) -> f64 {
+    sensor
+        .footprint_m(altitude_m)
+        .max(0.25 * sensor.reach_m())
 }
 
 /// The sector lawnmower of UAV `index` of `count` sweeping a field of radius `field_radius_m` at
@@ -351,8 +352,13 @@ mod tests {
 
     #[test]
     fn footprint_is_the_ground_disc_under_the_sensor() {
-        assert!((footprint_m(200.0, 120.0) - 160.0).abs() < 1e-12);
-        assert_eq!(footprint_m(50.0, 100.0), 12.5);
+        let ball = |radius_m| Sensor::Sphere { radius_m };
+        assert!((footprint_m(&ball(200.0), 120.0) - 160.0).abs() < 1e-12);
+        assert_eq!(footprint_m(&ball(50.0), 100.0), 12.5);
+        // The default camera at 100 m sees a disc of 100 m (tan 45°); at 400 m, beyond its
+        // range, the sweep keeps a quarter of the range.
+        assert!((footprint_m(&Sensor::default(), 100.0) - 100.0).abs() < 1e-9);
+        assert_eq!(footprint_m(&Sensor::default(), 400.0), 75.0);
     }
 
     #[test]

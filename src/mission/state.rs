@@ -83,8 +83,8 @@ pub struct MissionUav {
     pub activity: UavActivity,
     /// What it started with (refills restore it).
     pub start_resources: Vec<f64>,
-    /// Sensing radius, m.
-    pub sensing_radius_m: f64,
+    /// Its sensor (MODEL.md §2b).
+    pub sensor: crate::model::Sensor,
     /// Search altitude, m.
     pub cruise_altitude_m: f64,
     pub(super) limits: FlightLimits,
@@ -93,6 +93,13 @@ pub struct MissionUav {
     pub(super) waypoint_count: u64,
     pub(super) setpoint: DVec3,
     pub(super) outside: bool,
+}
+
+impl MissionTarget {
+    /// Its failed attempts: shortfalls and released coalitions.
+    pub fn attempts(&self) -> u32 {
+        self.shortfalls + self.released
+    }
 }
 
 /// One target of the mission.
@@ -110,6 +117,15 @@ pub struct MissionTarget {
     pub progress: TargetProgress,
     /// Executions that fell short.
     pub shortfalls: u32,
+    /// Coalitions released before executing (a member stuck twice, MODEL.md §2c).
+    pub released: u32,
+    /// When it entered its present [`TargetProgress`], s.
+    pub since_s: f64,
+    /// How far the nearest sensor came from seeing it while it went undetected, metres
+    /// ([`crate::model::Sensor::miss_m`], sampled each second; infinite before the first sample).
+    pub closest_miss_m: f64,
+    /// Why its leader's best coalition was last infeasible, while it waits.
+    pub infeasible: Option<String>,
     pub(super) motion: Motion,
     pub(super) velocity: DVec3,
     pub(super) next_point: usize,
@@ -140,6 +156,14 @@ pub struct ActiveTask {
     pub detected_s: f64,
     /// When the coalition was agreed, s.
     pub formed_s: f64,
+    /// Each member's slot on the service ring (member order; empty: in member order), from
+    /// the least-distance assignment at formation (MODEL.md §2c).
+    pub slots: Vec<usize>,
+    /// Each flying member's approach: the least distance to its service point so far and when
+    /// it last came 1 m closer (MODEL.md §2c's stuck rule).
+    pub approach: BTreeMap<UavId, Approaching>,
+    /// Whether the slots were already re-assigned after a member got stuck.
+    pub reassigned: bool,
     /// Members that have arrived.
     pub arrived: BTreeSet<UavId>,
     /// When the last member arrived, s.
@@ -152,6 +176,15 @@ pub struct ActiveTask {
     pub size: usize,
     /// Sum and count of the normal impact speeds of its collisions that had one, m/s.
     pub impacts: ImpactTally,
+}
+
+/// A flying member's progress towards its service point.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Approaching {
+    /// The least distance to its service point so far, m.
+    pub best_m: f64,
+    /// When it last came 1 m closer than the best before, s.
+    pub since_s: f64,
 }
 
 /// A running sum of impact speeds.
@@ -196,6 +229,9 @@ impl ActiveTask {
             table: Vec::new(),
             detected_s: t,
             formed_s: t,
+            slots: Vec::new(),
+            approach: BTreeMap::new(),
+            reassigned: false,
             arrived: BTreeSet::new(),
             all_arrived_s: None,
             collisions: 0,
@@ -243,7 +279,7 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
                         i,
                         n,
                         field.radius_m,
-                        footprint_m(plan.sensing_radius_m, alt),
+                        footprint_m(&plan.sensor, alt),
                         alt,
                     );
                     let start = p.start();
@@ -254,7 +290,7 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
             MissionUav {
                 activity: UavActivity::Searching,
                 start_resources: u.resources.clone(),
-                sensing_radius_m: plan.sensing_radius_m,
+                sensor: plan.sensor,
                 cruise_altitude_m: alt,
                 limits: FlightLimits {
                     speed_mps: u.speed_mps,
@@ -293,6 +329,10 @@ pub(super) fn targets(scenario: &Scenario) -> Vec<MissionTarget> {
                 requirement,
                 progress: TargetProgress::Pending,
                 shortfalls: 0,
+                released: 0,
+                since_s: 0.0,
+                closest_miss_m: f64::INFINITY,
+                infeasible: None,
                 velocity: match &t.motion {
                     Motion::ConstantVelocity { velocity_mps } => DVec3::from_array(*velocity_mps),
                     _ => DVec3::ZERO,

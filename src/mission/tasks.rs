@@ -18,7 +18,7 @@ use crate::model::{Task, TaskId, Trust, Uav, UavId};
 use glam::DVec3;
 use std::collections::{BTreeMap, BTreeSet};
 
-/// A searching UAV within its own sensing radius of an undetected target.
+/// A searching UAV whose sensor sees an undetected target (MODEL.md §2b).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(super) struct Detection {
     target: usize,
@@ -63,8 +63,8 @@ impl Mission {
         }
     }
 
-    /// Searching UAVs within their own sensing radius of an undetected target, among the pairs
-    /// Rapier's sensors report in range.
+    /// Searching UAVs whose own sensor sees an undetected target ([`crate::model::Sensor::sees`],
+    /// the exact test), among the pairs Rapier's broad phase reports within the largest reach.
     pub(super) fn detections(&self) -> Vec<Detection> {
         let mut found = Vec::new();
         for &(k, i) in &self.in_range {
@@ -74,8 +74,9 @@ impl Mission {
             {
                 continue;
             }
-            let d = self.world.uav_position(i).distance(target.position);
-            if d <= self.uavs[i].sensing_radius_m {
+            let offset = target.position - self.world.uav_position(i);
+            if self.uavs[i].sensor.sees(offset) {
+                let d = offset.length();
                 found.push(Detection {
                     target: k,
                     uav: i,
@@ -487,28 +488,21 @@ impl Mission {
         self.retry_due = true;
     }
 
-    /// A target after its execution: done and out of the world, back to undetected, or, after
-    /// `mission.max_attempts_per_target` shortfalls, abandoned and out of the world.
+    /// A target after its execution: done and out of the world, or a failed attempt
+    /// ([`Mission::count_attempt`]).
     fn settle_target(&mut self, k: usize, completed: bool, t: f64) {
-        let max_attempts = self.scenario.mission.max_attempts_per_target;
         let target = &mut self.targets[k];
         if completed {
             target.progress = TargetProgress::Done;
+            target.since_s = t;
             self.totals.completed += 1;
+            self.world.remove_target(k);
+            self.in_range.retain(|&(x, _)| x != k);
         } else {
             target.shortfalls += 1;
             self.totals.failed += 1;
-            if target.shortfalls < max_attempts {
-                target.progress = TargetProgress::Undetected;
-                return;
-            }
-            target.progress = TargetProgress::Abandoned;
-            let (task, attempts) = (target.id, target.shortfalls);
-            self.log
-                .push(t, MissionEvent::TargetAbandoned { task, attempts });
+            self.count_attempt(k, t);
         }
-        self.world.remove_target(k);
-        self.in_range.retain(|&(x, _)| x != k);
     }
 
     /// A member after an execution: back to the base when it holds less than

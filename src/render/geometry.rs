@@ -3,6 +3,7 @@
 
 use super::palette;
 use super::Frame;
+use crate::model::Sensor;
 use crate::scene::{Scene, TargetStatus, UavState};
 use bytemuck::{Pod, Zeroable};
 use glam::{DVec3, Vec3};
@@ -258,7 +259,7 @@ fn targets(g: &mut Geometry, scene: &Scene, scale: f32) {
 
 /// UAVs, `size` metres: body colour by coalition, leaders larger with a ring, disabled dimmed; a
 /// drop line to the ground and a cross at its foot to read the altitude; the selection ring and
-/// the sensing radii.
+/// the sensors (a sphere's radius, a camera's ground footprint).
 fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
     let scene = frame.scene;
     let many = scene.uavs.len() > 2000;
@@ -329,13 +330,15 @@ fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
             }
         }
         if frame.options.sensing {
-            circle(
-                &mut g.lines,
-                foot,
-                u.sensing_radius_m as f32,
-                32,
-                with_alpha(c, 0.45),
-            );
+            // A sphere as the circle of its radius; a camera as the ground disc it sees from
+            // where the UAV is (MODEL.md §2b), nothing when it sees no ground.
+            let (r, segments) = match u.sensor {
+                Sensor::Sphere { radius_m } => (radius_m, 32),
+                cone @ Sensor::Cone { .. } => (cone.footprint_m(u.position.z), 48),
+            };
+            if r > 0.0 {
+                circle(&mut g.lines, foot, r as f32, segments, with_alpha(c, 0.45));
+            }
         }
     }
 }

@@ -226,7 +226,7 @@ impl RoundScenes {
                     state: m.map_or(UavState::Searching, |m| m.2),
                     coalition: m.filter(|m| m.2 == UavState::Executing).map(|m| m.0),
                     leader: m.is_some_and(|m| m.1),
-                    sensing_radius_m: plan.sensing_radius_m,
+                    sensor: plan.sensor,
                     resources: u.resources.clone(),
                     credit: u.credit,
                     selfish: u.behaviour.is_selfish(),

@@ -37,7 +37,7 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
                 resources: resources.clone(),
                 credit: u.credit.unwrap_or(f.game.initial_credit),
                 noise: u.noise,
-                sensing_radius_m: u.sensing_radius_m,
+                sensor: u.sensor(),
                 radius_m: airframe.map_or_else(
                     || u.radius_m.unwrap_or(f.physics.uav_radius_m),
                     |a| a.span_radius_m(),

@@ -189,9 +189,6 @@ fn power_default() -> Amount {
 fn noise_default() -> f64 {
     1.0
 }
-fn sensing_default() -> f64 {
-    50.0
-}
 
 /// `[[uav]]`: one UAV, or with `count > 1` a template for several with consecutive ids.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -221,9 +218,14 @@ pub struct UavSpec {
     /// Receiver noise variance `σ_i²`.
     #[serde(default = "noise_default")]
     pub noise: f64,
-    /// Sensing radius, metres (physics mode).
-    #[serde(default = "sensing_default")]
-    pub sensing_radius_m: f64,
+    /// The sensor (MODEL.md §2b): `{ kind = "cone", fov_deg, range_m }` or `{ kind =
+    /// "sphere", radius_m }`; default: the downward camera of 90° and 300 m.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensing: Option<crate::model::Sensor>,
+    /// A sphere sensor of this radius, metres (the first model; the same as `sensing = { kind
+    /// = "sphere", radius_m }`, and not together with `sensing`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sensing_radius_m: Option<f64>,
     /// `"cooperative"` or `"selfish"`.
     #[serde(default)]
     pub behaviour: BehaviourName,
@@ -275,6 +277,16 @@ impl AirframeChoice {
 }
 
 impl UavSpec {
+    /// The sensor this entry resolves to: `sensing`, else a sphere of `sensing_radius_m`, else
+    /// the default camera.
+    pub fn sensor(&self) -> crate::model::Sensor {
+        match (self.sensing, self.sensing_radius_m) {
+            (Some(s), _) => s,
+            (None, Some(radius_m)) => crate::model::Sensor::Sphere { radius_m },
+            (None, None) => crate::model::Sensor::default(),
+        }
+    }
+
     /// The model this entry resolves to: its own `model`, else `"quadrotor"` when it names an
     /// `airframe`, else `physics.model`.
     pub fn model_of(&self, physics: &PhysicsSettings) -> PhysicsModel {
@@ -310,7 +322,8 @@ impl UavSpec {
             credit: None,
             power_max_w: power_default(),
             noise: noise_default(),
-            sensing_radius_m: sensing_default(),
+            sensing: None,
+            sensing_radius_m: None,
             behaviour: BehaviourName::default(),
             withholding: None,
             radius_m: None,

@@ -214,12 +214,11 @@ fn extents(p: &mut Problems, f: &ScenarioFile) {
         if let Some(r) = u.radius_m {
             within_extent(p, up.k("radius_m"), "a body radius", r);
         }
-        within_extent(
-            p,
-            up.k("sensing_radius_m"),
-            "a sensing radius",
-            u.sensing_radius_m,
-        );
+        let (key, sensor) = match u.sensing {
+            Some(s) => (up.k("sensing"), s),
+            None => (up.k("sensing_radius_m"), u.sensor()),
+        };
+        within_extent(p, key, "a sensing range", sensor.reach_m());
     }
     for (n, t) in f.target.iter().enumerate() {
         let tp = FieldPath::key("target").i(n);
@@ -283,10 +282,12 @@ fn sweep(p: &mut Problems, f: &ScenarioFile) {
     }
     let least = rho / MAX_FIELD_PER_SENSING_RADIUS;
     for (n, u) in f.uav.iter().enumerate() {
-        let r = u.sensing_radius_m;
+        let r = u.sensor().reach_m();
         if r.is_finite() && r > 0.0 && r < least {
             p.push(
-                FieldPath::key("uav").i(n).k("sensing_radius_m"),
+                FieldPath::key("uav")
+                    .i(n)
+                    .k(if u.sensing.is_some() { "sensing" } else { "sensing_radius_m" }),
                 format!(
                     "expected at least field.radius_m / {MAX_FIELD_PER_SENSING_RADIUS:e} = {} m \
                      for the lawnmower search (scenario::limits::MAX_FIELD_PER_SENSING_RADIUS), \

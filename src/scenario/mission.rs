@@ -166,8 +166,15 @@ pub struct MissionSettings {
     /// Interval between the samples of `trajectories.csv` (each UAV's position, velocity,
     /// state and task), seconds.
     pub trajectory_interval_s: f64,
-    /// A target whose coalitions fell short this many times is abandoned (an event says so).
+    /// A target whose coalitions fell short or were released this many times is abandoned (an
+    /// event says so).
     pub max_attempts_per_target: u32,
+    /// Waiting leaders are retried at least this often, seconds, besides whenever a UAV
+    /// becomes free (MODEL.md §2c).
+    pub retry_interval_s: f64,
+    /// A member that has not come 1 m closer to its service point in this long is stuck,
+    /// seconds (MODEL.md §2c).
+    pub stuck_after_s: f64,
 }
 
 impl Default for MissionSettings {
@@ -195,6 +202,8 @@ impl Default for MissionSettings {
             timeseries_interval_s: 1.0,
             trajectory_interval_s: 1.0,
             max_attempts_per_target: 10,
+            retry_interval_s: 15.0,
+            stuck_after_s: 20.0,
         }
     }
 }
@@ -244,6 +253,12 @@ impl MissionSettings {
         }
         if !(positive(self.orca_neighbour_radius_m) && self.orca_neighbour_radius_m <= 1000.0) {
             errs.push(("orca_neighbour_radius_m", "metres in (0, 1000]").into());
+        }
+        if !(positive(self.retry_interval_s) && self.retry_interval_s <= 1e6) {
+            errs.push(("retry_interval_s", "seconds in (0, 1e6]").into());
+        }
+        if !(positive(self.stuck_after_s) && self.stuck_after_s <= 1e6) {
+            errs.push(("stuck_after_s", "seconds in (0, 1e6]").into());
         }
         if !(1..=64).contains(&self.orca_max_neighbours) {
             errs.push(("orca_max_neighbours", "an integer in 1..=64").into());

@@ -59,8 +59,8 @@ pub struct UavPlan {
     pub power_max_w: f64,
     /// `σ_i²`.
     pub noise: f64,
-    /// Sensing radius, metres.
-    pub sensing_radius_m: f64,
+    /// Its sensor (MODEL.md §2b).
+    pub sensor: crate::model::Sensor,
     /// Cooperative or selfish.
     pub behaviour: Behaviour,
     /// Hull radius, metres: the ball's radius (point model) or the rotor span radius (a

@@ -320,13 +320,31 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
             InputRange::Noise.expected(),
             u.noise,
         );
-        expect(
-            p,
-            u.sensing_radius_m.is_finite() && u.sensing_radius_m > 0.0,
-            up.k("sensing_radius_m"),
-            "a finite number > 0",
-            u.sensing_radius_m,
-        );
+        if let Some(r) = u.sensing_radius_m {
+            expect(
+                p,
+                r.is_finite() && r > 0.0,
+                up.k("sensing_radius_m"),
+                "a finite number > 0",
+                r,
+            );
+            if u.sensing.is_some() {
+                p.push(
+                    up.k("sensing_radius_m"),
+                    "expected either `sensing` or `sensing_radius_m` (a sphere of that radius), \
+                     not both"
+                        .to_string(),
+                );
+            }
+        }
+        if let Some(sensor) = &u.sensing {
+            for (key, expected) in sensor.check() {
+                p.push(
+                    up.k("sensing").k(key),
+                    format!("expected {expected} for a {} sensor", sensor.kind()),
+                );
+            }
+        }
         for (key, x) in [
             ("radius_m", u.radius_m),
             ("mass_kg", u.mass_kg),

@@ -58,8 +58,8 @@ pub struct SceneUav {
     pub coalition: Option<TaskId>,
     /// Whether it leads that coalition.
     pub leader: bool,
-    /// Sensing radius, metres.
-    pub sensing_radius_m: f64,
+    /// Its sensor (MODEL.md §2b).
+    pub sensor: crate::model::Sensor,
     /// Resource vector `r_i`, one entry per resource type.
     pub resources: Vec<f64>,
     /// Cooperation credit `C_i`.

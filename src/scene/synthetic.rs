@@ -41,7 +41,7 @@ impl Scene {
                 state,
                 coalition: in_coalition.then_some(task),
                 leader: in_coalition && i % per == 0,
-                sensing_radius_m: 60.0,
+                sensor: crate::model::Sensor::Sphere { radius_m: 60.0 },
                 resources: vec![0.5; 3],
                 credit: 1.0,
                 selfish: i % 11 == 5,

@@ -145,7 +145,7 @@ pub fn swarm_scenario(seed: u64, n: usize, sim_s: f64) -> ScenarioFile {
     uav.count = n as u32;
     uav.speed_mps = Amount::Range(8.0, 14.0);
     uav.power_max_w = Amount::Range(1.0, 10.0);
-    uav.sensing_radius_m = 150.0;
+    uav.sensing_radius_m = Some(150.0);
     f.uav.push(uav);
     let mut targets = TargetGenerator::new((n / 2).max(1) as u32, ranges((1.0, 2.5), (0.5, 1.5)));
     targets.interval_s = (1.5 * 1000.0 / n as f64).clamp(0.1, 30.0);

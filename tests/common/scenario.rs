@@ -37,12 +37,15 @@ pub fn one_target(
     f
 }
 
-/// UAV `id` at `position` carrying `r1` of the one resource, every other key at its default.
+/// UAV `id` at `position` carrying `r1` of the one resource and a 50 m sphere sensor, every
+/// other key at its default.
 /// The position is rounded to the millimetre, as these tests' scenarios were written.
 pub fn uav(id: u32, position: [f64; 3], r1: f64) -> UavSpec {
     let mut u = UavSpec::new(ResourceVector::fixed(&[r1]));
     u.id = Some(id);
     u.position = Some(position.map(|x| (x * 1e3).round() / 1e3));
+    // These tests were written for the first sensor model: a sphere of 50 m.
+    u.sensing_radius_m = Some(50.0);
     u
 }
 

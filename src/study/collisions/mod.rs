@@ -313,7 +313,7 @@ pub fn ring_of(seed: u64, n: usize, speed_mps: f64, body: Body, duration_s: f64)
         let mut uav = UavSpec::new(ResourceVector::fixed(&[0.1]));
         uav.id = Some(k as u32 + 1);
         uav.position = Some([ring_m * a.cos(), ring_m * a.sin(), z].map(millimetres));
-        uav.sensing_radius_m = 100.0;
+        uav.sensing_radius_m = Some(100.0);
         uav.speed_mps = Amount::Fixed(speed_mps);
         match body {
             Body::Point(r) => uav.radius_m = Some(f64::from_bits(r)),
