@@ -34,6 +34,8 @@ pub struct Coalition {
     pub alone: bool,
     /// When no feasible coalition exists: the best proposal, which was not requested.
     pub infeasible_proposal: Option<Vec<UavId>>,
+    /// When no feasible coalition exists: the term that fails for every bidder together.
+    pub infeasibility: Option<super::Infeasibility>,
     /// The detector that handed the task to `leader` because it was untrusted (MODEL.md §7b).
     pub handed_over_from: Option<UavId>,
     /// The detector is untrusted and no trusted UAV was free to lead: the task stays unassigned
@@ -316,6 +318,7 @@ fn coalition_of(
         formed: value.feasible,
         alone: false,
         infeasible_proposal: None,
+        infeasibility: None,
         handed_over_from: None,
         unassigned: false,
         members,
@@ -508,6 +511,7 @@ impl<'p, 'a> Negotiation<'p, 'a> {
                 let mut c = coalition_of(&ctx, problem, &[0])?;
                 c.formed = false;
                 c.infeasible_proposal = Some(ids);
+                c.infeasibility = Some(super::diagnose(&ctx, formed.value.total)?);
                 self.result.insert(t.id, c);
                 continue;
             }

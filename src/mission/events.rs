@@ -260,8 +260,13 @@ pub enum MissionEvent {
     Request(Request),
     /// A follower answered a request.
     Answer(Answer),
-    /// A leader found no feasible coalition; it waits and retries when UAVs free up.
-    Infeasible { task: TaskId, leader: UavId },
+    /// A leader found no feasible coalition; it waits and retries when UAVs free up. `reason`:
+    /// the term that fails for every bidder together (MODEL.md §2c).
+    Infeasible {
+        task: TaskId,
+        leader: UavId,
+        reason: String,
+    },
     /// The detector covers the task alone.
     Alone(Alone),
     /// The coalition that will serve a task, as finally agreed.
@@ -470,7 +475,7 @@ impl MissionEvent {
                     if *yes { "yes" } else { "no" }
                 )
             }
-            E::Infeasible { task, leader } => {
+            E::Infeasible { task, leader, .. } => {
                 format!("task {task}: no feasible coalition; U{leader} waits")
             }
             E::Alone(Alone { task, leader }) => format!("U{leader} handles task {task} alone"),

@@ -20,6 +20,7 @@ mod control;
 mod events;
 mod flight;
 mod liveness;
+mod outcome;
 mod output;
 mod report;
 mod scenes;
@@ -34,6 +35,7 @@ pub use events::{
     CreditChange, DisableReason, EndReason, EventLog, Fault, HandoverReason, MissionEvent,
     Obstacle, ReleaseReason, TrustChange,
 };
+pub use outcome::{targets_csv, Outcome, TargetOutcome};
 pub use output::{
     bench, peak_rss_bytes, run_in_memory, run_to_dir, BenchReport, MemoryRun, RunError, RunOutput,
     RUN_FILES,
@@ -173,6 +175,8 @@ pub struct Mission {
     filtered_once: BTreeSet<UavId>,
     near: BTreeMap<(usize, usize), NearPair>,
     proximity_every: u64,
+    /// Physics steps in a simulated second (sensor misses are sampled at this rate).
+    second_every: u64,
     control_every: u64,
     timeseries_next_s: f64,
     totals: Totals,
@@ -260,6 +264,7 @@ impl Mission {
             filtered_once: BTreeSet::new(),
             near: BTreeMap::new(),
             proximity_every: ((1.0 / PROXIMITY_CHECK_HZ) / ps.dt_s).round().max(1.0) as u64,
+            second_every: (1.0 / ps.dt_s).round().max(1.0) as u64,
             control_every: ps.control_every(),
             timeseries_next_s: 0.0,
             totals: Totals::default(),
@@ -438,6 +443,10 @@ impl Mission {
         if self.world.steps() % self.proximity_every == 0 {
             let proximity = self.proximity();
             self.apply_crossings(t, &proximity.crossings);
+            for i in self.refills_due() {
+                self.refill(t, i);
+            }
+            self.apply_near(t, &proximity.near);
             let approaches = self.approaches();
             for stuck in self.track_approaches(t, &approaches) {
                 self.apply_stuck(t, stuck);
@@ -445,10 +454,10 @@ impl Mission {
             if self.retry_timer_due(t) {
                 self.retry_now(t);
             }
-            for i in self.refills_due() {
-                self.refill(t, i);
-            }
-            self.apply_near(t, &proximity.near);
+        }
+        if self.world.steps() % self.second_every == 0 {
+            let misses = self.sensor_misses();
+            self.apply_misses(&misses);
         }
         if t + 1e-9 >= self.timeseries_next_s {
             self.timeseries.push(self.row(t));

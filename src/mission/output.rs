@@ -1,5 +1,6 @@
 //! Running a mission to files (`covey run`) and the real-time benchmark (`covey run --bench`).
 
+use super::outcome::targets_csv;
 use super::report::{members_csv, tasks_csv};
 use super::{timeseries_csv, EventLog, Mission, MissionError, RunOptions, Summary};
 use crate::io::{write_err, Contents, Staged, WriteError};
@@ -32,6 +33,7 @@ pub const RUN_FILES: Contents = Contents::Files(&[
     "events.jsonl",
     "timeseries.csv",
     "tasks.csv",
+    "targets.csv",
     "members.csv",
     "trajectories.csv",
     "summary.json",
@@ -105,7 +107,9 @@ pub fn run_to_dir(
         .finish()
         .map_err(write_err(&staged.target().join("trajectories.csv")))?;
     staged.write("timeseries.csv", timeseries_csv(&mission.timeseries))?;
-    staged.write("tasks.csv", tasks_csv(&mission.records))?;
+    let outcomes = mission.target_outcomes();
+    staged.write("tasks.csv", tasks_csv(&mission.records, &outcomes))?;
+    staged.write("targets.csv", targets_csv(&outcomes))?;
     staged.write("members.csv", members_csv(&mission.records))?;
     let summary = mission.summary();
     let json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
@@ -129,6 +133,8 @@ pub struct MemoryRun {
     pub timeseries_csv: String,
     /// `tasks.csv`.
     pub tasks_csv: String,
+    /// `targets.csv`.
+    pub targets_csv: String,
     /// `members.csv`.
     pub members_csv: String,
     /// `trajectories.csv`, when asked for.
@@ -195,7 +201,8 @@ pub fn run_in_memory(
     Ok(MemoryRun {
         events_jsonl: events.take(),
         timeseries_csv: timeseries_csv(&mission.timeseries),
-        tasks_csv: tasks_csv(&mission.records),
+        tasks_csv: tasks_csv(&mission.records, &mission.target_outcomes()),
+        targets_csv: targets_csv(&mission.target_outcomes()),
         members_csv: members_csv(&mission.records),
         trajectories_csv: trajectories.then(|| traj.take()),
         summary,

@@ -1,6 +1,7 @@
 //! What a mission leaves behind: per-task records, the timeseries, and the summary with
 //! collisions per task by coalition size.
 
+use super::outcome::{Outcome, TargetOutcome};
 use super::{EndReason, ImpactTally, Mission, TargetProgress, UavActivity};
 use crate::io::IdList;
 use crate::model::{Role, TaskId, UavId};
@@ -103,6 +104,9 @@ pub struct UavTrust {
     pub f: f64,
 }
 
+/// Targets not completed that the printed summary lists, one line each.
+pub const UNDONE_SHOWN: usize = 10;
+
 /// The end-of-run summary (`summary.json`).
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct Summary {
@@ -122,7 +126,9 @@ pub struct Summary {
     /// UAVs in the fleet.
     pub uavs: usize,
     /// Targets in the scenario.
-    pub targets: usize,
+    pub target_count: usize,
+    /// Every target's outcome, with a reason for each one not completed (MODEL.md §2c).
+    pub targets: Vec<TargetOutcome>,
     /// Targets that appeared.
     pub appeared: usize,
     /// Targets detected at least once.
@@ -177,7 +183,8 @@ impl Summary {
             steps: m.world().steps(),
             ended: m.ended(),
             uavs: m.uavs.len(),
-            targets: m.targets.len(),
+            target_count: m.targets.len(),
+            targets: m.target_outcomes(),
             appeared: m.appeared,
             detected: m.detected().len(),
             completed: totals.completed,
@@ -247,12 +254,33 @@ impl Summary {
         let _ = write!(
             s,
             "targets: {} of {} appeared, {} detected; tasks completed {}, failed (shortfall) {}",
-            self.appeared, self.targets, self.detected, self.completed, self.failed
+            self.appeared, self.target_count, self.detected, self.completed, self.failed
         );
         if self.abandoned > 0 {
             let _ = write!(s, ", targets abandoned {}", self.abandoned);
         }
         s.push('\n');
+        let undone: Vec<&TargetOutcome> = self
+            .targets
+            .iter()
+            .filter(|t| t.outcome != Outcome::Completed)
+            .collect();
+        for t in undone.iter().take(UNDONE_SHOWN) {
+            let _ = writeln!(
+                s,
+                "  target {} {}: {}",
+                t.id,
+                t.outcome.name(),
+                t.reason.as_deref().unwrap_or("")
+            );
+        }
+        if undone.len() > UNDONE_SHOWN {
+            let _ = writeln!(
+                s,
+                "  … and {} more targets not completed (targets.csv)",
+                undone.len() - UNDONE_SHOWN
+            );
+        }
         match self.mean_efficiency_factor {
             Some(ef) => {
                 let _ = writeln!(s, "mean E.F. of completed tasks: {ef:.3}");
@@ -364,6 +392,9 @@ pub struct TaskCsvRow {
     pub near_misses: u32,
     /// Mean relative speed at impact of those collisions, m/s (empty: none had one).
     pub mean_impact_speed_mps: Option<f64>,
+    /// How its target ended (`targets.csv`): a shortfall's row says whether the target was
+    /// completed later.
+    pub target_outcome: Outcome,
 }
 
 /// One row of the mission's `members.csv`: one member of one executed task.
@@ -380,11 +411,17 @@ pub struct TaskMemberRow {
     pub role: Role,
 }
 
-/// `tasks.csv` for `records`.
-pub fn tasks_csv(records: &[TaskRecord]) -> String {
+/// `tasks.csv` for `records`, each row with its target's outcome from `outcomes`.
+pub fn tasks_csv(records: &[TaskRecord], outcomes: &[TargetOutcome]) -> String {
+    let outcome = |task: TaskId| {
+        outcomes
+            .binary_search_by_key(&task, |o| o.id)
+            .map_or(Outcome::InProgress, |k| outcomes[k].outcome)
+    };
     let rows: Vec<TaskCsvRow> = records
         .iter()
         .map(|r| TaskCsvRow {
+            target_outcome: outcome(r.task),
             task: r.task,
             leader: r.leader,
             members: IdList(r.members.clone()),

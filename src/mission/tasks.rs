@@ -98,6 +98,7 @@ impl Mission {
         }
         let (task, leader) = (self.targets[k].id, self.uavs[i].uav.id);
         self.targets[k].progress = TargetProgress::Detected;
+        self.targets[k].since_s = t;
         self.uavs[i].activity = UavActivity::Leading(task);
         self.detected.insert(task);
         self.log.push(
@@ -305,11 +306,19 @@ impl Mission {
                 if c.unassigned {
                     continue;
                 }
+                let reason = c
+                    .infeasibility
+                    .as_ref()
+                    .map(|x| x.sentence(&self.scenario.resources));
+                if let Some(a) = self.active.get(&task) {
+                    self.targets[a.target].infeasible = reason.clone();
+                }
                 self.log.push(
                     t,
                     MissionEvent::Infeasible {
                         task,
                         leader: c.leader,
+                        reason: reason.unwrap_or_default(),
                     },
                 );
                 continue;
@@ -337,8 +346,12 @@ impl Mission {
                 a.table = table;
                 a.coalition = Some(c);
                 a.why = why;
-                self.targets[a.target].progress = TargetProgress::Served;
+                let target = &mut self.targets[a.target];
+                target.progress = TargetProgress::Served;
+                target.since_s = t;
+                target.infeasible = None;
             }
+            self.assign_slots(task);
         }
     }
 

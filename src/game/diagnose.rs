@@ -1,0 +1,208 @@
+//! Why a leader found no feasible coalition (MODEL.md §2c: an infeasible target's reason): the
+//! first term of v(S) (§3) that fails even for every bidder together. Pure: a function of the
+//! task's context, like the value itself.
+
+use super::{GameError, TaskContext};
+use crate::model::ResourceType;
+use serde::Serialize;
+
+/// The term that keeps every coalition of a task infeasible.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+#[serde(tag = "term", rename_all = "snake_case")]
+pub enum Infeasibility {
+    /// Every bidder and the leader together hold too little of a required type.
+    Resources {
+        /// The resource type (index into the scenario's types).
+        resource: usize,
+        /// `τ^j`.
+        required: f64,
+        /// `Σ r^j` over the leader and every bidder (non-consumable: how many have it).
+        held: f64,
+        /// The bidders (leader not counted).
+        bidders: usize,
+    },
+    /// Enough is held, but not by UAVs that arrive within `f_δ(ρ)`.
+    Deadline {
+        /// The resource type short among the UAVs in time.
+        resource: usize,
+        /// `τ^j`.
+        required: f64,
+        /// `Σ r^j` over the leader and the bidders in time.
+        held: f64,
+        /// Bidders that arrive in time.
+        in_time: usize,
+        /// The bidders.
+        bidders: usize,
+        /// `f_δ(ρ)`, s.
+        f_delta_s: f64,
+    },
+    /// Every bidder in time together relays too weak a signal to the base.
+    Snr {
+        /// The relay SNR of the leader and every bidder in time, linear.
+        snr: f64,
+        /// `game.snr_threshold`.
+        threshold: f64,
+    },
+    /// Some coalition of the bidders is feasible, but the formation method found none.
+    Search {
+        /// v(S) of the best coalition it found.
+        value: f64,
+    },
+}
+
+/// The first term that fails for the leader and every bidder of `ctx` together (resources,
+/// then the deadline, then the SNR); [`Infeasibility::Search`] when all of them pass.
+/// `best_value` is v(S) of what the formation method found.
+pub fn diagnose(ctx: &TaskContext<'_>, best_value: f64) -> Result<Infeasibility, GameError> {
+    let all: Vec<usize> = (0..ctx.len()).collect();
+    let bidders = ctx.len().saturating_sub(1);
+    if let Some((resource, required, held)) = shortest(ctx, &all) {
+        return Ok(Infeasibility::Resources {
+            resource,
+            required,
+            held,
+            bidders,
+        });
+    }
+    let in_time: Vec<usize> = all
+        .iter()
+        .copied()
+        .filter(|&i| i == 0 || ctx.candidates[i].travel_s <= ctx.f_delta_s)
+        .collect();
+    if let Some((resource, required, held)) = shortest(ctx, &in_time) {
+        return Ok(Infeasibility::Deadline {
+            resource,
+            required,
+            held,
+            in_time: in_time.len() - 1,
+            bidders,
+            f_delta_s: ctx.f_delta_s,
+        });
+    }
+    let v = ctx.value(&in_time)?;
+    let threshold = ctx.game().snr_threshold;
+    if v.snr < threshold {
+        return Ok(Infeasibility::Snr {
+            snr: v.snr,
+            threshold,
+        });
+    }
+    Ok(Infeasibility::Search { value: best_value })
+}
+
+/// The required type `members` cover least, relative to its requirement, when they do not
+/// cover the task: `(type, τ, held)`.
+fn shortest(ctx: &TaskContext<'_>, members: &[usize]) -> Option<(usize, f64, f64)> {
+    if ctx.covers(members) {
+        return None;
+    }
+    let mut worst: Option<(usize, f64, f64, f64)> = None;
+    for (jj, &j) in ctx.required.iter().enumerate() {
+        let held: f64 = if ctx.consumable[jj] {
+            members.iter().map(|&i| ctx.amounts(i)[jj]).sum()
+        } else {
+            members.iter().filter(|&&i| ctx.amounts(i)[jj] > 0.0).count() as f64
+        };
+        let need = if ctx.consumable[jj] { ctx.tau[jj] } else { 1.0 };
+        let ratio = held / need;
+        if ratio < 1.0 && worst.is_none_or(|w| ratio < w.3) {
+            worst = Some((j, need, held, ratio));
+        }
+    }
+    // Covers says short but every sum reaches its requirement: short within the acceptance
+    // margin; name the lowest ratio anyway.
+    worst
+        .map(|(j, need, held, _)| (j, need, held))
+        .or_else(|| {
+            ctx.required.first().map(|&j| {
+                let jj = 0;
+                let held = members.iter().map(|&i| ctx.amounts(i)[jj]).sum();
+                (j, ctx.tau[jj], held)
+            })
+        })
+}
+
+impl Infeasibility {
+    /// The reason as a sentence with its numbers, naming types by `resources`.
+    pub fn sentence(&self, resources: &[ResourceType]) -> String {
+        let name = |j: usize| resources.get(j).map_or("?", |r| r.name.as_str());
+        let consumable = |j: usize| resources.get(j).is_none_or(|r| r.consumable);
+        let amount = |j: usize, required: f64, held: f64| {
+            if consumable(j) {
+                format!(
+                    "short of {} by {} (needs {}, holds {})",
+                    name(j),
+                    g(required - held),
+                    g(required),
+                    g(held)
+                )
+            } else {
+                format!("no UAV with {}", name(j))
+            }
+        };
+        match *self {
+            Infeasibility::Resources {
+                resource,
+                required,
+                held,
+                bidders,
+            } => format!(
+                "resources: the leader and every free UAV that could bid ({bidders}) together are {}",
+                amount(resource, required, held)
+            ),
+            Infeasibility::Deadline {
+                resource,
+                required,
+                held,
+                in_time,
+                bidders,
+                f_delta_s,
+            } => format!(
+                "deadline: only {in_time} of {bidders} bidders arrive within f_δ = {} s, and with \
+                 them the coalition is {}",
+                g(f_delta_s),
+                amount(resource, required, held)
+            ),
+            Infeasibility::Snr { snr, threshold } => format!(
+                "SNR: every bidder in time together relays SNR {} ({:.1} dB), under \
+                 game.snr_threshold = {} ({:.1} dB)",
+                g(snr),
+                10.0 * snr.log10(),
+                g(threshold),
+                10.0 * threshold.log10()
+            ),
+            Infeasibility::Search { value } => format!(
+                "search: a feasible coalition of the bidders exists, but the method found none \
+                 (best v(S) = {})",
+                g(value)
+            ),
+        }
+    }
+}
+
+/// A number in four significant digits, without trailing noise.
+fn g(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let s = format!("{x:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::g;
+
+    #[test]
+    fn numbers_read_short() {
+        assert_eq!(g(1.25), "1.25");
+        assert_eq!(g(1234.5678), "1235");
+        assert_eq!(g(0.000123456), "0.0001235");
+        assert_eq!(g(2.0), "2");
+    }
+}

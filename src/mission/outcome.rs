@@ -1,0 +1,193 @@
+//! Every target's outcome at the end of a mission, with a reason for each one not completed
+//! (MODEL.md §2c): `summary.json`'s `targets`, `targets.csv`, and `tasks.csv`'s
+//! `target_outcome`. Read from the mission's state; nothing here changes it.
+
+use super::{Mission, TargetProgress, UavActivity};
+use crate::model::TaskId;
+use serde::{Deserialize, Serialize};
+
+/// How a target ended.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Outcome {
+    /// Executed with every requirement met.
+    Completed,
+    /// No sensor ever saw it.
+    NeverDetected,
+    /// Its leader waits: no coalition of the UAVs free is feasible.
+    Infeasible,
+    /// Given up after `mission.max_attempts_per_target` attempts.
+    Abandoned,
+    /// Still being handled (or not yet appeared, or undetected again after an attempt).
+    #[default]
+    InProgress,
+}
+
+impl Outcome {
+    /// The name in `summary.json` and `targets.csv`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Outcome::Completed => "completed",
+            Outcome::NeverDetected => "never_detected",
+            Outcome::Infeasible => "infeasible",
+            Outcome::Abandoned => "abandoned",
+            Outcome::InProgress => "in_progress",
+        }
+    }
+}
+
+/// One target's outcome: a row of `targets.csv` and an entry of `summary.json`'s `targets`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TargetOutcome {
+    /// The target (and task) id.
+    pub id: TaskId,
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Why, with its numbers, for every outcome but `completed` (empty then).
+    pub reason: Option<String>,
+}
+
+impl Mission {
+    /// For each appeared target never detected: how far the nearest active UAV's sensor is from
+    /// seeing it now ([`crate::model::Sensor::miss_m`]), by target index.
+    pub(super) fn sensor_misses(&self) -> Vec<(usize, f64)> {
+        let mut out = Vec::new();
+        for (k, target) in self.targets.iter().enumerate() {
+            if target.progress != TargetProgress::Undetected || self.detected.contains(&target.id) {
+                continue;
+            }
+            let miss = self
+                .uavs
+                .iter()
+                .enumerate()
+                .filter(|(_, u)| u.activity != UavActivity::Disabled)
+                .map(|(i, u)| u.sensor.miss_m(target.position - self.world.uav_position(i)))
+                .fold(f64::INFINITY, f64::min);
+            out.push((k, miss));
+        }
+        out
+    }
+
+    /// Keeps each target's closest sensor approach.
+    pub(super) fn apply_misses(&mut self, misses: &[(usize, f64)]) {
+        for &(k, miss) in misses {
+            let t = &mut self.targets[k];
+            t.closest_miss_m = t.closest_miss_m.min(miss);
+        }
+    }
+
+    /// Every target's outcome now, in id order.
+    pub fn target_outcomes(&self) -> Vec<TargetOutcome> {
+        self.targets
+            .iter()
+            .enumerate()
+            .map(|(k, t)| {
+                let (outcome, reason) = self.outcome_of(k);
+                TargetOutcome {
+                    id: t.id,
+                    outcome,
+                    reason,
+                }
+            })
+            .collect()
+    }
+
+    fn outcome_of(&self, k: usize) -> (Outcome, Option<String>) {
+        let t = &self.targets[k];
+        let attempts = || {
+            let mut s = format!("{} attempts", t.attempts());
+            if t.attempts() > 0 {
+                s.push_str(&format!(
+                    " ({} fell short, {} released)",
+                    t.shortfalls, t.released
+                ));
+            }
+            s
+        };
+        match t.progress {
+            TargetProgress::Done => (Outcome::Completed, None),
+            TargetProgress::Abandoned => (
+                Outcome::Abandoned,
+                Some(format!(
+                    "abandoned at {:.1} s after {} (mission.max_attempts_per_target = {})",
+                    t.since_s,
+                    attempts(),
+                    self.scenario.mission.max_attempts_per_target
+                )),
+            ),
+            TargetProgress::Pending => (
+                Outcome::InProgress,
+                Some(format!("not yet appeared: appears at {:.1} s", t.appear_s)),
+            ),
+            TargetProgress::Undetected if !self.detected.contains(&t.id) => {
+                let reach = self
+                    .uavs
+                    .iter()
+                    .map(|u| u.sensor.reach_m())
+                    .fold(0.0, f64::max);
+                let closest = if t.closest_miss_m.is_finite() {
+                    format!(
+                        "the closest any sensor came was {:.1} m from seeing it",
+                        t.closest_miss_m
+                    )
+                } else {
+                    "it was in the field for less than a second".to_string()
+                };
+                (
+                    Outcome::NeverDetected,
+                    Some(format!(
+                        "never detected in {:.1} s since it appeared at {:.1} s: {closest} \
+                         (sensors reach {reach:.0} m; UAVs search at {:.0}–{:.0} m)",
+                        (self.time_s() - t.appear_s).max(0.0),
+                        t.appear_s,
+                        self.scenario.field.altitude_min_m,
+                        self.scenario.field.altitude_max_m
+                    )),
+                )
+            }
+            TargetProgress::Undetected => (
+                Outcome::InProgress,
+                Some(format!(
+                    "undetected again since {:.1} s after {}",
+                    t.since_s,
+                    attempts()
+                )),
+            ),
+            TargetProgress::Detected => {
+                let waiting = self.active.get(&t.id).is_some_and(|a| {
+                    self.uavs[self.uav_index[&a.leader]].activity == UavActivity::Waiting(t.id)
+                });
+                match (&t.infeasible, waiting) {
+                    (Some(why), true) => (
+                        Outcome::Infeasible,
+                        Some(format!("infeasible since {:.1} s: {why}", t.since_s)),
+                    ),
+                    _ => (
+                        Outcome::InProgress,
+                        Some(format!("detected at {:.1} s; negotiating", t.since_s)),
+                    ),
+                }
+            }
+            TargetProgress::Served => {
+                let (members, arrived) = self
+                    .active
+                    .get(&t.id)
+                    .map_or((0, 0), |a| (a.members.len(), a.arrived.len()));
+                (
+                    Outcome::InProgress,
+                    Some(format!(
+                        "a coalition of {members} formed at {:.1} s; {arrived} of {members} at \
+                         their service points",
+                        t.since_s
+                    )),
+                )
+            }
+        }
+    }
+}
+
+/// `targets.csv` for `outcomes`.
+pub fn targets_csv(outcomes: &[TargetOutcome]) -> String {
+    crate::io::csv_table(outcomes)
+}
