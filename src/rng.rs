@@ -31,6 +31,8 @@ pub enum Purpose {
     TargetMotion = 9,
     /// Study runs: each run's seed, keyed by (run index).
     StudyRun = 10,
+    /// Scenarios as a first-time author writes them (`study::authored`): keyed by nothing.
+    AuthoredScenario = 11,
 }
 
 /// SplitMix64 finaliser: a bijective, well-mixing map on `u64`.

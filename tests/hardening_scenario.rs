@@ -74,6 +74,10 @@ fn rejected(out: &Output, file: &str, line: usize, field: &str, words: &[&str]) 
 const HEAD: &str = "[scenario]\nname = \"h\"\n\n[[resource]]\nname = \"r1\"\n\n\
                     [[target]]\nid = 1\nrequirement = [1.0]\n";
 
+/// A deadline and an SNR threshold every fleet here meets (their defaults are calibrated
+/// elsewhere), appended to the files whose warnings are counted.
+const GAME: &str = "\n[game]\nkappa = 10.0\nsnr_threshold = 0.01\n";
+
 #[test]
 fn a_field_too_wide_for_single_precision_is_rejected_at_check() {
     // paper.toml line 11: `radius_m = 500.0`.
@@ -322,7 +326,7 @@ fn a_target_outside_the_field_is_a_warning_and_exit_0() {
     // Line 11 `[[uav]]`, 12 position, 13 resources; a second [[target]] on 15, position on 18.
     let source = format!(
         "{HEAD}\n[[uav]]\nposition = [0.0, 0.0, 100.0]\nresources = [1.0]\n\n[[target]]\nid = 2\n\
-         requirement = [1.0]\nposition = [2000.0, 0.0, 0.0]\n"
+         requirement = [1.0]\nposition = [2000.0, 0.0, 0.0]\n{GAME}"
     );
     let f = write(&dir, &source);
     let out = covey(&["scenario", "check", &f]);
@@ -359,7 +363,8 @@ fn a_target_outside_the_field_is_a_warning_and_exit_0() {
 
 #[test]
 fn a_fixed_uav_outside_the_field_is_a_warning() {
-    let source = format!("{HEAD}\n[[uav]]\nposition = [0.0, 600.0, 10.0]\nresources = [1.0]\n");
+    let source =
+        format!("{HEAD}\n[[uav]]\nposition = [0.0, 600.0, 10.0]\nresources = [1.0]\n{GAME}");
     let s = scenario::parse(&source, "u.toml").expect("a warning is no error");
     let w: Vec<String> = s.warnings.iter().map(|w| w.to_string()).collect();
     assert_eq!(w.len(), 2, "{w:?}");
@@ -383,7 +388,13 @@ fn a_fixed_uav_outside_the_field_is_a_warning() {
                 .join(name),
         )
         .unwrap_or_else(|e| panic!("{e}"));
-        assert!(s.warnings.is_empty(), "{name}: {:?}", s.warnings);
+        // Only the placement warnings: the others are tests/scenario_foresight.rs's.
+        let placed: Vec<_> = s
+            .warnings
+            .iter()
+            .filter(|w| w.issue.field.contains("position"))
+            .collect();
+        assert!(placed.is_empty(), "{name}: {placed:?}");
     }
 }
 

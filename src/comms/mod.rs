@@ -11,7 +11,7 @@ mod channel;
 mod exact;
 mod socp;
 
-pub use channel::{channel_pair, ChannelPair};
+pub use channel::{channel_pair, variance, ChannelPair};
 pub use nalgebra::Complex;
 
 use serde::{Deserialize, Serialize};

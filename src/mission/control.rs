@@ -1,18 +1,19 @@
 //! From setpoints to what drives the bodies. At each control step every active UAV's desired
-//! velocity comes from the position loop ([`desired_velocity`]); with `mission.avoidance =
+//! velocity comes from the position loop ([`tracking_velocity`]: a committed member's service
+//! point moves with its target, whose velocity is fed forward); with `mission.avoidance =
 //! "orca"` it is adjusted against the UAV's nearest neighbours ([`Orca`]; neighbours found
 //! through Rapier's query pipeline, never a scan of the fleet); a point-model UAV turns it into
 //! one force ([`velocity_thrust`]), a quadrotor into a thrust vector through its velocity loop.
 //! Every physics step, each quadrotor's attitude and rate loops turn that thrust vector into
 //! four rotor thrusts ([`Mission::drive_rotors`]).
 //!
-//! Without avoidance a point-model UAV's force is exactly [`crate::physics::thrust`] of its
-//! setpoint, as before avoidance existed. Each UAV's command depends only on the world as the
+//! Without avoidance and towards a still setpoint, a point-model UAV's force is exactly
+//! [`crate::physics::thrust`] of its setpoint, as before avoidance existed. Each UAV's command depends only on the world as the
 //! step found it and on its own controller, so the thread pool changes no bit.
 
 use super::{Mission, UavActivity};
 use crate::physics::{
-    desired_velocity, velocity_thrust, Agent, Orca, QuadController, RotorCommand, World,
+    tracking_velocity, velocity_thrust, Agent, Orca, QuadController, RotorCommand, World,
 };
 use crate::scenario::Avoidance;
 use glam::DVec3;
@@ -128,7 +129,7 @@ impl Mission {
                 return Command::Off;
             }
             let l = &u.limits;
-            let mut v = desired_velocity(positions[i], u.setpoint, l);
+            let mut v = tracking_velocity(positions[i], u.setpoint, u.setpoint_velocity, l);
             if let Some(orca) = &orca {
                 let me = Agent {
                     position: positions[i],

@@ -221,6 +221,14 @@ impl Mission {
         self.controlled_tasks = tasks;
         let search_tolerance = 2.0 * self.scenario.mission.arrival_radius_m;
         for (i, &p) in positions.iter().enumerate() {
+            let moving = match self.uavs[i].activity.task() {
+                Some(task) => self
+                    .active
+                    .get(&task)
+                    .map_or(DVec3::ZERO, |a| self.targets[a.target].velocity),
+                None => DVec3::ZERO,
+            };
+            self.uavs[i].setpoint_velocity = moving;
             let sp = match self.uavs[i].activity {
                 UavActivity::Disabled => continue,
                 UavActivity::Searching => {

@@ -92,6 +92,8 @@ pub struct MissionUav {
     pub(super) lawnmower: Option<(Lawnmower, Sweep)>,
     pub(super) waypoint_count: u64,
     pub(super) setpoint: DVec3,
+    /// How fast the setpoint moves, m/s: the target's velocity for a committed UAV, else zero.
+    pub(super) setpoint_velocity: DVec3,
     pub(super) outside: bool,
 }
 
@@ -307,6 +309,7 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
                 lawnmower,
                 waypoint_count: 0,
                 setpoint: u.position,
+                setpoint_velocity: DVec3::ZERO,
                 outside: false,
                 uav: u,
             }

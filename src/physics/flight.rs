@@ -28,8 +28,24 @@ pub struct FlightLimits {
 /// `v* = k_p (setpoint − p)` limited to `speed_mps` horizontally and `climb_mps` vertically
 /// (m/s, world frame). Only `position_gain`, `speed_mps` and `climb_mps` of `l` are read.
 pub fn desired_velocity(position: DVec3, setpoint: DVec3, l: &FlightLimits) -> DVec3 {
+    tracking_velocity(position, setpoint, DVec3::ZERO, l)
+}
+
+/// [`desired_velocity`] towards a setpoint that moves at `setpoint_velocity` (a service point
+/// above a moving target): `v* = v_sp + k_p (setpoint − p)`, limited the same way, so a UAV
+/// holds a moving point instead of trailing it by `|v_sp| / k_p`. With `v_sp = 0` it is
+/// [`desired_velocity`] bit for bit.
+pub fn tracking_velocity(
+    position: DVec3,
+    setpoint: DVec3,
+    setpoint_velocity: DVec3,
+    l: &FlightLimits,
+) -> DVec3 {
     let error = setpoint - position;
     let mut v = error * l.position_gain;
+    if setpoint_velocity != DVec3::ZERO {
+        v += setpoint_velocity;
+    }
     let horizontal = v.truncate().length();
     if horizontal > l.speed_mps {
         let s = l.speed_mps / horizontal;

@@ -30,7 +30,7 @@ pub use airframe::{Airframe, QuadGains};
 pub use avoidance::{Agent, Orca};
 pub use body::{BodyModel, UavBody, UavSpec};
 pub use contact::{Contact, Impact, Owner, Part};
-pub use flight::{desired_velocity, thrust, velocity_thrust, FlightLimits};
+pub use flight::{desired_velocity, thrust, tracking_velocity, velocity_thrust, FlightLimits};
 pub use quadrotor::{
     mix, motor_step, rotor_position_m, rotor_spin, tilt_rad, yaw_rad, QuadController, QuadState,
     RotorCommand,

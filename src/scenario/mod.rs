@@ -8,14 +8,16 @@
 //!
 //! Layout: `file` holds the TOML types, `mission` the `[mission]` settings, `validate` the checks
 //! (one function per section), [`limits`] the bounds that keep every accepted scenario within
-//! memory and time and the warnings, `build` the scenario and its draws, `error` the located
-//! errors and warnings.
+//! memory and time and the warnings, `build` the scenario and its draws, `foresight`'s
+//! warnings what the built scenario cannot do (unseeable targets, requirements beyond the fleet,
+//! an unreachable SNR threshold or deadline), `error` the located errors and warnings.
 //! This module depends on the model, the settings of game, comms and physics, and the RNG;
 //! never on the mission, physics' world or rendering.
 
 mod build;
 mod error;
 mod file;
+mod foresight;
 pub mod limits;
 mod mission;
 mod problems;
@@ -26,6 +28,7 @@ mod validate;
 pub use crate::model::Field;
 pub use error::{FieldPath, Issue, Location, ScenarioError, Seg, Warning};
 pub use file::*;
+pub use foresight::{favourable_point, kappa_needed, snr_bound, KappaNeed};
 pub use mission::{Approach, Avoidance, CollisionPolicy, MissionSettings, SearchPattern};
 
 use crate::comms::CommsSettings;
@@ -256,9 +259,11 @@ fn checked(
         });
     }
     let mut scenario = build::build(file);
+    let foreseen = foresight::warnings(&scenario);
     scenario.warnings = found
         .warnings
         .into_iter()
+        .chain(foreseen)
         .map(|f| Warning {
             file: origin.to_string(),
             issue: issue(f),
@@ -315,10 +320,21 @@ mod tests {
         f.uav.push(uav);
         f.target
             .push(TargetSpec::new(1, ResourceVector::fixed(&[0.5])));
-        assert_eq!(
+        let (mut value, mut parsed) = (
             from_file(f, "value").unwrap(),
-            parse(text, "v.toml").unwrap()
+            parse(text, "v.toml").unwrap(),
         );
+        // Warnings name their origin, and from text a line: compare what they say.
+        let said = |s: &Scenario| -> Vec<(String, String)> {
+            s.warnings
+                .iter()
+                .map(|w| (w.issue.field.clone(), w.issue.message.clone()))
+                .collect()
+        };
+        assert_eq!(said(&value), said(&parsed));
+        value.warnings.clear();
+        parsed.warnings.clear();
+        assert_eq!(value, parsed);
     }
 
     #[test]
@@ -341,7 +357,7 @@ mod tests {
     fn every_embedded_scenario_builds_and_says_what_it_shows() {
         for e in EMBEDDED {
             let s = resolve(e.name).unwrap_or_else(|err| panic!("{}: {err}", e.name));
-            assert!(s.warnings.is_empty(), "{}: {:?}", e.name, s.warnings);
+            // Their warnings (none but listed ones) are tests/scenario_foresight.rs's.
             assert!(
                 !s.file.scenario.description.is_empty(),
                 "{} has no description",

@@ -22,6 +22,7 @@
 //! This module and its studies never import wgpu, winit or egui except behind
 //! `#[cfg(feature = "render")]` (Fig. 2 and the frame time of the scale study).
 
+pub mod authored;
 pub mod collisions;
 mod merge;
 pub mod optimality;

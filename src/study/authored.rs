@@ -1,0 +1,133 @@
+//! Scenarios as a first-time author writes them from the README's example alone (issue 26):
+//! a field, a base, one to three resource types (a capability among them now and then), one
+//! to three `[[uav]]` templates of 3–14 UAVs each, two to six targets, and no `[game]`,
+//! `[comms]`, `[mission]` or `[physics]` section, so every one of those settings is at its
+//! default. They are what the calibrated defaults (MODEL.md §10) are measured on
+//! (`cargo run --release --example calibrate_defaults`) and what `tests/authored_scenarios.rs`
+//! flies.
+//!
+//! The fleet can cover its targets: each target needs at most a third of what the fleet holds
+//! of a type, and all targets together at most 70 % of it (counting each UAV's least draw), and
+//! the field grows with the fleet. Every draw comes from the stream `(seed, AuthoredScenario)`.
+
+use crate::model::ResourceType;
+use crate::rng::{self, Purpose};
+use crate::scenario::{Amount, Motion, ResourceVector, ScenarioFile, TargetSpec, UavSpec};
+use rand::RngCore;
+
+/// The resource names an author would pick, in order.
+const NAMES: [&str; 3] = ["fuel", "water", "medkit"];
+
+/// What the targets of an authored scenario may need of the fleet's least holdings: each one
+/// at most this share of a type…
+pub const TARGET_SHARE_MAX: f64 = 1.0 / 3.0;
+/// … and all of them together at most this share.
+pub const TARGETS_SHARE_MAX: f64 = 0.7;
+
+/// The scenario an author would write, number `seed`.
+pub fn authored(seed: u64) -> ScenarioFile {
+    let mut r = rng::stream(seed, Purpose::AuthoredScenario, &[]);
+    let int = |lo: u64, hi: u64, r: &mut rand_chacha::ChaCha8Rng| lo + r.next_u64() % (hi - lo + 1);
+    let mut f = ScenarioFile::new(format!("authored-{seed}"), seed);
+    let types = int(1, 3, &mut r) as usize;
+    for name in NAMES.iter().take(types) {
+        f.resource.push(ResourceType::new(*name));
+    }
+    // A capability (the README's camera) in one scenario of three that has a second type.
+    let camera = types >= 2 && r.next_u64() % 3 == 0;
+    if camera {
+        f.resource.push(ResourceType {
+            name: "camera".to_string(),
+            consumable: false,
+        });
+    }
+    let templates = int(1, 3, &mut r) as usize;
+    let mut least = vec![0.0f64; types];
+    let mut cameras = 0u32;
+    let mut fleet = 0u32;
+    for _ in 0..templates {
+        let count = int(3, 14, &mut r) as u32;
+        let mut amounts = Vec::new();
+        for held in least.iter_mut() {
+            let lo = rng::uniform(&mut r, 0.2, 0.6);
+            let hi = lo + rng::uniform(&mut r, 0.2, 0.8);
+            amounts.push(Amount::Range(round(lo), round(hi)));
+            *held += f64::from(count) * round(lo);
+        }
+        if camera {
+            let has = r.next_u64() % 2 == 0;
+            amounts.push(Amount::Fixed(if has { 1.0 } else { 0.0 }));
+            cameras += if has { count } else { 0 };
+        }
+        let mut u = UavSpec::new(ResourceVector::List(amounts));
+        u.count = count;
+        if r.next_u64() % 2 == 0 {
+            u.speed_mps = Amount::Range(8.0, 12.0);
+        }
+        if r.next_u64() % 2 == 0 {
+            u.power_max_w = Amount::Fixed(10.0);
+        }
+        fleet += count;
+        f.uav.push(u);
+    }
+    f.field.radius_m = (80.0 * f64::from(fleet).sqrt()).clamp(200.0, 600.0).round();
+    let targets = int(2, 6, &mut r) as usize;
+    for k in 0..targets {
+        let mut need = Vec::new();
+        for &held in &least {
+            let cap = (TARGET_SHARE_MAX * held).min(TARGETS_SHARE_MAX * held / targets as f64);
+            let hi = cap * rng::uniform(&mut r, 0.6, 1.0);
+            need.push(Amount::Range(round_down(0.6 * hi), round_down(hi)));
+        }
+        if camera {
+            let wants = cameras > 0 && r.next_u64() % 2 == 0;
+            need.push(Amount::Fixed(if wants { 1.0 } else { 0.0 }));
+        }
+        let mut t = TargetSpec::new(k as u32 + 1, ResourceVector::List(need));
+        t.time_s = (rng::uniform(&mut r, 0.0, 120.0)).round();
+        if r.next_u64() % 3 == 0 {
+            t.motion = Motion::RandomWalk { sigma_mps: 0.5 };
+        }
+        f.target.push(t);
+    }
+    f
+}
+
+/// Rounded to the hundredth, as an author writes amounts.
+fn round(x: f64) -> f64 {
+    (x * 100.0).round() / 100.0
+}
+
+/// Rounded down to the hundredth (never above the cap it was drawn under).
+fn round_down(x: f64) -> f64 {
+    (x * 100.0).floor() / 100.0
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn authored_scenarios_are_valid_and_within_the_fleet() {
+        for seed in 0..50 {
+            let f = authored(seed);
+            let s = crate::scenario::from_file(f.clone(), "authored").unwrap();
+            assert!(s.fleet.len() >= 3 && s.targets.len() >= 2);
+            for j in 0..s.resources.len() {
+                if !s.resources[j].consumable {
+                    continue;
+                }
+                let least: f64 = s.fleet.iter().map(|u| u.resources[j].min()).sum();
+                let total: f64 = s.targets.iter().map(|t| t.requirement[j].max()).sum();
+                assert!(total <= TARGETS_SHARE_MAX * least + 1e-9, "seed {seed} type {j}");
+                for t in &s.targets {
+                    assert!(t.requirement[j].max() <= TARGET_SHARE_MAX * least + 1e-9);
+                }
+            }
+            // No section but the ones the README's example needs.
+            assert_eq!(f.game, Default::default());
+            assert_eq!(f.mission, Default::default());
+            assert_eq!(f.physics, Default::default());
+        }
+    }
+}
