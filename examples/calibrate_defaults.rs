@@ -28,6 +28,7 @@ const CANDIDATES: &[&[(&str, &str)]] = &[
     ],
     &[("game.snr_threshold", "1.0"), ("game.kappa", "1.0")],
     &[("game.snr_threshold", "1.0")],
+    &[("game.snr_threshold", "0.5")],
     &[("game.snr_threshold", "0.3")],
     &[("game.snr_threshold", "0.1")],
     &[("game.snr_threshold", "0.03")],

@@ -11,7 +11,20 @@ fn main() {
     for seed in first..=last {
         let f = covey::study::authored::authored(seed);
         let path = dir.join(format!("authored-{seed}.toml"));
-        let text = toml::to_string(&f).unwrap_or_else(|e| panic!("{e}"));
+        // As an author writes it: no [game], [comms], [physics] or [mission] section (they are
+        // all at their defaults in an authored scenario).
+        let full = toml::to_string(&f).unwrap_or_else(|e| panic!("{e}"));
+        let mut text = String::new();
+        let mut skipping = false;
+        for line in full.lines() {
+            if line.starts_with('[') {
+                skipping = ["[game]", "[comms]", "[physics]", "[mission]"].contains(&line);
+            }
+            if !skipping {
+                text.push_str(line);
+                text.push('\n');
+            }
+        }
         std::fs::write(&path, text).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         println!("{}", path.display());
     }

@@ -77,7 +77,7 @@ fn hand_instance() -> Value {
             {"name": "r2", "consumable": true},
             {"name": "r3", "consumable": true}
         ],
-        "game": {"alpha1": 0.2, "snr_threshold": 0.5},
+        "game": {"alpha1": 0.2, "snr_threshold": 0.5, "kappa": 1.0},
         "field": {"radius_m": 100.0},
         "base": {"position": [0, 0, 0], "noise": 1.0},
         "uavs": [

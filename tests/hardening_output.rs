@@ -149,6 +149,7 @@ fn sigterm_leaves_a_complete_loadable_run_marked_interrupted() {
             "members.csv",
             "run.json",
             "summary.json",
+            "targets.csv",
             "tasks.csv",
             "timeseries.csv",
             "trajectories.csv"
@@ -250,7 +251,7 @@ fn a_failed_write_leaves_the_previous_run_intact() {
         .unwrap();
     assert!(first.status.success(), "{}", text(&first.stderr));
     let before = snapshot(&out);
-    assert_eq!(before.len(), 7);
+    assert_eq!(before.len(), 8);
 
     let args = [
         "run", "paper", "--until", "20", "--seed", "9", "--quiet", "--out", dir,
@@ -303,6 +304,7 @@ fn a_rerun_replaces_the_folder_whole_and_keeps_what_is_not_its_own() {
             "members.csv",
             "run.json",
             "summary.json",
+            "targets.csv",
             "tasks.csv",
             "timeseries.csv",
             "trajectories.csv"

@@ -89,6 +89,7 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
             "members.csv",
             "run.json",
             "summary.json",
+            "targets.csv",
             "tasks.csv",
             "timeseries.csv",
             "trajectories.csv"
@@ -105,9 +106,34 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
         &dir,
         "tasks.csv",
         "task,leader,members,size,detected_s,formed_s,executed_s,completed,efficiency_factor,\
-         collisions,near_misses,mean_impact_speed_mps",
+         collisions,near_misses,mean_impact_speed_mps,target_outcome",
     );
     assert!(!tasks.is_empty(), "no task executed by t = 150 s");
+    // Every target once, in id order, a reason for each one not completed, and each task row's
+    // target_outcome its target's.
+    let targets: Vec<covey::mission::TargetOutcome> = table(&dir, "targets.csv", "id,outcome,reason");
+    let summary_json: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        targets.len() as u64,
+        summary_json["target_count"].as_u64().unwrap()
+    );
+    assert_eq!(
+        serde_json::to_value(&targets).unwrap(),
+        summary_json["targets"],
+        "targets.csv is summary.json's targets"
+    );
+    for t in &targets {
+        assert_eq!(
+            t.reason.is_none(),
+            t.outcome == covey::mission::Outcome::Completed,
+            "{t:?}"
+        );
+    }
+    for row in &tasks {
+        let target = targets.iter().find(|t| t.id == row.task).unwrap();
+        assert_eq!(row.target_outcome, target.outcome);
+    }
     let members: Vec<TaskMemberRow> = table(&dir, "members.csv", "task,executed_s,uav,role");
     // The long table is exactly the wide one's `members`, the leader marked.
     let wide: usize = tasks.iter().map(|t| t.members.0.len()).sum();

@@ -129,6 +129,7 @@ class MissionResult:
             "events.jsonl": self._raw["events_jsonl"],
             "timeseries.csv": self._raw["timeseries_csv"].encode(),
             "tasks.csv": self._raw["tasks_csv"].encode(),
+            "targets.csv": self._raw["targets_csv"].encode(),
             "members.csv": self._raw["members_csv"].encode(),
             "summary.json": self._raw["summary_json"].encode(),
         }
@@ -158,6 +159,12 @@ class MissionResult:
     def tasks(self) -> Any:
         """`tasks.csv`: one row per executed task."""
         return _frames.frame(_frames.csv_columns(self._raw["tasks_csv"]), self._frames)
+
+    @cached_property
+    def targets(self) -> Any:
+        """`targets.csv`: every target's outcome (`completed`, `never_detected`, `infeasible`,
+        `abandoned`, `in_progress`) and, for each one not completed, the reason with its numbers."""
+        return _frames.frame(_frames.csv_columns(self._raw["targets_csv"]), self._frames)
 
     @cached_property
     def members(self) -> Any:

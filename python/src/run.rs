@@ -137,6 +137,7 @@ pub fn run_mission<'py>(
     out.set_item("events_jsonl", PyBytes::new(py, &run.events_jsonl))?;
     out.set_item("timeseries_csv", run.timeseries_csv)?;
     out.set_item("tasks_csv", run.tasks_csv)?;
+    out.set_item("targets_csv", run.targets_csv)?;
     out.set_item("members_csv", run.members_csv)?;
     out.set_item(
         "trajectories_csv",

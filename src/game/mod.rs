@@ -343,8 +343,10 @@ pub(crate) mod fixtures {
     }
 
     pub fn game() -> GameSettings {
+        // The hand-worked numbers of the tests take κ = 1 (f_δ = 10 s), the first default.
         GameSettings {
             snr_threshold: 0.5,
+            kappa: 1.0,
             ..Default::default()
         }
     }

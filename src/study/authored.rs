@@ -8,7 +8,8 @@
 //!
 //! The fleet can cover its targets: each target needs at most a third of what the fleet holds
 //! of a type, and all targets together at most 70 % of it (counting each UAV's least draw), and
-//! the field grows with the fleet. Every draw comes from the stream `(seed, AuthoredScenario)`.
+//! the field grows with the fleet (radius 120 m × √UAVs, within 300–900 m), with the base at
+//! its centre or on its rim. Every draw comes from the stream `(seed, AuthoredScenario)`.
 
 use crate::model::ResourceType;
 use crate::rng::{self, Purpose};
@@ -64,13 +65,17 @@ pub fn authored(seed: u64) -> ScenarioFile {
         if r.next_u64() % 2 == 0 {
             u.speed_mps = Amount::Range(8.0, 12.0);
         }
-        if r.next_u64() % 2 == 0 {
+        if r.next_u64() % 3 == 0 {
             u.power_max_w = Amount::Fixed(10.0);
         }
         fleet += count;
         f.uav.push(u);
     }
-    f.field.radius_m = (80.0 * f64::from(fleet).sqrt()).clamp(200.0, 600.0).round();
+    f.field.radius_m = (120.0 * f64::from(fleet).sqrt()).clamp(300.0, 900.0).round();
+    // The base at the centre, or (as often) on the rim, where the relays' links are longest.
+    if r.next_u64() % 2 == 0 {
+        f.base.position = glam::DVec3::new(f.field.radius_m, 0.0, 0.0);
+    }
     let targets = int(2, 6, &mut r) as usize;
     for k in 0..targets {
         let mut need = Vec::new();
