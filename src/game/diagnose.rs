@@ -3,6 +3,7 @@
 //! task's context, like the value itself.
 
 use super::{GameError, TaskContext};
+use crate::io::significant as g;
 use crate::model::ResourceType;
 use serde::Serialize;
 
@@ -177,32 +178,5 @@ impl Infeasibility {
                 g(value)
             ),
         }
-    }
-}
-
-/// A number in four significant digits, without trailing noise.
-fn g(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let digits = (3 - x.abs().log10().floor() as i32).clamp(0, 12) as usize;
-    let s = format!("{x:.digits$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::g;
-
-    #[test]
-    fn numbers_read_short() {
-        assert_eq!(g(1.25), "1.25");
-        assert_eq!(g(1234.5678), "1235");
-        assert_eq!(g(0.000123456), "0.0001235");
-        assert_eq!(g(2.0), "2");
     }
 }

@@ -14,19 +14,24 @@ pub(super) struct Arrival {
 }
 
 impl Mission {
+    /// The tasks whose service points the last control step placed and whose coalition is
+    /// agreed, in that order: the ones whose members fly or serve.
+    pub(super) fn agreed_tasks(&self) -> impl Iterator<Item = (TaskId, &super::ActiveTask)> + '_ {
+        self.controlled_tasks.iter().filter_map(|&task| {
+            self.active
+                .get(&task)
+                .filter(|a| a.coalition.is_some())
+                .map(|a| (task, a))
+        })
+    }
+
     /// Members that reached their service points, task by task. With `direct`, members share
     /// one point and cannot all reach it: a member has arrived once inside the ball the whole
     /// coalition packs into (hull diameter × ∛n) plus the arrival radius.
     pub(super) fn arrivals(&self) -> Vec<Arrival> {
         let radius = self.scenario.mission.arrival_radius_m;
         let mut out = Vec::new();
-        for &task in &self.controlled_tasks {
-            let Some(a) = self.active.get(&task) else {
-                continue;
-            };
-            if a.coalition.is_none() {
-                continue;
-            }
+        for (task, a) in self.agreed_tasks() {
             let tolerance = match self.scenario.mission.approach {
                 Approach::Direct => {
                     let r_max = a

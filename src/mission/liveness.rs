@@ -49,13 +49,7 @@ impl Mission {
     /// step), task by task.
     pub(super) fn approaches(&self) -> Vec<Approach> {
         let mut out = Vec::new();
-        for &task in &self.controlled_tasks {
-            let Some(a) = self.active.get(&task) else {
-                continue;
-            };
-            if a.coalition.is_none() {
-                continue;
-            }
+        for (task, a) in self.agreed_tasks() {
             for &m in &a.members {
                 let i = self.uav_index[&m];
                 if self.uavs[i].activity == UavActivity::Flying(task) {

@@ -18,6 +18,7 @@ pub use relay::{favourable_point, snr_bound};
 use super::file::{ResourceVector, ScenarioFile};
 use super::problems::Finding;
 use super::{FieldPath, Scenario};
+use crate::io::significant as sig;
 use crate::model::UavId;
 
 /// Ids a warning lists before it says "and N more".
@@ -242,23 +243,6 @@ fn written(x: f64) -> String {
     }
 }
 
-/// `x` to three significant digits: `0.8`, `2.95`, `2375`, `1.23e7`.
-fn sig(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let e = x.abs().log10().floor() as i32;
-    if !(-4..7).contains(&e) {
-        return format!("{x:.2e}");
-    }
-    let decimals = (2 - e).max(0) as usize;
-    let s = format!("{x:.decimals$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
-}
 
 /// `x` rounded to three significant digits in `dir` (+1 up, −1 down), so that a suggested
 /// setting still satisfies the bound it is written from.
