@@ -120,3 +120,14 @@ def test_events_of_one_kind_have_one_type_per_column():
     assert all(isinstance(m, list) for m in ex["members"])
     end = r.events_of("end")
     assert len(end) == 1 and end["completed"].dtype == "int64"
+
+
+def test_every_target_has_an_outcome_and_the_undone_a_reason():
+    r = covey.run(covey.Scenario.paper(), until=60.0, progress=False)
+    t = r.targets
+    assert list(t.columns) == ["id", "outcome", "reason"]
+    assert len(t) == r.summary["target_count"] == len(r.summary["targets"])
+    assert list(t["id"]) == [x["id"] for x in r.summary["targets"]]
+    assert set(t["outcome"]) <= {"completed", "never_detected", "infeasible", "abandoned", "in_progress"}
+    for outcome, reason in zip(t["outcome"], t["reason"]):
+        assert (outcome == "completed") == (reason is None or reason != reason), (outcome, reason)

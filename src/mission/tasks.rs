@@ -346,6 +346,10 @@ impl Mission {
                 a.table = table;
                 a.coalition = Some(c);
                 a.why = why;
+                // A coalition formed again (after a member dropped out) starts its approach
+                // afresh, with its one re-assignment unspent.
+                a.approach.clear();
+                a.reassigned = false;
                 let target = &mut self.targets[a.target];
                 target.progress = TargetProgress::Served;
                 target.since_s = t;
