@@ -37,8 +37,14 @@ const CANDIDATES: &[&[(&str, &str)]] = &[
     &[("game.kappa", "2.0")],
     &[("game.kappa", "3.0")],
     &[("game.kappa", "4.0")],
-    &[("field.altitude_min_m", "30.0"), ("field.altitude_max_m", "100.0")],
-    &[("field.altitude_min_m", "80.0"), ("field.altitude_max_m", "200.0")],
+    &[
+        ("field.altitude_min_m", "30.0"),
+        ("field.altitude_max_m", "100.0"),
+    ],
+    &[
+        ("field.altitude_min_m", "80.0"),
+        ("field.altitude_max_m", "200.0"),
+    ],
 ];
 
 fn with(mut f: ScenarioFile, overrides: &[(&str, &str)]) -> ScenarioFile {

@@ -5,8 +5,12 @@
 fn main() {
     let mut args = std::env::args().skip(1);
     let dir = std::path::PathBuf::from(args.next().unwrap_or_else(|| "authored".to_string()));
-    let first: u64 = args.next().map_or(1, |s| s.parse().expect("the first seed"));
-    let last: u64 = args.next().map_or(first + 11, |s| s.parse().expect("the last seed"));
+    let first: u64 = args
+        .next()
+        .map_or(1, |s| s.parse().expect("the first seed"));
+    let last: u64 = args
+        .next()
+        .map_or(first + 11, |s| s.parse().expect("the last seed"));
     std::fs::create_dir_all(&dir).unwrap_or_else(|e| panic!("{}: {e}", dir.display()));
     for seed in first..=last {
         let f = covey::study::authored::authored(seed);

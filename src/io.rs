@@ -343,6 +343,25 @@ impl<'de> serde::Deserialize<'de> for IdList {
     }
 }
 
+/// `x` in three significant digits for a message (`0.8`, `2375`, `2.95`, `1.50e9`): no
+/// trailing zeros, scientific below 1e-4 and from 1e7.
+pub fn significant(x: f64) -> String {
+    if x == 0.0 || !x.is_finite() {
+        return format!("{x}");
+    }
+    let e = x.abs().log10().floor() as i32;
+    if !(-4..7).contains(&e) {
+        return format!("{x:.2e}");
+    }
+    let decimals = (2 - e).max(0) as usize;
+    let s = format!("{x:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -473,21 +492,3 @@ mod tests {
     }
 }
 
-/// `x` in three significant digits for a message (`0.8`, `2375`, `2.95`, `1.50e9`): no
-/// trailing zeros, scientific below 1e-4 and from 1e7.
-pub fn significant(x: f64) -> String {
-    if x == 0.0 || !x.is_finite() {
-        return format!("{x}");
-    }
-    let e = x.abs().log10().floor() as i32;
-    if !(-4..7).contains(&e) {
-        return format!("{x:.2e}");
-    }
-    let decimals = (2 - e).max(0) as usize;
-    let s = format!("{x:.decimals$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
-}

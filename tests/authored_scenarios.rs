@@ -44,7 +44,12 @@ fn authored_scenarios_complete_their_targets_and_explain_the_rest() {
                 assert!(t.reason.is_none());
             } else {
                 let reason = t.reason.as_deref().unwrap_or("");
-                assert!(!reason.is_empty(), "{}: target {} has a reason", s.name, t.id);
+                assert!(
+                    !reason.is_empty(),
+                    "{}: target {} has a reason",
+                    s.name,
+                    t.id
+                );
             }
         }
     }

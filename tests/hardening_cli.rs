@@ -26,7 +26,11 @@ fn with_stdin(args: &[&str], input: &str, stdout: Option<std::fs::File>) -> Outp
     // written: a broken pipe here is the child's business, not the test's.
     let written = child.stdin.take().unwrap().write_all(input.as_bytes());
     if let Err(e) = written {
-        assert_eq!(e.kind(), std::io::ErrorKind::BrokenPipe, "writing covey's stdin: {e}");
+        assert_eq!(
+            e.kind(),
+            std::io::ErrorKind::BrokenPipe,
+            "writing covey's stdin: {e}"
+        );
     }
     child.wait_with_output().unwrap()
 }

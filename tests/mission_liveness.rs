@@ -4,7 +4,8 @@
 //! coalition is released (`coalition_released`, reason `stuck`), the target counts an attempt
 //! and is served later. A leader that waits because every UAV it needs is busy is retried as soon
 //! as another coalition's execution frees them, not only by the clock. Slots are assigned by
-//! least total distance, so a coalition left alone never crosses.
+//! least total distance, so a coalition left alone never crosses. The paper mission with trust
+//! off, on the seeds that used to fall silent for 420–790 s, never goes 150 s without an event.
 
 mod common;
 
@@ -90,7 +91,10 @@ fn a_stuck_pair_is_unstuck_by_reassigning_its_slots() {
         assert!(!released, "{model:?} {avoidance:?}: no release was needed");
         if avoidance == Avoidance::None && model == PhysicsModel::Point {
             // Head-on balls at the same height stop each other dead: exactly the stall.
-            assert_eq!(stuck, 1, "one stuck event, then the re-assignment frees them");
+            assert_eq!(
+                stuck, 1,
+                "one stuck event, then the re-assignment frees them"
+            );
         }
         assert!(
             m.time_s() < 120.0,
@@ -181,11 +185,16 @@ fn a_waiting_leader_is_retried_when_another_coalition_frees_uavs() {
     let reason = kept
         .iter()
         .find_map(|(_, e)| match e {
-            MissionEvent::Infeasible { task: 2, reason, .. } => Some(reason.clone()),
+            MissionEvent::Infeasible {
+                task: 2, reason, ..
+            } => Some(reason.clone()),
             _ => None,
         })
         .unwrap();
-    assert!(reason.starts_with("resources:") && reason.contains("short of r1 by 0.03"), "{reason}");
+    assert!(
+        reason.starts_with("resources:") && reason.contains("short of r1 by 0.03"),
+        "{reason}"
+    );
 }
 
 #[test]
@@ -208,8 +217,40 @@ fn a_waiting_leader_is_retried_by_the_clock() {
         .filter(|(_, e)| matches!(e, MissionEvent::Infeasible { task: 2, .. }))
         .map(|(t, _)| *t)
         .collect();
-    assert!(times.len() >= 6, "0.5 s, the execution, then every 15 s: {times:?}");
+    assert!(
+        times.len() >= 6,
+        "0.5 s, the execution, then every 15 s: {times:?}"
+    );
     for w in times.windows(2) {
-        assert!(w[1] - w[0] <= 15.0 + 0.1, "retried within the interval: {times:?}");
+        assert!(
+            w[1] - w[0] <= 15.0 + 0.1,
+            "retried within the interval: {times:?}"
+        );
+    }
+}
+
+#[test]
+fn the_paper_mission_with_trust_off_never_falls_silent() {
+    // Seeds 1, 3, 4 and 6 fell silent for 420–790 s before slots were assigned, stuck members
+    // released and waiting leaders retried by the clock (issue 26).
+    let paper = covey::scenario::resolve("paper").unwrap();
+    for seed in [1u64, 3, 4, 6] {
+        let s = paper
+            .edited(|f| {
+                f.scenario.seed = seed;
+                f.game.trust = covey::game::TrustMode::Off;
+            })
+            .unwrap();
+        let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
+        m.run(None, |_| {}).unwrap();
+        let times: Vec<f64> = m.log.kept().iter().map(|(t, _)| *t).collect();
+        let (gap, at) = times
+            .windows(2)
+            .map(|w| (w[1] - w[0], w[0]))
+            .fold((0.0, 0.0), |a, b| if b.0 > a.0 { b } else { a });
+        assert!(
+            gap <= 150.0,
+            "seed {seed}: silent for {gap:.1} s from {at:.1} s"
+        );
     }
 }

@@ -111,7 +111,8 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
     assert!(!tasks.is_empty(), "no task executed by t = 150 s");
     // Every target once, in id order, a reason for each one not completed, and each task row's
     // target_outcome its target's.
-    let targets: Vec<covey::mission::TargetOutcome> = table(&dir, "targets.csv", "id,outcome,reason");
+    let targets: Vec<covey::mission::TargetOutcome> =
+        table(&dir, "targets.csv", "id,outcome,reason");
     let summary_json: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
     assert_eq!(

@@ -102,7 +102,10 @@ fn shortest(ctx: &TaskContext<'_>, members: &[usize]) -> Option<(usize, f64, f64
         let held: f64 = if ctx.consumable[jj] {
             members.iter().map(|&i| ctx.amounts(i)[jj]).sum()
         } else {
-            members.iter().filter(|&&i| ctx.amounts(i)[jj] > 0.0).count() as f64
+            members
+                .iter()
+                .filter(|&&i| ctx.amounts(i)[jj] > 0.0)
+                .count() as f64
         };
         let need = if ctx.consumable[jj] { ctx.tau[jj] } else { 1.0 };
         let ratio = held / need;
@@ -112,15 +115,13 @@ fn shortest(ctx: &TaskContext<'_>, members: &[usize]) -> Option<(usize, f64, f64
     }
     // Covers says short but every sum reaches its requirement: short within the acceptance
     // margin; name the lowest ratio anyway.
-    worst
-        .map(|(j, need, held, _)| (j, need, held))
-        .or_else(|| {
-            ctx.required.first().map(|&j| {
-                let jj = 0;
-                let held = members.iter().map(|&i| ctx.amounts(i)[jj]).sum();
-                (j, ctx.tau[jj], held)
-            })
+    worst.map(|(j, need, held, _)| (j, need, held)).or_else(|| {
+        ctx.required.first().map(|&j| {
+            let jj = 0;
+            let held = members.iter().map(|&i| ctx.amounts(i)[jj]).sum();
+            (j, ctx.tau[jj], held)
         })
+    })
 }
 
 impl Infeasibility {

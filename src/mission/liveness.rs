@@ -4,8 +4,8 @@
 //! stuck again it is released, its target counting an attempt. The phases here read the state
 //! and return what they found; the actions apply it.
 
-use super::{Mission, MissionEvent, ReleaseReason, TargetProgress, UavActivity};
 use super::state::Approaching;
+use super::{Mission, MissionEvent, ReleaseReason, TargetProgress, UavActivity};
 use crate::model::{TaskId, UavId};
 
 /// A flying member's distance to its service point at a proximity check.

@@ -46,7 +46,9 @@ pub use report::{
 };
 pub use scenes::{scene_of, MissionScenes};
 pub use search::{footprint_m, random_point, Lawnmower, Sweep};
-pub use state::{ActiveTask, Approaching, ImpactTally, MissionTarget, MissionUav, TargetProgress, UavActivity};
+pub use state::{
+    ActiveTask, Approaching, ImpactTally, MissionTarget, MissionUav, TargetProgress, UavActivity,
+};
 pub use trajectory::{TrajectoryLog, TrajectoryRow, UavState, TRAJECTORIES_AUTO_MAX_UAVS};
 
 use crate::comms::CommsError;

@@ -62,7 +62,10 @@ impl Mission {
                 .iter()
                 .enumerate()
                 .filter(|(_, u)| u.activity != UavActivity::Disabled)
-                .map(|(i, u)| u.sensor.miss_m(target.position - self.world.uav_position(i)))
+                .map(|(i, u)| {
+                    u.sensor
+                        .miss_m(target.position - self.world.uav_position(i))
+                })
                 .fold(f64::INFINITY, f64::min);
             out.push((k, miss));
         }

@@ -15,9 +15,7 @@ use std::f64::consts::TAU;
 /// that sweep lines stay finite when a UAV flies where it sees no ground (the scenario check
 /// warns about such a UAV).
 pub fn footprint_m(sensor: &Sensor, altitude_m: f64) -> f64 {
-    sensor
-        .footprint_m(altitude_m)
-        .max(0.25 * sensor.reach_m())
+    sensor.footprint_m(altitude_m).max(0.25 * sensor.reach_m())
 }
 
 /// The sector lawnmower of UAV `index` of `count` sweeping a field of radius `field_radius_m` at

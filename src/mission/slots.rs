@@ -111,7 +111,9 @@ mod tests {
     fn the_assignment_is_the_least_total_distance() {
         let mut s = 12345u64;
         let mut next = || {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
             ((s >> 11) as f64 / (1u64 << 53) as f64) * 200.0 - 100.0
         };
         for n in 1..=6 {

@@ -277,13 +277,8 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
                 .clamp(field.altitude_min_m, field.altitude_max_m);
             let lawnmower = match scenario.mission.search {
                 SearchPattern::Lawnmower => {
-                    let p = Lawnmower::new(
-                        i,
-                        n,
-                        field.radius_m,
-                        footprint_m(&plan.sensor, alt),
-                        alt,
-                    );
+                    let p =
+                        Lawnmower::new(i, n, field.radius_m, footprint_m(&plan.sensor, alt), alt);
                     let start = p.start();
                     Some((p, start))
                 }

@@ -180,7 +180,10 @@ mod tests {
         // 46° off the axis at 100 m: outside by 100·sin 1° = 1.745 m.
         let b = 46f64.to_radians();
         let miss = CAMERA.miss_m(DVec3::new(100.0 * b.sin(), 0.0, -100.0 * b.cos()));
-        assert!((miss - 100.0 * 1f64.to_radians().sin()).abs() < 1e-9, "{miss}");
+        assert!(
+            (miss - 100.0 * 1f64.to_radians().sin()).abs() < 1e-9,
+            "{miss}"
+        );
         // Level with the UAV or above it: never seen; a point straight above is its distance away.
         assert!(!CAMERA.sees(DVec3::new(10.0, 0.0, 0.0)));
         assert!((CAMERA.miss_m(DVec3::new(0.0, 0.0, 20.0)) - 20.0).abs() < 1e-9);

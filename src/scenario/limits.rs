@@ -285,9 +285,11 @@ fn sweep(p: &mut Problems, f: &ScenarioFile) {
         let r = u.sensor().reach_m();
         if r.is_finite() && r > 0.0 && r < least {
             p.push(
-                FieldPath::key("uav")
-                    .i(n)
-                    .k(if u.sensing.is_some() { "sensing" } else { "sensing_radius_m" }),
+                FieldPath::key("uav").i(n).k(if u.sensing.is_some() {
+                    "sensing"
+                } else {
+                    "sensing_radius_m"
+                }),
                 format!(
                     "expected at least field.radius_m / {MAX_FIELD_PER_SENSING_RADIUS:e} = {} m \
                      for the lawnmower search (scenario::limits::MAX_FIELD_PER_SENSING_RADIUS), \

@@ -71,7 +71,9 @@ pub fn authored(seed: u64) -> ScenarioFile {
         fleet += count;
         f.uav.push(u);
     }
-    f.field.radius_m = (120.0 * f64::from(fleet).sqrt()).clamp(300.0, 900.0).round();
+    f.field.radius_m = (120.0 * f64::from(fleet).sqrt())
+        .clamp(300.0, 900.0)
+        .round();
     // The base at the centre, or (as often) on the rim, where the relays' links are longest.
     if r.next_u64() % 2 == 0 {
         f.base.position = glam::DVec3::new(f.field.radius_m, 0.0, 0.0);
@@ -124,7 +126,10 @@ mod tests {
                 }
                 let least: f64 = s.fleet.iter().map(|u| u.resources[j].min()).sum();
                 let total: f64 = s.targets.iter().map(|t| t.requirement[j].max()).sum();
-                assert!(total <= TARGETS_SHARE_MAX * least + 1e-9, "seed {seed} type {j}");
+                assert!(
+                    total <= TARGETS_SHARE_MAX * least + 1e-9,
+                    "seed {seed} type {j}"
+                );
                 for t in &s.targets {
                     assert!(t.requirement[j].max() <= TARGET_SHARE_MAX * least + 1e-9);
                 }

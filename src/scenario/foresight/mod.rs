@@ -243,7 +243,6 @@ fn written(x: f64) -> String {
     }
 }
 
-
 /// `x` rounded to three significant digits in `dir` (+1 up, −1 down), so that a suggested
 /// setting still satisfies the bound it is written from.
 fn sig_rounded(x: f64, dir: f64) -> String {
