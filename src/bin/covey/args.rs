@@ -102,7 +102,7 @@ pub struct RoundsArgs {
     pub trust: Option<TrustMode>,
     /// Output folder for rounds.csv, members.csv, credits.csv and run.json (default:
     /// out/<scenario name>/rounds).
-    #[arg(long)]
+    #[arg(long, value_parser = out_folder)]
     pub out: Option<PathBuf>,
     /// No progress output (each coalition's table); the summary is still printed.
     #[arg(long)]
@@ -127,7 +127,7 @@ pub struct RerunArgs {
     /// The run.json of an earlier `run`, `rounds`, `render --out-dir` or study output folder.
     pub file: PathBuf,
     /// Output folder (required, so the original is never overwritten).
-    #[arg(long)]
+    #[arg(long, value_parser = out_folder)]
     pub out: PathBuf,
     /// No progress output; the summary is still printed.
     #[arg(long)]
@@ -144,7 +144,7 @@ pub struct RunArgs {
     #[arg(long)]
     pub until: Option<f64>,
     /// Output folder (default: out/<scenario name>/run).
-    #[arg(long)]
+    #[arg(long, value_parser = out_folder)]
     pub out: Option<PathBuf>,
     /// Write trajectories.csv (every UAV every mission.trajectory_interval_s): on, off, or auto
     /// (on for fleets of at most 100 UAVs).
@@ -296,7 +296,7 @@ pub struct RenderArgs {
     #[arg(long)]
     pub every: Option<f64>,
     /// Folder for `--every` frames (frame_0001.png, ...).
-    #[arg(long, conflicts_with = "video")]
+    #[arg(long, value_parser = out_folder, conflicts_with = "video")]
     pub out_dir: Option<PathBuf>,
     /// Write the `--every` frames as one animation: `.gif` (encoded by covey), `.mp4` or `.webm`
     /// (through the `ffmpeg` program), with sim time in the title and the latest event along the
@@ -346,7 +346,7 @@ pub struct ViewArgs {
 #[derive(clap::Args, Debug)]
 pub struct Common {
     /// Output folder (per-run results under DIR/runs/; a rerun resumes).
-    #[arg(long)]
+    #[arg(long, value_parser = out_folder)]
     pub out: PathBuf,
     /// Run only slice K of N (1-based) and write DIR/shard-K-of-N.jsonl; combine with
     /// `covey study merge`.
@@ -433,7 +433,7 @@ pub enum StudyCommand {
         #[arg(required = true)]
         inputs: Vec<PathBuf>,
         /// Output folder.
-        #[arg(long)]
+        #[arg(long, value_parser = out_folder)]
         out: PathBuf,
         /// Worker threads.
         #[arg(long)]
@@ -539,4 +539,27 @@ pub struct SelfishArgs {
     /// Operation rounds per run (rounds mode).
     #[arg(long, default_value_t = 30)]
     pub rounds: u32,
+}
+
+/// `--out` / `--out-dir`: an output folder. Never the working directory, a parent of it or `/`:
+/// an output folder is replaced whole, which would take everything below it (issue 28).
+fn out_folder(s: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(s);
+    let cwd = std::env::current_dir().and_then(std::fs::canonicalize);
+    if let (Ok(target), Ok(cwd)) = (std::fs::canonicalize(&path), cwd) {
+        if cwd.starts_with(&target) {
+            let what = if target == cwd {
+                "the working directory".to_string()
+            } else {
+                format!("a parent of the working directory ({})", cwd.display())
+            };
+            return Err(format!(
+                "{} is {what}; an output folder is replaced whole, so name a folder of its own \
+                 (for example {})",
+                target.display(),
+                target.join("out").display()
+            ));
+        }
+    }
+    Ok(path)
 }
