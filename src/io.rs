@@ -491,4 +491,3 @@ mod tests {
         assert_eq!(back, rows);
     }
 }
-

@@ -25,9 +25,20 @@ fn the_working_directory_and_its_parents_are_refused_as_output_folders() {
         &["run", "paper", "--until", "1", "--quiet", "--out", "."],
         &["run", "paper", "--until", "1", "--quiet", "--out", ".."],
         &["run", "paper", "--until", "1", "--quiet", "--out", "/"],
-        &["run", "paper", "--until", "1", "--quiet", "--out", "../work"],
+        &[
+            "run", "paper", "--until", "1", "--quiet", "--out", "../work",
+        ],
         &["rounds", "paper", "--rounds", "1", "--quiet", "--out", "."],
-        &["render", "paper", "--every", "1", "--until", "1", "--out-dir", "."],
+        &[
+            "render",
+            "paper",
+            "--every",
+            "1",
+            "--until",
+            "1",
+            "--out-dir",
+            ".",
+        ],
         &["study", "merge", "shard.jsonl", "--out", "."],
     ];
     for args in cases {
@@ -45,8 +56,18 @@ fn the_working_directory_and_its_parents_are_refused_as_output_folders() {
         left.sort();
         assert_eq!(left, ["notes.txt"], "{args:?} left the folder as it was");
     }
-    let out = covey_in(&here, &["run", "paper", "--until", "1", "--quiet", "--out", "mine"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = covey_in(
+        &here,
+        &["run", "paper", "--until", "1", "--quiet", "--out", "mine"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     assert!(here.join("mine").join("summary.json").is_file());
-    assert_eq!(std::fs::read_to_string(here.join("notes.txt")).unwrap(), "mine");
+    assert_eq!(
+        std::fs::read_to_string(here.join("notes.txt")).unwrap(),
+        "mine"
+    );
 }

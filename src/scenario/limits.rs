@@ -46,6 +46,10 @@ pub const MAX_PHYSICS_STEPS: f64 = 1e8;
 /// mission.timeseries_interval_s` (the rows are held until the run is written).
 pub const MAX_TIMESERIES_ROWS: f64 = 1e6;
 
+/// Most frames of one `covey render --every` sequence or video: `span / every + 1`. 10⁵ frames
+/// are an hour and a half of video at 20 fps.
+pub const MAX_FRAMES: f64 = 1e5;
+
 /// Overlapping fixed UAVs reported one by one; the rest are counted in one more message.
 const OVERLAPS_SHOWN: usize = 10;
 
@@ -75,6 +79,22 @@ pub fn check_threads(n: usize) -> Result<usize, String> {
         ));
     }
     Ok(n)
+}
+
+/// A frame every `every_s` over `span_s` (the mission's `--until` or duration, or rounds mode's
+/// rounds) is within [`MAX_FRAMES`], counted before anything is drawn; the message names the
+/// count.
+pub fn check_frame_count(every_s: f64, span_s: f64, span: &str) -> Result<(), String> {
+    let frames = (span_s / every_s).floor() + 1.0;
+    if !(frames <= MAX_FRAMES) {
+        return Err(format!(
+            "--every {} s over {span} is {frames:.3e} frames, more than the limit of \
+             {MAX_FRAMES:e} ({}); raise --every or shorten the span",
+            num(every_s),
+            raise("MAX_FRAMES")
+        ));
+    }
+    Ok(())
 }
 
 /// A run of `until_s` seconds at `dt_s` is within [`MAX_PHYSICS_STEPS`]; the message says why

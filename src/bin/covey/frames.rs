@@ -107,3 +107,25 @@ pub(crate) fn fit(size: &Size, gpu: &Gpu) -> anyhow::Result<[u32; 2]> {
     render::parse_size(&size.given, gpu.max_texture_side())
         .map_err(|e| BadInput(e.to_string()).into())
 }
+
+/// The frame sequence of a frame every `every_s` over what `a` flies of `scenario` (`--until` or
+/// mission.duration_s; rounds mode: its rounds) stays within the frame limit, counted before the
+/// first frame is drawn.
+pub(crate) fn check_frames(
+    a: &SourceArgs,
+    scenario: &Scenario,
+    every_s: f64,
+) -> anyhow::Result<()> {
+    let (span_s, span) = match a.mode {
+        SourceMode::Mission => {
+            let s = a.until.unwrap_or(scenario.mission.duration_s);
+            (s, format!("{s} s of mission"))
+        }
+        SourceMode::Rounds => {
+            let r = f64::from(a.rounds.unwrap_or(30));
+            (r, format!("{r} rounds"))
+        }
+    };
+    covey::scenario::limits::check_frame_count(every_s, span_s, &span)
+        .map_err(|e| BadInput(e).into())
+}

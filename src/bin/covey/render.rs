@@ -37,6 +37,9 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     // Without --every, one frame at --at: fly no further than that.
     let at = a.at;
     let (mut src, scenario) = source(&a.source, at, false)?;
+    if let Some(every) = a.every {
+        crate::frames::check_frames(&a.source, &scenario, every)?;
+    }
     let when =
         match (a.every, at) {
             (Some(every), _) => When::Every(every),

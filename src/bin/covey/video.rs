@@ -37,7 +37,8 @@ pub fn render_video(a: RenderArgs) -> anyhow::Result<()> {
             .into())
         }
     };
-    let (mut src, _scenario) = source(&a.source, None, false)?;
+    let (mut src, scenario) = source(&a.source, None, false)?;
+    crate::frames::check_frames(&a.source, &scenario, every)?;
     let opts = options(&a.source, src.continuous());
     let gpu = Gpu::headless()?;
     let size = fit(&a.size, &gpu)?;
