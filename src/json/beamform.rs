@@ -307,6 +307,23 @@ impl Input {
     /// The relays, once the vectors are non-empty and of one length.
     fn relays(&self) -> Result<Vec<Relay>, BeamformInputError> {
         let n = self.h_tu.len();
+        let max = match self.solver {
+            SolverKind::Exact => MAX_RELAYS_EXACT,
+            SolverKind::Socp => MAX_RELAYS_SOCP,
+        };
+        if n > max {
+            return Err(BeamformInputError::Field {
+                field: "h_tu".into(),
+                expected: format!(
+                    "at most {max} relays for the {} solver (json::beamform::MAX_RELAYS_{}; \
+                     raise it in src/json/beamform.rs and rebuild)",
+                    self.solver.name(),
+                    self.solver.name().to_uppercase()
+                ),
+                got: format!("{n} relays"),
+                at: None,
+            });
+        }
         if n == 0 {
             return Err(BeamformInputError::Field {
                 field: "h_tu".into(),
@@ -339,6 +356,13 @@ impl Input {
             .collect())
     }
 }
+
+/// Most relays one `covey beamform` problem may have with the exact solver (O(n log n): a
+/// million take well under a second; the limit matches the fleet's, `MAX_UAVS`).
+pub const MAX_RELAYS_EXACT: usize = 100_000;
+/// … and with the paper's SOCP bisection (Clarabel; ~0.16 s at 256 relays, growing about
+/// linearly: 10 000 take seconds, 200 000 more than a minute).
+pub const MAX_RELAYS_SOCP: usize = 10_000;
 
 /// Solves the beamforming problem given as JSON text and returns the solution as pretty JSON.
 pub fn run_json(input: &str) -> Result<String, BeamformInputError> {
@@ -385,11 +409,13 @@ pub fn run_json(input: &str) -> Result<String, BeamformInputError> {
             at: None,
         });
     }
+    // `x + 0.0` turns a negative zero (a zero bound of zero-channel relays) into 0: an output
+    // never says `-0.0`.
     let output = Output {
-        snr: b.snr,
-        weights: b.weights.iter().map(|w| [w.re, w.im]).collect(),
-        power: b.power_w,
-        upper_bound: b.upper_bound,
+        snr: b.snr + 0.0,
+        weights: b.weights.iter().map(|w| [w.re + 0.0, w.im + 0.0]).collect(),
+        power: b.power_w.iter().map(|p| p + 0.0).collect(),
+        upper_bound: b.upper_bound + 0.0,
         solver: b.solver,
         status: b.status,
         bisection_steps: b.bisection_steps,

@@ -294,9 +294,18 @@ impl RoundsResult {
             );
             let credits = self.final_credits(m);
             let trust = self.final_trust(m);
+            // At most CREDITS_SHOWN UAVs a line, as a mission's summary prints them; the rest
+            // are in credits.csv (a 16 000-UAV fleet printed 16 000 on one line).
+            let more = scenario.fleet.len().saturating_sub(CREDITS_SHOWN);
+            let more = if more > 0 {
+                format!(" … and {more} more (credits.csv)")
+            } else {
+                String::new()
+            };
             let line: Vec<String> = scenario
                 .fleet
                 .iter()
+                .take(CREDITS_SHOWN)
                 .map(|u| {
                     let tag = if u.behaviour.is_selfish() { "*" } else { "" };
                     format!(
@@ -308,13 +317,14 @@ impl RoundsResult {
                 .collect();
             let _ = writeln!(
                 s,
-                "  {:<14} final credits: {}   (* selfish)",
+                "  {:<14} final credits: {}{more}   (* selfish)",
                 "",
                 line.join(", ")
             );
             let line: Vec<String> = scenario
                 .fleet
                 .iter()
+                .take(CREDITS_SHOWN)
                 .map(|u| {
                     let tag = if u.behaviour.is_selfish() { "*" } else { "" };
                     let t = trust.get(&u.id).copied().unwrap_or_default();
@@ -323,7 +333,7 @@ impl RoundsResult {
                 .collect();
             let _ = writeln!(
                 s,
-                "  {:<14} final trust:   {}   (game.trust = {})",
+                "  {:<14} final trust:   {}{more}   (game.trust = {})",
                 "",
                 line.join(", "),
                 scenario.game.trust
@@ -332,6 +342,9 @@ impl RoundsResult {
         s
     }
 }
+
+/// UAVs whose final credit and trust the printed summary shows, per line.
+pub const CREDITS_SHOWN: usize = 24;
 
 /// Table 1 for one coalition, as the paper prints it, followed by its E.F.
 pub fn format_table(r: &RoundCoalition, resources: &[ResourceType]) -> String {

@@ -256,10 +256,17 @@ fn extents(p: &mut Problems, f: &ScenarioFile) {
 fn steps(p: &mut Problems, f: &ScenarioFile) {
     let good = |x: f64| x.is_finite() && x > 0.0;
     let (dt, duration) = (f.physics.dt_s, f.mission.duration_s);
-    let path = FieldPath::key("physics").k("dt_s");
+    // A derived limit points at the key the author set: the step when it is not the default,
+    // else the duration (paper.toml has no `dt_s` line to point at).
+    let default_dt = dt == crate::physics::PhysicsSettings::default().dt_s;
+    let path = if default_dt {
+        FieldPath::key("mission").k("duration_s")
+    } else {
+        FieldPath::key("physics").k("dt_s")
+    };
     if good(dt) && dt < MIN_DT_S {
         p.push(
-            path,
+            FieldPath::key("physics").k("dt_s"),
             format!(
                 "expected a step of at least {MIN_DT_S:e} s (scenario::limits::MIN_DT_S), got {}",
                 num(dt)
@@ -280,8 +287,13 @@ fn steps(p: &mut Problems, f: &ScenarioFile) {
     }
     let interval = f.mission.timeseries_interval_s;
     if good(interval) && good(duration) && duration / interval > MAX_TIMESERIES_ROWS {
+        let default_interval = interval == super::MissionSettings::default().timeseries_interval_s;
         p.push(
-            FieldPath::key("mission").k("timeseries_interval_s"),
+            FieldPath::key("mission").k(if default_interval {
+                "duration_s"
+            } else {
+                "timeseries_interval_s"
+            }),
             format!(
                 "expected at least mission.duration_s / {MAX_TIMESERIES_ROWS:e} = {} s \
                  (scenario::limits::MAX_TIMESERIES_ROWS rows of timeseries.csv), got {}",

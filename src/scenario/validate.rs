@@ -145,6 +145,7 @@ fn check_point(p: &mut Problems, path: FieldPath, x: [f64; 3]) {
 /// [`super::limits`] and the warnings.
 pub(super) fn validate(f: &ScenarioFile) -> Problems {
     let mut p = Problems::default();
+    name(&mut p, f);
     resources(&mut p, f);
     field_and_base(&mut p, f);
     settings(&mut p, f);
@@ -155,6 +156,30 @@ pub(super) fn validate(f: &ScenarioFile) -> Problems {
     }
     super::limits::check(&mut p, f);
     p
+}
+
+/// The longest `[scenario].name`, in characters: it names the output folder `out/NAME/`, and
+/// file systems allow 255 bytes a name.
+pub const MAX_NAME_CHARS: usize = 100;
+
+/// `[scenario].name`: at most [`MAX_NAME_CHARS`] characters, at least one a letter or digit, so
+/// that every scenario has an output folder of its own (`""`, `"."`, `".."` all went to
+/// `out/scenario/`).
+fn name(p: &mut Problems, f: &ScenarioFile) {
+    let n = &f.scenario.name;
+    let chars = n.chars().count();
+    expect(
+        p,
+        chars <= MAX_NAME_CHARS && n.chars().any(|c| c.is_alphanumeric()),
+        FieldPath::key("scenario").k("name"),
+        "a name of 1 to 100 characters with at least one letter or digit (it names the \
+         output folder out/NAME/)",
+        if chars > MAX_NAME_CHARS {
+            format!("{chars} characters")
+        } else {
+            format!("{n:?}")
+        },
+    );
 }
 
 /// `[[resource]]`: at least one, named, names unique.
