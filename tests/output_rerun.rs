@@ -277,3 +277,44 @@ fn a_frames_folder_reruns_from_its_run_json_and_so_does_its_rerun() {
     assert_eq!(v["invocation"]["render_argv"][1], "render");
     assert_eq!(v["argv"][1], "rerun");
 }
+
+/// Issue 28, case 5: a study's `run.json` carries its scenario as text in
+/// `invocation.study.scenario`, which `scenario_sha256` does not cover. Editing `alpha4` there
+/// (and keeping every hash) reran the edited study; `study_sha256` now covers the study's
+/// settings whole, so the rerun exits 2 and writes nothing.
+#[test]
+fn an_edited_scenario_text_in_a_study_record_fails_its_rerun() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = tmp.path().join("a");
+    ok(&[
+        "study",
+        "sweep",
+        "paper",
+        "--set",
+        "game.alpha1=0.1,0.3",
+        "--seeds",
+        "1",
+        "--mode",
+        "rounds",
+        "--rounds",
+        "1",
+        "--quiet",
+        "--out",
+        a.to_str().unwrap(),
+    ]);
+    let record = a.join("run.json");
+    let mut v: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&record).unwrap()).unwrap();
+    assert_eq!(v["study_sha256"].as_str().map(str::len), Some(64));
+    let text = v["invocation"]["study"]["scenario"].as_str().unwrap().to_string();
+    let edited = text.replacen("alpha4 = ", "alpha4 = 9", 1);
+    assert_ne!(edited, text, "the paper scenario states alpha4");
+    v["invocation"]["study"]["scenario"] = serde_json::Value::String(edited);
+    std::fs::write(&record, serde_json::to_string_pretty(&v).unwrap()).unwrap();
+    let b = tmp.path().join("b");
+    let out = covey(&["rerun", record.to_str().unwrap(), "--out", b.to_str().unwrap()]);
+    assert_eq!(out.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(err.contains("run.json: study_sha256 is "), "{err}");
+    assert!(!b.exists(), "nothing written");
+}

@@ -79,6 +79,11 @@ pub struct RunRecord {
     pub method: Option<Method>,
     /// What the command was asked to do.
     pub invocation: Invocation,
+    /// A study's: SHA-256 of its `invocation.study` settings as compact JSON, so that a
+    /// scenario text or any setting edited there fails the rerun as an edited `scenario` does
+    /// (issue 28, case 5: `scenario_sha256` does not cover them). Absent for other commands.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub study_sha256: Option<String>,
     /// The command line, program name first.
     pub argv: Vec<String>,
 }
@@ -105,6 +110,20 @@ pub enum ProvenanceError {
         /// What the file says.
         recorded: String,
         /// What the scenario hashes to.
+        actual: String,
+    },
+    /// A study's settings do not hash to the recorded `study_sha256` (`invocation.study`, a
+    /// scenario text in it included, was edited).
+    #[error(
+        "{file}: study_sha256 is {recorded} but invocation.study in the file hashes to {actual} \
+         (edit the study's settings and set study_sha256 to null to rerun them anyway)"
+    )]
+    StudyHash {
+        /// The file.
+        file: String,
+        /// What the file says.
+        recorded: String,
+        /// What `invocation.study` hashes to.
         actual: String,
     },
     /// `seed` differs from the scenario's `[scenario].seed`.
@@ -135,7 +154,12 @@ pub enum ProvenanceError {
 
 /// SHA-256 of `file` as compact JSON, lowercase hex.
 pub fn scenario_sha256(file: &ScenarioFile) -> String {
-    let json = serde_json::to_vec(file).unwrap_or_default();
+    sha256_json(file)
+}
+
+/// SHA-256 of `value` as compact JSON, lowercase hex.
+fn sha256_json(value: &impl Serialize) -> String {
+    let json = serde_json::to_vec(value).unwrap_or_default();
     Sha256::digest(&json)
         .iter()
         .map(|b| format!("{b:02x}"))
@@ -158,6 +182,7 @@ impl RunRecord {
             seed: scenario.seed,
             method: Some(method),
             invocation,
+            study_sha256: None,
             argv,
         }
     }
@@ -177,6 +202,7 @@ impl RunRecord {
             scenario: scenario.map(|s| s.file.clone()),
             seed,
             method: None,
+            study_sha256: Some(sha256_json(&study)),
             invocation: Invocation::Study { study },
             argv,
         }
@@ -213,6 +239,16 @@ impl RunRecord {
             file: file.to_string(),
             message: e.to_string(),
         })?;
+        if let (Invocation::Study { study }, Some(recorded)) = (&r.invocation, &r.study_sha256) {
+            let actual = sha256_json(study);
+            if !recorded.is_empty() && *recorded != actual {
+                return Err(ProvenanceError::StudyHash {
+                    file: file.to_string(),
+                    recorded: recorded.clone(),
+                    actual,
+                });
+            }
+        }
         let Some(scenario) = &r.scenario else {
             return Ok(r);
         };
