@@ -306,13 +306,21 @@ fn an_edited_scenario_text_in_a_study_record_fails_its_rerun() {
     let mut v: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&record).unwrap()).unwrap();
     assert_eq!(v["study_sha256"].as_str().map(str::len), Some(64));
-    let text = v["invocation"]["study"]["scenario"].as_str().unwrap().to_string();
+    let text = v["invocation"]["study"]["scenario"]
+        .as_str()
+        .unwrap()
+        .to_string();
     let edited = text.replacen("alpha4 = ", "alpha4 = 9", 1);
     assert_ne!(edited, text, "the paper scenario states alpha4");
     v["invocation"]["study"]["scenario"] = serde_json::Value::String(edited);
     std::fs::write(&record, serde_json::to_string_pretty(&v).unwrap()).unwrap();
     let b = tmp.path().join("b");
-    let out = covey(&["rerun", record.to_str().unwrap(), "--out", b.to_str().unwrap()]);
+    let out = covey(&[
+        "rerun",
+        record.to_str().unwrap(),
+        "--out",
+        b.to_str().unwrap(),
+    ]);
     assert_eq!(out.status.code(), Some(2));
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(err.contains("run.json: study_sha256 is "), "{err}");

@@ -264,6 +264,24 @@ pub trait Study: Sync {
     }
 }
 
+/// Most runs one study may have (replicates × points): each is a file under `runs/`, and a
+/// million are hours of work and gigabytes of records. Checked before anything is allocated
+/// or written (issue 28, case 1: `--seeds 1000000000000` aborted on allocation).
+pub const MAX_STUDY_RUNS: f64 = 1e6;
+
+/// A study of `runs` runs (counted in `f64`, so no product overflows) is within
+/// [`MAX_STUDY_RUNS`].
+pub fn check_runs(runs: f64) -> Result<(), StudyError> {
+    if runs.is_nan() || runs > MAX_STUDY_RUNS {
+        return Err(StudyError::Invalid(format!(
+            "the study has {runs:.3e} runs (replicates × points), more than the limit of \
+             {MAX_STUDY_RUNS:e} (study::MAX_STUDY_RUNS; raise it in src/study/mod.rs and \
+             rebuild); ask for fewer --seeds or fewer --set values"
+        )));
+    }
+    Ok(())
+}
+
 /// The seed of run `index` of a study seeded `seed`.
 pub fn run_seed(seed: u64, index: usize) -> u64 {
     crate::rng::stream(seed, crate::rng::Purpose::StudyRun, &[index as u64]).next_u64()
@@ -425,9 +443,10 @@ fn execute_study<S: Study>(
     dir: &Path,
     opts: &ExecOptions,
 ) -> Result<ExecReport, StudyError> {
+    let total = study.runs();
+    check_runs(total as f64)?;
     claim_dir(config, dir)?;
     let fp = fingerprint(config);
-    let total = study.runs();
     let mine: Vec<usize> = (0..total)
         .filter(|&i| opts.shard.is_none_or(|s| s.has(i)))
         .collect();

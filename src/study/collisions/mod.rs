@@ -344,12 +344,15 @@ impl Study for CollisionsStudy {
 
     fn runs(&self) -> usize {
         let c = &self.config;
-        c.approaches.len()
-            * c.avoidance.len()
-            * c.speeds_mps.len()
-            * self.bodies().len()
-            * c.sizes.len()
-            * c.replicates
+        [
+            c.avoidance.len(),
+            c.speeds_mps.len(),
+            self.bodies().len(),
+            c.sizes.len(),
+            c.replicates,
+        ]
+        .iter()
+        .fold(c.approaches.len(), |n, &k| n.saturating_mul(k))
     }
 
     fn run(&self, index: usize, seed: u64) -> Result<(CollisionRecord, Option<()>), StudyError> {

@@ -166,7 +166,10 @@ impl OptimalityStudy {
 
     /// Runs on random instances (the paper-scenario runs come after them).
     fn instance_runs(&self) -> usize {
-        self.config.bidders.len() * self.config.instances
+        self.config
+            .bidders
+            .len()
+            .saturating_mul(self.config.instances)
     }
 
     /// Random instance `index` with `n` bidders.
@@ -245,7 +248,8 @@ impl Study for OptimalityStudy {
     }
 
     fn runs(&self) -> usize {
-        self.instance_runs() + self.config.paper_seeds.len()
+        self.instance_runs()
+            .saturating_add(self.config.paper_seeds.len())
     }
 
     fn run(

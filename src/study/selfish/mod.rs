@@ -272,7 +272,7 @@ impl Study for SelfishStudy {
     }
 
     fn runs(&self) -> usize {
-        self.points().len() * self.config.seeds
+        self.points().len().saturating_mul(self.config.seeds)
     }
 
     fn run(&self, index: usize, _seed: u64) -> Result<(SelfishRecord, Option<()>), StudyError> {

@@ -143,6 +143,9 @@ impl SweepStudy {
         if config.seeds == 0 {
             return Err(invalid("--seeds: at least 1".into()));
         }
+        // The grid is the product of the axes: count it before building it.
+        let points: f64 = config.axes.iter().map(|a| a.values.len() as f64).product();
+        super::check_runs(points * config.seeds as f64)?;
         if config.mode == SweepMode::Rounds && config.rounds == 0 {
             return Err(invalid("--rounds: at least 1".into()));
         }
@@ -280,7 +283,7 @@ impl Study for SweepStudy {
     }
 
     fn runs(&self) -> usize {
-        self.points.len() * self.config.seeds
+        self.points.len().saturating_mul(self.config.seeds)
     }
 
     fn run(&self, index: usize, _seed: u64) -> Result<(SweepRecord, Option<()>), StudyError> {
