@@ -93,11 +93,12 @@ fn a_member_disabled_in_flight_makes_its_coalition_reform_without_it() {
 #[test]
 fn a_diverging_controller_is_a_fault_event_and_the_run_goes_on() {
     let mut f = six();
-    f.uav.push(UavSpec {
-        velocity_gain: Some(1e308),
-        ..uav(7, [150.0, 150.0, 45.0], 0.0)
-    });
-    let s = build(f);
+    f.uav.push(uav(7, [150.0, 150.0, 45.0], 0.0));
+    let mut s = build(f);
+    // A gain of 1e308 is a scenario error now (physical bounds, issue 28); set past the check,
+    // it stands for a controller that diverges at run time.
+    let seventh = s.fleet.iter_mut().find(|u| u.id == 7).unwrap();
+    seventh.velocity_gain = 1e308;
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).unwrap();
     let ev = kinds(&m);

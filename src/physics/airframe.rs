@@ -162,67 +162,91 @@ impl Airframe {
     /// Every out-of-range field as `(key, expected)`, in declaration order; thrust-to-weight is
     /// checked at gravity `gravity_mps2`.
     pub fn check(&self, gravity_mps2: f64) -> Vec<(&'static str, &'static str)> {
+        // Physical bounds (issue 28, case 7): within orders of magnitude of real airframes,
+        // from a 1 g nano quadrotor to a 1 t heavy lifter, so that no constant passes the check
+        // and then freezes or kills the fleet (an inertia of 1e-30 hovered in place, a mass of
+        // 1e300 was disabled by faults at the first step). The README's limits table states them.
         let mut errs = Vec::new();
-        let positive = |x: f64| x.is_finite() && x > 0.0;
-        let non_negative = |x: f64| x.is_finite() && x >= 0.0;
-        if !positive(self.mass_kg) {
-            errs.push(("mass_kg", "a finite number > 0"));
+        let within = |x: f64, lo: f64, hi: f64| x.is_finite() && x >= lo && x <= hi;
+        let above = |x: f64, hi: f64| x.is_finite() && x > 0.0 && x <= hi;
+        if !within(self.mass_kg, 1e-3, 1e3) {
+            errs.push(("mass_kg", "a mass in [0.001, 1000] kg"));
         }
-        if !self.inertia_kgm2.iter().all(|&x| positive(x)) {
-            errs.push(("inertia_kgm2", "three finite numbers > 0"));
+        if !self.inertia_kgm2.iter().all(|&x| within(x, 1e-8, 1e3)) {
+            errs.push(("inertia_kgm2", "three moments in [1e-8, 1000] kg·m²"));
         }
-        if !positive(self.arm_m) {
-            errs.push(("arm_m", "a finite number > 0"));
+        if !within(self.arm_m, 0.01, 10.0) {
+            errs.push(("arm_m", "a length in [0.01, 10] m"));
         }
-        if !(positive(self.rotor_radius_m) && self.rotor_radius_m < self.arm_m * 2.0) {
-            errs.push(("rotor_radius_m", "a number in (0, 2 · arm_m)"));
+        if !(within(self.rotor_radius_m, 1e-3, 5.0) && self.rotor_radius_m < self.arm_m * 2.0) {
+            errs.push((
+                "rotor_radius_m",
+                "a radius in [0.001, 5] m and under 2 · arm_m",
+            ));
         }
-        if !self.body_half_extents_m.iter().all(|&x| positive(x)) {
-            errs.push(("body_half_extents_m", "three finite numbers > 0"));
+        if !self
+            .body_half_extents_m
+            .iter()
+            .all(|&x| within(x, 1e-3, 10.0))
+        {
+            errs.push(("body_half_extents_m", "three half extents in [0.001, 10] m"));
         }
-        if !(positive(self.max_thrust_per_rotor_n)
-            && 4.0 * self.max_thrust_per_rotor_n > self.mass_kg * gravity_mps2)
+        let weight_n = self.mass_kg * gravity_mps2;
+        let thrust_to_weight = 4.0 * self.max_thrust_per_rotor_n / weight_n;
+        if !(self.max_thrust_per_rotor_n.is_finite()
+            && self.max_thrust_per_rotor_n > 0.0
+            && (thrust_to_weight > 1.0 || weight_n == 0.0)
+            && (thrust_to_weight <= 20.0 || weight_n == 0.0))
         {
             errs.push((
                 "max_thrust_per_rotor_n",
-                "a thrust > 0 whose four-rotor total exceeds the weight",
+                "a thrust > 0 whose four-rotor total exceeds the weight, at most 20 times it",
             ));
         }
-        if !positive(self.yaw_torque_per_thrust_m) {
-            errs.push(("yaw_torque_per_thrust_m", "a finite number > 0"));
+        if !above(self.yaw_torque_per_thrust_m, 1.0) {
+            errs.push(("yaw_torque_per_thrust_m", "a number in (0, 1] m"));
         }
-        if !non_negative(self.motor_time_constant_s) {
-            errs.push(("motor_time_constant_s", "a finite number ≥ 0"));
+        if !within(self.motor_time_constant_s, 0.0, 1.0) {
+            errs.push(("motor_time_constant_s", "a time in [0, 1] s"));
         }
-        if !self.linear_drag_n_per_mps.iter().all(|&x| non_negative(x)) {
-            errs.push(("linear_drag_n_per_mps", "two finite numbers ≥ 0"));
+        if !self
+            .linear_drag_n_per_mps
+            .iter()
+            .all(|&x| within(x, 0.0, 100.0))
+        {
+            errs.push(("linear_drag_n_per_mps", "two numbers in [0, 100] N/(m/s)"));
         }
-        if !positive(self.max_speed_mps) {
-            errs.push(("max_speed_mps", "a finite number > 0"));
+        if !above(self.max_speed_mps, 100.0) {
+            errs.push(("max_speed_mps", "a speed in (0, 100] m/s"));
         }
-        if !positive(self.max_climb_mps) {
-            errs.push(("max_climb_mps", "a finite number > 0"));
+        if !above(self.max_climb_mps, 50.0) {
+            errs.push(("max_climb_mps", "a speed in (0, 50] m/s"));
         }
-        if !(positive(self.max_tilt_deg) && self.max_tilt_deg < 80.0) {
+        if !(above(self.max_tilt_deg, 80.0) && self.max_tilt_deg < 80.0) {
             errs.push(("max_tilt_deg", "an angle in (0, 80) degrees"));
         }
         let g = &self.gains;
-        let all_pos = |xs: &[f64]| xs.iter().all(|&x| positive(x));
-        let all_nonneg = |xs: &[f64]| xs.iter().all(|&x| non_negative(x));
-        if !(all_pos(&g.velocity_p) && all_nonneg(&g.velocity_i) && all_pos(&g.max_accel_mps2)) {
+        let all = |xs: &[f64], hi: f64, zero: bool| {
+            xs.iter()
+                .all(|&x| x.is_finite() && x <= hi && (x > 0.0 || (zero && x == 0.0)))
+        };
+        if !(all(&g.velocity_p, 50.0, false)
+            && all(&g.velocity_i, 50.0, true)
+            && all(&g.max_accel_mps2, 100.0, false))
+        {
             errs.push((
                 "gains.velocity",
-                "velocity_p and max_accel_mps2 > 0, velocity_i ≥ 0, all finite",
+                "velocity_p in (0, 50], velocity_i in [0, 50], max_accel_mps2 in (0, 100]",
             ));
         }
-        if !(all_pos(&g.attitude_p) && all_pos(&g.max_rate_radps)) {
+        if !(all(&g.attitude_p, 100.0, false) && all(&g.max_rate_radps, 50.0, false)) {
             errs.push((
                 "gains.attitude",
-                "attitude_p and max_rate_radps > 0, finite",
+                "attitude_p in (0, 100], max_rate_radps in (0, 50]",
             ));
         }
-        if !(all_pos(&g.rate_p) && all_nonneg(&g.rate_i)) {
-            errs.push(("gains.rate", "rate_p > 0 and rate_i ≥ 0, finite"));
+        if !(all(&g.rate_p, 1000.0, false) && all(&g.rate_i, 1000.0, true)) {
+            errs.push(("gains.rate", "rate_p in (0, 1000], rate_i in [0, 1000]"));
         }
         errs
     }

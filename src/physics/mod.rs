@@ -35,7 +35,10 @@ pub use quadrotor::{
     mix, motor_step, rotor_position_m, rotor_spin, tilt_rad, yaw_rad, QuadController, QuadState,
     RotorCommand,
 };
-pub use settings::{AirframeName, PhysicsModel, PhysicsSettings};
+pub use settings::{
+    AirframeName, Bound, PhysicsModel, PhysicsSettings, MASS_KG_BOUNDS, POSITION_GAIN_BOUNDS,
+    VELOCITY_GAIN_BOUNDS,
+};
 
 use contact::Collector;
 use glam::{DVec3, Vec3};

@@ -91,7 +91,9 @@ pub struct PhysicsSettings {
     pub dt_s: f64,
     /// `"point"` (the default) or `"quadrotor"`: the body model of every UAV that names none.
     pub model: PhysicsModel,
-    /// The airframe of a quadrotor that names none (default `"cf2x"`).
+    /// The airframe of a quadrotor that names none (default `"cf2x"`): a shipped airframe's
+    /// name (a table of constants belongs to a `[[uav]]`'s `airframe`).
+    #[serde(deserialize_with = "airframe_name")]
     pub airframe: AirframeName,
     /// Gravity, m/s², pointing down (−z); the controller compensates it.
     pub gravity_mps2: f64,
@@ -150,14 +152,22 @@ impl PhysicsSettings {
         }
         for (key, x) in [
             ("uav_radius_m", self.uav_radius_m),
-            ("uav_mass_kg", self.uav_mass_kg),
             ("max_accel_mps2", self.max_accel_mps2),
             ("max_climb_mps", self.max_climb_mps),
-            ("position_gain", self.position_gain),
-            ("velocity_gain", self.velocity_gain),
         ] {
             if !positive(x) {
                 errs.push((key, "a finite number > 0"));
+            }
+        }
+        // Physical bounds (issue 28, case 7): gains of 1e308 passed and the fleet was disabled
+        // by non-finite controller outputs.
+        for (key, x, b) in [
+            ("uav_mass_kg", self.uav_mass_kg, MASS_KG_BOUNDS),
+            ("position_gain", self.position_gain, POSITION_GAIN_BOUNDS),
+            ("velocity_gain", self.velocity_gain, VELOCITY_GAIN_BOUNDS),
+        ] {
+            if !b.admits(x) {
+                errs.push((key, b.expected));
             }
         }
         if !(positive(self.control_hz) && self.control_hz * self.dt_s <= 1.0 + 1e-9) {
@@ -173,9 +183,65 @@ impl PhysicsSettings {
     }
 }
 
+/// A physical bound of a point-model constant (issue 28, case 7).
+#[derive(Clone, Copy, Debug)]
+pub struct Bound {
+    /// The least value (exclusive when 0).
+    pub least: f64,
+    /// The largest value.
+    pub most: f64,
+    /// The form, for messages.
+    pub expected: &'static str,
+}
+
+impl Bound {
+    /// Whether `x` is finite, positive and within the bound.
+    pub fn admits(&self, x: f64) -> bool {
+        x.is_finite() && x > 0.0 && x >= self.least && x <= self.most
+    }
+}
+
+/// `physics.uav_mass_kg` and a `[[uav]]`'s `mass_kg`: from a 1 g nano UAV to a 1 t heavy lifter.
+pub const MASS_KG_BOUNDS: Bound = Bound {
+    least: 1e-3,
+    most: 1e3,
+    expected: "a mass in [0.001, 1000] kg",
+};
+/// `physics.position_gain`.
+pub const POSITION_GAIN_BOUNDS: Bound = Bound {
+    least: 0.0,
+    most: 50.0,
+    expected: "a gain in (0, 50] 1/s",
+};
+/// `physics.velocity_gain` and a `[[uav]]`'s `velocity_gain`.
+pub const VELOCITY_GAIN_BOUNDS: Bound = Bound {
+    least: 0.0,
+    most: 100.0,
+    expected: "a gain in (0, 100] 1/s",
+};
+
 impl PhysicsSettings {
     /// Physics steps per controller update.
     pub fn control_every(&self) -> u64 {
         (1.0 / (self.dt_s * self.control_hz)).round().max(1.0) as u64
     }
+}
+
+/// `physics.airframe`: a shipped airframe's name. A table gets a message saying where a table
+/// of constants goes, not serde's "wanted exactly 1 element" (issue 28, case 9).
+fn airframe_name<'de, D: serde::Deserializer<'de>>(d: D) -> Result<AirframeName, D::Error> {
+    struct V;
+    impl<'de> serde::de::Visitor<'de> for V {
+        type Value = AirframeName;
+        fn expecting(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+            f.write_str(
+                "a shipped airframe's name, \"cf2x\" or \"f450\" (a table of airframe constants \
+                 goes in a [[uav]]'s airframe = { … })",
+            )
+        }
+        fn visit_str<E: serde::de::Error>(self, s: &str) -> Result<AirframeName, E> {
+            AirframeName::deserialize(serde::de::value::StrDeserializer::<E>::new(s))
+        }
+    }
+    d.deserialize_any(V)
 }

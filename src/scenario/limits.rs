@@ -64,6 +64,7 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
     extents(p, f);
     steps(p, f);
     sweep(p, f);
+    density(p, f);
     overlaps(p, f);
     outside_the_field(p, f);
 }
@@ -332,6 +333,59 @@ fn sweep(p: &mut Problems, f: &ScenarioFile) {
                 ),
             );
         }
+    }
+}
+
+/// The most of the space UAVs are drawn in that their bodies may fill: above it, bodies drawn
+/// at random overlap in crowds and Rapier's contact pairs grow with the square of the fleet
+/// (issue 28, case 2: 3 000 UAVs in a field of 1 mm aborted at 3.6 GB). At 10 % a body meets
+/// on average fewer than one other at t = 0, so contacts stay O(UAVs).
+pub const MAX_BODY_FILL: f64 = 0.1;
+
+/// The drawn UAVs' bodies against the space they are drawn in: the field's disc times the
+/// altitude band (at least one body diameter thick).
+fn density(p: &mut Problems, f: &ScenarioFile) {
+    let field = &f.field;
+    let (rho, band) = (field.radius_m, field.altitude_max_m - field.altitude_min_m);
+    if !(rho.is_finite() && rho > 0.0 && band.is_finite() && band >= 0.0) {
+        return;
+    }
+    let mut bodies_m3 = 0.0;
+    let mut widest = 0.0f64;
+    let mut drawn = 0u64;
+    for u in f.uav.iter().filter(|u| u.position.is_none()) {
+        let r = u.quadrotor_airframe(&f.physics).map_or_else(
+            || u.radius_m.unwrap_or(f.physics.uav_radius_m),
+            |a| a.span_radius_m(),
+        );
+        if !(r.is_finite() && r > 0.0) {
+            return;
+        }
+        bodies_m3 += f64::from(u.count) * 4.0 / 3.0 * std::f64::consts::PI * r.powi(3);
+        widest = widest.max(r);
+        drawn += u64::from(u.count);
+    }
+    if drawn == 0 {
+        return;
+    }
+    let space_m3 = std::f64::consts::PI * rho * rho * band.max(2.0 * widest);
+    let fill = bodies_m3 / space_m3;
+    if fill > MAX_BODY_FILL {
+        p.push(
+            FieldPath::key("field").k("radius_m"),
+            format!(
+                "{drawn} UAVs drawn at random would fill {} % of the space they are drawn in \
+                 (their bodies {} m³ in the field's disc of radius {} m times the altitude band of \
+                 {} m), more than {} % (scenario::limits::MAX_BODY_FILL): they would start \
+                 packed into each other; enlarge the field or the altitude band, or fly fewer or \
+                 smaller UAVs",
+                num(100.0 * fill),
+                num(bodies_m3),
+                num(rho),
+                num(band.max(2.0 * widest)),
+                num(100.0 * MAX_BODY_FILL)
+            ),
+        );
     }
 }
 

@@ -370,19 +370,25 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
                 );
             }
         }
-        for (key, x) in [
-            ("radius_m", u.radius_m),
-            ("mass_kg", u.mass_kg),
-            ("velocity_gain", u.velocity_gain),
+        if let Some(x) = u.radius_m {
+            expect(
+                p,
+                x.is_finite() && x > 0.0,
+                up.k("radius_m"),
+                "a finite number > 0",
+                x,
+            );
+        }
+        for (key, x, b) in [
+            ("mass_kg", u.mass_kg, crate::physics::MASS_KG_BOUNDS),
+            (
+                "velocity_gain",
+                u.velocity_gain,
+                crate::physics::VELOCITY_GAIN_BOUNDS,
+            ),
         ] {
             if let Some(x) = x {
-                expect(
-                    p,
-                    x.is_finite() && x > 0.0,
-                    up.k(key),
-                    "a finite number > 0",
-                    x,
-                );
+                expect(p, b.admits(x), up.k(key), b.expected, x);
             }
         }
         match (u.behaviour, u.withholding) {
