@@ -70,9 +70,18 @@ impl Sensor {
         }
     }
 
-    /// Whether a point at `offset` from the sensor (target − UAV, metres, z up) is seen.
+    /// Whether a point at `offset` from the sensor (target − UAV, metres, z up) is seen: the
+    /// exact test of every pair the broad phase reports, each physics step, so it compares
+    /// instead of measuring how far off it is ([`Sensor::miss_m`]).
     pub fn sees(&self, offset: DVec3) -> bool {
-        self.miss_m(offset) <= 0.0
+        let d = offset.length();
+        match *self {
+            Sensor::Sphere { radius_m } => d <= radius_m,
+            // Within fov/2 of straight down: −z ≥ d·cos(fov/2).
+            Sensor::Cone { fov_deg, range_m } => {
+                d <= range_m && -offset.z >= d * (0.5 * fov_deg.to_radians()).cos()
+            }
+        }
     }
 
     /// How far a point at `offset` is from being seen, metres: 0 when it is seen, else the
@@ -119,21 +128,6 @@ impl Sensor {
                 (h * (0.5 * fov_deg.to_radians()).tan()).min(slant)
             }
             Sensor::Sphere { radius_m } => (radius_m * radius_m - h * h).max(0.0).sqrt(),
-        }
-    }
-
-    /// The greatest height above a point from which it can be seen at all, metres (straight
-    /// down for the cone: its range; the sphere's radius).
-    pub fn max_height_m(&self) -> f64 {
-        self.reach_m()
-    }
-
-    /// The height above the ground at which the footprint is widest, metres: where
-    /// `h·tan(fov/2) = √(range² − h²)` for the cone, the ground itself for the sphere.
-    pub fn widest_at_m(&self) -> f64 {
-        match *self {
-            Sensor::Cone { fov_deg, range_m } => range_m * (0.5 * fov_deg.to_radians()).cos(),
-            Sensor::Sphere { .. } => 0.0,
         }
     }
 
@@ -190,13 +184,27 @@ mod tests {
     }
 
     #[test]
+    fn sees_is_a_miss_of_zero() {
+        // The comparison `sees` and the distance `miss_m` agree on a grid around both sensors
+        // (the points are off the boundaries by more than rounding).
+        let ball = Sensor::Sphere { radius_m: 50.0 };
+        for sensor in [CAMERA, ball] {
+            for x in (-400..=400).step_by(37) {
+                for z in (-400..=400).step_by(29) {
+                    let p = DVec3::new(f64::from(x), 13.0, f64::from(z));
+                    assert_eq!(sensor.sees(p), sensor.miss_m(p) <= 0.0, "{sensor:?} {p}");
+                }
+            }
+        }
+    }
+
+    #[test]
     fn footprints_follow_the_formula() {
         // h = 100: min(100·tan 45°, √(300² − 100²) = 282.8) = 100.
         assert!((CAMERA.footprint_m(100.0) - 100.0).abs() < 1e-9);
         // h = 250: min(250, √(90000 − 62500) = 165.8).
         assert!((CAMERA.footprint_m(250.0) - 27500f64.sqrt()).abs() < 1e-9);
         assert_eq!(CAMERA.footprint_m(300.0), 0.0);
-        assert!((CAMERA.widest_at_m() - 300.0 / 2f64.sqrt()).abs() < 1e-9);
         let ball = Sensor::Sphere { radius_m: 50.0 };
         assert!((ball.footprint_m(30.0) - 40.0).abs() < 1e-9);
         assert_eq!(ball.footprint_m(60.0), 0.0);

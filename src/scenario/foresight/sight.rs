@@ -20,7 +20,7 @@ struct Sight {
 
 /// The heights above a point from which `sensor` sees a disc around it: `(low, high)`, open.
 fn seen_heights(sensor: &Sensor) -> (f64, f64) {
-    let r = sensor.max_height_m();
+    let r = sensor.reach_m();
     match sensor {
         Sensor::Cone { .. } => (0.0, r),
         Sensor::Sphere { .. } => (-r, r),
