@@ -126,12 +126,14 @@ impl Mission {
 
     /// Writes the service point of every UAV committed to `task` (its members, or its leader
     /// while it negotiates) into `self.service`: the point above the target for `direct`, or
-    /// each member's assigned slot on a ring around it for `slots`.
+    /// each member's assigned slot on a ring around it for `slots`; each moves with the target,
+    /// whose velocity becomes the UAV's setpoint velocity.
     fn place_service_points(&mut self, task: TaskId) {
         let points = self.slot_points(task);
         let Some(a) = self.active.get(&task) else {
             return;
         };
+        let moving = self.targets[a.target].velocity;
         let members = if a.members.is_empty() {
             std::slice::from_ref(&a.leader)
         } else {
@@ -143,7 +145,9 @@ impl Mission {
             } else {
                 k
             };
-            self.service[self.uav_index[m]] = points[slot];
+            let i = self.uav_index[m];
+            self.service[i] = points[slot];
+            self.uavs[i].setpoint_velocity = moving;
         }
     }
 
@@ -221,14 +225,10 @@ impl Mission {
         self.controlled_tasks = tasks;
         let search_tolerance = 2.0 * self.scenario.mission.arrival_radius_m;
         for (i, &p) in positions.iter().enumerate() {
-            let moving = match self.uavs[i].activity.task() {
-                Some(task) => self
-                    .active
-                    .get(&task)
-                    .map_or(DVec3::ZERO, |a| self.targets[a.target].velocity),
-                None => DVec3::ZERO,
-            };
-            self.uavs[i].setpoint_velocity = moving;
+            if self.uavs[i].activity.task().is_none() {
+                // Committed UAVs' setpoints move with their targets (place_service_points).
+                self.uavs[i].setpoint_velocity = DVec3::ZERO;
+            }
             let sp = match self.uavs[i].activity {
                 UavActivity::Disabled => continue,
                 UavActivity::Searching => {

@@ -160,12 +160,10 @@ impl Mission {
         let max_attempts = self.scenario.mission.max_attempts_per_target;
         let target = &mut self.targets[k];
         if target.attempts() < max_attempts {
-            target.progress = TargetProgress::Undetected;
-            target.since_s = t;
+            target.enter(TargetProgress::Undetected, t);
             return;
         }
-        target.progress = TargetProgress::Abandoned;
-        target.since_s = t;
+        target.enter(TargetProgress::Abandoned, t);
         let (task, attempts) = (target.id, target.attempts());
         self.log
             .push(t, MissionEvent::TargetAbandoned { task, attempts });

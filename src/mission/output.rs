@@ -107,11 +107,11 @@ pub fn run_to_dir(
         .finish()
         .map_err(write_err(&staged.target().join("trajectories.csv")))?;
     staged.write("timeseries.csv", timeseries_csv(&mission.timeseries))?;
-    let outcomes = mission.target_outcomes();
-    staged.write("tasks.csv", tasks_csv(&mission.records, &outcomes))?;
-    staged.write("targets.csv", targets_csv(&outcomes))?;
-    staged.write("members.csv", members_csv(&mission.records))?;
+    // The targets' outcomes are worked out once, in the summary, for the two tables too.
     let summary = mission.summary();
+    staged.write("tasks.csv", tasks_csv(&mission.records, &summary.targets))?;
+    staged.write("targets.csv", targets_csv(&summary.targets))?;
+    staged.write("members.csv", members_csv(&mission.records))?;
     let json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
     staged.write("summary.json", json)?;
     staged.write(RUN_JSON, out.record.json())?;
@@ -201,8 +201,8 @@ pub fn run_in_memory(
     Ok(MemoryRun {
         events_jsonl: events.take(),
         timeseries_csv: timeseries_csv(&mission.timeseries),
-        tasks_csv: tasks_csv(&mission.records, &mission.target_outcomes()),
-        targets_csv: targets_csv(&mission.target_outcomes()),
+        tasks_csv: tasks_csv(&mission.records, &summary.targets),
+        targets_csv: targets_csv(&summary.targets),
         members_csv: members_csv(&mission.records),
         trajectories_csv: trajectories.then(|| traj.take()),
         summary,

@@ -97,13 +97,6 @@ pub struct MissionUav {
     pub(super) outside: bool,
 }
 
-impl MissionTarget {
-    /// Its failed attempts: shortfalls and released coalitions.
-    pub fn attempts(&self) -> u32 {
-        self.shortfalls + self.released
-    }
-}
-
 /// One target of the mission.
 #[derive(Clone, Debug)]
 pub struct MissionTarget {
@@ -132,6 +125,20 @@ pub struct MissionTarget {
     pub(super) velocity: DVec3,
     pub(super) next_point: usize,
     pub(super) rng: ChaCha8Rng,
+}
+
+impl MissionTarget {
+    /// Its failed attempts: shortfalls and released coalitions.
+    pub fn attempts(&self) -> u32 {
+        self.shortfalls + self.released
+    }
+
+    /// Enters `progress` at `t`: the one place [`MissionTarget::progress`] changes once the
+    /// mission runs, so [`MissionTarget::since_s`] always says since when.
+    pub(super) fn enter(&mut self, progress: TargetProgress, t: f64) {
+        self.progress = progress;
+        self.since_s = t;
+    }
 }
 
 /// A task being handled.

@@ -50,7 +50,7 @@ impl Mission {
             }
             self.appeared += 1;
             let target = &mut self.targets[k];
-            target.progress = TargetProgress::Undetected;
+            target.enter(TargetProgress::Undetected, t);
             let (id, p) = (target.id, target.position);
             self.world.add_target(k, p, self.sensor_radius_m);
             self.log.push(
@@ -97,8 +97,7 @@ impl Mission {
             return;
         }
         let (task, leader) = (self.targets[k].id, self.uavs[i].uav.id);
-        self.targets[k].progress = TargetProgress::Detected;
-        self.targets[k].since_s = t;
+        self.targets[k].enter(TargetProgress::Detected, t);
         self.uavs[i].activity = UavActivity::Leading(task);
         self.detected.insert(task);
         self.log.push(
@@ -351,8 +350,7 @@ impl Mission {
                 a.approach.clear();
                 a.reassigned = false;
                 let target = &mut self.targets[a.target];
-                target.progress = TargetProgress::Served;
-                target.since_s = t;
+                target.enter(TargetProgress::Served, t);
                 target.infeasible = None;
             }
             self.assign_slots(task);
@@ -510,8 +508,7 @@ impl Mission {
     fn settle_target(&mut self, k: usize, completed: bool, t: f64) {
         let target = &mut self.targets[k];
         if completed {
-            target.progress = TargetProgress::Done;
-            target.since_s = t;
+            target.enter(TargetProgress::Done, t);
             self.totals.completed += 1;
             self.world.remove_target(k);
             self.in_range.retain(|&(x, _)| x != k);
@@ -596,7 +593,7 @@ impl Mission {
         let leader = if a.leader == id {
             let Some(next) = a.members.first().copied() else {
                 self.log.push(t, MissionEvent::Abandoned { task });
-                self.targets[a.target].progress = TargetProgress::Undetected;
+                self.targets[a.target].enter(TargetProgress::Undetected, t);
                 self.retry_due = true;
                 return;
             };
@@ -632,7 +629,7 @@ impl Mission {
         a.arrived.clear();
         a.all_arrived_s = None;
         a.coalition = None;
-        self.targets[a.target].progress = TargetProgress::Detected;
+        self.targets[a.target].enter(TargetProgress::Detected, t);
         self.active.insert(task, a);
         self.to_negotiate.insert(task);
         self.negotiation_close_s.get_or_insert(t);
