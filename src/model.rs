@@ -66,51 +66,123 @@ impl ResourceType {
 pub enum Behaviour {
     /// Contributes everything it committed.
     Cooperative,
-    /// Withholds the fraction `withholding` (`q_i ∈ (0, 1]`) of what it committed.
+    /// Withholds the fraction `withholding` (`q_i ∈ (0, 1]`) of each consumable it committed, and
+    /// each capability it committed with probability `q_i` (MODEL.md §6).
     Selfish {
         /// `q_i`: the paper's selfish UAVs have `q = 1`.
         withholding: f64,
+        /// `m`: it behaves cooperatively in its first `m` executions (the on-off attack; 0:
+        /// selfish from the first).
+        defect_after_tasks: u32,
     },
 }
 
 impl Behaviour {
-    /// The fraction of a commitment that is actually contributed: `1` or `1 − q_i`.
-    pub fn contributed_fraction(self) -> f64 {
-        match self {
-            Behaviour::Cooperative => 1.0,
-            Behaviour::Selfish { withholding } => 1.0 - withholding,
+    /// A selfish UAV with withholding `q` from its first execution.
+    pub fn selfish(withholding: f64) -> Behaviour {
+        Behaviour::Selfish {
+            withholding,
+            defect_after_tasks: 0,
         }
     }
 
-    /// Whether the UAV is selfish.
+    /// `q_i` in an execution after `executions` earlier ones: 0 while cooperative (always, or
+    /// in an on-off attacker's first `m`).
+    pub fn withholding_at(self, executions: u32) -> f64 {
+        match self {
+            Behaviour::Cooperative => 0.0,
+            Behaviour::Selfish {
+                withholding,
+                defect_after_tasks,
+            } => {
+                if executions < defect_after_tasks {
+                    0.0
+                } else {
+                    withholding
+                }
+            }
+        }
+    }
+
+    /// Whether the UAV is selfish (an on-off attacker included, before it defects too).
     pub fn is_selfish(self) -> bool {
         matches!(self, Behaviour::Selfish { .. })
     }
 }
 
-/// Trust evidence (MODEL.md §7b): `s` delivered and `f` withheld, both starting at 0. The trust
-/// is the Beta(1, 1) posterior mean `(s + 1) / (s + f + 2)`: 0.5 for a UAV never observed.
+/// Trust evidence (MODEL.md §7b, §7c): `s` promises kept and `f` broken (the evidence weights
+/// `w`), `d` the delivered shares `o`, all discounted by `λ` per observation and starting at 0;
+/// and the executions the UAV took part in (what an on-off attacker counts, §6). What a UAV's
+/// trust is depends on the prior ([`Trust::value`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Trust {
-    /// `s_i`: the (discounted) sum of the delivered fractions `o_i`.
+    /// `s_i = Σ_n λ^n w_{i,n}`.
     pub s: f64,
-    /// `f_i`: the (discounted) sum of the withheld fractions `1 − o_i`.
+    /// `f_i = Σ_n λ^n (1 − w_{i,n})`.
     pub f: f64,
+    /// `Σ_n λ^n o_{i,n}`: the delivered shares, for the expected delivery of §7c. Missing in a
+    /// `covey solve` input: taken as `s`.
+    #[serde(default = "not_given", skip_serializing_if = "is_not_given")]
+    pub d: f64,
+    /// Executions the UAV took part in.
+    #[serde(default)]
+    pub executions: u32,
+}
+
+fn not_given() -> f64 {
+    f64::NAN
+}
+
+fn is_not_given(d: &f64) -> bool {
+    d.is_nan()
 }
 
 impl Trust {
-    /// `t_i = (s_i + 1) / (s_i + f_i + 2)`.
-    pub fn value(self) -> f64 {
-        (self.s + 1.0) / (self.s + self.f + 2.0)
+    /// Evidence `s`, `f` with the delivered shares equal to the weights (no shortfall blamed).
+    pub fn new(s: f64, f: f64) -> Trust {
+        Trust {
+            s,
+            f,
+            d: s,
+            executions: 0,
+        }
     }
 
-    /// The evidence after one observation `o ∈ [0, 1]` with forgetting `λ ∈ (0, 1]`:
-    /// `s ← λ s + o`, `f ← λ f + (1 − o)`.
-    pub fn observed(self, o: f64, forgetting: f64) -> Trust {
+    /// `s_i + f_i = Σ_n λ^n`: how much evidence there is.
+    pub fn evidence(self) -> f64 {
+        self.s + self.f
+    }
+
+    /// `t_i = (s_i + a₀) / (s_i + f_i + a₀ + b₀)` with the Beta prior `[a₀, b₀]`.
+    pub fn value(self, prior: [f64; 2]) -> f64 {
+        (self.s + prior[0]) / (self.s + self.f + prior[0] + prior[1])
+    }
+
+    /// `t̂_i = (Σ λ^n o + a₀) / (Σ λ^n + a₀ + b₀)` with the prior `[a₀, b₀]` (MODEL.md §7c).
+    pub fn expected(self, prior: [f64; 2]) -> f64 {
+        let d = if self.d.is_nan() { self.s } else { self.d };
+        (d + prior[0]) / (self.evidence() + prior[0] + prior[1])
+    }
+
+    /// The evidence after one execution in which the UAV delivered the share `o` with evidence
+    /// weight `w` (both in `[0, 1]`), with forgetting `λ ∈ (0, 1]`: `s ← λ s + w`,
+    /// `f ← λ f + (1 − w)`, `d ← λ d + o` (MODEL.md §7b).
+    pub fn observed(self, o: f64, w: f64, forgetting: f64) -> Trust {
+        let d = if self.d.is_nan() { self.s } else { self.d };
         Trust {
-            s: forgetting * self.s + o,
-            f: forgetting * self.f + (1.0 - o),
+            s: forgetting * self.s + w,
+            f: forgetting * self.f + (1.0 - w),
+            d: forgetting * d + o,
+            executions: self.executions,
+        }
+    }
+
+    /// The same evidence, one execution later (whether or not it committed anything).
+    pub fn executed(self) -> Trust {
+        Trust {
+            executions: self.executions.saturating_add(1),
+            ..self
         }
     }
 }
@@ -206,17 +278,23 @@ impl Default for Base {
     }
 }
 
-/// Whether UAV `uav` alone covers `task`: every required type `j` has `r^j ≥ τ^j`, or for a
-/// non-consumable type, `r^j > 0` (MODEL.md §2 step 2).
-pub fn covers_alone(uav: &Uav, task: &Task, resources: &[ResourceType]) -> bool {
+/// Whether UAV `uav`, planned at `share` of what it holds (1, or its expected delivery with
+/// `trust = "expect"`, MODEL.md §7c), alone covers `task`: every required type `j` has
+/// `share · r^j ≥ τ^j`, or for a non-consumable type, `r^j > 0` and `share ≥ 0.5`
+/// (MODEL.md §2 step 2).
+pub fn covers_alone(uav: &Uav, task: &Task, resources: &[ResourceType], share: f64) -> bool {
     task.required_types().all(|j| {
         if resources[j].consumable {
-            uav.resources[j] >= task.requirement[j]
+            share * uav.resources[j] >= task.requirement[j]
         } else {
-            uav.resources[j] > 0.0
+            uav.resources[j] > 0.0 && share >= CAPABILITY_PRESENT
         }
     })
 }
+
+/// With expected delivery (MODEL.md §7c), a capability counts as present when its holders'
+/// planned shares sum to at least this.
+pub const CAPABILITY_PRESENT: f64 = 0.5;
 
 /// `[field]`: the cylinder the UAVs search (MODEL.md §1).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

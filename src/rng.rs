@@ -33,6 +33,9 @@ pub enum Purpose {
     StudyRun = 10,
     /// Scenarios as a first-time author writes them (`study::authored`): keyed by nothing.
     AuthoredScenario = 11,
+    /// Capabilities a selfish member withholds at an execution (MODEL.md §6): keyed by (task,
+    /// UAV, attempt).
+    Withholding = 12,
 }
 
 /// SplitMix64 finaliser: a bijective, well-mixing map on `u64`.

@@ -58,7 +58,7 @@ fn instance(seed: u64, n_uav: usize, n_res: usize, n_tasks: usize) -> Instance {
             power_max_w: uniform(&mut r, 0.5, 10.0),
             noise: uniform(&mut r, 0.5, 2.0),
             behaviour: if uniform(&mut r, 0.0, 1.0) < 0.25 {
-                Behaviour::Selfish { withholding: 1.0 }
+                Behaviour::selfish(1.0)
             } else {
                 Behaviour::Cooperative
             },
@@ -122,7 +122,7 @@ proptest! {
         let outcomes: Vec<_> = f.coalitions.iter().filter(|c| c.formed).map(|co| {
             let task = inst.tasks.iter().find(|t| t.id == co.task).unwrap();
             let members: Vec<&Uav> = co.members.iter().map(|&id| inst.uavs.iter().find(|u| u.id == id).unwrap()).collect();
-            execute(task, &members, &inst.resources)
+            execute(task, &members, &inst.resources, covey::game::Attempt { seed, attempt: 0 })
         }).collect();
         let mut credits: BTreeMap<UavId, f64> = inst.uavs.iter().map(|u| (u.id, u.credit)).collect();
         let tasks: Vec<&Task> = inst.tasks.iter().collect();
@@ -139,7 +139,7 @@ proptest! {
                                                    method in prop::sample::select(vec![Method::MergeSplit, Method::Closest, Method::Exhaustive])) {
         let mut inst = instance(seed, n_uav, n_res, n_tasks);
         for (k, u) in inst.uavs.iter_mut().enumerate() {
-            u.trust = Trust { s: (k % 4) as f64, f: 0.0 };
+            u.trust = Trust::new((k % 4) as f64, 0.0);
         }
         inst.game.trust = TrustMode::Filter;
         let filter = form_coalitions(&inst.problem(), method).unwrap();
@@ -154,14 +154,14 @@ proptest! {
     fn untrusted_uavs_neither_join_nor_lead(seed in any::<u64>(), n_uav in 2usize..14, n_res in 1usize..5, n_tasks in 1usize..4) {
         let mut inst = instance(seed, n_uav, n_res, n_tasks);
         for (k, u) in inst.uavs.iter_mut().enumerate() {
-            u.trust = Trust { s: (k % 3) as f64, f: ((k * 7) % 4) as f64 };
+            u.trust = Trust::new((k % 3) as f64, ((k * 7) % 4) as f64);
         }
         let g = inst.game.clone();
         let f = form_coalitions(&inst.problem(), Method::MergeSplit).unwrap();
         let trust = |id: UavId| inst.uavs.iter().find(|u| u.id == id).unwrap().trust;
         for c in f.coalitions.iter().filter(|c| c.formed) {
             for &m in &c.members {
-                prop_assert!(g.trusted(trust(m)), "U{} (trust {}) in {:?}", m, trust(m).value(), c.members);
+                prop_assert!(g.trusted(trust(m)), "U{} (trust {}) in {:?}", m, g.trust_of(trust(m)), c.members);
             }
         }
         for e in &f.events {

@@ -65,7 +65,7 @@ fn paper_scenario_is_the_papers_setup() {
         match u.id {
             5 | 6 => assert_eq!(
                 u.behaviour,
-                Behaviour::Selfish { withholding: 1.0 },
+                Behaviour::selfish(1.0),
                 "U{} is selfish and withholds everything",
                 u.id
             ),
@@ -110,10 +110,7 @@ fn small_mixed_scenario_exercises_the_format() {
         .iter()
         .all(|u| u.position.is_none() && u.resources[camera] == scenario::Amount::Fixed(1.0)));
     assert_eq!(s.fleet[11].id, 12);
-    assert_eq!(
-        s.fleet[11].behaviour,
-        Behaviour::Selfish { withholding: 0.5 }
-    );
+    assert_eq!(s.fleet[11].behaviour, Behaviour::selfish(0.5));
     // Template ranges drawn once per UAV: inside the range, and not all the same.
     let speeds: Vec<f64> = s.fleet[1..11].iter().map(|u| u.speed_mps).collect();
     assert!(
@@ -222,7 +219,7 @@ fn round_draws_stay_inside_the_field_and_the_ranges() {
 #[test]
 fn round_draws_take_the_credits_given() {
     let s = paper();
-    let trust = covey::model::Trust { s: 1.0, f: 2.0 };
+    let trust = covey::model::Trust::new(1.0, 2.0);
     let credits = BTreeMap::from([(
         5,
         covey::model::Standing {

@@ -102,15 +102,15 @@ fn never_chosen_uavs_keep_a_trust_of_one_half() {
         .collect();
     for row in &r.credits {
         if !chosen.contains(&row.uav) {
-            assert_eq!(row.trust.value(), 0.5, "U{} was never chosen", row.uav);
+            assert_eq!(row.trust_value, 0.5, "U{} was never chosen", row.uav);
         }
         if !row.selfish {
             assert!(
-                row.trust.value() >= 0.5,
+                row.trust_value >= 0.5,
                 "cooperative U{} at round {} has trust {}",
                 row.uav,
                 row.round,
-                row.trust.value()
+                row.trust_value
             );
         }
     }
@@ -120,7 +120,10 @@ fn never_chosen_uavs_keep_a_trust_of_one_half() {
             .iter()
             .any(|p| p.id == u && p.behaviour.is_selfish())
         {
-            assert!((t.value() - 1.0 / 3.0).abs() < 1e-12, "U{u}: {t:?}");
+            assert!(
+                (s.game.trust_of(t) - 1.0 / 3.0).abs() < 1e-12,
+                "U{u}: {t:?}"
+            );
         }
     }
 }

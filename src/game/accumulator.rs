@@ -263,7 +263,14 @@ impl Accumulator {
             .iter()
             .zip(&self.holders)
             .zip(ctx.grids.iter().zip(&ctx.tau).zip(&ctx.consumable))
-            .all(|((&s, &h), ((g, &t), &c))| if c { g.float(s) >= t } else { h > 0 })
+            .enumerate()
+            .all(|(j, ((&s, _), ((g, &t), &c)))| {
+                if c {
+                    g.float(s) >= t
+                } else {
+                    ctx.present(j, s)
+                }
+            })
     }
 }
 
@@ -289,7 +296,7 @@ pub(super) struct Settled {
 pub(super) fn resource_term(ctx: &TaskContext<'_>, j: usize, s: i128, h: u32) -> f64 {
     let (l, eps) = (ctx.game.big_l, ctx.game.gamma_epsilon);
     if !ctx.consumable[j] {
-        if h > 0 {
+        if h > 0 && ctx.present(j, s) {
             1.0
         } else {
             gamma(f64::INFINITY, -l, eps)

@@ -1,8 +1,19 @@
-//! Execution of a task by its coalition (MODEL.md §6): commitments, selfish withholding,
-//! proportional consumption and shortfall.
+//! Execution of a task by its coalition (MODEL.md §6): commitments, selfish withholding of
+//! consumables and capabilities, proportional consumption and shortfall.
 
 use crate::model::{ResourceType, Task, TaskId, Uav, UavId};
+use crate::rng::{stream, uniform, Purpose};
 use serde::Serialize;
+
+/// Which execution this is, for the draws of withheld capabilities (MODEL.md §6): the stream is
+/// keyed by (seed, task, UAV, attempt).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Attempt {
+    /// The scenario seed.
+    pub seed: u64,
+    /// The task's attempt: its formation attempt in a mission, the round in rounds mode.
+    pub attempt: u64,
+}
 
 /// What happened when a coalition executed its task.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -11,14 +22,19 @@ pub struct Outcome {
     pub task: TaskId,
     /// `τ_k`, the task's value.
     pub task_value: f64,
+    /// `Γ_k`: `τ_k^j` per resource type (0 for types not required).
+    pub requirement: Vec<f64>,
     /// The members, ascending.
     pub members: Vec<UavId>,
     /// Per member (same order) and resource type: what it committed (its amount of each required
     /// type; 0 for types not required).
     pub committed: Vec<Vec<f64>>,
-    /// Per member and resource type: what it actually contributed (`1 − q_i` of the commitment
-    /// for a selfish member).
+    /// Per member and resource type: what it actually contributed (`1 − q_i` of a consumable
+    /// for a selfish member; a capability all or nothing).
     pub contributed: Vec<Vec<f64>>,
+    /// Per member: the withholding `q_i` it executed with (0: it behaved cooperatively, as an
+    /// on-off attacker does in its first executions).
+    pub withholding: Vec<f64>,
     /// Per member and resource type: what was spent (non-consumables: never).
     pub spent: Vec<Vec<f64>>,
     /// The required types whose contributions fell short of `τ_k^j`.
@@ -32,10 +48,17 @@ impl Outcome {
     }
 }
 
-/// Executes `task` with `members`: each consumable required type spends exactly `τ_k^j` drawn
-/// from contributors in proportion to what they contributed, or all contributions when they fall
-/// short. Members are sorted by id.
-pub fn execute(task: &Task, members: &[&Uav], resources: &[ResourceType]) -> Outcome {
+/// Executes `task` with `members`: each member commits its amount of every required type; a
+/// selfish one (past its cooperative executions) contributes `1 − q` of each consumable and
+/// withholds each capability with probability `q`. Each consumable required type spends exactly
+/// `τ_k^j` drawn from contributors in proportion to what they contributed, or all contributions
+/// when they fall short. Members are sorted by id.
+pub fn execute(
+    task: &Task,
+    members: &[&Uav],
+    resources: &[ResourceType],
+    attempt: Attempt,
+) -> Outcome {
     let mut members: Vec<&Uav> = members.to_vec();
     members.sort_by_key(|u| u.id);
     let nr = resources.len();
@@ -43,11 +66,27 @@ pub fn execute(task: &Task, members: &[&Uav], resources: &[ResourceType]) -> Out
     let mut committed = vec![vec![0.0; nr]; members.len()];
     let mut contributed = vec![vec![0.0; nr]; members.len()];
     let mut spent = vec![vec![0.0; nr]; members.len()];
+    let mut withholding = vec![0.0; members.len()];
     for (m, u) in members.iter().enumerate() {
-        let keep = u.behaviour.contributed_fraction();
+        let q = u.behaviour.withholding_at(u.trust.executions);
+        withholding[m] = q;
+        // One draw per required capability it holds, in type order, whatever q: the draws of
+        // one UAV never depend on another's.
+        let mut rng = stream(
+            attempt.seed,
+            Purpose::Withholding,
+            &[u64::from(task.id), u64::from(u.id), attempt.attempt],
+        );
         for &j in &required {
-            committed[m][j] = u.resources[j];
-            contributed[m][j] = u.resources[j] * keep;
+            let r = u.resources[j];
+            committed[m][j] = r;
+            contributed[m][j] = if resources[j].consumable {
+                r * (1.0 - q)
+            } else if r > 0.0 && uniform(&mut rng, 0.0, 1.0) < q {
+                0.0
+            } else {
+                r
+            };
         }
     }
     let mut shortfall = Vec::new();
@@ -72,9 +111,11 @@ pub fn execute(task: &Task, members: &[&Uav], resources: &[ResourceType]) -> Out
     Outcome {
         task: task.id,
         task_value: task.value(resources),
+        requirement: task.requirement.clone(),
         members: members.iter().map(|u| u.id).collect(),
         committed,
         contributed,
+        withholding,
         spent,
         shortfall,
     }
@@ -86,12 +127,17 @@ mod tests {
     use super::*;
     use crate::model::Behaviour;
 
+    const A: Attempt = Attempt {
+        seed: 1,
+        attempt: 0,
+    };
+
     /// τ = [2, 1]; U1 contributes [1, 0], U2 [1.5, 1]: r1 total 2.5 ≥ 2, so U1 spends
     /// 2·1/2.5 = 0.8 and U2 2·1.5/2.5 = 1.2; r2: U2 spends 1. No shortfall.
     #[test]
     fn proportional_consumption_by_hand() {
         let (r, u, t) = (resources(), uavs(), task());
-        let o = execute(&t, &[&u[1], &u[0]], &r);
+        let o = execute(&t, &[&u[1], &u[0]], &r, A);
         assert_eq!(o.members, vec![1, 2]);
         assert!((o.spent[0][0] - 0.8).abs() < 1e-12);
         assert!((o.spent[1][0] - 1.2).abs() < 1e-12);
@@ -104,8 +150,8 @@ mod tests {
     #[test]
     fn withholding_causes_shortfall() {
         let (r, mut u, t) = (resources(), uavs(), task());
-        u[1].behaviour = Behaviour::Selfish { withholding: 0.5 };
-        let o = execute(&t, &[&u[0], &u[1]], &r);
+        u[1].behaviour = Behaviour::selfish(0.5);
+        let o = execute(&t, &[&u[0], &u[1]], &r, A);
         assert_eq!(o.shortfall, vec![0, 1]);
         assert!((o.spent[1][0] - 0.75).abs() < 1e-12);
         assert!((o.committed[1][0] - 1.5).abs() < 1e-12);

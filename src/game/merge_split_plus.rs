@@ -203,7 +203,7 @@ fn shortfalls(ctx: &TaskContext<'_>, acc: &Accumulator, short: &mut [f64]) {
         *s = if ctx.consumable[j] {
             let have = ctx.grids[j].float(acc.sum(j));
             ((ctx.tau[j] - have) / ctx.tau[j]).max(0.0)
-        } else if acc.holders(j) == 0 {
+        } else if !ctx.present(j, acc.sum(j)) {
             1.0
         } else {
             0.0

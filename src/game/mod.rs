@@ -34,7 +34,7 @@ pub use closest::{closest, Closest};
 pub use closest_prune::{closest_prune, ClosestPrune};
 pub use credit::{update_credits, CreditUpdate};
 pub use diagnose::{diagnose, Infeasibility};
-pub use execution::{execute, Outcome};
+pub use execution::{execute, Attempt, Outcome};
 pub use exhaustive::{exhaustive, Exhaustive, EXHAUSTIVE_MAX_BIDDERS};
 pub use explain::{explain, explain_parts, Explanation, Fate};
 pub use instances::{
@@ -49,7 +49,7 @@ pub use negotiation::{
 };
 pub use pruning::Scan;
 pub use settings::{CreditOnShortfall, GameSettings, TrustMode};
-pub use trust::{delivered_share, update_trust, TrustUpdate};
+pub use trust::{caused_shortfall, delivered_share, update_trust, TrustUpdate};
 pub use value::{gamma, gamma_1, Candidate, TaskContext, Terms, Value};
 
 use crate::comms::{self, ChannelPair, CommsError, CommsSettings, Relay};

@@ -228,7 +228,7 @@ fn screen(
                 uav: u.id,
                 reason,
                 credit: u.credit,
-                trust: u.trust.value(),
+                trust: problem.game.trust_of(u.trust),
             }),
         }
     }
@@ -263,9 +263,10 @@ fn hand_over(problem: &Problem<'_>) -> (Vec<Task>, Vec<Task>, Vec<NegotiationEve
         let best = reachable(&current, t, &none)
             .filter(|u| screened(&current, u).is_none())
             .min_by(|a, b| {
-                b.trust
-                    .value()
-                    .total_cmp(&a.trust.value())
+                current
+                    .game
+                    .trust_of(b.trust)
+                    .total_cmp(&current.game.trust_of(a.trust))
                     .then(
                         a.position
                             .distance(t.position)
@@ -273,14 +274,14 @@ fn hand_over(problem: &Problem<'_>) -> (Vec<Task>, Vec<Task>, Vec<NegotiationEve
                     )
                     .then(a.id.cmp(&b.id))
             })
-            .map(|u| (u.id, u.trust.value()));
+            .map(|u| (u.id, current.game.trust_of(u.trust)));
         match best {
             Some((to, to_trust)) => {
                 events.push(NegotiationEvent::Handover(Handover {
                     task: t.id,
                     from: t.leader,
                     to,
-                    from_trust: detector.trust.value(),
+                    from_trust: problem.game.trust_of(detector.trust),
                     to_trust,
                 }));
                 tasks[i].leader = to;
@@ -435,7 +436,12 @@ impl<'p, 'a> Negotiation<'p, 'a> {
         let mut pending = Vec::new();
         for t in tasks {
             let leader = problem.uav(t.leader)?;
-            if covers_alone(leader, t, problem.resources) {
+            if covers_alone(
+                leader,
+                t,
+                problem.resources,
+                problem.game.planned_share(leader.trust),
+            ) {
                 let ctx = TaskContext::new(problem, t, &[])?;
                 let mut c = coalition_of(&ctx, problem, &[0])?;
                 c.alone = true;

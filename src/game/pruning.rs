@@ -150,7 +150,7 @@ impl Bounds {
         for j in 0..ctx.required.len() {
             let sum = acc.sum(j);
             let ub = if !ctx.consumable[j] {
-                if acc.holders(j) == 0 && g.alpha3 > 0.0 {
+                if !ctx.present(j, sum) && g.alpha3 > 0.0 {
                     return Ok(Merge::Uninformative);
                 }
                 1.0

@@ -1,6 +1,6 @@
 //! The `[game]` settings (MODEL.md §10), with their defaults in one place.
 
-use crate::model::SettingError;
+use crate::model::{SettingError, Trust};
 use serde::{Deserialize, Serialize};
 
 /// What a task that ends with a shortfall does to the credits (MODEL.md §7a).
@@ -20,9 +20,12 @@ pub enum CreditOnShortfall {
 pub enum TrustMode {
     /// The paper: trust is computed and reported but not used.
     Off,
-    /// Bidders under `trust_min` are ignored and an untrusted detector hands its task over.
-    #[default]
+    /// Observed bidders under `trust_min` are ignored and an untrusted detector hands its task
+    /// over (MODEL.md §7b).
     Filter,
+    /// `filter`, and leaders plan coverage with each bidder's expected delivery (MODEL.md §7c).
+    #[default]
+    Expect,
 }
 
 impl TrustMode {
@@ -31,6 +34,7 @@ impl TrustMode {
         match self {
             TrustMode::Off => "off",
             TrustMode::Filter => "filter",
+            TrustMode::Expect => "expect",
         }
     }
 }
@@ -74,10 +78,17 @@ pub struct GameSettings {
     pub min_credit: f64,
     /// What a shortfall does to the credits (MODEL.md §7a).
     pub credit_on_shortfall: CreditOnShortfall,
-    /// Whether trust (MODEL.md §7b) filters bidders and leaders.
+    /// Whether trust (MODEL.md §7b) filters bidders and leaders, and whether leaders plan with
+    /// expected delivery (§7c).
     pub trust: TrustMode,
-    /// The trust under which a UAV neither bids nor leads (with `trust = "filter"`).
+    /// The trust under which an observed UAV neither bids nor leads (`filter` and `expect`).
     pub trust_min: f64,
+    /// Evidence `s + f` a UAV needs before it can be filtered (MODEL.md §7b).
+    pub trust_min_evidence: f64,
+    /// `[a₀, b₀]`: the Beta prior of trust (MODEL.md §7b).
+    pub trust_prior: [f64; 2],
+    /// `[a₀, b₀]`: the prior of the expected delivered share (MODEL.md §7c).
+    pub expect_prior: [f64; 2],
     /// `λ`: the evidence decay per observation, in `(0, 1]`.
     pub trust_forgetting: f64,
     /// `ε_v`: the margin a merge or split must gain.
@@ -116,9 +127,14 @@ impl Default for GameSettings {
             initial_credit: 1.0,
             min_credit: 0.0,
             credit_on_shortfall: CreditOnShortfall::None,
-            trust: TrustMode::Filter,
+            // Measured (MODEL.md §7c; README "Trust"): the mode that keeps completion within
+            // 3 % of the better of "trust off" and "the fleet without its selfish UAVs".
+            trust: TrustMode::Expect,
             trust_min: 0.45,
-            trust_forgetting: 1.0,
+            trust_min_evidence: 1.0,
+            trust_prior: [1.0, 1.0],
+            expect_prior: [1.0, 0.0],
+            trust_forgetting: 0.9,
             value_epsilon: 1e-9,
             split_max: 2,
             split_exhaustive_below: 12,
@@ -130,10 +146,46 @@ impl Default for GameSettings {
 }
 
 impl GameSettings {
-    /// Whether a UAV with `trust` may bid and lead: always with `trust = "off"`, else when its
-    /// trust is at least `trust_min` (MODEL.md §7b).
-    pub fn trusted(&self, trust: crate::model::Trust) -> bool {
-        self.trust == TrustMode::Off || trust.value() >= self.trust_min
+    /// Whether a UAV with `trust` may bid and lead: always with `trust = "off"` and while it is
+    /// not observed (evidence under `trust_min_evidence`), else when its trust is at least
+    /// `trust_min` (MODEL.md §7b).
+    pub fn trusted(&self, trust: Trust) -> bool {
+        self.trust == TrustMode::Off
+            || trust.evidence() < self.trust_min_evidence
+            || self.trust_of(trust) >= self.trust_min
+    }
+
+    /// `t_i` under this game's prior (MODEL.md §7b).
+    pub fn trust_of(&self, trust: Trust) -> f64 {
+        trust.value(self.trust_prior)
+    }
+
+    /// The share of its resources a leader plans with for a UAV with `trust`: `t̂_i` with
+    /// `trust = "expect"` (MODEL.md §7c), else 1.
+    pub fn planned_share(&self, trust: Trust) -> f64 {
+        match self.trust {
+            TrustMode::Expect => trust.expected(self.expect_prior),
+            TrustMode::Off | TrustMode::Filter => 1.0,
+        }
+    }
+
+    /// The trust a UAV that always delivers tends to, `(a₀ + 1/(1−λ)) / (a₀ + b₀ + 1/(1−λ))`
+    /// (1 with `λ = 1`): a `trust_min` at or above it filters such a UAV for ever (MODEL.md §7b).
+    pub fn trust_ceiling(&self) -> f64 {
+        let [a, b] = self.trust_prior;
+        if self.trust_forgetting >= 1.0 {
+            1.0
+        } else {
+            let n = 1.0 / (1.0 - self.trust_forgetting);
+            (a + n) / (a + b + n)
+        }
+    }
+
+    /// The trust of a UAV that kept its first promise, `(1 + a₀) / (1 + a₀ + b₀)`: a `trust_min`
+    /// at or above it filters such a UAV (the checker warns).
+    pub fn trust_after_one_kept(&self) -> f64 {
+        let [a, b] = self.trust_prior;
+        (1.0 + a) / (1.0 + a + b)
     }
 
     /// `collision_cost(n)` (MODEL.md §3, covey extension).
@@ -215,11 +267,42 @@ impl GameSettings {
             "trust_min",
             "a number in [0, 1]",
         );
+        let prior =
+            |p: [f64; 2]| p.iter().all(|&x| nonneg(x) && x <= MAX_WEIGHT) && p[0] + p[1] > 0.0;
+        need(
+            prior(self.trust_prior),
+            "trust_prior",
+            "[a0, b0]: two numbers in [0, 1e12], not both 0",
+        );
+        need(
+            prior(self.expect_prior),
+            "expect_prior",
+            "[a0, b0]: two numbers in [0, 1e12], not both 0",
+        );
+        need(
+            nonneg(self.trust_min_evidence) && self.trust_min_evidence <= MAX_WEIGHT,
+            "trust_min_evidence",
+            "a number in [0, 1e12]",
+        );
         need(
             pos(self.trust_forgetting) && self.trust_forgetting <= 1.0,
             "trust_forgetting",
             "a number in (0, 1]",
         );
+        // Only once λ and the prior are in range is the ceiling meaningful.
+        let parts_ok = prior(self.trust_prior)
+            && pos(self.trust_forgetting)
+            && self.trust_forgetting <= 1.0
+            && nonneg(self.trust_min);
+        if parts_ok {
+            need(
+                self.trust_min < self.trust_ceiling(),
+                "trust_min",
+                "a number below (a0 + 1/(1−λ)) / (a0 + b0 + 1/(1−λ)), the trust a UAV that \
+                 always delivers tends to (at or above it, such a UAV is filtered for ever; \
+                 MODEL.md §7b)",
+            );
+        }
         need(
             nonneg(self.value_epsilon),
             "value_epsilon",

@@ -93,8 +93,12 @@ pub struct TaskContext<'a> {
     pub uavs: Vec<&'a Uav>,
     /// The problem's resource types (indices of `Uav::resources` and `Task::requirement`).
     pub resources: &'a [ResourceType],
-    /// `r_i^j` for candidate `i` and required type `j`, row-major (`i · |J| + j`).
+    /// What the leader plans with of candidate `i` for required type `j`, row-major
+    /// (`i · |J| + j`): `t̂_i r_i^j` for a consumable and `t̂_i` for a held capability (0 if not
+    /// held), with `t̂_i = 1` unless `trust = "expect"` (MODEL.md §7c).
     amounts: Vec<f64>,
+    /// `r_i^j` as held, laid out as `amounts`.
+    held: Vec<f64>,
     /// `f_δ(ρ) = κ ρ / v̄`.
     pub f_delta_s: f64,
     /// For each required type: the grid its sums are exact on.
@@ -146,6 +150,7 @@ impl<'a> TaskContext<'a> {
             uavs: Vec::with_capacity(ids.len() + 1),
             resources: problem.resources,
             amounts: Vec::new(),
+            held: Vec::new(),
             f_delta_s: problem.f_delta_s(),
             grids: Vec::new(),
             fixed_amounts: Vec::new(),
@@ -174,8 +179,17 @@ impl<'a> TaskContext<'a> {
                 relay: problem.relay(task, uav),
             });
             ctx.uavs.push(uav);
-            ctx.amounts
-                .extend(ctx.required.iter().map(|&j| uav.resources[j]));
+            let share = problem.game.planned_share(uav.trust);
+            for &j in &ctx.required {
+                let r = uav.resources[j];
+                ctx.held.push(r);
+                ctx.amounts
+                    .push(match (problem.resources[j].consumable, r > 0.0) {
+                        (true, _) => share * r,
+                        (false, true) => share,
+                        (false, false) => 0.0,
+                    });
+            }
             let held = ctx.required.iter().map(|&j| uav.resources[j]);
             if !(uav.credit.is_finite() && uav.credit >= 0.0)
                 || held.into_iter().any(|r| !(r.is_finite() && r >= 0.0))
@@ -239,10 +253,24 @@ impl<'a> TaskContext<'a> {
         self.candidates.len() <= 1
     }
 
-    /// `r_i^j` of candidate `i` for the required types.
+    /// What the leader plans with of candidate `i` for the required types: `r_i^j` for a
+    /// consumable and 1 for a held capability (0 if not), times `t̂_i` with `trust = "expect"`
+    /// (MODEL.md §7c). A capability is present when these sum to at least 0.5.
     pub fn amounts(&self, i: usize) -> &[f64] {
         let n = self.required.len();
         &self.amounts[i * n..(i + 1) * n]
+    }
+
+    /// `r_i^j` of candidate `i` for the required types, as it holds them.
+    pub fn held(&self, i: usize) -> &[f64] {
+        let n = self.required.len();
+        &self.held[i * n..(i + 1) * n]
+    }
+
+    /// Whether a capability (required type at position `j` of `J_k`) is present in a coalition
+    /// whose planned amounts sum to `s` on its grid.
+    pub(super) fn present(&self, j: usize, s: i128) -> bool {
+        s > 0 && self.grids[j].float(s) >= crate::model::CAPABILITY_PRESENT * (1.0 - 1e-12)
     }
 
     /// The game settings in force.
@@ -265,7 +293,7 @@ impl<'a> TaskContext<'a> {
     /// `a_i = Σ_{j ∈ J_k} γ_1(r_i^j / τ^j)` for candidate `i` if it contributed all it has
     /// (non-consumable: 1 if it has the type) — MODEL.md §5 and §7.
     pub fn effective_contribution(&self, i: usize) -> f64 {
-        self.amounts(i)
+        self.held(i)
             .iter()
             .zip(&self.tau)
             .zip(&self.consumable)

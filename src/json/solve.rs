@@ -457,9 +457,7 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
             noise: u.noise,
             behaviour: u
                 .withholding
-                .map_or(Behaviour::Cooperative, |q| Behaviour::Selfish {
-                    withholding: q,
-                }),
+                .map_or(Behaviour::Cooperative, Behaviour::selfish),
             trust: u.trust,
         })
         .collect();
@@ -526,7 +524,10 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
     Ok(SolveOutput {
         filtered,
         handovers,
-        trust: uavs.iter().map(|u| (u.id, u.trust.value())).collect(),
+        trust: uavs
+            .iter()
+            .map(|u| (u.id, i.game.trust_of(u.trust)))
+            .collect(),
         coalitions: f
             .coalitions
             .into_iter()

@@ -218,7 +218,7 @@ impl Summary {
                 .into_iter()
                 .map(|(uav, t)| UavTrust {
                     uav,
-                    trust: t.value(),
+                    trust: m.scenario().game.trust_of(t),
                     s: t.s,
                     f: t.f,
                 })

@@ -166,7 +166,7 @@ impl SceneSource for MissionScenes {
                 .mission
                 .trust()
                 .into_iter()
-                .map(|(u, t)| (u, t.value()))
+                .map(|(u, t)| (u, self.mission.scenario().game.trust_of(t)))
                 .collect(),
         }))
     }

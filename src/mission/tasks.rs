@@ -11,8 +11,8 @@ use super::{
 };
 use crate::comms;
 use crate::game::{
-    coverage_table, execute, explain, form_coalitions_by, update_credits, update_trust, Channels,
-    Coalition, CoverageRow, Explanation, NegotiationEvent, Problem,
+    coverage_table, execute, explain, form_coalitions_by, update_credits, update_trust, Attempt,
+    Channels, Coalition, CoverageRow, Explanation, NegotiationEvent, Problem,
 };
 use crate::model::{Task, TaskId, Trust, Uav, UavId};
 use glam::DVec3;
@@ -404,7 +404,15 @@ impl Mission {
         }
         let outcome = {
             let members: Vec<&Uav> = member_index.iter().map(|&i| &self.uavs[i].uav).collect();
-            execute(&game_task, &members, &scenario.resources)
+            execute(
+                &game_task,
+                &members,
+                &scenario.resources,
+                Attempt {
+                    seed: scenario.seed,
+                    attempt: u64::from(self.targets[a.target].attempts()),
+                },
+            )
         };
         for (m, &i) in member_index.iter().enumerate() {
             for (r, s) in self.uavs[i].uav.resources.iter_mut().zip(&outcome.spent[m]) {
@@ -474,7 +482,7 @@ impl Mission {
                         .map(|c| TrustChange {
                             uav: c.uav,
                             delivered: c.delivered,
-                            trust: c.after.value(),
+                            trust: scenario.game.trust_of(c.after),
                             s: c.after.s,
                             f: c.after.f,
                         })

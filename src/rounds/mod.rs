@@ -19,7 +19,7 @@ pub use result::{
 pub use scenes::RoundScenes;
 
 use crate::game::{
-    coverage_table, execute, explain_parts, form_coalitions, update_credits, update_trust,
+    coverage_table, execute, explain_parts, form_coalitions, update_credits, update_trust, Attempt,
     Channels, Coalition, Explanation, GameError, Method, Move, NegotiationEvent, Problem,
 };
 use crate::model::{Standing, Task, TaskId, Trust, Uav, UavId};
@@ -65,6 +65,8 @@ pub fn run_until_stopped(
                         uav,
                         credit: s.credit,
                         trust: s.trust,
+                        trust_value: scenario.game.trust_of(s.trust),
+                        expected: s.trust.expected(scenario.game.expect_prior),
                         selfish: selfish[&uav],
                     }));
             };
@@ -166,9 +168,17 @@ pub fn play_round_declining(
             .find(|t| t.id == c.task)
             .expect("a coalition's task is a task of the round");
         let table = coverage_table(task, &members, &scenario.resources);
-        let outcome = c
-            .formed
-            .then(|| execute(task, &members, &scenario.resources));
+        let outcome = c.formed.then(|| {
+            execute(
+                task,
+                &members,
+                &scenario.resources,
+                Attempt {
+                    seed: scenario.seed,
+                    attempt: u64::from(round),
+                },
+            )
+        });
         outcomes.extend(outcome.clone());
         coalitions.push(RoundCoalition {
             round,

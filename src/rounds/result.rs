@@ -78,12 +78,14 @@ pub struct CreditCsvRow {
     pub uav: UavId,
     /// Its credit (MODEL.md §7a).
     pub credit: f64,
-    /// Its trust `(s + 1) / (s + f + 2)` (MODEL.md §7b).
+    /// Its trust `(s + a₀) / (s + f + a₀ + b₀)` (MODEL.md §7b).
     pub trust: f64,
-    /// `s_i`: delivered evidence.
+    /// `s_i`: promises kept (discounted evidence weights).
     pub s: f64,
-    /// `f_i`: withheld evidence.
+    /// `f_i`: promises broken.
     pub f: f64,
+    /// `t̂_i`: the expected delivered share (MODEL.md §7c).
+    pub expected: f64,
     /// Whether it is selfish.
     pub selfish: bool,
 }
@@ -118,6 +120,10 @@ pub struct CreditRow {
     pub credit: f64,
     /// Its trust evidence (MODEL.md §7b).
     pub trust: Trust,
+    /// Its trust `t_i` under the scenario's prior (MODEL.md §7b).
+    pub trust_value: f64,
+    /// Its expected delivered share `t̂_i` (MODEL.md §7c).
+    pub expected: f64,
     /// Whether it is selfish.
     pub selfish: bool,
 }
@@ -237,9 +243,10 @@ impl RoundsResult {
                 method: c.method,
                 uav: c.uav,
                 credit: c.credit,
-                trust: c.trust.value(),
+                trust: c.trust_value,
                 s: c.trust.s,
                 f: c.trust.f,
+                expected: c.expected,
                 selfish: c.selfish,
             })
             .collect();
@@ -328,7 +335,7 @@ impl RoundsResult {
                 .map(|u| {
                     let tag = if u.behaviour.is_selfish() { "*" } else { "" };
                     let t = trust.get(&u.id).copied().unwrap_or_default();
-                    format!("U{}{tag} {:.2}", u.id, t.value())
+                    format!("U{}{tag} {:.2}", u.id, scenario.game.trust_of(t))
                 })
                 .collect();
             let _ = writeln!(

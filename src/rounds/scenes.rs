@@ -274,7 +274,7 @@ impl SceneSource for RoundScenes {
         let before_trust: Vec<(UavId, f64)> = self
             .standings
             .iter()
-            .map(|(&u, s)| (u, s.trust.value()))
+            .map(|(&u, s)| (u, self.scenario.game.trust_of(s.trust)))
             .collect();
         let played = play_round(&self.scenario, round, self.method, &mut self.standings)?;
         let whys: BTreeMap<TaskId, Explanation> = played
@@ -312,7 +312,7 @@ impl SceneSource for RoundScenes {
         let trust = self
             .standings
             .iter()
-            .map(|(&u, s)| (u, s.trust.value()))
+            .map(|(&u, s)| (u, self.scenario.game.trust_of(s.trust)))
             .collect();
         let mut marks = vec![(t, Mark::Detection)];
         if played.coalitions.iter().any(|rc| rc.coalition.formed) {

@@ -56,6 +56,7 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
                     BehaviourName::Cooperative => Behaviour::Cooperative,
                     BehaviourName::Selfish => Behaviour::Selfish {
                         withholding: u.withholding.unwrap_or(1.0),
+                        defect_after_tasks: u.defect_after_tasks.unwrap_or(0),
                     },
                 },
             });

@@ -232,6 +232,10 @@ pub struct UavSpec {
     /// `q_i ∈ (0, 1]` for a selfish UAV (default 1, the paper's).
     #[serde(default)]
     pub withholding: Option<f64>,
+    /// `m`: a selfish UAV behaves cooperatively in its first `m` executions, then withholds
+    /// (the on-off attack, MODEL.md §6; default 0).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub defect_after_tasks: Option<u32>,
     /// Collider radius, metres (default `physics.uav_radius_m`).
     #[serde(default)]
     pub radius_m: Option<f64>,
@@ -326,6 +330,7 @@ impl UavSpec {
             sensing_radius_m: None,
             behaviour: BehaviourName::default(),
             withholding: None,
+            defect_after_tasks: None,
             radius_m: None,
             mass_kg: None,
             velocity_gain: None,

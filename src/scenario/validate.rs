@@ -401,6 +401,15 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
             }
             _ => {}
         }
+        if let (BehaviourName::Cooperative, Some(m)) = (u.behaviour, u.defect_after_tasks) {
+            p.push(
+                up.k("defect_after_tasks"),
+                format!(
+                    "defect_after_tasks applies to behaviour = \"selfish\" only (got {m} for a \
+                     cooperative UAV)"
+                ),
+            );
+        }
         body(p, &up, u, f);
         let first = u.id.map_or(next_id, u64::from);
         let end = first + u64::from(u.count.max(1));

@@ -3,7 +3,7 @@
 //! re-deriving each execution's commitments with [`crate::game::execute`], which is pure, from
 //! the members as they were when their coalition was agreed).
 
-use crate::game::{execute, Method, Outcome};
+use crate::game::{execute, Attempt, GameSettings, Method, Outcome};
 use crate::mission::{EventLog, Mission, RunOptions};
 use crate::model::{ResourceType, Task, TaskId, Trust, Uav, UavId};
 use crate::scenario::Scenario;
@@ -72,12 +72,12 @@ fn selfish_of(s: &Scenario) -> BTreeSet<UavId> {
 fn all_below<'a>(
     trust: impl IntoIterator<Item = (&'a UavId, &'a Trust)>,
     selfish: &BTreeSet<UavId>,
-    trust_min: f64,
+    game: &GameSettings,
 ) -> bool {
     trust
         .into_iter()
         .filter(|(u, _)| selfish.contains(u))
-        .all(|(_, t)| t.value() < trust_min)
+        .all(|(_, t)| !game.trusted(*t))
 }
 
 /// The first unit `k` from which `below[k..]` holds to the end of the run (`below[k]`: after
@@ -115,7 +115,7 @@ pub(super) fn rounds(s: &Scenario, rounds: u32, warmup: u32) -> Result<Measured,
         .map(|k| {
             by_round
                 .get(&k)
-                .is_some_and(|t| all_below(t, &selfish, s.game.trust_min))
+                .is_some_and(|t| all_below(t, &selfish, &s.game))
         })
         .collect();
     m.identified_after = settled(&below);
@@ -130,18 +130,19 @@ struct Agreed {
     members: Vec<UavId>,
     uavs: Vec<Uav>,
     requirement: Vec<f64>,
+    /// The target's attempt (what the withheld capabilities' draws are keyed by).
+    attempt: u64,
 }
 
 /// The mission of `s` (merge-and-split, the scenario's mission settings), stepped to its end
 /// as [`Mission::run`] does; each execution is a unit.
 pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
     let selfish = selfish_of(s);
-    let trust_min = s.game.trust_min;
     let mut mission = Mission::new(s, RunOptions::default(), EventLog::discard());
     let (dt, end) = (s.physics.dt_s, s.mission.duration_s);
     let mut m = Measured::default();
     let mut agreed: BTreeMap<TaskId, Agreed> = BTreeMap::new();
-    let mut below = vec![all_below(&mission.trust(), &selfish, trust_min)];
+    let mut below = vec![all_below(&mission.trust(), &selfish, &s.game)];
     let mut seen = 0usize;
     while mission.ended().is_none() && mission.time_s() + 0.5 * dt < end {
         mission.step().map_err(|e| e.to_string())?;
@@ -165,7 +166,15 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
                 requirement: a.requirement,
             };
             let members: Vec<&Uav> = a.uavs.iter().collect();
-            let o = execute(&task, &members, &s.resources);
+            let o = execute(
+                &task,
+                &members,
+                &s.resources,
+                Attempt {
+                    seed: s.seed,
+                    attempt: a.attempt,
+                },
+            );
             if o.completed() != rec.completed {
                 return Err(format!(
                     "task {}: the re-derived execution disagrees with the mission's",
@@ -178,7 +187,7 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
         }
         if mission.records.len() > seen {
             seen = mission.records.len();
-            let b = all_below(&mission.trust(), &selfish, trust_min);
+            let b = all_below(&mission.trust(), &selfish, &s.game);
             below.resize(seen + 1, b);
         }
         for (&task, a) in &mission.active {
@@ -197,6 +206,7 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
                     members: a.members.clone(),
                     uavs,
                     requirement: mission.targets[a.target].requirement.clone(),
+                    attempt: u64::from(mission.targets[a.target].attempts()),
                 },
             );
         }
