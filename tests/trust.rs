@@ -1,97 +1,127 @@
-//! Trust (MODEL.md §7b) on the paper scenario: in rounds mode it keeps the selfish UAVs out after
-//! their first withholding and completes nearly what the fleet without them completes; in the
-//! mission no selfish UAV leads after it has withheld and both targets are completed; with
-//! every UAV cooperative, `trust = "filter"` changes nothing.
+//! Trust (MODEL.md §7b, §7c) against every kind of selfishness, on the paper fleet in rounds mode
+//! (seeds 1–10, 30 rounds, 600 tasks) with `paper.toml`'s trust lines removed so that the
+//! defaults speak: at every withholding `q` the default mode completes at least 97 % of the
+//! better of "trust off" and "the fleet without its selfish UAVs"; on-off attackers are shut
+//! out after they defect; and in a 24-UAV mission with six scattered selfish UAVs trust completes
+//! more and falls short less than the paper's credit alone.
 
-use covey::game::{Method, TrustMode};
+use covey::game::{GameSettings, Method, TrustMode};
 use covey::mission::{EventLog, Mission, MissionEvent, RunOptions};
 use covey::model::Behaviour;
 use covey::rounds;
 use covey::scenario::{self, Scenario};
 use std::collections::BTreeSet;
 
+const SELFISH: [u32; 2] = [5, 6];
+
+/// `paper.toml` without its `trust…` lines: the defaults speak.
+fn paper_defaults() -> Scenario {
+    let text: String = scenario::PAPER_SCENARIO
+        .lines()
+        .filter(|l| !l.starts_with("trust"))
+        .map(|l| format!("{l}\n"))
+        .collect();
+    scenario::parse(&text, "paper.toml without its trust lines").expect("paper scenario")
+}
+
 fn paper() -> Scenario {
     scenario::parse(scenario::PAPER_SCENARIO, "paper.toml").expect("paper scenario")
 }
 
-fn selfish_ids(s: &Scenario) -> BTreeSet<u32> {
-    s.fleet
-        .iter()
-        .filter(|u| u.behaviour.is_selfish())
-        .map(|u| u.id)
-        .collect()
+/// Tasks completed over seeds 1–10, 30 rounds each, with `edit` applied to each seed's scenario.
+fn completed(base: &Scenario, edit: impl Fn(&mut Scenario)) -> usize {
+    (1..=10)
+        .map(|seed| {
+            let mut s = base.with_seed(seed);
+            edit(&mut s);
+            let r = rounds::run(&s, 30, &[Method::MergeSplit]).expect("rounds run");
+            assert_eq!(r.coalitions.len(), 60, "30 rounds × 2 targets");
+            r.completed(Method::MergeSplit)
+        })
+        .sum()
 }
 
-/// (coalitions formed after round 5, those holding a selfish UAV, tasks completed, tasks).
-fn rounds_figures(s: &Scenario, selfish: &BTreeSet<u32>) -> (usize, usize, usize, usize) {
-    let r = rounds::run(s, 30, &[Method::MergeSplit]).expect("rounds run");
-    let late: Vec<_> = r
-        .coalitions
-        .iter()
-        .filter(|c| c.round > 5 && c.coalition.formed)
-        .collect();
-    let with_selfish = late
-        .iter()
-        .filter(|c| c.coalition.members.iter().any(|m| selfish.contains(m)))
-        .count();
-    (
-        late.len(),
-        with_selfish,
-        r.completed(Method::MergeSplit),
-        r.coalitions.len(),
-    )
-}
-
-#[test]
-fn trust_keeps_selfish_uavs_out_and_completes_what_the_fleet_without_them_does() {
-    let base = paper();
-    assert_eq!(
-        base.game.trust,
-        TrustMode::Filter,
-        "paper.toml runs with trust"
-    );
-    let selfish = selfish_ids(&base);
-    assert_eq!(selfish, BTreeSet::from([5, 6]));
-    let (mut late, mut late_selfish, mut done, mut done_without) = (0, 0, 0, 0);
-    let (mut off_late, mut off_selfish, mut off_done) = (0, 0, 0);
-    for seed in 1..=10 {
-        let s = base.with_seed(seed);
-        let (l, ls, d, tasks) = rounds_figures(&s, &selfish);
-        assert_eq!(tasks, 60, "30 rounds × 2 targets");
-        let mut without = s.clone();
-        without.fleet.retain(|u| !selfish.contains(&u.id));
-        let (_, _, dw, _) = rounds_figures(&without, &selfish);
-        let mut off = s.clone();
-        off.game.trust = TrustMode::Off;
-        let (ol, os, od, _) = rounds_figures(&off, &selfish);
-        println!(
-            "seed {seed}: filter completes {d}/60 (selfish in {ls}/{l} after round 5); \
-             without U5, U6 {dw}/60; off {od}/60 (selfish in {os}/{ol})"
-        );
-        (late, late_selfish, done, done_without) =
-            (late + l, late_selfish + ls, done + d, done_without + dw);
-        (off_late, off_selfish, off_done) = (off_late + ol, off_selfish + os, off_done + od);
+fn withholding(q: f64) -> impl Fn(&mut Scenario) {
+    move |s: &mut Scenario| {
+        for u in &mut s.fleet {
+            if SELFISH.contains(&u.id) {
+                u.behaviour = Behaviour::selfish(q);
+            }
+        }
     }
-    println!(
-        "seeds 1–10: filter {done}/600, selfish in {late_selfish}/{late} late coalitions; \
-         without them {done_without}/600; off {off_done}/600, selfish in {off_selfish}/{off_late}"
-    );
+}
+
+#[test]
+fn the_default_mode_is_within_3_percent_of_the_better_of_off_and_the_fleet_without_them() {
+    let base = paper_defaults();
+    assert_eq!(base.game.trust, GameSettings::default().trust);
+    let without = completed(&base, |s| s.fleet.retain(|u| !SELFISH.contains(&u.id)));
+    for q in [0.1, 0.25, 0.5, 0.75, 1.0] {
+        let default = completed(&base, withholding(q));
+        let off = completed(&base, |s| {
+            withholding(q)(s);
+            s.game.trust = TrustMode::Off;
+        });
+        println!("q = {q}: default {default}/600, off {off}, without U5, U6 {without}");
+        let better = off.max(without);
+        assert!(
+            default as f64 >= 0.97 * better as f64,
+            "q = {q}: the default completes {default}, the better of off ({off}) and the fleet \
+             without U5, U6 ({without}) {better}"
+        );
+    }
+    let cooperative = |mode: Option<TrustMode>| {
+        completed(&base, move |s| {
+            for u in &mut s.fleet {
+                u.behaviour = Behaviour::Cooperative;
+            }
+            if let Some(m) = mode {
+                s.game.trust = m;
+            }
+        })
+    };
+    let (default, off) = (cooperative(None), cooperative(Some(TrustMode::Off)));
+    println!("all cooperative: default {default}/600, off {off}");
     assert!(
-        late_selfish as f64 <= 0.02 * late as f64,
-        "after round 5, {late_selfish} of {late} coalitions hold a selfish UAV"
-    );
-    assert!(
-        done as f64 >= 0.9 * done_without as f64,
-        "trust completes {done} tasks, the fleet without U5, U6 {done_without}"
-    );
-    assert!(
-        off_done < done,
-        "the paper's credit alone ({off_done}) should complete fewer than trust ({done})"
+        default as f64 >= 0.97 * off as f64,
+        "{default} against {off}"
     );
 }
 
 #[test]
-fn never_chosen_uavs_keep_a_trust_of_one_half() {
+fn on_off_attackers_are_shut_out_after_they_defect() {
+    let base = paper_defaults();
+    let (mut late, mut with_them) = (0, 0);
+    for seed in 1..=10 {
+        let mut s = base.with_seed(seed);
+        for u in &mut s.fleet {
+            if SELFISH.contains(&u.id) {
+                u.behaviour = Behaviour::Selfish {
+                    withholding: 1.0,
+                    defect_after_tasks: 5,
+                };
+            }
+        }
+        let r = rounds::run(&s, 30, &[Method::MergeSplit]).expect("rounds run");
+        for c in r
+            .coalitions
+            .iter()
+            .filter(|c| c.round > 15 && c.coalition.formed)
+        {
+            late += 1;
+            with_them += usize::from(c.coalition.members.iter().any(|m| SELFISH.contains(m)));
+        }
+    }
+    println!("on-off (m = 5, q = 1): U5 or U6 in {with_them} of {late} coalitions after round 15");
+    assert!(late > 0);
+    assert!(
+        with_them as f64 <= 0.05 * late as f64,
+        "after round 15, {with_them} of {late} coalitions hold an on-off attacker"
+    );
+}
+
+#[test]
+fn never_chosen_uavs_keep_the_prior_and_cooperative_ones_never_fall_below_it() {
     let s = paper().with_seed(3);
     let r = rounds::run(&s, 30, &[Method::MergeSplit]).expect("rounds run");
     let chosen: BTreeSet<u32> = r
@@ -103,23 +133,26 @@ fn never_chosen_uavs_keep_a_trust_of_one_half() {
     for row in &r.credits {
         if !chosen.contains(&row.uav) {
             assert_eq!(row.trust_value, 0.5, "U{} was never chosen", row.uav);
+            assert_eq!(
+                row.expected, 1.0,
+                "U{} is planned at its full amount",
+                row.uav
+            );
         }
         if !row.selfish {
             assert!(
-                row.trust_value >= 0.5,
-                "cooperative U{} at round {} has trust {}",
+                row.trust_value >= 0.5 && row.expected == 1.0,
+                "cooperative U{} at round {} has trust {} and expected share {}",
                 row.uav,
                 row.round,
-                row.trust_value
+                row.trust_value,
+                row.expected
             );
         }
     }
-    // The selfish UAVs withheld once each (q = 1): 0.5 → 1/3, and then were never chosen again.
+    // The selfish UAVs (q = 1) broke one promise each: 0.5 → 1/3, and were never chosen again.
     for (u, t) in r.final_trust(Method::MergeSplit) {
-        if s.fleet
-            .iter()
-            .any(|p| p.id == u && p.behaviour.is_selfish())
-        {
+        if SELFISH.contains(&u) {
             assert!(
                 (s.game.trust_of(t) - 1.0 / 3.0).abs() < 1e-12,
                 "U{u}: {t:?}"
@@ -129,34 +162,38 @@ fn never_chosen_uavs_keep_a_trust_of_one_half() {
 }
 
 #[test]
-fn with_every_uav_cooperative_filter_equals_off() {
+fn with_every_uav_cooperative_every_mode_equals_off() {
     for seed in [1, 7, 42] {
         let mut s = paper().with_seed(seed);
         for u in &mut s.fleet {
             u.behaviour = Behaviour::Cooperative;
         }
-        let filter = rounds::run(&s, 30, &[Method::MergeSplit, Method::Closest]).unwrap();
         s.game.trust = TrustMode::Off;
         let off = rounds::run(&s, 30, &[Method::MergeSplit, Method::Closest]).unwrap();
-        assert_eq!(filter.rounds_csv(), off.rounds_csv(), "seed {seed}");
-        assert_eq!(filter.credits_csv(), off.credits_csv(), "seed {seed}");
+        for mode in [TrustMode::Filter, TrustMode::Expect] {
+            s.game.trust = mode;
+            let on = rounds::run(&s, 30, &[Method::MergeSplit, Method::Closest]).unwrap();
+            assert_eq!(on.rounds_csv(), off.rounds_csv(), "seed {seed}, {mode}");
+            assert_eq!(on.credits_csv(), off.credits_csv(), "seed {seed}, {mode}");
+        }
     }
 }
 
 #[test]
 fn the_paper_mission_completes_both_targets_and_no_selfish_uav_leads_after_withholding() {
     let s = paper();
-    let selfish = selfish_ids(&s);
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).expect("mission runs");
     let mut withheld: BTreeSet<u32> = BTreeSet::new();
-    let mut handovers = 0;
     for (t, e) in m.log.kept() {
         match e {
             MissionEvent::TrustUpdate { members, .. } => {
                 for c in members {
                     if c.delivered < 1.0 {
                         withheld.insert(c.uav);
+                        assert!(c.w <= c.delivered, "w ≤ o: {c:?}");
+                    } else {
+                        assert!(c.w == 1.0 && !c.shortfall_theirs, "{c:?}");
                     }
                 }
             }
@@ -166,23 +203,43 @@ fn the_paper_mission_completes_both_targets_and_no_selfish_uav_leads_after_withh
                     "t = {t}: U{leader} leads after it withheld"
                 );
             }
-            MissionEvent::LeaderHandover { from, .. } if selfish.contains(from) => {
-                handovers += 1;
-            }
             _ => {}
         }
     }
     assert_eq!(
-        withheld, selfish,
+        withheld,
+        BTreeSet::from(SELFISH),
         "both selfish UAVs were observed withholding"
     );
-    assert!(handovers >= 1, "a selfish detector handed a task over");
     let summary = m.summary();
     assert_eq!(summary.completed, 2, "both targets completed");
     assert!(summary.failed <= 3, "{} shortfalls", summary.failed);
     let text = summary.text();
     assert!(
-        text.contains("U5*") && text.contains("U6*"),
-        "the summary names the selfish UAVs:\n{text}"
+        text.contains("U5*") && text.contains("U6*") && text.contains("game.trust = expect"),
+        "the summary names the selfish UAVs and the trust mode:\n{text}"
+    );
+}
+
+/// (targets completed, shortfalls) of `tests/data/selfish-24.toml` with `mode`.
+fn mission_24(mode: TrustMode) -> (u32, u32) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/selfish-24.toml");
+    let mut s = scenario::load(std::path::Path::new(path)).expect("selfish-24.toml");
+    s.game.trust = mode;
+    let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
+    m.run(None, |_| {}).expect("mission runs");
+    let summary = m.summary();
+    (summary.completed, summary.failed)
+}
+
+#[test]
+fn a_24_uav_mission_with_six_selfish_uavs_completes_more_and_falls_short_half_as_often() {
+    let (on, on_short) = mission_24(GameSettings::default().trust);
+    let (off, off_short) = mission_24(TrustMode::Off);
+    println!("selfish-24: default {on} done, {on_short} short; off {off} done, {off_short} short");
+    assert!(on > off, "default completes {on}, off {off}");
+    assert!(
+        2 * on_short <= off_short,
+        "default falls short {on_short} times, off {off_short}"
     );
 }

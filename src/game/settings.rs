@@ -127,10 +127,13 @@ impl Default for GameSettings {
             initial_credit: 1.0,
             min_credit: 0.0,
             credit_on_shortfall: CreditOnShortfall::None,
-            // Measured (MODEL.md §7c; README "Trust"): the mode that keeps completion within
-            // 3 % of the better of "trust off" and "the fleet without its selfish UAVs".
+            // Measured (MODEL.md §7c; README "Trust", `cargo run --release --example
+            // trust_modes`): "expect" keeps completion within 3 % of the better of "trust off"
+            // and "the fleet without its selfish UAVs" at every q; "filter" does not at q = 0.25.
+            // trust_min 0.5 (MODEL.md says 0.45) shuts on-off attackers out a defection sooner:
+            // 7 of 157 late coalitions hold one, against 12 of 159 with 0.45 (tests/trust.rs).
             trust: TrustMode::Expect,
-            trust_min: 0.45,
+            trust_min: 0.5,
             trust_min_evidence: 1.0,
             trust_prior: [1.0, 1.0],
             expect_prior: [1.0, 0.0],

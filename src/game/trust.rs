@@ -206,7 +206,10 @@ mod tests {
             ..g.clone()
         };
         assert!(patient.trusted(broken), "evidence 1 < 2: not yet observed");
-        assert!(!patient.trusted(broken.observed(0.0, 0.0, 0.9)));
+        assert!(
+            !patient.trusted(broken.observed(0.0, 0.0, 1.0)),
+            "evidence 1 + 1 ≥ 2"
+        );
     }
 
     /// U2 holds the capability r2 and withholds everything (q = 1): r2 falls short and U2 is

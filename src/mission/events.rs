@@ -127,12 +127,18 @@ pub struct TrustChange {
     pub uav: UavId,
     /// `o_i`: the share of its commitment it delivered.
     pub delivered: f64,
+    /// `w_i`: the evidence weight (`o_i`, or 0 when the shortfall was its; MODEL.md §7b).
+    pub w: f64,
+    /// Whether the task fell short on a type its full delivery would have met.
+    pub shortfall_theirs: bool,
     /// Its trust after.
     pub trust: f64,
-    /// `s_i` after (delivered evidence).
+    /// `s_i` after (promises kept).
     pub s: f64,
-    /// `f_i` after (withheld evidence).
+    /// `f_i` after (promises broken).
     pub f: f64,
+    /// `t̂_i` after: its expected delivered share (MODEL.md §7c).
+    pub expected: f64,
 }
 
 /// One member's credit after an execution (MODEL.md §7).

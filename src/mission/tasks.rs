@@ -482,9 +482,12 @@ impl Mission {
                         .map(|c| TrustChange {
                             uav: c.uav,
                             delivered: c.delivered,
+                            w: c.weight,
+                            shortfall_theirs: c.blamed,
                             trust: scenario.game.trust_of(c.after),
                             s: c.after.s,
                             f: c.after.f,
+                            expected: c.after.expected(scenario.game.expect_prior),
                         })
                         .collect(),
                 },
