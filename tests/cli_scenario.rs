@@ -10,7 +10,7 @@ use std::process::{Command, Output};
 
 const ROUNDS_HEADER: &str =
     "round,method,task,leader,handed_over_from,members,value,efficiency_factor,covers,formed,snr,completed,negotiation_rounds";
-const CREDITS_HEADER: &str = "round,method,uav,credit,trust,s,f,selfish";
+const CREDITS_HEADER: &str = "round,method,uav,credit,trust,s,f,expected,selfish";
 
 fn covey(args: &[&str]) -> Output {
     Command::new(env!("CARGO_BIN_EXE_covey"))

@@ -267,7 +267,7 @@ fn rounds_write_tidy_tables() {
     let credits: Vec<CreditCsvRow> = table(
         &dir,
         "credits.csv",
-        "round,method,uav,credit,trust,s,f,selfish",
+        "round,method,uav,credit,trust,s,f,expected,selfish",
     );
     // Rounds 0..=3 for both methods, the paper's eight UAVs each.
     assert_eq!(credits.len(), 2 * 4 * 8);

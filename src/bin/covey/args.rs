@@ -527,9 +527,16 @@ pub struct SelfishArgs {
     /// Withholding q of the selfish UAVs, e.g. 1.0,0.5.
     #[arg(long, value_delimiter = ',')]
     pub withholding: Option<Vec<f64>>,
-    /// Trust modes: off,filter.
+    /// Trust modes: off,filter,expect (default all three).
     #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
     pub trust: Option<Vec<TrustMode>>,
+    /// On-off attackers: the selfish UAVs cooperate for their first m executions, e.g. 0,5
+    /// (default 0).
+    #[arg(long, value_delimiter = ',')]
+    pub defect_after: Option<Vec<u32>>,
+    /// Leave out the control arm (the same fleet without its selfish UAVs).
+    #[arg(long)]
+    pub no_control: bool,
     /// Replicates (scenario seeds) per point.
     #[arg(long, default_value_t = 10)]
     pub seeds: usize,

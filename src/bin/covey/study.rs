@@ -129,6 +129,8 @@ fn selfish_config(a: &SelfishArgs) -> SelfishConfig {
         fractions: a.fractions.clone().unwrap_or(d.fractions),
         withholding: a.withholding.clone().unwrap_or(d.withholding),
         trust: a.trust.clone().unwrap_or(d.trust),
+        defect_after: a.defect_after.clone().unwrap_or(d.defect_after),
+        control: !a.no_control,
         seeds: a.seeds,
         mode: a.mode,
         rounds: a.rounds,

@@ -1,7 +1,8 @@
 //! The selfish study's two fleets, built as scenario values from the embedded paper scenario
 //! (STYLE.md "Scenarios as values"), and the draw of which UAVs are selfish.
 
-use crate::game::TrustMode;
+use super::Arm;
+use crate::model::Behaviour;
 use crate::rng::{stream, Purpose};
 use crate::scenario::{BehaviourName, ScenarioFile, UavSpec};
 use rand::RngCore;
@@ -73,8 +74,9 @@ pub fn selfish_ids(seed: u64, fleet: Fleet, fraction: f64) -> BTreeSet<u32> {
 }
 
 /// The scenario of one run: the paper scenario's settings (field, game, comms, mission,
-/// resource and requirement ranges) with seed `seed`, `game.trust = trust`, and `selfish`
-/// withholding `q` (everyone else cooperative). [`Fleet::Paper`] keeps the paper's UAVs and
+/// resource and requirement ranges) with seed `seed` and `selfish` behaving as `behaviour`
+/// (everyone else cooperative); `arm` sets `game.trust`, or (the control) removes the selfish
+/// UAVs and leaves trust at the paper scenario's. [`Fleet::Paper`] keeps the paper's UAVs and
 /// targets, one `[[uav]]` per UAV; [`Fleet::Large`] has [`LARGE_FLEET`] UAVs like the paper's U1
 /// and [`LARGE_TARGETS`] targets like its T1, without a fixed leader.
 pub fn fleet_scenario(
@@ -82,13 +84,15 @@ pub fn fleet_scenario(
     fleet: Fleet,
     seed: u64,
     selfish: &BTreeSet<u32>,
-    q: f64,
-    trust: TrustMode,
+    behaviour: Behaviour,
+    arm: Arm,
 ) -> ScenarioFile {
     let mut f = paper.clone();
     f.scenario.name = format!("selfish-{}", fleet.size());
     f.scenario.seed = seed;
-    f.game.trust = trust;
+    if let Arm::Trust(trust) = arm {
+        f.game.trust = trust;
+    }
     let template: Vec<(u32, UavSpec)> = match fleet {
         Fleet::Paper => {
             let mut next = 1u32;
@@ -111,13 +115,20 @@ pub fn fleet_scenario(
         .map(|(id, mut u)| {
             u.id = Some(id);
             u.count = 1;
-            (u.behaviour, u.withholding) = if selfish.contains(&id) {
-                (BehaviourName::Selfish, Some(q))
-            } else {
-                (BehaviourName::Cooperative, None)
+            (u.behaviour, u.withholding, u.defect_after_tasks) = match behaviour {
+                Behaviour::Selfish {
+                    withholding,
+                    defect_after_tasks,
+                } if selfish.contains(&id) => (
+                    BehaviourName::Selfish,
+                    Some(withholding),
+                    (defect_after_tasks > 0).then_some(defect_after_tasks),
+                ),
+                _ => (BehaviourName::Cooperative, None, None),
             };
             u
         })
+        .filter(|u| arm != Arm::Without || u.id.is_some_and(|id| !selfish.contains(&id)))
         .collect();
     if fleet == Fleet::Large {
         f.target = (1..=LARGE_TARGETS)
@@ -158,8 +169,8 @@ mod tests {
             Fleet::Paper,
             7,
             &selfish,
-            1.0,
-            TrustMode::Filter,
+            Behaviour::selfish(1.0),
+            Arm::Trust(crate::game::TrustMode::Filter),
         );
         let s = crate::scenario::from_file(f, "test").unwrap();
         assert_eq!(
@@ -167,7 +178,14 @@ mod tests {
             "one [[uav]] per UAV draws as the paper's"
         );
         assert_eq!(s.targets, paper.targets);
-        let large = fleet_scenario(&paper.file, Fleet::Large, 7, &selfish, 0.5, TrustMode::Off);
+        let large = fleet_scenario(
+            &paper.file,
+            Fleet::Large,
+            7,
+            &selfish,
+            Behaviour::selfish(0.5),
+            Arm::Trust(crate::game::TrustMode::Off),
+        );
         let s = crate::scenario::from_file(large, "test").unwrap();
         assert_eq!((s.fleet.len(), s.targets.len()), (50, 6));
         assert!(s.targets.iter().all(|t| t.leader.is_none()));

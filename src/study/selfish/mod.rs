@@ -3,7 +3,9 @@
 //! cooperative leaders U1, U2 per round; the selfish UAVs drawn among the followers U3–U8) and
 //! a 50-UAV fleet with 6 targets per round, each led by its nearest free UAV (so leaders may be
 //! selfish), both with the paper's resource and requirement distributions. A fraction `f` of
-//! the fleet is selfish with withholding `q`; `game.trust` is `off` or `filter`.
+//! the fleet is selfish with withholding `q` (on-off attackers: cooperative for their first `m`
+//! executions); `game.trust` is `off`, `filter` or `expect`, and a control arm plays the same
+//! fleet without its selfish UAVs, so that the cost of lost capacity can be read off.
 //!
 //! Runs are paired: replicate `r` plays scenario seed `run_seed(study seed, r)` at every point,
 //! and its selfish UAVs are a prefix of one permutation drawn from that seed, so off and filter
@@ -14,7 +16,9 @@
 //! Outputs (`output`): `raw.csv` (every run), `summary.csv` (per point: means and 95 % CI
 //! half-widths; the rounds until every selfish UAV is excluded with its censored count),
 //! `completion_<n>uav_q<q>.{png,svg}` (completion against the selfish fraction, one line per
-//! trust mode, one file per fleet and withholding), and `report.md`.
+//! arm, one file per fleet and withholding), `completion_vs_q_<n>uav_f<f>.{png,svg}` (completion
+//! against `q`, one file per fleet and selfish fraction, when several `q` are given), and
+//! `report.md`.
 //! No wgpu, winit or egui here.
 
 mod fleet;
@@ -28,6 +32,7 @@ pub use fleet::{fleet_scenario, selfish_ids, Fleet};
 
 use super::{Study, StudyError};
 use crate::game::TrustMode;
+use crate::model::Behaviour;
 use crate::scenario::{self, ScenarioFile};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -61,6 +66,35 @@ impl SelfishMode {
     }
 }
 
+/// One line of the study's figures: a trust mode, or the control (the fleet without its selfish
+/// UAVs, trust as the default).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Arm {
+    /// The fleet as drawn, with `game.trust` set to this mode.
+    Trust(TrustMode),
+    /// The fleet without its selfish UAVs.
+    Without,
+}
+
+impl Arm {
+    /// The name in CSV: the trust mode's, or `without`.
+    pub fn name(self) -> &'static str {
+        match self {
+            Arm::Trust(t) => t.name(),
+            Arm::Without => "without",
+        }
+    }
+
+    /// The legend of its line.
+    pub fn label(self) -> String {
+        match self {
+            Arm::Trust(t) => format!("trust = {}", t.name()),
+            Arm::Without => "without the selfish UAVs".into(),
+        }
+    }
+}
+
 /// Settings of the selfish study.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -74,6 +108,11 @@ pub struct SelfishConfig {
     pub withholding: Vec<f64>,
     /// Trust modes compared.
     pub trust: Vec<TrustMode>,
+    /// On-off attackers: selfish UAVs behave cooperatively for their first `m` executions, one
+    /// value per point (0: selfish from the first).
+    pub defect_after: Vec<u32>,
+    /// Whether a control arm plays each point's fleet without its selfish UAVs.
+    pub control: bool,
     /// Replicates (scenario seeds) per point.
     pub seeds: usize,
     /// Rounds or mission.
@@ -91,7 +130,9 @@ impl Default for SelfishConfig {
             seed: 1,
             fractions: vec![0.0, 0.125, 0.25, 0.5],
             withholding: vec![1.0, 0.5],
-            trust: vec![TrustMode::Off, TrustMode::Filter],
+            trust: vec![TrustMode::Off, TrustMode::Filter, TrustMode::Expect],
+            defect_after: vec![0],
+            control: true,
             seeds: 10,
             mode: SelfishMode::Rounds,
             rounds: 30,
@@ -109,8 +150,10 @@ pub struct SelfishRecord {
     pub fraction: f64,
     /// `q` of the selfish UAVs.
     pub withholding: f64,
-    /// `game.trust`.
-    pub trust: TrustMode,
+    /// `m` of the selfish UAVs (cooperative for their first `m` executions).
+    pub defect_after: u32,
+    /// `game.trust`, or the control without the selfish UAVs.
+    pub trust: Arm,
     /// Replicate number.
     pub replicate: usize,
     /// The scenario seed.
@@ -182,6 +225,7 @@ pub(crate) struct Point {
     pub(crate) fleet: usize,
     pub(crate) fraction: usize,
     pub(crate) withholding: usize,
+    pub(crate) defect: usize,
     pub(crate) trust: usize,
 }
 
@@ -191,6 +235,9 @@ impl SelfishStudy {
         let bad = |m: String| Err(StudyError::Invalid(format!("selfish study: {m}")));
         if config.seeds == 0 || config.trust.is_empty() {
             return bad("give at least one seed and one trust mode".into());
+        }
+        if config.defect_after.is_empty() {
+            return bad("give at least one --defect-after value".into());
         }
         if config.mode == SelfishMode::Rounds && config.rounds == 0 {
             return bad("rounds must be at least 1".into());
@@ -230,20 +277,35 @@ impl SelfishStudy {
         Ok(SelfishStudy { config, paper })
     }
 
-    /// The points in run order (fleet, fraction, withholding, trust; replicates innermost).
+    /// The lines of every figure: the trust modes, then the control.
+    pub fn arms(&self) -> Vec<Arm> {
+        let c = &self.config;
+        let mut arms: Vec<Arm> = c.trust.iter().copied().map(Arm::Trust).collect();
+        if c.control {
+            arms.push(Arm::Without);
+        }
+        arms
+    }
+
+    /// The points in run order (fleet, fraction, withholding, defect-after, arm; replicates
+    /// innermost).
     pub(crate) fn points(&self) -> Vec<Point> {
         let c = &self.config;
+        let arms = self.arms().len();
         let mut out = Vec::new();
         for fleet in 0..Fleet::ALL.len() {
             for fraction in 0..c.fractions.len() {
                 for withholding in 0..c.withholding.len() {
-                    for trust in 0..c.trust.len() {
-                        out.push(Point {
-                            fleet,
-                            fraction,
-                            withholding,
-                            trust,
-                        });
+                    for defect in 0..c.defect_after.len() {
+                        for trust in 0..arms {
+                            out.push(Point {
+                                fleet,
+                                fraction,
+                                withholding,
+                                defect,
+                                trust,
+                            });
+                        }
                     }
                 }
             }
@@ -279,14 +341,19 @@ impl Study for SelfishStudy {
         let c = &self.config;
         let (p, replicate) = self.decode(index);
         let fleet = Fleet::ALL[p.fleet];
-        let (fraction, q, trust) = (
+        let (fraction, q, defect_after, arm) = (
             c.fractions[p.fraction],
             c.withholding[p.withholding],
-            c.trust[p.trust],
+            c.defect_after[p.defect],
+            self.arms()[p.trust],
         );
         let seed = self.replicate_seed(replicate);
         let selfish = selfish_ids(seed, fleet, fraction);
-        let file = fleet_scenario(&self.paper, fleet, seed, &selfish, q, trust);
+        let behaviour = Behaviour::Selfish {
+            withholding: q,
+            defect_after_tasks: defect_after,
+        };
+        let file = fleet_scenario(&self.paper, fleet, seed, &selfish, behaviour, arm);
         let fail = |message: String| StudyError::Run { index, message };
         let s =
             scenario::from_file(file, "selfish study scenario").map_err(|e| fail(e.to_string()))?;
@@ -300,7 +367,8 @@ impl Study for SelfishStudy {
                 fleet: fleet.size(),
                 fraction,
                 withholding: q,
-                trust,
+                defect_after,
+                trust: arm,
                 replicate,
                 scenario_seed: seed,
                 selfish: selfish.iter().copied().collect(),
@@ -312,10 +380,10 @@ impl Study for SelfishStudy {
                 formed_late_selfish: m.formed_late_selfish,
                 withheld: m.withheld,
                 wasted_cooperative: m.wasted_cooperative,
-                // No selfish UAV: nothing to exclude, in either mode.
-                excluded_after: if selfish.is_empty() {
+                // No selfish UAV (or none left, in the control): nothing to exclude.
+                excluded_after: if selfish.is_empty() || arm == Arm::Without {
                     Some(0)
-                } else if trust == TrustMode::Filter {
+                } else if arm != Arm::Trust(TrustMode::Off) {
                     m.identified_after
                 } else {
                     None

@@ -137,6 +137,7 @@ fn raw_rows(mode: SelfishMode, records: &[SelfishRecord]) -> Vec<RawRow> {
             fraction: r.fraction,
             selfish_count: r.selfish.len(),
             withholding: r.withholding,
+            defect_after: r.defect_after,
             trust: r.trust.name().into(),
             replicate: r.replicate,
             scenario_seed: r.scenario_seed,
@@ -185,6 +186,7 @@ fn summary_rows(mode: SelfishMode, rows: &[PointRow]) -> Vec<SummaryRow> {
                 fraction: f.fraction,
                 selfish_count: f.selfish.len(),
                 withholding: f.withholding,
+                defect_after: f.defect_after,
                 trust: f.trust.name().into(),
                 runs: r.runs,
                 completion_mean,
@@ -243,13 +245,23 @@ fn error_bars(name: String, points: &[(f64, Summary)], dodge: f64, color: usize)
     s
 }
 
-/// A completion figure written: its file stem, what it shows, its fleet and withholding
+/// What a figure's x axis runs along, and the index it holds fixed.
+#[derive(Clone, Copy)]
+enum Along {
+    /// The selfish fraction, at withholding `q`.
+    Fraction { q: usize },
+    /// The withholding, at selfish fraction `fraction`.
+    Withholding { fraction: usize },
+}
+
+/// A completion figure written: its file stem, what it shows, its fleet, axis and defect-after
 /// (indices).
 struct Figure {
     stem: String,
     title: String,
     fleet: usize,
-    q: usize,
+    along: Along,
+    defect: usize,
 }
 
 type Figures = Vec<Figure>;
@@ -269,50 +281,127 @@ fn plots(
         .fold(f64::NEG_INFINITY, f64::max);
     let span = if hi > lo { hi - lo } else { 1.0 };
     let step = 0.012 * span;
+    // Short enough to fit beside a one-column (3.5 in) figure.
     let what = match c.mode {
-        SelfishMode::Rounds => "tasks completed / tasks",
-        SelfishMode::Mission => "executions completed / executions",
+        SelfishMode::Rounds => "tasks completed",
+        SelfishMode::Mission => "executions completed",
     };
+    let arms = study.arms();
+    let n = arms.len();
     let mut figures = Vec::new();
     for (fi, fleet) in super::Fleet::ALL.iter().enumerate() {
-        for (qi, &q) in c.withholding.iter().enumerate() {
-            let n = c.trust.len();
-            let series = c
-                .trust
-                .iter()
-                .enumerate()
-                .map(|(ti, trust)| {
-                    let pts: Vec<(f64, Summary)> = rows
-                        .iter()
-                        .filter(|r| {
-                            (r.point.fleet, r.point.withholding, r.point.trust) == (fi, qi, ti)
-                        })
-                        .map(|r| (r.first.fraction, r.completion))
-                        .collect();
-                    let dodge = (ti as f64 - (n as f64 - 1.0) / 2.0) * step;
-                    error_bars(format!("trust = {}", trust.name()), &pts, dodge, ti)
-                })
-                .collect();
-            let stem = format!("completion_{}uav_{}", fleet.size(), q_tag(q));
-            let title = format!(
-                "Completion vs selfish fraction: {} UAVs, q = {q}",
-                fleet.size()
-            );
-            let p = LinePlot {
-                x_label: "selfish fraction of the fleet".into(),
-                y_label: what.into(),
-                series,
-                reference_y: Some(1.0),
-                y_range: Some((-0.04, 1.04)),
-                ..Default::default()
+        for (mi, &m) in c.defect_after.iter().enumerate() {
+            let m_tag = if m > 0 {
+                format!("_m{m}")
+            } else {
+                String::new()
             };
-            out.extend(p.write(dir, &stem)?);
-            figures.push(Figure {
-                stem,
-                title,
-                fleet: fi,
-                q: qi,
-            });
+            let m_title = if m > 0 {
+                format!(", on-off after {m} executions")
+            } else {
+                String::new()
+            };
+            for (qi, &q) in c.withholding.iter().enumerate() {
+                let series = arms
+                    .iter()
+                    .enumerate()
+                    .map(|(ti, arm)| {
+                        let pts: Vec<(f64, Summary)> = rows
+                            .iter()
+                            .filter(|r| {
+                                (
+                                    r.point.fleet,
+                                    r.point.withholding,
+                                    r.point.defect,
+                                    r.point.trust,
+                                ) == (fi, qi, mi, ti)
+                            })
+                            .map(|r| (r.first.fraction, r.completion))
+                            .collect();
+                        let dodge = (ti as f64 - (n as f64 - 1.0) / 2.0) * step;
+                        error_bars(arm.label(), &pts, dodge, ti)
+                    })
+                    .collect();
+                let stem = format!("completion_{}uav_{}{m_tag}", fleet.size(), q_tag(q));
+                let title = format!(
+                    "Completion vs selfish fraction: {} UAVs, q = {q}{m_title}",
+                    fleet.size()
+                );
+                let p = LinePlot {
+                    x_label: "selfish fraction of the fleet".into(),
+                    y_label: what.into(),
+                    series,
+                    reference_y: Some(1.0),
+                    y_range: Some((-0.04, 1.04)),
+                    ..Default::default()
+                };
+                out.extend(p.write(dir, &stem)?);
+                figures.push(Figure {
+                    stem,
+                    title,
+                    fleet: fi,
+                    along: Along::Fraction { q: qi },
+                    defect: mi,
+                });
+            }
+            if c.withholding.len() < 2 {
+                continue;
+            }
+            // Completion against q, one figure per selfish fraction (0 has no selfish UAV).
+            let (qlo, qhi) = c
+                .withholding
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &q| {
+                    (a.min(q), b.max(q))
+                });
+            let qstep = 0.012 * if qhi > qlo { qhi - qlo } else { 1.0 };
+            for (fri, &fr) in c.fractions.iter().enumerate().filter(|(_, f)| **f > 0.0) {
+                let series = arms
+                    .iter()
+                    .enumerate()
+                    .map(|(ti, arm)| {
+                        let pts: Vec<(f64, Summary)> = rows
+                            .iter()
+                            .filter(|r| {
+                                (
+                                    r.point.fleet,
+                                    r.point.fraction,
+                                    r.point.defect,
+                                    r.point.trust,
+                                ) == (fi, fri, mi, ti)
+                            })
+                            .map(|r| (r.first.withholding, r.completion))
+                            .collect();
+                        let dodge = (ti as f64 - (n as f64 - 1.0) / 2.0) * qstep;
+                        error_bars(arm.label(), &pts, dodge, ti)
+                    })
+                    .collect();
+                let stem = format!(
+                    "completion_vs_q_{}uav_f{:03}{m_tag}",
+                    fleet.size(),
+                    (fr * 1000.0).round() as u32
+                );
+                let title = format!(
+                    "Completion vs withholding q: {} UAVs, selfish fraction {fr}{m_title}",
+                    fleet.size()
+                );
+                let p = LinePlot {
+                    x_label: "withholding q of the selfish UAVs".into(),
+                    y_label: what.into(),
+                    series,
+                    reference_y: Some(1.0),
+                    y_range: Some((-0.04, 1.04)),
+                    ..Default::default()
+                };
+                out.extend(p.write(dir, &stem)?);
+                figures.push(Figure {
+                    stem,
+                    title,
+                    fleet: fi,
+                    along: Along::Withholding { fraction: fri },
+                    defect: mi,
+                });
+            }
         }
     }
     Ok(figures)
@@ -331,7 +420,9 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
     let _ = writeln!(
         r,
         "Each run: {length} of one fleet with a fraction of its UAVs selfish (withholding q of \
-         what they commit) and `game.trust` off or filter (MODEL.md §7b, trust_min 0.45); \
+         what they commit; on-off attackers cooperate for their first m executions) and \
+         `game.trust` off, filter or expect (MODEL.md §7b, §7c), or the control: the same fleet \
+         without its selfish UAVs; \
          {} replicates (scenario seeds) per point, study seed {}, paired: every point of \
          replicate r plays the same seed and draws its selfish UAVs as a prefix of the same \
          permutation. Fleets: the paper scenario (8 UAVs, 2 targets per round with the fixed \
@@ -349,10 +440,9 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
          resources committed but withheld by selfish members (consumable types summed, per \
          run); **wasted**, resources cooperative members spent on tasks that fell short (per \
          run); **excluded after**, {unit}s until every selfish UAV's trust is below \
-         trust_min for good (with trust = filter they no longer bid or lead), the mean over \
-         the runs where it happened with the censored count: it never happens with trust = \
-         off, with q = 0.5 (a UAV that delivers half of what it commits keeps trust 0.5) or \
-         for a selfish UAV that is never chosen.\n",
+         trust_min for good (with trust = filter or expect they no longer bid or lead), the \
+         mean over the runs where it happened with the censored count: it never happens with \
+         trust = off or for a selfish UAV that is never chosen.\n",
         match c.mode {
             SelfishMode::Rounds => "tasks completed / tasks (every task of every round)",
             SelfishMode::Mission => "executions completed / executions",
@@ -371,12 +461,11 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
         );
     }
     for fleet in super::Fleet::ALL {
-        let _ =
-            writeln!(
+        let _ = writeln!(
             r,
-            "## {} UAVs\n\n| q | fraction | selfish | trust | completion | selfish share (all) | \
+            "## {} UAVs\n\n| q | m | fraction | selfish | arm | completion | selfish share (all) | \
              selfish share (after {} {unit}s) | withheld | wasted | excluded after ({unit}s) |{}\n\
-             |---:|---:|---:|---|---:|---:|---:|---:|---:|---:|{}",
+             |---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|{}",
             fleet.size(),
             c.warmup,
             if mission { " targets done | mission end (s) |" } else { "" },
@@ -386,13 +475,21 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
             .iter()
             .filter(|x| x.first.fleet == fleet.size())
             .collect();
-        mine.sort_by_key(|x| (x.point.withholding, x.point.fraction, x.point.trust));
+        mine.sort_by_key(|x| {
+            (
+                x.point.withholding,
+                x.point.defect,
+                x.point.fraction,
+                x.point.trust,
+            )
+        });
         for x in mine {
             let f = x.first;
             let _ = write!(
                 r,
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} | {} | {} |",
                 f.withholding,
+                f.defect_after,
                 f.fraction,
                 f.selfish.len(),
                 f.trust.name(),
@@ -427,24 +524,33 @@ fn figure_notes(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> S
     let mut r = String::from("## Figures\n\n");
     let _ = writeln!(
         r,
-        "Each line is one setting, its points the means at each selfish fraction and its \
-         capped bars the 95 % CI (cut at 0 and 1); lines are shifted a little sideways so that bars at the same \
-         fraction do not hide each other (the fractions are {}). Each figure is `NAME.{{svg,png}}` \
+        "Each line is one arm (a trust mode, or the fleet without its selfish UAVs), its points \
+         the means at each selfish fraction (or withholding q) and its capped bars the 95 % CI \
+         (cut at 0 and 1); lines are shifted a little sideways so that bars at the same x do \
+         not hide each other (the fractions are {}). Each figure is `NAME.{{svg,png}}` \
          (3.5 in) and `NAME_wide.{{svg,png}}` (7.16 in), PNG at 300 dpi; the captions below \
          are the figures' titles.\n",
         join(&c.fractions)
     );
     for fig in figures {
         let _ = writeln!(r, "- **`{}.png`**: {}.", fig.stem, fig.title);
-        for fi in 0..c.fractions.len() {
+        let mine = |x: &&PointRow| (x.point.fleet, x.point.defect) == (fig.fleet, fig.defect);
+        let (count, label) = match fig.along {
+            Along::Fraction { .. } => (c.fractions.len(), "f"),
+            Along::Withholding { .. } => (c.withholding.len(), "q"),
+        };
+        for k in 0..count {
+            let (value, at) = match fig.along {
+                Along::Fraction { q } => (c.fractions[k], (k, q)),
+                Along::Withholding { fraction } => (c.withholding[k], (fraction, k)),
+            };
             let cells: Vec<String> = rows
                 .iter()
-                .filter(|x| {
-                    (x.point.fleet, x.point.withholding, x.point.fraction) == (fig.fleet, fig.q, fi)
-                })
+                .filter(mine)
+                .filter(|x| (x.point.fraction, x.point.withholding) == at)
                 .map(|x| format!("{} {}", x.first.trust.name(), pm(&x.completion)))
                 .collect();
-            let _ = writeln!(r, "  - f = {}: {}", c.fractions[fi], cells.join("; "));
+            let _ = writeln!(r, "  - {label} = {value}: {}", cells.join("; "));
         }
     }
     let _ = writeln!(
@@ -452,7 +558,7 @@ fn figure_notes(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> S
         "\nFiles: `raw.csv` (one row per run; `excluded_after` is `never` where censored), \
          `summary.csv` (one row per point), the figures as PNG and SVG. Regenerate: \
          `covey study selfish --out DIR --mode {} --seeds {} --fractions {} --withholding {} \
-         --trust {}{}`.",
+         --trust {} --defect-after {}{}{}`.",
         c.mode.name(),
         c.seeds,
         join(&c.fractions),
@@ -462,6 +568,12 @@ fn figure_notes(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> S
             .map(|t| t.name())
             .collect::<Vec<_>>()
             .join(","),
+        c.defect_after
+            .iter()
+            .map(u32::to_string)
+            .collect::<Vec<_>>()
+            .join(","),
+        if c.control { "" } else { " --no-control" },
         match c.mode {
             SelfishMode::Rounds => format!(" --rounds {}", c.rounds),
             SelfishMode::Mission => String::new(),

@@ -60,7 +60,9 @@ pub struct RawRow {
     pub selfish_count: usize,
     /// `q` of the selfish UAVs.
     pub withholding: f64,
-    /// `off` or `filter`.
+    /// `m`: selfish UAVs cooperate for their first `m` executions (on-off attackers).
+    pub defect_after: u32,
+    /// `off`, `filter` or `expect`; `without`: the fleet without its selfish UAVs.
     pub trust: String,
     /// Replicate number.
     pub replicate: usize,
@@ -119,7 +121,9 @@ pub struct SummaryRow {
     pub selfish_count: usize,
     /// `q`.
     pub withholding: f64,
-    /// `off` or `filter`.
+    /// `m`: selfish UAVs cooperate for their first `m` executions (on-off attackers).
+    pub defect_after: u32,
+    /// `off`, `filter` or `expect`; `without`: the fleet without its selfish UAVs.
     pub trust: String,
     /// Runs (replicates).
     pub runs: usize,
