@@ -179,7 +179,7 @@ fn rounds_writes_both_tables() {
         .iter()
         .map(|l| {
             let f: Vec<&str> = l.split(',').collect();
-            assert_eq!(f.len(), 8, "{l}");
+            assert_eq!(f.len(), 9, "{l}");
             assert_eq!(f[1], "merge-split");
             let (trust, s, fw): (f64, f64, f64) = (
                 f[4].parse().unwrap(),
@@ -187,7 +187,9 @@ fn rounds_writes_both_tables() {
                 f[6].parse().unwrap(),
             );
             assert!((trust - (s + 1.0) / (s + fw + 2.0)).abs() < 1e-12, "{l}");
-            (f[0].to_string(), f[2].to_string(), f[7].to_string())
+            let expected: f64 = f[7].parse().unwrap();
+            assert!((0.0..=1.0).contains(&expected), "{l}");
+            (f[0].to_string(), f[2].to_string(), f[8].to_string())
         })
         .collect();
     assert_eq!(got, expected);

@@ -1,12 +1,14 @@
 //! The selfish study (`covey study selfish`) in a small rounds-mode configuration: with a quarter
 //! of each fleet fully selfish, trust = filter completes at least as many tasks as off; with no
-//! selfish UAV the two modes play exactly the same runs; runs where the selfish are never
+//! selfish UAV the two modes and the control play exactly the same runs; the control has no
+//! selfish UAV in its fleet; on-off attackers (`defect_after`) make a point of their own; two
+//! withholdings draw completion against q; runs where the selfish are never
 //! excluded are written as censored (`never`), not as a number; three shards merged equal the
 //! unsharded study byte for byte; and a study stopped midway resumes to the same bytes.
 
 use covey::game::TrustMode;
 use covey::study::selfish::{
-    OrNever, RawRow, SelfishConfig, SelfishMode, SelfishRecord, SummaryRow,
+    Arm, OrNever, RawRow, SelfishConfig, SelfishMode, SelfishRecord, SummaryRow,
 };
 use covey::study::{self, ExecOptions, Shard, StudyConfig};
 use std::collections::BTreeMap;
@@ -16,8 +18,10 @@ fn config() -> StudyConfig {
     StudyConfig::Selfish(SelfishConfig {
         seed: 3,
         fractions: vec![0.0, 0.25],
-        withholding: vec![1.0],
+        withholding: vec![1.0, 0.5],
         trust: vec![TrustMode::Off, TrustMode::Filter],
+        defect_after: vec![0],
+        control: true,
         seeds: 2,
         mode: SelfishMode::Rounds,
         rounds: 8,
@@ -70,20 +74,25 @@ fn trust_filters_the_selfish_and_the_study_shards_and_resumes() {
     let r = study::execute(&config(), whole.path(), &ExecOptions::default()).unwrap();
     assert_eq!(
         r.runs,
-        2 * 2 * 2 * 2,
-        "2 fleets × 2 fractions × 2 trust modes × 2 seeds"
+        2 * 2 * 2 * 3 * 2,
+        "2 fleets × 2 fractions × 2 withholdings × (2 trust modes + the control) × 2 seeds"
     );
     let recs = records(whole.path());
     assert_eq!(recs.len(), r.runs);
 
     for fleet in [8, 50] {
-        let of = |fraction: f64, trust: TrustMode| -> Vec<&SelfishRecord> {
+        let of = |fraction: f64, trust: Arm| -> Vec<&SelfishRecord> {
             recs.iter()
-                .filter(|r| (r.fleet, r.fraction, r.trust) == (fleet, fraction, trust))
+                .filter(|r| {
+                    (r.fleet, r.fraction, r.withholding, r.trust) == (fleet, fraction, 1.0, trust)
+                })
                 .collect()
         };
         let done = |v: &[&SelfishRecord]| v.iter().map(|r| r.completed).sum::<u32>();
-        let (off, filter) = (of(0.25, TrustMode::Off), of(0.25, TrustMode::Filter));
+        let (off, filter) = (
+            of(0.25, Arm::Trust(TrustMode::Off)),
+            of(0.25, Arm::Trust(TrustMode::Filter)),
+        );
         assert!(
             done(&filter) >= done(&off),
             "{fleet} UAVs: filter completed {} tasks, off {}",
@@ -93,15 +102,22 @@ fn trust_filters_the_selfish_and_the_study_shards_and_resumes() {
         assert!(off
             .iter()
             .all(|r| !r.selfish.is_empty() && r.excluded_after.is_none()));
-        // No selfish UAV: off and filter play the same runs.
-        for (a, b) in of(0.0, TrustMode::Off)
-            .iter()
-            .zip(of(0.0, TrustMode::Filter))
-        {
-            let mut a = (*a).clone();
-            a.trust = TrustMode::Filter;
-            assert_eq!(&a, b, "{fleet} UAVs, no selfish UAV");
-            assert_eq!(b.excluded_after, Some(0));
+        // No selfish UAV: off, filter and the control play the same runs.
+        for arm in [Arm::Trust(TrustMode::Filter), Arm::Without] {
+            let other = of(0.0, arm);
+            assert_eq!(other.len(), 2);
+            for (a, b) in of(0.0, Arm::Trust(TrustMode::Off)).iter().zip(other) {
+                let mut a = (*a).clone();
+                a.trust = arm;
+                assert_eq!(&a, b, "{fleet} UAVs, no selfish UAV");
+                assert_eq!(b.excluded_after, Some(0));
+            }
+        }
+        // The control plays the fleet without the selfish UAVs, which it names.
+        for r in of(0.25, Arm::Without) {
+            assert!(!r.selfish.is_empty());
+            assert_eq!(r.formed_selfish, 0, "{r:?}");
+            assert_eq!(r.withheld, 0.0);
         }
     }
 
@@ -134,11 +150,12 @@ fn trust_filters_the_selfish_and_the_study_shards_and_resumes() {
         .deserialize()
         .collect::<Result<_, _>>()
         .expect("summary.csv reads into its typed rows");
-    assert_eq!(summary.len(), 2 * 2 * 2);
+    assert_eq!(summary.len(), 2 * 2 * 2 * 3);
     for stem in [
         "completion_8uav_q100",
-        "completion_50uav_q100",
-        "completion_8uav_q100",
+        "completion_50uav_q050",
+        "completion_vs_q_8uav_f250",
+        "completion_vs_q_50uav_f250",
     ] {
         assert!(whole.path().join(format!("{stem}.png")).is_file(), "{stem}");
     }
@@ -176,7 +193,7 @@ fn trust_filters_the_selfish_and_the_study_shards_and_resumes() {
     let r = study::execute(&config(), dir.path(), &ExecOptions::default()).unwrap();
     assert_eq!(
         (r.ran, r.reused),
-        (11, 5),
+        (43, 5),
         "only the missing runs are redone"
     );
     same(&files(dir.path()), &whole_files);
@@ -199,4 +216,37 @@ fn bad_settings_are_refused() {
     assert!(bad(|c| c.fractions = vec![0.875]).contains("only 6 may be"));
     assert!(bad(|c| c.withholding = vec![0.0]).contains("withholding"));
     assert!(bad(|c| c.seeds = 0).contains("seed"));
+    assert!(bad(|c| c.defect_after = vec![]).contains("defect-after"));
+}
+
+/// On-off attackers are a point of their own, and cooperate for their first executions: with
+/// `m` larger than any run's executions they never withhold.
+#[test]
+fn on_off_attackers_cooperate_first() {
+    let c = SelfishConfig {
+        seed: 3,
+        fractions: vec![0.25],
+        withholding: vec![1.0],
+        trust: vec![TrustMode::Off],
+        defect_after: vec![0, 1000],
+        control: false,
+        seeds: 2,
+        mode: SelfishMode::Rounds,
+        rounds: 8,
+        warmup: 5,
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let r = study::execute(&StudyConfig::Selfish(c), dir.path(), &ExecOptions::default()).unwrap();
+    assert_eq!(r.runs, 2 * 2 * 2, "2 fleets × 2 defect-after × 2 seeds");
+    let recs = records(dir.path());
+    for rec in &recs {
+        if rec.defect_after == 1000 {
+            assert_eq!(rec.withheld, 0.0, "{rec:?}");
+        }
+    }
+    assert!(
+        recs.iter().any(|r| r.defect_after == 0 && r.withheld > 0.0),
+        "selfish from the first withhold"
+    );
+    assert!(dir.path().join("completion_8uav_q100_m1000.png").is_file());
 }
