@@ -396,3 +396,23 @@ fn scenario_check_prints_the_warning_and_exits_0() {
         ],
     );
 }
+
+/// A `trust_min` that filters a UAV for keeping its first promise is warned about, at the key;
+/// one at the ceiling is an error that names it.
+#[test]
+fn a_trust_min_that_filters_a_kept_promise_is_warned_about() {
+    let text = covey::scenario::PAPER_SCENARIO.replace("trust_min = 0.5", "trust_min = 0.7");
+    let s = covey::scenario::parse(&text, "paper.toml").expect("0.7 is accepted");
+    let w = warnings(&s);
+    let hit: Vec<_> = w.iter().filter(|(f, _)| f == "game.trust_min").collect();
+    assert_eq!(hit.len(), 1, "{w:?}");
+    has(&hit[0].1, &["kept its first promise", "0.667"]);
+    let text = covey::scenario::PAPER_SCENARIO.replace("trust_min = 0.5", "trust_min = 0.95");
+    let e = covey::scenario::parse(&text, "paper.toml")
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("game.trust_min") && e.contains("always delivers"),
+        "{e}"
+    );
+}

@@ -236,7 +236,12 @@ fn on_off_attackers_cooperate_first() {
         warmup: 5,
     };
     let dir = tempfile::tempdir().unwrap();
-    let r = study::execute(&StudyConfig::Selfish(c), dir.path(), &ExecOptions::default()).unwrap();
+    let r = study::execute(
+        &StudyConfig::Selfish(c),
+        dir.path(),
+        &ExecOptions::default(),
+    )
+    .unwrap();
     assert_eq!(r.runs, 2 * 2 * 2, "2 fleets × 2 defect-after × 2 seeds");
     let recs = records(dir.path());
     for rec in &recs {

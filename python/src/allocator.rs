@@ -62,7 +62,7 @@ fn uav_tuple(ctx: &TaskContext<'_>, i: usize) -> UavTuple {
         u.speed_mps,
         u.resources.clone(),
         u.credit,
-        u.trust.value(),
+        ctx.game().trust_of(u.trust),
         c.distance_m,
     )
 }

@@ -50,6 +50,7 @@ impl PyEpisode {
     /// [requirement], distance_m, travel_s)]}}`.
     fn offer<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let o = self.inner.offer();
+        let game = &self.inner.scenario().game;
         let d = PyDict::new(py);
         d.set_item("round", o.round)?;
         let uavs = PyList::empty(py);
@@ -60,7 +61,7 @@ impl PyEpisode {
                 u.speed_mps,
                 u.resources.clone(),
                 u.credit,
-                u.trust.value(),
+                game.trust_of(u.trust),
             ))?;
         }
         d.set_item("uavs", uavs)?;
@@ -159,10 +160,11 @@ impl PyEpisode {
 
     /// `{uav: (credit, trust)}` now.
     fn standings(&self) -> BTreeMap<UavId, (f64, f64)> {
+        let game = &self.inner.scenario().game;
         self.inner
             .standings()
             .iter()
-            .map(|(&u, s)| (u, (s.credit, s.trust.value())))
+            .map(|(&u, s)| (u, (s.credit, game.trust_of(s.trust))))
             .collect()
     }
 }

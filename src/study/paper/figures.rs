@@ -108,7 +108,7 @@ pub struct ShareRow {
     pub run: usize,
     /// Operation round.
     pub round: u32,
-    /// `off` or `filter`.
+    /// `off`, `filter` or `expect`.
     pub trust: String,
     /// Coalitions formed.
     pub formed: usize,
@@ -264,7 +264,8 @@ impl PaperStudy {
 /// Fig. 4 as drawn: (a) the credit of the cooperative and of the selfish followers under
 /// `trust = "off"` (each run's mean over the group's followers), mean over runs with its 95 % CI
 /// band, the selfish bold and dashed; (b) the share of formed coalitions holding
-/// a selfish UAV per round, mean over runs with its 95 % CI band, `off` against `filter`.
+/// a selfish UAV per round, mean over runs with its 95 % CI band, `off` against `filter` and
+/// `expect`.
 pub fn fig4_figure(records: &[PaperRecord]) -> Figure {
     // Per group (cooperative, selfish), round and run: the mean credit of the group's
     // followers; then the mean over runs with its CI.
@@ -339,7 +340,7 @@ pub fn fig4_figure(records: &[PaperRecord]) -> Figure {
             } else {
                 Line::Solid
             },
-            color: Some([1, 0][i]),
+            color: Some([1, 0, 2][i]),
             ..Default::default()
         };
         for round in 1..=rounds {

@@ -7,7 +7,7 @@
 //! points in `fig3_efficiency.csv`, the differences in `fig3_paired.csv`); Fig. 4
 //! (`fig4_credits.*`: (a) the followers' credits under the paper's mechanism alone,
 //! `game.trust = "off"`, mean over seeds; (b) the share of formed coalitions holding a selfish UAV
-//! per round, `off` against `filter`; every run's points in `fig4_credits.csv` and
+//! per round, `off` against `filter` and `expect`; every run's points in `fig4_credits.csv` and
 //! `fig4_selfish_share.csv`); `report.md` with the paper's numbers beside covey's and the
 //! figures' captions. Every figure is `NAME.{svg,png}` (3.5 in) and `NAME_wide.{svg,png}`
 //! (7.16 in). Table 1 and Fig. 3 use the scenario's own `game.trust`.
@@ -116,7 +116,7 @@ pub struct CreditPoint {
 pub struct SharePoint {
     /// Operation round.
     pub round: u32,
-    /// `"off"` or `"filter"`.
+    /// `"off"`, `"filter"` or `"expect"`.
     pub trust: String,
     /// Coalitions formed (leaders alone excluded).
     pub formed: usize,
@@ -148,7 +148,7 @@ pub struct PaperStudy {
 }
 
 const METHODS: [Method; 2] = [Method::MergeSplit, Method::Closest];
-const TRUST_MODES: [TrustMode; 2] = [TrustMode::Off, TrustMode::Filter];
+const TRUST_MODES: [TrustMode; 3] = [TrustMode::Off, TrustMode::Filter, TrustMode::Expect];
 
 impl PaperStudy {
     /// Checks the settings and loads the scenario.
@@ -533,11 +533,13 @@ impl PaperStudy {
         );
         let _ = writeln!(
             r,
-            "- **Fig. 4b** is what keeps them out: covey's trust (MODEL.md §7b, \
-             `game.trust = \"filter\"`) counts what each member delivered against what it \
-             committed; one fully withheld task puts a UAV at 1/3, below `trust_min = 0.45`, and \
-             it neither bids nor leads again. With `off` (the paper) leaders keep taking selfish \
-             UAVs in; with `filter` the share falls to 0 once each selfish UAV has been observed."
+            "- **Fig. 4b** is what keeps them out: covey's trust (MODEL.md §7b, §7c) counts \
+             what each member delivered against what it committed, and a broken promise that \
+             caused a shortfall as a full failure; one fully withheld task puts a UAV at 1/3, \
+             below `trust_min = 0.5`, and it neither bids nor leads again (`filter`; `expect` \
+             filters the same way and also plans with each UAV's expected delivery). With `off` \
+             (the paper) leaders keep taking selfish UAVs in; with `filter` and `expect` the \
+             share falls to 0 once each selfish UAV has been observed."
         );
         r += &self.captions(records);
         r
@@ -592,7 +594,7 @@ impl PaperStudy {
              cooperative and over its selfish followers, then the mean over {n} runs; selfish \
              bold and dashed; every follower's credit in every run is in `fig4_credits.csv`. (b) Share of formed coalitions holding \
              a selfish UAV per round, mean over {n} runs, trust `off` (dashed) against \
-             `filter`."
+             `filter` and `expect`."
         );
         let _ = writeln!(
             r,
