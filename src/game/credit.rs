@@ -105,6 +105,11 @@ mod tests {
     use super::*;
     use crate::model::Behaviour;
 
+    const A: super::super::Attempt = super::super::Attempt {
+        seed: 1,
+        attempt: 0,
+    };
+
     /// Fixture task τ = [2, 1] (τ_k = 3), members U1 (r = [1, 0]) and U2 (r = [1.5, 1]), all
     /// cooperative, credits all 1 for U1, U2, U3:
     /// a_1 = 0.5, a_2 = 1.75 (see `follower_utility_by_hand`), ΔC_1 = 3·0.5/2.25 = 2/3,
@@ -117,10 +122,7 @@ mod tests {
             &t,
             &[&u[0], &u[1]],
             &r,
-            super::super::Attempt {
-                seed: 1,
-                attempt: 0,
-            },
+            A,
         );
         let mut credits: BTreeMap<UavId, f64> = [(1, 1.0), (2, 1.0), (3, 1.0)].into();
         let ch = update_credits(&mut credits, &[o], &[&t], &r, &update());
@@ -142,10 +144,7 @@ mod tests {
             &t,
             &[&u[0], &u[1]],
             &r,
-            super::super::Attempt {
-                seed: 1,
-                attempt: 0,
-            },
+            A,
         );
         let mut credits: BTreeMap<UavId, f64> = [(1, 1.0), (2, 1.0), (3, 1.0)].into();
         let ch = update_credits(&mut credits, &[o], &[&t], &r, &update());
@@ -175,10 +174,7 @@ mod tests {
             &t,
             &[&u[2]],
             &r,
-            super::super::Attempt {
-                seed: 1,
-                attempt: 0,
-            },
+            A,
         );
         let mut credits: BTreeMap<UavId, f64> = [(1, 0.3), (2, 0.3), (3, 0.3)].into();
         update_credits(&mut credits, &[o], &[&t], &r, &update());
@@ -198,10 +194,7 @@ mod tests {
             &t,
             &[&u[0], &u[1]],
             &r,
-            super::super::Attempt {
-                seed: 1,
-                attempt: 0,
-            },
+            A,
         );
         assert!(!o.completed());
         let mut credits: BTreeMap<UavId, f64> = [(1, 0.4), (2, 1.0), (3, 0.7)].into();

@@ -245,6 +245,29 @@ fn error_bars(name: String, points: &[(f64, Summary)], dodge: f64, color: usize)
     s
 }
 
+/// One line per arm through the points `x_of` picks (a row of the arm's index gives its x, or
+/// `None` when it is not on this figure), each shifted by its dodge of `step`.
+fn arm_series(
+    arms: &[super::Arm],
+    rows: &[PointRow],
+    step: f64,
+    x_of: impl Fn(&PointRow) -> Option<f64>,
+) -> Vec<Series> {
+    let n = arms.len() as f64;
+    arms.iter()
+        .enumerate()
+        .map(|(ti, arm)| {
+            let pts: Vec<(f64, Summary)> = rows
+                .iter()
+                .filter(|r| r.point.trust == ti)
+                .filter_map(|r| x_of(r).map(|x| (x, r.completion)))
+                .collect();
+            let dodge = (ti as f64 - (n - 1.0) / 2.0) * step;
+            error_bars(arm.label(), &pts, dodge, ti)
+        })
+        .collect()
+}
+
 /// What a figure's x axis runs along, and the index it holds fixed.
 #[derive(Clone, Copy)]
 enum Along {
@@ -287,7 +310,6 @@ fn plots(
         SelfishMode::Mission => "executions completed",
     };
     let arms = study.arms();
-    let n = arms.len();
     let mut figures = Vec::new();
     for (fi, fleet) in super::Fleet::ALL.iter().enumerate() {
         for (mi, &m) in c.defect_after.iter().enumerate() {
@@ -302,26 +324,10 @@ fn plots(
                 String::new()
             };
             for (qi, &q) in c.withholding.iter().enumerate() {
-                let series = arms
-                    .iter()
-                    .enumerate()
-                    .map(|(ti, arm)| {
-                        let pts: Vec<(f64, Summary)> = rows
-                            .iter()
-                            .filter(|r| {
-                                (
-                                    r.point.fleet,
-                                    r.point.withholding,
-                                    r.point.defect,
-                                    r.point.trust,
-                                ) == (fi, qi, mi, ti)
-                            })
-                            .map(|r| (r.first.fraction, r.completion))
-                            .collect();
-                        let dodge = (ti as f64 - (n as f64 - 1.0) / 2.0) * step;
-                        error_bars(arm.label(), &pts, dodge, ti)
-                    })
-                    .collect();
+                let series = arm_series(&arms, rows, step, |r| {
+                    ((r.point.fleet, r.point.withholding, r.point.defect) == (fi, qi, mi))
+                        .then_some(r.first.fraction)
+                });
                 let stem = format!("completion_{}uav_{}{m_tag}", fleet.size(), q_tag(q));
                 let title = format!(
                     "Completion vs selfish fraction: {} UAVs, q = {q}{m_title}",
@@ -356,26 +362,10 @@ fn plots(
                 });
             let qstep = 0.012 * if qhi > qlo { qhi - qlo } else { 1.0 };
             for (fri, &fr) in c.fractions.iter().enumerate().filter(|(_, f)| **f > 0.0) {
-                let series = arms
-                    .iter()
-                    .enumerate()
-                    .map(|(ti, arm)| {
-                        let pts: Vec<(f64, Summary)> = rows
-                            .iter()
-                            .filter(|r| {
-                                (
-                                    r.point.fleet,
-                                    r.point.fraction,
-                                    r.point.defect,
-                                    r.point.trust,
-                                ) == (fi, fri, mi, ti)
-                            })
-                            .map(|r| (r.first.withholding, r.completion))
-                            .collect();
-                        let dodge = (ti as f64 - (n as f64 - 1.0) / 2.0) * qstep;
-                        error_bars(arm.label(), &pts, dodge, ti)
-                    })
-                    .collect();
+                let series = arm_series(&arms, rows, qstep, |r| {
+                    ((r.point.fleet, r.point.fraction, r.point.defect) == (fi, fri, mi))
+                        .then_some(r.first.withholding)
+                });
                 let stem = format!(
                     "completion_vs_q_{}uav_f{:03}{m_tag}",
                     fleet.size(),
