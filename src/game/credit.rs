@@ -118,12 +118,7 @@ mod tests {
     #[test]
     fn credit_update_by_hand() {
         let (r, u, t) = (resources(), uavs(), task());
-        let o = execute(
-            &t,
-            &[&u[0], &u[1]],
-            &r,
-            A,
-        );
+        let o = execute(&t, &[&u[0], &u[1]], &r, A);
         let mut credits: BTreeMap<UavId, f64> = [(1, 1.0), (2, 1.0), (3, 1.0)].into();
         let ch = update_credits(&mut credits, &[o], &[&t], &r, &update());
         assert!((ch[0].gain - 2.0 / 3.0).abs() < 1e-12);
@@ -140,12 +135,7 @@ mod tests {
     fn selfish_member_earns_nothing() {
         let (r, mut u, t) = (resources(), uavs(), task());
         u[1].behaviour = Behaviour::selfish(1.0);
-        let o = execute(
-            &t,
-            &[&u[0], &u[1]],
-            &r,
-            A,
-        );
+        let o = execute(&t, &[&u[0], &u[1]], &r, A);
         let mut credits: BTreeMap<UavId, f64> = [(1, 1.0), (2, 1.0), (3, 1.0)].into();
         let ch = update_credits(&mut credits, &[o], &[&t], &r, &update());
         assert!((ch[0].gain - 3.0).abs() < 1e-12);
@@ -170,12 +160,7 @@ mod tests {
     fn all_equal_credits_reset() {
         let (r, u, mut t) = (resources(), uavs(), task());
         t.requirement = vec![0.0, 1.0];
-        let o = execute(
-            &t,
-            &[&u[2]],
-            &r,
-            A,
-        );
+        let o = execute(&t, &[&u[2]], &r, A);
         let mut credits: BTreeMap<UavId, f64> = [(1, 0.3), (2, 0.3), (3, 0.3)].into();
         update_credits(&mut credits, &[o], &[&t], &r, &update());
         assert_eq!(
@@ -190,12 +175,7 @@ mod tests {
     fn shortfall_changes_no_credit_by_default() {
         let (r, mut u, t) = (resources(), uavs(), task());
         u[1].behaviour = Behaviour::selfish(1.0);
-        let o = execute(
-            &t,
-            &[&u[0], &u[1]],
-            &r,
-            A,
-        );
+        let o = execute(&t, &[&u[0], &u[1]], &r, A);
         assert!(!o.completed());
         let mut credits: BTreeMap<UavId, f64> = [(1, 0.4), (2, 1.0), (3, 0.7)].into();
         let before = credits.clone();

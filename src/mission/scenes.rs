@@ -5,7 +5,7 @@
 use super::{EventLog, Mission, RunOptions, TargetProgress, UavActivity as A};
 use crate::scenario::Scenario;
 use crate::scene::{
-    Mark, Scene, SceneCoalition, SceneSource, SceneTarget, SceneUav, SourceError, Step,
+    Evidence, Mark, Scene, SceneCoalition, SceneSource, SceneTarget, SceneUav, SourceError, Step,
     TargetStatus, UavState,
 };
 
@@ -156,6 +156,26 @@ impl SceneSource for MissionScenes {
                 Some((*t, mark))
             })
             .collect();
+        let evidence = kept
+            .iter()
+            .filter_map(|(t, e)| match e {
+                super::MissionEvent::TrustUpdate { members, .. } => Some((*t, members)),
+                _ => None,
+            })
+            .flat_map(|(t, members)| {
+                members.iter().map(move |c| {
+                    (
+                        t,
+                        Evidence {
+                            uav: c.uav,
+                            delivered: c.delivered,
+                            w: c.w,
+                            theirs: c.shortfall_theirs,
+                        },
+                    )
+                })
+            })
+            .collect();
         let events = kept.into_iter().map(|(t, e)| (t, e.describe())).collect();
         Ok(Some(Step {
             marks,
@@ -168,6 +188,7 @@ impl SceneSource for MissionScenes {
                 .into_iter()
                 .map(|(u, t)| (u, self.mission.scenario().game.trust_of(t)))
                 .collect(),
+            evidence,
         }))
     }
 

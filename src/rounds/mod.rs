@@ -21,6 +21,7 @@ pub use scenes::RoundScenes;
 use crate::game::{
     coverage_table, execute, explain_parts, form_coalitions, update_credits, update_trust, Attempt,
     Channels, Coalition, Explanation, GameError, Method, Move, NegotiationEvent, Problem,
+    TrustUpdate,
 };
 use crate::model::{Standing, Task, TaskId, Trust, Uav, UavId};
 use crate::scenario::Scenario;
@@ -115,6 +116,8 @@ pub struct PlayedRound {
     pub events: Vec<NegotiationEvent>,
     /// The leaders' accepted merge-and-split moves, by (request round, task).
     pub moves: Vec<(u32, TaskId, Vec<Move>)>,
+    /// The members' trust changes after the executions (MODEL.md §7b), in coalition order.
+    pub trust_changes: Vec<TrustUpdate>,
 }
 
 impl PlayedRound {
@@ -199,7 +202,7 @@ pub fn play_round_declining(
         &scenario.resources,
         &scenario.game,
     );
-    update_trust(
+    let trust_changes = update_trust(
         &mut trust,
         &outcomes,
         &scenario.resources,
@@ -216,6 +219,7 @@ pub fn play_round_declining(
         coalitions,
         events,
         moves,
+        trust_changes,
     })
 }
 

@@ -7,7 +7,7 @@ use crate::game::{Explanation, Method};
 use crate::model::{Standing, TaskId, Uav, UavId};
 use crate::scenario::Scenario;
 use crate::scene::{
-    Mark, Scene, SceneCoalition, SceneSource, SceneTarget, SceneUav, SourceError, Step,
+    Evidence, Mark, Scene, SceneCoalition, SceneSource, SceneTarget, SceneUav, SourceError, Step,
     TargetStatus, UavState,
 };
 use glam::DVec3;
@@ -144,6 +144,7 @@ impl RoundScenes {
                 events: vec![(t, format!("round {round}: request round {}", k + 1))],
                 credits: credits.to_vec(),
                 trust: trust.to_vec(),
+                evidence: Vec::new(),
             });
         }
         Ok(out)
@@ -321,12 +322,28 @@ impl SceneSource for RoundScenes {
         if played.coalitions.iter().any(|rc| rc.outcome.is_some()) {
             marks.push((t, Mark::Execution));
         }
+        let evidence = played
+            .trust_changes
+            .iter()
+            .map(|c| {
+                (
+                    t,
+                    Evidence {
+                        uav: c.uav,
+                        delivered: c.delivered,
+                        w: c.weight,
+                        theirs: c.blamed,
+                    },
+                )
+            })
+            .collect();
         let last = Step {
             marks,
             scene,
             events,
             credits,
             trust,
+            evidence,
         };
         if !self.negotiation_steps {
             return Ok(Some(last));

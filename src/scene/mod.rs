@@ -15,7 +15,7 @@ mod synthetic;
 mod timeline;
 
 pub use schedule::{frame_file_name, Due, FrameSchedule, NoFrames, When, FRAME_FILES};
-pub use timeline::{collect, Mark, SceneSource, SourceError, Step, Timeline};
+pub use timeline::{collect, Evidence, Mark, SceneSource, SourceError, Step, Timeline};
 
 use crate::game::{CoverageRow, Explanation, Terms};
 use crate::model::{Base, Field, ResourceType, TaskId, UavId};

@@ -21,6 +21,8 @@ pub struct Timeline {
     pub credits: Vec<(f64, Vec<(UavId, f64)>)>,
     /// `(time_s, [(uav, trust)])`: every UAV's trust (MODEL.md §7b) after each step.
     pub trust: Vec<(f64, Vec<(UavId, f64)>)>,
+    /// `(time_s, evidence)`: every member's trust evidence, in time order.
+    pub evidence: Vec<(f64, Evidence)>,
     /// Bookmarks for the time slider, in time order.
     pub marks: Vec<(f64, Mark)>,
 }
@@ -84,6 +86,7 @@ impl Timeline {
         self.marks.extend(step.marks);
         self.credits.push((step.scene.time_s, step.credits));
         self.trust.push((step.scene.time_s, step.trust));
+        self.evidence.extend(step.evidence);
         self.frames.push(step.scene);
     }
 
@@ -106,6 +109,8 @@ impl Timeline {
             self.events.drain(..before);
             let before = self.marks.partition_point(|(t, _)| *t < first_s - 1e-9);
             self.marks.drain(..before);
+            let before = self.evidence.partition_point(|(t, _)| *t < first_s - 1e-9);
+            self.evidence.drain(..before);
         }
         if self.events.len() >= 2 * keep_events.max(1) {
             let excess = self.events.len() - keep_events.max(1);
@@ -128,6 +133,38 @@ pub struct Step {
     pub credits: Vec<(UavId, f64)>,
     /// Every UAV's trust after the step, ascending by UAV.
     pub trust: Vec<(UavId, f64)>,
+    /// `(time_s, evidence)`: the trust evidence members gained since the previous step.
+    pub evidence: Vec<(f64, Evidence)>,
+}
+
+/// What one member's execution taught the fleet about it (MODEL.md §7b): what the window's hover
+/// card and trust chart show.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Evidence {
+    /// The member.
+    pub uav: UavId,
+    /// `o`: the share of its commitment it delivered.
+    pub delivered: f64,
+    /// `w`: the evidence weight (`o`, or 0 when the shortfall was its).
+    pub w: f64,
+    /// Whether the task fell short on a type its full delivery would have met.
+    pub theirs: bool,
+}
+
+impl Evidence {
+    /// `delivered 50 % · w 0.00, the shortfall was its`.
+    pub fn describe(&self) -> String {
+        format!(
+            "delivered {:.0} % · w {:.2}{}",
+            100.0 * self.delivered,
+            self.w,
+            if self.theirs {
+                ", the shortfall was its"
+            } else {
+                ""
+            }
+        )
+    }
 }
 
 /// Produces steps one at a time, so the window can play a simulation while it runs.

@@ -98,12 +98,12 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                     .default_open(true)
                     .show(ui, |ui| {
                         let (credits, trust) = (&p.timeline.credits, &p.timeline.trust);
-                        history_chart(ui, &p.timeline, credits, idx, "credit (§7a)", None);
-                        history_chart(ui, &p.timeline, trust, idx, "trust (§7b)", Some(1.0));
+                        history_chart(ui, &p.timeline, credits, idx, "credit (§7a)", None, false);
+                        history_chart(ui, &p.timeline, trust, idx, "trust (§7b)", Some(1.0), true);
                     });
                 if let Some(id) = p.selected {
                     ui.separator();
-                    selection(ui, scene, id, p.trust_of(idx, id));
+                    selection(ui, scene, id, p.trust_of(idx, id), p.evidence_of(idx, id));
                 }
             });
         });
@@ -137,6 +137,7 @@ pub(super) fn hover(ui: &mut egui::Ui, p: &Player, idx: usize) {
         return;
     };
     let trust = p.trust_of(idx, u.id);
+    let evidence = p.evidence_of(idx, u.id);
     egui::Area::new(egui::Id::unique("uav hover"))
         .fixed_pos(at + egui::vec2(14.0, 10.0))
         .order(egui::Order::Tooltip)
@@ -151,6 +152,9 @@ pub(super) fn hover(ui: &mut egui::Ui, p: &Player, idx: usize) {
                 ));
                 let trust = trust.map_or(String::new(), |t| format!(" · trust {t:.2}"));
                 ui.label(format!("credit {:.2}{trust}", u.credit));
+                if let Some((t, e)) = evidence {
+                    ui.label(format!("last task ({t:.1} s): {}", e.describe()));
+                }
                 if let Some(c) = u.coalition.and_then(|k| scene.coalition(k)) {
                     ui.label(format!(
                         "{}{}",
@@ -385,7 +389,9 @@ fn why(ui: &mut egui::Ui, c: &crate::scene::SceneCoalition, step: &mut usize) {
 }
 
 /// One history of the timeline (credits or trust) over time, one line per UAV (selfish ones
-/// red), up to frame `idx`, from 0 to `y_max` (default: the largest value).
+/// red), up to frame `idx`, from 0 to `y_max` (default: the largest value). With `evidence`,
+/// each trust update is a dot on its UAV's line: filled when the shortfall was the UAV's
+/// (`w = 0`), hollow when it delivered in part (`0 < w < 1`); full deliveries draw no dot.
 fn history_chart(
     ui: &mut egui::Ui,
     t: &Timeline,
@@ -393,6 +399,7 @@ fn history_chart(
     idx: usize,
     what: &str,
     y_max: Option<f64>,
+    evidence: bool,
 ) {
     let (rect, _) = ui.allocate_exact_size(
         egui::vec2(ui.available_width(), 140.0),
@@ -444,11 +451,42 @@ fn history_chart(
         };
         painter.add(egui::Shape::line(pts, egui::Stroke::new(1.5, color)));
     }
-    ui.label(format!("{what}: 0 … {c_max:.2}; red: selfish UAVs"));
+    if !evidence {
+        ui.label(format!("{what}: 0 … {c_max:.2}; red: selfish UAVs"));
+        return;
+    }
+    let mark = egui::Color32::from_rgb(255, 200, 60);
+    for (time, e) in t.evidence.iter().filter(|(time, _)| *time <= upto + 1e-9) {
+        if e.w >= 1.0 && !e.theirs {
+            continue;
+        }
+        // The trust just after the update: the first step at or after it.
+        let after = hist
+            .iter()
+            .find(|(ts, _)| *ts + 1e-9 >= *time)
+            .and_then(|(ts, v)| v.iter().find(|x| x.0 == e.uav).map(|x| (*ts, x.1)));
+        let Some((ts, value)) = after else { continue };
+        let at = to_screen(ts, value);
+        if e.theirs {
+            painter.circle_filled(at, 3.0, mark);
+        } else {
+            painter.circle_stroke(at, 3.0, egui::Stroke::new(1.2, mark));
+        }
+    }
+    ui.label(format!(
+        "{what}: 0 … {c_max:.2}; red: selfish UAVs; dots: broken promises (filled: the \
+         shortfall was the UAV's, w = 0; hollow: delivered in part)"
+    ));
 }
 
 /// The selected UAV: resources, credit and trust, state, coalition.
-fn selection(ui: &mut egui::Ui, scene: &Scene, id: UavId, trust: Option<f64>) {
+fn selection(
+    ui: &mut egui::Ui,
+    scene: &Scene,
+    id: UavId,
+    trust: Option<f64>,
+    evidence: Option<(f64, crate::scene::Evidence)>,
+) {
     let Some(u) = scene.uav(id) else {
         ui.label(format!("U{id}: not in this frame"));
         return;
@@ -463,6 +501,9 @@ fn selection(ui: &mut egui::Ui, scene: &Scene, id: UavId, trust: Option<f64>) {
         Some(t) => ui.label(format!("credit {:.3} · trust {t:.3}", u.credit)),
         None => ui.label(format!("credit {:.3}", u.credit)),
     };
+    if let Some((t, e)) = evidence {
+        ui.label(format!("last task ({t:.1} s): {}", e.describe()));
+    }
     let coalition = u.coalition.and_then(|k| scene.coalition(k));
     ui.label(match coalition {
         Some(c) => format!("{}{}", c.label(), if u.leader { " (leader)" } else { "" }),

@@ -4,7 +4,7 @@
 
 use crate::model::UavId;
 use crate::render::{Camera, CameraPreset, DrawOptions, Frame};
-use crate::scene::{Scene, SceneSource, SourceError, Timeline};
+use crate::scene::{Evidence, Scene, SceneSource, SourceError, Timeline};
 use std::path::PathBuf;
 
 /// Playback and UI state.
@@ -190,6 +190,17 @@ impl Player {
             .get(idx)
             .and_then(|(_, v)| v.iter().find(|x| x.0 == id))
             .map(|x| x.1)
+    }
+
+    /// UAV `id`'s latest trust evidence at or before frame `idx`, with its time.
+    pub(super) fn evidence_of(&self, idx: usize, id: UavId) -> Option<(f64, Evidence)> {
+        let now = self.timeline.frames.get(idx)?.time_s;
+        self.timeline
+            .evidence
+            .iter()
+            .rev()
+            .find(|(t, e)| *t <= now + 1e-9 && e.uav == id)
+            .copied()
     }
 
     /// Frame `idx` as drawn now: its scene, the frames before it, the camera, the options and
