@@ -268,6 +268,18 @@ fn arm_series(
         .collect()
 }
 
+/// A completion figure: shares from 0 to 1 with the line at 1.
+fn completion_plot(x_label: &str, y_label: &str, series: Vec<Series>) -> LinePlot {
+    LinePlot {
+        x_label: x_label.into(),
+        y_label: y_label.into(),
+        series,
+        reference_y: Some(1.0),
+        y_range: Some((-0.04, 1.04)),
+        ..Default::default()
+    }
+}
+
 /// What a figure's x axis runs along, and the index it holds fixed.
 #[derive(Clone, Copy)]
 enum Along {
@@ -333,15 +345,10 @@ fn plots(
                     "Completion vs selfish fraction: {} UAVs, q = {q}{m_title}",
                     fleet.size()
                 );
-                let p = LinePlot {
-                    x_label: "selfish fraction of the fleet".into(),
-                    y_label: what.into(),
-                    series,
-                    reference_y: Some(1.0),
-                    y_range: Some((-0.04, 1.04)),
-                    ..Default::default()
-                };
-                out.extend(p.write(dir, &stem)?);
+                out.extend(
+                    completion_plot("selfish fraction of the fleet", what, series)
+                        .write(dir, &stem)?,
+                );
                 figures.push(Figure {
                     stem,
                     title,
@@ -375,15 +382,10 @@ fn plots(
                     "Completion vs withholding q: {} UAVs, selfish fraction {fr}{m_title}",
                     fleet.size()
                 );
-                let p = LinePlot {
-                    x_label: "withholding q of the selfish UAVs".into(),
-                    y_label: what.into(),
-                    series,
-                    reference_y: Some(1.0),
-                    y_range: Some((-0.04, 1.04)),
-                    ..Default::default()
-                };
-                out.extend(p.write(dir, &stem)?);
+                out.extend(
+                    completion_plot("withholding q of the selfish UAVs", what, series)
+                        .write(dir, &stem)?,
+                );
                 figures.push(Figure {
                     stem,
                     title,
