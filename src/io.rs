@@ -120,6 +120,37 @@ pub struct Staged {
     committed: bool,
 }
 
+/// Removes the staging folders beside `staging` (same name but for the pid) that a process which
+/// no longer runs left behind: a second SIGINT/SIGTERM ends `covey` at once (issue 28, case 3),
+/// before it can clean up. Only `…tmp-PID` folders, never an `…old-PID` one (which may hold the
+/// previous output), and only where a process's liveness can be told (Linux's `/proc`).
+fn remove_dead_staging(staging: &Path) {
+    if !cfg!(target_os = "linux") || !Path::new("/proc/self").exists() {
+        return;
+    }
+    let (Some(parent), Some(name)) = (staging.parent(), staging.file_name()) else {
+        return;
+    };
+    let name = name.to_string_lossy();
+    let Some(stem) = name.rfind('-').map(|k| &name[..=k]) else {
+        return;
+    };
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let other = e.file_name();
+        let other = other.to_string_lossy();
+        let Some(pid) = other.strip_prefix(stem).and_then(|p| p.parse::<u32>().ok()) else {
+            continue;
+        };
+        let alive = Path::new("/proc").join(pid.to_string()).exists();
+        if pid != std::process::id() && !alive {
+            let _ = std::fs::remove_dir_all(e.path());
+        }
+    }
+}
+
 impl Staged {
     /// Starts writing output folder `target`, whose files are `contents`: creates its parent if
     /// needed and the staging folder. Fails if `target` exists and is not a folder.
@@ -166,6 +197,7 @@ impl Staged {
         if staging.exists() {
             std::fs::remove_dir_all(&staging).map_err(write_err(&staging))?;
         }
+        remove_dead_staging(&staging);
         std::fs::create_dir(&staging).map_err(write_err(&target))?;
         Ok(Staged {
             target,

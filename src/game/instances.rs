@@ -190,6 +190,7 @@ impl Instance {
             channels: &self.channels,
             busy: &[],
             declines: &[],
+            stop: None,
         }
     }
 

@@ -77,6 +77,7 @@ pub(super) fn merge_split_from(
     while merges + splits < MAX_STEPS {
         // Merge: the singleton with the largest gain joins, while any gain exceeds ε_v.
         loop {
+            ctx.check_stop()?;
             let floor = value.total + eps;
             let bounded = match &bounds {
                 Some(b) => b.best_merge(ctx, &mut acc, &in_s, floor, &mut evaluations)?,
@@ -101,6 +102,7 @@ pub(super) fn merge_split_from(
             }
         }
         // Split: drop the subset T of non-fixed followers whose removal gains most.
+        ctx.check_stop()?;
         let size = in_s.iter().filter(|&&m| m).count();
         let removable: Vec<usize> = (0..n).filter(|&i| in_s[i] && !is_fixed[i]).collect();
         let g = ctx.game();

@@ -118,6 +118,7 @@ fn improve(
 ) -> Result<Formed, GameError> {
     let eps = ctx.game().value_epsilon;
     for _ in 0..IMPROVE_ROUNDS {
+        ctx.check_stop()?;
         let Some((v, set)) = best_exchange(ctx, fixed, &f, evaluations)? else {
             break;
         };

@@ -151,6 +151,29 @@ impl Channels {
     }
 }
 
+/// Asks a long negotiation to stop (a signal the command line caught, issue 28): checked before
+/// every merge-and-split move and every request round, so that even a negotiation over 100 000
+/// bidders ends within about a second with [`GameError::Stopped`].
+#[derive(Clone, Copy)]
+pub struct StopCheck<'a>(pub &'a (dyn Fn() -> bool + Sync));
+
+impl StopCheck<'_> {
+    /// `Err(GameError::Stopped)` once the check says stop.
+    pub fn check(self) -> Result<(), GameError> {
+        if (self.0)() {
+            Err(GameError::Stopped)
+        } else {
+            Ok(())
+        }
+    }
+}
+
+impl std::fmt::Debug for StopCheck<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("StopCheck")
+    }
+}
+
 /// One formation problem: the fleet, the detected tasks with their leaders, and the settings.
 #[derive(Clone, Debug)]
 pub struct Problem<'a> {
@@ -175,6 +198,8 @@ pub struct Problem<'a> {
     /// `(task, UAV)` proposals the UAV does not answer, by its own choice (a learning follower
     /// of `covey.env`); empty for the paper's followers, who answer every proposal they can.
     pub declines: &'a [(TaskId, UavId)],
+    /// Asked before every merge-and-split move and request round; `None`: never stops.
+    pub stop: Option<StopCheck<'a>>,
 }
 
 impl Problem<'_> {
@@ -235,6 +260,9 @@ impl Problem<'_> {
 /// Why a formation could not be computed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum GameError {
+    /// A [`StopCheck`] asked the negotiation to stop (a signal): nothing of it is kept.
+    #[error("the negotiation was asked to stop")]
+    Stopped,
     /// A task names a leader, or a list names a UAV, that is not in the fleet.
     #[error("UAV {id} is not in the fleet")]
     UnknownUav {
@@ -382,6 +410,7 @@ pub(crate) mod fixtures {
             channels,
             busy: &[],
             declines: &[],
+            stop: None,
         }
     }
 }

@@ -367,6 +367,9 @@ pub fn form_coalitions_by(
     }
     let mut pending = n.leaders_alone(negotiated.iter().collect())?;
     while !pending.is_empty() {
+        if let Some(stop) = problem.stop {
+            stop.check()?;
+        }
         n.rounds += 1;
         let proposals = n.propose(allocator, &pending)?;
         let got_no = n.request_and_answer(&proposals);

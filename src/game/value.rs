@@ -117,6 +117,7 @@ pub struct TaskContext<'a> {
     pub(super) game: &'a GameSettings,
     pub(super) comms: &'a CommsSettings,
     pub(super) base_noise: f64,
+    pub(super) stop: Option<super::StopCheck<'a>>,
 }
 
 impl<'a> TaskContext<'a> {
@@ -161,6 +162,7 @@ impl<'a> TaskContext<'a> {
             game: problem.game,
             comms: problem.comms,
             base_noise: problem.base.noise,
+            stop: problem.stop,
         };
         let index: std::collections::HashMap<UavId, usize> = problem
             .uavs
@@ -276,6 +278,12 @@ impl<'a> TaskContext<'a> {
     /// The game settings in force.
     pub fn game(&self) -> &GameSettings {
         self.game
+    }
+
+    /// `Err(GameError::Stopped)` once the problem's [`super::StopCheck`] says stop: allocators
+    /// ask it before every move.
+    pub fn check_stop(&self) -> Result<(), GameError> {
+        self.stop.map_or(Ok(()), super::StopCheck::check)
     }
 
     /// `v(S)` for the candidate indices `members` (which must contain 0, the leader), from

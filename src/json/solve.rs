@@ -507,6 +507,7 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
         channels: &channels,
         busy: &[],
         declines: &[],
+        stop: None,
     };
     let f = form_coalitions(&problem, i.method.unwrap_or(i.game.method)).map_err(|error| {
         SolveError::Game {

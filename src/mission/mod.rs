@@ -383,7 +383,7 @@ impl Mission {
     pub fn run_until_stopped(
         &mut self,
         until_s: Option<f64>,
-        stop: impl Fn() -> bool,
+        stop: impl Fn() -> bool + Sync,
         mut progress: impl FnMut(&Mission),
     ) -> Result<(), MissionError> {
         let end = until_s.unwrap_or(self.scenario.mission.duration_s);
@@ -398,7 +398,18 @@ impl Mission {
                 self.finish(EndReason::Interrupted);
                 break;
             }
-            self.step()?;
+            // A negotiation asked to stop midway leaves no coalition of it: the mission ends at
+            // this step, interrupted.
+            match self.step_asking(Some(crate::game::StopCheck(&stop))) {
+                Err(MissionError::Game {
+                    source: crate::game::GameError::Stopped,
+                    ..
+                }) => {
+                    self.finish(EndReason::Interrupted);
+                    break;
+                }
+                r => r?,
+            }
             if self.world.steps() % per_second == 0 {
                 progress(self);
             }
@@ -408,6 +419,15 @@ impl Mission {
 
     /// Advances one physics step and reacts to it, phase by phase.
     pub fn step(&mut self) -> Result<(), MissionError> {
+        self.step_asking(None)
+    }
+
+    /// [`Mission::step`] whose negotiation asks `stop` before every merge-and-split move and
+    /// request round ([`GameError::Stopped`] when it says stop).
+    fn step_asking(
+        &mut self,
+        stop: Option<crate::game::StopCheck<'_>>,
+    ) -> Result<(), MissionError> {
         let dt = self.scenario.physics.dt_s;
         let now = self.time_s();
         let t = now + dt;
@@ -432,7 +452,7 @@ impl Mission {
             self.start_task(t, detection);
         }
         if self.negotiation_due(t) {
-            if let Some(agreed) = self.negotiation(t)? {
+            if let Some(agreed) = self.negotiation(t, stop)? {
                 self.apply_negotiation(t, agreed);
             }
         }

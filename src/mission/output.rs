@@ -66,7 +66,7 @@ pub fn run_to_dir(
     options: RunOptions,
     until_s: Option<f64>,
     out: RunOutput<'_>,
-    stop: impl Fn() -> bool,
+    stop: impl Fn() -> bool + Sync,
 ) -> Result<Summary, RunError> {
     let dir = out.dir;
     let staged = Staged::new(dir, RUN_FILES)?;
@@ -178,7 +178,7 @@ pub fn run_in_memory(
     mut mission: Mission,
     until_s: Option<f64>,
     trajectories: bool,
-    stop: impl Fn() -> bool,
+    stop: impl Fn() -> bool + Sync,
     progress: impl FnMut(&Mission),
 ) -> Result<MemoryRun, MissionError> {
     let events = Shared::default();

@@ -145,7 +145,11 @@ impl Mission {
     /// Negotiates the tasks whose window closed, plus every waiting leader when UAVs freed up:
     /// forms their coalitions with the mission's method and computes each formed coalition's
     /// Table 1 and relay powers. `None` when no task was due.
-    pub(super) fn negotiation(&mut self, t: f64) -> Result<Option<Negotiated>, MissionError> {
+    pub(super) fn negotiation(
+        &mut self,
+        t: f64,
+        stop: Option<crate::game::StopCheck<'_>>,
+    ) -> Result<Option<Negotiated>, MissionError> {
         self.negotiation_close_s = None;
         let retry = std::mem::take(&mut self.retry_due);
         let mut tasks: BTreeSet<TaskId> = std::mem::take(&mut self.to_negotiate);
@@ -185,6 +189,7 @@ impl Mission {
             channels: &channels,
             busy: &busy,
             declines: &[],
+            stop,
         };
         let first_task = game_tasks.first().map_or(0, |x| x.id);
         let formation = form_coalitions_by(&problem, self.allocator()).map_err(|source| {

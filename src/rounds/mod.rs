@@ -21,7 +21,7 @@ pub use scenes::RoundScenes;
 use crate::game::{
     coverage_table, execute, explain_parts, form_coalitions, update_credits, update_trust, Attempt,
     Channels, Coalition, Explanation, GameError, Method, Move, NegotiationEvent, Problem,
-    TrustUpdate,
+    StopCheck, TrustUpdate,
 };
 use crate::model::{Standing, Task, TaskId, Trust, Uav, UavId};
 use crate::scenario::Scenario;
@@ -36,15 +36,17 @@ pub fn run(
     run_until_stopped(scenario, rounds, methods, || false)
 }
 
-/// [`run`] that asks `stop` before every round and, once it says true, returns the rounds played
-/// so far, each complete (`covey rounds` on SIGINT/SIGTERM; see
+/// [`run`] that asks `stop` before every round and inside each round's negotiation (before every
+/// merge-and-split move and request round, so a round over 100 000 UAVs stops within about a
+/// second) and, once it says true, returns the rounds played so far, each complete: a round
+/// stopped midway is dropped whole (`covey rounds` on SIGINT/SIGTERM; see
 /// [`RoundsResult::rounds_played`]). The methods run one after another, so a later method may
 /// have played fewer rounds, or none.
 pub fn run_until_stopped(
     scenario: &Scenario,
     rounds: u32,
     methods: &[Method],
-    stop: impl Fn() -> bool,
+    stop: impl Fn() -> bool + Sync,
 ) -> Result<RoundsResult, GameError> {
     let mut out = RoundsResult::default();
     for &method in methods {
@@ -76,7 +78,17 @@ pub fn run_until_stopped(
             if stop() {
                 break;
             }
-            let played = play_round(scenario, round, method, &mut standings)?;
+            let played = match play(
+                scenario,
+                round,
+                method,
+                &[],
+                &mut standings,
+                Some(StopCheck(&stop)),
+            ) {
+                Err(GameError::Stopped) => break,
+                played => played?,
+            };
             out.coalitions.extend(played.coalitions);
             push_credits(&mut out, round, &standings);
         }
@@ -149,11 +161,25 @@ pub fn play_round_declining(
     declines: &[(TaskId, UavId)],
     standings: &mut BTreeMap<UavId, Standing>,
 ) -> Result<PlayedRound, GameError> {
+    play(scenario, round, method, declines, standings, None)
+}
+
+/// The body of [`play_round_declining`], asking `stop` inside the negotiation; `standings` are
+/// untouched when it stops ([`GameError::Stopped`]).
+fn play(
+    scenario: &Scenario,
+    round: u32,
+    method: Method,
+    declines: &[(TaskId, UavId)],
+    standings: &mut BTreeMap<UavId, Standing>,
+    stop: Option<StopCheck<'_>>,
+) -> Result<PlayedRound, GameError> {
     let uavs = scenario.uavs_for_round(round, standings);
     let tasks = scenario.tasks_for_round(round, &uavs);
     let channels = Channels::drawn(scenario.seed, round);
     let problem = Problem {
         declines,
+        stop,
         ..problem_of(scenario, &uavs, &tasks, &channels)
     };
     let formation = form_coalitions(&problem, method)?;
@@ -241,5 +267,6 @@ pub(crate) fn problem_of<'a>(
         channels,
         busy: &[],
         declines: &[],
+        stop: None,
     }
 }
