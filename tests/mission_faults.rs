@@ -1,6 +1,7 @@
 //! Faults the mission survives: a UAV disabled mid-flight makes its coalition re-form
 //! without it; a controller gain that overflows the thrust to NaN, and a UAV outside the field,
-//! are reported as events and the run goes on to finish its tasks.
+//! are reported as events and the run goes on to finish its tasks; a body whose state goes
+//! non-finite stops the run with an error.
 
 mod common;
 
@@ -148,4 +149,41 @@ fn a_uav_outside_the_field_is_reported_and_flies_back() {
     assert!(ev
         .iter()
         .any(|e| matches!(e, MissionEvent::Execution { task: 1, .. })));
+}
+
+/// A body whose state goes non-finite in the physics (a mass of 1e-40 kg, past the checker)
+/// stops the mission with an error that names the UAV and the time, rather than flying on with a
+/// fleet that cannot move (issue 28, case 7); the fault is in the log first.
+#[test]
+fn a_body_that_goes_non_finite_stops_the_mission_with_an_error() {
+    let mut s = build(six());
+    for u in &mut s.fleet {
+        u.mass_kg = 1e-40;
+        if let covey::physics::BodyModel::Point { mass_kg, .. } = &mut u.body {
+            *mass_kg = 1e-40;
+        }
+    }
+    let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
+    let e = m.run(None, |_| {}).unwrap_err();
+    assert!(
+        matches!(e, covey::mission::MissionError::NonFinite { uav: 1, .. }),
+        "{e}"
+    );
+    let text = e.to_string();
+    assert!(
+        text.contains("UAV 1") && text.contains("non-finite"),
+        "{text}"
+    );
+    assert!(kinds(&m).iter().any(|e| matches!(
+        e,
+        MissionEvent::Fault {
+            uav: 1,
+            fault: Fault::Quarantined
+        }
+    )));
+    assert!(
+        m.time_s() < 0.1,
+        "it stopped at once, at t = {}",
+        m.time_s()
+    );
 }

@@ -90,6 +90,19 @@ pub enum MissionError {
         #[source]
         source: CommsError,
     },
+    /// A UAV's body state went non-finite in the physics (Rapier quarantined it): the run stops
+    /// with everything up to then, rather than fly on with a fleet that cannot move (issue 28).
+    #[error(
+        "at t = {t_s:.3} s, UAV {uav}'s body state went non-finite and Rapier quarantined it: \
+         a mass, inertia or gain far outside real airframes (the README's limits table) or a \
+         solver blow-up; the run stops here"
+    )]
+    NonFinite {
+        /// Sim time.
+        t_s: f64,
+        /// The first such UAV.
+        uav: UavId,
+    },
 }
 
 /// How to run a mission.
@@ -445,8 +458,19 @@ impl Mission {
         let after_controls = clock.map(|_| std::time::Instant::now());
         self.world.step();
         let after_physics = clock.map(|_| std::time::Instant::now());
+        let mut lost = None;
         for incident in self.incidents() {
+            if let watch::Incident::Fault {
+                uav,
+                fault: Fault::Quarantined,
+            } = incident
+            {
+                lost = lost.or(Some(self.uavs[uav].uav.id));
+            }
             self.apply_incident(t, incident);
+        }
+        if let Some(uav) = lost {
+            return Err(MissionError::NonFinite { t_s: t, uav });
         }
         for detection in self.detections() {
             self.start_task(t, detection);
