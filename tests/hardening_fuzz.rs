@@ -3,8 +3,8 @@
 //!
 //! Each case takes one seed input, replaces some of its numbers with hostile values (huge, tiny,
 //! negative, subnormal, integers past `u32`), deletes or repeats lines, and runs the command that
-//! reads it: `scenario check` and a one-second `run` for scenarios, `solve` and `beamform` for
-//! JSON. Every run must hold:
+//! reads it: `scenario check`, a one-second `run` and two operation rounds for scenarios,
+//! `solve` and `beamform` for JSON. Every run must hold:
 //!
 //! - exit 0, or exit 2 with a message that names the file and says where (line, column or field);
 //!   the one exit 1 allowed is the paper's SOCP bisection stopping on a badly scaled input
@@ -12,7 +12,8 @@
 //! - no panic (exit 101, "panicked");
 //! - bounded memory: the child runs under `ulimit -v` (an address-space cap, 4 GiB), so a
 //!   blow-up is an allocation failure the test sees, not a machine brought down;
-//! - no hang: each child runs under `timeout` (60 s);
+//! - no hang: each child runs under `timeout -k 5 60`: SIGTERM at 60 s, which covey must honour
+//!   (issue 28: it writes what it has and exits 143), and SIGKILL 5 s later if it does not;
 //! - finite outputs: a successful `solve` or `beamform` prints JSON without a `null` (what
 //!   serde_json writes for a non-finite float).
 //!
@@ -152,7 +153,7 @@ fn apply(text: &str, m: &Mutation) -> String {
 fn covey(args: &[&str]) -> (i32, String, String) {
     let out = Command::new("sh")
         .arg("-c")
-        .arg("ulimit -v 4194304; exec timeout 60 \"$0\" \"$@\"")
+        .arg("ulimit -v 4194304; exec timeout -k 5 60 \"$0\" \"$@\"")
         .arg(env!("CARGO_BIN_EXE_covey"))
         .args(args)
         .env("RAYON_NUM_THREADS", "2")
@@ -180,6 +181,11 @@ fn judge(
     }
     let context = || format!("{what} on\n---\n{input}\n---\nexit {code}\nstderr: {stderr}");
     prop_assert!(code != 124, "hung (timeout): {}", context());
+    prop_assert!(
+        code != 137 && code != -1,
+        "ignored SIGTERM (killed 5 s after the timeout): {}",
+        context()
+    );
     prop_assert!(
         !stderr.contains("panicked") && code != 101,
         "panicked: {}",
@@ -254,6 +260,14 @@ fn check_one(seed: usize, muts: &[Mutation]) -> Result<(), TestCaseError> {
                     p,
                     &text,
                     covey(&["run", p, "--until", "1", "--out", o]),
+                )?;
+                let out = dir.path().join("rounds");
+                let o = out.to_str().expect("utf-8");
+                judge(
+                    "rounds --rounds 2",
+                    p,
+                    &text,
+                    covey(&["rounds", p, "--rounds", "2", "--quiet", "--out", o]),
                 )?;
             }
         }
