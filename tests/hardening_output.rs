@@ -225,6 +225,16 @@ fn sigint_stops_rounds_with_every_played_round_written() {
         .parse()
         .unwrap();
     assert_eq!(last, played);
+    // run.json says the run was stopped, and how far each method got.
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("run.json")).unwrap()).unwrap();
+    let said = record["interrupted"]
+        .as_str()
+        .expect("run.json marks the run interrupted");
+    assert!(
+        said.contains(&format!("merge-split {played} of 4000000")),
+        "{said}"
+    );
 }
 
 /// `covey ARGS` under a file size limit of a few hundred bytes (writes past it fail with EFBIG,

@@ -86,6 +86,11 @@ pub struct RunRecord {
     pub study_sha256: Option<String>,
     /// The command line, program name first.
     pub argv: Vec<String>,
+    /// Set when a signal stopped the command before it finished (`covey rounds`: which signal
+    /// and how many rounds each method played, each complete); absent for a complete run.
+    /// A mission says so in `summary.json`'s `"ended": "interrupted"`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub interrupted: Option<String>,
 }
 
 /// Why a `run.json` could not be used.
@@ -184,6 +189,7 @@ impl RunRecord {
             invocation,
             study_sha256: None,
             argv,
+            interrupted: None,
         }
     }
 
@@ -205,6 +211,7 @@ impl RunRecord {
             study_sha256: Some(sha256_json(&study)),
             invocation: Invocation::Study { study },
             argv,
+            interrupted: None,
         }
     }
 

@@ -47,7 +47,7 @@ pub fn run(a: RoundsArgs) -> anyhow::Result<()> {
 pub fn play(s: &Scenario, a: RoundsPlan) -> anyhow::Result<()> {
     let mut methods = vec![a.method];
     methods.extend(a.compare.filter(|c| *c != a.method));
-    let record = RunRecord::new(
+    let mut record = RunRecord::new(
         s,
         a.method,
         Invocation::Rounds {
@@ -63,12 +63,19 @@ pub fn play(s: &Scenario, a: RoundsPlan) -> anyhow::Result<()> {
             outln!("{}", rounds::format_table(r, &s.resources))?;
         }
     }
-    result.write(&a.out, &record)?;
     let played = methods
         .iter()
         .map(|&m| result.rounds_played(m))
         .min()
         .unwrap_or(0);
+    if played < a.rounds {
+        let per: Vec<String> = methods
+            .iter()
+            .map(|&m| format!("{m} {} of {}", result.rounds_played(m), a.rounds))
+            .collect();
+        record.interrupted = Some(format!("rounds played, each complete: {}", per.join(", ")));
+    }
+    result.write(&a.out, &record)?;
     out!("{}", result.summary_text(s, played, &methods))?;
     outln!("wrote {}", written(&a.out, ROUNDS_FILES, false))?;
     if played < a.rounds {
