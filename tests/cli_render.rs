@@ -155,3 +155,15 @@ fn mission_frames_are_simulated_time() {
     let n = every_2s(&dir.path().join("seq"), &["--until", "4"]).len();
     assert_eq!(n, 3, "frames at t = 0, 2 and 4 s of the mission");
 }
+
+/// `--trust off` is recorded as run: `run.json`'s scenario says `"trust": "off"` (issue 29: it
+/// used to record the scenario's own mode).
+#[test]
+fn render_records_the_trust_it_ran_with() {
+    let tmp = tempfile::tempdir().unwrap();
+    let seq = tmp.path().join("seq");
+    every_2s(&seq, &["--trust", "off", "--until", "2"]);
+    let record: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(seq.join("run.json")).unwrap()).unwrap();
+    assert_eq!(record["scenario"]["game"]["trust"], "off", "{record}");
+}

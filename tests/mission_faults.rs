@@ -187,3 +187,19 @@ fn a_body_that_goes_non_finite_stops_the_mission_with_an_error() {
         m.time_s()
     );
 }
+
+/// `Mission::run` checks the end time it is given: a NaN, an infinity or a negative time is an
+/// error, not a run that never ends by duration (issue 29: validation in the callee).
+#[test]
+fn a_run_to_a_time_that_is_not_a_number_is_an_error() {
+    for bad in [f64::NAN, f64::INFINITY, -1.0] {
+        let s = build(six());
+        let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
+        let e = m.run(Some(bad), |_| {}).unwrap_err();
+        assert!(
+            matches!(e, covey::mission::MissionError::BadUntil { .. }),
+            "{bad}: {e}"
+        );
+        assert_eq!(m.time_s(), 0.0, "nothing ran");
+    }
+}

@@ -103,6 +103,13 @@ pub enum MissionError {
         /// The first such UAV.
         uav: UavId,
     },
+    /// The time a run was asked to end at is not a finite number ≥ 0 (a NaN would never end it
+    /// by duration).
+    #[error("the run's end time must be a finite number of seconds ≥ 0, not {until_s}")]
+    BadUntil {
+        /// What was asked.
+        until_s: f64,
+    },
 }
 
 /// How to run a mission.
@@ -399,6 +406,9 @@ impl Mission {
         stop: impl Fn() -> bool + Sync,
         mut progress: impl FnMut(&Mission),
     ) -> Result<(), MissionError> {
+        if let Some(u) = until_s.filter(|u| !(u.is_finite() && *u >= 0.0)) {
+            return Err(MissionError::BadUntil { until_s: u });
+        }
         let end = until_s.unwrap_or(self.scenario.mission.duration_s);
         let dt = self.scenario.physics.dt_s;
         let per_second = (1.0 / dt).round().max(1.0) as u64;

@@ -26,7 +26,10 @@ pub(crate) fn source(
         s = s.with_seed(seed);
     }
     if let Some(trust) = a.trust {
-        s.game.trust = trust;
+        // Through the file, so that `run.json` records the trust that ran (issue 29).
+        s = s
+            .edited(|f| f.game.trust = trust)
+            .map_err(|e| BadInput(e.to_string()))?;
     }
     match a.mode {
         SourceMode::Mission => {
