@@ -24,6 +24,7 @@ mod negotiation;
 mod pruning;
 mod relay_snr;
 mod settings;
+mod settle;
 mod trust;
 mod value;
 
@@ -49,6 +50,7 @@ pub use negotiation::{
 };
 pub use pruning::Scan;
 pub use settings::{CreditOnShortfall, GameSettings, TrustMode};
+pub use settle::{settle, Settled};
 pub use trust::{caused_shortfall, delivered_share, update_trust, TrustUpdate};
 pub use value::{gamma, gamma_1, Candidate, TaskContext, Terms, Value};
 

@@ -11,10 +11,10 @@ use super::{
 };
 use crate::comms;
 use crate::game::{
-    coverage_table, execute, explain, form_coalitions_by, update_credits, update_trust, Attempt,
-    Channels, Coalition, CoverageRow, Explanation, NegotiationEvent, Problem,
+    coverage_table, execute, explain, form_coalitions_by, settle, Attempt, Channels, Coalition,
+    CoverageRow, Explanation, NegotiationEvent, Problem, Settled,
 };
-use crate::model::{Task, TaskId, Trust, Uav, UavId};
+use crate::model::{Standing, Task, TaskId, Trust, Uav, UavId};
 use glam::DVec3;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -438,18 +438,32 @@ impl Mission {
                     .collect(),
             },
         );
-        let mut credits = self.credits();
-        let updates = update_credits(
-            &mut credits,
+        let mut standings: BTreeMap<UavId, Standing> = self
+            .uavs
+            .iter()
+            .map(|u| {
+                let s = Standing {
+                    credit: u.uav.credit,
+                    trust: u.uav.trust,
+                };
+                (u.uav.id, s)
+            })
+            .collect();
+        let Settled {
+            credits: updates,
+            trust: changes,
+        } = settle(
+            &mut standings,
             std::slice::from_ref(&outcome),
             &[&game_task],
             &scenario.resources,
             &scenario.game,
         );
+        for u in &mut self.uavs {
+            let s = standings[&u.uav.id];
+            (u.uav.credit, u.uav.trust) = (s.credit, s.trust);
+        }
         if !updates.is_empty() {
-            for u in &mut self.uavs {
-                u.uav.credit = credits[&u.uav.id];
-            }
             self.log.push(
                 t,
                 MissionEvent::CreditUpdate {
@@ -461,21 +475,6 @@ impl Mission {
                         .collect(),
                 },
             );
-        }
-        // Only members gain evidence: their entries are all `update_trust` needs.
-        let mut trust: BTreeMap<UavId, Trust> = member_index
-            .iter()
-            .map(|&i| (self.uavs[i].uav.id, self.uavs[i].uav.trust))
-            .collect();
-        let changes = update_trust(
-            &mut trust,
-            std::slice::from_ref(&outcome),
-            &scenario.resources,
-            scenario.game.trust_forgetting,
-        );
-        for &i in &member_index {
-            let u = &mut self.uavs[i].uav;
-            u.trust = trust[&u.id];
         }
         if !changes.is_empty() {
             self.log.push(

@@ -19,9 +19,8 @@ pub use result::{
 pub use scenes::RoundScenes;
 
 use crate::game::{
-    coverage_table, execute, explain_parts, form_coalitions, update_credits, update_trust, Attempt,
-    Channels, Coalition, Explanation, GameError, Method, Move, NegotiationEvent, Problem,
-    StopCheck, TrustUpdate,
+    coverage_table, execute, explain_parts, form_coalitions, settle, Attempt, Channels, Coalition,
+    Explanation, GameError, Method, Move, NegotiationEvent, Problem, StopCheck, TrustUpdate,
 };
 use crate::model::{Standing, Task, TaskId, Trust, Uav, UavId};
 use crate::scenario::Scenario;
@@ -219,25 +218,14 @@ fn play(
         });
     }
     let task_refs: Vec<&Task> = tasks.iter().collect();
-    let mut credits: BTreeMap<UavId, f64> = standings.iter().map(|(&u, s)| (u, s.credit)).collect();
-    let mut trust: BTreeMap<UavId, Trust> = standings.iter().map(|(&u, s)| (u, s.trust)).collect();
-    update_credits(
-        &mut credits,
+    let trust_changes = settle(
+        standings,
         &outcomes,
         &task_refs,
         &scenario.resources,
         &scenario.game,
-    );
-    let trust_changes = update_trust(
-        &mut trust,
-        &outcomes,
-        &scenario.resources,
-        scenario.game.trust_forgetting,
-    );
-    for (u, s) in standings.iter_mut() {
-        s.credit = credits[u];
-        s.trust = trust[u];
-    }
+    )
+    .trust;
     Ok(PlayedRound {
         uavs,
         tasks,
