@@ -1,7 +1,9 @@
-//! Build script: records the git commit covey is built from as `COVEY_GIT_COMMIT` (read by
+//! Build script: records the git commit covey is compiled at as `COVEY_GIT_COMMIT` (read by
 //! `covey::scenario::provenance::GIT_COMMIT` for `run.json`), when built from a checkout with git
-//! on the path; otherwise the variable is absent. It reruns only when `HEAD` or the branch it
-//! points at moves, so an ordinary rebuild runs no git at all.
+//! on the path; otherwise the variable is absent. It reruns only when a file the build reads
+//! changes (the sources, the scenarios, shaders and assets it embeds, `Cargo.*`), not when a
+//! commit moves `HEAD`: a commit that changes none of them recompiles nothing (issue 29), and
+//! `git_commit` names the commit the binary was compiled at.
 
 use std::path::Path;
 use std::process::Command;
@@ -16,6 +18,9 @@ fn git(args: &[&str]) -> Option<String> {
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
+    for read in ["src", "scenarios", "shaders", "assets", "Cargo.toml", "Cargo.lock"] {
+        println!("cargo:rerun-if-changed={read}");
+    }
     // `.git` is a folder in a clone and a file in a worktree; absent in a packaged crate.
     if !Path::new(".git").exists() {
         return;
@@ -24,16 +29,4 @@ fn main() {
         return;
     };
     println!("cargo:rustc-env=COVEY_GIT_COMMIT={commit}");
-    let mut watch = vec!["HEAD".to_string()];
-    if let Some(branch) = git(&["symbolic-ref", "-q", "HEAD"]) {
-        watch.push(branch);
-    }
-    watch.push("packed-refs".into());
-    for name in watch {
-        if let Some(path) = git(&["rev-parse", "--git-path", &name]) {
-            if Path::new(&path).exists() {
-                println!("cargo:rerun-if-changed={path}");
-            }
-        }
-    }
 }
