@@ -18,7 +18,14 @@ fn git(args: &[&str]) -> Option<String> {
 
 fn main() {
     println!("cargo:rerun-if-changed=build.rs");
-    for read in ["src", "scenarios", "shaders", "assets", "Cargo.toml", "Cargo.lock"] {
+    for read in [
+        "src",
+        "scenarios",
+        "shaders",
+        "assets",
+        "Cargo.toml",
+        "Cargo.lock",
+    ] {
         println!("cargo:rerun-if-changed={read}");
     }
     // `.git` is a folder in a clone and a file in a worktree; absent in a packaged crate.

@@ -78,6 +78,47 @@ pub enum ScenarioAction {
     List,
 }
 
+/// The overrides of a scenario's game that every command flying or playing one takes, declared
+/// once (issue 29) and resolved once ([`GameFlags::apply`]).
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct GameFlags {
+    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive
+    /// [default: the scenario's game.method, merge-split unless it says otherwise].
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub method: Option<Method>,
+    /// Override the scenario's seed.
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Override game.trust: off (the paper), filter (MODEL.md §7b) or expect (§7c: filter, and
+    /// plan with expected delivery; the default).
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub trust: Option<TrustMode>,
+}
+
+impl GameFlags {
+    /// `s` with the seed and trust overrides applied, through the scenario file (so `run.json`
+    /// records them).
+    pub fn apply(
+        &self,
+        mut s: covey::scenario::Scenario,
+    ) -> Result<covey::scenario::Scenario, crate::BadInput> {
+        if let Some(seed) = self.seed {
+            s = s.with_seed(seed);
+        }
+        if let Some(trust) = self.trust {
+            s = s
+                .edited(|f| f.game.trust = trust)
+                .map_err(|e| crate::BadInput(e.to_string()))?;
+        }
+        Ok(s)
+    }
+
+    /// The formation method: the flag's, else the scenario's `game.method`.
+    pub fn method(&self, s: &covey::scenario::Scenario) -> Method {
+        self.method.unwrap_or(s.game.method)
+    }
+}
+
 /// `covey rounds`.
 #[derive(clap::Args)]
 pub struct RoundsArgs {
@@ -87,19 +128,11 @@ pub struct RoundsArgs {
     /// Number of operation rounds.
     #[arg(long, default_value_t = 30)]
     pub rounds: u32,
-    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive
-    /// [default: the scenario's game.method, merge-split unless it says otherwise].
-    #[arg(long, value_enum, hide_possible_values = true)]
-    pub method: Option<Method>,
+    #[command(flatten)]
+    pub game: GameFlags,
     /// Also run this method on the same draws.
     #[arg(long, value_enum, hide_possible_values = true)]
     pub compare: Option<Method>,
-    /// Override the scenario's seed.
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Override game.trust: off (the paper) or filter (MODEL.md §7b).
-    #[arg(long, value_enum, hide_possible_values = true)]
-    pub trust: Option<TrustMode>,
     /// Output folder for rounds.csv, members.csv, credits.csv and run.json (default:
     /// out/<scenario name>/rounds).
     #[arg(long, value_parser = out_folder)]
@@ -150,16 +183,8 @@ pub struct RunArgs {
     /// (on for fleets of at most 100 UAVs).
     #[arg(long, value_enum, default_value = "auto", hide_possible_values = true)]
     pub trajectories: Switch,
-    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive
-    /// [default: the scenario's game.method, merge-split unless it says otherwise].
-    #[arg(long, value_enum, hide_possible_values = true)]
-    pub method: Option<Method>,
-    /// Override the scenario's seed.
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Override game.trust: off (the paper) or filter (MODEL.md §7b).
-    #[arg(long, value_enum, hide_possible_values = true)]
-    pub trust: Option<TrustMode>,
+    #[command(flatten)]
+    pub game: GameFlags,
     /// Override mission.approach: direct or slots.
     #[arg(long, value_enum, hide_possible_values = true)]
     pub approach: Option<Approach>,
@@ -241,19 +266,11 @@ pub struct SourceArgs {
     /// scenario's mission.duration_s).
     #[arg(long)]
     pub until: Option<f64>,
-    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive
-    /// [default: the scenario's game.method, merge-split unless it says otherwise].
-    #[arg(long, value_enum, hide_possible_values = true)]
-    pub method: Option<Method>,
+    #[command(flatten)]
+    pub game: GameFlags,
     /// Operation rounds to play (rounds mode; default: enough for `--at`, else 30).
     #[arg(long)]
     pub rounds: Option<u32>,
-    /// Override the scenario's seed.
-    #[arg(long)]
-    pub seed: Option<u64>,
-    /// Override game.trust: off (the paper) or filter (MODEL.md §7b).
-    #[arg(long, value_enum, hide_possible_values = true)]
-    pub trust: Option<TrustMode>,
     /// Camera: `orbit`, `orbit:DEGREES`, `top` or `follow:K` (coalition of task K).
     #[arg(long, default_value = "orbit")]
     pub camera: covey::render::CameraPreset,

@@ -22,15 +22,7 @@ pub(crate) fn source(
             BadInput("a scenario is required (a file, or `paper` for the embedded one)".into())
         })?)?,
     };
-    if let Some(seed) = a.seed {
-        s = s.with_seed(seed);
-    }
-    if let Some(trust) = a.trust {
-        // Through the file, so that `run.json` records the trust that ran (issue 29).
-        s = s
-            .edited(|f| f.game.trust = trust)
-            .map_err(|e| BadInput(e.to_string()))?;
-    }
+    s = a.game.apply(s)?;
     match a.mode {
         SourceMode::Mission => {
             if a.negotiation_steps {
@@ -59,7 +51,7 @@ pub(crate) fn source(
                 }
             }
             let options = covey::mission::RunOptions {
-                method: a.method.unwrap_or(s.game.method),
+                method: a.game.method(&s),
                 threads: 1,
             };
             let src = covey::mission::MissionScenes::new(&s, options, a.frame_s, until);
@@ -78,7 +70,7 @@ pub(crate) fn source(
                 ))
                 .into());
             }
-            let method = a.method.unwrap_or(s.game.method);
+            let method = a.game.method(&s);
             let mut src = covey::rounds::RoundScenes::new(s.clone(), method, rounds);
             if a.negotiation_steps {
                 src = src.with_negotiation_steps();

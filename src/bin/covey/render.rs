@@ -113,7 +113,7 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
         }
         let record = RunRecord::new(
             &scenario,
-            a.source.method.unwrap_or(scenario.game.method),
+            a.source.game.method(&scenario),
             Invocation::Render {
                 every_s: a.every.unwrap_or(0.0),
                 frames: count,

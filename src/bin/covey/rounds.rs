@@ -21,21 +21,13 @@ pub struct RoundsPlan {
 
 /// `covey rounds`.
 pub fn run(a: RoundsArgs) -> anyhow::Result<()> {
-    let mut s = load_scenario(&a.scenario)?;
-    if let Some(seed) = a.seed {
-        s = s.with_seed(seed);
-    }
-    if let Some(trust) = a.trust {
-        s = s
-            .edited(|f| f.game.trust = trust)
-            .map_err(|e| crate::BadInput(e.to_string()))?;
-    }
+    let s = a.game.apply(load_scenario(&a.scenario)?)?;
     let out = a.out.unwrap_or_else(|| default_out(&s, "rounds"));
     play(
         &s,
         RoundsPlan {
             rounds: a.rounds,
-            method: a.method.unwrap_or(s.game.method),
+            method: a.game.method(&s),
             compare: a.compare,
             out,
             quiet: a.quiet,

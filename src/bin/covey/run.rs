@@ -61,12 +61,8 @@ fn trajectories(s: &Scenario, switch: Switch) -> bool {
 
 /// `covey run`.
 pub fn run(a: RunArgs) -> anyhow::Result<()> {
-    let mut s = load_scenario(&a.scenario)?;
-    if let Some(seed) = a.seed {
-        s = s.with_seed(seed);
-    }
-    if a.trust.is_some()
-        || a.approach.is_some()
+    let mut s = a.game.apply(load_scenario(&a.scenario)?)?;
+    if a.approach.is_some()
         || a.collisions.is_some()
         || a.model.is_some()
         || a.airframe.is_some()
@@ -74,9 +70,6 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
     {
         s = s
             .edited(|f| {
-                if let Some(trust) = a.trust {
-                    f.game.trust = trust;
-                }
                 if let Some(approach) = a.approach {
                     f.mission.approach = approach;
                 }
@@ -103,7 +96,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             until: a.until,
             out,
             options: RunOptions {
-                method: a.method.unwrap_or(s.game.method),
+                method: a.game.method(&s),
                 threads: a.threads,
             },
             trajectories,
