@@ -50,13 +50,7 @@ pub fn run_mission<'py>(
         s = s.with_seed(seed);
     }
     if let Some(u) = until {
-        if !(u.is_finite() && u > 0.0) {
-            return Err(bad_argument(
-                "until",
-                format!("expected seconds > 0, got {u}"),
-            ));
-        }
-        covey::scenario::limits::check_run_length(u, s.physics.dt_s)
+        covey::scenario::limits::check_until(u, s.physics.dt_s)
             .map_err(|e| bad_argument("until", e))?;
     }
     covey::scenario::limits::check_threads(threads).map_err(|e| bad_argument("threads", e))?;

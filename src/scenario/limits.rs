@@ -98,6 +98,16 @@ pub fn check_frame_count(every_s: f64, span_s: f64, span: &str) -> Result<(), St
     Ok(())
 }
 
+/// The one rule for a run's end time given outside the file (`--until`, Python's `until=`): a
+/// finite number of seconds > 0 whose physics steps are within [`MAX_PHYSICS_STEPS`]; the
+/// message says which part fails (issue 29: one rule, one message, whoever asks).
+pub fn check_until(until_s: f64, dt_s: f64) -> Result<(), String> {
+    if !(until_s.is_finite() && until_s > 0.0) {
+        return Err(format!("expected seconds > 0, got {until_s}"));
+    }
+    check_run_length(until_s, dt_s)
+}
+
 /// A run of `until_s` seconds at `dt_s` is within [`MAX_PHYSICS_STEPS`]; the message says why
 /// not (for `--until`, which the file does not hold).
 pub fn check_run_length(until_s: f64, dt_s: f64) -> Result<(), String> {

@@ -38,10 +38,7 @@ pub(crate) fn source(
                 );
             }
             if let Some(u) = a.until {
-                if !(u.is_finite() && u > 0.0) {
-                    return Err(BadInput(format!("--until must be > 0 seconds, not {u}")).into());
-                }
-                covey::scenario::limits::check_run_length(u, s.physics.dt_s)
+                covey::scenario::limits::check_until(u, s.physics.dt_s)
                     .map_err(|e| BadInput(format!("--until: {e}")))?;
             }
             let until = a.until.or(min_time_s).unwrap_or(s.mission.duration_s);

@@ -109,10 +109,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
 /// Flies `s` as `a` asks and writes its folder (or times it, `--bench`).
 pub fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
     if let Some(u) = a.until {
-        if !(u.is_finite() && u > 0.0) {
-            return Err(BadInput(format!("--until: expected seconds > 0, got {u}")).into());
-        }
-        covey::scenario::limits::check_run_length(u, s.physics.dt_s)
+        covey::scenario::limits::check_until(u, s.physics.dt_s)
             .map_err(|e| BadInput(format!("--until: {e}")))?;
     }
     crate::check_threads(a.options.threads)?;
