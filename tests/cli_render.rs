@@ -66,7 +66,10 @@ fn bad_input_exits_2_with_a_clear_message() {
             ],
             "beyond --rounds",
         ),
-        (vec!["render", "paper", "--until=-1"], "--until: expected seconds > 0"),
+        (
+            vec!["render", "paper", "--until=-1"],
+            "--until: expected seconds > 0",
+        ),
         (
             vec!["render", "paper", "--at", "50", "--until", "10"],
             "beyond --until 10",

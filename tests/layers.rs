@@ -161,3 +161,67 @@ fn the_checker_sees_an_upward_import() {
         vec![(1, "game".to_string()), (2, "model".to_string())]
     );
 }
+
+/// External crates confined to some layers: (crate, the library modules that may name it). clap
+/// may appear in the library only behind the `cli` feature (`cfg_attr(feature = "cli", …)`).
+const CONFINED: &[(&str, &[&str])] = &[
+    ("wgpu", &["render", "window"]),
+    ("egui", &["render", "window"]),
+    ("egui_wgpu", &["render"]),
+    ("winit", &["window"]),
+    ("egui_winit", &["window"]),
+    ("clap", &[]),
+];
+
+/// The confined crates a line of code names (`krate::` or `use krate`), comments left out.
+fn confined_in(line: &str) -> Vec<&'static str> {
+    let code = line.split("//").next().unwrap_or("");
+    if code.contains("cfg_attr(feature = \"cli\"") {
+        return Vec::new();
+    }
+    let word = |i: usize| {
+        i == 0 || !code.as_bytes()[i - 1].is_ascii_alphanumeric() && code.as_bytes()[i - 1] != b'_'
+    };
+    CONFINED
+        .iter()
+        .map(|(k, _)| *k)
+        .filter(|k| {
+            let path = format!("{k}::");
+            let used = format!("use {k}");
+            code.match_indices(&path).any(|(i, _)| word(i)) || code.trim_start().starts_with(&used)
+        })
+        .collect()
+}
+
+#[test]
+fn confined_crates_stay_in_their_layers() {
+    let mut files = Vec::new();
+    rust_files(&src(), &mut files);
+    let mut wrong = Vec::new();
+    for f in &files {
+        let Some(module) = module_of(f) else { continue };
+        let text = std::fs::read_to_string(f).expect("reading a source file");
+        for (n, line) in text.lines().enumerate() {
+            for k in confined_in(line) {
+                let allowed = CONFINED.iter().find(|c| c.0 == k).map_or(&[][..], |c| c.1);
+                if !allowed.contains(&module.as_str()) {
+                    wrong.push(format!("{}:{}: `{module}` names `{k}`", f.display(), n + 1));
+                }
+            }
+        }
+    }
+    assert!(
+        wrong.is_empty(),
+        "crates outside their layers:\n{}",
+        wrong.join("\n")
+    );
+}
+
+#[test]
+fn the_checker_sees_a_confined_crate() {
+    assert_eq!(confined_in("#[derive(clap::ValueEnum)]"), ["clap"]);
+    assert!(confined_in("#[cfg_attr(feature = \"cli\", derive(clap::ValueEnum))]").is_empty());
+    assert_eq!(confined_in("let d = wgpu::Device::new();"), ["wgpu"]);
+    assert!(confined_in("// wgpu::Device in a comment").is_empty());
+    assert!(confined_in("let my_wgpu::x = 1;").is_empty());
+}

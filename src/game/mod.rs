@@ -60,28 +60,27 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
 /// How a leader picks its coalition from its bidders (MODEL.md §4).
-#[derive(
-    Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize, clap::ValueEnum,
-)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// The paper's merge-and-split with the leader fixed.
     #[default]
-    #[value(name = "merge-split")]
+    #[cfg_attr(feature = "cli", value(name = "merge-split"))]
     MergeSplit,
     /// Merge-and-split that does not stop short of covering: merge-split's result improved by
     /// exchanges of up to two members for two bidders, and greedy coverage repairs where it is
     /// still infeasible, each followed by merge-and-split (docs/formation.md).
-    #[value(name = "merge-split-plus")]
+    #[cfg_attr(feature = "cli", value(name = "merge-split-plus"))]
     MergeSplitPlus,
     /// Nearest bidders first until the task is covered (the paper's Fig. 3 comparison).
-    #[value(name = "closest")]
+    #[cfg_attr(feature = "cli", value(name = "closest"))]
     Closest,
     /// `closest`, then drop members whose removal keeps coverage.
-    #[value(name = "closest-prune")]
+    #[cfg_attr(feature = "cli", value(name = "closest-prune"))]
     ClosestPrune,
     /// The best `v(S)` over every subset of bidders (at most [`EXHAUSTIVE_MAX_BIDDERS`]).
-    #[value(name = "exhaustive")]
+    #[cfg_attr(feature = "cli", value(name = "exhaustive"))]
     Exhaustive,
 }
 

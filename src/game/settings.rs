@@ -4,7 +4,8 @@ use crate::model::{SettingError, Trust};
 use serde::{Deserialize, Serialize};
 
 /// What a task that ends with a shortfall does to the credits (MODEL.md §7a).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum CreditOnShortfall {
     /// The paper: credits are updated only after a task is completed.
@@ -15,7 +16,8 @@ pub enum CreditOnShortfall {
 }
 
 /// How trust (MODEL.md §7b) is used.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum TrustMode {
     /// The paper: trust is computed and reported but not used.

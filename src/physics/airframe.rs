@@ -259,7 +259,7 @@ mod tests {
     #[test]
     fn shipped_airframes_pass_their_checks_and_round_trip() {
         use crate::physics::AirframeName;
-        for &name in <AirframeName as clap::ValueEnum>::value_variants() {
+        for name in AirframeName::ALL {
             let a = name.airframe();
             assert_eq!(a.check(9.81), Vec::new(), "{name:?}");
             let text = toml::to_string(&a).expect("serialises");

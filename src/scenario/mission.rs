@@ -19,67 +19,46 @@ pub enum SearchPattern {
 }
 
 /// Where coalition members fly to serve a target.
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    Default,
-    PartialEq,
-    Eq,
-    PartialOrd,
-    Ord,
-    Serialize,
-    Deserialize,
-    clap::ValueEnum,
-)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum Approach {
     /// Every member flies to the same service point above the target.
-    #[value(name = "direct")]
+    #[cfg_attr(feature = "cli", value(name = "direct"))]
     Direct,
     /// Members take distinct slots on a ring of `slot_radius_m` around the service point.
     #[default]
-    #[value(name = "slots")]
+    #[cfg_attr(feature = "cli", value(name = "slots"))]
     Slots,
 }
 
 /// What a UAV–UAV or UAV–ground contact does.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum CollisionPolicy {
     /// Counted; the UAVs fly on.
     #[default]
-    #[value(name = "count")]
+    #[cfg_attr(feature = "cli", value(name = "count"))]
     Count,
     /// Counted; a UAV in a collision drops out (its thrust stops) and its coalition re-forms
     /// without it.
-    #[value(name = "disable")]
+    #[cfg_attr(feature = "cli", value(name = "disable"))]
     Disable,
 }
 
 /// How a UAV's desired velocity is adjusted against its neighbours before the controller.
-#[derive(
-    Clone,
-    Copy,
-    Debug,
-    Default,
-    PartialEq,
-    Eq,
-    PartialOrd,
-    Ord,
-    Serialize,
-    Deserialize,
-    clap::ValueEnum,
-)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum Avoidance {
     /// Not at all: each UAV flies straight for its setpoint.
     #[default]
-    #[value(name = "none")]
+    #[cfg_attr(feature = "cli", value(name = "none"))]
     None,
     /// ORCA, optimal reciprocal collision avoidance (the `dodgy_3d` crate), against the
     /// `orca_max_neighbours` nearest UAVs within `orca_neighbour_radius_m`.
-    #[value(name = "orca")]
+    #[cfg_attr(feature = "cli", value(name = "orca"))]
     Orca,
 }
 
