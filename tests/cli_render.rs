@@ -82,7 +82,6 @@ fn bad_input_exits_2_with_a_clear_message() {
             vec!["render", "paper", "--mode", "sideways"],
             "invalid value",
         ),
-        (vec!["render", "--at", "1"], "scenario is required"),
         // Issue 13: no silent t = 1 s.
         (vec!["render", "paper"], "render needs --at SECS"),
         (vec!["render", "no/such/file.toml"], "cannot read"),
@@ -169,4 +168,23 @@ fn render_records_the_trust_it_ran_with() {
     let record: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(seq.join("run.json")).unwrap()).unwrap();
     assert_eq!(record["scenario"]["game"]["trust"], "off", "{record}");
+}
+
+/// Like `run` and `rounds`, `render` with no scenario renders the embedded paper scenario
+/// (issue 30).
+#[test]
+fn render_defaults_to_the_paper_scenario() {
+    let dir = tempfile::tempdir().unwrap();
+    let png = dir.path().join("t1.png");
+    let o = covey(&[
+        "render",
+        "--at",
+        "1",
+        "--size",
+        "64x36",
+        "--out",
+        png.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(png.is_file());
 }

@@ -392,3 +392,16 @@ fn scenario_list_names_every_built_in_scenario_and_each_runs_by_name() {
         text(&bad.stderr)
     );
 }
+
+/// A misspelt scenario name gets the closest one (issue 30), and `render` defaults to `paper`
+/// like `run` and `rounds`.
+#[test]
+fn a_misspelt_scenario_gets_the_closest_name() {
+    let o = covey(&["run", "papr", "--until", "1"]);
+    assert_eq!(o.status.code(), Some(2));
+    let err = text(&o.stderr);
+    assert!(
+        err.contains("cannot read") && err.contains("did you mean `paper`?"),
+        "{err}"
+    );
+}

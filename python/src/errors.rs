@@ -57,7 +57,7 @@ pub fn scenario_error(e: covey::scenario::ScenarioError) -> PyErr {
     Python::attach(|py| {
         let message = e.to_string();
         let (path, issues): (Option<String>, Vec<covey::scenario::Issue>) = match &e {
-            E::Read(r) => (Some(r.name().to_string()), Vec::new()),
+            E::Read(r) | E::NotFound { source: r, .. } => (Some(r.name().to_string()), Vec::new()),
             E::Invalid { file, issues } => (Some(file.clone()), issues.clone()),
         };
         let first = issues.first();

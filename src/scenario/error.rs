@@ -137,6 +137,14 @@ pub enum ScenarioError {
     /// The file could not be read (missing, unreadable, over the size cap, not UTF-8).
     #[error("{0}")]
     Read(#[from] crate::input::InputError),
+    /// The name is no built-in scenario and no file: the read error and the closest name.
+    #[error("{source}; {hint}")]
+    NotFound {
+        /// The read error.
+        source: crate::input::InputError,
+        /// "did you mean `paper`?", or the built-in names.
+        hint: String,
+    },
     /// The file is not valid TOML, or does not fit the scenario format, or fails validation.
     #[error("{}", render(file, issues))]
     Invalid {
@@ -151,7 +159,7 @@ impl ScenarioError {
     /// The problems, for tests and tools.
     pub fn issues(&self) -> &[Issue] {
         match self {
-            ScenarioError::Read(_) => &[],
+            ScenarioError::Read(_) | ScenarioError::NotFound { .. } => &[],
             ScenarioError::Invalid { issues, .. } => issues,
         }
     }

@@ -23,6 +23,7 @@ mod mission;
 mod problems;
 pub mod provenance;
 pub mod settings;
+mod suggest;
 mod validate;
 
 pub use crate::model::Field;
@@ -190,7 +191,17 @@ pub fn resolve(name: &str) -> Result<Scenario, ScenarioError> {
             }],
         });
     }
-    load(Path::new(name))
+    match load(Path::new(name)) {
+        Err(ScenarioError::Read(crate::input::InputError::Io { name: file, source }))
+            if source.kind() == std::io::ErrorKind::NotFound =>
+        {
+            Err(ScenarioError::NotFound {
+                hint: suggest::hint(name),
+                source: crate::input::InputError::Io { name: file, source },
+            })
+        }
+        other => other,
+    }
 }
 
 /// Reads and validates the scenario at `path`.

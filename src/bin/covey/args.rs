@@ -254,7 +254,8 @@ pub enum SourceMode {
 #[cfg(feature = "render")]
 #[derive(clap::Args, Debug)]
 pub struct SourceArgs {
-    /// Scenario file (`paper` for the embedded paper scenario).
+    /// Scenario: a file, or a built-in name (`paper`, the default, or a `demo:` scenario from
+    /// `covey scenario list`).
     pub scenario: Option<String>,
     /// Where the scenes come from.
     #[arg(long, value_enum, default_value = "mission")]

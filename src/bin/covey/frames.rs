@@ -18,9 +18,8 @@ pub(crate) fn source(
 ) -> anyhow::Result<(Box<dyn SceneSource>, Scenario)> {
     let mut s = match &a.preloaded {
         Some(s) => s.clone(),
-        None => load_scenario(a.scenario.as_deref().ok_or_else(|| {
-            BadInput("a scenario is required (a file, or `paper` for the embedded one)".into())
-        })?)?,
+        // Like `run` and `rounds`, the embedded paper scenario unless one is named (issue 30).
+        None => load_scenario(a.scenario.as_deref().unwrap_or("paper"))?,
     };
     s = a.game.apply(s)?;
     match a.mode {
