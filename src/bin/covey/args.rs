@@ -47,7 +47,7 @@ pub enum Command {
     },
     /// Solve one relay-beamforming problem given as JSON; the weights go to stdout as JSON.
     Beamform {
-        /// The problem.
+        /// The problem (`-` for stdin).
         file: PathBuf,
     },
     /// Render frames of a scenario to PNG offscreen (no display needed; Mesa lavapipe works).
@@ -62,7 +62,8 @@ pub enum Command {
     /// t = r seconds.
     #[cfg(feature = "window")]
     View(Box<ViewArgs>),
-    /// Turn many runs into tables and figures: the paper's §IV, collisions, optimality, scale.
+    /// Turn many runs into tables and figures: the paper's §IV, collisions, optimality, scale,
+    /// selfish UAVs against trust, and sweeps of any setting.
     #[command(subcommand)]
     Study(StudyCommand),
 }
@@ -122,7 +123,8 @@ impl GameFlags {
 /// `covey rounds`.
 #[derive(clap::Args)]
 pub struct RoundsArgs {
-    /// Scenario file (`paper`, the default, for the embedded paper scenario).
+    /// Scenario: a file, or a built-in name (`paper`, the default, or a `demo:` scenario from
+    /// `covey scenario list`).
     #[arg(default_value = "paper")]
     pub scenario: String,
     /// Number of operation rounds.
@@ -170,7 +172,8 @@ pub struct RerunArgs {
 /// `covey run`.
 #[derive(clap::Args)]
 pub struct RunArgs {
-    /// Scenario file (`paper`, the default, for the embedded paper scenario).
+    /// Scenario: a file, or a built-in name (`paper`, the default, or a `demo:` scenario from
+    /// `covey scenario list`).
     #[arg(default_value = "paper")]
     pub scenario: String,
     /// Stop at this sim time, seconds (default: the scenario's mission.duration_s).
