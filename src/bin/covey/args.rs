@@ -281,9 +281,10 @@ pub struct SourceArgs {
     /// Draw the sensing radii.
     #[arg(long)]
     pub sensing: bool,
-    /// Draw flight trails (default: on when frames are one continuous flight, off in rounds mode).
-    #[arg(long)]
-    pub trails: Option<bool>,
+    /// Draw flight trails: on, off, or auto (on when frames are one continuous flight, off in
+    /// rounds mode); the same spelling as `run --trajectories`.
+    #[arg(long, value_enum, default_value = "auto", hide_possible_values = true)]
+    pub trails: Switch,
     /// Leave out the labels.
     #[arg(long)]
     pub no_labels: bool,

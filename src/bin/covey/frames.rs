@@ -79,7 +79,11 @@ pub(crate) fn source(
 pub(crate) fn options(a: &SourceArgs, continuous: bool) -> DrawOptions {
     DrawOptions {
         sensing: a.sensing,
-        trails: a.trails.unwrap_or(continuous),
+        trails: match a.trails {
+            crate::args::Switch::On => true,
+            crate::args::Switch::Off => false,
+            crate::args::Switch::Auto => continuous,
+        },
         labels: !a.no_labels,
         legend: a.legend,
         ..DrawOptions::default()
