@@ -115,27 +115,40 @@ impl Behaviour {
 /// and the executions the UAV took part in (what an on-off attacker counts, §6). What a UAV's
 /// trust is depends on the prior ([`Trust::value`]).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
+#[serde(from = "TrustInput")]
 pub struct Trust {
     /// `s_i = Σ_n λ^n w_{i,n}`.
     pub s: f64,
     /// `f_i = Σ_n λ^n (1 − w_{i,n})`.
     pub f: f64,
-    /// `Σ_n λ^n o_{i,n}`: the delivered shares, for the expected delivery of §7c. Missing in a
-    /// `covey solve` input: taken as `s`.
-    #[serde(default = "not_given", skip_serializing_if = "is_not_given")]
+    /// `Σ_n λ^n o_{i,n}`: the delivered shares, for the expected delivery of §7c.
     pub d: f64,
     /// Executions the UAV took part in.
-    #[serde(default)]
     pub executions: u32,
 }
 
-fn not_given() -> f64 {
-    f64::NAN
+/// Trust evidence as an input gives it (`covey solve`): `d` and `executions` may be left out;
+/// a missing `d` is `s` (no shortfall blamed), resolved here so that [`Trust`] always holds it.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrustInput {
+    s: f64,
+    f: f64,
+    #[serde(default)]
+    d: Option<f64>,
+    #[serde(default)]
+    executions: u32,
 }
 
-fn is_not_given(d: &f64) -> bool {
-    d.is_nan()
+impl From<TrustInput> for Trust {
+    fn from(t: TrustInput) -> Trust {
+        Trust {
+            s: t.s,
+            f: t.f,
+            d: t.d.unwrap_or(t.s),
+            executions: t.executions,
+        }
+    }
 }
 
 impl Trust {
@@ -161,19 +174,17 @@ impl Trust {
 
     /// `t̂_i = (Σ λ^n o + a₀) / (Σ λ^n + a₀ + b₀)` with the prior `[a₀, b₀]` (MODEL.md §7c).
     pub fn expected(self, prior: [f64; 2]) -> f64 {
-        let d = if self.d.is_nan() { self.s } else { self.d };
-        (d + prior[0]) / (self.evidence() + prior[0] + prior[1])
+        (self.d + prior[0]) / (self.evidence() + prior[0] + prior[1])
     }
 
     /// The evidence after one execution in which the UAV delivered the share `o` with evidence
     /// weight `w` (both in `[0, 1]`), with forgetting `λ ∈ (0, 1]`: `s ← λ s + w`,
     /// `f ← λ f + (1 − w)`, `d ← λ d + o` (MODEL.md §7b).
     pub fn observed(self, o: f64, w: f64, forgetting: f64) -> Trust {
-        let d = if self.d.is_nan() { self.s } else { self.d };
         Trust {
             s: forgetting * self.s + w,
             f: forgetting * self.f + (1.0 - w),
-            d: forgetting * d + o,
+            d: forgetting * self.d + o,
             executions: self.executions,
         }
     }

@@ -3,8 +3,8 @@
 //!
 //! Every term of `v(S)` decomposes: the followers' credits and each resource total are sums
 //! (kept exact on the task context's grids, so one more or one fewer member is one integer
-//! addition and rounds to the double a from-scratch sum gives); the non-consumable term needs
-//! only how many members hold the type; the deadline is a maximum (the members kept by travel
+//! addition and rounds to the double a from-scratch sum gives); a non-consumable is present
+//! when its planned shares sum to 0.5 (a sum too, `TaskContext::present`); the deadline is a maximum (the members kept by travel
 //! time, longest first, so dropping a few finds the next); the collision term depends on `|S|`
 //! only; the SNR is `relay_snr`'s. With the `socp` solver the SNR is solved anew for each set.
 //!
@@ -23,8 +23,6 @@ pub struct Accumulator {
     credit: i128,
     /// `R^j` on each type's grid.
     sums: Vec<i128>,
-    /// How many members hold each type (`r > 0`).
-    holders: Vec<u32>,
     /// The members, longest travel time first (ties by candidate index) once settled.
     members: Vec<usize>,
     relays: RelaySet,
@@ -32,7 +30,6 @@ pub struct Accumulator {
     dirty: bool,
     /// Per-type sums of the set being evaluated.
     scratch: Vec<i128>,
-    scratch_holders: Vec<u32>,
 }
 
 impl Accumulator {
@@ -42,12 +39,10 @@ impl Accumulator {
         Accumulator {
             credit: 0,
             sums: vec![0; types],
-            holders: vec![0; types],
             members: Vec::with_capacity(16),
             relays: RelaySet::default(),
             dirty: true,
             scratch: vec![0; types],
-            scratch_holders: vec![0; types],
         }
     }
 
@@ -65,14 +60,8 @@ impl Accumulator {
         if i != 0 {
             self.credit += ctx.fixed_credits[i];
         }
-        for ((s, h), (&f, &r)) in self
-            .sums
-            .iter_mut()
-            .zip(self.holders.iter_mut())
-            .zip(ctx.fixed_amounts(i).iter().zip(ctx.amounts(i)))
-        {
+        for (s, &f) in self.sums.iter_mut().zip(ctx.fixed_amounts(i)) {
             *s += f;
-            *h += u32::from(r > 0.0);
         }
         self.members.push(i);
         if let Some(table) = &ctx.relay_table {
@@ -90,14 +79,8 @@ impl Accumulator {
         if i != 0 {
             self.credit -= ctx.fixed_credits[i];
         }
-        for ((s, h), (&f, &r)) in self
-            .sums
-            .iter_mut()
-            .zip(self.holders.iter_mut())
-            .zip(ctx.fixed_amounts(i).iter().zip(ctx.amounts(i)))
-        {
+        for (s, &f) in self.sums.iter_mut().zip(ctx.fixed_amounts(i)) {
             *s -= f;
-            *h -= u32::from(r > 0.0);
         }
         if let Some(table) = &ctx.relay_table {
             self.relays.remove(table, i);
@@ -136,11 +119,6 @@ impl Accumulator {
     /// `R^j` on its grid, for required type `j`'s position in `J_k`.
     pub(super) fn sum(&self, j: usize) -> i128 {
         self.sums[j]
-    }
-
-    /// How many members hold required type `j`.
-    pub(super) fn holders(&self, j: usize) -> u32 {
-        self.holders[j]
     }
 
     /// `max_{i ∈ S} δ_{i,k}` with `drop` left out (0 for no member).
@@ -190,7 +168,6 @@ impl Accumulator {
             self.credit,
             travel,
             &self.sums,
-            &self.holders,
             snr,
             self.members.len(),
         ))
@@ -199,9 +176,8 @@ impl Accumulator {
     /// `v(S ∪ {i})` without changing the coalition (`i` must not be a member).
     pub fn value_with(&mut self, ctx: &TaskContext<'_>, i: usize) -> Result<Value, GameError> {
         self.settle(ctx);
-        for (j, (&f, &r)) in ctx.fixed_amounts(i).iter().zip(ctx.amounts(i)).enumerate() {
+        for (j, &f) in ctx.fixed_amounts(i).iter().enumerate() {
             self.scratch[j] = self.sums[j] + f;
-            self.scratch_holders[j] = self.holders[j] + u32::from(r > 0.0);
         }
         let credit = self.credit + if i != 0 { ctx.fixed_credits[i] } else { 0 };
         let travel = self
@@ -216,7 +192,6 @@ impl Accumulator {
             credit,
             travel,
             &self.scratch,
-            &self.scratch_holders,
             snr,
             self.members.len() + 1,
         ))
@@ -230,15 +205,13 @@ impl Accumulator {
     ) -> Result<Value, GameError> {
         self.settle(ctx);
         self.scratch.copy_from_slice(&self.sums);
-        self.scratch_holders.copy_from_slice(&self.holders);
         let mut credit = self.credit;
         for &i in drop {
             if i != 0 {
                 credit -= ctx.fixed_credits[i];
             }
-            for (j, (&f, &r)) in ctx.fixed_amounts(i).iter().zip(ctx.amounts(i)).enumerate() {
+            for (j, &f) in ctx.fixed_amounts(i).iter().enumerate() {
                 self.scratch[j] -= f;
-                self.scratch_holders[j] -= u32::from(r > 0.0);
             }
         }
         let travel = self.max_travel_without(ctx, drop);
@@ -251,7 +224,6 @@ impl Accumulator {
             credit,
             travel,
             &self.scratch,
-            &self.scratch_holders,
             snr,
             self.members.len() - drop.len(),
         ))
@@ -261,10 +233,9 @@ impl Accumulator {
     pub fn covers(&self, ctx: &TaskContext<'_>) -> bool {
         self.sums
             .iter()
-            .zip(&self.holders)
             .zip(ctx.grids.iter().zip(&ctx.tau).zip(&ctx.consumable))
             .enumerate()
-            .all(|(j, ((&s, _), ((g, &t), &c)))| {
+            .all(|(j, (&s, ((g, &t), &c)))| {
                 if c {
                     g.float(s) >= t
                 } else {
@@ -290,13 +261,13 @@ pub(super) struct Settled {
 }
 
 /// The resource term of required type `j` (its position in `J_k`) for a coalition whose sum is
-/// `s` on the type's grid and `h` members hold it: `γ_{−L,ε}(τ^j / R^j)`, `−L` when short, and
-/// for a non-consumable `1` or `−L` (MODEL.md §3).
+/// `s` on the type's grid: `γ_{−L,ε}(τ^j / R^j)`, `−L` when short, and for a non-consumable `1`
+/// when present or `−L` (MODEL.md §3).
 #[inline]
-pub(super) fn resource_term(ctx: &TaskContext<'_>, j: usize, s: i128, h: u32) -> f64 {
+pub(super) fn resource_term(ctx: &TaskContext<'_>, j: usize, s: i128) -> f64 {
     let (l, eps) = (ctx.game.big_l, ctx.game.gamma_epsilon);
     if !ctx.consumable[j] {
-        if h > 0 && ctx.present(j, s) {
+        if ctx.present(j, s) {
             1.0
         } else {
             gamma(f64::INFINITY, -l, eps)
@@ -317,7 +288,6 @@ fn evaluate(
     credit: i128,
     max_travel_s: f64,
     sums: &[i128],
-    holders: &[u32],
     snr: f64,
     size: usize,
 ) -> Value {
@@ -326,8 +296,8 @@ fn evaluate(
     let mut feasible = true;
     // Resource coverage with the inverted ratio τ/R (MODEL.md §3 "Reading taken").
     let mut resources = 0.0;
-    for (j, (&s, &h)) in sums.iter().zip(holders).enumerate() {
-        let term = resource_term(ctx, j, s, h);
+    for (j, &s) in sums.iter().enumerate() {
+        let term = resource_term(ctx, j, s);
         if term == -l {
             feasible = false;
         }

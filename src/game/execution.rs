@@ -32,9 +32,6 @@ pub struct Outcome {
     /// Per member and resource type: what it actually contributed (`1 − q_i` of a consumable
     /// for a selfish member; a capability all or nothing).
     pub contributed: Vec<Vec<f64>>,
-    /// Per member: the withholding `q_i` it executed with (0: it behaved cooperatively, as an
-    /// on-off attacker does in its first executions).
-    pub withholding: Vec<f64>,
     /// Per member and resource type: what was spent (non-consumables: never).
     pub spent: Vec<Vec<f64>>,
     /// The required types whose contributions fell short of `τ_k^j`.
@@ -66,10 +63,8 @@ pub fn execute(
     let mut committed = vec![vec![0.0; nr]; members.len()];
     let mut contributed = vec![vec![0.0; nr]; members.len()];
     let mut spent = vec![vec![0.0; nr]; members.len()];
-    let mut withholding = vec![0.0; members.len()];
     for (m, u) in members.iter().enumerate() {
         let q = u.behaviour.withholding_at(u.trust.executions);
-        withholding[m] = q;
         // One draw per required capability it holds, in type order, whatever q: the draws of
         // one UAV never depend on another's.
         let mut rng = stream(
@@ -115,7 +110,6 @@ pub fn execute(
         members: members.iter().map(|u| u.id).collect(),
         committed,
         contributed,
-        withholding,
         spent,
         shortfall,
     }

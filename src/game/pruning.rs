@@ -157,7 +157,7 @@ impl Bounds {
             } else if sum + self.max_amount[j] < ctx.short_below[j] {
                 -l
             } else {
-                let now = resource_term(ctx, j, sum, acc.holders(j));
+                let now = resource_term(ctx, j, sum);
                 if now == -l && g.alpha3 > 0.0 {
                     return Ok(Merge::Uninformative);
                 }
@@ -224,7 +224,7 @@ impl Bounds {
         let s = acc.settled(ctx);
         let types = ctx.required.len();
         let now: Vec<f64> = (0..types)
-            .map(|j| resource_term(ctx, j, acc.sum(j), acc.holders(j)))
+            .map(|j| resource_term(ctx, j, acc.sum(j)))
             .collect();
 
         // Every single drop, and what each member's drop does to the credit and resource terms.
@@ -241,9 +241,8 @@ impl Bounds {
                 if before == -l {
                     continue;
                 }
-                let held = u32::from(ctx.amounts(u)[j] > 0.0);
                 let sum = acc.sum(j) - ctx.fixed_amounts(u)[j];
-                let after = resource_term(ctx, j, sum, acc.holders(j) - held);
+                let after = resource_term(ctx, j, sum);
                 if after == -l {
                     penalty += after - before;
                 } else {

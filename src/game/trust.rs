@@ -80,20 +80,23 @@ pub fn update_trust(
         for (m, &uav) in o.members.iter().enumerate() {
             let entry = trust.entry(uav).or_default();
             let before = *entry;
-            if let Some(delivered) = delivered_share(o, m, resources) {
-                let blamed = caused_shortfall(o, m, resources);
-                let weight = if blamed { 0.0 } else { delivered };
-                *entry = before.observed(delivered, weight, forgetting);
-                changes.push(TrustUpdate {
-                    uav,
-                    delivered,
-                    weight,
-                    blamed,
-                    before,
-                    after: entry.executed(),
-                });
-            }
-            *entry = entry.executed();
+            *entry = match delivered_share(o, m, resources) {
+                Some(delivered) => {
+                    let blamed = caused_shortfall(o, m, resources);
+                    let weight = if blamed { 0.0 } else { delivered };
+                    let after = before.observed(delivered, weight, forgetting).executed();
+                    changes.push(TrustUpdate {
+                        uav,
+                        delivered,
+                        weight,
+                        blamed,
+                        before,
+                        after,
+                    });
+                    after
+                }
+                None => before.executed(),
+            };
         }
     }
     changes

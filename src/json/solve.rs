@@ -326,15 +326,13 @@ fn validate_uavs(p: &mut Vec<(String, String)>, i: &SolveInput) -> BTreeSet<UavI
                 "a number in [0, 1e12]",
             );
         }
-        // `d` (the delivered shares of MODEL.md §7c) is optional: absent, it is taken as `s`.
-        if !u.trust.d.is_nan() {
-            check(
-                p,
-                (0.0..=u.trust.s + u.trust.f).contains(&u.trust.d),
-                format!("uavs[{n}].trust.d"),
-                "a number in [0, s + f] (the discounted delivered shares)",
-            );
-        }
+        // `d` (the delivered shares of MODEL.md §7c) is optional: absent, it is `s`.
+        check(
+            p,
+            (0.0..=u.trust.s + u.trust.f).contains(&u.trust.d),
+            format!("uavs[{n}].trust.d"),
+            "a number in [0, s + f] (the discounted delivered shares)",
+        );
         if let Some(q) = u.withholding {
             check(
                 p,

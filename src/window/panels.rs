@@ -456,15 +456,21 @@ fn history_chart(
         return;
     }
     let mark = egui::Color32::from_rgb(255, 200, 60);
-    for (time, e) in t.evidence.iter().filter(|(time, _)| *time <= upto + 1e-9) {
+    // Both are in time order, and each step's values in UAV order: binary searches, not scans,
+    // on this per-frame path.
+    let shown = t.evidence.partition_point(|(time, _)| *time <= upto + 1e-9);
+    for (time, e) in &t.evidence[..shown] {
         if e.w >= 1.0 && !e.theirs {
             continue;
         }
         // The trust just after the update: the first step at or after it.
         let after = hist
-            .iter()
-            .find(|(ts, _)| *ts + 1e-9 >= *time)
-            .and_then(|(ts, v)| v.iter().find(|x| x.0 == e.uav).map(|x| (*ts, x.1)));
+            .get(hist.partition_point(|(ts, _)| *ts + 1e-9 < *time))
+            .and_then(|(ts, v)| {
+                v.binary_search_by_key(&e.uav, |x| x.0)
+                    .ok()
+                    .map(|k| (*ts, v[k].1))
+            });
         let Some((ts, value)) = after else { continue };
         let at = to_screen(ts, value);
         if e.theirs {
