@@ -20,7 +20,7 @@ fn bench(c: &mut Criterion) {
     g.sample_size(10);
     for name in ["paper", "swarm-1k"] {
         let s = load(name);
-        let steps = (1.0 / s.physics.dt_s).round() as u64;
+        let steps = (1.0 / s.physics().dt_s).round() as u64;
         g.throughput(Throughput::Elements(steps));
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
         g.bench_function(BenchmarkId::new("mission", name), |b| {

@@ -6,9 +6,8 @@
 //! `cargo run --release --example trust_modes`
 
 use covey::game::{Method, TrustMode};
-use covey::model::Behaviour;
 use covey::rounds;
-use covey::scenario::{self, Scenario};
+use covey::scenario::{self, BehaviourName, Scenario, ScenarioFile};
 
 const MODES: [TrustMode; 3] = [TrustMode::Off, TrustMode::Filter, TrustMode::Expect];
 
@@ -24,30 +23,31 @@ fn main() {
         .map(|l| format!("{l}\n"))
         .collect();
     let base = scenario::parse(&text, "paper.toml without its trust lines").expect("paper");
-    let selfish = [5u32, 6];
-    let total = |f: &dyn Fn(Scenario) -> Scenario| -> u32 {
+    // U5 and U6 are the file's one selfish `[[uav]]` entry.
+    let selfish = |u: &scenario::UavSpec| u.behaviour == BehaviourName::Selfish;
+    let total = |edit: &dyn Fn(&mut ScenarioFile)| -> u32 {
         (1..=10)
-            .map(|seed| completed(&f(base.with_seed(seed))))
+            .map(|seed| {
+                let s = base.edited(|f| {
+                    f.scenario.seed = seed;
+                    edit(f);
+                });
+                completed(&s.expect("edited scenario"))
+            })
             .sum()
     };
     println!("| q | off | filter | expect | without U5, U6 |");
     println!("|---:|---:|---:|---:|---:|");
-    let without = total(&|mut s| {
-        s.fleet.retain(|u| !selfish.contains(&u.id));
-        s
-    });
+    let without = total(&|f| f.uav.retain(|u| !selfish(u)));
     for q in [0.1, 0.25, 0.5, 0.75, 1.0] {
         let by_mode: Vec<u32> = MODES
             .iter()
             .map(|&mode| {
-                total(&|mut s| {
-                    s.game.trust = mode;
-                    for u in &mut s.fleet {
-                        if selfish.contains(&u.id) {
-                            u.behaviour = Behaviour::selfish(q);
-                        }
+                total(&|f| {
+                    f.game.trust = mode;
+                    for u in f.uav.iter_mut().filter(|u| selfish(u)) {
+                        u.withholding = Some(q);
                     }
-                    s
                 })
             })
             .collect();
@@ -59,12 +59,12 @@ fn main() {
     let coop: Vec<u32> = MODES
         .iter()
         .map(|&mode| {
-            total(&|mut s| {
-                s.game.trust = mode;
-                for u in &mut s.fleet {
-                    u.behaviour = Behaviour::Cooperative;
+            total(&|f| {
+                f.game.trust = mode;
+                for u in &mut f.uav {
+                    u.behaviour = BehaviourName::Cooperative;
+                    u.withholding = None;
                 }
-                s
             })
         })
         .collect();

@@ -10,13 +10,27 @@
 # inputs in scripts/outputs/, the paper, collisions (flags and a sweep file) and optimality studies,
 # and two offscreen renders; each command's stdout, stderr and exit code are kept beside its
 # files. `--compare` diffs two such folders byte for byte, except the files whose names start
-# with `timings` (the studies' wall-clock run times).
+# with `timings` (the studies' wall-clock run times) and run.json's `git_commit` and `argv`.
 set -u
 here=$(cd "$(dirname "$0")" && pwd); repo=$(dirname "$here")
 if [ "${1:-}" = "--compare" ]; then
   a=$2; b=$3
-  diff -r -q -x 'timings*' "$a" "$b"; rc=$?
-  [ $rc = 0 ] && echo "identical (the studies' timings* files aside)"
+  diff -r -q -x 'timings*' -x run.json "$a" "$b"; rc=$?
+  # run.json: every key but the binary's commit and its argv (the path of the binary).
+  (cd "$a" && find . -name run.json) | while read -r f; do
+    python3 - "$a/$f" "$b/$f" <<'PY' || exit 1
+import json, sys
+def strip(d):
+    if isinstance(d, dict):
+        return {k: strip(v) for k, v in d.items() if k != "git_commit" and not k.endswith("argv")}
+    return [strip(v) for v in d] if isinstance(d, list) else d
+def load(p):
+    return strip(json.load(open(p)))
+if load(sys.argv[1]) != load(sys.argv[2]):
+    print("Files %s and %s differ (git_commit and argv aside)" % tuple(sys.argv[1:])); sys.exit(1)
+PY
+  done || rc=1
+  [ $rc = 0 ] && echo "identical (the studies' timings* files, run.json's git_commit and argv aside)"
   exit $rc
 fi
 bin=$(readlink -f "$1"); out=$(readlink -f -m "$2")
@@ -44,4 +58,6 @@ run scollf  study collisions --out out/scollf --threads 2 --quiet
 run sweep   study collisions --out out/sweep --sweep "$here/outputs/sweep.toml" --threads 2 --quiet
 run rend    render paper --at 20 --out out/render_mission.png --size 320x180
 run rendr   render paper --mode rounds --at 1 --out out/render_rounds.png --size 320x180
+run rendt   render paper --trust off --every 10 --until 20 --out-dir out/rendt --size 160x90
+run sself   study selfish --out out/sself --fractions 0,0.25 --withholding 0.5,1 --seeds 2 --rounds 10 --threads 2 --quiet
 rm scenarios

@@ -15,7 +15,7 @@ use covey::study::authored::authored;
 fn small(n: usize, max_uavs: usize) -> Vec<Scenario> {
     (1..)
         .map(|seed| scenario::from_file(authored(seed), "authored").unwrap())
-        .filter(|s| s.fleet.len() <= max_uavs)
+        .filter(|s| s.fleet().len() <= max_uavs)
         .take(n)
         .collect()
 }
@@ -31,10 +31,10 @@ fn authored_scenarios_complete_their_targets_and_explain_the_rest() {
     let (mut targets, mut done) = (0, 0);
     for s in small(4, 12) {
         assert!(
-            s.warnings.is_empty(),
+            s.warnings().is_empty(),
             "{}: the defaults raise no warning: {:?}",
-            s.name,
-            s.warnings
+            s.name(),
+            s.warnings()
         );
         let m = fly(&s);
         for t in m.target_outcomes() {
@@ -47,7 +47,7 @@ fn authored_scenarios_complete_their_targets_and_explain_the_rest() {
                 assert!(
                     !reason.is_empty(),
                     "{}: target {} has a reason",
-                    s.name,
+                    s.name(),
                     t.id
                 );
             }
@@ -72,11 +72,11 @@ fn the_old_sphere_sees_nothing_and_every_target_says_how_close_it_came() {
         .unwrap();
     // The checker predicts it, once for all the targets on the ground.
     let unseen: Vec<_> = old
-        .warnings
+        .warnings()
         .iter()
         .filter(|w| w.to_string().contains("can be seen by no UAV"))
         .collect();
-    assert_eq!(unseen.len(), 1, "{:?}", old.warnings);
+    assert_eq!(unseen.len(), 1, "{:?}", old.warnings());
     let m = fly(&old);
     for t in m.target_outcomes() {
         assert_eq!(t.outcome, Outcome::NeverDetected, "target {}", t.id);

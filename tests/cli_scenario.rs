@@ -59,7 +59,7 @@ fn defaults_prints_a_scenario_that_parses() {
     let printed = text(&out.stdout);
     let s = covey::scenario::parse(&printed, "<stdout>").unwrap_or_else(|e| panic!("{e}"));
     assert_eq!(printed, covey::scenario::DEFAULTS_SCENARIO);
-    assert_eq!(s.game, covey::game::GameSettings::default());
+    assert_eq!(s.game(), &covey::game::GameSettings::default());
 }
 
 #[test]

@@ -38,14 +38,14 @@ fn a_swarm_packed_into_its_field_is_an_error() {
     for e in scenario::EMBEDDED {
         let s = scenario::parse(e.text, e.file).unwrap();
         let fill: f64 = s
-            .fleet
+            .fleet()
             .iter()
             .filter(|u| u.position.is_none())
             .map(|u| 4.0 / 3.0 * std::f64::consts::PI * u.radius_m.powi(3))
             .sum::<f64>()
             / (std::f64::consts::PI
-                * s.field.radius_m.powi(2)
-                * (s.field.altitude_max_m - s.field.altitude_min_m));
+                * s.field().radius_m.powi(2)
+                * (s.field().altitude_max_m - s.field().altitude_min_m));
         assert!(
             fill < 0.01 * scenario::limits::MAX_BODY_FILL,
             "{}: {fill}",

@@ -253,7 +253,7 @@ fn a_packed_lattice_has_exactly_its_one_overlap() {
         }
     }
     let ok = scenario::from_file(f.clone(), "lattice").expect("touching bodies do not overlap");
-    assert_eq!(ok.fleet.len(), 40_000);
+    assert_eq!(ok.fleet().len(), 40_000);
     f.uav.push(uav(10.5, 10.0));
     let e = scenario::from_file(f, "lattice").unwrap_err();
     assert_eq!(e.issues().len(), 1, "{e}");
@@ -366,7 +366,7 @@ fn a_fixed_uav_outside_the_field_is_a_warning() {
     let source =
         format!("{HEAD}\n[[uav]]\nposition = [0.0, 600.0, 10.0]\nresources = [1.0]\n{GAME}");
     let s = scenario::parse(&source, "u.toml").expect("a warning is no error");
-    let w: Vec<String> = s.warnings.iter().map(|w| w.to_string()).collect();
+    let w: Vec<String> = s.warnings().iter().map(|w| w.to_string()).collect();
     assert_eq!(w.len(), 2, "{w:?}");
     assert!(
         w[0].starts_with("warning: u.toml:12:12: uav[0].position: "),
@@ -390,7 +390,7 @@ fn a_fixed_uav_outside_the_field_is_a_warning() {
         .unwrap_or_else(|e| panic!("{e}"));
         // Only the placement warnings: the others are tests/scenario_foresight.rs's.
         let placed: Vec<_> = s
-            .warnings
+            .warnings()
             .iter()
             .filter(|w| w.issue.field.contains("position"))
             .collect();
@@ -402,11 +402,11 @@ fn a_fixed_uav_outside_the_field_is_a_warning() {
 #[test]
 fn the_defaults_are_inside_every_limit() {
     let s = scenario::parse(scenario::DEFAULTS_SCENARIO, "defaults.toml").unwrap();
-    assert!(s.mission.duration_s / s.physics.dt_s < limits::MAX_PHYSICS_STEPS);
-    assert!(s.physics.dt_s > limits::MIN_DT_S);
-    assert!(s.field.radius_m < limits::MAX_EXTENT_M);
-    assert!(s.field.radius_m / s.fleet[0].sensor.reach_m() < limits::MAX_FIELD_PER_SENSING_RADIUS);
-    assert!(s.warnings.is_empty());
+    assert!(s.mission().duration_s / s.physics().dt_s < limits::MAX_PHYSICS_STEPS);
+    assert!(s.physics().dt_s > limits::MIN_DT_S);
+    assert!(s.field().radius_m < limits::MAX_EXTENT_M);
+    assert!(s.field().radius_m / s.fleet()[0].sensor.reach_m() < limits::MAX_FIELD_PER_SENSING_RADIUS);
+    assert!(s.warnings().is_empty());
 }
 
 /// Ids are checked as ranges, so two big templates that share ids give one message naming the

@@ -20,16 +20,16 @@ fn a_negotiation_asked_to_stop_returns_stopped() {
     let standings = rounds::starting_standings(&s);
     let uavs = s.uavs_for_round(1, &standings);
     let tasks = s.tasks_for_round(1, &uavs);
-    let channels = covey::game::Channels::drawn(s.seed, 1);
+    let channels = covey::game::Channels::drawn(s.seed(), 1);
     let always = || true;
     let problem = covey::game::Problem {
-        resources: &s.resources,
+        resources: &s.resources(),
         uavs: &uavs,
         tasks: &tasks,
-        base: s.base,
-        field_radius_m: s.field.radius_m,
-        game: &s.game,
-        comms: &s.comms,
+        base: s.base().clone(),
+        field_radius_m: s.field().radius_m,
+        game: &s.game(),
+        comms: &s.comms(),
         channels: &channels,
         busy: &[],
         declines: &[],
@@ -100,7 +100,7 @@ fn a_missions_negotiations_ask_as_well_as_its_steps() {
         |_| {},
     )
     .unwrap();
-    let steps = (until / s.physics.dt_s).round() as usize;
+    let steps = (until / s.physics().dt_s).round() as usize;
     let asked = calls.load(Ordering::Relaxed);
     assert!(
         asked > steps,

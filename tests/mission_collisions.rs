@@ -27,8 +27,9 @@ fn crowded() -> Scenario {
 }
 
 fn collisions_with(approach: Approach) -> (usize, bool) {
-    let mut s = crowded();
-    s.mission.approach = approach;
+    let s = crowded()
+        .edited(|f| f.mission.approach = approach)
+        .expect("crowded scenario");
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).expect("mission runs");
     let ev = m.log.kept();

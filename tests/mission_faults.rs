@@ -95,11 +95,12 @@ fn a_member_disabled_in_flight_makes_its_coalition_reform_without_it() {
 fn a_diverging_controller_is_a_fault_event_and_the_run_goes_on() {
     let mut f = six();
     f.uav.push(uav(7, [150.0, 150.0, 45.0], 0.0));
-    let mut s = build(f);
     // A gain of 1e308 is a scenario error now (physical bounds, issue 28); set past the check,
     // it stands for a controller that diverges at run time.
-    let seventh = s.fleet.iter_mut().find(|u| u.id == 7).unwrap();
-    seventh.velocity_gain = 1e308;
+    let s = build(f).with_plans_unchecked(|plans| {
+        let seventh = plans.iter_mut().find(|u| u.id == 7).unwrap();
+        seventh.velocity_gain = 1e308;
+    });
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).unwrap();
     let ev = kinds(&m);
@@ -134,8 +135,8 @@ fn a_diverging_controller_is_a_fault_event_and_the_run_goes_on() {
 fn a_uav_outside_the_field_is_reported_and_flies_back() {
     let mut f = six();
     f.uav.push(uav(7, [600.0, 0.0, 45.0], 0.0));
-    let mut s = build(f);
-    s.mission.end_when_done = false;
+    f.mission.end_when_done = false;
+    let s = build(f);
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(Some(120.0), |_| {}).unwrap();
     let ev = kinds(&m);
@@ -156,13 +157,14 @@ fn a_uav_outside_the_field_is_reported_and_flies_back() {
 /// fleet that cannot move (issue 28, case 7); the fault is in the log first.
 #[test]
 fn a_body_that_goes_non_finite_stops_the_mission_with_an_error() {
-    let mut s = build(six());
-    for u in &mut s.fleet {
-        u.mass_kg = 1e-40;
-        if let covey::physics::BodyModel::Point { mass_kg, .. } = &mut u.body {
-            *mass_kg = 1e-40;
+    let s = build(six()).with_plans_unchecked(|plans| {
+        for u in plans {
+            u.mass_kg = 1e-40;
+            if let covey::physics::BodyModel::Point { mass_kg, .. } = &mut u.body {
+                *mass_kg = 1e-40;
+            }
         }
-    }
+    });
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     let e = m.run(None, |_| {}).unwrap_err();
     assert!(

@@ -56,10 +56,10 @@ fn a_coalition_chases_a_moving_target() {
         p.truncate().length() > 30.0,
         "the target moved away from the origin: {p}"
     );
-    let ring = s.mission.slot_radius_m;
+    let ring = s.mission().slot_radius_m;
     for g in &gaps {
         assert!(
-            *g <= ring + 2.0 * s.mission.arrival_radius_m + 5.0,
+            *g <= ring + 2.0 * s.mission().arrival_radius_m + 5.0,
             "members kept up with the target: {gaps:?}"
         );
     }
@@ -72,7 +72,7 @@ fn a_coalition_chases_a_moving_target() {
 #[test]
 fn spent_members_refill_at_the_base_and_search_again() {
     let s = scenario::parse(scenario::PAPER_SCENARIO, "paper.toml").unwrap();
-    assert!(s.mission.replenish);
+    assert!(s.mission().replenish);
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(Some(300.0), |_| {}).unwrap();
     let ev = m.log.kept();

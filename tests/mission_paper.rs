@@ -14,7 +14,7 @@ fn the_paper_mission_detects_prosecutes_and_credits_every_target() {
     m.run(None, |_| {}).expect("mission runs");
     let events = m.log.kept();
     let selfish: BTreeSet<u32> = s
-        .fleet
+        .fleet()
         .iter()
         .filter(|u| u.behaviour.is_selfish())
         .map(|u| u.id)
@@ -78,7 +78,7 @@ fn the_paper_mission_detects_prosecutes_and_credits_every_target() {
             _ => {}
         }
     }
-    let targets: BTreeSet<u32> = s.targets.iter().map(|t| t.id).collect();
+    let targets: BTreeSet<u32> = s.targets().iter().map(|t| t.id).collect();
     assert_eq!(detected, targets, "every target is detected");
     assert_eq!(executed, targets, "every target is prosecuted");
     assert!(updates >= 2);

@@ -28,14 +28,14 @@ fn every_shipped_scenario_flies_as_quadrotors_without_a_flip() {
             .unwrap_or_else(|e| panic!("{e}"))
             .edited(|f| f.physics.model = PhysicsModel::Quadrotor)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
-        let (seconds, every) = match s.fleet.len() {
+        let (seconds, every) = match s.fleet().len() {
             n if n > 2000 => (0.3, 12),
             n if n > 100 => (2.0, 48),
             _ => (60.0, 4),
         };
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
         let mut worst: f64 = 0.0;
-        let steps = (seconds / s.physics.dt_s).round() as u64;
+        let steps = (seconds / s.physics().dt_s).round() as u64;
         for k in 0..steps {
             if m.ended().is_some() {
                 break;
@@ -77,7 +77,7 @@ fn every_shipped_scenario_flies() {
     assert!(names.len() >= 4, "{names:?}");
     for path in names {
         let s = scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let seconds = if s.fleet.len() > 2000 { 0.5 } else { 3.0 };
+        let seconds = if s.fleet().len() > 2000 { 0.5 } else { 3.0 };
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
         m.run(Some(seconds), |_| {})
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -85,7 +85,7 @@ fn every_shipped_scenario_flies() {
         for i in 0..m.uavs.len() {
             assert!(m.uav_position(i).is_finite(), "{}: UAV {i}", path.display());
         }
-        match s.name.as_str() {
+        match s.name() {
             "swarm-1k" => assert_eq!(m.uavs.len(), 1000),
             "swarm-1k-quad" => {
                 assert_eq!(m.uavs.len(), 1000);
@@ -93,7 +93,7 @@ fn every_shipped_scenario_flies() {
             }
             "swarm-10k" => {
                 assert_eq!(m.uavs.len(), 10_000);
-                assert!((s.physics.dt_s - 1.0 / 120.0).abs() < 1e-12);
+                assert!((s.physics().dt_s - 1.0 / 120.0).abs() < 1e-12);
             }
             _ => {}
         }

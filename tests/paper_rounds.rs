@@ -23,8 +23,9 @@ fn formed_coalitions_cover_and_track_the_optimum() {
     for seed in SEEDS {
         // The formation's quality over the whole fleet: with trust off every UAV bids in every
         // round (with "filter" each method's trust history shapes its own bidder sets).
-        let mut s = paper(seed);
-        s.game.trust = covey::game::TrustMode::Off;
+        let s = paper(seed)
+            .edited(|f| f.game.trust = covey::game::TrustMode::Off)
+            .unwrap();
         let r = rounds::run(&s, 30, &[Method::MergeSplit, Method::Exhaustive]).unwrap();
         let of = |m: Method| r.coalitions.iter().filter(move |c| c.method == m);
         for c in of(Method::MergeSplit) {
@@ -63,8 +64,9 @@ fn formed_coalitions_cover_and_track_the_optimum() {
 fn merge_split_plus_covers_every_task_exhaustive_covers() {
     let mut ef: std::collections::HashMap<Method, (f64, usize)> = Default::default();
     for seed in SEEDS {
-        let mut s = paper(seed);
-        s.game.trust = covey::game::TrustMode::Off;
+        let s = paper(seed)
+            .edited(|f| f.game.trust = covey::game::TrustMode::Off)
+            .unwrap();
         let methods = [
             Method::MergeSplit,
             Method::MergeSplitPlus,
@@ -143,9 +145,9 @@ fn selfish_credits_end_below_every_cooperative_follower() {
         let r = rounds::run(&s, 30, &[Method::MergeSplit]).unwrap();
         let credits = r.final_credits(Method::MergeSplit);
         let followers: Vec<_> = s
-            .fleet
+            .fleet()
             .iter()
-            .filter(|u| !s.targets.iter().any(|t| t.leader == Some(u.id)))
+            .filter(|u| !s.targets().iter().any(|t| t.leader == Some(u.id)))
             .collect();
         let selfish_max = followers
             .iter()

@@ -493,7 +493,7 @@ fn several_problems_are_all_reported() {
 fn lone_uav_with_the_largest_id() {
     let src = format!("{HEAD}\n[[uav]]\nid = 4294967295\nresources = [1, 1]\n");
     match parse(&src) {
-        Ok(s) => assert_eq!(s.fleet.iter().map(|u| u.id).collect::<Vec<_>>(), [u32::MAX]),
+        Ok(s) => assert_eq!(s.fleet().iter().map(|u| u.id).collect::<Vec<_>>(), [u32::MAX]),
         Err(e) => {
             assert!(
                 !e.to_string().contains("fleet is empty"),
@@ -511,7 +511,7 @@ fn second_uav_with_the_largest_id() {
     let src = format!("{HEAD}{UAV}\n[[uav]]\nid = 4294967295\nresources = [1, 1]\n");
     match parse(&src) {
         Ok(s) => assert_eq!(
-            s.fleet.iter().map(|u| u.id).collect::<Vec<_>>(),
+            s.fleet().iter().map(|u| u.id).collect::<Vec<_>>(),
             [1, u32::MAX]
         ),
         Err(e) => {
@@ -550,7 +550,7 @@ fn target_generator_past_the_largest_id() {
 #[test]
 fn the_base_of_every_case_is_valid() {
     let s = parse(&format!("{HEAD}{UAV}")).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(s.fleet.len(), 1);
+    assert_eq!(s.fleet().len(), 1);
 }
 
 /// A file saved with Windows line endings is located the same, and the echoed source line does

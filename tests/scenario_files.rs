@@ -43,9 +43,9 @@ fn every_scenario_file_loads() {
     );
     for f in &files {
         let s = load(f);
-        assert!(!s.fleet.is_empty(), "{}: empty fleet", f.display());
+        assert!(!s.fleet().is_empty(), "{}: empty fleet", f.display());
         assert!(
-            !s.resources.is_empty(),
+            !s.resources().is_empty(),
             "{}: no resource types",
             f.display()
         );
@@ -55,13 +55,13 @@ fn every_scenario_file_loads() {
 #[test]
 fn paper_scenario_is_the_papers_setup() {
     let s = paper();
-    assert_eq!(s.fleet.len(), 8, "2 leaders and 6 followers");
+    assert_eq!(s.fleet().len(), 8, "2 leaders and 6 followers");
     assert_eq!(
-        s.fleet.iter().map(|u| u.id).collect::<Vec<_>>(),
+        s.fleet().iter().map(|u| u.id).collect::<Vec<_>>(),
         (1..=8).collect::<Vec<_>>()
     );
-    assert_eq!(s.resources.len(), 5, "5 resource types");
-    for u in &s.fleet {
+    assert_eq!(s.resources().len(), 5, "5 resource types");
+    for u in s.fleet() {
         match u.id {
             5 | 6 => assert_eq!(
                 u.behaviour,
@@ -72,7 +72,7 @@ fn paper_scenario_is_the_papers_setup() {
             _ => assert_eq!(u.behaviour, Behaviour::Cooperative, "U{}", u.id),
         }
     }
-    let leaders: Vec<_> = s.targets.iter().map(|t| (t.id, t.leader)).collect();
+    let leaders: Vec<_> = s.targets().iter().map(|t| (t.id, t.leader)).collect();
     assert_eq!(leaders, [(1, Some(1)), (2, Some(2))]);
 }
 
@@ -89,8 +89,8 @@ fn embedded_paper_scenario_is_the_file() {
 #[test]
 fn defaults_scenario_parses() {
     let s = scenario::parse(DEFAULTS_SCENARIO, "defaults.toml").unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(s.fleet.len(), 1);
-    assert_eq!(s.targets.len(), 1);
+    assert_eq!(s.fleet().len(), 1);
+    assert_eq!(s.targets().len(), 1);
 }
 
 /// The mixed scenario keeps the features it exists to exercise (see its header comment).
@@ -98,21 +98,21 @@ fn defaults_scenario_parses() {
 fn small_mixed_scenario_exercises_the_format() {
     let s = load(&scenarios_dir().join("small-mixed.toml"));
     let camera = s
-        .resources
+        .resources()
         .iter()
         .position(|r| r.name == "camera")
         .expect("a camera type");
-    assert!(!s.resources[camera].consumable);
+    assert!(!s.resources()[camera].consumable);
     // U1 fixed, U2..=U11 from the template, U12 selfish with q = 0.5.
-    assert_eq!(s.fleet.len(), 12);
-    assert!(s.fleet[0].position.is_some());
-    assert!(s.fleet[1..11]
+    assert_eq!(s.fleet().len(), 12);
+    assert!(s.fleet()[0].position.is_some());
+    assert!(s.fleet()[1..11]
         .iter()
         .all(|u| u.position.is_none() && u.resources[camera] == scenario::Amount::Fixed(1.0)));
-    assert_eq!(s.fleet[11].id, 12);
-    assert_eq!(s.fleet[11].behaviour, Behaviour::selfish(0.5));
+    assert_eq!(s.fleet()[11].id, 12);
+    assert_eq!(s.fleet()[11].behaviour, Behaviour::selfish(0.5));
     // Template ranges drawn once per UAV: inside the range, and not all the same.
-    let speeds: Vec<f64> = s.fleet[1..11].iter().map(|u| u.speed_mps).collect();
+    let speeds: Vec<f64> = s.fleet()[1..11].iter().map(|u| u.speed_mps).collect();
     assert!(
         speeds.iter().all(|v| (8.0..=12.0).contains(v)),
         "{speeds:?}"
@@ -120,13 +120,13 @@ fn small_mixed_scenario_exercises_the_format() {
     assert!(speeds.windows(2).any(|w| w[0] != w[1]), "{speeds:?}");
     // Two listed targets (one led, one not, one moving) and three generated.
     assert_eq!(
-        s.targets.iter().map(|t| t.id).collect::<Vec<_>>(),
+        s.targets().iter().map(|t| t.id).collect::<Vec<_>>(),
         [1, 2, 3, 4, 5]
     );
-    assert_eq!(s.targets[0].leader, Some(1));
-    assert!(s.targets[1..].iter().all(|t| t.leader.is_none()));
+    assert_eq!(s.targets()[0].leader, Some(1));
+    assert!(s.targets()[1..].iter().all(|t| t.leader.is_none()));
     assert_eq!(
-        s.targets[1].motion,
+        s.targets()[1].motion,
         scenario::Motion::ConstantVelocity {
             velocity_mps: [1.0, 0.0, 0.0]
         }
@@ -144,7 +144,7 @@ fn round_draws_are_deterministic_and_change_between_rounds() {
         let again = load(&f).uavs_for_round(3, &credits);
         assert_eq!(a, again, "{}: a second load drew differently", f.display());
         let c = s.uavs_for_round(4, &credits);
-        for ((plan, u3), u4) in s.fleet.iter().zip(&a).zip(&c) {
+        for ((plan, u3), u4) in s.fleet().iter().zip(&a).zip(&c) {
             if plan.position.is_none() {
                 assert_ne!(
                     u3.position,
@@ -181,19 +181,19 @@ fn round_draws_stay_inside_the_field_and_the_ranges() {
         let s = load(&f);
         let credits = BTreeMap::new();
         for round in 1..=20 {
-            for (plan, u) in s.fleet.iter().zip(s.uavs_for_round(round, &credits)) {
+            for (plan, u) in s.fleet().iter().zip(s.uavs_for_round(round, &credits)) {
                 assert_eq!(plan.id, u.id);
                 let here = format!("{} round {round} U{}", f.display(), u.id);
                 if plan.position.is_none() {
                     let r = u.position.truncate().length();
-                    assert!(r <= s.field.radius_m, "{here}: {r} m from the centre");
+                    assert!(r <= s.field().radius_m, "{here}: {r} m from the centre");
                     assert!(
-                        (s.field.altitude_min_m..=s.field.altitude_max_m).contains(&u.position.z),
+                        (s.field().altitude_min_m..=s.field().altitude_max_m).contains(&u.position.z),
                         "{here}: altitude {}",
                         u.position.z
                     );
                 }
-                assert_eq!(u.resources.len(), s.resources.len(), "{here}");
+                assert_eq!(u.resources.len(), s.resources().len(), "{here}");
                 for (j, (&x, a)) in u.resources.iter().zip(&plan.resources).enumerate() {
                     assert!(
                         a.min() <= x && x <= a.max(),
@@ -204,9 +204,9 @@ fn round_draws_stay_inside_the_field_and_the_ranges() {
                 }
                 assert_eq!(u.credit, plan.credit, "{here}");
             }
-            for t in &s.targets {
+            for t in s.targets() {
                 let (p, req) = s.target_for_round(t, round);
-                assert!(p.truncate().length() <= s.field.radius_m || t.position.is_some());
+                assert!(p.truncate().length() <= s.field().radius_m || t.position.is_some());
                 for (&x, a) in req.iter().zip(&t.requirement) {
                     assert!(a.min() <= x && x <= a.max(), "target {}: {x}", t.id);
                 }

@@ -37,7 +37,7 @@ fn build(f: ScenarioFile) -> Scenario {
 
 /// `(field, message)` of every warning.
 fn warnings(s: &Scenario) -> Vec<(String, String)> {
-    s.warnings
+    s.warnings()
         .iter()
         .map(|w| (w.issue.field.clone(), w.issue.message.clone()))
         .collect()
@@ -338,7 +338,7 @@ fn the_shipped_scenarios_warn_only_where_listed() {
         let s = scenario::load(f).unwrap_or_else(|e| panic!("{e}"));
         let rel = f.strip_prefix(root).unwrap().to_str().unwrap().to_string();
         found.extend(
-            s.warnings
+            s.warnings()
                 .iter()
                 .map(|w| (rel.clone(), w.issue.field.clone())),
         );
@@ -351,7 +351,7 @@ fn the_shipped_scenarios_warn_only_where_listed() {
     for e in scenario::EMBEDDED {
         let s = scenario::resolve(e.name).unwrap_or_else(|err| panic!("{err}"));
         let got: Vec<(&str, String)> = s
-            .warnings
+            .warnings()
             .iter()
             .map(|w| (e.file, w.issue.field.clone()))
             .collect();

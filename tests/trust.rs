@@ -7,9 +7,8 @@
 
 use covey::game::{GameSettings, Method, TrustMode};
 use covey::mission::{EventLog, Mission, MissionEvent, RunOptions};
-use covey::model::Behaviour;
 use covey::rounds;
-use covey::scenario::{self, Scenario};
+use covey::scenario::{self, BehaviourName, Scenario, ScenarioFile, UavSpec};
 use std::collections::BTreeSet;
 
 const SELFISH: [u32; 2] = [5, 6];
@@ -29,11 +28,15 @@ fn paper() -> Scenario {
 }
 
 /// Tasks completed over seeds 1–10, 30 rounds each, with `edit` applied to each seed's scenario.
-fn completed(base: &Scenario, edit: impl Fn(&mut Scenario)) -> usize {
+fn completed(base: &Scenario, edit: impl Fn(&mut ScenarioFile)) -> usize {
     (1..=10)
         .map(|seed| {
-            let mut s = base.with_seed(seed);
-            edit(&mut s);
+            let s = base
+                .edited(|f| {
+                    f.scenario.seed = seed;
+                    edit(f);
+                })
+                .expect("edited scenario");
             let r = rounds::run(&s, 30, &[Method::MergeSplit]).expect("rounds run");
             assert_eq!(r.coalitions.len(), 60, "30 rounds × 2 targets");
             r.completed(Method::MergeSplit)
@@ -41,26 +44,38 @@ fn completed(base: &Scenario, edit: impl Fn(&mut Scenario)) -> usize {
         .sum()
 }
 
-fn withholding(q: f64) -> impl Fn(&mut Scenario) {
-    move |s: &mut Scenario| {
-        for u in &mut s.fleet {
-            if SELFISH.contains(&u.id) {
-                u.behaviour = Behaviour::selfish(q);
-            }
-        }
+/// The paper file's one selfish `[[uav]]` entry: U5 and U6.
+fn selfish_entry(f: &mut ScenarioFile) -> &mut UavSpec {
+    let u = f
+        .uav
+        .iter_mut()
+        .find(|u| u.behaviour == BehaviourName::Selfish)
+        .expect("paper.toml has a selfish entry");
+    assert_eq!((u.id, u.count), (Some(SELFISH[0]), 2), "U5 and U6");
+    u
+}
+
+fn withholding(q: f64) -> impl Fn(&mut ScenarioFile) {
+    move |f: &mut ScenarioFile| selfish_entry(f).withholding = Some(q)
+}
+
+fn all_cooperative(f: &mut ScenarioFile) {
+    for u in &mut f.uav {
+        u.behaviour = BehaviourName::Cooperative;
+        u.withholding = None;
     }
 }
 
 #[test]
 fn the_default_mode_is_within_3_percent_of_the_better_of_off_and_the_fleet_without_them() {
     let base = paper_defaults();
-    assert_eq!(base.game.trust, GameSettings::default().trust);
-    let without = completed(&base, |s| s.fleet.retain(|u| !SELFISH.contains(&u.id)));
+    assert_eq!(base.game().trust, GameSettings::default().trust);
+    let without = completed(&base, |f| f.uav.retain(|u| u.behaviour != BehaviourName::Selfish));
     for q in [0.1, 0.25, 0.5, 0.75, 1.0] {
         let default = completed(&base, withholding(q));
-        let off = completed(&base, |s| {
-            withholding(q)(s);
-            s.game.trust = TrustMode::Off;
+        let off = completed(&base, |f| {
+            withholding(q)(f);
+            f.game.trust = TrustMode::Off;
         });
         println!("q = {q}: default {default}/600, off {off}, without U5, U6 {without}");
         let better = off.max(without);
@@ -71,12 +86,10 @@ fn the_default_mode_is_within_3_percent_of_the_better_of_off_and_the_fleet_witho
         );
     }
     let cooperative = |mode: Option<TrustMode>| {
-        completed(&base, move |s| {
-            for u in &mut s.fleet {
-                u.behaviour = Behaviour::Cooperative;
-            }
+        completed(&base, move |f| {
+            all_cooperative(f);
             if let Some(m) = mode {
-                s.game.trust = m;
+                f.game.trust = m;
             }
         })
     };
@@ -93,15 +106,14 @@ fn on_off_attackers_are_shut_out_after_they_defect() {
     let base = paper_defaults();
     let (mut late, mut with_them) = (0, 0);
     for seed in 1..=10 {
-        let mut s = base.with_seed(seed);
-        for u in &mut s.fleet {
-            if SELFISH.contains(&u.id) {
-                u.behaviour = Behaviour::Selfish {
-                    withholding: 1.0,
-                    defect_after_tasks: 5,
-                };
-            }
-        }
+        let s = base
+            .edited(|f| {
+                f.scenario.seed = seed;
+                let u = selfish_entry(f);
+                u.withholding = Some(1.0);
+                u.defect_after_tasks = Some(5);
+            })
+            .expect("on-off scenario");
         let r = rounds::run(&s, 30, &[Method::MergeSplit]).expect("rounds run");
         for c in r
             .coalitions
@@ -154,7 +166,7 @@ fn never_chosen_uavs_keep_the_prior_and_cooperative_ones_never_fall_below_it() {
     for (u, t) in r.final_trust(Method::MergeSplit) {
         if SELFISH.contains(&u) {
             assert!(
-                (s.game.trust_of(t) - 1.0 / 3.0).abs() < 1e-12,
+                (s.game().trust_of(t) - 1.0 / 3.0).abs() < 1e-12,
                 "U{u}: {t:?}"
             );
         }
@@ -164,14 +176,19 @@ fn never_chosen_uavs_keep_the_prior_and_cooperative_ones_never_fall_below_it() {
 #[test]
 fn with_every_uav_cooperative_every_mode_equals_off() {
     for seed in [1, 7, 42] {
-        let mut s = paper().with_seed(seed);
-        for u in &mut s.fleet {
-            u.behaviour = Behaviour::Cooperative;
-        }
-        s.game.trust = TrustMode::Off;
-        let off = rounds::run(&s, 30, &[Method::MergeSplit, Method::Closest]).unwrap();
+        let with = |mode: TrustMode| {
+            paper()
+                .edited(|f| {
+                    f.scenario.seed = seed;
+                    all_cooperative(f);
+                    f.game.trust = mode;
+                })
+                .expect("all-cooperative scenario")
+        };
+        let off = rounds::run(&with(TrustMode::Off), 30, &[Method::MergeSplit, Method::Closest])
+            .unwrap();
         for mode in [TrustMode::Filter, TrustMode::Expect] {
-            s.game.trust = mode;
+            let s = with(mode);
             let on = rounds::run(&s, 30, &[Method::MergeSplit, Method::Closest]).unwrap();
             assert_eq!(on.rounds_csv(), off.rounds_csv(), "seed {seed}, {mode}");
             assert_eq!(on.credits_csv(), off.credits_csv(), "seed {seed}, {mode}");
@@ -224,8 +241,9 @@ fn the_paper_mission_completes_both_targets_and_no_selfish_uav_leads_after_withh
 /// (targets completed, shortfalls) of `tests/data/selfish-24.toml` with `mode`.
 fn mission_24(mode: TrustMode) -> (u32, u32) {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/data/selfish-24.toml");
-    let mut s = scenario::load(std::path::Path::new(path)).expect("selfish-24.toml");
-    s.game.trust = mode;
+    let s = scenario::load(std::path::Path::new(path))
+        .and_then(|s| s.edited(|f| f.game.trust = mode))
+        .expect("selfish-24.toml");
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
     m.run(None, |_| {}).expect("mission runs");
     let summary = m.summary();

@@ -32,7 +32,7 @@ impl PyEpisode {
         }
         let method = match method {
             Some(m) => method_named(&m)?,
-            None => s.game.method,
+            None => s.game().method,
         };
         let reward = Reward::from_name(reward).ok_or_else(|| {
             bad_argument(
@@ -50,7 +50,7 @@ impl PyEpisode {
     /// [requirement], distance_m, travel_s)]}}`.
     fn offer<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let o = self.inner.offer();
-        let game = &self.inner.scenario().game;
+        let game = &self.inner.scenario().game();
         let d = PyDict::new(py);
         d.set_item("round", o.round)?;
         let uavs = PyList::empty(py);
@@ -134,7 +134,7 @@ impl PyEpisode {
     fn resources(&self) -> Vec<String> {
         self.inner
             .scenario()
-            .resources
+            .resources()
             .iter()
             .map(|r| r.name.clone())
             .collect()
@@ -149,18 +149,18 @@ impl PyEpisode {
     /// The most tasks one round can hold (the scenario's targets).
     #[getter]
     fn max_tasks(&self) -> usize {
-        self.inner.scenario().targets.len()
+        self.inner.scenario().targets().len()
     }
 
     /// The field's horizontal radius, metres.
     #[getter]
     fn field_radius_m(&self) -> f64 {
-        self.inner.scenario().field.radius_m
+        self.inner.scenario().field().radius_m
     }
 
     /// `{uav: (credit, trust)}` now.
     fn standings(&self) -> BTreeMap<UavId, (f64, f64)> {
-        let game = &self.inner.scenario().game;
+        let game = &self.inner.scenario().game();
         self.inner
             .standings()
             .iter()

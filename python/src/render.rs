@@ -50,12 +50,12 @@ mod imp {
             .map_err(|e: covey::render::BadPreset| bad_argument("camera", e.to_string()))?;
         let method = match method {
             Some(m) => method_named(&m)?,
-            None => s.game.method,
+            None => s.game().method,
         };
         let size = covey::render::parse_size(&format!("{width}x{height}"), 8192)
             .map_err(|e| bad_argument("size", e.to_string()))?;
-        let until = at.max(s.physics.dt_s);
-        covey::scenario::limits::check_run_length(until, s.physics.dt_s)
+        let until = at.max(s.physics().dt_s);
+        covey::scenario::limits::check_run_length(until, s.physics().dt_s)
             .map_err(|e| bad_argument("at", e))?;
         let err = |e: &dyn std::fmt::Display| CoveyError::new_err(e.to_string());
         let px = py.detach(|| -> Result<Vec<u8>, String> {

@@ -50,12 +50,12 @@ pub fn run_mission<'py>(
         s = s.with_seed(seed);
     }
     if let Some(u) = until {
-        covey::scenario::limits::check_until(u, s.physics.dt_s)
+        covey::scenario::limits::check_until(u, s.physics().dt_s)
             .map_err(|e| bad_argument("until", e))?;
     }
     covey::scenario::limits::check_threads(threads).map_err(|e| bad_argument("threads", e))?;
     let mut options = RunOptions {
-        method: s.game.method,
+        method: s.game().method,
         threads,
     };
     let mut custom: Option<Arc<PyAllocator>> = None;
@@ -90,7 +90,7 @@ pub fn run_mission<'py>(
             allocator: Arc::clone(c) as Arc<_>,
         });
     }
-    let end_s = until.unwrap_or(s.mission.duration_s);
+    let end_s = until.unwrap_or(s.mission().duration_s);
     let interrupted: Mutex<Option<PyErr>> = Mutex::new(None);
     let stop = AtomicBool::new(false);
     let (interrupted_ref, stop_ref, progress_ref) = (&interrupted, &stop, &progress);
@@ -184,7 +184,7 @@ pub fn play_rounds<'py>(
         ms.push(m);
     }
     if ms.is_empty() {
-        ms.push(s.game.method);
+        ms.push(s.game().method);
     }
     let result = py
         .detach(|| covey::rounds::run(&s, rounds, &ms))

@@ -83,38 +83,38 @@ impl PyScenario {
     /// The scenario's name.
     #[getter]
     fn name(&self) -> String {
-        self.inner.name.clone()
+        self.inner.name().to_string()
     }
 
     /// The scenario's seed.
     #[getter]
     fn seed(&self) -> u64 {
-        self.inner.seed
+        self.inner.seed()
     }
 
     /// The formation method the scenario names (`game.method`).
     #[getter]
     fn method(&self) -> &'static str {
-        self.inner.game.method.name()
+        self.inner.game().method.name()
     }
 
     /// UAVs in the fleet.
     #[getter]
     fn uavs(&self) -> usize {
-        self.inner.fleet.len()
+        self.inner.fleet().len()
     }
 
     /// Targets.
     #[getter]
     fn targets(&self) -> usize {
-        self.inner.targets.len()
+        self.inner.targets().len()
     }
 
     /// The resource types' names, in order.
     #[getter]
     fn resources(&self) -> Vec<String> {
         self.inner
-            .resources
+            .resources()
             .iter()
             .map(|r| r.name.clone())
             .collect()
@@ -123,36 +123,36 @@ impl PyScenario {
     /// `mission.duration_s`.
     #[getter]
     fn duration_s(&self) -> f64 {
-        self.inner.mission.duration_s
+        self.inner.mission().duration_s
     }
 
     /// What the scenario shows (`[scenario] description`).
     #[getter]
     fn description(&self) -> String {
-        self.inner.file.scenario.description.clone()
+        self.inner.file().scenario.description.clone()
     }
 
     /// What validation found allowed but probably not meant, one message each.
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.inner.warnings.iter().map(|w| w.to_string()).collect()
+        self.inner.warnings().iter().map(|w| w.to_string()).collect()
     }
 
     fn __repr__(&self) -> String {
         format!(
             "Scenario(name={:?}, seed={}, uavs={}, targets={}, method={:?})",
-            self.inner.name,
-            self.inner.seed,
-            self.inner.fleet.len(),
-            self.inner.targets.len(),
-            self.inner.game.method.name()
+            self.inner.name(),
+            self.inner.seed(),
+            self.inner.fleet().len(),
+            self.inner.targets().len(),
+            self.inner.game().method.name()
         )
     }
 
     fn __eq__(&self, other: &Bound<'_, PyAny>) -> bool {
         other
             .cast::<PyScenario>()
-            .is_ok_and(|o| o.get().inner.file == self.inner.file)
+            .is_ok_and(|o| o.get().inner.file() == self.inner.file())
     }
 }
 

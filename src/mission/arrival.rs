@@ -29,15 +29,15 @@ impl Mission {
     /// one point and cannot all reach it: a member has arrived once inside the ball the whole
     /// coalition packs into (hull diameter × ∛n) plus the arrival radius.
     pub(super) fn arrivals(&self) -> Vec<Arrival> {
-        let radius = self.scenario.mission.arrival_radius_m;
+        let radius = self.scenario.mission().arrival_radius_m;
         let mut out = Vec::new();
         for (task, a) in self.agreed_tasks() {
-            let tolerance = match self.scenario.mission.approach {
+            let tolerance = match self.scenario.mission().approach {
                 Approach::Direct => {
                     let r_max = a
                         .members
                         .iter()
-                        .map(|m| self.scenario.fleet[self.uav_index[m]].radius_m)
+                        .map(|m| self.scenario.fleet()[self.uav_index[m]].radius_m)
                         .fold(0.0, f64::max);
                     radius + 2.0 * r_max * (a.members.len() as f64).cbrt()
                 }
@@ -47,8 +47,8 @@ impl Mission {
             // `orca_margin_m` around its hull. A member also arrives by joining the cluster:
             // within the arrival radius of the spacing ORCA keeps from a member that has
             // already arrived.
-            let cluster = self.scenario.mission.approach == Approach::Direct
-                && self.scenario.mission.avoidance == Avoidance::Orca;
+            let cluster = self.scenario.mission().approach == Approach::Direct
+                && self.scenario.mission().avoidance == Avoidance::Orca;
             let served: Vec<usize> = if cluster {
                 a.members
                     .iter()
@@ -58,7 +58,7 @@ impl Mission {
             } else {
                 Vec::new()
             };
-            let margin = self.scenario.mission.orca_margin_m();
+            let margin = self.scenario.mission().orca_margin_m();
             let spacing = |i: usize, j: usize| {
                 self.world.uav_hull_radius_m(i)
                     + self.world.uav_hull_radius_m(j)

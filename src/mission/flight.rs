@@ -22,7 +22,7 @@ impl Mission {
     /// Moves every appeared target by its motion model for `dt` seconds, keeping it in the field
     /// (reflected off the rim, on or above the ground).
     pub(super) fn move_targets(&mut self, dt: f64) {
-        let r_field = self.scenario.field.radius_m;
+        let r_field = self.scenario.field().radius_m;
         for (k, target) in self.targets.iter_mut().enumerate() {
             if matches!(
                 target.progress,
@@ -79,7 +79,7 @@ impl Mission {
         let Some(a) = self.active.get(&task) else {
             return Vec::new();
         };
-        let ms = &self.scenario.mission;
+        let ms = &self.scenario.mission();
         let centre = self.targets[a.target].position + DVec3::Z * ms.service_altitude_m;
         let members = if a.members.is_empty() {
             std::slice::from_ref(&a.leader)
@@ -92,7 +92,7 @@ impl Mission {
         }
         let r_body = members
             .iter()
-            .map(|m| self.scenario.fleet[self.uav_index[m]].radius_m)
+            .map(|m| self.scenario.fleet()[self.uav_index[m]].radius_m)
             .fold(0.0, f64::max);
         let ring = ring_radius_m(ms.slot_radius_m, ms.safety_distance_m, n, r_body);
         (0..n)
@@ -155,11 +155,11 @@ impl Mission {
     /// so that UAVs returning together do not converge on one point.
     pub(super) fn refill_point(&self, i: usize) -> DVec3 {
         let n = self.uavs.len();
-        let ms = &self.scenario.mission;
-        let r_body = self.scenario.fleet[i].radius_m;
+        let ms = &self.scenario.mission();
+        let r_body = self.scenario.fleet()[i].radius_m;
         let ring = ring_radius_m(ms.slot_radius_m, ms.safety_distance_m, n, r_body);
         let a = TAU * i as f64 / n.max(1) as f64;
-        let b = self.scenario.base.position;
+        let b = self.scenario.base().position;
         DVec3::new(
             b.x + ring * a.cos(),
             b.y + ring * a.sin(),
@@ -170,11 +170,11 @@ impl Mission {
     /// Moves UAV `i`'s search setpoint on: to the waypoint nearest to it (`nearest`, when it
     /// goes back to searching) or to the next one of its plan.
     pub(super) fn next_search_setpoint(&mut self, i: usize, nearest: bool) {
-        let r_field = self.scenario.field.radius_m;
-        let seed = self.scenario.seed;
+        let r_field = self.scenario.field().radius_m;
+        let seed = self.scenario.seed();
         let here = self.world.uav_position(i);
         let u = &mut self.uavs[i];
-        match self.scenario.mission.search {
+        match self.scenario.mission().search {
             SearchPattern::Lawnmower => {
                 let Some((pattern, at)) = &mut u.lawnmower else {
                     return;
@@ -223,7 +223,7 @@ impl Mission {
             self.place_service_points(task);
         }
         self.controlled_tasks = tasks;
-        let search_tolerance = 2.0 * self.scenario.mission.arrival_radius_m;
+        let search_tolerance = 2.0 * self.scenario.mission().arrival_radius_m;
         for (i, &p) in positions.iter().enumerate() {
             if self.uavs[i].activity.task().is_none() {
                 // Committed UAVs' setpoints move with their targets (place_service_points).

@@ -42,7 +42,7 @@ impl Mission {
     /// Marks waiting leaders for a retry now and sets the next timed retry.
     pub(super) fn retry_now(&mut self, t: f64) {
         self.retry_due = true;
-        self.next_retry_s = t + self.scenario.mission.retry_interval_s;
+        self.next_retry_s = t + self.scenario.mission().retry_interval_s;
     }
 
     /// Every flying member's distance to its service point (as placed at the last control
@@ -66,7 +66,7 @@ impl Mission {
 
     /// Updates each member's approach record and returns the members stuck at `t`.
     pub(super) fn track_approaches(&mut self, t: f64, approaches: &[Approach]) -> Vec<Stuck> {
-        let after = self.scenario.mission.stuck_after_s;
+        let after = self.scenario.mission().stuck_after_s;
         let mut stuck = Vec::new();
         for ap in approaches {
             let Some(a) = self.active.get_mut(&ap.task) else {
@@ -157,7 +157,7 @@ impl Mission {
     /// undetected, or after `mission.max_attempts_per_target` attempts abandoned and out of the
     /// world.
     pub(super) fn count_attempt(&mut self, k: usize, t: f64) {
-        let max_attempts = self.scenario.mission.max_attempts_per_target;
+        let max_attempts = self.scenario.mission().max_attempts_per_target;
         let target = &mut self.targets[k];
         if target.attempts() < max_attempts {
             target.enter(TargetProgress::Undetected, t);

@@ -229,9 +229,9 @@ impl Mission {
         let scenario = Arc::new(scenario.clone());
         let (bodies, uavs) = state::fleet(&scenario);
         let targets = state::targets(&scenario);
-        let ps = &scenario.physics;
-        let mut world = World::with_models(ps, scenario.field.radius_m, &bodies);
-        world.add_base(scenario.base.position);
+        let ps = &scenario.physics();
+        let mut world = World::with_models(ps, scenario.field().radius_m, &bodies);
+        world.add_base(scenario.base().position);
         let n = uavs.len();
         let rotors = control::Rotors::new(&world, n, ps.gravity_mps2);
         let mut appear_order: Vec<usize> = (0..targets.len()).collect();
@@ -281,7 +281,7 @@ impl Mission {
             negotiation_close_s: None,
             to_negotiate: BTreeSet::new(),
             retry_due: false,
-            next_retry_s: scenario.mission.retry_interval_s,
+            next_retry_s: scenario.mission().retry_interval_s,
             attempt: 0,
             filtered_once: BTreeSet::new(),
             near: BTreeMap::new(),
@@ -305,7 +305,7 @@ impl Mission {
 
     /// Sim time now, seconds.
     pub fn time_s(&self) -> f64 {
-        self.world.steps() as f64 * self.scenario.physics.dt_s
+        self.world.steps() as f64 * self.scenario.physics().dt_s
     }
 
     /// The physics world.
@@ -368,7 +368,7 @@ impl Mission {
         (0..self.uavs.len())
             .map(|i| UavSpec {
                 position: self.world.uav_position(i),
-                model: self.scenario.fleet[i].body.clone(),
+                model: self.scenario.fleet()[i].body.clone(),
             })
             .collect()
     }
@@ -377,8 +377,8 @@ impl Mission {
     /// stand now, and nothing else: the bare-Rapier baseline of the benchmarks.
     pub fn bare_world(&self) -> World {
         let s = &self.scenario;
-        let mut w = World::with_models(&s.physics, s.field.radius_m, &self.uav_specs());
-        w.add_base(s.base.position);
+        let mut w = World::with_models(&s.physics(), s.field().radius_m, &self.uav_specs());
+        w.add_base(s.base().position);
         w
     }
 
@@ -409,8 +409,8 @@ impl Mission {
         if let Some(u) = until_s.filter(|u| !(u.is_finite() && *u >= 0.0)) {
             return Err(MissionError::BadUntil { until_s: u });
         }
-        let end = until_s.unwrap_or(self.scenario.mission.duration_s);
-        let dt = self.scenario.physics.dt_s;
+        let end = until_s.unwrap_or(self.scenario.mission().duration_s);
+        let dt = self.scenario.physics().dt_s;
         let per_second = (1.0 / dt).round().max(1.0) as u64;
         while self.ended.is_none() {
             if self.time_s() + 0.5 * dt >= end {
@@ -451,7 +451,7 @@ impl Mission {
         &mut self,
         stop: Option<crate::game::StopCheck<'_>>,
     ) -> Result<(), MissionError> {
-        let dt = self.scenario.physics.dt_s;
+        let dt = self.scenario.physics().dt_s;
         let now = self.time_s();
         let t = now + dt;
         self.appear_targets(now);
@@ -517,13 +517,13 @@ impl Mission {
         }
         if t + 1e-9 >= self.timeseries_next_s {
             self.timeseries.push(self.row(t));
-            self.timeseries_next_s += self.scenario.mission.timeseries_interval_s;
+            self.timeseries_next_s += self.scenario.mission().timeseries_interval_s;
         }
         if self.trajectories.due(t) {
             let rows: Vec<TrajectoryRow> = self.trajectory_rows(t).collect();
             self.trajectories.write(rows);
         }
-        if self.scenario.mission.end_when_done
+        if self.scenario.mission().end_when_done
             && self.appeared == self.targets.len()
             && self
                 .targets
@@ -554,7 +554,7 @@ impl Mission {
     /// `mission.trajectory_interval_s` from now on.
     pub fn record_trajectories(&mut self, out: Box<dyn std::io::Write + Send>) {
         self.trajectories =
-            TrajectoryLog::to_writer(out, self.scenario.mission.trajectory_interval_s);
+            TrajectoryLog::to_writer(out, self.scenario.mission().trajectory_interval_s);
     }
 
     fn trajectory_rows(&self, t: f64) -> impl Iterator<Item = TrajectoryRow> + '_ {

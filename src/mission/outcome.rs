@@ -116,7 +116,7 @@ impl Mission {
                     "abandoned at {:.1} s after {} (mission.max_attempts_per_target = {})",
                     t.since_s,
                     attempts(),
-                    self.scenario.mission.max_attempts_per_target
+                    self.scenario.mission().max_attempts_per_target
                 )),
             ),
             TargetProgress::Pending => (
@@ -144,8 +144,8 @@ impl Mission {
                          (sensors reach {reach:.0} m; UAVs search at {:.0}–{:.0} m)",
                         (self.time_s() - t.appear_s).max(0.0),
                         t.appear_s,
-                        self.scenario.field.altitude_min_m,
-                        self.scenario.field.altitude_max_m
+                        self.scenario.field().altitude_min_m,
+                        self.scenario.field().altitude_max_m
                     )),
                 )
             }

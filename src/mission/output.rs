@@ -77,7 +77,7 @@ pub fn run_to_dir(
         let file = staged.create("trajectories.csv")?;
         mission.record_trajectories(Box::new(BufWriter::with_capacity(1 << 20, file)));
     }
-    let end = until_s.unwrap_or(scenario.mission.duration_s);
+    let end = until_s.unwrap_or(scenario.mission().duration_s);
     let mut bar = Progress::new("covey run", end, out.show_progress);
     let started = Instant::now();
     let result = mission.run_until_stopped(until_s, stop, |m| {
@@ -247,9 +247,9 @@ impl BenchReport {
         let per_step = |w: f64| 1e6 * w / self.steps as f64;
         let mut s = format!(
             "bench: scenario `{}`, {} UAVs, physics at {:.0} Hz, {:.1} s simulated ({} steps), {} thread(s)\n",
-            scenario.name,
+            scenario.name(),
             self.uavs,
-            1.0 / scenario.physics.dt_s,
+            1.0 / scenario.physics().dt_s,
             self.sim_s,
             self.steps,
             threads
@@ -316,7 +316,7 @@ pub fn bench(
     options: RunOptions,
     sim_s: f64,
 ) -> Result<BenchReport, MissionError> {
-    let dt = scenario.physics.dt_s;
+    let dt = scenario.physics().dt_s;
     let steps = (sim_s / dt).round().max(1.0) as u64;
     // The mission first builds its world; the baseline copies its bodies and first setpoints.
     let mut mission = Mission::new(scenario, options, EventLog::discard());

@@ -176,8 +176,8 @@ impl Summary {
             e.3.absorb(r.impacts);
         }
         Summary {
-            scenario: m.scenario().name.clone(),
-            seed: m.scenario().seed,
+            scenario: m.scenario().name().to_string(),
+            seed: m.scenario().seed(),
             method: m.method_name().to_string(),
             sim_time_s: m.time_s(),
             steps: m.world().steps(),
@@ -212,13 +212,13 @@ impl Summary {
                 })
                 .collect(),
             final_credits: m.credits().into_iter().collect(),
-            trust_mode: m.scenario().game.trust.name().to_string(),
+            trust_mode: m.scenario().game().trust.name().to_string(),
             final_trust: m
                 .trust()
                 .into_iter()
                 .map(|(uav, t)| UavTrust {
                     uav,
-                    trust: m.scenario().game.trust_of(t),
+                    trust: m.scenario().game().trust_of(t),
                     s: t.s,
                     f: t.f,
                 })

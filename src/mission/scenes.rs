@@ -24,7 +24,7 @@ impl MissionScenes {
     pub fn new(scenario: &Scenario, options: RunOptions, frame_s: f64, until_s: f64) -> Self {
         MissionScenes {
             mission: Mission::new(scenario, options, EventLog::in_memory()).explaining(),
-            frame_s: frame_s.max(scenario.physics.dt_s),
+            frame_s: frame_s.max(scenario.physics().dt_s),
             until_s,
             next_s: 0.0,
             done: false,
@@ -109,12 +109,12 @@ pub fn scene_of(m: &Mission) -> Scene {
             },
         })
         .collect();
-    let title = format!("{} · t = {:.1} s · {}", s.name, m.time_s(), m.method_name());
+    let title = format!("{} · t = {:.1} s · {}", s.name(), m.time_s(), m.method_name());
     Scene {
         uavs,
         targets,
         coalitions,
-        ..Scene::header(m.time_s(), title, s.field, &s.base, &s.resources)
+        ..Scene::header(m.time_s(), title, *s.field(), s.base(), s.resources())
     }
 }
 
@@ -123,7 +123,7 @@ impl SceneSource for MissionScenes {
         if self.done {
             return Ok(None);
         }
-        let dt = self.mission.scenario().physics.dt_s;
+        let dt = self.mission.scenario().physics().dt_s;
         let target = self.next_s.min(self.until_s);
         while self.mission.time_s() + 0.5 * dt < target && self.mission.ended().is_none() {
             self.mission
@@ -186,7 +186,7 @@ impl SceneSource for MissionScenes {
                 .mission
                 .trust()
                 .into_iter()
-                .map(|(u, t)| (u, self.mission.scenario().game.trust_of(t)))
+                .map(|(u, t)| (u, self.mission.scenario().game().trust_of(t)))
                 .collect(),
             evidence,
         }))

@@ -263,11 +263,11 @@ pub(super) struct NearPair {
 /// its search plan, in fleet order.
 pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
     let drawn = scenario.uavs_for_round(0, &BTreeMap::new());
-    let (ps, field) = (&scenario.physics, &scenario.field);
+    let (ps, field) = (&scenario.physics(), &scenario.field());
     let n = drawn.len();
     let bodies = drawn
         .iter()
-        .zip(&scenario.fleet)
+        .zip(scenario.fleet())
         .map(|(u, plan)| UavSpec {
             position: u.position,
             model: plan.body.clone(),
@@ -275,14 +275,14 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
         .collect();
     let uavs = drawn
         .into_iter()
-        .zip(&scenario.fleet)
+        .zip(scenario.fleet())
         .enumerate()
         .map(|(i, (u, plan))| {
             let alt = u
                 .position
                 .z
                 .clamp(field.altitude_min_m, field.altitude_max_m);
-            let lawnmower = match scenario.mission.search {
+            let lawnmower = match scenario.mission().search {
                 SearchPattern::Lawnmower => {
                     let p =
                         Lawnmower::new(i, n, field.radius_m, footprint_m(&plan.sensor, alt), alt);
@@ -323,7 +323,7 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
 /// The targets as drawn for round 0, in id order, none appeared yet.
 pub(super) fn targets(scenario: &Scenario) -> Vec<MissionTarget> {
     scenario
-        .targets
+        .targets()
         .iter()
         .map(|t| {
             let (position, requirement) = scenario.target_for_round(t, 0);
@@ -344,7 +344,7 @@ pub(super) fn targets(scenario: &Scenario) -> Vec<MissionTarget> {
                 },
                 motion: t.motion.clone(),
                 next_point: 0,
-                rng: rng::stream(scenario.seed, Purpose::TargetMotion, &[u64::from(t.id)]),
+                rng: rng::stream(scenario.seed(), Purpose::TargetMotion, &[u64::from(t.id)]),
             }
         })
         .collect()

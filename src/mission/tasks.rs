@@ -112,7 +112,7 @@ impl Mission {
             .insert(task, ActiveTask::detected(task, k, leader, t));
         self.to_negotiate.insert(task);
         self.negotiation_close_s
-            .get_or_insert(t + self.scenario.game.negotiation_window_s);
+            .get_or_insert(t + self.scenario.game().negotiation_window_s);
     }
 
     /// Whether the leaders negotiate at `t`: their window closed, or UAVs freed up while no
@@ -177,15 +177,15 @@ impl Mission {
             .collect();
         let busy = self.busy(&game_tasks);
         self.attempt += 1;
-        let channels = Channels::drawn(scenario.seed, self.attempt);
+        let channels = Channels::drawn(scenario.seed(), self.attempt);
         let problem = Problem {
-            resources: &scenario.resources,
+            resources: &scenario.resources(),
             uavs: &uavs,
             tasks: &game_tasks,
-            base: scenario.base,
-            field_radius_m: scenario.field.radius_m,
-            game: &scenario.game,
-            comms: &scenario.comms,
+            base: scenario.base().clone(),
+            field_radius_m: scenario.field().radius_m,
+            game: &scenario.game(),
+            comms: &scenario.comms(),
             channels: &channels,
             busy: &busy,
             declines: &[],
@@ -230,9 +230,9 @@ impl Mission {
                 .iter()
                 .filter_map(|m| uavs.iter().find(|u| u.id == *m))
                 .collect();
-            let table = coverage_table(&game_task, &members, &scenario.resources);
+            let table = coverage_table(&game_task, &members, &scenario.resources());
             let relays = problem.relays(&game_task, &members);
-            let relay_power_w = comms::solve(&relays, scenario.base.noise, &scenario.comms)
+            let relay_power_w = comms::solve(&relays, scenario.base().noise, &scenario.comms())
                 .map_err(|source| MissionError::Beamforming {
                     t_s: t,
                     task: c.task,
@@ -256,7 +256,7 @@ impl Mission {
     /// a finite comms range, the searching ones out of range of every leader; by id.
     fn busy(&self, tasks: &[Task]) -> Vec<UavId> {
         let leaders: BTreeSet<UavId> = tasks.iter().map(|x| x.leader).collect();
-        let range = self.scenario.mission.comms_range_m;
+        let range = self.scenario.mission().comms_range_m;
         let leader_positions: Vec<DVec3> = tasks
             .iter()
             .map(|x| self.world.uav_position(self.uav_index[&x.leader]))
@@ -313,7 +313,7 @@ impl Mission {
                 let reason = c
                     .infeasibility
                     .as_ref()
-                    .map(|x| x.sentence(&self.scenario.resources));
+                    .map(|x| x.sentence(&self.scenario.resources()));
                 if let Some(a) = self.active.get(&task) {
                     self.targets[a.target].infeasible = reason.clone();
                 }
@@ -380,7 +380,7 @@ impl Mission {
 
     /// Tasks whose members have all served for the service time by `t`.
     pub(super) fn executions_due(&self, t: f64) -> Vec<TaskId> {
-        let service = self.scenario.mission.service_time_s;
+        let service = self.scenario.mission().service_time_s;
         self.controlled_tasks
             .iter()
             .filter(|task| {
@@ -412,9 +412,9 @@ impl Mission {
             execute(
                 &game_task,
                 &members,
-                &scenario.resources,
+                &scenario.resources(),
                 Attempt {
-                    seed: scenario.seed,
+                    seed: scenario.seed(),
                     attempt: u64::from(self.targets[a.target].attempts()),
                 },
             )
@@ -434,7 +434,7 @@ impl Mission {
                 shortfall: outcome
                     .shortfall
                     .iter()
-                    .map(|&j| scenario.resources[j].name.clone())
+                    .map(|&j| scenario.resources()[j].name.clone())
                     .collect(),
             },
         );
@@ -456,8 +456,8 @@ impl Mission {
             &mut standings,
             std::slice::from_ref(&outcome),
             &[&game_task],
-            &scenario.resources,
-            &scenario.game,
+            &scenario.resources(),
+            &scenario.game(),
         );
         for u in &mut self.uavs {
             let s = standings[&u.uav.id];
@@ -488,10 +488,10 @@ impl Mission {
                             delivered: c.delivered,
                             w: c.weight,
                             shortfall_theirs: c.blamed,
-                            trust: scenario.game.trust_of(c.after),
+                            trust: scenario.game().trust_of(c.after),
                             s: c.after.s,
                             f: c.after.f,
-                            expected: c.after.expected(scenario.game.expect_prior),
+                            expected: c.after.expected(scenario.game().expect_prior),
                         })
                         .collect(),
                 },
@@ -538,7 +538,7 @@ impl Mission {
     /// `replenish_below` of what it started with of some resource type (a type it has run out of
     /// makes it useless to every task that needs it), else back to searching.
     fn release(&mut self, i: usize, t: f64) {
-        let ms = &self.scenario.mission;
+        let ms = &self.scenario.mission();
         let u = &self.uavs[i];
         let low = u
             .uav
@@ -558,7 +558,7 @@ impl Mission {
 
     /// Returning UAVs at their refill slot.
     pub(super) fn refills_due(&self) -> Vec<usize> {
-        let arrival = self.scenario.mission.arrival_radius_m;
+        let arrival = self.scenario.mission().arrival_radius_m;
         (0..self.uavs.len())
             .filter(|&i| {
                 self.uavs[i].activity == UavActivity::Returning

@@ -95,7 +95,7 @@ impl Mission {
     /// (charging the tasks the UAVs fly for), and disables UAVs as the collision policy and
     /// faults require.
     pub(super) fn apply_incident(&mut self, t: f64, incident: Incident) {
-        let ms = &self.scenario.mission;
+        let ms = &self.scenario.mission();
         let policy_disable = ms.collisions == CollisionPolicy::Disable;
         let above = ms.disable_above_mps;
         // A contact disables under the policy when it is fast enough (an unknown speed counts
@@ -185,9 +185,9 @@ impl Mission {
     /// Field crossings and the pairs within the safety distance now. Only UAVs committed to a
     /// task are probed (they are the ones converging), through Rapier's BVH.
     pub(super) fn proximity(&self) -> Proximity {
-        let safety = self.scenario.mission.safety_distance_m;
-        let field = self.scenario.field;
-        let margin = self.scenario.mission.field_margin_m;
+        let safety = self.scenario.mission().safety_distance_m;
+        let field = self.scenario.field();
+        let margin = self.scenario.mission().field_margin_m;
         let mut out = Proximity::default();
         let mut found = Vec::new();
         for (i, u) in self.uavs.iter().enumerate() {

@@ -171,7 +171,7 @@ impl Episode {
             .collect();
         let mut rewards = credit_gain.clone();
         if self.reward == Reward::Utility {
-            let alpha4 = self.scenario.game.alpha4;
+            let alpha4 = self.scenario.game().alpha4;
             for c in played.coalitions.iter().filter(|c| c.outcome.is_some()) {
                 let Some(task) = played.tasks.iter().find(|t| t.id == c.coalition.task) else {
                     continue;
@@ -205,7 +205,7 @@ impl Episode {
 fn offer_of(scenario: &Scenario, round: u32, standings: &BTreeMap<UavId, Standing>) -> Offer {
     let uavs = scenario.uavs_for_round(round, standings);
     let tasks = scenario.tasks_for_round(round, &uavs);
-    let channels = Channels::drawn(scenario.seed, round);
+    let channels = Channels::drawn(scenario.seed(), round);
     let problem = problem_of(scenario, &uavs, &tasks, &channels);
     let mut proposals: BTreeMap<UavId, Vec<Proposal>> =
         uavs.iter().map(|u| (u.id, Vec::new())).collect();

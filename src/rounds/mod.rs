@@ -54,7 +54,7 @@ pub fn run_until_stopped(
         }
         let mut standings = starting_standings(scenario);
         let selfish: BTreeMap<UavId, bool> = scenario
-            .fleet
+            .fleet()
             .iter()
             .map(|u| (u.id, u.behaviour.is_selfish()))
             .collect();
@@ -67,8 +67,8 @@ pub fn run_until_stopped(
                         uav,
                         credit: s.credit,
                         trust: s.trust,
-                        trust_value: scenario.game.trust_of(s.trust),
-                        expected: s.trust.expected(scenario.game.expect_prior),
+                        trust_value: scenario.game().trust_of(s.trust),
+                        expected: s.trust.expected(scenario.game().expect_prior),
                         selfish: selfish[&uav],
                     }));
             };
@@ -98,7 +98,7 @@ pub fn run_until_stopped(
 /// Every UAV's credit and trust before the first round: the plan's credit, no trust evidence.
 pub fn starting_standings(scenario: &Scenario) -> BTreeMap<UavId, Standing> {
     scenario
-        .fleet
+        .fleet()
         .iter()
         .map(|u| {
             (
@@ -175,7 +175,7 @@ fn play(
 ) -> Result<PlayedRound, GameError> {
     let uavs = scenario.uavs_for_round(round, standings);
     let tasks = scenario.tasks_for_round(round, &uavs);
-    let channels = Channels::drawn(scenario.seed, round);
+    let channels = Channels::drawn(scenario.seed(), round);
     let problem = Problem {
         declines,
         stop,
@@ -195,14 +195,14 @@ fn play(
             .iter()
             .find(|t| t.id == c.task)
             .expect("a coalition's task is a task of the round");
-        let table = coverage_table(task, &members, &scenario.resources);
+        let table = coverage_table(task, &members, &scenario.resources());
         let outcome = c.formed.then(|| {
             execute(
                 task,
                 &members,
-                &scenario.resources,
+                &scenario.resources(),
                 Attempt {
-                    seed: scenario.seed,
+                    seed: scenario.seed(),
                     attempt: u64::from(round),
                 },
             )
@@ -222,8 +222,8 @@ fn play(
         standings,
         &outcomes,
         &task_refs,
-        &scenario.resources,
-        &scenario.game,
+        &scenario.resources(),
+        &scenario.game(),
     )
     .trust;
     Ok(PlayedRound {
@@ -245,13 +245,13 @@ pub(crate) fn problem_of<'a>(
     channels: &'a Channels,
 ) -> Problem<'a> {
     Problem {
-        resources: &scenario.resources,
+        resources: &scenario.resources(),
         uavs,
         tasks,
-        base: scenario.base,
-        field_radius_m: scenario.field.radius_m,
-        game: &scenario.game,
-        comms: &scenario.comms,
+        base: scenario.base().clone(),
+        field_radius_m: scenario.field().radius_m,
+        game: &scenario.game(),
+        comms: &scenario.comms(),
         channels,
         busy: &[],
         declines: &[],

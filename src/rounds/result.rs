@@ -282,7 +282,7 @@ impl RoundsResult {
         let _ = writeln!(
             s,
             "scenario `{}`, seed {}, {} operation rounds",
-            scenario.name, scenario.seed, rounds
+            scenario.name(), scenario.seed(), rounds
         );
         for &m in methods {
             let formed = self
@@ -303,14 +303,14 @@ impl RoundsResult {
             let trust = self.final_trust(m);
             // At most CREDITS_SHOWN UAVs a line, as a mission's summary prints them; the rest
             // are in credits.csv (a 16 000-UAV fleet printed 16 000 on one line).
-            let more = scenario.fleet.len().saturating_sub(CREDITS_SHOWN);
+            let more = scenario.fleet().len().saturating_sub(CREDITS_SHOWN);
             let more = if more > 0 {
                 format!(" … and {more} more (credits.csv)")
             } else {
                 String::new()
             };
             let line: Vec<String> = scenario
-                .fleet
+                .fleet()
                 .iter()
                 .take(CREDITS_SHOWN)
                 .map(|u| {
@@ -329,13 +329,13 @@ impl RoundsResult {
                 line.join(", ")
             );
             let line: Vec<String> = scenario
-                .fleet
+                .fleet()
                 .iter()
                 .take(CREDITS_SHOWN)
                 .map(|u| {
                     let tag = if u.behaviour.is_selfish() { "*" } else { "" };
                     let t = trust.get(&u.id).copied().unwrap_or_default();
-                    format!("U{}{tag} {:.2}", u.id, scenario.game.trust_of(t))
+                    format!("U{}{tag} {:.2}", u.id, scenario.game().trust_of(t))
                 })
                 .collect();
             let _ = writeln!(
@@ -343,7 +343,7 @@ impl RoundsResult {
                 "  {:<14} final trust:   {}{more}   (game.trust = {})",
                 "",
                 line.join(", "),
-                scenario.game.trust
+                scenario.game().trust
             );
         }
         s

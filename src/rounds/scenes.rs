@@ -92,7 +92,7 @@ impl RoundScenes {
                 let Some(task) = played.tasks.iter().find(|t| t.id == step.task) else {
                     continue;
                 };
-                let bf = comms::solve(&problem.relays(task, &uavs), s.base.noise, &s.comms)
+                let bf = comms::solve(&problem.relays(task, &uavs), s.base().noise, &s.comms())
                     .map_err(|error| SourceError::Comms {
                         task: step.task,
                         error,
@@ -100,7 +100,7 @@ impl RoundScenes {
                 for &m in &members {
                     proposed.insert(m, (step.task, m == rc.coalition.leader));
                 }
-                let table = crate::game::coverage_table(task, &uavs, &s.resources);
+                let table = crate::game::coverage_table(task, &uavs, &s.resources());
                 coalitions.push(SceneCoalition {
                     task: step.task,
                     leader: rc.coalition.leader,
@@ -108,7 +108,7 @@ impl RoundScenes {
                     members,
                     relay_power_w: bf.power_w,
                     snr: bf.snr,
-                    efficiency_factor: crate::game::efficiency_factor(task, &uavs, &s.resources),
+                    efficiency_factor: crate::game::efficiency_factor(task, &uavs, &s.resources()),
                     table,
                     value: step.value,
                     terms: Default::default(),
@@ -120,7 +120,7 @@ impl RoundScenes {
             sc.time_s = t;
             sc.title = format!(
                 "{} · round {round} · negotiation step {}/{k_max} · {}",
-                s.name,
+                s.name(),
                 k + 1,
                 self.method
             );
@@ -175,7 +175,7 @@ impl RoundScenes {
                 .find(|t| t.id == c.task)
                 .expect("a coalition's task is a task of the round");
             let relays = problem.relays(task, &members);
-            let bf = comms::solve(&relays, s.base.noise, &s.comms).map_err(|error| {
+            let bf = comms::solve(&relays, s.base().noise, &s.comms()).map_err(|error| {
                 SourceError::Comms {
                     task: c.task,
                     error,
@@ -217,7 +217,7 @@ impl RoundScenes {
         let mut uavs: Vec<SceneUav> = played
             .uavs
             .iter()
-            .zip(&s.fleet)
+            .zip(s.fleet())
             .map(|(u, plan)| {
                 let m = membership.get(&u.id);
                 SceneUav {
@@ -237,7 +237,7 @@ impl RoundScenes {
             .collect();
         uavs.sort_by_key(|u| u.id);
         let mut targets: Vec<SceneTarget> = s
-            .targets
+            .targets()
             .iter()
             .map(|t| {
                 let (position, requirement) = s.target_for_round(t, round);
@@ -250,12 +250,12 @@ impl RoundScenes {
             })
             .collect();
         targets.sort_by_key(|t| t.id);
-        let title = format!("{} · round {round} · {}", s.name, self.method);
+        let title = format!("{} · round {round} · {}", s.name(), self.method);
         Ok(Scene {
             uavs,
             targets,
             coalitions,
-            ..Scene::header(round as f64, title, s.field, &s.base, &s.resources)
+            ..Scene::header(round as f64, title, *s.field(), s.base(), s.resources())
         })
     }
 }
@@ -275,7 +275,7 @@ impl SceneSource for RoundScenes {
         let before_trust: Vec<(UavId, f64)> = self
             .standings
             .iter()
-            .map(|(&u, s)| (u, self.scenario.game.trust_of(s.trust)))
+            .map(|(&u, s)| (u, self.scenario.game().trust_of(s.trust)))
             .collect();
         let played = play_round(&self.scenario, round, self.method, &mut self.standings)?;
         let whys: BTreeMap<TaskId, Explanation> = played
@@ -313,7 +313,7 @@ impl SceneSource for RoundScenes {
         let trust = self
             .standings
             .iter()
-            .map(|(&u, s)| (u, self.scenario.game.trust_of(s.trust)))
+            .map(|(&u, s)| (u, self.scenario.game().trust_of(s.trust)))
             .collect();
         let mut marks = vec![(t, Mark::Detection)];
         if played.coalitions.iter().any(|rc| rc.coalition.formed) {

@@ -95,35 +95,105 @@ pub struct TargetPlan {
     pub motion: Motion,
 }
 
-/// A validated scenario.
+/// A validated scenario. Its fields are private: [`Scenario::edited`] (and [`Scenario::with_seed`],
+/// [`Scenario::with_settings`]) is the one way to change one, so that [`Scenario::file`] always
+/// holds what runs and `run.json` records it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
     /// The file as written.
-    pub file: ScenarioFile,
+    file: ScenarioFile,
     /// `[scenario].name`.
-    pub name: String,
+    name: String,
     /// `[scenario].seed`.
-    pub seed: u64,
+    seed: u64,
     /// `[field]`.
-    pub field: Field,
+    field: Field,
     /// `[base]`.
-    pub base: Base,
+    base: Base,
     /// The resource types.
-    pub resources: Vec<ResourceType>,
+    resources: Vec<ResourceType>,
     /// `[game]`.
-    pub game: GameSettings,
+    game: GameSettings,
     /// `[comms]`.
-    pub comms: CommsSettings,
+    comms: CommsSettings,
     /// `[physics]`.
-    pub physics: PhysicsSettings,
+    physics: PhysicsSettings,
     /// `[mission]`.
-    pub mission: MissionSettings,
+    mission: MissionSettings,
     /// Every UAV, by id.
-    pub fleet: Vec<UavPlan>,
+    fleet: Vec<UavPlan>,
     /// Every target (listed and generated), by id.
-    pub targets: Vec<TargetPlan>,
+    targets: Vec<TargetPlan>,
     /// What validation found allowed but probably not meant, in file order.
-    pub warnings: Vec<Warning>,
+    warnings: Vec<Warning>,
+}
+
+/// Read access to every part of a scenario.
+impl Scenario {
+    /// The file as written.
+    pub fn file(&self) -> &ScenarioFile {
+        &self.file
+    }
+
+    /// `[scenario].name`.
+    pub fn name(&self) -> &str {
+        &self.name
+    }
+
+    /// `[scenario].seed`.
+    pub fn seed(&self) -> u64 {
+        self.seed
+    }
+
+    /// `[field]`.
+    pub fn field(&self) -> &Field {
+        &self.field
+    }
+
+    /// `[base]`.
+    pub fn base(&self) -> &Base {
+        &self.base
+    }
+
+    /// The resource types.
+    pub fn resources(&self) -> &[ResourceType] {
+        &self.resources
+    }
+
+    /// `[game]`.
+    pub fn game(&self) -> &GameSettings {
+        &self.game
+    }
+
+    /// `[comms]`.
+    pub fn comms(&self) -> &CommsSettings {
+        &self.comms
+    }
+
+    /// `[physics]`.
+    pub fn physics(&self) -> &PhysicsSettings {
+        &self.physics
+    }
+
+    /// `[mission]`.
+    pub fn mission(&self) -> &MissionSettings {
+        &self.mission
+    }
+
+    /// Every UAV, by id.
+    pub fn fleet(&self) -> &[UavPlan] {
+        &self.fleet
+    }
+
+    /// Every target (listed and generated), by id.
+    pub fn targets(&self) -> &[TargetPlan] {
+        &self.targets
+    }
+
+    /// What validation found allowed but probably not meant, in file order.
+    pub fn warnings(&self) -> &[Warning] {
+        &self.warnings
+    }
 }
 
 /// A scenario built into covey, run by name.
@@ -248,6 +318,16 @@ impl Scenario {
         let mut f = self.file.clone();
         edit(&mut f);
         from_file(f, &self.name)
+    }
+
+    /// This scenario with its drawn UAV plans changed by `edit` past validation, for tests of the
+    /// mission's fault paths (a controller gain or a mass no valid file can give). The file no
+    /// longer describes the result, so nothing a user runs goes through here.
+    #[doc(hidden)]
+    pub fn with_plans_unchecked(&self, edit: impl FnOnce(&mut [UavPlan])) -> Scenario {
+        let mut s = self.clone();
+        edit(&mut s.fleet);
+        s
     }
 }
 

@@ -119,18 +119,18 @@ mod tests {
         for seed in 0..50 {
             let f = authored(seed);
             let s = crate::scenario::from_file(f.clone(), "authored").unwrap();
-            assert!(s.fleet.len() >= 3 && s.targets.len() >= 2);
-            for j in 0..s.resources.len() {
-                if !s.resources[j].consumable {
+            assert!(s.fleet().len() >= 3 && s.targets().len() >= 2);
+            for j in 0..s.resources().len() {
+                if !s.resources()[j].consumable {
                     continue;
                 }
-                let least: f64 = s.fleet.iter().map(|u| u.resources[j].min()).sum();
-                let total: f64 = s.targets.iter().map(|t| t.requirement[j].max()).sum();
+                let least: f64 = s.fleet().iter().map(|u| u.resources[j].min()).sum();
+                let total: f64 = s.targets().iter().map(|t| t.requirement[j].max()).sum();
                 assert!(
                     total <= TARGETS_SHARE_MAX * least + 1e-9,
                     "seed {seed} type {j}"
                 );
-                for t in &s.targets {
+                for t in s.targets() {
                     assert!(t.requirement[j].max() <= TARGET_SHARE_MAX * least + 1e-9);
                 }
             }

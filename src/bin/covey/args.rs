@@ -116,7 +116,7 @@ impl GameFlags {
 
     /// The formation method: the flag's, else the scenario's `game.method`.
     pub fn method(&self, s: &covey::scenario::Scenario) -> Method {
-        self.method.unwrap_or(s.game.method)
+        self.method.unwrap_or(s.game().method)
     }
 }
 

@@ -37,10 +37,10 @@ pub(crate) fn source(
                 );
             }
             if let Some(u) = a.until {
-                covey::scenario::limits::check_until(u, s.physics.dt_s)
+                covey::scenario::limits::check_until(u, s.physics().dt_s)
                     .map_err(|e| BadInput(format!("--until: {e}")))?;
             }
-            let until = a.until.or(min_time_s).unwrap_or(s.mission.duration_s);
+            let until = a.until.or(min_time_s).unwrap_or(s.mission().duration_s);
             if let Some(t) = min_time_s {
                 if t > until + 1e-9 {
                     return Err(BadInput(format!("time {t} s is beyond --until {until}")).into());
@@ -113,7 +113,7 @@ pub(crate) fn check_frames(
 ) -> anyhow::Result<()> {
     let (span_s, span) = match a.mode {
         SourceMode::Mission => {
-            let s = a.until.unwrap_or(scenario.mission.duration_s);
+            let s = a.until.unwrap_or(scenario.mission().duration_s);
             (s, format!("{s} s of mission"))
         }
         SourceMode::Rounds => {

@@ -82,7 +82,7 @@ pub fn check_threads(n: usize) -> anyhow::Result<usize> {
 pub fn load_scenario(name: &str) -> anyhow::Result<Scenario> {
     let s = covey::scenario::resolve(name).map_err(|e| BadInput(e.to_string()))?;
     let mut err = std::io::stderr().lock();
-    for w in &s.warnings {
+    for w in s.warnings() {
         // A closed standard error loses the warning, never the command.
         let _ = std::io::Write::write_fmt(&mut err, format_args!("{w}\n"));
     }

@@ -216,11 +216,11 @@ pub fn view(a: crate::args::ViewArgs) -> anyhow::Result<()> {
     }
     let (src, scenario) = source(&a.source, a.at, true)?;
     let opts = options(&a.source, src.continuous());
-    let about = &scenario.file.scenario.description;
+    let about = &scenario.file().scenario.description;
     let title = if about.is_empty() {
-        format!("covey view · {}", scenario.name)
+        format!("covey view · {}", scenario.name())
     } else {
-        format!("covey view · {} — {about}", scenario.name)
+        format!("covey view · {} — {about}", scenario.name())
     };
     covey::window::run(covey::window::ViewConfig {
         title,

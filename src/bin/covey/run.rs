@@ -23,7 +23,7 @@ pub struct MissionArgs {
 /// The default output folder of `command` for scenario `s`: `out/<scenario name>/<command>`,
 /// the one convention of every command that writes a folder.
 pub fn default_out(s: &Scenario, command: &str) -> PathBuf {
-    Path::new("out").join(slug(&s.name)).join(command)
+    Path::new("out").join(slug(&s.name())).join(command)
 }
 
 /// The command line as given, program name first (`run.json`'s `argv`).
@@ -55,7 +55,7 @@ fn trajectories(s: &Scenario, switch: Switch) -> bool {
     match switch {
         Switch::On => true,
         Switch::Off => false,
-        Switch::Auto => s.fleet.len() <= mission::TRAJECTORIES_AUTO_MAX_UAVS,
+        Switch::Auto => s.fleet().len() <= mission::TRAJECTORIES_AUTO_MAX_UAVS,
     }
 }
 
@@ -109,7 +109,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
 /// Flies `s` as `a` asks and writes its folder (or times it, `--bench`).
 pub fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
     if let Some(u) = a.until {
-        covey::scenario::limits::check_until(u, s.physics.dt_s)
+        covey::scenario::limits::check_until(u, s.physics().dt_s)
             .map_err(|e| BadInput(format!("--until: {e}")))?;
     }
     crate::check_threads(a.options.threads)?;

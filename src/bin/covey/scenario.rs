@@ -13,7 +13,7 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
         }
         (false, Some(ScenarioAction::Check { file })) => {
             let s = load_scenario(&file.display().to_string())?;
-            let warnings = match s.warnings.len() {
+            let warnings = match s.warnings().len() {
                 0 => String::new(),
                 1 => ", 1 warning".into(),
                 n => format!(", {n} warnings"),
@@ -21,10 +21,10 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
             outln!(
                 "{}: ok — scenario `{}`, {} resource types, {} UAVs, {} targets{warnings}",
                 file.display(),
-                s.name,
-                s.resources.len(),
-                s.fleet.len(),
-                s.targets.len()
+                s.name(),
+                s.resources().len(),
+                s.fleet().len(),
+                s.targets().len()
             )?;
             Ok(())
         }
@@ -39,10 +39,10 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
                 outln!(
                     "{:width$}  {}  ({}; {} UAVs, {} targets)",
                     e.name,
-                    s.file.scenario.description,
+                    s.file().scenario.description,
                     e.file,
-                    s.fleet.len(),
-                    s.targets.len()
+                    s.fleet().len(),
+                    s.targets().len()
                 )?;
             }
             Ok(())

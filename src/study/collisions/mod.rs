@@ -360,11 +360,11 @@ impl Study for CollisionsStudy {
         let [a, v, sp, b, n, rep] = self.decode(index);
         let body = self.bodies()[b];
         let (speed, size) = (c.speeds_mps[sp], c.sizes[n]);
-        let file = ring_of(seed, size, speed, body, c.duration_s);
+        let mut file = ring_of(seed, size, speed, body, c.duration_s);
+        file.mission.approach = c.approaches[a];
+        file.mission.avoidance = c.avoidance[v];
         let fail = |message: String| StudyError::Run { index, message };
-        let mut s = scenario::from_file(file, "ring scenario").map_err(|e| fail(e.to_string()))?;
-        s.mission.approach = c.approaches[a];
-        s.mission.avoidance = c.avoidance[v];
+        let s = scenario::from_file(file, "ring scenario").map_err(|e| fail(e.to_string()))?;
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
         m.run(None, |_| {}).map_err(|e| fail(e.to_string()))?;
         let summary = m.summary();

@@ -239,9 +239,12 @@ impl CollisionsStudy {
         let rounds = 30;
         let mut rows = Vec::new();
         for alpha5 in [0.0, self.config.alpha5, 10.0 * self.config.alpha5] {
-            let mut s = base.clone();
-            s.game.alpha5 = alpha5;
-            s.game.collision_cost = curve.to_vec();
+            let s = base
+                .edited(|f| {
+                    f.game.alpha5 = alpha5;
+                    f.game.collision_cost = curve.to_vec();
+                })
+                .map_err(|e| StudyError::Invalid(format!("collision-cost effect scenario: {e}")))?;
             let r = crate::rounds::run(&s, rounds, &[Method::MergeSplit])
                 .map_err(|e| StudyError::Invalid(format!("collision-cost effect run: {e}")))?;
             let formed: Vec<_> = r.coalitions.iter().filter(|c| c.coalition.formed).collect();

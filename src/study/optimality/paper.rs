@@ -18,9 +18,14 @@ pub(super) fn run(
     rounds: u32,
 ) -> Result<(OptimalityRecord, Option<OptimalityTiming>), StudyError> {
     let fail = |message: String| StudyError::Run { index, message };
-    let mut s = crate::scenario::resolve("paper").map_err(|e| fail(e.to_string()))?;
-    s = s.with_seed(seed);
-    s.game.trust = TrustMode::Off;
+    let s = crate::scenario::resolve("paper")
+        .and_then(|s| {
+            s.edited(|f| {
+                f.scenario.seed = seed;
+                f.game.trust = TrustMode::Off;
+            })
+        })
+        .map_err(|e| fail(e.to_string()))?;
     let mut results = Vec::with_capacity(METHODS.len());
     let mut time_us = Vec::with_capacity(METHODS.len());
     for m in METHODS {

@@ -193,7 +193,7 @@ impl Study for PaperStudy {
             message: e.to_string(),
         };
         let selfish: Vec<u32> = s
-            .fleet
+            .fleet()
             .iter()
             .filter(|u| u.behaviour.is_selfish())
             .map(|u| u.id)
@@ -201,11 +201,15 @@ impl Study for PaperStudy {
         let mut selfish_share = Vec::new();
         let mut off_credits = Vec::new();
         for mode in TRUST_MODES {
-            let by_mode = if mode == s.game.trust {
+            let by_mode = if mode == s.game().trust {
                 result.clone()
             } else {
-                let mut t = s.clone();
-                t.game.trust = mode;
+                let t = s
+                    .edited(|f| f.game.trust = mode)
+                    .map_err(|e| StudyError::Run {
+                        index,
+                        message: e.to_string(),
+                    })?;
                 crate::rounds::run(&t, self.config.rounds, &[Method::MergeSplit]).map_err(fail)?
             };
             for round in 1..=self.config.rounds {
@@ -236,7 +240,7 @@ impl Study for PaperStudy {
                 off_credits = by_mode.credits;
             }
         }
-        let leaders: Vec<u32> = s.targets.iter().filter_map(|t| t.leader).collect();
+        let leaders: Vec<u32> = s.targets().iter().filter_map(|t| t.leader).collect();
         let mut rounds = Vec::new();
         for m in METHODS {
             for round in 1..=self.config.rounds {
@@ -286,7 +290,7 @@ impl Study for PaperStudy {
             for row in &c.table {
                 table.push(TableRow {
                     coalition: label.clone(),
-                    resource: s.resources[row.resource].name.clone(),
+                    resource: s.resources()[row.resource].name.clone(),
                     available: row.available,
                     required: row.required,
                     covers: row.covers,
@@ -471,7 +475,7 @@ impl PaperStudy {
         for mode in TRUST_MODES {
             let [formed, with_selfish, _] = selfish_figures(records, mode, 5);
             let [_, _, all_completed] = selfish_figures(records, mode, 0);
-            let tasks = records.len() * self.config.rounds as usize * self.scenario.targets.len();
+            let tasks = records.len() * self.config.rounds as usize * self.scenario.targets().len();
             let _ = writeln!(
                 r,
                 "| Fig. 4b: coalitions with a selfish member after round 5, trust {mode} | (credit filters them out) | {with_selfish} of {formed} ({:.1} %); tasks completed {all_completed} of {tasks} |",

@@ -274,7 +274,8 @@ impl SelfishStudy {
         }
         let paper = scenario::resolve("paper")
             .map_err(|e| StudyError::Invalid(e.to_string()))?
-            .file;
+            .file()
+            .clone();
         Ok(SelfishStudy { config, paper })
     }
 

@@ -222,7 +222,7 @@ impl SweepStudy {
         let executed = match self.config.mode {
             SweepMode::Mission => {
                 let options = RunOptions {
-                    method: s.game.method,
+                    method: s.game().method,
                     ..RunOptions::default()
                 };
                 let mut m = Mission::new(&s, options, EventLog::discard());
@@ -241,7 +241,7 @@ impl SweepStudy {
                 r.completed + r.failed
             }
             SweepMode::Rounds => {
-                let method = s.game.method;
+                let method = s.game().method;
                 let r = match crate::rounds::run(&s, self.config.rounds, &[method]) {
                     Ok(r) => r,
                     Err(e) => return failed(e.to_string()),
