@@ -20,7 +20,7 @@
 //!
 //! | layer | modules | what they are |
 //! |---|---|---|
-//! | 0 | `model`, `rng`, `io`, `input`, `assets`, `progress` | plain data, random streams, file writing, capped input reading, the shipped font, the progress bar |
+//! | 0 | `model`, `names`, `rng`, `io`, `input`, `assets`, `progress` | plain data, the names of closed sets, random streams, file writing, capped input reading, the shipped font, the progress bar |
 //! | 1 | `comms`, `physics` | the beamforming solvers; the Rapier world and flight controller |
 //! | 2 | `game` | the coalition game: pure functions of plain data |
 //! | 3 | `scenario`, `scene` | scenario files into model data; the snapshot of what to draw |
@@ -39,6 +39,7 @@ pub mod io;
 pub mod json;
 pub mod mission;
 pub mod model;
+pub mod names;
 pub mod physics;
 pub mod progress;
 pub mod rng;

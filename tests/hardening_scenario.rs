@@ -405,7 +405,9 @@ fn the_defaults_are_inside_every_limit() {
     assert!(s.mission().duration_s / s.physics().dt_s < limits::MAX_PHYSICS_STEPS);
     assert!(s.physics().dt_s > limits::MIN_DT_S);
     assert!(s.field().radius_m < limits::MAX_EXTENT_M);
-    assert!(s.field().radius_m / s.fleet()[0].sensor.reach_m() < limits::MAX_FIELD_PER_SENSING_RADIUS);
+    assert!(
+        s.field().radius_m / s.fleet()[0].sensor.reach_m() < limits::MAX_FIELD_PER_SENSING_RADIUS
+    );
     assert!(s.warnings().is_empty());
 }
 

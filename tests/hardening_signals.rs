@@ -23,13 +23,13 @@ fn a_negotiation_asked_to_stop_returns_stopped() {
     let channels = covey::game::Channels::drawn(s.seed(), 1);
     let always = || true;
     let problem = covey::game::Problem {
-        resources: &s.resources(),
+        resources: s.resources(),
         uavs: &uavs,
         tasks: &tasks,
-        base: s.base().clone(),
+        base: *s.base(),
         field_radius_m: s.field().radius_m,
-        game: &s.game(),
-        comms: &s.comms(),
+        game: s.game(),
+        comms: s.comms(),
         channels: &channels,
         busy: &[],
         declines: &[],

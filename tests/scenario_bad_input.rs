@@ -493,7 +493,10 @@ fn several_problems_are_all_reported() {
 fn lone_uav_with_the_largest_id() {
     let src = format!("{HEAD}\n[[uav]]\nid = 4294967295\nresources = [1, 1]\n");
     match parse(&src) {
-        Ok(s) => assert_eq!(s.fleet().iter().map(|u| u.id).collect::<Vec<_>>(), [u32::MAX]),
+        Ok(s) => assert_eq!(
+            s.fleet().iter().map(|u| u.id).collect::<Vec<_>>(),
+            [u32::MAX]
+        ),
         Err(e) => {
             assert!(
                 !e.to_string().contains("fleet is empty"),

@@ -188,7 +188,8 @@ fn round_draws_stay_inside_the_field_and_the_ranges() {
                     let r = u.position.truncate().length();
                     assert!(r <= s.field().radius_m, "{here}: {r} m from the centre");
                     assert!(
-                        (s.field().altitude_min_m..=s.field().altitude_max_m).contains(&u.position.z),
+                        (s.field().altitude_min_m..=s.field().altitude_max_m)
+                            .contains(&u.position.z),
                         "{here}: altitude {}",
                         u.position.z
                     );

@@ -70,7 +70,9 @@ fn all_cooperative(f: &mut ScenarioFile) {
 fn the_default_mode_is_within_3_percent_of_the_better_of_off_and_the_fleet_without_them() {
     let base = paper_defaults();
     assert_eq!(base.game().trust, GameSettings::default().trust);
-    let without = completed(&base, |f| f.uav.retain(|u| u.behaviour != BehaviourName::Selfish));
+    let without = completed(&base, |f| {
+        f.uav.retain(|u| u.behaviour != BehaviourName::Selfish)
+    });
     for q in [0.1, 0.25, 0.5, 0.75, 1.0] {
         let default = completed(&base, withholding(q));
         let off = completed(&base, |f| {
@@ -185,8 +187,12 @@ fn with_every_uav_cooperative_every_mode_equals_off() {
                 })
                 .expect("all-cooperative scenario")
         };
-        let off = rounds::run(&with(TrustMode::Off), 30, &[Method::MergeSplit, Method::Closest])
-            .unwrap();
+        let off = rounds::run(
+            &with(TrustMode::Off),
+            30,
+            &[Method::MergeSplit, Method::Closest],
+        )
+        .unwrap();
         for mode in [TrustMode::Filter, TrustMode::Expect] {
             let s = with(mode);
             let on = rounds::run(&s, 30, &[Method::MergeSplit, Method::Closest]).unwrap();

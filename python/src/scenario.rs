@@ -135,7 +135,11 @@ impl PyScenario {
     /// What validation found allowed but probably not meant, one message each.
     #[getter]
     fn warnings(&self) -> Vec<String> {
-        self.inner.warnings().iter().map(|w| w.to_string()).collect()
+        self.inner
+            .warnings()
+            .iter()
+            .map(|w| w.to_string())
+            .collect()
     }
 
     fn __repr__(&self) -> String {

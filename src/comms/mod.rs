@@ -65,15 +65,9 @@ pub enum SolverKind {
     Socp,
 }
 
-impl SolverKind {
-    /// The name used in scenario files and JSON.
-    pub fn name(self) -> &'static str {
-        match self {
-            SolverKind::Exact => "exact",
-            SolverKind::Socp => "socp",
-        }
-    }
-}
+crate::closed_set!(SolverKind { Exact, Socp });
+
+impl SolverKind {}
 
 /// The `[comms]` settings of a scenario (MODEL.md §10).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -61,28 +61,30 @@ use std::collections::BTreeMap;
 
 /// How a leader picks its coalition from its bidders (MODEL.md §4).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// The paper's merge-and-split with the leader fixed.
     #[default]
-    #[cfg_attr(feature = "cli", value(name = "merge-split"))]
     MergeSplit,
     /// Merge-and-split that does not stop short of covering: merge-split's result improved by
     /// exchanges of up to two members for two bidders, and greedy coverage repairs where it is
     /// still infeasible, each followed by merge-and-split (docs/formation.md).
-    #[cfg_attr(feature = "cli", value(name = "merge-split-plus"))]
     MergeSplitPlus,
     /// Nearest bidders first until the task is covered (the paper's Fig. 3 comparison).
-    #[cfg_attr(feature = "cli", value(name = "closest"))]
     Closest,
     /// `closest`, then drop members whose removal keeps coverage.
-    #[cfg_attr(feature = "cli", value(name = "closest-prune"))]
     ClosestPrune,
     /// The best `v(S)` over every subset of bidders (at most [`EXHAUSTIVE_MAX_BIDDERS`]).
-    #[cfg_attr(feature = "cli", value(name = "exhaustive"))]
     Exhaustive,
 }
+
+crate::closed_set!(Method {
+    MergeSplit,
+    MergeSplitPlus,
+    Closest,
+    ClosestPrune,
+    Exhaustive
+});
 
 impl Method {
     /// The implementation of this method.
@@ -97,38 +99,7 @@ impl Method {
     }
 }
 
-impl Method {
-    /// Every method, in a fixed order.
-    pub const ALL: [Method; 5] = [
-        Method::MergeSplit,
-        Method::MergeSplitPlus,
-        Method::Closest,
-        Method::ClosestPrune,
-        Method::Exhaustive,
-    ];
-
-    /// The name used on the command line, in JSON and in CSV.
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::MergeSplit => "merge-split",
-            Method::MergeSplitPlus => "merge-split-plus",
-            Method::Closest => "closest",
-            Method::ClosestPrune => "closest-prune",
-            Method::Exhaustive => "exhaustive",
-        }
-    }
-
-    /// Parses a name as written by [`Method::name`].
-    pub fn from_name(s: &str) -> Option<Method> {
-        Method::ALL.into_iter().find(|m| m.name() == s)
-    }
-}
-
-impl std::fmt::Display for Method {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.pad(self.name())
-    }
-}
+impl Method {}
 
 /// Where the channel coefficients of a formation come from.
 #[derive(Clone, Debug, PartialEq)]

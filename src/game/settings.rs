@@ -5,7 +5,6 @@ use serde::{Deserialize, Serialize};
 
 /// What a task that ends with a shortfall does to the credits (MODEL.md §7a).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum CreditOnShortfall {
     /// The paper: credits are updated only after a task is completed.
@@ -15,9 +14,10 @@ pub enum CreditOnShortfall {
     Update,
 }
 
+crate::closed_set!(CreditOnShortfall { None, Update });
+
 /// How trust (MODEL.md §7b) is used.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum TrustMode {
     /// The paper: trust is computed and reported but not used.
@@ -30,22 +30,13 @@ pub enum TrustMode {
     Expect,
 }
 
-impl TrustMode {
-    /// The name used in scenario files, on the command line and in CSV.
-    pub fn name(self) -> &'static str {
-        match self {
-            TrustMode::Off => "off",
-            TrustMode::Filter => "filter",
-            TrustMode::Expect => "expect",
-        }
-    }
-}
+crate::closed_set!(TrustMode {
+    Off,
+    Filter,
+    Expect
+});
 
-impl std::fmt::Display for TrustMode {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.pad(self.name())
-    }
-}
+impl TrustMode {}
 
 /// The largest weight, `L` or starting credit accepted: large enough for any study, small enough
 /// that `v(S)` over thousands of members stays finite.

@@ -226,14 +226,9 @@ pub enum ReleaseReason {
     Stuck,
 }
 
-impl ReleaseReason {
-    /// The name in `events.jsonl`.
-    pub fn name(self) -> &'static str {
-        match self {
-            ReleaseReason::Stuck => "stuck",
-        }
-    }
-}
+crate::closed_set!(ReleaseReason { Stuck });
+
+impl ReleaseReason {}
 
 /// One thing that happened in a mission.
 #[derive(Clone, Debug, PartialEq, Serialize)]

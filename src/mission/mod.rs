@@ -377,7 +377,7 @@ impl Mission {
     /// stand now, and nothing else: the bare-Rapier baseline of the benchmarks.
     pub fn bare_world(&self) -> World {
         let s = &self.scenario;
-        let mut w = World::with_models(&s.physics(), s.field().radius_m, &self.uav_specs());
+        let mut w = World::with_models(s.physics(), s.field().radius_m, &self.uav_specs());
         w.add_base(s.base().position);
         w
     }

@@ -23,18 +23,15 @@ pub enum Outcome {
     InProgress,
 }
 
-impl Outcome {
-    /// The name in `summary.json` and `targets.csv`.
-    pub fn name(self) -> &'static str {
-        match self {
-            Outcome::Completed => "completed",
-            Outcome::NeverDetected => "never_detected",
-            Outcome::Infeasible => "infeasible",
-            Outcome::Abandoned => "abandoned",
-            Outcome::InProgress => "in_progress",
-        }
-    }
-}
+crate::closed_set!(Outcome {
+    Completed,
+    NeverDetected,
+    Infeasible,
+    Abandoned,
+    InProgress
+});
+
+impl Outcome {}
 
 /// One target's outcome: a row of `targets.csv` and an entry of `summary.json`'s `targets`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

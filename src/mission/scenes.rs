@@ -109,7 +109,12 @@ pub fn scene_of(m: &Mission) -> Scene {
             },
         })
         .collect();
-    let title = format!("{} · t = {:.1} s · {}", s.name(), m.time_s(), m.method_name());
+    let title = format!(
+        "{} · t = {:.1} s · {}",
+        s.name(),
+        m.time_s(),
+        m.method_name()
+    );
     Scene {
         uavs,
         targets,

@@ -179,13 +179,13 @@ impl Mission {
         self.attempt += 1;
         let channels = Channels::drawn(scenario.seed(), self.attempt);
         let problem = Problem {
-            resources: &scenario.resources(),
+            resources: scenario.resources(),
             uavs: &uavs,
             tasks: &game_tasks,
-            base: scenario.base().clone(),
+            base: *scenario.base(),
             field_radius_m: scenario.field().radius_m,
-            game: &scenario.game(),
-            comms: &scenario.comms(),
+            game: scenario.game(),
+            comms: scenario.comms(),
             channels: &channels,
             busy: &busy,
             declines: &[],
@@ -230,9 +230,9 @@ impl Mission {
                 .iter()
                 .filter_map(|m| uavs.iter().find(|u| u.id == *m))
                 .collect();
-            let table = coverage_table(&game_task, &members, &scenario.resources());
+            let table = coverage_table(&game_task, &members, scenario.resources());
             let relays = problem.relays(&game_task, &members);
-            let relay_power_w = comms::solve(&relays, scenario.base().noise, &scenario.comms())
+            let relay_power_w = comms::solve(&relays, scenario.base().noise, scenario.comms())
                 .map_err(|source| MissionError::Beamforming {
                     t_s: t,
                     task: c.task,
@@ -313,7 +313,7 @@ impl Mission {
                 let reason = c
                     .infeasibility
                     .as_ref()
-                    .map(|x| x.sentence(&self.scenario.resources()));
+                    .map(|x| x.sentence(self.scenario.resources()));
                 if let Some(a) = self.active.get(&task) {
                     self.targets[a.target].infeasible = reason.clone();
                 }
@@ -412,7 +412,7 @@ impl Mission {
             execute(
                 &game_task,
                 &members,
-                &scenario.resources(),
+                scenario.resources(),
                 Attempt {
                     seed: scenario.seed(),
                     attempt: u64::from(self.targets[a.target].attempts()),
@@ -456,8 +456,8 @@ impl Mission {
             &mut standings,
             std::slice::from_ref(&outcome),
             &[&game_task],
-            &scenario.resources(),
-            &scenario.game(),
+            scenario.resources(),
+            scenario.game(),
         );
         for u in &mut self.uavs {
             let s = standings[&u.uav.id];

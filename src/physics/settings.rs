@@ -5,54 +5,33 @@ use serde::{Deserialize, Serialize};
 
 /// How UAV bodies are simulated (`physics.model`, `[[uav]] model`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum PhysicsModel {
     /// A ball with locked rotations pushed by one force (translation only).
     #[default]
-    #[cfg_attr(feature = "cli", value(name = "point"))]
     Point,
     /// A rigid quadrotor: free rotation, four rotor thrusts, a cascaded controller.
-    #[cfg_attr(feature = "cli", value(name = "quadrotor"))]
     Quadrotor,
 }
 
-impl PhysicsModel {
-    /// The name used in scenario files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            PhysicsModel::Point => "point",
-            PhysicsModel::Quadrotor => "quadrotor",
-        }
-    }
-}
+crate::closed_set!(PhysicsModel { Point, Quadrotor });
+
+impl PhysicsModel {}
 
 /// A shipped airframe, by name (`physics.airframe`, `[[uav]] airframe`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum AirframeName {
     /// A Bitcraze Crazyflie 2.x (27 g), gym-pybullet-drones' `cf2x`.
     #[default]
-    #[cfg_attr(feature = "cli", value(name = "cf2x"))]
     Cf2x,
     /// A 1.5 kg, 450 mm-class quadrotor.
-    #[cfg_attr(feature = "cli", value(name = "f450"))]
     F450,
 }
 
+crate::closed_set!(AirframeName { Cf2x, F450 });
+
 impl AirframeName {
-    /// Every shipped airframe.
-    pub const ALL: [AirframeName; 2] = [AirframeName::Cf2x, AirframeName::F450];
-
-    /// The name used in scenario files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            AirframeName::Cf2x => "cf2x",
-            AirframeName::F450 => "f450",
-        }
-    }
-
     /// Its constants.
     pub fn airframe(self) -> Airframe {
         match self {

@@ -195,12 +195,12 @@ fn play(
             .iter()
             .find(|t| t.id == c.task)
             .expect("a coalition's task is a task of the round");
-        let table = coverage_table(task, &members, &scenario.resources());
+        let table = coverage_table(task, &members, scenario.resources());
         let outcome = c.formed.then(|| {
             execute(
                 task,
                 &members,
-                &scenario.resources(),
+                scenario.resources(),
                 Attempt {
                     seed: scenario.seed(),
                     attempt: u64::from(round),
@@ -222,8 +222,8 @@ fn play(
         standings,
         &outcomes,
         &task_refs,
-        &scenario.resources(),
-        &scenario.game(),
+        scenario.resources(),
+        scenario.game(),
     )
     .trust;
     Ok(PlayedRound {
@@ -245,13 +245,13 @@ pub(crate) fn problem_of<'a>(
     channels: &'a Channels,
 ) -> Problem<'a> {
     Problem {
-        resources: &scenario.resources(),
+        resources: scenario.resources(),
         uavs,
         tasks,
-        base: scenario.base().clone(),
+        base: *scenario.base(),
         field_radius_m: scenario.field().radius_m,
-        game: &scenario.game(),
-        comms: &scenario.comms(),
+        game: scenario.game(),
+        comms: scenario.comms(),
         channels,
         busy: &[],
         declines: &[],

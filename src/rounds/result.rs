@@ -282,7 +282,9 @@ impl RoundsResult {
         let _ = writeln!(
             s,
             "scenario `{}`, seed {}, {} operation rounds",
-            scenario.name(), scenario.seed(), rounds
+            scenario.name(),
+            scenario.seed(),
+            rounds
         );
         for &m in methods {
             let formed = self

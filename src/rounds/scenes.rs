@@ -92,7 +92,7 @@ impl RoundScenes {
                 let Some(task) = played.tasks.iter().find(|t| t.id == step.task) else {
                     continue;
                 };
-                let bf = comms::solve(&problem.relays(task, &uavs), s.base().noise, &s.comms())
+                let bf = comms::solve(&problem.relays(task, &uavs), s.base().noise, s.comms())
                     .map_err(|error| SourceError::Comms {
                         task: step.task,
                         error,
@@ -100,7 +100,7 @@ impl RoundScenes {
                 for &m in &members {
                     proposed.insert(m, (step.task, m == rc.coalition.leader));
                 }
-                let table = crate::game::coverage_table(task, &uavs, &s.resources());
+                let table = crate::game::coverage_table(task, &uavs, s.resources());
                 coalitions.push(SceneCoalition {
                     task: step.task,
                     leader: rc.coalition.leader,
@@ -108,7 +108,7 @@ impl RoundScenes {
                     members,
                     relay_power_w: bf.power_w,
                     snr: bf.snr,
-                    efficiency_factor: crate::game::efficiency_factor(task, &uavs, &s.resources()),
+                    efficiency_factor: crate::game::efficiency_factor(task, &uavs, s.resources()),
                     table,
                     value: step.value,
                     terms: Default::default(),
@@ -175,7 +175,7 @@ impl RoundScenes {
                 .find(|t| t.id == c.task)
                 .expect("a coalition's task is a task of the round");
             let relays = problem.relays(task, &members);
-            let bf = comms::solve(&relays, s.base().noise, &s.comms()).map_err(|error| {
+            let bf = comms::solve(&relays, s.base().noise, s.comms()).map_err(|error| {
                 SourceError::Comms {
                     task: c.task,
                     error,

@@ -18,79 +18,57 @@ pub enum SearchPattern {
     RandomWaypoint,
 }
 
+crate::closed_set!(SearchPattern {
+    Lawnmower,
+    RandomWaypoint
+});
+
 /// Where coalition members fly to serve a target.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum Approach {
     /// Every member flies to the same service point above the target.
-    #[cfg_attr(feature = "cli", value(name = "direct"))]
     Direct,
     /// Members take distinct slots on a ring of `slot_radius_m` around the service point.
     #[default]
-    #[cfg_attr(feature = "cli", value(name = "slots"))]
     Slots,
 }
 
+crate::closed_set!(Approach { Direct, Slots });
+
 /// What a UAV–UAV or UAV–ground contact does.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum CollisionPolicy {
     /// Counted; the UAVs fly on.
     #[default]
-    #[cfg_attr(feature = "cli", value(name = "count"))]
     Count,
     /// Counted; a UAV in a collision drops out (its thrust stops) and its coalition re-forms
     /// without it.
-    #[cfg_attr(feature = "cli", value(name = "disable"))]
     Disable,
 }
 
+crate::closed_set!(CollisionPolicy { Count, Disable });
+
 /// How a UAV's desired velocity is adjusted against its neighbours before the controller.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum Avoidance {
     /// Not at all: each UAV flies straight for its setpoint.
     #[default]
-    #[cfg_attr(feature = "cli", value(name = "none"))]
     None,
     /// ORCA, optimal reciprocal collision avoidance (the `dodgy_3d` crate), against the
     /// `orca_max_neighbours` nearest UAVs within `orca_neighbour_radius_m`.
-    #[cfg_attr(feature = "cli", value(name = "orca"))]
     Orca,
 }
 
-impl Avoidance {
-    /// The name used in scenario files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Avoidance::None => "none",
-            Avoidance::Orca => "orca",
-        }
-    }
-}
+crate::closed_set!(Avoidance { None, Orca });
 
-impl SearchPattern {
-    /// The name used in scenario files.
-    pub fn name(self) -> &'static str {
-        match self {
-            SearchPattern::Lawnmower => "lawnmower",
-            SearchPattern::RandomWaypoint => "random_waypoint",
-        }
-    }
-}
+impl Avoidance {}
 
-impl Approach {
-    /// The name used in scenario files and on the command line.
-    pub fn name(self) -> &'static str {
-        match self {
-            Approach::Direct => "direct",
-            Approach::Slots => "slots",
-        }
-    }
-}
+impl SearchPattern {}
+
+impl Approach {}
 
 /// `[mission]`: how the physics mission runs (MODEL.md §2 in flight).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

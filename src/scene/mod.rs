@@ -89,19 +89,16 @@ pub enum UavState {
     Disabled,
 }
 
-impl UavState {
-    /// A short lower-case name for tables and logs.
-    pub fn name(self) -> &'static str {
-        match self {
-            UavState::Searching => "searching",
-            UavState::Negotiating => "negotiating",
-            UavState::Flying => "flying",
-            UavState::Executing => "executing",
-            UavState::Returning => "returning",
-            UavState::Disabled => "disabled",
-        }
-    }
-}
+crate::closed_set!(UavState {
+    Searching,
+    Negotiating,
+    Flying,
+    Executing,
+    Returning,
+    Disabled
+});
+
+impl UavState {}
 
 /// One target as drawn.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -132,18 +129,15 @@ pub enum TargetStatus {
     Failed,
 }
 
-impl TargetStatus {
-    /// A short lower-case name for tables and logs.
-    pub fn name(self) -> &'static str {
-        match self {
-            TargetStatus::Undetected => "undetected",
-            TargetStatus::Detected => "detected",
-            TargetStatus::Served => "served",
-            TargetStatus::Done => "done",
-            TargetStatus::Failed => "failed",
-        }
-    }
-}
+crate::closed_set!(TargetStatus {
+    Undetected,
+    Detected,
+    Served,
+    Done,
+    Failed
+});
+
+impl TargetStatus {}
 
 /// One coalition `S_k` as drawn, with its beam links and Table 1.
 #[derive(Clone, Debug, PartialEq, Serialize)]

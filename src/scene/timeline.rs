@@ -41,17 +41,14 @@ pub enum Mark {
     Collision,
 }
 
-impl Mark {
-    /// A short name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Mark::Detection => "detection",
-            Mark::Formation => "formation",
-            Mark::Execution => "execution",
-            Mark::Collision => "collision",
-        }
-    }
-}
+crate::closed_set!(Mark {
+    Detection,
+    Formation,
+    Execution,
+    Collision
+});
+
+impl Mark {}
 
 impl Timeline {
     /// The index of the last frame at or before `time_s` (the first frame if all are later), or

@@ -526,8 +526,9 @@ pub struct SweepArgs {
     /// Replicates (scenario seeds) per point.
     #[arg(long, default_value_t = 5)]
     pub seeds: usize,
-    /// mission (the physics mission) or rounds (operation rounds, no physics).
-    #[arg(long, value_enum, default_value = "mission")]
+    /// mission (the physics mission, as `covey run`: to mission.duration_s or until every target
+    /// is done) or rounds (operation rounds without physics, as `covey rounds`: merge-and-split).
+    #[arg(long, value_enum, default_value = "mission", hide_possible_values = true)]
     pub mode: SweepMode,
     /// Operation rounds per run (rounds mode).
     #[arg(long, default_value_t = 30)]
@@ -562,8 +563,9 @@ pub struct SelfishArgs {
     /// Replicates (scenario seeds) per point.
     #[arg(long, default_value_t = 10)]
     pub seeds: usize,
-    /// rounds (operation rounds, no physics) or mission (the physics mission).
-    #[arg(long, value_enum, default_value = "rounds")]
+    /// rounds (operation rounds without physics, MODEL.md §9: the unit is a round) or mission
+    /// (the physics mission with the paper's mission settings: the unit is a task execution).
+    #[arg(long, value_enum, default_value = "rounds", hide_possible_values = true)]
     pub mode: SelfishMode,
     /// Operation rounds per run (rounds mode).
     #[arg(long, default_value_t = 30)]

@@ -52,7 +52,7 @@ pub fn play(s: &Scenario, a: RoundsPlan) -> anyhow::Result<()> {
     let result: RoundsResult = rounds::run_until_stopped(s, a.rounds, &methods, || stop.asked())?;
     if !a.quiet {
         for r in &result.coalitions {
-            outln!("{}", rounds::format_table(r, &s.resources()))?;
+            outln!("{}", rounds::format_table(r, s.resources()))?;
         }
     }
     let played = methods

@@ -23,7 +23,7 @@ pub struct MissionArgs {
 /// The default output folder of `command` for scenario `s`: `out/<scenario name>/<command>`,
 /// the one convention of every command that writes a folder.
 pub fn default_out(s: &Scenario, command: &str) -> PathBuf {
-    Path::new("out").join(slug(&s.name())).join(command)
+    Path::new("out").join(slug(s.name())).join(command)
 }
 
 /// The command line as given, program name first (`run.json`'s `argv`).

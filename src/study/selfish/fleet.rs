@@ -165,7 +165,7 @@ mod tests {
         let paper = crate::scenario::resolve("paper").unwrap();
         let selfish: BTreeSet<u32> = [5, 6].into();
         let f = fleet_scenario(
-            &paper.file(),
+            paper.file(),
             Fleet::Paper,
             7,
             &selfish,
@@ -174,12 +174,13 @@ mod tests {
         );
         let s = crate::scenario::from_file(f, "test").unwrap();
         assert_eq!(
-            s.fleet(), paper.fleet(),
+            s.fleet(),
+            paper.fleet(),
             "one [[uav]] per UAV draws as the paper's"
         );
         assert_eq!(s.targets(), paper.targets());
         let large = fleet_scenario(
-            &paper.file(),
+            paper.file(),
             Fleet::Large,
             7,
             &selfish,
@@ -190,7 +191,10 @@ mod tests {
         assert_eq!((s.fleet().len(), s.targets().len()), (50, 6));
         assert!(s.targets().iter().all(|t| t.leader.is_none()));
         assert_eq!(
-            s.fleet().iter().filter(|u| u.behaviour.is_selfish()).count(),
+            s.fleet()
+                .iter()
+                .filter(|u| u.behaviour.is_selfish())
+                .count(),
             2
         );
     }

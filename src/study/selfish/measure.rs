@@ -101,7 +101,7 @@ pub(super) fn rounds(s: &Scenario, rounds: u32, warmup: u32) -> Result<Measured,
             m.formed(&c.coalition.members, &selfish, c.round > warmup);
         }
         if let Some(o) = &c.outcome {
-            m.executed(o, &selfish, &s.resources());
+            m.executed(o, &selfish, s.resources());
         }
     }
     let mut by_round: BTreeMap<u32, BTreeMap<UavId, Trust>> = BTreeMap::new();
@@ -115,7 +115,7 @@ pub(super) fn rounds(s: &Scenario, rounds: u32, warmup: u32) -> Result<Measured,
         .map(|k| {
             by_round
                 .get(&k)
-                .is_some_and(|t| all_below(t, &selfish, &s.game()))
+                .is_some_and(|t| all_below(t, &selfish, s.game()))
         })
         .collect();
     m.identified_after = settled(&below);
@@ -142,7 +142,7 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
     let (dt, end) = (s.physics().dt_s, s.mission().duration_s);
     let mut m = Measured::default();
     let mut agreed: BTreeMap<TaskId, Agreed> = BTreeMap::new();
-    let mut below = vec![all_below(&mission.trust(), &selfish, &s.game())];
+    let mut below = vec![all_below(&mission.trust(), &selfish, s.game())];
     let mut seen = 0usize;
     while mission.ended().is_none() && mission.time_s() + 0.5 * dt < end {
         mission.step().map_err(|e| e.to_string())?;
@@ -169,7 +169,7 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
             let o = execute(
                 &task,
                 &members,
-                &s.resources(),
+                s.resources(),
                 Attempt {
                     seed: s.seed(),
                     attempt: a.attempt,
@@ -183,11 +183,11 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
             }
             m.tasks += 1;
             m.formed(&rec.members, &selfish, m.tasks > warmup);
-            m.executed(&o, &selfish, &s.resources());
+            m.executed(&o, &selfish, s.resources());
         }
         if mission.records.len() > seen {
             seen = mission.records.len();
-            let b = all_below(&mission.trust(), &selfish, &s.game());
+            let b = all_below(&mission.trust(), &selfish, s.game());
             below.resize(seen + 1, b);
         }
         for (&task, a) in &mission.active {

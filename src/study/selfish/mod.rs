@@ -39,7 +39,6 @@ use std::path::{Path, PathBuf};
 
 /// What one run plays.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum SelfishMode {
     /// Operation rounds without physics (MODEL.md §9): the unit is a round.
@@ -49,15 +48,9 @@ pub enum SelfishMode {
     Mission,
 }
 
-impl SelfishMode {
-    /// The name used on the command line and in CSV.
-    pub fn name(self) -> &'static str {
-        match self {
-            SelfishMode::Rounds => "rounds",
-            SelfishMode::Mission => "mission",
-        }
-    }
+crate::closed_set!(SelfishMode { Rounds, Mission });
 
+impl SelfishMode {
     /// What the unit of time is called in outputs.
     pub fn unit(self) -> &'static str {
         match self {

@@ -29,7 +29,6 @@ use std::path::{Path, PathBuf};
 
 /// What one run plays.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 #[serde(rename_all = "snake_case")]
 pub enum SweepMode {
     /// The physics mission (`covey run`), to `mission.duration_s` or until every target is done.
@@ -38,6 +37,8 @@ pub enum SweepMode {
     /// Operation rounds without physics (`covey rounds`), merge-and-split.
     Rounds,
 }
+
+crate::closed_set!(SweepMode { Mission, Rounds });
 
 impl SweepMode {
     /// The per-run figures this mode produces, in output order.
@@ -61,14 +62,6 @@ impl SweepMode {
                 "mean_efficiency_factor",
                 "mean_coalition_size",
             ],
-        }
-    }
-
-    /// The name used on the command line and in outputs.
-    pub fn name(self) -> &'static str {
-        match self {
-            SweepMode::Mission => "mission",
-            SweepMode::Rounds => "rounds",
         }
     }
 }
