@@ -23,17 +23,8 @@ fn a_negotiation_asked_to_stop_returns_stopped() {
     let channels = covey::game::Channels::drawn(s.seed(), 1);
     let always = || true;
     let problem = covey::game::Problem {
-        resources: s.resources(),
-        uavs: &uavs,
-        tasks: &tasks,
-        base: *s.base(),
-        field_radius_m: s.field().radius_m,
-        game: s.game(),
-        comms: s.comms(),
-        channels: &channels,
-        busy: &[],
-        declines: &[],
         stop: Some(StopCheck(&always)),
+        ..s.problem(&uavs, &tasks, &channels)
     };
     for method in [Method::MergeSplit, Method::MergeSplitPlus] {
         let e = form_coalitions(&problem, method).unwrap_err();

@@ -179,17 +179,9 @@ impl Mission {
         self.attempt += 1;
         let channels = Channels::drawn(scenario.seed(), self.attempt);
         let problem = Problem {
-            resources: scenario.resources(),
-            uavs: &uavs,
-            tasks: &game_tasks,
-            base: *scenario.base(),
-            field_radius_m: scenario.field().radius_m,
-            game: scenario.game(),
-            comms: scenario.comms(),
-            channels: &channels,
             busy: &busy,
-            declines: &[],
             stop,
+            ..scenario.problem(&uavs, &game_tasks, &channels)
         };
         let first_task = game_tasks.first().map_or(0, |x| x.id);
         let formation = form_coalitions_by(&problem, self.allocator()).map_err(|source| {

@@ -10,7 +10,7 @@
 //! answers none takes part in nothing this round. With every UAV answering every proposal it
 //! could, a step is exactly a round of [`super::run`].
 
-use super::{play_round_declining, problem_of, starting_standings, RoundCoalition};
+use super::{play_round_declining, starting_standings, RoundCoalition};
 use crate::game::Channels;
 use crate::game::{bidders_for, GameError, Method};
 use crate::model::{Standing, Task, TaskId, Uav, UavId};
@@ -206,7 +206,7 @@ fn offer_of(scenario: &Scenario, round: u32, standings: &BTreeMap<UavId, Standin
     let uavs = scenario.uavs_for_round(round, standings);
     let tasks = scenario.tasks_for_round(round, &uavs);
     let channels = Channels::drawn(scenario.seed(), round);
-    let problem = problem_of(scenario, &uavs, &tasks, &channels);
+    let problem = scenario.problem(&uavs, &tasks, &channels);
     let mut proposals: BTreeMap<UavId, Vec<Proposal>> =
         uavs.iter().map(|u| (u.id, Vec::new())).collect();
     let mut by_id: Vec<&Task> = tasks.iter().collect();

@@ -179,7 +179,7 @@ fn play(
     let problem = Problem {
         declines,
         stop,
-        ..problem_of(scenario, &uavs, &tasks, &channels)
+        ..scenario.problem(&uavs, &tasks, &channels)
     };
     let formation = form_coalitions(&problem, method)?;
     let mut outcomes = Vec::new();
@@ -235,26 +235,4 @@ fn play(
         moves,
         trust_changes,
     })
-}
-
-/// The formation problem of one round's draws.
-pub(crate) fn problem_of<'a>(
-    scenario: &'a Scenario,
-    uavs: &'a [Uav],
-    tasks: &'a [Task],
-    channels: &'a Channels,
-) -> Problem<'a> {
-    Problem {
-        resources: scenario.resources(),
-        uavs,
-        tasks,
-        base: *scenario.base(),
-        field_radius_m: scenario.field().radius_m,
-        game: scenario.game(),
-        comms: scenario.comms(),
-        channels,
-        busy: &[],
-        declines: &[],
-        stop: None,
-    }
 }

@@ -1,7 +1,7 @@
 //! Rounds mode as a scene source: one [`Step`] per operation round, for the renderer and the
 //! window. It depends on the rounds themselves, the game and the scene types, never on rendering.
 
-use super::{play_round, problem_of, starting_standings, PlayedRound};
+use super::{play_round, starting_standings, PlayedRound};
 use crate::comms;
 use crate::game::{Explanation, Method};
 use crate::model::{Standing, TaskId, Uav, UavId};
@@ -67,7 +67,7 @@ impl RoundScenes {
         trust: &[(UavId, f64)],
     ) -> Result<Vec<Step>, SourceError> {
         let s = &self.scenario;
-        let problem = problem_of(s, &played.uavs, &played.tasks, &played.channels);
+        let problem = s.problem(&played.uavs, &played.tasks, &played.channels);
         let k_max = played
             .coalitions
             .iter()
@@ -158,7 +158,7 @@ impl RoundScenes {
         whys: &BTreeMap<TaskId, Explanation>,
     ) -> Result<Scene, SourceError> {
         let s = &self.scenario;
-        let problem = problem_of(s, &played.uavs, &played.tasks, &played.channels);
+        let problem = s.problem(&played.uavs, &played.tasks, &played.channels);
         let mut coalitions = Vec::new();
         let mut membership: BTreeMap<UavId, (TaskId, bool, UavState)> = BTreeMap::new();
         let mut status: BTreeMap<TaskId, TargetStatus> = BTreeMap::new();

@@ -9,6 +9,7 @@ use super::file::{BehaviourName, ScenarioFile};
 use super::problems::Problems;
 use super::validate::resolve_vector;
 use super::{FieldPath, Scenario, TargetPlan, UavPlan};
+use crate::game::{Channels, Problem};
 use crate::model::{Behaviour, Standing, Task, Uav, UavId};
 use crate::physics::BodyModel;
 use crate::rng::{self, Purpose};
@@ -126,6 +127,30 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
 }
 
 impl Scenario {
+    /// The formation problem of `uavs` and `tasks` under this scenario's settings, with the
+    /// channels `channels`: the one place a [`Problem`] is built from a scenario (missions and
+    /// rounds set `busy`, `declines` and `stop` on it).
+    pub fn problem<'a>(
+        &'a self,
+        uavs: &'a [Uav],
+        tasks: &'a [Task],
+        channels: &'a Channels,
+    ) -> Problem<'a> {
+        Problem {
+            resources: &self.resources,
+            uavs,
+            tasks,
+            base: self.base,
+            field_radius_m: self.field.radius_m,
+            game: &self.game,
+            comms: &self.comms,
+            channels,
+            busy: &[],
+            declines: &[],
+            stop: None,
+        }
+    }
+
     /// The same scenario under another seed, with every draw (once-per-run ones included) redone,
     /// exactly as if the file said `seed = seed`.
     pub fn with_seed(&self, seed: u64) -> Scenario {

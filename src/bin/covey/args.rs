@@ -528,7 +528,12 @@ pub struct SweepArgs {
     pub seeds: usize,
     /// mission (the physics mission, as `covey run`: to mission.duration_s or until every target
     /// is done) or rounds (operation rounds without physics, as `covey rounds`: merge-and-split).
-    #[arg(long, value_enum, default_value = "mission", hide_possible_values = true)]
+    #[arg(
+        long,
+        value_enum,
+        default_value = "mission",
+        hide_possible_values = true
+    )]
     pub mode: SweepMode,
     /// Operation rounds per run (rounds mode).
     #[arg(long, default_value_t = 30)]
@@ -565,7 +570,12 @@ pub struct SelfishArgs {
     pub seeds: usize,
     /// rounds (operation rounds without physics, MODEL.md §9: the unit is a round) or mission
     /// (the physics mission with the paper's mission settings: the unit is a task execution).
-    #[arg(long, value_enum, default_value = "rounds", hide_possible_values = true)]
+    #[arg(
+        long,
+        value_enum,
+        default_value = "rounds",
+        hide_possible_values = true
+    )]
     pub mode: SelfishMode,
     /// Operation rounds per run (rounds mode).
     #[arg(long, default_value_t = 30)]
