@@ -355,16 +355,16 @@ pub fn csv_table<T: serde::Serialize + Default>(rows: &[T]) -> String {
 /// A list of ids in one CSV field, written as a JSON array (`"[1,4,5]"`) so that the column
 /// keeps one cell per row and reads back with any JSON parser.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
-pub struct IdList(pub Vec<u32>);
+pub struct IdList<T = u32>(pub Vec<T>);
 
-impl serde::Serialize for IdList {
+impl<T: std::fmt::Display> serde::Serialize for IdList<T> {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        let ids: Vec<String> = self.0.iter().map(u32::to_string).collect();
+        let ids: Vec<String> = self.0.iter().map(T::to_string).collect();
         s.collect_str(&format_args!("[{}]", ids.join(",")))
     }
 }
 
-impl<'de> serde::Deserialize<'de> for IdList {
+impl<'de, T: serde::de::DeserializeOwned> serde::Deserialize<'de> for IdList<T> {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
         let text = String::deserialize(d)?;
         serde_json::from_str(&text).map(IdList).map_err(|e| {

@@ -1,17 +1,14 @@
 //! Plain data shared by every module: resource types, UAVs, tasks, the base station and the field
 //! (MODEL.md §1). No behaviour beyond small accessors; no I/O, no randomness.
 
+mod ids;
 mod sensor;
 
+pub use ids::{TaskId, UavId};
 pub use sensor::{Sensor, DEFAULT_FOV_DEG, DEFAULT_RANGE_M};
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
-
-/// Identifier of a UAV (`U_i` in the paper). Unique within a scenario.
-pub type UavId = u32;
-/// Identifier of a task, which is the same as the identifier of its target.
-pub type TaskId = u32;
 
 /// A member's part in a coalition (the `role` column of `members.csv`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]

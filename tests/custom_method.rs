@@ -41,7 +41,7 @@ struct Stranger;
 
 impl Allocator for Stranger {
     fn allocate(&self, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
-        formed_from_ids(ctx, fixed, &[999], "stranger")
+        formed_from_ids(ctx, fixed, &[UavId(999)], "stranger")
     }
 }
 

@@ -107,7 +107,7 @@ proptest! {
         let fixed: Vec<usize> = if fixed_one { vec![ctx.len() - 1] } else { vec![] };
         let a = merge_split_plus(&ctx, &fixed).unwrap();
         let b = merge_split_plus(&ctx2, &fixed).unwrap();
-        let ids = |c: &TaskContext<'_>, m: &[usize]| -> Vec<u32> { m.iter().map(|&i| c.candidates[i].id).collect() };
+        let ids = |c: &TaskContext<'_>, m: &[usize]| -> Vec<covey::model::UavId> { m.iter().map(|&i| c.candidates[i].id).collect() };
         prop_assert_eq!(ids(&ctx, &a.members), ids(&ctx2, &b.members));
         prop_assert_eq!(a.value.total.to_bits(), b.value.total.to_bits());
         for f in &fixed {

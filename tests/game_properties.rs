@@ -15,7 +15,7 @@ use covey::game::{
     update_credits, Accumulator, Channels, GameSettings, Instance, Method, NegotiationEvent, Scan,
     TaskContext, TrustMode,
 };
-use covey::model::{Behaviour, ResourceType, Task, Trust, Uav, UavId};
+use covey::model::{Behaviour, ResourceType, Task, TaskId, Trust, Uav, UavId};
 use covey::rng::{stream, uniform, Purpose};
 use glam::DVec3;
 use proptest::prelude::*;
@@ -38,7 +38,7 @@ fn instance(seed: u64, n_uav: usize, n_res: usize, n_tasks: usize) -> Instance {
         .collect();
     let uavs = (1..=n_uav as u32)
         .map(|id| Uav {
-            id,
+            id: UavId(id),
             position: DVec3::new(
                 uniform(&mut r, -400.0, 400.0),
                 uniform(&mut r, -400.0, 400.0),
@@ -67,8 +67,8 @@ fn instance(seed: u64, n_uav: usize, n_res: usize, n_tasks: usize) -> Instance {
         .collect();
     let tasks = (1..=n_tasks.min(n_uav) as u32)
         .map(|id| Task {
-            id,
-            leader: id,
+            id: TaskId(id),
+            leader: UavId(id),
             position: DVec3::new(
                 uniform(&mut r, -400.0, 400.0),
                 uniform(&mut r, -400.0, 400.0),

@@ -106,7 +106,7 @@ fn covey_solve_forms_the_library_coalition() {
     let expected: Vec<u64> = lib.coalitions[0]
         .members
         .iter()
-        .map(|&m| m as u64)
+        .map(|&m| u64::from(m))
         .collect();
     assert_eq!(members, expected);
     assert!(members.len() >= 280, "{} members", members.len());

@@ -9,6 +9,7 @@ mod common;
 
 use common::scenario::{build, field, one_target, uav};
 use covey::mission::{EventLog, Mission, MissionEvent, RunOptions};
+use covey::model::TaskId;
 use covey::scenario::{Approach, Scenario, UavSpec};
 
 /// Twelve UAVs on a 60 m ring around a target that needs all of them (each carries 0.1 of the
@@ -51,11 +52,13 @@ fn collisions_with(approach: Approach) -> (usize, bool) {
         .filter(|(_, e)| {
             matches!(
                 e,
-                MissionEvent::Collision { task: Some(1), .. }
-                    | MissionEvent::Collision {
-                        other_task: Some(1),
-                        ..
-                    }
+                MissionEvent::Collision {
+                    task: Some(TaskId(1)),
+                    ..
+                } | MissionEvent::Collision {
+                    other_task: Some(TaskId(1)),
+                    ..
+                }
             )
         })
         .count();

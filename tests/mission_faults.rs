@@ -9,6 +9,7 @@ use common::scenario::{build, field, one_target, uav};
 use covey::mission::{
     DisableReason, EventLog, Fault, Mission, MissionEvent, RunOptions, UavActivity,
 };
+use covey::model::{TaskId, UavId};
 use covey::scenario::{ScenarioFile, UavSpec};
 
 /// Six UAVs around a static target that needs three of them (each carries 0.4 of 1.0).
@@ -37,10 +38,10 @@ fn a_member_disabled_in_flight_makes_its_coalition_reform_without_it() {
     let mut victim = None;
     for _ in 0..240 * 30 {
         m.step().unwrap();
-        if let Some(a) = m.task(1) {
+        if let Some(a) = m.task(TaskId(1)) {
             if let Some(&f) = a.members.iter().find(|&&u| u != a.leader) {
                 let i = m.uavs.iter().position(|u| u.uav.id == f).unwrap();
-                if m.uavs[i].activity == UavActivity::Flying(1) {
+                if m.uavs[i].activity == UavActivity::Flying(TaskId(1)) {
                     victim = Some(f);
                     break;
                 }
@@ -61,14 +62,16 @@ fn a_member_disabled_in_flight_makes_its_coalition_reform_without_it() {
     let at = ev
         .iter()
         .position(
-            |e| matches!(e, MissionEvent::Reformation { task: 1, without } if *without == victim),
+            |e| matches!(e, MissionEvent::Reformation { task: TaskId(1), without } if *without == victim),
         )
         .expect("the coalition re-forms");
     let again = ev[at..]
         .iter()
         .find_map(|e| match e {
             MissionEvent::Coalition {
-                task: 1, members, ..
+                task: TaskId(1),
+                members,
+                ..
             } => Some(members.clone()),
             _ => None,
         })
@@ -80,7 +83,7 @@ fn a_member_disabled_in_flight_makes_its_coalition_reform_without_it() {
     assert!(ev[at..].iter().any(|e| matches!(
         e,
         MissionEvent::Execution {
-            task: 1,
+            task: TaskId(1),
             completed: true,
             ..
         }
@@ -107,20 +110,20 @@ fn a_diverging_controller_is_a_fault_event_and_the_run_goes_on() {
     let fault = ev
         .iter()
         .position(
-            |e| matches!(e, MissionEvent::Fault { uav: 7, fault: Fault::ControllerOutput(f) } if !f.iter().all(|x| x.is_finite())),
+            |e| matches!(e, MissionEvent::Fault { uav: UavId(7), fault: Fault::ControllerOutput(f) } if !f.iter().all(|x| x.is_finite())),
         )
         .expect("the overflowing controller is reported");
     assert!(matches!(
         ev[fault + 1],
         MissionEvent::Disabled {
-            uav: 7,
+            uav: UavId(7),
             reason: DisableReason::ControllerFault
         }
     ));
     assert!(ev[fault..].iter().any(|e| matches!(
         e,
         MissionEvent::Execution {
-            task: 1,
+            task: TaskId(1),
             completed: true,
             ..
         }
@@ -142,14 +145,18 @@ fn a_uav_outside_the_field_is_reported_and_flies_back() {
     let ev = kinds(&m);
     let left = ev
         .iter()
-        .position(|e| matches!(e, MissionEvent::LeftField { uav: 7, .. }))
+        .position(|e| matches!(e, MissionEvent::LeftField { uav: UavId(7), .. }))
         .expect("left_field is reported");
     assert!(ev[left..]
         .iter()
-        .any(|e| matches!(e, MissionEvent::EnteredField { uav: 7 })));
-    assert!(ev
-        .iter()
-        .any(|e| matches!(e, MissionEvent::Execution { task: 1, .. })));
+        .any(|e| matches!(e, MissionEvent::EnteredField { uav: UavId(7) })));
+    assert!(ev.iter().any(|e| matches!(
+        e,
+        MissionEvent::Execution {
+            task: TaskId(1),
+            ..
+        }
+    )));
 }
 
 /// A body whose state goes non-finite in the physics (a mass of 1e-40 kg, past the checker)
@@ -168,7 +175,10 @@ fn a_body_that_goes_non_finite_stops_the_mission_with_an_error() {
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     let e = m.run(None, |_| {}).unwrap_err();
     assert!(
-        matches!(e, covey::mission::MissionError::NonFinite { uav: 1, .. }),
+        matches!(
+            e,
+            covey::mission::MissionError::NonFinite { uav: UavId(1), .. }
+        ),
         "{e}"
     );
     let text = e.to_string();
@@ -179,7 +189,7 @@ fn a_body_that_goes_non_finite_stops_the_mission_with_an_error() {
     assert!(kinds(&m).iter().any(|e| matches!(
         e,
         MissionEvent::Fault {
-            uav: 1,
+            uav: UavId(1),
             fault: Fault::Quarantined
         }
     )));

@@ -6,6 +6,7 @@ mod common;
 
 use common::scenario::{build, field, one_target, uav};
 use covey::mission::{EventLog, Mission, MissionEvent, RunOptions, UavActivity};
+use covey::model::TaskId;
 use covey::scenario::{self, Motion, UavSpec};
 
 #[test]
@@ -31,7 +32,7 @@ fn a_coalition_chases_a_moving_target() {
         }
         let members = m.log.kept().iter().find_map(|(_, e)| match e {
             MissionEvent::Execution {
-                task: 1,
+                task: TaskId(1),
                 completed: true,
                 members,
                 ..

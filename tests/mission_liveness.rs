@@ -11,6 +11,7 @@ mod common;
 
 use common::scenario::{build, field, one_target, uav};
 use covey::mission::{EventLog, Mission, MissionEvent, ReleaseReason, RunOptions};
+use covey::model::TaskId;
 use covey::physics::PhysicsModel;
 use covey::scenario::{Avoidance, Scenario, ScenarioFile, TargetSpec, UavSpec};
 
@@ -34,7 +35,7 @@ fn crossed(s: &Scenario, reassigned: bool) -> Mission {
     let mut m = Mission::new(s, RunOptions::default(), EventLog::in_memory());
     for _ in 0..240 * 5 {
         m.step().unwrap();
-        if m.task(1).is_some_and(|a| a.coalition.is_some()) {
+        if m.task(TaskId(1)).is_some_and(|a| a.coalition.is_some()) {
             break;
         }
     }
@@ -57,7 +58,7 @@ fn completed(m: &Mission) -> bool {
         matches!(
             e,
             MissionEvent::Execution {
-                task: 1,
+                task: TaskId(1),
                 completed: true,
                 ..
             }
@@ -82,7 +83,15 @@ fn a_stuck_pair_is_unstuck_by_reassigning_its_slots() {
         let ev = events(&m);
         let stuck = ev
             .iter()
-            .filter(|e| matches!(e, MissionEvent::Stuck { task: 1, .. }))
+            .filter(|e| {
+                matches!(
+                    e,
+                    MissionEvent::Stuck {
+                        task: TaskId(1),
+                        ..
+                    }
+                )
+            })
             .count();
         let released = ev
             .iter()
@@ -115,18 +124,28 @@ fn stuck_again_after_reassignment_releases_the_coalition() {
             matches!(
                 e,
                 MissionEvent::CoalitionReleased {
-                    task: 1,
+                    task: TaskId(1),
                     reason: ReleaseReason::Stuck,
                     ..
                 }
             )
         })
         .expect("the coalition is released");
-    assert!(matches!(ev[at - 1], MissionEvent::Stuck { task: 1, .. }));
+    assert!(matches!(
+        ev[at - 1],
+        MissionEvent::Stuck {
+            task: TaskId(1),
+            ..
+        }
+    ));
     // The target is unassigned again: detected anew and then served.
-    assert!(ev[at..]
-        .iter()
-        .any(|e| matches!(e, MissionEvent::Detection { task: 1, .. })));
+    assert!(ev[at..].iter().any(|e| matches!(
+        e,
+        MissionEvent::Detection {
+            task: TaskId(1),
+            ..
+        }
+    )));
     assert!(completed(&m));
     assert_eq!(m.targets[0].released, 1, "the release counts as an attempt");
     assert_eq!(m.targets[0].attempts(), 1);
@@ -165,9 +184,33 @@ fn a_waiting_leader_is_retried_when_another_coalition_frees_uavs() {
             .map(|(t, _)| *t)
             .unwrap_or_else(|| panic!("no such event in {kept:#?}"))
     };
-    let waited = time_of(&|e| matches!(e, MissionEvent::Infeasible { task: 2, .. }));
-    let freed = time_of(&|e| matches!(e, MissionEvent::Execution { task: 1, .. }));
-    let formed = time_of(&|e| matches!(e, MissionEvent::Coalition { task: 2, .. }));
+    let waited = time_of(&|e| {
+        matches!(
+            e,
+            MissionEvent::Infeasible {
+                task: TaskId(2),
+                ..
+            }
+        )
+    });
+    let freed = time_of(&|e| {
+        matches!(
+            e,
+            MissionEvent::Execution {
+                task: TaskId(1),
+                ..
+            }
+        )
+    });
+    let formed = time_of(&|e| {
+        matches!(
+            e,
+            MissionEvent::Coalition {
+                task: TaskId(2),
+                ..
+            }
+        )
+    });
     assert!(waited < freed, "UAV 3 waits while 1 and 2 serve task 1");
     assert!(
         formed >= freed && formed < freed + 0.1,
@@ -176,7 +219,7 @@ fn a_waiting_leader_is_retried_when_another_coalition_frees_uavs() {
     assert!(kept.iter().any(|(_, e)| matches!(
         e,
         MissionEvent::Execution {
-            task: 2,
+            task: TaskId(2),
             completed: true,
             ..
         }
@@ -186,7 +229,9 @@ fn a_waiting_leader_is_retried_when_another_coalition_frees_uavs() {
         .iter()
         .find_map(|(_, e)| match e {
             MissionEvent::Infeasible {
-                task: 2, reason, ..
+                task: TaskId(2),
+                reason,
+                ..
             } => Some(reason.clone()),
             _ => None,
         })
@@ -214,7 +259,15 @@ fn a_waiting_leader_is_retried_by_the_clock() {
         .log
         .kept()
         .iter()
-        .filter(|(_, e)| matches!(e, MissionEvent::Infeasible { task: 2, .. }))
+        .filter(|(_, e)| {
+            matches!(
+                e,
+                MissionEvent::Infeasible {
+                    task: TaskId(2),
+                    ..
+                }
+            )
+        })
         .map(|(t, _)| *t)
         .collect();
     assert!(

@@ -4,6 +4,7 @@
 //! normalises).
 
 use covey::mission::{CreditChange, EventLog, Mission, MissionEvent, RunOptions};
+use covey::model::{TaskId, UavId};
 use covey::scenario;
 use std::collections::{BTreeMap, BTreeSet};
 
@@ -13,18 +14,18 @@ fn the_paper_mission_detects_prosecutes_and_credits_every_target() {
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).expect("mission runs");
     let events = m.log.kept();
-    let selfish: BTreeSet<u32> = s
+    let selfish: BTreeSet<UavId> = s
         .fleet()
         .iter()
         .filter(|u| u.behaviour.is_selfish())
         .map(|u| u.id)
         .collect();
-    assert_eq!(selfish, BTreeSet::from([5, 6]));
+    assert_eq!(selfish, BTreeSet::from([UavId(5), UavId(6)]));
 
     let mut detected = BTreeSet::new();
     let mut executed = BTreeSet::new();
-    let mut coalition: BTreeMap<u32, Vec<u32>> = BTreeMap::new();
-    let mut arrived: BTreeMap<u32, BTreeSet<u32>> = BTreeMap::new();
+    let mut coalition: BTreeMap<TaskId, Vec<UavId>> = BTreeMap::new();
+    let mut arrived: BTreeMap<TaskId, BTreeSet<UavId>> = BTreeMap::new();
     let mut updates = 0;
     for (t, e) in events {
         match e {
@@ -47,7 +48,7 @@ fn the_paper_mission_detects_prosecutes_and_credits_every_target() {
                     &coalition[task], members,
                     "task {task} executed by its coalition"
                 );
-                let all: BTreeSet<u32> = members.iter().copied().collect();
+                let all: BTreeSet<UavId> = members.iter().copied().collect();
                 assert_eq!(
                     arrived[task], all,
                     "t = {t}: task {task} executed before every member arrived"
@@ -78,14 +79,14 @@ fn the_paper_mission_detects_prosecutes_and_credits_every_target() {
             _ => {}
         }
     }
-    let targets: BTreeSet<u32> = s.targets().iter().map(|t| t.id).collect();
+    let targets: BTreeSet<TaskId> = s.targets().iter().map(|t| t.id).collect();
     assert_eq!(detected, targets, "every target is detected");
     assert_eq!(executed, targets, "every target is prosecuted");
     assert!(updates >= 2);
     // After the first update some UAV gained, so the normalisation puts the selfish at 0 and
     // some cooperative UAV at C.
     let summary = m.summary();
-    let credits: BTreeMap<u32, f64> = summary.final_credits.iter().copied().collect();
+    let credits: BTreeMap<UavId, f64> = summary.final_credits.iter().copied().collect();
     for u in &selfish {
         assert_eq!(credits[u], 0.0, "selfish U{u} ends at the bottom");
     }

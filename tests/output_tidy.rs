@@ -7,6 +7,7 @@
 mod common;
 
 use covey::mission::{TaskCsvRow, TaskMemberRow, TimeseriesRow, TrajectoryRow};
+use covey::model::UavId;
 use covey::rounds::{CreditCsvRow, RoundMemberRow, RoundsCsvRow};
 use serde::de::DeserializeOwned;
 use std::collections::BTreeSet;
@@ -141,7 +142,7 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
     assert_eq!(members.len(), wide);
     for t in &tasks {
         assert!(t.members.0.contains(&t.leader));
-        let leaders: Vec<u32> = members
+        let leaders: Vec<UavId> = members
             .iter()
             .filter(|m| m.task == t.task && m.executed_s == t.executed_s)
             .filter(|m| m.role == covey::model::Role::Leader)
@@ -159,7 +160,7 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.join("summary.json")).unwrap()).unwrap();
     let n = summary["uavs"].as_u64().unwrap() as usize;
-    let uavs: BTreeSet<u32> = traj.iter().map(|r| r.uav).collect();
+    let uavs: BTreeSet<UavId> = traj.iter().map(|r| r.uav).collect();
     assert_eq!(uavs.len(), n);
     assert_eq!(
         traj.len(),

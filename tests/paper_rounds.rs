@@ -73,7 +73,7 @@ fn merge_split_plus_covers_every_task_exhaustive_covers() {
             Method::Exhaustive,
         ];
         let r = rounds::run(&s, 30, &methods).unwrap();
-        let covered = |m: Method| -> std::collections::BTreeSet<(u32, u32)> {
+        let covered = |m: Method| -> std::collections::BTreeSet<(u32, covey::model::TaskId)> {
             r.coalitions
                 .iter()
                 .filter(|c| c.method == m && c.coalition.covers)

@@ -5,7 +5,7 @@
 //! round, and stay inside the field's cylinder, its altitude band and each resource's range
 //! (STYLE.md "Scenario files", openrr's `tests/test_robot_config.rs`).
 
-use covey::model::Behaviour;
+use covey::model::{Behaviour, TaskId, UavId};
 use covey::scenario::{self, Scenario, DEFAULTS_SCENARIO, PAPER_SCENARIO};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -63,7 +63,7 @@ fn paper_scenario_is_the_papers_setup() {
     assert_eq!(s.resources().len(), 5, "5 resource types");
     for u in s.fleet() {
         match u.id {
-            5 | 6 => assert_eq!(
+            UavId(5) | UavId(6) => assert_eq!(
                 u.behaviour,
                 Behaviour::selfish(1.0),
                 "U{} is selfish and withholds everything",
@@ -73,7 +73,10 @@ fn paper_scenario_is_the_papers_setup() {
         }
     }
     let leaders: Vec<_> = s.targets().iter().map(|t| (t.id, t.leader)).collect();
-    assert_eq!(leaders, [(1, Some(1)), (2, Some(2))]);
+    assert_eq!(
+        leaders,
+        [(TaskId(1), Some(UavId(1))), (TaskId(2), Some(UavId(2)))]
+    );
 }
 
 #[test]
@@ -123,7 +126,7 @@ fn small_mixed_scenario_exercises_the_format() {
         s.targets().iter().map(|t| t.id).collect::<Vec<_>>(),
         [1, 2, 3, 4, 5]
     );
-    assert_eq!(s.targets()[0].leader, Some(1));
+    assert_eq!(s.targets()[0].leader, Some(UavId(1)));
     assert!(s.targets()[1..].iter().all(|t| t.leader.is_none()));
     assert_eq!(
         s.targets()[1].motion,
@@ -222,7 +225,7 @@ fn round_draws_take_the_credits_given() {
     let s = paper();
     let trust = covey::model::Trust::new(1.0, 2.0);
     let credits = BTreeMap::from([(
-        5,
+        UavId(5),
         covey::model::Standing {
             credit: 0.25,
             trust,

@@ -285,7 +285,7 @@ fn a_deadline_the_slowest_uav_cannot_meet_names_it() {
         f.uav.push(u);
     }
     let need = scenario::kappa_needed(&build(f.clone())).unwrap();
-    assert_eq!((need.slowest, need.slowest_speed_mps), (2, 5.0));
+    assert_eq!((need.slowest.get(), need.slowest_speed_mps), (2, 5.0));
     assert!((need.mean_speed_mps - 10.0).abs() < 1e-12);
     assert!((need.d_max_m - 1022500f64.sqrt()).abs() < 1e-9);
     assert!((need.kappa - 4.0448).abs() < 1e-4, "{}", need.kappa);

@@ -137,7 +137,8 @@ fn the_paper_study_points_the_paper_s_way() {
         mean(true),
         mean(false)
     );
-    let uavs: std::collections::BTreeSet<u32> = rows.iter().map(|r| r.uav).collect();
+    let uavs: std::collections::BTreeSet<covey::model::UavId> =
+        rows.iter().map(|r| r.uav).collect();
     assert_eq!(uavs.len(), 6, "the six followers");
 
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();

@@ -7,11 +7,12 @@
 
 use covey::game::{GameSettings, Method, TrustMode};
 use covey::mission::{EventLog, Mission, MissionEvent, RunOptions};
+use covey::model::UavId;
 use covey::rounds;
 use covey::scenario::{self, BehaviourName, Scenario, ScenarioFile, UavSpec};
 use std::collections::BTreeSet;
 
-const SELFISH: [u32; 2] = [5, 6];
+const SELFISH: [UavId; 2] = [UavId(5), UavId(6)];
 
 /// `paper.toml` without its `trust…` lines: the defaults speak.
 fn paper_defaults() -> Scenario {
@@ -51,7 +52,7 @@ fn selfish_entry(f: &mut ScenarioFile) -> &mut UavSpec {
         .iter_mut()
         .find(|u| u.behaviour == BehaviourName::Selfish)
         .expect("paper.toml has a selfish entry");
-    assert_eq!((u.id, u.count), (Some(SELFISH[0]), 2), "U5 and U6");
+    assert_eq!((u.id, u.count), (Some(SELFISH[0].get()), 2), "U5 and U6");
     u
 }
 
@@ -138,7 +139,7 @@ fn on_off_attackers_are_shut_out_after_they_defect() {
 fn never_chosen_uavs_keep_the_prior_and_cooperative_ones_never_fall_below_it() {
     let s = paper().with_seed(3);
     let r = rounds::run(&s, 30, &[Method::MergeSplit]).expect("rounds run");
-    let chosen: BTreeSet<u32> = r
+    let chosen: BTreeSet<UavId> = r
         .coalitions
         .iter()
         .filter(|c| c.coalition.formed)
@@ -207,7 +208,7 @@ fn the_paper_mission_completes_both_targets_and_no_selfish_uav_leads_after_withh
     let s = paper();
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).expect("mission runs");
-    let mut withheld: BTreeSet<u32> = BTreeSet::new();
+    let mut withheld: BTreeSet<UavId> = BTreeSet::new();
     for (t, e) in m.log.kept() {
         match e {
             MissionEvent::TrustUpdate { members, .. } => {

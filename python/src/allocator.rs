@@ -51,13 +51,14 @@ impl PyAllocator {
 }
 
 /// `(id, (x, y, z), speed_mps, [amounts by type], credit, trust, distance_m)` of candidate `i`.
-type UavTuple = (UavId, (f64, f64, f64), f64, Vec<f64>, f64, f64, f64);
+// Ids cross into Python as plain integers.
+type UavTuple = (u32, (f64, f64, f64), f64, Vec<f64>, f64, f64, f64);
 
 fn uav_tuple(ctx: &TaskContext<'_>, i: usize) -> UavTuple {
     let u = ctx.uavs[i];
     let c = &ctx.candidates[i];
     (
-        u.id,
+        u.id.get(),
         (u.position.x, u.position.y, u.position.z),
         u.speed_mps,
         u.resources.clone(),
@@ -76,7 +77,7 @@ impl Allocator for PyAllocator {
             // `unsendable`, so no other thread can reach it; it is only touched with the GIL held,
             // which this thread holds from here until `alive` is cleared.
             let ptr = ctx as *const TaskContext<'_> as *const TaskContext<'static>;
-            let fixed_ids: Vec<UavId> = fixed.iter().map(|&i| ctx.candidates[i].id).collect();
+            let fixed_ids: Vec<u32> = fixed.iter().map(|&i| ctx.candidates[i].id.get()).collect();
             let oracle = TaskOracle {
                 ctx: ptr,
                 alive: Rc::clone(&alive),
@@ -84,8 +85,8 @@ impl Allocator for PyAllocator {
             let names: Vec<String> = ctx.resources.iter().map(|r| r.name.clone()).collect();
             let t = ctx.task;
             let task = (
-                t.id,
-                t.leader,
+                t.id.get(),
+                t.leader.get(),
                 (t.position.x, t.position.y, t.position.z),
                 t.requirement.clone(),
                 fixed_ids,
@@ -99,8 +100,8 @@ impl Allocator for PyAllocator {
                 )
             });
             alive.set(false);
-            let ids: Vec<UavId> = match called.and_then(|r| r.extract::<Vec<UavId>>(py)) {
-                Ok(ids) => ids,
+            let ids: Vec<UavId> = match called.and_then(|r| r.extract::<Vec<u32>>(py)) {
+                Ok(ids) => ids.into_iter().map(UavId).collect(),
                 Err(e) => return Err(self.fail(ctx, e, py)),
             };
             formed_from_ids(ctx, fixed, &ids, &self.name)
@@ -119,7 +120,7 @@ pub struct TaskOracle {
 impl TaskOracle {
     fn with<R>(
         &self,
-        ids: Vec<UavId>,
+        ids: Vec<u32>,
         f: impl FnOnce(&TaskContext<'_>, &[usize]) -> PyResult<R>,
     ) -> PyResult<R> {
         if !self.alive.get() {
@@ -151,7 +152,7 @@ impl TaskOracle {
 #[pymethods]
 impl TaskOracle {
     /// The relay SNR at the base (linear) of the leader with `ids`.
-    fn snr(&self, ids: Vec<UavId>) -> PyResult<f64> {
+    fn snr(&self, ids: Vec<u32>) -> PyResult<f64> {
         self.with(ids, |ctx, idx| {
             ctx.value(idx)
                 .map(|v| v.snr)
@@ -160,12 +161,12 @@ impl TaskOracle {
     }
 
     /// Whether the leader with `ids` covers every required type.
-    fn covers(&self, ids: Vec<UavId>) -> PyResult<bool> {
+    fn covers(&self, ids: Vec<u32>) -> PyResult<bool> {
         self.with(ids, |ctx, idx| Ok(ctx.covers(idx)))
     }
 
     /// `v(S)` of the leader with `ids`: `(total, feasible, snr, {term: value})`.
-    fn value(&self, ids: Vec<UavId>) -> PyResult<(f64, bool, f64, Vec<(&'static str, f64)>)> {
+    fn value(&self, ids: Vec<u32>) -> PyResult<(f64, bool, f64, Vec<(&'static str, f64)>)> {
         self.with(ids, |ctx, idx| {
             let v = ctx
                 .value(idx)

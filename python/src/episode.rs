@@ -56,7 +56,7 @@ impl PyEpisode {
         let uavs = PyList::empty(py);
         for u in &o.uavs {
             uavs.append((
-                u.id,
+                u.id.get(),
                 (u.position.x, u.position.y, u.position.z),
                 u.speed_mps,
                 u.resources.clone(),
@@ -68,8 +68,8 @@ impl PyEpisode {
         let tasks = PyList::empty(py);
         for t in &o.tasks {
             tasks.append((
-                t.id,
-                t.leader,
+                t.id.get(),
+                t.leader.get(),
                 (t.position.x, t.position.y, t.position.z),
                 t.requirement.clone(),
             ))?;
@@ -80,14 +80,14 @@ impl PyEpisode {
             let l = PyList::empty(py);
             for p in ps {
                 l.append((
-                    p.task,
-                    p.leader,
+                    p.task.get(),
+                    p.leader.get(),
                     p.requirement.clone(),
                     p.distance_m,
                     p.travel_s,
                 ))?;
             }
-            proposals.set_item(*u, l)?;
+            proposals.set_item(u.get(), l)?;
         }
         d.set_item("proposals", proposals)?;
         Ok(d)
@@ -99,22 +99,30 @@ impl PyEpisode {
     fn step<'py>(
         &mut self,
         py: Python<'py>,
-        answers: BTreeMap<UavId, TaskId>,
+        answers: BTreeMap<u32, u32>,
     ) -> PyResult<Bound<'py, PyDict>> {
+        let answers: BTreeMap<UavId, TaskId> = answers
+            .into_iter()
+            .map(|(u, t)| (UavId(u), TaskId(t)))
+            .collect();
         let r = py
             .detach(|| self.inner.step(&answers))
             .map_err(|e| bad_argument("answers", e.to_string()))?;
         let d = PyDict::new(py);
         d.set_item("round", r.round)?;
-        d.set_item("rewards", r.rewards)?;
-        d.set_item("credit_gain", r.credit_gain)?;
+        d.set_item("rewards", by_number(&r.rewards))?;
+        d.set_item("credit_gain", by_number(&r.credit_gain))?;
         d.set_item("done", r.done)?;
         let cs = PyList::empty(py);
         for c in &r.coalitions {
             cs.append((
-                c.coalition.task,
-                c.coalition.leader,
-                c.coalition.members.clone(),
+                c.coalition.task.get(),
+                c.coalition.leader.get(),
+                c.coalition
+                    .members
+                    .iter()
+                    .map(|m| m.get())
+                    .collect::<Vec<u32>>(),
                 c.coalition.formed,
                 c.outcome.as_ref().is_some_and(|o| o.completed()),
             ))?;
@@ -142,8 +150,8 @@ impl PyEpisode {
 
     /// Every UAV's id, ascending.
     #[getter]
-    fn uav_ids(&self) -> Vec<UavId> {
-        self.inner.standings().keys().copied().collect()
+    fn uav_ids(&self) -> Vec<u32> {
+        self.inner.standings().keys().map(|u| u.get()).collect()
     }
 
     /// The most tasks one round can hold (the scenario's targets).
@@ -159,12 +167,17 @@ impl PyEpisode {
     }
 
     /// `{uav: (credit, trust)}` now.
-    fn standings(&self) -> BTreeMap<UavId, (f64, f64)> {
+    fn standings(&self) -> BTreeMap<u32, (f64, f64)> {
         let game = &self.inner.scenario().game();
         self.inner
             .standings()
             .iter()
-            .map(|(&u, s)| (u, (s.credit, game.trust_of(s.trust))))
+            .map(|(u, s)| (u.get(), (s.credit, game.trust_of(s.trust))))
             .collect()
     }
+}
+
+/// A map keyed by UAV id as Python sees it: keyed by the number.
+fn by_number(m: &BTreeMap<UavId, f64>) -> BTreeMap<u32, f64> {
+    m.iter().map(|(u, &v)| (u.get(), v)).collect()
 }

@@ -153,8 +153,8 @@ fn mission_error(py: Python<'_>, e: MissionError, custom: Option<&PyAllocator>) 
     {
         let err = AllocatorError::new_err(message);
         let v = err.value(py);
-        let _ = v.setattr("task", *task);
-        let _ = v.setattr("leader", *leader);
+        let _ = v.setattr("task", task.get());
+        let _ = v.setattr("leader", leader.get());
         err.set_cause(py, cause);
         return err;
     }

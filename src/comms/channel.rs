@@ -34,7 +34,7 @@ pub fn channel_pair(
     let mut s = rng::stream(
         seed,
         Purpose::Channel,
-        &[task as u64, uav as u64, attempt as u64],
+        &[u64::from(task), u64::from(uav), attempt as u64],
     );
     let mut cn = |var: f64| {
         // CN(0, v): real and imaginary parts each N(0, v/2).
@@ -61,6 +61,8 @@ pub fn channel_pair(
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[allow(unused_imports)]
+    use crate::model::{TaskId, UavId};
 
     #[test]
     fn variance_follows_the_path_loss() {
@@ -83,7 +85,11 @@ mod tests {
         let s = CommsSettings::default();
         let n = 20_000;
         let mean: f64 = (0..n)
-            .map(|i| channel_pair(3, 1, i, 0, 200.0, 50.0, &s).h_tu.norm_sqr())
+            .map(|i| {
+                channel_pair(3, TaskId(1), UavId(i), 0, 200.0, 50.0, &s)
+                    .h_tu
+                    .norm_sqr()
+            })
             .sum::<f64>()
             / n as f64;
         assert!((mean - 0.5).abs() < 0.02, "{mean}");
@@ -93,12 +99,12 @@ mod tests {
     fn same_key_same_channel() {
         let s = CommsSettings::default();
         assert_eq!(
-            channel_pair(1, 2, 3, 4, 10.0, 20.0, &s),
-            channel_pair(1, 2, 3, 4, 10.0, 20.0, &s)
+            channel_pair(1, TaskId(2), UavId(3), 4, 10.0, 20.0, &s),
+            channel_pair(1, TaskId(2), UavId(3), 4, 10.0, 20.0, &s)
         );
         assert_ne!(
-            channel_pair(1, 2, 3, 4, 10.0, 20.0, &s),
-            channel_pair(1, 2, 3, 5, 10.0, 20.0, &s)
+            channel_pair(1, TaskId(2), UavId(3), 4, 10.0, 20.0, &s),
+            channel_pair(1, TaskId(2), UavId(3), 5, 10.0, 20.0, &s)
         );
     }
 }

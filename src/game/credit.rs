@@ -119,7 +119,8 @@ mod tests {
     fn credit_update_by_hand() {
         let (r, u, t) = (resources(), uavs(), task());
         let o = execute(&t, &[&u[0], &u[1]], &r, A);
-        let mut credits: BTreeMap<UavId, f64> = [(1, 1.0), (2, 1.0), (3, 1.0)].into();
+        let mut credits: BTreeMap<UavId, f64> =
+            [(UavId(1), 1.0), (UavId(2), 1.0), (UavId(3), 1.0)].into();
         let ch = update_credits(&mut credits, &[o], &[&t], &r, &update());
         assert!((ch[0].gain - 2.0 / 3.0).abs() < 1e-12);
         assert!((ch[1].gain - 7.0 / 3.0).abs() < 1e-12);
@@ -136,7 +137,8 @@ mod tests {
         let (r, mut u, t) = (resources(), uavs(), task());
         u[1].behaviour = Behaviour::selfish(1.0);
         let o = execute(&t, &[&u[0], &u[1]], &r, A);
-        let mut credits: BTreeMap<UavId, f64> = [(1, 1.0), (2, 1.0), (3, 1.0)].into();
+        let mut credits: BTreeMap<UavId, f64> =
+            [(UavId(1), 1.0), (UavId(2), 1.0), (UavId(3), 1.0)].into();
         let ch = update_credits(&mut credits, &[o], &[&t], &r, &update());
         assert!((ch[0].gain - 3.0).abs() < 1e-12);
         assert_eq!(ch[1].gain, 0.0);
@@ -161,7 +163,8 @@ mod tests {
         let (r, u, mut t) = (resources(), uavs(), task());
         t.requirement = vec![0.0, 1.0];
         let o = execute(&t, &[&u[2]], &r, A);
-        let mut credits: BTreeMap<UavId, f64> = [(1, 0.3), (2, 0.3), (3, 0.3)].into();
+        let mut credits: BTreeMap<UavId, f64> =
+            [(UavId(1), 0.3), (UavId(2), 0.3), (UavId(3), 0.3)].into();
         update_credits(&mut credits, &[o], &[&t], &r, &update());
         assert_eq!(
             credits.values().copied().collect::<Vec<_>>(),
@@ -177,7 +180,8 @@ mod tests {
         u[1].behaviour = Behaviour::selfish(1.0);
         let o = execute(&t, &[&u[0], &u[1]], &r, A);
         assert!(!o.completed());
-        let mut credits: BTreeMap<UavId, f64> = [(1, 0.4), (2, 1.0), (3, 0.7)].into();
+        let mut credits: BTreeMap<UavId, f64> =
+            [(UavId(1), 0.4), (UavId(2), 1.0), (UavId(3), 0.7)].into();
         let before = credits.clone();
         let ch = update_credits(
             &mut credits,

@@ -202,7 +202,7 @@ mod tests {
         assert_eq!(e.steps.last().unwrap().value, c.value.total);
         // U3 carries nothing the task needs: it cannot bid and is no candidate.
         assert!(e.candidates.iter().all(|x| x.0 != 3));
-        assert!(explain(&f, 99).is_none());
+        assert!(explain(&f, TaskId(99)).is_none());
         // The agreed step's moves rebuild its members from the leader: merges add, splits drop.
         let mut members = vec![c.leader];
         for m in e.moves.last().unwrap() {

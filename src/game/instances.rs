@@ -6,7 +6,7 @@
 
 use super::{Channels, GameSettings, Problem};
 use crate::comms::CommsSettings;
-use crate::model::{Base, ResourceType, Task, Uav, UavId};
+use crate::model::{Base, ResourceType, Task, TaskId, Uav, UavId};
 use crate::rng::uniform;
 use glam::DVec3;
 
@@ -44,7 +44,7 @@ fn uavs_holding(
 ) -> Vec<Uav> {
     (1..=count as u32)
         .map(|id| Uav {
-            id,
+            id: UavId(id),
             position: DVec3::new(
                 uniform(rng, -half_width_m, half_width_m),
                 uniform(rng, -half_width_m, half_width_m),
@@ -116,8 +116,8 @@ pub fn random_instance(
     };
     Instance {
         tasks: vec![Task {
-            id: 1,
-            leader: 1,
+            id: TaskId(1),
+            leader: UavId(1),
             position,
             requirement,
         }],
@@ -147,8 +147,8 @@ pub fn crowd_instance(
     let need = share * uavs.len() as f64 * 0.05 / tasks.max(1) as f64;
     let tasks = (1..=tasks.min(uavs.len()) as u32)
         .map(|id| Task {
-            id,
-            leader: id,
+            id: TaskId(id),
+            leader: UavId(id),
             position: DVec3::new(
                 uniform(rng, -300.0, 300.0),
                 uniform(rng, -300.0, 300.0),
@@ -201,6 +201,6 @@ impl Instance {
 
     /// UAVs `2..=n`: the bidders of a [`random_instance`], whose UAVs are `1..=n` led by U1.
     pub fn bidders(&self) -> Vec<UavId> {
-        (2..=self.uavs.len() as UavId).collect()
+        (2..=self.uavs.len() as u32).map(UavId).collect()
     }
 }

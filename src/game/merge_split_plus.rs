@@ -354,6 +354,7 @@ mod tests {
     use super::super::fixtures::*;
     use super::*;
     use crate::comms::CommsSettings;
+    use crate::model::UavId;
 
     /// On the hand-worked fixture merge-and-split already covers, and the plus method returns
     /// the same coalition.
@@ -368,7 +369,7 @@ mod tests {
             channels(),
         );
         let p = problem(&r, &u, &t, &g, &c, &ch);
-        let ctx = TaskContext::new(&p, &t[0], &[2, 3]).unwrap();
+        let ctx = TaskContext::new(&p, &t[0], &[UavId(2), UavId(3)]).unwrap();
         let a = merge_split(&ctx, &[]).unwrap();
         let b = merge_split_plus(&ctx, &[]).unwrap();
         assert_eq!(a.members, b.members);

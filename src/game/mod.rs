@@ -311,9 +311,9 @@ pub(crate) mod fixtures {
         ]
     }
 
-    pub fn uav(id: UavId, p: [f64; 3], r: [f64; 2], credit: f64) -> Uav {
+    pub fn uav(id: u32, p: [f64; 3], r: [f64; 2], credit: f64) -> Uav {
         Uav {
-            id,
+            id: UavId(id),
             position: DVec3::from_array(p),
             speed_mps: 10.0,
             resources: r.to_vec(),
@@ -335,8 +335,8 @@ pub(crate) mod fixtures {
 
     pub fn task() -> Task {
         Task {
-            id: 1,
-            leader: 1,
+            id: TaskId(1),
+            leader: UavId(1),
             position: DVec3::ZERO,
             requirement: vec![2.0, 1.0],
         }
@@ -359,7 +359,7 @@ pub(crate) mod fixtures {
         Channels {
             seed: 0,
             attempt: 0,
-            given: (1..=3).map(|u| ((1, u), one)).collect(),
+            given: (1..=3).map(|u| ((TaskId(1), UavId(u)), one)).collect(),
         }
     }
 

@@ -107,7 +107,7 @@ mod tests {
     use super::super::fixtures::*;
     use super::super::{execute, GameSettings};
     use super::*;
-    use crate::model::Behaviour;
+    use crate::model::{Behaviour, TaskId};
 
     fn close(a: f64, b: f64) -> bool {
         (a - b).abs() < 1e-12
@@ -293,7 +293,7 @@ mod tests {
                 ..game()
             };
             let p = problem(&r, &u, &t, &g, &c, &ch);
-            let ctx = super::super::TaskContext::new(&p, &t[0], &[2]).unwrap();
+            let ctx = super::super::TaskContext::new(&p, &t[0], &[UavId(2)]).unwrap();
             (ctx.covers(&[0, 1]), ctx.amounts(1).to_vec())
         };
         let (yes, held) = covers(super::super::TrustMode::Filter);
@@ -340,7 +340,7 @@ mod tests {
     fn handover_goes_to_the_most_trusted_then_nearest_then_lowest_id() {
         // Equal trust 0.5: U4 (20 m) is nearer than U2 (40 m).
         let (to, events, _) = handover_to(&fleet(Trust::default(), [0.0, 20.0, 0.0]));
-        assert_eq!(to, Some(4));
+        assert_eq!(to, Some(UavId(4)));
         // The detector is left out of the bidders, and the event says why.
         assert!(events.iter().any(|e| matches!(
             e,
@@ -349,10 +349,10 @@ mod tests {
         )));
         // U2 more trusted (2/3) wins although it is farther.
         let (to, _, _) = handover_to(&fleet(Trust::new(1.0, 0.0), [0.0, 20.0, 0.0]));
-        assert_eq!(to, Some(2));
+        assert_eq!(to, Some(UavId(2)));
         // Equal trust, equal distance (40 m): the lower id.
         let (to, _, _) = handover_to(&fleet(Trust::default(), [0.0, -40.0, 0.0]));
-        assert_eq!(to, Some(2));
+        assert_eq!(to, Some(UavId(2)));
     }
 
     /// No trusted UAV holds a required type: the task stays unassigned and is not formed.
@@ -366,8 +366,8 @@ mod tests {
         assert!(events.iter().any(|e| matches!(
             e,
             NegotiationEvent::Unassigned {
-                task: 1,
-                detector: 1
+                task: TaskId(1),
+                detector: UavId(1)
             }
         )));
     }

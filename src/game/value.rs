@@ -355,6 +355,8 @@ impl<'a> TaskContext<'a> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[allow(unused_imports)]
+    use crate::model::{TaskId, UavId};
 
     #[test]
     fn gamma_by_hand() {
@@ -393,7 +395,9 @@ mod value_tests {
             channels(),
         );
         let p = problem(&r, &u, &t, &g, &c, &ch);
-        let ctx = super::TaskContext::new(&p, &t[0], &[2, 3]).unwrap();
+        let ctx =
+            super::TaskContext::new(&p, &t[0], &[crate::model::UavId(2), crate::model::UavId(3)])
+                .unwrap();
         let v = ctx.value(&[0, 1]).unwrap();
         assert!((v.snr - 4.0 / 3.0).abs() < 1e-12, "{}", v.snr);
         assert!((v.terms.credit - 0.1).abs() < 1e-12);
@@ -418,7 +422,7 @@ mod value_tests {
             channels(),
         );
         let p = problem(&r, &u, &t, &g, &c, &ch);
-        let ctx = super::TaskContext::new(&p, &t[0], &[2]).unwrap();
+        let ctx = super::TaskContext::new(&p, &t[0], &[crate::model::UavId(2)]).unwrap();
         let v = ctx.value(&[0]).unwrap();
         assert!((v.terms.snr - 1.0).abs() < 1e-12);
         assert!((v.terms.resources + 2000.0).abs() < 1e-12);
@@ -445,7 +449,7 @@ mod value_tests {
             ..game()
         };
         let p = problem(&r, &u, &t, &g, &c, &ch);
-        let ctx = super::TaskContext::new(&p, &t[0], &[2]).unwrap();
+        let ctx = super::TaskContext::new(&p, &t[0], &[crate::model::UavId(2)]).unwrap();
         let v = ctx.value(&[0, 1]).unwrap();
         assert!((v.terms.collision + 0.1).abs() < 1e-12);
         assert_eq!(v.terms.deadline, -1000.0);
@@ -466,7 +470,7 @@ mod value_tests {
             channels(),
         );
         let p = problem(&r, &u, &t, &g, &c, &ch);
-        let ctx = super::TaskContext::new(&p, &t[0], &[2]).unwrap();
+        let ctx = super::TaskContext::new(&p, &t[0], &[crate::model::UavId(2)]).unwrap();
         // {U1,U2}: 2/2.5 + 1 (U2 has r2) = 1.8; {U1}: −L (2/1 > 1) + −L (nobody has r2).
         assert!((ctx.value(&[0, 1]).unwrap().terms.resources - 1.8).abs() < 1e-12);
         assert!((ctx.value(&[0]).unwrap().terms.resources + 2000.0).abs() < 1e-12);
@@ -486,7 +490,7 @@ mod value_tests {
             channels(),
         );
         let p = problem(&r, &u, &t, &g, &c, &ch);
-        let ctx = super::TaskContext::new(&p, &t[0], &[2]).unwrap();
+        let ctx = super::TaskContext::new(&p, &t[0], &[crate::model::UavId(2)]).unwrap();
         assert!((ctx.effective_contribution(0) - 0.5).abs() < 1e-12);
         assert!((ctx.effective_contribution(1) - 1.75).abs() < 1e-12);
         assert!((ctx.follower_utility(1, &[0, 1]) - (7.0 / 3.0 - 0.04)).abs() < 1e-12);

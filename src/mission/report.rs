@@ -373,7 +373,7 @@ pub struct TaskCsvRow {
     /// Its leader at execution.
     pub leader: UavId,
     /// Members at execution, ascending, as a JSON array (`"[1,4,5]"`).
-    pub members: IdList,
+    pub members: IdList<UavId>,
     /// The largest size its coalition had.
     pub size: usize,
     /// When its target was detected, s.

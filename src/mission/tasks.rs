@@ -183,7 +183,7 @@ impl Mission {
             stop,
             ..scenario.problem(&uavs, &game_tasks, &channels)
         };
-        let first_task = game_tasks.first().map_or(0, |x| x.id);
+        let first_task = game_tasks.first().map_or(TaskId(0), |x| x.id);
         let formation = form_coalitions_by(&problem, self.allocator()).map_err(|source| {
             MissionError::Game {
                 t_s: t,
@@ -376,7 +376,7 @@ impl Mission {
         self.controlled_tasks
             .iter()
             .filter(|task| {
-                self.active.get(task).is_some_and(|a| {
+                self.active.get(*task).is_some_and(|a| {
                     a.coalition.is_some()
                         && !a.members.is_empty()
                         && a.all_arrived_s

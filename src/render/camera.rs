@@ -175,6 +175,8 @@ impl Camera {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[allow(unused_imports)]
+    use crate::model::{TaskId, UavId};
 
     #[test]
     fn presets_parse_and_bad_ones_say_what_is_expected() {
@@ -183,7 +185,10 @@ mod tests {
             "orbit:30".parse(),
             Ok(CameraPreset::Orbit { yaw_deg: 30.0 })
         );
-        assert_eq!("follow:2".parse(), Ok(CameraPreset::Follow { task: 2 }));
+        assert_eq!(
+            "follow:2".parse(),
+            Ok(CameraPreset::Follow { task: TaskId(2) })
+        );
         let e = "sideways".parse::<CameraPreset>().unwrap_err();
         assert!(e.to_string().contains("follow:K"), "{e}");
         assert!("orbit:x".parse::<CameraPreset>().is_err());

@@ -10,6 +10,7 @@
 //! free position is not drawn. No two drawn labels overlap.
 
 use super::{palette, Frame};
+use crate::model::TaskId;
 use crate::scene::{Scene, TargetStatus};
 use egui::{Align2, Color32, FontId, Painter, Pos2, Rect, Vec2};
 use glam::{Mat4, Vec3};
@@ -319,7 +320,7 @@ fn legend_rows(scene: &Scene) -> Vec<(Swatch, String)> {
             "base station".to_string(),
         ),
         (
-            Swatch::Line(palette::egui(palette::beam(1))),
+            Swatch::Line(palette::egui(palette::beam(TaskId(1)))),
             "beam: width ∝ relay power".to_string(),
         ),
     ]);

@@ -168,7 +168,13 @@ pub mod palette {
 
     /// The colour of coalition `S_k`.
     pub fn coalition(task: TaskId) -> [f32; 3] {
-        COALITIONS[(task.wrapping_sub(1) as usize) % COALITIONS.len()]
+        series(task.get())
+    }
+
+    /// The `n`-th colour (1-based) of the series the coalitions use, for any numbered series
+    /// (a UAV's line in the trust chart).
+    pub fn series(n: u32) -> [f32; 3] {
+        COALITIONS[(n.wrapping_sub(1) as usize) % COALITIONS.len()]
     }
 
     /// A beam's colour: the coalition's, lightened.

@@ -33,7 +33,7 @@ pub struct RoundsCsvRow {
     /// The untrusted detector that handed the task over, if one did (empty otherwise).
     pub handed_over_from: Option<UavId>,
     /// Members, leader included, ascending, as a JSON array (`"[1,4,5]"`).
-    pub members: io::IdList,
+    pub members: io::IdList<UavId>,
     /// Coalition value `v(S)`.
     pub value: f64,
     /// E.F. of the coalition.

@@ -10,7 +10,7 @@ use super::problems::Problems;
 use super::validate::resolve_vector;
 use super::{FieldPath, Scenario, TargetPlan, UavPlan};
 use crate::game::{Channels, Problem};
-use crate::model::{Behaviour, Standing, Task, Uav, UavId};
+use crate::model::{Behaviour, Standing, Task, TaskId, Uav, UavId};
 use crate::physics::BodyModel;
 use crate::rng::{self, Purpose};
 use glam::DVec3;
@@ -26,7 +26,7 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
             resolve_vector(&mut ignore, FieldPath::default(), &u.resources, &f.resource);
         let first = u.id.map_or(next_id, u64::from);
         let airframe = u.quadrotor_airframe(&f.physics);
-        for id in (first..first + u64::from(u.count)).map(|id| id as u32) {
+        for id in (first..first + u64::from(u.count)).map(|id| UavId(id as u32)) {
             let mut s = rng::stream(f.scenario.seed, Purpose::UavStatic, &[u64::from(id)]);
             let speed_mps = u.speed_mps.draw(&mut s);
             fleet.push(UavPlan {
@@ -69,7 +69,7 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
         .target
         .iter()
         .map(|t| TargetPlan {
-            id: t.id,
+            id: TaskId(t.id),
             time_s: t.time_s,
             position: t.position.map(DVec3::from_array),
             requirement: resolve_vector(
@@ -78,7 +78,7 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
                 &t.requirement,
                 &f.resource,
             ),
-            leader: t.leader,
+            leader: t.leader.map(UavId),
             motion: t.motion.clone(),
         })
         .collect();
@@ -99,7 +99,7 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
         );
         for n in 0..g.count {
             targets.push(TargetPlan {
-                id: (first + u64::from(n)) as u32,
+                id: TaskId((first + u64::from(n)) as u32),
                 time_s: g.start_s + g.interval_s * n as f64,
                 position: None,
                 requirement: requirement.clone(),
@@ -176,7 +176,7 @@ impl Scenario {
         self.fleet
             .iter()
             .map(|u| {
-                let key = [round as u64, u.id as u64];
+                let key = [u64::from(round), u64::from(u.id)];
                 let mut ps = rng::stream(self.seed, Purpose::UavPlacement, &key);
                 let position = u.position.unwrap_or_else(|| {
                     let z = rng::uniform(
@@ -206,7 +206,7 @@ impl Scenario {
 
     /// The position and requirement of `target` in round `round`.
     pub fn target_for_round(&self, target: &TargetPlan, round: u32) -> (DVec3, Vec<f64>) {
-        let key = [round as u64, target.id as u64];
+        let key = [u64::from(round), u64::from(target.id)];
         let mut ps = rng::stream(self.seed, Purpose::TargetPlacement, &key);
         let position = target
             .position

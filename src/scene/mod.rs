@@ -223,13 +223,15 @@ impl Scene {
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[allow(unused_imports)]
+    use crate::model::{TaskId, UavId};
 
     #[test]
     fn label_is_fig2_style() {
         let c = SceneCoalition {
-            task: 1,
-            leader: 1,
-            members: vec![1, 3, 5],
+            task: TaskId(1),
+            leader: UavId(1),
+            members: vec![UavId(1), UavId(3), UavId(5)],
             relay_power_w: vec![1.0, 2.0, 0.5],
             snr: 1.0,
             efficiency_factor: 1.0,

@@ -26,7 +26,7 @@ impl Scene {
             let r = radius_m * ((i as f64 + 0.5) / n as f64).sqrt();
             let th = i as f64 * golden;
             let z = 50.0 + 100.0 * (((i * 7919) % 101) as f64 / 100.0);
-            let task = (i / per) as TaskId + 1;
+            let task = TaskId((i / per) as u32 + 1);
             let in_coalition = (i / per) % 4 != 3;
             let state = match i % 37 {
                 0 => UavState::Disabled,
@@ -35,7 +35,7 @@ impl Scene {
                 _ => UavState::Executing,
             };
             uavs.push(SceneUav {
-                id: i as UavId + 1,
+                id: UavId(i as u32 + 1),
                 position: DVec3::new(r * th.cos(), r * th.sin(), z),
                 velocity: DVec3::ZERO,
                 state,
@@ -55,7 +55,7 @@ impl Scene {
             let centre = members.iter().map(|u| u.position).sum::<DVec3>() / members.len() as f64;
             let in_coalition = k % 4 != 3;
             targets.push(SceneTarget {
-                id: k as TaskId + 1,
+                id: TaskId(k as u32 + 1),
                 position: DVec3::new(centre.x + 30.0, centre.y - 20.0, 0.0),
                 requirement: vec![1.0; 3],
                 status: if in_coalition {
@@ -66,12 +66,12 @@ impl Scene {
             });
             if in_coalition {
                 coalitions.push(SceneCoalition {
-                    task: k as TaskId + 1,
+                    task: TaskId(k as u32 + 1),
                     leader: members[0].id,
                     members: members.iter().map(|u| u.id).collect(),
                     relay_power_w: members
                         .iter()
-                        .map(|u| 10.0 * ((u.id % 5) as f64 + 1.0) / 5.0)
+                        .map(|u| 10.0 * ((u.id.get() % 5) as f64 + 1.0) / 5.0)
                         .collect(),
                     snr: 1.0,
                     efficiency_factor: 1.0,

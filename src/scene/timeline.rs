@@ -208,6 +208,8 @@ pub fn collect(source: &mut dyn SceneSource, max_steps: usize) -> Result<Timelin
 #[cfg(test)]
 mod tests {
     use super::*;
+    #[allow(unused_imports)]
+    use crate::model::{TaskId, UavId};
 
     #[test]
     fn index_at_picks_the_frame_at_or_before() {
@@ -221,7 +223,7 @@ mod tests {
         assert_eq!(t.index_at(2.0), Some(1));
         assert_eq!(t.index_at(2.5), Some(1));
         assert_eq!(t.index_at(9.0), Some(2));
-        assert_eq!(t.trail(1, 2, 2).len(), 2);
+        assert_eq!(t.trail(UavId(1), 2, 2).len(), 2);
         assert_eq!(Timeline::default().index_at(1.0), None);
     }
 }

@@ -13,7 +13,7 @@ use super::stats::fit_line;
 use super::{write_csv, write_output, Study, StudyError};
 use crate::game::{merge_split, random_instance, InstanceTask, TaskContext};
 use crate::mission::{EventLog, Mission, RunOptions};
-use crate::model::ResourceType;
+use crate::model::{ResourceType, UavId};
 use crate::rng::{stream, Purpose};
 use crate::scenario::{self, Amount, ResourceVector, ScenarioFile, TargetGenerator, UavSpec};
 use serde::{Deserialize, Serialize};
@@ -157,7 +157,7 @@ fn formation_time(seed: u64, n: usize, reps: usize) -> Result<f64, String> {
     let mut rng = stream(seed, Purpose::TargetGenerator, &[n as u64]);
     let instance = random_instance(&mut rng, n, 500.0, InstanceTask::Fixed, seed);
     let problem = instance.problem();
-    let bidders: Vec<u32> = (2..=n as u32).collect();
+    let bidders: Vec<UavId> = (2..=n as u32).map(UavId).collect();
     let t0 = Instant::now();
     for _ in 0..reps {
         let ctx =

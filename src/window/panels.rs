@@ -170,7 +170,7 @@ pub(super) fn hover(ui: &mut egui::Ui, p: &Player, idx: usize) {
 fn mark_colour(m: Mark) -> egui::Color32 {
     match m {
         Mark::Detection => palette::egui(palette::status(crate::scene::TargetStatus::Detected)),
-        Mark::Formation => palette::egui(palette::coalition(1)),
+        Mark::Formation => palette::egui(palette::series(1)),
         Mark::Execution => palette::egui(palette::status(crate::scene::TargetStatus::Done)),
         Mark::Collision => palette::egui(palette::status(crate::scene::TargetStatus::Failed)),
     }
@@ -447,7 +447,7 @@ fn history_chart(
         let color = if selfish.contains(&id) {
             egui::Color32::from_rgb(230, 80, 80)
         } else {
-            palette::egui(palette::coalition(id))
+            palette::egui(palette::series(id.get()))
         };
         painter.add(egui::Shape::line(pts, egui::Stroke::new(1.5, color)));
     }

@@ -20,7 +20,7 @@ use super::file::{ResourceVector, ScenarioFile};
 use super::problems::Finding;
 use super::{FieldPath, Scenario};
 use crate::io::significant as sig;
-use crate::model::UavId;
+use crate::model::{TaskId, UavId};
 
 /// Ids a warning lists before it says "and N more".
 const IDS_SHOWN: usize = 10;
@@ -89,7 +89,7 @@ fn short_of_resources(s: &Scenario, out: &mut Vec<Finding>) {
         }
     }
     // Per type: the targets short of it, with what each needs.
-    let mut short: Vec<Vec<(u32, f64)>> = vec![Vec::new(); types];
+    let mut short: Vec<Vec<(TaskId, f64)>> = vec![Vec::new(); types];
     for t in &s.targets {
         for (j, a) in t.requirement.iter().enumerate().take(types) {
             let need = a.min();
@@ -108,7 +108,7 @@ fn short_of_resources(s: &Scenario, out: &mut Vec<Finding>) {
             continue;
         };
         let name = &s.resources[j].name;
-        let ids: Vec<u32> = list.iter().map(|x| x.0).collect();
+        let ids: Vec<TaskId> = list.iter().map(|x| x.0).collect();
         let them = if ids.len() == 1 { "it" } else { "them" };
         let message = if s.resources[j].consumable {
             let lo = list.iter().map(|x| x.1).fold(f64::INFINITY, f64::min);
@@ -137,7 +137,7 @@ fn short_of_resources(s: &Scenario, out: &mut Vec<Finding>) {
             )
         };
         out.push(Finding {
-            path: requirement_path(&s.file, first, j, name),
+            path: requirement_path(&s.file, first.get(), j, name),
             message,
         });
     }
@@ -243,12 +243,12 @@ impl Ord for OrdF64 {
 }
 
 /// `target 3`, `targets 1, 2 and 3`, or the first [`IDS_SHOWN`] `and N more`.
-fn listed(noun: &str, ids: &[u32]) -> String {
+fn listed<T: std::fmt::Display>(noun: &str, ids: &[T]) -> String {
     match ids {
         [] => format!("no {noun}"),
         [one] => format!("{noun} {one}"),
         _ => {
-            let shown: Vec<String> = ids.iter().take(IDS_SHOWN).map(u32::to_string).collect();
+            let shown: Vec<String> = ids.iter().take(IDS_SHOWN).map(T::to_string).collect();
             if ids.len() > IDS_SHOWN {
                 format!(
                     "{noun}s {} and {} more",

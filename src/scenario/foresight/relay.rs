@@ -4,6 +4,7 @@
 
 use super::{listed, sig, sig_down, written, OrdF64};
 use crate::comms::{self, CommsError, CommsSettings, Relay, SolverKind, C64};
+use crate::model::TaskId;
 use crate::scenario::problems::Finding;
 use crate::scenario::{FieldPath, Scenario};
 use glam::DVec3;
@@ -118,7 +119,7 @@ pub(super) fn snr_out_of_reach(s: &Scenario, out: &mut Vec<Finding>) {
     let relays = Relays::of(s);
     let below = |d: (f64, f64)| relays.snr(s, d).ok().filter(|&snr| threshold > snr);
     // (target, SNR*, placed at random) for every target the threshold is above.
-    let mut failing: Vec<(u32, f64, bool)> = Vec::new();
+    let mut failing: Vec<(TaskId, f64, bool)> = Vec::new();
     if s.targets.iter().any(|t| t.position.is_none()) {
         if let Some(snr) = below(distances(s, favourable_point(s))) {
             let drawn = s.targets.iter().filter(|t| t.position.is_none());
@@ -128,7 +129,7 @@ pub(super) fn snr_out_of_reach(s: &Scenario, out: &mut Vec<Finding>) {
     // Fixed targets by their distance to the relays above them, then to the base: SNR* falls
     // along each group (Relays::snr), so the targets out of reach are a suffix, found by
     // bisection.
-    let mut groups: BTreeMap<OrdF64, Vec<(f64, u32)>> = BTreeMap::new();
+    let mut groups: BTreeMap<OrdF64, Vec<(f64, TaskId)>> = BTreeMap::new();
     for t in &s.targets {
         if let Some(p) = t.position {
             let (d_tu, d_ub) = distances(s, p);
@@ -151,7 +152,7 @@ pub(super) fn snr_out_of_reach(s: &Scenario, out: &mut Vec<Finding>) {
     else {
         return;
     };
-    let ids: Vec<u32> = failing.iter().map(|x| x.0).collect();
+    let ids: Vec<TaskId> = failing.iter().map(|x| x.0).collect();
     let at = if ids.len() == s.targets.len() {
         "every target".to_string()
     } else {

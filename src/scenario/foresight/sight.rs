@@ -2,7 +2,7 @@
 //! against its sensor's reach and the target's height.
 
 use super::{listed, sig, written, OrdF64};
-use crate::model::Sensor;
+use crate::model::{Sensor, TaskId};
 use crate::scenario::file::{ScenarioFile, UavSpec};
 use crate::scenario::problems::Finding;
 use crate::scenario::{FieldPath, Scenario};
@@ -129,7 +129,7 @@ impl Sights {
 pub(super) fn unseeable(s: &Scenario, out: &mut Vec<Finding>) {
     let sights = Sights::new(s);
     // Targets by height (drawn ones sit on the ground): one warning per height none sees.
-    let mut unseen: BTreeMap<OrdF64, Vec<u32>> = BTreeMap::new();
+    let mut unseen: BTreeMap<OrdF64, Vec<TaskId>> = BTreeMap::new();
     for t in &s.targets {
         let z = t.position.map_or(0.0, |p| p.z);
         if !sights.sees(z) {
@@ -148,7 +148,7 @@ pub(super) fn unseeable(s: &Scenario, out: &mut Vec<Finding>) {
 fn unseen_warning(
     s: &Scenario,
     z: f64,
-    ids: &[u32],
+    ids: &[TaskId],
     n: &Nearest,
     entries: &[(u32, u32)],
 ) -> Finding {

@@ -18,7 +18,7 @@ use super::plot::{Line, Series};
 use super::stats::{poisson_rate_ci95, summary};
 use super::{write_csv, write_output, Study, StudyError};
 use crate::mission::{EventLog, Mission, RunOptions};
-use crate::model::ResourceType;
+use crate::model::{ResourceType, TaskId};
 use crate::physics::{AirframeName, PhysicsModel};
 use crate::rng::{stream, uniform, Purpose};
 use crate::scenario::{
@@ -368,7 +368,7 @@ impl Study for CollisionsStudy {
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
         m.run(None, |_| {}).map_err(|e| fail(e.to_string()))?;
         let summary = m.summary();
-        let task = summary.tasks.iter().find(|t| t.task == 1);
+        let task = summary.tasks.iter().find(|t| t.task == TaskId(1));
         let uavs_lost = task.map_or(0, |t| {
             t.members
                 .iter()

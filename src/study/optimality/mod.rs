@@ -21,6 +21,7 @@ pub use output::{PaperRow, RawRow, SummaryRow, TimingPaperRow, TimingRow, Timing
 
 use super::{Study, StudyError};
 use crate::game::{random_instance, InstanceTask, Method, TaskContext, EXHAUSTIVE_MAX_BIDDERS};
+use crate::model::UavId;
 use crate::rng::{stream, Purpose};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
@@ -186,7 +187,7 @@ impl OptimalityStudy {
             index,
             message: e.to_string(),
         };
-        let bidders: Vec<u32> = (2..=n as u32 + 1).collect();
+        let bidders: Vec<UavId> = (2..=n as u32 + 1).map(UavId).collect();
         let ctx = TaskContext::new(&problem, instance.task(), &bidders).map_err(fail)?;
         let mut methods = Vec::new();
         let mut time_us = Vec::new();

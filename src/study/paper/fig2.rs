@@ -9,6 +9,7 @@
 //!
 //! Reads a [`Scene`] (plain data); must not depend on the renderer.
 
+use crate::model::TaskId;
 use crate::scene::{Scene, SceneUav, TargetStatus};
 use crate::study::plot::{
     color, font, pt, px, tick_label, ticks, Axis, Drawing, Width, GREY, LABEL_PT, TEXT_PT,
@@ -96,7 +97,7 @@ pub fn uav_label(u: &SceneUav) -> String {
 
 impl Fig2<'_> {
     /// The palette index of coalition `task` (coalitions in the scene's order).
-    pub(super) fn coalition_color(&self, task: u32) -> RGBColor {
+    pub(super) fn coalition_color(&self, task: TaskId) -> RGBColor {
         let i = self
             .scene
             .coalitions
@@ -356,7 +357,7 @@ impl Fig2<'_> {
         let sym = pt(6.0);
         let mut y = pt(8.0);
         // Table 1 of S1.
-        let Some(s1) = s.coalitions.iter().find(|c| c.task == 1) else {
+        let Some(s1) = s.coalitions.iter().find(|c| c.task == TaskId(1)) else {
             return Ok(());
         };
         area.draw_text(&format!("Table 1: {}", s1.label()), &style, (sym, y))

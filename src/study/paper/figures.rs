@@ -5,6 +5,7 @@
 
 use super::{PaperRecord, PaperStudy, METHODS, TRUST_MODES};
 use crate::game::{Method, TrustMode};
+use crate::model::UavId;
 use crate::study::plot::{Figure, Line, LinePlot, Series};
 use crate::study::stats::{summary, Summary};
 use crate::study::{write_csv, write_output, StudyError};
@@ -94,7 +95,7 @@ pub struct CreditRow {
     /// Operation round (0: start).
     pub round: u32,
     /// The follower.
-    pub uav: u32,
+    pub uav: UavId,
     /// Whether it is selfish.
     pub selfish: bool,
     /// Its credit.
@@ -270,7 +271,7 @@ pub fn fig4_figure(records: &[PaperRecord]) -> Figure {
     // Per group (cooperative, selfish), round and run: the mean credit of the group's
     // followers; then the mean over runs with its CI.
     let mut by: BTreeMap<(bool, u32), BTreeMap<usize, Vec<f64>>> = BTreeMap::new();
-    let mut ids: BTreeMap<bool, std::collections::BTreeSet<u32>> = BTreeMap::new();
+    let mut ids: BTreeMap<bool, std::collections::BTreeSet<UavId>> = BTreeMap::new();
     for (run, rec) in records.iter().enumerate() {
         for c in &rec.credits {
             by.entry((c.selfish, c.round))

@@ -103,7 +103,7 @@ pub struct CreditPoint {
     /// Operation round (0: start).
     pub round: u32,
     /// The UAV.
-    pub uav: u32,
+    pub uav: crate::model::UavId,
     /// Whether it is selfish.
     pub selfish: bool,
     /// Its credit.
@@ -163,7 +163,7 @@ impl PaperStudy {
         Ok(PaperStudy { config, scenario })
     }
 
-    fn label(members: &[u32], task: u32) -> String {
+    fn label(members: &[crate::model::UavId], task: crate::model::TaskId) -> String {
         let m: Vec<String> = members.iter().map(|u| format!("U{u}")).collect();
         format!("S{task}{{{}}}", m.join(","))
     }
@@ -192,7 +192,7 @@ impl Study for PaperStudy {
             index,
             message: e.to_string(),
         };
-        let selfish: Vec<u32> = s
+        let selfish: Vec<crate::model::UavId> = s
             .fleet()
             .iter()
             .filter(|u| u.behaviour.is_selfish())
@@ -240,7 +240,8 @@ impl Study for PaperStudy {
                 off_credits = by_mode.credits;
             }
         }
-        let leaders: Vec<u32> = s.targets().iter().filter_map(|t| t.leader).collect();
+        let leaders: Vec<crate::model::UavId> =
+            s.targets().iter().filter_map(|t| t.leader).collect();
         let mut rounds = Vec::new();
         for m in METHODS {
             for round in 1..=self.config.rounds {

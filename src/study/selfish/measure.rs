@@ -76,7 +76,7 @@ fn all_below<'a>(
 ) -> bool {
     trust
         .into_iter()
-        .filter(|(u, _)| selfish.contains(u))
+        .filter(|(u, _)| selfish.contains(*u))
         .all(|(_, t)| !game.trusted(*t))
 }
 
