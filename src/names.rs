@@ -1,7 +1,7 @@
 //! The names of closed sets, spelled once.
 //!
 //! A closed set (a method, a trust mode, an approach…) is an enum of unit variants whose names
-//! are written in one place: its serde `rename_all` (scenario files, JSON, CSV). [`closed_set!`]
+//! are written in one place: its serde `rename_all` (scenario files, JSON, CSV). `closed_set!`
 //! gives such an enum `ALL`, `name()` (the name serde writes, read back through [`serde_name`]),
 //! `from_name()`, `Display`, and under the `cli` feature `clap::ValueEnum` with the same names,
 //! so the command line, the files and the outputs cannot drift apart.
@@ -12,7 +12,7 @@ use serde::ser::{self, Impossible, Serialize, Serializer};
 ///
 /// # Panics
 ///
-/// When `value` does not serialise as a unit variant: [`closed_set!`] is only for enums of unit
+/// When `value` does not serialise as a unit variant: `closed_set!` is only for enums of unit
 /// variants, which the unit tests of every closed set exercise.
 pub fn serde_name<T: Serialize>(value: &T) -> &'static str {
     value
@@ -22,7 +22,6 @@ pub fn serde_name<T: Serialize>(value: &T) -> &'static str {
 
 /// Declares `$t` (an enum of unit variants deriving `Serialize`) a closed set: `ALL` in the
 /// order given, `name`, `from_name`, `Display` and, with the `cli` feature, `clap::ValueEnum`.
-#[macro_export]
 macro_rules! closed_set {
     ($t:ident { $($v:ident),+ $(,)? }) => {
         impl $t {
@@ -58,6 +57,8 @@ macro_rules! closed_set {
         }
     };
 }
+
+pub(crate) use closed_set;
 
 /// What [`NameOf`] refuses: anything but a unit variant.
 #[derive(Debug)]
@@ -169,7 +170,7 @@ mod tests {
         FirstOne,
         Second,
     }
-    closed_set!(Two { FirstOne, Second });
+    crate::names::closed_set!(Two { FirstOne, Second });
 
     #[test]
     fn names_are_serdes_and_read_back() {

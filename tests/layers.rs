@@ -163,22 +163,20 @@ fn the_checker_sees_an_upward_import() {
 }
 
 /// External crates confined to some layers: (crate, the library modules that may name it). clap
-/// may appear in the library only behind the `cli` feature (`cfg_attr(feature = "cli", …)`).
+/// is named only in `names`, where closed sets meet the command line, behind the `cli` feature
+/// (a build without default features compiles no clap, so an ungated use there fails to build).
 const CONFINED: &[(&str, &[&str])] = &[
     ("wgpu", &["render", "window"]),
     ("egui", &["render", "window"]),
     ("egui_wgpu", &["render"]),
     ("winit", &["window"]),
     ("egui_winit", &["window"]),
-    ("clap", &[]),
+    ("clap", &["names"]),
 ];
 
 /// The confined crates a line of code names (`krate::` or `use krate`), comments left out.
 fn confined_in(line: &str) -> Vec<&'static str> {
     let code = line.split("//").next().unwrap_or("");
-    if code.contains("cfg_attr(feature = \"cli\"") {
-        return Vec::new();
-    }
     let word = |i: usize| {
         i == 0 || !code.as_bytes()[i - 1].is_ascii_alphanumeric() && code.as_bytes()[i - 1] != b'_'
     };
@@ -220,7 +218,7 @@ fn confined_crates_stay_in_their_layers() {
 #[test]
 fn the_checker_sees_a_confined_crate() {
     assert_eq!(confined_in("#[derive(clap::ValueEnum)]"), ["clap"]);
-    assert!(confined_in("#[cfg_attr(feature = \"cli\", derive(clap::ValueEnum))]").is_empty());
+    assert_eq!(confined_in("impl clap::ValueEnum for Method {"), ["clap"]);
     assert_eq!(confined_in("let d = wgpu::Device::new();"), ["wgpu"]);
     assert!(confined_in("// wgpu::Device in a comment").is_empty());
     assert!(confined_in("let my_wgpu::x = 1;").is_empty());

@@ -65,7 +65,7 @@ pub enum SolverKind {
     Socp,
 }
 
-crate::closed_set!(SolverKind { Exact, Socp });
+crate::names::closed_set!(SolverKind { Exact, Socp });
 
 impl SolverKind {}
 

@@ -78,7 +78,7 @@ pub enum Method {
     Exhaustive,
 }
 
-crate::closed_set!(Method {
+crate::names::closed_set!(Method {
     MergeSplit,
     MergeSplitPlus,
     Closest,

@@ -14,7 +14,7 @@ pub enum CreditOnShortfall {
     Update,
 }
 
-crate::closed_set!(CreditOnShortfall { None, Update });
+crate::names::closed_set!(CreditOnShortfall { None, Update });
 
 /// How trust (MODEL.md §7b) is used.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -30,7 +30,7 @@ pub enum TrustMode {
     Expect,
 }
 
-crate::closed_set!(TrustMode {
+crate::names::closed_set!(TrustMode {
     Off,
     Filter,
     Expect

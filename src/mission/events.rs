@@ -226,7 +226,7 @@ pub enum ReleaseReason {
     Stuck,
 }
 
-crate::closed_set!(ReleaseReason { Stuck });
+crate::names::closed_set!(ReleaseReason { Stuck });
 
 impl ReleaseReason {}
 

@@ -23,7 +23,7 @@ pub enum Outcome {
     InProgress,
 }
 
-crate::closed_set!(Outcome {
+crate::names::closed_set!(Outcome {
     Completed,
     NeverDetected,
     Infeasible,

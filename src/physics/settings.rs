@@ -14,7 +14,7 @@ pub enum PhysicsModel {
     Quadrotor,
 }
 
-crate::closed_set!(PhysicsModel { Point, Quadrotor });
+crate::names::closed_set!(PhysicsModel { Point, Quadrotor });
 
 impl PhysicsModel {}
 
@@ -29,7 +29,7 @@ pub enum AirframeName {
     F450,
 }
 
-crate::closed_set!(AirframeName { Cf2x, F450 });
+crate::names::closed_set!(AirframeName { Cf2x, F450 });
 
 impl AirframeName {
     /// Its constants.

@@ -18,7 +18,7 @@ pub enum SearchPattern {
     RandomWaypoint,
 }
 
-crate::closed_set!(SearchPattern {
+crate::names::closed_set!(SearchPattern {
     Lawnmower,
     RandomWaypoint
 });
@@ -34,7 +34,7 @@ pub enum Approach {
     Slots,
 }
 
-crate::closed_set!(Approach { Direct, Slots });
+crate::names::closed_set!(Approach { Direct, Slots });
 
 /// What a UAV–UAV or UAV–ground contact does.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
@@ -48,7 +48,7 @@ pub enum CollisionPolicy {
     Disable,
 }
 
-crate::closed_set!(CollisionPolicy { Count, Disable });
+crate::names::closed_set!(CollisionPolicy { Count, Disable });
 
 /// How a UAV's desired velocity is adjusted against its neighbours before the controller.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
@@ -62,7 +62,7 @@ pub enum Avoidance {
     Orca,
 }
 
-crate::closed_set!(Avoidance { None, Orca });
+crate::names::closed_set!(Avoidance { None, Orca });
 
 impl Avoidance {}
 

@@ -89,7 +89,7 @@ pub enum UavState {
     Disabled,
 }
 
-crate::closed_set!(UavState {
+crate::names::closed_set!(UavState {
     Searching,
     Negotiating,
     Flying,
@@ -129,7 +129,7 @@ pub enum TargetStatus {
     Failed,
 }
 
-crate::closed_set!(TargetStatus {
+crate::names::closed_set!(TargetStatus {
     Undetected,
     Detected,
     Served,

@@ -41,7 +41,7 @@ pub enum Mark {
     Collision,
 }
 
-crate::closed_set!(Mark {
+crate::names::closed_set!(Mark {
     Detection,
     Formation,
     Execution,

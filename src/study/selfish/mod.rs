@@ -48,7 +48,7 @@ pub enum SelfishMode {
     Mission,
 }
 
-crate::closed_set!(SelfishMode { Rounds, Mission });
+crate::names::closed_set!(SelfishMode { Rounds, Mission });
 
 impl SelfishMode {
     /// What the unit of time is called in outputs.

@@ -38,7 +38,7 @@ pub enum SweepMode {
     Rounds,
 }
 
-crate::closed_set!(SweepMode { Mission, Rounds });
+crate::names::closed_set!(SweepMode { Mission, Rounds });
 
 impl SweepMode {
     /// The per-run figures this mode produces, in output order.
