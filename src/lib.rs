@@ -25,7 +25,7 @@
 //! | 2 | `game` | the coalition game: pure functions of plain data |
 //! | 3 | `scenario`, `scene` | scenario files into model data; the snapshot of what to draw |
 //! | 4 | `json`, `rounds`, `mission` | the runners: one problem as JSON, operation rounds, the physics mission |
-//! | 5 | `render` | wgpu drawing of scenes (feature `render`) |
+//! | 5 | `render`, `runs` | wgpu drawing of scenes (feature `render`); a mission run to an output folder or into memory, with `run.json`, progress and peak RSS, and its benchmark |
 //! | 6 | `window` | the interactive viewer (feature `window`) |
 //! | 7 | `study` | sweeps, tables and figures over many runs |
 //!
@@ -44,6 +44,7 @@ pub mod physics;
 pub mod progress;
 pub mod rng;
 pub mod rounds;
+pub mod runs;
 pub mod scenario;
 pub mod scene;
 pub mod study;

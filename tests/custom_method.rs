@@ -5,8 +5,9 @@
 use covey::game::{
     formed_from_ids, Allocator, CustomMethod, Formed, GameError, Method, TaskContext,
 };
-use covey::mission::{self, EventLog, Mission, RunOptions, RunOutput};
+use covey::mission::{EventLog, Mission, RunOptions};
 use covey::model::UavId;
+use covey::runs::{self, RunOutput};
 use covey::scenario::provenance::{Invocation, RunRecord};
 use std::sync::Arc;
 
@@ -49,8 +50,8 @@ fn paper() -> covey::scenario::Scenario {
     covey::scenario::resolve("paper").unwrap()
 }
 
-fn in_memory(m: Mission, until: f64) -> mission::MemoryRun {
-    mission::run_in_memory(m, Some(until), true, || false, |_| {}).unwrap()
+fn in_memory(m: Mission, until: f64) -> runs::MemoryRun {
+    runs::run_in_memory(m, Some(until), true, || false, |_| {}).unwrap()
 }
 
 #[test]
@@ -82,7 +83,7 @@ fn ids_that_did_not_bid_are_an_error_naming_them() {
             name: "stranger".into(),
             allocator: Arc::new(Stranger),
         });
-    let e = mission::run_in_memory(m, Some(100.0), false, || false, |_| {}).unwrap_err();
+    let e = runs::run_in_memory(m, Some(100.0), false, || false, |_| {}).unwrap_err();
     let text = e.to_string();
     assert!(
         text.contains("the allocator `stranger` failed on task"),
@@ -110,7 +111,7 @@ fn the_in_memory_run_is_the_run_folder() {
         trajectories: true,
         show_progress: false,
     };
-    mission::run_to_dir(&s, RunOptions::default(), Some(120.0), out, || false).unwrap();
+    runs::run_to_dir(&s, RunOptions::default(), Some(120.0), out, || false).unwrap();
     let mem = in_memory(
         Mission::new(&s, RunOptions::default(), EventLog::discard()),
         120.0,

@@ -3,7 +3,8 @@
 //! and quadrotors beside them under ORCA); and the
 //! `covey run` command line writes its files, benchmarks, and rejects bad input with exit 2.
 
-use covey::mission::{run_to_dir, RunOptions, RunOutput};
+use covey::mission::RunOptions;
+use covey::runs::{run_to_dir, RunOutput};
 use covey::scenario;
 use covey::scenario::provenance::{Invocation, RunRecord};
 use std::process::Command;

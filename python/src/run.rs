@@ -5,7 +5,7 @@ use crate::allocator::PyAllocator;
 use crate::errors::{bad_argument, AllocatorError, CoveyError};
 use crate::scenario::scenario_of;
 use covey::game::{CustomMethod, Method};
-use covey::mission::{self, EventLog, Mission, MissionError, RunOptions};
+use covey::mission::{EventLog, Mission, MissionError, RunOptions};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
@@ -112,7 +112,7 @@ pub fn run_mission<'py>(
         })
     };
     let result = py.detach(move || {
-        mission::run_in_memory(
+        covey::runs::run_in_memory(
             m,
             until,
             trajectories,

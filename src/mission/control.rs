@@ -92,7 +92,7 @@ impl Mission {
     /// found (`positions`, `velocities`), into `self.commands`; on the thread pool if any.
     pub(super) fn compute_commands(&mut self, positions: &[DVec3], velocities: &[DVec3]) {
         let ms = &self.scenario.mission();
-        let dt_control = self.control_every as f64 * self.scenario.physics().dt_s;
+        let dt_control = self.control_every as f64 * self.dt_s();
         let orca = (ms.avoidance == Avoidance::Orca).then_some(Orca {
             time_horizon_s: ms.orca_time_horizon_s,
             time_step_s: dt_control,
@@ -185,7 +185,7 @@ impl Mission {
     /// thread pool if any: each reads only its own body), their rotor thrusts then sent to
     /// Rapier in fleet order; steps with a rotor at its limit are counted per UAV.
     pub(super) fn drive_rotors(&mut self) {
-        let dt = self.scenario.physics().dt_s;
+        let dt = self.dt_s();
         let world = &self.world;
         let uavs = &self.uavs;
         let attitude = |i: usize, ctrl: &mut Option<QuadController>| -> Option<RotorCommand> {

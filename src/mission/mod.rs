@@ -16,12 +16,13 @@
 //! rendering.
 
 mod arrival;
+mod baseline;
 mod control;
+mod error;
 mod events;
 mod flight;
 mod liveness;
 mod outcome;
-mod output;
 mod report;
 mod scenes;
 mod search;
@@ -31,15 +32,12 @@ mod tasks;
 mod trajectory;
 mod watch;
 
+pub use error::MissionError;
 pub use events::{
     CreditChange, DisableReason, EndReason, EventLog, Fault, HandoverReason, MissionEvent,
     Obstacle, ReleaseReason, TrustChange,
 };
 pub use outcome::{targets_csv, Outcome, TargetOutcome};
-pub use output::{
-    bench, peak_rss_bytes, run_in_memory, run_to_dir, BenchReport, MemoryRun, RunError, RunOutput,
-    RUN_FILES,
-};
 pub use report::{
     members_csv, tasks_csv, timeseries_csv, CoalitionSizeRow, Summary, TaskCsvRow, TaskMemberRow,
     TaskRecord, TimeseriesRow, UavTrust,
@@ -51,10 +49,9 @@ pub use state::{
 };
 pub use trajectory::{TrajectoryLog, TrajectoryRow, UavState, TRAJECTORIES_AUTO_MAX_UAVS};
 
-use crate::comms::CommsError;
-use crate::game::{Allocator, CustomMethod, GameError, Method};
+use crate::game::{Allocator, CustomMethod, Method};
 use crate::model::{TaskId, UavId};
-use crate::physics::{UavSpec, World};
+use crate::physics::World;
 use crate::scenario::Scenario;
 use crate::scenario::{Approach, CollisionPolicy, SearchPattern};
 use glam::DVec3;
@@ -64,53 +61,6 @@ use std::sync::Arc;
 
 /// Near misses, field exits and refills are checked at this rate, Hz (a query per committed UAV).
 pub const PROXIMITY_CHECK_HZ: f64 = 20.0;
-
-/// Why a mission stopped early.
-#[derive(Debug, thiserror::Error)]
-pub enum MissionError {
-    /// A formation failed (a game error: an inconsistent problem, a solver failure).
-    #[error("at t = {t_s:.3} s, forming the coalition of task {task}: {source}")]
-    Game {
-        /// Sim time.
-        t_s: f64,
-        /// The first task of the negotiation.
-        task: TaskId,
-        /// What failed.
-        #[source]
-        source: GameError,
-    },
-    /// The relay beamforming of an agreed coalition could not be solved.
-    #[error("at t = {t_s:.3} s, beamforming the relays of task {task}: {source}")]
-    Beamforming {
-        /// Sim time.
-        t_s: f64,
-        /// The task whose coalition was agreed.
-        task: TaskId,
-        /// What failed.
-        #[source]
-        source: CommsError,
-    },
-    /// A UAV's body state went non-finite in the physics (Rapier quarantined it): the run stops
-    /// with everything up to then, rather than fly on with a fleet that cannot move (issue 28).
-    #[error(
-        "at t = {t_s:.3} s, UAV {uav}'s body state went non-finite and Rapier quarantined it: \
-         a mass, inertia or gain far outside real airframes (the README's limits table) or a \
-         solver blow-up; the run stops here"
-    )]
-    NonFinite {
-        /// Sim time.
-        t_s: f64,
-        /// The first such UAV.
-        uav: UavId,
-    },
-    /// The time a run was asked to end at is not a finite number ≥ 0 (a NaN would never end it
-    /// by duration).
-    #[error("the run's end time must be a finite number of seconds ≥ 0, not {until_s}")]
-    BadUntil {
-        /// What was asked.
-        until_s: f64,
-    },
-}
 
 /// How to run a mission.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -230,6 +180,7 @@ impl Mission {
         let (bodies, uavs) = state::fleet(&scenario);
         let targets = state::targets(&scenario);
         let ps = &scenario.physics();
+        let dt_s = ps.dt_s;
         let mut world = World::with_models(ps, scenario.field().radius_m, &bodies);
         world.add_base(scenario.base().position);
         let n = uavs.len();
@@ -285,8 +236,8 @@ impl Mission {
             attempt: 0,
             filtered_once: BTreeSet::new(),
             near: BTreeMap::new(),
-            proximity_every: ((1.0 / PROXIMITY_CHECK_HZ) / ps.dt_s).round().max(1.0) as u64,
-            second_every: (1.0 / ps.dt_s).round().max(1.0) as u64,
+            proximity_every: ((1.0 / PROXIMITY_CHECK_HZ) / dt_s).round().max(1.0) as u64,
+            second_every: (1.0 / dt_s).round().max(1.0) as u64,
             control_every: ps.control_every(),
             timeseries_next_s: 0.0,
             totals: Totals::default(),
@@ -305,7 +256,12 @@ impl Mission {
 
     /// Sim time now, seconds.
     pub fn time_s(&self) -> f64 {
-        self.world.steps() as f64 * self.scenario.physics().dt_s
+        self.world.steps() as f64 * self.dt_s()
+    }
+
+    /// The physics step, seconds: the one place the mission reads `physics.dt_s`.
+    pub fn dt_s(&self) -> f64 {
+        self.scenario.physics().dt_s
     }
 
     /// The physics world.
@@ -363,25 +319,6 @@ impl Mission {
         self.world.uav_velocity(i)
     }
 
-    /// Every UAV body as it stands now (position and model), in fleet order.
-    pub fn uav_specs(&self) -> Vec<UavSpec> {
-        (0..self.uavs.len())
-            .map(|i| UavSpec {
-                position: self.world.uav_position(i),
-                model: self.scenario.fleet()[i].body.clone(),
-            })
-            .collect()
-    }
-
-    /// A new Rapier world with the same ground, base and UAV bodies as this mission's, as they
-    /// stand now, and nothing else: the bare-Rapier baseline of the benchmarks.
-    pub fn bare_world(&self) -> World {
-        let s = &self.scenario;
-        let mut w = World::with_models(s.physics(), s.field().radius_m, &self.uav_specs());
-        w.add_base(s.base().position);
-        w
-    }
-
     /// Why the mission ended, once it has.
     pub fn ended(&self) -> Option<EndReason> {
         self.ended
@@ -410,7 +347,7 @@ impl Mission {
             return Err(MissionError::BadUntil { until_s: u });
         }
         let end = until_s.unwrap_or(self.scenario.mission().duration_s);
-        let dt = self.scenario.physics().dt_s;
+        let dt = self.dt_s();
         let per_second = (1.0 / dt).round().max(1.0) as u64;
         while self.ended.is_none() {
             if self.time_s() + 0.5 * dt >= end {
@@ -451,7 +388,7 @@ impl Mission {
         &mut self,
         stop: Option<crate::game::StopCheck<'_>>,
     ) -> Result<(), MissionError> {
-        let dt = self.scenario.physics().dt_s;
+        let dt = self.dt_s();
         let now = self.time_s();
         let t = now + dt;
         self.appear_targets(now);
@@ -577,16 +514,6 @@ impl Mission {
                 task: u.activity.task(),
             }
         })
-    }
-
-    /// Starts timing the phases of each step (benchmarks); see [`Mission::phase_times`].
-    pub fn enable_profile(&mut self) {
-        self.profile = Some(PhaseTimes::default());
-    }
-
-    /// Wall time spent per phase since [`Mission::enable_profile`].
-    pub fn phase_times(&self) -> Option<PhaseTimes> {
-        self.profile
     }
 
     fn finish(&mut self, reason: EndReason) {

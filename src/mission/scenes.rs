@@ -128,7 +128,7 @@ impl SceneSource for MissionScenes {
         if self.done {
             return Ok(None);
         }
-        let dt = self.mission.scenario().physics().dt_s;
+        let dt = self.mission.dt_s();
         let target = self.next_s.min(self.until_s);
         while self.mission.time_s() + 0.5 * dt < target && self.mission.ended().is_none() {
             self.mission

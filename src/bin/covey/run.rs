@@ -5,7 +5,8 @@ use crate::args::{RunArgs, Switch};
 use crate::interrupt::Stop;
 use crate::{load_scenario, BadInput};
 use covey::io::Contents;
-use covey::mission::{self, RunOptions, RunOutput};
+use covey::mission::{self, RunOptions};
+use covey::runs::{self, RunOutput};
 use covey::scenario::provenance::{Invocation, RunRecord};
 use covey::scenario::Scenario;
 use std::path::{Path, PathBuf};
@@ -114,7 +115,7 @@ pub fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
     }
     crate::check_threads(a.options.threads)?;
     if a.bench {
-        let report = mission::bench(s, a.options, a.until.unwrap_or(60.0))?;
+        let report = runs::bench(s, a.options, a.until.unwrap_or(60.0))?;
         out!("{}", report.text(s, a.options.threads))?;
         return Ok(());
     }
@@ -134,12 +135,9 @@ pub fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
         trajectories: a.trajectories,
         show_progress: !a.quiet,
     };
-    let summary = mission::run_to_dir(s, a.options, a.until, output, || stop.asked())?;
+    let summary = runs::run_to_dir(s, a.options, a.until, output, || stop.asked())?;
     out!("{}", summary.text())?;
-    outln!(
-        "wrote {}",
-        written(&a.out, mission::RUN_FILES, a.trajectories)
-    )?;
+    outln!("wrote {}", written(&a.out, runs::RUN_FILES, a.trajectories))?;
     if summary.ended == Some(mission::EndReason::Interrupted) {
         stop.check(|| {
             format!(

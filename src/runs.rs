@@ -1,9 +1,14 @@
-//! Running a mission to files (`covey run`) and the real-time benchmark (`covey run --bench`).
+//! A mission's runs above the simulation: to an output folder (`covey run`: the files staged and
+//! put in place whole, `run.json`, the progress bar), into memory (the Python package) and the
+//! real-time benchmark against bare Rapier (`covey run --bench`, with the peak RSS). The
+//! [`crate::mission`] below returns data and streams its events into the [`EventLog`] it is
+//! given; nothing there opens a file, draws a bar or reads the process's memory.
 
-use super::outcome::targets_csv;
-use super::report::{members_csv, tasks_csv};
-use super::{timeseries_csv, EventLog, Mission, MissionError, RunOptions, Summary};
 use crate::io::{write_err, Contents, Staged, WriteError};
+use crate::mission::{
+    members_csv, targets_csv, tasks_csv, timeseries_csv, EventLog, Mission, MissionError,
+    RunOptions, Summary, Totals,
+};
 use crate::progress::Progress;
 use crate::scenario::provenance::{RunRecord, RUN_JSON};
 use crate::scenario::Scenario;
@@ -59,7 +64,7 @@ pub struct RunOutput<'a> {
 /// hidden staging folder (the event log and trajectories streamed) and put in place only once
 /// every file is complete ([`Staged`]), so a failed write (a full disk) leaves the previous run
 /// as it was. `stop` is asked before every step: once it says true the mission ends there
-/// ([`super::EndReason::Interrupted`]) and what was simulated is written the same way. On a
+/// ([`crate::mission::EndReason::Interrupted`]) and what was simulated is written the same way. On a
 /// mission error everything computed up to then is still written before the error returns.
 pub fn run_to_dir(
     scenario: &Scenario,
@@ -82,7 +87,7 @@ pub fn run_to_dir(
     let started = Instant::now();
     let result = mission.run_until_stopped(until_s, stop, |m| {
         let t = m.time_s();
-        let super::Totals {
+        let Totals {
             collisions,
             completed,
             ..
@@ -194,7 +199,7 @@ pub fn run_in_memory(
     drop(std::mem::replace(&mut mission.log, EventLog::discard()));
     drop(std::mem::replace(
         &mut mission.trajectories,
-        super::TrajectoryLog::off(),
+        crate::mission::TrajectoryLog::off(),
     ));
     let summary = mission.summary();
     let summary_json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
@@ -226,7 +231,7 @@ pub struct BenchReport {
     /// Events the mission produced.
     pub events: u64,
     /// Where the mission's time went.
-    pub phases: Option<super::PhaseTimes>,
+    pub phases: Option<crate::mission::PhaseTimes>,
     /// Thrust changes the mission sent to Rapier (the rest fell in the dead band).
     pub forces_sent: u64,
     /// Peak resident memory of the process at the end, bytes (Linux `VmHWM`), if known.
@@ -307,10 +312,9 @@ pub fn peak_rss_bytes() -> Option<u64> {
     Some(kb * 1024)
 }
 
-/// Runs the bare-Rapier baseline and then the mission for `sim_s` simulated seconds each, on
-/// the same bodies, and times both. The baseline holds every body against gravity and sends it
-/// cruising at its own speed towards its first search waypoint, so the broad phase tracks the
-/// same motion; it has no controller, no sensors' consumers, no game and no log.
+/// Runs the bare-Rapier baseline ([`Mission::bare_baseline`]: no controller, no sensors'
+/// consumers, no game and no log) and then the mission for `sim_s` simulated seconds each, on
+/// the same bodies, and times both.
 pub fn bench(
     scenario: &Scenario,
     options: RunOptions,
@@ -321,23 +325,7 @@ pub fn bench(
     // The mission first builds its world; the baseline copies its bodies and first setpoints.
     let mut mission = Mission::new(scenario, options, EventLog::discard());
     mission.enable_profile();
-    let bodies = mission.uav_specs();
-    let mut bare = mission.bare_world();
-    for (k, t) in mission.targets.iter().enumerate() {
-        if t.appear_s <= sim_s {
-            bare.add_target(k, t.position, mission.sensor_radius_m);
-        }
-    }
-    bare.hover_all();
-    for (i, u) in mission.uavs.iter().enumerate() {
-        let d = u.setpoint - bodies[i].position;
-        let v = if d.length() > 0.0 {
-            d.normalize() * u.uav.speed_mps
-        } else {
-            glam::DVec3::ZERO
-        };
-        bare.set_velocity(i, v);
-    }
+    let mut bare = mission.bare_baseline(sim_s);
     let t0 = Instant::now();
     for _ in 0..steps {
         bare.step();
