@@ -18,6 +18,7 @@
 mod arrival;
 mod baseline;
 mod control;
+mod describe;
 mod error;
 mod events;
 mod flight;

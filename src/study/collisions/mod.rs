@@ -11,11 +11,11 @@
 //! formed; `report.md` also says what avoidance buys at each size.
 
 mod output;
+mod tally;
 
 pub use output::{fit_curve, CostRow, RawRow, SummaryRow};
 
-use super::plot::{Line, Series};
-use super::stats::{poisson_rate_ci95, summary};
+use super::sweep::grid;
 use super::{write_csv, write_output, Study, StudyError};
 use crate::mission::{EventLog, Mission, RunOptions};
 use crate::model::{ResourceType, TaskId};
@@ -252,22 +252,19 @@ impl CollisionsStudy {
         &self.bodies
     }
 
-    /// Run `index` as (approach, avoidance, speed, body, size, replicate) indices (with one
-    /// model and one avoidance, the order runs had before either existed).
-    fn decode(&self, index: usize) -> [usize; 6] {
+    /// The lengths of the run grid's axes: approach (slowest), avoidance, speed, body, size,
+    /// replicate (fastest), so that with one model and one avoidance the runs keep the order
+    /// they had before either existed.
+    fn axes(&self) -> [usize; 6] {
         let c = &self.config;
-        let mut rest = index;
-        let mut take = |len: usize| {
-            let k = rest % len;
-            rest /= len;
-            k
-        };
-        let rep = take(c.replicates);
-        let n = take(c.sizes.len());
-        let b = take(self.bodies().len());
-        let s = take(c.speeds_mps.len());
-        let v = take(c.avoidance.len());
-        [rest, v, s, b, n, rep]
+        [
+            c.approaches.len(),
+            c.avoidance.len(),
+            c.speeds_mps.len(),
+            self.bodies().len(),
+            c.sizes.len(),
+            c.replicates,
+        ]
     }
 }
 
@@ -343,21 +340,14 @@ impl Study for CollisionsStudy {
     }
 
     fn runs(&self) -> usize {
-        let c = &self.config;
-        [
-            c.avoidance.len(),
-            c.speeds_mps.len(),
-            self.bodies().len(),
-            c.sizes.len(),
-            c.replicates,
-        ]
-        .iter()
-        .fold(c.approaches.len(), |n, &k| n.saturating_mul(k))
+        grid::size(&self.axes())
     }
 
     fn run(&self, index: usize, seed: u64) -> Result<(CollisionRecord, Option<()>), StudyError> {
         let c = &self.config;
-        let [a, v, sp, b, n, rep] = self.decode(index);
+        let mut at = [0; 6];
+        grid::point_into(&self.axes(), index, &mut at);
+        let [a, v, sp, b, n, rep] = at;
         let body = self.bodies()[b];
         let (speed, size) = (c.speeds_mps[sp], c.sizes[n]);
         let mut file = ring_of(seed, size, speed, body, c.duration_s);
@@ -404,149 +394,29 @@ impl Study for CollisionsStudy {
 
     fn finish(&self, records: &[CollisionRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
         let mut out = Vec::new();
-        let mut groups: BTreeMap<Key, Group> = BTreeMap::new();
-        let mut raw = Vec::with_capacity(records.len());
-        for (i, r) in records.iter().enumerate() {
-            raw.push(RawRow {
-                run: i,
-                model: r.model.name().into(),
-                airframe: r.airframe.map_or("", AirframeName::name).into(),
-                avoidance: r.avoidance.name().into(),
-                approach: r.approach.name().into(),
-                speed_mps: r.speed_mps,
-                radius_m: r.radius_m,
-                size: r.size,
-                replicate: r.replicate,
-                executed: r.executed,
-                formed_size: r.formed_size,
-                collisions: r.collisions,
-                near_misses: r.near_misses,
-                completed: r.completed,
-                mean_impact_speed_mps: (r.impacts > 0)
-                    .then(|| r.impact_speed_sum_mps / f64::from(r.impacts)),
-                uavs_lost: r.uavs_lost,
-            });
-            if r.executed {
-                let body = match r.airframe {
-                    Some(a) => Body::Quadrotor(a),
-                    None => Body::Point(r.radius_m.to_bits()),
-                };
-                let g = groups
-                    .entry(Key {
-                        body,
-                        approach: r.approach,
-                        avoidance: r.avoidance,
-                        speed: r.speed_mps.to_bits(),
-                        size: r.size,
-                    })
-                    .or_default();
-                g.tasks += 1;
-                g.collisions += u64::from(r.collisions);
-                g.near_misses += u64::from(r.near_misses);
-                g.lost += u64::from(r.uavs_lost);
-                g.impacts += u64::from(r.impacts);
-                g.impact_sum += r.impact_speed_sum_mps;
-                if r.impacts > 0 {
-                    g.run_means
-                        .push(r.impact_speed_sum_mps / f64::from(r.impacts));
-                }
-            }
-        }
+        let (raw, groups) = tally::group(records);
         out.push(write_csv(dir, "raw.csv", &raw)?);
-        let mut sum = Vec::new();
-        let mut panels: [BTreeMap<String, Series>; 4] = Default::default();
-        let mut fits: BTreeMap<Setting, Vec<(usize, f64)>> = BTreeMap::new();
         let combos: Vec<(Body, Approach)> = self
             .bodies
             .iter()
             .flat_map(|&b| self.config.approaches.iter().map(move |&a| (b, a)))
             .collect();
-        for (k, g) in &groups {
-            let sp = f64::from_bits(k.speed);
-            // `tasks ≥ 1`: a group exists only once a task was executed.
-            let (Some(ci), Some(ni), Some(li)) = (
-                poisson_rate_ci95(g.collisions, g.tasks),
-                poisson_rate_ci95(g.near_misses, g.tasks),
-                poisson_rate_ci95(g.lost, g.tasks),
-            ) else {
-                continue;
-            };
-            let speeds = summary(&g.run_means);
-            let mean_impact = (g.impacts > 0).then(|| g.impact_sum / g.impacts as f64);
-            let impact_ci = (speeds.n >= 2).then_some(speeds.ci95);
-            sum.push(SummaryRow {
-                model: k.body.model().name().into(),
-                airframe: k.body.airframe().into(),
-                avoidance: k.avoidance.name().into(),
-                approach: k.approach.name().into(),
-                speed_mps: sp,
-                radius_m: k.body.radius_m(),
-                size: k.size,
-                tasks: g.tasks,
-                collisions: g.collisions,
-                collisions_per_task: ci.estimate,
-                collisions_ci95_low: ci.low,
-                collisions_ci95_high: ci.high,
-                near_misses: g.near_misses,
-                near_misses_per_task: ni.estimate,
-                near_misses_ci95_low: ni.low,
-                near_misses_ci95_high: ni.high,
-                impacts: g.impacts,
-                mean_impact_speed_mps: mean_impact,
-                impact_speed_ci95: impact_ci,
-                uavs_lost: g.lost,
-                uavs_lost_per_task: li.estimate,
-                uavs_lost_ci95_low: li.low,
-                uavs_lost_ci95_high: li.high,
-            });
-            let name = format!(
-                "{}, {}, {}, {sp} m/s",
-                k.approach.name(),
-                k.body.label(),
-                k.avoidance.name()
-            );
-            let x = k.size as f64;
-            // One colour per body and approach, in the order the study lists them; ORCA's line
-            // bold and dashed beside the same colour's plain line without avoidance.
-            let colour = combos
-                .iter()
-                .position(|&c| c == (k.body, k.approach))
-                .unwrap_or(0);
-            let line = match k.avoidance {
-                Avoidance::None => Line::Solid,
-                Avoidance::Orca => Line::Emphasis,
-            };
-            let speed_iv = mean_impact.map(|m| {
-                // A speed is never negative: the interval's lower end stops at 0.
-                let h = impact_ci.unwrap_or(0.0);
-                (m, (m - h).max(0.0), m + h)
-            });
-            let values = [
-                Some((ci.estimate, ci.low, ci.high)),
-                Some((ni.estimate, ni.low, ni.high)),
-                speed_iv,
-                Some((li.estimate, li.low, li.high)),
-            ];
-            for (map, iv) in panels.iter_mut().zip(values) {
-                let Some((y, lo, hi)) = iv else {
-                    continue;
-                };
-                let s = map.entry(name.clone()).or_insert_with(|| Series {
-                    name: name.clone(),
-                    markers: true,
-                    color: Some(colour),
-                    line,
-                    ..Default::default()
-                });
-                s.points.push((x, y));
-                s.band.push((x, lo, hi));
-            }
-            fits.entry((k.body, k.approach, k.avoidance, k.speed))
-                .or_default()
-                .push((k.size, ci.estimate));
-        }
+        let tally::Tally { sum, panels, fits } = tally::tally(&groups, &combos);
         out.push(write_csv(dir, "summary.csv", &sum)?);
         plot_per_task(panels, dir, &mut out)?;
+        let mut report = self.report_head();
+        report += &avoidance_table(&sum);
+        if self.config.fit && !fits.is_empty() {
+            report += &self.write_fits(&fits, dir, &mut out)?;
+        }
+        out.push(write_output(dir, "report.md", &report)?);
+        Ok(out)
+    }
+}
+
+impl CollisionsStudy {
+    /// The report's heading and what every figure shows.
+    fn report_head(&self) -> String {
         let mut report = String::from("# Collisions against coalition size\n\n");
         let _ = writeln!(
             report,
@@ -569,53 +439,60 @@ impl Study for CollisionsStudy {
              PNG at 300 dpi.\n",
             self.config.replicates, self.config.loss_above_mps
         );
-        report += &avoidance_table(&sum);
-        if self.config.fit && !fits.is_empty() {
-            let mut rows = Vec::new();
-            for ((body, approach, avoidance, speed), points) in &fits {
-                for (n, cost) in fit_curve(points).into_iter().enumerate() {
-                    rows.push(CostRow {
-                        model: body.model().name().into(),
-                        airframe: body.airframe().into(),
-                        avoidance: avoidance.name().into(),
-                        approach: approach.name().into(),
-                        speed_mps: f64::from_bits(*speed),
-                        radius_m: body.radius_m(),
-                        size: n + 1,
-                        collision_cost: cost,
-                    });
-                }
-            }
-            out.push(write_csv(dir, "collision_cost.csv", &rows)?);
-            let c = &self.config;
-            let primary = (
-                self.bodies()[0],
-                Approach::Direct,
-                c.avoidance[0],
-                c.speeds_mps[0].to_bits(),
-            );
-            if let Some(points) = fits.get(&primary) {
-                let curve = fit_curve(points);
-                let list: Vec<String> = curve.iter().map(|c| format!("{c:?}")).collect();
-                let toml = format!(
-                    "# Collision cost fitted by `covey study collisions` (approach direct, {}, \
-                     avoidance {}, {} m/s):\n\
-                     # mean collisions per task by coalition size n = 1, 2, …, made non-decreasing,\n\
-                     # linear between measured sizes. Paste under [game] (MODEL.md §3: − α5 · collision_cost(|S|)).\n\
-                     # Every setting's curve is in collision_cost.csv.\n\
-                     [game]\nalpha5 = {:?}\ncollision_cost = [{}]\n",
-                    primary.0.label(),
-                    primary.2.name(),
-                    c.speeds_mps[0],
-                    c.alpha5,
-                    list.join(", ")
-                );
-                out.push(write_output(dir, "collision_cost.toml", &toml)?);
-                report += &self.effect(&curve)?;
+        report
+    }
+
+    /// `collision_cost.csv` (every setting's fitted curve) and `collision_cost.toml` (the
+    /// primary setting's, ready for `[game]`), and the report's section on the cost's effect.
+    fn write_fits(
+        &self,
+        fits: &BTreeMap<Setting, Vec<(usize, f64)>>,
+        dir: &Path,
+        out: &mut Vec<PathBuf>,
+    ) -> Result<String, StudyError> {
+        let mut rows = Vec::new();
+        for ((body, approach, avoidance, speed), points) in fits {
+            for (n, cost) in fit_curve(points).into_iter().enumerate() {
+                rows.push(CostRow {
+                    model: body.model().name().into(),
+                    airframe: body.airframe().into(),
+                    avoidance: avoidance.name().into(),
+                    approach: approach.name().into(),
+                    speed_mps: f64::from_bits(*speed),
+                    radius_m: body.radius_m(),
+                    size: n + 1,
+                    collision_cost: cost,
+                });
             }
         }
-        out.push(write_output(dir, "report.md", &report)?);
-        Ok(out)
+        out.push(write_csv(dir, "collision_cost.csv", &rows)?);
+        let c = &self.config;
+        let primary = (
+            self.bodies()[0],
+            Approach::Direct,
+            c.avoidance[0],
+            c.speeds_mps[0].to_bits(),
+        );
+        if let Some(points) = fits.get(&primary) {
+            let curve = fit_curve(points);
+            let list: Vec<String> = curve.iter().map(|c| format!("{c:?}")).collect();
+            let toml = format!(
+                "# Collision cost fitted by `covey study collisions` (approach direct, {}, \
+                 avoidance {}, {} m/s):\n\
+                 # mean collisions per task by coalition size n = 1, 2, …, made non-decreasing,\n\
+                 # linear between measured sizes. Paste under [game] (MODEL.md §3: − α5 · collision_cost(|S|)).\n\
+                 # Every setting's curve is in collision_cost.csv.\n\
+                 [game]\nalpha5 = {:?}\ncollision_cost = [{}]\n",
+                primary.0.label(),
+                primary.2.name(),
+                c.speeds_mps[0],
+                c.alpha5,
+                list.join(", ")
+            );
+            out.push(write_output(dir, "collision_cost.toml", &toml)?);
+            return self.effect(&curve);
+        }
+        Ok(String::new())
     }
 }
 

@@ -22,7 +22,7 @@ pub use figures::{
 };
 pub use oblique::Fig2Oblique;
 
-use super::stats::summary;
+use super::stats::{summary, Summary};
 use super::{write_output, Study, StudyError};
 use crate::game::{Method, TrustMode};
 use crate::scenario::{self, Scenario};
@@ -362,13 +362,30 @@ pub fn final_credit_means(rec: &PaperRecord) -> (f64, f64) {
     (pick(true), pick(false))
 }
 
+/// The figures of the report's table that are covey's own.
+struct Headline {
+    /// E.F. over every round and run, merge-and-split and `closest`.
+    ms: Summary,
+    cl: Summary,
+    /// Rounds, and those where merge-and-split's mean E.F. is closer to 1.
+    rounds: usize,
+    rounds_lower: usize,
+    /// Merge-and-split's covering and formed coalitions and its tasks.
+    covering: usize,
+    formed: usize,
+    tasks: usize,
+    /// Runs, those where the selfish end below the cooperative, and the final credits' means.
+    runs: usize,
+    below: usize,
+    sel: Summary,
+    coop: Summary,
+    /// Run 0's S1 ratios R/τ, written.
+    ratios: Vec<String>,
+}
+
 impl PaperStudy {
-    fn report(
-        &self,
-        records: &[PaperRecord],
-        efs: &[(String, f64)],
-        means: &BTreeMap<String, BTreeMap<u32, f64>>,
-    ) -> String {
+    /// The figures the report's table compares with the paper's.
+    fn headline(records: &[PaperRecord], means: &BTreeMap<String, BTreeMap<u32, f64>>) -> Headline {
         let first = &records[0];
         let pooled = |m: &str| {
             let v: Vec<f64> = records
@@ -417,6 +434,42 @@ impl PaperStudy {
             .filter(|r| r.coalition.starts_with("S1{"))
             .collect();
         let ratios: Vec<String> = s1.iter().map(|r| format!("{:.2}", r.ratio)).collect();
+        Headline {
+            ms,
+            cl,
+            rounds: ms_m.len(),
+            rounds_lower,
+            covering,
+            formed,
+            tasks,
+            runs: credit_pairs.len(),
+            below,
+            sel,
+            coop,
+            ratios,
+        }
+    }
+
+    fn report(
+        &self,
+        records: &[PaperRecord],
+        efs: &[(String, f64)],
+        means: &BTreeMap<String, BTreeMap<u32, f64>>,
+    ) -> String {
+        let Headline {
+            ms,
+            cl,
+            rounds,
+            rounds_lower,
+            covering,
+            formed,
+            tasks,
+            runs,
+            below,
+            sel,
+            coop,
+            ratios,
+        } = Self::headline(records, means);
         let mut r = String::new();
         let _ = writeln!(r, "# The paper's §IV beside covey's\n");
         let _ = writeln!(
@@ -463,13 +516,11 @@ impl PaperStudy {
         );
         let _ = writeln!(
             r,
-            "| Fig. 3: rounds where proposed is closer to 1 (mean over runs) | every round | {rounds_lower} of {} |",
-            ms_m.len()
+            "| Fig. 3: rounds where proposed is closer to 1 (mean over runs) | every round | {rounds_lower} of {rounds} |",
         );
         let _ = writeln!(
             r,
-            "| Fig. 4a: selfish U5, U6 end below cooperative (trust off) | yes, well below | in {below} of {} runs; final credit selfish {:.3} vs cooperative {:.3} (means over runs) |",
-            credit_pairs.len(),
+            "| Fig. 4a: selfish U5, U6 end below cooperative (trust off) | yes, well below | in {below} of {runs} runs; final credit selfish {:.3} vs cooperative {:.3} (means over runs) |",
             sel.mean,
             coop.mean
         );

@@ -85,20 +85,34 @@ pub fn toml_value(text: &str) -> toml::Value {
 
 /// Every point of the grid: one value index per axis, the first axis slowest.
 pub fn points(axes: &[Axis]) -> Vec<Vec<usize>> {
-    let mut points = vec![Vec::new()];
-    for axis in axes {
-        points = points
-            .into_iter()
-            .flat_map(|p| {
-                (0..axis.values.len()).map(move |v| {
-                    let mut q = p.clone();
-                    q.push(v);
-                    q
-                })
-            })
-            .collect();
+    let lens: Vec<usize> = axes.iter().map(|a| a.values.len()).collect();
+    (0..size(&lens)).map(|i| point(&lens, i)).collect()
+}
+
+/// How many points a grid whose axes have `lens` values has (1 for no axis; saturating).
+pub fn size(lens: &[usize]) -> usize {
+    lens.iter().fold(1, |n, &k| n.saturating_mul(k))
+}
+
+/// Point `index` (below [`size`]) of a grid whose axes have `lens` values: one value index per
+/// axis, the first axis slowest, the last fastest (the order of [`points`]).
+pub fn point(lens: &[usize], index: usize) -> Vec<usize> {
+    let mut p = vec![0; lens.len()];
+    point_into(lens, index, &mut p);
+    p
+}
+
+/// [`point`] written into `out` (as long as `lens`).
+pub fn point_into(lens: &[usize], index: usize, out: &mut [usize]) {
+    let mut rest = index;
+    for (k, &len) in lens.iter().enumerate().rev() {
+        if k == 0 {
+            out[0] = rest;
+        } else {
+            out[k] = rest % len.max(1);
+            rest /= len.max(1);
+        }
     }
-    points
 }
 
 /// The scenario file of `base` with `assignments` (key, value text) applied and the seed set,
@@ -168,6 +182,18 @@ mod tests {
         assert_eq!(p[1], [0, 1]);
         assert_eq!(p[5], [1, 2]);
         assert_eq!(points(&[]), vec![Vec::<usize>::new()]);
+    }
+
+    #[test]
+    fn a_point_is_its_index_in_mixed_radix_the_last_axis_fastest() {
+        let lens = [2, 1, 3, 4];
+        assert_eq!(size(&lens), 24);
+        assert_eq!(size(&[]), 1);
+        for i in 0..24 {
+            let p = point(&lens, i);
+            assert_eq!(((p[0] * 1 + p[1]) * 3 + p[2]) * 4 + p[3], i, "{p:?}");
+        }
+        assert_eq!(point(&lens, 23), [1, 0, 2, 3]);
     }
 
     #[test]

@@ -39,19 +39,35 @@ pub(super) fn write(
     records: &[SweepRecord],
     dir: &Path,
 ) -> Result<Vec<PathBuf>, StudyError> {
-    let c = &study.config;
-    let keys: Vec<String> = c.axes.iter().map(|a| a.key.clone()).collect();
-    let mut out = Vec::new();
+    let mut out = vec![write_output(dir, "raw.csv", &raw_table(study, records))?];
+    let (sum, means) = summary_table(study, records);
+    out.push(write_output(dir, "summary.csv", &sum)?);
+    let plotted = plot_metrics(study, &means, dir, &mut out)?;
+    out.push(write_output(
+        dir,
+        "report.md",
+        &report(study, records, &means, &plotted),
+    )?);
+    Ok(out)
+}
 
-    // raw.csv: one row per run.
+/// The header of a table: `point`, the axes' keys, then `rest`.
+fn header(study: &SweepStudy, rest: impl IntoIterator<Item = String>) -> Vec<String> {
     let mut header = vec!["point".to_string()];
-    header.extend(keys.iter().cloned());
-    header.extend(
+    header.extend(study.config.axes.iter().map(|a| a.key.clone()));
+    header.extend(rest);
+    header
+}
+
+/// `raw.csv`: one row per run.
+fn raw_table(study: &SweepStudy, records: &[SweepRecord]) -> String {
+    let header = header(
+        study,
         ["replicate", "scenario_seed", "status", "executed", "reason"]
             .iter()
-            .map(|s| s.to_string()),
+            .map(|s| s.to_string())
+            .chain(study.metrics.iter().map(|m| m.to_string())),
     );
-    header.extend(study.metrics.iter().map(|m| m.to_string()));
     let mut raw = Table::new(&header);
     for (i, r) in records.iter().enumerate() {
         let (p, _) = study.place(i);
@@ -76,12 +92,15 @@ pub(super) fn write(
         }
         raw.row(&row);
     }
-    out.push(write_output(dir, "raw.csv", &raw.text())?);
+    raw.text()
+}
 
-    // summary.csv: per point and metric.
-    let mut header = vec!["point".to_string()];
-    header.extend(keys.iter().cloned());
-    header.extend(
+/// `summary.csv` (per point and metric) and, per metric and point, the (mean, low, high) the
+/// plots draw.
+fn summary_table(study: &SweepStudy, records: &[SweepRecord]) -> (String, Vec<Vec<PointMean>>) {
+    let c = &study.config;
+    let header = header(
+        study,
         [
             "metric",
             "runs",
@@ -139,10 +158,18 @@ pub(super) fn write(
             sum.row(&row);
         }
     }
-    out.push(write_output(dir, "summary.csv", &sum.text())?);
+    (sum.text(), means)
+}
 
-    // One plot per metric against the first axis, when its values are numbers: a line per
-    // combination of the other axes.
+/// One plot per metric against the first axis, when its values are numbers: a line per
+/// combination of the other axes. Returns the metrics plotted.
+fn plot_metrics(
+    study: &SweepStudy,
+    means: &[Vec<PointMean>],
+    dir: &Path,
+    out: &mut Vec<PathBuf>,
+) -> Result<Vec<&'static str>, StudyError> {
+    let c = &study.config;
     let first = c.axes.first();
     let xs: Option<Vec<f64>> =
         first.and_then(|a| a.values.iter().map(|v| v.parse::<f64>().ok()).collect());
@@ -181,13 +208,7 @@ pub(super) fn write(
             plotted.push(*m);
         }
     }
-
-    out.push(write_output(
-        dir,
-        "report.md",
-        &report(study, records, &means, &plotted),
-    )?);
-    Ok(out)
+    Ok(plotted)
 }
 
 /// The legend entry of line `line` (a combination of every axis but the first).
