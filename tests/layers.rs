@@ -119,6 +119,117 @@ fn modules_import_only_lower_layers() {
     );
 }
 
+/// The code of `line`: string and character literals emptied and a `//` comment cut, so that
+/// the braces left are the code's. `in_string` carries a string literal on to the next line.
+fn code_of(line: &str, in_string: &mut bool) -> String {
+    let chars: Vec<char> = line.chars().collect();
+    let mut out = String::new();
+    let mut i = 0;
+    while i < chars.len() {
+        let c = chars[i];
+        if *in_string {
+            match c {
+                '\\' => i += 1,
+                '"' => *in_string = false,
+                _ => {}
+            }
+        } else if c == '"' {
+            *in_string = true;
+        } else if c == '/' && chars.get(i + 1) == Some(&'/') {
+            break;
+        } else if c == '\'' && chars.get(i + 1) == Some(&'\\') {
+            // '\n', '\u{7b}': to the closing quote.
+            i += 2;
+            while i < chars.len() && chars[i] != '\'' {
+                i += 1;
+            }
+        } else if c == '\'' && chars.get(i + 2) == Some(&'\'') {
+            i += 2;
+        } else {
+            out.push(c);
+        }
+        i += 1;
+    }
+    out
+}
+
+/// The name of the function a line of code starts, if it starts one.
+fn fn_name(code: &str) -> Option<&str> {
+    let mut rest = code.trim_start();
+    if let Some(r) = rest.strip_prefix("pub") {
+        rest = match r.strip_prefix('(') {
+            Some(r) => r.split_once(')')?.1,
+            None => r,
+        }
+        .trim_start();
+    }
+    for q in ["const ", "async ", "unsafe "] {
+        rest = rest.strip_prefix(q).unwrap_or(rest);
+    }
+    let name = rest.strip_prefix("fn ")?;
+    let end = name.find(|c: char| !(c.is_alphanumeric() || c == '_'))?;
+    Some(&name[..end])
+}
+
+/// `(line, name, lines)` of every function of `text` longer than `max` lines, from its `fn` line
+/// to its closing brace.
+fn long_functions(text: &str, max: usize) -> Vec<(usize, String, usize)> {
+    let mut in_string = false;
+    let code: Vec<String> = text.lines().map(|l| code_of(l, &mut in_string)).collect();
+    let mut long = Vec::new();
+    for (i, line) in code.iter().enumerate() {
+        let Some(name) = fn_name(line) else { continue };
+        let (mut depth, mut opened) = (0i64, false);
+        for (j, c) in code[i..].iter().enumerate() {
+            for ch in c.chars() {
+                match ch {
+                    '{' => (depth, opened) = (depth + 1, true),
+                    '}' => depth -= 1,
+                    _ => {}
+                }
+            }
+            if !opened && c.trim_end().ends_with(';') {
+                break;
+            }
+            if opened && depth <= 0 {
+                if j + 1 > max {
+                    long.push((i + 1, name.to_string(), j + 1));
+                }
+                break;
+            }
+        }
+    }
+    long
+}
+
+#[test]
+fn no_function_is_over_120_lines() {
+    let mut files = Vec::new();
+    rust_files(&src(), &mut files);
+    let mut long = Vec::new();
+    for f in &files {
+        let text = std::fs::read_to_string(f).expect("reading a source file");
+        for (line, name, n) in long_functions(&text, 120) {
+            long.push(format!("{}:{line}: `{name}` is {n} lines", f.display()));
+        }
+    }
+    assert!(
+        long.is_empty(),
+        "functions over 120 lines (split them):\n{}",
+        long.join("\n")
+    );
+}
+
+#[test]
+fn the_checker_measures_a_function_past_braces_in_strings() {
+    let body = "    let s = \"}}{\"; let c = '}';\n".repeat(3);
+    let text = format!("pub(crate) fn shown<'a>(x: &'a str) {{\n{body}}}\nfn tail();\n");
+    assert_eq!(long_functions(&text, 4), [(1, "shown".to_string(), 5)]);
+    assert!(long_functions(&text, 5).is_empty());
+    assert_eq!(fn_name("    pub async fn run_all<T>("), Some("run_all"));
+    assert_eq!(fn_name("let fnord = 1;"), None);
+}
+
 #[test]
 fn every_layer_module_exists() {
     for m in layers().keys() {

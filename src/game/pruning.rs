@@ -219,45 +219,12 @@ impl Bounds {
         floor: f64,
         evaluations: &mut u64,
     ) -> Result<Option<(Vec<usize>, Value)>, GameError> {
-        let g = ctx.game();
-        let l = g.big_l;
         let s = acc.settled(ctx);
         let types = ctx.required.len();
         let now: Vec<f64> = (0..types)
             .map(|j| resource_term(ctx, j, acc.sum(j)))
             .collect();
-
-        // Every single drop, and what each member's drop does to the credit and resource terms.
-        let mut best: Option<(Vec<usize>, Value)> = None;
-        let mut drops: Vec<Drop> = Vec::with_capacity(removable.len());
-        for &u in removable {
-            *evaluations += 1;
-            let v = acc.value_without(ctx, &[u])?;
-            if better_split(&[u], &v, &best) {
-                best = Some((vec![u], v));
-            }
-            let (mut gain, mut penalty) = (0.0, 0.0);
-            for (j, &before) in now.iter().enumerate() {
-                if before == -l {
-                    continue;
-                }
-                let sum = acc.sum(j) - ctx.fixed_amounts(u)[j];
-                let after = resource_term(ctx, j, sum);
-                if after == -l {
-                    penalty += after - before;
-                } else {
-                    gain += after - before;
-                }
-            }
-            let credit = g.alpha1 * ctx.credit_grid.float(s.credit - ctx.fixed_credits[u]);
-            drops.push(Drop {
-                u,
-                value: v,
-                credit: credit - value.terms.credit,
-                gain: g.alpha3 * gain,
-                penalty: g.alpha3 * penalty,
-            });
-        }
+        let (mut best, drops) = single_drops(ctx, acc, value, removable, &now, evaluations)?;
         if !pairs || removable.len() < 2 {
             return Ok(best);
         }
@@ -454,4 +421,51 @@ impl PairCommon {
         };
         snr + self.constant
     }
+}
+/// Every single drop of `removable` evaluated: the best as a split, and what each member's drop
+/// does to the credit and resource terms (`now`: the resource terms before), for the pairs'
+/// bounds.
+fn single_drops(
+    ctx: &TaskContext<'_>,
+    acc: &mut Accumulator,
+    value: &Value,
+    removable: &[usize],
+    now: &[f64],
+    evaluations: &mut u64,
+) -> Result<(Option<(Vec<usize>, Value)>, Vec<Drop>), GameError> {
+    let g = ctx.game();
+    let l = g.big_l;
+    let s = acc.settled(ctx);
+    // Every single drop, and what each member's drop does to the credit and resource terms.
+    let mut best: Option<(Vec<usize>, Value)> = None;
+    let mut drops: Vec<Drop> = Vec::with_capacity(removable.len());
+    for &u in removable {
+        *evaluations += 1;
+        let v = acc.value_without(ctx, &[u])?;
+        if better_split(&[u], &v, &best) {
+            best = Some((vec![u], v));
+        }
+        let (mut gain, mut penalty) = (0.0, 0.0);
+        for (j, &before) in now.iter().enumerate() {
+            if before == -l {
+                continue;
+            }
+            let sum = acc.sum(j) - ctx.fixed_amounts(u)[j];
+            let after = resource_term(ctx, j, sum);
+            if after == -l {
+                penalty += after - before;
+            } else {
+                gain += after - before;
+            }
+        }
+        let credit = g.alpha1 * ctx.credit_grid.float(s.credit - ctx.fixed_credits[u]);
+        drops.push(Drop {
+            u,
+            value: v,
+            credit: credit - value.terms.credit,
+            gain: g.alpha3 * gain,
+            penalty: g.alpha3 * penalty,
+        });
+    }
+    Ok((best, drops))
 }

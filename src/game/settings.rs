@@ -196,6 +196,14 @@ impl GameSettings {
 
     /// Every out-of-range setting, in key order.
     pub fn check(&self) -> Vec<SettingError> {
+        let mut errs = self.check_weights();
+        errs.extend(self.check_trust());
+        errs.extend(self.check_formation());
+        errs
+    }
+
+    /// The weights, `L`, `κ`, the SNR threshold and the starting credit.
+    fn check_weights(&self) -> Vec<SettingError> {
         let mut errs = Vec::new();
         let mut need = |ok: bool, key: &'static str, expected: &'static str| {
             if !ok {
@@ -253,6 +261,19 @@ impl GameSettings {
             "initial_credit",
             "a number in (0, 1e12]",
         );
+        errs
+    }
+
+    /// The credit floor and trust: `trust_min`, the priors, the evidence floor, forgetting.
+    fn check_trust(&self) -> Vec<SettingError> {
+        let mut errs = Vec::new();
+        let mut need = |ok: bool, key: &'static str, expected: &'static str| {
+            if !ok {
+                errs.push(SettingError::new(key, expected));
+            }
+        };
+        let pos = |x: f64| x.is_finite() && x > 0.0;
+        let nonneg = |x: f64| x.is_finite() && x >= 0.0;
         need(
             nonneg(self.min_credit) && self.min_credit <= self.initial_credit,
             "min_credit",
@@ -299,6 +320,18 @@ impl GameSettings {
                  MODEL.md §7b)",
             );
         }
+        errs
+    }
+
+    /// The formation's tolerances and bounds, the negotiation window and the collision cost.
+    fn check_formation(&self) -> Vec<SettingError> {
+        let mut errs = Vec::new();
+        let mut need = |ok: bool, key: &'static str, expected: &'static str| {
+            if !ok {
+                errs.push(SettingError::new(key, expected));
+            }
+        };
+        let nonneg = |x: f64| x.is_finite() && x >= 0.0;
         need(
             nonneg(self.value_epsilon),
             "value_epsilon",

@@ -437,20 +437,8 @@ fn validate_channels(
     }
 }
 
-/// Solves the problem in `input` (JSON text); `file` names it in errors.
-pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
-    let i: SolveInput = serde_json::from_str(input).map_err(|error| SolveError::Json {
-        file: file.into(),
-        error,
-    })?;
-    if let Some((field, expected)) = validate(&i).into_iter().next() {
-        return Err(SolveError::Invalid {
-            file: file.into(),
-            at: locate(input, &field),
-            field,
-            expected,
-        });
-    }
+/// The UAVs and tasks of a solve input as the game's model.
+fn model_of(i: &SolveInput) -> (Vec<Uav>, Vec<Task>) {
     let uavs: Vec<Uav> = i
         .uavs
         .iter()
@@ -478,6 +466,24 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
             requirement: t.requirement.clone(),
         })
         .collect();
+    (uavs, tasks)
+}
+
+/// Solves the problem in `input` (JSON text); `file` names it in errors.
+pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
+    let i: SolveInput = serde_json::from_str(input).map_err(|error| SolveError::Json {
+        file: file.into(),
+        error,
+    })?;
+    if let Some((field, expected)) = validate(&i).into_iter().next() {
+        return Err(SolveError::Invalid {
+            file: file.into(),
+            at: locate(input, &field),
+            field,
+            expected,
+        });
+    }
+    let (uavs, tasks) = model_of(&i);
     let given: BTreeMap<(TaskId, UavId), ChannelPair> = i
         .channels
         .iter()

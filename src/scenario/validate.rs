@@ -345,31 +345,7 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
             InputRange::Noise.expected(),
             u.noise,
         );
-        if let Some(r) = u.sensing_radius_m {
-            expect(
-                p,
-                r.is_finite() && r > 0.0,
-                up.k("sensing_radius_m"),
-                "a finite number > 0",
-                r,
-            );
-            if u.sensing.is_some() {
-                p.push(
-                    up.k("sensing_radius_m"),
-                    "expected either `sensing` or `sensing_radius_m` (a sphere of that radius), \
-                     not both"
-                        .to_string(),
-                );
-            }
-        }
-        if let Some(sensor) = &u.sensing {
-            for (key, expected) in sensor.check() {
-                p.push(
-                    up.k("sensing").k(key),
-                    format!("expected {expected} for a {} sensor", sensor.kind()),
-                );
-            }
-        }
+        sensing(p, &up, u);
         if let Some(x) = u.radius_m {
             expect(
                 p,
@@ -391,25 +367,7 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
                 expect(p, b.admits(x), up.k(key), b.expected, x);
             }
         }
-        match (u.behaviour, u.withholding) {
-            (BehaviourName::Cooperative, Some(q)) => p.push(
-                up.k("withholding"),
-                format!("withholding applies to behaviour = \"selfish\" only (got {q} for a cooperative UAV)"),
-            ),
-            (BehaviourName::Selfish, Some(q)) => {
-                expect(p, q > 0.0 && q <= 1.0, up.k("withholding"), "a fraction in (0, 1]", q)
-            }
-            _ => {}
-        }
-        if let (BehaviourName::Cooperative, Some(m)) = (u.behaviour, u.defect_after_tasks) {
-            p.push(
-                up.k("defect_after_tasks"),
-                format!(
-                    "defect_after_tasks applies to behaviour = \"selfish\" only (got {m} for a \
-                     cooperative UAV)"
-                ),
-            );
-        }
+        behaviour(p, &up, u);
         body(p, &up, u, f);
         let first = u.id.map_or(next_id, u64::from);
         let end = first + u64::from(u.count.max(1));
@@ -437,6 +395,58 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
         "none",
     );
     ids
+}
+
+/// A `[[uav]]`'s sensor: `sensing` or `sensing_radius_m`, not both, each in range.
+fn sensing(p: &mut Problems, up: &FieldPath, u: &UavSpec) {
+    if let Some(r) = u.sensing_radius_m {
+        expect(
+            p,
+            r.is_finite() && r > 0.0,
+            up.k("sensing_radius_m"),
+            "a finite number > 0",
+            r,
+        );
+        if u.sensing.is_some() {
+            p.push(
+                up.k("sensing_radius_m"),
+                "expected either `sensing` or `sensing_radius_m` (a sphere of that radius), \
+                 not both"
+                    .to_string(),
+            );
+        }
+    }
+    if let Some(sensor) = &u.sensing {
+        for (key, expected) in sensor.check() {
+            p.push(
+                up.k("sensing").k(key),
+                format!("expected {expected} for a {} sensor", sensor.kind()),
+            );
+        }
+    }
+}
+
+/// A `[[uav]]`'s behaviour: `withholding` and `defect_after_tasks` only on a selfish one.
+fn behaviour(p: &mut Problems, up: &FieldPath, u: &UavSpec) {
+    match (u.behaviour, u.withholding) {
+        (BehaviourName::Cooperative, Some(q)) => p.push(
+            up.k("withholding"),
+            format!("withholding applies to behaviour = \"selfish\" only (got {q} for a cooperative UAV)"),
+        ),
+        (BehaviourName::Selfish, Some(q)) => {
+            expect(p, q > 0.0 && q <= 1.0, up.k("withholding"), "a fraction in (0, 1]", q)
+        }
+        _ => {}
+    }
+    if let (BehaviourName::Cooperative, Some(m)) = (u.behaviour, u.defect_after_tasks) {
+        p.push(
+            up.k("defect_after_tasks"),
+            format!(
+                "defect_after_tasks applies to behaviour = \"selfish\" only (got {m} for a \
+                 cooperative UAV)"
+            ),
+        );
+    }
 }
 
 /// `[[target]]`, against the fleet's ids; returns the target ids.

@@ -107,26 +107,7 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     }
     let adapter = out.gpu.adapter_summary();
     if let Some(st) = staged {
-        let count = schedule.due_so_far();
-        for n in 0..count {
-            st.rename(&format!("{n}.png"), &scene::frame_file_name(n, count))?;
-        }
-        let record = RunRecord::new(
-            &scenario,
-            a.source.game.method(&scenario),
-            Invocation::Render {
-                every_s: a.every.unwrap_or(0.0),
-                frames: count,
-                render_argv: a
-                    .source
-                    .render_argv
-                    .clone()
-                    .unwrap_or_else(crate::run::argv),
-            },
-            crate::run::argv(),
-        );
-        st.write(RUN_JSON, record.json())?;
-        st.commit()?;
+        finish_frames(st, &a, &scenario, schedule.due_so_far())?;
     }
     match &a.out_dir {
         Some(d) => outln!(
@@ -146,6 +127,36 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     if let (Some(d), Some(stop)) = (&a.out_dir, &stop) {
         stop.check(|| format!("{} holds the frames drawn until then", d.display()))?;
     }
+    Ok(())
+}
+
+/// Puts the staged frames folder in place: the frames named by their number zero-padded to
+/// `count`, and its `run.json`.
+fn finish_frames(
+    st: Staged,
+    a: &RenderArgs,
+    scenario: &covey::scenario::Scenario,
+    count: usize,
+) -> anyhow::Result<()> {
+    for n in 0..count {
+        st.rename(&format!("{n}.png"), &scene::frame_file_name(n, count))?;
+    }
+    let record = RunRecord::new(
+        &scenario,
+        a.source.game.method(&scenario),
+        Invocation::Render {
+            every_s: a.every.unwrap_or(0.0),
+            frames: count,
+            render_argv: a
+                .source
+                .render_argv
+                .clone()
+                .unwrap_or_else(crate::run::argv),
+        },
+        crate::run::argv(),
+    );
+    st.write(RUN_JSON, record.json())?;
+    st.commit()?;
     Ok(())
 }
 

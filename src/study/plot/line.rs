@@ -192,8 +192,20 @@ impl LinePlot {
                 ))
                 .map_err(e)?;
         }
+        self.draw_lines(&mut chart, x1 - x0)?;
+        self.draw_legend(&legend_area, &legend)
+    }
+
+    /// Every series' line, error bars and markers (`x_span`: the x axis' extent, for the bars'
+    /// caps).
+    fn draw_lines<DB: DrawingBackend>(
+        &self,
+        chart: &mut ChartContext<'_, DB, Cartesian2d<super::Axis, super::Axis>>,
+        x_span: f64,
+    ) -> Result<(), String> {
+        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let (pw, _) = chart.plotting_area().dim_in_pixel();
-        let cap = pt(2.0) as f64 * (x1 - x0) / pw.max(1) as f64;
+        let cap = pt(2.0) as f64 * x_span / pw.max(1) as f64;
         for (i, s) in self.series.iter().enumerate() {
             let c = self.color_of(i);
             let pts = s.points.iter().copied();
@@ -240,7 +252,7 @@ impl LinePlot {
                     .map_err(e)?;
             }
         }
-        self.draw_legend(&legend_area, &legend)
+        Ok(())
     }
 
     /// The legend's rows (series indices), filling `width` pixels left to right.
