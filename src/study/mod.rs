@@ -69,9 +69,49 @@ pub enum StudyError {
         /// The folder.
         dir: PathBuf,
     },
-    /// Bad settings.
+    /// A study's settings out of range or inconsistent.
+    #[error("{study} study: {message}")]
+    Settings {
+        /// Which study (`paper`, `collisions`, …).
+        study: &'static str,
+        /// What is wrong, naming the setting.
+        message: String,
+    },
+    /// A sweep's settings that do not fit its scenario (the message names the key or value).
     #[error("{0}")]
-    Invalid(String),
+    Sweep(String),
+    /// More runs than [`MAX_STUDY_RUNS`].
+    #[error(
+        "the study has {0:.3e} runs (replicates × points), more than the limit of \
+         {MAX_STUDY_RUNS:e} (study::MAX_STUDY_RUNS; raise it in src/study/mod.rs and rebuild); \
+         ask for fewer --seeds or fewer --set values"
+    )]
+    TooManyRuns(f64),
+    /// The scenario a study starts from is invalid.
+    #[error(transparent)]
+    Scenario(#[from] crate::scenario::ScenarioError),
+    /// A `study.json` that does not read back as a study's settings.
+    #[error("{}: {source}", path.display())]
+    StudyJson {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        source: serde_json::Error,
+    },
+    /// The study's settings could not be written as JSON.
+    #[error("the study's settings: {0}")]
+    SettingsJson(#[source] serde_json::Error),
+    /// The worker threads could not be started.
+    #[error("thread pool: {0}")]
+    ThreadPool(#[from] rayon::ThreadPoolBuildError),
+    /// The collision study's last step, the effect of the fitted cost on the paper's rounds.
+    #[error("collision-cost effect {step}: {source}")]
+    CostEffect {
+        /// `scenario` or `run`.
+        step: &'static str,
+        /// What failed.
+        source: Box<dyn std::error::Error + Send + Sync>,
+    },
     /// Shards that do not add up to the whole study.
     #[error("merge: {0}")]
     Merge(String),
@@ -273,11 +313,7 @@ pub const MAX_STUDY_RUNS: f64 = 1e6;
 /// [`MAX_STUDY_RUNS`].
 pub fn check_runs(runs: f64) -> Result<(), StudyError> {
     if runs.is_nan() || runs > MAX_STUDY_RUNS {
-        return Err(StudyError::Invalid(format!(
-            "the study has {runs:.3e} runs (replicates × points), more than the limit of \
-             {MAX_STUDY_RUNS:e} (study::MAX_STUDY_RUNS; raise it in src/study/mod.rs and \
-             rebuild); ask for fewer --seeds or fewer --set values"
-        )));
+        return Err(StudyError::TooManyRuns(runs));
     }
     Ok(())
 }
@@ -474,7 +510,7 @@ fn execute_study<S: Study>(
         Some(t) => rayon::ThreadPoolBuilder::new()
             .num_threads(t.max(1))
             .build()
-            .map_err(|e| StudyError::Invalid(format!("thread pool: {e}")))?
+            .map_err(StudyError::ThreadPool)?
             .install(work)?,
         None => work()?,
     }

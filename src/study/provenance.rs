@@ -13,7 +13,7 @@ impl StudyConfig {
     /// The scenario the study's runs start from, where it has one: `paper`'s and `sweep`'s
     /// (the other studies build each run's scenario from their own settings).
     pub fn base_scenario(&self) -> Result<Option<Scenario>, StudyError> {
-        let invalid = |e: scenario::ScenarioError| StudyError::Invalid(e.to_string());
+        let invalid = StudyError::Scenario;
         match self {
             StudyConfig::Paper(c) => scenario::resolve(&c.scenario).map(Some).map_err(invalid),
             StudyConfig::Sweep(c) => scenario::parse(&c.scenario, &c.scenario_name)
@@ -40,8 +40,7 @@ impl StudyConfig {
 
     /// The record of this study as run from command line `argv`.
     pub fn run_record(&self, argv: Vec<String>) -> Result<RunRecord, StudyError> {
-        let study = serde_json::to_value(self)
-            .map_err(|e| StudyError::Invalid(format!("the study's settings: {e}")))?;
+        let study = serde_json::to_value(self).map_err(StudyError::SettingsJson)?;
         let base = self.base_scenario()?;
         Ok(RunRecord::study(study, base.as_ref(), self.seed(), argv))
     }
@@ -52,8 +51,11 @@ impl StudyConfig {
 pub fn write_run_json(dir: &Path, argv: Vec<String>) -> Result<PathBuf, StudyError> {
     let path = dir.join("study.json");
     let text = std::fs::read_to_string(&path).map_err(io(&path))?;
-    let config: StudyConfig = serde_json::from_str(&text)
-        .map_err(|e| StudyError::Invalid(format!("{}: {e}", path.display())))?;
+    let config: StudyConfig =
+        serde_json::from_str(&text).map_err(|source| StudyError::StudyJson {
+            path: path.clone(),
+            source,
+        })?;
     let record = config.run_record(argv)?;
     let out = dir.join(RUN_JSON);
     write_atomic(&out, record.json()).map_err(io(&out))?;

@@ -113,9 +113,10 @@ impl ScaleStudy {
             || config.formation_reps == 0
             || !(config.sim_s.is_finite() && config.sim_s > 0.0)
         {
-            return Err(StudyError::Invalid(
-                "scale study: fleet sizes ≥ 2, formation_reps ≥ 1, sim_s > 0".into(),
-            ));
+            return Err(StudyError::Settings {
+                study: "scale",
+                message: "fleet sizes ≥ 2, formation_reps ≥ 1, sim_s > 0".into(),
+            });
         }
         Ok(ScaleStudy { config })
     }

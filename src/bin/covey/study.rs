@@ -69,7 +69,11 @@ fn report(r: &study::ExecReport, out: &Path) -> anyhow::Result<()> {
 
 fn err(e: StudyError) -> anyhow::Error {
     match e {
-        StudyError::Invalid(_)
+        StudyError::Settings { .. }
+        | StudyError::Sweep(_)
+        | StudyError::TooManyRuns(_)
+        | StudyError::Scenario(_)
+        | StudyError::StudyJson { .. }
         | StudyError::ConfigMismatch { .. }
         | StudyError::Merge(_)
         | StudyError::Shard { .. } => BadInput(e.to_string()).into(),

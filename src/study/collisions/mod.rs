@@ -202,7 +202,12 @@ pub struct CollisionsStudy {
 impl CollisionsStudy {
     /// Checks the settings.
     pub fn new(config: CollisionsConfig) -> Result<Self, StudyError> {
-        let bad = |m: &str| Err(StudyError::Invalid(format!("collisions study: {m}")));
+        let bad = |m: &str| {
+            Err(StudyError::Settings {
+                study: "collisions",
+                message: m.to_string(),
+            })
+        };
         if config.sizes.is_empty() || config.sizes.iter().any(|&n| !(2..=64).contains(&n)) {
             return bad("sizes must be 2 to 64");
         }

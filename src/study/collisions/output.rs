@@ -234,8 +234,7 @@ impl CollisionsStudy {
     /// What the fitted term changes: 30 rounds of the paper scenario with the fitted curve at
     /// α5 = 0, the study's α5 and ten times it.
     pub(super) fn effect(&self, curve: &[f64]) -> Result<String, StudyError> {
-        let base =
-            crate::scenario::resolve("paper").map_err(|e| StudyError::Invalid(e.to_string()))?;
+        let base = crate::scenario::resolve("paper").map_err(StudyError::Scenario)?;
         let rounds = 30;
         let mut rows = Vec::new();
         for alpha5 in [0.0, self.config.alpha5, 10.0 * self.config.alpha5] {
@@ -244,9 +243,16 @@ impl CollisionsStudy {
                     f.game.alpha5 = alpha5;
                     f.game.collision_cost = curve.to_vec();
                 })
-                .map_err(|e| StudyError::Invalid(format!("collision-cost effect scenario: {e}")))?;
-            let r = crate::rounds::run(&s, rounds, &[Method::MergeSplit])
-                .map_err(|e| StudyError::Invalid(format!("collision-cost effect run: {e}")))?;
+                .map_err(|e| StudyError::CostEffect {
+                    step: "scenario",
+                    source: Box::new(e),
+                })?;
+            let r = crate::rounds::run(&s, rounds, &[Method::MergeSplit]).map_err(|e| {
+                StudyError::CostEffect {
+                    step: "run",
+                    source: Box::new(e),
+                }
+            })?;
             let formed: Vec<_> = r.coalitions.iter().filter(|c| c.coalition.formed).collect();
             let sizes: Vec<f64> = formed
                 .iter()

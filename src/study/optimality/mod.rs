@@ -153,14 +153,16 @@ impl OptimalityStudy {
     /// Checks the settings.
     pub fn new(config: OptimalityConfig) -> Result<Self, StudyError> {
         if config.bidders.is_empty() || config.instances == 0 || config.bidders.contains(&0) {
-            return Err(StudyError::Invalid(
-                "optimality study: give at least one bidder count ≥ 1 and one instance".into(),
-            ));
+            return Err(StudyError::Settings {
+                study: "optimality",
+                message: "give at least one bidder count ≥ 1 and one instance".into(),
+            });
         }
         if !config.paper_seeds.is_empty() && config.paper_rounds == 0 {
-            return Err(StudyError::Invalid(
-                "optimality study: paper_rounds must be ≥ 1 when paper seeds are given".into(),
-            ));
+            return Err(StudyError::Settings {
+                study: "optimality",
+                message: "paper_rounds must be ≥ 1 when paper seeds are given".into(),
+            });
         }
         Ok(OptimalityStudy { config })
     }

@@ -153,12 +153,12 @@ impl PaperStudy {
     /// Checks the settings and loads the scenario.
     pub fn new(config: PaperConfig) -> Result<Self, StudyError> {
         if config.seeds == 0 || config.rounds == 0 {
-            return Err(StudyError::Invalid(
-                "paper study: seeds and rounds must be at least 1".into(),
-            ));
+            return Err(StudyError::Settings {
+                study: "paper",
+                message: "seeds and rounds must be at least 1".into(),
+            });
         }
-        let scenario =
-            scenario::resolve(&config.scenario).map_err(|e| StudyError::Invalid(e.to_string()))?;
+        let scenario = scenario::resolve(&config.scenario).map_err(StudyError::Scenario)?;
         Ok(PaperStudy { config, scenario })
     }
 

@@ -226,7 +226,12 @@ pub(crate) struct Point {
 impl SelfishStudy {
     /// Checks the settings and loads the embedded paper scenario.
     pub fn new(config: SelfishConfig) -> Result<Self, StudyError> {
-        let bad = |m: String| Err(StudyError::Invalid(format!("selfish study: {m}")));
+        let bad = |message: String| {
+            Err(StudyError::Settings {
+                study: "selfish",
+                message,
+            })
+        };
         if config.seeds == 0 || config.trust.is_empty() {
             return bad("give at least one seed and one trust mode".into());
         }
@@ -266,7 +271,7 @@ impl SelfishStudy {
             }
         }
         let paper = scenario::resolve("paper")
-            .map_err(|e| StudyError::Invalid(e.to_string()))?
+            .map_err(StudyError::Scenario)?
             .file()
             .clone();
         Ok(SelfishStudy { config, paper })

@@ -131,7 +131,7 @@ impl SweepStudy {
     /// Checks `config`: the scenario parses, every key of every axis exists with a value of its
     /// type (a value out of range is a failed run, not an error), the metrics are the mode's.
     pub fn new(config: SweepConfig) -> Result<Self, StudyError> {
-        let invalid = |m: String| StudyError::Invalid(m);
+        let invalid = StudyError::Sweep;
         let base: toml::Table = toml::from_str(&config.scenario)
             .map_err(|e| invalid(format!("{}: {}", config.scenario_name, e.message().trim())))?;
         if config.seeds == 0 {
