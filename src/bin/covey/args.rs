@@ -5,7 +5,10 @@
 use clap::{Parser, Subcommand};
 use covey::game::{Method, TrustMode};
 use covey::scenario::{Approach, CollisionPolicy};
-use covey::study::selfish::SelfishMode;
+use covey::study::optimality::OptimalityConfig;
+use covey::study::paper::PaperConfig;
+use covey::study::scale::ScaleConfig;
+use covey::study::selfish::{SelfishConfig, SelfishMode};
 use covey::study::sweep::{Axis, SweepMode};
 use covey::study::Shard;
 use std::path::PathBuf;
@@ -392,13 +395,13 @@ pub enum StudyCommand {
         #[command(flatten)]
         common: Common,
         /// Scenario file (`paper` for the embedded paper scenario).
-        #[arg(long, default_value = "paper")]
+        #[arg(long, default_value_t = PaperConfig::default().scenario)]
         scenario: String,
         /// Runs (seeds).
-        #[arg(long, default_value_t = 10)]
+        #[arg(long, default_value_t = PaperConfig::default().seeds)]
         seeds: usize,
         /// Operation rounds per run.
-        #[arg(long, default_value_t = 30)]
+        #[arg(long, default_value_t = PaperConfig::default().rounds)]
         rounds: u32,
         /// Skip fig2_scene.png, the wgpu view of Fig. 2's round (needs a GPU adapter or Mesa lavapipe); the plotters Fig. 2 is always drawn.
         #[arg(long)]
@@ -416,13 +419,13 @@ pub enum StudyCommand {
         #[arg(long, value_delimiter = ',')]
         bidders: Option<Vec<usize>>,
         /// Instances per bidder count.
-        #[arg(long, default_value_t = 20)]
+        #[arg(long, default_value_t = OptimalityConfig::default().instances)]
         instances: usize,
         /// Seeds of the paper scenario's rounds (trust off), one run each [default: 7,11,23,42].
         #[arg(long, value_delimiter = ',')]
         paper_seeds: Option<Vec<u64>>,
         /// Rounds per paper-scenario run.
-        #[arg(long, default_value_t = 30)]
+        #[arg(long, default_value_t = OptimalityConfig::default().paper_rounds)]
         paper_rounds: u32,
         /// Leave out the paper scenario's rounds.
         #[arg(long, conflicts_with = "paper_seeds")]
@@ -436,7 +439,7 @@ pub enum StudyCommand {
         #[arg(long, value_delimiter = ',')]
         fleet_sizes: Option<Vec<usize>>,
         /// Simulated seconds per physics run.
-        #[arg(long, default_value_t = 10.0)]
+        #[arg(long, default_value_t = ScaleConfig::default().sim_s)]
         sim_s: f64,
         /// Skip the frame time (needs a GPU adapter or Mesa lavapipe).
         #[arg(long)]
@@ -566,19 +569,19 @@ pub struct SelfishArgs {
     #[arg(long)]
     pub no_control: bool,
     /// Replicates (scenario seeds) per point.
-    #[arg(long, default_value_t = 10)]
+    #[arg(long, default_value_t = SelfishConfig::default().seeds)]
     pub seeds: usize,
     /// rounds (operation rounds without physics, MODEL.md §9: the unit is a round) or mission
     /// (the physics mission with the paper's mission settings: the unit is a task execution).
     #[arg(
         long,
         value_enum,
-        default_value = "rounds",
+        default_value_t = SelfishConfig::default().mode,
         hide_possible_values = true
     )]
     pub mode: SelfishMode,
     /// Operation rounds per run (rounds mode).
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = SelfishConfig::default().rounds)]
     pub rounds: u32,
 }
 
