@@ -298,13 +298,6 @@ pub struct SourceArgs {
     /// leader's proposal of that request round), at fractional times between the rounds.
     #[arg(long)]
     pub negotiation_steps: bool,
-    /// The scenario to use instead of loading `scenario` (`covey rerun` of a frames folder:
-    /// the one its run.json recorded).
-    #[arg(skip)]
-    pub preloaded: Option<covey::scenario::Scenario>,
-    /// The `covey render` command line a rerun repeats (recorded again in its run.json).
-    #[arg(skip)]
-    pub render_argv: Option<Vec<String>>,
 }
 
 /// `covey render`.

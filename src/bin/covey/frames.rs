@@ -8,15 +8,25 @@ use covey::render::{self, DrawOptions, Gpu};
 use covey::scenario::Scenario;
 use covey::scene::SceneSource;
 
+/// What `covey rerun` of a frames folder puts in place of its command line's scenario: the one
+/// its run.json recorded, and the `covey render` command line it repeats (recorded again).
+pub(crate) struct Rerun {
+    /// The recorded scenario.
+    pub scenario: Scenario,
+    /// The recorded `covey render` command line.
+    pub render_argv: Vec<String>,
+}
+
 /// The scene source of `a`, flown or played at least to `min_time_s`, and the scenario it flies
-/// (every override applied); `browse` (the window) plays rounds mode to `--rounds` (30 by
-/// default) even with `--at`, so the rounds can be stepped.
+/// (`recorded`, or the one `a` names; every override applied); `browse` (the window) plays
+/// rounds mode to `--rounds` (30 by default) even with `--at`, so the rounds can be stepped.
 pub(crate) fn source(
     a: &SourceArgs,
+    recorded: Option<&Scenario>,
     min_time_s: Option<f64>,
     browse: bool,
 ) -> anyhow::Result<(Box<dyn SceneSource>, Scenario)> {
-    let mut s = match &a.preloaded {
+    let mut s = match recorded {
         Some(s) => s.clone(),
         // Like `run` and `rounds`, the embedded paper scenario unless one is named (issue 30).
         None => load_scenario(a.scenario.as_deref().unwrap_or("paper"))?,

@@ -100,7 +100,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Beamform { file }) => json::beamform(&file),
         Some(Command::Study(c)) => study::run(c),
         #[cfg(feature = "render")]
-        Some(Command::Render(a)) => render::render(*a),
+        Some(Command::Render(a)) => render::render(*a, None),
         #[cfg(feature = "window")]
         Some(Command::View(a)) => render::view(*a),
     }

@@ -2,7 +2,7 @@
 //! source from the flags, the frame schedule, and what is printed.
 
 use crate::args::{RenderArgs, SourceMode};
-use crate::frames::{check_time, fit, options, source};
+use crate::frames::{check_time, fit, options, source, Rerun};
 use crate::interrupt::Stop;
 use crate::{load_scenario, BadInput};
 use covey::io::Staged;
@@ -10,8 +10,8 @@ use covey::render::{self, Gpu, Headless};
 use covey::scenario::provenance::{Invocation, RunRecord, RUN_JSON};
 use covey::scene::{self, FrameSchedule, When};
 
-/// `covey render`.
-pub fn render(a: RenderArgs) -> anyhow::Result<()> {
+/// `covey render`; `rerun` in place of the command line's scenario (`covey rerun`).
+pub fn render(a: RenderArgs, rerun: Option<Rerun>) -> anyhow::Result<()> {
     // Validate everything the input can get wrong before touching the GPU.
     if a.bench {
         return bench(a.size.px);
@@ -36,7 +36,7 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     }
     // Without --every, one frame at --at: fly no further than that.
     let at = a.at;
-    let (mut src, scenario) = source(&a.source, at, false)?;
+    let (mut src, scenario) = source(&a.source, rerun.as_ref().map(|r| &r.scenario), at, false)?;
     if let Some(every) = a.every {
         crate::frames::check_frames(&a.source, &scenario, every)?;
     }
@@ -107,7 +107,8 @@ pub fn render(a: RenderArgs) -> anyhow::Result<()> {
     }
     let adapter = out.gpu.adapter_summary();
     if let Some(st) = staged {
-        finish_frames(st, &a, &scenario, schedule.due_so_far())?;
+        let argv = rerun.map(|r| r.render_argv);
+        finish_frames(st, &a, &scenario, argv, schedule.due_so_far())?;
     }
     match &a.out_dir {
         Some(d) => outln!(
@@ -136,22 +137,19 @@ fn finish_frames(
     st: Staged,
     a: &RenderArgs,
     scenario: &covey::scenario::Scenario,
+    render_argv: Option<Vec<String>>,
     count: usize,
 ) -> anyhow::Result<()> {
     for n in 0..count {
         st.rename(&format!("{n}.png"), &scene::frame_file_name(n, count))?;
     }
     let record = RunRecord::new(
-        &scenario,
-        a.source.game.method(&scenario),
+        scenario,
+        a.source.game.method(scenario),
         Invocation::Render {
             every_s: a.every.unwrap_or(0.0),
             frames: count,
-            render_argv: a
-                .source
-                .render_argv
-                .clone()
-                .unwrap_or_else(crate::run::argv),
+            render_argv: render_argv.unwrap_or_else(crate::run::argv),
         },
         crate::run::argv(),
     );
@@ -225,7 +223,7 @@ pub fn view(a: crate::args::ViewArgs) -> anyhow::Result<()> {
     if a.frames == Some(0) {
         return Err(BadInput("--frames must be at least 1".into()).into());
     }
-    let (src, scenario) = source(&a.source, a.at, true)?;
+    let (src, scenario) = source(&a.source, None, a.at, true)?;
     let opts = options(&a.source, src.continuous());
     let about = &scenario.file().scenario.description;
     let title = if about.is_empty() {

@@ -95,10 +95,12 @@ fn render(
         ))
         .into());
     };
-    r.source.preloaded = Some(s);
-    r.source.render_argv = Some(argv.to_vec());
     r.out_dir = Some(out);
-    crate::render::render(*r)
+    let rerun = crate::frames::Rerun {
+        scenario: s,
+        render_argv: argv.to_vec(),
+    };
+    crate::render::render(*r, Some(rerun))
 }
 
 /// A frames folder needs the renderer.

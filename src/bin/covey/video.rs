@@ -37,7 +37,7 @@ pub fn render_video(a: RenderArgs) -> anyhow::Result<()> {
             .into())
         }
     };
-    let (mut src, scenario) = source(&a.source, None, false)?;
+    let (mut src, scenario) = source(&a.source, None, None, false)?;
     crate::frames::check_frames(&a.source, &scenario, every)?;
     let opts = options(&a.source, src.continuous());
     let gpu = Gpu::headless()?;
