@@ -8,15 +8,9 @@
 
 mod common;
 
-use std::process::{Command, Output};
+use common::cli::covey;
 
-fn covey(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_covey"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("covey runs")
-}
+use std::process::Output;
 
 fn stderr(o: &Output) -> String {
     String::from_utf8_lossy(&o.stderr).into_owned()

@@ -5,24 +5,15 @@
 //! with the documented headers and row counts, byte-identical across runs, doubled by
 //! `--compare`, and rejects an unknown method listing the known ones.
 
+mod common;
+
+use common::cli::{covey, text};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 const ROUNDS_HEADER: &str =
     "round,method,task,leader,handed_over_from,members,value,efficiency_factor,covers,formed,snr,completed,negotiation_rounds";
 const CREDITS_HEADER: &str = "round,method,uav,credit,trust,s,f,expected,selfish";
-
-fn covey(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_covey"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("covey runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
 
 fn assert_ok(out: &Output, what: &str) {
     assert!(

@@ -4,21 +4,12 @@
 //! covers alone, disjoint coalitions when two leaders want the same follower, and bad input: exit
 //! code 2 with a message that names the file and the field.
 
+mod common;
+
+use common::cli::{covey, text};
 use serde_json::{json, Value};
 use std::path::Path;
 use std::process::{Command, Output};
-
-fn covey(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_covey"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("covey runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
 
 /// Runs `covey solve` on `input` written to a temporary `.json` file; returns the output and the
 /// file's path as the error messages print it.

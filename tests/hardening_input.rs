@@ -2,15 +2,10 @@
 //! message names where the problem is (the checks after parsing too), quotes what it found
 //! without echoing megabytes, and says each thing once.
 
-use std::process::{Command, Output};
+mod common;
 
-fn covey(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_covey"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("covey runs")
-}
+use common::cli::covey;
+use std::process::Output;
 
 fn stderr(out: &Output) -> String {
     let err = String::from_utf8_lossy(&out.stderr).into_owned();

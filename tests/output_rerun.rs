@@ -4,16 +4,10 @@
 //! but for `argv`; so do a study folder (with and without a base scenario) and a frames folder
 //! (and a rerun of its rerun); a `run.json` whose scenario was edited is refused, naming the file.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn covey(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_covey"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("covey runs")
-}
+use common::cli::covey;
+use std::path::Path;
 
 fn ok(args: &[&str]) {
     let out = covey(args);

@@ -3,18 +3,14 @@
 //! collision-cost curve is written in the form the value function's α5 term reads
 //! (`[game] collision_cost = [..]`, MODEL.md §3), non-decreasing, with the effect run reported.
 
+mod common;
+
+use common::cli::read_csv;
 use covey::scenario::Approach;
 use covey::study::collisions::{CollisionsConfig, RawRow, SummaryRow};
 use covey::study::{self, ExecOptions, StudyConfig};
 
 /// Reads a CSV strictly into its row struct: every column typed, every row complete.
-fn read_csv<R: serde::de::DeserializeOwned>(path: &std::path::Path) -> Vec<R> {
-    csv::Reader::from_path(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .deserialize()
-        .collect::<Result<_, _>>()
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
 
 #[test]
 fn collisions_per_task_grow_with_coalition_size_under_direct() {

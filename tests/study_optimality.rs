@@ -3,19 +3,15 @@
 //! every method has a row per instance, and the run times are only in the `timings*` files. (No ordering of merge-and-split against the
 //! baselines is asserted: as a local optimum it can miss coverage that `closest` reaches.)
 
+mod common;
+
+use common::cli::read_csv;
 use covey::study::optimality::{
     OptimalityConfig, PaperRow, RawRow, SummaryRow, TimingPaperRow, TimingRow,
 };
 use covey::study::{self, ExecOptions, StudyConfig};
 
 /// Reads a CSV strictly into its row struct: every column typed, every row complete.
-fn read_csv<R: serde::de::DeserializeOwned>(path: &std::path::Path) -> Vec<R> {
-    csv::Reader::from_path(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .deserialize()
-        .collect::<Result<_, _>>()
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
 use std::collections::BTreeMap;
 
 #[test]

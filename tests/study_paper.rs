@@ -7,6 +7,8 @@
 #[cfg(feature = "render")]
 mod common;
 
+use common::cli::read_csv;
+
 /// Whether Fig. 2 can be rendered: with the `render` feature, a GPU adapter or an explicit
 /// `COVEY_SKIP_GPU_TESTS=1` opt-out (no adapter and no opt-out fails, saying what to install).
 fn render_available() -> bool {
@@ -21,13 +23,6 @@ use covey::study::{self, ExecOptions, StudyConfig};
 use std::collections::BTreeMap;
 
 /// Reads a CSV strictly into its row struct: every column typed, every row complete.
-fn read_csv<R: serde::de::DeserializeOwned>(path: &std::path::Path) -> Vec<R> {
-    csv::Reader::from_path(path)
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-        .deserialize()
-        .collect::<Result<_, _>>()
-        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
 
 #[test]
 fn the_paper_study_points_the_paper_s_way() {
