@@ -424,7 +424,10 @@ impl Mission {
             self.start_task(t, detection);
         }
         if self.negotiation_due(t) {
-            if let Some(agreed) = self.negotiation(t, stop)? {
+            let tasks = self.take_negotiation();
+            if !tasks.is_empty() {
+                let attempt = self.begin_attempt();
+                let agreed = self.negotiation(t, &tasks, attempt, stop)?;
                 self.apply_negotiation(t, agreed);
             }
         }

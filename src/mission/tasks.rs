@@ -142,14 +142,9 @@ impl Mission {
         }
     }
 
-    /// Negotiates the tasks whose window closed, plus every waiting leader when UAVs freed up:
-    /// forms their coalitions with the mission's method and computes each formed coalition's
-    /// Table 1 and relay powers. `None` when no task was due.
-    pub(super) fn negotiation(
-        &mut self,
-        t: f64,
-        stop: Option<crate::game::StopCheck<'_>>,
-    ) -> Result<Option<Negotiated>, MissionError> {
+    /// Takes the tasks due for negotiation (the window closed), plus every waiting leader's when
+    /// UAVs freed up, and closes the window; empty when none is due.
+    pub(super) fn take_negotiation(&mut self) -> BTreeSet<TaskId> {
         self.negotiation_close_s = None;
         let retry = std::mem::take(&mut self.retry_due);
         let mut tasks: BTreeSet<TaskId> = std::mem::take(&mut self.to_negotiate);
@@ -159,11 +154,28 @@ impl Mission {
                 _ => None,
             }));
         }
-        if tasks.is_empty() {
-            return Ok(None);
-        }
+        tasks
+    }
+
+    /// Starts negotiation attempt `attempt + 1` (its channel draws) with every UAV where the
+    /// physics has it; returns the attempt's number.
+    pub(super) fn begin_attempt(&mut self) -> u32 {
         self.sync_positions();
-        let scenario = std::sync::Arc::clone(&self.scenario);
+        self.attempt += 1;
+        self.attempt
+    }
+
+    /// Negotiates `tasks` as attempt `attempt` ([`Mission::begin_attempt`]): forms their
+    /// coalitions with the mission's method and computes each formed coalition's Table 1 and
+    /// relay powers. Reads the mission; changes nothing.
+    pub(super) fn negotiation(
+        &self,
+        t: f64,
+        tasks: &BTreeSet<TaskId>,
+        attempt: u32,
+        stop: Option<crate::game::StopCheck<'_>>,
+    ) -> Result<Negotiated, MissionError> {
+        let scenario = &self.scenario;
         let game_tasks: Vec<Task> = tasks
             .iter()
             .filter_map(|k| self.active.get(k))
@@ -176,8 +188,7 @@ impl Mission {
             .map(|u| u.uav.clone())
             .collect();
         let busy = self.busy(&game_tasks);
-        self.attempt += 1;
-        let channels = Channels::drawn(scenario.seed(), self.attempt);
+        let channels = Channels::drawn(scenario.seed(), attempt);
         let problem = Problem {
             busy: &busy,
             stop,
@@ -238,10 +249,10 @@ impl Mission {
                 why,
             });
         }
-        Ok(Some(Negotiated {
+        Ok(Negotiated {
             events: formation.events,
             coalitions,
-        }))
+        })
     }
 
     /// The UAVs no leader of `tasks` may ask: every active UAV that is not searching, and, with
