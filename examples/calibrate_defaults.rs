@@ -1,4 +1,4 @@
-//! The measurement behind covey's calibrated defaults (MODEL.md §10, README "What the defaults
+//! The measurement behind covey's calibrated defaults (MODEL.md §10, docs/scenarios.md "What the defaults
 //! do"): flies the scenarios a first-time author writes from the README's example
 //! (`covey::study::authored`, no `[game]`, `[comms]`, `[mission]` or `[physics]` section) for
 //! 900 s under candidate settings and prints, per candidate, how many targets were completed

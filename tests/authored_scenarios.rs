@@ -4,7 +4,7 @@
 //! not completed says why. With the first sensor model's default (a 50 m sphere, which never
 //! sees the ground from the 50–150 m altitude band) nothing is detected, `scenario check` warns
 //! and each target's reason gives the closest approach. The full measurement over many seeds is
-//! `cargo run --release --example calibrate_defaults` (README, "What the defaults do").
+//! `cargo run --release --example calibrate_defaults` (docs/scenarios.md, "What the defaults do").
 
 use covey::mission::{EventLog, Mission, Outcome, RunOptions};
 use covey::scenario::{self, Scenario};

@@ -1,5 +1,5 @@
 //! Issue 28, case 7 (and 9's airframe table): absurd airframes and gains are errors at
-//! `scenario check`, within orders of magnitude of real airframes (README, "Limits and
+//! `scenario check`, within orders of magnitude of real airframes (docs/scenarios.md, "Limits and
 //! warnings"). An airframe with `inertia_kgm2 = [1e-30, …]` or `mass_kg = 1e-300` passed and
 //! every UAV hovered in place for the whole mission; `mass_kg = 1e300` and gains of 1e308 passed
 //! and every UAV was disabled at the first step. A table given as `physics.airframe` says where a

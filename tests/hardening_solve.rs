@@ -5,7 +5,7 @@
 //! from-scratch value of its members bit for bit, no single merge or drop would gain more than
 //! `ε_v` (the stopping rule), and `covey solve` gives the same coalition as the library (on 400
 //! bidders, to keep the debug binary quick).
-//! (Speed is the benchmark's business: `cargo bench --bench merge_split`, README "Performance".)
+//! (Speed is the benchmark's business: `cargo bench --bench merge_split`, docs/performance.md.)
 
 use covey::game::{
     bidders_for, crowd_instance, form_coalitions, merge_split, Accumulator, Instance, Method,

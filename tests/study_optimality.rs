@@ -106,7 +106,7 @@ fn merge_and_split_against_the_optimum() {
 
 /// The must-hold in small: on random instances (bidders 4, 8, 12; 60 each)
 /// merge-split-plus covers at least 99 % of what `exhaustive` covers, with median gap 0. The
-/// full-size figure (bidders 4–20, 200 each) is in the README, from a release run.
+/// full-size figure (bidders 4–20, 200 each) is in docs/studies.md, from a release run.
 #[test]
 fn merge_split_plus_covers_what_exhaustive_covers() {
     let dir = tempfile::tempdir().unwrap();

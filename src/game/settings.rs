@@ -112,7 +112,7 @@ impl Default for GameSettings {
             big_l: 1000.0,
             gamma_epsilon: 0.0,
             // Calibrated (MODEL.md §10): on scenarios written from the README's example alone
-            // (`cargo run --release --example calibrate_defaults`, README "What the defaults
+            // (`cargo run --release --example calibrate_defaults`, docs/scenarios.md "What the defaults
             // do"). κ = 3 lets a UAV of 2/3 the fleet's mean speed cross the field in time;
             // SNR_thr = 0.1 (−10 dB) is what coalitions of 1 W relays reach.
             kappa: 3.0,

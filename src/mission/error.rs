@@ -33,7 +33,7 @@ pub enum MissionError {
     /// with everything up to then, rather than fly on with a fleet that cannot move (issue 28).
     #[error(
         "at t = {t_s:.3} s, UAV {uav}'s body state went non-finite and Rapier quarantined it: \
-         a mass, inertia or gain far outside real airframes (the README's limits table) or a \
+         a mass, inertia or gain far outside real airframes (docs/scenarios.md, limits) or a \
          solver blow-up; the run stops here"
     )]
     NonFinite {

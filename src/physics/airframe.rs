@@ -165,7 +165,7 @@ impl Airframe {
         // Physical bounds (issue 28, case 7): within orders of magnitude of real airframes,
         // from a 1 g nano quadrotor to a 1 t heavy lifter, so that no constant passes the check
         // and then freezes or kills the fleet (an inertia of 1e-30 hovered in place, a mass of
-        // 1e300 was disabled by faults at the first step). The README's limits table states them.
+        // 1e300 was disabled by faults at the first step). docs/scenarios.md's limits table states them.
         let mut errs = Vec::new();
         let within = |x: f64, lo: f64, hi: f64| x.is_finite() && x >= lo && x <= hi;
         let above = |x: f64, hi: f64| x.is_finite() && x > 0.0 && x <= hi;

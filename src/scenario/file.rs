@@ -261,7 +261,7 @@ pub struct UavSpec {
 #[serde(
     untagged,
     expecting = "an airframe name (\"cf2x\" or \"f450\") or a table of every airframe constant \
-                 (mass_kg, inertia_kgm2, arm_m, …, gains: see the README's airframe table)"
+                 (mass_kg, inertia_kgm2, arm_m, …, gains: see docs/scenarios.md, \"Bodies\")"
 )]
 pub enum AirframeChoice {
     /// A shipped airframe.

@@ -535,7 +535,7 @@ pub struct SweepArgs {
     #[arg(long, default_value_t = 30)]
     pub rounds: u32,
     /// Metrics to write, e.g. tasks_completed,collisions (default: every one the mode
-    /// produces; see the README).
+    /// produces; see docs/studies.md).
     #[arg(long = "metric", value_delimiter = ',')]
     pub metric: Vec<String>,
 }
