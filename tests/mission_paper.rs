@@ -86,7 +86,11 @@ fn the_paper_mission_detects_prosecutes_and_credits_every_target() {
     // After the first update some UAV gained, so the normalisation puts the selfish at 0 and
     // some cooperative UAV at C.
     let summary = m.summary();
-    let credits: BTreeMap<UavId, f64> = summary.final_credits.iter().copied().collect();
+    let credits: BTreeMap<UavId, f64> = summary
+        .final_credits
+        .iter()
+        .map(|c| (c.uav, c.credit))
+        .collect();
     for u in &selfish {
         assert_eq!(credits[u], 0.0, "selfish U{u} ends at the bottom");
     }

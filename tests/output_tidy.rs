@@ -7,7 +7,7 @@
 mod common;
 
 use covey::mission::{TaskCsvRow, TaskMemberRow, TimeseriesRow, TrajectoryRow};
-use covey::model::UavId;
+use covey::model::{TaskId, UavId};
 use covey::rounds::{CreditCsvRow, RoundMemberRow, RoundsCsvRow};
 use serde::de::DeserializeOwned;
 use std::collections::BTreeSet;
@@ -106,7 +106,7 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
     let tasks: Vec<TaskCsvRow> = table(
         &dir,
         "tasks.csv",
-        "task,leader,members,size,detected_s,formed_s,executed_s,completed,efficiency_factor,\
+        "task,attempt,leader,members,size,detected_s,formed_s,executed_s,completed,efficiency_factor,\
          collisions,near_misses,mean_impact_speed_mps,target_outcome",
     );
     assert!(!tasks.is_empty(), "no task executed by t = 150 s");
@@ -136,15 +136,20 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
         let target = targets.iter().find(|t| t.id == row.task).unwrap();
         assert_eq!(row.target_outcome, target.outcome);
     }
-    let members: Vec<TaskMemberRow> = table(&dir, "members.csv", "task,executed_s,uav,role");
+    let members: Vec<TaskMemberRow> =
+        table(&dir, "members.csv", "task,attempt,executed_s,uav,role");
     // The long table is exactly the wide one's `members`, the leader marked.
     let wide: usize = tasks.iter().map(|t| t.members.0.len()).sum();
     assert_eq!(members.len(), wide);
+    // `(task, attempt)` names a task row: unique, and the members' integer join key.
+    let keys: BTreeSet<(TaskId, u32)> = tasks.iter().map(|t| (t.task, t.attempt)).collect();
+    assert_eq!(keys.len(), tasks.len(), "(task, attempt) repeats");
+    assert!(tasks.iter().all(|t| t.attempt >= 1));
     for t in &tasks {
         assert!(t.members.0.contains(&t.leader));
         let leaders: Vec<UavId> = members
             .iter()
-            .filter(|m| m.task == t.task && m.executed_s == t.executed_s)
+            .filter(|m| (m.task, m.attempt) == (t.task, t.attempt))
             .filter(|m| m.role == covey::model::Role::Leader)
             .map(|m| m.uav)
             .collect();

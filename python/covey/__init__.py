@@ -186,7 +186,8 @@ class MissionResult:
         trust = {t["uav"]: t for t in s["final_trust"]}
         selfish = set(s["selfish"])
         cols: _frames.Columns = {"uav": [], "credit": [], "trust": [], "s": [], "f": [], "selfish": []}
-        for uav, credit in s["final_credits"]:
+        for c in s["final_credits"]:
+            uav, credit = c["uav"], c["credit"]
             t = trust.get(uav, {"trust": 0.5, "s": 0.0, "f": 0.0})
             cols["uav"].append(uav)
             cols["credit"].append(float(credit))

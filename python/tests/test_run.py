@@ -37,7 +37,7 @@ def test_tables_have_one_dtype_per_column():
     cr = r.credits
     assert list(cr["uav"]) == list(range(1, 9))
     assert cr["selfish"].dtype == "bool" and cr["selfish"].sum() == len(r.summary["selfish"])
-    assert dict(zip(cr["uav"], cr["credit"])) == {u: c for u, c in r.summary["final_credits"]}
+    assert dict(zip(cr["uav"], cr["credit"])) == {c["uav"]: c["credit"] for c in r.summary["final_credits"]}
 
 
 def test_dict_frames_need_no_dataframe_library():

@@ -14,6 +14,8 @@ use std::fmt::Write as _;
 pub struct TaskRecord {
     /// The task.
     pub task: TaskId,
+    /// Which attempt at its target this was, from 1 (a target that fell short is tried again).
+    pub attempt: u32,
     /// Its leader at execution.
     pub leader: UavId,
     /// Members at execution, ascending.
@@ -91,6 +93,15 @@ pub struct CoalitionSizeRow {
     pub mean_impact_speed_mps: Option<f64>,
 }
 
+/// One UAV's credit at the end of a mission.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct UavCredit {
+    /// The UAV.
+    pub uav: UavId,
+    /// Its cooperation credit (MODEL.md §7a).
+    pub credit: f64,
+}
+
 /// One UAV's trust at the end of a mission.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
 pub struct UavTrust {
@@ -149,8 +160,8 @@ pub struct Summary {
     pub disabled: usize,
     /// Collisions per task by coalition size.
     pub by_coalition_size: Vec<CoalitionSizeRow>,
-    /// Final credits, by UAV.
-    pub final_credits: Vec<(UavId, f64)>,
+    /// Final credits, by UAV (`{uav, credit}`, the shape of `final_trust`).
+    pub final_credits: Vec<UavCredit>,
     /// `game.trust`: `"off"` or `"filter"`.
     pub trust_mode: String,
     /// Final trust (MODEL.md §7b), by UAV.
@@ -211,7 +222,11 @@ impl Summary {
                     mean_impact_speed_mps: imp.mean(),
                 })
                 .collect(),
-            final_credits: m.credits().into_iter().collect(),
+            final_credits: m
+                .credits()
+                .into_iter()
+                .map(|(uav, credit)| UavCredit { uav, credit })
+                .collect(),
             trust_mode: m.scenario().game().trust.name().to_string(),
             final_trust: m
                 .trust()
@@ -327,7 +342,7 @@ impl Summary {
             .final_credits
             .iter()
             .take(24)
-            .map(|(u, c)| format!("U{u}{} {c:.2}", tag(u)))
+            .map(|c| format!("U{}{} {:.2}", c.uav, tag(&c.uav), c.credit))
             .collect();
         let _ = write!(s, "final credits: {}{more}", shown.join(", "));
         if !self.selfish.is_empty() {
@@ -370,6 +385,8 @@ pub fn timeseries_csv(rows: &[TimeseriesRow]) -> String {
 pub struct TaskCsvRow {
     /// The task.
     pub task: TaskId,
+    /// Which attempt at its target this was, from 1: `(task, attempt)` names a row.
+    pub attempt: u32,
     /// Its leader at execution.
     pub leader: UavId,
     /// Members at execution, ascending, as a JSON array (`"[1,4,5]"`).
@@ -403,6 +420,8 @@ pub struct TaskCsvRow {
 pub struct TaskMemberRow {
     /// The task.
     pub task: TaskId,
+    /// The attempt (`tasks.csv`'s `attempt`): `(task, attempt)` joins the two tables.
+    pub attempt: u32,
     /// When it was executed, s (a target that fell short can be executed again).
     pub executed_s: f64,
     /// The member.
@@ -423,6 +442,7 @@ pub fn tasks_csv(records: &[TaskRecord], outcomes: &[TargetOutcome]) -> String {
         .map(|r| TaskCsvRow {
             target_outcome: outcome(r.task),
             task: r.task,
+            attempt: r.attempt,
             leader: r.leader,
             members: IdList(r.members.clone()),
             size: r.size,
@@ -446,6 +466,7 @@ pub fn members_csv(records: &[TaskRecord]) -> String {
         .flat_map(|r| {
             r.members.iter().map(move |&uav| TaskMemberRow {
                 task: r.task,
+                attempt: r.attempt,
                 executed_s: r.executed_s,
                 uav,
                 role: Role::of(uav, r.leader),

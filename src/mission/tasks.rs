@@ -500,9 +500,11 @@ impl Mission {
                 },
             );
         }
+        let attempt = self.targets[a.target].attempts() + 1;
         self.settle_target(a.target, completed, t);
         self.records.push(TaskRecord {
             task,
+            attempt,
             leader: a.leader,
             members: a.members.clone(),
             size: a.size.max(a.members.len()),
