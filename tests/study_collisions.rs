@@ -67,6 +67,22 @@ fn collisions_per_task_grow_with_coalition_size_under_direct() {
         per_task[1].1 > 0.0,
         "eight members on one point collide: {per_task:?}"
     );
+    // The growth law: one exponent per setting, on each of its rows; two sizes give no interval.
+    assert_eq!(summary[0].exponent, summary[1].exponent);
+    assert!(summary.iter().all(|s| s.exponent_ci95_low.is_none()));
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    let answer = report.lines().nth(2).expect("the report's first answer");
+    assert!(
+        answer.starts_with("- direct approach, point r 0.5 m, avoidance none, 10 m/s: "),
+        "{answer}"
+    );
+    match summary[0].exponent {
+        Some(b) => {
+            assert!(b > 0.0, "collisions grow with size: b = {b}");
+            assert!(answer.contains(&format!("n^{b:.2}")), "{answer}");
+        }
+        None => assert!(answer.contains("growth law"), "{answer}"),
+    }
 
     let fitted: toml::Table =
         toml::from_str(&std::fs::read_to_string(dir.path().join("collision_cost.toml")).unwrap())

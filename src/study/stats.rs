@@ -177,6 +177,71 @@ pub fn fit_line(points: &[(f64, f64)]) -> Option<LineFit> {
     })
 }
 
+/// A fitted growth law `E[events per unit] = c · n^b`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PowerLaw {
+    /// `c`, events per unit at `n = 1`.
+    pub c: f64,
+    /// `b`, the exponent.
+    pub b: f64,
+    /// `b`'s Wald 95 % interval, where there are at least three sizes.
+    pub b_ci95: Option<(f64, f64)>,
+}
+
+/// The Poisson regression with a log link of counts on `ln n`: `points` are `(n, units,
+/// events)`, the events of `units` independent units at size `n` (each unit's count Poisson with
+/// mean `c · n^b`), pooled per size, which is sufficient. Maximum likelihood by Newton's method
+/// on `(ln c, b)`, so sizes with no event are fine. `None` with fewer than two sizes, no event
+/// at all, or no finite maximum (every event at one extreme size); `b`'s interval needs three
+/// sizes. Written here because no maintained crate of this stack fits a GLM with two parameters.
+pub fn poisson_power_law(points: &[(f64, usize, u64)]) -> Option<PowerLaw> {
+    let pts: Vec<(f64, f64, f64)> = points
+        .iter()
+        .filter(|p| p.1 > 0 && p.0 > 0.0)
+        .map(|&(n, units, events)| (n.ln(), units as f64, events as f64))
+        .collect();
+    let mut sizes: Vec<f64> = pts.iter().map(|p| p.0).collect();
+    sizes.sort_by(f64::total_cmp);
+    sizes.dedup();
+    let (units, events): (f64, f64) = pts.iter().fold((0.0, 0.0), |a, p| (a.0 + p.1, a.1 + p.2));
+    if sizes.len() < 2 || events == 0.0 {
+        return None;
+    }
+    let (mut a, mut b) = ((events / units).ln(), 0.0);
+    for _ in 0..200 {
+        let (mut ua, mut ub, mut iaa, mut iab, mut ibb) = (0.0, 0.0, 0.0, 0.0, 0.0);
+        for &(x, t, y) in &pts {
+            let mu = t * (a + b * x).exp();
+            ua += y - mu;
+            ub += x * (y - mu);
+            iaa += mu;
+            iab += mu * x;
+            ibb += mu * x * x;
+        }
+        let det = iaa * ibb - iab * iab;
+        if !(det.is_finite() && det > 0.0) {
+            return None;
+        }
+        let (da, db) = ((ibb * ua - iab * ub) / det, (iaa * ub - iab * ua) / det);
+        // A step that would leave the range any real count supports: no finite maximum.
+        if !(da.is_finite() && db.is_finite()) || b.abs() > 50.0 {
+            return None;
+        }
+        a += da;
+        b += db;
+        if da.abs().max(db.abs()) < 1e-12 {
+            let se_b = (iaa / det).sqrt();
+            let b_ci95 = (sizes.len() >= 3).then(|| (b - 1.959964 * se_b, b + 1.959964 * se_b));
+            return Some(PowerLaw {
+                c: a.exp(),
+                b,
+                b_ci95,
+            });
+        }
+    }
+    None
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -255,5 +320,35 @@ mod tests {
         assert!((f.slope - 0.8).abs() < 1e-12 && (f.intercept - 0.3).abs() < 1e-12);
         assert!((f.r2 - 0.64).abs() < 1e-12);
         assert!((f.slope_se.unwrap() - 0.42426).abs() < 1e-4);
+    }
+
+    #[test]
+    fn a_power_law_is_recovered_from_exact_means_and_fails_without_events() {
+        // Means exactly 0.1 · n², 100 units per size: the maximum is the truth.
+        let pts: Vec<(f64, usize, u64)> = [2.0f64, 4.0, 8.0]
+            .iter()
+            .map(|&n| (n, 100, (10.0 * n * n).round() as u64))
+            .collect();
+        let f = poisson_power_law(&pts).unwrap();
+        assert!(
+            (f.b - 2.0).abs() < 1e-9 && (f.c - 0.1).abs() < 1e-9,
+            "{f:?}"
+        );
+        let (lo, hi) = f.b_ci95.unwrap();
+        assert!(lo < 2.0 && 2.0 < hi && hi - lo < 0.5, "{lo} {hi}");
+        // Zero counts at a size are fine; two sizes give b without an interval.
+        let f = poisson_power_law(&[(2.0, 10, 0), (4.0, 10, 3), (6.0, 10, 9)]).unwrap();
+        assert!(f.b > 0.0 && f.b_ci95.is_some());
+        assert!(poisson_power_law(&[(2.0, 10, 1), (4.0, 10, 4)])
+            .unwrap()
+            .b_ci95
+            .is_none());
+        assert_eq!(poisson_power_law(&[(2.0, 10, 0), (4.0, 10, 0)]), None);
+        assert_eq!(poisson_power_law(&[(2.0, 10, 3)]), None);
+        // Every event at the largest size: b runs off to infinity, no fit.
+        assert_eq!(
+            poisson_power_law(&[(2.0, 10, 0), (4.0, 10, 0), (8.0, 10, 5)]),
+            None
+        );
     }
 }

@@ -503,7 +503,7 @@ pub struct CollisionsArgs {
     /// Local avoidance: none,orca.
     #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
     pub avoidance: Option<Vec<covey::scenario::Avoidance>>,
-    /// A member struck faster than this (normal speed, m/s) counts as lost.
+    /// A member struck faster than this (relative speed at the contact point, m/s) counts as lost.
     #[arg(long)]
     pub loss_above: Option<f64>,
 }

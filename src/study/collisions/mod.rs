@@ -15,6 +15,7 @@ mod tally;
 
 pub use output::{fit_curve, CostRow, RawRow, SummaryRow};
 
+use super::stats::PowerLaw;
 use super::sweep::grid;
 use super::{write_csv, write_output, Study, StudyError};
 use crate::mission::{EventLog, Mission, RunOptions};
@@ -406,10 +407,16 @@ impl Study for CollisionsStudy {
             .iter()
             .flat_map(|&b| self.config.approaches.iter().map(move |&a| (b, a)))
             .collect();
-        let tally::Tally { sum, panels, fits } = tally::tally(&groups, &combos);
+        let tally::Tally {
+            sum,
+            panels,
+            fits,
+            laws,
+        } = tally::tally(&groups, &combos);
         out.push(write_csv(dir, "summary.csv", &sum)?);
         plot_per_task(panels, dir, &mut out)?;
-        let mut report = self.report_head();
+        let mut report = answers(&fits, &laws);
+        report += &self.report_head();
         report += &avoidance_table(&sum);
         if self.config.fit && !fits.is_empty() {
             report += &self.write_fits(&fits, dir, &mut out)?;
@@ -419,10 +426,58 @@ impl Study for CollisionsStudy {
     }
 }
 
+/// The report's first lines: per setting, how collisions per task grow with coalition size.
+fn answers(
+    fits: &BTreeMap<Setting, Vec<(usize, f64)>>,
+    laws: &BTreeMap<Setting, PowerLaw>,
+) -> String {
+    let mut r = String::from("# Collisions against coalition size\n\n");
+    for (setting @ (body, approach, avoidance, speed), points) in fits {
+        let name = format!(
+            "{} approach, {}, avoidance {}, {} m/s",
+            approach.name(),
+            body.label(),
+            avoidance.name(),
+            f64::from_bits(*speed)
+        );
+        let sizes = points.len();
+        let _ = match laws.get(setting) {
+            Some(l) => match l.b_ci95 {
+                Some((lo, hi)) => writeln!(
+                    r,
+                    "- {name}: collisions per task grow as n^{:.2} [{lo:.2}, {hi:.2}] ({:.3} · n^b \
+                     over {sizes} sizes)",
+                    l.b, l.c
+                ),
+                None => writeln!(
+                    r,
+                    "- {name}: collisions per task grow as n^{:.2} ({sizes} sizes: too few for an \
+                     interval)",
+                    l.b
+                ),
+            },
+            None if points.iter().all(|p| p.1 == 0.0) => writeln!(
+                r,
+                "- {name}: no collision at any of its {sizes} sizes (no growth law to fit)"
+            ),
+            None if sizes < 2 => writeln!(r, "- {name}: one size only (no growth law to fit)"),
+            None => writeln!(
+                r,
+                "- {name}: no finite growth law (every collision at one extreme size)"
+            ),
+        };
+    }
+    r += "\nThe exponent `b` of `E[collisions per task] = c · n^b` is a Poisson regression with a \
+          log link of the tasks' collision counts on `ln n` (maximum likelihood, so sizes without \
+          a collision count), its interval the Wald 95 % interval; `summary.csv` has it per \
+          setting (`exponent`, `exponent_ci95_low`, `exponent_ci95_high`).\n\n";
+    r
+}
+
 impl CollisionsStudy {
-    /// The report's heading and what every figure shows.
+    /// What every figure shows and how the counts are made.
     fn report_head(&self) -> String {
-        let mut report = String::from("# Collisions against coalition size\n\n");
+        let mut report = String::new();
         let _ = writeln!(
             report,
             "Each run: `n` UAVs on a ring of 50–70 m around one target that needs all of them; \
@@ -434,7 +489,9 @@ impl CollisionsStudy {
              executed tasks, so a setting with no collision still has an upper bound; the mean \
              impact speed's is a t interval over the runs' own means. A member is lost when it \
              struck something faster than {} m/s (the missions fly on: `mission.collisions = \
-             \"count\"`). See `summary.csv`.\n\n\
+             \"count\"`). A near miss is two members' hulls coming closer than \
+             `mission.safety_distance_m` ({} m here) without touching, counted once per approach \
+             of the pair; a pair that touches is a collision instead. See `summary.csv`.\n\n\
              - **`collisions`**: collisions per executed task against coalition size, one line \
              per setting; the band is the 95 % interval.\n\
              - **`near_misses`**: the same for near misses.\n\
@@ -442,7 +499,9 @@ impl CollisionsStudy {
              - **`uavs_lost`**: members lost per task.\n\n\
              Each figure is `NAME.{{svg,png}}` (3.5 in) and `NAME_wide.{{svg,png}}` (7.16 in), \
              PNG at 300 dpi.\n",
-            self.config.replicates, self.config.loss_above_mps
+            self.config.replicates,
+            self.config.loss_above_mps,
+            crate::scenario::MissionSettings::default().safety_distance_m
         );
         report
     }

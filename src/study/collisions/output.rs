@@ -77,6 +77,14 @@ pub struct SummaryRow {
     pub collisions_ci95_low: f64,
     /// Upper end.
     pub collisions_ci95_high: f64,
+    /// `b` of the setting's growth law `E[collisions per task] = c · n^b` over its sizes, a
+    /// Poisson regression with a log link on the per-task counts (empty: fewer than two sizes,
+    /// no collision, or no finite fit); the same on every size's row of the setting.
+    pub exponent: Option<f64>,
+    /// Lower end of `b`'s 95 % interval (empty with fewer than three sizes).
+    pub exponent_ci95_low: Option<f64>,
+    /// Upper end.
+    pub exponent_ci95_high: Option<f64>,
     /// Near misses over those tasks.
     pub near_misses: u64,
     /// Near misses per task.

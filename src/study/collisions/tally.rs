@@ -5,7 +5,7 @@ use super::{Body, CollisionRecord, Group, Key, RawRow, Setting, SummaryRow};
 use crate::physics::AirframeName;
 use crate::scenario::{Approach, Avoidance};
 use crate::study::plot::{Line, Series};
-use crate::study::stats::{poisson_rate_ci95, summary};
+use crate::study::stats::{poisson_power_law, poisson_rate_ci95, summary, PowerLaw};
 use std::collections::BTreeMap;
 
 /// The raw table, one row per run, and the executed tasks grouped by setting.
@@ -69,6 +69,23 @@ pub(super) struct Tally {
     pub panels: [BTreeMap<String, Series>; 4],
     /// Per setting, (size, collisions per task): the points the cost curve is fitted to.
     pub fits: BTreeMap<Setting, Vec<(usize, f64)>>,
+    /// Per setting, the growth law of collisions per task with coalition size.
+    pub laws: BTreeMap<Setting, PowerLaw>,
+}
+
+/// Per setting, the Poisson regression of its tasks' collision counts on coalition size.
+pub(super) fn laws(groups: &BTreeMap<Key, Group>) -> BTreeMap<Setting, PowerLaw> {
+    let mut points: BTreeMap<Setting, Vec<(f64, usize, u64)>> = BTreeMap::new();
+    for (k, g) in groups {
+        points
+            .entry((k.body, k.approach, k.avoidance, k.speed))
+            .or_default()
+            .push((k.size as f64, g.tasks, g.collisions));
+    }
+    points
+        .into_iter()
+        .filter_map(|(s, p)| poisson_power_law(&p).map(|l| (s, l)))
+        .collect()
 }
 
 /// Sums up `groups`; `combos` (body, approach) in the study's order gives each its colour.
@@ -76,7 +93,11 @@ pub(super) fn tally(groups: &BTreeMap<Key, Group>, combos: &[(Body, Approach)]) 
     let mut sum = Vec::new();
     let mut panels: [BTreeMap<String, Series>; 4] = Default::default();
     let mut fits: BTreeMap<Setting, Vec<(usize, f64)>> = BTreeMap::new();
+    let laws = laws(groups);
     for (k, g) in groups {
+        let law = laws
+            .get(&(k.body, k.approach, k.avoidance, k.speed))
+            .copied();
         let sp = f64::from_bits(k.speed);
         // `tasks ≥ 1`: a group exists only once a task was executed.
         let (Some(ci), Some(ni), Some(li)) = (
@@ -102,6 +123,9 @@ pub(super) fn tally(groups: &BTreeMap<Key, Group>, combos: &[(Body, Approach)]) 
             collisions_per_task: ci.estimate,
             collisions_ci95_low: ci.low,
             collisions_ci95_high: ci.high,
+            exponent: law.map(|l| l.b),
+            exponent_ci95_low: law.and_then(|l| l.b_ci95).map(|i| i.0),
+            exponent_ci95_high: law.and_then(|l| l.b_ci95).map(|i| i.1),
             near_misses: g.near_misses,
             near_misses_per_task: ni.estimate,
             near_misses_ci95_low: ni.low,
@@ -160,5 +184,10 @@ pub(super) fn tally(groups: &BTreeMap<Key, Group>, combos: &[(Body, Approach)]) 
             .or_default()
             .push((k.size, ci.estimate));
     }
-    Tally { sum, panels, fits }
+    Tally {
+        sum,
+        panels,
+        fits,
+        laws,
+    }
 }
