@@ -91,8 +91,15 @@ def jsonl_columns(data: bytes, kind: Optional[str] = None) -> Columns:
     return {k: _unify([r.get(k) for r in records]) for k in keys}
 
 
-def _kind(values: List[Any]) -> str:
+# Columns that hold ids: integers (nullable) even when every value is missing.
+ID_COLUMNS = {"uav", "task", "leader", "other", "from", "to", "detector", "without", "attempt",
+              "handed_over_from", "id", "round", "run", "point", "replicate"}
+
+
+def _kind(values: List[Any], name: str = "") -> str:
     kinds = {type(v) for v in values if v is not None}
+    if not kinds and name in ID_COLUMNS:
+        return "int"
     if kinds == {bool}:
         return "bool"
     if kinds == {int}:
@@ -121,7 +128,7 @@ def frame(cols: Columns, name: Optional[str]) -> Any:
 
         data = {}
         for k, v in cols.items():
-            kind = _kind(v)
+            kind = _kind(v, k)
             missing = any(x is None for x in v)
             if kind == "int":
                 data[k] = pd.array(v, dtype="Int64") if missing else pd.array(v, dtype="int64")
@@ -139,7 +146,7 @@ def frame(cols: Columns, name: Optional[str]) -> Any:
     dtypes = {"int": pl.Int64, "float": pl.Float64, "empty": pl.Float64, "bool": pl.Boolean, "str": pl.Utf8}
     series = []
     for k, v in cols.items():
-        kind = _kind(v)
+        kind = _kind(v, k)
         if kind in dtypes:
             series.append(pl.Series(k, v, dtype=dtypes[kind]))
         elif kind == "list":

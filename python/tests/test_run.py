@@ -34,6 +34,8 @@ def test_tables_have_one_dtype_per_column():
     assert len(ev) == len(r.events_jsonl().splitlines())
     tr = r.trajectories
     assert set(tr["uav"]) == set(range(1, 9))
+    assert str(tr["task"].dtype) == "Int64"  # ids load as integers, missing where none
+    assert tasks["attempt"].dtype == "int64" and (tasks["attempt"] >= 1).all()
     cr = r.credits
     assert list(cr["uav"]) == list(range(1, 9))
     assert cr["selfish"].dtype == "bool" and cr["selfish"].sum() == len(r.summary["selfish"])

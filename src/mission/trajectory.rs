@@ -56,25 +56,25 @@ pub struct TrajectoryRow {
     pub t_s: f64,
     /// The UAV.
     pub uav: UavId,
+    /// Position, m (f32: the physics' precision, written in its shortest form).
+    pub x_m: f32,
     /// Position, m.
-    pub x_m: f64,
-    /// Position, m.
-    pub y_m: f64,
+    pub y_m: f32,
     /// Altitude, m.
-    pub z_m: f64,
+    pub z_m: f32,
     /// Velocity, m/s.
-    pub vx_mps: f64,
+    pub vx_mps: f32,
     /// Velocity, m/s.
-    pub vy_mps: f64,
+    pub vy_mps: f32,
     /// Velocity, m/s.
-    pub vz_mps: f64,
+    pub vz_mps: f32,
     /// Roll (about body x, after yaw and pitch; Z-Y-X Euler angles), degrees (0 for the point
     /// model, whose attitude is not simulated).
-    pub roll_deg: f64,
+    pub roll_deg: f32,
     /// Pitch (about body y), degrees.
-    pub pitch_deg: f64,
+    pub pitch_deg: f32,
     /// Yaw (about world z, from +x towards +y), degrees.
-    pub yaw_deg: f64,
+    pub yaw_deg: f32,
     /// What it is doing.
     pub state: UavState,
     /// The task it leads, flies for or serves (empty when none).
