@@ -209,6 +209,7 @@ pub(super) fn plot_per_task(
             y_label: y.into(),
             series: series.into_values().collect(),
             x_integer: true,
+            y_floor: Some(0.0),
             ..Default::default()
         };
         out.extend(p.write(dir, stem)?);

@@ -163,12 +163,15 @@ pub fn fig3_figure(records: &[PaperRecord], rounds: u32) -> (Figure, Vec<PairedR
         }
     }
     let free = (f64::NEG_INFINITY, f64::INFINITY);
+    // An E.F. is a ratio of amounts: its band stops at 0, where small samples would pass it.
+    let ratio = (0.0, f64::INFINITY);
     let mut level = LinePlot {
         tag: "(a)".into(),
         x_label: "operation round".into(),
         y_label: "efficiency factor".into(),
         reference_y: Some(1.0),
         x_integer: true,
+        y_floor: Some(0.0),
         ..Default::default()
     };
     for (i, m) in METHODS.iter().enumerate() {
@@ -180,7 +183,7 @@ pub fn fig3_figure(records: &[PaperRecord], rounds: u32) -> (Figure, Vec<PairedR
         };
         for round in 1..=rounds {
             if let Some(v) = by.get(&(m.name().to_string(), round)) {
-                let (p, b) = mean_band(round as f64, &summary(v), free);
+                let (p, b) = mean_band(round as f64, &summary(v), ratio);
                 s.points.push(p);
                 s.band.push(b);
             }

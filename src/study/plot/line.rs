@@ -63,6 +63,8 @@ pub struct LinePlot {
     pub y_integer: bool,
     /// Fixed y range (e.g. a share in `[0, 1]`); `None`: the data's, padded.
     pub y_range: Option<(f64, f64)>,
+    /// The y axis of a magnitude starts here (0: counts, rates, speeds), whatever the data.
+    pub y_floor: Option<f64>,
 }
 
 /// The height of one panel, inches, at each width.
@@ -103,7 +105,14 @@ impl LinePlot {
             };
             (lo - pad, hi + pad)
         };
-        (span(&xs), self.y_range.unwrap_or_else(|| span(&ys)))
+        let y = self.y_range.unwrap_or_else(|| {
+            let (lo, hi) = span(&ys);
+            match self.y_floor {
+                Some(f) => (f, hi.max(f + 1e-9)),
+                None => (lo, hi),
+            }
+        });
+        (span(&xs), y)
     }
 
     fn color_of(&self, i: usize) -> RGBColor {
@@ -174,7 +183,9 @@ impl LinePlot {
                 continue;
             }
             let mut poly: Vec<(f64, f64)> = s.band.iter().map(|b| (b.0, b.2)).collect();
-            poly.extend(s.band.iter().rev().map(|b| (b.0, b.1)));
+            // A magnitude's band stops at its floor (a small sample's interval may pass it).
+            let floor = self.y_floor.unwrap_or(f64::NEG_INFINITY);
+            poly.extend(s.band.iter().rev().map(|b| (b.0, b.1.max(floor))));
             chart
                 .draw_series(std::iter::once(Polygon::new(
                     poly,
@@ -234,6 +245,7 @@ impl LinePlot {
             .map_err(e)?;
             let bar = c.stroke_width(pt(0.7) as u32);
             for &(x, lo, hi) in &s.errors {
+                let lo = lo.max(self.y_floor.unwrap_or(f64::NEG_INFINITY));
                 chart
                     .draw_series([
                         PathElement::new(vec![(x, lo), (x, hi)], bar),

@@ -202,6 +202,8 @@ fn plot_metrics(
                 y_label: m.to_string(),
                 series,
                 x_integer: xs.iter().all(|x| x.fract() == 0.0),
+                // Every metric a sweep writes is a count, a time, a rate or a ratio.
+                y_floor: Some(0.0),
                 ..Default::default()
             };
             out.extend(plot.write(dir, m)?);
