@@ -441,6 +441,41 @@ impl Mission {
                     .collect(),
             },
         );
+        self.settle_execution(task, t, &outcome, &game_task, &a.members);
+        let attempt = self.targets[a.target].attempts() + 1;
+        self.settle_target(a.target, completed, t);
+        self.records.push(TaskRecord {
+            task,
+            attempt,
+            leader: a.leader,
+            members: a.members.clone(),
+            size: a.size.max(a.members.len()),
+            detected_s: a.detected_s,
+            formed_s: a.formed_s,
+            executed_s: t,
+            completed,
+            efficiency_factor: a.coalition.as_ref().map_or(0.0, |c| c.efficiency_factor),
+            collisions: a.collisions,
+            near_misses: a.near_misses,
+            impacts: a.impacts,
+        });
+        for &i in &member_index {
+            self.release(i, t);
+        }
+        self.retry_due = true;
+    }
+
+    /// Credits and trust after `task`'s execution (`outcome`, by `members`), written back to the
+    /// fleet and logged.
+    fn settle_execution(
+        &mut self,
+        task: TaskId,
+        t: f64,
+        outcome: &crate::game::Outcome,
+        game_task: &Task,
+        members: &[UavId],
+    ) {
+        let scenario = std::sync::Arc::clone(&self.scenario);
         let mut standings: BTreeMap<UavId, Standing> = self
             .uavs
             .iter()
@@ -457,8 +492,8 @@ impl Mission {
             trust: changes,
         } = settle(
             &mut standings,
-            std::slice::from_ref(&outcome),
-            &[&game_task],
+            std::slice::from_ref(outcome),
+            &[game_task],
             scenario.resources(),
             scenario.game(),
         );
@@ -473,7 +508,7 @@ impl Mission {
                     task,
                     members: updates
                         .iter()
-                        .filter(|u| a.members.contains(&u.uav))
+                        .filter(|u| members.contains(&u.uav))
                         .map(Into::into)
                         .collect(),
                 },
@@ -500,27 +535,6 @@ impl Mission {
                 },
             );
         }
-        let attempt = self.targets[a.target].attempts() + 1;
-        self.settle_target(a.target, completed, t);
-        self.records.push(TaskRecord {
-            task,
-            attempt,
-            leader: a.leader,
-            members: a.members.clone(),
-            size: a.size.max(a.members.len()),
-            detected_s: a.detected_s,
-            formed_s: a.formed_s,
-            executed_s: t,
-            completed,
-            efficiency_factor: a.coalition.as_ref().map_or(0.0, |c| c.efficiency_factor),
-            collisions: a.collisions,
-            near_misses: a.near_misses,
-            impacts: a.impacts,
-        });
-        for &i in &member_index {
-            self.release(i, t);
-        }
-        self.retry_due = true;
     }
 
     /// A target after its execution: done and out of the world, or a failed attempt
