@@ -173,7 +173,7 @@ fn covey_run_writes_its_files_and_benchmarks() {
     assert_eq!(summary["scenario"], "paper");
     assert!((summary["sim_time_s"].as_f64().unwrap() - 60.0).abs() < 1e-6);
     let ts = std::fs::read_to_string(out.join("timeseries.csv")).unwrap();
-    assert!(ts.starts_with("t_s,searching,negotiating,flying"));
+    assert!(ts.starts_with("t_s,searching,leading,waiting,flying"));
     assert_eq!(
         ts.lines().count(),
         1 + 61 + 1,

@@ -99,7 +99,7 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
     let ts: Vec<TimeseriesRow> = table(
         &dir,
         "timeseries.csv",
-        "t_s,searching,negotiating,flying,serving,returning,disabled,open_tasks,detected,\
+        "t_s,searching,leading,waiting,flying,serving,returning,disabled,open_tasks,detected,\
          completed,failed,collisions,near_misses",
     );
     assert!(ts.len() >= 150, "{} timeseries rows", ts.len());

@@ -546,7 +546,8 @@ impl Mission {
         for u in &self.uavs {
             match u.activity {
                 UavActivity::Searching => r.searching += 1,
-                UavActivity::Leading(_) | UavActivity::Waiting(_) => r.negotiating += 1,
+                UavActivity::Leading(_) => r.leading += 1,
+                UavActivity::Waiting(_) => r.waiting += 1,
                 UavActivity::Flying(_) => r.flying += 1,
                 UavActivity::Serving(_) => r.serving += 1,
                 UavActivity::Returning => r.returning += 1,

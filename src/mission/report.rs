@@ -50,8 +50,10 @@ pub struct TimeseriesRow {
     pub t_s: f64,
     /// UAVs searching.
     pub searching: u32,
-    /// UAVs leading a task that is negotiating or waiting.
-    pub negotiating: u32,
+    /// UAVs leading a task that is negotiating (`trajectories.csv`'s state `leading`).
+    pub leading: u32,
+    /// UAVs leading a task whose best coalition was infeasible (state `waiting`).
+    pub waiting: u32,
     /// UAVs flying to a task.
     pub flying: u32,
     /// UAVs at their service point.
