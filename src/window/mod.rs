@@ -36,6 +36,8 @@ use winit::window::{Window, WindowId};
 pub struct ViewConfig {
     /// The window's title (the scenario's name and what it shows).
     pub title: String,
+    /// What the scenario shows, in the panel (a screenshot has no title bar).
+    pub about: String,
     /// Where the frames come from.
     pub source: Box<dyn SceneSource>,
     /// Initial inner size, pixels.
@@ -46,9 +48,14 @@ pub struct ViewConfig {
     pub options: DrawOptions,
     /// Start at this time instead of the first frame (paused).
     pub start_time_s: Option<f64>,
-    /// Capture to this PNG after this many frames, then exit (starts paused, for scripted checks).
+    /// Capture to this PNG after this many frames, then exit. It plays (from `start_time_s`,
+    /// else the start) on a fixed clock, [`SCREENSHOT_FRAME_S`] × the speed per frame, so the
+    /// same arguments give the same picture.
     pub screenshot: Option<(PathBuf, u32)>,
 }
+
+/// The playback clock's step per frame when taking a screenshot, wall seconds: a 60 Hz display.
+pub const SCREENSHOT_FRAME_S: f64 = 1.0 / 60.0;
 
 /// Why the window failed.
 #[derive(Debug, thiserror::Error)]
@@ -224,8 +231,10 @@ impl State {
         );
         let screenshot = cfg.screenshot;
         let mut player = Player::new(cfg.source, cfg.options, cfg.camera);
-        player.playing = screenshot.is_none() && cfg.start_time_s.is_none();
+        // A screenshot plays (on the fixed clock); a window opened at --at starts paused there.
+        player.playing = screenshot.is_some() || cfg.start_time_s.is_none();
         player.screenshot = screenshot;
+        player.about = cfg.about;
         let start = cfg.start_time_s.unwrap_or(f64::NEG_INFINITY);
         player.produce_until(start, usize::MAX)?;
         player.time_s = match player.timeline.index_at(start) {
@@ -272,7 +281,10 @@ impl State {
     /// Draws one frame; `Ok(true)` when the screenshot was taken and the window should close.
     fn redraw(&mut self) -> Result<bool, WindowError> {
         let now = std::time::Instant::now();
-        let dt = now.duration_since(self.last).as_secs_f64().min(0.25);
+        let dt = match self.player.screenshot {
+            Some(_) => SCREENSHOT_FRAME_S,
+            None => now.duration_since(self.last).as_secs_f64().min(0.25),
+        };
         self.last = now;
         self.player.advance(dt)?;
         let size = [self.config.width, self.config.height];

@@ -25,6 +25,9 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
         .show_collapsible(ui, &mut open, |ui| {
             egui::ScrollArea::vertical().show(ui, |ui| {
                 ui.heading("covey");
+                if !p.about.is_empty() {
+                    ui.label(egui::RichText::new(&p.about).small());
+                }
                 ui.horizontal(|ui| {
                     if ui
                         .button(if p.playing { "pause" } else { "play" })
@@ -47,13 +50,15 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                 );
                 let mut t = p.time_s;
                 let more = if p.exhausted { "" } else { " (producing…)" };
-                if ui
-                    .add(
-                        egui::Slider::new(&mut t, first..=last.max(first))
-                            .fixed_decimals(1)
-                            .text(format!("t, s{more}")),
-                    )
-                    .changed()
+                let slider = ui.add(
+                    egui::Slider::new(&mut t, first..=last.max(first))
+                        .fixed_decimals(1)
+                        .text(format!("t, s{more}")),
+                );
+                // Only the user moves the clock here: the slider also reports a change when it
+                // rounds the value to its decimals, which at 60 frames a second would hold the
+                // clock at 0.0 for ever.
+                if slider.changed() && (slider.dragged() || slider.clicked() || slider.has_focus())
                 {
                     p.time_s = t;
                 }

@@ -22,6 +22,8 @@ pub(super) struct Player {
     pub(super) selected: Option<UavId>,
     pub(super) screenshot: Option<(PathBuf, u32)>,
     pub(super) frames_drawn: u32,
+    /// What the scenario shows (its `description`), under the panel's heading.
+    pub(super) about: String,
     /// Frames the timeline keeps ([`kept_frames`] of the first scene; 0 before it).
     pub(super) keep: usize,
     /// The coalition whose "why" the panel shows (its task).
@@ -85,6 +87,7 @@ impl Player {
             selected: None,
             screenshot: None,
             frames_drawn: 0,
+            about: String::new(),
             keep: 0,
             coalition: None,
             why_step: 0,

@@ -349,10 +349,12 @@ pub struct ViewArgs {
     /// Window size, WIDTHxHEIGHT.
     #[arg(long, default_value = "1280x720")]
     pub size: Size,
-    /// Capture the window's contents to this PNG after `--frames` frames, then exit.
+    /// Capture the window's contents to this PNG after `--frames` frames, then exit. The window
+    /// plays meanwhile (from `--at`, else the start) on a fixed clock of 1/60 s per frame, so
+    /// `--frames 600` shows 10 s of play and the same arguments give the same picture.
     #[arg(long, requires = "frames")]
     pub screenshot: Option<PathBuf>,
-    /// Frames to run before the screenshot.
+    /// Frames to draw before the screenshot.
     #[arg(long)]
     pub frames: Option<u32>,
     /// Start at this time, seconds (rounds mode: the round).

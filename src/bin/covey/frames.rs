@@ -50,7 +50,11 @@ pub(crate) fn source(
                 covey::scenario::limits::check_until(u, s.physics().dt_s)
                     .map_err(|e| BadInput(format!("--until: {e}")))?;
             }
-            let until = a.until.or(min_time_s).unwrap_or(s.mission().duration_s);
+            // The window flies on past --at (frames are pulled as it plays); a render stops there.
+            let until = a
+                .until
+                .or(min_time_s.filter(|_| !browse))
+                .unwrap_or(s.mission().duration_s);
             if let Some(t) = min_time_s {
                 if t > until + 1e-9 {
                     return Err(BadInput(format!("time {t} s is beyond --until {until}")).into());

@@ -231,8 +231,14 @@ pub fn view(a: crate::args::ViewArgs) -> anyhow::Result<()> {
     } else {
         format!("covey view · {} — {about}", scenario.name())
     };
+    let about = if about.is_empty() {
+        format!("scenario `{}`", scenario.name())
+    } else {
+        format!("scenario `{}`: {about}", scenario.name())
+    };
     covey::window::run(covey::window::ViewConfig {
         title,
+        about,
         source: src,
         size: a.size.px,
         camera: a.source.camera,
