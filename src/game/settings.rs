@@ -196,90 +196,85 @@ impl GameSettings {
 
     /// Every out-of-range setting, in key order.
     pub fn check(&self) -> Vec<SettingError> {
-        let mut errs = self.check_weights();
-        errs.extend(self.check_trust());
-        errs.extend(self.check_formation());
+        let mut errs = Vec::new();
+        self.check_weights(&mut errs);
+        self.check_trust(&mut errs);
+        self.check_formation(&mut errs);
         errs
     }
 
     /// The weights, `L`, `κ`, the SNR threshold and the starting credit.
-    fn check_weights(&self) -> Vec<SettingError> {
-        let mut errs = Vec::new();
-        let mut need = |ok: bool, key: &'static str, expected: &'static str| {
-            if !ok {
-                errs.push(SettingError::new(key, expected));
-            }
-        };
-        let pos = |x: f64| x.is_finite() && x > 0.0;
-        let nonneg = |x: f64| x.is_finite() && x >= 0.0;
+    fn check_weights(&self, errs: &mut Vec<SettingError>) {
         // The weights, L and C multiply sums of up to thousands of terms: bounded so that v(S)
         // stays finite (1e308 would print `null`/`inf`).
         let weight = |x: f64| x <= MAX_WEIGHT;
         need(
+            errs,
             pos(self.alpha1) && weight(self.alpha1),
             "alpha1",
             "a number in (0, 1e12]",
         );
         need(
+            errs,
             pos(self.alpha2) && weight(self.alpha2),
             "alpha2",
             "a number in (0, 1e12]",
         );
         need(
+            errs,
             pos(self.alpha3) && weight(self.alpha3),
             "alpha3",
             "a number in (0, 1e12]",
         );
         need(
+            errs,
             nonneg(self.alpha4) && weight(self.alpha4),
             "alpha4",
             "a number in [0, 1e12]",
         );
         need(
+            errs,
             nonneg(self.alpha5) && weight(self.alpha5),
             "alpha5",
             "a number in [0, 1e12]",
         );
         need(
+            errs,
             pos(self.big_l) && weight(self.big_l),
             "big_l",
             "a number in (0, 1e12]",
         );
         need(
+            errs,
             nonneg(self.gamma_epsilon),
             "gamma_epsilon",
             "a finite number ≥ 0",
         );
-        need(pos(self.kappa), "kappa", "a finite number > 0");
+        need(errs, pos(self.kappa), "kappa", "a finite number > 0");
         need(
+            errs,
             pos(self.snr_threshold),
             "snr_threshold",
             "a finite number > 0",
         );
         need(
+            errs,
             pos(self.initial_credit) && weight(self.initial_credit),
             "initial_credit",
             "a number in (0, 1e12]",
         );
-        errs
     }
 
     /// The credit floor and trust: `trust_min`, the priors, the evidence floor, forgetting.
-    fn check_trust(&self) -> Vec<SettingError> {
-        let mut errs = Vec::new();
-        let mut need = |ok: bool, key: &'static str, expected: &'static str| {
-            if !ok {
-                errs.push(SettingError::new(key, expected));
-            }
-        };
-        let pos = |x: f64| x.is_finite() && x > 0.0;
-        let nonneg = |x: f64| x.is_finite() && x >= 0.0;
+    fn check_trust(&self, errs: &mut Vec<SettingError>) {
         need(
+            errs,
             nonneg(self.min_credit) && self.min_credit <= self.initial_credit,
             "min_credit",
             "a number in [0, initial_credit]",
         );
         need(
+            errs,
             nonneg(self.trust_min) && self.trust_min <= 1.0,
             "trust_min",
             "a number in [0, 1]",
@@ -287,21 +282,25 @@ impl GameSettings {
         let prior =
             |p: [f64; 2]| p.iter().all(|&x| nonneg(x) && x <= MAX_WEIGHT) && p[0] + p[1] > 0.0;
         need(
+            errs,
             prior(self.trust_prior),
             "trust_prior",
             "[a0, b0]: two numbers in [0, 1e12], not both 0",
         );
         need(
+            errs,
             prior(self.expect_prior),
             "expect_prior",
             "[a0, b0]: two numbers in [0, 1e12], not both 0",
         );
         need(
+            errs,
             nonneg(self.trust_min_evidence) && self.trust_min_evidence <= MAX_WEIGHT,
             "trust_min_evidence",
             "a number in [0, 1e12]",
         );
         need(
+            errs,
             pos(self.trust_forgetting) && self.trust_forgetting <= 1.0,
             "trust_forgetting",
             "a number in (0, 1]",
@@ -313,6 +312,7 @@ impl GameSettings {
             && nonneg(self.trust_min);
         if parts_ok {
             need(
+                errs,
                 self.trust_min < self.trust_ceiling(),
                 "trust_min",
                 "a number below (a0 + 1/(1−λ)) / (a0 + b0 + 1/(1−λ)), the trust a UAV that \
@@ -320,30 +320,25 @@ impl GameSettings {
                  MODEL.md §7b)",
             );
         }
-        errs
     }
 
     /// The formation's tolerances and bounds, the negotiation window and the collision cost.
-    fn check_formation(&self) -> Vec<SettingError> {
-        let mut errs = Vec::new();
-        let mut need = |ok: bool, key: &'static str, expected: &'static str| {
-            if !ok {
-                errs.push(SettingError::new(key, expected));
-            }
-        };
-        let nonneg = |x: f64| x.is_finite() && x >= 0.0;
+    fn check_formation(&self, errs: &mut Vec<SettingError>) {
         need(
+            errs,
             nonneg(self.value_epsilon),
             "value_epsilon",
             "a finite number ≥ 0",
         );
-        need(self.split_max >= 1, "split_max", "an integer ≥ 1");
+        need(errs, self.split_max >= 1, "split_max", "an integer ≥ 1");
         need(
+            errs,
             self.split_exhaustive_below <= 24,
             "split_exhaustive_below",
             "an integer ≤ 24 (exhaustive splits cost 2^(n−1))",
         );
         need(
+            errs,
             nonneg(self.negotiation_window_s),
             "negotiation_window_s",
             "a finite number ≥ 0",
@@ -357,8 +352,24 @@ impl GameSettings {
                 });
             }
         }
-        errs
     }
+}
+
+/// Records `key` with what was `expected` unless `ok`.
+fn need(errs: &mut Vec<SettingError>, ok: bool, key: &'static str, expected: &'static str) {
+    if !ok {
+        errs.push(SettingError::new(key, expected));
+    }
+}
+
+/// A finite number > 0.
+fn pos(x: f64) -> bool {
+    x.is_finite() && x > 0.0
+}
+
+/// A finite number ≥ 0.
+fn nonneg(x: f64) -> bool {
+    x.is_finite() && x >= 0.0
 }
 
 #[cfg(test)]
