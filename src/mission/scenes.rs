@@ -55,6 +55,7 @@ pub fn scene_of(m: &Mission) -> Scene {
             snr: c.value.snr,
             efficiency_factor: c.efficiency_factor,
             table: a.table.clone(),
+            delivered: None,
             covers: c.covers,
             value: c.value.total,
             terms: c.value.terms,

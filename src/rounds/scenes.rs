@@ -110,6 +110,7 @@ impl RoundScenes {
                     snr: bf.snr,
                     efficiency_factor: crate::game::efficiency_factor(task, &uavs, s.resources()),
                     table,
+                    delivered: None,
                     value: step.value,
                     terms: Default::default(),
                     why: why.cloned(),
@@ -206,6 +207,7 @@ impl RoundScenes {
                     snr: bf.snr,
                     efficiency_factor: c.efficiency_factor,
                     table: rc.table.clone(),
+                    delivered: rc.outcome.as_ref().map(delivered),
                     covers: c.covers,
                     value: c.value.total,
                     terms: c.value.terms,
@@ -405,4 +407,12 @@ mod tests {
             }
         }
     }
+}
+
+/// Per resource type, what an execution's members delivered, summed.
+fn delivered(o: &crate::game::Outcome) -> Vec<f64> {
+    let types = o.contributed.first().map_or(0, Vec::len);
+    (0..types)
+        .map(|j| o.contributed.iter().map(|m| m[j]).sum())
+        .collect()
 }

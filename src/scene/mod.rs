@@ -156,6 +156,10 @@ pub struct SceneCoalition {
     pub efficiency_factor: f64,
     /// Table 1's rows: per required resource, available vs required.
     pub table: Vec<CoverageRow>,
+    /// Per resource type, what the members delivered once the task was executed (`None`
+    /// before, and in a mission's frames): Table 1's `available` is what they committed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub delivered: Option<Vec<f64>>,
     /// Whether the members' resources cover the task.
     pub covers: bool,
     /// `v(S_k)` and its weighted terms (the numbers `covey solve` reports).
@@ -236,6 +240,7 @@ mod tests {
             snr: 1.0,
             efficiency_factor: 1.0,
             table: vec![],
+            delivered: None,
             covers: true,
             value: 1.0,
             terms: Terms::default(),

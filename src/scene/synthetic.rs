@@ -76,6 +76,7 @@ impl Scene {
                     snr: 1.0,
                     efficiency_factor: 1.0,
                     table: Vec::new(),
+                    delivered: None,
                     covers: true,
                     value: 1.0,
                     terms: crate::game::Terms::default(),

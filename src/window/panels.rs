@@ -274,8 +274,21 @@ fn coalition_tables(
         egui::Grid::new(("table", c.task))
             .striped(true)
             .show(ui, |ui| {
-                for h in ["resource", "available", "required", "covers", "ratio"] {
-                    ui.label(h);
+                // Once executed, what was delivered beside what was committed: ✓ only where the
+                // delivery covers (a selfish member commits what it then withholds).
+                let heads: &[&str] = match c.delivered {
+                    Some(_) => &[
+                        "resource",
+                        "committed",
+                        "delivered",
+                        "required",
+                        "covers",
+                        "ratio",
+                    ],
+                    None => &["resource", "available", "required", "covers", "ratio"],
+                };
+                for h in heads {
+                    ui.label(*h);
                 }
                 ui.end_row();
                 for row in &c.table {
@@ -285,8 +298,13 @@ fn coalition_tables(
                         .map_or("?", String::as_str);
                     ui.label(name);
                     ui.label(format!("{:.2}", row.available));
+                    let delivered = c.delivered.as_ref().and_then(|d| d.get(row.resource));
+                    if let Some(d) = delivered {
+                        ui.label(format!("{d:.2}"));
+                    }
                     ui.label(format!("{:.2}", row.required));
-                    ui.label(if row.covers { "✓" } else { "✗" });
+                    let covers = delivered.map_or(row.covers, |&d| d + 1e-9 >= row.required);
+                    ui.label(if covers { "✓" } else { "✗" });
                     ui.label(format!("{:.2}", row.ratio));
                     ui.end_row();
                 }
