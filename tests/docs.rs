@@ -151,3 +151,35 @@ fn the_model_holds_every_section_cited_and_is_the_teams() {
         ),
     }
 }
+
+/// The README's own scenario (`## First steps`, step 6) parses without a warning and, flown,
+/// completes both its targets, as the README says.
+#[test]
+fn the_readmes_first_scenario_completes_both_targets() {
+    let text = read(&root().join("README.md"));
+    let start = text
+        .find("```toml\n")
+        .expect("a TOML example in the README")
+        + "```toml\n".len();
+    let end = start + text[start..].find("```").expect("the example ends");
+    let toml: String = text[start..end]
+        .lines()
+        .map(|l| format!("{}\n", l.trim_start()))
+        .collect();
+    let s =
+        covey::scenario::parse(&toml, "README.md's mine.toml").unwrap_or_else(|e| panic!("{e}"));
+    assert!(s.warnings().is_empty(), "{:?}", s.warnings());
+    let mut m = covey::mission::Mission::new(
+        &s,
+        covey::mission::RunOptions::default(),
+        covey::mission::EventLog::discard(),
+    );
+    m.run(None, |_| {}).expect("the mission runs");
+    let summary = m.summary();
+    assert_eq!(
+        (summary.completed, summary.failed),
+        (2, 0),
+        "{}",
+        summary.text()
+    );
+}
