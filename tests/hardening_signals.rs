@@ -4,6 +4,9 @@
 //! the questions instead of timing them: a run that is asked to stop on the first question inside
 //! its first round keeps no round, and a mission's negotiations ask as well as its steps.
 
+mod common;
+
+use common::cli::{covey, text};
 use covey::game::{form_coalitions, GameError, Method, StopCheck};
 use covey::mission::{EventLog, Mission, RunOptions};
 use covey::rounds;
@@ -129,16 +132,17 @@ fn the_next_run_removes_the_staging_folders_of_dead_processes() {
     std::fs::create_dir(&old).unwrap();
     let live = dir.path().join(format!(".run.tmp-{}", std::process::id()));
     std::fs::create_dir(&live).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_covey"))
-        .args(["run", "paper", "--until", "1", "--quiet", "--out"])
-        .arg(dir.path().join("run"))
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let run = dir.path().join("run");
+    let out = covey(&[
+        "run",
+        "paper",
+        "--until",
+        "1",
+        "--quiet",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
     assert!(dir.path().join("run/summary.json").is_file());
     if cfg!(target_os = "linux") {
         assert!(

@@ -7,6 +7,9 @@
 //! bidders, to keep the debug binary quick).
 //! (Speed is the benchmark's business: `cargo bench --bench merge_split`, docs/performance.md.)
 
+mod common;
+
+use common::cli::{covey, text};
 use covey::game::{
     bidders_for, crowd_instance, form_coalitions, merge_split, Accumulator, Instance, Method,
     TaskContext,
@@ -85,15 +88,8 @@ fn covey_solve_forms_the_library_coalition() {
     let inst = crowd(400);
     let file = tempfile::Builder::new().suffix(".json").tempfile().unwrap();
     std::fs::write(file.path(), as_json(&inst).to_string()).unwrap();
-    let out = std::process::Command::new(env!("CARGO_BIN_EXE_covey"))
-        .args(["solve", &file.path().display().to_string()])
-        .output()
-        .unwrap();
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let out = covey(&["solve", &file.path().display().to_string()]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
     let v: Value = serde_json::from_slice(&out.stdout).unwrap();
     let c = &v["coalitions"][0];
     let members: Vec<u64> = c["members"]

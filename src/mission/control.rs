@@ -91,7 +91,7 @@ impl Mission {
     /// Every UAV's command for this control step, from its setpoint and the state the step
     /// found (`positions`, `velocities`), into `self.commands`; on the thread pool if any.
     pub(super) fn compute_commands(&mut self, positions: &[DVec3], velocities: &[DVec3]) {
-        let ms = &self.scenario.mission();
+        let ms = self.scenario.mission();
         let dt_control = self.control_every as f64 * self.dt_s();
         let orca = (ms.avoidance == Avoidance::Orca).then_some(Orca {
             time_horizon_s: ms.orca_time_horizon_s,

@@ -79,7 +79,7 @@ impl Mission {
         let Some(a) = self.active.get(&task) else {
             return Vec::new();
         };
-        let ms = &self.scenario.mission();
+        let ms = self.scenario.mission();
         let centre = self.targets[a.target].position + DVec3::Z * ms.service_altitude_m;
         let members = if a.members.is_empty() {
             std::slice::from_ref(&a.leader)
@@ -155,7 +155,7 @@ impl Mission {
     /// so that UAVs returning together do not converge on one point.
     pub(super) fn refill_point(&self, i: usize) -> DVec3 {
         let n = self.uavs.len();
-        let ms = &self.scenario.mission();
+        let ms = self.scenario.mission();
         let r_body = self.scenario.fleet()[i].radius_m;
         let ring = ring_radius_m(ms.slot_radius_m, ms.safety_distance_m, n, r_body);
         let a = TAU * i as f64 / n.max(1) as f64;

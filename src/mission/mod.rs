@@ -180,7 +180,7 @@ impl Mission {
         let scenario = Arc::new(scenario.clone());
         let (bodies, uavs) = state::fleet(&scenario);
         let targets = state::targets(&scenario);
-        let ps = &scenario.physics();
+        let ps = scenario.physics();
         let dt_s = ps.dt_s;
         let mut world = World::with_models(ps, scenario.field().radius_m, &bodies);
         world.add_base(scenario.base().position);

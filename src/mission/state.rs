@@ -263,7 +263,7 @@ pub(super) struct NearPair {
 /// its search plan, in fleet order.
 pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
     let drawn = scenario.uavs_for_round(0, &BTreeMap::new());
-    let (ps, field) = (&scenario.physics(), &scenario.field());
+    let (ps, field) = (scenario.physics(), scenario.field());
     let n = drawn.len();
     let bodies = drawn
         .iter()

@@ -410,6 +410,9 @@ impl Mission {
         for &i in &member_index {
             self.uavs[i].uav.position = self.world.uav_position(i);
         }
+        // Failed attempts at this target before this one: keys the withholding draws, and this
+        // execution is attempt `failed_before + 1` in tasks.csv.
+        let failed_before = self.targets[a.target].attempts();
         let outcome = {
             let members: Vec<&Uav> = member_index.iter().map(|&i| &self.uavs[i].uav).collect();
             execute(
@@ -418,7 +421,7 @@ impl Mission {
                 scenario.resources(),
                 Attempt {
                     seed: scenario.seed(),
-                    attempt: u64::from(self.targets[a.target].attempts()),
+                    attempt: u64::from(failed_before),
                 },
             )
         };
@@ -442,11 +445,10 @@ impl Mission {
             },
         );
         self.settle_execution(task, t, &outcome, &game_task, &a.members);
-        let attempt = self.targets[a.target].attempts() + 1;
         self.settle_target(a.target, completed, t);
         self.records.push(TaskRecord {
             task,
-            attempt,
+            attempt: failed_before + 1,
             leader: a.leader,
             members: a.members.clone(),
             size: a.size.max(a.members.len()),
@@ -557,7 +559,7 @@ impl Mission {
     /// `replenish_below` of what it started with of some resource type (a type it has run out of
     /// makes it useless to every task that needs it), else back to searching.
     fn release(&mut self, i: usize, t: f64) {
-        let ms = &self.scenario.mission();
+        let ms = self.scenario.mission();
         let u = &self.uavs[i];
         let low = u
             .uav

@@ -95,7 +95,7 @@ impl Mission {
     /// (charging the tasks the UAVs fly for), and disables UAVs as the collision policy and
     /// faults require.
     pub(super) fn apply_incident(&mut self, t: f64, incident: Incident) {
-        let ms = &self.scenario.mission();
+        let ms = self.scenario.mission();
         let policy_disable = ms.collisions == CollisionPolicy::Disable;
         let above = ms.disable_above_mps;
         // A contact disables under the policy when it is fast enough (an unknown speed counts

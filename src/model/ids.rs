@@ -56,12 +56,6 @@ macro_rules! id {
                 u64::from(id.0)
             }
         }
-
-        impl From<$t> for f64 {
-            fn from(id: $t) -> f64 {
-                f64::from(id.0)
-            }
-        }
     };
 }
 

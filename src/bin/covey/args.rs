@@ -159,6 +159,17 @@ pub enum Switch {
     Auto,
 }
 
+impl Switch {
+    /// On or off, `auto` as the command decides it.
+    pub fn is_on(self, auto: bool) -> bool {
+        match self {
+            Switch::On => true,
+            Switch::Off => false,
+            Switch::Auto => auto,
+        }
+    }
+}
+
 /// `covey rerun`.
 #[derive(clap::Args)]
 pub struct RerunArgs {

@@ -93,11 +93,7 @@ pub(crate) fn source(
 pub(crate) fn options(a: &SourceArgs, continuous: bool) -> DrawOptions {
     DrawOptions {
         sensing: a.sensing,
-        trails: match a.trails {
-            crate::args::Switch::On => true,
-            crate::args::Switch::Off => false,
-            crate::args::Switch::Auto => continuous,
-        },
+        trails: a.trails.is_on(continuous),
         labels: !a.no_labels,
         legend: a.legend,
         ..DrawOptions::default()

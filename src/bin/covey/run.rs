@@ -53,11 +53,7 @@ pub fn default_mission() -> anyhow::Result<()> {
 
 /// Whether `--trajectories switch` writes trajectories.csv for `s`.
 fn trajectories(s: &Scenario, switch: Switch) -> bool {
-    match switch {
-        Switch::On => true,
-        Switch::Off => false,
-        Switch::Auto => s.fleet().len() <= mission::TRAJECTORIES_AUTO_MAX_UAVS,
-    }
+    switch.is_on(s.fleet().len() <= mission::TRAJECTORIES_AUTO_MAX_UAVS)
 }
 
 /// `covey run`.

@@ -50,24 +50,13 @@ impl PaperStudy {
                     .is_some_and(|c| (*v - 1.0).abs() < (c - 1.0).abs())
             })
             .count();
-        let covering: usize = records
+        let (covering, formed, tasks) = records
             .iter()
             .flat_map(|r| r.rounds.iter())
             .filter(|p| p.method == "merge-split")
-            .map(|p| p.covering)
-            .sum();
-        let formed: usize = records
-            .iter()
-            .flat_map(|r| r.rounds.iter())
-            .filter(|p| p.method == "merge-split")
-            .map(|p| p.formed)
-            .sum();
-        let tasks: usize = records
-            .iter()
-            .flat_map(|r| r.rounds.iter())
-            .filter(|p| p.method == "merge-split")
-            .map(|p| p.tasks)
-            .sum();
+            .fold((0, 0, 0), |(c, f, t), p| {
+                (c + p.covering, f + p.formed, t + p.tasks)
+            });
         let credit_pairs: Vec<(f64, f64)> = records.iter().map(final_credit_means).collect();
         let below = credit_pairs.iter().filter(|(s, c)| s < c).count();
         let sel = summary(&credit_pairs.iter().map(|p| p.0).collect::<Vec<_>>());
