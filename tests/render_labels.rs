@@ -6,7 +6,7 @@
 
 use covey::mission::{MissionScenes, RunOptions};
 use covey::render::labels::{layout, LabelKind, Placed};
-use covey::render::{Camera, CameraPreset, DrawOptions, Frame};
+use covey::render::{Camera, CameraPreset, DrawOptions, Frame, Framing};
 use covey::scene::{Scene, SceneSource};
 
 fn placed(
@@ -32,7 +32,7 @@ fn placed(
             let frame = Frame {
                 scene,
                 history: &[],
-                camera: Camera::preset(camera, scene, size[0] / size[1]),
+                camera: Camera::preset(camera, Framing::Action, scene, size[0] / size[1]),
                 options,
                 selected: None,
                 caption: Some("37.9 s  execution of task 1: completed"),

@@ -10,7 +10,8 @@ mod common;
 use covey::game::Method;
 use covey::mission::{MissionScenes, RunOptions};
 use covey::render::{
-    render_rgba, Camera, CameraPreset, DrawOptions, Frame, Offscreen, Renderer, COLOR_FORMAT,
+    render_rgba, Camera, CameraPreset, DrawOptions, Frame, Framing, Offscreen, Renderer,
+    COLOR_FORMAT,
 };
 use covey::rounds::RoundScenes;
 use covey::scenario::{self, PAPER_SCENARIO};
@@ -38,7 +39,12 @@ fn render(
     let frame = Frame {
         scene,
         history,
-        camera: Camera::preset(preset, scene, SIZE[0] as f32 / SIZE[1] as f32),
+        camera: Camera::preset(
+            preset,
+            Framing::Action,
+            scene,
+            SIZE[0] as f32 / SIZE[1] as f32,
+        ),
         options: DrawOptions {
             trails: false,
             sensing: true,
@@ -130,6 +136,7 @@ fn paper_mission_at_20_and_60_s_matches_its_goldens() {
             history: &t.frames[..i],
             camera: Camera::preset(
                 CameraPreset::default(),
+                Framing::Action,
                 scene,
                 SIZE[0] as f32 / SIZE[1] as f32,
             ),

@@ -60,6 +60,7 @@ pub fn scene_of(m: &Mission) -> Scene {
             value: c.value.total,
             terms: c.value.terms,
             why: a.why.clone(),
+            colour: SceneCoalition::own_colour(a.task),
         });
     }
     let uavs = m

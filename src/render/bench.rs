@@ -1,7 +1,9 @@
 //! `covey render --bench`: frames per second of offscreen rendering including readback, for the
 //! paper scenario and synthetic swarms. It prints figures; nothing asserts on them (STYLE.md).
 
-use super::{Camera, CameraPreset, DrawOptions, Frame, Gpu, Offscreen, RenderError, Renderer};
+use super::{
+    Camera, CameraPreset, DrawOptions, Frame, Framing, Gpu, Offscreen, RenderError, Renderer,
+};
 use crate::scene::Scene;
 use std::time::Instant;
 
@@ -39,7 +41,7 @@ pub fn time_scene(
 ) -> Result<BenchRow, RenderError> {
     let size = target.size();
     let aspect = size[0] as f32 / size[1] as f32;
-    let base = Camera::preset(CameraPreset::default(), scene, aspect);
+    let base = Camera::preset(CameraPreset::default(), Framing::Field, scene, aspect);
     let frame = |i: u32| {
         let mut camera = base;
         camera.orbit(0.01 * i as f32, 0.0);

@@ -56,6 +56,49 @@ pub fn uav_size_m(scene: &Scene) -> f32 {
     (0.08 * r).min(0.45 * spacing).max(0.5)
 }
 
+/// A drawn thing's box in the world, metres: what labels keep clear of.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Extent {
+    /// The lowest corner.
+    pub min: Vec3,
+    /// The highest corner.
+    pub max: Vec3,
+}
+
+/// The drawn base station's and targets' size, in UAV sizes.
+const MARK_SCALE: f32 = 1.2;
+
+/// The world boxes of everything [`build`] draws as a solid: each UAV (a quadrotor's rotors and
+/// a leader's ring included), each target's cone, the base's mast.
+pub fn extents(scene: &Scene) -> Vec<Extent> {
+    let size = uav_size_m(scene);
+    let mut out = Vec::with_capacity(scene.uavs.len() + scene.targets.len() + 1);
+    for u in &scene.uavs {
+        let scale = if u.leader { size * 1.35 } else { size };
+        let half = if u.attitude.is_some() { 1.1 } else { 0.55 } * scale;
+        let half = if u.leader { half.max(0.9 * size) } else { half };
+        let p = v3(u.position);
+        out.push(Extent {
+            min: p - Vec3::new(half, half, 0.25 * half),
+            max: p + Vec3::new(half, half, 0.25 * half),
+        });
+    }
+    let mark = size * MARK_SCALE;
+    for t in &scene.targets {
+        let p = v3(t.position);
+        out.push(Extent {
+            min: p - Vec3::new(0.5 * mark, 0.5 * mark, 0.0),
+            max: p + Vec3::new(0.5 * mark, 0.5 * mark, mark),
+        });
+    }
+    let b = v3(scene.base);
+    out.push(Extent {
+        min: b - Vec3::new(0.5 * mark, 0.5 * mark, 0.0),
+        max: b + Vec3::new(0.5 * mark, 0.5 * mark, 2.2 * mark),
+    });
+    out
+}
+
 fn v3(p: DVec3) -> Vec3 {
     p.as_vec3()
 }
@@ -143,14 +186,14 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
     field(&mut g, scene, frame.options.grid);
     // Base station.
     let base = v3(scene.base);
-    let base_scale = size * 1.2;
+    let base_scale = size * MARK_SCALE;
     g.bases.push(Instance {
         position: base.into(),
         scale: base_scale,
         color: with_alpha(palette::BASE, 1.0),
     });
     let base_top = base + Vec3::Z * (2.0 * base_scale);
-    let target_scale = size * 1.2;
+    let target_scale = size * MARK_SCALE;
     targets(&mut g, scene, target_scale);
     uavs(&mut g, frame, size);
     if frame.options.trails && !frame.history.is_empty() {
@@ -239,7 +282,7 @@ fn targets(g: &mut Geometry, scene: &Scene, scale: f32) {
         let coalition = scene.coalition(t.id);
         let status = palette::status(t.status);
         let color = match (coalition, t.status) {
-            (Some(_), TargetStatus::Served) => palette::coalition(t.id),
+            (Some(c), TargetStatus::Served) => palette::coalition(c.colour),
             _ => status,
         };
         g.targets.push(Instance {
@@ -262,11 +305,18 @@ fn targets(g: &mut Geometry, scene: &Scene, scale: f32) {
 /// the sensors (a sphere's radius, a camera's ground footprint).
 fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
     let scene = frame.scene;
-    let many = scene.uavs.len() > 2000;
+    // Drop lines read altitudes in a small fleet; in a swarm they are noise, so they fade
+    // with the fleet's size and go above 300 UAVs.
+    let n = scene.uavs.len();
+    let (drop_alpha, foot_alpha) = match n {
+        0..=64 => (0.22, 0.4),
+        65..=300 => (0.1, 0.18),
+        _ => (0.0, 0.0),
+    };
     for u in &scene.uavs {
         let p = v3(u.position);
         let mut c = match u.coalition {
-            Some(k) => palette::coalition(k),
+            Some(k) => palette::coalition(scene.colour_of(k)),
             None if u.state == UavState::Negotiating => palette::NEGOTIATING,
             None => palette::NEUTRAL,
         };
@@ -293,20 +343,20 @@ fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
             }
         }
         let foot = Vec3::new(p.x, p.y, 0.0);
-        if !many {
-            line(&mut g.lines, foot, p, with_alpha(c, 0.35));
+        if drop_alpha > 0.0 {
+            line(&mut g.lines, foot, p, with_alpha(c, drop_alpha));
             let s = size * 0.25;
             line(
                 &mut g.lines,
                 foot - Vec3::X * s,
                 foot + Vec3::X * s,
-                with_alpha(c, 0.6),
+                with_alpha(c, foot_alpha),
             );
             line(
                 &mut g.lines,
                 foot - Vec3::Y * s,
                 foot + Vec3::Y * s,
-                with_alpha(c, 0.6),
+                with_alpha(c, foot_alpha),
             );
         }
         if u.leader {
@@ -351,7 +401,9 @@ fn trails(g: &mut Geometry, frame: &Frame<'_>) {
         .saturating_sub(frame.options.trail_frames);
     let hist = &frame.history[start..];
     for u in &frame.scene.uavs {
-        let c = u.coalition.map_or(palette::NEUTRAL, palette::coalition);
+        let c = u.coalition.map_or(palette::NEUTRAL, |k| {
+            palette::coalition(frame.scene.colour_of(k))
+        });
         let mut prev: Option<Vec3> = None;
         let n = hist.len() + 1;
         let points = hist
@@ -390,7 +442,7 @@ fn beams(
             continue;
         };
         let tp = target_top(t.position);
-        let col = palette::beam(c.task);
+        let col = palette::beam(c.colour);
         for (m, &pw) in c.members.iter().zip(&c.relay_power_w) {
             let Some(u) = scene.uav(*m) else { continue };
             let f = (pw / p_max).clamp(0.0, 1.0) as f32;
@@ -406,7 +458,7 @@ fn beams(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::render::{Camera, CameraPreset, DrawOptions};
+    use crate::render::{Camera, CameraPreset, DrawOptions, Framing};
 
     #[test]
     fn grid_steps_are_nice() {
@@ -421,7 +473,7 @@ mod tests {
         let f = Frame {
             scene: &s,
             history: &[],
-            camera: Camera::preset(CameraPreset::default(), &s, 1.0),
+            camera: Camera::preset(CameraPreset::default(), Framing::Field, &s, 1.0),
             options: DrawOptions::default(),
             selected: None,
             caption: None,
@@ -440,7 +492,7 @@ mod tests {
             build(&Frame {
                 scene: s,
                 history: &[],
-                camera: Camera::preset(CameraPreset::default(), s, 1.0),
+                camera: Camera::preset(CameraPreset::default(), Framing::Field, s, 1.0),
                 options: DrawOptions::default(),
                 selected: None,
                 caption: None,

@@ -592,7 +592,11 @@ impl Renderer {
         target: &wgpu::TextureView,
         size: [u32; 2],
     ) {
-        self.prepare(gpu, frame, size);
+        let size_pt = [size[0] as f32, size[1] as f32];
+        let area = egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(size_pt[0], size_pt[1]));
+        let (view, _) = super::legend::split(area, &frame.options);
+        let viewport = [view.min.x, view.min.y, view.width(), view.height()];
+        self.prepare_in(gpu, frame, size, Some(viewport));
         let mut encoder = gpu
             .device
             .create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -600,7 +604,6 @@ impl Renderer {
             });
         self.draw_scene(&mut encoder, target);
         let ctx = self.label_ctx.clone();
-        let size_pt = [size[0] as f32, size[1] as f32];
         let input = egui::RawInput {
             screen_rect: Some(egui::Rect::from_min_size(
                 egui::Pos2::ZERO,
@@ -611,9 +614,7 @@ impl Renderer {
         };
         let output = ctx.run_pass(input, |ctx| {
             let painter = ctx.layer_painter(egui::LayerId::background());
-            let view =
-                egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(size_pt[0], size_pt[1]));
-            labels::paint(&painter, frame, view);
+            labels::paint(&painter, frame, area);
         });
         self.draw_egui(gpu, &mut encoder, target, size, &ctx, output);
         gpu.queue.submit([encoder.finish()]);

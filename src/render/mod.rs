@@ -16,13 +16,14 @@ pub mod camera;
 pub mod geometry;
 mod gpu;
 pub mod labels;
+pub mod legend;
 pub mod mesh;
 pub mod offscreen;
 pub mod readback;
 pub mod snapshot;
 pub mod video;
 
-pub use camera::{BadPreset, Camera, CameraPreset};
+pub use camera::{BadPreset, Camera, CameraPreset, Framing};
 pub use gpu::{Gpu, Renderer, COLOR_FORMAT};
 pub use offscreen::{parse_size, read_png, render_rgba, write_png, Headless, Offscreen};
 pub use video::{VideoFormat, VideoWriter};
@@ -131,7 +132,6 @@ pub const NO_ADAPTER_HINT: &str = "install a Vulkan driver; with no GPU, Mesa's 
 
 /// Colours, in gamma space.
 pub mod palette {
-    use crate::model::TaskId;
     use crate::scene::TargetStatus;
 
     /// Background (clear) colour.
@@ -166,20 +166,37 @@ pub mod palette {
         [0.95, 0.60, 0.70],
     ];
 
-    /// The colour of coalition `S_k`.
-    pub fn coalition(task: TaskId) -> [f32; 3] {
-        series(task.get())
+    /// How many distinct coalition colours there are: the ten base colours, then five variants
+    /// of each (lighter, darker, a blend with another base colour, …).
+    pub const COALITION_COLOURS: u32 = 60;
+
+    /// The colour of coalition slot `slot` ([`crate::scene::SceneCoalition::colour`]): the ten
+    /// base colours first, then their variants, distinct up to [`COALITION_COLOURS`] slots.
+    pub fn coalition(slot: u32) -> [f32; 3] {
+        let n = COALITIONS.len() as u32;
+        let base = COALITIONS[(slot % n) as usize];
+        let other = COALITIONS[((slot + n / 2 + 1) % n) as usize];
+        let lighten = |c: [f32; 3], k: f32| c.map(|x| x + (1.0 - x) * k);
+        let darken = |c: [f32; 3], k: f32| c.map(|x| x * k);
+        match (slot / n) % (COALITION_COLOURS / n) {
+            0 => base,
+            1 => lighten(base, 0.5),
+            2 => darken(base, 0.62),
+            3 => [0, 1, 2].map(|i| 0.5 * (base[i] + other[i])),
+            4 => lighten(base, 0.78),
+            _ => darken(lighten(base, 0.2), 0.45),
+        }
     }
 
-    /// The `n`-th colour (1-based) of the series the coalitions use, for any numbered series
-    /// (a UAV's line in the trust chart).
+    /// The `n`-th colour (1-based) of a numbered series (a UAV's line in the trust chart): the
+    /// base colours in turn.
     pub fn series(n: u32) -> [f32; 3] {
         COALITIONS[(n.wrapping_sub(1) as usize) % COALITIONS.len()]
     }
 
-    /// A beam's colour: the coalition's, lightened.
-    pub fn beam(task: TaskId) -> [f32; 3] {
-        coalition(task).map(|c| c + (1.0 - c) * 0.35)
+    /// A beam's colour: its coalition's (slot `slot`), lightened.
+    pub fn beam(slot: u32) -> [f32; 3] {
+        coalition(slot).map(|c| c + (1.0 - c) * 0.35)
     }
 
     /// A target's status colour.

@@ -2,7 +2,9 @@
 //! [`Headless::png`] is the one way a scene becomes a PNG (the CLI's frames, the paper's Fig. 2).
 
 use super::readback::RowLayout;
-use super::{Camera, CameraPreset, DrawOptions, Frame, Gpu, RenderError, Renderer, COLOR_FORMAT};
+use super::{
+    Camera, CameraPreset, DrawOptions, Frame, Framing, Gpu, RenderError, Renderer, COLOR_FORMAT,
+};
 use crate::scene::Scene;
 use std::path::Path;
 
@@ -164,21 +166,25 @@ impl Headless {
         }
     }
 
-    /// Draws `scene` (trails through `history`, oldest first) from `camera` with `options`, and
-    /// `caption` along the bottom, into the target and reads it back as RGBA8 pixels.
+    /// Draws `scene` (trails through `history`, oldest first) from `camera` framed by
+    /// `framing` with `options`, and `caption` along the bottom, into the target and reads it
+    /// back as RGBA8 pixels.
     pub fn rgba(
         &mut self,
         scene: &Scene,
         history: &[Scene],
-        camera: CameraPreset,
+        (camera, framing): (CameraPreset, Framing),
         options: DrawOptions,
         caption: Option<&str>,
     ) -> Result<Vec<u8>, RenderError> {
         let size = self.target.size();
+        let area =
+            egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(size[0] as f32, size[1] as f32));
+        let (view, _) = super::legend::split(area, &options);
         let frame = Frame {
             scene,
             history,
-            camera: Camera::preset(camera, scene, size[0] as f32 / size[1] as f32),
+            camera: Camera::preset(camera, framing, scene, view.width() / view.height()),
             options,
             selected: None,
             caption,
@@ -191,7 +197,7 @@ impl Headless {
         &mut self,
         scene: &Scene,
         history: &[Scene],
-        camera: CameraPreset,
+        camera: (CameraPreset, Framing),
         options: DrawOptions,
         path: &Path,
     ) -> Result<(), RenderError> {

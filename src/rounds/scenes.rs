@@ -114,6 +114,7 @@ impl RoundScenes {
                     value: step.value,
                     terms: Default::default(),
                     why: why.cloned(),
+                    colour: SceneCoalition::own_colour(step.task),
                 });
             }
             let t = round as f64 - 1.0 + (k + 1) as f64 / (k_max + 1) as f64;
@@ -212,6 +213,7 @@ impl RoundScenes {
                     value: c.value.total,
                     terms: c.value.terms,
                     why: whys.get(&c.task).cloned(),
+                    colour: SceneCoalition::own_colour(c.task),
                 });
             }
         }

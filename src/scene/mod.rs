@@ -168,9 +168,23 @@ pub struct SceneCoalition {
     pub terms: Terms,
     /// Why the coalition is what it is: its candidates' fates and the formation's steps.
     pub why: Option<Explanation>,
+    /// Its colour slot (an index into the renderer's coalition palette): the task's own
+    /// ([`SceneCoalition::own_colour`]) unless a coalition alive at the same time holds it, so
+    /// coalitions on screen together never share a colour ([`crate::scene::Timeline::push`]
+    /// assigns them; a scene built alone keeps the task's own).
+    pub colour: u32,
 }
 
 impl SceneCoalition {
+    /// Coalitions' own colour slots cycle through this many (the renderer's base palette).
+    pub const OWN_COLOURS: u32 = 10;
+
+    /// The colour slot coalition `S_k` takes when no coalition alive beside it holds it:
+    /// `(k − 1) mod 10`.
+    pub fn own_colour(task: TaskId) -> u32 {
+        task.get().wrapping_sub(1) % Self::OWN_COLOURS
+    }
+
     /// The paper's Fig. 2 label: `S1{U1,U3,U5}`.
     pub fn label(&self) -> String {
         let m: Vec<String> = self.members.iter().map(|m| format!("U{m}")).collect();
@@ -222,6 +236,12 @@ impl Scene {
     pub fn coalition(&self, task: TaskId) -> Option<&SceneCoalition> {
         self.coalitions.iter().find(|c| c.task == task)
     }
+
+    /// The colour slot of coalition `S_task` in this scene (its own when it is not here).
+    pub fn colour_of(&self, task: TaskId) -> u32 {
+        self.coalition(task)
+            .map_or_else(|| SceneCoalition::own_colour(task), |c| c.colour)
+    }
 }
 
 #[cfg(test)]
@@ -245,6 +265,7 @@ mod tests {
             value: 1.0,
             terms: Terms::default(),
             why: None,
+            colour: 0,
         };
         assert_eq!(c.label(), "S1{U1,U3,U5}");
         assert_eq!(c.max_power_w(), 2.0);

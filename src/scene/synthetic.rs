@@ -81,6 +81,7 @@ impl Scene {
                     value: 1.0,
                     terms: crate::game::Terms::default(),
                     why: None,
+                    colour: SceneCoalition::own_colour(TaskId(k as u32 + 1)),
                 });
             }
         }

@@ -25,6 +25,9 @@ pub struct Timeline {
     pub evidence: Vec<(f64, Evidence)>,
     /// Bookmarks for the time slider, in time order.
     pub marks: Vec<(f64, Mark)>,
+    /// The colour slot each coalition of the last frame holds.
+    #[serde(skip)]
+    colours: std::collections::BTreeMap<TaskId, u32>,
 }
 
 /// What a bookmark on the time slider marks.
@@ -77,14 +80,42 @@ impl Timeline {
             .collect()
     }
 
-    /// Appends one produced step.
-    pub fn push(&mut self, step: Step) {
+    /// Appends one produced step, giving its coalitions colour slots distinct from every other
+    /// coalition alive beside them ([`Timeline::assign_colours`]).
+    pub fn push(&mut self, mut step: Step) {
+        self.assign_colours(&mut step.scene);
         self.events.extend(step.events);
         self.marks.extend(step.marks);
         self.credits.push((step.scene.time_s, step.credits));
         self.trust.push((step.scene.time_s, step.trust));
         self.evidence.extend(step.evidence);
         self.frames.push(step.scene);
+    }
+
+    /// Colours `scene`'s coalitions: one alive in the previous frame keeps its slot; a new one
+    /// takes its own ([`SceneCoalition::own_colour`]) if no other alive holds it, else the lowest
+    /// slot none holds. So a coalition keeps one colour all its life, and the coalitions of one
+    /// frame never share one (however many there are).
+    ///
+    /// [`SceneCoalition::own_colour`]: super::SceneCoalition::own_colour
+    fn assign_colours(&mut self, scene: &mut Scene) {
+        let alive: std::collections::BTreeSet<TaskId> =
+            scene.coalitions.iter().map(|c| c.task).collect();
+        self.colours.retain(|t, _| alive.contains(t));
+        for c in &mut scene.coalitions {
+            if let Some(&slot) = self.colours.get(&c.task) {
+                c.colour = slot;
+                continue;
+            }
+            let held: std::collections::BTreeSet<u32> = self.colours.values().copied().collect();
+            let own = super::SceneCoalition::own_colour(c.task);
+            c.colour = if held.contains(&own) {
+                (0..).find(|s| !held.contains(s)).unwrap_or(own)
+            } else {
+                own
+            };
+            self.colours.insert(c.task, c.colour);
+        }
     }
 
     /// Appends one produced step and forgets the oldest history, so memory is bounded by what is
@@ -225,5 +256,49 @@ mod tests {
         assert_eq!(t.index_at(9.0), Some(2));
         assert_eq!(t.trail(UavId(1), 2, 2).len(), 2);
         assert_eq!(Timeline::default().index_at(1.0), None);
+    }
+
+    /// A step whose scene holds the coalitions of `tasks` (the synthetic swarm's, renumbered).
+    fn step_with(tasks: &[u32]) -> Step {
+        let mut scene = Scene::synthetic_swarm(1000);
+        scene.coalitions.truncate(tasks.len());
+        for (c, &k) in scene.coalitions.iter_mut().zip(tasks) {
+            c.task = TaskId(k);
+            c.colour = crate::scene::SceneCoalition::own_colour(c.task);
+        }
+        Step {
+            scene,
+            events: vec![],
+            marks: vec![],
+            credits: vec![],
+            trust: vec![],
+            evidence: vec![],
+        }
+    }
+
+    #[test]
+    fn coalitions_alive_together_never_share_a_colour_and_each_keeps_its_own() {
+        let mut t = Timeline::default();
+        t.push(step_with(&[3, 13]));
+        let colours = |t: &Timeline| -> Vec<(u32, u32)> {
+            let s = t.frames.last().unwrap();
+            s.coalitions
+                .iter()
+                .map(|c| (c.task.get(), c.colour))
+                .collect()
+        };
+        // S3 takes its own slot (2); S13 would too, so it takes the lowest free one.
+        assert_eq!(colours(&t), vec![(3, 2), (13, 0)]);
+        // S13 keeps slot 0 after S3 is gone; a new S1 (own slot 0) moves aside, S23 takes 2.
+        t.push(step_with(&[13, 1, 23]));
+        assert_eq!(colours(&t), vec![(13, 0), (1, 1), (23, 2)]);
+        // Sixty coalitions at once: sixty colours.
+        let many: Vec<u32> = (1..=60).map(|k| k * 10).collect();
+        t.push(step_with(&many));
+        let s = t.frames.last().unwrap();
+        assert!(s.coalitions.len() >= 50, "{}", s.coalitions.len());
+        let distinct: std::collections::BTreeSet<u32> =
+            s.coalitions.iter().map(|c| c.colour).collect();
+        assert_eq!(distinct.len(), s.coalitions.len());
     }
 }

@@ -263,7 +263,7 @@ fn coalition_tables(
     ));
     let mut clicked = None;
     for c in scene.coalitions.iter().take(20) {
-        let color = palette::egui(palette::coalition(c.task));
+        let color = palette::egui(palette::coalition(c.colour));
         let text = egui::RichText::new(c.label()).color(color);
         if ui
             .selectable_label(selected == Some(c.task), text)
@@ -326,7 +326,7 @@ fn coalition_tables(
 /// Why coalition `c` is what it is: `v(S)` and its terms, every candidate's fate, and the
 /// leader's formation steps, which `step` walks through.
 fn why(ui: &mut egui::Ui, c: &crate::scene::SceneCoalition, step: &mut usize) {
-    let color = palette::egui(palette::coalition(c.task));
+    let color = palette::egui(palette::coalition(c.colour));
     ui.colored_label(color, format!("why {}", c.label()));
     let t = c.terms;
     egui::Grid::new(("why terms", c.task))

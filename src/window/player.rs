@@ -3,7 +3,7 @@
 //! state, no wgpu or winit.
 
 use crate::model::UavId;
-use crate::render::{Camera, CameraPreset, DrawOptions, Frame};
+use crate::render::{Camera, CameraPreset, DrawOptions, Frame, Framing};
 use crate::scene::{Evidence, Scene, SceneSource, SourceError, Timeline};
 use std::path::PathBuf;
 
@@ -81,7 +81,12 @@ impl Player {
             playing: false,
             speed: 1.0,
             options,
-            camera: Camera::preset(CameraPreset::default(), &Scene::synthetic_swarm(1), 1.0),
+            camera: Camera::preset(
+                CameraPreset::default(),
+                Framing::Field,
+                &Scene::synthetic_swarm(1),
+                1.0,
+            ),
             preset,
             camera_placed: false,
             selected: None,
@@ -160,7 +165,7 @@ impl Player {
             return;
         }
         let scene = &self.timeline.frames[idx];
-        self.camera = Camera::preset(self.preset, scene, aspect);
+        self.camera = Camera::preset(self.preset, Framing::Field, scene, aspect);
         self.camera_placed = true;
     }
 

@@ -6,7 +6,7 @@ use crate::frames::{check_time, fit, options, source, Rerun};
 use crate::interrupt::Stop;
 use crate::{load_scenario, BadInput};
 use covey::io::Staged;
-use covey::render::{self, Gpu, Headless};
+use covey::render::{self, Framing, Gpu, Headless};
 use covey::scenario::provenance::{Invocation, RunRecord, RUN_JSON};
 use covey::scene::{self, FrameSchedule, When};
 
@@ -96,9 +96,15 @@ pub fn render(a: RenderArgs, rerun: Option<Rerun>) -> anyhow::Result<()> {
             }
         }
         let due = schedule.feed(next).map_err(|e| BadInput(e.to_string()))?;
+        // One still frames its moment; a sequence keeps one view of the field.
+        let framing = if staged.is_some() {
+            Framing::Field
+        } else {
+            Framing::Action
+        };
         for n in due.numbers.clone() {
             let (scene, history) = due.frames.split_last().expect("a frame to draw");
-            out.png(scene, history, a.source.camera, opts, &path(n))?;
+            out.png(scene, history, (a.source.camera, framing), opts, &path(n))?;
             last_s = scene.time_s;
         }
         if end {

@@ -5,7 +5,7 @@ use crate::args::RenderArgs;
 use crate::frames::{fit, options, source};
 use crate::interrupt::Stop;
 use crate::BadInput;
-use covey::render::{Gpu, Headless, VideoFormat, VideoWriter};
+use covey::render::{Framing, Gpu, Headless, VideoFormat, VideoWriter};
 use covey::scene::{FrameSchedule, When};
 use std::collections::VecDeque;
 
@@ -69,7 +69,13 @@ pub fn render_video(a: RenderArgs) -> anyhow::Result<()> {
                 .rev()
                 .find(|(t, _)| *t <= scene.time_s + 1e-9)
                 .map(|(t, m)| format!("{t:.1} s  {m}"));
-            let px = out.rgba(scene, history, a.source.camera, opts, caption.as_deref())?;
+            let px = out.rgba(
+                scene,
+                history,
+                (a.source.camera, Framing::Field),
+                opts,
+                caption.as_deref(),
+            )?;
             video.push(&px)?;
         }
         if end {

@@ -388,7 +388,7 @@ pub fn fig2_scene(s: &Scenario) -> Result<crate::scene::Scene, String> {
 /// the coalition labels, a perspective view beside the figure proper.
 #[cfg(feature = "render")]
 fn render_fig2(scene: &crate::scene::Scene, dir: &Path) -> Result<PathBuf, StudyError> {
-    use crate::render::{CameraPreset, DrawOptions, Gpu, Headless};
+    use crate::render::{CameraPreset, DrawOptions, Framing, Gpu, Headless};
     let path = dir.join("fig2_scene.png");
     let fail = |message: String| StudyError::Plot {
         path: path.clone(),
@@ -401,7 +401,13 @@ fn render_fig2(scene: &crate::scene::Scene, dir: &Path) -> Result<PathBuf, Study
         ..DrawOptions::default()
     };
     Headless::new(gpu, [1280, 720])
-        .png(scene, &[], CameraPreset::default(), options, &path)
+        .png(
+            scene,
+            &[],
+            (CameraPreset::default(), Framing::Action),
+            options,
+            &path,
+        )
         .map_err(|e| fail(e.to_string()))?;
     Ok(path)
 }
