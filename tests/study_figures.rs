@@ -55,12 +55,7 @@ fn the_paper_figures_match_their_goldens() {
     });
     study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
     let read = |f: &str| std::fs::read_to_string(dir.path().join(f)).unwrap();
-    for stem in [
-        "fig2_coalitions",
-        "fig2_oblique",
-        "fig3_efficiency",
-        "fig4_credits",
-    ] {
+    for stem in ["fig2_coalitions", "fig3_efficiency", "fig4_credits"] {
         let single = read(&format!("{stem}.svg"));
         let wide = read(&format!("{stem}_wide.svg"));
         assert!(single.starts_with("<svg width=\"3.5in\""), "{stem}: 3.5 in");

@@ -44,8 +44,6 @@ fn the_paper_study_points_the_paper_s_way() {
         "fig2_coalitions.svg",
         "fig2_coalitions_wide.png",
         "fig2_coalitions_wide.svg",
-        "fig2_oblique.png",
-        "fig2_oblique.svg",
         "fig3_efficiency.csv",
         "fig3_paired.csv",
         "fig3_efficiency.png",

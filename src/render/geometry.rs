@@ -183,18 +183,19 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
     let scene = frame.scene;
     let size = uav_size_m(scene);
     let mut g = Geometry::default();
-    field(&mut g, scene, frame.options.grid);
+    let surface = palette::surface(frame.options.theme);
+    field(&mut g, scene, frame.options.grid, &surface);
     // Base station.
     let base = v3(scene.base);
     let base_scale = size * MARK_SCALE;
     g.bases.push(Instance {
         position: base.into(),
         scale: base_scale,
-        color: with_alpha(palette::BASE, 1.0),
+        color: with_alpha(surface.base, 1.0),
     });
     let base_top = base + Vec3::Z * (2.0 * base_scale);
     let target_scale = size * MARK_SCALE;
-    targets(&mut g, scene, target_scale);
+    targets(&mut g, scene, target_scale, &surface);
     uavs(&mut g, frame, size);
     if frame.options.trails && !frame.history.is_empty() {
         trails(&mut g, frame);
@@ -207,7 +208,7 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
 }
 
 /// The ground disc, the grid (if `grid`) and the field boundary.
-fn field(g: &mut Geometry, scene: &Scene, grid: bool) {
+fn field(g: &mut Geometry, scene: &Scene, grid: bool, surface: &palette::Surface) {
     let r = scene.field.radius_m as f32;
     let top = scene.field.altitude_max_m as f32;
     // Ground disc, just below z = 0 so the grid lines on it win the depth test.
@@ -223,7 +224,7 @@ fn field(g: &mut Geometry, scene: &Scene, grid: bool) {
         ] {
             g.ground.push(FlatVertex {
                 position: p.into(),
-                color: with_alpha(palette::GROUND, 1.0),
+                color: with_alpha(surface.ground, 1.0),
             });
         }
     }
@@ -233,7 +234,7 @@ fn field(g: &mut Geometry, scene: &Scene, grid: bool) {
         for i in -n..=n {
             let c = i as f32 * step;
             let h = (r * r - c * c).max(0.0).sqrt();
-            let col = with_alpha(palette::GRID, 1.0);
+            let col = with_alpha(surface.grid, 1.0);
             line(
                 &mut g.lines,
                 Vec3::new(c, -h, 0.0),
@@ -254,14 +255,14 @@ fn field(g: &mut Geometry, scene: &Scene, grid: bool) {
         Vec3::ZERO,
         r,
         128,
-        with_alpha(palette::BOUNDARY, 1.0),
+        with_alpha(surface.boundary, 1.0),
     );
     circle(
         &mut g.lines,
         Vec3::new(0.0, 0.0, top),
         r,
         128,
-        with_alpha(palette::BOUNDARY, 0.35),
+        with_alpha(surface.boundary, 0.35),
     );
     for k in 0..8 {
         let a = k as f32 / 8.0 * std::f32::consts::TAU;
@@ -270,17 +271,17 @@ fn field(g: &mut Geometry, scene: &Scene, grid: bool) {
             &mut g.lines,
             p,
             p + Vec3::Z * top,
-            with_alpha(palette::BOUNDARY, 0.35),
+            with_alpha(surface.boundary, 0.35),
         );
     }
 }
 
 /// Targets, `scale` metres, with a status ring on the ground.
-fn targets(g: &mut Geometry, scene: &Scene, scale: f32) {
+fn targets(g: &mut Geometry, scene: &Scene, scale: f32, surface: &palette::Surface) {
     for t in &scene.targets {
         let p = v3(t.position);
         let coalition = scene.coalition(t.id);
-        let status = palette::status(t.status);
+        let status = surface.status(t.status);
         let color = match (coalition, t.status) {
             (Some(c), TargetStatus::Served) => palette::coalition(c.colour),
             _ => status,
@@ -305,6 +306,7 @@ fn targets(g: &mut Geometry, scene: &Scene, scale: f32) {
 /// the sensors (a sphere's radius, a camera's ground footprint).
 fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
     let scene = frame.scene;
+    let surface = palette::surface(frame.options.theme);
     // Drop lines read altitudes in a small fleet; in a swarm they are noise, so they fade
     // with the fleet's size and go above 300 UAVs.
     let n = scene.uavs.len();
@@ -318,7 +320,7 @@ fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
         let mut c = match u.coalition {
             Some(k) => palette::coalition(scene.colour_of(k)),
             None if u.state == UavState::Negotiating => palette::NEGOTIATING,
-            None => palette::NEUTRAL,
+            None => surface.neutral,
         };
         if u.state == UavState::Disabled {
             c = palette::dim(c);
@@ -365,7 +367,7 @@ fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
                 p,
                 size * 0.9,
                 24,
-                with_alpha(palette::LEADER_RING, 1.0),
+                with_alpha(surface.leader_ring, 1.0),
             );
         }
         if frame.selected == Some(u.id) {
@@ -395,13 +397,14 @@ fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
 
 /// Trails through the UAVs' positions in earlier frames, fading with age.
 fn trails(g: &mut Geometry, frame: &Frame<'_>) {
+    let surface = palette::surface(frame.options.theme);
     let start = frame
         .history
         .len()
         .saturating_sub(frame.options.trail_frames);
     let hist = &frame.history[start..];
     for u in &frame.scene.uavs {
-        let c = u.coalition.map_or(palette::NEUTRAL, |k| {
+        let c = u.coalition.map_or(surface.neutral, |k| {
             palette::coalition(frame.scene.colour_of(k))
         });
         let mut prev: Option<Vec3> = None;

@@ -165,6 +165,8 @@ pub struct Renderer {
     depth: Option<(wgpu::Texture, wgpu::TextureView)>,
     /// Where in the target the 3-D view goes, `[x, y, width, height]` pixels (`None`: all of it).
     viewport: Option<[f32; 4]>,
+    /// The clear colour of the frame prepared (its theme's background).
+    clear: [f32; 3],
     /// egui's renderer for the labels (and the window's panels).
     pub egui: egui_wgpu::Renderer,
     label_ctx: egui::Context,
@@ -357,6 +359,7 @@ impl Renderer {
             beams: Growable::new("beams"),
             depth: None,
             viewport: None,
+            clear: palette::BACKGROUND,
             egui,
             label_ctx,
         }
@@ -392,6 +395,7 @@ impl Renderer {
             ]
         });
         self.viewport = viewport.filter(|v| v[2] >= 1.0 && v[3] >= 1.0);
+        self.clear = palette::surface(frame.options.theme).background;
         let g: Geometry = geometry::build(frame);
         let aspect = match self.viewport {
             Some([_, _, w, h]) => w / h,
@@ -413,12 +417,7 @@ impl Renderer {
                 frame.scene.field.altitude_max_m as f32,
                 0.0,
             ],
-            fog_color: [
-                palette::BACKGROUND[0],
-                palette::BACKGROUND[1],
-                palette::BACKGROUND[2],
-                1.0,
-            ],
+            fog_color: [self.clear[0], self.clear[1], self.clear[2], 1.0],
         };
         gpu.queue
             .write_buffer(&self.globals, 0, bytemuck::bytes_of(&globals));
@@ -463,7 +462,7 @@ impl Renderer {
         let Some((_, depth)) = &self.depth else {
             return;
         };
-        let [r, g, b] = palette::BACKGROUND;
+        let [r, g, b] = self.clear;
         let mut pass = encoder.begin_render_pass(&wgpu::RenderPassDescriptor {
             label: Some("scene"),
             color_attachments: &[Some(wgpu::RenderPassColorAttachment {

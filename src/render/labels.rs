@@ -131,13 +131,14 @@ fn candidates(around: Rect, side: Side, text: Vec2, pad: f32) -> Vec<Rect> {
 /// Every label of `frame` in a `size_pt` view, placed so that none overlaps another.
 pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Placed> {
     let scene = frame.scene;
-    let fs = font_size(size_pt);
+    let surface = palette::surface(frame.options.theme);
+    let fs = font_size(size_pt) * surface.font_scale;
     let mut wants = Vec::new();
     if frame.options.labels {
         wants.push(Want {
             kind: LabelKind::Title,
             text: scene.title.clone(),
-            colour: Color32::from_gray(230),
+            colour: surface.text(),
             font: fs,
             boxed: true,
             around: Rect::from_min_size(Pos2::new(6.0, 6.0), Vec2::ZERO),
@@ -148,7 +149,7 @@ pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Pl
         wants.push(Want {
             kind: LabelKind::Caption,
             text: text.to_string(),
-            colour: Color32::from_gray(230),
+            colour: surface.text(),
             font: fs,
             boxed: true,
             around: Rect::from_min_size(Pos2::new(6.0, size_pt[1] - 6.0), Vec2::ZERO),
@@ -168,7 +169,7 @@ pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Pl
     };
     let solids: Vec<Rect> = boxes.iter().flatten().copied().collect();
     if frame.options.labels {
-        point_labels(frame, &boxes, fs, &mut wants);
+        point_labels(frame, &boxes, fs, &surface, &mut wants);
     }
     let view = Rect::from_min_size(Pos2::ZERO, Vec2::new(size_pt[0], size_pt[1]));
     let mut placed: Vec<Placed> = Vec::new();
@@ -232,7 +233,13 @@ fn screen_box(m: Mat4, e: &geometry::Extent, size_pt: [f32; 2]) -> Option<Rect> 
 /// The coalition, target and UAV labels of `frame`, in the order they are placed, each beside
 /// the screen box of what it names (`boxes`: [`geometry::extents`] on screen, `None` where
 /// behind the camera).
-fn point_labels(frame: &Frame<'_>, boxes: &[Option<Rect>], fs: f32, wants: &mut Vec<Want>) {
+fn point_labels(
+    frame: &Frame<'_>,
+    boxes: &[Option<Rect>],
+    fs: f32,
+    surface: &palette::Surface,
+    wants: &mut Vec<Want>,
+) {
     let scene = frame.scene;
     let n_uavs = scene.uavs.len();
     // `extents` lists the UAVs, then the targets, then the base.
@@ -251,7 +258,7 @@ fn point_labels(frame: &Frame<'_>, boxes: &[Option<Rect>], fs: f32, wants: &mut 
             wants.push(Want {
                 kind: LabelKind::Coalition,
                 text: c.label(),
-                colour: palette::egui(palette::coalition(c.colour)),
+                colour: surface.ink(palette::coalition(c.colour)),
                 font: fs,
                 boxed: true,
                 around,
@@ -267,7 +274,7 @@ fn point_labels(frame: &Frame<'_>, boxes: &[Option<Rect>], fs: f32, wants: &mut 
             wants.push(Want {
                 kind: LabelKind::Target,
                 text: format!("T{}", t.id),
-                colour: palette::egui(palette::status(t.status)),
+                colour: surface.ink(surface.status(t.status)),
                 font: fs * 0.85,
                 boxed: true,
                 around,
@@ -278,9 +285,9 @@ fn point_labels(frame: &Frame<'_>, boxes: &[Option<Rect>], fs: f32, wants: &mut 
     for (i, u) in scene.uavs.iter().enumerate() {
         if let Some(around) = uav_box(i) {
             let (text, colour) = if u.selfish {
-                (format!("U{}*", u.id), palette::egui(palette::SELFISH_LABEL))
+                (format!("U{}*", u.id), surface.ink(palette::SELFISH_LABEL))
             } else {
-                (format!("U{}", u.id), Color32::from_gray(210))
+                (format!("U{}", u.id), surface.text())
             };
             wants.push(Want {
                 kind: LabelKind::Uav,
@@ -301,8 +308,10 @@ fn point_labels(frame: &Frame<'_>, boxes: &[Option<Rect>], fs: f32, wants: &mut 
 pub fn paint(painter: &Painter, frame: &Frame<'_>, area: Rect) {
     let (view, column) = legend::split(area, &frame.options);
     let size_pt = [view.width(), view.height()];
+    let surface = palette::surface(frame.options.theme);
     if let Some(column) = column {
-        legend::paint(painter, frame.scene, column, font_size(size_pt));
+        let fs = font_size(size_pt) * surface.font_scale;
+        legend::paint(painter, frame.scene, &surface, column, fs);
     }
     let painter = &painter.with_clip_rect(view);
     let o = view.min.to_vec2();
@@ -316,7 +325,7 @@ pub fn paint(painter: &Painter, frame: &Frame<'_>, area: Rect) {
             );
         }
         if p.boxed {
-            painter.rect_filled(rect, 2.0, Color32::from_rgba_unmultiplied(10, 12, 16, 190));
+            painter.rect_filled(rect, 2.0, surface.text_box());
         }
         let pad = if p.boxed { 2.0 } else { 1.0 };
         painter.text(

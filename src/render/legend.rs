@@ -44,7 +44,7 @@ pub enum Swatch {
 
 /// The legend's rows for `scene`: a symbol and what it means, only for what the scene holds
 /// (the base always).
-pub fn rows(scene: &Scene) -> Vec<(Swatch, String)> {
+pub fn rows(scene: &Scene, surface: &palette::Surface) -> Vec<(Swatch, String)> {
     let mut rows: Vec<(Swatch, String)> = scene
         .coalitions
         .iter()
@@ -72,7 +72,7 @@ pub fn rows(scene: &Scene) -> Vec<(Swatch, String)> {
         .any(|u| u.coalition.is_none() && u.state == UavState::Negotiating);
     if free {
         rows.push((
-            Swatch::Dot(palette::egui(palette::NEUTRAL)),
+            Swatch::Dot(palette::egui(surface.neutral)),
             "free UAV (searching)".into(),
         ));
     }
@@ -84,7 +84,7 @@ pub fn rows(scene: &Scene) -> Vec<(Swatch, String)> {
     }
     if scene.uavs.iter().any(|u| u.leader) {
         rows.push((
-            Swatch::Ring(palette::egui(palette::LEADER_RING)),
+            Swatch::Ring(palette::egui(surface.leader_ring)),
             "leader".into(),
         ));
     }
@@ -101,12 +101,12 @@ pub fn rows(scene: &Scene) -> Vec<(Swatch, String)> {
             format!("{} … {} in all", selfish[..3].join(", "), selfish.len())
         };
         rows.push((
-            Swatch::Text(palette::egui(palette::SELFISH_LABEL), format!("{first}*")),
+            Swatch::Text(surface.ink(palette::SELFISH_LABEL), format!("{first}*")),
             format!("selfish UAV ({ids})"),
         ));
     }
     rows.push((
-        Swatch::Bar(palette::egui(palette::BASE)),
+        Swatch::Bar(palette::egui(surface.base)),
         "base station".into(),
     ));
     if !scene.coalitions.is_empty() {
@@ -124,7 +124,7 @@ pub fn rows(scene: &Scene) -> Vec<(Swatch, String)> {
     ] {
         if scene.targets.iter().any(|t| t.status == s) {
             rows.push((
-                Swatch::Triangle(palette::egui(palette::status(s))),
+                Swatch::Triangle(palette::egui(surface.status(s))),
                 name.into(),
             ));
         }
@@ -132,10 +132,10 @@ pub fn rows(scene: &Scene) -> Vec<(Swatch, String)> {
     rows
 }
 
-/// Paints the legend of `scene` into `column`: the rows from the top, at `fs` points or smaller,
-/// as the column's width and height need.
-pub fn paint(painter: &Painter, scene: &Scene, column: Rect, fs: f32) {
-    let rows = rows(scene);
+/// Paints the legend of `scene` on `surface` into `column`: the rows from the top, at `fs`
+/// points or smaller, as the column's width and height need.
+pub fn paint(painter: &Painter, scene: &Scene, surface: &palette::Surface, column: Rect, fs: f32) {
+    let rows = rows(scene, surface);
     let pad = 6.0;
     let widest = |fs: f32| {
         rows.iter()
@@ -148,7 +148,7 @@ pub fn paint(painter: &Painter, scene: &Scene, column: Rect, fs: f32) {
             })
             .fold(0.0, f32::max)
     };
-    let room = column.width() - 2.0 * pad;
+    let room = column.width() - 2.0 * pad - 8.0;
     let fs = fs.min(fs * room / widest(fs).max(1.0));
     let fs = fs
         .min((column.height() - 2.0 * pad) / (rows.len().max(1) as f32 * 1.25))
@@ -159,7 +159,7 @@ pub fn paint(painter: &Painter, scene: &Scene, column: Rect, fs: f32) {
         row_h * rows.len() as f32 + 2.0 * pad,
     );
     let rect = Align2::LEFT_TOP.anchor_size(column.min + Vec2::new(2.0, 8.0), size);
-    painter.rect_filled(rect, 3.0, Color32::from_rgba_unmultiplied(10, 12, 16, 205));
+    painter.rect_filled(rect, 3.0, surface.text_box());
     let font = FontId::proportional(fs * 0.85);
     for (i, (swatch, text)) in rows.into_iter().enumerate() {
         let y = rect.min.y + pad + row_h * (i as f32 + 0.5);
@@ -170,7 +170,7 @@ pub fn paint(painter: &Painter, scene: &Scene, column: Rect, fs: f32) {
             Align2::LEFT_CENTER,
             text,
             font.clone(),
-            Color32::from_gray(220),
+            surface.text(),
         );
     }
 }
@@ -238,14 +238,15 @@ mod tests {
         s.uavs.iter_mut().for_each(|u| u.selfish = false);
         s.uavs[4].selfish = true;
         s.uavs[8].selfish = true;
-        let rows = rows(&s);
+        let screen = palette::surface(crate::render::Theme::Screen);
+        let rows = rows(&s, &screen);
         let text: Vec<&str> = rows.iter().map(|(_, t)| t.as_str()).collect();
         assert!(
             text.contains(&"selfish UAV (U5, U9)"),
             "the real selfish ids: {text:?}"
         );
         assert!(rows.contains(&(
-            Swatch::Text(palette::egui(palette::SELFISH_LABEL), "U5*".into()),
+            Swatch::Text(screen.ink(palette::SELFISH_LABEL), "U5*".into()),
             "selfish UAV (U5, U9)".into()
         )));
         assert!(
@@ -253,13 +254,16 @@ mod tests {
             "no target is done: {text:?}"
         );
         s.targets[0].status = TargetStatus::Undetected;
-        let text: Vec<String> = super::rows(&s).into_iter().map(|(_, t)| t).collect();
+        let text: Vec<String> = super::rows(&s, &screen)
+            .into_iter()
+            .map(|(_, t)| t)
+            .collect();
         assert!(
             text.iter().any(|t| t == "target not yet detected"),
             "{text:?}"
         );
         s.uavs.iter_mut().for_each(|u| u.selfish = false);
-        assert!(!super::rows(&s)
+        assert!(!super::rows(&s, &screen)
             .iter()
             .any(|(_, t)| t.starts_with("selfish")));
     }

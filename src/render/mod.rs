@@ -49,9 +49,24 @@ pub struct DrawOptions {
     pub labels: bool,
     /// `U3` / `T1` labels beside UAVs and targets (only drawn for small scenes).
     pub id_labels: bool,
-    /// The legend of colours and shapes, top right.
+    /// The legend of colours and shapes, in a column at the right.
     pub legend: bool,
+    /// Dark for a screen, light with larger labels for a printed page.
+    pub theme: Theme,
 }
+
+/// What a picture is drawn for.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Theme {
+    /// A dark background, labels at screen size (the window's look).
+    #[default]
+    Screen,
+    /// A white page, a light ground, dark text and labels 1.6 times larger (figures in a paper).
+    Print,
+}
+
+crate::names::closed_set!(Theme { Screen, Print });
 
 impl Default for DrawOptions {
     fn default() -> Self {
@@ -64,6 +79,7 @@ impl Default for DrawOptions {
             labels: true,
             id_labels: true,
             legend: false,
+            theme: Theme::Screen,
         }
     }
 }
@@ -233,6 +249,93 @@ pub mod palette {
 
     /// A selfish UAV's id label (`U5*`).
     pub const SELFISH_LABEL: [f32; 3] = [0.94, 0.43, 0.35];
+
+    /// The colours a picture's [`super::Theme`] changes: what it is drawn on, and its text.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    pub struct Surface {
+        /// The clear colour (and the fog's).
+        pub background: [f32; 3],
+        /// The ground disc.
+        pub ground: [f32; 3],
+        /// Grid lines.
+        pub grid: [f32; 3],
+        /// The field boundary.
+        pub boundary: [f32; 3],
+        /// The base station.
+        pub base: [f32; 3],
+        /// Searching UAVs.
+        pub neutral: [f32; 3],
+        /// The ring marking leaders.
+        pub leader_ring: [f32; 3],
+        /// Label text.
+        pub text: [u8; 3],
+        /// The box behind boxed labels and the legend, RGBA.
+        pub text_box: [u8; 4],
+        /// Label sizes relative to the screen's.
+        pub font_scale: f32,
+        /// Coalition and status colours in text are multiplied by this (1: as drawn).
+        pub ink: f32,
+    }
+
+    /// The surface of `theme`.
+    pub fn surface(theme: super::Theme) -> Surface {
+        match theme {
+            super::Theme::Screen => Surface {
+                background: BACKGROUND,
+                ground: GROUND,
+                grid: GRID,
+                boundary: BOUNDARY,
+                base: BASE,
+                neutral: NEUTRAL,
+                leader_ring: LEADER_RING,
+                text: [220, 220, 220],
+                text_box: [10, 12, 16, 195],
+                font_scale: 1.0,
+                ink: 1.0,
+            },
+            super::Theme::Print => Surface {
+                background: [1.0, 1.0, 1.0],
+                ground: [0.93, 0.945, 0.935],
+                grid: [0.80, 0.82, 0.81],
+                boundary: [0.35, 0.42, 0.40],
+                base: [0.30, 0.31, 0.34],
+                neutral: [0.42, 0.44, 0.48],
+                leader_ring: [0.05, 0.05, 0.05],
+                text: [20, 20, 24],
+                text_box: [255, 255, 255, 215],
+                font_scale: 1.6,
+                ink: 0.72,
+            },
+        }
+    }
+
+    impl Surface {
+        /// A target's status colour on this surface: [`status`], but a served target (white on
+        /// a screen) is near-black on paper.
+        pub fn status(&self, s: TargetStatus) -> [f32; 3] {
+            match s {
+                TargetStatus::Served if self.background[0] > 0.5 => [0.15, 0.15, 0.17],
+                _ => status(s),
+            }
+        }
+
+        /// `c` as text on this surface (darkened on paper so that light colours read).
+        pub fn ink(&self, c: [f32; 3]) -> egui::Color32 {
+            egui(c.map(|x| x * self.ink))
+        }
+
+        /// Label text.
+        pub fn text(&self) -> egui::Color32 {
+            let [r, g, b] = self.text;
+            egui::Color32::from_rgb(r, g, b)
+        }
+
+        /// The box behind boxed labels.
+        pub fn text_box(&self) -> egui::Color32 {
+            let [r, g, b, a] = self.text_box;
+            egui::Color32::from_rgba_unmultiplied(r, g, b, a)
+        }
+    }
 
     /// A disabled UAV's colour.
     pub fn dim(c: [f32; 3]) -> [f32; 3] {

@@ -302,9 +302,13 @@ pub struct SourceArgs {
     /// Leave out the labels.
     #[arg(long)]
     pub no_labels: bool,
-    /// Draw the legend of colours and shapes (top right).
+    /// Draw the legend of colours and shapes, in a column at the right of the view.
     #[arg(long)]
     pub legend: bool,
+    /// Colours: screen (dark) or print (white page, light ground, labels 1.6× larger, for a
+    /// figure in a paper).
+    #[arg(long, value_enum, default_value = "screen")]
+    pub theme: covey::render::Theme,
     /// Rounds mode: before each round, a frame per request round of its negotiation (each
     /// leader's proposal of that request round), at fractional times between the rounds.
     #[arg(long)]

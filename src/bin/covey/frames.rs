@@ -96,6 +96,7 @@ pub(crate) fn options(a: &SourceArgs, continuous: bool) -> DrawOptions {
         trails: a.trails.is_on(continuous),
         labels: !a.no_labels,
         legend: a.legend,
+        theme: a.theme,
         ..DrawOptions::default()
     }
 }

@@ -3,9 +3,8 @@
 //! marker per UAV labelled `S_i{U_j}` (a free UAV `U_j`), the labels placed so that none overlaps
 //! another label or a marker; leaders ringed, selfish UAVs drawn as triangles, members joined to
 //! their target, targets as squares (filled: done; crossed: failed) and the base, with a legend
-//! and Table 1 of `S1` as an inset beside the map. The oblique view of the same round is
-//! `fig2_oblique.*` (`oblique.rs`); the wgpu picture of it a separate scene render
-//! (`fig2_scene.png`, feature `render`).
+//! and Table 1 of `S1` as an inset beside the map. The same round in perspective is a scene render
+//! for print (`fig2_scene.png`, feature `render`).
 //!
 //! Reads a [`Scene`] (plain data); must not depend on the renderer.
 
@@ -25,7 +24,7 @@ pub struct Fig2<'a> {
 }
 
 /// A box in pixels: `(x0, y0, x1, y1)`.
-pub(super) type Box2 = (i32, i32, i32, i32);
+type Box2 = (i32, i32, i32, i32);
 
 fn overlap_area(a: Box2, b: Box2) -> i64 {
     let w = (a.2.min(b.2) - a.0.max(b.0)).max(0) as i64;
@@ -97,7 +96,7 @@ pub fn uav_label(u: &SceneUav) -> String {
 
 impl Fig2<'_> {
     /// The palette index of coalition `task` (coalitions in the scene's order).
-    pub(super) fn coalition_color(&self, task: TaskId) -> RGBColor {
+    fn coalition_color(&self, task: TaskId) -> RGBColor {
         let i = self
             .scene
             .coalitions
@@ -233,8 +232,8 @@ impl Fig2<'_> {
 
     /// Draws the base, the targets and the UAVs at their view positions `at`, then the targets'
     /// and UAVs' labels placed without overlap inside `bounds`, clear of the markers and of
-    /// `obstacles` (whatever else the view has drawn): what the top-down and oblique views share.
-    pub(super) fn draw_marks<DB: DrawingBackend>(
+    /// `obstacles` (whatever else the view has drawn).
+    fn draw_marks<DB: DrawingBackend>(
         &self,
         root: &DrawingArea<DB, Shift>,
         at: &dyn Fn(glam::DVec3) -> (i32, i32),

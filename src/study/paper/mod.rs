@@ -14,14 +14,12 @@
 
 mod fig2;
 mod figures;
-mod oblique;
 mod report;
 
 pub use fig2::{place_labels, uav_label, Fig2};
 pub use figures::{
     fig3_figure, fig4_figure, selfish_figures, CreditRow, Fig3Row, PairedRow, ShareRow,
 };
-pub use oblique::Fig2Oblique;
 
 use super::stats::summary;
 use super::{write_output, Study, StudyError};
@@ -281,11 +279,6 @@ impl Study for PaperStudy {
             dir,
             "fig2_coalitions",
         )?);
-        out.extend(crate::study::plot::write(
-            &Fig2Oblique { scene: &scene },
-            dir,
-            "fig2_oblique",
-        )?);
         #[cfg(feature = "render")]
         if self.config.render {
             out.push(render_fig2(&scene, dir)?);
@@ -385,10 +378,11 @@ pub fn fig2_scene(s: &Scenario) -> Result<crate::scene::Scene, String> {
 }
 
 /// Fig. 2's scene picture (`fig2_scene.png`): the same round rendered offscreen by wgpu with
-/// the coalition labels, a perspective view beside the figure proper.
+/// the coalition labels and the legend, for print (a perspective view beside the figure
+/// proper).
 #[cfg(feature = "render")]
 fn render_fig2(scene: &crate::scene::Scene, dir: &Path) -> Result<PathBuf, StudyError> {
-    use crate::render::{CameraPreset, DrawOptions, Framing, Gpu, Headless};
+    use crate::render::{CameraPreset, DrawOptions, Framing, Gpu, Headless, Theme};
     let path = dir.join("fig2_scene.png");
     let fail = |message: String| StudyError::Plot {
         path: path.clone(),
@@ -398,9 +392,11 @@ fn render_fig2(scene: &crate::scene::Scene, dir: &Path) -> Result<PathBuf, Study
     let options = DrawOptions {
         labels: true,
         trails: false,
+        legend: true,
+        theme: Theme::Print,
         ..DrawOptions::default()
     };
-    Headless::new(gpu, [1280, 720])
+    Headless::new(gpu, [1600, 900])
         .png(
             scene,
             &[],

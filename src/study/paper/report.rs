@@ -257,12 +257,11 @@ impl PaperStudy {
              lines to its target), `U_j` when free (grey); leaders are ringed, selfish UAVs are \
              triangles; squares are targets (filled: task done; crossed: task failed), the \
              diamond is the base station and the dashed circle the field's edge. Inset: Table 1 \
-             of `S1`, available `R` against required `τ` per resource. `fig2_oblique` is the \
-             same round seen from the south-west, 30° above the ground, with a stem from each \
-             UAV to the ground and the ground grid every 200 m (same symbols).{}",
+             of `S1`, available `R` against required `τ` per resource.{}",
             records[0].scenario_seed,
             if self.config.render && cfg!(feature = "render") {
-                " `fig2_scene.png` is the same round rendered in perspective by covey's renderer."
+                " `fig2_scene.png` is the same round in perspective, rendered for print by \
+                 covey's renderer (`covey render --mode rounds --at 1 --theme print`)."
             } else {
                 ""
             }
@@ -288,7 +287,6 @@ impl PaperStudy {
         let _ = writeln!(
             r,
             "\nFiles: `table1.md`, `table1.csv`, `fig2_coalitions{{,_wide}}.{{svg,png}}`, \
-             `fig2_oblique{{,_wide}}.{{svg,png}}`, \
              `fig3_efficiency{{,_wide}}.{{svg,png}}`, `fig3_efficiency.csv`, `fig3_paired.csv`, \
              `fig4_credits{{,_wide}}.{{svg,png}}`, `fig4_credits.csv`, `fig4_selfish_share.csv`{}.",
             if self.config.render && cfg!(feature = "render") {
