@@ -24,6 +24,19 @@ pub enum Line {
     Hidden,
 }
 
+impl Line {
+    /// Its stroke width, points, and its dash and gap lengths (`None`: solid), so that the
+    /// legend's swatch is drawn as the line is.
+    fn stroke(self) -> Option<(f64, Option<(f64, f64)>)> {
+        match self {
+            Line::Solid => Some((1.0, None)),
+            Line::Emphasis => Some((1.8, Some((4.0, 2.0)))),
+            Line::Fit => Some((0.7, Some((2.5, 1.5)))),
+            Line::Hidden => None,
+        }
+    }
+}
+
 /// One line of a plot.
 #[derive(Clone, Debug, Default)]
 pub struct Series {
@@ -66,6 +79,9 @@ pub struct LinePlot {
     /// The y axis of a magnitude starts here (0: counts, rates, speeds), whatever the data.
     pub y_floor: Option<f64>,
 }
+
+/// A legend swatch's length, points: three dashes of a dashed line.
+const SWATCH_PT: f64 = 18.0;
 
 /// The height of one panel, inches, at each width.
 fn panel_height_in(width: Width) -> f64 {
@@ -217,34 +233,29 @@ impl LinePlot {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let (pw, _) = chart.plotting_area().dim_in_pixel();
         let cap = pt(2.0) as f64 * x_span / pw.max(1) as f64;
+        let offsets = self.dodge(x_span);
         for (i, s) in self.series.iter().enumerate() {
             let c = self.color_of(i);
-            let pts = s.points.iter().copied();
-            match s.line {
-                Line::Solid => chart
-                    .draw_series(LineSeries::new(pts, c.stroke_width(pt(1.0) as u32)))
+            let dx = offsets[i];
+            let pts: Vec<(f64, f64)> = s.points.iter().map(|&(x, y)| (x + dx, y)).collect();
+            match s.line.stroke() {
+                Some((w, None)) => chart
+                    .draw_series(LineSeries::new(pts.clone(), c.stroke_width(pt(w) as u32)))
                     .map(|_| ()),
-                Line::Emphasis => chart
+                Some((w, Some((dash, gap)))) => chart
                     .draw_series(DashedLineSeries::new(
-                        pts,
-                        pt(4.0),
-                        pt(2.0),
-                        c.stroke_width(pt(1.8) as u32),
+                        pts.clone(),
+                        pt(dash),
+                        pt(gap),
+                        c.stroke_width(pt(w) as u32),
                     ))
                     .map(|_| ()),
-                Line::Fit => chart
-                    .draw_series(DashedLineSeries::new(
-                        pts,
-                        pt(2.5),
-                        pt(1.5),
-                        c.stroke_width(pt(0.7) as u32),
-                    ))
-                    .map(|_| ()),
-                Line::Hidden => Ok(()),
+                None => Ok(()),
             }
             .map_err(e)?;
             let bar = c.stroke_width(pt(0.7) as u32);
             for &(x, lo, hi) in &s.errors {
+                let x = x + dx;
                 let lo = lo.max(self.y_floor.unwrap_or(f64::NEG_INFINITY));
                 chart
                     .draw_series([
@@ -256,15 +267,45 @@ impl LinePlot {
             }
             if s.markers {
                 chart
-                    .draw_series(
-                        s.points
-                            .iter()
-                            .map(|&p| Circle::new(p, pt(1.8), c.filled())),
-                    )
+                    .draw_series(pts.iter().map(|&p| Circle::new(p, pt(1.8), c.filled())))
                     .map_err(e)?;
             }
         }
         Ok(())
+    }
+
+    /// Each series' x offset: none, unless two series with markers or error bars lie on top of
+    /// each other (at least half of the x values they share within 1 % of the y range), then
+    /// the series are spread 1.2 % of the x range apart so that each stays visible.
+    fn dodge(&self, x_span: f64) -> Vec<f64> {
+        let n = self.series.len();
+        let ((_, _), (y0, y1)) = self.ranges();
+        let tol = 0.01 * (y1 - y0).abs().max(1e-12);
+        let visible = |s: &Series| s.markers || !s.errors.is_empty();
+        let overlap = (0..n).any(|i| {
+            (i + 1..n).any(|j| {
+                let (a, b) = (&self.series[i], &self.series[j]);
+                if !(visible(a) && visible(b)) {
+                    return false;
+                }
+                let shared: Vec<bool> = a
+                    .points
+                    .iter()
+                    .filter_map(|&(x, ya)| {
+                        let yb = b.points.iter().find(|p| (p.0 - x).abs() < 1e-9)?.1;
+                        Some((ya - yb).abs() <= tol)
+                    })
+                    .collect();
+                !shared.is_empty() && 2 * shared.iter().filter(|&&s| s).count() >= shared.len()
+            })
+        });
+        if !overlap {
+            return vec![0.0; n];
+        }
+        let step = 0.012 * x_span;
+        (0..n)
+            .map(|i| (i as f64 - (n as f64 - 1.0) / 2.0) * step)
+            .collect()
     }
 
     /// The legend's rows (series indices), filling `width` pixels left to right.
@@ -283,7 +324,7 @@ impl LinePlot {
                 .estimate_text_size(&s.name, &TextStyle::from(font(TEXT_PT)))
                 .map_err(|e| e.to_string())?
                 .0 as i32;
-            let entry = pt(16.0) + text_w + pt(8.0);
+            let entry = pt(SWATCH_PT + 4.0) + text_w + pt(8.0);
             if rows.is_empty() || (x + entry > width as i32 && x > pt(4.0)) {
                 rows.push(Vec::new());
                 x = pt(4.0);
@@ -314,7 +355,7 @@ impl LinePlot {
             for &(i, x) in row {
                 let s = &self.series[i];
                 let c = self.color_of(i);
-                let (a, b) = (x, x + pt(12.0));
+                let (a, b) = (x, x + pt(SWATCH_PT));
                 if !s.band.is_empty() {
                     area.draw(&Rectangle::new(
                         [(a, y - pt(3.0)), (b, y + pt(3.0))],
@@ -322,25 +363,22 @@ impl LinePlot {
                     ))
                     .map_err(e)?;
                 }
-                match s.line {
-                    Line::Solid => area
-                        .draw(&PathElement::new(
-                            vec![(a, y), (b, y)],
-                            c.stroke_width(pt(1.0) as u32),
-                        ))
-                        .map_err(e)?,
-                    Line::Emphasis | Line::Fit => {
-                        let w = if s.line == Line::Emphasis { 1.8 } else { 0.7 };
-                        let mid = (a + b) / 2;
-                        for (p, q) in [(a, mid - pt(1.0)), (mid + pt(1.0), b)] {
-                            area.draw(&PathElement::new(
-                                vec![(p, y), (q, y)],
-                                c.stroke_width(pt(w) as u32),
-                            ))
-                            .map_err(e)?;
+                // The swatch is the line as drawn: its width, dashes and gaps, a dash centred
+                // under the marker so that the gaps either side stay visible.
+                if let Some((w, dashes)) = s.line.stroke() {
+                    let style = c.stroke_width(pt(w) as u32);
+                    let (dash, gap) = dashes.map_or((b - a, 0), |(d, g)| (pt(d), pt(g)));
+                    let period = (dash + gap).max(1);
+                    let mid = (a + b) / 2;
+                    let mut p = a + (mid - dash / 2 - a).rem_euclid(period) - period;
+                    while p < b {
+                        let (from, to) = (p.max(a), (p + dash.max(1)).min(b));
+                        if to > from {
+                            area.draw(&PathElement::new(vec![(from, y), (to, y)], style))
+                                .map_err(e)?;
                         }
+                        p += period;
                     }
-                    Line::Hidden => {}
                 }
                 if !s.errors.is_empty() {
                     let m = (a + b) / 2;
