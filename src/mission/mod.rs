@@ -255,9 +255,16 @@ impl Mission {
         m
     }
 
-    /// Sim time now, seconds.
+    /// Sim time now, seconds: the steps taken × `physics.dt_s`, to the microsecond (so a time
+    /// prints as `13.804167`, not `13.804166666666665`: the shortest text that names its step,
+    /// for any step of 2 µs or more).
     pub fn time_s(&self) -> f64 {
-        self.world.steps() as f64 * self.dt_s()
+        self.time_after(self.world.steps())
+    }
+
+    /// The sim time after `steps` steps, to the microsecond ([`Mission::time_s`]).
+    fn time_after(&self, steps: u64) -> f64 {
+        (steps as f64 * self.dt_s() * 1e6).round() / 1e6
     }
 
     /// The physics step, seconds: the one place the mission reads `physics.dt_s`.
@@ -391,7 +398,7 @@ impl Mission {
     ) -> Result<(), MissionError> {
         let dt = self.dt_s();
         let now = self.time_s();
-        let t = now + dt;
+        let t = self.time_after(self.world.steps() + 1);
         self.appear_targets(now);
         let clock = self.profile.as_ref().map(|_| std::time::Instant::now());
         self.move_targets(dt);
