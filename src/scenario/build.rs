@@ -20,13 +20,11 @@ use std::collections::{BTreeMap, BTreeSet};
 pub(super) fn build(f: ScenarioFile) -> Scenario {
     let mut ignore = Problems::default();
     let mut fleet = Vec::new();
-    let mut next_id = 1u64;
-    for u in &f.uav {
+    for (u, ids) in f.uav.iter().zip(f.uav_ids()) {
         let resources =
             resolve_vector(&mut ignore, FieldPath::default(), &u.resources, &f.resource);
-        let first = u.id.map_or(next_id, u64::from);
         let airframe = u.quadrotor_airframe(&f.physics);
-        for id in (first..first + u64::from(u.count)).map(|id| UavId(id as u32)) {
+        for id in ids.clone().map(|id| UavId(id as u32)) {
             let mut s = rng::stream(f.scenario.seed, Purpose::UavStatic, &[u64::from(id)]);
             let speed_mps = u.speed_mps.draw(&mut s);
             fleet.push(UavPlan {
@@ -62,7 +60,6 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
                 },
             });
         }
-        next_id = first + u64::from(u.count);
     }
     fleet.sort_by_key(|u| u.id);
     let mut targets: Vec<TargetPlan> = f

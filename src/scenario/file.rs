@@ -497,6 +497,37 @@ impl ScenarioFile {
             target_generator: None,
         }
     }
+
+    /// The ids each `[[uav]]` entry takes, in entry order: from its `id` (else one past the
+    /// entry before) for `count` UAVs, at least one, so a bad count does not shift the ids
+    /// after it. The one place ids are counted.
+    pub fn uav_ids(&self) -> Vec<std::ops::Range<u64>> {
+        let mut next = 1u64;
+        self.uav
+            .iter()
+            .map(|u| {
+                let first = u.id.map_or(next, u64::from);
+                next = first + u64::from(u.count.max(1));
+                first..next
+            })
+            .collect()
+    }
+
+    /// The ids of `[[uav]]` entry `entry` (`U3` or `U3–U4`) or of `[[target]]` entry `entry`
+    /// (`T2`), as error messages name them beside the entry's index.
+    pub fn entry_name(&self, table: &str, entry: usize) -> Option<String> {
+        match table {
+            "uav" => self.uav_ids().get(entry).map(|r| {
+                if r.end - r.start <= 1 {
+                    format!("U{}", r.start)
+                } else {
+                    format!("U{}–U{}", r.start, r.end - 1)
+                }
+            }),
+            "target" => self.target.get(entry).map(|t| format!("T{}", t.id)),
+            _ => None,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -410,10 +410,8 @@ struct Body {
 /// The fixed UAVs whose position and radius are valid, with their ids.
 fn fixed_bodies(f: &ScenarioFile) -> Vec<Body> {
     let mut bodies = Vec::new();
-    let mut next_id = 1u64;
-    for (entry, u) in f.uav.iter().enumerate() {
-        let first = u.id.map_or(next_id, u64::from);
-        next_id = first + u64::from(u.count.max(1));
+    for ((entry, u), ids) in f.uav.iter().enumerate().zip(f.uav_ids()) {
+        let first = ids.start;
         let radius_m = u.radius_m.unwrap_or(f.physics.uav_radius_m);
         let Some(at) = u.position else { continue };
         let placed = at.iter().all(|c| c.is_finite() && c.abs() <= MAX_EXTENT_M);

@@ -331,6 +331,18 @@ impl Scenario {
     }
 }
 
+/// `path` as text, with the ids of the `[[uav]]` or `[[target]]` entry it is in when it is in
+/// one: `uav[2].power_max_w (U3–U4)`, `target[0].requirement (T1)`.
+fn named(file: &ScenarioFile, path: &FieldPath) -> String {
+    match path.0.as_slice() {
+        [Seg::Key(table), Seg::Index(i), ..] => match file.entry_name(table, *i) {
+            Some(name) => format!("{path} ({name})"),
+            None => path.to_string(),
+        },
+        _ => path.to_string(),
+    }
+}
+
 /// Validates `file`, placing each issue with `locate`, and builds it when nothing is wrong.
 fn checked(
     file: ScenarioFile,
@@ -338,28 +350,29 @@ fn checked(
     locate: impl Fn(&FieldPath) -> Option<Location>,
 ) -> Result<Scenario, ScenarioError> {
     let found = validate::validate(&file);
-    let issue = |f: problems::Finding| Issue {
+    let issue = |file: &ScenarioFile, f: problems::Finding| Issue {
         location: locate(&f.path),
-        field: f.path.to_string(),
+        field: named(file, &f.path),
         message: f.message,
     };
     if !found.errors.is_empty() {
         return Err(ScenarioError::Invalid {
             file: origin.to_string(),
-            issues: found.errors.into_iter().map(issue).collect(),
+            issues: found.errors.into_iter().map(|f| issue(&file, f)).collect(),
         });
     }
     let mut scenario = build::build(file);
     let foreseen = foresight::warnings(&scenario);
-    scenario.warnings = found
+    let warnings = found
         .warnings
         .into_iter()
         .chain(foreseen)
         .map(|f| Warning {
             file: origin.to_string(),
-            issue: issue(f),
+            issue: issue(scenario.file(), f),
         })
         .collect();
+    scenario.warnings = warnings;
     Ok(scenario)
 }
 

@@ -313,7 +313,7 @@ fn body(p: &mut Problems, up: &FieldPath, u: &UavSpec, f: &ScenarioFile) {
 /// `[[uav]]`: every entry and the ids they take; returns the ids, each with its entry.
 fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
     let mut ids = FleetIds::default();
-    let mut next_id = 1u64;
+    let taken = f.uav_ids();
     for (n, u) in f.uav.iter().enumerate() {
         let up = FieldPath::key("uav").i(n);
         expect(p, u.count >= 1, up.k("count"), "an integer ≥ 1", u.count);
@@ -369,8 +369,7 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
         }
         behaviour(p, &up, u);
         body(p, &up, u, f);
-        let first = u.id.map_or(next_id, u64::from);
-        let end = first + u64::from(u.count.max(1));
+        let (first, end) = (taken[n].start, taken[n].end);
         if end > MAX_ID + 1 {
             p.push(
                 up.k("id"),
@@ -385,7 +384,6 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
             };
             p.push(up.k("id"), format!("{which} (already used by uav[{prev}])"));
         }
-        next_id = end;
     }
     expect(
         p,
