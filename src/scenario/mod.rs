@@ -453,7 +453,7 @@ mod tests {
         assert_eq!(e.issues()[0].location, None);
         assert_eq!(
             e.to_string(),
-            "ring scenario: uav[0].speed_mps: expected a number in [1e-12, 1e12], got -1"
+            "ring scenario: uav[0].speed_mps (U1): expected a number in [1e-12, 1e12], got -1"
         );
     }
 

@@ -29,6 +29,7 @@ macro_rules! outln {
 mod args;
 #[cfg(feature = "render")]
 mod frames;
+mod help;
 mod interrupt;
 mod json;
 #[cfg(feature = "render")]
@@ -42,7 +43,7 @@ mod study;
 mod video;
 
 use args::{Cli, Command};
-use clap::Parser as _;
+use clap::{CommandFactory as _, FromArgMatches as _};
 use covey::scenario::Scenario;
 use std::process::ExitCode;
 
@@ -162,7 +163,9 @@ fn shorten_lines(text: &str) -> String {
 
 fn main() -> ExitCode {
     quiet_device_select_without_runtime_dir();
-    match dispatch(Cli::parse()) {
+    let matches = help::with_defaults(Cli::command()).get_matches();
+    let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
+    match dispatch(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             if let Some(StdoutError(io)) = e.downcast_ref::<StdoutError>() {

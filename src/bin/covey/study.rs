@@ -28,6 +28,10 @@ pub fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
 
 /// A finished study (its outputs written) gets its `run.json`; a shard or a stopped run does
 /// not (the folder is not the study's yet).
+
+/// `covey study sweep`'s study seed when `--seed` is not given.
+pub(crate) const SWEEP_SEED: u64 = 1;
+
 fn stamp(r: &mut study::ExecReport, out: &Path) -> anyhow::Result<()> {
     if !r.outputs.is_empty() {
         let path = study::write_run_json(out, crate::run::argv()).map_err(err)?;
@@ -122,7 +126,7 @@ fn sweep_config(a: &SweepArgs) -> anyhow::Result<SweepConfig> {
         mode: a.mode,
         rounds: a.rounds,
         metrics: a.metric.clone(),
-        seed: a.common.seed.unwrap_or(1),
+        seed: a.common.seed.unwrap_or(SWEEP_SEED),
     })
 }
 

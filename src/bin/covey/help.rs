@@ -1,0 +1,90 @@
+//! The defaults of the study flags, in their `--help`. Those flags are `Option`s (a sweep file
+//! or the study's own config fills what is not given), so clap cannot print a default for them;
+//! this adds `[default: …]` from the configs' `Default`, the one place the values live.
+
+use covey::study::collisions::CollisionsConfig;
+use covey::study::optimality::OptimalityConfig;
+use covey::study::scale::ScaleConfig;
+use covey::study::selfish::SelfishConfig;
+use std::fmt::Display;
+
+/// `values` as the command line writes them: `2,4,6`.
+fn list<T: Display>(values: &[T]) -> String {
+    values
+        .iter()
+        .map(ToString::to_string)
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
+/// Every `(study, flag id, default)` whose flag has no clap default.
+fn defaults() -> Vec<(&'static str, &'static str, String)> {
+    let c = CollisionsConfig::default();
+    let o = OptimalityConfig::default();
+    let sc = ScaleConfig::default();
+    let se = SelfishConfig::default();
+    let mut rows = vec![
+        ("collisions", "seed", c.seed.to_string()),
+        ("collisions", "sizes", list(&c.sizes)),
+        ("collisions", "approaches", list(&c.approaches)),
+        ("collisions", "speeds", list(&c.speeds_mps)),
+        ("collisions", "radii", list(&c.radii_m)),
+        ("collisions", "replicates", c.replicates.to_string()),
+        ("collisions", "duration", c.duration_s.to_string()),
+        ("collisions", "alpha5", c.alpha5.to_string()),
+        ("collisions", "models", list(&c.models)),
+        ("collisions", "airframes", list(&c.airframes)),
+        ("collisions", "avoidance", list(&c.avoidance)),
+        ("collisions", "loss_above", c.loss_above_mps.to_string()),
+        ("optimality", "seed", o.seed.to_string()),
+        ("optimality", "bidders", list(&o.bidders)),
+        ("scale", "seed", sc.seed.to_string()),
+        ("scale", "fleet_sizes", list(&sc.fleet_sizes)),
+        ("selfish", "seed", se.seed.to_string()),
+        ("selfish", "fractions", list(&se.fractions)),
+        ("selfish", "withholding", list(&se.withholding)),
+    ];
+    rows.push((
+        "paper",
+        "seed",
+        covey::study::paper::PaperConfig::default().seed.to_string(),
+    ));
+    rows.push(("sweep", "seed", crate::study::SWEEP_SEED.to_string()));
+    rows
+}
+
+/// `cmd` with the study flags' defaults in their help.
+pub fn with_defaults(cmd: clap::Command) -> clap::Command {
+    cmd.mut_subcommand("study", |mut study| {
+        for (name, id, value) in defaults() {
+            study = study.mut_subcommand(name, |sub| {
+                sub.mut_arg(id, |arg| {
+                    let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
+                    arg.help(format!("{help} [default: {value}]"))
+                })
+            });
+        }
+        study
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory as _;
+
+    #[test]
+    fn every_study_flag_without_a_clap_default_names_its_default() {
+        let cmd = with_defaults(crate::args::Cli::command());
+        let study = cmd.find_subcommand("study").expect("study");
+        for (name, id, value) in defaults() {
+            let sub = study.find_subcommand(name).expect(name);
+            let arg = sub
+                .get_arguments()
+                .find(|a| a.get_id() == id)
+                .unwrap_or_else(|| panic!("study {name} has no --{id}"));
+            let help = arg.get_help().expect("help").to_string();
+            assert!(help.ends_with(&format!("[default: {value}]")), "{help}");
+        }
+    }
+}
