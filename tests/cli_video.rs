@@ -67,21 +67,17 @@ fn a_gif_has_every_frame_and_keeps_the_key_colours() {
         .read_info(std::fs::File::open(&gif_path).unwrap())
         .unwrap();
     assert_eq!((dec.width(), dec.height()), (320, 180));
-    let (mut frames, mut legend_red) = (0, false);
-    let failed = covey::render::palette::keys()
-        .into_iter()
-        .find(|k| *k == [235, 46, 46])
-        .expect("the failed-task red is a key colour");
+    let (mut frames, mut legend_grey) = (0, false);
+    // The free UAVs' grey: drawn flat only in the legend's dot (the bodies are lit).
+    let neutral = covey::render::palette::NEUTRAL.map(|c| (c * 255.0).round() as u8);
+    assert!(covey::render::palette::keys().contains(&neutral));
     while let Some(f) = dec.read_next_frame().unwrap() {
         assert_eq!(f.delay, 20, "5 fps is 20 cs a frame");
-        legend_red |= f.buffer.chunks(4).any(|p| p[..3] == failed);
+        legend_grey |= f.buffer.chunks(4).any(|p| p[..3] == neutral);
         frames += 1;
     }
     assert_eq!(frames, 11);
-    assert!(
-        legend_red,
-        "the legend's red triangle kept its exact colour"
-    );
+    assert!(legend_grey, "the legend's grey dot kept its exact colour");
 }
 
 #[test]

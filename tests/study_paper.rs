@@ -71,7 +71,7 @@ fn the_paper_study_points_the_paper_s_way() {
     if render {
         let (size, _) = covey::render::read_png(&dir.path().join("fig2_scene.png"))
             .expect("Fig. 2's scene picture is a PNG");
-        assert_eq!(size, [1280, 720]);
+        assert_eq!(size, [1600, 900], "Fig. 2's scene is rendered for print");
     }
 
     // Table 1: five resources per coalition, ratios = available / required.

@@ -331,15 +331,18 @@ impl Scenario {
     }
 }
 
-/// `path` as text, with the ids of the `[[uav]]` or `[[target]]` entry it is in when it is in
-/// one: `uav[2].power_max_w (U3–U4)`, `target[0].requirement (T1)`.
-fn named(file: &ScenarioFile, path: &FieldPath) -> String {
+/// `message` about `path`, ending with the ids of the `[[uav]]` or `[[target]]` entry the path
+/// is in when it is in one: `… got -1 (uav[2] is U3–U4)`, `… (target[0] is T1)`; the field stays
+/// the bare path, for tools.
+fn named(file: &ScenarioFile, path: &FieldPath, message: String) -> String {
     match path.0.as_slice() {
+        // A message about the entry's ids names them already.
+        [Seg::Key(_), Seg::Index(_), Seg::Key(k)] if k == "id" => message,
         [Seg::Key(table), Seg::Index(i), ..] => match file.entry_name(table, *i) {
-            Some(name) => format!("{path} ({name})"),
-            None => path.to_string(),
+            Some(name) => format!("{message} ({table}[{i}] is {name})"),
+            None => message,
         },
-        _ => path.to_string(),
+        _ => message,
     }
 }
 
@@ -352,8 +355,8 @@ fn checked(
     let found = validate::validate(&file);
     let issue = |file: &ScenarioFile, f: problems::Finding| Issue {
         location: locate(&f.path),
-        field: named(file, &f.path),
-        message: f.message,
+        field: f.path.to_string(),
+        message: named(file, &f.path, f.message),
     };
     if !found.errors.is_empty() {
         return Err(ScenarioError::Invalid {
@@ -453,7 +456,7 @@ mod tests {
         assert_eq!(e.issues()[0].location, None);
         assert_eq!(
             e.to_string(),
-            "ring scenario: uav[0].speed_mps (U1): expected a number in [1e-12, 1e12], got -1"
+            "ring scenario: uav[0].speed_mps: expected a number in [1e-12, 1e12], got -1 (uav[0] is U1)"
         );
     }
 

@@ -10,12 +10,8 @@ use covey::render::{self, Framing, Gpu, Headless};
 use covey::scenario::provenance::{Invocation, RunRecord, RUN_JSON};
 use covey::scene::{self, FrameSchedule, When};
 
-/// `covey render`; `rerun` in place of the command line's scenario (`covey rerun`).
-pub fn render(a: RenderArgs, rerun: Option<Rerun>) -> anyhow::Result<()> {
-    // Validate everything the input can get wrong before touching the GPU.
-    if a.bench {
-        return bench(a.size.px);
-    }
+/// `--at` and `--every`, checked before anything is flown.
+fn check_times(a: &RenderArgs) -> anyhow::Result<()> {
     if let Some(t) = a.at {
         check_time(t, "--at")?;
     }
@@ -25,6 +21,16 @@ pub fn render(a: RenderArgs, rerun: Option<Rerun>) -> anyhow::Result<()> {
             return Err(BadInput("--every must be > 0 seconds".into()).into());
         }
     }
+    Ok(())
+}
+
+/// `covey render`; `rerun` in place of the command line's scenario (`covey rerun`).
+pub fn render(a: RenderArgs, rerun: Option<Rerun>) -> anyhow::Result<()> {
+    // Validate everything the input can get wrong before touching the GPU.
+    if a.bench {
+        return bench(a.size.px);
+    }
+    check_times(&a)?;
     if a.video.is_some() {
         return crate::video::render_video(a);
     }

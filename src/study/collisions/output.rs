@@ -246,6 +246,8 @@ impl CollisionsStudy {
         let base = crate::scenario::resolve("paper").map_err(StudyError::Scenario)?;
         let rounds = 30;
         let mut rows = Vec::new();
+        // The formations of α5 = 0, (round, task, members), that the others are told apart from.
+        let mut reference: Option<std::collections::BTreeSet<(u32, u32, Vec<u32>)>> = None;
         for alpha5 in [0.0, self.config.alpha5, 10.0 * self.config.alpha5] {
             let s = base
                 .edited(|f| {
@@ -263,6 +265,15 @@ impl CollisionsStudy {
                 }
             })?;
             let formed: Vec<_> = r.coalitions.iter().filter(|c| c.coalition.formed).collect();
+            let these: std::collections::BTreeSet<(u32, u32, Vec<u32>)> = formed
+                .iter()
+                .map(|c| {
+                    let members = c.coalition.members.iter().map(|m| m.get()).collect();
+                    (c.round, c.coalition.task.get(), members)
+                })
+                .collect();
+            let reference = reference.get_or_insert_with(|| these.clone());
+            let changed = these.difference(reference).count();
             let sizes: Vec<f64> = formed
                 .iter()
                 .map(|c| c.coalition.members.len() as f64)
@@ -277,6 +288,7 @@ impl CollisionsStudy {
                 .collect();
             rows.push((
                 alpha5,
+                changed,
                 summary(&sizes),
                 covers,
                 formed.len(),
@@ -286,14 +298,16 @@ impl CollisionsStudy {
         }
         let mut t = String::from(
             "\n## What the α5 term changes\n\nThe paper scenario (`covey rounds paper`, seed 7, 30 rounds, merge-and-split) with the fitted \
-             `collision_cost` and α5 = 0 (the paper's value function) against the study's α5 and ten times it:\n\n\
-             | α5 | coalitions formed | mean size | covering | mean E.F. | expected collisions per task (fitted curve) |\n\
-             |---:|---:|---:|---:|---:|---:|\n",
+             `collision_cost` and α5 = 0 (the paper's value function) against the study's α5 and ten times it; \
+             *unlike α5 = 0* counts the formed coalitions (round, task, members) that α5 = 0 did not form, so 0 \
+             there means the term was too small to change any formation:\n\n\
+             | α5 | coalitions formed | unlike α5 = 0 | mean size | covering | mean E.F. | expected collisions per task (fitted curve) |\n\
+             |---:|---:|---:|---:|---:|---:|---:|\n",
         );
-        for (a, s, c, f, ef, exp) in rows {
+        for (a, changed, s, c, f, ef, exp) in rows {
             let _ = writeln!(
                 t,
-                "| {a} | {f} | {:.2} | {c} | {} | {exp:.3} |",
+                "| {a} | {f} | {changed} | {:.2} | {c} | {} | {exp:.3} |",
                 s.mean,
                 ef.map_or("n/a".into(), |e| format!("{e:.3}"))
             );
