@@ -24,7 +24,7 @@ mod imp {
     use crate::run::method_named;
     use crate::scenario::scenario_of;
     use covey::mission::{MissionScenes, RunOptions};
-    use covey::render::{render_rgba, Camera, CameraPreset, DrawOptions, Frame, Gpu, Headless};
+    use covey::render::{CameraPreset, DrawOptions, Framing, Gpu, Headless};
     use covey::scene::{FrameSchedule, SceneSource, When};
     use pyo3::prelude::*;
     use pyo3::types::PyBytes;
@@ -76,15 +76,8 @@ mod imp {
                 let due = schedule.feed(next).map_err(|e| e.to_string())?;
                 if !due.numbers.is_empty() {
                     let (scene, history) = due.frames.split_last().expect("a frame to draw");
-                    let frame = Frame {
-                        scene,
-                        history,
-                        camera: Camera::preset(preset, scene, size[0] as f32 / size[1] as f32),
-                        options: draw,
-                        selected: None,
-                        caption: None,
-                    };
-                    return render_rgba(&out.gpu, &mut out.renderer, &out.target, &frame)
+                    return out
+                        .rgba(scene, history, (preset, Framing::Action), draw, None)
                         .map_err(|e| e.to_string());
                 }
                 if end {

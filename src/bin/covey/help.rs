@@ -53,8 +53,17 @@ fn defaults() -> Vec<(&'static str, &'static str, String)> {
     rows
 }
 
-/// `cmd` with the study flags' defaults in their help.
+/// `cmd` with the study flags' defaults in their help, and the help of the flags `render` and
+/// `view` share said for `view` in `view`'s own words.
 pub fn with_defaults(cmd: clap::Command) -> clap::Command {
+    let cmd = cmd.mut_subcommand("view", |view| {
+        view.mut_arg("until", |arg| {
+            arg.help(
+                "Mission mode: produce the mission up to this time [default: the scenario's \
+                 mission.duration_s]",
+            )
+        })
+    });
     cmd.mut_subcommand("study", |mut study| {
         for (name, id, value) in defaults() {
             study = study.mut_subcommand(name, |sub| {
