@@ -189,6 +189,26 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
             .unwrap_or_else(|e| panic!("events.jsonl line {}: {e}\n{line}", i + 1));
         kinds.insert(v["kind"].as_str().unwrap().to_string());
     }
+    // The schema's kinds are covey's list of them, in the same order.
+    let documented: Vec<String> = schema["oneOf"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|b| {
+            let b = match b.get("$ref").and_then(|r| r.as_str()) {
+                Some(r) => &schema["$defs"][r.trim_start_matches("#/$defs/")],
+                None => b,
+            };
+            b["properties"]["kind"]["const"]
+                .as_str()
+                .unwrap()
+                .to_string()
+        })
+        .collect();
+    assert_eq!(
+        documented,
+        covey::mission::EVENT_KINDS.map(String::from).to_vec()
+    );
     for k in [
         "appear",
         "detection",

@@ -12,6 +12,7 @@ allocation method as a Python function, and a PettingZoo environment (`covey.env
 
 from __future__ import annotations
 
+import copyreg
 import json
 import os
 from functools import cached_property
@@ -52,6 +53,15 @@ __all__ = [
 ]
 
 Method = Union[str, Allocator, None]
+
+
+def _scenario_from(toml: str, name: str) -> Scenario:
+    return Scenario.from_toml(toml, name)
+
+
+# A Scenario pickles as its TOML (which holds every edit: `with_settings`, `with_seed`) and its
+# name, so process pools and joblib can pass one.
+copyreg.pickle(Scenario, lambda s: (_scenario_from, (s.to_toml(), s.name)))
 
 
 def _scenario(scenario: Union[Scenario, str, "os.PathLike[str]"]) -> Scenario:
@@ -147,7 +157,11 @@ class MissionResult:
 
     def events_of(self, kind: str) -> Any:
         """The events of one kind (`formation`, `execution`, `collision`, …; docs/events.schema.json)
-        with only that kind's columns, each of one type."""
+        with only that kind's columns, each of one type. A kind covey never writes is a
+        `KeyError` listing the kinds."""
+        kinds = list(_native.event_kinds())
+        if kind not in kinds:
+            raise KeyError(f"no event kind {kind!r}; the kinds are {', '.join(kinds)}")
         return _frames.frame(_frames.jsonl_columns(self._raw["events_jsonl"], kind), self._frames)
 
     @cached_property
@@ -281,19 +295,26 @@ def rounds(
     rounds: int = 30,
     method: Optional[str] = None,
     compare: Optional[Sequence[str]] = None,
+    seed: Optional[int] = None,
     frames: Optional[str] = None,
 ) -> RoundsResult:
     """Plays the paper's operation rounds without physics, as `covey rounds` does.
 
     `method`: a method's name (None: the scenario's `game.method`); `compare`: further methods,
-    each with its own credits over the same draws.
+    each with its own credits over the same draws; `seed` replaces the scenario's seed.
     """
     _frames.backend(frames)
     scenario = _scenario(scenario)
+    if seed is not None:
+        scenario = scenario.with_seed(int(seed))
     names: List[str] = []
+    for m in [method, *(compare or [])]:
+        if callable(m):
+            raise TypeError(
+                "covey.rounds takes covey's methods by name (covey.methods()); a Python "
+                "allocator runs in covey.run for now"
+            )
     if method is not None:
-        if callable(method):
-            raise TypeError("covey.rounds takes covey's methods by name; run your own allocator with covey.run")
         names.append(method)
     elif compare:
         names.append(scenario.method)
@@ -321,7 +342,10 @@ def render(
     """The mission of `scenario` at `at` seconds drawn offscreen (wgpu; Mesa's lavapipe where
     there is no GPU): a NumPy `uint8` array of shape (height, width, 4), RGBA."""
     if not _RENDER:
-        raise CoveyError("covey.render needs the package built with its `render` feature")
+        raise CoveyError(
+            "covey.render needs the package built with its `render` feature: "
+            'MATURIN_PEP517_ARGS="--features render" pip install ./python'
+        )
     try:
         import numpy as np
     except ImportError:

@@ -23,6 +23,8 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from typing import Union
+
 from . import _native
 from ._native import Scenario
 
@@ -34,12 +36,21 @@ class CoalitionEnv(ParallelEnv):
 
     def __init__(
         self,
-        scenario: Optional[Scenario] = None,
+        scenario: Union[Scenario, str, None] = None,
         rounds: int = 30,
         method: Optional[str] = None,
         reward: str = "credit",
     ):
-        self.scenario = scenario if scenario is not None else Scenario.paper()
+        if callable(method):
+            raise TypeError(
+                "CoalitionEnv takes covey's methods by name (covey.methods()); a Python "
+                "allocator runs in covey.run for now"
+            )
+        if scenario is None:
+            scenario = Scenario.paper()
+        elif isinstance(scenario, str):
+            scenario = Scenario.resolve(scenario)
+        self.scenario = scenario
         self._rounds = rounds
         self._method = method
         self._reward = reward

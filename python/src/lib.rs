@@ -51,6 +51,12 @@ fn methods() -> Vec<&'static str> {
     covey::game::Method::ALL.iter().map(|m| m.name()).collect()
 }
 
+/// Every `kind` of event covey writes to `events.jsonl` (docs/events.schema.json's order).
+#[pyfunction]
+fn event_kinds() -> Vec<&'static str> {
+    covey::mission::EVENT_KINDS.to_vec()
+}
+
 /// As the `covey` binary does: where `XDG_RUNTIME_DIR` is not set, Mesa's device-select layer
 /// (loaded with lavapipe) would try Wayland and print "XDG_RUNTIME_DIR is invalid or not set"
 /// at the first `covey.render`; with no runtime folder there is no compositor to ask, so the layer
@@ -80,6 +86,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(solve_json, m)?)?;
     m.add_function(wrap_pyfunction!(beamform_json, m)?)?;
     m.add_function(wrap_pyfunction!(methods, m)?)?;
+    m.add_function(wrap_pyfunction!(event_kinds, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(render::render_rgba, m)?)?;
     Ok(())

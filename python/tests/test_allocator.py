@@ -85,3 +85,22 @@ def test_the_leader_is_added_when_absent():
     proposals = r.events[lambda d: d["kind"] == "proposal"]
     assert len(formations) == len(proposals) > 0
     assert [m for m in formations["members"]] == [[l] for l in proposals["leader"]]
+
+
+def test_duplicate_ids_are_an_allocator_error():
+    # `[]` means the leader (and the members already fixed) alone; an id twice is a mistake.
+    def twice(leader, task, bidders):
+        return [bidders[0].id, bidders[0].id] if bidders else []
+
+    with pytest.raises(covey.AllocatorError, match=r"more than once"):
+        covey.run(covey.Scenario.paper(), method=twice, progress=False)
+
+
+def test_a_python_allocator_in_rounds_or_the_env_is_a_clear_type_error():
+    from covey.env import CoalitionEnv
+
+    mine = lambda leader, task, bidders: []  # noqa: E731
+    with pytest.raises(TypeError, match="covey.run"):
+        covey.rounds("paper", rounds=2, compare=[mine])
+    with pytest.raises(TypeError, match="covey.run"):
+        CoalitionEnv(scenario="paper", method=mine)

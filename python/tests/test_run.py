@@ -133,3 +133,10 @@ def test_every_target_has_an_outcome_and_the_undone_a_reason():
     assert set(t["outcome"]) <= {"completed", "never_detected", "infeasible", "abandoned", "in_progress"}
     for outcome, reason in zip(t["outcome"], t["reason"]):
         assert (outcome == "completed") == (reason is None or reason != reason), (outcome, reason)
+
+
+def test_an_unknown_event_kind_is_a_key_error_naming_the_kinds():
+    r = covey.run(covey.Scenario.paper(), until=20.0, progress=False)
+    with pytest.raises(KeyError, match="credit_update"):
+        r.events_of("credit")
+    assert "credit_update" in covey._native.event_kinds()

@@ -81,3 +81,24 @@ def test_built_in_scenarios_resolve_by_name():
         assert s.description, name
     with pytest.raises(covey.ScenarioError, match="demo:trust"):
         covey.Scenario.resolve("demo:nope")
+
+
+def test_a_scenario_pickles_with_its_edits():
+    import pickle
+
+    s = covey.Scenario.paper()
+    assert pickle.loads(pickle.dumps(s)) == s
+    edited = s.with_settings(**{"game.alpha1": 0.5}).with_seed(11)
+    back = pickle.loads(pickle.dumps(edited))
+    assert back == edited and back.seed == 11 and back.name == edited.name
+
+
+def test_functions_take_a_name_and_rounds_a_seed():
+    from covey.env import CoalitionEnv
+
+    env = CoalitionEnv(scenario="paper")
+    assert env.scenario == covey.Scenario.paper()
+    a = covey.rounds("paper", rounds=3, seed=3)
+    b = covey.rounds(covey.Scenario.paper().with_seed(3), rounds=3)
+    assert a.text == b.text
+    assert covey.rounds("paper", rounds=3).text != a.text

@@ -73,6 +73,21 @@ pub fn formed_from_ids(
             ),
         });
     }
+    let mut seen = std::collections::BTreeSet::new();
+    let twice: std::collections::BTreeSet<UavId> =
+        ids.iter().copied().filter(|id| !seen.insert(*id)).collect();
+    if !twice.is_empty() {
+        let twice: Vec<String> = twice.iter().map(|u| u.to_string()).collect();
+        return Err(GameError::Allocator {
+            name: name.to_string(),
+            task: ctx.task.id,
+            leader: ctx.task.leader,
+            reason: format!(
+                "it returned UAV(s) {} more than once (a coalition holds each member once)",
+                twice.join(", ")
+            ),
+        });
+    }
     let mut members: Vec<usize> = std::iter::once(0)
         .chain(fixed.iter().copied())
         .chain(ids.iter().map(|id| index[id]))

@@ -229,6 +229,44 @@ crate::names::closed_set!(ReleaseReason { Stuck });
 
 impl ReleaseReason {}
 
+/// Every `kind` a [`MissionEvent`] is written with, in the order `docs/events.schema.json`
+/// lists them (one branch each; `tests/output_tidy.rs` checks the two agree).
+pub const EVENT_KINDS: [&str; 33] = [
+    "appear",
+    "detection",
+    "proposal",
+    "bid",
+    "formation",
+    "request",
+    "answer",
+    "infeasible",
+    "alone",
+    "coalition",
+    "arrival",
+    "execution",
+    "credit_update",
+    "collision",
+    "ground_collision",
+    "ground_impact",
+    "near_miss",
+    "disabled",
+    "fault",
+    "reformation",
+    "leader_handover",
+    "unassigned",
+    "filtered",
+    "trust_update",
+    "stuck",
+    "coalition_released",
+    "target_abandoned",
+    "abandoned",
+    "left_field",
+    "entered_field",
+    "replenishing",
+    "replenished",
+    "end",
+];
+
 /// One thing that happened in a mission.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 #[serde(tag = "kind", rename_all = "snake_case")]

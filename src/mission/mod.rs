@@ -36,7 +36,7 @@ mod watch;
 pub use error::MissionError;
 pub use events::{
     CreditChange, DisableReason, EndReason, EventLog, Fault, HandoverReason, MissionEvent,
-    Obstacle, ReleaseReason, TrustChange,
+    Obstacle, ReleaseReason, TrustChange, EVENT_KINDS,
 };
 pub use outcome::{targets_csv, Outcome, TargetOutcome};
 pub use report::{
