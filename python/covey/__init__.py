@@ -293,33 +293,31 @@ class RoundsResult:
 def rounds(
     scenario: Union[Scenario, str, "os.PathLike[str]"],
     rounds: int = 30,
-    method: Optional[str] = None,
-    compare: Optional[Sequence[str]] = None,
+    method: Method = None,
+    compare: Optional[Sequence[Method]] = None,
     seed: Optional[int] = None,
     frames: Optional[str] = None,
 ) -> RoundsResult:
     """Plays the paper's operation rounds without physics, as `covey rounds` does.
 
-    `method`: a method's name (None: the scenario's `game.method`); `compare`: further methods,
-    each with its own credits over the same draws; `seed` replaces the scenario's seed.
+    `method`: a method's name or your own allocator (as in `covey.run`; None: the scenario's
+    `game.method`); `compare`: further methods, names or allocators, each with its own credits
+    over the same draws and recorded under its name (an allocator's `__name__`); `seed`
+    replaces the scenario's seed. An allocator that raises stops the rounds with
+    `covey.AllocatorError`, its exception as `__cause__`.
     """
     _frames.backend(frames)
     scenario = _scenario(scenario)
     if seed is not None:
         scenario = scenario.with_seed(int(seed))
-    names: List[str] = []
-    for m in [method, *(compare or [])]:
-        if callable(m):
-            raise TypeError(
-                "covey.rounds takes covey's methods by name (covey.methods()); a Python "
-                "allocator runs in covey.run for now"
-            )
+    methods: List[Any] = []
     if method is not None:
-        names.append(method)
+        methods.append(method)
     elif compare:
-        names.append(scenario.method)
-    names.extend(compare or [])
-    return RoundsResult(_native.play_rounds(scenario, rounds=rounds, methods=names), frames)
+        methods.append(scenario.method)
+    methods.extend(compare or [])
+    raw = _native.play_rounds(scenario, rounds=rounds, methods=methods, adapter=_invoke)
+    return RoundsResult(raw, frames)
 
 
 def solve(problem: Dict[str, Any]) -> Dict[str, Any]:

@@ -26,6 +26,7 @@ from pettingzoo import ParallelEnv
 from typing import Union
 
 from . import _native
+from ._allocator import invoke as _invoke
 from ._native import Scenario
 
 
@@ -38,14 +39,9 @@ class CoalitionEnv(ParallelEnv):
         self,
         scenario: Union[Scenario, str, None] = None,
         rounds: int = 30,
-        method: Optional[str] = None,
+        method: Any = None,
         reward: str = "credit",
     ):
-        if callable(method):
-            raise TypeError(
-                "CoalitionEnv takes covey's methods by name (covey.methods()); a Python "
-                "allocator runs in covey.run for now"
-            )
         if scenario is None:
             scenario = Scenario.paper()
         elif isinstance(scenario, str):
@@ -54,7 +50,7 @@ class CoalitionEnv(ParallelEnv):
         self._rounds = rounds
         self._method = method
         self._reward = reward
-        self._episode = _native.Episode(self.scenario, rounds, method, reward)
+        self._episode = _native.Episode(self.scenario, rounds, method, reward, adapter=_invoke)
         self._types = len(self._episode.resources)
         self._slots = max(1, self._episode.max_tasks)
         self._radius = self._episode.field_radius_m
@@ -76,7 +72,7 @@ class CoalitionEnv(ParallelEnv):
     def reset(self, seed: Optional[int] = None, options: Optional[dict] = None) -> Tuple[dict, dict]:
         """Starts a new episode; `seed` replaces the scenario's seed (same seed, same episode)."""
         s = self.scenario if seed is None else self.scenario.with_seed(int(seed))
-        self._episode = _native.Episode(s, self._rounds, self._method, self._reward)
+        self._episode = _native.Episode(s, self._rounds, self._method, self._reward, adapter=_invoke)
         self.agents = list(self.possible_agents)
         self._offer = self._episode.offer()
         return self._observations(), self._infos(None)

@@ -2,7 +2,7 @@
 //! Python, the core of `covey.env.CoalitionEnv`.
 
 use crate::errors::bad_argument;
-use crate::run::method_named;
+use crate::run::form_by;
 use crate::scenario::scenario_of;
 use covey::model::{TaskId, UavId};
 use covey::rounds::{Episode, Reward};
@@ -14,26 +14,26 @@ use std::collections::BTreeMap;
 #[pyclass(module = "covey", name = "Episode")]
 pub struct PyEpisode {
     inner: Episode,
+    /// The Python allocator the leaders use, if one was given (for its exception).
+    custom: Option<std::sync::Arc<crate::allocator::PyAllocator>>,
 }
 
 #[pymethods]
 impl PyEpisode {
     #[new]
-    #[pyo3(signature = (scenario, rounds = 30, method = None, reward = "credit"))]
+    #[pyo3(signature = (scenario, rounds = 30, method = None, reward = "credit", adapter = None))]
     fn new(
         scenario: &Bound<'_, PyAny>,
         rounds: u32,
-        method: Option<String>,
+        method: Option<&Bound<'_, PyAny>>,
         reward: &str,
+        adapter: Option<Py<PyAny>>,
     ) -> PyResult<Self> {
         let s = scenario_of(scenario)?;
         if rounds == 0 {
             return Err(bad_argument("rounds", "expected at least 1 round".into()));
         }
-        let method = match method {
-            Some(m) => method_named(&m)?,
-            None => s.game().method,
-        };
+        let (method, custom) = form_by(method, adapter.as_ref(), s.game().method)?;
         let reward = Reward::from_name(reward).ok_or_else(|| {
             bad_argument(
                 "reward",
@@ -42,6 +42,7 @@ impl PyEpisode {
         })?;
         Ok(PyEpisode {
             inner: Episode::new(&s, method, rounds, reward),
+            custom,
         })
     }
 
@@ -105,9 +106,15 @@ impl PyEpisode {
             .into_iter()
             .map(|(u, t)| (UavId(u), TaskId(t)))
             .collect();
+        let custom = self.custom.clone();
         let r = py
             .detach(|| self.inner.step(&answers))
-            .map_err(|e| bad_argument("answers", e.to_string()))?;
+            .map_err(|e| match e {
+                covey::game::GameError::Allocator { .. } => {
+                    crate::run::game_error(py, Some(&e), e.to_string(), custom.as_slice())
+                }
+                e => bad_argument("answers", e.to_string()),
+            })?;
         let d = PyDict::new(py);
         d.set_item("round", r.round)?;
         d.set_item("rewards", by_number(&r.rewards))?;

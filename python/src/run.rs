@@ -4,7 +4,7 @@
 use crate::allocator::PyAllocator;
 use crate::errors::{bad_argument, AllocatorError, CoveyError};
 use crate::scenario::scenario_of;
-use covey::game::{CustomMethod, Method};
+use covey::game::{CustomMethod, FormBy, Method, MethodLabel};
 use covey::mission::{EventLog, Mission, MissionError, RunOptions};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -31,6 +31,64 @@ pub fn method_named(name: &str) -> PyResult<Method> {
 /// `summary_json`. `method` is a method's name, None (the scenario's `game.method`) or a
 /// callable, which `adapter` calls. `progress(t_s, end_s, completed, collisions)` is called
 /// about every simulated second.
+/// The formation method `method` names: a method's name, or a callable run through `adapter`
+/// (`covey._allocator.invoke`) under its `__name__`; `None` is `default`. The Python allocator,
+/// when there is one, is returned too, for its exception.
+pub fn form_by(
+    method: Option<&Bound<'_, PyAny>>,
+    adapter: Option<&Py<PyAny>>,
+    default: Method,
+) -> PyResult<(FormBy, Option<Arc<PyAllocator>>)> {
+    let Some(m) = method else {
+        return Ok((FormBy::Covey(default), None));
+    };
+    if !m.is_callable() {
+        let name: String = m
+            .extract()
+            .map_err(|_| PyTypeError::new_err("method: expected a method's name or a callable"))?;
+        return Ok((FormBy::Covey(method_named(&name)?), None));
+    }
+    let adapter = adapter.ok_or_else(|| {
+        PyTypeError::new_err(
+            "a callable method needs covey's Python wrapper (covey.run, covey.rounds)",
+        )
+    })?;
+    let name = m
+        .getattr("__name__")
+        .and_then(|n| n.extract::<String>())
+        .unwrap_or_else(|_| "python".into());
+    let custom = Arc::new(PyAllocator {
+        func: m.clone().unbind(),
+        adapter: adapter.clone_ref(m.py()),
+        name: name.clone(),
+        failure: Mutex::new(None),
+    });
+    let by = FormBy::Custom(CustomMethod {
+        name,
+        allocator: Arc::clone(&custom) as Arc<_>,
+    });
+    Ok((by, Some(custom)))
+}
+
+/// `message` as a Python exception: an `AllocatorError` naming the task and leader, with the
+/// first Python allocator's exception as its cause, when `e` is an allocator's failure.
+pub fn game_error(
+    py: Python<'_>,
+    e: Option<&covey::game::GameError>,
+    message: String,
+    custom: &[Arc<PyAllocator>],
+) -> PyErr {
+    if let Some(covey::game::GameError::Allocator { task, leader, .. }) = e {
+        let err = AllocatorError::new_err(message);
+        let v = err.value(py);
+        let _ = v.setattr("task", task.get());
+        let _ = v.setattr("leader", leader.get());
+        err.set_cause(py, custom.iter().find_map(|c| c.take_failure()));
+        return err;
+    }
+    CoveyError::new_err(message)
+}
+
 #[pyfunction]
 #[pyo3(signature = (scenario, until = None, method = None, seed = None, trajectories = false, threads = 1, progress = None, adapter = None))]
 #[allow(clippy::too_many_arguments)]
@@ -58,38 +116,14 @@ pub fn run_mission<'py>(
         method: s.game().method,
         threads,
     };
-    let mut custom: Option<Arc<PyAllocator>> = None;
-    match method {
-        None => {}
-        Some(m) if m.is_callable() => {
-            let adapter = adapter.ok_or_else(|| {
-                PyTypeError::new_err("a callable method needs covey.run (the Python wrapper)")
-            })?;
-            let name = m
-                .getattr("__name__")
-                .and_then(|n| n.extract::<String>())
-                .unwrap_or_else(|_| "python".into());
-            custom = Some(Arc::new(PyAllocator {
-                func: m.clone().unbind(),
-                adapter,
-                name,
-                failure: Mutex::new(None),
-            }));
+    let (by, custom) = form_by(method, adapter.as_ref(), s.game().method)?;
+    let m = match by {
+        FormBy::Covey(method) => {
+            options.method = method;
+            Mission::new(&s, options, EventLog::discard())
         }
-        Some(m) => {
-            let name: String = m.extract().map_err(|_| {
-                PyTypeError::new_err("method: expected a method's name or a callable")
-            })?;
-            options.method = method_named(&name)?;
-        }
-    }
-    let mut m = Mission::new(&s, options, EventLog::discard());
-    if let Some(c) = &custom {
-        m = m.with_method(CustomMethod {
-            name: c.name.clone(),
-            allocator: Arc::clone(c) as Arc<_>,
-        });
-    }
+        FormBy::Custom(c) => Mission::new(&s, options, EventLog::discard()).with_method(c),
+    };
     let end_s = until.unwrap_or(s.mission().duration_s);
     let interrupted: Mutex<Option<PyErr>> = Mutex::new(None);
     let stop = AtomicBool::new(false);
@@ -125,7 +159,14 @@ pub fn run_mission<'py>(
     }
     let run = match result {
         Ok(run) => run,
-        Err(e) => return Err(mission_error(py, e, custom.as_deref())),
+        Err(e) => {
+            let game = match &e {
+                MissionError::Game { source, .. } => Some(source),
+                _ => None,
+            };
+            let message = format!("{e}; nothing was kept of the run");
+            return Err(game_error(py, game, message, custom.as_slice()));
+        }
     };
     let out = PyDict::new(py);
     out.set_item("events_jsonl", PyBytes::new(py, &run.events_jsonl))?;
@@ -142,53 +183,42 @@ pub fn run_mission<'py>(
     Ok(out)
 }
 
-/// A mission error as a Python exception; a Python allocator's own exception is its cause.
-fn mission_error(py: Python<'_>, e: MissionError, custom: Option<&PyAllocator>) -> PyErr {
-    let message = format!("{e}; nothing was kept of the run");
-    let cause = custom.and_then(|c| c.take_failure());
-    if let MissionError::Game {
-        source: covey::game::GameError::Allocator { task, leader, .. },
-        ..
-    } = &e
-    {
-        let err = AllocatorError::new_err(message);
-        let v = err.value(py);
-        let _ = v.setattr("task", task.get());
-        let _ = v.setattr("leader", leader.get());
-        err.set_cause(py, cause);
-        return err;
-    }
-    CoveyError::new_err(message)
-}
-
-/// Plays `rounds` operation rounds with each of `methods` (names; the scenario's `game.method`
-/// when empty) and returns `rounds_csv`, `members_csv`, `credits_csv` and the summary `text`.
+/// Plays `rounds` operation rounds with each of `methods` (names or Python allocators run
+/// through `adapter`; the scenario's `game.method` when empty) and returns `rounds_csv`,
+/// `members_csv`, `credits_csv` and the summary `text`.
 #[pyfunction]
-#[pyo3(signature = (scenario, rounds = 30, methods = Vec::new()))]
+#[pyo3(signature = (scenario, rounds = 30, methods = Vec::new(), adapter = None))]
 pub fn play_rounds<'py>(
     py: Python<'py>,
     scenario: &Bound<'py, PyAny>,
     rounds: u32,
-    methods: Vec<String>,
+    methods: Vec<Bound<'py, PyAny>>,
+    adapter: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario_of(scenario)?;
     if rounds == 0 {
         return Err(bad_argument("rounds", "expected at least 1 round".into()));
     }
-    let mut ms: Vec<Method> = Vec::new();
-    for name in &methods {
-        let m = method_named(name)?;
-        if ms.contains(&m) {
-            return Err(bad_argument("compare", format!("`{name}` is given twice")));
+    let mut by: Vec<FormBy> = Vec::new();
+    let mut custom: Vec<Arc<PyAllocator>> = Vec::new();
+    for m in &methods {
+        let (b, c) = form_by(Some(m), adapter.as_ref(), s.game().method)?;
+        if by.iter().any(|x| x.label() == b.label()) {
+            return Err(bad_argument(
+                "compare",
+                format!("`{}` is given twice", b.label()),
+            ));
         }
-        ms.push(m);
+        by.push(b);
+        custom.extend(c);
     }
-    if ms.is_empty() {
-        ms.push(s.game().method);
+    if by.is_empty() {
+        by.push(FormBy::Covey(s.game().method));
     }
+    let ms: Vec<MethodLabel> = by.iter().map(FormBy::label).collect();
     let result = py
-        .detach(|| covey::rounds::run(&s, rounds, &ms))
-        .map_err(|e| CoveyError::new_err(e.to_string()))?;
+        .detach(|| covey::rounds::run_by(&s, rounds, &by, || false))
+        .map_err(|e| game_error(py, Some(&e), format!("{e}"), &custom))?;
     let out = PyDict::new(py);
     out.set_item("rounds_csv", result.rounds_csv())?;
     out.set_item("members_csv", result.members_csv())?;

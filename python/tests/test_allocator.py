@@ -96,11 +96,45 @@ def test_duplicate_ids_are_an_allocator_error():
         covey.run(covey.Scenario.paper(), method=twice, progress=False)
 
 
-def test_a_python_allocator_in_rounds_or_the_env_is_a_clear_type_error():
+def closest_by_distance(leader, task, bidders):
+    """`closest` written in Python: nearest bidders first until the task is covered."""
+    chosen = []
+    for b in sorted(bidders, key=lambda b: (b.distance_m, b.id)):
+        if task.covers(chosen):
+            break
+        chosen.append(b.id)
+    return chosen
+
+
+def test_a_python_allocator_in_rounds_is_compared_under_its_name():
+    r = covey.rounds("paper", rounds=30, compare=[closest_by_distance], frames="pandas")
+    methods = set(r.rounds["method"])
+    assert methods == {covey.Scenario.paper().method, "closest_by_distance"}, methods
+    mine = r.rounds[r.rounds["method"] == "closest_by_distance"]
+    assert len(mine) >= 30 and mine["formed"].any()
+    assert "closest_by_distance" in r.text
+    # The same function twice is refused, like a method named twice.
+    with pytest.raises(covey.InputError):
+        covey.rounds("paper", rounds=2, compare=[closest_by_distance, closest_by_distance])
+
+
+def test_a_raising_allocator_in_rounds_is_an_allocator_error():
+    def broken(leader, task, bidders):
+        raise RuntimeError("my bug")
+
+    with pytest.raises(covey.AllocatorError) as e:
+        covey.rounds("paper", rounds=2, method=broken)
+    assert isinstance(e.value.__cause__, RuntimeError)
+
+
+def test_the_env_takes_a_python_allocator_for_its_leaders():
     from covey.env import CoalitionEnv
 
-    mine = lambda leader, task, bidders: []  # noqa: E731
-    with pytest.raises(TypeError, match="covey.run"):
-        covey.rounds("paper", rounds=2, compare=[mine])
-    with pytest.raises(TypeError, match="covey.run"):
-        CoalitionEnv(scenario="paper", method=mine)
+    env = CoalitionEnv(scenario="paper", method=closest_by_distance, rounds=3)
+    obs, infos = env.reset(seed=1)
+    total = 0
+    while env.agents:
+        actions = {a: 1 for a in env.agents}  # answer the first proposal offered
+        obs, rewards, term, trunc, infos = env.step(actions)
+        total += 1
+    assert total == 3

@@ -30,9 +30,9 @@ def test_rounds_are_the_clis(covey_bin, root, tmp_path):
     assert "merge-split" in r.text
 
 
-def test_rounds_refuse_a_callable_and_unknown_names():
+def test_rounds_refuse_what_is_no_method_and_unknown_names():
     with pytest.raises(TypeError):
-        covey.rounds(covey.Scenario.paper(), method=lambda l, t, b: [])
+        covey.rounds(covey.Scenario.paper(), method=3)
     with pytest.raises(covey.InputError):
         covey.rounds(covey.Scenario.paper(), compare=["nearest"])
 

@@ -34,9 +34,81 @@ impl std::fmt::Debug for CustomMethod {
     }
 }
 
+/// Which method forms the coalitions: one of covey's, or the caller's own.
+#[derive(Clone, Debug)]
+pub enum FormBy {
+    /// One of covey's methods.
+    Covey(super::Method),
+    /// An allocator of the caller's, under its name.
+    Custom(CustomMethod),
+}
+
+impl FormBy {
+    /// The allocator the leaders use.
+    pub fn allocator(&self) -> &dyn Allocator {
+        match self {
+            FormBy::Covey(m) => m.allocator(),
+            FormBy::Custom(c) => &*c.allocator,
+        }
+    }
+
+    /// The name the tables record it under.
+    pub fn label(&self) -> MethodLabel {
+        match self {
+            FormBy::Covey(m) => MethodLabel::Covey(*m),
+            FormBy::Custom(c) => MethodLabel::Custom(c.name.clone()),
+        }
+    }
+}
+
+impl From<super::Method> for FormBy {
+    fn from(m: super::Method) -> Self {
+        FormBy::Covey(m)
+    }
+}
+
+/// A method as the tables record it: one of covey's by its name, or a custom one's name. It
+/// compares equal to the [`super::Method`] it names, so `row.method == Method::MergeSplit`
+/// reads as before.
+#[derive(Clone, Debug, PartialEq, Eq, Hash, serde::Serialize, serde::Deserialize)]
+#[serde(untagged)]
+pub enum MethodLabel {
+    /// One of covey's methods.
+    Covey(super::Method),
+    /// A custom method's name.
+    Custom(String),
+}
+
+impl PartialEq<super::Method> for MethodLabel {
+    fn eq(&self, other: &super::Method) -> bool {
+        matches!(self, MethodLabel::Covey(m) if m == other)
+    }
+}
+
+impl Default for MethodLabel {
+    fn default() -> Self {
+        MethodLabel::Covey(super::Method::default())
+    }
+}
+
+impl From<super::Method> for MethodLabel {
+    fn from(m: super::Method) -> Self {
+        MethodLabel::Covey(m)
+    }
+}
+
+impl std::fmt::Display for MethodLabel {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            MethodLabel::Covey(m) => f.pad(m.name()),
+            MethodLabel::Custom(name) => f.pad(name),
+        }
+    }
+}
+
 /// The coalition `ids` of `ctx`'s task chosen by the allocator `name` outside the game, valued:
-/// the leader and `fixed` are added where absent, duplicates are dropped, and an id that is not
-/// the leader or one of the task's bidders is an error naming it.
+/// the leader and `fixed` are added where absent, an id given twice is an error, and an id that
+/// is not the leader or one of the task's bidders is an error naming it.
 pub fn formed_from_ids(
     ctx: &TaskContext<'_>,
     fixed: &[usize],

@@ -30,7 +30,7 @@ mod value;
 
 pub use crate::model::SettingError;
 pub use accumulator::Accumulator;
-pub use allocator::{formed_from_ids, Allocator, CustomMethod, Formed, Move};
+pub use allocator::{formed_from_ids, Allocator, CustomMethod, FormBy, Formed, MethodLabel, Move};
 pub use closest::{closest, Closest};
 pub use closest_prune::{closest_prune, ClosestPrune};
 pub use credit::{update_credits, CreditUpdate};

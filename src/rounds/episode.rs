@@ -12,7 +12,7 @@
 
 use super::{play_round_declining, starting_standings, RoundCoalition};
 use crate::game::Channels;
-use crate::game::{bidders_for, GameError, Method};
+use crate::game::{bidders_for, FormBy, GameError};
 use crate::model::{Standing, Task, TaskId, Uav, UavId};
 use crate::scenario::Scenario;
 use std::collections::{BTreeMap, BTreeSet};
@@ -86,7 +86,7 @@ pub struct StepResult {
 #[derive(Clone, Debug)]
 pub struct Episode {
     scenario: Scenario,
-    method: Method,
+    method: FormBy,
     reward: Reward,
     rounds: u32,
     standings: BTreeMap<UavId, Standing>,
@@ -95,8 +95,14 @@ pub struct Episode {
 
 impl Episode {
     /// An episode of `rounds` rounds of `scenario`, its leaders forming coalitions with
-    /// `method`, standing before round 1.
-    pub fn new(scenario: &Scenario, method: Method, rounds: u32, reward: Reward) -> Episode {
+    /// `method` (one of covey's, or the caller's own: [`FormBy`]), standing before round 1.
+    pub fn new(
+        scenario: &Scenario,
+        method: impl Into<FormBy>,
+        rounds: u32,
+        reward: Reward,
+    ) -> Episode {
+        let method = method.into();
         let standings = starting_standings(scenario);
         let offer = offer_of(scenario, 1, &standings);
         Episode {
@@ -160,7 +166,7 @@ impl Episode {
         let played = play_round_declining(
             &self.scenario,
             round,
-            self.method,
+            &self.method,
             &declines,
             &mut self.standings,
         )?;
@@ -237,6 +243,7 @@ fn offer_of(scenario: &Scenario, round: u32, standings: &BTreeMap<UavId, Standin
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::game::Method;
     use crate::scenario::resolve;
 
     /// Without declines a round is `rounds::run`'s; a UAV that answers nothing serves in
@@ -246,7 +253,8 @@ mod tests {
         let s = resolve("paper").unwrap();
         let reference = super::super::run(&s, 1, &[Method::MergeSplit]).unwrap();
         let mut standings = starting_standings(&s);
-        let played = play_round_declining(&s, 1, Method::MergeSplit, &[], &mut standings).unwrap();
+        let by = FormBy::from(Method::MergeSplit);
+        let played = play_round_declining(&s, 1, &by, &[], &mut standings).unwrap();
         let members = |cs: &[RoundCoalition]| -> Vec<Vec<UavId>> {
             cs.iter().map(|c| c.coalition.members.clone()).collect()
         };

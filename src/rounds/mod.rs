@@ -19,8 +19,9 @@ pub use result::{
 pub use scenes::RoundScenes;
 
 use crate::game::{
-    coverage_table, execute, explain_parts, form_coalitions, settle, Attempt, Channels, Coalition,
-    Explanation, GameError, Method, Move, NegotiationEvent, Problem, StopCheck, TrustUpdate,
+    coverage_table, execute, explain_parts, form_coalitions_by, settle, Attempt, Channels,
+    Coalition, Explanation, FormBy, GameError, Method, Move, NegotiationEvent, Problem, StopCheck,
+    TrustUpdate,
 };
 use crate::model::{Standing, Task, TaskId, Trust, Uav, UavId};
 use crate::scenario::Scenario;
@@ -47,11 +48,25 @@ pub fn run_until_stopped(
     methods: &[Method],
     stop: impl Fn() -> bool + Sync,
 ) -> Result<RoundsResult, GameError> {
+    let by: Vec<FormBy> = methods.iter().copied().map(FormBy::from).collect();
+    run_by(scenario, rounds, &by, stop)
+}
+
+/// [`run_until_stopped`] with any formation methods, covey's or the caller's own
+/// ([`FormBy::Custom`]: a Python function through `covey.rounds(compare=[f])`); each is
+/// recorded under its [`FormBy::label`].
+pub fn run_by(
+    scenario: &Scenario,
+    rounds: u32,
+    methods: &[FormBy],
+    stop: impl Fn() -> bool + Sync,
+) -> Result<RoundsResult, GameError> {
     let mut out = RoundsResult::default();
-    for &method in methods {
+    for by in methods {
         if stop() {
             break;
         }
+        let method = by.label();
         let mut standings = starting_standings(scenario);
         let selfish: BTreeMap<UavId, bool> = scenario
             .fleet()
@@ -63,7 +78,7 @@ pub fn run_until_stopped(
                 out.credits
                     .extend(standings.iter().map(|(&uav, s)| CreditRow {
                         round,
-                        method,
+                        method: method.clone(),
                         uav,
                         credit: s.credit,
                         trust: s.trust,
@@ -80,7 +95,7 @@ pub fn run_until_stopped(
             let played = match play(
                 scenario,
                 round,
-                method,
+                by,
                 &[],
                 &mut standings,
                 Some(StopCheck(&stop)),
@@ -145,7 +160,7 @@ impl PlayedRound {
 pub fn play_round(
     scenario: &Scenario,
     round: u32,
-    method: Method,
+    method: &FormBy,
     standings: &mut BTreeMap<UavId, Standing>,
 ) -> Result<PlayedRound, GameError> {
     play_round_declining(scenario, round, method, &[], standings)
@@ -156,7 +171,7 @@ pub fn play_round(
 pub fn play_round_declining(
     scenario: &Scenario,
     round: u32,
-    method: Method,
+    method: &FormBy,
     declines: &[(TaskId, UavId)],
     standings: &mut BTreeMap<UavId, Standing>,
 ) -> Result<PlayedRound, GameError> {
@@ -168,7 +183,7 @@ pub fn play_round_declining(
 fn play(
     scenario: &Scenario,
     round: u32,
-    method: Method,
+    method: &FormBy,
     declines: &[(TaskId, UavId)],
     standings: &mut BTreeMap<UavId, Standing>,
     stop: Option<StopCheck<'_>>,
@@ -181,7 +196,7 @@ fn play(
         stop,
         ..scenario.problem(&uavs, &tasks, &channels)
     };
-    let formation = form_coalitions(&problem, method)?;
+    let formation = form_coalitions_by(&problem, method.allocator())?;
     let mut outcomes = Vec::new();
     let mut coalitions = Vec::new();
     let (events, moves) = (formation.events, formation.moves);
@@ -210,7 +225,7 @@ fn play(
         outcomes.extend(outcome.clone());
         coalitions.push(RoundCoalition {
             round,
-            method,
+            method: method.label(),
             coalition: c,
             table,
             outcome,

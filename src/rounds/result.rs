@@ -4,7 +4,7 @@
 //!
 //! Plain data and text; the only I/O is [`RoundsResult::write`], through [`crate::io`].
 
-use crate::game::{Coalition, CoverageRow, Method, Outcome};
+use crate::game::{Coalition, CoverageRow, MethodLabel, Outcome};
 use crate::io;
 use crate::model::{ResourceType, Role, TaskId, Trust, UavId};
 use crate::scenario::provenance::{RunRecord, RUN_JSON};
@@ -25,7 +25,7 @@ pub struct RoundsCsvRow {
     /// Operation round, from 1.
     pub round: u32,
     /// The method that formed the coalition.
-    pub method: Method,
+    pub method: MethodLabel,
     /// The task.
     pub task: TaskId,
     /// Its leader.
@@ -57,7 +57,7 @@ pub struct RoundMemberRow {
     /// Operation round.
     pub round: u32,
     /// The method.
-    pub method: Method,
+    pub method: MethodLabel,
     /// The task.
     pub task: TaskId,
     /// The member.
@@ -73,7 +73,7 @@ pub struct CreditCsvRow {
     /// Operation round (0: the starting credits).
     pub round: u32,
     /// The method whose credit trajectory this is.
-    pub method: Method,
+    pub method: MethodLabel,
     /// The UAV.
     pub uav: UavId,
     /// Its credit (MODEL.md §7a).
@@ -96,7 +96,7 @@ pub struct RoundCoalition {
     /// Operation round, from 1.
     pub round: u32,
     /// The method that formed it.
-    pub method: Method,
+    pub method: MethodLabel,
     /// The coalition.
     pub coalition: Coalition,
     /// Table 1's rows for it.
@@ -113,7 +113,7 @@ pub struct CreditRow {
     /// Operation round.
     pub round: u32,
     /// The method whose credit trajectory this is.
-    pub method: Method,
+    pub method: MethodLabel,
     /// The UAV.
     pub uav: UavId,
     /// Its credit (MODEL.md §7a).
@@ -140,14 +140,15 @@ pub struct RoundsResult {
 impl RoundsResult {
     /// The coalitions `method` formed with at least one follower (the leader not alone): what
     /// the mean E.F. is over.
-    pub fn formed(&self, method: Method) -> impl Iterator<Item = &RoundCoalition> {
+    pub fn formed(&self, method: impl Into<MethodLabel>) -> impl Iterator<Item = &RoundCoalition> {
+        let method = method.into();
         self.coalitions
             .iter()
             .filter(move |c| c.method == method && c.coalition.formed && !c.coalition.alone)
     }
 
     /// Mean E.F. of the formed coalitions of `method`, or `None` if none formed.
-    pub fn mean_efficiency_factor(&self, method: Method) -> Option<f64> {
+    pub fn mean_efficiency_factor(&self, method: impl Into<MethodLabel>) -> Option<f64> {
         let ef: Vec<f64> = self
             .formed(method)
             .map(|c| c.coalition.efficiency_factor)
@@ -156,24 +157,26 @@ impl RoundsResult {
     }
 
     /// Final credits of `method`, by UAV.
-    pub fn final_credits(&self, method: Method) -> BTreeMap<UavId, f64> {
+    pub fn final_credits(&self, method: impl Into<MethodLabel>) -> BTreeMap<UavId, f64> {
         self.final_rows(method).map(|c| (c.uav, c.credit)).collect()
     }
 
     /// Final trust of `method`, by UAV.
-    pub fn final_trust(&self, method: Method) -> BTreeMap<UavId, Trust> {
+    pub fn final_trust(&self, method: impl Into<MethodLabel>) -> BTreeMap<UavId, Trust> {
         self.final_rows(method).map(|c| (c.uav, c.trust)).collect()
     }
 
     /// Tasks of `method` whose coalition executed with every requirement met.
-    pub fn completed(&self, method: Method) -> usize {
+    pub fn completed(&self, method: impl Into<MethodLabel>) -> usize {
+        let method = method.into();
         self.coalitions
             .iter()
             .filter(|c| c.method == method && c.outcome.as_ref().is_some_and(|o| o.completed()))
             .count()
     }
 
-    fn final_rows(&self, method: Method) -> impl Iterator<Item = &CreditRow> {
+    fn final_rows(&self, method: impl Into<MethodLabel>) -> impl Iterator<Item = &CreditRow> {
+        let method = method.into();
         let last = self
             .credits
             .iter()
@@ -195,7 +198,7 @@ impl RoundsResult {
                 let c = &r.coalition;
                 RoundsCsvRow {
                     round: r.round,
-                    method: r.method,
+                    method: r.method.clone(),
                     task: c.task,
                     leader: c.leader,
                     handed_over_from: c.handed_over_from,
@@ -223,7 +226,7 @@ impl RoundsResult {
                 let c = &r.coalition;
                 c.members.iter().map(move |&uav| RoundMemberRow {
                     round: r.round,
-                    method: r.method,
+                    method: r.method.clone(),
                     task: c.task,
                     uav,
                     role: Role::of(uav, c.leader),
@@ -240,7 +243,7 @@ impl RoundsResult {
             .iter()
             .map(|c| CreditCsvRow {
                 round: c.round,
-                method: c.method,
+                method: c.method.clone(),
                 uav: c.uav,
                 credit: c.credit,
                 trust: c.trust_value,
@@ -266,7 +269,8 @@ impl RoundsResult {
     }
 
     /// The rounds `method` has played (its last credit row's round; 0 before the first).
-    pub fn rounds_played(&self, method: Method) -> u32 {
+    pub fn rounds_played(&self, method: impl Into<MethodLabel>) -> u32 {
+        let method = method.into();
         self.credits
             .iter()
             .filter(|c| c.method == method)
@@ -277,7 +281,12 @@ impl RoundsResult {
 
     /// The summary printed after a run of `rounds` rounds of `scenario` with `methods`: per method
     /// the coalitions formed, the mean E.F. and the final credits.
-    pub fn summary_text(&self, scenario: &Scenario, rounds: u32, methods: &[Method]) -> String {
+    pub fn summary_text<M: Clone + Into<MethodLabel>>(
+        &self,
+        scenario: &Scenario,
+        rounds: u32,
+        methods: &[M],
+    ) -> String {
         let mut s = String::new();
         let _ = writeln!(
             s,
@@ -286,7 +295,8 @@ impl RoundsResult {
             scenario.seed(),
             rounds
         );
-        for &m in methods {
+        for m in methods {
+            let m: MethodLabel = m.clone().into();
             let formed = self
                 .coalitions
                 .iter()
@@ -294,15 +304,15 @@ impl RoundsResult {
                 .count();
             let total = self.coalitions.iter().filter(|c| c.method == m).count();
             let ef = self
-                .mean_efficiency_factor(m)
+                .mean_efficiency_factor(m.clone())
                 .map_or("n/a".to_string(), |e| format!("{e:.3}"));
-            let completed = self.completed(m);
+            let completed = self.completed(m.clone());
             let _ = writeln!(
                 s,
                 "  {m:<14} coalitions formed {formed}/{total}, tasks completed {completed}/{total}, mean E.F. {ef}"
             );
-            let credits = self.final_credits(m);
-            let trust = self.final_trust(m);
+            let credits = self.final_credits(m.clone());
+            let trust = self.final_trust(m.clone());
             // At most CREDITS_SHOWN UAVs a line, as a mission's summary prints them; the rest
             // are in credits.csv (a 16 000-UAV fleet printed 16 000 on one line).
             let more = scenario.fleet().len().saturating_sub(CREDITS_SHOWN);

@@ -3,7 +3,7 @@
 
 use super::{play_round, starting_standings, PlayedRound};
 use crate::comms;
-use crate::game::{Explanation, Method};
+use crate::game::{Explanation, FormBy, Method};
 use crate::model::{Standing, TaskId, Uav, UavId};
 use crate::scenario::Scenario;
 use crate::scene::{
@@ -281,7 +281,12 @@ impl SceneSource for RoundScenes {
             .iter()
             .map(|(&u, s)| (u, self.scenario.game().trust_of(s.trust)))
             .collect();
-        let played = play_round(&self.scenario, round, self.method, &mut self.standings)?;
+        let played = play_round(
+            &self.scenario,
+            round,
+            &FormBy::from(self.method),
+            &mut self.standings,
+        )?;
         let whys: BTreeMap<TaskId, Explanation> = played
             .coalitions
             .iter()
