@@ -1,18 +1,26 @@
-"""`CoalitionEnv`: a PettingZoo `ParallelEnv` for learning coalition formation.
+"""`CoalitionEnv`: a PettingZoo `ParallelEnv` for learning coalition formation, and
+`SingleAgentEnv`, a Gymnasium `Env` where one UAV learns and the others follow a greedy policy.
 
 The agents are the scenario's UAVs. Each step is one of the paper's operation rounds (no
 physics): the round's targets are drawn, their detectors lead, and every other UAV sees the
 proposals it could answer (it holds a required type and passes the credit and trust screen).
 Its action is which of them to answer, or none; the leaders then form their coalitions with
-covey's method over the UAVs that answered them, the coalitions execute (selfish UAVs withhold)
-and the cooperation credits are updated. The reward is the credit the round gave the UAV
-(`reward="credit"`), or the paper's follower utility `ΔC_i − α4 δ_{i,k}` (`reward="utility"`).
+covey's method (or your allocator, `method=f`) over the UAVs that answered them, the coalitions
+execute (selfish UAVs withhold) and the cooperation credits are updated.
 
-Observation (float32), for each of the `max_tasks` proposal slots (proposals by task id):
-`[offered, requirement per type…, distance / field radius, travel time s]`, then the UAV's own
-`[resources per type…, credit, trust, leads]`. Action: `Discrete(max_tasks + 1)`, 0 = answer
-none, `k` = answer the k-th proposal (an action past the proposals offered answers none;
-`infos[agent]["action_mask"]` marks the valid ones).
+Rewards (`reward=`): `"credit"`, the credit the round gave the UAV; `"utility"`, the paper's
+follower utility `ΔC_i − α4 δ_{i,k}`; `"team"`, the share of the round's tasks completed, the same
+for every agent. Credits are min–max rescaled each round, so under `"credit"` and `"utility"` the
+team's return is at most 0 and answering nobody scores 0: never cooperating is the team's best
+outcome there (docs/env.md). Under `"team"` the team optimum is cooperation.
+
+Observation (float32, every value in [0, 1]), for each of the `max_tasks` proposal slots
+(proposals by task id): `[offered, requirement per type…, distance, travel time]`, then the
+UAV's own `[resources per type…, credit, trust, leads]`, then `[round, rounds left]`. Amounts
+are squashed as `x / (1 + x)`; distance is over the field's diameter, travel time over the
+slowest UAV's time to cross the field, the round and rounds left over the episode's rounds.
+Action: `Discrete(max_tasks + 1)`, 0 = answer none, `k` = answer the k-th proposal (an action
+past the proposals offered answers none; `infos[agent]["action_mask"]` marks the valid ones).
 """
 
 from __future__ import annotations
@@ -25,6 +33,8 @@ from pettingzoo import ParallelEnv
 
 from typing import Union
 
+import gymnasium
+
 from . import _native
 from ._allocator import invoke as _invoke
 from ._native import Scenario
@@ -34,6 +44,10 @@ class CoalitionEnv(ParallelEnv):
     """The paper's rounds with learning followers (the paper scenario when none is given)."""
 
     metadata = {"name": "covey_coalition_v0", "render_modes": []}
+    render_mode = None
+    """No rendering: a round has no physics to draw (`covey.render` draws a mission)."""
+
+    REWARDS = ("credit", "utility", "team")
 
     def __init__(
         self,
@@ -47,10 +61,12 @@ class CoalitionEnv(ParallelEnv):
         elif isinstance(scenario, str):
             scenario = Scenario.resolve(scenario)
         self.scenario = scenario
+        if reward not in self.REWARDS:
+            raise ValueError(f"reward: expected one of {', '.join(self.REWARDS)}, got {reward!r}")
         self._rounds = rounds
         self._method = method
         self._reward = reward
-        self._episode = _native.Episode(self.scenario, rounds, method, reward, adapter=_invoke)
+        self._episode = self._new_episode(self.scenario)
         self._types = len(self._episode.resources)
         self._slots = max(1, self._episode.max_tasks)
         self._radius = self._episode.field_radius_m
@@ -58,10 +74,20 @@ class CoalitionEnv(ParallelEnv):
         self.possible_agents = [f"uav_{i}" for i in self._ids]
         self._uid = dict(zip(self.possible_agents, self._ids))
         self.agents: List[str] = []
-        size = self._slots * (self._types + 3) + self._types + 3
-        self._obs_space = spaces.Box(low=0.0, high=np.inf, shape=(size,), dtype=np.float32)
+        size = self._slots * (self._types + 3) + self._types + 5
+        self._obs_space = spaces.Box(low=0.0, high=1.0, shape=(size,), dtype=np.float32)
         self._act_space = spaces.Discrete(self._slots + 1)
+        self.state_space = spaces.Box(
+            low=0.0, high=1.0, shape=(len(self.possible_agents) * size,), dtype=np.float32
+        )
         self._offer: Dict[str, Any] = {}
+        self._offer = self._episode.offer()
+        speeds = [u[2] for u in self._offer["uavs"] if u[2] > 0]
+        self._cross_s = 2.0 * self._radius / (min(speeds) if speeds else 1.0)
+
+    def _new_episode(self, s: Scenario) -> Any:
+        native = "credit" if self._reward == "team" else self._reward
+        return _native.Episode(s, self._rounds, self._method, native, adapter=_invoke)
 
     def observation_space(self, agent: str) -> spaces.Box:
         return self._obs_space
@@ -72,7 +98,7 @@ class CoalitionEnv(ParallelEnv):
     def reset(self, seed: Optional[int] = None, options: Optional[dict] = None) -> Tuple[dict, dict]:
         """Starts a new episode; `seed` replaces the scenario's seed (same seed, same episode)."""
         s = self.scenario if seed is None else self.scenario.with_seed(int(seed))
-        self._episode = _native.Episode(s, self._rounds, self._method, self._reward, adapter=_invoke)
+        self._episode = self._new_episode(s)
         self.agents = list(self.possible_agents)
         self._offer = self._episode.offer()
         return self._observations(), self._infos(None)
@@ -91,7 +117,12 @@ class CoalitionEnv(ParallelEnv):
                 answers[self._uid[agent]] = offered[a - 1][0]
         r = self._episode.step(answers)
         served = {m: c[0] for c in r["coalitions"] for m in c[2] if m != c[1]}
-        rewards = {ag: float(r["rewards"].get(self._uid[ag], 0.0)) for ag in self.agents}
+        if self._reward == "team":
+            tasks = len(r["coalitions"])
+            done_share = sum(1 for c in r["coalitions"] if c[4]) / tasks if tasks else 0.0
+            rewards = {ag: float(done_share) for ag in self.agents}
+        else:
+            rewards = {ag: float(r["rewards"].get(self._uid[ag], 0.0)) for ag in self.agents}
         self._offer = self._episode.offer()
         obs = self._observations()
         done = bool(r["done"])
@@ -103,27 +134,30 @@ class CoalitionEnv(ParallelEnv):
         return obs, rewards, terminations, truncations, infos
 
     def _observations(self) -> Dict[str, np.ndarray]:
+        return {agent: self._observe(agent) for agent in self.agents}
+
+    def _observe(self, agent: str) -> np.ndarray:
+        """One agent's observation, every value in [0, 1] (see the module's docstring)."""
         offer = self._offer
-        uavs = {u[0]: u for u in offer["uavs"]}
-        leaders = {t[1] for t in offer["tasks"]}
-        out = {}
-        for agent in self.agents:
-            uid = self._uid[agent]
-            o = np.zeros(self._obs_space.shape, dtype=np.float32)
-            for k, (task, leader, req, dist, travel) in enumerate(offer["proposals"].get(uid, [])[: self._slots]):
-                base = k * (self._types + 3)
-                o[base] = 1.0
-                o[base + 1 : base + 1 + self._types] = req
-                o[base + 1 + self._types] = dist / self._radius
-                o[base + 2 + self._types] = travel
-            own = self._slots * (self._types + 3)
-            u = uavs[uid]
-            o[own : own + self._types] = u[3]
-            o[own + self._types] = max(0.0, u[4])
-            o[own + self._types + 1] = u[5]
-            o[own + self._types + 2] = 1.0 if uid in leaders else 0.0
-            out[agent] = o
-        return out
+        uid = self._uid[agent]
+        squash = lambda x: np.asarray(x, dtype=np.float64).clip(min=0.0) / (1.0 + np.asarray(x, dtype=np.float64).clip(min=0.0))  # noqa: E731
+        o = np.zeros(self._obs_space.shape, dtype=np.float32)
+        for k, (task, leader, req, dist, travel) in enumerate(offer["proposals"].get(uid, [])[: self._slots]):
+            base = k * (self._types + 3)
+            o[base] = 1.0
+            o[base + 1 : base + 1 + self._types] = squash(req)
+            o[base + 1 + self._types] = min(1.0, dist / (2.0 * self._radius))
+            o[base + 2 + self._types] = min(1.0, travel / self._cross_s)
+        own = self._slots * (self._types + 3)
+        u = next(x for x in offer["uavs"] if x[0] == uid)
+        o[own : own + self._types] = squash(u[3])
+        o[own + self._types] = min(1.0, max(0.0, u[4]))
+        o[own + self._types + 1] = min(1.0, max(0.0, u[5]))
+        o[own + self._types + 2] = 1.0 if uid in {t[1] for t in offer["tasks"]} else 0.0
+        played = max(0, int(offer.get("round", 1)) - 1)
+        o[own + self._types + 3] = min(1.0, played / self._rounds)
+        o[own + self._types + 4] = max(0.0, (self._rounds - played) / self._rounds)
+        return o
 
     def _infos(self, r: Optional[dict], served: Optional[Dict[int, int]] = None) -> Dict[str, dict]:
         proposals = self._offer.get("proposals", {})
@@ -141,6 +175,68 @@ class CoalitionEnv(ParallelEnv):
         return infos
 
     def state(self) -> np.ndarray:
-        """Every agent's observation, stacked (for centralised critics)."""
-        obs = self._observations()
-        return np.stack([obs[a] for a in self.agents]) if self.agents else np.zeros((0,) + self._obs_space.shape, np.float32)
+        """Every possible agent's observation, concatenated in `possible_agents` order (zeros for
+        an agent whose episode is over): a point of `state_space`, for centralised critics."""
+        parts = [
+            self._observe(a) if a in self.agents else np.zeros(self._obs_space.shape, np.float32)
+            for a in self.possible_agents
+        ]
+        return np.concatenate(parts).astype(np.float32)
+
+    def greedy(self, agent: str) -> int:
+        """The greedy follower's action for `agent` now: answer the nearest proposal offered
+        (0 when none is)."""
+        offered = self._offer.get("proposals", {}).get(self._uid[agent], [])[: self._slots]
+        if not offered:
+            return 0
+        return 1 + min(range(len(offered)), key=lambda k: (offered[k][3], k))
+
+
+class SingleAgentEnv(gymnasium.Env):
+    """One UAV learns, the others follow `CoalitionEnv.greedy` (answer the nearest proposal):
+    a Gymnasium `Env` over the paper's rounds. Every argument has a default: the paper scenario,
+    its first UAV offered a proposal in round 1 (a follower: the paper's U1 and U2 lead, so U3),
+    30 rounds, the scenario's method, the credit reward."""
+
+    metadata = {"render_modes": []}
+    render_mode = None
+
+    def __init__(
+        self,
+        scenario: Union[Scenario, str, None] = None,
+        agent: Optional[str] = None,
+        rounds: int = 30,
+        method: Any = None,
+        reward: str = "credit",
+    ):
+        self.env = CoalitionEnv(scenario=scenario, rounds=rounds, method=method, reward=reward)
+        if agent is None:
+            offered = self.env._offer.get("proposals", {})
+            followers = [a for a in self.env.possible_agents if offered.get(self.env._uid[a])]
+            agent = (followers or self.env.possible_agents)[0]
+        self.agent = agent
+        if self.agent not in self.env.possible_agents:
+            raise ValueError(f"agent: expected one of {self.env.possible_agents}, got {self.agent!r}")
+        self.observation_space = self.env.observation_space(self.agent)
+        self.action_space = self.env.action_space(self.agent)
+        self._last: Optional[np.ndarray] = None
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+        super().reset(seed=seed)
+        obs, infos = self.env.reset(seed=seed, options=options)
+        self._last = obs[self.agent]
+        return obs[self.agent], infos[self.agent]
+
+    def step(self, action):
+        actions = {a: self.env.greedy(a) for a in self.env.agents if a != self.agent}
+        actions[self.agent] = int(action)
+        obs, rewards, terms, truncs, infos = self.env.step(actions)
+        o = obs.get(self.agent, self._last)
+        self._last = o
+        return (
+            o,
+            float(rewards.get(self.agent, 0.0)),
+            bool(terms.get(self.agent, False)),
+            bool(truncs.get(self.agent, False)),
+            infos.get(self.agent, {}),
+        )

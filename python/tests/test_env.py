@@ -66,3 +66,42 @@ def test_answering_every_offer_first_serves_only_those_answered():
                 assert acts[a] == 1
         infos = infos_next
     assert served_any
+
+
+def test_the_single_agent_env_passes_gymnasiums_checker():
+    from gymnasium.utils.env_checker import check_env
+
+    from covey.env import SingleAgentEnv
+
+    env = SingleAgentEnv()
+    check_env(env, skip_render_check=True)
+    assert np.isfinite(env.observation_space.high).all() and np.isfinite(env.observation_space.low).all()
+    obs, _ = env.reset(seed=4)
+    steps, total = 0, 0.0
+    done = False
+    while not done:
+        obs, r, term, trunc, _ = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs)
+        total += r
+        steps += 1
+        done = term or trunc
+    assert steps == 30
+
+
+def test_the_team_reward_pays_cooperation_and_the_state_fits_its_space():
+    env = CoalitionEnv(rounds=5, reward="team")
+    def team_return(policy):
+        env.reset(seed=2)
+        total = 0.0
+        while env.agents:
+            acts = {a: policy(a) for a in env.agents}
+            _, rewards, _, _, _ = env.step(acts)
+            assert len(set(rewards.values())) <= 1, "the team reward is shared"
+            total += next(iter(rewards.values()), 0.0)
+            if env.agents:
+                assert env.state_space.contains(env.state())
+        return total
+    none = team_return(lambda a: 0)
+    greedy = team_return(env.greedy)
+    assert greedy > none, (greedy, none)
+    assert np.isfinite(env.observation_space("uav_1").high).all()
