@@ -150,9 +150,10 @@ class MissionResult:
     @cached_property
     def events(self) -> Any:
         """`events.jsonl` as a table: one row per event, `t` and `kind` first, None where an event
-        has no such field. A field that two kinds use differently (`completed` is a bool in
-        `execution`, a count in `end`) is a column of Python objects; `events_of(kind)` has one
-        type per column."""
+        has no such field, one type per column. A field that kinds use with different meanings
+        is one column per meaning: `members` (ids) beside `members_credit_update` and
+        `members_trust_update` (lists of records; in polars lists of structs), `completed`
+        (`execution`'s bool) beside `completed_end` (`end`'s count)."""
         return _frames.frame(_frames.jsonl_columns(self._raw["events_jsonl"]), self._frames)
 
     def events_of(self, kind: str) -> Any:

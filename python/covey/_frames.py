@@ -2,7 +2,10 @@
 
 Every table covey writes as CSV or JSON Lines comes back here with one dtype per column, the
 same whichever backend builds it: integers (nullable where a value is missing), floats, bools,
-strings, and lists for the list-valued cells (`members`, `position`).
+strings, and lists for the list-valued cells (`members`, `position`; in polars typed lists, of
+numbers or of structs). A field that event kinds use with different meanings is split, one
+column per meaning (`members`, the ids, beside `members_credit_update`, its list of changes;
+`completed`, a bool, beside `completed_end`, a count), so no column mixes types.
 """
 
 from __future__ import annotations
@@ -78,9 +81,29 @@ def csv_columns(text: str) -> Columns:
     return {h: _unify(v) for h, v in cols.items()}
 
 
+def _shape(v: Any) -> Any:
+    """What a JSON value is, for telling meanings apart: numbers alike, a list by its first
+    element (an empty list fits any), an object by its keys."""
+    if isinstance(v, bool):
+        return "bool"
+    if isinstance(v, (int, float)):
+        return "number"
+    if isinstance(v, list):
+        return ("list", _shape(v[0])) if v else ("list", None)
+    if isinstance(v, dict):
+        return ("object", tuple(sorted(v)))
+    return type(v).__name__
+
+
+def _fits(a: Any, b: Any) -> bool:
+    return a == b or (isinstance(a, tuple) and isinstance(b, tuple) and a[0] == b[0] == "list" and None in (a[1], b[1]))
+
+
 def jsonl_columns(data: bytes, kind: Optional[str] = None) -> Columns:
     """JSON Lines records (only those of `kind`, if given) as columns: keys in first-seen order,
-    None where a record lacks one."""
+    None where a record lacks one; a key whose values differ in shape between event kinds is
+    split, the first meaning keeping the name and each other `KEY_KIND` (the first kind that
+    uses it so)."""
     records = [json.loads(line) for line in data.splitlines() if line.strip()]
     if kind is not None:
         records = [r for r in records if r.get("kind") == kind]
@@ -88,7 +111,27 @@ def jsonl_columns(data: bytes, kind: Optional[str] = None) -> Columns:
     for r in records:
         for k in r:
             keys.setdefault(k, None)
-    return {k: _unify([r.get(k) for r in records]) for k in keys}
+    cols: Columns = {}
+    for k in keys:
+        meanings: List[Any] = []  # (shape, column name)
+        names = []
+        for r in records:
+            v = r.get(k)
+            if v is None:
+                names.append(None)
+                continue
+            s = _shape(v)
+            found = next((i for i, (m, _) in enumerate(meanings) if _fits(m, s)), None)
+            if found is None:
+                name = k if not meanings else f"{k}_{r.get('kind')}"
+                meanings.append((s, name))
+                found = len(meanings) - 1
+            elif meanings[found][0][1:] == (None,) and s != meanings[found][0]:
+                meanings[found] = (s, meanings[found][1])
+            names.append(meanings[found][1])
+        for _, name in meanings or [(None, k)]:
+            cols[name] = _unify([r.get(k) if n == name else None for r, n in zip(records, names)])
+    return cols
 
 
 # Columns that hold ids: integers (nullable) even when every value is missing.
@@ -109,13 +152,18 @@ def _kind(values: List[Any], name: str = "") -> str:
     if kinds == {str}:
         return "str"
     if kinds == {list}:
-        inner = {type(x) for v in values if v is not None for x in v}
-        # Lists of numbers (ids, positions); lists of records (a credit update's members) and
-        # lists mixing shapes across event kinds stay Python objects.
-        return "list" if inner <= {int, float} else "object"
+        return "list"
     if not kinds:
         return "empty"
     return "object"
+
+
+def _floats_if_mixed(v: List[Any]) -> List[Any]:
+    """A list of numbers mixing ints and floats as floats, so polars types it one way."""
+    kinds = {type(x) for x in v}
+    if kinds == {int, float}:
+        return [float(x) for x in v]
+    return v
 
 
 def frame(cols: Columns, name: Optional[str]) -> Any:
@@ -150,7 +198,8 @@ def frame(cols: Columns, name: Optional[str]) -> Any:
         if kind in dtypes:
             series.append(pl.Series(k, v, dtype=dtypes[kind]))
         elif kind == "list":
-            series.append(pl.Series(k, v, strict=False))
+            # Lists of ids and positions, and lists of records as lists of structs.
+            series.append(pl.Series(k, [None if x is None else _floats_if_mixed(x) for x in v], strict=False))
         else:
             series.append(pl.Series(k, v, dtype=pl.Object))
     return pl.DataFrame(series)

@@ -140,3 +140,20 @@ def test_an_unknown_event_kind_is_a_key_error_naming_the_kinds():
     with pytest.raises(KeyError, match="credit_update"):
         r.events_of("credit")
     assert "credit_update" in covey._native.event_kinds()
+
+
+def test_polars_events_are_typed_one_column_per_meaning(tmp_path):
+    import polars as pl
+    e = covey.run(covey.Scenario.paper(), progress=False, frames="polars").events
+    objects = [c for c, t in zip(e.columns, e.dtypes) if t == pl.Object]
+    assert objects == [], objects
+    assert e.schema["members"] == pl.List(pl.Int64)
+    assert e.schema["completed"] == pl.Boolean and e.schema["completed_end"] == pl.Int64
+    changes = e.schema["members_credit_update"]
+    assert isinstance(changes, pl.List) and isinstance(changes.inner, pl.Struct)
+    assert e.select("members").explode("members").drop_nulls().height > 0
+    e.write_parquet(tmp_path / "events.parquet")
+    # pandas has the same columns, one type each.
+    p = covey.run(covey.Scenario.paper(), progress=False, frames="pandas").events
+    assert list(p.columns) == e.columns
+    assert str(p["completed"].dtype) == "boolean" and str(p["completed_end"].dtype) == "Int64"
