@@ -50,3 +50,22 @@ MATURIN_PEP517_ARGS="--profile dev --locked --features render" \
   --force-reinstall ./python
 # From the repository root, so `import covey` is the installed package, not python/covey.
 COVEY_BIN="$PWD/$bin" python -m pytest -q -p no:cacheprovider python/tests
+
+# A built wheel installs into a clean venv with no Rust on its path and runs the example
+# (scripts/build-wheels.sh; COVEY_SKIP_WHEEL_TEST=1 skips it explicitly).
+if [ "${COVEY_SKIP_WHEEL_TEST:-}" = "1" ]; then
+  echo "scripts/test-python.sh: COVEY_SKIP_WHEEL_TEST=1: the wheel install test is skipped on request" >&2
+else
+  echo "scripts/test-python.sh: building a wheel and installing it into a clean venv" >&2
+  PYTHON=python bash scripts/build-wheels.sh >/dev/null
+  wheel=$(ls target/wheels/covey-*.whl)
+  clean=target/wheel-venv
+  rm -rf "$clean"
+  "$python" -m venv "$clean"
+  "$clean/bin/pip" install -q --disable-pip-version-check --no-index "$wheel"
+  size=$(stat -c %s "$clean"/lib/python3*/site-packages/covey/_native*.so)
+  echo "scripts/test-python.sh: $(basename "$wheel") installed; _native is $((size / 1000000)) MB" >&2
+  (cd "$clean" && env -i PATH=/usr/bin:/bin HOME="$HOME" ./bin/python "$OLDPWD/python/examples/greedy_coverage.py" >/dev/null)
+  echo "scripts/test-python.sh: the example ran from the installed wheel" >&2
+fi
+
