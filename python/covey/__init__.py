@@ -19,7 +19,7 @@ from functools import cached_property
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 from . import _frames
-from ._allocator import Allocator, Task, Uav, Value, invoke as _invoke
+from ._allocator import Allocator, OpenTask, Task, Uav, Value, invoke as _invoke
 from ._native import (
     RENDER as _RENDER,
     VERSION as __version__,
@@ -44,6 +44,7 @@ __all__ = [
     "RoundsResult",
     "Uav",
     "Task",
+    "OpenTask",
     "Value",
     "Allocator",
     "CoveyError",

@@ -48,6 +48,16 @@ class Task:
     fixed: Tuple[int, ...]
     """Bidders that already said Yes to this leader in an earlier request round: they stay in
     the coalition whatever the allocator returns."""
+    time_s: float = 0.0
+    """When the negotiation happens: the mission's sim time, seconds (in `covey.rounds` and the
+    env, the round number)."""
+    deadline_s: float = 0.0
+    """`f_δ(ρ) = κ ρ / v̄`, seconds (MODEL.md §3): the value's deadline term is
+    `−max δ_i / deadline_s` while every member's travel time `δ_i ≤ deadline_s`, and the
+    penalty `−L` beyond."""
+    open_tasks: Tuple["OpenTask", ...] = ()
+    """The other tasks negotiated at the same time (their leaders compete for the same
+    bidders)."""
     _oracle: Any = field(repr=False, compare=False, default=None)
 
     def snr(self, member_ids: Iterable[int]) -> float:
@@ -62,6 +72,16 @@ class Task:
         """`v(S)` of the leader with `member_ids`, with its terms."""
         total, feasible, snr, terms = self._oracle.value(list(member_ids))
         return Value(total=total, feasible=feasible, snr=snr, terms=dict(terms))
+
+
+@dataclass(frozen=True)
+class OpenTask:
+    """Another task of the same negotiation."""
+
+    id: int
+    leader: int
+    position: Vec3
+    requirement: Dict[str, float]
 
 
 @dataclass(frozen=True)
@@ -94,13 +114,19 @@ def _uav(names: List[str], t: tuple) -> Uav:
 
 def invoke(func: Allocator, names: List[str], leader: tuple, task: tuple, bidders: List[tuple], oracle: Any) -> List[int]:
     """Calls `func(leader, task, bidders)` with dataclasses and returns its ids as ints."""
-    tid, lid, pos, requirement, fixed = task
+    tid, lid, pos, requirement, fixed, (time_s, deadline_s), open_tasks = task
     t = Task(
         id=tid,
         leader=lid,
         position=tuple(pos),
         requirement=dict(zip(names, requirement)),
         fixed=tuple(fixed),
+        time_s=time_s,
+        deadline_s=deadline_s,
+        open_tasks=tuple(
+            OpenTask(id=o[0], leader=o[1], position=tuple(o[2]), requirement=dict(zip(names, o[3])))
+            for o in open_tasks
+        ),
         _oracle=oracle,
     )
     got = func(_uav(names, leader), t, [_uav(names, b) for b in bidders])

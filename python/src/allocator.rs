@@ -53,6 +53,8 @@ impl PyAllocator {
 /// `(id, (x, y, z), speed_mps, [amounts by type], credit, trust, distance_m)` of candidate `i`.
 // Ids cross into Python as plain integers.
 type UavTuple = (u32, (f64, f64, f64), f64, Vec<f64>, f64, f64, f64);
+// Another task of the negotiation: id, leader, position, requirement.
+type OpenTuple = (u32, u32, (f64, f64, f64), Vec<f64>);
 
 fn uav_tuple(ctx: &TaskContext<'_>, i: usize) -> UavTuple {
     let u = ctx.uavs[i];
@@ -84,12 +86,27 @@ impl Allocator for PyAllocator {
             };
             let names: Vec<String> = ctx.resources.iter().map(|r| r.name.clone()).collect();
             let t = ctx.task;
+            let open: Vec<OpenTuple> = ctx
+                .tasks
+                .iter()
+                .filter(|o| o.id != t.id)
+                .map(|o| {
+                    (
+                        o.id.get(),
+                        o.leader.get(),
+                        (o.position.x, o.position.y, o.position.z),
+                        o.requirement.clone(),
+                    )
+                })
+                .collect();
             let task = (
                 t.id.get(),
                 t.leader.get(),
                 (t.position.x, t.position.y, t.position.z),
                 t.requirement.clone(),
                 fixed_ids,
+                (ctx.time_s, ctx.f_delta_s),
+                open,
             );
             let leader = uav_tuple(ctx, 0);
             let bidders: Vec<UavTuple> = (1..ctx.len()).map(|i| uav_tuple(ctx, i)).collect();

@@ -138,3 +138,22 @@ def test_the_env_takes_a_python_allocator_for_its_leaders():
         obs, rewards, term, trunc, infos = env.step(actions)
         total += 1
     assert total == 3
+
+
+def test_the_task_carries_the_time_the_deadline_and_the_other_open_tasks():
+    seen = []
+
+    def watch(leader, task, bidders):
+        seen.append(task)
+        return []
+
+    covey.run(covey.Scenario.paper(), method=watch, until=60.0, progress=False)
+    assert seen and all(t.deadline_s > 0 for t in seen)
+    assert any(t.time_s > 10.0 for t in seen), [t.time_s for t in seen]
+    assert all(o.id != t.id for t in seen for o in t.open_tasks)
+    rounds_seen = []
+    covey.rounds("paper", rounds=2, method=lambda l, t, b: rounds_seen.append(t) or [])
+    assert {t.time_s for t in rounds_seen} == {1.0, 2.0}
+    # Both of the paper's tasks are negotiated together in a round: each sees the other.
+    assert any(len(t.open_tasks) == 1 for t in rounds_seen)
+    assert all(isinstance(o, covey.OpenTask) for t in rounds_seen for o in t.open_tasks)

@@ -191,6 +191,7 @@ impl Instance {
             busy: &[],
             declines: &[],
             stop: None,
+            time_s: 0.0,
         }
     }
 

@@ -172,6 +172,10 @@ pub struct Problem<'a> {
     pub declines: &'a [(TaskId, UavId)],
     /// Asked before every merge-and-split move and request round; `None`: never stops.
     pub stop: Option<StopCheck<'a>>,
+    /// When the negotiation happens: the mission's sim time, seconds; in rounds, the round
+    /// number (round r at t = r s); 0 for a problem outside time (`covey solve`). The game does
+    /// not read it; an allocator outside the game (`covey.Task.time_s`) is shown it.
+    pub time_s: f64,
 }
 
 impl Problem<'_> {
@@ -383,6 +387,7 @@ pub(crate) mod fixtures {
             busy: &[],
             declines: &[],
             stop: None,
+            time_s: 0.0,
         }
     }
 }

@@ -93,6 +93,11 @@ pub struct TaskContext<'a> {
     pub uavs: Vec<&'a Uav>,
     /// The problem's resource types (indices of `Uav::resources` and `Task::requirement`).
     pub resources: &'a [ResourceType],
+    /// Every task negotiated together, this one among them (what an allocator outside the game,
+    /// `covey.Task.open_tasks`, is shown).
+    pub tasks: &'a [Task],
+    /// When the negotiation happens ([`super::Problem::time_s`]).
+    pub time_s: f64,
     /// What the leader plans with of candidate `i` for required type `j`, row-major
     /// (`i · |J| + j`): `t̂_i r_i^j` for a consumable and `t̂_i` for a held capability (0 if not
     /// held), with `t̂_i = 1` unless `trust = "expect"` (MODEL.md §7c).
@@ -150,6 +155,8 @@ impl<'a> TaskContext<'a> {
             candidates: Vec::with_capacity(ids.len() + 1),
             uavs: Vec::with_capacity(ids.len() + 1),
             resources: problem.resources,
+            tasks: problem.tasks,
+            time_s: problem.time_s,
             amounts: Vec::new(),
             held: Vec::new(),
             f_delta_s: problem.f_delta_s(),

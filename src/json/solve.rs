@@ -512,6 +512,7 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
         busy: &[],
         declines: &[],
         stop: None,
+        time_s: 0.0,
     };
     let f = form_coalitions(&problem, i.method.unwrap_or(i.game.method)).map_err(|error| {
         SolveError::Game {

@@ -192,6 +192,7 @@ impl Mission {
         let problem = Problem {
             busy: &busy,
             stop,
+            time_s: t,
             ..scenario.problem(&uavs, &game_tasks, &channels)
         };
         let first_task = game_tasks.first().map_or(TaskId(0), |x| x.id);

@@ -194,6 +194,7 @@ fn play(
     let problem = Problem {
         declines,
         stop,
+        time_s: f64::from(round),
         ..scenario.problem(&uavs, &tasks, &channels)
     };
     let formation = form_coalitions_by(&problem, method.allocator())?;

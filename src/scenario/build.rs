@@ -145,6 +145,7 @@ impl Scenario {
             busy: &[],
             declines: &[],
             stop: None,
+            time_s: 0.0,
         }
     }
 
