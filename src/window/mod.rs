@@ -308,12 +308,14 @@ impl State {
         let p = &mut self.player;
         let output = ctx.run_ui(input, |ui| {
             panels(ui, p, idx, &mut action);
-            // The 3-D view fills what the panels leave; its labels are clipped to it.
-            let view = ui.available_rect_before_wrap();
+            // The 3-D view fills what the panels leave (less the legend's column when it is
+            // shown); its labels are clipped to it.
+            let area = ui.available_rect_before_wrap();
+            let (view, _) = crate::render::legend::split(area, &p.options);
             p.view = view;
             p.place_camera(idx, view.width() / view.height().max(1.0));
             let painter = ui.ctx().layer_painter(egui::LayerId::background());
-            labels::paint(&painter, &p.frame(idx), view);
+            labels::paint(&painter, &p.frame(idx), area);
             toggles(ui, p, view);
             hover(ui, p, idx);
         });
