@@ -25,19 +25,22 @@ past the proposals offered answers none; `infos[agent]["action_mask"]` marks the
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Optional, Tuple
+from typing import Any, Dict, List, Optional, Tuple, Union
 
+import gymnasium
 import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
-from typing import Union
-
-import gymnasium
-
 from . import _native
 from ._allocator import invoke as _invoke
 from ._native import Scenario
+
+
+def _squash(x: Any) -> np.ndarray:
+    """Amounts `x ≥ 0` as `x / (1 + x)`, in [0, 1)."""
+    x = np.asarray(x, dtype=np.float64).clip(min=0.0)
+    return x / (1.0 + x)
 
 
 class CoalitionEnv(ParallelEnv):
@@ -80,8 +83,9 @@ class CoalitionEnv(ParallelEnv):
         self.state_space = spaces.Box(
             low=0.0, high=1.0, shape=(len(self.possible_agents) * size,), dtype=np.float32
         )
-        self._offer: Dict[str, Any] = {}
-        self._offer = self._episode.offer()
+        self._offer: Dict[str, Any] = self._episode.offer()
+        self._lookup_for: Any = None
+        self._lookup: Tuple[Dict[int, Any], set] = ({}, set())
         speeds = [u[2] for u in self._offer["uavs"] if u[2] > 0]
         self._cross_s = 2.0 * self._radius / (min(speeds) if speeds else 1.0)
 
@@ -136,24 +140,31 @@ class CoalitionEnv(ParallelEnv):
     def _observations(self) -> Dict[str, np.ndarray]:
         return {agent: self._observe(agent) for agent in self.agents}
 
+    def _lookups(self) -> Tuple[Dict[int, Any], set]:
+        """The offer's UAVs by id and its leaders, built once per offer (not per agent)."""
+        if self._lookup_for is not self._offer:
+            self._lookup = ({u[0]: u for u in self._offer["uavs"]}, {t[1] for t in self._offer["tasks"]})
+            self._lookup_for = self._offer
+        return self._lookup
+
     def _observe(self, agent: str) -> np.ndarray:
         """One agent's observation, every value in [0, 1] (see the module's docstring)."""
         offer = self._offer
         uid = self._uid[agent]
-        squash = lambda x: np.asarray(x, dtype=np.float64).clip(min=0.0) / (1.0 + np.asarray(x, dtype=np.float64).clip(min=0.0))  # noqa: E731
+        uavs, leaders = self._lookups()
         o = np.zeros(self._obs_space.shape, dtype=np.float32)
         for k, (task, leader, req, dist, travel) in enumerate(offer["proposals"].get(uid, [])[: self._slots]):
             base = k * (self._types + 3)
             o[base] = 1.0
-            o[base + 1 : base + 1 + self._types] = squash(req)
+            o[base + 1 : base + 1 + self._types] = _squash(req)
             o[base + 1 + self._types] = min(1.0, dist / (2.0 * self._radius))
             o[base + 2 + self._types] = min(1.0, travel / self._cross_s)
         own = self._slots * (self._types + 3)
-        u = next(x for x in offer["uavs"] if x[0] == uid)
-        o[own : own + self._types] = squash(u[3])
+        u = uavs[uid]
+        o[own : own + self._types] = _squash(u[3])
         o[own + self._types] = min(1.0, max(0.0, u[4]))
         o[own + self._types + 1] = min(1.0, max(0.0, u[5]))
-        o[own + self._types + 2] = 1.0 if uid in {t[1] for t in offer["tasks"]} else 0.0
+        o[own + self._types + 2] = 1.0 if uid in leaders else 0.0
         played = max(0, int(offer.get("round", 1)) - 1)
         o[own + self._types + 3] = min(1.0, played / self._rounds)
         o[own + self._types + 4] = max(0.0, (self._rounds - played) / self._rounds)

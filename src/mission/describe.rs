@@ -4,17 +4,19 @@ use super::events::{HandoverReason, MissionEvent};
 use crate::game::{Alone, Answer, FilterReason, Filtered, FormationStep, Request};
 use crate::model::UavId;
 
+/// `U1,U3,U5`.
+fn ids(v: &[UavId]) -> String {
+    v.iter()
+        .map(|u| format!("U{u}"))
+        .collect::<Vec<_>>()
+        .join(",")
+}
+
 impl MissionEvent {
     /// A negotiation's events (proposals, bids, formation steps, requests, answers, coalitions,
     /// re-formations, handovers, filtering); `None` for any other.
     fn describe_negotiation(&self) -> Option<String> {
         use MissionEvent as E;
-        let ids = |v: &[UavId]| {
-            v.iter()
-                .map(|u| format!("U{u}"))
-                .collect::<Vec<_>>()
-                .join(",")
-        };
         Some(match self {
             E::Proposal {
                 round,
@@ -94,12 +96,6 @@ impl MissionEvent {
     /// [`MissionEvent::describe_negotiation`].
     pub fn describe(&self) -> String {
         use MissionEvent as E;
-        let ids = |v: &[UavId]| {
-            v.iter()
-                .map(|u| format!("U{u}"))
-                .collect::<Vec<_>>()
-                .join(",")
-        };
         match self {
             E::Appear { task, .. } => format!("target {task} appears"),
             E::Detection {

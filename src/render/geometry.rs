@@ -4,7 +4,8 @@
 use super::palette;
 use super::Frame;
 use crate::model::Sensor;
-use crate::scene::{Scene, TargetStatus, UavState};
+use crate::model::TaskId;
+use crate::scene::{Scene, SceneCoalition, TargetStatus, UavState};
 use bytemuck::{Pod, Zeroable};
 use glam::{DVec3, Vec3};
 
@@ -196,9 +197,23 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
     let base_top = base + Vec3::Z * (2.0 * base_scale);
     let target_scale = size * MARK_SCALE;
     targets(&mut g, scene, target_scale, &surface);
-    uavs(&mut g, frame, size);
+    // Each coalition's colour by task, looked up once per UAV rather than searched for.
+    let slots: std::collections::HashMap<TaskId, u32> = scene
+        .coalitions
+        .iter()
+        .map(|c| (c.task, c.colour))
+        .collect();
+    let colour = |k: TaskId| {
+        palette::coalition(
+            slots
+                .get(&k)
+                .copied()
+                .unwrap_or_else(|| SceneCoalition::own_colour(k)),
+        )
+    };
+    uavs(&mut g, frame, size, &surface, &colour);
     if frame.options.trails && !frame.history.is_empty() {
-        trails(&mut g, frame);
+        trails(&mut g, frame, &surface, &colour);
     }
     if frame.options.beams {
         let target_top = |p: DVec3| v3(p) + Vec3::Z * target_scale;
@@ -304,9 +319,14 @@ fn targets(g: &mut Geometry, scene: &Scene, scale: f32, surface: &palette::Surfa
 /// UAVs, `size` metres: body colour by coalition, leaders larger with a ring, disabled dimmed; a
 /// drop line to the ground and a cross at its foot to read the altitude; the selection ring and
 /// the sensors (a sphere's radius, a camera's ground footprint).
-fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
+fn uavs(
+    g: &mut Geometry,
+    frame: &Frame<'_>,
+    size: f32,
+    surface: &palette::Surface,
+    colour: &dyn Fn(TaskId) -> [f32; 3],
+) {
     let scene = frame.scene;
-    let surface = palette::surface(frame.options.theme);
     // Drop lines read altitudes in a small fleet; in a swarm they are noise, so they fade
     // with the fleet's size and go above 300 UAVs.
     let n = scene.uavs.len();
@@ -318,7 +338,7 @@ fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
     for u in &scene.uavs {
         let p = v3(u.position);
         let mut c = match u.coalition {
-            Some(k) => palette::coalition(scene.colour_of(k)),
+            Some(k) => colour(k),
             None if u.state == UavState::Negotiating => palette::NEGOTIATING,
             None => surface.neutral,
         };
@@ -396,17 +416,19 @@ fn uavs(g: &mut Geometry, frame: &Frame<'_>, size: f32) {
 }
 
 /// Trails through the UAVs' positions in earlier frames, fading with age.
-fn trails(g: &mut Geometry, frame: &Frame<'_>) {
-    let surface = palette::surface(frame.options.theme);
+fn trails(
+    g: &mut Geometry,
+    frame: &Frame<'_>,
+    surface: &palette::Surface,
+    colour: &dyn Fn(TaskId) -> [f32; 3],
+) {
     let start = frame
         .history
         .len()
         .saturating_sub(frame.options.trail_frames);
     let hist = &frame.history[start..];
     for u in &frame.scene.uavs {
-        let c = u.coalition.map_or(surface.neutral, |k| {
-            palette::coalition(frame.scene.colour_of(k))
-        });
+        let c = u.coalition.map_or(surface.neutral, colour);
         let mut prev: Option<Vec3> = None;
         let n = hist.len() + 1;
         let points = hist

@@ -167,11 +167,11 @@ pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Pl
     } else {
         Vec::new()
     };
-    let solids: Vec<Rect> = boxes.iter().flatten().copied().collect();
+    let view = Rect::from_min_size(Pos2::ZERO, Vec2::new(size_pt[0], size_pt[1]));
+    let solids = Solids::new(boxes.iter().flatten().copied(), view);
     if frame.options.labels {
         point_labels(frame, &boxes, fs, &surface, &mut wants);
     }
-    let view = Rect::from_min_size(Pos2::ZERO, Vec2::new(size_pt[0], size_pt[1]));
     let mut placed: Vec<Placed> = Vec::new();
     let mut taken: Vec<Rect> = Vec::new();
     for w in wants {
@@ -183,7 +183,7 @@ pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Pl
         let fits = |r: &Rect| view.contains_rect(*r) && clear_of(r, &taken);
         let free = options
             .iter()
-            .position(|r| fits(r) && clear_of(r, &solids))
+            .position(|r| fits(r) && !solids.touch(r.expand(1.0)))
             .or_else(|| options.iter().position(fits));
         let Some(n) = free else {
             continue;
@@ -201,6 +201,65 @@ pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Pl
         });
     }
     placed
+}
+
+/// The drawn solids' screen boxes, bucketed in a grid over the view so that a candidate is
+/// tested against the few boxes near it, not every drone of a swarm (the window lays labels out
+/// every frame).
+struct Solids {
+    rects: Vec<Rect>,
+    /// Per cell, row-major, the indices of the boxes that reach into it.
+    cells: Vec<Vec<usize>>,
+    columns: usize,
+    rows: usize,
+}
+
+impl Solids {
+    /// The side of a cell, points.
+    const CELL: f32 = 48.0;
+
+    fn new(rects: impl Iterator<Item = Rect>, view: Rect) -> Solids {
+        let columns = (view.width() / Self::CELL).ceil().max(1.0) as usize;
+        let rows = (view.height() / Self::CELL).ceil().max(1.0) as usize;
+        let mut s = Solids {
+            rects: rects.collect(),
+            cells: vec![Vec::new(); columns * rows],
+            columns,
+            rows,
+        };
+        for i in 0..s.rects.len() {
+            let (cx, cy) = s.span(s.rects[i]);
+            for y in cy.clone() {
+                for x in cx.clone() {
+                    s.cells[y * columns + x].push(i);
+                }
+            }
+        }
+        s
+    }
+
+    /// The cell columns and rows `r` reaches, clamped to the grid (a box beyond the view lands
+    /// in the edge cells, so two rects that intersect always share a cell: the grid only
+    /// filters, the test stays exact).
+    fn span(
+        &self,
+        r: Rect,
+    ) -> (
+        std::ops::RangeInclusive<usize>,
+        std::ops::RangeInclusive<usize>,
+    ) {
+        let cell = |v: f32, n: usize| ((v / Self::CELL).floor().max(0.0) as usize).min(n - 1);
+        let x = cell(r.min.x, self.columns)..=cell(r.max.x, self.columns);
+        let y = cell(r.min.y, self.rows)..=cell(r.max.y, self.rows);
+        (x, y)
+    }
+
+    /// Whether `r` intersects any box.
+    fn touch(&self, r: Rect) -> bool {
+        let (cx, cy) = self.span(r);
+        cy.flat_map(|y| cx.clone().map(move |x| y * self.columns + x))
+            .any(|c| self.cells[c].iter().any(|&i| self.rects[i].intersects(r)))
+    }
 }
 
 /// The labels' font size in a `size_pt` view, points.

@@ -375,6 +375,14 @@ impl SceneSource for RoundScenes {
     }
 }
 
+/// Per resource type, what an execution's members delivered, summed.
+fn delivered(o: &crate::game::Outcome) -> Vec<f64> {
+    let types = o.contributed.first().map_or(0, Vec::len);
+    (0..types)
+        .map(|j| o.contributed.iter().map(|m| m[j]).sum())
+        .collect()
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -414,12 +422,4 @@ mod tests {
             }
         }
     }
-}
-
-/// Per resource type, what an execution's members delivered, summed.
-fn delivered(o: &crate::game::Outcome) -> Vec<f64> {
-    let types = o.contributed.first().map_or(0, Vec::len);
-    (0..types)
-        .map(|j| o.contributed.iter().map(|m| m[j]).sum())
-        .collect()
 }

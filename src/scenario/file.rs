@@ -513,11 +513,17 @@ impl ScenarioFile {
             .collect()
     }
 
-    /// The ids of `[[uav]]` entry `entry` (`U3` or `U3–U4`) or of `[[target]]` entry `entry`
-    /// (`T2`), as error messages name them beside the entry's index.
-    pub fn entry_name(&self, table: &str, entry: usize) -> Option<String> {
+    /// The ids of `[[uav]]` entry `entry` (`U3` or `U3–U4`; `uav_ids` is [`Self::uav_ids`],
+    /// counted once by the caller for all its messages) or of `[[target]]` entry `entry` (`T2`),
+    /// as error messages name them beside the entry's index.
+    pub fn entry_name(
+        &self,
+        uav_ids: &[std::ops::Range<u64>],
+        table: &str,
+        entry: usize,
+    ) -> Option<String> {
         match table {
-            "uav" => self.uav_ids().get(entry).map(|r| {
+            "uav" => uav_ids.get(entry).map(|r| {
                 if r.end - r.start <= 1 {
                     format!("U{}", r.start)
                 } else {

@@ -334,11 +334,16 @@ impl Scenario {
 /// `message` about `path`, ending with the ids of the `[[uav]]` or `[[target]]` entry the path
 /// is in when it is in one: `… got -1 (uav[2] is U3–U4)`, `… (target[0] is T1)`; the field stays
 /// the bare path, for tools.
-fn named(file: &ScenarioFile, path: &FieldPath, message: String) -> String {
+fn named(
+    file: &ScenarioFile,
+    uav_ids: &[std::ops::Range<u64>],
+    path: &FieldPath,
+    message: String,
+) -> String {
     match path.0.as_slice() {
         // A message about the entry's ids names them already.
         [Seg::Key(_), Seg::Index(_), Seg::Key(k)] if k == "id" => message,
-        [Seg::Key(table), Seg::Index(i), ..] => match file.entry_name(table, *i) {
+        [Seg::Key(table), Seg::Index(i), ..] => match file.entry_name(uav_ids, table, *i) {
             Some(name) => format!("{message} ({table}[{i}] is {name})"),
             None => message,
         },
@@ -353,10 +358,12 @@ fn checked(
     locate: impl Fn(&FieldPath) -> Option<Location>,
 ) -> Result<Scenario, ScenarioError> {
     let found = validate::validate(&file);
+    // Counted once for every message (a file of 100 000 entries may have as many issues).
+    let uav_ids = file.uav_ids();
     let issue = |file: &ScenarioFile, f: problems::Finding| Issue {
         location: locate(&f.path),
         field: f.path.to_string(),
-        message: named(file, &f.path, f.message),
+        message: named(file, &uav_ids, &f.path, f.message),
     };
     if !found.errors.is_empty() {
         return Err(ScenarioError::Invalid {

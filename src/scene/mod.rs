@@ -15,7 +15,7 @@ mod synthetic;
 mod timeline;
 
 pub use schedule::{frame_file_name, Due, FrameSchedule, NoFrames, When, FRAME_FILES};
-pub use timeline::{collect, Evidence, Mark, SceneSource, SourceError, Step, Timeline};
+pub use timeline::{collect, Colours, Evidence, Mark, SceneSource, SourceError, Step, Timeline};
 
 use crate::game::{CoverageRow, Explanation, Terms};
 use crate::model::{Base, Field, ResourceType, TaskId, UavId};
@@ -235,12 +235,6 @@ impl Scene {
     /// The coalition of task `task`.
     pub fn coalition(&self, task: TaskId) -> Option<&SceneCoalition> {
         self.coalitions.iter().find(|c| c.task == task)
-    }
-
-    /// The colour slot of coalition `S_task` in this scene (its own when it is not here).
-    pub fn colour_of(&self, task: TaskId) -> u32 {
-        self.coalition(task)
-            .map_or_else(|| SceneCoalition::own_colour(task), |c| c.colour)
     }
 }
 

@@ -5,7 +5,7 @@
 //! scene at or before `t` (the first one if all are later); a due time is answered once the next
 //! scene lies past it, or the source has ended. Plain data in, plain data out: no GPU, no files.
 
-use super::Scene;
+use super::{Colours, Scene};
 use crate::io::Contents;
 use std::ops::Range;
 
@@ -58,6 +58,7 @@ pub struct FrameSchedule {
     first_s: f64,
     pending: Option<Scene>,
     due: usize,
+    colours: Colours,
 }
 
 impl FrameSchedule {
@@ -70,6 +71,7 @@ impl FrameSchedule {
             first_s: 0.0,
             pending: None,
             due: 0,
+            colours: Colours::default(),
         }
     }
 
@@ -86,9 +88,13 @@ impl FrameSchedule {
         }
     }
 
-    /// Feeds the source's next scene (`None` once it has ended) and says which frames are due
-    /// now, drawn from the scenes before `next`; `next` joins them on the following call.
-    pub fn feed(&mut self, next: Option<Scene>) -> Result<Due<'_>, NoFrames> {
+    /// Feeds the source's next scene (`None` once it has ended; its coalitions get their colour
+    /// slots, [`Colours`]) and says which frames are due now, drawn from the scenes before
+    /// `next`; `next` joins them on the following call.
+    pub fn feed(&mut self, mut next: Option<Scene>) -> Result<Due<'_>, NoFrames> {
+        if let Some(scene) = next.as_mut() {
+            self.colours.assign(scene);
+        }
         if let Some(p) = self.pending.take() {
             self.frames.push(p);
             if self.frames.len() > self.keep {
@@ -184,5 +190,26 @@ mod tests {
         // Past the last scene: the last scene, once the source has ended.
         assert_eq!(run(When::At(9.0), 2, &times).unwrap(), [(0, 3.0, 2)]);
         assert_eq!(run(When::At(1.0), 2, &[]), Err(NoFrames));
+    }
+
+    /// `render` and `--video` draw from the schedule, not a timeline: the scenes fed get their
+    /// colour slots there too, so S3 and S13 alive together do not share one.
+    #[test]
+    fn fed_scenes_get_distinct_colour_slots() {
+        let mut scene = Scene::synthetic_swarm(30);
+        scene.coalitions.truncate(2);
+        scene.coalitions[0].task = crate::model::TaskId(3);
+        scene.coalitions[1].task = crate::model::TaskId(13);
+        for c in &mut scene.coalitions {
+            c.colour = crate::scene::SceneCoalition::own_colour(c.task);
+        }
+        let mut later = scene.clone();
+        later.time_s += 1.0;
+        let mut s = FrameSchedule::new(When::At(1.0), 2);
+        s.feed(Some(scene)).unwrap();
+        s.feed(Some(later)).unwrap();
+        let due = s.feed(None).unwrap();
+        let colours: Vec<u32> = due.frames[1].coalitions.iter().map(|c| c.colour).collect();
+        assert_eq!(colours, vec![2, 0]);
     }
 }

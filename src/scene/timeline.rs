@@ -25,9 +25,43 @@ pub struct Timeline {
     pub evidence: Vec<(f64, Evidence)>,
     /// Bookmarks for the time slider, in time order.
     pub marks: Vec<(f64, Mark)>,
-    /// The colour slot each coalition of the last frame holds.
+    /// The coalitions' colour slots so far.
     #[serde(skip)]
-    colours: std::collections::BTreeMap<TaskId, u32>,
+    colours: Colours,
+}
+
+/// The colour slots of a sequence of scenes, as they are produced: a coalition alive in the
+/// previous scene keeps its slot; a new one takes its own ([`SceneCoalition::own_colour`]) if no
+/// other alive holds it, else the lowest slot none holds. So a coalition keeps one colour all its
+/// life, and the coalitions of one scene never share one (however many there are). Every
+/// consumer of a [`SceneSource`] colours through one: [`Timeline::push`] and
+/// [`super::FrameSchedule::feed`].
+///
+/// [`SceneCoalition::own_colour`]: super::SceneCoalition::own_colour
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Colours(std::collections::BTreeMap<TaskId, u32>);
+
+impl Colours {
+    /// Colours `scene`'s coalitions, the next scene of the sequence.
+    pub fn assign(&mut self, scene: &mut Scene) {
+        let alive: std::collections::BTreeSet<TaskId> =
+            scene.coalitions.iter().map(|c| c.task).collect();
+        self.0.retain(|t, _| alive.contains(t));
+        for c in &mut scene.coalitions {
+            if let Some(&slot) = self.0.get(&c.task) {
+                c.colour = slot;
+                continue;
+            }
+            let held: std::collections::BTreeSet<u32> = self.0.values().copied().collect();
+            let own = super::SceneCoalition::own_colour(c.task);
+            c.colour = if held.contains(&own) {
+                (0..).find(|s| !held.contains(s)).unwrap_or(own)
+            } else {
+                own
+            };
+            self.0.insert(c.task, c.colour);
+        }
+    }
 }
 
 /// What a bookmark on the time slider marks.
@@ -81,41 +115,15 @@ impl Timeline {
     }
 
     /// Appends one produced step, giving its coalitions colour slots distinct from every other
-    /// coalition alive beside them ([`Timeline::assign_colours`]).
+    /// coalition alive beside them ([`Colours`]).
     pub fn push(&mut self, mut step: Step) {
-        self.assign_colours(&mut step.scene);
+        self.colours.assign(&mut step.scene);
         self.events.extend(step.events);
         self.marks.extend(step.marks);
         self.credits.push((step.scene.time_s, step.credits));
         self.trust.push((step.scene.time_s, step.trust));
         self.evidence.extend(step.evidence);
         self.frames.push(step.scene);
-    }
-
-    /// Colours `scene`'s coalitions: one alive in the previous frame keeps its slot; a new one
-    /// takes its own ([`SceneCoalition::own_colour`]) if no other alive holds it, else the lowest
-    /// slot none holds. So a coalition keeps one colour all its life, and the coalitions of one
-    /// frame never share one (however many there are).
-    ///
-    /// [`SceneCoalition::own_colour`]: super::SceneCoalition::own_colour
-    fn assign_colours(&mut self, scene: &mut Scene) {
-        let alive: std::collections::BTreeSet<TaskId> =
-            scene.coalitions.iter().map(|c| c.task).collect();
-        self.colours.retain(|t, _| alive.contains(t));
-        for c in &mut scene.coalitions {
-            if let Some(&slot) = self.colours.get(&c.task) {
-                c.colour = slot;
-                continue;
-            }
-            let held: std::collections::BTreeSet<u32> = self.colours.values().copied().collect();
-            let own = super::SceneCoalition::own_colour(c.task);
-            c.colour = if held.contains(&own) {
-                (0..).find(|s| !held.contains(s)).unwrap_or(own)
-            } else {
-                own
-            };
-            self.colours.insert(c.task, c.colour);
-        }
     }
 
     /// Appends one produced step and forgets the oldest history, so memory is bounded by what is

@@ -26,12 +26,11 @@ pub fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
     report(&r, &c.out)
 }
 
-/// A finished study (its outputs written) gets its `run.json`; a shard or a stopped run does
-/// not (the folder is not the study's yet).
-
 /// `covey study sweep`'s study seed when `--seed` is not given.
 pub(crate) const SWEEP_SEED: u64 = 1;
 
+/// A finished study (its outputs written) gets its `run.json`; a shard or a stopped run does
+/// not (the folder is not the study's yet).
 fn stamp(r: &mut study::ExecReport, out: &Path) -> anyhow::Result<()> {
     if !r.outputs.is_empty() {
         let path = study::write_run_json(out, crate::run::argv()).map_err(err)?;

@@ -219,21 +219,22 @@ impl LinePlot {
                 ))
                 .map_err(e)?;
         }
-        self.draw_lines(&mut chart, x1 - x0)?;
+        self.draw_lines(&mut chart, x1 - x0, y1 - y0)?;
         self.draw_legend(&legend_area, &legend)
     }
 
-    /// Every series' line, error bars and markers (`x_span`: the x axis' extent, for the bars'
-    /// caps).
+    /// Every series' line, error bars and markers (`x_span`, `y_span`: the axes' extents, for
+    /// the bars' caps and [`LinePlot::dodge`]).
     fn draw_lines<DB: DrawingBackend>(
         &self,
         chart: &mut ChartContext<'_, DB, Cartesian2d<super::Axis, super::Axis>>,
         x_span: f64,
+        y_span: f64,
     ) -> Result<(), String> {
         let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let (pw, _) = chart.plotting_area().dim_in_pixel();
         let cap = pt(2.0) as f64 * x_span / pw.max(1) as f64;
-        let offsets = self.dodge(x_span);
+        let offsets = self.dodge(x_span, y_span);
         for (i, s) in self.series.iter().enumerate() {
             let c = self.color_of(i);
             let dx = offsets[i];
@@ -277,10 +278,9 @@ impl LinePlot {
     /// Each series' x offset: none, unless two series with markers or error bars lie on top of
     /// each other (at least half of the x values they share within 1 % of the y range), then
     /// the series are spread 1.2 % of the x range apart so that each stays visible.
-    fn dodge(&self, x_span: f64) -> Vec<f64> {
+    fn dodge(&self, x_span: f64, y_span: f64) -> Vec<f64> {
         let n = self.series.len();
-        let ((_, _), (y0, y1)) = self.ranges();
-        let tol = 0.01 * (y1 - y0).abs().max(1e-12);
+        let tol = 0.01 * y_span.abs().max(1e-12);
         let visible = |s: &Series| s.markers || !s.errors.is_empty();
         let overlap = (0..n).any(|i| {
             (i + 1..n).any(|j| {
