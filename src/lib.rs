@@ -27,7 +27,7 @@
 //! | 4 | `json`, `rounds`, `mission` | the runners: one problem as JSON, operation rounds, the physics mission |
 //! | 5 | `render`, `runs` | wgpu drawing of scenes (feature `render`); a mission run to an output folder or into memory, with `run.json`, progress and peak RSS, and its benchmark |
 //! | 6 | `window` | the interactive viewer (feature `window`) |
-//! | 7 | `study` | sweeps, tables and figures over many runs |
+//! | 7 | `study` | sweeps, tables and figures over many runs (feature `study`, part of `cli`) |
 //!
 //! Nothing but `render` and `window` depends on wgpu, winit or egui.
 
@@ -47,6 +47,7 @@ pub mod rounds;
 pub mod runs;
 pub mod scenario;
 pub mod scene;
+#[cfg(feature = "study")]
 pub mod study;
 
 #[cfg(feature = "render")]

@@ -66,6 +66,12 @@ pub fn uniform(rng: &mut impl rand::RngCore, lo: f64, hi: f64) -> f64 {
     lo + (hi - lo) * u
 }
 
+/// The seed of run `index` of a study seeded `seed` (the studies' runs, and the replicates of a
+/// sweep from the CLI or from Python).
+pub fn run_seed(seed: u64, index: usize) -> u64 {
+    rand::RngCore::next_u64(&mut stream(seed, Purpose::StudyRun, &[index as u64]))
+}
+
 /// A standard normal draw by Box–Muller (portable; no table-driven sampler).
 pub fn standard_normal(rng: &mut impl rand::RngCore) -> f64 {
     let u1 = 1.0 - uniform(rng, 0.0, 1.0); // (0, 1]

@@ -2,7 +2,11 @@
 //! put in place whole, `run.json`, the progress bar), into memory (the Python package) and the
 //! real-time benchmark against bare Rapier (`covey run --bench`, with the peak RSS). The
 //! [`crate::mission`] below returns data and streams its events into the [`EventLog`] it is
-//! given; nothing there opens a file, draws a bar or reads the process's memory.
+//! given; nothing there opens a file, draws a bar or reads the process's memory. [`measure`]
+//! plays one run and measures it as `covey study sweep` does (the CLI's sweep and Python's
+//! `covey.sweep`).
+
+pub mod measure;
 
 use crate::io::{write_err, Contents, Staged, WriteError};
 use crate::mission::{

@@ -35,6 +35,7 @@ __all__ = [
     "Scenario",
     "run",
     "rounds",
+    "sweep",
     "solve",
     "beamform",
     "render",
@@ -320,6 +321,95 @@ def rounds(
     methods.extend(compare or [])
     raw = _native.play_rounds(scenario, rounds=rounds, methods=methods, adapter=_invoke)
     return RoundsResult(raw, frames)
+
+
+def sweep(
+    scenario: Union[Scenario, str, "os.PathLike[str]"],
+    vary: Optional[Dict[str, Sequence[Any]]] = None,
+    seeds: int = 10,
+    methods: Optional[Sequence[Method]] = None,
+    mode: str = "rounds",
+    rounds: int = 30,
+    seed: int = 1,
+    threads: Optional[int] = None,
+    frames: Optional[str] = None,
+) -> Any:
+    """`covey study sweep` from Python, with methods as a further axis (names or your own
+    allocators): every point of the grid `vary` (`{"game.alpha1": [0.5, 1, 2], ...}`, keys as in
+    `Scenario.with_settings`, first key slowest) × `seeds` replicates × `methods`, each run
+    measured as the study measures it.
+
+    Replicate `r` plays the scenario seed the study's replicate `r` plays (`seed`: the study's
+    seed, 1 as in the CLI), the same at every point and for every method, so the comparisons are paired.
+    `mode`: `"rounds"` (`rounds` operation rounds, no physics) or `"mission"` (the physics
+    mission to `mission.duration_s`). `methods`: None for the scenario's `game.method`; a
+    Python allocator is recorded under its `__name__`. `threads`: runs played at once (the GIL
+    is released while covey plays; a Python allocator takes it for each call). Default: the
+    machine's cores.
+
+    One row per run: `point`, the keys of `vary`, `replicate`, `scenario_seed`, `method`,
+    `status` (`ok`, or `failed` with `reason`: a point whose scenario does not validate, or a
+    run that fails), `executed`, then the mode's metrics (`covey study sweep`'s raw.csv columns;
+    None where undefined). A Python allocator that raises stops the sweep with
+    `covey.AllocatorError`, as in `covey.rounds`.
+    """
+    import itertools
+    from concurrent.futures import ThreadPoolExecutor
+
+    _frames.backend(frames)
+    base = _scenario(scenario)
+    if mode not in ("rounds", "mission"):
+        raise ValueError(f"mode: expected 'rounds' or 'mission', got {mode!r}")
+    if seeds < 1:
+        raise ValueError(f"seeds: expected at least 1 replicate, got {seeds}")
+    vary = dict(vary or {})
+    for key, values in vary.items():
+        if isinstance(values, (str, bytes)) or not isinstance(values, Sequence) or not values:
+            raise ValueError(f"vary[{key!r}]: expected a non-empty list of values, got {values!r}")
+    chosen: List[Any] = list(methods) if methods else [base.method]
+    labels = [m if isinstance(m, str) else getattr(m, "__name__", "python") for m in chosen]
+    if len(set(labels)) != len(labels):
+        raise ValueError(f"methods: a method is given twice ({', '.join(labels)})")
+    keys = list(vary)
+    points = list(itertools.product(*(vary[k] for k in keys))) if keys else [()]
+    metric_names = list(_native.sweep_metrics(mode))
+    runs: List[tuple] = []
+    for p, values in enumerate(points):
+        try:
+            point_scenario: Optional[Scenario] = base.with_settings(**dict(zip(keys, values)))
+            reason = None
+        except (ScenarioError, ValueError, TypeError) as e:
+            point_scenario, reason = None, str(e).replace("\n", "; ")
+        for r in range(seeds):
+            s_seed = _native.replicate_seed(seed, r)
+            for m, label in zip(chosen, labels):
+                runs.append((p, values, r, s_seed, m, label, point_scenario, reason))
+
+    def play(run: tuple) -> Dict[str, Any]:
+        p, values, r, s_seed, m, label, s, reason = run
+        row: Dict[str, Any] = {"point": p}
+        row.update(zip(keys, values))
+        row.update(replicate=r, scenario_seed=s_seed, method=label)
+        if s is None:
+            out: Dict[str, Any] = {"status": "failed", "reason": reason, "executed": None, "metrics": {}}
+        else:
+            out = _native.measure_run(s.with_seed(s_seed), mode, rounds, m, adapter=_invoke)
+        row.update(status=out["status"], reason=out["reason"], executed=out["executed"])
+        row.update({k: out["metrics"].get(k) for k in metric_names})
+        return row
+
+    workers = threads if threads is not None else (os.cpu_count() or 1)
+    if workers < 1:
+        raise ValueError(f"threads: expected at least 1, got {workers}")
+    if workers == 1:
+        rows = [play(run) for run in runs]
+    else:
+        with ThreadPoolExecutor(max_workers=workers) as pool:
+            rows = list(pool.map(play, runs))
+    cols: _frames.Columns = {}
+    for name in ["point", *keys, "replicate", "scenario_seed", "method", "status", "reason", "executed", *metric_names]:
+        cols[name] = [row[name] for row in rows]
+    return _frames.frame(cols, frames)
 
 
 def solve(problem: Dict[str, Any]) -> Dict[str, Any]:

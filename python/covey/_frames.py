@@ -136,13 +136,18 @@ def jsonl_columns(data: bytes, kind: Optional[str] = None) -> Columns:
 
 # Columns that hold ids: integers (nullable) even when every value is missing.
 ID_COLUMNS = {"uav", "task", "leader", "other", "from", "to", "detector", "without", "attempt",
-              "handed_over_from", "id", "round", "run", "point", "replicate"}
+              "handed_over_from", "id", "round", "run", "point", "replicate", "executed"}
+TEXT_COLUMNS = {"reason", "method", "status"}
 
 
 def _kind(values: List[Any], name: str = "") -> str:
     kinds = {type(v) for v in values if v is not None}
     if not kinds and name in ID_COLUMNS:
         return "int"
+    if not kinds and name in TEXT_COLUMNS:
+        return "str"
+    if kinds == {int, float}:
+        return "float"
     if kinds == {bool}:
         return "bool"
     if kinds == {int}:
@@ -195,7 +200,9 @@ def frame(cols: Columns, name: Optional[str]) -> Any:
     series = []
     for k, v in cols.items():
         kind = _kind(v, k)
-        if kind in dtypes:
+        if kind == "float":
+            series.append(pl.Series(k, [None if x is None else float(x) for x in v], dtype=pl.Float64))
+        elif kind in dtypes:
             series.append(pl.Series(k, v, dtype=dtypes[kind]))
         elif kind == "list":
             # Lists of ids and positions, and lists of records as lists of structs.

@@ -15,10 +15,13 @@ team's return is at most 0 and answering nobody scores 0: never cooperating is t
 outcome there (docs/env.md). Under `"team"` the team optimum is cooperation.
 
 Observation (float32, every value in [0, 1]), for each of the `max_tasks` proposal slots
-(proposals by task id): `[offered, requirement per type…, distance, travel time]`, then the
-UAV's own `[resources per type…, credit, trust, leads]`, then `[round, rounds left]`. Amounts
-are squashed as `x / (1 + x)`; distance is over the field's diameter, travel time over the
-slowest UAV's time to cross the field, the round and rounds left over the episode's rounds.
+(proposals by task id): `[offered, requirement per type…, distance, travel time, pay, share]`,
+then the UAV's own `[resources per type…, credit, trust, leads]`, then `[round, rounds left]`.
+An offer's terms are what its leader pays: `pay` is the credit `ΔC_i = τ_k a_i / (a_leader + a_i)`
+the UAV would gain serving with the leader alone (MODEL.md §7a; more members only lower it), and
+`share` is `a_i / (a_leader + a_i)`, its part of the task's value `τ_k`. Amounts are squashed as
+`x / (1 + x)`; distance is over the field's diameter, travel time over the slowest UAV's time to
+cross the field, the round and rounds left over the episode's rounds.
 Action: `Discrete(max_tasks + 1)`, 0 = answer none, `k` = answer the k-th proposal (an action
 past the proposals offered answers none; `infos[agent]["action_mask"]` marks the valid ones).
 """
@@ -34,7 +37,7 @@ from pettingzoo import ParallelEnv
 
 from . import _native
 from ._allocator import invoke as _invoke
-from ._native import Scenario
+from ._native import CoveyError, Scenario
 
 
 def _squash(x: Any) -> np.ndarray:
@@ -46,11 +49,12 @@ def _squash(x: Any) -> np.ndarray:
 class CoalitionEnv(ParallelEnv):
     """The paper's rounds with learning followers (the paper scenario when none is given)."""
 
-    metadata = {"name": "covey_coalition_v0", "render_modes": []}
-    render_mode = None
-    """No rendering: a round has no physics to draw (`covey.render` draws a mission)."""
+    metadata = {"name": "covey_coalition_v0", "render_modes": ["rgb_array"], "render_fps": 2}
 
     REWARDS = ("credit", "utility", "team")
+    PER_OFFER = 5
+    """Features per proposal slot besides the requirement: offered, distance, travel time, pay,
+    share."""
 
     def __init__(
         self,
@@ -58,7 +62,18 @@ class CoalitionEnv(ParallelEnv):
         rounds: int = 30,
         method: Any = None,
         reward: str = "credit",
+        render_mode: Optional[str] = None,
+        render_size: Tuple[int, int] = (960, 540),
     ):
+        if render_mode not in (None, "rgb_array"):
+            raise ValueError(f"render_mode: expected None or 'rgb_array', got {render_mode!r}")
+        if render_mode is not None and not _native.RENDER:
+            raise CoveyError(
+                "render_mode='rgb_array' needs the package built with its `render` feature: "
+                'MATURIN_PEP517_ARGS="--features render" pip install ./python'
+            )
+        self.render_mode = render_mode
+        self._render_size = render_size
         if scenario is None:
             scenario = Scenario.paper()
         elif isinstance(scenario, str):
@@ -77,7 +92,7 @@ class CoalitionEnv(ParallelEnv):
         self.possible_agents = [f"uav_{i}" for i in self._ids]
         self._uid = dict(zip(self.possible_agents, self._ids))
         self.agents: List[str] = []
-        size = self._slots * (self._types + 3) + self._types + 5
+        size = self._slots * (self._types + self.PER_OFFER) + self._types + 5
         self._obs_space = spaces.Box(low=0.0, high=1.0, shape=(size,), dtype=np.float32)
         self._act_space = spaces.Discrete(self._slots + 1)
         self.state_space = spaces.Box(
@@ -153,13 +168,18 @@ class CoalitionEnv(ParallelEnv):
         uid = self._uid[agent]
         uavs, leaders = self._lookups()
         o = np.zeros(self._obs_space.shape, dtype=np.float32)
-        for k, (task, leader, req, dist, travel) in enumerate(offer["proposals"].get(uid, [])[: self._slots]):
-            base = k * (self._types + 3)
+        width = self._types + self.PER_OFFER
+        for k, (task, leader, req, dist, travel, pay, share) in enumerate(
+            offer["proposals"].get(uid, [])[: self._slots]
+        ):
+            base = k * width
             o[base] = 1.0
             o[base + 1 : base + 1 + self._types] = _squash(req)
             o[base + 1 + self._types] = min(1.0, dist / (2.0 * self._radius))
             o[base + 2 + self._types] = min(1.0, travel / self._cross_s)
-        own = self._slots * (self._types + 3)
+            o[base + 3 + self._types] = _squash(pay)
+            o[base + 4 + self._types] = min(1.0, max(0.0, share))
+        own = self._slots * width
         u = uavs[uid]
         o[own : own + self._types] = _squash(u[3])
         o[own + self._types] = min(1.0, max(0.0, u[4]))
@@ -185,6 +205,18 @@ class CoalitionEnv(ParallelEnv):
             infos[agent] = info
         return infos
 
+    def render(self) -> Optional[np.ndarray]:
+        """With `render_mode="rgb_array"`: the last round played (before the first step, the
+        round about to be played) drawn by covey's renderer as in `covey render` of rounds —
+        the UAVs where the round drew them, each coalition in its colour with its relay links,
+        targets coloured by outcome: a `uint8` array of shape (height, width, 3). None without
+        a render mode."""
+        if self.render_mode is None:
+            return None
+        w, h = self._render_size
+        px, w, h = self._episode.render_rgba(width=w, height=h)
+        return np.frombuffer(px, dtype=np.uint8).reshape(h, w, 4)[:, :, :3].copy()
+
     def state(self) -> np.ndarray:
         """Every possible agent's observation, concatenated in `possible_agents` order (zeros for
         an agent whose episode is over): a point of `state_space`, for centralised critics."""
@@ -209,8 +241,7 @@ class SingleAgentEnv(gymnasium.Env):
     its first UAV offered a proposal in round 1 (a follower: the paper's U1 and U2 lead, so U3),
     30 rounds, the scenario's method, the credit reward."""
 
-    metadata = {"render_modes": []}
-    render_mode = None
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
 
     def __init__(
         self,
@@ -219,8 +250,12 @@ class SingleAgentEnv(gymnasium.Env):
         rounds: int = 30,
         method: Any = None,
         reward: str = "credit",
+        render_mode: Optional[str] = None,
     ):
-        self.env = CoalitionEnv(scenario=scenario, rounds=rounds, method=method, reward=reward)
+        self.env = CoalitionEnv(
+            scenario=scenario, rounds=rounds, method=method, reward=reward, render_mode=render_mode
+        )
+        self.render_mode = render_mode
         if agent is None:
             offered = self.env._offer.get("proposals", {})
             followers = [a for a in self.env.possible_agents if offered.get(self.env._uid[a])]
@@ -237,6 +272,10 @@ class SingleAgentEnv(gymnasium.Env):
         obs, infos = self.env.reset(seed=seed, options=options)
         self._last = obs[self.agent]
         return obs[self.agent], infos[self.agent]
+
+    def render(self) -> Optional[np.ndarray]:
+        """`CoalitionEnv.render`: the last round drawn (`render_mode="rgb_array"`)."""
+        return self.env.render()
 
     def step(self, action):
         actions = {a: self.env.greedy(a) for a in self.env.agents if a != self.agent}

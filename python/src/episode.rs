@@ -48,7 +48,8 @@ impl PyEpisode {
 
     /// The round about to be played: `{round, uavs: [(id, (x,y,z), speed, [amounts], credit,
     /// trust)], tasks: [(id, leader, (x,y,z), [requirement])], proposals: {uav: [(task, leader,
-    /// [requirement], distance_m, travel_s)]}}`.
+    /// [requirement], distance_m, travel_s, pay, share)]}}`: `pay` the credit serving with the
+    /// leader alone would give (`covey::game::pair_terms`), `share` its part of the task's value.
     fn offer<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let o = self.inner.offer();
         let game = &self.inner.scenario().game();
@@ -86,6 +87,8 @@ impl PyEpisode {
                     p.requirement.clone(),
                     p.distance_m,
                     p.travel_s,
+                    p.pay,
+                    p.share,
                 ))?;
             }
             proposals.set_item(u.get(), l)?;
@@ -136,6 +139,22 @@ impl PyEpisode {
         }
         d.set_item("coalitions", cs)?;
         Ok(d)
+    }
+
+    /// The last round played (before the first step, the round about to be played) drawn
+    /// offscreen: `(rgba bytes, width, height)`. Needs the `render` feature.
+    #[pyo3(signature = (width = 960, height = 540))]
+    fn render_rgba<'py>(
+        &self,
+        py: Python<'py>,
+        width: u32,
+        height: u32,
+    ) -> PyResult<(Bound<'py, pyo3::types::PyBytes>, u32, u32)> {
+        let scene = self
+            .inner
+            .scene()
+            .map_err(|e| crate::CoveyError::new_err(e.to_string()))?;
+        crate::render::scene_rgba(py, scene, width, height)
     }
 
     /// Rounds in the episode.

@@ -57,6 +57,75 @@ fn event_kinds() -> Vec<&'static str> {
     covey::mission::EVENT_KINDS.to_vec()
 }
 
+/// Plays `scenario` once in `mode` (`rounds` or `mission`) with `method` (a name, or a Python
+/// allocator through `adapter`) and measures it as `covey study sweep` does:
+/// `{status, reason, executed, metrics: {name: value or None}}`.
+#[pyfunction]
+#[pyo3(signature = (scenario, mode, rounds = 30, method = None, adapter = None))]
+fn measure_run<'py>(
+    py: Python<'py>,
+    scenario: &Bound<'py, PyAny>,
+    mode: &str,
+    rounds: u32,
+    method: Option<&Bound<'py, PyAny>>,
+    adapter: Option<Py<PyAny>>,
+) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
+    use covey::runs::measure::{measure, Outcome, SweepMode};
+    let s = scenario::scenario_of(scenario)?;
+    let mode = SweepMode::from_name(mode).ok_or_else(|| {
+        errors::bad_argument(
+            "mode",
+            format!("expected `rounds` or `mission`, got `{mode}`"),
+        )
+    })?;
+    if mode == SweepMode::Rounds && rounds == 0 {
+        return Err(errors::bad_argument(
+            "rounds",
+            "expected at least 1 round".into(),
+        ));
+    }
+    let (by, custom) = run::form_by(method, adapter.as_ref(), s.game().method)?;
+    // An allocator that raised or broke its contract stops the sweep, as in `covey.rounds`.
+    let outcome = py
+        .detach(|| measure(&s, mode, rounds, &by))
+        .map_err(|e| run::game_error(py, Some(&e), e.to_string(), custom.as_slice()))?;
+    let d = pyo3::types::PyDict::new(py);
+    match outcome {
+        Outcome::Ok { metrics, executed } => {
+            d.set_item("status", "ok")?;
+            d.set_item("reason", py.None())?;
+            d.set_item("executed", executed)?;
+            d.set_item("metrics", metrics)?;
+        }
+        Outcome::Failed { reason } => {
+            d.set_item("status", "failed")?;
+            d.set_item("reason", reason)?;
+            d.set_item("executed", py.None())?;
+            d.set_item("metrics", pyo3::types::PyDict::new(py))?;
+        }
+    }
+    Ok(d)
+}
+
+/// The metrics a run of `mode` (`rounds` or `mission`) is measured by, in output order.
+#[pyfunction]
+fn sweep_metrics(mode: &str) -> PyResult<Vec<&'static str>> {
+    covey::runs::measure::SweepMode::from_name(mode)
+        .map(|m| m.metrics().to_vec())
+        .ok_or_else(|| {
+            errors::bad_argument(
+                "mode",
+                format!("expected `rounds` or `mission`, got `{mode}`"),
+            )
+        })
+}
+
+/// Replicate `r`'s scenario seed in a sweep seeded `seed` (`covey study sweep --seed`).
+#[pyfunction]
+fn replicate_seed(seed: u64, r: usize) -> u64 {
+    covey::runs::measure::replicate_seed(seed, r)
+}
+
 /// As the `covey` binary does: where `XDG_RUNTIME_DIR` is not set, Mesa's device-select layer
 /// (loaded with lavapipe) would try Wayland and print "XDG_RUNTIME_DIR is invalid or not set"
 /// at the first `covey.render`; with no runtime folder there is no compositor to ask, so the layer
@@ -89,5 +158,8 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(event_kinds, m)?)?;
     m.add_function(wrap_pyfunction!(scenarios, m)?)?;
     m.add_function(wrap_pyfunction!(render::render_rgba, m)?)?;
+    m.add_function(wrap_pyfunction!(measure_run, m)?)?;
+    m.add_function(wrap_pyfunction!(sweep_metrics, m)?)?;
+    m.add_function(wrap_pyfunction!(replicate_seed, m)?)?;
     Ok(())
 }

@@ -1,5 +1,7 @@
 """The PettingZoo environment: PettingZoo's own API test, determinism, the paper's rounds."""
 
+import os
+
 import numpy as np
 import pytest
 from pettingzoo.test import parallel_api_test
@@ -48,7 +50,7 @@ def test_observations_fit_the_space_and_mask_the_offers():
     for a, o in obs.items():
         assert env.observation_space(a).contains(o)
         mask = infos[a]["action_mask"]
-        assert mask[0] == 1 and mask.sum() - 1 == o[0 :: env._types + 3][: env._slots].sum()
+        assert mask[0] == 1 and mask.sum() - 1 == o[0 :: env._types + env.PER_OFFER][: env._slots].sum()
     with pytest.raises(ValueError):
         CoalitionEnv(reward="glory")
 
@@ -105,3 +107,57 @@ def test_the_team_reward_pays_cooperation_and_the_state_fits_its_space():
     greedy = team_return(env.greedy)
     assert greedy > none, (greedy, none)
     assert np.isfinite(env.observation_space("uav_1").high).all()
+
+
+def test_each_offer_shows_its_terms():
+    """Pay and share: what serving with the leader alone gives; one task's value for all bidders."""
+    env = CoalitionEnv(rounds=2)
+    obs, _ = env.reset(seed=3)
+    offer = env._offer
+    by_task = {}
+    seen = 0
+    for uid, props in offer["proposals"].items():
+        for task, leader, req, dist, travel, pay, share in props:
+            assert 0.0 < share < 1.0, (uid, task, share)
+            assert pay > 0.0
+            by_task.setdefault(task, set()).add(round(pay / share, 9))
+            seen += 1
+    assert seen > 0 and all(len(v) == 1 for v in by_task.values()), by_task
+    # The observation holds them, squashed, in every offered slot.
+    w = env._types + env.PER_OFFER
+    for agent, o in obs.items():
+        props = offer["proposals"].get(env._uid[agent], [])
+        for k, p in enumerate(props[: env._slots]):
+            assert o[k * w + env._types + 3] == pytest.approx(p[5] / (1 + p[5]), rel=1e-6)
+            assert o[k * w + env._types + 4] == pytest.approx(p[6], rel=1e-6)
+
+
+def test_rgb_array_renders_the_round_through_covey():
+    from gymnasium.utils.env_checker import check_env
+
+    from covey.env import SingleAgentEnv
+
+    if os.environ.get("COVEY_SKIP_GPU_TESTS") == "1":
+        pytest.skip("COVEY_SKIP_GPU_TESTS=1: GPU tests skipped on request")
+    if not covey._native.RENDER:
+        with pytest.raises(covey.CoveyError, match="--features render"):
+            CoalitionEnv(render_mode="rgb_array")
+        pytest.fail("this build has no renderer: build with MATURIN_PEP517_ARGS=\"--features render\"")
+    env = CoalitionEnv(rounds=2, render_mode="rgb_array", render_size=(320, 180))
+    env.reset(seed=1)
+    try:
+        before = env.render()
+    except covey.CoveyError as e:
+        pytest.fail(
+            f"rendering failed ({e}); a machine without a GPU needs Mesa's lavapipe: "
+            "apt-get install -y mesa-vulkan-drivers (or COVEY_SKIP_GPU_TESTS=1)"
+        )
+    assert before.shape == (180, 320, 3) and before.dtype == np.uint8
+    assert len(np.unique(before.reshape(-1, 3), axis=0)) > 20, "a drawn scene, not a blank"
+    env.step({a: env.greedy(a) for a in env.agents})
+    after = env.render()
+    assert after.shape == before.shape and (after != before).any(), "the played round is drawn"
+    assert CoalitionEnv(rounds=2).render() is None
+    check_env(SingleAgentEnv(rounds=3, render_mode="rgb_array"))
+    with pytest.raises(ValueError):
+        CoalitionEnv(render_mode="human")

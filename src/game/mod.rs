@@ -52,7 +52,7 @@ pub use pruning::Scan;
 pub use settings::{CreditOnShortfall, GameSettings, TrustMode};
 pub use settle::{settle, Settled};
 pub use trust::{caused_shortfall, delivered_share, update_trust, TrustUpdate};
-pub use value::{gamma, gamma_1, Candidate, TaskContext, Terms, Value};
+pub use value::{gamma, gamma_1, pair_terms, Candidate, TaskContext, Terms, Value};
 
 use crate::comms::{self, ChannelPair, CommsError, CommsSettings, Relay};
 use crate::model::{Base, ResourceType, Task, TaskId, Uav, UavId};

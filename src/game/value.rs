@@ -72,6 +72,40 @@ pub struct Candidate {
     pub relay: Relay,
 }
 
+/// `a_i = Σ_{j ∈ J_k} γ_1(r^j / τ^j)` over the required types (non-consumable: 1 if held), with
+/// `held`, `tau` and `consumable` in the order of `J_k` (MODEL.md §5 and §7).
+fn contribution(held: impl Iterator<Item = f64>, tau: &[f64], consumable: &[bool]) -> f64 {
+    held.zip(tau)
+        .zip(consumable)
+        .map(|((r, &t), &c)| {
+            if c {
+                gamma_1(r / t)
+            } else if r > 0.0 {
+                1.0
+            } else {
+                0.0
+            }
+        })
+        .sum()
+}
+
+/// What `task`'s leader pays `uav` for serving with it alone: `(ΔC_i, share)` with
+/// `share = a_i / (a_leader + a_i)` and `ΔC_i = τ_k · share` (MODEL.md §7a with `S = {leader,
+/// i}`, each contributing all it holds; `(0, 0)` when neither holds a required type). More
+/// members only lower it: the most a proposal can pay, its terms as a follower sees them.
+pub fn pair_terms(task: &Task, leader: &Uav, uav: &Uav, resources: &[ResourceType]) -> (f64, f64) {
+    let required: Vec<usize> = task.required_types().collect();
+    let tau: Vec<f64> = required.iter().map(|&j| task.requirement[j]).collect();
+    let consumable: Vec<bool> = required.iter().map(|&j| resources[j].consumable).collect();
+    let a = |u: &Uav| contribution(required.iter().map(|&j| u.resources[j]), &tau, &consumable);
+    let (mine, leaders) = (a(uav), a(leader));
+    if mine + leaders <= 0.0 {
+        return (0.0, 0.0);
+    }
+    let share = mine / (mine + leaders);
+    (task.value(resources) * share, share)
+}
+
 /// Everything `v(S)` needs for one task, with the leader at index 0 and bidders after it in
 /// ascending id order.
 #[derive(Clone, Debug)]
@@ -308,20 +342,7 @@ impl<'a> TaskContext<'a> {
     /// `a_i = Σ_{j ∈ J_k} γ_1(r_i^j / τ^j)` for candidate `i` if it contributed all it has
     /// (non-consumable: 1 if it has the type) — MODEL.md §5 and §7.
     pub fn effective_contribution(&self, i: usize) -> f64 {
-        self.held(i)
-            .iter()
-            .zip(&self.tau)
-            .zip(&self.consumable)
-            .map(|((&r, &t), &c)| {
-                if c {
-                    gamma_1(r / t)
-                } else if r > 0.0 {
-                    1.0
-                } else {
-                    0.0
-                }
-            })
-            .sum()
+        contribution(self.held(i).iter().copied(), &self.tau, &self.consumable)
     }
 
     /// `v_p(U_i, S_k) = ΔC_i − α4 δ_{i,k}` for candidate `i` in `members` (MODEL.md §5).

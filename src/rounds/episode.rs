@@ -10,11 +10,14 @@
 //! answers none takes part in nothing this round. With every UAV answering every proposal it
 //! could, a step is exactly a round of [`super::run`].
 
-use super::{play_round_declining, starting_standings, RoundCoalition};
+use super::scenes::round_scene;
+use super::{play_round_declining, starting_standings, PlayedRound, RoundCoalition};
 use crate::game::Channels;
-use crate::game::{bidders_for, FormBy, GameError};
+use crate::game::Explanation;
+use crate::game::{bidders_for, pair_terms, FormBy, GameError};
 use crate::model::{Standing, Task, TaskId, Uav, UavId};
 use crate::scenario::Scenario;
+use crate::scene::{Scene, SourceError};
 use std::collections::{BTreeMap, BTreeSet};
 
 /// What a follower is rewarded with after a round.
@@ -52,6 +55,11 @@ pub struct Proposal {
     pub distance_m: f64,
     /// `δ_{i,k}`: that distance over the UAV's speed, seconds.
     pub travel_s: f64,
+    /// The offer's terms: the credit `ΔC_i` the UAV would gain serving with the leader alone
+    /// (the most this proposal can pay it; [`crate::game::pair_terms`]).
+    pub pay: f64,
+    /// Its share `a_i / (a_leader + a_i)` of the task's value in that pair.
+    pub share: f64,
 }
 
 /// A round's draws before it is played, and the proposals each UAV could answer.
@@ -91,6 +99,8 @@ pub struct Episode {
     rounds: u32,
     standings: BTreeMap<UavId, Standing>,
     offer: Offer,
+    /// The last round played, for [`Episode::scene`].
+    last: Option<(u32, PlayedRound)>,
 }
 
 impl Episode {
@@ -112,6 +122,41 @@ impl Episode {
             rounds,
             standings,
             offer,
+            last: None,
+        }
+    }
+
+    /// The last round played as a scene, as `covey render` draws rounds (the UAVs where the
+    /// round drew them, the formed coalitions, targets by outcome); before the first step, the
+    /// round about to be played with no coalition yet.
+    pub fn scene(&self) -> Result<Scene, SourceError> {
+        let label = self.method.label().to_string();
+        match &self.last {
+            Some((round, played)) => {
+                let whys: BTreeMap<TaskId, Explanation> = played
+                    .coalitions
+                    .iter()
+                    .filter_map(|rc| {
+                        played
+                            .explain(rc.coalition.task)
+                            .map(|e| (rc.coalition.task, e))
+                    })
+                    .collect();
+                round_scene(&self.scenario, &label, *round, played, &whys)
+            }
+            None => {
+                let o = &self.offer;
+                let unplayed = PlayedRound {
+                    uavs: o.uavs.clone(),
+                    tasks: o.tasks.clone(),
+                    channels: Channels::drawn(self.scenario.seed(), o.round),
+                    coalitions: Vec::new(),
+                    events: Vec::new(),
+                    moves: Vec::new(),
+                    trust_changes: Vec::new(),
+                };
+                round_scene(&self.scenario, &label, o.round, &unplayed, &BTreeMap::new())
+            }
         }
     }
 
@@ -197,11 +242,13 @@ impl Episode {
         }
         let done = round >= self.rounds;
         self.offer = offer_of(&self.scenario, round + 1, &self.standings);
+        let coalitions = played.coalitions.clone();
+        self.last = Some((round, played));
         Ok(StepResult {
             round,
             rewards,
             credit_gain,
-            coalitions: played.coalitions,
+            coalitions,
             done,
         })
     }
@@ -222,13 +269,19 @@ fn offer_of(scenario: &Scenario, round: u32, standings: &BTreeMap<UavId, Standin
             let Some(u) = uavs.iter().find(|u| u.id == b) else {
                 continue;
             };
+            let Some(leader) = uavs.iter().find(|l| l.id == t.leader) else {
+                continue;
+            };
             let distance_m = u.position.distance(t.position);
+            let (pay, share) = pair_terms(t, leader, u, scenario.resources());
             proposals.entry(b).or_default().push(Proposal {
                 task: t.id,
                 leader: t.leader,
                 requirement: t.requirement.clone(),
                 distance_m,
                 travel_s: distance_m / u.speed_mps,
+                pay,
+                share,
             });
         }
     }

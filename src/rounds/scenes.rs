@@ -159,109 +159,126 @@ impl RoundScenes {
         played: &PlayedRound,
         whys: &BTreeMap<TaskId, Explanation>,
     ) -> Result<Scene, SourceError> {
-        let s = &self.scenario;
-        let problem = s.problem(&played.uavs, &played.tasks, &played.channels);
-        let mut coalitions = Vec::new();
-        let mut membership: BTreeMap<UavId, (TaskId, bool, UavState)> = BTreeMap::new();
-        let mut status: BTreeMap<TaskId, TargetStatus> = BTreeMap::new();
-        for rc in &played.coalitions {
-            let c = &rc.coalition;
-            let members: Vec<&Uav> = c
-                .members
-                .iter()
-                .map(|&id| problem.uav(id))
-                .collect::<Result<_, _>>()?;
-            let task = played
-                .tasks
-                .iter()
-                .find(|t| t.id == c.task)
-                .expect("a coalition's task is a task of the round");
-            let relays = problem.relays(task, &members);
-            let bf = comms::solve(&relays, s.base().noise, s.comms()).map_err(|error| {
-                SourceError::Comms {
-                    task: c.task,
-                    error,
-                }
-            })?;
-            let state = if c.formed {
-                UavState::Executing
-            } else {
-                UavState::Negotiating
-            };
-            for &m in &c.members {
-                membership.insert(m, (c.task, m == c.leader, state));
-            }
-            status.insert(
-                c.task,
-                match &rc.outcome {
-                    Some(o) if o.completed() => TargetStatus::Done,
-                    Some(_) => TargetStatus::Failed,
-                    None => TargetStatus::Detected,
-                },
-            );
-            if c.formed {
-                coalitions.push(SceneCoalition {
-                    task: c.task,
-                    leader: c.leader,
-                    members: c.members.clone(),
-                    relay_power_w: bf.power_w,
-                    snr: bf.snr,
-                    efficiency_factor: c.efficiency_factor,
-                    table: rc.table.clone(),
-                    delivered: rc.outcome.as_ref().map(delivered),
-                    covers: c.covers,
-                    value: c.value.total,
-                    terms: c.value.terms,
-                    why: whys.get(&c.task).cloned(),
-                    colour: SceneCoalition::own_colour(c.task),
-                });
-            }
-        }
-        coalitions.sort_by_key(|c| c.task);
-        let mut uavs: Vec<SceneUav> = played
-            .uavs
-            .iter()
-            .zip(s.fleet())
-            .map(|(u, plan)| {
-                let m = membership.get(&u.id);
-                SceneUav {
-                    id: u.id,
-                    position: u.position,
-                    velocity: DVec3::ZERO,
-                    state: m.map_or(UavState::Searching, |m| m.2),
-                    coalition: m.filter(|m| m.2 == UavState::Executing).map(|m| m.0),
-                    leader: m.is_some_and(|m| m.1),
-                    sensor: plan.sensor,
-                    resources: u.resources.clone(),
-                    credit: u.credit,
-                    selfish: u.behaviour.is_selfish(),
-                    attitude: None,
-                }
-            })
-            .collect();
-        uavs.sort_by_key(|u| u.id);
-        let mut targets: Vec<SceneTarget> = s
-            .targets()
-            .iter()
-            .map(|t| {
-                let (position, requirement) = s.target_for_round(t, round);
-                SceneTarget {
-                    id: t.id,
-                    position,
-                    requirement,
-                    status: status.get(&t.id).copied().unwrap_or(TargetStatus::Detected),
-                }
-            })
-            .collect();
-        targets.sort_by_key(|t| t.id);
-        let title = format!("{} · round {round} · {}", s.name(), self.method);
-        Ok(Scene {
-            uavs,
-            targets,
-            coalitions,
-            ..Scene::header(round as f64, title, *s.field(), s.base(), s.resources())
-        })
+        round_scene(
+            &self.scenario,
+            &self.method.to_string(),
+            round,
+            played,
+            whys,
+        )
     }
+}
+
+/// The scene of round `round` of `s` as played (`played`), its coalitions explained by `whys`,
+/// titled with the method's name `method` (see [`RoundScenes`] for the states drawn).
+pub fn round_scene(
+    s: &Scenario,
+    method: &str,
+    round: u32,
+    played: &PlayedRound,
+    whys: &BTreeMap<TaskId, Explanation>,
+) -> Result<Scene, SourceError> {
+    let problem = s.problem(&played.uavs, &played.tasks, &played.channels);
+    let mut coalitions = Vec::new();
+    let mut membership: BTreeMap<UavId, (TaskId, bool, UavState)> = BTreeMap::new();
+    let mut status: BTreeMap<TaskId, TargetStatus> = BTreeMap::new();
+    for rc in &played.coalitions {
+        let c = &rc.coalition;
+        let members: Vec<&Uav> = c
+            .members
+            .iter()
+            .map(|&id| problem.uav(id))
+            .collect::<Result<_, _>>()?;
+        let task = played
+            .tasks
+            .iter()
+            .find(|t| t.id == c.task)
+            .expect("a coalition's task is a task of the round");
+        let relays = problem.relays(task, &members);
+        let bf = comms::solve(&relays, s.base().noise, s.comms()).map_err(|error| {
+            SourceError::Comms {
+                task: c.task,
+                error,
+            }
+        })?;
+        let state = if c.formed {
+            UavState::Executing
+        } else {
+            UavState::Negotiating
+        };
+        for &m in &c.members {
+            membership.insert(m, (c.task, m == c.leader, state));
+        }
+        status.insert(
+            c.task,
+            match &rc.outcome {
+                Some(o) if o.completed() => TargetStatus::Done,
+                Some(_) => TargetStatus::Failed,
+                None => TargetStatus::Detected,
+            },
+        );
+        if c.formed {
+            coalitions.push(SceneCoalition {
+                task: c.task,
+                leader: c.leader,
+                members: c.members.clone(),
+                relay_power_w: bf.power_w,
+                snr: bf.snr,
+                efficiency_factor: c.efficiency_factor,
+                table: rc.table.clone(),
+                delivered: rc.outcome.as_ref().map(delivered),
+                covers: c.covers,
+                value: c.value.total,
+                terms: c.value.terms,
+                why: whys.get(&c.task).cloned(),
+                colour: SceneCoalition::own_colour(c.task),
+            });
+        }
+    }
+    coalitions.sort_by_key(|c| c.task);
+    let mut uavs: Vec<SceneUav> = played
+        .uavs
+        .iter()
+        .zip(s.fleet())
+        .map(|(u, plan)| {
+            let m = membership.get(&u.id);
+            SceneUav {
+                id: u.id,
+                position: u.position,
+                velocity: DVec3::ZERO,
+                state: m.map_or(UavState::Searching, |m| m.2),
+                coalition: m.filter(|m| m.2 == UavState::Executing).map(|m| m.0),
+                leader: m.is_some_and(|m| m.1),
+                sensor: plan.sensor,
+                resources: u.resources.clone(),
+                credit: u.credit,
+                selfish: u.behaviour.is_selfish(),
+                attitude: None,
+            }
+        })
+        .collect();
+    uavs.sort_by_key(|u| u.id);
+    let mut targets: Vec<SceneTarget> = s
+        .targets()
+        .iter()
+        .map(|t| {
+            let (position, requirement) = s.target_for_round(t, round);
+            SceneTarget {
+                id: t.id,
+                position,
+                requirement,
+                status: status.get(&t.id).copied().unwrap_or(TargetStatus::Detected),
+            }
+        })
+        .collect();
+    targets.sort_by_key(|t| t.id);
+    let title = format!("{} · round {round} · {method}", s.name());
+    Ok(Scene {
+        uavs,
+        targets,
+        coalitions,
+        ..Scene::header(round as f64, title, *s.field(), s.base(), s.resources())
+    })
 }
 
 impl SceneSource for RoundScenes {

@@ -41,7 +41,6 @@ pub use runs::{BadRun, Redone};
 
 use crate::io::write_atomic;
 use crate::progress::Progress;
-use rand::RngCore;
 use rayon::prelude::*;
 use runs::{fingerprint, run_path, timing_path, RunFile};
 use serde::de::DeserializeOwned;
@@ -318,10 +317,7 @@ pub fn check_runs(runs: f64) -> Result<(), StudyError> {
     Ok(())
 }
 
-/// The seed of run `index` of a study seeded `seed`.
-pub fn run_seed(seed: u64, index: usize) -> u64 {
-    crate::rng::stream(seed, crate::rng::Purpose::StudyRun, &[index as u64]).next_u64()
-}
+pub use crate::rng::run_seed;
 
 /// Runs (or resumes, or shards) `config` into `dir`.
 pub fn execute(

@@ -21,50 +21,12 @@ mod output;
 pub use grid::Axis;
 
 use super::{runs, Study, StudyConfig, StudyError};
-use crate::mission::{EventLog, Mission, RunOptions};
+use crate::game::FormBy;
+pub use crate::runs::measure::{measure, replicate_seed, Outcome, SweepMode};
 use crate::scenario;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-
-/// What one run plays.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SweepMode {
-    /// The physics mission (`covey run`), to `mission.duration_s` or until every target is done.
-    #[default]
-    Mission,
-    /// Operation rounds without physics (`covey rounds`), merge-and-split.
-    Rounds,
-}
-
-crate::names::closed_set!(SweepMode { Mission, Rounds });
-
-impl SweepMode {
-    /// The per-run figures this mode produces, in output order.
-    pub fn metrics(self) -> &'static [&'static str] {
-        match self {
-            SweepMode::Mission => &[
-                "sim_time_s",
-                "tasks_completed",
-                "tasks_failed",
-                "targets_detected",
-                "mean_efficiency_factor",
-                "collisions",
-                "near_misses",
-                "uavs_disabled",
-            ],
-            SweepMode::Rounds => &[
-                "tasks",
-                "coalitions_formed",
-                "tasks_completed",
-                "completion_rate",
-                "mean_efficiency_factor",
-                "mean_coalition_size",
-            ],
-        }
-    }
-}
 
 /// Settings of a sweep, as written to `study.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -86,25 +48,6 @@ pub struct SweepConfig {
     pub metrics: Vec<String>,
     /// Study seed (the replicates' scenario seeds derive from it).
     pub seed: u64,
-}
-
-/// The outcome of one run.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "status", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Outcome {
-    /// The run finished; every metric of the mode (`None`: undefined, e.g. no E.F. without a
-    /// completed task).
-    Ok {
-        /// By metric name.
-        metrics: BTreeMap<String, Option<f64>>,
-        /// Tasks executed (completed or short); 0 is reported as "never executed".
-        executed: u32,
-    },
-    /// The point's scenario did not validate, or the run failed.
-    Failed {
-        /// Why.
-        reason: String,
-    },
 }
 
 /// One run: one point, one replicate. Nothing in it depends on the rest of the grid.
@@ -208,63 +151,10 @@ impl SweepStudy {
             Ok(s) => s,
             Err(e) => return failed(e.to_string().replace('\n', "; ")),
         };
-        let mut metrics = BTreeMap::new();
-        let mut put = |k: &str, v: Option<f64>| {
-            metrics.insert(k.to_string(), v);
-        };
-        let executed = match self.config.mode {
-            SweepMode::Mission => {
-                let options = RunOptions {
-                    method: s.game().method,
-                    ..RunOptions::default()
-                };
-                let mut m = Mission::new(&s, options, EventLog::discard());
-                if let Err(e) = m.run(None, |_| {}) {
-                    return failed(e.to_string());
-                }
-                let r = m.summary();
-                put("sim_time_s", Some(r.sim_time_s));
-                put("tasks_completed", Some(r.completed.into()));
-                put("tasks_failed", Some(r.failed.into()));
-                put("targets_detected", Some(r.detected as f64));
-                put("mean_efficiency_factor", r.mean_efficiency_factor);
-                put("collisions", Some(r.collisions as f64));
-                put("near_misses", Some(r.near_misses as f64));
-                put("uavs_disabled", Some(r.disabled as f64));
-                r.completed + r.failed
-            }
-            SweepMode::Rounds => {
-                let method = s.game().method;
-                let r = match crate::rounds::run(&s, self.config.rounds, &[method]) {
-                    Ok(r) => r,
-                    Err(e) => return failed(e.to_string()),
-                };
-                let mine: Vec<_> = r.coalitions.iter().filter(|c| c.method == method).collect();
-                let formed: Vec<_> = mine.iter().filter(|c| c.coalition.formed).collect();
-                let completed = r.completed(method);
-                let tasks = mine.len();
-                put("tasks", Some(tasks as f64));
-                put("coalitions_formed", Some(formed.len() as f64));
-                put("tasks_completed", Some(completed as f64));
-                put(
-                    "completion_rate",
-                    (tasks > 0).then(|| completed as f64 / tasks as f64),
-                );
-                put("mean_efficiency_factor", r.mean_efficiency_factor(method));
-                put(
-                    "mean_coalition_size",
-                    (!formed.is_empty()).then(|| {
-                        formed
-                            .iter()
-                            .map(|c| c.coalition.members.len() as f64)
-                            .sum::<f64>()
-                            / formed.len() as f64
-                    }),
-                );
-                mine.iter().filter(|c| c.outcome.is_some()).count() as u32
-            }
-        };
-        Outcome::Ok { metrics, executed }
+        let by = FormBy::from(s.game().method);
+        measure(&s, self.config.mode, self.config.rounds, &by).unwrap_or_else(|e| Outcome::Failed {
+            reason: e.to_string(),
+        })
     }
 }
 
@@ -298,11 +188,6 @@ impl Study for SweepStudy {
     fn finish(&self, records: &[SweepRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
         output::write(self, records, dir)
     }
-}
-
-/// Replicate `r`'s scenario seed (TOML integers are signed: the top bit is cleared).
-pub fn replicate_seed(seed: u64, r: usize) -> u64 {
-    super::run_seed(seed, r) & i64::MAX as u64
 }
 
 /// Whether a folder's sweep `old` can be extended to `new`: the same scenario, mode, rounds,

@@ -1,0 +1,162 @@
+//! One run measured as `covey study sweep` measures it: the figures of a physics mission or of
+//! operation rounds under any method, yours included. The CLI's sweep (`study::sweep`) and
+//! Python's `covey.sweep` both call [`measure`], so the two report the same metrics by the same
+//! definitions.
+
+use crate::game::{FormBy, GameError};
+use crate::mission::{EventLog, Mission, MissionError, RunOptions};
+use crate::scenario::Scenario;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// What one run plays.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepMode {
+    /// The physics mission (`covey run`), to `mission.duration_s` or until every target is done.
+    #[default]
+    Mission,
+    /// Operation rounds without physics (`covey rounds`).
+    Rounds,
+}
+
+crate::names::closed_set!(SweepMode { Mission, Rounds });
+
+impl SweepMode {
+    /// The per-run figures this mode produces, in output order.
+    pub fn metrics(self) -> &'static [&'static str] {
+        match self {
+            SweepMode::Mission => &[
+                "sim_time_s",
+                "tasks_completed",
+                "tasks_failed",
+                "targets_detected",
+                "mean_efficiency_factor",
+                "collisions",
+                "near_misses",
+                "uavs_disabled",
+            ],
+            SweepMode::Rounds => &[
+                "tasks",
+                "coalitions_formed",
+                "tasks_completed",
+                "completion_rate",
+                "mean_efficiency_factor",
+                "mean_coalition_size",
+            ],
+        }
+    }
+}
+
+/// The outcome of one run.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(tag = "status", rename_all = "snake_case", deny_unknown_fields)]
+pub enum Outcome {
+    /// The run finished; every metric of the mode (`None`: undefined, e.g. no E.F. without a
+    /// completed task).
+    Ok {
+        /// By metric name.
+        metrics: BTreeMap<String, Option<f64>>,
+        /// Tasks executed (completed or short); 0 is reported as "never executed".
+        executed: u32,
+    },
+    /// The point's scenario did not validate, or the run failed.
+    Failed {
+        /// Why.
+        reason: String,
+    },
+}
+
+/// Replicate `r`'s scenario seed in a sweep seeded `seed` (TOML integers are signed: the top bit
+/// is cleared).
+pub fn replicate_seed(seed: u64, r: usize) -> u64 {
+    crate::rng::run_seed(seed, r) & i64::MAX as u64
+}
+
+/// Plays `s` once in `mode` (`rounds` operation rounds in rounds mode) with the leaders forming
+/// by `by`, and measures it: every metric of [`SweepMode::metrics`]. A run that fails is
+/// [`Outcome::Failed`] with the reason; an allocator that broke its contract or raised
+/// ([`GameError::Allocator`]) is the error instead, since it is the method's bug, not the
+/// point's outcome. Nothing panics.
+pub fn measure(
+    s: &Scenario,
+    mode: SweepMode,
+    rounds: u32,
+    by: &FormBy,
+) -> Result<Outcome, GameError> {
+    let failed = |reason: String| Ok(Outcome::Failed { reason });
+    let mut metrics = BTreeMap::new();
+    let mut put = |k: &str, v: Option<f64>| {
+        metrics.insert(k.to_string(), v);
+    };
+    let executed = match mode {
+        SweepMode::Mission => {
+            let mut options = RunOptions {
+                method: s.game().method,
+                ..RunOptions::default()
+            };
+            let mut m = match by {
+                FormBy::Covey(method) => {
+                    options.method = *method;
+                    Mission::new(s, options, EventLog::discard())
+                }
+                FormBy::Custom(c) => {
+                    Mission::new(s, options, EventLog::discard()).with_method(c.clone())
+                }
+            };
+            match m.run(None, |_| {}) {
+                Err(MissionError::Game {
+                    source: e @ GameError::Allocator { .. },
+                    ..
+                }) => return Err(e),
+                Err(e) => return failed(e.to_string()),
+                Ok(_) => {}
+            }
+            let r = m.summary();
+            put("sim_time_s", Some(r.sim_time_s));
+            put("tasks_completed", Some(r.completed.into()));
+            put("tasks_failed", Some(r.failed.into()));
+            put("targets_detected", Some(r.detected as f64));
+            put("mean_efficiency_factor", r.mean_efficiency_factor);
+            put("collisions", Some(r.collisions as f64));
+            put("near_misses", Some(r.near_misses as f64));
+            put("uavs_disabled", Some(r.disabled as f64));
+            r.completed + r.failed
+        }
+        SweepMode::Rounds => {
+            let label = by.label();
+            let r = match crate::rounds::run_by(s, rounds, std::slice::from_ref(by), || false) {
+                Ok(r) => r,
+                Err(e @ GameError::Allocator { .. }) => return Err(e),
+                Err(e) => return failed(e.to_string()),
+            };
+            let mine: Vec<_> = r.coalitions.iter().filter(|c| c.method == label).collect();
+            let formed: Vec<_> = mine.iter().filter(|c| c.coalition.formed).collect();
+            let completed = r.completed(label.clone());
+            let tasks = mine.len();
+            put("tasks", Some(tasks as f64));
+            put("coalitions_formed", Some(formed.len() as f64));
+            put("tasks_completed", Some(completed as f64));
+            put(
+                "completion_rate",
+                (tasks > 0).then(|| completed as f64 / tasks as f64),
+            );
+            put(
+                "mean_efficiency_factor",
+                r.mean_efficiency_factor(label.clone()),
+            );
+            put(
+                "mean_coalition_size",
+                (!formed.is_empty()).then(|| {
+                    formed
+                        .iter()
+                        .map(|c| c.coalition.members.len() as f64)
+                        .sum::<f64>()
+                        / formed.len() as f64
+                }),
+            );
+            mine.iter().filter(|c| c.outcome.is_some()).count() as u32
+        }
+    };
+    Ok(Outcome::Ok { metrics, executed })
+}
