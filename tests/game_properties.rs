@@ -96,7 +96,7 @@ proptest! {
 
     #[test]
     fn negotiation_invariants(seed in any::<u64>(), n_uav in 2usize..14, n_res in 1usize..5, n_tasks in 1usize..4,
-                              method in prop::sample::select(vec![Method::MergeSplit, Method::Closest, Method::ClosestPrune])) {
+                              method in prop::sample::select(vec![Method::MergeSplit, Method::Closest, Method::ClosestPrune, Method::Switch, Method::Matching])) {
         let inst = instance(seed, n_uav, n_res, n_tasks);
         let g = &inst.game;
         let f = form_coalitions(&inst.problem(), method).unwrap();

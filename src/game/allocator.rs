@@ -1,6 +1,7 @@
 //! The allocation methods behind one trait: how a leader picks its coalition from its bidders
-//! (MODEL.md §4). Each method is one file implementing [`Allocator`]; [`Method`] names the closed
-//! set and [`Method::allocator`](super::Method::allocator) maps a name to its implementation.
+//! (MODEL.md §4). Each method is one file implementing [`Allocator`] (or, for the joint methods,
+//! [`super::JointAllocator`]); [`Method`] names the closed set and
+//! [`Method::former`](super::Method::former) maps a name to its implementation.
 //!
 //! Pure like the rest of the game: functions of a [`TaskContext`], no clock, no I/O.
 
@@ -44,11 +45,11 @@ pub enum FormBy {
 }
 
 impl FormBy {
-    /// The allocator the leaders use.
-    pub fn allocator(&self) -> &dyn Allocator {
+    /// How the leaders form.
+    pub fn former(&self) -> super::Former<'_> {
         match self {
-            FormBy::Covey(m) => m.allocator(),
-            FormBy::Custom(c) => &*c.allocator,
+            FormBy::Covey(m) => m.former(),
+            FormBy::Custom(c) => super::Former::Each(&*c.allocator),
         }
     }
 

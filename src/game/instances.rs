@@ -167,6 +167,60 @@ pub fn crowd_instance(
     }
 }
 
+/// An instance of the 2024 coalition-formation papers' kind, where coalitions are needed
+/// (issue 32; docs/formation.md "Baselines"): three consumable types; `uavs` UAVs as
+/// [`random_uavs`] draws them in a 500 m half-width square but holding amounts uniform in
+/// [1, 10]; then `tasks` tasks on the ground, uniform in [−400, 400]², each requiring an amount
+/// uniform in [6, 14] of every type; each task (by id) led by the nearest UAV not already leading
+/// (ties: lower id). `κ = 2.5`, `SNR_thr = 0.05`, channels from `channel_seed`.
+pub fn baseline_instance(
+    rng: &mut impl rand::RngCore,
+    uavs: usize,
+    tasks: usize,
+    channel_seed: u64,
+) -> Instance {
+    let resources = consumable_types(3);
+    let uavs = uavs_holding(rng, uavs, 500.0, resources.len(), (1.0, 10.0));
+    let mut leading = std::collections::BTreeSet::new();
+    let mut out = Vec::with_capacity(tasks.min(uavs.len()));
+    for id in 1..=tasks.min(uavs.len()) as u32 {
+        let position = DVec3::new(
+            uniform(rng, -400.0, 400.0),
+            uniform(rng, -400.0, 400.0),
+            0.0,
+        );
+        let requirement = (0..resources.len())
+            .map(|_| uniform(rng, 6.0, 14.0))
+            .collect();
+        let leader = uavs
+            .iter()
+            .filter(|u| !leading.contains(&u.id))
+            .min_by(|a, b| {
+                a.position
+                    .distance(position)
+                    .total_cmp(&b.position.distance(position))
+                    .then(a.id.cmp(&b.id))
+            })
+            .map(|u| u.id)
+            .expect("fewer tasks than UAVs");
+        leading.insert(leader);
+        out.push(Task {
+            id: TaskId(id),
+            leader,
+            position,
+            requirement,
+        });
+    }
+    Instance {
+        tasks: out,
+        resources,
+        uavs,
+        game: bench_game(),
+        comms: CommsSettings::default(),
+        channels: Channels::drawn(channel_seed, 0),
+    }
+}
+
 /// The game settings of every generated instance: `κ = 2.5`, `SNR_thr = 0.05`, the rest default.
 fn bench_game() -> GameSettings {
     GameSettings {

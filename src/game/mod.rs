@@ -8,6 +8,7 @@
 
 mod accumulator;
 mod allocator;
+mod bound;
 mod closest;
 mod closest_prune;
 mod credit;
@@ -17,20 +18,25 @@ mod execution;
 mod exhaustive;
 mod explain;
 mod instances;
+mod joint;
+mod matching;
 mod merge_split;
 mod merge_split_plus;
 mod metrics;
 mod negotiation;
+mod partition;
 mod pruning;
 mod relay_snr;
 mod settings;
 mod settle;
+mod switch;
 mod trust;
 mod value;
 
 pub use crate::model::SettingError;
 pub use accumulator::Accumulator;
 pub use allocator::{formed_from_ids, Allocator, CustomMethod, FormBy, Formed, MethodLabel, Move};
+pub use bound::{coverage_bound, CoverageBound, BOUND_NODE_LIMIT};
 pub use closest::{closest, Closest};
 pub use closest_prune::{closest_prune, ClosestPrune};
 pub use credit::{update_credits, CreditUpdate};
@@ -39,8 +45,11 @@ pub use execution::{execute, Attempt, Outcome};
 pub use exhaustive::{exhaustive, Exhaustive, EXHAUSTIVE_MAX_BIDDERS};
 pub use explain::{explain, explain_parts, Explanation, Fate};
 pub use instances::{
-    consumable_types, crowd_instance, random_instance, random_uavs, Instance, InstanceTask,
+    baseline_instance, consumable_types, crowd_instance, random_instance, random_uavs, Instance,
+    InstanceTask,
 };
+pub use joint::{Former, JointAllocator};
+pub use matching::Matching;
 pub use merge_split::{merge_split, merge_split_with, MergeSplit};
 pub use merge_split_plus::{merge_split_plus, MergeSplitPlus};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
@@ -51,6 +60,7 @@ pub use negotiation::{
 pub use pruning::Scan;
 pub use settings::{CreditOnShortfall, GameSettings, TrustMode};
 pub use settle::{settle, Settled};
+pub use switch::Switch;
 pub use trust::{caused_shortfall, delivered_share, update_trust, TrustUpdate};
 pub use value::{gamma, gamma_1, pair_terms, Candidate, TaskContext, Terms, Value};
 
@@ -76,6 +86,12 @@ pub enum Method {
     ClosestPrune,
     /// The best `v(S)` over every subset of bidders (at most [`EXHAUSTIVE_MAX_BIDDERS`]).
     Exhaustive,
+    /// Joint: layered max-weight matching, then single-follower switches that raise
+    /// `Σ v(S_k)` until none does (IROS 2024's rule; docs/formation.md).
+    Switch,
+    /// Joint: layered max-weight matching with stability eviction (Sci. China 2024;
+    /// docs/formation.md).
+    Matching,
 }
 
 crate::names::closed_set!(Method {
@@ -83,23 +99,25 @@ crate::names::closed_set!(Method {
     MergeSplitPlus,
     Closest,
     ClosestPrune,
-    Exhaustive
+    Exhaustive,
+    Switch,
+    Matching
 });
 
 impl Method {
-    /// The implementation of this method.
-    pub fn allocator(self) -> &'static dyn Allocator {
+    /// How this method forms coalitions: a per-leader [`Allocator`] or a [`JointAllocator`].
+    pub fn former(self) -> Former<'static> {
         match self {
-            Method::MergeSplit => &merge_split::MergeSplit,
-            Method::MergeSplitPlus => &merge_split_plus::MergeSplitPlus,
-            Method::Closest => &closest::Closest,
-            Method::ClosestPrune => &closest_prune::ClosestPrune,
-            Method::Exhaustive => &exhaustive::Exhaustive,
+            Method::MergeSplit => Former::Each(&merge_split::MergeSplit),
+            Method::MergeSplitPlus => Former::Each(&merge_split_plus::MergeSplitPlus),
+            Method::Closest => Former::Each(&closest::Closest),
+            Method::ClosestPrune => Former::Each(&closest_prune::ClosestPrune),
+            Method::Exhaustive => Former::Each(&exhaustive::Exhaustive),
+            Method::Switch => Former::Joint(&switch::Switch),
+            Method::Matching => Former::Joint(&matching::Matching),
         }
     }
 }
-
-impl Method {}
 
 /// Where the channel coefficients of a formation come from.
 #[derive(Clone, Debug, PartialEq)]

@@ -7,7 +7,10 @@
 //! No keeps its Yes members, excludes the No responders and forms again. Every round after the
 //! first is caused by at least one No, so the loop ends within `1 + m_s` rounds.
 
-use super::{efficiency_factor, Allocator, GameError, Method, Problem, TaskContext, Value};
+use super::{
+    efficiency_factor, Allocator, Former, GameError, JointAllocator, Method, Problem, TaskContext,
+    Value,
+};
 use crate::model::{covers_alone, Task, TaskId, UavId};
 use serde::Serialize;
 use std::collections::{BTreeMap, BTreeSet};
@@ -329,14 +332,16 @@ fn coalition_of(
 
 /// Negotiates every task of `problem` together with `method` and returns the coalitions.
 pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formation, GameError> {
-    form_coalitions_by(problem, method.allocator())
+    form_coalitions_by(problem, method.former())
 }
 
-/// [`form_coalitions`] with any [`Allocator`] picking each leader's coalition (one of covey's
-/// methods, or one the caller supplies: [`super::CustomMethod`]).
+/// [`form_coalitions`] with any [`Former`]: an [`super::Allocator`] picking each leader's
+/// coalition (one of covey's methods, or one the caller supplies: [`super::CustomMethod`]), or a
+/// [`super::JointAllocator`] forming every pending task's coalition together (one request round,
+/// every member saying Yes).
 pub fn form_coalitions_by(
     problem: &Problem<'_>,
-    allocator: &dyn Allocator,
+    former: Former<'_>,
 ) -> Result<Formation, GameError> {
     let mut seen = BTreeSet::new();
     for t in problem.tasks {
@@ -366,22 +371,27 @@ pub fn form_coalitions_by(
         n.result.insert(t.id, c);
     }
     let mut pending = n.leaders_alone(negotiated.iter().collect())?;
-    while !pending.is_empty() {
-        if let Some(stop) = problem.stop {
-            stop.check()?;
-        }
-        n.rounds += 1;
-        let proposals = n.propose(allocator, &pending)?;
-        let got_no = n.request_and_answer(&proposals);
-        let mut next = Vec::new();
-        for (p, (t, ctx, members)) in proposals.iter().enumerate() {
-            if got_no[p] {
-                next.push(*t);
-            } else {
-                n.result.insert(t.id, coalition_of(ctx, problem, members)?);
+    match former {
+        Former::Joint(joint) => n.jointly(joint, &pending)?,
+        Former::Each(allocator) => {
+            while !pending.is_empty() {
+                if let Some(stop) = problem.stop {
+                    stop.check()?;
+                }
+                n.rounds += 1;
+                let proposals = n.propose(allocator, &pending)?;
+                let got_no = n.request_and_answer(&proposals);
+                let mut next = Vec::new();
+                for (p, (t, ctx, members)) in proposals.iter().enumerate() {
+                    if got_no[p] {
+                        next.push(*t);
+                    } else {
+                        n.result.insert(t.id, coalition_of(ctx, problem, members)?);
+                    }
+                }
+                pending = next;
             }
         }
-        pending = next;
     }
     let mut coalitions: Vec<Coalition> = n.result.into_values().collect();
     for c in &mut coalitions {
@@ -459,6 +469,73 @@ impl<'p, 'a> Negotiation<'p, 'a> {
             }
         }
         Ok(pending)
+    }
+
+    /// Joint formation (MODEL.md §4, the joint methods): every pending leader proposes to its
+    /// bidders at once, `joint` partitions them, and each member of a feasible coalition is asked
+    /// and says Yes in one request round; an infeasible coalition is settled unformed.
+    fn jointly(&mut self, joint: &dyn JointAllocator, pending: &[&Task]) -> Result<(), GameError> {
+        if pending.is_empty() {
+            return Ok(());
+        }
+        let problem = self.problem;
+        self.rounds = 1;
+        let none = BTreeSet::new();
+        let mut contexts = Vec::with_capacity(pending.len());
+        for &t in pending {
+            let (bidders, filtered) = screen(problem, t, &none);
+            self.events
+                .extend(filtered.into_iter().map(NegotiationEvent::Filtered));
+            self.events.push(NegotiationEvent::Proposal {
+                round: 1,
+                task: t.id,
+                leader: t.leader,
+                bidders: bidders.clone(),
+            });
+            contexts.push(TaskContext::new(problem, t, &bidders)?);
+        }
+        if let Some(stop) = problem.stop {
+            stop.check()?;
+        }
+        let answer = super::joint::checked(&contexts, joint.assign(&contexts)?)?;
+        for (ctx, members) in contexts.iter().zip(answer) {
+            let task = ctx.task.id;
+            let value = ctx.value(&members)?;
+            let ids: Vec<UavId> = members.iter().map(|&i| ctx.candidates[i].id).collect();
+            self.events.push(NegotiationEvent::Formation(FormationStep {
+                round: 1,
+                task,
+                members: ids.clone(),
+                value: value.total,
+                feasible: value.feasible,
+            }));
+            if !value.feasible {
+                self.events
+                    .push(NegotiationEvent::Infeasible { round: 1, task });
+                let mut c = coalition_of(ctx, problem, &[0])?;
+                c.formed = false;
+                c.infeasible_proposal = Some(ids);
+                c.infeasibility = Some(super::diagnose(ctx, value.total)?);
+                self.result.insert(task, c);
+                continue;
+            }
+            for &uav in &ids[1..] {
+                self.events.push(NegotiationEvent::Request(Request {
+                    round: 1,
+                    task,
+                    uav,
+                }));
+                self.events.push(NegotiationEvent::Answer(Answer {
+                    round: 1,
+                    task,
+                    uav,
+                    yes: true,
+                }));
+            }
+            self.result
+                .insert(task, coalition_of(ctx, problem, &members)?);
+        }
+        Ok(())
     }
 
     /// Formation: each pending leader proposes over what is still available to it. A leader

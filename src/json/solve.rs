@@ -4,8 +4,8 @@
 use super::locate::{at_text, locate};
 use crate::comms::{ChannelPair, CommsSettings, InputRange, C64};
 use crate::game::{
-    form_coalitions, Channels, Filtered, GameError, GameSettings, Handover, Method,
-    NegotiationEvent, Problem, Terms,
+    coverage_bound, form_coalitions, Channels, CoverageBound, Filtered, GameError, GameSettings,
+    Handover, Method, NegotiationEvent, Problem, Terms,
 };
 use crate::model::{
     amount_ok, coordinate_ok, Base, Behaviour, ResourceType, Task, TaskId, Trust, Uav, UavId,
@@ -184,6 +184,10 @@ pub struct SolveOutput {
     pub handovers: Vec<Handover>,
     /// Each UAV's trust `(s + 1) / (s + f + 2)`, by id.
     pub trust: BTreeMap<UavId, f64>,
+    /// With `--bound`: the most tasks any assignment can cover (one task per UAV, leaders
+    /// fixed), whether that is proven optimal, and the search's size.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub bound: Option<CoverageBound>,
 }
 
 /// Why a `solve` input was rejected or could not be solved.
@@ -471,6 +475,17 @@ fn model_of(i: &SolveInput) -> (Vec<Uav>, Vec<Task>) {
 
 /// Solves the problem in `input` (JSON text); `file` names it in errors.
 pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
+    solve_json_with(input, file, None)
+}
+
+/// [`solve_json`], and with `bound = Some(nodes)` the exact coverage bound of the same problem
+/// (`covey solve --bound`; [`crate::game::coverage_bound`] with at most `nodes` branch-and-bound
+/// nodes, seeded with the coalitions just formed) in the output's `bound`.
+pub fn solve_json_with(
+    input: &str,
+    file: &str,
+    bound: Option<u64>,
+) -> Result<SolveOutput, SolveError> {
     let i: SolveInput = serde_json::from_str(input).map_err(|error| SolveError::Json {
         file: file.into(),
         error,
@@ -536,7 +551,15 @@ pub fn solve_json(input: &str, file: &str) -> Result<SolveOutput, SolveError> {
             _ => None,
         })
         .collect();
+    let bound = bound
+        .map(|nodes| coverage_bound(&problem, nodes, &f.coalitions))
+        .transpose()
+        .map_err(|error| SolveError::Game {
+            file: file.into(),
+            error,
+        })?;
     Ok(SolveOutput {
+        bound,
         filtered,
         handovers,
         trust: uavs

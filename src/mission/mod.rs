@@ -50,7 +50,7 @@ pub use state::{
 };
 pub use trajectory::{TrajectoryLog, TrajectoryRow, UavState, TRAJECTORIES_AUTO_MAX_UAVS};
 
-use crate::game::{Allocator, CustomMethod, Method};
+use crate::game::{CustomMethod, Former, Method};
 use crate::model::{TaskId, UavId};
 use crate::physics::World;
 use crate::scenario::Scenario;
@@ -301,11 +301,11 @@ impl Mission {
         self
     }
 
-    /// The allocator the leaders use.
-    pub fn allocator(&self) -> &dyn Allocator {
+    /// How the leaders form coalitions.
+    pub fn former(&self) -> Former<'_> {
         match &self.custom {
-            Some(c) => &*c.allocator,
-            None => self.options.method.allocator(),
+            Some(c) => Former::Each(&*c.allocator),
+            None => self.options.method.former(),
         }
     }
 

@@ -196,13 +196,12 @@ impl Mission {
             ..scenario.problem(&uavs, &game_tasks, &channels)
         };
         let first_task = game_tasks.first().map_or(TaskId(0), |x| x.id);
-        let formation = form_coalitions_by(&problem, self.allocator()).map_err(|source| {
-            MissionError::Game {
+        let formation =
+            form_coalitions_by(&problem, self.former()).map_err(|source| MissionError::Game {
                 t_s: t,
                 task: first_task,
                 source,
-            }
-        })?;
+            })?;
         let mut coalitions = Vec::with_capacity(formation.coalitions.len());
         let mut whys: BTreeMap<TaskId, Explanation> = if self.explain {
             formation

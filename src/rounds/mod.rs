@@ -197,7 +197,7 @@ fn play(
         time_s: f64::from(round),
         ..scenario.problem(&uavs, &tasks, &channels)
     };
-    let formation = form_coalitions_by(&problem, method.allocator())?;
+    let formation = form_coalitions_by(&problem, method.former())?;
     let mut outcomes = Vec::new();
     let mut coalitions = Vec::new();
     let (events, moves) = (formation.events, formation.moves);

@@ -23,6 +23,7 @@
 //! `#[cfg(feature = "render")]` (Fig. 2 and the frame time of the scale study).
 
 pub mod authored;
+pub mod baselines;
 pub mod collisions;
 mod merge;
 pub mod optimality;
@@ -249,6 +250,8 @@ pub enum StudyConfig {
     Collisions(collisions::CollisionsConfig),
     /// Merge-and-split against the baselines on random instances.
     Optimality(optimality::OptimalityConfig),
+    /// covey's methods against the 2024 methods and the exact bound.
+    Baselines(baselines::BaselinesConfig),
     /// Time against fleet size.
     Scale(scale::ScaleConfig),
     /// Selfish fractions and withholding against trust off and filter.
@@ -264,6 +267,7 @@ impl StudyConfig {
             StudyConfig::Paper(_) => "paper",
             StudyConfig::Collisions(_) => "collisions",
             StudyConfig::Optimality(_) => "optimality",
+            StudyConfig::Baselines(_) => "baselines",
             StudyConfig::Scale(_) => "scale",
             StudyConfig::Selfish(_) => "selfish",
             StudyConfig::Sweep(_) => "sweep",
@@ -337,6 +341,12 @@ pub fn execute(
         ),
         StudyConfig::Optimality(c) => execute_study(
             &optimality::OptimalityStudy::new(c.clone())?,
+            config,
+            dir,
+            opts,
+        ),
+        StudyConfig::Baselines(c) => execute_study(
+            &baselines::BaselinesStudy::new(c.clone())?,
             config,
             dir,
             opts,
@@ -546,6 +556,7 @@ pub(crate) fn runs_of(config: &StudyConfig) -> Result<usize, StudyError> {
         StudyConfig::Paper(c) => paper::PaperStudy::new(c.clone())?.runs(),
         StudyConfig::Collisions(c) => collisions::CollisionsStudy::new(c.clone())?.runs(),
         StudyConfig::Optimality(c) => optimality::OptimalityStudy::new(c.clone())?.runs(),
+        StudyConfig::Baselines(c) => baselines::BaselinesStudy::new(c.clone())?.runs(),
         StudyConfig::Scale(c) => scale::ScaleStudy::new(c.clone())?.runs(),
         StudyConfig::Selfish(c) => selfish::SelfishStudy::new(c.clone())?.runs(),
         StudyConfig::Sweep(c) => sweep::SweepStudy::new(c.clone())?.runs(),

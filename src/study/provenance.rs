@@ -21,6 +21,7 @@ impl StudyConfig {
                 .map_err(invalid),
             StudyConfig::Collisions(_)
             | StudyConfig::Optimality(_)
+            | StudyConfig::Baselines(_)
             | StudyConfig::Scale(_)
             | StudyConfig::Selfish(_) => Ok(None),
         }
@@ -32,6 +33,7 @@ impl StudyConfig {
             StudyConfig::Paper(c) => c.seed,
             StudyConfig::Collisions(c) => c.seed,
             StudyConfig::Optimality(c) => c.seed,
+            StudyConfig::Baselines(c) => c.seed,
             StudyConfig::Scale(c) => c.seed,
             StudyConfig::Selfish(c) => c.seed,
             StudyConfig::Sweep(c) => c.seed,

@@ -5,6 +5,7 @@
 use clap::{Parser, Subcommand};
 use covey::game::{Method, TrustMode};
 use covey::scenario::{Approach, CollisionPolicy};
+use covey::study::baselines::BaselinesConfig;
 use covey::study::optimality::OptimalityConfig;
 use covey::study::paper::PaperConfig;
 use covey::study::scale::ScaleConfig;
@@ -47,6 +48,14 @@ pub enum Command {
     Solve {
         /// The problem (`-` for stdin).
         file: PathBuf,
+        /// Also the exact coverage bound: the most tasks any assignment covers, one task per UAV,
+        /// leaders fixed (a MILP; output `bound`, with `optimal` false when the node limit
+        /// stopped the search and `covered` is its proven dual bound).
+        #[arg(long)]
+        bound: bool,
+        /// Branch-and-bound nodes the bound may use.
+        #[arg(long, default_value_t = covey::game::BOUND_NODE_LIMIT, requires = "bound")]
+        bound_nodes: u64,
     },
     /// Solve one relay-beamforming problem given as JSON; the weights go to stdout as JSON.
     Beamform {
@@ -440,6 +449,25 @@ pub enum StudyCommand {
         /// Leave out the paper scenario's rounds.
         #[arg(long, conflicts_with = "paper_seeds")]
         no_paper: bool,
+    },
+    /// covey's methods against the 2024 methods (switch, matching) and the exact coverage
+    /// bound, on instances where coalitions are needed: raw.csv, summary.csv, completion plot,
+    /// report.md with paired sign tests.
+    Baselines {
+        #[command(flatten)]
+        common: Common,
+        /// Instance sizes, UAVSxTASKS, e.g. 10x3,50x10,50x20,100x40.
+        #[arg(long, value_delimiter = ',')]
+        sizes: Option<Vec<covey::study::baselines::Size>>,
+        /// Instances per size.
+        #[arg(long, default_value_t = BaselinesConfig::default().seeds)]
+        seeds: usize,
+        /// Methods, the first the reference of the paired tests.
+        #[arg(long, value_delimiter = ',')]
+        methods: Option<Vec<covey::game::Method>>,
+        /// Branch-and-bound nodes the bound may use per instance.
+        #[arg(long, default_value_t = BaselinesConfig::default().bound_nodes)]
+        bound_nodes: u64,
     },
     /// Formation, physics step and frame time against fleet size (log-log, fitted slope).
     Scale {

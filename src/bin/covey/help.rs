@@ -21,6 +21,7 @@ fn list<T: Display>(values: &[T]) -> String {
 fn defaults() -> Vec<(&'static str, &'static str, String)> {
     let c = CollisionsConfig::default();
     let o = OptimalityConfig::default();
+    let b = covey::study::baselines::BaselinesConfig::default();
     let sc = ScaleConfig::default();
     let se = SelfishConfig::default();
     let mut rows = vec![
@@ -38,6 +39,9 @@ fn defaults() -> Vec<(&'static str, &'static str, String)> {
         ("collisions", "loss_above", c.loss_above_mps.to_string()),
         ("optimality", "seed", o.seed.to_string()),
         ("optimality", "bidders", list(&o.bidders)),
+        ("baselines", "seed", b.seed.to_string()),
+        ("baselines", "sizes", list(&b.sizes)),
+        ("baselines", "methods", list(&b.methods)),
         ("scale", "seed", sc.seed.to_string()),
         ("scale", "fleet_sizes", list(&sc.fleet_sizes)),
         ("selfish", "seed", se.seed.to_string()),

@@ -30,10 +30,10 @@ fn warn_deprecated(text: &str, name: &str) {
     }
 }
 
-/// `covey solve FILE`.
-pub fn solve(file: &Path) -> anyhow::Result<()> {
+/// `covey solve FILE [--bound]`.
+pub fn solve(file: &Path, bound: Option<u64>) -> anyhow::Result<()> {
     let (text, name) = read_input(file)?;
-    let out = covey::json::solve::solve_json(&text, &name).map_err(|e| match e {
+    let out = covey::json::solve::solve_json_with(&text, &name, bound).map_err(|e| match e {
         covey::json::solve::SolveError::Game { .. } => anyhow::Error::from(e),
         other => BadInput(other.to_string()).into(),
     })?;

@@ -97,7 +97,11 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Rerun(a)) => rerun::run(a),
         Some(Command::Scenario { defaults, action }) => scenario::run(defaults, action),
         Some(Command::Rounds(a)) => rounds::run(a),
-        Some(Command::Solve { file }) => json::solve(&file),
+        Some(Command::Solve {
+            file,
+            bound,
+            bound_nodes,
+        }) => json::solve(&file, bound.then_some(bound_nodes)),
         Some(Command::Beamform { file }) => json::beamform(&file),
         Some(Command::Study(c)) => study::run(c),
         #[cfg(feature = "render")]

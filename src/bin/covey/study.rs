@@ -1,12 +1,12 @@
-//! `covey study paper|collisions|optimality|scale|selfish|sweep|merge`: flags into study configs, the
+//! `covey study paper|collisions|optimality|baselines|scale|selfish|sweep|merge`: flags into study configs, the
 //! run, and the list of files written.
 
 use crate::args::{CollisionsArgs, Common, SelfishArgs, StudyCommand, SweepArgs};
 use crate::BadInput;
 use covey::study::{
-    self, collisions::CollisionsConfig, optimality::OptimalityConfig, paper::PaperConfig,
-    scale::ScaleConfig, selfish::SelfishConfig, sweep::SweepConfig, ExecOptions, StudyConfig,
-    StudyError,
+    self, baselines::BaselinesConfig, collisions::CollisionsConfig, optimality::OptimalityConfig,
+    paper::PaperConfig, scale::ScaleConfig, selfish::SelfishConfig, sweep::SweepConfig,
+    ExecOptions, StudyConfig, StudyError,
 };
 use std::path::Path;
 
@@ -189,6 +189,23 @@ pub fn run(cmd: StudyCommand) -> anyhow::Result<()> {
                 paper_rounds,
             };
             exec(StudyConfig::Optimality(config), &common)
+        }
+        StudyCommand::Baselines {
+            common,
+            sizes,
+            seeds,
+            methods,
+            bound_nodes,
+        } => {
+            let d = BaselinesConfig::default();
+            let config = BaselinesConfig {
+                seed: common.seed.unwrap_or(d.seed),
+                sizes: sizes.unwrap_or(d.sizes),
+                seeds,
+                methods: methods.unwrap_or(d.methods),
+                bound_nodes,
+            };
+            exec(StudyConfig::Baselines(config), &common)
         }
         StudyCommand::Scale {
             common,

@@ -198,7 +198,7 @@ impl OptimalityStudy {
                 continue;
             }
             let t0 = Instant::now();
-            let formed = m.allocator().allocate(&ctx, &[]).map_err(fail)?;
+            let formed = m.former().form_one(&ctx).map_err(fail)?;
             time_us.push(t0.elapsed().as_secs_f64() * 1e6);
             let (ef, covers) = coverage(&ctx, &formed.members);
             methods.push(MethodPoint {

@@ -1,0 +1,308 @@
+//! `covey study baselines`: covey's methods against the 2024 coalition-formation methods ported
+//! to covey's coalition value (`switch`: IROS 2024's switching from a layered matching;
+//! `matching`: Sci. China 2024's layered matching with stability eviction), with the exact
+//! coverage bound, on instances where coalitions are needed ([`baseline_instance`]: three types,
+//! UAVs holding 1–10 of each, tasks requiring 6–14 of each).
+//!
+//! One run is one instance of one size (`UAVs × tasks`): every method forms every task's
+//! coalition together (the negotiation of MODEL.md §2 for the per-leader methods, one joint
+//! partition for the joint ones) from the same leaders — each task's nearest UAV not already
+//! leading — and the MILP bound is solved on the same problem. A run's record depends on the
+//! study seed and its index only (deterministic B&B node limit, no clock), so shards, resume and
+//! merge give the same bytes; the formation times go to `timings.csv` only.
+
+mod output;
+
+pub use output::{sign_test, RawRow, SummaryRow, TimingRow};
+
+use super::{Study, StudyError};
+use crate::game::{
+    baseline_instance, coverage_bound, form_coalitions, Coalition, Formation, Instance, Method,
+};
+use crate::rng::{stream, Purpose};
+use serde::{Deserialize, Serialize};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// One instance size.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Size {
+    /// UAVs (leaders included).
+    pub uavs: usize,
+    /// Tasks (one leader each).
+    pub tasks: usize,
+}
+
+impl std::fmt::Display for Size {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}x{}", self.uavs, self.tasks)
+    }
+}
+
+impl std::str::FromStr for Size {
+    type Err = String;
+
+    /// `UAVSxTASKS`, e.g. `50x20`: at least one task and more UAVs than tasks.
+    fn from_str(s: &str) -> Result<Size, String> {
+        let bad = || format!("`{s}`: expected UAVSxTASKS with more UAVs than tasks, e.g. 50x20");
+        let (u, t) = s.trim().split_once(['x', 'X', '×']).ok_or_else(bad)?;
+        let uavs: usize = u.trim().parse().map_err(|_| bad())?;
+        let tasks: usize = t.trim().parse().map_err(|_| bad())?;
+        if tasks == 0 || uavs <= tasks || uavs > 10_000 {
+            return Err(bad());
+        }
+        Ok(Size { uavs, tasks })
+    }
+}
+
+/// Settings of the baselines study.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselinesConfig {
+    /// Study seed.
+    pub seed: u64,
+    /// Instance sizes.
+    pub sizes: Vec<Size>,
+    /// Instances per size.
+    pub seeds: usize,
+    /// The methods compared (the first is the reference of the paired tests).
+    pub methods: Vec<Method>,
+    /// Branch-and-bound nodes the bound may use per instance.
+    pub bound_nodes: u64,
+}
+
+impl Default for BaselinesConfig {
+    fn default() -> Self {
+        BaselinesConfig {
+            seed: 1,
+            sizes: ["10x3", "50x10", "50x20", "100x40"]
+                .iter()
+                .map(|s| s.parse().expect("a valid size"))
+                .collect(),
+            seeds: 30,
+            methods: vec![
+                Method::MergeSplitPlus,
+                Method::MergeSplit,
+                Method::Switch,
+                Method::Matching,
+                Method::Closest,
+                Method::ClosestPrune,
+            ],
+            bound_nodes: 5_000,
+        }
+    }
+}
+
+/// One method on one instance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct MethodResult {
+    /// Method name.
+    pub method: String,
+    /// Tasks whose coalition was formed and covers the task.
+    pub covered: usize,
+    /// Over the covering coalitions: `1 − surplus / contributed` of the required types (`None`
+    /// with none).
+    pub resource_use: Option<f64>,
+    /// Members (leader included) per covering coalition (`None` with none).
+    pub members_per_covered: Option<f64>,
+    /// Σ over the covering coalitions' members of the distance to their target, metres.
+    pub distance_m: f64,
+}
+
+/// The bound on one instance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BoundResult {
+    /// No assignment covers more tasks.
+    pub covered: usize,
+    /// Proven optimal within the node limit.
+    pub optimal: bool,
+    /// Branch-and-bound nodes solved.
+    pub nodes: u64,
+}
+
+/// One run: one instance.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselinesRecord {
+    /// Its size.
+    pub size: Size,
+    /// Instance number within the size.
+    pub replicate: usize,
+    /// Per method, in the config's order.
+    pub methods: Vec<MethodResult>,
+    /// The exact bound.
+    pub bound: BoundResult,
+}
+
+/// Wall-clock times of one run (not reproducible).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BaselinesTiming {
+    /// Microseconds per formation, per method in the config's order.
+    pub formation_us: Vec<f64>,
+    /// Microseconds of the bound's solve.
+    pub bound_us: f64,
+}
+
+/// The baselines study.
+pub struct BaselinesStudy {
+    config: BaselinesConfig,
+}
+
+impl BaselinesStudy {
+    /// Checks the settings.
+    pub fn new(config: BaselinesConfig) -> Result<Self, StudyError> {
+        let bad = |message: String| StudyError::Settings {
+            study: "baselines",
+            message,
+        };
+        if config.sizes.is_empty() || config.seeds == 0 {
+            return Err(bad("give at least one --sizes and --seeds ≥ 1".into()));
+        }
+        if config.methods.is_empty() {
+            return Err(bad("give at least one method".into()));
+        }
+        if config.methods.contains(&Method::Exhaustive) {
+            return Err(bad(
+                "--methods exhaustive: it is limited to 20 bidders a task; these instances have more"
+                    .into(),
+            ));
+        }
+        let mut seen = std::collections::BTreeSet::new();
+        if let Some(m) = config.methods.iter().find(|m| !seen.insert(m.name())) {
+            return Err(bad(format!("--methods: `{m}` is given twice")));
+        }
+        super::check_runs(config.sizes.len() as f64 * config.seeds as f64)?;
+        Ok(BaselinesStudy { config })
+    }
+
+    /// The instance of run `index`, drawn from its seed.
+    pub fn instance(&self, index: usize, seed: u64) -> (Size, usize, Instance) {
+        let size = self.config.sizes[index / self.config.seeds];
+        let mut rng = stream(
+            seed,
+            Purpose::TargetGenerator,
+            &[size.uavs as u64, size.tasks as u64],
+        );
+        (
+            size,
+            index % self.config.seeds,
+            baseline_instance(&mut rng, size.uavs, size.tasks, seed),
+        )
+    }
+}
+
+/// The figures of one formation on `instance`.
+pub fn measured(method: Method, instance: &Instance, f: &Formation) -> MethodResult {
+    let covering: Vec<&Coalition> = f
+        .coalitions
+        .iter()
+        .filter(|c| c.formed && c.covers)
+        .collect();
+    let (mut contributed, mut surplus, mut distance, mut members) = (0.0, 0.0, 0.0, 0usize);
+    for c in &covering {
+        let Some(task) = instance.tasks.iter().find(|t| t.id == c.task) else {
+            continue;
+        };
+        let uavs: Vec<_> = instance
+            .uavs
+            .iter()
+            .filter(|u| c.members.contains(&u.id))
+            .collect();
+        members += uavs.len();
+        for j in task.required_types() {
+            let have: f64 = uavs.iter().map(|u| u.resources[j]).sum();
+            contributed += have;
+            surplus += (have - task.requirement[j]).max(0.0);
+        }
+        distance += uavs
+            .iter()
+            .map(|u| u.position.distance(task.position))
+            .sum::<f64>();
+    }
+    let n = covering.len();
+    MethodResult {
+        method: method.name().into(),
+        covered: n,
+        resource_use: (contributed > 0.0).then(|| 1.0 - surplus / contributed),
+        members_per_covered: (n > 0).then(|| members as f64 / n as f64),
+        distance_m: distance,
+    }
+}
+
+impl Study for BaselinesStudy {
+    type Record = BaselinesRecord;
+    type Timing = BaselinesTiming;
+
+    fn seed(&self) -> u64 {
+        self.config.seed
+    }
+
+    fn runs(&self) -> usize {
+        self.config.sizes.len().saturating_mul(self.config.seeds)
+    }
+
+    fn run(
+        &self,
+        index: usize,
+        seed: u64,
+    ) -> Result<(BaselinesRecord, Option<BaselinesTiming>), StudyError> {
+        let (size, replicate, instance) = self.instance(index, seed);
+        let problem = instance.problem();
+        let fail = |e: crate::game::GameError| StudyError::Run {
+            index,
+            message: e.to_string(),
+        };
+        let mut methods = Vec::new();
+        let mut formation_us = Vec::new();
+        let mut best: Option<Formation> = None;
+        for &m in &self.config.methods {
+            let t0 = Instant::now();
+            let f = form_coalitions(&problem, m).map_err(fail)?;
+            formation_us.push(t0.elapsed().as_secs_f64() * 1e6);
+            let r = measured(m, &instance, &f);
+            if best.as_ref().is_none_or(|b| {
+                r.covered > b.coalitions.iter().filter(|c| c.formed && c.covers).count()
+            }) {
+                best = Some(f);
+            }
+            methods.push(r);
+        }
+        let known = best.map(|f| f.coalitions).unwrap_or_default();
+        let t0 = Instant::now();
+        let b = coverage_bound(&problem, self.config.bound_nodes, &known).map_err(fail)?;
+        let bound_us = t0.elapsed().as_secs_f64() * 1e6;
+        Ok((
+            BaselinesRecord {
+                size,
+                replicate,
+                methods,
+                bound: BoundResult {
+                    covered: b.covered,
+                    optimal: b.optimal,
+                    nodes: b.nodes,
+                },
+            },
+            Some(BaselinesTiming {
+                formation_us,
+                bound_us,
+            }),
+        ))
+    }
+
+    fn finish(&self, records: &[BaselinesRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
+        output::write(&self.config, records, dir)
+    }
+
+    fn finish_timings(
+        &self,
+        records: &[BaselinesRecord],
+        timings: &[Option<BaselinesTiming>],
+        dir: &Path,
+    ) -> Result<Vec<PathBuf>, StudyError> {
+        output::timings(&self.config, records, timings, dir)
+    }
+}
