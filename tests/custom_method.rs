@@ -3,7 +3,8 @@
 //! ids are checked, and the in-memory run is byte for byte the run folder.
 
 use covey::game::{
-    formed_from_ids, Allocator, CustomMethod, Formed, GameError, Method, TaskContext,
+    formed_from_ids, Allocator, CustomAllocator, CustomMethod, Formed, GameError, Method,
+    TaskContext,
 };
 use covey::mission::{EventLog, Mission, RunOptions};
 use covey::model::UavId;
@@ -65,7 +66,7 @@ fn a_custom_method_flies_as_the_method_it_reimplements() {
     let custom =
         Mission::new(&s, RunOptions::default(), EventLog::discard()).with_method(CustomMethod {
             name: "closest".into(),
-            allocator: Arc::new(ClosestById),
+            allocator: CustomAllocator::Each(Arc::new(ClosestById)),
         });
     assert_eq!(custom.method_name(), "closest");
     let custom = in_memory(custom, 200.0);
@@ -81,7 +82,7 @@ fn ids_that_did_not_bid_are_an_error_naming_them() {
     let m =
         Mission::new(&s, RunOptions::default(), EventLog::discard()).with_method(CustomMethod {
             name: "stranger".into(),
-            allocator: Arc::new(Stranger),
+            allocator: CustomAllocator::Each(Arc::new(Stranger)),
         });
     let e = runs::run_in_memory(m, Some(100.0), false, || false, |_| {}).unwrap_err();
     let text = e.to_string();

@@ -40,9 +40,11 @@ proptest! {
         let inst = instance(seed, tasks + extra, tasks);
         let p = inst.problem();
         let f = form_coalitions(&p, Method::Switch).unwrap();
+        // The tasks the joint method partitioned (a leader covering its task alone is settled
+        // before it and takes no followers).
         let parts = partition(&f);
         let none = BTreeSet::new();
-        let ctxs: BTreeMap<TaskId, TaskContext<'_>> = inst.tasks.iter().map(|t| {
+        let ctxs: BTreeMap<TaskId, TaskContext<'_>> = inst.tasks.iter().filter(|t| parts.contains_key(&t.id)).map(|t| {
             (t.id, TaskContext::new(&p, t, &bidders_for(&p, t, &none)).unwrap())
         }).collect();
         let idx = |k: TaskId, ids: &[UavId]| -> Vec<usize> {
@@ -119,13 +121,19 @@ fn the_joint_hook_respects_busy_declines_and_leaders() {
                 let t = inst.tasks.iter().find(|t| t.id == task).unwrap();
                 assert_eq!(members[0], t.leader, "{m}: task {task} led by its leader");
                 for id in &members[1..] {
-                    assert!(!busy.contains(id) && *id != UavId(9), "{m}: U{id} busy or declined");
+                    assert!(
+                        !busy.contains(id) && *id != UavId(9),
+                        "{m}: U{id} busy or declined"
+                    );
                     assert!(seen.insert(*id), "{m}: U{id} in two coalitions");
                     assert!(bidders_for(&p, t, &BTreeSet::new()).contains(id));
                 }
             }
             for c in &f.coalitions {
-                assert!(!c.formed || c.value.feasible, "{m}: only feasible coalitions form");
+                assert!(
+                    !c.formed || c.value.feasible,
+                    "{m}: only feasible coalitions form"
+                );
             }
         }
     }
@@ -137,7 +145,12 @@ fn the_joint_hook_respects_busy_declines_and_leaders() {
 #[test]
 fn joint_methods_find_the_covering_partition_by_hand() {
     let mut inst = instance(3, 4, 2);
-    for (u, r) in inst.uavs.iter_mut().zip([[0.5, 0.5, 0.0], [0.5, 0.5, 0.0], [1.0, 1.0, 0.0], [1.0, 0.0, 0.0]]) {
+    for (u, r) in inst.uavs.iter_mut().zip([
+        [0.5, 0.5, 0.0],
+        [0.5, 0.5, 0.0],
+        [1.0, 1.0, 0.0],
+        [1.0, 0.0, 0.0],
+    ]) {
         u.resources = r.to_vec();
         u.position = glam::DVec3::new(0.0, 10.0 * u.id.get() as f64, 60.0);
         u.credit = 0.5;
@@ -152,10 +165,17 @@ fn joint_methods_find_the_covering_partition_by_hand() {
     let p = inst.problem();
     for m in [Method::Switch, Method::Matching] {
         let f = form_coalitions(&p, m).unwrap();
-        let got: Vec<(TaskId, Vec<UavId>, bool)> = f.coalitions.iter().map(|c| (c.task, c.members.clone(), c.covers)).collect();
+        let got: Vec<(TaskId, Vec<UavId>, bool)> = f
+            .coalitions
+            .iter()
+            .map(|c| (c.task, c.members.clone(), c.covers))
+            .collect();
         assert_eq!(
             got,
-            vec![(TaskId(1), vec![UavId(1), UavId(4)], true), (TaskId(2), vec![UavId(2), UavId(3)], true)],
+            vec![
+                (TaskId(1), vec![UavId(1), UavId(4)], true),
+                (TaskId(2), vec![UavId(2), UavId(3)], true)
+            ],
             "{m}"
         );
     }
@@ -193,23 +213,42 @@ fn the_baselines_study_shards_merges_and_reports() {
     let whole = tempfile::tempdir().unwrap();
     study::execute(&config, whole.path(), &ExecOptions::default()).unwrap();
     let a = files(whole.path());
-    for f in ["raw.csv", "summary.csv", "report.md", "completion.svg", "completion.png"] {
+    for f in [
+        "raw.csv",
+        "summary.csv",
+        "report.md",
+        "completion.svg",
+        "completion.png",
+    ] {
         assert!(a.contains_key(f), "{f} written");
     }
     let shards = tempfile::tempdir().unwrap();
     let mut inputs = Vec::new();
     for k in 1..=2 {
         let d = shards.path().join(format!("job{k}"));
-        study::execute(&config, &d, &ExecOptions { shard: Some(Shard { k, n: 2 }), ..Default::default() }).unwrap();
+        study::execute(
+            &config,
+            &d,
+            &ExecOptions {
+                shard: Some(Shard { k, n: 2 }),
+                ..Default::default()
+            },
+        )
+        .unwrap();
         inputs.push(d);
     }
     let merged = tempfile::tempdir().unwrap();
     study::merge(&inputs, merged.path(), &ExecOptions::default()).unwrap();
-    assert_eq!(files(merged.path()), a, "sharded and merged: the same bytes");
+    assert_eq!(
+        files(merged.path()),
+        a,
+        "sharded and merged: the same bytes"
+    );
 
     // raw.csv read strictly: one row per run and method, completions within the bound.
     let mut rdr = csv::Reader::from_path(whole.path().join("raw.csv")).unwrap();
-    let rows: Vec<covey::study::baselines::RawRow> = rdr.deserialize().map(|r| r.unwrap()).collect();
+    let rows: Vec<covey::study::baselines::RawRow> =
+        rdr.deserialize().map(|r| r.unwrap()).collect();
     assert_eq!(rows.len(), 2 * 4 * 6);
     for r in &rows {
         assert!(r.completion <= r.bound_completion + 1e-12, "{r:?}");
@@ -217,6 +256,9 @@ fn the_baselines_study_shards_merges_and_reports() {
     }
     let report = std::fs::read_to_string(whole.path().join("report.md")).unwrap();
     let first: Vec<&str> = report.lines().take(2).collect();
-    assert!(first[0].starts_with("- **10×3**:") && first[1].starts_with("- **16×5**:"), "{report}");
+    assert!(
+        first[0].starts_with("- **10×3**:") && first[1].starts_with("- **16×5**:"),
+        "{report}"
+    );
     assert!(whole.path().join("timings.csv").is_file());
 }

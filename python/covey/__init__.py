@@ -19,7 +19,7 @@ from functools import cached_property
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 from . import _frames
-from ._allocator import Allocator, OpenTask, Task, Uav, Value, invoke as _invoke
+from ._allocator import Allocator, Offer, OpenTask, Task, Uav, Value, invoke as _invoke, joint
 from ._native import (
     RENDER as _RENDER,
     VERSION as __version__,
@@ -48,6 +48,8 @@ __all__ = [
     "OpenTask",
     "Value",
     "Allocator",
+    "joint",
+    "Offer",
     "CoveyError",
     "ScenarioError",
     "InputError",
@@ -412,9 +414,13 @@ def sweep(
     return _frames.frame(cols, frames)
 
 
-def solve(problem: Dict[str, Any]) -> Dict[str, Any]:
-    """One formation problem (`covey solve`'s JSON schema, as a dict) and its coalitions."""
-    return json.loads(_native.solve_json(json.dumps(problem)))
+def solve(problem: Dict[str, Any], bound: bool = False, bound_nodes: int = 20_000) -> Dict[str, Any]:
+    """One formation problem (`covey solve`'s JSON schema, as a dict) and its coalitions; with
+    `bound=True` also `bound`, the exact coverage bound (`covey solve --bound`: the most tasks
+    any assignment covers, one task per UAV, leaders fixed; `optimal` False when `bound_nodes`
+    branch-and-bound nodes stopped the search and `covered` is its proven dual bound)."""
+    nodes = int(bound_nodes) if bound else None
+    return json.loads(_native.solve_json(json.dumps(problem), bound=nodes))
 
 
 def beamform(problem: Dict[str, Any]) -> Dict[str, Any]:

@@ -112,10 +112,9 @@ def _uav(names: List[str], t: tuple) -> Uav:
     )
 
 
-def invoke(func: Allocator, names: List[str], leader: tuple, task: tuple, bidders: List[tuple], oracle: Any) -> List[int]:
-    """Calls `func(leader, task, bidders)` with dataclasses and returns its ids as ints."""
+def _task(names: List[str], task: tuple, oracle: Any) -> Task:
     tid, lid, pos, requirement, fixed, (time_s, deadline_s), open_tasks = task
-    t = Task(
+    return Task(
         id=tid,
         leader=lid,
         position=tuple(pos),
@@ -129,8 +128,10 @@ def invoke(func: Allocator, names: List[str], leader: tuple, task: tuple, bidder
         ),
         _oracle=oracle,
     )
-    got = func(_uav(names, leader), t, [_uav(names, b) for b in bidders])
-    if got is None or isinstance(got, (str, bytes)):
+
+
+def _ids(got: Any) -> List[int]:
+    if got is None or isinstance(got, (str, bytes, dict)):
         raise TypeError(f"an allocator returns a list of UAV ids, not {type(got).__name__}")
     ids = []
     for x in got:
@@ -138,3 +139,53 @@ def invoke(func: Allocator, names: List[str], leader: tuple, task: tuple, bidder
             raise TypeError(f"an allocator returns UAV ids (ints), got {x!r}")
         ids.append(int(x.__index__()))
     return ids
+
+
+def invoke(func: Allocator, names: List[str], leader: tuple, task: tuple, bidders: List[tuple], oracle: Any) -> List[int]:
+    """Calls `func(leader, task, bidders)` with dataclasses and returns its ids as ints."""
+    return _ids(func(_uav(names, leader), _task(names, task, oracle), [_uav(names, b) for b in bidders]))
+
+
+@dataclass(frozen=True)
+class Offer:
+    """One pending task as a joint allocator sees it: its leader, the task (with `snr`, `covers`
+    and `value` for any set of its leader and bidders) and the UAVs that bid for it."""
+
+    leader: Uav
+    task: Task
+    bidders: Tuple[Uav, ...]
+
+
+JointAllocatorFn = Callable[[List[Offer]], Dict[int, Sequence[int]]]
+
+
+def joint(func: JointAllocatorFn) -> JointAllocatorFn:
+    """Marks `func(offers) -> {task_id: [uav ids]}` as a *joint* allocator: it sees every task
+    negotiated together at once (a list of `covey.Offer`, by task id) and returns each task's
+    members (the leader is added where absent; a task left out is its leader alone), like
+    covey's `switch` and `matching`. covey checks the answer: an id that did not bid for that
+    task, an id given twice, or a UAV in two tasks' coalitions is an `AllocatorError`. Use it
+    wherever a method is taken (`run`, `rounds`, `sweep`, the env): `method=covey.joint(f)`, or
+    `@covey.joint` above `def f`."""
+    if not callable(func):
+        raise TypeError(f"covey.joint takes a function, got {type(func).__name__}")
+    func.__covey_joint__ = True  # type: ignore[attr-defined]
+    return func
+
+
+def invoke_joint(func: JointAllocatorFn, names: List[str], items: List[tuple]) -> Dict[int, List[int]]:
+    """Calls the joint allocator `func` with one `Offer` per `(leader, task, bidders, oracle)` and
+    returns `{task id: [ids]}` with ints."""
+    offers = [
+        Offer(leader=_uav(names, leader), task=_task(names, task, oracle), bidders=tuple(_uav(names, b) for b in bidders))
+        for leader, task, bidders, oracle in items
+    ]
+    got = func(offers)
+    if not isinstance(got, dict):
+        raise TypeError(f"a joint allocator returns a dict {{task id: [UAV ids]}}, not {type(got).__name__}")
+    out: Dict[int, List[int]] = {}
+    for k, v in got.items():
+        if isinstance(k, bool) or not hasattr(k, "__index__"):
+            raise TypeError(f"a joint allocator's keys are task ids (ints), got {k!r}")
+        out[int(k.__index__())] = _ids(v)
+    return out

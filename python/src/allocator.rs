@@ -5,13 +5,16 @@
 //! tuples and a [`TaskOracle`] for `task.snr`, `task.covers` and `task.value`, and turns the ids
 //! returned into the coalition (`formed_from_ids`: the leader and the members that already said
 //! Yes added, an id that did not bid an error naming it). The first Python exception is kept, so
-//! that `covey.run` raises it as the `__cause__` of its `AllocatorError`.
+//! that `covey.run` raises it as the `__cause__` of its `AllocatorError`. A function marked with
+//! `covey.joint` is a [`JointAllocator`] instead: it is handed every pending task at once
+//! (`covey._allocator.invoke_joint`) and returns each task's members.
 
-use covey::game::{formed_from_ids, Allocator, Formed, GameError, TaskContext};
+use covey::game::{formed_from_ids, Allocator, Formed, GameError, JointAllocator, TaskContext};
 use covey::model::UavId;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
 use std::cell::Cell;
+use std::collections::BTreeMap;
 use std::rc::Rc;
 use std::sync::Mutex;
 
@@ -70,47 +73,66 @@ fn uav_tuple(ctx: &TaskContext<'_>, i: usize) -> UavTuple {
     )
 }
 
+/// The task as Python's `covey.Task` is built from it: id, leader, position, requirement, the
+/// ids of `fixed`, (time, deadline), the other open tasks.
+type TaskTuple = (
+    u32,
+    u32,
+    (f64, f64, f64),
+    Vec<f64>,
+    Vec<u32>,
+    (f64, f64),
+    Vec<OpenTuple>,
+);
+
+fn task_tuple(ctx: &TaskContext<'_>, fixed: &[usize]) -> TaskTuple {
+    let t = ctx.task;
+    let open: Vec<OpenTuple> = ctx
+        .tasks
+        .iter()
+        .filter(|o| o.id != t.id)
+        .map(|o| {
+            (
+                o.id.get(),
+                o.leader.get(),
+                (o.position.x, o.position.y, o.position.z),
+                o.requirement.clone(),
+            )
+        })
+        .collect();
+    (
+        t.id.get(),
+        t.leader.get(),
+        (t.position.x, t.position.y, t.position.z),
+        t.requirement.clone(),
+        fixed.iter().map(|&i| ctx.candidates[i].id.get()).collect(),
+        (ctx.time_s, ctx.f_delta_s),
+        open,
+    )
+}
+
+/// The oracle of `ctx`, valid while `alive` is true.
+///
+/// SAFETY (for the callers): the oracle reads `ctx` only while `alive` is true, and the caller
+/// sets it false before it returns, while `ctx` is still borrowed. The oracle is `unsendable`,
+/// so no other thread can reach it; it is only touched with the GIL held, which the caller holds
+/// until `alive` is cleared.
+fn oracle(ctx: &TaskContext<'_>, alive: &Rc<Cell<bool>>) -> TaskOracle {
+    TaskOracle {
+        ctx: ctx as *const TaskContext<'_> as *const TaskContext<'static>,
+        alive: Rc::clone(alive),
+    }
+}
+
 impl Allocator for PyAllocator {
     fn allocate(&self, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
         Python::attach(|py| {
             let alive = Rc::new(Cell::new(true));
-            // SAFETY: the oracle reads `ctx` only while `alive` is true, and `alive` is set false
-            // below before this function returns, while `ctx` is still borrowed. The oracle is
-            // `unsendable`, so no other thread can reach it; it is only touched with the GIL held,
-            // which this thread holds from here until `alive` is cleared.
-            let ptr = ctx as *const TaskContext<'_> as *const TaskContext<'static>;
-            let fixed_ids: Vec<u32> = fixed.iter().map(|&i| ctx.candidates[i].id.get()).collect();
-            let oracle = TaskOracle {
-                ctx: ptr,
-                alive: Rc::clone(&alive),
-            };
             let names: Vec<String> = ctx.resources.iter().map(|r| r.name.clone()).collect();
-            let t = ctx.task;
-            let open: Vec<OpenTuple> = ctx
-                .tasks
-                .iter()
-                .filter(|o| o.id != t.id)
-                .map(|o| {
-                    (
-                        o.id.get(),
-                        o.leader.get(),
-                        (o.position.x, o.position.y, o.position.z),
-                        o.requirement.clone(),
-                    )
-                })
-                .collect();
-            let task = (
-                t.id.get(),
-                t.leader.get(),
-                (t.position.x, t.position.y, t.position.z),
-                t.requirement.clone(),
-                fixed_ids,
-                (ctx.time_s, ctx.f_delta_s),
-                open,
-            );
+            let task = task_tuple(ctx, fixed);
             let leader = uav_tuple(ctx, 0);
             let bidders: Vec<UavTuple> = (1..ctx.len()).map(|i| uav_tuple(ctx, i)).collect();
-            let called = Py::new(py, oracle).and_then(|o| {
+            let called = Py::new(py, oracle(ctx, &alive)).and_then(|o| {
                 self.adapter.call1(
                     py,
                     (self.func.clone_ref(py), names, leader, task, bidders, o),
@@ -122,6 +144,76 @@ impl Allocator for PyAllocator {
                 Err(e) => return Err(self.fail(ctx, e, py)),
             };
             formed_from_ids(ctx, fixed, &ids, &self.name)
+        })
+    }
+}
+
+/// A Python callable `f(offers) -> {task: [ids]}` marked with `covey.joint` (its adapter is
+/// `covey._allocator.invoke_joint`) as a [`JointAllocator`]: every pending task at once.
+impl JointAllocator for PyAllocator {
+    fn assign(&self, tasks: &[TaskContext<'_>]) -> Result<Vec<Vec<usize>>, GameError> {
+        let Some(first) = tasks.first() else {
+            return Ok(Vec::new());
+        };
+        Python::attach(|py| {
+            let alive = Rc::new(Cell::new(true));
+            let names: Vec<String> = first.resources.iter().map(|r| r.name.clone()).collect();
+            let items: PyResult<Vec<_>> = tasks
+                .iter()
+                .map(|ctx| {
+                    let bidders: Vec<UavTuple> =
+                        (1..ctx.len()).map(|i| uav_tuple(ctx, i)).collect();
+                    Py::new(py, oracle(ctx, &alive))
+                        .map(|o| (uav_tuple(ctx, 0), task_tuple(ctx, &[]), bidders, o))
+                })
+                .collect();
+            let called = items.and_then(|items| {
+                self.adapter
+                    .call1(py, (self.func.clone_ref(py), names, items))
+            });
+            alive.set(false);
+            let mut chosen: BTreeMap<u32, Vec<u32>> =
+                match called.and_then(|r| r.extract::<BTreeMap<u32, Vec<u32>>>(py)) {
+                    Ok(m) => m,
+                    Err(e) => return Err(self.fail(first, e, py)),
+                };
+            let bad = |ctx: &TaskContext<'_>, reason: String| GameError::Allocator {
+                name: self.name.clone(),
+                task: ctx.task.id,
+                leader: ctx.task.leader,
+                reason,
+            };
+            let mut owner: BTreeMap<UavId, u32> = BTreeMap::new();
+            let mut out = Vec::with_capacity(tasks.len());
+            for ctx in tasks {
+                let ids: Vec<UavId> = chosen
+                    .remove(&ctx.task.id.get())
+                    .unwrap_or_default()
+                    .into_iter()
+                    .map(UavId)
+                    .collect();
+                let formed = formed_from_ids(ctx, &[], &ids, &self.name)?;
+                for &i in &formed.members[1..] {
+                    let id = ctx.candidates[i].id;
+                    if let Some(other) = owner.insert(id, ctx.task.id.get()) {
+                        return Err(bad(
+                            ctx,
+                            format!(
+                                "it put UAV {id} in the coalitions of tasks {other} and {}",
+                                ctx.task.id
+                            ),
+                        ));
+                    }
+                }
+                out.push(formed.members);
+            }
+            if let Some((&task, _)) = chosen.iter().next() {
+                return Err(bad(
+                    first,
+                    format!("it returned task {task}, which is not among the tasks offered"),
+                ));
+            }
+            Ok(out)
         })
     }
 }
@@ -145,7 +237,7 @@ impl TaskOracle {
                 "this covey.Task can only be asked during the allocator call it was given to",
             ));
         }
-        // SAFETY: see `PyAllocator::allocate`: `alive` is true only while `ctx` is borrowed.
+        // SAFETY: see `oracle`: `alive` is true only while `ctx` is borrowed.
         let ctx = unsafe { &*self.ctx };
         let mut idx = Vec::with_capacity(ids.len() + 1);
         idx.push(0);

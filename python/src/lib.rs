@@ -21,10 +21,12 @@ use pyo3::prelude::*;
 pub use errors::{AllocatorError, CoveyError, InputError, ScenarioError};
 
 /// Solves one formation problem given as JSON text (`covey solve`'s schema); returns its JSON.
+/// `bound`: also the exact coverage bound with at most this many branch-and-bound nodes.
 #[pyfunction]
-fn solve_json(py: Python<'_>, text: String) -> PyResult<String> {
+#[pyo3(signature = (text, bound = None))]
+fn solve_json(py: Python<'_>, text: String, bound: Option<u64>) -> PyResult<String> {
     let out = py
-        .detach(|| covey::json::solve::solve_json(&text, "<problem>"))
+        .detach(|| covey::json::solve::solve_json_with(&text, "<problem>", bound))
         .map_err(errors::solve_error)?;
     serde_json::to_string(&out).map_err(|e| CoveyError::new_err(e.to_string()))
 }

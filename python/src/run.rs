@@ -4,7 +4,7 @@
 use crate::allocator::PyAllocator;
 use crate::errors::{bad_argument, AllocatorError, CoveyError};
 use crate::scenario::scenario_of;
-use covey::game::{CustomMethod, FormBy, Method, MethodLabel};
+use covey::game::{CustomAllocator, CustomMethod, FormBy, Method, MethodLabel};
 use covey::mission::{EventLog, Mission, MissionError, RunOptions};
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -57,16 +57,31 @@ pub fn form_by(
         .getattr("__name__")
         .and_then(|n| n.extract::<String>())
         .unwrap_or_else(|_| "python".into());
+    // `covey.joint(f)` marks a joint allocator: it is called through its own adapter.
+    let joint = m
+        .getattr("__covey_joint__")
+        .and_then(|j| j.extract::<bool>())
+        .unwrap_or(false);
+    let adapter = if joint {
+        m.py()
+            .import("covey._allocator")?
+            .getattr("invoke_joint")?
+            .unbind()
+    } else {
+        adapter.clone_ref(m.py())
+    };
     let custom = Arc::new(PyAllocator {
         func: m.clone().unbind(),
-        adapter: adapter.clone_ref(m.py()),
+        adapter,
         name: name.clone(),
         failure: Mutex::new(None),
     });
-    let by = FormBy::Custom(CustomMethod {
-        name,
-        allocator: Arc::clone(&custom) as Arc<_>,
-    });
+    let allocator = if joint {
+        CustomAllocator::Joint(Arc::clone(&custom) as Arc<_>)
+    } else {
+        CustomAllocator::Each(Arc::clone(&custom) as Arc<_>)
+    };
+    let by = FormBy::Custom(CustomMethod { name, allocator });
     Ok((by, Some(custom)))
 }
 

@@ -157,3 +157,62 @@ def test_the_task_carries_the_time_the_deadline_and_the_other_open_tasks():
     # Both of the paper's tasks are negotiated together in a round: each sees the other.
     assert any(len(t.open_tasks) == 1 for t in rounds_seen)
     assert all(isinstance(o, covey.OpenTask) for t in rounds_seen for o in t.open_tasks)
+
+
+@covey.joint
+def nearest_free(offers):
+    """Every task at once: by task id, nearest bidders not yet taken until covered."""
+    taken = set()
+    out = {}
+    for o in sorted(offers, key=lambda o: o.task.id):
+        chosen = [o.leader.id]
+        for b in sorted(o.bidders, key=lambda b: (b.distance_m, b.id)):
+            if o.task.covers(chosen):
+                break
+            if b.id not in taken:
+                chosen.append(b.id)
+                taken.add(b.id)
+        out[o.task.id] = chosen
+    return out
+
+
+def test_a_joint_allocator_runs_everywhere_a_method_is_taken():
+    assert nearest_free.__covey_joint__ is True
+    r = covey.run("paper", method=nearest_free, until=200.0, progress=False)
+    assert r.summary["method"] == "nearest_free" and r.summary["completed"] >= 1
+    rounds = covey.rounds("paper", rounds=10, compare=[nearest_free, "switch"], frames="pandas")
+    assert set(rounds.rounds["method"]) == {covey.Scenario.paper().method, "nearest_free", "switch"}
+    mine = rounds.rounds[rounds.rounds["method"] == "nearest_free"]
+    assert mine["completed"].any()
+    t = covey.sweep("paper", seeds=2, rounds=4, methods=[nearest_free, "matching"], frames="dict")
+    assert t["method"] == ["nearest_free", "matching"] * 2 and set(t["status"]) == {"ok"}
+    from covey.env import CoalitionEnv
+
+    env = CoalitionEnv(rounds=3, method=nearest_free)
+    env.reset(seed=1)
+    while env.agents:
+        env.step({a: env.greedy(a) for a in env.agents})
+
+
+def test_a_joint_allocator_that_breaks_the_contract_is_an_allocator_error():
+    @covey.joint
+    def everyone_everywhere(offers):
+        return {o.task.id: [b.id for b in o.bidders] for o in offers}
+
+    with pytest.raises(covey.AllocatorError, match="coalitions of tasks"):
+        covey.rounds("paper", rounds=3, method=everyone_everywhere)
+
+    @covey.joint
+    def wrong_shape(offers):
+        return [1, 2]
+
+    with pytest.raises(covey.AllocatorError) as e:
+        covey.rounds("paper", rounds=2, method=wrong_shape)
+    assert isinstance(e.value.__cause__, TypeError)
+
+    @covey.joint
+    def ghost_task(offers):
+        return {999: []}
+
+    with pytest.raises(covey.AllocatorError, match="not among the tasks offered"):
+        covey.rounds("paper", rounds=2, method=ghost_task)

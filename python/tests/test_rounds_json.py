@@ -44,6 +44,17 @@ def test_solve_and_beamform_answer_as_the_cli(covey_bin, root):
         assert fn(json.loads(path.read_text())) == json.loads(cli.stdout), verb
 
 
+def test_solve_with_the_bound_is_the_clis(covey_bin, root):
+    path = root / "scripts" / "outputs" / "solve_hand.json"
+    cli = subprocess.run([str(covey_bin), "solve", str(path), "--bound"], check=True, capture_output=True, cwd=root)
+    mine = covey.solve(json.loads(path.read_text()), bound=True)
+    assert mine == json.loads(cli.stdout)
+    b = mine["bound"]
+    covered = sum(1 for c in mine["coalitions"] if c["formed"] and c["covers"])
+    assert b["covered"] >= covered and b["tasks"] == len(mine["coalitions"])
+    assert "bound" not in covey.solve(json.loads(path.read_text()))
+
+
 def test_bad_json_problems_are_located():
     with pytest.raises(covey.InputError) as e:
         covey.beamform({"h_tu": [[1, 0]], "h_ub": [[1, 0], [1, 0]], "relay_noise": [1], "base_noise": 1, "power_max_w": [1]})

@@ -17,14 +17,34 @@ pub trait Allocator: Sync {
 }
 
 /// A formation method supplied by the caller instead of one of covey's [`super::Method`]s: a
-/// named [`Allocator`] (a Python function through `covey.run(..., method=f)`, or any Rust type).
-/// The runners record `name` where they record a method's name.
+/// named [`Allocator`] or [`super::JointAllocator`] (a Python function through
+/// `covey.run(..., method=f)` or `method=covey.joint(f)`, or any Rust type). The runners record
+/// `name` where they record a method's name.
 #[derive(Clone)]
 pub struct CustomMethod {
     /// The name the outputs record (`summary.json`'s `method`).
     pub name: String,
     /// The allocator.
-    pub allocator: Arc<dyn Allocator + Send + Sync>,
+    pub allocator: CustomAllocator,
+}
+
+/// The caller's allocator: one leader at a time, or every pending task together.
+#[derive(Clone)]
+pub enum CustomAllocator {
+    /// Each leader's coalition; the negotiation settles conflicts.
+    Each(Arc<dyn Allocator + Send + Sync>),
+    /// One partition of the followers for every pending task.
+    Joint(Arc<dyn super::JointAllocator + Send + Sync>),
+}
+
+impl CustomMethod {
+    /// How the leaders form with it.
+    pub fn former(&self) -> super::Former<'_> {
+        match &self.allocator {
+            CustomAllocator::Each(a) => super::Former::Each(&**a),
+            CustomAllocator::Joint(j) => super::Former::Joint(&**j),
+        }
+    }
 }
 
 impl std::fmt::Debug for CustomMethod {
@@ -49,7 +69,7 @@ impl FormBy {
     pub fn former(&self) -> super::Former<'_> {
         match self {
             FormBy::Covey(m) => m.former(),
-            FormBy::Custom(c) => super::Former::Each(&*c.allocator),
+            FormBy::Custom(c) => c.former(),
         }
     }
 

@@ -35,7 +35,9 @@ mod value;
 
 pub use crate::model::SettingError;
 pub use accumulator::Accumulator;
-pub use allocator::{formed_from_ids, Allocator, CustomMethod, FormBy, Formed, MethodLabel, Move};
+pub use allocator::{
+    formed_from_ids, Allocator, CustomAllocator, CustomMethod, FormBy, Formed, MethodLabel, Move,
+};
 pub use bound::{coverage_bound, CoverageBound, BOUND_NODE_LIMIT};
 pub use closest::{closest, Closest};
 pub use closest_prune::{closest_prune, ClosestPrune};

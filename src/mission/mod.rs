@@ -304,7 +304,7 @@ impl Mission {
     /// How the leaders form coalitions.
     pub fn former(&self) -> Former<'_> {
         match &self.custom {
-            Some(c) => Former::Each(&*c.allocator),
+            Some(c) => c.former(),
             None => self.options.method.former(),
         }
     }
