@@ -7,17 +7,7 @@ import subprocess
 import pytest
 
 import covey
-
-
-def closest_by_distance(leader, task, bidders):
-    """Nearest bidders first until the task is covered."""
-    chosen = [leader.id, *task.fixed]
-    for b in sorted(bidders, key=lambda b: (b.distance_m, b.id)):
-        if task.covers(chosen):
-            break
-        if b.id not in chosen:
-            chosen.append(b.id)
-    return chosen
+from test_allocator import closest_by_distance
 
 
 def test_a_sweep_is_the_clis_and_takes_your_allocator(covey_bin, root, tmp_path):

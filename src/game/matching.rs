@@ -20,13 +20,13 @@ impl JointAllocator for Matching {
         loop {
             p.layered_matching(&barred)?;
             let mut evicted = false;
-            for k in 0..tasks.len() {
+            for (k, ctx) in tasks.iter().enumerate() {
                 let mut members = p.members[k][1..].to_vec();
                 members.sort_unstable();
                 for i in members {
                     let marginal = -p.gain_without(k, i)?;
                     if marginal <= p.tolerance(&[k]) {
-                        let id = tasks[k].candidates[i].id;
+                        let id = ctx.candidates[i].id;
                         p.leave(id)?;
                         barred.insert((k, id));
                         evicted = true;

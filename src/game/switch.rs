@@ -21,18 +21,18 @@ impl JointAllocator for Switch {
     }
 }
 
-/// Where follower `id` should go: the best single move and its gain in `Σ v`, if any beats the
-/// tolerance (`None` in the move: leave every coalition).
-pub(super) fn best_move(
-    p: &mut Partition<'_, '_>,
-    id: UavId,
-) -> Result<Option<(f64, Option<(usize, usize)>)>, GameError> {
+/// A follower's move and its gain in `Σ v`: to (task, candidate index), or `None`, out of every
+/// coalition.
+type Switch1 = (f64, Option<(usize, usize)>);
+
+/// Where follower `id` should go: the best single move, if any beats the tolerance.
+fn best_move(p: &mut Partition<'_, '_>, id: UavId) -> Result<Option<Switch1>, GameError> {
     let here = p.at.get(&id).copied();
     let leave = match here {
         Some((k, i)) => p.gain_without(k, i)?,
         None => 0.0,
     };
-    let mut best: Option<(f64, Option<(usize, usize)>)> = None;
+    let mut best: Option<Switch1> = None;
     if let Some((k, _)) = here {
         if leave > p.tolerance(&[k]) {
             best = Some((leave, None));
