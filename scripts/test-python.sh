@@ -45,7 +45,7 @@ python -m pip install -q --disable-pip-version-check -r python/requirements-test
 bin=target/debug/covey
 [ -x "$bin" ] || cargo build --locked --bin covey
 echo "scripts/test-python.sh: building the wheel (maturin, dev profile)" >&2
-MATURIN_PEP517_ARGS="--profile dev --locked --features render" \
+MATURIN_PEP517_ARGS="--profile dev --locked --features render,bound" \
   python -m pip install -q --disable-pip-version-check --no-build-isolation --no-deps \
   --force-reinstall ./python
 # From the repository root, so `import covey` is the installed package, not python/covey.

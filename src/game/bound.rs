@@ -16,11 +16,8 @@
 //! the same answer on any machine); a stopped search reports its proven dual bound and says it
 //! is not optimal.
 
-use super::{bidders_for, Coalition, GameError, Problem};
-use crate::model::UavId;
-use microlp::{ComparisonOp, OptimizationDirection, SolveOptions, SolveOutcome};
+use super::{Coalition, GameError, Problem};
 use serde::Serialize;
-use std::collections::{BTreeMap, BTreeSet};
 
 /// What the bound proved.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -55,12 +52,33 @@ pub const BOUND_NODE_LIMIT: u64 = 20_000;
 /// `node_limit` branch-and-bound nodes. `known`: coalitions already formed on this problem (one
 /// formation's, so disjoint); those that cover seed the search's incumbent, so that an
 /// assignment as good as the LP bound proves optimality at once. They change only how soon the
-/// search ends, never what it proves.
+/// search ends, never what it proves. Built without the `bound` feature (the lean Python wheel):
+/// an error saying how to build it.
+#[cfg(not(feature = "bound"))]
+pub fn coverage_bound(
+    problem: &Problem<'_>,
+    _node_limit: u64,
+    _known: &[Coalition],
+) -> Result<CoverageBound, GameError> {
+    Err(GameError::BadTask {
+        task: problem.tasks.first().map_or(crate::model::TaskId(0), |t| t.id),
+        reason: "the coverage bound needs covey built with its `bound` feature (the CLI has it; \
+                 for Python: MATURIN_PEP517_ARGS=\"--features bound\" pip install ./python)"
+            .into(),
+    })
+}
+
+/// [`coverage_bound`] with the solver (feature `bound`).
+#[cfg(feature = "bound")]
 pub fn coverage_bound(
     problem: &Problem<'_>,
     node_limit: u64,
     known: &[Coalition],
 ) -> Result<CoverageBound, GameError> {
+    use super::bidders_for;
+    use crate::model::UavId;
+    use microlp::{ComparisonOp, OptimizationDirection, SolveOptions, SolveOutcome};
+    use std::collections::{BTreeMap, BTreeSet};
     let failed = |reason: String| GameError::BadTask {
         task: problem
             .tasks
