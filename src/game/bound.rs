@@ -61,7 +61,10 @@ pub fn coverage_bound(
     _known: &[Coalition],
 ) -> Result<CoverageBound, GameError> {
     Err(GameError::BadTask {
-        task: problem.tasks.first().map_or(crate::model::TaskId(0), |t| t.id),
+        task: problem
+            .tasks
+            .first()
+            .map_or(crate::model::TaskId(0), |t| t.id),
         reason: "the coverage bound needs covey built with its `bound` feature (the CLI has it; \
                  for Python: MATURIN_PEP517_ARGS=\"--features bound\" pip install ./python)"
             .into(),

@@ -22,6 +22,36 @@ pub const GIT_COMMIT: Option<&str> = option_env!("COVEY_GIT_COMMIT");
 
 /// What the command was asked to do beyond the scenario and method: one variant per command
 /// that writes an output folder.
+/// The methods `covey rounds --compare` ran beside `--method`, in order.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Compared(pub Vec<Method>);
+
+impl Serialize for Compared {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match self.0.as_slice() {
+            [] => s.serialize_none(),
+            [one] => one.serialize(s),
+            many => many.serialize(s),
+        }
+    }
+}
+
+impl<'de> Deserialize<'de> for Compared {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        #[derive(Deserialize)]
+        #[serde(untagged)]
+        enum Form {
+            One(Method),
+            Many(Vec<Method>),
+        }
+        Ok(Compared(match Option::<Form>::deserialize(d)? {
+            None => Vec::new(),
+            Some(Form::One(m)) => vec![m],
+            Some(Form::Many(v)) => v,
+        }))
+    }
+}
+
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "command", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Invocation {
@@ -36,8 +66,9 @@ pub enum Invocation {
     Rounds {
         /// Operation rounds asked for.
         rounds: u32,
-        /// The method compared on the same draws, if any.
-        compare: Option<Method>,
+        /// The methods compared on the same draws (`null` for none, a name for one, a list for
+        /// more: one method is written as before there could be several).
+        compare: Compared,
     },
     /// `covey render --every SECS --out-dir DIR`: a frame sequence. The frames' other settings
     /// (mode, camera, size, …) are those of `render_argv`, which a rerun parses again.
@@ -326,6 +357,25 @@ mod tests {
         }
     }
 
+    /// `compare` is written as before there could be several (null, a name) and as a list for
+    /// more; each form reads back.
+    #[test]
+    fn compared_methods_round_trip_in_every_form() {
+        for (methods, json) in [
+            (vec![], "null"),
+            (vec![Method::Closest], "\"closest\""),
+            (
+                vec![Method::Switch, Method::Matching],
+                "[\"switch\",\"matching\"]",
+            ),
+        ] {
+            let c = Compared(methods);
+            assert_eq!(serde_json::to_string(&c).unwrap(), json);
+            assert_eq!(serde_json::from_str::<Compared>(json).unwrap(), c);
+        }
+        assert!(serde_json::from_str::<Compared>("\"glory\"").is_err());
+    }
+
     #[test]
     fn an_edited_scenario_fails_its_hash_and_names_it() {
         let s = super::super::resolve("paper").unwrap();
@@ -334,7 +384,7 @@ mod tests {
             Method::MergeSplit,
             Invocation::Rounds {
                 rounds: 3,
-                compare: None,
+                compare: Compared::default(),
             },
             vec![],
         );

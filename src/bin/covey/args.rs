@@ -144,9 +144,10 @@ pub struct RoundsArgs {
     pub rounds: u32,
     #[command(flatten)]
     pub game: GameFlags,
-    /// Also run this method on the same draws.
-    #[arg(long, value_enum, hide_possible_values = true)]
-    pub compare: Option<Method>,
+    /// Also run these methods on the same draws (comma-separated or repeated, e.g.
+    /// `--compare switch,matching`).
+    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    pub compare: Vec<Method>,
     /// Output folder for rounds.csv, members.csv, credits.csv and run.json (default:
     /// out/<scenario name>/rounds).
     #[arg(long, value_parser = out_folder)]

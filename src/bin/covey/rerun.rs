@@ -60,12 +60,12 @@ pub fn run(a: RerunArgs) -> anyhow::Result<()> {
                 quiet: a.quiet,
             },
         ),
-        &Invocation::Rounds { rounds, compare } => play(
+        Invocation::Rounds { rounds, compare } => play(
             &scenario()?,
             RoundsPlan {
-                rounds,
+                rounds: *rounds,
                 method: method()?,
-                compare,
+                compare: compare.0.clone(),
                 out: a.out,
                 quiet: a.quiet,
             },

@@ -6,7 +6,7 @@ use crate::load_scenario;
 use crate::run::{argv, default_out, written};
 use covey::game::Method;
 use covey::rounds::{self, RoundsResult, ROUNDS_FILES};
-use covey::scenario::provenance::{Invocation, RunRecord};
+use covey::scenario::provenance::{Compared, Invocation, RunRecord};
 use covey::scenario::Scenario;
 use std::path::PathBuf;
 
@@ -14,7 +14,7 @@ use std::path::PathBuf;
 pub struct RoundsPlan {
     pub rounds: u32,
     pub method: Method,
-    pub compare: Option<Method>,
+    pub compare: Vec<Method>,
     pub out: PathBuf,
     pub quiet: bool,
 }
@@ -38,13 +38,17 @@ pub fn run(a: RoundsArgs) -> anyhow::Result<()> {
 /// Plays `s` as `a` asks and writes its folder.
 pub fn play(s: &Scenario, a: RoundsPlan) -> anyhow::Result<()> {
     let mut methods = vec![a.method];
-    methods.extend(a.compare.filter(|c| *c != a.method));
+    for &c in &a.compare {
+        if !methods.contains(&c) {
+            methods.push(c);
+        }
+    }
     let mut record = RunRecord::new(
         s,
         a.method,
         Invocation::Rounds {
             rounds: a.rounds,
-            compare: a.compare,
+            compare: Compared(a.compare.clone()),
         },
         argv(),
     );
