@@ -4,6 +4,8 @@
 //! keeps busy and declining UAVs out and leaders in place, and the baselines study gives the
 //! same bytes sharded and merged.
 
+mod common;
+
 use covey::game::{
     baseline_instance, bidders_for, coverage_bound, form_coalitions, Method, NegotiationEvent,
     TaskContext, BOUND_NODE_LIMIT,
@@ -183,24 +185,9 @@ fn joint_methods_find_the_covering_partition_by_hand() {
     assert_eq!((b.covered, b.optimal), (2, true));
 }
 
-/// Every file under `dir` but the wall-clock ones (timings) and shard files.
+/// Every file of a study folder but the wall-clock ones (timings) and shard files.
 fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-                continue;
-            }
-            let rel = p.strip_prefix(dir).unwrap().display().to_string();
-            if !rel.contains("timing") && !rel.contains("shard-") {
-                out.insert(rel, std::fs::read(&p).unwrap());
-            }
-        }
-    }
-    out
+    common::cli::files_except(dir, &["timing", "shard-"])
 }
 
 #[test]

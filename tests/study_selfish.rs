@@ -6,6 +6,8 @@
 //! excluded are written as censored (`never`), not as a number; three shards merged equal the
 //! unsharded study byte for byte; and a study stopped midway resumes to the same bytes.
 
+mod common;
+
 use covey::game::TrustMode;
 use covey::study::selfish::{
     Arm, OrNever, RawRow, SelfishConfig, SelfishMode, SelfishRecord, SummaryRow,
@@ -31,22 +33,7 @@ fn config() -> StudyConfig {
 
 /// Every file under `dir` (relative path → bytes), shard files left out.
 fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(dir).unwrap().display().to_string();
-                if !rel.starts_with("shard-") {
-                    out.insert(rel, std::fs::read(&p).unwrap());
-                }
-            }
-        }
-    }
-    out
+    common::cli::files_except(dir, &["shard-"])
 }
 
 /// Asserts two file sets are equal, naming the files that differ.

@@ -3,6 +3,8 @@
 //! gives the same bytes as one run straight through, redoing only the missing runs; the thread
 //! count changes nothing; the CLI merges shards and rejects a folder of another study (exit 2).
 
+mod common;
+
 use covey::study::{self, paper::PaperConfig, ExecOptions, Shard, StudyConfig};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -19,22 +21,7 @@ fn config() -> StudyConfig {
 
 /// Every file under `dir` (relative path → bytes), shard files left out.
 fn files(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    let mut out = BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).unwrap() {
-            let p = e.unwrap().path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p.strip_prefix(dir).unwrap().display().to_string();
-                if !rel.starts_with("shard-") {
-                    out.insert(rel, std::fs::read(&p).unwrap());
-                }
-            }
-        }
-    }
-    out
+    common::cli::files_except(dir, &["shard-"])
 }
 
 /// Asserts two file sets are equal, naming the files that differ.
