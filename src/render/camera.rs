@@ -118,7 +118,17 @@ impl Camera {
                 .map(|u| Vec3::new(u.position.x as f32, u.position.y as f32, 0.0)),
         );
         let field: Vec<Vec3> = match framing {
-            Framing::Field => disc(Vec3::ZERO, r).chain(things).collect(),
+            // The field itself, the same all mission long: the ground disc, the ring of its
+            // ceiling (`altitude_max_m`) and the base's mast; never the UAVs, so a video's or a
+            // window's camera does not drift as they fly.
+            Framing::Field => {
+                let ceiling = scene.field.altitude_max_m as f32;
+                let base = super::geometry::base_extent(scene);
+                disc(Vec3::ZERO, r)
+                    .chain(disc(Vec3::ZERO, r).map(|p| Vec3::new(p.x, p.y, ceiling)))
+                    .chain([base.min, base.max])
+                    .collect()
+            }
             Framing::Action => {
                 // At least 0.4 of the field's radius around the action's centre, so a frame
                 // where the UAVs still stand together at the base is not magnified.
@@ -304,6 +314,24 @@ mod tests {
         }
     }
 
+    /// The field's framing does not follow the UAVs: a video's camera stays put as they fly.
+    #[test]
+    fn the_field_framing_is_the_same_wherever_the_uavs_are() {
+        let a = Scene::synthetic_swarm(20);
+        let mut b = a.clone();
+        for u in &mut b.uavs {
+            u.position.x = -u.position.x * 0.3;
+            u.position.z += 40.0;
+        }
+        for p in [CameraPreset::default(), CameraPreset::TopDown] {
+            let (ca, cb) = (
+                Camera::preset(p, Framing::Field, &a, 16.0 / 9.0),
+                Camera::preset(p, Framing::Field, &b, 16.0 / 9.0),
+            );
+            assert_eq!(ca.clip_from_world(1.5), cb.clip_from_world(1.5), "{p:?}");
+        }
+    }
+
     #[test]
     fn framing_puts_every_point_in_view_and_fills_it() {
         let s = Scene::synthetic_swarm(40);
@@ -325,20 +353,22 @@ mod tests {
                     u.id
                 );
             }
+            // The field's volume: the ground disc and the ring of its ceiling.
             let r = s.field.radius_m as f32;
+            let ceiling = s.field.altitude_max_m as f32;
             let (mut x0, mut x1, mut y0, mut y1) = (9f32, -9f32, 9f32, -9f32);
-            for k in 0..48 {
-                let a = k as f32 / 48.0 * std::f32::consts::TAU;
-                let q = m * Vec3::new(r * a.cos(), r * a.sin(), 0.0).extend(1.0);
+            for k in 0..96 {
+                let a = (k % 48) as f32 / 48.0 * std::f32::consts::TAU;
+                let z = if k < 48 { 0.0 } else { ceiling };
+                let q = m * Vec3::new(r * a.cos(), r * a.sin(), z).extend(1.0);
                 let n = q.truncate() / q.w;
                 (x0, x1, y0, y1) = (x0.min(n.x), x1.max(n.x), y0.min(n.y), y1.max(n.y));
             }
             assert!(
-                x0 >= -1.0 && x1 <= 1.0 && y0 >= -1.0 && y1 <= 1.0,
+                x0 >= -1.0 - 1e-4 && x1 <= 1.0 + 1e-4 && y0 >= -1.0 - 1e-4 && y1 <= 1.0 + 1e-4,
                 "{p:?}: out of view"
             );
-            // The disc fills most of the view on one axis at least (the UAVs above it take
-            // the rest), near the centre.
+            // The volume fills most of the view on one axis at least, near the centre.
             let fill = (x1 - x0).max(y1 - y0);
             assert!(fill > 1.6, "{p:?} at {aspect}: the field fills {fill} of 2");
             assert!(

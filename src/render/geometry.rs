@@ -92,12 +92,18 @@ pub fn extents(scene: &Scene) -> Vec<Extent> {
             max: p + Vec3::new(0.5 * mark, 0.5 * mark, mark),
         });
     }
+    out.push(base_extent(scene));
+    out
+}
+
+/// The world box of the base station's mast.
+pub fn base_extent(scene: &Scene) -> Extent {
+    let mark = uav_size_m(scene) * MARK_SCALE;
     let b = v3(scene.base);
-    out.push(Extent {
+    Extent {
         min: b - Vec3::new(0.5 * mark, 0.5 * mark, 0.0),
         max: b + Vec3::new(0.5 * mark, 0.5 * mark, 2.2 * mark),
-    });
-    out
+    }
 }
 
 fn v3(p: DVec3) -> Vec3 {
