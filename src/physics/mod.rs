@@ -11,7 +11,9 @@
 //! Each UAV is one of two body models ([`BodyModel`]): the point model (a ball pushed by one
 //! force from [`thrust`]) or a quadrotor (a free rigid body of an [`Airframe`], a central box
 //! and four rotor discs, pushed by its rotor thrusts from [`QuadController`]). Contacts carry
-//! an [`Impact`] (point, approach speed, force, parts).
+//! an [`Impact`] (point, approach speed, force, parts). [`Obstacles`] holds static boxes and
+//! cylinders under one parry3d BVH for line-of-sight ray casts (MODEL.md §8b; not yet placed in
+//! a mission's world).
 //!
 //! This module knows nothing of the game, the mission's states or rendering; it imports only
 //! layer 0.
@@ -21,6 +23,7 @@ mod avoidance;
 mod body;
 mod contact;
 mod flight;
+mod obstacles;
 #[cfg(test)]
 mod quad_tests;
 mod quadrotor;
@@ -31,6 +34,7 @@ pub use avoidance::{Agent, Orca};
 pub use body::{BodyModel, UavBody, UavSpec};
 pub use contact::{Contact, Impact, Owner, Part};
 pub use flight::{desired_velocity, thrust, tracking_velocity, velocity_thrust, FlightLimits};
+pub use obstacles::{Obstacle, Obstacles};
 pub use quadrotor::{
     mix, motor_step, rotor_position_m, rotor_spin, tilt_rad, yaw_rad, QuadController, QuadState,
     RotorCommand,
