@@ -74,12 +74,7 @@ fn measure_run<'py>(
 ) -> PyResult<Bound<'py, pyo3::types::PyDict>> {
     use covey::runs::measure::{measure, Outcome, SweepMode};
     let s = scenario::scenario_of(scenario)?;
-    let mode = SweepMode::from_name(mode).ok_or_else(|| {
-        errors::bad_argument(
-            "mode",
-            format!("expected `rounds` or `mission`, got `{mode}`"),
-        )
-    })?;
+    let mode = sweep_mode(mode)?;
     if mode == SweepMode::Rounds && rounds == 0 {
         return Err(errors::bad_argument(
             "rounds",
@@ -112,14 +107,17 @@ fn measure_run<'py>(
 /// The metrics a run of `mode` (`rounds` or `mission`) is measured by, in output order.
 #[pyfunction]
 fn sweep_metrics(mode: &str) -> PyResult<Vec<&'static str>> {
-    covey::runs::measure::SweepMode::from_name(mode)
-        .map(|m| m.metrics().to_vec())
-        .ok_or_else(|| {
-            errors::bad_argument(
-                "mode",
-                format!("expected `rounds` or `mission`, got `{mode}`"),
-            )
-        })
+    Ok(sweep_mode(mode)?.metrics().to_vec())
+}
+
+/// `rounds` or `mission`.
+fn sweep_mode(mode: &str) -> PyResult<covey::runs::measure::SweepMode> {
+    covey::runs::measure::SweepMode::from_name(mode).ok_or_else(|| {
+        errors::bad_argument(
+            "mode",
+            format!("expected `rounds` or `mission`, got `{mode}`"),
+        )
+    })
 }
 
 /// Replicate `r`'s scenario seed in a sweep seeded `seed` (`covey study sweep --seed`).

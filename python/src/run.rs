@@ -127,18 +127,12 @@ pub fn run_mission<'py>(
             .map_err(|e| bad_argument("until", e))?;
     }
     covey::scenario::limits::check_threads(threads).map_err(|e| bad_argument("threads", e))?;
-    let mut options = RunOptions {
+    let options = RunOptions {
         method: s.game().method,
         threads,
     };
     let (by, custom) = form_by(method, adapter.as_ref(), s.game().method)?;
-    let m = match by {
-        FormBy::Covey(method) => {
-            options.method = method;
-            Mission::new(&s, options, EventLog::discard())
-        }
-        FormBy::Custom(c) => Mission::new(&s, options, EventLog::discard()).with_method(c),
-    };
+    let m = Mission::new(&s, options, EventLog::discard()).formed_by(by);
     let end_s = until.unwrap_or(s.mission().duration_s);
     let interrupted: Mutex<Option<PyErr>> = Mutex::new(None);
     let stop = AtomicBool::new(false);

@@ -330,6 +330,21 @@ fn coalition_of(
     })
 }
 
+/// The coalition of a leader whose best proposal `ids` (of value `total`) is infeasible: the
+/// leader alone, not formed, with the proposal and the term that fails for every bidder.
+fn infeasible_coalition(
+    ctx: &TaskContext<'_>,
+    problem: &Problem<'_>,
+    ids: Vec<UavId>,
+    total: f64,
+) -> Result<Coalition, GameError> {
+    let mut c = coalition_of(ctx, problem, &[0])?;
+    c.formed = false;
+    c.infeasible_proposal = Some(ids);
+    c.infeasibility = Some(super::diagnose(ctx, total)?);
+    Ok(c)
+}
+
 /// Negotiates every task of `problem` together with `method` and returns the coalitions.
 pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formation, GameError> {
     form_coalitions_by(problem, method.former())
@@ -500,22 +515,19 @@ impl<'p, 'a> Negotiation<'p, 'a> {
         let answer = super::joint::checked(&contexts, joint.assign(&contexts)?)?;
         for (ctx, members) in contexts.iter().zip(answer) {
             let task = ctx.task.id;
-            let value = ctx.value(&members)?;
+            let c = coalition_of(ctx, problem, &members)?;
             let ids: Vec<UavId> = members.iter().map(|&i| ctx.candidates[i].id).collect();
             self.events.push(NegotiationEvent::Formation(FormationStep {
                 round: 1,
                 task,
                 members: ids.clone(),
-                value: value.total,
-                feasible: value.feasible,
+                value: c.value.total,
+                feasible: c.value.feasible,
             }));
-            if !value.feasible {
+            if !c.value.feasible {
                 self.events
                     .push(NegotiationEvent::Infeasible { round: 1, task });
-                let mut c = coalition_of(ctx, problem, &[0])?;
-                c.formed = false;
-                c.infeasible_proposal = Some(ids);
-                c.infeasibility = Some(super::diagnose(ctx, value.total)?);
+                let c = infeasible_coalition(ctx, problem, ids, c.value.total)?;
                 self.result.insert(task, c);
                 continue;
             }
@@ -532,8 +544,7 @@ impl<'p, 'a> Negotiation<'p, 'a> {
                     yes: true,
                 }));
             }
-            self.result
-                .insert(task, coalition_of(ctx, problem, &members)?);
+            self.result.insert(task, c);
         }
         Ok(())
     }
@@ -594,10 +605,7 @@ impl<'p, 'a> Negotiation<'p, 'a> {
                 for k in self.kept.remove(&t.id).unwrap_or_default() {
                     self.committed.remove(&k);
                 }
-                let mut c = coalition_of(&ctx, problem, &[0])?;
-                c.formed = false;
-                c.infeasible_proposal = Some(ids);
-                c.infeasibility = Some(super::diagnose(&ctx, formed.value.total)?);
+                let c = infeasible_coalition(&ctx, problem, ids, formed.value.total)?;
                 self.result.insert(t.id, c);
                 continue;
             }

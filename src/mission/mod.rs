@@ -50,7 +50,7 @@ pub use state::{
 };
 pub use trajectory::{TrajectoryLog, TrajectoryRow, UavState, TRAJECTORIES_AUTO_MAX_UAVS};
 
-use crate::game::{CustomMethod, Former, Method};
+use crate::game::{CustomMethod, FormBy, Former, Method};
 use crate::model::{TaskId, UavId};
 use crate::physics::World;
 use crate::scenario::Scenario;
@@ -291,6 +291,19 @@ impl Mission {
     /// `options.method` (`covey.run(..., method=f)` from Python).
     pub fn with_method(mut self, custom: CustomMethod) -> Mission {
         self.custom = Some(custom);
+        self
+    }
+
+    /// This mission with its leaders forming by `by`: one of covey's methods (replacing
+    /// `options.method`) or the caller's own ([`Mission::with_method`]).
+    pub fn formed_by(mut self, by: FormBy) -> Mission {
+        match by {
+            FormBy::Covey(m) => {
+                self.options.method = m;
+                self.custom = None;
+            }
+            FormBy::Custom(c) => self.custom = Some(c),
+        }
         self
     }
 

@@ -151,12 +151,31 @@ mod tests {
         let (a, b) = (DVec3::new(-50.0, 0.0, 10.0), DVec3::new(50.0, 0.0, 10.0));
         assert_eq!(c.blocking(a, b), Some(0));
         assert!(!c.line_of_sight(a, b));
-        assert!(c.line_of_sight(a + DVec3::Z * 25.0, b + DVec3::Z * 25.0), "over the roof");
-        assert!(c.line_of_sight(a + DVec3::Y * 8.0, b + DVec3::Y * 8.0), "beside it");
-        assert!(c.line_of_sight(a, DVec3::new(-11.0, 0.0, 10.0)), "stopping short of it");
-        let (p, q) = (DVec3::new(100.0, -20.0, 45.0), DVec3::new(100.0, 20.0, 45.0));
-        assert_eq!(c.blocking(p, q), Some(1), "through the cylinder near its top");
-        assert!(c.line_of_sight(p + DVec3::Z * 10.0, q + DVec3::Z * 10.0), "above it");
+        assert!(
+            c.line_of_sight(a + DVec3::Z * 25.0, b + DVec3::Z * 25.0),
+            "over the roof"
+        );
+        assert!(
+            c.line_of_sight(a + DVec3::Y * 8.0, b + DVec3::Y * 8.0),
+            "beside it"
+        );
+        assert!(
+            c.line_of_sight(a, DVec3::new(-11.0, 0.0, 10.0)),
+            "stopping short of it"
+        );
+        let (p, q) = (
+            DVec3::new(100.0, -20.0, 45.0),
+            DVec3::new(100.0, 20.0, 45.0),
+        );
+        assert_eq!(
+            c.blocking(p, q),
+            Some(1),
+            "through the cylinder near its top"
+        );
+        assert!(
+            c.line_of_sight(p + DVec3::Z * 10.0, q + DVec3::Z * 10.0),
+            "above it"
+        );
         // Turned 90°, the box's long side lies along y.
         let turned = Obstacles::new(&[Obstacle::Box {
             centre: [0.0, 0.0],

@@ -13,7 +13,6 @@
 use super::scenes::round_scene;
 use super::{play_round_declining, starting_standings, PlayedRound, RoundCoalition};
 use crate::game::Channels;
-use crate::game::Explanation;
 use crate::game::{bidders_for, pair_terms, FormBy, GameError};
 use crate::model::{Standing, Task, TaskId, Uav, UavId};
 use crate::scenario::Scenario;
@@ -132,18 +131,13 @@ impl Episode {
     pub fn scene(&self) -> Result<Scene, SourceError> {
         let label = self.method.label().to_string();
         match &self.last {
-            Some((round, played)) => {
-                let whys: BTreeMap<TaskId, Explanation> = played
-                    .coalitions
-                    .iter()
-                    .filter_map(|rc| {
-                        played
-                            .explain(rc.coalition.task)
-                            .map(|e| (rc.coalition.task, e))
-                    })
-                    .collect();
-                round_scene(&self.scenario, &label, *round, played, &whys)
-            }
+            Some((round, played)) => round_scene(
+                &self.scenario,
+                &label,
+                *round,
+                played,
+                &played.explanations(),
+            ),
             None => {
                 let o = &self.offer;
                 let unplayed = PlayedRound {

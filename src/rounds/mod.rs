@@ -152,6 +152,17 @@ impl PlayedRound {
         let coalitions: Vec<&Coalition> = self.coalitions.iter().map(|rc| &rc.coalition).collect();
         explain_parts(&coalitions, &self.events, &self.moves, task)
     }
+
+    /// Every coalition's explanation, by task (what a scene's "why this coalition" shows).
+    pub fn explanations(&self) -> BTreeMap<TaskId, Explanation> {
+        self.coalitions
+            .iter()
+            .filter_map(|rc| {
+                let task = rc.coalition.task;
+                self.explain(task).map(|e| (task, e))
+            })
+            .collect()
+    }
 }
 
 /// Plays operation round `round` with `method`: draws the fleet and tasks, forms and executes the

@@ -304,14 +304,7 @@ impl SceneSource for RoundScenes {
             &FormBy::from(self.method),
             &mut self.standings,
         )?;
-        let whys: BTreeMap<TaskId, Explanation> = played
-            .coalitions
-            .iter()
-            .filter_map(|rc| {
-                let task = rc.coalition.task;
-                played.explain(task).map(|e| (task, e))
-            })
-            .collect();
+        let whys = played.explanations();
         let scene = self.scene(round, &played, &whys)?;
         let t = round as f64;
         let mut events = Vec::new();

@@ -91,19 +91,11 @@ pub fn measure(
     };
     let executed = match mode {
         SweepMode::Mission => {
-            let mut options = RunOptions {
+            let options = RunOptions {
                 method: s.game().method,
                 ..RunOptions::default()
             };
-            let mut m = match by {
-                FormBy::Covey(method) => {
-                    options.method = *method;
-                    Mission::new(s, options, EventLog::discard())
-                }
-                FormBy::Custom(c) => {
-                    Mission::new(s, options, EventLog::discard()).with_method(c.clone())
-                }
-            };
+            let mut m = Mission::new(s, options, EventLog::discard()).formed_by(by.clone());
             match m.run(None, |_| {}) {
                 Err(MissionError::Game {
                     source: e @ GameError::Allocator { .. },

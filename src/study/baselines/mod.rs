@@ -17,7 +17,8 @@ pub use output::{sign_test, RawRow, SummaryRow, TimingRow};
 
 use super::{Study, StudyError};
 use crate::game::{
-    baseline_instance, coverage_bound, form_coalitions, Coalition, Formation, Instance, Method,
+    baseline_instance, coverage_bound, coverage_table, form_coalitions, Coalition, Formation,
+    Instance, Method,
 };
 use crate::rng::{stream, Purpose};
 use serde::{Deserialize, Serialize};
@@ -213,10 +214,9 @@ pub fn measured(method: Method, instance: &Instance, f: &Formation) -> MethodRes
             .filter(|u| c.members.contains(&u.id))
             .collect();
         members += uavs.len();
-        for j in task.required_types() {
-            let have: f64 = uavs.iter().map(|u| u.resources[j]).sum();
-            contributed += have;
-            surplus += (have - task.requirement[j]).max(0.0);
+        for row in coverage_table(task, &uavs, &instance.resources) {
+            contributed += row.available;
+            surplus += (row.available - row.required).max(0.0);
         }
         distance += uavs
             .iter()
@@ -258,20 +258,19 @@ impl Study for BaselinesStudy {
         };
         let mut methods = Vec::new();
         let mut formation_us = Vec::new();
-        let mut best: Option<Formation> = None;
+        // The formation covering the most tasks seeds the bound's search.
+        let mut best: Option<(usize, Formation)> = None;
         for &m in &self.config.methods {
             let t0 = Instant::now();
             let f = form_coalitions(&problem, m).map_err(fail)?;
             formation_us.push(t0.elapsed().as_secs_f64() * 1e6);
             let r = measured(m, &instance, &f);
-            if best.as_ref().is_none_or(|b| {
-                r.covered > b.coalitions.iter().filter(|c| c.formed && c.covers).count()
-            }) {
-                best = Some(f);
+            if best.as_ref().is_none_or(|b| r.covered > b.0) {
+                best = Some((r.covered, f));
             }
             methods.push(r);
         }
-        let known = best.map(|f| f.coalitions).unwrap_or_default();
+        let known = best.map(|b| b.1.coalitions).unwrap_or_default();
         let t0 = Instant::now();
         let b = coverage_bound(&problem, self.config.bound_nodes, &known).map_err(fail)?;
         let bound_us = t0.elapsed().as_secs_f64() * 1e6;
