@@ -36,6 +36,8 @@ pub enum Purpose {
     /// Capabilities a selfish member withholds at an execution (MODEL.md §6): keyed by (task,
     /// UAV, attempt).
     Withholding = 12,
+    /// A scenario's `[city]`: which lots are built and their heights, keyed by nothing.
+    City = 13,
 }
 
 /// SplitMix64 finaliser: a bijective, well-mixing map on `u64`.

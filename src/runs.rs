@@ -284,6 +284,14 @@ impl BenchReport {
                 per_step(p.physics_s),
                 per_step(p.reactions_s)
             );
+            if !scenario.obstacles().is_empty() {
+                s += &format!(
+                    "line of sight and obstacle routing ({} obstacles, parry3d BVH): {:.1} µs/step, {:.1} % of the mission step\n",
+                    scenario.obstacles().len(),
+                    per_step(p.sight_s),
+                    100.0 * p.sight_s / self.mission_wall_s
+                );
+            }
         }
         s += &format!(
             "thrust updates sent to Rapier: {:.1} % of UAV-steps\n",

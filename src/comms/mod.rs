@@ -11,7 +11,7 @@ mod channel;
 mod exact;
 mod socp;
 
-pub use channel::{channel_pair, variance, ChannelPair};
+pub use channel::{channel_pair, variance, ChannelPair, Sight};
 pub use nalgebra::Complex;
 
 use serde::{Deserialize, Serialize};
@@ -81,6 +81,18 @@ pub struct CommsSettings {
     pub path_loss_exponent: f64,
     /// `d₀`: distance at which the channel variance is 1, metres.
     pub reference_distance_m: f64,
+    /// `η_LOS` (MODEL.md §8b): the exponent of a link with line of sight (every link, where the
+    /// world has no obstacles); default `path_loss_exponent`. Written only when set, so a
+    /// scenario without it records the same bytes as before it existed.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path_loss_exponent_los: Option<f64>,
+    /// `η_NLOS`: the exponent of a link an obstacle blocks; default `η_LOS + 1`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub path_loss_exponent_nlos: Option<f64>,
+    /// The excess loss of a blocked link, dB: its variance is `10^(−loss/10)` times
+    /// `(d₀/d)^η_NLOS`; default 20 dB.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nlos_loss_db: Option<f64>,
 }
 
 impl Default for CommsSettings {
@@ -90,9 +102,15 @@ impl Default for CommsSettings {
             tolerance: 1e-7,
             path_loss_exponent: 1.0,
             reference_distance_m: 100.0,
+            path_loss_exponent_los: None,
+            path_loss_exponent_nlos: None,
+            nlos_loss_db: None,
         }
     }
 }
+
+/// The default excess loss of a blocked link, dB (MODEL.md §8b).
+pub const NLOS_LOSS_DB: f64 = 20.0;
 
 impl CommsSettings {
     /// Every out-of-range setting, in key order.
@@ -109,7 +127,41 @@ impl CommsSettings {
         if !(1e-3..=1e6).contains(&self.reference_distance_m) {
             errs.push(("reference_distance_m", "a number in [1e-3, 1e6] m").into());
         }
+        // A blocked link's variance is at most its unblocked one's times (d₀/d)^1: within the
+        // same bound.
+        if self
+            .path_loss_exponent_los
+            .is_some_and(|x| !(0.0..=6.0).contains(&x))
+        {
+            errs.push(("path_loss_exponent_los", "a number in [0, 6]").into());
+        }
+        if self
+            .path_loss_exponent_nlos
+            .is_some_and(|x| !(0.0..=7.0).contains(&x))
+        {
+            errs.push(("path_loss_exponent_nlos", "a number in [0, 7]").into());
+        }
+        if self.nlos_loss_db.is_some_and(|x| !(0.0..=100.0).contains(&x)) {
+            errs.push(("nlos_loss_db", "a number in [0, 100] dB").into());
+        }
         errs
+    }
+
+    /// `η_LOS`: `path_loss_exponent_los`, else `path_loss_exponent`.
+    pub fn exponent_los(&self) -> f64 {
+        self.path_loss_exponent_los
+            .unwrap_or(self.path_loss_exponent)
+    }
+
+    /// `η_NLOS`: `path_loss_exponent_nlos`, else `η_LOS + 1`.
+    pub fn exponent_nlos(&self) -> f64 {
+        self.path_loss_exponent_nlos
+            .unwrap_or_else(|| self.exponent_los() + 1.0)
+    }
+
+    /// A blocked link's excess loss as a factor on its variance, `10^(−loss/10)`.
+    pub fn nlos_factor(&self) -> f64 {
+        10f64.powf(-self.nlos_loss_db.unwrap_or(NLOS_LOSS_DB) / 10.0)
     }
 }
 

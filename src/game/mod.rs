@@ -66,7 +66,7 @@ pub use switch::Switch;
 pub use trust::{caused_shortfall, delivered_share, update_trust, TrustUpdate};
 pub use value::{gamma, gamma_1, pair_terms, Candidate, TaskContext, Terms, Value};
 
-use crate::comms::{self, ChannelPair, CommsError, CommsSettings, Relay};
+use crate::comms::{self, ChannelPair, CommsError, CommsSettings, Relay, Sight};
 use crate::model::{Base, ResourceType, Task, TaskId, Uav, UavId};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -130,6 +130,10 @@ pub struct Channels {
     pub attempt: u32,
     /// Channels given explicitly for (task, UAV); pairs not listed are drawn.
     pub given: BTreeMap<(TaskId, UavId), ChannelPair>,
+    /// Which links of (task, UAV) have line of sight, where the world has obstacles (MODEL.md
+    /// §8b): cast once per pair at negotiation time ([`Channels::with_sight`]); a pair not
+    /// listed is clear.
+    pub sight: BTreeMap<(TaskId, UavId), Sight>,
 }
 
 impl Channels {
@@ -139,7 +143,42 @@ impl Channels {
             seed,
             attempt,
             given: BTreeMap::new(),
+            sight: BTreeMap::new(),
         }
+    }
+
+    /// These channels with the sight of every UAV of `uavs` not in `busy` (sorted) for every
+    /// task of `tasks`, by one ray cast per link among `obstacles` from where each UAV is now:
+    /// target → UAV and UAV → `base`. Nothing is cast in a world without obstacles.
+    pub fn with_sight(
+        mut self,
+        obstacles: &crate::physics::Obstacles,
+        tasks: &[Task],
+        uavs: &[Uav],
+        busy: &[UavId],
+        base: glam::DVec3,
+    ) -> Self {
+        if obstacles.is_empty() {
+            return self;
+        }
+        for task in tasks {
+            for u in uavs {
+                if busy.binary_search(&u.id).is_ok() {
+                    continue;
+                }
+                let sight = Sight {
+                    target: obstacles.line_of_sight(task.position, u.position),
+                    base: obstacles.line_of_sight(u.position, base),
+                };
+                self.sight.insert((task.id, u.id), sight);
+            }
+        }
+        self
+    }
+
+    /// The sight of `uav` for `task` (clear when not cast).
+    pub fn sight_of(&self, task: TaskId, uav: UavId) -> Sight {
+        self.sight.get(&(task, uav)).copied().unwrap_or(Sight::CLEAR)
     }
 }
 
@@ -231,6 +270,7 @@ impl Problem<'_> {
             self.channels.attempt,
             uav.position.distance(task.position),
             uav.position.distance(self.base.position),
+            self.channels.sight_of(task.id, uav.id),
             self.comms,
         )
     }
@@ -381,9 +421,8 @@ pub(crate) mod fixtures {
             h_ub: C64::new(1.0, 0.0),
         };
         Channels {
-            seed: 0,
-            attempt: 0,
             given: (1..=3).map(|u| ((TaskId(1), UavId(u)), one)).collect(),
+            ..Channels::drawn(0, 0)
         }
     }
 

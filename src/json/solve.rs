@@ -511,9 +511,8 @@ pub fn solve_json_with(
         })
         .collect();
     let channels = Channels {
-        seed: i.seed,
-        attempt: 0,
         given,
+        ..Channels::drawn(i.seed, 0)
     };
     let problem = Problem {
         resources: &i.resources,

@@ -16,12 +16,14 @@ impl Mission {
             .collect()
     }
 
-    /// A new Rapier world with the same ground, base and UAV bodies as this mission's, as they
-    /// stand now, and nothing else: the bare-Rapier baseline of the benchmarks.
+    /// A new Rapier world with the same ground, base, obstacles and UAV bodies as this
+    /// mission's, as they stand now, and nothing else: the bare-Rapier baseline of the
+    /// benchmarks.
     pub fn bare_world(&self) -> World {
         let s = &self.scenario;
         let mut w = World::with_models(s.physics(), s.field().radius_m, &self.uav_specs());
         w.add_base(s.base().position);
+        w.add_obstacles(s.obstacles().list());
         w
     }
 

@@ -123,13 +123,31 @@ impl Mission {
         };
         let uavs = &self.uavs;
         let world = &self.world;
+        // Around buildings by the path (MODEL.md §8b): ORCA below handles only other UAVs.
+        let obstacles = self.scenario.obstacles();
+        let transit = self.scenario.cruise_floor_m();
+        let clearance = ms.obstacle_clearance_m;
+        let sight_clock = self.profile.is_some().then_some(&self.sight_ns);
         let command = |i: usize| -> Command {
             let u = &uavs[i];
             if u.activity == UavActivity::Disabled {
                 return Command::Off;
             }
             let l = &u.limits;
-            let mut v = tracking_velocity(positions[i], u.setpoint, u.setpoint_velocity, l);
+            let (goal, goal_velocity) = match transit {
+                None => (u.setpoint, u.setpoint_velocity),
+                Some(transit) => {
+                    let via = super::timed_into(sight_clock, || {
+                        obstacles.route(positions[i], u.setpoint, clearance, transit)
+                    });
+                    if via == u.setpoint {
+                        (u.setpoint, u.setpoint_velocity)
+                    } else {
+                        (via, DVec3::ZERO)
+                    }
+                }
+            };
+            let mut v = tracking_velocity(positions[i], goal, goal_velocity, l);
             if let Some(orca) = &orca {
                 let me = Agent {
                     position: positions[i],

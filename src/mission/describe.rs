@@ -27,13 +27,17 @@ impl MissionEvent {
                 format!("U{leader} proposes task {task} (round {round}): {bidders} bids")
             }
             E::Bid { task, uav, .. } => format!("U{uav} bids for task {task}"),
-            E::Formation(FormationStep {
-                round,
-                task,
-                members,
-                value,
-                feasible,
-            }) => format!(
+            E::Formation {
+                step:
+                    FormationStep {
+                        round,
+                        task,
+                        members,
+                        value,
+                        feasible,
+                    },
+                ..
+            } => format!(
                 "task {task} round {round}: {{{}}} v = {value:.3}{}",
                 ids(members),
                 if *feasible { "" } else { " (infeasible)" }
@@ -106,6 +110,9 @@ impl MissionEvent {
                 format!("U{uav} detects target {task} at {distance_m:.0} m")
             }
             E::Arrival { task, uav } => format!("U{uav} arrives at task {task}"),
+            E::ObstacleCollision { uav, obstacle, .. } => {
+                format!("U{uav} hits obstacle {obstacle}")
+            }
             E::Execution {
                 task,
                 completed,
@@ -168,7 +175,7 @@ impl MissionEvent {
             }
             E::Proposal { .. }
             | E::Bid { .. }
-            | E::Formation(_)
+            | E::Formation { .. }
             | E::Request(_)
             | E::Answer(_)
             | E::Infeasible { .. }

@@ -24,6 +24,8 @@ pub enum Obstacle {
     Ground,
     /// The base station's mast.
     Base,
+    /// One of the world's static obstacles (MODEL.md §8b).
+    Obstacle,
 }
 
 impl fmt::Display for Obstacle {
@@ -31,7 +33,18 @@ impl fmt::Display for Obstacle {
         f.write_str(match self {
             Obstacle::Ground => "ground",
             Obstacle::Base => "base",
+            Obstacle::Obstacle => "obstacle",
         })
+    }
+}
+
+/// The `other` of a collision with a static obstacle: written `"obstacle"`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ObstacleTag;
+
+impl Serialize for ObstacleTag {
+    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        s.serialize_str("obstacle")
     }
 }
 
@@ -286,14 +299,27 @@ pub enum MissionEvent {
         leader: UavId,
         bidders: usize,
     },
-    /// A UAV bid for a task.
+    /// A UAV bid for a task; where the world has obstacles, whether the target sees it and it
+    /// sees the base where it is (MODEL.md §8b).
     Bid {
         round: u32,
         task: TaskId,
         uav: UavId,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        los_target: Option<bool>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        los_base: Option<bool>,
     },
-    /// A leader formed a coalition over its bidders.
-    Formation(FormationStep),
+    /// A leader formed a coalition over its bidders; where the world has obstacles, each
+    /// member's sight of the target and of the base, parallel to `members`.
+    Formation {
+        #[serde(flatten)]
+        step: FormationStep,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        los_target: Option<Vec<bool>>,
+        #[serde(skip_serializing_if = "Option::is_none")]
+        los_base: Option<Vec<bool>>,
+    },
     /// A leader asked a follower to join.
     Request(Request),
     /// A follower answered a request.
@@ -344,6 +370,22 @@ pub enum MissionEvent {
         /// The part of `uav` that touched.
         part: Option<Part>,
         /// The part of `other` that touched.
+        other_part: Option<Part>,
+    },
+    /// A UAV touched static obstacle `obstacle` (MODEL.md §8b): `other` is `"obstacle"`, with
+    /// the fields of a UAV collision (`other_task` and `other_part` are `null`).
+    #[serde(rename = "collision")]
+    ObstacleCollision {
+        uav: UavId,
+        other: ObstacleTag,
+        obstacle: usize,
+        task: Option<TaskId>,
+        other_task: Option<TaskId>,
+        #[serde(flatten)]
+        impact: ImpactFields,
+        /// The part of `uav` that touched.
+        part: Option<Part>,
+        /// Always `null`.
         other_part: Option<Part>,
     },
     /// A flying UAV touched the ground or the base station's mast (`with`).
@@ -428,6 +470,41 @@ pub enum MissionEvent {
 }
 
 impl MissionEvent {
+    /// This event with the sight of its bidder or members where `sight` has it (a `bid` and a
+    /// `formation` in a world with obstacles, MODEL.md §8b); any other event as it is.
+    pub fn with_sight(self, sight: &crate::game::Channels) -> MissionEvent {
+        if sight.sight.is_empty() {
+            return self;
+        }
+        match self {
+            MissionEvent::Bid {
+                round, task, uav, ..
+            } => {
+                let s = sight.sight_of(task, uav);
+                MissionEvent::Bid {
+                    round,
+                    task,
+                    uav,
+                    los_target: Some(s.target),
+                    los_base: Some(s.base),
+                }
+            }
+            MissionEvent::Formation { step, .. } => {
+                let s: Vec<_> = step
+                    .members
+                    .iter()
+                    .map(|&m| sight.sight_of(step.task, m))
+                    .collect();
+                MissionEvent::Formation {
+                    los_target: Some(s.iter().map(|x| x.target).collect()),
+                    los_base: Some(s.iter().map(|x| x.base).collect()),
+                    step,
+                }
+            }
+            other => other,
+        }
+    }
+
     /// The events one step of a negotiation is logged as: a proposal and one bid per bidder, or
     /// the formation, request, answer or lone leader with the negotiation's own payload. An infeasible leader is logged
     /// once per coalition after the negotiation (with its leader), so it gives none here.
@@ -445,13 +522,19 @@ impl MissionEvent {
                 leader,
                 bidders: bidders.len(),
             })
-            .chain(
-                bidders
-                    .into_iter()
-                    .map(|uav| MissionEvent::Bid { round, task, uav }),
-            )
+            .chain(bidders.into_iter().map(|uav| MissionEvent::Bid {
+                round,
+                task,
+                uav,
+                los_target: None,
+                los_base: None,
+            }))
             .collect(),
-            N::Formation(step) => vec![MissionEvent::Formation(step)],
+            N::Formation(step) => vec![MissionEvent::Formation {
+                step,
+                los_target: None,
+                los_base: None,
+            }],
             N::Request(r) => vec![MissionEvent::Request(r)],
             N::Answer(a) => vec![MissionEvent::Answer(a)],
             N::Alone(a) => vec![MissionEvent::Alone(a)],

@@ -67,6 +67,12 @@ impl Mission {
                 target.position.z = 0.0;
                 target.velocity.z = target.velocity.z.abs();
             }
+            // A wall stops it (MODEL.md §8b): it stays where it was and turns back.
+            let obstacles = self.scenario.obstacles();
+            if !obstacles.is_empty() && obstacles.holding(target.position, 0.0).is_some() {
+                target.position = before;
+                target.velocity = -target.velocity;
+            }
             if target.position != before {
                 self.world.move_target(k, target.position);
             }
@@ -88,7 +94,7 @@ impl Mission {
         };
         let n = members.len();
         if ms.approach == Approach::Direct || n <= 1 {
-            return vec![centre; n];
+            return vec![self.clear_of_obstacles(centre); n];
         }
         let r_body = members
             .iter()
@@ -98,9 +104,21 @@ impl Mission {
         (0..n)
             .map(|k| {
                 let a = TAU * k as f64 / n as f64;
-                centre + DVec3::new(ring * a.cos(), ring * a.sin(), 0.0)
+                self.clear_of_obstacles(centre + DVec3::new(ring * a.cos(), ring * a.sin(), 0.0))
             })
             .collect()
+    }
+
+    /// `p`, or where a point inside a building (grown by `mission.obstacle_clearance_m`) moves
+    /// to: the nearest free point, out through a wall or over the roof (MODEL.md §8b).
+    fn clear_of_obstacles(&self, p: DVec3) -> DVec3 {
+        let obstacles = self.scenario.obstacles();
+        if obstacles.is_empty() {
+            return p;
+        }
+        obstacles
+            .free_point(p, self.scenario.mission().obstacle_clearance_m, true)
+            .unwrap_or(p)
     }
 
     /// Gives `task`'s members their slots by least total distance from where they are now

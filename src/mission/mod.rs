@@ -94,6 +94,12 @@ pub struct Totals {
     pub completed: u32,
     /// Executions that fell short.
     pub failed: u32,
+    /// Members (leaders included) of the coalitions formed, and how many of them lacked line
+    /// of sight to the target or to the base when they formed (MODEL.md §8b; counted only in a
+    /// world with obstacles).
+    pub formed_members: u64,
+    /// … of which NLOS on some link.
+    pub formed_nlos: u64,
 }
 
 /// Wall time per phase of the mission's steps, seconds.
@@ -107,6 +113,9 @@ pub struct PhaseTimes {
     pub physics_s: f64,
     /// Reacting: contacts, detection, negotiation, arrivals, execution, proximity, timeseries.
     pub reactions_s: f64,
+    /// Of the above and the controls, the line-of-sight ray casts and obstacle routing (0 in a
+    /// world without obstacles).
+    pub sight_s: f64,
 }
 
 /// A running mission.
@@ -168,9 +177,26 @@ pub struct Mission {
     controlled_tasks: Vec<TaskId>,
     pool: Option<rayon::ThreadPool>,
     profile: Option<PhaseTimes>,
+    /// Wall time the line-of-sight casts and obstacle routing took while profiling, ns (an
+    /// atomic: the commands are computed on the pool).
+    sight_ns: std::sync::atomic::AtomicU64,
     /// Wall time avoidance took in this step (profiling), s.
     avoidance_step_s: f64,
     ended: Option<EndReason>,
+}
+
+/// `f()`, its wall time added to `clock` (ns) when there is one.
+fn timed_into<T>(clock: Option<&std::sync::atomic::AtomicU64>, f: impl FnOnce() -> T) -> T {
+    let Some(clock) = clock else {
+        return f();
+    };
+    let c = std::time::Instant::now();
+    let out = f();
+    clock.fetch_add(
+        c.elapsed().as_nanos() as u64,
+        std::sync::atomic::Ordering::Relaxed,
+    );
+    out
 }
 
 impl Mission {
@@ -184,6 +210,7 @@ impl Mission {
         let dt_s = ps.dt_s;
         let mut world = World::with_models(ps, scenario.field().radius_m, &bodies);
         world.add_base(scenario.base().position);
+        world.add_obstacles(scenario.obstacles().list());
         let n = uavs.len();
         let rotors = control::Rotors::new(&world, n, ps.gravity_mps2);
         let mut appear_order: Vec<usize> = (0..targets.len()).collect();
@@ -245,6 +272,7 @@ impl Mission {
             detected: BTreeSet::new(),
             pool,
             profile: None,
+            sight_ns: std::sync::atomic::AtomicU64::new(0),
             avoidance_step_s: 0.0,
             ended: None,
             scenario: Arc::clone(&scenario),
@@ -507,8 +535,17 @@ impl Mission {
             p.controls_s += (c1 - c0).as_secs_f64() - std::mem::take(&mut self.avoidance_step_s);
             p.physics_s += (c2 - c1).as_secs_f64();
             p.reactions_s += c2.elapsed().as_secs_f64();
+            let ns = self
+                .sight_ns
+                .swap(0, std::sync::atomic::Ordering::Relaxed);
+            p.sight_s += ns as f64 * 1e-9;
         }
         Ok(())
+    }
+
+    /// `f()`, its wall time added to the line-of-sight phase while profiling.
+    fn sighted<T>(&self, f: impl FnOnce() -> T) -> T {
+        timed_into(self.profile.is_some().then_some(&self.sight_ns), f)
     }
 
     /// Samples every UAV into `out` as `trajectories.csv` every

@@ -158,6 +158,11 @@ pub struct Summary {
     pub mean_impact_speed_mps: Option<f64>,
     /// Every near miss.
     pub near_misses: u64,
+    /// Where the world has obstacles (MODEL.md §8b): the share of the formed coalitions'
+    /// members (leaders included) that lacked line of sight to the target or to the base when
+    /// they formed (`null`: none formed); absent in a world without obstacles.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub nlos_share: Option<Option<f64>>,
     /// UAVs out of the mission at the end.
     pub disabled: usize,
     /// Collisions per task by coalition size.
@@ -207,6 +212,10 @@ impl Summary {
             collisions: totals.collisions,
             mean_impact_speed_mps: totals.impacts.mean(),
             near_misses: totals.near_misses,
+            nlos_share: (!m.scenario().obstacles().is_empty()).then(|| {
+                (totals.formed_members > 0)
+                    .then(|| totals.formed_nlos as f64 / totals.formed_members as f64)
+            }),
             disabled: m
                 .uavs
                 .iter()

@@ -121,7 +121,14 @@ pub fn scene_of(m: &Mission) -> Scene {
         uavs,
         targets,
         coalitions,
-        ..Scene::header(m.time_s(), title, *s.field(), s.base(), s.resources())
+        ..Scene::header(
+            m.time_s(),
+            title,
+            *s.field(),
+            s.base(),
+            s.resources(),
+            s.obstacles().list(),
+        )
     }
 }
 

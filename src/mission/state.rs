@@ -278,10 +278,13 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
         .zip(scenario.fleet())
         .enumerate()
         .map(|(i, (u, plan))| {
+            // Above the tallest roof plus the clearance where there are obstacles (MODEL.md
+            // §8b; validation keeps that within the band).
             let alt = u
                 .position
                 .z
-                .clamp(field.altitude_min_m, field.altitude_max_m);
+                .clamp(field.altitude_min_m, field.altitude_max_m)
+                .max(scenario.cruise_floor_m().unwrap_or(f64::NEG_INFINITY));
             let lawnmower = match scenario.mission().search {
                 SearchPattern::Lawnmower => {
                     let p =

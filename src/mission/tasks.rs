@@ -9,7 +9,7 @@ use super::{
     ActiveTask, DisableReason, HandoverReason, Mission, MissionError, MissionEvent, TargetProgress,
     TaskRecord, TrustChange, UavActivity,
 };
-use crate::comms;
+use crate::comms::{self, Sight};
 use crate::game::{
     coverage_table, execute, explain, form_coalitions_by, settle, Attempt, Channels, Coalition,
     CoverageRow, Explanation, NegotiationEvent, Problem, Settled,
@@ -30,6 +30,8 @@ pub(super) struct Detection {
 pub(super) struct Negotiated {
     events: Vec<NegotiationEvent>,
     coalitions: Vec<Agreed>,
+    /// The channels' sources, with every bidder's line of sight (MODEL.md §8b).
+    channels: Channels,
 }
 
 /// One coalition of a negotiation and, when it formed, its Table 1 and relay powers.
@@ -74,8 +76,17 @@ impl Mission {
             {
                 continue;
             }
-            let offset = target.position - self.world.uav_position(i);
-            if self.uavs[i].sensor.sees(offset) {
+            let at = self.world.uav_position(i);
+            let offset = target.position - at;
+            // In a world with obstacles, only with line of sight (MODEL.md §2b, §8b).
+            if self.uavs[i].sensor.sees(offset)
+                && (self.scenario.obstacles().is_empty()
+                    || self.sighted(|| {
+                        self.scenario
+                            .obstacles()
+                            .line_of_sight(target.position, at)
+                    }))
+            {
                 let d = offset.length();
                 found.push(Detection {
                     target: k,
@@ -188,7 +199,15 @@ impl Mission {
             .map(|u| u.uav.clone())
             .collect();
         let busy = self.busy(&game_tasks);
-        let channels = Channels::drawn(scenario.seed(), attempt);
+        let channels = self.sighted(|| {
+            Channels::drawn(scenario.seed(), attempt).with_sight(
+                scenario.obstacles(),
+                &game_tasks,
+                &uavs,
+                &busy,
+                scenario.base().position,
+            )
+        });
         let problem = Problem {
             busy: &busy,
             stop,
@@ -252,6 +271,7 @@ impl Mission {
         Ok(Negotiated {
             events: formation.events,
             coalitions,
+            channels,
         })
     }
 
@@ -291,7 +311,18 @@ impl Mission {
                 }
             }
             for event in MissionEvent::from_negotiation(e) {
-                self.log.push(t, event);
+                self.log.push(t, event.with_sight(&n.channels));
+            }
+        }
+        if !n.channels.sight.is_empty() {
+            for a in n.coalitions.iter().filter(|a| a.coalition.formed) {
+                let c = &a.coalition;
+                self.totals.formed_members += c.members.len() as u64;
+                self.totals.formed_nlos += c
+                    .members
+                    .iter()
+                    .filter(|&&m| n.channels.sight_of(c.task, m) != Sight::CLEAR)
+                    .count() as u64;
             }
         }
         for Agreed {

@@ -167,6 +167,31 @@ impl Mission {
                     self.disable(uav, t, DisableReason::Obstacle(with));
                 }
             }
+            Incident::Contact(Contact::UavObstacle(uav, obstacle), imp) => {
+                let id = self.uavs[uav].uav.id;
+                if self.disabled(uav) {
+                    self.log.push(t, MissionEvent::GroundImpact { uav: id });
+                    return;
+                }
+                let task = self.member_of(uav);
+                self.charge_collision(&[uav], &[task], imp);
+                self.log.push(
+                    t,
+                    MissionEvent::ObstacleCollision {
+                        uav: id,
+                        other: super::events::ObstacleTag,
+                        obstacle,
+                        task,
+                        other_task: None,
+                        impact: imp.into(),
+                        part: imp.map(|i| i.part_a),
+                        other_part: None,
+                    },
+                );
+                if disables(imp) {
+                    self.disable(uav, t, DisableReason::Obstacle(Obstacle::Obstacle));
+                }
+            }
             Incident::Fault { uav, fault } => {
                 if self.disabled(uav) {
                     return;

@@ -17,6 +17,8 @@ pub enum Owner {
     Ground,
     /// The base station's mast.
     Base,
+    /// The static obstacle at this index of the world's obstacle list (MODEL.md §8b).
+    Obstacle(usize),
 }
 
 /// Which part of a UAV touched: a collider's part (in its `user_data`), or for a quadrotor's
@@ -51,6 +53,7 @@ impl Owner {
             Owner::Target(i) => (2, i as u128),
             Owner::Ground => (3, 0),
             Owner::Base => (4, 0),
+            Owner::Obstacle(i) => (5, i as u128),
         };
         (p << PART_SHIFT) | (kind << KIND_SHIFT) | i
     }
@@ -62,6 +65,7 @@ impl Owner {
             2 => Some(Owner::Target(i)),
             3 => Some(Owner::Ground),
             4 => Some(Owner::Base),
+            5 => Some(Owner::Obstacle(i)),
             _ => None,
         }
     }
@@ -85,6 +89,8 @@ pub enum Contact {
     UavGround(usize),
     /// A UAV touched the base station's mast.
     UavBase(usize),
+    /// A UAV (first) touched a static obstacle (second, its index).
+    UavObstacle(usize, usize),
     /// A UAV entered the sensor ball of a target.
     SensorEnter { target: usize, uav: usize },
     /// A UAV left the sensor ball of a target.
@@ -111,7 +117,8 @@ pub struct Impact {
     pub peak_force_n: f64,
     /// The part of the first UAV of the contact (the smaller index for `UavUav`).
     pub part_a: Part,
-    /// The part of the second UAV of a `UavUav` contact; `None` for the ground or the mast.
+    /// The part of the second UAV of a `UavUav` contact; `None` for the ground, the mast or an
+    /// obstacle.
     pub part_b: Option<Part>,
 }
 
@@ -208,7 +215,13 @@ mod tests {
 
     #[test]
     fn owners_and_parts_round_trip() {
-        for o in [Owner::Uav(7), Owner::Target(3), Owner::Ground, Owner::Base] {
+        for o in [
+            Owner::Uav(7),
+            Owner::Target(3),
+            Owner::Ground,
+            Owner::Base,
+            Owner::Obstacle(11),
+        ] {
             assert_eq!(Owner::decode(o.encode()), Some(o));
             for p in [Part::Body, Part::Rotor] {
                 let d = o.encode_part(p);

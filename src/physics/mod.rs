@@ -86,6 +86,7 @@ fn contact_owners(c: Contact) -> Option<(Owner, Owner)> {
         Contact::UavUav(x, y) => Some((Owner::Uav(x), Owner::Uav(y))),
         Contact::UavGround(x) => Some((Owner::Uav(x), Owner::Ground)),
         Contact::UavBase(x) => Some((Owner::Uav(x), Owner::Base)),
+        Contact::UavObstacle(x, k) => Some((Owner::Uav(x), Owner::Obstacle(k))),
         Contact::SensorEnter { .. } | Contact::SensorExit { .. } => None,
     }
 }
@@ -193,6 +194,48 @@ impl World {
                 .build(),
             Some(h),
         );
+    }
+
+    /// Adds the static obstacles as fixed colliders solid to UAVs (index = position in
+    /// `obstacles`; MODEL.md §8b): a box as a cuboid turned by its yaw, a cylinder standing on
+    /// the ground.
+    pub fn add_obstacles(&mut self, obstacles: &[Obstacle]) {
+        for (k, o) in obstacles.iter().enumerate() {
+            let c = o.centre();
+            let h = 0.5 * o.height_m() as f32;
+            let (builder, yaw) = match *o {
+                Obstacle::Box { size, yaw_deg, .. } => (
+                    ColliderBuilder::cuboid(0.5 * size[0] as f32, 0.5 * size[1] as f32, h),
+                    yaw_deg.to_radians() as f32,
+                ),
+                Obstacle::Cylinder { radius_m, .. } => (
+                    // Rapier's cylinders stand along y: turned a quarter about x below.
+                    ColliderBuilder::cylinder(h, radius_m as f32),
+                    0.0,
+                ),
+            };
+            let rotation = match o {
+                Obstacle::Box { .. } => Vec3::new(0.0, 0.0, yaw),
+                Obstacle::Cylinder { .. } => Vec3::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0),
+            };
+            let body = self.world.insert_body(
+                RigidBodyBuilder::fixed()
+                    .translation(Vec3::new(c[0] as f32, c[1] as f32, h))
+                    .rotation(rotation)
+                    .build(),
+            );
+            self.world.insert_collider(
+                builder
+                    .collision_groups(InteractionGroups::new(
+                        GROUP_GROUND,
+                        GROUP_UAV,
+                        InteractionTestMode::And,
+                    ))
+                    .user_data(Owner::Obstacle(k).encode())
+                    .build(),
+                Some(body),
+            );
+        }
     }
 
     /// Adds the kinematic body of target `index` at `position` with a sensor ball of
@@ -391,6 +434,7 @@ impl World {
                 (Owner::Uav(x), Owner::Uav(y), true) => Contact::UavUav(x, y),
                 (Owner::Uav(x), Owner::Ground, true) => Contact::UavGround(x),
                 (Owner::Uav(x), Owner::Base, true) => Contact::UavBase(x),
+                (Owner::Uav(x), Owner::Obstacle(k), true) => Contact::UavObstacle(x, k),
                 (Owner::Uav(uav), Owner::Target(target), true) => {
                     Contact::SensorEnter { target, uav }
                 }
@@ -400,7 +444,13 @@ impl World {
                 _ => continue,
             };
             let impact = match (c, r.touch) {
-                (Contact::UavUav(..) | Contact::UavGround(_) | Contact::UavBase(_), Some(t)) => {
+                (
+                    Contact::UavUav(..)
+                    | Contact::UavGround(_)
+                    | Contact::UavBase(_)
+                    | Contact::UavObstacle(..),
+                    Some(t),
+                ) => {
                     Some(Impact {
                         point_m: t.0.as_dvec3(),
                         normal_speed_mps: f64::from(t.1),

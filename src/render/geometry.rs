@@ -221,9 +221,26 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
     if frame.options.trails && !frame.history.is_empty() {
         trails(&mut g, frame, &surface, &colour);
     }
+    // One BVH over the obstacles for this frame's casts (none without obstacles).
+    let obstacles = (!scene.obstacles.is_empty())
+        .then(|| crate::physics::Obstacles::new(&scene.obstacles));
+    if let Some(o) = &obstacles {
+        let watched: Vec<DVec3> = scene
+            .coalitions
+            .iter()
+            .flat_map(|c| {
+                c.members
+                    .iter()
+                    .filter_map(|m| scene.uav(*m).map(|u| u.position))
+                    .chain(scene.target(c.task).map(|t| t.position + DVec3::Z))
+            })
+            .collect();
+        let eye = frame.camera.eye().as_dvec3();
+        super::buildings::draw(&mut g, o, eye, &watched, surface.building);
+    }
     if frame.options.beams {
         let target_top = |p: DVec3| v3(p) + Vec3::Z * target_scale;
-        beams(&mut g, frame, size, target_top, base_top);
+        beams(&mut g, frame, size, target_top, base_top, obstacles.as_ref());
     }
     g
 }
@@ -452,13 +469,15 @@ fn trails(
 }
 
 /// Beam links target → member and member → base (ribbons facing the camera), wider and brighter
-/// with the relay's power; `target_top` maps a target's position to where its beams start.
+/// with the relay's power; `target_top` maps a target's position to where its beams start. A
+/// link an obstacle blocks where the UAV is now (MODEL.md §8b) is drawn dashed.
 fn beams(
     g: &mut Geometry,
     frame: &Frame<'_>,
     size: f32,
     target_top: impl Fn(DVec3) -> Vec3,
     base_top: Vec3,
+    obstacles: Option<&crate::physics::Obstacles>,
 ) {
     let scene = frame.scene;
     let eye = frame.camera.eye();
@@ -480,8 +499,19 @@ fn beams(
             let width = size * (0.04 + 0.16 * f);
             let color = with_alpha(col, 0.20 + 0.70 * f);
             let up = v3(u.position);
-            ribbon(&mut g.beams, tp, up, eye, width, color);
-            ribbon(&mut g.beams, up, base_top, eye, width, color);
+            let clear = |a: DVec3, b: DVec3| obstacles.is_none_or(|o| o.line_of_sight(a, b));
+            for (a, b, los) in [
+                (tp, up, clear(t.position, u.position)),
+                (up, base_top, clear(u.position, scene.base)),
+            ] {
+                if los {
+                    ribbon(&mut g.beams, a, b, eye, width, color);
+                } else {
+                    for (p, q) in super::buildings::dashes(a, b) {
+                        ribbon(&mut g.beams, p, q, eye, width, color);
+                    }
+                }
+            }
         }
     }
 }

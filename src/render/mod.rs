@@ -12,6 +12,7 @@
 //! modules depends on it.
 
 pub mod bench;
+mod buildings;
 pub mod camera;
 pub mod geometry;
 mod gpu;
@@ -265,6 +266,8 @@ pub mod palette {
         pub base: [f32; 3],
         /// Searching UAVs.
         pub neutral: [f32; 3],
+        /// Buildings and other static obstacles (shaded by the light).
+        pub building: [f32; 3],
         /// The ring marking leaders.
         pub leader_ring: [f32; 3],
         /// Label text.
@@ -287,6 +290,7 @@ pub mod palette {
                 boundary: BOUNDARY,
                 base: BASE,
                 neutral: NEUTRAL,
+                building: [0.46, 0.48, 0.53],
                 leader_ring: LEADER_RING,
                 text: [220, 220, 220],
                 text_box: [10, 12, 16, 195],
@@ -300,6 +304,7 @@ pub mod palette {
                 boundary: [0.35, 0.42, 0.40],
                 base: [0.30, 0.31, 0.34],
                 neutral: [0.42, 0.44, 0.48],
+                building: [0.78, 0.76, 0.72],
                 leader_ring: [0.05, 0.05, 0.05],
                 text: [20, 20, 24],
                 text_box: [255, 255, 255, 215],

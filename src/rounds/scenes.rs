@@ -277,7 +277,14 @@ pub fn round_scene(
         uavs,
         targets,
         coalitions,
-        ..Scene::header(round as f64, title, *s.field(), s.base(), s.resources())
+        ..Scene::header(
+            round as f64,
+            title,
+            *s.field(),
+            s.base(),
+            s.resources(),
+            s.obstacles().list(),
+        )
     })
 }
 

@@ -107,6 +107,7 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
     }
     targets.sort_by_key(|t| t.id);
     Scenario {
+        obstacles: crate::physics::Obstacles::new(&super::world::obstacles(&f)),
         name: f.scenario.name.clone(),
         seed: f.scenario.seed,
         field: f.field,
@@ -182,7 +183,11 @@ impl Scenario {
                         self.field.altitude_min_m,
                         self.field.altitude_max_m,
                     );
-                    self.point_in_field(&mut ps, z)
+                    // Never inside a building (MODEL.md §8b): out of it or over its roof.
+                    let p = self.point_in_field(&mut ps, z);
+                    self.obstacles
+                        .free_point(p, self.mission.obstacle_clearance_m, true)
+                        .unwrap_or(p)
                 });
                 let mut rs = rng::stream(self.seed, Purpose::UavResources, &key);
                 Uav {
@@ -206,9 +211,13 @@ impl Scenario {
     pub fn target_for_round(&self, target: &TargetPlan, round: u32) -> (DVec3, Vec<f64>) {
         let key = [u64::from(round), u64::from(target.id)];
         let mut ps = rng::stream(self.seed, Purpose::TargetPlacement, &key);
-        let position = target
-            .position
-            .unwrap_or_else(|| self.point_in_field(&mut ps, 0.0));
+        // A drawn target inside a building stands at the nearest street point instead.
+        let position = target.position.unwrap_or_else(|| {
+            let p = self.point_in_field(&mut ps, 0.0);
+            self.obstacles
+                .free_point(p, self.mission.obstacle_clearance_m, false)
+                .unwrap_or(p)
+        });
         let mut rs = rng::stream(self.seed, Purpose::TargetRequirement, &key);
         (
             position,

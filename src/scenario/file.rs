@@ -476,6 +476,13 @@ pub struct ScenarioFile {
     /// `[target_generator]`.
     #[serde(default)]
     pub target_generator: Option<TargetGenerator>,
+    /// `[[obstacle]]`: static boxes and cylinders (MODEL.md §8b). Written only when there are
+    /// some.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub obstacle: Vec<crate::physics::Obstacle>,
+    /// `[city]`: a seeded grid of blocks (MODEL.md §8b).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub city: Option<super::world::City>,
 }
 
 impl ScenarioFile {
@@ -495,6 +502,8 @@ impl ScenarioFile {
             uav: Vec::new(),
             target: Vec::new(),
             target_generator: None,
+            obstacle: Vec::new(),
+            city: None,
         }
     }
 

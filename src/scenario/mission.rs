@@ -132,6 +132,19 @@ pub struct MissionSettings {
     /// A member that has not come 1 m closer to its service point in this long is stuck,
     /// seconds (MODEL.md §2c).
     pub stuck_after_s: f64,
+    /// Where the world has obstacles (MODEL.md §8b): the distance search and service paths
+    /// keep from walls and roofs, metres. UAVs cruise above the tallest roof plus this. Written
+    /// only when it is not the default, so a scenario without obstacles records the same bytes
+    /// as before it existed.
+    #[serde(skip_serializing_if = "is_default_clearance")]
+    pub obstacle_clearance_m: f64,
+}
+
+/// The default `obstacle_clearance_m`, metres.
+pub const OBSTACLE_CLEARANCE_M: f64 = 5.0;
+
+fn is_default_clearance(x: &f64) -> bool {
+    *x == OBSTACLE_CLEARANCE_M
 }
 
 impl Default for MissionSettings {
@@ -161,6 +174,7 @@ impl Default for MissionSettings {
             max_attempts_per_target: 10,
             retry_interval_s: 15.0,
             stuck_after_s: 20.0,
+            obstacle_clearance_m: OBSTACLE_CLEARANCE_M,
         }
     }
 }
@@ -188,6 +202,7 @@ impl MissionSettings {
             ("comms_range_m", self.comms_range_m),
             ("field_margin_m", self.field_margin_m),
             ("disable_above_mps", self.disable_above_mps),
+            ("obstacle_clearance_m", self.obstacle_clearance_m),
         ] {
             if !non_negative(x) {
                 errs.push((key, "a finite number ≥ 0").into());

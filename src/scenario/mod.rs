@@ -25,12 +25,16 @@ pub mod provenance;
 pub mod settings;
 mod suggest;
 mod validate;
+pub mod world;
 
 pub use crate::model::Field;
 pub use error::{FieldPath, Issue, Location, ScenarioError, Seg, Warning};
 pub use file::*;
 pub use foresight::{favourable_point, kappa_needed, snr_bound, KappaNeed};
-pub use mission::{Approach, Avoidance, CollisionPolicy, MissionSettings, SearchPattern};
+pub use mission::{
+    Approach, Avoidance, CollisionPolicy, MissionSettings, SearchPattern, OBSTACLE_CLEARANCE_M,
+};
+pub use world::City;
 
 use crate::comms::CommsSettings;
 use crate::game::GameSettings;
@@ -124,6 +128,8 @@ pub struct Scenario {
     fleet: Vec<UavPlan>,
     /// Every target (listed and generated), by id.
     targets: Vec<TargetPlan>,
+    /// `[[obstacle]]` and `[city]`'s blocks, under one BVH (MODEL.md §8b).
+    obstacles: crate::physics::Obstacles,
     /// What validation found allowed but probably not meant, in file order.
     warnings: Vec<Warning>,
 }
@@ -194,6 +200,18 @@ impl Scenario {
     pub fn warnings(&self) -> &[Warning] {
         &self.warnings
     }
+
+    /// The static obstacles: `[[obstacle]]` as written, then `[city]`'s blocks (MODEL.md §8b).
+    pub fn obstacles(&self) -> &crate::physics::Obstacles {
+        &self.obstacles
+    }
+
+    /// The altitude UAVs cruise at or above: the tallest roof plus
+    /// `mission.obstacle_clearance_m`; `None` in a world without obstacles.
+    pub fn cruise_floor_m(&self) -> Option<f64> {
+        (!self.obstacles.is_empty())
+            .then(|| self.obstacles.tallest_m() + self.mission.obstacle_clearance_m)
+    }
 }
 
 /// A scenario built into covey, run by name.
@@ -229,6 +247,11 @@ pub const EMBEDDED: &[Embedded] = &[
         name: "demo:approach",
         file: "scenarios/demos/approach.toml",
         text: include_str!("../../scenarios/demos/approach.toml"),
+    },
+    Embedded {
+        name: "demo:city",
+        file: "scenarios/demos/city.toml",
+        text: include_str!("../../scenarios/demos/city.toml"),
     },
     Embedded {
         name: "demo:swarm",

@@ -155,6 +155,7 @@ pub(super) fn validate(f: &ScenarioFile) -> Problems {
         target_generator(&mut p, f, g, &tids);
     }
     super::limits::check(&mut p, f);
+    super::world::check(&mut p, f);
     p
 }
 

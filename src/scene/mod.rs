@@ -41,6 +41,9 @@ pub struct Scene {
     pub targets: Vec<SceneTarget>,
     /// Every coalition, ascending by task.
     pub coalitions: Vec<SceneCoalition>,
+    /// The static obstacles (MODEL.md §8b), in the scenario's order.
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub obstacles: Vec<crate::physics::Obstacle>,
 }
 
 /// One UAV as drawn.
@@ -206,8 +209,10 @@ impl Scene {
         field: Field,
         base: &Base,
         resources: &[ResourceType],
+        obstacles: &[crate::physics::Obstacle],
     ) -> Scene {
         Scene {
+            obstacles: obstacles.to_vec(),
             time_s,
             title,
             field,

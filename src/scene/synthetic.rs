@@ -94,6 +94,7 @@ impl Scene {
             uavs,
             targets,
             coalitions,
+            obstacles: Vec::new(),
         }
     }
 }

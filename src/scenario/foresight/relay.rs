@@ -66,7 +66,7 @@ impl Relays {
     /// `σ²`; the variances fall with distance.
     fn snr(&self, s: &Scenario, (d_tu, d_ub): (f64, f64)) -> Result<f64, CommsError> {
         let gain = |d: f64| {
-            let h = comms::variance(d, &s.comms).sqrt();
+            let h = comms::variance(d, true, &s.comms).sqrt();
             // As a drawn channel: a part too small to square is 0 (comms::InputRange::Channel).
             if h < comms::MAGNITUDE_MIN {
                 0.0

@@ -1,0 +1,107 @@
+//! The static obstacles as drawn (MODEL.md §8b): each box and cylinder as flat-shaded triangles
+//! lit on the CPU (one light from above and to the side), opaque, except those that stand
+//! between the eye and a coalition, which are drawn semi-transparent so it shows through; and
+//! the dashes of a link an obstacle blocks.
+
+use super::geometry::{FlatVertex, Geometry};
+use crate::physics::{Obstacle, Obstacles};
+use glam::{DVec3, Vec3};
+
+/// The light's direction (towards it), world frame.
+const LIGHT: Vec3 = Vec3::new(0.45, 0.3, 0.84);
+
+/// Alpha of a building that hides a coalition.
+const SEE_THROUGH: f32 = 0.28;
+
+/// Sides of a drawn cylinder.
+const CYLINDER_SIDES: usize = 20;
+
+/// Appends the obstacles: opaque ones to `g.ground` (drawn first, depth-written), those that
+/// stand between `eye` and any of `watched` (coalition members and their targets) to `g.beams`
+/// before the beams, semi-transparent; `colour` is the theme's building colour.
+pub(super) fn draw(
+    g: &mut Geometry,
+    obstacles: &Obstacles,
+    eye: DVec3,
+    watched: &[DVec3],
+    colour: [f32; 3],
+) {
+    let mut hides = vec![false; obstacles.len()];
+    for &p in watched {
+        for k in obstacles.all_blocking(eye, p) {
+            hides[k] = true;
+        }
+    }
+    for (k, o) in obstacles.list().iter().enumerate() {
+        let (out, alpha) = if hides[k] {
+            (&mut g.beams, SEE_THROUGH)
+        } else {
+            (&mut g.ground, 1.0)
+        };
+        for face in faces(o) {
+            let n = (face[1] - face[0]).cross(face[2] - face[0]).normalize_or_zero();
+            let shade = 0.55 + 0.45 * n.dot(LIGHT.normalize()).max(0.0);
+            let color = [
+                colour[0] * shade,
+                colour[1] * shade,
+                colour[2] * shade,
+                alpha,
+            ];
+            for i in [0, 1, 2, 0, 2, 3] {
+                out.push(FlatVertex {
+                    position: face[i].into(),
+                    color,
+                });
+            }
+        }
+    }
+}
+
+/// The quads of an obstacle's surface (roof and walls; the floor is never seen), each
+/// counter-clockwise seen from outside.
+fn faces(o: &Obstacle) -> Vec<[Vec3; 4]> {
+    let c = o.centre();
+    let (cx, cy, h) = (c[0] as f32, c[1] as f32, o.height_m() as f32);
+    let ring: Vec<Vec3> = match *o {
+        Obstacle::Box { size, yaw_deg, .. } => {
+            let (s, co) = (yaw_deg as f32).to_radians().sin_cos();
+            let (hx, hy) = (0.5 * size[0] as f32, 0.5 * size[1] as f32);
+            [(-hx, -hy), (hx, -hy), (hx, hy), (-hx, hy)]
+                .iter()
+                .map(|&(x, y)| Vec3::new(cx + co * x - s * y, cy + s * x + co * y, 0.0))
+                .collect()
+        }
+        Obstacle::Cylinder { radius_m, .. } => (0..CYLINDER_SIDES)
+            .map(|k| {
+                let a = k as f32 / CYLINDER_SIDES as f32 * std::f32::consts::TAU;
+                Vec3::new(
+                    cx + radius_m as f32 * a.cos(),
+                    cy + radius_m as f32 * a.sin(),
+                    0.0,
+                )
+            })
+            .collect(),
+    };
+    let up = Vec3::Z * h;
+    let n = ring.len();
+    let mut out: Vec<[Vec3; 4]> = (0..n)
+        .map(|k| {
+            let (a, b) = (ring[k], ring[(k + 1) % n]);
+            [a, b, b + up, a + up]
+        })
+        .collect();
+    // The roof as a fan of quads from its centre (a quad per side, its last two corners equal).
+    let top = Vec3::new(cx, cy, h);
+    out.extend((0..n).map(|k| [top, ring[k] + up, ring[(k + 1) % n] + up, top]));
+    out
+}
+
+/// The dashes of a blocked link from `a` to `b`: about 14 on, each 60 % of its period.
+pub(super) fn dashes(a: Vec3, b: Vec3) -> impl Iterator<Item = (Vec3, Vec3)> {
+    const N: usize = 14;
+    (0..N).map(move |k| {
+        let t0 = k as f32 / N as f32;
+        let t1 = t0 + 0.6 / N as f32;
+        (a.lerp(b, t0), a.lerp(b, t1))
+    })
+}

@@ -1,0 +1,327 @@
+//! The static world of a scenario (MODEL.md §8b): `[[obstacle]]` boxes and cylinders as written,
+//! and `[city]`, a seeded grid of blocks. [`obstacles`] is the one place the two become the
+//! obstacle list a run uses (the explicit ones first, then the city's blocks in grid order);
+//! [`check`] validates both with located findings.
+
+use super::file::ScenarioFile;
+use super::problems::{num, Problems};
+use super::FieldPath;
+use crate::physics::Obstacle;
+use crate::rng::{self, Purpose};
+use glam::DVec3;
+use rand::seq::SliceRandom;
+use serde::{Deserialize, Serialize};
+
+/// The most obstacles a world may hold (explicit and generated): the renderer draws each and the
+/// line-of-sight BVH holds each.
+pub const MAX_OBSTACLES: usize = 20_000;
+
+/// The most lots a city's grid may lay out before choosing the built ones.
+const MAX_LOTS: f64 = 1e6;
+
+/// `[city]`: square blocks of `block_m` on a grid with streets of `street_m` between them,
+/// centred on the field's centre, filling the field's disc (or `radius_m`) except around the
+/// base, fixed UAVs and fixed targets; each chosen lot built to a height drawn in `height_m`.
+/// The draws come from the scenario seed's own stream, so a seed gives one city.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct City {
+    /// Side of a block, metres.
+    pub block_m: f64,
+    /// Width of a street between blocks, metres.
+    pub street_m: f64,
+    /// `[min, max]` height of a block, metres, drawn uniformly per block.
+    pub height_m: [f64; 2],
+    /// The share of the lots that are built, in (0, 1] (default 0.5 unless `blocks` is given).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coverage: Option<f64>,
+    /// How many blocks are built (instead of `coverage`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blocks: Option<u32>,
+    /// Horizontal radius the city fills, metres (default `field.radius_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius_m: Option<f64>,
+    /// Clear ground kept around the base, around fixed targets and under fixed UAVs, metres
+    /// (default: one street width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clear_m: Option<f64>,
+}
+
+/// The default share of lots built.
+pub const CITY_COVERAGE: f64 = 0.5;
+
+impl City {
+    /// The distance between neighbouring blocks' centres.
+    fn pitch_m(&self) -> f64 {
+        self.block_m + self.street_m
+    }
+
+    /// Lots the grid lays out within `radius_m` (an estimate, before clearing), for the limit.
+    fn lots_estimate(&self, radius_m: f64) -> f64 {
+        let n = 2.0 * radius_m / self.pitch_m() + 1.0;
+        n * n
+    }
+
+    /// The blocks of this city in a field of radius `field_radius_m`, clear of `clear` points
+    /// (the base, fixed targets and fixed UAVs), drawn from `seed`: lots in grid order (x, then
+    /// y), each a square block whose footprint lies inside the disc and keeps `clear_m` from
+    /// every clear point; the built ones chosen by a seeded shuffle, their heights drawn in lot
+    /// order. `Err` with the message when `blocks` asks for more lots than there are.
+    fn blocks(&self, field_radius_m: f64, clear: &[DVec3], seed: u64) -> Result<Vec<Obstacle>, String> {
+        let radius = self.radius_m.unwrap_or(field_radius_m);
+        let (pitch, half) = (self.pitch_m(), 0.5 * self.block_m);
+        let keep = self.clear_m.unwrap_or(self.street_m);
+        let n = (radius / pitch).floor() as i64;
+        let mut lots: Vec<[f64; 2]> = Vec::new();
+        for i in -n..=n {
+            for j in -n..=n {
+                let (x, y) = (i as f64 * pitch, j as f64 * pitch);
+                if (x.abs() + half).hypot(y.abs() + half) > radius {
+                    continue;
+                }
+                let near = clear.iter().any(|c| {
+                    // Distance from the point to the block's footprint.
+                    let dx = ((c.x - x).abs() - half).max(0.0);
+                    let dy = ((c.y - y).abs() - half).max(0.0);
+                    dx.hypot(dy) < keep
+                });
+                if !near {
+                    lots.push([x, y]);
+                }
+            }
+        }
+        let count = match (self.blocks, self.coverage) {
+            (Some(b), _) => b as usize,
+            (None, c) => (c.unwrap_or(CITY_COVERAGE) * lots.len() as f64).round() as usize,
+        };
+        if count > lots.len() {
+            return Err(format!(
+                "expected at most {} blocks: the grid of {} m blocks and {} m streets has {} lots \
+                 inside {} m clear of the base and fixed UAVs and targets",
+                lots.len(),
+                num(self.block_m),
+                num(self.street_m),
+                lots.len(),
+                num(radius)
+            ));
+        }
+        let mut s = rng::stream(seed, Purpose::City, &[]);
+        let mut order: Vec<usize> = (0..lots.len()).collect();
+        order.shuffle(&mut s);
+        let mut chosen: Vec<usize> = order[..count].to_vec();
+        chosen.sort_unstable();
+        let [lo, hi] = self.height_m;
+        Ok(chosen
+            .into_iter()
+            .map(|k| Obstacle::Box {
+                centre: lots[k],
+                size: [self.block_m, self.block_m, rng::uniform(&mut s, lo, hi)],
+                yaw_deg: 0.0,
+            })
+            .collect())
+    }
+}
+
+/// The points a city keeps clear: the base, fixed targets (on the ground) and fixed UAVs.
+fn clear_points(f: &ScenarioFile) -> Vec<DVec3> {
+    std::iter::once(f.base.position)
+        .chain(f.target.iter().filter_map(|t| t.position.map(DVec3::from_array)))
+        .chain(
+            f.uav
+                .iter()
+                .filter_map(|u| u.position.map(DVec3::from_array)),
+        )
+        .collect()
+}
+
+/// The world's obstacles: `[[obstacle]]` as written, then `[city]`'s blocks. Valid only for a
+/// file [`check`] passed.
+pub(super) fn obstacles(f: &ScenarioFile) -> Vec<Obstacle> {
+    let mut out = f.obstacle.clone();
+    if let Some(c) = &f.city {
+        out.extend(
+            c.blocks(f.field.radius_m, &clear_points(f), f.scenario.seed)
+                .unwrap_or_default(),
+        );
+    }
+    out
+}
+
+fn positive(x: f64) -> bool {
+    x.is_finite() && x > 0.0 && x <= super::limits::MAX_EXTENT_M
+}
+
+/// `[[obstacle]]` and `[city]`: sizes positive and finite, centres finite, within the limits;
+/// no obstacle over the base or a fixed UAV or target; the tallest roof plus
+/// `mission.obstacle_clearance_m` within the field's altitude band (UAVs cruise above it). An
+/// obstacle outside the field is a warning.
+pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
+    let before = p.errors.len();
+    for (k, o) in f.obstacle.iter().enumerate() {
+        let path = FieldPath::key("obstacle").i(k);
+        let bad = |p: &mut Problems, key: &str, ok: bool, what: &str, got: f64| {
+            if !ok {
+                p.push(path.k(key), format!("expected {what}, got {}", num(got)));
+            }
+        };
+        let c = o.centre();
+        for (i, x) in c.iter().enumerate() {
+            if !(x.is_finite() && x.abs() <= super::limits::MAX_EXTENT_M) {
+                p.push(
+                    path.k("centre").i(i),
+                    format!("expected a finite coordinate within the extent, got {}", num(*x)),
+                );
+            }
+        }
+        match *o {
+            Obstacle::Box { size, yaw_deg, .. } => {
+                for (i, x) in size.iter().enumerate() {
+                    if !positive(*x) {
+                                p.push(
+                            path.k("size").i(i),
+                            format!("expected a size > 0 m within the extent, got {}", num(*x)),
+                        );
+                    }
+                }
+                bad(p, "yaw_deg", yaw_deg.is_finite(), "a finite angle", yaw_deg);
+            }
+            Obstacle::Cylinder {
+                radius_m, height_m, ..
+            } => {
+                bad(p, "radius_m", positive(radius_m), "a radius > 0 m", radius_m);
+                bad(p, "height_m", positive(height_m), "a height > 0 m", height_m);
+            }
+        }
+    }
+    if let Some(c) = &f.city {
+        let path = FieldPath::key("city");
+        let need = |p: &mut Problems, key: &str, ok: bool, what: &str, got: String| {
+            if !ok {
+                p.push(path.k(key), format!("expected {what}, got {got}"));
+            }
+        };
+        need(p, "block_m", positive(c.block_m), "a size > 0 m", num(c.block_m));
+        need(p, "street_m", positive(c.street_m), "a width > 0 m", num(c.street_m));
+        let [lo, hi] = c.height_m;
+        need(
+            p,
+            "height_m",
+            positive(lo) && positive(hi) && lo <= hi,
+            "[min, max] heights > 0 m with min ≤ max",
+            format!("[{}, {}]", num(lo), num(hi)),
+        );
+        if let Some(x) = c.coverage {
+            need(p, "coverage", x > 0.0 && x <= 1.0, "a share in (0, 1]", num(x));
+        }
+        if c.coverage.is_some() && c.blocks.is_some() {
+            need(p, "blocks", false, "`blocks` or `coverage`, not both", "both".into());
+        }
+        if let Some(r) = c.radius_m {
+            need(p, "radius_m", positive(r), "a radius > 0 m", num(r));
+        }
+        if let Some(x) = c.clear_m {
+            need(p, "clear_m", x.is_finite() && x >= 0.0, "a distance ≥ 0 m", num(x));
+        }
+        let radius = c.radius_m.unwrap_or(f.field.radius_m);
+        if p.errors.len() == before && c.lots_estimate(radius) > MAX_LOTS {
+            need(
+                p,
+                "block_m",
+                false,
+                "a grid of at most 1e6 lots (larger blocks or streets, or a smaller radius_m)",
+                format!("{:.0} lots", c.lots_estimate(radius)),
+            );
+        }
+        if p.errors.len() == before {
+            if let Err(e) = c.blocks(f.field.radius_m, &clear_points(f), f.scenario.seed) {
+                p.push(path.k("blocks"), e);
+            }
+        }
+    }
+    if p.errors.len() != before {
+        return;
+    }
+    let all = obstacles(f);
+    if all.len() > MAX_OBSTACLES {
+        p.push(
+            FieldPath::key("obstacle"),
+            format!(
+                "expected at most {MAX_OBSTACLES} obstacles ([[obstacle]] and [city] together), \
+                 got {}",
+                all.len()
+            ),
+        );
+        return;
+    }
+    let world = crate::physics::Obstacles::new(&all);
+    // Where an error names an obstacle: its [[obstacle]] entry, or the city.
+    let at = |k: usize| {
+        if k < f.obstacle.len() {
+            FieldPath::key("obstacle").i(k)
+        } else {
+            FieldPath::key("city")
+        }
+    };
+    let base = f.base.position;
+    let [hx, hy, _] = crate::physics::BASE_MAST_HALF_EXTENTS_M;
+    let mast = f64::from(hx.hypot(hy));
+    if let Some(k) = world.holding(DVec3::new(base.x, base.y, 0.0), mast) {
+        p.push(
+            at(k),
+            format!(
+                "obstacle {k} stands over the base at [{}, {}] (its mast needs {mast:.1} m clear)",
+                num(base.x),
+                num(base.y)
+            ),
+        );
+    }
+    for (n, u) in f.uav.iter().enumerate() {
+        let Some(x) = u.position else { continue };
+        let r = u.radius_m.unwrap_or(f.physics.uav_radius_m);
+        if let Some(k) = world.holding(DVec3::from_array(x), r) {
+            p.push(
+                FieldPath::key("uav").i(n).k("position"),
+                format!("the UAV's body lies inside obstacle {k} ({}) at t = 0", at(k)),
+            );
+        }
+    }
+    for (n, t) in f.target.iter().enumerate() {
+        let Some(x) = t.position else { continue };
+        if let Some(k) = world.holding(DVec3::from_array(x), 0.0) {
+            p.push(
+                FieldPath::key("target").i(n).k("position"),
+                format!(
+                    "the target lies inside obstacle {k} ({}), where no sensor sees it",
+                    at(k)
+                ),
+            );
+        }
+    }
+    let roof = world.tallest_m() + f.mission.obstacle_clearance_m;
+    if !all.is_empty() && roof > f.field.altitude_max_m {
+        p.push(
+            FieldPath::key("field").k("altitude_max_m"),
+            format!(
+                "expected at least {} m: UAVs cruise above the tallest roof ({} m) plus \
+                 mission.obstacle_clearance_m ({} m)",
+                num(roof),
+                num(world.tallest_m()),
+                num(f.mission.obstacle_clearance_m)
+            ),
+        );
+    }
+    for (k, o) in f.obstacle.iter().enumerate() {
+        let c = o.centre();
+        let beyond = c[0].hypot(c[1]) - o.reach_m() - f.field.radius_m;
+        if beyond > 0.0 {
+            p.warn(
+                FieldPath::key("obstacle").i(k).k("centre"),
+                format!(
+                    "the obstacle lies {beyond:.1} m outside the field (field.radius_m = {}), \
+                     where no UAV flies",
+                    num(f.field.radius_m)
+                ),
+            );
+        }
+    }
+}
