@@ -1,7 +1,9 @@
 //! The mission's event log: every step of the protocol and every physical incident, one JSON
 //! object per line (`events.jsonl`), each with its sim time `t` in seconds and its `kind`.
 //!
-//! Each kind has a fixed set of fields (an absent id is `null`, never a missing key); ids are
+//! Each kind has a fixed set of fields (an absent id is `null`, never a missing key; only the
+//! line-of-sight fields of a `bid` and a `formation` are written just where the world has
+//! obstacles, and a `collision` with one names it as `obstacle`); ids are
 //! integers named by what they are: `task` for a task or its target (the same id), `uav` for a
 //! UAV, or a role (`leader`, `other`, `from`, `to`, `detector`, `without`) where one event names
 //! several. `docs/events.schema.json` is the schema, checked against a run by

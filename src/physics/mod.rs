@@ -628,6 +628,47 @@ mod tests {
         );
     }
 
+    /// A UAV flying into a wall: Rapier reports the contact with the obstacle's index and how
+    /// it struck, and the wall stops it.
+    #[test]
+    fn a_uav_flying_into_a_wall_touches_that_obstacle() {
+        let s = PhysicsSettings {
+            gravity_mps2: 0.0,
+            ..Default::default()
+        };
+        let mut w = World::new(&s, 100.0, &[body(-20.0, 5.0)]);
+        w.add_obstacles(&[
+            Obstacle::Cylinder {
+                centre: [0.0, 60.0],
+                radius_m: 3.0,
+                height_m: 20.0,
+            },
+            Obstacle::Box {
+                centre: [0.0, 0.0],
+                size: [10.0, 40.0, 30.0],
+                yaw_deg: 15.0,
+            },
+        ]);
+        w.set_velocity(0, DVec3::new(10.0, 0.0, 0.0));
+        let mut hit = None;
+        for _ in 0..480 {
+            w.step();
+            if hit.is_none() {
+                hit = w
+                    .contacts()
+                    .iter()
+                    .position(|c| *c == Contact::UavObstacle(0, 1));
+                if let Some(k) = hit {
+                    let imp = w.impacts()[k].expect("a wall strike has an impact");
+                    assert!(imp.relative_speed_mps > 5.0, "{imp:?}");
+                    assert_eq!(imp.part_b, None);
+                }
+            }
+        }
+        assert!(hit.is_some(), "flying into the wall is a contact with obstacle 1");
+        assert!(w.uav_position(0).x < -4.0, "the wall stops it: {}", w.uav_position(0));
+    }
+
     #[test]
     fn owners_round_trip() {
         for o in [Owner::Uav(7), Owner::Target(3), Owner::Ground, Owner::Base] {

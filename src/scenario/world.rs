@@ -51,6 +51,17 @@ pub struct City {
 pub const CITY_COVERAGE: f64 = 0.5;
 
 impl City {
+    /// The clear distance kept around the base and fixed targets and UAVs.
+    fn clear_m(&self) -> f64 {
+        self.clear_m.unwrap_or(self.street_m)
+    }
+
+    /// The tallest a block may be plus the clear distance: a fixed UAV above it needs no lot
+    /// cleared under it.
+    fn top_m(&self) -> f64 {
+        self.height_m[1] + self.clear_m()
+    }
+
     /// The distance between neighbouring blocks' centres.
     fn pitch_m(&self) -> f64 {
         self.block_m + self.street_m
@@ -70,7 +81,7 @@ impl City {
     fn blocks(&self, field_radius_m: f64, clear: &[DVec3], seed: u64) -> Result<Vec<Obstacle>, String> {
         let radius = self.radius_m.unwrap_or(field_radius_m);
         let (pitch, half) = (self.pitch_m(), 0.5 * self.block_m);
-        let keep = self.clear_m.unwrap_or(self.street_m);
+        let keep = self.clear_m();
         let n = (radius / pitch).floor() as i64;
         let mut lots: Vec<[f64; 2]> = Vec::new();
         for i in -n..=n {
@@ -122,14 +133,17 @@ impl City {
     }
 }
 
-/// The points a city keeps clear: the base, fixed targets (on the ground) and fixed UAVs.
-fn clear_points(f: &ScenarioFile) -> Vec<DVec3> {
+/// The points a city keeps clear: the base, fixed targets (on the ground) and fixed UAVs low
+/// enough that a block could reach them (`top_m`: the tallest a block may be, plus the clear
+/// distance).
+fn clear_points(f: &ScenarioFile, top_m: f64) -> Vec<DVec3> {
     std::iter::once(f.base.position)
         .chain(f.target.iter().filter_map(|t| t.position.map(DVec3::from_array)))
         .chain(
             f.uav
                 .iter()
-                .filter_map(|u| u.position.map(DVec3::from_array)),
+                .filter_map(|u| u.position.map(DVec3::from_array))
+                .filter(|p| p.z < top_m),
         )
         .collect()
 }
@@ -140,7 +154,7 @@ pub(super) fn obstacles(f: &ScenarioFile) -> Vec<Obstacle> {
     let mut out = f.obstacle.clone();
     if let Some(c) = &f.city {
         out.extend(
-            c.blocks(f.field.radius_m, &clear_points(f), f.scenario.seed)
+            c.blocks(f.field.radius_m, &clear_points(f, c.top_m()), f.scenario.seed)
                 .unwrap_or_default(),
         );
     }
@@ -233,7 +247,8 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
             );
         }
         if p.errors.len() == before {
-            if let Err(e) = c.blocks(f.field.radius_m, &clear_points(f), f.scenario.seed) {
+            let clear = clear_points(f, c.top_m());
+            if let Err(e) = c.blocks(f.field.radius_m, &clear, f.scenario.seed) {
                 p.push(path.k("blocks"), e);
             }
         }

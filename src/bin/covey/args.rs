@@ -552,6 +552,10 @@ pub struct CollisionsArgs {
     /// A member struck faster than this (relative speed at the contact point, m/s) counts as lost.
     #[arg(long)]
     pub loss_above: Option<f64>,
+    /// Worlds: open,city (city: the target among 20 m blocks, MODEL.md §8b). Given, the
+    /// outputs gain a `world` column and a curve per world.
+    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    pub world: Option<Vec<covey::study::collisions::World>>,
 }
 
 /// `covey study sweep`.

@@ -37,6 +37,7 @@ fn defaults() -> Vec<(&'static str, &'static str, String)> {
         ("collisions", "airframes", list(&c.airframes)),
         ("collisions", "avoidance", list(&c.avoidance)),
         ("collisions", "loss_above", c.loss_above_mps.to_string()),
+        ("collisions", "world", list(c.worlds())),
         ("optimality", "seed", o.seed.to_string()),
         ("optimality", "bidders", list(&o.bidders)),
         ("baselines", "seed", b.seed.to_string()),

@@ -107,6 +107,7 @@ fn collisions_config(a: &CollisionsArgs) -> anyhow::Result<CollisionsConfig> {
     c.airframes = a.airframes.clone().unwrap_or(c.airframes);
     c.avoidance = a.avoidance.clone().unwrap_or(c.avoidance);
     c.loss_above_mps = a.loss_above.unwrap_or(c.loss_above_mps);
+    c.worlds = a.world.clone().or(c.worlds);
     Ok(c)
 }
 

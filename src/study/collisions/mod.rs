@@ -65,7 +65,48 @@ pub struct CollisionsConfig {
     /// impact, m/s); the mission itself flies on (`mission.collisions = "count"`), so the
     /// counts stay comparable across settings.
     pub loss_above_mps: f64,
+    /// The worlds flown (`--world open,city`): open air, or the ring's target among the
+    /// blocks of [`city_around`] (MODEL.md §8b). Not given: open air only, and the outputs
+    /// have no `world` column.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub worlds: Option<Vec<World>>,
 }
+
+/// Where the collision study's coalitions fly.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum World {
+    /// Open air: nothing but the UAVs, the ground and the base.
+    Open,
+    /// The target in a cleared lot among blocks of [`city_around`].
+    City,
+}
+
+crate::names::closed_set!(World { Open, City });
+
+impl World {}
+
+/// The city of the collision study's `city` world: 20 m blocks 14 m apart, 12–28 m tall, 70 %
+/// of the lots built within 150 m of the field's centre, 2 m kept clear around the target. With
+/// it the ring and its target move by [`CITY_OFFSET_M`], so the target stands in a street
+/// crossing; the ring's UAVs start above the roofs, and members serve 20 m above the target,
+/// below them, in slots moved out of the blocks into the streets where the ring would put them
+/// inside one.
+pub fn city_around() -> crate::scenario::City {
+    crate::scenario::City {
+        block_m: 20.0,
+        street_m: 14.0,
+        height_m: [12.0, 28.0],
+        coverage: Some(0.7),
+        blocks: None,
+        radius_m: Some(150.0),
+        clear_m: Some(2.0),
+    }
+}
+
+/// How far the `city` world moves the ring and its target along x and y: half a block and
+/// street, to a street crossing.
+pub const CITY_OFFSET_M: f64 = 17.0;
 
 impl Default for CollisionsConfig {
     fn default() -> Self {
@@ -83,7 +124,15 @@ impl Default for CollisionsConfig {
             airframes: vec![AirframeName::Cf2x],
             avoidance: vec![Avoidance::None],
             loss_above_mps: 2.0,
+            worlds: None,
         }
+    }
+}
+
+impl CollisionsConfig {
+    /// The worlds flown: the given ones, else open air.
+    pub fn worlds(&self) -> &[World] {
+        self.worlds.as_deref().unwrap_or(&[World::Open])
     }
 }
 
@@ -165,14 +214,18 @@ pub struct CollisionRecord {
     pub impact_speed_sum_mps: f64,
     /// Members whose hardest impact was above `loss_above_mps`.
     pub uavs_lost: u32,
+    /// The world flown, when the study was given worlds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world: Option<World>,
 }
 
 /// A setting without its size: body, approach, avoidance and speed (`f64` bits).
-type Setting = (Body, Approach, Avoidance, u64);
+type Setting = (Body, Approach, Avoidance, u64, Option<World>);
 
 /// What `finish` pools per setting and size.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 struct Key {
+    world: Option<World>,
     body: Body,
     approach: Approach,
     avoidance: Avoidance,
@@ -234,6 +287,9 @@ impl CollisionsStudy {
         if !(config.loss_above_mps.is_finite() && config.loss_above_mps >= 0.0) {
             return bad("loss_above_mps must be ≥ 0");
         }
+        if config.worlds.as_ref().is_some_and(|w| w.is_empty()) {
+            return bad("give at least one world");
+        }
         let bodies = config
             .models
             .iter()
@@ -258,12 +314,13 @@ impl CollisionsStudy {
         &self.bodies
     }
 
-    /// The lengths of the run grid's axes: approach (slowest), avoidance, speed, body, size,
-    /// replicate (fastest), so that with one model and one avoidance the runs keep the order
-    /// they had before either existed.
-    fn axes(&self) -> [usize; 6] {
+    /// The lengths of the run grid's axes: world (slowest), approach, avoidance, speed, body,
+    /// size, replicate (fastest), so that with one world, one model and one avoidance the runs
+    /// keep the order they had before any of them existed.
+    fn axes(&self) -> [usize; 7] {
         let c = &self.config;
         [
+            c.worlds().len(),
             c.approaches.len(),
             c.avoidance.len(),
             c.speeds_mps.len(),
@@ -351,14 +408,26 @@ impl Study for CollisionsStudy {
 
     fn run(&self, index: usize, seed: u64) -> Result<(CollisionRecord, Option<()>), StudyError> {
         let c = &self.config;
-        let mut at = [0; 6];
+        let mut at = [0; 7];
         grid::point_into(&self.axes(), index, &mut at);
-        let [a, v, sp, b, n, rep] = at;
+        let [w, a, v, sp, b, n, rep] = at;
+        let world = c.worlds.as_ref().map(|_| c.worlds()[w]);
         let body = self.bodies()[b];
         let (speed, size) = (c.speeds_mps[sp], c.sizes[n]);
         let mut file = ring_of(seed, size, speed, body, c.duration_s);
         file.mission.approach = c.approaches[a];
         file.mission.avoidance = c.avoidance[v];
+        if world == Some(World::City) {
+            let shift = |p: &mut Option<[f64; 3]>| {
+                if let Some(x) = p {
+                    x[0] += CITY_OFFSET_M;
+                    x[1] += CITY_OFFSET_M;
+                }
+            };
+            file.uav.iter_mut().for_each(|u| shift(&mut u.position));
+            file.target.iter_mut().for_each(|t| shift(&mut t.position));
+            file.city = Some(city_around());
+        }
         let fail = |message: String| StudyError::Run { index, message };
         let s = scenario::from_file(file, "ring scenario").map_err(|e| fail(e.to_string()))?;
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
@@ -393,6 +462,7 @@ impl Study for CollisionsStudy {
                 impacts: task.map_or(0, |t| t.impacts.count),
                 impact_speed_sum_mps: task.map_or(0.0, |t| t.impacts.sum_mps),
                 uavs_lost,
+                world,
             },
             None,
         ))
@@ -402,10 +472,17 @@ impl Study for CollisionsStudy {
         let mut out = Vec::new();
         let (raw, groups) = tally::group(records);
         out.push(write_csv(dir, "raw.csv", &raw)?);
-        let combos: Vec<(Body, Approach)> = self
-            .bodies
+        let worlds: Vec<Option<World>> = match &self.config.worlds {
+            Some(w) => w.iter().map(|&w| Some(w)).collect(),
+            None => vec![None],
+        };
+        let combos: Vec<(Body, Approach, Option<World>)> = worlds
             .iter()
-            .flat_map(|&b| self.config.approaches.iter().map(move |&a| (b, a)))
+            .flat_map(|&w| {
+                self.bodies.iter().flat_map(move |&b| {
+                    self.config.approaches.iter().map(move |&a| (b, a, w))
+                })
+            })
             .collect();
         let tally::Tally {
             sum,
@@ -432,13 +509,14 @@ fn answers(
     laws: &BTreeMap<Setting, PowerLaw>,
 ) -> String {
     let mut r = String::from("# Collisions against coalition size\n\n");
-    for (setting @ (body, approach, avoidance, speed), points) in fits {
+    for (setting @ (body, approach, avoidance, speed, world), points) in fits {
         let name = format!(
-            "{} approach, {}, avoidance {}, {} m/s",
+            "{} approach, {}, avoidance {}, {} m/s{}",
             approach.name(),
             body.label(),
             avoidance.name(),
-            f64::from_bits(*speed)
+            f64::from_bits(*speed),
+            world.map_or(String::new(), |w| format!(", {w} world"))
         );
         let sizes = points.len();
         let _ = match laws.get(setting) {
@@ -515,9 +593,10 @@ impl CollisionsStudy {
         out: &mut Vec<PathBuf>,
     ) -> Result<String, StudyError> {
         let mut rows = Vec::new();
-        for ((body, approach, avoidance, speed), points) in fits {
+        for ((body, approach, avoidance, speed, world), points) in fits {
             for (n, cost) in fit_curve(points).into_iter().enumerate() {
                 rows.push(CostRow {
+                    world: world.map(|w| w.name().to_string()),
                     model: body.model().name().into(),
                     airframe: body.airframe().into(),
                     avoidance: avoidance.name().into(),
@@ -536,6 +615,7 @@ impl CollisionsStudy {
             Approach::Direct,
             c.avoidance[0],
             c.speeds_mps[0].to_bits(),
+            c.worlds.as_ref().map(|_| c.worlds()[0]),
         );
         if let Some(points) = fits.get(&primary) {
             let curve = fit_curve(points);

@@ -47,6 +47,9 @@ pub struct RawRow {
     pub mean_impact_speed_mps: Option<f64>,
     /// Members lost (hardest impact above `loss_above_mps`).
     pub uavs_lost: u32,
+    /// `open` or `city`: only when the study was given `--world`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world: Option<String>,
 }
 
 /// One row of `summary.csv`: one setting and size, pooled over its executed tasks, with exact
@@ -108,6 +111,9 @@ pub struct SummaryRow {
     pub uavs_lost_ci95_low: f64,
     /// Upper end.
     pub uavs_lost_ci95_high: f64,
+    /// `open` or `city`: only when the study was given `--world`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world: Option<String>,
 }
 
 /// One row of `collision_cost.csv`: a setting's fitted `collision_cost(size)`.
@@ -129,6 +135,9 @@ pub struct CostRow {
     pub size: usize,
     /// Fitted collisions per task (non-decreasing in size).
     pub collision_cost: f64,
+    /// `open` or `city`: only when the study was given `--world`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub world: Option<String>,
 }
 
 /// What avoidance buys: for each setting flown both without avoidance and with ORCA, the

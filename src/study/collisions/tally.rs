@@ -1,7 +1,7 @@
 //! What the collision study's runs add up to: the raw table, the executed tasks grouped by
 //! setting, and per group the summary row, the figures' points and the cost fit's points.
 
-use super::{Body, CollisionRecord, Group, Key, RawRow, Setting, SummaryRow};
+use super::{Body, CollisionRecord, Group, Key, RawRow, Setting, SummaryRow, World};
 use crate::physics::AirframeName;
 use crate::scenario::{Approach, Avoidance};
 use crate::study::plot::{Line, Series};
@@ -31,6 +31,7 @@ pub(super) fn group(records: &[CollisionRecord]) -> (Vec<RawRow>, BTreeMap<Key, 
             mean_impact_speed_mps: (r.impacts > 0)
                 .then(|| r.impact_speed_sum_mps / f64::from(r.impacts)),
             uavs_lost: r.uavs_lost,
+            world: r.world.map(|w| w.name().to_string()),
         });
         if r.executed {
             let body = match r.airframe {
@@ -39,6 +40,7 @@ pub(super) fn group(records: &[CollisionRecord]) -> (Vec<RawRow>, BTreeMap<Key, 
             };
             let g = groups
                 .entry(Key {
+                    world: r.world,
                     body,
                     approach: r.approach,
                     avoidance: r.avoidance,
@@ -78,7 +80,7 @@ pub(super) fn laws(groups: &BTreeMap<Key, Group>) -> BTreeMap<Setting, PowerLaw>
     let mut points: BTreeMap<Setting, Vec<(f64, usize, u64)>> = BTreeMap::new();
     for (k, g) in groups {
         points
-            .entry((k.body, k.approach, k.avoidance, k.speed))
+            .entry((k.body, k.approach, k.avoidance, k.speed, k.world))
             .or_default()
             .push((k.size as f64, g.tasks, g.collisions));
     }
@@ -88,16 +90,19 @@ pub(super) fn laws(groups: &BTreeMap<Key, Group>) -> BTreeMap<Setting, PowerLaw>
         .collect()
 }
 
-/// Sums up `groups`; `combos` (body, approach) in the study's order gives each its colour.
-pub(super) fn tally(groups: &BTreeMap<Key, Group>, combos: &[(Body, Approach)]) -> Tally {
+/// Sums up `groups`; `combos` (body, approach, world) in the study's order gives each its
+/// colour.
+pub(super) fn tally(
+    groups: &BTreeMap<Key, Group>,
+    combos: &[(Body, Approach, Option<World>)],
+) -> Tally {
     let mut sum = Vec::new();
     let mut panels: [BTreeMap<String, Series>; 4] = Default::default();
     let mut fits: BTreeMap<Setting, Vec<(usize, f64)>> = BTreeMap::new();
     let laws = laws(groups);
     for (k, g) in groups {
-        let law = laws
-            .get(&(k.body, k.approach, k.avoidance, k.speed))
-            .copied();
+        let setting = (k.body, k.approach, k.avoidance, k.speed, k.world);
+        let law = laws.get(&setting).copied();
         let sp = f64::from_bits(k.speed);
         // `tasks ≥ 1`: a group exists only once a task was executed.
         let (Some(ci), Some(ni), Some(li)) = (
@@ -111,6 +116,7 @@ pub(super) fn tally(groups: &BTreeMap<Key, Group>, combos: &[(Body, Approach)]) 
         let mean_impact = (g.impacts > 0).then(|| g.impact_sum / g.impacts as f64);
         let impact_ci = (speeds.n >= 2).then_some(speeds.ci95);
         sum.push(SummaryRow {
+            world: k.world.map(|w| w.name().to_string()),
             model: k.body.model().name().into(),
             airframe: k.body.airframe().into(),
             avoidance: k.avoidance.name().into(),
@@ -139,17 +145,18 @@ pub(super) fn tally(groups: &BTreeMap<Key, Group>, combos: &[(Body, Approach)]) 
             uavs_lost_ci95_high: li.high,
         });
         let name = format!(
-            "{}, {}, {}, {sp} m/s",
+            "{}, {}, {}, {sp} m/s{}",
             k.approach.name(),
             k.body.label(),
-            k.avoidance.name()
+            k.avoidance.name(),
+            k.world.map_or(String::new(), |w| format!(", {w}"))
         );
         let x = k.size as f64;
         // One colour per body and approach, in the order the study lists them; ORCA's line
         // bold and dashed beside the same colour's plain line without avoidance.
         let colour = combos
             .iter()
-            .position(|&c| c == (k.body, k.approach))
+            .position(|&c| c == (k.body, k.approach, k.world))
             .unwrap_or(0);
         let line = match k.avoidance {
             Avoidance::None => Line::Solid,
@@ -180,7 +187,7 @@ pub(super) fn tally(groups: &BTreeMap<Key, Group>, combos: &[(Body, Approach)]) 
             s.points.push((x, y));
             s.band.push((x, lo, hi));
         }
-        fits.entry((k.body, k.approach, k.avoidance, k.speed))
+        fits.entry(setting)
             .or_default()
             .push((k.size, ci.estimate));
     }
