@@ -565,7 +565,7 @@ pub struct SweepArgs {
     pub common: Common,
     /// Scenario file (`paper` for the embedded paper scenario).
     pub scenario: String,
-    /// An axis: KEY=V1,V2,... with a scenario key (MODEL.md §10 names, physics.*, mission.*),
+    /// An axis: KEY=V1,V2,... with a scenario key (MODEL.md §10 names, physics.*, mission.*, city.*),
     /// e.g. game.alpha1=0.1,0.2 or mission.duration_s=60; repeat for a grid (first slowest).
     #[arg(long = "set", required = true)]
     pub set: Vec<Axis>,
