@@ -3,6 +3,8 @@
 //! events discarded); `bare/<scenario>` times one second of Rapier stepping the same bodies
 //! with their thrust set once. Each iteration starts from the state the previous one left, so
 //! the figures are of a mission in progress, not of its set-up.
+//! `line_of_sight/swarm-1k-city` times one parry3d ray cast (MODEL.md §8b) among that scenario's
+//! 200 blocks, from a UAV's altitude to a ground point, over 1 000 fixed segments.
 //! Run: `cargo bench --bench mission`; the full-length figures come from
 //! `covey run SCENARIO --bench`.
 
@@ -43,6 +45,29 @@ fn bench(c: &mut Criterion) {
             })
         });
     }
+    g.finish();
+    let s = load("swarm-1k-city");
+    let obstacles = s.obstacles();
+    let mut r = covey::rng::stream(1, covey::rng::Purpose::AuthoredScenario, &[]);
+    let mut point = |z: f64| {
+        let (x, y) = (
+            covey::rng::uniform(&mut r, -1300.0, 1300.0),
+            covey::rng::uniform(&mut r, -1300.0, 1300.0),
+        );
+        glam::DVec3::new(x, y, z)
+    };
+    let segments: Vec<(glam::DVec3, glam::DVec3)> =
+        (0..1000).map(|_| (point(90.0), point(0.0))).collect();
+    let mut g = c.benchmark_group("line_of_sight");
+    g.throughput(Throughput::Elements(segments.len() as u64));
+    g.bench_function(BenchmarkId::new("cast", "swarm-1k-city"), |b| {
+        b.iter(|| {
+            segments
+                .iter()
+                .filter(|(a, b)| obstacles.line_of_sight(*a, *b))
+                .count()
+        })
+    });
     g.finish();
 }
 

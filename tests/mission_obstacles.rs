@@ -37,10 +37,18 @@ fn city_file(seed: u64, c: City) -> ScenarioFile {
 fn the_city_generator_is_deterministic_and_leaves_the_base_clear() {
     let a = build(city_file(4, city(Some(60), None)));
     let b = build(city_file(4, city(Some(60), None)));
-    assert_eq!(a.obstacles().list(), b.obstacles().list(), "same seed, same city");
+    assert_eq!(
+        a.obstacles().list(),
+        b.obstacles().list(),
+        "same seed, same city"
+    );
     assert_eq!(a.obstacles().len(), 60);
     let other = build(city_file(5, city(Some(60), None)));
-    assert_ne!(a.obstacles().list(), other.obstacles().list(), "another seed, another city");
+    assert_ne!(
+        a.obstacles().list(),
+        other.obstacles().list(),
+        "another seed, another city"
+    );
     let full = build(city_file(4, city(None, Some(1.0))));
     let half = build(city_file(4, city(None, None)));
     let lots = full.obstacles().len();
@@ -83,21 +91,53 @@ fn error_of(text: &str) -> String {
 
 #[test]
 fn obstacles_and_cities_are_checked_with_located_errors() {
-    let e = error_of("[[obstacle]]\nkind = \"box\"\ncentre = [300.0, 0.0]\nsize = [10.0, -1.0, 20.0]\n");
-    assert!(e.contains("w.toml:11") && e.contains("obstacle[0].size[1]"), "{e}");
-    let e = error_of("[[obstacle]]\nkind = \"cylinder\"\ncentre = [2.0, 1.0]\nradius_m = 6.0\nheight_m = 20.0\n");
-    assert!(e.contains("obstacle[0]") && e.contains("over the base"), "{e}");
-    let e = error_of("[[obstacle]]\nkind = \"box\"\ncentre = [200.0, 0.0]\nsize = [10.0, 10.0, 160.0]\n");
-    assert!(e.contains("uav[0].position") && e.contains("inside obstacle 0"), "{e}");
-    assert!(e.contains("field.altitude_max_m") && e.contains("tallest roof (160 m)"), "{e}");
+    let e = error_of(
+        "[[obstacle]]\nkind = \"box\"\ncentre = [300.0, 0.0]\nsize = [10.0, -1.0, 20.0]\n",
+    );
+    assert!(
+        e.contains("w.toml:11") && e.contains("obstacle[0].size[1]"),
+        "{e}"
+    );
+    let e = error_of(
+        "[[obstacle]]\nkind = \"cylinder\"\ncentre = [2.0, 1.0]\nradius_m = 6.0\nheight_m = 20.0\n",
+    );
+    assert!(
+        e.contains("obstacle[0]") && e.contains("over the base"),
+        "{e}"
+    );
+    let e = error_of(
+        "[[obstacle]]\nkind = \"box\"\ncentre = [200.0, 0.0]\nsize = [10.0, 10.0, 160.0]\n",
+    );
+    assert!(
+        e.contains("uav[0].position") && e.contains("inside obstacle 0"),
+        "{e}"
+    );
+    assert!(
+        e.contains("field.altitude_max_m") && e.contains("tallest roof (160 m)"),
+        "{e}"
+    );
     let e = error_of("[[obstacle]]\nkind = \"pyramid\"\ncentre = [0.0, 0.0]\n");
-    assert!(e.contains("obstacle[0]") && e.contains("box") && e.contains("cylinder"), "{e}");
+    assert!(
+        e.contains("obstacle[0]") && e.contains("box") && e.contains("cylinder"),
+        "{e}"
+    );
     let e = error_of("[[target]]\nid = 1\nposition = [-100.0, 0.0, 0.0]\nrequirement = [0.5]\n[[obstacle]]\nkind = \"box\"\ncentre = [-100.0, 0.0]\nsize = [30.0, 30.0, 20.0]\n");
-    assert!(e.contains("target[0].position") && e.contains("no sensor sees it"), "{e}");
-    let e = error_of("[city]\nblock_m = 40.0\nstreet_m = 20.0\nheight_m = [10.0, 30.0]\nblocks = 100000\n");
-    assert!(e.contains("city.blocks") && e.contains("expected at most"), "{e}");
+    assert!(
+        e.contains("target[0].position") && e.contains("no sensor sees it"),
+        "{e}"
+    );
+    let e = error_of(
+        "[city]\nblock_m = 40.0\nstreet_m = 20.0\nheight_m = [10.0, 30.0]\nblocks = 100000\n",
+    );
+    assert!(
+        e.contains("city.blocks") && e.contains("expected at most"),
+        "{e}"
+    );
     let e = error_of("[city]\nblock_m = 40.0\nstreet_m = 20.0\nheight_m = [30.0, 10.0]\ncoverage = 0.5\nblocks = 3\n");
-    assert!(e.contains("city.height_m") && e.contains("city.blocks"), "{e}");
+    assert!(
+        e.contains("city.height_m") && e.contains("city.blocks"),
+        "{e}"
+    );
     let e = error_of("[city]\nblock_m = 0.001\nstreet_m = 0.001\nheight_m = [10.0, 30.0]\n");
     assert!(e.contains("city.block_m") && e.contains("1e6 lots"), "{e}");
     let e = error_of("[comms]\nnlos_loss_db = -3.0\n");
@@ -139,7 +179,13 @@ fn a_uav_against_a_wall_logs_an_obstacle_collision() {
     assert_eq!(hit["other"], "obstacle", "{hit}");
     assert_eq!(hit["obstacle"], 0, "{hit}");
     assert_eq!(hit["uav"], 1, "{hit}");
-    for key in ["point_m", "normal_speed_mps", "relative_speed_mps", "peak_force_n", "part"] {
+    for key in [
+        "point_m",
+        "normal_speed_mps",
+        "relative_speed_mps",
+        "peak_force_n",
+        "part",
+    ] {
         assert!(hit.get(key).is_some(), "{key} missing: {hit}");
     }
     assert!(m.totals().collisions >= 1);
@@ -162,7 +208,11 @@ fn a_uav_bound_across_a_block_flies_over_it_and_serves_the_target_behind() {
         .length();
         closest = closest.min(gap);
     }
-    assert_eq!(m.totals().completed, 1, "the target behind the block is served");
+    assert_eq!(
+        m.totals().completed,
+        1,
+        "the target behind the block is served"
+    );
     assert_eq!(m.totals().collisions, 0);
     assert!(
         closest >= 4.0,
@@ -203,8 +253,7 @@ fn bids_and_formations_carry_line_of_sight_only_where_there_are_obstacles() {
     };
     let (events, summary) = run(true);
     let schema: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string("docs/events.schema.json").unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string("docs/events.schema.json").unwrap()).unwrap();
     let (mut bids, mut seen) = (0usize, 0usize);
     for e in &events {
         let mut line = e.clone();
@@ -224,11 +273,67 @@ fn bids_and_formations_carry_line_of_sight_only_where_there_are_obstacles() {
             _ => {}
         }
     }
-    assert!(bids > 0 && seen > 0 && seen < bids, "some bidders see the base, some do not");
+    assert!(
+        bids > 0 && seen > 0 && seen < bids,
+        "some bidders see the base, some do not"
+    );
     assert!(summary["nlos_share"].is_number(), "{summary}");
     let (open, summary) = run(false);
     for e in &open {
-        assert!(e.get("los_base").is_none() && e.get("los_target").is_none(), "{e}");
+        assert!(
+            e.get("los_base").is_none() && e.get("los_target").is_none(),
+            "{e}"
+        );
     }
     assert!(summary.get("nlos_share").is_none());
+}
+
+#[test]
+fn service_slots_inside_buildings_move_out_into_the_street() {
+    // A 14 m street between two blocks; four members on a ring of about 8 m would put two slots
+    // in the walls.
+    let mut f = one_target("street", 3, field(200.0, 50.0, 80.0), 200.0, 1.0);
+    f.base.position = DVec3::new(0.0, -150.0, 0.0);
+    for x in [-17.0, 17.0] {
+        f.obstacle.push(Obstacle::Box {
+            centre: [x, 0.0],
+            size: [20.0, 80.0, 40.0],
+            yaw_deg: 0.0,
+        });
+    }
+    for k in 0..4 {
+        let mut u = uav(k + 1, [0.0, 60.0 + 12.0 * k as f64, 60.0], 0.3);
+        u.sensing_radius_m = Some(120.0);
+        f.uav.push(u);
+    }
+    let s = build(f);
+    let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
+    let executed = |m: &Mission| {
+        m.log
+            .kept()
+            .iter()
+            .any(|(_, e)| matches!(e, MissionEvent::Execution { .. }))
+    };
+    while !executed(&m) && m.time_s() < 200.0 {
+        m.step().unwrap();
+    }
+    assert!(executed(&m), "the target in the street is served");
+    eprintln!("executed at {:.1} s", m.time_s());
+    let members = &m.summary().tasks[0].members.clone();
+    assert_eq!(members.len(), 4);
+    for (i, u) in m.uavs.iter().enumerate() {
+        if !members.contains(&u.uav.id) {
+            continue;
+        }
+        let p = m.uav_position(i);
+        // Serving 20 m up, below the roofs: in the street, clear of both walls by the clearance
+        // less the arrival radius.
+        assert!(p.z < 40.0, "U{} serves over the roofs at {p}", u.uav.id);
+        assert!(
+            p.x.abs() <= 7.0 - 5.0 + 1.5 + 0.1,
+            "U{} at {p} is not in the street",
+            u.uav.id
+        );
+    }
+    assert_eq!(m.totals().collisions, 0);
 }

@@ -152,3 +152,37 @@ fn paper_mission_at_20_and_60_s_matches_its_goldens() {
         common::check_snapshot(&format!("paper_mission_t{at:.0}"), SIZE, &px);
     }
 }
+
+/// `demo:city` at 30 s (MODEL.md §8b): the lit blocks, the base in its crossing, coalition S2's
+/// solid link to its target and dashed one to the base it does not see.
+#[test]
+fn demo_city_at_30_s_matches_its_golden() {
+    let Some(gpu) = common::gpu() else { return };
+    let s = scenario::resolve("demo:city").unwrap();
+    let t = collect(
+        &mut MissionScenes::new(&s, RunOptions::default(), 1.0, 30.0),
+        usize::MAX,
+    )
+    .unwrap();
+    let i = t.index_at(30.0).unwrap();
+    let scene = &t.frames[i];
+    assert!(!scene.obstacles.is_empty() && !scene.coalitions.is_empty());
+    const CITY: [u32; 2] = [480, 270];
+    let mut r = Renderer::new(&gpu, COLOR_FORMAT);
+    let target = Offscreen::new(&gpu, CITY);
+    let frame = Frame {
+        scene,
+        history: &t.frames[..i],
+        camera: Camera::preset(
+            CameraPreset::default(),
+            Framing::Field,
+            scene,
+            CITY[0] as f32 / CITY[1] as f32,
+        ),
+        options: DrawOptions::default(),
+        selected: None,
+        caption: None,
+    };
+    let px = render_rgba(&gpu, &mut r, &target, &frame).unwrap();
+    common::check_snapshot("demo_city_t30", CITY, &px);
+}

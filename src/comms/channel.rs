@@ -118,10 +118,15 @@ mod tests {
         };
         for d in [30.0, 100.0, 450.0] {
             let (los, nlos) = (variance(d, true, &s), variance(d, false, &s));
-            assert!((nlos / los - 10f64.powf(-1.3)).abs() < 1e-12, "{d}: {los} {nlos}");
+            assert!(
+                (nlos / los - 10f64.powf(-1.3)).abs() < 1e-12,
+                "{d}: {los} {nlos}"
+            );
         }
         let d = CommsSettings::default();
-        assert!((variance(200.0, false, &d) / variance(200.0, true, &d) - 0.01 * 0.5).abs() < 1e-15);
+        assert!(
+            (variance(200.0, false, &d) / variance(200.0, true, &d) - 0.01 * 0.5).abs() < 1e-15
+        );
         // Drawn from the same stream: the NLOS draw is the LOS draw scaled by √(ratio).
         let (a, b) = (
             channel_pair(1, TaskId(2), UavId(3), 0, 80.0, 90.0, Sight::CLEAR, &s),

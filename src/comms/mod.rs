@@ -141,7 +141,10 @@ impl CommsSettings {
         {
             errs.push(("path_loss_exponent_nlos", "a number in [0, 7]").into());
         }
-        if self.nlos_loss_db.is_some_and(|x| !(0.0..=100.0).contains(&x)) {
+        if self
+            .nlos_loss_db
+            .is_some_and(|x| !(0.0..=100.0).contains(&x))
+        {
             errs.push(("nlos_loss_db", "a number in [0, 100] dB").into());
         }
         errs

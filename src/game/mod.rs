@@ -178,7 +178,10 @@ impl Channels {
 
     /// The sight of `uav` for `task` (clear when not cast).
     pub fn sight_of(&self, task: TaskId, uav: UavId) -> Sight {
-        self.sight.get(&(task, uav)).copied().unwrap_or(Sight::CLEAR)
+        self.sight
+            .get(&(task, uav))
+            .copied()
+            .unwrap_or(Sight::CLEAR)
     }
 }
 

@@ -535,9 +535,7 @@ impl Mission {
             p.controls_s += (c1 - c0).as_secs_f64() - std::mem::take(&mut self.avoidance_step_s);
             p.physics_s += (c2 - c1).as_secs_f64();
             p.reactions_s += c2.elapsed().as_secs_f64();
-            let ns = self
-                .sight_ns
-                .swap(0, std::sync::atomic::Ordering::Relaxed);
+            let ns = self.sight_ns.swap(0, std::sync::atomic::Ordering::Relaxed);
             p.sight_s += ns as f64 * 1e-9;
         }
         Ok(())

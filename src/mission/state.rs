@@ -278,13 +278,17 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
         .zip(scenario.fleet())
         .enumerate()
         .map(|(i, (u, plan))| {
-            // Above the tallest roof plus the clearance where there are obstacles (MODEL.md
-            // §8b; validation keeps that within the band).
-            let alt = u
-                .position
-                .z
-                .clamp(field.altitude_min_m, field.altitude_max_m)
-                .max(scenario.cruise_floor_m().unwrap_or(f64::NEG_INFINITY));
+            // Where there are obstacles, above the tallest roof plus the clearance (MODEL.md
+            // §8b; validation keeps that within the band): the band above the floor, each UAV
+            // at the same place in it as in the whole band, so the fleet keeps its layers.
+            let (lo, hi) = (field.altitude_min_m, field.altitude_max_m);
+            let alt = u.position.z.clamp(lo, hi);
+            let alt = match scenario.cruise_floor_m() {
+                Some(floor) if floor > lo => {
+                    floor + (alt - lo) / (hi - lo).max(f64::MIN_POSITIVE) * (hi - floor)
+                }
+                _ => alt,
+            };
             let lawnmower = match scenario.mission().search {
                 SearchPattern::Lawnmower => {
                     let p =

@@ -81,11 +81,8 @@ impl Mission {
             // In a world with obstacles, only with line of sight (MODEL.md §2b, §8b).
             if self.uavs[i].sensor.sees(offset)
                 && (self.scenario.obstacles().is_empty()
-                    || self.sighted(|| {
-                        self.scenario
-                            .obstacles()
-                            .line_of_sight(target.position, at)
-                    }))
+                    || self
+                        .sighted(|| self.scenario.obstacles().line_of_sight(target.position, at)))
             {
                 let d = offset.length();
                 found.push(Detection {

@@ -450,16 +450,14 @@ impl World {
                     | Contact::UavBase(_)
                     | Contact::UavObstacle(..),
                     Some(t),
-                ) => {
-                    Some(Impact {
-                        point_m: t.0.as_dvec3(),
-                        normal_speed_mps: f64::from(t.1),
-                        relative_speed_mps: f64::from(t.2),
-                        peak_force_n: force_of((a, b)),
-                        part_a: pa,
-                        part_b: matches!(b, Owner::Uav(_)).then_some(pb),
-                    })
-                }
+                ) => Some(Impact {
+                    point_m: t.0.as_dvec3(),
+                    normal_speed_mps: f64::from(t.1),
+                    relative_speed_mps: f64::from(t.2),
+                    peak_force_n: force_of((a, b)),
+                    part_a: pa,
+                    part_b: matches!(b, Owner::Uav(_)).then_some(pb),
+                }),
                 _ => None,
             };
             entries.push((c, impact));
@@ -665,8 +663,15 @@ mod tests {
                 }
             }
         }
-        assert!(hit.is_some(), "flying into the wall is a contact with obstacle 1");
-        assert!(w.uav_position(0).x < -4.0, "the wall stops it: {}", w.uav_position(0));
+        assert!(
+            hit.is_some(),
+            "flying into the wall is a contact with obstacle 1"
+        );
+        assert!(
+            w.uav_position(0).x < -4.0,
+            "the wall stops it: {}",
+            w.uav_position(0)
+        );
     }
 
     #[test]

@@ -107,7 +107,11 @@ impl Obstacle {
                 if roof && top - p.z <= grown - r {
                     return Some(over);
                 }
-                let (ux, uy) = if r > 0.0 { (dx / r, dy / r) } else { (1.0, 0.0) };
+                let (ux, uy) = if r > 0.0 {
+                    (dx / r, dy / r)
+                } else {
+                    (1.0, 0.0)
+                };
                 Some(DVec3::new(c[0] + ux * grown, c[1] + uy * grown, p.z))
             }
         }
@@ -247,8 +251,7 @@ impl Obstacles {
     pub fn route(&self, p: DVec3, goal: DVec3, margin_m: f64, transit_m: f64) -> DVec3 {
         // Both ends above every roof plus the margin: nothing to cast.
         let roofs = self.tallest_m() + margin_m;
-        if self.list.is_empty() || p.z.min(goal.z) >= roofs || self.path_clear(p, goal, margin_m)
-        {
+        if self.list.is_empty() || p.z.min(goal.z) >= roofs || self.path_clear(p, goal, margin_m) {
             return goal;
         }
         let above_goal = DVec3::new(goal.x, goal.y, transit_m.max(goal.z));

@@ -39,7 +39,9 @@ pub(super) fn draw(
             (&mut g.ground, 1.0)
         };
         for face in faces(o) {
-            let n = (face[1] - face[0]).cross(face[2] - face[0]).normalize_or_zero();
+            let n = (face[1] - face[0])
+                .cross(face[2] - face[0])
+                .normalize_or_zero();
             let shade = 0.55 + 0.45 * n.dot(LIGHT.normalize()).max(0.0);
             let color = [
                 colour[0] * shade,
@@ -104,4 +106,42 @@ pub(super) fn dashes(a: Vec3, b: Vec3) -> impl Iterator<Item = (Vec3, Vec3)> {
         let t1 = t0 + 0.6 / N as f32;
         (a.lerp(b, t0), a.lerp(b, t1))
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A block between the eye and a coalition is drawn see-through, with the beams; one aside
+    /// opaque, with the ground; both lit (their faces' shades differ).
+    #[test]
+    fn a_block_that_hides_a_coalition_is_see_through() {
+        let o = Obstacles::new(&[
+            Obstacle::Box {
+                centre: [0.0, 0.0],
+                size: [20.0, 20.0, 40.0],
+                yaw_deg: 0.0,
+            },
+            Obstacle::Cylinder {
+                centre: [0.0, 200.0],
+                radius_m: 5.0,
+                height_m: 30.0,
+            },
+        ]);
+        let mut g = Geometry::default();
+        let eye = DVec3::new(-100.0, 0.0, 10.0);
+        draw(&mut g, &o, eye, &[DVec3::new(100.0, 0.0, 10.0)], [0.5; 3]);
+        // The box: 4 walls and 4 roof quads, 6 vertices each; the cylinder 20 + 20.
+        assert_eq!(g.beams.len(), 8 * 6);
+        assert_eq!(g.ground.len(), 40 * 6);
+        assert!(g.beams.iter().all(|v| v.color[3] == SEE_THROUGH));
+        assert!(g.ground.iter().all(|v| v.color[3] == 1.0));
+        let shades: std::collections::BTreeSet<u32> =
+            g.beams.iter().map(|v| v.color[0].to_bits()).collect();
+        assert!(
+            shades.len() >= 3,
+            "walls and roof lit differently: {shades:?}"
+        );
+        assert_eq!(dashes(Vec3::ZERO, Vec3::X * 14.0).count(), 14);
+    }
 }

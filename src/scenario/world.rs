@@ -78,7 +78,12 @@ impl City {
     /// y), each a square block whose footprint lies inside the disc and keeps `clear_m` from
     /// every clear point; the built ones chosen by a seeded shuffle, their heights drawn in lot
     /// order. `Err` with the message when `blocks` asks for more lots than there are.
-    fn blocks(&self, field_radius_m: f64, clear: &[DVec3], seed: u64) -> Result<Vec<Obstacle>, String> {
+    fn blocks(
+        &self,
+        field_radius_m: f64,
+        clear: &[DVec3],
+        seed: u64,
+    ) -> Result<Vec<Obstacle>, String> {
         let radius = self.radius_m.unwrap_or(field_radius_m);
         let (pitch, half) = (self.pitch_m(), 0.5 * self.block_m);
         let keep = self.clear_m();
@@ -138,7 +143,11 @@ impl City {
 /// distance).
 fn clear_points(f: &ScenarioFile, top_m: f64) -> Vec<DVec3> {
     std::iter::once(f.base.position)
-        .chain(f.target.iter().filter_map(|t| t.position.map(DVec3::from_array)))
+        .chain(
+            f.target
+                .iter()
+                .filter_map(|t| t.position.map(DVec3::from_array)),
+        )
         .chain(
             f.uav
                 .iter()
@@ -154,8 +163,12 @@ pub(super) fn obstacles(f: &ScenarioFile) -> Vec<Obstacle> {
     let mut out = f.obstacle.clone();
     if let Some(c) = &f.city {
         out.extend(
-            c.blocks(f.field.radius_m, &clear_points(f, c.top_m()), f.scenario.seed)
-                .unwrap_or_default(),
+            c.blocks(
+                f.field.radius_m,
+                &clear_points(f, c.top_m()),
+                f.scenario.seed,
+            )
+            .unwrap_or_default(),
         );
     }
     out
@@ -183,7 +196,10 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
             if !(x.is_finite() && x.abs() <= super::limits::MAX_EXTENT_M) {
                 p.push(
                     path.k("centre").i(i),
-                    format!("expected a finite coordinate within the extent, got {}", num(*x)),
+                    format!(
+                        "expected a finite coordinate within the extent, got {}",
+                        num(*x)
+                    ),
                 );
             }
         }
@@ -191,7 +207,7 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
             Obstacle::Box { size, yaw_deg, .. } => {
                 for (i, x) in size.iter().enumerate() {
                     if !positive(*x) {
-                                p.push(
+                        p.push(
                             path.k("size").i(i),
                             format!("expected a size > 0 m within the extent, got {}", num(*x)),
                         );
@@ -202,8 +218,20 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
             Obstacle::Cylinder {
                 radius_m, height_m, ..
             } => {
-                bad(p, "radius_m", positive(radius_m), "a radius > 0 m", radius_m);
-                bad(p, "height_m", positive(height_m), "a height > 0 m", height_m);
+                bad(
+                    p,
+                    "radius_m",
+                    positive(radius_m),
+                    "a radius > 0 m",
+                    radius_m,
+                );
+                bad(
+                    p,
+                    "height_m",
+                    positive(height_m),
+                    "a height > 0 m",
+                    height_m,
+                );
             }
         }
     }
@@ -214,8 +242,20 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
                 p.push(path.k(key), format!("expected {what}, got {got}"));
             }
         };
-        need(p, "block_m", positive(c.block_m), "a size > 0 m", num(c.block_m));
-        need(p, "street_m", positive(c.street_m), "a width > 0 m", num(c.street_m));
+        need(
+            p,
+            "block_m",
+            positive(c.block_m),
+            "a size > 0 m",
+            num(c.block_m),
+        );
+        need(
+            p,
+            "street_m",
+            positive(c.street_m),
+            "a width > 0 m",
+            num(c.street_m),
+        );
         let [lo, hi] = c.height_m;
         need(
             p,
@@ -225,16 +265,34 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
             format!("[{}, {}]", num(lo), num(hi)),
         );
         if let Some(x) = c.coverage {
-            need(p, "coverage", x > 0.0 && x <= 1.0, "a share in (0, 1]", num(x));
+            need(
+                p,
+                "coverage",
+                x > 0.0 && x <= 1.0,
+                "a share in (0, 1]",
+                num(x),
+            );
         }
         if c.coverage.is_some() && c.blocks.is_some() {
-            need(p, "blocks", false, "`blocks` or `coverage`, not both", "both".into());
+            need(
+                p,
+                "blocks",
+                false,
+                "`blocks` or `coverage`, not both",
+                "both".into(),
+            );
         }
         if let Some(r) = c.radius_m {
             need(p, "radius_m", positive(r), "a radius > 0 m", num(r));
         }
         if let Some(x) = c.clear_m {
-            need(p, "clear_m", x.is_finite() && x >= 0.0, "a distance ≥ 0 m", num(x));
+            need(
+                p,
+                "clear_m",
+                x.is_finite() && x >= 0.0,
+                "a distance ≥ 0 m",
+                num(x),
+            );
         }
         let radius = c.radius_m.unwrap_or(f.field.radius_m);
         if p.errors.len() == before && c.lots_estimate(radius) > MAX_LOTS {
@@ -296,7 +354,10 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
         if let Some(k) = world.holding(DVec3::from_array(x), r) {
             p.push(
                 FieldPath::key("uav").i(n).k("position"),
-                format!("the UAV's body lies inside obstacle {k} ({}) at t = 0", at(k)),
+                format!(
+                    "the UAV's body lies inside obstacle {k} ({}) at t = 0",
+                    at(k)
+                ),
             );
         }
     }

@@ -479,9 +479,9 @@ impl Study for CollisionsStudy {
         let combos: Vec<(Body, Approach, Option<World>)> = worlds
             .iter()
             .flat_map(|&w| {
-                self.bodies.iter().flat_map(move |&b| {
-                    self.config.approaches.iter().map(move |&a| (b, a, w))
-                })
+                self.bodies
+                    .iter()
+                    .flat_map(move |&b| self.config.approaches.iter().map(move |&a| (b, a, w)))
             })
             .collect();
         let tally::Tally {

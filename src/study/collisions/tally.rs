@@ -187,9 +187,7 @@ pub(super) fn tally(
             s.points.push((x, y));
             s.band.push((x, lo, hi));
         }
-        fits.entry(setting)
-            .or_default()
-            .push((k.size, ci.estimate));
+        fits.entry(setting).or_default().push((k.size, ci.estimate));
     }
     Tally {
         sum,
