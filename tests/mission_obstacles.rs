@@ -277,6 +277,19 @@ fn bids_and_formations_carry_line_of_sight_only_where_there_are_obstacles() {
         bids > 0 && seen > 0 && seen < bids,
         "some bidders see the base, some do not"
     );
+    // The must-hold of issue 33: coalitions take the relays that see the base, 20 points and
+    // more above their share among the bids; and every target is completed.
+    let (mut members, mut see) = (0usize, 0usize);
+    for e in events.iter().filter(|e| e["kind"] == "formation") {
+        for v in e["los_base"].as_array().unwrap() {
+            members += 1;
+            see += usize::from(v.as_bool().unwrap());
+        }
+    }
+    let (f_share, b_share) = (see as f64 / members as f64, seen as f64 / bids as f64);
+    eprintln!("demo:city: LOS to the base in formations {f_share:.3}, in bids {b_share:.3}");
+    assert!(f_share >= b_share + 0.20, "{f_share:.3} vs {b_share:.3}");
+    assert_eq!(summary["completed"], summary["target_count"], "{summary}");
     assert!(summary["nlos_share"].is_number(), "{summary}");
     let (open, summary) = run(false);
     for e in &open {

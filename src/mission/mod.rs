@@ -27,6 +27,7 @@ mod outcome;
 mod report;
 mod scenes;
 mod search;
+mod sight;
 mod slots;
 mod state;
 mod tasks;
@@ -180,6 +181,8 @@ pub struct Mission {
     /// Wall time the line-of-sight casts and obstacle routing took while profiling, ns (an
     /// atomic: the commands are computed on the pool).
     sight_ns: std::sync::atomic::AtomicU64,
+    /// The sensor's line-of-sight casts of this control step.
+    sight_cache: std::sync::Mutex<sight::SightCache>,
     /// Wall time avoidance took in this step (profiling), s.
     avoidance_step_s: f64,
     ended: Option<EndReason>,
@@ -273,6 +276,7 @@ impl Mission {
             pool,
             profile: None,
             sight_ns: std::sync::atomic::AtomicU64::new(0),
+            sight_cache: Default::default(),
             avoidance_step_s: 0.0,
             ended: None,
             scenario: Arc::clone(&scenario),

@@ -9,7 +9,7 @@ use super::{
     ActiveTask, DisableReason, HandoverReason, Mission, MissionError, MissionEvent, TargetProgress,
     TaskRecord, TrustChange, UavActivity,
 };
-use crate::comms::{self, Sight};
+use crate::comms;
 use crate::game::{
     coverage_table, execute, explain, form_coalitions_by, settle, Attempt, Channels, Coalition,
     CoverageRow, Explanation, NegotiationEvent, Problem, Settled,
@@ -79,11 +79,7 @@ impl Mission {
             let at = self.world.uav_position(i);
             let offset = target.position - at;
             // In a world with obstacles, only with line of sight (MODEL.md §2b, §8b).
-            if self.uavs[i].sensor.sees(offset)
-                && (self.scenario.obstacles().is_empty()
-                    || self
-                        .sighted(|| self.scenario.obstacles().line_of_sight(target.position, at)))
-            {
+            if self.uavs[i].sensor.sees(offset) && self.target_sees(k, i, at) {
                 let d = offset.length();
                 found.push(Detection {
                     target: k,
@@ -311,17 +307,12 @@ impl Mission {
                 self.log.push(t, event.with_sight(&n.channels));
             }
         }
-        if !n.channels.sight.is_empty() {
-            for a in n.coalitions.iter().filter(|a| a.coalition.formed) {
-                let c = &a.coalition;
-                self.totals.formed_members += c.members.len() as u64;
-                self.totals.formed_nlos += c
-                    .members
-                    .iter()
-                    .filter(|&&m| n.channels.sight_of(c.task, m) != Sight::CLEAR)
-                    .count() as u64;
-            }
-        }
+        let formed = n
+            .coalitions
+            .iter()
+            .map(|a| &a.coalition)
+            .filter(|c| c.formed);
+        self.tally_sight(&n.channels, formed);
         for Agreed {
             coalition: c,
             table,

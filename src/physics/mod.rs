@@ -91,6 +91,20 @@ fn contact_owners(c: Contact) -> Option<(Owner, Owner)> {
     }
 }
 
+/// The contact or sensor change an event between owners `a < b` is, `None` for a pair the
+/// mission does not follow (a contact that ended).
+fn contact_of(a: Owner, b: Owner, started: bool) -> Option<Contact> {
+    Some(match (a, b, started) {
+        (Owner::Uav(x), Owner::Uav(y), true) => Contact::UavUav(x, y),
+        (Owner::Uav(x), Owner::Ground, true) => Contact::UavGround(x),
+        (Owner::Uav(x), Owner::Base, true) => Contact::UavBase(x),
+        (Owner::Uav(x), Owner::Obstacle(k), true) => Contact::UavObstacle(x, k),
+        (Owner::Uav(uav), Owner::Target(target), true) => Contact::SensorEnter { target, uav },
+        (Owner::Uav(uav), Owner::Target(target), false) => Contact::SensorExit { target, uav },
+        _ => return None,
+    })
+}
+
 fn v32(p: DVec3) -> Vec3 {
     p.as_vec3()
 }
@@ -430,18 +444,8 @@ impl World {
                 (x.1, y.1) = (t.3, t.4);
             }
             let ((a, pa), (b, pb)) = (x.min(y), x.max(y));
-            let c = match (a, b, e.started()) {
-                (Owner::Uav(x), Owner::Uav(y), true) => Contact::UavUav(x, y),
-                (Owner::Uav(x), Owner::Ground, true) => Contact::UavGround(x),
-                (Owner::Uav(x), Owner::Base, true) => Contact::UavBase(x),
-                (Owner::Uav(x), Owner::Obstacle(k), true) => Contact::UavObstacle(x, k),
-                (Owner::Uav(uav), Owner::Target(target), true) => {
-                    Contact::SensorEnter { target, uav }
-                }
-                (Owner::Uav(uav), Owner::Target(target), false) => {
-                    Contact::SensorExit { target, uav }
-                }
-                _ => continue,
+            let Some(c) = contact_of(a, b, e.started()) else {
+                continue;
             };
             let impact = match (c, r.touch) {
                 (

@@ -114,6 +114,15 @@ pub fn rows(scene: &Scene, surface: &palette::Surface) -> Vec<(Swatch, String)> 
             Swatch::Line(palette::egui(palette::beam(scene.coalitions[0].colour))),
             "beam: width ∝ relay power".into(),
         ));
+        if !scene.obstacles.is_empty() {
+            rows.push((Swatch::None, "dashed beam: no line of sight".into()));
+        }
+    }
+    if !scene.obstacles.is_empty() {
+        rows.push((
+            Swatch::Bar(palette::egui(surface.building)),
+            "building (see-through if hiding a coalition)".into(),
+        ));
     }
     for (s, name) in [
         (TargetStatus::Undetected, "target not yet detected"),

@@ -184,6 +184,17 @@ fn positive(x: f64) -> bool {
 /// obstacle outside the field is a warning.
 pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
     let before = p.errors.len();
+    entries(p, f);
+    if let Some(c) = &f.city {
+        city(p, f, c);
+    }
+    if p.errors.len() == before {
+        placement(p, f);
+    }
+}
+
+/// Each `[[obstacle]]` entry's own fields.
+fn entries(p: &mut Problems, f: &ScenarioFile) {
     for (k, o) in f.obstacle.iter().enumerate() {
         let path = FieldPath::key("obstacle").i(k);
         let bad = |p: &mut Problems, key: &str, ok: bool, what: &str, got: f64| {
@@ -235,85 +246,90 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
             }
         }
     }
-    if let Some(c) = &f.city {
-        let path = FieldPath::key("city");
-        let need = |p: &mut Problems, key: &str, ok: bool, what: &str, got: String| {
-            if !ok {
-                p.push(path.k(key), format!("expected {what}, got {got}"));
-            }
-        };
+}
+
+/// `[city]`'s fields, its grid's size and its block count.
+fn city(p: &mut Problems, f: &ScenarioFile, c: &City) {
+    let before = p.errors.len();
+    let path = FieldPath::key("city");
+    let need = |p: &mut Problems, key: &str, ok: bool, what: &str, got: String| {
+        if !ok {
+            p.push(path.k(key), format!("expected {what}, got {got}"));
+        }
+    };
+    need(
+        p,
+        "block_m",
+        positive(c.block_m),
+        "a size > 0 m",
+        num(c.block_m),
+    );
+    need(
+        p,
+        "street_m",
+        positive(c.street_m),
+        "a width > 0 m",
+        num(c.street_m),
+    );
+    let [lo, hi] = c.height_m;
+    need(
+        p,
+        "height_m",
+        positive(lo) && positive(hi) && lo <= hi,
+        "[min, max] heights > 0 m with min ≤ max",
+        format!("[{}, {}]", num(lo), num(hi)),
+    );
+    if let Some(x) = c.coverage {
+        need(
+            p,
+            "coverage",
+            x > 0.0 && x <= 1.0,
+            "a share in (0, 1]",
+            num(x),
+        );
+    }
+    if c.coverage.is_some() && c.blocks.is_some() {
+        need(
+            p,
+            "blocks",
+            false,
+            "`blocks` or `coverage`, not both",
+            "both".into(),
+        );
+    }
+    if let Some(r) = c.radius_m {
+        need(p, "radius_m", positive(r), "a radius > 0 m", num(r));
+    }
+    if let Some(x) = c.clear_m {
+        need(
+            p,
+            "clear_m",
+            x.is_finite() && x >= 0.0,
+            "a distance ≥ 0 m",
+            num(x),
+        );
+    }
+    let radius = c.radius_m.unwrap_or(f.field.radius_m);
+    if p.errors.len() == before && c.lots_estimate(radius) > MAX_LOTS {
         need(
             p,
             "block_m",
-            positive(c.block_m),
-            "a size > 0 m",
-            num(c.block_m),
+            false,
+            "a grid of at most 1e6 lots (larger blocks or streets, or a smaller radius_m)",
+            format!("{:.0} lots", c.lots_estimate(radius)),
         );
-        need(
-            p,
-            "street_m",
-            positive(c.street_m),
-            "a width > 0 m",
-            num(c.street_m),
-        );
-        let [lo, hi] = c.height_m;
-        need(
-            p,
-            "height_m",
-            positive(lo) && positive(hi) && lo <= hi,
-            "[min, max] heights > 0 m with min ≤ max",
-            format!("[{}, {}]", num(lo), num(hi)),
-        );
-        if let Some(x) = c.coverage {
-            need(
-                p,
-                "coverage",
-                x > 0.0 && x <= 1.0,
-                "a share in (0, 1]",
-                num(x),
-            );
-        }
-        if c.coverage.is_some() && c.blocks.is_some() {
-            need(
-                p,
-                "blocks",
-                false,
-                "`blocks` or `coverage`, not both",
-                "both".into(),
-            );
-        }
-        if let Some(r) = c.radius_m {
-            need(p, "radius_m", positive(r), "a radius > 0 m", num(r));
-        }
-        if let Some(x) = c.clear_m {
-            need(
-                p,
-                "clear_m",
-                x.is_finite() && x >= 0.0,
-                "a distance ≥ 0 m",
-                num(x),
-            );
-        }
-        let radius = c.radius_m.unwrap_or(f.field.radius_m);
-        if p.errors.len() == before && c.lots_estimate(radius) > MAX_LOTS {
-            need(
-                p,
-                "block_m",
-                false,
-                "a grid of at most 1e6 lots (larger blocks or streets, or a smaller radius_m)",
-                format!("{:.0} lots", c.lots_estimate(radius)),
-            );
-        }
-        if p.errors.len() == before {
-            let clear = clear_points(f, c.top_m());
-            if let Err(e) = c.blocks(f.field.radius_m, &clear, f.scenario.seed) {
-                p.push(path.k("blocks"), e);
-            }
+    }
+    if p.errors.len() == before {
+        let clear = clear_points(f, c.top_m());
+        if let Err(e) = c.blocks(f.field.radius_m, &clear, f.scenario.seed) {
+            p.push(path.k("blocks"), e);
         }
     }
-    if p.errors.len() != before {
-        return;
-    }
+}
+
+/// The obstacles together: their count, and where they stand against the base, the fixed UAVs
+/// and targets, the field's top and its rim.
+fn placement(p: &mut Problems, f: &ScenarioFile) {
     let all = obstacles(f);
     if all.len() > MAX_OBSTACLES {
         p.push(
