@@ -312,6 +312,7 @@ fn a_deadline_the_slowest_uav_cannot_meet_names_it() {
 const SHIPPED_WARNINGS: &[(&str, &str)] = &[
     ("scenarios/small-mixed.toml", "game.kappa"),
     ("scenarios/swarm-10k.toml", "game.kappa"),
+    ("scenarios/swarm-1k-city.toml", "game.kappa"),
     ("scenarios/swarm-1k-quad.toml", "game.kappa"),
     ("scenarios/swarm-1k.toml", "game.kappa"),
 ];

@@ -140,12 +140,11 @@ impl Mission {
                     }
                 }
             }
-            Incident::Contact(c @ (Contact::UavGround(uav) | Contact::UavBase(uav)), imp) => {
-                let with = if matches!(c, Contact::UavBase(_)) {
-                    Obstacle::Base
-                } else {
-                    Obstacle::Ground
-                };
+            Incident::Contact(
+                c
+                @ (Contact::UavGround(uav) | Contact::UavBase(uav) | Contact::UavObstacle(uav, _)),
+                imp,
+            ) => {
                 let id = self.uavs[uav].uav.id;
                 if self.disabled(uav) {
                     self.log.push(t, MissionEvent::GroundImpact { uav: id });
@@ -153,43 +152,39 @@ impl Mission {
                 }
                 let task = self.member_of(uav);
                 self.charge_collision(&[uav], &[task], imp);
-                self.log.push(
-                    t,
-                    MissionEvent::GroundCollision {
-                        uav: id,
-                        task,
-                        with,
-                        impact: imp.into(),
-                        part: imp.map(|i| i.part_a),
-                    },
-                );
+                let (with, event) = match c {
+                    Contact::UavObstacle(_, obstacle) => (
+                        Obstacle::Obstacle,
+                        MissionEvent::ObstacleCollision {
+                            uav: id,
+                            other: super::events::ObstacleTag,
+                            obstacle,
+                            task,
+                            other_task: None,
+                            impact: imp.into(),
+                            part: imp.map(|i| i.part_a),
+                            other_part: None,
+                        },
+                    ),
+                    _ => {
+                        let with = if matches!(c, Contact::UavBase(_)) {
+                            Obstacle::Base
+                        } else {
+                            Obstacle::Ground
+                        };
+                        let e = MissionEvent::GroundCollision {
+                            uav: id,
+                            task,
+                            with,
+                            impact: imp.into(),
+                            part: imp.map(|i| i.part_a),
+                        };
+                        (with, e)
+                    }
+                };
+                self.log.push(t, event);
                 if disables(imp) {
                     self.disable(uav, t, DisableReason::Obstacle(with));
-                }
-            }
-            Incident::Contact(Contact::UavObstacle(uav, obstacle), imp) => {
-                let id = self.uavs[uav].uav.id;
-                if self.disabled(uav) {
-                    self.log.push(t, MissionEvent::GroundImpact { uav: id });
-                    return;
-                }
-                let task = self.member_of(uav);
-                self.charge_collision(&[uav], &[task], imp);
-                self.log.push(
-                    t,
-                    MissionEvent::ObstacleCollision {
-                        uav: id,
-                        other: super::events::ObstacleTag,
-                        obstacle,
-                        task,
-                        other_task: None,
-                        impact: imp.into(),
-                        part: imp.map(|i| i.part_a),
-                        other_part: None,
-                    },
-                );
-                if disables(imp) {
-                    self.disable(uav, t, DisableReason::Obstacle(Obstacle::Obstacle));
                 }
             }
             Incident::Fault { uav, fault } => {

@@ -1,9 +1,8 @@
-//! The static obstacles as drawn (MODEL.md §8b): each box and cylinder as flat-shaded triangles
-//! lit on the CPU (one light from above and to the side), opaque, except those that stand
-//! between the eye and a coalition, which are drawn semi-transparent so it shows through; and
-//! the dashes of a link an obstacle blocks.
+//! The static obstacles as drawn (MODEL.md §8b): each box and cylinder as flat-shaded faces lit
+//! on the CPU (one light from above and to the side), opaque, except those of an obstacle that
+//! stands between the eye and a coalition, semi-transparent so it shows through; and the dashes
+//! of a link an obstacle blocks. Plain data for `geometry` to put in its lists.
 
-use super::geometry::{FlatVertex, Geometry};
 use crate::physics::{Obstacle, Obstacles};
 use glam::{DVec3, Vec3};
 
@@ -16,47 +15,53 @@ const SEE_THROUGH: f32 = 0.28;
 /// Sides of a drawn cylinder.
 const CYLINDER_SIDES: usize = 20;
 
-/// Appends the obstacles: opaque ones to `g.ground` (drawn first, depth-written), those that
-/// stand between `eye` and any of `watched` (coalition members and their targets) to `g.beams`
-/// before the beams, semi-transparent; `colour` is the theme's building colour.
-pub(super) fn draw(
-    g: &mut Geometry,
+/// One lit face of an obstacle, counter-clockwise seen from outside.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Face {
+    /// Its corners, world frame.
+    pub corners: [Vec3; 4],
+    /// Its colour, shaded by the light, with the obstacle's alpha.
+    pub color: [f32; 4],
+    /// Whether its obstacle stands between the eye and a coalition (drawn blended, after the
+    /// opaque scene).
+    pub see_through: bool,
+}
+
+/// The faces of every obstacle in `colour` (the theme's building colour), lit; those of an
+/// obstacle that stands between `eye` and any of `watched` (coalition members and their
+/// targets) see-through.
+pub(super) fn faces_of(
     obstacles: &Obstacles,
     eye: DVec3,
     watched: &[DVec3],
     colour: [f32; 3],
-) {
+) -> Vec<Face> {
     let mut hides = vec![false; obstacles.len()];
     for &p in watched {
         for k in obstacles.all_blocking(eye, p) {
             hides[k] = true;
         }
     }
+    let mut out = Vec::new();
     for (k, o) in obstacles.list().iter().enumerate() {
-        let (out, alpha) = if hides[k] {
-            (&mut g.beams, SEE_THROUGH)
-        } else {
-            (&mut g.ground, 1.0)
-        };
-        for face in faces(o) {
-            let n = (face[1] - face[0])
-                .cross(face[2] - face[0])
-                .normalize_or_zero();
+        let alpha = if hides[k] { SEE_THROUGH } else { 1.0 };
+        for corners in faces(o) {
+            let [a, b, c, _] = corners;
+            let n = (b - a).cross(c - a).normalize_or_zero();
             let shade = 0.55 + 0.45 * n.dot(LIGHT.normalize()).max(0.0);
-            let color = [
-                colour[0] * shade,
-                colour[1] * shade,
-                colour[2] * shade,
-                alpha,
-            ];
-            for i in [0, 1, 2, 0, 2, 3] {
-                out.push(FlatVertex {
-                    position: face[i].into(),
-                    color,
-                });
-            }
+            out.push(Face {
+                corners,
+                color: [
+                    colour[0] * shade,
+                    colour[1] * shade,
+                    colour[2] * shade,
+                    alpha,
+                ],
+                see_through: hides[k],
+            });
         }
     }
+    out
 }
 
 /// The quads of an obstacle's surface (roof and walls; the floor is never seen), each
@@ -128,16 +133,15 @@ mod tests {
                 height_m: 30.0,
             },
         ]);
-        let mut g = Geometry::default();
         let eye = DVec3::new(-100.0, 0.0, 10.0);
-        draw(&mut g, &o, eye, &[DVec3::new(100.0, 0.0, 10.0)], [0.5; 3]);
-        // The box: 4 walls and 4 roof quads, 6 vertices each; the cylinder 20 + 20.
-        assert_eq!(g.beams.len(), 8 * 6);
-        assert_eq!(g.ground.len(), 40 * 6);
-        assert!(g.beams.iter().all(|v| v.color[3] == SEE_THROUGH));
-        assert!(g.ground.iter().all(|v| v.color[3] == 1.0));
+        let faces = faces_of(&o, eye, &[DVec3::new(100.0, 0.0, 10.0)], [0.5; 3]);
+        // The box: 4 walls and 4 roof quads; the cylinder 20 + 20.
+        let (through, solid): (Vec<Face>, Vec<Face>) = faces.iter().partition(|f| f.see_through);
+        assert_eq!((through.len(), solid.len()), (8, 40));
+        assert!(through.iter().all(|f| f.color[3] == SEE_THROUGH));
+        assert!(solid.iter().all(|f| f.color[3] == 1.0));
         let shades: std::collections::BTreeSet<u32> =
-            g.beams.iter().map(|v| v.color[0].to_bits()).collect();
+            through.iter().map(|f| f.color[0].to_bits()).collect();
         assert!(
             shades.len() >= 3,
             "walls and roof lit differently: {shades:?}"

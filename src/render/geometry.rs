@@ -236,7 +236,21 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
             })
             .collect();
         let eye = frame.camera.eye().as_dvec3();
-        super::buildings::draw(&mut g, o, eye, &watched, surface.building);
+        // Opaque faces with the ground (drawn first, depth-written); see-through ones blended,
+        // before the beams.
+        for f in super::buildings::faces_of(o, eye, &watched, surface.building) {
+            let out = if f.see_through {
+                &mut g.beams
+            } else {
+                &mut g.ground
+            };
+            for i in [0, 1, 2, 0, 2, 3] {
+                out.push(FlatVertex {
+                    position: f.corners[i].into(),
+                    color: f.color,
+                });
+            }
+        }
     }
     if frame.options.beams {
         let target_top = |p: DVec3| v3(p) + Vec3::Z * target_scale;

@@ -440,6 +440,34 @@ impl TargetGenerator {
     }
 }
 
+/// `[city]`: square blocks of `block_m` on a grid with streets of `street_m` between them,
+/// centred on the field's centre, filling the field's disc (or `radius_m`) except around the
+/// base, fixed UAVs and fixed targets; each chosen lot built to a height drawn in `height_m`.
+/// The draws come from the scenario seed's own stream, so a seed gives one city.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct City {
+    /// Side of a block, metres.
+    pub block_m: f64,
+    /// Width of a street between blocks, metres.
+    pub street_m: f64,
+    /// `[min, max]` height of a block, metres, drawn uniformly per block.
+    pub height_m: [f64; 2],
+    /// The share of the lots that are built, in (0, 1] (default 0.5 unless `blocks` is given; `scenario::world` builds the city).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub coverage: Option<f64>,
+    /// How many blocks are built (instead of `coverage`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blocks: Option<u32>,
+    /// Horizontal radius the city fills, metres (default `field.radius_m`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub radius_m: Option<f64>,
+    /// Clear ground kept around the base, around fixed targets and under fixed UAVs, metres
+    /// (default: one street width).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub clear_m: Option<f64>,
+}
+
 /// A whole scenario file as written.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -482,7 +510,7 @@ pub struct ScenarioFile {
     pub obstacle: Vec<crate::physics::Obstacle>,
     /// `[city]`: a seeded grid of blocks (MODEL.md §8b).
     #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub city: Option<super::world::City>,
+    pub city: Option<City>,
 }
 
 impl ScenarioFile {

@@ -34,7 +34,6 @@ pub use foresight::{favourable_point, kappa_needed, snr_bound, KappaNeed};
 pub use mission::{
     Approach, Avoidance, CollisionPolicy, MissionSettings, SearchPattern, OBSTACLE_CLEARANCE_M,
 };
-pub use world::City;
 
 use crate::comms::CommsSettings;
 use crate::game::GameSettings;

@@ -3,14 +3,13 @@
 //! obstacle list a run uses (the explicit ones first, then the city's blocks in grid order);
 //! [`check`] validates both with located findings.
 
-use super::file::ScenarioFile;
+use super::file::{City, ScenarioFile};
 use super::problems::{num, Problems};
 use super::FieldPath;
 use crate::physics::Obstacle;
 use crate::rng::{self, Purpose};
 use glam::DVec3;
 use rand::seq::SliceRandom;
-use serde::{Deserialize, Serialize};
 
 /// The most obstacles a world may hold (explicit and generated): the renderer draws each and the
 /// line-of-sight BVH holds each.
@@ -18,34 +17,6 @@ pub const MAX_OBSTACLES: usize = 20_000;
 
 /// The most lots a city's grid may lay out before choosing the built ones.
 const MAX_LOTS: f64 = 1e6;
-
-/// `[city]`: square blocks of `block_m` on a grid with streets of `street_m` between them,
-/// centred on the field's centre, filling the field's disc (or `radius_m`) except around the
-/// base, fixed UAVs and fixed targets; each chosen lot built to a height drawn in `height_m`.
-/// The draws come from the scenario seed's own stream, so a seed gives one city.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct City {
-    /// Side of a block, metres.
-    pub block_m: f64,
-    /// Width of a street between blocks, metres.
-    pub street_m: f64,
-    /// `[min, max]` height of a block, metres, drawn uniformly per block.
-    pub height_m: [f64; 2],
-    /// The share of the lots that are built, in (0, 1] (default 0.5 unless `blocks` is given).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub coverage: Option<f64>,
-    /// How many blocks are built (instead of `coverage`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub blocks: Option<u32>,
-    /// Horizontal radius the city fills, metres (default `field.radius_m`).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub radius_m: Option<f64>,
-    /// Clear ground kept around the base, around fixed targets and under fixed UAVs, metres
-    /// (default: one street width).
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub clear_m: Option<f64>,
-}
 
 /// The default share of lots built.
 pub const CITY_COVERAGE: f64 = 0.5;
