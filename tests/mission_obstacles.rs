@@ -350,3 +350,23 @@ fn service_slots_inside_buildings_move_out_into_the_street() {
     }
     assert_eq!(m.totals().collisions, 0);
 }
+
+#[test]
+fn operation_rounds_cast_line_of_sight_too() {
+    use covey::game::{FormBy, Method};
+    let s = scenario::resolve("demo:city").unwrap();
+    let mut standings = covey::rounds::starting_standings(&s);
+    let played =
+        covey::rounds::play_round(&s, 1, &FormBy::Covey(Method::MergeSplit), &mut standings)
+            .unwrap();
+    // Every UAV's sight of every task, some links blocked.
+    let sight = &played.channels.sight;
+    assert_eq!(sight.len(), played.uavs.len() * played.tasks.len());
+    assert!(sight.values().any(|x| !x.base) && sight.values().any(|x| x.base));
+    let open = s.edited(|f| f.city = None).unwrap();
+    let mut standings = covey::rounds::starting_standings(&open);
+    let played =
+        covey::rounds::play_round(&open, 1, &FormBy::Covey(Method::MergeSplit), &mut standings)
+            .unwrap();
+    assert!(played.channels.sight.is_empty());
+}

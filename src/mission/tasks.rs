@@ -192,15 +192,7 @@ impl Mission {
             .map(|u| u.uav.clone())
             .collect();
         let busy = self.busy(&game_tasks);
-        let channels = self.sighted(|| {
-            Channels::drawn(scenario.seed(), attempt).with_sight(
-                scenario.obstacles(),
-                &game_tasks,
-                &uavs,
-                &busy,
-                scenario.base().position,
-            )
-        });
+        let channels = self.sighted(|| scenario.channels(attempt, &uavs, &game_tasks, &busy));
         let problem = Problem {
             busy: &busy,
             stop,

@@ -12,7 +12,6 @@
 
 use super::scenes::round_scene;
 use super::{play_round_declining, starting_standings, PlayedRound, RoundCoalition};
-use crate::game::Channels;
 use crate::game::{bidders_for, pair_terms, FormBy, GameError};
 use crate::model::{Standing, Task, TaskId, Uav, UavId};
 use crate::scenario::Scenario;
@@ -143,7 +142,7 @@ impl Episode {
                 let unplayed = PlayedRound {
                     uavs: o.uavs.clone(),
                     tasks: o.tasks.clone(),
-                    channels: Channels::drawn(self.scenario.seed(), o.round),
+                    channels: self.scenario.channels(o.round, &o.uavs, &o.tasks, &[]),
                     coalitions: Vec::new(),
                     events: Vec::new(),
                     moves: Vec::new(),
@@ -252,7 +251,7 @@ impl Episode {
 fn offer_of(scenario: &Scenario, round: u32, standings: &BTreeMap<UavId, Standing>) -> Offer {
     let uavs = scenario.uavs_for_round(round, standings);
     let tasks = scenario.tasks_for_round(round, &uavs);
-    let channels = Channels::drawn(scenario.seed(), round);
+    let channels = scenario.channels(round, &uavs, &tasks, &[]);
     let problem = scenario.problem(&uavs, &tasks, &channels);
     let mut proposals: BTreeMap<UavId, Vec<Proposal>> =
         uavs.iter().map(|u| (u.id, Vec::new())).collect();

@@ -201,7 +201,7 @@ fn play(
 ) -> Result<PlayedRound, GameError> {
     let uavs = scenario.uavs_for_round(round, standings);
     let tasks = scenario.tasks_for_round(round, &uavs);
-    let channels = Channels::drawn(scenario.seed(), round);
+    let channels = scenario.channels(round, &uavs, &tasks, &[]);
     let problem = Problem {
         declines,
         stop,

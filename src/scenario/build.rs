@@ -150,6 +150,20 @@ impl Scenario {
         }
     }
 
+    /// The channel source of negotiation `n` (the mission's attempt, the rounds' round) among
+    /// `uavs` for `tasks`: drawn from this scenario's streams, with the line of sight of every
+    /// UAV not in `busy` (sorted) where the world has obstacles (MODEL.md §8b). The one place
+    /// a run's channels are set up.
+    pub fn channels(&self, n: u32, uavs: &[Uav], tasks: &[Task], busy: &[UavId]) -> Channels {
+        Channels::drawn(self.seed, n).with_sight(
+            &self.obstacles,
+            tasks,
+            uavs,
+            busy,
+            self.base.position,
+        )
+    }
+
     /// The same scenario under another seed, with every draw (once-per-run ones included) redone,
     /// exactly as if the file said `seed = seed`.
     pub fn with_seed(&self, seed: u64) -> Scenario {
