@@ -325,6 +325,13 @@ impl Summary {
             "collisions: {}{impact}, near misses: {}, UAVs disabled: {}",
             self.collisions, self.near_misses, self.disabled
         );
+        if let Some(Some(x)) = self.nlos_share {
+            let _ = writeln!(
+                s,
+                "line of sight: {:.0} % of the formed coalitions' members lacked it to the target or the base",
+                100.0 * x
+            );
+        }
         if !self.by_coalition_size.is_empty() {
             let _ = writeln!(
                 s,

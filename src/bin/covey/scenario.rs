@@ -19,12 +19,13 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
                 n => format!(", {n} warnings"),
             };
             outln!(
-                "{}: ok — scenario `{}`, {} resource types, {} UAVs, {} targets{warnings}",
+                "{}: ok — scenario `{}`, {} resource types, {} UAVs, {} targets{}{warnings}",
                 file.display(),
                 s.name(),
                 s.resources().len(),
                 s.fleet().len(),
-                s.targets().len()
+                s.targets().len(),
+                obstacles(&s)
             )?;
             Ok(())
         }
@@ -37,12 +38,13 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
             for e in covey::scenario::EMBEDDED {
                 let s = load_scenario(e.name)?;
                 outln!(
-                    "{:width$}  {}  ({}; {} UAVs, {} targets)",
+                    "{:width$}  {}  ({}; {} UAVs, {} targets{})",
                     e.name,
                     s.file().scenario.description,
                     e.file,
                     s.fleet().len(),
-                    s.targets().len()
+                    s.targets().len(),
+                    obstacles(&s)
                 )?;
             }
             Ok(())
@@ -52,5 +54,14 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
                 .into(),
         )
         .into()),
+    }
+}
+
+/// `", N obstacles (tallest M m)"` for a world with obstacles, else nothing.
+fn obstacles(s: &covey::scenario::Scenario) -> String {
+    let o = s.obstacles();
+    match o.len() {
+        0 => String::new(),
+        n => format!(", {n} obstacles (tallest {:.0} m)", o.tallest_m()),
     }
 }
