@@ -370,3 +370,35 @@ fn operation_rounds_cast_line_of_sight_too() {
             .unwrap();
     assert!(played.channels.sight.is_empty());
 }
+
+#[test]
+fn a_target_no_sensor_can_see_says_buildings_blocked_it() {
+    // The target at the bottom of a 1 m shaft between four 70 m blocks.
+    let mut f = one_target("shaft", 1, field(200.0, 80.0, 100.0), 60.0, 0.5);
+    f.base.position = DVec3::new(150.0, 0.0, 0.0);
+    for (c, size) in [
+        ([10.5, 0.0], [20.0, 22.0]),
+        ([-10.5, 0.0], [20.0, 22.0]),
+        ([0.0, 10.5], [22.0, 20.0]),
+        ([0.0, -10.5], [22.0, 20.0]),
+    ] {
+        f.obstacle.push(Obstacle::Box {
+            centre: c,
+            size: [size[0], size[1], 70.0],
+            yaw_deg: 0.0,
+        });
+    }
+    let mut u = uav(1, [100.0, 0.0, 90.0], 1.0);
+    u.sensing_radius_m = Some(150.0);
+    f.uav.push(u);
+    let s = build(f);
+    let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
+    m.run(None, |_| {}).unwrap();
+    let o = &m.target_outcomes()[0];
+    let why = o.reason.clone().unwrap_or_default();
+    assert!(
+        why.contains("never detected") && why.contains("buildings blocked their line of sight"),
+        "{why}"
+    );
+    assert!(why.contains("UAVs search at 80–100 m"), "{why}");
+}

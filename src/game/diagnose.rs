@@ -3,6 +3,7 @@
 //! task's context, like the value itself.
 
 use super::{GameError, TaskContext};
+use crate::comms::Sight;
 use crate::io::significant as g;
 use crate::model::ResourceType;
 use serde::Serialize;
@@ -43,6 +44,10 @@ pub enum Infeasibility {
         snr: f64,
         /// `game.snr_threshold`.
         threshold: f64,
+        /// Where the world has obstacles (MODEL.md §8b): of those UAVs, how many saw both the
+        /// target and the base, and how many they were (absent where every one of them did).
+        #[serde(skip_serializing_if = "Option::is_none")]
+        clear: Option<(usize, usize)>,
     },
     /// Some coalition of the bidders is feasible, but the formation method found none.
     Search {
@@ -83,9 +88,18 @@ pub fn diagnose(ctx: &TaskContext<'_>, best_value: f64) -> Result<Infeasibility,
     let v = ctx.value(&in_time)?;
     let threshold = ctx.game().snr_threshold;
     if v.snr < threshold {
+        let sighted = ctx.candidates.iter().any(|c| c.sight != Sight::CLEAR);
+        let clear = sighted.then(|| {
+            let n = in_time
+                .iter()
+                .filter(|&&i| ctx.candidates[i].sight == Sight::CLEAR)
+                .count();
+            (n, in_time.len())
+        });
         return Ok(Infeasibility::Snr {
             snr: v.snr,
             threshold,
+            clear,
         });
     }
     Ok(Infeasibility::Search { value: best_value })
@@ -165,13 +179,21 @@ impl Infeasibility {
                 g(f_delta_s),
                 amount(resource, required, held)
             ),
-            Infeasibility::Snr { snr, threshold } => format!(
+            Infeasibility::Snr {
+                snr,
+                threshold,
+                clear,
+            } => format!(
                 "SNR: every bidder in time together relays SNR {} ({:.1} dB), under \
-                 game.snr_threshold = {} ({:.1} dB)",
+                 game.snr_threshold = {} ({:.1} dB){}",
                 g(snr),
                 10.0 * snr.log10(),
                 g(threshold),
-                10.0 * threshold.log10()
+                10.0 * threshold.log10(),
+                clear.map_or(String::new(), |(n, of)| format!(
+                    "; {n} of the {of} UAVs saw both the target and the base, the others' \
+                     links blocked by buildings"
+                ))
             ),
             Infeasibility::Search { value } => format!(
                 "search: a feasible coalition of the bidders exists, but the method found none \

@@ -70,6 +70,8 @@ pub struct Candidate {
     pub distance_m: f64,
     /// The relay's channels, noise and power cap for this task.
     pub relay: Relay,
+    /// Which of its two links are clear (MODEL.md §8b; both in a world without obstacles).
+    pub sight: crate::comms::Sight,
 }
 
 /// `a_i = Σ_{j ∈ J_k} γ_1(r^j / τ^j)` over the required types (non-consumable: 1 if held), with
@@ -220,6 +222,7 @@ impl<'a> TaskContext<'a> {
                 travel_s: distance_m / uav.speed_mps,
                 distance_m,
                 relay: problem.relay(task, uav),
+                sight: problem.channels.sight_of(task.id, id),
             });
             ctx.uavs.push(uav);
             let share = problem.game.planned_share(uav.trust);

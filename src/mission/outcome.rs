@@ -47,33 +47,39 @@ pub struct TargetOutcome {
 
 impl Mission {
     /// For each appeared target never detected: how far the nearest active UAV's sensor is from
-    /// seeing it now ([`crate::model::Sensor::miss_m`]), by target index.
-    pub(super) fn sensor_misses(&self) -> Vec<(usize, f64)> {
+    /// seeing it now ([`crate::model::Sensor::miss_m`]), and whether sensors whose own test
+    /// passed were all blocked by a building (MODEL.md §8b), by target index.
+    pub(super) fn sensor_misses(&self) -> Vec<(usize, f64, bool)> {
+        let obstacles = self.scenario.obstacles();
         let mut out = Vec::new();
         for (k, target) in self.targets.iter().enumerate() {
             if target.progress != TargetProgress::Undetected || self.detected.contains(&target.id) {
                 continue;
             }
-            let miss = self
-                .uavs
-                .iter()
-                .enumerate()
-                .filter(|(_, u)| u.activity != UavActivity::Disabled)
-                .map(|(i, u)| {
-                    u.sensor
-                        .miss_m(target.position - self.world.uav_position(i))
-                })
-                .fold(f64::INFINITY, f64::min);
-            out.push((k, miss));
+            let (mut miss, mut over, mut seen) = (f64::INFINITY, false, false);
+            for (i, u) in self.uavs.iter().enumerate() {
+                if u.activity == UavActivity::Disabled {
+                    continue;
+                }
+                let at = self.world.uav_position(i);
+                let m = u.sensor.miss_m(target.position - at);
+                miss = miss.min(m);
+                if m <= 0.0 && !obstacles.is_empty() {
+                    over = true;
+                    seen |= obstacles.line_of_sight(target.position, at);
+                }
+            }
+            out.push((k, miss, over && !seen));
         }
         out
     }
 
-    /// Keeps each target's closest sensor approach.
-    pub(super) fn apply_misses(&mut self, misses: &[(usize, f64)]) {
-        for &(k, miss) in misses {
+    /// Keeps each target's closest sensor approach and counts the samples buildings blocked.
+    pub(super) fn apply_misses(&mut self, misses: &[(usize, f64, bool)]) {
+        for &(k, miss, blocked) in misses {
             let t = &mut self.targets[k];
             t.closest_miss_m = t.closest_miss_m.min(miss);
+            t.blocked_samples += u32::from(blocked);
         }
     }
 
@@ -126,7 +132,12 @@ impl Mission {
                     .iter()
                     .map(|u| u.sensor.reach_m())
                     .fold(0.0, f64::max);
-                let closest = if t.closest_miss_m.is_finite() {
+                let closest = if t.blocked_samples > 0 && t.closest_miss_m <= 0.0 {
+                    format!(
+                        "sensors were over it at {} of the once-a-second samples, but buildings blocked their line of sight every time",
+                        t.blocked_samples
+                    )
+                } else if t.closest_miss_m.is_finite() {
                     format!(
                         "the closest any sensor came was {:.1} m from seeing it",
                         t.closest_miss_m
@@ -141,7 +152,10 @@ impl Mission {
                          (sensors reach {reach:.0} m; UAVs search at {:.0}–{:.0} m)",
                         (self.time_s() - t.appear_s).max(0.0),
                         t.appear_s,
-                        self.scenario.field().altitude_min_m,
+                        self.scenario
+                            .cruise_floor_m()
+                            .unwrap_or(f64::NEG_INFINITY)
+                            .max(self.scenario.field().altitude_min_m),
                         self.scenario.field().altitude_max_m
                     )),
                 )

@@ -119,6 +119,9 @@ pub struct MissionTarget {
     /// How far the nearest sensor came from seeing it while it went undetected, metres
     /// ([`crate::model::Sensor::miss_m`], sampled each second; infinite before the first sample).
     pub closest_miss_m: f64,
+    /// Of the once-a-second samples while it went undetected, those at which some sensor's own
+    /// test passed but a building blocked every such sensor's line of sight (MODEL.md §8b).
+    pub blocked_samples: u32,
     /// Why its leader's best coalition was last infeasible, while it waits.
     pub infeasible: Option<String>,
     pub(super) motion: Motion,
@@ -344,6 +347,7 @@ pub(super) fn targets(scenario: &Scenario) -> Vec<MissionTarget> {
                 released: 0,
                 since_s: 0.0,
                 closest_miss_m: f64::INFINITY,
+                blocked_samples: 0,
                 infeasible: None,
                 velocity: match &t.motion {
                     Motion::ConstantVelocity { velocity_mps } => DVec3::from_array(*velocity_mps),
