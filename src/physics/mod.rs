@@ -12,8 +12,8 @@
 //! force from [`thrust`]) or a quadrotor (a free rigid body of an [`Airframe`], a central box
 //! and four rotor discs, pushed by its rotor thrusts from [`QuadController`]). Contacts carry
 //! an [`Impact`] (point, approach speed, force, parts). [`Obstacles`] holds static boxes and
-//! cylinders under one parry3d BVH for line-of-sight ray casts (MODEL.md §8b; not yet placed in
-//! a mission's world).
+//! cylinders under one parry3d BVH for line-of-sight ray casts and the paths around them
+//! (MODEL.md §8b); [`World::add_obstacles`] makes them fixed colliders.
 //!
 //! This module knows nothing of the game, the mission's states or rendering; it imports only
 //! layer 0.
