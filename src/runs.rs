@@ -284,6 +284,17 @@ impl BenchReport {
                 per_step(p.physics_s),
                 per_step(p.reactions_s)
             );
+            s += &format!(
+                "mission reactions per step: sensors and contacts {:.1} µs ({:.1} %), game {:.1} µs ({:.1} %), proximity {:.1} µs ({:.1} %), records {:.1} µs ({:.1} %)\n",
+                per_step(p.sensors_s),
+                100.0 * p.sensors_s / self.mission_wall_s,
+                per_step(p.game_s),
+                100.0 * p.game_s / self.mission_wall_s,
+                per_step(p.proximity_s),
+                100.0 * p.proximity_s / self.mission_wall_s,
+                per_step(p.records_s),
+                100.0 * p.records_s / self.mission_wall_s
+            );
             if !scenario.obstacles().is_empty() {
                 s += &format!(
                     "line of sight and obstacle routing ({} obstacles, parry3d BVH): {:.1} µs/step, {:.1} % of the mission step\n",

@@ -117,6 +117,15 @@ pub struct PhaseTimes {
     /// Of the above and the controls, the line-of-sight ray casts and obstacle routing (0 in a
     /// world without obstacles).
     pub sight_s: f64,
+    /// Of the reactions: Rapier's contacts and sensor changes applied, and the detections.
+    pub sensors_s: f64,
+    /// … the game: negotiations, arrivals and executions.
+    pub game_s: f64,
+    /// … the proximity checks (field crossings, near misses, refills, stuck members, retries)
+    /// and the once-a-second sensor misses.
+    pub proximity_s: f64,
+    /// … the timeseries and trajectory records and the end check.
+    pub records_s: f64,
 }
 
 /// A running mission.
@@ -475,6 +484,7 @@ impl Mission {
         for detection in self.detections() {
             self.start_task(t, detection);
         }
+        let after_sensors = clock.map(|_| std::time::Instant::now());
         if self.negotiation_due(t) {
             let tasks = self.take_negotiation();
             if !tasks.is_empty() {
@@ -489,6 +499,7 @@ impl Mission {
         for task in self.executions_due(t) {
             self.execute(task, t);
         }
+        let after_game = clock.map(|_| std::time::Instant::now());
         if self.world.steps() % self.proximity_every == 0 {
             let proximity = self.proximity();
             self.apply_crossings(t, &proximity.crossings);
@@ -508,6 +519,7 @@ impl Mission {
             let misses = self.sensor_misses();
             self.apply_misses(&misses);
         }
+        let after_proximity = clock.map(|_| std::time::Instant::now());
         if t + 1e-9 >= self.timeseries_next_s {
             self.timeseries.push(self.row(t));
             self.timeseries_next_s += self.scenario.mission().timeseries_interval_s;
@@ -533,12 +545,22 @@ impl Mission {
                 EndReason::AllTargetsDone
             });
         }
-        if let (Some(p), Some(c0), Some(c1), Some(c2)) =
-            (self.profile.as_mut(), clock, after_controls, after_physics)
-        {
+        if let (Some(p), Some(c0), Some(c1), Some(c2), Some(c3), Some(c4), Some(c5)) = (
+            self.profile.as_mut(),
+            clock,
+            after_controls,
+            after_physics,
+            after_sensors,
+            after_game,
+            after_proximity,
+        ) {
             p.controls_s += (c1 - c0).as_secs_f64() - std::mem::take(&mut self.avoidance_step_s);
             p.physics_s += (c2 - c1).as_secs_f64();
             p.reactions_s += c2.elapsed().as_secs_f64();
+            p.sensors_s += (c3 - c2).as_secs_f64();
+            p.game_s += (c4 - c3).as_secs_f64();
+            p.proximity_s += (c5 - c4).as_secs_f64();
+            p.records_s += c5.elapsed().as_secs_f64();
             let ns = self.sight_ns.swap(0, std::sync::atomic::Ordering::Relaxed);
             p.sight_s += ns as f64 * 1e-9;
         }
