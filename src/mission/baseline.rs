@@ -65,7 +65,7 @@ impl Mission {
         let s = &self.scenario;
         let mut w = World::with_models(s.physics(), s.field().radius_m, &self.uav_specs());
         w.add_base(s.base().position);
-        w.add_obstacles(s.obstacles().list());
+        w.add_obstacles(s.obstacles());
         w
     }
 

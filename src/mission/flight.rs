@@ -68,8 +68,12 @@ impl Mission {
                 target.velocity.z = target.velocity.z.abs();
             }
             // A wall stops it (MODEL.md §8b): it stays where it was and turns back.
-            let obstacles = self.scenario.obstacles();
-            if !obstacles.is_empty() && obstacles.holding(target.position, 0.0).is_some() {
+            if self
+                .scenario
+                .obstacles()
+                .holding(target.position, 0.0)
+                .is_some()
+            {
                 target.position = before;
                 target.velocity = -target.velocity;
             }
@@ -112,11 +116,8 @@ impl Mission {
     /// `p`, or where a point inside a building (grown by `mission.obstacle_clearance_m`) moves
     /// to: the nearest free point, out through a wall or over the roof (MODEL.md §8b).
     fn clear_of_obstacles(&self, p: DVec3) -> DVec3 {
-        let obstacles = self.scenario.obstacles();
-        if obstacles.is_empty() {
-            return p;
-        }
-        obstacles
+        self.scenario
+            .obstacles()
             .free_point(p, self.scenario.mission().obstacle_clearance_m, true)
             .unwrap_or(p)
     }

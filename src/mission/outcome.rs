@@ -66,7 +66,7 @@ impl Mission {
                 miss = miss.min(m);
                 if m <= 0.0 && !obstacles.is_empty() {
                     over = true;
-                    seen |= obstacles.line_of_sight(target.position, at);
+                    seen |= self.target_sees(k, i, at);
                 }
             }
             out.push((k, miss, over && !seen));

@@ -127,7 +127,7 @@ pub fn scene_of(m: &Mission) -> Scene {
             *s.field(),
             s.base(),
             s.resources(),
-            s.obstacles().list(),
+            s.shared_obstacles(),
         )
     }
 }

@@ -210,36 +210,13 @@ impl World {
         );
     }
 
-    /// Adds the static obstacles as fixed colliders solid to UAVs (index = position in
-    /// `obstacles`; MODEL.md §8b): a box as a cuboid turned by its yaw, a cylinder standing on
-    /// the ground.
-    pub fn add_obstacles(&mut self, obstacles: &[Obstacle]) {
-        for (k, o) in obstacles.iter().enumerate() {
-            let c = o.centre();
-            let h = 0.5 * o.height_m() as f32;
-            let (builder, yaw) = match *o {
-                Obstacle::Box { size, yaw_deg, .. } => (
-                    ColliderBuilder::cuboid(0.5 * size[0] as f32, 0.5 * size[1] as f32, h),
-                    yaw_deg.to_radians() as f32,
-                ),
-                Obstacle::Cylinder { radius_m, .. } => (
-                    // Rapier's cylinders stand along y: turned a quarter about x below.
-                    ColliderBuilder::cylinder(h, radius_m as f32),
-                    0.0,
-                ),
-            };
-            let rotation = match o {
-                Obstacle::Box { .. } => Vec3::new(0.0, 0.0, yaw),
-                Obstacle::Cylinder { .. } => Vec3::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0),
-            };
-            let body = self.world.insert_body(
-                RigidBodyBuilder::fixed()
-                    .translation(Vec3::new(c[0] as f32, c[1] as f32, h))
-                    .rotation(rotation)
-                    .build(),
-            );
+    /// Adds the static obstacles as fixed colliders solid to UAVs, of the very shapes and poses
+    /// their line-of-sight BVH holds (index = position in the list; MODEL.md §8b).
+    pub fn add_obstacles(&mut self, obstacles: &Obstacles) {
+        for (k, (pose, shape)) in obstacles.shapes().iter().enumerate() {
             self.world.insert_collider(
-                builder
+                ColliderBuilder::new(shape.clone())
+                    .position(*pose)
                     .collision_groups(InteractionGroups::new(
                         GROUP_GROUND,
                         GROUP_UAV,
@@ -247,7 +224,7 @@ impl World {
                     ))
                     .user_data(Owner::Obstacle(k).encode())
                     .build(),
-                Some(body),
+                None,
             );
         }
     }
@@ -639,7 +616,7 @@ mod tests {
             ..Default::default()
         };
         let mut w = World::new(&s, 100.0, &[body(-20.0, 5.0)]);
-        w.add_obstacles(&[
+        w.add_obstacles(&Obstacles::new(&[
             Obstacle::Cylinder {
                 centre: [0.0, 60.0],
                 radius_m: 3.0,
@@ -650,7 +627,7 @@ mod tests {
                 size: [10.0, 40.0, 30.0],
                 yaw_deg: 15.0,
             },
-        ]);
+        ]));
         w.set_velocity(0, DVec3::new(10.0, 0.0, 0.0));
         let mut hit = None;
         for _ in 0..480 {

@@ -8,7 +8,7 @@ use parry3d::bounding_volume::Aabb;
 use parry3d::math::{Pose, Vector};
 use parry3d::partitioning::{Bvh, BvhBuildStrategy};
 use parry3d::query::Ray;
-use parry3d::shape::{Cuboid, Cylinder, Shape};
+use parry3d::shape::{Cuboid, Cylinder, SharedShape};
 
 /// One obstacle, standing on the ground (z = 0 at its foot): a scenario's `[[obstacle]]` entry,
 /// `kind = "box"` or `"cylinder"`.
@@ -123,8 +123,8 @@ impl Obstacle {
 pub struct Obstacles {
     list: Vec<Obstacle>,
     tallest_m: f64,
-    /// Shared: a scenario is cloned into every run.
-    shapes: std::sync::Arc<[(Pose, Box<dyn Shape>)]>,
+    /// Each obstacle's pose and shape (shared: the colliders of a world are these same shapes).
+    shapes: Vec<(Pose, SharedShape)>,
     bvh: Bvh,
 }
 
@@ -152,7 +152,7 @@ impl std::fmt::Debug for Obstacles {
 impl Obstacles {
     /// The obstacles `list`, in order (their index is their position in it).
     pub fn new(list: &[Obstacle]) -> Obstacles {
-        let shapes: Vec<(Pose, Box<dyn Shape>)> = list
+        let shapes: Vec<(Pose, SharedShape)> = list
             .iter()
             .map(|o| match *o {
                 Obstacle::Box {
@@ -169,7 +169,7 @@ impl Obstacles {
                         0.5 * size[1] as f32,
                         0.5 * size[2] as f32,
                     );
-                    (pose, Box::new(Cuboid::new(half)) as Box<dyn Shape>)
+                    (pose, SharedShape::new(Cuboid::new(half)))
                 }
                 Obstacle::Cylinder {
                     centre,
@@ -182,17 +182,23 @@ impl Obstacles {
                         Vector::new(std::f32::consts::FRAC_PI_2, 0.0, 0.0),
                     );
                     let c = Cylinder::new(0.5 * height_m as f32, radius_m as f32);
-                    (pose, Box::new(c) as Box<dyn Shape>)
+                    (pose, SharedShape::new(c))
                 }
             })
             .collect();
         let leaves: Vec<Aabb> = shapes.iter().map(|(p, s)| s.compute_aabb(p)).collect();
         Obstacles {
             bvh: Bvh::from_leaves(BvhBuildStrategy::default(), &leaves),
-            shapes: shapes.into(),
+            shapes,
             tallest_m: list.iter().map(Obstacle::height_m).fold(0.0, f64::max),
             list: list.to_vec(),
         }
+    }
+
+    /// Each obstacle's pose and parry3d shape, in order: what [`super::World::add_obstacles`]
+    /// makes its colliders of.
+    pub fn shapes(&self) -> &[(Pose, SharedShape)] {
+        &self.shapes
     }
 
     /// The obstacles, in order.

@@ -221,9 +221,8 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
     if frame.options.trails && !frame.history.is_empty() {
         trails(&mut g, frame, &surface, &colour);
     }
-    // One BVH over the obstacles for this frame's casts (none without obstacles).
-    let obstacles =
-        (!scene.obstacles.is_empty()).then(|| crate::physics::Obstacles::new(&scene.obstacles));
+    // The scenario's own BVH for this frame's casts (none without obstacles).
+    let obstacles = (!scene.obstacles.is_empty()).then_some(&*scene.obstacles);
     if let Some(o) = &obstacles {
         let watched: Vec<DVec3> = scene
             .coalitions
@@ -254,14 +253,7 @@ pub fn build(frame: &Frame<'_>) -> Geometry {
     }
     if frame.options.beams {
         let target_top = |p: DVec3| v3(p) + Vec3::Z * target_scale;
-        beams(
-            &mut g,
-            frame,
-            size,
-            target_top,
-            base_top,
-            obstacles.as_ref(),
-        );
+        beams(&mut g, frame, size, target_top, base_top, obstacles);
     }
     g
 }

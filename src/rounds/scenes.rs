@@ -283,7 +283,7 @@ pub fn round_scene(
             *s.field(),
             s.base(),
             s.resources(),
-            s.obstacles().list(),
+            s.shared_obstacles(),
         )
     })
 }

@@ -107,7 +107,9 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
     }
     targets.sort_by_key(|t| t.id);
     Scenario {
-        obstacles: crate::physics::Obstacles::new(&super::world::obstacles(&f)),
+        obstacles: std::sync::Arc::new(crate::physics::Obstacles::new(&super::world::obstacles(
+            &f,
+        ))),
         name: f.scenario.name.clone(),
         seed: f.scenario.seed,
         field: f.field,

@@ -127,8 +127,9 @@ pub struct Scenario {
     fleet: Vec<UavPlan>,
     /// Every target (listed and generated), by id.
     targets: Vec<TargetPlan>,
-    /// `[[obstacle]]` and `[city]`'s blocks, under one BVH (MODEL.md §8b).
-    obstacles: crate::physics::Obstacles,
+    /// `[[obstacle]]` and `[city]`'s blocks, under one BVH (MODEL.md §8b); shared with every
+    /// scene drawn of the scenario.
+    obstacles: std::sync::Arc<crate::physics::Obstacles>,
     /// What validation found allowed but probably not meant, in file order.
     warnings: Vec<Warning>,
 }
@@ -203,6 +204,11 @@ impl Scenario {
     /// The static obstacles: `[[obstacle]]` as written, then `[city]`'s blocks (MODEL.md §8b).
     pub fn obstacles(&self) -> &crate::physics::Obstacles {
         &self.obstacles
+    }
+
+    /// The same obstacles as one shared value, for a scene to hold without copying them.
+    pub fn shared_obstacles(&self) -> std::sync::Arc<crate::physics::Obstacles> {
+        self.obstacles.clone()
     }
 
     /// The altitude UAVs cruise at or above: the tallest roof plus

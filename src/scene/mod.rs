@@ -19,8 +19,18 @@ pub use timeline::{collect, Colours, Evidence, Mark, SceneSource, SourceError, S
 
 use crate::game::{CoverageRow, Explanation, Terms};
 use crate::model::{Base, Field, ResourceType, TaskId, UavId};
+use crate::physics::Obstacles;
 use glam::DVec3;
 use serde::Serialize;
+use std::sync::Arc;
+
+fn no_obstacles(o: &Arc<Obstacles>) -> bool {
+    o.is_empty()
+}
+
+fn obstacle_list<S: serde::Serializer>(o: &Arc<Obstacles>, s: S) -> Result<S::Ok, S::Error> {
+    o.list().serialize(s)
+}
 
 /// Everything the renderer draws at one instant.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -41,9 +51,10 @@ pub struct Scene {
     pub targets: Vec<SceneTarget>,
     /// Every coalition, ascending by task.
     pub coalitions: Vec<SceneCoalition>,
-    /// The static obstacles (MODEL.md §8b), in the scenario's order.
-    #[serde(skip_serializing_if = "Vec::is_empty")]
-    pub obstacles: Vec<crate::physics::Obstacle>,
+    /// The static obstacles (MODEL.md §8b), the scenario's own (shared, with their BVH: no
+    /// frame copies or rebuilds them); written as their list.
+    #[serde(skip_serializing_if = "no_obstacles", serialize_with = "obstacle_list")]
+    pub obstacles: Arc<Obstacles>,
 }
 
 /// One UAV as drawn.
@@ -209,10 +220,10 @@ impl Scene {
         field: Field,
         base: &Base,
         resources: &[ResourceType],
-        obstacles: &[crate::physics::Obstacle],
+        obstacles: Arc<Obstacles>,
     ) -> Scene {
         Scene {
-            obstacles: obstacles.to_vec(),
+            obstacles,
             time_s,
             title,
             field,

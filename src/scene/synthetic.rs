@@ -94,7 +94,7 @@ impl Scene {
             uavs,
             targets,
             coalitions,
-            obstacles: Vec::new(),
+            obstacles: Default::default(),
         }
     }
 }
