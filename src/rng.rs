@@ -38,6 +38,9 @@ pub enum Purpose {
     Withholding = 12,
     /// A scenario's `[city]`: which lots are built and their heights, keyed by nothing.
     City = 13,
+    /// The naive bare-Rapier loop of `covey run --bench` (`physics::naive_balls`): keyed by
+    /// ball.
+    Benchmark = 14,
 }
 
 /// SplitMix64 finaliser: a bijective, well-mixing map on `u64`.

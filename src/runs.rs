@@ -240,6 +240,10 @@ pub struct BenchReport {
     pub forces_sent: u64,
     /// Peak resident memory of the process at the end, bytes (Linux `VmHWM`), if known.
     pub peak_rss_bytes: Option<u64>,
+    /// What the level of detail did (`None` when it is off).
+    pub detail: Option<crate::physics::DetailStats>,
+    /// The naive bare-Rapier loop over as many balls, run in the same process.
+    pub naive: Option<crate::physics::NaiveLoop>,
 }
 
 impl BenchReport {
@@ -295,6 +299,16 @@ impl BenchReport {
                 per_step(p.records_s),
                 100.0 * p.records_s / self.mission_wall_s
             );
+            if let Some(d) = self.detail {
+                s += &format!(
+                    "level of detail: {:.1} % of UAV-steps outside Rapier ({} exits, {} entries); its checks, free flight and grid {:.1} µs/step ({:.1} % of the mission step, inside rapier above)\n",
+                    100.0 * d.free_uav_steps as f64 / (d.uav_steps.max(1)) as f64,
+                    d.exits,
+                    d.entries,
+                    per_step(d.wall_s),
+                    100.0 * d.wall_s / self.mission_wall_s
+                );
+            }
             if !scenario.obstacles().is_empty() {
                 s += &format!(
                     "line of sight and obstacle routing ({} obstacles, parry3d BVH): {:.1} µs/step, {:.1} % of the mission step\n",
@@ -313,6 +327,20 @@ impl BenchReport {
             self.mission_wall_s / self.bare_wall_s,
             100.0 * (self.mission_wall_s / self.bare_wall_s - 1.0)
         );
+        if let Some(n) = self.naive {
+            s += &format!(
+                "naive rapier loop ({} balls of 0.3 m, 1.5 kg, a force set on each every step, 240 Hz, {:.0} s): {:.1} µs/step, {:.2}× real time\n",
+                n.balls,
+                n.steps as f64 / 240.0,
+                1e6 * n.step_s(),
+                n.rtf()
+            );
+            s += &format!(
+                "mission against the naive loop: {:.2}× its speed; a mission step takes {:.2} of a naive step\n",
+                self.mission_rtf() / n.rtf(),
+                self.mission_wall_s / self.steps as f64 / n.step_s()
+            );
+        }
         if let Some(b) = self.peak_rss_bytes {
             s += &format!(
                 "peak memory (VmHWM): {:.1} MiB\n",
@@ -337,11 +365,13 @@ pub fn peak_rss_bytes() -> Option<u64> {
 
 /// Runs the bare-Rapier baseline ([`Mission::bare_baseline`]: no controller, no sensors'
 /// consumers, no game and no log) and then the mission for `sim_s` simulated seconds each, on
-/// the same bodies, and times both.
+/// the same bodies, and times both; then, with `naive_s > 0`, the naive bare-Rapier loop over
+/// as many balls for `naive_s` simulated seconds ([`crate::physics::naive_balls`]).
 pub fn bench(
     scenario: &Scenario,
     options: RunOptions,
     sim_s: f64,
+    naive_s: f64,
 ) -> Result<BenchReport, MissionError> {
     let dt = scenario.physics().dt_s;
     let steps = (sim_s / dt).round().max(1.0) as u64;
@@ -364,15 +394,25 @@ pub fn bench(
     }
     let mission_wall_s = t0.elapsed().as_secs_f64();
     let done = mission.world().steps();
+    let detail = mission.world().detail_stats();
+    let uavs = mission.uavs.len();
+    let events = mission.log.count();
+    let forces_sent = mission.world().forces_sent();
+    let phases = mission.phase_times();
+    drop(mission);
+    let naive =
+        (naive_s > 0.0).then(|| crate::physics::naive_balls(uavs, naive_s, scenario.seed()));
     Ok(BenchReport {
-        uavs: mission.uavs.len(),
+        uavs,
         steps: done,
         sim_s: done as f64 * dt,
         bare_wall_s: bare_wall_s * done as f64 / steps as f64,
         mission_wall_s,
-        events: mission.log.count(),
-        forces_sent: mission.world().forces_sent(),
-        phases: mission.phase_times(),
+        events,
+        forces_sent,
+        phases,
         peak_rss_bytes: peak_rss_bytes(),
+        detail,
+        naive,
     })
 }

@@ -147,6 +147,48 @@ fn orca_and_quadrotors_are_byte_identical_on_repeat_and_across_thread_counts() {
     assert!(e1 == e3 && t1 == t3, "3 threads differ from 1");
 }
 
+/// Level of detail on (issue 34): byte-identical on repeat and at any thread count, with point
+/// bodies, quadrotors and ORCA together, and UAVs really flying outside Rapier.
+#[test]
+fn level_of_detail_is_byte_identical_on_repeat_and_across_thread_counts() {
+    let tmp = tempfile::tempdir().unwrap();
+    let edit = |f: &mut scenario::ScenarioFile| {
+        f.physics.level_of_detail = covey::physics::LevelOfDetail::Auto;
+        f.mission.avoidance = scenario::Avoidance::Orca;
+        f.mission.duration_s = 15.0;
+        f.uav[1].model = Some(covey::physics::PhysicsModel::Quadrotor);
+        f.uav[1].airframe = Some(scenario::AirframeChoice::Named(
+            covey::physics::AirframeName::F450,
+        ));
+        f.uav[1].speed_mps = scenario::Amount::Fixed(10.0);
+    };
+    let (e1, t1) = run_edited(1, &tmp.path().join("a"), edit);
+    let (e2, t2) = run_edited(1, &tmp.path().join("b"), edit);
+    let (e3, t3) = run_edited(3, &tmp.path().join("c"), edit);
+    let text = String::from_utf8(e1.clone()).unwrap();
+    assert!(text.contains("\"kind\":\"coalition\""), "busy enough");
+    assert!(e1 == e2 && t1 == t2, "repeat run differs");
+    assert!(e1 == e3 && t1 == t3, "3 threads differ from 1");
+    // The same run with level of detail off is another run (the free flight is covey's
+    // integrator, not Rapier's solver: the last digits differ), of the same kind.
+    let (off, _) = run_edited(1, &tmp.path().join("d"), |f| {
+        edit(f);
+        f.physics.level_of_detail = covey::physics::LevelOfDetail::Off;
+    });
+    let count = |b: &[u8], kind: &str| {
+        String::from_utf8_lossy(b)
+            .matches(&format!("\"kind\":\"{kind}\""))
+            .count()
+    };
+    for kind in ["detection", "coalition", "execution"] {
+        let (a, o) = (count(&e1, kind), count(&off, kind));
+        assert!(
+            a.abs_diff(o) * 4 <= o.max(4),
+            "{kind}: {a} with level of detail against {o} without"
+        );
+    }
+}
+
 fn covey(args: &[&str]) -> std::process::Output {
     Command::new(env!("CARGO_BIN_EXE_covey"))
         .args(args)

@@ -60,10 +60,15 @@ impl Mission {
 
     /// A new Rapier world with the same ground, base, obstacles and UAV bodies as this
     /// mission's, as they stand now, and nothing else: the bare-Rapier baseline of the
-    /// benchmarks.
+    /// benchmarks (every body a dynamic Rapier body: no level of detail, whatever the scenario
+    /// says).
     pub fn bare_world(&self) -> World {
         let s = &self.scenario;
-        let mut w = World::with_models(s.physics(), s.field().radius_m, &self.uav_specs());
+        let physics = crate::physics::PhysicsSettings {
+            level_of_detail: crate::physics::LevelOfDetail::Off,
+            ..*s.physics()
+        };
+        let mut w = World::with_models(&physics, s.field().radius_m, &self.uav_specs());
         w.add_base(s.base().position);
         w.add_obstacles(s.obstacles());
         w
@@ -96,6 +101,7 @@ impl Mission {
     /// Starts timing the phases of each step (benchmarks); see [`Mission::phase_times`].
     pub fn enable_profile(&mut self) {
         self.profile = Some(PhaseTimes::default());
+        self.world.enable_profile();
     }
 
     /// Wall time spent per phase since [`Mission::enable_profile`].

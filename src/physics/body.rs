@@ -168,22 +168,22 @@ impl World {
 
     /// Attitude of UAV `i`, `world_from_body` (identity for the point model).
     pub fn uav_attitude(&self, i: usize) -> DQuat {
-        self.world.bodies[self.uav_bodies[i]].rotation().as_dquat()
+        self.motion(i).rotation.as_dquat()
     }
 
     /// Angular velocity of UAV `i`, world frame, rad/s.
     pub fn uav_angular_velocity(&self, i: usize) -> DVec3 {
-        self.world.bodies[self.uav_bodies[i]].angvel().as_dvec3()
+        self.motion(i).angvel.as_dvec3()
     }
 
     /// Everything the quadrotor controller reads of UAV `i` (one body lookup).
     pub fn uav_quad_state(&self, i: usize) -> QuadState {
-        let b = &self.world.bodies[self.uav_bodies[i]];
+        let m = self.motion(i);
         QuadState {
-            position: b.translation().as_dvec3(),
-            velocity: b.linvel().as_dvec3(),
-            attitude: b.rotation().as_dquat(),
-            angular_velocity: b.angvel().as_dvec3(),
+            position: m.position.as_dvec3(),
+            velocity: m.velocity.as_dvec3(),
+            attitude: m.rotation.as_dquat(),
+            angular_velocity: m.angvel.as_dvec3(),
         }
     }
 
@@ -210,9 +210,9 @@ impl World {
             self.settings.dt_s,
         );
         self.rotor_thrust_n[i] = thrust;
-        let b = &mut self.world.bodies[self.uav_bodies[i]];
-        let q = b.rotation().as_dquat();
-        let v = b.linvel().as_dvec3();
+        let m = self.motion(i);
+        let q = m.rotation.as_dquat();
+        let v = m.velocity.as_dvec3();
         let up = q * DVec3::Z;
         // Body frame: rotor k at r_k = (x_k, y_k, 0) pushing f_k along z gives the moment
         // r_k × f_k ẑ = (y_k f_k, −x_k f_k, 0); its drag adds spin_k · km · f_k about z. One
@@ -231,12 +231,16 @@ impl World {
         let [cxy, cz] = af.linear_drag_n_per_mps;
         let force = up * total - DVec3::new(cxy * v.x, cxy * v.y, cz * v.z);
         let torque = q * moment;
-        b.reset_forces(false);
-        b.reset_torques(false);
-        b.add_force(force.as_vec3(), true);
-        b.add_torque(torque.as_vec3(), true);
         self.applied[i] = force.as_vec3();
+        self.applied_torque[i] = torque.as_vec3();
         self.forces_sent += 1;
+        if !self.is_free(i) {
+            let b = &mut self.world.bodies[self.uav_bodies[i]];
+            b.reset_forces(false);
+            b.reset_torques(false);
+            b.add_force(force.as_vec3(), true);
+            b.add_torque(torque.as_vec3(), true);
+        }
         true
     }
 }

@@ -22,7 +22,10 @@ mod airframe;
 mod avoidance;
 mod body;
 mod contact;
+mod detail;
 mod flight;
+mod grid;
+mod naive;
 mod obstacles;
 #[cfg(test)]
 mod quad_tests;
@@ -33,15 +36,17 @@ pub use airframe::{Airframe, QuadGains};
 pub use avoidance::{Agent, Orca};
 pub use body::{BodyModel, UavBody, UavSpec};
 pub use contact::{Contact, Impact, Owner, Part};
+pub use detail::DetailStats;
 pub use flight::{desired_velocity, thrust, tracking_velocity, velocity_thrust, FlightLimits};
+pub use naive::{naive_balls, NaiveLoop};
 pub use obstacles::{Obstacle, Obstacles};
 pub use quadrotor::{
     mix, motor_step, rotor_position_m, rotor_spin, tilt_rad, yaw_rad, QuadController, QuadState,
     RotorCommand,
 };
 pub use settings::{
-    AirframeName, Bound, PhysicsModel, PhysicsSettings, MASS_KG_BOUNDS, POSITION_GAIN_BOUNDS,
-    VELOCITY_GAIN_BOUNDS,
+    AirframeName, Bound, LevelOfDetail, PhysicsModel, PhysicsSettings, MASS_KG_BOUNDS,
+    POSITION_GAIN_BOUNDS, VELOCITY_GAIN_BOUNDS,
 };
 
 use contact::Collector;
@@ -68,6 +73,8 @@ pub struct World {
     hull_radius_m: Vec<f64>,
     rotor_thrust_n: Vec<[f64; 4]>,
     applied: Vec<Vec3>,
+    /// The torque last set on each UAV (quadrotors; zero for the point model).
+    applied_torque: Vec<Vec3>,
     forces_sent: u64,
     target_bodies: Vec<Option<RigidBodyHandle>>,
     collector: Collector,
@@ -78,6 +85,8 @@ pub struct World {
     quarantined: Vec<usize>,
     settings: PhysicsSettings,
     steps: u64,
+    /// The level of detail's state (`None` with `physics.level_of_detail = "off"`).
+    detail: Option<detail::Detail>,
 }
 
 /// The owners of a UAV contact, smaller first; `None` for a sensor change.
@@ -152,6 +161,7 @@ impl World {
             hull_radius_m: Vec::with_capacity(uavs.len()),
             rotor_thrust_n: vec![[0.0; 4]; uavs.len()],
             applied: vec![Vec3::ZERO; uavs.len()],
+            applied_torque: vec![Vec3::ZERO; uavs.len()],
             forces_sent: 0,
             target_bodies: Vec::new(),
             collector: Collector::default(),
@@ -162,6 +172,8 @@ impl World {
             quarantined: Vec::new(),
             settings: *settings,
             steps: 0,
+            detail: (settings.level_of_detail == LevelOfDetail::Auto)
+                .then(|| detail::Detail::new(uavs.len(), settings.control_every(), settings.dt_s)),
         };
         for (i, u) in uavs.iter().enumerate() {
             let r = w.insert_uav(i, u);
@@ -170,7 +182,20 @@ impl World {
             if let Some(af) = &w.airframes[i] {
                 w.rotor_thrust_n[i] = [af.hover_thrust_per_rotor_n(settings.gravity_mps2); 4];
             }
+            let g = settings.gravity_mps2;
+            let (accel, inv_inertia) = match &w.airframes[i] {
+                // Every rotor at full thrust, or falling, with gravity again for room.
+                Some(af) => (
+                    4.0 * af.max_thrust_per_rotor_n / af.mass_kg + 2.0 * g,
+                    Vec3::from(af.inertia_kgm2.map(|x| (1.0 / x) as f32)),
+                ),
+                None => (settings.max_accel_mps2 + 2.0 * g, Vec3::ZERO),
+            };
+            if let Some(d) = &mut w.detail {
+                d.set_bounds(i, r, accel as f32, inv_inertia);
+            }
         }
+        w.rebuild_grid(None);
         w
     }
 
@@ -187,6 +212,9 @@ impl World {
     /// Adds the base station: a fixed mast of [`BASE_MAST_HALF_EXTENTS_M`] standing on the
     /// ground at `position`, solid to UAVs.
     pub fn add_base(&mut self, position: DVec3) {
+        if let Some(d) = &mut self.detail {
+            d.note_base(position);
+        }
         let [hx, hy, hz] = BASE_MAST_HALF_EXTENTS_M;
         let h = self.world.insert_body(
             RigidBodyBuilder::fixed()
@@ -213,6 +241,9 @@ impl World {
     /// Adds the static obstacles as fixed colliders solid to UAVs, of the very shapes and poses
     /// their line-of-sight BVH holds (index = position in the list; MODEL.md §8b).
     pub fn add_obstacles(&mut self, obstacles: &Obstacles) {
+        if let Some(d) = &mut self.detail {
+            d.note_obstacles(obstacles);
+        }
         for (k, (pose, shape)) in obstacles.shapes().iter().enumerate() {
             self.world.insert_collider(
                 ColliderBuilder::new(shape.clone())
@@ -234,6 +265,9 @@ impl World {
     pub fn add_target(&mut self, index: usize, position: DVec3, sensor_radius_m: f64) {
         if self.target_bodies.len() <= index {
             self.target_bodies.resize(index + 1, None);
+        }
+        if let Some(d) = &mut self.detail {
+            d.note_sensor(index, position, Some(sensor_radius_m));
         }
         let h = self.world.insert_body(
             RigidBodyBuilder::kinematic_position_based()
@@ -258,6 +292,9 @@ impl World {
 
     /// Removes target `index`'s body and sensor (a target that has been handled).
     pub fn remove_target(&mut self, index: usize) {
+        if let Some(d) = &mut self.detail {
+            d.forget_sensor(index);
+        }
         if let Some(h) = self.target_bodies.get_mut(index).and_then(Option::take) {
             self.world.remove_body_with_colliders(h, true);
         }
@@ -265,6 +302,10 @@ impl World {
 
     /// Moves target `index` to `position` over the next step.
     pub fn move_target(&mut self, index: usize, position: DVec3) {
+        let dt = self.settings.dt_s;
+        if let Some(d) = &mut self.detail {
+            d.note_move(index, position, dt);
+        }
         if let Some(Some(h)) = self.target_bodies.get(index) {
             if let Some(b) = self.world.bodies.get_mut(*h) {
                 b.set_next_kinematic_translation(v32(position));
@@ -274,20 +315,18 @@ impl World {
 
     /// Position of UAV `i`, metres.
     pub fn uav_position(&self, i: usize) -> DVec3 {
-        self.world.bodies[self.uav_bodies[i]]
-            .translation()
-            .as_dvec3()
+        self.motion(i).position.as_dvec3()
     }
 
     /// Position and velocity of UAV `i` (one body lookup).
     pub fn uav_state(&self, i: usize) -> (DVec3, DVec3) {
-        let b = &self.world.bodies[self.uav_bodies[i]];
-        (b.translation().as_dvec3(), b.linvel().as_dvec3())
+        let m = self.motion(i);
+        (m.position.as_dvec3(), m.velocity.as_dvec3())
     }
 
     /// Velocity of UAV `i`, m/s.
     pub fn uav_velocity(&self, i: usize) -> DVec3 {
-        self.world.bodies[self.uav_bodies[i]].linvel().as_dvec3()
+        self.motion(i).velocity.as_dvec3()
     }
 
     /// Mass of UAV `i`, kg.
@@ -308,6 +347,9 @@ impl World {
         }
         self.applied[i] = f;
         self.forces_sent += 1;
+        if self.is_free(i) {
+            return true;
+        }
         let b = &mut self.world.bodies[self.uav_bodies[i]];
         b.reset_forces(false);
         b.add_force(f, true);
@@ -316,13 +358,20 @@ impl World {
 
     /// Sets UAV `i`'s velocity, m/s (the bare-Rapier baseline's cruise).
     pub fn set_velocity(&mut self, i: usize, velocity: DVec3) {
-        self.world.bodies[self.uav_bodies[i]].set_linvel(velocity.as_vec3(), true);
+        match &mut self.detail {
+            Some(d) if d.is_free(i) => d.set_velocity(i, velocity.as_vec3()),
+            _ => self.world.bodies[self.uav_bodies[i]].set_linvel(velocity.as_vec3(), true),
+        }
     }
 
     /// Cuts UAV `i`'s thrust: it falls under gravity from now on.
     pub fn cut_thrust(&mut self, i: usize) {
         self.applied[i] = Vec3::ZERO;
+        self.applied_torque[i] = Vec3::ZERO;
         self.rotor_thrust_n[i] = [0.0; 4];
+        if self.is_free(i) {
+            return;
+        }
         let quadrotor = self.is_quadrotor(i);
         let b = &mut self.world.bodies[self.uav_bodies[i]];
         b.reset_forces(true);
@@ -355,6 +404,7 @@ impl World {
     /// sensor changes sorted, one entry per owner pair (a quadrotor's several colliders touching
     /// the same thing in one step are one contact), each started contact with its [`Impact`].
     pub fn step(&mut self) {
+        self.detail_before_step();
         self.world.step_with_events(&(), &self.collector);
         self.steps += 1;
         let raw = std::mem::take(
@@ -463,7 +513,11 @@ impl World {
                 self.quarantined.push(i);
             }
         }
+        if let Some(d) = &mut self.detail {
+            self.quarantined.extend(d.take_dead());
+        }
         self.quarantined.sort_unstable();
+        self.detail_after_step();
     }
 
     /// The contacts and sensor changes of the last step, sorted.
@@ -498,6 +552,9 @@ impl World {
     /// touching), found through the broad phase's BVH rather than a loop over the fleet.
     pub fn uavs_near(&self, i: usize, gap_m: f64, out: &mut Vec<(usize, f64)>) {
         out.clear();
+        if let Some(d) = &self.detail {
+            return self.uavs_near_in_grid(d, i, gap_m, out);
+        }
         let body = &self.world.bodies[self.uav_bodies[i]];
         let p = body.translation();
         if body.colliders().is_empty() {
@@ -528,137 +585,4 @@ impl World {
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn body(x: f64, z: f64) -> UavBody {
-        UavBody {
-            position: DVec3::new(x, 0.0, z),
-            radius_m: 0.5,
-            mass_kg: 1.5,
-        }
-    }
-
-    #[test]
-    fn hovering_bodies_stay_put_and_free_ones_fall() {
-        let s = PhysicsSettings::default();
-        let mut w = World::new(&s, 100.0, &[body(0.0, 10.0), body(10.0, 10.0)]);
-        w.set_force(0, DVec3::new(0.0, 0.0, 1.5 * 9.81));
-        for _ in 0..240 {
-            w.step();
-        }
-        assert!(
-            (w.uav_position(0).z - 10.0).abs() < 1e-3,
-            "{}",
-            w.uav_position(0)
-        );
-        // Free fall for 1 s: 10 − g/2 ≈ 5.1 m (symplectic Euler: within a step's worth).
-        assert!((w.uav_position(1).z - (10.0 - 0.5 * 9.81)).abs() < 0.05);
-    }
-
-    #[test]
-    fn uav_contacts_and_sensor_entries_are_reported() {
-        let s = PhysicsSettings {
-            gravity_mps2: 0.0,
-            ..Default::default()
-        };
-        let mut w = World::new(
-            &s,
-            100.0,
-            &[body(0.0, 10.0), body(3.0, 10.0), body(50.0, 10.0)],
-        );
-        w.add_target(0, DVec3::new(0.0, 0.0, 0.0), 20.0);
-        w.set_force(0, DVec3::new(30.0, 0.0, 0.0));
-        let mut seen = Vec::new();
-        for _ in 0..480 {
-            w.step();
-            seen.extend_from_slice(w.contacts());
-        }
-        assert!(seen.contains(&Contact::SensorEnter { target: 0, uav: 0 }));
-        assert!(seen.contains(&Contact::SensorEnter { target: 0, uav: 1 }));
-        assert!(seen.contains(&Contact::UavUav(0, 1)), "{seen:?}");
-        assert!(!seen
-            .iter()
-            .any(|c| matches!(c, Contact::SensorEnter { uav: 2, .. })));
-        let mut near = Vec::new();
-        w.uavs_near(2, 100.0, &mut near);
-        assert!(!near.is_empty());
-    }
-
-    #[test]
-    fn the_base_mast_is_solid_to_uavs() {
-        let s = PhysicsSettings {
-            gravity_mps2: 0.0,
-            ..Default::default()
-        };
-        let mut w = World::new(&s, 100.0, &[body(-10.0, 5.0)]);
-        w.add_base(DVec3::ZERO);
-        w.set_velocity(0, DVec3::new(10.0, 0.0, 0.0));
-        let mut hit = false;
-        for _ in 0..480 {
-            w.step();
-            hit |= w.contacts().contains(&Contact::UavBase(0));
-        }
-        assert!(hit, "flying into the mast is a contact");
-        assert!(
-            w.uav_position(0).x < 0.0,
-            "and the mast stops it: {}",
-            w.uav_position(0)
-        );
-    }
-
-    /// A UAV flying into a wall: Rapier reports the contact with the obstacle's index and how
-    /// it struck, and the wall stops it.
-    #[test]
-    fn a_uav_flying_into_a_wall_touches_that_obstacle() {
-        let s = PhysicsSettings {
-            gravity_mps2: 0.0,
-            ..Default::default()
-        };
-        let mut w = World::new(&s, 100.0, &[body(-20.0, 5.0)]);
-        w.add_obstacles(&Obstacles::new(&[
-            Obstacle::Cylinder {
-                centre: [0.0, 60.0],
-                radius_m: 3.0,
-                height_m: 20.0,
-            },
-            Obstacle::Box {
-                centre: [0.0, 0.0],
-                size: [10.0, 40.0, 30.0],
-                yaw_deg: 15.0,
-            },
-        ]));
-        w.set_velocity(0, DVec3::new(10.0, 0.0, 0.0));
-        let mut hit = None;
-        for _ in 0..480 {
-            w.step();
-            if hit.is_none() {
-                hit = w
-                    .contacts()
-                    .iter()
-                    .position(|c| *c == Contact::UavObstacle(0, 1));
-                if let Some(k) = hit {
-                    let imp = w.impacts()[k].expect("a wall strike has an impact");
-                    assert!(imp.relative_speed_mps > 5.0, "{imp:?}");
-                    assert_eq!(imp.part_b, None);
-                }
-            }
-        }
-        assert!(
-            hit.is_some(),
-            "flying into the wall is a contact with obstacle 1"
-        );
-        assert!(
-            w.uav_position(0).x < -4.0,
-            "the wall stops it: {}",
-            w.uav_position(0)
-        );
-    }
-
-    #[test]
-    fn owners_round_trip() {
-        for o in [Owner::Uav(7), Owner::Target(3), Owner::Ground, Owner::Base] {
-            assert_eq!(Owner::decode(o.encode()), Some(o));
-        }
-    }
-}
+mod world_tests;

@@ -41,6 +41,30 @@ impl AirframeName {
     }
 }
 
+/// `physics.level_of_detail`: whether UAVs that nothing can reach within the next control period
+/// fly outside Rapier's pipeline (docs/physics-detail.md).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LevelOfDetail {
+    /// Every UAV is a dynamic Rapier body at every step (the default).
+    #[default]
+    Off,
+    /// A UAV that no other UAV, the ground, the base, an obstacle or a sensor can reach within
+    /// the next control period is advanced by covey's integrator outside Rapier, and re-enters
+    /// Rapier as soon as its neighbourhood meets anything's.
+    Auto,
+}
+
+crate::names::closed_set!(LevelOfDetail { Off, Auto });
+
+impl LevelOfDetail {
+    /// Whether it is `Off` (left out of the files that write the settings, so that a scenario
+    /// that does not set it writes what it wrote before level of detail existed).
+    pub fn is_off(&self) -> bool {
+        *self == LevelOfDetail::Off
+    }
+}
+
 /// `[physics]`: Rapier's fixed step, the default UAV body and the flight-controller limits.
 /// `[[uav]]` entries may override `model`, `airframe`, `radius_m`, `mass_kg` and
 /// `velocity_gain` per UAV.
@@ -77,6 +101,9 @@ pub struct PhysicsSettings {
     /// Continuous collision detection on the UAV bodies (off: at 240 Hz and ≤ 30 m/s a body
     /// moves at most 0.125 m a step, well under a 0.5 m radius).
     pub ccd: bool,
+    /// `"off"` (the default) or `"auto"`: see [`LevelOfDetail`].
+    #[serde(skip_serializing_if = "LevelOfDetail::is_off")]
+    pub level_of_detail: LevelOfDetail,
 }
 
 impl Default for PhysicsSettings {
@@ -95,6 +122,7 @@ impl Default for PhysicsSettings {
             control_hz: 60.0,
             solver_iterations: 4,
             ccd: false,
+            level_of_detail: LevelOfDetail::Off,
         }
     }
 }

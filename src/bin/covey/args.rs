@@ -227,6 +227,10 @@ pub struct RunArgs {
     /// Override mission.avoidance: none or orca.
     #[arg(long, value_enum, hide_possible_values = true)]
     pub avoidance: Option<covey::scenario::Avoidance>,
+    /// Override physics.level_of_detail: off or auto (UAVs nothing can reach fly outside
+    /// Rapier's pipeline).
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub level_of_detail: Option<covey::physics::LevelOfDetail>,
     /// Threads for the per-UAV controller (the output does not depend on it).
     #[arg(long, default_value_t = 1)]
     pub threads: usize,
@@ -234,6 +238,10 @@ pub struct RunArgs {
     /// --until seconds (default 60) and print the real-time factors; writes nothing.
     #[arg(long)]
     pub bench: bool,
+    /// With --bench: simulated seconds of the naive bare-Rapier loop over as many balls,
+    /// timed in the same run (0: skip it).
+    #[arg(long, default_value_t = 5.0, value_name = "SECS")]
+    pub bench_naive: f64,
     /// No progress bar; the summary is still printed.
     #[arg(long)]
     pub quiet: bool,

@@ -57,6 +57,7 @@ pub fn run(a: RerunArgs) -> anyhow::Result<()> {
                 },
                 trajectories,
                 bench: false,
+                bench_naive_s: 0.0,
                 quiet: a.quiet,
             },
         ),

@@ -18,6 +18,8 @@ pub struct MissionArgs {
     pub options: RunOptions,
     pub trajectories: bool,
     pub bench: bool,
+    /// With `bench`: simulated seconds of the naive bare-Rapier loop (0: none).
+    pub bench_naive_s: f64,
     pub quiet: bool,
 }
 
@@ -46,6 +48,7 @@ pub fn default_mission() -> anyhow::Result<()> {
             options: RunOptions::default(),
             trajectories,
             bench: false,
+            bench_naive_s: 0.0,
             quiet: false,
         },
     )
@@ -64,6 +67,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         || a.model.is_some()
         || a.airframe.is_some()
         || a.avoidance.is_some()
+        || a.level_of_detail.is_some()
     {
         s = s
             .edited(|f| {
@@ -82,6 +86,9 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
                 if let Some(v) = a.avoidance {
                     f.mission.avoidance = v;
                 }
+                if let Some(l) = a.level_of_detail {
+                    f.physics.level_of_detail = l;
+                }
             })
             .map_err(|e| BadInput(e.to_string()))?;
     }
@@ -98,6 +105,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             },
             trajectories,
             bench: a.bench,
+            bench_naive_s: a.bench_naive,
             quiet: a.quiet,
         },
     )
@@ -111,7 +119,7 @@ pub fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
     }
     crate::check_threads(a.options.threads)?;
     if a.bench {
-        let report = runs::bench(s, a.options, a.until.unwrap_or(60.0))?;
+        let report = runs::bench(s, a.options, a.until.unwrap_or(60.0), a.bench_naive_s)?;
         out!("{}", report.text(s, a.options.threads))?;
         return Ok(());
     }

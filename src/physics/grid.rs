@@ -1,0 +1,178 @@
+//! A uniform grid over the horizontal plane, hashed into buckets: where the level of detail
+//! looks for what could reach a UAV, and where [`super::World::uavs_near`] finds neighbours
+//! when UAVs fly outside Rapier's broad phase.
+//!
+//! Built by a counting sort (one pass to count per bucket, one to place, in index order), so a
+//! build allocates nothing once its buffers have grown and every query visits entries in the
+//! same order on every run. Cells are columns: the fleets covey flies spread over a field
+//! hundreds of metres wide and a band a hundred metres tall, so the third axis would multiply
+//! the cells a query visits by three for little filtering.
+//!
+//! Written here rather than taken from a crate: what is needed is a build that reuses its
+//! buffers each step and a query by radius in a fixed order, a few dozen lines.
+
+use glam::Vec3;
+
+/// The grid: items (UAV indices) by the bucket of their cell.
+#[derive(Debug, Default)]
+pub(super) struct Grid {
+    cell_m: f32,
+    inv_cell: f32,
+    mask: usize,
+    /// `start[b]..start[b + 1]` are bucket `b`'s entries in `items`.
+    start: Vec<u32>,
+    items: Vec<u32>,
+    /// Each item's cell, by item (for telling apart two cells that share a bucket).
+    cell_of: Vec<(i32, i32)>,
+    /// Scratch of the build: each bucket's next free entry.
+    fill: Vec<u32>,
+    built: bool,
+}
+
+fn bucket(cell: (i32, i32), mask: usize) -> usize {
+    // Two large odd multipliers (those of a common spatial hash), mixed by xor.
+    let h = (cell.0 as u32).wrapping_mul(73_856_093) ^ (cell.1 as u32).wrapping_mul(19_349_663);
+    h as usize & mask
+}
+
+impl Grid {
+    /// The cell of a point.
+    fn cell(&self, p: Vec3) -> (i32, i32) {
+        // floor without a libm call (x86-64's baseline has no rounding instruction).
+        let floor = |x: f32| {
+            let i = x as i32;
+            i - i32::from(x < i as f32)
+        };
+        (floor(p.x * self.inv_cell), floor(p.y * self.inv_cell))
+    }
+
+    /// A cell for `points`: the side of the square each would have if they shared their
+    /// bounding rectangle evenly (so a cell holds about one), within `[least_m, most_m]`.
+    pub fn fitting_cell(points: &[Option<Vec3>], least_m: f32, most_m: f32) -> f32 {
+        let (mut lo, mut hi, mut n) = (Vec3::splat(f32::MAX), Vec3::splat(f32::MIN), 0usize);
+        for p in points.iter().flatten() {
+            lo = lo.min(*p);
+            hi = hi.max(*p);
+            n += 1;
+        }
+        if n < 2 {
+            return most_m.max(least_m);
+        }
+        let area = ((hi.x - lo.x) * (hi.y - lo.y)).max(1.0);
+        (area / n as f32).sqrt().clamp(least_m, most_m.max(least_m))
+    }
+
+    /// Rebuilds over `points` (`None`: an item left out, such as a UAV no longer simulated),
+    /// with square cells of `cell_m`.
+    pub fn build(&mut self, cell_m: f32, points: &[Option<Vec3>]) {
+        self.cell_m = cell_m.max(1e-3);
+        self.inv_cell = 1.0 / self.cell_m;
+        let buckets = (2 * points.len()).next_power_of_two().max(16);
+        self.mask = buckets - 1;
+        self.start.clear();
+        self.start.resize(buckets + 1, 0);
+        self.cell_of.clear();
+        self.cell_of.resize(points.len(), (i32::MIN, i32::MIN));
+        for (i, p) in points.iter().enumerate() {
+            if let Some(p) = p {
+                let c = self.cell(*p);
+                self.cell_of[i] = c;
+                self.start[bucket(c, self.mask) + 1] += 1;
+            }
+        }
+        for b in 0..buckets {
+            self.start[b + 1] += self.start[b];
+        }
+        let total = self.start[buckets] as usize;
+        self.items.clear();
+        self.items.resize(total, 0);
+        // Place in index order: `fill` counts up from each bucket's start.
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.start[..buckets]);
+        for (i, p) in points.iter().enumerate() {
+            if p.is_some() {
+                let b = bucket(self.cell_of[i], self.mask);
+                self.items[self.fill[b] as usize] = i as u32;
+                self.fill[b] += 1;
+            }
+        }
+        self.built = true;
+    }
+
+    /// Calls `f` with every item whose cell lies within `radius_m` of `p` horizontally (a
+    /// superset of the items within that distance; the caller measures), cell by cell in a
+    /// fixed order, each item once.
+    pub fn for_each_within(&self, p: Vec3, radius_m: f32, mut f: impl FnMut(usize)) {
+        if !self.built {
+            return;
+        }
+        let lo = self.cell(p - Vec3::splat(radius_m));
+        let hi = self.cell(p + Vec3::splat(radius_m));
+        let cells =
+            (i64::from(hi.0) - i64::from(lo.0) + 1) * (i64::from(hi.1) - i64::from(lo.1) + 1);
+        if cells > self.cell_of.len() as i64 {
+            // A probe wider than the fleet has members: every item, in index order, is cheaper.
+            for (i, &(cx, cy)) in self.cell_of.iter().enumerate() {
+                if (lo.0..=hi.0).contains(&cx) && (lo.1..=hi.1).contains(&cy) {
+                    f(i);
+                }
+            }
+            return;
+        }
+        for cx in lo.0..=hi.0 {
+            for cy in lo.1..=hi.1 {
+                let b = bucket((cx, cy), self.mask);
+                for &i in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
+                    if self.cell_of[i as usize] == (cx, cy) {
+                        f(i as usize);
+                    }
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_query_finds_exactly_the_items_of_its_cells_once_each() {
+        let mut pts = Vec::new();
+        for k in 0..500 {
+            let a = k as f32 * 0.7;
+            pts.push(Some(Vec3::new(
+                300.0 * a.cos() * (k as f32 / 500.0),
+                300.0 * a.sin(),
+                50.0,
+            )));
+        }
+        pts[7] = None;
+        let mut g = Grid::default();
+        g.build(8.0, &pts);
+        for (probe, r) in [
+            (Vec3::ZERO, 30.0),
+            (Vec3::new(100.0, -40.0, 0.0), 30.0),
+            (Vec3::new(-250.0, 3.0, 9.0), 30.0),
+            // Wider than the fleet has members: the scan over every item.
+            (Vec3::new(10.0, 10.0, 0.0), 400.0),
+        ] {
+            let mut found = Vec::new();
+            g.for_each_within(probe, r, |i| found.push(i));
+            let mut sorted = found.clone();
+            sorted.sort_unstable();
+            sorted.dedup();
+            assert_eq!(sorted.len(), found.len(), "each item once");
+            for (i, p) in pts.iter().enumerate() {
+                let Some(p) = p else {
+                    assert!(!found.contains(&i));
+                    continue;
+                };
+                let d = (p.truncate() - probe.truncate()).length();
+                if d <= r {
+                    assert!(found.contains(&i), "item {i} at {d} m missed");
+                }
+            }
+        }
+    }
+}
