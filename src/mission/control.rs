@@ -13,7 +13,8 @@
 
 use super::{Mission, UavActivity};
 use crate::physics::{
-    tracking_velocity, velocity_thrust, Agent, Orca, QuadController, RotorCommand, World,
+    tracking_velocity, update_attitude_x4, velocity_thrust, Agent, Lane, Orca, QuadController,
+    RotorCommand, World,
 };
 use crate::scenario::Avoidance;
 use glam::DVec3;
@@ -206,34 +207,64 @@ impl Mission {
         let dt = self.dt_s();
         let world = &self.world;
         let uavs = &self.uavs;
-        let attitude = |i: usize, ctrl: &mut Option<QuadController>| -> Option<RotorCommand> {
-            if uavs[i].activity == UavActivity::Disabled {
-                return None;
+        // Four consecutive UAVs at a time: when all four fly a quadrotor, the batch's attitude
+        // loop (f64x4 lanes, bit for bit the scalar loop); otherwise each alone.
+        let attitude = |first: usize,
+                        ctrls: &mut [Option<QuadController>],
+                        out: &mut [Option<RotorCommand>]| {
+            let live = |k: usize, c: &Option<QuadController>| {
+                c.is_some() && uavs[first + k].activity != UavActivity::Disabled
+            };
+            if ctrls.len() == 4 && ctrls.iter().enumerate().all(|(k, c)| live(k, c)) {
+                let mut it = ctrls.iter_mut().enumerate();
+                let batch: [Lane<'_>; 4] = std::array::from_fn(|_| {
+                    let (k, c) = it.next().expect("four controllers");
+                    let i = first + k;
+                    Lane {
+                        ctrl: c.as_mut().expect("a live quadrotor has a controller"),
+                        airframe: world.uav_airframe(i).expect("a quadrotor has an airframe"),
+                        state: world.uav_quad_state(i),
+                    }
+                });
+                for (o, cmd) in out.iter_mut().zip(update_attitude_x4(batch, dt)) {
+                    *o = Some(cmd);
+                }
+                return;
             }
-            let (ctrl, af) = (ctrl.as_mut()?, world.uav_airframe(i)?);
-            Some(ctrl.update_attitude(af, &world.uav_quad_state(i), dt))
+            for (k, (c, o)) in ctrls.iter_mut().zip(out.iter_mut()).enumerate() {
+                let i = first + k;
+                *o = match (live(k, c), c.as_mut(), world.uav_airframe(i)) {
+                    (true, Some(c), Some(af)) => {
+                        Some(c.update_attitude(af, &world.uav_quad_state(i), dt))
+                    }
+                    _ => None,
+                };
+            }
         };
         let mut cmds = std::mem::take(&mut self.rotor_commands);
         cmds.clear();
+        cmds.resize(uavs.len(), None);
+        let controllers = &mut self.rotors.controllers;
         match &self.pool {
             Some(pool) => {
                 use rayon::prelude::*;
-                let controllers = &mut self.rotors.controllers;
                 pool.install(|| {
                     controllers
-                        .par_iter_mut()
+                        .par_chunks_mut(4)
+                        .zip(cmds.par_chunks_mut(4))
                         .enumerate()
-                        .map(|(i, c)| attitude(i, c))
-                        .collect_into_vec(&mut cmds)
+                        .for_each(|(b, (c, o))| attitude(4 * b, c, o))
                 });
             }
-            None => cmds.extend(
-                self.rotors
-                    .controllers
-                    .iter_mut()
+            None => {
+                for (b, (c, o)) in controllers
+                    .chunks_mut(4)
+                    .zip(cmds.chunks_mut(4))
                     .enumerate()
-                    .map(|(i, c)| attitude(i, c)),
-            ),
+                {
+                    attitude(4 * b, c, o);
+                }
+            }
         }
         for (i, cmd) in cmds.iter().enumerate() {
             if let Some(cmd) = cmd {

@@ -13,7 +13,7 @@ use rapier3d::prelude::*;
 
 use super::airframe::Airframe;
 use super::contact::{Owner, Part};
-use super::quadrotor::{motor_step, rotor_position_m, rotor_spin, QuadState};
+use super::quadrotor::{motor_keep, motor_step_keeping, rotor_position_m, rotor_spin, QuadState};
 use super::{World, GROUP_GROUND, GROUP_SENSOR, GROUP_UAV};
 
 /// A UAV body to create (the point model; see [`UavSpec`] for the choice of model).
@@ -103,6 +103,7 @@ impl World {
                 self.uav_bodies.push(h);
                 self.uav_mass_kg.push(*mass_kg as f32);
                 self.airframes.push(None);
+                self.motor_keep.push(None);
                 *radius_m
             }
             BodyModel::Quadrotor(af) => {
@@ -145,6 +146,8 @@ impl World {
                 self.uav_bodies.push(h);
                 self.uav_mass_kg.push(af.mass_kg as f32);
                 self.airframes.push(Some(**af));
+                self.motor_keep
+                    .push(motor_keep(af.motor_time_constant_s, self.settings.dt_s));
                 af.span_radius_m()
             }
         }
@@ -203,12 +206,7 @@ impl World {
         let Some(af) = self.airframes[i].as_ref() else {
             return false;
         };
-        let thrust = motor_step(
-            self.rotor_thrust_n[i],
-            command_n,
-            af.motor_time_constant_s,
-            self.settings.dt_s,
-        );
+        let thrust = motor_step_keeping(self.rotor_thrust_n[i], command_n, self.motor_keep[i]);
         self.rotor_thrust_n[i] = thrust;
         let m = self.motion(i);
         let q = m.rotation.as_dquat();

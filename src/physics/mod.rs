@@ -27,6 +27,7 @@ mod flight;
 mod grid;
 mod naive;
 mod obstacles;
+mod quad_batch;
 #[cfg(test)]
 mod quad_tests;
 mod quadrotor;
@@ -40,6 +41,7 @@ pub use detail::DetailStats;
 pub use flight::{desired_velocity, thrust, tracking_velocity, velocity_thrust, FlightLimits};
 pub use naive::{naive_balls, NaiveLoop};
 pub use obstacles::{Obstacle, Obstacles};
+pub use quad_batch::{update_attitude_x4, Lane};
 pub use quadrotor::{
     mix, motor_step, rotor_position_m, rotor_spin, tilt_rad, yaw_rad, QuadController, QuadState,
     RotorCommand,
@@ -70,6 +72,8 @@ pub struct World {
     uav_bodies: Vec<RigidBodyHandle>,
     uav_mass_kg: Vec<f32>,
     airframes: Vec<Option<Airframe>>,
+    /// Each quadrotor's motor-lag factor per step (`None`: no lag, or the point model).
+    motor_keep: Vec<Option<f64>>,
     hull_radius_m: Vec<f64>,
     rotor_thrust_n: Vec<[f64; 4]>,
     applied: Vec<Vec3>,
@@ -158,6 +162,7 @@ impl World {
             uav_bodies: Vec::with_capacity(uavs.len()),
             uav_mass_kg: Vec::with_capacity(uavs.len()),
             airframes: Vec::with_capacity(uavs.len()),
+            motor_keep: Vec::with_capacity(uavs.len()),
             hull_radius_m: Vec::with_capacity(uavs.len()),
             rotor_thrust_n: vec![[0.0; 4]; uavs.len()],
             applied: vec![Vec3::ZERO; uavs.len()],

@@ -71,11 +71,21 @@ pub fn yaw_rad(attitude: DQuat) -> f64 {
 /// first-order lag `tau_s`, integrated exactly for a command held over the step
 /// (`f ← c + (f − c)·e^(−dt/τ)`); with `tau_s = 0` the command applies at once.
 pub fn motor_step(actual_n: [f64; 4], command_n: [f64; 4], tau_s: f64, dt_s: f64) -> [f64; 4] {
-    if tau_s <= 0.0 {
-        return command_n;
+    motor_step_keeping(actual_n, command_n, motor_keep(tau_s, dt_s))
+}
+
+/// The share of the gap to its command a rotor keeps over one step, `e^(−dt/τ)` (`None`
+/// without a lag): computed once per airframe, it is all [`motor_step_keeping`] needs.
+pub fn motor_keep(tau_s: f64, dt_s: f64) -> Option<f64> {
+    (tau_s > 0.0).then(|| (-dt_s / tau_s).exp())
+}
+
+/// [`motor_step`] with the lag's factor [`motor_keep`] already computed.
+pub fn motor_step_keeping(actual_n: [f64; 4], command_n: [f64; 4], keep: Option<f64>) -> [f64; 4] {
+    match keep {
+        None => command_n,
+        Some(keep) => std::array::from_fn(|k| command_n[k] + (actual_n[k] - command_n[k]) * keep),
     }
-    let keep = (-dt_s / tau_s).exp();
-    std::array::from_fn(|k| command_n[k] + (actual_n[k] - command_n[k]) * keep)
 }
 
 /// X mixer: the four rotor thrusts that give `collective_n` newtons along body z and
@@ -130,18 +140,18 @@ pub fn mix(airframe: &Airframe, collective_n: f64, torque_nm: DVec3) -> RotorCom
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct QuadController {
     velocity_integral: DVec3,
-    rate_integral: DVec3,
-    thrust_sp_n: DVec3,
+    pub(super) rate_integral: DVec3,
+    pub(super) thrust_sp_n: DVec3,
     yaw_sp_rad: f64,
     /// `(cos, sin, 0)` of `yaw_sp_rad`, set with it by the velocity loop.
-    yaw_sp_dir: DVec3,
+    pub(super) yaw_sp_dir: DVec3,
     limited: bool,
-    thrust_saturated: bool,
-    mixer_saturated: bool,
+    pub(super) thrust_saturated: bool,
+    pub(super) mixer_saturated: bool,
 }
 
 /// Bound on each rate integrator, rad (the integrated rate error).
-const RATE_INTEGRAL_LIMIT: f64 = 0.3;
+pub(super) const RATE_INTEGRAL_LIMIT: f64 = 0.3;
 
 impl QuadController {
     /// A controller at rest: integrators empty, thrust setpoint the hover thrust at gravity
