@@ -564,6 +564,9 @@ pub struct CollisionsArgs {
     /// outputs gain a `world` column and a curve per world.
     #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
     pub world: Option<Vec<covey::study::collisions::World>>,
+    /// physics.level_of_detail of every mission: off (the default) or auto.
+    #[arg(long, value_enum, hide_possible_values = true)]
+    pub level_of_detail: Option<covey::physics::LevelOfDetail>,
 }
 
 /// `covey study sweep`.

@@ -108,6 +108,7 @@ fn collisions_config(a: &CollisionsArgs) -> anyhow::Result<CollisionsConfig> {
     c.avoidance = a.avoidance.clone().unwrap_or(c.avoidance);
     c.loss_above_mps = a.loss_above.unwrap_or(c.loss_above_mps);
     c.worlds = a.world.clone().or(c.worlds);
+    c.level_of_detail = a.level_of_detail.unwrap_or(c.level_of_detail);
     Ok(c)
 }
 

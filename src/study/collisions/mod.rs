@@ -70,6 +70,9 @@ pub struct CollisionsConfig {
     /// have no `world` column.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub worlds: Option<Vec<World>>,
+    /// `physics.level_of_detail` of every mission flown (`--level-of-detail`; default off).
+    #[serde(skip_serializing_if = "crate::physics::LevelOfDetail::is_off")]
+    pub level_of_detail: crate::physics::LevelOfDetail,
 }
 
 /// Where the collision study's coalitions fly.
@@ -125,6 +128,7 @@ impl Default for CollisionsConfig {
             avoidance: vec![Avoidance::None],
             loss_above_mps: 2.0,
             worlds: None,
+            level_of_detail: crate::physics::LevelOfDetail::Off,
         }
     }
 }
@@ -417,6 +421,7 @@ impl Study for CollisionsStudy {
         let mut file = ring_of(seed, size, speed, body, c.duration_s);
         file.mission.approach = c.approaches[a];
         file.mission.avoidance = c.avoidance[v];
+        file.physics.level_of_detail = c.level_of_detail;
         if world == Some(World::City) {
             let shift = |p: &mut Option<[f64; 3]>| {
                 if let Some(x) = p {
