@@ -128,16 +128,27 @@ fn events_are_byte_identical_on_repeat_and_across_thread_counts() {
 #[test]
 fn orca_and_quadrotors_are_byte_identical_on_repeat_and_across_thread_counts() {
     let tmp = tempfile::tempdir().unwrap();
-    let edit = |f: &mut scenario::ScenarioFile| {
-        f.mission.avoidance = scenario::Avoidance::Orca;
-        f.mission.duration_s = 15.0;
-        // Half the fleet quadrotors (f450), half point bodies: both controllers, one ORCA.
-        f.uav[1].model = Some(covey::physics::PhysicsModel::Quadrotor);
-        f.uav[1].airframe = Some(scenario::AirframeChoice::Named(
-            covey::physics::AirframeName::F450,
-        ));
-        f.uav[1].speed_mps = scenario::Amount::Fixed(10.0);
-    };
+    repeat_and_threads(&tmp, orca_and_quadrotors);
+}
+
+/// BUSY under ORCA for 15 s, half the fleet quadrotors (f450), half point bodies: both
+/// controllers, one ORCA.
+fn orca_and_quadrotors(f: &mut scenario::ScenarioFile) {
+    f.mission.avoidance = scenario::Avoidance::Orca;
+    f.mission.duration_s = 15.0;
+    f.uav[1].model = Some(covey::physics::PhysicsModel::Quadrotor);
+    f.uav[1].airframe = Some(scenario::AirframeChoice::Named(
+        covey::physics::AirframeName::F450,
+    ));
+    f.uav[1].speed_mps = scenario::Amount::Fixed(10.0);
+}
+
+/// BUSY edited by `edit`, run twice on one thread and once on three: the same bytes. Returns
+/// the events of the first run.
+fn repeat_and_threads(
+    tmp: &tempfile::TempDir,
+    edit: impl Fn(&mut scenario::ScenarioFile) + Copy,
+) -> Vec<u8> {
     let (e1, t1) = run_edited(1, &tmp.path().join("a"), edit);
     let (e2, t2) = run_edited(1, &tmp.path().join("b"), edit);
     let (e3, t3) = run_edited(3, &tmp.path().join("c"), edit);
@@ -145,36 +156,29 @@ fn orca_and_quadrotors_are_byte_identical_on_repeat_and_across_thread_counts() {
     assert!(text.contains("\"kind\":\"coalition\""), "busy enough");
     assert!(e1 == e2 && t1 == t2, "repeat run differs");
     assert!(e1 == e3 && t1 == t3, "3 threads differ from 1");
+    e1
 }
 
 /// Level of detail on (issue 34): byte-identical on repeat and at any thread count, with point
-/// bodies, quadrotors and ORCA together, and UAVs really flying outside Rapier.
+/// bodies, quadrotors and ORCA together; and a run of the same kind as with it off.
 #[test]
 fn level_of_detail_is_byte_identical_on_repeat_and_across_thread_counts() {
     let tmp = tempfile::tempdir().unwrap();
     let edit = |f: &mut scenario::ScenarioFile| {
+        orca_and_quadrotors(f);
         f.physics.level_of_detail = covey::physics::LevelOfDetail::Auto;
-        f.mission.avoidance = scenario::Avoidance::Orca;
-        f.mission.duration_s = 15.0;
-        f.uav[1].model = Some(covey::physics::PhysicsModel::Quadrotor);
-        f.uav[1].airframe = Some(scenario::AirframeChoice::Named(
-            covey::physics::AirframeName::F450,
-        ));
-        f.uav[1].speed_mps = scenario::Amount::Fixed(10.0);
     };
-    let (e1, t1) = run_edited(1, &tmp.path().join("a"), edit);
-    let (e2, t2) = run_edited(1, &tmp.path().join("b"), edit);
-    let (e3, t3) = run_edited(3, &tmp.path().join("c"), edit);
-    let text = String::from_utf8(e1.clone()).unwrap();
-    assert!(text.contains("\"kind\":\"coalition\""), "busy enough");
-    assert!(e1 == e2 && t1 == t2, "repeat run differs");
-    assert!(e1 == e3 && t1 == t3, "3 threads differ from 1");
+    let e1 = repeat_and_threads(&tmp, edit);
     // The same run with level of detail off is another run (the free flight is covey's
     // integrator, not Rapier's solver: the last digits differ), of the same kind.
     let (off, _) = run_edited(1, &tmp.path().join("d"), |f| {
         edit(f);
         f.physics.level_of_detail = covey::physics::LevelOfDetail::Off;
     });
+    assert!(
+        e1 != off,
+        "level of detail changed no bit: no UAV flew outside Rapier"
+    );
     let count = |b: &[u8], kind: &str| {
         String::from_utf8_lossy(b)
             .matches(&format!("\"kind\":\"{kind}\""))
