@@ -302,9 +302,9 @@ impl World {
         self.detail = Some(d);
     }
 
-    /// Decides which UAVs fly outside Rapier for the coming control period and moves them
+    /// Decides which UAVs fly outside Rapier until the next check and moves them
     /// across: out of Rapier with their state copied, back in with it written to the body.
-    fn check_detail(&mut self) {
+    pub(super) fn check_detail(&mut self) {
         let Some(mut d) = self.detail.take() else {
             return;
         };

@@ -293,6 +293,11 @@ impl World {
             Some(h),
         );
         self.target_bodies[index] = Some(h);
+        // A sensor that appears over free UAVs: they re-enter Rapier now, so that Rapier
+        // reports them entering it in the coming step, as without level of detail.
+        if self.detail.is_some() {
+            self.check_detail();
+        }
     }
 
     /// Removes target `index`'s body and sensor (a target that has been handled).

@@ -274,3 +274,24 @@ fn neighbours_are_the_same_with_and_without_detail() {
     assert!(off.iter().any(|n| !n.is_empty()) && off.iter().any(|n| n.len() < 3));
     assert_eq!(off, near(with_detail(PhysicsSettings::default())));
 }
+
+/// A target appearing over a free UAV: the UAV is back in Rapier at once, and the next step
+/// reports it entering the sensor, as without level of detail.
+#[test]
+fn a_sensor_appearing_over_a_free_uav_sees_it_at_once() {
+    for s in [
+        PhysicsSettings::default(),
+        with_detail(PhysicsSettings::default()),
+    ] {
+        let mut w = World::new(&s, 200.0, &[body(0.0, 40.0), body(150.0, 40.0)]);
+        for i in 0..2 {
+            w.set_force(i, DVec3::new(0.0, 0.0, 1.5 * 9.81));
+        }
+        for _ in 0..7 {
+            w.step();
+        }
+        w.add_target(0, DVec3::new(5.0, 0.0, 0.0), 60.0);
+        w.step();
+        assert_eq!(w.contacts(), &[Contact::SensorEnter { target: 0, uav: 0 }]);
+    }
+}
