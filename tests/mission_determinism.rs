@@ -245,6 +245,38 @@ fn covey_run_writes_its_files_and_benchmarks() {
             .starts_with("real-time factor: "),
         "{text}"
     );
+    // Issue 34: with level of detail on and the naive loop, the three pinned lines are each the
+    // only line holding their words, and the new figures have lines of their own.
+    let o = covey(&[
+        "run",
+        "paper",
+        "--bench",
+        "--until",
+        "5",
+        "--level-of-detail",
+        "auto",
+        "--bench-naive",
+        "0.5",
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    let holding = |words: &str| text.lines().filter(|l| l.contains(words)).count();
+    assert_eq!(holding("real-time factor: "), 1, "{text}");
+    assert_eq!(holding("mission / bare wall time: "), 1, "{text}");
+    assert_eq!(
+        text.lines()
+            .filter(|l| l.starts_with("mission (") && l.contains(" µs/step"))
+            .count(),
+        1,
+        "{text}"
+    );
+    for line in [
+        "level of detail: ",
+        "naive rapier loop (8 balls",
+        "mission against the naive loop: ",
+    ] {
+        assert_eq!(holding(line), 1, "{line}: {text}");
+    }
 }
 
 #[test]
