@@ -70,7 +70,7 @@ impl Mission {
         };
         let mut w = World::with_models(&physics, s.field().radius_m, &self.uav_specs());
         w.add_base(s.base().position);
-        w.add_obstacles(s.obstacles());
+        w.add_obstacles(s.shared_obstacles());
         w
     }
 

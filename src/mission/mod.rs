@@ -185,7 +185,7 @@ impl Mission {
         let dt_s = ps.dt_s;
         let mut world = World::with_models(ps, scenario.field().radius_m, &bodies);
         world.add_base(scenario.base().position);
-        world.add_obstacles(scenario.obstacles());
+        world.add_obstacles(scenario.shared_obstacles());
         let n = uavs.len();
         let rotors = control::Rotors::new(&world, n, ps.gravity_mps2);
         let mut appear_order: Vec<usize> = (0..targets.len()).collect();

@@ -78,7 +78,7 @@ pub(super) struct Detail {
     points: Vec<Option<Vec3>>,
     grid: Grid,
     base: Option<(Vec3, Vec3)>,
-    obstacles: Option<Obstacles>,
+    obstacles: Option<std::sync::Arc<Obstacles>>,
     sensors: Vec<Option<Sensor>>,
     /// The widest UAV hull, metres (how far past a probe a neighbour's centre may lie).
     widest_hull_m: f64,
@@ -91,6 +91,10 @@ pub(super) struct Detail {
     grid_step: u64,
     grid_speed_mps: f32,
     grid_accel_mps2: f32,
+    /// The widest reach at the last check.
+    max_reach_m: f32,
+    /// Scratch: the free UAVs a new sensor admits.
+    admitted: Vec<usize>,
     stats: DetailStats,
     profile: bool,
 }
@@ -132,6 +136,8 @@ impl Detail {
             grid_step: 0,
             grid_speed_mps: 0.0,
             grid_accel_mps2: 0.0,
+            max_reach_m: 0.0,
+            admitted: Vec::new(),
             stats: DetailStats::default(),
             profile: false,
         }
@@ -176,26 +182,26 @@ impl Detail {
         self.base = Some((p - Vec3::new(hx, hy, 0.0), p + Vec3::new(hx, hy, 2.0 * hz)));
     }
 
-    pub fn note_obstacles(&mut self, obstacles: &Obstacles) {
-        self.obstacles = Some(obstacles.clone());
+    pub fn note_obstacles(&mut self, obstacles: std::sync::Arc<Obstacles>) {
+        self.obstacles = Some(obstacles);
     }
 
-    pub fn note_sensor(&mut self, index: usize, centre: DVec3, radius_m: Option<f64>) {
+    pub fn note_sensor(&mut self, index: usize, centre: DVec3, radius_m: f64) {
         if self.sensors.len() <= index {
             self.sensors.resize(index + 1, None);
         }
-        let c = centre.as_vec3();
-        match (radius_m, &mut self.sensors[index]) {
-            (Some(r), s) => {
-                *s = Some(Sensor {
-                    centre: c,
-                    radius_m: r as f32,
-                    speed_mps: 0.0,
-                })
-            }
-            (None, Some(s)) => s.centre = c,
-            (None, None) => {}
-        }
+        self.sensors[index] = Some(Sensor {
+            centre: centre.as_vec3(),
+            radius_m: radius_m as f32,
+            speed_mps: 0.0,
+        });
+    }
+
+    /// How far any UAV can have moved since the grid was built, `now_step` steps of `dt_s` in:
+    /// what a query on the grid grows its probe by.
+    fn grid_slack_m(&self, now_step: u64, dt_s: f64) -> f32 {
+        let age = ((now_step - self.grid_step) as f64 * dt_s) as f32;
+        2.0 * (self.grid_speed_mps * age + 0.5 * self.grid_accel_mps2 * age * age)
     }
 
     /// Target `index` moves to `centre` over the next step of `dt_s`.
@@ -304,7 +310,7 @@ impl World {
 
     /// Decides which UAVs fly outside Rapier until the next check and moves them
     /// across: out of Rapier with their state copied, back in with it written to the body.
-    pub(super) fn check_detail(&mut self) {
+    fn check_detail(&mut self) {
         let Some(mut d) = self.detail.take() else {
             return;
         };
@@ -326,6 +332,7 @@ impl World {
             d.need[i] = false;
         }
         d.grid_speed_mps = max_speed;
+        d.max_reach_m = max_reach;
         d.grid_accel_mps2 = max_accel;
         // Pairs need cells at least as wide as the widest pair distance.
         self.detail = Some(d);
@@ -392,6 +399,37 @@ impl World {
             {
                 self.leave_rapier(&mut d, i);
             }
+        }
+        self.detail = Some(d);
+    }
+
+    /// A sensor that appears (target `index`): the free UAVs it could reach before the next
+    /// check re-enter Rapier now, so that Rapier reports them entering it in the coming step
+    /// as without level of detail. Only the grid cells around it are looked at; the regular
+    /// check decides the rest of the fleet as always.
+    pub(super) fn admit_near_sensor(&mut self, index: usize) {
+        let Some(mut d) = self.detail.take() else {
+            return;
+        };
+        if let Some(Some(s)) = d.sensors.get(index).copied() {
+            let slack = d.grid_slack_m(self.steps, self.settings.dt_s);
+            let mut admitted = std::mem::take(&mut d.admitted);
+            admitted.clear();
+            let probe = s.radius_m + d.max_reach_m + slack + MARGIN_M;
+            d.grid.for_each_within(s.centre, probe, |j| {
+                // Where it is now, against how far it may go until the next check.
+                if d.free[j]
+                    && !d.dead[j]
+                    && d.pos[j].distance(s.centre) <= s.radius_m + d.reach[j] + MARGIN_M
+                {
+                    admitted.push(j);
+                }
+            });
+            admitted.sort_unstable();
+            for &j in &admitted {
+                self.enter_rapier(&mut d, j);
+            }
+            d.admitted = admitted;
         }
         self.detail = Some(d);
     }
@@ -485,8 +523,7 @@ impl World {
         }
         let p = self.motion(i).position;
         let r = self.hull_radius_m[i];
-        let age = ((self.steps - d.grid_step) as f64 * self.settings.dt_s) as f32;
-        let slack = 2.0 * (d.grid_speed_mps * age + 0.5 * d.grid_accel_mps2 * age * age);
+        let slack = d.grid_slack_m(self.steps, self.settings.dt_s);
         let probe = (r + gap_m + d.widest_hull_m) as f32 + slack;
         d.grid.for_each_within(p, probe, |j| {
             if j == i || d.points[j].is_none() {

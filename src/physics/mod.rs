@@ -245,9 +245,10 @@ impl World {
 
     /// Adds the static obstacles as fixed colliders solid to UAVs, of the very shapes and poses
     /// their line-of-sight BVH holds (index = position in the list; MODEL.md §8b).
-    pub fn add_obstacles(&mut self, obstacles: &Obstacles) {
+    /// The level of detail keeps the same `Arc` for its checks (no copy of the BVH).
+    pub fn add_obstacles(&mut self, obstacles: std::sync::Arc<Obstacles>) {
         if let Some(d) = &mut self.detail {
-            d.note_obstacles(obstacles);
+            d.note_obstacles(obstacles.clone());
         }
         for (k, (pose, shape)) in obstacles.shapes().iter().enumerate() {
             self.world.insert_collider(
@@ -272,7 +273,7 @@ impl World {
             self.target_bodies.resize(index + 1, None);
         }
         if let Some(d) = &mut self.detail {
-            d.note_sensor(index, position, Some(sensor_radius_m));
+            d.note_sensor(index, position, sensor_radius_m);
         }
         let h = self.world.insert_body(
             RigidBodyBuilder::kinematic_position_based()
@@ -293,11 +294,7 @@ impl World {
             Some(h),
         );
         self.target_bodies[index] = Some(h);
-        // A sensor that appears over free UAVs: they re-enter Rapier now, so that Rapier
-        // reports them entering it in the coming step, as without level of detail.
-        if self.detail.is_some() {
-            self.check_detail();
-        }
+        self.admit_near_sensor(index);
     }
 
     /// Removes target `index`'s body and sensor (a target that has been handled).

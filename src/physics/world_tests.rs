@@ -87,7 +87,7 @@ fn a_uav_flying_into_a_wall_touches_that_obstacle() {
         ..Default::default()
     };
     let mut w = World::new(&s, 100.0, &[body(-20.0, 5.0)]);
-    w.add_obstacles(&Obstacles::new(&[
+    w.add_obstacles(std::sync::Arc::new(Obstacles::new(&[
         Obstacle::Cylinder {
             centre: [0.0, 60.0],
             radius_m: 3.0,
@@ -98,7 +98,7 @@ fn a_uav_flying_into_a_wall_touches_that_obstacle() {
             size: [10.0, 40.0, 30.0],
             yaw_deg: 15.0,
         },
-    ]));
+    ])));
     w.set_velocity(0, DVec3::new(10.0, 0.0, 0.0));
     let mut hit = None;
     for _ in 0..480 {
@@ -219,11 +219,11 @@ fn free_uavs_meet_the_ground_walls_and_sensors() {
         200.0,
         &[body(0.0, 30.0), body(-60.0, 5.0), body(80.0, 40.0)],
     );
-    w.add_obstacles(&Obstacles::new(&[Obstacle::Box {
+    w.add_obstacles(std::sync::Arc::new(Obstacles::new(&[Obstacle::Box {
         centre: [-20.0, 0.0],
         size: [10.0, 40.0, 30.0],
         yaw_deg: 0.0,
-    }]));
+    }])));
     w.add_target(0, DVec3::new(140.0, 0.0, 0.0), 45.0);
     // UAV 0 falls; 1 holds its height and pushes into the wall; 2 cruises at the sensor.
     w.set_force(1, DVec3::new(4.0, 0.0, 1.5 * 9.81));
