@@ -53,6 +53,8 @@ pub enum Infeasibility {
     Search {
         /// v(S) of the best coalition it found.
         value: f64,
+        /// The bidders in time, who with the leader form a feasible coalition.
+        in_time: usize,
     },
 }
 
@@ -102,7 +104,10 @@ pub fn diagnose(ctx: &TaskContext<'_>, best_value: f64) -> Result<Infeasibility,
             clear,
         });
     }
-    Ok(Infeasibility::Search { value: best_value })
+    Ok(Infeasibility::Search {
+        value: best_value,
+        in_time: in_time.len() - 1,
+    })
 }
 
 /// The required type `members` cover least, relative to its requirement, when they do not
@@ -139,6 +144,22 @@ fn shortest(ctx: &TaskContext<'_>, members: &[usize]) -> Option<(usize, f64, f64
 }
 
 impl Infeasibility {
+    /// [`Infeasibility::sentence`], and for [`Infeasibility::Search`] the formation method
+    /// that missed the feasible coalition and which would find it (MODEL.md §2c, §4).
+    pub fn sentence_by(&self, resources: &[ResourceType], method: &str) -> String {
+        let sentence = self.sentence(resources);
+        if !matches!(self, Infeasibility::Search { .. }) {
+            return sentence;
+        }
+        let other = if method == "merge-split-plus" {
+            "\"exhaustive\" (up to 20 bidders) or \"closest-prune\""
+        } else {
+            "\"merge-split-plus\" (the default: it crosses merge-and-split's −L plateau) or \
+             \"closest-prune\""
+        };
+        format!("{sentence}; the method was {method}: game.method = {other} finds one")
+    }
+
     /// The reason as a sentence with its numbers, naming types by `resources`.
     pub fn sentence(&self, resources: &[ResourceType]) -> String {
         let name = |j: usize| resources.get(j).map_or("?", |r| r.name.as_str());
@@ -195,9 +216,9 @@ impl Infeasibility {
                      links blocked by buildings"
                 ))
             ),
-            Infeasibility::Search { value } => format!(
-                "search: a feasible coalition of the bidders exists, but the method found none \
-                 (best v(S) = {})",
+            Infeasibility::Search { value, in_time } => format!(
+                "search: a feasible coalition of the bidders exists (the leader with the \
+                 {in_time} bidders in time is one), but the method found none (best v(S) = {})",
                 g(value)
             ),
         }

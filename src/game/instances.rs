@@ -223,9 +223,13 @@ pub fn baseline_instance(
 
 /// The game settings of every generated instance: `κ = 2.5`, `SNR_thr = 0.05`, the rest default.
 fn bench_game() -> GameSettings {
+    // The paper's value (α5 = 0) and method, as the optimality and baselines studies and the
+    // benchmarks measured them; covey's calibrated defaults are for missions (MODEL.md §3c).
     GameSettings {
         kappa: 2.5,
         snr_threshold: 0.05,
+        alpha5: 0.0,
+        method: super::Method::MergeSplit,
         ..Default::default()
     }
 }

@@ -76,11 +76,12 @@ use std::collections::BTreeMap;
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
     /// The paper's merge-and-split with the leader fixed.
-    #[default]
     MergeSplit,
     /// Merge-and-split that does not stop short of covering: merge-split's result improved by
     /// exchanges of up to two members for two bidders, and greedy coverage repairs where it is
-    /// still infeasible, each followed by merge-and-split (docs/formation.md).
+    /// still infeasible, each followed by merge-and-split (docs/formation.md). The default of a
+    /// scenario that names no method (MODEL.md §4, docs/readings.md).
+    #[default]
     MergeSplitPlus,
     /// Nearest bidders first until the task is covered (the paper's Fig. 3 comparison).
     Closest,

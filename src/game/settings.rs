@@ -42,6 +42,9 @@ impl TrustMode {}
 /// that `v(S)` over thousands of members stays finite.
 pub const MAX_WEIGHT: f64 = 1e12;
 
+/// The default `α5` (MODEL.md §3c, §10: calibrated; 0 is the paper's value).
+pub const ALPHA5_DEFAULT: f64 = 0.1;
+
 /// Every game setting a scenario or `covey solve` input may override.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -108,7 +111,11 @@ impl Default for GameSettings {
             alpha2: 1.0,
             alpha3: 1.0,
             alpha4: 0.01,
-            alpha5: 0.0,
+            // Calibrated (MODEL.md §3c, docs/readings.md; `cargo run --release --example
+            // calibrate_defaults`): with every credit at 1 the credit term pays α1 = 0.2 a
+            // follower, the pairs' collision cost charges α5 (n − 1) for the n-th, so surplus
+            // members stop at about α1 / α5 + 1.
+            alpha5: ALPHA5_DEFAULT,
             big_l: 1000.0,
             gamma_epsilon: 0.0,
             // Calibrated (MODEL.md §10): on scenarios written from the README's example alone
@@ -136,7 +143,9 @@ impl Default for GameSettings {
             split_exhaustive_below: 12,
             collision_cost: Vec::new(),
             negotiation_window_s: 0.0,
-            method: super::Method::MergeSplit,
+            // Calibrated (MODEL.md §4, docs/readings.md): it crosses merge-and-split's −L
+            // plateau, so a feasible coalition of the bidders is found.
+            method: super::Method::MergeSplitPlus,
         }
     }
 }

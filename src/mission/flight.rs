@@ -203,7 +203,8 @@ impl Mission {
                 } else {
                     pattern.next(*at)
                 };
-                u.setpoint = pattern.waypoint(*at);
+                u.waypoint = pattern.waypoint(*at);
+                u.setpoint = u.waypoint;
             }
             SearchPattern::RandomWaypoint => {
                 if nearest && u.waypoint_count > 0 {
@@ -215,7 +216,8 @@ impl Mission {
                     &[u64::from(u.uav.id), u.waypoint_count],
                 );
                 u.waypoint_count += 1;
-                u.setpoint = super::search::random_point(&mut s, r_field, u.cruise_altitude_m);
+                u.waypoint = super::search::random_point(&mut s, r_field, u.cruise_altitude_m);
+                u.setpoint = u.waypoint;
             }
         }
     }
@@ -251,10 +253,17 @@ impl Mission {
             let sp = match self.uavs[i].activity {
                 UavActivity::Disabled => continue,
                 UavActivity::Searching => {
-                    if p.distance(self.uavs[i].setpoint) < search_tolerance {
+                    if p.distance(self.uavs[i].waypoint) < search_tolerance {
                         self.next_search_setpoint(i, false);
                     }
-                    self.uavs[i].setpoint
+                    let u = &self.uavs[i];
+                    if (p.z - u.cruise_altitude_m).abs() > u.layer_tolerance_m {
+                        // Off its layer (at the start, back from a task): it climbs or descends
+                        // where it is, and flies on in its own layer (MODEL.md §2d).
+                        DVec3::new(p.x, p.y, u.cruise_altitude_m)
+                    } else {
+                        u.waypoint
+                    }
                 }
                 UavActivity::Returning => self.refill_point(i),
                 UavActivity::Leading(_)

@@ -49,7 +49,7 @@ pub use report::{
 pub use scenes::{scene_of, MissionScenes};
 pub use search::{footprint_m, random_point, Lawnmower, Sweep};
 pub use state::{
-    ActiveTask, Approaching, ImpactTally, MissionTarget, MissionUav, TargetProgress, UavActivity,
+    ActiveTask, Approaching, ImpactTally, MissionTarget, MissionUav, SearcherWatch, TargetProgress, UavActivity,
 };
 pub use trajectory::{TrajectoryLog, TrajectoryRow, UavState, TRAJECTORIES_AUTO_MAX_UAVS};
 
@@ -78,7 +78,8 @@ pub struct RunOptions {
 impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
-            method: Method::MergeSplit,
+            // A scenario's that names none (MODEL.md §4); front ends pass the scenario's.
+            method: Method::default(),
             threads: 1,
         }
     }

@@ -74,12 +74,28 @@ impl Mission {
         out
     }
 
-    /// Keeps each target's closest sensor approach and counts the samples buildings blocked.
+    /// Keeps each target's closest sensor approach, counts the samples buildings blocked,
+    /// and how many UAVs searched (MODEL.md §2c).
     pub(super) fn apply_misses(&mut self, misses: &[(usize, f64, bool)]) {
+        if misses.is_empty() {
+            return;
+        }
+        let (mut searching, mut active) = (0u32, 0u32);
+        for u in &self.uavs {
+            searching += u32::from(u.activity == UavActivity::Searching);
+            active += u32::from(u.activity != UavActivity::Disabled);
+        }
+        let coalitions: Vec<(TaskId, usize)> = self
+            .active
+            .values()
+            .filter(|a| !a.members.is_empty())
+            .map(|a| (a.task, a.members.len()))
+            .collect();
         for &(k, miss, blocked) in misses {
             let t = &mut self.targets[k];
             t.closest_miss_m = t.closest_miss_m.min(miss);
             t.blocked_samples += u32::from(blocked);
+            t.searchers.note(searching, active, &coalitions);
         }
     }
 
@@ -144,6 +160,10 @@ impl Mission {
                     )
                 } else {
                     "it was in the field for less than a second".to_string()
+                };
+                let closest = match t.searchers.scarcity() {
+                    Some(scarce) => format!("{scarce}; {closest}"),
+                    None => closest,
                 };
                 (
                     Outcome::NeverDetected,

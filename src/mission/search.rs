@@ -39,6 +39,8 @@ pub struct Lawnmower {
     regular: usize,
     /// The arc inside the rim, when the running sum left a gap there.
     rim_r: Option<f64>,
+    /// How far inside its sector's edges each arc turns, metres ([`Lawnmower::inset`]).
+    inset_m: f64,
 }
 
 /// A place in a [`Lawnmower`]: the arc (in flying order), its radius, and the waypoint along it
@@ -86,6 +88,27 @@ impl Lawnmower {
             first_r,
             regular,
             rim_r,
+            inset_m: 0.0,
+        }
+    }
+
+    /// This pattern with every arc turning `inset_m` inside its sector's edges (along the arc;
+    /// at most a quarter of the arc's angle), so that the sweeps of neighbouring sectors, which
+    /// turn at the same edge flying opposite ways, stay `2 inset_m` apart there (MODEL.md §2d).
+    /// A lone UAV (one sector, the whole disc) has no neighbour and no inset. 0 is the pattern
+    /// as first written.
+    pub fn inset(mut self, inset_m: f64, count: usize) -> Lawnmower {
+        self.inset_m = if count > 1 { inset_m.max(0.0) } else { 0.0 };
+        self
+    }
+
+    /// The angles the arc of radius `r` runs between.
+    fn span(&self, r: f64) -> (f64, f64) {
+        if self.inset_m > 0.0 && r > 0.0 {
+            let d = (self.inset_m / r).min(0.25 * (self.a1 - self.a0));
+            (self.a0 + d, self.a1 - d)
+        } else {
+            (self.a0, self.a1)
         }
     }
 
@@ -115,7 +138,8 @@ impl Lawnmower {
 
     /// Waypoints on the arc of radius `r`, less one (the arc's segments).
     fn segments(&self, r: f64) -> usize {
-        ((r * (self.a1 - self.a0)) / (2.0 * self.footprint_m))
+        let (a0, a1) = self.span(r);
+        ((r * (a1 - a0)) / (2.0 * self.footprint_m))
             .ceil()
             .max(1.0) as usize
     }
@@ -128,7 +152,8 @@ impl Lawnmower {
         } else {
             at.along
         };
-        let a = self.a0 + (self.a1 - self.a0) * s as f64 / segments as f64;
+        let (a0, a1) = self.span(at.r);
+        let a = a0 + (a1 - a0) * s as f64 / segments as f64;
         DVec3::new(at.r * a.cos(), at.r * a.sin(), self.altitude_m)
     }
 
@@ -163,7 +188,6 @@ impl Lawnmower {
         const BESIDE: usize = 3;
         let rho = here.truncate().length();
         let bearing = here.y.atan2(here.x);
-        let span = self.a1 - self.a0;
         let mut best: Option<(f64, Sweep)> = None;
         let mut candidates = Vec::with_capacity(6 * BESIDE + 3);
         for (arc, r) in self.arcs() {
@@ -186,7 +210,9 @@ impl Lawnmower {
             };
             window(0);
             window(segments);
-            let offset = (bearing - self.a0).rem_euclid(TAU);
+            let (a0, a1) = self.span(r);
+            let span = a1 - a0;
+            let offset = (bearing - a0).rem_euclid(TAU);
             if offset <= span {
                 window(((offset / span) * segments as f64).round() as usize);
             }
@@ -217,6 +243,31 @@ impl Lawnmower {
     }
 }
 
+/// The cruise altitude of the searching UAV of sector `index` of `count` in the band
+/// `[lo_m, hi_m]` (MODEL.md §2d): the band holds `⌊(hi − lo) / spacing⌋ + 1` layers at least
+/// `spacing_m` apart (a body plus a margin). A fleet no larger than that spreads evenly over the
+/// whole band, one UAV a layer, sector `0` lowest; a larger one fills the layers in sector order,
+/// `index mod layers`, so two UAVs share a layer only when their sectors are `layers` apart
+/// (and, where the fleet closes the ring, the first and last sector do not: the layer count is
+/// lowered by one when `count mod layers` would be 1). A band thinner than `spacing_m` is one
+/// layer at its middle; there the sectors' insets alone keep neighbours apart.
+pub fn layer_altitude_m(index: usize, count: usize, lo_m: f64, hi_m: f64, spacing_m: f64) -> f64 {
+    let band = (hi_m - lo_m).max(0.0);
+    let fit = if spacing_m > 0.0 && spacing_m.is_finite() {
+        (band / spacing_m).floor().min(1e6) as usize + 1
+    } else {
+        1
+    };
+    if fit <= 1 || count <= 1 {
+        return lo_m + 0.5 * band;
+    }
+    if count <= fit {
+        return lo_m + band * index as f64 / (count - 1) as f64;
+    }
+    let layers = if count % fit == 1 && fit > 2 { fit - 1 } else { fit };
+    lo_m + band * (index % layers) as f64 / (layers - 1) as f64
+}
+
 /// A uniform point of the field's disc at `altitude_m`.
 pub fn random_point(rng: &mut impl rand::RngCore, field_radius_m: f64, altitude_m: f64) -> DVec3 {
     let r = field_radius_m * crate::rng::uniform(rng, 0.0, 1.0).sqrt();
@@ -236,6 +287,7 @@ mod tests {
         field_radius_m: f64,
         footprint_m: f64,
         altitude_m: f64,
+        inset_m: f64,
     ) -> Vec<DVec3> {
         let n = count.max(1) as f64;
         let (a0, a1) = (TAU * index as f64 / n, TAU * (index + 1) as f64 / n);
@@ -254,6 +306,12 @@ mod tests {
         }
         let mut points = Vec::new();
         for (k, &r) in radii.iter().enumerate() {
+            let d = if inset_m > 0.0 && count > 1 && r > 0.0 {
+                (inset_m / r).min(0.25 * (a1 - a0))
+            } else {
+                0.0
+            };
+            let (a0, a1) = (a0 + d, a1 - d);
             let segments = ((r * (a1 - a0)) / (2.0 * footprint_m)).ceil().max(1.0) as usize;
             let mut arc: Vec<DVec3> = (0..=segments)
                 .map(|s| {
@@ -292,9 +350,9 @@ mod tests {
 
     #[test]
     fn the_lazy_pattern_is_the_listed_one_bit_for_bit() {
-        for (i, n, rho, f, h) in CASES {
-            let p = Lawnmower::new(i, n, rho, f, h);
-            let list = listed(i, n, rho, f, h);
+        for ((i, n, rho, f, h), inset) in CASES.into_iter().flat_map(|c| [(c, 0.0), (c, 6.0)]) {
+            let p = Lawnmower::new(i, n, rho, f, h).inset(inset, n);
+            let list = listed(i, n, rho, f, h, inset);
             assert_eq!(p.lap().collect::<Vec<_>>(), list, "{i}/{n} ρ {rho} f {f}");
             // Stepping with `next` walks the same list and starts over after it.
             let mut at = p.start();
@@ -308,9 +366,9 @@ mod tests {
     #[test]
     fn nearest_is_the_first_nearest_of_the_list() {
         let mut seed = 12;
-        for (i, n, rho, f, h) in CASES {
-            let p = Lawnmower::new(i, n, rho, f, h);
-            let list = listed(i, n, rho, f, h);
+        for ((i, n, rho, f, h), inset) in CASES.into_iter().flat_map(|c| [(c, 0.0), (c, 6.0)]) {
+            let p = Lawnmower::new(i, n, rho, f, h).inset(inset, n);
+            let list = listed(i, n, rho, f, h, inset);
             // The list is scanned for each query: fewer queries on the long lists.
             let queries = (10_000_000 / list.len()).clamp(20, 300);
             for q in 0..queries {
@@ -385,6 +443,65 @@ mod tests {
                 "outermost arc {far} leaves a gap at the rim"
             );
         }
+    }
+
+    #[test]
+    fn neighbouring_sweeps_turn_apart() {
+        // Two neighbours of 8 on a 500 m field: with a 6 m inset every waypoint of one is at
+        // least 2 × 6 m (less the chord's shortening) from every waypoint of the other.
+        let (a, b) = (
+            Lawnmower::new(2, 8, 500.0, 100.0, 80.0).inset(6.0, 8),
+            Lawnmower::new(3, 8, 500.0, 100.0, 80.0).inset(6.0, 8),
+        );
+        let nearest = a
+            .lap()
+            .flat_map(|p| b.lap().map(move |q| p.truncate().distance(q.truncate())))
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest > 11.9, "{nearest}");
+        // Without the inset they share their turning points.
+        let (a, b) = (
+            Lawnmower::new(2, 8, 500.0, 100.0, 80.0),
+            Lawnmower::new(3, 8, 500.0, 100.0, 80.0),
+        );
+        let nearest = a
+            .lap()
+            .flat_map(|p| b.lap().map(move |q| p.distance(q)))
+            .fold(f64::INFINITY, f64::min);
+        assert!(nearest < 1e-9, "{nearest}");
+    }
+
+    #[test]
+    fn layers_keep_neighbours_a_spacing_apart() {
+        for (n, lo, hi, gap) in [
+            (8, 50.0, 150.0, 3.0),
+            (33, 50.0, 150.0, 3.0),
+            (34, 50.0, 150.0, 3.0),
+            (35, 50.0, 150.0, 3.0),
+            (200, 50.0, 150.0, 3.0),
+            (1000, 50.0, 150.0, 3.0),
+            (69, 50.0, 150.0, 3.0),
+            (300, 30.0, 60.0, 2.5),
+        ] {
+            let alt: Vec<f64> = (0..n).map(|i| layer_altitude_m(i, n, lo, hi, gap)).collect();
+            for i in 0..n {
+                let next = alt[(i + 1) % n];
+                assert!(
+                    (alt[i] - next).abs() >= gap - 1e-9,
+                    "{n} UAVs: sectors {i} and {} at {} and {next} m",
+                    (i + 1) % n,
+                    alt[i]
+                );
+                assert!(alt[i] >= lo && alt[i] <= hi);
+            }
+        }
+        // A fleet that fits the band has a layer each; one UAV flies mid-band.
+        let alt: Vec<f64> = (0..20).map(|i| layer_altitude_m(i, 20, 50.0, 150.0, 3.0)).collect();
+        let mut sorted = alt.clone();
+        sorted.sort_by(f64::total_cmp);
+        sorted.dedup();
+        assert_eq!(sorted.len(), 20);
+        assert_eq!(layer_altitude_m(0, 1, 50.0, 150.0, 3.0), 100.0);
+        assert_eq!(layer_altitude_m(3, 9, 80.0, 80.0, 3.0), 80.0);
     }
 
     #[test]

@@ -2,7 +2,7 @@
 //! phases read and the step updates. It is built once from the scenario (round 0's draws); no
 //! physics and no game logic here, and nothing here depends on rendering.
 
-use super::search::{footprint_m, Lawnmower, Sweep};
+use super::search::{self, footprint_m, Lawnmower, Sweep};
 use super::SearchPattern;
 use crate::game::{Coalition, CoverageRow, Explanation};
 use crate::model::{TaskId, Uav, UavId};
@@ -85,8 +85,13 @@ pub struct MissionUav {
     pub start_resources: Vec<f64>,
     /// Its sensor (MODEL.md §2b).
     pub sensor: crate::model::Sensor,
-    /// Search altitude, m.
+    /// Search altitude, m: its layer (MODEL.md §2d).
     pub cruise_altitude_m: f64,
+    /// Farther than this from its layer a searching UAV climbs or descends where it is before
+    /// it flies on (half the layer spacing less its body), m.
+    pub(super) layer_tolerance_m: f64,
+    /// The search waypoint it flies to (its setpoint, but while it changes layer).
+    pub(super) waypoint: DVec3,
     pub(super) limits: FlightLimits,
     /// The lawnmower pattern and where the UAV is in it (`None` for the random waypoint).
     pub(super) lawnmower: Option<(Lawnmower, Sweep)>,
@@ -95,6 +100,96 @@ pub struct MissionUav {
     /// How fast the setpoint moves, m/s: the target's velocity for a committed UAV, else zero.
     pub(super) setpoint_velocity: DVec3,
     pub(super) outside: bool,
+}
+
+/// How many UAVs searched while a target went undetected, sampled with the sensor misses once
+/// a second (MODEL.md §2c: "never detected" while searchers were scarce says so).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SearcherWatch {
+    /// Samples taken.
+    pub samples: u32,
+    /// Samples at which no UAV searched.
+    pub none: u32,
+    /// Samples at which fewer than [`SearcherWatch::SCARCE`] of the active fleet searched
+    /// (those with none among them).
+    pub scarce: u32,
+    /// The fewest UAVs searching at a sample, and how many were active then.
+    pub fewest: Option<(u32, u32)>,
+    /// The coalitions that held UAVs at the scarce samples: the most members each held then.
+    pub holders: BTreeMap<TaskId, usize>,
+}
+
+impl SearcherWatch {
+    /// Searchers are scarce under this share of the active fleet.
+    pub const SCARCE: f64 = 0.25;
+
+    /// Notes one sample: `searching` of `active` UAVs searched while `coalitions` (task and
+    /// member count) held others.
+    pub fn note(&mut self, searching: u32, active: u32, coalitions: &[(TaskId, usize)]) {
+        self.samples += 1;
+        if self.fewest.is_none_or(|(f, _)| searching < f) {
+            self.fewest = Some((searching, active));
+        }
+        if searching == 0 && active > 0 {
+            self.none += 1;
+        }
+        if f64::from(searching) < Self::SCARCE * f64::from(active) {
+            self.scarce += 1;
+            for &(task, members) in coalitions {
+                let held = self.holders.entry(task).or_insert(0);
+                *held = (*held).max(members);
+            }
+        }
+    }
+
+    /// What the searchers were, when they were scarce for at least a tenth of the samples:
+    /// for how long none and how few searched, and the largest coalitions that held the fleet.
+    pub fn scarcity(&self) -> Option<String> {
+        if self.scarce == 0 || 10 * self.scarce < self.samples {
+            return None;
+        }
+        let mut s = if self.none > 0 {
+            format!("for {} s of it no UAV searched", self.none)
+        } else {
+            String::new()
+        };
+        if self.scarce > self.none {
+            if !s.is_empty() {
+                s.push_str(", and ");
+            }
+            s.push_str(&format!(
+                "for {} s {}fewer than a quarter of the active UAVs did",
+                self.scarce - self.none,
+                if self.none > 0 { "more " } else { "" }
+            ));
+            if let Some((fewest, active)) = self.fewest {
+                s.push_str(&format!(" (as few as {fewest} of {active})"));
+            }
+        }
+        let mut holders: Vec<(TaskId, usize)> =
+            self.holders.iter().map(|(&t, &n)| (t, n)).collect();
+        holders.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(&b.0)));
+        if !holders.is_empty() {
+            let mut named: Vec<String> = holders
+                .iter()
+                .take(3)
+                .map(|(t, n)| format!("{t} ({n} UAV{})", if *n == 1 { "" } else { "s" }))
+                .collect();
+            if holders.len() > 3 {
+                named.push(format!("{} more", holders.len() - 3));
+            }
+            let list = match named.split_last() {
+                Some((last, rest)) if !rest.is_empty() => format!("{} and {last}", rest.join(", ")),
+                _ => named.join(""),
+            };
+            s.push_str(&format!(
+                ": the fleet was held by the coalition{} of target{} {list}",
+                if holders.len() == 1 { "" } else { "s" },
+                if holders.len() == 1 { "" } else { "s" },
+            ));
+        }
+        Some(s)
+    }
 }
 
 /// One target of the mission.
@@ -122,6 +217,8 @@ pub struct MissionTarget {
     /// Of the once-a-second samples while it went undetected, those at which some sensor's own
     /// test passed but a building blocked every such sensor's line of sight (MODEL.md §8b).
     pub blocked_samples: u32,
+    /// How many UAVs searched while it went undetected (MODEL.md §2c).
+    pub searchers: SearcherWatch,
     /// Why its leader's best coalition was last infeasible, while it waits.
     pub infeasible: Option<String>,
     pub(super) motion: Motion,
@@ -268,6 +365,18 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
     let drawn = scenario.uavs_for_round(0, &BTreeMap::new());
     let (ps, field) = (scenario.physics(), scenario.field());
     let n = drawn.len();
+    // Layers a body plus the safety distance apart, and sweeps that turn as far inside their
+    // sectors (MODEL.md §2d).
+    let widest_m = scenario
+        .fleet()
+        .iter()
+        .map(|p| p.body.hull_radius_m())
+        .fold(0.0, f64::max);
+    let spacing_m = 2.0 * widest_m + scenario.mission().safety_distance_m;
+    let (lo, hi) = (field.altitude_min_m, field.altitude_max_m);
+    // Where there are obstacles, above the tallest roof plus the clearance (MODEL.md §8b;
+    // validation keeps that within the band).
+    let lo = scenario.cruise_floor_m().map_or(lo, |floor| floor.max(lo));
     let bodies = drawn
         .iter()
         .zip(scenario.fleet())
@@ -281,21 +390,12 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
         .zip(scenario.fleet())
         .enumerate()
         .map(|(i, (u, plan))| {
-            // Where there are obstacles, above the tallest roof plus the clearance (MODEL.md
-            // §8b; validation keeps that within the band): the band above the floor, each UAV
-            // at the same place in it as in the whole band, so the fleet keeps its layers.
-            let (lo, hi) = (field.altitude_min_m, field.altitude_max_m);
-            let alt = u.position.z.clamp(lo, hi);
-            let alt = match scenario.cruise_floor_m() {
-                Some(floor) if floor > lo => {
-                    floor + (alt - lo) / (hi - lo).max(f64::MIN_POSITIVE) * (hi - floor)
-                }
-                _ => alt,
-            };
+            let alt = search::layer_altitude_m(i, n, lo, hi, spacing_m);
             let lawnmower = match scenario.mission().search {
                 SearchPattern::Lawnmower => {
                     let p =
-                        Lawnmower::new(i, n, field.radius_m, footprint_m(&plan.sensor, alt), alt);
+                        Lawnmower::new(i, n, field.radius_m, footprint_m(&plan.sensor, alt), alt)
+                            .inset(spacing_m, n);
                     let start = p.start();
                     Some((p, start))
                 }
@@ -306,6 +406,8 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
                 start_resources: u.resources.clone(),
                 sensor: plan.sensor,
                 cruise_altitude_m: alt,
+                layer_tolerance_m: (0.5 * spacing_m - widest_m).max(0.5),
+                waypoint: u.position,
                 limits: FlightLimits {
                     speed_mps: u.speed_mps,
                     climb_mps: match &plan.body {
@@ -348,6 +450,7 @@ pub(super) fn targets(scenario: &Scenario) -> Vec<MissionTarget> {
                 since_s: 0.0,
                 closest_miss_m: f64::INFINITY,
                 blocked_samples: 0,
+                searchers: SearcherWatch::default(),
                 infeasible: None,
                 velocity: match &t.motion {
                     Motion::ConstantVelocity { velocity_mps } => DVec3::from_array(*velocity_mps),
@@ -359,4 +462,39 @@ pub(super) fn targets(scenario: &Scenario) -> Vec<MissionTarget> {
             }
         })
         .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn scarce_searchers_are_named_with_the_coalitions_that_held_the_fleet() {
+        let mut w = SearcherWatch::default();
+        // 60 samples: 40 with nobody searching (target 1's coalition of 200 holds them all),
+        // 10 with 20 of 200, 10 with everyone searching.
+        for _ in 0..40 {
+            w.note(0, 200, &[(TaskId(1), 200)]);
+        }
+        for _ in 0..10 {
+            w.note(20, 200, &[(TaskId(1), 170), (TaskId(3), 10)]);
+        }
+        for _ in 0..10 {
+            w.note(200, 200, &[]);
+        }
+        assert_eq!((w.samples, w.none, w.scarce), (60, 40, 50));
+        assert_eq!(
+            w.scarcity().unwrap(),
+            "for 40 s of it no UAV searched, and for 10 s more fewer than a quarter of the \
+             active UAVs did (as few as 0 of 200): the fleet was held by the coalitions of \
+             targets 1 (200 UAVs) and 3 (10 UAVs)"
+        );
+        // Searchers plentiful but for a moment: nothing to say.
+        let mut w = SearcherWatch::default();
+        w.note(0, 10, &[(TaskId(2), 10)]);
+        for _ in 0..20 {
+            w.note(8, 10, &[(TaskId(2), 2)]);
+        }
+        assert_eq!(w.scarcity(), None);
+    }
 }

@@ -327,7 +327,7 @@ impl Mission {
                 let reason = c
                     .infeasibility
                     .as_ref()
-                    .map(|x| x.sentence(self.scenario.resources()));
+                    .map(|x| x.sentence_by(self.scenario.resources(), self.method_name()));
                 if let Some(a) = self.active.get(&task) {
                     self.targets[a.target].infeasible = reason.clone();
                 }

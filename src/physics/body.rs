@@ -43,6 +43,16 @@ pub enum BodyModel {
     Quadrotor(Box<Airframe>),
 }
 
+impl BodyModel {
+    /// The hull's radius: the ball's, or the quadrotor's span radius (rotor tip to centre).
+    pub fn hull_radius_m(&self) -> f64 {
+        match self {
+            BodyModel::Point { radius_m, .. } => *radius_m,
+            BodyModel::Quadrotor(a) => a.span_radius_m(),
+        }
+    }
+}
+
 /// A UAV to create: where it starts and how it is simulated.
 #[derive(Clone, Debug, PartialEq)]
 pub struct UavSpec {

@@ -100,6 +100,94 @@ pub fn authored(seed: u64) -> ScenarioFile {
     f
 }
 
+/// The harder set (issue 42): fleets of 50–300 UAVs in one to three templates, two or three
+/// consumable types (a camera in one scenario of three), three to ten targets, each needing
+/// every type and one of them several UAVs' worth (three to six times a UAV's mean holding).
+/// As in [`authored`], each target needs at most [`TARGET_SHARE_MAX`] of what the fleet holds
+/// of a type at its least, and all together at most [`TARGETS_SHARE_MAX`]; no section but the
+/// README example's, so every game, mission and physics setting is at its default. Every draw
+/// comes from the stream `(seed, AuthoredScenario, [1])`.
+pub fn authored_large(seed: u64) -> ScenarioFile {
+    let mut r = rng::stream(seed, Purpose::AuthoredScenario, &[1]);
+    let int = |lo: u64, hi: u64, r: &mut rand_chacha::ChaCha8Rng| lo + r.next_u64() % (hi - lo + 1);
+    let mut f = ScenarioFile::new(format!("authored-large-{seed}"), seed);
+    let types = int(2, 3, &mut r) as usize;
+    for name in NAMES.iter().take(types) {
+        f.resource.push(ResourceType::new(*name));
+    }
+    let camera = r.next_u64() % 3 == 0;
+    if camera {
+        f.resource.push(ResourceType {
+            name: "camera".to_string(),
+            consumable: false,
+        });
+    }
+    let fleet_size = int(50, 300, &mut r) as u32;
+    let templates = int(1, 3, &mut r) as u32;
+    let (mut least, mut mean) = (vec![0.0f64; types], vec![0.0f64; types]);
+    let mut cameras = 0u32;
+    for k in 0..templates {
+        let count = if k + 1 == templates {
+            fleet_size - (fleet_size / templates) * (templates - 1)
+        } else {
+            fleet_size / templates
+        };
+        let mut amounts = Vec::new();
+        for j in 0..types {
+            let lo = round(rng::uniform(&mut r, 0.2, 0.6));
+            let hi = round(lo + rng::uniform(&mut r, 0.2, 0.8));
+            amounts.push(Amount::Range(lo, hi));
+            least[j] += f64::from(count) * lo;
+            mean[j] += f64::from(count) * 0.5 * (lo + hi);
+        }
+        if camera {
+            let has = r.next_u64() % 2 == 0 || (k + 1 == templates && cameras == 0);
+            amounts.push(Amount::Fixed(if has { 1.0 } else { 0.0 }));
+            cameras += if has { count } else { 0 };
+        }
+        let mut u = UavSpec::new(ResourceVector::List(amounts));
+        u.count = count;
+        if r.next_u64() % 2 == 0 {
+            u.speed_mps = Amount::Range(8.0, 12.0);
+        }
+        if r.next_u64() % 3 == 0 {
+            u.power_max_w = Amount::Fixed(10.0);
+        }
+        f.uav.push(u);
+    }
+    let mean: Vec<f64> = mean.iter().map(|m| m / f64::from(fleet_size)).collect();
+    f.field.radius_m = (120.0 * f64::from(fleet_size).sqrt())
+        .clamp(300.0, 900.0)
+        .round();
+    if r.next_u64() % 2 == 0 {
+        f.base.position = glam::DVec3::new(f.field.radius_m, 0.0, 0.0);
+    }
+    let targets = int(3, 10, &mut r) as usize;
+    for k in 0..targets {
+        let big = (r.next_u64() % types as u64) as usize;
+        let mut need = Vec::new();
+        for j in 0..types {
+            let cap = (TARGET_SHARE_MAX * least[j]).min(TARGETS_SHARE_MAX * least[j] / targets as f64);
+            let hi = if j == big {
+                (mean[j] * rng::uniform(&mut r, 3.0, 6.0)).min(cap)
+            } else {
+                (mean[j] * rng::uniform(&mut r, 0.5, 2.0)).min(cap)
+            };
+            need.push(Amount::Range(round_down(0.8 * hi), round_down(hi)));
+        }
+        if camera {
+            need.push(Amount::Fixed(if r.next_u64() % 2 == 0 { 1.0 } else { 0.0 }));
+        }
+        let mut t = TargetSpec::new(k as u32 + 1, ResourceVector::List(need));
+        t.time_s = (rng::uniform(&mut r, 0.0, 300.0)).round();
+        if r.next_u64() % 3 == 0 {
+            t.motion = Motion::RandomWalk { sigma_mps: 0.5 };
+        }
+        f.target.push(t);
+    }
+    f
+}
+
 /// Rounded to the hundredth, as an author writes amounts.
 fn round(x: f64) -> f64 {
     (x * 100.0).round() / 100.0
@@ -116,8 +204,9 @@ mod tests {
 
     #[test]
     fn authored_scenarios_are_valid_and_within_the_fleet() {
-        for seed in 0..50 {
-            let f = authored(seed);
+        let small = (0..50).map(authored);
+        let large = (0..20).map(authored_large);
+        for (seed, f) in small.chain(large).enumerate() {
             let s = crate::scenario::from_file(f.clone(), "authored").unwrap();
             assert!(s.fleet().len() >= 3 && s.targets().len() >= 2);
             for j in 0..s.resources().len() {
