@@ -10,11 +10,13 @@
 //! (one function per section), [`limits`] the bounds that keep every accepted scenario within
 //! memory and time and the warnings, `build` the scenario and its draws, `foresight`'s
 //! warnings what the built scenario cannot do (unseeable targets, requirements beyond the fleet,
-//! an unreachable SNR threshold or deadline), `error` the located errors and warnings.
+//! an unreachable SNR threshold or deadline), `clock` the warnings for targets that appear at or
+//! after `mission.duration_s`, `error` the located errors and warnings.
 //! This module depends on the model, the settings of game, comms and physics, and the RNG;
 //! never on the mission, physics' world or rendering.
 
 mod build;
+mod clock;
 mod error;
 mod file;
 mod foresight;

@@ -151,9 +151,11 @@ pub(super) fn validate(f: &ScenarioFile) -> Problems {
     settings(&mut p, f);
     let ids = fleet(&mut p, f);
     let tids = targets(&mut p, f, &ids);
-    if let Some(g) = &f.target_generator {
-        target_generator(&mut p, f, g, &tids);
-    }
+    let generated = f
+        .target_generator
+        .as_ref()
+        .map(|g| target_generator(&mut p, f, g, &tids));
+    super::clock::check(&mut p, f, generated);
     super::limits::check(&mut p, f);
     super::world::check(&mut p, f);
     p
@@ -495,13 +497,13 @@ fn targets(p: &mut Problems, f: &ScenarioFile, ids: &FleetIds) -> BTreeSet<u32> 
     tids
 }
 
-/// `[target_generator]`, against the listed target ids.
+/// `[target_generator]`, against the listed target ids; returns the first generated id.
 fn target_generator(
     p: &mut Problems,
     f: &ScenarioFile,
     g: &super::file::TargetGenerator,
     tids: &BTreeSet<u32>,
-) {
+) -> u64 {
     let gp = FieldPath::key("target_generator");
     expect(
         p,
@@ -550,6 +552,7 @@ fn target_generator(
         );
     }
     check_motion(p, gp.k("motion"), &g.motion);
+    first
 }
 
 fn check_motion(p: &mut Problems, path: FieldPath, m: &Motion) {
