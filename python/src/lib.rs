@@ -88,7 +88,9 @@ fn measure_run<'py>(
         .map_err(|e| run::game_error(py, Some(&e), e.to_string(), custom.as_slice()))?;
     let d = pyo3::types::PyDict::new(py);
     match outcome {
-        Outcome::Ok { metrics, executed } => {
+        Outcome::Ok {
+            metrics, executed, ..
+        } => {
             d.set_item("status", "ok")?;
             d.set_item("reason", py.None())?;
             d.set_item("executed", executed)?;

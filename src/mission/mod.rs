@@ -43,8 +43,8 @@ pub use events::{
 };
 pub use outcome::{targets_csv, Outcome, TargetOutcome};
 pub use report::{
-    members_csv, tasks_csv, timeseries_csv, CoalitionSizeRow, Summary, TaskCsvRow, TaskMemberRow,
-    TaskRecord, TimeseriesRow, UavCredit, UavTrust,
+    members_csv, tasks_csv, timeseries_csv, CoalitionSizeRow, NeverAppeared, Summary, TaskCsvRow,
+    TaskMemberRow, TaskRecord, TimeseriesRow, UavCredit, UavTrust,
 };
 pub use scenes::{scene_of, MissionScenes};
 pub use search::{footprint_m, random_point, Lawnmower, Sweep};

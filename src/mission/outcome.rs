@@ -2,7 +2,7 @@
 //! (MODEL.md §2c): `summary.json`'s `targets`, `targets.csv`, and `tasks.csv`'s
 //! `target_outcome`. Read from the mission's state; nothing here changes it.
 
-use super::{Mission, TargetProgress, UavActivity};
+use super::{EndReason, Mission, TargetProgress, UavActivity};
 use crate::model::TaskId;
 use serde::{Deserialize, Serialize};
 
@@ -45,7 +45,45 @@ pub struct TargetOutcome {
     pub reason: Option<String>,
 }
 
+/// Why a target that has not appeared has not: the clock (MODEL.md §2c's reasons).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) enum NotYet {
+    /// The run goes on (or was interrupted): it may still appear.
+    Later,
+    /// It appears at or after `mission.duration_s`, where the run ended: it never appears.
+    AfterDuration {
+        /// `mission.duration_s`.
+        duration_s: f64,
+    },
+    /// The run was given another end (`--until`, Python's `until=`) and it appears after that.
+    AfterRun {
+        /// Where the run ended, s.
+        end_s: f64,
+    },
+}
+
 impl Mission {
+    /// Why a target appearing at `appear_s` that has not appeared has not: a run that ended at
+    /// its end time ([`EndReason::Duration`]) ended before it. That end is `mission.duration_s`
+    /// unless the run was given another (`--until`) more than a step away from it; a target at
+    /// or after `mission.duration_s` counts against the duration even in a run stopped earlier.
+    pub(super) fn not_yet(&self, appear_s: f64) -> NotYet {
+        if self.ended != Some(EndReason::Duration) {
+            return NotYet::Later;
+        }
+        let (end_s, duration_s, step) = (
+            self.time_s(),
+            self.scenario.mission().duration_s,
+            self.dt_s(),
+        );
+        let stopped_early = end_s + step < duration_s && appear_s + step < duration_s;
+        if end_s > duration_s + step || stopped_early {
+            NotYet::AfterRun { end_s }
+        } else {
+            NotYet::AfterDuration { duration_s }
+        }
+    }
+
     /// For each appeared target never detected: how far the nearest active UAV's sensor is from
     /// seeing it now ([`crate::model::Sensor::miss_m`]), and whether sensors whose own test
     /// passed were all blocked by a building (MODEL.md §8b), by target index.
@@ -122,10 +160,19 @@ impl Mission {
                     self.scenario.mission().max_attempts_per_target
                 )),
             ),
-            TargetProgress::Pending => (
-                Outcome::InProgress,
-                Some(format!("not yet appeared: appears at {:.1} s", t.appear_s)),
-            ),
+            TargetProgress::Pending => {
+                let mut why = format!("not yet appeared: appears at {:.1} s", t.appear_s);
+                match self.not_yet(t.appear_s) {
+                    NotYet::Later => {}
+                    NotYet::AfterDuration { duration_s } => why.push_str(&format!(
+                        ", after the mission's end at {duration_s:.1} s; raise mission.duration_s"
+                    )),
+                    NotYet::AfterRun { end_s } => {
+                        why.push_str(&format!(", after the run's end at {end_s:.1} s (--until)"))
+                    }
+                }
+                (Outcome::InProgress, Some(why))
+            }
             TargetProgress::Undetected if !self.detected.contains(&t.id) => {
                 let reach = self
                     .uavs

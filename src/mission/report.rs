@@ -1,7 +1,7 @@
 //! What a mission leaves behind: per-task records, the timeseries, and the summary with
 //! collisions per task by coalition size.
 
-use super::outcome::{Outcome, TargetOutcome};
+use super::outcome::{NotYet, Outcome, TargetOutcome};
 use super::{EndReason, ImpactTally, Mission, TargetProgress, UavActivity};
 use crate::io::IdList;
 use crate::model::{Role, TaskId, UavId};
@@ -117,6 +117,35 @@ pub struct UavTrust {
     pub f: f64,
 }
 
+/// Targets lost to the clock: they appear at or after `mission.duration_s`, where the run
+/// ended (`summary.json`'s `never_appeared`).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct NeverAppeared {
+    /// How many.
+    pub targets: usize,
+    /// `mission.duration_s`.
+    pub duration_s: f64,
+}
+
+impl NeverAppeared {
+    /// The targets of `m` not appeared at its end that appear at or after `mission.duration_s`;
+    /// `None` when there are none.
+    fn of(m: &Mission) -> Option<NeverAppeared> {
+        let targets = m
+            .targets
+            .iter()
+            .filter(|t| {
+                t.progress == TargetProgress::Pending
+                    && matches!(m.not_yet(t.appear_s), NotYet::AfterDuration { .. })
+            })
+            .count();
+        (targets > 0).then(|| NeverAppeared {
+            targets,
+            duration_s: m.scenario().mission().duration_s,
+        })
+    }
+}
+
 /// Targets not completed that the printed summary lists, one line each.
 pub const UNDONE_SHOWN: usize = 10;
 
@@ -144,6 +173,10 @@ pub struct Summary {
     pub targets: Vec<TargetOutcome>,
     /// Targets that appeared.
     pub appeared: usize,
+    /// Targets that never appeared because they appear at or after `mission.duration_s`, where
+    /// the run ended; absent when none did.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub never_appeared: Option<NeverAppeared>,
     /// Targets detected at least once.
     pub detected: usize,
     /// Tasks completed.
@@ -204,6 +237,7 @@ impl Summary {
             target_count: m.targets.len(),
             targets: m.target_outcomes(),
             appeared: m.appeared,
+            never_appeared: NeverAppeared::of(m),
             detected: m.detected().len(),
             completed: totals.completed,
             failed: totals.failed,
@@ -277,9 +311,19 @@ impl Summary {
             self.steps,
             self.ended.map_or("running", EndReason::name)
         );
+        let clock = match self.never_appeared {
+            Some(n) => format!(
+                " ({} {} after mission.duration_s = {} s)",
+                n.targets,
+                if n.targets == 1 { "appears" } else { "appear" },
+                n.duration_s
+            ),
+            None => String::new(),
+        };
         let _ = write!(
             s,
-            "targets: {} of {} appeared, {} detected; tasks completed {}, failed (shortfall) {}",
+            "targets: {} of {} appeared{clock}, {} detected; tasks completed {}, failed \
+             (shortfall) {}",
             self.appeared, self.target_count, self.detected, self.completed, self.failed
         );
         if self.abandoned > 0 {

@@ -59,12 +59,21 @@ pub enum Outcome {
         metrics: BTreeMap<String, Option<f64>>,
         /// Tasks executed (completed or short); 0 is reported as "never executed".
         executed: u32,
+        /// Mission mode: targets that never appeared because they appear at or after
+        /// `mission.duration_s`, where the run ended (written only when some did, so a run
+        /// that lost none has the bytes it always had).
+        #[serde(default, skip_serializing_if = "is_zero")]
+        never_appeared: u32,
     },
     /// The point's scenario did not validate, or the run failed.
     Failed {
         /// Why.
         reason: String,
     },
+}
+
+fn is_zero(n: &u32) -> bool {
+    *n == 0
 }
 
 /// Replicate `r`'s scenario seed in a sweep seeded `seed` (TOML integers are signed: the top bit
@@ -89,6 +98,7 @@ pub fn measure(
     let mut put = |k: &str, v: Option<f64>| {
         metrics.insert(k.to_string(), v);
     };
+    let mut never_appeared = 0;
     let executed = match mode {
         SweepMode::Mission => {
             let options = RunOptions {
@@ -113,6 +123,7 @@ pub fn measure(
             put("collisions", Some(r.collisions as f64));
             put("near_misses", Some(r.near_misses as f64));
             put("uavs_disabled", Some(r.disabled as f64));
+            never_appeared = r.never_appeared.map_or(0, |n| n.targets as u32);
             r.completed + r.failed
         }
         SweepMode::Rounds => {
@@ -150,5 +161,9 @@ pub fn measure(
             mine.iter().filter(|c| c.outcome.is_some()).count() as u32
         }
     };
-    Ok(Outcome::Ok { metrics, executed })
+    Ok(Outcome::Ok {
+        metrics,
+        executed,
+        never_appeared,
+    })
 }

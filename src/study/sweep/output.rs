@@ -76,7 +76,9 @@ fn raw_table(study: &SweepStudy, records: &[SweepRecord]) -> String {
         row.push(r.replicate.to_string());
         row.push(r.scenario_seed.to_string());
         match &r.outcome {
-            Outcome::Ok { metrics, executed } => {
+            Outcome::Ok {
+                metrics, executed, ..
+            } => {
                 row.extend(["ok".into(), executed.to_string(), String::new()]);
                 row.extend(
                     study
@@ -308,6 +310,9 @@ fn report(
             Outcome::Ok { .. } => {}
         }
     }
+    if let Some(line) = lost_to_the_clock(records) {
+        let _ = writeln!(r, "\n{line}");
+    }
     let _ = writeln!(r, "\n## Runs that failed or executed no task\n");
     if listed.is_empty() {
         let _ = writeln!(
@@ -342,4 +347,41 @@ fn report(
          already here are reused."
     );
     r
+}
+
+/// Runs the report lists by index before it says "and N more".
+const RUNS_SHOWN: usize = 10;
+
+/// The report's line on targets that never appeared because they appear at or after
+/// `mission.duration_s` (`None` when no run lost one, so such a report keeps its bytes).
+fn lost_to_the_clock(records: &[SweepRecord]) -> Option<String> {
+    let runs: Vec<(usize, u32)> = records
+        .iter()
+        .enumerate()
+        .filter_map(|(i, rec)| match rec.outcome {
+            Outcome::Ok { never_appeared, .. } if never_appeared > 0 => Some((i, never_appeared)),
+            _ => None,
+        })
+        .collect();
+    if runs.is_empty() {
+        return None;
+    }
+    let targets: u32 = runs.iter().map(|r| r.1).sum();
+    let mut listed: Vec<String> = runs
+        .iter()
+        .take(RUNS_SHOWN)
+        .map(|r| r.0.to_string())
+        .collect();
+    if runs.len() > RUNS_SHOWN {
+        listed.push(format!("and {} more", runs.len() - RUNS_SHOWN));
+    }
+    Some(format!(
+        "**The clock:** {targets} {} in {} {} never appeared: they appear at or after \
+         mission.duration_s, where the runs end, so the figures above count only the targets \
+         before it; raise mission.duration_s (runs {}).",
+        if targets == 1 { "target" } else { "targets" },
+        runs.len(),
+        if runs.len() == 1 { "run" } else { "runs" },
+        listed.join(", ")
+    ))
 }
