@@ -29,12 +29,14 @@ const CANDIDATES: &[&[&str]] = &[
     &[],
     // Before issue 42: merge-and-split as printed, no collision cost.
     &["game.method=\"merge-split\"", "game.alpha5=0.0"],
-    &["game.method=\"merge-split\"", "game.alpha5=0.1"],
-    &["game.method=\"merge-split-plus\"", "game.alpha5=0.0"],
-    &["game.method=\"merge-split-plus\"", "game.alpha5=0.02"],
-    &["game.method=\"merge-split-plus\"", "game.alpha5=0.05"],
-    &["game.method=\"merge-split-plus\"", "game.alpha5=0.1"],
-    &["game.method=\"merge-split-plus\"", "game.alpha5=0.2"],
+    &["game.method=\"merge-split\""],
+    &["game.alpha5=0.0"],
+    &["game.alpha5=0.02"],
+    &["game.alpha5=0.05"],
+    &["game.alpha5=0.2"],
+    // The request-response baseline: nearest bidders until covered, then every drop that keeps
+    // coverage (what a coverage-first method reaches in E.F.).
+    &["game.method=\"closest-prune\""],
 ];
 
 /// What one run gave.
@@ -71,11 +73,7 @@ fn fly(f: ScenarioFile, overrides: &[&str]) -> Tally {
         .collect();
     let s = s.with_settings(&settings).unwrap_or_else(|e| panic!("{e}"));
     let fleet = s.fleet().len();
-    let options = RunOptions {
-        method: s.game().method,
-        ..RunOptions::default()
-    };
-    let mut m = Mission::new(&s, options, EventLog::in_memory());
+    let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(Some(900.0), |_| {}).unwrap_or_else(|e| panic!("{e}"));
     let mut t = Tally::default();
     for o in m.target_outcomes() {

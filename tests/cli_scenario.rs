@@ -306,7 +306,8 @@ fn the_scenario_names_the_method_and_the_command_line_overrides_it() {
     let text_of =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml"))
             .unwrap();
-    let edited = text_of.replacen("[game]", "[game]\nmethod = \"merge-split-plus\"", 1);
+    let edited = text_of.replacen("method = \"merge-split\"", "method = \"merge-split-plus\"", 1);
+    assert_ne!(edited, text_of, "the paper scenario states its method");
     assert_ne!(edited, text_of, "paper.toml has a [game] table");
     let file = dir.path().join("plus.toml");
     std::fs::write(&file, edited).unwrap();
@@ -332,7 +333,7 @@ fn the_scenario_names_the_method_and_the_command_line_overrides_it() {
     let bad = dir.path().join("bad.toml");
     std::fs::write(
         &bad,
-        text_of.replacen("[game]", "[game]\nmethod = \"greedy\"", 1),
+        text_of.replacen("method = \"merge-split\"", "method = \"greedy\"", 1),
     )
     .unwrap();
     let out = covey(&["scenario", "check", bad.to_str().unwrap()]);

@@ -155,7 +155,8 @@ fn check_coalition(c: &Value) {
 /// term α2 γ(0.5 / 2.25) = 2/9;
 /// resources R = [1, 1] against τ = [1, 1]: α3 (1/1 + 1/1) = 2;
 /// deadline f_δ = κ ρ / v̄ = 1 · 100 / 10 = 10 s, slowest δ = 50 m / 10 m/s = 5 s: −0.5;
-/// collision α5 = 0: 0. Total 0.4 + 2/9 + 2 − 0.5 = 2.1222….
+/// collision at the default α5 = 0.1 (MODEL.md §3c), three members, three pairs: −0.3.
+/// Total 0.4 + 2/9 + 2 − 0.5 − 0.3 = 1.8222….
 #[test]
 fn hand_checked_instance() {
     let out = solve(&hand_instance());
@@ -177,9 +178,9 @@ fn hand_checked_instance() {
     assert!((f(&t["snr"]) - 2.0 / 9.0).abs() < 1e-9, "{t}");
     assert!((f(&t["resources"]) - 2.0).abs() < 1e-9, "{t}");
     assert!((f(&t["deadline"]) + 0.5).abs() < 1e-9, "{t}");
-    assert_eq!(f(&t["collision"]), 0.0, "{t}");
+    assert!((f(&t["collision"]) + 0.3).abs() < 1e-9, "{t}");
     assert!(
-        (f(&c["value"]) - (0.4 + 2.0 / 9.0 + 2.0 - 0.5)).abs() < 1e-9,
+        (f(&c["value"]) - (0.4 + 2.0 / 9.0 + 2.0 - 0.5 - 0.3)).abs() < 1e-9,
         "{c}"
     );
     assert!((f(&c["snr"]) - 2.25).abs() < 1e-9, "{c}");

@@ -59,7 +59,7 @@ fn in_memory(m: Mission, until: f64) -> runs::MemoryRun {
 fn a_custom_method_flies_as_the_method_it_reimplements() {
     let s = paper();
     let options = RunOptions {
-        method: Method::Closest,
+        method: Some(Method::Closest),
         threads: 1,
     };
     let builtin = in_memory(Mission::new(&s, options, EventLog::discard()), 200.0);

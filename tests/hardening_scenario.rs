@@ -108,14 +108,18 @@ fn a_field_too_wide_for_single_precision_is_rejected_at_check() {
 
 #[test]
 fn a_sensor_too_small_for_the_field_is_rejected_at_check() {
-    // The first `sensing_radius_m = 200.0` is uav[0]'s, on line 59.
+    // The first `sensing_radius_m = 200.0` is uav[0]'s.
+    let line = 1 + PAPER
+        .lines()
+        .position(|l| l.starts_with("sensing_radius_m = 200.0"))
+        .expect("paper.toml gives uav[0] a sensor");
     let dir = tempfile::tempdir().unwrap();
     let f = paper_with(&dir, "sensing_radius_m = 200.0", "sensing_radius_m = 1e-12");
     let out = covey_capped(&["scenario", "check", &f]);
     rejected(
         &out,
         &f,
-        59,
+        line,
         "uav[0].sensing_radius_m",
         &["MAX_FIELD_PER_SENSING_RADIUS", "0.05 m", "random_waypoint"],
     );

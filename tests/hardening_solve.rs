@@ -73,7 +73,8 @@ fn as_json(inst: &Instance) -> Value {
         .collect();
     json!({
         "resources": inst.resources.iter().map(|r| json!({"name": r.name})).collect::<Vec<_>>(),
-        "game": {"kappa": inst.game.kappa, "snr_threshold": inst.game.snr_threshold},
+        "game": {"kappa": inst.game.kappa, "snr_threshold": inst.game.snr_threshold,
+                 "alpha5": inst.game.alpha5},
         "field": {"radius_m": 500.0},
         "uavs": uavs,
         "tasks": tasks,

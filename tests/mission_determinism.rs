@@ -71,7 +71,7 @@ fn run_edited(
     };
     let record = RunRecord::new(
         &s,
-        options.method,
+        options.method.unwrap_or(s.game().method),
         Invocation::Run {
             until_s: None,
             trajectories: true,

@@ -98,9 +98,10 @@ fn collisions_per_task_grow_with_coalition_size_under_direct() {
     assert!(cost.windows(2).all(|w| w[1] >= w[0]), "{cost:?}");
     // The curve is accepted by the scenario loader as the α5 term's table.
     let mut text = covey::scenario::PAPER_SCENARIO.to_string();
+    assert!(text.contains("alpha5 = 0.0 "), "paper.toml states α5");
     text = text.replacen(
-        "[game]\n",
-        &format!("[game]\nalpha5 = 0.05\ncollision_cost = {:?}\n", cost),
+        "alpha5 = 0.0 ",
+        &format!("alpha5 = 0.05\ncollision_cost = {:?} ", cost),
         1,
     );
     covey::scenario::parse(&text, "paper+cost.toml")

@@ -108,7 +108,10 @@ mod imp {
         covey::scenario::limits::check_run_length(until, s.physics().dt_s)
             .map_err(|e| bad_argument("at", e))?;
         let px = py.detach(|| -> Result<Vec<u8>, String> {
-            let options = RunOptions { method, threads: 1 };
+            let options = RunOptions {
+                method: Some(method),
+                threads: 1,
+            };
             let mut src = MissionScenes::new(&s, options, 0.5, until);
             let draw = DrawOptions::default();
             let mut schedule = FrameSchedule::new(When::At(at), draw.trail_frames + 1);

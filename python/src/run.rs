@@ -128,7 +128,7 @@ pub fn run_mission<'py>(
     }
     covey::scenario::limits::check_threads(threads).map_err(|e| bad_argument("threads", e))?;
     let options = RunOptions {
-        method: s.game().method,
+        method: None,
         threads,
     };
     let (by, custom) = form_by(method, adapter.as_ref(), s.game().method)?;

@@ -320,7 +320,7 @@ fn evaluate(
         snr: g.alpha2 * penalised(snr_ratio, -l),
         resources: g.alpha3 * resources,
         deadline: -penalised(max_travel_s / ctx.f_delta_s, l),
-        collision: 0.0 - g.alpha5 * g.collision_cost_of(size),
+        collision: g.collision_term(size),
     };
     let total = terms.credit + terms.snr + terms.resources + terms.deadline + terms.collision;
     Value {

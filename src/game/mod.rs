@@ -411,10 +411,13 @@ pub(crate) mod fixtures {
     }
 
     pub fn game() -> GameSettings {
-        // The hand-worked numbers of the tests take κ = 1 (f_δ = 10 s), the first default.
+        // The hand-worked numbers of the tests take κ = 1 (f_δ = 10 s), the first default, and
+        // the paper's α5 = 0 and merge-and-split.
         GameSettings {
             snr_threshold: 0.5,
             kappa: 1.0,
+            alpha5: 0.0,
+            method: Method::MergeSplit,
             ..Default::default()
         }
     }

@@ -166,7 +166,7 @@ impl Bounds {
             resources += ub.max(-l);
         }
         let resources_ub = g.alpha3 * resources;
-        let collision = 0.0 - g.alpha5 * g.collision_cost_of(s.size + 1);
+        let collision = g.collision_term(s.size + 1);
         let deadline = |travel_s: f64| -gamma(s.max_travel_s.max(travel_s) / ctx.f_delta_s, l, eps);
         // No later candidate's deadline term exceeds this (the term falls with the travel time).
         let deadline_ub = deadline(0.0).max(-l);
@@ -350,7 +350,7 @@ impl Bounds {
             }
             curvature += g.alpha3 * max * max * 2.0 * ctx.tau[j] / (left * left * left);
         }
-        let collision = |n: usize| 0.0 - g.alpha5 * g.collision_cost_of(n);
+        let collision = |n: usize| g.collision_term(n);
         let size = s.size;
         let collision_change =
             collision(size.saturating_sub(2)) - collision(size.saturating_sub(1));

@@ -193,6 +193,13 @@ impl GameSettings {
         (1.0 + a) / (1.0 + a + b)
     }
 
+    /// The collision term of `v(S)` for a coalition of `n`: `−α5 collision_cost(n)`, never
+    /// below `−L/2` (docs/readings.md §3c: a soft term never outweighs an unmet one, so a task
+    /// that needs hundreds of members is still formed under the calibrated `α5`).
+    pub fn collision_term(&self, n: usize) -> f64 {
+        0.0 - (self.alpha5 * self.collision_cost_of(n)).min(0.5 * self.big_l.max(0.0))
+    }
+
     /// `collision_cost(n)` (MODEL.md §3, covey extension).
     pub fn collision_cost_of(&self, n: usize) -> f64 {
         if self.collision_cost.is_empty() {
@@ -398,6 +405,18 @@ mod tests {
         };
         assert_eq!(t.collision_cost_of(2), 0.5);
         assert_eq!(t.collision_cost_of(9), 2.0);
+    }
+
+    #[test]
+    fn the_collision_term_never_outweighs_an_unmet_one() {
+        // α5 = 0.1, pairs: 3 members → −0.3; 400 members would be −7 980, held at −L/2 = −500.
+        let g = GameSettings::default();
+        assert_eq!(g.alpha5, 0.1);
+        assert!((g.collision_term(3) + 0.3).abs() < 1e-12);
+        assert_eq!(g.collision_term(400), -500.0);
+        // The paper's α5 = 0 gives +0.0 (not −0.0), as before the term had a floor.
+        let paper = GameSettings { alpha5: 0.0, ..g };
+        assert_eq!(paper.collision_term(400).to_bits(), 0.0f64.to_bits());
     }
 
     #[test]

@@ -94,34 +94,13 @@ impl Mission {
     pub(super) fn compute_commands(&mut self, positions: &[DVec3], velocities: &[DVec3]) {
         let ms = self.scenario.mission();
         let dt_control = self.control_every as f64 * self.dt_s();
-        let orca = (ms.avoidance == Avoidance::Orca).then_some(Orca {
+        let (avoids, around) = self.avoiding();
+        let orca = avoids.iter().any(|&a| a).then_some(Orca {
             time_horizon_s: ms.orca_time_horizon_s,
             time_step_s: dt_control,
         });
         let clock = (orca.is_some() && self.profile.is_some()).then(std::time::Instant::now);
         let margin = ms.orca_margin_m();
-        let around: Vec<Vec<Agent>> = match orca {
-            Some(_) => {
-                let mut scratch = Vec::new();
-                (0..self.uavs.len())
-                    .map(|i| {
-                        if self.uavs[i].activity == UavActivity::Disabled {
-                            Vec::new()
-                        } else {
-                            neighbours(
-                                &self.world,
-                                i,
-                                ms.orca_neighbour_radius_m,
-                                ms.orca_max_neighbours as usize,
-                                margin,
-                                &mut scratch,
-                            )
-                        }
-                    })
-                    .collect()
-            }
-            None => Vec::new(),
-        };
         let uavs = &self.uavs;
         let world = &self.world;
         // Around buildings by the path (MODEL.md §8b): ORCA below handles only other UAVs.
@@ -149,7 +128,7 @@ impl Mission {
                 }
             };
             let mut v = tracking_velocity(positions[i], goal, goal_velocity, l);
-            if let Some(orca) = &orca {
+            if let (Some(orca), true) = (&orca, avoids[i]) {
                 let me = Agent {
                     position: positions[i],
                     velocity: velocities[i],
@@ -198,6 +177,56 @@ impl Mission {
                 ctrl.update_velocity(af, &state, *v, 0.0, dt_control, g);
             }
         }
+    }
+
+    /// Which UAVs avoid their neighbours at this control step, and each one's neighbours as
+    /// ORCA agents (empty for the others): every active UAV with `mission.avoidance = "orca"`;
+    /// otherwise the searching UAVs on their way across other sectors, where the fleet has more
+    /// UAVs than layers (MODEL.md §2d), looking as far as two of the fleet's fastest close in
+    /// the time horizon.
+    fn avoiding(&self) -> (Vec<bool>, Vec<Vec<Agent>>) {
+        let ms = self.scenario.mission();
+        let everyone = ms.avoidance == Avoidance::Orca;
+        let transit = |u: &super::MissionUav| {
+            u.activity == UavActivity::Searching && u.in_transit && u.shares_layer
+        };
+        let avoids: Vec<bool> = self
+            .uavs
+            .iter()
+            .map(|u| u.activity != UavActivity::Disabled && (everyone || transit(u)))
+            .collect();
+        if !avoids.iter().any(|&a| a) {
+            return (avoids, Vec::new());
+        }
+        let radius_m = if everyone {
+            ms.orca_neighbour_radius_m
+        } else {
+            let fastest = self
+                .uavs
+                .iter()
+                .map(|u| u.limits.speed_mps)
+                .fold(0.0, f64::max);
+            (2.0 * fastest * ms.orca_time_horizon_s).max(ms.orca_neighbour_radius_m)
+        };
+        let margin = ms.orca_margin_m();
+        let mut scratch = Vec::new();
+        let around = (0..self.uavs.len())
+            .map(|i| {
+                if avoids[i] {
+                    neighbours(
+                        &self.world,
+                        i,
+                        radius_m,
+                        ms.orca_max_neighbours as usize,
+                        margin,
+                        &mut scratch,
+                    )
+                } else {
+                    Vec::new()
+                }
+            })
+            .collect();
+        (avoids, around)
     }
 
     /// Every active quadrotor's attitude and rate loops for the coming physics step (on the

@@ -193,6 +193,7 @@ impl Mission {
         let seed = self.scenario.seed();
         let here = self.world.uav_position(i);
         let u = &mut self.uavs[i];
+        u.in_transit = nearest || self.scenario.mission().search == SearchPattern::RandomWaypoint;
         match self.scenario.mission().search {
             SearchPattern::Lawnmower => {
                 let Some((pattern, at)) = &mut u.lawnmower else {

@@ -69,8 +69,9 @@ pub const PROXIMITY_CHECK_HZ: f64 = 20.0;
 /// How to run a mission.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RunOptions {
-    /// The formation method the leaders use.
-    pub method: Method,
+    /// The formation method the leaders use; `None`: the scenario's `game.method` (resolved
+    /// once, in [`Mission::new`]).
+    pub method: Option<Method>,
     /// Threads for the per-UAV controller (1: no thread pool).
     pub threads: usize,
 }
@@ -78,8 +79,7 @@ pub struct RunOptions {
 impl Default for RunOptions {
     fn default() -> Self {
         RunOptions {
-            // A scenario's that names none (MODEL.md §4); front ends pass the scenario's.
-            method: Method::default(),
+            method: None,
             threads: 1,
         }
     }
@@ -179,6 +179,10 @@ impl Mission {
     /// Sets up the mission of `scenario`: the fleet placed and drawn as in round 0, the bodies
     /// in a Rapier world, the search plans, and `log` as the event sink.
     pub fn new(scenario: &Scenario, options: RunOptions, log: EventLog) -> Mission {
+        let options = RunOptions {
+            method: Some(options.method.unwrap_or(scenario.game().method)),
+            ..options
+        };
         let scenario = Arc::new(scenario.clone());
         let (bodies, uavs) = state::fleet(&scenario);
         let targets = state::targets(&scenario);
@@ -287,9 +291,14 @@ impl Mission {
         &self.scenario
     }
 
-    /// How the mission runs (method, threads).
+    /// How the mission runs (method, threads); its method is always set.
     pub fn options(&self) -> RunOptions {
         self.options
+    }
+
+    /// The formation method of covey's the leaders use (set in [`Mission::new`]).
+    fn method(&self) -> Method {
+        self.options.method.unwrap_or_default()
     }
 
     /// This mission with its leaders forming coalitions by `custom` instead of
@@ -304,7 +313,7 @@ impl Mission {
     pub fn formed_by(mut self, by: FormBy) -> Mission {
         match by {
             FormBy::Covey(m) => {
-                self.options.method = m;
+                self.options.method = Some(m);
                 self.custom = None;
             }
             FormBy::Custom(c) => self.custom = Some(c),
@@ -323,7 +332,7 @@ impl Mission {
     pub fn former(&self) -> Former<'_> {
         match &self.custom {
             Some(c) => c.former(),
-            None => self.options.method.former(),
+            None => self.method().former(),
         }
     }
 
@@ -331,7 +340,7 @@ impl Mission {
     pub fn method_name(&self) -> &str {
         match &self.custom {
             Some(c) => &c.name,
-            None => self.options.method.name(),
+            None => self.method().name(),
         }
     }
 

@@ -311,46 +311,7 @@ impl Summary {
             self.steps,
             self.ended.map_or("running", EndReason::name)
         );
-        let clock = match self.never_appeared {
-            Some(n) => format!(
-                " ({} {} after mission.duration_s = {} s)",
-                n.targets,
-                if n.targets == 1 { "appears" } else { "appear" },
-                n.duration_s
-            ),
-            None => String::new(),
-        };
-        let _ = write!(
-            s,
-            "targets: {} of {} appeared{clock}, {} detected; tasks completed {}, failed \
-             (shortfall) {}",
-            self.appeared, self.target_count, self.detected, self.completed, self.failed
-        );
-        if self.abandoned > 0 {
-            let _ = write!(s, ", targets abandoned {}", self.abandoned);
-        }
-        s.push('\n');
-        let undone: Vec<&TargetOutcome> = self
-            .targets
-            .iter()
-            .filter(|t| t.outcome != Outcome::Completed)
-            .collect();
-        for t in undone.iter().take(UNDONE_SHOWN) {
-            let _ = writeln!(
-                s,
-                "  target {} {}: {}",
-                t.id,
-                t.outcome.name(),
-                t.reason.as_deref().unwrap_or("")
-            );
-        }
-        if undone.len() > UNDONE_SHOWN {
-            let _ = writeln!(
-                s,
-                "  … and {} more targets not completed (targets.csv)",
-                undone.len() - UNDONE_SHOWN
-            );
-        }
+        self.targets_text(&mut s);
         match self.mean_efficiency_factor {
             Some(ef) => {
                 let _ = writeln!(s, "mean E.F. of completed tasks: {ef:.3}");
@@ -424,6 +385,50 @@ impl Summary {
             self.trust_mode
         );
         s
+    }
+
+    /// The summary's targets line and each target not completed, with its reason.
+    fn targets_text(&self, s: &mut String) {
+        let clock = match self.never_appeared {
+            Some(n) => format!(
+                " ({} {} after mission.duration_s = {} s)",
+                n.targets,
+                if n.targets == 1 { "appears" } else { "appear" },
+                n.duration_s
+            ),
+            None => String::new(),
+        };
+        let _ = write!(
+            s,
+            "targets: {} of {} appeared{clock}, {} detected; tasks completed {}, failed \
+             (shortfall) {}",
+            self.appeared, self.target_count, self.detected, self.completed, self.failed
+        );
+        if self.abandoned > 0 {
+            let _ = write!(s, ", targets abandoned {}", self.abandoned);
+        }
+        s.push('\n');
+        let undone: Vec<&TargetOutcome> = self
+            .targets
+            .iter()
+            .filter(|t| t.outcome != Outcome::Completed)
+            .collect();
+        for t in undone.iter().take(UNDONE_SHOWN) {
+            let _ = writeln!(
+                s,
+                "  target {} {}: {}",
+                t.id,
+                t.outcome.name(),
+                t.reason.as_deref().unwrap_or("")
+            );
+        }
+        if undone.len() > UNDONE_SHOWN {
+            let _ = writeln!(
+                s,
+                "  … and {} more targets not completed (targets.csv)",
+                undone.len() - UNDONE_SHOWN
+            );
+        }
     }
 }
 

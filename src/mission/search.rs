@@ -253,11 +253,7 @@ impl Lawnmower {
 /// layer at its middle; there the sectors' insets alone keep neighbours apart.
 pub fn layer_altitude_m(index: usize, count: usize, lo_m: f64, hi_m: f64, spacing_m: f64) -> f64 {
     let band = (hi_m - lo_m).max(0.0);
-    let fit = if spacing_m > 0.0 && spacing_m.is_finite() {
-        (band / spacing_m).floor().min(1e6) as usize + 1
-    } else {
-        1
-    };
+    let fit = layer_count(lo_m, hi_m, spacing_m);
     if fit <= 1 || count <= 1 {
         return lo_m + 0.5 * band;
     }
@@ -266,6 +262,16 @@ pub fn layer_altitude_m(index: usize, count: usize, lo_m: f64, hi_m: f64, spacin
     }
     let layers = if count % fit == 1 && fit > 2 { fit - 1 } else { fit };
     lo_m + band * (index % layers) as f64 / (layers - 1) as f64
+}
+
+/// How many layers `spacing_m` apart the band `[lo_m, hi_m]` holds (at least one).
+pub fn layer_count(lo_m: f64, hi_m: f64, spacing_m: f64) -> usize {
+    let band = (hi_m - lo_m).max(0.0);
+    if spacing_m > 0.0 && spacing_m.is_finite() {
+        (band / spacing_m).floor().min(1e6) as usize + 1
+    } else {
+        1
+    }
 }
 
 /// A uniform point of the field's disc at `altitude_m`.

@@ -92,6 +92,13 @@ pub struct MissionUav {
     pub(super) layer_tolerance_m: f64,
     /// The search waypoint it flies to (its setpoint, but while it changes layer).
     pub(super) waypoint: DVec3,
+    /// Whether it is on its way into its search pattern (from its start, back from a task) or
+    /// flying the random waypoint search, across other UAVs' sectors: then, if it shares its
+    /// layer, it avoids the UAVs near it (MODEL.md §2d), whatever `mission.avoidance` says.
+    pub(super) in_transit: bool,
+    /// Whether the fleet has more UAVs than its band has layers, so that others search in its
+    /// layer.
+    pub(super) shares_layer: bool,
     pub(super) limits: FlightLimits,
     /// The lawnmower pattern and where the UAV is in it (`None` for the random waypoint).
     pub(super) lawnmower: Option<(Lawnmower, Sweep)>,
@@ -408,6 +415,8 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
                 cruise_altitude_m: alt,
                 layer_tolerance_m: (0.5 * spacing_m - widest_m).max(0.5),
                 waypoint: u.position,
+                in_transit: true,
+                shares_layer: n > search::layer_count(lo, hi, spacing_m),
                 limits: FlightLimits {
                     speed_mps: u.speed_mps,
                     climb_mps: match &plan.body {

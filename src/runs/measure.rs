@@ -101,10 +101,7 @@ pub fn measure(
     let mut never_appeared = 0;
     let executed = match mode {
         SweepMode::Mission => {
-            let options = RunOptions {
-                method: s.game().method,
-                ..RunOptions::default()
-            };
+            let options = RunOptions::default();
             let mut m = Mission::new(s, options, EventLog::discard()).formed_by(by.clone());
             match m.run(None, |_| {}) {
                 Err(MissionError::Game {

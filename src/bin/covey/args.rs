@@ -96,7 +96,7 @@ pub enum ScenarioAction {
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct GameFlags {
     /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive
-    /// [default: the scenario's game.method, merge-split unless it says otherwise].
+    /// [default: the scenario's game.method, merge-split-plus unless it says otherwise].
     #[arg(long, value_enum, hide_possible_values = true)]
     pub method: Option<Method>,
     /// Override the scenario's seed.

@@ -61,7 +61,7 @@ pub(crate) fn source(
                 }
             }
             let options = covey::mission::RunOptions {
-                method: a.game.method(&s),
+                method: Some(a.game.method(&s)),
                 threads: 1,
             };
             let src = covey::mission::MissionScenes::new(&s, options, a.frame_s, until);

@@ -52,7 +52,7 @@ pub fn run(a: RerunArgs) -> anyhow::Result<()> {
                 until: until_s,
                 out: a.out,
                 options: RunOptions {
-                    method: method()?,
+                    method: Some(method()?),
                     threads: 1,
                 },
                 trajectories,

@@ -100,7 +100,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             until: a.until,
             out,
             options: RunOptions {
-                method: a.game.method(&s),
+                method: Some(a.game.method(&s)),
                 threads: a.threads,
             },
             trajectories,
@@ -125,7 +125,7 @@ pub fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
     }
     let record = RunRecord::new(
         s,
-        a.options.method,
+        a.options.method.unwrap_or(s.game().method),
         Invocation::Run {
             until_s: a.until,
             trajectories: a.trajectories,
