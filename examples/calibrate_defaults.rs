@@ -85,6 +85,15 @@ fn fly(f: ScenarioFile, overrides: &[&str]) -> Tally {
             Outcome::InProgress => 4,
         }] += 1;
         let reason = o.reason.unwrap_or_default();
+        if o.outcome != Outcome::Completed && std::env::var_os("COVEY_CALIBRATE_VERBOSE").is_some()
+        {
+            eprintln!(
+                "{}: target {} {}: {reason}",
+                s.name(),
+                o.id,
+                o.outcome.name()
+            );
+        }
         if o.outcome != Outcome::Completed && reason.is_empty() {
             t.unexplained += 1;
         }
@@ -143,7 +152,9 @@ fn quantile(sorted: &[f64], q: f64) -> f64 {
 
 fn main() {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    let seeds: u64 = args.first().map_or(20, |s| s.parse().expect("the number of seeds"));
+    let seeds: u64 = args
+        .first()
+        .map_or(20, |s| s.parse().expect("the number of seeds"));
     let sets: Vec<&str> = match args.get(1).map(String::as_str) {
         None | Some("both") => vec!["small", "large"],
         Some(s @ ("small" | "large")) => vec![s],
@@ -155,7 +166,9 @@ fn main() {
     } else {
         vec![&own[..]]
     };
-    println!("authored scenarios, seeds 1..={seeds}, 900 s each, defaults plus the overrides shown");
+    println!(
+        "authored scenarios, seeds 1..={seeds}, 900 s each, defaults plus the overrides shown"
+    );
     println!(
         "{:<46} | {:>5} | {:>7} | {:>6} | {:>6} | {:>6} | {:>5} | {:>5} | {:>5} | {:>5} | {:>8} | {:>8} | {:>6} | {:>9}",
         "candidate (set: overrides)",

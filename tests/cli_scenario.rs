@@ -306,7 +306,11 @@ fn the_scenario_names_the_method_and_the_command_line_overrides_it() {
     let text_of =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml"))
             .unwrap();
-    let edited = text_of.replacen("method = \"merge-split\"", "method = \"merge-split-plus\"", 1);
+    let edited = text_of.replacen(
+        "method = \"merge-split\"",
+        "method = \"merge-split-plus\"",
+        1,
+    );
     assert_ne!(edited, text_of, "the paper scenario states its method");
     assert_ne!(edited, text_of, "paper.toml has a [game] table");
     let file = dir.path().join("plus.toml");

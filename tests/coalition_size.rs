@@ -81,8 +81,7 @@ fn a_fleet_of_200_forms_coalitions_the_size_of_its_tasks() {
         name: "merge-split-plus".to_string(),
         allocator: CustomAllocator::Each(Arc::new(Noting(sizes.clone()))),
     };
-    let mut m =
-        Mission::new(&s, RunOptions::default(), EventLog::discard()).with_method(method);
+    let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard()).with_method(method);
     m.run(Some(900.0), |_| {}).unwrap();
     let outcomes = m.target_outcomes();
     let done = outcomes
@@ -118,7 +117,11 @@ fn a_fleet_of_200_forms_coalitions_the_size_of_its_tasks() {
     }
     let sizes = sizes.lock().unwrap();
     let compared: Vec<_> = sizes.iter().filter(|s| s.2).collect();
-    assert!(compared.len() >= 10, "{} formations compared", compared.len());
+    assert!(
+        compared.len() >= 10,
+        "{} formations compared",
+        compared.len()
+    );
     for &&(ours, theirs, _) in &compared {
         assert!(
             ours <= 2 * theirs,

@@ -44,7 +44,11 @@ fn the_default_covers_wherever_the_optimum_does_and_merge_split_does_not_always(
         // Two or three types needed, each about four UAVs' worth of it (bidders hold [0, 1)).
         let types = 2 + (seed % 2) as usize;
         for (j, r) in inst.tasks[0].requirement.iter_mut().enumerate() {
-            *r = if j < types { 1.2 + 0.6 * (j as f64) } else { 0.0 };
+            *r = if j < types {
+                1.2 + 0.6 * (j as f64)
+            } else {
+                0.0
+            };
         }
         let p = inst.problem();
         let ctx = TaskContext::new(&p, inst.task(), &inst.bidders()).unwrap();
@@ -57,10 +61,7 @@ fn the_default_covers_wherever_the_optimum_does_and_merge_split_does_not_always(
         assert!(
             plus.value.feasible,
             "seed {seed}: the optimum {:?} is feasible (v = {}), the default found {:?} (v = {})",
-            ex.members,
-            ex.value.total,
-            plus.members,
-            plus.value.total
+            ex.members, ex.value.total, plus.members, plus.value.total
         );
         if !merge_split(&ctx, &[]).unwrap().value.feasible {
             plateau += 1;

@@ -94,12 +94,13 @@ impl Mission {
     pub(super) fn compute_commands(&mut self, positions: &[DVec3], velocities: &[DVec3]) {
         let ms = self.scenario.mission();
         let dt_control = self.control_every as f64 * self.dt_s();
-        let (avoids, around) = self.avoiding();
+        let started = self.profile.is_some().then(std::time::Instant::now);
+        let (avoids, around) = self.avoiding(positions);
         let orca = avoids.iter().any(|&a| a).then_some(Orca {
             time_horizon_s: ms.orca_time_horizon_s,
             time_step_s: dt_control,
         });
-        let clock = (orca.is_some() && self.profile.is_some()).then(std::time::Instant::now);
+        let clock = started.filter(|_| orca.is_some());
         let margin = ms.orca_margin_m();
         let uavs = &self.uavs;
         let world = &self.world;
@@ -181,33 +182,29 @@ impl Mission {
 
     /// Which UAVs avoid their neighbours at this control step, and each one's neighbours as
     /// ORCA agents (empty for the others): every active UAV with `mission.avoidance = "orca"`;
-    /// otherwise the searching UAVs on their way across other sectors, where the fleet has more
-    /// UAVs than layers (MODEL.md §2d), looking as far as two of the fleet's fastest close in
-    /// the time horizon.
-    fn avoiding(&self) -> (Vec<bool>, Vec<Vec<Agent>>) {
+    /// otherwise the searching UAVs on their way across other sectors in their layer, where the
+    /// fleet has more UAVs than layers (MODEL.md §2d). Either looks
+    /// `mission.orca_neighbour_radius_m` far.
+    fn avoiding(&self, positions: &[DVec3]) -> (Vec<bool>, Vec<Vec<Agent>>) {
         let ms = self.scenario.mission();
         let everyone = ms.avoidance == Avoidance::Orca;
-        let transit = |u: &super::MissionUav| {
-            u.activity == UavActivity::Searching && u.in_transit && u.shares_layer
+        // In its layer: a UAV still climbing to it moves only up or down where it is.
+        let transit = |u: &super::MissionUav, p: DVec3| {
+            u.activity == UavActivity::Searching
+                && u.in_transit
+                && u.shares_layer
+                && (p.z - u.cruise_altitude_m).abs() <= u.layer_tolerance_m
         };
         let avoids: Vec<bool> = self
             .uavs
             .iter()
-            .map(|u| u.activity != UavActivity::Disabled && (everyone || transit(u)))
+            .zip(positions)
+            .map(|(u, &p)| u.activity != UavActivity::Disabled && (everyone || transit(u, p)))
             .collect();
         if !avoids.iter().any(|&a| a) {
             return (avoids, Vec::new());
         }
-        let radius_m = if everyone {
-            ms.orca_neighbour_radius_m
-        } else {
-            let fastest = self
-                .uavs
-                .iter()
-                .map(|u| u.limits.speed_mps)
-                .fold(0.0, f64::max);
-            (2.0 * fastest * ms.orca_time_horizon_s).max(ms.orca_neighbour_radius_m)
-        };
+        let radius_m = ms.orca_neighbour_radius_m;
         let margin = ms.orca_margin_m();
         let mut scratch = Vec::new();
         let around = (0..self.uavs.len())

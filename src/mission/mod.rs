@@ -49,7 +49,8 @@ pub use report::{
 pub use scenes::{scene_of, MissionScenes};
 pub use search::{footprint_m, random_point, Lawnmower, Sweep};
 pub use state::{
-    ActiveTask, Approaching, ImpactTally, MissionTarget, MissionUav, SearcherWatch, TargetProgress, UavActivity,
+    ActiveTask, Approaching, ImpactTally, MissionTarget, MissionUav, SearcherWatch, TargetProgress,
+    UavActivity,
 };
 pub use trajectory::{TrajectoryLog, TrajectoryRow, UavState, TRAJECTORIES_AUTO_MAX_UAVS};
 

@@ -139,9 +139,7 @@ impl Lawnmower {
     /// Waypoints on the arc of radius `r`, less one (the arc's segments).
     fn segments(&self, r: f64) -> usize {
         let (a0, a1) = self.span(r);
-        ((r * (a1 - a0)) / (2.0 * self.footprint_m))
-            .ceil()
-            .max(1.0) as usize
+        ((r * (a1 - a0)) / (2.0 * self.footprint_m)).ceil().max(1.0) as usize
     }
 
     /// The waypoint at `at`.
@@ -260,7 +258,11 @@ pub fn layer_altitude_m(index: usize, count: usize, lo_m: f64, hi_m: f64, spacin
     if count <= fit {
         return lo_m + band * index as f64 / (count - 1) as f64;
     }
-    let layers = if count % fit == 1 && fit > 2 { fit - 1 } else { fit };
+    let layers = if count % fit == 1 && fit > 2 {
+        fit - 1
+    } else {
+        fit
+    };
     lo_m + band * (index % layers) as f64 / (layers - 1) as f64
 }
 
@@ -488,7 +490,9 @@ mod tests {
             (69, 50.0, 150.0, 3.0),
             (300, 30.0, 60.0, 2.5),
         ] {
-            let alt: Vec<f64> = (0..n).map(|i| layer_altitude_m(i, n, lo, hi, gap)).collect();
+            let alt: Vec<f64> = (0..n)
+                .map(|i| layer_altitude_m(i, n, lo, hi, gap))
+                .collect();
             for i in 0..n {
                 let next = alt[(i + 1) % n];
                 assert!(
@@ -501,7 +505,9 @@ mod tests {
             }
         }
         // A fleet that fits the band has a layer each; one UAV flies mid-band.
-        let alt: Vec<f64> = (0..20).map(|i| layer_altitude_m(i, 20, 50.0, 150.0, 3.0)).collect();
+        let alt: Vec<f64> = (0..20)
+            .map(|i| layer_altitude_m(i, 20, 50.0, 150.0, 3.0))
+            .collect();
         let mut sorted = alt.clone();
         sorted.sort_by(f64::total_cmp);
         sorted.dedup();

@@ -60,14 +60,7 @@ pub fn authored(seed: u64) -> ScenarioFile {
             amounts.push(Amount::Fixed(if has { 1.0 } else { 0.0 }));
             cameras += if has { count } else { 0 };
         }
-        let mut u = UavSpec::new(ResourceVector::List(amounts));
-        u.count = count;
-        if r.next_u64() % 2 == 0 {
-            u.speed_mps = Amount::Range(8.0, 12.0);
-        }
-        if r.next_u64() % 3 == 0 {
-            u.power_max_w = Amount::Fixed(10.0);
-        }
+        let u = template(count, amounts, &mut r);
         fleet += count;
         f.uav.push(u);
     }
@@ -145,14 +138,7 @@ pub fn authored_large(seed: u64) -> ScenarioFile {
             amounts.push(Amount::Fixed(if has { 1.0 } else { 0.0 }));
             cameras += if has { count } else { 0 };
         }
-        let mut u = UavSpec::new(ResourceVector::List(amounts));
-        u.count = count;
-        if r.next_u64() % 2 == 0 {
-            u.speed_mps = Amount::Range(8.0, 12.0);
-        }
-        if r.next_u64() % 3 == 0 {
-            u.power_max_w = Amount::Fixed(10.0);
-        }
+        let u = template(count, amounts, &mut r);
         f.uav.push(u);
     }
     let mean: Vec<f64> = mean.iter().map(|m| m / f64::from(fleet_size)).collect();
@@ -167,7 +153,8 @@ pub fn authored_large(seed: u64) -> ScenarioFile {
         let big = (r.next_u64() % types as u64) as usize;
         let mut need = Vec::new();
         for j in 0..types {
-            let cap = (TARGET_SHARE_MAX * least[j]).min(TARGETS_SHARE_MAX * least[j] / targets as f64);
+            let cap =
+                (TARGET_SHARE_MAX * least[j]).min(TARGETS_SHARE_MAX * least[j] / targets as f64);
             let hi = if j == big {
                 (mean[j] * rng::uniform(&mut r, 3.0, 6.0)).min(cap)
             } else {
@@ -186,6 +173,20 @@ pub fn authored_large(seed: u64) -> ScenarioFile {
         f.target.push(t);
     }
     f
+}
+
+/// A `[[uav]]` template of `count` UAVs holding `amounts`: as often as not the README's speed
+/// range `[8, 12]` m/s instead of 10, and one in three with 10 W relays.
+fn template(count: u32, amounts: Vec<Amount>, r: &mut rand_chacha::ChaCha8Rng) -> UavSpec {
+    let mut u = UavSpec::new(ResourceVector::List(amounts));
+    u.count = count;
+    if r.next_u64() % 2 == 0 {
+        u.speed_mps = Amount::Range(8.0, 12.0);
+    }
+    if r.next_u64() % 3 == 0 {
+        u.power_max_w = Amount::Fixed(10.0);
+    }
+    u
 }
 
 /// Rounded to the hundredth, as an author writes amounts.
