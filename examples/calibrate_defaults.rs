@@ -204,8 +204,8 @@ fn main() {
             let (mut none, mut over, mut executed, mut largest) = (0, 0, 0, 0.0f64);
             let (mut coll, mut taskless, mut unexplained) = (0, 0, 0);
             for r in &runs {
-                for k in 0..5 {
-                    n[k] += r.outcomes[k];
+                for (sum, &k) in n.iter_mut().zip(&r.outcomes) {
+                    *sum += k;
                 }
                 ef.extend_from_slice(&r.efficiency);
                 none += r.found_none;
