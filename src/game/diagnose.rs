@@ -151,7 +151,7 @@ impl Infeasibility {
         if !matches!(self, Infeasibility::Search { .. }) {
             return sentence;
         }
-        let other = if method == "merge-split-plus" {
+        let other = if method == super::Method::MergeSplitPlus.name() {
             "\"exhaustive\" (up to 20 bidders) or \"closest-prune\""
         } else {
             "\"merge-split-plus\" (the default: it crosses merge-and-split's −L plateau) or \

@@ -96,7 +96,7 @@ impl Mission {
         let dt_control = self.control_every as f64 * self.dt_s();
         let started = self.profile.is_some().then(std::time::Instant::now);
         let (avoids, around) = self.avoiding(positions);
-        let orca = avoids.iter().any(|&a| a).then_some(Orca {
+        let orca = (!avoids.is_empty()).then_some(Orca {
             time_horizon_s: ms.orca_time_horizon_s,
             time_step_s: dt_control,
         });
@@ -129,7 +129,7 @@ impl Mission {
                 }
             };
             let mut v = tracking_velocity(positions[i], goal, goal_velocity, l);
-            if let (Some(orca), true) = (&orca, avoids[i]) {
+            if let (Some(orca), true) = (&orca, avoids.get(i) == Some(&true)) {
                 let me = Agent {
                     position: positions[i],
                     velocity: velocities[i],
@@ -181,19 +181,19 @@ impl Mission {
     }
 
     /// Which UAVs avoid their neighbours at this control step, and each one's neighbours as
-    /// ORCA agents (empty for the others): every active UAV with `mission.avoidance = "orca"`;
+    /// ORCA agents (empty for the others; both lists empty when none does): every active UAV with `mission.avoidance = "orca"`;
     /// otherwise the searching UAVs on their way across other sectors in their layer, where the
     /// fleet has more UAVs than layers (MODEL.md §2d). Either looks
     /// `mission.orca_neighbour_radius_m` far.
     fn avoiding(&self, positions: &[DVec3]) -> (Vec<bool>, Vec<Vec<Agent>>) {
         let ms = self.scenario.mission();
         let everyone = ms.avoidance == Avoidance::Orca;
+        if !everyone && !self.layers.shared {
+            return (Vec::new(), Vec::new());
+        }
         // In its layer: a UAV still climbing to it moves only up or down where it is.
         let transit = |u: &super::MissionUav, p: DVec3| {
-            u.activity == UavActivity::Searching
-                && u.in_transit
-                && u.shares_layer
-                && (p.z - u.cruise_altitude_m).abs() <= u.layer_tolerance_m
+            u.activity == UavActivity::Searching && u.in_transit && self.layers.holds(u, p.z)
         };
         let avoids: Vec<bool> = self
             .uavs
@@ -202,7 +202,7 @@ impl Mission {
             .map(|(u, &p)| u.activity != UavActivity::Disabled && (everyone || transit(u, p)))
             .collect();
         if !avoids.iter().any(|&a| a) {
-            return (avoids, Vec::new());
+            return (Vec::new(), Vec::new());
         }
         let radius_m = ms.orca_neighbour_radius_m;
         let margin = ms.orca_margin_m();

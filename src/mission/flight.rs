@@ -258,12 +258,12 @@ impl Mission {
                         self.next_search_setpoint(i, false);
                     }
                     let u = &self.uavs[i];
-                    if (p.z - u.cruise_altitude_m).abs() > u.layer_tolerance_m {
+                    if self.layers.holds(u, p.z) {
+                        u.waypoint
+                    } else {
                         // Off its layer (at the start, back from a task): it climbs or descends
                         // where it is, and flies on in its own layer (MODEL.md §2d).
                         DVec3::new(p.x, p.y, u.cruise_altitude_m)
-                    } else {
-                        u.waypoint
                     }
                 }
                 UavActivity::Returning => self.refill_point(i),

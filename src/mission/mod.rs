@@ -158,6 +158,8 @@ pub struct Mission {
     /// Each UAV's hardest impact so far (relative speed at the contact, m/s; 0: none).
     hardest_impact_mps: Vec<f64>,
     rotors: control::Rotors,
+    /// The searching fleet's layers (MODEL.md §2d).
+    layers: state::Layers,
     positions: Vec<DVec3>,
     velocities: Vec<DVec3>,
     /// Each committed UAV's service point, as placed at the last control step.
@@ -185,7 +187,7 @@ impl Mission {
             ..options
         };
         let scenario = Arc::new(scenario.clone());
-        let (bodies, uavs) = state::fleet(&scenario);
+        let (bodies, uavs, layers) = state::fleet(&scenario);
         let targets = state::targets(&scenario);
         let ps = scenario.physics();
         let dt_s = ps.dt_s;
@@ -224,6 +226,7 @@ impl Mission {
             rotor_commands: Vec::with_capacity(n),
             hardest_impact_mps: vec![0.0; n],
             rotors,
+            layers,
             positions: Vec::with_capacity(n),
             velocities: Vec::with_capacity(n),
             service: vec![DVec3::ZERO; n],

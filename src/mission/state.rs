@@ -87,18 +87,13 @@ pub struct MissionUav {
     pub sensor: crate::model::Sensor,
     /// Search altitude, m: its layer (MODEL.md §2d).
     pub cruise_altitude_m: f64,
-    /// Farther than this from its layer a searching UAV climbs or descends where it is before
-    /// it flies on (half the layer spacing less its body), m.
-    pub(super) layer_tolerance_m: f64,
     /// The search waypoint it flies to (its setpoint, but while it changes layer).
     pub(super) waypoint: DVec3,
     /// Whether it is on its way into its search pattern (from its start, back from a task) or
-    /// flying the random waypoint search, across other UAVs' sectors: then, if it shares its
-    /// layer, it avoids the UAVs near it (MODEL.md §2d), whatever `mission.avoidance` says.
+    /// flying the random waypoint search, across other UAVs' sectors: then, where layers are
+    /// shared ([`Layers::shared`]), it avoids the UAVs near it (MODEL.md §2d), whatever
+    /// `mission.avoidance` says.
     pub(super) in_transit: bool,
-    /// Whether the fleet has more UAVs than its band has layers, so that others search in its
-    /// layer.
-    pub(super) shares_layer: bool,
     pub(super) limits: FlightLimits,
     /// The lawnmower pattern and where the UAV is in it (`None` for the random waypoint).
     pub(super) lawnmower: Option<(Lawnmower, Sweep)>,
@@ -366,9 +361,26 @@ pub(super) struct NearPair {
     pub(super) touched: bool,
 }
 
+/// The searching fleet's altitude layers (MODEL.md §2d), one value for the whole fleet.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub(super) struct Layers {
+    /// Farther than this from its layer a searching UAV climbs or descends where it is before
+    /// it flies on (half the layer spacing less the widest body), m.
+    pub(super) tolerance_m: f64,
+    /// Whether the fleet has more UAVs than its band has layers, so that UAVs share them.
+    pub(super) shared: bool,
+}
+
+impl Layers {
+    /// Whether `u`, at altitude `z_m`, is in its layer.
+    pub(super) fn holds(&self, u: &MissionUav, z_m: f64) -> bool {
+        (z_m - u.cruise_altitude_m).abs() <= self.tolerance_m
+    }
+}
+
 /// The fleet as drawn for round 0: each UAV's body for the physics and its mission state with
-/// its search plan, in fleet order.
-pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
+/// its search plan, in fleet order, and the layers it searches in.
+pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>, Layers) {
     let drawn = scenario.uavs_for_round(0, &BTreeMap::new());
     let (ps, field) = (scenario.physics(), scenario.field());
     let n = drawn.len();
@@ -413,10 +425,8 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
                 start_resources: u.resources.clone(),
                 sensor: plan.sensor,
                 cruise_altitude_m: alt,
-                layer_tolerance_m: (0.5 * spacing_m - widest_m).max(0.5),
                 waypoint: u.position,
                 in_transit: true,
-                shares_layer: n > search::layer_count(lo, hi, spacing_m),
                 limits: FlightLimits {
                     speed_mps: u.speed_mps,
                     climb_mps: match &plan.body {
@@ -438,7 +448,11 @@ pub(super) fn fleet(scenario: &Scenario) -> (Vec<UavSpec>, Vec<MissionUav>) {
             }
         })
         .collect();
-    (bodies, uavs)
+    let layers = Layers {
+        tolerance_m: (0.5 * spacing_m - widest_m).max(0.5),
+        shared: n > search::layer_count(lo, hi, spacing_m),
+    };
+    (bodies, uavs, layers)
 }
 
 /// The targets as drawn for round 0, in id order, none appeared yet.

@@ -97,7 +97,7 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
         for n in 0..g.count {
             targets.push(TargetPlan {
                 id: TaskId((first + u64::from(n)) as u32),
-                time_s: g.start_s + g.interval_s * n as f64,
+                time_s: g.time_s(n),
                 position: None,
                 requirement: requirement.clone(),
                 leader: None,

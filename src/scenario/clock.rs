@@ -42,16 +42,15 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile, first_generated: Option<
     }
 }
 
-/// The generator's targets at or after `d`: target `n` appears at `start_s + n · interval_s`
-/// (as `build` makes them). All of them is a warning at `start_s`; its last ones, at
-/// `interval_s`.
+/// The generator's targets at or after `d` ([`TargetGenerator::time_s`], as `build` makes
+/// them). All of them is a warning at `start_s`; its last ones, at `interval_s`.
 fn generated(p: &mut Problems, g: &TargetGenerator, first: u64, d: f64) {
     let valid = |x: f64| x.is_finite() && x >= 0.0;
     if g.count == 0 || !valid(g.start_s) || !valid(g.interval_s) {
         return;
     }
     let gp = FieldPath::key("target_generator");
-    let at = |n: u32| g.start_s + g.interval_s * f64::from(n);
+    let at = |n: u32| g.time_s(n);
     let last = at(g.count - 1);
     if at(0) >= d {
         p.warn(
@@ -71,7 +70,8 @@ fn generated(p: &mut Problems, g: &TargetGenerator, first: u64, d: f64) {
     if last < d {
         return;
     }
-    // The first at or after `d`: from the quotient, then stepped to the formula's own rounding.
+    // The first at or after `d`: from the quotient (a count is compared, never expanded: the
+    // limits are checked after this), then stepped to the formula's own rounding.
     let mut lost = ((d - g.start_s) / g.interval_s)
         .ceil()
         .min(f64::from(g.count)) as u32;

@@ -438,6 +438,11 @@ impl TargetGenerator {
             motion: Motion::default(),
         }
     }
+
+    /// When its target `n` (from 0) appears, seconds.
+    pub fn time_s(&self, n: u32) -> f64 {
+        self.start_s + self.interval_s * f64::from(n)
+    }
 }
 
 /// `[city]`: square blocks of `block_m` on a grid with streets of `street_m` between them,

@@ -64,13 +64,7 @@ pub fn authored(seed: u64) -> ScenarioFile {
         fleet += count;
         f.uav.push(u);
     }
-    f.field.radius_m = (120.0 * f64::from(fleet).sqrt())
-        .clamp(300.0, 900.0)
-        .round();
-    // The base at the centre, or (as often) on the rim, where the relays' links are longest.
-    if r.next_u64() % 2 == 0 {
-        f.base.position = glam::DVec3::new(f.field.radius_m, 0.0, 0.0);
-    }
+    field_and_base(&mut f, fleet, &mut r);
     let targets = int(2, 6, &mut r) as usize;
     for k in 0..targets {
         let mut need = Vec::new();
@@ -142,12 +136,7 @@ pub fn authored_large(seed: u64) -> ScenarioFile {
         f.uav.push(u);
     }
     let mean: Vec<f64> = mean.iter().map(|m| m / f64::from(fleet_size)).collect();
-    f.field.radius_m = (120.0 * f64::from(fleet_size).sqrt())
-        .clamp(300.0, 900.0)
-        .round();
-    if r.next_u64() % 2 == 0 {
-        f.base.position = glam::DVec3::new(f.field.radius_m, 0.0, 0.0);
-    }
+    field_and_base(&mut f, fleet_size, &mut r);
     let targets = int(3, 10, &mut r) as usize;
     for k in 0..targets {
         let big = (r.next_u64() % types as u64) as usize;
@@ -173,6 +162,17 @@ pub fn authored_large(seed: u64) -> ScenarioFile {
         f.target.push(t);
     }
     f
+}
+
+/// The field for a fleet of `fleet` (radius 120 m × √UAVs, within 300–900 m), and the base at
+/// its centre or (as often) on its rim, where the relays' links are longest.
+fn field_and_base(f: &mut ScenarioFile, fleet: u32, r: &mut rand_chacha::ChaCha8Rng) {
+    f.field.radius_m = (120.0 * f64::from(fleet).sqrt())
+        .clamp(300.0, 900.0)
+        .round();
+    if r.next_u64() % 2 == 0 {
+        f.base.position = glam::DVec3::new(f.field.radius_m, 0.0, 0.0);
+    }
 }
 
 /// A `[[uav]]` template of `count` UAVs holding `amounts`: as often as not the README's speed
@@ -207,7 +207,8 @@ mod tests {
     fn authored_scenarios_are_valid_and_within_the_fleet() {
         let small = (0..50).map(authored);
         let large = (0..20).map(authored_large);
-        for (seed, f) in small.chain(large).enumerate() {
+        for f in small.chain(large) {
+            let name = f.scenario.name.clone();
             let s = crate::scenario::from_file(f.clone(), "authored").unwrap();
             assert!(s.fleet().len() >= 3 && s.targets().len() >= 2);
             for j in 0..s.resources().len() {
@@ -216,10 +217,7 @@ mod tests {
                 }
                 let least: f64 = s.fleet().iter().map(|u| u.resources[j].min()).sum();
                 let total: f64 = s.targets().iter().map(|t| t.requirement[j].max()).sum();
-                assert!(
-                    total <= TARGETS_SHARE_MAX * least + 1e-9,
-                    "seed {seed} type {j}"
-                );
+                assert!(total <= TARGETS_SHARE_MAX * least + 1e-9, "{name} type {j}");
                 for t in s.targets() {
                     assert!(t.requirement[j].max() <= TARGET_SHARE_MAX * least + 1e-9);
                 }
