@@ -6,11 +6,11 @@
 # (scripts/test-slurm.sh). COVEY_SKIP_PYTHON_TESTS=1 and COVEY_SKIP_SLURM_TESTS=1 skip those
 # explicitly.
 #
-# It installs what the tests need when it is missing: the GPU tests need a Vulkan driver (Debian's
-# mesa-vulkan-drivers: the lavapipe software rasteriser, no GPU needed), the window test needs
-# Xvfb (Debian's xvfb) and the MP4/WebM test of `covey render --video` needs Debian's ffmpeg.
-# As root they are apt-get installed; otherwise the script stops saying what
-# to install. COVEY_SKIP_GPU_TESTS=1 skips the GPU tests explicitly instead.
+# What the build and the tests need from the system is in one place, scripts/system-deps.sh
+# (cmake and libclang for the bound's MILP solver; mesa-vulkan-drivers, xvfb and ffmpeg for the
+# GPU, window and video tests; python3-venv; slurm-wlm and munge): as root on Debian it
+# apt-get installs what is missing, otherwise it stops saying what to install.
+# COVEY_SKIP_GPU_TESTS=1 skips the GPU tests explicitly instead (and their packages).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -19,23 +19,14 @@ if ! command -v cargo >/dev/null 2>&1; then
   exit 1
 fi
 
-if [ "${COVEY_SKIP_GPU_TESTS:-}" != "1" ]; then
-  missing=()
-  if ! ls /usr/share/vulkan/icd.d/*.json >/dev/null 2>&1; then missing+=(mesa-vulkan-drivers); fi
-  if ! command -v xvfb-run >/dev/null 2>&1; then missing+=(xvfb); fi
-  if ! command -v ffmpeg >/dev/null 2>&1; then missing+=(ffmpeg); fi
-  if [ "${#missing[@]}" -gt 0 ]; then
-    if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
-      echo "scripts/test.sh: installing ${missing[*]}" >&2
-      apt-get update -qq
-      DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}" >/dev/null
-    else
-      echo "scripts/test.sh: the GPU tests need ${missing[*]}:" >&2
-      echo "  sudo apt-get install -y ${missing[*]}" >&2
-      echo "  (or run with COVEY_SKIP_GPU_TESTS=1 to skip the GPU tests explicitly)" >&2
-      exit 1
-    fi
-  fi
+groups=(build)
+[ "${COVEY_SKIP_GPU_TESTS:-}" = "1" ] || groups+=(gpu)
+[ "${COVEY_SKIP_PYTHON_TESTS:-}" = "1" ] || groups+=(python)
+[ "${COVEY_SKIP_SLURM_TESTS:-}" = "1" ] || groups+=(slurm)
+if ! bash scripts/system-deps.sh "${groups[@]}"; then
+  echo "scripts/test.sh: install the packages above, or skip a part explicitly:" >&2
+  echo "  COVEY_SKIP_GPU_TESTS=1, COVEY_SKIP_PYTHON_TESTS=1, COVEY_SKIP_SLURM_TESTS=1" >&2
+  exit 1
 fi
 
 cargo test --locked --all-targets "$@"

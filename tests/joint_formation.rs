@@ -94,13 +94,12 @@ proptest! {
         for m in [Method::MergeSplit, Method::MergeSplitPlus, Method::Switch, Method::Matching, Method::Closest, Method::ClosestPrune] {
             let f = form_coalitions(&p, m).unwrap();
             let covered = f.coalitions.iter().filter(|c| c.formed && c.covers).count();
-            prop_assert!(b.covered >= covered, "{}: {} covered, bound {}", m, covered, b.covered);
-            // Seeded with this method's coalitions, the bound proves the same or stops no lower.
+            prop_assert!(b.dual_bound >= covered, "{}: {} covered, bound {}", m, covered, b.dual_bound);
+            prop_assert!(b.optimal, "{m}: small instances are proven: {b:?}");
+            // Seeded with this method's coalitions, the bound proves the same optimum.
             let seeded = coverage_bound(&p, BOUND_NODE_LIMIT, &f.coalitions).unwrap();
-            prop_assert!(seeded.covered >= covered);
-            if b.optimal && seeded.optimal {
-                prop_assert_eq!(b.covered, seeded.covered);
-            }
+            prop_assert!(seeded.incumbent >= covered && seeded.dual_bound >= covered);
+            prop_assert_eq!(b.optimum(), seeded.optimum());
         }
     }
 }
@@ -182,7 +181,7 @@ fn joint_methods_find_the_covering_partition_by_hand() {
         );
     }
     let b = coverage_bound(&p, BOUND_NODE_LIMIT, &[]).unwrap();
-    assert_eq!((b.covered, b.optimal), (2, true));
+    assert_eq!((b.optimum(), b.gap), (Some(2), 0));
 }
 
 /// Every file of a study folder but the wall-clock ones (timings) and shard files.

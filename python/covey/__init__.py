@@ -417,8 +417,9 @@ def sweep(
 def solve(problem: Dict[str, Any], bound: bool = False, bound_nodes: int = 20_000) -> Dict[str, Any]:
     """One formation problem (`covey solve`'s JSON schema, as a dict) and its coalitions; with
     `bound=True` also `bound`, the exact coverage bound (`covey solve --bound`: the most tasks
-    any assignment covers, one task per UAV, leaders fixed; `optimal` False when `bound_nodes`
-    branch-and-bound nodes stopped the search and `covered` is its proven dual bound)."""
+    any assignment covers, one task per UAV, leaders fixed, solved by HiGHS: `optimal` with
+    `incumbent` = `dual_bound` the proven optimum; `optimal` False when `bound_nodes`
+    branch-and-bound nodes stopped the search first, `incumbent` and `dual_bound` bracketing it)."""
     nodes = int(bound_nodes) if bound else None
     return json.loads(_native.solve_json(json.dumps(problem), bound=nodes))
 

@@ -51,7 +51,8 @@ def test_solve_with_the_bound_is_the_clis(covey_bin, root):
     assert mine == json.loads(cli.stdout)
     b = mine["bound"]
     covered = sum(1 for c in mine["coalitions"] if c["formed"] and c["covers"])
-    assert b["covered"] >= covered and b["tasks"] == len(mine["coalitions"])
+    assert b["optimal"] and b["incumbent"] == b["dual_bound"] and b["gap"] == 0
+    assert b["dual_bound"] >= covered and b["tasks"] == len(mine["coalitions"])
     assert "bound" not in covey.solve(json.loads(path.read_text()))
 
 

@@ -120,6 +120,26 @@ impl Method {
             Method::Matching => Former::Joint(&matching::Matching),
         }
     }
+
+    /// Where the method comes from and what it optimises, for tables and legends
+    /// (docs/formation.md): the ported methods say they run the published search on covey's
+    /// coalition value, not the paper's utility.
+    pub fn origin(self) -> &'static str {
+        match self {
+            Method::MergeSplit => "the paper's Algorithm 1",
+            Method::MergeSplitPlus => "covey's, merge-and-split with exchanges and repairs",
+            Method::Closest => "nearest first, the paper's Fig. 3",
+            Method::ClosestPrune => "nearest first, then pruned",
+            Method::Exhaustive => "the best v(S) by enumeration",
+            Method::Switch => "IROS 2024 search, covey's value",
+            Method::Matching => "Sci. China 2024 search, covey's value",
+        }
+    }
+
+    /// `name: origin`, e.g. `switch: IROS 2024 search, covey's value`.
+    pub fn described(self) -> String {
+        format!("{}: {}", self.name(), self.origin())
+    }
 }
 
 /// Where the channel coefficients of a formation come from.

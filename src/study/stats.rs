@@ -107,6 +107,27 @@ pub fn poisson_rate_ci95(events: u64, units: usize) -> Option<Interval> {
     })
 }
 
+/// The Wilson score 95 % interval of a proportion, `successes` of `trials`:
+/// `(p̂ + z²/2n ± z √(p̂(1 − p̂)/n + z²/4n²)) / (1 + z²/n)`, z = 1.959964. Inside [0, 1] by
+/// construction (never clipped), never zero-width; `None` with no trial.
+pub fn wilson_ci95(successes: u64, trials: u64) -> Option<Interval> {
+    if trials == 0 {
+        return None;
+    }
+    let z = 1.959_963_984_540_054_f64;
+    let n = trials as f64;
+    let p = (successes.min(trials) as f64) / n;
+    let z2 = z * z;
+    let denom = 1.0 + z2 / n;
+    let centre = (p + z2 / (2.0 * n)) / denom;
+    let half = z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
+    Some(Interval {
+        estimate: p,
+        low: (centre - half).max(0.0),
+        high: (centre + half).min(1.0),
+    })
+}
+
 /// The `p` quantile of χ² with `df > 0` degrees of freedom, by bisection on `statrs`' CDF to
 /// full precision (its own `inverse_cdf` stops after a few steps).
 fn chi2_quantile(p: f64, df: f64) -> f64 {
@@ -245,6 +266,20 @@ pub fn poisson_power_law(points: &[(f64, usize, u64)]) -> Option<PowerLaw> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// By hand: 8 of 10 is p̂ = 0.8, z²/n = 0.384146, centre 0.992073 / 1.384146 = 0.716740,
+    /// half 1.959964 · √(0.016 + 0.0096036) / 1.384146 = 0.226585: [0.4902, 0.9433]. 10 of 10
+    /// stays below 1 at the top and 0 of 10 above 0 at the bottom only by its width.
+    #[test]
+    fn the_wilson_interval_by_hand() {
+        let w = wilson_ci95(8, 10).unwrap();
+        assert!((w.low - 0.4902).abs() < 1e-4 && (w.high - 0.9433).abs() < 1e-4, "{w:?}");
+        let all = wilson_ci95(10, 10).unwrap();
+        assert!(all.high <= 1.0 && (all.low - 0.7225).abs() < 1e-4, "{all:?}");
+        let none = wilson_ci95(0, 10).unwrap();
+        assert!(none.low >= 0.0 && (none.high - 0.2775).abs() < 1e-4, "{none:?}");
+        assert!(wilson_ci95(0, 0).is_none());
+    }
 
     #[test]
     fn summary_by_hand() {

@@ -49,11 +49,13 @@ pub enum Command {
         /// The problem (`-` for stdin).
         file: PathBuf,
         /// Also the exact coverage bound: the most tasks any assignment covers, one task per UAV,
-        /// leaders fixed (a MILP; output `bound`, with `optimal` false when the node limit
-        /// stopped the search and `covered` is its proven dual bound).
+        /// leaders fixed (a MILP solved by HiGHS; output `bound`: `optimum` when proven, else
+        /// null, with the `incumbent`, the proven `dual_bound` and their `gap` when the node
+        /// limit stopped the search).
         #[arg(long)]
         bound: bool,
-        /// Branch-and-bound nodes the bound may use.
+        /// Branch-and-bound nodes the bound may use (a count of work, not time: the same answer
+        /// on any machine).
         #[arg(long, default_value_t = covey::game::BOUND_NODE_LIMIT, requires = "bound")]
         bound_nodes: u64,
     },

@@ -1,7 +1,7 @@
 //! `covey study baselines`: covey's methods against the 2024 coalition-formation methods ported
 //! to covey's coalition value (`switch`: IROS 2024's switching from a layered matching;
 //! `matching`: Sci. China 2024's layered matching with stability eviction), with the exact
-//! coverage bound, on instances where coalitions are needed ([`baseline_instance`]: three types,
+//! coverage bound (HiGHS, proven optimal or marked), on instances where coalitions are needed ([`baseline_instance`]: three types,
 //! UAVs holding 1–10 of each, tasks requiring 6–14 of each).
 //!
 //! One run is one instance of one size (`UAVs × tasks`): every method forms every task's
@@ -90,7 +90,7 @@ impl Default for BaselinesConfig {
                 Method::Closest,
                 Method::ClosestPrune,
             ],
-            bound_nodes: 5_000,
+            bound_nodes: crate::game::BOUND_NODE_LIMIT,
         }
     }
 }
@@ -112,16 +112,18 @@ pub struct MethodResult {
     pub distance_m: f64,
 }
 
-/// The bound on one instance.
+/// The bound on one instance ([`crate::game::CoverageBound`]'s figures).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct BoundResult {
-    /// No assignment covers more tasks.
-    pub covered: usize,
-    /// Proven optimal within the node limit.
+    /// The best assignment the solver found covers this many tasks.
+    pub incumbent: usize,
+    /// Proven: no assignment covers more tasks.
+    pub dual_bound: usize,
+    /// `incumbent == dual_bound`: the optimum is proven within the node limit.
     pub optimal: bool,
-    /// Branch-and-bound nodes solved.
-    pub nodes: u64,
+    /// Simplex iterations of the search (its work).
+    pub lp_iterations: u64,
 }
 
 /// One run: one instance.
@@ -280,9 +282,10 @@ impl Study for BaselinesStudy {
                 replicate,
                 methods,
                 bound: BoundResult {
-                    covered: b.covered,
+                    incumbent: b.incumbent,
+                    dual_bound: b.dual_bound,
                     optimal: b.optimal,
-                    nodes: b.nodes,
+                    lp_iterations: b.lp_iterations,
                 },
             },
             Some(BaselinesTiming {

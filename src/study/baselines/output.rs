@@ -3,7 +3,7 @@
 
 use super::{BaselinesConfig, BaselinesRecord, BaselinesTiming, Size};
 use crate::study::plot::{Line, LinePlot, Series};
-use crate::study::stats::summary;
+use crate::study::stats::{summary, wilson_ci95};
 use crate::study::{write_csv, write_output, StudyError};
 use serde::{Deserialize, Serialize};
 use statrs::distribution::{Binomial, DiscreteCDF};
@@ -34,9 +34,12 @@ pub struct RawRow {
     pub members_per_covered: Option<f64>,
     /// Σ member–target distance over the covering coalitions, metres.
     pub distance_m: f64,
-    /// The bound's `covered / tasks`.
+    /// The bound's proven `dual_bound / tasks`: no assignment completes more (the optimum when
+    /// `bound_optimal`).
     pub bound_completion: f64,
-    /// The bound is the proven optimum.
+    /// The solver's best assignment, `incumbent / tasks`.
+    pub bound_incumbent_completion: f64,
+    /// The bound is the proven optimum (incumbent = dual bound).
     pub bound_optimal: bool,
     /// `bound_completion − completion`.
     pub gap_to_bound: f64,
@@ -53,12 +56,17 @@ pub struct SummaryRow {
     pub method: String,
     /// Instances.
     pub runs: usize,
-    /// Mean completion.
+    /// What the method is (`Method::origin`): where it comes from, what it optimises.
+    pub origin: String,
+    /// Mean completion (tasks covered over tasks, pooled: every instance of a size has the same
+    /// task count).
     pub completion: f64,
-    /// Its sample standard deviation.
+    /// Sample standard deviation of the instances' completions.
     pub completion_sd: f64,
-    /// Half-width of its 95 % interval (Student's t).
-    pub completion_ci95: f64,
+    /// Lower end of the Wilson 95 % interval of the pooled completion (covered of all tasks).
+    pub completion_low: f64,
+    /// Its upper end (inside [0, 1] by construction).
+    pub completion_high: f64,
     /// Mean resource use over the instances with a covering coalition.
     pub resource_use: Option<f64>,
     /// Mean members per covering coalition.
@@ -67,10 +75,10 @@ pub struct SummaryRow {
     pub distance_m: f64,
     /// Mean gap to the bound.
     pub gap_to_bound: f64,
-    /// Mean bound completion.
+    /// Mean bound completion (proven dual bounds).
     pub bound_completion: f64,
-    /// Share of instances whose bound is proven optimal.
-    pub bound_optimal_share: f64,
+    /// Instances whose bound is not proven optimal (its dual bound counts).
+    pub bound_unproven: usize,
     /// Instances where this method covers more tasks than the reference (the first method).
     pub wins: usize,
     /// Instances where it covers fewer.
@@ -124,7 +132,7 @@ pub(super) fn write(
     let mut raw = Vec::new();
     for (run, r) in records.iter().enumerate() {
         let tasks = r.size.tasks as f64;
-        let bound = r.bound.covered as f64 / tasks;
+        let bound = r.bound.dual_bound as f64 / tasks;
         for m in &r.methods {
             let completion = m.covered as f64 / tasks;
             raw.push(RawRow {
@@ -139,21 +147,22 @@ pub(super) fn write(
                 members_per_covered: m.members_per_covered,
                 distance_m: m.distance_m,
                 bound_completion: bound,
+                bound_incumbent_completion: r.bound.incumbent as f64 / tasks,
                 bound_optimal: r.bound.optimal,
                 gap_to_bound: bound - completion,
             });
         }
     }
     let sizes: Vec<Size> = config.sizes.clone();
-    let names: Vec<String> = config
+    let names: Vec<(String, &str)> = config
         .methods
         .iter()
-        .map(|m| m.name().to_string())
+        .map(|m| (m.name().to_string(), m.origin()))
         .collect();
     let mut rows = Vec::new();
     for size in &sizes {
         let of_size: Vec<&BaselinesRecord> = records.iter().filter(|r| r.size == *size).collect();
-        for (k, name) in names.iter().enumerate() {
+        for (k, (name, origin)) in names.iter().enumerate() {
             let cells: Vec<(&super::MethodResult, &BaselinesRecord)> = of_size
                 .iter()
                 .filter_map(|r| r.methods.get(k).map(|m| (m, *r)))
@@ -163,6 +172,8 @@ pub(super) fn write(
                 .map(|(m, r)| m.covered as f64 / r.size.tasks as f64)
                 .collect();
             let s = summary(&completion);
+            let covered: usize = cells.iter().map(|(m, _)| m.covered).sum();
+            let wilson = wilson_ci95(covered as u64, (cells.len() * size.tasks) as u64);
             let some = |f: &dyn Fn(&super::MethodResult) -> Option<f64>| {
                 let v: Vec<f64> = cells.iter().filter_map(|(m, _)| f(m)).collect();
                 (!v.is_empty()).then(|| mean(&v))
@@ -175,27 +186,24 @@ pub(super) fn write(
             }
             let bound: Vec<f64> = cells
                 .iter()
-                .map(|(_, r)| r.bound.covered as f64 / r.size.tasks as f64)
+                .map(|(_, r)| r.bound.dual_bound as f64 / r.size.tasks as f64)
                 .collect();
             rows.push(SummaryRow {
                 uavs: size.uavs,
                 tasks: size.tasks,
                 method: name.clone(),
                 runs: cells.len(),
+                origin: (*origin).to_string(),
                 completion: s.mean,
                 completion_sd: s.sd,
-                completion_ci95: s.ci95,
+                completion_low: wilson.map_or(0.0, |w| w.low),
+                completion_high: wilson.map_or(1.0, |w| w.high),
                 resource_use: some(&|m| m.resource_use),
                 members_per_covered: some(&|m| m.members_per_covered),
                 distance_m: mean(&cells.iter().map(|(m, _)| m.distance_m).collect::<Vec<_>>()),
                 gap_to_bound: mean(&bound) - s.mean,
                 bound_completion: mean(&bound),
-                bound_optimal_share: mean(
-                    &cells
-                        .iter()
-                        .map(|(_, r)| f64::from(u8::from(r.bound.optimal)))
-                        .collect::<Vec<_>>(),
-                ),
+                bound_unproven: cells.iter().filter(|(_, r)| !r.bound.optimal).count(),
                 wins,
                 losses,
                 sign_p: (k > 0).then(|| sign_test(wins, losses)),
@@ -211,7 +219,30 @@ pub(super) fn write(
     Ok(out)
 }
 
-/// `report.md`: one line per size (who wins, by how much, with p), then the table.
+/// A p-value as a table shows it: three decimals, `< 0.001` below.
+fn p_text(p: f64) -> String {
+    if p < 0.001 {
+        "p < 0.001".into()
+    } else {
+        format!("p = {p:.3}")
+    }
+}
+
+/// The bound of a size's rows, as the report writes it: its mean completion and how many of the
+/// instances' bounds are not proven (their dual bound counts).
+fn bound_text(r: &SummaryRow) -> String {
+    if r.bound_unproven == 0 {
+        format!("{:.3}, proven optimal on all {}", r.bound_completion, r.runs)
+    } else {
+        format!(
+            "{:.3}†, not proven on {} of {} (their dual bound counts)",
+            r.bound_completion, r.bound_unproven, r.runs
+        )
+    }
+}
+
+/// `report.md`: one line per size (who is first, the bound, then every method against the
+/// reference with its sign test), then the table.
 fn report(config: &BaselinesConfig, rows: &[SummaryRow]) -> String {
     let mut md = String::new();
     let reference = config.methods[0].name();
@@ -222,55 +253,75 @@ fn report(config: &BaselinesConfig, rows: &[SummaryRow]) -> String {
             .collect();
         let mut ranked = at.clone();
         ranked.sort_by(|a, b| b.completion.total_cmp(&a.completion));
-        let (Some(first), Some(second)) = (ranked.first(), ranked.get(1)) else {
+        let Some(first) = ranked.first() else {
             continue;
         };
-        let against = |r: &SummaryRow| {
-            r.sign_p
-                .map(|p| {
-                    format!(
-                        "; against {reference}: {}–{} (sign test p = {p:.3})",
-                        r.wins, r.losses
-                    )
-                })
-                .unwrap_or_default()
+        let lead = match ranked.get(1) {
+            Some(second) => format!(
+                ", {:+.3} over {} ({:.3})",
+                first.completion - second.completion,
+                second.method,
+                second.completion
+            ),
+            None => String::new(),
+        };
+        let pairs: Vec<String> = at
+            .iter()
+            .filter_map(|r| {
+                r.sign_p
+                    .map(|p| format!("{} {}–{} ({})", r.method, r.wins, r.losses, p_text(p)))
+            })
+            .collect();
+        let against = if pairs.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " Against {reference} (wins–losses, two-sided sign test, ties dropped): {}.",
+                pairs.join("; ")
+            )
         };
         let _ = writeln!(
             md,
-            "- **{}×{}**: {} first ({:.3} completion), {:+.3} over {} ({:.3}){}; bound {:.3}.",
+            "- **{}×{}**: {} first ({:.3} completion){lead}; bound {}.{against}",
             size.uavs,
             size.tasks,
             first.method,
             first.completion,
-            first.completion - second.completion,
-            second.method,
-            second.completion,
-            against(first),
-            first.bound_completion,
+            bound_text(first),
         );
     }
     let _ = writeln!(
         md,
         "\n# covey study baselines\n\n{} instances per size (study seed {}), every method from the \
-         same leaders on the same instance; the bound is the coverage MILP (at most {} nodes; \
-         `bound_optimal_share` says how often it was proven). Paired sign tests against \
-         `{reference}`, ties dropped.\n",
+         same leaders on the same instance. The ported methods run the published searches on \
+         covey's coalition value, not their papers' utilities (docs/formation.md). The bound is \
+         the coverage MILP solved by HiGHS (at most {} branch-and-bound nodes, one thread): the \
+         proven optimum where it is proven, otherwise its proven dual bound, marked †. \
+         Completion intervals are Wilson 95 % intervals of the pooled proportion of tasks \
+         covered. Paired sign tests against `{reference}`, ties dropped.\n",
         config.seeds, config.seed, config.bound_nodes
     );
     let _ = writeln!(
         md,
-        "| size | method | completion (± 95 %) | resource use | members/covered | distance m | gap to bound | wins–losses | p |\n|---|---|---:|---:|---:|---:|---:|---:|---:|"
+        "| size | method | what it is | completion (Wilson 95 %) | resource use | members/covered | distance m | gap to bound | bound | wins–losses | p |\n|---|---|---|---:|---:|---:|---:|---:|---:|---:|---:|"
     );
     let opt = |v: Option<f64>| v.map_or("–".into(), |v| format!("{v:.3}"));
     for r in rows {
+        let bound = if r.bound_unproven == 0 {
+            format!("{:.3}", r.bound_completion)
+        } else {
+            format!("{:.3}† ({} unproven)", r.bound_completion, r.bound_unproven)
+        };
         let _ = writeln!(
             md,
-            "| {}×{} | {} | {:.3} ± {:.3} | {} | {} | {:.0} | {:.3} | {}–{} | {} |",
+            "| {}×{} | {} | {} | {:.3} [{:.3}, {:.3}] | {} | {} | {:.0} | {:.3} | {bound} | {}–{} | {} |",
             r.uavs,
             r.tasks,
             r.method,
+            r.origin,
             r.completion,
-            r.completion_ci95,
+            r.completion_low,
+            r.completion_high,
             opt(r.resource_use),
             r.members_per_covered
                 .map_or("–".into(), |v| format!("{v:.2}")),
@@ -278,19 +329,21 @@ fn report(config: &BaselinesConfig, rows: &[SummaryRow]) -> String {
             r.gap_to_bound,
             r.wins,
             r.losses,
-            opt(r.sign_p),
+            r.sign_p.map_or("–".into(), p_text),
         );
     }
     let _ = writeln!(
         md,
-        "\n`completion.png`/`.svg`: mean completion (95 % interval) against the number of tasks \
-         of each size (x: UAVs × tasks where two sizes share a task count), one line per method, the exact bound dashed. \
-         Formation times: `timings.csv` (wall-clock, not reproducible)."
+        "\n`completion.png`/`.svg`: mean completion (Wilson 95 % interval) against the number of \
+         tasks of each size (x: UAVs × tasks where two sizes share a task count), one line per \
+         method, the exact bound dashed with its markers; a size where any bound is not proven \
+         has a second marker of its own (legend: \"bound not proven\"). Formation times: `timings.csv` (wall-clock, not \
+         reproducible)."
     );
     md
 }
 
-/// Completion against size, one line per method.
+/// Completion against size, one line per method, and the bound.
 fn plot(config: &BaselinesConfig, rows: &[SummaryRow]) -> LinePlot {
     let mut tasks: Vec<usize> = config.sizes.iter().map(|s| s.tasks).collect();
     tasks.sort_unstable();
@@ -310,32 +363,46 @@ fn plot(config: &BaselinesConfig, rows: &[SummaryRow]) -> LinePlot {
             .position(|m| m.name() == r.method)
             .unwrap_or(0);
         let s = by_method.entry(k).or_insert_with(|| Series {
-            name: r.method.clone(),
+            name: config.methods[k].described(),
             markers: true,
             color: Some(k),
             ..Default::default()
         });
         s.points.push((x(r), r.completion));
-        s.errors.push((
-            x(r),
-            r.completion - r.completion_ci95,
-            r.completion + r.completion_ci95,
-        ));
+        s.errors
+            .push((x(r), r.completion_low, r.completion_high));
     }
     let mut series: Vec<Series> = by_method.into_values().collect();
-    // The bound is the same for every method: drawn once, from the reference's rows.
+    // The bound is the same for every method: drawn once, from the reference's rows, with
+    // markers so that a single size still shows it.
     let reference = config.methods[0].name();
+    let bound_rows: Vec<&SummaryRow> = rows.iter().filter(|r| r.method == reference).collect();
     series.push(Series {
-        name: "exact bound".into(),
-        points: rows
+        name: "exact bound (HiGHS MILP)".into(),
+        points: bound_rows
             .iter()
-            .filter(|r| r.method == reference)
             .map(|r| (x(r), r.bound_completion))
             .collect(),
+        markers: true,
         line: Line::Fit,
         color: Some(config.methods.len()),
         ..Default::default()
     });
+    let unproven: Vec<(f64, f64)> = bound_rows
+        .iter()
+        .filter(|r| r.bound_unproven > 0)
+        .map(|r| (x(r), r.bound_completion))
+        .collect();
+    if !unproven.is_empty() {
+        series.push(Series {
+            name: "bound not proven at this size (dual bound)".into(),
+            points: unproven,
+            markers: true,
+            line: Line::Hidden,
+            color: Some(config.methods.len() + 1),
+            ..Default::default()
+        });
+    }
     LinePlot {
         x_label: if unique {
             "tasks".into()
@@ -345,6 +412,7 @@ fn plot(config: &BaselinesConfig, rows: &[SummaryRow]) -> LinePlot {
         y_label: "task completion".into(),
         series,
         x_integer: true,
+        y_range: Some((-0.04, 1.04)),
         ..Default::default()
     }
 }
