@@ -51,7 +51,7 @@ pub use instances::{
     InstanceTask,
 };
 pub use joint::{Former, JointAllocator};
-pub use matching::Matching;
+pub use matching::{LayeredMatching, Matching};
 pub use merge_split::{merge_split, merge_split_with, MergeSplit};
 pub use merge_split_plus::{merge_split_plus, MergeSplitPlus};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
@@ -92,8 +92,9 @@ pub enum Method {
     /// Joint: layered max-weight matching, then single-follower switches that raise
     /// `Σ v(S_k)` until none does (IROS 2024's rule; docs/formation.md).
     Switch,
-    /// Joint: layered max-weight matching with stability eviction (Sci. China 2024;
-    /// docs/formation.md).
+    /// Joint: layered max-weight matching with stability eviction (Sci. China 2024): a member
+    /// that would add more to another task than where it is leaves, and the matching runs again
+    /// (docs/formation.md).
     Matching,
 }
 
