@@ -97,6 +97,7 @@ def main():
         total_tasks += len(case["tasks"])
         for v in variants:
             results[v].append((r, len(case["tasks"]), *run(case, v, 1000 + r)))
+        print(f"  instance {r}: done", file=sys.stderr, flush=True)
     print(f"{len(cases)} instances, {total_tasks} tasks; reference code: {ref}")
     print()
     print(f"| method | completion | as the reference counts it (dummy task 0 included) | covey's port | port wins–losses |")
