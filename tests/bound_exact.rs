@@ -4,9 +4,7 @@
 //! reports its incumbent, its proven dual bound and their gap, never the dual bound as the
 //! optimum; the same problem gives the same figures every time (a count of work, no clock).
 
-use covey::game::{
-    baseline_instance, bidders_for, coverage_bound, Instance, BOUND_NODE_LIMIT,
-};
+use covey::game::{baseline_instance, bidders_for, coverage_bound, Instance, BOUND_NODE_LIMIT};
 use covey::model::{TaskId, UavId};
 use covey::rng::{stream, Purpose};
 use std::collections::BTreeSet;
@@ -24,11 +22,7 @@ fn instance(seed: u64, uavs: usize, tasks: usize) -> Instance {
 /// followers (no one holds 2 alone), so two tasks need four followers: at most one task.
 fn fractional() -> Instance {
     let mut inst = instance(11, 5, 2);
-    for (u, r) in inst
-        .uavs
-        .iter_mut()
-        .zip([0.0, 0.0, 1.5, 1.5, 1.0])
-    {
+    for (u, r) in inst.uavs.iter_mut().zip([0.0, 0.0, 1.5, 1.5, 1.0]) {
         u.resources = vec![r, 0.0, 0.0];
         u.credit = 1.0;
     }
@@ -75,7 +69,10 @@ fn the_bound_proves_the_integer_optimum_where_the_relaxation_is_fractional() {
     assert_eq!(enumerated(&inst), 1);
     let b = coverage_bound(&p, BOUND_NODE_LIMIT, &[]).unwrap();
     assert!(b.optimal, "{b:?}");
-    assert_eq!((b.optimum(), b.incumbent, b.dual_bound, b.gap), (Some(1), 1, 1, 0));
+    assert_eq!(
+        (b.optimum(), b.incumbent, b.dual_bound, b.gap),
+        (Some(1), 1, 1, 0)
+    );
     assert_eq!(b.tasks, 2);
     assert_eq!(b.completion(), 0.5);
     // Either task can be the one covered: no task id is favoured in what is reported.

@@ -1,8 +1,10 @@
 """The exact coverage bound (`covey.solve(..., bound=True)`, HiGHS inside covey) against an
 independent MILP: the same coverage problem written here from the problem's JSON alone and solved
 by scipy's `milp`, on 20 instances of 50 UAVs x 20 tasks that need coalitions (every UAV holds
-1-10 of each of three types, every task needs 6-14 of each). covey must prove every optimum
-and agree with scipy's on each."""
+1-10 of each of three types, every task needs 6-14 of each, as in `covey study baselines`), and
+on three where tasks need 8-18 of each so that the fleet cannot cover them all (optima 18, 18,
+17 of 20: the LP relaxation is not the answer). covey must prove every optimum and agree with
+scipy's on each."""
 
 import numpy as np
 import pytest
@@ -11,7 +13,7 @@ from scipy.optimize import Bounds, LinearConstraint, milp
 import covey
 
 
-def instance(seed, uavs=50, tasks=20):
+def instance(seed, uavs=50, tasks=20, need=(6, 14)):
     """A 50 x 20 problem: leaders are each task's nearest UAV not already leading."""
     rng = np.random.default_rng(seed)
     fleet = []
@@ -33,7 +35,7 @@ def instance(seed, uavs=50, tasks=20):
             "id": k,
             "leader": leader["id"],
             "position": [float(v) for v in p],
-            "requirement": [float(r) for r in rng.uniform(6, 14, 3)],
+            "requirement": [float(r) for r in rng.uniform(*need, 3)],
         })
     return {
         "resources": [{"name": f"r{j}", "consumable": True} for j in (1, 2, 3)],
@@ -87,9 +89,9 @@ def scipy_optimum(problem):
     return round(-res.fun)
 
 
-@pytest.mark.parametrize("seed", range(20))
-def test_the_bound_is_proven_and_equals_scipys_milp(seed):
-    problem = instance(seed)
+@pytest.mark.parametrize("seed,need", [(s, (6, 14)) for s in range(20)] + [(s, (8, 18)) for s in range(3)])
+def test_the_bound_is_proven_and_equals_scipys_milp(seed, need):
+    problem = instance(seed, need=need)
     b = covey.solve(problem, bound=True)["bound"]
     assert b["optimal"], b
     assert b["incumbent"] == b["dual_bound"] and b["gap"] == 0, b

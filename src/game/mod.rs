@@ -128,7 +128,7 @@ impl Method {
     pub fn origin(self) -> &'static str {
         match self {
             Method::MergeSplit => "the paper's Algorithm 1",
-            Method::MergeSplitPlus => "covey's, merge-and-split with exchanges and repairs",
+            Method::MergeSplitPlus => "covey's, exchanges and repairs",
             Method::Closest => "nearest first, the paper's Fig. 3",
             Method::ClosestPrune => "nearest first, then pruned",
             Method::Exhaustive => "the best v(S) by enumeration",

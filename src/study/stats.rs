@@ -273,11 +273,20 @@ mod tests {
     #[test]
     fn the_wilson_interval_by_hand() {
         let w = wilson_ci95(8, 10).unwrap();
-        assert!((w.low - 0.4902).abs() < 1e-4 && (w.high - 0.9433).abs() < 1e-4, "{w:?}");
+        assert!(
+            (w.low - 0.4902).abs() < 1e-4 && (w.high - 0.9433).abs() < 1e-4,
+            "{w:?}"
+        );
         let all = wilson_ci95(10, 10).unwrap();
-        assert!(all.high <= 1.0 && (all.low - 0.7225).abs() < 1e-4, "{all:?}");
+        assert!(
+            all.high <= 1.0 && (all.low - 0.7225).abs() < 1e-4,
+            "{all:?}"
+        );
         let none = wilson_ci95(0, 10).unwrap();
-        assert!(none.low >= 0.0 && (none.high - 0.2775).abs() < 1e-4, "{none:?}");
+        assert!(
+            none.low >= 0.0 && (none.high - 0.2775).abs() < 1e-4,
+            "{none:?}"
+        );
         assert!(wilson_ci95(0, 0).is_none());
     }
 

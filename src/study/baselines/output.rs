@@ -232,7 +232,10 @@ fn p_text(p: f64) -> String {
 /// instances' bounds are not proven (their dual bound counts).
 fn bound_text(r: &SummaryRow) -> String {
     if r.bound_unproven == 0 {
-        format!("{:.3}, proven optimal on all {}", r.bound_completion, r.runs)
+        format!(
+            "{:.3}, proven optimal on all {}",
+            r.bound_completion, r.runs
+        )
     } else {
         format!(
             "{:.3}†, not proven on {} of {} (their dual bound counts)",
@@ -336,7 +339,7 @@ fn report(config: &BaselinesConfig, rows: &[SummaryRow]) -> String {
         md,
         "\n`completion.png`/`.svg`: mean completion (Wilson 95 % interval) against the number of \
          tasks of each size (x: UAVs × tasks where two sizes share a task count), one line per \
-         method, the exact bound dashed with its markers; a size where any bound is not proven \
+         method, the exact bound dashed (a marker where there is one size); a size where any bound is not proven \
          has a second marker of its own (legend: \"bound not proven\"). Formation times: `timings.csv` (wall-clock, not \
          reproducible)."
     );
@@ -369,12 +372,11 @@ fn plot(config: &BaselinesConfig, rows: &[SummaryRow]) -> LinePlot {
             ..Default::default()
         });
         s.points.push((x(r), r.completion));
-        s.errors
-            .push((x(r), r.completion_low, r.completion_high));
+        s.errors.push((x(r), r.completion_low, r.completion_high));
     }
     let mut series: Vec<Series> = by_method.into_values().collect();
-    // The bound is the same for every method: drawn once, from the reference's rows, with
-    // markers so that a single size still shows it.
+    // The bound is the same for every method: drawn once, from the reference's rows, dashed;
+    // a single size has no line to draw, so there it is a marker.
     let reference = config.methods[0].name();
     let bound_rows: Vec<&SummaryRow> = rows.iter().filter(|r| r.method == reference).collect();
     series.push(Series {
@@ -383,7 +385,7 @@ fn plot(config: &BaselinesConfig, rows: &[SummaryRow]) -> LinePlot {
             .iter()
             .map(|r| (x(r), r.bound_completion))
             .collect(),
-        markers: true,
+        markers: bound_rows.len() < 2,
         line: Line::Fit,
         color: Some(config.methods.len()),
         ..Default::default()
@@ -412,7 +414,6 @@ fn plot(config: &BaselinesConfig, rows: &[SummaryRow]) -> LinePlot {
         y_label: "task completion".into(),
         series,
         x_integer: true,
-        y_range: Some((-0.04, 1.04)),
         ..Default::default()
     }
 }
