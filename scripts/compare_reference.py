@@ -13,7 +13,9 @@ task 0 (always "completed") included.
 
 import csv
 import json
+import os
 import random
+import time
 import sys
 import types
 from pathlib import Path
@@ -41,6 +43,18 @@ def load_reference(ref: Path):
     return mods, HyperParams, UAVManager, TaskManager, CoalitionManager, utils
 
 
+def set_surplus_penalty(csci, p):
+    """Re-defines `csci2024.calculate_resource_contribution` with `P = p` (its source, one
+    constant changed), so that every caller in the module uses it."""
+    import inspect
+
+    if not hasattr(csci, "_covey_original_contribution"):
+        csci._covey_original_contribution = inspect.getsource(csci.calculate_resource_contribution)
+    src = csci._covey_original_contribution
+    assert "P = 0.5" in src, "the reference's calculate_resource_contribution changed"
+    exec(src.replace("P = 0.5", f"P = {p!r}"), csci.__dict__)
+
+
 def main():
     ref, inst_dir = Path(sys.argv[1]), Path(sys.argv[2])
     mods, HyperParams, UAVManager, TaskManager, CoalitionManager, utils = load_reference(ref)
@@ -60,12 +74,15 @@ def main():
         if variant == "csci, covey's leaders":
             for t, u in case["covey_leaders"].items():
                 cm.assign(int(u), int(t))
+        # P: the Sci. China utility's penalty on a UAV's surplus, `val = K·I − P·O` (0.5 in the
+        # reference); P = 0 asks whether that penalty is what leaves tasks short.
+        set_surplus_penalty(mods["csci2024"], 0.0 if "P = 0" in variant else 0.5)
         cls = {
             "iros": mods["iros2024"].IROS2024_CoalitionFormationGame,
             "centralized": mods["centralized_solver"].CentralizedSolver,
         }.get(variant, mods["csci2024"].ChinaScience2024_CoalitionFormationGame)
         solver = cls(uavs, tasks, cm, hp)
-        if variant == "csci, no eviction":
+        if "no eviction" in variant:
             solver.check_stability = lambda: True  # its layered matching alone
         solver.run_allocate()
         covered = 0
@@ -83,11 +100,15 @@ def main():
     variants = {
         "csci": "matching",
         "csci, no eviction": "layered-matching",
-        "csci, max_iter 1000": "matching",
+        "csci, P = 0": "matching",
+        "csci, no eviction, P = 0": "layered-matching",
         "csci, covey's leaders": "matching",
         "iros": "switch",
         "centralized": "switch",
     }
+    if os.environ.get("COVEY_REFERENCE_LONG") == "1":
+        # The reference's iteration cap lifted: about 10 minutes an instance on 2 cores.
+        variants["csci, max_iter 1000"] = "matching"
     rows = []
     total_tasks = 0
     results = {v: [] for v in variants}
@@ -95,9 +116,12 @@ def main():
         r = int(path.stem.split("-")[1])
         case = json.loads(path.read_text())
         total_tasks += len(case["tasks"])
+        line = []
         for v in variants:
+            t0 = time.time()
             results[v].append((r, len(case["tasks"]), *run(case, v, 1000 + r)))
-        print(f"  instance {r}: done", file=sys.stderr, flush=True)
+            line.append(f"{v} {results[v][-1][2]} ({time.time() - t0:.1f} s)")
+        print(f"  instance {r}: " + "; ".join(line), file=sys.stderr, flush=True)
     print(f"{len(cases)} instances, {total_tasks} tasks; reference code: {ref}")
     print()
     print(f"| method | completion | as the reference counts it (dummy task 0 included) | covey's port | port wins–losses |")

@@ -85,6 +85,16 @@ pub fn coverage_bound(
     })
 }
 
+/// The MILP as built for HiGHS: per task its columns, every column, and the starting assignment
+/// (one value per column) from the coalitions already known.
+#[cfg(feature = "bound")]
+struct Milp<'p> {
+    lp: highs::RowProblem,
+    tasks: Vec<TaskColumns<'p>>,
+    cols: Vec<highs::Col>,
+    start: Vec<f64>,
+}
+
 /// One task's part of the MILP: its `y` column, and per bidder its `x` column.
 #[cfg(feature = "bound")]
 struct TaskColumns<'p> {
@@ -94,51 +104,53 @@ struct TaskColumns<'p> {
     x: Vec<(crate::model::UavId, usize)>,
 }
 
-/// [`coverage_bound`] with the solver (feature `bound`).
+/// The error of a failed solve, on the problem's first task.
 #[cfg(feature = "bound")]
-pub fn coverage_bound(
-    problem: &Problem<'_>,
-    node_limit: u64,
-    known: &[Coalition],
-) -> Result<CoverageBound, GameError> {
+fn failed(problem: &Problem<'_>, reason: String) -> GameError {
+    GameError::BadTask {
+        task: problem
+            .tasks
+            .first()
+            .map_or(crate::model::TaskId(0), |t| t.id),
+        reason: format!("the coverage bound's MILP (HiGHS): {reason}"),
+    }
+}
+
+/// The columns (tasks by id, each one's bidders by id), the covering rows and the one-task-per-
+/// follower rows of the module's MILP.
+#[cfg(feature = "bound")]
+fn milp<'p>(problem: &'p Problem<'_>, known: &[Coalition]) -> Result<Milp<'p>, GameError> {
     use super::bidders_for;
     use crate::model::UavId;
-    use highs::{HighsModelStatus, RowProblem, Sense};
     use std::collections::{BTreeMap, BTreeSet};
-    let first = problem
-        .tasks
-        .first()
-        .map_or(crate::model::TaskId(0), |t| t.id);
-    let failed = |reason: String| GameError::BadTask {
-        task: first,
-        reason: format!("the coverage bound's MILP (HiGHS): {reason}"),
+    let mut sorted: Vec<&crate::model::Task> = problem.tasks.iter().collect();
+    sorted.sort_by_key(|t| t.id);
+    let mut m = Milp {
+        lp: highs::RowProblem::default(),
+        tasks: Vec::with_capacity(sorted.len()),
+        cols: Vec::new(),
+        start: Vec::new(),
     };
-    let mut tasks: Vec<&crate::model::Task> = problem.tasks.iter().collect();
-    tasks.sort_by_key(|t| t.id);
-    let mut lp = RowProblem::default();
-    let mut columns: Vec<TaskColumns<'_>> = Vec::with_capacity(tasks.len());
-    let mut cols = Vec::new();
-    let mut start: Vec<f64> = Vec::new();
     let mut by_uav: BTreeMap<UavId, Vec<usize>> = BTreeMap::new();
-    for t in &tasks {
+    for t in sorted {
         let seed = known
             .iter()
             .find(|c| c.task == t.id && c.formed && c.covers && c.leader == t.leader);
-        let y = cols.len();
-        cols.push(lp.add_integer_column(1.0, 0..=1));
-        start.push(if seed.is_some() { 1.0 } else { 0.0 });
+        let y = m.cols.len();
+        m.cols.push(m.lp.add_integer_column(1.0, 0..=1));
+        m.start.push(if seed.is_some() { 1.0 } else { 0.0 });
         let mut x = Vec::new();
         for b in bidders_for(problem, t, &BTreeSet::new()) {
-            let c = cols.len();
-            cols.push(lp.add_integer_column(0.0, 0..=1));
+            let c = m.cols.len();
+            m.cols.push(m.lp.add_integer_column(0.0, 0..=1));
             let member = seed.is_some_and(|s| s.members.contains(&b));
-            start.push(if member { 1.0 } else { 0.0 });
+            m.start.push(if member { 1.0 } else { 0.0 });
             by_uav.entry(b).or_default().push(c);
             x.push((b, c));
         }
-        columns.push(TaskColumns { task: t, y, x });
+        m.tasks.push(TaskColumns { task: t, y, x });
     }
-    for tc in &columns {
+    for tc in &m.tasks {
         let t = tc.task;
         let leader = problem.uav(t.leader)?;
         for j in t.required_types() {
@@ -163,45 +175,89 @@ pub fn coverage_bound(
             for &(b, c) in &tc.x {
                 let a = has(problem.uav(b)?.resources[j]);
                 if a > 0.0 {
-                    row.push((cols[c], a));
+                    row.push((m.cols[c], a));
                 }
             }
-            row.push((cols[tc.y], -need_y));
-            lp.add_row(-has(leader.resources[j]).., row);
+            row.push((m.cols[tc.y], -need_y));
+            m.lp.add_row(-has(leader.resources[j]).., row);
         }
     }
     for xs in by_uav.values().filter(|xs| xs.len() > 1) {
-        let row: Vec<_> = xs.iter().map(|&c| (cols[c], 1.0)).collect();
-        lp.add_row(..=1.0, row);
+        let row: Vec<_> = xs.iter().map(|&c| (m.cols[c], 1.0)).collect();
+        m.lp.add_row(..=1.0, row);
     }
+    Ok(m)
+}
+
+/// The tasks the solver's assignment `values` covers as covey counts it: each task it chose,
+/// its members' resources summed in f64 against the requirement (the solver's own tolerance is
+/// 1e-6).
+#[cfg(feature = "bound")]
+fn covered_by(
+    problem: &Problem<'_>,
+    tasks: &[TaskColumns<'_>],
+    values: &[f64],
+) -> Result<usize, GameError> {
+    let mut covered = 0;
+    for tc in tasks {
+        if values.get(tc.y).is_none_or(|&y| y < 0.5) {
+            continue;
+        }
+        let mut members = vec![problem.uav(tc.task.leader)?];
+        for &(b, c) in &tc.x {
+            if values.get(c).is_some_and(|&x| x > 0.5) {
+                members.push(problem.uav(b)?);
+            }
+        }
+        let rows = super::coverage_table(tc.task, &members, problem.resources);
+        covered += usize::from(rows.iter().all(|r| r.covers));
+    }
+    Ok(covered)
+}
+
+/// [`coverage_bound`] with the solver (feature `bound`).
+#[cfg(feature = "bound")]
+pub fn coverage_bound(
+    problem: &Problem<'_>,
+    node_limit: u64,
+    known: &[Coalition],
+) -> Result<CoverageBound, GameError> {
+    use highs::{HighsModelStatus, Sense};
+    let fail = |reason: String| failed(problem, reason);
+    let Milp {
+        lp,
+        tasks,
+        cols,
+        start,
+    } = milp(problem, known)?;
     let mut model = lp
         .try_optimise(Sense::Maximise)
-        .map_err(|e| failed(format!("the model was refused ({e:?})")))?;
+        .map_err(|e| fail(format!("the model was refused ({e:?})")))?;
     model.make_quiet();
     let limit = i32::try_from(node_limit).unwrap_or(i32::MAX);
     for (option, value) in [("mip_rel_gap", 0.0), ("mip_abs_gap", 1e-6)] {
         model
             .try_set_option(option, value)
-            .map_err(|e| failed(format!("option {option}: {e:?}")))?;
+            .map_err(|e| fail(format!("option {option}: {e:?}")))?;
     }
     for (option, value) in [("threads", 1), ("mip_max_nodes", limit), ("random_seed", 0)] {
         model
             .try_set_option(option, value)
-            .map_err(|e| failed(format!("option {option}: {e:?}")))?;
+            .map_err(|e| fail(format!("option {option}: {e:?}")))?;
     }
     // One search worker whatever the machine's cores (HiGHS's MIP otherwise runs as many
     // workers as its global scheduler has threads): the same nodes, the same answer.
     model
         .try_set_option("parallel", "off")
-        .map_err(|e| failed(format!("option parallel: {e:?}")))?;
-    if !columns.is_empty() {
+        .map_err(|e| fail(format!("option parallel: {e:?}")))?;
+    if !tasks.is_empty() {
         model
             .try_set_solution(Some(&start), None, None, None)
-            .map_err(|e| failed(format!("the starting assignment was refused ({e:?})")))?;
+            .map_err(|e| fail(format!("the starting assignment was refused ({e:?})")))?;
     }
     let solved = model
         .try_solve()
-        .map_err(|e| failed(format!("the solve failed ({e:?})")))?;
+        .map_err(|e| fail(format!("the solve failed ({e:?})")))?;
     let status = solved.status();
     if !matches!(
         status,
@@ -209,43 +265,28 @@ pub fn coverage_bound(
             | HighsModelStatus::ReachedSolutionLimit
             | HighsModelStatus::ModelEmpty
     ) {
-        return Err(failed(format!("stopped with status {status:?}")));
+        return Err(fail(format!("stopped with status {status:?}")));
     }
-    let info = |name: &std::ffi::CStr| {
-        solved
-            .int_info_value(name)
-            .map_err(|e| failed(format!("no {name:?} ({e:?})")))
-    };
-    let lp_iterations = info(c"simplex_iteration_count")?.max(0) as u64;
+    let lp_iterations = solved
+        .int_info_value(c"simplex_iteration_count")
+        .map_err(|e| fail(format!("no simplex iteration count ({e:?})")))?
+        .max(0) as u64;
     let values = solved.get_solution();
     let values = values.columns();
-    // The incumbent as covey counts it: each task the solver chose, its members' resources
-    // summed in f64 against the requirement (the solver's own tolerance is 1e-6).
-    let mut incumbent = 0usize;
-    if values.len() == cols.len() {
-        for tc in &columns {
-            if values[tc.y] < 0.5 {
-                continue;
-            }
-            let mut members = vec![problem.uav(tc.task.leader)?];
-            for &(b, c) in &tc.x {
-                if values[c] > 0.5 {
-                    members.push(problem.uav(b)?);
-                }
-            }
-            let rows = super::coverage_table(tc.task, &members, problem.resources);
-            incumbent += usize::from(rows.iter().all(|r| r.covers));
-        }
-    }
+    let incumbent = if values.len() == cols.len() {
+        covered_by(problem, &tasks, values)?
+    } else {
+        0
+    };
     let dual = if status == HighsModelStatus::Optimal {
         solved.objective_value()
     } else {
         solved
             .double_info_value(c"mip_dual_bound")
-            .map_err(|e| failed(format!("no dual bound ({e:?})")))?
+            .map_err(|e| fail(format!("no dual bound ({e:?})")))?
     };
     if !dual.is_finite() {
-        return Err(failed(format!("its dual bound is {dual}")));
+        return Err(fail(format!("its dual bound is {dual}")));
     }
     // The objective counts tasks: the dual bound rounds down to the integer it proves.
     let dual_bound = ((dual + 1e-6).floor().max(0.0) as usize)
