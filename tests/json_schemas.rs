@@ -1,7 +1,7 @@
 //! `covey solve` and `covey beamform` speak the JSON that `docs/*.schema.json` describe: every
 //! shipped input (`scripts/outputs/`) is valid against its input schema, and what covey answers
-//! to it against the output schema; a key the schema does not know fails both the schema and
-//! covey.
+//! to it (with `--bound` too) against the output schema; a key the schema does not know fails
+//! both the schema and covey.
 
 mod common;
 
@@ -54,6 +54,12 @@ fn solve_inputs_and_answers_match_their_schemas() {
         valid(&input, &doc, &path);
         let answer = covey::json::solve::solve_json(&text, "input").expect("covey solves it");
         valid(&output, &serde_json::to_value(&answer).unwrap(), &path);
+        // With the bound (`covey solve --bound`): its object too, proven on these small inputs.
+        let bounded = covey::json::solve::solve_json_with(&text, "input", Some(1_000))
+            .expect("covey solves it with the bound");
+        let b = bounded.bound.as_ref().expect("the bound");
+        assert!(b.optimal && b.gap == 0, "{}: {b:?}", path.display());
+        valid(&output, &serde_json::to_value(&bounded).unwrap(), &path);
         // `trust` maps ids (string keys) to numbers, which the schema cannot say.
         let v = serde_json::to_value(&answer).unwrap();
         for (k, t) in v["trust"].as_object().unwrap() {
