@@ -3,8 +3,8 @@
 # pytest suite (python/tests) against the `covey` binary that `cargo test` built. Called by
 # scripts/test.sh after `cargo test`; COVEY_SKIP_PYTHON_TESTS=1 skips it there, explicitly.
 #
-# Needs CPython >= 3.10 with venv and pip. As root on Debian it apt-get installs python3-venv when
-# venv is missing; otherwise it stops saying what to install. The environment lives in
+# Needs CPython >= 3.10 with venv and pip. When venv is missing it asks scripts/system-deps.sh
+# (group python), which installs python3-venv as root on Debian and otherwise says how. The environment lives in
 # target/python-venv and is reused; the wheel is built in the dev profile (dependencies optimised,
 # as for the tests), sharing target/ with cargo.
 set -euo pipefail
@@ -25,11 +25,9 @@ if [ -z "$python" ]; then
   exit 1
 fi
 if ! "$python" -c 'import venv, ensurepip' >/dev/null 2>&1; then
-  if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null 2>&1; then
-    echo "scripts/test-python.sh: installing python3-venv" >&2
-    apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq python3-venv >/dev/null
-  else
+  # python3-venv: scripts/system-deps.sh installs it as root on Debian, or says how.
+  bash scripts/system-deps.sh python || exit 1
+  if ! "$python" -c 'import venv, ensurepip' >/dev/null 2>&1; then
     echo "scripts/test-python.sh: $python has no venv/ensurepip: sudo apt-get install -y python3-venv" >&2
     exit 1
   fi

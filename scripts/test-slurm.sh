@@ -12,7 +12,8 @@
 # The daemons (munged, slurmctld, slurmd) are stopped by their pid files when the script ends,
 # whatever happens, and checked gone. Called by scripts/test.sh after cargo test;
 # COVEY_SKIP_SLURM_TESTS=1 skips it there, explicitly. Needs root and Debian's slurm-wlm and
-# munge: as root it apt-get installs them when missing; otherwise it stops saying what to run.
+# munge, which scripts/system-deps.sh (group slurm) installs when missing; otherwise it stops
+# saying what to run.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root="$PWD"
@@ -26,15 +27,7 @@ if [ "$(id -u)" != 0 ]; then
   say "  (or run scripts/test.sh with COVEY_SKIP_SLURM_TESTS=1 to skip it explicitly)"
   exit 1
 fi
-if ! command -v slurmctld >/dev/null 2>&1 || ! command -v munged >/dev/null 2>&1; then
-  if command -v apt-get >/dev/null 2>&1; then
-    say "installing slurm-wlm munge"
-    apt-get update -qq
-    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >/dev/null
-  else
-    fail "slurmctld and munged are missing and there is no apt-get: install slurm-wlm and munge"
-  fi
-fi
+bash scripts/system-deps.sh slurm || fail "slurm-wlm and munge are missing (scripts/system-deps.sh slurm says how to install them)"
 
 bin="$root/target/debug/covey"
 [ -x "$bin" ] || cargo build --locked --bin covey

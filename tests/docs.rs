@@ -183,3 +183,49 @@ fn the_readmes_first_scenario_completes_both_targets() {
         summary.text()
     );
 }
+
+/// The system packages have one home: `scripts/system-deps.sh` is the only script that runs
+/// `apt-get install`, every test script that needs packages goes through it, and it refuses an
+/// unknown group by name (exit 2) while the groups this machine has pass (exit 0).
+#[test]
+fn the_system_packages_have_one_home() {
+    let scripts = root().join("scripts");
+    for entry in std::fs::read_dir(&scripts).unwrap() {
+        let p = entry.unwrap().path();
+        if p.extension().is_some_and(|x| x == "sh") && !p.ends_with("system-deps.sh") {
+            let text = read(&p);
+            assert!(
+                !text.contains("apt-get install -y -qq"),
+                "{} installs packages itself; put them in scripts/system-deps.sh",
+                p.display()
+            );
+        }
+    }
+    for (script, call) in [
+        ("test.sh", "scripts/system-deps.sh \"${groups[@]}\""),
+        ("test-python.sh", "scripts/system-deps.sh python"),
+        ("test-slurm.sh", "scripts/system-deps.sh slurm"),
+    ] {
+        assert!(
+            read(&scripts.join(script)).contains(call),
+            "scripts/{script} does not call `{call}`"
+        );
+    }
+    let run = |args: &[&str]| {
+        std::process::Command::new("bash")
+            .arg(scripts.join("system-deps.sh"))
+            .args(args)
+            .output()
+            .expect("bash runs scripts/system-deps.sh")
+    };
+    let bad = run(&["bogus"]);
+    assert_eq!(bad.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("unknown group `bogus`"));
+    // The build group is what this test was compiled with (cmake, libclang, g++: HiGHS).
+    let build = run(&["build"]);
+    assert!(
+        build.status.success(),
+        "{}",
+        String::from_utf8_lossy(&build.stderr)
+    );
+}
