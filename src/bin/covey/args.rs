@@ -49,9 +49,9 @@ pub enum Command {
         /// The problem (`-` for stdin).
         file: PathBuf,
         /// Also the exact coverage bound: the most tasks any assignment covers, one task per UAV,
-        /// leaders fixed (a MILP solved by HiGHS; output `bound`: `optimum` when proven, else
-        /// null, with the `incumbent`, the proven `dual_bound` and their `gap` when the node
-        /// limit stopped the search).
+        /// leaders fixed (a MILP solved by HiGHS; output `bound`: `optimal`, the `incumbent`,
+        /// the proven `dual_bound` and their `gap`, 0 when the optimum is proven, more when the
+        /// node limit stopped the search).
         #[arg(long)]
         bound: bool,
         /// Branch-and-bound nodes the bound may use (a count of work, not time: the same answer
