@@ -277,7 +277,8 @@ impl LinePlot {
 
     /// Each series' x offset: none, unless two series with markers or error bars lie on top of
     /// each other (at least half of the x values they share within 1 % of the y range), then
-    /// the series are spread 1.2 % of the x range apart so that each stays visible.
+    /// the series with markers or error bars are spread 1.2 % of the x range apart so that each
+    /// stays visible; a series drawn as a line alone keeps its x.
     fn dodge(&self, x_span: f64, y_span: f64) -> Vec<f64> {
         let n = self.series.len();
         let tol = 0.01 * y_span.abs().max(1e-12);
@@ -302,9 +303,16 @@ impl LinePlot {
         if !overlap {
             return vec![0.0; n];
         }
+        // Only the series drawn as points move; a line alone (a bound, a fit) stays at its x.
         let step = 0.012 * x_span;
         (0..n)
-            .map(|i| (i as f64 - (n as f64 - 1.0) / 2.0) * step)
+            .map(|i| {
+                if visible(&self.series[i]) {
+                    (i as f64 - (n as f64 - 1.0) / 2.0) * step
+                } else {
+                    0.0
+                }
+            })
             .collect()
     }
 
