@@ -106,3 +106,28 @@ fn a_stopped_search_reports_incumbent_dual_bound_and_gap() {
         "one node should leave some of these 40 instances unproven"
     );
 }
+
+/// HiGHS 1.16 hands back the starting assignment, not its own, when presolve solves the whole
+/// problem: on this instance (found by the joint-formation proptest) a start covering one task
+/// came back beside a proven optimum of two. The bound solves again without the start, so the
+/// incumbent it reports is one that covers what it proved, whatever start it was given.
+#[test]
+fn a_start_the_solver_hands_back_does_not_hide_the_optimum() {
+    let inst = instance(3_523_828_835_947_962_963, 10, 2);
+    let p = inst.problem();
+    let f = covey::game::form_coalitions(&p, covey::game::Method::MergeSplit).unwrap();
+    assert_eq!(f.coalitions.iter().filter(|c| c.covers).count(), 2);
+    for known in [
+        &f.coalitions[..],
+        &f.coalitions[..1],
+        &f.coalitions[1..],
+        &[],
+    ] {
+        let b = coverage_bound(&p, BOUND_NODE_LIMIT, known).unwrap();
+        assert_eq!(
+            (b.optimal, b.incumbent, b.dual_bound),
+            (true, 2, 2),
+            "{b:?}"
+        );
+    }
+}

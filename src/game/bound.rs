@@ -215,13 +215,30 @@ fn covered_by(
     Ok(covered)
 }
 
-/// [`coverage_bound`] with the solver (feature `bound`).
+/// [`coverage_bound`] with the solver (feature `bound`). HiGHS 1.16 hands back the starting
+/// assignment, not the one it found, when its presolve solves the whole problem: where the
+/// re-checked incumbent falls short of the optimum HiGHS proved, the problem is solved once
+/// more without a start (`tests/bound_exact.rs`).
 #[cfg(feature = "bound")]
 pub fn coverage_bound(
     problem: &Problem<'_>,
     node_limit: u64,
     known: &[Coalition],
 ) -> Result<CoverageBound, GameError> {
+    let (b, proven) = solve(problem, node_limit, known)?;
+    if proven.is_some_and(|optimum| b.incumbent < optimum) && !known.is_empty() {
+        return Ok(solve(problem, node_limit, &[])?.0);
+    }
+    Ok(b)
+}
+
+/// One HiGHS solve: the bound, and the optimum HiGHS says it proved (status optimal).
+#[cfg(feature = "bound")]
+fn solve(
+    problem: &Problem<'_>,
+    node_limit: u64,
+    known: &[Coalition],
+) -> Result<(CoverageBound, Option<usize>), GameError> {
     use highs::{HighsModelStatus, Sense};
     let fail = |reason: String| failed(problem, reason);
     let Milp {
@@ -250,7 +267,7 @@ pub fn coverage_bound(
     model
         .try_set_option("parallel", "off")
         .map_err(|e| fail(format!("option parallel: {e:?}")))?;
-    if !tasks.is_empty() {
+    if start.iter().any(|&v| v > 0.0) {
         model
             .try_set_solution(Some(&start), None, None, None)
             .map_err(|e| fail(format!("the starting assignment was refused ({e:?})")))?;
@@ -292,13 +309,17 @@ pub fn coverage_bound(
     let dual_bound = ((dual + 1e-6).floor().max(0.0) as usize)
         .min(tasks.len())
         .max(incumbent);
-    Ok(CoverageBound {
-        tasks: tasks.len(),
-        optimal: incumbent == dual_bound,
-        incumbent,
-        dual_bound,
-        gap: dual_bound - incumbent,
-        lp_iterations,
-        node_limit,
-    })
+    let proven = (status == HighsModelStatus::Optimal).then_some(dual_bound);
+    Ok((
+        CoverageBound {
+            tasks: tasks.len(),
+            optimal: incumbent == dual_bound,
+            incumbent,
+            dual_bound,
+            gap: dual_bound - incumbent,
+            lp_iterations,
+            node_limit,
+        },
+        proven,
+    ))
 }
