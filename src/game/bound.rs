@@ -20,10 +20,11 @@
 //! re-checked against the requirements in exact arithmetic before it counts.
 
 use super::{Coalition, GameError, Problem};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
-/// What the bound proved.
-#[derive(Clone, Debug, PartialEq, Serialize)]
+/// What the bound proved (also a baselines study run's record of it).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct CoverageBound {
     /// Tasks in the problem.
     pub tasks: usize,

@@ -1,8 +1,9 @@
 //! `covey study baselines`: covey's methods against the 2024 coalition-formation methods ported
 //! to covey's coalition value (`switch`: IROS 2024's switching from a layered matching;
 //! `matching`: Sci. China 2024's layered matching with stability eviction), with the exact
-//! coverage bound (HiGHS, proven optimal or marked), on instances where coalitions are needed ([`baseline_instance`]: three types,
-//! UAVs holding 1–10 of each, tasks requiring 6–14 of each).
+//! coverage bound (HiGHS, proven optimal or marked), on instances where coalitions are needed
+//! ([`baseline_instance`]: three types, UAVs holding 1–10 of each, tasks requiring 6–14 of
+//! each).
 //!
 //! One run is one instance of one size (`UAVs × tasks`): every method forms every task's
 //! coalition together (the negotiation of MODEL.md §2 for the per-leader methods, one joint
@@ -17,8 +18,8 @@ pub use output::{sign_test, RawRow, SummaryRow, TimingRow};
 
 use super::{Study, StudyError};
 use crate::game::{
-    baseline_instance, coverage_bound, coverage_table, form_coalitions, Coalition, Formation,
-    Instance, Method,
+    baseline_instance, coverage_bound, coverage_table, form_coalitions, Coalition, CoverageBound,
+    Formation, Instance, Method,
 };
 use crate::rng::{stream, Purpose};
 use serde::{Deserialize, Serialize};
@@ -112,20 +113,6 @@ pub struct MethodResult {
     pub distance_m: f64,
 }
 
-/// The bound on one instance ([`crate::game::CoverageBound`]'s figures).
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct BoundResult {
-    /// The best assignment the solver found covers this many tasks.
-    pub incumbent: usize,
-    /// Proven: no assignment covers more tasks.
-    pub dual_bound: usize,
-    /// `incumbent == dual_bound`: the optimum is proven within the node limit.
-    pub optimal: bool,
-    /// Simplex iterations of the search (its work).
-    pub lp_iterations: u64,
-}
-
 /// One run: one instance.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -137,7 +124,7 @@ pub struct BaselinesRecord {
     /// Per method, in the config's order.
     pub methods: Vec<MethodResult>,
     /// The exact bound.
-    pub bound: BoundResult,
+    pub bound: CoverageBound,
 }
 
 /// Wall-clock times of one run (not reproducible).
@@ -281,12 +268,7 @@ impl Study for BaselinesStudy {
                 size,
                 replicate,
                 methods,
-                bound: BoundResult {
-                    incumbent: b.incumbent,
-                    dual_bound: b.dual_bound,
-                    optimal: b.optimal,
-                    lp_iterations: b.lp_iterations,
-                },
+                bound: b,
             },
             Some(BaselinesTiming {
                 formation_us,

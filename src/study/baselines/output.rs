@@ -132,7 +132,7 @@ pub(super) fn write(
     let mut raw = Vec::new();
     for (run, r) in records.iter().enumerate() {
         let tasks = r.size.tasks as f64;
-        let bound = r.bound.dual_bound as f64 / tasks;
+        let bound = r.bound.completion();
         for m in &r.methods {
             let completion = m.covered as f64 / tasks;
             raw.push(RawRow {
@@ -184,10 +184,7 @@ pub(super) fn write(
                 wins += usize::from(m.covered > reference);
                 losses += usize::from(m.covered < reference);
             }
-            let bound: Vec<f64> = cells
-                .iter()
-                .map(|(_, r)| r.bound.dual_bound as f64 / r.size.tasks as f64)
-                .collect();
+            let bound: Vec<f64> = cells.iter().map(|(_, r)| r.bound.completion()).collect();
             rows.push(SummaryRow {
                 uavs: size.uavs,
                 tasks: size.tasks,
