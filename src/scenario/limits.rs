@@ -50,6 +50,16 @@ pub const MAX_TIMESERIES_ROWS: f64 = 1e6;
 /// are an hour and a half of video at 20 fps.
 pub const MAX_FRAMES: f64 = 1e5;
 
+/// Most operation rounds of one rounds-mode run (`covey rounds --rounds`, `rerun` of its
+/// `invocation.rounds`, `study paper|selfish --rounds`, Python's `covey.rounds(rounds=…)`):
+/// 10⁵ rounds of the paper's 12 UAVs take a few minutes and about 200 MB of rows.
+pub const MAX_ROUNDS: u32 = 100_000;
+
+/// Most per-UAV rows a rounds-mode run holds until it writes them (`credits.csv`: one row per
+/// round, method and UAV): rounds × UAVs × methods. A row is about 60 bytes held, so 2·10⁷ rows
+/// are about 1.2 GB.
+pub const MAX_ROUND_ROWS: f64 = 2e7;
+
 /// Overlapping fixed UAVs reported one by one; the rest are counted in one more message.
 const OVERLAPS_SHOWN: usize = 10;
 
@@ -80,6 +90,35 @@ pub fn check_threads(n: usize) -> Result<usize, String> {
         ));
     }
     Ok(n)
+}
+
+/// A rounds-mode run of `rounds` rounds is within [`MAX_ROUNDS`]; the message names the count
+/// and the limit (checked by every caller before anything is written).
+pub fn check_rounds(rounds: u32) -> Result<u32, String> {
+    if rounds == 0 || rounds > MAX_ROUNDS {
+        return Err(format!(
+            "expected 1 to {MAX_ROUNDS} operation rounds, got {rounds} ({})",
+            raise("MAX_ROUNDS")
+        ));
+    }
+    Ok(rounds)
+}
+
+/// `rounds` rounds of a fleet of `uavs` with `methods` methods hold at most
+/// [`MAX_ROUND_ROWS`] credit rows until they are written; the message names the product.
+pub fn check_round_rows(rounds: u32, uavs: usize, methods: usize) -> Result<(), String> {
+    check_rounds(rounds)?;
+    let rows = f64::from(rounds) * (uavs as f64 + 1.0) * methods.max(1) as f64;
+    if rows > MAX_ROUND_ROWS {
+        return Err(format!(
+            "{rounds} rounds × {uavs} UAVs × {} method(s) hold {rows:.3e} credit rows until they \
+             are written, more than the limit of {MAX_ROUND_ROWS:e} ({}); play fewer rounds or \
+             compare fewer methods",
+            methods.max(1),
+            raise("MAX_ROUND_ROWS")
+        ));
+    }
+    Ok(())
 }
 
 /// A frame every `every_s` over `span_s` (the mission's `--until` or duration, or rounds mode's

@@ -142,7 +142,7 @@ pub struct RoundsArgs {
     #[arg(default_value = "paper")]
     pub scenario: String,
     /// Number of operation rounds.
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = 30, value_parser = rounds_count)]
     pub rounds: u32,
     #[command(flatten)]
     pub game: GameFlags,
@@ -307,7 +307,7 @@ pub struct SourceArgs {
     #[command(flatten)]
     pub game: GameFlags,
     /// Operation rounds to play (rounds mode; default: enough for `--at`, else 30).
-    #[arg(long)]
+    #[arg(long, value_parser = rounds_count)]
     pub rounds: Option<u32>,
     /// Camera: `orbit`, `orbit:DEGREES`, `top` or `follow:K` (coalition of task K).
     #[arg(long, default_value = "orbit")]
@@ -431,7 +431,7 @@ pub enum StudyCommand {
         #[arg(long, default_value_t = PaperConfig::default().seeds)]
         seeds: usize,
         /// Operation rounds per run.
-        #[arg(long, default_value_t = PaperConfig::default().rounds)]
+        #[arg(long, default_value_t = PaperConfig::default().rounds, value_parser = rounds_count)]
         rounds: u32,
         /// Skip fig2_scene.png, the wgpu view of Fig. 2's round (needs a GPU adapter or Mesa lavapipe); the plotters Fig. 2 is always drawn.
         #[arg(long)]
@@ -455,7 +455,7 @@ pub enum StudyCommand {
         #[arg(long, value_delimiter = ',')]
         paper_seeds: Option<Vec<u64>>,
         /// Rounds per paper-scenario run.
-        #[arg(long, default_value_t = OptimalityConfig::default().paper_rounds)]
+        #[arg(long, default_value_t = OptimalityConfig::default().paper_rounds, value_parser = rounds_count)]
         paper_rounds: u32,
         /// Leave out the paper scenario's rounds.
         #[arg(long, conflicts_with = "paper_seeds")]
@@ -595,7 +595,7 @@ pub struct SweepArgs {
     )]
     pub mode: SweepMode,
     /// Operation rounds per run (rounds mode).
-    #[arg(long, default_value_t = 30)]
+    #[arg(long, default_value_t = 30, value_parser = rounds_count)]
     pub rounds: u32,
     /// Metrics to write, e.g. tasks_completed,collisions (default: every one the mode
     /// produces; see docs/studies.md).
@@ -637,12 +637,20 @@ pub struct SelfishArgs {
     )]
     pub mode: SelfishMode,
     /// Operation rounds per run (rounds mode).
-    #[arg(long, default_value_t = SelfishConfig::default().rounds)]
+    #[arg(long, default_value_t = SelfishConfig::default().rounds, value_parser = rounds_count)]
     pub rounds: u32,
 }
 
 /// `--out` / `--out-dir`: an output folder. Never the working directory, a parent of it or `/`:
 /// an output folder is replaced whole, which would take everything below it (issue 28).
+/// A count of operation rounds within `scenario::limits::MAX_ROUNDS` (issue 44).
+fn rounds_count(s: &str) -> Result<u32, String> {
+    let n: u32 = s
+        .parse()
+        .map_err(|e| format!("expected a whole number of rounds, got {s:?} ({e})"))?;
+    covey::scenario::limits::check_rounds(n)
+}
+
 fn out_folder(s: &str) -> Result<PathBuf, String> {
     let path = PathBuf::from(s);
     let cwd = std::env::current_dir().and_then(std::fs::canonicalize);
