@@ -30,9 +30,7 @@ impl PyEpisode {
         adapter: Option<Py<PyAny>>,
     ) -> PyResult<Self> {
         let s = scenario_of(scenario)?;
-        if rounds == 0 {
-            return Err(bad_argument("rounds", "expected at least 1 round".into()));
-        }
+        covey::scenario::limits::check_rounds(rounds).map_err(|e| bad_argument("rounds", e))?;
         let (method, custom) = form_by(method, adapter.as_ref(), s.game().method)?;
         let reward = Reward::from_name(reward).ok_or_else(|| {
             bad_argument(

@@ -75,11 +75,9 @@ fn measure_run<'py>(
     use covey::runs::measure::{measure, Outcome, SweepMode};
     let s = scenario::scenario_of(scenario)?;
     let mode = sweep_mode(mode)?;
-    if mode == SweepMode::Rounds && rounds == 0 {
-        return Err(errors::bad_argument(
-            "rounds",
-            "expected at least 1 round".into(),
-        ));
+    if mode == SweepMode::Rounds {
+        covey::scenario::limits::check_round_rows(rounds, s.fleet().len(), 1)
+            .map_err(|e| errors::bad_argument("rounds", e))?;
     }
     let (by, custom) = run::form_by(method, adapter.as_ref(), s.game().method)?;
     // An allocator that raised or broke its contract stops the sweep, as in `covey.rounds`.

@@ -205,9 +205,6 @@ pub fn play_rounds<'py>(
     adapter: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
     let s = scenario_of(scenario)?;
-    if rounds == 0 {
-        return Err(bad_argument("rounds", "expected at least 1 round".into()));
-    }
     let mut by: Vec<FormBy> = Vec::new();
     let mut custom: Vec<Arc<PyAllocator>> = Vec::new();
     for m in &methods {
@@ -224,6 +221,8 @@ pub fn play_rounds<'py>(
     if by.is_empty() {
         by.push(FormBy::Covey(s.game().method));
     }
+    covey::scenario::limits::check_round_rows(rounds, s.fleet().len(), by.len())
+        .map_err(|e| bad_argument("rounds", e))?;
     let ms: Vec<MethodLabel> = by.iter().map(FormBy::label).collect();
     let result = py
         .detach(|| covey::rounds::run_by(&s, rounds, &by, || false))

@@ -13,8 +13,8 @@
 //!      x_ik, y_k ∈ {0, 1}                                 (B_k: `bidders_for` of task k)
 //! ```
 //!
-//! The search stops after `node_limit` branch-and-bound nodes — work, not the clock, on one
-//! thread, so the same problem gives the same answer on any machine. A search that stops there
+//! The search stops after `node_limit` branch-and-bound nodes or [`BOUND_LP_ITERATION_LIMIT`]
+//! simplex iterations (`bound_work`) — work, not the clock, on one thread, so the same problem gives the same answer on any machine. A search that stops there
 //! reports what it proved: its best assignment (the incumbent), its dual bound (no assignment
 //! covers more) and the gap between them, never the dual bound as the optimum. The incumbent is
 //! re-checked against the requirements in exact arithmetic before it counts.
@@ -37,11 +37,28 @@ pub struct CoverageBound {
     pub dual_bound: usize,
     /// `dual_bound − incumbent`, tasks (0 when proven).
     pub gap: usize,
-    /// Simplex iterations of every LP the search solved (its work; the `highs` crate does not
-    /// expose HiGHS's 64-bit node count).
+    /// Simplex iterations of every LP the search solved, its work (as HiGHS last reported it to
+    /// the work-limit callback, or at the end).
     pub lp_iterations: u64,
-    /// The branch-and-bound node limit it ran under (`optimal: false`: reached).
+    /// Branch-and-bound nodes the search used (as HiGHS last reported them).
+    pub nodes: u64,
+    /// The branch-and-bound node limit it ran under.
     pub node_limit: u64,
+    /// The LP-iteration limit it ran under ([`BOUND_LP_ITERATION_LIMIT`]).
+    pub lp_iteration_limit: u64,
+    /// The limit that stopped the search before it proved the optimum (`optimal: false`), or
+    /// none.
+    pub stopped_by: Option<BoundLimit>,
+}
+
+/// A work limit of the bound's search.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundLimit {
+    /// The branch-and-bound node limit (`--bound-nodes`).
+    Nodes,
+    /// The LP-iteration limit ([`BOUND_LP_ITERATION_LIMIT`]).
+    LpIterations,
 }
 
 impl CoverageBound {
@@ -63,6 +80,13 @@ impl CoverageBound {
 
 /// The default node limit of [`coverage_bound`].
 pub const BOUND_NODE_LIMIT: u64 = 20_000;
+
+/// The most simplex iterations one bound search may run, all its LPs together (the root's cut
+/// loop and heuristics included, which the node limit does not count): work, the same on every
+/// machine. Measured on this project's 2-core machine (release, docs/performance.md): 300 UAVs
+/// × 150 tasks needing two followers each ran 41 000 iterations in about 15 s; the limit keeps
+/// every input `covey solve --bound` accepts within a minute.
+pub const BOUND_LP_ITERATION_LIMIT: u64 = 60_000;
 
 /// Solves the coverage MILP of `problem` (its tasks with their leaders, its bidders) with at most
 /// `node_limit` branch-and-bound nodes. `known`: coalitions already formed on this problem (one
@@ -240,6 +264,7 @@ fn solve(
     node_limit: u64,
     known: &[Coalition],
 ) -> Result<(CoverageBound, Option<usize>), GameError> {
+    use super::bound_work::{Interrupted, Work};
     use highs::{HighsModelStatus, Sense};
     let fail = |reason: String| failed(problem, reason);
     let Milp {
@@ -273,22 +298,34 @@ fn solve(
             .try_set_solution(Some(&start), None, None, None)
             .map_err(|e| fail(format!("the starting assignment was refused ({e:?})")))?;
     }
+    let mut work = Work {
+        lp_iteration_limit: BOUND_LP_ITERATION_LIMIT,
+        stop: problem.stop.map(|s| s.0),
+        nodes: 0,
+        lp_iterations: 0,
+        interrupted: None,
+    };
+    super::bound_work::install(&mut model, &mut work).map_err(fail)?;
     let solved = model
         .try_solve()
         .map_err(|e| fail(format!("the solve failed ({e:?})")))?;
     let status = solved.status();
-    if !matches!(
-        status,
-        HighsModelStatus::Optimal
-            | HighsModelStatus::ReachedSolutionLimit
-            | HighsModelStatus::ModelEmpty
-    ) {
-        return Err(fail(format!("stopped with status {status:?}")));
-    }
+    let stopped_by = match (status, work.interrupted) {
+        (HighsModelStatus::Optimal | HighsModelStatus::ModelEmpty, _) => None,
+        (HighsModelStatus::ReachedInterrupt, Some(Interrupted::Stopped)) => {
+            return Err(GameError::Stopped)
+        }
+        (HighsModelStatus::ReachedInterrupt, Some(Interrupted::LpIterations)) => {
+            Some(BoundLimit::LpIterations)
+        }
+        (HighsModelStatus::ReachedSolutionLimit, _) => Some(BoundLimit::Nodes),
+        _ => return Err(fail(format!("stopped with status {status:?}"))),
+    };
     let lp_iterations = solved
         .int_info_value(c"simplex_iteration_count")
         .map_err(|e| fail(format!("no simplex iteration count ({e:?})")))?
         .max(0) as u64;
+    let lp_iterations = lp_iterations.max(work.lp_iterations);
     let values = solved.get_solution();
     let values = values.columns();
     let incumbent = if values.len() == cols.len() {
@@ -319,7 +356,14 @@ fn solve(
             dual_bound,
             gap: dual_bound - incumbent,
             lp_iterations,
+            nodes: work.nodes,
             node_limit,
+            lp_iteration_limit: BOUND_LP_ITERATION_LIMIT,
+            stopped_by: if incumbent == dual_bound {
+                None
+            } else {
+                stopped_by
+            },
         },
         proven,
     ))

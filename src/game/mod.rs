@@ -9,6 +9,8 @@
 mod accumulator;
 mod allocator;
 mod bound;
+#[cfg(feature = "bound")]
+mod bound_work;
 mod closest;
 mod closest_prune;
 mod credit;
@@ -38,7 +40,9 @@ pub use accumulator::Accumulator;
 pub use allocator::{
     formed_from_ids, Allocator, CustomAllocator, CustomMethod, FormBy, Formed, MethodLabel, Move,
 };
-pub use bound::{coverage_bound, CoverageBound, BOUND_NODE_LIMIT};
+pub use bound::{
+    coverage_bound, BoundLimit, CoverageBound, BOUND_LP_ITERATION_LIMIT, BOUND_NODE_LIMIT,
+};
 pub use closest::{closest, Closest};
 pub use closest_prune::{closest_prune, ClosestPrune};
 pub use credit::{update_credits, CreditUpdate};

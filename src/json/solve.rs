@@ -1,5 +1,6 @@
 //! `covey solve`: one formation problem in as JSON, the coalitions out as JSON. Setting names and
-//! defaults are MODEL.md §10's. It depends on the game, comms and model only.
+//! defaults are MODEL.md §10's. It depends on the game, comms and model, and on the scenario's
+//! limits.
 
 use super::locate::{at_text, locate};
 use crate::comms::{ChannelPair, CommsSettings, InputRange, C64};
@@ -227,6 +228,61 @@ fn check(problems: &mut Vec<(String, String)>, ok: bool, field: String, expected
     if !ok {
         problems.push((field, expected.to_string()));
     }
+}
+
+/// The most UAV–task pairs `covey solve` takes (`uavs` × `tasks`): the game's tables hold a
+/// channel and a value per pair (issue 44, case 4: 20 000 UAVs × 5 000 tasks aborted at 3.5 GB).
+pub const MAX_SOLVE_PAIRS: usize = 1_000_000;
+
+/// The most UAV–task pairs `covey solve --bound` takes: the MILP has a column per pair, and
+/// HiGHS's presolve alone ran 40 s on 750 000 of them (measured, docs/performance.md).
+pub const MAX_BOUND_PAIRS: usize = 100_000;
+
+/// The size limits of `i` (checked before anything else is built), as `(field, expected)`.
+fn sizes(i: &SolveInput, bound: bool) -> Vec<(String, String)> {
+    let pairs = i.uavs.len().saturating_mul(i.tasks.len());
+    let mut p = Vec::new();
+    if i.resources.len() > crate::scenario::limits::MAX_RESOURCE_TYPES {
+        p.push((
+            "resources".into(),
+            format!(
+                "at most {} resource types (scenario::limits::MAX_RESOURCE_TYPES), got {}",
+                crate::scenario::limits::MAX_RESOURCE_TYPES,
+                i.resources.len()
+            ),
+        ));
+    }
+    let (limit, name, what) = if bound {
+        (MAX_BOUND_PAIRS, "MAX_BOUND_PAIRS", " with --bound")
+    } else {
+        (MAX_SOLVE_PAIRS, "MAX_SOLVE_PAIRS", "")
+    };
+    if pairs > limit {
+        p.push((
+            "tasks".into(),
+            format!(
+                "at most {limit} UAV–task pairs{what} (json::solve::{name}), got {} UAVs × {} \
+                 tasks = {pairs}; split the problem{}",
+                i.uavs.len(),
+                i.tasks.len(),
+                if bound {
+                    ", or solve it without --bound"
+                } else {
+                    ""
+                }
+            ),
+        ));
+    }
+    if i.channels.len() > MAX_SOLVE_PAIRS {
+        p.push((
+            "channels".into(),
+            format!(
+                "at most {MAX_SOLVE_PAIRS} channels, one per UAV–task pair, got {}",
+                i.channels.len()
+            ),
+        ));
+    }
+    p
 }
 
 /// Every problem of `i`, as `(field, expected)`, in the order the fields are written.
@@ -490,7 +546,8 @@ pub fn solve_json_with(
         file: file.into(),
         error,
     })?;
-    if let Some((field, expected)) = validate(&i).into_iter().next() {
+    let sizes = sizes(&i, bound.is_some());
+    if let Some((field, expected)) = sizes.into_iter().chain(validate(&i)).next() {
         return Err(SolveError::Invalid {
             file: file.into(),
             at: locate(input, &field),

@@ -42,6 +42,29 @@ pub enum MissionError {
         /// The first such UAV.
         uav: UavId,
     },
+    /// A target's position or velocity went non-finite (a motion far outside the checked
+    /// bounds, issue 44, case 1): the run stops with everything up to then.
+    #[error(
+        "at t = {t_s:.3} s, target {task}'s position or velocity went non-finite: a motion far \
+         outside scenario::limits::MAX_SPEED_MPS; the run stops here"
+    )]
+    TargetNonFinite {
+        /// Sim time.
+        t_s: f64,
+        /// The target's task.
+        task: TaskId,
+    },
+    /// A coalition's members could not be given their service slots (a non-finite position).
+    #[error("at t = {t_s:.3} s, assigning the service slots of task {task}: {source}")]
+    Slots {
+        /// Sim time.
+        t_s: f64,
+        /// The task.
+        task: TaskId,
+        /// What was not finite.
+        #[source]
+        source: super::slots::NonFinitePoint,
+    },
     /// The time a run was asked to end at is not a finite number ≥ 0 (a NaN would never end it
     /// by duration).
     #[error("the run's end time must be a finite number of seconds ≥ 0, not {until_s}")]

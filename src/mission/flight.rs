@@ -5,7 +5,7 @@
 
 use super::control::Command;
 use super::watch::{Fault, Incident};
-use super::{Approach, Mission, SearchPattern, TargetProgress, UavActivity};
+use super::{Approach, Mission, MissionError, SearchPattern, TargetProgress, UavActivity};
 use crate::model::TaskId;
 use crate::rng::{self, Purpose};
 use crate::scenario::Motion;
@@ -21,7 +21,7 @@ fn ring_radius_m(slot_radius_m: f64, safety_distance_m: f64, n: usize, r_body: f
 impl Mission {
     /// Moves every appeared target by its motion model for `dt` seconds, keeping it in the field
     /// (reflected off the rim, on or above the ground).
-    pub(super) fn move_targets(&mut self, dt: f64) {
+    pub(super) fn move_targets(&mut self, t_s: f64, dt: f64) -> Result<(), MissionError> {
         let r_field = self.scenario.field().radius_m;
         for (k, target) in self.targets.iter_mut().enumerate() {
             if matches!(
@@ -77,10 +77,17 @@ impl Mission {
                 target.position = before;
                 target.velocity = -target.velocity;
             }
+            if !(target.position.is_finite() && target.velocity.is_finite()) {
+                return Err(MissionError::TargetNonFinite {
+                    t_s,
+                    task: target.id,
+                });
+            }
             if target.position != before {
                 self.world.move_target(k, target.position);
             }
         }
+        Ok(())
     }
 
     /// The service points of `task`'s coalition now: one per member, in slot order (the point
@@ -124,23 +131,25 @@ impl Mission {
 
     /// Gives `task`'s members their slots by least total distance from where they are now
     /// (MODEL.md §2c), kept in [`super::ActiveTask::slots`] until the next assignment.
-    pub(super) fn assign_slots(&mut self, task: TaskId) {
+    pub(super) fn assign_slots(&mut self, t_s: f64, task: TaskId) -> Result<(), MissionError> {
         let points = self.slot_points(task);
         let Some(a) = self.active.get(&task) else {
-            return;
+            return Ok(());
         };
         if a.members.len() != points.len() {
-            return;
+            return Ok(());
         }
         let from: Vec<DVec3> = a
             .members
             .iter()
             .map(|m| self.world.uav_position(self.uav_index[m]))
             .collect();
-        let slots = super::slots::assign(&from, &points);
+        let slots = super::slots::assign(&from, &points)
+            .map_err(|source| MissionError::Slots { t_s, task, source })?;
         if let Some(a) = self.active.get_mut(&task) {
             a.slots = slots;
         }
+        Ok(())
     }
 
     /// Writes the service point of every UAV committed to `task` (its members, or its leader

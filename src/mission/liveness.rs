@@ -5,7 +5,7 @@
 //! and return what they found; the actions apply it.
 
 use super::state::Approaching;
-use super::{Mission, MissionEvent, ReleaseReason, TargetProgress, UavActivity};
+use super::{Mission, MissionError, MissionEvent, ReleaseReason, TargetProgress, UavActivity};
 use crate::model::{TaskId, UavId};
 
 /// A flying member's distance to its service point at a proximity check.
@@ -98,9 +98,9 @@ impl Mission {
     /// A stuck member: the first time, its coalition's slots are re-assigned from where the
     /// members are now and every approach starts over; the second time, the coalition is
     /// released.
-    pub(super) fn apply_stuck(&mut self, t: f64, s: Stuck) {
+    pub(super) fn apply_stuck(&mut self, t: f64, s: Stuck) -> Result<(), MissionError> {
         let Some(a) = self.active.get_mut(&s.task) else {
-            return;
+            return Ok(());
         };
         self.log.push(
             t,
@@ -114,10 +114,10 @@ impl Mission {
         if !a.reassigned {
             a.reassigned = true;
             a.approach.clear();
-            self.assign_slots(s.task);
-            return;
+            return self.assign_slots(t, s.task);
         }
         self.release_coalition(t, s.task, ReleaseReason::Stuck);
+        Ok(())
     }
 
     /// Releases `task`'s coalition: every member goes back to searching, the target can be

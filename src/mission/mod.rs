@@ -432,7 +432,7 @@ impl Mission {
         let t = self.time_after(self.world.steps() + 1);
         self.appear_targets(now);
         let clock = self.profile.as_ref().map(|_| std::time::Instant::now());
-        self.move_targets(dt);
+        self.move_targets(now, dt)?;
         if self.world.steps() % self.control_every == 0 {
             for fault in self.apply_controls() {
                 self.apply_incident(now, fault);
@@ -467,7 +467,7 @@ impl Mission {
             if !tasks.is_empty() {
                 let attempt = self.begin_attempt();
                 let agreed = self.negotiation(t, &tasks, attempt, stop)?;
-                self.apply_negotiation(t, agreed);
+                self.apply_negotiation(t, agreed)?;
             }
         }
         for arrival in self.arrivals() {
@@ -486,7 +486,7 @@ impl Mission {
             self.apply_near(t, &proximity.near);
             let approaches = self.approaches();
             for stuck in self.track_approaches(t, &approaches) {
-                self.apply_stuck(t, stuck);
+                self.apply_stuck(t, stuck)?;
             }
             if self.retry_timer_due(t) {
                 self.retry_now(t);

@@ -9,15 +9,48 @@
 
 use glam::DVec3;
 
+/// A point handed to [`assign`] is not finite: its distances could not be compared, and the
+/// method's augmenting search would never end (issue 44, case 1).
+#[derive(Clone, Copy, Debug, PartialEq, thiserror::Error)]
+#[error("the slot assignment was given a non-finite {what} position {index} ({point})")]
+pub struct NonFinitePoint {
+    /// `"member"` or `"slot"`.
+    pub what: &'static str,
+    /// Its index in the list.
+    pub index: usize,
+    /// The point.
+    pub point: DVec3,
+}
+
 /// The slot of each member (`result[m]` is member `m`'s slot) that minimises the total distance
-/// `Σ |from[m] − slots[result[m]]|`. `from` and `slots` have the same length.
-pub fn assign(from: &[DVec3], slots: &[DVec3]) -> Vec<usize> {
+/// `Σ |from[m] − slots[result[m]]|`. `from` and `slots` have the same length. A non-finite point
+/// is an error, checked before the search starts.
+pub fn assign(from: &[DVec3], slots: &[DVec3]) -> Result<Vec<usize>, NonFinitePoint> {
     let n = from.len();
     debug_assert_eq!(n, slots.len());
+    for (what, points) in [("member", from), ("slot", slots)] {
+        if let Some(index) = points.iter().position(|x| !x.is_finite()) {
+            return Err(NonFinitePoint {
+                what,
+                index,
+                point: points[index],
+            });
+        }
+    }
     if n == 0 {
-        return Vec::new();
+        return Ok(Vec::new());
     }
     let cost = |i: usize, j: usize| from[i].distance(slots[j]);
+    // Finite points can still be an overflowing distance apart (|x| near f64::MAX).
+    for i in 0..n {
+        if (0..n).any(|j| !cost(i, j).is_finite()) {
+            return Err(NonFinitePoint {
+                what: "member",
+                index: i,
+                point: from[i],
+            });
+        }
+    }
     // 1-based rows (members) and columns (slots); column 0 is the sentinel.
     let (mut u, mut v) = (vec![0.0f64; n + 1], vec![0.0f64; n + 1]);
     let mut row_of = vec![0usize; n + 1];
@@ -71,7 +104,7 @@ pub fn assign(from: &[DVec3], slots: &[DVec3]) -> Vec<usize> {
     for j in 1..=n {
         slot_of[row_of[j] - 1] = j - 1;
     }
-    slot_of
+    Ok(slot_of)
 }
 
 #[cfg(test)]
@@ -104,7 +137,7 @@ mod tests {
         // fly through member 1 to get there.
         let from = [DVec3::new(-50.0, 0.0, 40.0), DVec3::new(50.0, 0.0, 40.0)];
         let slots = [DVec3::new(8.0, 0.0, 20.0), DVec3::new(-8.0, 0.0, 20.0)];
-        assert_eq!(assign(&from, &slots), vec![1, 0]);
+        assert_eq!(assign(&from, &slots), Ok(vec![1, 0]));
     }
 
     #[test]
@@ -120,7 +153,7 @@ mod tests {
             for _ in 0..20 {
                 let from: Vec<DVec3> = (0..n).map(|_| DVec3::new(next(), next(), next())).collect();
                 let slots: Vec<DVec3> = (0..n).map(|_| DVec3::new(next(), next(), 0.0)).collect();
-                let a = assign(&from, &slots);
+                let a = assign(&from, &slots).unwrap();
                 let mut seen = a.clone();
                 seen.sort_unstable();
                 assert_eq!(seen, (0..n).collect::<Vec<_>>(), "a permutation");
@@ -131,5 +164,20 @@ mod tests {
                 assert!((total(&from, &slots, &a) - best).abs() < 1e-9);
             }
         }
+    }
+
+    #[test]
+    fn a_non_finite_point_is_an_error_not_a_search_without_end() {
+        // Issue 44, case 1: a target at 1e308 m (an overflowed random walk) made every distance
+        // NaN and the augmenting search never found a column.
+        let from = [DVec3::new(0.0, 0.0, 40.0), DVec3::new(f64::NAN, 0.0, 40.0)];
+        let slots = [DVec3::ZERO, DVec3::X];
+        let e = assign(&from, &slots).unwrap_err();
+        assert_eq!((e.what, e.index), ("member", 1));
+        let far = [DVec3::splat(-1e308), DVec3::ZERO];
+        let e = assign(&far, &[DVec3::splat(1e308), DVec3::X]).unwrap_err();
+        assert_eq!((e.what, e.index), ("member", 0), "an overflowing distance");
+        let e = assign(&slots, &[DVec3::ZERO, DVec3::INFINITY]).unwrap_err();
+        assert_eq!((e.what, e.index), ("slot", 1));
     }
 }

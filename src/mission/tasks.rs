@@ -288,7 +288,7 @@ impl Mission {
 
     /// Logs the negotiation and puts its coalitions to work: formed ones fly out, leaders with
     /// no feasible coalition wait.
-    pub(super) fn apply_negotiation(&mut self, t: f64, n: Negotiated) {
+    pub(super) fn apply_negotiation(&mut self, t: f64, n: Negotiated) -> Result<(), MissionError> {
         for e in &n.events {
             if let NegotiationEvent::Filtered(f) = e {
                 if self.filtered_once.insert(f.uav) {
@@ -372,8 +372,9 @@ impl Mission {
                 target.enter(TargetProgress::Served, t);
                 target.infeasible = None;
             }
-            self.assign_slots(task);
+            self.assign_slots(t, task)?;
         }
+        Ok(())
     }
 
     /// `to` leads `task` in place of its untrusted detector (MODEL.md §7b), which goes back to

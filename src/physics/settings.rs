@@ -135,22 +135,24 @@ impl PhysicsSettings {
         if !(positive(self.dt_s) && self.dt_s <= 0.1) {
             errs.push(("dt_s", "a step in (0, 0.1] seconds"));
         }
-        if !(self.gravity_mps2.is_finite() && self.gravity_mps2 >= 0.0) {
-            errs.push(("gravity_mps2", "a finite number ≥ 0"));
+        // Physical bounds (issue 28, case 7; issue 44, case 8): gains of 1e308 passed and the
+        // fleet was disabled by non-finite controller outputs; a controller rate of 1e-12 Hz
+        // held the first thrust for ever and the UAVs accelerated without end.
+        if !(self.gravity_mps2.is_finite()
+            && (0.0..=GRAVITY_MPS2_MOST).contains(&self.gravity_mps2))
+        {
+            errs.push((
+                "gravity_mps2",
+                "a gravity in [0, 100] m/s² (Earth's is 9.81, Jupiter's 24.8)",
+            ));
         }
-        for (key, x) in [
-            ("uav_radius_m", self.uav_radius_m),
-            ("max_accel_mps2", self.max_accel_mps2),
-            ("max_climb_mps", self.max_climb_mps),
-        ] {
-            if !positive(x) {
-                errs.push((key, "a finite number > 0"));
-            }
+        if !positive(self.uav_radius_m) {
+            errs.push(("uav_radius_m", "a finite number > 0"));
         }
-        // Physical bounds (issue 28, case 7): gains of 1e308 passed and the fleet was disabled
-        // by non-finite controller outputs.
         for (key, x, b) in [
             ("uav_mass_kg", self.uav_mass_kg, MASS_KG_BOUNDS),
+            ("max_accel_mps2", self.max_accel_mps2, MAX_ACCEL_MPS2_BOUNDS),
+            ("max_climb_mps", self.max_climb_mps, MAX_CLIMB_MPS_BOUNDS),
             ("position_gain", self.position_gain, POSITION_GAIN_BOUNDS),
             ("velocity_gain", self.velocity_gain, VELOCITY_GAIN_BOUNDS),
         ] {
@@ -158,10 +160,14 @@ impl PhysicsSettings {
                 errs.push((key, b.expected));
             }
         }
-        if !(positive(self.control_hz) && self.control_hz * self.dt_s <= 1.0 + 1e-9) {
+        if !(self.control_hz.is_finite()
+            && self.control_hz >= CONTROL_HZ_LEAST
+            && self.control_hz * self.dt_s <= 1.0 + 1e-9)
+        {
             errs.push((
                 "control_hz",
-                "a rate > 0 and at most the physics rate 1 / dt_s",
+                "a rate of at least 1 Hz (autopilot position loops run at 10–400 Hz) and at most \
+                 the physics rate 1 / dt_s",
             ));
         }
         if !(1..=64).contains(&self.solver_iterations) {
@@ -195,6 +201,24 @@ pub const MASS_KG_BOUNDS: Bound = Bound {
     most: 1e3,
     expected: "a mass in [0.001, 1000] kg",
 };
+/// `physics.max_accel_mps2`: the thrust beyond hover the controller may command, from a
+/// sluggish 1 % of g to a racing quadrotor's 10 g.
+pub const MAX_ACCEL_MPS2_BOUNDS: Bound = Bound {
+    least: 0.1,
+    most: 100.0,
+    expected: "an acceleration in [0.1, 100] m/s² (1 % of g to 10 g)",
+};
+/// `physics.max_climb_mps`: real multirotors climb at 1–25 m/s.
+pub const MAX_CLIMB_MPS_BOUNDS: Bound = Bound {
+    least: 0.1,
+    most: 50.0,
+    expected: "a climb rate in [0.1, 50] m/s",
+};
+/// The largest `physics.gravity_mps2`, m/s² (Jupiter's surface gravity is 24.8).
+pub const GRAVITY_MPS2_MOST: f64 = 100.0;
+/// The slowest `physics.control_hz`, Hz: a controller slower than this holds one thrust for
+/// seconds, and at 10⁻¹² Hz for ever.
+pub const CONTROL_HZ_LEAST: f64 = 1.0;
 /// `physics.position_gain`.
 pub const POSITION_GAIN_BOUNDS: Bound = Bound {
     least: 0.0,

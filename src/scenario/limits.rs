@@ -35,6 +35,12 @@ pub const MAX_EXTENT_M: f64 = crate::model::COORDINATE_MAX_M;
 /// to find its nearest waypoint; its waypoints, computed on demand, cost no memory.
 pub const MAX_FIELD_PER_SENSING_RADIUS: f64 = 1e4;
 
+/// The fastest anything in a scenario moves, m/s: a UAV's `speed_mps`, a target's
+/// `constant_velocity` or `waypoints` speed, and a `random_walk`'s σ per √s (the speed of sound
+/// at sea level; issue 44, case 1: σ = 1e308 overflowed a target's position and the slot
+/// assignment looped on NaN distances).
+pub const MAX_SPEED_MPS: f64 = 340.0;
+
 /// The shortest physics step, seconds (a 1 MHz physics rate).
 pub const MIN_DT_S: f64 = 1e-6;
 

@@ -5,6 +5,7 @@
 //! physics' world.
 
 use super::file::{Amount, BehaviourName, Motion, ResourceVector, ScenarioFile, UavSpec};
+use super::limits::MAX_SPEED_MPS;
 use super::problems::{num, Problems, MAX_ID};
 use super::FieldPath;
 use crate::comms::InputRange;
@@ -330,6 +331,13 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
             check_point(p, up.k("position"), x);
         }
         check_amount(p, up.k("speed_mps"), u.speed_mps, true);
+        expect(
+            p,
+            !(u.speed_mps.max() > MAX_SPEED_MPS),
+            up.k("speed_mps"),
+            "a speed of at most 340 m/s (scenario::limits::MAX_SPEED_MPS, the speed of sound)",
+            num(u.speed_mps.max()),
+        );
         check_amount(p, up.k("power_max_w"), u.power_max_w, false);
         resolve_vector(p, up.k("resources"), &u.resources, &f.resource);
         if let Some(cr) = u.credit {
@@ -559,14 +567,26 @@ fn check_motion(p: &mut Problems, path: FieldPath, m: &Motion) {
     match m {
         Motion::Static => {}
         Motion::ConstantVelocity { velocity_mps } => {
-            check_point(p, path.k("velocity_mps"), *velocity_mps)
+            let speed = velocity_mps.iter().map(|v| v * v).sum::<f64>().sqrt();
+            expect(
+                p,
+                speed <= MAX_SPEED_MPS,
+                path.k("velocity_mps"),
+                "a velocity of at most 340 m/s (scenario::limits::MAX_SPEED_MPS)",
+                format!(
+                    "[{}, {}, {}]",
+                    num(velocity_mps[0]),
+                    num(velocity_mps[1]),
+                    num(velocity_mps[2])
+                ),
+            )
         }
         Motion::RandomWalk { sigma_mps } => expect(
             p,
-            sigma_mps.is_finite() && *sigma_mps >= 0.0,
+            (0.0..=MAX_SPEED_MPS).contains(sigma_mps),
             path.k("sigma_mps"),
-            "a finite number ≥ 0",
-            sigma_mps,
+            "a number in [0, 340] m/s per √s (scenario::limits::MAX_SPEED_MPS)",
+            num(*sigma_mps),
         ),
         Motion::Waypoints { points, speed_mps } => {
             expect(
@@ -581,10 +601,10 @@ fn check_motion(p: &mut Problems, path: FieldPath, m: &Motion) {
             }
             expect(
                 p,
-                speed_mps.is_finite() && *speed_mps > 0.0,
+                *speed_mps > 0.0 && *speed_mps <= MAX_SPEED_MPS,
                 path.k("speed_mps"),
-                "a finite number > 0",
-                speed_mps,
+                "a speed in (0, 340] m/s (scenario::limits::MAX_SPEED_MPS)",
+                num(*speed_mps),
             );
         }
     }

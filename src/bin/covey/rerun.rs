@@ -50,6 +50,7 @@ pub fn run(a: RerunArgs) -> anyhow::Result<()> {
             &scenario()?,
             MissionArgs {
                 until: until_s,
+                until_given_as: format!("{name}: invocation.until_s"),
                 out: a.out,
                 options: RunOptions {
                     method: Some(method()?),
@@ -65,6 +66,7 @@ pub fn run(a: RerunArgs) -> anyhow::Result<()> {
             &scenario()?,
             RoundsPlan {
                 rounds: *rounds,
+                rounds_given_as: format!("{name}: invocation.rounds"),
                 method: method()?,
                 compare: compare.0.clone(),
                 out: a.out,

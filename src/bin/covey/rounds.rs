@@ -13,6 +13,8 @@ use std::path::PathBuf;
 /// What a rounds run was asked for, after the scenario overrides are applied.
 pub struct RoundsPlan {
     pub rounds: u32,
+    /// Where `rounds` was given, for its error (`--rounds`, or a run.json's `invocation.rounds`).
+    pub rounds_given_as: String,
     pub method: Method,
     pub compare: Vec<Method>,
     pub out: PathBuf,
@@ -27,6 +29,7 @@ pub fn run(a: RoundsArgs) -> anyhow::Result<()> {
         &s,
         RoundsPlan {
             rounds: a.rounds,
+            rounds_given_as: "--rounds".into(),
             method: a.game.method(&s),
             compare: a.compare,
             out,
@@ -43,6 +46,9 @@ pub fn play(s: &Scenario, a: RoundsPlan) -> anyhow::Result<()> {
             methods.push(c);
         }
     }
+    // Issue 44, case 2: a million rounds held their rows until they aborted at 3.9 GB.
+    covey::scenario::limits::check_round_rows(a.rounds, s.fleet().len(), methods.len())
+        .map_err(|e| crate::BadInput(format!("{}: {e}", a.rounds_given_as)))?;
     let mut record = RunRecord::new(
         s,
         a.method,

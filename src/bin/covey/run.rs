@@ -14,6 +14,8 @@ use std::path::{Path, PathBuf};
 /// What a mission run was asked for, after the scenario overrides are applied.
 pub struct MissionArgs {
     pub until: Option<f64>,
+    /// Where `until` was given, for its error (`--until`, or a run.json's `invocation.until_s`).
+    pub until_given_as: String,
     pub out: PathBuf,
     pub options: RunOptions,
     pub trajectories: bool,
@@ -44,6 +46,7 @@ pub fn default_mission() -> anyhow::Result<()> {
         &s,
         MissionArgs {
             until: None,
+            until_given_as: "--until".into(),
             out: default_out(&s, "run"),
             options: RunOptions::default(),
             trajectories,
@@ -98,6 +101,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
         &s,
         MissionArgs {
             until: a.until,
+            until_given_as: "--until".into(),
             out,
             options: RunOptions {
                 method: Some(a.game.method(&s)),
@@ -115,7 +119,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
 pub fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
     if let Some(u) = a.until {
         covey::scenario::limits::check_until(u, s.physics().dt_s)
-            .map_err(|e| BadInput(format!("--until: {e}")))?;
+            .map_err(|e| BadInput(format!("{}: {e}", a.until_given_as)))?;
     }
     crate::check_threads(a.options.threads)?;
     if a.bench {
