@@ -63,11 +63,22 @@ pub enum StudyError {
     },
     /// The folder holds another study's runs.
     #[error(
-        "{dir}: holds a different study (its study.json differs); use another --out or delete it"
+        "--out {}: holds a different study (its study.json differs from these settings); \
+         nothing was changed: rerun with the settings in its study.json to resume it, or use \
+         another --out",
+        dir.display()
     )]
     ConfigMismatch {
         /// The folder.
         dir: PathBuf,
+    },
+    /// A sweep rerun into a folder whose finished runs its grid would drop.
+    #[error("--out {}: {message}", dir.display())]
+    Narrowed {
+        /// The folder.
+        dir: PathBuf,
+        /// What the folder holds, what was asked and how to go on.
+        message: String,
     },
     /// A study's settings out of range or inconsistent.
     #[error("{study} study: {message}")]

@@ -78,6 +78,7 @@ fn err(e: StudyError) -> anyhow::Error {
         | StudyError::Scenario(_)
         | StudyError::StudyJson { .. }
         | StudyError::ConfigMismatch { .. }
+        | StudyError::Narrowed { .. }
         | StudyError::Merge(_)
         | StudyError::Shard { .. } => BadInput(e.to_string()).into(),
         other => other.into(),

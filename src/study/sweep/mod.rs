@@ -190,6 +190,27 @@ impl Study for SweepStudy {
     }
 }
 
+/// A grid as the command line gives it: `--set KEY=V1,V2 … --seeds N`.
+fn grid_flags(c: &SweepConfig) -> String {
+    let mut s = String::new();
+    for a in &c.axes {
+        s += &format!("--set {}={} ", a.key, a.values.join(","));
+    }
+    s + &format!("--seeds {}", c.seeds)
+}
+
+/// Why a rerun with `new` into a folder holding `old`'s `dropped` finished runs is refused, and
+/// how to go on.
+fn narrowed(old: &SweepConfig, new: &SweepConfig, dropped: usize) -> String {
+    format!(
+        "holds a sweep over `{}` whose {dropped} finished run(s) the grid asked for now (`{}`) has \
+         no place for; finished runs are never deleted: give at least the folder's values and \
+         seeds (more values and more --seeds extend it), or use another --out",
+        grid_flags(old),
+        grid_flags(new)
+    )
+}
+
 /// Whether a folder's sweep `old` can be extended to `new`: the same scenario, mode, rounds,
 /// seed and keys in the same order (values and seeds may be added; metrics may change).
 fn extensible(old: &SweepConfig, new: &SweepConfig) -> bool {
@@ -207,7 +228,10 @@ fn extensible(old: &SweepConfig, new: &SweepConfig) -> bool {
 /// Extends the sweep in `dir` (if it holds another, extensible one) to `new_study`: every run of
 /// the old grid that is also in the new one and whose file passes every check is re-stamped with
 /// its new index and fingerprint, and `study.json` becomes the new one. Returns how many runs
-/// were carried over. A folder with no study, or with this very one, is left as it is.
+/// were carried over. A folder with no study, or with this very one, is left as it is. A grid
+/// that lacks the point or the replicate of a finished run of the folder (fewer seeds, other
+/// values) is refused with [`StudyError::Narrowed`] before any file is touched: finished runs
+/// are never deleted or replaced (issue 44, case 6).
 pub fn extend(new_study: &SweepStudy, dir: &Path) -> Result<usize, StudyError> {
     let config = &new_study.config;
     let path = dir.join("study.json");
@@ -239,16 +263,25 @@ pub fn extend(new_study: &SweepStudy, dir: &Path) -> Result<usize, StudyError> {
             ((value_of(new_study, p), r), i)
         })
         .collect();
-    // Read every reusable record first: old and new indices overlap.
+    // Read every reusable record first: old and new indices overlap. A finished run the new
+    // grid has no place for would be lost: the whole rerun is refused before anything changes.
     let mut carried = Vec::new();
+    let mut dropped = 0usize;
     for i in 0..old_study.runs() {
         let (p, r) = old_study.place(i);
-        let Some(&j) = new_index.get(&(value_of(&old_study, p), r)) else {
+        let Ok(record) = runs::load::<SweepRecord>(&runs::run_path(dir, i), i, &old_fp) else {
             continue;
         };
-        if let Ok(record) = runs::load::<SweepRecord>(&runs::run_path(dir, i), i, &old_fp) {
-            carried.push((j, record));
+        match new_index.get(&(value_of(&old_study, p), r)) {
+            Some(&j) => carried.push((j, record)),
+            None => dropped += 1,
         }
+    }
+    if dropped > 0 {
+        return Err(StudyError::Narrowed {
+            dir: dir.to_path_buf(),
+            message: narrowed(&old, config, dropped),
+        });
     }
     // Old files that no carried run overwrites hold other runs of the old grid: removed, so
     // that they are simply run rather than reported as foreign.
