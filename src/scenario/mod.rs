@@ -23,6 +23,7 @@ mod foresight;
 pub mod limits;
 mod mission;
 mod problems;
+pub(crate) use problems::num;
 pub mod provenance;
 pub mod settings;
 mod suggest;

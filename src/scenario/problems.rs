@@ -9,7 +9,7 @@ use crate::model::SettingError;
 pub(super) const MAX_ID: u64 = u32::MAX as u64;
 
 /// `x` as a reader writes it: `1e-12` and `4.2e15` rather than their 15 zeros.
-pub(super) fn num(x: f64) -> String {
+pub(crate) fn num(x: f64) -> String {
     if x != 0.0 && !(1e-4..1e15).contains(&x.abs()) {
         format!("{x:e}")
     } else {

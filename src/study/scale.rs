@@ -105,18 +105,72 @@ pub struct ScaleStudy {
     config: ScaleConfig,
 }
 
+/// Most physics work of one scale study: Σ over its fleet sizes of UAVs × physics steps
+/// (`--fleet-sizes` × `--sim-s` / `physics.dt_s`). Measured (release build, 2 shared cores, under
+/// `ulimit -v 4000000`): a mission costs about 1 µs per UAV-step, 10 000 UAVs × 2 400 steps took
+/// 24 s and 64 MB, 20 000 × 2 400 took 38 s and 110 MB, 100 000 × 24 took 4 s and 414 MB; so
+/// 3·10⁷ UAV-steps finish in well under a minute. The defaults are 3.4·10⁶ (issue 44, case 5).
+pub const MAX_SCALE_UAV_STEPS: f64 = 3e7;
+
+/// Most repetitions of the formation timing (`formation_reps` of `study.json`).
+pub const MAX_FORMATION_REPS: usize = 1000;
+
+/// A fleet size of the scale study is 2 to [`MAX_UAVS`](scenario::limits::MAX_UAVS), the
+/// largest fleet a scenario may hold; the message names the limit (the caller the flag).
+pub fn check_fleet_size(n: usize) -> Result<usize, String> {
+    let max = scenario::limits::MAX_UAVS;
+    if n < 2 || n as u64 > max {
+        return Err(format!(
+            "expected 2 to {max} UAVs (scenario::limits::MAX_UAVS; raise it in \
+             src/scenario/limits.rs and rebuild), got {n}"
+        ));
+    }
+    Ok(n)
+}
+
+/// `fleet_sizes` flown for `sim_s` simulated seconds each keep every fleet size within
+/// [`check_fleet_size`], `sim_s` within [`check_until`](scenario::limits::check_until) and the
+/// study's UAV-steps within [`MAX_SCALE_UAV_STEPS`]; the message names the flags.
+pub fn check_work(fleet_sizes: &[usize], sim_s: f64) -> Result<(), String> {
+    if fleet_sizes.is_empty() {
+        return Err("--fleet-sizes: give at least one fleet size".into());
+    }
+    for &n in fleet_sizes {
+        check_fleet_size(n).map_err(|e| format!("--fleet-sizes {n}: {e}"))?;
+    }
+    let dt_s = crate::physics::PhysicsSettings::default().dt_s;
+    scenario::limits::check_until(sim_s, dt_s)
+        .map_err(|e| format!("--sim-s {}: {e}", scenario::num(sim_s)))?;
+    let steps = (sim_s / dt_s).ceil();
+    let uavs: f64 = fleet_sizes.iter().map(|&n| n as f64).sum();
+    let work = uavs * steps;
+    if work > MAX_SCALE_UAV_STEPS {
+        return Err(format!(
+            "--fleet-sizes totalling {uavs} UAVs × --sim-s {} s ({steps} physics steps at \
+             dt_s = {} s) is {work:.3e} UAV-steps, more than the limit of \
+             {MAX_SCALE_UAV_STEPS:e} (study::scale::MAX_SCALE_UAV_STEPS, about half a minute of \
+             physics); give fewer or smaller fleet sizes or a shorter --sim-s",
+            scenario::num(sim_s),
+            scenario::num(dt_s)
+        ));
+    }
+    Ok(())
+}
+
 impl ScaleStudy {
-    /// Checks the settings.
+    /// Checks the settings ([`check_work`], formation repetitions 1 to [`MAX_FORMATION_REPS`]).
     pub fn new(config: ScaleConfig) -> Result<Self, StudyError> {
-        if config.fleet_sizes.is_empty()
-            || config.fleet_sizes.iter().any(|&n| n < 2)
-            || config.formation_reps == 0
-            || !(config.sim_s.is_finite() && config.sim_s > 0.0)
-        {
-            return Err(StudyError::Settings {
-                study: "scale",
-                message: "fleet sizes ≥ 2, formation_reps ≥ 1, sim_s > 0".into(),
-            });
+        let bad = |message: String| StudyError::Settings {
+            study: "scale",
+            message,
+        };
+        check_work(&config.fleet_sizes, config.sim_s).map_err(bad)?;
+        if !(1..=MAX_FORMATION_REPS).contains(&config.formation_reps) {
+            return Err(bad(format!(
+                "formation_reps {}: expected 1 to {MAX_FORMATION_REPS} \
+                 (study::scale::MAX_FORMATION_REPS)",
+                config.formation_reps
+            )));
         }
         Ok(ScaleStudy { config })
     }

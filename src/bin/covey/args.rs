@@ -2,6 +2,10 @@
 //! typed values. Closed sets are `ValueEnum`s, sizes and cameras parsed types; checks that need
 //! more than one flag, the scenario or the GPU are the command modules' job.
 
+use crate::values::{
+    bidder_count, bound_nodes, fleet_size, out_folder, positive_number, positive_seconds,
+    ring_size, rounds_count,
+};
 use clap::{Parser, Subcommand};
 use covey::game::{Method, TrustMode};
 use covey::scenario::{Approach, CollisionPolicy};
@@ -446,7 +450,7 @@ pub enum StudyCommand {
         #[command(flatten)]
         common: Common,
         /// Bidder counts, e.g. 4,8,12,16,20.
-        #[arg(long, value_delimiter = ',')]
+        #[arg(long, value_delimiter = ',', value_parser = bidder_count)]
         bidders: Option<Vec<usize>>,
         /// Instances per bidder count.
         #[arg(long, default_value_t = OptimalityConfig::default().instances)]
@@ -477,7 +481,7 @@ pub enum StudyCommand {
         #[arg(long, value_delimiter = ',')]
         methods: Option<Vec<covey::game::Method>>,
         /// Branch-and-bound nodes the bound may use per instance.
-        #[arg(long, default_value_t = BaselinesConfig::default().bound_nodes)]
+        #[arg(long, default_value_t = BaselinesConfig::default().bound_nodes, value_parser = bound_nodes)]
         bound_nodes: u64,
     },
     /// Formation, physics step and frame time against fleet size (log-log, fitted slope).
@@ -485,10 +489,10 @@ pub enum StudyCommand {
         #[command(flatten)]
         common: Common,
         /// Fleet sizes, e.g. 10,100,1000.
-        #[arg(long, value_delimiter = ',')]
+        #[arg(long, value_delimiter = ',', value_parser = fleet_size)]
         fleet_sizes: Option<Vec<usize>>,
         /// Simulated seconds per physics run.
-        #[arg(long, default_value_t = ScaleConfig::default().sim_s)]
+        #[arg(long, default_value_t = ScaleConfig::default().sim_s, value_parser = positive_seconds)]
         sim_s: f64,
         /// Skip the frame time (needs a GPU adapter or Mesa lavapipe).
         #[arg(long)]
@@ -526,22 +530,22 @@ pub struct CollisionsArgs {
     #[arg(long)]
     pub sweep: Option<PathBuf>,
     /// Coalition sizes, e.g. 2,4,6,8.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = ring_size)]
     pub sizes: Option<Vec<usize>>,
     /// Approaches: direct,slots.
     #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
     pub approaches: Option<Vec<Approach>>,
     /// UAV speeds, m/s, e.g. 8,12.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = positive_number)]
     pub speeds: Option<Vec<f64>>,
     /// UAV radii, m, e.g. 0.5,1.
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', value_parser = positive_number)]
     pub radii: Option<Vec<f64>>,
     /// Replicates per setting.
     #[arg(long)]
     pub replicates: Option<usize>,
     /// Mission length, s.
-    #[arg(long)]
+    #[arg(long, value_parser = positive_seconds)]
     pub duration: Option<f64>,
     /// α5 of the effect run.
     #[arg(long)]
@@ -639,35 +643,4 @@ pub struct SelfishArgs {
     /// Operation rounds per run (rounds mode).
     #[arg(long, default_value_t = SelfishConfig::default().rounds, value_parser = rounds_count)]
     pub rounds: u32,
-}
-
-/// `--out` / `--out-dir`: an output folder. Never the working directory, a parent of it or `/`:
-/// an output folder is replaced whole, which would take everything below it (issue 28).
-/// A count of operation rounds within `scenario::limits::MAX_ROUNDS` (issue 44).
-fn rounds_count(s: &str) -> Result<u32, String> {
-    let n: u32 = s
-        .parse()
-        .map_err(|e| format!("expected a whole number of rounds, got {s:?} ({e})"))?;
-    covey::scenario::limits::check_rounds(n)
-}
-
-fn out_folder(s: &str) -> Result<PathBuf, String> {
-    let path = PathBuf::from(s);
-    let cwd = std::env::current_dir().and_then(std::fs::canonicalize);
-    if let (Ok(target), Ok(cwd)) = (std::fs::canonicalize(&path), cwd) {
-        if cwd.starts_with(&target) {
-            let what = if target == cwd {
-                "the working directory".to_string()
-            } else {
-                format!("a parent of the working directory ({})", cwd.display())
-            };
-            return Err(format!(
-                "{} is {what}; an output folder is replaced whole, so name a folder of its own \
-                 (for example {})",
-                target.display(),
-                target.join("out").display()
-            ));
-        }
-    }
-    Ok(path)
 }

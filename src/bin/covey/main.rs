@@ -39,6 +39,7 @@ mod rounds;
 mod run;
 mod scenario;
 mod study;
+mod values;
 #[cfg(feature = "render")]
 mod video;
 

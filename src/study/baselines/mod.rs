@@ -45,17 +45,47 @@ impl std::fmt::Display for Size {
 impl std::str::FromStr for Size {
     type Err = String;
 
-    /// `UAVSxTASKS`, e.g. `50x20`: at least one task and more UAVs than tasks.
+    /// `UAVSxTASKS`, e.g. `50x20`, within [`Size::check`].
     fn from_str(s: &str) -> Result<Size, String> {
         let bad = || format!("`{s}`: expected UAVSxTASKS with more UAVs than tasks, e.g. 50x20");
         let (u, t) = s.trim().split_once(['x', 'X', '×']).ok_or_else(bad)?;
         let uavs: usize = u.trim().parse().map_err(|_| bad())?;
         let tasks: usize = t.trim().parse().map_err(|_| bad())?;
-        if tasks == 0 || uavs <= tasks || uavs > 10_000 {
-            return Err(bad());
-        }
-        Ok(Size { uavs, tasks })
+        Size { uavs, tasks }.check()
     }
+}
+
+/// Most UAVs of one baselines instance (`--sizes`): the exact bound is a MIP over every UAV
+/// and task, and the `switch` and `matching` baselines iterate over all pairs.
+pub const MAX_BASELINE_UAVS: usize = 10_000;
+
+/// Most branch-and-bound nodes the bound may use per instance (`--bound-nodes`): 50 times
+/// [`BOUND_NODE_LIMIT`](crate::game::BOUND_NODE_LIMIT), the default.
+pub const MAX_BOUND_NODES: u64 = 1_000_000;
+
+impl Size {
+    /// At least one task, more UAVs than tasks and at most [`MAX_BASELINE_UAVS`] UAVs; the
+    /// message names the size and the limit.
+    pub fn check(self) -> Result<Size, String> {
+        if self.tasks == 0 || self.uavs <= self.tasks || self.uavs > MAX_BASELINE_UAVS {
+            return Err(format!(
+                "`{self}`: expected UAVSxTASKS with at least one task, more UAVs than tasks and \
+                 at most {MAX_BASELINE_UAVS} UAVs (study::baselines::MAX_BASELINE_UAVS), e.g. \
+                 50x20"
+            ));
+        }
+        Ok(self)
+    }
+}
+
+/// A branch-and-bound node budget is 1 to [`MAX_BOUND_NODES`]; the message names the limit.
+pub fn check_bound_nodes(n: u64) -> Result<u64, String> {
+    if !(1..=MAX_BOUND_NODES).contains(&n) {
+        return Err(format!(
+            "expected 1 to {MAX_BOUND_NODES} nodes (study::baselines::MAX_BOUND_NODES), got {n}"
+        ));
+    }
+    Ok(n)
 }
 
 /// Settings of the baselines study.
@@ -152,6 +182,16 @@ impl BaselinesStudy {
         if config.sizes.is_empty() || config.seeds == 0 {
             return Err(bad("give at least one --sizes and --seeds ≥ 1".into()));
         }
+        for size in &config.sizes {
+            size.check()
+                .map_err(|e| bad(format!("--sizes (sizes) {e}")))?;
+        }
+        check_bound_nodes(config.bound_nodes).map_err(|e| {
+            bad(format!(
+                "--bound-nodes (bound_nodes) {}: {e}",
+                config.bound_nodes
+            ))
+        })?;
         if config.methods.is_empty() {
             return Err(bad("give at least one method".into()));
         }

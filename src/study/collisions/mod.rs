@@ -11,21 +11,19 @@
 //! formed; `report.md` also says what avoidance buys at each size.
 
 mod output;
+mod ring;
 mod tally;
 
 pub use output::{fit_curve, CostRow, RawRow, SummaryRow};
+pub use ring::{check_size, ring_of, ring_scenario, MAX_RING_SIZE};
 
 use super::stats::PowerLaw;
 use super::sweep::grid;
 use super::{write_csv, write_output, Study, StudyError};
 use crate::mission::{EventLog, Mission, RunOptions};
-use crate::model::{ResourceType, TaskId};
+use crate::model::TaskId;
 use crate::physics::{AirframeName, PhysicsModel};
-use crate::rng::{stream, uniform, Purpose};
-use crate::scenario::{
-    self, AirframeChoice, Amount, Approach, Avoidance, ResourceVector, ScenarioFile, TargetSpec,
-    UavSpec,
-};
+use crate::scenario::{self, Approach, Avoidance};
 use output::{avoidance_table, plot_per_task};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
@@ -266,8 +264,14 @@ impl CollisionsStudy {
                 message: m.to_string(),
             })
         };
-        if config.sizes.is_empty() || config.sizes.iter().any(|&n| !(2..=64).contains(&n)) {
-            return bad("sizes must be 2 to 64");
+        if config.sizes.is_empty() {
+            return bad("--sizes: give at least one coalition size");
+        }
+        for &n in &config.sizes {
+            check_size(n).map_err(|e| StudyError::Settings {
+                study: "collisions",
+                message: format!("--sizes (sizes) {n}: {e}"),
+            })?;
         }
         if config.approaches.is_empty() || config.replicates == 0 {
             return bad("give at least one approach and one replicate");
@@ -276,8 +280,12 @@ impl CollisionsStudy {
         if !pos(&config.speeds_mps) || !pos(&config.radii_m) {
             return bad("speeds and radii must be > 0");
         }
-        if !(config.duration_s.is_finite() && config.duration_s > 0.0) {
-            return bad("duration_s must be > 0");
+        let dt_s = crate::physics::PhysicsSettings::default().dt_s;
+        if let Err(e) = crate::scenario::limits::check_until(config.duration_s, dt_s) {
+            return Err(StudyError::Settings {
+                study: "collisions",
+                message: format!("--duration (duration_s) {}: {e}", config.duration_s),
+            });
         }
         if !(config.alpha5.is_finite() && config.alpha5 >= 0.0) {
             return bad("alpha5 must be ≥ 0");
@@ -310,7 +318,9 @@ impl CollisionsStudy {
                     .collect(),
             })
             .collect();
-        Ok(CollisionsStudy { config, bodies })
+        let study = CollisionsStudy { config, bodies };
+        study.check_missions()?;
+        Ok(study)
     }
 
     /// The body settings: the point model with each radius, a quadrotor of each airframe.
@@ -335,69 +345,6 @@ impl CollisionsStudy {
     }
 }
 
-/// The scenario of one run: `n` UAVs on a jittered ring around a target that needs them all,
-/// balls of `radius_m` (the point model).
-pub fn ring_scenario(
-    seed: u64,
-    n: usize,
-    speed_mps: f64,
-    radius_m: f64,
-    duration_s: f64,
-) -> ScenarioFile {
-    ring_of(
-        seed,
-        n,
-        speed_mps,
-        Body::Point(radius_m.to_bits()),
-        duration_s,
-    )
-}
-
-/// [`ring_scenario`] of any body.
-pub fn ring_of(seed: u64, n: usize, speed_mps: f64, body: Body, duration_s: f64) -> ScenarioFile {
-    let mut r = stream(seed, Purpose::UavPlacement, &[n as u64]);
-    let mut f = ScenarioFile::new(format!("ring-{n}"), seed);
-    f.field.radius_m = 300.0;
-    f.field.altitude_min_m = 20.0;
-    f.field.altitude_max_m = 60.0;
-    f.resource.push(ResourceType::new("r1"));
-    f.game.kappa = 10.0;
-    f.game.snr_threshold = 0.001;
-    f.mission.duration_s = duration_s;
-    f.mission.service_time_s = 10.0;
-    let mut target = TargetSpec::new(1, ResourceVector::fixed(&[0.1 * n as f64 - 0.05]));
-    target.position = Some([0.0; 3]);
-    f.target.push(target);
-    let ring_m = uniform(&mut r, 50.0, 70.0);
-    let phase = uniform(&mut r, 0.0, std::f64::consts::TAU);
-    for k in 0..n {
-        let jitter = uniform(&mut r, -0.3, 0.3) / n as f64;
-        let a = phase + std::f64::consts::TAU * (k as f64 + jitter) / n as f64;
-        let z = uniform(&mut r, 35.0, 45.0);
-        let mut uav = UavSpec::new(ResourceVector::fixed(&[0.1]));
-        uav.id = Some(k as u32 + 1);
-        uav.position = Some([ring_m * a.cos(), ring_m * a.sin(), z].map(millimetres));
-        uav.sensing_radius_m = Some(100.0);
-        uav.speed_mps = Amount::Fixed(speed_mps);
-        match body {
-            Body::Point(r) => uav.radius_m = Some(f64::from_bits(r)),
-            Body::Quadrotor(a) => {
-                uav.model = Some(PhysicsModel::Quadrotor);
-                uav.airframe = Some(AirframeChoice::Named(a));
-                // A quadrotor flies no faster than its airframe (the scenario would warn).
-                uav.speed_mps = Amount::Fixed(speed_mps.min(a.airframe().max_speed_mps));
-            }
-        }
-        f.uav.push(uav);
-    }
-    f
-}
-
-/// `x` metres rounded to the millimetre, as the ring's positions have always been written.
-fn millimetres(x: f64) -> f64 {
-    (x * 1e3).round() / 1e3
-}
-
 impl Study for CollisionsStudy {
     type Record = CollisionRecord;
     type Timing = ();
@@ -418,21 +365,7 @@ impl Study for CollisionsStudy {
         let world = c.worlds.as_ref().map(|_| c.worlds()[w]);
         let body = self.bodies()[b];
         let (speed, size) = (c.speeds_mps[sp], c.sizes[n]);
-        let mut file = ring_of(seed, size, speed, body, c.duration_s);
-        file.mission.approach = c.approaches[a];
-        file.mission.avoidance = c.avoidance[v];
-        file.physics.level_of_detail = c.level_of_detail;
-        if world == Some(World::City) {
-            let shift = |p: &mut Option<[f64; 3]>| {
-                if let Some(x) = p {
-                    x[0] += CITY_OFFSET_M;
-                    x[1] += CITY_OFFSET_M;
-                }
-            };
-            file.uav.iter_mut().for_each(|u| shift(&mut u.position));
-            file.target.iter_mut().for_each(|t| shift(&mut t.position));
-            file.city = Some(city_around());
-        }
+        let file = self.file_at(&at, seed);
         let fail = |message: String| StudyError::Run { index, message };
         let s = scenario::from_file(file, "ring scenario").map_err(|e| fail(e.to_string()))?;
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
@@ -654,15 +587,5 @@ mod tests {
         // Sizes 2 → 1.0, 4 → 0.5 (a dip), 6 → 3.0: c = [0, 1, 1, 1, 2, 3].
         let c = fit_curve(&[(2, 1.0), (4, 0.5), (6, 3.0)]);
         assert_eq!(c, vec![0.0, 1.0, 1.0, 1.0, 1.75, 3.0]);
-    }
-
-    #[test]
-    fn millimetres_round_as_three_decimals_written_and_read_back() {
-        let mut r = stream(1, Purpose::UavPlacement, &[0]);
-        for _ in 0..100_000 {
-            let x = uniform(&mut r, -80.0, 80.0);
-            let written: f64 = format!("{x:.3}").parse().unwrap();
-            assert_eq!(millimetres(x).to_bits(), written.to_bits(), "{x:?}");
-        }
     }
 }

@@ -144,6 +144,21 @@ pub const METHODS: [Method; 5] = [
     Method::ClosestPrune,
 ];
 
+/// Most bidders of one random instance (`--bidders`): the instance holds them and its leader,
+/// a fleet of at most [`MAX_UAVS`](crate::scenario::limits::MAX_UAVS).
+pub const MAX_BIDDERS: usize = crate::scenario::limits::MAX_UAVS as usize - 1;
+
+/// A bidder count is 1 to [`MAX_BIDDERS`]; the message names the limit (the caller the flag).
+pub fn check_bidders(n: usize) -> Result<usize, String> {
+    if !(1..=MAX_BIDDERS).contains(&n) {
+        return Err(format!(
+            "expected 1 to {MAX_BIDDERS} bidders (study::optimality::MAX_BIDDERS: with the \
+             leader, scenario::limits::MAX_UAVS), got {n}"
+        ));
+    }
+    Ok(n)
+}
+
 /// The optimality study.
 pub struct OptimalityStudy {
     config: OptimalityConfig,
@@ -157,6 +172,12 @@ impl OptimalityStudy {
                 study: "optimality",
                 message: "give at least one bidder count ≥ 1 and one instance".into(),
             });
+        }
+        for &n in &config.bidders {
+            check_bidders(n).map_err(|e| StudyError::Settings {
+                study: "optimality",
+                message: format!("--bidders (bidders) {n}: {e}"),
+            })?;
         }
         if !config.paper_seeds.is_empty() && config.paper_rounds == 0 {
             return Err(StudyError::Settings {
