@@ -3,6 +3,12 @@
 //! `rerun` of a study record whose seeds were raised to 10¹² aborted on allocation and left
 //! `runs/` and `study.json` behind. Each is now exit 2 naming the count and
 //! `study::MAX_STUDY_RUNS`, and the output folder is not created.
+//!
+//! Issue 44, cases 5 and 10: every numeric flag of every study (fleet sizes, simulated seconds,
+//! speeds, radii, durations, coalition sizes, bidders, instance sizes, node budgets) is checked
+//! against its limit before anything is written: `study scale --fleet-sizes 1000000000` aborted
+//! on allocation and `--sim-s 1e300`, `study collisions --speeds 1e308` failed with exit 1 after
+//! writing. Each is now exit 2 naming the flag, the value and the limit, with no output folder.
 
 use std::path::Path;
 use std::process::{Command, Output};
@@ -124,4 +130,103 @@ fn a_rerun_of_an_oversized_study_record_is_refused_too() {
     v["study_sha256"] = serde_json::Value::Null;
     std::fs::write(&record, serde_json::to_string_pretty(&v).unwrap()).unwrap();
     refused(d, &["rerun", "a/run.json", "--quiet", "--out", "b"], "b");
+}
+
+/// Issue 44, cases 5 and 10: `covey ARGS --quiet --out o` in a fresh folder is exit 2 with a
+/// message holding every one of `said` (the flag, the value, the limit's constant), and `o` is
+/// not created.
+fn refused_naming(args: &[&str], said: &[&str]) {
+    let tmp = tempfile::tempdir().unwrap();
+    let d = tmp.path();
+    let mut all = args.to_vec();
+    all.extend(["--quiet", "--out", "o"]);
+    let out = covey(d, &all);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
+    for s in said {
+        assert!(err.contains(s), "{args:?}: no {s:?} in: {err}");
+    }
+    assert!(!d.join("o").exists(), "{args:?} left o behind");
+}
+
+#[test]
+fn every_study_size_flag_is_refused_past_its_limit_before_anything_is_written() {
+    // Case 5: aborted on allocation (10⁹, 10⁷) or failed after 12 s of work (10⁶), leaving
+    // runs/ and study.json.
+    for n in ["1000000000", "10000000", "1000000"] {
+        refused_naming(
+            &["study", "scale", "--fleet-sizes", n],
+            &["--fleet-sizes", n, "100000", "MAX_UAVS"],
+        );
+    }
+    refused_naming(
+        &["study", "scale", "--fleet-sizes", "1"],
+        &["--fleet-sizes", "expected 2 to 100000"],
+    );
+    // One size alone is fine, the study's physics work is not.
+    refused_naming(
+        &[
+            "study",
+            "scale",
+            "--fleet-sizes",
+            "20000,20000",
+            "--no-frames",
+        ],
+        &[
+            "--fleet-sizes",
+            "--sim-s",
+            "UAV-steps",
+            "MAX_SCALE_UAV_STEPS",
+        ],
+    );
+    // Case 10: failed with exit 1 after writing.
+    refused_naming(
+        &["study", "scale", "--sim-s", "1e300"],
+        &["--sim-s", "1e300", "MAX_PHYSICS_STEPS"],
+    );
+    refused_naming(
+        &["study", "collisions", "--speeds", "1e308"],
+        &["--speeds", "1e308", "speed_mps", "[1e-12, 1e12]"],
+    );
+    for value in ["nan", "0", "-1", "inf"] {
+        let given = format!("--sim-s={value}");
+        refused_naming(
+            &["study", "scale", &given],
+            &["--sim-s", "finite number > 0"],
+        );
+    }
+    refused_naming(
+        &["study", "collisions", "--speeds", "10,inf"],
+        &["--speeds", "finite number > 0"],
+    );
+    refused_naming(
+        &["study", "collisions", "--radii", "1e300"],
+        &["--radii", "1e300", "MAX_EXTENT_M"],
+    );
+    refused_naming(
+        &["study", "collisions", "--duration", "1e300"],
+        &["--duration", "MAX_PHYSICS_STEPS"],
+    );
+    refused_naming(
+        &["study", "collisions", "--sizes", "2,65"],
+        &["--sizes", "65", "MAX_RING_SIZE"],
+    );
+    refused_naming(
+        &["study", "collisions", "--alpha5", "1e308"],
+        &["--alpha5", "1e308", "game.alpha5", "[0, 1e12]"],
+    );
+    refused_naming(
+        &["study", "optimality", "--bidders", "4,1000000000"],
+        &["--bidders", "1000000000", "MAX_BIDDERS"],
+    );
+    refused_naming(
+        &["study", "baselines", "--sizes", "1000000x2"],
+        &["--sizes", "1000000x2", "MAX_BASELINE_UAVS"],
+    );
+    for n in ["0", "1000000000"] {
+        refused_naming(
+            &["study", "baselines", "--bound-nodes", n],
+            &["--bound-nodes", n, "MAX_BOUND_NODES"],
+        );
+    }
 }
