@@ -17,6 +17,12 @@
 //! - finite outputs: a successful `solve` or `beamform` prints JSON without a `null` (what
 //!   serde_json writes for a non-finite float).
 //!
+//! Two more attack classes (issue 44) keep the same rules: **sizes of every study command** (one
+//! flag of a tiny study given a hostile value: exit 0, or exit 2 naming the flag with no output
+//! folder left) and **repeated studies into one folder** (a second sweep into a sweep's folder
+//! extends it, reusing every finished run, exactly when its grid holds them all, and is otherwise
+//! exit 2 leaving the folder byte-identical).
+//!
 //! `scripts/test.sh` runs a few cases (`COVEY_FUZZ_CASES`, default 12); a longer hunt is
 //! `COVEY_FUZZ_CASES=2000 cargo test --release --test hardening_fuzz`. A failure prints the
 //! mutated input, which proptest shrinks to the smallest one that still fails.
@@ -324,4 +330,278 @@ fn the_mutator_finds_the_numbers_of_every_seed() {
             );
         }
     }
+}
+
+/// Issue 44, attack class "sizes of every study command": a study, tiny but for one flag, and
+/// the flag given a hostile value.
+const STUDY_FLAGS: &[(&[&str], &str)] = &[
+    (
+        &["study", "scale", "--no-frames", "--sim-s", "0.05"],
+        "--fleet-sizes",
+    ),
+    (
+        &["study", "scale", "--no-frames", "--fleet-sizes", "10"],
+        "--sim-s",
+    ),
+    (
+        &["study", "paper", "--rounds", "1", "--no-render"],
+        "--seeds",
+    ),
+    (
+        &["study", "paper", "--seeds", "1", "--no-render"],
+        "--rounds",
+    ),
+    (
+        &["study", "optimality", "--instances", "1", "--no-paper"],
+        "--bidders",
+    ),
+    (
+        &["study", "optimality", "--bidders", "4", "--no-paper"],
+        "--instances",
+    ),
+    (
+        &["study", "optimality", "--bidders", "4", "--instances", "1"],
+        "--paper-rounds",
+    ),
+    (
+        &["study", "baselines", "--sizes", "10x3", "--seeds", "1"],
+        "--bound-nodes",
+    ),
+    (&["study", "baselines", "--sizes", "10x3"], "--seeds"),
+    (
+        &[
+            "study",
+            "selfish",
+            "--trust",
+            "off",
+            "--rounds",
+            "1",
+            "--no-control",
+        ],
+        "--seeds",
+    ),
+    (
+        &[
+            "study", "selfish", "--trust", "off", "--rounds", "1", "--seeds", "1",
+        ],
+        "--fractions",
+    ),
+    (
+        &[
+            "study", "selfish", "--trust", "off", "--rounds", "1", "--seeds", "1",
+        ],
+        "--withholding",
+    ),
+    (
+        &[
+            "study", "selfish", "--trust", "off", "--rounds", "1", "--seeds", "1",
+        ],
+        "--defect-after",
+    ),
+    (
+        &[
+            "study",
+            "sweep",
+            "paper",
+            "--set",
+            "game.alpha1=0.2",
+            "--mode",
+            "rounds",
+            "--rounds",
+            "1",
+        ],
+        "--seeds",
+    ),
+];
+
+/// The collision study's flags, each on two-member rings flown 5 s once, without the fit.
+const COLLISION_FLAGS: &[&str] = &[
+    "--sizes",
+    "--speeds",
+    "--radii",
+    "--replicates",
+    "--duration",
+    "--alpha5",
+    "--loss-above",
+];
+
+/// `covey study …` with one flag hostile, into a fresh folder: exit 0, or exit 2 naming the flag
+/// with no output folder left; never a panic, the memory cap or a hang (the rules of [`judge`]).
+fn check_study_flag(which: usize, v: usize) -> Result<(), TestCaseError> {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("o");
+    let o = out.to_str().expect("utf-8 temp path");
+    let n = STUDY_FLAGS.len() + COLLISION_FLAGS.len();
+    let (mut args, flag): (Vec<&str>, &str) = match which % n {
+        k if k < STUDY_FLAGS.len() => (STUDY_FLAGS[k].0.to_vec(), STUDY_FLAGS[k].1),
+        k => {
+            let flag = COLLISION_FLAGS[k - STUDY_FLAGS.len()];
+            let mut a = vec!["study", "collisions", "--approaches", "direct", "--no-fit"];
+            for (f, x) in [("--sizes", "2"), ("--replicates", "1"), ("--duration", "5")] {
+                if f != flag {
+                    a.extend([f, x]);
+                }
+            }
+            (a, flag)
+        }
+    };
+    // `--flag=V`, so that a value such as -1 is not read as a flag.
+    let given = format!("{flag}={}", HOSTILE[v]);
+    args.extend([given.as_str(), "--quiet", "--out", o]);
+    let (code, stdout, stderr) = covey(&args);
+    let what = args.join(" ");
+    let context = || format!("{what}: exit {code}\nstderr: {stderr}");
+    if std::env::var_os("COVEY_FUZZ_VERBOSE").is_some() {
+        eprintln!(
+            "{what}: exit {code}: {}",
+            stderr.lines().next().unwrap_or("")
+        );
+    }
+    prop_assert!(code != 124, "hung (timeout): {}", context());
+    prop_assert!(code != 137 && code != -1, "ignored SIGTERM: {}", context());
+    prop_assert!(
+        !stderr.contains("panicked") && code != 101,
+        "panicked: {}",
+        context()
+    );
+    prop_assert!(
+        !stderr.contains("memory allocation"),
+        "memory cap hit: {}",
+        context()
+    );
+    prop_assert!(
+        code == 0 || code == 2,
+        "exit {code} (want 0 or 2): {}",
+        context()
+    );
+    if code == 2 {
+        prop_assert!(
+            stderr.contains(flag),
+            "exit 2 not naming {flag}: {}",
+            context()
+        );
+        prop_assert!(!out.exists(), "refused but left {o} behind: {}", context());
+    } else {
+        prop_assert!(
+            stdout.contains("run now"),
+            "exit 0 without a study: {}",
+            context()
+        );
+    }
+    Ok(())
+}
+
+#[test]
+fn every_study_flag_takes_hostile_sizes_with_exit_0_or_a_named_refusal() {
+    let cases = std::env::var("COVEY_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(12);
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let rng = TestRng::deterministic_rng(config.rng_algorithm);
+    let mut runner = TestRunner::new_with_rng(config, rng);
+    let strategy = (any::<usize>(), 0..HOSTILE.len());
+    runner
+        .run(&strategy, |(which, v)| check_study_flag(which, v))
+        .unwrap();
+}
+
+/// Every file under `dir` (relative path → bytes).
+fn folder(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
+    let mut out = std::collections::BTreeMap::new();
+    let mut stack = vec![dir.to_path_buf()];
+    while let Some(d) = stack.pop() {
+        for e in std::fs::read_dir(&d).expect("a folder") {
+            let p = e.expect("an entry").path();
+            if p.is_dir() {
+                stack.push(p);
+            } else {
+                let rel = p
+                    .strip_prefix(dir)
+                    .expect("under dir")
+                    .display()
+                    .to_string();
+                out.insert(rel, std::fs::read(&p).expect("readable"));
+            }
+        }
+    }
+    out
+}
+
+/// Issue 44, attack class "repeated studies into one folder": a rounds sweep over some values
+/// of `game.alpha1` and seeds, then another into the same folder. The second extends the folder
+/// (exit 0, every finished run found done) exactly when its grid holds every value and replicate
+/// of the first; otherwise it is exit 2 naming `--out` and the folder is byte-identical.
+fn check_repeated(
+    first: (Vec<&str>, usize),
+    second: (Vec<&str>, usize),
+) -> Result<(), TestCaseError> {
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join("sw");
+    let o = out.to_str().expect("utf-8 temp path");
+    let sweep = |(values, seeds): &(Vec<&str>, usize)| {
+        let set = format!("game.alpha1={}", values.join(","));
+        let seeds = seeds.to_string();
+        covey(&[
+            "study", "sweep", "paper", "--set", &set, "--seeds", &seeds, "--mode", "rounds",
+            "--rounds", "1", "--quiet", "--out", o,
+        ])
+    };
+    let (code, _, stderr) = sweep(&first);
+    prop_assert!(code == 0, "first sweep {first:?}: exit {code}: {stderr}");
+    let before = folder(&out);
+    let (code, stdout, stderr) = sweep(&second);
+    let context =
+        || format!("{first:?} then {second:?}: exit {code}\nstdout: {stdout}\nstderr: {stderr}");
+    prop_assert!(code != 124 && code != 137 && code != 101, "{}", context());
+    let holds = first.0.iter().all(|v| second.0.contains(v)) && second.1 >= first.1;
+    if holds {
+        let done = format!("{} found done", first.0.len() * first.1);
+        prop_assert!(
+            code == 0 && stdout.contains(&done),
+            "want {done}: {}",
+            context()
+        );
+    } else {
+        prop_assert!(
+            code == 2 && stderr.contains("--out"),
+            "want a refusal: {}",
+            context()
+        );
+        prop_assert!(
+            folder(&out) == before,
+            "the refused rerun changed the folder: {}",
+            context()
+        );
+    }
+    Ok(())
+}
+
+#[test]
+fn repeated_sweeps_into_one_folder_extend_it_or_are_refused_leaving_it_as_it_was() {
+    let cases = std::env::var("COVEY_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(12);
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let rng = TestRng::deterministic_rng(config.rng_algorithm);
+    let mut runner = TestRunner::new_with_rng(config, rng);
+    let pool = vec!["0.1", "0.2", "0.3", "0.4"];
+    let grid = || {
+        (
+            proptest::sample::subsequence(pool.clone(), 1..=4).prop_shuffle(),
+            1..=3usize,
+        )
+    };
+    runner
+        .run(&(grid(), grid()), |(a, b)| check_repeated(a, b))
+        .unwrap();
 }

@@ -95,7 +95,8 @@ pub enum StudyError {
     #[error(
         "the study has {0:.3e} runs (replicates × points), more than the limit of \
          {MAX_STUDY_RUNS:e} (study::MAX_STUDY_RUNS; raise it in src/study/mod.rs and rebuild); \
-         ask for fewer --seeds or fewer --set values"
+         ask for fewer replicates (--seeds, --replicates, --instances) or fewer points (--set \
+         values, sizes, fractions, …)"
     )]
     TooManyRuns(f64),
     /// The scenario a study starts from is invalid.

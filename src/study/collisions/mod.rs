@@ -273,12 +273,22 @@ impl CollisionsStudy {
                 message: format!("--sizes (sizes) {n}: {e}"),
             })?;
         }
-        if config.approaches.is_empty() || config.replicates == 0 {
-            return bad("give at least one approach and one replicate");
+        if config.approaches.is_empty() {
+            return bad("--approaches: give at least one approach");
         }
-        let pos = |v: &[f64]| !v.is_empty() && v.iter().all(|x| x.is_finite() && *x > 0.0);
-        if !pos(&config.speeds_mps) || !pos(&config.radii_m) {
-            return bad("speeds and radii must be > 0");
+        if config.replicates == 0 {
+            return bad("--replicates (replicates) 0: expected at least 1");
+        }
+        for (flag, values) in [
+            ("--speeds (speeds_mps)", &config.speeds_mps),
+            ("--radii (radii_m)", &config.radii_m),
+        ] {
+            if values.is_empty() {
+                return bad(&format!("{flag}: give at least one value"));
+            }
+            if let Some(x) = values.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
+                return bad(&format!("{flag} {x}: expected a finite number > 0"));
+            }
         }
         let dt_s = crate::physics::PhysicsSettings::default().dt_s;
         if let Err(e) = crate::scenario::limits::check_until(config.duration_s, dt_s) {
@@ -288,16 +298,25 @@ impl CollisionsStudy {
             });
         }
         if !(config.alpha5.is_finite() && config.alpha5 >= 0.0) {
-            return bad("alpha5 must be ≥ 0");
+            return bad(&format!(
+                "--alpha5 (alpha5) {}: expected a finite number ≥ 0",
+                config.alpha5
+            ));
         }
-        if config.models.is_empty() || config.avoidance.is_empty() {
-            return bad("give at least one model and one avoidance");
+        if config.models.is_empty() {
+            return bad("--models: give at least one body model");
+        }
+        if config.avoidance.is_empty() {
+            return bad("--avoidance: give at least one");
         }
         if config.models.contains(&PhysicsModel::Quadrotor) && config.airframes.is_empty() {
-            return bad("the quadrotor model needs at least one airframe");
+            return bad("--airframes: the quadrotor model needs at least one airframe");
         }
         if !(config.loss_above_mps.is_finite() && config.loss_above_mps >= 0.0) {
-            return bad("loss_above_mps must be ≥ 0");
+            return bad(&format!(
+                "--loss-above (loss_above_mps) {}: expected a finite number ≥ 0",
+                config.loss_above_mps
+            ));
         }
         if config.worlds.as_ref().is_some_and(|w| w.is_empty()) {
             return bad("give at least one world");

@@ -167,11 +167,15 @@ pub struct OptimalityStudy {
 impl OptimalityStudy {
     /// Checks the settings.
     pub fn new(config: OptimalityConfig) -> Result<Self, StudyError> {
-        if config.bidders.is_empty() || config.instances == 0 || config.bidders.contains(&0) {
-            return Err(StudyError::Settings {
-                study: "optimality",
-                message: "give at least one bidder count ≥ 1 and one instance".into(),
-            });
+        let bad = |message: &str| StudyError::Settings {
+            study: "optimality",
+            message: message.into(),
+        };
+        if config.bidders.is_empty() {
+            return Err(bad("--bidders: give at least one bidder count"));
+        }
+        if config.instances == 0 {
+            return Err(bad("--instances (instances) 0: expected at least 1"));
         }
         for &n in &config.bidders {
             check_bidders(n).map_err(|e| StudyError::Settings {
@@ -179,11 +183,13 @@ impl OptimalityStudy {
                 message: format!("--bidders (bidders) {n}: {e}"),
             })?;
         }
-        if !config.paper_seeds.is_empty() && config.paper_rounds == 0 {
-            return Err(StudyError::Settings {
-                study: "optimality",
-                message: "paper_rounds must be ≥ 1 when paper seeds are given".into(),
-            });
+        if !config.paper_seeds.is_empty() {
+            crate::scenario::limits::check_rounds(config.paper_rounds).map_err(|e| {
+                bad(&format!(
+                    "--paper-rounds (paper_rounds) {}: {e}",
+                    config.paper_rounds
+                ))
+            })?;
         }
         Ok(OptimalityStudy { config })
     }

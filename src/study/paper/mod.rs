@@ -150,12 +150,15 @@ const TRUST_MODES: [TrustMode; 3] = [TrustMode::Off, TrustMode::Filter, TrustMod
 impl PaperStudy {
     /// Checks the settings and loads the scenario.
     pub fn new(config: PaperConfig) -> Result<Self, StudyError> {
-        if config.seeds == 0 || config.rounds == 0 {
-            return Err(StudyError::Settings {
-                study: "paper",
-                message: "seeds and rounds must be at least 1".into(),
-            });
+        let bad = |message: String| StudyError::Settings {
+            study: "paper",
+            message,
+        };
+        if config.seeds == 0 {
+            return Err(bad("--seeds (seeds) 0: expected at least 1 run".into()));
         }
+        crate::scenario::limits::check_rounds(config.rounds)
+            .map_err(|e| bad(format!("--rounds (rounds) {}: {e}", config.rounds)))?;
         let scenario = scenario::resolve(&config.scenario).map_err(StudyError::Scenario)?;
         Ok(PaperStudy { config, scenario })
     }

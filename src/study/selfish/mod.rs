@@ -232,36 +232,49 @@ impl SelfishStudy {
                 message,
             })
         };
-        if config.seeds == 0 || config.trust.is_empty() {
-            return bad("give at least one seed and one trust mode".into());
+        if config.seeds == 0 {
+            return bad("--seeds (seeds) 0: expected at least 1".into());
+        }
+        if config.trust.is_empty() {
+            return bad("--trust: give at least one trust mode".into());
         }
         if config.defect_after.is_empty() {
-            return bad("give at least one --defect-after value".into());
+            return bad("--defect-after: give at least one value".into());
         }
-        if config.mode == SelfishMode::Rounds && config.rounds == 0 {
-            return bad("rounds must be at least 1".into());
+        if config.mode == SelfishMode::Rounds {
+            if let Err(e) = crate::scenario::limits::check_rounds(config.rounds) {
+                return bad(format!("--rounds (rounds) {}: {e}", config.rounds));
+            }
         }
-        if config.fractions.is_empty()
-            || config
-                .fractions
-                .iter()
-                .any(|f| !(f.is_finite() && (0.0..=1.0).contains(f)))
+        if config.fractions.is_empty() {
+            return bad("--fractions: give at least one fraction".into());
+        }
+        if let Some(f) = config
+            .fractions
+            .iter()
+            .find(|f| !(f.is_finite() && (0.0..=1.0).contains(*f)))
         {
-            return bad("fractions must be in [0, 1]".into());
+            return bad(format!(
+                "--fractions (fractions) {f}: expected a fraction in [0, 1]"
+            ));
         }
-        if config.withholding.is_empty()
-            || config
-                .withholding
-                .iter()
-                .any(|q| !(q.is_finite() && *q > 0.0 && *q <= 1.0))
+        if config.withholding.is_empty() {
+            return bad("--withholding: give at least one value".into());
+        }
+        if let Some(q) = config
+            .withholding
+            .iter()
+            .find(|q| !(q.is_finite() && **q > 0.0 && **q <= 1.0))
         {
-            return bad("withholding must be in (0, 1]".into());
+            return bad(format!(
+                "--withholding (withholding) {q}: expected a share in (0, 1]"
+            ));
         }
         for fleet in Fleet::ALL {
             for &f in &config.fractions {
                 if fleet.selfish_count(f) > fleet.eligible().len() {
                     return bad(format!(
-                        "fraction {f} makes {} of the {}-UAV fleet selfish, but only {} may be \
+                        "--fractions (fractions) {f}: makes {} of the {}-UAV fleet selfish, but only {} may be \
                          (the paper fleet's leaders U1, U2 stay cooperative)",
                         fleet.selfish_count(f),
                         fleet.size(),
