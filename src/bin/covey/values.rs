@@ -65,7 +65,6 @@ pub(crate) fn bound_nodes(s: &str) -> Result<u64, String> {
 
 /// `--out` / `--out-dir`: an output folder. Never the working directory, a parent of it or `/`:
 /// an output folder is replaced whole, which would take everything below it (issue 28).
-
 pub(crate) fn out_folder(s: &str) -> Result<PathBuf, String> {
     let path = PathBuf::from(s);
     let cwd = std::env::current_dir().and_then(std::fs::canonicalize);
