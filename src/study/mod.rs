@@ -63,11 +63,22 @@ pub enum StudyError {
     },
     /// The folder holds another study's runs.
     #[error(
-        "{dir}: holds a different study (its study.json differs); use another --out or delete it"
+        "--out {}: holds a different study (its study.json differs from these settings); \
+         nothing was changed: rerun with the settings in its study.json to resume it, or use \
+         another --out",
+        dir.display()
     )]
     ConfigMismatch {
         /// The folder.
         dir: PathBuf,
+    },
+    /// A sweep rerun into a folder whose finished runs its grid would drop.
+    #[error("--out {}: {message}", dir.display())]
+    Narrowed {
+        /// The folder.
+        dir: PathBuf,
+        /// What the folder holds, what was asked and how to go on.
+        message: String,
     },
     /// A study's settings out of range or inconsistent.
     #[error("{study} study: {message}")]
@@ -84,7 +95,8 @@ pub enum StudyError {
     #[error(
         "the study has {0:.3e} runs (replicates × points), more than the limit of \
          {MAX_STUDY_RUNS:e} (study::MAX_STUDY_RUNS; raise it in src/study/mod.rs and rebuild); \
-         ask for fewer --seeds or fewer --set values"
+         ask for fewer replicates (--seeds, --replicates, --instances) or fewer points (--set \
+         values, sizes, fractions, …)"
     )]
     TooManyRuns(f64),
     /// The scenario a study starts from is invalid.

@@ -144,6 +144,21 @@ pub const METHODS: [Method; 5] = [
     Method::ClosestPrune,
 ];
 
+/// Most bidders of one random instance (`--bidders`): the instance holds them and its leader,
+/// a fleet of at most [`MAX_UAVS`](crate::scenario::limits::MAX_UAVS).
+pub const MAX_BIDDERS: usize = crate::scenario::limits::MAX_UAVS as usize - 1;
+
+/// A bidder count is 1 to [`MAX_BIDDERS`]; the message names the limit (the caller the flag).
+pub fn check_bidders(n: usize) -> Result<usize, String> {
+    if !(1..=MAX_BIDDERS).contains(&n) {
+        return Err(format!(
+            "expected 1 to {MAX_BIDDERS} bidders (study::optimality::MAX_BIDDERS: with the \
+             leader, scenario::limits::MAX_UAVS), got {n}"
+        ));
+    }
+    Ok(n)
+}
+
 /// The optimality study.
 pub struct OptimalityStudy {
     config: OptimalityConfig,
@@ -152,17 +167,29 @@ pub struct OptimalityStudy {
 impl OptimalityStudy {
     /// Checks the settings.
     pub fn new(config: OptimalityConfig) -> Result<Self, StudyError> {
-        if config.bidders.is_empty() || config.instances == 0 || config.bidders.contains(&0) {
-            return Err(StudyError::Settings {
-                study: "optimality",
-                message: "give at least one bidder count ≥ 1 and one instance".into(),
-            });
+        let bad = |message: &str| StudyError::Settings {
+            study: "optimality",
+            message: message.into(),
+        };
+        if config.bidders.is_empty() {
+            return Err(bad("--bidders: give at least one bidder count"));
         }
-        if !config.paper_seeds.is_empty() && config.paper_rounds == 0 {
-            return Err(StudyError::Settings {
+        if config.instances == 0 {
+            return Err(bad("--instances (instances) 0: expected at least 1"));
+        }
+        for &n in &config.bidders {
+            check_bidders(n).map_err(|e| StudyError::Settings {
                 study: "optimality",
-                message: "paper_rounds must be ≥ 1 when paper seeds are given".into(),
-            });
+                message: format!("--bidders (bidders) {n}: {e}"),
+            })?;
+        }
+        if !config.paper_seeds.is_empty() {
+            crate::scenario::limits::check_rounds(config.paper_rounds).map_err(|e| {
+                bad(&format!(
+                    "--paper-rounds (paper_rounds) {}: {e}",
+                    config.paper_rounds
+                ))
+            })?;
         }
         Ok(OptimalityStudy { config })
     }
