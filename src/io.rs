@@ -394,9 +394,29 @@ pub fn significant(x: f64) -> String {
     }
 }
 
+/// A power ratio in decibels for a message (`-13.0 dB`), or `no signal` at 0 (never `-inf dB`,
+/// issue 44) and `unbounded` for an infinite or undefined ratio.
+pub fn decibels(ratio: f64) -> String {
+    if ratio > 0.0 && ratio.is_finite() {
+        format!("{:.1} dB", 10.0 * ratio.log10())
+    } else if ratio == 0.0 || ratio < 0.0 {
+        "no signal".into()
+    } else {
+        "unbounded".into()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn decibels_never_read_inf() {
+        assert_eq!(decibels(0.05), "-13.0 dB");
+        assert_eq!(decibels(0.0), "no signal");
+        assert_eq!(decibels(f64::INFINITY), "unbounded");
+        assert_eq!(decibels(f64::NAN), "unbounded");
+    }
 
     #[test]
     fn write_atomic_replaces_and_leaves_no_temporary() {

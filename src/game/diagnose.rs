@@ -205,12 +205,12 @@ impl Infeasibility {
                 threshold,
                 clear,
             } => format!(
-                "SNR: every bidder in time together relays SNR {} ({:.1} dB), under \
-                 game.snr_threshold = {} ({:.1} dB){}",
+                "SNR: every bidder in time together relays SNR {} ({}), under \
+                 game.snr_threshold = {} ({}){}",
                 g(snr),
-                10.0 * snr.log10(),
+                crate::io::decibels(snr),
                 g(threshold),
-                10.0 * threshold.log10(),
+                crate::io::decibels(threshold),
                 clear.map_or(String::new(), |(n, of)| format!(
                     "; {n} of the {of} UAVs saw both the target and the base, the others' \
                      links blocked by buildings"

@@ -177,7 +177,11 @@ impl Mission {
                 )),
             ),
             TargetProgress::Pending => {
-                let mut why = format!("not yet appeared: appears at {:.1} s", t.appear_s);
+                let mut why = if t.appear_s.is_finite() {
+                    format!("not yet appeared: appears at {:.1} s", t.appear_s)
+                } else {
+                    "never appears".to_string()
+                };
                 match self.not_yet(t.appear_s) {
                     NotYet::Later => {}
                     NotYet::AfterDuration { duration_s } => why.push_str(&format!(

@@ -114,6 +114,17 @@ impl VideoWriter {
             .file_name()
             .and_then(|n| n.to_str())
             .ok_or_else(|| video_err(path, "not a file name"))?;
+        let folder = match path.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        if !folder.is_dir() {
+            return Err(video_err(
+                path,
+                format!("its folder {} does not exist", folder.display()),
+            ));
+        }
+        remove_stale_partials(folder, name);
         let tmp = path.with_file_name(format!(".{name}.partial-{}", std::process::id()));
         let sink = match format {
             VideoFormat::Gif => {
@@ -123,7 +134,7 @@ impl VideoWriter {
                     u16::try_from(size[1])
                         .map_err(|_| video_err(path, "GIF is at most 65535 high"))?,
                 );
-                let file = File::create(&tmp).map_err(|e| video_err(&tmp, e))?;
+                let file = File::create(&tmp).map_err(|e| video_err(path, e))?;
                 let mut enc = gif::Encoder::new(BufWriter::new(file), w, h, &[])
                     .map_err(|e| video_err(path, e))?;
                 enc.set_repeat(gif::Repeat::Infinite)
@@ -283,6 +294,29 @@ impl VideoWriter {
         }
         std::fs::rename(&self.tmp, &self.path).map_err(|e| video_err(&self.path, e))?;
         Ok(self.frames)
+    }
+}
+
+/// Removes the `.NAME.partial-PID` files in `folder` that a killed render of `name` left (its
+/// process no longer running; where `/proc` is not there to ask, every one): a render stopped
+/// by SIGKILL or a power cut cannot remove its own.
+fn remove_stale_partials(folder: &Path, name: &str) {
+    let prefix = format!(".{name}.partial-");
+    let Ok(entries) = std::fs::read_dir(folder) else {
+        return;
+    };
+    let proc = Path::new("/proc");
+    for e in entries.flatten() {
+        let file = e.file_name();
+        let Some(pid) = file.to_str().and_then(|f| f.strip_prefix(&prefix)) else {
+            continue;
+        };
+        let alive = pid.parse::<u32>().is_ok_and(|p| {
+            p == std::process::id() || (proc.is_dir() && proc.join(p.to_string()).exists())
+        });
+        if !alive {
+            let _ = std::fs::remove_file(e.path());
+        }
     }
 }
 

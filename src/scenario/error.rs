@@ -288,6 +288,80 @@ pub(super) fn path_at(
     best.map(|(_, p)| p).unwrap_or_default()
 }
 
+/// serde's "invalid length N, expected M elements in sequence" about a whole table (an
+/// internally tagged entry such as `[[obstacle]]` is buffered, so the error spans the table):
+/// the first array of N elements inside `span`, its path and span, and the message said as the
+/// rest of covey says it (issue 44, case 10: `obstacle.size` with 4 numbers was located at the
+/// `[[obstacle]]` line).
+pub(super) fn wrong_length(
+    doc: &toml::Spanned<toml::de::DeTable<'_>>,
+    span: std::ops::Range<usize>,
+    message: &str,
+) -> Option<(FieldPath, std::ops::Range<usize>, String)> {
+    use toml::de::DeValue;
+    let rest = message.strip_prefix("invalid length ")?;
+    let (got, rest) = rest.split_once(", expected ")?;
+    let got: usize = got.parse().ok()?;
+    let expected = rest.split_whitespace().next()?.to_string();
+    // The entry the error spans (a `[[table]]` entry spans only its header), then the first
+    // array of `got` elements inside it.
+    fn tightest<'a>(
+        v: &'a toml::Spanned<DeValue<'a>>,
+        path: &mut FieldPath,
+        at: usize,
+        best: &mut Option<(usize, FieldPath, &'a toml::Spanned<DeValue<'a>>)>,
+    ) {
+        let r = v.span();
+        if r.start <= at && at < r.end.max(r.start + 1) {
+            let width = r.end - r.start;
+            if best.as_ref().is_none_or(|(w, _, _)| width < *w) {
+                *best = Some((width, path.clone(), v));
+            }
+        }
+        for_children(v.get_ref(), path, |child, path| tightest(child, path, at, best));
+    }
+    fn first_array<'a>(
+        v: &'a toml::Spanned<DeValue<'a>>,
+        path: &mut FieldPath,
+        got: usize,
+        best: &mut Option<(FieldPath, std::ops::Range<usize>)>,
+    ) {
+        if v.get_ref().as_array().is_some_and(|a| a.len() == got)
+            && best.as_ref().is_none_or(|(_, b)| v.span().start < b.start)
+        {
+            *best = Some((path.clone(), v.span()));
+        }
+        for_children(v.get_ref(), path, |child, path| first_array(child, path, got, best));
+    }
+    fn for_children<'a>(
+        v: &'a DeValue<'a>,
+        path: &mut FieldPath,
+        mut f: impl FnMut(&'a toml::Spanned<DeValue<'a>>, &mut FieldPath),
+    ) {
+        if let Some(t) = v.as_table() {
+            for (k, child) in t.iter() {
+                path.0.push(Seg::Key(k.get_ref().to_string()));
+                f(child, path);
+                path.0.pop();
+            }
+        } else if let Some(a) = v.as_array() {
+            for (i, child) in a.iter().enumerate() {
+                path.0.push(Seg::Index(i));
+                f(child, path);
+                path.0.pop();
+            }
+        }
+    }
+    let root = toml::Spanned::new(0..0, DeValue::Table(doc.get_ref().clone()));
+    let mut entry = None;
+    tightest(&root, &mut FieldPath::default(), span.start, &mut entry);
+    let (_, mut path, node) = entry?;
+    let mut best = None;
+    first_array(node, &mut path, got, &mut best);
+    let (path, at) = best?;
+    Some((path, at, format!("expected {expected} numbers, got {got}")))
+}
+
 fn seg_len(seg: &Seg) -> usize {
     match seg {
         Seg::Key(k) => k.len(),

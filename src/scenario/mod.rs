@@ -19,6 +19,7 @@ mod build;
 mod clock;
 mod error;
 mod file;
+mod lengths;
 mod foresight;
 pub mod limits;
 mod mission;
@@ -314,26 +315,70 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
 /// Parses and validates scenario text; `file` names it in errors.
 pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {
     let parsed: ScenarioFile = toml::from_str(source).map_err(|e| {
-        let field = match (e.span(), toml::de::DeTable::parse(source)) {
-            (Some(span), Ok(doc)) => error::path_at(&doc, span).to_string(),
-            _ => String::new(),
+        let doc = toml::de::DeTable::parse(source).ok();
+        let message = e.message().trim();
+        let issue = match (e.span(), &doc) {
+            (Some(span), Some(doc)) => match error::wrong_length(doc, span.clone(), message) {
+                Some((path, at, message)) => Issue {
+                    field: path.to_string(),
+                    message,
+                    location: Some(Location::of(source, at)),
+                },
+                None => Issue {
+                    field: error::path_at(doc, span.clone()).to_string(),
+                    message: error::plain_types(message),
+                    location: Some(Location::of(source, span)),
+                },
+            },
+            _ => Issue {
+                field: String::new(),
+                message: error::plain_types(message),
+                location: e.span().map(|s| Location::of(source, s)),
+            },
         };
         ScenarioError::Invalid {
             file: file.to_string(),
-            issues: vec![Issue {
-                field,
-                message: error::plain_types(e.message().trim()),
-                location: e.span().map(|s| Location::of(source, s)),
-            }],
+            issues: vec![issue],
         }
     })?;
     let doc = std::cell::OnceCell::new();
-    checked(parsed, file, |path| {
+    let located = |path: &FieldPath| {
         doc.get_or_init(|| toml::de::DeTable::parse(source).ok())
             .as_ref()
             .and_then(|d| error::locate(d, path))
             .map(|s| Location::of(source, s))
-    })
+    };
+    let issues = truncated_arrays(source, &parsed, &located);
+    if !issues.is_empty() {
+        return Err(ScenarioError::Invalid {
+            file: file.to_string(),
+            issues,
+        });
+    }
+    checked(parsed, file, located)
+}
+
+/// The fixed-length arrays of `source` written longer than they parse ([`lengths`]), each an
+/// issue at its key.
+fn truncated_arrays(
+    source: &str,
+    parsed: &ScenarioFile,
+    located: &dyn Fn(&FieldPath) -> Option<Location>,
+) -> Vec<Issue> {
+    let written = toml::from_str::<toml::Table>(source)
+        .ok()
+        .and_then(|t| serde_json::to_value(t).ok());
+    let (Some(written), Ok(typed)) = (written, serde_json::to_value(parsed)) else {
+        return Vec::new();
+    };
+    lengths::truncated(&written, &typed)
+        .into_iter()
+        .map(|(path, expected, got)| Issue {
+            field: path.to_string(),
+            message: format!("expected {expected} numbers, got {got}"),
+            location: located(&path),
+        })
+        .collect()
 }
 
 /// Validates and builds a scenario given as a value, exactly as [`parse`] does a file's text;

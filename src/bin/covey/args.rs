@@ -3,8 +3,8 @@
 //! more than one flag, the scenario or the GPU are the command modules' job.
 
 use crate::values::{
-    bidder_count, bound_nodes, fleet_size, out_folder, positive_number, positive_seconds,
-    ring_size, rounds_count,
+    bidder_count, bound_nodes, fleet_size, out_folder, png_path, positive_number,
+    positive_seconds, ring_size, rounds_count,
 };
 use clap::{Parser, Subcommand};
 use covey::game::{Method, TrustMode};
@@ -371,7 +371,7 @@ pub struct RenderArgs {
     #[arg(long, default_value = "1280x720")]
     pub size: Size,
     /// Output PNG of `--at`.
-    #[arg(long, default_value = "frame.png")]
+    #[arg(long, default_value = "frame.png", value_parser = png_path)]
     pub out: PathBuf,
     /// Print frames per second for the paper scenario and 1 000 / 10 000-UAV swarms at `--size`
     /// (offscreen, readback included) instead of rendering.

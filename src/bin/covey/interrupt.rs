@@ -1,11 +1,11 @@
-//! SIGINT and SIGTERM are not failures (issue 12, case 11): a command that writes an output
+//! SIGINT, SIGTERM and SIGHUP (a closed terminal, issue 44) are not failures (issue 12, case 11): a command that writes an output
 //! folder catches them ([`Stop::catch`]), stops at its next step, writes what it has done the
 //! usual whole-or-absent way and ends with [`Interrupted`]: the conventional exit code 128 +
-//! signal (130 for SIGINT, 143 for SIGTERM), so shells and scripts still see that it was stopped,
+//! signal (130 for SIGINT, 143 for SIGTERM, 129 for SIGHUP), so shells and scripts still see that it was stopped,
 //! with a complete folder to read. A second signal while it is finishing ends the process at
 //! once with the same code, leaving at most a hidden staging folder.
 
-use signal_hook::consts::{SIGINT, SIGTERM};
+use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM, SIGXFSZ};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::Arc;
 
@@ -17,13 +17,13 @@ pub struct Stop {
 }
 
 impl Stop {
-    /// Catches SIGINT and SIGTERM from now on.
+    /// Catches SIGINT, SIGTERM and SIGHUP from now on.
     pub fn catch() -> anyhow::Result<Stop> {
         let stop = Stop {
             asked: Arc::new(AtomicBool::new(false)),
             signal: Arc::new(AtomicUsize::new(0)),
         };
-        for sig in [SIGINT, SIGTERM] {
+        for sig in [SIGINT, SIGTERM, SIGHUP] {
             // The order matters: the first handler ends the process when the flag is already
             // set (a second signal), the next ones set it.
             let code = 128 + sig as u32;
@@ -80,6 +80,7 @@ impl std::fmt::Display for Interrupted {
         let name = match self.signal {
             SIGINT => "SIGINT",
             SIGTERM => "SIGTERM",
+            SIGHUP => "SIGHUP",
             _ => "a signal",
         };
         write!(f, "interrupted by {name}: {}", self.message)
@@ -87,3 +88,12 @@ impl std::fmt::Display for Interrupted {
 }
 
 impl std::error::Error for Interrupted {}
+
+/// Makes a file over the size limit (`ulimit -f`) a write error instead of SIGXFSZ's silent
+/// end of the process (issue 44): the write that crosses the limit fails with EFBIG, and the
+/// command says so, leaving the previous output folder whole (outputs are staged, then renamed).
+pub fn file_size_limit_is_an_error() {
+    // A handler that only sets a flag nobody reads replaces the default action (terminate);
+    // where it cannot be installed the default stays.
+    let _ = signal_hook::flag::register(SIGXFSZ, Arc::new(AtomicBool::new(false)));
+}

@@ -26,6 +26,8 @@ macro_rules! outln {
     }};
 }
 
+use std::path::Path;
+
 mod args;
 #[cfg(feature = "render")]
 mod frames;
@@ -77,6 +79,40 @@ impl std::error::Error for StdoutError {}
 pub fn check_threads(n: usize) -> anyhow::Result<usize> {
     covey::scenario::limits::check_threads(n)
         .map_err(|e| BadInput(format!("--threads: {e}")).into())
+}
+
+/// Refuses an output (`flag`: a file it writes, or a folder it replaces whole) that is an input
+/// file or holds one, before anything runs (issue 44, case 7: `render mine.toml --out mine.toml`
+/// replaced the scenario with a PNG). `input` is a path or a built-in scenario name (which no
+/// output can overwrite).
+pub fn refuse_output_over_input(input: &str, output: &Path, flag: &str) -> anyhow::Result<()> {
+    let Ok(input_abs) = std::fs::canonicalize(input) else {
+        return Ok(());
+    };
+    // The output need not exist yet: its folder does, or nothing there can be an input.
+    let output_abs = std::fs::canonicalize(output).ok().or_else(|| {
+        let parent = match output.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+        Some(std::fs::canonicalize(parent).ok()?.join(output.file_name()?))
+    });
+    let Some(output_abs) = output_abs else {
+        return Ok(());
+    };
+    if input_abs == output_abs || input_abs.starts_with(&output_abs) {
+        let how = if input_abs == output_abs {
+            "is"
+        } else {
+            "is a folder replaced whole that holds"
+        };
+        return Err(BadInput(format!(
+            "{flag} {} {how} the input {input}; write the output somewhere else",
+            output.display()
+        ))
+        .into());
+    }
+    Ok(())
 }
 
 /// Loads scenario `name` (`paper` for the embedded one); a bad scenario is bad input. Its
@@ -168,6 +204,7 @@ fn shorten_lines(text: &str) -> String {
 
 fn main() -> ExitCode {
     quiet_device_select_without_runtime_dir();
+    interrupt::file_size_limit_is_an_error();
     let matches = help::with_defaults(Cli::command()).get_matches();
     let cli = Cli::from_arg_matches(&matches).unwrap_or_else(|e| e.exit());
     match dispatch(cli) {

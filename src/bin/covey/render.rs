@@ -31,6 +31,13 @@ pub fn render(a: RenderArgs, rerun: Option<Rerun>) -> anyhow::Result<()> {
         return bench(a.size.px);
     }
     check_times(&a)?;
+    if let Some(input) = &a.source.scenario {
+        match (&a.out_dir, &a.video) {
+            (Some(d), _) => crate::refuse_output_over_input(input, d, "--out-dir")?,
+            (None, Some(v)) => crate::refuse_output_over_input(input, v, "--video")?,
+            (None, None) => crate::refuse_output_over_input(input, &a.out, "--out")?,
+        }
+    }
     if a.video.is_some() {
         return crate::video::render_video(a);
     }

@@ -13,6 +13,7 @@ use covey::scenario::provenance::{Invocation, RunRecord, COVEY_VERSION};
 /// `covey rerun`.
 pub fn run(a: RerunArgs) -> anyhow::Result<()> {
     let name = a.file.display().to_string();
+    crate::refuse_output_over_input(&name, &a.out, "--out")?;
     let text = covey::input::read_file(&a.file).map_err(|e| BadInput(e.to_string()))?;
     let record = RunRecord::from_json(&text, &name).map_err(|e| BadInput(e.to_string()))?;
     if record.covey_version != COVEY_VERSION {

@@ -25,6 +25,7 @@ pub struct RoundsPlan {
 pub fn run(a: RoundsArgs) -> anyhow::Result<()> {
     let s = a.game.apply(load_scenario(&a.scenario)?)?;
     let out = a.out.unwrap_or_else(|| default_out(&s, "rounds"));
+    crate::refuse_output_over_input(&a.scenario, &out, "--out")?;
     play(
         &s,
         RoundsPlan {

@@ -96,6 +96,7 @@ pub fn run(a: RunArgs) -> anyhow::Result<()> {
             .map_err(|e| BadInput(e.to_string()))?;
     }
     let out = a.out.unwrap_or_else(|| default_out(&s, "run"));
+    crate::refuse_output_over_input(&a.scenario, &out, "--out")?;
     let trajectories = trajectories(&s, a.trajectories);
     fly(
         &s,

@@ -63,6 +63,20 @@ pub(crate) fn bound_nodes(s: &str) -> Result<u64, String> {
     covey::study::baselines::check_bound_nodes(whole(s, "nodes")?)
 }
 
+/// A picture path (`render --out`): it ends in `.png`, so that a typo such as `--out mine.toml`
+/// is refused, not written as a PNG over whatever has that name (issue 44, case 7).
+pub(crate) fn png_path(s: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(s);
+    let png = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("png"));
+    if !png {
+        return Err(format!("expected a PNG file name ending in .png, got {s:?}"));
+    }
+    Ok(path)
+}
+
 /// `--out` / `--out-dir`: an output folder. Never the working directory, a parent of it or `/`:
 /// an output folder is replaced whole, which would take everything below it (issue 28).
 pub(crate) fn out_folder(s: &str) -> Result<PathBuf, String> {

@@ -181,24 +181,16 @@ pub(super) fn snr_out_of_reach(s: &Scenario, out: &mut Vec<Finding>) {
          gains at their means (MODEL.md §8), the exact optimum is SNR* = {} ({}){place}; lower \
          game.snr_threshold to {} or less, or give the UAVs more relay power",
         written(threshold),
-        db(threshold),
+        crate::io::decibels(threshold),
         written(s.field.altitude_min_m),
         sig(best),
-        db(best),
+        crate::io::decibels(best),
         sig_down(best)
     );
     out.push(Finding {
         path: FieldPath::key("game").k("snr_threshold"),
         message,
     });
-}
-
-fn db(x: f64) -> String {
-    if x > 0.0 {
-        format!("{:.1} dB", 10.0 * x.log10())
-    } else {
-        "no signal".into()
-    }
 }
 
 #[cfg(test)]
