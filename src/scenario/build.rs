@@ -16,8 +16,8 @@ use crate::rng::{self, Purpose};
 use glam::DVec3;
 use std::collections::{BTreeMap, BTreeSet};
 
-/// Builds the scenario from a file that passed validation.
-pub(super) fn build(f: ScenarioFile) -> Scenario {
+/// Builds the scenario from a file that passed validation and the world its validation built.
+pub(super) fn build(f: ScenarioFile, obstacles: crate::physics::Obstacles) -> Scenario {
     let mut ignore = Problems::default();
     let mut fleet = Vec::new();
     for (u, ids) in f.uav.iter().zip(f.uav_ids()) {
@@ -107,9 +107,7 @@ pub(super) fn build(f: ScenarioFile) -> Scenario {
     }
     targets.sort_by_key(|t| t.id);
     Scenario {
-        obstacles: std::sync::Arc::new(crate::physics::Obstacles::new(&super::world::obstacles(
-            &f,
-        ))),
+        obstacles: std::sync::Arc::new(obstacles),
         name: f.scenario.name.clone(),
         seed: f.scenario.seed,
         field: f.field,
@@ -171,9 +169,10 @@ impl Scenario {
     pub fn with_seed(&self, seed: u64) -> Scenario {
         let mut f = self.file.clone();
         f.scenario.seed = seed;
+        let obstacles = super::world::obstacles(&f);
         Scenario {
             warnings: self.warnings.clone(),
-            ..build(f)
+            ..build(f, obstacles)
         }
     }
 

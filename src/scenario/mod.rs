@@ -387,7 +387,7 @@ fn checked(
     origin: &str,
     locate: impl Fn(&FieldPath) -> Option<Location>,
 ) -> Result<Scenario, ScenarioError> {
-    let found = validate::validate(&file);
+    let (found, world) = validate::validate(&file);
     // Counted once for every message (a file of 100 000 entries may have as many issues).
     let uav_ids = file.uav_ids();
     let issue = |file: &ScenarioFile, f: problems::Finding| Issue {
@@ -401,7 +401,8 @@ fn checked(
             issues: found.errors.into_iter().map(|f| issue(&file, f)).collect(),
         });
     }
-    let mut scenario = build::build(file);
+    let world = world.expect("validation builds the world of a file without errors");
+    let mut scenario = build::build(file, world);
     let foreseen = foresight::warnings(&scenario);
     let warnings = found
         .warnings

@@ -142,8 +142,9 @@ fn check_point(p: &mut Problems, path: FieldPath, x: [f64; 3]) {
 }
 
 /// Every problem of `f`, section by section in file order, then the limits of
-/// [`super::limits`] and the warnings.
-pub(super) fn validate(f: &ScenarioFile) -> Problems {
+/// [`super::limits`] and the warnings; and the world [`super::world::check`] built on the way,
+/// which the build reuses (`None` only where the world has errors).
+pub(super) fn validate(f: &ScenarioFile) -> (Problems, Option<crate::physics::Obstacles>) {
     let mut p = Problems::default();
     name(&mut p, f);
     resources(&mut p, f);
@@ -157,8 +158,8 @@ pub(super) fn validate(f: &ScenarioFile) -> Problems {
         .map(|g| target_generator(&mut p, f, g, &tids));
     super::clock::check(&mut p, f, generated);
     super::limits::check(&mut p, f);
-    super::world::check(&mut p, f);
-    p
+    let world = super::world::check(&mut p, f);
+    (p, world)
 }
 
 /// The longest `[scenario].name`, in characters: it names the output folder `out/NAME/`, and

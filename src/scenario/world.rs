@@ -1,12 +1,13 @@
 //! The static world of a scenario (MODEL.md §8b): `[[obstacle]]` boxes and cylinders as written,
-//! and `[city]`, a seeded grid of blocks. [`obstacles`] is the one place the two become the
-//! obstacle list a run uses (the explicit ones first, then the city's blocks in grid order);
-//! [`check`] validates both with located findings.
+//! and `[city]`, a seeded grid of blocks. `joined` is the one place the two become the obstacle
+//! list a run uses (the explicit ones first, then the city's blocks in grid order); [`check`]
+//! validates both with located findings and hands the build the world it checked, so a file's
+//! blocks are computed once (and again only for another seed, [`obstacles`]).
 
 use super::file::{City, ScenarioFile};
 use super::problems::{num, Problems};
 use super::FieldPath;
-use crate::physics::Obstacle;
+use crate::physics::{Obstacle, Obstacles};
 use crate::rng::{self, Purpose};
 use glam::DVec3;
 use rand::seq::SliceRandom;
@@ -128,21 +129,30 @@ fn clear_points(f: &ScenarioFile, top_m: f64) -> Vec<DVec3> {
         .collect()
 }
 
-/// The world's obstacles: `[[obstacle]]` as written, then `[city]`'s blocks. Valid only for a
-/// file [`check`] passed.
-pub(super) fn obstacles(f: &ScenarioFile) -> Vec<Obstacle> {
+/// The world's obstacles: `[[obstacle]]` as written, then `blocks` (`[city]`'s): the one place
+/// the two are joined.
+fn joined(f: &ScenarioFile, blocks: Vec<Obstacle>) -> Vec<Obstacle> {
     let mut out = f.obstacle.clone();
-    if let Some(c) = &f.city {
-        out.extend(
-            c.blocks(
-                f.field.radius_m,
-                &clear_points(f, c.top_m()),
-                f.scenario.seed,
-            )
-            .unwrap_or_default(),
-        );
-    }
+    out.extend(blocks);
     out
+}
+
+/// `[city]`'s blocks for `f` (none without a city); `Err` as [`City::blocks`].
+fn city_blocks(f: &ScenarioFile) -> Result<Vec<Obstacle>, String> {
+    f.city.as_ref().map_or(Ok(Vec::new()), |c| {
+        c.blocks(
+            f.field.radius_m,
+            &clear_points(f, c.top_m()),
+            f.scenario.seed,
+        )
+    })
+}
+
+/// The world of a file [`check`] passed, computed afresh: for the same file under another seed
+/// (the seed moves the blocks, never their lots' count, so the city still fits).
+pub(super) fn obstacles(f: &ScenarioFile) -> Obstacles {
+    let blocks = city_blocks(f).expect("a checked city has lots for its blocks under any seed");
+    Obstacles::new(&joined(f, blocks))
 }
 
 fn positive(x: f64) -> bool {
@@ -152,15 +162,18 @@ fn positive(x: f64) -> bool {
 /// `[[obstacle]]` and `[city]`: sizes positive and finite, centres finite, within the limits;
 /// no obstacle over the base or a fixed UAV or target; the tallest roof plus
 /// `mission.obstacle_clearance_m` within the field's altitude band (UAVs cruise above it). An
-/// obstacle outside the field is a warning.
-pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
+/// obstacle outside the field is a warning. Returns the world it checked (`[city]`'s blocks
+/// computed once, here) unless its own fields or its size are wrong: what the build uses.
+pub(super) fn check(p: &mut Problems, f: &ScenarioFile) -> Option<Obstacles> {
     let before = p.errors.len();
     entries(p, f);
-    if let Some(c) = &f.city {
-        city(p, f, c);
-    }
-    if p.errors.len() == before {
-        placement(p, f);
+    let blocks = match &f.city {
+        Some(c) => city(p, f, c),
+        None => Some(Vec::new()),
+    };
+    match blocks {
+        Some(blocks) if p.errors.len() == before => placement(p, f, joined(f, blocks)),
+        _ => None,
     }
 }
 
@@ -219,8 +232,8 @@ fn entries(p: &mut Problems, f: &ScenarioFile) {
     }
 }
 
-/// `[city]`'s fields, its grid's size and its block count.
-fn city(p: &mut Problems, f: &ScenarioFile, c: &City) {
+/// `[city]`'s fields, its grid's size and its block count; its blocks when all of them are right.
+fn city(p: &mut Problems, f: &ScenarioFile, c: &City) -> Option<Vec<Obstacle>> {
     let before = p.errors.len();
     let path = FieldPath::key("city");
     let need = |p: &mut Problems, key: &str, ok: bool, what: &str, got: String| {
@@ -290,18 +303,16 @@ fn city(p: &mut Problems, f: &ScenarioFile, c: &City) {
             format!("{:.0} lots", c.lots_estimate(radius)),
         );
     }
-    if p.errors.len() == before {
-        let clear = clear_points(f, c.top_m());
-        if let Err(e) = c.blocks(f.field.radius_m, &clear, f.scenario.seed) {
-            p.push(path.k("blocks"), e);
-        }
+    if p.errors.len() != before {
+        return None;
     }
+    city_blocks(f).map_err(|e| p.push(path.k("blocks"), e)).ok()
 }
 
-/// The obstacles together: their count, and where they stand against the base, the fixed UAVs
-/// and targets, the field's top and its rim.
-fn placement(p: &mut Problems, f: &ScenarioFile) {
-    let all = obstacles(f);
+/// The obstacles `all` together: their count, and where they stand against the base, the fixed
+/// UAVs and targets (each a query of the obstacles' BVH), the field's top and its rim; their
+/// world unless there are too many.
+fn placement(p: &mut Problems, f: &ScenarioFile, all: Vec<Obstacle>) -> Option<Obstacles> {
     if all.len() > MAX_OBSTACLES {
         p.push(
             FieldPath::key("obstacle"),
@@ -311,9 +322,9 @@ fn placement(p: &mut Problems, f: &ScenarioFile) {
                 all.len()
             ),
         );
-        return;
+        return None;
     }
-    let world = crate::physics::Obstacles::new(&all);
+    let world = Obstacles::new(&all);
     // Where an error names an obstacle: its [[obstacle]] entry, or the city.
     let at = |k: usize| {
         if k < f.obstacle.len() {
@@ -387,4 +398,5 @@ fn placement(p: &mut Problems, f: &ScenarioFile) {
             );
         }
     }
+    Some(world)
 }
