@@ -60,6 +60,7 @@ impl City {
         let (pitch, half) = (self.pitch_m(), 0.5 * self.block_m);
         let keep = self.clear_m();
         let n = (radius / pitch).floor() as i64;
+        let near = NearLots::of(n, pitch, half, keep, clear);
         let mut lots: Vec<[f64; 2]> = Vec::new();
         for i in -n..=n {
             for j in -n..=n {
@@ -67,13 +68,7 @@ impl City {
                 if (x.abs() + half).hypot(y.abs() + half) > radius {
                     continue;
                 }
-                let near = clear.iter().any(|c| {
-                    // Distance from the point to the block's footprint.
-                    let dx = ((c.x - x).abs() - half).max(0.0);
-                    let dy = ((c.y - y).abs() - half).max(0.0);
-                    dx.hypot(dy) < keep
-                });
-                if !near {
+                if !near.marked(i, j) {
                     lots.push([x, y]);
                 }
             }
@@ -107,6 +102,109 @@ impl City {
                 yaw_deg: 0.0,
             })
             .collect())
+    }
+}
+
+/// Whether the clear point `c` lies within `keep_m` of the footprint of the block of half-width
+/// `half_m` centred at `(x, y)`: the one test of a lot against a clear point.
+fn holds_clear(c: DVec3, x: f64, y: f64, half_m: f64, keep_m: f64) -> bool {
+    // Distance from the point to the block's footprint (a NaN coordinate clamps to 0 here).
+    let dx = ((c.x - x).abs() - half_m).max(0.0);
+    let dy = ((c.y - y).abs() - half_m).max(0.0);
+    dx.hypot(dy) < keep_m
+}
+
+/// The lot indices `k` in `-n..=n` whose centre `k · pitch_m` may lie within `reach_m` of `c`
+/// along one axis, with a lot to spare at each end; every index for a NaN `c` (whose distance
+/// [`holds_clear`] clamps to 0).
+fn lot_span(c: f64, reach_m: f64, pitch_m: f64, n: i64) -> std::ops::RangeInclusive<i64> {
+    if c.is_nan() {
+        return -n..=n;
+    }
+    let lo = ((c - reach_m) / pitch_m).floor() - 1.0;
+    let hi = ((c + reach_m) / pitch_m).ceil() + 1.0;
+    // Clamped so that an empty span stays next to the grid; `max` and `min` take the bound
+    // where `lo` or `hi` is NaN (∞ − ∞), so a NaN spans every index.
+    let n_f = n as f64;
+    let lo = lo.max(-n_f).min(n_f + 1.0);
+    let hi = hi.min(n_f).max(-n_f - 1.0);
+    (lo as i64)..=(hi as i64)
+}
+
+/// The lots of a city's `(2n + 1)²` grid that [`holds_clear`] puts near some clear point,
+/// found from the points' side: each point tests only the lots its coordinates say could be
+/// near it (the grid is regular, so its candidates are index ranges computed directly), and a
+/// lot once marked is skipped, so a check costs time linear in the points and the lots rather
+/// than their product (issue 44, case 9). Every lot outside a point's ranges fails the test by
+/// a margin of a lot and a millionth of the clear distance, so the marks are the ones the
+/// brute-force test of every lot against every point gives.
+struct NearLots {
+    n: i64,
+    /// Lots a column (fixed `i`) holds, with one sentinel after them.
+    stride: usize,
+    /// Per column, for each lot `j`, the first lot at or after `j` not yet marked (a
+    /// union-find by path halving; a lot is marked when it no longer points at itself).
+    next: Vec<u32>,
+}
+
+impl NearLots {
+    /// The lots of the grid `-n..=n` of pitch `pitch_m` and block half-width `half_m` within
+    /// `keep_m` of a point of `clear`.
+    fn of(n: i64, pitch_m: f64, half_m: f64, keep_m: f64, clear: &[DVec3]) -> NearLots {
+        let side = (2 * n + 1) as usize;
+        let stride = side + 1;
+        let mut near = NearLots {
+            n,
+            stride,
+            next: (0..side * stride).map(|k| (k % stride) as u32).collect(),
+        };
+        // The rounding a margin must cover: hypot's, relative to the distance.
+        let spare = keep_m * 1e-6;
+        for c in clear {
+            for i in lot_span(c.x, half_m + keep_m + spare, pitch_m, n) {
+                let x = i as f64 * pitch_m;
+                let dx = ((c.x - x).abs() - half_m).max(0.0);
+                // How far along y the clear disc reaches at this column's distance dx.
+                let along = (keep_m * keep_m - dx * dx).max(0.0).sqrt();
+                let span = lot_span(c.y, half_m + along + spare, pitch_m, n);
+                if span.is_empty() {
+                    continue;
+                }
+                let col = ((i + n) as usize) * stride;
+                let end = (*span.end() + n) as usize;
+                let mut j = near.unmarked(col, (*span.start() + n) as usize);
+                while j <= end {
+                    if holds_clear(*c, x, (j as i64 - n) as f64 * pitch_m, half_m, keep_m) {
+                        near.next[col + j] = (j + 1) as u32;
+                    }
+                    j = near.unmarked(col, j + 1);
+                }
+            }
+        }
+        near
+    }
+
+    /// The first lot at or after `j` in the column starting at `col` not yet marked (the
+    /// sentinel `stride - 1` when none is).
+    fn unmarked(&mut self, col: usize, mut j: usize) -> usize {
+        if j >= self.stride {
+            return self.stride - 1;
+        }
+        loop {
+            let up = self.next[col + j] as usize;
+            if up == j {
+                return j;
+            }
+            let upper = self.next[col + up];
+            self.next[col + j] = upper;
+            j = upper as usize;
+        }
+    }
+
+    /// Whether lot `(i, j)` (indices in `-n..=n`) is near a clear point.
+    fn marked(&self, i: i64, j: i64) -> bool {
+        let (i, j) = ((i + self.n) as usize, (j + self.n) as usize);
+        self.next[i * self.stride + j] as usize != j
     }
 }
 
