@@ -1,12 +1,13 @@
 //! The static world of a scenario (MODEL.md §8b): `[[obstacle]]` boxes and cylinders as written,
-//! and `[city]`, a seeded grid of blocks. [`obstacles`] is the one place the two become the
-//! obstacle list a run uses (the explicit ones first, then the city's blocks in grid order);
-//! [`check`] validates both with located findings.
+//! and `[city]`, a seeded grid of blocks. `joined` is the one place the two become the obstacle
+//! list a run uses (the explicit ones first, then the city's blocks in grid order); [`check`]
+//! validates both with located findings and hands the build the world it checked, so a file's
+//! blocks are computed once (and again only for another seed, [`obstacles`]).
 
 use super::file::{City, ScenarioFile};
 use super::problems::{num, Problems};
 use super::FieldPath;
-use crate::physics::Obstacle;
+use crate::physics::{Obstacle, Obstacles};
 use crate::rng::{self, Purpose};
 use glam::DVec3;
 use rand::seq::SliceRandom;
@@ -59,6 +60,7 @@ impl City {
         let (pitch, half) = (self.pitch_m(), 0.5 * self.block_m);
         let keep = self.clear_m();
         let n = (radius / pitch).floor() as i64;
+        let near = NearLots::of(n, pitch, half, keep, clear);
         let mut lots: Vec<[f64; 2]> = Vec::new();
         for i in -n..=n {
             for j in -n..=n {
@@ -66,13 +68,7 @@ impl City {
                 if (x.abs() + half).hypot(y.abs() + half) > radius {
                     continue;
                 }
-                let near = clear.iter().any(|c| {
-                    // Distance from the point to the block's footprint.
-                    let dx = ((c.x - x).abs() - half).max(0.0);
-                    let dy = ((c.y - y).abs() - half).max(0.0);
-                    dx.hypot(dy) < keep
-                });
-                if !near {
+                if !near.marked(i, j) {
                     lots.push([x, y]);
                 }
             }
@@ -109,6 +105,109 @@ impl City {
     }
 }
 
+/// Whether the clear point `c` lies within `keep_m` of the footprint of the block of half-width
+/// `half_m` centred at `(x, y)`: the one test of a lot against a clear point.
+fn holds_clear(c: DVec3, x: f64, y: f64, half_m: f64, keep_m: f64) -> bool {
+    // Distance from the point to the block's footprint (a NaN coordinate clamps to 0 here).
+    let dx = ((c.x - x).abs() - half_m).max(0.0);
+    let dy = ((c.y - y).abs() - half_m).max(0.0);
+    dx.hypot(dy) < keep_m
+}
+
+/// The lot indices `k` in `-n..=n` whose centre `k · pitch_m` may lie within `reach_m` of `c`
+/// along one axis, with a lot to spare at each end; every index for a NaN `c` (whose distance
+/// [`holds_clear`] clamps to 0).
+fn lot_span(c: f64, reach_m: f64, pitch_m: f64, n: i64) -> std::ops::RangeInclusive<i64> {
+    if c.is_nan() {
+        return -n..=n;
+    }
+    let lo = ((c - reach_m) / pitch_m).floor() - 1.0;
+    let hi = ((c + reach_m) / pitch_m).ceil() + 1.0;
+    // Clamped so that an empty span stays next to the grid; `max` and `min` take the bound
+    // where `lo` or `hi` is NaN (∞ − ∞), so a NaN spans every index.
+    let n_f = n as f64;
+    let lo = lo.max(-n_f).min(n_f + 1.0);
+    let hi = hi.min(n_f).max(-n_f - 1.0);
+    (lo as i64)..=(hi as i64)
+}
+
+/// The lots of a city's `(2n + 1)²` grid that [`holds_clear`] puts near some clear point,
+/// found from the points' side: each point tests only the lots its coordinates say could be
+/// near it (the grid is regular, so its candidates are index ranges computed directly), and a
+/// lot once marked is skipped, so a check costs time linear in the points and the lots rather
+/// than their product (issue 44, case 9). Every lot outside a point's ranges fails the test by
+/// a margin of a lot and a millionth of the clear distance, so the marks are the ones the
+/// brute-force test of every lot against every point gives.
+struct NearLots {
+    n: i64,
+    /// Lots a column (fixed `i`) holds, with one sentinel after them.
+    stride: usize,
+    /// Per column, for each lot `j`, the first lot at or after `j` not yet marked (a
+    /// union-find by path halving; a lot is marked when it no longer points at itself).
+    next: Vec<u32>,
+}
+
+impl NearLots {
+    /// The lots of the grid `-n..=n` of pitch `pitch_m` and block half-width `half_m` within
+    /// `keep_m` of a point of `clear`.
+    fn of(n: i64, pitch_m: f64, half_m: f64, keep_m: f64, clear: &[DVec3]) -> NearLots {
+        let side = (2 * n + 1) as usize;
+        let stride = side + 1;
+        let mut near = NearLots {
+            n,
+            stride,
+            next: (0..side * stride).map(|k| (k % stride) as u32).collect(),
+        };
+        // The rounding a margin must cover: hypot's, relative to the distance.
+        let spare = keep_m * 1e-6;
+        for c in clear {
+            for i in lot_span(c.x, half_m + keep_m + spare, pitch_m, n) {
+                let x = i as f64 * pitch_m;
+                let dx = ((c.x - x).abs() - half_m).max(0.0);
+                // How far along y the clear disc reaches at this column's distance dx.
+                let along = (keep_m * keep_m - dx * dx).max(0.0).sqrt();
+                let span = lot_span(c.y, half_m + along + spare, pitch_m, n);
+                if span.is_empty() {
+                    continue;
+                }
+                let col = ((i + n) as usize) * stride;
+                let end = (*span.end() + n) as usize;
+                let mut j = near.unmarked(col, (*span.start() + n) as usize);
+                while j <= end {
+                    if holds_clear(*c, x, (j as i64 - n) as f64 * pitch_m, half_m, keep_m) {
+                        near.next[col + j] = (j + 1) as u32;
+                    }
+                    j = near.unmarked(col, j + 1);
+                }
+            }
+        }
+        near
+    }
+
+    /// The first lot at or after `j` in the column starting at `col` not yet marked (the
+    /// sentinel `stride - 1` when none is).
+    fn unmarked(&mut self, col: usize, mut j: usize) -> usize {
+        if j >= self.stride {
+            return self.stride - 1;
+        }
+        loop {
+            let up = self.next[col + j] as usize;
+            if up == j {
+                return j;
+            }
+            let upper = self.next[col + up];
+            self.next[col + j] = upper;
+            j = upper as usize;
+        }
+    }
+
+    /// Whether lot `(i, j)` (indices in `-n..=n`) is near a clear point.
+    fn marked(&self, i: i64, j: i64) -> bool {
+        let (i, j) = ((i + self.n) as usize, (j + self.n) as usize);
+        self.next[i * self.stride + j] as usize != j
+    }
+}
+
 /// The points a city keeps clear: the base, fixed targets (on the ground) and fixed UAVs low
 /// enough that a block could reach them (`top_m`: the tallest a block may be, plus the clear
 /// distance).
@@ -128,21 +227,30 @@ fn clear_points(f: &ScenarioFile, top_m: f64) -> Vec<DVec3> {
         .collect()
 }
 
-/// The world's obstacles: `[[obstacle]]` as written, then `[city]`'s blocks. Valid only for a
-/// file [`check`] passed.
-pub(super) fn obstacles(f: &ScenarioFile) -> Vec<Obstacle> {
+/// The world's obstacles: `[[obstacle]]` as written, then `blocks` (`[city]`'s): the one place
+/// the two are joined.
+fn joined(f: &ScenarioFile, blocks: Vec<Obstacle>) -> Vec<Obstacle> {
     let mut out = f.obstacle.clone();
-    if let Some(c) = &f.city {
-        out.extend(
-            c.blocks(
-                f.field.radius_m,
-                &clear_points(f, c.top_m()),
-                f.scenario.seed,
-            )
-            .unwrap_or_default(),
-        );
-    }
+    out.extend(blocks);
     out
+}
+
+/// `[city]`'s blocks for `f` (none without a city); `Err` as [`City::blocks`].
+fn city_blocks(f: &ScenarioFile) -> Result<Vec<Obstacle>, String> {
+    f.city.as_ref().map_or(Ok(Vec::new()), |c| {
+        c.blocks(
+            f.field.radius_m,
+            &clear_points(f, c.top_m()),
+            f.scenario.seed,
+        )
+    })
+}
+
+/// The world of a file [`check`] passed, computed afresh: for the same file under another seed
+/// (the seed moves the blocks, never their lots' count, so the city still fits).
+pub(super) fn obstacles(f: &ScenarioFile) -> Obstacles {
+    let blocks = city_blocks(f).expect("a checked city has lots for its blocks under any seed");
+    Obstacles::new(&joined(f, blocks))
 }
 
 fn positive(x: f64) -> bool {
@@ -152,15 +260,18 @@ fn positive(x: f64) -> bool {
 /// `[[obstacle]]` and `[city]`: sizes positive and finite, centres finite, within the limits;
 /// no obstacle over the base or a fixed UAV or target; the tallest roof plus
 /// `mission.obstacle_clearance_m` within the field's altitude band (UAVs cruise above it). An
-/// obstacle outside the field is a warning.
-pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
+/// obstacle outside the field is a warning. Returns the world it checked (`[city]`'s blocks
+/// computed once, here) unless its own fields or its size are wrong: what the build uses.
+pub(super) fn check(p: &mut Problems, f: &ScenarioFile) -> Option<Obstacles> {
     let before = p.errors.len();
     entries(p, f);
-    if let Some(c) = &f.city {
-        city(p, f, c);
-    }
-    if p.errors.len() == before {
-        placement(p, f);
+    let blocks = match &f.city {
+        Some(c) => city(p, f, c),
+        None => Some(Vec::new()),
+    };
+    match blocks {
+        Some(blocks) if p.errors.len() == before => placement(p, f, joined(f, blocks)),
+        _ => None,
     }
 }
 
@@ -219,8 +330,8 @@ fn entries(p: &mut Problems, f: &ScenarioFile) {
     }
 }
 
-/// `[city]`'s fields, its grid's size and its block count.
-fn city(p: &mut Problems, f: &ScenarioFile, c: &City) {
+/// `[city]`'s fields, its grid's size and its block count; its blocks when all of them are right.
+fn city(p: &mut Problems, f: &ScenarioFile, c: &City) -> Option<Vec<Obstacle>> {
     let before = p.errors.len();
     let path = FieldPath::key("city");
     let need = |p: &mut Problems, key: &str, ok: bool, what: &str, got: String| {
@@ -290,18 +401,16 @@ fn city(p: &mut Problems, f: &ScenarioFile, c: &City) {
             format!("{:.0} lots", c.lots_estimate(radius)),
         );
     }
-    if p.errors.len() == before {
-        let clear = clear_points(f, c.top_m());
-        if let Err(e) = c.blocks(f.field.radius_m, &clear, f.scenario.seed) {
-            p.push(path.k("blocks"), e);
-        }
+    if p.errors.len() != before {
+        return None;
     }
+    city_blocks(f).map_err(|e| p.push(path.k("blocks"), e)).ok()
 }
 
-/// The obstacles together: their count, and where they stand against the base, the fixed UAVs
-/// and targets, the field's top and its rim.
-fn placement(p: &mut Problems, f: &ScenarioFile) {
-    let all = obstacles(f);
+/// The obstacles `all` together: their count, and where they stand against the base, the fixed
+/// UAVs and targets (each a query of the obstacles' BVH), the field's top and its rim; their
+/// world unless there are too many.
+fn placement(p: &mut Problems, f: &ScenarioFile, all: Vec<Obstacle>) -> Option<Obstacles> {
     if all.len() > MAX_OBSTACLES {
         p.push(
             FieldPath::key("obstacle"),
@@ -311,9 +420,9 @@ fn placement(p: &mut Problems, f: &ScenarioFile) {
                 all.len()
             ),
         );
-        return;
+        return None;
     }
-    let world = crate::physics::Obstacles::new(&all);
+    let world = Obstacles::new(&all);
     // Where an error names an obstacle: its [[obstacle]] entry, or the city.
     let at = |k: usize| {
         if k < f.obstacle.len() {
@@ -387,4 +496,5 @@ fn placement(p: &mut Problems, f: &ScenarioFile) {
             );
         }
     }
+    Some(world)
 }
