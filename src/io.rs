@@ -394,6 +394,16 @@ pub fn significant(x: f64) -> String {
     }
 }
 
+/// Seconds for a message: one decimal (`30.0`) below 10⁷, three significant digits above
+/// (`1.00e308`), never 300 digits.
+pub fn seconds(x: f64) -> String {
+    if x.abs() < 1e7 {
+        format!("{x:.1}")
+    } else {
+        significant(x)
+    }
+}
+
 /// A power ratio in decibels for a message (`-13.0 dB`), or `no signal` at 0 (never `-inf dB`,
 /// issue 44) and `unbounded` for an infinite or undefined ratio.
 pub fn decibels(ratio: f64) -> String {

@@ -402,3 +402,34 @@ fn the_view_keeps_a_bounded_history_however_far_it_plays() {
     assert!(t.events.iter().all(|(s, _)| *s >= oldest - 1e-9));
     assert!(t.index_at(f64::from(rounds)).is_some());
 }
+
+#[test]
+fn sighup_is_handled_like_sigterm() {
+    // Issue 44: a closed terminal's SIGHUP ended `run` at once (exit 129, the time flown lost).
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let paper =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml"))
+            .unwrap();
+    let endless = paper.replacen("[mission]\n", "[mission]\nend_when_done = false\n", 1);
+    let file = tmp.path().join("paper.toml");
+    std::fs::write(&file, endless).unwrap();
+    let child = covey()
+        .args(["run", "--until", "100000", "--quiet"])
+        .arg(&file)
+        .arg("--out")
+        .arg(&out)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("covey runs");
+    let staging = tmp.path().join(format!(".run.tmp-{}", child.id()));
+    let o = signal_when_busy(child, "-HUP", || staging.exists());
+    let err = text(&o.stderr);
+    assert_eq!(o.status.code(), Some(129), "{err}");
+    assert!(err.contains("interrupted by SIGHUP"), "{err}");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["ended"], "interrupted");
+    assert!(summary["sim_time_s"].as_f64().unwrap() > 0.0, "the time flown is kept");
+}

@@ -44,10 +44,12 @@ pub struct CoverageBound {
     pub nodes: u64,
     /// The branch-and-bound node limit it ran under.
     pub node_limit: u64,
-    /// The LP-iteration limit it ran under ([`BOUND_LP_ITERATION_LIMIT`]).
+    /// The LP-iteration limit it ran under ([`BOUND_LP_ITERATION_LIMIT`], fewer for a large
+    /// MILP: [`BOUND_COLUMN_ITERATIONS`]).
     pub lp_iteration_limit: u64,
-    /// The limit that stopped the search before it proved the optimum (`optimal: false`), or
-    /// none.
+    /// The limit that stopped the search before it proved the optimum (`optimal: false`);
+    /// absent when proven.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stopped_by: Option<BoundLimit>,
 }
 
@@ -83,10 +85,21 @@ pub const BOUND_NODE_LIMIT: u64 = 20_000;
 
 /// The most simplex iterations one bound search may run, all its LPs together (the root's cut
 /// loop and heuristics included, which the node limit does not count): work, the same on every
-/// machine. Measured on this project's 2-core machine (release, docs/performance.md): 300 UAVs
-/// × 150 tasks needing two followers each ran 41 000 iterations in about 15 s; the limit keeps
-/// every input `covey solve --bound` accepts within a minute.
+/// machine. A MILP of more than [`BOUND_COLUMN_ITERATIONS`] / 60 000 columns gets fewer (an
+/// iteration prices every column).
 pub const BOUND_LP_ITERATION_LIMIT: u64 = 60_000;
+
+/// The most LP iterations × MILP columns one bound search may run. Measured on this project's
+/// 2-core machine (release, docs/performance.md): 300 UAVs × 150 tasks needing two followers
+/// each (22 650 columns) proved its optimum in 41 000 iterations, 24 s; 450 × 220 (99 000
+/// columns) ran 60 000 iterations in 60 s. With this, 99 000 columns get 20 000 iterations and
+/// every input `covey solve --bound` accepts stays well within a minute.
+pub const BOUND_COLUMN_ITERATIONS: u64 = 2_000_000_000;
+
+/// The LP-iteration limit of a MILP of `columns` columns.
+fn lp_iteration_limit(columns: usize) -> u64 {
+    BOUND_LP_ITERATION_LIMIT.min(BOUND_COLUMN_ITERATIONS / columns.max(1) as u64)
+}
 
 /// Solves the coverage MILP of `problem` (its tasks with their leaders, its bidders) with at most
 /// `node_limit` branch-and-bound nodes. `known`: coalitions already formed on this problem (one
@@ -299,7 +312,7 @@ fn solve(
             .map_err(|e| fail(format!("the starting assignment was refused ({e:?})")))?;
     }
     let mut work = Work {
-        lp_iteration_limit: BOUND_LP_ITERATION_LIMIT,
+        lp_iteration_limit: lp_iteration_limit(cols.len()),
         stop: problem.stop.map(|s| s.0),
         nodes: 0,
         lp_iterations: 0,
@@ -358,7 +371,7 @@ fn solve(
             lp_iterations,
             nodes: work.nodes,
             node_limit,
-            lp_iteration_limit: BOUND_LP_ITERATION_LIMIT,
+            lp_iteration_limit: work.lp_iteration_limit,
             stopped_by: if incumbent == dual_bound {
                 None
             } else {

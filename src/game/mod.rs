@@ -41,7 +41,8 @@ pub use allocator::{
     formed_from_ids, Allocator, CustomAllocator, CustomMethod, FormBy, Formed, MethodLabel, Move,
 };
 pub use bound::{
-    coverage_bound, BoundLimit, CoverageBound, BOUND_LP_ITERATION_LIMIT, BOUND_NODE_LIMIT,
+    coverage_bound, BoundLimit, CoverageBound, BOUND_COLUMN_ITERATIONS, BOUND_LP_ITERATION_LIMIT,
+    BOUND_NODE_LIMIT,
 };
 pub use closest::{closest, Closest};
 pub use closest_prune::{closest_prune, ClosestPrune};

@@ -178,7 +178,10 @@ impl Mission {
             ),
             TargetProgress::Pending => {
                 let mut why = if t.appear_s.is_finite() {
-                    format!("not yet appeared: appears at {:.1} s", t.appear_s)
+                    format!(
+                        "not yet appeared: appears at {} s",
+                        crate::io::seconds(t.appear_s)
+                    )
                 } else {
                     "never appears".to_string()
                 };

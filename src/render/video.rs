@@ -332,3 +332,36 @@ impl Drop for VideoWriter {
         let _ = std::fs::remove_file(&self.tmp);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_killed_renders_partial_is_removed_and_a_live_ones_kept() {
+        // Issue 44: a render ended by SIGKILL or SIGHUP left `.x.gif.partial-PID` for ever.
+        let dir = tempfile::tempdir().unwrap();
+        let dead = dir.path().join(".x.gif.partial-4294967295");
+        let live = dir
+            .path()
+            .join(format!(".x.gif.partial-{}", std::process::id()));
+        let other = dir.path().join(".y.gif.partial-4294967295");
+        for f in [&dead, &live, &other] {
+            std::fs::write(f, b"part").unwrap();
+        }
+        remove_stale_partials(dir.path(), "x.gif");
+        assert!(!dead.exists(), "a dead process's partial is removed");
+        assert!(live.exists(), "this process's own is kept");
+        assert!(other.exists(), "another name's is not touched");
+    }
+
+    #[test]
+    fn a_video_in_a_missing_folder_names_the_video_not_its_partial() {
+        let e = VideoWriter::create(Path::new("no-such-folder/x.gif"), [16, 16], 10.0)
+            .err()
+            .expect("refused");
+        let m = e.to_string();
+        assert!(m.contains("no-such-folder/x.gif") && !m.contains("partial"), "{m}");
+        assert!(m.contains("does not exist"), "{m}");
+    }
+}

@@ -57,12 +57,11 @@ fn generated(p: &mut Problems, g: &TargetGenerator, first: u64, d: f64) {
             gp.k("start_s"),
             format!(
                 "the generator's {} targets appear from {} s, at or after mission.duration_s = \
-                 {} s: none will appear in a mission; raise mission.duration_s above {} s or \
-                 lower start_s",
+                 {} s: none will appear in a mission; {} or lower start_s",
                 g.count,
                 num(at(0)),
                 num(d),
-                num(last)
+                raise_above(last)
             ),
         );
         return;
@@ -91,15 +90,25 @@ fn generated(p: &mut Problems, g: &TargetGenerator, first: u64, d: f64) {
         gp.k("interval_s"),
         format!(
             "the generator's last {} of {} targets ({ids}) appear from {} s, at or after \
-             mission.duration_s = {} s: they will never appear in a mission; raise \
-             mission.duration_s above {} s, or lower interval_s or count",
+             mission.duration_s = {} s: they will never appear in a mission; {}, or lower \
+             interval_s or count",
             g.count - lost,
             g.count,
             num(at(lost)),
             num(d),
-            num(last)
+            raise_above(last)
         ),
     );
+}
+
+/// "raise mission.duration_s above LAST s", or, where the last time overflowed the float range,
+/// that no duration reaches it (never "above inf s", issue 44).
+fn raise_above(last: f64) -> String {
+    if last.is_finite() {
+        format!("raise mission.duration_s above {} s", num(last))
+    } else {
+        "no mission.duration_s reaches the last (its time is past the largest number)".into()
+    }
 }
 
 #[cfg(test)]
