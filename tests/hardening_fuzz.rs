@@ -17,9 +17,11 @@
 //! - finite outputs: a successful `solve` or `beamform` prints JSON without a `null` (what
 //!   serde_json writes for a non-finite float).
 //!
-//! Two more attack classes (issue 44) keep the same rules: **sizes of every study command** (one
-//! flag of a tiny study given a hostile value: exit 0, or exit 2 naming the flag with no output
-//! folder left) and **repeated studies into one folder** (a second sweep into a sweep's folder
+//! Three more attack classes (issue 44) keep the same rules: **motion parameters** (a seed that
+//! writes out every motion model and point-controller constant, for the mutator to replace),
+//! **sizes of every command** (one flag of `rounds`, `run`, `render`, `solve --bound` or a tiny
+//! study given a hostile value: exit 0, or exit 2 naming the flag with no output left) and
+//! **repeated studies into one folder** (a second sweep into a sweep's folder
 //! extends it, reusing every finished run, exactly when its grid holds them all, and is otherwise
 //! exit 2 leaving the folder byte-identical).
 //!
@@ -36,6 +38,8 @@ use std::process::Command;
 const SEEDS: &[(&str, Reader)] = &[
     ("scenarios/paper.toml", Reader::Scenario),
     ("scenarios/small-mixed.toml", Reader::Scenario),
+    // Every motion model and point-controller constant written out (issue 44).
+    ("tests/data/fuzz-motion.toml", Reader::Scenario),
     ("scripts/outputs/solve_hand.json", Reader::Solve),
     ("scripts/outputs/bf.json", Reader::Beamform),
     ("scripts/outputs/bf_socp.json", Reader::Beamform),
@@ -507,6 +511,92 @@ fn every_study_flag_takes_hostile_sizes_with_exit_0_or_a_named_refusal() {
     let strategy = (any::<usize>(), 0..HOSTILE.len());
     runner
         .run(&strategy, |(which, v)| check_study_flag(which, v))
+        .unwrap();
+}
+
+/// Issue 44, attack class "sizes of every command" outside the studies: (the command, the flag
+/// given a hostile value, the output it writes: `None` for standard output, else the flag of its
+/// path). `render` needs a GPU adapter or lavapipe, and is left out under COVEY_SKIP_GPU_TESTS.
+const COMMAND_FLAGS: &[(&[&str], &str, Option<&str>)] = &[
+    (&["rounds", "paper", "--quiet"], "--rounds", Some("--out")),
+    (&["run", "paper", "--quiet"], "--until", Some("--out")),
+    (&["solve", "scripts/outputs/solve_hand.json", "--bound"], "--bound-nodes", None),
+    (&["render", "paper", "--size", "32x32"], "--at", Some("--out")),
+    (&["render", "paper", "--mode", "rounds", "--at", "1", "--size", "32x32"], "--rounds", Some("--out")),
+    (&["render", "paper", "--at", "1"], "--size", Some("--out")),
+];
+
+/// `covey …` with one flag hostile: exit 0, or exit 2 naming the flag with nothing written.
+fn check_command_flag(which: usize, v: usize) -> Result<(), TestCaseError> {
+    let gpu = std::env::var_os("COVEY_SKIP_GPU_TESTS").is_none();
+    let usable: Vec<_> = COMMAND_FLAGS
+        .iter()
+        .filter(|(a, _, _)| gpu || a[0] != "render")
+        .collect();
+    let (base, flag, out_flag) = usable[which % usable.len()];
+    let dir = tempfile::tempdir().expect("temp dir");
+    let out = dir.path().join(if base[0] == "render" { "f.png" } else { "o" });
+    let o = out.to_str().expect("utf-8 temp path");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut args: Vec<String> = base
+        .iter()
+        .map(|a| {
+            if a.ends_with(".json") {
+                root.join(a).to_string_lossy().into_owned()
+            } else {
+                a.to_string()
+            }
+        })
+        .collect();
+    args.push(format!("{flag}={}", HOSTILE[v]));
+    if let Some(f) = out_flag {
+        args.extend([f.to_string(), o.to_string()]);
+    }
+    let a: Vec<&str> = args.iter().map(String::as_str).collect();
+    let (code, stdout, stderr) = covey(&a);
+    let what = args.join(" ");
+    let context = || format!("{what}: exit {code}\nstderr: {stderr}");
+    prop_assert!(code != 124, "hung (timeout): {}", context());
+    prop_assert!(code != 137 && code != -1, "ignored SIGTERM: {}", context());
+    prop_assert!(!stderr.contains("panicked") && code != 101, "panicked: {}", context());
+    prop_assert!(!stderr.contains("memory allocation"), "memory cap hit: {}", context());
+    prop_assert!(code == 0 || code == 2, "exit {code} (want 0 or 2): {}", context());
+    if code == 2 {
+        prop_assert!(stderr.contains(flag), "exit 2 not naming {flag}: {}", context());
+        prop_assert!(!out.exists(), "refused but left {o} behind: {}", context());
+        prop_assert!(stdout.is_empty(), "refused but printed: {}", context());
+    } else if out_flag.is_none() {
+        let v: serde_json::Value = serde_json::from_str(&stdout)
+            .map_err(|e| TestCaseError::fail(format!("stdout is not JSON ({e}): {}", context())))?;
+        prop_assert!(!holds_null(&v), "output holds null: {}", context());
+    }
+    // A refusal may echo the value it refuses; what a command that ran writes may not.
+    for t in [&stdout, &stderr].into_iter().filter(|_| code == 0) {
+        prop_assert!(
+            !t.contains(" inf ") && !t.contains("NaN") && !t.contains("-inf"),
+            "a non-finite number in the text: {}\nstdout: {stdout}",
+            context()
+        );
+    }
+    Ok(())
+}
+
+#[test]
+fn every_command_size_flag_takes_hostile_values_with_exit_0_or_a_named_refusal() {
+    let cases = std::env::var("COVEY_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(12);
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let rng = TestRng::deterministic_rng(config.rng_algorithm);
+    let mut runner = TestRunner::new_with_rng(config, rng);
+    let strategy = (any::<usize>(), 0..HOSTILE.len());
+    runner
+        .run(&strategy, |(which, v)| check_command_flag(which, v))
         .unwrap();
 }
 

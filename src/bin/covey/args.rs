@@ -54,13 +54,14 @@ pub enum Command {
         file: PathBuf,
         /// Also the exact coverage bound: the most tasks any assignment covers, one task per UAV,
         /// leaders fixed (a MILP solved by HiGHS; output `bound`: `optimal`, the `incumbent`,
-        /// the proven `dual_bound` and their `gap`, 0 when the optimum is proven, more when the
-        /// node limit stopped the search).
+        /// the proven `dual_bound` and their `gap`, 0 when the optimum is proven, more when a
+        /// work limit stopped the search: `stopped_by` the node limit or the LP-iteration limit;
+        /// at most 10⁵ UAV–task pairs).
         #[arg(long)]
         bound: bool,
         /// Branch-and-bound nodes the bound may use (a count of work, not time: the same answer
         /// on any machine).
-        #[arg(long, default_value_t = covey::game::BOUND_NODE_LIMIT, requires = "bound")]
+        #[arg(long, default_value_t = covey::game::BOUND_NODE_LIMIT, requires = "bound", value_parser = bound_nodes)]
         bound_nodes: u64,
     },
     /// Solve one relay-beamforming problem given as JSON; the weights go to stdout as JSON.
