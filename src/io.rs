@@ -409,7 +409,7 @@ pub fn seconds(x: f64) -> String {
 pub fn decibels(ratio: f64) -> String {
     if ratio > 0.0 && ratio.is_finite() {
         format!("{:.1} dB", 10.0 * ratio.log10())
-    } else if ratio == 0.0 || ratio < 0.0 {
+    } else if ratio <= 0.0 {
         "no signal".into()
     } else {
         "unbounded".into()

@@ -72,7 +72,11 @@ fn reference_lots(f: &ScenarioFile) -> Vec<[f64; 2]> {
     let keep = c.clear_m.unwrap_or(c.street_m);
     let top = c.height_m[1] + keep;
     let clear: Vec<DVec3> = std::iter::once(f.base.position)
-        .chain(f.target.iter().filter_map(|t| t.position.map(DVec3::from_array)))
+        .chain(
+            f.target
+                .iter()
+                .filter_map(|t| t.position.map(DVec3::from_array)),
+        )
         .chain(
             f.uav
                 .iter()
@@ -137,7 +141,10 @@ fn the_blocks_of_a_city_of_many_fixed_uavs_are_the_brute_force_ones() {
             "clear_m {clear_m:?}: some lots are built and some kept clear ({} built)",
             want.len()
         );
-        assert_eq!(got, want, "clear_m {clear_m:?}: the blocks are the lots clear of every point");
+        assert_eq!(
+            got, want,
+            "clear_m {clear_m:?}: the blocks are the lots clear of every point"
+        );
     }
 }
 
@@ -201,7 +208,14 @@ fn fixed_uavs_inside_buildings_are_the_brute_force_ones_in_order() {
             ))
         })
         .collect();
-    assert_eq!(want.len(), towers.len(), "each tower holds its own UAV only");
+    assert_eq!(
+        want.len(),
+        towers.len(),
+        "each tower holds its own UAV only"
+    );
     let found = errors_at(f, |_| true);
-    assert_eq!(found, want, "the errors are the UAVs inside towers, in order");
+    assert_eq!(
+        found, want,
+        "the errors are the UAVs inside towers, in order"
+    );
 }

@@ -27,7 +27,12 @@ fn rounds_past_the_limit_are_refused_before_a_folder_exists() {
     }
     for study in ["paper", "selfish"] {
         let r = covey(&["study", study, "--rounds", "1000000", "--out", o]);
-        assert_eq!(r.status.code(), Some(2), "study {study}: {}", text(&r.stderr));
+        assert_eq!(
+            r.status.code(),
+            Some(2),
+            "study {study}: {}",
+            text(&r.stderr)
+        );
         assert!(text(&r.stderr).contains("MAX_ROUNDS"));
         assert!(!out.exists());
     }
@@ -41,7 +46,11 @@ fn a_fleet_whose_rounds_hold_too_many_rows_is_refused_naming_the_product() {
     let paper = include_str!("../scenarios/paper.toml");
     // The last [[uav]] template, so that no later entry's ids collide.
     let at = paper.rfind("count = 2\n").expect("a template");
-    let big = format!("{}count = 300\n{}", &paper[..at], &paper[at + "count = 2\n".len()..]);
+    let big = format!(
+        "{}count = 300\n{}",
+        &paper[..at],
+        &paper[at + "count = 2\n".len()..]
+    );
     assert_ne!(big, paper);
     std::fs::write(&file, big).unwrap();
     let out = dir.path().join("r");
@@ -55,7 +64,10 @@ fn a_fleet_whose_rounds_hold_too_many_rows_is_refused_naming_the_product() {
     ]);
     let err = text(&r.stderr);
     assert_eq!(r.status.code(), Some(2), "{err}");
-    assert!(err.contains("--rounds") && err.contains("MAX_ROUND_ROWS"), "{err}");
+    assert!(
+        err.contains("--rounds") && err.contains("MAX_ROUND_ROWS"),
+        "{err}"
+    );
     assert!(!out.exists());
 }
 
@@ -63,31 +75,65 @@ fn a_fleet_whose_rounds_hold_too_many_rows_is_refused_naming_the_product() {
 fn rerun_of_an_edited_count_names_the_field_of_run_json() {
     let dir = tempfile::tempdir().unwrap();
     let first = dir.path().join("first");
-    let r = covey(&["rounds", "paper", "--rounds", "1", "--quiet", "--out", first.to_str().unwrap()]);
+    let r = covey(&[
+        "rounds",
+        "paper",
+        "--rounds",
+        "1",
+        "--quiet",
+        "--out",
+        first.to_str().unwrap(),
+    ]);
     assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
     let run_json = first.join("run.json");
-    let mut record: Value = serde_json::from_str(&std::fs::read_to_string(&run_json).unwrap()).unwrap();
+    let mut record: Value =
+        serde_json::from_str(&std::fs::read_to_string(&run_json).unwrap()).unwrap();
     record["invocation"]["rounds"] = json!(1_000_000u64);
     std::fs::write(&run_json, serde_json::to_string(&record).unwrap()).unwrap();
     let again = dir.path().join("again");
-    let r = covey(&["rerun", run_json.to_str().unwrap(), "--out", again.to_str().unwrap()]);
+    let r = covey(&[
+        "rerun",
+        run_json.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
     let err = text(&r.stderr);
     assert_eq!(r.status.code(), Some(2), "{err}");
-    assert!(err.contains("invocation.rounds") && err.contains("MAX_ROUNDS"), "{err}");
+    assert!(
+        err.contains("invocation.rounds") && err.contains("MAX_ROUNDS"),
+        "{err}"
+    );
     assert!(!again.exists());
 
     // A run's edited end time blames run.json's invocation.until_s, not a --until never given.
     let run = dir.path().join("run");
-    let r = covey(&["run", "paper", "--until", "1", "--quiet", "--out", run.to_str().unwrap()]);
+    let r = covey(&[
+        "run",
+        "paper",
+        "--until",
+        "1",
+        "--quiet",
+        "--out",
+        run.to_str().unwrap(),
+    ]);
     assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
     let run_json = run.join("run.json");
-    let mut record: Value = serde_json::from_str(&std::fs::read_to_string(&run_json).unwrap()).unwrap();
+    let mut record: Value =
+        serde_json::from_str(&std::fs::read_to_string(&run_json).unwrap()).unwrap();
     record["invocation"]["until_s"] = json!(1e300);
     std::fs::write(&run_json, serde_json::to_string(&record).unwrap()).unwrap();
-    let r = covey(&["rerun", run_json.to_str().unwrap(), "--out", again.to_str().unwrap()]);
+    let r = covey(&[
+        "rerun",
+        run_json.to_str().unwrap(),
+        "--out",
+        again.to_str().unwrap(),
+    ]);
     let err = text(&r.stderr);
     assert_eq!(r.status.code(), Some(2), "{err}");
-    assert!(err.contains("invocation.until_s") && !err.contains("--until"), "{err}");
+    assert!(
+        err.contains("invocation.until_s") && !err.contains("--until"),
+        "{err}"
+    );
     assert!(!again.exists());
 }
 
@@ -118,16 +164,25 @@ fn solve_refuses_more_pairs_than_its_limits_naming_the_constant() {
     let (code, out, err) = solve(&problem(2_001, 500), &[]);
     assert_eq!(code, Some(2), "{err}");
     assert!(out.is_empty());
-    assert!(err.contains("tasks") && err.contains("MAX_SOLVE_PAIRS") && err.contains("2001 UAVs"), "{err}");
+    assert!(
+        err.contains("tasks") && err.contains("MAX_SOLVE_PAIRS") && err.contains("2001 UAVs"),
+        "{err}"
+    );
     let (code, _, err) = solve(&problem(401, 250), &["--bound"]);
     assert_eq!(code, Some(2), "{err}");
-    assert!(err.contains("MAX_BOUND_PAIRS") && err.contains("without --bound"), "{err}");
+    assert!(
+        err.contains("MAX_BOUND_PAIRS") && err.contains("without --bound"),
+        "{err}"
+    );
     // Under the limits both answer (the leaders alone: one unit each of two needed).
     let (code, out, err) = solve(&problem(40, 20), &["--bound"]);
     assert_eq!(code, Some(0), "{err}");
     let v: Value = serde_json::from_str(&out).unwrap();
     let b = &v["bound"];
     assert_eq!(b["optimal"], true, "{b}");
-    assert!(b.get("stopped_by").is_none(), "proven: no limit stopped it: {b}");
+    assert!(
+        b.get("stopped_by").is_none(),
+        "proven: no limit stopped it: {b}"
+    );
     assert!(b["lp_iteration_limit"].as_u64().unwrap() > 0, "{b}");
 }

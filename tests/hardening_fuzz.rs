@@ -520,9 +520,23 @@ fn every_study_flag_takes_hostile_sizes_with_exit_0_or_a_named_refusal() {
 const COMMAND_FLAGS: &[(&[&str], &str, Option<&str>)] = &[
     (&["rounds", "paper", "--quiet"], "--rounds", Some("--out")),
     (&["run", "paper", "--quiet"], "--until", Some("--out")),
-    (&["solve", "scripts/outputs/solve_hand.json", "--bound"], "--bound-nodes", None),
-    (&["render", "paper", "--size", "32x32"], "--at", Some("--out")),
-    (&["render", "paper", "--mode", "rounds", "--at", "1", "--size", "32x32"], "--rounds", Some("--out")),
+    (
+        &["solve", "scripts/outputs/solve_hand.json", "--bound"],
+        "--bound-nodes",
+        None,
+    ),
+    (
+        &["render", "paper", "--size", "32x32"],
+        "--at",
+        Some("--out"),
+    ),
+    (
+        &[
+            "render", "paper", "--mode", "rounds", "--at", "1", "--size", "32x32",
+        ],
+        "--rounds",
+        Some("--out"),
+    ),
     (&["render", "paper", "--at", "1"], "--size", Some("--out")),
 ];
 
@@ -535,7 +549,9 @@ fn check_command_flag(which: usize, v: usize) -> Result<(), TestCaseError> {
         .collect();
     let (base, flag, out_flag) = usable[which % usable.len()];
     let dir = tempfile::tempdir().expect("temp dir");
-    let out = dir.path().join(if base[0] == "render" { "f.png" } else { "o" });
+    let out = dir
+        .path()
+        .join(if base[0] == "render" { "f.png" } else { "o" });
     let o = out.to_str().expect("utf-8 temp path");
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut args: Vec<String> = base
@@ -558,11 +574,27 @@ fn check_command_flag(which: usize, v: usize) -> Result<(), TestCaseError> {
     let context = || format!("{what}: exit {code}\nstderr: {stderr}");
     prop_assert!(code != 124, "hung (timeout): {}", context());
     prop_assert!(code != 137 && code != -1, "ignored SIGTERM: {}", context());
-    prop_assert!(!stderr.contains("panicked") && code != 101, "panicked: {}", context());
-    prop_assert!(!stderr.contains("memory allocation"), "memory cap hit: {}", context());
-    prop_assert!(code == 0 || code == 2, "exit {code} (want 0 or 2): {}", context());
+    prop_assert!(
+        !stderr.contains("panicked") && code != 101,
+        "panicked: {}",
+        context()
+    );
+    prop_assert!(
+        !stderr.contains("memory allocation"),
+        "memory cap hit: {}",
+        context()
+    );
+    prop_assert!(
+        code == 0 || code == 2,
+        "exit {code} (want 0 or 2): {}",
+        context()
+    );
     if code == 2 {
-        prop_assert!(stderr.contains(flag), "exit 2 not naming {flag}: {}", context());
+        prop_assert!(
+            stderr.contains(flag),
+            "exit 2 not naming {flag}: {}",
+            context()
+        );
         prop_assert!(!out.exists(), "refused but left {o} behind: {}", context());
         prop_assert!(stdout.is_empty(), "refused but printed: {}", context());
     } else if out_flag.is_none() {

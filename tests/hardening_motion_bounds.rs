@@ -36,7 +36,8 @@ fn refused_at(text_: &str, key: &str, expected: &str) {
     assert!(first.contains(key), "not at {key}: {err}");
     assert!(err.contains(expected), "does not say {expected}: {err}");
     assert!(
-        err.lines().any(|l| l.contains(" | ") && l.contains(key.rsplit('.').next().unwrap())),
+        err.lines()
+            .any(|l| l.contains(" | ") && l.contains(key.rsplit('.').next().unwrap())),
         "no source line under the message: {err}"
     );
 }
@@ -117,5 +118,8 @@ fn a_run_of_the_walk_at_its_bound_ends_cleanly() {
     ]);
     assert_eq!(o.status.code(), Some(0), "{}", text(&o.stderr));
     let events = std::fs::read_to_string(out.join("events.jsonl")).unwrap();
-    assert!(!events.contains("null") && !events.contains("NaN"), "{events}");
+    assert!(
+        !events.contains("null") && !events.contains("NaN"),
+        "{events}"
+    );
 }

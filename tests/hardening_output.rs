@@ -431,5 +431,8 @@ fn sighup_is_handled_like_sigterm() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["ended"], "interrupted");
-    assert!(summary["sim_time_s"].as_f64().unwrap() > 0.0, "the time flown is kept");
+    assert!(
+        summary["sim_time_s"].as_f64().unwrap() > 0.0,
+        "the time flown is kept"
+    );
 }

@@ -21,7 +21,11 @@ fn a_picture_path_must_end_in_png_and_no_output_may_be_its_input() {
     let r = covey(&["render", m, "--at", "1", "--out", m]);
     assert_eq!(r.status.code(), Some(2), "{}", text(&r.stderr));
     assert!(text(&r.stderr).contains(".png"), "{}", text(&r.stderr));
-    assert_eq!(std::fs::read_to_string(&mine).unwrap(), MIXED, "the input is untouched");
+    assert_eq!(
+        std::fs::read_to_string(&mine).unwrap(),
+        MIXED,
+        "the input is untouched"
+    );
 
     // A folder replaced whole may not hold the scenario it was given.
     let inside = dir.path().join("out");
@@ -31,15 +35,29 @@ fn a_picture_path_must_end_in_png_and_no_output_may_be_its_input() {
     for args in [
         vec!["run", kept.to_str().unwrap(), "--until", "1"],
         vec!["rounds", kept.to_str().unwrap(), "--rounds", "1"],
-        vec!["render", kept.to_str().unwrap(), "--every", "1", "--until", "1"],
+        vec![
+            "render",
+            kept.to_str().unwrap(),
+            "--every",
+            "1",
+            "--until",
+            "1",
+        ],
     ] {
-        let flag = if args[0] == "render" { "--out-dir" } else { "--out" };
+        let flag = if args[0] == "render" {
+            "--out-dir"
+        } else {
+            "--out"
+        };
         let mut a = args.clone();
         a.extend([flag, inside.to_str().unwrap()]);
         let r = covey(&a);
         let err = text(&r.stderr);
         assert_eq!(r.status.code(), Some(2), "{a:?}: {err}");
-        assert!(err.contains(flag) && err.contains("holds the input"), "{a:?}: {err}");
+        assert!(
+            err.contains(flag) && err.contains("holds the input"),
+            "{a:?}: {err}"
+        );
         assert_eq!(std::fs::read_to_string(&kept).unwrap(), MIXED, "{a:?}");
     }
 }
@@ -60,8 +78,16 @@ fn a_file_over_the_size_limit_is_a_message_and_the_previous_folder_stays_whole()
         .output()
         .unwrap();
     let err = text(&o.stderr);
-    assert_eq!(o.status.code(), Some(1), "ended by a signal? {:?}: {err}", o.status);
-    assert!(err.contains("File too large") && err.contains("events.jsonl"), "{err}");
+    assert_eq!(
+        o.status.code(),
+        Some(1),
+        "ended by a signal? {:?}: {err}",
+        o.status
+    );
+    assert!(
+        err.contains("File too large") && err.contains("events.jsonl"),
+        "{err}"
+    );
     let names: Vec<String> = std::fs::read_dir(&out)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
@@ -84,10 +110,14 @@ fn fixed_length_arrays_written_too_long_are_errors_at_their_keys() {
     let obstacle = format!(
         "{MIXED}\n[[obstacle]]\nkind = \"box\"\ncentre = [100.0, 100.0]\nsize = [10.0, 10.0, 20.0, 5.0]\n"
     );
-    let prior = format!("{MIXED}").replacen("[game]", "[game]\ntrust_prior = [1.0, 1.0, 1.0]", 1);
+    let prior = MIXED.replacen("[game]", "[game]\ntrust_prior = [1.0, 1.0, 1.0]", 1);
     for (file, key, line) in [
         (base, "base.position", 18),
-        (obstacle.clone(), "obstacle[0].size", obstacle.lines().count()),
+        (
+            obstacle.clone(),
+            "obstacle[0].size",
+            obstacle.lines().count(),
+        ),
         (prior, "game.trust_prior", 32),
     ] {
         let dir = tempfile::tempdir().unwrap();

@@ -144,8 +144,11 @@ impl Mission {
             .iter()
             .map(|m| self.world.uav_position(self.uav_index[m]))
             .collect();
-        let slots = super::slots::assign(&from, &points)
-            .map_err(|source| MissionError::Slots { t_s, task, source })?;
+        let slots = super::slots::assign(&from, &points).map_err(|source| MissionError::Slots {
+            t_s,
+            task,
+            source,
+        })?;
         if let Some(a) = self.active.get_mut(&task) {
             a.slots = slots;
         }

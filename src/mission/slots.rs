@@ -42,12 +42,12 @@ pub fn assign(from: &[DVec3], slots: &[DVec3]) -> Result<Vec<usize>, NonFinitePo
     }
     let cost = |i: usize, j: usize| from[i].distance(slots[j]);
     // Finite points can still be an overflowing distance apart (|x| near f64::MAX).
-    for i in 0..n {
+    for (i, &point) in from.iter().enumerate() {
         if (0..n).any(|j| !cost(i, j).is_finite()) {
             return Err(NonFinitePoint {
                 what: "member",
                 index: i,
-                point: from[i],
+                point,
             });
         }
     }

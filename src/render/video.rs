@@ -361,7 +361,10 @@ mod tests {
             .err()
             .expect("refused");
         let m = e.to_string();
-        assert!(m.contains("no-such-folder/x.gif") && !m.contains("partial"), "{m}");
+        assert!(
+            m.contains("no-such-folder/x.gif") && !m.contains("partial"),
+            "{m}"
+        );
         assert!(m.contains("does not exist"), "{m}");
     }
 }

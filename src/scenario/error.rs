@@ -318,7 +318,9 @@ pub(super) fn wrong_length(
                 *best = Some((width, path.clone(), v));
             }
         }
-        for_children(v.get_ref(), path, |child, path| tightest(child, path, at, best));
+        for_children(v.get_ref(), path, |child, path| {
+            tightest(child, path, at, best)
+        });
     }
     fn first_array<'a>(
         v: &'a toml::Spanned<DeValue<'a>>,
@@ -331,7 +333,9 @@ pub(super) fn wrong_length(
         {
             *best = Some((path.clone(), v.span()));
         }
-        for_children(v.get_ref(), path, |child, path| first_array(child, path, got, best));
+        for_children(v.get_ref(), path, |child, path| {
+            first_array(child, path, got, best)
+        });
     }
     fn for_children<'a>(
         v: &'a DeValue<'a>,

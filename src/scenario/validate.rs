@@ -334,7 +334,8 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
         check_amount(p, up.k("speed_mps"), u.speed_mps, true);
         expect(
             p,
-            !(u.speed_mps.max() > MAX_SPEED_MPS),
+            // A NaN is check_amount's to report.
+            u.speed_mps.max() <= MAX_SPEED_MPS || u.speed_mps.max().is_nan(),
             up.k("speed_mps"),
             "a speed of at most 340 m/s (scenario::limits::MAX_SPEED_MPS, the speed of sound)",
             num(u.speed_mps.max()),

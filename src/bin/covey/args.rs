@@ -3,8 +3,8 @@
 //! more than one flag, the scenario or the GPU are the command modules' job.
 
 use crate::values::{
-    bidder_count, bound_nodes, fleet_size, out_folder, png_path, positive_number,
-    positive_seconds, ring_size, rounds_count,
+    bidder_count, bound_nodes, fleet_size, out_folder, png_path, positive_number, positive_seconds,
+    ring_size, rounds_count,
 };
 use clap::{Parser, Subcommand};
 use covey::game::{Method, TrustMode};

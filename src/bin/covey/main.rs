@@ -95,7 +95,11 @@ pub fn refuse_output_over_input(input: &str, output: &Path, flag: &str) -> anyho
             Some(p) if !p.as_os_str().is_empty() => p,
             _ => Path::new("."),
         };
-        Some(std::fs::canonicalize(parent).ok()?.join(output.file_name()?))
+        Some(
+            std::fs::canonicalize(parent)
+                .ok()?
+                .join(output.file_name()?),
+        )
     });
     let Some(output_abs) = output_abs else {
         return Ok(());

@@ -25,19 +25,25 @@ fn check_times(a: &RenderArgs) -> anyhow::Result<()> {
 }
 
 /// `covey render`; `rerun` in place of the command line's scenario (`covey rerun`).
+/// The output `a` writes (a folder, a video or a PNG) is not its scenario and holds it not.
+fn refuse_output_over_input(a: &RenderArgs) -> anyhow::Result<()> {
+    let Some(input) = &a.source.scenario else {
+        return Ok(());
+    };
+    match (&a.out_dir, &a.video) {
+        (Some(d), _) => crate::refuse_output_over_input(input, d, "--out-dir"),
+        (None, Some(v)) => crate::refuse_output_over_input(input, v, "--video"),
+        (None, None) => crate::refuse_output_over_input(input, &a.out, "--out"),
+    }
+}
+
 pub fn render(a: RenderArgs, rerun: Option<Rerun>) -> anyhow::Result<()> {
     // Validate everything the input can get wrong before touching the GPU.
     if a.bench {
         return bench(a.size.px);
     }
     check_times(&a)?;
-    if let Some(input) = &a.source.scenario {
-        match (&a.out_dir, &a.video) {
-            (Some(d), _) => crate::refuse_output_over_input(input, d, "--out-dir")?,
-            (None, Some(v)) => crate::refuse_output_over_input(input, v, "--video")?,
-            (None, None) => crate::refuse_output_over_input(input, &a.out, "--out")?,
-        }
-    }
+    refuse_output_over_input(&a)?;
     if a.video.is_some() {
         return crate::video::render_video(a);
     }

@@ -72,7 +72,9 @@ pub(crate) fn png_path(s: &str) -> Result<PathBuf, String> {
         .and_then(|e| e.to_str())
         .is_some_and(|e| e.eq_ignore_ascii_case("png"));
     if !png {
-        return Err(format!("expected a PNG file name ending in .png, got {s:?}"));
+        return Err(format!(
+            "expected a PNG file name ending in .png, got {s:?}"
+        ));
     }
     Ok(path)
 }
