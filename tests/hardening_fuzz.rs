@@ -159,6 +159,22 @@ fn apply(text: &str, m: &Mutation) -> String {
     }
 }
 
+/// The runner of every class: `COVEY_FUZZ_CASES` cases (12 by default) from a fixed stream, so
+/// CI sees the same cases every time; more cases explore further.
+fn runner() -> TestRunner {
+    let cases = std::env::var("COVEY_FUZZ_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(12);
+    let config = Config {
+        cases,
+        failure_persistence: None,
+        ..Config::default()
+    };
+    let rng = TestRng::deterministic_rng(config.rng_algorithm);
+    TestRunner::new_with_rng(config, rng)
+}
+
 /// Runs `covey ARGS` under the memory cap and the timeout: (exit code, stdout, stderr).
 fn covey(args: &[&str]) -> (i32, String, String) {
     let out = Command::new("sh")
@@ -176,26 +192,15 @@ fn covey(args: &[&str]) -> (i32, String, String) {
     )
 }
 
-/// The rules every run must keep; `name` is the input's path as given on the command line.
-fn judge(
-    what: &str,
-    name: &str,
-    input: &str,
-    (code, stdout, stderr): (i32, String, String),
+/// Exit 0 or 2: no hang (timeout), no SIGTERM ignored (killed 5 s after the timeout), no panic,
+/// no allocation failure under the memory cap.
+fn exits_cleanly(
+    code: i32,
+    stderr: &str,
+    context: &dyn Fn() -> String,
 ) -> Result<(), TestCaseError> {
-    if std::env::var_os("COVEY_FUZZ_VERBOSE").is_some() {
-        eprintln!(
-            "{what}: exit {code}: {}",
-            stderr.lines().next().unwrap_or("")
-        );
-    }
-    let context = || format!("{what} on\n---\n{input}\n---\nexit {code}\nstderr: {stderr}");
     prop_assert!(code != 124, "hung (timeout): {}", context());
-    prop_assert!(
-        code != 137 && code != -1,
-        "ignored SIGTERM (killed 5 s after the timeout): {}",
-        context()
-    );
+    prop_assert!(code != 137 && code != -1, "ignored SIGTERM: {}", context());
     prop_assert!(
         !stderr.contains("panicked") && code != 101,
         "panicked: {}",
@@ -211,6 +216,24 @@ fn judge(
         "exit {code} (want 0 or 2): {}",
         context()
     );
+    Ok(())
+}
+
+/// The rules every run must keep; `name` is the input's path as given on the command line.
+fn judge(
+    what: &str,
+    name: &str,
+    input: &str,
+    (code, stdout, stderr): (i32, String, String),
+) -> Result<(), TestCaseError> {
+    if std::env::var_os("COVEY_FUZZ_VERBOSE").is_some() {
+        eprintln!(
+            "{what}: exit {code}: {}",
+            stderr.lines().next().unwrap_or("")
+        );
+    }
+    let context = || format!("{what} on\n---\n{input}\n---\nexit {code}\nstderr: {stderr}");
+    exits_cleanly(code, &stderr, &context)?;
     if code == 2 {
         let located = stderr.contains(name)
             && (stderr.contains(" line ")
@@ -301,18 +324,7 @@ fn check_one(seed: usize, muts: &[Mutation]) -> Result<(), TestCaseError> {
 
 #[test]
 fn mutated_inputs_exit_cleanly_with_located_errors_and_finite_outputs() {
-    let cases = std::env::var("COVEY_FUZZ_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(12);
-    let config = Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    // A fixed stream, so CI sees the same cases every time; more cases explore further.
-    let rng = TestRng::deterministic_rng(config.rng_algorithm);
-    let mut runner = TestRunner::new_with_rng(config, rng);
+    let mut runner = runner();
     let strategy = (0..SEEDS.len(), proptest::collection::vec(mutation(), 1..4));
     runner
         .run(&strategy, |(seed, muts)| check_one(seed, &muts))
@@ -461,23 +473,7 @@ fn check_study_flag(which: usize, v: usize) -> Result<(), TestCaseError> {
             stderr.lines().next().unwrap_or("")
         );
     }
-    prop_assert!(code != 124, "hung (timeout): {}", context());
-    prop_assert!(code != 137 && code != -1, "ignored SIGTERM: {}", context());
-    prop_assert!(
-        !stderr.contains("panicked") && code != 101,
-        "panicked: {}",
-        context()
-    );
-    prop_assert!(
-        !stderr.contains("memory allocation"),
-        "memory cap hit: {}",
-        context()
-    );
-    prop_assert!(
-        code == 0 || code == 2,
-        "exit {code} (want 0 or 2): {}",
-        context()
-    );
+    exits_cleanly(code, &stderr, &context)?;
     if code == 2 {
         prop_assert!(
             stderr.contains(flag),
@@ -497,17 +493,7 @@ fn check_study_flag(which: usize, v: usize) -> Result<(), TestCaseError> {
 
 #[test]
 fn every_study_flag_takes_hostile_sizes_with_exit_0_or_a_named_refusal() {
-    let cases = std::env::var("COVEY_FUZZ_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(12);
-    let config = Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let rng = TestRng::deterministic_rng(config.rng_algorithm);
-    let mut runner = TestRunner::new_with_rng(config, rng);
+    let mut runner = runner();
     let strategy = (any::<usize>(), 0..HOSTILE.len());
     runner
         .run(&strategy, |(which, v)| check_study_flag(which, v))
@@ -572,23 +558,7 @@ fn check_command_flag(which: usize, v: usize) -> Result<(), TestCaseError> {
     let (code, stdout, stderr) = covey(&a);
     let what = args.join(" ");
     let context = || format!("{what}: exit {code}\nstderr: {stderr}");
-    prop_assert!(code != 124, "hung (timeout): {}", context());
-    prop_assert!(code != 137 && code != -1, "ignored SIGTERM: {}", context());
-    prop_assert!(
-        !stderr.contains("panicked") && code != 101,
-        "panicked: {}",
-        context()
-    );
-    prop_assert!(
-        !stderr.contains("memory allocation"),
-        "memory cap hit: {}",
-        context()
-    );
-    prop_assert!(
-        code == 0 || code == 2,
-        "exit {code} (want 0 or 2): {}",
-        context()
-    );
+    exits_cleanly(code, &stderr, &context)?;
     if code == 2 {
         prop_assert!(
             stderr.contains(flag),
@@ -615,17 +585,7 @@ fn check_command_flag(which: usize, v: usize) -> Result<(), TestCaseError> {
 
 #[test]
 fn every_command_size_flag_takes_hostile_values_with_exit_0_or_a_named_refusal() {
-    let cases = std::env::var("COVEY_FUZZ_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(12);
-    let config = Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let rng = TestRng::deterministic_rng(config.rng_algorithm);
-    let mut runner = TestRunner::new_with_rng(config, rng);
+    let mut runner = runner();
     let strategy = (any::<usize>(), 0..HOSTILE.len());
     runner
         .run(&strategy, |(which, v)| check_command_flag(which, v))
@@ -705,17 +665,7 @@ fn check_repeated(
 
 #[test]
 fn repeated_sweeps_into_one_folder_extend_it_or_are_refused_leaving_it_as_it_was() {
-    let cases = std::env::var("COVEY_FUZZ_CASES")
-        .ok()
-        .and_then(|s| s.parse().ok())
-        .unwrap_or(12);
-    let config = Config {
-        cases,
-        failure_persistence: None,
-        ..Config::default()
-    };
-    let rng = TestRng::deterministic_rng(config.rng_algorithm);
-    let mut runner = TestRunner::new_with_rng(config, rng);
+    let mut runner = runner();
     let pool = vec!["0.1", "0.2", "0.3", "0.4"];
     let grid = || {
         (

@@ -188,7 +188,7 @@ fn sigint_stops_rounds_with_every_played_round_written() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("rounds");
     let child = covey()
-        .args(["rounds", "paper", "--rounds", "4000000", "--quiet"])
+        .args(["rounds", "paper", "--rounds", "100000", "--quiet"])
         .arg("--out")
         .arg(&out)
         .stdout(Stdio::piped())
@@ -232,7 +232,7 @@ fn sigint_stops_rounds_with_every_played_round_written() {
         .as_str()
         .expect("run.json marks the run interrupted");
     assert!(
-        said.contains(&format!("merge-split {played} of 4000000")),
+        said.contains(&format!("merge-split {played} of 100000")),
         "{said}"
     );
 }
