@@ -97,6 +97,7 @@ pub const BOUND_LP_ITERATION_LIMIT: u64 = 60_000;
 pub const BOUND_COLUMN_ITERATIONS: u64 = 2_000_000_000;
 
 /// The LP-iteration limit of a MILP of `columns` columns.
+#[cfg(feature = "bound")]
 fn lp_iteration_limit(columns: usize) -> u64 {
     BOUND_LP_ITERATION_LIMIT.min(BOUND_COLUMN_ITERATIONS / columns.max(1) as u64)
 }

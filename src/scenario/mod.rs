@@ -24,6 +24,7 @@ mod lengths;
 pub mod limits;
 mod mission;
 mod problems;
+#[cfg(feature = "study")]
 pub(crate) use problems::num;
 pub mod provenance;
 pub mod settings;
