@@ -71,24 +71,19 @@ fn a_fleet_whose_rounds_hold_too_many_rows_is_refused_naming_the_product() {
     assert!(!out.exists());
 }
 
-#[test]
-fn rerun_of_an_edited_count_names_the_field_of_run_json() {
+/// Runs `covey ARGS --quiet --out DIR/first`, sets `invocation.KEY = value` in its run.json and
+/// reruns it into `DIR/again`: the rerun's (exit code, stderr) and whether `again` exists.
+fn rerun_edited(args: &[&str], key: &str, value: Value) -> (Option<i32>, String, bool) {
     let dir = tempfile::tempdir().unwrap();
     let first = dir.path().join("first");
-    let r = covey(&[
-        "rounds",
-        "paper",
-        "--rounds",
-        "1",
-        "--quiet",
-        "--out",
-        first.to_str().unwrap(),
-    ]);
+    let mut a = args.to_vec();
+    a.extend(["--quiet", "--out", first.to_str().unwrap()]);
+    let r = covey(&a);
     assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
     let run_json = first.join("run.json");
     let mut record: Value =
         serde_json::from_str(&std::fs::read_to_string(&run_json).unwrap()).unwrap();
-    record["invocation"]["rounds"] = json!(1_000_000u64);
+    record["invocation"][key] = value;
     std::fs::write(&run_json, serde_json::to_string(&record).unwrap()).unwrap();
     let again = dir.path().join("again");
     let r = covey(&[
@@ -97,44 +92,32 @@ fn rerun_of_an_edited_count_names_the_field_of_run_json() {
         "--out",
         again.to_str().unwrap(),
     ]);
-    let err = text(&r.stderr);
-    assert_eq!(r.status.code(), Some(2), "{err}");
+    (r.status.code(), text(&r.stderr), again.exists())
+}
+
+#[test]
+fn rerun_of_an_edited_count_names_the_field_of_run_json() {
+    let (code, err, written) = rerun_edited(
+        &["rounds", "paper", "--rounds", "1"],
+        "rounds",
+        json!(1_000_000u64),
+    );
+    assert_eq!(code, Some(2), "{err}");
     assert!(
         err.contains("invocation.rounds") && err.contains("MAX_ROUNDS"),
         "{err}"
     );
-    assert!(!again.exists());
+    assert!(!written);
 
     // A run's edited end time blames run.json's invocation.until_s, not a --until never given.
-    let run = dir.path().join("run");
-    let r = covey(&[
-        "run",
-        "paper",
-        "--until",
-        "1",
-        "--quiet",
-        "--out",
-        run.to_str().unwrap(),
-    ]);
-    assert_eq!(r.status.code(), Some(0), "{}", text(&r.stderr));
-    let run_json = run.join("run.json");
-    let mut record: Value =
-        serde_json::from_str(&std::fs::read_to_string(&run_json).unwrap()).unwrap();
-    record["invocation"]["until_s"] = json!(1e300);
-    std::fs::write(&run_json, serde_json::to_string(&record).unwrap()).unwrap();
-    let r = covey(&[
-        "rerun",
-        run_json.to_str().unwrap(),
-        "--out",
-        again.to_str().unwrap(),
-    ]);
-    let err = text(&r.stderr);
-    assert_eq!(r.status.code(), Some(2), "{err}");
+    let (code, err, written) =
+        rerun_edited(&["run", "paper", "--until", "1"], "until_s", json!(1e300));
+    assert_eq!(code, Some(2), "{err}");
     assert!(
         err.contains("invocation.until_s") && !err.contains("--until"),
         "{err}"
     );
-    assert!(!again.exists());
+    assert!(!written);
 }
 
 /// A solve input of `uavs` UAVs and `tasks` tasks, each task led by its own UAV.

@@ -29,6 +29,9 @@
 //! `COVEY_FUZZ_CASES=2000 cargo test --release --test hardening_fuzz`. A failure prints the
 //! mutated input, which proptest shrinks to the smallest one that still fails.
 
+mod common;
+
+use common::cli::files_except;
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestRng, TestRunner};
 use std::path::Path;
@@ -214,6 +217,28 @@ fn exits_cleanly(
     prop_assert!(
         code == 0 || code == 2,
         "exit {code} (want 0 or 2): {}",
+        context()
+    );
+    Ok(())
+}
+
+/// An exit 2 of a command given one hostile flag: its message names `flag`, and `out`, where
+/// it would have written, does not exist.
+fn refused_naming(
+    flag: &str,
+    stderr: &str,
+    out: &Path,
+    context: &dyn Fn() -> String,
+) -> Result<(), TestCaseError> {
+    prop_assert!(
+        stderr.contains(flag),
+        "exit 2 not naming {flag}: {}",
+        context()
+    );
+    prop_assert!(
+        !out.exists(),
+        "refused but left {} behind: {}",
+        out.display(),
         context()
     );
     Ok(())
@@ -475,12 +500,7 @@ fn check_study_flag(which: usize, v: usize) -> Result<(), TestCaseError> {
     }
     exits_cleanly(code, &stderr, &context)?;
     if code == 2 {
-        prop_assert!(
-            stderr.contains(flag),
-            "exit 2 not naming {flag}: {}",
-            context()
-        );
-        prop_assert!(!out.exists(), "refused but left {o} behind: {}", context());
+        refused_naming(flag, &stderr, &out, &context)?;
     } else {
         prop_assert!(
             stdout.contains("run now"),
@@ -560,12 +580,7 @@ fn check_command_flag(which: usize, v: usize) -> Result<(), TestCaseError> {
     let context = || format!("{what}: exit {code}\nstderr: {stderr}");
     exits_cleanly(code, &stderr, &context)?;
     if code == 2 {
-        prop_assert!(
-            stderr.contains(flag),
-            "exit 2 not naming {flag}: {}",
-            context()
-        );
-        prop_assert!(!out.exists(), "refused but left {o} behind: {}", context());
+        refused_naming(flag, &stderr, &out, &context)?;
         prop_assert!(stdout.is_empty(), "refused but printed: {}", context());
     } else if out_flag.is_none() {
         let v: serde_json::Value = serde_json::from_str(&stdout)
@@ -592,28 +607,6 @@ fn every_command_size_flag_takes_hostile_values_with_exit_0_or_a_named_refusal()
         .unwrap();
 }
 
-/// Every file under `dir` (relative path → bytes).
-fn folder(dir: &Path) -> std::collections::BTreeMap<String, Vec<u8>> {
-    let mut out = std::collections::BTreeMap::new();
-    let mut stack = vec![dir.to_path_buf()];
-    while let Some(d) = stack.pop() {
-        for e in std::fs::read_dir(&d).expect("a folder") {
-            let p = e.expect("an entry").path();
-            if p.is_dir() {
-                stack.push(p);
-            } else {
-                let rel = p
-                    .strip_prefix(dir)
-                    .expect("under dir")
-                    .display()
-                    .to_string();
-                out.insert(rel, std::fs::read(&p).expect("readable"));
-            }
-        }
-    }
-    out
-}
-
 /// Issue 44, attack class "repeated studies into one folder": a rounds sweep over some values
 /// of `game.alpha1` and seeds, then another into the same folder. The second extends the folder
 /// (exit 0, every finished run found done) exactly when its grid holds every value and replicate
@@ -635,7 +628,7 @@ fn check_repeated(
     };
     let (code, _, stderr) = sweep(&first);
     prop_assert!(code == 0, "first sweep {first:?}: exit {code}: {stderr}");
-    let before = folder(&out);
+    let before = files_except(&out, &[]);
     let (code, stdout, stderr) = sweep(&second);
     let context =
         || format!("{first:?} then {second:?}: exit {code}\nstdout: {stdout}\nstderr: {stderr}");
@@ -655,7 +648,7 @@ fn check_repeated(
             context()
         );
         prop_assert!(
-            folder(&out) == before,
+            files_except(&out, &[]) == before,
             "the refused rerun changed the folder: {}",
             context()
         );

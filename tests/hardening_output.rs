@@ -116,29 +116,35 @@ fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
         .collect()
 }
 
-#[test]
-fn sigterm_leaves_a_complete_loadable_run_marked_interrupted() {
-    let tmp = tempfile::tempdir().unwrap();
-    let out = tmp.path().join("run");
-    // The paper scenario, flown on after its targets are done so it runs until stopped.
+/// `covey run` of the paper scenario written into `dir` as `paper.toml`, flown on after its
+/// targets are done so it runs until stopped, into `out`; sent `signal` once it is busy
+/// writing into its staging folder.
+fn endless_run_signalled(dir: &Path, out: &Path, signal: &str) -> Output {
     let paper =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml"))
             .unwrap();
     let endless = paper.replacen("[mission]\n", "[mission]\nend_when_done = false\n", 1);
     assert_ne!(endless, paper);
-    let file = tmp.path().join("paper.toml");
+    let file = dir.join("paper.toml");
     std::fs::write(&file, endless).unwrap();
     let child = covey()
         .args(["run", "--until", "100000", "--quiet"])
         .arg(&file)
         .arg("--out")
-        .arg(&out)
+        .arg(out)
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .spawn()
         .expect("covey runs");
-    let staging = tmp.path().join(format!(".run.tmp-{}", child.id()));
-    let o = signal_when_busy(child, "-TERM", || staging.exists());
+    let staging = dir.join(format!(".run.tmp-{}", child.id()));
+    signal_when_busy(child, signal, || staging.exists())
+}
+
+#[test]
+fn sigterm_leaves_a_complete_loadable_run_marked_interrupted() {
+    let tmp = tempfile::tempdir().unwrap();
+    let out = tmp.path().join("run");
+    let o = endless_run_signalled(tmp.path(), &out, "-TERM");
     let err = text(&o.stderr);
     assert_eq!(o.status.code(), Some(143), "{err}");
     assert!(err.contains("interrupted by SIGTERM"), "{err}");
@@ -408,23 +414,7 @@ fn sighup_is_handled_like_sigterm() {
     // Issue 44: a closed terminal's SIGHUP ended `run` at once (exit 129, the time flown lost).
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
-    let paper =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/paper.toml"))
-            .unwrap();
-    let endless = paper.replacen("[mission]\n", "[mission]\nend_when_done = false\n", 1);
-    let file = tmp.path().join("paper.toml");
-    std::fs::write(&file, endless).unwrap();
-    let child = covey()
-        .args(["run", "--until", "100000", "--quiet"])
-        .arg(&file)
-        .arg("--out")
-        .arg(&out)
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("covey runs");
-    let staging = tmp.path().join(format!(".run.tmp-{}", child.id()));
-    let o = signal_when_busy(child, "-HUP", || staging.exists());
+    let o = endless_run_signalled(tmp.path(), &out, "-HUP");
     let err = text(&o.stderr);
     assert_eq!(o.status.code(), Some(129), "{err}");
     assert!(err.contains("interrupted by SIGHUP"), "{err}");

@@ -14,10 +14,11 @@
 //! ```
 //!
 //! The search stops after `node_limit` branch-and-bound nodes or [`BOUND_LP_ITERATION_LIMIT`]
-//! simplex iterations (`bound_work`) — work, not the clock, on one thread, so the same problem gives the same answer on any machine. A search that stops there
-//! reports what it proved: its best assignment (the incumbent), its dual bound (no assignment
-//! covers more) and the gap between them, never the dual bound as the optimum. The incumbent is
-//! re-checked against the requirements in exact arithmetic before it counts.
+//! simplex iterations (`bound_work`) — work, not the clock, on one thread, so the same problem
+//! gives the same answer on any machine. A search that stops there reports what it proved: its
+//! best assignment (the incumbent), its dual bound (no assignment covers more) and the gap
+//! between them, never the dual bound as the optimum. The incumbent is re-checked against the
+//! requirements in exact arithmetic before it counts.
 
 use super::{Coalition, GameError, Problem};
 use serde::{Deserialize, Serialize};

@@ -337,7 +337,10 @@ fn fleet(p: &mut Problems, f: &ScenarioFile) -> FleetIds {
             // A NaN is check_amount's to report.
             u.speed_mps.max() <= MAX_SPEED_MPS || u.speed_mps.max().is_nan(),
             up.k("speed_mps"),
-            "a speed of at most 340 m/s (scenario::limits::MAX_SPEED_MPS, the speed of sound)",
+            &format!(
+                "a speed of at most {} m/s (scenario::limits::MAX_SPEED_MPS, the speed of sound)",
+                num(MAX_SPEED_MPS)
+            ),
             num(u.speed_mps.max()),
         );
         check_amount(p, up.k("power_max_w"), u.power_max_w, false);
@@ -574,7 +577,10 @@ fn check_motion(p: &mut Problems, path: FieldPath, m: &Motion) {
                 p,
                 speed <= MAX_SPEED_MPS,
                 path.k("velocity_mps"),
-                "a velocity of at most 340 m/s (scenario::limits::MAX_SPEED_MPS)",
+                &format!(
+                    "a velocity of at most {} m/s (scenario::limits::MAX_SPEED_MPS)",
+                    num(MAX_SPEED_MPS)
+                ),
                 format!(
                     "[{}, {}, {}]",
                     num(velocity_mps[0]),
@@ -587,7 +593,10 @@ fn check_motion(p: &mut Problems, path: FieldPath, m: &Motion) {
             p,
             (0.0..=MAX_SPEED_MPS).contains(sigma_mps),
             path.k("sigma_mps"),
-            "a number in [0, 340] m/s per √s (scenario::limits::MAX_SPEED_MPS)",
+            &format!(
+                "a number in [0, {}] m/s per √s (scenario::limits::MAX_SPEED_MPS)",
+                num(MAX_SPEED_MPS)
+            ),
             num(*sigma_mps),
         ),
         Motion::Waypoints { points, speed_mps } => {
@@ -605,7 +614,10 @@ fn check_motion(p: &mut Problems, path: FieldPath, m: &Motion) {
                 p,
                 *speed_mps > 0.0 && *speed_mps <= MAX_SPEED_MPS,
                 path.k("speed_mps"),
-                "a speed in (0, 340] m/s (scenario::limits::MAX_SPEED_MPS)",
+                &format!(
+                    "a speed in (0, {}] m/s (scenario::limits::MAX_SPEED_MPS)",
+                    num(MAX_SPEED_MPS)
+                ),
                 num(*speed_mps),
             );
         }

@@ -1,8 +1,8 @@
-//! SIGINT, SIGTERM and SIGHUP (a closed terminal, issue 44) are not failures (issue 12, case 11): a command that writes an output
-//! folder catches them ([`Stop::catch`]), stops at its next step, writes what it has done the
-//! usual whole-or-absent way and ends with [`Interrupted`]: the conventional exit code 128 +
-//! signal (130 for SIGINT, 143 for SIGTERM, 129 for SIGHUP), so shells and scripts still see that it was stopped,
-//! with a complete folder to read. A second signal while it is finishing ends the process at
+//! SIGINT, SIGTERM and SIGHUP (a closed terminal, issue 44) are not failures (issue 12, case
+//! 11): a command that writes an output folder catches them ([`Stop::catch`]), stops at its next
+//! step, writes what it has done the usual whole-or-absent way and ends with [`Interrupted`]: the
+//! conventional exit code 128 + signal (130 for SIGINT, 143 for SIGTERM, 129 for SIGHUP), so
+//! shells and scripts still see that it was stopped, with a complete folder to read. A second signal while it is finishing ends the process at
 //! once with the same code, leaving at most a hidden staging folder.
 
 use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM, SIGXFSZ};

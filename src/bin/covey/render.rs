@@ -24,7 +24,6 @@ fn check_times(a: &RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// `covey render`; `rerun` in place of the command line's scenario (`covey rerun`).
 /// The output `a` writes (a folder, a video or a PNG) is not its scenario and holds it not.
 fn refuse_output_over_input(a: &RenderArgs) -> anyhow::Result<()> {
     let Some(input) = &a.source.scenario else {
@@ -37,6 +36,7 @@ fn refuse_output_over_input(a: &RenderArgs) -> anyhow::Result<()> {
     }
 }
 
+/// `covey render`; `rerun` in place of the command line's scenario (`covey rerun`).
 pub fn render(a: RenderArgs, rerun: Option<Rerun>) -> anyhow::Result<()> {
     // Validate everything the input can get wrong before touching the GPU.
     if a.bench {

@@ -6,10 +6,7 @@ use std::path::PathBuf;
 
 /// A count of operation rounds within `scenario::limits::MAX_ROUNDS` (issue 44).
 pub(crate) fn rounds_count(s: &str) -> Result<u32, String> {
-    let n: u32 = s
-        .parse()
-        .map_err(|e| format!("expected a whole number of rounds, got {s:?} ({e})"))?;
-    covey::scenario::limits::check_rounds(n)
+    covey::scenario::limits::check_rounds(whole(s, "rounds")?)
 }
 
 /// A whole number, the parse error saying what was expected.
