@@ -7,11 +7,13 @@
 //! `covey.sweep`).
 
 pub mod measure;
+mod request;
+pub use request::{Request, RequestError};
 
 use crate::io::{write_err, Contents, Staged, WriteError};
 use crate::mission::{
-    members_csv, targets_csv, tasks_csv, timeseries_csv, EventLog, Mission, MissionError,
-    RunOptions, Summary, Totals,
+    members_csv, targets_csv, tasks_csv, timeseries_csv, EventLog, Mission, MissionError, Summary,
+    Totals,
 };
 use crate::progress::Progress;
 use crate::scenario::provenance::{RunRecord, RUN_JSON};
@@ -71,22 +73,22 @@ pub struct RunOutput<'a> {
 /// ([`crate::mission::EndReason::Interrupted`]) and what was simulated is written the same way. On a
 /// mission error everything computed up to then is still written before the error returns.
 pub fn run_to_dir(
-    scenario: &Scenario,
-    options: RunOptions,
-    until_s: Option<f64>,
+    request: &Request,
     out: RunOutput<'_>,
     stop: impl Fn() -> bool + Sync,
 ) -> Result<Summary, RunError> {
+    let scenario = request.scenario();
+    let until_s = request.until_s();
     let dir = out.dir;
     let staged = Staged::new(dir, RUN_FILES)?;
     let file = staged.create("events.jsonl")?;
     let log = EventLog::to_writer(Box::new(BufWriter::with_capacity(1 << 20, file)));
-    let mut mission = Mission::new(scenario, options, log);
+    let mut mission = Mission::new(scenario, request.options().clone(), log);
     if out.trajectories {
         let file = staged.create("trajectories.csv")?;
         mission.record_trajectories(Box::new(BufWriter::with_capacity(1 << 20, file)));
     }
-    let end = until_s.unwrap_or(scenario.mission().duration_s);
+    let end = request.end_s();
     let mut bar = Progress::new("covey run", end, out.show_progress);
     let started = Instant::now();
     let result = mission.run_until_stopped(until_s, stop, |m| {
@@ -367,16 +369,12 @@ pub fn peak_rss_bytes() -> Option<u64> {
 /// consumers, no game and no log) and then the mission for `sim_s` simulated seconds each, on
 /// the same bodies, and times both; then, with `naive_s > 0`, the naive bare-Rapier loop over
 /// as many balls for `naive_s` simulated seconds ([`crate::physics::naive_balls`]).
-pub fn bench(
-    scenario: &Scenario,
-    options: RunOptions,
-    sim_s: f64,
-    naive_s: f64,
-) -> Result<BenchReport, MissionError> {
+pub fn bench(request: &Request, sim_s: f64, naive_s: f64) -> Result<BenchReport, MissionError> {
+    let scenario = request.scenario();
     let dt = scenario.physics().dt_s;
     let steps = (sim_s / dt).round().max(1.0) as u64;
     // The mission first builds its world; the baseline copies its bodies and first setpoints.
-    let mut mission = Mission::new(scenario, options, EventLog::discard());
+    let mut mission = Mission::new(scenario, request.options().clone(), EventLog::discard());
     mission.enable_profile();
     let mut bare = mission.bare_baseline(sim_s);
     let t0 = Instant::now();

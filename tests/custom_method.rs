@@ -58,11 +58,13 @@ fn in_memory(m: Mission, until: f64) -> runs::MemoryRun {
 #[test]
 fn a_custom_method_flies_as_the_method_it_reimplements() {
     let s = paper();
-    let options = RunOptions {
-        method: Some(Method::Closest),
-        threads: 1,
-    };
-    let builtin = in_memory(Mission::new(&s, options, EventLog::discard()), 200.0);
+    let closest = covey::scenario::Overrides::method(Method::Closest)
+        .apply(s.clone())
+        .unwrap();
+    let builtin = in_memory(
+        Mission::new(&closest, RunOptions::default(), EventLog::discard()),
+        200.0,
+    );
     let custom =
         Mission::new(&s, RunOptions::default(), EventLog::discard()).with_method(CustomMethod {
             name: "closest".into(),
@@ -99,7 +101,6 @@ fn the_in_memory_run_is_the_run_folder() {
     let dir = tempfile::tempdir().unwrap();
     let record = RunRecord::new(
         &s,
-        Method::MergeSplit,
         Invocation::Run {
             until_s: Some(120.0),
             trajectories: true,
@@ -112,7 +113,10 @@ fn the_in_memory_run_is_the_run_folder() {
         trajectories: true,
         show_progress: false,
     };
-    runs::run_to_dir(&s, RunOptions::default(), Some(120.0), out, || false).unwrap();
+    let request = runs::Request::new(s.clone(), &Default::default())
+        .and_then(|r| r.until(Some(120.0), "until"))
+        .unwrap();
+    runs::run_to_dir(&request, out, || false).unwrap();
     let mem = in_memory(
         Mission::new(&s, RunOptions::default(), EventLog::discard()),
         120.0,

@@ -3,10 +3,9 @@
 //! and quadrotors beside them under ORCA); and the
 //! `covey run` command line writes its files, benchmarks, and rejects bad input with exit 2.
 
-use covey::mission::RunOptions;
-use covey::runs::{run_to_dir, RunOutput};
-use covey::scenario;
+use covey::runs::{run_to_dir, Request, RunOutput};
 use covey::scenario::provenance::{Invocation, RunRecord};
+use covey::scenario::{self, Overrides};
 use std::process::Command;
 
 /// 120 UAVs in two templates, targets arriving every 2 s, random-walk targets, random-waypoint
@@ -65,13 +64,12 @@ fn run_edited(
         .unwrap()
         .edited(edit)
         .unwrap();
-    let options = RunOptions {
-        threads,
-        ..Default::default()
-    };
+    let request = Request::new(s, &Overrides::default())
+        .unwrap()
+        .threads(threads, "threads")
+        .unwrap();
     let record = RunRecord::new(
-        &s,
-        options.method.unwrap_or(s.game().method),
+        request.scenario(),
         Invocation::Run {
             until_s: None,
             trajectories: true,
@@ -84,7 +82,7 @@ fn run_edited(
         trajectories: true,
         show_progress: false,
     };
-    run_to_dir(&s, options, None, out, || false).unwrap();
+    run_to_dir(&request, out, || false).unwrap();
     (
         std::fs::read(dir.join("events.jsonl")).unwrap(),
         [

@@ -99,20 +99,20 @@ mod imp {
         let preset: CameraPreset = camera
             .parse()
             .map_err(|e: covey::render::BadPreset| bad_argument("camera", e.to_string()))?;
-        let method = match method {
-            Some(m) => method_named(&m)?,
-            None => s.game().method,
+        let overrides = covey::scenario::Overrides {
+            method: method.as_deref().map(method_named).transpose()?,
+            ..Default::default()
         };
+        let s = covey::runs::Request::new(s, &overrides)
+            .map_err(crate::run::request_error)?
+            .scenario()
+            .clone();
         let size = checked_size(width, height)?;
         let until = at.max(s.physics().dt_s);
         covey::scenario::limits::check_run_length(until, s.physics().dt_s)
             .map_err(|e| bad_argument("at", e))?;
         let px = py.detach(|| -> Result<Vec<u8>, String> {
-            let options = RunOptions {
-                method: Some(method),
-                threads: 1,
-            };
-            let mut src = MissionScenes::new(&s, options, 0.5, until);
+            let mut src = MissionScenes::new(&s, RunOptions::default(), 0.5, until);
             let draw = DrawOptions::default();
             let mut schedule = FrameSchedule::new(When::At(at), draw.trail_frames + 1);
             let mut out = target(size[0], size[1])?;

@@ -5,12 +5,22 @@ use crate::allocator::PyAllocator;
 use crate::errors::{bad_argument, AllocatorError, CoveyError};
 use crate::scenario::scenario_of;
 use covey::game::{CustomAllocator, CustomMethod, FormBy, Method, MethodLabel};
-use covey::mission::{EventLog, Mission, MissionError, RunOptions};
+use covey::mission::{EventLog, Mission, MissionError};
+use covey::runs::{Request, RequestError};
+use covey::scenario::Overrides;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
 use pyo3::types::{PyBytes, PyDict};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
+
+/// A refused request: the argument it names, or the scenario's error.
+pub fn request_error(e: RequestError) -> PyErr {
+    match e.given() {
+        Some(given) => bad_argument(given, e.reason()),
+        None => CoveyError::new_err(e.to_string()),
+    }
+}
 
 /// A method given by name: one of covey's.
 pub fn method_named(name: &str) -> PyResult<Method> {
@@ -118,22 +128,27 @@ pub fn run_mission<'py>(
     progress: Option<Py<PyAny>>,
     adapter: Option<Py<PyAny>>,
 ) -> PyResult<Bound<'py, PyDict>> {
-    let mut s = scenario_of(scenario)?;
-    if let Some(seed) = seed {
-        s = s.with_seed(seed);
-    }
-    if let Some(u) = until {
-        covey::scenario::limits::check_until(u, s.physics().dt_s)
-            .map_err(|e| bad_argument("until", e))?;
-    }
-    covey::scenario::limits::check_threads(threads).map_err(|e| bad_argument("threads", e))?;
-    let options = RunOptions {
-        method: None,
-        threads,
-    };
+    let s = scenario_of(scenario)?;
     let (by, custom) = form_by(method, adapter.as_ref(), s.game().method)?;
-    let m = Mission::new(&s, options, EventLog::discard()).formed_by(by);
-    let end_s = until.unwrap_or(s.mission().duration_s);
+    let overrides = Overrides {
+        seed,
+        method: match &by {
+            FormBy::Covey(m) => Some(*m),
+            FormBy::Custom(_) => None,
+        },
+        ..Overrides::default()
+    };
+    let request = Request::new(s, &overrides)
+        .and_then(|r| r.until(until, "until"))
+        .and_then(|r| r.threads(threads, "threads"))
+        .map_err(request_error)?;
+    let s = request.scenario();
+    let m = Mission::new(s, request.options().clone(), EventLog::discard());
+    let m = match by {
+        FormBy::Custom(c) => m.with_method(c),
+        FormBy::Covey(_) => m,
+    };
+    let end_s = request.end_s();
     let interrupted: Mutex<Option<PyErr>> = Mutex::new(None);
     let stop = AtomicBool::new(false);
     let (interrupted_ref, stop_ref, progress_ref) = (&interrupted, &stop, &progress);

@@ -143,7 +143,7 @@ impl Mission {
                 Command::Force(velocity_thrust(velocities[i], v, l))
             }
         };
-        match &self.pool {
+        match self.options.threads.pool() {
             Some(pool) => {
                 use rayon::prelude::*;
                 let commands = &mut self.commands;
@@ -271,7 +271,7 @@ impl Mission {
         cmds.clear();
         cmds.resize(uavs.len(), None);
         let controllers = &mut self.rotors.controllers;
-        match &self.pool {
+        match self.options.threads.pool() {
             Some(pool) => {
                 use rayon::prelude::*;
                 pool.install(|| {

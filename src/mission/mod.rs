@@ -54,7 +54,7 @@ pub use state::{
 };
 pub use trajectory::{TrajectoryLog, TrajectoryRow, UavState, TRAJECTORIES_AUTO_MAX_UAVS};
 
-use crate::game::{CustomMethod, FormBy, Former, Method};
+use crate::game::{CustomMethod, Former, Method};
 use crate::model::{TaskId, UavId};
 use crate::physics::World;
 use crate::scenario::Scenario;
@@ -68,21 +68,69 @@ use std::sync::Arc;
 pub const PROXIMITY_CHECK_HZ: f64 = 20.0;
 
 /// How to run a mission.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, Default)]
 pub struct RunOptions {
-    /// The formation method the leaders use; `None`: the scenario's `game.method` (resolved
-    /// once, in [`Mission::new`]).
-    pub method: Option<Method>,
-    /// Threads for the per-UAV controller (1: no thread pool).
-    pub threads: usize,
+    /// Threads for the per-UAV controller (one: no thread pool).
+    pub threads: Threads,
 }
 
-impl Default for RunOptions {
+/// The per-UAV controller's worker threads, counted and started once ([`Threads::new`]): a
+/// count outside the limit or a pool the system refuses is an error there, never a mission
+/// that quietly runs on one thread.
+#[derive(Clone, Debug)]
+pub struct Threads {
+    n: usize,
+    pool: Option<Arc<rayon::ThreadPool>>,
+}
+
+impl Default for Threads {
     fn default() -> Self {
-        RunOptions {
-            method: None,
-            threads: 1,
+        Threads { n: 1, pool: None }
+    }
+}
+
+/// Why [`Threads::new`] refused.
+#[derive(Debug, thiserror::Error)]
+pub enum ThreadsError {
+    /// Outside the limit ([`crate::scenario::limits::check_threads`]).
+    #[error("{0}")]
+    Count(String),
+    /// The system would not start the threads.
+    #[error("could not start {n} threads: {source}")]
+    Pool {
+        /// Threads asked for.
+        n: usize,
+        /// Rayon's reason.
+        #[source]
+        source: rayon::ThreadPoolBuildError,
+    },
+}
+
+impl Threads {
+    /// `n` threads, checked against the limit and started (none for one thread).
+    pub fn new(n: usize) -> Result<Threads, ThreadsError> {
+        crate::scenario::limits::check_threads(n).map_err(ThreadsError::Count)?;
+        if n == 1 {
+            return Ok(Threads::default());
         }
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .map_err(|source| ThreadsError::Pool { n, source })?;
+        Ok(Threads {
+            n,
+            pool: Some(Arc::new(pool)),
+        })
+    }
+
+    /// How many.
+    pub fn count(&self) -> usize {
+        self.n
+    }
+
+    /// The pool, when more than one.
+    pub(crate) fn pool(&self) -> Option<&rayon::ThreadPool> {
+        self.pool.as_deref()
     }
 }
 
@@ -111,7 +159,7 @@ pub struct Totals {
 pub struct Mission {
     scenario: Arc<Scenario>,
     options: RunOptions,
-    /// The caller's formation method, used instead of `options.method` when set.
+    /// The caller's formation method, used instead of the scenario's `game.method` when set.
     custom: Option<CustomMethod>,
     /// Whether agreed coalitions keep why they are what they are ([`ActiveTask::why`]; for the
     /// scenes that draw it, not the runs that only write files).
@@ -166,7 +214,6 @@ pub struct Mission {
     service: Vec<DVec3>,
     /// The tasks whose service points the last control step placed.
     controlled_tasks: Vec<TaskId>,
-    pool: Option<rayon::ThreadPool>,
     profile: Option<PhaseTimes>,
     /// Wall time the line-of-sight casts and obstacle routing took while profiling, ns (an
     /// atomic: the commands are computed on the pool).
@@ -182,10 +229,6 @@ impl Mission {
     /// Sets up the mission of `scenario`: the fleet placed and drawn as in round 0, the bodies
     /// in a Rapier world, the search plans, and `log` as the event sink.
     pub fn new(scenario: &Scenario, options: RunOptions, log: EventLog) -> Mission {
-        let options = RunOptions {
-            method: Some(options.method.unwrap_or(scenario.game().method)),
-            ..options
-        };
         let scenario = Arc::new(scenario.clone());
         let (bodies, uavs, layers) = state::fleet(&scenario);
         let targets = state::targets(&scenario);
@@ -203,14 +246,6 @@ impl Mission {
                 .total_cmp(&targets[b].appear_s)
                 .then(targets[a].id.cmp(&targets[b].id))
         });
-        let pool = (options.threads > 1)
-            .then(|| {
-                rayon::ThreadPoolBuilder::new()
-                    .num_threads(options.threads)
-                    .build()
-                    .ok()
-            })
-            .flatten();
         let mut m = Mission {
             options,
             custom: None,
@@ -254,7 +289,6 @@ impl Mission {
             timeseries_next_s: 0.0,
             totals: Totals::default(),
             detected: BTreeSet::new(),
-            pool,
             profile: None,
             sight_ns: std::sync::atomic::AtomicU64::new(0),
             sight_cache: Default::default(),
@@ -295,33 +329,20 @@ impl Mission {
         &self.scenario
     }
 
-    /// How the mission runs (method, threads); its method is always set.
-    pub fn options(&self) -> RunOptions {
-        self.options
+    /// How the mission runs.
+    pub fn options(&self) -> &RunOptions {
+        &self.options
     }
 
-    /// The formation method of covey's the leaders use (set in [`Mission::new`]).
+    /// The formation method of covey's the leaders use: the scenario's `game.method`.
     fn method(&self) -> Method {
-        self.options.method.unwrap_or_default()
+        self.scenario.game().method
     }
 
-    /// This mission with its leaders forming coalitions by `custom` instead of
-    /// `options.method` (`covey.run(..., method=f)` from Python).
+    /// This mission with its leaders forming coalitions by `custom` instead of the scenario's
+    /// `game.method` (`covey.run(..., method=f)` from Python).
     pub fn with_method(mut self, custom: CustomMethod) -> Mission {
         self.custom = Some(custom);
-        self
-    }
-
-    /// This mission with its leaders forming by `by`: one of covey's methods (replacing
-    /// `options.method`) or the caller's own ([`Mission::with_method`]).
-    pub fn formed_by(mut self, by: FormBy) -> Mission {
-        match by {
-            FormBy::Covey(m) => {
-                self.options.method = Some(m);
-                self.custom = None;
-            }
-            FormBy::Custom(c) => self.custom = Some(c),
-        }
         self
     }
 

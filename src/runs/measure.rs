@@ -5,7 +5,7 @@
 
 use crate::game::{FormBy, GameError};
 use crate::mission::{EventLog, Mission, MissionError, RunOptions};
-use crate::scenario::Scenario;
+use crate::scenario::{Overrides, Scenario};
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
@@ -101,8 +101,14 @@ pub fn measure(
     let mut never_appeared = 0;
     let executed = match mode {
         SweepMode::Mission => {
-            let options = RunOptions::default();
-            let mut m = Mission::new(s, options, EventLog::discard()).formed_by(by.clone());
+            let mut m = match by {
+                FormBy::Covey(method) => match Overrides::method(*method).apply(s.clone()) {
+                    Ok(s) => Mission::new(&s, RunOptions::default(), EventLog::discard()),
+                    Err(e) => return failed(e.to_string()),
+                },
+                FormBy::Custom(c) => Mission::new(s, RunOptions::default(), EventLog::discard())
+                    .with_method(c.clone()),
+            };
             match m.run(None, |_| {}) {
                 Err(MissionError::Game {
                     source: e @ GameError::Allocator { .. },

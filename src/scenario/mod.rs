@@ -23,6 +23,7 @@ mod foresight;
 mod lengths;
 pub mod limits;
 mod mission;
+mod overrides;
 mod problems;
 #[cfg(feature = "study")]
 pub(crate) use problems::num;
@@ -39,6 +40,7 @@ pub use foresight::{favourable_point, kappa_needed, snr_bound, KappaNeed};
 pub use mission::{
     Approach, Avoidance, CollisionPolicy, MissionSettings, SearchPattern, OBSTACLE_CLEARANCE_M,
 };
+pub use overrides::Overrides;
 
 use crate::comms::CommsSettings;
 use crate::game::GameSettings;

@@ -203,20 +203,16 @@ fn sha256_json(value: &impl Serialize) -> String {
 }
 
 impl RunRecord {
-    /// The record of running `scenario` with `method` as `invocation`, from command line `argv`.
-    pub fn new(
-        scenario: &super::Scenario,
-        method: Method,
-        invocation: Invocation,
-        argv: Vec<String>,
-    ) -> RunRecord {
+    /// The record of running `scenario` (its `game.method` the method) as `invocation`, from
+    /// command line `argv`.
+    pub fn new(scenario: &super::Scenario, invocation: Invocation, argv: Vec<String>) -> RunRecord {
         RunRecord {
             covey_version: COVEY_VERSION.to_string(),
             git_commit: GIT_COMMIT.map(str::to_string),
             scenario_sha256: Some(scenario_sha256(&scenario.file)),
             scenario: Some(scenario.file.clone()),
             seed: scenario.seed,
-            method: Some(method),
+            method: Some(scenario.game().method),
             invocation,
             study_sha256: None,
             argv,
@@ -340,7 +336,6 @@ mod tests {
             let s = super::super::load(&path).unwrap_or_else(|e| panic!("{e}"));
             let r = RunRecord::new(
                 &s,
-                Method::Closest,
                 Invocation::Run {
                     until_s: Some(5.0),
                     trajectories: true,
@@ -381,7 +376,6 @@ mod tests {
         let s = super::super::resolve("paper").unwrap();
         let r = RunRecord::new(
             &s,
-            Method::MergeSplit,
             Invocation::Rounds {
                 rounds: 3,
                 compare: Compared::default(),

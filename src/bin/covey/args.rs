@@ -8,7 +8,7 @@ use crate::values::{
 };
 use clap::{Parser, Subcommand};
 use covey::game::{Method, TrustMode};
-use covey::scenario::{Approach, CollisionPolicy};
+use covey::scenario::{Approach, CollisionPolicy, Overrides};
 use covey::study::baselines::BaselinesConfig;
 use covey::study::optimality::OptimalityConfig;
 use covey::study::paper::PaperConfig;
@@ -116,27 +116,48 @@ pub struct GameFlags {
 }
 
 impl GameFlags {
-    /// `s` with the seed and trust overrides applied, through the scenario file (so `run.json`
-    /// records them).
-    pub fn apply(
-        &self,
-        mut s: covey::scenario::Scenario,
-    ) -> Result<covey::scenario::Scenario, crate::BadInput> {
-        if let Some(seed) = self.seed {
-            s = s.with_seed(seed);
+    /// The overrides these flags give ([`covey::runs::Request`] applies them).
+    pub fn overrides(&self) -> Overrides {
+        Overrides {
+            method: self.method,
+            seed: self.seed,
+            trust: self.trust,
+            ..Overrides::default()
         }
-        if let Some(trust) = self.trust {
-            s = s
-                .edited(|f| f.game.trust = trust)
-                .map_err(|e| crate::BadInput(e.to_string()))?;
-        }
-        Ok(s)
     }
+}
 
-    /// The formation method: the flag's, else the scenario's `game.method`.
-    pub fn method(&self, s: &covey::scenario::Scenario) -> Method {
-        self.method.unwrap_or(s.game().method)
-    }
+/// The output flags of a command that writes one folder (`run`, `rounds`), declared once.
+#[derive(clap::Args, Clone, Debug, Default)]
+pub struct OutputFlags {
+    /// Output folder (default: out/<scenario name>/<command>, e.g. out/paper/run).
+    #[arg(long, value_parser = out_folder)]
+    pub out: Option<PathBuf>,
+    /// No progress output (the progress bar, each coalition's table); the summary is still
+    /// printed.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The output flags of a command whose folder must be named (`rerun`, the studies).
+#[derive(clap::Args, Clone, Debug)]
+pub struct FolderFlags {
+    /// Output folder (a study's per-run results go under DIR/runs/, and running it again
+    /// resumes).
+    #[arg(long, value_parser = out_folder)]
+    pub out: PathBuf,
+    /// No progress output; the summary is still printed.
+    #[arg(long)]
+    pub quiet: bool,
+}
+
+/// The end-time flag of every command that flies a mission (`run`, `render`, `view`).
+#[derive(clap::Args, Clone, Copy, Debug, Default)]
+pub struct UntilFlag {
+    /// Stop at this sim time, seconds (default: the scenario's mission.duration_s; `render`
+    /// without it flies to `--at`).
+    #[arg(long)]
+    pub until: Option<f64>,
 }
 
 /// `covey rounds`.
@@ -155,13 +176,9 @@ pub struct RoundsArgs {
     /// `--compare switch,matching`).
     #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
     pub compare: Vec<Method>,
-    /// Output folder for rounds.csv, members.csv, credits.csv and run.json (default:
-    /// out/<scenario name>/rounds).
-    #[arg(long, value_parser = out_folder)]
-    pub out: Option<PathBuf>,
-    /// No progress output (each coalition's table); the summary is still printed.
-    #[arg(long)]
-    pub quiet: bool,
+    /// rounds.csv, members.csv, credits.csv and run.json go to `--out`.
+    #[command(flatten)]
+    pub output: OutputFlags,
 }
 
 /// `on`, `off` or `auto`.
@@ -192,12 +209,9 @@ impl Switch {
 pub struct RerunArgs {
     /// The run.json of an earlier `run`, `rounds`, `render --out-dir` or study output folder.
     pub file: PathBuf,
-    /// Output folder (required, so the original is never overwritten).
-    #[arg(long, value_parser = out_folder)]
-    pub out: PathBuf,
-    /// No progress output; the summary is still printed.
-    #[arg(long)]
-    pub quiet: bool,
+    /// Required, so the original is never overwritten.
+    #[command(flatten)]
+    pub output: FolderFlags,
 }
 
 /// `covey run`.
@@ -207,12 +221,10 @@ pub struct RunArgs {
     /// `covey scenario list`).
     #[arg(default_value = "paper")]
     pub scenario: String,
-    /// Stop at this sim time, seconds (default: the scenario's mission.duration_s).
-    #[arg(long)]
-    pub until: Option<f64>,
-    /// Output folder (default: out/<scenario name>/run).
-    #[arg(long, value_parser = out_folder)]
-    pub out: Option<PathBuf>,
+    #[command(flatten)]
+    pub until: UntilFlag,
+    #[command(flatten)]
+    pub output: OutputFlags,
     /// Write trajectories.csv (every UAV every mission.trajectory_interval_s): on, off, or auto
     /// (on for fleets of at most 100 UAVs).
     #[arg(long, value_enum, default_value = "auto", hide_possible_values = true)]
@@ -249,9 +261,21 @@ pub struct RunArgs {
     /// timed in the same run (0: skip it).
     #[arg(long, default_value_t = 5.0, value_name = "SECS")]
     pub bench_naive: f64,
-    /// No progress bar; the summary is still printed.
-    #[arg(long)]
-    pub quiet: bool,
+}
+
+impl RunArgs {
+    /// Every override of the scenario these flags give.
+    pub fn overrides(&self) -> Overrides {
+        Overrides {
+            approach: self.approach,
+            collisions: self.collisions,
+            model: self.model,
+            airframe: self.airframe,
+            avoidance: self.avoidance,
+            level_of_detail: self.level_of_detail,
+            ..self.game.overrides()
+        }
+    }
 }
 
 /// An image or window size, `WIDTHxHEIGHT` (e.g. `1280x720`), each side 16 to 8192 pixels; the
@@ -305,10 +329,9 @@ pub struct SourceArgs {
     /// Mission mode: seconds of sim time between frames (trails and the window's time slider).
     #[arg(long, default_value_t = 0.5)]
     pub frame_s: f64,
-    /// Mission mode: simulate up to this time (default: `--at` for `render`, else the
-    /// scenario's mission.duration_s).
-    #[arg(long)]
-    pub until: Option<f64>,
+    /// Mission mode: the end time.
+    #[command(flatten)]
+    pub until: UntilFlag,
     #[command(flatten)]
     pub game: GameFlags,
     /// Operation rounds to play (rounds mode; default: enough for `--at`, else 30).
@@ -405,9 +428,9 @@ pub struct ViewArgs {
 /// What every study shares: where, which slice, how many threads.
 #[derive(clap::Args, Debug)]
 pub struct Common {
-    /// Output folder (per-run results under DIR/runs/; a rerun resumes).
-    #[arg(long, value_parser = out_folder)]
-    pub out: PathBuf,
+    /// Per-run results go under DIR/runs/; a rerun resumes.
+    #[command(flatten)]
+    pub output: FolderFlags,
     /// Run only slice K of N (1-based) and write DIR/shard-K-of-N.jsonl; combine with
     /// `covey study merge`.
     #[arg(long)]
@@ -418,9 +441,6 @@ pub struct Common {
     /// Study seed (run seeds derive from it and the run index).
     #[arg(long)]
     pub seed: Option<u64>,
-    /// No progress bar.
-    #[arg(long)]
-    pub quiet: bool,
 }
 
 #[derive(clap::Subcommand, Debug)]

@@ -26,12 +26,12 @@ pub(crate) fn source(
     min_time_s: Option<f64>,
     browse: bool,
 ) -> anyhow::Result<(Box<dyn SceneSource>, Scenario)> {
-    let mut s = match recorded {
+    let s = match recorded {
         Some(s) => s.clone(),
         // Like `run` and `rounds`, the embedded paper scenario unless one is named (issue 30).
         None => load_scenario(a.scenario.as_deref().unwrap_or("paper"))?,
     };
-    s = a.game.apply(s)?;
+    let request = crate::run::resolve(s, &a.game.overrides())?;
     match a.mode {
         SourceMode::Mission => {
             if a.negotiation_steps {
@@ -46,26 +46,23 @@ pub(crate) fn source(
                     BadInput(format!("--frame-s must be > 0 seconds, not {}", a.frame_s)).into(),
                 );
             }
-            if let Some(u) = a.until {
-                covey::scenario::limits::check_until(u, s.physics().dt_s)
-                    .map_err(|e| BadInput(format!("--until: {e}")))?;
-            }
             // The window flies on past --at (frames are pulled as it plays); a render stops there.
-            let until = a
-                .until
+            let request = request
+                .until(a.until.until, "--until")
+                .map_err(crate::run::bad)?;
+            let until = request
+                .until_s()
                 .or(min_time_s.filter(|_| !browse))
-                .unwrap_or(s.mission().duration_s);
+                .unwrap_or(request.end_s());
             if let Some(t) = min_time_s {
                 if t > until + 1e-9 {
                     return Err(BadInput(format!("time {t} s is beyond --until {until}")).into());
                 }
             }
-            let options = covey::mission::RunOptions {
-                method: Some(a.game.method(&s)),
-                threads: 1,
-            };
-            let src = covey::mission::MissionScenes::new(&s, options, a.frame_s, until);
-            Ok((Box::new(src), s))
+            let s = request.scenario();
+            let src =
+                covey::mission::MissionScenes::new(s, request.options().clone(), a.frame_s, until);
+            Ok((Box::new(src), s.clone()))
         }
         SourceMode::Rounds => {
             let need = min_time_s.map_or(1, |t| (t.ceil() as u32).max(1));
@@ -80,8 +77,8 @@ pub(crate) fn source(
                 ))
                 .into());
             }
-            let method = a.game.method(&s);
-            let mut src = covey::rounds::RoundScenes::new(s.clone(), method, rounds);
+            let s = request.scenario().clone();
+            let mut src = covey::rounds::RoundScenes::new(s.clone(), s.game().method, rounds);
             if a.negotiation_steps {
                 src = src.with_negotiation_steps();
             }
@@ -124,7 +121,7 @@ pub(crate) fn check_frames(
 ) -> anyhow::Result<()> {
     let (span_s, span) = match a.mode {
         SourceMode::Mission => {
-            let s = a.until.unwrap_or(scenario.mission().duration_s);
+            let s = a.until.until.unwrap_or(scenario.mission().duration_s);
             (s, format!("{s} s of mission"))
         }
         SourceMode::Rounds => {

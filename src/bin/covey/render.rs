@@ -170,7 +170,6 @@ fn finish_frames(
     }
     let record = RunRecord::new(
         scenario,
-        a.source.game.method(scenario),
         Invocation::Render {
             every_s: a.every.unwrap_or(0.0),
             frames: count,

@@ -3,17 +3,19 @@
 //! SHA-256), a study's settings are the ones recorded, so the same covey version writes the
 //! same bytes.
 
-use crate::args::RerunArgs;
+use crate::args::{FolderFlags, RerunArgs};
 use crate::rounds::{play, RoundsPlan};
-use crate::run::{fly, MissionArgs};
+use crate::run::{fly, resolve, MissionArgs};
 use crate::BadInput;
-use covey::mission::RunOptions;
+use covey::runs::Request;
 use covey::scenario::provenance::{Invocation, RunRecord, COVEY_VERSION};
+use covey::scenario::Overrides;
 
 /// `covey rerun`.
 pub fn run(a: RerunArgs) -> anyhow::Result<()> {
+    let FolderFlags { out, quiet } = a.output;
     let name = a.file.display().to_string();
-    crate::refuse_output_over_input(&name, &a.out, "--out")?;
+    crate::refuse_output_over_input(&name, &out, "--out")?;
     let text = covey::input::read_file(&a.file).map_err(|e| BadInput(e.to_string()))?;
     let record = RunRecord::from_json(&text, &name).map_err(|e| BadInput(e.to_string()))?;
     if record.covey_version != COVEY_VERSION {
@@ -27,54 +29,49 @@ pub fn run(a: RerunArgs) -> anyhow::Result<()> {
         );
     }
     let bad = |e: covey::scenario::provenance::ProvenanceError| BadInput(e.to_string());
-    let scenario = || record.scenario(&name).map_err(bad);
-    let method = || record.method(&name).map_err(bad);
+    // The recorded method applied to the recorded scenario: a run.json of covey 0.x before
+    // issue 45 kept `--method` beside an unedited scenario.
+    let request = || {
+        let method = record.method(&name).map_err(bad)?;
+        resolve(
+            record.scenario(&name).map_err(bad)?,
+            &Overrides::method(method),
+        )
+    };
+    let given = |key: &str| format!("{name}: invocation.{key}");
     match &record.invocation {
         Invocation::Study { study } => {
             let config: covey::study::StudyConfig = serde_json::from_value(study.clone())
                 .map_err(|e| BadInput(format!("{name}: invocation.study: {e}")))?;
-            crate::study::exec(
-                config,
-                &crate::args::Common {
-                    out: a.out,
-                    shard: None,
-                    threads: None,
-                    seed: None,
-                    quiet: a.quiet,
-                },
-            )
+            let common = crate::args::Common {
+                output: FolderFlags { out, quiet },
+                shard: None,
+                threads: None,
+                seed: None,
+            };
+            crate::study::exec(config, &common)
         }
         &Invocation::Run {
             until_s,
             trajectories,
-        } => fly(
-            &scenario()?,
-            MissionArgs {
-                until: until_s,
-                until_given_as: format!("{name}: invocation.until_s"),
-                out: a.out,
-                options: RunOptions {
-                    method: Some(method()?),
-                    threads: 1,
-                },
-                trajectories,
-                bench: false,
-                bench_naive_s: 0.0,
-                quiet: a.quiet,
-            },
-        ),
-        Invocation::Rounds { rounds, compare } => play(
-            &scenario()?,
-            RoundsPlan {
-                rounds: *rounds,
-                rounds_given_as: format!("{name}: invocation.rounds"),
-                method: method()?,
-                compare: compare.0.clone(),
-                out: a.out,
-                quiet: a.quiet,
-            },
-        ),
-        Invocation::Render { render_argv, .. } => render(render_argv, scenario()?, a.out, &name),
+        } => fly(MissionArgs {
+            request: request()?
+                .until(until_s, &given("until_s"))
+                .map_err(crate::run::bad)?,
+            out,
+            trajectories,
+            bench: false,
+            bench_naive_s: 0.0,
+            quiet,
+        }),
+        Invocation::Rounds { rounds, compare } => play(RoundsPlan {
+            request: request()?
+                .rounds(*rounds, &compare.0, &given("rounds"))
+                .map_err(crate::run::bad)?,
+            out,
+            quiet,
+        }),
+        Invocation::Render { render_argv, .. } => render(render_argv, request()?, out, &name),
     }
 }
 
@@ -83,7 +80,7 @@ pub fn run(a: RerunArgs) -> anyhow::Result<()> {
 #[cfg(feature = "render")]
 fn render(
     argv: &[String],
-    s: covey::scenario::Scenario,
+    request: Request,
     out: std::path::PathBuf,
     name: &str,
 ) -> anyhow::Result<()> {
@@ -101,7 +98,7 @@ fn render(
     };
     r.out_dir = Some(out);
     let rerun = crate::frames::Rerun {
-        scenario: s,
+        scenario: request.scenario().clone(),
         render_argv: argv.to_vec(),
     };
     crate::render::render(*r, Some(rerun))
@@ -111,7 +108,7 @@ fn render(
 #[cfg(not(feature = "render"))]
 fn render(
     _argv: &[String],
-    _s: covey::scenario::Scenario,
+    _request: Request,
     _out: std::path::PathBuf,
     name: &str,
 ) -> anyhow::Result<()> {

@@ -5,19 +5,17 @@ use crate::args::{RunArgs, Switch};
 use crate::interrupt::Stop;
 use crate::{load_scenario, BadInput};
 use covey::io::Contents;
-use covey::mission::{self, RunOptions};
-use covey::runs::{self, RunOutput};
-use covey::scenario::provenance::{Invocation, RunRecord};
-use covey::scenario::Scenario;
+use covey::mission;
+use covey::runs::{self, Request, RequestError, RunOutput};
+use covey::scenario::provenance::Invocation;
+use covey::scenario::{Overrides, Scenario};
 use std::path::{Path, PathBuf};
 
-/// What a mission run was asked for, after the scenario overrides are applied.
+/// What a mission run was asked for: the resolved request and what to do with it.
 pub struct MissionArgs {
-    pub until: Option<f64>,
-    /// Where `until` was given, for its error (`--until`, or a run.json's `invocation.until_s`).
-    pub until_given_as: String,
+    /// The scenario with its overrides, the end time and threads, checked.
+    pub request: Request,
     pub out: PathBuf,
-    pub options: RunOptions,
     pub trajectories: bool,
     pub bench: bool,
     /// With `bench`: simulated seconds of the naive bare-Rapier loop (0: none).
@@ -40,21 +38,26 @@ pub fn argv() -> Vec<String> {
 
 /// Plain `covey`: the embedded paper scenario flown as a physics mission into out/paper/run.
 pub fn default_mission() -> anyhow::Result<()> {
-    let s = load_scenario("paper")?;
-    let trajectories = trajectories(&s, Switch::Auto);
-    fly(
-        &s,
-        MissionArgs {
-            until: None,
-            until_given_as: "--until".into(),
-            out: default_out(&s, "run"),
-            options: RunOptions::default(),
-            trajectories,
-            bench: false,
-            bench_naive_s: 0.0,
-            quiet: false,
-        },
-    )
+    let request = resolve(load_scenario("paper")?, &Overrides::default())?;
+    let s = request.scenario();
+    fly(MissionArgs {
+        out: default_out(s, "run"),
+        trajectories: trajectories(s, Switch::Auto),
+        request,
+        bench: false,
+        bench_naive_s: 0.0,
+        quiet: false,
+    })
+}
+
+/// The request of `scenario` with `overrides` applied; a refused override is bad input.
+pub fn resolve(scenario: Scenario, overrides: &Overrides) -> anyhow::Result<Request> {
+    Request::new(scenario, overrides).map_err(bad)
+}
+
+/// A refused request is bad input.
+pub fn bad(e: RequestError) -> anyhow::Error {
+    BadInput(e.to_string()).into()
 }
 
 /// Whether `--trajectories switch` writes trajectories.csv for `s`.
@@ -64,75 +67,34 @@ fn trajectories(s: &Scenario, switch: Switch) -> bool {
 
 /// `covey run`.
 pub fn run(a: RunArgs) -> anyhow::Result<()> {
-    let mut s = a.game.apply(load_scenario(&a.scenario)?)?;
-    if a.approach.is_some()
-        || a.collisions.is_some()
-        || a.model.is_some()
-        || a.airframe.is_some()
-        || a.avoidance.is_some()
-        || a.level_of_detail.is_some()
-    {
-        s = s
-            .edited(|f| {
-                if let Some(approach) = a.approach {
-                    f.mission.approach = approach;
-                }
-                if let Some(c) = a.collisions {
-                    f.mission.collisions = c;
-                }
-                if let Some(m) = a.model {
-                    f.physics.model = m;
-                }
-                if let Some(af) = a.airframe {
-                    f.physics.airframe = af;
-                }
-                if let Some(v) = a.avoidance {
-                    f.mission.avoidance = v;
-                }
-                if let Some(l) = a.level_of_detail {
-                    f.physics.level_of_detail = l;
-                }
-            })
-            .map_err(|e| BadInput(e.to_string()))?;
-    }
-    let out = a.out.unwrap_or_else(|| default_out(&s, "run"));
+    let request = resolve(load_scenario(&a.scenario)?, &a.overrides())?
+        .until(a.until.until, "--until")
+        .and_then(|r| r.threads(a.threads, "--threads"))
+        .map_err(bad)?;
+    let s = request.scenario();
+    let out = a.output.out.unwrap_or_else(|| default_out(s, "run"));
     crate::refuse_output_over_input(&a.scenario, &out, "--out")?;
-    let trajectories = trajectories(&s, a.trajectories);
-    fly(
-        &s,
-        MissionArgs {
-            until: a.until,
-            until_given_as: "--until".into(),
-            out,
-            options: RunOptions {
-                method: Some(a.game.method(&s)),
-                threads: a.threads,
-            },
-            trajectories,
-            bench: a.bench,
-            bench_naive_s: a.bench_naive,
-            quiet: a.quiet,
-        },
-    )
+    fly(MissionArgs {
+        trajectories: trajectories(s, a.trajectories),
+        request,
+        out,
+        bench: a.bench,
+        bench_naive_s: a.bench_naive,
+        quiet: a.output.quiet,
+    })
 }
 
-/// Flies `s` as `a` asks and writes its folder (or times it, `--bench`).
-pub fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
-    if let Some(u) = a.until {
-        covey::scenario::limits::check_until(u, s.physics().dt_s)
-            .map_err(|e| BadInput(format!("{}: {e}", a.until_given_as)))?;
-    }
-    crate::check_threads(a.options.threads)?;
+/// Flies the request of `a` and writes its folder (or times it, `--bench`).
+pub fn fly(a: MissionArgs) -> anyhow::Result<()> {
+    let r = &a.request;
     if a.bench {
-        let report = runs::bench(s, a.options, a.until.unwrap_or(60.0), a.bench_naive_s)?;
-        out!("{}", report.text(s, a.options.threads))?;
+        let report = runs::bench(r, r.until_s().unwrap_or(60.0), a.bench_naive_s)?;
+        out!("{}", report.text(r.scenario(), r.options().threads.count()))?;
         return Ok(());
     }
-    let record = RunRecord::new(
-        s,
-        a.options.method.unwrap_or(s.game().method),
+    let record = r.record(
         Invocation::Run {
-            until_s: a.until,
+            until_s: r.until_s(),
             trajectories: a.trajectories,
         },
         argv(),
@@ -144,7 +106,7 @@ pub fn fly(s: &Scenario, a: MissionArgs) -> anyhow::Result<()> {
         trajectories: a.trajectories,
         show_progress: !a.quiet,
     };
-    let summary = runs::run_to_dir(s, a.options, a.until, output, || stop.asked())?;
+    let summary = runs::run_to_dir(r, output, || stop.asked())?;
     out!("{}", summary.text())?;
     outln!("wrote {}", written(&a.out, runs::RUN_FILES, a.trajectories))?;
     if summary.ended == Some(mission::EndReason::Interrupted) {

@@ -18,12 +18,12 @@ pub fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
     let opts = ExecOptions {
         shard: c.shard,
         threads: c.threads,
-        progress: !c.quiet,
+        progress: !c.output.quiet,
         stop_after: None,
     };
-    let mut r = study::execute(&config, &c.out, &opts).map_err(err)?;
-    stamp(&mut r, &c.out)?;
-    report(&r, &c.out)
+    let mut r = study::execute(&config, &c.output.out, &opts).map_err(err)?;
+    stamp(&mut r, &c.output.out)?;
+    report(&r, &c.output.out)
 }
 
 /// `covey study sweep`'s study seed when `--seed` is not given.
