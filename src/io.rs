@@ -5,6 +5,8 @@
 //! Used by rounds, the mission's outputs, the frames of `covey render` and the studies. It
 //! depends on nothing else in the crate.
 
+pub mod sink;
+
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
 

@@ -10,15 +10,17 @@ pub mod measure;
 mod request;
 pub use request::{Request, RequestError};
 
-use crate::io::{write_err, Contents, Staged, WriteError};
-use crate::mission::{
-    members_csv, targets_csv, tasks_csv, timeseries_csv, EventLog, Mission, MissionError, Summary,
-    Totals,
-};
+mod tables;
+pub use tables::{ROUNDS_FILES, ROUNDS_TABLES, RUN_FILES, RUN_TABLES};
+
+use crate::io::sink::{put_whole, CsvRows, FolderSink, JsonLines, MemorySink, Sink};
+use crate::io::{write_err, WriteError};
+use crate::mission::{EventLog, Mission, MissionError, Summary, Totals, TrajectoryRow};
 use crate::progress::Progress;
+use crate::rounds::RoundsResult;
 use crate::scenario::provenance::{RunRecord, RUN_JSON};
 use crate::scenario::Scenario;
-use std::io::BufWriter;
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -39,18 +41,6 @@ pub enum RunError {
     },
 }
 
-/// The files of a run's output folder (`trajectories.csv` only when asked for).
-pub const RUN_FILES: Contents = Contents::Files(&[
-    "events.jsonl",
-    "timeseries.csv",
-    "tasks.csv",
-    "targets.csv",
-    "members.csv",
-    "trajectories.csv",
-    "summary.json",
-    RUN_JSON,
-]);
-
 /// Where and what [`run_to_dir`] writes.
 #[derive(Clone, Copy, Debug)]
 pub struct RunOutput<'a> {
@@ -64,69 +54,112 @@ pub struct RunOutput<'a> {
     pub show_progress: bool,
 }
 
-/// Runs `scenario` until `until_s` (default: its duration) and writes the folder `out.dir`:
-/// `events.jsonl`, `timeseries.csv`, `tasks.csv`, `members.csv`, `summary.json`, `run.json` and,
-/// when asked, `trajectories.csv`, the folder whole or not at all: everything is written into a
-/// hidden staging folder (the event log and trajectories streamed) and put in place only once
-/// every file is complete ([`Staged`]), so a failed write (a full disk) leaves the previous run
-/// as it was. `stop` is asked before every step: once it says true the mission ends there
-/// ([`crate::mission::EndReason::Interrupted`]) and what was simulated is written the same way. On a
-/// mission error everything computed up to then is still written before the error returns.
+/// Flies `mission` until `until_s` (default: the scenario's duration) with its streams
+/// ([`RUN_TABLES`]' streamed tables: the events, and the trajectories when asked) opened in
+/// `sink`, then puts every whole table of the finished mission there. `stop` is asked before
+/// every step and `progress` called about every simulated second. Returns the mission's result
+/// beside its summary: on a mission error everything computed up to then is in `sink` too.
+fn fly_into(
+    sink: &mut dyn Sink,
+    mut mission: Mission,
+    until_s: Option<f64>,
+    trajectories: bool,
+    stop: impl Fn() -> bool + Sync,
+    progress: impl FnMut(&Mission),
+) -> Result<(Result<(), MissionError>, Summary), StreamError> {
+    let events = sink.stream(tables::EVENTS)?;
+    mission.set_log(EventLog::to(Box::new(JsonLines(events))));
+    if trajectories {
+        let out = sink.stream(tables::TRAJECTORIES)?;
+        let rows = CsvRows::new::<TrajectoryRow>(out).map_err(|e| StreamError::Io {
+            file: tables::TRAJECTORIES,
+            error: e,
+        })?;
+        mission.record_trajectories(Box::new(rows));
+    }
+    let result = mission.run_until_stopped(until_s, stop, progress);
+    // The writers hold their files open until dropped: closed here, before any rename.
+    let (events, traj) = mission.close_streams();
+    events.map_err(|error| StreamError::Io {
+        file: tables::EVENTS,
+        error,
+    })?;
+    traj.map_err(|error| StreamError::Io {
+        file: tables::TRAJECTORIES,
+        error,
+    })?;
+    let finished = mission.finished();
+    put_whole(sink, RUN_TABLES, &finished)?;
+    Ok((result, finished.summary))
+}
+
+/// A file of a run that could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum StreamError {
+    /// The sink refused a file.
+    #[error(transparent)]
+    Write(#[from] WriteError),
+    /// A streamed file's writer failed.
+    #[error("{file}: {error}")]
+    Io {
+        /// The file.
+        file: &'static str,
+        /// The I/O error.
+        error: std::io::Error,
+    },
+}
+
+/// Runs the request's scenario until its end time (default: its duration) and writes the
+/// folder `out.dir`: every table of [`RUN_TABLES`] (`trajectories.csv` when asked) and
+/// `run.json`, the folder whole or not at all: everything is written into a hidden staging
+/// folder (the event log and trajectories streamed) and put in place only once every file is
+/// complete ([`FolderSink`]), so a failed write (a full disk) leaves the previous run as it
+/// was. `stop` is asked before every step: once it says true the mission ends there
+/// ([`crate::mission::EndReason::Interrupted`]) and what was simulated is written the same way.
+/// On a mission error everything computed up to then is still written before the error returns.
 pub fn run_to_dir(
     request: &Request,
     out: RunOutput<'_>,
     stop: impl Fn() -> bool + Sync,
 ) -> Result<Summary, RunError> {
-    let scenario = request.scenario();
-    let until_s = request.until_s();
     let dir = out.dir;
-    let staged = Staged::new(dir, RUN_FILES)?;
-    let file = staged.create("events.jsonl")?;
-    let log = EventLog::to_writer(Box::new(BufWriter::with_capacity(1 << 20, file)));
-    let mut mission = Mission::new(scenario, request.options().clone(), log);
-    if out.trajectories {
-        let file = staged.create("trajectories.csv")?;
-        mission.record_trajectories(Box::new(BufWriter::with_capacity(1 << 20, file)));
-    }
-    let end = request.end_s();
-    let mut bar = Progress::new("covey run", end, out.show_progress);
+    let mut sink = FolderSink::new(dir, RUN_FILES)?;
+    let mission = Mission::new(
+        request.scenario(),
+        request.options().clone(),
+        EventLog::discard(),
+    );
+    let mut bar = Progress::new("covey run", request.end_s(), out.show_progress);
     let started = Instant::now();
-    let result = mission.run_until_stopped(until_s, stop, |m| {
-        let t = m.time_s();
-        let Totals {
-            collisions,
-            completed,
-            ..
-        } = m.totals();
-        let rtf = t / started.elapsed().as_secs_f64().max(1e-9);
-        bar.update(
-            t,
-            &format!(
-                "t = {t:.0} s, {completed} done, {collisions} collisions, {rtf:.1}× real time"
-            ),
-        );
-    });
+    let flown = fly_into(
+        &mut sink,
+        mission,
+        request.until_s(),
+        out.trajectories,
+        stop,
+        |m| {
+            let t = m.time_s();
+            let Totals {
+                collisions,
+                completed,
+                ..
+            } = m.totals();
+            let rtf = t / started.elapsed().as_secs_f64().max(1e-9);
+            bar.update(
+                t,
+                &format!(
+                    "t = {t:.0} s, {completed} done, {collisions} collisions, {rtf:.1}× real time"
+                ),
+            );
+        },
+    );
     bar.finish();
-    mission
-        .log
-        .finish()
-        .map_err(write_err(&staged.target().join("events.jsonl")))?;
-    // The writers hold their files open until dropped; close them before the rename.
-    drop(std::mem::replace(&mut mission.log, EventLog::discard()));
-    mission
-        .trajectories
-        .finish()
-        .map_err(write_err(&staged.target().join("trajectories.csv")))?;
-    staged.write("timeseries.csv", timeseries_csv(&mission.timeseries))?;
-    // The targets' outcomes are worked out once, in the summary, for the two tables too.
-    let summary = mission.summary();
-    staged.write("tasks.csv", tasks_csv(&mission.records, &summary.targets))?;
-    staged.write("targets.csv", targets_csv(&summary.targets))?;
-    staged.write("members.csv", members_csv(&mission.records))?;
-    let json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
-    staged.write("summary.json", json)?;
-    staged.write(RUN_JSON, out.record.json())?;
-    staged.commit()?;
+    let (result, summary) = flown.map_err(|e| match e {
+        StreamError::Write(w) => w,
+        StreamError::Io { file, error } => write_err(&sink.target(file))(error),
+    })?;
+    sink.put(RUN_JSON, out.record.json().into_bytes())?;
+    sink.commit()?;
     result.map_err(|source| RunError::Mission {
         dir: dir.to_path_buf(),
         source,
@@ -134,90 +167,74 @@ pub fn run_to_dir(
     Ok(summary)
 }
 
-/// A mission run kept in memory (the Python package's `covey.run`): the bytes of the files
-/// `covey run` writes, and the summary.
+/// Writes the tables of a finished rounds run ([`ROUNDS_TABLES`]) and `run.json` (`record`)
+/// as the folder `dir`, whole or not at all ([`FolderSink`]: a failed write leaves the previous
+/// folder as it was).
+pub fn rounds_to_dir(
+    result: &RoundsResult,
+    dir: &Path,
+    record: &RunRecord,
+) -> Result<(), WriteError> {
+    let mut sink = FolderSink::new(dir, ROUNDS_FILES)?;
+    put_whole(&mut sink, ROUNDS_TABLES, result)?;
+    sink.put(RUN_JSON, record.json().into_bytes())?;
+    sink.commit()
+}
+
+/// The tables of a finished rounds run in memory, by file name (the Python package).
+pub fn rounds_in_memory(result: &RoundsResult) -> BTreeMap<&'static str, Vec<u8>> {
+    let mut sink = MemorySink::default();
+    // A memory sink takes every file.
+    let _ = put_whole(&mut sink, ROUNDS_TABLES, result);
+    sink.into_files()
+}
+
+/// Why [`run_in_memory`] returned no run.
+#[derive(Debug, thiserror::Error)]
+pub enum MemoryRunError {
+    /// The mission stopped on an error.
+    #[error(transparent)]
+    Mission(#[from] MissionError),
+    /// A file could not be written (memory takes every file; kept for the sink's contract).
+    #[error(transparent)]
+    Output(#[from] StreamError),
+}
+
+/// A mission run kept in memory (the Python package's `covey.run`): the files `covey run`
+/// writes (`run.json` aside), byte for byte, by name, and the summary.
 #[derive(Clone, Debug)]
 pub struct MemoryRun {
-    /// `events.jsonl`, byte for byte.
-    pub events_jsonl: Vec<u8>,
-    /// `timeseries.csv`.
-    pub timeseries_csv: String,
-    /// `tasks.csv`.
-    pub tasks_csv: String,
-    /// `targets.csv`.
-    pub targets_csv: String,
-    /// `members.csv`.
-    pub members_csv: String,
-    /// `trajectories.csv`, when asked for.
-    pub trajectories_csv: Option<Vec<u8>>,
+    /// Every table of [`RUN_TABLES`] written (`trajectories.csv` only when asked for), by name.
+    pub files: BTreeMap<&'static str, Vec<u8>>,
     /// `summary.json`'s content.
     pub summary: Summary,
-    /// `summary.json`, byte for byte.
-    pub summary_json: String,
 }
 
-/// A writer into a buffer that stays readable after the mission drops its writer.
-#[derive(Clone, Default)]
-struct Shared(std::sync::Arc<std::sync::Mutex<Vec<u8>>>);
-
-impl std::io::Write for Shared {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        self.bytes().extend_from_slice(buf);
-        Ok(buf.len())
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        Ok(())
+impl MemoryRun {
+    /// The bytes of `file` (`events.jsonl`, `tasks.csv`, …), when the run wrote it.
+    pub fn file(&self, name: &str) -> Option<&[u8]> {
+        self.files.get(name).map(Vec::as_slice)
     }
 }
 
-impl Shared {
-    fn bytes(&self) -> std::sync::MutexGuard<'_, Vec<u8>> {
-        // A poisoned lock only means a writer panicked mid-write; the bytes are still the log's.
-        self.0.lock().unwrap_or_else(|e| e.into_inner())
-    }
-    fn take(&self) -> Vec<u8> {
-        std::mem::take(&mut *self.bytes())
-    }
-}
-
-/// Flies `mission` (built by [`Mission::new`] with [`EventLog::discard`]; its log is replaced)
-/// until `until_s` (default: the scenario's duration) and returns what [`run_to_dir`] would have
-/// written, in memory, the same bytes. `stop` is asked before every step as there and
-/// `progress` is called about every simulated second. On a mission error nothing is returned
-/// but the error: a half-run is not a result.
+/// Flies `mission` (built by [`Mission::new`]; its log is replaced) until `until_s` (default:
+/// the scenario's duration) and returns what [`run_to_dir`] would have written, in memory, the
+/// same bytes. `stop` is asked before every step as there and `progress` is called about every
+/// simulated second. On a mission error nothing is returned but the error: a half-run is not a
+/// result.
 pub fn run_in_memory(
-    mut mission: Mission,
+    mission: Mission,
     until_s: Option<f64>,
     trajectories: bool,
     stop: impl Fn() -> bool + Sync,
     progress: impl FnMut(&Mission),
-) -> Result<MemoryRun, MissionError> {
-    let events = Shared::default();
-    mission.log = EventLog::to_writer(Box::new(BufWriter::with_capacity(1 << 20, events.clone())));
-    let traj = Shared::default();
-    if trajectories {
-        mission.record_trajectories(Box::new(BufWriter::with_capacity(1 << 20, traj.clone())));
-    }
-    mission.run_until_stopped(until_s, stop, progress)?;
-    // Writing to memory cannot fail; `finish` flushes the buffered writers.
-    let _ = mission.log.finish();
-    let _ = mission.trajectories.finish();
-    drop(std::mem::replace(&mut mission.log, EventLog::discard()));
-    drop(std::mem::replace(
-        &mut mission.trajectories,
-        crate::mission::TrajectoryLog::off(),
-    ));
-    let summary = mission.summary();
-    let summary_json = serde_json::to_string_pretty(&summary).unwrap_or_default() + "\n";
+) -> Result<MemoryRun, MemoryRunError> {
+    let mut sink = MemorySink::default();
+    let (result, summary) = fly_into(&mut sink, mission, until_s, trajectories, stop, progress)?;
+    result?;
     Ok(MemoryRun {
-        events_jsonl: events.take(),
-        timeseries_csv: timeseries_csv(&mission.timeseries),
-        tasks_csv: tasks_csv(&mission.records, &summary.targets),
-        targets_csv: targets_csv(&summary.targets),
-        members_csv: members_csv(&mission.records),
-        trajectories_csv: trajectories.then(|| traj.take()),
+        files: sink.into_files(),
         summary,
-        summary_json,
     })
 }
 
@@ -394,7 +411,7 @@ pub fn bench(request: &Request, sim_s: f64, naive_s: f64) -> Result<BenchReport,
     let done = mission.world().steps();
     let detail = mission.world().detail_stats();
     let uavs = mission.uavs.len();
-    let events = mission.log.count();
+    let events = mission.log().count();
     let forces_sent = mission.world().forces_sent();
     let phases = mission.phase_times();
     drop(mission);

@@ -73,9 +73,9 @@ fn a_custom_method_flies_as_the_method_it_reimplements() {
     assert_eq!(custom.method_name(), "closest");
     let custom = in_memory(custom, 200.0);
     assert!(builtin.summary.completed + builtin.summary.failed > 0);
-    assert_eq!(custom.events_jsonl, builtin.events_jsonl);
-    assert_eq!(custom.tasks_csv, builtin.tasks_csv);
-    assert_eq!(custom.summary_json, builtin.summary_json);
+    for f in ["events.jsonl", "tasks.csv", "summary.json"] {
+        assert_eq!(custom.file(f), builtin.file(f), "{f}");
+    }
 }
 
 #[test]
@@ -122,10 +122,14 @@ fn the_in_memory_run_is_the_run_folder() {
         120.0,
     );
     let read = |n: &str| std::fs::read(dir.path().join(n)).unwrap();
-    assert_eq!(mem.events_jsonl, read("events.jsonl"));
-    assert_eq!(mem.timeseries_csv.as_bytes(), read("timeseries.csv"));
-    assert_eq!(mem.tasks_csv.as_bytes(), read("tasks.csv"));
-    assert_eq!(mem.members_csv.as_bytes(), read("members.csv"));
-    assert_eq!(mem.summary_json.as_bytes(), read("summary.json"));
-    assert_eq!(mem.trajectories_csv.unwrap(), read("trajectories.csv"));
+    // Every table of the run's list, in memory as in the folder, and nothing else.
+    for t in runs::RUN_TABLES {
+        assert_eq!(
+            mem.file(t.file),
+            Some(read(t.file).as_slice()),
+            "{}",
+            t.file
+        );
+    }
+    assert_eq!(mem.files.len(), runs::RUN_TABLES.len());
 }

@@ -72,11 +72,15 @@ fn rounds_asked_inside_the_first_round_keep_no_round_and_later_ones_keep_the_rou
     let played = late.rounds_played(Method::MergeSplit);
     assert_eq!(played, 2, "stopped inside round 3");
     assert_eq!(
-        late.rounds_csv().lines().count(),
+        covey::runs::rounds_in_memory(&late)["rounds.csv"]
+            .split(|&b| b == b'\n')
+            .filter(|l| !l.is_empty())
+            .count(),
         1 + 2 * 2,
         "two complete rounds"
     );
-    assert!(whole.rounds_csv().starts_with(&late.rounds_csv()));
+    assert!(covey::runs::rounds_in_memory(&whole)["rounds.csv"]
+        .starts_with(&covey::runs::rounds_in_memory(&late)["rounds.csv"]));
 }
 
 #[test]

@@ -33,7 +33,7 @@ fn collisions_with(approach: Approach) -> (usize, bool) {
         .expect("crowded scenario");
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).expect("mission runs");
-    let ev = m.log.kept();
+    let ev = m.log().kept();
     let formed = ev
         .iter()
         .any(|(_, e)| matches!(e, MissionEvent::Coalition { members, .. } if members.len() == 12));
@@ -93,7 +93,7 @@ fn events_of(edit: impl FnOnce(&mut covey::scenario::ScenarioFile)) -> Vec<serde
     let mut m = Mission::new(
         &s,
         RunOptions::default(),
-        EventLog::to_writer(Box::new(file)),
+        EventLog::to(Box::new(covey::io::sink::JsonLines(file))),
     );
     m.run(None, |_| {}).expect("mission runs");
     drop(m);

@@ -27,7 +27,7 @@ fn six() -> ScenarioFile {
 }
 
 fn kinds(m: &Mission) -> Vec<&MissionEvent> {
-    m.log.kept().iter().map(|(_, e)| e).collect()
+    m.log().kept().iter().map(|(_, e)| e).collect()
 }
 
 #[test]

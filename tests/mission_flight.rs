@@ -30,7 +30,7 @@ fn a_coalition_chases_a_moving_target() {
         if at_execution.is_some() {
             continue;
         }
-        let members = m.log.kept().iter().find_map(|(_, e)| match e {
+        let members = m.log().kept().iter().find_map(|(_, e)| match e {
             MissionEvent::Execution {
                 task: TaskId(1),
                 completed: true,
@@ -76,7 +76,7 @@ fn spent_members_refill_at_the_base_and_search_again() {
     assert!(s.mission().replenish);
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(Some(300.0), |_| {}).unwrap();
-    let ev = m.log.kept();
+    let ev = m.log().kept();
     let (k, uav) = ev
         .iter()
         .enumerate()

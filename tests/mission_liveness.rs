@@ -50,7 +50,7 @@ fn crossed(s: &Scenario, reassigned: bool) -> Mission {
 }
 
 fn events(m: &Mission) -> Vec<&MissionEvent> {
-    m.log.kept().iter().map(|(_, e)| e).collect()
+    m.log().kept().iter().map(|(_, e)| e).collect()
 }
 
 fn completed(m: &Mission) -> bool {
@@ -177,7 +177,7 @@ fn a_waiting_leader_is_retried_when_another_coalition_frees_uavs() {
     let s = build(busy_then_free());
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).unwrap();
-    let kept = m.log.kept();
+    let kept = m.log().kept();
     let time_of = |pred: &dyn Fn(&MissionEvent) -> bool| {
         kept.iter()
             .find(|(_, e)| pred(e))
@@ -256,7 +256,7 @@ fn a_waiting_leader_is_retried_by_the_clock() {
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).unwrap();
     let times: Vec<f64> = m
-        .log
+        .log()
         .kept()
         .iter()
         .filter(|(_, e)| {
@@ -296,7 +296,7 @@ fn the_paper_mission_with_trust_off_never_falls_silent() {
             .unwrap();
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
         m.run(None, |_| {}).unwrap();
-        let times: Vec<f64> = m.log.kept().iter().map(|(t, _)| *t).collect();
+        let times: Vec<f64> = m.log().kept().iter().map(|(t, _)| *t).collect();
         let (gap, at) = times
             .windows(2)
             .map(|w| (w[1] - w[0], w[0]))

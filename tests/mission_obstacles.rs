@@ -169,7 +169,7 @@ fn a_uav_against_a_wall_logs_an_obstacle_collision() {
         m.step().unwrap();
     }
     let hit = m
-        .log
+        .log()
         .kept()
         .iter()
         .find(|(_, e)| matches!(e, MissionEvent::ObstacleCollision { .. }))
@@ -219,7 +219,7 @@ fn a_uav_bound_across_a_block_flies_over_it_and_serves_the_target_behind() {
         "came {closest:.1} m from the block (clearance 5 m, less the tracking error)"
     );
     let sight: Vec<serde_json::Value> = m
-        .log
+        .log()
         .kept()
         .iter()
         .filter(|(_, e)| matches!(e, MissionEvent::Detection { .. }))
@@ -244,7 +244,7 @@ fn bids_and_formations_carry_line_of_sight_only_where_there_are_obstacles() {
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
         m.run(None, |_| {}).unwrap();
         let events: Vec<serde_json::Value> = m
-            .log
+            .log()
             .kept()
             .iter()
             .map(|(_, e)| serde_json::to_value(e).unwrap())
@@ -322,7 +322,7 @@ fn service_slots_inside_buildings_move_out_into_the_street() {
     let s = build(f);
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     let executed = |m: &Mission| {
-        m.log
+        m.log()
             .kept()
             .iter()
             .any(|(_, e)| matches!(e, MissionEvent::Execution { .. }))

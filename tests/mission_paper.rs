@@ -13,7 +13,7 @@ fn the_paper_mission_detects_prosecutes_and_credits_every_target() {
     let s = scenario::parse(scenario::PAPER_SCENARIO, "paper.toml").expect("paper scenario");
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).expect("mission runs");
-    let events = m.log.kept();
+    let events = m.log().kept();
     let selfish: BTreeSet<UavId> = s
         .fleet()
         .iter()

@@ -28,7 +28,7 @@ fn collisions(s: &Scenario) -> (usize, usize, Vec<String>) {
     let mut m = Mission::new(s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).expect("the mission runs");
     let (mut taskless, mut all, mut which) = (0, 0, Vec::new());
-    for (t, e) in m.log.kept() {
+    for (t, e) in m.log().kept() {
         if let MissionEvent::Collision {
             uav,
             other,

@@ -171,6 +171,12 @@ fn rounds_are_deterministic() {
     let s = paper(7);
     let a = rounds::run(&s, 10, &[Method::MergeSplit, Method::Closest]).unwrap();
     let b = rounds::run(&s, 10, &[Method::MergeSplit, Method::Closest]).unwrap();
-    assert_eq!(a.rounds_csv(), b.rounds_csv());
-    assert_eq!(a.credits_csv(), b.credits_csv());
+    assert_eq!(
+        covey::runs::rounds_in_memory(&a)["rounds.csv"],
+        covey::runs::rounds_in_memory(&b)["rounds.csv"]
+    );
+    assert_eq!(
+        covey::runs::rounds_in_memory(&a)["credits.csv"],
+        covey::runs::rounds_in_memory(&b)["credits.csv"]
+    );
 }

@@ -197,8 +197,16 @@ fn with_every_uav_cooperative_every_mode_equals_off() {
         for mode in [TrustMode::Filter, TrustMode::Expect] {
             let s = with(mode);
             let on = rounds::run(&s, 30, &[Method::MergeSplit, Method::Closest]).unwrap();
-            assert_eq!(on.rounds_csv(), off.rounds_csv(), "seed {seed}, {mode}");
-            assert_eq!(on.credits_csv(), off.credits_csv(), "seed {seed}, {mode}");
+            assert_eq!(
+                covey::runs::rounds_in_memory(&on)["rounds.csv"],
+                covey::runs::rounds_in_memory(&off)["rounds.csv"],
+                "seed {seed}, {mode}"
+            );
+            assert_eq!(
+                covey::runs::rounds_in_memory(&on)["credits.csv"],
+                covey::runs::rounds_in_memory(&off)["credits.csv"],
+                "seed {seed}, {mode}"
+            );
         }
     }
 }
@@ -209,7 +217,7 @@ fn the_paper_mission_completes_both_targets_and_no_selfish_uav_leads_after_withh
     let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
     m.run(None, |_| {}).expect("mission runs");
     let mut withheld: BTreeSet<UavId> = BTreeSet::new();
-    for (t, e) in m.log.kept() {
+    for (t, e) in m.log().kept() {
         match e {
             MissionEvent::TrustUpdate { members, .. } => {
                 for c in members {

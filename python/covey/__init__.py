@@ -122,6 +122,15 @@ class _Progress:
             self.bar.close()
 
 
+def _table(files: Dict[str, bytes], name: str, frames: Optional[str]) -> Any:
+    """File `name` of `files` as a DataFrame: JSON lines or CSV, by its extension."""
+    if name not in files:
+        raise KeyError(f"no table {name!r}; this run wrote {', '.join(sorted(files))}")
+    if name.endswith(".jsonl"):
+        return _frames.frame(_frames.jsonl_columns(files[name]), frames)
+    return _frames.frame(_frames.csv_columns(files[name].decode()), frames)
+
+
 class MissionResult:
     """A physics mission's outputs: the tables `covey run` writes, as DataFrames (each built on
     first use and kept)."""
@@ -129,27 +138,22 @@ class MissionResult:
     def __init__(self, raw: Dict[str, Any], frames: Optional[str]):
         self._raw = raw
         self._frames = frames
-        self.summary: Dict[str, Any] = json.loads(raw["summary_json"])
+        self.summary: Dict[str, Any] = json.loads(raw["files"]["summary.json"])
         """`summary.json` as a dict."""
 
     def events_jsonl(self) -> bytes:
         """The event log, byte for byte what `covey run` writes to `events.jsonl`."""
-        return self._raw["events_jsonl"]
+        return self._raw["files"]["events.jsonl"]
 
     @property
     def files(self) -> Dict[str, bytes]:
         """Every file `covey run` would write but `run.json`, by name, as bytes."""
-        f = {
-            "events.jsonl": self._raw["events_jsonl"],
-            "timeseries.csv": self._raw["timeseries_csv"].encode(),
-            "tasks.csv": self._raw["tasks_csv"].encode(),
-            "targets.csv": self._raw["targets_csv"].encode(),
-            "members.csv": self._raw["members_csv"].encode(),
-            "summary.json": self._raw["summary_json"].encode(),
-        }
-        if self._raw["trajectories_csv"] is not None:
-            f["trajectories.csv"] = self._raw["trajectories_csv"].encode()
-        return f
+        return dict(self._raw["files"])
+
+    def table(self, name: str) -> Any:
+        """The table `name` (`tasks.csv`, `events.jsonl`, …: a file of `files`) as a DataFrame; a
+        name the run did not write is a `KeyError` listing those it did."""
+        return _table(self._raw["files"], name, self._frames)
 
     @cached_property
     def events(self) -> Any:
@@ -158,7 +162,7 @@ class MissionResult:
         is one column per meaning: `members` (ids) beside `members_credit_update` and
         `members_trust_update` (lists of records; in polars lists of structs), `completed`
         (`execution`'s bool) beside `completed_end` (`end`'s count)."""
-        return _frames.frame(_frames.jsonl_columns(self._raw["events_jsonl"]), self._frames)
+        return self.table("events.jsonl")
 
     def events_of(self, kind: str) -> Any:
         """The events of one kind (`formation`, `execution`, `collision`, …; docs/events.schema.json)
@@ -167,36 +171,37 @@ class MissionResult:
         kinds = list(_native.event_kinds())
         if kind not in kinds:
             raise KeyError(f"no event kind {kind!r}; the kinds are {', '.join(kinds)}")
-        return _frames.frame(_frames.jsonl_columns(self._raw["events_jsonl"], kind), self._frames)
+        return _frames.frame(
+            _frames.jsonl_columns(self._raw["files"]["events.jsonl"], kind), self._frames
+        )
 
     @cached_property
     def timeseries(self) -> Any:
         """`timeseries.csv`: fleet activity and counts once per `mission.timeseries_interval_s`."""
-        return _frames.frame(_frames.csv_columns(self._raw["timeseries_csv"]), self._frames)
+        return self.table("timeseries.csv")
 
     @cached_property
     def tasks(self) -> Any:
         """`tasks.csv`: one row per executed task."""
-        return _frames.frame(_frames.csv_columns(self._raw["tasks_csv"]), self._frames)
+        return self.table("tasks.csv")
 
     @cached_property
     def targets(self) -> Any:
         """`targets.csv`: every target's outcome (`completed`, `never_detected`, `infeasible`,
         `abandoned`, `in_progress`) and, for each one not completed, the reason with its numbers."""
-        return _frames.frame(_frames.csv_columns(self._raw["targets_csv"]), self._frames)
+        return self.table("targets.csv")
 
     @cached_property
     def members(self) -> Any:
         """`members.csv`: one row per coalition member of each executed task."""
-        return _frames.frame(_frames.csv_columns(self._raw["members_csv"]), self._frames)
+        return self.table("members.csv")
 
     @cached_property
     def trajectories(self) -> Any:
         """`trajectories.csv` (run with `trajectories=True`)."""
-        text = self._raw["trajectories_csv"]
-        if text is None:
+        if "trajectories.csv" not in self._raw["files"]:
             raise ValueError("no trajectories were recorded: run with trajectories=True")
-        return _frames.frame(_frames.csv_columns(text), self._frames)
+        return self.table("trajectories.csv")
 
     @cached_property
     def credits(self) -> Any:
@@ -276,20 +281,30 @@ class RoundsResult:
         self.text: str = raw["text"]
         """The summary `covey rounds` prints."""
 
+    @property
+    def files(self) -> Dict[str, bytes]:
+        """Every file `covey rounds` would write but `run.json`, by name, as bytes."""
+        return dict(self._raw["files"])
+
+    def table(self, name: str) -> Any:
+        """The table `name` (`rounds.csv`, `members.csv`, `credits.csv`) as a DataFrame; a name
+        the run did not write is a `KeyError` listing those it did."""
+        return _table(self._raw["files"], name, self._frames)
+
     @cached_property
     def rounds(self) -> Any:
         """`rounds.csv`: one row per coalition per round per method."""
-        return _frames.frame(_frames.csv_columns(self._raw["rounds_csv"]), self._frames)
+        return self.table("rounds.csv")
 
     @cached_property
     def members(self) -> Any:
         """`members.csv`: one row per coalition member."""
-        return _frames.frame(_frames.csv_columns(self._raw["members_csv"]), self._frames)
+        return self.table("members.csv")
 
     @cached_property
     def credits(self) -> Any:
         """`credits.csv`: every UAV's credit and trust after every round, per method."""
-        return _frames.frame(_frames.csv_columns(self._raw["credits_csv"]), self._frames)
+        return self.table("credits.csv")
 
     def __repr__(self) -> str:
         return "RoundsResult(\n" + self.text + ")"

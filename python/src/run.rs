@@ -6,7 +6,7 @@ use crate::errors::{bad_argument, AllocatorError, CoveyError};
 use crate::scenario::scenario_of;
 use covey::game::{CustomAllocator, CustomMethod, FormBy, Method, MethodLabel};
 use covey::mission::{EventLog, Mission, MissionError};
-use covey::runs::{Request, RequestError};
+use covey::runs::{MemoryRunError, Request, RequestError};
 use covey::scenario::Overrides;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -36,11 +36,6 @@ pub fn method_named(name: &str) -> PyResult<Method> {
     })
 }
 
-/// Flies `scenario` as a physics mission and returns its outputs in memory: `events_jsonl`
-/// (bytes), `timeseries_csv`, `tasks_csv`, `members_csv`, `trajectories_csv` (or None) and
-/// `summary_json`. `method` is a method's name, None (the scenario's `game.method`) or a
-/// callable, which `adapter` calls. `progress(t_s, end_s, completed, collisions)` is called
-/// about every simulated second.
 /// The formation method `method` names: a method's name, or a callable run through `adapter`
 /// (`covey._allocator.invoke`) under its `__name__`; `None` is `default`. The Python allocator,
 /// when there is one, is returned too, for its exception.
@@ -114,6 +109,11 @@ pub fn game_error(
     CoveyError::new_err(message)
 }
 
+/// Flies `scenario` as a physics mission and returns its outputs in memory: `files`, each file
+/// `covey run` writes but `run.json` by name (bytes; `trajectories.csv` only when asked).
+/// `method` is a method's name, None (the scenario's `game.method`) or a callable, which
+/// `adapter` calls. `progress(t_s, end_s, completed, collisions)` is called about every
+/// simulated second.
 #[pyfunction]
 #[pyo3(signature = (scenario, until = None, method = None, seed = None, trajectories = false, threads = 1, progress = None, adapter = None))]
 #[allow(clippy::too_many_arguments)]
@@ -185,7 +185,7 @@ pub fn run_mission<'py>(
         Ok(run) => run,
         Err(e) => {
             let game = match &e {
-                MissionError::Game { source, .. } => Some(source),
+                MemoryRunError::Mission(MissionError::Game { source, .. }) => Some(source),
                 _ => None,
             };
             let message = format!("{e}; nothing was kept of the run");
@@ -193,23 +193,25 @@ pub fn run_mission<'py>(
         }
     };
     let out = PyDict::new(py);
-    out.set_item("events_jsonl", PyBytes::new(py, &run.events_jsonl))?;
-    out.set_item("timeseries_csv", run.timeseries_csv)?;
-    out.set_item("tasks_csv", run.tasks_csv)?;
-    out.set_item("targets_csv", run.targets_csv)?;
-    out.set_item("members_csv", run.members_csv)?;
-    out.set_item(
-        "trajectories_csv",
-        run.trajectories_csv
-            .map(|b| String::from_utf8_lossy(&b).into_owned()),
-    )?;
-    out.set_item("summary_json", run.summary_json)?;
+    out.set_item("files", files(py, &run.files)?)?;
     Ok(out)
 }
 
+/// `files` as a dict of file name to bytes.
+fn files<'py>(
+    py: Python<'py>,
+    files: &std::collections::BTreeMap<&'static str, Vec<u8>>,
+) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    for (name, bytes) in files {
+        d.set_item(name, PyBytes::new(py, bytes))?;
+    }
+    Ok(d)
+}
+
 /// Plays `rounds` operation rounds with each of `methods` (names or Python allocators run
-/// through `adapter`; the scenario's `game.method` when empty) and returns `rounds_csv`,
-/// `members_csv`, `credits_csv` and the summary `text`.
+/// through `adapter`; the scenario's `game.method` when empty) and returns `files` (the
+/// tables `covey rounds` writes, by name, as bytes) and the summary `text`.
 #[pyfunction]
 #[pyo3(signature = (scenario, rounds = 30, methods = Vec::new(), adapter = None))]
 pub fn play_rounds<'py>(
@@ -243,9 +245,7 @@ pub fn play_rounds<'py>(
         .detach(|| covey::rounds::run_by(&s, rounds, &by, || false))
         .map_err(|e| game_error(py, Some(&e), format!("{e}"), &custom))?;
     let out = PyDict::new(py);
-    out.set_item("rounds_csv", result.rounds_csv())?;
-    out.set_item("members_csv", result.members_csv())?;
-    out.set_item("credits_csv", result.credits_csv())?;
+    out.set_item("files", files(py, &covey::runs::rounds_in_memory(&result))?)?;
     out.set_item("text", result.summary_text(&s, rounds, &ms))?;
     Ok(out)
 }

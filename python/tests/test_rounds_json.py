@@ -20,8 +20,8 @@ def test_rounds_are_the_clis(covey_bin, root, tmp_path):
         cwd=root,
         capture_output=True,
     )
-    assert r._raw["rounds_csv"] == (out / "rounds.csv").read_text()
-    assert r._raw["credits_csv"] == (out / "credits.csv").read_text()
+    assert r.files["rounds.csv"] == (out / "rounds.csv").read_bytes()
+    assert r.files["credits.csv"] == (out / "credits.csv").read_bytes()
     rounds = r.rounds
     assert set(rounds["method"]) == {"merge-split", "closest"}
     assert rounds["round"].dtype == "int64" and rounds["round"].max() == 5

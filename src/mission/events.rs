@@ -12,11 +12,11 @@
 use crate::game::{
     Alone, Answer, CreditUpdate, Filtered, FormationStep, Handover, NegotiationEvent, Request,
 };
+use crate::io::sink::RowSink;
 use crate::model::{TaskId, UavId};
 use crate::physics::{Impact, Part};
 use serde::{Serialize, Serializer};
 use std::fmt;
-use std::io::Write;
 
 /// What a UAV that is not flying free touched.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
@@ -554,30 +554,42 @@ impl MissionEvent {
     }
 }
 
+/// One line of `events.jsonl`: the sim time, then the event's fields.
 #[derive(Serialize)]
-struct Line<'a> {
-    t: f64,
+pub struct EventLine {
+    /// Sim time, s.
+    pub t: f64,
+    /// The event.
     #[serde(flatten)]
-    event: &'a MissionEvent,
+    pub event: MissionEvent,
 }
 
-/// Where events go: a writer (usually `events.jsonl`), with a count and the first write error
-/// kept so that a full disk ends the run with a message instead of a panic.
+/// Where events go: a row sink (usually `events.jsonl`'s, from the layer above), with a count
+/// and the first write error kept so that a full disk ends the run with a message instead of a
+/// panic, and optionally every event kept in memory.
 pub struct EventLog {
-    out: Option<Box<dyn Write + Send>>,
+    out: Option<Box<dyn RowSink<EventLine>>>,
     written: u64,
     error: Option<std::io::Error>,
     keep: Option<Vec<(f64, MissionEvent)>>,
 }
 
 impl EventLog {
-    /// A log writing JSON lines to `out`.
-    pub fn to_writer(out: Box<dyn Write + Send>) -> EventLog {
+    /// A log handing every event to `out`.
+    pub fn to(out: Box<dyn RowSink<EventLine>>) -> EventLog {
         EventLog {
             out: Some(out),
             written: 0,
             error: None,
             keep: None,
+        }
+    }
+
+    /// A log that only counts, from `count` on (a closed log keeps its count).
+    pub fn counted(count: u64) -> EventLog {
+        EventLog {
+            written: count,
+            ..EventLog::discard()
         }
     }
 
@@ -604,19 +616,16 @@ impl EventLog {
     /// Records `event` at sim time `t`.
     pub fn push(&mut self, t: f64, event: MissionEvent) {
         self.written += 1;
+        let line = EventLine { t, event };
         if let Some(out) = self.out.as_mut() {
             if self.error.is_none() {
-                let line = Line { t, event: &event };
-                let r = serde_json::to_writer(&mut *out, &line)
-                    .map_err(std::io::Error::other)
-                    .and_then(|_| out.write_all(b"\n"));
-                if let Err(e) = r {
+                if let Err(e) = out.row(&line) {
                     self.error = Some(e);
                 }
             }
         }
         if let Some(keep) = self.keep.as_mut() {
-            keep.push((t, event));
+            keep.push((t, line.event));
         }
     }
 
@@ -642,7 +651,7 @@ impl EventLog {
             return Err(e);
         }
         if let Some(out) = self.out.as_mut() {
-            out.flush()?;
+            out.finish()?;
         }
         Ok(())
     }

@@ -38,12 +38,12 @@ mod watch;
 
 pub use error::MissionError;
 pub use events::{
-    CreditChange, DisableReason, EndReason, EventLog, Fault, HandoverReason, MissionEvent,
-    Obstacle, ReleaseReason, TrustChange, EVENT_KINDS,
+    CreditChange, DisableReason, EndReason, EventLine, EventLog, Fault, HandoverReason,
+    MissionEvent, Obstacle, ReleaseReason, TrustChange, EVENT_KINDS,
 };
-pub use outcome::{targets_csv, Outcome, TargetOutcome};
+pub use outcome::{Outcome, TargetOutcome};
 pub use report::{
-    members_csv, tasks_csv, timeseries_csv, CoalitionSizeRow, NeverAppeared, Summary, TaskCsvRow,
+    member_rows, task_rows, CoalitionSizeRow, Finished, NeverAppeared, Summary, TaskCsvRow,
     TaskMemberRow, TaskRecord, TimeseriesRow, UavCredit, UavTrust,
 };
 pub use scenes::{scene_of, MissionScenes};
@@ -176,9 +176,9 @@ pub struct Mission {
     /// The timeseries so far.
     pub timeseries: Vec<TimeseriesRow>,
     /// The event log.
-    pub log: EventLog,
+    log: EventLog,
     /// Where trajectory samples go (off unless [`Mission::record_trajectories`]).
-    pub trajectories: TrajectoryLog,
+    trajectories: TrajectoryLog,
     uav_index: BTreeMap<UavId, usize>,
     appear_order: Vec<usize>,
     appeared: usize,
@@ -570,11 +570,43 @@ impl Mission {
         timed_into(self.profile.is_some().then_some(&self.sight_ns), f)
     }
 
-    /// Samples every UAV into `out` as `trajectories.csv` every
-    /// `mission.trajectory_interval_s` from now on.
-    pub fn record_trajectories(&mut self, out: Box<dyn std::io::Write + Send>) {
-        self.trajectories =
-            TrajectoryLog::to_writer(out, self.scenario.mission().trajectory_interval_s);
+    /// Hands a sample of every UAV to `out` every `mission.trajectory_interval_s` from now on.
+    pub fn record_trajectories(&mut self, out: Box<dyn crate::io::sink::RowSink<TrajectoryRow>>) {
+        self.trajectories = TrajectoryLog::to(out, self.scenario.mission().trajectory_interval_s);
+    }
+
+    /// Events from now on go to `log` (the one given to [`Mission::new`] is dropped).
+    pub fn set_log(&mut self, log: EventLog) {
+        self.log = log;
+    }
+
+    /// The event log.
+    pub fn log(&self) -> &EventLog {
+        &self.log
+    }
+
+    /// The event log, to take the events it keeps ([`EventLog::drain_kept`]).
+    pub fn log_mut(&mut self) -> &mut EventLog {
+        &mut self.log
+    }
+
+    /// Ends the mission's streams (events, trajectories): each flushed and closed, the first
+    /// write error of each returned (`(events, trajectories)`); the log keeps its count.
+    pub fn close_streams(&mut self) -> (std::io::Result<()>, std::io::Result<()>) {
+        let events = self.log.finish();
+        let count = self.log.count();
+        self.log = EventLog::counted(count);
+        (events, self.trajectories.finish())
+    }
+
+    /// What the finished mission hands its tables: the timeseries, the executed tasks and the
+    /// summary (taken out of the mission; call once, at the end).
+    pub fn finished(&mut self) -> Finished {
+        Finished {
+            summary: self.summary(),
+            timeseries: std::mem::take(&mut self.timeseries),
+            records: std::mem::take(&mut self.records),
+        }
     }
 
     fn trajectory_rows(&self, t: f64) -> impl Iterator<Item = TrajectoryRow> + '_ {

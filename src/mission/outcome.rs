@@ -274,8 +274,3 @@ impl Mission {
         }
     }
 }
-
-/// `targets.csv` for `outcomes`.
-pub fn targets_csv(outcomes: &[TargetOutcome]) -> String {
-    crate::io::csv_table(outcomes)
-}

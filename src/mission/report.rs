@@ -441,9 +441,15 @@ fn ended_name<S: serde::Serializer>(e: &Option<EndReason>, s: S) -> Result<S::Ok
     s.serialize_str(e.map_or("running", EndReason::name))
 }
 
-/// `timeseries.csv` for `rows`.
-pub fn timeseries_csv(rows: &[TimeseriesRow]) -> String {
-    crate::io::csv_table(rows)
+/// What a finished mission hands its tables ([`super::Mission::finished`]).
+#[derive(Clone, Debug)]
+pub struct Finished {
+    /// The end-of-run summary, the targets' outcomes in it.
+    pub summary: Summary,
+    /// `timeseries.csv`'s rows.
+    pub timeseries: Vec<TimeseriesRow>,
+    /// The executed tasks, in order.
+    pub records: Vec<TaskRecord>,
 }
 
 /// One row of `tasks.csv`: an executed task ([`TaskRecord`] with its members as a JSON array).
@@ -497,14 +503,14 @@ pub struct TaskMemberRow {
     pub role: Role,
 }
 
-/// `tasks.csv` for `records`, each row with its target's outcome from `outcomes`.
-pub fn tasks_csv(records: &[TaskRecord], outcomes: &[TargetOutcome]) -> String {
+/// `tasks.csv`'s rows for `records`, each with its target's outcome from `outcomes`.
+pub fn task_rows(records: &[TaskRecord], outcomes: &[TargetOutcome]) -> Vec<TaskCsvRow> {
     let outcome = |task: TaskId| {
         outcomes
             .binary_search_by_key(&task, |o| o.id)
             .map_or(Outcome::InProgress, |k| outcomes[k].outcome)
     };
-    let rows: Vec<TaskCsvRow> = records
+    records
         .iter()
         .map(|r| TaskCsvRow {
             target_outcome: outcome(r.task),
@@ -522,13 +528,12 @@ pub fn tasks_csv(records: &[TaskRecord], outcomes: &[TargetOutcome]) -> String {
             near_misses: r.near_misses,
             mean_impact_speed_mps: r.impacts.mean(),
         })
-        .collect();
-    crate::io::csv_table(&rows)
+        .collect()
 }
 
-/// `members.csv` for `records`: the long form of `tasks.csv`'s `members`.
-pub fn members_csv(records: &[TaskRecord]) -> String {
-    let rows: Vec<TaskMemberRow> = records
+/// `members.csv`'s rows for `records`: the long form of `tasks.csv`'s `members`.
+pub fn member_rows(records: &[TaskRecord]) -> Vec<TaskMemberRow> {
+    records
         .iter()
         .flat_map(|r| {
             r.members.iter().map(move |&uav| TaskMemberRow {
@@ -539,6 +544,5 @@ pub fn members_csv(records: &[TaskRecord]) -> String {
                 role: Role::of(uav, r.leader),
             })
         })
-        .collect();
-    crate::io::csv_table(&rows)
+        .collect()
 }

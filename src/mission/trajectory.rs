@@ -1,13 +1,14 @@
-//! `trajectories.csv`: every UAV's position, velocity, state and task every
-//! `mission.trajectory_interval_s`, streamed to a writer as the mission runs (a 10 000-UAV fleet
-//! would not fit in memory), with the first write error kept as [`super::EventLog`] does.
+//! `trajectories.csv`'s rows: every UAV's position, velocity, state and task every
+//! `mission.trajectory_interval_s`, handed to a row sink as the mission runs (a 10 000-UAV
+//! fleet would not fit in memory), with the first write error kept as [`super::EventLog`] does.
+//! The layer above picks the sink (a CSV stream into a file or memory).
 //!
-//! Plain data and the `csv` crate; it never depends on rendering.
+//! Plain data; it never depends on rendering.
 
 use super::UavActivity;
+use crate::io::sink::RowSink;
 use crate::model::{TaskId, UavId};
 use serde::{Deserialize, Serialize};
-use std::io::Write;
 
 /// Above this many UAVs `covey run` writes no `trajectories.csv` unless asked
 /// (`--trajectories on`).
@@ -83,7 +84,7 @@ pub struct TrajectoryRow {
 
 /// Where trajectory samples go: nowhere (the default), or a CSV writer.
 pub struct TrajectoryLog {
-    out: Option<csv::Writer<Box<dyn Write + Send>>>,
+    out: Option<Box<dyn RowSink<TrajectoryRow>>>,
     interval_s: f64,
     next_s: f64,
     error: Option<std::io::Error>,
@@ -100,20 +101,13 @@ impl TrajectoryLog {
         }
     }
 
-    /// A log writing `trajectories.csv` (its header first) to `out` every `interval_s`.
-    pub fn to_writer(mut out: Box<dyn Write + Send>, interval_s: f64) -> TrajectoryLog {
-        let header = crate::io::csv_table::<TrajectoryRow>(&[]);
-        let error = out.write_all(header.as_bytes()).err();
+    /// A log handing a sample of every UAV to `out` every `interval_s`.
+    pub fn to(out: Box<dyn RowSink<TrajectoryRow>>, interval_s: f64) -> TrajectoryLog {
         TrajectoryLog {
-            out: Some(
-                csv::WriterBuilder::new()
-                    .has_headers(false)
-                    .terminator(csv::Terminator::Any(b'\n'))
-                    .from_writer(out),
-            ),
+            out: Some(out),
             interval_s,
             next_s: 0.0,
-            error,
+            error: None,
         }
     }
 
@@ -134,8 +128,8 @@ impl TrajectoryLog {
             return;
         }
         for r in rows {
-            if let Err(e) = out.serialize(r) {
-                self.error = Some(std::io::Error::other(e));
+            if let Err(e) = out.row(&r) {
+                self.error = Some(e);
                 return;
             }
         }
@@ -147,7 +141,7 @@ impl TrajectoryLog {
             return Err(e);
         }
         match self.out.take() {
-            Some(mut out) => out.flush(),
+            Some(mut out) => out.finish(),
             None => Ok(()),
         }
     }

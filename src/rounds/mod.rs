@@ -14,7 +14,7 @@ mod scenes;
 pub use episode::{Episode, Offer, Proposal, Reward, StepResult};
 pub use result::{
     format_table, CreditCsvRow, CreditRow, RoundCoalition, RoundMemberRow, RoundsCsvRow,
-    RoundsResult, ROUNDS_FILES,
+    RoundsResult,
 };
 pub use scenes::RoundScenes;
 

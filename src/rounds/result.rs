@@ -1,22 +1,16 @@
 //! The results of a rounds run: per round, method and task the coalition with its Table-1 rows
-//! and execution, the credit trajectories, their CSV files, Table 1 as the paper prints it and the
-//! run's summary.
+//! and execution, the credit trajectories, the rows of their tables (written by the layer above,
+//! `runs::tables`), Table 1 as the paper prints it and the run's summary.
 //!
-//! Plain data and text; the only I/O is [`RoundsResult::write`], through [`crate::io`].
+//! Plain data and text; no I/O.
 
 use crate::game::{Coalition, CoverageRow, MethodLabel, Outcome};
 use crate::io;
 use crate::model::{ResourceType, Role, TaskId, Trust, UavId};
-use crate::scenario::provenance::{RunRecord, RUN_JSON};
 use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::path::Path;
-
-/// The files of a rounds run's output folder.
-pub const ROUNDS_FILES: io::Contents =
-    io::Contents::Files(&["rounds.csv", "members.csv", "credits.csv", RUN_JSON]);
 
 /// One row of `rounds.csv`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
@@ -189,10 +183,9 @@ impl RoundsResult {
             .filter(move |c| c.method == method && c.round == last)
     }
 
-    /// `rounds.csv`: one row per round, method and coalition.
-    pub fn rounds_csv(&self) -> String {
-        let rows: Vec<RoundsCsvRow> = self
-            .coalitions
+    /// `rounds.csv`'s rows: one per round, method and coalition.
+    pub fn round_rows(&self) -> Vec<RoundsCsvRow> {
+        self.coalitions
             .iter()
             .map(|r| {
                 let c = &r.coalition;
@@ -212,15 +205,13 @@ impl RoundsResult {
                     negotiation_rounds: r.negotiation_rounds,
                 }
             })
-            .collect();
-        io::csv_table(&rows)
+            .collect()
     }
 
-    /// `members.csv`: the long form of `rounds.csv`'s `members`, one row per round, method, task
-    /// and member, the leader's role `leader`.
-    pub fn members_csv(&self) -> String {
-        let rows: Vec<RoundMemberRow> = self
-            .coalitions
+    /// `members.csv`'s rows: the long form of `rounds.csv`'s `members`, one per round, method,
+    /// task and member, the leader's role `leader`.
+    pub fn member_rows(&self) -> Vec<RoundMemberRow> {
+        self.coalitions
             .iter()
             .flat_map(|r| {
                 let c = &r.coalition;
@@ -232,14 +223,12 @@ impl RoundsResult {
                     role: Role::of(uav, c.leader),
                 })
             })
-            .collect();
-        io::csv_table(&rows)
+            .collect()
     }
 
-    /// `credits.csv`: one row per round, method and UAV.
-    pub fn credits_csv(&self) -> String {
-        let rows: Vec<CreditCsvRow> = self
-            .credits
+    /// `credits.csv`'s rows: one per round, method and UAV.
+    pub fn credit_rows(&self) -> Vec<CreditCsvRow> {
+        self.credits
             .iter()
             .map(|c| CreditCsvRow {
                 round: c.round,
@@ -252,20 +241,7 @@ impl RoundsResult {
                 expected: c.expected,
                 selfish: c.selfish,
             })
-            .collect();
-        io::csv_table(&rows)
-    }
-
-    /// Writes `rounds.csv`, `members.csv`, `credits.csv` and `run.json` (`record`, the run's
-    /// provenance) as the folder `dir`, whole or not at all ([`io::Staged`]: a failed write
-    /// leaves the previous folder as it was).
-    pub fn write(&self, dir: &Path, record: &RunRecord) -> Result<(), io::WriteError> {
-        let staged = io::Staged::new(dir, ROUNDS_FILES)?;
-        staged.write("rounds.csv", self.rounds_csv())?;
-        staged.write("members.csv", self.members_csv())?;
-        staged.write("credits.csv", self.credits_csv())?;
-        staged.write(RUN_JSON, record.json())?;
-        staged.commit()
+            .collect()
     }
 
     /// The rounds `method` has played (its last credit row's round; 0 before the first).

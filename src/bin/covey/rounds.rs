@@ -4,8 +4,8 @@ use crate::args::RoundsArgs;
 use crate::interrupt::Stop;
 use crate::load_scenario;
 use crate::run::{argv, bad, default_out, resolve, written};
-use covey::rounds::{self, RoundsResult, ROUNDS_FILES};
-use covey::runs::Request;
+use covey::rounds::{self, RoundsResult};
+use covey::runs::{self, Request, ROUNDS_FILES};
 use covey::scenario::provenance::{Compared, Invocation};
 use std::path::PathBuf;
 
@@ -64,7 +64,7 @@ pub fn play(a: RoundsPlan) -> anyhow::Result<()> {
             .collect();
         record.interrupted = Some(format!("rounds played, each complete: {}", per.join(", ")));
     }
-    result.write(&a.out, &record)?;
+    runs::rounds_to_dir(&result, &a.out, &record)?;
     out!("{}", result.summary_text(s, played, &methods))?;
     outln!("wrote {}", written(&a.out, ROUNDS_FILES, false))?;
     if played < rounds {
