@@ -300,23 +300,23 @@ impl BenchReport {
             self.events
         );
         if let Some(p) = self.phases {
+            // One line per phase of the mission's schedule, in its order.
+            let phases: Vec<String> = p
+                .phases()
+                .map(|(phase, wall_s)| {
+                    format!(
+                        "{} {:.1} µs ({:.1} %)",
+                        phase.name(),
+                        per_step(wall_s),
+                        100.0 * wall_s / self.mission_wall_s
+                    )
+                })
+                .collect();
+            s += &format!("mission phases per step: {}\n", phases.join(", "));
             s += &format!(
-                "mission phases per step: controls {:.1} µs, avoidance {:.1} µs, rapier {:.1} µs, reactions {:.1} µs\n",
-                per_step(p.controls_s),
+                "of which avoidance (in controls) {:.1} µs; after rapier's step {:.1} µs in all\n",
                 per_step(p.avoidance_s),
-                per_step(p.physics_s),
-                per_step(p.reactions_s)
-            );
-            s += &format!(
-                "mission reactions per step: sensors and contacts {:.1} µs ({:.1} %), game {:.1} µs ({:.1} %), proximity {:.1} µs ({:.1} %), records {:.1} µs ({:.1} %)\n",
-                per_step(p.sensors_s),
-                100.0 * p.sensors_s / self.mission_wall_s,
-                per_step(p.game_s),
-                100.0 * p.game_s / self.mission_wall_s,
-                per_step(p.proximity_s),
-                100.0 * p.proximity_s / self.mission_wall_s,
-                per_step(p.records_s),
-                100.0 * p.records_s / self.mission_wall_s
+                per_step(p.reactions_s())
             );
             if let Some(d) = self.detail {
                 s += &format!(

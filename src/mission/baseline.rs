@@ -1,51 +1,9 @@
 //! What the benchmark reads of a mission: its bodies, the bare-Rapier baseline built from them,
-//! and the wall time of each phase.
+//! and the wall time of each phase ([`super::schedule::Timing`]).
 
-use super::Mission;
+use super::{Mission, PhaseTimes};
 use crate::physics::{UavSpec, World};
 use glam::DVec3;
-
-/// Wall time per phase of the mission's steps, seconds.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct PhaseTimes {
-    /// Target motion, setpoints, controllers and rotor thrusts (avoidance not included).
-    pub controls_s: f64,
-    /// ORCA: finding each UAV's neighbours and adjusting its velocity (0 without avoidance).
-    pub avoidance_s: f64,
-    /// Rapier's step and gathering its events.
-    pub physics_s: f64,
-    /// Reacting: contacts, detection, negotiation, arrivals, execution, proximity, timeseries.
-    pub reactions_s: f64,
-    /// Of the above and the controls, the line-of-sight ray casts and obstacle routing (0 in a
-    /// world without obstacles).
-    pub sight_s: f64,
-    /// Of the reactions: Rapier's contacts and sensor changes applied, and the detections.
-    pub sensors_s: f64,
-    /// … the game: negotiations, arrivals and executions.
-    pub game_s: f64,
-    /// … the proximity checks (field crossings, near misses, refills, stuck members, retries)
-    /// and the once-a-second sensor misses.
-    pub proximity_s: f64,
-    /// … the timeseries and trajectory records and the end check.
-    pub records_s: f64,
-}
-
-/// `f()`, its wall time added to `clock` (ns) when there is one.
-pub(super) fn timed_into<T>(
-    clock: Option<&std::sync::atomic::AtomicU64>,
-    f: impl FnOnce() -> T,
-) -> T {
-    let Some(clock) = clock else {
-        return f();
-    };
-    let c = std::time::Instant::now();
-    let out = f();
-    clock.fetch_add(
-        c.elapsed().as_nanos() as u64,
-        std::sync::atomic::Ordering::Relaxed,
-    );
-    out
-}
 
 impl Mission {
     /// Every UAV body as it stands now (position and model), in fleet order.
@@ -100,12 +58,12 @@ impl Mission {
 
     /// Starts timing the phases of each step (benchmarks); see [`Mission::phase_times`].
     pub fn enable_profile(&mut self) {
-        self.profile = Some(PhaseTimes::default());
+        self.timing.enable();
         self.world.enable_profile();
     }
 
     /// Wall time spent per phase since [`Mission::enable_profile`].
     pub fn phase_times(&self) -> Option<PhaseTimes> {
-        self.profile
+        self.timing.times()
     }
 }

@@ -11,6 +11,7 @@
 //! [`crate::physics::thrust`] of its setpoint, as before avoidance existed. Each UAV's command depends only on the world as the
 //! step found it and on its own controller, so the thread pool changes no bit.
 
+use super::schedule::Part;
 use super::{Mission, UavActivity};
 use crate::physics::{
     tracking_velocity, update_attitude_x4, velocity_thrust, Agent, Lane, Orca, QuadController,
@@ -93,8 +94,8 @@ impl Mission {
     /// found (`positions`, `velocities`), into `self.commands`; on the thread pool if any.
     pub(super) fn compute_commands(&mut self, positions: &[DVec3], velocities: &[DVec3]) {
         let ms = self.scenario.mission();
-        let dt_control = self.control_every as f64 * self.dt_s();
-        let started = self.profile.is_some().then(std::time::Instant::now);
+        let dt_control = self.clock.control_every() as f64 * self.dt_s();
+        let started = self.timing.start();
         let (avoids, around) = self.avoiding(positions);
         let orca = (!avoids.is_empty()).then_some(Orca {
             time_horizon_s: ms.orca_time_horizon_s,
@@ -108,7 +109,7 @@ impl Mission {
         let obstacles = self.scenario.obstacles();
         let transit = self.scenario.cruise_floor_m();
         let clearance = ms.obstacle_clearance_m;
-        let sight_clock = self.profile.is_some().then_some(&self.sight_ns);
+        let timing = &self.timing;
         let command = |i: usize| -> Command {
             let u = &uavs[i];
             if u.activity == UavActivity::Disabled {
@@ -118,7 +119,7 @@ impl Mission {
             let (goal, goal_velocity) = match transit {
                 None => (u.setpoint, u.setpoint_velocity),
                 Some(transit) => {
-                    let via = super::timed_into(sight_clock, || {
+                    let via = timing.part(Part::Sight, || {
                         obstacles.route(positions[i], u.setpoint, clearance, transit)
                     });
                     if via == u.setpoint {
@@ -160,12 +161,11 @@ impl Mission {
                 }
             }
         }
-        if let (Some(c), Some(p)) = (clock, self.profile.as_mut()) {
+        if let Some(c) = clock {
             // The commands' own controller arithmetic is counted with avoidance here: it is a
             // few multiplications per UAV beside each ORCA solve.
-            let s = c.elapsed().as_secs_f64();
-            p.avoidance_s += s;
-            self.avoidance_step_s += s;
+            self.timing
+                .add_part(Part::Avoidance, c.elapsed().as_secs_f64());
         }
         let g = self.scenario.physics().gravity_mps2;
         for (i, c) in self.commands.iter().enumerate() {

@@ -4,7 +4,7 @@
 //! stuck again it is released, its target counting an attempt. The phases here read the state
 //! and return what they found; the actions apply it.
 
-use super::state::Approaching;
+use super::state::{Approaching, TargetIx};
 use super::{Mission, MissionError, MissionEvent, ReleaseReason, TargetProgress, UavActivity};
 use crate::model::{TaskId, UavId};
 
@@ -168,6 +168,6 @@ impl Mission {
         self.log
             .push(t, MissionEvent::TargetAbandoned { task, attempts });
         self.world.remove_target(k);
-        self.in_range.retain(|&(x, _)| x != k);
+        self.in_range.retain(|&(x, _)| x != TargetIx(k));
     }
 }

@@ -17,8 +17,6 @@
 
 mod arrival;
 mod baseline;
-use baseline::timed_into;
-pub use baseline::PhaseTimes;
 mod control;
 mod describe;
 mod error;
@@ -28,6 +26,7 @@ mod liveness;
 mod outcome;
 mod report;
 mod scenes;
+mod schedule;
 mod search;
 mod sight;
 mod slots;
@@ -47,6 +46,7 @@ pub use report::{
     TaskMemberRow, TaskRecord, TimeseriesRow, UavCredit, UavTrust,
 };
 pub use scenes::{scene_of, MissionScenes};
+pub use schedule::{Cadence, Clock, Phase, PhaseTimes, PROXIMITY_CHECK_HZ, SCHEDULE};
 pub use search::{footprint_m, random_point, Lawnmower, Sweep};
 pub use state::{
     ActiveTask, Approaching, ImpactTally, MissionTarget, MissionUav, SearcherWatch, TargetProgress,
@@ -60,12 +60,9 @@ use crate::physics::World;
 use crate::scenario::Scenario;
 use crate::scenario::{Approach, CollisionPolicy, SearchPattern};
 use glam::DVec3;
-use state::NearPair;
+use state::{NearPair, TargetIx, UavIx};
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
-
-/// Near misses, field exits and refills are checked at this rate, Hz (a query per committed UAV).
-pub const PROXIMITY_CHECK_HZ: f64 = 20.0;
 
 /// How to run a mission.
 #[derive(Clone, Debug, Default)]
@@ -155,6 +152,13 @@ pub struct Totals {
     pub formed_nlos: u64,
 }
 
+/// The two moments of a step: its start and its end (after Rapier's step).
+#[derive(Clone, Copy, Debug)]
+struct Moments {
+    now: f64,
+    next: f64,
+}
+
 /// A running mission.
 pub struct Mission {
     scenario: Arc<Scenario>,
@@ -183,7 +187,7 @@ pub struct Mission {
     appear_order: Vec<usize>,
     appeared: usize,
     /// `(target, uav)` pairs within the largest sensing radius, from Rapier's sensors.
-    in_range: BTreeSet<(usize, usize)>,
+    in_range: BTreeSet<(TargetIx, UavIx)>,
     negotiation_close_s: Option<f64>,
     to_negotiate: BTreeSet<TaskId>,
     retry_due: bool,
@@ -192,11 +196,10 @@ pub struct Mission {
     attempt: u32,
     /// UAVs the event log has already reported as filtered out of some task's bidders.
     filtered_once: BTreeSet<UavId>,
-    near: BTreeMap<(usize, usize), NearPair>,
-    proximity_every: u64,
-    /// Physics steps in a simulated second (sensor misses are sampled at this rate).
-    second_every: u64,
-    control_every: u64,
+    /// Pairs of UAVs within the safety distance (the lower first) and their closest gap.
+    near: BTreeMap<(UavIx, UavIx), NearPair>,
+    /// The physics step and every phase's cadence.
+    clock: Clock,
     timeseries_next_s: f64,
     totals: Totals,
     detected: BTreeSet<TaskId>,
@@ -214,14 +217,10 @@ pub struct Mission {
     service: Vec<DVec3>,
     /// The tasks whose service points the last control step placed.
     controlled_tasks: Vec<TaskId>,
-    profile: Option<PhaseTimes>,
-    /// Wall time the line-of-sight casts and obstacle routing took while profiling, ns (an
-    /// atomic: the commands are computed on the pool).
-    sight_ns: std::sync::atomic::AtomicU64,
+    /// The phases' wall times, when timed (`covey run --bench`).
+    timing: schedule::Timing,
     /// The sensor's line-of-sight casts of this control step.
     sight_cache: std::sync::Mutex<sight::SightCache>,
-    /// Wall time avoidance took in this step (profiling), s.
-    avoidance_step_s: f64,
     ended: Option<EndReason>,
 }
 
@@ -233,7 +232,6 @@ impl Mission {
         let (bodies, uavs, layers) = state::fleet(&scenario);
         let targets = state::targets(&scenario);
         let ps = scenario.physics();
-        let dt_s = ps.dt_s;
         let mut world = World::with_models(ps, scenario.field().radius_m, &bodies);
         world.add_base(scenario.base().position);
         world.add_obstacles(scenario.shared_obstacles());
@@ -283,16 +281,12 @@ impl Mission {
             attempt: 0,
             filtered_once: BTreeSet::new(),
             near: BTreeMap::new(),
-            proximity_every: ((1.0 / PROXIMITY_CHECK_HZ) / dt_s).round().max(1.0) as u64,
-            second_every: (1.0 / dt_s).round().max(1.0) as u64,
-            control_every: ps.control_every(),
+            clock: Clock::new(ps),
             timeseries_next_s: 0.0,
             totals: Totals::default(),
             detected: BTreeSet::new(),
-            profile: None,
-            sight_ns: std::sync::atomic::AtomicU64::new(0),
+            timing: Default::default(),
             sight_cache: Default::default(),
-            avoidance_step_s: 0.0,
             ended: None,
             scenario: Arc::clone(&scenario),
         };
@@ -311,12 +305,13 @@ impl Mission {
 
     /// The sim time after `steps` steps, to the microsecond ([`Mission::time_s`]).
     fn time_after(&self, steps: u64) -> f64 {
-        (steps as f64 * self.dt_s() * 1e6).round() / 1e6
+        self.clock.time_after(steps)
     }
 
-    /// The physics step, seconds: the one place the mission reads `physics.dt_s`.
+    /// The physics step, seconds (the mission's [`Clock`], the one place it reads
+    /// `physics.dt_s`).
     pub fn dt_s(&self) -> f64 {
-        self.scenario.physics().dt_s
+        self.clock.dt_s()
     }
 
     /// The physics world.
@@ -408,7 +403,7 @@ impl Mission {
         }
         let end = until_s.unwrap_or(self.scenario.mission().duration_s);
         let dt = self.dt_s();
-        let per_second = (1.0 / dt).round().max(1.0) as u64;
+        let per_second = self.clock.second_every();
         while self.ended.is_none() {
             if self.time_s() + 0.5 * dt >= end {
                 self.finish(EndReason::Duration);
@@ -443,81 +438,117 @@ impl Mission {
     }
 
     /// [`Mission::step`] whose negotiation asks `stop` before every merge-and-split move and
-    /// request round ([`GameError::Stopped`] when it says stop).
+    /// request round ([`GameError::Stopped`] when it says stop): every phase of [`SCHEDULE`]
+    /// that its cadence makes due, in order, each timed by the one wrapper.
     fn step_asking(
         &mut self,
         stop: Option<crate::game::StopCheck<'_>>,
     ) -> Result<(), MissionError> {
-        let dt = self.dt_s();
-        let now = self.time_s();
-        let t = self.time_after(self.world.steps() + 1);
-        self.appear_targets(now);
-        let clock = self.profile.as_ref().map(|_| std::time::Instant::now());
-        self.move_targets(now, dt)?;
-        if self.world.steps() % self.control_every == 0 {
-            for fault in self.apply_controls() {
-                self.apply_incident(now, fault);
+        let steps = self.world.steps();
+        let at = Moments {
+            now: self.time_s(),
+            next: self.time_after(steps + 1),
+        };
+        for (phase, cadence) in SCHEDULE {
+            // Phases after Rapier's step count the step it took.
+            if !self.clock.due(cadence, self.world.steps()) {
+                continue;
             }
+            let started = self.timing.start();
+            let done = self.phase(phase, at, stop);
+            self.timing.phase(phase, started);
+            done?;
         }
-        if self.rotors.any() {
-            self.drive_rotors();
-        }
-        let after_controls = clock.map(|_| std::time::Instant::now());
-        self.world.step();
-        let after_physics = clock.map(|_| std::time::Instant::now());
-        let mut lost = None;
-        for incident in self.incidents() {
-            if let watch::Incident::Fault {
-                uav,
-                fault: Fault::Quarantined,
-            } = incident
-            {
-                lost = lost.or(Some(self.uavs[uav].uav.id));
+        self.timing.end_step();
+        Ok(())
+    }
+
+    /// Runs `phase` of the step from `at.now` to `at.next`.
+    fn phase(
+        &mut self,
+        phase: Phase,
+        at: Moments,
+        stop: Option<crate::game::StopCheck<'_>>,
+    ) -> Result<(), MissionError> {
+        let t = at.next;
+        match phase {
+            Phase::Targets => {
+                self.appear_targets(at.now);
+                self.move_targets(at.now, self.dt_s())?;
             }
-            self.apply_incident(t, incident);
-        }
-        if let Some(uav) = lost {
-            return Err(MissionError::NonFinite { t_s: t, uav });
-        }
-        for detection in self.detections() {
-            self.start_task(t, detection);
-        }
-        let after_sensors = clock.map(|_| std::time::Instant::now());
-        if self.negotiation_due(t) {
-            let tasks = self.take_negotiation();
-            if !tasks.is_empty() {
-                let attempt = self.begin_attempt();
-                let agreed = self.negotiation(t, &tasks, attempt, stop)?;
-                self.apply_negotiation(t, agreed)?;
+            Phase::Controls => {
+                for fault in self.apply_controls() {
+                    self.apply_incident(at.now, fault);
+                }
             }
-        }
-        for arrival in self.arrivals() {
-            self.arrive(t, arrival);
-        }
-        for task in self.executions_due(t) {
-            self.execute(task, t);
-        }
-        let after_game = clock.map(|_| std::time::Instant::now());
-        if self.world.steps() % self.proximity_every == 0 {
-            let proximity = self.proximity();
-            self.apply_crossings(t, &proximity.crossings);
-            for i in self.refills_due() {
-                self.refill(t, i);
+            Phase::Rotors => {
+                if self.rotors.any() {
+                    self.drive_rotors();
+                }
             }
-            self.apply_near(t, &proximity.near);
-            let approaches = self.approaches();
-            for stuck in self.track_approaches(t, &approaches) {
-                self.apply_stuck(t, stuck)?;
+            Phase::Physics => self.world.step(),
+            Phase::Sensors => {
+                let mut lost = None;
+                for incident in self.incidents() {
+                    if let watch::Incident::Fault {
+                        uav,
+                        fault: Fault::Quarantined,
+                    } = incident
+                    {
+                        lost = lost.or(Some(self.uavs[uav].uav.id));
+                    }
+                    self.apply_incident(t, incident);
+                }
+                if let Some(uav) = lost {
+                    return Err(MissionError::NonFinite { t_s: t, uav });
+                }
+                for detection in self.detections() {
+                    self.start_task(t, detection);
+                }
             }
-            if self.retry_timer_due(t) {
-                self.retry_now(t);
+            Phase::Game => {
+                if self.negotiation_due(t) {
+                    let tasks = self.take_negotiation();
+                    if !tasks.is_empty() {
+                        let attempt = self.begin_attempt();
+                        let agreed = self.negotiation(t, &tasks, attempt, stop)?;
+                        self.apply_negotiation(t, agreed)?;
+                    }
+                }
+                for arrival in self.arrivals() {
+                    self.arrive(t, arrival);
+                }
+                for task in self.executions_due(t) {
+                    self.execute(task, t);
+                }
             }
+            Phase::Proximity => {
+                let proximity = self.proximity();
+                self.apply_crossings(t, &proximity.crossings);
+                for i in self.refills_due() {
+                    self.refill(t, i);
+                }
+                self.apply_near(t, &proximity.near);
+                let approaches = self.approaches();
+                for stuck in self.track_approaches(t, &approaches) {
+                    self.apply_stuck(t, stuck)?;
+                }
+                if self.retry_timer_due(t) {
+                    self.retry_now(t);
+                }
+            }
+            Phase::Misses => {
+                let misses = self.sensor_misses();
+                self.apply_misses(&misses);
+            }
+            Phase::Records => self.record(t),
         }
-        if self.world.steps() % self.second_every == 0 {
-            let misses = self.sensor_misses();
-            self.apply_misses(&misses);
-        }
-        let after_proximity = clock.map(|_| std::time::Instant::now());
+        Ok(())
+    }
+
+    /// The records of the step ending at `t`: a timeseries row and trajectory samples when
+    /// due, and the end once every target is settled (`mission.end_when_done`).
+    fn record(&mut self, t: f64) {
         if t + 1e-9 >= self.timeseries_next_s {
             self.timeseries.push(self.row(t));
             self.timeseries_next_s += self.scenario.mission().timeseries_interval_s;
@@ -543,31 +574,11 @@ impl Mission {
                 EndReason::AllTargetsDone
             });
         }
-        if let (Some(p), Some(c0), Some(c1), Some(c2), Some(c3), Some(c4), Some(c5)) = (
-            self.profile.as_mut(),
-            clock,
-            after_controls,
-            after_physics,
-            after_sensors,
-            after_game,
-            after_proximity,
-        ) {
-            p.controls_s += (c1 - c0).as_secs_f64() - std::mem::take(&mut self.avoidance_step_s);
-            p.physics_s += (c2 - c1).as_secs_f64();
-            p.reactions_s += c2.elapsed().as_secs_f64();
-            p.sensors_s += (c3 - c2).as_secs_f64();
-            p.game_s += (c4 - c3).as_secs_f64();
-            p.proximity_s += (c5 - c4).as_secs_f64();
-            p.records_s += c5.elapsed().as_secs_f64();
-            let ns = self.sight_ns.swap(0, std::sync::atomic::Ordering::Relaxed);
-            p.sight_s += ns as f64 * 1e-9;
-        }
-        Ok(())
     }
 
     /// `f()`, its wall time added to the line-of-sight phase while profiling.
     fn sighted<T>(&self, f: impl FnOnce() -> T) -> T {
-        timed_into(self.profile.is_some().then_some(&self.sight_ns), f)
+        self.timing.part(schedule::Part::Sight, f)
     }
 
     /// Hands a sample of every UAV to `out` every `mission.trajectory_interval_s` from now on.

@@ -23,7 +23,7 @@ impl Mission {
         if obstacles.is_empty() {
             return true;
         }
-        let tick = self.world.steps() / self.control_every;
+        let tick = self.world.steps() / self.clock.control_every();
         let mut cache = self.sight_cache.lock().unwrap_or_else(|e| e.into_inner());
         if cache.tick != tick {
             cache.clear.clear();

@@ -355,6 +355,7 @@ impl ActiveTask {
 
 /// Two UAVs within the safety distance of each other: the smallest gap seen, and whether they
 /// touched (then their parting is no near miss).
+/// (Keyed by a pair of [`UavIx`], the lower first.)
 #[derive(Clone, Copy, Debug)]
 pub(super) struct NearPair {
     pub(super) min_gap_m: f64,
@@ -521,3 +522,12 @@ mod tests {
         assert_eq!(w.scarcity(), None);
     }
 }
+
+/// A UAV's place in the fleet: fleet order, the order the physics world numbers its bodies
+/// (not its id, [`crate::model::UavId`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub(super) struct UavIx(pub(super) usize);
+
+/// A target's place in the mission's target list (id order; not its id).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub(super) struct TargetIx(pub(super) usize);

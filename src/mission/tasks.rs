@@ -6,8 +6,8 @@
 //! zero relay power.
 
 use super::{
-    ActiveTask, DisableReason, HandoverReason, Mission, MissionError, MissionEvent, TargetProgress,
-    TaskRecord, TrustChange, UavActivity,
+    ActiveTask, DisableReason, HandoverReason, Mission, MissionError, MissionEvent, TargetIx,
+    TargetProgress, TaskRecord, TrustChange, UavActivity, UavIx,
 };
 use crate::comms;
 use crate::game::{
@@ -69,7 +69,7 @@ impl Mission {
     /// the exact test), among the pairs Rapier's broad phase reports within the largest reach.
     pub(super) fn detections(&self) -> Vec<Detection> {
         let mut found = Vec::new();
-        for &(k, i) in &self.in_range {
+        for &(TargetIx(k), UavIx(i)) in &self.in_range {
             let target = &self.targets[k];
             if target.progress != TargetProgress::Undetected
                 || self.uavs[i].activity != UavActivity::Searching
@@ -559,7 +559,7 @@ impl Mission {
             target.enter(TargetProgress::Done, t);
             self.totals.completed += 1;
             self.world.remove_target(k);
-            self.in_range.retain(|&(x, _)| x != k);
+            self.in_range.retain(|&(x, _)| x != TargetIx(k));
         } else {
             target.shortfalls += 1;
             self.totals.failed += 1;
@@ -629,7 +629,7 @@ impl Mission {
         self.world.cut_thrust(i);
         let id = self.uavs[i].uav.id;
         self.log.push(t, MissionEvent::Disabled { uav: id, reason });
-        self.in_range.retain(|&(_, u)| u != i);
+        self.in_range.retain(|&(_, u)| u != UavIx(i));
         let Some(task) = before.task() else {
             return;
         };

@@ -5,7 +5,7 @@
 //! left by the contacts before it in the same step.
 
 pub use super::events::{DisableReason, Fault, Obstacle};
-use super::{CollisionPolicy, Mission, MissionEvent, NearPair, UavActivity};
+use super::{CollisionPolicy, Mission, MissionEvent, NearPair, TargetIx, UavActivity, UavIx};
 use crate::model::TaskId;
 use crate::physics::{Contact, Impact};
 use std::collections::{BTreeMap, BTreeSet};
@@ -36,7 +36,7 @@ pub struct Proximity {
     /// Field crossings, in fleet order.
     pub crossings: Vec<FieldCrossing>,
     /// `(i, j)` with `i < j` → smallest hull gap now, m.
-    pub near: BTreeMap<(usize, usize), f64>,
+    pub(super) near: BTreeMap<(UavIx, UavIx), f64>,
 }
 
 impl Mission {
@@ -105,10 +105,10 @@ impl Mission {
         };
         match incident {
             Incident::Contact(Contact::SensorEnter { target, uav }, _) => {
-                self.in_range.insert((target, uav));
+                self.in_range.insert((TargetIx(target), UavIx(uav)));
             }
             Incident::Contact(Contact::SensorExit { target, uav }, _) => {
-                self.in_range.remove(&(target, uav));
+                self.in_range.remove(&(TargetIx(target), UavIx(uav)));
             }
             Incident::Contact(Contact::UavUav(a, b), imp) => {
                 if self.disabled(a) && self.disabled(b) {
@@ -116,7 +116,7 @@ impl Mission {
                 }
                 let (ta, tb) = (self.member_of(a), self.member_of(b));
                 self.charge_collision(&[a, b], &[ta, tb], imp);
-                if let Some(p) = self.near.get_mut(&(a, b)) {
+                if let Some(p) = self.near.get_mut(&(UavIx(a), UavIx(b))) {
                     p.touched = true;
                 }
                 let (ia, ib) = (self.uavs[a].uav.id, self.uavs[b].uav.id);
@@ -228,7 +228,10 @@ impl Mission {
                 if self.disabled(j) {
                     continue;
                 }
-                let g = out.near.entry((i.min(j), i.max(j))).or_insert(gap);
+                let g = out
+                    .near
+                    .entry((UavIx(i.min(j)), UavIx(i.max(j))))
+                    .or_insert(gap);
                 *g = g.min(gap);
             }
         }
@@ -254,7 +257,7 @@ impl Mission {
 
     /// Keeps the closest gap of every pair still near, and counts a near miss for each pair
     /// that parted without touching.
-    pub(super) fn apply_near(&mut self, t: f64, near_now: &BTreeMap<(usize, usize), f64>) {
+    pub(super) fn apply_near(&mut self, t: f64, near_now: &BTreeMap<(UavIx, UavIx), f64>) {
         for (&key, &gap) in near_now {
             let e = self.near.entry(key).or_insert(NearPair {
                 min_gap_m: gap,
@@ -265,7 +268,7 @@ impl Mission {
                 e.touched = true;
             }
         }
-        let parted: Vec<(usize, usize)> = self
+        let parted: Vec<(UavIx, UavIx)> = self
             .near
             .keys()
             .filter(|k| !near_now.contains_key(k))
@@ -279,13 +282,14 @@ impl Mission {
                 continue;
             }
             self.totals.near_misses += 1;
-            let (ta, tb) = (self.member_of(key.0), self.member_of(key.1));
+            let (UavIx(i), UavIx(j)) = key;
+            let (ta, tb) = (self.member_of(i), self.member_of(j));
             for task in [ta, tb].into_iter().flatten().collect::<BTreeSet<_>>() {
                 if let Some(x) = self.active.get_mut(&task) {
                     x.near_misses += 1;
                 }
             }
-            let (a, b) = (self.uavs[key.0].uav.id, self.uavs[key.1].uav.id);
+            let (a, b) = (self.uavs[i].uav.id, self.uavs[j].uav.id);
             self.log.push(
                 t,
                 MissionEvent::NearMiss {
