@@ -20,14 +20,15 @@
 //!
 //! | layer | modules | what they are |
 //! |---|---|---|
-//! | 0 | `model`, `names`, `rng`, `io`, `input`, `assets`, `progress` | plain data, the names of closed sets, random streams, file writing, capped input reading, the shipped font, the progress bar |
-//! | 1 | `comms`, `physics` | the beamforming solvers; the Rapier world and flight controller |
-//! | 2 | `game` | the coalition game: pure functions of plain data |
-//! | 3 | `scenario`, `scene` | scenario files into model data; the snapshot of what to draw |
-//! | 4 | `json`, `rounds`, `mission` | the runners: one problem as JSON, operation rounds, the physics mission |
-//! | 5 | `render`, `runs` | wgpu drawing of scenes (feature `render`); a mission run to an output folder or into memory, with `run.json`, progress and peak RSS, and its benchmark |
-//! | 6 | `window` | the interactive viewer (feature `window`) |
-//! | 7 | `study` | sweeps, tables and figures over many runs (feature `study`, part of `cli`) |
+//! | 0 | `names` | the names of closed sets, each spelled once beside its variant |
+//! | 1 | `model`, `rng`, `io`, `input`, `assets`, `progress` | plain data, random streams, file writing, capped input reading, the shipped font, the progress bar |
+//! | 2 | `comms`, `physics` | the beamforming solvers; the Rapier world and flight controller |
+//! | 3 | `game` | the coalition game: pure functions of plain data |
+//! | 4 | `scenario`, `scene` | scenario files into model data; the snapshot of what to draw |
+//! | 5 | `json`, `rounds`, `mission` | the runners: one problem as JSON, operation rounds, the physics mission |
+//! | 6 | `render`, `runs` | wgpu drawing of scenes (feature `render`); a mission run to an output folder or into memory, with `run.json`, progress and peak RSS, and its benchmark |
+//! | 7 | `window` | the interactive viewer (feature `window`) |
+//! | 8 | `study` | sweeps, tables and figures over many runs (feature `study`, part of `cli`) |
 //!
 //! Nothing but `render` and `window` depends on wgpu, winit or egui.
 

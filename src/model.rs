@@ -5,7 +5,7 @@ mod ids;
 mod sensor;
 
 pub use ids::{TaskId, UavId};
-pub use sensor::{Sensor, DEFAULT_FOV_DEG, DEFAULT_RANGE_M};
+pub use sensor::{Sensor, SensorKind, DEFAULT_FOV_DEG, DEFAULT_RANGE_M};
 
 use glam::DVec3;
 use serde::{Deserialize, Serialize};

@@ -1,41 +1,98 @@
 //! The names of closed sets, spelled once.
 //!
-//! A closed set (a method, a trust mode, an approach…) is an enum of unit variants whose names
-//! are written in one place: its serde `rename_all` (scenario files, JSON, CSV). `closed_set!`
-//! gives such an enum `ALL`, `name()` (the name serde writes, read back through [`serde_name`]),
-//! `from_name()`, `Display`, and under the `cli` feature `clap::ValueEnum` with the same names,
-//! so the command line, the files and the outputs cannot drift apart.
+//! A closed set (a method, a trust mode, an approach…) is an enum whose variants each have one
+//! name, used in scenario files, JSON, CSV and on the command line. [`closed_set!`] declares the
+//! enum and its names together: each variant is written once, with its name beside it, and the
+//! macro gives the enum serde's `Serialize` and `Deserialize` by those names, `ALL`, `name()`,
+//! `from_name()`, `Display` and under the `cli` feature `clap::ValueEnum` with the same names,
+//! so the command line, the files and the outputs cannot drift apart. An enum whose variants
+//! carry data (a sensor, a study's settings) is named by a serde tag; the macro declares beside
+//! it the closed set of its kinds, the variants without their data, and a `kind()` method.
+//! Nothing here depends on any other covey module.
 
-use serde::ser::{self, Impossible, Serialize, Serializer};
+/// What [`closed_set!`] gives every closed set, for code generic over them (the test of every
+/// set's names).
+pub trait ClosedSet: Copy + 'static {
+    /// Every value, in the order declared.
+    const ALL: &'static [Self];
 
-/// The name serde writes for `value`, a unit variant of a `rename_all` enum.
-///
-/// # Panics
-///
-/// When `value` does not serialise as a unit variant: `closed_set!` is only for enums of unit
-/// variants, which the unit tests of every closed set exercise.
-pub fn serde_name<T: Serialize>(value: &T) -> &'static str {
-    value
-        .serialize(NameOf)
-        .expect("a closed set serialises as a unit variant")
+    /// Its name in scenario files, JSON, CSV and on the command line.
+    fn name(self) -> &'static str;
+
+    /// The value named `name`, as [`ClosedSet::name`] writes it.
+    fn from_name(name: &str) -> Option<Self>;
 }
 
-/// Declares `$t` (an enum of unit variants deriving `Serialize`) a closed set: `ALL` in the
-/// order given, `name`, `from_name`, `Display` and, with the `cli` feature, `clap::ValueEnum`.
+/// Declares an enum and the name of each variant together.
+///
+/// Unit variants, each `Variant = "name"`:
+///
+/// ```ignore
+/// closed_set! {
+///     /// How free UAVs sweep the field.
+///     #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+///     pub enum SearchPattern {
+///         /// Arcs in angular sectors.
+///         #[default]
+///         Lawnmower = "lawnmower",
+///         /// Uniform random points.
+///         RandomWaypoint = "random_waypoint",
+///     }
+/// }
+/// ```
+///
+/// gives the enum (with `#[serde(rename = "name")]` on each variant and `Serialize` and
+/// `Deserialize` derived: leave them out of the `derive`), `ALL` in the order written, `name`,
+/// `from_name`, `Display`, [`ClosedSet`] and, with the `cli` feature, `clap::ValueEnum`. Under
+/// `cfg(test)` it adds a test named after the enum that checks its names
+/// ([`check_closed_set`]).
+///
+/// Variants with data, each `Variant(..) = "name"` or `Variant { .. } = "name"`, after
+/// `pub enum Name with kind NameKind`: the enum is named by the serde tag its attributes give
+/// (`#[serde(tag = "kind")]`), and `NameKind` is declared beside it as the closed set of its
+/// variants without their data, with the same names, and `Name::kind()`.
 macro_rules! closed_set {
-    ($t:ident { $($v:ident),+ $(,)? }) => {
+    (
+        $(#[$m:meta])*
+        $vis:vis enum $t:ident {
+            $( $(#[$($vm:tt)*])* $v:ident = $name:literal ),+ $(,)?
+        }
+    ) => {
+        #[derive(serde::Serialize, serde::Deserialize)]
+        $(#[$m])*
+        $vis enum $t {
+            $( $(#[$($vm)*])* #[serde(rename = $name)] $v, )+
+        }
+
         impl $t {
             /// Every value, in a fixed order.
-            pub const ALL: [$t; [$($t::$v),+].len()] = [$($t::$v),+];
+            pub const ALL: [$t; [$($name),+].len()] = [$($t::$v),+];
 
-            /// Its name in scenario files, JSON, CSV and on the command line (serde's).
-            pub fn name(self) -> &'static str {
-                $crate::names::serde_name(&self)
+            /// Its name in scenario files, JSON, CSV and on the command line.
+            pub const fn name(self) -> &'static str {
+                match self {
+                    $($t::$v => $name,)+
+                }
             }
 
             /// The value named `name`, as [`Self::name`] writes it.
             pub fn from_name(name: &str) -> Option<$t> {
-                $t::ALL.into_iter().find(|v| v.name() == name)
+                match name {
+                    $($name => Some($t::$v),)+
+                    _ => None,
+                }
+            }
+        }
+
+        impl $crate::names::ClosedSet for $t {
+            const ALL: &'static [$t] = &$t::ALL;
+
+            fn name(self) -> &'static str {
+                $t::name(self)
+            }
+
+            fn from_name(name: &str) -> Option<$t> {
+                $t::from_name(name)
             }
         }
 
@@ -52,7 +109,56 @@ macro_rules! closed_set {
             }
 
             fn to_possible_value(&self) -> Option<clap::builder::PossibleValue> {
-                Some(clap::builder::PossibleValue::new(self.name()))
+                let doc: &[Option<&str>] = match self {
+                    $($t::$v => &[$($crate::names::doc_line!($($vm)*)),*],)+
+                };
+                let value = clap::builder::PossibleValue::new(self.name());
+                Some(match $crate::names::help(doc) {
+                    Some(help) => value.help(help),
+                    None => value,
+                })
+            }
+        }
+
+        /// The names of this closed set: one each, distinct, read back by `from_name` and serde.
+        #[cfg(test)]
+        #[test]
+        #[allow(non_snake_case)]
+        fn $t() {
+            $crate::names::check_closed_set::<$t>();
+        }
+    };
+    (
+        $(#[$m:meta])*
+        $vis:vis enum $t:ident with kind $kind:ident {
+            $( $(#[$vm:meta])* $v:ident $data:tt = $name:literal ),+ $(,)?
+        }
+    ) => {
+        #[derive(serde::Serialize, serde::Deserialize)]
+        $(#[$m])*
+        $vis enum $t {
+            $( $(#[$vm])* #[serde(rename = $name)] $v $data, )+
+        }
+
+        $crate::names::closed_set! {
+            #[doc = concat!(
+                "The kind of a [`", stringify!($t), "`]: its variant without its data."
+            )]
+            #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+            $vis enum $kind {
+                $(
+                    #[doc = concat!("[`", stringify!($t), "::", stringify!($v), "`].")]
+                    $v = $name,
+                )+
+            }
+        }
+
+        impl $t {
+            /// Its kind: which variant it is, named as its tag.
+            pub fn kind(&self) -> $kind {
+                match self {
+                    $($t::$v { .. } => $kind::$v,)+
+                }
             }
         }
     };
@@ -60,134 +166,114 @@ macro_rules! closed_set {
 
 pub(crate) use closed_set;
 
-/// What [`NameOf`] refuses: anything but a unit variant.
-#[derive(Debug)]
-pub struct NotUnitVariant;
-
-impl std::fmt::Display for NotUnitVariant {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str("not a unit variant")
-    }
-}
-
-impl std::error::Error for NotUnitVariant {}
-
-impl ser::Error for NotUnitVariant {
-    fn custom<T: std::fmt::Display>(_: T) -> Self {
-        NotUnitVariant
-    }
-}
-
-/// A serializer that returns the variant name of a unit variant and refuses everything else.
-struct NameOf;
-
-/// The methods of [`NameOf`] that refuse a value.
-macro_rules! refuse {
-    ($($f:ident($($a:ty),*) -> $r:ty;)*) => {
-        $(fn $f(self $(, _: $a)*) -> Result<$r, NotUnitVariant> {
-            Err(NotUnitVariant)
-        })*
+/// The text of a doc-comment attribute's tokens (`doc = "…"`), `None` for any other attribute.
+#[cfg(feature = "cli")]
+macro_rules! doc_line {
+    (doc = $line:literal) => {
+        Some($line)
+    };
+    ($($other:tt)*) => {
+        None
     };
 }
 
-impl Serializer for NameOf {
-    type Ok = &'static str;
-    type Error = NotUnitVariant;
-    type SerializeSeq = Impossible<&'static str, NotUnitVariant>;
-    type SerializeTuple = Impossible<&'static str, NotUnitVariant>;
-    type SerializeTupleStruct = Impossible<&'static str, NotUnitVariant>;
-    type SerializeTupleVariant = Impossible<&'static str, NotUnitVariant>;
-    type SerializeMap = Impossible<&'static str, NotUnitVariant>;
-    type SerializeStruct = Impossible<&'static str, NotUnitVariant>;
-    type SerializeStructVariant = Impossible<&'static str, NotUnitVariant>;
+#[cfg(feature = "cli")]
+pub(crate) use doc_line;
 
-    fn serialize_unit_variant(
-        self,
-        _: &'static str,
-        _: u32,
-        variant: &'static str,
-    ) -> Result<&'static str, NotUnitVariant> {
-        Ok(variant)
-    }
+/// A variant's doc comment as one line of command-line help: its lines joined, intra-doc link
+/// brackets dropped (`` [`X`] `` reads `` `X` ``); `None` when it has none.
+#[cfg(feature = "cli")]
+pub fn help(doc: &[Option<&str>]) -> Option<String> {
+    let words: Vec<&str> = doc
+        .iter()
+        .flatten()
+        .flat_map(|l| l.split_whitespace())
+        .collect();
+    (!words.is_empty()).then(|| words.join(" ").replace("[`", "`").replace("`]", "`"))
+}
 
-    refuse! {
-        serialize_bool(bool) -> &'static str;
-        serialize_i8(i8) -> &'static str;
-        serialize_i16(i16) -> &'static str;
-        serialize_i32(i32) -> &'static str;
-        serialize_i64(i64) -> &'static str;
-        serialize_u8(u8) -> &'static str;
-        serialize_u16(u16) -> &'static str;
-        serialize_u32(u32) -> &'static str;
-        serialize_u64(u64) -> &'static str;
-        serialize_f32(f32) -> &'static str;
-        serialize_f64(f64) -> &'static str;
-        serialize_char(char) -> &'static str;
-        serialize_str(&str) -> &'static str;
-        serialize_bytes(&[u8]) -> &'static str;
-        serialize_none() -> &'static str;
-        serialize_unit() -> &'static str;
-        serialize_unit_struct(&'static str) -> &'static str;
-        serialize_seq(Option<usize>) -> Self::SerializeSeq;
-        serialize_tuple(usize) -> Self::SerializeTuple;
-        serialize_tuple_struct(&'static str, usize) -> Self::SerializeTupleStruct;
-        serialize_tuple_variant(&'static str, u32, &'static str, usize) -> Self::SerializeTupleVariant;
-        serialize_map(Option<usize>) -> Self::SerializeMap;
-        serialize_struct(&'static str, usize) -> Self::SerializeStruct;
-        serialize_struct_variant(&'static str, u32, &'static str, usize) -> Self::SerializeStructVariant;
+/// Checks the names of closed set `T`: every value has a non-empty name, no two share one, and
+/// `from_name`, `Display` and serde (JSON) each give back the value its name came from.
+///
+/// # Panics
+///
+/// On the first check that fails, naming the set and the value.
+#[cfg(test)]
+pub(crate) fn check_closed_set<T>()
+where
+    T: ClosedSet
+        + PartialEq
+        + std::fmt::Debug
+        + std::fmt::Display
+        + serde::Serialize
+        + serde::de::DeserializeOwned,
+{
+    let set = std::any::type_name::<T>();
+    assert!(!T::ALL.is_empty(), "{set} has no values");
+    let mut seen = std::collections::BTreeSet::new();
+    for &v in T::ALL {
+        let name = v.name();
+        assert!(!name.is_empty(), "{set}::{v:?} has no name");
+        assert!(seen.insert(name), "{set}: two values are named `{name}`");
+        assert_eq!(T::from_name(name), Some(v), "{set}: from_name(`{name}`)");
+        assert_eq!(v.to_string(), name, "{set}::{v:?}: Display");
+        let json = serde_json::to_string(&v).expect("a closed set serialises");
+        assert_eq!(json, format!("\"{name}\""), "{set}::{v:?}: serde's name");
+        let back: T = serde_json::from_str(&json).expect("a closed set reads its names back");
+        assert_eq!(back, v, "{set}: serde reading `{name}`");
     }
-
-    fn serialize_some<T: ?Sized + Serialize>(self, _: &T) -> Result<&'static str, NotUnitVariant> {
-        Err(NotUnitVariant)
-    }
-
-    fn serialize_newtype_struct<T: ?Sized + Serialize>(
-        self,
-        _: &'static str,
-        _: &T,
-    ) -> Result<&'static str, NotUnitVariant> {
-        Err(NotUnitVariant)
-    }
-
-    fn serialize_newtype_variant<T: ?Sized + Serialize>(
-        self,
-        _: &'static str,
-        _: u32,
-        _: &'static str,
-        _: &T,
-    ) -> Result<&'static str, NotUnitVariant> {
-        Err(NotUnitVariant)
-    }
+    assert_eq!(T::from_name(""), None, "{set}: the empty name");
 }
 
 #[cfg(test)]
 mod tests {
-    use super::*;
-
-    #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
-    #[serde(rename_all = "kebab-case")]
-    enum Two {
-        FirstOne,
-        Second,
+    crate::names::closed_set! {
+        /// Two values.
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        enum Two {
+            /// The first.
+            FirstOne = "first-one",
+            Second = "second",
+        }
     }
-    crate::names::closed_set!(Two { FirstOne, Second });
+
+    crate::names::closed_set! {
+        /// Values with data.
+        #[derive(Clone, Debug, PartialEq)]
+        #[serde(tag = "kind")]
+        enum Shape with kind ShapeKind {
+            /// A circle.
+            Circle { radius_m: f64 } = "circle",
+            Square(Side) = "square-ish",
+        }
+    }
+
+    #[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+    struct Side {
+        side_m: f64,
+    }
 
     #[test]
-    fn names_are_serdes_and_read_back() {
+    fn names_are_written_and_read_back() {
         assert_eq!(Two::FirstOne.name(), "first-one");
         assert_eq!(Two::from_name("second"), Some(Two::Second));
         assert_eq!(Two::from_name("Second"), None);
         assert_eq!(format!("[{:>8}]", Two::Second), "[  second]");
-        for v in Two::ALL {
-            let json = serde_json::to_string(&v).unwrap();
-            assert_eq!(json, format!("\"{}\"", v.name()));
-            assert_eq!(serde_json::from_str::<Two>(&json).unwrap(), v);
-        }
+        assert_eq!(Two::ALL, [Two::FirstOne, Two::Second]);
     }
 
     #[test]
-    fn a_value_that_is_no_unit_variant_is_refused() {
-        assert!(Some(1u8).serialize(NameOf).is_err());
-        assert!("text".serialize(NameOf).is_err());
+    fn a_set_with_data_is_tagged_by_its_kinds_names() {
+        let c = Shape::Circle { radius_m: 2.0 };
+        let s = Shape::Square(Side { side_m: 1.0 });
+        assert_eq!(c.kind(), ShapeKind::Circle);
+        assert_eq!(s.kind().name(), "square-ish");
+        assert_eq!(
+            serde_json::to_string(&c).unwrap(),
+            r#"{"kind":"circle","radius_m":2.0}"#
+        );
+        let json = serde_json::to_string(&s).unwrap();
+        assert_eq!(json, r#"{"kind":"square-ish","side_m":1.0}"#);
+        assert_eq!(serde_json::from_str::<Shape>(&json).unwrap(), s);
     }
 }

@@ -54,20 +54,17 @@ impl Relay {
     }
 }
 
-/// Which solver computes the SNR.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SolverKind {
-    /// The exact threshold rule of MODEL.md §8 (default).
-    #[default]
-    Exact,
-    /// The paper's bisection on `t` with one Clarabel SOCP per step.
-    Socp,
+crate::names::closed_set! {
+    /// Which solver computes the SNR.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum SolverKind {
+        /// The exact threshold rule of MODEL.md §8 (default).
+        #[default]
+        Exact = "exact",
+        /// The paper's bisection on `t` with one Clarabel SOCP per step.
+        Socp = "socp",
+    }
 }
-
-crate::names::closed_set!(SolverKind { Exact, Socp });
-
-impl SolverKind {}
 
 /// The `[comms]` settings of a scenario (MODEL.md §10).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

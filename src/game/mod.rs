@@ -73,45 +73,35 @@ pub use value::{gamma, gamma_1, pair_terms, Candidate, TaskContext, Terms, Value
 
 use crate::comms::{self, ChannelPair, CommsError, CommsSettings, Relay, Sight};
 use crate::model::{Base, ResourceType, Task, TaskId, Uav, UavId};
-use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// How a leader picks its coalition from its bidders (MODEL.md §4).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Method {
-    /// The paper's merge-and-split with the leader fixed.
-    MergeSplit,
-    /// Merge-and-split that does not stop short of covering: merge-split's result improved by
-    /// exchanges of up to two members for two bidders, and greedy coverage repairs where it is
-    /// still infeasible, each followed by merge-and-split (docs/formation.md). The default of a
-    /// scenario that names no method (MODEL.md §4, docs/readings.md).
-    #[default]
-    MergeSplitPlus,
-    /// Nearest bidders first until the task is covered (the paper's Fig. 3 comparison).
-    Closest,
-    /// `closest`, then drop members whose removal keeps coverage.
-    ClosestPrune,
-    /// The best `v(S)` over every subset of bidders (at most [`EXHAUSTIVE_MAX_BIDDERS`]).
-    Exhaustive,
-    /// Joint: layered max-weight matching, then single-follower switches that raise
-    /// `Σ v(S_k)` until none does (IROS 2024's rule; docs/formation.md).
-    Switch,
-    /// Joint: layered max-weight matching with stability eviction (Sci. China 2024): a member
-    /// that would add more to another task than where it is leaves, and the matching runs again
-    /// (docs/formation.md).
-    Matching,
+crate::names::closed_set! {
+    /// How a leader picks its coalition from its bidders (MODEL.md §4).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+    pub enum Method {
+        /// The paper's merge-and-split with the leader fixed.
+        MergeSplit = "merge-split",
+        /// Merge-and-split that does not stop short of covering: merge-split's result improved by
+        /// exchanges of up to two members for two bidders, and greedy coverage repairs where it is
+        /// still infeasible, each followed by merge-and-split (docs/formation.md). The default of a
+        /// scenario that names no method (MODEL.md §4, docs/readings.md).
+        #[default]
+        MergeSplitPlus = "merge-split-plus",
+        /// Nearest bidders first until the task is covered (the paper's Fig. 3 comparison).
+        Closest = "closest",
+        /// `closest`, then drop members whose removal keeps coverage.
+        ClosestPrune = "closest-prune",
+        /// The best `v(S)` over every subset of bidders (at most [`EXHAUSTIVE_MAX_BIDDERS`]).
+        Exhaustive = "exhaustive",
+        /// Joint: layered max-weight matching, then single-follower switches that raise
+        /// `Σ v(S_k)` until none does (IROS 2024's rule; docs/formation.md).
+        Switch = "switch",
+        /// Joint: layered max-weight matching with stability eviction (Sci. China 2024): a member
+        /// that would add more to another task than where it is leaves, and the matching runs again
+        /// (docs/formation.md).
+        Matching = "matching",
+    }
 }
-
-crate::names::closed_set!(Method {
-    MergeSplit,
-    MergeSplitPlus,
-    Closest,
-    ClosestPrune,
-    Exhaustive,
-    Switch,
-    Matching
-});
 
 impl Method {
     /// How this method forms coalitions: a per-leader [`Allocator`] or a [`JointAllocator`].

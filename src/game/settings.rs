@@ -3,40 +3,33 @@
 use crate::model::{SettingError, Trust};
 use serde::{Deserialize, Serialize};
 
-/// What a task that ends with a shortfall does to the credits (MODEL.md §7a).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CreditOnShortfall {
-    /// The paper: credits are updated only after a task is completed.
-    #[default]
-    None,
-    /// The same formula as a completed task.
-    Update,
+crate::names::closed_set! {
+    /// What a task that ends with a shortfall does to the credits (MODEL.md §7a).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum CreditOnShortfall {
+        /// The paper: credits are updated only after a task is completed.
+        #[default]
+        None = "none",
+        /// The same formula as a completed task.
+        Update = "update",
+    }
 }
 
-crate::names::closed_set!(CreditOnShortfall { None, Update });
-
-/// How trust (MODEL.md §7b) is used.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TrustMode {
-    /// The paper: trust is computed and reported but not used.
-    Off,
-    /// Observed bidders under `trust_min` are ignored and an untrusted detector hands its task
-    /// over (MODEL.md §7b).
-    Filter,
-    /// `filter`, and leaders plan coverage with each bidder's expected delivery (MODEL.md §7c).
-    #[default]
-    Expect,
+crate::names::closed_set! {
+    /// How trust (MODEL.md §7b) is used.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum TrustMode {
+        /// The paper: trust is computed and reported but not used.
+        Off = "off",
+        /// Observed bidders under `trust_min` are ignored and an untrusted detector hands its task
+        /// over (MODEL.md §7b).
+        Filter = "filter",
+        /// `filter`, and leaders plan coverage with each bidder's expected delivery
+        /// (MODEL.md §7c).
+        #[default]
+        Expect = "expect",
+    }
 }
-
-crate::names::closed_set!(TrustMode {
-    Off,
-    Filter,
-    Expect
-});
-
-impl TrustMode {}
 
 /// The largest weight, `L` or starting credit accepted: large enough for any study, small enough
 /// that `v(S)` over thousands of members stays finite.

@@ -18,25 +18,16 @@ use serde::{Serialize, Serializer};
 use std::fmt;
 use std::io::Write;
 
-/// What a UAV that is not flying free touched.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Obstacle {
-    /// The ground.
-    Ground,
-    /// The base station's mast.
-    Base,
-    /// One of the world's static obstacles (MODEL.md §8b).
-    Obstacle,
-}
-
-impl fmt::Display for Obstacle {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Obstacle::Ground => "ground",
-            Obstacle::Base => "base",
-            Obstacle::Obstacle => "obstacle",
-        })
+crate::names::closed_set! {
+    /// What a UAV that is not flying free touched.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Obstacle {
+        /// The ground.
+        Ground = "ground",
+        /// The base station's mast.
+        Base = "base",
+        /// One of the world's static obstacles (MODEL.md §8b).
+        Obstacle = "obstacle",
     }
 }
 
@@ -176,36 +167,20 @@ impl From<&CreditUpdate> for CreditChange {
     }
 }
 
-/// Why a mission ended.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum EndReason {
-    /// It reached its duration (or the time it was run to).
-    Duration,
-    /// Every target appeared and was done, with `mission.end_when_done`.
-    AllTargetsDone,
-    /// Every target appeared and was done or abandoned (`mission.max_attempts_per_target`), at
-    /// least one abandoned, with `mission.end_when_done`.
-    AllTargetsSettled,
-    /// It was stopped from outside (SIGINT or SIGTERM to `covey run`) before any of the above;
-    /// what was simulated up to then is complete.
-    Interrupted,
-}
-
-impl EndReason {
-    /// The name written to `events.jsonl` and `summary.json`.
-    pub fn name(self) -> &'static str {
-        match self {
-            EndReason::Duration => "duration",
-            EndReason::AllTargetsDone => "all targets done",
-            EndReason::AllTargetsSettled => "all targets done or abandoned",
-            EndReason::Interrupted => "interrupted",
-        }
-    }
-}
-
-impl fmt::Display for EndReason {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(self.name())
+crate::names::closed_set! {
+    /// Why a mission ended, as `events.jsonl` and `summary.json` name it.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum EndReason {
+        /// It reached its duration (or the time it was run to).
+        Duration = "duration",
+        /// Every target appeared and was done, with `mission.end_when_done`.
+        AllTargetsDone = "all targets done",
+        /// Every target appeared and was done or abandoned (`mission.max_attempts_per_target`),
+        /// at least one abandoned, with `mission.end_when_done`.
+        AllTargetsSettled = "all targets done or abandoned",
+        /// It was stopped from outside (SIGINT or SIGTERM to `covey run`) before any of the
+        /// above; what was simulated up to then is complete.
+        Interrupted = "interrupted",
     }
 }
 
@@ -226,23 +201,14 @@ impl Serialize for DisableReason {
     }
 }
 
-impl Serialize for EndReason {
-    fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-        as_text(self, s)
+crate::names::closed_set! {
+    /// Why a coalition was released before executing.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum ReleaseReason {
+        /// A member got stuck twice on its way to its slot (MODEL.md §2c).
+        Stuck = "stuck",
     }
 }
-
-/// Why a coalition was released before executing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum ReleaseReason {
-    /// A member got stuck twice on its way to its slot (MODEL.md §2c).
-    Stuck,
-}
-
-crate::names::closed_set!(ReleaseReason { Stuck });
-
-impl ReleaseReason {}
 
 /// Every `kind` a [`MissionEvent`] is written with, in the order `docs/events.schema.json`
 /// lists them (one branch each; `tests/output_tidy.rs` checks the two agree).

@@ -6,32 +6,23 @@ use super::{EndReason, Mission, TargetProgress, UavActivity};
 use crate::model::TaskId;
 use serde::{Deserialize, Serialize};
 
-/// How a target ended.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Outcome {
-    /// Executed with every requirement met.
-    Completed,
-    /// No sensor ever saw it.
-    NeverDetected,
-    /// Its leader waits: no coalition of the UAVs free is feasible.
-    Infeasible,
-    /// Given up after `mission.max_attempts_per_target` attempts.
-    Abandoned,
-    /// Still being handled (or not yet appeared, or undetected again after an attempt).
-    #[default]
-    InProgress,
+crate::names::closed_set! {
+    /// How a target ended.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum Outcome {
+        /// Executed with every requirement met.
+        Completed = "completed",
+        /// No sensor ever saw it.
+        NeverDetected = "never_detected",
+        /// Its leader waits: no coalition of the UAVs free is feasible.
+        Infeasible = "infeasible",
+        /// Given up after `mission.max_attempts_per_target` attempts.
+        Abandoned = "abandoned",
+        /// Still being handled (or not yet appeared, or undetected again after an attempt).
+        #[default]
+        InProgress = "in_progress",
+    }
 }
-
-crate::names::closed_set!(Outcome {
-    Completed,
-    NeverDetected,
-    Infeasible,
-    Abandoned,
-    InProgress
-});
-
-impl Outcome {}
 
 /// One target's outcome: a row of `targets.csv` and an entry of `summary.json`'s `targets`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]

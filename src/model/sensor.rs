@@ -7,7 +7,6 @@
 //! [`Sensor::sees`] is the exact test for each pair it reports.
 
 use glam::DVec3;
-use serde::{Deserialize, Serialize};
 
 /// The default camera's full apex angle, degrees.
 pub const DEFAULT_FOV_DEG: f64 = 90.0;
@@ -21,26 +20,28 @@ fn default_range_m() -> f64 {
     DEFAULT_RANGE_M
 }
 
-/// A UAV's sensor: `sensing = { kind = "cone", fov_deg, range_m }` or `{ kind = "sphere",
-/// radius_m }` in a scenario.
-#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "kind", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Sensor {
-    /// A downward camera: a target is seen within `fov_deg / 2` of straight down and within
-    /// `range_m` slant range (a spherical sector, not a flat-based cone).
-    Cone {
-        /// Full apex angle, degrees, in (0, 180).
-        #[serde(default = "default_fov_deg")]
-        fov_deg: f64,
-        /// Slant range, metres.
-        #[serde(default = "default_range_m")]
-        range_m: f64,
-    },
-    /// Every direction up to `radius_m`.
-    Sphere {
-        /// Radius, metres.
-        radius_m: f64,
-    },
+crate::names::closed_set! {
+    /// A UAV's sensor: `sensing = { kind = "cone", fov_deg, range_m }` or `{ kind = "sphere",
+    /// radius_m }` in a scenario.
+    #[derive(Clone, Copy, Debug, PartialEq)]
+    #[serde(tag = "kind", deny_unknown_fields)]
+    pub enum Sensor with kind SensorKind {
+        /// A downward camera: a target is seen within `fov_deg / 2` of straight down and within
+        /// `range_m` slant range (a spherical sector, not a flat-based cone).
+        Cone {
+            /// Full apex angle, degrees, in (0, 180).
+            #[serde(default = "default_fov_deg")]
+            fov_deg: f64,
+            /// Slant range, metres.
+            #[serde(default = "default_range_m")]
+            range_m: f64,
+        } = "cone",
+        /// Every direction up to `radius_m`.
+        Sphere {
+            /// Radius, metres.
+            radius_m: f64,
+        } = "sphere",
+    }
 }
 
 impl Default for Sensor {
@@ -59,14 +60,6 @@ impl Sensor {
         match *self {
             Sensor::Cone { range_m, .. } => range_m,
             Sensor::Sphere { radius_m } => radius_m,
-        }
-    }
-
-    /// The name of its kind, as in scenario files.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            Sensor::Cone { .. } => "cone",
-            Sensor::Sphere { .. } => "sphere",
         }
     }
 

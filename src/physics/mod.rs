@@ -16,7 +16,7 @@
 //! (MODEL.md §8b); [`World::add_obstacles`] makes them fixed colliders.
 //!
 //! This module knows nothing of the game, the mission's states or rendering; it imports only
-//! layer 0.
+//! layers 0 and 1 (the names of closed sets, plain data).
 
 mod airframe;
 mod avoidance;

@@ -3,33 +3,29 @@
 use super::Airframe;
 use serde::{Deserialize, Serialize};
 
-/// How UAV bodies are simulated (`physics.model`, `[[uav]] model`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum PhysicsModel {
-    /// A ball with locked rotations pushed by one force (translation only).
-    #[default]
-    Point,
-    /// A rigid quadrotor: free rotation, four rotor thrusts, a cascaded controller.
-    Quadrotor,
+crate::names::closed_set! {
+    /// How UAV bodies are simulated (`physics.model`, `[[uav]] model`).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+    pub enum PhysicsModel {
+        /// A ball with locked rotations pushed by one force (translation only).
+        #[default]
+        Point = "point",
+        /// A rigid quadrotor: free rotation, four rotor thrusts, a cascaded controller.
+        Quadrotor = "quadrotor",
+    }
 }
 
-crate::names::closed_set!(PhysicsModel { Point, Quadrotor });
-
-impl PhysicsModel {}
-
-/// A shipped airframe, by name (`physics.airframe`, `[[uav]] airframe`).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum AirframeName {
-    /// A Bitcraze Crazyflie 2.x (27 g), gym-pybullet-drones' `cf2x`.
-    #[default]
-    Cf2x,
-    /// A 1.5 kg, 450 mm-class quadrotor.
-    F450,
+crate::names::closed_set! {
+    /// A shipped airframe, by name (`physics.airframe`, `[[uav]] airframe`).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+    pub enum AirframeName {
+        /// A Bitcraze Crazyflie 2.x (27 g), gym-pybullet-drones' `cf2x`.
+        #[default]
+        Cf2x = "cf2x",
+        /// A 1.5 kg, 450 mm-class quadrotor.
+        F450 = "f450",
+    }
 }
-
-crate::names::closed_set!(AirframeName { Cf2x, F450 });
 
 impl AirframeName {
     /// Its constants.
@@ -41,21 +37,20 @@ impl AirframeName {
     }
 }
 
-/// `physics.level_of_detail`: whether UAVs that nothing can reach within the next control period
-/// fly outside Rapier's pipeline (docs/physics-detail.md).
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum LevelOfDetail {
-    /// Every UAV is a dynamic Rapier body at every step (the default).
-    #[default]
-    Off,
-    /// A UAV that no other UAV, the ground, the base, an obstacle or a sensor can reach within
-    /// the next control period is advanced by covey's integrator outside Rapier, and re-enters
-    /// Rapier as soon as its neighbourhood meets anything's.
-    Auto,
+crate::names::closed_set! {
+    /// `physics.level_of_detail`: whether UAVs that nothing can reach within the next control
+    /// period fly outside Rapier's pipeline (docs/physics-detail.md).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+    pub enum LevelOfDetail {
+        /// Every UAV is a dynamic Rapier body at every step (the default).
+        #[default]
+        Off = "off",
+        /// A UAV that no other UAV, the ground, the base, an obstacle or a sensor can reach within
+        /// the next control period is advanced by covey's integrator outside Rapier, and re-enters
+        /// Rapier as soon as its neighbourhood meets anything's.
+        Auto = "auto",
+    }
 }
-
-crate::names::closed_set!(LevelOfDetail { Off, Auto });
 
 impl LevelOfDetail {
     /// Whether it is `Off` (left out of the files that write the settings, so that a scenario

@@ -56,18 +56,18 @@ pub struct DrawOptions {
     pub theme: Theme,
 }
 
-/// What a picture is drawn for.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, serde::Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Theme {
-    /// A dark background, labels at screen size (the window's look).
-    #[default]
-    Screen,
-    /// A white page, a light ground, dark text and labels 1.6 times larger (figures in a paper).
-    Print,
+crate::names::closed_set! {
+    /// What a picture is drawn for.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum Theme {
+        /// A dark background, labels at screen size (the window's look).
+        #[default]
+        Screen = "screen",
+        /// A white page, a light ground, dark text and labels 1.6 times larger (figures in a
+        /// paper).
+        Print = "print",
+    }
 }
-
-crate::names::closed_set!(Theme { Screen, Print });
 
 impl Default for DrawOptions {
     fn default() -> Self {

@@ -9,18 +9,18 @@ use crate::scenario::Scenario;
 use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 
-/// What one run plays.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SweepMode {
-    /// The physics mission (`covey run`), to `mission.duration_s` or until every target is done.
-    #[default]
-    Mission,
-    /// Operation rounds without physics (`covey rounds`).
-    Rounds,
+crate::names::closed_set! {
+    /// What one run plays.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum SweepMode {
+        /// The physics mission (`covey run`), to `mission.duration_s` or until every target is
+        /// done.
+        #[default]
+        Mission = "mission",
+        /// Operation rounds without physics (`covey rounds`).
+        Rounds = "rounds",
+    }
 }
-
-crate::names::closed_set!(SweepMode { Mission, Rounds });
 
 impl SweepMode {
     /// The per-run figures this mode produces, in output order.

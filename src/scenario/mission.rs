@@ -6,69 +6,56 @@
 use crate::model::SettingError;
 use serde::{Deserialize, Serialize};
 
-/// How free UAVs sweep the field.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SearchPattern {
-    /// The field is cut into one angular sector per UAV; each sweeps its sector in arcs spaced
-    /// by its sensing footprint, alternating direction (a lawnmower in polar form).
-    #[default]
-    Lawnmower,
-    /// Each UAV flies to uniform random points of the field, one after another.
-    RandomWaypoint,
+crate::names::closed_set! {
+    /// How free UAVs sweep the field.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum SearchPattern {
+        /// The field is cut into one angular sector per UAV; each sweeps its sector in arcs spaced
+        /// by its sensing footprint, alternating direction (a lawnmower in polar form).
+        #[default]
+        Lawnmower = "lawnmower",
+        /// Each UAV flies to uniform random points of the field, one after another.
+        RandomWaypoint = "random_waypoint",
+    }
 }
 
-crate::names::closed_set!(SearchPattern {
-    Lawnmower,
-    RandomWaypoint
-});
-
-/// Where coalition members fly to serve a target.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Approach {
-    /// Every member flies to the same service point above the target.
-    Direct,
-    /// Members take distinct slots on a ring of `slot_radius_m` around the service point.
-    #[default]
-    Slots,
+crate::names::closed_set! {
+    /// Where coalition members fly to serve a target.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+    pub enum Approach {
+        /// Every member flies to the same service point above the target.
+        Direct = "direct",
+        /// Members take distinct slots on a ring of `slot_radius_m` around the service point.
+        #[default]
+        Slots = "slots",
+    }
 }
 
-crate::names::closed_set!(Approach { Direct, Slots });
-
-/// What a UAV–UAV or UAV–ground contact does.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum CollisionPolicy {
-    /// Counted; the UAVs fly on.
-    #[default]
-    Count,
-    /// Counted; a UAV in a collision drops out (its thrust stops) and its coalition re-forms
-    /// without it.
-    Disable,
+crate::names::closed_set! {
+    /// What a UAV–UAV or UAV–ground contact does.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum CollisionPolicy {
+        /// Counted; the UAVs fly on.
+        #[default]
+        Count = "count",
+        /// Counted; a UAV in a collision drops out (its thrust stops) and its coalition re-forms
+        /// without it.
+        Disable = "disable",
+    }
 }
 
-crate::names::closed_set!(CollisionPolicy { Count, Disable });
-
-/// How a UAV's desired velocity is adjusted against its neighbours before the controller.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Avoidance {
-    /// Not at all: each UAV flies straight for its setpoint.
-    #[default]
-    None,
-    /// ORCA, optimal reciprocal collision avoidance (the `dodgy_3d` crate), against the
-    /// `orca_max_neighbours` nearest UAVs within `orca_neighbour_radius_m`.
-    Orca,
+crate::names::closed_set! {
+    /// How a UAV's desired velocity is adjusted against its neighbours before the controller.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+    pub enum Avoidance {
+        /// Not at all: each UAV flies straight for its setpoint.
+        #[default]
+        None = "none",
+        /// ORCA, optimal reciprocal collision avoidance (the `dodgy_3d` crate), against the
+        /// `orca_max_neighbours` nearest UAVs within `orca_neighbour_radius_m`.
+        Orca = "orca",
+    }
 }
-
-crate::names::closed_set!(Avoidance { None, Orca });
-
-impl Avoidance {}
-
-impl SearchPattern {}
-
-impl Approach {}
 
 /// `[mission]`: how the physics mission runs (MODEL.md §2 in flight).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]

@@ -20,8 +20,6 @@ pub const COVEY_VERSION: &str = env!("CARGO_PKG_VERSION");
 /// The git commit this library was built from, when it was built from a checkout (`build.rs`).
 pub const GIT_COMMIT: Option<&str> = option_env!("COVEY_GIT_COMMIT");
 
-/// What the command was asked to do beyond the scenario and method: one variant per command
-/// that writes an output folder.
 /// The methods `covey rounds --compare` ran beside `--method`, in order.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Compared(pub Vec<Method>);
@@ -52,41 +50,45 @@ impl<'de> Deserialize<'de> for Compared {
     }
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "command", rename_all = "snake_case", deny_unknown_fields)]
-pub enum Invocation {
-    /// `covey run`: the physics mission.
-    Run {
-        /// Where it was stopped, s (`null`: the scenario's `mission.duration_s`).
-        until_s: Option<f64>,
-        /// Whether `trajectories.csv` was written (`--trajectories`, resolved).
-        trajectories: bool,
-    },
-    /// `covey rounds`: the operation rounds without physics.
-    Rounds {
-        /// Operation rounds asked for.
-        rounds: u32,
-        /// The methods compared on the same draws (`null` for none, a name for one, a list for
-        /// more: one method is written as before there could be several).
-        compare: Compared,
-    },
-    /// `covey render --every SECS --out-dir DIR`: a frame sequence. The frames' other settings
-    /// (mode, camera, size, …) are those of `render_argv`, which a rerun parses again.
-    Render {
-        /// Seconds of sim time (rounds mode: rounds) between frames.
-        every_s: f64,
-        /// Frames written.
-        frames: usize,
-        /// The `covey render` command line that drew them (`argv` itself, or for a rerun the
-        /// one it repeated).
-        render_argv: Vec<String>,
-    },
-    /// `covey study …`: the study's settings exactly as its folder's `study.json` holds them
-    /// (kept as JSON here: the study types live above the scenario layer).
-    Study {
-        /// `study.json`'s contents.
-        study: serde_json::Value,
-    },
+crate::names::closed_set! {
+    /// What the command was asked to do beyond the scenario and method: one variant per command
+    /// that writes an output folder, tagged with the command's name ([`CommandName`]).
+    #[derive(Clone, Debug, PartialEq)]
+    #[serde(tag = "command", deny_unknown_fields)]
+    pub enum Invocation with kind CommandName {
+        /// `covey run`: the physics mission.
+        Run {
+            /// Where it was stopped, s (`null`: the scenario's `mission.duration_s`).
+            until_s: Option<f64>,
+            /// Whether `trajectories.csv` was written (`--trajectories`, resolved).
+            trajectories: bool,
+        } = "run",
+        /// `covey rounds`: the operation rounds without physics.
+        Rounds {
+            /// Operation rounds asked for.
+            rounds: u32,
+            /// The methods compared on the same draws (`null` for none, a name for one, a list for
+            /// more: one method is written as before there could be several).
+            compare: Compared,
+        } = "rounds",
+        /// `covey render --every SECS --out-dir DIR`: a frame sequence. The frames' other settings
+        /// (mode, camera, size, …) are those of `render_argv`, which a rerun parses again.
+        Render {
+            /// Seconds of sim time (rounds mode: rounds) between frames.
+            every_s: f64,
+            /// Frames written.
+            frames: usize,
+            /// The `covey render` command line that drew them (`argv` itself, or for a rerun the
+            /// one it repeated).
+            render_argv: Vec<String>,
+        } = "render",
+        /// `covey study …`: the study's settings exactly as its folder's `study.json` holds them
+        /// (kept as JSON here: the study types live above the scenario layer).
+        Study {
+            /// `study.json`'s contents.
+            study: serde_json::Value,
+        } = "study",
+    }
 }
 
 /// The contents of `run.json`.
@@ -248,12 +250,7 @@ impl RunRecord {
 
     /// The name of the recorded command.
     pub fn command(&self) -> &'static str {
-        match self.invocation {
-            Invocation::Run { .. } => "run",
-            Invocation::Rounds { .. } => "rounds",
-            Invocation::Render { .. } => "render",
-            Invocation::Study { .. } => "study",
-        }
+        self.invocation.kind().name()
     }
 
     /// The recorded method, which a `run`, `rounds` or `render` record must have.

@@ -85,34 +85,24 @@ pub struct SceneUav {
     pub attitude: Option<glam::DQuat>,
 }
 
-/// What a UAV is doing.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum UavState {
-    /// Searching the field; in no coalition.
-    Searching,
-    /// A leader or bidder in a negotiation that has not formed a coalition.
-    Negotiating,
-    /// A coalition member flying to its target.
-    Flying,
-    /// A coalition member executing its task (and relaying).
-    Executing,
-    /// Flying back to the base.
-    Returning,
-    /// Out of action (collision, no energy): drawn dimmed.
-    Disabled,
+crate::names::closed_set! {
+    /// What a UAV is doing.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum UavState {
+        /// Searching the field; in no coalition.
+        Searching = "searching",
+        /// A leader or bidder in a negotiation that has not formed a coalition.
+        Negotiating = "negotiating",
+        /// A coalition member flying to its target.
+        Flying = "flying",
+        /// A coalition member executing its task (and relaying).
+        Executing = "executing",
+        /// Flying back to the base.
+        Returning = "returning",
+        /// Out of action (collision, no energy): drawn dimmed.
+        Disabled = "disabled",
+    }
 }
-
-crate::names::closed_set!(UavState {
-    Searching,
-    Negotiating,
-    Flying,
-    Executing,
-    Returning,
-    Disabled
-});
-
-impl UavState {}
 
 /// One target as drawn.
 #[derive(Clone, Debug, PartialEq, Serialize)]
@@ -127,31 +117,22 @@ pub struct SceneTarget {
     pub status: TargetStatus,
 }
 
-/// Where a target stands.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum TargetStatus {
-    /// No UAV has sensed it yet.
-    Undetected,
-    /// Detected; its leader is negotiating or found no feasible coalition.
-    Detected,
-    /// A coalition is on its way or executing.
-    Served,
-    /// The task was completed.
-    Done,
-    /// The coalition executed but fell short (e.g. selfish withholding).
-    Failed,
+crate::names::closed_set! {
+    /// Where a target stands.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum TargetStatus {
+        /// No UAV has sensed it yet.
+        Undetected = "undetected",
+        /// Detected; its leader is negotiating or found no feasible coalition.
+        Detected = "detected",
+        /// A coalition is on its way or executing.
+        Served = "served",
+        /// The task was completed.
+        Done = "done",
+        /// The coalition executed but fell short (e.g. selfish withholding).
+        Failed = "failed",
+    }
 }
-
-crate::names::closed_set!(TargetStatus {
-    Undetected,
-    Detected,
-    Served,
-    Done,
-    Failed
-});
-
-impl TargetStatus {}
 
 /// One coalition `S_k` as drawn, with its beam links and Table 1.
 #[derive(Clone, Debug, PartialEq, Serialize)]

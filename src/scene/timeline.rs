@@ -64,28 +64,20 @@ impl Colours {
     }
 }
 
-/// What a bookmark on the time slider marks.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
-#[serde(rename_all = "snake_case")]
-pub enum Mark {
-    /// A target was detected.
-    Detection,
-    /// A coalition was agreed.
-    Formation,
-    /// A task was executed (completed or short).
-    Execution,
-    /// A collision.
-    Collision,
+crate::names::closed_set! {
+    /// What a bookmark on the time slider marks.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum Mark {
+        /// A target was detected.
+        Detection = "detection",
+        /// A coalition was agreed.
+        Formation = "formation",
+        /// A task was executed (completed or short).
+        Execution = "execution",
+        /// A collision.
+        Collision = "collision",
+    }
 }
-
-crate::names::closed_set!(Mark {
-    Detection,
-    Formation,
-    Execution,
-    Collision
-});
-
-impl Mark {}
 
 impl Timeline {
     /// The index of the last frame at or before `time_s` (the first frame if all are later), or

@@ -45,7 +45,7 @@ use crate::progress::Progress;
 use rayon::prelude::*;
 use runs::{fingerprint, run_path, timing_path, RunFile};
 use serde::de::DeserializeOwned;
-use serde::{Deserialize, Serialize};
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
@@ -252,38 +252,26 @@ pub struct ExecReport {
     pub outputs: Vec<PathBuf>,
 }
 
-/// Every study's settings, as written to `DIR/study.json`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(tag = "study", rename_all = "kebab-case", deny_unknown_fields)]
-pub enum StudyConfig {
-    /// The paper's §IV: Table 1, Figs. 2–4.
-    Paper(paper::PaperConfig),
-    /// Collisions against coalition size.
-    Collisions(collisions::CollisionsConfig),
-    /// Merge-and-split against the baselines on random instances.
-    Optimality(optimality::OptimalityConfig),
-    /// covey's methods against the 2024 methods and the exact bound.
-    Baselines(baselines::BaselinesConfig),
-    /// Time against fleet size.
-    Scale(scale::ScaleConfig),
-    /// Selfish fractions and withholding against trust off and filter.
-    Selfish(selfish::SelfishConfig),
-    /// A grid over any scenario keys.
-    Sweep(sweep::SweepConfig),
-}
-
-impl StudyConfig {
-    /// The study's name, as in `study.json` and on the command line.
-    pub fn kind(&self) -> &'static str {
-        match self {
-            StudyConfig::Paper(_) => "paper",
-            StudyConfig::Collisions(_) => "collisions",
-            StudyConfig::Optimality(_) => "optimality",
-            StudyConfig::Baselines(_) => "baselines",
-            StudyConfig::Scale(_) => "scale",
-            StudyConfig::Selfish(_) => "selfish",
-            StudyConfig::Sweep(_) => "sweep",
-        }
+crate::names::closed_set! {
+    /// Every study's settings, as written to `DIR/study.json`; its kind ([`StudyKind`]) is the
+    /// study's name, as in `study.json` and on the command line.
+    #[derive(Clone, Debug, PartialEq)]
+    #[serde(tag = "study", deny_unknown_fields)]
+    pub enum StudyConfig with kind StudyKind {
+        /// The paper's §IV: Table 1, Figs. 2–4.
+        Paper(paper::PaperConfig) = "paper",
+        /// Collisions against coalition size.
+        Collisions(collisions::CollisionsConfig) = "collisions",
+        /// Merge-and-split against the baselines on random instances.
+        Optimality(optimality::OptimalityConfig) = "optimality",
+        /// covey's methods against the 2024 methods and the exact bound.
+        Baselines(baselines::BaselinesConfig) = "baselines",
+        /// Time against fleet size.
+        Scale(scale::ScaleConfig) = "scale",
+        /// Selfish fractions and withholding against trust off and filter.
+        Selfish(selfish::SelfishConfig) = "selfish",
+        /// A grid over any scenario keys.
+        Sweep(sweep::SweepConfig) = "sweep",
     }
 }
 
@@ -623,6 +611,7 @@ pub(crate) fn id_list(ids: &[u32]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use serde::Deserialize;
 
     #[derive(Default, Serialize, Deserialize, PartialEq, Debug)]
     struct Row {

@@ -102,16 +102,14 @@ pub enum ScenarioAction {
 /// once (issue 29) and resolved once ([`GameFlags::apply`]).
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct GameFlags {
-    /// Formation method: merge-split, merge-split-plus, closest, closest-prune or exhaustive
-    /// [default: the scenario's game.method, merge-split-plus unless it says otherwise].
-    #[arg(long, value_enum, hide_possible_values = true)]
+    /// Formation method.
+    #[arg(long, value_enum)]
     pub method: Option<Method>,
     /// Override the scenario's seed.
     #[arg(long)]
     pub seed: Option<u64>,
-    /// Override game.trust: off (the paper), filter (MODEL.md §7b) or expect (§7c: filter, and
-    /// plan with expected delivery; the default).
-    #[arg(long, value_enum, hide_possible_values = true)]
+    /// Override game.trust (MODEL.md §7b, §7c).
+    #[arg(long, value_enum)]
     pub trust: Option<TrustMode>,
 }
 
@@ -153,7 +151,7 @@ pub struct RoundsArgs {
     pub game: GameFlags,
     /// Also run these methods on the same draws (comma-separated or repeated, e.g.
     /// `--compare switch,matching`).
-    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    #[arg(long, value_enum, value_delimiter = ',')]
     pub compare: Vec<Method>,
     /// Output folder for rounds.csv, members.csv, credits.csv and run.json (default:
     /// out/<scenario name>/rounds).
@@ -213,30 +211,29 @@ pub struct RunArgs {
     /// Output folder (default: out/<scenario name>/run).
     #[arg(long, value_parser = out_folder)]
     pub out: Option<PathBuf>,
-    /// Write trajectories.csv (every UAV every mission.trajectory_interval_s): on, off, or auto
-    /// (on for fleets of at most 100 UAVs).
-    #[arg(long, value_enum, default_value = "auto", hide_possible_values = true)]
+    /// Write trajectories.csv (every UAV every mission.trajectory_interval_s; auto: for fleets of
+    /// at most 100 UAVs).
+    #[arg(long, value_enum, default_value = "auto")]
     pub trajectories: Switch,
     #[command(flatten)]
     pub game: GameFlags,
-    /// Override mission.approach: direct or slots.
-    #[arg(long, value_enum, hide_possible_values = true)]
+    /// Override mission.approach.
+    #[arg(long, value_enum)]
     pub approach: Option<Approach>,
-    /// Override mission.collisions: count or disable.
-    #[arg(long, value_enum, hide_possible_values = true)]
+    /// Override mission.collisions.
+    #[arg(long, value_enum)]
     pub collisions: Option<CollisionPolicy>,
-    /// Override physics.model: point or quadrotor (UAVs that name their own model keep it).
-    #[arg(long, value_enum, hide_possible_values = true)]
+    /// Override physics.model (UAVs that name their own model keep it).
+    #[arg(long, value_enum)]
     pub model: Option<covey::physics::PhysicsModel>,
-    /// Override physics.airframe: cf2x or f450 (the quadrotors' default airframe).
-    #[arg(long, value_enum, hide_possible_values = true)]
+    /// Override physics.airframe (the quadrotors' default airframe).
+    #[arg(long, value_enum)]
     pub airframe: Option<covey::physics::AirframeName>,
-    /// Override mission.avoidance: none or orca.
-    #[arg(long, value_enum, hide_possible_values = true)]
+    /// Override mission.avoidance.
+    #[arg(long, value_enum)]
     pub avoidance: Option<covey::scenario::Avoidance>,
-    /// Override physics.level_of_detail: off or auto (UAVs nothing can reach fly outside
-    /// Rapier's pipeline).
-    #[arg(long, value_enum, hide_possible_values = true)]
+    /// Override physics.level_of_detail.
+    #[arg(long, value_enum)]
     pub level_of_detail: Option<covey::physics::LevelOfDetail>,
     /// Threads for the per-UAV controller (the output does not depend on it).
     #[arg(long, default_value_t = 1)]
@@ -320,9 +317,9 @@ pub struct SourceArgs {
     /// Draw the sensing radii.
     #[arg(long)]
     pub sensing: bool,
-    /// Draw flight trails: on, off, or auto (on when frames are one continuous flight, off in
-    /// rounds mode); the same spelling as `run --trajectories`.
-    #[arg(long, value_enum, default_value = "auto", hide_possible_values = true)]
+    /// Draw flight trails (auto: when frames are one continuous flight, not in rounds mode); the
+    /// same spelling as `run --trajectories`.
+    #[arg(long, value_enum, default_value = "auto")]
     pub trails: Switch,
     /// Leave out the labels.
     #[arg(long)]
@@ -330,8 +327,7 @@ pub struct SourceArgs {
     /// Draw the legend of colours and shapes, in a column at the right of the view.
     #[arg(long)]
     pub legend: bool,
-    /// Colours: screen (dark) or print (white page, light ground, labels 1.6× larger, for a
-    /// figure in a paper).
+    /// Colours.
     #[arg(long, value_enum, default_value = "screen")]
     pub theme: covey::render::Theme,
     /// Rounds mode: before each round, a frame per request round of its negotiation (each
@@ -456,7 +452,7 @@ pub enum StudyCommand {
         /// Instances per bidder count.
         #[arg(long, default_value_t = OptimalityConfig::default().instances)]
         instances: usize,
-        /// Seeds of the paper scenario's rounds (trust off), one run each [default: 7,11,23,42].
+        /// Seeds of the paper scenario's rounds (trust off), one run each.
         #[arg(long, value_delimiter = ',')]
         paper_seeds: Option<Vec<u64>>,
         /// Rounds per paper-scenario run.
@@ -533,8 +529,8 @@ pub struct CollisionsArgs {
     /// Coalition sizes, e.g. 2,4,6,8.
     #[arg(long, value_delimiter = ',', value_parser = ring_size)]
     pub sizes: Option<Vec<usize>>,
-    /// Approaches: direct,slots.
-    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    /// Approaches, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',')]
     pub approaches: Option<Vec<Approach>>,
     /// UAV speeds, m/s, e.g. 8,12.
     #[arg(long, value_delimiter = ',', value_parser = positive_number)]
@@ -554,25 +550,25 @@ pub struct CollisionsArgs {
     /// No fitted collision-cost curve.
     #[arg(long)]
     pub no_fit: bool,
-    /// Body models: point,quadrotor (point flies each of --radii, quadrotor each of
+    /// Body models, comma-separated (point flies each of --radii, quadrotor each of
     /// --airframes).
-    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    #[arg(long, value_enum, value_delimiter = ',')]
     pub models: Option<Vec<covey::physics::PhysicsModel>>,
-    /// Quadrotor airframes: cf2x,f450.
-    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    /// Quadrotor airframes, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',')]
     pub airframes: Option<Vec<covey::physics::AirframeName>>,
-    /// Local avoidance: none,orca.
-    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    /// Local avoidance, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',')]
     pub avoidance: Option<Vec<covey::scenario::Avoidance>>,
     /// A member struck faster than this (relative speed at the contact point, m/s) counts as lost.
     #[arg(long)]
     pub loss_above: Option<f64>,
-    /// Worlds: open,city (city: the target among 20 m blocks, MODEL.md §8b). Given, the
-    /// outputs gain a `world` column and a curve per world.
-    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    /// Worlds, comma-separated (MODEL.md §8b). Given, the outputs gain a `world` column and a
+    /// curve per world.
+    #[arg(long, value_enum, value_delimiter = ',')]
     pub world: Option<Vec<covey::study::collisions::World>>,
-    /// physics.level_of_detail of every mission: off (the default) or auto.
-    #[arg(long, value_enum, hide_possible_values = true)]
+    /// physics.level_of_detail of every mission.
+    #[arg(long, value_enum)]
     pub level_of_detail: Option<covey::physics::LevelOfDetail>,
 }
 
@@ -590,14 +586,8 @@ pub struct SweepArgs {
     /// Replicates (scenario seeds) per point.
     #[arg(long, default_value_t = 5)]
     pub seeds: usize,
-    /// mission (the physics mission, as `covey run`: to mission.duration_s or until every target
-    /// is done) or rounds (operation rounds without physics, as `covey rounds`: merge-and-split).
-    #[arg(
-        long,
-        value_enum,
-        default_value = "mission",
-        hide_possible_values = true
-    )]
+    /// What each run plays.
+    #[arg(long, value_enum, default_value = "mission")]
     pub mode: SweepMode,
     /// Operation rounds per run (rounds mode).
     #[arg(long, default_value_t = 30, value_parser = rounds_count)]
@@ -619,8 +609,8 @@ pub struct SelfishArgs {
     /// Withholding q of the selfish UAVs, e.g. 1.0,0.5.
     #[arg(long, value_delimiter = ',')]
     pub withholding: Option<Vec<f64>>,
-    /// Trust modes: off,filter,expect (default all three).
-    #[arg(long, value_enum, value_delimiter = ',', hide_possible_values = true)]
+    /// Trust modes, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',')]
     pub trust: Option<Vec<TrustMode>>,
     /// On-off attackers: the selfish UAVs cooperate for their first m executions, e.g. 0,5
     /// (default 0).
@@ -632,14 +622,8 @@ pub struct SelfishArgs {
     /// Replicates (scenario seeds) per point.
     #[arg(long, default_value_t = SelfishConfig::default().seeds)]
     pub seeds: usize,
-    /// rounds (operation rounds without physics, MODEL.md §9: the unit is a round) or mission
-    /// (the physics mission with the paper's mission settings: the unit is a task execution).
-    #[arg(
-        long,
-        value_enum,
-        default_value_t = SelfishConfig::default().mode,
-        hide_possible_values = true
-    )]
+    /// What each run plays.
+    #[arg(long, value_enum, default_value_t = SelfishConfig::default().mode)]
     pub mode: SelfishMode,
     /// Operation rounds per run (rounds mode).
     #[arg(long, default_value_t = SelfishConfig::default().rounds, value_parser = rounds_count)]

@@ -1,6 +1,7 @@
-//! The defaults of the study flags, in their `--help`. Those flags are `Option`s (a sweep file
-//! or the study's own config fills what is not given), so clap cannot print a default for them;
-//! this adds `[default: …]` from the configs' `Default`, the one place the values live.
+//! The defaults of the study flags and of the game flags, in their `--help`. Those flags are
+//! `Option`s (a sweep file, the study's own config or the scenario fills what is not given), so
+//! clap cannot print a default for them; this adds `[default: …]` from the configs' `Default`,
+//! the one place the values live.
 
 use covey::study::collisions::CollisionsConfig;
 use covey::study::optimality::OptimalityConfig;
@@ -38,8 +39,14 @@ fn defaults() -> Vec<(&'static str, &'static str, String)> {
         ("collisions", "avoidance", list(&c.avoidance)),
         ("collisions", "loss_above", c.loss_above_mps.to_string()),
         ("collisions", "world", list(c.worlds())),
+        (
+            "collisions",
+            "level_of_detail",
+            c.level_of_detail.to_string(),
+        ),
         ("optimality", "seed", o.seed.to_string()),
         ("optimality", "bidders", list(&o.bidders)),
+        ("optimality", "paper_seeds", list(&o.paper_seeds)),
         ("baselines", "seed", b.seed.to_string()),
         ("baselines", "sizes", list(&b.sizes)),
         ("baselines", "methods", list(&b.methods)),
@@ -48,6 +55,7 @@ fn defaults() -> Vec<(&'static str, &'static str, String)> {
         ("selfish", "seed", se.seed.to_string()),
         ("selfish", "fractions", list(&se.fractions)),
         ("selfish", "withholding", list(&se.withholding)),
+        ("selfish", "trust", list(&se.trust)),
     ];
     rows.push((
         "paper",
@@ -58,10 +66,39 @@ fn defaults() -> Vec<(&'static str, &'static str, String)> {
     rows
 }
 
-/// `cmd` with the study flags' defaults in their help, and the help of the flags `render` and
-/// `view` share said for `view` in `view`'s own words.
+/// Every `(flag id, scenario key, default)` of the game flags ([`crate::args::GameFlags`]): what
+/// a scenario that does not set the key gets.
+fn game_defaults() -> [(&'static str, &'static str, &'static str); 2] {
+    let g = covey::game::GameSettings::default();
+    [
+        ("method", "game.method", g.method.name()),
+        ("trust", "game.trust", g.trust.name()),
+    ]
+}
+
+/// `cmd` and every command under it, with the game flags' defaults in their help where it takes
+/// them.
+fn with_game_defaults(cmd: clap::Command) -> clap::Command {
+    let mut cmd = cmd.mut_subcommands(with_game_defaults);
+    let takes = |id: &str| cmd.get_arguments().any(|a| a.get_id() == id);
+    if !game_defaults().iter().all(|(id, ..)| takes(id)) {
+        return cmd;
+    }
+    for (id, key, value) in game_defaults() {
+        cmd = cmd.mut_arg(id, |arg| {
+            let help = arg.get_help().map(ToString::to_string).unwrap_or_default();
+            arg.help(format!(
+                "{help} [default: the scenario's {key}, {value} unless it says otherwise]"
+            ))
+        });
+    }
+    cmd
+}
+
+/// `cmd` with the study and game flags' defaults in their help, and the help of the flags
+/// `render` and `view` share said for `view` in `view`'s own words.
 pub fn with_defaults(cmd: clap::Command) -> clap::Command {
-    let cmd = cmd.mut_subcommand("view", |view| {
+    let cmd = with_game_defaults(cmd).mut_subcommand("view", |view| {
         view.mut_arg("until", |arg| {
             arg.help(
                 "Mission mode: produce the mission up to this time [default: the scenario's \

@@ -73,19 +73,16 @@ pub struct CollisionsConfig {
     pub level_of_detail: crate::physics::LevelOfDetail,
 }
 
-/// Where the collision study's coalitions fly.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum World {
-    /// Open air: nothing but the UAVs, the ground and the base.
-    Open,
-    /// The target in a cleared lot among blocks of [`city_around`].
-    City,
+crate::names::closed_set! {
+    /// Where the collision study's coalitions fly.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+    pub enum World {
+        /// Open air: nothing but the UAVs, the ground and the base.
+        Open = "open",
+        /// The target in a cleared lot among blocks of [`city_around`].
+        City = "city",
+    }
 }
-
-crate::names::closed_set!(World { Open, City });
-
-impl World {}
 
 /// The city of the collision study's `city` world: 20 m blocks 14 m apart, 12–28 m tall, 70 %
 /// of the lots built within 150 m of the field's centre, 2 m kept clear around the target. With

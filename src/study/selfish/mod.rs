@@ -37,18 +37,17 @@ use crate::scenario::{self, ScenarioFile};
 use serde::{Deserialize, Serialize};
 use std::path::{Path, PathBuf};
 
-/// What one run plays.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum SelfishMode {
-    /// Operation rounds without physics (MODEL.md §9): the unit is a round.
-    #[default]
-    Rounds,
-    /// The physics mission with the paper's mission settings: the unit is a task execution.
-    Mission,
+crate::names::closed_set! {
+    /// What one run plays.
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum SelfishMode {
+        /// Operation rounds without physics (MODEL.md §9): the unit is a round.
+        #[default]
+        Rounds = "rounds",
+        /// The physics mission with the paper's mission settings: the unit is a task execution.
+        Mission = "mission",
+    }
 }
-
-crate::names::closed_set!(SelfishMode { Rounds, Mission });
 
 impl SelfishMode {
     /// What the unit of time is called in outputs.
