@@ -43,7 +43,8 @@ pub trait ClosedSet: Copy + 'static {
 ///
 /// gives the enum (with `#[serde(rename = "name")]` on each variant and `Serialize` and
 /// `Deserialize` derived: leave them out of the `derive`), `ALL` in the order written, `name`,
-/// `from_name`, `Display`, [`ClosedSet`] and, with the `cli` feature, `clap::ValueEnum`. Under
+/// `from_name`, `Display`, [`ClosedSet`] and, with the `cli` feature, `clap::ValueEnum` (each
+/// value's help its doc comment, so `--help` lists and explains every value). Under
 /// `cfg(test)` it adds a test named after the enum that checks its names
 /// ([`check_closed_set`]).
 ///

@@ -8,13 +8,7 @@
 
 mod common;
 
-use common::cli::covey;
-
-use std::process::Output;
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+use common::cli::{covey, stderr};
 
 /// Renders the paper scenario with `extra` flags, a 64x36 frame every 2 s, into `seq`; returns the
 /// frame file names written, sorted (after checking that the folder's other file is its

@@ -6,10 +6,10 @@
 
 mod common;
 
-use common::cli::{covey, text};
+use common::cli::{covey, text, with_stdin};
 use serde_json::{json, Value};
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 /// Runs `covey solve` on `input` written to a temporary `.json` file; returns the output and the
 /// file's path as the error messages print it.
@@ -338,20 +338,7 @@ fn competing_tasks_get_disjoint_coalitions() {
 
 #[test]
 fn problem_from_stdin() {
-    use std::io::Write as _;
-    let mut child = Command::new(env!("CARGO_BIN_EXE_covey"))
-        .args(["solve", "-"])
-        .stdin(std::process::Stdio::piped())
-        .stdout(std::process::Stdio::piped())
-        .spawn()
-        .expect("covey runs");
-    child
-        .stdin
-        .take()
-        .unwrap()
-        .write_all(hand_instance().to_string().as_bytes())
-        .unwrap();
-    let out = child.wait_with_output().unwrap();
+    let out = with_stdin(&["solve", "-"], &hand_instance().to_string(), None);
     assert!(out.status.success());
     let (from_file, _) = solve_text(&hand_instance().to_string());
     assert_eq!(out.stdout, from_file.stdout);

@@ -7,29 +7,23 @@
 
 mod common;
 
+use common::cli::{command, file_names, stderr, stdout};
 use std::path::Path;
 use std::process::{Command, Output};
 
+/// `covey ARGS`, with `PATH` set to `path_env` where one is given.
 fn covey(args: &[&str], path_env: Option<&str>) -> Output {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_covey"));
-    c.args(args).current_dir(env!("CARGO_MANIFEST_DIR"));
+    let mut c = command();
+    c.args(args);
     if let Some(p) = path_env {
         c.env("PATH", p);
     }
     c.output().expect("covey runs")
 }
 
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
 /// Nothing but `name` in `dir` (no `.partial-` file left behind).
 fn only(dir: &Path, names: &[&str]) {
-    let mut found: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    found.sort();
+    let found = file_names(dir);
     assert_eq!(found, names, "{}", dir.display());
 }
 
@@ -59,7 +53,7 @@ fn a_gif_has_every_frame_and_keeps_the_key_colours() {
         None,
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    assert!(String::from_utf8_lossy(&o.stdout).contains("11 frames, 320x180, 5 fps"));
+    assert!(stdout(&o).contains("11 frames, 320x180, 5 fps"));
     only(d.path(), &["paper.gif"]);
     let mut opts = gif::DecodeOptions::new();
     opts.set_color_output(gif::ColorOutput::RGBA);
@@ -116,11 +110,7 @@ fn mp4_and_webm_go_through_ffmpeg() {
             None,
         );
         assert!(o.status.success(), "{name}: {}", stderr(&o));
-        assert!(
-            String::from_utf8_lossy(&o.stdout).contains("13 frames"),
-            "{}",
-            String::from_utf8_lossy(&o.stdout)
-        );
+        assert!(stdout(&o).contains("13 frames"), "{}", stdout(&o));
         let bytes = std::fs::read(&p).unwrap();
         let at = if name.ends_with(".mp4") { 4 } else { 0 };
         assert_eq!(&bytes[at..at + magic.len()], magic, "{name}");

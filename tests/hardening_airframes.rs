@@ -5,20 +5,17 @@
 //! and every UAV was disabled at the first step. A table given as `physics.airframe` says where a
 //! table belongs instead of "wanted exactly 1 element".
 
-use std::process::Command;
+mod common;
 
+use common::cli::{covey, stderr};
+
+/// `covey scenario check` of `text` written to a file: (exit code, stderr).
 fn check(text: &str) -> (Option<i32>, String) {
     let tmp = tempfile::tempdir().unwrap();
     let path = tmp.path().join("s.toml");
     std::fs::write(&path, text).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_covey"))
-        .args(["scenario", "check", path.to_str().unwrap()])
-        .output()
-        .unwrap();
-    (
-        out.status.code(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let out = covey(&["scenario", "check", path.to_str().unwrap()]);
+    (out.status.code(), stderr(&out))
 }
 
 /// The f450's constants as a `[[uav]]` airframe table with `key` replaced by `value`.

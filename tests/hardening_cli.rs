@@ -4,40 +4,11 @@
 //! `beamform -` reads stdin as `solve -` does; and GPU commands print no "XDG_RUNTIME_DIR" noise
 //! where that variable is not set.
 
-use std::io::{Read, Write};
-use std::process::{Command, Output, Stdio};
+mod common;
 
-fn covey() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_covey"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
-
-/// Runs `covey ARGS` with `input` on stdin, `stdout` (default: a pipe) as standard output.
-fn with_stdin(args: &[&str], input: &str, stdout: Option<std::fs::File>) -> Output {
-    let mut child = covey()
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(stdout.map_or_else(Stdio::piped, Stdio::from))
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("covey runs");
-    // A child that does not read its stdin (`scenario --defaults`) may exit before the input is
-    // written: a broken pipe here is the child's business, not the test's.
-    let written = child.stdin.take().unwrap().write_all(input.as_bytes());
-    if let Err(e) = written {
-        assert_eq!(
-            e.kind(),
-            std::io::ErrorKind::BrokenPipe,
-            "writing covey's stdin: {e}"
-        );
-    }
-    child.wait_with_output().unwrap()
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use common::cli::{command, text, with_stdin};
+use std::io::Read;
+use std::process::{Output, Stdio};
 
 fn no_panic(out: &Output) {
     let err = text(&out.stderr);
@@ -78,7 +49,7 @@ fn a_closed_pipe_downstream_exits_0_quietly() {
     let out_dir = dir.path().to_str().unwrap();
     // 300 rounds of tables: far more than a pipe buffer holds, so the writes after the reader
     // left fail with EPIPE.
-    let mut child = covey()
+    let mut child = command()
         .args(["rounds", "paper", "--rounds", "300", "--out", out_dir])
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -107,7 +78,7 @@ fn threads_are_bounded_by_the_machine() {
             "100000",
         ][..],
     ] {
-        let out = covey().args(args).output().unwrap();
+        let out = command().args(args).output().unwrap();
         no_panic(&out);
         assert_eq!(out.status.code(), Some(2), "{args:?}");
         let err = text(&out.stderr);
@@ -138,7 +109,7 @@ fn beamform_reads_stdin() {
 fn gpu_commands_print_no_xdg_noise_without_a_runtime_dir() {
     let dir = tempfile::tempdir().unwrap();
     let png = dir.path().join("f.png");
-    let out = covey()
+    let out = command()
         .args(["render", "paper", "--at", "1", "--size", "64x64", "--out"])
         .arg(&png)
         .env_remove("XDG_RUNTIME_DIR")
@@ -169,7 +140,7 @@ fn a_scenario_name_cannot_write_outside_out() {
     std::fs::write(&file, evil).unwrap();
     let work = dir.path().join("a/b");
     std::fs::create_dir_all(&work).unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_covey"))
+    let out = command()
         .current_dir(&work)
         .args(["run", file.to_str().unwrap(), "--until", "0.5", "--quiet"])
         .output()
@@ -178,7 +149,7 @@ fn a_scenario_name_cannot_write_outside_out() {
     assert!(!dir.path().join("escaped").exists(), "wrote outside out/");
     assert!(work.join("out/_.._escaped/run/events.jsonl").is_file());
     // Issue 13: one convention, `out/<scenario name>/<command>`, for rounds too.
-    let out = Command::new(env!("CARGO_BIN_EXE_covey"))
+    let out = command()
         .current_dir(&work)
         .args(["rounds", file.to_str().unwrap(), "--rounds", "1", "--quiet"])
         .output()

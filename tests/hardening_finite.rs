@@ -2,9 +2,11 @@
 //! only. A CSV field never reads `inf` or `NaN`; a JSON `null` (what serde_json writes for a
 //! non-finite float) appears only where a value is absent by design, at the keys listed here.
 
+mod common;
+
+use common::cli::covey_ok;
 use serde_json::Value;
 use std::path::Path;
-use std::process::Command;
 
 /// JSON keys whose value may be `null` by design: an absent value, not a failed number.
 const NULLABLE: &[&str] = &[
@@ -20,20 +22,6 @@ const NULLABLE: &[&str] = &[
     "part",
     "other_part",
 ];
-
-fn covey(args: &[&str]) -> Vec<u8> {
-    let out = Command::new(env!("CARGO_BIN_EXE_covey"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("covey runs");
-    assert!(
-        out.status.success(),
-        "covey {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    out.stdout
-}
 
 /// Every field of a CSV text that reads as a float is finite (read with the `csv` crate: a
 /// `members` cell is a quoted JSON array holding commas).
@@ -124,7 +112,7 @@ fn mission_and_rounds_outputs_are_finite() {
     let dir = tempfile::tempdir().unwrap();
     let run = dir.path().join("run");
     let rounds = dir.path().join("rounds");
-    covey(&[
+    covey_ok(&[
         "run",
         "paper",
         "--until",
@@ -133,7 +121,7 @@ fn mission_and_rounds_outputs_are_finite() {
         "--out",
         run.to_str().unwrap(),
     ]);
-    covey(&[
+    covey_ok(&[
         "rounds",
         "paper",
         "--rounds",
@@ -152,7 +140,7 @@ fn solve_and_beamform_answers_are_finite() {
         ("beamform", "bf.json"),
         ("beamform", "bf_socp.json"),
     ] {
-        let out = covey(&[cmd, root.join(file).to_str().unwrap()]);
+        let out = covey_ok(&[cmd, root.join(file).to_str().unwrap()]).stdout;
         let v: Value = serde_json::from_slice(&out).unwrap();
         check_json(file, &v, "");
     }

@@ -3,7 +3,9 @@
 //! a sequence or video of more than `scenario::limits::MAX_FRAMES` frames is refused at once
 //! (exit 2, the message naming the count and the limit) and no folder or file is left.
 
-use std::process::Command;
+mod common;
+
+use common::cli::{covey_in, stderr};
 
 #[test]
 fn too_many_frames_are_refused_before_the_first_is_drawn() {
@@ -34,12 +36,8 @@ fn too_many_frames_are_refused_before_the_first_is_drawn() {
         ],
     ];
     for args in cases {
-        let out = Command::new(env!("CARGO_BIN_EXE_covey"))
-            .current_dir(tmp.path())
-            .args(*args)
-            .output()
-            .unwrap();
-        let err = String::from_utf8_lossy(&out.stderr);
+        let out = covey_in(tmp.path(), args);
+        let err = stderr(&out);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(
             err.contains("frames, more than the limit of 1e5"),

@@ -31,11 +31,10 @@
 
 mod common;
 
-use common::cli::files_except;
+use common::cli::{files_except, stderr, stdout, under_sh};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestRng, TestRunner};
 use std::path::Path;
-use std::process::Command;
 
 /// The inputs the mutator starts from: (file, what reads it).
 const SEEDS: &[(&str, Reader)] = &[
@@ -180,19 +179,12 @@ fn runner() -> TestRunner {
 
 /// Runs `covey ARGS` under the memory cap and the timeout: (exit code, stdout, stderr).
 fn covey(args: &[&str]) -> (i32, String, String) {
-    let out = Command::new("sh")
-        .arg("-c")
-        .arg("ulimit -v 4194304; exec timeout -k 5 60 \"$0\" \"$@\"")
-        .arg(env!("CARGO_BIN_EXE_covey"))
+    let out = under_sh("ulimit -v 4194304; exec timeout -k 5 60 \"$0\" \"$@\"")
         .args(args)
         .env("RAYON_NUM_THREADS", "2")
         .output()
         .expect("sh runs");
-    (
-        out.status.code().unwrap_or(-1),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    (out.status.code().unwrap_or(-1), stdout(&out), stderr(&out))
 }
 
 /// Exit 0 or 2: no hang (timeout), no SIGTERM ignored (killed 5 s after the timeout), no panic,

@@ -7,8 +7,9 @@ mod common;
 use common::cli::covey;
 use std::process::Output;
 
+/// Standard error of a run, which must not have panicked.
 fn stderr(out: &Output) -> String {
-    let err = String::from_utf8_lossy(&out.stderr).into_owned();
+    let err = common::cli::stderr(out);
     assert!(!err.contains("panicked"), "{err}");
     err
 }

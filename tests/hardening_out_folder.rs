@@ -4,16 +4,9 @@
 //! naming the folder and what it is) and nothing in it is touched; a folder of its own still
 //! works.
 
-use std::path::Path;
-use std::process::Command;
+mod common;
 
-fn covey_in(dir: &Path, args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_covey"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("covey runs")
-}
+use common::cli::{covey_in, file_names, stderr};
 
 #[test]
 fn the_working_directory_and_its_parents_are_refused_as_output_folders() {
@@ -43,28 +36,20 @@ fn the_working_directory_and_its_parents_are_refused_as_output_folders() {
     ];
     for args in cases {
         let out = covey_in(&here, args);
-        let err = String::from_utf8_lossy(&out.stderr);
+        let err = stderr(&out);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
         assert!(
             err.contains("working directory") && err.contains("replaced whole"),
             "{args:?}: {err}"
         );
-        let mut left: Vec<String> = std::fs::read_dir(&here)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        left.sort();
+        let left = file_names(&here);
         assert_eq!(left, ["notes.txt"], "{args:?} left the folder as it was");
     }
     let out = covey_in(
         &here,
         &["run", "paper", "--until", "1", "--quiet", "--out", "mine"],
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", stderr(&out));
     assert!(here.join("mine").join("summary.json").is_file());
     assert_eq!(
         std::fs::read_to_string(here.join("notes.txt")).unwrap(),

@@ -5,21 +5,14 @@
 //! byte for byte as it was, with no temporary beside it; frame names sort in frame order; and the
 //! window's timeline keeps a bounded number of frames however far the source has run.
 
+mod common;
+
+use common::cli::{command, file_names, text, under_sh};
 use covey::scene::frame_file_name;
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
 use std::time::Duration;
-
-fn covey() -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_covey"));
-    c.current_dir(env!("CARGO_MANIFEST_DIR"));
-    c
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
 
 /// CPU seconds `pid` has used (Linux `/proc/PID/stat`), or `None` where that is not readable.
 fn cpu_s(pid: u32) -> Option<f64> {
@@ -95,19 +88,9 @@ fn numeric_csv(path: &Path) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The names in `dir`, sorted.
-fn names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
-}
-
 /// Every file of `dir` with its bytes.
 fn snapshot(dir: &Path) -> BTreeMap<String, Vec<u8>> {
-    names(dir)
+    file_names(dir)
         .into_iter()
         .map(|n| {
             let b = std::fs::read(dir.join(&n)).unwrap();
@@ -127,7 +110,7 @@ fn endless_run_signalled(dir: &Path, out: &Path, signal: &str) -> Output {
     assert_ne!(endless, paper);
     let file = dir.join("paper.toml");
     std::fs::write(&file, endless).unwrap();
-    let child = covey()
+    let child = command()
         .args(["run", "--until", "100000", "--quiet"])
         .arg(&file)
         .arg("--out")
@@ -149,7 +132,7 @@ fn sigterm_leaves_a_complete_loadable_run_marked_interrupted() {
     assert_eq!(o.status.code(), Some(143), "{err}");
     assert!(err.contains("interrupted by SIGTERM"), "{err}");
     assert_eq!(
-        names(&out),
+        file_names(&out),
         [
             "events.jsonl",
             "members.csv",
@@ -163,7 +146,7 @@ fn sigterm_leaves_a_complete_loadable_run_marked_interrupted() {
         "only the finished files"
     );
     assert_eq!(
-        names(tmp.path()),
+        file_names(tmp.path()),
         ["paper.toml", "run"],
         "no staging folder left"
     );
@@ -193,7 +176,7 @@ fn sigterm_leaves_a_complete_loadable_run_marked_interrupted() {
 fn sigint_stops_rounds_with_every_played_round_written() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("rounds");
-    let child = covey()
+    let child = command()
         .args(["rounds", "paper", "--rounds", "100000", "--quiet"])
         .arg("--out")
         .arg(&out)
@@ -206,7 +189,7 @@ fn sigint_stops_rounds_with_every_played_round_written() {
     assert_eq!(o.status.code(), Some(130), "{err}");
     assert!(err.contains("interrupted by SIGINT"), "{err}");
     assert_eq!(
-        names(&out),
+        file_names(&out),
         ["credits.csv", "members.csv", "rounds.csv", "run.json"]
     );
     // Every round in credits.csv has a row per UAV: no round is half written.
@@ -246,12 +229,8 @@ fn sigint_stops_rounds_with_every_played_round_written() {
 /// `covey ARGS` under a file size limit of a few hundred bytes (writes past it fail with EFBIG,
 /// as they would on a full disk; unlike permissions, this also holds for root).
 fn covey_with_small_file_limit(args: &[&str]) -> Output {
-    let bin = env!("CARGO_BIN_EXE_covey");
-    let script = r#"trap '' XFSZ; ulimit -f 1 && exec "$@""#;
-    Command::new("sh")
-        .args(["-c", script, "sh", bin])
+    under_sh(r#"trap '' XFSZ; ulimit -f 1 && exec "$0" "$@""#)
         .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("sh runs")
 }
@@ -261,7 +240,7 @@ fn a_failed_write_leaves_the_previous_run_intact() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("run");
     let dir = out.to_str().unwrap();
-    let first = covey()
+    let first = command()
         .args(["run", "paper", "--until", "2", "--quiet", "--out", dir])
         .output()
         .unwrap();
@@ -278,12 +257,16 @@ fn a_failed_write_leaves_the_previous_run_intact() {
     assert!(err.contains(dir), "names the path: {err}");
     assert!(!err.contains("panicked"), "{err}");
     assert_eq!(snapshot(&out), before, "the previous run is untouched");
-    assert_eq!(names(tmp.path()), ["run"], "no temporary left beside it");
+    assert_eq!(
+        file_names(tmp.path()),
+        ["run"],
+        "no temporary left beside it"
+    );
 
     // The same for rounds.
     let rounds = tmp.path().join("rounds");
     let rdir = rounds.to_str().unwrap();
-    let ok = covey()
+    let ok = command()
         .args(["rounds", "paper", "--rounds", "2", "--quiet", "--out", rdir])
         .output()
         .unwrap();
@@ -292,7 +275,7 @@ fn a_failed_write_leaves_the_previous_run_intact() {
     let o = covey_with_small_file_limit(&["rounds", "paper", "--rounds", "40", "--out", rdir]);
     assert_eq!(o.status.code(), Some(1), "{}", text(&o.stderr));
     assert_eq!(snapshot(&rounds), before);
-    assert_eq!(names(tmp.path()), ["rounds", "run"]);
+    assert_eq!(file_names(tmp.path()), ["rounds", "run"]);
 }
 
 #[test]
@@ -301,7 +284,7 @@ fn a_rerun_replaces_the_folder_whole_and_keeps_what_is_not_its_own() {
     let out = tmp.path().join("run");
     let dir = out.to_str().unwrap();
     let run = |seed: &str| {
-        let o = covey()
+        let o = command()
             .args([
                 "run", "paper", "--until", "2", "--quiet", "--seed", seed, "--out", dir,
             ])
@@ -314,7 +297,7 @@ fn a_rerun_replaces_the_folder_whole_and_keeps_what_is_not_its_own() {
     std::fs::write(out.join("events.jsonl.part"), "").unwrap();
     run("2");
     assert_eq!(
-        names(&out),
+        file_names(&out),
         [
             "events.jsonl",
             "members.csv",
@@ -335,11 +318,11 @@ fn a_rerun_replaces_the_folder_whole_and_keeps_what_is_not_its_own() {
         "mine"
     );
     assert_ne!(std::fs::read(out.join("summary.json")).unwrap(), old);
-    assert_eq!(names(tmp.path()), ["run"]);
+    assert_eq!(file_names(tmp.path()), ["run"]);
     // A file where the folder should be is an error naming it, and stays.
     let file = tmp.path().join("file");
     std::fs::write(&file, "keep").unwrap();
-    let o = covey()
+    let o = command()
         .args(["run", "paper", "--until", "1", "--quiet", "--out"])
         .arg(&file)
         .output()

@@ -7,8 +7,7 @@
 
 mod common;
 
-use common::cli::{covey, text};
-use std::process::Command;
+use common::cli::{covey, file_names, text, under_sh};
 
 const MIXED: &str = include_str!("../scenarios/small-mixed.toml");
 
@@ -69,12 +68,8 @@ fn a_file_over_the_size_limit_is_a_message_and_the_previous_folder_stays_whole()
     std::fs::create_dir(&out).unwrap();
     std::fs::write(out.join("earlier.txt"), "kept").unwrap();
     // events.jsonl of the paper mission is over 10 KiB.
-    let o = Command::new("sh")
-        .arg("-c")
-        .arg("ulimit -f 10; exec \"$0\" run paper --quiet --out \"$1\"")
-        .arg(env!("CARGO_BIN_EXE_covey"))
+    let o = under_sh("ulimit -f 10; exec \"$0\" run paper --quiet --out \"$1\"")
         .arg(&out)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .unwrap();
     let err = text(&o.stderr);
@@ -88,15 +83,9 @@ fn a_file_over_the_size_limit_is_a_message_and_the_previous_folder_stays_whole()
         err.contains("File too large") && err.contains("events.jsonl"),
         "{err}"
     );
-    let names: Vec<String> = std::fs::read_dir(&out)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
+    let names = file_names(&out);
     assert_eq!(names, ["earlier.txt"], "the previous folder, whole");
-    let left: Vec<String> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
+    let left = file_names(dir.path());
     assert_eq!(left, ["run"], "no staging folder left");
 }
 

@@ -7,8 +7,11 @@
 //! Memory is bounded by running the binary under `ulimit -v`: the allocations these inputs
 //! used to make (gigabytes up front) then fail the run instead of passing slowly.
 
+mod common;
+
+use common::cli::{covey, text, under_sh};
 use covey::scenario::{self, limits};
-use std::process::{Command, Output};
+use std::process::Output;
 
 const PAPER: &str = include_str!("../scenarios/paper.toml");
 
@@ -17,28 +20,12 @@ const PAPER: &str = include_str!("../scenarios/paper.toml");
 /// inputs of cases 1 and 2 used to ask for 1 GB to 170 GB.
 const CAP_KIB: u64 = 1 << 20;
 
-fn covey(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_covey"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("covey runs")
-}
-
 /// `covey ARGS` with its address space capped at [`CAP_KIB`].
 fn covey_capped(args: &[&str]) -> Output {
-    Command::new("sh")
-        .arg("-c")
-        .arg(format!("ulimit -v {CAP_KIB} && exec \"$0\" \"$@\""))
-        .arg(env!("CARGO_BIN_EXE_covey"))
+    under_sh(&format!("ulimit -v {CAP_KIB} && exec \"$0\" \"$@\""))
         .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
         .output()
         .expect("sh runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
 }
 
 /// The paper scenario with `from` replaced by `to` (every occurrence), written to `dir`.

@@ -4,19 +4,9 @@
 //! `-0.0`; `beamform` has a relay limit per solver (200 000 SOCP relays ran past a minute);
 //! `rounds` prints at most 24 credits a line, not one per UAV of the fleet.
 
-use std::process::{Command, Output};
+mod common;
 
-fn covey(dir: &std::path::Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_covey"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("covey runs")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
+use common::cli::{covey_in, text};
 
 const BODY: &str = "\n[[resource]]\nname = \"fuel\"\n[[uav]]\ncount = 40\nresources = [1.0]\n\
                     [[target]]\nid = 1\nrequirement = [1.5]\n";
@@ -28,7 +18,7 @@ fn a_scenario_name_must_name_a_folder_of_its_own() {
     for name in ["", ".", "..", "...", long.as_str()] {
         let path = tmp.path().join("s.toml");
         std::fs::write(&path, format!("[scenario]\nname = \"{name}\"\n{BODY}")).unwrap();
-        let out = covey(tmp.path(), &["scenario", "check", "s.toml"]);
+        let out = covey_in(tmp.path(), &["scenario", "check", "s.toml"]);
         let err = text(&out.stderr);
         assert_eq!(out.status.code(), Some(2), "{name:?}: {err}");
         assert!(err.contains("s.toml:2:8: scenario.name"), "located: {err}");
@@ -39,7 +29,7 @@ fn a_scenario_name_must_name_a_folder_of_its_own() {
         format!("[scenario]\nname = \"ok.1\"\n{BODY}"),
     )
     .unwrap();
-    let out = covey(tmp.path(), &["scenario", "check", "s.toml"]);
+    let out = covey_in(tmp.path(), &["scenario", "check", "s.toml"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
 }
 
@@ -49,7 +39,7 @@ fn beamform_prints_no_negative_zero_and_bounds_its_relays() {
     let zero = r#"{"h_tu": [[0.0, 0.0]], "h_ub": [[0.0, 0.0]], "relay_noise": [1.0],
                    "power_max_w": [1.0], "base_noise": 1.0}"#;
     std::fs::write(tmp.path().join("zero.json"), zero).unwrap();
-    let out = covey(tmp.path(), &["beamform", "zero.json"]);
+    let out = covey_in(tmp.path(), &["beamform", "zero.json"]);
     assert!(out.status.success(), "{}", text(&out.stderr));
     let printed = text(&out.stdout);
     assert!(!printed.contains("-0"), "{printed}");
@@ -66,7 +56,7 @@ fn beamform_prints_no_negative_zero_and_bounds_its_relays() {
         many("1.0")
     );
     std::fs::write(tmp.path().join("big.json"), big).unwrap();
-    let out = covey(tmp.path(), &["beamform", "big.json"]);
+    let out = covey_in(tmp.path(), &["beamform", "big.json"]);
     let err = text(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(
@@ -83,7 +73,7 @@ fn rounds_print_at_most_24_credits_a_line() {
         format!("[scenario]\nname = \"wide\"\n{BODY}"),
     )
     .unwrap();
-    let out = covey(
+    let out = covey_in(
         tmp.path(),
         &["rounds", "s.toml", "--rounds", "1", "--quiet", "--out", "r"],
     );
@@ -115,7 +105,7 @@ fn a_derived_limit_points_at_the_key_that_was_set() {
         .expect("paper.toml sets duration_s");
     let edited = paper.replacen(paper.lines().nth(line).unwrap(), "duration_s = 1e9", 1);
     std::fs::write(tmp.path().join("p.toml"), edited).unwrap();
-    let out = covey(tmp.path(), &["scenario", "check", "p.toml"]);
+    let out = covey_in(tmp.path(), &["scenario", "check", "p.toml"]);
     let err = text(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{err}");
     let at = format!("p.toml:{}:", line + 1);

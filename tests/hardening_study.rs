@@ -7,22 +7,22 @@
 //! line and the run (exit 2), and accepts identical duplicates. Everything runs the built binary
 //! on small settings.
 
+mod common;
+
+use common::cli::{command, stderr, stdout};
 use covey::study::runs::RunFile;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::Output;
 
+/// `covey ARGS --out OUT`.
 fn covey(args: &[&str], out: &Path) -> Output {
-    std::process::Command::new(env!("CARGO_BIN_EXE_covey"))
+    command()
         .args(args)
         .arg("--out")
         .arg(out)
         .output()
         .expect("running covey")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
 }
 
 fn ok(o: Output) -> Output {
@@ -204,9 +204,9 @@ fn a_resumed_study_redoes_copied_truncated_and_altered_run_files_and_says_so() {
     has(9, "checksum");
     has(12, "truncated");
     assert!(
-        String::from_utf8_lossy(&o.stdout).contains("(4 run now, 13 found done)"),
+        stdout(&o).contains("(4 run now, 13 found done)"),
         "{}",
-        String::from_utf8_lossy(&o.stdout)
+        stdout(&o)
     );
     same(&files(&d), &whole);
 

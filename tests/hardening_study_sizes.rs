@@ -10,20 +10,14 @@
 //! on allocation and `--sim-s 1e300`, `study collisions --speeds 1e308` failed with exit 1 after
 //! writing. Each is now exit 2 naming the flag, the value and the limit, with no output folder.
 
-use std::path::Path;
-use std::process::{Command, Output};
+mod common;
 
-fn covey(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_covey"))
-        .current_dir(dir)
-        .args(args)
-        .output()
-        .expect("covey runs")
-}
+use common::cli::{covey_in, stderr};
+use std::path::Path;
 
 fn refused(dir: &Path, args: &[&str], out_dir: &str) {
-    let out = covey(dir, args);
-    let err = String::from_utf8_lossy(&out.stderr);
+    let out = covey_in(dir, args);
+    let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
     assert!(
         err.contains("runs (replicates × points), more than the limit of 1e6")
@@ -98,7 +92,7 @@ fn oversized_studies_are_refused_before_anything_is_written() {
 fn a_rerun_of_an_oversized_study_record_is_refused_too() {
     let tmp = tempfile::tempdir().unwrap();
     let d = tmp.path();
-    let out = covey(
+    let out = covey_in(
         d,
         &[
             "study",
@@ -117,11 +111,7 @@ fn a_rerun_of_an_oversized_study_record_is_refused_too() {
             "a",
         ],
     );
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{}", stderr(&out));
     let record = d.join("a").join("run.json");
     let mut v: serde_json::Value =
         serde_json::from_slice(&std::fs::read(&record).unwrap()).unwrap();
@@ -140,8 +130,8 @@ fn refused_naming(args: &[&str], said: &[&str]) {
     let d = tmp.path();
     let mut all = args.to_vec();
     all.extend(["--quiet", "--out", "o"]);
-    let out = covey(d, &all);
-    let err = String::from_utf8_lossy(&out.stderr);
+    let out = covey_in(d, &all);
+    let err = stderr(&out);
     assert_eq!(out.status.code(), Some(2), "{args:?}: {err}");
     for s in said {
         assert!(err.contains(s), "{args:?}: no {s:?} in: {err}");

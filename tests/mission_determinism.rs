@@ -3,11 +3,13 @@
 //! and quadrotors beside them under ORCA); and the
 //! `covey run` command line writes its files, benchmarks, and rejects bad input with exit 2.
 
+mod common;
+
+use common::cli::{covey, stderr, stdout};
 use covey::mission::RunOptions;
 use covey::runs::{run_to_dir, RunOutput};
 use covey::scenario;
 use covey::scenario::provenance::{Invocation, RunRecord};
-use std::process::Command;
 
 /// 120 UAVs in two templates, targets arriving every 2 s, random-walk targets, random-waypoint
 /// search, collisions counted, credits updated on shortfalls too: enough traffic that any order
@@ -193,13 +195,6 @@ fn level_of_detail_is_byte_identical_on_repeat_and_across_thread_counts() {
     }
 }
 
-fn covey(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_covey"))
-        .args(args)
-        .output()
-        .expect("covey runs")
-}
-
 #[test]
 fn covey_run_writes_its_files_and_benchmarks() {
     let tmp = tempfile::tempdir().unwrap();
@@ -213,7 +208,7 @@ fn covey_run_writes_its_files_and_benchmarks() {
         "--out",
         out.to_str().unwrap(),
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "{}", stderr(&o));
     let summary: serde_json::Value =
         serde_json::from_slice(&std::fs::read(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["scenario"], "paper");
@@ -235,8 +230,8 @@ fn covey_run_writes_its_files_and_benchmarks() {
     assert!(!out.join("events.jsonl.part").exists());
 
     let o = covey(&["run", "paper", "--bench", "--until", "5"]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
     assert!(text.contains("bare rapier"), "{text}");
     assert!(
         text.lines()
@@ -258,8 +253,8 @@ fn covey_run_writes_its_files_and_benchmarks() {
         "--bench-naive",
         "0.5",
     ]);
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
     let holding = |words: &str| text.lines().filter(|l| l.contains(words)).count();
     assert_eq!(holding("real-time factor: "), 1, "{text}");
     assert_eq!(holding("mission / bare wall time: "), 1, "{text}");
@@ -291,7 +286,7 @@ fn covey_run_rejects_bad_input_with_exit_2() {
         tmp.path().to_str().unwrap(),
     ]);
     assert_eq!(o.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&o.stderr);
+    let err = stderr(&o);
     assert!(
         err.contains("bad.toml:4:") && err.contains("physics.dt_s"),
         "{err}"
@@ -304,11 +299,6 @@ fn covey_run_rejects_bad_input_with_exit_2() {
         let mut a = vec!["run", "paper"];
         a.extend(args);
         let o = covey(&a);
-        assert_eq!(
-            o.status.code(),
-            Some(2),
-            "{args:?}: {}",
-            String::from_utf8_lossy(&o.stderr)
-        );
+        assert_eq!(o.status.code(), Some(2), "{args:?}: {}", stderr(&o));
     }
 }

@@ -6,30 +6,13 @@
 
 mod common;
 
-use common::cli::covey;
+use common::cli::{covey, covey_ok, file_names, stderr};
 use std::path::Path;
-
-fn ok(args: &[&str]) {
-    let out = covey(args);
-    assert!(
-        out.status.success(),
-        "covey {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-}
 
 /// Every file of `a` and `b` is the same, `run.json` compared without `argv`.
 fn same_outputs(a: &Path, b: &Path) {
-    let names = |d: &Path| {
-        let mut v: Vec<String> = std::fs::read_dir(d)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        v.sort();
-        v
-    };
-    assert_eq!(names(a), names(b));
-    for name in names(a) {
+    assert_eq!(file_names(a), file_names(b));
+    for name in file_names(a) {
         let (x, y) = (
             std::fs::read(a.join(&name)).unwrap(),
             std::fs::read(b.join(&name)).unwrap(),
@@ -51,7 +34,7 @@ fn same_outputs(a: &Path, b: &Path) {
 fn a_mission_reruns_from_its_run_json_to_the_same_bytes() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    ok(&[
+    covey_ok(&[
         "run",
         "paper",
         "--until",
@@ -67,7 +50,7 @@ fn a_mission_reruns_from_its_run_json_to_the_same_bytes() {
         a.to_str().unwrap(),
     ]);
     let record = a.join("run.json");
-    ok(&[
+    covey_ok(&[
         "rerun",
         record.to_str().unwrap(),
         "--quiet",
@@ -85,7 +68,7 @@ fn a_mission_reruns_from_its_run_json_to_the_same_bytes() {
 fn rounds_rerun_from_their_run_json_to_the_same_bytes() {
     let tmp = tempfile::tempdir().unwrap();
     let (a, b) = (tmp.path().join("a"), tmp.path().join("b"));
-    ok(&[
+    covey_ok(&[
         "rounds",
         "paper",
         "--rounds",
@@ -99,7 +82,7 @@ fn rounds_rerun_from_their_run_json_to_the_same_bytes() {
         a.to_str().unwrap(),
     ]);
     let record = a.join("run.json");
-    ok(&[
+    covey_ok(&[
         "rerun",
         record.to_str().unwrap(),
         "--quiet",
@@ -113,7 +96,7 @@ fn rounds_rerun_from_their_run_json_to_the_same_bytes() {
 fn an_edited_run_json_is_refused() {
     let tmp = tempfile::tempdir().unwrap();
     let a = tmp.path().join("a");
-    ok(&[
+    covey_ok(&[
         "rounds",
         "paper",
         "--rounds",
@@ -134,7 +117,7 @@ fn an_edited_run_json_is_refused() {
         tmp.path().join("b").to_str().unwrap(),
     ]);
     assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr(&out);
     assert!(err.contains("run.json: scenario_sha256 is "), "{err}");
 }
 
@@ -193,7 +176,7 @@ fn a_study_folder_reruns_from_its_run_json_to_the_same_bytes() {
         let mut line = vec!["study", study];
         line.extend(args);
         line.extend(["--quiet", "--out", a.to_str().unwrap()]);
-        ok(&line);
+        covey_ok(&line);
         let record = a.join("run.json");
         let v: serde_json::Value =
             serde_json::from_slice(&std::fs::read(&record).unwrap()).unwrap();
@@ -218,7 +201,7 @@ fn a_study_folder_reruns_from_its_run_json_to_the_same_bytes() {
             v["scenario"]
         );
         assert_eq!(v["scenario_sha256"].is_string(), base, "{study}");
-        ok(&[
+        covey_ok(&[
             "rerun",
             record.to_str().unwrap(),
             "--quiet",
@@ -240,7 +223,7 @@ fn a_frames_folder_reruns_from_its_run_json_and_so_does_its_rerun() {
     }
     let tmp = tempfile::tempdir().unwrap();
     let dirs: Vec<_> = ["a", "b", "c"].iter().map(|d| tmp.path().join(d)).collect();
-    ok(&[
+    covey_ok(&[
         "render",
         "paper",
         "--seed",
@@ -255,7 +238,7 @@ fn a_frames_folder_reruns_from_its_run_json_and_so_does_its_rerun() {
         dirs[0].to_str().unwrap(),
     ]);
     for k in 1..3 {
-        ok(&[
+        covey_ok(&[
             "rerun",
             dirs[k - 1].join("run.json").to_str().unwrap(),
             "--out",
@@ -280,7 +263,7 @@ fn a_frames_folder_reruns_from_its_run_json_and_so_does_its_rerun() {
 fn an_edited_scenario_text_in_a_study_record_fails_its_rerun() {
     let tmp = tempfile::tempdir().unwrap();
     let a = tmp.path().join("a");
-    ok(&[
+    covey_ok(&[
         "study",
         "sweep",
         "paper",
@@ -316,7 +299,7 @@ fn an_edited_scenario_text_in_a_study_record_fails_its_rerun() {
         b.to_str().unwrap(),
     ]);
     assert_eq!(out.status.code(), Some(2));
-    let err = String::from_utf8_lossy(&out.stderr);
+    let err = stderr(&out);
     assert!(err.contains("run.json: study_sha256 is "), "{err}");
     assert!(!b.exists(), "nothing written");
 }

@@ -6,27 +6,13 @@
 
 mod common;
 
+use common::cli::{covey_ok, file_names};
 use covey::mission::{TaskCsvRow, TaskMemberRow, TimeseriesRow, TrajectoryRow};
 use covey::model::{TaskId, UavId};
 use covey::rounds::{CreditCsvRow, RoundMemberRow, RoundsCsvRow};
 use serde::de::DeserializeOwned;
 use std::collections::BTreeSet;
 use std::path::Path;
-use std::process::Command;
-
-fn covey(args: &[&str]) -> String {
-    let out = Command::new(env!("CARGO_BIN_EXE_covey"))
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .args(args)
-        .output()
-        .expect("covey runs");
-    assert!(
-        out.status.success(),
-        "covey {args:?}: {}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
 
 /// Reads `dir/name` strictly: the header must be `header`, and every row must deserialise into
 /// `T` (typed columns; an empty cell only where `T` has an `Option`).
@@ -42,15 +28,6 @@ fn table<T: DeserializeOwned>(dir: &Path, name: &str, header: &str) -> Vec<T> {
         .enumerate()
         .map(|(i, row)| row.unwrap_or_else(|e| panic!("{name} row {}: {e}", i + 1)))
         .collect()
-}
-
-fn file_names(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = std::fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
-    v.sort();
-    v
 }
 
 fn run_json(dir: &Path) -> serde_json::Value {
@@ -82,7 +59,7 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("run");
     let d = dir.to_str().unwrap();
-    covey(&["run", "paper", "--until", "150", "--quiet", "--out", d]);
+    covey_ok(&["run", "paper", "--until", "150", "--quiet", "--out", d]);
     assert_eq!(
         file_names(&dir),
         [
@@ -258,7 +235,7 @@ fn rounds_write_tidy_tables() {
     let tmp = tempfile::tempdir().unwrap();
     let dir = tmp.path().join("rounds");
     let d = dir.to_str().unwrap();
-    covey(&[
+    covey_ok(&[
         "rounds",
         "paper",
         "--rounds",
@@ -309,7 +286,7 @@ fn trajectories_are_on_for_small_fleets_and_follow_the_flag() {
     let has = |name: &str| at(name).join("trajectories.csv").is_file();
     // swarm-1k: 1 000 UAVs, above the automatic limit of 100.
     let big = at("big");
-    covey(&[
+    covey_ok(&[
         "run",
         "scenarios/swarm-1k.toml",
         "--until",
@@ -321,7 +298,7 @@ fn trajectories_are_on_for_small_fleets_and_follow_the_flag() {
     assert!(!has("big") && big.join("events.jsonl").is_file());
     assert_eq!(run_json(&big)["invocation"]["trajectories"], false);
     let off = at("off");
-    covey(&[
+    covey_ok(&[
         "run",
         "paper",
         "--until",
@@ -334,7 +311,7 @@ fn trajectories_are_on_for_small_fleets_and_follow_the_flag() {
     ]);
     assert!(!has("off"));
     let on = at("on");
-    covey(&[
+    covey_ok(&[
         "run",
         "scenarios/swarm-1k.toml",
         "--until",

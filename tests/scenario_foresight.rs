@@ -7,11 +7,12 @@
 //! deadline warnings listed in `SHIPPED_WARNINGS`. `game.kappa` and `game.snr_threshold` are set
 //! explicitly in every scenario here: their defaults are calibrated elsewhere.
 
+mod common;
+
 use covey::model::{ResourceType, Sensor};
 use covey::scenario::{self, ResourceVector, Scenario, ScenarioFile, TargetSpec, UavSpec};
 use glam::DVec3;
 use std::path::{Path, PathBuf};
-use std::process::Command;
 
 /// One resource `r1`, the default field (ρ = 500 m, band 50–150 m) and base, a generous game
 /// (`kappa = 10`, `snr_threshold = 0.001`), `uavs` UAVs drawn in the field with 1 of `r1` and
@@ -375,14 +376,8 @@ fn scenario_check_prints_the_warning_and_exits_0() {
                 [[target]]\nid = 1\nrequirement = [1.0]\n";
     std::fs::write(&path, text).unwrap();
     let shown = path.display().to_string();
-    let out = Command::new(env!("CARGO_BIN_EXE_covey"))
-        .args(["scenario", "check", &shown])
-        .output()
-        .expect("covey runs");
-    let (stdout, stderr) = (
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr),
-    );
+    let out = common::cli::covey(&["scenario", "check", &shown]);
+    let (stdout, stderr) = (common::cli::stdout(&out), common::cli::stderr(&out));
     assert_eq!(out.status.code(), Some(0), "{stderr}");
     assert!(
         stdout.contains(": ok") && stdout.contains("1 warning"),

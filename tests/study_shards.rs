@@ -5,6 +5,7 @@
 
 mod common;
 
+use common::cli::{command, stderr};
 use covey::study::{self, paper::PaperConfig, ExecOptions, Shard, StudyConfig};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -124,11 +125,10 @@ fn thread_count_changes_nothing() {
 
 #[test]
 fn the_cli_merges_shards_and_refuses_another_study_s_folder() {
-    let exe = env!("CARGO_BIN_EXE_covey");
     let root = tempfile::tempdir().unwrap();
     let dir = root.path().join("s");
     for k in 1..=2 {
-        let st = std::process::Command::new(exe)
+        let st = command()
             .args([
                 "study",
                 "paper",
@@ -147,7 +147,7 @@ fn the_cli_merges_shards_and_refuses_another_study_s_folder() {
         assert!(st.success());
     }
     let merged = root.path().join("m");
-    let st = std::process::Command::new(exe)
+    let st = command()
         .args(["study", "merge"])
         .arg(&dir)
         .arg("--out")
@@ -157,7 +157,7 @@ fn the_cli_merges_shards_and_refuses_another_study_s_folder() {
     assert!(st.success());
     assert!(merged.join("report.md").is_file());
     // Same folder, different settings: bad input.
-    let out = std::process::Command::new(exe)
+    let out = command()
         .args([
             "study",
             "paper",
@@ -172,13 +172,8 @@ fn the_cli_merges_shards_and_refuses_another_study_s_folder() {
         .arg(&dir)
         .output()
         .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(2),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let bad = std::process::Command::new(exe)
+    assert_eq!(out.status.code(), Some(2), "{}", stderr(&out));
+    let bad = command()
         .args(["study", "paper", "--shard", "4/3", "--out"])
         .arg(&dir)
         .output()

@@ -65,7 +65,7 @@ fn shot(args: &[&str], golden: &str, expect: [u32; 2]) {
     let shot = dir.path().join("shot.png");
     let o = Command::new("xvfb-run")
         .args(["-a", "-s", "-screen 0 1600x1000x24"])
-        .arg(env!("CARGO_BIN_EXE_covey"))
+        .arg(common::cli::EXE)
         .args(args)
         .arg("--screenshot")
         .arg(&shot)
@@ -76,8 +76,8 @@ fn shot(args: &[&str], golden: &str, expect: [u32; 2]) {
         o.status.success(),
         "covey view failed ({:?}):\n{}\n{}",
         o.status,
-        String::from_utf8_lossy(&o.stdout),
-        String::from_utf8_lossy(&o.stderr)
+        common::cli::stdout(&o),
+        common::cli::stderr(&o)
     );
     let (size, px) = covey::render::read_png(&shot).unwrap();
     assert_eq!(size, expect);
