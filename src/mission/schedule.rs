@@ -14,27 +14,29 @@ use std::time::Instant;
 /// Near misses, field exits and refills are checked at this rate, Hz (a query per committed UAV).
 pub const PROXIMITY_CHECK_HZ: f64 = 20.0;
 
-/// A phase of the mission's step.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Phase {
-    /// Targets appear and move.
-    Targets,
-    /// Setpoints, avoidance and each UAV's controller.
-    Controls,
-    /// The quadrotors' rotor thrusts.
-    Rotors,
-    /// Rapier's step (and the level of detail's free flight).
-    Physics,
-    /// Rapier's contacts and sensor changes applied: collisions, faults, detections.
-    Sensors,
-    /// The game: negotiations, arrivals and executions.
-    Game,
-    /// Field crossings, refills, near misses, stuck members and the retry timer.
-    Proximity,
-    /// The sensors' missed detections, sampled once a simulated second.
-    Misses,
-    /// The timeseries and trajectory records and the end check.
-    Records,
+crate::names::closed_set! {
+    /// A phase of the mission's step, named as `covey run --bench` prints it.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+    pub enum Phase {
+        /// Targets appear and move.
+        Targets = "targets",
+        /// Setpoints, avoidance and each UAV's controller.
+        Controls = "controls",
+        /// The quadrotors' rotor thrusts.
+        Rotors = "rotors",
+        /// Rapier's step (and the level of detail's free flight).
+        Physics = "rapier",
+        /// Rapier's contacts and sensor changes applied: collisions, faults, detections.
+        Sensors = "sensors and contacts",
+        /// The game: negotiations, arrivals and executions.
+        Game = "game",
+        /// Field crossings, refills, near misses, stuck members and the retry timer.
+        Proximity = "proximity",
+        /// The sensors' missed detections, sampled once a simulated second.
+        Misses = "sensor misses",
+        /// The timeseries and trajectory records and the end check.
+        Records = "records",
+    }
 }
 
 /// How often a phase runs, in physics steps.
@@ -64,21 +66,6 @@ pub const SCHEDULE: [(Phase, Cadence); 9] = [
 ];
 
 impl Phase {
-    /// Its name in `covey run --bench`'s lines.
-    pub fn name(self) -> &'static str {
-        match self {
-            Phase::Targets => "targets",
-            Phase::Controls => "controls",
-            Phase::Rotors => "rotors",
-            Phase::Physics => "rapier",
-            Phase::Sensors => "sensors and contacts",
-            Phase::Game => "game",
-            Phase::Proximity => "proximity",
-            Phase::Misses => "sensor misses",
-            Phase::Records => "records",
-        }
-    }
-
     /// Its place in [`SCHEDULE`].
     fn index(self) -> usize {
         self as usize
@@ -268,8 +255,10 @@ mod tests {
 
     #[test]
     fn the_schedule_lists_every_phase_once_in_declaration_order() {
+        assert_eq!(SCHEDULE.len(), Phase::ALL.len());
         for (i, (p, _)) in SCHEDULE.iter().enumerate() {
             assert_eq!(p.index(), i, "{p:?} is out of place");
+            assert_eq!(Phase::ALL[i], *p);
         }
     }
 
