@@ -34,7 +34,7 @@ fn bench(c: &mut Criterion) {
         });
         let mut w = m.bare_world();
         w.hover_all();
-        for i in 0..m.uavs.len() {
+        for i in 0..m.uavs().len() {
             w.set_velocity(i, m.uav_velocity(i));
         }
         g.bench_function(BenchmarkId::new("bare", name), |b| {

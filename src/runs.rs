@@ -410,7 +410,7 @@ pub fn bench(request: &Request, sim_s: f64, naive_s: f64) -> Result<BenchReport,
     let mission_wall_s = t0.elapsed().as_secs_f64();
     let done = mission.world().steps();
     let detail = mission.world().detail_stats();
-    let uavs = mission.uavs.len();
+    let uavs = mission.uavs().len();
     let events = mission.log().count();
     let forces_sent = mission.world().forces_sent();
     let phases = mission.phase_times();

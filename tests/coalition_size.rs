@@ -106,7 +106,7 @@ fn a_fleet_of_200_forms_coalitions_the_size_of_its_tasks() {
         "{done} of {} completed: {outcomes:?}",
         outcomes.len()
     );
-    for r in &m.records {
+    for r in m.records() {
         assert!(
             2 * r.members.len() <= s.fleet().len(),
             "task {} executed with {} of {} UAVs",

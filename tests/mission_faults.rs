@@ -40,8 +40,8 @@ fn a_member_disabled_in_flight_makes_its_coalition_reform_without_it() {
         m.step().unwrap();
         if let Some(a) = m.task(TaskId(1)) {
             if let Some(&f) = a.members.iter().find(|&&u| u != a.leader) {
-                let i = m.uavs.iter().position(|u| u.uav.id == f).unwrap();
-                if m.uavs[i].activity == UavActivity::Flying(TaskId(1)) {
+                let i = m.uavs().iter().position(|u| u.uav.id == f).unwrap();
+                if m.uavs()[i].activity == UavActivity::Flying(TaskId(1)) {
                     victim = Some(f);
                     break;
                 }
@@ -88,8 +88,8 @@ fn a_member_disabled_in_flight_makes_its_coalition_reform_without_it() {
             ..
         }
     )));
-    let i = m.uavs.iter().position(|u| u.uav.id == victim).unwrap();
-    assert_eq!(m.uavs[i].activity, UavActivity::Disabled);
+    let i = m.uavs().iter().position(|u| u.uav.id == victim).unwrap();
+    assert_eq!(m.uavs()[i].activity, UavActivity::Disabled);
     // Without thrust it falls and reaches the ground.
     assert!(m.uav_position(i).z < 2.0, "{}", m.uav_position(i));
 }

@@ -41,11 +41,11 @@ fn a_coalition_chases_a_moving_target() {
         });
         if let Some(members) = members {
             // The step that executed it: the members have not moved off yet.
-            let target = m.targets[0].position;
+            let target = m.targets()[0].position;
             let gaps: Vec<f64> = members
                 .iter()
                 .map(|id| {
-                    let i = m.uavs.iter().position(|u| u.uav.id == *id).unwrap();
+                    let i = m.uavs().iter().position(|u| u.uav.id == *id).unwrap();
                     m.uav_position(i).truncate().distance(target.truncate())
                 })
                 .collect();
@@ -92,7 +92,7 @@ fn spent_members_refill_at_the_base_and_search_again() {
         "U{uav} refills"
     );
     // Whoever refilled and has done nothing since holds what it started with.
-    for u in &m.uavs {
+    for u in m.uavs() {
         if u.activity == UavActivity::Searching && u.uav.resources == u.start_resources {
             return;
         }

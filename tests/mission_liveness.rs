@@ -39,7 +39,9 @@ fn crossed(s: &Scenario, reassigned: bool) -> Mission {
             break;
         }
     }
-    let a = m.active.get_mut(&1).expect("task 1's coalition is agreed");
+    let a = m
+        .task_mut_unchecked(TaskId(1))
+        .expect("task 1's coalition is agreed");
     assert_eq!(a.members, vec![1, 2]);
     // The least-distance assignment gave each the slot on its own side (slot 0 is east).
     assert_eq!(a.slots, vec![1, 0], "west member west, east member east");
@@ -147,8 +149,12 @@ fn stuck_again_after_reassignment_releases_the_coalition() {
         }
     )));
     assert!(completed(&m));
-    assert_eq!(m.targets[0].released, 1, "the release counts as an attempt");
-    assert_eq!(m.targets[0].attempts(), 1);
+    assert_eq!(
+        m.targets()[0].released,
+        1,
+        "the release counts as an attempt"
+    );
+    assert_eq!(m.targets()[0].attempts(), 1);
 }
 
 /// Target 1 needs UAVs 1 and 2 (1.9 of their 1.0 each; UAV 3, 400 m away, would only add

@@ -334,7 +334,7 @@ fn service_slots_inside_buildings_move_out_into_the_street() {
     eprintln!("executed at {:.1} s", m.time_s());
     let members = &m.summary().tasks[0].members.clone();
     assert_eq!(members.len(), 4);
-    for (i, u) in m.uavs.iter().enumerate() {
+    for (i, u) in m.uavs().iter().enumerate() {
         if !members.contains(&u.uav.id) {
             continue;
         }

@@ -99,5 +99,5 @@ fn the_paper_mission_detects_prosecutes_and_credits_every_target() {
         best, 1.0,
         "the normalisation puts the best UAV at C: {credits:?}"
     );
-    assert!(summary.steps > 0 && !m.timeseries.is_empty());
+    assert!(summary.steps > 0 && !m.timeseries().is_empty());
 }

@@ -9,7 +9,7 @@ use covey::scenario;
 
 /// The largest tilt of any UAV of `m` now, degrees.
 fn max_tilt_deg(m: &Mission) -> f64 {
-    (0..m.uavs.len())
+    (0..m.uavs().len())
         .map(|i| tilt_rad(m.world().uav_attitude(i)).to_degrees())
         .fold(0.0, f64::max)
 }
@@ -52,7 +52,7 @@ fn every_shipped_scenario_flies_as_quadrotors_without_a_flip() {
             "{}: a quadrotor tilted {worst:.1}°",
             path.display()
         );
-        for i in 0..m.uavs.len() {
+        for i in 0..m.uavs().len() {
             assert!(m.uav_position(i).is_finite(), "{}: UAV {i}", path.display());
             assert!(m.world().is_quadrotor(i), "{}: UAV {i}", path.display());
         }
@@ -82,17 +82,17 @@ fn every_shipped_scenario_flies() {
         m.run(Some(seconds), |_| {})
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         assert!((m.time_s() - seconds).abs() < 1e-6 || m.ended().is_some());
-        for i in 0..m.uavs.len() {
+        for i in 0..m.uavs().len() {
             assert!(m.uav_position(i).is_finite(), "{}: UAV {i}", path.display());
         }
         match s.name() {
-            "swarm-1k" => assert_eq!(m.uavs.len(), 1000),
+            "swarm-1k" => assert_eq!(m.uavs().len(), 1000),
             "swarm-1k-quad" => {
-                assert_eq!(m.uavs.len(), 1000);
+                assert_eq!(m.uavs().len(), 1000);
                 assert!((0..1000).all(|i| m.world().is_quadrotor(i)));
             }
             "swarm-10k" => {
-                assert_eq!(m.uavs.len(), 10_000);
+                assert_eq!(m.uavs().len(), 10_000);
                 assert!((s.physics().dt_s - 1.0 / 120.0).abs() < 1e-12);
             }
             _ => {}

@@ -23,7 +23,9 @@ mod error;
 mod events;
 mod flight;
 mod liveness;
+mod options;
 mod outcome;
+mod output;
 mod report;
 mod scenes;
 mod schedule;
@@ -31,6 +33,7 @@ mod search;
 mod sight;
 mod slots;
 mod state;
+mod step;
 mod tasks;
 mod trajectory;
 mod watch;
@@ -40,6 +43,7 @@ pub use events::{
     CreditChange, DisableReason, EndReason, EventLine, EventLog, Fault, HandoverReason,
     MissionEvent, Obstacle, ReleaseReason, TrustChange, EVENT_KINDS,
 };
+pub use options::{RunOptions, Threads, ThreadsError};
 pub use outcome::{Outcome, TargetOutcome};
 pub use report::{
     member_rows, task_rows, CoalitionSizeRow, Finished, NeverAppeared, Summary, TaskCsvRow,
@@ -64,73 +68,6 @@ use state::{NearPair, TargetIx, UavIx};
 use std::collections::{BTreeMap, BTreeSet};
 use std::sync::Arc;
 
-/// How to run a mission.
-#[derive(Clone, Debug, Default)]
-pub struct RunOptions {
-    /// Threads for the per-UAV controller (one: no thread pool).
-    pub threads: Threads,
-}
-
-/// The per-UAV controller's worker threads, counted and started once ([`Threads::new`]): a
-/// count outside the limit or a pool the system refuses is an error there, never a mission
-/// that quietly runs on one thread.
-#[derive(Clone, Debug)]
-pub struct Threads {
-    n: usize,
-    pool: Option<Arc<rayon::ThreadPool>>,
-}
-
-impl Default for Threads {
-    fn default() -> Self {
-        Threads { n: 1, pool: None }
-    }
-}
-
-/// Why [`Threads::new`] refused.
-#[derive(Debug, thiserror::Error)]
-pub enum ThreadsError {
-    /// Outside the limit ([`crate::scenario::limits::check_threads`]).
-    #[error("{0}")]
-    Count(String),
-    /// The system would not start the threads.
-    #[error("could not start {n} threads: {source}")]
-    Pool {
-        /// Threads asked for.
-        n: usize,
-        /// Rayon's reason.
-        #[source]
-        source: rayon::ThreadPoolBuildError,
-    },
-}
-
-impl Threads {
-    /// `n` threads, checked against the limit and started (none for one thread).
-    pub fn new(n: usize) -> Result<Threads, ThreadsError> {
-        crate::scenario::limits::check_threads(n).map_err(ThreadsError::Count)?;
-        if n == 1 {
-            return Ok(Threads::default());
-        }
-        let pool = rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build()
-            .map_err(|source| ThreadsError::Pool { n, source })?;
-        Ok(Threads {
-            n,
-            pool: Some(Arc::new(pool)),
-        })
-    }
-
-    /// How many.
-    pub fn count(&self) -> usize {
-        self.n
-    }
-
-    /// The pool, when more than one.
-    pub(crate) fn pool(&self) -> Option<&rayon::ThreadPool> {
-        self.pool.as_deref()
-    }
-}
-
 /// What the mission has counted so far.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Totals {
@@ -152,13 +89,6 @@ pub struct Totals {
     pub formed_nlos: u64,
 }
 
-/// The two moments of a step: its start and its end (after Rapier's step).
-#[derive(Clone, Copy, Debug)]
-struct Moments {
-    now: f64,
-    next: f64,
-}
-
 /// A running mission.
 pub struct Mission {
     scenario: Arc<Scenario>,
@@ -170,15 +100,15 @@ pub struct Mission {
     explain: bool,
     world: World,
     /// The fleet, in id order.
-    pub uavs: Vec<MissionUav>,
+    uavs: Vec<MissionUav>,
     /// The targets, in id order.
-    pub targets: Vec<MissionTarget>,
+    targets: Vec<MissionTarget>,
     /// Tasks being handled, by id.
-    pub active: BTreeMap<TaskId, ActiveTask>,
+    active: BTreeMap<TaskId, ActiveTask>,
     /// Tasks finished (executed), in order.
-    pub records: Vec<TaskRecord>,
+    records: Vec<TaskRecord>,
     /// The timeseries so far.
-    pub timeseries: Vec<TimeseriesRow>,
+    timeseries: Vec<TimeseriesRow>,
     /// The event log.
     log: EventLog,
     /// Where trajectory samples go (off unless [`Mission::record_trajectories`]).
@@ -379,319 +309,9 @@ impl Mission {
         self.ended
     }
 
-    /// Runs until sim time `until_s` (or the scenario's duration, or the end of the mission),
-    /// calling `progress` about every simulated second.
-    pub fn run(
-        &mut self,
-        until_s: Option<f64>,
-        progress: impl FnMut(&Mission),
-    ) -> Result<(), MissionError> {
-        self.run_until_stopped(until_s, || false, progress)
-    }
-
-    /// [`Mission::run`] that also asks `stop` before every step: once it says true the mission
-    /// ends there as [`EndReason::Interrupted`], its last timeseries row and `end` event written
-    /// as at any other end (`covey run` on SIGINT/SIGTERM).
-    pub fn run_until_stopped(
-        &mut self,
-        until_s: Option<f64>,
-        stop: impl Fn() -> bool + Sync,
-        mut progress: impl FnMut(&Mission),
-    ) -> Result<(), MissionError> {
-        if let Some(u) = until_s.filter(|u| !(u.is_finite() && *u >= 0.0)) {
-            return Err(MissionError::BadUntil { until_s: u });
-        }
-        let end = until_s.unwrap_or(self.scenario.mission().duration_s);
-        let dt = self.dt_s();
-        let per_second = self.clock.second_every();
-        while self.ended.is_none() {
-            if self.time_s() + 0.5 * dt >= end {
-                self.finish(EndReason::Duration);
-                break;
-            }
-            if stop() {
-                self.finish(EndReason::Interrupted);
-                break;
-            }
-            // A negotiation asked to stop midway leaves no coalition of it: the mission ends at
-            // this step, interrupted.
-            match self.step_asking(Some(crate::game::StopCheck(&stop))) {
-                Err(MissionError::Game {
-                    source: crate::game::GameError::Stopped,
-                    ..
-                }) => {
-                    self.finish(EndReason::Interrupted);
-                    break;
-                }
-                r => r?,
-            }
-            if self.world.steps() % per_second == 0 {
-                progress(self);
-            }
-        }
-        Ok(())
-    }
-
-    /// Advances one physics step and reacts to it, phase by phase.
-    pub fn step(&mut self) -> Result<(), MissionError> {
-        self.step_asking(None)
-    }
-
-    /// [`Mission::step`] whose negotiation asks `stop` before every merge-and-split move and
-    /// request round ([`GameError::Stopped`] when it says stop): every phase of [`SCHEDULE`]
-    /// that its cadence makes due, in order, each timed by the one wrapper.
-    fn step_asking(
-        &mut self,
-        stop: Option<crate::game::StopCheck<'_>>,
-    ) -> Result<(), MissionError> {
-        let steps = self.world.steps();
-        let at = Moments {
-            now: self.time_s(),
-            next: self.time_after(steps + 1),
-        };
-        for (phase, cadence) in SCHEDULE {
-            // Phases after Rapier's step count the step it took.
-            if !self.clock.due(cadence, self.world.steps()) {
-                continue;
-            }
-            let started = self.timing.start();
-            let done = self.phase(phase, at, stop);
-            self.timing.phase(phase, started);
-            done?;
-        }
-        self.timing.end_step();
-        Ok(())
-    }
-
-    /// Runs `phase` of the step from `at.now` to `at.next`.
-    fn phase(
-        &mut self,
-        phase: Phase,
-        at: Moments,
-        stop: Option<crate::game::StopCheck<'_>>,
-    ) -> Result<(), MissionError> {
-        let t = at.next;
-        match phase {
-            Phase::Targets => {
-                self.appear_targets(at.now);
-                self.move_targets(at.now, self.dt_s())?;
-            }
-            Phase::Controls => {
-                for fault in self.apply_controls() {
-                    self.apply_incident(at.now, fault);
-                }
-            }
-            Phase::Rotors => {
-                if self.rotors.any() {
-                    self.drive_rotors();
-                }
-            }
-            Phase::Physics => self.world.step(),
-            Phase::Sensors => {
-                let mut lost = None;
-                for incident in self.incidents() {
-                    if let watch::Incident::Fault {
-                        uav,
-                        fault: Fault::Quarantined,
-                    } = incident
-                    {
-                        lost = lost.or(Some(self.uavs[uav].uav.id));
-                    }
-                    self.apply_incident(t, incident);
-                }
-                if let Some(uav) = lost {
-                    return Err(MissionError::NonFinite { t_s: t, uav });
-                }
-                for detection in self.detections() {
-                    self.start_task(t, detection);
-                }
-            }
-            Phase::Game => {
-                if self.negotiation_due(t) {
-                    let tasks = self.take_negotiation();
-                    if !tasks.is_empty() {
-                        let attempt = self.begin_attempt();
-                        let agreed = self.negotiation(t, &tasks, attempt, stop)?;
-                        self.apply_negotiation(t, agreed)?;
-                    }
-                }
-                for arrival in self.arrivals() {
-                    self.arrive(t, arrival);
-                }
-                for task in self.executions_due(t) {
-                    self.execute(task, t);
-                }
-            }
-            Phase::Proximity => {
-                let proximity = self.proximity();
-                self.apply_crossings(t, &proximity.crossings);
-                for i in self.refills_due() {
-                    self.refill(t, i);
-                }
-                self.apply_near(t, &proximity.near);
-                let approaches = self.approaches();
-                for stuck in self.track_approaches(t, &approaches) {
-                    self.apply_stuck(t, stuck)?;
-                }
-                if self.retry_timer_due(t) {
-                    self.retry_now(t);
-                }
-            }
-            Phase::Misses => {
-                let misses = self.sensor_misses();
-                self.apply_misses(&misses);
-            }
-            Phase::Records => self.record(t),
-        }
-        Ok(())
-    }
-
-    /// The records of the step ending at `t`: a timeseries row and trajectory samples when
-    /// due, and the end once every target is settled (`mission.end_when_done`).
-    fn record(&mut self, t: f64) {
-        if t + 1e-9 >= self.timeseries_next_s {
-            self.timeseries.push(self.row(t));
-            self.timeseries_next_s += self.scenario.mission().timeseries_interval_s;
-        }
-        if self.trajectories.due(t) {
-            let rows: Vec<TrajectoryRow> = self.trajectory_rows(t).collect();
-            self.trajectories.write(rows);
-        }
-        if self.scenario.mission().end_when_done
-            && self.appeared == self.targets.len()
-            && self
-                .targets
-                .iter()
-                .all(|x| matches!(x.progress, TargetProgress::Done | TargetProgress::Abandoned))
-        {
-            let abandoned = self
-                .targets
-                .iter()
-                .any(|x| x.progress == TargetProgress::Abandoned);
-            self.finish(if abandoned {
-                EndReason::AllTargetsSettled
-            } else {
-                EndReason::AllTargetsDone
-            });
-        }
-    }
-
     /// `f()`, its wall time added to the line-of-sight phase while profiling.
     fn sighted<T>(&self, f: impl FnOnce() -> T) -> T {
         self.timing.part(schedule::Part::Sight, f)
-    }
-
-    /// Hands a sample of every UAV to `out` every `mission.trajectory_interval_s` from now on.
-    pub fn record_trajectories(&mut self, out: Box<dyn crate::io::sink::RowSink<TrajectoryRow>>) {
-        self.trajectories = TrajectoryLog::to(out, self.scenario.mission().trajectory_interval_s);
-    }
-
-    /// Events from now on go to `log` (the one given to [`Mission::new`] is dropped).
-    pub fn set_log(&mut self, log: EventLog) {
-        self.log = log;
-    }
-
-    /// The event log.
-    pub fn log(&self) -> &EventLog {
-        &self.log
-    }
-
-    /// The event log, to take the events it keeps ([`EventLog::drain_kept`]).
-    pub fn log_mut(&mut self) -> &mut EventLog {
-        &mut self.log
-    }
-
-    /// Ends the mission's streams (events, trajectories): each flushed and closed, the first
-    /// write error of each returned (`(events, trajectories)`); the log keeps its count.
-    pub fn close_streams(&mut self) -> (std::io::Result<()>, std::io::Result<()>) {
-        let events = self.log.finish();
-        let count = self.log.count();
-        self.log = EventLog::counted(count);
-        (events, self.trajectories.finish())
-    }
-
-    /// What the finished mission hands its tables: the timeseries, the executed tasks and the
-    /// summary (taken out of the mission; call once, at the end).
-    pub fn finished(&mut self) -> Finished {
-        Finished {
-            summary: self.summary(),
-            timeseries: std::mem::take(&mut self.timeseries),
-            records: std::mem::take(&mut self.records),
-        }
-    }
-
-    fn trajectory_rows(&self, t: f64) -> impl Iterator<Item = TrajectoryRow> + '_ {
-        self.uavs.iter().enumerate().map(move |(i, u)| {
-            let (p, v) = self.world.uav_state(i);
-            let (yaw, pitch, roll) = self.world.uav_attitude(i).to_euler(glam::EulerRot::ZYX);
-            TrajectoryRow {
-                t_s: t,
-                uav: u.uav.id,
-                // Rapier's f32 state, exactly (f64 → f32 is lossless here).
-                x_m: p.x as f32,
-                y_m: p.y as f32,
-                z_m: p.z as f32,
-                vx_mps: v.x as f32,
-                vy_mps: v.y as f32,
-                vz_mps: v.z as f32,
-                roll_deg: roll.to_degrees() as f32,
-                pitch_deg: pitch.to_degrees() as f32,
-                yaw_deg: yaw.to_degrees() as f32,
-                state: u.activity.into(),
-                task: u.activity.task(),
-            }
-        })
-    }
-
-    fn finish(&mut self, reason: EndReason) {
-        if self.ended.is_some() {
-            return;
-        }
-        let t = self.time_s();
-        self.timeseries.push(self.row(t));
-        self.log.push(
-            t,
-            MissionEvent::End {
-                reason,
-                completed: self.totals.completed,
-                failed: self.totals.failed,
-            },
-        );
-        self.ended = Some(reason);
-    }
-
-    fn row(&self, t: f64) -> TimeseriesRow {
-        let mut r = TimeseriesRow {
-            t_s: t,
-            ..Default::default()
-        };
-        for u in &self.uavs {
-            match u.activity {
-                UavActivity::Searching => r.searching += 1,
-                UavActivity::Leading(_) => r.leading += 1,
-                UavActivity::Waiting(_) => r.waiting += 1,
-                UavActivity::Flying(_) => r.flying += 1,
-                UavActivity::Serving(_) => r.serving += 1,
-                UavActivity::Returning => r.returning += 1,
-                UavActivity::Disabled => r.disabled += 1,
-            }
-        }
-        r.open_tasks = self
-            .targets
-            .iter()
-            .filter(|x| {
-                matches!(
-                    x.progress,
-                    TargetProgress::Undetected | TargetProgress::Detected | TargetProgress::Served
-                )
-            })
-            .count() as u32;
-        r.detected = self.detected.len() as u32;
-        r.completed = self.totals.completed;
-        r.failed = self.totals.failed;
-        r.collisions = self.totals.collisions;
-        r.near_misses = self.totals.near_misses;
-        r
     }
 
     /// The end-of-run summary (deterministic: no wall-clock figures).
@@ -716,6 +336,38 @@ impl Mission {
     /// The active task with id `task`.
     pub fn task(&self, task: TaskId) -> Option<&ActiveTask> {
         self.active.get(&task)
+    }
+
+    /// The active task with id `task`, to change past the game's rules: for tests of the
+    /// mission's fault paths (slots crossed on purpose), never for a run a user makes.
+    #[doc(hidden)]
+    pub fn task_mut_unchecked(&mut self, task: TaskId) -> Option<&mut ActiveTask> {
+        self.active.get_mut(&task)
+    }
+
+    /// The tasks being handled, by id.
+    pub fn active_tasks(&self) -> &BTreeMap<TaskId, ActiveTask> {
+        &self.active
+    }
+
+    /// The fleet, in fleet order.
+    pub fn uavs(&self) -> &[MissionUav] {
+        &self.uavs
+    }
+
+    /// The targets, in id order.
+    pub fn targets(&self) -> &[MissionTarget] {
+        &self.targets
+    }
+
+    /// The tasks executed so far, in order.
+    pub fn records(&self) -> &[TaskRecord] {
+        &self.records
+    }
+
+    /// The timeseries so far.
+    pub fn timeseries(&self) -> &[TimeseriesRow] {
+        &self.timeseries
     }
 
     /// What the mission has counted so far.

@@ -391,7 +391,7 @@ impl Study for CollisionsStudy {
         let uavs_lost = task.map_or(0, |t| {
             t.members
                 .iter()
-                .filter_map(|&id| m.uavs.iter().position(|u| u.uav.id == id))
+                .filter_map(|&id| m.uavs().iter().position(|u| u.uav.id == id))
                 .filter(|&i| m.hardest_impact_mps(i) > c.loss_above_mps)
                 .count() as u32
         });

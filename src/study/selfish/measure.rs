@@ -146,7 +146,7 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
     let mut seen = 0usize;
     while mission.ended().is_none() && mission.time_s() + 0.5 * dt < end {
         mission.step().map_err(|e| e.to_string())?;
-        for rec in &mission.records[seen..] {
+        for rec in &mission.records()[seen..] {
             let a = agreed.remove(&rec.task).ok_or_else(|| {
                 format!(
                     "task {} executed without an agreed coalition seen",
@@ -185,19 +185,19 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
             m.formed(&rec.members, &selfish, m.tasks > warmup);
             m.executed(&o, &selfish, s.resources());
         }
-        if mission.records.len() > seen {
-            seen = mission.records.len();
+        if mission.records().len() > seen {
+            seen = mission.records().len();
             let b = all_below(&mission.trust(), &selfish, s.game());
             below.resize(seen + 1, b);
         }
-        for (&task, a) in &mission.active {
+        for (&task, a) in mission.active_tasks() {
             if a.coalition.is_none() || agreed.get(&task).is_some_and(|g| g.members == a.members) {
                 continue;
             }
             let uavs = a
                 .members
                 .iter()
-                .filter_map(|id| mission.uavs.iter().find(|u| u.uav.id == *id))
+                .filter_map(|id| mission.uavs().iter().find(|u| u.uav.id == *id))
                 .map(|u| u.uav.clone())
                 .collect();
             agreed.insert(
@@ -205,15 +205,15 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
                 Agreed {
                     members: a.members.clone(),
                     uavs,
-                    requirement: mission.targets[a.target].requirement.clone(),
-                    attempt: u64::from(mission.targets[a.target].attempts()),
+                    requirement: mission.targets()[a.target].requirement.clone(),
+                    attempt: u64::from(mission.targets()[a.target].attempts()),
                 },
             );
         }
     }
     m.identified_after = settled(&below);
     m.units = m.tasks;
-    m.targets = mission.targets.len() as u32;
+    m.targets = mission.targets().len() as u32;
     m.targets_done = mission.totals().completed;
     m.sim_time_s = mission.time_s();
     Ok(m)
