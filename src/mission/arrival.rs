@@ -17,7 +17,7 @@ impl Mission {
     /// The tasks whose service points the last control step placed and whose coalition is
     /// agreed, in that order: the ones whose members fly or serve.
     pub(super) fn agreed_tasks(&self) -> impl Iterator<Item = (TaskId, &super::ActiveTask)> + '_ {
-        self.controlled_tasks.iter().filter_map(|&task| {
+        self.buffers.controlled_tasks.iter().filter_map(|&task| {
             self.active
                 .get(&task)
                 .filter(|a| a.coalition.is_some())
@@ -71,7 +71,7 @@ impl Mission {
                     continue;
                 }
                 let p = self.world.uav_position(i);
-                if p.distance(self.service[i]) <= tolerance
+                if p.distance(self.buffers.service[i]) <= tolerance
                     || served
                         .iter()
                         .any(|&j| p.distance(self.world.uav_position(j)) <= spacing(i, j))
@@ -88,7 +88,9 @@ impl Mission {
         let Arrival { task, uav: i } = arrival;
         self.uavs[i].activity = UavActivity::Serving(task);
         let id = self.uavs[i].uav.id;
-        self.log.push(t, MissionEvent::Arrival { task, uav: id });
+        self.out
+            .log
+            .push(t, MissionEvent::Arrival { task, uav: id });
         if let Some(a) = self.active.get_mut(&task) {
             a.arrived.insert(id);
             if a.members.iter().all(|m| a.arrived.contains(m)) {

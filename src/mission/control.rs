@@ -91,7 +91,7 @@ fn neighbours(
 
 impl Mission {
     /// Every UAV's command for this control step, from its setpoint and the state the step
-    /// found (`positions`, `velocities`), into `self.commands`; on the thread pool if any.
+    /// found (`positions`, `velocities`), into `self.buffers.commands`; on the thread pool if any.
     pub(super) fn compute_commands(&mut self, positions: &[DVec3], velocities: &[DVec3]) {
         let ms = self.scenario.mission();
         let dt_control = self.clock.control_every() as f64 * self.dt_s();
@@ -147,7 +147,7 @@ impl Mission {
         match self.options.threads.pool() {
             Some(pool) => {
                 use rayon::prelude::*;
-                let commands = &mut self.commands;
+                let commands = &mut self.buffers.commands;
                 pool.install(|| {
                     commands
                         .par_iter_mut()
@@ -156,7 +156,7 @@ impl Mission {
                 });
             }
             None => {
-                for (i, c) in self.commands.iter_mut().enumerate() {
+                for (i, c) in self.buffers.commands.iter_mut().enumerate() {
                     *c = command(i);
                 }
             }
@@ -168,7 +168,7 @@ impl Mission {
                 .add_part(Part::Avoidance, c.elapsed().as_secs_f64());
         }
         let g = self.scenario.physics().gravity_mps2;
-        for (i, c) in self.commands.iter().enumerate() {
+        for (i, c) in self.buffers.commands.iter().enumerate() {
             if let (Command::Velocity(v), Some(ctrl), Some(af)) = (
                 c,
                 self.rotors.controllers[i].as_mut(),
@@ -267,7 +267,7 @@ impl Mission {
                 };
             }
         };
-        let mut cmds = std::mem::take(&mut self.rotor_commands);
+        let mut cmds = std::mem::take(&mut self.buffers.rotor_commands);
         cmds.clear();
         cmds.resize(uavs.len(), None);
         let controllers = &mut self.rotors.controllers;
@@ -300,6 +300,6 @@ impl Mission {
                 self.world.set_rotor_thrusts(i, cmd.thrusts_n);
             }
         }
-        self.rotor_commands = cmds;
+        self.buffers.rotor_commands = cmds;
     }
 }

@@ -156,7 +156,7 @@ impl Mission {
     }
 
     /// Writes the service point of every UAV committed to `task` (its members, or its leader
-    /// while it negotiates) into `self.service`: the point above the target for `direct`, or
+    /// while it negotiates) into `self.buffers.service`: the point above the target for `direct`, or
     /// each member's assigned slot on a ring around it for `slots`; each moves with the target,
     /// whose velocity becomes the UAV's setpoint velocity.
     fn place_service_points(&mut self, task: TaskId) {
@@ -177,7 +177,7 @@ impl Mission {
                 k
             };
             let i = self.uav_index[m];
-            self.service[i] = points[slot];
+            self.buffers.service[i] = points[slot];
             self.uavs[i].setpoint_velocity = moving;
         }
     }
@@ -239,8 +239,8 @@ impl Mission {
     /// it to Rapier. A thrust that is not finite is not sent: it comes back as a fault.
     pub(super) fn apply_controls(&mut self) -> Vec<Incident> {
         let n = self.uavs.len();
-        let mut positions = std::mem::take(&mut self.positions);
-        let mut velocities = std::mem::take(&mut self.velocities);
+        let mut positions = std::mem::take(&mut self.buffers.positions);
+        let mut velocities = std::mem::take(&mut self.buffers.velocities);
         positions.clear();
         velocities.clear();
         for i in 0..n {
@@ -250,13 +250,13 @@ impl Mission {
         }
         // The tasks whose service points are placed now; arrivals are judged against these
         // points until the next control step.
-        let mut tasks = std::mem::take(&mut self.controlled_tasks);
+        let mut tasks = std::mem::take(&mut self.buffers.controlled_tasks);
         tasks.clear();
         tasks.extend(self.active.keys().copied());
         for &task in &tasks {
             self.place_service_points(task);
         }
-        self.controlled_tasks = tasks;
+        self.buffers.controlled_tasks = tasks;
         let search_tolerance = 2.0 * self.scenario.mission().arrival_radius_m;
         for (i, &p) in positions.iter().enumerate() {
             if self.uavs[i].activity.task().is_none() {
@@ -282,16 +282,16 @@ impl Mission {
                 UavActivity::Leading(_)
                 | UavActivity::Waiting(_)
                 | UavActivity::Flying(_)
-                | UavActivity::Serving(_) => self.service[i],
+                | UavActivity::Serving(_) => self.buffers.service[i],
             };
             self.uavs[i].setpoint = sp;
         }
         self.compute_commands(&positions, &velocities);
-        self.positions = positions;
-        self.velocities = velocities;
+        self.buffers.positions = positions;
+        self.buffers.velocities = velocities;
         let mut faults = Vec::new();
         for i in 0..n {
-            if let Command::Force(f) = self.commands[i] {
+            if let Command::Force(f) = self.buffers.commands[i] {
                 if f.is_finite() {
                     self.world.set_force(i, f);
                 } else {

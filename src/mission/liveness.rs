@@ -32,7 +32,7 @@ impl Mission {
     /// Whether waiting leaders are due a retry by the clock at `t`: some leader waits and
     /// `mission.retry_interval_s` has passed since the last timed retry.
     pub(super) fn retry_timer_due(&self, t: f64) -> bool {
-        t + 1e-9 >= self.next_retry_s
+        t + 1e-9 >= self.queue.next_retry_s
             && self
                 .uavs
                 .iter()
@@ -41,8 +41,8 @@ impl Mission {
 
     /// Marks waiting leaders for a retry now and sets the next timed retry.
     pub(super) fn retry_now(&mut self, t: f64) {
-        self.retry_due = true;
-        self.next_retry_s = t + self.scenario.mission().retry_interval_s;
+        self.queue.retry_due = true;
+        self.queue.next_retry_s = t + self.scenario.mission().retry_interval_s;
     }
 
     /// Every flying member's distance to its service point (as placed at the last control
@@ -56,7 +56,7 @@ impl Mission {
                     out.push(Approach {
                         task,
                         uav: m,
-                        distance_m: self.world.uav_position(i).distance(self.service[i]),
+                        distance_m: self.world.uav_position(i).distance(self.buffers.service[i]),
                     });
                 }
             }
@@ -102,7 +102,7 @@ impl Mission {
         let Some(a) = self.active.get_mut(&s.task) else {
             return Ok(());
         };
-        self.log.push(
+        self.out.log.push(
             t,
             MissionEvent::Stuck {
                 task: s.task,
@@ -132,7 +132,7 @@ impl Mission {
             members.push(a.leader);
             members.sort_unstable();
         }
-        self.log.push(
+        self.out.log.push(
             t,
             MissionEvent::CoalitionReleased {
                 task,
@@ -150,7 +150,7 @@ impl Mission {
         }
         self.targets[a.target].released += 1;
         self.count_attempt(a.target, t);
-        self.retry_due = true;
+        self.queue.retry_due = true;
     }
 
     /// A target after a failed attempt (a shortfall or a released coalition): back to
@@ -165,9 +165,10 @@ impl Mission {
         }
         target.enter(TargetProgress::Abandoned, t);
         let (task, attempts) = (target.id, target.attempts());
-        self.log
+        self.out
+            .log
             .push(t, MissionEvent::TargetAbandoned { task, attempts });
         self.world.remove_target(k);
-        self.in_range.retain(|&(x, _)| x != TargetIx(k));
+        self.sensing.in_range.retain(|&(x, _)| x != TargetIx(k));
     }
 }

@@ -105,53 +105,30 @@ pub struct Mission {
     targets: Vec<MissionTarget>,
     /// Tasks being handled, by id.
     active: BTreeMap<TaskId, ActiveTask>,
-    /// Tasks finished (executed), in order.
-    records: Vec<TaskRecord>,
-    /// The timeseries so far.
-    timeseries: Vec<TimeseriesRow>,
-    /// The event log.
-    log: EventLog,
-    /// Where trajectory samples go (off unless [`Mission::record_trajectories`]).
-    trajectories: TrajectoryLog,
     uav_index: BTreeMap<UavId, usize>,
     appear_order: Vec<usize>,
     appeared: usize,
-    /// `(target, uav)` pairs within the largest sensing radius, from Rapier's sensors.
-    in_range: BTreeSet<(TargetIx, UavIx)>,
-    negotiation_close_s: Option<f64>,
-    to_negotiate: BTreeSet<TaskId>,
-    retry_due: bool,
-    /// When waiting leaders are next retried by the clock (`mission.retry_interval_s`).
-    next_retry_s: f64,
-    attempt: u32,
-    /// UAVs the event log has already reported as filtered out of some task's bidders.
-    filtered_once: BTreeSet<UavId>,
-    /// Pairs of UAVs within the safety distance (the lower first) and their closest gap.
-    near: BTreeMap<(UavIx, UavIx), NearPair>,
     /// The physics step and every phase's cadence.
     clock: Clock,
-    timeseries_next_s: f64,
     totals: Totals,
     detected: BTreeSet<TaskId>,
     sensor_radius_m: f64,
-    commands: Vec<control::Command>,
-    rotor_commands: Vec<Option<crate::physics::RotorCommand>>,
     /// Each UAV's hardest impact so far (relative speed at the contact, m/s; 0: none).
     hardest_impact_mps: Vec<f64>,
     rotors: control::Rotors,
     /// The searching fleet's layers (MODEL.md §2d).
     layers: state::Layers,
-    positions: Vec<DVec3>,
-    velocities: Vec<DVec3>,
-    /// Each committed UAV's service point, as placed at the last control step.
-    service: Vec<DVec3>,
-    /// The tasks whose service points the last control step placed.
-    controlled_tasks: Vec<TaskId>,
     /// The phases' wall times, when timed (`covey run --bench`).
     timing: schedule::Timing,
-    /// The sensor's line-of-sight casts of this control step.
-    sight_cache: std::sync::Mutex<sight::SightCache>,
     ended: Option<EndReason>,
+    /// Tasks waiting for the next negotiation and the retry clock.
+    queue: state::NegotiationQueue,
+    /// The controller's per-step buffers.
+    buffers: state::ControlBuffers,
+    /// What the sensors and the proximity check keep between steps.
+    sensing: state::Sensing,
+    /// What the mission emits: its events, trajectory samples, executed tasks and timeseries.
+    out: state::Outputs,
 }
 
 impl Mission {
@@ -185,40 +162,48 @@ impl Mission {
                 .map(|(i, u)| (u.uav.id, i))
                 .collect(),
             sensor_radius_m: uavs.iter().map(|u| u.sensor.reach_m()).fold(0.0, f64::max),
-            commands: vec![control::Command::Off; n],
-            rotor_commands: Vec::with_capacity(n),
             hardest_impact_mps: vec![0.0; n],
             rotors,
             layers,
-            positions: Vec::with_capacity(n),
-            velocities: Vec::with_capacity(n),
-            service: vec![DVec3::ZERO; n],
-            controlled_tasks: Vec::new(),
             uavs,
             targets,
             active: BTreeMap::new(),
-            records: Vec::new(),
-            timeseries: Vec::new(),
-            log,
-            trajectories: TrajectoryLog::off(),
             appear_order,
             appeared: 0,
-            in_range: BTreeSet::new(),
-            negotiation_close_s: None,
-            to_negotiate: BTreeSet::new(),
-            retry_due: false,
-            next_retry_s: scenario.mission().retry_interval_s,
-            attempt: 0,
-            filtered_once: BTreeSet::new(),
-            near: BTreeMap::new(),
             clock: Clock::new(ps),
-            timeseries_next_s: 0.0,
             totals: Totals::default(),
             detected: BTreeSet::new(),
             timing: Default::default(),
-            sight_cache: Default::default(),
             ended: None,
             scenario: Arc::clone(&scenario),
+            queue: state::NegotiationQueue {
+                negotiation_close_s: None,
+                to_negotiate: BTreeSet::new(),
+                retry_due: false,
+                next_retry_s: scenario.mission().retry_interval_s,
+                attempt: 0,
+                filtered_once: BTreeSet::new(),
+            },
+            buffers: state::ControlBuffers {
+                commands: vec![control::Command::Off; n],
+                rotor_commands: Vec::with_capacity(n),
+                positions: Vec::with_capacity(n),
+                velocities: Vec::with_capacity(n),
+                service: vec![DVec3::ZERO; n],
+                controlled_tasks: Vec::new(),
+            },
+            sensing: state::Sensing {
+                in_range: BTreeSet::new(),
+                near: BTreeMap::new(),
+                sight_cache: Default::default(),
+            },
+            out: state::Outputs {
+                log,
+                trajectories: TrajectoryLog::off(),
+                records: Vec::new(),
+                timeseries: Vec::new(),
+                timeseries_next_s: 0.0,
+            },
         };
         for i in 0..m.uavs.len() {
             m.next_search_setpoint(i, true);
@@ -362,12 +347,12 @@ impl Mission {
 
     /// The tasks executed so far, in order.
     pub fn records(&self) -> &[TaskRecord] {
-        &self.records
+        &self.out.records
     }
 
     /// The timeseries so far.
     pub fn timeseries(&self) -> &[TimeseriesRow] {
-        &self.timeseries
+        &self.out.timeseries
     }
 
     /// What the mission has counted so far.

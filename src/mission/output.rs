@@ -9,31 +9,32 @@ use super::{EventLog, Finished, Mission, TrajectoryLog, TrajectoryRow};
 impl Mission {
     /// Hands a sample of every UAV to `out` every `mission.trajectory_interval_s` from now on.
     pub fn record_trajectories(&mut self, out: Box<dyn crate::io::sink::RowSink<TrajectoryRow>>) {
-        self.trajectories = TrajectoryLog::to(out, self.scenario.mission().trajectory_interval_s);
+        self.out.trajectories =
+            TrajectoryLog::to(out, self.scenario.mission().trajectory_interval_s);
     }
 
     /// Events from now on go to `log` (the one given to [`Mission::new`] is dropped).
     pub fn set_log(&mut self, log: EventLog) {
-        self.log = log;
+        self.out.log = log;
     }
 
     /// The event log.
     pub fn log(&self) -> &EventLog {
-        &self.log
+        &self.out.log
     }
 
     /// The event log, to take the events it keeps ([`EventLog::drain_kept`]).
     pub fn log_mut(&mut self) -> &mut EventLog {
-        &mut self.log
+        &mut self.out.log
     }
 
     /// Ends the mission's streams (events, trajectories): each flushed and closed, the first
     /// write error of each returned (`(events, trajectories)`); the log keeps its count.
     pub fn close_streams(&mut self) -> (std::io::Result<()>, std::io::Result<()>) {
-        let events = self.log.finish();
-        let count = self.log.count();
-        self.log = EventLog::counted(count);
-        (events, self.trajectories.finish())
+        let events = self.out.log.finish();
+        let count = self.out.log.count();
+        self.out.log = EventLog::counted(count);
+        (events, self.out.trajectories.finish())
     }
 
     /// What the finished mission hands its tables: the timeseries, the executed tasks and the
@@ -41,8 +42,8 @@ impl Mission {
     pub fn finished(&mut self) -> Finished {
         Finished {
             summary: self.summary(),
-            timeseries: std::mem::take(&mut self.timeseries),
-            records: std::mem::take(&mut self.records),
+            timeseries: std::mem::take(&mut self.out.timeseries),
+            records: std::mem::take(&mut self.out.records),
         }
     }
 

@@ -217,9 +217,9 @@ pub struct Summary {
 impl Summary {
     pub(super) fn new(m: &Mission) -> Summary {
         let totals = m.totals();
-        let done: Vec<&TaskRecord> = m.records.iter().filter(|r| r.completed).collect();
+        let done: Vec<&TaskRecord> = m.out.records.iter().filter(|r| r.completed).collect();
         let mut by: BTreeMap<usize, (u32, u32, u32, ImpactTally)> = BTreeMap::new();
-        for r in &m.records {
+        for r in &m.out.records {
             let e = by.entry(r.size).or_default();
             e.0 += 1;
             e.1 += r.collisions;
@@ -294,7 +294,7 @@ impl Summary {
                 .iter()
                 .filter(|x| x.progress == TargetProgress::Abandoned)
                 .count(),
-            tasks: m.records.clone(),
+            tasks: m.out.records.clone(),
         }
     }
 

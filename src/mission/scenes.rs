@@ -151,6 +151,7 @@ impl SceneSource for MissionScenes {
         self.next_s += self.frame_s;
         let kept: Vec<(f64, super::MissionEvent)> = self
             .mission
+            .out
             .log
             .drain_kept()
             .into_iter()

@@ -24,7 +24,11 @@ impl Mission {
             return true;
         }
         let tick = self.world.steps() / self.clock.control_every();
-        let mut cache = self.sight_cache.lock().unwrap_or_else(|e| e.into_inner());
+        let mut cache = self
+            .sensing
+            .sight_cache
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
         if cache.tick != tick {
             cache.clear.clear();
             cache.tick = tick;

@@ -531,3 +531,60 @@ pub(super) struct UavIx(pub(super) usize);
 /// A target's place in the mission's target list (id order; not its id).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub(super) struct TargetIx(pub(super) usize);
+
+/// Tasks waiting for the next negotiation, and the clock that retries waiting leaders
+/// (`mission.negotiation_window_s`, `mission.retry_interval_s`).
+pub(super) struct NegotiationQueue {
+    /// When the open negotiation window closes (`None`: none open).
+    pub(super) negotiation_close_s: Option<f64>,
+    /// The tasks that negotiate when it closes.
+    pub(super) to_negotiate: BTreeSet<TaskId>,
+    /// Whether waiting leaders are retried at the next negotiation.
+    pub(super) retry_due: bool,
+    /// When waiting leaders are next retried by the clock.
+    pub(super) next_retry_s: f64,
+    /// Negotiations held so far (each one's attempt number).
+    pub(super) attempt: u32,
+    /// UAVs the event log has already reported as filtered out of some task's bidders.
+    pub(super) filtered_once: BTreeSet<UavId>,
+}
+
+/// The controller's buffers, reused every control step (no allocation per step).
+pub(super) struct ControlBuffers {
+    /// Each UAV's command of this control step.
+    pub(super) commands: Vec<super::control::Command>,
+    /// Each quadrotor's rotor command of this step.
+    pub(super) rotor_commands: Vec<Option<crate::physics::RotorCommand>>,
+    /// Every UAV's position as this control step found it.
+    pub(super) positions: Vec<DVec3>,
+    /// … and velocity.
+    pub(super) velocities: Vec<DVec3>,
+    /// Each committed UAV's service point, as placed at the last control step.
+    pub(super) service: Vec<DVec3>,
+    /// The tasks whose service points the last control step placed.
+    pub(super) controlled_tasks: Vec<TaskId>,
+}
+
+/// What the sensors and the proximity check keep between steps.
+pub(super) struct Sensing {
+    /// `(target, uav)` pairs within the largest sensing radius, from Rapier's sensors.
+    pub(super) in_range: BTreeSet<(TargetIx, UavIx)>,
+    /// Pairs of UAVs within the safety distance (the lower first) and their closest gap.
+    pub(super) near: BTreeMap<(UavIx, UavIx), NearPair>,
+    /// The sensor's line-of-sight casts of this control step.
+    pub(super) sight_cache: std::sync::Mutex<super::sight::SightCache>,
+}
+
+/// What the mission emits as it runs ([`super::output`]).
+pub(super) struct Outputs {
+    /// The event log.
+    pub(super) log: super::EventLog,
+    /// Where trajectory samples go (off unless asked for).
+    pub(super) trajectories: super::TrajectoryLog,
+    /// Tasks finished (executed), in order.
+    pub(super) records: Vec<super::TaskRecord>,
+    /// The timeseries so far.
+    pub(super) timeseries: Vec<super::TimeseriesRow>,
+    /// When the next timeseries row is due, s.
+    pub(super) timeseries_next_s: f64,
+}

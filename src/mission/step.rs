@@ -189,13 +189,13 @@ impl Mission {
     /// The records of the step ending at `t`: a timeseries row and trajectory samples when
     /// due, and the end once every target is settled (`mission.end_when_done`).
     fn record(&mut self, t: f64) {
-        if t + 1e-9 >= self.timeseries_next_s {
-            self.timeseries.push(self.row(t));
-            self.timeseries_next_s += self.scenario.mission().timeseries_interval_s;
+        if t + 1e-9 >= self.out.timeseries_next_s {
+            self.out.timeseries.push(self.row(t));
+            self.out.timeseries_next_s += self.scenario.mission().timeseries_interval_s;
         }
-        if self.trajectories.due(t) {
+        if self.out.trajectories.due(t) {
             let rows: Vec<TrajectoryRow> = self.trajectory_rows(t).collect();
-            self.trajectories.write(rows);
+            self.out.trajectories.write(rows);
         }
         if self.scenario.mission().end_when_done
             && self.appeared == self.targets.len()
@@ -221,8 +221,8 @@ impl Mission {
             return;
         }
         let t = self.time_s();
-        self.timeseries.push(self.row(t));
-        self.log.push(
+        self.out.timeseries.push(self.row(t));
+        self.out.log.push(
             t,
             MissionEvent::End {
                 reason,

@@ -55,7 +55,7 @@ impl Mission {
             target.enter(TargetProgress::Undetected, t);
             let (id, p) = (target.id, target.position);
             self.world.add_target(k, p, self.sensor_radius_m);
-            self.log.push(
+            self.out.log.push(
                 t,
                 MissionEvent::Appear {
                     task: id,
@@ -69,7 +69,7 @@ impl Mission {
     /// the exact test), among the pairs Rapier's broad phase reports within the largest reach.
     pub(super) fn detections(&self) -> Vec<Detection> {
         let mut found = Vec::new();
-        for &(TargetIx(k), UavIx(i)) in &self.in_range {
+        for &(TargetIx(k), UavIx(i)) in &self.sensing.in_range {
             let target = &self.targets[k];
             if target.progress != TargetProgress::Undetected
                 || self.uavs[i].activity != UavActivity::Searching
@@ -104,7 +104,7 @@ impl Mission {
         self.targets[k].enter(TargetProgress::Detected, t);
         self.uavs[i].activity = UavActivity::Leading(task);
         self.detected.insert(task);
-        self.log.push(
+        self.out.log.push(
             t,
             MissionEvent::Detection {
                 uav: leader,
@@ -114,17 +114,18 @@ impl Mission {
         );
         self.active
             .insert(task, ActiveTask::detected(task, k, leader, t));
-        self.to_negotiate.insert(task);
-        self.negotiation_close_s
+        self.queue.to_negotiate.insert(task);
+        self.queue
+            .negotiation_close_s
             .get_or_insert(t + self.scenario.game().negotiation_window_s);
     }
 
     /// Whether the leaders negotiate at `t`: their window closed, or UAVs freed up while no
     /// window is open.
     pub(super) fn negotiation_due(&self, t: f64) -> bool {
-        match self.negotiation_close_s {
+        match self.queue.negotiation_close_s {
             Some(close) => t + 1e-9 >= close,
-            None => self.retry_due,
+            None => self.queue.retry_due,
         }
     }
 
@@ -149,9 +150,9 @@ impl Mission {
     /// Takes the tasks due for negotiation (the window closed), plus every waiting leader's when
     /// UAVs freed up, and closes the window; empty when none is due.
     pub(super) fn take_negotiation(&mut self) -> BTreeSet<TaskId> {
-        self.negotiation_close_s = None;
-        let retry = std::mem::take(&mut self.retry_due);
-        let mut tasks: BTreeSet<TaskId> = std::mem::take(&mut self.to_negotiate);
+        self.queue.negotiation_close_s = None;
+        let retry = std::mem::take(&mut self.queue.retry_due);
+        let mut tasks: BTreeSet<TaskId> = std::mem::take(&mut self.queue.to_negotiate);
         if retry {
             tasks.extend(self.uavs.iter().filter_map(|u| match u.activity {
                 UavActivity::Waiting(k) => Some(k),
@@ -165,8 +166,8 @@ impl Mission {
     /// physics has it; returns the attempt's number.
     pub(super) fn begin_attempt(&mut self) -> u32 {
         self.sync_positions();
-        self.attempt += 1;
-        self.attempt
+        self.queue.attempt += 1;
+        self.queue.attempt
     }
 
     /// Negotiates `tasks` as attempt `attempt` ([`Mission::begin_attempt`]): forms their
@@ -291,12 +292,12 @@ impl Mission {
     pub(super) fn apply_negotiation(&mut self, t: f64, n: Negotiated) -> Result<(), MissionError> {
         for e in &n.events {
             if let NegotiationEvent::Filtered(f) = e {
-                if self.filtered_once.insert(f.uav) {
-                    self.log.push(t, MissionEvent::Filtered(f.clone()));
+                if self.queue.filtered_once.insert(f.uav) {
+                    self.out.log.push(t, MissionEvent::Filtered(f.clone()));
                 }
             }
             for event in MissionEvent::from_negotiation(e) {
-                self.log.push(t, event.with_sight(&n.channels));
+                self.out.log.push(t, event.with_sight(&n.channels));
             }
         }
         let formed = n
@@ -331,7 +332,7 @@ impl Mission {
                 if let Some(a) = self.active.get(&task) {
                     self.targets[a.target].infeasible = reason.clone();
                 }
-                self.log.push(
+                self.out.log.push(
                     t,
                     MissionEvent::Infeasible {
                         task,
@@ -341,7 +342,7 @@ impl Mission {
                 );
                 continue;
             }
-            self.log.push(
+            self.out.log.push(
                 t,
                 MissionEvent::Coalition {
                     task,
@@ -396,7 +397,8 @@ impl Mission {
     /// Tasks whose members have all served for the service time by `t`.
     pub(super) fn executions_due(&self, t: f64) -> Vec<TaskId> {
         let service = self.scenario.mission().service_time_s;
-        self.controlled_tasks
+        self.buffers
+            .controlled_tasks
             .iter()
             .filter(|task| {
                 self.active.get(*task).is_some_and(|a| {
@@ -443,7 +445,7 @@ impl Mission {
             }
         }
         let completed = outcome.completed();
-        self.log.push(
+        self.out.log.push(
             t,
             MissionEvent::Execution {
                 task,
@@ -458,7 +460,7 @@ impl Mission {
         );
         self.settle_execution(task, t, &outcome, &game_task, &a.members);
         self.settle_target(a.target, completed, t);
-        self.records.push(TaskRecord {
+        self.out.records.push(TaskRecord {
             task,
             attempt: failed_before + 1,
             leader: a.leader,
@@ -476,7 +478,7 @@ impl Mission {
         for &i in &member_index {
             self.release(i, t);
         }
-        self.retry_due = true;
+        self.queue.retry_due = true;
     }
 
     /// Credits and trust after `task`'s execution (`outcome`, by `members`), written back to the
@@ -516,7 +518,7 @@ impl Mission {
             (u.uav.credit, u.uav.trust) = (s.credit, s.trust);
         }
         if !updates.is_empty() {
-            self.log.push(
+            self.out.log.push(
                 t,
                 MissionEvent::CreditUpdate {
                     task,
@@ -529,7 +531,7 @@ impl Mission {
             );
         }
         if !changes.is_empty() {
-            self.log.push(
+            self.out.log.push(
                 t,
                 MissionEvent::TrustUpdate {
                     task,
@@ -559,7 +561,7 @@ impl Mission {
             target.enter(TargetProgress::Done, t);
             self.totals.completed += 1;
             self.world.remove_target(k);
-            self.in_range.retain(|&(x, _)| x != TargetIx(k));
+            self.sensing.in_range.retain(|&(x, _)| x != TargetIx(k));
         } else {
             target.shortfalls += 1;
             self.totals.failed += 1;
@@ -582,7 +584,7 @@ impl Mission {
         if ms.replenish && low {
             self.uavs[i].activity = UavActivity::Returning;
             let id = self.uavs[i].uav.id;
-            self.log.push(t, MissionEvent::Replenishing { uav: id });
+            self.out.log.push(t, MissionEvent::Replenishing { uav: id });
         } else {
             self.uavs[i].activity = UavActivity::Searching;
             self.next_search_setpoint(i, true);
@@ -606,9 +608,9 @@ impl Mission {
         u.uav.resources = u.start_resources.clone();
         u.activity = UavActivity::Searching;
         let id = u.uav.id;
-        self.log.push(t, MissionEvent::Replenished { uav: id });
+        self.out.log.push(t, MissionEvent::Replenished { uav: id });
         self.next_search_setpoint(i, true);
-        self.retry_due = true;
+        self.queue.retry_due = true;
     }
 
     /// Credits now, by UAV.
@@ -628,8 +630,10 @@ impl Mission {
         self.uavs[i].activity = UavActivity::Disabled;
         self.world.cut_thrust(i);
         let id = self.uavs[i].uav.id;
-        self.log.push(t, MissionEvent::Disabled { uav: id, reason });
-        self.in_range.retain(|&(_, u)| u != UavIx(i));
+        self.out
+            .log
+            .push(t, MissionEvent::Disabled { uav: id, reason });
+        self.sensing.in_range.retain(|&(_, u)| u != UavIx(i));
         let Some(task) = before.task() else {
             return;
         };
@@ -640,12 +644,12 @@ impl Mission {
         a.arrived.remove(&id);
         let leader = if a.leader == id {
             let Some(next) = a.members.first().copied() else {
-                self.log.push(t, MissionEvent::Abandoned { task });
+                self.out.log.push(t, MissionEvent::Abandoned { task });
                 self.targets[a.target].enter(TargetProgress::Undetected, t);
-                self.retry_due = true;
+                self.queue.retry_due = true;
                 return;
             };
-            self.log.push(
+            self.out.log.push(
                 t,
                 MissionEvent::LeaderHandover {
                     task,
@@ -659,7 +663,8 @@ impl Mission {
             a.leader
         };
         if a.coalition.is_some() {
-            self.log
+            self.out
+                .log
                 .push(t, MissionEvent::Reformation { task, without: id });
         }
         // The remaining members are released and the leader negotiates again now.
@@ -679,8 +684,8 @@ impl Mission {
         a.coalition = None;
         self.targets[a.target].enter(TargetProgress::Detected, t);
         self.active.insert(task, a);
-        self.to_negotiate.insert(task);
-        self.negotiation_close_s.get_or_insert(t);
-        self.retry_due = true;
+        self.queue.to_negotiate.insert(task);
+        self.queue.negotiation_close_s.get_or_insert(t);
+        self.queue.retry_due = true;
     }
 }

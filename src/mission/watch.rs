@@ -105,10 +105,12 @@ impl Mission {
         };
         match incident {
             Incident::Contact(Contact::SensorEnter { target, uav }, _) => {
-                self.in_range.insert((TargetIx(target), UavIx(uav)));
+                self.sensing.in_range.insert((TargetIx(target), UavIx(uav)));
             }
             Incident::Contact(Contact::SensorExit { target, uav }, _) => {
-                self.in_range.remove(&(TargetIx(target), UavIx(uav)));
+                self.sensing
+                    .in_range
+                    .remove(&(TargetIx(target), UavIx(uav)));
             }
             Incident::Contact(Contact::UavUav(a, b), imp) => {
                 if self.disabled(a) && self.disabled(b) {
@@ -116,11 +118,11 @@ impl Mission {
                 }
                 let (ta, tb) = (self.member_of(a), self.member_of(b));
                 self.charge_collision(&[a, b], &[ta, tb], imp);
-                if let Some(p) = self.near.get_mut(&(UavIx(a), UavIx(b))) {
+                if let Some(p) = self.sensing.near.get_mut(&(UavIx(a), UavIx(b))) {
                     p.touched = true;
                 }
                 let (ia, ib) = (self.uavs[a].uav.id, self.uavs[b].uav.id);
-                self.log.push(
+                self.out.log.push(
                     t,
                     MissionEvent::Collision {
                         uav: ia,
@@ -147,7 +149,7 @@ impl Mission {
             ) => {
                 let id = self.uavs[uav].uav.id;
                 if self.disabled(uav) {
-                    self.log.push(t, MissionEvent::GroundImpact { uav: id });
+                    self.out.log.push(t, MissionEvent::GroundImpact { uav: id });
                     return;
                 }
                 let task = self.member_of(uav);
@@ -182,7 +184,7 @@ impl Mission {
                         (with, e)
                     }
                 };
-                self.log.push(t, event);
+                self.out.log.push(t, event);
                 if disables(imp) {
                     self.disable(uav, t, DisableReason::Obstacle(with));
                 }
@@ -192,7 +194,7 @@ impl Mission {
                     return;
                 }
                 let id = self.uavs[uav].uav.id;
-                self.log.push(t, MissionEvent::Fault { uav: id, fault });
+                self.out.log.push(t, MissionEvent::Fault { uav: id, fault });
                 let reason = match fault {
                     Fault::ControllerOutput(_) => DisableReason::ControllerFault,
                     Fault::Quarantined => DisableReason::NonFiniteState,
@@ -251,7 +253,7 @@ impl Mission {
             } else {
                 MissionEvent::EnteredField { uav: id }
             };
-            self.log.push(t, event);
+            self.out.log.push(t, event);
         }
     }
 
@@ -259,7 +261,7 @@ impl Mission {
     /// that parted without touching.
     pub(super) fn apply_near(&mut self, t: f64, near_now: &BTreeMap<(UavIx, UavIx), f64>) {
         for (&key, &gap) in near_now {
-            let e = self.near.entry(key).or_insert(NearPair {
+            let e = self.sensing.near.entry(key).or_insert(NearPair {
                 min_gap_m: gap,
                 touched: false,
             });
@@ -269,13 +271,14 @@ impl Mission {
             }
         }
         let parted: Vec<(UavIx, UavIx)> = self
+            .sensing
             .near
             .keys()
             .filter(|k| !near_now.contains_key(k))
             .copied()
             .collect();
         for key in parted {
-            let Some(p) = self.near.remove(&key) else {
+            let Some(p) = self.sensing.near.remove(&key) else {
                 continue;
             };
             if p.touched {
@@ -290,7 +293,7 @@ impl Mission {
                 }
             }
             let (a, b) = (self.uavs[i].uav.id, self.uavs[j].uav.id);
-            self.log.push(
+            self.out.log.push(
                 t,
                 MissionEvent::NearMiss {
                     uav: a,
