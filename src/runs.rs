@@ -13,7 +13,7 @@ pub use request::{Request, RequestError};
 mod tables;
 pub use tables::{ROUNDS_FILES, ROUNDS_TABLES, RUN_FILES, RUN_TABLES};
 
-use crate::io::sink::{put_whole, CsvRows, FolderSink, JsonLines, MemorySink, Sink};
+use crate::io::sink::{put_whole, CsvRows, FolderSink, JsonLines, MemorySink, Sink, Written};
 use crate::io::{write_err, WriteError};
 use crate::mission::{EventLog, Mission, MissionError, Summary, Totals, TrajectoryRow};
 use crate::progress::Progress;
@@ -110,8 +110,9 @@ pub enum StreamError {
 }
 
 /// Runs the request's scenario until its end time (default: its duration) and writes the
-/// folder `out.dir`: every table of [`RUN_TABLES`] (`trajectories.csv` when asked) and
-/// `run.json`, the folder whole or not at all: everything is written into a hidden staging
+/// folder `out.dir`, returning the summary and what the folder holds ([`Written`]): every
+/// table of [`RUN_TABLES`] (`trajectories.csv` when asked) and `run.json`, the folder whole or
+/// not at all: everything is written into a hidden staging
 /// folder (the event log and trajectories streamed) and put in place only once every file is
 /// complete ([`FolderSink`]), so a failed write (a full disk) leaves the previous run as it
 /// was. `stop` is asked before every step: once it says true the mission ends there
@@ -121,7 +122,7 @@ pub fn run_to_dir(
     request: &Request,
     out: RunOutput<'_>,
     stop: impl Fn() -> bool + Sync,
-) -> Result<Summary, RunError> {
+) -> Result<(Summary, Written), RunError> {
     let dir = out.dir;
     let mut sink = FolderSink::new(dir, RUN_FILES)?;
     let mission = Mission::new(
@@ -159,12 +160,12 @@ pub fn run_to_dir(
         StreamError::Io { file, error } => write_err(&sink.target(file))(error),
     })?;
     sink.put(RUN_JSON, out.record.json().into_bytes())?;
-    sink.commit()?;
+    let written = sink.commit()?;
     result.map_err(|source| RunError::Mission {
         dir: dir.to_path_buf(),
         source,
     })?;
-    Ok(summary)
+    Ok((summary, written))
 }
 
 /// Writes the tables of a finished rounds run ([`ROUNDS_TABLES`]) and `run.json` (`record`)
@@ -174,7 +175,7 @@ pub fn rounds_to_dir(
     result: &RoundsResult,
     dir: &Path,
     record: &RunRecord,
-) -> Result<(), WriteError> {
+) -> Result<Written, WriteError> {
     let mut sink = FolderSink::new(dir, ROUNDS_FILES)?;
     put_whole(&mut sink, ROUNDS_TABLES, result)?;
     sink.put(RUN_JSON, record.json().into_bytes())?;

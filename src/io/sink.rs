@@ -69,6 +69,24 @@ pub fn put_whole<S>(sink: &mut dyn Sink, tables: &[Table<S>], run: &S) -> Result
 /// A folder written whole or not at all: every file staged, put in place by [`FolderSink::commit`].
 pub struct FolderSink {
     staged: Staged,
+    contents: Contents,
+    files: Vec<&'static str>,
+}
+
+/// What a folder sink put in place: the folder and its files, in the order of its contents.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Written {
+    /// The folder.
+    pub dir: std::path::PathBuf,
+    /// Its files.
+    pub files: Vec<&'static str>,
+}
+
+impl std::fmt::Display for Written {
+    /// `DIR/{a, b, …}`.
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}/{{{}}}", self.dir.display(), self.files.join(", "))
+    }
 }
 
 impl FolderSink {
@@ -76,6 +94,8 @@ impl FolderSink {
     pub fn new(dir: &std::path::Path, contents: Contents) -> Result<FolderSink, WriteError> {
         Ok(FolderSink {
             staged: Staged::new(dir, contents)?,
+            contents,
+            files: Vec::new(),
         })
     }
 
@@ -84,20 +104,37 @@ impl FolderSink {
         self.staged.target().join(file)
     }
 
-    /// Puts the folder in place.
-    pub fn commit(self) -> Result<(), WriteError> {
-        self.staged.commit()
+    /// Puts the folder in place and says what it holds.
+    pub fn commit(self) -> Result<Written, WriteError> {
+        let dir = self.staged.target().to_path_buf();
+        let Contents::Files(order) = self.contents else {
+            self.staged.commit()?;
+            return Ok(Written {
+                dir,
+                files: self.files,
+            });
+        };
+        self.staged.commit()?;
+        let files = order
+            .iter()
+            .copied()
+            .filter(|n| self.files.contains(n))
+            .collect();
+        Ok(Written { dir, files })
     }
 }
 
 impl Sink for FolderSink {
     fn stream(&mut self, file: &'static str) -> Result<Box<dyn Write + Send>, WriteError> {
         let f = self.staged.create(file)?;
+        self.files.push(file);
         Ok(Box::new(std::io::BufWriter::with_capacity(1 << 20, f)))
     }
 
     fn put(&mut self, file: &'static str, bytes: Vec<u8>) -> Result<(), WriteError> {
-        self.staged.write(file, bytes)
+        self.staged.write(file, bytes)?;
+        self.files.push(file);
+        Ok(())
     }
 }
 

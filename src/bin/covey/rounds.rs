@@ -3,9 +3,9 @@
 use crate::args::RoundsArgs;
 use crate::interrupt::Stop;
 use crate::load_scenario;
-use crate::run::{argv, bad, default_out, resolve, written};
+use crate::run::{argv, bad, default_out, resolve};
 use covey::rounds::{self, RoundsResult};
-use covey::runs::{self, Request, ROUNDS_FILES};
+use covey::runs::{self, Request};
 use covey::scenario::provenance::{Compared, Invocation};
 use std::path::PathBuf;
 
@@ -64,9 +64,9 @@ pub fn play(a: RoundsPlan) -> anyhow::Result<()> {
             .collect();
         record.interrupted = Some(format!("rounds played, each complete: {}", per.join(", ")));
     }
-    runs::rounds_to_dir(&result, &a.out, &record)?;
+    let written = runs::rounds_to_dir(&result, &a.out, &record)?;
     out!("{}", result.summary_text(s, played, &methods))?;
-    outln!("wrote {}", written(&a.out, ROUNDS_FILES, false))?;
+    outln!("wrote {written}")?;
     if played < rounds {
         stop.check(|| {
             let per: Vec<String> = methods

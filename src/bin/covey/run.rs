@@ -4,7 +4,6 @@
 use crate::args::{RunArgs, Switch};
 use crate::interrupt::Stop;
 use crate::{load_scenario, BadInput};
-use covey::io::Contents;
 use covey::mission;
 use covey::runs::{self, Request, RequestError, RunOutput};
 use covey::scenario::provenance::Invocation;
@@ -106,9 +105,9 @@ pub fn fly(a: MissionArgs) -> anyhow::Result<()> {
         trajectories: a.trajectories,
         show_progress: !a.quiet,
     };
-    let summary = runs::run_to_dir(r, output, || stop.asked())?;
+    let (summary, written) = runs::run_to_dir(r, output, || stop.asked())?;
     out!("{}", summary.text())?;
-    outln!("wrote {}", written(&a.out, runs::RUN_FILES, a.trajectories))?;
+    outln!("wrote {written}")?;
     if summary.ended == Some(mission::EndReason::Interrupted) {
         stop.check(|| {
             format!(
@@ -119,19 +118,6 @@ pub fn fly(a: MissionArgs) -> anyhow::Result<()> {
         })?;
     }
     Ok(())
-}
-
-/// `DIR/{a, b, …}`: the files an output folder got (trajectories.csv only when written).
-pub fn written(dir: &Path, files: Contents, trajectories: bool) -> String {
-    let Contents::Files(names) = files else {
-        return dir.display().to_string();
-    };
-    let names: Vec<&str> = names
-        .iter()
-        .copied()
-        .filter(|n| trajectories || *n != "trajectories.csv")
-        .collect();
-    format!("{}/{{{}}}", dir.display(), names.join(", "))
 }
 
 /// The scenario name as one safe path component for `out/<name>`: ASCII letters, digits, `-`,
