@@ -247,3 +247,79 @@ pub fn json_bytes<T: Serialize>(value: &T) -> Vec<u8> {
     s.push('\n');
     s.into_bytes()
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[derive(Clone, Debug, Default, PartialEq, Serialize)]
+    struct Row {
+        t_s: f64,
+        uav: u32,
+    }
+
+    const TABLES: &[Table<Vec<Row>>] = &[
+        Table {
+            file: "a.jsonl",
+            rows: Rows::Streamed,
+        },
+        Table {
+            file: "b.csv",
+            rows: Rows::Whole(|rows| csv_bytes(rows)),
+        },
+    ];
+    const NAMES: [&str; TABLES.len() + 1] = file_names(TABLES, "run.json");
+
+    /// The same rows through the folder sink and the memory sink give the same bytes, the
+    /// memory's read back by name, and the folder says what it holds in the contents' order.
+    #[test]
+    fn folder_and_memory_sinks_hold_the_same_tables() {
+        let rows = vec![Row { t_s: 0.5, uav: 3 }, Row { t_s: 1.0, uav: 4 }];
+        let fill = |sink: &mut dyn Sink| {
+            let mut lines = JsonLines(sink.stream("a.jsonl").unwrap());
+            for r in &rows {
+                lines.row(r).unwrap();
+            }
+            RowSink::<Row>::finish(&mut lines).unwrap();
+            drop(lines);
+            put_whole(sink, TABLES, &rows).unwrap();
+        };
+        let mut memory = MemorySink::default();
+        fill(&mut memory);
+        let files = memory.into_files();
+        assert_eq!(files["b.csv"], b"t_s,uav\n0.5,3\n1.0,4\n");
+        assert_eq!(
+            files["a.jsonl"],
+            b"{\"t_s\":0.5,\"uav\":3}\n{\"t_s\":1.0,\"uav\":4}\n"
+        );
+        let tmp = tempfile::tempdir().unwrap();
+        let dir = tmp.path().join("out");
+        let mut folder = FolderSink::new(&dir, Contents::Files(&NAMES)).unwrap();
+        // Written in another order than the contents list: the report keeps the list's.
+        folder.put("b.csv", csv_bytes(&rows)).unwrap();
+        let mut lines = JsonLines(folder.stream("a.jsonl").unwrap());
+        for r in &rows {
+            lines.row(r).unwrap();
+        }
+        RowSink::<Row>::finish(&mut lines).unwrap();
+        drop(lines);
+        let written = folder.commit().unwrap();
+        assert_eq!(written.files, vec!["a.jsonl", "b.csv"]);
+        assert_eq!(
+            written.to_string(),
+            format!("{}/{{a.jsonl, b.csv}}", dir.display())
+        );
+        for (name, bytes) in &files {
+            assert_eq!(&std::fs::read(dir.join(name)).unwrap(), bytes, "{name}");
+        }
+    }
+
+    #[test]
+    fn a_csv_stream_starts_with_its_header_even_without_rows() {
+        let mut out = Vec::new();
+        let mut rows = CsvRows::new::<Row>(&mut out).unwrap();
+        RowSink::<Row>::finish(&mut rows).unwrap();
+        drop(rows);
+        assert_eq!(out, b"t_s,uav\n");
+    }
+}
