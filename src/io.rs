@@ -27,21 +27,55 @@ pub fn write_err(path: &Path) -> impl FnOnce(std::io::Error) -> WriteError + '_ 
     }
 }
 
+/// A file or folder that could not be read. Its message holds the I/O error's, as
+/// [`WriteError`]'s does.
+#[derive(Debug, thiserror::Error)]
+#[error("reading {}: {error}", path.display())]
+pub struct ReadError {
+    /// The file or folder.
+    pub path: PathBuf,
+    /// The I/O error.
+    pub error: std::io::Error,
+}
+
+/// Wraps an I/O error on `path` into a [`ReadError`] (for `map_err`).
+pub fn read_err(path: &Path) -> impl FnOnce(std::io::Error) -> ReadError + '_ {
+    move |error| ReadError {
+        path: path.to_path_buf(),
+        error,
+    }
+}
+
+/// Reads `path` whole as text; the error names the file.
+pub fn read_to_string(path: &Path) -> Result<String, ReadError> {
+    std::fs::read_to_string(path).map_err(read_err(path))
+}
+
 /// Writes `bytes` to `path` through a temporary file beside it and a rename, so a reader never
 /// sees a half-written file, and a failed write (a full disk) leaves the old file and no
 /// temporary. The temporary name is unique per process and call, so concurrent writers of the
-/// same folder never share one.
-pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> std::io::Result<()> {
+/// same folder never share one. The error names `path`, never the temporary.
+pub fn write_atomic(path: &Path, bytes: impl AsRef<[u8]>) -> Result<(), WriteError> {
     static NEXT: AtomicU64 = AtomicU64::new(0);
     let n = NEXT.fetch_add(1, Ordering::Relaxed);
     let mut name = path.file_name().unwrap_or_default().to_os_string();
     name.push(format!(".{}.{n}.tmp", std::process::id()));
     let tmp = path.with_file_name(name);
-    std::fs::write(&tmp, bytes)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .inspect_err(|_| {
-            let _ = std::fs::remove_file(&tmp);
-        })
+    if let Err(error) = std::fs::write(&tmp, bytes) {
+        let _ = std::fs::remove_file(&tmp);
+        return Err(write_err(path)(error));
+    }
+    finish_partial(&tmp, path)
+}
+
+/// Puts a complete temporary file `partial` in place as `path` by a rename (the last step of
+/// [`write_atomic`], and of a file streamed into a temporary, such as a video); if the rename
+/// fails the temporary is removed. The error names `path`.
+pub fn finish_partial(partial: &Path, path: &Path) -> Result<(), WriteError> {
+    std::fs::rename(partial, path).map_err(|error| {
+        let _ = std::fs::remove_file(partial);
+        write_err(path)(error)
+    })
 }
 
 /// Which names in an output folder belong to the output being written. Replacing a folder whole

@@ -5,11 +5,28 @@
 use super::{parse, Scenario, ScenarioError};
 use crate::scenario::Issue;
 
+/// A dotted key that cannot be set.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SettingError {
+    /// An empty part (`game..alpha1`, `.x`).
+    #[error("`{key}` is not a dotted key such as game.alpha1")]
+    NotDotted {
+        /// The key.
+        key: String,
+    },
+    /// A part of the key that names a value other than a table.
+    #[error("`{prefix}` is not a table (a list such as [[uav]] cannot be set by key)")]
+    NotATable {
+        /// The key up to that part.
+        prefix: String,
+    },
+}
+
 /// Sets `key` (dotted) to `value` in `table`, creating tables on the way.
-pub fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), String> {
+pub fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), SettingError> {
     let parts: Vec<&str> = key.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
-        return Err(format!("`{key}` is not a dotted key such as game.alpha1"));
+        return Err(SettingError::NotDotted { key: key.into() });
     }
     let (last, path) = parts.split_last().expect("split gives at least one part");
     let mut t = table;
@@ -20,10 +37,9 @@ pub fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(),
         t = match entry {
             toml::Value::Table(inner) => inner,
             _ => {
-                return Err(format!(
-                    "`{}` is not a table (a list such as [[uav]] cannot be set by key)",
-                    parts[..=k].join(".")
-                ))
+                return Err(SettingError::NotATable {
+                    prefix: parts[..=k].join("."),
+                })
             }
         };
     }
@@ -59,7 +75,7 @@ impl Scenario {
         };
         let mut table = self.to_table();
         for (key, value) in settings {
-            set(&mut table, key, value.clone()).map_err(|e| invalid(key, e))?;
+            set(&mut table, key, value.clone()).map_err(|e| invalid(key, e.to_string()))?;
         }
         let text = toml::to_string(&table).map_err(|e| invalid("", e.to_string()))?;
         // Parsed as text so that every issue names its field; the lines are of generated text,

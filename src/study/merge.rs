@@ -7,10 +7,66 @@
 //! twice takes different times): the first is kept.
 
 use super::runs::{fingerprint, run_path, timing_path, RunFile};
-use super::{claim_dir, execute, io, runs_of, ExecOptions, ExecReport, StudyConfig, StudyError};
-use crate::io::write_atomic;
+use super::{claim_dir, execute, runs_of, ExecOptions, ExecReport, StudyConfig, StudyError};
+use crate::io::{read_err, write_atomic};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
+
+/// Shard files that do not make up one whole study.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    /// A timings file given in place of its shard.
+    #[error(
+        "{}: a timings file, not a shard; give its shard file (the timings beside it are merged \
+         with it)",
+        .0.display()
+    )]
+    TimingsFile(PathBuf),
+    /// Nothing to merge.
+    #[error("no shard files given or found")]
+    NoShards,
+    /// A shard's folder without a readable `study.json`.
+    #[error(
+        "{}: {error} (a shard is merged from the folder it was run in, beside its study.json)",
+        path.display()
+    )]
+    NoStudyJson {
+        /// The `study.json` looked for.
+        path: PathBuf,
+        /// The I/O error.
+        error: std::io::Error,
+    },
+    /// A `study.json` that is not a study's settings.
+    #[error("{}: cannot parse: {error}", path.display())]
+    BadStudyJson {
+        /// The file.
+        path: PathBuf,
+        /// serde's error.
+        error: serde_json::Error,
+    },
+    /// Shards of two studies.
+    #[error(
+        "{} belongs to a different study than {} (their study.json differ)",
+        file.display(),
+        first.display()
+    )]
+    OtherStudy {
+        /// The shard of the other study.
+        file: PathBuf,
+        /// The first shard.
+        first: PathBuf,
+    },
+    /// Runs that no shard holds.
+    #[error("{}", missing_message(.missing, *.total, .files))]
+    Missing {
+        /// The runs no shard holds.
+        missing: Vec<usize>,
+        /// Runs in the study.
+        total: usize,
+        /// The shard files given.
+        files: Vec<PathBuf>,
+    },
+}
 
 /// The shard files named by `inputs`: files as given, folders as the `shard-*.jsonl` they hold.
 fn shard_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, StudyError> {
@@ -18,7 +74,7 @@ fn shard_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, StudyError> {
     for p in inputs {
         if p.is_dir() {
             let mut found: Vec<PathBuf> = std::fs::read_dir(p)
-                .map_err(io(p))?
+                .map_err(read_err(p))?
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|f| {
                     f.file_name()
@@ -33,17 +89,13 @@ fn shard_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, StudyError> {
             .and_then(|n| n.to_str())
             .is_some_and(|n| n.starts_with("timings-"))
         {
-            return Err(StudyError::Merge(format!(
-                "{}: a timings file, not a shard; give its shard file (the timings beside it are \
-                 merged with it)",
-                p.display()
-            )));
+            return Err(MergeError::TimingsFile(p.clone()).into());
         } else {
             files.push(p.clone());
         }
     }
     if files.is_empty() {
-        return Err(StudyError::Merge("no shard files given or found".into()));
+        return Err(MergeError::NoShards.into());
     }
     Ok(files)
 }
@@ -52,14 +104,17 @@ fn shard_files(inputs: &[PathBuf]) -> Result<Vec<PathBuf>, StudyError> {
 fn study_of(f: &Path) -> Result<StudyConfig, StudyError> {
     let folder = f.parent().unwrap_or(Path::new("."));
     let cpath = folder.join("study.json");
-    let text = std::fs::read_to_string(&cpath).map_err(|e| {
-        StudyError::Merge(format!(
-            "{}: {e} (a shard is merged from the folder it was run in, beside its study.json)",
-            cpath.display()
-        ))
+    let text = std::fs::read_to_string(&cpath).map_err(|error| MergeError::NoStudyJson {
+        path: cpath.clone(),
+        error,
     })?;
-    serde_json::from_str(&text)
-        .map_err(|e| StudyError::Merge(format!("{}: cannot parse: {e}", cpath.display())))
+    serde_json::from_str(&text).map_err(|error| {
+        MergeError::BadStudyJson {
+            path: cpath.clone(),
+            error,
+        }
+        .into()
+    })
 }
 
 /// Where a line came from.
@@ -86,7 +141,7 @@ struct Lines {
 impl Lines {
     /// Reads `f` (run lines) or, with `timings`, its timing lines, checking each.
     fn add_file(&mut self, f: &Path, timings: bool) -> Result<(), StudyError> {
-        let text = std::fs::read_to_string(f).map_err(io(f))?;
+        let text = crate::io::read_to_string(f)?;
         for (n, line) in text.lines().enumerate() {
             if line.trim().is_empty() {
                 continue;
@@ -200,11 +255,11 @@ pub fn merge(inputs: &[PathBuf], out: &Path, opts: &ExecOptions) -> Result<ExecR
     let config = study_of(&files[0])?;
     for f in &files[1..] {
         if study_of(f)? != config {
-            return Err(StudyError::Merge(format!(
-                "{} belongs to a different study than {} (their study.json differ)",
-                f.display(),
-                files[0].display()
-            )));
+            return Err(MergeError::OtherStudy {
+                file: f.clone(),
+                first: files[0].clone(),
+            }
+            .into());
         }
     }
     let total = runs_of(&config)?;
@@ -224,16 +279,21 @@ pub fn merge(inputs: &[PathBuf], out: &Path, opts: &ExecOptions) -> Result<ExecR
     }
     let missing: Vec<usize> = (0..total).filter(|i| !lines.runs.contains_key(i)).collect();
     if !missing.is_empty() {
-        return Err(StudyError::Merge(missing_message(&missing, total, &files)));
+        return Err(MergeError::Missing {
+            missing,
+            total,
+            files,
+        }
+        .into());
     }
     claim_dir(&config, out)?;
     for (i, (run, _)) in &lines.runs {
         let path = run_path(out, *i);
-        write_atomic(&path, run.to_line()).map_err(io(&path))?;
+        write_atomic(&path, run.to_line())?;
     }
     for (i, t) in &lines.timings {
         let path = timing_path(out, *i);
-        write_atomic(&path, t.to_line()).map_err(io(&path))?;
+        write_atomic(&path, t.to_line())?;
     }
     execute(
         &config,

@@ -36,11 +36,11 @@ pub mod selfish;
 pub mod stats;
 pub mod sweep;
 
-pub use merge::merge;
+pub use merge::{merge, MergeError};
 pub use provenance::write_run_json;
 pub use runs::{BadRun, Redone};
 
-use crate::io::write_atomic;
+use crate::io::{read_err, write_atomic, write_err};
 use crate::progress::Progress;
 use rayon::prelude::*;
 use runs::{fingerprint, run_path, timing_path, RunFile};
@@ -53,14 +53,12 @@ use std::sync::Mutex;
 /// What can go wrong in a study.
 #[derive(Debug, thiserror::Error)]
 pub enum StudyError {
-    /// Reading or writing a file.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The error.
-        source: std::io::Error,
-    },
+    /// Reading a file or folder.
+    #[error(transparent)]
+    Read(#[from] crate::io::ReadError),
+    /// Writing a file or folder.
+    #[error(transparent)]
+    Write(#[from] crate::io::WriteError),
     /// The folder holds another study's runs.
     #[error(
         "--out {}: holds a different study (its study.json differs from these settings); \
@@ -89,8 +87,8 @@ pub enum StudyError {
         message: String,
     },
     /// A sweep's settings that do not fit its scenario (the message names the key or value).
-    #[error("{0}")]
-    Sweep(String),
+    #[error(transparent)]
+    Sweep(#[from] sweep::SweepError),
     /// More runs than [`MAX_STUDY_RUNS`].
     #[error(
         "the study has {0:.3e} runs (replicates × points), more than the limit of \
@@ -126,7 +124,7 @@ pub enum StudyError {
     },
     /// Shards that do not add up to the whole study.
     #[error("merge: {0}")]
-    Merge(String),
+    Merge(#[from] merge::MergeError),
     /// A shard line that cannot be merged.
     #[error("merge: {}:{line}: {message}", path.display())]
     Shard {
@@ -148,12 +146,12 @@ pub enum StudyError {
         reason: BadRun,
     },
     /// One run failed.
-    #[error("run {index}: {message}")]
+    #[error("run {index}: {source}")]
     Run {
         /// The run.
         index: usize,
-        /// What went wrong.
-        message: String,
+        /// What went wrong (the scenario, the game, the mission, the record's JSON, …).
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// A CSV row could not be written.
     #[error("{}: {source}", path.display())]
@@ -164,19 +162,33 @@ pub enum StudyError {
         source: csv::Error,
     },
     /// A plot could not be drawn.
-    #[error("plot {path}: {message}")]
+    #[error("plot {}: {source}", path.display())]
     Plot {
         /// The file.
         path: PathBuf,
         /// What went wrong.
-        message: String,
+        source: plot::PlotError,
+    },
+    /// A figure could not be rendered by wgpu.
+    #[cfg(feature = "render")]
+    #[error("plot {}: {source}", path.display())]
+    Render {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        source: crate::render::RenderError,
     },
 }
 
-pub(crate) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
-    move |source| StudyError::Io {
-        path: path.to_path_buf(),
-        source,
+impl StudyError {
+    /// Wraps the error that failed run `index` into a [`StudyError::Run`] (for `map_err`).
+    pub fn run<E: Into<Box<dyn std::error::Error + Send + Sync>>>(
+        index: usize,
+    ) -> impl FnOnce(E) -> StudyError {
+        move |e| StudyError::Run {
+            index,
+            source: e.into(),
+        }
     }
 }
 
@@ -189,10 +201,18 @@ pub struct Shard {
     pub n: usize,
 }
 
+/// A `--shard` that is not `K/N` with 1 ≤ K ≤ N.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("--shard: expected K/N with 1 ≤ K ≤ N, got `{given}`")]
+pub struct BadShard {
+    /// What was given.
+    pub given: String,
+}
+
 impl std::str::FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Shard, String> {
-        let bad = || format!("--shard: expected K/N with 1 ≤ K ≤ N, got `{s}`");
+    type Err = BadShard;
+    fn from_str(s: &str) -> Result<Shard, BadShard> {
+        let bad = || BadShard { given: s.into() };
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
         let (k, n): (usize, usize) = (
             k.trim().parse().map_err(|_| bad())?,
@@ -383,7 +403,7 @@ pub(crate) fn config_json(config: &StudyConfig) -> String {
 
 /// Writes `DIR/study.json`, or checks that the one there is the same study.
 pub(crate) fn claim_dir(config: &StudyConfig, dir: &Path) -> Result<(), StudyError> {
-    std::fs::create_dir_all(dir.join("runs")).map_err(io(dir))?;
+    std::fs::create_dir_all(dir.join("runs")).map_err(write_err(dir))?;
     let path = dir.join("study.json");
     let text = config_json(config);
     match std::fs::read_to_string(&path) {
@@ -394,12 +414,9 @@ pub(crate) fn claim_dir(config: &StudyConfig, dir: &Path) -> Result<(), StudyErr
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             // Shards of a Slurm array may claim the same folder at once: each writes its own
             // temporary file, and the renames leave the same bytes whoever wins.
-            let tmp = path.with_extension(format!("json.{}.tmp", std::process::id()));
-            std::fs::write(&tmp, &text)
-                .and_then(|_| std::fs::rename(&tmp, &path))
-                .map_err(io(&path))
+            Ok(write_atomic(&path, &text)?)
         }
-        Err(e) => Err(io(&path)(e)),
+        Err(e) => Err(read_err(&path)(e).into()),
     }
 }
 
@@ -420,15 +437,14 @@ fn save_run<S: Study>(
     fp: &str,
     (record, timing): &(S::Record, Option<S::Timing>),
 ) -> Result<(), StudyError> {
-    let unserialisable = |message: String| StudyError::Run { index, message };
     if let Some(t) = timing {
         let path = timing_path(dir, index);
-        let file = RunFile::new(index, fp, t).map_err(unserialisable)?;
-        write_atomic(&path, file.to_line()).map_err(io(&path))?;
+        let file = RunFile::new(index, fp, t).map_err(StudyError::run(index))?;
+        write_atomic(&path, file.to_line())?;
     }
     let path = run_path(dir, index);
-    let file = RunFile::new(index, fp, record).map_err(unserialisable)?;
-    write_atomic(&path, file.to_line()).map_err(io(&path))
+    let file = RunFile::new(index, fp, record).map_err(StudyError::run(index))?;
+    Ok(write_atomic(&path, file.to_line())?)
 }
 
 /// The runs of `mine` still to do, and those among them whose file was there but unusable.
@@ -466,9 +482,7 @@ fn write_shard<S: Study>(
     for &i in mine {
         load_record::<S::Record>(dir, i, fp)?;
         let path = run_path(dir, i);
-        text += std::fs::read_to_string(&path)
-            .map_err(io(&path))?
-            .trim_end();
+        text += crate::io::read_to_string(&path)?.trim_end();
         text.push('\n');
         if let Ok(t) = RunFile::read(&timing_path(dir, i)) {
             if t.check(i, fp).is_ok() {
@@ -477,16 +491,18 @@ fn write_shard<S: Study>(
         }
     }
     let path = dir.join(shard.file_name());
-    write_atomic(&path, &text).map_err(io(&path))?;
+    write_atomic(&path, &text)?;
     let tpath = dir.join(shard.timings_file_name());
     if timings.is_empty() {
         match std::fs::remove_file(&tpath) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&tpath)(e)),
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(write_err(&tpath)(e).into())
+            }
             _ => {}
         }
         Ok(vec![path])
     } else {
-        write_atomic(&tpath, &timings).map_err(io(&tpath))?;
+        write_atomic(&tpath, &timings)?;
         Ok(vec![path, tpath])
     }
 }
@@ -578,7 +594,7 @@ pub(crate) fn runs_of(config: &StudyConfig) -> Result<usize, StudyError> {
 /// Writes `text` to `dir/name` atomically and returns the path.
 pub(crate) fn write_output(dir: &Path, name: &str, text: &str) -> Result<PathBuf, StudyError> {
     let path = dir.join(name);
-    write_atomic(&path, text).map_err(io(&path))?;
+    write_atomic(&path, text)?;
     Ok(path)
 }
 
@@ -610,7 +626,7 @@ pub(crate) fn write_csv<R: Serialize + Default>(
         w.serialize(r).map_err(fail)?;
     }
     let bytes = w.into_inner().map_err(|e| fail(e.into_error().into()))?;
-    plot::write_bytes_atomic(&path, &bytes)?;
+    write_atomic(&path, &bytes)?;
     Ok(path)
 }
 

@@ -3,7 +3,7 @@
 //! its seed and the command line that finished it. `covey rerun DIR/run.json --out NEW`
 //! runs the study again from it.
 
-use super::{io, StudyConfig, StudyError};
+use super::{StudyConfig, StudyError};
 use crate::io::write_atomic;
 use crate::scenario::provenance::{RunRecord, RUN_JSON};
 use crate::scenario::{self, Scenario};
@@ -52,7 +52,7 @@ impl StudyConfig {
 /// line `argv`; returns its path.
 pub fn write_run_json(dir: &Path, argv: Vec<String>) -> Result<PathBuf, StudyError> {
     let path = dir.join("study.json");
-    let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+    let text = crate::io::read_to_string(&path)?;
     let config: StudyConfig =
         serde_json::from_str(&text).map_err(|source| StudyError::StudyJson {
             path: path.clone(),
@@ -60,6 +60,6 @@ pub fn write_run_json(dir: &Path, argv: Vec<String>) -> Result<PathBuf, StudyErr
         })?;
     let record = config.run_record(argv)?;
     let out = dir.join(RUN_JSON);
-    write_atomic(&out, record.json()).map_err(io(&out))?;
+    write_atomic(&out, record.json())?;
     Ok(out)
 }

@@ -104,8 +104,8 @@ impl RunFile {
         index: usize,
         fingerprint: &str,
         record: &R,
-    ) -> Result<RunFile, String> {
-        let record = serde_json::to_value(record).map_err(|e| e.to_string())?;
+    ) -> Result<RunFile, serde_json::Error> {
+        let record = serde_json::to_value(record)?;
         Ok(RunFile {
             index,
             fingerprint: fingerprint.to_string(),

@@ -243,18 +243,18 @@ impl Study for ScaleStudy {
     ) -> Result<(ScaleRecord, Option<ScaleTiming>), StudyError> {
         let _guard = TIMING.lock().unwrap_or_else(|p| p.into_inner());
         let n = self.config.fleet_sizes[index];
-        let fail = |message: String| StudyError::Run { index, message };
-        let formation_s = formation_time(seed, n, self.config.formation_reps).map_err(fail)?;
+        let formation_s =
+            formation_time(seed, n, self.config.formation_reps).map_err(StudyError::run(index))?;
         let s = scenario::from_file(swarm_scenario(seed, n, self.config.sim_s), "swarm scenario")
-            .map_err(|e| fail(e.to_string()))?;
+            .map_err(StudyError::run(index))?;
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
         let t0 = Instant::now();
         m.run(Some(self.config.sim_s), |_| {})
-            .map_err(|e| fail(e.to_string()))?;
+            .map_err(StudyError::run(index))?;
         let wall = t0.elapsed().as_secs_f64();
         let steps = m.summary().steps.max(1);
         let frame_s = if self.config.frames {
-            frame_time(n).map_err(fail)?
+            frame_time(n).map_err(StudyError::run(index))?
         } else {
             None
         };

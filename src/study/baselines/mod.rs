@@ -281,17 +281,13 @@ impl Study for BaselinesStudy {
     ) -> Result<(BaselinesRecord, Option<BaselinesTiming>), StudyError> {
         let (size, replicate, instance) = self.instance(index, seed);
         let problem = instance.problem();
-        let fail = |e: crate::game::GameError| StudyError::Run {
-            index,
-            message: e.to_string(),
-        };
         let mut methods = Vec::new();
         let mut formation_us = Vec::new();
         // The formation covering the most tasks seeds the bound's search.
         let mut best: Option<(usize, Formation)> = None;
         for &m in &self.config.methods {
             let t0 = Instant::now();
-            let f = form_coalitions(&problem, m).map_err(fail)?;
+            let f = form_coalitions(&problem, m).map_err(StudyError::run(index))?;
             formation_us.push(t0.elapsed().as_secs_f64() * 1e6);
             let r = measured(m, &instance, &f);
             if best.as_ref().is_none_or(|b| r.covered > b.0) {
@@ -301,7 +297,8 @@ impl Study for BaselinesStudy {
         }
         let known = best.map(|b| b.1.coalitions).unwrap_or_default();
         let t0 = Instant::now();
-        let b = coverage_bound(&problem, self.config.bound_nodes, &known).map_err(fail)?;
+        let b = coverage_bound(&problem, self.config.bound_nodes, &known)
+            .map_err(StudyError::run(index))?;
         let bound_us = t0.elapsed().as_secs_f64() * 1e6;
         Ok((
             BaselinesRecord {

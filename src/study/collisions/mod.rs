@@ -385,10 +385,9 @@ impl Study for CollisionsStudy {
         let body = self.bodies()[b];
         let (speed, size) = (c.speeds_mps[sp], c.sizes[n]);
         let file = self.file_at(&at, seed);
-        let fail = |message: String| StudyError::Run { index, message };
-        let s = scenario::from_file(file, "ring scenario").map_err(|e| fail(e.to_string()))?;
+        let s = scenario::from_file(file, "ring scenario").map_err(StudyError::run(index))?;
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::discard());
-        m.run(None, |_| {}).map_err(|e| fail(e.to_string()))?;
+        m.run(None, |_| {}).map_err(StudyError::run(index))?;
         let summary = m.summary();
         let task = summary.tasks.iter().find(|t| t.task == TaskId(1));
         let uavs_lost = task.map_or(0, |t| {

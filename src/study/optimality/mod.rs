@@ -212,12 +212,9 @@ impl OptimalityStudy {
         let mut rng = stream(seed, Purpose::TargetGenerator, &[n as u64]);
         let instance = random_instance(&mut rng, n + 1, 400.0, InstanceTask::Drawn, seed);
         let problem = instance.problem();
-        let fail = |e: crate::game::GameError| StudyError::Run {
-            index,
-            message: e.to_string(),
-        };
         let bidders: Vec<UavId> = (2..=n as u32 + 1).map(UavId).collect();
-        let ctx = TaskContext::new(&problem, instance.task(), &bidders).map_err(fail)?;
+        let ctx = TaskContext::new(&problem, instance.task(), &bidders)
+            .map_err(StudyError::run(index))?;
         let mut methods = Vec::new();
         let mut time_us = Vec::new();
         for m in METHODS {
@@ -225,7 +222,7 @@ impl OptimalityStudy {
                 continue;
             }
             let t0 = Instant::now();
-            let formed = m.former().form_one(&ctx).map_err(fail)?;
+            let formed = m.former().form_one(&ctx).map_err(StudyError::run(index))?;
             time_us.push(t0.elapsed().as_secs_f64() * 1e6);
             let (ef, covers) = coverage(&ctx, &formed.members);
             methods.push(MethodPoint {

@@ -17,7 +17,6 @@ pub(super) fn run(
     seed: u64,
     rounds: u32,
 ) -> Result<(OptimalityRecord, Option<OptimalityTiming>), StudyError> {
-    let fail = |message: String| StudyError::Run { index, message };
     let s = crate::scenario::resolve("paper")
         .and_then(|s| {
             s.edited(|f| {
@@ -25,12 +24,12 @@ pub(super) fn run(
                 f.game.trust = TrustMode::Off;
             })
         })
-        .map_err(|e| fail(e.to_string()))?;
+        .map_err(StudyError::run(index))?;
     let mut results = Vec::with_capacity(METHODS.len());
     let mut time_us = Vec::with_capacity(METHODS.len());
     for m in METHODS {
         let t0 = Instant::now();
-        let r = crate::rounds::run(&s, rounds, &[m]).map_err(|e| fail(e.to_string()))?;
+        let r = crate::rounds::run(&s, rounds, &[m]).map_err(StudyError::run(index))?;
         time_us.push(t0.elapsed().as_secs_f64() * 1e6);
         results.push((m, r));
     }

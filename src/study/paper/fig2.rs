@@ -11,7 +11,8 @@
 use crate::model::TaskId;
 use crate::scene::{Scene, SceneUav, TargetStatus};
 use crate::study::plot::{
-    color, font, pt, px, tick_label, ticks, Axis, Drawing, Width, GREY, LABEL_PT, TEXT_PT,
+    color, draw_err, font, pt, px, tick_label, ticks, Axis, Drawing, PlotError, Width, GREY,
+    LABEL_PT, TEXT_PT,
 };
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -141,12 +142,11 @@ impl Fig2<'_> {
         (x0, x1, y0, y1)
     }
 
-    fn draw_map<DB: DrawingBackend>(
+    fn draw_map<DB: DrawingBackend<ErrorType: 'static>>(
         &self,
         root: &DrawingArea<DB, Shift>,
         area: &DrawingArea<DB, Shift>,
-    ) -> Result<(), String> {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    ) -> Result<(), PlotError> {
         let s = self.scene;
         let (aw, ah) = area.dim_in_pixel();
         let (xa, ya) = (pt(38.0), pt(TEXT_PT * 1.3 + LABEL_PT * 1.3 + 5.0));
@@ -163,7 +163,7 @@ impl Fig2<'_> {
             .x_label_area_size(ya)
             .y_label_area_size(xa)
             .build_cartesian_2d(Axis::new(x0, x1, xt.clone()), Axis::new(y0, y1, yt.clone()))
-            .map_err(e)?;
+            .map_err(draw_err)?;
         let fx = |v: &f64| tick_label(*v, xd);
         let fy = |v: &f64| tick_label(*v, yd);
         chart
@@ -181,7 +181,7 @@ impl Fig2<'_> {
             .axis_style(BLACK.stroke_width(pt(0.6) as u32))
             .set_all_tick_mark_size(pt(2.5))
             .draw()
-            .map_err(e)?;
+            .map_err(draw_err)?;
         // The field's edge, where it is in view.
         let r = s.field.radius_m;
         let mut runs: Vec<Vec<(f64, f64)>> = vec![Vec::new()];
@@ -204,7 +204,7 @@ impl Fig2<'_> {
                     pt(2.0),
                     GREY.stroke_width(pt(0.5) as u32),
                 ))
-                .map_err(e)?;
+                .map_err(draw_err)?;
         }
         let at = |p: glam::DVec3| chart.backend_coord(&(p.x, p.y));
         // Members to their target.
@@ -219,7 +219,7 @@ impl Fig2<'_> {
                         vec![at(u.position), at(t.position)],
                         col.mix(0.6).stroke_width(pt(0.6) as u32),
                     ))
-                    .map_err(e)?;
+                    .map_err(draw_err)?;
                 }
             }
         }
@@ -233,26 +233,25 @@ impl Fig2<'_> {
     /// Draws the base, the targets and the UAVs at their view positions `at`, then the targets'
     /// and UAVs' labels placed without overlap inside `bounds`, clear of the markers and of
     /// `obstacles` (whatever else the view has drawn).
-    fn draw_marks<DB: DrawingBackend>(
+    fn draw_marks<DB: DrawingBackend<ErrorType: 'static>>(
         &self,
         root: &DrawingArea<DB, Shift>,
         at: &dyn Fn(glam::DVec3) -> (i32, i32),
         mut obstacles: Vec<Box2>,
         bounds: Box2,
-    ) -> Result<(), String> {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    ) -> Result<(), PlotError> {
         let s = self.scene;
         let r_uav = pt(2.6);
         // The base.
         let b = at(s.base);
-        draw_base(root, b, pt(3.5)).map_err(e)?;
+        draw_base(root, b, pt(3.5)).map_err(draw_err)?;
         obstacles.push((b.0 - pt(4.0), b.1 - pt(4.0), b.0 + pt(4.0), b.1 + pt(4.0)));
         // Targets.
         let mut anchors = Vec::new();
         let mut texts = Vec::new();
         for t in &s.targets {
             let p = at(t.position);
-            draw_target(root, p, pt(3.2), t.status).map_err(e)?;
+            draw_target(root, p, pt(3.2), t.status).map_err(draw_err)?;
             obstacles.push((p.0 - pt(3.5), p.1 - pt(3.5), p.0 + pt(3.5), p.1 + pt(3.5)));
             anchors.push(p);
             texts.push(format!("T{}", t.id));
@@ -261,7 +260,7 @@ impl Fig2<'_> {
         for u in &s.uavs {
             let p = at(u.position);
             let col = u.coalition.map_or(GREY, |t| self.coalition_color(t));
-            draw_uav(root, p, r_uav, col, u.leader, u.selfish).map_err(e)?;
+            draw_uav(root, p, r_uav, col, u.leader, u.selfish).map_err(draw_err)?;
             let o = r_uav + pt(1.5);
             obstacles.push((p.0 - o, p.1 - o, p.0 + o, p.1 + o));
             anchors.push(p);
@@ -275,7 +274,7 @@ impl Fig2<'_> {
                     .map(|(w, h)| (w as i32, h as i32))
             })
             .collect::<Result<_, _>>()
-            .map_err(e)?;
+            .map_err(draw_err)?;
         let boxes = place_labels(&anchors, &sizes, &obstacles, bounds, pt(5.0), pt(3.5));
         for ((text, &anchor), (bx, far)) in texts.iter().zip(&anchors).zip(boxes) {
             if far {
@@ -285,17 +284,20 @@ impl Fig2<'_> {
                     vec![anchor, (cx, cy)],
                     BLACK.mix(0.5).stroke_width(pt(0.4) as u32),
                 ))
-                .map_err(e)?;
+                .map_err(draw_err)?;
             }
-            root.draw_text(text, &style, (bx.0, bx.1)).map_err(e)?;
+            root.draw_text(text, &style, (bx.0, bx.1))
+                .map_err(draw_err)?;
         }
         Ok(())
     }
 
     /// The legend, one entry a row from the top of `area`.
-    fn draw_legend<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn draw_legend<DB: DrawingBackend<ErrorType: 'static>>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), PlotError> {
         let columns = 1usize;
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let s = self.scene;
         let style = TextStyle::from(font(TEXT_PT)).pos(Pos::new(HPos::Left, VPos::Center));
         let row = pt(TEXT_PT * 1.45);
@@ -339,16 +341,18 @@ impl Fig2<'_> {
                 Symbol::Target(st) => draw_target(area, p, pt(3.2), st),
                 Symbol::Base => draw_base(area, p, pt(3.5)),
             }
-            .map_err(e)?;
+            .map_err(draw_err)?;
             area.draw_text(text, &style, (p.0 + pt(7.0), p.1))
-                .map_err(e)?;
+                .map_err(draw_err)?;
         }
         Ok(())
     }
 
     /// Table 1 of `S1` from the top of `area`.
-    fn draw_table<DB: DrawingBackend>(&self, area: &DrawingArea<DB, Shift>) -> Result<(), String> {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    fn draw_table<DB: DrawingBackend<ErrorType: 'static>>(
+        &self,
+        area: &DrawingArea<DB, Shift>,
+    ) -> Result<(), PlotError> {
         let s = self.scene;
         let style = TextStyle::from(font(TEXT_PT)).pos(Pos::new(HPos::Left, VPos::Center));
         let row = pt(TEXT_PT * 1.45);
@@ -360,7 +364,7 @@ impl Fig2<'_> {
             return Ok(());
         };
         area.draw_text(&format!("Table 1: {}", s1.label()), &style, (sym, y))
-            .map_err(e)?;
+            .map_err(draw_err)?;
         y += row;
         let cols = [sym, sym + (aw as i32 - sym) * 2 / 5];
         let col_w = (aw as i32 - cols[1]) / 3;
@@ -368,17 +372,17 @@ impl Fig2<'_> {
         let header = ["resource", "R", "τ", "R/τ"];
         for (k, h) in header.iter().enumerate() {
             if k == 0 {
-                area.draw_text(h, &style, (cols[0], y)).map_err(e)?;
+                area.draw_text(h, &style, (cols[0], y)).map_err(draw_err)?;
             } else {
                 area.draw_text(h, &right, (cols[1] + col_w * k as i32 - pt(4.0), y))
-                    .map_err(e)?;
+                    .map_err(draw_err)?;
             }
         }
         area.draw(&PathElement::new(
             vec![(sym, y + row / 2), (aw as i32 - pt(4.0), y + row / 2)],
             BLACK.stroke_width(pt(0.5) as u32),
         ))
-        .map_err(e)?;
+        .map_err(draw_err)?;
         y += row;
         for r in &s1.table {
             let name = s
@@ -386,14 +390,15 @@ impl Fig2<'_> {
                 .get(r.resource)
                 .cloned()
                 .unwrap_or_else(|| format!("#{}", r.resource));
-            area.draw_text(&name, &style, (cols[0], y)).map_err(e)?;
+            area.draw_text(&name, &style, (cols[0], y))
+                .map_err(draw_err)?;
             for (k, v) in [r.available, r.required, r.ratio].iter().enumerate() {
                 area.draw_text(
                     &format!("{v:.2}"),
                     &right,
                     (cols[1] + col_w * (k as i32 + 1) - pt(4.0), y),
                 )
-                .map_err(e)?;
+                .map_err(draw_err)?;
             }
             y += row;
         }
@@ -402,7 +407,7 @@ impl Fig2<'_> {
             &style,
             (cols[0], y),
         )
-        .map_err(e)?;
+        .map_err(draw_err)?;
         Ok(())
     }
 }
@@ -419,7 +424,7 @@ enum Symbol {
 }
 
 /// A UAV: a filled circle (selfish: a triangle), ringed when it leads.
-fn draw_uav<DB: DrawingBackend>(
+fn draw_uav<DB: DrawingBackend<ErrorType: 'static>>(
     area: &DrawingArea<DB, Shift>,
     p: (i32, i32),
     r: i32,
@@ -457,7 +462,7 @@ fn draw_uav<DB: DrawingBackend>(
 }
 
 /// A target: a square, filled when done, crossed when failed, hollow otherwise.
-fn draw_target<DB: DrawingBackend>(
+fn draw_target<DB: DrawingBackend<ErrorType: 'static>>(
     area: &DrawingArea<DB, Shift>,
     p: (i32, i32),
     r: i32,
@@ -484,7 +489,7 @@ fn draw_target<DB: DrawingBackend>(
 }
 
 /// The base: a black diamond.
-fn draw_base<DB: DrawingBackend>(
+fn draw_base<DB: DrawingBackend<ErrorType: 'static>>(
     area: &DrawingArea<DB, Shift>,
     p: (i32, i32),
     r: i32,
@@ -508,12 +513,12 @@ impl Drawing for Fig2<'_> {
         }
     }
 
-    fn draw<DB: DrawingBackend>(
+    fn draw<DB: DrawingBackend<ErrorType: 'static>>(
         &self,
         root: &DrawingArea<DB, Shift>,
         width: Width,
-    ) -> Result<(), String> {
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+    ) -> Result<(), PlotError> {
+        root.fill(&WHITE).map_err(draw_err)?;
         let (map, legend, table) = match width {
             Width::Single => {
                 let (map, side) = root.split_vertically(px(3.4) as i32);

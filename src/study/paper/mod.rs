@@ -184,14 +184,7 @@ impl Study for PaperStudy {
     fn run(&self, index: usize, seed: u64) -> Result<(PaperRecord, Option<()>), StudyError> {
         let s = self.scenario.with_seed(seed);
         let result =
-            crate::rounds::run(&s, self.config.rounds, &METHODS).map_err(|e| StudyError::Run {
-                index,
-                message: e.to_string(),
-            })?;
-        let fail = |e: crate::game::GameError| StudyError::Run {
-            index,
-            message: e.to_string(),
-        };
+            crate::rounds::run(&s, self.config.rounds, &METHODS).map_err(StudyError::run(index))?;
         let selfish: Vec<crate::model::UavId> = s
             .fleet()
             .iter()
@@ -206,11 +199,9 @@ impl Study for PaperStudy {
             } else {
                 let t = s
                     .edited(|f| f.game.trust = mode)
-                    .map_err(|e| StudyError::Run {
-                        index,
-                        message: e.to_string(),
-                    })?;
-                crate::rounds::run(&t, self.config.rounds, &[Method::MergeSplit]).map_err(fail)?
+                    .map_err(StudyError::run(index))?;
+                crate::rounds::run(&t, self.config.rounds, &[Method::MergeSplit])
+                    .map_err(StudyError::run(index))?
             };
             for round in 1..=self.config.rounds {
                 let cs: Vec<_> = by_mode
@@ -273,9 +264,9 @@ impl Study for PaperStudy {
         fig4(records, dir, &mut out)?;
         // Fig. 2: the plotters figure always; the wgpu scene picture with `render`.
         let s0 = self.scenario.with_seed(records[0].scenario_seed);
-        let scene = fig2_scene(&s0).map_err(|message| StudyError::Plot {
+        let scene = fig2_scene(&s0).map_err(|source| StudyError::Plot {
             path: dir.join("fig2_coalitions.svg"),
-            message,
+            source,
         })?;
         out.extend(crate::study::plot::write(
             &Fig2 { scene: &scene },
@@ -370,14 +361,14 @@ fn table_rows(s: &Scenario, result: &crate::rounds::RoundsResult) -> Vec<TableRo
 }
 
 /// The scene of Fig. 2: the first operation round of `s` under merge-and-split.
-pub fn fig2_scene(s: &Scenario) -> Result<crate::scene::Scene, String> {
+pub fn fig2_scene(s: &Scenario) -> Result<crate::scene::Scene, crate::study::plot::PlotError> {
     let mut src = crate::rounds::RoundScenes::new(s.clone(), Method::MergeSplit, 1);
-    let timeline = crate::scene::collect(&mut src, 1).map_err(|e| e.to_string())?;
+    let timeline = crate::scene::collect(&mut src, 1)?;
     timeline
         .frames
         .into_iter()
         .next()
-        .ok_or_else(|| "the round produced no scene".to_string())
+        .ok_or(crate::study::plot::PlotError::NoScene)
 }
 
 /// Fig. 2's scene picture (`fig2_scene.png`): the same round rendered offscreen by wgpu with
@@ -387,11 +378,11 @@ pub fn fig2_scene(s: &Scenario) -> Result<crate::scene::Scene, String> {
 fn render_fig2(scene: &crate::scene::Scene, dir: &Path) -> Result<PathBuf, StudyError> {
     use crate::render::{CameraPreset, DrawOptions, Framing, Gpu, Headless, Theme};
     let path = dir.join("fig2_scene.png");
-    let fail = |message: String| StudyError::Plot {
+    let fail = |source| StudyError::Render {
         path: path.clone(),
-        message,
+        source,
     };
-    let gpu = Gpu::headless().map_err(|e| fail(e.to_string()))?;
+    let gpu = Gpu::headless().map_err(fail)?;
     let options = DrawOptions {
         labels: true,
         trails: false,
@@ -407,6 +398,6 @@ fn render_fig2(scene: &crate::scene::Scene, dir: &Path) -> Result<PathBuf, Study
             options,
             &path,
         )
-        .map_err(|e| fail(e.to_string()))?;
+        .map_err(fail)?;
     Ok(path)
 }

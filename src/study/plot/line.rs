@@ -4,7 +4,8 @@
 //! them side by side at two-column width.
 
 use super::{
-    color, font, pt, px, tick_label, ticks, Axis, Drawing, Width, GREY, LABEL_PT, TEXT_PT,
+    color, draw_err, font, pt, px, tick_label, ticks, Axis, Drawing, PlotError, Width, GREY,
+    LABEL_PT, TEXT_PT,
 };
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -137,12 +138,11 @@ impl LinePlot {
 
     /// Draws the panel into `area`, keeping room for at least `legend_rows` legend rows (so that
     /// panels side by side share their axes' height).
-    fn draw_on<DB: DrawingBackend>(
+    fn draw_on<DB: DrawingBackend<ErrorType: 'static>>(
         &self,
         area: &DrawingArea<DB, Shift>,
         legend_rows: usize,
-    ) -> Result<(), String> {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    ) -> Result<(), PlotError> {
         let (w, h) = area.dim_in_pixel();
         let legend = self.legend_layout(area, w)?;
         let legend_h = legend.len().max(legend_rows) as i32 * pt(TEXT_PT * 1.5) + pt(2.0);
@@ -166,7 +166,7 @@ impl LinePlot {
             .x_label_area_size(pt(TEXT_PT * 1.3 + LABEL_PT * 1.3 + 5.0))
             .y_label_area_size(y_label_w + pt(LABEL_PT * 1.3 + 7.0))
             .build_cartesian_2d(Axis::new(x0, x1, xt.clone()), Axis::new(y0, y1, yt.clone()))
-            .map_err(e)?;
+            .map_err(draw_err)?;
         let fmt_x = |v: &f64| tick_label(*v, xd);
         let fmt_y = |v: &f64| tick_label(*v, yd);
         chart
@@ -184,14 +184,14 @@ impl LinePlot {
             .axis_style(BLACK.stroke_width(pt(0.6) as u32))
             .set_all_tick_mark_size(pt(2.5))
             .draw()
-            .map_err(e)?;
+            .map_err(draw_err)?;
         if !self.tag.is_empty() {
             area.draw_text(
                 &self.tag,
                 &font(LABEL_PT).into_text_style(area),
                 (pt(2.0), pt(2.0)),
             )
-            .map_err(e)?;
+            .map_err(draw_err)?;
         }
         // Bands first, so that no band tints a line.
         for (i, s) in self.series.iter().enumerate() {
@@ -207,7 +207,7 @@ impl LinePlot {
                     poly,
                     self.color_of(i).mix(0.2).filled(),
                 )))
-                .map_err(e)?;
+                .map_err(draw_err)?;
         }
         if let Some(r) = self.reference_y {
             chart
@@ -217,7 +217,7 @@ impl LinePlot {
                     pt(2.0),
                     GREY.stroke_width(pt(0.6) as u32),
                 ))
-                .map_err(e)?;
+                .map_err(draw_err)?;
         }
         self.draw_lines(&mut chart, x1 - x0, y1 - y0)?;
         self.draw_legend(&legend_area, &legend)
@@ -225,13 +225,12 @@ impl LinePlot {
 
     /// Every series' line, error bars and markers (`x_span`, `y_span`: the axes' extents, for
     /// the bars' caps and [`LinePlot::dodge`]).
-    fn draw_lines<DB: DrawingBackend>(
+    fn draw_lines<DB: DrawingBackend<ErrorType: 'static>>(
         &self,
         chart: &mut ChartContext<'_, DB, Cartesian2d<super::Axis, super::Axis>>,
         x_span: f64,
         y_span: f64,
-    ) -> Result<(), String> {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    ) -> Result<(), PlotError> {
         let (pw, _) = chart.plotting_area().dim_in_pixel();
         let cap = pt(2.0) as f64 * x_span / pw.max(1) as f64;
         let offsets = self.dodge(x_span, y_span);
@@ -253,7 +252,7 @@ impl LinePlot {
                     .map(|_| ()),
                 None => Ok(()),
             }
-            .map_err(e)?;
+            .map_err(draw_err)?;
             let bar = c.stroke_width(pt(0.7) as u32);
             for &(x, lo, hi) in &s.errors {
                 let x = x + dx;
@@ -264,12 +263,12 @@ impl LinePlot {
                         PathElement::new(vec![(x - cap, lo), (x + cap, lo)], bar),
                         PathElement::new(vec![(x - cap, hi), (x + cap, hi)], bar),
                     ])
-                    .map_err(e)?;
+                    .map_err(draw_err)?;
             }
             if s.markers {
                 chart
                     .draw_series(pts.iter().map(|&p| Circle::new(p, pt(1.8), c.filled())))
-                    .map_err(e)?;
+                    .map_err(draw_err)?;
             }
         }
         Ok(())
@@ -317,11 +316,11 @@ impl LinePlot {
     }
 
     /// The legend's rows (series indices), filling `width` pixels left to right.
-    fn legend_layout<DB: DrawingBackend>(
+    fn legend_layout<DB: DrawingBackend<ErrorType: 'static>>(
         &self,
         area: &DrawingArea<DB, Shift>,
         width: u32,
-    ) -> Result<Vec<Vec<(usize, i32)>>, String> {
+    ) -> Result<Vec<Vec<(usize, i32)>>, PlotError> {
         let mut rows: Vec<Vec<(usize, i32)>> = Vec::new();
         let mut x = pt(4.0);
         for (i, s) in self.series.iter().enumerate() {
@@ -330,7 +329,7 @@ impl LinePlot {
             }
             let text_w = area
                 .estimate_text_size(&s.name, &TextStyle::from(font(TEXT_PT)))
-                .map_err(|e| e.to_string())?
+                .map_err(draw_err)?
                 .0 as i32;
             let entry = pt(SWATCH_PT + 4.0) + text_w + pt(8.0);
             if rows.is_empty() || (x + entry > width as i32 && x > pt(4.0)) {
@@ -345,12 +344,11 @@ impl LinePlot {
         Ok(rows)
     }
 
-    fn draw_legend<DB: DrawingBackend>(
+    fn draw_legend<DB: DrawingBackend<ErrorType: 'static>>(
         &self,
         area: &DrawingArea<DB, Shift>,
         rows: &[Vec<(usize, i32)>],
-    ) -> Result<(), String> {
-        let e = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    ) -> Result<(), PlotError> {
         let row_h = pt(TEXT_PT * 1.5);
         let text = font(TEXT_PT)
             .into_text_style(area)
@@ -369,7 +367,7 @@ impl LinePlot {
                         [(a, y - pt(3.0)), (b, y + pt(3.0))],
                         c.mix(0.2).filled(),
                     ))
-                    .map_err(e)?;
+                    .map_err(draw_err)?;
                 }
                 // The swatch is the line as drawn: its width, dashes and gaps, a dash centred
                 // under the marker so that the gaps either side stay visible.
@@ -383,7 +381,7 @@ impl LinePlot {
                         let (from, to) = (p.max(a), (p + dash.max(1)).min(b));
                         if to > from {
                             area.draw(&PathElement::new(vec![(from, y), (to, y)], style))
-                                .map_err(e)?;
+                                .map_err(draw_err)?;
                         }
                         p += period;
                     }
@@ -394,14 +392,14 @@ impl LinePlot {
                         vec![(m, y - pt(3.0)), (m, y + pt(3.0))],
                         c.stroke_width(pt(0.7) as u32),
                     ))
-                    .map_err(e)?;
+                    .map_err(draw_err)?;
                 }
                 if s.markers {
                     area.draw(&Circle::new(((a + b) / 2, y), pt(1.8), c.filled()))
-                        .map_err(e)?;
+                        .map_err(draw_err)?;
                 }
                 area.draw_text(&s.name, &text, (b + pt(3.0), y))
-                    .map_err(e)?;
+                    .map_err(draw_err)?;
             }
         }
         Ok(())
@@ -418,12 +416,12 @@ impl Drawing for LinePlot {
         (width.px(), px(panel_height_in(width)))
     }
 
-    fn draw<DB: DrawingBackend>(
+    fn draw<DB: DrawingBackend<ErrorType: 'static>>(
         &self,
         root: &DrawingArea<DB, Shift>,
         _width: Width,
-    ) -> Result<(), String> {
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+    ) -> Result<(), PlotError> {
+        root.fill(&WHITE).map_err(draw_err)?;
         self.draw_on(root, 0)
     }
 }
@@ -451,12 +449,12 @@ impl Drawing for Figure {
         }
     }
 
-    fn draw<DB: DrawingBackend>(
+    fn draw<DB: DrawingBackend<ErrorType: 'static>>(
         &self,
         root: &DrawingArea<DB, Shift>,
         width: Width,
-    ) -> Result<(), String> {
-        root.fill(&WHITE).map_err(|e| e.to_string())?;
+    ) -> Result<(), PlotError> {
+        root.fill(&WHITE).map_err(draw_err)?;
         let k = self.panels.len().max(1);
         let areas = match width {
             Width::Single => root.split_evenly((k, 1)),

@@ -17,9 +17,35 @@ mod line;
 pub use line::{Figure, Line, LinePlot, Series};
 
 use super::StudyError;
+use crate::io::write_atomic;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 use std::path::{Path, PathBuf};
+
+/// Why a figure could not be drawn.
+#[derive(Debug, thiserror::Error)]
+pub enum PlotError {
+    /// The drawing backend failed: plotters' error, whose type depends on the backend (bitmap or
+    /// SVG), hence boxed.
+    #[error("{0}")]
+    Draw(Box<dyn std::error::Error + Send + Sync>),
+    /// The PNG could not be encoded.
+    #[error("{0}")]
+    Png(#[from] png::EncodingError),
+    /// The scene a figure shows could not be made.
+    #[error("{0}")]
+    Scene(#[from] crate::scene::SourceError),
+    /// The run of a figure's scene produced none.
+    #[error("the round produced no scene")]
+    NoScene,
+}
+
+/// A plotters drawing error as a [`PlotError`] (for `map_err`).
+pub fn draw_err<E: std::error::Error + Send + Sync + 'static>(
+    e: DrawingAreaErrorKind<E>,
+) -> PlotError {
+    PlotError::Draw(Box::new(e))
+}
 
 /// The plots' font, shipped under `assets/fonts/`.
 static FONT: &[u8] = crate::assets::DEJAVU_SANS;
@@ -195,22 +221,22 @@ pub trait Drawing {
     /// Its size in pixels at `width`.
     fn size(&self, width: Width) -> (u32, u32);
     /// Draws it on `root` (already of [`Drawing::size`]).
-    fn draw<DB: DrawingBackend>(
+    fn draw<DB: DrawingBackend<ErrorType: 'static>>(
         &self,
         root: &DrawingArea<DB, Shift>,
         width: Width,
-    ) -> Result<(), String>;
+    ) -> Result<(), PlotError>;
 }
 
 /// The figure as SVG text at `width`, sized in inches (the view box in pixels at [`DPI`]).
-pub fn svg<D: Drawing>(d: &D, width: Width) -> Result<String, String> {
+pub fn svg<D: Drawing>(d: &D, width: Width) -> Result<String, PlotError> {
     register_font();
     let (w, h) = d.size(width);
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (w, h)).into_drawing_area();
         d.draw(&root, width)?;
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(draw_err)?;
     }
     let from = format!("width=\"{w}\" height=\"{h}\"");
     let to = format!(
@@ -222,14 +248,14 @@ pub fn svg<D: Drawing>(d: &D, width: Width) -> Result<String, String> {
 }
 
 /// The figure as PNG bytes at `width`, 300 dpi.
-pub fn png<D: Drawing>(d: &D, width: Width) -> Result<Vec<u8>, String> {
+pub fn png<D: Drawing>(d: &D, width: Width) -> Result<Vec<u8>, PlotError> {
     register_font();
     let (w, h) = d.size(width);
     let mut rgb = vec![255u8; (w * h * 3) as usize];
     {
         let root = BitMapBackend::with_buffer(&mut rgb, (w, h)).into_drawing_area();
         d.draw(&root, width)?;
-        root.present().map_err(|e| e.to_string())?;
+        root.present().map_err(draw_err)?;
     }
     encode_png(w, h, &rgb)
 }
@@ -243,19 +269,19 @@ pub fn write<D: Drawing>(d: &D, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, 
         let svg_path = dir.join(format!("{stem}{}.svg", width.suffix()));
         let fail = |path: &Path| {
             let path = path.to_path_buf();
-            move |message| StudyError::Plot { path, message }
+            move |source| StudyError::Plot { path, source }
         };
         let png = png(d, width).map_err(fail(&png_path))?;
         let svg = svg(d, width).map_err(fail(&svg_path))?;
-        write_bytes_atomic(&png_path, &png)?;
-        write_bytes_atomic(&svg_path, svg.as_bytes())?;
+        write_atomic(&png_path, &png)?;
+        write_atomic(&svg_path, svg.as_bytes())?;
         out.extend([png_path, svg_path]);
     }
     Ok(out)
 }
 
 /// RGB8 pixels to PNG bytes, marked 300 dpi.
-pub fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
+pub fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, PlotError> {
     let mut out = Vec::new();
     {
         let mut enc = png::Encoder::new(&mut out, w, h);
@@ -268,21 +294,10 @@ pub fn encode_png(w: u32, h: u32, rgb: &[u8]) -> Result<Vec<u8>, String> {
             yppu: ppm,
             unit: png::Unit::Meter,
         }));
-        let mut wr = enc.write_header().map_err(|e| e.to_string())?;
-        wr.write_image_data(rgb).map_err(|e| e.to_string())?;
+        let mut wr = enc.write_header()?;
+        wr.write_image_data(rgb)?;
     }
     Ok(out)
-}
-
-/// Writes bytes through a temporary file and a rename.
-pub fn write_bytes_atomic(path: &Path, bytes: &[u8]) -> Result<(), StudyError> {
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, bytes)
-        .and_then(|_| std::fs::rename(&tmp, path))
-        .map_err(|source| StudyError::Io {
-            path: path.to_path_buf(),
-            source,
-        })
 }
 
 #[cfg(test)]

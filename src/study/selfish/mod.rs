@@ -367,14 +367,13 @@ impl Study for SelfishStudy {
             defect_after_tasks: defect_after,
         };
         let file = fleet_scenario(&self.paper, fleet, seed, &selfish, behaviour, arm);
-        let fail = |message: String| StudyError::Run { index, message };
         let s =
-            scenario::from_file(file, "selfish study scenario").map_err(|e| fail(e.to_string()))?;
+            scenario::from_file(file, "selfish study scenario").map_err(StudyError::run(index))?;
         let m = match c.mode {
             SelfishMode::Rounds => measure::rounds(&s, c.rounds, c.warmup),
             SelfishMode::Mission => measure::mission(&s, c.warmup),
         }
-        .map_err(fail)?;
+        .map_err(StudyError::run(index))?;
         Ok((
             SelfishRecord {
                 fleet: fleet.size(),

@@ -1,7 +1,7 @@
 //! The grid of a sweep: `--set KEY=V1,V2,...` axes over scenario keys (MODEL.md §10 names,
 //! `physics.*`, `mission.*`, …), their points, and a point applied to the scenario's TOML.
 
-use crate::scenario::settings::set;
+use crate::scenario::settings::{set, SettingError};
 use crate::scenario::ScenarioFile;
 use serde::{Deserialize, Serialize};
 
@@ -16,14 +16,66 @@ pub struct Axis {
     pub values: Vec<String>,
 }
 
+/// A `--set` that is not `KEY=V1,V2,...`; each names what was given.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum AxisError {
+    /// No `=`.
+    #[error("--set: expected KEY=V1,V2,..., got `{given}`")]
+    NoEquals {
+        /// What was given.
+        given: String,
+    },
+    /// A key that is not dotted words.
+    #[error("--set `{given}`: the key must be a dotted scenario key such as game.alpha1")]
+    BadKey {
+        /// What was given.
+        given: String,
+    },
+    /// `1,,2`.
+    #[error("--set `{given}`: an empty value")]
+    EmptyValue {
+        /// What was given.
+        given: String,
+    },
+    /// `1,1`.
+    #[error("--set `{given}`: the value `{value}` is listed twice")]
+    Twice {
+        /// What was given.
+        given: String,
+        /// The value.
+        value: String,
+    },
+}
+
+/// A point that cannot be applied to the scenario's TOML.
+#[derive(Debug, thiserror::Error)]
+pub enum ApplyError {
+    /// A key that cannot be set.
+    #[error("--set {key}: {source}")]
+    Set {
+        /// The key.
+        key: String,
+        /// Why.
+        source: SettingError,
+    },
+    /// The seed's key cannot be set (a scenario whose `scenario` is not a table).
+    #[error(transparent)]
+    Seed(SettingError),
+    /// The table is not a scenario file (an unknown key, a wrong type); the message is toml's
+    /// own, without its position in the generated text.
+    #[error("{}", .0.message().trim())]
+    NotAScenario(toml::de::Error),
+}
+
 impl std::str::FromStr for Axis {
-    type Err = String;
+    type Err = AxisError;
 
     /// `KEY=V1,V2,...`; commas inside `[...]`, `{...}` or quotes do not split.
-    fn from_str(s: &str) -> Result<Axis, String> {
+    fn from_str(s: &str) -> Result<Axis, AxisError> {
+        let given = || s.to_string();
         let (key, values) = s
             .split_once('=')
-            .ok_or_else(|| format!("--set: expected KEY=V1,V2,..., got `{s}`"))?;
+            .ok_or_else(|| AxisError::NoEquals { given: given() })?;
         let key = key.trim();
         let valid = !key.is_empty()
             && key.split('.').all(|part| {
@@ -33,17 +85,18 @@ impl std::str::FromStr for Axis {
                         .all(|c| c.is_ascii_alphanumeric() || c == '_' || c == '-')
             });
         if !valid {
-            return Err(format!(
-                "--set `{s}`: the key must be a dotted scenario key such as game.alpha1"
-            ));
+            return Err(AxisError::BadKey { given: given() });
         }
         let values = split_values(values);
         if values.iter().any(|v| v.is_empty()) {
-            return Err(format!("--set `{s}`: an empty value"));
+            return Err(AxisError::EmptyValue { given: given() });
         }
         let mut seen = std::collections::BTreeSet::new();
         if let Some(v) = values.iter().find(|v| !seen.insert(v.as_str())) {
-            return Err(format!("--set `{s}`: the value `{v}` is listed twice"));
+            return Err(AxisError::Twice {
+                given: given(),
+                value: v.clone(),
+            });
         }
         Ok(Axis {
             key: key.to_string(),
@@ -122,19 +175,23 @@ pub fn apply(
     base: &toml::Table,
     assignments: &[(&str, &str)],
     seed: u64,
-) -> Result<ScenarioFile, String> {
+) -> Result<ScenarioFile, ApplyError> {
     let mut table = base.clone();
     for &(key, value) in assignments {
-        set(&mut table, key, toml_value(value)).map_err(|e| format!("--set {key}: {e}"))?;
+        set(&mut table, key, toml_value(value)).map_err(|source| ApplyError::Set {
+            key: key.into(),
+            source,
+        })?;
     }
     set(
         &mut table,
         "scenario.seed",
         toml::Value::Integer(seed as i64 & i64::MAX),
-    )?;
+    )
+    .map_err(ApplyError::Seed)?;
     toml::Value::Table(table)
         .try_into::<ScenarioFile>()
-        .map_err(|e| e.message().trim().to_string())
+        .map_err(ApplyError::NotAScenario)
 }
 
 #[cfg(test)]

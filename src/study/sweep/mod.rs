@@ -28,6 +28,52 @@ use serde::{Deserialize, Serialize};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+/// Sweep settings that do not fit its scenario; each message names the flag, key or value.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepError {
+    /// The scenario's text is not TOML.
+    #[error("{scenario}: {}", .error.message().trim())]
+    Scenario {
+        /// Where the scenario came from.
+        scenario: String,
+        /// toml's error (its message only: the position is in the text named).
+        error: toml::de::Error,
+    },
+    /// `--seeds 0`.
+    #[error("--seeds: at least 1")]
+    NoSeeds,
+    /// `--rounds 0` in rounds mode.
+    #[error("--rounds: at least 1")]
+    NoRounds,
+    /// One key on two axes.
+    #[error("--set {key}: the key is set twice")]
+    KeyTwice {
+        /// The key.
+        key: String,
+    },
+    /// `--set scenario.seed`.
+    #[error("--set scenario.seed: the seeds are the replicates (--seeds, --seed)")]
+    SeedKey,
+    /// A value that does not apply (an unknown key, a wrong type).
+    #[error("--set {key}={value}: {source}")]
+    Value {
+        /// The key.
+        key: String,
+        /// The value, as written.
+        value: String,
+        /// Why.
+        source: grid::ApplyError,
+    },
+    /// A metric the mode does not have.
+    #[error("--metric {metric}: not a {} metric (one of: {})", .mode.name(), .mode.metrics().join(", "))]
+    Metric {
+        /// The metric asked for.
+        metric: String,
+        /// The mode.
+        mode: SweepMode,
+    },
+}
+
 /// Settings of a sweep, as written to `study.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -74,31 +120,37 @@ impl SweepStudy {
     /// Checks `config`: the scenario parses, every key of every axis exists with a value of its
     /// type (a value out of range is a failed run, not an error), the metrics are the mode's.
     pub fn new(config: SweepConfig) -> Result<Self, StudyError> {
-        let invalid = StudyError::Sweep;
-        let base: toml::Table = toml::from_str(&config.scenario)
-            .map_err(|e| invalid(format!("{}: {}", config.scenario_name, e.message().trim())))?;
+        let base: toml::Table =
+            toml::from_str(&config.scenario).map_err(|error| SweepError::Scenario {
+                scenario: config.scenario_name.clone(),
+                error,
+            })?;
         if config.seeds == 0 {
-            return Err(invalid("--seeds: at least 1".into()));
+            return Err(SweepError::NoSeeds.into());
         }
         // The grid is the product of the axes: count it before building it.
         let points: f64 = config.axes.iter().map(|a| a.values.len() as f64).product();
         super::check_runs(points * config.seeds as f64)?;
         if config.mode == SweepMode::Rounds && config.rounds == 0 {
-            return Err(invalid("--rounds: at least 1".into()));
+            return Err(SweepError::NoRounds.into());
         }
         let mut keys = std::collections::BTreeSet::new();
         for axis in &config.axes {
             if !keys.insert(axis.key.as_str()) {
-                return Err(invalid(format!("--set {}: the key is set twice", axis.key)));
+                return Err(SweepError::KeyTwice {
+                    key: axis.key.clone(),
+                }
+                .into());
             }
             if axis.key == "scenario.seed" {
-                return Err(invalid(
-                    "--set scenario.seed: the seeds are the replicates (--seeds, --seed)".into(),
-                ));
+                return Err(SweepError::SeedKey.into());
             }
             for v in &axis.values {
-                grid::apply(&base, &[(&axis.key, v)], 0)
-                    .map_err(|e| invalid(format!("--set {}={v}: {e}", axis.key)))?;
+                grid::apply(&base, &[(&axis.key, v)], 0).map_err(|source| SweepError::Value {
+                    key: axis.key.clone(),
+                    value: v.clone(),
+                    source,
+                })?;
             }
         }
         let all = config.mode.metrics();
@@ -107,13 +159,13 @@ impl SweepStudy {
         } else {
             let mut picked = Vec::new();
             for m in &config.metrics {
-                let known = all.iter().find(|a| **a == m.as_str()).ok_or_else(|| {
-                    invalid(format!(
-                        "--metric {m}: not a {} metric (one of: {})",
-                        config.mode.name(),
-                        all.join(", ")
-                    ))
-                })?;
+                let known =
+                    all.iter()
+                        .find(|a| **a == m.as_str())
+                        .ok_or_else(|| SweepError::Metric {
+                            metric: m.clone(),
+                            mode: config.mode,
+                        })?;
                 picked.push(*known);
             }
             picked
@@ -145,7 +197,7 @@ impl SweepStudy {
         let failed = |reason: String| Outcome::Failed { reason };
         let file = match grid::apply(&self.base, &self.assignments(p), seed) {
             Ok(f) => f,
-            Err(e) => return failed(e),
+            Err(e) => return failed(e.to_string()),
         };
         let s = match scenario::from_file(file, &self.config.scenario_name) {
             Ok(s) => s,
@@ -289,19 +341,17 @@ pub fn extend(new_study: &SweepStudy, dir: &Path) -> Result<usize, StudyError> {
     for i in (0..old_study.runs()).filter(|i| !kept.contains(i)) {
         let p = runs::run_path(dir, i);
         match std::fs::remove_file(&p) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(super::io(&p)(e)),
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(crate::io::write_err(&p)(e).into())
+            }
             _ => {}
         }
     }
     for (j, record) in &carried {
-        let file = runs::RunFile::new(*j, &new_fp, record)
-            .map_err(|message| StudyError::Run { index: *j, message })?;
+        let file = runs::RunFile::new(*j, &new_fp, record).map_err(StudyError::run(*j))?;
         let p = runs::run_path(dir, *j);
-        crate::io::write_atomic(&p, file.to_line()).map_err(super::io(&p))?;
+        crate::io::write_atomic(&p, file.to_line())?;
     }
-    let tmp = path.with_extension(format!("json.{}.tmp", std::process::id()));
-    std::fs::write(&tmp, super::config_json(&new_config))
-        .and_then(|_| std::fs::rename(&tmp, &path))
-        .map_err(super::io(&path))?;
+    crate::io::write_atomic(&path, super::config_json(&new_config))?;
     Ok(carried.len())
 }
