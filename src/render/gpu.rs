@@ -2,7 +2,7 @@
 
 use super::geometry::{self, FlatVertex, Geometry, Instance};
 use super::mesh::{self, Mesh, MeshVertex};
-use super::{labels, palette, Frame, RenderError, NO_ADAPTER_HINT};
+use super::{labels, palette, Frame, RenderError};
 use bytemuck::{Pod, Zeroable};
 use wgpu::util::DeviceExt as _;
 
@@ -40,10 +40,7 @@ impl Gpu {
             compatible_surface: surface,
             apply_limit_buckets: false,
         }))
-        .map_err(|e| RenderError::NoAdapter {
-            reason: e.to_string(),
-            hint: NO_ADAPTER_HINT.into(),
-        })?;
+        .map_err(|source| RenderError::NoAdapter { source })?;
         let (device, queue) =
             pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
                 label: Some("covey"),

@@ -27,7 +27,7 @@ pub mod video;
 pub use camera::{BadPreset, Camera, CameraPreset, Framing};
 pub use gpu::{Gpu, Renderer, COLOR_FORMAT};
 pub use offscreen::{parse_size, read_png, render_rgba, write_png, Headless, Offscreen};
-pub use video::{VideoFormat, VideoWriter};
+pub use video::{VideoError, VideoFormat, VideoProblem, VideoWriter};
 
 use crate::model::UavId;
 use crate::scene::Scene;
@@ -106,12 +106,10 @@ pub struct Frame<'a> {
 #[derive(Debug, thiserror::Error)]
 pub enum RenderError {
     /// No wgpu adapter (GPU or software) was found.
-    #[error("no GPU adapter found ({reason}); {hint}")]
+    #[error("no GPU adapter found ({source}); {NO_ADAPTER_HINT}")]
     NoAdapter {
         /// wgpu's reason.
-        reason: String,
-        /// What to install.
-        hint: String,
+        source: wgpu::RequestAdapterError,
     },
     /// The adapter refused to create a device.
     #[error("creating the GPU device: {0}")]
@@ -126,21 +124,82 @@ pub enum RenderError {
     },
     /// Mapping the readback buffer failed.
     #[error("reading the frame back from the GPU: {0}")]
-    Readback(String),
-    /// Writing a PNG failed.
-    #[error("writing {path}: {reason}")]
+    Readback(#[from] ReadbackError),
+    /// Encoding a PNG failed.
+    #[error("writing {}: {source}", path.display())]
     Png {
         /// The file.
         path: PathBuf,
+        /// The encoder's error.
+        source: png::EncodingError,
+    },
+    /// Writing a file failed.
+    #[error(transparent)]
+    Write(#[from] crate::io::WriteError),
+    /// Reading a PNG failed.
+    #[error("reading {}: {problem}", path.display())]
+    ReadPng {
+        /// The file.
+        path: PathBuf,
         /// What went wrong.
-        reason: String,
+        problem: ReadPngProblem,
     },
     /// The window surface failed.
     #[error("window surface: {0}")]
-    Surface(String),
+    Surface(#[from] SurfaceError),
     /// Writing a video failed (a bad name, ffmpeg missing or failing, the disk).
     #[error("video {0}")]
-    Video(String),
+    Video(#[from] VideoError),
+}
+
+/// Why a rendered frame could not be read back from the GPU.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadbackError {
+    /// Waiting for the GPU failed.
+    #[error("{0}")]
+    Poll(wgpu::PollError),
+    /// The map callback was dropped without an answer.
+    #[error("{0}")]
+    Lost(std::sync::mpsc::RecvError),
+    /// Mapping the buffer failed.
+    #[error("{0}")]
+    Map(wgpu::BufferAsyncError),
+    /// The mapped range could not be viewed.
+    #[error("{0}")]
+    Range(wgpu::MapRangeError),
+}
+
+/// Why a PNG could not be read.
+#[derive(Debug, thiserror::Error)]
+pub enum ReadPngProblem {
+    /// Opening the file.
+    #[error("{0}")]
+    Io(std::io::Error),
+    /// Not a PNG, or a damaged one.
+    #[error("{0}")]
+    Decode(png::DecodingError),
+    /// A PNG of another pixel format.
+    #[error("expected 8-bit RGBA, found {color:?} {depth:?}")]
+    Format {
+        /// Its colour type.
+        color: png::ColorType,
+        /// Its bit depth.
+        depth: png::BitDepth,
+    },
+}
+
+/// Why the window's surface could not be set up.
+#[derive(Debug, thiserror::Error)]
+pub enum SurfaceError {
+    /// wgpu could not create it.
+    #[error("{0}")]
+    Create(#[from] wgpu::CreateSurfaceError),
+    /// It offers no texture format.
+    #[error("the surface supports no format")]
+    NoFormat,
+    /// The adapter cannot present to it.
+    #[error("the adapter cannot present to it")]
+    CannotPresent,
 }
 
 /// What to install when there is no adapter (Debian/Ubuntu: Mesa's lavapipe software Vulkan).

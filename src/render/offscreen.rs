@@ -3,7 +3,8 @@
 
 use super::readback::RowLayout;
 use super::{
-    Camera, CameraPreset, DrawOptions, Frame, Framing, Gpu, RenderError, Renderer, COLOR_FORMAT,
+    Camera, CameraPreset, DrawOptions, Frame, Framing, Gpu, ReadPngProblem, ReadbackError,
+    RenderError, Renderer, COLOR_FORMAT,
 };
 use crate::scene::Scene;
 use std::path::Path;
@@ -116,15 +117,15 @@ impl Offscreen {
         });
         gpu.device
             .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
+            .map_err(ReadbackError::Poll)?;
         rx.recv()
-            .map_err(|e| RenderError::Readback(e.to_string()))?
-            .map_err(|e| RenderError::Readback(e.to_string()))?;
+            .map_err(ReadbackError::Lost)?
+            .map_err(ReadbackError::Map)?;
         let out = {
             let view = self
                 .readback
                 .get_mapped_range(..)
-                .map_err(|e| RenderError::Readback(format!("{e:?}")))?;
+                .map_err(ReadbackError::Range)?;
             self.layout.unpad(&view)
         };
         self.readback.unmap();
@@ -210,40 +211,42 @@ impl Headless {
 /// Writes RGBA8 pixels as a PNG, atomically ([`crate::io::write_atomic`]: a failed write leaves
 /// the old file and no temporary).
 pub fn write_png(path: &Path, size: [u32; 2], rgba: &[u8]) -> Result<(), RenderError> {
-    let err = |reason: String| RenderError::Png {
+    let err = |source| RenderError::Png {
         path: path.to_path_buf(),
-        reason,
+        source,
     };
     let mut bytes = Vec::new();
     let mut enc = png::Encoder::new(&mut bytes, size[0], size[1]);
     enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
-    let mut w = enc.write_header().map_err(|e| err(e.to_string()))?;
-    w.write_image_data(rgba).map_err(|e| err(e.to_string()))?;
-    w.finish().map_err(|e| err(e.to_string()))?;
-    crate::io::write_atomic(path, &bytes).map_err(|e| err(e.to_string()))
+    let mut w = enc.write_header().map_err(err)?;
+    w.write_image_data(rgba).map_err(err)?;
+    w.finish().map_err(err)?;
+    Ok(crate::io::write_atomic(path, &bytes)?)
 }
 
 /// Reads a PNG as RGBA8: its size and pixels.
 pub fn read_png(path: &Path) -> Result<([u32; 2], Vec<u8>), RenderError> {
-    let err = |reason: String| RenderError::Png {
+    let err = |problem| RenderError::ReadPng {
         path: path.to_path_buf(),
-        reason,
+        problem,
     };
-    let file = std::fs::File::open(path).map_err(|e| err(e.to_string()))?;
+    let file = std::fs::File::open(path).map_err(|e| err(ReadPngProblem::Io(e)))?;
     let mut dec = png::Decoder::new(std::io::BufReader::new(file));
     dec.set_transformations(png::Transformations::EXPAND | png::Transformations::ALPHA);
-    let mut reader = dec.read_info().map_err(|e| err(e.to_string()))?;
+    let mut reader = dec
+        .read_info()
+        .map_err(|e| err(ReadPngProblem::Decode(e)))?;
     let mut buf = vec![0; reader.output_buffer_size().unwrap_or(0)];
     let info = reader
         .next_frame(&mut buf)
-        .map_err(|e| err(e.to_string()))?;
+        .map_err(|e| err(ReadPngProblem::Decode(e)))?;
     buf.truncate(info.buffer_size());
     if info.color_type != png::ColorType::Rgba || info.bit_depth != png::BitDepth::Eight {
-        return Err(err(format!(
-            "expected 8-bit RGBA, found {:?} {:?}",
-            info.color_type, info.bit_depth
-        )));
+        return Err(err(ReadPngProblem::Format {
+            color: info.color_type,
+            depth: info.bit_depth,
+        }));
     }
     Ok(([info.width, info.height], buf))
 }

@@ -8,7 +8,80 @@ use super::RenderError;
 use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Command, Stdio};
+use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
+
+/// Why a video could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum VideoError {
+    /// A frame rate out of range.
+    #[error("--fps: expected frames per second in (0, 120], got {0}")]
+    Fps(f64),
+    /// Something wrong with the video file (its name, its folder, the encoder, the disk).
+    #[error("{}: {problem}", path.display())]
+    File {
+        /// The video (never its temporary name).
+        path: PathBuf,
+        /// What went wrong.
+        problem: VideoProblem,
+    },
+    /// The finished video could not be put in place.
+    #[error(transparent)]
+    Write(#[from] crate::io::WriteError),
+}
+
+/// What went wrong with a video file.
+#[derive(Debug, thiserror::Error)]
+pub enum VideoProblem {
+    /// Not a `.gif`, `.mp4` or `.webm`.
+    #[error("expected a .gif, .mp4 or .webm file name")]
+    Extension,
+    /// A path with no file name (or not UTF-8).
+    #[error("not a file name")]
+    NotAFileName,
+    /// The folder it goes into is not there.
+    #[error("its folder {} does not exist", .0.display())]
+    NoFolder(PathBuf),
+    /// A GIF side over 65535 pixels.
+    #[error("GIF is at most 65535 {0}")]
+    GifTooLarge(&'static str),
+    /// Writing the file.
+    #[error("{0}")]
+    Io(std::io::Error),
+    /// The GIF encoder failed.
+    #[error("{0}")]
+    Gif(gif::EncodingError),
+    /// ffmpeg is not installed.
+    #[error("{FFMPEG_HINT}")]
+    NoFfmpeg,
+    /// ffmpeg could not be started.
+    #[error("starting ffmpeg: {0}")]
+    StartFfmpeg(std::io::Error),
+    /// ffmpeg exited with an error (its own message says why).
+    #[error("ffmpeg failed ({status}): {stderr}")]
+    Ffmpeg {
+        /// Its exit status.
+        status: ExitStatus,
+        /// What it wrote on stderr, trimmed.
+        stderr: String,
+    },
+    /// A frame of the wrong size.
+    #[error("a frame of {got} bytes, expected {want}")]
+    FrameSize {
+        /// Bytes given.
+        got: usize,
+        /// Bytes of a frame of the video's size.
+        want: usize,
+    },
+    /// ffmpeg's input pipe is gone.
+    #[error("ffmpeg's input is closed")]
+    InputClosed,
+    /// A frame after the video was finished.
+    #[error("the video is already finished")]
+    Finished,
+    /// A video of no frames.
+    #[error("no frames to write")]
+    NoFrames,
+}
 
 /// A video container, from the file's extension.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -32,10 +105,7 @@ impl VideoFormat {
             Some("gif") => Ok(VideoFormat::Gif),
             Some("mp4") => Ok(VideoFormat::Mp4),
             Some("webm") => Ok(VideoFormat::Webm),
-            _ => Err(RenderError::Video(format!(
-                "{}: expected a .gif, .mp4 or .webm file name",
-                path.display()
-            ))),
+            _ => Err(video_err(path, VideoProblem::Extension)),
         }
     }
 }
@@ -97,8 +167,19 @@ pub struct VideoWriter {
     sink: Option<Sink>,
 }
 
-fn video_err(path: &Path, e: impl std::fmt::Display) -> RenderError {
-    RenderError::Video(format!("{}: {e}", path.display()))
+fn video_err(path: &Path, problem: VideoProblem) -> RenderError {
+    RenderError::Video(VideoError::File {
+        path: path.to_path_buf(),
+        problem,
+    })
+}
+
+/// ffmpeg's failure from its finished output.
+fn ffmpeg_failed(out: &std::process::Output) -> VideoProblem {
+    VideoProblem::Ffmpeg {
+        status: out.status,
+        stderr: String::from_utf8_lossy(&out.stderr).trim().to_string(),
+    }
 }
 
 impl VideoWriter {
@@ -106,14 +187,12 @@ impl VideoWriter {
     pub fn create(path: &Path, size: [u32; 2], fps: f64) -> Result<VideoWriter, RenderError> {
         let format = VideoFormat::of(path)?;
         if !(fps.is_finite() && fps > 0.0 && fps <= 120.0) {
-            return Err(RenderError::Video(format!(
-                "--fps: expected frames per second in (0, 120], got {fps}"
-            )));
+            return Err(RenderError::Video(VideoError::Fps(fps)));
         }
         let name = path
             .file_name()
             .and_then(|n| n.to_str())
-            .ok_or_else(|| video_err(path, "not a file name"))?;
+            .ok_or_else(|| video_err(path, VideoProblem::NotAFileName))?;
         let folder = match path.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
             _ => Path::new("."),
@@ -121,7 +200,7 @@ impl VideoWriter {
         if !folder.is_dir() {
             return Err(video_err(
                 path,
-                format!("its folder {} does not exist", folder.display()),
+                VideoProblem::NoFolder(folder.to_path_buf()),
             ));
         }
         remove_stale_partials(folder, name);
@@ -130,15 +209,14 @@ impl VideoWriter {
             VideoFormat::Gif => {
                 let (w, h) = (
                     u16::try_from(size[0])
-                        .map_err(|_| video_err(path, "GIF is at most 65535 wide"))?,
+                        .map_err(|_| video_err(path, VideoProblem::GifTooLarge("wide")))?,
                     u16::try_from(size[1])
-                        .map_err(|_| video_err(path, "GIF is at most 65535 high"))?,
+                        .map_err(|_| video_err(path, VideoProblem::GifTooLarge("high")))?,
                 );
-                let file = File::create(&tmp).map_err(|e| video_err(path, e))?;
-                let mut enc = gif::Encoder::new(BufWriter::new(file), w, h, &[])
-                    .map_err(|e| video_err(path, e))?;
-                enc.set_repeat(gif::Repeat::Infinite)
-                    .map_err(|e| video_err(path, e))?;
+                let gif = |e| video_err(path, VideoProblem::Gif(e));
+                let file = File::create(&tmp).map_err(|e| video_err(path, VideoProblem::Io(e)))?;
+                let mut enc = gif::Encoder::new(BufWriter::new(file), w, h, &[]).map_err(gif)?;
+                enc.set_repeat(gif::Repeat::Infinite).map_err(gif)?;
                 Sink::Gif(Box::new(enc))
             }
             VideoFormat::Mp4 | VideoFormat::Webm => {
@@ -186,8 +264,8 @@ impl VideoWriter {
                     .stderr(Stdio::piped())
                     .spawn()
                     .map_err(|e| match e.kind() {
-                        std::io::ErrorKind::NotFound => video_err(path, FFMPEG_HINT),
-                        _ => video_err(path, format!("starting ffmpeg: {e}")),
+                        std::io::ErrorKind::NotFound => video_err(path, VideoProblem::NoFfmpeg),
+                        _ => video_err(path, VideoProblem::StartFfmpeg(e)),
                     })?;
                 let stdin = child.stdin.take();
                 Sink::Ffmpeg { child, stdin }
@@ -210,7 +288,10 @@ impl VideoWriter {
         if rgba.len() != want {
             return Err(video_err(
                 &self.path,
-                format!("a frame of {} bytes, expected {want}", rgba.len()),
+                VideoProblem::FrameSize {
+                    got: rgba.len(),
+                    want,
+                },
             ));
         }
         let delay_cs = (100.0 / self.fps).round().clamp(1.0, 65535.0) as u16;
@@ -226,31 +307,28 @@ impl VideoWriter {
                 );
                 frame.delay = delay_cs;
                 enc.write_frame(&frame)
-                    .map_err(|e| video_err(&self.tmp, e))?;
+                    .map_err(|e| video_err(&self.path, VideoProblem::Gif(e)))?;
             }
             Some(Sink::Ffmpeg { stdin, .. }) => {
                 let pipe = stdin
                     .as_mut()
-                    .ok_or_else(|| video_err(&self.path, "ffmpeg's input is closed"))?;
+                    .ok_or_else(|| video_err(&self.path, VideoProblem::InputClosed))?;
                 if let Err(e) = pipe.write_all(rgba) {
                     // ffmpeg exited early: its own message says why.
                     let why = match self.sink.take() {
                         Some(Sink::Ffmpeg { child, stdin }) => {
                             drop(stdin);
-                            child.wait_with_output().map_or(e.to_string(), |out| {
-                                format!(
-                                    "ffmpeg failed ({}): {}",
-                                    out.status,
-                                    String::from_utf8_lossy(&out.stderr).trim()
-                                )
-                            })
+                            match child.wait_with_output() {
+                                Ok(out) => ffmpeg_failed(&out),
+                                Err(_) => VideoProblem::Io(e),
+                            }
                         }
-                        _ => e.to_string(),
+                        _ => VideoProblem::Io(e),
                     };
                     return Err(video_err(&self.path, why));
                 }
             }
-            None => return Err(video_err(&self.path, "the video is already finished")),
+            None => return Err(video_err(&self.path, VideoProblem::Finished)),
         }
         self.frames += 1;
         Ok(())
@@ -264,35 +342,31 @@ impl VideoWriter {
     /// Completes the file and puts it in place; returns the number of frames.
     pub fn finish(mut self) -> Result<usize, RenderError> {
         if self.frames == 0 {
-            return Err(video_err(&self.path, "no frames to write"));
+            return Err(video_err(&self.path, VideoProblem::NoFrames));
         }
         match self.sink.take() {
             Some(Sink::Gif(enc)) => {
-                let w = enc.into_inner().map_err(|e| video_err(&self.tmp, e))?;
+                let io = |e| video_err(&self.path, VideoProblem::Io(e));
+                let w = enc
+                    .into_inner()
+                    .map_err(|e| video_err(&self.path, VideoProblem::Gif(e)))?;
                 w.into_inner()
-                    .map_err(|e| video_err(&self.tmp, e.error()))?
+                    .map_err(|e| io(e.into_error()))?
                     .sync_all()
-                    .map_err(|e| video_err(&self.tmp, e))?;
+                    .map_err(io)?;
             }
             Some(Sink::Ffmpeg { child, stdin }) => {
                 drop(stdin);
                 let out = child
                     .wait_with_output()
-                    .map_err(|e| video_err(&self.path, e))?;
+                    .map_err(|e| video_err(&self.path, VideoProblem::Io(e)))?;
                 if !out.status.success() {
-                    return Err(video_err(
-                        &self.path,
-                        format!(
-                            "ffmpeg failed ({}): {}",
-                            out.status,
-                            String::from_utf8_lossy(&out.stderr).trim()
-                        ),
-                    ));
+                    return Err(video_err(&self.path, ffmpeg_failed(&out)));
                 }
             }
-            None => return Err(video_err(&self.path, "the video is already finished")),
+            None => return Err(video_err(&self.path, VideoProblem::Finished)),
         }
-        std::fs::rename(&self.tmp, &self.path).map_err(|e| video_err(&self.path, e))?;
+        crate::io::finish_partial(&self.tmp, &self.path).map_err(VideoError::from)?;
         Ok(self.frames)
     }
 }

@@ -18,7 +18,7 @@ mod panels;
 mod player;
 
 use crate::render::{
-    self, labels, CameraPreset, DrawOptions, Gpu, Offscreen, RenderError, Renderer,
+    self, labels, CameraPreset, DrawOptions, Gpu, Offscreen, RenderError, Renderer, SurfaceError,
 };
 use crate::scene::{SceneSource, SourceError};
 use blit::Blit;
@@ -198,7 +198,7 @@ impl State {
         let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle());
         let surface = instance
             .create_surface(window.clone())
-            .map_err(|e| RenderError::Surface(e.to_string()))?;
+            .map_err(|e| RenderError::Surface(e.into()))?;
         let gpu = Gpu::from_instance(instance, Some(&surface))?;
         let caps = surface.get_capabilities(&gpu.adapter);
         // Colours are gamma-space: prefer a non-sRGB surface format.
@@ -208,11 +208,11 @@ impl State {
             .copied()
             .find(|f| !f.is_srgb())
             .or_else(|| caps.formats.first().copied())
-            .ok_or_else(|| RenderError::Surface("the surface supports no format".into()))?;
+            .ok_or(RenderError::Surface(SurfaceError::NoFormat))?;
         let size = window.inner_size();
         let mut config = surface
             .get_default_config(&gpu.adapter, size.width.max(1), size.height.max(1))
-            .ok_or_else(|| RenderError::Surface("the adapter cannot present to it".into()))?;
+            .ok_or(RenderError::Surface(SurfaceError::CannotPresent))?;
         config.format = format;
         config.present_mode = wgpu::PresentMode::AutoVsync;
         surface.configure(&gpu.device, &config);
