@@ -90,7 +90,7 @@ pub fn scenario_error(e: covey::scenario::ScenarioError) -> PyErr {
 }
 
 /// An argument out of range as `covey.InputError` naming it.
-pub fn bad_argument(field: &str, message: String) -> PyErr {
+pub fn bad_argument(field: &str, message: impl std::fmt::Display) -> PyErr {
     Python::attach(|py| {
         with_attrs(
             py,

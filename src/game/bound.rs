@@ -320,7 +320,7 @@ fn solve(
         lp_iterations: 0,
         interrupted: None,
     };
-    super::bound_work::install(&mut model, &mut work).map_err(fail)?;
+    super::bound_work::install(&mut model, &mut work).map_err(|e| fail(e.to_string()))?;
     let solved = model
         .try_solve()
         .map_err(|e| fail(format!("the solve failed ({e:?})")))?;

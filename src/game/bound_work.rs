@@ -72,10 +72,23 @@ unsafe extern "C" fn on_check(
     }
 }
 
+/// HiGHS refused to register or start the work-limit callback: the statuses it returned.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("HiGHS refused the work-limit callback (status {set}, {start})")]
+pub(super) struct CallbackRefused {
+    /// `Highs_setCallback`'s status.
+    set: highs_sys::HighsInt,
+    /// `Highs_startCallback`'s status.
+    start: highs_sys::HighsInt,
+}
+
 /// Registers [`on_check`] with `work` on `model` and starts its MIP-interrupt callback; an error
-/// message if HiGHS refuses. `work` must outlive the solve of `model` (the caller keeps it on its
+/// if HiGHS refuses. `work` must outlive the solve of `model` (the caller keeps it on its
 /// stack across `try_solve`).
-pub(super) fn install(model: &mut highs::Model, work: &mut Work<'_>) -> Result<(), String> {
+pub(super) fn install(
+    model: &mut highs::Model,
+    work: &mut Work<'_>,
+) -> Result<(), CallbackRefused> {
     let highs = model.as_mut_ptr();
     // SAFETY: `highs` is the live Highs instance the model owns; `work` outlives the run (the
     // contract above), and the callback only touches it through the pointer given here.
@@ -93,9 +106,7 @@ pub(super) fn install(model: &mut highs::Model, work: &mut Work<'_>) -> Result<(
     };
     let ok = highs_sys::kHighsStatusOk as highs_sys::HighsInt;
     if set != ok || start != ok {
-        return Err(format!(
-            "HiGHS refused the work-limit callback (status {set}, {start})"
-        ));
+        return Err(CallbackRefused { set, start });
     }
     Ok(())
 }

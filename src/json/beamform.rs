@@ -127,19 +127,46 @@ impl Range {
     }
 }
 
+/// A JSON value its field does not take; the message names the field (serde_json adds the line
+/// and column).
+#[derive(Debug, thiserror::Error)]
+enum BadValue {
+    /// Not a number in the field's range.
+    #[error("{field}: expected {expected}, got {got}")]
+    Number {
+        field: String,
+        expected: &'static str,
+        got: Value,
+    },
+    /// Not `[re, im]`.
+    #[error(
+        "{field}: expected [re, im] with two numbers, each {}, got {got}",
+        InputRange::Channel.expected()
+    )]
+    Complex { field: String, got: Value },
+    /// Not an array.
+    #[error("{field}: expected an array of {what}, got {got}")]
+    NotArray {
+        field: String,
+        what: &'static str,
+        got: Value,
+    },
+}
+
 /// Reads `value` as a number in `range`, or says what is wrong with `field`.
-fn number(field: &str, value: &Value, range: Range) -> Result<f64, String> {
+fn number(field: &str, value: &Value, range: Range) -> Result<f64, BadValue> {
     match value.as_f64() {
         Some(x) if range.admits(x) => Ok(x),
-        _ => Err(format!(
-            "{field}: expected {}, got {value}",
-            range.expected()
-        )),
+        _ => Err(BadValue::Number {
+            field: field.into(),
+            expected: range.expected(),
+            got: value.clone(),
+        }),
     }
 }
 
 /// Reads `value` as `[re, im]`.
-fn complex(field: &str, value: &Value) -> Result<C64, String> {
+fn complex(field: &str, value: &Value) -> Result<C64, BadValue> {
     match value.as_array().map(Vec::as_slice) {
         Some([re, im]) => Ok(C64::new(
             number(
@@ -153,10 +180,10 @@ fn complex(field: &str, value: &Value) -> Result<C64, String> {
                 Range::Input(InputRange::Channel),
             )?,
         )),
-        _ => Err(format!(
-            "{field}: expected [re, im] with two numbers, each {}, got {value}",
-            InputRange::Channel.expected()
-        )),
+        _ => Err(BadValue::Complex {
+            field: field.into(),
+            got: value.clone(),
+        }),
     }
 }
 
@@ -170,7 +197,7 @@ struct Checked<'a, T> {
 }
 
 /// Reads a JSON value at the named place (e.g. `power_max[2]`) into a `T`, or says why not.
-type Check<'a, T> = &'a dyn Fn(&str, &Value) -> Result<T, String>;
+type Check<'a, T> = &'a dyn Fn(&str, &Value) -> Result<T, BadValue>;
 
 /// What `Checked` produces: one value, or one per array element.
 enum Parsed<T> {
@@ -252,11 +279,16 @@ fn scalar<'de, D: Deserializer<'de>>(d: D, field: &str, range: Range) -> Result<
 fn array<'de, D: Deserializer<'de>, T>(
     d: D,
     field: &str,
-    what: &str,
+    what: &'static str,
     element: Check<'_, T>,
 ) -> Result<Vec<T>, D::Error> {
-    let not_array =
-        |at: &str, v: &Value| Err(format!("{at}: expected an array of {what}, got {v}"));
+    let not_array = |at: &str, v: &Value| {
+        Err(BadValue::NotArray {
+            field: at.into(),
+            what,
+            got: v.clone(),
+        })
+    };
     match d.deserialize_any(Checked {
         field,
         scalar: &not_array,

@@ -85,44 +85,120 @@ pub(super) fn check(p: &mut Problems, f: &ScenarioFile) {
     outside_the_field(p, f);
 }
 
+/// A count or length given outside a scenario file that is over its limit; each message names
+/// the numbers and the limit.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum LimitError {
+    /// A worker-thread count of 0 or more than four per core.
+    #[error("expected 1 to {max} (four per core; this machine has {cores}), got {given}")]
+    Threads {
+        /// The count asked for.
+        given: usize,
+        /// The most allowed: four per core.
+        max: usize,
+        /// This machine's cores.
+        cores: usize,
+    },
+    /// A rounds count of 0 or over [`MAX_ROUNDS`].
+    #[error(
+        "expected 1 to {MAX_ROUNDS} operation rounds, got {given} ({})",
+        raise("MAX_ROUNDS")
+    )]
+    Rounds {
+        /// The count asked for.
+        given: u32,
+    },
+    /// More credit rows than [`MAX_ROUND_ROWS`].
+    #[error(
+        "{rounds} rounds × {uavs} UAVs × {methods} method(s) hold {rows:.3e} credit rows until \
+         they are written, more than the limit of {MAX_ROUND_ROWS:e} ({}); play fewer rounds or \
+         compare fewer methods",
+        raise("MAX_ROUND_ROWS")
+    )]
+    RoundRows {
+        /// Rounds.
+        rounds: u32,
+        /// UAVs.
+        uavs: usize,
+        /// Methods (at least 1).
+        methods: usize,
+        /// Rows they hold.
+        rows: f64,
+    },
+    /// More frames than [`MAX_FRAMES`].
+    #[error(
+        "--every {} s over {span} is {frames:.3e} frames, more than the limit of {MAX_FRAMES:e} \
+         ({}); raise --every or shorten the span",
+        num(*.every_s),
+        raise("MAX_FRAMES")
+    )]
+    Frames {
+        /// Seconds between frames.
+        every_s: f64,
+        /// The span, as said (`--until 60 s`, `30 rounds`).
+        span: String,
+        /// Frames that makes.
+        frames: f64,
+    },
+    /// An end time that is not a finite number of seconds > 0.
+    #[error("expected seconds > 0, got {until_s}")]
+    Until {
+        /// The time given.
+        until_s: f64,
+    },
+    /// More physics steps than [`MAX_PHYSICS_STEPS`].
+    #[error(
+        "{} s at physics.dt_s = {} s is {steps:.3e} physics steps, more than the limit of \
+         {MAX_PHYSICS_STEPS:e} (scenario::limits::MAX_PHYSICS_STEPS); run for less or raise dt_s",
+        num(*.until_s),
+        num(*.dt_s)
+    )]
+    RunLength {
+        /// The run's length.
+        until_s: f64,
+        /// The physics step.
+        dt_s: f64,
+        /// Steps that makes.
+        steps: f64,
+    },
+}
+
 /// A worker-thread count (`--threads`, `covey.run(threads=…)`) is at least 1 and at most four per
 /// core of this machine; the message says why not.
-pub fn check_threads(n: usize) -> Result<usize, String> {
+pub fn check_threads(n: usize) -> Result<usize, LimitError> {
     let cores = std::thread::available_parallelism().map_or(1, |c| c.get());
     let max = 4 * cores;
     if n == 0 || n > max {
-        return Err(format!(
-            "expected 1 to {max} (four per core; this machine has {cores}), got {n}"
-        ));
+        return Err(LimitError::Threads {
+            given: n,
+            max,
+            cores,
+        });
     }
     Ok(n)
 }
 
 /// A rounds-mode run of `rounds` rounds is within [`MAX_ROUNDS`]; the message names the count
 /// and the limit (checked by every caller before anything is written).
-pub fn check_rounds(rounds: u32) -> Result<u32, String> {
+pub fn check_rounds(rounds: u32) -> Result<u32, LimitError> {
     if rounds == 0 || rounds > MAX_ROUNDS {
-        return Err(format!(
-            "expected 1 to {MAX_ROUNDS} operation rounds, got {rounds} ({})",
-            raise("MAX_ROUNDS")
-        ));
+        return Err(LimitError::Rounds { given: rounds });
     }
     Ok(rounds)
 }
 
 /// `rounds` rounds of a fleet of `uavs` with `methods` methods hold at most
 /// [`MAX_ROUND_ROWS`] credit rows until they are written; the message names the product.
-pub fn check_round_rows(rounds: u32, uavs: usize, methods: usize) -> Result<(), String> {
+pub fn check_round_rows(rounds: u32, uavs: usize, methods: usize) -> Result<(), LimitError> {
     check_rounds(rounds)?;
     let rows = f64::from(rounds) * (uavs as f64 + 1.0) * methods.max(1) as f64;
     if rows > MAX_ROUND_ROWS {
-        return Err(format!(
-            "{rounds} rounds × {uavs} UAVs × {} method(s) hold {rows:.3e} credit rows until they \
-             are written, more than the limit of {MAX_ROUND_ROWS:e} ({}); play fewer rounds or \
-             compare fewer methods",
-            methods.max(1),
-            raise("MAX_ROUND_ROWS")
-        ));
+        return Err(LimitError::RoundRows {
+            rounds,
+            uavs,
+            methods: methods.max(1),
+            rows,
+        });
     }
     Ok(())
 }
@@ -130,15 +206,14 @@ pub fn check_round_rows(rounds: u32, uavs: usize, methods: usize) -> Result<(), 
 /// A frame every `every_s` over `span_s` (the mission's `--until` or duration, or rounds mode's
 /// rounds) is within [`MAX_FRAMES`], counted before anything is drawn; the message names the
 /// count.
-pub fn check_frame_count(every_s: f64, span_s: f64, span: &str) -> Result<(), String> {
+pub fn check_frame_count(every_s: f64, span_s: f64, span: &str) -> Result<(), LimitError> {
     let frames = (span_s / every_s).floor() + 1.0;
     if !(frames <= MAX_FRAMES) {
-        return Err(format!(
-            "--every {} s over {span} is {frames:.3e} frames, more than the limit of \
-             {MAX_FRAMES:e} ({}); raise --every or shorten the span",
-            num(every_s),
-            raise("MAX_FRAMES")
-        ));
+        return Err(LimitError::Frames {
+            every_s,
+            span: span.into(),
+            frames,
+        });
     }
     Ok(())
 }
@@ -146,25 +221,23 @@ pub fn check_frame_count(every_s: f64, span_s: f64, span: &str) -> Result<(), St
 /// The one rule for a run's end time given outside the file (`--until`, Python's `until=`): a
 /// finite number of seconds > 0 whose physics steps are within [`MAX_PHYSICS_STEPS`]; the
 /// message says which part fails (issue 29: one rule, one message, whoever asks).
-pub fn check_until(until_s: f64, dt_s: f64) -> Result<(), String> {
+pub fn check_until(until_s: f64, dt_s: f64) -> Result<(), LimitError> {
     if !(until_s.is_finite() && until_s > 0.0) {
-        return Err(format!("expected seconds > 0, got {until_s}"));
+        return Err(LimitError::Until { until_s });
     }
     check_run_length(until_s, dt_s)
 }
 
 /// A run of `until_s` seconds at `dt_s` is within [`MAX_PHYSICS_STEPS`]; the message says why
 /// not (for `--until`, which the file does not hold).
-pub fn check_run_length(until_s: f64, dt_s: f64) -> Result<(), String> {
+pub fn check_run_length(until_s: f64, dt_s: f64) -> Result<(), LimitError> {
     let steps = until_s / dt_s;
     if steps > MAX_PHYSICS_STEPS {
-        return Err(format!(
-            "{} s at physics.dt_s = {} s is {steps:.3e} physics steps, more than the \
-             limit of {MAX_PHYSICS_STEPS:e} (scenario::limits::MAX_PHYSICS_STEPS); run for less or \
-             raise dt_s",
-            num(until_s),
-            num(dt_s)
-        ));
+        return Err(LimitError::RunLength {
+            until_s,
+            dt_s,
+            steps,
+        });
     }
     Ok(())
 }

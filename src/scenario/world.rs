@@ -55,7 +55,7 @@ impl City {
         field_radius_m: f64,
         clear: &[DVec3],
         seed: u64,
-    ) -> Result<Vec<Obstacle>, String> {
+    ) -> Result<Vec<Obstacle>, TooManyBlocks> {
         let radius = self.radius_m.unwrap_or(field_radius_m);
         let (pitch, half) = (self.pitch_m(), 0.5 * self.block_m);
         let keep = self.clear_m();
@@ -78,15 +78,12 @@ impl City {
             (None, c) => (c.unwrap_or(CITY_COVERAGE) * lots.len() as f64).round() as usize,
         };
         if count > lots.len() {
-            return Err(format!(
-                "expected at most {} blocks: the grid of {} m blocks and {} m streets has {} lots \
-                 inside {} m clear of the base and fixed UAVs and targets",
-                lots.len(),
-                num(self.block_m),
-                num(self.street_m),
-                lots.len(),
-                num(radius)
-            ));
+            return Err(TooManyBlocks {
+                lots: lots.len(),
+                block_m: self.block_m,
+                street_m: self.street_m,
+                radius_m: radius,
+            });
         }
         let mut s = rng::stream(seed, Purpose::City, &[]);
         let mut order: Vec<usize> = (0..lots.len()).collect();
@@ -235,8 +232,28 @@ fn joined(f: &ScenarioFile, blocks: Vec<Obstacle>) -> Vec<Obstacle> {
     out
 }
 
+/// A `[city]` that asks for more blocks than its grid has lots.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error(
+    "expected at most {lots} blocks: the grid of {} m blocks and {} m streets has {lots} lots \
+     inside {} m clear of the base and fixed UAVs and targets",
+    num(*.block_m),
+    num(*.street_m),
+    num(*.radius_m)
+)]
+pub(super) struct TooManyBlocks {
+    /// Lots the grid has.
+    lots: usize,
+    /// The block side.
+    block_m: f64,
+    /// The street width.
+    street_m: f64,
+    /// The city's radius.
+    radius_m: f64,
+}
+
 /// `[city]`'s blocks for `f` (none without a city); `Err` as [`City::blocks`].
-fn city_blocks(f: &ScenarioFile) -> Result<Vec<Obstacle>, String> {
+fn city_blocks(f: &ScenarioFile) -> Result<Vec<Obstacle>, TooManyBlocks> {
     f.city.as_ref().map_or(Ok(Vec::new()), |c| {
         c.blocks(
             f.field.radius_m,
@@ -404,7 +421,9 @@ fn city(p: &mut Problems, f: &ScenarioFile, c: &City) -> Option<Vec<Obstacle>> {
     if p.errors.len() != before {
         return None;
     }
-    city_blocks(f).map_err(|e| p.push(path.k("blocks"), e)).ok()
+    city_blocks(f)
+        .map_err(|e| p.push(path.k("blocks"), e.to_string()))
+        .ok()
 }
 
 /// The obstacles `all` together: their count, and where they stand against the base, the fixed

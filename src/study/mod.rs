@@ -79,12 +79,13 @@ pub enum StudyError {
         message: String,
     },
     /// A study's settings out of range or inconsistent.
-    #[error("{study} study: {message}")]
+    #[error("{study} study: {source}")]
     Settings {
         /// Which study (`paper`, `collisions`, …).
         study: &'static str,
-        /// What is wrong, naming the setting.
-        message: String,
+        /// What is wrong, naming the setting: the study's typed error where it has one (a
+        /// limit, a size), else the check's own sentence.
+        source: Box<dyn std::error::Error + Send + Sync>,
     },
     /// A sweep's settings that do not fit its scenario (the message names the key or value).
     #[error(transparent)]
@@ -181,6 +182,17 @@ pub enum StudyError {
 }
 
 impl StudyError {
+    /// A [`StudyError::Settings`] of `study`.
+    pub fn settings(
+        study: &'static str,
+        e: impl Into<Box<dyn std::error::Error + Send + Sync>>,
+    ) -> StudyError {
+        StudyError::Settings {
+            study,
+            source: e.into(),
+        }
+    }
+
     /// Wraps the error that failed run `index` into a [`StudyError::Run`] (for `map_err`).
     pub fn run<E: Into<Box<dyn std::error::Error + Send + Sync>>>(
         index: usize,

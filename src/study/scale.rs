@@ -115,15 +115,68 @@ pub const MAX_SCALE_UAV_STEPS: f64 = 3e7;
 /// Most repetitions of the formation timing (`formation_reps` of `study.json`).
 pub const MAX_FORMATION_REPS: usize = 1000;
 
+/// A fleet size out of range; the message names the limit (the caller the flag).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "expected 2 to {} UAVs (scenario::limits::MAX_UAVS; raise it in src/scenario/limits.rs and \
+     rebuild), got {given}",
+    scenario::limits::MAX_UAVS
+)]
+pub struct FleetSizeError {
+    /// The size given.
+    pub given: usize,
+}
+
+/// Scale-study settings that ask for too much or too little; each message names the flag.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ScaleError {
+    /// No fleet size.
+    #[error("--fleet-sizes: give at least one fleet size")]
+    NoFleetSizes,
+    /// A fleet size out of range.
+    #[error("--fleet-sizes {given}: {0}", given = .0.given)]
+    FleetSize(FleetSizeError),
+    /// A simulated time that is not a run's length.
+    #[error("--sim-s {}: {source}", scenario::num(*.sim_s))]
+    SimS {
+        /// The time given.
+        sim_s: f64,
+        /// Why not.
+        source: scenario::limits::LimitError,
+    },
+    /// More than [`MAX_SCALE_UAV_STEPS`].
+    #[error(
+        "--fleet-sizes totalling {uavs} UAVs × --sim-s {} s ({steps} physics steps at dt_s = {} \
+         s) is {work:.3e} UAV-steps, more than the limit of {MAX_SCALE_UAV_STEPS:e} \
+         (study::scale::MAX_SCALE_UAV_STEPS, about half a minute of physics); give fewer or \
+         smaller fleet sizes or a shorter --sim-s",
+        scenario::num(*.sim_s),
+        scenario::num(*.dt_s)
+    )]
+    Work {
+        /// UAVs over all fleet sizes.
+        uavs: f64,
+        /// Simulated seconds each.
+        sim_s: f64,
+        /// Physics steps each.
+        steps: f64,
+        /// The physics step.
+        dt_s: f64,
+        /// UAV-steps.
+        work: f64,
+    },
+    /// Formation repetitions out of range.
+    #[error(
+        "formation_reps {0}: expected 1 to {MAX_FORMATION_REPS} (study::scale::MAX_FORMATION_REPS)"
+    )]
+    FormationReps(usize),
+}
+
 /// A fleet size of the scale study is 2 to [`MAX_UAVS`](scenario::limits::MAX_UAVS), the
 /// largest fleet a scenario may hold; the message names the limit (the caller the flag).
-pub fn check_fleet_size(n: usize) -> Result<usize, String> {
-    let max = scenario::limits::MAX_UAVS;
-    if n < 2 || n as u64 > max {
-        return Err(format!(
-            "expected 2 to {max} UAVs (scenario::limits::MAX_UAVS; raise it in \
-             src/scenario/limits.rs and rebuild), got {n}"
-        ));
+pub fn check_fleet_size(n: usize) -> Result<usize, FleetSizeError> {
+    if n < 2 || n as u64 > scenario::limits::MAX_UAVS {
+        return Err(FleetSizeError { given: n });
     }
     Ok(n)
 }
@@ -131,28 +184,27 @@ pub fn check_fleet_size(n: usize) -> Result<usize, String> {
 /// `fleet_sizes` flown for `sim_s` simulated seconds each keep every fleet size within
 /// [`check_fleet_size`], `sim_s` within [`check_until`](scenario::limits::check_until) and the
 /// study's UAV-steps within [`MAX_SCALE_UAV_STEPS`]; the message names the flags.
-pub fn check_work(fleet_sizes: &[usize], sim_s: f64) -> Result<(), String> {
+pub fn check_work(fleet_sizes: &[usize], sim_s: f64) -> Result<(), ScaleError> {
     if fleet_sizes.is_empty() {
-        return Err("--fleet-sizes: give at least one fleet size".into());
+        return Err(ScaleError::NoFleetSizes);
     }
     for &n in fleet_sizes {
-        check_fleet_size(n).map_err(|e| format!("--fleet-sizes {n}: {e}"))?;
+        check_fleet_size(n).map_err(ScaleError::FleetSize)?;
     }
     let dt_s = crate::physics::PhysicsSettings::default().dt_s;
     scenario::limits::check_until(sim_s, dt_s)
-        .map_err(|e| format!("--sim-s {}: {e}", scenario::num(sim_s)))?;
+        .map_err(|source| ScaleError::SimS { sim_s, source })?;
     let steps = (sim_s / dt_s).ceil();
     let uavs: f64 = fleet_sizes.iter().map(|&n| n as f64).sum();
     let work = uavs * steps;
     if work > MAX_SCALE_UAV_STEPS {
-        return Err(format!(
-            "--fleet-sizes totalling {uavs} UAVs × --sim-s {} s ({steps} physics steps at \
-             dt_s = {} s) is {work:.3e} UAV-steps, more than the limit of \
-             {MAX_SCALE_UAV_STEPS:e} (study::scale::MAX_SCALE_UAV_STEPS, about half a minute of \
-             physics); give fewer or smaller fleet sizes or a shorter --sim-s",
-            scenario::num(sim_s),
-            scenario::num(dt_s)
-        ));
+        return Err(ScaleError::Work {
+            uavs,
+            sim_s,
+            steps,
+            dt_s,
+            work,
+        });
     }
     Ok(())
 }
@@ -160,17 +212,10 @@ pub fn check_work(fleet_sizes: &[usize], sim_s: f64) -> Result<(), String> {
 impl ScaleStudy {
     /// Checks the settings ([`check_work`], formation repetitions 1 to [`MAX_FORMATION_REPS`]).
     pub fn new(config: ScaleConfig) -> Result<Self, StudyError> {
-        let bad = |message: String| StudyError::Settings {
-            study: "scale",
-            message,
-        };
+        let bad = |e: ScaleError| StudyError::settings("scale", e);
         check_work(&config.fleet_sizes, config.sim_s).map_err(bad)?;
         if !(1..=MAX_FORMATION_REPS).contains(&config.formation_reps) {
-            return Err(bad(format!(
-                "formation_reps {}: expected 1 to {MAX_FORMATION_REPS} \
-                 (study::scale::MAX_FORMATION_REPS)",
-                config.formation_reps
-            )));
+            return Err(bad(ScaleError::FormationReps(config.formation_reps)));
         }
         Ok(ScaleStudy { config })
     }
@@ -208,16 +253,15 @@ pub fn swarm_scenario(seed: u64, n: usize, sim_s: f64) -> ScenarioFile {
     f
 }
 
-fn formation_time(seed: u64, n: usize, reps: usize) -> Result<f64, String> {
+fn formation_time(seed: u64, n: usize, reps: usize) -> Result<f64, crate::game::GameError> {
     let mut rng = stream(seed, Purpose::TargetGenerator, &[n as u64]);
     let instance = random_instance(&mut rng, n, 500.0, InstanceTask::Fixed, seed);
     let problem = instance.problem();
     let bidders: Vec<UavId> = (2..=n as u32).map(UavId).collect();
     let t0 = Instant::now();
     for _ in 0..reps {
-        let ctx =
-            TaskContext::new(&problem, instance.task(), &bidders).map_err(|e| e.to_string())?;
-        std::hint::black_box(merge_split(&ctx, &[]).map_err(|e| e.to_string())?);
+        let ctx = TaskContext::new(&problem, instance.task(), &bidders)?;
+        std::hint::black_box(merge_split(&ctx, &[])?);
     }
     Ok(t0.elapsed().as_secs_f64() / reps as f64)
 }
@@ -386,18 +430,17 @@ impl Study for ScaleStudy {
 }
 
 #[cfg(feature = "render")]
-fn frame_time(n: usize) -> Result<Option<f64>, String> {
+fn frame_time(n: usize) -> Result<Option<f64>, crate::render::RenderError> {
     use crate::render::{self, Gpu, Offscreen, Renderer};
-    let gpu = Gpu::headless().map_err(|e| e.to_string())?;
+    let gpu = Gpu::headless()?;
     let mut renderer = Renderer::new(&gpu, render::COLOR_FORMAT);
     let target = Offscreen::new(&gpu, [640, 360]);
     let scene = crate::scene::Scene::synthetic_swarm(n);
-    let row = render::bench::time_scene(&gpu, &mut renderer, &target, "scale", &scene, 5)
-        .map_err(|e| e.to_string())?;
+    let row = render::bench::time_scene(&gpu, &mut renderer, &target, "scale", &scene, 5)?;
     Ok(Some(row.secs_per_frame))
 }
 
 #[cfg(not(feature = "render"))]
-fn frame_time(_n: usize) -> Result<Option<f64>, String> {
+fn frame_time(_n: usize) -> Result<Option<f64>, std::convert::Infallible> {
     Ok(None)
 }

@@ -133,5 +133,5 @@ pub(crate) fn check_frames(
         }
     };
     covey::scenario::limits::check_frame_count(every_s, span_s, &span)
-        .map_err(|e| BadInput(e).into())
+        .map_err(|e| BadInput(e.to_string()).into())
 }

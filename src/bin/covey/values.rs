@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 /// A count of operation rounds within `scenario::limits::MAX_ROUNDS` (issue 44).
 pub(crate) fn rounds_count(s: &str) -> Result<u32, String> {
-    covey::scenario::limits::check_rounds(whole(s, "rounds")?)
+    covey::scenario::limits::check_rounds(whole(s, "rounds")?).map_err(|e| e.to_string())
 }
 
 /// A whole number, the parse error saying what was expected.
@@ -36,28 +36,29 @@ pub(crate) fn positive_number(s: &str) -> Result<f64, String> {
 /// at the default `physics.dt_s` (issue 44, case 10).
 pub(crate) fn positive_seconds(s: &str) -> Result<f64, String> {
     let x = positive_number(s)?;
-    covey::scenario::limits::check_until(x, covey::physics::PhysicsSettings::default().dt_s)?;
+    covey::scenario::limits::check_until(x, covey::physics::PhysicsSettings::default().dt_s)
+        .map_err(|e| e.to_string())?;
     Ok(x)
 }
 
 /// A fleet size of `study scale` within `scenario::limits::MAX_UAVS` (issue 44, case 5).
 pub(crate) fn fleet_size(s: &str) -> Result<usize, String> {
-    covey::study::scale::check_fleet_size(whole(s, "UAVs")?)
+    covey::study::scale::check_fleet_size(whole(s, "UAVs")?).map_err(|e| e.to_string())
 }
 
 /// A coalition size of `study collisions` within `study::collisions::MAX_RING_SIZE`.
 pub(crate) fn ring_size(s: &str) -> Result<usize, String> {
-    covey::study::collisions::check_size(whole(s, "members")?)
+    covey::study::collisions::check_size(whole(s, "members")?).map_err(|e| e.to_string())
 }
 
 /// A bidder count of `study optimality` within `study::optimality::MAX_BIDDERS`.
 pub(crate) fn bidder_count(s: &str) -> Result<usize, String> {
-    covey::study::optimality::check_bidders(whole(s, "bidders")?)
+    covey::study::optimality::check_bidders(whole(s, "bidders")?).map_err(|e| e.to_string())
 }
 
 /// A node budget of `study baselines` within `study::baselines::MAX_BOUND_NODES`.
 pub(crate) fn bound_nodes(s: &str) -> Result<u64, String> {
-    covey::study::baselines::check_bound_nodes(whole(s, "nodes")?)
+    covey::study::baselines::check_bound_nodes(whole(s, "nodes")?).map_err(|e| e.to_string())
 }
 
 /// A picture path (`render --out`): it ends in `.png`, so that a typo such as `--out mine.toml`

@@ -42,12 +42,40 @@ impl std::fmt::Display for Size {
     }
 }
 
+/// An instance size that is not `UAVSxTASKS` within the limits; the message names it.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SizeError {
+    /// Not `UAVSxTASKS`.
+    #[error("`{given}`: expected UAVSxTASKS with more UAVs than tasks, e.g. 50x20")]
+    Syntax {
+        /// What was given.
+        given: String,
+    },
+    /// No task, no more UAVs than tasks, or more than [`MAX_BASELINE_UAVS`] UAVs.
+    #[error(
+        "`{size}`: expected UAVSxTASKS with at least one task, more UAVs than tasks and at most \
+         {MAX_BASELINE_UAVS} UAVs (study::baselines::MAX_BASELINE_UAVS), e.g. 50x20"
+    )]
+    OutOfRange {
+        /// The size.
+        size: Size,
+    },
+}
+
+/// A node budget out of range; the message names the limit.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("expected 1 to {MAX_BOUND_NODES} nodes (study::baselines::MAX_BOUND_NODES), got {given}")]
+pub struct BoundNodesError {
+    /// The budget given.
+    pub given: u64,
+}
+
 impl std::str::FromStr for Size {
-    type Err = String;
+    type Err = SizeError;
 
     /// `UAVSxTASKS`, e.g. `50x20`, within [`Size::check`].
-    fn from_str(s: &str) -> Result<Size, String> {
-        let bad = || format!("`{s}`: expected UAVSxTASKS with more UAVs than tasks, e.g. 50x20");
+    fn from_str(s: &str) -> Result<Size, SizeError> {
+        let bad = || SizeError::Syntax { given: s.into() };
         let (u, t) = s.trim().split_once(['x', 'X', '×']).ok_or_else(bad)?;
         let uavs: usize = u.trim().parse().map_err(|_| bad())?;
         let tasks: usize = t.trim().parse().map_err(|_| bad())?;
@@ -66,24 +94,18 @@ pub const MAX_BOUND_NODES: u64 = 1_000_000;
 impl Size {
     /// At least one task, more UAVs than tasks and at most [`MAX_BASELINE_UAVS`] UAVs; the
     /// message names the size and the limit.
-    pub fn check(self) -> Result<Size, String> {
+    pub fn check(self) -> Result<Size, SizeError> {
         if self.tasks == 0 || self.uavs <= self.tasks || self.uavs > MAX_BASELINE_UAVS {
-            return Err(format!(
-                "`{self}`: expected UAVSxTASKS with at least one task, more UAVs than tasks and \
-                 at most {MAX_BASELINE_UAVS} UAVs (study::baselines::MAX_BASELINE_UAVS), e.g. \
-                 50x20"
-            ));
+            return Err(SizeError::OutOfRange { size: self });
         }
         Ok(self)
     }
 }
 
 /// A branch-and-bound node budget is 1 to [`MAX_BOUND_NODES`]; the message names the limit.
-pub fn check_bound_nodes(n: u64) -> Result<u64, String> {
+pub fn check_bound_nodes(n: u64) -> Result<u64, BoundNodesError> {
     if !(1..=MAX_BOUND_NODES).contains(&n) {
-        return Err(format!(
-            "expected 1 to {MAX_BOUND_NODES} nodes (study::baselines::MAX_BOUND_NODES), got {n}"
-        ));
+        return Err(BoundNodesError { given: n });
     }
     Ok(n)
 }
@@ -175,10 +197,7 @@ pub struct BaselinesStudy {
 impl BaselinesStudy {
     /// Checks the settings.
     pub fn new(config: BaselinesConfig) -> Result<Self, StudyError> {
-        let bad = |message: String| StudyError::Settings {
-            study: "baselines",
-            message,
-        };
+        let bad = |message: String| StudyError::settings("baselines", message);
         if config.sizes.is_empty() || config.seeds == 0 {
             return Err(bad("give at least one --sizes and --seeds ≥ 1".into()));
         }

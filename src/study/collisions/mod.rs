@@ -15,7 +15,7 @@ mod ring;
 mod tally;
 
 pub use output::{fit_curve, CostRow, RawRow, SummaryRow};
-pub use ring::{check_size, ring_of, ring_scenario, MAX_RING_SIZE};
+pub use ring::{check_size, ring_of, ring_scenario, RingSizeError, MAX_RING_SIZE};
 
 use super::stats::PowerLaw;
 use super::sweep::grid;
@@ -258,19 +258,13 @@ pub struct CollisionsStudy {
 impl CollisionsStudy {
     /// Checks the settings.
     pub fn new(config: CollisionsConfig) -> Result<Self, StudyError> {
-        let bad = |m: &str| {
-            Err(StudyError::Settings {
-                study: "collisions",
-                message: m.to_string(),
-            })
-        };
+        let bad = |m: &str| Err(StudyError::settings("collisions", m.to_string()));
         if config.sizes.is_empty() {
             return bad("--sizes: give at least one coalition size");
         }
         for &n in &config.sizes {
-            check_size(n).map_err(|e| StudyError::Settings {
-                study: "collisions",
-                message: format!("--sizes (sizes) {n}: {e}"),
+            check_size(n).map_err(|e| {
+                StudyError::settings("collisions", format!("--sizes (sizes) {n}: {e}"))
             })?;
         }
         if config.approaches.is_empty() {
@@ -292,10 +286,10 @@ impl CollisionsStudy {
         }
         let dt_s = crate::physics::PhysicsSettings::default().dt_s;
         if let Err(e) = crate::scenario::limits::check_until(config.duration_s, dt_s) {
-            return Err(StudyError::Settings {
-                study: "collisions",
-                message: format!("--duration (duration_s) {}: {e}", config.duration_s),
-            });
+            return Err(StudyError::settings(
+                "collisions",
+                format!("--duration (duration_s) {}: {e}", config.duration_s),
+            ));
         }
         if !(config.alpha5.is_finite() && config.alpha5 >= 0.0) {
             return bad(&format!(

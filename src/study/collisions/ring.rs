@@ -15,14 +15,22 @@ use crate::study::StudyError;
 /// at the default radius, and a run of 64 members takes about a second.
 pub const MAX_RING_SIZE: usize = 64;
 
+/// A coalition size out of range; the message names the limit (the caller the flag).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "expected a coalition size of 2 to {MAX_RING_SIZE} members (study::collisions::MAX_RING_SIZE), \
+     got {given}"
+)]
+pub struct RingSizeError {
+    /// The size given.
+    pub given: usize,
+}
+
 /// A coalition size is 2 to [`MAX_RING_SIZE`]; the message names the limit (the caller the
 /// flag).
-pub fn check_size(n: usize) -> Result<usize, String> {
+pub fn check_size(n: usize) -> Result<usize, RingSizeError> {
     if !(2..=MAX_RING_SIZE).contains(&n) {
-        return Err(format!(
-            "expected a coalition size of 2 to {MAX_RING_SIZE} members \
-             (study::collisions::MAX_RING_SIZE), got {n}"
-        ));
+        return Err(RingSizeError { given: n });
     }
     Ok(n)
 }
@@ -148,26 +156,23 @@ impl CollisionsStudy {
                 } else {
                     String::new()
                 };
-                return Err(StudyError::Settings {
-                    study: "collisions",
-                    message: format!(
+                return Err(StudyError::settings("collisions", format!(
                         "{flag}: the mission flown with it ({largest} UAVs) is invalid: {first}{more}"
-                    ),
-                });
+                    )));
             }
         }
         if c.fit {
             let paper = scenario::resolve("paper").map_err(StudyError::Scenario)?;
             if let Err(e) = paper.edited(|f| f.game.alpha5 = 10.0 * c.alpha5) {
-                return Err(StudyError::Settings {
-                    study: "collisions",
-                    message: format!(
+                return Err(StudyError::settings(
+                    "collisions",
+                    format!(
                         "--alpha5 {}: the effect run plays 10 × α5 = {}, which is invalid: {}",
                         scenario::num(c.alpha5),
                         scenario::num(10.0 * c.alpha5),
                         e.to_string().replace('\n', "; ")
                     ),
-                });
+                ));
             }
         }
         Ok(())

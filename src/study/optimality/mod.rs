@@ -148,13 +148,21 @@ pub const METHODS: [Method; 5] = [
 /// a fleet of at most [`MAX_UAVS`](crate::scenario::limits::MAX_UAVS).
 pub const MAX_BIDDERS: usize = crate::scenario::limits::MAX_UAVS as usize - 1;
 
+/// A bidder count out of range; the message names the limit (the caller the flag).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "expected 1 to {MAX_BIDDERS} bidders (study::optimality::MAX_BIDDERS: with the leader, \
+     scenario::limits::MAX_UAVS), got {given}"
+)]
+pub struct BiddersError {
+    /// The count given.
+    pub given: usize,
+}
+
 /// A bidder count is 1 to [`MAX_BIDDERS`]; the message names the limit (the caller the flag).
-pub fn check_bidders(n: usize) -> Result<usize, String> {
+pub fn check_bidders(n: usize) -> Result<usize, BiddersError> {
     if !(1..=MAX_BIDDERS).contains(&n) {
-        return Err(format!(
-            "expected 1 to {MAX_BIDDERS} bidders (study::optimality::MAX_BIDDERS: with the \
-             leader, scenario::limits::MAX_UAVS), got {n}"
-        ));
+        return Err(BiddersError { given: n });
     }
     Ok(n)
 }
@@ -167,10 +175,7 @@ pub struct OptimalityStudy {
 impl OptimalityStudy {
     /// Checks the settings.
     pub fn new(config: OptimalityConfig) -> Result<Self, StudyError> {
-        let bad = |message: &str| StudyError::Settings {
-            study: "optimality",
-            message: message.into(),
-        };
+        let bad = |message: &str| StudyError::settings("optimality", message.to_string());
         if config.bidders.is_empty() {
             return Err(bad("--bidders: give at least one bidder count"));
         }
@@ -178,9 +183,8 @@ impl OptimalityStudy {
             return Err(bad("--instances (instances) 0: expected at least 1"));
         }
         for &n in &config.bidders {
-            check_bidders(n).map_err(|e| StudyError::Settings {
-                study: "optimality",
-                message: format!("--bidders (bidders) {n}: {e}"),
+            check_bidders(n).map_err(|e| {
+                StudyError::settings("optimality", format!("--bidders (bidders) {n}: {e}"))
             })?;
         }
         if !config.paper_seeds.is_empty() {

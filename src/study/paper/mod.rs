@@ -150,10 +150,7 @@ const TRUST_MODES: [TrustMode; 3] = [TrustMode::Off, TrustMode::Filter, TrustMod
 impl PaperStudy {
     /// Checks the settings and loads the scenario.
     pub fn new(config: PaperConfig) -> Result<Self, StudyError> {
-        let bad = |message: String| StudyError::Settings {
-            study: "paper",
-            message,
-        };
+        let bad = |message: String| StudyError::settings("paper", message);
         if config.seeds == 0 {
             return Err(bad("--seeds (seeds) 0: expected at least 1 run".into()));
         }

@@ -90,9 +90,42 @@ pub(super) fn settled(below: &[bool]) -> Option<u32> {
     Some(k as u32)
 }
 
+/// Why a selfish-study run could not be measured.
+#[derive(Debug, thiserror::Error)]
+pub enum MeasureError {
+    /// The operation rounds failed.
+    #[error(transparent)]
+    Game(#[from] crate::game::GameError),
+    /// The mission failed.
+    #[error(transparent)]
+    Mission(#[from] crate::mission::MissionError),
+    /// The mission executed a task whose coalition was never seen agreed.
+    #[error("task {task} executed without an agreed coalition seen")]
+    NotAgreed {
+        /// The task.
+        task: TaskId,
+    },
+    /// The mission executed a task with other members than agreed.
+    #[error("task {task}: executed by {executed:?}, agreed as {agreed:?}")]
+    OtherMembers {
+        /// The task.
+        task: TaskId,
+        /// Who executed it.
+        executed: Vec<UavId>,
+        /// Who agreed to.
+        agreed: Vec<UavId>,
+    },
+    /// Re-deriving an execution gave another result than the mission's.
+    #[error("task {task}: the re-derived execution disagrees with the mission's")]
+    Disagrees {
+        /// The task.
+        task: TaskId,
+    },
+}
+
 /// `rounds` operation rounds of `s` with merge-and-split.
-pub(super) fn rounds(s: &Scenario, rounds: u32, warmup: u32) -> Result<Measured, String> {
-    let r = crate::rounds::run(s, rounds, &[Method::MergeSplit]).map_err(|e| e.to_string())?;
+pub(super) fn rounds(s: &Scenario, rounds: u32, warmup: u32) -> Result<Measured, MeasureError> {
+    let r = crate::rounds::run(s, rounds, &[Method::MergeSplit])?;
     let selfish = selfish_of(s);
     let mut m = Measured::default();
     for c in &r.coalitions {
@@ -136,7 +169,7 @@ struct Agreed {
 
 /// The mission of `s` (merge-and-split, the scenario's mission settings), stepped to its end
 /// as [`Mission::run`] does; each execution is a unit.
-pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
+pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, MeasureError> {
     let selfish = selfish_of(s);
     let mut mission = Mission::new(s, RunOptions::default(), EventLog::discard());
     let (dt, end) = (s.physics().dt_s, s.mission().duration_s);
@@ -145,19 +178,17 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
     let mut below = vec![all_below(&mission.trust(), &selfish, s.game())];
     let mut seen = 0usize;
     while mission.ended().is_none() && mission.time_s() + 0.5 * dt < end {
-        mission.step().map_err(|e| e.to_string())?;
+        mission.step()?;
         for rec in &mission.records[seen..] {
-            let a = agreed.remove(&rec.task).ok_or_else(|| {
-                format!(
-                    "task {} executed without an agreed coalition seen",
-                    rec.task
-                )
-            })?;
+            let a = agreed
+                .remove(&rec.task)
+                .ok_or(MeasureError::NotAgreed { task: rec.task })?;
             if a.members != rec.members {
-                return Err(format!(
-                    "task {}: executed by {:?}, agreed as {:?}",
-                    rec.task, rec.members, a.members
-                ));
+                return Err(MeasureError::OtherMembers {
+                    task: rec.task,
+                    executed: rec.members.clone(),
+                    agreed: a.members,
+                });
             }
             let task = Task {
                 id: rec.task,
@@ -176,10 +207,7 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, String> {
                 },
             );
             if o.completed() != rec.completed {
-                return Err(format!(
-                    "task {}: the re-derived execution disagrees with the mission's",
-                    rec.task
-                ));
+                return Err(MeasureError::Disagrees { task: rec.task });
             }
             m.tasks += 1;
             m.formed(&rec.members, &selfish, m.tasks > warmup);

@@ -226,12 +226,7 @@ pub(crate) struct Point {
 impl SelfishStudy {
     /// Checks the settings and loads the embedded paper scenario.
     pub fn new(config: SelfishConfig) -> Result<Self, StudyError> {
-        let bad = |message: String| {
-            Err(StudyError::Settings {
-                study: "selfish",
-                message,
-            })
-        };
+        let bad = |message: String| Err(StudyError::settings("selfish", message));
         if config.seeds == 0 {
             return bad("--seeds (seeds) 0: expected at least 1".into());
         }
