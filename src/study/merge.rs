@@ -6,7 +6,7 @@
 //! shard) are checked the same way, except that two timings of one run may differ (a run done
 //! twice takes different times): the first is kept.
 
-use super::runs::{fingerprint, run_path, timing_path, RunFile};
+use super::runs::{fingerprint, run_path, timing_path, BadRun, RunFile};
 use super::{claim_dir, execute, runs_of, ExecOptions, ExecReport, StudyConfig, StudyError};
 use crate::io::{read_err, write_atomic};
 use std::collections::BTreeMap;
@@ -117,17 +117,51 @@ fn study_of(f: &Path) -> Result<StudyConfig, StudyError> {
     })
 }
 
+/// What is wrong with one line of a shard file.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ShardLineError {
+    /// Not a whole run file (truncated, not JSON, a bad checksum).
+    #[error("the line {0}")]
+    NotRunFile(BadRun),
+    /// A run file of another study or covey version.
+    #[error("run {index}: the line {reason}")]
+    OtherStudy {
+        /// The run.
+        index: usize,
+        /// Why.
+        reason: BadRun,
+    },
+    /// An index the study does not have.
+    #[error(
+        "run index {index} is out of range: this study has {total} runs (0 to {})",
+        .total - 1
+    )]
+    OutOfRange {
+        /// The run index of the line.
+        index: usize,
+        /// Runs in the study.
+        total: usize,
+    },
+    /// The same run as an earlier line with another result.
+    #[error(
+        "run {index} conflicts with {}:{first_line}: the same index with a different result",
+        first_path.display()
+    )]
+    Conflict {
+        /// The run.
+        index: usize,
+        /// The shard file of the earlier line.
+        first_path: PathBuf,
+        /// The earlier line, 1-based.
+        first_line: usize,
+    },
+}
+
 /// Where a line came from.
 #[derive(Clone)]
 struct At {
     path: PathBuf,
     line: usize,
-}
-
-impl std::fmt::Display for At {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}:{}", self.path.display(), self.line)
-    }
 }
 
 /// The checked run files of one merge, by index.
@@ -150,21 +184,20 @@ impl Lines {
                 path: f.to_path_buf(),
                 line: n + 1,
             };
-            let fail = |message: String| StudyError::Shard {
+            let fail = |problem| StudyError::Shard {
                 path: at.path.clone(),
                 line: at.line,
-                message,
+                problem,
             };
-            let run = RunFile::parse(line).map_err(|e| fail(format!("the line {e}")))?;
+            let run = RunFile::parse(line).map_err(|e| fail(ShardLineError::NotRunFile(e)))?;
             let i = run.index;
             run.check_study(&self.fingerprint)
-                .map_err(|e| fail(format!("run {i}: the line {e}")))?;
+                .map_err(|reason| fail(ShardLineError::OtherStudy { index: i, reason }))?;
             if i >= self.total {
-                return Err(fail(format!(
-                    "run index {i} is out of range: this study has {} runs (0 to {})",
-                    self.total,
-                    self.total - 1
-                )));
+                return Err(fail(ShardLineError::OutOfRange {
+                    index: i,
+                    total: self.total,
+                }));
             }
             if timings {
                 self.timings.entry(i).or_insert(run);
@@ -172,9 +205,11 @@ impl Lines {
             }
             match self.runs.get(&i) {
                 Some((old, first)) if old.record != run.record => {
-                    return Err(fail(format!(
-                        "run {i} conflicts with {first}: the same index with a different result"
-                    )))
+                    return Err(fail(ShardLineError::Conflict {
+                        index: i,
+                        first_path: first.path.clone(),
+                        first_line: first.line,
+                    }))
                 }
                 Some(_) => {}
                 None => {

@@ -36,7 +36,7 @@ pub mod selfish;
 pub mod stats;
 pub mod sweep;
 
-pub use merge::{merge, MergeError};
+pub use merge::{merge, MergeError, ShardLineError};
 pub use provenance::write_run_json;
 pub use runs::{BadRun, Redone};
 
@@ -71,12 +71,21 @@ pub enum StudyError {
         dir: PathBuf,
     },
     /// A sweep rerun into a folder whose finished runs its grid would drop.
-    #[error("--out {}: {message}", dir.display())]
+    #[error(
+        "--out {}: holds a sweep over `{held}` whose {dropped} finished run(s) the grid asked for \
+         now (`{asked}`) has no place for; finished runs are never deleted: give at least the \
+         folder's values and seeds (more values and more --seeds extend it), or use another --out",
+        dir.display()
+    )]
     Narrowed {
         /// The folder.
         dir: PathBuf,
-        /// What the folder holds, what was asked and how to go on.
-        message: String,
+        /// The grid the folder holds, as flags (`--set KEY=V1,V2 --seeds N`).
+        held: String,
+        /// The grid asked for now, as flags.
+        asked: String,
+        /// Finished runs the new grid has no place for.
+        dropped: usize,
     },
     /// A study's settings out of range or inconsistent.
     #[error("{study} study: {source}")]
@@ -127,14 +136,14 @@ pub enum StudyError {
     #[error("merge: {0}")]
     Merge(#[from] merge::MergeError),
     /// A shard line that cannot be merged.
-    #[error("merge: {}:{line}: {message}", path.display())]
+    #[error("merge: {}:{line}: {problem}", path.display())]
     Shard {
         /// The shard file.
         path: PathBuf,
         /// Its line, 1-based.
         line: usize,
         /// What is wrong with it, naming the run index where there is one.
-        message: String,
+        problem: merge::ShardLineError,
     },
     /// A run file that went bad while the study was running.
     #[error("{}: run {index}: the file {reason}", path.display())]

@@ -251,18 +251,6 @@ fn grid_flags(c: &SweepConfig) -> String {
     s + &format!("--seeds {}", c.seeds)
 }
 
-/// Why a rerun with `new` into a folder holding `old`'s `dropped` finished runs is refused, and
-/// how to go on.
-fn narrowed(old: &SweepConfig, new: &SweepConfig, dropped: usize) -> String {
-    format!(
-        "holds a sweep over `{}` whose {dropped} finished run(s) the grid asked for now (`{}`) has \
-         no place for; finished runs are never deleted: give at least the folder's values and \
-         seeds (more values and more --seeds extend it), or use another --out",
-        grid_flags(old),
-        grid_flags(new)
-    )
-}
-
 /// Whether a folder's sweep `old` can be extended to `new`: the same scenario, mode, rounds,
 /// seed and keys in the same order (values and seeds may be added; metrics may change).
 fn extensible(old: &SweepConfig, new: &SweepConfig) -> bool {
@@ -332,7 +320,9 @@ pub fn extend(new_study: &SweepStudy, dir: &Path) -> Result<usize, StudyError> {
     if dropped > 0 {
         return Err(StudyError::Narrowed {
             dir: dir.to_path_buf(),
-            message: narrowed(&old, config, dropped),
+            held: grid_flags(&old),
+            asked: grid_flags(config),
+            dropped,
         });
     }
     // Old files that no carried run overwrites hold other runs of the old grid: removed, so
