@@ -472,6 +472,34 @@ mod tests {
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
     }
 
+    #[test]
+    fn a_failed_atomic_write_names_the_file_not_its_temporary() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("no-such-folder").join("a.csv");
+        let e = write_atomic(&path, "x").unwrap_err();
+        assert_eq!(e.path, path);
+        let m = e.to_string();
+        assert!(
+            m.starts_with("writing ") && m.contains("no-such-folder/a.csv"),
+            "{m}"
+        );
+        assert!(!m.contains("a.csv."), "{m}");
+        // A partial file put in place; a failed rename removes it and names the destination.
+        let part = dir.path().join(".b.csv.partial");
+        std::fs::write(&part, "b").unwrap();
+        finish_partial(&part, &dir.path().join("b.csv")).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(dir.path().join("b.csv")).unwrap(),
+            "b"
+        );
+        std::fs::write(&part, "c").unwrap();
+        let e = finish_partial(&part, &path).unwrap_err();
+        assert_eq!(e.path, path);
+        assert!(!part.exists(), "the partial file is removed");
+        let e = read_to_string(&path).unwrap_err();
+        assert!(e.to_string().starts_with("reading "), "{e}");
+    }
+
     const OWN: Contents = Contents::Files(&["a.csv", "b.csv"]);
 
     fn names(dir: &Path) -> Vec<String> {

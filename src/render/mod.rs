@@ -115,12 +115,12 @@ pub enum RenderError {
     #[error("creating the GPU device: {0}")]
     Device(#[from] wgpu::RequestDeviceError),
     /// An image size that is not `WIDTHxHEIGHT` within the adapter's limits.
-    #[error("bad image size `{given}`: {reason}")]
+    #[error("bad image size `{given}`: {problem}")]
     BadSize {
         /// What was given.
         given: String,
         /// What is wrong.
-        reason: String,
+        problem: SizeProblem,
     },
     /// Mapping the readback buffer failed.
     #[error("reading the frame back from the GPU: {0}")]
@@ -150,6 +150,23 @@ pub enum RenderError {
     /// Writing a video failed (a bad name, ffmpeg missing or failing, the disk).
     #[error("video {0}")]
     Video(#[from] VideoError),
+}
+
+/// What is wrong with an image size.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SizeProblem {
+    /// No `x` between two sides.
+    #[error("expected WIDTHxHEIGHT, e.g. 1280x720")]
+    NotWidthByHeight,
+    /// A side that is not a whole number.
+    #[error("`{0}` is not a whole number of pixels; expected WIDTHxHEIGHT")]
+    NotWhole(String),
+    /// A side out of range.
+    #[error("each side must be between 16 and {max_side} pixels")]
+    OutOfRange {
+        /// The largest side the adapter (or the caller) allows.
+        max_side: u32,
+    },
 }
 
 /// Why a rendered frame could not be read back from the GPU.

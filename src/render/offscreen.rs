@@ -4,33 +4,29 @@
 use super::readback::RowLayout;
 use super::{
     Camera, CameraPreset, DrawOptions, Frame, Framing, Gpu, ReadPngProblem, ReadbackError,
-    RenderError, Renderer, COLOR_FORMAT,
+    RenderError, Renderer, SizeProblem, COLOR_FORMAT,
 };
 use crate::scene::Scene;
 use std::path::Path;
 
 /// Parses `WIDTHxHEIGHT` (e.g. `1280x720`): both at least 16 and at most `max_side`.
 pub fn parse_size(s: &str, max_side: u32) -> Result<[u32; 2], RenderError> {
-    let bad = |reason: String| RenderError::BadSize {
+    let bad = |problem| RenderError::BadSize {
         given: s.into(),
-        reason,
+        problem,
     };
     let (w, h) = s
         .split_once(['x', 'X'])
-        .ok_or_else(|| bad("expected WIDTHxHEIGHT, e.g. 1280x720".into()))?;
+        .ok_or_else(|| bad(SizeProblem::NotWidthByHeight))?;
     let parse = |v: &str| {
-        v.trim().parse::<u32>().map_err(|_| {
-            bad(format!(
-                "`{v}` is not a whole number of pixels; expected WIDTHxHEIGHT"
-            ))
-        })
+        v.trim()
+            .parse::<u32>()
+            .map_err(|_| bad(SizeProblem::NotWhole(v.into())))
     };
     let (w, h) = (parse(w)?, parse(h)?);
     for v in [w, h] {
         if !(16..=max_side).contains(&v) {
-            return Err(bad(format!(
-                "each side must be between 16 and {max_side} pixels"
-            )));
+            return Err(bad(SizeProblem::OutOfRange { max_side }));
         }
     }
     Ok([w, h])
