@@ -62,9 +62,9 @@ pub enum ApplyError {
     #[error(transparent)]
     Seed(SettingError),
     /// The table is not a scenario file (an unknown key, a wrong type); the message is toml's
-    /// own, without its position in the generated text.
+    /// own, without its position in the generated text (boxed: it is large).
     #[error("{}", .0.message().trim())]
-    NotAScenario(toml::de::Error),
+    NotAScenario(Box<toml::de::Error>),
 }
 
 impl std::str::FromStr for Axis {
@@ -191,7 +191,7 @@ pub fn apply(
     .map_err(ApplyError::Seed)?;
     toml::Value::Table(table)
         .try_into::<ScenarioFile>()
-        .map_err(ApplyError::NotAScenario)
+        .map_err(|e| ApplyError::NotAScenario(Box::new(e)))
 }
 
 #[cfg(test)]

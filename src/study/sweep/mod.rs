@@ -36,8 +36,9 @@ pub enum SweepError {
     Scenario {
         /// Where the scenario came from.
         scenario: String,
-        /// toml's error (its message only: the position is in the text named).
-        error: toml::de::Error,
+        /// toml's error (its message only: the position is in the text named), boxed: it is
+        /// large, and every study returns this enum.
+        error: Box<toml::de::Error>,
     },
     /// `--seeds 0`.
     #[error("--seeds: at least 1")]
@@ -123,7 +124,7 @@ impl SweepStudy {
         let base: toml::Table =
             toml::from_str(&config.scenario).map_err(|error| SweepError::Scenario {
                 scenario: config.scenario_name.clone(),
-                error,
+                error: Box::new(error),
             })?;
         if config.seeds == 0 {
             return Err(SweepError::NoSeeds.into());
