@@ -37,7 +37,7 @@ pub mod selfish;
 pub mod stats;
 pub mod sweep;
 
-pub use error::StudyError;
+pub use error::{SettingsError, StudyError};
 pub use merge::{merge, MergeError, ShardLineError};
 pub use provenance::write_run_json;
 pub use runs::{BadRun, Redone};

@@ -197,32 +197,40 @@ pub struct BaselinesStudy {
 impl BaselinesStudy {
     /// Checks the settings.
     pub fn new(config: BaselinesConfig) -> Result<Self, StudyError> {
-        let bad = |message: String| StudyError::settings("baselines", message);
+        use crate::study::SettingsError as E;
+        let bad = |e: E| StudyError::settings("baselines", e);
         if config.sizes.is_empty() || config.seeds == 0 {
-            return Err(bad("give at least one --sizes and --seeds ≥ 1".into()));
+            return Err(bad(E::Rule("give at least one --sizes and --seeds ≥ 1")));
         }
         for size in &config.sizes {
-            size.check()
-                .map_err(|e| bad(format!("--sizes (sizes) {e}")))?;
+            size.check().map_err(|e| {
+                bad(E::Invalid {
+                    flag: "--sizes (sizes)",
+                    source: e.into(),
+                })
+            })?;
         }
         check_bound_nodes(config.bound_nodes).map_err(|e| {
-            bad(format!(
-                "--bound-nodes (bound_nodes) {}: {e}",
-                config.bound_nodes
-            ))
+            bad(E::Limit {
+                flag: "--bound-nodes (bound_nodes)",
+                value: config.bound_nodes.to_string(),
+                source: e.into(),
+            })
         })?;
         if config.methods.is_empty() {
-            return Err(bad("give at least one method".into()));
+            return Err(bad(E::Rule("give at least one method")));
         }
         if config.methods.contains(&Method::Exhaustive) {
-            return Err(bad(
-                "--methods exhaustive: it is limited to 20 bidders a task; these instances have more"
-                    .into(),
-            ));
+            return Err(bad(E::Rule(
+                "--methods exhaustive: it is limited to 20 bidders a task; these instances have more",
+            )));
         }
         let mut seen = std::collections::BTreeSet::new();
         if let Some(m) = config.methods.iter().find(|m| !seen.insert(m.name())) {
-            return Err(bad(format!("--methods: `{m}` is given twice")));
+            return Err(bad(E::Twice {
+                flag: "--methods",
+                value: m.to_string(),
+            }));
         }
         super::check_runs(config.sizes.len() as f64 * config.seeds as f64)?;
         Ok(BaselinesStudy { config })

@@ -258,62 +258,83 @@ pub struct CollisionsStudy {
 impl CollisionsStudy {
     /// Checks the settings.
     pub fn new(config: CollisionsConfig) -> Result<Self, StudyError> {
-        let bad = |m: &str| Err(StudyError::settings("collisions", m.to_string()));
+        use crate::study::SettingsError as E;
+        let bad = |e: E| Err(StudyError::settings("collisions", e));
+        let none = |flag, what| bad(E::NoValues { flag, what });
+        let expected = |flag, value: String, expected| {
+            bad(E::Expected {
+                flag,
+                value,
+                expected,
+            })
+        };
         if config.sizes.is_empty() {
-            return bad("--sizes: give at least one coalition size");
+            return none("--sizes", "coalition size");
         }
         for &n in &config.sizes {
             check_size(n).map_err(|e| {
-                StudyError::settings("collisions", format!("--sizes (sizes) {n}: {e}"))
+                StudyError::settings(
+                    "collisions",
+                    E::Limit {
+                        flag: "--sizes (sizes)",
+                        value: n.to_string(),
+                        source: e.into(),
+                    },
+                )
             })?;
         }
         if config.approaches.is_empty() {
-            return bad("--approaches: give at least one approach");
+            return none("--approaches", "approach");
         }
         if config.replicates == 0 {
-            return bad("--replicates (replicates) 0: expected at least 1");
+            return expected("--replicates (replicates)", "0".into(), "at least 1");
         }
         for (flag, values) in [
             ("--speeds (speeds_mps)", &config.speeds_mps),
             ("--radii (radii_m)", &config.radii_m),
         ] {
             if values.is_empty() {
-                return bad(&format!("{flag}: give at least one value"));
+                return none(flag, "value");
             }
             if let Some(x) = values.iter().find(|x| !(x.is_finite() && **x > 0.0)) {
-                return bad(&format!("{flag} {x}: expected a finite number > 0"));
+                return expected(flag, x.to_string(), "a finite number > 0");
             }
         }
         let dt_s = crate::physics::PhysicsSettings::default().dt_s;
         if let Err(e) = crate::scenario::limits::check_until(config.duration_s, dt_s) {
-            return Err(StudyError::settings(
-                "collisions",
-                format!("--duration (duration_s) {}: {e}", config.duration_s),
-            ));
+            return bad(E::Limit {
+                flag: "--duration (duration_s)",
+                value: config.duration_s.to_string(),
+                source: e.into(),
+            });
         }
         if !(config.alpha5.is_finite() && config.alpha5 >= 0.0) {
-            return bad(&format!(
-                "--alpha5 (alpha5) {}: expected a finite number ≥ 0",
-                config.alpha5
-            ));
+            return expected(
+                "--alpha5 (alpha5)",
+                config.alpha5.to_string(),
+                "a finite number ≥ 0",
+            );
         }
         if config.models.is_empty() {
-            return bad("--models: give at least one body model");
+            return none("--models", "body model");
         }
         if config.avoidance.is_empty() {
-            return bad("--avoidance: give at least one");
+            return bad(E::Rule("--avoidance: give at least one"));
         }
         if config.models.contains(&PhysicsModel::Quadrotor) && config.airframes.is_empty() {
-            return bad("--airframes: the quadrotor model needs at least one airframe");
-        }
-        if !(config.loss_above_mps.is_finite() && config.loss_above_mps >= 0.0) {
-            return bad(&format!(
-                "--loss-above (loss_above_mps) {}: expected a finite number ≥ 0",
-                config.loss_above_mps
+            return bad(E::Rule(
+                "--airframes: the quadrotor model needs at least one airframe",
             ));
         }
+        if !(config.loss_above_mps.is_finite() && config.loss_above_mps >= 0.0) {
+            return expected(
+                "--loss-above (loss_above_mps)",
+                config.loss_above_mps.to_string(),
+                "a finite number ≥ 0",
+            );
+        }
         if config.worlds.as_ref().is_some_and(|w| w.is_empty()) {
-            return bad("give at least one world");
+            return bad(E::Rule("give at least one world"));
         }
         let bodies = config
             .models

@@ -9,7 +9,7 @@ use crate::rng::{stream, uniform, Purpose};
 use crate::scenario::{
     self, AirframeChoice, Amount, ResourceVector, ScenarioFile, TargetSpec, UavSpec,
 };
-use crate::study::StudyError;
+use crate::study::{SettingsError, StudyError};
 
 /// The largest coalition the study flies: its ring of UAVs 50–70 m out stays clear of overlap
 /// at the default radius, and a run of 64 members takes about a second.
@@ -146,19 +146,19 @@ impl CollisionsStudy {
         let seed = crate::study::run_seed(c.seed, 0);
         for (flag, study) in tries {
             if let Err(e) = scenario::from_file(study.file_at(&[0; 7], seed), "ring scenario") {
-                let shown = e.issues().len().saturating_sub(1);
                 let first = e
                     .issues()
                     .first()
                     .map_or(e.to_string(), |i| format!("{}: {}", i.field, i.message));
-                let more = if shown > 0 {
-                    format!(" (and {shown} more like it)")
-                } else {
-                    String::new()
-                };
-                return Err(StudyError::settings("collisions", format!(
-                        "{flag}: the mission flown with it ({largest} UAVs) is invalid: {first}{more}"
-                    )));
+                return Err(StudyError::settings(
+                    "collisions",
+                    SettingsError::InvalidMission {
+                        flag,
+                        uavs: largest,
+                        first,
+                        more: e.issues().len().saturating_sub(1),
+                    },
+                ));
             }
         }
         if c.fit {
@@ -166,12 +166,10 @@ impl CollisionsStudy {
             if let Err(e) = paper.edited(|f| f.game.alpha5 = 10.0 * c.alpha5) {
                 return Err(StudyError::settings(
                     "collisions",
-                    format!(
-                        "--alpha5 {}: the effect run plays 10 × α5 = {}, which is invalid: {}",
-                        scenario::num(c.alpha5),
-                        scenario::num(10.0 * c.alpha5),
-                        e.to_string().replace('\n', "; ")
-                    ),
+                    SettingsError::InvalidEffect {
+                        alpha5: c.alpha5,
+                        error: e,
+                    },
                 ));
             }
         }

@@ -175,24 +175,37 @@ pub struct OptimalityStudy {
 impl OptimalityStudy {
     /// Checks the settings.
     pub fn new(config: OptimalityConfig) -> Result<Self, StudyError> {
-        let bad = |message: &str| StudyError::settings("optimality", message.to_string());
+        use crate::study::SettingsError as E;
+        let bad = |e: E| StudyError::settings("optimality", e);
         if config.bidders.is_empty() {
-            return Err(bad("--bidders: give at least one bidder count"));
+            return Err(bad(E::NoValues {
+                flag: "--bidders",
+                what: "bidder count",
+            }));
         }
         if config.instances == 0 {
-            return Err(bad("--instances (instances) 0: expected at least 1"));
+            return Err(bad(E::Expected {
+                flag: "--instances (instances)",
+                value: "0".into(),
+                expected: "at least 1",
+            }));
         }
         for &n in &config.bidders {
             check_bidders(n).map_err(|e| {
-                StudyError::settings("optimality", format!("--bidders (bidders) {n}: {e}"))
+                bad(E::Limit {
+                    flag: "--bidders (bidders)",
+                    value: n.to_string(),
+                    source: e.into(),
+                })
             })?;
         }
         if !config.paper_seeds.is_empty() {
             crate::scenario::limits::check_rounds(config.paper_rounds).map_err(|e| {
-                bad(&format!(
-                    "--paper-rounds (paper_rounds) {}: {e}",
-                    config.paper_rounds
-                ))
+                bad(E::Limit {
+                    flag: "--paper-rounds (paper_rounds)",
+                    value: config.paper_rounds.to_string(),
+                    source: e.into(),
+                })
             })?;
         }
         Ok(OptimalityStudy { config })

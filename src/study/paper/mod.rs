@@ -150,12 +150,22 @@ const TRUST_MODES: [TrustMode; 3] = [TrustMode::Off, TrustMode::Filter, TrustMod
 impl PaperStudy {
     /// Checks the settings and loads the scenario.
     pub fn new(config: PaperConfig) -> Result<Self, StudyError> {
-        let bad = |message: String| StudyError::settings("paper", message);
+        use crate::study::SettingsError as E;
+        let bad = |e: E| StudyError::settings("paper", e);
         if config.seeds == 0 {
-            return Err(bad("--seeds (seeds) 0: expected at least 1 run".into()));
+            return Err(bad(E::Expected {
+                flag: "--seeds (seeds)",
+                value: "0".into(),
+                expected: "at least 1 run",
+            }));
         }
-        crate::scenario::limits::check_rounds(config.rounds)
-            .map_err(|e| bad(format!("--rounds (rounds) {}: {e}", config.rounds)))?;
+        crate::scenario::limits::check_rounds(config.rounds).map_err(|e| {
+            bad(E::Limit {
+                flag: "--rounds (rounds)",
+                value: config.rounds.to_string(),
+                source: e.into(),
+            })
+        })?;
         let scenario = scenario::resolve(&config.scenario).map_err(StudyError::Scenario)?;
         Ok(PaperStudy { config, scenario })
     }

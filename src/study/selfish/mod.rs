@@ -226,55 +226,68 @@ pub(crate) struct Point {
 impl SelfishStudy {
     /// Checks the settings and loads the embedded paper scenario.
     pub fn new(config: SelfishConfig) -> Result<Self, StudyError> {
-        let bad = |message: String| Err(StudyError::settings("selfish", message));
+        use crate::study::SettingsError as E;
+        let bad = |e: E| Err(StudyError::settings("selfish", e));
+        let none = |flag, what| bad(E::NoValues { flag, what });
         if config.seeds == 0 {
-            return bad("--seeds (seeds) 0: expected at least 1".into());
+            return bad(E::Expected {
+                flag: "--seeds (seeds)",
+                value: "0".into(),
+                expected: "at least 1",
+            });
         }
         if config.trust.is_empty() {
-            return bad("--trust: give at least one trust mode".into());
+            return none("--trust", "trust mode");
         }
         if config.defect_after.is_empty() {
-            return bad("--defect-after: give at least one value".into());
+            return none("--defect-after", "value");
         }
         if config.mode == SelfishMode::Rounds {
             if let Err(e) = crate::scenario::limits::check_rounds(config.rounds) {
-                return bad(format!("--rounds (rounds) {}: {e}", config.rounds));
+                return bad(E::Limit {
+                    flag: "--rounds (rounds)",
+                    value: config.rounds.to_string(),
+                    source: e.into(),
+                });
             }
         }
         if config.fractions.is_empty() {
-            return bad("--fractions: give at least one fraction".into());
+            return none("--fractions", "fraction");
         }
         if let Some(f) = config
             .fractions
             .iter()
             .find(|f| !(f.is_finite() && (0.0..=1.0).contains(*f)))
         {
-            return bad(format!(
-                "--fractions (fractions) {f}: expected a fraction in [0, 1]"
-            ));
+            return bad(E::Expected {
+                flag: "--fractions (fractions)",
+                value: f.to_string(),
+                expected: "a fraction in [0, 1]",
+            });
         }
         if config.withholding.is_empty() {
-            return bad("--withholding: give at least one value".into());
+            return none("--withholding", "value");
         }
         if let Some(q) = config
             .withholding
             .iter()
             .find(|q| !(q.is_finite() && **q > 0.0 && **q <= 1.0))
         {
-            return bad(format!(
-                "--withholding (withholding) {q}: expected a share in (0, 1]"
-            ));
+            return bad(E::Expected {
+                flag: "--withholding (withholding)",
+                value: q.to_string(),
+                expected: "a share in (0, 1]",
+            });
         }
         for fleet in Fleet::ALL {
             for &f in &config.fractions {
                 if fleet.selfish_count(f) > fleet.eligible().len() {
-                    return bad(format!(
-                        "--fractions (fractions) {f}: makes {} of the {}-UAV fleet selfish, but only {} may be \
-                         (the paper fleet's leaders U1, U2 stay cooperative)",
-                        fleet.selfish_count(f),
-                        fleet.size(),
-                        fleet.eligible().len()
-                    ));
+                    return bad(E::TooManySelfish {
+                        fraction: f,
+                        selfish: fleet.selfish_count(f),
+                        fleet: fleet.size(),
+                        eligible: fleet.eligible().len(),
+                    });
                 }
             }
         }
