@@ -31,8 +31,8 @@ impl Default for Threads {
 #[derive(Debug, thiserror::Error)]
 pub enum ThreadsError {
     /// Outside the limit ([`crate::scenario::limits::check_threads`]).
-    #[error("{0}")]
-    Count(String),
+    #[error(transparent)]
+    Count(#[from] crate::scenario::limits::LimitError),
     /// The system would not start the threads.
     #[error("could not start {n} threads: {source}")]
     Pool {
@@ -47,7 +47,7 @@ pub enum ThreadsError {
 impl Threads {
     /// `n` threads, checked against the limit and started (none for one thread).
     pub fn new(n: usize) -> Result<Threads, ThreadsError> {
-        crate::scenario::limits::check_threads(n).map_err(ThreadsError::Count)?;
+        crate::scenario::limits::check_threads(n)?;
         if n == 1 {
             return Ok(Threads::default());
         }

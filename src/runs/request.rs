@@ -9,8 +9,9 @@
 
 use crate::game::Method;
 use crate::mission::{RunOptions, Threads, ThreadsError};
+use crate::scenario::limits::{self, LimitError};
 use crate::scenario::provenance::{Invocation, RunRecord};
-use crate::scenario::{limits, Overrides, Scenario, ScenarioError};
+use crate::scenario::{Overrides, Scenario, ScenarioError};
 
 /// Why a request was refused; each names where the value was given.
 #[derive(Debug, thiserror::Error)]
@@ -19,12 +20,13 @@ pub enum RequestError {
     #[error(transparent)]
     Scenario(#[from] ScenarioError),
     /// An end time that is not finite and > 0 or too many physics steps.
-    #[error("{given}: {message}")]
+    #[error("{given}: {source}")]
     Until {
         /// Where it was given (`--until`, `until`, `run.json: invocation.until_s`).
         given: String,
         /// What is wrong with it.
-        message: String,
+        #[source]
+        source: LimitError,
     },
     /// A thread count outside the limit or threads the system would not start.
     #[error("{given}: {source}")]
@@ -36,12 +38,13 @@ pub enum RequestError {
         source: ThreadsError,
     },
     /// A rounds count (or rounds × fleet × methods) beyond the limits.
-    #[error("{given}: {message}")]
+    #[error("{given}: {source}")]
     Rounds {
         /// Where it was given.
         given: String,
         /// What is wrong with it.
-        message: String,
+        #[source]
+        source: LimitError,
     },
 }
 
@@ -60,8 +63,8 @@ impl RequestError {
     pub fn reason(&self) -> String {
         match self {
             RequestError::Scenario(e) => e.to_string(),
-            RequestError::Until { message, .. } | RequestError::Rounds { message, .. } => {
-                message.clone()
+            RequestError::Until { source, .. } | RequestError::Rounds { source, .. } => {
+                source.to_string()
             }
             RequestError::Threads { source, .. } => source.to_string(),
         }
@@ -95,10 +98,10 @@ impl Request {
     /// within the physics-step limit at the scenario's `physics.dt_s`.
     pub fn until(mut self, until_s: Option<f64>, given: &str) -> Result<Request, RequestError> {
         if let Some(u) = until_s {
-            limits::check_until(u, self.scenario.physics().dt_s).map_err(|message| {
+            limits::check_until(u, self.scenario.physics().dt_s).map_err(|source| {
                 RequestError::Until {
                     given: given.into(),
-                    message,
+                    source,
                 }
             })?;
         }
@@ -126,9 +129,9 @@ impl Request {
         self.compare = compare.to_vec();
         let methods = self.methods().len();
         limits::check_round_rows(rounds, self.scenario.fleet().len(), methods).map_err(
-            |message| RequestError::Rounds {
+            |source| RequestError::Rounds {
                 given: given.into(),
-                message,
+                source,
             },
         )?;
         self.rounds = rounds;

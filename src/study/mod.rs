@@ -25,6 +25,7 @@
 pub mod authored;
 pub mod baselines;
 pub mod collisions;
+mod error;
 mod merge;
 pub mod optimality;
 pub mod paper;
@@ -36,11 +37,12 @@ pub mod selfish;
 pub mod stats;
 pub mod sweep;
 
-pub use merge::merge;
+pub use error::{SettingsError, StudyError};
+pub use merge::{merge, MergeError, ShardLineError};
 pub use provenance::write_run_json;
 pub use runs::{BadRun, Redone};
 
-use crate::io::write_atomic;
+use crate::io::{read_err, write_atomic, write_err};
 use crate::progress::Progress;
 use rayon::prelude::*;
 use runs::{fingerprint, run_path, timing_path, RunFile};
@@ -49,136 +51,6 @@ use serde::Serialize;
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
-
-/// What can go wrong in a study.
-#[derive(Debug, thiserror::Error)]
-pub enum StudyError {
-    /// Reading or writing a file.
-    #[error("{path}: {source}")]
-    Io {
-        /// The file.
-        path: PathBuf,
-        /// The error.
-        source: std::io::Error,
-    },
-    /// The folder holds another study's runs.
-    #[error(
-        "--out {}: holds a different study (its study.json differs from these settings); \
-         nothing was changed: rerun with the settings in its study.json to resume it, or use \
-         another --out",
-        dir.display()
-    )]
-    ConfigMismatch {
-        /// The folder.
-        dir: PathBuf,
-    },
-    /// A sweep rerun into a folder whose finished runs its grid would drop.
-    #[error("--out {}: {message}", dir.display())]
-    Narrowed {
-        /// The folder.
-        dir: PathBuf,
-        /// What the folder holds, what was asked and how to go on.
-        message: String,
-    },
-    /// A study's settings out of range or inconsistent.
-    #[error("{study} study: {message}")]
-    Settings {
-        /// Which study (`paper`, `collisions`, …).
-        study: &'static str,
-        /// What is wrong, naming the setting.
-        message: String,
-    },
-    /// A sweep's settings that do not fit its scenario (the message names the key or value).
-    #[error("{0}")]
-    Sweep(String),
-    /// More runs than [`MAX_STUDY_RUNS`].
-    #[error(
-        "the study has {0:.3e} runs (replicates × points), more than the limit of \
-         {MAX_STUDY_RUNS:e} (study::MAX_STUDY_RUNS; raise it in src/study/mod.rs and rebuild); \
-         ask for fewer replicates (--seeds, --replicates, --instances) or fewer points (--set \
-         values, sizes, fractions, …)"
-    )]
-    TooManyRuns(f64),
-    /// The scenario a study starts from is invalid.
-    #[error(transparent)]
-    Scenario(#[from] crate::scenario::ScenarioError),
-    /// A `study.json` that does not read back as a study's settings.
-    #[error("{}: {source}", path.display())]
-    StudyJson {
-        /// The file.
-        path: PathBuf,
-        /// Why.
-        source: serde_json::Error,
-    },
-    /// The study's settings could not be written as JSON.
-    #[error("the study's settings: {0}")]
-    SettingsJson(#[source] serde_json::Error),
-    /// The worker threads could not be started.
-    #[error("thread pool: {0}")]
-    ThreadPool(#[from] rayon::ThreadPoolBuildError),
-    /// The collision study's last step, the effect of the fitted cost on the paper's rounds.
-    #[error("collision-cost effect {step}: {source}")]
-    CostEffect {
-        /// `scenario` or `run`.
-        step: &'static str,
-        /// What failed.
-        source: Box<dyn std::error::Error + Send + Sync>,
-    },
-    /// Shards that do not add up to the whole study.
-    #[error("merge: {0}")]
-    Merge(String),
-    /// A shard line that cannot be merged.
-    #[error("merge: {}:{line}: {message}", path.display())]
-    Shard {
-        /// The shard file.
-        path: PathBuf,
-        /// Its line, 1-based.
-        line: usize,
-        /// What is wrong with it, naming the run index where there is one.
-        message: String,
-    },
-    /// A run file that went bad while the study was running.
-    #[error("{}: run {index}: the file {reason}", path.display())]
-    BadRun {
-        /// The file.
-        path: PathBuf,
-        /// The run.
-        index: usize,
-        /// What is wrong with it.
-        reason: BadRun,
-    },
-    /// One run failed.
-    #[error("run {index}: {message}")]
-    Run {
-        /// The run.
-        index: usize,
-        /// What went wrong.
-        message: String,
-    },
-    /// A CSV row could not be written.
-    #[error("{}: {source}", path.display())]
-    Csv {
-        /// The file.
-        path: PathBuf,
-        /// The error.
-        source: csv::Error,
-    },
-    /// A plot could not be drawn.
-    #[error("plot {path}: {message}")]
-    Plot {
-        /// The file.
-        path: PathBuf,
-        /// What went wrong.
-        message: String,
-    },
-}
-
-pub(crate) fn io(path: &Path) -> impl FnOnce(std::io::Error) -> StudyError + '_ {
-    move |source| StudyError::Io {
-        path: path.to_path_buf(),
-        source,
-    }
-}
 
 /// `k/n`: the `k`-th of `n` deterministic slices (1-based), runs with `index % n == k − 1`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -189,10 +61,18 @@ pub struct Shard {
     pub n: usize,
 }
 
+/// A `--shard` that is not `K/N` with 1 ≤ K ≤ N.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("--shard: expected K/N with 1 ≤ K ≤ N, got `{given}`")]
+pub struct BadShard {
+    /// What was given.
+    pub given: String,
+}
+
 impl std::str::FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Shard, String> {
-        let bad = || format!("--shard: expected K/N with 1 ≤ K ≤ N, got `{s}`");
+    type Err = BadShard;
+    fn from_str(s: &str) -> Result<Shard, BadShard> {
+        let bad = || BadShard { given: s.into() };
         let (k, n) = s.split_once('/').ok_or_else(bad)?;
         let (k, n): (usize, usize) = (
             k.trim().parse().map_err(|_| bad())?,
@@ -371,7 +251,7 @@ pub(crate) fn config_json(config: &StudyConfig) -> String {
 
 /// Writes `DIR/study.json`, or checks that the one there is the same study.
 pub(crate) fn claim_dir(config: &StudyConfig, dir: &Path) -> Result<(), StudyError> {
-    std::fs::create_dir_all(dir.join("runs")).map_err(io(dir))?;
+    std::fs::create_dir_all(dir.join("runs")).map_err(write_err(dir))?;
     let path = dir.join("study.json");
     let text = config_json(config);
     match std::fs::read_to_string(&path) {
@@ -382,12 +262,9 @@ pub(crate) fn claim_dir(config: &StudyConfig, dir: &Path) -> Result<(), StudyErr
         Err(e) if e.kind() == std::io::ErrorKind::NotFound => {
             // Shards of a Slurm array may claim the same folder at once: each writes its own
             // temporary file, and the renames leave the same bytes whoever wins.
-            let tmp = path.with_extension(format!("json.{}.tmp", std::process::id()));
-            std::fs::write(&tmp, &text)
-                .and_then(|_| std::fs::rename(&tmp, &path))
-                .map_err(io(&path))
+            Ok(write_atomic(&path, &text)?)
         }
-        Err(e) => Err(io(&path)(e)),
+        Err(e) => Err(read_err(&path)(e).into()),
     }
 }
 
@@ -408,15 +285,14 @@ fn save_run<S: Study>(
     fp: &str,
     (record, timing): &(S::Record, Option<S::Timing>),
 ) -> Result<(), StudyError> {
-    let unserialisable = |message: String| StudyError::Run { index, message };
     if let Some(t) = timing {
         let path = timing_path(dir, index);
-        let file = RunFile::new(index, fp, t).map_err(unserialisable)?;
-        write_atomic(&path, file.to_line()).map_err(io(&path))?;
+        let file = RunFile::new(index, fp, t).map_err(StudyError::run(index))?;
+        write_atomic(&path, file.to_line())?;
     }
     let path = run_path(dir, index);
-    let file = RunFile::new(index, fp, record).map_err(unserialisable)?;
-    write_atomic(&path, file.to_line()).map_err(io(&path))
+    let file = RunFile::new(index, fp, record).map_err(StudyError::run(index))?;
+    Ok(write_atomic(&path, file.to_line())?)
 }
 
 /// The runs of `mine` still to do, and those among them whose file was there but unusable.
@@ -454,9 +330,7 @@ fn write_shard<S: Study>(
     for &i in mine {
         load_record::<S::Record>(dir, i, fp)?;
         let path = run_path(dir, i);
-        text += std::fs::read_to_string(&path)
-            .map_err(io(&path))?
-            .trim_end();
+        text += crate::io::read_to_string(&path)?.trim_end();
         text.push('\n');
         if let Ok(t) = RunFile::read(&timing_path(dir, i)) {
             if t.check(i, fp).is_ok() {
@@ -465,16 +339,18 @@ fn write_shard<S: Study>(
         }
     }
     let path = dir.join(shard.file_name());
-    write_atomic(&path, &text).map_err(io(&path))?;
+    write_atomic(&path, &text)?;
     let tpath = dir.join(shard.timings_file_name());
     if timings.is_empty() {
         match std::fs::remove_file(&tpath) {
-            Err(e) if e.kind() != std::io::ErrorKind::NotFound => return Err(io(&tpath)(e)),
+            Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+                return Err(write_err(&tpath)(e).into())
+            }
             _ => {}
         }
         Ok(vec![path])
     } else {
-        write_atomic(&tpath, &timings).map_err(io(&tpath))?;
+        write_atomic(&tpath, &timings)?;
         Ok(vec![path, tpath])
     }
 }
@@ -566,7 +442,7 @@ pub(crate) fn runs_of(config: &StudyConfig) -> Result<usize, StudyError> {
 /// Writes `text` to `dir/name` atomically and returns the path.
 pub(crate) fn write_output(dir: &Path, name: &str, text: &str) -> Result<PathBuf, StudyError> {
     let path = dir.join(name);
-    write_atomic(&path, text).map_err(io(&path))?;
+    write_atomic(&path, text)?;
     Ok(path)
 }
 
@@ -598,7 +474,7 @@ pub(crate) fn write_csv<R: Serialize + Default>(
         w.serialize(r).map_err(fail)?;
     }
     let bytes = w.into_inner().map_err(|e| fail(e.into_error().into()))?;
-    plot::write_bytes_atomic(&path, &bytes)?;
+    write_atomic(&path, &bytes)?;
     Ok(path)
 }
 

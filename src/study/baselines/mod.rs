@@ -42,12 +42,40 @@ impl std::fmt::Display for Size {
     }
 }
 
+/// An instance size that is not `UAVSxTASKS` within the limits; the message names it.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SizeError {
+    /// Not `UAVSxTASKS`.
+    #[error("`{given}`: expected UAVSxTASKS with more UAVs than tasks, e.g. 50x20")]
+    Syntax {
+        /// What was given.
+        given: String,
+    },
+    /// No task, no more UAVs than tasks, or more than [`MAX_BASELINE_UAVS`] UAVs.
+    #[error(
+        "`{size}`: expected UAVSxTASKS with at least one task, more UAVs than tasks and at most \
+         {MAX_BASELINE_UAVS} UAVs (study::baselines::MAX_BASELINE_UAVS), e.g. 50x20"
+    )]
+    OutOfRange {
+        /// The size.
+        size: Size,
+    },
+}
+
+/// A node budget out of range; the message names the limit.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error("expected 1 to {MAX_BOUND_NODES} nodes (study::baselines::MAX_BOUND_NODES), got {given}")]
+pub struct BoundNodesError {
+    /// The budget given.
+    pub given: u64,
+}
+
 impl std::str::FromStr for Size {
-    type Err = String;
+    type Err = SizeError;
 
     /// `UAVSxTASKS`, e.g. `50x20`, within [`Size::check`].
-    fn from_str(s: &str) -> Result<Size, String> {
-        let bad = || format!("`{s}`: expected UAVSxTASKS with more UAVs than tasks, e.g. 50x20");
+    fn from_str(s: &str) -> Result<Size, SizeError> {
+        let bad = || SizeError::Syntax { given: s.into() };
         let (u, t) = s.trim().split_once(['x', 'X', '×']).ok_or_else(bad)?;
         let uavs: usize = u.trim().parse().map_err(|_| bad())?;
         let tasks: usize = t.trim().parse().map_err(|_| bad())?;
@@ -66,24 +94,18 @@ pub const MAX_BOUND_NODES: u64 = 1_000_000;
 impl Size {
     /// At least one task, more UAVs than tasks and at most [`MAX_BASELINE_UAVS`] UAVs; the
     /// message names the size and the limit.
-    pub fn check(self) -> Result<Size, String> {
+    pub fn check(self) -> Result<Size, SizeError> {
         if self.tasks == 0 || self.uavs <= self.tasks || self.uavs > MAX_BASELINE_UAVS {
-            return Err(format!(
-                "`{self}`: expected UAVSxTASKS with at least one task, more UAVs than tasks and \
-                 at most {MAX_BASELINE_UAVS} UAVs (study::baselines::MAX_BASELINE_UAVS), e.g. \
-                 50x20"
-            ));
+            return Err(SizeError::OutOfRange { size: self });
         }
         Ok(self)
     }
 }
 
 /// A branch-and-bound node budget is 1 to [`MAX_BOUND_NODES`]; the message names the limit.
-pub fn check_bound_nodes(n: u64) -> Result<u64, String> {
+pub fn check_bound_nodes(n: u64) -> Result<u64, BoundNodesError> {
     if !(1..=MAX_BOUND_NODES).contains(&n) {
-        return Err(format!(
-            "expected 1 to {MAX_BOUND_NODES} nodes (study::baselines::MAX_BOUND_NODES), got {n}"
-        ));
+        return Err(BoundNodesError { given: n });
     }
     Ok(n)
 }
@@ -175,35 +197,40 @@ pub struct BaselinesStudy {
 impl BaselinesStudy {
     /// Checks the settings.
     pub fn new(config: BaselinesConfig) -> Result<Self, StudyError> {
-        let bad = |message: String| StudyError::Settings {
-            study: "baselines",
-            message,
-        };
+        use crate::study::SettingsError as E;
+        let bad = |e: E| StudyError::settings("baselines", e);
         if config.sizes.is_empty() || config.seeds == 0 {
-            return Err(bad("give at least one --sizes and --seeds ≥ 1".into()));
+            return Err(bad(E::Rule("give at least one --sizes and --seeds ≥ 1")));
         }
         for size in &config.sizes {
-            size.check()
-                .map_err(|e| bad(format!("--sizes (sizes) {e}")))?;
+            size.check().map_err(|e| {
+                bad(E::Invalid {
+                    flag: "--sizes (sizes)",
+                    source: e.into(),
+                })
+            })?;
         }
         check_bound_nodes(config.bound_nodes).map_err(|e| {
-            bad(format!(
-                "--bound-nodes (bound_nodes) {}: {e}",
-                config.bound_nodes
-            ))
+            bad(E::Limit {
+                flag: "--bound-nodes (bound_nodes)",
+                value: config.bound_nodes.to_string(),
+                source: e.into(),
+            })
         })?;
         if config.methods.is_empty() {
-            return Err(bad("give at least one method".into()));
+            return Err(bad(E::Rule("give at least one method")));
         }
         if config.methods.contains(&Method::Exhaustive) {
-            return Err(bad(
-                "--methods exhaustive: it is limited to 20 bidders a task; these instances have more"
-                    .into(),
-            ));
+            return Err(bad(E::Rule(
+                "--methods exhaustive: it is limited to 20 bidders a task; these instances have more",
+            )));
         }
         let mut seen = std::collections::BTreeSet::new();
         if let Some(m) = config.methods.iter().find(|m| !seen.insert(m.name())) {
-            return Err(bad(format!("--methods: `{m}` is given twice")));
+            return Err(bad(E::Twice {
+                flag: "--methods",
+                value: m.to_string(),
+            }));
         }
         super::check_runs(config.sizes.len() as f64 * config.seeds as f64)?;
         Ok(BaselinesStudy { config })
@@ -281,17 +308,13 @@ impl Study for BaselinesStudy {
     ) -> Result<(BaselinesRecord, Option<BaselinesTiming>), StudyError> {
         let (size, replicate, instance) = self.instance(index, seed);
         let problem = instance.problem();
-        let fail = |e: crate::game::GameError| StudyError::Run {
-            index,
-            message: e.to_string(),
-        };
         let mut methods = Vec::new();
         let mut formation_us = Vec::new();
         // The formation covering the most tasks seeds the bound's search.
         let mut best: Option<(usize, Formation)> = None;
         for &m in &self.config.methods {
             let t0 = Instant::now();
-            let f = form_coalitions(&problem, m).map_err(fail)?;
+            let f = form_coalitions(&problem, m).map_err(StudyError::run(index))?;
             formation_us.push(t0.elapsed().as_secs_f64() * 1e6);
             let r = measured(m, &instance, &f);
             if best.as_ref().is_none_or(|b| r.covered > b.0) {
@@ -301,7 +324,8 @@ impl Study for BaselinesStudy {
         }
         let known = best.map(|b| b.1.coalitions).unwrap_or_default();
         let t0 = Instant::now();
-        let b = coverage_bound(&problem, self.config.bound_nodes, &known).map_err(fail)?;
+        let b = coverage_bound(&problem, self.config.bound_nodes, &known)
+            .map_err(StudyError::run(index))?;
         let bound_us = t0.elapsed().as_secs_f64() * 1e6;
         Ok((
             BaselinesRecord {

@@ -148,13 +148,21 @@ pub const METHODS: [Method; 5] = [
 /// a fleet of at most [`MAX_UAVS`](crate::scenario::limits::MAX_UAVS).
 pub const MAX_BIDDERS: usize = crate::scenario::limits::MAX_UAVS as usize - 1;
 
+/// A bidder count out of range; the message names the limit (the caller the flag).
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+#[error(
+    "expected 1 to {MAX_BIDDERS} bidders (study::optimality::MAX_BIDDERS: with the leader, \
+     scenario::limits::MAX_UAVS), got {given}"
+)]
+pub struct BiddersError {
+    /// The count given.
+    pub given: usize,
+}
+
 /// A bidder count is 1 to [`MAX_BIDDERS`]; the message names the limit (the caller the flag).
-pub fn check_bidders(n: usize) -> Result<usize, String> {
+pub fn check_bidders(n: usize) -> Result<usize, BiddersError> {
     if !(1..=MAX_BIDDERS).contains(&n) {
-        return Err(format!(
-            "expected 1 to {MAX_BIDDERS} bidders (study::optimality::MAX_BIDDERS: with the \
-             leader, scenario::limits::MAX_UAVS), got {n}"
-        ));
+        return Err(BiddersError { given: n });
     }
     Ok(n)
 }
@@ -167,28 +175,37 @@ pub struct OptimalityStudy {
 impl OptimalityStudy {
     /// Checks the settings.
     pub fn new(config: OptimalityConfig) -> Result<Self, StudyError> {
-        let bad = |message: &str| StudyError::Settings {
-            study: "optimality",
-            message: message.into(),
-        };
+        use crate::study::SettingsError as E;
+        let bad = |e: E| StudyError::settings("optimality", e);
         if config.bidders.is_empty() {
-            return Err(bad("--bidders: give at least one bidder count"));
+            return Err(bad(E::NoValues {
+                flag: "--bidders",
+                what: "bidder count",
+            }));
         }
         if config.instances == 0 {
-            return Err(bad("--instances (instances) 0: expected at least 1"));
+            return Err(bad(E::Expected {
+                flag: "--instances (instances)",
+                value: "0".into(),
+                expected: "at least 1",
+            }));
         }
         for &n in &config.bidders {
-            check_bidders(n).map_err(|e| StudyError::Settings {
-                study: "optimality",
-                message: format!("--bidders (bidders) {n}: {e}"),
+            check_bidders(n).map_err(|e| {
+                bad(E::Limit {
+                    flag: "--bidders (bidders)",
+                    value: n.to_string(),
+                    source: e.into(),
+                })
             })?;
         }
         if !config.paper_seeds.is_empty() {
             crate::scenario::limits::check_rounds(config.paper_rounds).map_err(|e| {
-                bad(&format!(
-                    "--paper-rounds (paper_rounds) {}: {e}",
-                    config.paper_rounds
-                ))
+                bad(E::Limit {
+                    flag: "--paper-rounds (paper_rounds)",
+                    value: config.paper_rounds.to_string(),
+                    source: e.into(),
+                })
             })?;
         }
         Ok(OptimalityStudy { config })
@@ -212,12 +229,9 @@ impl OptimalityStudy {
         let mut rng = stream(seed, Purpose::TargetGenerator, &[n as u64]);
         let instance = random_instance(&mut rng, n + 1, 400.0, InstanceTask::Drawn, seed);
         let problem = instance.problem();
-        let fail = |e: crate::game::GameError| StudyError::Run {
-            index,
-            message: e.to_string(),
-        };
         let bidders: Vec<UavId> = (2..=n as u32 + 1).map(UavId).collect();
-        let ctx = TaskContext::new(&problem, instance.task(), &bidders).map_err(fail)?;
+        let ctx = TaskContext::new(&problem, instance.task(), &bidders)
+            .map_err(StudyError::run(index))?;
         let mut methods = Vec::new();
         let mut time_us = Vec::new();
         for m in METHODS {
@@ -225,7 +239,7 @@ impl OptimalityStudy {
                 continue;
             }
             let t0 = Instant::now();
-            let formed = m.former().form_one(&ctx).map_err(fail)?;
+            let formed = m.former().form_one(&ctx).map_err(StudyError::run(index))?;
             time_us.push(t0.elapsed().as_secs_f64() * 1e6);
             let (ef, covers) = coverage(&ctx, &formed.members);
             methods.push(MethodPoint {
