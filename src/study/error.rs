@@ -184,6 +184,9 @@ pub enum StudyError {
     /// The study's settings could not be written as JSON.
     #[error("the study's settings: {0}")]
     SettingsJson(#[source] serde_json::Error),
+    /// A worker-thread count outside the limit.
+    #[error("worker threads: {0}")]
+    Threads(#[source] crate::scenario::limits::LimitError),
     /// The worker threads could not be started.
     #[error("thread pool: {0}")]
     ThreadPool(#[from] rayon::ThreadPoolBuildError),

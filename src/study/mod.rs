@@ -111,11 +111,16 @@ pub struct ExecOptions {
     pub progress: bool,
     /// Test hook: stop after this many new runs, as if killed, writing no final outputs.
     pub stop_after: Option<usize>,
+    /// The command line `run.json` records once the study has written outputs (`None`: no
+    /// `run.json`).
+    pub argv: Option<Vec<String>>,
 }
 
 /// What an execution did.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ExecReport {
+    /// The study's folder.
+    pub dir: PathBuf,
     /// Runs in the whole study.
     pub runs: usize,
     /// Runs done by this execution.
@@ -203,8 +208,26 @@ pub fn check_runs(runs: f64) -> Result<(), StudyError> {
 
 pub use crate::rng::run_seed;
 
-/// Runs (or resumes, or shards) `config` into `dir`.
+/// Runs (or resumes, or shards) `config` into `dir` on `opts.threads` worker threads (checked
+/// first, against the same limit as every thread count), and once it has written outputs, its
+/// `run.json` (with `opts.argv`).
 pub fn execute(
+    config: &StudyConfig,
+    dir: &Path,
+    opts: &ExecOptions,
+) -> Result<ExecReport, StudyError> {
+    if let Some(n) = opts.threads {
+        crate::scenario::limits::check_threads(n).map_err(StudyError::Threads)?;
+    }
+    let mut report = execute_config(config, dir, opts)?;
+    if let (false, Some(argv)) = (report.outputs.is_empty(), &opts.argv) {
+        report.outputs.push(write_run_json(dir, argv.clone())?);
+    }
+    Ok(report)
+}
+
+/// [`execute`] without the checks and the record: the study `config` names.
+fn execute_config(
     config: &StudyConfig,
     dir: &Path,
     opts: &ExecOptions,
@@ -398,6 +421,7 @@ fn execute_study<S: Study>(
     }
     bar.lock().map(|mut b| b.finish()).ok();
     let mut report = ExecReport {
+        dir: dir.to_path_buf(),
         runs: total,
         ran: pending.len(),
         reused,

@@ -75,12 +75,6 @@ impl std::fmt::Display for StdoutError {
 
 impl std::error::Error for StdoutError {}
 
-/// `--threads N`: at least 1 and at most four per core of this machine.
-pub fn check_threads(n: usize) -> anyhow::Result<usize> {
-    covey::scenario::limits::check_threads(n)
-        .map_err(|e| BadInput(format!("--threads: {e}")).into())
-}
-
 /// Refuses an output (`flag`: a file it writes, or a folder it replaces whole) that is an input
 /// file or holds one, before anything runs (issue 44, case 7: `render mine.toml --out mine.toml`
 /// replaced the scenario with a PNG). `input` is a path or a built-in scenario name (which no

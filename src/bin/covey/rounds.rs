@@ -75,7 +75,7 @@ pub fn play(a: RoundsPlan) -> anyhow::Result<()> {
                 .collect();
             format!(
                 "{} holds the rounds played, each complete ({})",
-                a.out.display(),
+                written.dir.display(),
                 per.join(", ")
             )
         })?;

@@ -113,7 +113,7 @@ pub fn fly(a: MissionArgs) -> anyhow::Result<()> {
             format!(
                 "stopped at t = {:.3} s; {} holds the complete run up to then, marked \"ended\": \"interrupted\"",
                 summary.sim_time_s,
-                a.out.display()
+                written.dir.display()
             )
         })?;
     }

@@ -12,34 +12,22 @@ use std::path::Path;
 
 /// Runs `config` into `c.out` as `c` asks and says what it did.
 pub fn exec(config: StudyConfig, c: &Common) -> anyhow::Result<()> {
-    if let Some(n) = c.threads {
-        crate::check_threads(n)?;
-    }
     let opts = ExecOptions {
         shard: c.shard,
         threads: c.threads,
         progress: !c.output.quiet,
         stop_after: None,
+        argv: Some(crate::run::argv()),
     };
-    let mut r = study::execute(&config, &c.output.out, &opts).map_err(err)?;
-    stamp(&mut r, &c.output.out)?;
-    report(&r, &c.output.out)
+    let r = study::execute(&config, &c.output.out, &opts).map_err(err)?;
+    report(&r)
 }
 
 /// `covey study sweep`'s study seed when `--seed` is not given.
 pub(crate) const SWEEP_SEED: u64 = 1;
 
-/// A finished study (its outputs written) gets its `run.json`; a shard or a stopped run does
-/// not (the folder is not the study's yet).
-fn stamp(r: &mut study::ExecReport, out: &Path) -> anyhow::Result<()> {
-    if !r.outputs.is_empty() {
-        let path = study::write_run_json(out, crate::run::argv()).map_err(err)?;
-        r.outputs.push(path);
-    }
-    Ok(())
-}
-
-fn report(r: &study::ExecReport, out: &Path) -> anyhow::Result<()> {
+fn report(r: &study::ExecReport) -> anyhow::Result<()> {
+    let out = &r.dir;
     {
         // Diagnostics, not results: on standard error, and a failure to write them is ignored.
         use std::io::Write as _;
@@ -71,6 +59,9 @@ fn report(r: &study::ExecReport, out: &Path) -> anyhow::Result<()> {
 }
 
 fn err(e: StudyError) -> anyhow::Error {
+    if let StudyError::Threads(limit) = &e {
+        return BadInput(format!("--threads: {limit}")).into();
+    }
     match e {
         StudyError::Settings { .. }
         | StudyError::Sweep(_)
@@ -233,16 +224,13 @@ pub fn run(cmd: StudyCommand) -> anyhow::Result<()> {
             out,
             threads,
         } => {
-            if let Some(n) = threads {
-                crate::check_threads(n)?;
-            }
             let opts = ExecOptions {
                 threads,
+                argv: Some(crate::run::argv()),
                 ..Default::default()
             };
-            let mut r = study::merge(&inputs, &out, &opts).map_err(err)?;
-            stamp(&mut r, &out)?;
-            report(&r, &out)
+            let r = study::merge(&inputs, &out, &opts).map_err(err)?;
+            report(&r)
         }
     }
 }
