@@ -101,7 +101,7 @@ fn fly(f: ScenarioFile, overrides: &[&str]) -> Tally {
             t.found_none += 1;
         }
     }
-    for r in &m.records {
+    for r in m.records() {
         if r.completed {
             t.efficiency.push(r.efficiency_factor);
         }
@@ -115,7 +115,7 @@ fn fly(f: ScenarioFile, overrides: &[&str]) -> Tally {
         }
     }
     let verbose = std::env::var_os("COVEY_CALIBRATE_VERBOSE").is_some();
-    for (at, e) in m.log.kept() {
+    for (at, e) in m.log().kept() {
         if let MissionEvent::Collision {
             uav,
             other,
