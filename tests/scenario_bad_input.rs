@@ -574,3 +574,19 @@ fn crlf_line_endings() {
         loc.text
     );
 }
+
+/// A file without `[[resource]]` says so, and each requirement's wrong length, but not also
+/// that the requirement is "all zero" (issue 45's note: a cascade of a second, wrong message).
+#[test]
+fn no_resource_types_is_not_also_an_all_zero_requirement() {
+    let e = error(
+        "[scenario]\nname = \"x\"\n[field]\nradius_m = 300.0\n[[uav]]\ncount = 2\nresources = [1, 1]\n[[target]]\nid = 1\nrequirement = [1, 1]\n",
+    );
+    let text = e.to_string();
+    assert!(
+        text.contains("expected at least one [[resource]]"),
+        "{text}"
+    );
+    assert!(text.contains("expected 0 amounts"), "{text}");
+    assert!(!text.contains("all zero"), "{text}");
+}

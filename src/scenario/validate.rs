@@ -91,6 +91,13 @@ fn check_amount(p: &mut Problems, path: FieldPath, a: Amount, positive: bool) {
 }
 
 /// Resolves a resource vector to one amount per type, reporting wrong lengths and unknown names.
+/// Whether a requirement can be told all zero: there are resource types and a list gives one
+/// amount for each (otherwise its length error, or the missing `[[resource]]`, is the one
+/// message; "all zero" beside it would be a second, wrong one).
+fn countable(v: &ResourceVector, types: &[ResourceType]) -> bool {
+    !types.is_empty() && !matches!(v, ResourceVector::List(l) if l.len() != types.len())
+}
+
 pub(super) fn resolve_vector(
     p: &mut Problems,
     path: FieldPath,
@@ -485,7 +492,7 @@ fn targets(p: &mut Problems, f: &ScenarioFile, ids: &FleetIds) -> BTreeSet<u32> 
         let req = resolve_vector(p, tp.k("requirement"), &t.requirement, &f.resource);
         expect(
             p,
-            req.iter().any(|a| a.max() > 0.0),
+            !countable(&t.requirement, &f.resource) || req.iter().any(|a| a.max() > 0.0),
             tp.k("requirement"),
             "at least one required type (an amount > 0)",
             "all zero",
@@ -535,7 +542,7 @@ fn target_generator(
     let req = resolve_vector(p, gp.k("requirement"), &g.requirement, &f.resource);
     expect(
         p,
-        req.iter().any(|a| a.max() > 0.0),
+        !countable(&g.requirement, &f.resource) || req.iter().any(|a| a.max() > 0.0),
         gp.k("requirement"),
         "at least one required type (an amount > 0)",
         "all zero",
