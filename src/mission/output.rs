@@ -47,6 +47,7 @@ impl Mission {
         }
     }
 
+    /// Every UAV's `trajectories.csv` row at sim time `t`, in fleet order.
     pub(super) fn trajectory_rows(&self, t: f64) -> impl Iterator<Item = TrajectoryRow> + '_ {
         self.uavs.iter().enumerate().map(move |(i, u)| {
             let (p, v) = self.world.uav_state(i);
