@@ -22,7 +22,7 @@
 //! |---|---|---|
 //! | 0 | `names` | the names of closed sets, each spelled once beside its variant |
 //! | 1 | `model`, `rng`, `io`, `input`, `assets`, `progress` | plain data, random streams, file writing, capped input reading, the shipped font, the progress bar |
-//! | 2 | `comms`, `physics` | the beamforming solvers; the Rapier world and flight controller |
+//! | 2 | `comms`, `network`, `physics` | the beamforming solvers; the radio network (802.11a PHY and MAC, MODEL.md §8c); the Rapier world and flight controller |
 //! | 3 | `game` | the coalition game: pure functions of plain data |
 //! | 4 | `scenario`, `scene` | scenario files into model data; the snapshot of what to draw |
 //! | 5 | `json`, `rounds`, `mission` | the runners: one problem as JSON, operation rounds, the physics mission |
@@ -41,6 +41,7 @@ pub mod json;
 pub mod mission;
 pub mod model;
 pub mod names;
+pub mod network;
 pub mod physics;
 pub mod progress;
 pub mod rng;
