@@ -128,6 +128,8 @@ def _table(files: Dict[str, bytes], name: str, frames: Optional[str]) -> Any:
         raise KeyError(f"no table {name!r}; this run wrote {', '.join(sorted(files))}")
     if name.endswith(".jsonl"):
         return _frames.frame(_frames.jsonl_columns(files[name]), frames)
+    if not name.endswith(".csv"):
+        raise ValueError(f"{name} is not a table (read its bytes from .files, or .summary)")
     return _frames.frame(_frames.csv_columns(files[name].decode()), frames)
 
 

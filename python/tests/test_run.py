@@ -157,3 +157,21 @@ def test_polars_events_are_typed_one_column_per_meaning(tmp_path):
     p = covey.run(covey.Scenario.paper(), progress=False, frames="pandas").events
     assert list(p.columns) == e.columns
     assert str(p["completed"].dtype) == "boolean" and str(p["completed_end"].dtype) == "Int64"
+
+
+def test_any_table_by_its_file_name():
+    """Issue 45: the run's tables are read by name, so a table added to covey needs no Python;
+    a name the run did not write is a KeyError naming those it did, a JSON file is no table."""
+    r = covey.run(covey.Scenario.paper(), until=60, progress=False)
+    assert set(r.files) == {
+        "events.jsonl", "timeseries.csv", "tasks.csv", "targets.csv", "members.csv", "summary.json"
+    }
+    assert len(r.table("targets.csv")) == len(r.targets)
+    assert len(r.table("events.jsonl")) == len(r.events)
+    with pytest.raises(KeyError, match="trajectories.csv"):
+        r.table("trajectories.csv")
+    with pytest.raises(ValueError, match="not a table"):
+        r.table("summary.json")
+    rounds = covey.rounds(covey.Scenario.paper(), rounds=2)
+    assert set(rounds.files) == {"rounds.csv", "members.csv", "credits.csv"}
+    assert len(rounds.table("credits.csv")) == len(rounds.credits)
