@@ -145,7 +145,8 @@ pub struct MemorySink {
 }
 
 impl MemorySink {
-    /// Every file written, by name (a stream's bytes as far as its writer got).
+    /// Every file written, by name (a stream's bytes as far as its writer was flushed: finish
+    /// or drop the writers first).
     pub fn into_files(self) -> BTreeMap<&'static str, Vec<u8>> {
         self.files
             .into_iter()
@@ -158,7 +159,8 @@ impl Sink for MemorySink {
     fn stream(&mut self, file: &'static str) -> Result<Box<dyn Write + Send>, WriteError> {
         let buf = Shared::default();
         self.files.insert(file, buf.clone());
-        Ok(Box::new(buf))
+        // Buffered as a folder's streams are: a row is many small writes, each a lock here.
+        Ok(Box::new(std::io::BufWriter::with_capacity(1 << 20, buf)))
     }
 
     fn put(&mut self, file: &'static str, bytes: Vec<u8>) -> Result<(), WriteError> {

@@ -233,6 +233,9 @@ impl Timing {
 
     /// Moves the parts measured in this step into the times.
     pub fn end_step(&mut self) {
+        if !self.on() {
+            return;
+        }
         let sight = self.sight_ns.swap(0, Ordering::Relaxed) as f64 * 1e-9;
         let avoidance = self.avoidance_ns.swap(0, Ordering::Relaxed) as f64 * 1e-9;
         if let Some(t) = self.times.as_mut() {

@@ -99,7 +99,8 @@ pub enum ScenarioAction {
 }
 
 /// The overrides of a scenario's game that every command flying or playing one takes, declared
-/// once (issue 29) and resolved once ([`GameFlags::apply`]).
+/// once (issue 29) and applied once, with the others, by `covey::runs::Request`
+/// ([`GameFlags::overrides`]).
 #[derive(clap::Args, Clone, Debug, Default)]
 pub struct GameFlags {
     /// Formation method.
