@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # Builds the ns-3 reference of covey's radio (tests/ns3/reference.cc, MODEL.md §8c) into
 # target/ns3-reference, installing Debian's libns3-dev (ns-3 3.37) when it is missing and this
-# runs as root; then, given arguments, runs it: `scripts/ns3-reference.sh < layout.txt`.
+# runs as root; then runs it on stdin (`scripts/ns3-reference.sh < layout.txt`), unless given
+# `--build` (tests/network_ns3.rs builds it so).
 # Its .pc files are broken, so the libraries are named.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -18,6 +19,6 @@ if [ ! -x target/ns3-reference ] || [ tests/ns3/reference.cc -nt target/ns3-refe
   g++ -O2 -std=c++17 tests/ns3/reference.cc -o target/ns3-reference \
     -lns3-core -lns3-network -lns3-internet -lns3-wifi -lns3-mobility -lns3-propagation
 fi
-if [ ! -t 0 ]; then
+if [ "${1:-}" != "--build" ]; then
   exec target/ns3-reference
 fi

@@ -4,7 +4,7 @@
 # other way counts. As root on Debian it apt-get installs what is missing; otherwise it prints the
 # `apt-get install` line and exits 1. Called by scripts/test.sh; named in the README's set-up.
 #
-#   bash scripts/system-deps.sh [GROUP...]     groups: build gpu python slurm (default: all)
+#   bash scripts/system-deps.sh [GROUP...]     groups: build gpu python slurm ns3 (default: all)
 #
 #   build   cmake, libclang-dev, g++   the exact bound's MILP solver (HiGHS, built from source by
 #                                       the `highs` crate: cmake builds it, bindgen needs libclang)
@@ -13,10 +13,12 @@
 #           ffmpeg                     `covey render --video x.mp4|x.webm`
 #   python  python3-venv               the Python package's tests (a virtual environment)
 #   slurm   slurm-wlm, munge           the one-node Slurm cluster test
+#   ns3     libns3-dev                 ns-3 3.37, the reference covey's radio is checked against
+#                                       (tests/network_ns3.rs; scripts/ns3-reference.sh builds it)
 set -euo pipefail
 
 groups=("$@")
-[ "${#groups[@]}" -gt 0 ] || groups=(build gpu python slurm)
+[ "${#groups[@]}" -gt 0 ] || groups=(build gpu python slurm ns3)
 
 has_libclang() {
   [ -n "${LIBCLANG_PATH:-}" ] && return 0
@@ -44,8 +46,11 @@ for g in "${groups[@]}"; do
       command -v slurmctld >/dev/null 2>&1 || missing+=(slurm-wlm)
       command -v munged >/dev/null 2>&1 || missing+=(munge)
       ;;
+    ns3)
+      [ -e /usr/include/ns3/wifi-module.h ] || missing+=(libns3-dev)
+      ;;
     *)
-      echo "scripts/system-deps.sh: unknown group \`$g\`: expected build, gpu, python or slurm" >&2
+      echo "scripts/system-deps.sh: unknown group \`$g\`: expected build, gpu, python, slurm or ns3" >&2
       exit 2
       ;;
   esac

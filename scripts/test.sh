@@ -10,7 +10,8 @@
 # (cmake and libclang for the bound's MILP solver; mesa-vulkan-drivers, xvfb and ffmpeg for the
 # GPU, window and video tests; python3-venv; slurm-wlm and munge): as root on Debian it
 # apt-get installs what is missing, otherwise it stops saying what to install.
-# COVEY_SKIP_GPU_TESTS=1 skips the GPU tests explicitly instead (and their packages).
+# COVEY_SKIP_GPU_TESTS=1 skips the GPU tests explicitly instead (and their packages);
+# COVEY_SKIP_NS3_TESTS=1 the comparison of covey's radio with ns-3 (libns3-dev).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
@@ -23,9 +24,11 @@ groups=(build)
 [ "${COVEY_SKIP_GPU_TESTS:-}" = "1" ] || groups+=(gpu)
 [ "${COVEY_SKIP_PYTHON_TESTS:-}" = "1" ] || groups+=(python)
 [ "${COVEY_SKIP_SLURM_TESTS:-}" = "1" ] || groups+=(slurm)
+[ "${COVEY_SKIP_NS3_TESTS:-}" = "1" ] || groups+=(ns3)
 if ! bash scripts/system-deps.sh "${groups[@]}"; then
   echo "scripts/test.sh: install the packages above, or skip a part explicitly:" >&2
-  echo "  COVEY_SKIP_GPU_TESTS=1, COVEY_SKIP_PYTHON_TESTS=1, COVEY_SKIP_SLURM_TESTS=1" >&2
+  echo "  COVEY_SKIP_GPU_TESTS=1, COVEY_SKIP_PYTHON_TESTS=1, COVEY_SKIP_SLURM_TESTS=1," >&2
+  echo "  COVEY_SKIP_NS3_TESTS=1" >&2
   exit 1
 fi
 

@@ -41,6 +41,11 @@ pub enum Purpose {
     /// The naive bare-Rapier loop of `covey run --bench` (`physics::naive_balls`): keyed by
     /// ball.
     Benchmark = 14,
+    /// The radio channel (MODEL.md §8c): backoffs and packet errors, keyed by nothing (one
+    /// stream per run, drawn in event order).
+    Network = 15,
+    /// A `covey network` layout's traffic: start times and jitter, keyed by sender or flow.
+    NetworkTraffic = 16,
 }
 
 /// SplitMix64 finaliser: a bijective, well-mixing map on `u64`.

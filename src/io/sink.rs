@@ -29,6 +29,8 @@ pub enum Rows<S> {
     Streamed,
     /// Written whole from the finished run, as bytes ([`csv_bytes`], [`json_bytes`]).
     Whole(fn(&S) -> Vec<u8>),
+    /// Written whole when the run has it (`None`: no file).
+    WholeIf(fn(&S) -> Option<Vec<u8>>),
 }
 
 /// The file names of `tables`, then `also` (e.g. `run.json`), for [`Contents::Files`]: `T` is
@@ -59,8 +61,14 @@ pub trait Sink {
 /// Writes every [`Rows::Whole`] table of `tables` from `run` into `sink`, in order.
 pub fn put_whole<S>(sink: &mut dyn Sink, tables: &[Table<S>], run: &S) -> Result<(), WriteError> {
     for t in tables {
-        if let Rows::Whole(bytes) = t.rows {
-            sink.put(t.file, bytes(run))?;
+        match t.rows {
+            Rows::Whole(bytes) => sink.put(t.file, bytes(run))?,
+            Rows::WholeIf(bytes) => {
+                if let Some(b) = bytes(run) {
+                    sink.put(t.file, b)?;
+                }
+            }
+            Rows::Streamed => {}
         }
     }
     Ok(())

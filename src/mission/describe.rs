@@ -162,6 +162,12 @@ impl MissionEvent {
                 reason.name(),
                 ids(members)
             ),
+            E::NegotiationLost {
+                task,
+                uav,
+                step,
+                why,
+            } => format!("task {task}: {step} with U{uav} failed ({why}); the leader forms again"),
             E::LeftField { uav, .. } => format!("U{uav} left the field"),
             E::EnteredField { uav } => format!("U{uav} is back in the field"),
             E::Replenishing { uav } => format!("U{uav} returns to refill"),

@@ -212,7 +212,7 @@ crate::names::closed_set! {
 
 /// Every `kind` a [`MissionEvent`] is written with, in the order `docs/events.schema.json`
 /// lists them (one branch each; `tests/output_tidy.rs` checks the two agree).
-pub const EVENT_KINDS: [&str; 33] = [
+pub const EVENT_KINDS: [&str; 34] = [
     "appear",
     "detection",
     "proposal",
@@ -239,6 +239,7 @@ pub const EVENT_KINDS: [&str; 33] = [
     "trust_update",
     "stuck",
     "coalition_released",
+    "negotiation_lost",
     "target_abandoned",
     "abandoned",
     "left_field",
@@ -415,6 +416,15 @@ pub enum MissionEvent {
         leader: UavId,
         members: Vec<UavId>,
         reason: ReleaseReason,
+    },
+    /// Over the radio (MODEL.md §8c), a step of a negotiation failed with `uav`: its `step`
+    /// (request, answer or commit) was lost after its retries, timed out or declined, or the
+    /// member was committed elsewhere; the leader negotiates again without it.
+    NegotiationLost {
+        task: TaskId,
+        uav: UavId,
+        step: String,
+        why: String,
     },
     /// A target's attempts (shortfalls and released coalitions) reached
     /// `mission.max_attempts_per_target`: it is given up.

@@ -23,8 +23,10 @@ mod error;
 mod events;
 mod flight;
 mod liveness;
+mod negotiate;
 mod options;
 mod outcome;
+mod radio;
 mod output;
 mod report;
 mod scenes;
@@ -45,6 +47,7 @@ pub use events::{
 };
 pub use options::{RunOptions, Threads, ThreadsError};
 pub use outcome::{Outcome, TargetOutcome};
+pub use radio::{KindSummary, MessageKind, MessageRow, NetworkSummary};
 pub use report::{
     member_rows, task_rows, CoalitionSizeRow, Finished, NeverAppeared, Summary, TaskCsvRow,
     TaskMemberRow, TaskRecord, TimeseriesRow, UavCredit, UavTrust,
@@ -129,6 +132,8 @@ pub struct Mission {
     sensing: state::Sensing,
     /// What the mission emits: its events, trajectory samples, executed tasks and timeseries.
     out: state::Outputs,
+    /// The radio the negotiation goes through (`network.model = "radio"`; `None`: ideal).
+    radio: Option<radio::RadioNet>,
 }
 
 impl Mission {
@@ -204,7 +209,17 @@ impl Mission {
                 timeseries: Vec::new(),
                 timeseries_next_s: 0.0,
             },
+            radio: None,
         };
+        let net = scenario.network();
+        if net.model == crate::network::NetworkModel::Radio {
+            let nlos = scenario.comms().nlos_loss_db.unwrap_or(crate::comms::NLOS_LOSS_DB);
+            if let Some(r) = net.radio(nlos) {
+                let positions = (0..n).map(|i| m.world.uav_position(i)).collect();
+                let j = scenario.resources().len();
+                m.radio = Some(radio::RadioNet::new(*net, r, positions, j, scenario.seed()));
+            }
+        }
         for i in 0..m.uavs.len() {
             m.next_search_setpoint(i, true);
         }

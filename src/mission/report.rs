@@ -210,6 +210,10 @@ pub struct Summary {
     pub selfish: Vec<UavId>,
     /// Targets given up after `mission.max_attempts_per_target` shortfalls.
     pub abandoned: usize,
+    /// Over the radio (MODEL.md §8c): frames, bytes, delivery and latency; absent with the
+    /// ideal network.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub network: Option<super::NetworkSummary>,
     /// Executed tasks.
     pub tasks: Vec<TaskRecord>,
 }
@@ -294,6 +298,7 @@ impl Summary {
                 .iter()
                 .filter(|x| x.progress == TargetProgress::Abandoned)
                 .count(),
+            network: m.radio.as_ref().map(|r| r.summary(m.time_s(), m.out.records.len())),
             tasks: m.out.records.clone(),
         }
     }
@@ -450,6 +455,8 @@ pub struct Finished {
     pub timeseries: Vec<TimeseriesRow>,
     /// The executed tasks, in order.
     pub records: Vec<TaskRecord>,
+    /// `messages.csv`'s rows: every frame of the negotiation over the radio (`None`: ideal).
+    pub messages: Option<Vec<super::MessageRow>>,
 }
 
 /// One row of `tasks.csv`: an executed task ([`TaskRecord`] with its members as a JSON array).

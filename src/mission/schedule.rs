@@ -28,6 +28,8 @@ crate::names::closed_set! {
         Physics = "rapier",
         /// Rapier's contacts and sensor changes applied: collisions, faults, detections.
         Sensors = "sensors and contacts",
+        /// The radio (`network.model = "radio"`): frames on the channel and what UAVs heard.
+        Radio = "radio",
         /// The game: negotiations, arrivals and executions.
         Game = "game",
         /// Field crossings, refills, near misses, stuck members and the retry timer.
@@ -53,12 +55,13 @@ pub enum Cadence {
 }
 
 /// The mission's step: its phases in order, each with its cadence.
-pub const SCHEDULE: [(Phase, Cadence); 9] = [
+pub const SCHEDULE: [(Phase, Cadence); 10] = [
     (Phase::Targets, Cadence::Step),
     (Phase::Controls, Cadence::Control),
     (Phase::Rotors, Cadence::Step),
     (Phase::Physics, Cadence::Step),
     (Phase::Sensors, Cadence::Step),
+    (Phase::Radio, Cadence::Step),
     (Phase::Game, Cadence::Step),
     (Phase::Proximity, Cadence::Proximity),
     (Phase::Misses, Cadence::Second),

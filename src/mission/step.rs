@@ -146,12 +146,22 @@ impl Mission {
                     self.start_task(t, detection);
                 }
             }
+            Phase::Radio => self.radio_step(t),
             Phase::Game => {
-                if self.negotiation_due(t) {
+                if self.radio.is_some() {
+                    if self.negotiation_due(t) {
+                        let mut tasks = self.take_negotiation();
+                        let radio = self.radio.as_ref().expect("the radio");
+                        tasks.retain(|&k| !radio.open(k));
+                        self.radio_propose(t, tasks);
+                    }
+                    self.radio_close(t, stop)?;
+                    self.radio_progress(t)?;
+                } else if self.negotiation_due(t) {
                     let tasks = self.take_negotiation();
                     if !tasks.is_empty() {
                         let attempt = self.begin_attempt();
-                        let agreed = self.negotiation(t, &tasks, attempt, stop)?;
+                        let agreed = self.negotiation(t, &tasks, attempt, stop, None)?;
                         self.apply_negotiation(t, agreed)?;
                     }
                 }

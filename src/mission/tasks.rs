@@ -9,14 +9,12 @@ use super::{
     ActiveTask, DisableReason, HandoverReason, Mission, MissionError, MissionEvent, TargetIx,
     TargetProgress, TaskRecord, TrustChange, UavActivity, UavIx,
 };
-use crate::comms;
 use crate::game::{
-    coverage_table, execute, explain, form_coalitions_by, settle, Attempt, Channels, Coalition,
-    CoverageRow, Explanation, NegotiationEvent, Problem, Settled,
+    execute, settle, Attempt, Channels, Coalition, CoverageRow, Explanation, NegotiationEvent,
+    Settled,
 };
 use crate::model::{Standing, Task, TaskId, Trust, Uav, UavId};
-use glam::DVec3;
-use std::collections::{BTreeMap, BTreeSet};
+use std::collections::BTreeMap;
 
 /// A searching UAV whose sensor sees an undetected target (MODEL.md §2b).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,18 +26,18 @@ pub(super) struct Detection {
 
 /// What a negotiation agreed, with everything computed that its application needs.
 pub(super) struct Negotiated {
-    events: Vec<NegotiationEvent>,
-    coalitions: Vec<Agreed>,
+    pub(super) events: Vec<NegotiationEvent>,
+    pub(super) coalitions: Vec<Agreed>,
     /// The channels' sources, with every bidder's line of sight (MODEL.md §8b).
-    channels: Channels,
+    pub(super) channels: Channels,
 }
 
 /// One coalition of a negotiation and, when it formed, its Table 1 and relay powers.
-struct Agreed {
-    coalition: Coalition,
-    table: Vec<CoverageRow>,
-    relay_power_w: Vec<f64>,
-    why: Option<Explanation>,
+pub(super) struct Agreed {
+    pub(super) coalition: Coalition,
+    pub(super) table: Vec<CoverageRow>,
+    pub(super) relay_power_w: Vec<f64>,
+    pub(super) why: Option<Explanation>,
 }
 
 impl Mission {
@@ -130,7 +128,7 @@ impl Mission {
     }
 
     /// The task of `a` as the game sees it now.
-    fn task_now(&self, a: &ActiveTask) -> Task {
+    pub(super) fn task_now(&self, a: &ActiveTask) -> Task {
         let target = &self.targets[a.target];
         Task {
             id: a.task,
@@ -138,153 +136,6 @@ impl Mission {
             position: target.position,
             requirement: target.requirement.clone(),
         }
-    }
-
-    /// Brings every UAV's game position up to date with the physics.
-    fn sync_positions(&mut self) {
-        for (i, u) in self.uavs.iter_mut().enumerate() {
-            u.uav.position = self.world.uav_position(i);
-        }
-    }
-
-    /// Takes the tasks due for negotiation (the window closed), plus every waiting leader's when
-    /// UAVs freed up, and closes the window; empty when none is due.
-    pub(super) fn take_negotiation(&mut self) -> BTreeSet<TaskId> {
-        self.queue.negotiation_close_s = None;
-        let retry = std::mem::take(&mut self.queue.retry_due);
-        let mut tasks: BTreeSet<TaskId> = std::mem::take(&mut self.queue.to_negotiate);
-        if retry {
-            tasks.extend(self.uavs.iter().filter_map(|u| match u.activity {
-                UavActivity::Waiting(k) => Some(k),
-                _ => None,
-            }));
-        }
-        tasks
-    }
-
-    /// Starts negotiation attempt `attempt + 1` (its channel draws) with every UAV where the
-    /// physics has it; returns the attempt's number.
-    pub(super) fn begin_attempt(&mut self) -> u32 {
-        self.sync_positions();
-        self.queue.attempt += 1;
-        self.queue.attempt
-    }
-
-    /// Negotiates `tasks` as attempt `attempt` ([`Mission::begin_attempt`]): forms their
-    /// coalitions with the mission's method and computes each formed coalition's Table 1 and
-    /// relay powers. Reads the mission; changes nothing.
-    pub(super) fn negotiation(
-        &self,
-        t: f64,
-        tasks: &BTreeSet<TaskId>,
-        attempt: u32,
-        stop: Option<crate::game::StopCheck<'_>>,
-    ) -> Result<Negotiated, MissionError> {
-        let scenario = &self.scenario;
-        let game_tasks: Vec<Task> = tasks
-            .iter()
-            .filter_map(|k| self.active.get(k))
-            .map(|a| self.task_now(a))
-            .collect();
-        let uavs: Vec<Uav> = self
-            .uavs
-            .iter()
-            .filter(|u| u.activity != UavActivity::Disabled)
-            .map(|u| u.uav.clone())
-            .collect();
-        let busy = self.busy(&game_tasks);
-        let channels = self.sighted(|| scenario.channels(attempt, &uavs, &game_tasks, &busy));
-        let problem = Problem {
-            busy: &busy,
-            stop,
-            time_s: t,
-            ..scenario.problem(&uavs, &game_tasks, &channels)
-        };
-        let first_task = game_tasks.first().map_or(TaskId(0), |x| x.id);
-        let formation =
-            form_coalitions_by(&problem, self.former()).map_err(|source| MissionError::Game {
-                t_s: t,
-                task: first_task,
-                source,
-            })?;
-        let mut coalitions = Vec::with_capacity(formation.coalitions.len());
-        let mut whys: BTreeMap<TaskId, Explanation> = if self.explain {
-            formation
-                .coalitions
-                .iter()
-                .filter_map(|c| explain(&formation, c.task).map(|e| (c.task, e)))
-                .collect()
-        } else {
-            BTreeMap::new()
-        };
-        for c in formation.coalitions {
-            let why = whys.remove(&c.task);
-            if !c.formed {
-                coalitions.push(Agreed {
-                    coalition: c,
-                    table: Vec::new(),
-                    relay_power_w: Vec::new(),
-                    why,
-                });
-                continue;
-            }
-            let game_task = game_tasks
-                .iter()
-                .find(|x| x.id == c.task)
-                .cloned()
-                .unwrap_or_else(|| self.task_now(&self.active[&c.task]));
-            let members: Vec<&Uav> = c
-                .members
-                .iter()
-                .filter_map(|m| uavs.iter().find(|u| u.id == *m))
-                .collect();
-            let table = coverage_table(&game_task, &members, scenario.resources());
-            let relays = problem.relays(&game_task, &members);
-            let relay_power_w = comms::solve(&relays, scenario.base().noise, scenario.comms())
-                .map_err(|source| MissionError::Beamforming {
-                    t_s: t,
-                    task: c.task,
-                    source,
-                })?
-                .power_w;
-            coalitions.push(Agreed {
-                coalition: c,
-                table,
-                relay_power_w,
-                why,
-            });
-        }
-        Ok(Negotiated {
-            events: formation.events,
-            coalitions,
-            channels,
-        })
-    }
-
-    /// The UAVs no leader of `tasks` may ask: every active UAV that is not searching, and, with
-    /// a finite comms range, the searching ones out of range of every leader; by id.
-    fn busy(&self, tasks: &[Task]) -> Vec<UavId> {
-        let leaders: BTreeSet<UavId> = tasks.iter().map(|x| x.leader).collect();
-        let range = self.scenario.mission().comms_range_m;
-        let leader_positions: Vec<DVec3> = tasks
-            .iter()
-            .map(|x| self.world.uav_position(self.uav_index[&x.leader]))
-            .collect();
-        let mut busy: Vec<UavId> = self
-            .uavs
-            .iter()
-            .filter(|u| u.activity != UavActivity::Disabled && !leaders.contains(&u.uav.id))
-            .filter(|u| {
-                u.activity != UavActivity::Searching
-                    || (range > 0.0
-                        && leader_positions
-                            .iter()
-                            .all(|p| p.distance(u.uav.position) > range))
-            })
-            .map(|u| u.uav.id)
-            .collect();
-        busy.sort_unstable();
-        busy
     }
 
     /// Logs the negotiation and puts its coalitions to work: formed ones fly out, leaders with
@@ -459,6 +310,7 @@ impl Mission {
             },
         );
         self.settle_execution(task, t, &outcome, &game_task, &a.members);
+        self.radio_standings(t, task, a.leader, a.members.len());
         self.settle_target(a.target, completed, t);
         self.out.records.push(TaskRecord {
             task,

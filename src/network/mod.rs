@@ -1,12 +1,24 @@
-//! The radio network of MODEL.md §8c (issue 46, first part): the 802.11a OFDM PHY at ns-3
-//! 3.37's defaults — frame sizes, airtime, log-distance received power, the thermal noise
-//! floor, the preamble-detection, carrier-sense and interference thresholds — and the DCF
-//! timing of a frame on an idle channel. Later parts add the discrete-event channel (SINR
-//! chunks, the table-based packet-error curve, backoff, EIFS, ACKs and retries) and the
-//! protocol over it; the mission will send its negotiation through this module.
+//! The radio network of MODEL.md §8c: the 802.11a OFDM PHY at ns-3 3.37's defaults — frame
+//! sizes, airtime, log-distance received power, the thermal noise floor, the preamble-detection,
+//! carrier-sense and interference thresholds, the packet-error curve ([`per`]) — the
+//! discrete-event channel between nodes ([`Channel`]) with the DCF MAC, and static layouts with
+//! their traffic ([`traffic`], `covey network FILE.toml`). The mission sends its negotiation
+//! through a [`Channel`] when `network.model = "radio"`.
 //!
 //! Plain functions of plain data, checked against ns-3 (`tests/ns3/reference.cc`); it never
 //! depends on the mission, physics' world or rendering.
+
+mod channel;
+mod mac;
+pub mod per;
+mod settings;
+pub mod traffic;
+
+pub use channel::{
+    ps, seconds, Channel, Delivery, Dest, Done, Fate, FrameId, Misses, Ps, Radio, Reports,
+};
+pub use mac::{MAX_TRANSMISSIONS, QUEUE_FRAMES};
+pub use settings::{NetworkModel, NetworkSettings};
 
 /// Bytes every frame carries on top of its payload: MAC header 24, FCS 4, LLC/SNAP 8, IPv4 20,
 /// UDP 8 (a 200-byte payload is a 264-byte frame).

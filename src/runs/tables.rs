@@ -14,6 +14,10 @@ pub const EVENTS: &str = "events.jsonl";
 /// `trajectories.csv`: every UAV every `mission.trajectory_interval_s`, streamed, when asked.
 pub const TRAJECTORIES: &str = "trajectories.csv";
 
+/// `messages.csv`: every frame of the negotiation, when it goes over the radio
+/// (`network.model = "radio"`, MODEL.md §8c).
+pub const MESSAGES: &str = "messages.csv";
+
 /// A mission run's tables (`covey run`, `covey.run`), in the order they are written.
 pub const RUN_TABLES: &[Table<Finished>] = &[
     Table {
@@ -41,6 +45,10 @@ pub const RUN_TABLES: &[Table<Finished>] = &[
         rows: Rows::Streamed,
     },
     Table {
+        file: MESSAGES,
+        rows: Rows::WholeIf(|f| f.messages.as_ref().map(|m| csv_bytes(m))),
+    },
+    Table {
         file: "summary.json",
         rows: Rows::Whole(|f| json_bytes(&f.summary)),
     },
@@ -65,7 +73,8 @@ pub const ROUNDS_TABLES: &[Table<RoundsResult>] = &[
 const RUN_NAMES: [&str; RUN_TABLES.len() + 1] = file_names(RUN_TABLES, RUN_JSON);
 const ROUNDS_NAMES: [&str; ROUNDS_TABLES.len() + 1] = file_names(ROUNDS_TABLES, RUN_JSON);
 
-/// The files of a run's output folder (`trajectories.csv` only when asked for).
+/// The files of a run's output folder (`trajectories.csv` only when asked for, `messages.csv`
+/// only over the radio).
 pub const RUN_FILES: Contents = Contents::Files(&RUN_NAMES);
 
 /// The files of a rounds run's output folder.

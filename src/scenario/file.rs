@@ -6,6 +6,7 @@
 use super::mission::MissionSettings;
 use crate::comms::CommsSettings;
 use crate::game::GameSettings;
+use crate::network::NetworkSettings;
 use crate::model::{Base, Field, ResourceType};
 use crate::physics::{Airframe, AirframeName, PhysicsModel, PhysicsSettings};
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
@@ -500,6 +501,10 @@ pub struct ScenarioFile {
     /// `[mission]`.
     #[serde(default)]
     pub mission: MissionSettings,
+    /// `[network]` (MODEL.md §8c). Written only when not at its defaults, so a scenario without
+    /// it records the same bytes as before it existed.
+    #[serde(default, skip_serializing_if = "NetworkSettings::is_default")]
+    pub network: NetworkSettings,
     /// `[[uav]]`.
     #[serde(default)]
     pub uav: Vec<UavSpec>,
@@ -532,6 +537,7 @@ impl ScenarioFile {
             comms: CommsSettings::default(),
             physics: PhysicsSettings::default(),
             mission: MissionSettings::default(),
+            network: NetworkSettings::default(),
             uav: Vec::new(),
             target: Vec::new(),
             target_generator: None,

@@ -20,6 +20,7 @@ mod clock;
 mod error;
 mod file;
 mod foresight;
+mod layout;
 mod lengths;
 pub mod limits;
 mod mission;
@@ -40,6 +41,7 @@ pub use foresight::{favourable_point, kappa_needed, snr_bound, KappaNeed};
 pub use mission::{
     Approach, Avoidance, CollisionPolicy, MissionSettings, SearchPattern, OBSTACLE_CLEARANCE_M,
 };
+pub use layout::{load_layout, parse_layout, MAX_PACKET_BYTES};
 pub use overrides::Overrides;
 
 use crate::comms::CommsSettings;
@@ -193,6 +195,11 @@ impl Scenario {
         &self.mission
     }
 
+    /// `[network]` (MODEL.md §8c).
+    pub fn network(&self) -> &crate::network::NetworkSettings {
+        &self.file.network
+    }
+
     /// Every UAV, by id.
     pub fn fleet(&self) -> &[UavPlan] {
         &self.fleet
@@ -317,32 +324,9 @@ pub fn load(path: &Path) -> Result<Scenario, ScenarioError> {
 
 /// Parses and validates scenario text; `file` names it in errors.
 pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {
-    let parsed: ScenarioFile = toml::from_str(source).map_err(|e| {
-        let doc = toml::de::DeTable::parse(source).ok();
-        let message = e.message().trim();
-        let issue = match (e.span(), &doc) {
-            (Some(span), Some(doc)) => match error::wrong_length(doc, span.clone(), message) {
-                Some((path, at, message)) => Issue {
-                    field: path.to_string(),
-                    message,
-                    location: Some(Location::of(source, at)),
-                },
-                None => Issue {
-                    field: error::path_at(doc, span.clone()).to_string(),
-                    message: error::plain_types(message),
-                    location: Some(Location::of(source, span)),
-                },
-            },
-            _ => Issue {
-                field: String::new(),
-                message: error::plain_types(message),
-                location: e.span().map(|s| Location::of(source, s)),
-            },
-        };
-        ScenarioError::Invalid {
-            file: file.to_string(),
-            issues: vec![issue],
-        }
+    let parsed: ScenarioFile = toml::from_str(source).map_err(|e| ScenarioError::Invalid {
+        file: file.to_string(),
+        issues: vec![toml_issue(source, &e)],
     })?;
     let doc = std::cell::OnceCell::new();
     let located = |path: &FieldPath| {
@@ -359,6 +343,31 @@ pub fn parse(source: &str, file: &str) -> Result<Scenario, ScenarioError> {
         });
     }
     checked(parsed, file, located)
+}
+
+/// A TOML or format error of `source` as an issue at its field and place.
+fn toml_issue(source: &str, e: &toml::de::Error) -> Issue {
+    let doc = toml::de::DeTable::parse(source).ok();
+    let message = e.message().trim();
+    match (e.span(), &doc) {
+        (Some(span), Some(doc)) => match error::wrong_length(doc, span.clone(), message) {
+            Some((path, at, message)) => Issue {
+                field: path.to_string(),
+                message,
+                location: Some(Location::of(source, at)),
+            },
+            None => Issue {
+                field: error::path_at(doc, span.clone()).to_string(),
+                message: error::plain_types(message),
+                location: Some(Location::of(source, span)),
+            },
+        },
+        _ => Issue {
+            field: String::new(),
+            message: error::plain_types(message),
+            location: e.span().map(|s| Location::of(source, s)),
+        },
+    }
 }
 
 /// The fixed-length arrays of `source` written longer than they parse ([`lengths`]), each an

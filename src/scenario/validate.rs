@@ -269,6 +269,7 @@ fn settings(p: &mut Problems, f: &ScenarioFile) {
         .collect();
     p.settings("physics", physics);
     p.settings("mission", f.mission.check());
+    p.settings("network", f.network.check());
 }
 
 /// `[[uav]]`'s `model` and `airframe`: an airframe only for a quadrotor, its constants in range,

@@ -69,6 +69,16 @@ pub enum Command {
         /// The problem (`-` for stdin).
         file: PathBuf,
     },
+    /// Run a static layout of radios and its UDP traffic over covey's 802.11a channel (MODEL.md
+    /// §8c; the file: docs/network.md); per-link delivery and delay go to stdout as CSV, header
+    /// first: src,dst,distance_m,sent,received,mean_delay_s (unicast adds mac_retries).
+    Network {
+        /// The layout file (`[network]`, `[traffic]`, `[[node]]`).
+        file: PathBuf,
+        /// Also print the simulated and wall-clock seconds and the frames to stderr.
+        #[arg(long)]
+        bench: bool,
+    },
     /// Render frames of a scenario to PNG offscreen (no display needed; Mesa lavapipe works).
     ///
     /// Time: in mission mode (the default) simulated seconds; with `--mode rounds` operation

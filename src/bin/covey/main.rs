@@ -34,6 +34,7 @@ mod frames;
 mod help;
 mod interrupt;
 mod json;
+mod network;
 #[cfg(feature = "render")]
 mod render;
 mod rerun;
@@ -138,6 +139,7 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             bound_nodes,
         }) => json::solve(&file, bound.then_some(bound_nodes)),
         Some(Command::Beamform { file }) => json::beamform(&file),
+        Some(Command::Network { file, bench }) => network::run(&file, bench),
         Some(Command::Study(c)) => study::run(c),
         #[cfg(feature = "render")]
         Some(Command::Render(a)) => render::render(*a, None),

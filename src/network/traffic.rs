@@ -1,0 +1,235 @@
+//! A static layout and its UDP traffic over the channel (`covey network FILE.toml`, issue 46's
+//! comparison with ns-3): each sender (each unicast flow) starts at U[0, interval) drawn from the
+//! seed, packet k goes at start + k·interval + U[0, jitter), packets are made in
+//! [0, duration_s) and the channel then drains for 1 s. The result is one row per link, as
+//! `tests/ns3/reference.cc` prints it.
+
+use std::collections::BTreeMap;
+
+use glam::DVec3;
+
+use super::channel::{Channel, Dest, FrameId, Radio};
+use crate::rng::{stream, uniform, Purpose};
+
+/// Whether every sender broadcasts or flows go to one node each.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mode {
+    /// Each sender's packets go to every other node, once, without ACK.
+    Broadcast,
+    /// Each flow's packets go to its destination, acknowledged and retried.
+    Unicast,
+}
+
+/// One unicast flow.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Flow {
+    /// Sender.
+    pub src: usize,
+    /// Destination.
+    pub dst: usize,
+    /// Its packets' interval, s.
+    pub interval_s: f64,
+}
+
+/// The traffic of a layout.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Traffic {
+    /// Broadcast or unicast.
+    pub mode: Mode,
+    /// UDP payload bytes of every packet.
+    pub packet_bytes: u32,
+    /// Every broadcaster's interval, s.
+    pub interval_s: f64,
+    /// Each packet's time has U[0, jitter_s) added.
+    pub jitter_s: f64,
+    /// Packets are made in [0, duration_s).
+    pub duration_s: f64,
+    /// The seed of the start times, the jitter, backoffs and packet errors.
+    pub seed: u64,
+    /// The broadcasters (broadcast mode).
+    pub senders: Vec<usize>,
+    /// The flows (unicast mode).
+    pub flows: Vec<Flow>,
+}
+
+/// A layout: nodes at fixed positions, their radio and their traffic.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Layout {
+    /// Every node's radio.
+    pub radio: Radio,
+    /// Node positions, m (index = node).
+    pub nodes: Vec<DVec3>,
+    /// What they send.
+    pub traffic: Traffic,
+}
+
+/// What one link carried.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LinkRow {
+    /// Sender.
+    pub src: usize,
+    /// Receiver.
+    pub dst: usize,
+    /// Their distance, m.
+    pub distance_m: f64,
+    /// Packets sent to the receiver.
+    pub sent: u64,
+    /// Packets it received.
+    pub received: u64,
+    /// Mean delay from the application's send to its receive, s (NaN when none arrived).
+    pub mean_delay_s: f64,
+    /// Unicast: data-frame transmissions after each packet's first, dropped packets included.
+    pub mac_retries: Option<u64>,
+}
+
+/// The channel's seconds of draining after the last packet is made.
+pub const DRAIN_S: f64 = 1.0;
+
+/// One packet to send: when, from where, to where, and which link rows it counts for.
+struct Packet {
+    at_s: f64,
+    src: usize,
+    dest: Dest,
+}
+
+fn schedule(t: &Traffic, key: u64, src: usize, dest: Dest, interval_s: f64, out: &mut Vec<Packet>) {
+    let mut rng = stream(t.seed, Purpose::NetworkTraffic, &[key]);
+    let start = uniform(&mut rng, 0.0, interval_s);
+    for k in 0.. {
+        let base = start + f64::from(k) * interval_s;
+        if base >= t.duration_s {
+            break;
+        }
+        let jitter = if t.jitter_s > 0.0 {
+            uniform(&mut rng, 0.0, t.jitter_s)
+        } else {
+            0.0
+        };
+        out.push(Packet {
+            at_s: base + jitter,
+            src,
+            dest,
+        });
+    }
+}
+
+/// Runs `layout`'s traffic and returns its link rows: in broadcast one per (sender, other
+/// node), in unicast one per flow, in the order ns-3's reference prints them.
+pub fn run(layout: &Layout) -> Vec<LinkRow> {
+    let t = &layout.traffic;
+    let mut packets = Vec::new();
+    match t.mode {
+        Mode::Broadcast => {
+            for &s in &t.senders {
+                schedule(t, s as u64, s, Dest::Broadcast, t.interval_s, &mut packets);
+            }
+        }
+        Mode::Unicast => {
+            for (k, f) in t.flows.iter().enumerate() {
+                schedule(t, k as u64, f.src, Dest::Unicast(f.dst), f.interval_s, &mut packets);
+            }
+        }
+    }
+    packets.sort_by(|a, b| a.at_s.total_cmp(&b.at_s).then(a.src.cmp(&b.src)));
+    let mut channel = Channel::new(
+        layout.radio,
+        layout.nodes.clone(),
+        stream(t.seed, Purpose::Network, &[]),
+    );
+    let n = layout.nodes.len();
+    let mut sent_at: BTreeMap<FrameId, f64> = BTreeMap::new();
+    let mut sent: BTreeMap<(usize, usize), u64> = BTreeMap::new();
+    let mut got: BTreeMap<(usize, usize), (u64, f64)> = BTreeMap::new();
+    let mut transmissions: BTreeMap<(usize, usize), u64> = BTreeMap::new();
+    let los = |_: usize, _: usize| true;
+    let tally = |channel: &mut Channel,
+                     sent_at: &BTreeMap<FrameId, f64>,
+                     got: &mut BTreeMap<(usize, usize), (u64, f64)>,
+                     transmissions: &mut BTreeMap<(usize, usize), u64>| {
+        let r = channel.drain();
+        for d in r.delivered {
+            let e = got.entry((d.src, d.to)).or_insert((0, 0.0));
+            e.0 += 1;
+            e.1 += d.at_s - sent_at[&d.frame];
+        }
+        for d in r.done {
+            if let Dest::Unicast(dst) = d.dest {
+                *transmissions.entry((d.src, dst)).or_default() += u64::from(d.transmissions);
+            }
+        }
+    };
+    for p in &packets {
+        channel.run_until(p.at_s, &los);
+        tally(&mut channel, &sent_at, &mut got, &mut transmissions);
+        let id = channel.send(p.at_s, p.src, p.dest, t.packet_bytes);
+        sent_at.insert(id, p.at_s);
+        match p.dest {
+            Dest::Broadcast => {
+                for d in (0..n).filter(|&d| d != p.src) {
+                    *sent.entry((p.src, d)).or_default() += 1;
+                }
+            }
+            Dest::Unicast(d) => *sent.entry((p.src, d)).or_default() += 1,
+        }
+    }
+    channel.run_until(t.duration_s + DRAIN_S, &los);
+    tally(&mut channel, &sent_at, &mut got, &mut transmissions);
+    let row = |src: usize, dst: usize, retries: Option<u64>| {
+        let s = sent.get(&(src, dst)).copied().unwrap_or(0);
+        let (r, delay) = got.get(&(src, dst)).copied().unwrap_or((0, 0.0));
+        LinkRow {
+            src,
+            dst,
+            distance_m: layout.nodes[src].distance(layout.nodes[dst]),
+            sent: s,
+            received: r,
+            mean_delay_s: if r > 0 { delay / r as f64 } else { f64::NAN },
+            mac_retries: retries,
+        }
+    };
+    match t.mode {
+        Mode::Broadcast => t
+            .senders
+            .iter()
+            .flat_map(|&s| (0..n).filter(move |&d| d != s).map(move |d| (s, d)))
+            .map(|(s, d)| row(s, d, None))
+            .collect(),
+        Mode::Unicast => {
+            // Flows sharing a (src, dst) pair share their tallies, as in the reference.
+            t.flows
+                .iter()
+                .map(|f| {
+                    let s = sent.get(&(f.src, f.dst)).copied().unwrap_or(0);
+                    let tx = transmissions.get(&(f.src, f.dst)).copied().unwrap_or(0);
+                    row(f.src, f.dst, Some(tx.saturating_sub(s)))
+                })
+                .collect()
+        }
+    }
+}
+
+/// The rows as CSV, header first: `src,dst,distance_m,sent,received,mean_delay_s` and, in
+/// unicast, `mac_retries`.
+pub fn csv(mode: Mode, rows: &[LinkRow]) -> String {
+    let mut out = String::from("src,dst,distance_m,sent,received,mean_delay_s");
+    if mode == Mode::Unicast {
+        out.push_str(",mac_retries");
+    }
+    out.push('\n');
+    for r in rows {
+        let delay = if r.mean_delay_s.is_nan() {
+            "nan".to_string()
+        } else {
+            format!("{:.9}", r.mean_delay_s)
+        };
+        out.push_str(&format!(
+            "{},{},{:.3},{},{},{}",
+            r.src, r.dst, r.distance_m, r.sent, r.received, delay
+        ));
+        if let Some(m) = r.mac_retries {
+            out.push_str(&format!(",{m}"));
+        }
+        out.push('\n');
+    }
+    out
+}
