@@ -23,6 +23,10 @@ struct Layout {
     traffic: Vec<(&'static str, String)>,
     /// (key, value) of [network].
     network: Vec<(&'static str, String)>,
+    /// Whether each link is compared too: where senders contend with periodic traffic, which
+    /// pairs collide depends on their drawn start times (covey's and ns-3's differ), so only
+    /// the layout's total is comparable.
+    per_link: bool,
 }
 
 impl Layout {
@@ -37,35 +41,6 @@ impl Layout {
         }
         for p in &self.nodes {
             s += &format!("[[node]]\nposition = [{}, {}, {}]\n", p[0], p[1], p[2]);
-        }
-        s
-    }
-
-    /// The reference's stdin: one setting a line.
-    fn ns3(&self) -> String {
-        let mut s = String::new();
-        for (k, v) in &self.network {
-            s += &format!("{k} {v}\n");
-        }
-        for (k, v) in &self.traffic {
-            match *k {
-                "mode" => s += &format!("mode {}\n", v.trim_matches('"')),
-                "senders" => {
-                    for i in v.trim_matches(|c| c == '[' || c == ']').split(',') {
-                        s += &format!("sender {}\n", i.trim());
-                    }
-                }
-                "flows" => {
-                    for f in v.trim_start_matches('[').trim_end_matches(']').split("], [") {
-                        let f = f.trim_matches(|c| c == '[' || c == ']').replace(',', " ");
-                        s += &format!("flow {f}\n");
-                    }
-                }
-                _ => s += &format!("{k} {v}\n"),
-            }
-        }
-        for p in &self.nodes {
-            s += &format!("node {} {} {}\n", p[0], p[1], p[2]);
         }
         s
     }
@@ -120,8 +95,10 @@ fn reference() -> Option<PathBuf> {
     Some(root.join("target/ns3-reference"))
 }
 
-fn run_ns3(bin: &Path, l: &Layout) -> Vec<Row> {
+/// The layout in ns-3: `covey network FILE --ns3-input` into the reference.
+fn run_ns3(bin: &Path, file: &Path, l: &Layout) -> Vec<Row> {
     use std::io::Write;
+    let input = stdout(&covey_ok(&["network", file.to_str().unwrap(), "--ns3-input"]));
     let mut child = Command::new(bin)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -132,7 +109,7 @@ fn run_ns3(bin: &Path, l: &Layout) -> Vec<Row> {
         .stdin
         .take()
         .unwrap()
-        .write_all(l.ns3().as_bytes())
+        .write_all(input.as_bytes())
         .unwrap();
     let out = child.wait_with_output().unwrap();
     assert!(
@@ -144,9 +121,7 @@ fn run_ns3(bin: &Path, l: &Layout) -> Vec<Row> {
     rows(&String::from_utf8(out.stdout).unwrap())
 }
 
-fn run_covey(dir: &Path, l: &Layout) -> Vec<Row> {
-    let file = dir.join(format!("{}.toml", l.name));
-    std::fs::write(&file, l.toml()).unwrap();
+fn run_covey(file: &Path) -> Vec<Row> {
     rows(&stdout(&covey_ok(&["network", file.to_str().unwrap()])))
 }
 
@@ -161,8 +136,10 @@ fn totals(rows: &[Row]) -> (f64, f64) {
     (got as f64 / sent as f64, delay / got.max(1) as f64)
 }
 
-fn compare(dir: &Path, bin: &Path, l: &Layout, report: &mut Vec<String>) {
-    let (ours, theirs) = (run_covey(dir, l), run_ns3(bin, l));
+fn compare(dir: &Path, bin: &Path, l: &Layout, report: &mut Vec<String>, failures: &mut Vec<String>) {
+    let file = dir.join(format!("{}.toml", l.name));
+    std::fs::write(&file, l.toml()).unwrap();
+    let (ours, theirs) = (run_covey(&file), run_ns3(bin, &file, l));
     assert_eq!(ours.len(), theirs.len(), "{}: link rows", l.name);
     let (d_ours, t_ours) = totals(&ours);
     let (d_ns3, t_ns3) = totals(&theirs);
@@ -172,33 +149,22 @@ fn compare(dir: &Path, bin: &Path, l: &Layout, report: &mut Vec<String>) {
         t_ours * 1e3,
         t_ns3 * 1e3
     ));
-    assert!(
-        (d_ours - d_ns3).abs() <= 0.05,
-        "{}: delivery {d_ours:.3}, ns-3 {d_ns3:.3}",
-        l.name
-    );
-    if d_ns3 > 0.0 {
-        assert!(
-            (t_ours - t_ns3).abs() <= 0.25 * t_ns3,
-            "{}: mean delay {t_ours:e} s, ns-3 {t_ns3:e} s",
-            l.name
-        );
+    if (d_ours - d_ns3).abs() > 0.05 {
+        failures.push(format!("{}: delivery {d_ours:.3}, ns-3 {d_ns3:.3}", l.name));
+    }
+    if d_ns3 > 0.0 && (t_ours - t_ns3).abs() > 0.25 * t_ns3 {
+        failures.push(format!("{}: mean delay {t_ours:e} s, ns-3 {t_ns3:e} s", l.name));
     }
     for (a, b) in ours.iter().zip(&theirs) {
         assert_eq!((a.src, a.dst, a.sent), (b.src, b.dst, b.sent), "{}", l.name);
-        // Links with few packets or mid-curve ratios are noisy; the layout's totals hold them.
-        if a.sent >= 200 {
+        if l.per_link && a.sent > 0 {
             let (ra, rb) = (
                 a.received as f64 / a.sent as f64,
                 b.received as f64 / b.sent as f64,
             );
-            assert!(
-                (ra - rb).abs() <= 0.1,
-                "{} link {}→{}: {ra:.3}, ns-3 {rb:.3}",
-                l.name,
-                a.src,
-                a.dst
-            );
+            if (ra - rb).abs() > 0.05 {
+                failures.push(format!("{} link {}→{}: {ra:.3}, ns-3 {rb:.3}", l.name, a.src, a.dst));
+            }
         }
     }
 }
@@ -220,6 +186,7 @@ fn broadcast(name: &str, nodes: Vec<[f64; 3]>, extra: &[(&'static str, String)])
         nodes,
         traffic,
         network: Vec::new(),
+        per_link: false,
     }
 }
 
@@ -258,10 +225,13 @@ fn covey_radio_matches_ns3_on_the_specified_and_own_layouts() {
             ("senders", "[0, 1]".into()),
         ],
     ));
+    layouts.last_mut().unwrap().per_link = true;
     // The edge: 583.6 m at the defaults; 1 % either side is 577.8 and 589.4 m.
     let mut edge = vec![[0.0, 0.0, 0.0]];
     edge.extend([577.0, 583.0, 584.5, 590.0].map(|d| [d, 0.0, 0.0]));
-    layouts.push(broadcast("edge", edge, &[("senders", "[0]".into())]));
+    let mut edge = broadcast("edge", edge, &[("senders", "[0]".into())]);
+    edge.per_link = true;
+    layouts.push(edge);
     // Unicast against distance: five pairs far apart from one another.
     let ds = [100.0, 400.0, 550.0, 580.0, 600.0];
     let mut nodes = Vec::new();
@@ -284,8 +254,12 @@ fn covey_radio_matches_ns3_on_the_specified_and_own_layouts() {
             ("flows", format!("[{}]", flows.join(", "))),
         ],
         network: Vec::new(),
+        per_link: true,
     });
-    // covey's own: random positions, other rates and sizes, contention and range together.
+    // covey's own: random positions, other rates and sizes, contention and range together. With
+    // jitter, so that which packets meet does not hang on the drawn start times alone (covey's
+    // and ns-3's draws differ; strictly periodic contending flows keep whatever pattern of
+    // overlaps their starts gave them for the whole run).
     for (k, (rate, bytes, radius)) in [(12, 100, 300.0), (24, 1000, 150.0), (54, 500, 60.0)]
         .into_iter()
         .enumerate()
@@ -293,7 +267,11 @@ fn covey_radio_matches_ns3_on_the_specified_and_own_layouts() {
         let mut l = broadcast(
             &format!("own{k}-{rate}Mbps"),
             disk(12, radius, 100 + k as u64),
-            &[("packet_bytes", bytes.to_string()), ("interval_s", "0.005".into())],
+            &[
+                ("packet_bytes", bytes.to_string()),
+                ("interval_s", "0.005".into()),
+                ("jitter_s", "0.005".into()),
+            ],
         );
         l.network.push(("rate_mbps", rate.to_string()));
         layouts.push(l);
@@ -304,6 +282,7 @@ fn covey_radio_matches_ns3_on_the_specified_and_own_layouts() {
         traffic: vec![
             ("mode", "\"unicast\"".into()),
             ("packet_bytes", "300".into()),
+            ("jitter_s", "0.004".into()),
             ("duration_s", "3.0".into()),
             ("seed", "3".into()),
             (
@@ -312,12 +291,14 @@ fn covey_radio_matches_ns3_on_the_specified_and_own_layouts() {
             ),
         ],
         network: vec![("rate_mbps", "18".into())],
+        per_link: false,
     };
     contended.name = "own-unicast".into();
     layouts.push(contended);
+    let mut failures = Vec::new();
     for l in &layouts {
-        compare(dir.path(), &bin, l, &mut report);
+        compare(dir.path(), &bin, l, &mut report, &mut failures);
     }
-    // The edge, link by link: covey and ns-3 agree on which nodes hear.
     eprintln!("{}", report.join("\n"));
+    assert!(failures.is_empty(), "against ns-3:\n{}", failures.join("\n"));
 }

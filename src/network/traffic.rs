@@ -233,3 +233,43 @@ pub fn csv(mode: Mode, rows: &[LinkRow]) -> String {
     }
     out
 }
+
+/// The layout as `tests/ns3/reference.cc` reads it on stdin (one setting a line), so that the
+/// same layout runs in ns-3 (`covey network FILE.toml --ns3-input | target/ns3-reference`).
+pub fn ns3_input(layout: &Layout) -> String {
+    let t = &layout.traffic;
+    let r = &layout.radio;
+    let mut s = format!(
+        "mode {}\nrate_mbps {}\ntx_power_dbm {}\npath_loss_exponent {}\nreference_loss_db {}\n\
+         packet_bytes {}\ninterval_s {}\njitter_s {}\nduration_s {}\nseed {}\n",
+        match t.mode {
+            Mode::Broadcast => "broadcast",
+            Mode::Unicast => "unicast",
+        },
+        r.rate.mbps(),
+        r.path.tx_power_dbm,
+        r.path.exponent,
+        r.path.reference_loss_db,
+        t.packet_bytes,
+        t.interval_s,
+        t.jitter_s,
+        t.duration_s,
+        t.seed
+    );
+    for p in &layout.nodes {
+        s += &format!("node {} {} {}\n", p.x, p.y, p.z);
+    }
+    match t.mode {
+        Mode::Broadcast => {
+            for i in &t.senders {
+                s += &format!("sender {i}\n");
+            }
+        }
+        Mode::Unicast => {
+            for f in &t.flows {
+                s += &format!("flow {} {} {}\n", f.src, f.dst, f.interval_s);
+            }
+        }
+    }
+    s
+}

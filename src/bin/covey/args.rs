@@ -75,9 +75,14 @@ pub enum Command {
     Network {
         /// The layout file (`[network]`, `[traffic]`, `[[node]]`).
         file: PathBuf,
-        /// Also print the simulated and wall-clock seconds and the frames to stderr.
+        /// Also print the simulated and wall-clock seconds to stderr.
         #[arg(long)]
         bench: bool,
+        /// Print the layout as ns-3's reference program reads it instead of running it
+        /// (`covey network FILE --ns3-input | target/ns3-reference`; scripts/ns3-reference.sh
+        /// builds it).
+        #[arg(long, conflicts_with = "bench")]
+        ns3_input: bool,
     },
     /// Render frames of a scenario to PNG offscreen (no display needed; Mesa lavapipe works).
     ///

@@ -139,7 +139,11 @@ fn dispatch(cli: Cli) -> anyhow::Result<()> {
             bound_nodes,
         }) => json::solve(&file, bound.then_some(bound_nodes)),
         Some(Command::Beamform { file }) => json::beamform(&file),
-        Some(Command::Network { file, bench }) => network::run(&file, bench),
+        Some(Command::Network {
+            file,
+            bench,
+            ns3_input,
+        }) => network::run(&file, bench, ns3_input),
         Some(Command::Study(c)) => study::run(c),
         #[cfg(feature = "render")]
         Some(Command::Render(a)) => render::render(*a, None),

@@ -5,8 +5,12 @@ use std::time::Instant;
 
 use crate::BadInput;
 
-pub fn run(file: &Path, bench: bool) -> anyhow::Result<()> {
+pub fn run(file: &Path, bench: bool, ns3_input: bool) -> anyhow::Result<()> {
     let layout = covey::scenario::load_layout(file).map_err(|e| BadInput(e.to_string()))?;
+    if ns3_input {
+        outln!("{}", covey::network::traffic::ns3_input(&layout).trim_end())?;
+        return Ok(());
+    }
     let started = Instant::now();
     let rows = covey::network::traffic::run(&layout);
     let wall_s = started.elapsed().as_secs_f64();
