@@ -98,7 +98,11 @@ fn reference() -> Option<PathBuf> {
 /// The layout in ns-3: `covey network FILE --ns3-input` into the reference.
 fn run_ns3(bin: &Path, file: &Path, l: &Layout) -> Vec<Row> {
     use std::io::Write;
-    let input = stdout(&covey_ok(&["network", file.to_str().unwrap(), "--ns3-input"]));
+    let input = stdout(&covey_ok(&[
+        "network",
+        file.to_str().unwrap(),
+        "--ns3-input",
+    ]));
     let mut child = Command::new(bin)
         .stdin(Stdio::piped())
         .stdout(Stdio::piped())
@@ -136,7 +140,13 @@ fn totals(rows: &[Row]) -> (f64, f64) {
     (got as f64 / sent as f64, delay / got.max(1) as f64)
 }
 
-fn compare(dir: &Path, bin: &Path, l: &Layout, report: &mut Vec<String>, failures: &mut Vec<String>) {
+fn compare(
+    dir: &Path,
+    bin: &Path,
+    l: &Layout,
+    report: &mut Vec<String>,
+    failures: &mut Vec<String>,
+) {
     let file = dir.join(format!("{}.toml", l.name));
     std::fs::write(&file, l.toml()).unwrap();
     let (ours, theirs) = (run_covey(&file), run_ns3(bin, &file, l));
@@ -153,7 +163,10 @@ fn compare(dir: &Path, bin: &Path, l: &Layout, report: &mut Vec<String>, failure
         failures.push(format!("{}: delivery {d_ours:.3}, ns-3 {d_ns3:.3}", l.name));
     }
     if d_ns3 > 0.0 && (t_ours - t_ns3).abs() > 0.25 * t_ns3 {
-        failures.push(format!("{}: mean delay {t_ours:e} s, ns-3 {t_ns3:e} s", l.name));
+        failures.push(format!(
+            "{}: mean delay {t_ours:e} s, ns-3 {t_ns3:e} s",
+            l.name
+        ));
     }
     for (a, b) in ours.iter().zip(&theirs) {
         assert_eq!((a.src, a.dst, a.sent), (b.src, b.dst, b.sent), "{}", l.name);
@@ -163,7 +176,10 @@ fn compare(dir: &Path, bin: &Path, l: &Layout, report: &mut Vec<String>, failure
                 b.received as f64 / b.sent as f64,
             );
             if (ra - rb).abs() > 0.05 {
-                failures.push(format!("{} link {}→{}: {ra:.3}, ns-3 {rb:.3}", l.name, a.src, a.dst));
+                failures.push(format!(
+                    "{} link {}→{}: {ra:.3}, ns-3 {rb:.3}",
+                    l.name, a.src, a.dst
+                ));
             }
         }
     }
@@ -300,5 +316,9 @@ fn covey_radio_matches_ns3_on_the_specified_and_own_layouts() {
         compare(dir.path(), &bin, l, &mut report, &mut failures);
     }
     eprintln!("{}", report.join("\n"));
-    assert!(failures.is_empty(), "against ns-3:\n{}", failures.join("\n"));
+    assert!(
+        failures.is_empty(),
+        "against ns-3:\n{}",
+        failures.join("\n")
+    );
 }

@@ -23,11 +23,12 @@ mod error;
 mod events;
 mod flight;
 mod liveness;
+mod messages;
 mod negotiate;
 mod options;
 mod outcome;
-mod radio;
 mod output;
+mod radio;
 mod report;
 mod scenes;
 mod schedule;
@@ -45,9 +46,9 @@ pub use events::{
     CreditChange, DisableReason, EndReason, EventLine, EventLog, Fault, HandoverReason,
     MissionEvent, Obstacle, ReleaseReason, TrustChange, EVENT_KINDS,
 };
+pub use messages::{KindSummary, MessageKind, MessageRow, NetworkSummary};
 pub use options::{RunOptions, Threads, ThreadsError};
 pub use outcome::{Outcome, TargetOutcome};
-pub use radio::{KindSummary, MessageKind, MessageRow, NetworkSummary};
 pub use report::{
     member_rows, task_rows, CoalitionSizeRow, Finished, NeverAppeared, Summary, TaskCsvRow,
     TaskMemberRow, TaskRecord, TimeseriesRow, UavCredit, UavTrust,
@@ -213,7 +214,10 @@ impl Mission {
         };
         let net = scenario.network();
         if net.model == crate::network::NetworkModel::Radio {
-            let nlos = scenario.comms().nlos_loss_db.unwrap_or(crate::comms::NLOS_LOSS_DB);
+            let nlos = scenario
+                .comms()
+                .nlos_loss_db
+                .unwrap_or(crate::comms::NLOS_LOSS_DB);
             if let Some(r) = net.radio(nlos) {
                 let positions = (0..n).map(|i| m.world.uav_position(i)).collect();
                 let j = scenario.resources().len();

@@ -81,7 +81,11 @@ impl Mission {
         let declines: Vec<(TaskId, UavId)> = heard.map_or_else(Vec::new, |h| {
             let all = uavs.iter().map(|u| u.id);
             h.iter()
-                .flat_map(|(&k, bids)| all.clone().filter(|u| !bids.contains(u)).map(move |u| (k, u)))
+                .flat_map(|(&k, bids)| {
+                    all.clone()
+                        .filter(|u| !bids.contains(u))
+                        .map(move |u| (k, u))
+                })
                 .collect()
         });
         let problem = Problem {

@@ -16,85 +16,18 @@
 use std::collections::{BTreeMap, BTreeSet};
 
 use glam::DVec3;
-use serde::Serialize;
 
+use super::messages::{fate_name, MessageKind, MessageRow};
 use super::tasks::Negotiated;
 use super::{Mission, MissionError, MissionEvent, UavActivity};
 use crate::model::{TaskId, UavId};
 use crate::network::{Channel, Delivery, Dest, Done, Fate, FrameId, NetworkSettings};
 
-crate::names::closed_set! {
-    /// A message of the protocol (MODEL.md §8c; sizes in docs/network.md).
-    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
-    pub enum MessageKind {
-        /// A leader's proposal: task, position, requirement, deadline (broadcast).
-        #[default]
-        Proposal = "proposal",
-        /// A bid: resources, position, credit and trust (unicast to the leader).
-        Bid = "bid",
-        /// A leader asks a selected member (unicast).
-        Request = "request",
-        /// The member's Yes or No (unicast to the leader).
-        Answer = "answer",
-        /// The final coalition, to each member (unicast).
-        Commit = "commit",
-        /// Credits and trust after an execution (broadcast).
-        Standings = "standings",
-    }
-}
-
-/// Bytes of every message's header: kind, flags, task, sender, sequence.
-const HEADER_BYTES: u32 = 8;
-
-impl MessageKind {
-    /// The payload of this message with `j` resource types and `m` members, bytes
-    /// (docs/network.md has the table).
-    pub fn payload_bytes(self, j: usize, m: usize) -> u32 {
-        let (j, m) = (j as u32, m as u32);
-        HEADER_BYTES
-            + match self {
-                MessageKind::Proposal => 12 + 4 * j + 4,
-                MessageKind::Bid => 12 + 4 * j + 4 + 4,
-                MessageKind::Request => 2 + 4,
-                MessageKind::Answer => 1,
-                MessageKind::Commit => 1 + 2 * m,
-                MessageKind::Standings => 10 * m,
-            }
-    }
-}
-
-/// One row of `messages.csv`: a frame of the protocol, from queueing to done.
-#[derive(Clone, Debug, Default, PartialEq, Serialize)]
-pub struct MessageRow {
-    /// When the sender queued it, s.
-    pub t_s: f64,
-    /// What it carries.
-    pub kind: MessageKind,
-    /// The task it is about.
-    pub task: TaskId,
-    /// Its sender.
-    pub sender: UavId,
-    /// Its receiver's id, or `broadcast`.
-    pub receiver: String,
-    /// Frame bytes (payload and 64 bytes of headers).
-    pub bytes: u32,
-    /// Its airtime, every transmission together, s.
-    pub airtime_s: f64,
-    /// Transmissions.
-    pub attempts: u32,
-    /// UAVs that received it (a unicast frame: 1 when delivered, else 0).
-    pub received_by: u32,
-    /// From queueing to its (first) delivery, s; empty when nobody received it.
-    pub delay_s: Option<f64>,
-    /// How it ended at the sender (`sent`, `acked`, `retry_limit`, `expired`, `queue_full`)
-    /// and, where receivers that could have heard it did not, why (`collided`: their preamble
-    /// was buried; `busy`: already receiving or transmitting; `corrupted`).
-    pub outcome: String,
-}
-
 #[derive(Clone, Debug)]
 struct InFlight {
     kind: MessageKind,
+    /// An answer's Yes (every other kind: true).
+    yes: bool,
     task: TaskId,
     sender: UavId,
     receiver: Option<UavId>,
@@ -128,7 +61,7 @@ enum Stage {
 
 /// The mission's radio: the channel and the protocol state of every open negotiation.
 pub(super) struct RadioNet {
-    channel: Channel,
+    pub(super) channel: Channel,
     settings: NetworkSettings,
     resource_types: usize,
     frames: BTreeMap<FrameId, InFlight>,
@@ -143,11 +76,17 @@ pub(super) struct RadioNet {
     /// Detection → formation latencies of the formed coalitions, s.
     pub(super) latencies_s: Vec<f64>,
     /// Failed negotiation steps.
-    lost_steps: usize,
+    pub(super) lost_steps: usize,
 }
 
 impl RadioNet {
-    pub(super) fn new(settings: NetworkSettings, radio: crate::network::Radio, positions: Vec<DVec3>, resource_types: usize, seed: u64) -> RadioNet {
+    pub(super) fn new(
+        settings: NetworkSettings,
+        radio: crate::network::Radio,
+        positions: Vec<DVec3>,
+        resource_types: usize,
+        seed: u64,
+    ) -> RadioNet {
         RadioNet {
             channel: Channel::new(
                 radio,
@@ -182,7 +121,15 @@ impl RadioNet {
         self.channel.busy_s()
     }
 
-    fn send(&mut self, at_s: f64, kind: MessageKind, task: TaskId, from: (UavId, usize), to: Option<(UavId, usize)>, members: usize) {
+    fn send(
+        &mut self,
+        at_s: f64,
+        kind: MessageKind,
+        task: TaskId,
+        from: (UavId, usize),
+        to: Option<(UavId, usize)>,
+        members: usize,
+    ) -> FrameId {
         let dest = to.map_or(Dest::Broadcast, |(_, i)| Dest::Unicast(i));
         let bytes = kind.payload_bytes(self.resource_types, members);
         let id = self.channel.send(at_s, from.1, dest, bytes);
@@ -190,6 +137,7 @@ impl RadioNet {
             id,
             InFlight {
                 kind,
+                yes: true,
                 task,
                 sender: from.0,
                 receiver: to.map(|t| t.0),
@@ -197,13 +145,18 @@ impl RadioNet {
                 first_delivery_s: None,
             },
         );
+        id
     }
 
     fn row(&mut self, d: &Done) -> Option<(InFlight, Fate)> {
         let f = self.frames.remove(&d.frame)?;
         let mut outcome = fate_name(d.fate).name().to_string();
         let m = d.misses;
-        for (n, why) in [(m.undetected, "collided"), (m.receiving + m.transmitting, "busy"), (m.corrupted, "corrupted")] {
+        for (n, why) in [
+            (m.undetected, "collided"),
+            (m.receiving + m.transmitting, "busy"),
+            (m.corrupted, "corrupted"),
+        ] {
             if n > 0 {
                 outcome.push_str(&format!(" {why}:{n}"));
             }
@@ -225,129 +178,42 @@ impl RadioNet {
     }
 }
 
-/// The summary's network block (MODEL.md §8c): what the negotiation cost on the channel.
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct NetworkSummary {
-    /// Frames of the protocol sent (done at their senders).
-    pub frames: usize,
-    /// Their bytes.
-    pub bytes: u64,
-    /// Frames and bytes per executed task (every frame of the run over the executed tasks;
-    /// `null` when none executed).
-    pub frames_per_task: Option<f64>,
-    /// … bytes.
-    pub bytes_per_task: Option<f64>,
-    /// The share of the run during which some frame was on the air.
-    pub channel_busy_share: f64,
-    /// Detection (first proposal) to formation, s, over the coalitions formed: mean and
-    /// largest (`null`: none formed).
-    pub negotiation_latency_mean_s: Option<f64>,
-    /// … largest.
-    pub negotiation_latency_max_s: Option<f64>,
-    /// Failed negotiation steps (a request, answer or commit lost, timed out or declined).
-    pub lost_steps: usize,
-    /// By message kind, in the order of [`MessageKind::ALL`].
-    pub by_kind: Vec<KindSummary>,
-}
-
-/// One message kind's frames in [`NetworkSummary`].
-#[derive(Clone, Debug, PartialEq, Serialize)]
-pub struct KindSummary {
-    /// The kind.
-    pub kind: MessageKind,
-    /// Frames.
-    pub frames: usize,
-    /// Bytes.
-    pub bytes: u64,
-    /// Unicast: the share acknowledged; broadcast: the share of the other UAVs that received
-    /// it, on average (`null`: none sent).
-    pub delivery_ratio: Option<f64>,
-}
-
-impl RadioNet {
-    /// The network block of the summary at `t_s`, with `executed` tasks.
-    pub(super) fn summary(&self, t_s: f64, executed: usize) -> NetworkSummary {
-        let others = self.channel.len().saturating_sub(1).max(1) as f64;
-        let by_kind = MessageKind::ALL
-            .iter()
-            .map(|&kind| {
-                let rows: Vec<&MessageRow> = self.rows.iter().filter(|r| r.kind == kind).collect();
-                let ratio = |r: &&MessageRow| {
-                    if r.receiver == "broadcast" {
-                        f64::from(r.received_by) / others
-                    } else {
-                        f64::from(u8::from(r.received_by > 0))
-                    }
-                };
-                KindSummary {
-                    kind,
-                    frames: rows.len(),
-                    bytes: rows.iter().map(|r| u64::from(r.bytes)).sum(),
-                    delivery_ratio: (!rows.is_empty())
-                        .then(|| rows.iter().map(ratio).sum::<f64>() / rows.len() as f64),
-                }
-            })
-            .collect();
-        let bytes: u64 = self.rows.iter().map(|r| u64::from(r.bytes)).sum();
-        let per = |x: f64| (executed > 0).then(|| x / executed as f64);
-        let n = self.latencies_s.len();
-        NetworkSummary {
-            frames: self.rows.len(),
-            bytes,
-            frames_per_task: per(self.rows.len() as f64),
-            bytes_per_task: per(bytes as f64),
-            channel_busy_share: if t_s > 0.0 { self.busy_s() / t_s } else { 0.0 },
-            negotiation_latency_mean_s: (n > 0).then(|| self.latencies_s.iter().sum::<f64>() / n as f64),
-            negotiation_latency_max_s: self.latencies_s.iter().copied().reduce(f64::max),
-            lost_steps: self.lost_steps,
-            by_kind,
-        }
-    }
-}
-
-crate::names::closed_set! {
-    /// How a frame ended at its sender, as `messages.csv` spells it.
-    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-    pub enum FateName {
-        /// A broadcast sent once.
-        Sent = "sent",
-        /// Acknowledged.
-        Acked = "acked",
-        /// Not acknowledged after 7 transmissions.
-        RetryLimit = "retry_limit",
-        /// Waited 500 ms in the queue.
-        Expired = "expired",
-        /// The queue was full.
-        QueueFull = "queue_full",
-    }
-}
-
-fn fate_name(f: Fate) -> FateName {
-    match f {
-        Fate::Sent => FateName::Sent,
-        Fate::Acked => FateName::Acked,
-        Fate::RetryLimit => FateName::RetryLimit,
-        Fate::Expired => FateName::Expired,
-        Fate::QueueFull => FateName::QueueFull,
-    }
-}
-
 /// What the radio needs the mission to do after a delivery or a frame done.
 enum Reaction {
     None,
-    Bid { task: TaskId, uav: UavId },
-    Answer { task: TaskId, uav: UavId, yes: bool },
-    Heard { task: TaskId, uav: UavId },
-    Lost { task: TaskId, uav: UavId, step: MessageKind, why: &'static str },
-    Committed { task: TaskId, uav: UavId },
+    Bid {
+        task: TaskId,
+        uav: UavId,
+    },
+    Answer {
+        task: TaskId,
+        uav: UavId,
+        yes: bool,
+    },
+    Heard {
+        task: TaskId,
+        uav: UavId,
+    },
+    Lost {
+        task: TaskId,
+        uav: UavId,
+        step: MessageKind,
+        why: &'static str,
+    },
+    Committed {
+        task: TaskId,
+        uav: UavId,
+    },
 }
 
 impl Negotiated {
     /// The negotiation's events and the coalitions that did not form (settled at once), and
     /// each formed coalition alone (asked over the radio first).
     fn split(self) -> (Negotiated, Vec<Negotiated>) {
-        let (formed, rest): (Vec<_>, Vec<_>) =
-            self.coalitions.into_iter().partition(|a| a.coalition.formed);
+        let (formed, rest): (Vec<_>, Vec<_>) = self
+            .coalitions
+            .into_iter()
+            .partition(|a| a.coalition.formed);
         let held = formed
             .into_iter()
             .map(|a| Negotiated {
@@ -392,8 +258,12 @@ impl Mission {
         loop {
             let radio = self.radio.as_mut().expect("the radio");
             let obstacles = self.scenario.obstacles();
-            let positions: Vec<DVec3> = (0..self.uavs.len()).map(|i| self.world.uav_position(i)).collect();
-            let los = |a: usize, b: usize| obstacles.is_empty() || obstacles.line_of_sight(positions[a], positions[b]);
+            let positions: Vec<DVec3> = (0..self.uavs.len())
+                .map(|i| self.world.uav_position(i))
+                .collect();
+            let los = |a: usize, b: usize| {
+                obstacles.is_empty() || obstacles.line_of_sight(positions[a], positions[b])
+            };
             let Some(at) = radio.channel.step_until(t, &los) else {
                 break;
             };
@@ -417,13 +287,23 @@ impl Mission {
         };
         f.received_by += 1;
         f.first_delivery_s.get_or_insert(d.at_s);
-        let (kind, task, sender) = (f.kind, f.task, f.sender);
+        let (kind, task, sender, yes) = (f.kind, f.task, f.sender, f.yes);
         let to = self.uavs[d.to].uav.id;
         match kind {
             MessageKind::Proposal => Reaction::Bid { task, uav: to },
             MessageKind::Bid => Reaction::Heard { task, uav: sender },
-            MessageKind::Request => Reaction::Answer { task, uav: to, yes: true },
-            MessageKind::Answer => Reaction::Heard { task, uav: sender },
+            MessageKind::Request => Reaction::Answer {
+                task,
+                uav: to,
+                yes: true,
+            },
+            MessageKind::Answer if yes => Reaction::Heard { task, uav: sender },
+            MessageKind::Answer => Reaction::Lost {
+                task,
+                uav: sender,
+                step: kind,
+                why: "declined",
+            },
             MessageKind::Commit => Reaction::Committed { task, uav: to },
             MessageKind::Standings => Reaction::None,
         }
@@ -459,9 +339,12 @@ impl Mission {
             Reaction::Bid { task, uav } => {
                 let i = self.uav_index[&uav];
                 let radio = self.radio.as_ref().expect("the radio");
-                let free = self.uavs[i].activity == UavActivity::Searching && !radio.held.contains_key(&uav);
+                let free = self.uavs[i].activity == UavActivity::Searching
+                    && !radio.held.contains_key(&uav);
                 let bidding = matches!(radio.rounds.get(&task), Some(Stage::Bidding { .. }));
-                let Some(a) = self.active.get(&task) else { return };
+                let Some(a) = self.active.get(&task) else {
+                    return;
+                };
                 let req = self.task_now(a).requirement;
                 let holds = req
                     .iter()
@@ -469,7 +352,14 @@ impl Mission {
                     .any(|(&need, &has)| need > 0.0 && has > 0.0);
                 if free && bidding && holds && uav != a.leader {
                     let (from, to) = (self.radio_index(uav), self.radio_index(a.leader));
-                    self.radio.as_mut().expect("the radio").send(at, MessageKind::Bid, task, from, Some(to), 0);
+                    self.radio.as_mut().expect("the radio").send(
+                        at,
+                        MessageKind::Bid,
+                        task,
+                        from,
+                        Some(to),
+                        0,
+                    );
                 }
             }
             Reaction::Heard { task, uav } => {
@@ -489,18 +379,28 @@ impl Mission {
                 let radio = self.radio.as_mut().expect("the radio");
                 let free = self.uavs[i].activity == UavActivity::Searching
                     && radio.held.get(&uav).is_none_or(|h| h.0 == task);
-                let Some(leader) = self.active.get(&task).map(|a| a.leader) else { return };
-                if yes && free {
+                let Some(leader) = self.active.get(&task).map(|a| a.leader) else {
+                    return;
+                };
+                let yes = yes && free;
+                if yes {
                     let until = at + radio.settings.commit_timeout_s;
                     radio.held.insert(uav, (task, until));
-                    let (from, to) = (self.radio_index(uav), self.radio_index(leader));
-                    self.radio.as_mut().expect("the radio").send(at, MessageKind::Answer, task, from, Some(to), 0);
-                } else {
-                    // A No: the leader re-forms without it when the answers are due.
-                    self.radio_failed(at, task, uav, MessageKind::Answer, "declined");
+                }
+                let (from, to) = (self.radio_index(uav), self.radio_index(leader));
+                let radio = self.radio.as_mut().expect("the radio");
+                let id = radio.send(at, MessageKind::Answer, task, from, Some(to), 0);
+                if let Some(f) = radio.frames.get_mut(&id) {
+                    // A No: the leader forms again without it when the answer arrives.
+                    f.yes = yes;
                 }
             }
-            Reaction::Lost { task, uav, step, why } => self.radio_failed(at, task, uav, step, why),
+            Reaction::Lost {
+                task,
+                uav,
+                step,
+                why,
+            } => self.radio_failed(at, task, uav, step, why),
             Reaction::Committed { task, uav } => {
                 let radio = self.radio.as_mut().expect("the radio");
                 if let Some(Stage::Committing { waiting, .. }) = radio.rounds.get_mut(&task) {
@@ -511,9 +411,19 @@ impl Mission {
     }
 
     /// A step of `task`'s negotiation with `uav` failed: the leader negotiates again without it.
-    fn radio_failed(&mut self, at: f64, task: TaskId, uav: UavId, step: MessageKind, why: &'static str) {
+    fn radio_failed(
+        &mut self,
+        at: f64,
+        task: TaskId,
+        uav: UavId,
+        step: MessageKind,
+        why: &'static str,
+    ) {
         let radio = self.radio.as_mut().expect("the radio");
-        if !matches!(radio.rounds.get(&task), Some(Stage::Asking { .. } | Stage::Committing { .. })) {
+        if !matches!(
+            radio.rounds.get(&task),
+            Some(Stage::Asking { .. } | Stage::Committing { .. })
+        ) {
             return;
         }
         radio.excluded.entry(task).or_default().insert(uav);
@@ -540,7 +450,11 @@ impl Mission {
             .rounds
             .iter()
             .filter_map(|(&k, s)| match s {
-                Stage::Asking { waiting, deadline_s, .. } if *deadline_s <= t => waiting.first().map(|&u| (k, u)),
+                Stage::Asking {
+                    waiting,
+                    deadline_s,
+                    ..
+                } if *deadline_s <= t => waiting.first().map(|&u| (k, u)),
                 _ => None,
             })
             .collect();
@@ -551,10 +465,19 @@ impl Mission {
 
     /// Opens the radio negotiation of `tasks` at `t`: each leader broadcasts its proposal.
     pub(super) fn radio_propose(&mut self, t: f64, tasks: BTreeSet<TaskId>) {
-        let positions: Vec<DVec3> = (0..self.uavs.len()).map(|i| self.world.uav_position(i)).collect();
-        let window = self.radio.as_ref().expect("the radio").settings.bid_window_s;
+        let positions: Vec<DVec3> = (0..self.uavs.len())
+            .map(|i| self.world.uav_position(i))
+            .collect();
+        let window = self
+            .radio
+            .as_ref()
+            .expect("the radio")
+            .settings
+            .bid_window_s;
         for task in tasks {
-            let Some(leader) = self.active.get(&task).map(|a| a.leader) else { continue };
+            let Some(leader) = self.active.get(&task).map(|a| a.leader) else {
+                continue;
+            };
             let from = self.radio_index(leader);
             let radio = self.radio.as_mut().expect("the radio");
             radio.proposed.entry(task).or_insert(t);
@@ -574,7 +497,11 @@ impl Mission {
     /// Closes the bid windows due by `t`: the leaders form over the bids they heard, with the
     /// positions as of their proposals, and ask their members; a leader alone or with no
     /// feasible coalition is settled at once.
-    pub(super) fn radio_close(&mut self, t: f64, stop: Option<crate::game::StopCheck<'_>>) -> Result<(), MissionError> {
+    pub(super) fn radio_close(
+        &mut self,
+        t: f64,
+        stop: Option<crate::game::StopCheck<'_>>,
+    ) -> Result<(), MissionError> {
         let radio = self.radio.as_mut().expect("the radio");
         let due: Vec<TaskId> = radio
             .rounds
@@ -589,9 +516,18 @@ impl Mission {
         let mut proposed_s = t;
         let mut snapshot = Vec::new();
         for k in &due {
-            if let Some(Stage::Bidding { bids, proposed_s: p, positions, .. }) = radio.rounds.remove(k) {
+            if let Some(Stage::Bidding {
+                bids,
+                proposed_s: p,
+                positions,
+                ..
+            }) = radio.rounds.remove(k)
+            {
                 let excluded = radio.excluded.remove(k).unwrap_or_default();
-                heard.insert(*k, bids.difference(&excluded).copied().collect::<BTreeSet<_>>());
+                heard.insert(
+                    *k,
+                    bids.difference(&excluded).copied().collect::<BTreeSet<_>>(),
+                );
                 proposed_s = proposed_s.min(p);
                 snapshot = positions;
             }
@@ -601,7 +537,12 @@ impl Mission {
         let agreed = self.negotiation(proposed_s, &tasks, attempt, stop, Some(&heard))?;
         let (now, held) = agreed.split();
         self.apply_negotiation(t, now)?;
-        let window = self.radio.as_ref().expect("the radio").settings.answer_timeout_s;
+        let window = self
+            .radio
+            .as_ref()
+            .expect("the radio")
+            .settings
+            .answer_timeout_s;
         for one in held {
             let (task, leader, members) = one.formed_coalition();
             let asked: Vec<UavId> = members.iter().copied().filter(|&m| m != leader).collect();
@@ -612,7 +553,14 @@ impl Mission {
             let from = self.radio_index(leader);
             for &m in &asked {
                 let to = self.radio_index(m);
-                self.radio.as_mut().expect("the radio").send(t, MessageKind::Request, task, from, Some(to), 0);
+                self.radio.as_mut().expect("the radio").send(
+                    t,
+                    MessageKind::Request,
+                    task,
+                    from,
+                    Some(to),
+                    0,
+                );
             }
             self.radio.as_mut().expect("the radio").rounds.insert(
                 task,
@@ -638,13 +586,27 @@ impl Mission {
             .collect();
         for task in answered {
             let radio = self.radio.as_mut().expect("the radio");
-            let Some(Stage::Asking { agreed, members, .. }) = radio.rounds.remove(&task) else { continue };
-            let Some(leader) = self.active.get(&task).map(|a| a.leader) else { continue };
+            let Some(Stage::Asking {
+                agreed, members, ..
+            }) = radio.rounds.remove(&task)
+            else {
+                continue;
+            };
+            let Some(leader) = self.active.get(&task).map(|a| a.leader) else {
+                continue;
+            };
             let from = self.radio_index(leader);
             let n = members.len() + 1;
             for &m in &members {
                 let to = self.radio_index(m);
-                self.radio.as_mut().expect("the radio").send(t, MessageKind::Commit, task, from, Some(to), n);
+                self.radio.as_mut().expect("the radio").send(
+                    t,
+                    MessageKind::Commit,
+                    task,
+                    from,
+                    Some(to),
+                    n,
+                );
             }
             self.radio.as_mut().expect("the radio").rounds.insert(
                 task,
@@ -664,7 +626,12 @@ impl Mission {
             .collect();
         for task in committed {
             let radio = self.radio.as_mut().expect("the radio");
-            let Some(Stage::Committing { agreed, members, .. }) = radio.rounds.remove(&task) else { continue };
+            let Some(Stage::Committing {
+                agreed, members, ..
+            }) = radio.rounds.remove(&task)
+            else {
+                continue;
+            };
             radio.held.retain(|_, h| h.0 != task);
             // The mission's truth: a member that is no longer free cannot join.
             let gone = members
@@ -696,7 +663,12 @@ impl Mission {
         self.queue.negotiation_close_s.get_or_insert(t);
     }
 
-    fn radio_formed(&mut self, t: f64, task: TaskId, agreed: Negotiated) -> Result<(), MissionError> {
+    fn radio_formed(
+        &mut self,
+        t: f64,
+        task: TaskId,
+        agreed: Negotiated,
+    ) -> Result<(), MissionError> {
         let radio = self.radio.as_mut().expect("the radio");
         if let Some(p) = radio.proposed.remove(&task) {
             radio.latencies_s.push(t - p);
@@ -710,6 +682,13 @@ impl Mission {
             return;
         }
         let from = self.radio_index(leader);
-        self.radio.as_mut().expect("the radio").send(t, MessageKind::Standings, task, from, None, members);
+        self.radio.as_mut().expect("the radio").send(
+            t,
+            MessageKind::Standings,
+            task,
+            from,
+            None,
+            members,
+        );
     }
 }

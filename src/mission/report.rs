@@ -298,7 +298,10 @@ impl Summary {
                 .iter()
                 .filter(|x| x.progress == TargetProgress::Abandoned)
                 .count(),
-            network: m.radio.as_ref().map(|r| r.summary(m.time_s(), m.out.records.len())),
+            network: m
+                .radio
+                .as_ref()
+                .map(|r| r.summary(m.time_s(), m.out.records.len())),
             tasks: m.out.records.clone(),
         }
     }

@@ -18,10 +18,9 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::mac::{Frame, Mac, CW_MIN};
-use super::per::chunk_success;
 use super::{
-    noise_floor_dbm, PathLoss, Rate, ACK_BYTES, CCA_THRESHOLD_DBM, DETECTION_SINR_DB,
-    DETECTION_THRESHOLD_DBM, RX_SENSITIVITY_DBM, SPEED_OF_LIGHT_MPS,
+    noise_floor_dbm, PathLoss, Rate, ACK_BYTES, CCA_THRESHOLD_DBM, DETECTION_THRESHOLD_DBM,
+    RX_SENSITIVITY_DBM, SPEED_OF_LIGHT_MPS,
 };
 
 /// Simulated time, picoseconds.
@@ -43,10 +42,10 @@ pub(super) const DIFS: Ps = SIFS + 2 * SLOT;
 /// EIFS after an errored reception: SIFS + an ACK at 6 Mb/s (44 µs) + DIFS.
 pub(super) const EIFS: Ps = SIFS + 44_000_000 + DIFS;
 /// A preamble is detected (or not) this long after it starts.
-const DETECTION: Ps = 4_000_000;
+pub(super) const DETECTION: Ps = 4_000_000;
 /// The SIGNAL field spans [16 µs, 20 µs) of a frame; the payload starts at 20 µs.
-const SIGNAL_START: Ps = 16_000_000;
-const PAYLOAD_START: Ps = 20_000_000;
+pub(super) const SIGNAL_START: Ps = 16_000_000;
+pub(super) const PAYLOAD_START: Ps = 20_000_000;
 /// A sender waiting for an ACK gives up this long after its frame ended (ns-3: SIFS + slot +
 /// the ACK's preamble and SIGNAL).
 const ACK_TIMEOUT: Ps = SIFS + SLOT + PAYLOAD_START;
@@ -151,61 +150,61 @@ pub struct Reports {
 }
 
 #[derive(Clone, Copy, Debug)]
-enum TxKind {
+pub(super) enum TxKind {
     Data { frame: FrameId, dest: Dest },
     Ack { to: usize, frame: FrameId },
 }
 
 /// One transmission on the air.
 #[derive(Clone, Debug)]
-struct Tx {
-    src: usize,
-    kind: TxKind,
-    rate: Rate,
-    duration: Ps,
+pub(super) struct Tx {
+    pub(super) src: usize,
+    pub(super) kind: TxKind,
+    pub(super) rate: Rate,
+    pub(super) duration: Ps,
     /// Receivers whose signal has not ended yet, and whether the sender is still on the air.
-    pending: u32,
-    misses: Misses,
+    pub(super) pending: u32,
+    pub(super) misses: Misses,
     /// A broadcast's report, sent once its last receiver is done with it.
     pub(super) finished: Option<Done>,
 }
 
 /// A signal on the air at a node.
 #[derive(Clone, Copy, Debug)]
-struct Sig {
-    tx: u32,
-    mw: f64,
-    start: Ps,
-    mature: bool,
+pub(super) struct Sig {
+    pub(super) tx: u32,
+    pub(super) mw: f64,
+    pub(super) start: Ps,
+    pub(super) mature: bool,
     /// Could it have been received alone (≥ −82 dBm)?
-    audible: bool,
+    pub(super) audible: bool,
 }
 
 /// The frame a node is receiving.
 #[derive(Clone, Copy, Debug)]
-struct Lock {
-    tx: u32,
-    mw: f64,
-    start: Ps,
-    end: Ps,
+pub(super) struct Lock {
+    pub(super) tx: u32,
+    pub(super) mw: f64,
+    pub(super) start: Ps,
+    pub(super) end: Ps,
     /// Time up to which its chunks are accounted for.
-    last: Ps,
-    header_log: f64,
-    payload_log: f64,
-    header_done: bool,
+    pub(super) last: Ps,
+    pub(super) header_log: f64,
+    pub(super) payload_log: f64,
+    pub(super) header_done: bool,
 }
 
 #[derive(Clone, Debug, Default)]
-struct Phy {
-    present: Vec<Sig>,
+pub(super) struct Phy {
+    pub(super) present: Vec<Sig>,
     /// Energy of the signals older than 4 µs, mW.
-    mature_mw: f64,
+    pub(super) mature_mw: f64,
     /// Energy of every signal present, mW.
-    total_mw: f64,
+    pub(super) total_mw: f64,
     /// Frames in their preamble-detection window, with their power.
-    pending: Vec<(u32, f64)>,
-    lock: Option<Lock>,
-    transmitting: Option<u32>,
+    pub(super) pending: Vec<(u32, f64)>,
+    pub(super) lock: Option<Lock>,
+    pub(super) transmitting: Option<u32>,
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
@@ -223,30 +222,30 @@ pub(super) enum Ev {
 
 /// The channel and every node's PHY and MAC.
 pub struct Channel {
-    radio: Radio,
-    noise_mw: f64,
-    detect_mw: f64,
-    cca_mw: f64,
-    sensitivity_m: f64,
-    positions: Vec<DVec3>,
-    phy: Vec<Phy>,
+    pub(super) radio: Radio,
+    pub(super) noise_mw: f64,
+    pub(super) detect_mw: f64,
+    pub(super) cca_mw: f64,
+    pub(super) sensitivity_m: f64,
+    pub(super) positions: Vec<DVec3>,
+    pub(super) phy: Vec<Phy>,
     pub(super) mac: Vec<Mac>,
     /// Why receivers missed each data frame, until its sender is done with it.
-    frame_misses: std::collections::HashMap<FrameId, Misses>,
-    txs: Vec<Option<Tx>>,
-    free_txs: Vec<u32>,
-    events: BinaryHeap<Reverse<(Ps, u64, Ev)>>,
-    seq: u64,
-    now: Ps,
-    next_frame: u64,
+    pub(super) frame_misses: std::collections::HashMap<FrameId, Misses>,
+    pub(super) txs: Vec<Option<Tx>>,
+    pub(super) free_txs: Vec<u32>,
+    pub(super) events: BinaryHeap<Reverse<(Ps, u64, Ev)>>,
+    pub(super) seq: u64,
+    pub(super) now: Ps,
+    pub(super) next_frame: u64,
     pub(super) rng: ChaCha8Rng,
     pub(super) reports: Reports,
-    busy_ps: Ps,
-    on_air: u32,
-    busy_since: Ps,
+    pub(super) busy_ps: Ps,
+    pub(super) on_air: u32,
+    pub(super) busy_since: Ps,
 }
 
-fn dbm_to_mw(dbm: f64) -> f64 {
+pub(super) fn dbm_to_mw(dbm: f64) -> f64 {
     10f64.powf(dbm / 10.0)
 }
 
@@ -399,7 +398,9 @@ impl Channel {
 
     fn handle(&mut self, ev: Ev, los: &dyn Fn(usize, usize) -> bool) {
         match ev {
-            Ev::Arrive { node, tx, mw_bits } => self.arrive(node as usize, tx, f64::from_bits(mw_bits)),
+            Ev::Arrive { node, tx, mw_bits } => {
+                self.arrive(node as usize, tx, f64::from_bits(mw_bits))
+            }
             Ev::Mature { node, tx } => self.mature(node as usize, tx),
             Ev::HeaderEnd { node, tx } => self.header_end(node as usize, tx),
             Ev::SigEnd { node, tx } => self.signal_end(node as usize, tx),
@@ -418,7 +419,14 @@ impl Channel {
     }
 
     /// Puts a transmission of `kind` from `src` on the air now and schedules its arrivals.
-    fn transmit(&mut self, src: usize, kind: TxKind, bytes: u32, rate: Rate, los: &dyn Fn(usize, usize) -> bool) -> Ps {
+    fn transmit(
+        &mut self,
+        src: usize,
+        kind: TxKind,
+        bytes: u32,
+        rate: Rate,
+        los: &dyn Fn(usize, usize) -> bool,
+    ) -> Ps {
         let duration = ps(rate.airtime_s(bytes));
         let id = match self.free_txs.pop() {
             Some(id) => id,
@@ -453,7 +461,14 @@ impl Channel {
             }
             let delay = ps(d / SPEED_OF_LIGHT_MPS);
             let mw_bits = dbm_to_mw(dbm).to_bits();
-            self.schedule(self.now + delay, Ev::Arrive { node: j as u32, tx: id, mw_bits });
+            self.schedule(
+                self.now + delay,
+                Ev::Arrive {
+                    node: j as u32,
+                    tx: id,
+                    mw_bits,
+                },
+            );
             pending += 1;
         }
         self.txs[id as usize] = Some(Tx {
@@ -469,22 +484,34 @@ impl Channel {
             self.busy_since = self.now;
         }
         self.on_air += 1;
-        self.schedule(self.now + duration, Ev::TxEnd { node: src as u32, tx: id });
+        self.schedule(
+            self.now + duration,
+            Ev::TxEnd {
+                node: src as u32,
+                tx: id,
+            },
+        );
         self.settle(src);
         duration
     }
 
-    fn tx(&self, id: u32) -> &Tx {
-        self.txs[id as usize].as_ref().expect("a transmission on the air")
+    pub(super) fn tx(&self, id: u32) -> &Tx {
+        self.txs[id as usize]
+            .as_ref()
+            .expect("a transmission on the air")
     }
 
-    fn release_tx(&mut self, id: u32) {
-        let tx = self.txs[id as usize].as_mut().expect("a transmission on the air");
+    pub(super) fn release_tx(&mut self, id: u32) {
+        let tx = self.txs[id as usize]
+            .as_mut()
+            .expect("a transmission on the air");
         tx.pending -= 1;
         if tx.pending > 0 {
             return;
         }
-        let tx = self.txs[id as usize].take().expect("a transmission on the air");
+        let tx = self.txs[id as usize]
+            .take()
+            .expect("a transmission on the air");
         self.free_txs.push(id);
         if let TxKind::Data { frame, .. } = tx.kind {
             let m = self.frame_misses.entry(frame).or_default();
@@ -511,229 +538,19 @@ impl Channel {
         }
     }
 
-    fn miss(&mut self, tx: u32, why: fn(&mut Misses) -> &mut u32) {
+    pub(super) fn miss(&mut self, tx: u32, why: fn(&mut Misses) -> &mut u32) {
         if let Some(t) = self.txs[tx as usize].as_mut() {
             *why(&mut t.misses) += 1;
         }
     }
 
-    fn arrive(&mut self, j: usize, tx: u32, mw: f64) {
-        let duration = self.tx(tx).duration;
-        self.close_chunk(j);
-        let audible = mw >= self.detect_mw;
-        let phy = &mut self.phy[j];
-        phy.present.push(Sig {
-            tx,
-            mw,
-            start: self.now,
-            mature: false,
-            audible,
-        });
-        phy.total_mw += mw;
-        if phy.transmitting.is_some() {
-            if audible {
-                self.miss(tx, |m| &mut m.transmitting);
-            }
-        } else if phy.lock.is_some() {
-            if audible {
-                self.miss(tx, |m| &mut m.receiving);
-            }
-        } else {
-            phy.pending.push((tx, mw));
-        }
-        self.schedule(self.now + DETECTION, Ev::Mature { node: j as u32, tx });
-        self.schedule(self.now + duration, Ev::SigEnd { node: j as u32, tx });
-    }
-
-    fn mature(&mut self, j: usize, tx: u32) {
-        let phy = &mut self.phy[j];
-        let Some(s) = phy.present.iter_mut().find(|s| s.tx == tx) else {
-            return;
-        };
-        s.mature = true;
-        let (mw, start, audible) = (s.mw, s.start, s.audible);
-        phy.mature_mw += mw;
-        if let Some(k) = phy.pending.iter().position(|p| p.0 == tx) {
-            phy.pending.swap_remove(k);
-            let strongest = phy.pending.iter().all(|other| other.1 <= mw);
-            if !strongest {
-                if audible {
-                    self.miss(tx, |m| &mut m.receiving);
-                }
-            } else if phy.lock.is_none() && phy.transmitting.is_none() {
-                let others = (phy.total_mw - mw).max(0.0);
-                let sinr = mw / (self.noise_mw + others);
-                if mw >= self.detect_mw && 10.0 * sinr.log10() >= DETECTION_SINR_DB {
-                    let end = start + self.tx(tx).duration;
-                    for (p, p_mw) in std::mem::take(&mut self.phy[j].pending) {
-                        if p_mw >= self.detect_mw {
-                            self.miss(p, |m| &mut m.receiving);
-                        }
-                    }
-                    self.phy[j].lock = Some(Lock {
-                        tx,
-                        mw,
-                        start,
-                        end,
-                        last: self.now,
-                        header_log: 0.0,
-                        payload_log: 0.0,
-                        header_done: false,
-                    });
-                    self.schedule(start + PAYLOAD_START, Ev::HeaderEnd { node: j as u32, tx });
-                } else if audible {
-                    self.miss(tx, |m| &mut m.undetected);
-                }
-            }
-        }
-        self.settle(j);
-    }
-
-    /// Accounts the locked frame's chunk since its last change of SINR up to now.
-    fn close_chunk(&mut self, j: usize) {
-        let now = self.now;
-        let phy = &self.phy[j];
-        let Some(lock) = phy.lock else {
-            return;
-        };
-        if now <= lock.last {
-            return;
-        }
-        let others = (phy.total_mw - lock.mw).max(0.0);
-        let sinr = lock.mw / (self.noise_mw + others);
-        let rate = self.tx(lock.tx).rate;
-        let overlap = |a: Ps, b: Ps| (now.min(b) - lock.last.max(a)).max(0);
-        let header = overlap(lock.start + SIGNAL_START, lock.start + PAYLOAD_START);
-        let payload = overlap(lock.start + PAYLOAD_START, lock.end);
-        let mut l = lock;
-        if header > 0 {
-            let bits = seconds(header) * 6e6;
-            l.header_log += chunk_success(Rate::BASIC, sinr, bits).ln();
-        }
-        if payload > 0 {
-            let bits = seconds(payload) * f64::from(rate.mbps()) * 1e6;
-            l.payload_log += chunk_success(rate, sinr, bits).ln();
-        }
-        l.last = now;
-        self.phy[j].lock = Some(l);
-    }
-
-    fn header_end(&mut self, j: usize, tx: u32) {
-        if self.phy[j].lock.map(|l| l.tx) != Some(tx) {
-            return;
-        }
-        self.close_chunk(j);
-        let Some(mut lock) = self.phy[j].lock else {
-            return;
-        };
-        let ok = self.rng.random::<f64>() < lock.header_log.exp();
-        if ok {
-            lock.header_done = true;
-            self.phy[j].lock = Some(lock);
-        } else {
-            self.phy[j].lock = None;
-            self.miss(tx, |m| &mut m.corrupted);
-            self.lost_ack(j, tx);
-        }
-        self.settle(j);
-    }
-
-    fn signal_end(&mut self, j: usize, tx: u32) {
-        let locked = self.phy[j].lock.filter(|l| l.tx == tx);
-        if locked.is_some() {
-            self.close_chunk(j);
-        }
-        let phy = &mut self.phy[j];
-        if let Some(k) = phy.present.iter().position(|s| s.tx == tx) {
-            let s = phy.present.swap_remove(k);
-            if s.mature {
-                phy.mature_mw -= s.mw;
-            }
-            phy.total_mw -= s.mw;
-        }
-        if phy.present.is_empty() {
-            phy.mature_mw = 0.0;
-            phy.total_mw = 0.0;
-        }
-        if let Some(k) = phy.pending.iter().position(|p| p.0 == tx) {
-            phy.pending.swap_remove(k);
-        }
-        if let Some(lock) = locked {
-            self.phy[j].lock = None;
-            let ok = lock.header_done && self.rng.random::<f64>() < lock.payload_log.exp();
-            let mac = &mut self.mac[j];
-            mac.access_start = mac.access_start.max(self.now + if ok { DIFS } else { EIFS });
-            if ok {
-                self.received(j, tx);
-            } else {
-                self.miss(tx, |m| &mut m.corrupted);
-                self.lost_ack(j, tx);
-            }
-        }
-        self.settle(j);
-        self.release_tx(tx);
-    }
-
-    fn tx_end(&mut self, src: usize, tx: u32) {
-        self.phy[src].transmitting = None;
-        self.on_air -= 1;
-        if self.on_air == 0 {
-            self.busy_ps += self.now - self.busy_since;
-        }
-        let mac = &mut self.mac[src];
-        mac.access_start = mac.access_start.max(self.now + DIFS);
-        if let TxKind::Data { dest, .. } = self.tx(tx).kind {
-            self.data_sent(src, dest, tx);
-        }
-        self.settle(src);
-        self.release_tx(tx);
-    }
-
-    /// A frame `j` received whole.
-    fn received(&mut self, j: usize, tx: u32) {
-        let t = self.tx(tx).clone();
-        match t.kind {
-            TxKind::Data { frame, dest: Dest::Broadcast } => {
-                self.reports.delivered.push(Delivery {
-                    frame,
-                    src: t.src,
-                    to: j,
-                    at_s: seconds(self.now),
-                });
-            }
-            TxKind::Data { frame, dest: Dest::Unicast(to) } if to == j => {
-                self.schedule(
-                    self.now + SIFS,
-                    Ev::SendAck {
-                        node: j as u32,
-                        to: t.src as u32,
-                        frame: frame.0,
-                    },
-                );
-                if self.mac[j].first_copy(t.src, frame) {
-                    self.reports.delivered.push(Delivery {
-                        frame,
-                        src: t.src,
-                        to: j,
-                        at_s: seconds(self.now),
-                    });
-                }
-            }
-            TxKind::Data { .. } => {
-                // Another node's unicast frame: defer for its ACK (the frame's Duration field).
-                let ack = ps(t.rate.ack_rate().airtime_s(ACK_BYTES));
-                let end = self.now + SIFS + ack;
-                if end > self.mac[j].nav_end {
-                    self.mac[j].nav_end = end;
-                    self.schedule(end, Ev::NavEnd { node: j as u32 });
-                }
-            }
-            TxKind::Ack { to, frame } if to == j => self.acked(j, frame),
-            TxKind::Ack { .. } => {}
-        }
-    }
-
-    fn send_ack(&mut self, j: usize, to: usize, frame: FrameId, los: &dyn Fn(usize, usize) -> bool) {
+    fn send_ack(
+        &mut self,
+        j: usize,
+        to: usize,
+        frame: FrameId,
+        los: &dyn Fn(usize, usize) -> bool,
+    ) {
         if self.phy[j].transmitting.is_some() {
             return;
         }
@@ -743,7 +560,7 @@ impl Channel {
 
     /// The ACK `j` was locked on is lost: if `j` waited for it past its timeout, the frame
     /// failed.
-    fn lost_ack(&mut self, j: usize, tx: u32) {
+    pub(super) fn lost_ack(&mut self, j: usize, tx: u32) {
         if let TxKind::Ack { to, .. } = self.tx(tx).kind {
             if to == j && self.mac[j].ack_overdue() {
                 self.ack_failed(j);
@@ -756,9 +573,9 @@ impl Channel {
             return;
         }
         // An ACK being received from the destination is waited for.
-        let receiving_ack = self.phy[j].lock.is_some_and(|l| {
-            matches!(self.tx(l.tx).kind, TxKind::Ack { to, .. } if to == j)
-        });
+        let receiving_ack = self.phy[j]
+            .lock
+            .is_some_and(|l| matches!(self.tx(l.tx).kind, TxKind::Ack { to, .. } if to == j));
         if receiving_ack {
             self.mac[j].set_ack_overdue();
         } else {

@@ -34,7 +34,10 @@ enum Wait {
     None,
     /// Waiting for the ACK of the head frame; overdue once its timeout passed while an ACK
     /// was being received.
-    Ack { gen: u32, overdue: bool },
+    Ack {
+        gen: u32,
+        overdue: bool,
+    },
 }
 
 /// One node's DCF state.
@@ -160,7 +163,13 @@ impl Channel {
         let at = (start + Ps::from(mac.slots) * SLOT).max(now);
         mac.grant_pending = true;
         let gen = mac.grant_gen;
-        self.schedule(at, Ev::Grant { node: j as u32, gen });
+        self.schedule(
+            at,
+            Ev::Grant {
+                node: j as u32,
+                gen,
+            },
+        );
     }
 
     /// `j`'s backoff ran out on an idle medium: it sends its head frame, dropping the ones
@@ -205,20 +214,29 @@ impl Channel {
                     overdue: false,
                 };
                 let at = self.now() + self.ack_timeout_after();
-                self.schedule(at, Ev::AckTimeout { node: j as u32, gen });
+                self.schedule(
+                    at,
+                    Ev::AckTimeout {
+                        node: j as u32,
+                        gen,
+                    },
+                );
             }
         }
     }
 
     /// `j` received the ACK of `frame`.
     pub(super) fn acked(&mut self, j: usize, frame: FrameId) {
-        let matches = self.mac[j].waiting_ack()
-            && self.mac[j].queue.front().is_some_and(|f| f.id == frame);
+        let matches =
+            self.mac[j].waiting_ack() && self.mac[j].queue.front().is_some_and(|f| f.id == frame);
         if !matches {
             return;
         }
         self.end_wait(j);
-        let f = self.mac[j].queue.pop_front().expect("the frame acknowledged");
+        let f = self.mac[j]
+            .queue
+            .pop_front()
+            .expect("the frame acknowledged");
         self.report_done(j, f, Fate::Acked);
         self.mac[j].cw = CW_MIN;
         self.new_backoff(j);

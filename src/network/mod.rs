@@ -9,8 +9,11 @@
 //! depends on the mission, physics' world or rendering.
 
 mod channel;
+#[cfg(test)]
+mod channel_tests;
 mod mac;
 pub mod per;
+mod phy;
 mod settings;
 pub mod traffic;
 

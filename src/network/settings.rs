@@ -69,7 +69,13 @@ impl NetworkSettings {
             errs.push(("tx_power_dbm", "a number in [-30, 40] dBm").into());
         }
         if !RATES_MBPS.iter().any(|&r| f64::from(r) == self.rate_mbps) {
-            errs.push(("rate_mbps", "one of the 802.11a rates 6, 9, 12, 18, 24, 36, 48, 54").into());
+            errs.push(
+                (
+                    "rate_mbps",
+                    "one of the 802.11a rates 6, 9, 12, 18, 24, 36, 48, 54",
+                )
+                    .into(),
+            );
         }
         if !(1.0..=6.0).contains(&self.path_loss_exponent) {
             errs.push(("path_loss_exponent", "a number in [1, 6]").into());

@@ -126,7 +126,14 @@ pub fn run(layout: &Layout) -> Vec<LinkRow> {
         }
         Mode::Unicast => {
             for (k, f) in t.flows.iter().enumerate() {
-                schedule(t, k as u64, f.src, Dest::Unicast(f.dst), f.interval_s, &mut packets);
+                schedule(
+                    t,
+                    k as u64,
+                    f.src,
+                    Dest::Unicast(f.dst),
+                    f.interval_s,
+                    &mut packets,
+                );
             }
         }
     }
@@ -143,9 +150,9 @@ pub fn run(layout: &Layout) -> Vec<LinkRow> {
     let mut transmissions: BTreeMap<(usize, usize), u64> = BTreeMap::new();
     let los = |_: usize, _: usize| true;
     let tally = |channel: &mut Channel,
-                     sent_at: &BTreeMap<FrameId, f64>,
-                     got: &mut BTreeMap<(usize, usize), (u64, f64)>,
-                     transmissions: &mut BTreeMap<(usize, usize), u64>| {
+                 sent_at: &BTreeMap<FrameId, f64>,
+                 got: &mut BTreeMap<(usize, usize), (u64, f64)>,
+                 transmissions: &mut BTreeMap<(usize, usize), u64>| {
         let r = channel.drain();
         for d in r.delivered {
             let e = got.entry((d.src, d.to)).or_insert((0, 0.0));

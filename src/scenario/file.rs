@@ -6,8 +6,8 @@
 use super::mission::MissionSettings;
 use crate::comms::CommsSettings;
 use crate::game::GameSettings;
-use crate::network::NetworkSettings;
 use crate::model::{Base, Field, ResourceType};
+use crate::network::NetworkSettings;
 use crate::physics::{Airframe, AirframeName, PhysicsModel, PhysicsSettings};
 use serde::de::{self, Deserializer, MapAccess, SeqAccess, Visitor};
 use serde::{Deserialize, Serialize};

@@ -127,7 +127,11 @@ pub fn parse_layout(source: &str, file: &str) -> Result<Layout, ScenarioError> {
     }
     let mut nodes = Vec::with_capacity(n);
     for (i, node) in parsed.node.iter().enumerate() {
-        if node.position.iter().any(|x| !x.is_finite() || x.abs() > 1e7) {
+        if node
+            .position
+            .iter()
+            .any(|x| !x.is_finite() || x.abs() > 1e7)
+        {
             issue(
                 FieldPath::key("node").i(i).k("position"),
                 "expected finite coordinates within ±1e7 m".into(),
@@ -140,18 +144,30 @@ pub fn parse_layout(source: &str, file: &str) -> Result<Layout, ScenarioError> {
     if !(1..=MAX_PACKET_BYTES).contains(&t.packet_bytes) {
         issue(
             tp.k("packet_bytes"),
-            format!("expected a whole number of bytes in [1, {MAX_PACKET_BYTES}], got {}", t.packet_bytes),
+            format!(
+                "expected a whole number of bytes in [1, {MAX_PACKET_BYTES}], got {}",
+                t.packet_bytes
+            ),
         );
     }
     let interval_ok = |x: f64| x.is_finite() && (1e-4..=3600.0).contains(&x);
     if !interval_ok(t.interval_s) {
-        issue(tp.k("interval_s"), "expected a number of seconds in [1e-4, 3600]".into());
+        issue(
+            tp.k("interval_s"),
+            "expected a number of seconds in [1e-4, 3600]".into(),
+        );
     }
     if !(t.jitter_s.is_finite() && (0.0..=3600.0).contains(&t.jitter_s)) {
-        issue(tp.k("jitter_s"), "expected a number of seconds in [0, 3600]".into());
+        issue(
+            tp.k("jitter_s"),
+            "expected a number of seconds in [0, 3600]".into(),
+        );
     }
     if !(t.duration_s.is_finite() && t.duration_s > 0.0 && t.duration_s <= 3600.0) {
-        issue(tp.k("duration_s"), "expected a number of seconds in (0, 3600]".into());
+        issue(
+            tp.k("duration_s"),
+            "expected a number of seconds in (0, 3600]".into(),
+        );
     }
     if t.seed < 0 {
         issue(tp.k("seed"), "expected a whole number ≥ 0".into());
@@ -175,7 +191,10 @@ pub fn parse_layout(source: &str, file: &str) -> Result<Layout, ScenarioError> {
                     Some(i) => senders.push(i),
                     None => issue(
                         tp.k("senders").i(k),
-                        format!("expected a node index in [0, {}], got {v}", n.saturating_sub(1)),
+                        format!(
+                            "expected a node index in [0, {}], got {v}",
+                            n.saturating_sub(1)
+                        ),
                     ),
                 }
             }
@@ -189,7 +208,10 @@ pub fn parse_layout(source: &str, file: &str) -> Result<Layout, ScenarioError> {
         );
     }
     if mode == Mode::Broadcast && !t.flows.is_empty() {
-        issue(tp.k("flows"), "expected no flows in broadcast mode (mode = \"unicast\" uses them)".into());
+        issue(
+            tp.k("flows"),
+            "expected no flows in broadcast mode (mode = \"unicast\" uses them)".into(),
+        );
     }
     for (k, &(src, dst, interval_s)) in t.flows.iter().enumerate() {
         let at = tp.k("flows").i(k);
@@ -199,13 +221,17 @@ pub fn parse_layout(source: &str, file: &str) -> Result<Layout, ScenarioError> {
                 dst: d,
                 interval_s,
             }),
-            (Some(s), Some(d)) if s == d => {
-                issue(at, format!("expected two different nodes, got {s} to itself"))
-            }
+            (Some(s), Some(d)) if s == d => issue(
+                at,
+                format!("expected two different nodes, got {s} to itself"),
+            ),
             (Some(_), Some(_)) => issue(at, "expected an interval_s in [1e-4, 3600]".into()),
             _ => issue(
                 at,
-                format!("expected node indices in [0, {}], got [{src}, {dst}]", n.saturating_sub(1)),
+                format!(
+                    "expected node indices in [0, {}], got [{src}, {dst}]",
+                    n.saturating_sub(1)
+                ),
             ),
         }
     }

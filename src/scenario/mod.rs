@@ -38,10 +38,10 @@ pub use crate::model::Field;
 pub use error::{FieldPath, Issue, Location, ScenarioError, Seg, Warning};
 pub use file::*;
 pub use foresight::{favourable_point, kappa_needed, snr_bound, KappaNeed};
+pub use layout::{load_layout, parse_layout, MAX_PACKET_BYTES};
 pub use mission::{
     Approach, Avoidance, CollisionPolicy, MissionSettings, SearchPattern, OBSTACLE_CLEARANCE_M,
 };
-pub use layout::{load_layout, parse_layout, MAX_PACKET_BYTES};
 pub use overrides::Overrides;
 
 use crate::comms::CommsSettings;

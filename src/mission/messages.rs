@@ -1,0 +1,185 @@
+//! What the radio negotiation says about itself (MODEL.md §8c): the protocol's message kinds and
+//! their sizes, `messages.csv`'s rows and the summary's network block.
+
+use serde::Serialize;
+
+use super::radio::RadioNet;
+use crate::model::{TaskId, UavId};
+use crate::network::Fate;
+
+crate::names::closed_set! {
+    /// A message of the protocol (MODEL.md §8c; sizes in docs/network.md).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, PartialOrd, Ord)]
+    pub enum MessageKind {
+        /// A leader's proposal: task, position, requirement, deadline (broadcast).
+        #[default]
+        Proposal = "proposal",
+        /// A bid: resources, position, credit and trust (unicast to the leader).
+        Bid = "bid",
+        /// A leader asks a selected member (unicast).
+        Request = "request",
+        /// The member's Yes or No (unicast to the leader).
+        Answer = "answer",
+        /// The final coalition, to each member (unicast).
+        Commit = "commit",
+        /// Credits and trust after an execution (broadcast).
+        Standings = "standings",
+    }
+}
+
+/// Bytes of every message's header: kind, flags, task, sender, sequence.
+const HEADER_BYTES: u32 = 8;
+
+impl MessageKind {
+    /// The payload of this message with `j` resource types and `m` members, bytes
+    /// (docs/network.md has the table).
+    pub fn payload_bytes(self, j: usize, m: usize) -> u32 {
+        let (j, m) = (j as u32, m as u32);
+        HEADER_BYTES
+            + match self {
+                MessageKind::Proposal => 12 + 4 * j + 4,
+                MessageKind::Bid => 12 + 4 * j + 4 + 4,
+                MessageKind::Request => 2 + 4,
+                MessageKind::Answer => 1,
+                MessageKind::Commit => 1 + 2 * m,
+                MessageKind::Standings => 10 * m,
+            }
+    }
+}
+
+/// One row of `messages.csv`: a frame of the protocol, from queueing to done.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct MessageRow {
+    /// When the sender queued it, s.
+    pub t_s: f64,
+    /// What it carries.
+    pub kind: MessageKind,
+    /// The task it is about.
+    pub task: TaskId,
+    /// Its sender.
+    pub sender: UavId,
+    /// Its receiver's id, or `broadcast`.
+    pub receiver: String,
+    /// Frame bytes (payload and 64 bytes of headers).
+    pub bytes: u32,
+    /// Its airtime, every transmission together, s.
+    pub airtime_s: f64,
+    /// Transmissions.
+    pub attempts: u32,
+    /// UAVs that received it (a unicast frame: 1 when delivered, else 0).
+    pub received_by: u32,
+    /// From queueing to its (first) delivery, s; empty when nobody received it.
+    pub delay_s: Option<f64>,
+    /// How it ended at the sender (`sent`, `acked`, `retry_limit`, `expired`, `queue_full`)
+    /// and, where receivers that could have heard it did not, why (`collided`: their preamble
+    /// was buried; `busy`: already receiving or transmitting; `corrupted`).
+    pub outcome: String,
+}
+
+/// The summary's network block (MODEL.md §8c): what the negotiation cost on the channel.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct NetworkSummary {
+    /// Frames of the protocol sent (done at their senders).
+    pub frames: usize,
+    /// Their bytes.
+    pub bytes: u64,
+    /// Frames and bytes per executed task (every frame of the run over the executed tasks;
+    /// `null` when none executed).
+    pub frames_per_task: Option<f64>,
+    /// … bytes.
+    pub bytes_per_task: Option<f64>,
+    /// The share of the run during which some frame was on the air.
+    pub channel_busy_share: f64,
+    /// Detection (first proposal) to formation, s, over the coalitions formed: mean and
+    /// largest (`null`: none formed).
+    pub negotiation_latency_mean_s: Option<f64>,
+    /// … largest.
+    pub negotiation_latency_max_s: Option<f64>,
+    /// Failed negotiation steps (a request, answer or commit lost, timed out or declined).
+    pub lost_steps: usize,
+    /// By message kind, in the order of [`MessageKind::ALL`].
+    pub by_kind: Vec<KindSummary>,
+}
+
+/// One message kind's frames in [`NetworkSummary`].
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct KindSummary {
+    /// The kind.
+    pub kind: MessageKind,
+    /// Frames.
+    pub frames: usize,
+    /// Bytes.
+    pub bytes: u64,
+    /// Unicast: the share acknowledged; broadcast: the share of the other UAVs that received
+    /// it, on average (`null`: none sent).
+    pub delivery_ratio: Option<f64>,
+}
+
+impl RadioNet {
+    /// The network block of the summary at `t_s`, with `executed` tasks.
+    pub(super) fn summary(&self, t_s: f64, executed: usize) -> NetworkSummary {
+        let others = self.channel.len().saturating_sub(1).max(1) as f64;
+        let by_kind = MessageKind::ALL
+            .iter()
+            .map(|&kind| {
+                let rows: Vec<&MessageRow> = self.rows.iter().filter(|r| r.kind == kind).collect();
+                let ratio = |r: &&MessageRow| {
+                    if r.receiver == "broadcast" {
+                        f64::from(r.received_by) / others
+                    } else {
+                        f64::from(u8::from(r.received_by > 0))
+                    }
+                };
+                KindSummary {
+                    kind,
+                    frames: rows.len(),
+                    bytes: rows.iter().map(|r| u64::from(r.bytes)).sum(),
+                    delivery_ratio: (!rows.is_empty())
+                        .then(|| rows.iter().map(ratio).sum::<f64>() / rows.len() as f64),
+                }
+            })
+            .collect();
+        let bytes: u64 = self.rows.iter().map(|r| u64::from(r.bytes)).sum();
+        let per = |x: f64| (executed > 0).then(|| x / executed as f64);
+        let n = self.latencies_s.len();
+        NetworkSummary {
+            frames: self.rows.len(),
+            bytes,
+            frames_per_task: per(self.rows.len() as f64),
+            bytes_per_task: per(bytes as f64),
+            channel_busy_share: if t_s > 0.0 { self.busy_s() / t_s } else { 0.0 },
+            negotiation_latency_mean_s: (n > 0)
+                .then(|| self.latencies_s.iter().sum::<f64>() / n as f64),
+            negotiation_latency_max_s: self.latencies_s.iter().copied().reduce(f64::max),
+            lost_steps: self.lost_steps,
+            by_kind,
+        }
+    }
+}
+
+crate::names::closed_set! {
+    /// How a frame ended at its sender, as `messages.csv` spells it.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+    pub enum FateName {
+        /// A broadcast sent once.
+        Sent = "sent",
+        /// Acknowledged.
+        Acked = "acked",
+        /// Not acknowledged after 7 transmissions.
+        RetryLimit = "retry_limit",
+        /// Waited 500 ms in the queue.
+        Expired = "expired",
+        /// The queue was full.
+        QueueFull = "queue_full",
+    }
+}
+
+pub(super) fn fate_name(f: Fate) -> FateName {
+    match f {
+        Fate::Sent => FateName::Sent,
+        Fate::Acked => FateName::Acked,
+        Fate::RetryLimit => FateName::RetryLimit,
+        Fate::Expired => FateName::Expired,
+        Fate::QueueFull => FateName::QueueFull,
+    }
+}
