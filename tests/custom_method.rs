@@ -121,15 +121,22 @@ fn the_in_memory_run_is_the_run_folder() {
         Mission::new(&s, RunOptions::default(), EventLog::discard()),
         120.0,
     );
-    let read = |n: &str| std::fs::read(dir.path().join(n)).unwrap();
-    // Every table of the run's list, in memory as in the folder, and nothing else.
+    let read = |n: &str| std::fs::read(dir.path().join(n)).ok();
+    // Every table of the run's list, in memory as in the folder (both without messages.csv:
+    // the ideal network), and nothing else.
     for t in runs::RUN_TABLES {
         assert_eq!(
-            mem.file(t.file),
-            Some(read(t.file).as_slice()),
+            mem.file(t.file).map(<[u8]>::to_vec),
+            read(t.file),
             "{}",
             t.file
         );
     }
-    assert_eq!(mem.files.len(), runs::RUN_TABLES.len());
+    assert!(read("messages.csv").is_none());
+    let written = runs::RUN_TABLES
+        .iter()
+        .filter(|t| read(t.file).is_some())
+        .count();
+    assert_eq!(mem.files.len(), written);
+    assert_eq!(written, runs::RUN_TABLES.len() - 1);
 }

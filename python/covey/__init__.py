@@ -206,6 +206,18 @@ class MissionResult:
         return self.table("trajectories.csv")
 
     @cached_property
+    def messages(self) -> Any:
+        """`messages.csv`: every frame of the negotiation over the radio (a scenario with
+        `[network] model = "radio"`; docs/network.md): time, kind, task, sender, receiver, bytes,
+        airtime, attempts, receivers, delay and outcome. `summary["network"]` holds its totals."""
+        if "messages.csv" not in self._raw["files"]:
+            raise ValueError(
+                'no messages: the negotiation went over the ideal network; set [network] '
+                'model = "radio" in the scenario'
+            )
+        return self.table("messages.csv")
+
+    @cached_property
     def credits(self) -> Any:
         """Every UAV's final credit and trust: uav, credit, trust, s, f, selfish."""
         s = self.summary

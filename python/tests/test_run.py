@@ -175,3 +175,39 @@ def test_any_table_by_its_file_name():
     rounds = covey.rounds(covey.Scenario.paper(), rounds=2)
     assert set(rounds.files) == {"rounds.csv", "members.csv", "credits.csv"}
     assert len(rounds.table("credits.csv")) == len(rounds.credits)
+
+
+RADIO = """
+[scenario]
+name = "my-radio"
+seed = 4
+[field]
+radius_m = 300.0
+[[resource]]
+name = "battery"
+[[resource]]
+name = "lidar"
+consumable = false
+[[uav]]
+count = 8
+resources = [[0.4, 1.0], 1.0]
+[[target]]
+id = 1
+position = [100.0, 50.0, 0.0]
+requirement = [1.8, 1.0]
+[network]
+model = "radio"
+"""
+
+
+def test_messages_are_the_radio_frames():
+    r = covey.run(covey.Scenario.from_toml(RADIO, "my-radio"), frames="dict")
+    m = r.messages
+    kinds = set(m["kind"])
+    assert {"proposal", "bid", "request", "answer", "commit", "standings"} <= kinds
+    assert r.summary["network"]["frames"] == len(m["kind"])
+    assert all(b > 64 for b in m["bytes"])
+    ideal = covey.run(covey.Scenario.from_toml(RADIO.replace('model = "radio"', 'model = "ideal"'), "my-ideal"), frames="dict")
+    assert "network" not in ideal.summary
+    with pytest.raises(ValueError, match="radio"):
+        ideal.messages

@@ -68,6 +68,9 @@ pub struct MessageRow {
     pub attempts: u32,
     /// UAVs that received it (a unicast frame: 1 when delivered, else 0).
     pub received_by: u32,
+    /// A broadcast: the UAVs it reached at −82 dBm or more (that could have received it alone;
+    /// `received_by` of them did); a unicast frame: 1.
+    pub in_range: u32,
     /// From queueing to its (first) delivery, s; empty when nobody received it.
     pub delay_s: Option<f64>,
     /// How it ended at the sender (`sent`, `acked`, `retry_limit`, `expired`, `queue_full`)
@@ -110,32 +113,59 @@ pub struct KindSummary {
     pub frames: usize,
     /// Bytes.
     pub bytes: u64,
-    /// Unicast: the share acknowledged; broadcast: the share of the other UAVs that received
-    /// it, on average (`null`: none sent).
+    /// Unicast: the share delivered; broadcast: the share of the UAVs in range (−82 dBm) that
+    /// received it, over all its frames (`null`: none sent, or nobody in range).
     pub delivery_ratio: Option<f64>,
+}
+
+impl NetworkSummary {
+    /// The printed summary's line: frames, delivery by kind, the channel's share, latency.
+    pub fn line(&self) -> String {
+        let per = self
+            .frames_per_task
+            .map_or(String::new(), |f| format!(" ({f:.0} per executed task)"));
+        let delivery: Vec<String> = self
+            .by_kind
+            .iter()
+            .filter_map(|k| {
+                k.delivery_ratio
+                    .map(|r| format!("{} {:.2}", k.kind.name(), r))
+            })
+            .collect();
+        let latency = match (
+            self.negotiation_latency_mean_s,
+            self.negotiation_latency_max_s,
+        ) {
+            (Some(m), Some(x)) => format!("; detection to formation {m:.2} s mean, {x:.2} s max"),
+            _ => String::new(),
+        };
+        format!(
+            "radio: {} frames{per}, delivery {}; channel busy {:.2} %{latency}; failed steps {}",
+            self.frames,
+            delivery.join(", "),
+            100.0 * self.channel_busy_share,
+            self.lost_steps
+        )
+    }
 }
 
 impl RadioNet {
     /// The network block of the summary at `t_s`, with `executed` tasks.
     pub(super) fn summary(&self, t_s: f64, executed: usize) -> NetworkSummary {
-        let others = self.channel.len().saturating_sub(1).max(1) as f64;
         let by_kind = MessageKind::ALL
             .iter()
             .map(|&kind| {
                 let rows: Vec<&MessageRow> = self.rows.iter().filter(|r| r.kind == kind).collect();
-                let ratio = |r: &&MessageRow| {
-                    if r.receiver == "broadcast" {
-                        f64::from(r.received_by) / others
-                    } else {
-                        f64::from(u8::from(r.received_by > 0))
-                    }
-                };
+                let got: u64 = rows
+                    .iter()
+                    .map(|r| u64::from(r.received_by.min(r.in_range)))
+                    .sum();
+                let could: u64 = rows.iter().map(|r| u64::from(r.in_range)).sum();
                 KindSummary {
                     kind,
                     frames: rows.len(),
                     bytes: rows.iter().map(|r| u64::from(r.bytes)).sum(),
-                    delivery_ratio: (!rows.is_empty())
-                        .then(|| rows.iter().map(ratio).sum::<f64>() / rows.len() as f64),
+                    delivery_ratio: (could > 0).then(|| got as f64 / could as f64),
                 }
             })
             .collect();

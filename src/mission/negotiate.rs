@@ -185,3 +185,34 @@ impl Mission {
         busy
     }
 }
+
+impl Negotiated {
+    /// The negotiation's events and the coalitions that did not form (settled at once), and
+    /// each formed coalition alone (asked over the radio first).
+    pub(super) fn split(self) -> (Negotiated, Vec<Negotiated>) {
+        let (formed, rest): (Vec<_>, Vec<_>) = self
+            .coalitions
+            .into_iter()
+            .partition(|a| a.coalition.formed);
+        let held = formed
+            .into_iter()
+            .map(|a| Negotiated {
+                events: Vec::new(),
+                coalitions: vec![a],
+                channels: self.channels.clone(),
+            })
+            .collect();
+        let now = Negotiated {
+            events: self.events,
+            coalitions: rest,
+            channels: self.channels,
+        };
+        (now, held)
+    }
+
+    /// The task, leader and members of a negotiation holding one formed coalition.
+    pub(super) fn formed_coalition(&self) -> (TaskId, UavId, Vec<UavId>) {
+        let c = &self.coalitions[0].coalition;
+        (c.task, c.leader, c.members.clone())
+    }
+}

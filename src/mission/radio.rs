@@ -62,6 +62,8 @@ enum Stage {
 /// The mission's radio: the channel and the protocol state of every open negotiation.
 pub(super) struct RadioNet {
     pub(super) channel: Channel,
+    /// The jitter of proposals and bids (its own stream: the channel's draws stay as they are).
+    jitter: rand_chacha::ChaCha8Rng,
     settings: NetworkSettings,
     resource_types: usize,
     frames: BTreeMap<FrameId, InFlight>,
@@ -93,6 +95,7 @@ impl RadioNet {
                 positions,
                 crate::rng::stream(seed, crate::rng::Purpose::Network, &[]),
             ),
+            jitter: crate::rng::stream(seed, crate::rng::Purpose::Network, &[1]),
             settings,
             resource_types,
             frames: BTreeMap::new(),
@@ -148,17 +151,25 @@ impl RadioNet {
         id
     }
 
+    /// `at_s` plus U[0, `network.jitter_s`).
+    fn jittered(&mut self, at_s: f64) -> f64 {
+        at_s + crate::rng::uniform(&mut self.jitter, 0.0, self.settings.jitter_s)
+    }
+
     fn row(&mut self, d: &Done) -> Option<(InFlight, Fate)> {
         let f = self.frames.remove(&d.frame)?;
         let mut outcome = fate_name(d.fate).name().to_string();
         let m = d.misses;
-        for (n, why) in [
-            (m.undetected, "collided"),
-            (m.receiving + m.transmitting, "busy"),
-            (m.corrupted, "corrupted"),
-        ] {
-            if n > 0 {
-                outcome.push_str(&format!(" {why}:{n}"));
+        let missed = m.undetected + m.receiving + m.transmitting + m.corrupted;
+        if f.receiver.is_none() {
+            for (n, why) in [
+                (m.undetected, "collided"),
+                (m.receiving + m.transmitting, "busy"),
+                (m.corrupted, "corrupted"),
+            ] {
+                if n > 0 {
+                    outcome.push_str(&format!(" {why}:{n}"));
+                }
             }
         }
         self.rows.push(MessageRow {
@@ -171,6 +182,11 @@ impl RadioNet {
             airtime_s: d.airtime_s,
             attempts: d.transmissions,
             received_by: f.received_by,
+            in_range: if f.receiver.is_none() {
+                f.received_by + missed
+            } else {
+                1
+            },
             delay_s: f.first_delivery_s.map(|s| s - d.queued_s),
             outcome,
         });
@@ -206,37 +222,6 @@ enum Reaction {
     },
 }
 
-impl Negotiated {
-    /// The negotiation's events and the coalitions that did not form (settled at once), and
-    /// each formed coalition alone (asked over the radio first).
-    fn split(self) -> (Negotiated, Vec<Negotiated>) {
-        let (formed, rest): (Vec<_>, Vec<_>) = self
-            .coalitions
-            .into_iter()
-            .partition(|a| a.coalition.formed);
-        let held = formed
-            .into_iter()
-            .map(|a| Negotiated {
-                events: Vec::new(),
-                coalitions: vec![a],
-                channels: self.channels.clone(),
-            })
-            .collect();
-        let now = Negotiated {
-            events: self.events,
-            coalitions: rest,
-            channels: self.channels,
-        };
-        (now, held)
-    }
-
-    /// The task, leader and members of a negotiation holding one formed coalition.
-    fn formed_coalition(&self) -> (TaskId, UavId, Vec<UavId>) {
-        let c = &self.coalitions[0].coalition;
-        (c.task, c.leader, c.members.clone())
-    }
-}
-
 impl Mission {
     fn radio_index(&self, id: UavId) -> (UavId, usize) {
         (id, self.uav_index[&id])
@@ -252,18 +237,19 @@ impl Mission {
             radio.channel.run_until(t, &|_, _| true);
             return;
         }
-        for i in 0..self.uavs.len() {
-            radio.channel.set_position(i, self.world.uav_position(i));
+        let positions: Vec<DVec3> = (0..self.uavs.len())
+            .map(|i| self.world.uav_position(i))
+            .collect();
+        for (i, &p) in positions.iter().enumerate() {
+            radio.channel.set_position(i, p);
         }
+        let scenario = std::sync::Arc::clone(&self.scenario);
+        let obstacles = scenario.obstacles();
+        let los = |a: usize, b: usize| {
+            obstacles.is_empty() || obstacles.line_of_sight(positions[a], positions[b])
+        };
         loop {
             let radio = self.radio.as_mut().expect("the radio");
-            let obstacles = self.scenario.obstacles();
-            let positions: Vec<DVec3> = (0..self.uavs.len())
-                .map(|i| self.world.uav_position(i))
-                .collect();
-            let los = |a: usize, b: usize| {
-                obstacles.is_empty() || obstacles.line_of_sight(positions[a], positions[b])
-            };
             let Some(at) = radio.channel.step_until(t, &los) else {
                 break;
             };
@@ -352,14 +338,9 @@ impl Mission {
                     .any(|(&need, &has)| need > 0.0 && has > 0.0);
                 if free && bidding && holds && uav != a.leader {
                     let (from, to) = (self.radio_index(uav), self.radio_index(a.leader));
-                    self.radio.as_mut().expect("the radio").send(
-                        at,
-                        MessageKind::Bid,
-                        task,
-                        from,
-                        Some(to),
-                        0,
-                    );
+                    let radio = self.radio.as_mut().expect("the radio");
+                    let at = radio.jittered(at);
+                    radio.send(at, MessageKind::Bid, task, from, Some(to), 0);
                 }
             }
             Reaction::Heard { task, uav } => {
@@ -368,8 +349,16 @@ impl Mission {
                     Some(Stage::Bidding { bids, .. }) => {
                         bids.insert(uav);
                     }
-                    Some(Stage::Asking { waiting, .. }) => {
-                        waiting.remove(&uav);
+                    Some(Stage::Asking {
+                        waiting,
+                        deadline_s,
+                        ..
+                    }) => {
+                        if at > *deadline_s {
+                            self.radio_failed(at, task, uav, MessageKind::Answer, "timeout");
+                        } else {
+                            waiting.remove(&uav);
+                        }
                     }
                     _ => {}
                 }
@@ -481,7 +470,8 @@ impl Mission {
             let from = self.radio_index(leader);
             let radio = self.radio.as_mut().expect("the radio");
             radio.proposed.entry(task).or_insert(t);
-            radio.send(t, MessageKind::Proposal, task, from, None, 0);
+            let at = radio.jittered(t);
+            radio.send(at, MessageKind::Proposal, task, from, None, 0);
             radio.rounds.insert(
                 task,
                 Stage::Bidding {

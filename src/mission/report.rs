@@ -345,6 +345,9 @@ impl Summary {
                 100.0 * x
             );
         }
+        if let Some(n) = &self.network {
+            let _ = writeln!(s, "{}", n.line());
+        }
         if !self.by_coalition_size.is_empty() {
             let _ = writeln!(
                 s,

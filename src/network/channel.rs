@@ -218,6 +218,7 @@ pub(super) enum Ev {
     AckTimeout { node: u32, gen: u32 },
     SendAck { node: u32, to: u32, frame: u64 },
     NavEnd { node: u32 },
+    Enqueue { frame: u64 },
 }
 
 /// The channel and every node's PHY and MAC.
@@ -230,6 +231,8 @@ pub struct Channel {
     pub(super) positions: Vec<DVec3>,
     pub(super) phy: Vec<Phy>,
     pub(super) mac: Vec<Mac>,
+    /// Frames handed over for a later time, until then.
+    pub(super) later: std::collections::BTreeMap<FrameId, (usize, Frame)>,
     /// Why receivers missed each data frame, until its sender is done with it.
     pub(super) frame_misses: std::collections::HashMap<FrameId, Misses>,
     pub(super) txs: Vec<Option<Tx>>,
@@ -270,6 +273,7 @@ impl Channel {
             phy: vec![Phy::default(); n],
             mac,
             frame_misses: std::collections::HashMap::new(),
+            later: std::collections::BTreeMap::new(),
             txs: Vec::new(),
             free_txs: Vec::new(),
             events: BinaryHeap::new(),
@@ -320,8 +324,8 @@ impl Channel {
     }
 
     /// Hands a frame of `payload_bytes` (the 64 bytes of headers are added) from `src` to
-    /// `dest` to `src`'s MAC at `at_s` (not before the channel's time: [`Channel::run_until`]
-    /// first).
+    /// `dest` to `src`'s MAC at `at_s` (now, if that is earlier; a later time is an event of
+    /// the channel's).
     pub fn send(&mut self, at_s: f64, src: usize, dest: Dest, payload_bytes: u32) -> FrameId {
         let at = ps(at_s).max(self.now);
         let frame = FrameId(self.next_frame);
@@ -334,8 +338,12 @@ impl Channel {
             transmissions: 0,
             airtime: 0,
         };
-        self.run_until_ps(at, &|_, _| true);
-        self.enqueue(src, f);
+        if at > self.now {
+            self.later.insert(frame, (src, f));
+            self.schedule(at, Ev::Enqueue { frame: frame.0 });
+        } else {
+            self.enqueue(src, f);
+        }
         frame
     }
 
@@ -374,7 +382,7 @@ impl Channel {
 
     /// Whether nothing is on the air, queued or pending.
     pub fn idle(&self) -> bool {
-        self.on_air == 0 && self.mac.iter().all(|m| m.queue.is_empty())
+        self.on_air == 0 && self.later.is_empty() && self.mac.iter().all(|m| m.queue.is_empty())
     }
 
     fn run_until_ps(&mut self, t: Ps, los: &dyn Fn(usize, usize) -> bool) {
@@ -415,6 +423,11 @@ impl Channel {
                 self.send_ack(node as usize, to as usize, FrameId(frame), los)
             }
             Ev::NavEnd { node } => self.settle(node as usize),
+            Ev::Enqueue { frame } => {
+                if let Some((src, f)) = self.later.remove(&FrameId(frame)) {
+                    self.enqueue(src, f);
+                }
+            }
         }
     }
 

@@ -18,7 +18,11 @@ fn radio() -> Radio {
 
 fn channel(xs: &[f64]) -> Channel {
     let positions = xs.iter().map(|&x| DVec3::new(x, 0.0, 0.0)).collect();
-    Channel::new(radio(), positions, rand_chacha::ChaCha8Rng::seed_from_u64(1))
+    Channel::new(
+        radio(),
+        positions,
+        rand_chacha::ChaCha8Rng::seed_from_u64(1),
+    )
 }
 
 fn run(c: &mut Channel, until_s: f64) -> Reports {
@@ -35,7 +39,11 @@ fn one_frame_on_an_idle_channel_arrives_after_difs_airtime_and_flight() {
     let d = r.delivered[0];
     assert_eq!((d.frame, d.src, d.to), (f, 0, 1));
     // ns-3: 0.000410334 s (DIFS 34 µs + 376 µs of a 264-byte frame + 333.6 ns).
-    assert!((d.at_s - 0.01 - 410.334e-6).abs() < 1e-9, "{}", d.at_s - 0.01);
+    assert!(
+        (d.at_s - 0.01 - 410.334e-6).abs() < 1e-9,
+        "{}",
+        d.at_s - 0.01
+    );
     assert_eq!(r.done.len(), 1);
     assert_eq!(r.done[0].fate, Fate::Sent);
     assert!((r.done[0].airtime_s - 376e-6).abs() < 1e-12);
@@ -87,11 +95,7 @@ fn two_frames_in_the_same_slot_are_both_lost() {
     c.send(0.01, 0, Dest::Broadcast, 200);
     c.send(0.01, 2, Dest::Broadcast, 200);
     let r = run(&mut c, 0.02);
-    assert!(
-        r.delivered.iter().all(|d| d.to != 1),
-        "{:?}",
-        r.delivered
-    );
+    assert!(r.delivered.iter().all(|d| d.to != 1), "{:?}", r.delivered);
     let undetected: u32 = r.done.iter().map(|d| d.misses.undetected).sum();
     assert_eq!(undetected, 2, "{:?}", r.done);
 }
@@ -114,7 +118,11 @@ fn a_unicast_frame_is_acknowledged_or_retried_seven_times() {
     assert_eq!((done.fate, done.transmissions), (Fate::RetryLimit, 7));
     assert!(r.delivered.iter().all(|d| d.frame != far));
     // Seven frames, each followed by the ACK timeout, with growing backoffs between.
-    assert!(done.done_s - 0.03 > 7.0 * (376e-6 + 45e-6), "{}", done.done_s);
+    assert!(
+        done.done_s - 0.03 > 7.0 * (376e-6 + 45e-6),
+        "{}",
+        done.done_s
+    );
 }
 
 #[test]

@@ -32,6 +32,9 @@ pub struct NetworkSettings {
     pub path_loss_exponent: f64,
     /// Loss at 1 m, dB.
     pub reference_loss_db: f64,
+    /// Proposals and bids wait U[0, jitter_s) before they go (RFC 5148's broadcast jitter: the
+    /// UAVs that hear one proposal would otherwise all bid in the same slot), s.
+    pub jitter_s: f64,
     /// How long a leader collects bids after its proposal, s.
     pub bid_window_s: f64,
     /// A request unanswered this long counts as No, s.
@@ -48,6 +51,7 @@ impl Default for NetworkSettings {
             rate_mbps: 6.0,
             path_loss_exponent: 2.0,
             reference_loss_db: 46.6777,
+            jitter_s: 0.05,
             bid_window_s: 0.5,
             answer_timeout_s: 0.25,
             commit_timeout_s: 1.0,
@@ -82,6 +86,18 @@ impl NetworkSettings {
         }
         if !(0.0..=120.0).contains(&self.reference_loss_db) {
             errs.push(("reference_loss_db", "a number in [0, 120] dB").into());
+        }
+        if !(self.jitter_s.is_finite() && (0.0..=1.0).contains(&self.jitter_s)) {
+            errs.push(("jitter_s", "a number of seconds in [0, 1]").into());
+        }
+        if self.jitter_s >= self.bid_window_s {
+            errs.push(
+                (
+                    "jitter_s",
+                    "less than bid_window_s (bids are jittered within it)",
+                )
+                    .into(),
+            );
         }
         for (key, v) in [
             ("bid_window_s", self.bid_window_s),

@@ -19,23 +19,47 @@ crate::names::closed_set! {
         Mission = "mission",
         /// Operation rounds without physics (`covey rounds`).
         Rounds = "rounds",
+        /// The physics mission with what its negotiation cost on the network beside
+        /// (`covey study network`, MODEL.md §8c).
+        Network = "network",
     }
 }
+
+/// The mission's metrics.
+const MISSION_METRICS: [&str; 8] = [
+    "sim_time_s",
+    "tasks_completed",
+    "tasks_failed",
+    "targets_detected",
+    "mean_efficiency_factor",
+    "collisions",
+    "near_misses",
+    "uavs_disabled",
+];
+
+/// [`MISSION_METRICS`], then the network's.
+const NETWORK_METRICS: [&str; 13] = [
+    "sim_time_s",
+    "tasks_completed",
+    "tasks_failed",
+    "targets_detected",
+    "mean_efficiency_factor",
+    "collisions",
+    "near_misses",
+    "uavs_disabled",
+    "completion_rate",
+    "negotiation_latency_s",
+    "frames_per_task",
+    "delivery_ratio",
+    "channel_busy_share",
+];
 
 impl SweepMode {
     /// The per-run figures this mode produces, in output order.
     pub fn metrics(self) -> &'static [&'static str] {
         match self {
-            SweepMode::Mission => &[
-                "sim_time_s",
-                "tasks_completed",
-                "tasks_failed",
-                "targets_detected",
-                "mean_efficiency_factor",
-                "collisions",
-                "near_misses",
-                "uavs_disabled",
-            ],
+            SweepMode::Mission => &MISSION_METRICS,
+            SweepMode::Network => &NETWORK_METRICS,
             SweepMode::Rounds => &[
                 "tasks",
                 "coalitions_formed",
@@ -100,7 +124,7 @@ pub fn measure(
     };
     let mut never_appeared = 0;
     let executed = match mode {
-        SweepMode::Mission => {
+        SweepMode::Mission | SweepMode::Network => {
             let mut m = match by {
                 FormBy::Covey(method) => match Overrides::method(*method).apply(s.clone()) {
                     Ok(s) => Mission::new(&s, RunOptions::default(), EventLog::discard()),
@@ -127,6 +151,11 @@ pub fn measure(
             put("near_misses", Some(r.near_misses as f64));
             put("uavs_disabled", Some(r.disabled as f64));
             never_appeared = r.never_appeared.map_or(0, |n| n.targets as u32);
+            if mode == SweepMode::Network {
+                for (k, v) in network_metrics(&r) {
+                    put(k, v);
+                }
+            }
             r.completed + r.failed
         }
         SweepMode::Rounds => {
@@ -169,4 +198,43 @@ pub fn measure(
         executed,
         never_appeared,
     })
+}
+
+/// The network figures of a mission's summary: the share of targets completed, the mean
+/// detection-to-formation time of the executed tasks, frames per executed task, the share of
+/// receivers in range that got a frame (every kind together) and the channel's busy share. With
+/// the ideal network: no frames, every message delivered, the channel never busy.
+fn network_metrics(r: &crate::mission::Summary) -> [(&'static str, Option<f64>); 5] {
+    let latency = (!r.tasks.is_empty()).then(|| {
+        r.tasks
+            .iter()
+            .map(|t| t.formed_s - t.detected_s)
+            .sum::<f64>()
+            / r.tasks.len() as f64
+    });
+    let completion = (r.target_count > 0).then(|| f64::from(r.completed) / r.target_count as f64);
+    let (frames, delivery, busy) = match &r.network {
+        None => (Some(0.0), Some(1.0), Some(0.0)),
+        Some(n) => {
+            let weighed: Vec<(f64, usize)> = n
+                .by_kind
+                .iter()
+                .filter_map(|k| k.delivery_ratio.map(|d| (d * k.frames as f64, k.frames)))
+                .collect();
+            let frames: usize = weighed.iter().map(|w| w.1).sum();
+            let delivered: f64 = weighed.iter().map(|w| w.0).sum();
+            (
+                n.frames_per_task,
+                (frames > 0).then(|| delivered / frames as f64),
+                Some(n.channel_busy_share),
+            )
+        }
+    };
+    [
+        ("completion_rate", completion),
+        ("negotiation_latency_s", latency),
+        ("frames_per_task", frames),
+        ("delivery_ratio", delivery),
+        ("channel_busy_share", busy),
+    ]
 }

@@ -93,6 +93,28 @@ pub fn load_layout(path: &std::path::Path) -> Result<Layout, ScenarioError> {
     parse_layout(&source, &path.display().to_string())
 }
 
+/// Issues found in a layout, each placed in its text.
+struct Issues<'s> {
+    source: &'s str,
+    doc: Option<toml::Spanned<toml::de::DeTable<'s>>>,
+    list: Vec<Issue>,
+}
+
+impl Issues<'_> {
+    fn add(&mut self, path: FieldPath, message: String) {
+        let location = self
+            .doc
+            .as_ref()
+            .and_then(|d| error::locate(d, &path))
+            .map(|s| Location::of(self.source, s));
+        self.list.push(Issue {
+            field: path.to_string(),
+            message,
+            location,
+        });
+    }
+}
+
 /// Parses and checks layout text; `file` names it in errors.
 pub fn parse_layout(source: &str, file: &str) -> Result<Layout, ScenarioError> {
     let invalid = |issues: Vec<Issue>| ScenarioError::Invalid {
@@ -101,26 +123,18 @@ pub fn parse_layout(source: &str, file: &str) -> Result<Layout, ScenarioError> {
     };
     let parsed: LayoutFile =
         toml::from_str(source).map_err(|e| invalid(vec![super::toml_issue(source, &e)]))?;
-    let doc = toml::de::DeTable::parse(source).ok();
-    let mut issues = Vec::new();
-    let mut issue = |path: FieldPath, message: String| {
-        let location = doc
-            .as_ref()
-            .and_then(|d| error::locate(d, &path))
-            .map(|s| Location::of(source, s));
-        issues.push(Issue {
-            field: path.to_string(),
-            message,
-            location,
-        });
+    let mut issues = Issues {
+        source,
+        doc: toml::de::DeTable::parse(source).ok(),
+        list: Vec::new(),
     };
     let net = FieldPath::key("network");
     for e in parsed.network.check() {
-        issue(net.k(e.key), format!("expected {}", e.expected));
+        issues.add(net.k(e.key), format!("expected {}", e.expected));
     }
     let n = parsed.node.len();
     if n < 2 {
-        issue(
+        issues.add(
             FieldPath::key("node"),
             format!("expected at least 2 [[node]] entries, got {n}"),
         );
@@ -132,17 +146,33 @@ pub fn parse_layout(source: &str, file: &str) -> Result<Layout, ScenarioError> {
             .iter()
             .any(|x| !x.is_finite() || x.abs() > 1e7)
         {
-            issue(
+            issues.add(
                 FieldPath::key("node").i(i).k("position"),
                 "expected finite coordinates within ±1e7 m".into(),
             );
         }
         nodes.push(DVec3::from_array(node.position));
     }
-    let t = &parsed.traffic;
+    let traffic = traffic(&parsed.traffic, n, &mut issues);
+    if !issues.list.is_empty() {
+        return Err(invalid(issues.list));
+    }
+    let radio = parsed
+        .network
+        .radio(crate::comms::NLOS_LOSS_DB)
+        .expect("a checked rate");
+    Ok(Layout {
+        radio,
+        nodes,
+        traffic,
+    })
+}
+
+/// `[traffic]` checked against `n` nodes.
+fn traffic(t: &TrafficFile, n: usize, issues: &mut Issues<'_>) -> Traffic {
     let tp = FieldPath::key("traffic");
     if !(1..=MAX_PACKET_BYTES).contains(&t.packet_bytes) {
-        issue(
+        issues.add(
             tp.k("packet_bytes"),
             format!(
                 "expected a whole number of bytes in [1, {MAX_PACKET_BYTES}], got {}",
@@ -152,81 +182,117 @@ pub fn parse_layout(source: &str, file: &str) -> Result<Layout, ScenarioError> {
     }
     let interval_ok = |x: f64| x.is_finite() && (1e-4..=3600.0).contains(&x);
     if !interval_ok(t.interval_s) {
-        issue(
+        issues.add(
             tp.k("interval_s"),
             "expected a number of seconds in [1e-4, 3600]".into(),
         );
     }
     if !(t.jitter_s.is_finite() && (0.0..=3600.0).contains(&t.jitter_s)) {
-        issue(
+        issues.add(
             tp.k("jitter_s"),
             "expected a number of seconds in [0, 3600]".into(),
         );
     }
     if !(t.duration_s.is_finite() && t.duration_s > 0.0 && t.duration_s <= 3600.0) {
-        issue(
+        issues.add(
             tp.k("duration_s"),
             "expected a number of seconds in (0, 3600]".into(),
         );
     }
     if t.seed < 0 {
-        issue(tp.k("seed"), "expected a whole number ≥ 0".into());
+        issues.add(tp.k("seed"), "expected a whole number ≥ 0".into());
     }
-    let index = |v: i64| usize::try_from(v).ok().filter(|&i| i < n);
     let mode = match t.mode {
         ModeFile::Broadcast => Mode::Broadcast,
         ModeFile::Unicast => Mode::Unicast,
     };
-    let mut senders = Vec::new();
+    let senders = senders(t, n, issues);
+    let flows = flows(t, mode, n, issues, interval_ok);
+    Traffic {
+        mode,
+        packet_bytes: t.packet_bytes.clamp(1, MAX_PACKET_BYTES) as u32,
+        interval_s: t.interval_s,
+        jitter_s: t.jitter_s,
+        duration_s: t.duration_s,
+        seed: t.seed.max(0) as u64,
+        senders,
+        flows,
+    }
+}
+
+fn index(v: i64, n: usize) -> Option<usize> {
+    usize::try_from(v).ok().filter(|&i| i < n)
+}
+
+/// `traffic.senders`: "all" (the default) or node indices.
+fn senders(t: &TrafficFile, n: usize, issues: &mut Issues<'_>) -> Vec<usize> {
+    let at = FieldPath::key("traffic").k("senders");
     match &t.senders {
-        None => senders = (0..n).collect(),
-        Some(Senders::Named(s)) if s == "all" => senders = (0..n).collect(),
-        Some(Senders::Named(s)) => issue(
-            tp.k("senders"),
-            format!("expected \"all\" or a list of node indices, got \"{s}\""),
-        ),
-        Some(Senders::List(list)) => {
-            for (k, &v) in list.iter().enumerate() {
-                match index(v) {
-                    Some(i) => senders.push(i),
-                    None => issue(
-                        tp.k("senders").i(k),
+        None => (0..n).collect(),
+        Some(Senders::Named(s)) if s == "all" => (0..n).collect(),
+        Some(Senders::Named(s)) => {
+            issues.add(
+                at,
+                format!("expected \"all\" or a list of node indices, got \"{s}\""),
+            );
+            Vec::new()
+        }
+        Some(Senders::List(list)) => list
+            .iter()
+            .enumerate()
+            .filter_map(|(k, &v)| {
+                let i = index(v, n);
+                if i.is_none() {
+                    issues.add(
+                        at.i(k),
                         format!(
                             "expected a node index in [0, {}], got {v}",
                             n.saturating_sub(1)
                         ),
-                    ),
+                    );
                 }
-            }
-        }
+                i
+            })
+            .collect(),
     }
-    let mut flows = Vec::new();
+}
+
+/// `traffic.flows`, required in unicast mode and refused in broadcast.
+fn flows(
+    t: &TrafficFile,
+    mode: Mode,
+    n: usize,
+    issues: &mut Issues<'_>,
+    interval_ok: impl Fn(f64) -> bool,
+) -> Vec<Flow> {
+    let tp = FieldPath::key("traffic");
     if mode == Mode::Unicast && t.flows.is_empty() {
-        issue(
+        issues.add(
             tp.k("flows"),
             "expected at least one [src, dst, interval_s] flow in unicast mode".into(),
         );
     }
     if mode == Mode::Broadcast && !t.flows.is_empty() {
-        issue(
+        issues.add(
             tp.k("flows"),
             "expected no flows in broadcast mode (mode = \"unicast\" uses them)".into(),
         );
     }
+    let mut flows = Vec::new();
     for (k, &(src, dst, interval_s)) in t.flows.iter().enumerate() {
         let at = tp.k("flows").i(k);
-        match (index(src), index(dst)) {
+        match (index(src, n), index(dst, n)) {
             (Some(s), Some(d)) if s != d && interval_ok(interval_s) => flows.push(Flow {
                 src: s,
                 dst: d,
                 interval_s,
             }),
-            (Some(s), Some(d)) if s == d => issue(
+            (Some(s), Some(d)) if s == d => issues.add(
                 at,
                 format!("expected two different nodes, got {s} to itself"),
             ),
-            (Some(_), Some(_)) => issue(at, "expected an interval_s in [1e-4, 3600]".into()),
-            _ => issue(
+            (Some(_), Some(_)) => issues.add(at, "expected an interval_s in [1e-4, 3600]".into()),
+            _ => issues.add(
                 at,
                 format!(
                     "expected node indices in [0, {}], got [{src}, {dst}]",
@@ -235,26 +301,5 @@ pub fn parse_layout(source: &str, file: &str) -> Result<Layout, ScenarioError> {
             ),
         }
     }
-    drop(issue);
-    if !issues.is_empty() {
-        return Err(invalid(issues));
-    }
-    let radio = parsed
-        .network
-        .radio(crate::comms::NLOS_LOSS_DB)
-        .expect("a checked rate");
-    Ok(Layout {
-        radio,
-        nodes,
-        traffic: Traffic {
-            mode,
-            packet_bytes: t.packet_bytes as u32,
-            interval_s: t.interval_s,
-            jitter_s: t.jitter_s,
-            duration_s: t.duration_s,
-            seed: t.seed as u64,
-            senders,
-            flows,
-        },
-    })
+    flows
 }

@@ -273,6 +273,11 @@ pub const EMBEDDED: &[Embedded] = &[
         text: include_str!("../../scenarios/demos/city.toml"),
     },
     Embedded {
+        name: "demo:network",
+        file: "scenarios/demos/network.toml",
+        text: include_str!("../../scenarios/demos/network.toml"),
+    },
+    Embedded {
         name: "demo:swarm",
         file: "scenarios/swarm-1k.toml",
         text: include_str!("../../scenarios/swarm-1k.toml"),

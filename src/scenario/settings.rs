@@ -15,32 +15,46 @@ pub enum SettingError {
         key: String,
     },
     /// A part of the key that names a value other than a table.
-    #[error("`{prefix}` is not a table (a list such as [[uav]] cannot be set by key)")]
+    #[error("`{prefix}` is not a table (a list such as [[uav]] is set by index: uav.0.count)")]
     NotATable {
         /// The key up to that part.
         prefix: String,
     },
 }
 
-/// Sets `key` (dotted) to `value` in `table`, creating tables on the way.
+/// Sets `key` (dotted) to `value` in `table`, creating tables on the way; a number after a list
+/// of tables picks one of them (`uav.0.count`: the first `[[uav]]`'s count).
 pub fn set(table: &mut toml::Table, key: &str, value: toml::Value) -> Result<(), SettingError> {
     let parts: Vec<&str> = key.split('.').collect();
     if parts.iter().any(|p| p.is_empty()) {
         return Err(SettingError::NotDotted { key: key.into() });
     }
     let (last, path) = parts.split_last().expect("split gives at least one part");
+    let not_a_table = |k: usize| SettingError::NotATable {
+        prefix: parts[..=k].join("."),
+    };
     let mut t = table;
-    for (k, part) in path.iter().enumerate() {
+    let mut k = 0;
+    while k < path.len() {
         let entry = t
-            .entry(part.to_string())
+            .entry(path[k].to_string())
             .or_insert_with(|| toml::Value::Table(toml::Table::new()));
         t = match entry {
-            toml::Value::Table(inner) => inner,
-            _ => {
-                return Err(SettingError::NotATable {
-                    prefix: parts[..=k].join("."),
-                })
+            toml::Value::Table(inner) => {
+                k += 1;
+                inner
             }
+            toml::Value::Array(items) if k + 1 < path.len() => {
+                let index = path[k + 1].parse::<usize>().map_err(|_| not_a_table(k))?;
+                match items.get_mut(index) {
+                    Some(toml::Value::Table(inner)) => {
+                        k += 2;
+                        inner
+                    }
+                    _ => return Err(not_a_table(k + 1)),
+                }
+            }
+            _ => return Err(not_a_table(k)),
         };
     }
     t.insert(last.to_string(), value);

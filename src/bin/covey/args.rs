@@ -538,6 +538,10 @@ pub enum StudyCommand {
     /// run for --seeds paired replicates as a mission or as rounds: raw.csv, summary.csv, a plot
     /// per metric and report.md. A folder can be extended with more seeds or values.
     Sweep(SweepArgs),
+    /// Paired ideal and radio missions (MODEL.md §8c) over any scenario keys: completion,
+    /// negotiation latency, E.F., frames per task, delivery and the channel's busy share with
+    /// 95 % intervals (a sweep whose last axis is network.model = ideal, radio).
+    Network(NetworkArgs),
     /// Combine shard files (or folders holding them) into DIR and write the final outputs.
     Merge {
         /// Shard files or folders.
@@ -630,6 +634,27 @@ pub struct SweepArgs {
     pub rounds: u32,
     /// Metrics to write, e.g. tasks_completed,collisions (default: every one the mode
     /// produces; see docs/studies.md).
+    #[arg(long = "metric", value_delimiter = ',')]
+    pub metric: Vec<String>,
+}
+
+/// `covey study network`.
+#[derive(clap::Args, Debug)]
+pub struct NetworkArgs {
+    #[command(flatten)]
+    pub common: Common,
+    /// Scenario file or built-in name (`paper`, `demo:network`, …).
+    #[arg(default_value = "demo:network")]
+    pub scenario: String,
+    /// An axis: KEY=V1,V2,... (fleet size uav.count, network.tx_power_dbm, network.rate_mbps,
+    /// network.path_loss_exponent, …); repeat for a grid (first slowest). Default:
+    /// network.tx_power_dbm=5,10,15,20 (a 104, 185, 328, 584 m range).
+    #[arg(long = "set")]
+    pub set: Vec<Axis>,
+    /// Replicates (scenario seeds) per point; each plays both networks.
+    #[arg(long, default_value_t = 5)]
+    pub seeds: usize,
+    /// Metrics to write (default: every one; docs/studies.md).
     #[arg(long = "metric", value_delimiter = ',')]
     pub metric: Vec<String>,
 }

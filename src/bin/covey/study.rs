@@ -1,7 +1,7 @@
 //! `covey study paper|collisions|optimality|baselines|scale|selfish|sweep|merge`: flags into study configs, the
 //! run, and the list of files written.
 
-use crate::args::{CollisionsArgs, Common, SelfishArgs, StudyCommand, SweepArgs};
+use crate::args::{CollisionsArgs, Common, NetworkArgs, SelfishArgs, StudyCommand, SweepArgs};
 use crate::BadInput;
 use covey::study::{
     self, baselines::BaselinesConfig, collisions::CollisionsConfig, optimality::OptimalityConfig,
@@ -102,6 +102,46 @@ fn collisions_config(a: &CollisionsArgs) -> anyhow::Result<CollisionsConfig> {
     c.worlds = a.world.clone().or(c.worlds);
     c.level_of_detail = a.level_of_detail.unwrap_or(c.level_of_detail);
     Ok(c)
+}
+
+/// `covey study network`: a sweep in network mode over the flags' axes (default: the transmit
+/// power), each point played over both networks (the last axis, so that each figure has an
+/// ideal and a radio line).
+fn network_config(a: &NetworkArgs) -> anyhow::Result<SweepConfig> {
+    let scenario = match covey::scenario::EMBEDDED
+        .iter()
+        .find(|e| e.name == a.scenario)
+    {
+        Some(e) => e.text.to_string(),
+        None => {
+            covey::input::read_file(Path::new(&a.scenario)).map_err(|e| BadInput(e.to_string()))?
+        }
+    };
+    let mut axes = a.set.clone();
+    if axes.is_empty() {
+        axes.push(
+            "network.tx_power_dbm=5,10,15,20"
+                .parse()
+                .expect("a valid axis"),
+        );
+    }
+    if axes.iter().any(|x| x.key == "network.model") {
+        return Err(BadInput(
+            "--set network.model: the study plays both networks at every point".into(),
+        )
+        .into());
+    }
+    axes.push("network.model=ideal,radio".parse().expect("a valid axis"));
+    Ok(SweepConfig {
+        scenario_name: a.scenario.clone(),
+        scenario,
+        axes,
+        seeds: a.seeds,
+        mode: covey::runs::measure::SweepMode::Network,
+        rounds: 1,
+        metrics: a.metric.clone(),
+        seed: a.common.seed.unwrap_or(SWEEP_SEED),
+    })
 }
 
 /// The selfish config: the defaults with the flags over them.
@@ -219,6 +259,7 @@ pub fn run(cmd: StudyCommand) -> anyhow::Result<()> {
         }
         StudyCommand::Selfish(a) => exec(StudyConfig::Selfish(selfish_config(&a)), &a.common),
         StudyCommand::Sweep(a) => exec(StudyConfig::Sweep(sweep_config(&a)?), &a.common),
+        StudyCommand::Network(a) => exec(StudyConfig::Sweep(network_config(&a)?), &a.common),
         StudyCommand::Merge {
             inputs,
             out,

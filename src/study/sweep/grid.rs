@@ -259,5 +259,10 @@ mod tests {
         set(&mut t, "mission.duration_s", toml::Value::Float(60.0)).unwrap();
         assert_eq!(t["mission"]["duration_s"], toml::Value::Float(60.0));
         assert!(set(&mut t, "uav.id", toml::Value::Integer(2)).is_err());
+        // A list of tables takes an index: the fleet size of the first [[uav]].
+        set(&mut t, "uav.0.count", toml::Value::Integer(50)).unwrap();
+        assert_eq!(t["uav"][0]["count"], toml::Value::Integer(50));
+        assert!(set(&mut t, "uav.1.count", toml::Value::Integer(2)).is_err());
+        assert!(set(&mut t, "uav.0", toml::Value::Integer(2)).is_err());
     }
 }
