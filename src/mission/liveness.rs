@@ -42,6 +42,7 @@ impl Mission {
     /// Marks waiting leaders for a retry now and sets the next timed retry.
     pub(super) fn retry_now(&mut self, t: f64) {
         self.queue.retry_due = true;
+        self.queue.retry_clock = true;
         self.queue.next_retry_s = t + self.scenario.mission().retry_interval_s;
     }
 

@@ -186,6 +186,7 @@ impl Mission {
                 negotiation_close_s: None,
                 to_negotiate: BTreeSet::new(),
                 retry_due: false,
+                retry_clock: false,
                 next_retry_s: scenario.mission().retry_interval_s,
                 attempt: 0,
                 filtered_once: BTreeSet::new(),

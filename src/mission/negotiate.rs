@@ -23,7 +23,10 @@ impl Mission {
     /// UAVs freed up, and closes the window; empty when none is due.
     pub(super) fn take_negotiation(&mut self) -> BTreeSet<TaskId> {
         self.queue.negotiation_close_s = None;
-        let retry = std::mem::take(&mut self.queue.retry_due);
+        let clock = std::mem::take(&mut self.queue.retry_clock);
+        // Over the radio a leader cannot know that a UAV far away became free: every waiting
+        // leader retries on the clock, and each one when it hears standings (`radio.rs`).
+        let retry = std::mem::take(&mut self.queue.retry_due) && (self.radio.is_none() || clock);
         let mut tasks: BTreeSet<TaskId> = std::mem::take(&mut self.queue.to_negotiate);
         if retry {
             tasks.extend(self.uavs.iter().filter_map(|u| match u.activity {

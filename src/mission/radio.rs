@@ -220,6 +220,10 @@ enum Reaction {
         task: TaskId,
         uav: UavId,
     },
+    /// `uav` heard standings: a coalition it can reach just finished, its members are free.
+    Freed {
+        uav: UavId,
+    },
 }
 
 impl Mission {
@@ -291,7 +295,7 @@ impl Mission {
                 why: "declined",
             },
             MessageKind::Commit => Reaction::Committed { task, uav: to },
-            MessageKind::Standings => Reaction::None,
+            MessageKind::Standings => Reaction::Freed { uav: to },
         }
     }
 
@@ -390,6 +394,13 @@ impl Mission {
                 step,
                 why,
             } => self.radio_failed(at, task, uav, step, why),
+            Reaction::Freed { uav } => {
+                let i = self.uav_index[&uav];
+                if let UavActivity::Waiting(task) = self.uavs[i].activity {
+                    self.queue.to_negotiate.insert(task);
+                    self.queue.negotiation_close_s.get_or_insert(at);
+                }
+            }
             Reaction::Committed { task, uav } => {
                 let radio = self.radio.as_mut().expect("the radio");
                 if let Some(Stage::Committing { waiting, .. }) = radio.rounds.get_mut(&task) {

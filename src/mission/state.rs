@@ -541,6 +541,10 @@ pub(super) struct NegotiationQueue {
     pub(super) to_negotiate: BTreeSet<TaskId>,
     /// Whether waiting leaders are retried at the next negotiation.
     pub(super) retry_due: bool,
+    /// Whether that retry is the clock's (`mission.retry_interval_s`): over the radio the only
+    /// one that retries every waiting leader (a leader otherwise retries when it hears
+    /// standings, i.e. UAVs it can reach became free).
+    pub(super) retry_clock: bool,
     /// When waiting leaders are next retried by the clock.
     pub(super) next_retry_s: f64,
     /// Negotiations held so far (each one's attempt number).
