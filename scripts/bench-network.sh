@@ -8,12 +8,15 @@ cd "$(dirname "$0")/.."
 covey=target/release/covey
 layout=tests/ns3/disk50.toml
 bash scripts/ns3-reference.sh --build
-delivery() { awk -F, 'NR > 1 { s += $4; r += $5 } END { printf "%.3f", r / s }'; }
+delivery() { awk -F, 'NR > 1 { s += $4; r += $5 } END { printf "%.3f", r / s }' "$1"; }
+tmp=$(mktemp -d)
+trap 'rm -rf "$tmp"' EXIT
+"$covey" network "$layout" --ns3-input > "$tmp/ns3-input"
 t0=$(date +%s.%N)
-ours=$("$covey" network "$layout" | delivery)
+"$covey" network "$layout" > "$tmp/covey.csv"
 t1=$(date +%s.%N)
-theirs=$("$covey" network "$layout" --ns3-input | target/ns3-reference | delivery)
+target/ns3-reference < "$tmp/ns3-input" > "$tmp/ns3.csv"
 t2=$(date +%s.%N)
-awk -v a="$t0" -v b="$t1" -v c="$t2" -v d="$ours" -v e="$theirs" 'BEGIN {
+awk -v a="$t0" -v b="$t1" -v c="$t2" -v d="$(delivery "$tmp/covey.csv")" -v e="$(delivery "$tmp/ns3.csv")" 'BEGIN {
   printf "50 broadcasters, 10 s of traffic: covey %.2f s (delivery %s), ns-3 %.2f s (delivery %s): covey %.1fx faster\n", b - a, d, c - b, e, (c - b) / (b - a)
 }'

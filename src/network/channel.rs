@@ -10,7 +10,6 @@
 //! Time is kept in integer picoseconds so that nodes that see the same medium event at the same
 //! instant (the same slot) transmit at exactly the same time, as ns-3 has them do.
 
-use std::cmp::Reverse;
 use std::collections::BinaryHeap;
 
 use glam::DVec3;
@@ -176,6 +175,10 @@ pub(super) struct Sig {
     pub(super) mw: f64,
     pub(super) start: Ps,
     pub(super) mature: bool,
+    /// Whether its maturity (4 µs on) is an event: always for an audible signal; for a weak one
+    /// only once the energy present could reach the carrier-sense threshold (before that its
+    /// maturity cannot change anything, and most arrivals in a large field are weak).
+    pub(super) timed: bool,
     /// Could it have been received alone (≥ −82 dBm)?
     pub(super) audible: bool,
 }
@@ -221,6 +224,41 @@ pub(super) enum Ev {
     Enqueue { frame: u64 },
 }
 
+/// An event in the queue: ordered by time, then by when it was scheduled (one integer, so the
+/// heap compares one number), earliest first.
+#[derive(Clone, Copy, Debug)]
+pub(super) struct Entry {
+    key: u128,
+    ev: Ev,
+}
+
+impl Entry {
+    fn at(&self) -> Ps {
+        (self.key >> 64) as Ps
+    }
+}
+
+impl PartialEq for Entry {
+    fn eq(&self, other: &Self) -> bool {
+        self.key == other.key
+    }
+}
+
+impl Eq for Entry {}
+
+impl PartialOrd for Entry {
+    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(other))
+    }
+}
+
+impl Ord for Entry {
+    /// Reversed: the heap's greatest is the earliest.
+    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
+        other.key.cmp(&self.key)
+    }
+}
+
 /// The channel and every node's PHY and MAC.
 pub struct Channel {
     pub(super) radio: Radio,
@@ -231,13 +269,15 @@ pub struct Channel {
     pub(super) positions: Vec<DVec3>,
     pub(super) phy: Vec<Phy>,
     pub(super) mac: Vec<Mac>,
+    /// A reused buffer of the arrivals' maturities to schedule.
+    pub(super) scratch: Vec<(Ps, u32)>,
     /// Frames handed over for a later time, until then.
     pub(super) later: std::collections::BTreeMap<FrameId, (usize, Frame)>,
     /// Why receivers missed each data frame, until its sender is done with it.
     pub(super) frame_misses: std::collections::HashMap<FrameId, Misses>,
     pub(super) txs: Vec<Option<Tx>>,
     pub(super) free_txs: Vec<u32>,
-    pub(super) events: BinaryHeap<Reverse<(Ps, u64, Ev)>>,
+    pub(super) events: BinaryHeap<Entry>,
     pub(super) seq: u64,
     pub(super) now: Ps,
     pub(super) next_frame: u64,
@@ -274,6 +314,7 @@ impl Channel {
             mac,
             frame_misses: std::collections::HashMap::new(),
             later: std::collections::BTreeMap::new(),
+            scratch: Vec::new(),
             txs: Vec::new(),
             free_txs: Vec::new(),
             events: BinaryHeap::new(),
@@ -358,13 +399,14 @@ impl Channel {
     /// `None` once `t_s` is reached.
     pub fn step_until(&mut self, t_s: f64, los: &dyn Fn(usize, usize) -> bool) -> Option<f64> {
         let t = ps(t_s);
-        while let Some(Reverse((at, _, _))) = self.events.peek() {
-            if *at > t {
+        while let Some(e) = self.events.peek() {
+            if e.at() > t {
                 break;
             }
-            let Some(Reverse((at, _, ev))) = self.events.pop() else {
+            let Some(e) = self.events.pop() else {
                 break;
             };
+            let (at, ev) = (e.at(), e.ev);
             self.now = at;
             self.handle(ev, los);
             if !self.reports.delivered.is_empty() || !self.reports.done.is_empty() {
@@ -386,13 +428,14 @@ impl Channel {
     }
 
     fn run_until_ps(&mut self, t: Ps, los: &dyn Fn(usize, usize) -> bool) {
-        while let Some(Reverse((at, _, _))) = self.events.peek() {
-            if *at > t {
+        while let Some(e) = self.events.peek() {
+            if e.at() > t {
                 break;
             }
-            let Some(Reverse((at, _, ev))) = self.events.pop() else {
+            let Some(e) = self.events.pop() else {
                 break;
             };
+            let (at, ev) = (e.at(), e.ev);
             self.now = at;
             self.handle(ev, los);
         }
@@ -401,7 +444,10 @@ impl Channel {
 
     pub(super) fn schedule(&mut self, at: Ps, ev: Ev) {
         self.seq += 1;
-        self.events.push(Reverse((at, self.seq, ev)));
+        self.events.push(Entry {
+            key: (u128::from(at.max(0) as u64) << 64) | u128::from(self.seq),
+            ev,
+        });
     }
 
     fn handle(&mut self, ev: Ev, los: &dyn Fn(usize, usize) -> bool) {

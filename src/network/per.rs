@@ -82,6 +82,10 @@ pub fn chunk_success(rate: Rate, sinr: f64, bits: f64) -> f64 {
         (large, LARGE_REF_BYTES)
     };
     let per_ref = curve.per(sinr_db);
+    // 1 − (1 − p)^e ≤ max(e, 1)·p: far above the waterfall the floor applies without a power.
+    if per_ref * (bytes / reference).max(1.0) < PER_FLOOR {
+        return 1.0;
+    }
     let per = if bytes == reference {
         per_ref
     } else {

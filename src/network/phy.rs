@@ -24,6 +24,7 @@ impl Channel {
             mw,
             start: self.now,
             mature: false,
+            timed: false,
             audible,
         });
         phy.total_mw += mw;
@@ -35,10 +36,33 @@ impl Channel {
             if audible {
                 self.miss(tx, |m| &mut m.receiving);
             }
-        } else {
+        } else if audible {
             phy.pending.push((tx, mw));
         }
-        self.schedule(self.now + DETECTION, Ev::Mature { node: j as u32, tx });
+        // Every signal's maturity counts once the energy here could make carrier sense busy.
+        let cca_mw = self.cca_mw;
+        let phy = &mut self.phy[j];
+        let energetic = phy.total_mw >= cca_mw * (1.0 - 1e-9);
+        let mut due = std::mem::take(&mut self.scratch);
+        for s in phy
+            .present
+            .iter_mut()
+            .filter(|s| !s.timed && (energetic || s.tx == tx && audible))
+        {
+            s.timed = true;
+            due.push((s.start + DETECTION, s.tx));
+        }
+        for &(at, t) in &due {
+            self.schedule(
+                at.max(self.now),
+                Ev::Mature {
+                    node: j as u32,
+                    tx: t,
+                },
+            );
+        }
+        due.clear();
+        self.scratch = due;
         self.schedule(self.now + duration, Ev::SigEnd { node: j as u32, tx });
     }
 

@@ -4,11 +4,9 @@
 //! [0, duration_s) and the channel then drains for 1 s. The result is one row per link, as
 //! `tests/ns3/reference.cc` prints it.
 
-use std::collections::BTreeMap;
-
 use glam::DVec3;
 
-use super::channel::{Channel, Dest, FrameId, Radio};
+use super::channel::{Channel, Dest, Radio};
 use crate::rng::{stream, uniform, Purpose};
 
 /// Whether every sender broadcasts or flows go to one node each.
@@ -144,24 +142,25 @@ pub fn run(layout: &Layout) -> Vec<LinkRow> {
         stream(t.seed, Purpose::Network, &[]),
     );
     let n = layout.nodes.len();
-    let mut sent_at: BTreeMap<FrameId, f64> = BTreeMap::new();
-    let mut sent: BTreeMap<(usize, usize), u64> = BTreeMap::new();
-    let mut got: BTreeMap<(usize, usize), (u64, f64)> = BTreeMap::new();
-    let mut transmissions: BTreeMap<(usize, usize), u64> = BTreeMap::new();
+    // Frame ids count up from 0 in the order sent: one slot each. Links by src · n + dst.
+    let mut sent_at: Vec<f64> = Vec::with_capacity(packets.len());
+    let mut sent = vec![0u64; n * n];
+    let mut got = vec![(0u64, 0.0f64); n * n];
+    let mut transmissions = vec![0u64; n * n];
     let los = |_: usize, _: usize| true;
     let tally = |channel: &mut Channel,
-                 sent_at: &BTreeMap<FrameId, f64>,
-                 got: &mut BTreeMap<(usize, usize), (u64, f64)>,
-                 transmissions: &mut BTreeMap<(usize, usize), u64>| {
+                 sent_at: &[f64],
+                 got: &mut [(u64, f64)],
+                 transmissions: &mut [u64]| {
         let r = channel.drain();
         for d in r.delivered {
-            let e = got.entry((d.src, d.to)).or_insert((0, 0.0));
+            let e = &mut got[d.src * n + d.to];
             e.0 += 1;
-            e.1 += d.at_s - sent_at[&d.frame];
+            e.1 += d.at_s - sent_at[d.frame.0 as usize];
         }
         for d in r.done {
             if let Dest::Unicast(dst) = d.dest {
-                *transmissions.entry((d.src, dst)).or_default() += u64::from(d.transmissions);
+                transmissions[d.src * n + dst] += u64::from(d.transmissions);
             }
         }
     };
@@ -169,21 +168,22 @@ pub fn run(layout: &Layout) -> Vec<LinkRow> {
         channel.run_until(p.at_s, &los);
         tally(&mut channel, &sent_at, &mut got, &mut transmissions);
         let id = channel.send(p.at_s, p.src, p.dest, t.packet_bytes);
-        sent_at.insert(id, p.at_s);
+        debug_assert_eq!(id.0 as usize, sent_at.len());
+        sent_at.push(p.at_s);
         match p.dest {
             Dest::Broadcast => {
                 for d in (0..n).filter(|&d| d != p.src) {
-                    *sent.entry((p.src, d)).or_default() += 1;
+                    sent[p.src * n + d] += 1;
                 }
             }
-            Dest::Unicast(d) => *sent.entry((p.src, d)).or_default() += 1,
+            Dest::Unicast(d) => sent[p.src * n + d] += 1,
         }
     }
     channel.run_until(t.duration_s + DRAIN_S, &los);
     tally(&mut channel, &sent_at, &mut got, &mut transmissions);
     let row = |src: usize, dst: usize, retries: Option<u64>| {
-        let s = sent.get(&(src, dst)).copied().unwrap_or(0);
-        let (r, delay) = got.get(&(src, dst)).copied().unwrap_or((0, 0.0));
+        let s = sent[src * n + dst];
+        let (r, delay) = got[src * n + dst];
         LinkRow {
             src,
             dst,
@@ -206,8 +206,8 @@ pub fn run(layout: &Layout) -> Vec<LinkRow> {
             t.flows
                 .iter()
                 .map(|f| {
-                    let s = sent.get(&(f.src, f.dst)).copied().unwrap_or(0);
-                    let tx = transmissions.get(&(f.src, f.dst)).copied().unwrap_or(0);
+                    let s = sent[f.src * n + f.dst];
+                    let tx = transmissions[f.src * n + f.dst];
                     row(f.src, f.dst, Some(tx.saturating_sub(s)))
                 })
                 .collect()
