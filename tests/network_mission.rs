@@ -151,6 +151,11 @@ fn strong_links_reach_the_ideal_outcome_a_bid_window_later() {
         assert!(rows.iter().any(|r| r.kind == kind), "no {kind} frame");
     }
     for r in &rows {
+        if r.outcome == "in_flight" {
+            // The last standings, queued as the mission ended with its last execution.
+            assert_eq!(r.kind, "standings", "{r:?}");
+            continue;
+        }
         assert!(
             r.bytes > 64 && r.airtime_s > 0.0 && r.attempts >= 1,
             "{r:?}"

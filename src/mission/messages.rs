@@ -82,7 +82,7 @@ pub struct MessageRow {
 /// The summary's network block (MODEL.md §8c): what the negotiation cost on the channel.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub struct NetworkSummary {
-    /// Frames of the protocol sent (done at their senders).
+    /// Frames of the protocol, those still queued or on the air at the end included.
     pub frames: usize,
     /// Their bytes.
     pub bytes: u64,
@@ -152,10 +152,12 @@ impl NetworkSummary {
 impl RadioNet {
     /// The network block of the summary at `t_s`, with `executed` tasks.
     pub(super) fn summary(&self, t_s: f64, executed: usize) -> NetworkSummary {
+        let in_flight = self.in_flight_rows();
+        let all: Vec<&MessageRow> = self.rows.iter().chain(&in_flight).collect();
         let by_kind = MessageKind::ALL
             .iter()
             .map(|&kind| {
-                let rows: Vec<&MessageRow> = self.rows.iter().filter(|r| r.kind == kind).collect();
+                let rows: Vec<&&MessageRow> = all.iter().filter(|r| r.kind == kind).collect();
                 let got: u64 = rows
                     .iter()
                     .map(|r| u64::from(r.received_by.min(r.in_range)))
@@ -169,13 +171,13 @@ impl RadioNet {
                 }
             })
             .collect();
-        let bytes: u64 = self.rows.iter().map(|r| u64::from(r.bytes)).sum();
+        let bytes: u64 = all.iter().map(|r| u64::from(r.bytes)).sum();
         let per = |x: f64| (executed > 0).then(|| x / executed as f64);
         let n = self.latencies_s.len();
         NetworkSummary {
-            frames: self.rows.len(),
+            frames: all.len(),
             bytes,
-            frames_per_task: per(self.rows.len() as f64),
+            frames_per_task: per(all.len() as f64),
             bytes_per_task: per(bytes as f64),
             channel_busy_share: if t_s > 0.0 { self.busy_s() / t_s } else { 0.0 },
             negotiation_latency_mean_s: (n > 0)
@@ -201,6 +203,8 @@ crate::names::closed_set! {
         Expired = "expired",
         /// The queue was full.
         QueueFull = "queue_full",
+        /// Still queued or on the air when the run ended.
+        InFlight = "in_flight",
     }
 }
 

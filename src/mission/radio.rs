@@ -17,7 +17,7 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use glam::DVec3;
 
-use super::messages::{fate_name, MessageKind, MessageRow};
+use super::messages::{fate_name, FateName, MessageKind, MessageRow};
 use super::tasks::Negotiated;
 use super::{Mission, MissionError, MissionEvent, UavActivity};
 use crate::model::{TaskId, UavId};
@@ -33,6 +33,9 @@ struct InFlight {
     receiver: Option<UavId>,
     received_by: u32,
     first_delivery_s: Option<f64>,
+    /// When it was handed to the channel, s, and its frame bytes.
+    queued_s: f64,
+    bytes: u32,
 }
 
 /// Where one task's negotiation is.
@@ -146,9 +149,46 @@ impl RadioNet {
                 receiver: to.map(|t| t.0),
                 received_by: 0,
                 first_delivery_s: None,
+                queued_s: at_s.max(self.channel.now_s()),
+                bytes: bytes + crate::network::FRAME_OVERHEAD_BYTES,
             },
         );
         id
+    }
+
+    /// `messages.csv`'s rows, with the frames still queued or on the air when the run ended
+    /// (outcome `in_flight`; their airtime and attempts so far are not known here).
+    pub(super) fn take_rows(&mut self) -> Vec<MessageRow> {
+        let mut rows = std::mem::take(&mut self.rows);
+        rows.extend(self.in_flight_rows());
+        self.frames.clear();
+        rows
+    }
+
+    /// The rows of the frames not done yet.
+    pub(super) fn in_flight_rows(&self) -> Vec<MessageRow> {
+        let mut rows = Vec::new();
+        for f in self.frames.values() {
+            rows.push(MessageRow {
+                t_s: f.queued_s,
+                kind: f.kind,
+                task: f.task,
+                sender: f.sender,
+                receiver: f.receiver.map_or("broadcast".into(), |r| r.0.to_string()),
+                bytes: f.bytes,
+                airtime_s: 0.0,
+                attempts: 0,
+                received_by: f.received_by,
+                in_range: if f.receiver.is_none() {
+                    f.received_by
+                } else {
+                    1
+                },
+                delay_s: f.first_delivery_s.map(|s| s - f.queued_s),
+                outcome: FateName::InFlight.name().to_string(),
+            });
+        }
+        rows
     }
 
     /// `at_s` plus U[0, `network.jitter_s`).

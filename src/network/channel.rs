@@ -17,6 +17,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 use super::mac::{Frame, Mac, CW_MIN};
+pub(super) use super::queue::{Entry, Ev};
 use super::{
     noise_floor_dbm, PathLoss, Rate, ACK_BYTES, CCA_THRESHOLD_DBM, DETECTION_THRESHOLD_DBM,
     RX_SENSITIVITY_DBM, SPEED_OF_LIGHT_MPS,
@@ -208,55 +209,6 @@ pub(super) struct Phy {
     pub(super) pending: Vec<(u32, f64)>,
     pub(super) lock: Option<Lock>,
     pub(super) transmitting: Option<u32>,
-}
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub(super) enum Ev {
-    Arrive { node: u32, tx: u32, mw_bits: u64 },
-    Mature { node: u32, tx: u32 },
-    HeaderEnd { node: u32, tx: u32 },
-    SigEnd { node: u32, tx: u32 },
-    TxEnd { node: u32, tx: u32 },
-    Grant { node: u32, gen: u32 },
-    AckTimeout { node: u32, gen: u32 },
-    SendAck { node: u32, to: u32, frame: u64 },
-    NavEnd { node: u32 },
-    Enqueue { frame: u64 },
-}
-
-/// An event in the queue: ordered by time, then by when it was scheduled (one integer, so the
-/// heap compares one number), earliest first.
-#[derive(Clone, Copy, Debug)]
-pub(super) struct Entry {
-    key: u128,
-    ev: Ev,
-}
-
-impl Entry {
-    fn at(&self) -> Ps {
-        (self.key >> 64) as Ps
-    }
-}
-
-impl PartialEq for Entry {
-    fn eq(&self, other: &Self) -> bool {
-        self.key == other.key
-    }
-}
-
-impl Eq for Entry {}
-
-impl PartialOrd for Entry {
-    fn partial_cmp(&self, other: &Self) -> Option<std::cmp::Ordering> {
-        Some(self.cmp(other))
-    }
-}
-
-impl Ord for Entry {
-    /// Reversed: the heap's greatest is the earliest.
-    fn cmp(&self, other: &Self) -> std::cmp::Ordering {
-        other.key.cmp(&self.key)
-    }
 }
 
 /// The channel and every node's PHY and MAC.

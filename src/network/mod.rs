@@ -14,6 +14,7 @@ mod channel_tests;
 mod mac;
 pub mod per;
 mod phy;
+mod queue;
 mod settings;
 pub mod traffic;
 
