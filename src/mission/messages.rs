@@ -3,9 +3,9 @@
 
 use serde::Serialize;
 
-use super::radio::RadioNet;
+use super::radio::{InFlight, RadioNet};
 use crate::model::{TaskId, UavId};
-use crate::network::Fate;
+use crate::network::{Done, Fate};
 
 crate::names::closed_set! {
     /// A message of the protocol (MODEL.md §8c; sizes in docs/network.md).
@@ -150,6 +150,78 @@ impl NetworkSummary {
 }
 
 impl RadioNet {
+    /// `messages.csv`'s rows, with the frames still queued or on the air when the run ended
+    /// (outcome `in_flight`; their airtime and attempts so far are not known here).
+    pub(super) fn take_rows(&mut self) -> Vec<MessageRow> {
+        let mut rows = std::mem::take(&mut self.rows);
+        rows.extend(self.in_flight_rows());
+        self.frames.clear();
+        rows
+    }
+
+    /// The rows of the frames not done yet.
+    pub(super) fn in_flight_rows(&self) -> Vec<MessageRow> {
+        let mut rows = Vec::new();
+        for f in self.frames.values() {
+            rows.push(MessageRow {
+                t_s: f.queued_s,
+                kind: f.kind,
+                task: f.task,
+                sender: f.sender,
+                receiver: f.receiver.map_or("broadcast".into(), |r| r.0.to_string()),
+                bytes: f.bytes,
+                airtime_s: 0.0,
+                attempts: 0,
+                received_by: f.received_by,
+                in_range: if f.receiver.is_none() {
+                    f.received_by
+                } else {
+                    1
+                },
+                delay_s: f.first_delivery_s.map(|s| s - f.queued_s),
+                outcome: FateName::InFlight.name().to_string(),
+            });
+        }
+        rows
+    }
+
+    pub(super) fn row(&mut self, d: &Done) -> Option<(InFlight, Fate)> {
+        let f = self.frames.remove(&d.frame)?;
+        let mut outcome = fate_name(d.fate).name().to_string();
+        let m = d.misses;
+        let missed = m.undetected + m.receiving + m.transmitting + m.corrupted;
+        if f.receiver.is_none() {
+            for (n, why) in [
+                (m.undetected, "collided"),
+                (m.receiving + m.transmitting, "busy"),
+                (m.corrupted, "corrupted"),
+            ] {
+                if n > 0 {
+                    outcome.push_str(&format!(" {why}:{n}"));
+                }
+            }
+        }
+        self.rows.push(MessageRow {
+            t_s: d.queued_s,
+            kind: f.kind,
+            task: f.task,
+            sender: f.sender,
+            receiver: f.receiver.map_or("broadcast".into(), |r| r.0.to_string()),
+            bytes: d.bytes,
+            airtime_s: d.airtime_s,
+            attempts: d.transmissions,
+            received_by: f.received_by,
+            in_range: if f.receiver.is_none() {
+                f.received_by + missed
+            } else {
+                1
+            },
+            delay_s: f.first_delivery_s.map(|s| s - d.queued_s),
+            outcome,
+        });
+        Some((f, d.fate))
+    }
+
     /// The network block of the summary at `t_s`, with `executed` tasks.
     pub(super) fn summary(&self, t_s: f64, executed: usize) -> NetworkSummary {
         let in_flight = self.in_flight_rows();

@@ -17,25 +17,25 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use glam::DVec3;
 
-use super::messages::{fate_name, FateName, MessageKind, MessageRow};
+use super::messages::{MessageKind, MessageRow};
 use super::tasks::Negotiated;
 use super::{Mission, MissionError, MissionEvent, UavActivity};
 use crate::model::{TaskId, UavId};
 use crate::network::{Channel, Delivery, Dest, Done, Fate, FrameId, NetworkSettings};
 
 #[derive(Clone, Debug)]
-struct InFlight {
-    kind: MessageKind,
+pub(super) struct InFlight {
+    pub(super) kind: MessageKind,
     /// An answer's Yes (every other kind: true).
-    yes: bool,
-    task: TaskId,
-    sender: UavId,
-    receiver: Option<UavId>,
-    received_by: u32,
-    first_delivery_s: Option<f64>,
+    pub(super) yes: bool,
+    pub(super) task: TaskId,
+    pub(super) sender: UavId,
+    pub(super) receiver: Option<UavId>,
+    pub(super) received_by: u32,
+    pub(super) first_delivery_s: Option<f64>,
     /// When it was handed to the channel, s, and its frame bytes.
-    queued_s: f64,
-    bytes: u32,
+    pub(super) queued_s: f64,
+    pub(super) bytes: u32,
 }
 
 /// Where one task's negotiation is.
@@ -69,7 +69,7 @@ pub(super) struct RadioNet {
     jitter: rand_chacha::ChaCha8Rng,
     settings: NetworkSettings,
     resource_types: usize,
-    frames: BTreeMap<FrameId, InFlight>,
+    pub(super) frames: BTreeMap<FrameId, InFlight>,
     rounds: BTreeMap<TaskId, Stage>,
     /// UAVs that said Yes, each held for its leader's task until a commit or its timeout.
     held: BTreeMap<UavId, (TaskId, f64)>,
@@ -156,81 +156,9 @@ impl RadioNet {
         id
     }
 
-    /// `messages.csv`'s rows, with the frames still queued or on the air when the run ended
-    /// (outcome `in_flight`; their airtime and attempts so far are not known here).
-    pub(super) fn take_rows(&mut self) -> Vec<MessageRow> {
-        let mut rows = std::mem::take(&mut self.rows);
-        rows.extend(self.in_flight_rows());
-        self.frames.clear();
-        rows
-    }
-
-    /// The rows of the frames not done yet.
-    pub(super) fn in_flight_rows(&self) -> Vec<MessageRow> {
-        let mut rows = Vec::new();
-        for f in self.frames.values() {
-            rows.push(MessageRow {
-                t_s: f.queued_s,
-                kind: f.kind,
-                task: f.task,
-                sender: f.sender,
-                receiver: f.receiver.map_or("broadcast".into(), |r| r.0.to_string()),
-                bytes: f.bytes,
-                airtime_s: 0.0,
-                attempts: 0,
-                received_by: f.received_by,
-                in_range: if f.receiver.is_none() {
-                    f.received_by
-                } else {
-                    1
-                },
-                delay_s: f.first_delivery_s.map(|s| s - f.queued_s),
-                outcome: FateName::InFlight.name().to_string(),
-            });
-        }
-        rows
-    }
-
     /// `at_s` plus U[0, `network.jitter_s`).
     fn jittered(&mut self, at_s: f64) -> f64 {
         at_s + crate::rng::uniform(&mut self.jitter, 0.0, self.settings.jitter_s)
-    }
-
-    fn row(&mut self, d: &Done) -> Option<(InFlight, Fate)> {
-        let f = self.frames.remove(&d.frame)?;
-        let mut outcome = fate_name(d.fate).name().to_string();
-        let m = d.misses;
-        let missed = m.undetected + m.receiving + m.transmitting + m.corrupted;
-        if f.receiver.is_none() {
-            for (n, why) in [
-                (m.undetected, "collided"),
-                (m.receiving + m.transmitting, "busy"),
-                (m.corrupted, "corrupted"),
-            ] {
-                if n > 0 {
-                    outcome.push_str(&format!(" {why}:{n}"));
-                }
-            }
-        }
-        self.rows.push(MessageRow {
-            t_s: d.queued_s,
-            kind: f.kind,
-            task: f.task,
-            sender: f.sender,
-            receiver: f.receiver.map_or("broadcast".into(), |r| r.0.to_string()),
-            bytes: d.bytes,
-            airtime_s: d.airtime_s,
-            attempts: d.transmissions,
-            received_by: f.received_by,
-            in_range: if f.receiver.is_none() {
-                f.received_by + missed
-            } else {
-                1
-            },
-            delay_s: f.first_delivery_s.map(|s| s - d.queued_s),
-            outcome,
-        });
-        Some((f, d.fate))
     }
 }
 
