@@ -3,9 +3,9 @@
 
 use serde::Serialize;
 
-use super::radio::{InFlight, RadioNet};
 use crate::model::{TaskId, UavId};
-use crate::network::{Done, Fate};
+use crate::network::{Done, Fate, FrameId};
+use std::collections::BTreeMap;
 
 crate::names::closed_set! {
     /// A message of the protocol (MODEL.md §8c; sizes in docs/network.md).
@@ -149,7 +149,35 @@ impl NetworkSummary {
     }
 }
 
-impl RadioNet {
+/// A frame of the protocol until its sender is done with it.
+#[derive(Clone, Debug)]
+pub(super) struct InFlight {
+    pub(super) kind: MessageKind,
+    /// An answer's Yes (every other kind: true).
+    pub(super) yes: bool,
+    pub(super) task: TaskId,
+    pub(super) sender: UavId,
+    pub(super) receiver: Option<UavId>,
+    pub(super) received_by: u32,
+    pub(super) first_delivery_s: Option<f64>,
+    /// When it was handed to the channel, s, and its frame bytes.
+    pub(super) queued_s: f64,
+    pub(super) bytes: u32,
+}
+
+/// The radio's record: every frame done (`messages.csv`'s rows) or still in flight, the
+/// latencies of the coalitions formed and the failed steps.
+#[derive(Debug, Default)]
+pub(super) struct Log {
+    pub(super) frames: BTreeMap<FrameId, InFlight>,
+    pub(super) rows: Vec<MessageRow>,
+    /// Detection → formation latencies of the formed coalitions, s.
+    pub(super) latencies_s: Vec<f64>,
+    /// Failed negotiation steps.
+    pub(super) lost_steps: usize,
+}
+
+impl Log {
     /// `messages.csv`'s rows, with the frames still queued or on the air when the run ended
     /// (outcome `in_flight`; their airtime and attempts so far are not known here).
     pub(super) fn take_rows(&mut self) -> Vec<MessageRow> {
@@ -223,7 +251,7 @@ impl RadioNet {
     }
 
     /// The network block of the summary at `t_s`, with `executed` tasks.
-    pub(super) fn summary(&self, t_s: f64, executed: usize) -> NetworkSummary {
+    pub(super) fn summary(&self, t_s: f64, executed: usize, busy_s: f64) -> NetworkSummary {
         let in_flight = self.in_flight_rows();
         let all: Vec<&MessageRow> = self.rows.iter().chain(&in_flight).collect();
         let by_kind = MessageKind::ALL
@@ -251,7 +279,7 @@ impl RadioNet {
             bytes,
             frames_per_task: per(all.len() as f64),
             bytes_per_task: per(bytes as f64),
-            channel_busy_share: if t_s > 0.0 { self.busy_s() / t_s } else { 0.0 },
+            channel_busy_share: if t_s > 0.0 { busy_s / t_s } else { 0.0 },
             negotiation_latency_mean_s: (n > 0)
                 .then(|| self.latencies_s.iter().sum::<f64>() / n as f64),
             negotiation_latency_max_s: self.latencies_s.iter().copied().reduce(f64::max),

@@ -44,7 +44,7 @@ impl Mission {
             summary: self.summary(),
             timeseries: std::mem::take(&mut self.out.timeseries),
             records: std::mem::take(&mut self.out.records),
-            messages: self.radio.as_mut().map(|r| r.take_rows()),
+            messages: self.radio.as_mut().map(|r| r.log.take_rows()),
         }
     }
 

@@ -17,26 +17,11 @@ use std::collections::{BTreeMap, BTreeSet};
 
 use glam::DVec3;
 
-use super::messages::{MessageKind, MessageRow};
+use super::messages::{InFlight, Log, MessageKind, NetworkSummary};
 use super::tasks::Negotiated;
 use super::{Mission, MissionError, MissionEvent, UavActivity};
 use crate::model::{TaskId, UavId};
 use crate::network::{Channel, Delivery, Dest, Done, Fate, FrameId, NetworkSettings};
-
-#[derive(Clone, Debug)]
-pub(super) struct InFlight {
-    pub(super) kind: MessageKind,
-    /// An answer's Yes (every other kind: true).
-    pub(super) yes: bool,
-    pub(super) task: TaskId,
-    pub(super) sender: UavId,
-    pub(super) receiver: Option<UavId>,
-    pub(super) received_by: u32,
-    pub(super) first_delivery_s: Option<f64>,
-    /// When it was handed to the channel, s, and its frame bytes.
-    pub(super) queued_s: f64,
-    pub(super) bytes: u32,
-}
 
 /// Where one task's negotiation is.
 enum Stage {
@@ -69,7 +54,8 @@ pub(super) struct RadioNet {
     jitter: rand_chacha::ChaCha8Rng,
     settings: NetworkSettings,
     resource_types: usize,
-    pub(super) frames: BTreeMap<FrameId, InFlight>,
+    /// Every frame of the run, done or in flight, and the negotiations' latencies.
+    pub(super) log: Log,
     rounds: BTreeMap<TaskId, Stage>,
     /// UAVs that said Yes, each held for its leader's task until a commit or its timeout.
     held: BTreeMap<UavId, (TaskId, f64)>,
@@ -77,11 +63,6 @@ pub(super) struct RadioNet {
     excluded: BTreeMap<TaskId, BTreeSet<UavId>>,
     /// When each task's first proposal went out (negotiation latency).
     proposed: BTreeMap<TaskId, f64>,
-    pub(super) rows: Vec<MessageRow>,
-    /// Detection → formation latencies of the formed coalitions, s.
-    pub(super) latencies_s: Vec<f64>,
-    /// Failed negotiation steps.
-    pub(super) lost_steps: usize,
 }
 
 impl RadioNet {
@@ -101,14 +82,11 @@ impl RadioNet {
             jitter: crate::rng::stream(seed, crate::rng::Purpose::Network, &[1]),
             settings,
             resource_types,
-            frames: BTreeMap::new(),
+            log: Log::default(),
             rounds: BTreeMap::new(),
             held: BTreeMap::new(),
             excluded: BTreeMap::new(),
             proposed: BTreeMap::new(),
-            rows: Vec::new(),
-            latencies_s: Vec::new(),
-            lost_steps: 0,
         }
     }
 
@@ -120,6 +98,11 @@ impl RadioNet {
     /// UAVs held for some leader (no other leader may ask them).
     pub(super) fn held(&self) -> impl Iterator<Item = UavId> + '_ {
         self.held.keys().copied()
+    }
+
+    /// The network block of the summary at `t_s`, with `executed` tasks.
+    pub(super) fn summary(&self, t_s: f64, executed: usize) -> NetworkSummary {
+        self.log.summary(t_s, executed, self.busy_s())
     }
 
     /// The channel's busy time so far, s.
@@ -139,7 +122,7 @@ impl RadioNet {
         let dest = to.map_or(Dest::Broadcast, |(_, i)| Dest::Unicast(i));
         let bytes = kind.payload_bytes(self.resource_types, members);
         let id = self.channel.send(at_s, from.1, dest, bytes);
-        self.frames.insert(
+        self.log.frames.insert(
             id,
             InFlight {
                 kind,
@@ -240,7 +223,7 @@ impl Mission {
 
     fn radio_delivered(&mut self, d: &Delivery) -> Reaction {
         let radio = self.radio.as_mut().expect("the radio");
-        let Some(f) = radio.frames.get_mut(&d.frame) else {
+        let Some(f) = radio.log.frames.get_mut(&d.frame) else {
             return Reaction::None;
         };
         f.received_by += 1;
@@ -269,7 +252,7 @@ impl Mission {
 
     fn radio_done(&mut self, d: &Done) -> Reaction {
         let radio = self.radio.as_mut().expect("the radio");
-        let Some((f, fate)) = radio.row(d) else {
+        let Some((f, fate)) = radio.log.row(d) else {
             return Reaction::None;
         };
         let lost = !matches!(fate, Fate::Sent | Fate::Acked);
@@ -351,7 +334,7 @@ impl Mission {
                 let (from, to) = (self.radio_index(uav), self.radio_index(leader));
                 let radio = self.radio.as_mut().expect("the radio");
                 let id = radio.send(at, MessageKind::Answer, task, from, Some(to), 0);
-                if let Some(f) = radio.frames.get_mut(&id) {
+                if let Some(f) = radio.log.frames.get_mut(&id) {
                     // A No: the leader forms again without it when the answer arrives.
                     f.yes = yes;
                 }
@@ -395,7 +378,7 @@ impl Mission {
             return;
         }
         radio.excluded.entry(task).or_default().insert(uav);
-        radio.lost_steps += 1;
+        radio.log.lost_steps += 1;
         radio.rounds.remove(&task);
         radio.held.retain(|_, h| h.0 != task);
         self.out.log.push(
@@ -618,7 +601,7 @@ impl Mission {
     fn radio_failed_now(&mut self, t: f64, task: TaskId, uav: UavId) {
         let radio = self.radio.as_mut().expect("the radio");
         radio.excluded.entry(task).or_default().insert(uav);
-        radio.lost_steps += 1;
+        radio.log.lost_steps += 1;
         self.out.log.push(
             t,
             MissionEvent::NegotiationLost {
@@ -640,7 +623,7 @@ impl Mission {
     ) -> Result<(), MissionError> {
         let radio = self.radio.as_mut().expect("the radio");
         if let Some(p) = radio.proposed.remove(&task) {
-            radio.latencies_s.push(t - p);
+            radio.log.latencies_s.push(t - p);
         }
         self.apply_negotiation(t, agreed)
     }
