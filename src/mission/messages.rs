@@ -207,7 +207,7 @@ impl Log {
                     1
                 },
                 delay_s: f.first_delivery_s.map(|s| s - f.queued_s),
-                outcome: FateName::InFlight.name().to_string(),
+                outcome: IN_FLIGHT.to_string(),
             });
         }
         rows
@@ -215,9 +215,9 @@ impl Log {
 
     pub(super) fn row(&mut self, d: &Done) -> Option<(InFlight, Fate)> {
         let f = self.frames.remove(&d.frame)?;
-        let mut outcome = fate_name(d.fate).name().to_string();
+        let mut outcome = d.fate.name().to_string();
         let m = d.misses;
-        let missed = m.undetected + m.receiving + m.transmitting + m.corrupted;
+        let missed = m.total();
         if f.receiver.is_none() {
             for (n, why) in [
                 (m.undetected, "collided"),
@@ -289,31 +289,6 @@ impl Log {
     }
 }
 
-crate::names::closed_set! {
-    /// How a frame ended at its sender, as `messages.csv` spells it.
-    #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-    pub enum FateName {
-        /// A broadcast sent once.
-        Sent = "sent",
-        /// Acknowledged.
-        Acked = "acked",
-        /// Not acknowledged after 7 transmissions.
-        RetryLimit = "retry_limit",
-        /// Waited 500 ms in the queue.
-        Expired = "expired",
-        /// The queue was full.
-        QueueFull = "queue_full",
-        /// Still queued or on the air when the run ended.
-        InFlight = "in_flight",
-    }
-}
-
-pub(super) fn fate_name(f: Fate) -> FateName {
-    match f {
-        Fate::Sent => FateName::Sent,
-        Fate::Acked => FateName::Acked,
-        Fate::RetryLimit => FateName::RetryLimit,
-        Fate::Expired => FateName::Expired,
-        Fate::QueueFull => FateName::QueueFull,
-    }
-}
+/// `messages.csv`'s outcome of a frame still queued or on the air when the run ended (beside
+/// the [`Fate`] names of the frames done).
+pub const IN_FLIGHT: &str = "in_flight";

@@ -577,42 +577,26 @@ impl Mission {
             .map(|(&k, _)| k)
             .collect();
         for task in committed {
+            // The mission's truth: a member that is no longer free cannot join.
+            let gone = match self.radio.as_ref().and_then(|r| r.rounds.get(&task)) {
+                Some(Stage::Committing { members, .. }) => members
+                    .iter()
+                    .copied()
+                    .find(|m| self.uavs[self.uav_index[m]].activity != UavActivity::Searching),
+                _ => continue,
+            };
+            if let Some(gone) = gone {
+                self.radio_failed(t, task, gone, MessageKind::Commit, "committed elsewhere");
+                continue;
+            }
             let radio = self.radio.as_mut().expect("the radio");
-            let Some(Stage::Committing {
-                agreed, members, ..
-            }) = radio.rounds.remove(&task)
-            else {
+            let Some(Stage::Committing { agreed, .. }) = radio.rounds.remove(&task) else {
                 continue;
             };
             radio.held.retain(|_, h| h.0 != task);
-            // The mission's truth: a member that is no longer free cannot join.
-            let gone = members
-                .iter()
-                .find(|&&m| self.uavs[self.uav_index[&m]].activity != UavActivity::Searching);
-            if let Some(&gone) = gone {
-                self.radio_failed_now(t, task, gone);
-                continue;
-            }
             self.radio_formed(t, task, agreed)?;
         }
         Ok(())
-    }
-
-    fn radio_failed_now(&mut self, t: f64, task: TaskId, uav: UavId) {
-        let radio = self.radio.as_mut().expect("the radio");
-        radio.excluded.entry(task).or_default().insert(uav);
-        radio.log.lost_steps += 1;
-        self.out.log.push(
-            t,
-            MissionEvent::NegotiationLost {
-                task,
-                uav,
-                step: MessageKind::Commit.name().to_string(),
-                why: "committed elsewhere".to_string(),
-            },
-        );
-        self.queue.to_negotiate.insert(task);
-        self.queue.negotiation_close_s.get_or_insert(t);
     }
 
     fn radio_formed(

@@ -48,7 +48,7 @@ pub(super) const SIGNAL_START: Ps = 16_000_000;
 pub(super) const PAYLOAD_START: Ps = 20_000_000;
 /// A sender waiting for an ACK gives up this long after its frame ended (ns-3: SIFS + slot +
 /// the ACK's preamble and SIGNAL).
-const ACK_TIMEOUT: Ps = SIFS + SLOT + PAYLOAD_START;
+pub(super) const ACK_TIMEOUT: Ps = SIFS + SLOT + PAYLOAD_START;
 
 /// Where a frame goes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
@@ -74,19 +74,21 @@ pub struct Radio {
     pub nlos_loss_db: f64,
 }
 
-/// How a frame left its sender's MAC.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Fate {
-    /// A broadcast, sent once.
-    Sent,
-    /// A unicast frame its receiver acknowledged.
-    Acked,
-    /// A unicast frame not acknowledged after 7 transmissions.
-    RetryLimit,
-    /// Dropped after waiting 500 ms in its sender's queue.
-    Expired,
-    /// Dropped because its sender's queue held 500 frames.
-    QueueFull,
+crate::names::closed_set! {
+    /// How a frame left its sender's MAC, named as `messages.csv` writes it.
+    #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
+    pub enum Fate {
+        /// A broadcast, sent once.
+        Sent = "sent",
+        /// A unicast frame its receiver acknowledged.
+        Acked = "acked",
+        /// A unicast frame not acknowledged after 7 transmissions.
+        RetryLimit = "retry_limit",
+        /// Dropped after waiting 500 ms in its sender's queue.
+        Expired = "expired",
+        /// Dropped because its sender's queue held 500 frames.
+        QueueFull = "queue_full",
+    }
 }
 
 /// Why receivers that could have heard a frame (power ≥ −82 dBm) did not, counted over them.
@@ -100,6 +102,21 @@ pub struct Misses {
     pub undetected: u32,
     /// Locked on, but its SIGNAL field or payload was corrupted.
     pub corrupted: u32,
+}
+
+impl Misses {
+    /// Adds `other`'s counts.
+    pub fn add(&mut self, other: Misses) {
+        self.transmitting += other.transmitting;
+        self.receiving += other.receiving;
+        self.undetected += other.undetected;
+        self.corrupted += other.corrupted;
+    }
+
+    /// Every receiver in range that missed it.
+    pub fn total(&self) -> u32 {
+        self.transmitting + self.receiving + self.undetected + self.corrupted
+    }
 }
 
 /// A frame done at its sender: broadcast once, acknowledged, or dropped.
@@ -525,11 +542,7 @@ impl Channel {
             .expect("a transmission on the air");
         self.free_txs.push(id);
         if let TxKind::Data { frame, .. } = tx.kind {
-            let m = self.frame_misses.entry(frame).or_default();
-            m.transmitting += tx.misses.transmitting;
-            m.receiving += tx.misses.receiving;
-            m.undetected += tx.misses.undetected;
-            m.corrupted += tx.misses.corrupted;
+            self.frame_misses.entry(frame).or_default().add(tx.misses);
             if let Some(mut done) = tx.finished {
                 done.misses = self.frame_misses.remove(&frame).unwrap_or_default();
                 self.reports.done.push(done);
@@ -592,10 +605,6 @@ impl Channel {
         } else {
             self.ack_failed(j);
         }
-    }
-
-    pub(super) fn ack_timeout_after(&self) -> Ps {
-        ACK_TIMEOUT
     }
 
     /// Whether node `j` senses the medium busy now.

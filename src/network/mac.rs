@@ -7,7 +7,9 @@
 
 use std::collections::{HashMap, VecDeque};
 
-use super::channel::{seconds, Channel, Dest, Done, Ev, Fate, FrameId, Ps, DIFS, SLOT};
+use super::channel::{
+    seconds, Channel, Dest, Done, Ev, Fate, FrameId, Ps, ACK_TIMEOUT, DIFS, SLOT,
+};
 
 pub(super) const CW_MIN: u32 = 15;
 const CW_MAX: u32 = 1023;
@@ -213,7 +215,7 @@ impl Channel {
                     gen,
                     overdue: false,
                 };
-                let at = self.now() + self.ack_timeout_after();
+                let at = self.now() + ACK_TIMEOUT;
                 self.schedule(
                     at,
                     Ev::AckTimeout {

@@ -37,22 +37,29 @@ const MISSION_METRICS: [&str; 8] = [
     "uavs_disabled",
 ];
 
-/// [`MISSION_METRICS`], then the network's.
-const NETWORK_METRICS: [&str; 13] = [
-    "sim_time_s",
-    "tasks_completed",
-    "tasks_failed",
-    "targets_detected",
-    "mean_efficiency_factor",
-    "collisions",
-    "near_misses",
-    "uavs_disabled",
+/// What network mode adds to them, in output order ([`network_metrics`] fills them).
+const RADIO_METRICS: [&str; 5] = [
     "completion_rate",
     "negotiation_latency_s",
     "frames_per_task",
     "delivery_ratio",
     "channel_busy_share",
 ];
+
+/// [`MISSION_METRICS`], then [`RADIO_METRICS`].
+const NETWORK_METRICS: [&str; 13] = {
+    let mut all = [""; 13];
+    let mut i = 0;
+    while i < all.len() {
+        all[i] = if i < MISSION_METRICS.len() {
+            MISSION_METRICS[i]
+        } else {
+            RADIO_METRICS[i - MISSION_METRICS.len()]
+        };
+        i += 1;
+    }
+    all
+};
 
 impl SweepMode {
     /// The per-run figures this mode produces, in output order.
@@ -230,11 +237,6 @@ fn network_metrics(r: &crate::mission::Summary) -> [(&'static str, Option<f64>);
             )
         }
     };
-    [
-        ("completion_rate", completion),
-        ("negotiation_latency_s", latency),
-        ("frames_per_task", frames),
-        ("delivery_ratio", delivery),
-        ("channel_busy_share", busy),
-    ]
+    let values = [completion, latency, frames, delivery, busy];
+    std::array::from_fn(|i| (RADIO_METRICS[i], values[i]))
 }
