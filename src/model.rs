@@ -169,9 +169,11 @@ impl Trust {
         (self.s + prior[0]) / (self.s + self.f + prior[0] + prior[1])
     }
 
-    /// `t̂_i = (Σ λ^n o + a₀) / (Σ λ^n + a₀ + b₀)` with the prior `[a₀, b₀]` (MODEL.md §7c).
-    pub fn expected(self, prior: [f64; 2]) -> f64 {
-        (self.d + prior[0]) / (self.evidence() + prior[0] + prior[1])
+    /// `t̂_i = Σ λ^n o / Σ λ^n`: the discounted mean share of its commitments it delivered
+    /// (MODEL.md §7c); `None` while it was never observed.
+    pub fn expected(self) -> Option<f64> {
+        let e = self.evidence();
+        (e > 0.0).then(|| (self.d / e).clamp(0.0, 1.0))
     }
 
     /// The evidence after one execution in which the UAV delivered the share `o` with evidence

@@ -393,22 +393,30 @@ fn scenario_check_prints_the_warning_and_exits_0() {
     );
 }
 
-/// A `trust_min` that filters a UAV for keeping its first promise is warned about, at the key;
-/// one at the ceiling is an error that names it.
+/// A `trust_min` that filters a UAV for keeping its first promise is an error located at the
+/// key (MODEL.md §7b: above (1 + a₀)/(1 + a₀ + b₀) = 2/3 with the defaults); 2/3 itself is
+/// accepted without a warning.
 #[test]
-fn a_trust_min_that_filters_a_kept_promise_is_warned_about() {
+fn a_trust_min_that_filters_a_kept_promise_is_rejected_at_its_line() {
+    let line = covey::scenario::PAPER_SCENARIO
+        .lines()
+        .position(|l| l.starts_with("trust_min = 0.5"))
+        .expect("paper.toml sets trust_min")
+        + 1;
     let text = covey::scenario::PAPER_SCENARIO.replace("trust_min = 0.5", "trust_min = 0.7");
-    let s = covey::scenario::parse(&text, "paper.toml").expect("0.7 is accepted");
-    let w = warnings(&s);
-    let hit: Vec<_> = w.iter().filter(|(f, _)| f == "game.trust_min").collect();
-    assert_eq!(hit.len(), 1, "{w:?}");
-    has(&hit[0].1, &["kept its first promise", "0.667"]);
-    let text = covey::scenario::PAPER_SCENARIO.replace("trust_min = 0.5", "trust_min = 0.95");
     let e = covey::scenario::parse(&text, "paper.toml")
         .unwrap_err()
         .to_string();
-    assert!(
-        e.contains("game.trust_min") && e.contains("always delivers"),
-        "{e}"
+    has(
+        &e,
+        &[
+            &format!("paper.toml:{line}:"),
+            "game.trust_min",
+            "0.7",
+            "kept its first promise",
+        ],
     );
+    let text = covey::scenario::PAPER_SCENARIO.replace("trust_min = 0.5", "trust_min = 0.6666");
+    let s = covey::scenario::parse(&text, "paper.toml").expect("2/3 is accepted");
+    assert!(warnings(&s).iter().all(|(f, _)| f != "game.trust_min"));
 }

@@ -1,6 +1,7 @@
 //! Execution of a task by its coalition (MODEL.md §6): commitments, selfish withholding of
 //! consumables and capabilities, proportional consumption and shortfall.
 
+use super::ShortfallSpends;
 use crate::model::{ResourceType, Task, TaskId, Uav, UavId};
 use crate::rng::{stream, uniform, Purpose};
 use serde::Serialize;
@@ -56,6 +57,17 @@ pub fn execute(
     resources: &[ResourceType],
     attempt: Attempt,
 ) -> Outcome {
+    execute_spending(task, members, resources, attempt, ShortfallSpends::All)
+}
+
+/// [`execute`], with `spends` saying what a task that falls short spends (MODEL.md §6).
+pub fn execute_spending(
+    task: &Task,
+    members: &[&Uav],
+    resources: &[ResourceType],
+    attempt: Attempt,
+    spends: ShortfallSpends,
+) -> Outcome {
     let mut members: Vec<&Uav> = members.to_vec();
     members.sort_by_key(|u| u.id);
     let nr = resources.len();
@@ -102,6 +114,9 @@ pub fn execute(
         } else if total <= 0.0 {
             shortfall.push(j);
         }
+    }
+    if spends == ShortfallSpends::Nothing && !shortfall.is_empty() {
+        spent.iter_mut().flatten().for_each(|x| *x = 0.0);
     }
     Outcome {
         task: task.id,

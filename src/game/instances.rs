@@ -250,6 +250,7 @@ impl Instance {
             declines: &[],
             stop: None,
             time_s: 0.0,
+            first_contact: None,
         }
     }
 

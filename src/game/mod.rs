@@ -48,7 +48,7 @@ pub use closest::{closest, Closest};
 pub use closest_prune::{closest_prune, ClosestPrune};
 pub use credit::{update_credits, CreditUpdate};
 pub use diagnose::{diagnose, Infeasibility};
-pub use execution::{execute, Attempt, Outcome};
+pub use execution::{execute, execute_spending, Attempt, Outcome};
 pub use exhaustive::{exhaustive, Exhaustive, EXHAUSTIVE_MAX_BIDDERS};
 pub use explain::{explain, explain_parts, Explanation, Fate};
 pub use instances::{
@@ -65,7 +65,8 @@ pub use negotiation::{
     Filtered, Formation, FormationStep, Handover, NegotiationEvent, Request,
 };
 pub use pruning::Scan;
-pub use settings::{CreditOnShortfall, GameSettings, TrustMode};
+pub use settings::{CreditOnShortfall, GameSettings, ShortfallSpends, TrustMode};
+pub use trust::pooled_share;
 pub use settle::{settle, Settled};
 pub use switch::Switch;
 pub use trust::{caused_shortfall, delivered_share, update_trust, TrustUpdate};
@@ -255,6 +256,10 @@ pub struct Problem<'a> {
     /// number (round r at t = r s); 0 for a problem outside time (`covey solve`). The game does
     /// not read it; an allocator outside the game (`covey.Task.time_s`) is shown it.
     pub time_s: f64,
+    /// The share of what it holds a never-observed member is planned to deliver in this
+    /// negotiation; `None`: the fleet's pooled share ([`Problem::unobserved_share`]). The wary
+    /// first pass of MODEL.md §7c sets it to `game.first_contact_share`.
+    pub first_contact: Option<f64>,
 }
 
 impl Problem<'_> {
@@ -271,6 +276,24 @@ impl Problem<'_> {
         let mut speeds: Vec<(UavId, f64)> = self.uavs.iter().map(|u| (u.id, u.speed_mps)).collect();
         speeds.sort_unstable_by_key(|s| s.0);
         speeds.iter().map(|s| s.1).sum::<f64>() / speeds.len().max(1) as f64
+    }
+
+    /// The share a leader plans a never-observed member to deliver (MODEL.md §7c): the
+    /// negotiation's `first_contact` if set, else the fleet's pooled share
+    /// ([`pooled_share`] under `game.expect_prior`).
+    pub fn unobserved_share(&self) -> f64 {
+        self.first_contact.unwrap_or_else(|| {
+            pooled_share(
+                self.game.expect_prior,
+                self.uavs.iter().map(|u| (u.id, u.trust)),
+            )
+        })
+    }
+
+    /// The share of its resources a leader plans with for `uav` (MODEL.md §7c), given
+    /// [`Problem::unobserved_share`].
+    pub fn planned_share(&self, uav: &Uav, unobserved: f64) -> f64 {
+        self.game.planned_share(uav.trust, unobserved)
     }
 
     /// `f_δ(ρ) = κ ρ / v̄` (MODEL.md §3).
@@ -470,6 +493,7 @@ pub(crate) mod fixtures {
             declines: &[],
             stop: None,
             time_s: 0.0,
+            first_contact: None,
         }
     }
 }

@@ -201,7 +201,7 @@ fn reachable<'u>(
 fn screened(problem: &Problem<'_>, u: &crate::model::Uav) -> Option<FilterReason> {
     if u.credit < problem.game.min_credit {
         Some(FilterReason::Credit)
-    } else if !problem.game.trusted(u.trust) {
+    } else if !problem.game.trusted(u.trust) && !problem.game.trust_probation {
         Some(FilterReason::Untrusted)
     } else {
         None
@@ -254,7 +254,8 @@ fn hand_over(problem: &Problem<'_>) -> (Vec<Task>, Vec<Task>, Vec<NegotiationEve
             kept.push(t.clone());
             continue;
         };
-        if problem.game.trusted(detector.trust) {
+        let unobserved = problem.game.hands_over_unobserved(detector.trust);
+        if problem.game.trusted(detector.trust) && !unobserved {
             kept.push(t.clone());
             continue;
         }
@@ -264,7 +265,8 @@ fn hand_over(problem: &Problem<'_>) -> (Vec<Task>, Vec<Task>, Vec<NegotiationEve
         };
         let none = BTreeSet::new();
         let best = reachable(&current, t, &none)
-            .filter(|u| screened(&current, u).is_none())
+            .filter(|u| screened(&current, u).is_none() && current.game.trusted(u.trust))
+            .filter(|u| !unobserved || u.trust.evidence() > 0.0)
             .min_by(|a, b| {
                 current
                     .game
@@ -290,6 +292,7 @@ fn hand_over(problem: &Problem<'_>) -> (Vec<Task>, Vec<Task>, Vec<NegotiationEve
                 tasks[i].leader = to;
                 kept.push(tasks[i].clone());
             }
+            None if unobserved && problem.game.trusted(detector.trust) => kept.push(t.clone()),
             None => {
                 events.push(NegotiationEvent::Unassigned {
                     task: t.id,
@@ -358,6 +361,60 @@ pub fn form_coalitions_by(
     problem: &Problem<'_>,
     former: Former<'_>,
 ) -> Result<Formation, GameError> {
+    let pooled = problem.unobserved_share();
+    if problem.first_contact.is_some() || !problem.game.wary_first_contact(pooled) {
+        return form_once(problem, former);
+    }
+    // The wary first pass (MODEL.md §7c): never-observed members planned at ω.
+    let first = form_once(
+        &Problem {
+            first_contact: Some(problem.game.first_contact_share),
+            ..problem.clone()
+        },
+        former,
+    )?;
+    let again: Vec<Task> = first
+        .coalitions
+        .iter()
+        .filter(|c| !c.formed && !c.unassigned)
+        .filter_map(|c| problem.tasks.iter().find(|t| t.id == c.task).cloned())
+        .collect();
+    if again.is_empty() {
+        return Ok(first);
+    }
+    // The tasks it left unformed, at the pooled share, with the UAVs no coalition took.
+    let mut busy: Vec<UavId> = problem.busy.to_vec();
+    busy.extend(
+        first
+            .coalitions
+            .iter()
+            .filter(|c| c.formed)
+            .flat_map(|c| c.members.iter().copied()),
+    );
+    let second = form_once(
+        &Problem {
+            tasks: &again,
+            busy: &busy,
+            first_contact: Some(pooled),
+            ..problem.clone()
+        },
+        former,
+    )?;
+    let mut out = first;
+    for c in second.coalitions {
+        if let Some(slot) = out.coalitions.iter_mut().find(|x| x.task == c.task) {
+            *slot = c;
+        }
+    }
+    out.negotiation_rounds += second.negotiation_rounds;
+    out.no_answers += second.no_answers;
+    out.events.extend(second.events);
+    out.moves.extend(second.moves);
+    Ok(out)
+}
+
+/// One negotiation of `problem`'s tasks (MODEL.md §2, §4).
+fn form_once(problem: &Problem<'_>, former: Former<'_>) -> Result<Formation, GameError> {
     let mut seen = BTreeSet::new();
     for t in problem.tasks {
         problem.uav(t.leader)?;
@@ -462,13 +519,14 @@ impl<'p, 'a> Negotiation<'p, 'a> {
     fn leaders_alone<'t>(&mut self, tasks: Vec<&'t Task>) -> Result<Vec<&'t Task>, GameError> {
         let problem = self.problem;
         let mut pending = Vec::new();
+        let unobserved = problem.unobserved_share();
         for t in tasks {
             let leader = problem.uav(t.leader)?;
             if covers_alone(
                 leader,
                 t,
                 problem.resources,
-                problem.game.planned_share(leader.trust),
+                problem.planned_share(leader, unobserved),
             ) {
                 let ctx = TaskContext::new(problem, t, &[])?;
                 let mut c = coalition_of(&ctx, problem, &[0])?;

@@ -31,6 +31,20 @@ crate::names::closed_set! {
     }
 }
 
+crate::names::closed_set! {
+    /// What a task that falls short spends (MODEL.md §6).
+    #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+    pub enum ShortfallSpends {
+        /// Every member spends what it contributed to the types that fell short (the reading
+        /// before issue 47).
+        All = "all",
+        /// The coalition pools its contributions before it acts and, seeing one short, calls
+        /// the task off: nothing is spent.
+        #[default]
+        Nothing = "nothing",
+    }
+}
+
 /// The largest weight, `L` or starting credit accepted: large enough for any study, small enough
 /// that `v(S)` over thousands of members stays finite.
 pub const MAX_WEIGHT: f64 = 1e12;
@@ -80,6 +94,18 @@ pub struct GameSettings {
     pub expect_prior: [f64; 2],
     /// `λ`: the evidence decay per observation, in `(0, 1]`.
     pub trust_forgetting: f64,
+    /// `ω`: once the fleet has seen a promise broken, leaders first plan each never-observed
+    /// member to deliver this share of what it holds, and only the tasks that leaves unformed
+    /// are negotiated again at the pooled share (`expect`; MODEL.md §7c). 1: one pass.
+    pub first_contact_share: f64,
+    /// Whether a UAV under `trust_min` may still bid on probation, planned at nothing, so that
+    /// its shortfall cannot sink a task and evidence keeps coming (MODEL.md §7b).
+    pub trust_probation: bool,
+    /// Whether a detector never observed hands its task to an observed, trusted UAV that can
+    /// bid (MODEL.md §7b).
+    pub lead_observed: bool,
+    /// What a task that falls short spends (MODEL.md §6).
+    pub shortfall_spends: ShortfallSpends,
     /// `ε_v`: the margin a merge or split must gain.
     pub value_epsilon: f64,
     /// The largest subset a split tries to drop (when splits are not exhaustive).
@@ -120,17 +146,27 @@ impl Default for GameSettings {
             initial_credit: 1.0,
             min_credit: 0.0,
             credit_on_shortfall: CreditOnShortfall::None,
-            // Measured (MODEL.md §7c; README "Trust", `cargo run --release --example
-            // trust_modes`): "expect" keeps completion within 3 % of the better of "trust off"
-            // and "the fleet without its selfish UAVs" at every q; "filter" does not at q = 0.25.
-            // trust_min 0.5 (MODEL.md says 0.45) shuts on-off attackers out a defection sooner:
-            // 7 of 157 late coalitions hold one, against 12 of 159 with 0.45 (tests/trust.rs).
+            // Measured (MODEL.md §7b, §7c; README "Trust"; `covey study selfish --fleet
+            // paper,half,nearest,50,50-half`, tests/trust.rs): "expect" keeps completion within
+            // 3 % of the better of "trust off" and "the fleet without its selfish UAVs" on every
+            // fleet of issue 47; "filter" does not at q = 0.25. trust_min 0.55 (0.5 in issue 27)
+            // keeps on-off attackers (m = 5) out of late coalitions: 4 of 155 hold one, against
+            // 9 of 159 with 0.5 once the wary first pass forms more coalitions.
             trust: TrustMode::Expect,
-            trust_min: 0.5,
+            trust_min: 0.55,
             trust_min_evidence: 1.0,
             trust_prior: [1.0, 1.0],
             expect_prior: [1.0, 0.0],
             trust_forgetting: 0.9,
+            // Measured (MODEL.md §6, §7b, §7c; issue 47): ω = 0.3 takes 12 of 50 UAVs selfish
+            // at q = 1 from 93 % to 97 % of the fleet without them; probation takes half the
+            // paper fleet selfish at q = 0.25 from 68 % to 163 % of trust off; a short task that
+            // spends nothing takes the 24-UAV mission without refuelling from 77 % to 102 %.
+            // Handing a never-observed detector's task over did not pay (off).
+            first_contact_share: 0.3,
+            trust_probation: true,
+            lead_observed: false,
+            shortfall_spends: ShortfallSpends::Nothing,
             value_epsilon: 1e-9,
             split_max: 2,
             split_exhaustive_below: 12,
@@ -160,11 +196,27 @@ impl GameSettings {
 
     /// The share of its resources a leader plans with for a UAV with `trust`: `t̂_i` with
     /// `trust = "expect"` (MODEL.md §7c), else 1.
-    pub fn planned_share(&self, trust: Trust) -> f64 {
+    pub fn planned_share(&self, trust: Trust, unobserved: f64) -> f64 {
+        if self.trust_probation && !self.trusted(trust) {
+            return 0.0;
+        }
         match self.trust {
-            TrustMode::Expect => trust.expected(self.expect_prior),
+            TrustMode::Expect => trust.expected().unwrap_or(unobserved),
             TrustMode::Off | TrustMode::Filter => 1.0,
         }
+    }
+
+    /// Whether formation takes the wary first pass of MODEL.md §7c: `trust = "expect"`,
+    /// `first_contact_share < 1`, and the fleet's pooled share `unobserved` below 1 (a promise
+    /// was broken).
+    pub fn wary_first_contact(&self, unobserved: f64) -> bool {
+        self.trust == TrustMode::Expect && self.first_contact_share < 1.0 && unobserved < 1.0
+    }
+
+    /// Whether a UAV with `trust` never observed is handed no task to lead while an observed,
+    /// trusted one can lead it (`lead_observed`, MODEL.md §7b).
+    pub fn hands_over_unobserved(&self, trust: Trust) -> bool {
+        self.lead_observed && self.trust != TrustMode::Off && trust.evidence() <= 0.0
     }
 
     /// The trust a UAV that always delivers tends to, `(a₀ + 1/(1−λ)) / (a₀ + b₀ + 1/(1−λ))`
@@ -314,6 +366,12 @@ impl GameSettings {
             "trust_forgetting",
             "a number in (0, 1]",
         );
+        need(
+            errs,
+            nonneg(self.first_contact_share) && self.first_contact_share <= 1.0,
+            "first_contact_share",
+            "a share in [0, 1] (1: one pass, no wary first contact)",
+        );
         // Only once λ and the prior are in range is the ceiling meaningful.
         let parts_ok = prior(self.trust_prior)
             && pos(self.trust_forgetting)
@@ -322,11 +380,11 @@ impl GameSettings {
         if parts_ok {
             need(
                 errs,
-                self.trust_min < self.trust_ceiling(),
+                self.trust_min <= self.trust_after_one_kept(),
                 "trust_min",
-                "a number below (a0 + 1/(1−λ)) / (a0 + b0 + 1/(1−λ)), the trust a UAV that \
-                 always delivers tends to (at or above it, such a UAV is filtered for ever; \
-                 MODEL.md §7b)",
+                "a number at most (1 + a0)/(1 + a0 + b0) (2/3 with trust_prior = [1, 1]), the \
+                 trust of a UAV that kept its first promise: above it, every UAV that keeps \
+                 its promises is filtered after its first task (MODEL.md §7b)",
             );
         }
     }

@@ -2,14 +2,30 @@
 //! committed. After every execution, completed or short, each member that committed a positive
 //! amount of at least one required type observes its delivered share
 //! `o_i = mean_j contributed_i^j / committed_i^j` (a capability: 1 or 0) and an evidence weight
-//! `w_i`: 0 when the task fell short on a type where it held back and its full delivery would
-//! have met that type (the shortfall was its), `o_i` otherwise. Its evidence becomes
+//! `w_i`: 0 when the task fell short on a type where it held back and the full delivery of the
+//! members who held back there would have met that type (the shortfall was theirs), `o_i`
+//! otherwise. Its evidence becomes
 //! `s ← λ s + w`, `f ← λ f + (1 − w)`, `d ← λ d + o`. Every member's execution count grows.
 
 use super::Outcome;
 use crate::model::{ResourceType, Trust, UavId};
 use serde::Serialize;
 use std::collections::BTreeMap;
+
+/// The fleet's pooled delivered share `(Σ_i d_i + a₀) / (Σ_i (s_i + f_i) + a₀ + b₀)` under the
+/// prior `[a₀, b₀]`, summed in id order (MODEL.md §7c): what a leader plans a never-observed
+/// member to deliver. A fleet whose members always delivered pools to exactly 1 under the
+/// default prior `[1, 0]`.
+pub fn pooled_share(prior: [f64; 2], fleet: impl IntoIterator<Item = (UavId, Trust)>) -> f64 {
+    let mut ev: Vec<(UavId, f64, f64)> = fleet
+        .into_iter()
+        .map(|(u, t)| (u, t.d, t.evidence()))
+        .collect();
+    ev.sort_unstable_by_key(|e| e.0);
+    let (d, e) = ev.iter().fold((0.0, 0.0), |(d, e), x| (d + x.1, e + x.2));
+    let [a, b] = prior;
+    ((d + a) / (e + a + b)).clamp(0.0, 1.0)
+}
 
 /// One member's trust change after an execution.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize)]
@@ -49,20 +65,27 @@ pub fn delivered_share(outcome: &Outcome, m: usize, resources: &[ResourceType]) 
     (n > 0).then(|| sum / n as f64)
 }
 
-/// Whether member `m` caused a shortfall of `outcome`: a type fell short on which it contributed
-/// less than it committed, and its full delivery would have met it
-/// (`Σ_l contributed_l^j + committed_m^j − contributed_m^j ≥ τ^j`; a capability: it withheld it).
+/// Whether member `m` caused a shortfall of `outcome` (MODEL.md §7b): a type `j` fell short on
+/// which it contributed less than it committed, and the members who held back on `j` (itself
+/// among them) would together have met it by delivering in full
+/// (`Σ_l contributed_l^j + Σ_{l held back} (committed_l^j − contributed_l^j) ≥ τ^j`). A lone
+/// withholder is the case of one; two who shield each other are both blamed. A capability: it
+/// withheld one it committed.
 pub fn caused_shortfall(outcome: &Outcome, m: usize, resources: &[ResourceType]) -> bool {
     outcome.shortfall.iter().any(|&j| {
-        let (committed, contributed) = (outcome.committed[m][j], outcome.contributed[m][j]);
-        if contributed >= committed {
+        let held_back = |l: usize| outcome.committed[l][j] - outcome.contributed[l][j];
+        if held_back(m) <= 0.0 {
             return false;
         }
         if !resources[j].consumable {
-            return committed > 0.0;
+            return outcome.committed[m][j] > 0.0;
         }
         let total: f64 = outcome.contributed.iter().map(|c| c[j]).sum();
-        total + committed - contributed >= outcome.requirement[j]
+        let withheld: f64 = (0..outcome.members.len())
+            .map(held_back)
+            .filter(|&h| h > 0.0)
+            .sum();
+        total + withheld >= outcome.requirement[j]
     })
 }
 
@@ -132,7 +155,7 @@ mod tests {
     /// Fixture task τ = [2, 1], both consumable. A selfish U2 with q = 0.5 commits [1.5, 1]
     /// and contributes [0.75, 0.5]: r1 totals 1.75 < 2 and its full delivery 2.5 would have met
     /// it, so the shortfall is its: o = 0.5, w = 0, s = 0, f = 1, d = 0.5, t = 1/3, and
-    /// t̂ = (0.5 + 1)/(1 + 1 + 0) = 0.75. U1 delivered all it committed: o = w = 1.
+    /// t̂ = d / (s + f) = 0.5. U1 delivered all it committed: o = w = 1.
     #[test]
     fn a_broken_promise_that_caused_the_shortfall_is_a_full_failure() {
         let (r, mut u, t) = (resources(), uavs(), task());
@@ -146,7 +169,8 @@ mod tests {
         let t2 = trust[&2];
         assert!(close(t2.s, 0.0) && close(t2.f, 1.0) && close(t2.d, 0.5));
         assert!(close(t2.value(PRIOR), 1.0 / 3.0));
-        assert!(close(t2.expected([1.0, 0.0]), 0.75));
+        assert_eq!(t2.expected(), Some(0.5));
+        assert_eq!(Trust::default().expected(), None, "never observed");
         assert_eq!((t2.executions, trust[&1].executions), (1, 1));
     }
 
@@ -164,6 +188,71 @@ mod tests {
         assert!(!ch[1].blamed && close(ch[1].weight, 0.5));
         assert!(close(trust[&2].s, 0.5) && close(trust[&2].f, 0.5));
         assert!(close(trust[&2].value(PRIOR), 0.5));
+    }
+
+    /// Two withholders who shield each other (MODEL.md §7b). τ = [3.4, 0]: cooperative U1 holds
+    /// r1 = 1, selfish U2 (q = 0.5) 1.5, selfish U4 (q = 0.5) 1.5. Contributions 1 + 0.75 +
+    /// 0.75 = 2.5 < 3.4. U2's full delivery alone would give 3.25 < 3.4, and so would U4's:
+    /// neither is blamed alone. Together they held back 1.5, and 2.5 + 1.5 = 4 ≥ 3.4: both are
+    /// blamed (w = 0, s = 0, f = 1, trust 1/3); U1 delivered in full (w = 1).
+    #[test]
+    fn withholders_who_would_together_have_met_the_type_are_each_blamed() {
+        let (r, mut u, mut t) = (resources(), uavs(), task());
+        t.requirement = vec![3.4, 0.0];
+        u[1].behaviour = Behaviour::selfish(0.5);
+        let mut u4 = uav(4, [0.0, 0.0, 60.0], [1.5, 0.0], 1.0);
+        u4.behaviour = Behaviour::selfish(0.5);
+        let o = execute(&t, &[&u[0], &u[1], &u4], &r, A);
+        assert_eq!(o.shortfall, vec![0]);
+        let total: f64 = o.contributed.iter().map(|c| c[0]).sum();
+        assert!(close(total, 2.5));
+        for m in [1, 2] {
+            let alone = total + o.committed[m][0] - o.contributed[m][0];
+            assert!(close(alone, 3.25) && alone < 3.4, "one alone would not have met it");
+        }
+        let mut trust = BTreeMap::new();
+        let ch = update_trust(&mut trust, &[o], &r, 1.0);
+        assert_eq!(ch.iter().map(|c| c.uav).collect::<Vec<_>>(), [1, 2, 4]);
+        assert!(!ch[0].blamed && close(ch[0].weight, 1.0));
+        for c in &ch[1..] {
+            assert!(c.blamed && close(c.delivered, 0.5) && close(c.weight, 0.0), "{c:?}");
+            assert!(close(c.after.value(PRIOR), 1.0 / 3.0));
+        }
+        // Had they together still fallen short (τ = 4.2 > 4), neither would be blamed in full.
+        t.requirement = vec![4.2, 0.0];
+        let o = execute(&t, &[&u[0], &u[1], &u4], &r, A);
+        let ch = update_trust(&mut BTreeMap::new(), &[o], &r, 1.0);
+        assert!(ch.iter().all(|c| !c.blamed));
+        assert!(close(ch[1].weight, 0.5) && close(ch[2].weight, 0.5));
+    }
+
+    /// Redemption on probation (MODEL.md §7b), by hand with λ = 0.9 and the default
+    /// trust_min 0.55: a UAV that withholds 10 % is blamed once (s = 0, f = 1, t = 1/3) and
+    /// filtered; on probation it is planned at nothing, so its 10 % cannot sink a task and each
+    /// task it joins is absorbed (w = o = 0.9): s 0.9, f 1.0, t = 1.9/3.9 = 0.487; then s 1.71,
+    /// f 1.0, t = 2.71/4.71 = 0.575: trusted again after two tasks, and planned at t̂ = 0.9.
+    #[test]
+    fn a_uav_that_withholds_ten_percent_earns_its_way_back_on_probation() {
+        let g = GameSettings::default();
+        assert!(g.trust_probation && g.trust_min == 0.55);
+        let blamed = Trust::default().observed(0.9, 0.0, 0.9);
+        assert!(!g.trusted(blamed));
+        assert_eq!(g.planned_share(blamed, 1.0), 0.0, "on probation: planned at nothing");
+        let once = blamed.observed(0.9, 0.9, 0.9);
+        assert!(close(once.s, 0.9) && close(once.f, 1.0));
+        assert!(close(g.trust_of(once), 1.9 / 3.9) && !g.trusted(once));
+        let twice = once.observed(0.9, 0.9, 0.9);
+        assert!(close(g.trust_of(twice), 2.71 / 4.71) && g.trusted(twice));
+        assert!(close(g.planned_share(twice, 1.0), 0.9), "planned at what it delivers");
+        // Without probation the filtered UAV is not a bidder at all, so nothing would come.
+        let strict = GameSettings {
+            trust_probation: false,
+            ..g.clone()
+        };
+        assert!(!strict.trusted(blamed));
+        // An attacker that delivers nothing stays under trust_min on probation.
+        let attacker = (0..10).fold(blamed, |t, _| t.observed(0.0, 0.0, 0.9));
+        assert!(!g.trusted(attacker));
     }
 
     /// A hand-worked sequence with λ = 0.9: kept, broken (blamed), kept.
@@ -269,8 +358,8 @@ mod tests {
         assert_eq!(trust[&2].executions, 4);
     }
 
-    /// With `expect`, the leader plans with t̂: U2 (s = 0, f = 1, d = 0.5: t̂ = 0.75) brings
-    /// [1.125, 0.75], so {U1, U2} no longer covers r2 (0.75 < 1); with `filter` it does.
+    /// With `expect`, the leader plans with t̂: U2 (s = 0, f = 1, d = 0.5: t̂ = 0.5) brings
+    /// [0.75, 0.5], so {U1, U2} no longer covers r2 (0.5 < 1); with `filter` it does.
     #[test]
     fn expect_plans_with_the_expected_delivery() {
         let (r, mut u, t, c, ch) = (
@@ -300,7 +389,7 @@ mod tests {
         assert!(yes && held == [1.5, 1.0]);
         let (no, planned) = covers(super::super::TrustMode::Expect);
         assert!(!no);
-        assert!(close(planned[0], 1.125) && close(planned[1], 0.75));
+        assert!(close(planned[0], 0.75) && close(planned[1], 0.5));
     }
 
     use super::super::{form_coalitions, Method, NegotiationEvent};
@@ -317,13 +406,23 @@ mod tests {
     }
 
     fn handover_to(uavs: &[Uav]) -> (Option<UavId>, Vec<NegotiationEvent>, bool) {
-        let (r, t, g, c, ch) = (
+        handover_with(uavs, false)
+    }
+
+    fn handover_with(
+        uavs: &[Uav],
+        probation: bool,
+    ) -> (Option<UavId>, Vec<NegotiationEvent>, bool) {
+        let (r, t, c, ch) = (
             resources(),
             vec![task()],
-            game(),
             CommsSettings::default(),
             channels(),
         );
+        let g = GameSettings {
+            trust_probation: probation,
+            ..game()
+        };
         let p = problem(&r, uavs, &t, &g, &c, &ch);
         let f = form_coalitions(&p, Method::MergeSplit).unwrap();
         let to = f.events.iter().find_map(|e| match e {
@@ -341,12 +440,18 @@ mod tests {
         // Equal trust 0.5: U4 (20 m) is nearer than U2 (40 m).
         let (to, events, _) = handover_to(&fleet(Trust::default(), [0.0, 20.0, 0.0]));
         assert_eq!(to, Some(UavId(4)));
-        // The detector is left out of the bidders, and the event says why.
+        // Without probation the detector is left out of the bidders, and the event says why.
         assert!(events.iter().any(|e| matches!(
             e,
             NegotiationEvent::Filtered(f)
                 if f.uav == 1 && f.reason == super::super::FilterReason::Untrusted
         )));
+        // On probation it still hands over, and may bid: nobody is filtered.
+        let (to, events, _) = handover_with(&fleet(Trust::default(), [0.0, 20.0, 0.0]), true);
+        assert_eq!(to, Some(UavId(4)));
+        assert!(!events
+            .iter()
+            .any(|e| matches!(e, NegotiationEvent::Filtered(_))));
         // U2 more trusted (2/3) wins although it is farther.
         let (to, _, _) = handover_to(&fleet(Trust::new(1.0, 0.0), [0.0, 20.0, 0.0]));
         assert_eq!(to, Some(UavId(2)));

@@ -213,6 +213,7 @@ impl<'a> TaskContext<'a> {
             .enumerate()
             .map(|(i, u)| (u.id, i))
             .collect();
+        let unobserved = problem.unobserved_share();
         for id in std::iter::once(task.leader).chain(ids) {
             let uav = &problem.uavs[*index.get(&id).ok_or(GameError::UnknownUav { id })?];
             let distance_m = uav.position.distance(task.position);
@@ -225,7 +226,7 @@ impl<'a> TaskContext<'a> {
                 sight: problem.channels.sight_of(task.id, id),
             });
             ctx.uavs.push(uav);
-            let share = problem.game.planned_share(uav.trust);
+            let share = problem.planned_share(uav, unobserved);
             for &j in &ctx.required {
                 let r = uav.resources[j];
                 ctx.held.push(r);

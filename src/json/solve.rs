@@ -584,6 +584,7 @@ pub fn solve_json_with(
         declines: &[],
         stop: None,
         time_s: 0.0,
+        first_contact: None,
     };
     let f = form_coalitions(&problem, i.method.unwrap_or(i.game.method)).map_err(|error| {
         SolveError::Game {

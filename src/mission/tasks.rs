@@ -10,7 +10,7 @@ use super::{
     TargetProgress, TaskRecord, TrustChange, UavActivity, UavIx,
 };
 use crate::game::{
-    execute, settle, Attempt, Channels, Coalition, CoverageRow, Explanation, NegotiationEvent,
+    execute_spending, settle, Attempt, Channels, Coalition, CoverageRow, Explanation, NegotiationEvent,
     Settled,
 };
 use crate::model::{Standing, Task, TaskId, Trust, Uav, UavId};
@@ -280,7 +280,7 @@ impl Mission {
         let failed_before = self.targets[a.target].attempts();
         let outcome = {
             let members: Vec<&Uav> = member_index.iter().map(|&i| &self.uavs[i].uav).collect();
-            execute(
+            execute_spending(
                 &game_task,
                 &members,
                 scenario.resources(),
@@ -288,6 +288,7 @@ impl Mission {
                     seed: scenario.seed(),
                     attempt: u64::from(failed_before),
                 },
+                scenario.game().shortfall_spends,
             )
         };
         for (m, &i) in member_index.iter().enumerate() {
@@ -383,6 +384,10 @@ impl Mission {
             );
         }
         if !changes.is_empty() {
+            let pooled = crate::game::pooled_share(
+                scenario.game().expect_prior,
+                standings.iter().map(|(&u, s)| (u, s.trust)),
+            );
             self.out.log.push(
                 t,
                 MissionEvent::TrustUpdate {
@@ -397,7 +402,7 @@ impl Mission {
                             trust: scenario.game().trust_of(c.after),
                             s: c.after.s,
                             f: c.after.f,
-                            expected: c.after.expected(scenario.game().expect_prior),
+                            expected: c.after.expected().unwrap_or(pooled),
                         })
                         .collect(),
                 },

@@ -19,7 +19,7 @@ pub use result::{
 pub use scenes::RoundScenes;
 
 use crate::game::{
-    coverage_table, execute, explain_parts, form_coalitions_by, settle, Attempt, Channels,
+    coverage_table, execute_spending, explain_parts, form_coalitions_by, settle, Attempt, Channels,
     Coalition, Explanation, FormBy, GameError, Method, Move, NegotiationEvent, Problem, StopCheck,
     TrustUpdate,
 };
@@ -75,6 +75,10 @@ pub fn run_by(
             .collect();
         let push_credits =
             |out: &mut RoundsResult, round: u32, standings: &BTreeMap<UavId, Standing>| {
+                let pooled = crate::game::pooled_share(
+                    scenario.game().expect_prior,
+                    standings.iter().map(|(&u, s)| (u, s.trust)),
+                );
                 out.credits
                     .extend(standings.iter().map(|(&uav, s)| CreditRow {
                         round,
@@ -83,7 +87,7 @@ pub fn run_by(
                         credit: s.credit,
                         trust: s.trust,
                         trust_value: scenario.game().trust_of(s.trust),
-                        expected: s.trust.expected(scenario.game().expect_prior),
+                        expected: s.trust.expected().unwrap_or(pooled),
                         selfish: selfish[&uav],
                     }));
             };
@@ -224,7 +228,7 @@ fn play(
             .expect("a coalition's task is a task of the round");
         let table = coverage_table(task, &members, scenario.resources());
         let outcome = c.formed.then(|| {
-            execute(
+            execute_spending(
                 task,
                 &members,
                 scenario.resources(),
@@ -232,6 +236,7 @@ fn play(
                     seed: scenario.seed(),
                     attempt: u64::from(round),
                 },
+                scenario.game().shortfall_spends,
             )
         });
         outcomes.extend(outcome.clone());

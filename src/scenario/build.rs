@@ -147,6 +147,7 @@ impl Scenario {
             declines: &[],
             stop: None,
             time_s: 0.0,
+            first_contact: None,
         }
     }
 

@@ -664,6 +664,13 @@ pub struct NetworkArgs {
 pub struct SelfishArgs {
     #[command(flatten)]
     pub common: Common,
+    /// Fleets, comma-separated: paper (8 UAVs, fixed cooperative leaders), half (the paper
+    /// fleet, 4 selfish), nearest (the paper fleet, each target led by its nearest free UAV, so
+    /// selfish UAVs may lead), 50 (50 UAVs, 6 targets per round), 50-half (25 of them
+    /// selfish), or a scenario file or built-in name (its own selfish UAVs, with --withholding
+    /// and --defect-after).
+    #[arg(long = "fleet", value_delimiter = ',', default_value = "paper,50")]
+    pub fleets: Vec<covey::study::selfish::Fleet>,
     /// Fractions of the fleet that are selfish, e.g. 0,0.125,0.25,0.5.
     #[arg(long, value_delimiter = ',')]
     pub fractions: Option<Vec<f64>>,
@@ -689,4 +696,12 @@ pub struct SelfishArgs {
     /// Operation rounds per run (rounds mode).
     #[arg(long, default_value_t = SelfishConfig::default().rounds, value_parser = rounds_count)]
     pub rounds: u32,
+    /// Mission mode: play `mission.replenish` at each value, e.g. true,false (with and without
+    /// refuelling; default: the scenario's own).
+    #[arg(long, value_delimiter = ',')]
+    pub replenish: Vec<bool>,
+    /// A scenario setting for every run, `KEY=VALUE` (e.g. game.trust_min=0.55,
+    /// mission.duration_s=900); repeat for more.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
 }

@@ -167,6 +167,7 @@ fn selfish_config(a: &SelfishArgs) -> SelfishConfig {
     let d = SelfishConfig::default();
     SelfishConfig {
         seed: a.common.seed.unwrap_or(d.seed),
+        fleets: a.fleets.clone(),
         fractions: a.fractions.clone().unwrap_or(d.fractions),
         withholding: a.withholding.clone().unwrap_or(d.withholding),
         trust: a.trust.clone().unwrap_or(d.trust),
@@ -176,6 +177,8 @@ fn selfish_config(a: &SelfishArgs) -> SelfishConfig {
         mode: a.mode,
         rounds: a.rounds,
         warmup: d.warmup,
+        replenish: a.replenish.clone(),
+        set: a.set.clone(),
     }
 }
 

@@ -1,8 +1,9 @@
 //! What a built scenario cannot do, said before it runs (issue 26): warnings for a target no
 //! sensor can ever see (MODEL.md §2b), a requirement beyond what the whole fleet holds (§3's
 //! resource term), a `game.snr_threshold` no coalition can reach (§8) and a `game.kappa` under
-//! which the slowest UAV cannot cross the field in time (§3's deadline), and a `game.trust_min`
-//! that filters a UAV for keeping its first promise (§7b). Each is a
+//! which the slowest UAV cannot cross the field in time (§3's deadline). (A `game.trust_min`
+//! that filters a UAV for keeping its first promise is an error of the checker, MODEL.md §7b.)
+//! Each is a
 //! [`Finding`] located at the key to change, one per cause: the targets sharing a cause are
 //! listed in one warning.
 //!
@@ -35,7 +36,6 @@ pub(super) fn warnings(s: &Scenario) -> Vec<Finding> {
     if let Some(w) = deadline(s) {
         out.push(w);
     }
-    out.extend(trust_min_too_high(s));
     out
 }
 
@@ -188,33 +188,6 @@ fn deadline(s: &Scenario) -> Option<Finding> {
     Some(Finding {
         path: FieldPath::key("game").k("kappa"),
         message,
-    })
-}
-
-// ---------------------------------------------------------------------------------------------
-// 5. A trust_min that filters a UAV for keeping its first promise (MODEL.md §7b). The checker
-// rejects one at or above the ceiling a UAV that always delivers tends to; this warns below it.
-
-fn trust_min_too_high(s: &Scenario) -> Option<Finding> {
-    let g = &s.game;
-    let after_one = g.trust_after_one_kept();
-    if g.trust == crate::game::TrustMode::Off || g.trust_min < after_one {
-        return None;
-    }
-    let [a, b] = g.trust_prior;
-    Some(Finding {
-        path: FieldPath::key("game").k("trust_min"),
-        message: format!(
-            "game.trust_min = {} filters a UAV that kept its first promise: its trust is then \
-             (1 + a₀)/(1 + a₀ + b₀) = {} (trust_prior = [{}, {}]), and a filtered UAV gathers no \
-             more evidence, so it stays out although it always delivered; lower trust_min \
-             below {}",
-            written(g.trust_min),
-            sig(after_one),
-            written(a),
-            written(b),
-            sig_down(after_one)
-        ),
     })
 }
 

@@ -3,7 +3,7 @@
 //! re-deriving each execution's commitments with [`crate::game::execute`], which is pure, from
 //! the members as they were when their coalition was agreed).
 
-use crate::game::{execute, Attempt, GameSettings, Method, Outcome};
+use crate::game::{execute_spending, Attempt, GameSettings, Method, Outcome};
 use crate::mission::{EventLog, Mission, RunOptions};
 use crate::model::{ResourceType, Task, TaskId, Trust, Uav, UavId};
 use crate::scenario::Scenario;
@@ -197,7 +197,7 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, MeasureErro
                 requirement: a.requirement,
             };
             let members: Vec<&Uav> = a.uavs.iter().collect();
-            let o = execute(
+            let o = execute_spending(
                 &task,
                 &members,
                 s.resources(),
@@ -205,6 +205,7 @@ pub(super) fn mission(s: &Scenario, warmup: u32) -> Result<Measured, MeasureErro
                     seed: s.seed(),
                     attempt: a.attempt,
                 },
+                s.game().shortfall_spends,
             );
             if o.completed() != rec.completed {
                 return Err(MeasureError::Disagrees { task: rec.task });

@@ -1,11 +1,15 @@
 //! `covey study selfish`: how much selfish UAVs cost and whether trust (MODEL.md §7b) gets them
-//! out. Two fleets per point: the paper scenario's 8 UAVs (its two targets and fixed
-//! cooperative leaders U1, U2 per round; the selfish UAVs drawn among the followers U3–U8) and
-//! a 50-UAV fleet with 6 targets per round, each led by its nearest free UAV (so leaders may be
-//! selfish), both with the paper's resource and requirement distributions. A fraction `f` of
-//! the fleet is selfish with withholding `q` (on-off attackers: cooperative for their first `m`
-//! executions); `game.trust` is `off`, `filter` or `expect`, and a control arm plays the same
-//! fleet without its selfish UAVs, so that the cost of lost capacity can be read off.
+//! out. The fleets (`--fleet`, [`Fleet`]): the paper scenario's 8 UAVs (its two targets and
+//! fixed cooperative leaders U1, U2 per round; the selfish UAVs drawn among the followers
+//! U3–U8), the same with half of them selfish (`half`) or with each target led by its nearest
+//! free UAV (`nearest`, the selfish-leader arm), a 50-UAV fleet with 6 targets per round, each
+//! led by its nearest free UAV (`50`, `50-half`), all with the paper's resource and requirement
+//! distributions; or a scenario with its own selfish UAVs. A fraction `f` of the fleet is
+//! selfish with withholding `q` (on-off attackers: cooperative for their first `m` executions);
+//! `game.trust` is `off`, `filter` or `expect`, and a control arm plays the same fleet without
+//! its selfish UAVs, so that the cost of lost capacity can be read off. `--set KEY=VALUE` puts
+//! any scenario setting in place for every run; in mission mode `--replenish` plays the
+//! mission with and without refuelling.
 //!
 //! Runs are paired: replicate `r` plays scenario seed `run_seed(study seed, r)` at every point,
 //! and its selfish UAVs are a prefix of one permutation drawn from that seed, so off and filter
@@ -28,13 +32,14 @@ mod rows;
 
 pub use rows::{OrNever, RawRow, SummaryRow};
 
-pub use fleet::{fleet_scenario, selfish_ids, Fleet};
+pub use fleet::{fleet_scenario, selfish_count, selfish_ids, Fleet};
 
 use super::{Study, StudyError};
 use crate::game::TrustMode;
 use crate::model::Behaviour;
 use crate::scenario::{self, ScenarioFile};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 crate::names::closed_set! {
@@ -94,8 +99,10 @@ impl Arm {
 pub struct SelfishConfig {
     /// Study seed (the replicates' scenario seeds derive from it).
     pub seed: u64,
+    /// The fleets played, in order.
+    pub fleets: Vec<Fleet>,
     /// Fractions of the fleet that are selfish, each in `[0, 1]` (at most 6/8 for the paper
-    /// fleet, whose selfish UAVs are followers).
+    /// fleet, whose selfish UAVs are followers; `half`, `50-half` and scenarios play their own).
     pub fractions: Vec<f64>,
     /// Withholding `q` of the selfish UAVs, each in `(0, 1]`.
     pub withholding: Vec<f64>,
@@ -115,12 +122,18 @@ pub struct SelfishConfig {
     /// The selfish share of coalitions is also reported after this many units (rounds or
     /// executions).
     pub warmup: u32,
+    /// Mission mode: `mission.replenish` values played, each a point (empty: the scenario's own).
+    pub replenish: Vec<bool>,
+    /// `KEY=VALUE` settings put in every run's scenario before the fleet is built (a sweep's
+    /// `--set` with one value).
+    pub set: Vec<String>,
 }
 
 impl Default for SelfishConfig {
     fn default() -> Self {
         SelfishConfig {
             seed: 1,
+            fleets: Fleet::DEFAULT.to_vec(),
             fractions: vec![0.0, 0.125, 0.25, 0.5],
             withholding: vec![1.0, 0.5],
             trust: vec![TrustMode::Off, TrustMode::Filter, TrustMode::Expect],
@@ -130,6 +143,8 @@ impl Default for SelfishConfig {
             mode: SelfishMode::Rounds,
             rounds: 30,
             warmup: 5,
+            replenish: Vec::new(),
+            set: Vec::new(),
         }
     }
 }
@@ -137,8 +152,14 @@ impl Default for SelfishConfig {
 /// One run: one point, one replicate.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SelfishRecord {
+    /// The fleet's name (`paper`, `half`, `nearest`, `50`, `50-half`, or the scenario).
+    #[serde(default)]
+    pub fleet_name: String,
     /// UAVs in the fleet.
     pub fleet: usize,
+    /// `mission.replenish` of the run.
+    #[serde(default)]
+    pub replenish: bool,
     /// The fraction asked for.
     pub fraction: f64,
     /// `q` of the selfish UAVs.
@@ -206,24 +227,162 @@ fn ratio(a: u32, b: u32) -> Option<f64> {
     (b > 0).then(|| f64::from(a) / f64::from(b))
 }
 
+/// One fleet as the study plays it: its base scenario file (`--set` applied), its size, the
+/// fractions it plays and, for a scenario, its own selfish UAVs.
+pub(crate) struct FleetPlan {
+    pub(crate) fleet: Fleet,
+    base: ScenarioFile,
+    pub(crate) size: usize,
+    pub(crate) fractions: Vec<f64>,
+    own: Option<BTreeSet<u32>>,
+    /// File-name tag: `8uav`, `8uav_half`, `8uav_nearest`, `50uav`, `50uav_half`, or the
+    /// scenario's name.
+    pub(crate) tag: String,
+    /// How the report names it.
+    pub(crate) title: String,
+}
+
 /// The selfish study.
 pub struct SelfishStudy {
     config: SelfishConfig,
-    paper: ScenarioFile,
+    pub(crate) plans: Vec<FleetPlan>,
 }
 
-/// One point of the grid, as indices into the config's lists.
+/// One point of the grid, as indices into the config's (and its fleet's) lists.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord)]
 pub(crate) struct Point {
     pub(crate) fleet: usize,
     pub(crate) fraction: usize,
     pub(crate) withholding: usize,
     pub(crate) defect: usize,
+    pub(crate) replenish: usize,
     pub(crate) trust: usize,
 }
 
+/// `--set KEY=VALUE` pairs.
+fn assignments(set: &[String]) -> Result<Vec<(&str, &str)>, StudyError> {
+    use crate::study::SettingsError as E;
+    set.iter()
+        .map(|kv| {
+            kv.split_once('=')
+                .filter(|(k, _)| !k.trim().is_empty())
+                .map(|(k, v)| (k.trim(), v.trim()))
+                .ok_or_else(|| {
+                    StudyError::settings(
+                        "selfish",
+                        E::Expected {
+                            flag: "--set (set)",
+                            value: kv.clone(),
+                            expected: "KEY=VALUE, e.g. game.trust_min=0.55",
+                        },
+                    )
+                })
+        })
+        .collect()
+}
+
+/// `file` with `set` applied (and its own seed kept).
+fn with_sets(file: &ScenarioFile, set: &[(&str, &str)]) -> Result<ScenarioFile, StudyError> {
+    if set.is_empty() {
+        return Ok(file.clone());
+    }
+    let table = toml::Table::try_from(file).expect("a scenario file is a TOML table");
+    crate::study::sweep::grid::apply(&table, set, file.scenario.seed).map_err(|e| {
+        StudyError::settings(
+            "selfish",
+            crate::study::SettingsError::Invalid {
+                flag: "--set (set)",
+                source: e.into(),
+            },
+        )
+    })
+}
+
+impl FleetPlan {
+    fn new(
+        fleet: &Fleet,
+        paper: &ScenarioFile,
+        config: &SelfishConfig,
+        set: &[(&str, &str)],
+    ) -> Result<FleetPlan, StudyError> {
+        use crate::study::SettingsError as E;
+        let Fleet::Scenario(name) = fleet else {
+            let size = fleet.preset_size().expect("a preset has a size");
+            let fractions = fleet.fractions(&config.fractions);
+            for &f in &fractions {
+                if selfish_count(f, size) > fleet.eligible().len() {
+                    return Err(StudyError::settings(
+                        "selfish",
+                        E::TooManySelfish {
+                            fraction: f,
+                            selfish: selfish_count(f, size),
+                            fleet: size,
+                            eligible: fleet.eligible().len(),
+                        },
+                    ));
+                }
+            }
+            let (tag, title) = match fleet {
+                Fleet::Paper => ("8uav", "8 UAVs (the paper fleet)"),
+                Fleet::Half => ("8uav_half", "8 UAVs, half of them selfish"),
+                Fleet::Nearest => (
+                    "8uav_nearest",
+                    "8 UAVs, each target led by its nearest free UAV",
+                ),
+                Fleet::Large => ("50uav", "50 UAVs"),
+                _ => ("50uav_half", "50 UAVs, half of them selfish"),
+            };
+            return Ok(FleetPlan {
+                fleet: fleet.clone(),
+                base: with_sets(paper, set)?,
+                size,
+                fractions,
+                own: None,
+                tag: tag.into(),
+                title: title.into(),
+            });
+        };
+        let file = scenario::resolve(name)
+            .map_err(StudyError::Scenario)?
+            .file()
+            .clone();
+        let base = with_sets(&file, set)?;
+        let built = scenario::from_file(base.clone(), name).map_err(StudyError::Scenario)?;
+        let own: BTreeSet<u32> = built
+            .fleet()
+            .iter()
+            .filter(|u| u.behaviour.is_selfish())
+            .map(|u| u.id.get())
+            .collect();
+        let size = built.fleet().len();
+        let tag: String = base
+            .scenario
+            .name
+            .chars()
+            .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+            .collect();
+        Ok(FleetPlan {
+            fleet: fleet.clone(),
+            fractions: vec![own.len() as f64 / size.max(1) as f64],
+            title: format!("{name}: {size} UAVs, {} of them selfish", own.len()),
+            base,
+            size,
+            own: Some(own),
+            tag,
+        })
+    }
+
+    /// The selfish UAVs of a run with scenario seed `seed` at `fraction`.
+    fn selfish(&self, seed: u64, fraction: f64) -> BTreeSet<u32> {
+        match &self.own {
+            Some(own) => own.clone(),
+            None => selfish_ids(seed, &self.fleet, self.size, fraction),
+        }
+    }
+}
+
 impl SelfishStudy {
-    /// Checks the settings and loads the embedded paper scenario.
+    /// Checks the settings and loads the embedded paper scenario and the fleets' scenarios.
     pub fn new(config: SelfishConfig) -> Result<Self, StudyError> {
         use crate::study::SettingsError as E;
         let bad = |e: E| Err(StudyError::settings("selfish", e));
@@ -235,6 +394,9 @@ impl SelfishStudy {
                 expected: "at least 1",
             });
         }
+        if config.fleets.is_empty() {
+            return none("--fleet", "fleet");
+        }
         if config.trust.is_empty() {
             return none("--trust", "trust mode");
         }
@@ -242,6 +404,12 @@ impl SelfishStudy {
             return none("--defect-after", "value");
         }
         if config.mode == SelfishMode::Rounds {
+            if !config.replenish.is_empty() {
+                return bad(E::Rule(
+                    "--replenish is for --mode mission: rounds mode redraws every UAV's \
+                     resources each round",
+                ));
+            }
             if let Err(e) = crate::scenario::limits::check_rounds(config.rounds) {
                 return bad(E::Limit {
                     flag: "--rounds (rounds)",
@@ -278,23 +446,17 @@ impl SelfishStudy {
                 expected: "a share in (0, 1]",
             });
         }
-        for fleet in Fleet::ALL {
-            for &f in &config.fractions {
-                if fleet.selfish_count(f) > fleet.eligible().len() {
-                    return bad(E::TooManySelfish {
-                        fraction: f,
-                        selfish: fleet.selfish_count(f),
-                        fleet: fleet.size(),
-                        eligible: fleet.eligible().len(),
-                    });
-                }
-            }
-        }
+        let set = assignments(&config.set)?;
         let paper = scenario::resolve("paper")
             .map_err(StudyError::Scenario)?
             .file()
             .clone();
-        Ok(SelfishStudy { config, paper })
+        let plans = config
+            .fleets
+            .iter()
+            .map(|f| FleetPlan::new(f, &paper, &config, &set))
+            .collect::<Result<Vec<_>, _>>()?;
+        Ok(SelfishStudy { config, plans })
     }
 
     /// The lines of every figure: the trust modes, then the control.
@@ -307,24 +469,37 @@ impl SelfishStudy {
         arms
     }
 
-    /// The points in run order (fleet, fraction, withholding, defect-after, arm; replicates
-    /// innermost).
+    /// The `mission.replenish` values played (`None`: the scenario's own).
+    fn replenish_values(&self) -> Vec<Option<bool>> {
+        if self.config.replenish.is_empty() {
+            vec![None]
+        } else {
+            self.config.replenish.iter().copied().map(Some).collect()
+        }
+    }
+
+    /// The points in run order (fleet, fraction, withholding, defect-after, replenish, arm;
+    /// replicates innermost).
     pub(crate) fn points(&self) -> Vec<Point> {
         let c = &self.config;
         let arms = self.arms().len();
+        let refuel = self.replenish_values().len();
         let mut out = Vec::new();
-        for fleet in 0..Fleet::ALL.len() {
-            for fraction in 0..c.fractions.len() {
+        for (fleet, plan) in self.plans.iter().enumerate() {
+            for fraction in 0..plan.fractions.len() {
                 for withholding in 0..c.withholding.len() {
                     for defect in 0..c.defect_after.len() {
-                        for trust in 0..arms {
-                            out.push(Point {
-                                fleet,
-                                fraction,
-                                withholding,
-                                defect,
-                                trust,
-                            });
+                        for replenish in 0..refuel {
+                            for trust in 0..arms {
+                                out.push(Point {
+                                    fleet,
+                                    fraction,
+                                    withholding,
+                                    defect,
+                                    replenish,
+                                    trust,
+                                });
+                            }
                         }
                     }
                 }
@@ -360,20 +535,24 @@ impl Study for SelfishStudy {
     fn run(&self, index: usize, _seed: u64) -> Result<(SelfishRecord, Option<()>), StudyError> {
         let c = &self.config;
         let (p, replicate) = self.decode(index);
-        let fleet = Fleet::ALL[p.fleet];
+        let plan = &self.plans[p.fleet];
         let (fraction, q, defect_after, arm) = (
-            c.fractions[p.fraction],
+            plan.fractions[p.fraction],
             c.withholding[p.withholding],
             c.defect_after[p.defect],
             self.arms()[p.trust],
         );
         let seed = self.replicate_seed(replicate);
-        let selfish = selfish_ids(seed, fleet, fraction);
+        let selfish = plan.selfish(seed, fraction);
         let behaviour = Behaviour::Selfish {
             withholding: q,
             defect_after_tasks: defect_after,
         };
-        let file = fleet_scenario(&self.paper, fleet, seed, &selfish, behaviour, arm);
+        let mut file = fleet_scenario(&plan.base, &plan.fleet, seed, &selfish, behaviour, arm);
+        if let Some(r) = self.replenish_values()[p.replenish] {
+            file.mission.replenish = r;
+        }
+        let replenish = file.mission.replenish;
         let s =
             scenario::from_file(file, "selfish study scenario").map_err(StudyError::run(index))?;
         let m = match c.mode {
@@ -383,7 +562,9 @@ impl Study for SelfishStudy {
         .map_err(StudyError::run(index))?;
         Ok((
             SelfishRecord {
-                fleet: fleet.size(),
+                fleet_name: plan.fleet.name().to_string(),
+                fleet: plan.size,
+                replenish,
                 fraction,
                 withholding: q,
                 defect_after,

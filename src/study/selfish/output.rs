@@ -133,11 +133,13 @@ fn raw_rows(mode: SelfishMode, records: &[SelfishRecord]) -> Vec<RawRow> {
         .map(|(i, r)| RawRow {
             run: i,
             mode: mode.name().into(),
+            fleet_name: r.fleet_name.clone(),
             fleet: r.fleet,
             fraction: r.fraction,
             selfish_count: r.selfish.len(),
             withholding: r.withholding,
             defect_after: r.defect_after,
+            replenish: r.replenish,
             trust: r.trust.name().into(),
             replicate: r.replicate,
             scenario_seed: r.scenario_seed,
@@ -182,11 +184,13 @@ fn summary_rows(mode: SelfishMode, rows: &[PointRow]) -> Vec<SummaryRow> {
             let (sim_time_s_mean, sim_time_s_ci95, sim_time_s_all_equal) = cells(&r.sim_time);
             SummaryRow {
                 mode: mode.name().into(),
+                fleet_name: f.fleet_name.clone(),
                 fleet: f.fleet,
                 fraction: f.fraction,
                 selfish_count: f.selfish.len(),
                 withholding: f.withholding,
                 defect_after: f.defect_after,
+                replenish: f.replenish,
                 trust: f.trust.name().into(),
                 runs: r.runs,
                 completion_mean,
@@ -289,14 +293,13 @@ enum Along {
     Withholding { fraction: usize },
 }
 
-/// A completion figure written: its file stem, what it shows, its fleet, axis and defect-after
-/// (indices).
+/// A completion figure written: its file stem, what it shows, its point and axis.
 struct Figure {
     stem: String,
     title: String,
-    fleet: usize,
+    /// (fleet, defect-after, replenish) indices.
+    point: (usize, usize, usize),
     along: Along,
-    defect: usize,
 }
 
 type Figures = Vec<Figure>;
@@ -308,95 +311,105 @@ fn plots(
     out: &mut Vec<PathBuf>,
 ) -> Result<Figures, StudyError> {
     let c = &study.config;
-    let lo = c.fractions.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = c
-        .fractions
-        .iter()
-        .copied()
-        .fold(f64::NEG_INFINITY, f64::max);
-    let span = if hi > lo { hi - lo } else { 1.0 };
-    let step = 0.012 * span;
     // Short enough to fit beside a one-column (3.5 in) figure.
     let what = match c.mode {
         SelfishMode::Rounds => "tasks completed",
         SelfishMode::Mission => "executions completed",
     };
     let arms = study.arms();
+    let refuels = study.replenish_values();
     let mut figures = Vec::new();
-    for (fi, fleet) in super::Fleet::ALL.iter().enumerate() {
+    for (fi, plan) in study.plans.iter().enumerate() {
+        let (lo, hi) = span_of(&plan.fractions);
+        let step = 0.012 * if hi > lo { hi - lo } else { 1.0 };
         for (mi, &m) in c.defect_after.iter().enumerate() {
-            let m_tag = if m > 0 {
-                format!("_m{m}")
-            } else {
-                String::new()
-            };
-            let m_title = if m > 0 {
-                format!(", on-off after {m} executions")
-            } else {
-                String::new()
-            };
-            for (qi, &q) in c.withholding.iter().enumerate() {
-                let series = arm_series(&arms, rows, step, |r| {
-                    ((r.point.fleet, r.point.withholding, r.point.defect) == (fi, qi, mi))
-                        .then_some(r.first.fraction)
-                });
-                let stem = format!("completion_{}uav_{}{m_tag}", fleet.size(), q_tag(q));
-                let title = format!(
-                    "Completion vs selfish fraction: {} UAVs, q = {q}{m_title}",
-                    fleet.size()
+            for (ri, refuel) in refuels.iter().enumerate() {
+                let tag = format!(
+                    "{}{}",
+                    if m > 0 { format!("_m{m}") } else { String::new() },
+                    match refuel {
+                        Some(true) => "_refuel",
+                        Some(false) => "_norefuel",
+                        None => "",
+                    }
                 );
-                out.extend(
-                    completion_plot("selfish fraction of the fleet", what, series)
-                        .write(dir, &stem)?,
+                let note = format!(
+                    "{}{}",
+                    if m > 0 {
+                        format!(", on-off after {m} executions")
+                    } else {
+                        String::new()
+                    },
+                    match refuel {
+                        Some(true) => ", with refuelling",
+                        Some(false) => ", without refuelling",
+                        None => "",
+                    }
                 );
-                figures.push(Figure {
-                    stem,
-                    title,
-                    fleet: fi,
-                    along: Along::Fraction { q: qi },
-                    defect: mi,
-                });
-            }
-            if c.withholding.len() < 2 {
-                continue;
-            }
-            // Completion against q, one figure per selfish fraction (0 has no selfish UAV).
-            let (qlo, qhi) = c
-                .withholding
-                .iter()
-                .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &q| {
-                    (a.min(q), b.max(q))
-                });
-            let qstep = 0.012 * if qhi > qlo { qhi - qlo } else { 1.0 };
-            for (fri, &fr) in c.fractions.iter().enumerate().filter(|(_, f)| **f > 0.0) {
-                let series = arm_series(&arms, rows, qstep, |r| {
-                    ((r.point.fleet, r.point.fraction, r.point.defect) == (fi, fri, mi))
-                        .then_some(r.first.withholding)
-                });
-                let stem = format!(
-                    "completion_vs_q_{}uav_f{:03}{m_tag}",
-                    fleet.size(),
-                    (fr * 1000.0).round() as u32
-                );
-                let title = format!(
-                    "Completion vs withholding q: {} UAVs, selfish fraction {fr}{m_title}",
-                    fleet.size()
-                );
-                out.extend(
-                    completion_plot("withholding q of the selfish UAVs", what, series)
-                        .write(dir, &stem)?,
-                );
-                figures.push(Figure {
-                    stem,
-                    title,
-                    fleet: fi,
-                    along: Along::Withholding { fraction: fri },
-                    defect: mi,
-                });
+                let here = |r: &PointRow| (r.point.fleet, r.point.defect, r.point.replenish) == (fi, mi, ri);
+                for (qi, &q) in c.withholding.iter().enumerate() {
+                    if plan.fractions.len() < 2 && c.withholding.len() >= 2 {
+                        break;
+                    }
+                    let series = arm_series(&arms, rows, step, |r| {
+                        (here(r) && r.point.withholding == qi).then_some(r.first.fraction)
+                    });
+                    let stem = format!("completion_{}_{}{tag}", plan.tag, q_tag(q));
+                    let title =
+                        format!("Completion vs selfish fraction: {}, q = {q}{note}", plan.title);
+                    out.extend(
+                        completion_plot("selfish fraction of the fleet", what, series)
+                            .write(dir, &stem)?,
+                    );
+                    figures.push(Figure {
+                        stem,
+                        title,
+                        point: (fi, mi, ri),
+                        along: Along::Fraction { q: qi },
+                    });
+                }
+                if c.withholding.len() < 2 {
+                    continue;
+                }
+                // Completion against q, one figure per selfish fraction (0 has no selfish UAV).
+                let (qlo, qhi) = span_of(&c.withholding);
+                let qstep = 0.012 * if qhi > qlo { qhi - qlo } else { 1.0 };
+                for (fri, &fr) in plan.fractions.iter().enumerate().filter(|(_, f)| **f > 0.0) {
+                    let series = arm_series(&arms, rows, qstep, |r| {
+                        (here(r) && r.point.fraction == fri).then_some(r.first.withholding)
+                    });
+                    let stem = format!(
+                        "completion_vs_q_{}_f{:03}{tag}",
+                        plan.tag,
+                        (fr * 1000.0).round() as u32
+                    );
+                    let title = format!(
+                        "Completion vs withholding q: {}, selfish fraction {fr}{note}",
+                        plan.title
+                    );
+                    out.extend(
+                        completion_plot("withholding q of the selfish UAVs", what, series)
+                            .write(dir, &stem)?,
+                    );
+                    figures.push(Figure {
+                        stem,
+                        title,
+                        point: (fi, mi, ri),
+                        along: Along::Withholding { fraction: fri },
+                    });
+                }
             }
         }
     }
     Ok(figures)
+}
+
+/// `(min, max)` of a list.
+fn span_of(v: &[f64]) -> (f64, f64) {
+    v.iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
+            (a.min(x), b.max(x))
+        })
 }
 
 fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String {
@@ -417,11 +430,13 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
          without its selfish UAVs; \
          {} replicates (scenario seeds) per point, study seed {}, paired: every point of \
          replicate r plays the same seed and draws its selfish UAVs as a prefix of the same \
-         permutation. Fleets: the paper scenario (8 UAVs, 2 targets per round with the fixed \
-         cooperative leaders U1, U2; the selfish UAVs are drawn among the followers U3–U8) and \
-         50 UAVs with 6 targets per round, each led by its nearest free UAV (leaders may be \
-         selfish), both with the paper's resource and requirement ranges. Selfish UAVs: \
-         round(f · n). Means with 95 % CI half-widths (Student's t) over the replicates; \
+         permutation. Fleets: `paper`, the paper scenario (8 UAVs, 2 targets per round with \
+         the fixed cooperative leaders U1, U2; the selfish UAVs are drawn among the followers \
+         U3–U8); `half`, the same with 4 of them selfish; `nearest`, the paper fleet with each \
+         target led by its nearest free UAV (the selfish drawn among all 8, so they may lead); \
+         `50` and `50-half`, 50 UAVs with 6 targets per round, each led by its nearest free \
+         UAV, all with the paper's resource and requirement ranges; or a scenario, with its \
+         own selfish UAVs. Selfish UAVs: round(f · n). Means with 95 % CI half-widths (Student's t) over the replicates; \
          every run is in `raw.csv`, every point in `summary.csv`.\n",
         c.seeds, c.seed
     );
@@ -452,25 +467,23 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
              has no share after the warm-up (`n/a` when no run has one).\n"
         );
     }
-    for fleet in super::Fleet::ALL {
+    for (fi, plan) in study.plans.iter().enumerate() {
         let _ = writeln!(
             r,
-            "## {} UAVs\n\n| q | m | fraction | selfish | arm | completion | selfish share (all) | \
+            "## {}\n\n| q | m | fraction | selfish | arm | completion | selfish share (all) | \
              selfish share (after {} {unit}s) | withheld | wasted | excluded after ({unit}s) |{}\n\
              |---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|{}",
-            fleet.size(),
+            plan.title,
             c.warmup,
-            if mission { " targets done | mission end (s) |" } else { "" },
-            if mission { "---:|---:|" } else { "" }
+            if mission { " refuel | targets done | mission end (s) |" } else { "" },
+            if mission { "---|---:|---:|" } else { "" }
         );
-        let mut mine: Vec<&PointRow> = rows
-            .iter()
-            .filter(|x| x.first.fleet == fleet.size())
-            .collect();
+        let mut mine: Vec<&PointRow> = rows.iter().filter(|x| x.point.fleet == fi).collect();
         mine.sort_by_key(|x| {
             (
                 x.point.withholding,
                 x.point.defect,
+                x.point.replenish,
                 x.point.fraction,
                 x.point.trust,
             )
@@ -495,7 +508,8 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
             if mission {
                 let _ = write!(
                     r,
-                    " {} of {} | {:.0} ± {:.0} |",
+                    " {} | {} of {} | {:.0} ± {:.0} |",
+                    if f.replenish { "yes" } else { "no" },
                     pm(&x.targets_done),
                     f.targets,
                     x.sim_time.mean,
@@ -526,14 +540,17 @@ fn figure_notes(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> S
     );
     for fig in figures {
         let _ = writeln!(r, "- **`{}.png`**: {}.", fig.stem, fig.title);
-        let mine = |x: &&PointRow| (x.point.fleet, x.point.defect) == (fig.fleet, fig.defect);
+        let mine = |x: &&PointRow| {
+            (x.point.fleet, x.point.defect, x.point.replenish) == fig.point
+        };
+        let fractions = &study.plans[fig.point.0].fractions;
         let (count, label) = match fig.along {
-            Along::Fraction { .. } => (c.fractions.len(), "f"),
+            Along::Fraction { .. } => (fractions.len(), "f"),
             Along::Withholding { .. } => (c.withholding.len(), "q"),
         };
         for k in 0..count {
             let (value, at) = match fig.along {
-                Along::Fraction { q } => (c.fractions[k], (k, q)),
+                Along::Fraction { q } => (fractions[k], (k, q)),
                 Along::Withholding { fraction } => (c.withholding[k], (fraction, k)),
             };
             let cells: Vec<String> = rows
@@ -549,8 +566,13 @@ fn figure_notes(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> S
         r,
         "\nFiles: `raw.csv` (one row per run; `excluded_after` is `never` where censored), \
          `summary.csv` (one row per point), the figures as PNG and SVG. Regenerate: \
-         `covey study selfish --out DIR --mode {} --seeds {} --fractions {} --withholding {} \
-         --trust {} --defect-after {}{}{}`.",
+         `covey study selfish --out DIR --fleet {} --mode {} --seeds {} --fractions {} \
+         --withholding {} --trust {} --defect-after {}{}{}{}{}`.",
+        c.fleets
+            .iter()
+            .map(|f| f.name().to_string())
+            .collect::<Vec<_>>()
+            .join(","),
         c.mode.name(),
         c.seeds,
         join(&c.fractions),
@@ -569,7 +591,23 @@ fn figure_notes(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> S
         match c.mode {
             SelfishMode::Rounds => format!(" --rounds {}", c.rounds),
             SelfishMode::Mission => String::new(),
-        }
+        },
+        if c.replenish.is_empty() {
+            String::new()
+        } else {
+            format!(
+                " --replenish {}",
+                c.replenish
+                    .iter()
+                    .map(bool::to_string)
+                    .collect::<Vec<_>>()
+                    .join(",")
+            )
+        },
+        c.set
+            .iter()
+            .map(|kv| format!(" --set {kv}"))
+            .collect::<String>()
     );
     r
 }

@@ -52,6 +52,8 @@ pub struct RawRow {
     pub run: usize,
     /// `rounds` or `mission`.
     pub mode: String,
+    /// The fleet: `paper`, `half`, `nearest`, `50`, `50-half`, or the scenario.
+    pub fleet_name: String,
     /// UAVs in the fleet.
     pub fleet: usize,
     /// The selfish fraction asked for.
@@ -62,6 +64,8 @@ pub struct RawRow {
     pub withholding: f64,
     /// `m`: selfish UAVs cooperate for their first `m` executions (on-off attackers).
     pub defect_after: u32,
+    /// `mission.replenish` of the run.
+    pub replenish: bool,
     /// `off`, `filter` or `expect`; `without`: the fleet without its selfish UAVs.
     pub trust: String,
     /// Replicate number.
@@ -113,6 +117,8 @@ pub struct RawRow {
 pub struct SummaryRow {
     /// `rounds` or `mission`.
     pub mode: String,
+    /// The fleet: `paper`, `half`, `nearest`, `50`, `50-half`, or the scenario.
+    pub fleet_name: String,
     /// UAVs in the fleet.
     pub fleet: usize,
     /// The selfish fraction asked for.
@@ -123,6 +129,8 @@ pub struct SummaryRow {
     pub withholding: f64,
     /// `m`: selfish UAVs cooperate for their first `m` executions (on-off attackers).
     pub defect_after: u32,
+    /// `mission.replenish` of the point.
+    pub replenish: bool,
     /// `off`, `filter` or `expect`; `without`: the fleet without its selfish UAVs.
     pub trust: String,
     /// Runs (replicates).
