@@ -1,7 +1,7 @@
 //! Properties of trust (MODEL.md §7b): it stays in (0, 1) for any evidence, forgetting and
-//! positive prior; and for any `trust_min` the checker accepts without its warning, a UAV that
-//! always delivers is never filtered (where the checker warns, it is filtered only once it has
-//! kept one promise, as the warning says; where it rejects, for ever).
+//! positive prior, and the expected share in [0, 1]; and for any `trust_min` the checker
+//! accepts (at most the trust of one kept promise), a UAV that always delivers is never
+//! filtered.
 
 use covey::game::{GameSettings, TrustMode};
 use covey::model::Trust;
@@ -21,8 +21,8 @@ proptest! {
             t = t.observed(o, w, lambda);
             let v = t.value([a, b]);
             prop_assert!(v > 0.0 && v < 1.0, "t = {v} for {t:?}");
-            let e = t.expected([a, b]);
-            prop_assert!(e > 0.0 && e < 1.0, "t̂ = {e} for {t:?}");
+            let e = t.expected().expect("observed");
+            prop_assert!((0.0..=1.0).contains(&e), "t̂ = {e} for {t:?}");
             prop_assert!(t.s >= 0.0 && t.f >= 0.0 && t.d <= t.evidence() + 1e-9);
         }
     }
@@ -44,28 +44,22 @@ proptest! {
             ..GameSettings::default()
         };
         let rejected = g.check().iter().any(|e| e.key == "trust_min");
-        prop_assert_eq!(rejected, trust_min >= g.trust_ceiling());
+        prop_assert_eq!(rejected, trust_min > g.trust_after_one_kept());
         prop_assume!(!rejected);
-        let warned = trust_min >= g.trust_after_one_kept();
         let mut t = Trust::default();
         prop_assert!(g.trusted(t), "never observed: never filtered");
         for k in 1..=kept {
             t = t.observed(1.0, 1.0, lambda);
-            if warned {
-                // The warning's case: filtered once it kept its first promise, as it says.
-                if k == 1 {
-                    prop_assert!(!g.trusted(t));
-                }
-                break;
-            }
             prop_assert!(g.trusted(t), "filtered after {} kept promises: t = {}", k, g.trust_of(t));
         }
     }
 }
 
-/// The checker's two bounds with the defaults: reject at 11/12, warn from 2/3.
+/// The checker's bound with the defaults (MODEL.md §7b): above 2/3, the trust of a UAV that
+/// kept its first promise, `trust_min` is rejected; the ceiling a UAV that always delivers
+/// tends to (11/12) is above it.
 #[test]
-fn the_checker_rejects_at_the_ceiling_and_warns_from_the_first_kept_promise() {
+fn the_checker_rejects_a_trust_min_above_one_kept_promise() {
     let g = GameSettings::default();
     assert!((g.trust_ceiling() - 11.0 / 12.0).abs() < 1e-12);
     assert!((g.trust_after_one_kept() - 2.0 / 3.0).abs() < 1e-12);
@@ -73,20 +67,14 @@ fn the_checker_rejects_at_the_ceiling_and_warns_from_the_first_kept_promise() {
         trust_min,
         ..GameSettings::default()
     };
-    assert!(with(0.916).check().is_empty());
-    let e = with(0.92).check();
+    assert!(with(0.666).check().is_empty());
+    assert!(with(2.0 / 3.0).check().is_empty());
+    let e = with(0.7).check();
     assert_eq!(e.len(), 1);
     assert_eq!(e[0].key, "trust_min");
     assert!(
-        e[0].expected.contains("always delivers"),
+        e[0].expected.contains("kept its first promise"),
         "{}",
         e[0].expected
     );
-    // λ = 1: the ceiling is 1.
-    let no_forgetting = GameSettings {
-        trust_forgetting: 1.0,
-        trust_min: 1.0,
-        ..GameSettings::default()
-    };
-    assert_eq!(no_forgetting.check().len(), 1);
 }

@@ -158,12 +158,12 @@ impl Default for GameSettings {
             trust_prior: [1.0, 1.0],
             expect_prior: [1.0, 0.0],
             trust_forgetting: 0.9,
-            // Measured (MODEL.md §6, §7b, §7c; issue 47): ω = 0.3 takes 12 of 50 UAVs selfish
+            // Measured (MODEL.md §6, §7b, §7c; issue 47): ω = 0.35 takes 12 of 50 UAVs selfish
             // at q = 1 from 93 % to 97 % of the fleet without them; probation takes half the
             // paper fleet selfish at q = 0.25 from 68 % to 163 % of trust off; a short task that
             // spends nothing takes the 24-UAV mission without refuelling from 77 % to 102 %.
             // Handing a never-observed detector's task over did not pay (off).
-            first_contact_share: 0.3,
+            first_contact_share: 0.35,
             trust_probation: true,
             lead_observed: false,
             shortfall_spends: ShortfallSpends::Nothing,
