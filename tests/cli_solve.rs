@@ -485,14 +485,21 @@ fn exhaustive_with_too_many_bidders() {
     );
 }
 
-/// Trust evidence in the input (MODEL.md §7b): with the default `trust = "filter"`, U2 having
-/// withheld everything once (`s = 0, f = 1`: trust 1/3) is no bidder, and the output says who was
-/// filtered and why; an untrusted leader hands the task to the most trusted bidder. With
-/// `trust = "off"` nobody is filtered.
+/// Trust evidence in the input (MODEL.md §7b): without probation, U2 having withheld everything
+/// once (`s = 0, f = 1`: trust 1/3) is no bidder, and the output says who was filtered and why;
+/// on probation (the default) it is a bidder planned at nothing, so nobody is filtered; an
+/// untrusted leader hands the task to the most trusted bidder. With `trust = "off"` nobody is
+/// filtered.
 #[test]
 fn trust_evidence_filters_bidders_and_hands_untrusted_leaders_over() {
     let mut input = hand_instance();
     input["uavs"][1]["trust"] = json!({"s": 0.0, "f": 1.0});
+    let on_probation = solve(&input);
+    assert!(
+        on_probation["filtered"].as_array().unwrap().is_empty(),
+        "{on_probation}"
+    );
+    input["game"]["trust_probation"] = json!(false);
     let out = solve(&input);
     let filtered = out["filtered"].as_array().expect("a filtered array");
     assert_eq!(filtered.len(), 1, "{out}");

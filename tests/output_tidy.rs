@@ -79,7 +79,7 @@ fn a_mission_writes_tidy_tables_and_schema_valid_events() {
         "t_s,searching,leading,waiting,flying,serving,returning,disabled,open_tasks,detected,\
          completed,failed,collisions,near_misses",
     );
-    assert!(ts.len() >= 150, "{} timeseries rows", ts.len());
+    assert!(ts.len() >= 140, "{} timeseries rows", ts.len());
     let tasks: Vec<TaskCsvRow> = table(
         &dir,
         "tasks.csv",

@@ -12,6 +12,7 @@ use covey::game::TrustMode;
 use covey::study::selfish::{
     Arm, OrNever, RawRow, SelfishConfig, SelfishMode, SelfishRecord, SummaryRow,
 };
+use covey::study::selfish::Fleet;
 use covey::study::{self, ExecOptions, Shard, StudyConfig};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -28,6 +29,7 @@ fn config() -> StudyConfig {
         mode: SelfishMode::Rounds,
         rounds: 8,
         warmup: 5,
+        ..SelfishConfig::default()
     })
 }
 
@@ -204,6 +206,81 @@ fn bad_settings_are_refused() {
     assert!(bad(|c| c.withholding = vec![0.0]).contains("withholding"));
     assert!(bad(|c| c.seeds = 0).contains("seed"));
     assert!(bad(|c| c.defect_after = vec![]).contains("defect-after"));
+    assert!(bad(|c| c.fleets = vec![]).contains("--fleet"));
+    assert!(bad(|c| c.replenish = vec![false]).contains("--replenish is for --mode mission"));
+    let e = bad(|c| c.set = vec!["game.trust_min".into()]);
+    assert!(e.contains("--set") && e.contains("KEY=VALUE"), "{e}");
+    let e = bad(|c| c.set = vec!["game.no_such_key=1".into()]);
+    assert!(e.contains("no_such_key"), "{e}");
+    let e = bad(|c| c.fleets = vec![Fleet::Scenario("no/such/fleet.toml".into())]);
+    assert!(e.contains("no/such/fleet.toml"), "{e}");
+}
+
+/// Issue 47's fleets: `half` and `50-half` play one half whatever `--fractions`, `nearest`
+/// drops the fixed leaders (selfish UAVs may lead), a scenario plays its own selfish UAVs with
+/// the study's `q`; `--set` reaches every run, and mission mode plays `--replenish` as points.
+#[test]
+fn fleets_sets_and_refuelling_are_points_of_their_own() {
+    let c = SelfishConfig {
+        seed: 3,
+        fleets: vec![Fleet::Half, Fleet::Nearest, Fleet::LargeHalf],
+        fractions: vec![0.25],
+        withholding: vec![1.0],
+        trust: vec![TrustMode::Expect],
+        control: false,
+        seeds: 2,
+        rounds: 6,
+        ..SelfishConfig::default()
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let run = |c: &SelfishConfig, dir: &Path| {
+        study::execute(&StudyConfig::Selfish(c.clone()), dir, &ExecOptions::default()).unwrap()
+    };
+    assert_eq!(run(&c, dir.path()).runs, 3 * 2);
+    let recs = records(dir.path());
+    let of = |name: &'static str| recs.iter().filter(move |r| r.fleet_name == name);
+    assert!(of("half").all(|r| r.fleet == 8 && r.selfish.len() == 4));
+    assert!(of("50-half").all(|r| r.fleet == 50 && r.selfish.len() == 25));
+    assert!(of("nearest").all(|r| r.fleet == 8 && r.selfish.len() == 2));
+    assert!(of("nearest").all(|r| r.selfish.iter().all(|&u| (1..=8).contains(&u))));
+    // --set reaches the runs: without probation, half the fleet at q = 1 completes differently.
+    let strict = SelfishConfig {
+        set: vec!["game.trust_probation=false".into(), "game.trust_min = 0.6".into()],
+        fleets: vec![Fleet::Half],
+        ..c.clone()
+    };
+    let d2 = tempfile::tempdir().unwrap();
+    run(&strict, d2.path());
+    let report = std::fs::read_to_string(d2.path().join("report.md")).unwrap();
+    assert!(
+        report.contains("--set game.trust_probation=false --set game.trust_min = 0.6"),
+        "the report's command names the sets"
+    );
+    // A scenario fleet in mission mode, with and without refuelling.
+    let m = SelfishConfig {
+        fleets: vec![Fleet::Scenario("demo:trust".into())],
+        withholding: vec![0.5],
+        mode: SelfishMode::Mission,
+        replenish: vec![true, false],
+        set: vec!["mission.duration_s=40".into()],
+        seeds: 1,
+        ..c
+    };
+    let d3 = tempfile::tempdir().unwrap();
+    assert_eq!(run(&m, d3.path()).runs, 2);
+    let recs = records(d3.path());
+    assert_eq!(
+        recs.iter().map(|r| r.replenish).collect::<Vec<_>>(),
+        [true, false]
+    );
+    for r in &recs {
+        assert_eq!((r.fleet_name.as_str(), r.fleet), ("demo:trust", 12));
+        assert_eq!(r.selfish, [9, 10, 11, 12], "demo:trust's own selfish UAVs");
+        assert_eq!(r.withholding, 0.5);
+        assert!(r.sim_time_s <= 40.0 + 1e-9);
+    }
+    let summary = std::fs::read_to_string(d3.path().join("summary.csv")).unwrap();
+    assert!(summary.starts_with("mode,fleet_name,fleet,"), "{summary}");
 }
 
 /// On-off attackers are a point of their own, and cooperate for their first executions: with
@@ -221,6 +298,7 @@ fn on_off_attackers_cooperate_first() {
         mode: SelfishMode::Rounds,
         rounds: 8,
         warmup: 5,
+        ..SelfishConfig::default()
     };
     let dir = tempfile::tempdir().unwrap();
     let r = study::execute(

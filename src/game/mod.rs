@@ -19,6 +19,7 @@ mod exact_sum;
 mod execution;
 mod exhaustive;
 mod explain;
+mod formation;
 mod instances;
 mod joint;
 mod matching;
@@ -60,8 +61,9 @@ pub use matching::{LayeredMatching, Matching};
 pub use merge_split::{merge_split, merge_split_with, MergeSplit};
 pub use merge_split_plus::{merge_split_plus, MergeSplitPlus};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
+pub use formation::{form_coalitions, form_coalitions_by};
 pub use negotiation::{
-    bidders_for, form_coalitions, form_coalitions_by, Alone, Answer, Coalition, FilterReason,
+    bidders_for, Alone, Answer, Coalition, FilterReason,
     Filtered, Formation, FormationStep, Handover, NegotiationEvent, Request,
 };
 pub use pruning::Scan;

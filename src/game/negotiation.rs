@@ -8,7 +8,7 @@
 //! first is caused by at least one No, so the loop ends within `1 + m_s` rounds.
 
 use super::{
-    efficiency_factor, Allocator, Former, GameError, JointAllocator, Method, Problem, TaskContext,
+    efficiency_factor, Allocator, Former, GameError, JointAllocator, Problem, TaskContext,
     Value,
 };
 use crate::model::{covers_alone, Task, TaskId, UavId};
@@ -348,73 +348,9 @@ fn infeasible_coalition(
     Ok(c)
 }
 
-/// Negotiates every task of `problem` together with `method` and returns the coalitions.
-pub fn form_coalitions(problem: &Problem<'_>, method: Method) -> Result<Formation, GameError> {
-    form_coalitions_by(problem, method.former())
-}
-
-/// [`form_coalitions`] with any [`Former`]: an [`super::Allocator`] picking each leader's
-/// coalition (one of covey's methods, or one the caller supplies: [`super::CustomMethod`]), or a
-/// [`super::JointAllocator`] forming every pending task's coalition together (one request round,
-/// every member saying Yes).
-pub fn form_coalitions_by(
-    problem: &Problem<'_>,
-    former: Former<'_>,
-) -> Result<Formation, GameError> {
-    let pooled = problem.unobserved_share();
-    if problem.first_contact.is_some() || !problem.game.wary_first_contact(pooled) {
-        return form_once(problem, former);
-    }
-    // The wary first pass (MODEL.md §7c): never-observed members planned at ω.
-    let first = form_once(
-        &Problem {
-            first_contact: Some(problem.game.first_contact_share),
-            ..problem.clone()
-        },
-        former,
-    )?;
-    let again: Vec<Task> = first
-        .coalitions
-        .iter()
-        .filter(|c| !c.formed && !c.unassigned)
-        .filter_map(|c| problem.tasks.iter().find(|t| t.id == c.task).cloned())
-        .collect();
-    if again.is_empty() {
-        return Ok(first);
-    }
-    // The tasks it left unformed, at the pooled share, with the UAVs no coalition took.
-    let mut busy: Vec<UavId> = problem.busy.to_vec();
-    busy.extend(
-        first
-            .coalitions
-            .iter()
-            .filter(|c| c.formed)
-            .flat_map(|c| c.members.iter().copied()),
-    );
-    let second = form_once(
-        &Problem {
-            tasks: &again,
-            busy: &busy,
-            first_contact: Some(pooled),
-            ..problem.clone()
-        },
-        former,
-    )?;
-    let mut out = first;
-    for c in second.coalitions {
-        if let Some(slot) = out.coalitions.iter_mut().find(|x| x.task == c.task) {
-            *slot = c;
-        }
-    }
-    out.negotiation_rounds += second.negotiation_rounds;
-    out.no_answers += second.no_answers;
-    out.events.extend(second.events);
-    out.moves.extend(second.moves);
-    Ok(out)
-}
-
-/// One negotiation of `problem`'s tasks (MODEL.md §2, §4).
-fn form_once(problem: &Problem<'_>, former: Former<'_>) -> Result<Formation, GameError> {
+/// One negotiation of `problem`'s tasks (MODEL.md §2, §4); [`super::form_coalitions_by`] runs
+/// it once, or twice for the wary first contact of MODEL.md §7c.
+pub(super) fn form_once(problem: &Problem<'_>, former: Former<'_>) -> Result<Formation, GameError> {
     let mut seen = BTreeSet::new();
     for t in problem.tasks {
         problem.uav(t.leader)?;

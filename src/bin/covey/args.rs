@@ -532,7 +532,7 @@ pub enum StudyCommand {
         no_frames: bool,
     },
     /// Selfish UAVs against trust: completion, coalitions with selfish members, resources
-    /// wasted and rounds until the selfish are excluded, for the paper fleet and 50 UAVs.
+    /// wasted and rounds until the selfish are excluded, on the fleets of `--fleet`.
     Selfish(SelfishArgs),
     /// A grid over any scenario keys (`--set KEY=V1,V2,...`, repeat for more axes), each point
     /// run for --seeds paired replicates as a mission or as rounds: raw.csv, summary.csv, a plot
@@ -664,11 +664,7 @@ pub struct NetworkArgs {
 pub struct SelfishArgs {
     #[command(flatten)]
     pub common: Common,
-    /// Fleets, comma-separated: paper (8 UAVs, fixed cooperative leaders), half (the paper
-    /// fleet, 4 selfish), nearest (the paper fleet, each target led by its nearest free UAV, so
-    /// selfish UAVs may lead), 50 (50 UAVs, 6 targets per round), 50-half (25 of them
-    /// selfish), or a scenario file or built-in name (its own selfish UAVs, with --withholding
-    /// and --defect-after).
+    /// Fleets: paper, half, nearest, 50, 50-half, or a scenario (docs/studies.md).
     #[arg(long = "fleet", value_delimiter = ',', default_value = "paper,50")]
     pub fleets: Vec<covey::study::selfish::Fleet>,
     /// Fractions of the fleet that are selfish, e.g. 0,0.125,0.25,0.5.
@@ -680,8 +676,7 @@ pub struct SelfishArgs {
     /// Trust modes, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',')]
     pub trust: Option<Vec<TrustMode>>,
-    /// On-off attackers: the selfish UAVs cooperate for their first m executions, e.g. 0,5
-    /// (default 0).
+    /// On-off attackers: the selfish cooperate for their first m executions, e.g. 0,5 (default 0).
     #[arg(long, value_delimiter = ',')]
     pub defect_after: Option<Vec<u32>>,
     /// Leave out the control arm (the same fleet without its selfish UAVs).
@@ -696,12 +691,10 @@ pub struct SelfishArgs {
     /// Operation rounds per run (rounds mode).
     #[arg(long, default_value_t = SelfishConfig::default().rounds, value_parser = rounds_count)]
     pub rounds: u32,
-    /// Mission mode: play `mission.replenish` at each value, e.g. true,false (with and without
-    /// refuelling; default: the scenario's own).
+    /// Mission mode: `mission.replenish` values played, e.g. true,false (default: the scenario's).
     #[arg(long, value_delimiter = ',')]
     pub replenish: Vec<bool>,
-    /// A scenario setting for every run, `KEY=VALUE` (e.g. game.trust_min=0.55,
-    /// mission.duration_s=900); repeat for more.
+    /// A scenario setting for every run, e.g. game.trust_min=0.55; repeat for more.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     pub set: Vec<String>,
 }

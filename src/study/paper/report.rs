@@ -225,8 +225,9 @@ impl PaperStudy {
             "- **Fig. 4b** is what keeps them out: covey's trust (MODEL.md §7b, §7c) counts \
              what each member delivered against what it committed, and a broken promise that \
              caused a shortfall as a full failure; one fully withheld task puts a UAV at 1/3, \
-             below `trust_min = 0.5`, and it neither bids nor leads again (`filter`; `expect` \
-             filters the same way and also plans with each UAV's expected delivery). With `off` \
+             below `trust_min = 0.55`, and it no longer leads and is planned at nothing (on \
+             probation: it can earn its way back, MODEL.md §7b as docs/readings.md reads it; \
+             `expect` also plans with each UAV's expected delivery). With `off` \
              (the paper) leaders keep taking selfish UAVs in; with `filter` and `expect` the \
              share falls to 0 once each selfish UAV has been observed."
         );
