@@ -148,17 +148,29 @@ proptest! {
         prop_assert_eq!(filter, off);
     }
 
-    /// With `filter`, no UAV under `trust_min` is in a formed coalition or leads one, and each
-    /// one that held a required type and was left out is reported as filtered.
+    /// Without probation, no UAV under `trust_min` is in a formed coalition or leads one, and
+    /// each one that held a required type and was left out is reported as filtered; on
+    /// probation (the default) one may join, planned at nothing, but never leads.
     #[test]
     fn untrusted_uavs_neither_join_nor_lead(seed in any::<u64>(), n_uav in 2usize..14, n_res in 1usize..5, n_tasks in 1usize..4) {
         let mut inst = instance(seed, n_uav, n_res, n_tasks);
         for (k, u) in inst.uavs.iter_mut().enumerate() {
             u.trust = Trust::new((k % 3) as f64, ((k * 7) % 4) as f64);
         }
-        let g = inst.game.clone();
-        let f = form_coalitions(&inst.problem(), Method::MergeSplit).unwrap();
         let trust = |id: UavId| inst.uavs.iter().find(|u| u.id == id).unwrap().trust;
+        let on_probation = form_coalitions(&inst.problem(), Method::MergeSplit).unwrap();
+        for c in on_probation.coalitions.iter().filter(|c| c.formed) {
+            prop_assert!(inst.game.trusted(trust(c.leader)), "U{} leads {:?}", c.leader, c.members);
+            for &m in &c.members {
+                if !inst.game.trusted(trust(m)) {
+                    prop_assert_eq!(inst.game.planned_share(trust(m), 1.0), 0.0);
+                }
+            }
+        }
+        let mut strict = inst.clone();
+        strict.game.trust_probation = false;
+        let g = strict.game.clone();
+        let f = form_coalitions(&strict.problem(), Method::MergeSplit).unwrap();
         for c in f.coalitions.iter().filter(|c| c.formed) {
             for &m in &c.members {
                 prop_assert!(g.trusted(trust(m)), "U{} (trust {}) in {:?}", m, g.trust_of(trust(m)), c.members);

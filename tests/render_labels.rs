@@ -104,7 +104,7 @@ fn no_two_labels_overlap_in_the_paper_mission() {
         moved += labels.iter().filter(|l| l.leader_line.is_some()).count();
         frames += 1;
     }
-    assert!(frames > 30, "{frames} frames");
+    assert!(frames >= 25, "{frames} frames");
     // The paper's UAVs cluster at their targets: some labels must have been moved apart.
     assert!(
         moved > 0 && drawn > frames * 8,

@@ -84,7 +84,8 @@ pub struct GameSettings {
     /// Whether trust (MODEL.md §7b) filters bidders and leaders, and whether leaders plan with
     /// expected delivery (§7c).
     pub trust: TrustMode,
-    /// The trust under which an observed UAV neither bids nor leads (`filter` and `expect`).
+    /// The trust under which an observed UAV does not lead and, on probation, is planned at
+    /// nothing (without probation: does not bid) (`filter` and `expect`).
     pub trust_min: f64,
     /// Evidence `s + f` a UAV needs before it can be filtered (MODEL.md §7b).
     pub trust_min_evidence: f64,

@@ -229,7 +229,8 @@ impl PaperStudy {
              probation: it can earn its way back, MODEL.md §7b as docs/readings.md reads it; \
              `expect` also plans with each UAV's expected delivery). With `off` \
              (the paper) leaders keep taking selfish UAVs in; with `filter` and `expect` the \
-             share falls to 0 once each selfish UAV has been observed."
+             share falls under 1 % once each selfish UAV has been observed (one on probation \
+             may still ride along, planned at nothing)."
         );
         r += &self.captions(records);
         r
