@@ -418,9 +418,9 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
     let mut r = String::from("# Selfish UAVs and trust\n\n");
     let length = match c.mode {
         SelfishMode::Rounds => format!("{} operation rounds (rounds mode)", c.rounds),
-        SelfishMode::Mission => {
-            "the paper's physics mission (mission mode; each task execution is a unit)".to_string()
-        }
+        SelfishMode::Mission => "the physics mission of the fleet's scenario (the paper's for the \
+                                 preset fleets; mission mode; each task execution is a unit)"
+            .to_string(),
     };
     let _ = writeln!(
         r,
