@@ -21,11 +21,11 @@ crate::names::closed_set! {
     pub enum TrustMode {
         /// The paper: trust is computed and reported but not used.
         Off = "off",
-        /// Observed bidders under `trust_min` are ignored and an untrusted detector hands its task
-        /// over (MODEL.md §7b).
+        /// Observed UAVs under `trust_min` do not lead and are planned at nothing (on probation;
+        /// without it, they do not bid) (MODEL.md §7b).
         Filter = "filter",
-        /// `filter`, and leaders plan coverage with each bidder's expected delivery
-        /// (MODEL.md §7c).
+        /// `filter`, and leaders plan coverage with each bidder's delivered share so far, and
+        /// UAVs nobody has observed at the fleet's pooled share (MODEL.md §7c).
         #[default]
         Expect = "expect",
     }
