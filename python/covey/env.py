@@ -84,6 +84,9 @@ class CoalitionEnv(ParallelEnv):
         self._rounds = rounds
         self._method = method
         self._reward = reward
+        # Gymnasium's convention: unseeded resets draw from this, seeded once (`reset`).
+        self._np_random: Optional[np.random.Generator] = None
+        self._episode_seed = int(scenario.seed)
         self._episode = self._new_episode(self.scenario)
         self._types = len(self._episode.resources)
         self._slots = max(1, self._episode.max_tasks)
@@ -104,6 +107,11 @@ class CoalitionEnv(ParallelEnv):
         speeds = [u[2] for u in self._offer["uavs"] if u[2] > 0]
         self._cross_s = 2.0 * self._radius / (min(speeds) if speeds else 1.0)
 
+    @property
+    def episode_seed(self) -> int:
+        """The scenario seed of the current (or next, before any reset) episode."""
+        return self._episode_seed
+
     def _new_episode(self, s: Scenario) -> Any:
         native = "credit" if self._reward == "team" else self._reward
         return _native.Episode(s, self._rounds, self._method, native, adapter=_invoke)
@@ -115,9 +123,21 @@ class CoalitionEnv(ParallelEnv):
         return self._act_space
 
     def reset(self, seed: Optional[int] = None, options: Optional[dict] = None) -> Tuple[dict, dict]:
-        """Starts a new episode; `seed` replaces the scenario's seed (same seed, same episode)."""
-        s = self.scenario if seed is None else self.scenario.with_seed(int(seed))
-        self._episode = self._new_episode(s)
+        """Starts a new episode. `reset(seed=n)` plays scenario seed `n` (same seed, same episode)
+        and seeds the env's generator with it; `reset()` plays a fresh seed drawn from that
+        generator, as Gymnasium's convention asks, so a trainer that resets unseeded sees a new
+        episode each time, reproducibly from the first seed. The first reset, if unseeded, plays
+        the scenario's own seed and seeds the generator with it."""
+        if seed is not None:
+            episode_seed = int(seed)
+            self._np_random = np.random.default_rng(episode_seed)
+        elif self._np_random is None:
+            episode_seed = int(self.scenario.seed)
+            self._np_random = np.random.default_rng(episode_seed)
+        else:
+            episode_seed = int(self._np_random.integers(0, 2**63 - 1))
+        self._episode_seed = episode_seed
+        self._episode = self._new_episode(self.scenario.with_seed(episode_seed))
         self.agents = list(self.possible_agents)
         self._offer = self._episode.offer()
         return self._observations(), self._infos(None)

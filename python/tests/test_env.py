@@ -35,6 +35,32 @@ def test_reset_with_a_seed_is_deterministic():
     assert a == b and a != c
 
 
+def test_unseeded_resets_draw_fresh_episodes_reproducibly_from_the_first_seed():
+    # Gymnasium's convention (issue 48): reset() after reset(seed=n) is a new episode drawn from
+    # the env's generator, seeded by n; the same first seed gives the same sequence.
+    def seeds(first):
+        env = CoalitionEnv(rounds=2)
+        obs, _ = env.reset(seed=first)
+        out = [(env.episode_seed, obs["uav_1"].tobytes())]
+        for _ in range(3):
+            obs, _ = env.reset()
+            out.append((env.episode_seed, obs["uav_1"].tobytes()))
+        return out
+
+    a = seeds(5)
+    assert a[0][0] == 5
+    assert len({s for s, _ in a}) == 4, "each unseeded reset plays a new seed"
+    assert len({o for _, o in a}) == 4, "and a new episode"
+    assert seeds(5) == a
+    assert seeds(6) != a
+    # Never seeded: the first reset plays the scenario's own seed.
+    env = CoalitionEnv(rounds=2)
+    env.reset()
+    assert env.episode_seed == env.scenario.seed
+    env.reset()
+    assert env.episode_seed != env.scenario.seed
+
+
 def test_no_answers_mean_no_followers_and_no_credit():
     env = CoalitionEnv(rounds=3)
     env.reset(seed=1)
