@@ -91,7 +91,8 @@ pub fn form_by(
 }
 
 /// `message` as a Python exception: an `AllocatorError` naming the task and leader, with the
-/// first Python allocator's exception as its cause, when `e` is an allocator's failure.
+/// first Python allocator's exception as its cause, when `e` is an allocator's failure; a
+/// `KeyboardInterrupt` or `SystemExit` the allocator raised is raised unchanged.
 pub fn game_error(
     py: Python<'_>,
     e: Option<&covey::game::GameError>,
@@ -99,11 +100,21 @@ pub fn game_error(
     custom: &[Arc<PyAllocator>],
 ) -> PyErr {
     if let Some(covey::game::GameError::Allocator { task, leader, .. }) = e {
+        let cause = custom.iter().find_map(|c| c.take_failure());
+        // Ctrl-C and sys.exit() in an allocator are not its failure: they pass through as
+        // raised, so that `except Exception` cannot swallow them (issue 48).
+        if let Some(c) = cause.as_ref() {
+            if c.is_instance_of::<pyo3::exceptions::PyKeyboardInterrupt>(py)
+                || c.is_instance_of::<pyo3::exceptions::PySystemExit>(py)
+            {
+                return cause.expect("checked just above");
+            }
+        }
         let err = AllocatorError::new_err(message);
         let v = err.value(py);
         let _ = v.setattr("task", task.get());
         let _ = v.setattr("leader", leader.get());
-        err.set_cause(py, custom.iter().find_map(|c| c.take_failure()));
+        err.set_cause(py, cause);
         return err;
     }
     CoveyError::new_err(message)

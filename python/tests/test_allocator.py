@@ -68,6 +68,24 @@ def test_a_raising_allocator_shows_its_traceback_task_and_leader():
     assert "fails_on_second" in shown and "my bug" in shown
 
 
+@pytest.mark.parametrize("raised", [KeyboardInterrupt, SystemExit])
+def test_ctrl_c_and_exit_in_an_allocator_pass_through_unchanged(raised):
+    # Issue 48: a KeyboardInterrupt is not the allocator's failure, and an `except Exception`
+    # loop must not swallow it.
+    def interrupted(leader, task, bidders):
+        raise raised()
+
+    for call in (
+        lambda: covey.run(covey.Scenario.paper(), method=interrupted, progress=False),
+        lambda: covey.rounds("paper", rounds=2, method=interrupted),
+    ):
+        with pytest.raises(raised):
+            try:
+                call()
+            except Exception:  # pragma: no cover - what the fix prevents
+                pytest.fail("a BaseException became an Exception")
+
+
 def test_ids_that_did_not_bid_are_named():
     with pytest.raises(covey.AllocatorError, match=r"UAV\(s\) 99 that did not bid"):
         covey.run(covey.Scenario.paper(), method=lambda l, t, b: [99], progress=False)
