@@ -328,7 +328,7 @@ def rounds(
     scenario: Union[Scenario, str, "os.PathLike[str]"],
     rounds: int = 30,
     method: Method = None,
-    compare: Optional[Sequence[Method]] = None,
+    compare: Union[Method, Sequence[Method], None] = None,
     seed: Optional[int] = None,
     frames: Optional[str] = None,
 ) -> RoundsResult:
@@ -344,6 +344,10 @@ def rounds(
     scenario = _scenario(scenario)
     if seed is not None:
         scenario = scenario.with_seed(int(seed))
+    # One method or allocator given alone is a list of one: a string is not iterated letter by
+    # letter (issue 48: `compare="closest"` asked for the methods `c`, `l`, …).
+    if compare is not None and (isinstance(compare, str) or callable(compare)):
+        compare = [compare]
     methods: List[Any] = []
     if method is not None:
         methods.append(method)

@@ -86,6 +86,13 @@ def test_ctrl_c_and_exit_in_an_allocator_pass_through_unchanged(raised):
                 pytest.fail("a BaseException became an Exception")
 
 
+def test_compare_takes_one_method_name_as_well_as_a_list():
+    one = covey.rounds("paper", rounds=2, compare="closest")
+    listed = covey.rounds("paper", rounds=2, compare=["closest"])
+    assert one.files["rounds.csv"] == listed.files["rounds.csv"]
+    assert set(one.rounds["method"]) == {covey.Scenario.paper().method, "closest"}
+
+
 def test_ids_that_did_not_bid_are_named():
     with pytest.raises(covey.AllocatorError, match=r"UAV\(s\) 99 that did not bid"):
         covey.run(covey.Scenario.paper(), method=lambda l, t, b: [99], progress=False)
