@@ -19,7 +19,17 @@ from functools import cached_property
 from typing import Any, Callable, Dict, List, Optional, Sequence, Union
 
 from . import _frames
-from ._allocator import Allocator, Offer, OpenTask, Task, Uav, Value, invoke as _invoke, joint
+from ._allocator import (
+    Allocator,
+    JointAllocatorFn,
+    Offer,
+    OpenTask,
+    Task,
+    Uav,
+    Value,
+    invoke as _invoke,
+    joint,
+)
 from ._native import (
     RENDER as _RENDER,
     VERSION as __version__,
@@ -32,6 +42,7 @@ from ._native import (
 from . import _native
 
 __all__ = [
+    "__version__",
     "Scenario",
     "run",
     "rounds",
@@ -48,6 +59,8 @@ __all__ = [
     "OpenTask",
     "Value",
     "Allocator",
+    "JointAllocatorFn",
+    "Method",
     "joint",
     "Offer",
     "CoveyError",
@@ -56,7 +69,9 @@ __all__ = [
     "AllocatorError",
 ]
 
-Method = Union[str, Allocator, None]
+# What `method=` takes: a method's name, a per-leader allocator, a `@covey.joint` function, or
+# None (the scenario's `game.method`).
+Method = Union[str, Allocator, JointAllocatorFn, None]
 
 
 def _scenario_from(toml: str, name: str) -> Scenario:

@@ -4,7 +4,7 @@ Python function, which receives plain dataclasses and returns the members' ids."
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Dict, Iterable, List, Sequence, Tuple
+from typing import Any, Callable, Dict, Iterable, List, Mapping, Sequence, Tuple
 
 Vec3 = Tuple[float, float, float]
 
@@ -137,7 +137,10 @@ def _ids(got: Any) -> List[int]:
     for x in got:
         if isinstance(x, bool) or not hasattr(x, "__index__"):
             raise TypeError(f"an allocator returns UAV ids (ints), got {x!r}")
-        ids.append(int(x.__index__()))
+        i = int(x.__index__())
+        if not 0 <= i < 2**32:
+            raise ValueError(f"an allocator returns UAV ids (ints from 0 to 2**32 - 1), got {i}")
+        ids.append(i)
     return ids
 
 
@@ -156,7 +159,9 @@ class Offer:
     bidders: Tuple[Uav, ...]
 
 
-JointAllocatorFn = Callable[[List[Offer]], Dict[int, Sequence[int]]]
+# Mapping, not Dict: Dict is invariant in its values, so a function annotated
+# `-> dict[int, list[int]]`, as the docs write it, would not type-check against Dict[int, Sequence].
+JointAllocatorFn = Callable[[List[Offer]], Mapping[int, Sequence[int]]]
 
 
 def joint(func: JointAllocatorFn) -> JointAllocatorFn:
@@ -181,11 +186,14 @@ def invoke_joint(func: JointAllocatorFn, names: List[str], items: List[tuple]) -
         for leader, task, bidders, oracle in items
     ]
     got = func(offers)
-    if not isinstance(got, dict):
+    if not isinstance(got, Mapping):
         raise TypeError(f"a joint allocator returns a dict {{task id: [UAV ids]}}, not {type(got).__name__}")
     out: Dict[int, List[int]] = {}
     for k, v in got.items():
         if isinstance(k, bool) or not hasattr(k, "__index__"):
             raise TypeError(f"a joint allocator's keys are task ids (ints), got {k!r}")
-        out[int(k.__index__())] = _ids(v)
+        t = int(k.__index__())
+        if not 0 <= t < 2**32:
+            raise ValueError(f"a joint allocator's keys are task ids (ints from 0 to 2**32 - 1), got {t}")
+        out[t] = _ids(v)
     return out

@@ -30,10 +30,17 @@ from __future__ import annotations
 
 from typing import Any, Dict, List, Optional, Tuple, Union
 
-import gymnasium
-import numpy as np
-from gymnasium import spaces
-from pettingzoo import ParallelEnv
+try:
+    import gymnasium
+    import numpy as np
+    from gymnasium import spaces
+    from pettingzoo import ParallelEnv
+except ModuleNotFoundError as _missing:  # pragma: no cover - exercised in a venv without the extra
+    raise ModuleNotFoundError(
+        f"covey.env needs gymnasium, pettingzoo and numpy ({_missing.name} is missing): "
+        "pip install 'covey[env]' (or pip install gymnasium pettingzoo numpy)",
+        name=_missing.name,
+    ) from _missing
 
 from . import _native
 from ._allocator import invoke as _invoke
@@ -287,7 +294,10 @@ class SingleAgentEnv(gymnasium.Env):
         self.action_space = self.env.action_space(self.agent)
         self._last: Optional[np.ndarray] = None
 
-    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[dict] = None
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
+        """`CoalitionEnv.reset` (Gymnasium's seeding), seen by the learning UAV."""
         super().reset(seed=seed)
         obs, infos = self.env.reset(seed=seed, options=options)
         self._last = obs[self.agent]
@@ -297,7 +307,11 @@ class SingleAgentEnv(gymnasium.Env):
         """`CoalitionEnv.render`: the last round drawn (`render_mode="rgb_array"`)."""
         return self.env.render()
 
-    def step(self, action):
+    def step(self, action: int) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
+        """Plays one round: the learning UAV answers `action` (0: no answer, k: the k-th
+        proposal offered to it, as `info["action_mask"]` allows), every other UAV answers as
+        `CoalitionEnv.greedy`. Returns Gymnasium's `(observation, reward, terminated,
+        truncated, info)` for the learning UAV."""
         actions = {a: self.env.greedy(a) for a in self.env.agents if a != self.agent}
         actions[self.agent] = int(action)
         obs, rewards, terms, truncs, infos = self.env.step(actions)
@@ -310,3 +324,10 @@ class SingleAgentEnv(gymnasium.Env):
             bool(truncs.get(self.agent, False)),
             infos.get(self.agent, {}),
         )
+
+
+# `gymnasium.make("covey/SingleAgent-v0", scenario=..., rounds=...)` once `covey.env` is imported
+# (issue 48); the id gives the env a spec, so `check_env` no longer warns that it has none.
+# CoalitionEnv is a PettingZoo ParallelEnv, which `gymnasium.make` does not build.
+if "covey/SingleAgent-v0" not in gymnasium.registry:
+    gymnasium.register(id="covey/SingleAgent-v0", entry_point="covey.env:SingleAgentEnv")

@@ -93,6 +93,13 @@ def test_compare_takes_one_method_name_as_well_as_a_list():
     assert set(one.rounds["method"]) == {covey.Scenario.paper().method, "closest"}
 
 
+def test_a_negative_id_is_named():
+    with pytest.raises(covey.AllocatorError) as e:
+        covey.run(covey.Scenario.paper(), method=lambda l, t, b: [-1], progress=False)
+    assert isinstance(e.value.__cause__, ValueError)
+    assert "got -1" in str(e.value.__cause__)
+
+
 def test_ids_that_did_not_bid_are_named():
     with pytest.raises(covey.AllocatorError, match=r"UAV\(s\) 99 that did not bid"):
         covey.run(covey.Scenario.paper(), method=lambda l, t, b: [99], progress=False)

@@ -187,3 +187,15 @@ def test_rgb_array_renders_the_round_through_covey():
     check_env(SingleAgentEnv(rounds=3, render_mode="rgb_array"))
     with pytest.raises(ValueError):
         CoalitionEnv(render_mode="human")
+
+
+def test_the_single_agent_env_is_registered_with_gymnasium():
+    import gymnasium
+
+    env = gymnasium.make("covey/SingleAgent-v0", rounds=3)
+    assert env.spec is not None and env.spec.id == "covey/SingleAgent-v0"
+    obs, info = env.reset(seed=1)
+    assert env.observation_space.contains(obs)
+    obs, reward, term, trunc, info = env.step(0)
+    assert isinstance(reward, float)
+    env.close()
