@@ -9,10 +9,10 @@
 mod common;
 
 use covey::game::TrustMode;
+use covey::study::selfish::Fleet;
 use covey::study::selfish::{
     Arm, OrNever, RawRow, SelfishConfig, SelfishMode, SelfishRecord, SummaryRow,
 };
-use covey::study::selfish::Fleet;
 use covey::study::{self, ExecOptions, Shard, StudyConfig};
 use std::collections::BTreeMap;
 use std::path::Path;
@@ -234,7 +234,12 @@ fn fleets_sets_and_refuelling_are_points_of_their_own() {
     };
     let dir = tempfile::tempdir().unwrap();
     let run = |c: &SelfishConfig, dir: &Path| {
-        study::execute(&StudyConfig::Selfish(c.clone()), dir, &ExecOptions::default()).unwrap()
+        study::execute(
+            &StudyConfig::Selfish(c.clone()),
+            dir,
+            &ExecOptions::default(),
+        )
+        .unwrap()
     };
     assert_eq!(run(&c, dir.path()).runs, 3 * 2);
     let recs = records(dir.path());
@@ -245,7 +250,10 @@ fn fleets_sets_and_refuelling_are_points_of_their_own() {
     assert!(of("nearest").all(|r| r.selfish.iter().all(|&u| (1..=8).contains(&u))));
     // --set reaches the runs: without probation, half the fleet at q = 1 completes differently.
     let strict = SelfishConfig {
-        set: vec!["game.trust_probation=false".into(), "game.trust_min = 0.6".into()],
+        set: vec![
+            "game.trust_probation=false".into(),
+            "game.trust_min = 0.6".into(),
+        ],
         fleets: vec![Fleet::Half],
         ..c.clone()
     };

@@ -6,12 +6,12 @@
 //! more and falls short less than the paper's credit alone.
 
 use covey::game::{GameSettings, Method, TrustMode};
-use covey::model::Behaviour;
-use covey::study::selfish::{fleet_scenario, selfish_ids, Arm, Fleet};
 use covey::mission::{EventLog, Mission, MissionEvent, RunOptions};
+use covey::model::Behaviour;
 use covey::model::UavId;
 use covey::rounds;
 use covey::scenario::{self, BehaviourName, Scenario, ScenarioFile, UavSpec};
+use covey::study::selfish::{fleet_scenario, selfish_ids, Arm, Fleet};
 use std::collections::BTreeSet;
 
 const SELFISH: [UavId; 2] = [UavId(5), UavId(6)];

@@ -84,4 +84,3 @@ pub fn form_coalitions_by(
     out.moves.extend(second.moves);
     Ok(out)
 }
-

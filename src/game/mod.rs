@@ -52,6 +52,7 @@ pub use diagnose::{diagnose, Infeasibility};
 pub use execution::{execute, execute_spending, Attempt, Outcome};
 pub use exhaustive::{exhaustive, Exhaustive, EXHAUSTIVE_MAX_BIDDERS};
 pub use explain::{explain, explain_parts, Explanation, Fate};
+pub use formation::{form_coalitions, form_coalitions_by};
 pub use instances::{
     baseline_instance, consumable_types, crowd_instance, random_instance, random_uavs, Instance,
     InstanceTask,
@@ -61,16 +62,15 @@ pub use matching::{LayeredMatching, Matching};
 pub use merge_split::{merge_split, merge_split_with, MergeSplit};
 pub use merge_split_plus::{merge_split_plus, MergeSplitPlus};
 pub use metrics::{coverage_table, efficiency_factor, CoverageRow};
-pub use formation::{form_coalitions, form_coalitions_by};
 pub use negotiation::{
-    bidders_for, Alone, Answer, Coalition, FilterReason,
-    Filtered, Formation, FormationStep, Handover, NegotiationEvent, Request,
+    bidders_for, Alone, Answer, Coalition, FilterReason, Filtered, Formation, FormationStep,
+    Handover, NegotiationEvent, Request,
 };
 pub use pruning::Scan;
 pub use settings::{CreditOnShortfall, GameSettings, ShortfallSpends, TrustMode};
-pub use trust::pooled_share;
 pub use settle::{settle, Settled};
 pub use switch::Switch;
+pub use trust::pooled_share;
 pub use trust::{caused_shortfall, delivered_share, update_trust, TrustUpdate};
 pub use value::{gamma, gamma_1, pair_terms, Candidate, TaskContext, Terms, Value};
 

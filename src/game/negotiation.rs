@@ -8,8 +8,7 @@
 //! first is caused by at least one No, so the loop ends within `1 + m_s` rounds.
 
 use super::{
-    efficiency_factor, Allocator, Former, GameError, JointAllocator, Problem, TaskContext,
-    Value,
+    efficiency_factor, Allocator, Former, GameError, JointAllocator, Problem, TaskContext, Value,
 };
 use crate::model::{covers_alone, Task, TaskId, UavId};
 use serde::Serialize;

@@ -208,14 +208,20 @@ mod tests {
         assert!(close(total, 2.5));
         for m in [1, 2] {
             let alone = total + o.committed[m][0] - o.contributed[m][0];
-            assert!(close(alone, 3.25) && alone < 3.4, "one alone would not have met it");
+            assert!(
+                close(alone, 3.25) && alone < 3.4,
+                "one alone would not have met it"
+            );
         }
         let mut trust = BTreeMap::new();
         let ch = update_trust(&mut trust, &[o], &r, 1.0);
         assert_eq!(ch.iter().map(|c| c.uav).collect::<Vec<_>>(), [1, 2, 4]);
         assert!(!ch[0].blamed && close(ch[0].weight, 1.0));
         for c in &ch[1..] {
-            assert!(c.blamed && close(c.delivered, 0.5) && close(c.weight, 0.0), "{c:?}");
+            assert!(
+                c.blamed && close(c.delivered, 0.5) && close(c.weight, 0.0),
+                "{c:?}"
+            );
             assert!(close(c.after.value(PRIOR), 1.0 / 3.0));
         }
         // Had they together still fallen short (τ = 4.2 > 4), neither would be blamed in full.
@@ -237,13 +243,20 @@ mod tests {
         assert!(g.trust_probation && g.trust_min == 0.55);
         let blamed = Trust::default().observed(0.9, 0.0, 0.9);
         assert!(!g.trusted(blamed));
-        assert_eq!(g.planned_share(blamed, 1.0), 0.0, "on probation: planned at nothing");
+        assert_eq!(
+            g.planned_share(blamed, 1.0),
+            0.0,
+            "on probation: planned at nothing"
+        );
         let once = blamed.observed(0.9, 0.9, 0.9);
         assert!(close(once.s, 0.9) && close(once.f, 1.0));
         assert!(close(g.trust_of(once), 1.9 / 3.9) && !g.trusted(once));
         let twice = once.observed(0.9, 0.9, 0.9);
         assert!(close(g.trust_of(twice), 2.71 / 4.71) && g.trusted(twice));
-        assert!(close(g.planned_share(twice, 1.0), 0.9), "planned at what it delivers");
+        assert!(
+            close(g.planned_share(twice, 1.0), 0.9),
+            "planned at what it delivers"
+        );
         // Without probation the filtered UAV is not a bidder at all, so nothing would come.
         let strict = GameSettings {
             trust_probation: false,

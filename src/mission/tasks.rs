@@ -10,8 +10,8 @@ use super::{
     TargetProgress, TaskRecord, TrustChange, UavActivity, UavIx,
 };
 use crate::game::{
-    execute_spending, settle, Attempt, Channels, Coalition, CoverageRow, Explanation, NegotiationEvent,
-    Settled,
+    execute_spending, settle, Attempt, Channels, Coalition, CoverageRow, Explanation,
+    NegotiationEvent, Settled,
 };
 use crate::model::{Standing, Task, TaskId, Trust, Uav, UavId};
 use std::collections::BTreeMap;

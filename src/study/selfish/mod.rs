@@ -359,7 +359,13 @@ impl FleetPlan {
             .scenario
             .name
             .chars()
-            .map(|c| if c.is_ascii_alphanumeric() || c == '-' { c } else { '_' })
+            .map(|c| {
+                if c.is_ascii_alphanumeric() || c == '-' {
+                    c
+                } else {
+                    '_'
+                }
+            })
             .collect();
         Ok(FleetPlan {
             fleet: fleet.clone(),

@@ -326,7 +326,11 @@ fn plots(
             for (ri, refuel) in refuels.iter().enumerate() {
                 let tag = format!(
                     "{}{}",
-                    if m > 0 { format!("_m{m}") } else { String::new() },
+                    if m > 0 {
+                        format!("_m{m}")
+                    } else {
+                        String::new()
+                    },
                     match refuel {
                         Some(true) => "_refuel",
                         Some(false) => "_norefuel",
@@ -346,7 +350,9 @@ fn plots(
                         None => "",
                     }
                 );
-                let here = |r: &PointRow| (r.point.fleet, r.point.defect, r.point.replenish) == (fi, mi, ri);
+                let here = |r: &PointRow| {
+                    (r.point.fleet, r.point.defect, r.point.replenish) == (fi, mi, ri)
+                };
                 for (qi, &q) in c.withholding.iter().enumerate() {
                     if plan.fractions.len() < 2 && c.withholding.len() >= 2 {
                         break;
@@ -355,8 +361,10 @@ fn plots(
                         (here(r) && r.point.withholding == qi).then_some(r.first.fraction)
                     });
                     let stem = format!("completion_{}_{}{tag}", plan.tag, q_tag(q));
-                    let title =
-                        format!("Completion vs selfish fraction: {}, q = {q}{note}", plan.title);
+                    let title = format!(
+                        "Completion vs selfish fraction: {}, q = {q}{note}",
+                        plan.title
+                    );
                     out.extend(
                         completion_plot("selfish fraction of the fleet", what, series)
                             .write(dir, &stem)?,
@@ -475,7 +483,11 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
              |---:|---:|---:|---:|---|---:|---:|---:|---:|---:|---:|{}",
             plan.title,
             c.warmup,
-            if mission { " refuel | targets done | mission end (s) |" } else { "" },
+            if mission {
+                " refuel | targets done | mission end (s) |"
+            } else {
+                ""
+            },
             if mission { "---|---:|---:|" } else { "" }
         );
         let mut mine: Vec<&PointRow> = rows.iter().filter(|x| x.point.fleet == fi).collect();
@@ -540,9 +552,7 @@ fn figure_notes(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> S
     );
     for fig in figures {
         let _ = writeln!(r, "- **`{}.png`**: {}.", fig.stem, fig.title);
-        let mine = |x: &&PointRow| {
-            (x.point.fleet, x.point.defect, x.point.replenish) == fig.point
-        };
+        let mine = |x: &&PointRow| (x.point.fleet, x.point.defect, x.point.replenish) == fig.point;
         let fractions = &study.plans[fig.point.0].fractions;
         let (count, label) = match fig.along {
             Along::Fraction { .. } => (fractions.len(), "f"),
