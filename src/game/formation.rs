@@ -21,9 +21,20 @@ pub fn form_coalitions_by(
     problem: &Problem<'_>,
     former: Former<'_>,
 ) -> Result<Formation, GameError> {
-    let pooled = problem.unobserved_share();
-    if problem.first_contact.is_some() || !problem.game.wary_first_contact(pooled) {
+    if problem.first_contact.is_some() {
         return form_once(problem, former);
+    }
+    // The pooled share, once: every task context of the negotiation takes it from here rather
+    // than summing the fleet again.
+    let pooled = problem.unobserved_share();
+    if !problem.game.wary_first_contact(pooled) {
+        return form_once(
+            &Problem {
+                first_contact: Some(pooled),
+                ..problem.clone()
+            },
+            former,
+        );
     }
     // The wary first pass (MODEL.md §7c): never-observed members planned at ω.
     let first = form_once(

@@ -282,9 +282,13 @@ impl Problem<'_> {
 
     /// The share a leader plans a never-observed member to deliver (MODEL.md §7c): the
     /// negotiation's `first_contact` if set, else the fleet's pooled share
-    /// ([`pooled_share`] under `game.expect_prior`).
+    /// ([`pooled_share`] under `game.expect_prior`) with `trust = "expect"`, 1 otherwise (no
+    /// other mode plans with it).
     pub fn unobserved_share(&self) -> f64 {
         self.first_contact.unwrap_or_else(|| {
+            if self.game.trust != TrustMode::Expect {
+                return 1.0;
+            }
             pooled_share(
                 self.game.expect_prior,
                 self.uavs.iter().map(|u| (u.id, u.trust)),

@@ -21,7 +21,9 @@ pub fn pooled_share(prior: [f64; 2], fleet: impl IntoIterator<Item = (UavId, Tru
         .into_iter()
         .map(|(u, t)| (u, t.d, t.evidence()))
         .collect();
-    ev.sort_unstable_by_key(|e| e.0);
+    if !ev.is_sorted_by_key(|e| e.0) {
+        ev.sort_unstable_by_key(|e| e.0);
+    }
     let (d, e) = ev.iter().fold((0.0, 0.0), |(d, e), x| (d + x.1, e + x.2));
     let [a, b] = prior;
     ((d + a) / (e + a + b)).clamp(0.0, 1.0)
