@@ -48,10 +48,12 @@ MATURIN_PEP517_ARGS="--profile dev --locked --features render,bound" \
   --force-reinstall ./python
 # From the repository root, so `import covey` is the installed package, not python/covey.
 COVEY_BIN="$PWD/$bin" python -m pytest -q -p no:cacheprovider python/tests
-# The docs' calls type-check under `mypy --strict` against the installed package, and run.
+# The docs' calls type-check under `mypy --strict` and pyright against the installed package,
+# and run.
 python -m mypy --strict --no-incremental python/examples/typed_calls.py
+python -m pyright python/examples/typed_calls.py
 python python/examples/typed_calls.py >/dev/null
-echo "scripts/test-python.sh: python/examples/typed_calls.py passes mypy --strict and runs" >&2
+echo "scripts/test-python.sh: python/examples/typed_calls.py passes mypy --strict and pyright, and runs" >&2
 
 # A built wheel installs into a clean venv with no Rust on its path and runs the example
 # (scripts/build-wheels.sh; COVEY_SKIP_WHEEL_TEST=1 skips it explicitly).

@@ -157,6 +157,12 @@ class MissionResult:
         self._frames = frames
         self.summary: Dict[str, Any] = json.loads(raw["files"]["summary.json"])
         """`summary.json` as a dict."""
+        self.provenance: Dict[str, Any] = json.loads(raw["run_json"])
+        """What `covey run` writes as `run.json` for the same run, as a dict: covey's version and
+        commit, the resolved scenario and its SHA-256, the seed, the method (None for your own
+        allocator, which `covey rerun` cannot replay), the invocation (`until_s`,
+        `trajectories`) and `argv`, here the Python process's command line. Written to a file,
+        `covey rerun` repeats the run."""
 
     def events_jsonl(self) -> bytes:
         """The event log, byte for byte what `covey run` writes to `events.jsonl`."""
@@ -422,7 +428,9 @@ def sweep(
         raise ValueError(f"methods: a method is given twice ({', '.join(labels)})")
     keys = list(vary)
     points = list(itertools.product(*(vary[k] for k in keys))) if keys else [()]
-    metric_names = list(_native.sweep_metrics(mode))
+    metrics = _native.sweep_metrics(mode)
+    metric_names = [name for name, _ in metrics]
+    counts = {name for name, count in metrics if count}
     runs: List[tuple] = []
     for p, values in enumerate(points):
         try:
@@ -445,7 +453,10 @@ def sweep(
         else:
             out = _native.measure_run(s.with_seed(s_seed), mode, rounds, m, adapter=_invoke)
         row.update(status=out["status"], reason=out["reason"], executed=out["executed"])
-        row.update({k: out["metrics"].get(k) for k in metric_names})
+        for k in metric_names:
+            v = out["metrics"].get(k)
+            # Counts cross as floats: whole numbers, handed back as ints.
+            row[k] = int(v) if k in counts and v is not None else v
         return row
 
     workers = threads if threads is not None else (os.cpu_count() or 1)
@@ -459,7 +470,7 @@ def sweep(
     cols: _frames.Columns = {}
     for name in ["point", *keys, "replicate", "scenario_seed", "method", "status", "reason", "executed", *metric_names]:
         cols[name] = [row[name] for row in rows]
-    return _frames.frame(cols, frames)
+    return _frames.frame(cols, frames, ints=counts)
 
 
 def solve(problem: Dict[str, Any], bound: bool = False, bound_nodes: int = 20_000) -> Dict[str, Any]:

@@ -13,7 +13,7 @@ from __future__ import annotations
 import csv
 import io
 import json
-from typing import Any, Dict, List, Optional
+from typing import AbstractSet, Any, Dict, List, Optional
 
 Columns = Dict[str, List[Any]]
 
@@ -140,9 +140,9 @@ ID_COLUMNS = {"uav", "task", "leader", "other", "from", "to", "detector", "witho
 TEXT_COLUMNS = {"reason", "method", "status"}
 
 
-def _kind(values: List[Any], name: str = "") -> str:
+def _kind(values: List[Any], name: str = "", ints: AbstractSet[str] = frozenset()) -> str:
     kinds = {type(v) for v in values if v is not None}
-    if not kinds and name in ID_COLUMNS:
+    if not kinds and (name in ID_COLUMNS or name in ints):
         return "int"
     if not kinds and name in TEXT_COLUMNS:
         return "str"
@@ -171,8 +171,9 @@ def _floats_if_mixed(v: List[Any]) -> List[Any]:
     return v
 
 
-def frame(cols: Columns, name: Optional[str]) -> Any:
-    """`cols` as a DataFrame of the backend `name` asks for."""
+def frame(cols: Columns, name: Optional[str], ints: AbstractSet[str] = frozenset()) -> Any:
+    """`cols` as a DataFrame of the backend `name` asks for; the columns named in `ints` hold
+    integers, even where every value is missing."""
     which = backend(name)
     if which == "dict":
         return cols
@@ -181,7 +182,7 @@ def frame(cols: Columns, name: Optional[str]) -> Any:
 
         data = {}
         for k, v in cols.items():
-            kind = _kind(v, k)
+            kind = _kind(v, k, ints)
             missing = any(x is None for x in v)
             if kind == "int":
                 data[k] = pd.array(v, dtype="Int64") if missing else pd.array(v, dtype="int64")
@@ -199,7 +200,7 @@ def frame(cols: Columns, name: Optional[str]) -> Any:
     dtypes = {"int": pl.Int64, "float": pl.Float64, "empty": pl.Float64, "bool": pl.Boolean, "str": pl.Utf8}
     series = []
     for k, v in cols.items():
-        kind = _kind(v, k)
+        kind = _kind(v, k, ints)
         if kind == "float":
             series.append(pl.Series(k, [None if x is None else float(x) for x in v], dtype=pl.Float64))
         elif kind in dtypes:

@@ -1,5 +1,5 @@
 """`CoalitionEnv`: a PettingZoo `ParallelEnv` for learning coalition formation, and
-`SingleAgentEnv`, a Gymnasium `Env` where one UAV learns and the others follow a greedy policy.
+`SingleAgentEnv`, a Gymnasium `Env` where one UAV learns and the others follow a scripted policy.
 
 The agents are the scenario's UAVs. Each step is one of the paper's operation rounds (no
 physics): the round's targets are drawn, their detectors lead, and every other UAV sees the
@@ -28,7 +28,7 @@ past the proposals offered answers none; `infos[agent]["action_mask"]` marks the
 
 from __future__ import annotations
 
-from typing import Any, Dict, List, Optional, Tuple, Union
+from typing import Any, Dict, List, NamedTuple, Optional, Tuple, Union
 
 try:
     import gymnasium
@@ -45,6 +45,24 @@ except ModuleNotFoundError as _missing:  # pragma: no cover - exercised in a ven
 from . import _native
 from ._allocator import invoke as _invoke
 from ._native import CoveyError, Scenario
+
+
+SCRIPTED = ("nearest", "first", "pay")
+"""The scripted followers of `CoalitionEnv.scripted`."""
+
+
+class Proposal(NamedTuple):
+    """A proposal a UAV may answer (`CoalitionEnv.proposals`)."""
+
+    task: int
+    leader: int
+    requirement: List[float]
+    distance_m: float
+    travel_s: float
+    pay: float
+    """The credit serving with the leader alone would give: the most the proposal can pay."""
+    share: float
+    """Its part of the task's value, `a_i / (a_leader + a_i)`."""
 
 
 def _squash(x: Any) -> np.ndarray:
@@ -109,6 +127,8 @@ class CoalitionEnv(ParallelEnv):
             low=0.0, high=1.0, shape=(len(self.possible_agents) * size,), dtype=np.float32
         )
         self._offer: Dict[str, Any] = self._episode.offer()
+        # The answers of each round played this episode: what a copy replays (`__getstate__`).
+        self._played: List[Dict[int, int]] = []
         self._lookup_for: Any = None
         self._lookup: Tuple[Dict[int, Any], set] = ({}, set())
         speeds = [u[2] for u in self._offer["uavs"] if u[2] > 0]
@@ -145,9 +165,44 @@ class CoalitionEnv(ParallelEnv):
             episode_seed = int(self._np_random.integers(0, 2**63 - 1))
         self._episode_seed = episode_seed
         self._episode = self._new_episode(self.scenario.with_seed(episode_seed))
+        self._played = []
         self.agents = list(self.possible_agents)
         self._offer = self._episode.offer()
         return self._observations(), self._infos(None)
+
+    def __getstate__(self) -> Dict[str, Any]:
+        """What a copy (`pickle`, `copy.deepcopy`) is rebuilt from: the constructor's arguments,
+        the episode's seed and the answers played in it so far, the agents still in it and the
+        generator unseeded resets draw from. The native episode is replayed, not copied, so the
+        copy steps as the original does under the same actions. A Python `method` must itself
+        pickle (a module-level function) for `pickle`; `deepcopy` keeps the same function."""
+        return {
+            "args": {
+                "scenario": self.scenario,
+                "rounds": self._rounds,
+                "method": self._method,
+                "reward": self._reward,
+                "render_mode": self.render_mode,
+                "render_size": self._render_size,
+            },
+            "episode_seed": self._episode_seed,
+            "played": [dict(a) for a in self._played],
+            "agents": list(self.agents),
+            "np_random": None if self._np_random is None else self._np_random.bit_generator.state,
+        }
+
+    def __setstate__(self, state: Dict[str, Any]) -> None:
+        CoalitionEnv.__init__(self, **state["args"])
+        self._episode_seed = int(state["episode_seed"])
+        self._episode = self._new_episode(self.scenario.with_seed(self._episode_seed))
+        for answers in state["played"]:
+            self._episode.step(answers)
+        self._played = [dict(a) for a in state["played"]]
+        self.agents = list(state["agents"])
+        self._offer = self._episode.offer()
+        if state["np_random"] is not None:
+            self._np_random = np.random.default_rng()
+            self._np_random.bit_generator.state = state["np_random"]
 
     def step(self, actions: Dict[str, int]) -> Tuple[dict, dict, dict, dict, dict]:
         if not self.agents:
@@ -162,6 +217,7 @@ class CoalitionEnv(ParallelEnv):
             if 1 <= a <= len(offered):
                 answers[self._uid[agent]] = offered[a - 1][0]
         r = self._episode.step(answers)
+        self._played.append(answers)
         served = {m: c[0] for c in r["coalitions"] for m in c[2] if m != c[1]}
         if self._reward == "team":
             tasks = len(r["coalitions"])
@@ -253,20 +309,39 @@ class CoalitionEnv(ParallelEnv):
         ]
         return np.concatenate(parts).astype(np.float32)
 
-    def greedy(self, agent: str) -> int:
-        """The greedy follower's action for `agent` now: answer the nearest proposal offered
-        (0 when none is)."""
-        offered = self._offer.get("proposals", {}).get(self._uid[agent], [])[: self._slots]
+    def proposals(self, agent: str) -> List[Proposal]:
+        """The proposals `agent` may answer this round, in action order (action `k` answers the
+        k-th), with their terms unsquashed: task, leader, requirement, distance, travel time,
+        pay and share as the observation encodes them."""
+        return [Proposal(*p) for p in self._offer.get("proposals", {}).get(self._uid[agent], [])[: self._slots]]
+
+    def scripted(self, agent: str, policy: str = "nearest") -> int:
+        """A scripted follower's action for `agent` now, 0 when nothing is offered:
+        `"nearest"` answers the nearest proposal (`greedy`), `"first"` the first (the lowest
+        task id: the round's earliest target), `"pay"` the one that pays most."""
+        offered = self.proposals(agent)
+        if policy not in SCRIPTED:
+            raise ValueError(f"policy: expected one of {', '.join(SCRIPTED)}, got {policy!r}")
         if not offered:
             return 0
-        return 1 + min(range(len(offered)), key=lambda k: (offered[k][3], k))
+        if policy == "first":
+            return 1
+        if policy == "pay":
+            return 1 + min(range(len(offered)), key=lambda k: (-offered[k].pay, k))
+        return 1 + min(range(len(offered)), key=lambda k: (offered[k].distance_m, k))
+
+    def greedy(self, agent: str) -> int:
+        """The greedy follower's action for `agent` now: answer the nearest proposal offered
+        (0 when none is): `scripted(agent, "nearest")`."""
+        return self.scripted(agent, "nearest")
 
 
 class SingleAgentEnv(gymnasium.Env):
-    """One UAV learns, the others follow `CoalitionEnv.greedy` (answer the nearest proposal):
-    a Gymnasium `Env` over the paper's rounds. Every argument has a default: the paper scenario,
-    its first UAV offered a proposal in round 1 (a follower: the paper's U1 and U2 lead, so U3),
-    30 rounds, the scenario's method, the credit reward."""
+    """One UAV learns, the others follow a scripted policy (`others`, one of
+    `CoalitionEnv.scripted`'s: by default `"nearest"`, `CoalitionEnv.greedy`): a Gymnasium
+    `Env` over the paper's rounds. Every argument has a default: the paper scenario, its first
+    UAV offered a proposal in round 1 (a follower: the paper's U1 and U2 lead, so U3), 30
+    rounds, the scenario's method, the credit reward."""
 
     metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
 
@@ -278,7 +353,11 @@ class SingleAgentEnv(gymnasium.Env):
         method: Any = None,
         reward: str = "credit",
         render_mode: Optional[str] = None,
+        others: str = "nearest",
     ):
+        if others not in SCRIPTED:
+            raise ValueError(f"others: expected one of {', '.join(SCRIPTED)}, got {others!r}")
+        self.others = others
         self.env = CoalitionEnv(
             scenario=scenario, rounds=rounds, method=method, reward=reward, render_mode=render_mode
         )
@@ -310,9 +389,9 @@ class SingleAgentEnv(gymnasium.Env):
     def step(self, action: int) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
         """Plays one round: the learning UAV answers `action` (0: no answer, k: the k-th
         proposal offered to it, as `info["action_mask"]` allows), every other UAV answers as
-        `CoalitionEnv.greedy`. Returns Gymnasium's `(observation, reward, terminated,
+        the `others` policy does. Returns Gymnasium's `(observation, reward, terminated,
         truncated, info)` for the learning UAV."""
-        actions = {a: self.env.greedy(a) for a in self.env.agents if a != self.agent}
+        actions = {a: self.env.scripted(a, self.others) for a in self.env.agents if a != self.agent}
         actions[self.agent] = int(action)
         obs, rewards, terms, truncs, infos = self.env.step(actions)
         o = obs.get(self.agent, self._last)
@@ -326,8 +405,73 @@ class SingleAgentEnv(gymnasium.Env):
         )
 
 
-# `gymnasium.make("covey/SingleAgent-v0", scenario=..., rounds=...)` once `covey.env` is imported
-# (issue 48); the id gives the env a spec, so `check_env` no longer warns that it has none.
-# CoalitionEnv is a PettingZoo ParallelEnv, which `gymnasium.make` does not build.
-if "covey/SingleAgent-v0" not in gymnasium.registry:
-    gymnasium.register(id="covey/SingleAgent-v0", entry_point="covey.env:SingleAgentEnv")
+class CentralisedEnv(gymnasium.Env):
+    """`CoalitionEnv` as one Gymnasium `Env` with one controller answering for every UAV: the
+    observation is `CoalitionEnv.state()` (every UAV's observation, concatenated in
+    `possible_agents` order), the action a `MultiDiscrete` of one answer per UAV in that order
+    (each as `CoalitionEnv`'s action), the reward the team's: the sum of the UAVs' rewards, or
+    under `"team"` the shared reward once. `info["action_mask"]` stacks the UAVs' masks (zeros
+    for a UAV whose episode is over). `gymnasium.make("covey/Coalition-v0")` builds it."""
+
+    metadata = {"render_modes": ["rgb_array"], "render_fps": 2}
+
+    def __init__(
+        self,
+        scenario: Union[Scenario, str, None] = None,
+        rounds: int = 30,
+        method: Any = None,
+        reward: str = "team",
+        render_mode: Optional[str] = None,
+    ):
+        self.env = CoalitionEnv(
+            scenario=scenario, rounds=rounds, method=method, reward=reward, render_mode=render_mode
+        )
+        self.render_mode = render_mode
+        agents = self.env.possible_agents
+        self.observation_space = self.env.state_space
+        self.action_space = spaces.MultiDiscrete([self.env.action_space(a).n for a in agents])
+
+    def _mask(self, infos: Dict[str, dict]) -> np.ndarray:
+        n = int(self.action_space.nvec[0]) if len(self.action_space.nvec) else 1
+        mask = np.zeros((len(self.env.possible_agents), n), dtype=np.int8)
+        for i, a in enumerate(self.env.possible_agents):
+            if a in infos:
+                mask[i] = infos[a]["action_mask"]
+        return mask
+
+    def reset(
+        self, *, seed: Optional[int] = None, options: Optional[dict] = None
+    ) -> Tuple[np.ndarray, Dict[str, Any]]:
+        """`CoalitionEnv.reset` (Gymnasium's seeding): the state and the stacked masks."""
+        super().reset(seed=seed)
+        _, infos = self.env.reset(seed=seed, options=options)
+        return self.env.state(), {"action_mask": self._mask(infos)}
+
+    def step(self, action: Any) -> Tuple[np.ndarray, float, bool, bool, Dict[str, Any]]:
+        """Plays one round with `action[i]` the answer of `possible_agents[i]`."""
+        answers = np.asarray(action).reshape(-1)
+        agents = self.env.possible_agents
+        if answers.shape[0] != len(agents):
+            raise ValueError(f"action: expected one answer per UAV ({len(agents)}), got {answers.shape[0]}")
+        live = set(self.env.agents)
+        acts = {a: int(x) for a, x in zip(agents, answers) if a in live}
+        _, rewards, _, truncs, infos = self.env.step(acts)
+        if self.env._reward == "team":
+            reward = next(iter(rewards.values()), 0.0)
+        else:
+            reward = sum(rewards.values())
+        info = {"action_mask": self._mask(infos), "rewards": rewards}
+        return self.env.state(), float(reward), False, bool(truncs) and all(truncs.values()), info
+
+    def render(self) -> Optional[np.ndarray]:
+        """`CoalitionEnv.render`: the last round drawn (`render_mode="rgb_array"`)."""
+        return self.env.render()
+
+
+# `gymnasium.make("covey/SingleAgent-v0", scenario=..., rounds=...)` and
+# `gymnasium.make("covey/Coalition-v0", ...)` once `covey.env` is imported (issue 48); the id
+# gives the env a spec, so `check_env` no longer warns that it has none. CoalitionEnv itself is
+# a PettingZoo ParallelEnv, which `gymnasium.make` does not build: its id builds CentralisedEnv.
+for _id, _entry in (("covey/SingleAgent-v0", "SingleAgentEnv"), ("covey/Coalition-v0", "CentralisedEnv")):
+    if _id not in gymnasium.registry:
+        gymnasium.register(id=_id, entry_point=f"covey.env:{_entry}")

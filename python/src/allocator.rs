@@ -13,10 +13,8 @@ use covey::game::{formed_from_ids, Allocator, Formed, GameError, JointAllocator,
 use covey::model::UavId;
 use pyo3::exceptions::{PyRuntimeError, PyValueError};
 use pyo3::prelude::*;
-use std::cell::Cell;
 use std::collections::BTreeMap;
-use std::rc::Rc;
-use std::sync::Mutex;
+use std::sync::{Arc, Mutex, MutexGuard};
 
 /// A Python callable `f(leader, task, bidders) -> list[int]` as an [`Allocator`].
 pub struct PyAllocator {
@@ -111,34 +109,57 @@ fn task_tuple(ctx: &TaskContext<'_>, fixed: &[usize]) -> TaskTuple {
     )
 }
 
-/// The oracle of `ctx`, valid while `alive` is true.
-///
-/// SAFETY (for the callers): the oracle reads `ctx` only while `alive` is true, and the caller
-/// sets it false before it returns, while `ctx` is still borrowed. The oracle is `unsendable`,
-/// so no other thread can reach it; it is only touched with the GIL held, which the caller holds
-/// until `alive` is cleared.
-fn oracle(ctx: &TaskContext<'_>, alive: &Rc<Cell<bool>>) -> TaskOracle {
-    TaskOracle {
-        ctx: ctx as *const TaskContext<'_> as *const TaskContext<'static>,
-        alive: Rc::clone(alive),
+/// The context an oracle reads, while its allocator call lasts (`None` after).
+#[derive(Clone)]
+struct Live(Arc<Mutex<Option<CtxPtr>>>);
+
+/// A `TaskContext` borrowed by the allocator call in progress.
+struct CtxPtr(*const TaskContext<'static>);
+
+// SAFETY: the pointer is only dereferenced under `Live`'s lock, and `Live::end` clears it (under
+// the same lock) before the call that made it returns, while the `TaskContext` is still
+// borrowed. The lock serialises every read of the context, from whichever thread, and the thread
+// that owns it is blocked in the Python call meanwhile, so no two threads touch it at once.
+unsafe impl Send for CtxPtr {}
+
+impl Live {
+    fn new(ctx: &TaskContext<'_>) -> Self {
+        let ptr = ctx as *const TaskContext<'_> as *const TaskContext<'static>;
+        Live(Arc::new(Mutex::new(Some(CtxPtr(ptr)))))
     }
+
+    fn lock(&self) -> MutexGuard<'_, Option<CtxPtr>> {
+        // A panic while the lock was held leaves nothing half-written: the guarded value is
+        // only ever replaced whole.
+        self.0.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    /// Ends the call: every oracle made from it refuses from now on.
+    fn end(&self) {
+        *self.lock() = None;
+    }
+}
+
+/// The oracle of the call `live` stands for.
+fn oracle(live: &Live) -> TaskOracle {
+    TaskOracle { live: live.clone() }
 }
 
 impl Allocator for PyAllocator {
     fn allocate(&self, ctx: &TaskContext<'_>, fixed: &[usize]) -> Result<Formed, GameError> {
         Python::attach(|py| {
-            let alive = Rc::new(Cell::new(true));
+            let live = Live::new(ctx);
             let names: Vec<String> = ctx.resources.iter().map(|r| r.name.clone()).collect();
             let task = task_tuple(ctx, fixed);
             let leader = uav_tuple(ctx, 0);
             let bidders: Vec<UavTuple> = (1..ctx.len()).map(|i| uav_tuple(ctx, i)).collect();
-            let called = Py::new(py, oracle(ctx, &alive)).and_then(|o| {
+            let called = Py::new(py, oracle(&live)).and_then(|o| {
                 self.adapter.call1(
                     py,
                     (self.func.clone_ref(py), names, leader, task, bidders, o),
                 )
             });
-            alive.set(false);
+            live.end();
             let ids: Vec<UavId> = match called.and_then(|r| r.extract::<Vec<u32>>(py)) {
                 Ok(ids) => ids.into_iter().map(UavId).collect(),
                 Err(e) => return Err(self.fail(ctx, e, py)),
@@ -156,14 +177,15 @@ impl JointAllocator for PyAllocator {
             return Ok(Vec::new());
         };
         Python::attach(|py| {
-            let alive = Rc::new(Cell::new(true));
+            let lives: Vec<Live> = tasks.iter().map(Live::new).collect();
             let names: Vec<String> = first.resources.iter().map(|r| r.name.clone()).collect();
             let items: PyResult<Vec<_>> = tasks
                 .iter()
-                .map(|ctx| {
+                .zip(&lives)
+                .map(|(ctx, live)| {
                     let bidders: Vec<UavTuple> =
                         (1..ctx.len()).map(|i| uav_tuple(ctx, i)).collect();
-                    Py::new(py, oracle(ctx, &alive))
+                    Py::new(py, oracle(live))
                         .map(|o| (uav_tuple(ctx, 0), task_tuple(ctx, &[]), bidders, o))
                 })
                 .collect();
@@ -171,7 +193,7 @@ impl JointAllocator for PyAllocator {
                 self.adapter
                     .call1(py, (self.func.clone_ref(py), names, items))
             });
-            alive.set(false);
+            lives.iter().for_each(Live::end);
             let mut chosen: BTreeMap<u32, Vec<u32>> =
                 match called.and_then(|r| r.extract::<BTreeMap<u32, Vec<u32>>>(py)) {
                     Ok(m) => m,
@@ -219,11 +241,11 @@ impl JointAllocator for PyAllocator {
 }
 
 /// What `covey.Task.snr`, `.covers` and `.value` ask of the task being formed; valid only
-/// during the allocator call it was made for.
-#[pyclass(module = "covey", unsendable)]
+/// during the allocator call it was made for. Any thread may hold, ask or drop it: after the
+/// call it answers with a `RuntimeError`, never a panic.
+#[pyclass(module = "covey", frozen)]
 pub struct TaskOracle {
-    ctx: *const TaskContext<'static>,
-    alive: Rc<Cell<bool>>,
+    live: Live,
 }
 
 impl TaskOracle {
@@ -232,13 +254,15 @@ impl TaskOracle {
         ids: Vec<u32>,
         f: impl FnOnce(&TaskContext<'_>, &[usize]) -> PyResult<R>,
     ) -> PyResult<R> {
-        if !self.alive.get() {
+        let guard = self.live.lock();
+        let Some(CtxPtr(ptr)) = guard.as_ref() else {
             return Err(PyRuntimeError::new_err(
                 "this covey.Task can only be asked during the allocator call it was given to",
             ));
-        }
-        // SAFETY: see `oracle`: `alive` is true only while `ctx` is borrowed.
-        let ctx = unsafe { &*self.ctx };
+        };
+        // SAFETY: see `CtxPtr`: the pointer is set only while the context is borrowed, and the
+        // guard held until `f` returns keeps `Live::end` from clearing it meanwhile.
+        let ctx = unsafe { &**ptr };
         let mut idx = Vec::with_capacity(ids.len() + 1);
         idx.push(0);
         for id in ids {

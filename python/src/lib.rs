@@ -104,10 +104,15 @@ fn measure_run<'py>(
     Ok(d)
 }
 
-/// The metrics a run of `mode` (`rounds` or `mission`) is measured by, in output order.
+/// The metrics a run of `mode` (`rounds` or `mission`) is measured by, in output order, each
+/// with whether it is a count (a whole number).
 #[pyfunction]
-fn sweep_metrics(mode: &str) -> PyResult<Vec<&'static str>> {
-    Ok(sweep_mode(mode)?.metrics().to_vec())
+fn sweep_metrics(mode: &str) -> PyResult<Vec<(&'static str, bool)>> {
+    let metrics = sweep_mode(mode)?.metrics();
+    Ok(metrics
+        .iter()
+        .map(|&m| (m, covey::runs::measure::is_count(m)))
+        .collect())
 }
 
 /// `rounds` or `mission`.

@@ -7,6 +7,7 @@ use crate::scenario::scenario_of;
 use covey::game::{CustomAllocator, CustomMethod, FormBy, Method, MethodLabel};
 use covey::mission::{EventLog, Mission, MissionError};
 use covey::runs::{MemoryRunError, Request, RequestError};
+use covey::scenario::provenance::Invocation;
 use covey::scenario::Overrides;
 use pyo3::exceptions::PyTypeError;
 use pyo3::prelude::*;
@@ -154,6 +155,17 @@ pub fn run_mission<'py>(
         .and_then(|r| r.threads(threads, "threads"))
         .map_err(request_error)?;
     let s = request.scenario();
+    let mut record = request.record(
+        Invocation::Run {
+            until_s: request.until_s(),
+            trajectories,
+        },
+        orig_argv(py),
+    );
+    if matches!(by, FormBy::Custom(_)) {
+        // A Python function is no method a `run.json` can name or `covey rerun` replay.
+        record.method = None;
+    }
     let m = Mission::new(s, request.options().clone(), EventLog::discard());
     let m = match by {
         FormBy::Custom(c) => m.with_method(c),
@@ -205,7 +217,17 @@ pub fn run_mission<'py>(
     };
     let out = PyDict::new(py);
     out.set_item("files", files(py, &run.files)?)?;
+    out.set_item("run_json", record.json())?;
     Ok(out)
+}
+
+/// The Python process's command line, interpreter first (`sys.orig_argv`): `run.json`'s `argv`
+/// for a run made from Python. Empty where the interpreter has none (embedded).
+fn orig_argv(py: Python<'_>) -> Vec<String> {
+    py.import("sys")
+        .and_then(|sys| sys.getattr("orig_argv"))
+        .and_then(|a| a.extract::<Vec<String>>())
+        .unwrap_or_default()
 }
 
 /// `files` as a dict of file name to bytes.

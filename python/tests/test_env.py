@@ -7,7 +7,7 @@ import pytest
 from pettingzoo.test import parallel_api_test
 
 import covey
-from covey.env import CoalitionEnv
+from covey.env import CoalitionEnv, SingleAgentEnv
 
 
 def test_passes_pettingzoos_parallel_api_test():
@@ -199,3 +199,135 @@ def test_the_single_agent_env_is_registered_with_gymnasium():
     obs, reward, term, trunc, info = env.step(0)
     assert isinstance(reward, float)
     env.close()
+
+
+def _episode(env, steps):
+    """What a SingleAgentEnv's learner saw over `steps` greedy-answered rounds, as bytes."""
+    seen = [env.env._offer["tasks"].__repr__().encode()]
+    for _ in range(steps):
+        a = env.env.greedy(env.agent)
+        obs, reward, term, trunc, _ = env.step(a)
+        seen.append(obs.tobytes() + repr(reward).encode())
+        if term or trunc:
+            break
+    return b"".join(seen)
+
+
+def test_twenty_unseeded_resets_after_a_seed_are_twenty_episodes_and_repeat():
+    # Issue 48's must-hold: reset(seed=0), then 20 unseeded resets: 20 distinct episodes; the
+    # same 20 again after another reset(seed=0).
+    env = SingleAgentEnv(rounds=3)
+
+    def twenty():
+        env.reset(seed=0)
+        out = []
+        for _ in range(20):
+            env.reset()
+            out.append(_episode(env, 3))
+        return out
+
+    first = twenty()
+    assert len(set(first)) == 20
+    assert twenty() == first
+
+
+def _play(env, actions):
+    out = []
+    for a in actions:
+        obs, reward, term, trunc, info = env.step(a)
+        out.append((obs.tobytes(), reward, term, trunc, info["action_mask"].tobytes()))
+    return out
+
+
+@pytest.mark.parametrize("how", ["pickle", "deepcopy"])
+def test_envs_copy_midway_and_the_copies_step_as_the_original(how):
+    import copy
+    import pickle
+
+    def clone(env):
+        return pickle.loads(pickle.dumps(env)) if how == "pickle" else copy.deepcopy(env)
+
+    single = SingleAgentEnv(rounds=8)
+    single.reset(seed=3)
+    _play(single, [1, 0, 1])
+    twin = clone(single)
+    assert twin.env.episode_seed == single.env.episode_seed
+    later = [1, 1, 0, 1, 0]
+    assert _play(twin, later) == _play(single, later)
+    # The generator of unseeded resets is copied too: both draw the same next episode.
+    twin, (o1, _) = clone(single), single.reset()
+    o2, _ = twin.reset()
+    assert twin.env.episode_seed == single.env.episode_seed and o1.tobytes() == o2.tobytes()
+
+    multi = CoalitionEnv(rounds=6)
+    multi.reset(seed=11)
+    for _ in range(2):
+        multi.step({a: multi.greedy(a) for a in multi.agents})
+    copied = clone(multi)
+    assert copied.agents == multi.agents
+    for _ in range(4):
+        acts = {a: multi.greedy(a) for a in multi.agents}
+        assert copied.greedy(multi.agents[0]) == acts[multi.agents[0]]
+        a, b = multi.step(acts), copied.step(dict(acts))
+        assert [{k: np.asarray(v).tobytes() for k, v in d.items()} for d in a[:1]] == [
+            {k: np.asarray(v).tobytes() for k, v in d.items()} for d in b[:1]
+        ]
+        assert a[1:4] == b[1:4]
+    assert copied.agents == multi.agents == []
+    # A fresh, never-reset env copies too, and resets as the original does.
+    fresh = CoalitionEnv(rounds=2)
+    assert clone(fresh).reset()[0]["uav_1"].tobytes() == fresh.reset()[0]["uav_1"].tobytes()
+
+
+def test_scripted_followers_answer_as_named():
+    env = CoalitionEnv(rounds=3)
+    env.reset(seed=2)
+    offered = [a for a in env.agents if env.proposals(a)]
+    assert offered, "some UAV is offered a proposal in round 1"
+    for agent in env.agents:
+        ps = env.proposals(agent)
+        if not ps:
+            assert {env.scripted(agent, p) for p in ("nearest", "first", "pay")} == {0}
+            continue
+        assert env.scripted(agent, "first") == 1
+        assert env.greedy(agent) == env.scripted(agent, "nearest")
+        assert ps[env.greedy(agent) - 1].distance_m == min(p.distance_m for p in ps)
+        assert ps[env.scripted(agent, "pay") - 1].pay == max(p.pay for p in ps)
+        assert [p.task for p in ps] == sorted(p.task for p in ps)
+    with pytest.raises(ValueError, match="policy"):
+        env.scripted(offered[0], "best")
+    with pytest.raises(ValueError, match="others"):
+        SingleAgentEnv(others="best")
+    # The others' policy is the env's: nearest and first differ on some seed.
+    def ret(others, seed):
+        e = SingleAgentEnv(rounds=10, reward="team", others=others)
+        e.reset(seed=seed)
+        return sum(e.step(0)[1] for _ in range(10))
+
+    assert any(ret("nearest", s) != ret("first", s) for s in range(5))
+
+
+def test_the_coalition_id_builds_the_centralised_env_which_plays_coalitionenv():
+    import gymnasium
+    from gymnasium.utils.env_checker import check_env
+
+    env = gymnasium.make("covey/Coalition-v0", rounds=4)
+    assert env.spec is not None and env.spec.id == "covey/Coalition-v0"
+    check_env(env.unwrapped, skip_render_check=True)
+    ref = CoalitionEnv(rounds=4, reward="team")
+    state, info = env.reset(seed=3)
+    ref.reset(seed=3)
+    assert env.observation_space.contains(state) and np.array_equal(state, ref.state())
+    assert info["action_mask"].shape == (len(ref.possible_agents), ref.action_space("uav_1").n)
+    done, rounds = False, 0
+    while not done:
+        acts = {a: ref.scripted(a, "first") for a in ref.agents}
+        action = np.array([acts[a] for a in ref.possible_agents])
+        state, reward, term, trunc, info = env.step(action)
+        _, rewards, _, _, _ = ref.step(acts)
+        assert reward == next(iter(rewards.values())) and not term
+        done, rounds = trunc, rounds + 1
+    assert rounds == 4
+    with pytest.raises(ValueError, match="one answer per UAV"):
+        env.reset(seed=1)
+        env.step(np.array([0]))

@@ -1,6 +1,8 @@
 """Missions from Python: the CLI's bytes, typed DataFrames, determinism, bad arguments."""
 
 import json
+import subprocess
+import sys
 
 import pandas as pd
 import pytest
@@ -211,3 +213,30 @@ def test_messages_are_the_radio_frames():
     assert "network" not in ideal.summary
     with pytest.raises(ValueError, match="radio"):
         ideal.messages
+
+
+def test_provenance_is_the_run_json_covey_run_writes(covey_bin, root, tmp_path):
+    r = covey.run("paper", until=15, seed=4, method="closest", trajectories=True, progress=False)
+    out = tmp_path / "run"
+    subprocess.run(
+        [str(covey_bin), "run", "paper", "--until", "15", "--seed", "4", "--method", "closest",
+         "--trajectories", "on", "--out", str(out), "--quiet"],
+        check=True, cwd=root, capture_output=True,
+    )
+    cli = json.loads((out / "run.json").read_text())
+    mine = dict(r.provenance)
+    assert mine.pop("argv")[:1] == [sys.orig_argv[0]]
+    cli.pop("argv")
+    assert mine == cli
+    assert r.provenance["method"] == "closest" and r.provenance["seed"] == 4
+    assert r.provenance["invocation"] == {"command": "run", "until_s": 15.0, "trajectories": True}
+    # Your own allocator is no method covey can name or replay.
+    own = covey.run("paper", until=5, method=lambda leader, task, bidders: [], progress=False)
+    assert own.provenance["method"] is None
+    # Written out, covey rerun repeats the run byte for byte.
+    (tmp_path / "mine.json").write_text(json.dumps(r.provenance))
+    again = tmp_path / "again"
+    subprocess.run([str(covey_bin), "rerun", str(tmp_path / "mine.json"), "--out", str(again), "--quiet"],
+                   check=True, cwd=root, capture_output=True)
+    for name, data in r.files.items():
+        assert data == (again / name).read_bytes(), name

@@ -25,6 +25,10 @@ def test_a_sweep_is_the_clis_and_takes_your_allocator(covey_bin, root, tmp_path)
     assert (t["status"] == "ok").all() and t["reason"].isna().all()
     assert t["completion_rate"].between(0, 1).all()
     assert t["game.alpha1"].dtype == "float64" and t["executed"].dtype == "int64"
+    # Counts are integers, as raw.csv writes them; rates and means floats.
+    for count in ["tasks", "coalitions_formed", "tasks_completed"]:
+        assert t[count].dtype == "int64", count
+    assert t["mean_coalition_size"].dtype == "float64"
     # Paired: a replicate plays the same scenario seed at every point and for every method.
     assert t.groupby("replicate")["scenario_seed"].nunique().eq(1).all()
     out = tmp_path / "sweep"
@@ -71,3 +75,51 @@ def test_a_mission_sweep_measures_the_physics_run():
     assert t["status"] == ["ok", "ok"]
     assert t["sim_time_s"][0] <= 30.0 + 1e-9 and t["sim_time_s"][1] <= 60.0 + 1e-9
     assert t["mission.duration_s"] == [30, 60]
+    for count in ["tasks_completed", "collisions", "near_misses", "uavs_disabled"]:
+        assert all(type(v) is int for v in t[count]), count
+
+
+THREADED = '''
+import gc, covey
+kept = []
+def keeper(leader, task, bidders):
+    kept.append(task)
+    return [b.id for b in bidders]
+t = covey.sweep("paper", seeds=4, rounds=3, methods=[keeper], threads=4, frames="dict")
+assert set(t["status"]) == {"ok"}, t
+asked = 0
+for task in kept:
+    try:
+        task.snr([])
+    except RuntimeError as e:
+        assert "during the allocator call" in str(e), e
+        asked += 1
+print("asked", asked, "of", len(kept))
+del kept[:], task
+gc.collect()
+def broken(leader, task, bidders):
+    kept.append(task)
+    raise ValueError("mine")
+try:
+    covey.sweep("paper", seeds=8, rounds=3, methods=[broken], threads=4)
+except covey.AllocatorError as e:
+    print("raised", type(e.__cause__).__name__)
+kept.clear()
+gc.collect()
+'''
+
+
+def test_tasks_kept_from_a_threaded_sweep_answer_with_an_exception_and_print_nothing(tmp_path):
+    # Issue 48: a Task an allocator kept, touched or dropped on another thread than the one
+    # that made it, raises RuntimeError (no PanicException, no "unsendable" tracebacks).
+    import sys
+
+    script = tmp_path / "threaded.py"
+    script.write_text(THREADED)
+    p = subprocess.run([sys.executable, str(script)], capture_output=True, text=True, timeout=300)
+    assert p.returncode == 0, p.stderr
+    assert p.stderr == "", p.stderr
+    lines = p.stdout.split("\n")
+    asked = lines[0].split()
+    assert asked[0] == "asked" and int(asked[1]) == int(asked[3]) > 0, p.stdout
+    assert lines[1] == "raised ValueError", p.stdout

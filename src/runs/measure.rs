@@ -61,6 +61,24 @@ const NETWORK_METRICS: [&str; 13] = {
     all
 };
 
+/// The metrics, of any mode, that count something: whole numbers, which Python's `covey.sweep`
+/// hands back as integers (every metric crosses as an `f64`).
+const COUNT_METRICS: [&str; 8] = [
+    "tasks",
+    "coalitions_formed",
+    "tasks_completed",
+    "tasks_failed",
+    "targets_detected",
+    "collisions",
+    "near_misses",
+    "uavs_disabled",
+];
+
+/// Whether `metric` counts something (a whole number) rather than measuring it.
+pub fn is_count(metric: &str) -> bool {
+    COUNT_METRICS.contains(&metric)
+}
+
 impl SweepMode {
     /// The per-run figures this mode produces, in output order.
     pub fn metrics(self) -> &'static [&'static str] {
