@@ -46,3 +46,20 @@ fn run_and_rounds_describe_every_method_in_their_long_help() {
         }
     }
 }
+
+/// Issue 49: `covey run --help` names every file a run can write (`targets.csv` was left out).
+#[test]
+fn run_help_names_every_file_a_run_writes() {
+    let out = covey(&["run", "--help"]);
+    let help = text(&out.stdout);
+    let first = help.split("\n\n").next().unwrap_or("");
+    let covey::io::Contents::Files(names) = covey::runs::RUN_FILES else {
+        panic!("a run's folder is a list of files");
+    };
+    for name in names {
+        assert!(
+            first.contains(name),
+            "covey run --help leaves out {name}:\n{first}"
+        );
+    }
+}

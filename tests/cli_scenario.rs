@@ -400,4 +400,17 @@ fn a_misspelt_scenario_gets_the_closest_name() {
         err.contains("cannot read") && err.contains("did you mean `paper`?"),
         "{err}"
     );
+    // Issue 49: a misspelt demo, and a shipped file named without its folder and extension.
+    for (asked, meant) in [
+        ("demo:swarn", "demo:swarm"),
+        ("swarm-1k-city", "scenarios/swarm-1k-city.toml"),
+    ] {
+        let o = covey(&["run", asked, "--until", "1"]);
+        assert_eq!(o.status.code(), Some(2), "{asked}");
+        let err = text(&o.stderr);
+        assert!(
+            err.contains(&format!("did you mean `{meant}`?")),
+            "{asked}: {err}"
+        );
+    }
 }

@@ -229,3 +229,20 @@ fn the_system_packages_have_one_home() {
         String::from_utf8_lossy(&build.stderr)
     );
 }
+
+/// Issue 49: docs/commands.md's `covey scenario list` entry names every built-in scenario.
+#[test]
+fn the_commands_scenario_list_entry_names_every_built_in_scenario() {
+    let text = read(&root().join("docs/commands.md"));
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("| `covey scenario list` |"))
+        .expect("docs/commands.md has a `covey scenario list` row");
+    for e in covey::scenario::EMBEDDED {
+        assert!(
+            line.contains(&format!("`{}`", e.name)),
+            "{} is not in: {line}",
+            e.name
+        );
+    }
+}

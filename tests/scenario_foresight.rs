@@ -3,8 +3,7 @@
 //! altitudes against the sensors' reach), a requirement beyond what the whole fleet holds, a
 //! `game.snr_threshold` above the exact SNR* of every UAV relaying at full power (MODEL.md §8)
 //! and a `game.kappa` under which the slowest UAV cannot cross the field in time (§3). The
-//! warnings keep `covey scenario check` at exit 0, and the shipped scenarios give none but the
-//! deadline warnings listed in `SHIPPED_WARNINGS`. `game.kappa` and `game.snr_threshold` are set
+//! warnings keep `covey scenario check` at exit 0, and the shipped scenarios give none. `game.kappa` and `game.snr_threshold` are set
 //! explicitly in every scenario here: their defaults are calibrated elsewhere.
 
 mod common;
@@ -307,17 +306,6 @@ fn a_deadline_the_slowest_uav_cannot_meet_names_it() {
     );
 }
 
-/// The warnings the shipped scenarios give, as `(file, field)`: the deadline of each scenario
-/// with drawn speeds and `kappa = 2`, under which its slowest UAV (8 m/s against a mean of
-/// 10–12 m/s) cannot cross the field in time. Everything else ships without a warning.
-const SHIPPED_WARNINGS: &[(&str, &str)] = &[
-    ("scenarios/small-mixed.toml", "game.kappa"),
-    ("scenarios/swarm-10k.toml", "game.kappa"),
-    ("scenarios/swarm-1k-city.toml", "game.kappa"),
-    ("scenarios/swarm-1k-quad.toml", "game.kappa"),
-    ("scenarios/swarm-1k.toml", "game.kappa"),
-];
-
 fn toml_files(dir: &Path, out: &mut Vec<PathBuf>) {
     for e in std::fs::read_dir(dir).unwrap() {
         let p = e.unwrap().path();
@@ -330,7 +318,10 @@ fn toml_files(dir: &Path, out: &mut Vec<PathBuf>) {
 }
 
 #[test]
-fn the_shipped_scenarios_warn_only_where_listed() {
+fn no_shipped_scenario_gives_a_warning() {
+    // Issue 49: every file under scenarios/ and every embedded scenario passes `scenario check`
+    // without a warning (the swarm scenarios' κ was 2, under which their 8 m/s UAVs could not
+    // cross the field in time; small-mixed's likewise).
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let mut files = Vec::new();
     toml_files(&root.join("scenarios"), &mut files);
@@ -345,24 +336,11 @@ fn the_shipped_scenarios_warn_only_where_listed() {
                 .map(|w| (rel.clone(), w.issue.field.clone())),
         );
     }
-    let want: Vec<(String, String)> = SHIPPED_WARNINGS
-        .iter()
-        .map(|&(f, k)| (f.to_string(), k.to_string()))
-        .collect();
-    assert_eq!(found, want);
+    assert_eq!(found, Vec::<(String, String)>::new());
     for e in scenario::EMBEDDED {
         let s = scenario::resolve(e.name).unwrap_or_else(|err| panic!("{err}"));
-        let got: Vec<(&str, String)> = s
-            .warnings()
-            .iter()
-            .map(|w| (e.file, w.issue.field.clone()))
-            .collect();
-        let listed: Vec<(&str, String)> = SHIPPED_WARNINGS
-            .iter()
-            .filter(|w| w.0 == e.file)
-            .map(|&(f, k)| (f, k.to_string()))
-            .collect();
-        assert_eq!(got, listed, "{}", e.name);
+        let got: Vec<String> = s.warnings().iter().map(|w| w.issue.field.clone()).collect();
+        assert_eq!(got, Vec::<String>::new(), "{}", e.name);
     }
 }
 

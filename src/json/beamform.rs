@@ -347,8 +347,8 @@ impl Input {
             return Err(BeamformInputError::Field {
                 field: "h_tu".into(),
                 expected: format!(
-                    "at most {max} relays for the {} solver (json::beamform::MAX_RELAYS_{}; \
-                     raise it in src/json/beamform.rs and rebuild)",
+                    "at most {max} relays for the {} solver (json::beamform::MAX_RELAYS_{}, a \
+                     limit built into covey)",
                     self.solver.name(),
                     self.solver.name().to_uppercase()
                 ),

@@ -434,9 +434,19 @@ impl Summary {
             );
         }
         if undone.len() > UNDONE_SHOWN {
+            // Targets still to appear are among the undone: say how many, not only how many more.
+            let unseen = self.target_count.saturating_sub(self.appeared);
+            let unseen = match unseen {
+                0 => String::new(),
+                n => format!(
+                    "; of the {} not completed, {n} {} not appeared",
+                    undone.len(),
+                    if n == 1 { "has" } else { "have" }
+                ),
+            };
             let _ = writeln!(
                 s,
-                "  … and {} more targets not completed (targets.csv)",
+                "  … and {} more targets not completed (targets.csv){unseen}",
                 undone.len() - UNDONE_SHOWN
             );
         }

@@ -69,9 +69,9 @@ pub const MAX_ROUND_ROWS: f64 = 2e7;
 /// Overlapping fixed UAVs reported one by one; the rest are counted in one more message.
 const OVERLAPS_SHOWN: usize = 10;
 
-/// Where to raise a limit that only a rebuild can change.
+/// Names a limit built into covey (a constant of this module, not a setting).
 fn raise(constant: &str) -> String {
-    format!("scenario::limits::{constant}; raise it in src/scenario/limits.rs and rebuild")
+    format!("scenario::limits::{constant}, a limit built into covey, not a setting")
 }
 
 /// Every limit of `f` and its warnings.

@@ -291,19 +291,11 @@ pub fn resolve(name: &str) -> Result<Scenario, ScenarioError> {
         return parse(e.text, &format!("{} (embedded)", e.file));
     }
     if name.starts_with("demo:") {
-        let demos: Vec<&str> = EMBEDDED
-            .iter()
-            .map(|e| e.name)
-            .filter(|n| n.starts_with("demo:"))
-            .collect();
         return Err(ScenarioError::Invalid {
             file: name.to_string(),
             issues: vec![Issue {
                 field: String::new(),
-                message: format!(
-                    "no such demo scenario; the demos are {} (`covey scenario list`)",
-                    demos.join(", ")
-                ),
+                message: format!("no such demo scenario; {}", suggest::hint(name)),
                 location: None,
             }],
         });

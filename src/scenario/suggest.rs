@@ -5,30 +5,57 @@
 use super::EMBEDDED;
 use std::path::Path;
 
-/// The hint for `name`, which names no built-in scenario and no readable file.
+/// The hint for `name`, which names no built-in scenario and no readable file: the closest of
+/// the built-in names, the `.toml` files beside the path asked for and those under `scenarios/`
+/// (and its subfolders) of the working folder, a file matched by its path, its name or its stem
+/// (`swarm-1k-city` finds `scenarios/swarm-1k-city.toml`).
 pub(super) fn hint(name: &str) -> String {
-    let mut candidates: Vec<String> = EMBEDDED.iter().map(|e| e.name.to_string()).collect();
+    // (shown, the strings it is matched by)
+    let mut candidates: Vec<(String, Vec<String>)> = EMBEDDED
+        .iter()
+        .map(|e| (e.name.to_string(), vec![e.name.to_string()]))
+        .collect();
     let path = Path::new(name);
     let dir = match path.parent() {
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    if let Ok(entries) = std::fs::read_dir(dir) {
+    let mut dirs = vec![dir.to_path_buf()];
+    let shipped = Path::new("scenarios");
+    if shipped.is_dir() && dir != shipped {
+        dirs.push(shipped.to_path_buf());
+        if let Ok(entries) = std::fs::read_dir(shipped) {
+            dirs.extend(entries.flatten().map(|e| e.path()).filter(|p| p.is_dir()));
+        }
+    }
+    for d in &dirs {
+        let Ok(entries) = std::fs::read_dir(d) else {
+            continue;
+        };
         for e in entries.flatten().take(1000) {
             let file = e.file_name().to_string_lossy().into_owned();
-            if file.ends_with(".toml") {
-                let shown = if dir == Path::new(".") {
-                    file
-                } else {
-                    dir.join(file).display().to_string()
-                };
-                candidates.push(shown);
-            }
+            let Some(stem) = file.strip_suffix(".toml") else {
+                continue;
+            };
+            let shown = if d.as_path() == Path::new(".") {
+                file.clone()
+            } else {
+                d.join(&file).display().to_string()
+            };
+            let keys = vec![shown.clone(), file.clone(), stem.to_string()];
+            candidates.push((shown, keys));
         }
     }
     let best = candidates
         .iter()
-        .map(|c| (distance(name, c), c))
+        .map(|(shown, keys)| {
+            let d = keys
+                .iter()
+                .map(|k| distance(name, k))
+                .min()
+                .unwrap_or(usize::MAX);
+            (d, shown)
+        })
         .min_by(|a, b| a.0.cmp(&b.0).then_with(|| a.1.cmp(b.1)));
     let built_in: Vec<&str> = EMBEDDED.iter().map(|e| e.name).collect();
     match best {
@@ -73,6 +100,26 @@ mod tests {
             hint("papr")
         );
         assert!(hint("demo:trsut").contains("did you mean `demo:trust`?"));
+        // Every built-in name is found from a near miss.
+        for e in EMBEDDED {
+            let mut typo: Vec<char> = e.name.chars().collect();
+            let last = typo.len() - 1;
+            typo[last] = if typo[last] == 'x' { 'y' } else { 'x' };
+            let typo: String = typo.into_iter().collect();
+            let want = format!("did you mean `{}`?", e.name);
+            assert!(hint(&typo).contains(&want), "{typo}: {}", hint(&typo));
+        }
         assert!(hint("zzzzzzzzzzzz").starts_with("a scenario is a file"));
+        // A shipped file by its stem, from the repository root (cargo's working folder here).
+        let h = hint("swarm-1k-city");
+        assert!(
+            h.contains("did you mean `scenarios/swarm-1k-city.toml`?"),
+            "{h}"
+        );
+        let h = hint("trust.toml");
+        assert!(
+            h.contains("did you mean `scenarios/demos/trust.toml`?"),
+            "{h}"
+        );
     }
 }

@@ -165,7 +165,7 @@ pub enum StudyError {
     /// More runs than [`MAX_STUDY_RUNS`].
     #[error(
         "the study has {0:.3e} runs (replicates × points), more than the limit of \
-         {MAX_STUDY_RUNS:e} (study::MAX_STUDY_RUNS; raise it in src/study/mod.rs and rebuild); \
+         {MAX_STUDY_RUNS:e} (study::MAX_STUDY_RUNS, a limit built into covey); \
          ask for fewer replicates (--seeds, --replicates, --instances) or fewer points (--set \
          values, sizes, fractions, …)"
     )]

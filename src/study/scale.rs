@@ -118,8 +118,7 @@ pub const MAX_FORMATION_REPS: usize = 1000;
 /// A fleet size out of range; the message names the limit (the caller the flag).
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 #[error(
-    "expected 2 to {} UAVs (scenario::limits::MAX_UAVS; raise it in src/scenario/limits.rs and \
-     rebuild), got {given}",
+    "expected 2 to {} UAVs (scenario::limits::MAX_UAVS, a limit built into covey), got {given}",
     scenario::limits::MAX_UAVS
 )]
 pub struct FleetSizeError {

@@ -42,8 +42,8 @@ pub enum Command {
     /// Run the paper's operation rounds without physics (MODEL.md §9).
     Rounds(RoundsArgs),
     /// Fly a mission with Rapier physics: search, detection, negotiation, flight, execution.
-    /// Writes DIR/events.jsonl, timeseries.csv, tasks.csv, members.csv, trajectories.csv,
-    /// summary.json and run.json.
+    /// Writes DIR/events.jsonl, timeseries.csv, tasks.csv, targets.csv, members.csv,
+    /// trajectories.csv (asked, or small fleets), messages.csv (radio), summary.json, run.json.
     Run(RunArgs),
     /// Repeat a `run`, `rounds`, `render --out-dir` or study from its run.json alone: the same
     /// scenario, seed, method and options (a study's settings) give the same files.

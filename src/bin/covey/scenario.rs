@@ -19,12 +19,12 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
                 n => format!(", {n} warnings"),
             };
             outln!(
-                "{}: ok — scenario `{}`, {} resource types, {} UAVs, {} targets{}{warnings}",
+                "{}: ok — scenario `{}`, {}, {}, {}{}{warnings}",
                 file.display(),
                 s.name(),
-                s.resources().len(),
-                s.fleet().len(),
-                s.targets().len(),
+                counted(s.resources().len(), "resource type"),
+                counted(s.fleet().len(), "UAV"),
+                counted(s.targets().len(), "target"),
                 obstacles(&s)
             )?;
             Ok(())
@@ -38,12 +38,12 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
             for e in covey::scenario::EMBEDDED {
                 let s = load_scenario(e.name)?;
                 outln!(
-                    "{:width$}  {}  ({}; {} UAVs, {} targets{})",
+                    "{:width$}  {}  ({}; {}, {}{})",
                     e.name,
                     s.file().scenario.description,
                     e.file,
-                    s.fleet().len(),
-                    s.targets().len(),
+                    counted(s.fleet().len(), "UAV"),
+                    counted(s.targets().len(), "target"),
                     obstacles(&s)
                 )?;
             }
@@ -57,11 +57,24 @@ pub fn run(defaults: bool, action: Option<ScenarioAction>) -> anyhow::Result<()>
     }
 }
 
+/// `"1 target"`, `"3 targets"`.
+fn counted(n: usize, noun: &str) -> String {
+    if n == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{n} {noun}s")
+    }
+}
+
 /// `", N obstacles (tallest M m)"` for a world with obstacles, else nothing.
 fn obstacles(s: &covey::scenario::Scenario) -> String {
     let o = s.obstacles();
     match o.len() {
         0 => String::new(),
-        n => format!(", {n} obstacles (tallest {:.0} m)", o.tallest_m()),
+        n => format!(
+            ", {} (tallest {:.0} m)",
+            counted(n, "obstacle"),
+            o.tallest_m()
+        ),
     }
 }
