@@ -17,6 +17,9 @@ pub struct CoverageRow {
     pub covers: bool,
     /// `R / τ` (for a non-consumable: 1 when covered, else 0).
     pub ratio: f64,
+    /// Whether the type is consumed (false: a capability, held or not, which a ratio does not
+    /// describe).
+    pub consumable: bool,
 }
 
 /// Table 1's rows for `members` on `task`, one per required type.
@@ -41,6 +44,7 @@ pub fn coverage_table(
                 required,
                 covers,
                 ratio,
+                consumable: resources[j].consumable,
             }
         })
         .collect()

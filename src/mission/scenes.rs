@@ -128,6 +128,7 @@ pub fn scene_of(m: &Mission) -> Scene {
             s.base(),
             s.resources(),
             s.shared_obstacles(),
+            s.mean_uav_radius_m(),
         )
     }
 }

@@ -57,6 +57,19 @@ pub fn uav_size_m(scene: &Scene) -> f32 {
     (0.08 * r).min(0.45 * spacing).max(0.5)
 }
 
+/// How many times larger than its hull a UAV is drawn: the drawn half-width (a point-model
+/// glyph's body, a quadrotor's rotors) over the scene's mean hull radius; `None` without UAVs or
+/// a radius.
+pub fn uav_enlargement(scene: &Scene) -> Option<f32> {
+    let first = scene.uavs.first()?;
+    let r = scene.uav_radius_m as f32;
+    if !(r > 0.0) {
+        return None;
+    }
+    let half = if first.attitude.is_some() { 1.1 } else { 0.55 } * uav_size_m(scene);
+    Some(half / r)
+}
+
 /// A drawn thing's box in the world, metres: what labels keep clear of.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Extent {

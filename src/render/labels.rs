@@ -374,6 +374,15 @@ pub fn paint(painter: &Painter, frame: &Frame<'_>, area: Rect) {
     }
     let painter = &painter.with_clip_rect(view);
     let o = view.min.to_vec2();
+    if frame.options.labels {
+        scale_bar(
+            painter,
+            frame,
+            view,
+            &surface,
+            font_size(size_pt) * surface.font_scale,
+        );
+    }
     for p in layout(painter, frame, size_pt) {
         let rect = p.rect.translate(o);
         if let Some(at) = p.leader_line {
@@ -394,5 +403,134 @@ pub fn paint(painter: &Painter, frame: &Frame<'_>, area: Rect) {
             FontId::proportional(p.font),
             p.colour,
         );
+    }
+}
+
+/// The scale bar's length (metres) and its width (points) for a view `view_pt` points wide
+/// showing `pt_per_m` points per metre: a round length near a sixth of the width.
+pub fn scale_bar_length(pt_per_m: f32, view_pt: f32) -> Option<(f64, f32)> {
+    if !(pt_per_m > 0.0) || !pt_per_m.is_finite() {
+        return None;
+    }
+    let want_m = f64::from(0.18 * view_pt / pt_per_m);
+    let len_m = super::nice_step(0.45 * want_m);
+    Some((len_m, (len_m as f32) * pt_per_m))
+}
+
+/// `500 m`, `2 km`, `1.5 km`.
+fn metres(len_m: f64) -> String {
+    if len_m >= 1000.0 {
+        format!("{} km", len_m / 1000.0)
+    } else if len_m >= 1.0 {
+        format!("{len_m:.0} m")
+    } else {
+        format!("{len_m} m")
+    }
+}
+
+/// A scale bar at the bottom right of `view`: a round length in metres measured where the
+/// camera looks (across the screen, so unforeshortened there), and below it how many times
+/// larger than their hulls the UAVs are drawn.
+fn scale_bar(
+    painter: &Painter,
+    frame: &Frame<'_>,
+    view: Rect,
+    surface: &palette::Surface,
+    fs: f32,
+) {
+    let size_pt = [view.width(), view.height()];
+    let m = frame
+        .camera
+        .clip_from_world(size_pt[0] / size_pt[1].max(1.0));
+    let c = frame.camera.target;
+    let yaw = frame.camera.yaw_rad;
+    let across = Vec3::new(-yaw.sin(), yaw.cos(), 0.0);
+    let probe = frame.scene.field.radius_m as f32 * 0.1;
+    let (Some(a), Some(b)) = (
+        project(m, c, size_pt),
+        project(m, c + across * probe, size_pt),
+    ) else {
+        return;
+    };
+    let Some((len_m, len_pt)) = scale_bar_length((b - a).length() / probe, size_pt[0]) else {
+        return;
+    };
+    let font = FontId::proportional(fs * 0.8);
+    let label = metres(len_m);
+    let note = geometry::uav_enlargement(frame.scene)
+        .filter(|k| *k >= 1.5)
+        .map(|k| format!("UAVs drawn ×{}", round_factor(k)));
+    let pad = 4.0;
+    let text_h = fs * 0.8 * 1.2;
+    let note_w = note
+        .as_ref()
+        .map(|n| {
+            painter
+                .layout_no_wrap(n.clone(), font.clone(), Color32::WHITE)
+                .size()
+                .x
+        })
+        .unwrap_or(0.0);
+    let w = len_pt.max(note_w) + 2.0 * pad;
+    let h = text_h * if note.is_some() { 2.0 } else { 1.0 } + 8.0 + 2.0 * pad;
+    let rect = Rect::from_min_size(
+        Pos2::new(view.max.x - w - 6.0, view.max.y - h - 6.0),
+        Vec2::new(w, h),
+    );
+    painter.rect_filled(rect, 2.0, surface.text_box());
+    let ink = surface.text();
+    let x0 = rect.max.x - pad - len_pt;
+    let y = rect.min.y + pad + text_h + 3.0;
+    let stroke = egui::Stroke::new(2.0, ink);
+    painter.line_segment([Pos2::new(x0, y), Pos2::new(x0 + len_pt, y)], stroke);
+    for x in [x0, x0 + len_pt] {
+        painter.line_segment([Pos2::new(x, y - 4.0), Pos2::new(x, y + 4.0)], stroke);
+    }
+    painter.text(
+        Pos2::new(x0 + 0.5 * len_pt, y - 3.0),
+        Align2::CENTER_BOTTOM,
+        label,
+        font.clone(),
+        ink,
+    );
+    if let Some(n) = note {
+        painter.text(
+            Pos2::new(rect.max.x - pad, y + 5.0),
+            Align2::RIGHT_TOP,
+            n,
+            font,
+            ink,
+        );
+    }
+}
+
+/// A drawn-size factor to two significant digits: 3.4, 40, 120.
+fn round_factor(k: f32) -> String {
+    if k < 10.0 {
+        format!("{:.1}", k)
+    } else {
+        let p = 10f32.powf(k.log10().floor() - 1.0);
+        format!("{:.0}", (k / p).round() * p)
+    }
+}
+
+#[cfg(test)]
+mod scale_tests {
+    use super::*;
+
+    #[test]
+    fn the_scale_bar_is_a_round_length_near_a_sixth_of_the_view() {
+        // 0.5 points per metre in a 960-point view: a sixth is ~350 m, so 200 m or 500 m.
+        let (len, pt) = scale_bar_length(0.5, 960.0).unwrap();
+        assert!([100.0, 200.0, 500.0].contains(&len), "{len}");
+        assert!((pt - len as f32 * 0.5).abs() < 1e-3);
+        assert!(pt > 0.05 * 960.0 && pt < 0.25 * 960.0, "{pt}");
+        assert_eq!(scale_bar_length(0.0, 960.0), None);
+        assert_eq!(metres(1500.0), "1.5 km");
+        assert_eq!(metres(200.0), "200 m");
+        assert_eq!(round_factor(123.0), "120");
+        assert_eq!(round_factor(3.44), "3.4");
+        assert_eq!(crate::render::nice_step(0.3), 0.5);
+        assert_eq!(crate::render::nice_step(7.0), 10.0);
     }
 }

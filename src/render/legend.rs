@@ -131,11 +131,19 @@ pub fn rows(scene: &Scene, surface: &palette::Surface) -> Vec<(Swatch, String)> 
         (TargetStatus::Done, "task completed"),
         (TargetStatus::Failed, "task fell short"),
     ] {
-        if scene.targets.iter().any(|t| t.status == s) {
-            rows.push((
+        let Some(t) = scene.targets.iter().find(|t| t.status == s) else {
+            continue;
+        };
+        // As the scene draws it: a served target's cone takes its coalition's colour.
+        match scene.coalition(t.id).filter(|_| s == TargetStatus::Served) {
+            Some(c) => rows.push((
+                Swatch::Triangle(palette::egui(palette::coalition(c.colour))),
+                format!("{name} (its coalition's colour)"),
+            )),
+            None => rows.push((
                 Swatch::Triangle(palette::egui(surface.status(s))),
                 name.into(),
-            ));
+            )),
         }
     }
     rows

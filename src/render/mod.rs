@@ -224,6 +224,26 @@ pub const NO_ADAPTER_HINT: &str = "install a Vulkan driver; with no GPU, Mesa's 
      rasteriser lavapipe: `apt-get install -y mesa-vulkan-drivers` (Debian/Ubuntu)";
 
 /// Colours, in gamma space.
+/// The round step (1, 2 or 5 × 10ⁿ) nearest above `raw`, for axis ticks and scale bars; 1 for
+/// a step that is not a positive number.
+pub fn nice_step(raw: f64) -> f64 {
+    if !(raw > 0.0) || !raw.is_finite() {
+        return 1.0;
+    }
+    let p = 10f64.powf(raw.log10().floor());
+    let m = raw / p;
+    let k = if m <= 1.0 {
+        1.0
+    } else if m <= 2.0 {
+        2.0
+    } else if m <= 5.0 {
+        5.0
+    } else {
+        10.0
+    };
+    k * p
+}
+
 pub mod palette {
     use crate::scene::TargetStatus;
 

@@ -284,6 +284,7 @@ pub fn round_scene(
             s.base(),
             s.resources(),
             s.shared_obstacles(),
+            s.mean_uav_radius_m(),
         )
     })
 }

@@ -185,6 +185,12 @@ impl Scenario {
         &self.comms
     }
 
+    /// The fleet's mean hull radius, metres (0 for an empty fleet).
+    pub fn mean_uav_radius_m(&self) -> f64 {
+        let n = self.fleet.len().max(1) as f64;
+        self.fleet.iter().map(|u| u.radius_m).sum::<f64>() / n
+    }
+
     /// `[physics]`.
     pub fn physics(&self) -> &PhysicsSettings {
         &self.physics

@@ -55,6 +55,10 @@ pub struct Scene {
     /// frame copies or rebuilds them); written as their list.
     #[serde(skip_serializing_if = "no_obstacles", serialize_with = "obstacle_list")]
     pub obstacles: Arc<Obstacles>,
+    /// The UAVs' mean hull radius, metres (the scenario's): what the drawn glyphs are enlarged
+    /// from ([`crate::render::geometry::uav_enlargement`]). Not written: it is the scenario's.
+    #[serde(skip)]
+    pub uav_radius_m: f64,
 }
 
 /// One UAV as drawn.
@@ -194,7 +198,8 @@ impl SceneCoalition {
 
 impl Scene {
     /// The frame of a scene at `time_s`: its title, the field, the base and the resource names,
-    /// with no UAV, target or coalition yet (the mission and rounds sources build theirs on it).
+    /// with no UAV, target or coalition yet (the mission and rounds sources build theirs on it);
+    /// `uav_radius_m` the fleet's mean hull radius.
     pub fn header(
         time_s: f64,
         title: String,
@@ -202,9 +207,11 @@ impl Scene {
         base: &Base,
         resources: &[ResourceType],
         obstacles: Arc<Obstacles>,
+        uav_radius_m: f64,
     ) -> Scene {
         Scene {
             obstacles,
+            uav_radius_m,
             time_s,
             title,
             field,

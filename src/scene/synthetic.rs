@@ -95,6 +95,7 @@ impl Scene {
             targets,
             coalitions,
             obstacles: Default::default(),
+            uav_radius_m: 0.5,
         }
     }
 }

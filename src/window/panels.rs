@@ -250,7 +250,8 @@ pub(super) fn toggles(ui: &mut egui::Ui, p: &mut Player, view: egui::Rect) {
         });
 }
 
-/// Table 1 per coalition: per resource available vs required, ✓, ratio; E.F. and the relay SNR.
+/// Table 1 per coalition: per resource available vs required, ✓, ratio (a capability: held or
+/// not, needed); E.F. and the relay SNR.
 /// Each coalition's label selects it for "why this coalition"; returns the one clicked.
 fn coalition_tables(
     ui: &mut egui::Ui,
@@ -297,15 +298,33 @@ fn coalition_tables(
                         .get(row.resource)
                         .map_or("?", String::as_str);
                     ui.label(name);
-                    ui.label(format!("{:.2}", row.available));
                     let delivered = c.delivered.as_ref().and_then(|d| d.get(row.resource));
-                    if let Some(d) = delivered {
-                        ui.label(format!("{d:.2}"));
+                    if row.consumable {
+                        ui.label(format!("{:.2}", row.available));
+                        if let Some(d) = delivered {
+                            ui.label(format!("{d:.2}"));
+                        }
+                        ui.label(format!("{:.2}", row.required));
+                    } else {
+                        // A capability is held or not: no amounts to add up.
+                        let held = |x: f64| if x > 0.0 { "held" } else { "not held" };
+                        ui.label(held(row.available));
+                        if let Some(&d) = delivered {
+                            ui.label(held(d));
+                        }
+                        ui.label("needed");
                     }
-                    ui.label(format!("{:.2}", row.required));
-                    let covers = delivered.map_or(row.covers, |&d| d + 1e-9 >= row.required);
+                    let covers = match delivered {
+                        Some(&d) if row.consumable => d + 1e-9 >= row.required,
+                        Some(&d) => d > 0.0,
+                        None => row.covers,
+                    };
                     ui.label(if covers { "✓" } else { "✗" });
-                    ui.label(format!("{:.2}", row.ratio));
+                    ui.label(if row.consumable {
+                        format!("{:.2}", row.ratio)
+                    } else {
+                        "—".to_string()
+                    });
                     ui.end_row();
                 }
             });
@@ -424,12 +443,12 @@ fn history_chart(
     y_max: Option<f64>,
     evidence: bool,
 ) {
-    let (rect, _) = ui.allocate_exact_size(
-        egui::vec2(ui.available_width(), 140.0),
+    let (outer, _) = ui.allocate_exact_size(
+        egui::vec2(ui.available_width(), 150.0),
         egui::Sense::hover(),
     );
-    let painter = ui.painter_at(rect);
-    painter.rect_filled(rect, 2.0, egui::Color32::from_gray(20));
+    let painter = ui.painter_at(outer);
+    painter.rect_filled(outer, 2.0, egui::Color32::from_gray(20));
     let upto = t.frames.get(idx).map_or(0.0, |f| f.time_s);
     let hist: Vec<&(f64, Vec<(UavId, f64)>)> = series
         .iter()
@@ -445,10 +464,11 @@ fn history_chart(
             .flat_map(|(_, v)| v.iter().map(|x| x.1))
             .fold(1e-9, f64::max)
     });
+    let rect = chart_axes(&painter, outer, (t0, t1), c_max);
     let to_screen = |time: f64, c: f64| {
         egui::pos2(
-            rect.left() + 4.0 + (rect.width() - 8.0) * ((time - t0) / (t1 - t0)) as f32,
-            rect.bottom() - 4.0 - (rect.height() - 8.0) * (c / c_max) as f32,
+            rect.left() + rect.width() * ((time - t0) / (t1 - t0)) as f32,
+            rect.bottom() - rect.height() * (c / c_max) as f32,
         )
     };
     let n_uavs = hist.first().map_or(0, |h| h.1.len());
@@ -474,14 +494,24 @@ fn history_chart(
         };
         painter.add(egui::Shape::line(pts, egui::Stroke::new(1.5, color)));
     }
+    // The caption says what this chart draws in this scenario, nothing more.
+    let lines = if selfish.is_empty() {
+        "one line per UAV in its colour".to_string()
+    } else {
+        format!(
+            "one line per UAV in its colour, red for the {} selfish",
+            selfish.len()
+        )
+    };
     if !evidence {
-        ui.label(format!("{what}: 0 … {c_max:.2}; red: selfish UAVs"));
+        ui.label(format!("{what} against sim time (s): {lines}"));
         return;
     }
     let mark = egui::Color32::from_rgb(255, 200, 60);
     // Both are in time order, and each step's values in UAV order: binary searches, not scans,
     // on this per-frame path.
     let shown = t.evidence.partition_point(|(time, _)| *time <= upto + 1e-9);
+    let mut dots = 0usize;
     for (time, e) in &t.evidence[..shown] {
         if e.w >= 1.0 && !e.theirs {
             continue;
@@ -496,16 +526,73 @@ fn history_chart(
             });
         let Some((ts, value)) = after else { continue };
         let at = to_screen(ts, value);
+        dots += 1;
         if e.theirs {
             painter.circle_filled(at, 3.0, mark);
         } else {
             painter.circle_stroke(at, 3.0, egui::Stroke::new(1.2, mark));
         }
     }
-    ui.label(format!(
-        "{what}: 0 … {c_max:.2}; red: selfish UAVs; dots: broken promises (filled: the \
-         shortfall was the UAV's, w = 0; hollow: delivered in part)"
-    ));
+    let dots = if dots == 0 {
+        String::new()
+    } else {
+        "; dots: broken promises (filled: the shortfall was the UAV's, w = 0; hollow: \
+         delivered in part)"
+            .to_string()
+    };
+    ui.label(format!("{what} against sim time (s): {lines}{dots}"));
+}
+
+/// Axes of a chart over `outer`: value ticks at 0, half and `y_max` on the left, sim-time ticks
+/// at a round step along the bottom, faint grid lines. Returns the plotting area inside them.
+fn chart_axes(
+    painter: &egui::Painter,
+    outer: egui::Rect,
+    (t0, t1): (f64, f64),
+    y_max: f64,
+) -> egui::Rect {
+    let rect = egui::Rect::from_min_max(
+        outer.min + egui::vec2(36.0, 6.0),
+        outer.max - egui::vec2(8.0, 16.0),
+    );
+    let font = egui::FontId::proportional(10.0);
+    let text = egui::Color32::from_gray(170);
+    let grid = egui::Stroke::new(0.5, egui::Color32::from_gray(55));
+    let axis = egui::Stroke::new(1.0, egui::Color32::from_gray(120));
+    for f in [0.0, 0.5, 1.0] {
+        let y = rect.bottom() - rect.height() * f as f32;
+        painter.line_segment(
+            [egui::pos2(rect.left(), y), egui::pos2(rect.right(), y)],
+            grid,
+        );
+        painter.text(
+            egui::pos2(rect.left() - 4.0, y),
+            egui::Align2::RIGHT_CENTER,
+            format!("{:.2}", y_max * f),
+            font.clone(),
+            text,
+        );
+    }
+    let step = crate::render::nice_step((t1 - t0) / 5.0);
+    let mut tick = (t0 / step).ceil() * step;
+    while tick <= t1 + 1e-9 {
+        let x = rect.left() + rect.width() * ((tick - t0) / (t1 - t0)) as f32;
+        painter.line_segment(
+            [egui::pos2(x, rect.top()), egui::pos2(x, rect.bottom())],
+            grid,
+        );
+        painter.text(
+            egui::pos2(x, rect.bottom() + 2.0),
+            egui::Align2::CENTER_TOP,
+            format!("{tick:.0}"),
+            font.clone(),
+            text,
+        );
+        tick += step;
+    }
+    painter.line_segment([rect.left_bottom(), rect.right_bottom()], axis);
+    painter.line_segment([rect.left_bottom(), rect.left_top()], axis);
+    rect
 }
 
 /// The selected UAV: resources, credit and trust, state, coalition.
