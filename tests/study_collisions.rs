@@ -159,3 +159,33 @@ fn models_airframes_and_avoidance_each_get_a_line_and_orca_buys_fewer_collisions
         assert!(dir.path().join(f).is_file(), "{f}");
     }
 }
+
+/// Issue 49: the referee's run (sizes 2, 4, 6 × 3 replicates × point and quadrotor with cf2x and
+/// f450 × none and ORCA) writes every figure past the figure review (`plot::write` reviews each
+/// at both widths: no text outside the canvas, every legend entry drawn), the cf2x's legend
+/// says the speed it flies, and identical zero-count bands are drawn once, in grey.
+#[test]
+fn the_referees_collisions_run_passes_the_figure_review() {
+    use covey::physics::{AirframeName, PhysicsModel};
+    use covey::scenario::Avoidance;
+    let dir = tempfile::tempdir().unwrap();
+    let config = StudyConfig::Collisions(CollisionsConfig {
+        sizes: vec![2, 4, 6],
+        approaches: vec![Approach::Direct],
+        replicates: 3,
+        models: vec![PhysicsModel::Point, PhysicsModel::Quadrotor],
+        airframes: vec![AirframeName::Cf2x, AirframeName::F450],
+        avoidance: vec![Avoidance::None, Avoidance::Orca],
+        ..CollisionsConfig::default()
+    });
+    study::execute(&config, dir.path(), &ExecOptions::default()).expect("every figure passes");
+    let svg = std::fs::read_to_string(dir.path().join("near_misses.svg")).unwrap();
+    assert!(
+        svg.contains("cf2x, none, 8.33 m/s (asked 10)"),
+        "the cf2x flies 8.33 m/s"
+    );
+    assert!(svg.contains("f450, none, 10 m/s"));
+    assert!(svg.contains("near misses per task"));
+    let png = std::fs::read(dir.path().join("uavs_lost.png")).unwrap();
+    assert!(png.windows(4).any(|w| w == b"pHYs"), "300 dpi metadata");
+}

@@ -25,6 +25,17 @@ import covey.env  # noqa: F401  (registers covey/SingleAgent-v0)
 from baselines import cell, policies, ppo_policy, single_return
 
 
+class OneEpisode(gymnasium.Wrapper):  # type: ignore[type-arg]
+    """Every reset plays `seed`, whatever the trainer asks."""
+
+    def __init__(self, env: gymnasium.Env, seed: int):  # type: ignore[type-arg]
+        super().__init__(env)
+        self.fixed = seed
+
+    def reset(self, *, seed: Optional[int] = None, options: Optional[dict] = None):  # type: ignore[no-untyped-def]
+        return self.env.reset(seed=self.fixed, options=options)
+
+
 def main(argv: Optional[List[str]] = None) -> None:
     try:
         from stable_baselines3 import PPO
@@ -40,9 +51,17 @@ def main(argv: Optional[List[str]] = None) -> None:
     p.add_argument("--seed", type=int, default=10_000, help="the first reset's seed and PPO's")
     p.add_argument("--eval-seeds", type=int, default=20, help="held-out seeds 0..N-1")
     p.add_argument("--out", default="ppo-policy.zip")
+    p.add_argument(
+        "--fixed-seed",
+        type=int,
+        help="every reset plays this seed: one episode over and over, what unseeded resets did "
+        "before issue 48 (for comparison)",
+    )
     a = p.parse_args(argv)
 
     env = gymnasium.make("covey/SingleAgent-v0", rounds=a.rounds, reward=a.reward)
+    if a.fixed_seed is not None:
+        env = OneEpisode(env, a.fixed_seed)
     model = PPO("MlpPolicy", env, seed=a.seed, device="cpu", verbose=0)
     deadline = time.monotonic() + a.minutes * 60 if a.minutes > 0 else None
 

@@ -26,7 +26,9 @@ pub mod video;
 
 pub use camera::{BadPreset, Camera, CameraPreset, Framing};
 pub use gpu::{Gpu, Renderer, COLOR_FORMAT};
-pub use offscreen::{parse_size, read_png, render_rgba, write_png, Headless, Offscreen};
+pub use offscreen::{
+    parse_size, read_png, render_rgba, write_png, write_png_at, Headless, Offscreen,
+};
 pub use video::{VideoError, VideoFormat, VideoProblem, VideoWriter};
 
 use crate::model::UavId;

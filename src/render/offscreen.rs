@@ -207,6 +207,17 @@ impl Headless {
 /// Writes RGBA8 pixels as a PNG, atomically ([`crate::io::write_atomic`]: a failed write leaves
 /// the old file and no temporary).
 pub fn write_png(path: &Path, size: [u32; 2], rgba: &[u8]) -> Result<(), RenderError> {
+    write_png_at(path, size, rgba, None)
+}
+
+/// [`write_png`] marked `dpi` dots per inch (the PNG's `pHYs` chunk) when given: a frame meant
+/// for print (the paper study's `fig2_scene.png`).
+pub fn write_png_at(
+    path: &Path,
+    size: [u32; 2],
+    rgba: &[u8],
+    dpi: Option<f64>,
+) -> Result<(), RenderError> {
     let err = |source| RenderError::Png {
         path: path.to_path_buf(),
         source,
@@ -215,6 +226,14 @@ pub fn write_png(path: &Path, size: [u32; 2], rgba: &[u8]) -> Result<(), RenderE
     let mut enc = png::Encoder::new(&mut bytes, size[0], size[1]);
     enc.set_color(png::ColorType::Rgba);
     enc.set_depth(png::BitDepth::Eight);
+    if let Some(dpi) = dpi {
+        let ppm = (dpi / 0.0254).round() as u32;
+        enc.set_pixel_dims(Some(png::PixelDimensions {
+            xppu: ppm,
+            yppu: ppm,
+            unit: png::Unit::Meter,
+        }));
+    }
     let mut w = enc.write_header().map_err(err)?;
     w.write_image_data(rgba).map_err(err)?;
     w.finish().map_err(err)?;

@@ -169,6 +169,15 @@ impl Body {
         }
     }
 
+    /// The speed a UAV of this body flies when `asked_mps` is asked: an airframe's maximum caps
+    /// it (as the scenario builder does).
+    pub fn flown_mps(self, asked_mps: f64) -> f64 {
+        match self {
+            Body::Point(_) => asked_mps,
+            Body::Quadrotor(a) => asked_mps.min(a.airframe().max_speed_mps),
+        }
+    }
+
     /// The legend's name of the body.
     fn label(self) -> String {
         match self {

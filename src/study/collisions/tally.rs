@@ -144,8 +144,15 @@ pub(super) fn tally(
             uavs_lost_ci95_low: li.low,
             uavs_lost_ci95_high: li.high,
         });
+        // The speed it flies: an airframe caps the speed asked for at its own maximum.
+        let flown = k.body.flown_mps(sp);
+        let speed = if flown < sp {
+            format!("{} m/s (asked {sp})", crate::io::significant(flown))
+        } else {
+            format!("{sp} m/s")
+        };
         let name = format!(
-            "{}, {}, {}, {sp} m/s{}",
+            "{}, {}, {}, {speed}{}",
             k.approach.name(),
             k.body.label(),
             k.avoidance.name(),

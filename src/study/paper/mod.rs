@@ -397,14 +397,17 @@ fn render_fig2(scene: &crate::scene::Scene, dir: &Path) -> Result<PathBuf, Study
         theme: Theme::Print,
         ..DrawOptions::default()
     };
-    Headless::new(gpu, [1600, 900])
-        .png(
+    let size = [1600, 900];
+    let px = Headless::new(gpu, size)
+        .rgba(
             scene,
             &[],
             (CameraPreset::default(), Framing::Action),
             options,
-            &path,
+            None,
         )
         .map_err(fail)?;
+    // 300 dpi like every figure: 5.33 in wide, a two-column figure.
+    crate::render::write_png_at(&path, size, &px, Some(crate::study::plot::DPI)).map_err(fail)?;
     Ok(path)
 }

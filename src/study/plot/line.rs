@@ -193,11 +193,30 @@ impl LinePlot {
             )
             .map_err(draw_err)?;
         }
-        // Bands first, so that no band tints a line.
+        // Bands first, so that no band tints a line. Series whose bands are identical (the
+        // same interval around the same zero counts, say) share one grey band: drawn once per
+        // series they would stack into an opaque block of the last one's colour.
+        let key = |b: &[(f64, f64, f64)]| -> Vec<[u64; 3]> {
+            b.iter()
+                .map(|&(x, lo, hi)| [x.to_bits(), lo.to_bits(), hi.to_bits()])
+                .collect()
+        };
+        let mut drawn: Vec<Vec<[u64; 3]>> = Vec::new();
         for (i, s) in self.series.iter().enumerate() {
             if s.band.is_empty() {
                 continue;
             }
+            let k = key(&s.band);
+            if drawn.contains(&k) {
+                continue;
+            }
+            let shared = self
+                .series
+                .iter()
+                .enumerate()
+                .any(|(j, o)| j != i && !o.band.is_empty() && key(&o.band) == k);
+            drawn.push(k);
+            let colour = if shared { GREY } else { self.color_of(i) };
             let mut poly: Vec<(f64, f64)> = s.band.iter().map(|b| (b.0, b.2)).collect();
             // A magnitude's band stops at its floor (a small sample's interval may pass it).
             let floor = self.y_floor.unwrap_or(f64::NEG_INFINITY);
@@ -205,7 +224,7 @@ impl LinePlot {
             chart
                 .draw_series(std::iter::once(Polygon::new(
                     poly,
-                    self.color_of(i).mix(0.2).filled(),
+                    colour.mix(0.2).filled(),
                 )))
                 .map_err(draw_err)?;
         }
@@ -318,18 +337,25 @@ impl LinePlot {
     /// The legend's rows (series indices), filling `width` pixels left to right.
     fn legend_layout<DB: DrawingBackend<ErrorType: 'static>>(
         &self,
-        area: &DrawingArea<DB, Shift>,
+        _area: &DrawingArea<DB, Shift>,
         width: u32,
     ) -> Result<Vec<Vec<(usize, i32)>>, PlotError> {
+        self.legend_rows(width)
+    }
+
+    /// [`LinePlot::legend_layout`] from the font alone (no drawing area: the figure's size
+    /// depends on it).
+    fn legend_rows(&self, width: u32) -> Result<Vec<Vec<(usize, i32)>>, PlotError> {
         let mut rows: Vec<Vec<(usize, i32)>> = Vec::new();
         let mut x = pt(4.0);
         for (i, s) in self.series.iter().enumerate() {
             if s.name.is_empty() {
                 continue;
             }
-            let text_w = area
-                .estimate_text_size(&s.name, &TextStyle::from(font(TEXT_PT)))
-                .map_err(draw_err)?
+            super::register_font();
+            let text_w = font(TEXT_PT)
+                .box_size(&s.name)
+                .map_err(|e| PlotError::Draw(Box::new(e)))?
                 .0 as i32;
             let entry = pt(SWATCH_PT + 4.0) + text_w + pt(8.0);
             if rows.is_empty() || (x + entry > width as i32 && x > pt(4.0)) {
@@ -342,6 +368,13 @@ impl LinePlot {
             x += entry;
         }
         Ok(rows)
+    }
+
+    /// Inches the panel grows by for legend rows beyond the first at `width_px`, so that a long
+    /// legend takes room of its own instead of the axes' (a one-row legend: none).
+    fn legend_growth_in(&self, width_px: u32) -> f64 {
+        let rows = self.legend_rows(width_px).map_or(0, |r| r.len());
+        rows.saturating_sub(1) as f64 * TEXT_PT * 1.5 / 72.0
     }
 
     fn draw_legend<DB: DrawingBackend<ErrorType: 'static>>(
@@ -412,8 +445,17 @@ impl LinePlot {
 }
 
 impl Drawing for LinePlot {
+    fn legend(&self) -> Vec<String> {
+        self.series
+            .iter()
+            .filter(|s| !s.name.is_empty())
+            .map(|s| s.name.clone())
+            .collect()
+    }
+
     fn size(&self, width: Width) -> (u32, u32) {
-        (width.px(), px(panel_height_in(width)))
+        let grow = self.legend_growth_in(width.px());
+        (width.px(), px(panel_height_in(width) + grow))
     }
 
     fn draw<DB: DrawingBackend<ErrorType: 'static>>(
@@ -441,11 +483,31 @@ impl Figure {
 }
 
 impl Drawing for Figure {
+    fn legend(&self) -> Vec<String> {
+        self.panels.iter().flat_map(|p| p.legend()).collect()
+    }
+
     fn size(&self, width: Width) -> (u32, u32) {
-        let k = self.panels.len().max(1) as f64;
+        let k = self.panels.len().max(1);
         match width {
-            Width::Single => (width.px(), px(k * panel_height_in(width))),
-            Width::Double => (width.px(), px(panel_height_in(width))),
+            // Stacked panels split the height evenly: each gets the room the fullest legend needs.
+            Width::Single => {
+                let grow = self
+                    .panels
+                    .iter()
+                    .map(|p| p.legend_growth_in(width.px()))
+                    .fold(0.0, f64::max);
+                (width.px(), px(k as f64 * (panel_height_in(width) + grow)))
+            }
+            Width::Double => {
+                let each = width.px() / k as u32;
+                let grow = self
+                    .panels
+                    .iter()
+                    .map(|p| p.legend_growth_in(each))
+                    .fold(0.0, f64::max);
+                (width.px(), px(panel_height_in(width) + grow))
+            }
         }
     }
 

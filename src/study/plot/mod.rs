@@ -13,6 +13,7 @@
 //! Must not depend on the renderer (wgpu): figures are vector drawings of plain data.
 
 mod line;
+pub mod review;
 
 pub use line::{Figure, Line, LinePlot, Series};
 
@@ -38,6 +39,10 @@ pub enum PlotError {
     /// The run of a figure's scene produced none.
     #[error("the round produced no scene")]
     NoScene,
+    /// The figure review found what a referee would send back (a covey defect: please report
+    /// it); the study's tables were written before it.
+    #[error("the figure review failed: {0}")]
+    Review(String),
 }
 
 /// A plotters drawing error as a [`PlotError`] (for `map_err`).
@@ -50,7 +55,7 @@ pub fn draw_err<E: std::error::Error + Send + Sync + 'static>(
 /// The plots' font, shipped under `assets/fonts/`.
 static FONT: &[u8] = crate::assets::DEJAVU_SANS;
 
-fn register_font() {
+pub(super) fn register_font() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
         // The font is shipped and valid; a failure here is a build defect.
@@ -226,6 +231,10 @@ pub trait Drawing {
         root: &DrawingArea<DB, Shift>,
         width: Width,
     ) -> Result<(), PlotError>;
+    /// The legend entries it draws (the figure review checks each is drawn); none by default.
+    fn legend(&self) -> Vec<String> {
+        Vec::new()
+    }
 }
 
 /// The figure as SVG text at `width`, sized in inches (the view box in pixels at [`DPI`]).
@@ -271,6 +280,12 @@ pub fn write<D: Drawing>(d: &D, dir: &Path, stem: &str) -> Result<Vec<PathBuf>, 
             let path = path.to_path_buf();
             move |source| StudyError::Plot { path, source }
         };
+        let problems = review::review(d, width)
+            .map_err(fail(&png_path))?
+            .problems();
+        if !problems.is_empty() {
+            return Err(fail(&png_path)(PlotError::Review(problems.join("; "))));
+        }
         let png = png(d, width).map_err(fail(&png_path))?;
         let svg = svg(d, width).map_err(fail(&svg_path))?;
         write_atomic(&png_path, &png)?;
