@@ -137,3 +137,31 @@ fn the_paper_study_points_the_paper_s_way() {
     let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
     assert!(report.contains("1.11") && report.contains("1.00, 1.03, 1.16, 1.02, 1.33"));
 }
+
+/// Issue 49: with 3 seeds Fig. 3's intervals are wider than the difference they show, and the
+/// report says so first, with the seeds that would do; with 20 it does not.
+#[test]
+fn the_report_warns_when_too_few_seeds_leave_the_bands_wider_than_the_effect() {
+    let report = |seeds: usize| {
+        let dir = tempfile::tempdir().unwrap();
+        let config = StudyConfig::Paper(PaperConfig {
+            scenario: "paper".into(),
+            seed: 7,
+            seeds,
+            rounds: 30,
+            render: false,
+        });
+        study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
+        std::fs::read_to_string(dir.path().join("report.md")).unwrap()
+    };
+    let few = report(3);
+    let warning = few
+        .lines()
+        .find(|l| l.starts_with("**Too few seeds for Fig. 3's intervals.**"))
+        .unwrap_or_else(|| panic!("no warning:\n{few}"));
+    assert!(
+        warning.contains("With 3 seeds") && warning.contains("`--seeds "),
+        "{warning}"
+    );
+    assert!(!report(20).contains("Too few seeds"));
+}

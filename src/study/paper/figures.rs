@@ -228,13 +228,14 @@ pub fn fig3_figure(records: &[PaperRecord], rounds: u32) -> (Figure, Vec<PairedR
 }
 
 impl PaperStudy {
-    /// Fig. 3 (`fig3_efficiency.*`, `fig3_paired.csv`); returns the means by method and round.
+    /// Fig. 3 (`fig3_efficiency.*`, `fig3_paired.csv`); returns the means by method and round,
+    /// and the warning [`wide_intervals`] gives.
     pub(super) fn fig3(
         &self,
         records: &[PaperRecord],
         dir: &Path,
         out: &mut Vec<PathBuf>,
-    ) -> Result<BTreeMap<String, BTreeMap<u32, f64>>, StudyError> {
+    ) -> Result<(BTreeMap<String, BTreeMap<u32, f64>>, Option<String>), StudyError> {
         let mut rows = Vec::new();
         for (i, rec) in records.iter().enumerate() {
             for p in &rec.rounds {
@@ -254,6 +255,7 @@ impl PaperStudy {
         let (figure, paired) = fig3_figure(records, self.config.rounds);
         out.push(write_csv(dir, "fig3_paired.csv", &paired)?);
         out.extend(figure.write(dir, "fig3_efficiency")?);
+        let warning = wide_intervals(&paired, records.len());
         let mut means: BTreeMap<String, BTreeMap<u32, f64>> = BTreeMap::new();
         for ((m, round), v) in &ef_by_method_round(records) {
             means
@@ -261,8 +263,39 @@ impl PaperStudy {
                 .or_default()
                 .insert(*round, summary(v).mean);
         }
-        Ok(means)
+        Ok((means, warning))
     }
+}
+
+/// A warning when Fig. 3(b)'s intervals are wider than the difference they show: the mean 95 %
+/// half-width over the rounds above the mean absolute paired difference, with the seeds that
+/// would bring it under (half-widths shrink as 1/√n).
+pub fn wide_intervals(paired: &[PairedRow], seeds: usize) -> Option<String> {
+    let rows: Vec<&PairedRow> = paired.iter().filter(|r| r.runs > 1).collect();
+    if rows.is_empty() {
+        return None;
+    }
+    let n = rows.len() as f64;
+    let effect = rows.iter().map(|r| r.mean_difference).sum::<f64>().abs() / n;
+    let half = rows.iter().map(|r| r.ci95).sum::<f64>() / n;
+    if half <= effect {
+        return None;
+    }
+    let need = if effect > 0.0 {
+        ((seeds as f64) * (half / effect).powi(2)).ceil() as usize
+    } else {
+        usize::MAX
+    };
+    let more = if need == usize::MAX || need > 100_000 {
+        "no number of seeds resolves a difference this close to 0".to_string()
+    } else {
+        format!("about {need} seeds would bring them under it (`--seeds {need}`)")
+    };
+    Some(format!(
+        "**Too few seeds for Fig. 3's intervals.** With {seeds} seeds the per-round 95 % \
+         intervals of the paired difference are {half:.2} wide on average (half-width), wider \
+         than the difference they show ({effect:.2} on average): the bands say little; {more}."
+    ))
 }
 
 /// Fig. 4 as drawn: (a) the credit of the cooperative and of the selfish followers under

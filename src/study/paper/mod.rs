@@ -267,7 +267,7 @@ impl Study for PaperStudy {
     fn finish(&self, records: &[PaperRecord], dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
         let mut out = Vec::new();
         let efs = table1(&records[0], dir, &mut out)?;
-        let means = self.fig3(records, dir, &mut out)?;
+        let (means, warning) = self.fig3(records, dir, &mut out)?;
         fig4(records, dir, &mut out)?;
         // Fig. 2: the plotters figure always; the wgpu scene picture with `render`.
         let s0 = self.scenario.with_seed(records[0].scenario_seed);
@@ -288,7 +288,7 @@ impl Study for PaperStudy {
         out.push(write_output(
             dir,
             "report.md",
-            &self.report(records, &efs, &means),
+            &self.report(records, &efs, &means, warning.as_deref()),
         )?);
         Ok(out)
     }

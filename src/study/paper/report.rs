@@ -88,6 +88,7 @@ impl PaperStudy {
         records: &[PaperRecord],
         efs: &[(String, f64)],
         means: &BTreeMap<String, BTreeMap<u32, f64>>,
+        warning: Option<&str>,
     ) -> String {
         let Headline {
             ms,
@@ -116,6 +117,9 @@ impl PaperStudy {
             records.len(),
             self.config.rounds
         );
+        if let Some(w) = warning {
+            let _ = writeln!(r, "{w}\n");
+        }
         let _ = writeln!(r, "| quantity | paper | covey |\n|---|---|---|");
         let _ =
             writeln!(
