@@ -128,7 +128,15 @@ impl Fig2<'_> {
             (x0, x1, y0, y1) = (-1.0, 1.0, -1.0, 1.0);
         }
         let pad = 0.12 * (x1 - x0).max(y1 - y0).max(1.0);
-        let (mut x0, mut x1, mut y0, mut y1) = (x0 - pad, x1 + pad, y0 - pad, y1 + pad);
+        // The whole field's edge is in view (a figure that cuts the field's circle reads as a
+        // field that ends there).
+        let edge = 1.03 * s.field.radius_m;
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            (x0 - pad).min(-edge),
+            (x1 + pad).max(edge),
+            (y0 - pad).min(-edge),
+            (y1 + pad).max(edge),
+        );
         let (dx, dy) = (x1 - x0, y1 - y0);
         if dx / dy < w / h {
             let grow = (dy * w / h - dx) / 2.0;
