@@ -574,6 +574,7 @@ fn chart_axes(
         );
     }
     let step = crate::render::nice_step((t1 - t0) / 5.0);
+    let decimals = (-step.log10().floor()).max(0.0) as usize;
     let mut tick = (t0 / step).ceil() * step;
     while tick <= t1 + 1e-9 {
         let x = rect.left() + rect.width() * ((tick - t0) / (t1 - t0)) as f32;
@@ -584,7 +585,7 @@ fn chart_axes(
         painter.text(
             egui::pos2(x, rect.bottom() + 2.0),
             egui::Align2::CENTER_TOP,
-            format!("{tick:.0}"),
+            format!("{tick:.decimals$}"),
             font.clone(),
             text,
         );
