@@ -186,6 +186,10 @@ fn the_referees_collisions_run_passes_the_figure_review() {
     );
     assert!(svg.contains("f450, none, 10 m/s"));
     assert!(svg.contains("near misses per task"));
+    let summary: Vec<SummaryRow> = read_csv(&dir.path().join("summary.csv"));
+    for s in &summary {
+        assert!(s.obstacle_collisions <= s.collisions, "{s:?}");
+    }
     let png = std::fs::read(dir.path().join("uavs_lost.png")).unwrap();
     assert!(png.windows(4).any(|w| w == b"pHYs"), "300 dpi metadata");
 }

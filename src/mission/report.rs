@@ -36,10 +36,18 @@ pub struct TaskRecord {
     pub collisions: u32,
     /// Near misses involving its members between formation and execution.
     pub near_misses: u32,
+    /// Of `collisions`, those with the ground, the base or a building (the rest are UAV–UAV);
+    /// written only when some were.
+    #[serde(skip_serializing_if = "is_zero_u32")]
+    pub obstacle_collisions: u32,
     /// Relative speeds at impact of those collisions; written as their mean,
     /// `mean_impact_speed_mps`, m/s (`null`: no collision with a known impact speed).
     #[serde(rename = "mean_impact_speed_mps", serialize_with = "tally_mean")]
     pub impacts: ImpactTally,
+}
+
+fn is_zero_u32(n: &u32) -> bool {
+    *n == 0
 }
 
 /// One row of `timeseries.csv`.

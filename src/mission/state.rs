@@ -281,6 +281,8 @@ pub struct ActiveTask {
     pub all_arrived_s: Option<f64>,
     /// UAV–UAV and UAV–ground collisions involving its members since formation.
     pub collisions: u32,
+    /// Of those, the ones with the ground, the base or a building (the rest: UAV–UAV).
+    pub obstacle_collisions: u32,
     /// Near misses involving its members since formation.
     pub near_misses: u32,
     /// The largest number of members it had (what collisions are counted against).
@@ -347,6 +349,7 @@ impl ActiveTask {
             all_arrived_s: None,
             collisions: 0,
             near_misses: 0,
+            obstacle_collisions: 0,
             size: 0,
             impacts: ImpactTally::default(),
         }

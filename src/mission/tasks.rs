@@ -326,6 +326,7 @@ impl Mission {
             efficiency_factor: a.coalition.as_ref().map_or(0.0, |c| c.efficiency_factor),
             collisions: a.collisions,
             near_misses: a.near_misses,
+            obstacle_collisions: a.obstacle_collisions,
             impacts: a.impacts,
         });
         for &i in &member_index {

@@ -42,7 +42,14 @@ pub struct Proximity {
 impl Mission {
     /// Counts one collision of `uavs`: in the totals and once in each distinct task of
     /// `tasks`, with its impact speed (if it has one) there and in each UAV's hardest impact.
-    fn charge_collision(&mut self, uavs: &[usize], tasks: &[Option<TaskId>], imp: Option<Impact>) {
+    /// `obstacle`: the other party is the ground, the base or a building, not a UAV.
+    fn charge_collision(
+        &mut self,
+        uavs: &[usize],
+        tasks: &[Option<TaskId>],
+        imp: Option<Impact>,
+        obstacle: bool,
+    ) {
         let speed = imp.map(|i| i.relative_speed_mps);
         self.totals.collisions += 1;
         if let Some(v) = speed {
@@ -56,6 +63,7 @@ impl Mission {
         for task in set {
             if let Some(x) = self.active.get_mut(&task) {
                 x.collisions += 1;
+                x.obstacle_collisions += u32::from(obstacle);
                 if let Some(v) = speed {
                     x.impacts.add(v);
                 }
@@ -117,7 +125,7 @@ impl Mission {
                     return;
                 }
                 let (ta, tb) = (self.member_of(a), self.member_of(b));
-                self.charge_collision(&[a, b], &[ta, tb], imp);
+                self.charge_collision(&[a, b], &[ta, tb], imp, false);
                 if let Some(p) = self.sensing.near.get_mut(&(UavIx(a), UavIx(b))) {
                     p.touched = true;
                 }
@@ -153,7 +161,7 @@ impl Mission {
                     return;
                 }
                 let task = self.member_of(uav);
-                self.charge_collision(&[uav], &[task], imp);
+                self.charge_collision(&[uav], &[task], imp, true);
                 let (with, event) = match c {
                     Contact::UavObstacle(_, obstacle) => (
                         Obstacle::Obstacle,

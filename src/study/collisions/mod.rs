@@ -212,6 +212,10 @@ pub struct CollisionRecord {
     pub formed_size: usize,
     /// Collisions on the task between formation and execution.
     pub collisions: u32,
+    /// Of those, with the ground, the base or a building (absent from a run recorded before it
+    /// was counted: 0).
+    #[serde(default)]
+    pub obstacle_collisions: u32,
     /// Near misses on the task.
     pub near_misses: u32,
     /// Every requirement met.
@@ -246,6 +250,8 @@ struct Key {
 struct Group {
     tasks: usize,
     collisions: u64,
+    /// Of those, with the ground, the base or a building.
+    obstacle_collisions: u64,
     near_misses: u64,
     lost: u64,
     impacts: u64,
@@ -434,6 +440,7 @@ impl Study for CollisionsStudy {
                 executed: task.is_some(),
                 formed_size: task.map_or(0, |t| t.size),
                 collisions: task.map_or(0, |t| t.collisions),
+                obstacle_collisions: task.map_or(0, |t| t.obstacle_collisions),
                 near_misses: task.map_or(0, |t| t.near_misses),
                 completed: task.is_some_and(|t| t.completed),
                 impacts: task.map_or(0, |t| t.impacts.count),

@@ -39,6 +39,8 @@ pub struct RawRow {
     pub formed_size: usize,
     /// Collisions on the task.
     pub collisions: u32,
+    /// Of those, with the ground, the base or a building (the rest are UAV–UAV).
+    pub obstacle_collisions: u32,
     /// Near misses on the task.
     pub near_misses: u32,
     /// Every requirement met.
@@ -80,6 +82,8 @@ pub struct SummaryRow {
     pub collisions_ci95_low: f64,
     /// Upper end.
     pub collisions_ci95_high: f64,
+    /// Of `collisions`, those with the ground, the base or a building (the rest are UAV–UAV).
+    pub obstacle_collisions: u64,
     /// `b` of the setting's growth law `E[collisions per task] = c · n^b` over its sizes, a
     /// Poisson regression with a log link on the per-task counts (empty: fewer than two sizes,
     /// no collision, or no finite fit); the same on every size's row of the setting.

@@ -26,6 +26,7 @@ pub(super) fn group(records: &[CollisionRecord]) -> (Vec<RawRow>, BTreeMap<Key, 
             executed: r.executed,
             formed_size: r.formed_size,
             collisions: r.collisions,
+            obstacle_collisions: r.obstacle_collisions,
             near_misses: r.near_misses,
             completed: r.completed,
             mean_impact_speed_mps: (r.impacts > 0)
@@ -50,6 +51,7 @@ pub(super) fn group(records: &[CollisionRecord]) -> (Vec<RawRow>, BTreeMap<Key, 
                 .or_default();
             g.tasks += 1;
             g.collisions += u64::from(r.collisions);
+            g.obstacle_collisions += u64::from(r.obstacle_collisions);
             g.near_misses += u64::from(r.near_misses);
             g.lost += u64::from(r.uavs_lost);
             g.impacts += u64::from(r.impacts);
@@ -129,6 +131,7 @@ pub(super) fn tally(
             collisions_per_task: ci.estimate,
             collisions_ci95_low: ci.low,
             collisions_ci95_high: ci.high,
+            obstacle_collisions: g.obstacle_collisions,
             exponent: law.map(|l| l.b),
             exponent_ci95_low: law.and_then(|l| l.b_ci95).map(|i| i.0),
             exponent_ci95_high: law.and_then(|l| l.b_ci95).map(|i| i.1),
