@@ -14,6 +14,7 @@
 //! frame to the surface. The simulation modules never depend on this one.
 
 mod blit;
+mod charts;
 mod panels;
 mod player;
 
