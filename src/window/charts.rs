@@ -5,11 +5,21 @@ use crate::model::UavId;
 use crate::render::palette;
 use crate::scene::Timeline;
 
+/// The collapsible "credit and trust over time" section: both charts up to frame `idx`.
+pub(super) fn credit_and_trust(ui: &mut egui::Ui, t: &Timeline, idx: usize) {
+    egui::CollapsingHeader::new("credit and trust over time")
+        .default_open(true)
+        .show(ui, |ui| {
+            history_chart(ui, t, &t.credits, idx, "credit (§7a)", None, false);
+            history_chart(ui, t, &t.trust, idx, "trust (§7b)", Some(1.0), true);
+        });
+}
+
 /// One history of the timeline (credits or trust) over time, one line per UAV (selfish ones
 /// red), up to frame `idx`, from 0 to `y_max` (default: the largest value). With `evidence`,
 /// each trust update is a dot on its UAV's line: filled when the shortfall was the UAV's
 /// (`w = 0`), hollow when it delivered in part (`0 < w < 1`); full deliveries draw no dot.
-pub(super) fn history_chart(
+fn history_chart(
     ui: &mut egui::Ui,
     t: &Timeline,
     series: &[(f64, Vec<(UavId, f64)>)],

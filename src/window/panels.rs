@@ -99,29 +99,7 @@ pub(super) fn panels(ui: &mut egui::Ui, p: &mut Player, idx: usize, action: &mut
                     why(ui, c, &mut p.why_step);
                 }
                 ui.separator();
-                egui::CollapsingHeader::new("credit and trust over time")
-                    .default_open(true)
-                    .show(ui, |ui| {
-                        let (credits, trust) = (&p.timeline.credits, &p.timeline.trust);
-                        super::charts::history_chart(
-                            ui,
-                            &p.timeline,
-                            credits,
-                            idx,
-                            "credit (§7a)",
-                            None,
-                            false,
-                        );
-                        super::charts::history_chart(
-                            ui,
-                            &p.timeline,
-                            trust,
-                            idx,
-                            "trust (§7b)",
-                            Some(1.0),
-                            true,
-                        );
-                    });
+                super::charts::credit_and_trust(ui, &p.timeline, idx);
                 if let Some(id) = p.selected {
                     ui.separator();
                     selection(ui, scene, id, p.trust_of(idx, id), p.evidence_of(idx, id));
