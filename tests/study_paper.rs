@@ -165,3 +165,48 @@ fn the_report_warns_when_too_few_seeds_leave_the_bands_wider_than_the_effect() {
     );
     assert!(!report(20).contains("Too few seeds"));
 }
+
+/// Issue 49: `fig4_rescale` and `raw_credit` show what the min–max rescale does to Fig. 4a:
+/// never rescaled, a selfish follower (who delivers nothing, so earns nothing) keeps its
+/// starting credit and every follower's credit only grows, while the rescaled one stays in
+/// [0, 1] and puts the selfish at 0 from round 4 on.
+#[test]
+fn fig4_rescale_shows_the_credit_before_and_after_the_rescale() {
+    let dir = tempfile::tempdir().unwrap();
+    let config = StudyConfig::Paper(PaperConfig {
+        scenario: "paper".into(),
+        seed: 7,
+        seeds: 3,
+        rounds: 12,
+        render: false,
+    });
+    study::execute(&config, dir.path(), &ExecOptions::default()).expect("study runs");
+    for f in [
+        "fig4_rescale.png",
+        "fig4_rescale.svg",
+        "fig4_rescale_wide.png",
+    ] {
+        assert!(dir.path().join(f).is_file(), "{f}");
+    }
+    let rows: Vec<CreditRow> = read_csv(&dir.path().join("fig4_credits.csv"));
+    let mut last: std::collections::BTreeMap<(usize, u32), f64> = Default::default();
+    let mut grew = false;
+    for r in &rows {
+        assert!((0.0..=1.0).contains(&r.credit), "{r:?}");
+        if r.selfish {
+            assert_eq!(r.raw_credit, 1.0, "a selfish follower earns nothing: {r:?}");
+        }
+        if r.selfish && r.round >= 4 {
+            assert_eq!(r.credit, 0.0, "{r:?}");
+        }
+        if let Some(&before) = last.get(&(r.run, r.uav.get())) {
+            assert!(
+                r.raw_credit >= before - 1e-12,
+                "never rescaled, it only grows: {r:?}"
+            );
+            grew |= r.raw_credit > before;
+        }
+        last.insert((r.run, r.uav.get()), r.raw_credit);
+    }
+    assert!(grew, "cooperative followers earn");
+}

@@ -147,6 +147,7 @@ impl Episode {
                     events: Vec::new(),
                     moves: Vec::new(),
                     trust_changes: Vec::new(),
+                    credit_changes: Vec::new(),
                 };
                 round_scene(&self.scenario, &label, o.round, &unplayed, &BTreeMap::new())
             }

@@ -73,25 +73,30 @@ pub fn run_by(
             .iter()
             .map(|u| (u.id, u.behaviour.is_selfish()))
             .collect();
-        let push_credits =
-            |out: &mut RoundsResult, round: u32, standings: &BTreeMap<UavId, Standing>| {
-                let pooled = crate::game::pooled_share(
-                    scenario.game().expect_prior,
-                    standings.iter().map(|(&u, s)| (u, s.trust)),
-                );
-                out.credits
-                    .extend(standings.iter().map(|(&uav, s)| CreditRow {
-                        round,
-                        method: method.clone(),
-                        uav,
-                        credit: s.credit,
-                        trust: s.trust,
-                        trust_value: scenario.game().trust_of(s.trust),
-                        expected: s.trust.expected().unwrap_or(pooled),
-                        selfish: selfish[&uav],
-                    }));
-            };
-        push_credits(&mut out, 0, &standings);
+        // Each UAV's starting credit plus every `ΔC_i` since, never rescaled.
+        let mut raw: BTreeMap<UavId, f64> = standings.iter().map(|(&u, s)| (u, s.credit)).collect();
+        let push_credits = |out: &mut RoundsResult,
+                            round: u32,
+                            standings: &BTreeMap<UavId, Standing>,
+                            raw: &BTreeMap<UavId, f64>| {
+            let pooled = crate::game::pooled_share(
+                scenario.game().expect_prior,
+                standings.iter().map(|(&u, s)| (u, s.trust)),
+            );
+            out.credits
+                .extend(standings.iter().map(|(&uav, s)| CreditRow {
+                    round,
+                    method: method.clone(),
+                    uav,
+                    credit: s.credit,
+                    raw_credit: raw[&uav],
+                    trust: s.trust,
+                    trust_value: scenario.game().trust_of(s.trust),
+                    expected: s.trust.expected().unwrap_or(pooled),
+                    selfish: selfish[&uav],
+                }));
+        };
+        push_credits(&mut out, 0, &standings, &raw);
         for round in 1..=rounds {
             if stop() {
                 break;
@@ -108,7 +113,10 @@ pub fn run_by(
                 played => played?,
             };
             out.coalitions.extend(played.coalitions);
-            push_credits(&mut out, round, &standings);
+            for c in &played.credit_changes {
+                *raw.entry(c.uav).or_default() += c.gain;
+            }
+            push_credits(&mut out, round, &standings, &raw);
         }
     }
     Ok(out)
@@ -148,6 +156,9 @@ pub struct PlayedRound {
     pub moves: Vec<(u32, TaskId, Vec<Move>)>,
     /// The members' trust changes after the executions (MODEL.md §7b), in coalition order.
     pub trust_changes: Vec<TrustUpdate>,
+    /// Every UAV's credit change (MODEL.md §7a): `ΔC_i` before the min–max rescale beside the
+    /// credit after it; empty when nothing counted for credit.
+    pub credit_changes: Vec<crate::game::CreditUpdate>,
 }
 
 impl PlayedRound {
@@ -250,14 +261,13 @@ fn play(
         });
     }
     let task_refs: Vec<&Task> = tasks.iter().collect();
-    let trust_changes = settle(
+    let settled = settle(
         standings,
         &outcomes,
         &task_refs,
         scenario.resources(),
         scenario.game(),
-    )
-    .trust;
+    );
     Ok(PlayedRound {
         uavs,
         tasks,
@@ -265,6 +275,7 @@ fn play(
         coalitions,
         events,
         moves,
-        trust_changes,
+        trust_changes: settled.trust,
+        credit_changes: settled.credits,
     })
 }

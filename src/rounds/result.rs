@@ -112,6 +112,9 @@ pub struct CreditRow {
     pub uav: UavId,
     /// Its credit (MODEL.md §7a).
     pub credit: f64,
+    /// Its starting credit plus every `ΔC_i` since, never min–max rescaled: what the rescale
+    /// does to `credit` (the paper study's `fig4_rescale`). Not written to `credits.csv`.
+    pub raw_credit: f64,
     /// Its trust evidence (MODEL.md §7b).
     pub trust: Trust,
     /// Its trust `t_i` under the scenario's prior (MODEL.md §7b).

@@ -100,6 +100,8 @@ pub struct CreditRow {
     pub selfish: bool,
     /// Its credit.
     pub credit: f64,
+    /// Its credit never min–max rescaled: the start plus every `ΔC_i` (`fig4_rescale`).
+    pub raw_credit: f64,
 }
 
 /// One row of `fig4_selfish_share.csv`.
@@ -298,12 +300,10 @@ pub fn wide_intervals(paired: &[PairedRow], seeds: usize) -> Option<String> {
     ))
 }
 
-/// Fig. 4 as drawn: (a) the credit of the cooperative and of the selfish followers under
-/// `trust = "off"` (each run's mean over the group's followers), mean over runs with its 95 % CI
-/// band, the selfish bold and dashed; (b) the share of formed coalitions holding
-/// a selfish UAV per round, mean over runs with its 95 % CI band, `off` against `filter` and
-/// `expect`.
-pub fn fig4_figure(records: &[PaperRecord]) -> Figure {
+/// The followers' credit under `trust = "off"`, cooperative against selfish: each run's mean over
+/// the group, then the mean over runs with its 95 % CI band, the selfish bold and dashed. `raw`:
+/// the credit never min–max rescaled (the start plus every `ΔC_i`), on an axis of its own.
+fn credit_panel(records: &[PaperRecord], tag: &str, y_label: &str, raw: bool) -> LinePlot {
     // Per group (cooperative, selfish), round and run: the mean credit of the group's
     // followers; then the mean over runs with its CI.
     let mut by: BTreeMap<(bool, u32), BTreeMap<usize, Vec<f64>>> = BTreeMap::new();
@@ -314,11 +314,15 @@ pub fn fig4_figure(records: &[PaperRecord]) -> Figure {
                 .or_default()
                 .entry(run)
                 .or_default()
-                .push(c.credit);
+                .push(if raw { c.raw_credit } else { c.credit });
             ids.entry(c.selfish).or_default().insert(c.uav);
         }
     }
-    let unit = (0.0, 1.0);
+    let unit = if raw {
+        (0.0, f64::INFINITY)
+    } else {
+        (0.0, 1.0)
+    };
     let mut series = Vec::new();
     for (selfish, members) in &ids {
         let names: Vec<String> = members.iter().map(|u| format!("U{u}")).collect();
@@ -344,15 +348,38 @@ pub fn fig4_figure(records: &[PaperRecord]) -> Figure {
         }
         series.push(s);
     }
-    let credits = LinePlot {
-        tag: "(a)".into(),
+    LinePlot {
+        tag: tag.into(),
         x_label: "operation round".into(),
-        y_label: "cooperation credit".into(),
+        y_label: y_label.into(),
         series,
         x_integer: true,
-        y_range: Some((-0.04, 1.04)),
+        y_range: (!raw).then_some((-0.04, 1.04)),
+        y_floor: raw.then_some(0.0),
         ..Default::default()
-    };
+    }
+}
+
+/// What the min–max rescale does to Fig. 4a (`fig4_rescale.*`): (a) the credit as the paper
+/// updates it, rescaled to `[0, C]` after every round; (b) the same followers' credit never
+/// rescaled, the start plus every `ΔC_i` (MODEL.md §7a).
+pub fn fig4_rescale_figure(records: &[PaperRecord]) -> Figure {
+    Figure {
+        panels: vec![
+            credit_panel(records, "(a)", "credit, rescaled", false),
+            credit_panel(records, "(b)", "credit, not rescaled", true),
+        ],
+    }
+}
+
+/// Fig. 4 as drawn: (a) the credit of the cooperative and of the selfish followers under
+/// `trust = "off"` (each run's mean over the group's followers), mean over runs with its 95 % CI
+/// band, the selfish bold and dashed; (b) the share of formed coalitions holding
+/// a selfish UAV per round, mean over runs with its 95 % CI band, `off` against `filter` and
+/// `expect`.
+pub fn fig4_figure(records: &[PaperRecord]) -> Figure {
+    let credits = credit_panel(records, "(a)", "cooperation credit", false);
+    let unit = (0.0, 1.0);
     let mut share = LinePlot {
         tag: "(b)".into(),
         x_label: "operation round".into(),
@@ -417,6 +444,7 @@ pub(super) fn fig4(
             uav: c.uav,
             selfish: c.selfish,
             credit: c.credit,
+            raw_credit: c.raw_credit,
         }));
         shares.extend(rec.selfish_share.iter().map(|p| ShareRow {
             run: i,
@@ -430,6 +458,7 @@ pub(super) fn fig4(
     out.push(write_csv(dir, "fig4_credits.csv", &credits)?);
     out.push(write_csv(dir, "fig4_selfish_share.csv", &shares)?);
     out.extend(fig4_figure(records).write(dir, "fig4_credits")?);
+    out.extend(fig4_rescale_figure(records).write(dir, "fig4_rescale")?);
     Ok(())
 }
 

@@ -105,6 +105,10 @@ pub struct CreditPoint {
     pub selfish: bool,
     /// Its credit.
     pub credit: f64,
+    /// Its credit never min–max rescaled: the start plus every `ΔC_i` (0 in a run recorded
+    /// before it was kept).
+    #[serde(default)]
+    pub raw_credit: f64,
 }
 
 /// Formed coalitions of one round under one trust mode (merge-and-split), and how many of them
@@ -249,6 +253,7 @@ impl Study for PaperStudy {
                 uav: c.uav,
                 selfish: c.selfish,
                 credit: c.credit,
+                raw_credit: c.raw_credit,
             })
             .collect();
         let table = table_rows(&s, &result);

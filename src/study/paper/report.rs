@@ -288,13 +288,20 @@ impl PaperStudy {
              cooperative and over its selfish followers, then the mean over {n} runs; selfish \
              bold and dashed; every follower's credit in every run is in `fig4_credits.csv`. (b) Share of formed coalitions holding \
              a selfish UAV per round, mean over {n} runs, trust `off` (dashed) against \
-             `filter` and `expect`."
+             `filter` and `expect`. `fig4_rescale` shows what the min–max rescale does to (a): \
+             (a) again beside (b) the same followers' credit never rescaled (the start plus \
+             every ΔC_i, `raw_credit` in `fig4_credits.csv`): the cooperative followers' \
+             grows steadily, the selfish followers' stays where it started, and the rescale \
+             pins the lowest (the selfish) at 0 and the highest at C every round, so \
+             the cooperative followers' rescaled credit settles where they stand between the \
+             two instead of rising."
         );
         let _ = writeln!(
             r,
             "\nFiles: `table1.md`, `table1.csv`, `fig2_coalitions{{,_wide}}.{{svg,png}}`, \
              `fig3_efficiency{{,_wide}}.{{svg,png}}`, `fig3_efficiency.csv`, `fig3_paired.csv`, \
-             `fig4_credits{{,_wide}}.{{svg,png}}`, `fig4_credits.csv`, `fig4_selfish_share.csv`{}.",
+             `fig4_credits{{,_wide}}.{{svg,png}}`, `fig4_rescale{{,_wide}}.{{svg,png}}`, \
+             `fig4_credits.csv`, `fig4_selfish_share.csv`{}.",
             if self.config.render && cfg!(feature = "render") {
                 ", `fig2_scene.png`"
             } else {
