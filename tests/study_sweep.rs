@@ -231,3 +231,30 @@ fn tempdir(name: &str) -> std::path::PathBuf {
     std::fs::create_dir_all(&d).unwrap();
     d
 }
+
+/// Issue 49: with too few seeds to tell the points apart the report says so per metric, with
+/// the seeds that would do; a metric whose points do not differ at all (the tasks drawn, the
+/// same at every point) gets no warning.
+#[test]
+fn the_report_warns_per_metric_when_the_intervals_hide_the_differences() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = study::execute(
+        &StudyConfig::Sweep(config("game.alpha1=0.5,2", 3)),
+        dir.path(),
+        &quiet(),
+    );
+    r.expect("sweep runs");
+    let report = std::fs::read_to_string(dir.path().join("report.md")).unwrap();
+    let warned: Vec<&str> = report
+        .lines()
+        .filter(|l| l.starts_with("**Too few seeds for `"))
+        .collect();
+    assert!(!warned.is_empty(), "{report}");
+    for w in &warned {
+        assert!(w.contains("With 3 seeds") && w.contains("seeds"), "{w}");
+    }
+    assert!(
+        !report.contains("**Too few seeds for `tasks`.**"),
+        "the tasks drawn are the same at every point: {report}"
+    );
+}

@@ -84,6 +84,16 @@ pub struct Interval {
     pub high: f64,
 }
 
+/// The seeds that bring a 95 % half-width `half`, measured with `seeds`, down to `effect`
+/// (half-widths shrink as 1/√n); `None` for an effect of 0 or more than 100 000 seeds.
+pub fn seeds_to_resolve(seeds: usize, half: f64, effect: f64) -> Option<usize> {
+    if !(effect > 0.0) || !half.is_finite() {
+        return None;
+    }
+    let need = (seeds as f64 * (half / effect).powi(2)).ceil();
+    (need <= 100_000.0).then_some(need as usize)
+}
+
 /// The exact (Garwood) 95 % interval of a Poisson rate from `events` counted over `units`
 /// exposures (e.g. collisions over tasks): `[χ²(0.025; 2k)/2, χ²(0.975; 2k + 2)/2] / units`, with
 /// the lower end 0 for `k = 0`. `None` when `units` is 0. Never zero-width: 0 events over 5

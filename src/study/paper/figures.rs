@@ -283,15 +283,9 @@ pub fn wide_intervals(paired: &[PairedRow], seeds: usize) -> Option<String> {
     if half <= effect {
         return None;
     }
-    let need = if effect > 0.0 {
-        ((seeds as f64) * (half / effect).powi(2)).ceil() as usize
-    } else {
-        usize::MAX
-    };
-    let more = if need == usize::MAX || need > 100_000 {
-        "no number of seeds resolves a difference this close to 0".to_string()
-    } else {
-        format!("about {need} seeds would bring them under it (`--seeds {need}`)")
+    let more = match crate::study::stats::seeds_to_resolve(seeds, half, effect) {
+        Some(need) => format!("about {need} seeds would bring them under it (`--seeds {need}`)"),
+        None => "no number of seeds resolves a difference this close to 0".to_string(),
     };
     Some(format!(
         "**Too few seeds for Fig. 3's intervals.** With {seeds} seeds the per-round 95 % \

@@ -287,6 +287,7 @@ fn report(
             .collect();
         let _ = writeln!(r, "| {} | {} |", values.join(" | "), cells.join(" | "));
     }
+    r += &wide_intervals(study, means);
     // Every run that failed or executed no task, with its reason.
     let mut listed = Vec::new();
     for (i, rec) in records.iter().enumerate() {
@@ -384,4 +385,42 @@ fn lost_to_the_clock(records: &[SweepRecord]) -> Option<String> {
         if runs.len() == 1 { "run" } else { "runs" },
         listed.join(", ")
     ))
+}
+
+/// Per metric, a warning when its points' 95 % intervals are too wide to tell the points apart:
+/// the mean half-width over the points at least half the spread of their means (two points are
+/// told apart when their means differ by more than both half-widths), with the seeds that would
+/// do. Empty when every metric's points are told apart, or a sweep has one point.
+fn wide_intervals(study: &SweepStudy, means: &[Vec<PointMean>]) -> String {
+    let mut r = String::new();
+    for (k, m) in study.metrics.iter().enumerate() {
+        let pts: Vec<(f64, f64)> = means[k]
+            .iter()
+            .flatten()
+            .map(|&(mean, _, high)| (mean, high - mean))
+            .collect();
+        if pts.len() < 2 {
+            continue;
+        }
+        let lo = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+        let hi = pts.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
+        let half = pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64;
+        let spread = hi - lo;
+        if 2.0 * half <= spread {
+            continue;
+        }
+        let seeds = study.config.seeds;
+        let more = match crate::study::stats::seeds_to_resolve(seeds, 2.0 * half, spread) {
+            Some(n) => format!("about {n} seeds would tell them apart (`--seeds {n}`)"),
+            None => "the points do not differ enough for any number of seeds".to_string(),
+        };
+        let _ = writeln!(
+            r,
+            "\n**Too few seeds for `{m}`.** With {seeds} seeds its 95 % intervals are {half:.3} \
+             wide on average (half-width), against a spread of {spread:.3} between the points' \
+             means: the points are not told apart; {more} (unpaired; the replicates are paired, \
+             so comparing them seed by seed in `raw.csv` can do with fewer)."
+        );
+    }
+    r
 }
