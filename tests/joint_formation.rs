@@ -246,5 +246,29 @@ fn the_baselines_study_shards_merges_and_reports() {
         first[0].starts_with("- **10×3**:") && first[1].starts_with("- **16×5**:"),
         "{report}"
     );
+    // Issue 49: with 4 instances a size whose first two methods' intervals overlap (and who do
+    // not tie) says so.
+    let summary: Vec<covey::study::baselines::SummaryRow> =
+        csv::Reader::from_path(whole.path().join("summary.csv"))
+            .unwrap()
+            .deserialize()
+            .map(|r| r.unwrap())
+            .collect();
+    for (line, size) in first.iter().zip([(10, 3), (16, 5)]) {
+        let mut at: Vec<_> = summary
+            .iter()
+            .filter(|r| (r.uavs, r.tasks) == size)
+            .collect();
+        at.sort_by(|a, b| b.completion.total_cmp(&a.completion));
+        let half =
+            |r: &covey::study::baselines::SummaryRow| 0.5 * (r.completion_high - r.completion_low);
+        let lead = at[0].completion - at[1].completion;
+        let overlap = lead > 0.0 && half(at[0]) + half(at[1]) > lead;
+        assert_eq!(
+            line.contains("too few instances to rank them"),
+            overlap,
+            "{line}"
+        );
+    }
     assert!(whole.path().join("timings.csv").is_file());
 }

@@ -227,6 +227,12 @@ def test_provenance_is_the_run_json_covey_run_writes(covey_bin, root, tmp_path):
     mine = dict(r.provenance)
     assert mine.pop("argv")[:1] == [sys.orig_argv[0]]
     cli.pop("argv")
+    # `git_commit` is the commit each was compiled at (build.rs reruns only when a source
+    # changes, issue 29): the same in a fresh clone, not always in a working tree where the
+    # binary and the wheel were built at different commits of the same code.
+    commits = [d.pop("git_commit", None) for d in (mine, cli)]
+    assert (commits[0] is None) == (commits[1] is None), commits
+    assert all(c is None or len(c) == 40 for c in commits), commits
     assert mine == cli
     assert r.provenance["method"] == "closest" and r.provenance["seed"] == 4
     assert r.provenance["invocation"] == {"command": "run", "until_s": 15.0, "trajectories": True}

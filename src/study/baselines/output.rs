@@ -241,6 +241,30 @@ fn bound_text(r: &SummaryRow) -> String {
     }
 }
 
+/// A warning when the first and second methods' 95 % completion intervals overlap (and they do
+/// not tie): the
+/// difference between them is not resolved by the instances run (with the instances that would
+/// resolve it); the sign test beside it is the paired comparison. Empty when they do not.
+fn overlap(first: &SummaryRow, second: &SummaryRow, instances: usize) -> String {
+    let half = |r: &SummaryRow| 0.5 * (r.completion_high - r.completion_low);
+    let (h, effect) = (
+        half(first) + half(second),
+        first.completion - second.completion,
+    );
+    // A tie (`+0.000`) says itself.
+    if h <= effect || effect <= 0.0 {
+        return String::new();
+    }
+    let more = match crate::study::stats::seeds_to_resolve(instances, h, effect) {
+        Some(n) => format!("about {n} instances (`--seeds {n}`) would separate them"),
+        None => "no number of instances would separate a difference this small".to_string(),
+    };
+    format!(
+        " (**too few instances to rank them**: their 95 % intervals overlap; {more}; the paired sign \
+         tests beside it compare them instance by instance)"
+    )
+}
+
 /// `report.md`: one line per size (who is first, the bound, then every method against the
 /// reference with its sign test), then the table.
 fn report(config: &BaselinesConfig, rows: &[SummaryRow]) -> String {
@@ -258,10 +282,11 @@ fn report(config: &BaselinesConfig, rows: &[SummaryRow]) -> String {
         };
         let lead = match ranked.get(1) {
             Some(second) => format!(
-                ", {:+.3} over {} ({:.3})",
+                ", {:+.3} over {} ({:.3}){}",
                 first.completion - second.completion,
                 second.method,
-                second.completion
+                second.completion,
+                overlap(first, second, config.seeds)
             ),
             None => String::new(),
         };
