@@ -61,6 +61,12 @@ pub struct Airframe {
 }
 
 impl Airframe {
+    /// The speed a UAV of this airframe flies when `asked_mps` is asked: no faster than the
+    /// airframe can (the scenario builder plans with it, the collision study's legend says it).
+    pub fn flown_speed_mps(&self, asked_mps: f64) -> f64 {
+        asked_mps.min(self.max_speed_mps)
+    }
+
     /// Bitcraze Crazyflie 2.x as modelled by gym-pybullet-drones (utiasDSL,
     /// `gym_pybullet_drones/assets/cf2x.urdf`, `BaseAviary.py`, snapshot 90b178a; see
     /// `AIRFRAMES.md`): m = 0.027 kg, J = diag(1.4e-5, 1.4e-5, 2.17e-5) kg·m², arm 0.0397 m,

@@ -66,8 +66,13 @@ pub fn uav_enlargement(scene: &Scene) -> Option<f32> {
     if !(r > 0.0) {
         return None;
     }
-    let half = if first.attitude.is_some() { 1.1 } else { 0.55 } * uav_size_m(scene);
-    Some(half / r)
+    Some(glyph_half_m(first, uav_size_m(scene)) / r)
+}
+
+/// Half the width a UAV's glyph is drawn at `scale` metres: a point-model body, or a
+/// quadrotor's rotors (twice as wide).
+fn glyph_half_m(u: &crate::scene::SceneUav, scale: f32) -> f32 {
+    (if u.attitude.is_some() { 1.1 } else { 0.55 }) * scale
 }
 
 /// A drawn thing's box in the world, metres: what labels keep clear of.
@@ -89,7 +94,7 @@ pub fn extents(scene: &Scene) -> Vec<Extent> {
     let mut out = Vec::with_capacity(scene.uavs.len() + scene.targets.len() + 1);
     for u in &scene.uavs {
         let scale = if u.leader { size * 1.35 } else { size };
-        let half = if u.attitude.is_some() { 1.1 } else { 0.55 } * scale;
+        let half = glyph_half_m(u, scale);
         let half = if u.leader { half.max(0.9 * size) } else { half };
         let p = v3(u.position);
         out.push(Extent {

@@ -225,7 +225,6 @@ pub enum SurfaceError {
 pub const NO_ADAPTER_HINT: &str = "install a Vulkan driver; with no GPU, Mesa's software \
      rasteriser lavapipe: `apt-get install -y mesa-vulkan-drivers` (Debian/Ubuntu)";
 
-/// Colours, in gamma space.
 /// The round step (1, 2 or 5 × 10ⁿ) nearest above `raw`, for axis ticks and scale bars; 1 for
 /// a step that is not a positive number.
 pub fn nice_step(raw: f64) -> f64 {
@@ -246,6 +245,7 @@ pub fn nice_step(raw: f64) -> f64 {
     k * p
 }
 
+/// Colours, in gamma space.
 pub mod palette {
     use crate::scene::TargetStatus;
 

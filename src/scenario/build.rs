@@ -31,7 +31,7 @@ pub(super) fn build(f: ScenarioFile, obstacles: crate::physics::Obstacles) -> Sc
                 id,
                 position: u.position.map(DVec3::from_array),
                 // A quadrotor flies no faster than its airframe can (the game plans with it).
-                speed_mps: airframe.map_or(speed_mps, |a| speed_mps.min(a.max_speed_mps)),
+                speed_mps: airframe.map_or(speed_mps, |a| a.flown_speed_mps(speed_mps)),
                 power_max_w: u.power_max_w.draw(&mut s),
                 resources: resources.clone(),
                 credit: u.credit.unwrap_or(f.game.initial_credit),

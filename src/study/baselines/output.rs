@@ -241,10 +241,9 @@ fn bound_text(r: &SummaryRow) -> String {
     }
 }
 
-/// A warning when the first and second methods' 95 % completion intervals overlap (and they do
-/// not tie): the
-/// difference between them is not resolved by the instances run (with the instances that would
-/// resolve it); the sign test beside it is the paired comparison. Empty when they do not.
+/// A warning when the first and second methods' 95 % completion intervals overlap and they do
+/// not tie: the instances run do not resolve the difference (with how many would); the sign
+/// test beside it is the paired comparison. Empty otherwise.
 fn overlap(first: &SummaryRow, second: &SummaryRow, instances: usize) -> String {
     let half = |r: &SummaryRow| 0.5 * (r.completion_high - r.completion_low);
     let (h, effect) = (

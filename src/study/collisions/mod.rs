@@ -169,12 +169,14 @@ impl Body {
         }
     }
 
-    /// The speed a UAV of this body flies when `asked_mps` is asked: an airframe's maximum caps
-    /// it (as the scenario builder does).
+    /// The speed a UAV of this body flies when `asked_mps` is asked ([`Airframe::flown_speed_mps`]
+    /// for a quadrotor, as the scenario builder plans it).
+    ///
+    /// [`Airframe::flown_speed_mps`]: crate::physics::Airframe::flown_speed_mps
     pub fn flown_mps(self, asked_mps: f64) -> f64 {
         match self {
             Body::Point(_) => asked_mps,
-            Body::Quadrotor(a) => asked_mps.min(a.airframe().max_speed_mps),
+            Body::Quadrotor(a) => a.airframe().flown_speed_mps(asked_mps),
         }
     }
 

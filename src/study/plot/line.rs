@@ -144,7 +144,7 @@ impl LinePlot {
         legend_rows: usize,
     ) -> Result<(), PlotError> {
         let (w, h) = area.dim_in_pixel();
-        let legend = self.legend_layout(area, w)?;
+        let legend = self.legend_rows(w)?;
         let legend_h = legend.len().max(legend_rows) as i32 * pt(TEXT_PT * 1.5) + pt(2.0);
         let (plot_area, legend_area) = area.split_vertically(h as i32 - legend_h);
         let ((x0, x1), (y0, y1)) = self.ranges();
@@ -196,26 +196,22 @@ impl LinePlot {
         // Bands first, so that no band tints a line. Series whose bands are identical (the
         // same interval around the same zero counts, say) share one grey band: drawn once per
         // series they would stack into an opaque block of the last one's colour.
-        let key = |b: &[(f64, f64, f64)]| -> Vec<[u64; 3]> {
-            b.iter()
-                .map(|&(x, lo, hi)| [x.to_bits(), lo.to_bits(), hi.to_bits()])
-                .collect()
-        };
-        let mut drawn: Vec<Vec<[u64; 3]>> = Vec::new();
+        let keys: Vec<Vec<[u64; 3]>> = self
+            .series
+            .iter()
+            .map(|s| {
+                s.band
+                    .iter()
+                    .map(|&(x, lo, hi)| [x.to_bits(), lo.to_bits(), hi.to_bits()])
+                    .collect()
+            })
+            .collect();
         for (i, s) in self.series.iter().enumerate() {
-            if s.band.is_empty() {
+            // Drawn once, by the first series with this band.
+            if s.band.is_empty() || keys[..i].contains(&keys[i]) {
                 continue;
             }
-            let k = key(&s.band);
-            if drawn.contains(&k) {
-                continue;
-            }
-            let shared = self
-                .series
-                .iter()
-                .enumerate()
-                .any(|(j, o)| j != i && !o.band.is_empty() && key(&o.band) == k);
-            drawn.push(k);
+            let shared = keys[i + 1..].contains(&keys[i]);
             let colour = if shared { GREY } else { self.color_of(i) };
             let mut poly: Vec<(f64, f64)> = s.band.iter().map(|b| (b.0, b.2)).collect();
             // A magnitude's band stops at its floor (a small sample's interval may pass it).
@@ -334,25 +330,16 @@ impl LinePlot {
             .collect()
     }
 
-    /// The legend's rows (series indices), filling `width` pixels left to right.
-    fn legend_layout<DB: DrawingBackend<ErrorType: 'static>>(
-        &self,
-        _area: &DrawingArea<DB, Shift>,
-        width: u32,
-    ) -> Result<Vec<Vec<(usize, i32)>>, PlotError> {
-        self.legend_rows(width)
-    }
-
-    /// [`LinePlot::legend_layout`] from the font alone (no drawing area: the figure's size
-    /// depends on it).
+    /// The legend's rows (series indices), filling `width` pixels left to right, laid out from
+    /// the font alone (no drawing area: the figure's size depends on it).
     fn legend_rows(&self, width: u32) -> Result<Vec<Vec<(usize, i32)>>, PlotError> {
+        super::register_font();
         let mut rows: Vec<Vec<(usize, i32)>> = Vec::new();
         let mut x = pt(4.0);
         for (i, s) in self.series.iter().enumerate() {
             if s.name.is_empty() {
                 continue;
             }
-            super::register_font();
             let text_w = font(TEXT_PT)
                 .box_size(&s.name)
                 .map_err(|e| PlotError::Draw(Box::new(e)))?
@@ -528,7 +515,7 @@ impl Drawing for Figure {
             Width::Double => {
                 let mut rows = 0;
                 for (panel, area) in self.panels.iter().zip(&areas) {
-                    rows = rows.max(panel.legend_layout(area, area.dim_in_pixel().0)?.len());
+                    rows = rows.max(panel.legend_rows(area.dim_in_pixel().0)?.len());
                 }
                 rows
             }
@@ -593,12 +580,7 @@ mod tests {
         }
         let svg1 = svg(&p, Width::Single).unwrap();
         assert!(svg1.contains("a rather long legend entry 7"));
-        let root_rows = {
-            let mut buf = String::new();
-            let area = SVGBackend::with_string(&mut buf, (1050, 780)).into_drawing_area();
-            super::super::register_font();
-            p.legend_layout(&area, 1050).unwrap().len()
-        };
+        let root_rows = p.legend_rows(1050).unwrap().len();
         assert!(root_rows >= 3, "{root_rows} rows");
     }
 }
