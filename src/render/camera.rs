@@ -107,7 +107,8 @@ impl Camera {
         };
         // Every drawn solid's box (its corners) and each UAV's foot on the ground.
         let mut things: Vec<Vec3> = Vec::new();
-        for e in super::geometry::extents(scene) {
+        let size = super::geometry::uav_size_m(scene);
+        for e in super::geometry::extents(scene, size) {
             things.extend([e.min, e.max, Vec3::new(e.min.x, e.max.y, e.max.z)]);
             things.push(Vec3::new(e.max.x, e.min.y, e.min.z));
         }
@@ -123,7 +124,7 @@ impl Camera {
             // window's camera does not drift as they fly.
             Framing::Field => {
                 let ceiling = scene.field.altitude_max_m as f32;
-                let base = super::geometry::base_extent(scene);
+                let base = super::geometry::base_extent(scene, size);
                 disc(Vec3::ZERO, r)
                     .chain(disc(Vec3::ZERO, r).map(|p| Vec3::new(p.x, p.y, ceiling)))
                     .chain([base.min, base.max])
@@ -173,6 +174,11 @@ impl Camera {
         };
         cam.frame(&points, aspect);
         cam
+    }
+
+    /// Half the height of what the camera sees at its target's distance, metres.
+    pub fn half_height_m(&self) -> f32 {
+        self.distance_m * (self.fov_y_rad / 2.0).tan()
     }
 
     /// The camera's right, up and forward unit vectors (as `clip_from_world` orients them).

@@ -48,8 +48,8 @@ pub struct Geometry {
     pub beams: Vec<FlatVertex>,
 }
 
-/// The drawn size of a UAV, metres: 8 % of the field radius, but at most 45 % of the mean
-/// spacing between UAVs so that dense swarms stay legible.
+/// The drawn size of a UAV in a view of the whole field, metres: 8 % of the field radius, but
+/// at most 45 % of the mean spacing between UAVs so that dense swarms stay legible.
 pub fn uav_size_m(scene: &Scene) -> f32 {
     let r = scene.field.radius_m as f32;
     let n = scene.uavs.len().max(1) as f32;
@@ -57,16 +57,37 @@ pub fn uav_size_m(scene: &Scene) -> f32 {
     (0.08 * r).min(0.45 * spacing).max(0.5)
 }
 
-/// How many times larger than its hull a UAV is drawn: the drawn half-width (a point-model
-/// glyph's body, a quadrotor's rotors) over the scene's mean hull radius; `None` without UAVs or
-/// a radius.
-pub fn uav_enlargement(scene: &Scene) -> Option<f32> {
+/// A view whose half-height (at the camera's target) is at least this many field radii sees
+/// the whole field: any whole-field view (orbit or top, at any aspect) is at least this tall.
+const FIELD_VIEW: f32 = 0.5;
+
+/// The drawn size of a UAV seen by `camera`, metres: [`uav_size_m`] in a view of the whole
+/// field; a closer view (`follow:K`, a zoomed window) shrinks it in proportion, so a glyph
+/// keeps the size on screen it has in the whole field rather than growing wider than the
+/// streets and blocks around it. Never below the UAVs' hull radius (nor above the field's
+/// size).
+pub fn drawn_uav_size_m(scene: &Scene, camera: &super::Camera) -> f32 {
+    let field = uav_size_m(scene);
+    let whole = FIELD_VIEW * scene.field.radius_m as f32;
+    let shrink = if whole > 0.0 {
+        (camera.half_height_m() / whole).min(1.0)
+    } else {
+        1.0
+    };
+    let hull = (scene.uav_radius_m as f32).max(0.0).min(field);
+    (field * shrink).max(hull)
+}
+
+/// How many times larger than its hull a UAV is drawn at `size` metres: the drawn half-width
+/// (a point-model glyph's body, a quadrotor's rotors) over the scene's mean hull radius; `None`
+/// without UAVs or a radius.
+pub fn uav_enlargement(scene: &Scene, size: f32) -> Option<f32> {
     let first = scene.uavs.first()?;
     let r = scene.uav_radius_m as f32;
     if !(r > 0.0) {
         return None;
     }
-    Some(glyph_half_m(first, uav_size_m(scene)) / r)
+    Some(glyph_half_m(first, size) / r)
 }
 
 /// Half the width a UAV's glyph is drawn at `scale` metres: a point-model body, or a
@@ -88,9 +109,9 @@ pub struct Extent {
 const MARK_SCALE: f32 = 1.2;
 
 /// The world boxes of everything [`build`] draws as a solid: each UAV (a quadrotor's rotors and
-/// a leader's ring included), each target's cone, the base's mast.
-pub fn extents(scene: &Scene) -> Vec<Extent> {
-    let size = uav_size_m(scene);
+/// a leader's ring included), each target's cone, the base's mast, UAVs drawn at `size`
+/// metres.
+pub fn extents(scene: &Scene, size: f32) -> Vec<Extent> {
     let mut out = Vec::with_capacity(scene.uavs.len() + scene.targets.len() + 1);
     for u in &scene.uavs {
         let scale = if u.leader { size * 1.35 } else { size };
@@ -110,13 +131,13 @@ pub fn extents(scene: &Scene) -> Vec<Extent> {
             max: p + Vec3::new(0.5 * mark, 0.5 * mark, mark),
         });
     }
-    out.push(base_extent(scene));
+    out.push(base_extent(scene, size));
     out
 }
 
-/// The world box of the base station's mast.
-pub fn base_extent(scene: &Scene) -> Extent {
-    let mark = uav_size_m(scene) * MARK_SCALE;
+/// The world box of the base station's mast, UAVs drawn at `size` metres.
+pub fn base_extent(scene: &Scene, size: f32) -> Extent {
+    let mark = size * MARK_SCALE;
     let b = v3(scene.base);
     Extent {
         min: b - Vec3::new(0.5 * mark, 0.5 * mark, 0.0),
@@ -206,7 +227,7 @@ fn grid_step(r: f32) -> f32 {
 /// the beams, in that order (later lines draw over earlier ones).
 pub fn build(frame: &Frame<'_>) -> Geometry {
     let scene = frame.scene;
-    let size = uav_size_m(scene);
+    let size = drawn_uav_size_m(scene, &frame.camera);
     let mut g = Geometry::default();
     let surface = palette::surface(frame.options.theme);
     field(&mut g, scene, frame.options.grid, &surface);
@@ -605,5 +626,39 @@ mod tests {
             .fold(0.0f32, f32::max);
         // Rolled 30°: the frame rises and falls by sin 30° of its extent, far from flat.
         assert!(dz > 0.2 * uav_size_m(&scene), "{dz}");
+    }
+
+    #[test]
+    fn a_close_view_draws_uavs_smaller_than_the_whole_field_does() {
+        let s = Scene::synthetic_swarm(1000);
+        let field = Camera::preset(CameraPreset::default(), Framing::Field, &s, 16.0 / 9.0);
+        let task = s.coalitions[0].task;
+        let close = Camera::preset(
+            CameraPreset::Follow { task },
+            Framing::Field,
+            &s,
+            16.0 / 9.0,
+        );
+        assert!(close.half_height_m() < 0.3 * field.half_height_m());
+        // The whole field keeps the field's rule; the close view caps a glyph at a fixed share
+        // of what it sees, so the UAVs' size on screen does not grow as the view closes in.
+        assert_eq!(drawn_uav_size_m(&s, &field), uav_size_m(&s));
+        let near = drawn_uav_size_m(&s, &close);
+        assert!(near < 0.5 * uav_size_m(&s), "{near} vs {}", uav_size_m(&s));
+        let at = |camera: Camera| {
+            build(&Frame {
+                scene: &s,
+                history: &[],
+                camera,
+                options: DrawOptions::default(),
+                selected: None,
+                caption: None,
+            })
+        };
+        let (whole, zoomed) = (at(field), at(close));
+        let i = s.uavs.iter().position(|u| !u.leader).expect("a follower");
+        assert!(zoomed.uavs[i].scale < 0.5 * whole.uavs[i].scale);
+        let k = uav_enlargement(&s, near).expect("a hull radius");
+        assert!(k < uav_enlargement(&s, uav_size_m(&s)).expect("a hull radius"));
     }
 }

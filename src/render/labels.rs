@@ -128,8 +128,14 @@ fn candidates(around: Rect, side: Side, text: Vec2, pad: f32) -> Vec<Rect> {
     out
 }
 
-/// Every label of `frame` in a `size_pt` view, placed so that none overlaps another.
-pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Placed> {
+/// Every label of `frame` in a `size_pt` view, placed so that none overlaps another nor any
+/// of the `reserved` boxes (the scale bar's).
+pub fn layout(
+    painter: &Painter,
+    frame: &Frame<'_>,
+    size_pt: [f32; 2],
+    reserved: &[Rect],
+) -> Vec<Placed> {
     let scene = frame.scene;
     let surface = palette::surface(frame.options.theme);
     let fs = font_size(size_pt) * surface.font_scale;
@@ -160,7 +166,7 @@ pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Pl
         .camera
         .clip_from_world(size_pt[0] / size_pt[1].max(1.0));
     let boxes: Vec<Option<Rect>> = if frame.options.labels {
-        geometry::extents(scene)
+        geometry::extents(scene, geometry::drawn_uav_size_m(scene, &frame.camera))
             .iter()
             .map(|e| screen_box(m, e, size_pt))
             .collect()
@@ -173,7 +179,7 @@ pub fn layout(painter: &Painter, frame: &Frame<'_>, size_pt: [f32; 2]) -> Vec<Pl
         point_labels(frame, &boxes, fs, &surface, &mut wants);
     }
     let mut placed: Vec<Placed> = Vec::new();
-    let mut taken: Vec<Rect> = Vec::new();
+    let mut taken: Vec<Rect> = reserved.to_vec();
     for w in wants {
         let galley = painter.layout_no_wrap(w.text.clone(), FontId::proportional(w.font), w.colour);
         let pad = if w.boxed { 2.0 } else { 1.0 };
@@ -374,16 +380,20 @@ pub fn paint(painter: &Painter, frame: &Frame<'_>, area: Rect) {
     }
     let painter = &painter.with_clip_rect(view);
     let o = view.min.to_vec2();
-    if frame.options.labels {
-        scale_bar(
-            painter,
-            frame,
-            view,
-            &surface,
-            font_size(size_pt) * surface.font_scale,
-        );
+    let bar = frame
+        .options
+        .labels
+        .then(|| {
+            let fs = font_size(size_pt) * surface.font_scale;
+            scale_bar_layout(painter, frame, size_pt, fs)
+        })
+        .flatten();
+    let reserved: Vec<Rect> = bar.iter().map(|b| b.rect).collect();
+    let placed = layout(painter, frame, size_pt, &reserved);
+    if let Some(bar) = bar {
+        paint_scale_bar(painter, bar, o, &surface);
     }
-    for p in layout(painter, frame, size_pt) {
+    for p in placed {
         let rect = p.rect.translate(o);
         if let Some(at) = p.leader_line {
             let at = at + o;
@@ -428,17 +438,30 @@ fn metres(len_m: f64) -> String {
     }
 }
 
-/// A scale bar at the bottom right of `view`: a round length in metres measured where the
-/// camera looks (across the screen, so unforeshortened there), and below it how many times
-/// larger than their hulls the UAVs are drawn.
-fn scale_bar(
+/// A scale bar laid out at the bottom right of a view: its box, the bar's length in points,
+/// its length in words and the "UAVs drawn ×N" note under it.
+struct ScaleBar {
+    rect: Rect,
+    len_pt: f32,
+    label: String,
+    note: Option<String>,
+    font: FontId,
+    text_h: f32,
+}
+
+/// The inner margin of the scale bar's box, points.
+const BAR_PAD: f32 = 4.0;
+
+/// Lays out `frame`'s scale bar in a `size_pt` view (origin at 0, 0): a round length in metres
+/// measured where the camera looks (across the screen, so unforeshortened there), and below it
+/// how many times larger than their hulls the UAVs are drawn. `None` when the view has no
+/// length to show.
+fn scale_bar_layout(
     painter: &Painter,
     frame: &Frame<'_>,
-    view: Rect,
-    surface: &palette::Surface,
+    size_pt: [f32; 2],
     fs: f32,
-) {
-    let size_pt = [view.width(), view.height()];
+) -> Option<ScaleBar> {
     let m = frame
         .camera
         .clip_from_world(size_pt[0] / size_pt[1].max(1.0));
@@ -446,21 +469,16 @@ fn scale_bar(
     let yaw = frame.camera.yaw_rad;
     let across = Vec3::new(-yaw.sin(), yaw.cos(), 0.0);
     let probe = frame.scene.field.radius_m as f32 * 0.1;
-    let (Some(a), Some(b)) = (
-        project(m, c, size_pt),
-        project(m, c + across * probe, size_pt),
-    ) else {
-        return;
-    };
-    let Some((len_m, len_pt)) = scale_bar_length((b - a).length() / probe, size_pt[0]) else {
-        return;
-    };
+    let a = project(m, c, size_pt)?;
+    let b = project(m, c + across * probe, size_pt)?;
+    let (len_m, len_pt) = scale_bar_length((b - a).length() / probe, size_pt[0])?;
     let font = FontId::proportional(fs * 0.8);
-    let label = metres(len_m);
-    let note = geometry::uav_enlargement(frame.scene)
-        .filter(|k| *k >= 1.5)
-        .map(|k| format!("UAVs drawn ×{}", round_factor(k)));
-    let pad = 4.0;
+    let note = geometry::uav_enlargement(
+        frame.scene,
+        geometry::drawn_uav_size_m(frame.scene, &frame.camera),
+    )
+    .filter(|k| *k >= 1.5)
+    .map(|k| format!("UAVs drawn ×{}", round_factor(k)));
     let text_h = fs * 0.8 * 1.2;
     let note_w = note
         .as_ref()
@@ -471,16 +489,30 @@ fn scale_bar(
                 .x
         })
         .unwrap_or(0.0);
-    let w = len_pt.max(note_w) + 2.0 * pad;
-    let h = text_h * if note.is_some() { 2.0 } else { 1.0 } + 8.0 + 2.0 * pad;
+    let w = len_pt.max(note_w) + 2.0 * BAR_PAD;
+    let h = text_h * if note.is_some() { 2.0 } else { 1.0 } + 8.0 + 2.0 * BAR_PAD;
     let rect = Rect::from_min_size(
-        Pos2::new(view.max.x - w - 6.0, view.max.y - h - 6.0),
+        Pos2::new(size_pt[0] - w - 6.0, size_pt[1] - h - 6.0),
         Vec2::new(w, h),
     );
+    Some(ScaleBar {
+        rect,
+        len_pt,
+        label: metres(len_m),
+        note,
+        font,
+        text_h,
+    })
+}
+
+/// Paints `bar`, its box moved by `o` (the view's corner).
+fn paint_scale_bar(painter: &Painter, bar: ScaleBar, o: Vec2, surface: &palette::Surface) {
+    let rect = bar.rect.translate(o);
     painter.rect_filled(rect, 2.0, surface.text_box());
     let ink = surface.text();
-    let x0 = rect.max.x - pad - len_pt;
-    let y = rect.min.y + pad + text_h + 3.0;
+    let len_pt = bar.len_pt;
+    let x0 = rect.max.x - BAR_PAD - len_pt;
+    let y = rect.min.y + BAR_PAD + bar.text_h + 3.0;
     let stroke = egui::Stroke::new(2.0, ink);
     painter.line_segment([Pos2::new(x0, y), Pos2::new(x0 + len_pt, y)], stroke);
     for x in [x0, x0 + len_pt] {
@@ -489,16 +521,16 @@ fn scale_bar(
     painter.text(
         Pos2::new(x0 + 0.5 * len_pt, y - 3.0),
         Align2::CENTER_BOTTOM,
-        label,
-        font.clone(),
+        bar.label,
+        bar.font.clone(),
         ink,
     );
-    if let Some(n) = note {
+    if let Some(n) = bar.note {
         painter.text(
-            Pos2::new(rect.max.x - pad, y + 5.0),
+            Pos2::new(rect.max.x - BAR_PAD, y + 5.0),
             Align2::RIGHT_TOP,
             n,
-            font,
+            bar.font,
             ink,
         );
     }
@@ -532,5 +564,46 @@ mod scale_tests {
         assert_eq!(round_factor(3.44), "3.4");
         assert_eq!(crate::render::nice_step(0.3), 0.5);
         assert_eq!(crate::render::nice_step(7.0), 10.0);
+    }
+
+    #[test]
+    fn labels_keep_clear_of_the_scale_bar() {
+        use crate::render::{Camera, CameraPreset, DrawOptions, Framing};
+        let scene = crate::scene::Scene::synthetic_swarm(40);
+        let size_pt = [320.0, 180.0];
+        let frame = Frame {
+            scene: &scene,
+            history: &[],
+            camera: Camera::preset(CameraPreset::default(), Framing::Field, &scene, 16.0 / 9.0),
+            options: DrawOptions::default(),
+            selected: None,
+            caption: None,
+        };
+        let ctx = egui::Context::default();
+        ctx.set_fonts(crate::render::egui_fonts());
+        let input = egui::RawInput {
+            screen_rect: Some(Rect::from_min_size(Pos2::ZERO, Vec2::new(320.0, 180.0))),
+            ..Default::default()
+        };
+        let mut checked = None;
+        let mut output = ctx.run_pass(input, |ctx| {
+            let painter = ctx.layer_painter(egui::LayerId::background());
+            let bar = scale_bar_layout(&painter, &frame, size_pt, font_size(size_pt))
+                .expect("a scale bar");
+            let free = layout(&painter, &frame, size_pt, &[]);
+            let kept = layout(&painter, &frame, size_pt, &[bar.rect]);
+            checked = Some((
+                free.iter().filter(|p| p.rect.intersects(bar.rect)).count(),
+                kept.iter().filter(|p| p.rect.intersects(bar.rect)).count(),
+            ));
+        });
+        output.textures_delta.clear();
+        let (free, kept) = checked.expect("the pass ran");
+        // The swarm's labels crowd the bar's corner when nothing reserves it.
+        assert!(
+            free > 0,
+            "no label reaches the bar's corner: the test shows nothing"
+        );
+        assert_eq!(kept, 0);
     }
 }

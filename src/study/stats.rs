@@ -84,6 +84,21 @@ pub struct Interval {
     pub high: f64,
 }
 
+/// Whether points with 95 % intervals, `(mean, half-width)` each, are too wide to tell apart:
+/// `Some((mean half-width, spread of the means))` when the mean half-width is at least half the
+/// spread of the means (two points are told apart when their means differ by more than both
+/// half-widths); `None` when they are told apart or there are fewer than two.
+pub fn unresolved(points: &[(f64, f64)]) -> Option<(f64, f64)> {
+    if points.len() < 2 {
+        return None;
+    }
+    let lo = points.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
+    let hi = points.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
+    let half = points.iter().map(|p| p.1).sum::<f64>() / points.len() as f64;
+    let spread = hi - lo;
+    (2.0 * half > spread).then_some((half, spread))
+}
+
 /// The seeds that bring a 95 % half-width `half`, measured with `seeds`, down to `effect`
 /// (half-widths shrink as 1/√n); `None` for an effect of 0 or more than 100 000 seeds.
 pub fn seeds_to_resolve(seeds: usize, half: f64, effect: f64) -> Option<usize> {

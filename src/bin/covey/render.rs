@@ -123,6 +123,9 @@ pub fn render(a: RenderArgs, rerun: Option<Rerun>) -> anyhow::Result<()> {
         };
         for n in due.numbers.clone() {
             let (scene, history) = due.frames.split_last().expect("a frame to draw");
+            if staged.is_none() {
+                note_unfollowed(a.source.camera, scene);
+            }
             out.png(scene, history, (a.source.camera, framing), opts, &path(n))?;
             last_s = scene.time_s;
         }
@@ -271,4 +274,32 @@ pub fn view(a: crate::args::ViewArgs) -> anyhow::Result<()> {
         screenshot: a.screenshot.zip(a.frames),
     })?;
     Ok(())
+}
+
+/// Says on stderr when a still's `follow:K` camera has no coalition K to follow at its time
+/// (the frame is then drawn with the default orbit), and which coalitions there are.
+fn note_unfollowed(camera: render::CameraPreset, scene: &scene::Scene) {
+    let render::CameraPreset::Follow { task } = camera else {
+        return;
+    };
+    if scene.coalition(task).is_some() {
+        return;
+    }
+    let formed: Vec<String> = scene
+        .coalitions
+        .iter()
+        .take(12)
+        .map(|c| format!("S{}", c.task))
+        .collect();
+    let more = scene.coalitions.len().saturating_sub(formed.len());
+    let list = match (formed.is_empty(), more) {
+        (true, _) => "there is none at that time".to_string(),
+        (false, 0) => format!("those formed are {}", formed.join(", ")),
+        (false, n) => format!("those formed include {} and {n} more", formed.join(", ")),
+    };
+    eprintln!(
+        "note: --camera follow:{task}: no coalition S{task} (task {task}) at t = {:.1} s ({list}); \
+         the frame is drawn with the default orbit camera",
+        scene.time_s
+    );
 }

@@ -28,6 +28,7 @@
 mod fleet;
 mod measure;
 mod output;
+mod resolve;
 mod rows;
 
 pub use rows::{OrNever, RawRow, SummaryRow};

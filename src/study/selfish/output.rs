@@ -532,6 +532,23 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
         }
         r.push('\n');
     }
+    r += &super::resolve::wide_intervals(
+        c.seeds,
+        rows.iter().map(|x| {
+            let (p, f) = (x.point, x.first);
+            let refuel = match (study.replenish_values().len() > 1, f.replenish) {
+                (false, _) => "",
+                (true, true) => ", refuel",
+                (true, false) => ", no refuel",
+            };
+            let name = format!(
+                "{}, q = {}, m = {}, fraction = {}{refuel}",
+                study.plans[p.fleet].title, f.withholding, f.defect_after, f.fraction
+            );
+            let at = [p.fleet, p.withholding, p.defect, p.replenish, p.fraction];
+            (at, name, x.completion)
+        }),
+    );
     r += &figure_notes(study, rows, figures);
     r
 }

@@ -399,16 +399,9 @@ fn wide_intervals(study: &SweepStudy, means: &[Vec<PointMean>]) -> String {
             .flatten()
             .map(|&(mean, _, high)| (mean, high - mean))
             .collect();
-        if pts.len() < 2 {
+        let Some((half, spread)) = crate::study::stats::unresolved(&pts) else {
             continue;
-        }
-        let lo = pts.iter().map(|p| p.0).fold(f64::INFINITY, f64::min);
-        let hi = pts.iter().map(|p| p.0).fold(f64::NEG_INFINITY, f64::max);
-        let half = pts.iter().map(|p| p.1).sum::<f64>() / pts.len() as f64;
-        let spread = hi - lo;
-        if 2.0 * half <= spread {
-            continue;
-        }
+        };
         let seeds = study.config.seeds;
         let more = match crate::study::stats::seeds_to_resolve(seeds, 2.0 * half, spread) {
             Some(n) => format!("about {n} seeds would tell them apart (`--seeds {n}`)"),
