@@ -422,7 +422,9 @@ fn plot(config: &BaselinesConfig, rows: &[SummaryRow]) -> LinePlot {
             points: unproven,
             markers: true,
             line: Line::Hidden,
-            color: Some(config.methods.len() + 1),
+            // On the bound's line, in its colour: a mark on it, not a method of its own.
+            color: Some(config.methods.len()),
+            anchored: true,
             ..Default::default()
         });
     }

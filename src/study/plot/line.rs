@@ -56,6 +56,9 @@ pub struct Series {
     /// Palette index (`None`: the series' position in the plot), so that one method keeps its
     /// colour across panels.
     pub color: Option<usize>,
+    /// Marks points of another series (a bound's unproven sizes): drawn at its own x, never
+    /// moved apart from the others.
+    pub anchored: bool,
 }
 
 /// A line plot (one panel). No title: the caption goes in the study's report.
@@ -292,11 +295,11 @@ impl LinePlot {
     /// Each series' x offset: none, unless two series with markers or error bars lie on top of
     /// each other (at least half of the x values they share within 1 % of the y range), then
     /// the series with markers or error bars are spread 1.2 % of the x range apart so that each
-    /// stays visible; a series drawn as a line alone keeps its x.
+    /// stays visible; a series drawn as a line alone, or anchored to another's points, keeps its x.
     fn dodge(&self, x_span: f64, y_span: f64) -> Vec<f64> {
         let n = self.series.len();
         let tol = 0.01 * y_span.abs().max(1e-12);
-        let visible = |s: &Series| s.markers || !s.errors.is_empty();
+        let visible = |s: &Series| (s.markers || !s.errors.is_empty()) && !s.anchored;
         let overlap = (0..n).any(|i| {
             (i + 1..n).any(|j| {
                 let (a, b) = (&self.series[i], &self.series[j]);
@@ -321,7 +324,7 @@ impl LinePlot {
         let step = 0.012 * x_span;
         (0..n)
             .map(|i| {
-                if visible(&self.series[i]) {
+                if visible(&self.series[i]) && !self.series[i].anchored {
                     (i as f64 - (n as f64 - 1.0) / 2.0) * step
                 } else {
                     0.0
@@ -582,5 +585,30 @@ mod tests {
         assert!(svg1.contains("a rather long legend entry 7"));
         let root_rows = p.legend_rows(1050).unwrap().len();
         assert!(root_rows >= 3, "{root_rows} rows");
+    }
+
+    #[test]
+    fn overlapping_markers_move_apart_and_an_anchored_mark_stays_on_its_line() {
+        let marks = |name: &str| Series {
+            name: name.into(),
+            points: vec![(0.0, 1.0), (1.0, 2.0)],
+            markers: true,
+            ..Default::default()
+        };
+        let mut p = plot();
+        p.series = vec![
+            marks("a"),
+            marks("b"),
+            Series {
+                anchored: true,
+                ..marks("the bound's unproven sizes")
+            },
+        ];
+        let dx = p.dodge(1.0, 1.0);
+        assert!(dx[0] != dx[1], "{dx:?}");
+        assert_eq!(dx[2], 0.0);
+        // Anchored marks alone do not count as overlapping: nothing moves.
+        p.series[1].anchored = true;
+        assert_eq!(p.dodge(1.0, 1.0), vec![0.0; 3]);
     }
 }
