@@ -37,7 +37,7 @@ fn placed(
                 selected: None,
                 caption: Some("37.9 s  execution of task 1: completed"),
             };
-            out = layout(&painter, &frame, size);
+            out = layout(&painter, &frame, size, &[]);
         });
         // No renderer takes the font atlas here.
         output.textures_delta.clear();
