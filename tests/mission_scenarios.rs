@@ -29,6 +29,7 @@ fn every_shipped_scenario_flies_as_quadrotors_without_a_flip() {
             .edited(|f| f.physics.model = PhysicsModel::Quadrotor)
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         let (seconds, every) = match s.fleet().len() {
+            n if n > 20_000 => (0.05, 3),
             n if n > 2000 => (0.3, 12),
             n if n > 100 => (2.0, 48),
             _ => (60.0, 4),
@@ -77,7 +78,11 @@ fn every_shipped_scenario_flies() {
     assert!(names.len() >= 4, "{names:?}");
     for path in names {
         let s = scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
-        let seconds = if s.fleet().len() > 2000 { 0.5 } else { 3.0 };
+        let seconds = match s.fleet().len() {
+            n if n > 20_000 => 0.1,
+            n if n > 2000 => 0.5,
+            _ => 3.0,
+        };
         let mut m = Mission::new(&s, RunOptions::default(), EventLog::in_memory());
         m.run(Some(seconds), |_| {})
             .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
@@ -93,6 +98,10 @@ fn every_shipped_scenario_flies() {
             }
             "swarm-10k" => {
                 assert_eq!(m.uavs().len(), 10_000);
+                assert!((s.physics().dt_s - 1.0 / 120.0).abs() < 1e-12);
+            }
+            "swarm-100k" => {
+                assert_eq!(m.uavs().len(), 100_000);
                 assert!((s.physics().dt_s - 1.0 / 120.0).abs() < 1e-12);
             }
             _ => {}

@@ -123,9 +123,7 @@ pub fn render(a: RenderArgs, rerun: Option<Rerun>) -> anyhow::Result<()> {
         };
         for n in due.numbers.clone() {
             let (scene, history) = due.frames.split_last().expect("a frame to draw");
-            if staged.is_none() {
-                note_unfollowed(a.source.camera, scene);
-            }
+            note_unfollowed(staged.is_none(), a.source.camera, scene);
             out.png(scene, history, (a.source.camera, framing), opts, &path(n))?;
             last_s = scene.time_s;
         }
@@ -276,10 +274,10 @@ pub fn view(a: crate::args::ViewArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Says on stderr when a still's `follow:K` camera has no coalition K to follow at its time
+/// Says on stderr when a `still`'s `follow:K` camera has no coalition K to follow at its time
 /// (the frame is then drawn with the default orbit), and which coalitions there are.
-fn note_unfollowed(camera: render::CameraPreset, scene: &scene::Scene) {
-    let render::CameraPreset::Follow { task } = camera else {
+fn note_unfollowed(still: bool, camera: render::CameraPreset, scene: &scene::Scene) {
+    let (true, render::CameraPreset::Follow { task }) = (still, camera) else {
         return;
     };
     if scene.coalition(task).is_some() {

@@ -532,7 +532,16 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
         }
         r.push('\n');
     }
-    r += &super::resolve::wide_intervals(
+    r += &wide_intervals(study, rows);
+    r += &figure_notes(study, rows, figures);
+    r
+}
+
+/// The report's warning where the trust arms' completion intervals are too wide to tell the
+/// arms apart ([`super::resolve::wide_intervals`]), each point named as the tables name it.
+fn wide_intervals(study: &SelfishStudy, rows: &[PointRow]) -> String {
+    let c = &study.config;
+    super::resolve::wide_intervals(
         c.seeds,
         rows.iter().map(|x| {
             let (p, f) = (x.point, x.first);
@@ -548,9 +557,7 @@ fn report(study: &SelfishStudy, rows: &[PointRow], figures: &Figures) -> String 
             let at = [p.fleet, p.withholding, p.defect, p.replenish, p.fraction];
             (at, name, x.completion)
         }),
-    );
-    r += &figure_notes(study, rows, figures);
-    r
+    )
 }
 
 /// What each figure shows, with its numbers.
