@@ -264,3 +264,50 @@ impl Instance {
         (2..=self.uavs.len() as u32).map(UavId).collect()
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    /// The shortcuts a fleet in id order takes (a mission's: no sort, no map, no set) give what
+    /// the general path gives the same fleet shuffled.
+    #[test]
+    fn a_fleet_in_id_order_and_the_same_fleet_shuffled_give_the_same_answers() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        let sorted = random_instance(&mut rng, 40, 300.0, InstanceTask::Drawn, 1);
+        let mut shuffled = sorted.clone();
+        shuffled.uavs.reverse();
+        shuffled.uavs.swap(3, 17);
+        let busy_sorted: Vec<UavId> = (5..30).step_by(3).map(UavId).collect();
+        let mut busy_shuffled = busy_sorted.clone();
+        busy_shuffled.reverse();
+        let a = Problem {
+            busy: &busy_sorted,
+            ..sorted.problem()
+        };
+        let b = Problem {
+            busy: &busy_shuffled,
+            ..shuffled.problem()
+        };
+        assert!(a.uavs.is_sorted_by_key(|u| u.id) && !b.uavs.is_sorted_by_key(|u| u.id));
+        assert_eq!(a.mean_speed_mps().to_bits(), b.mean_speed_mps().to_bits());
+        let ids = [UavId(9), UavId(1), UavId(40)];
+        let (ia, ib) = (a.uav_indices(ids).unwrap(), b.uav_indices(ids).unwrap());
+        for (k, id) in ids.iter().enumerate() {
+            assert_eq!(a.uavs[ia[k]].id, *id);
+            assert_eq!(b.uavs[ib[k]].id, *id);
+        }
+        assert!(matches!(
+            a.uav_indices([UavId(2), UavId(99)]),
+            Err(crate::game::GameError::UnknownUav { id: UavId(99) })
+        ));
+        assert!(b.uav_indices([UavId(99)]).is_err());
+        let none = std::collections::BTreeSet::new();
+        let task = &sorted.tasks[0];
+        let bid = super::super::negotiation::bidders_for(&a, task, &none);
+        assert_eq!(bid, super::super::negotiation::bidders_for(&b, task, &none));
+        assert!(bid.iter().all(|u| !busy_sorted.contains(u)));
+        assert!(bid.len() > 10, "{bid:?}");
+    }
+}

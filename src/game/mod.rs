@@ -273,11 +273,41 @@ impl Problem<'_> {
             .ok_or(GameError::UnknownUav { id })
     }
 
-    /// `v̄`, the fleet's mean max speed (summed in id order, so input order cannot change it).
+    /// `v̄`, the fleet's mean max speed (summed in id order, so input order cannot change it;
+    /// a fleet already in id order, as a mission's is, is summed as it stands).
     pub fn mean_speed_mps(&self) -> f64 {
+        let n = self.uavs.len().max(1) as f64;
+        if self.uavs.is_sorted_by_key(|u| u.id) {
+            return self.uavs.iter().map(|u| u.speed_mps).sum::<f64>() / n;
+        }
         let mut speeds: Vec<(UavId, f64)> = self.uavs.iter().map(|u| (u.id, u.speed_mps)).collect();
         speeds.sort_unstable_by_key(|s| s.0);
-        speeds.iter().map(|s| s.1).sum::<f64>() / speeds.len().max(1) as f64
+        speeds.iter().map(|s| s.1).sum::<f64>() / n
+    }
+
+    /// Each of `ids`' index in [`Problem::uavs`], in the order given (`Err` naming the first
+    /// unknown): by binary search where the fleet is in id order (a mission's), otherwise by
+    /// one map of the fleet.
+    pub fn uav_indices(
+        &self,
+        ids: impl IntoIterator<Item = UavId>,
+    ) -> Result<Vec<usize>, GameError> {
+        let found = |id: UavId, at: Option<usize>| at.ok_or(GameError::UnknownUav { id });
+        if self.uavs.is_sorted_by_key(|u| u.id) {
+            return ids
+                .into_iter()
+                .map(|id| found(id, self.uavs.binary_search_by_key(&id, |u| u.id).ok()))
+                .collect();
+        }
+        let index: std::collections::HashMap<UavId, usize> = self
+            .uavs
+            .iter()
+            .enumerate()
+            .map(|(i, u)| (u.id, i))
+            .collect();
+        ids.into_iter()
+            .map(|id| found(id, index.get(&id).copied()))
+            .collect()
     }
 
     /// The share a leader plans a never-observed member to deliver (MODEL.md §7c): the

@@ -176,7 +176,21 @@ fn reachable<'u>(
 ) -> impl Iterator<Item = &'u crate::model::Uav> + 'u {
     let leaders: BTreeSet<UavId> = problem.tasks.iter().map(|t| t.leader).collect();
     // A set, not a scan of the list per UAV: a mission's busy list can hold most of the fleet.
-    let busy: std::collections::HashSet<UavId> = problem.busy.iter().copied().collect();
+    // A list in id order (a mission's) is searched as it stands, with nothing built.
+    let sorted = problem.busy.is_sorted();
+    let set: std::collections::HashSet<UavId> = if sorted {
+        std::collections::HashSet::new()
+    } else {
+        problem.busy.iter().copied().collect()
+    };
+    let busy_list = problem.busy;
+    let is_busy = move |id: &UavId| {
+        if sorted {
+            busy_list.binary_search(id).is_ok()
+        } else {
+            set.contains(id)
+        }
+    };
     let declined: BTreeSet<UavId> = problem
         .declines
         .iter()
@@ -189,7 +203,7 @@ fn reachable<'u>(
         .filter(move |u| {
             !leaders.contains(&u.id)
                 && !excluded.contains(&u.id)
-                && !busy.contains(&u.id)
+                && !is_busy(&u.id)
                 && !declined.contains(&u.id)
         })
         .filter(move |u| task.required_types().any(|j| u.resources[j] > 0.0))

@@ -207,15 +207,11 @@ impl<'a> TaskContext<'a> {
             base_noise: problem.base.noise,
             stop: problem.stop,
         };
-        let index: std::collections::HashMap<UavId, usize> = problem
-            .uavs
-            .iter()
-            .enumerate()
-            .map(|(i, u)| (u.id, i))
-            .collect();
+        let members: Vec<UavId> = std::iter::once(task.leader).chain(ids).collect();
+        let at = problem.uav_indices(members.iter().copied())?;
         let unobserved = problem.unobserved_share();
-        for id in std::iter::once(task.leader).chain(ids) {
-            let uav = &problem.uavs[*index.get(&id).ok_or(GameError::UnknownUav { id })?];
+        for (&id, &k) in members.iter().zip(&at) {
+            let uav = &problem.uavs[k];
             let distance_m = uav.position.distance(task.position);
             ctx.candidates.push(Candidate {
                 id,

@@ -63,30 +63,37 @@ impl Rotors {
     }
 }
 
+/// What one command needs besides the world, reused from UAV to UAV (one per thread): the
+/// neighbours found and the ORCA agents made of them.
+#[derive(Default)]
+struct Scratch {
+    near: Vec<(usize, f64)>,
+    agents: Vec<Agent>,
+}
+
 /// The `max` nearest neighbours of UAV `i` within `radius_m` (hull to hull) as ORCA agents, each
-/// kept `margin_m` clear, nearest first (ties by index).
+/// kept `margin_m` clear, nearest first (ties by index), into `scratch.agents`.
 fn neighbours(
     world: &World,
     i: usize,
     radius_m: f64,
     max: usize,
     margin_m: f64,
-    scratch: &mut Vec<(usize, f64)>,
-) -> Vec<Agent> {
-    world.uavs_near(i, radius_m, scratch);
-    scratch.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
-    scratch.truncate(max);
-    scratch
-        .iter()
-        .map(|&(j, _)| {
-            let (position, velocity) = world.uav_state(j);
-            Agent {
-                position,
-                velocity,
-                radius_m: world.uav_hull_radius_m(j) + margin_m,
-            }
-        })
-        .collect()
+    scratch: &mut Scratch,
+) {
+    let near = &mut scratch.near;
+    world.uavs_near(i, radius_m, near);
+    near.sort_by(|a, b| a.1.total_cmp(&b.1).then(a.0.cmp(&b.0)));
+    near.truncate(max);
+    scratch.agents.clear();
+    scratch.agents.extend(near.iter().map(|&(j, _)| {
+        let (position, velocity) = world.uav_state(j);
+        Agent {
+            position,
+            velocity,
+            radius_m: world.uav_hull_radius_m(j) + margin_m,
+        }
+    }));
 }
 
 impl Mission {
@@ -96,7 +103,7 @@ impl Mission {
         let ms = self.scenario.mission();
         let dt_control = self.clock.control_every() as f64 * self.dt_s();
         let started = self.timing.start();
-        let (avoids, around) = self.avoiding(positions);
+        let avoids = self.avoiding(positions);
         let orca = (!avoids.is_empty()).then_some(Orca {
             time_horizon_s: ms.orca_time_horizon_s,
             time_step_s: dt_control,
@@ -110,7 +117,10 @@ impl Mission {
         let transit = self.scenario.cruise_floor_m();
         let clearance = ms.obstacle_clearance_m;
         let timing = &self.timing;
-        let command = |i: usize| -> Command {
+        let (radius_m, most) = (ms.orca_neighbour_radius_m, ms.orca_max_neighbours as usize);
+        // Each UAV's neighbours are found where its command is made (on its thread), from the
+        // world as the step found it: no list of every UAV's neighbours is built.
+        let command = |i: usize, scratch: &mut Scratch| -> Command {
             let u = &uavs[i];
             if u.activity == UavActivity::Disabled {
                 return Command::Off;
@@ -136,7 +146,8 @@ impl Mission {
                     velocity: velocities[i],
                     radius_m: world.uav_hull_radius_m(i) + margin,
                 };
-                v = orca.avoid(&me, &around[i], v, l.speed_mps.hypot(l.climb_mps));
+                neighbours(world, i, radius_m, most, margin, scratch);
+                v = orca.avoid(&me, &scratch.agents, v, l.speed_mps.hypot(l.climb_mps));
             }
             if world.is_quadrotor(i) {
                 Command::Velocity(v)
@@ -152,12 +163,13 @@ impl Mission {
                     commands
                         .par_iter_mut()
                         .enumerate()
-                        .for_each(|(i, c)| *c = command(i))
+                        .for_each_init(Scratch::default, |scratch, (i, c)| *c = command(i, scratch))
                 });
             }
             None => {
+                let mut scratch = Scratch::default();
                 for (i, c) in self.buffers.commands.iter_mut().enumerate() {
-                    *c = command(i);
+                    *c = command(i, &mut scratch);
                 }
             }
         }
@@ -180,16 +192,15 @@ impl Mission {
         }
     }
 
-    /// Which UAVs avoid their neighbours at this control step, and each one's neighbours as
-    /// ORCA agents (empty for the others; both lists empty when none does): every active UAV with `mission.avoidance = "orca"`;
-    /// otherwise the searching UAVs on their way across other sectors in their layer, where the
-    /// fleet has more UAVs than layers (MODEL.md §2d). Either looks
-    /// `mission.orca_neighbour_radius_m` far.
-    fn avoiding(&self, positions: &[DVec3]) -> (Vec<bool>, Vec<Vec<Agent>>) {
+    /// Which UAVs avoid their neighbours at this control step (empty when none does): every
+    /// active UAV with `mission.avoidance = "orca"`; otherwise the searching UAVs on their way
+    /// across other sectors in their layer, where the fleet has more UAVs than layers (MODEL.md
+    /// §2d). Either looks `mission.orca_neighbour_radius_m` far.
+    fn avoiding(&self, positions: &[DVec3]) -> Vec<bool> {
         let ms = self.scenario.mission();
         let everyone = ms.avoidance == Avoidance::Orca;
         if !everyone && !self.layers.shared {
-            return (Vec::new(), Vec::new());
+            return Vec::new();
         }
         // In its layer: a UAV still climbing to it moves only up or down where it is.
         let transit = |u: &super::MissionUav, p: DVec3| {
@@ -202,28 +213,9 @@ impl Mission {
             .map(|(u, &p)| u.activity != UavActivity::Disabled && (everyone || transit(u, p)))
             .collect();
         if !avoids.iter().any(|&a| a) {
-            return (Vec::new(), Vec::new());
+            return Vec::new();
         }
-        let radius_m = ms.orca_neighbour_radius_m;
-        let margin = ms.orca_margin_m();
-        let mut scratch = Vec::new();
-        let around = (0..self.uavs.len())
-            .map(|i| {
-                if avoids[i] {
-                    neighbours(
-                        &self.world,
-                        i,
-                        radius_m,
-                        ms.orca_max_neighbours as usize,
-                        margin,
-                        &mut scratch,
-                    )
-                } else {
-                    Vec::new()
-                }
-            })
-            .collect();
-        (avoids, around)
+        avoids
     }
 
     /// Every active quadrotor's attitude and rate loops for the coming physics step (on the

@@ -73,35 +73,40 @@ pub enum TargetProgress {
 }
 
 /// One UAV of the mission.
+///
+/// Laid out as written (`repr(C)`), what every control step reads first: at 100 000 UAVs the
+/// fleet's pass in index order streams from memory, so the fields it reads share two or three
+/// cache lines instead of lying wherever the compiler put them among the game's state.
 #[derive(Clone, Debug)]
+#[repr(C)]
 pub struct MissionUav {
-    /// The game's view of it: id, speed, remaining resources, credit, power, noise and
-    /// behaviour. Its `position` is brought up to date from the physics before every game call
-    /// ([`crate::mission::Mission::uav_position`] is the live one).
-    pub uav: Uav,
     /// What it is doing.
     pub activity: UavActivity,
-    /// What it started with (refills restore it).
-    pub start_resources: Vec<f64>,
-    /// Its sensor (MODEL.md §2b).
-    pub sensor: crate::model::Sensor,
-    /// Search altitude, m: its layer (MODEL.md §2d).
-    pub cruise_altitude_m: f64,
-    /// The search waypoint it flies to (its setpoint, but while it changes layer).
-    pub(super) waypoint: DVec3,
     /// Whether it is on its way into its search pattern (from its start, back from a task) or
     /// flying the random waypoint search, across other UAVs' sectors: then, where layers are
     /// shared ([`Layers::shared`]), it avoids the UAVs near it (MODEL.md §2d), whatever
     /// `mission.avoidance` says.
     pub(super) in_transit: bool,
-    pub(super) limits: FlightLimits,
-    /// The lawnmower pattern and where the UAV is in it (`None` for the random waypoint).
-    pub(super) lawnmower: Option<(Lawnmower, Sweep)>,
-    pub(super) waypoint_count: u64,
+    pub(super) outside: bool,
+    /// Search altitude, m: its layer (MODEL.md §2d).
+    pub cruise_altitude_m: f64,
+    /// The search waypoint it flies to (its setpoint, but while it changes layer).
+    pub(super) waypoint: DVec3,
     pub(super) setpoint: DVec3,
     /// How fast the setpoint moves, m/s: the target's velocity for a committed UAV, else zero.
     pub(super) setpoint_velocity: DVec3,
-    pub(super) outside: bool,
+    pub(super) limits: FlightLimits,
+    /// The game's view of it: id, speed, remaining resources, credit, power, noise and
+    /// behaviour. Its `position` is brought up to date from the physics before every game call
+    /// ([`crate::mission::Mission::uav_position`] is the live one).
+    pub uav: Uav,
+    /// What it started with (refills restore it).
+    pub start_resources: Vec<f64>,
+    /// Its sensor (MODEL.md §2b).
+    pub sensor: crate::model::Sensor,
+    /// The lawnmower pattern and where the UAV is in it (`None` for the random waypoint).
+    pub(super) lawnmower: Option<(Lawnmower, Sweep)>,
+    pub(super) waypoint_count: u64,
 }
 
 /// How many UAVs searched while a target went undetected, sampled with the sensor misses once

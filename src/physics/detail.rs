@@ -251,6 +251,15 @@ impl World {
         }
     }
 
+    /// UAV `i`'s position now, as [`World::motion`] gives it, reading nothing else.
+    fn position_now(&self, d: &Detail, i: usize) -> Vec3 {
+        if d.free[i] {
+            d.pos[i]
+        } else {
+            self.world.bodies[self.uav_bodies[i]].translation()
+        }
+    }
+
     /// Whether UAV `i` flies outside Rapier now (its body disabled, its forces held here).
     pub(super) fn is_free(&self, i: usize) -> bool {
         self.detail.as_ref().is_some_and(|d| d.is_free(i))
@@ -368,22 +377,18 @@ impl World {
         }
         for s in sensors.iter().flatten() {
             let grow = s.speed_mps * t + MARGIN_M;
-            grid.for_each_within(s.centre, s.radius_m + max_reach + grow, |j| {
-                if let Some(p) = points[j] {
-                    if p.distance(s.centre) <= s.radius_m + reach[j] + grow {
-                        need[j] = true;
-                    }
+            grid.for_each_within_at(s.centre, s.radius_m + max_reach + grow, |j, p| {
+                if p.distance(s.centre) <= s.radius_m + reach[j] + grow {
+                    need[j] = true;
                 }
             });
         }
         for i in 0..n {
             let Some(p) = points[i] else { continue };
             let mut hit = false;
-            grid.for_each_within(p, reach[i] + max_reach + MARGIN_M, |j| {
+            grid.for_each_within_at(p, reach[i] + max_reach + MARGIN_M, |j, q| {
                 if j != i {
-                    if let Some(q) = points[j] {
-                        hit |= p.distance(q) <= reach[i] + reach[j] + MARGIN_M;
-                    }
+                    hit |= p.distance(q) <= reach[i] + reach[j] + MARGIN_M;
                 }
             });
             need[i] |= hit;
@@ -521,15 +526,16 @@ impl World {
         if d.points[i].is_none() {
             return;
         }
-        let p = self.motion(i).position;
+        let p = self.position_now(d, i);
         let r = self.hull_radius_m[i];
         let slack = d.grid_slack_m(self.steps, self.settings.dt_s);
         let probe = (r + gap_m + d.widest_hull_m) as f32 + slack;
+        // Every item of the grid was simulated at its build (`points` is Some for each).
         d.grid.for_each_within(p, probe, |j| {
-            if j == i || d.points[j].is_none() {
+            if j == i {
                 return;
             }
-            let q = self.motion(j).position;
+            let q = self.position_now(d, j);
             let gap = f64::from(p.distance(q)) - (r + self.hull_radius_m[j]);
             if gap <= gap_m {
                 out.push((j, gap));

@@ -21,12 +21,24 @@ pub(super) struct Grid {
     mask: usize,
     /// `start[b]..start[b + 1]` are bucket `b`'s entries in `items`.
     start: Vec<u32>,
-    items: Vec<u32>,
-    /// Each item's cell, by item (for telling apart two cells that share a bucket).
+    /// Each bucket's items with their cell (for telling apart two cells that share a bucket)
+    /// and where they were at the build, side by side: a query reads each bucket's run of
+    /// memory once instead of looking every item up in fleet-ordered arrays (at 100 000 UAVs
+    /// those lookups miss the cache).
+    items: Vec<Entry>,
+    /// Scratch of the build: each item's cell, by item.
     cell_of: Vec<(i32, i32)>,
     /// Scratch of the build: each bucket's next free entry.
     fill: Vec<u32>,
     built: bool,
+}
+
+/// One item of a bucket: its index, its cell and its position at the build.
+#[derive(Clone, Copy, Debug)]
+struct Entry {
+    index: u32,
+    cell: (i32, i32),
+    at: Vec3,
 }
 
 fn bucket(cell: (i32, i32), mask: usize) -> usize {
@@ -85,14 +97,26 @@ impl Grid {
         }
         let total = self.start[buckets] as usize;
         self.items.clear();
-        self.items.resize(total, 0);
+        self.items.resize(
+            total,
+            Entry {
+                index: 0,
+                cell: (0, 0),
+                at: Vec3::ZERO,
+            },
+        );
         // Place in index order: `fill` counts up from each bucket's start.
         self.fill.clear();
         self.fill.extend_from_slice(&self.start[..buckets]);
         for (i, p) in points.iter().enumerate() {
-            if p.is_some() {
-                let b = bucket(self.cell_of[i], self.mask);
-                self.items[self.fill[b] as usize] = i as u32;
+            if let Some(p) = p {
+                let cell = self.cell_of[i];
+                let b = bucket(cell, self.mask);
+                self.items[self.fill[b] as usize] = Entry {
+                    index: i as u32,
+                    cell,
+                    at: *p,
+                };
                 self.fill[b] += 1;
             }
         }
@@ -103,6 +127,11 @@ impl Grid {
     /// superset of the items within that distance; the caller measures), cell by cell in a
     /// fixed order, each item once.
     pub fn for_each_within(&self, p: Vec3, radius_m: f32, mut f: impl FnMut(usize)) {
+        self.for_each_within_at(p, radius_m, |i, _| f(i));
+    }
+
+    /// [`Grid::for_each_within`] with each item's position at the build.
+    pub fn for_each_within_at(&self, p: Vec3, radius_m: f32, mut f: impl FnMut(usize, Vec3)) {
         if !self.built {
             return;
         }
@@ -110,11 +139,12 @@ impl Grid {
         let hi = self.cell(p + Vec3::splat(radius_m));
         let cells =
             (i64::from(hi.0) - i64::from(lo.0) + 1) * (i64::from(hi.1) - i64::from(lo.1) + 1);
-        if cells > self.cell_of.len() as i64 {
-            // A probe wider than the fleet has members: every item, in index order, is cheaper.
-            for (i, &(cx, cy)) in self.cell_of.iter().enumerate() {
+        if cells > self.items.len() as i64 {
+            // A probe wider than the fleet has members: every item, bucket by bucket, is cheaper.
+            for e in &self.items {
+                let (cx, cy) = e.cell;
                 if (lo.0..=hi.0).contains(&cx) && (lo.1..=hi.1).contains(&cy) {
-                    f(i);
+                    f(e.index as usize, e.at);
                 }
             }
             return;
@@ -122,9 +152,9 @@ impl Grid {
         for cx in lo.0..=hi.0 {
             for cy in lo.1..=hi.1 {
                 let b = bucket((cx, cy), self.mask);
-                for &i in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
-                    if self.cell_of[i as usize] == (cx, cy) {
-                        f(i as usize);
+                for e in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
+                    if e.cell == (cx, cy) {
+                        f(e.index as usize, e.at);
                     }
                 }
             }
@@ -173,6 +203,27 @@ mod tests {
                     assert!(found.contains(&i), "item {i} at {d} m missed");
                 }
             }
+        }
+    }
+
+    #[test]
+    fn a_query_gives_each_item_where_it_was_at_the_build() {
+        let pts: Vec<Option<Vec3>> = (0..300)
+            .map(|k| {
+                let a = k as f32 * 0.37;
+                (k % 7 != 3).then(|| Vec3::new(90.0 * a.cos(), 90.0 * a.sin(), k as f32))
+            })
+            .collect();
+        let mut g = Grid::default();
+        g.build(8.0, &pts);
+        // A narrow probe (bucket by bucket) and one wider than the fleet (every item).
+        for r in [25.0, 1000.0] {
+            let mut seen = 0;
+            g.for_each_within_at(Vec3::new(85.0, 10.0, 0.0), r, |i, at| {
+                assert_eq!(Some(at), pts[i], "item {i}");
+                seen += 1;
+            });
+            assert!(seen > 0);
         }
     }
 }
