@@ -179,6 +179,11 @@ impl Mission {
             self.timing
                 .add_part(Part::Avoidance, c.elapsed().as_secs_f64());
         }
+        if !self.rotors.any() {
+            // No quadrotor: nothing below to look at (at 100 000 UAVs a pass over every
+            // controller slot only to find it empty streams megabytes).
+            return;
+        }
         let g = self.scenario.physics().gravity_mps2;
         for (i, c) in self.buffers.commands.iter().enumerate() {
             if let (Command::Velocity(v), Some(ctrl), Some(af)) = (

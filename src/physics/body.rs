@@ -155,7 +155,7 @@ impl World {
                 self.world.insert_collider(hull, Some(h));
                 self.uav_bodies.push(h);
                 self.uav_mass_kg.push(af.mass_kg as f32);
-                self.airframes.push(Some(**af));
+                self.airframes.push(Some(Box::new(**af)));
                 self.motor_keep
                     .push(motor_keep(af.motor_time_constant_s, self.settings.dt_s));
                 af.span_radius_m()
@@ -170,7 +170,7 @@ impl World {
 
     /// The airframe of UAV `i`, or `None` for a point-model UAV.
     pub fn uav_airframe(&self, i: usize) -> Option<&Airframe> {
-        self.airframes[i].as_ref()
+        self.airframes[i].as_deref()
     }
 
     /// Radius of the ball about UAV `i`'s centre that holds its colliders, metres: the ball's
@@ -213,7 +213,7 @@ impl World {
     /// drag and the lag are integrated per physics step, and the forces replace the previous
     /// ones. Returns `false`, doing nothing, for a point-model UAV.
     pub fn set_rotor_thrusts(&mut self, i: usize, command_n: [f64; 4]) -> bool {
-        let Some(af) = self.airframes[i].as_ref() else {
+        let Some(af) = self.airframes[i].as_deref() else {
             return false;
         };
         let thrust = motor_step_keeping(self.rotor_thrust_n[i], command_n, self.motor_keep[i]);

@@ -71,7 +71,9 @@ pub struct World {
     world: PhysicsWorld,
     uav_bodies: Vec<RigidBodyHandle>,
     uav_mass_kg: Vec<f32>,
-    airframes: Vec<Option<Airframe>>,
+    /// Each UAV's airframe, boxed: the fleet's slots stay one word each, so the checks "is it
+    /// a quadrotor" over 100 000 point-model UAVs read 800 kB, not the airframes' size each.
+    airframes: Vec<Option<Box<Airframe>>>,
     /// Each quadrotor's motor-lag factor per step (`None`: no lag, or the point model).
     motor_keep: Vec<Option<f64>>,
     hull_radius_m: Vec<f64>,
@@ -184,11 +186,11 @@ impl World {
             let r = w.insert_uav(i, u);
             w.hull_radius_m.push(r);
             // A quadrotor starts with its rotors spun up to hover thrust (the motor lag's state).
-            if let Some(af) = &w.airframes[i] {
+            if let Some(af) = w.airframes[i].as_deref() {
                 w.rotor_thrust_n[i] = [af.hover_thrust_per_rotor_n(settings.gravity_mps2); 4];
             }
             let g = settings.gravity_mps2;
-            let (accel, inv_inertia) = match &w.airframes[i] {
+            let (accel, inv_inertia) = match w.airframes[i].as_deref() {
                 // Every rotor at full thrust, or falling, with gravity again for room.
                 Some(af) => (
                     4.0 * af.max_thrust_per_rotor_n / af.mass_kg + 2.0 * g,
@@ -393,7 +395,7 @@ impl World {
         let g = self.settings.gravity_mps2;
         for i in 0..self.uav_bodies.len() {
             match self.airframes[i]
-                .as_ref()
+                .as_deref()
                 .map(|a| a.hover_thrust_per_rotor_n(g))
             {
                 Some(f) => {
