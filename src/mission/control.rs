@@ -41,17 +41,24 @@ pub(super) struct Rotors {
 }
 
 impl Rotors {
-    /// A controller for each quadrotor of `world`.
+    /// A controller for each quadrotor of `world`; no slots at all for a fleet without one
+    /// (at 100 000 point-model UAVs the empty slots alone were 13 MB), which nothing reads:
+    /// every reader asks [`Rotors::any`] first.
     pub fn new(world: &World, n: usize, gravity_mps2: f64) -> Rotors {
-        let controllers: Vec<Option<QuadController>> = (0..n)
-            .map(|i| {
-                world
-                    .uav_airframe(i)
-                    .map(|a| QuadController::new(a, gravity_mps2))
-            })
-            .collect();
+        let any = (0..n).any(|i| world.is_quadrotor(i));
+        let controllers: Vec<Option<QuadController>> = if any {
+            (0..n)
+                .map(|i| {
+                    world
+                        .uav_airframe(i)
+                        .map(|a| QuadController::new(a, gravity_mps2))
+                })
+                .collect()
+        } else {
+            Vec::new()
+        };
         Rotors {
-            any: controllers.iter().any(Option::is_some),
+            any,
             controllers,
             saturated_steps: vec![0; n],
         }
