@@ -383,8 +383,9 @@ impl World {
                 }
             });
         }
-        for i in 0..n {
-            let Some(p) = points[i] else { continue };
+        // In the grid's order (space order within columns), not the fleet's: each UAV's
+        // answer is its own, and neighbours in space share the buckets their queries read.
+        for (i, p) in grid.items() {
             let mut hit = false;
             grid.for_each_within_at(p, reach[i] + max_reach + MARGIN_M, |j, q| {
                 if j != i {

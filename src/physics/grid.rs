@@ -41,9 +41,15 @@ struct Entry {
     at: Vec3,
 }
 
+/// The bucket of a cell: the cells of one column (`cx`, consecutive `cy`) in consecutive
+/// buckets, each column started at a scattered offset (`cx` times the golden ratio's odd
+/// multiplier). The items in bucket order are then in space order within columns
+/// ([`Grid::items`]), and a query walks runs of buckets. Which bucket a cell lands in decides
+/// nothing but speed: a query visits each cell's items in index order whatever the hash.
 fn bucket(cell: (i32, i32), mask: usize) -> usize {
-    // Two large odd multipliers (those of a common spatial hash), mixed by xor.
-    let h = (cell.0 as u32).wrapping_mul(73_856_093) ^ (cell.1 as u32).wrapping_mul(19_349_663);
+    let h = (cell.0 as u32)
+        .wrapping_mul(0x9E37_79B9)
+        .wrapping_add(cell.1 as u32);
     h as usize & mask
 }
 
@@ -128,6 +134,13 @@ impl Grid {
     /// fixed order, each item once.
     pub fn for_each_within(&self, p: Vec3, radius_m: f32, mut f: impl FnMut(usize)) {
         self.for_each_within_at(p, radius_m, |i, _| f(i));
+    }
+
+    /// Every item with its position at the build, bucket by bucket: neighbours in space come
+    /// near each other, so a pass over the fleet in this order finds the buckets its queries
+    /// read still in the cache.
+    pub fn items(&self) -> impl Iterator<Item = (usize, Vec3)> + '_ {
+        self.items.iter().map(|e| (e.index as usize, e.at))
     }
 
     /// [`Grid::for_each_within`] with each item's position at the build.
