@@ -177,19 +177,12 @@ fn reachable<'u>(
     let leaders: BTreeSet<UavId> = problem.tasks.iter().map(|t| t.leader).collect();
     // A set, not a scan of the list per UAV: a mission's busy list can hold most of the fleet.
     // A list in id order (a mission's) is searched as it stands, with nothing built.
-    let sorted = problem.busy.is_sorted();
-    let set: std::collections::HashSet<UavId> = if sorted {
-        std::collections::HashSet::new()
-    } else {
-        problem.busy.iter().copied().collect()
-    };
-    let busy_list = problem.busy;
-    let is_busy = move |id: &UavId| {
-        if sorted {
-            busy_list.binary_search(id).is_ok()
-        } else {
-            set.contains(id)
-        }
+    let busy = problem.busy;
+    let set: Option<std::collections::HashSet<UavId>> =
+        (!busy.is_sorted()).then(|| busy.iter().copied().collect());
+    let is_busy = move |id: &UavId| match &set {
+        Some(set) => set.contains(id),
+        None => busy.binary_search(id).is_ok(),
     };
     let declined: BTreeSet<UavId> = problem
         .declines

@@ -640,8 +640,8 @@ mod tests {
             16.0 / 9.0,
         );
         assert!(close.half_height_m() < 0.3 * field.half_height_m());
-        // The whole field keeps the field's rule; the close view caps a glyph at a fixed share
-        // of what it sees, so the UAVs' size on screen does not grow as the view closes in.
+        // The whole field keeps the field's rule; the close view shrinks glyphs in proportion to
+        // what it sees, so the UAVs' size on screen does not grow as the view closes in.
         assert_eq!(drawn_uav_size_m(&s, &field), uav_size_m(&s));
         let near = drawn_uav_size_m(&s, &close);
         assert!(near < 0.5 * uav_size_m(&s), "{near} vs {}", uav_size_m(&s));

@@ -324,7 +324,7 @@ impl LinePlot {
         let step = 0.012 * x_span;
         (0..n)
             .map(|i| {
-                if visible(&self.series[i]) && !self.series[i].anchored {
+                if visible(&self.series[i]) {
                     (i as f64 - (n as f64 - 1.0) / 2.0) * step
                 } else {
                     0.0

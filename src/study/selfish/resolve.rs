@@ -8,8 +8,8 @@ use std::fmt::Write as _;
 /// At most this many unresolved comparisons are listed; the rest are counted.
 const LISTED: usize = 6;
 
-/// One comparison of the arms: a point of the study but its trust arm (the fleet's, the
-/// fraction's, q's, m's and the refuel setting's indices, in the order the tables list them).
+/// One comparison of the arms: a point of the study but its trust arm (the fleet's, q's, m's,
+/// the refuel setting's and the fraction's indices: the order the tables list them in).
 pub(super) type Comparison = [usize; 5];
 
 /// The warning paragraph, or an empty string when every comparison's arms are told apart.
